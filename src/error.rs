@@ -1,0 +1,219 @@
+//! Errors: one enum tree for the whole crate.
+//!
+//! Every variant that reports bad input carries the parameter's name and the
+//! offending value, so a message such as
+//! `parameter `backlash` must be finite and >= 0, got NaN` can be acted on
+//! without a debugger.
+
+use thiserror::Error;
+
+/// The crate's result type.
+pub type Result<T> = core::result::Result<T, Error>;
+
+/// Every error the crate returns.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A parameter was NaN or infinite.
+    #[error("parameter `{name}` must be finite, got {value}")]
+    NotFinite {
+        /// Parameter name.
+        name: &'static str,
+        /// Offending value.
+        value: f64,
+    },
+    /// A parameter that must be strictly positive was zero or negative.
+    #[error("parameter `{name}` must be > 0, got {value}")]
+    NotPositive {
+        /// Parameter name.
+        name: &'static str,
+        /// Offending value.
+        value: f64,
+    },
+    /// A parameter that must be non-negative was negative.
+    #[error("parameter `{name}` must be >= 0, got {value}")]
+    Negative {
+        /// Parameter name.
+        name: &'static str,
+        /// Offending value.
+        value: f64,
+    },
+    /// A parameter lies outside its admissible interval.
+    #[error("parameter `{name}` = {value} lies outside its admissible range {range}")]
+    OutOfRange {
+        /// Parameter name.
+        name: &'static str,
+        /// Offending value.
+        value: f64,
+        /// The admissible range, as text (e.g. `[0, 0.5)`).
+        range: &'static str,
+    },
+    /// A count (number of teeth, of harmonics, of points) is invalid.
+    #[error("count `{name}` must be at least {min}, got {value}")]
+    TooFew {
+        /// Parameter name.
+        name: &'static str,
+        /// Offending count.
+        value: usize,
+        /// Smallest admissible count.
+        min: usize,
+    },
+    /// Two lengths that must agree do not.
+    #[error("`{name}` has length {got}, expected {expected}")]
+    LengthMismatch {
+        /// Parameter name.
+        name: &'static str,
+        /// Length supplied.
+        got: usize,
+        /// Length expected.
+        expected: usize,
+    },
+    /// A sequence that must be strictly increasing is not (at `index`).
+    #[error("`{name}` must be strictly increasing; element {index} = {value} is not")]
+    NotIncreasing {
+        /// Parameter name.
+        name: &'static str,
+        /// Index of the first offending element.
+        index: usize,
+        /// The offending element.
+        value: f64,
+    },
+    /// A time interval is empty or reversed.
+    #[error("empty or reversed time interval [{start}, {end}]")]
+    EmptyInterval {
+        /// Start of the interval.
+        start: f64,
+        /// End of the interval.
+        end: f64,
+    },
+    /// A time step is larger than the interval it must cover.
+    #[error("time step {step} is larger than the horizon {horizon}")]
+    StepLargerThanHorizon {
+        /// The step.
+        step: f64,
+        /// The horizon (length of the interval).
+        horizon: f64,
+    },
+    /// The state became NaN or infinite during integration.
+    #[error("state became non-finite at t = {time}")]
+    NonFiniteState {
+        /// Time at which the state was first non-finite.
+        time: f64,
+    },
+    /// An adaptive integrator's step fell below the smallest admissible step.
+    #[error("step size {step} too small at t = {time}")]
+    StepSizeTooSmall {
+        /// Time at which it happened.
+        time: f64,
+        /// The step that was too small.
+        step: f64,
+    },
+    /// An adaptive integrator exceeded its step budget.
+    #[error("more than {max_steps} steps needed before t = {time}")]
+    TooManySteps {
+        /// Time reached.
+        time: f64,
+        /// The budget.
+        max_steps: usize,
+    },
+    /// A requested time lies outside the data or the integration horizon.
+    #[error("time {time} lies outside [{start}, {end}]")]
+    TimeOutOfRange {
+        /// The requested time.
+        time: f64,
+        /// Start of the admissible range.
+        start: f64,
+        /// End of the admissible range.
+        end: f64,
+    },
+}
+
+/// Validation helpers shared by every constructor (NaN-safe: each check is
+/// written so that NaN fails it).
+pub(crate) mod check {
+    use super::{Error, Result};
+
+    /// `value` is finite.
+    #[inline]
+    pub fn finite(name: &'static str, value: f64) -> Result<f64> {
+        if value.is_finite() {
+            Ok(value)
+        } else {
+            Err(Error::NotFinite { name, value })
+        }
+    }
+
+    /// `value` is finite and `> 0`.
+    #[inline]
+    pub fn positive(name: &'static str, value: f64) -> Result<f64> {
+        finite(name, value)?;
+        if value > 0.0 {
+            Ok(value)
+        } else {
+            Err(Error::NotPositive { name, value })
+        }
+    }
+
+    /// `value` is finite and `>= 0`.
+    #[inline]
+    pub fn non_negative(name: &'static str, value: f64) -> Result<f64> {
+        finite(name, value)?;
+        if value >= 0.0 {
+            Ok(value)
+        } else {
+            Err(Error::Negative { name, value })
+        }
+    }
+
+    /// `lo <= value < hi` (finite); `range` is the text shown in the error.
+    #[inline]
+    pub fn in_range(
+        name: &'static str,
+        value: f64,
+        lo: f64,
+        hi: f64,
+        hi_inclusive: bool,
+        range: &'static str,
+    ) -> Result<f64> {
+        finite(name, value)?;
+        let upper_ok = if hi_inclusive {
+            value <= hi
+        } else {
+            value < hi
+        };
+        if value >= lo && upper_ok {
+            Ok(value)
+        } else {
+            Err(Error::OutOfRange { name, value, range })
+        }
+    }
+
+    /// `lo < value < hi` (finite, open interval).
+    #[inline]
+    pub fn open_range(
+        name: &'static str,
+        value: f64,
+        lo: f64,
+        hi: f64,
+        range: &'static str,
+    ) -> Result<f64> {
+        finite(name, value)?;
+        if value > lo && value < hi {
+            Ok(value)
+        } else {
+            Err(Error::OutOfRange { name, value, range })
+        }
+    }
+
+    /// `start < end`, both finite.
+    #[inline]
+    pub fn interval(start: f64, end: f64) -> Result<()> {
+        finite("start", start)?;
+        finite("end", end)?;
+        if end > start {
+            Ok(())
+        } else {
+            Err(Error::EmptyInterval { start, end })
+        }
+    }
+}

@@ -1,0 +1,33 @@
+#![doc = include_str!("../README.md")]
+//!
+//! # Layers
+//!
+//! Each layer depends only on the ones above it:
+//!
+//! | layer | module | what it holds |
+//! |---|---|---|
+//! | 0 | [`error`] | one error enum with the offending values; [`Result`] |
+//! | 1 | [`excitation`] | deterministic signals (constant, Fourier series), white noise, engine driving speed |
+//! | 1 | [`mesh`] | mesh stiffness, backlash, damping, friction, gear geometry |
+//! | 2 | [`system`] | the SDE/ODE abstraction and the thesis models built from layer-1 parts |
+//! | 3 | [`integrate`] | fixed-step RK4, adaptive Dormand–Prince 5(4) with dense output and events |
+//! | – | [`presets`] | the thesis's parameter tables, with every value it leaves out chosen once |
+//!
+//! Data flows one way: parameters → validated parts → a system value → an integrator →
+//! numbers. A part never knows the integrator that calls it.
+//!
+//! Equation numbers (Eq. 2.15, …) refer to the thesis the crate implements; `docs/model.md`
+//! lists the equations as implemented and `docs/errata.md` the corrections to the printed
+//! ones.
+#![forbid(unsafe_code)]
+#![deny(missing_docs, missing_debug_implementations)]
+#![doc(test(attr(deny(warnings))))]
+
+pub mod error;
+pub mod excitation;
+pub mod integrate;
+pub mod mesh;
+pub mod presets;
+pub mod system;
+
+pub use error::{Error, Result};

@@ -1,0 +1,1 @@
+//! Presets: the thesis parameter tables, with every omitted value chosen once.

@@ -1,0 +1,173 @@
+//! Systems: the SDE/ODE abstraction and the ready compositions of the thesis models.
+//!
+//! A system is `dX = a(t, X) dt + B(t, X) dW` on a fixed-size state
+//! `X ∈ ℝᴺ` with `M` independent Wiener channels. Deterministic systems have a
+//! zero diffusion.
+//!
+//! # Time-only coefficients
+//!
+//! Every path of an ensemble batch shares the time grid, so whatever the drift needs that
+//! depends on `t` alone — the forcing `f0 + f1 cos Ωt`, the mesh stiffness level, the
+//! kinematic roll angle, the driving-speed harmonics — is computed once per stage by
+//! [`System::coeffs`] and handed to [`System::drift`] together with each path's state.
+//! A single-path integrator simply calls both in turn ([`System::drift_into`]).
+//!
+//! # Discontinuities
+//!
+//! Stiffness switches and other jumps whose times are known in advance are reported by
+//! [`System::next_discontinuity`]; every integrator in [`crate::integrate`] makes its
+//! steps land on them, which is what keeps the nominal order of a scheme on a
+//! square-wave mesh stiffness.
+
+use nalgebra::{SMatrix, SVector};
+
+// mod friction_pair;
+// mod general;
+// mod speed_driven;
+// mod wen_yang;
+
+// pub use friction_pair::{FrictionPair, PinionLaw};
+// pub use general::{Coefficients, FrictionCoefficients, GeneralPair};
+// pub use speed_driven::{LeverArm, SpeedDrivenPair};
+// pub use wen_yang::WenYang;
+
+/// State vector of a system with `N` components.
+pub type State<const N: usize> = SVector<f64, N>;
+
+/// Deterministic part of a system: the drift `a(t, X)` and what an integrator must know
+/// about it.
+///
+/// # Example
+///
+/// A damped linear oscillator `ẍ + c ẋ + k x = 0`, written by hand:
+///
+/// ```
+/// use geardyn::system::{State, System};
+///
+/// #[derive(Debug)]
+/// struct Oscillator { c: f64, k: f64 }
+///
+/// impl System<2> for Oscillator {
+///     type Coeffs = ();
+///     const OBSERVABLES: &'static [&'static str] = &["x", "v"];
+///     fn coeffs(&self, _t: f64) {}
+///     fn drift(&self, _t: f64, _c: &(), x: &State<2>, out: &mut State<2>) {
+///         out[0] = x[1];
+///         out[1] = -self.c * x[1] - self.k * x[0];
+///     }
+///     fn observe(&self, _t: f64, x: &State<2>, out: &mut [f64]) {
+///         out[0] = x[0];
+///         out[1] = x[1];
+///     }
+/// }
+///
+/// let sys = Oscillator { c: 0.1, k: 4.0 };
+/// let mut dx = State::<2>::zeros();
+/// sys.drift_into(0.0, &State::<2>::new(1.0, 0.0), &mut dx);
+/// assert_eq!(dx, State::<2>::new(0.0, -4.0));
+/// ```
+pub trait System<const N: usize> {
+    /// Quantities that depend on time alone, shared by every path of a batch at one instant.
+    type Coeffs: Copy + core::fmt::Debug;
+
+    /// Names of the observables [`System::observe`] writes, in order.
+    const OBSERVABLES: &'static [&'static str];
+
+    /// The time-only coefficients at `t`.
+    fn coeffs(&self, t: f64) -> Self::Coeffs;
+
+    /// The drift `a(t, x)` written into `out`, given the coefficients `c = self.coeffs(t)`.
+    fn drift(&self, t: f64, c: &Self::Coeffs, x: &State<N>, out: &mut State<N>);
+
+    /// The drift at `(t, x)`: [`System::coeffs`] followed by [`System::drift`].
+    #[inline]
+    fn drift_into(&self, t: f64, x: &State<N>, out: &mut State<N>) {
+        let c = self.coeffs(t);
+        self.drift(t, &c, x, out);
+    }
+
+    /// The first time strictly after `t` at which the drift or the diffusion jumps
+    /// (a stiffness switch, a forcing jump), or `None` if there is none.
+    #[inline]
+    fn next_discontinuity(&self, t: f64) -> Option<f64> {
+        let _ = t;
+        None
+    }
+
+    /// All known discontinuity times in the open interval `(t0, t1)`, in increasing order.
+    fn discontinuities(&self, t0: f64, t1: f64) -> Discontinuities<'_, Self, N>
+    where
+        Self: Sized,
+    {
+        Discontinuities {
+            system: self,
+            t: t0,
+            end: t1,
+        }
+    }
+
+    /// The observables at `(t, x)` written into `out` (length `OBSERVABLES.len()`).
+    fn observe(&self, t: f64, x: &State<N>, out: &mut [f64]);
+}
+
+/// Iterator over the known discontinuity times of a system in an interval
+/// (see [`System::discontinuities`]).
+#[derive(Debug, Clone)]
+pub struct Discontinuities<'a, S, const N: usize> {
+    system: &'a S,
+    t: f64,
+    end: f64,
+}
+
+impl<S: System<N>, const N: usize> Iterator for Discontinuities<'_, S, N> {
+    type Item = f64;
+    fn next(&mut self) -> Option<f64> {
+        let next = self.system.next_discontinuity(self.t)?;
+        if next < self.end && next > self.t {
+            self.t = next;
+            Some(next)
+        } else {
+            self.t = self.end;
+            None
+        }
+    }
+}
+
+/// How a system's noise enters, which decides the schemes that apply to it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum NoiseKind {
+    /// No noise at all: an ODE.
+    None,
+    /// Additive noise: `B` depends on `t` only. Itô and Stratonovich readings coincide.
+    Additive,
+    /// Multiplicative noise: `B` depends on the state, read in the stated calculus.
+    Multiplicative(Calculus),
+}
+
+/// The stochastic calculus in which a multiplicative-noise SDE is read.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Calculus {
+    /// Itô.
+    Ito,
+    /// Stratonovich.
+    Stratonovich,
+}
+
+/// A system with noise: `dX = a(t, X) dt + B(t, X) dW`, `B ∈ ℝ^{N×M}`.
+///
+/// The drift comes from [`System`]; this trait adds the diffusion matrix, whose columns
+/// are the `M` noise channels.
+pub trait StochasticSystem<const N: usize, const M: usize>: System<N> {
+    /// How the noise enters.
+    fn noise_kind(&self) -> NoiseKind;
+
+    /// The diffusion matrix `B(t, x)` written into `out`, given `c = self.coeffs(t)`.
+    /// For additive noise `x` is ignored.
+    fn diffusion(&self, t: f64, c: &Self::Coeffs, x: &State<N>, out: &mut SMatrix<f64, N, M>);
+}
+
+/// Index of the observables every gear-pair composition reports, in this order:
+/// relative displacement δ, relative velocity δ̇, contact (elastic + damping) force
+/// per unit of the model's mass normalisation.
+pub const GEAR_OBSERVABLES: &[&str] = &["delta", "delta_dot", "contact_force"];
