@@ -82,3 +82,20 @@ impl Friction {
         todo!()
     }
 }
+
+impl Friction {
+    /// The roll angle `θw` that enters the friction arm and factor at pinion angle `θ1`
+    /// (wrapped to `[0, φn)` or literal) and the sliding direction `s = ±1`.
+    #[inline]
+    pub fn sliding(&self, theta1: f64) -> (f64, f64) {
+        let roll = match self.roll {
+            RollAngle::Wrapped => theta1.rem_euclid(self.mesh_angle),
+            RollAngle::Literal => theta1,
+        };
+        let sign = match self.pitch_angle {
+            Some(p) if theta1.rem_euclid(self.mesh_angle) < p => -1.0,
+            _ => 1.0,
+        };
+        (roll, sign)
+    }
+}

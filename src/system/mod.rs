@@ -21,15 +21,21 @@
 
 use nalgebra::{SMatrix, SVector};
 
-// mod friction_pair;
-// mod general;
-// mod speed_driven;
-// mod wen_yang;
+mod friction_pair;
+mod general;
+mod pinion;
+mod speed_driven;
+mod two_dof;
+mod wen_yang;
 
-// pub use friction_pair::{FrictionPair, PinionLaw};
-// pub use general::{Coefficients, FrictionCoefficients, GeneralPair};
-// pub use speed_driven::{LeverArm, SpeedDrivenPair};
-// pub use wen_yang::WenYang;
+pub use friction_pair::{FrictionPair, FrictionPairCoeffs};
+pub use general::{
+    Coefficients, FrictionCoefficients, FrictionTimeCoeffs, GeneralCoeffs, GeneralPair,
+};
+pub use pinion::KinematicPinion;
+pub use speed_driven::{LeverArm, LeverForm, SpeedDrivenCoeffs, SpeedDrivenPair};
+pub use two_dof::{TwoDofCoeffs, TwoDofFrictionPair};
+pub use wen_yang::{WenYang, WenYangCoeffs};
 
 /// State vector of a system with `N` components.
 pub type State<const N: usize> = SVector<f64, N>;

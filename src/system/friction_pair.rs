@@ -1,0 +1,177 @@
+use nalgebra::SMatrix;
+
+use crate::excitation::{Signal, WhiteNoise};
+use crate::mesh::{Backlash, ContactDamping, Friction, MeshStiffness};
+
+use super::pinion::{earliest, next_after};
+use super::{KinematicPinion, NoiseKind, State, StochasticSystem, System, GEAR_OBSERVABLES};
+
+/// Chapter 2's gear pair with sliding friction (Eq. 2.15):
+///
+/// `δ̈ + Q(θ1) α g(δ) δ̇ + Q(θ1) K(θ1) g(δ) = Φ(t) + ξ(t)`,
+///
+/// with `Q(θ1) = q3 + μ (q1 + θ1 q2)` the friction factor (Eq. 2.16, roll angle wrapped
+/// to the mesh cycle by default), `α g(δ) δ̇` the contact damping, `K(θ1)` the mesh
+/// stiffness indexed by the pinion angle and `Φ` the equivalent load (Eq. 2.19) with
+/// optional white noise `ξ` of intensity `r`. The pinion angle follows a
+/// [`KinematicPinion`] (`θ1 = θ1(0) + ω1 t`); the two-degree-of-freedom form of
+/// Eqs. 2.1–2.2 is [`super::TwoDofFrictionPair`].
+///
+/// State `(δ, δ̇)`. Observables: δ, δ̇, the contact force `F + G = K g(δ) + α g(δ) δ̇` (N).
+///
+/// # Example
+///
+/// ```
+/// use geardyn::presets;
+/// use geardyn::system::{State, System};
+///
+/// let pair = presets::chapter2(0.04)?;
+/// let mut dx = State::<2>::zeros();
+/// pair.drift_into(0.0, &State::<2>::new(0.0, 0.0), &mut dx);
+/// assert_eq!(dx[1], 2.0e4 + 5.0e3); // Φ(0) = Φ0 + Φ1; no contact inside the gap
+/// # Ok::<(), geardyn::Error>(())
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct FrictionPair<K, F> {
+    stiffness: K,
+    damping: ContactDamping,
+    friction: Friction,
+    backlash: Backlash,
+    pinion: KinematicPinion,
+    load: F,
+    noise: WhiteNoise,
+}
+
+/// Time-only coefficients of [`FrictionPair`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FrictionPairCoeffs {
+    /// Friction factor `Q(θ1(t))` (1/kg).
+    pub q: f64,
+    /// Mesh stiffness `K(θ1(t))` (N/m).
+    pub stiffness: f64,
+    /// Load `Φ(t)` (m/s²).
+    pub load: f64,
+}
+
+impl<K: MeshStiffness, F: Signal> FrictionPair<K, F> {
+    /// A deterministic pair from validated parts. `stiffness` is indexed by the pinion
+    /// angle (its period is the mesh angle `2π/Z1`).
+    pub fn new(
+        stiffness: K,
+        damping: ContactDamping,
+        friction: Friction,
+        backlash: Backlash,
+        pinion: KinematicPinion,
+        load: F,
+    ) -> Self {
+        Self {
+            stiffness,
+            damping,
+            friction,
+            backlash,
+            pinion,
+            load,
+            noise: WhiteNoise::none(),
+        }
+    }
+    /// Add white noise to the load.
+    pub fn with_noise(self, noise: WhiteNoise) -> Self {
+        Self { noise, ..self }
+    }
+    /// Replace the friction (e.g. another μ), keeping every other part.
+    pub fn with_friction(self, friction: Friction) -> Self {
+        Self { friction, ..self }
+    }
+    /// The mesh stiffness.
+    pub fn stiffness(&self) -> &K {
+        &self.stiffness
+    }
+    /// The contact damping.
+    pub fn damping(&self) -> ContactDamping {
+        self.damping
+    }
+    /// The friction.
+    pub fn friction(&self) -> Friction {
+        self.friction
+    }
+    /// The backlash.
+    pub fn backlash(&self) -> Backlash {
+        self.backlash
+    }
+    /// The pinion law.
+    pub fn pinion(&self) -> KinematicPinion {
+        self.pinion
+    }
+    /// The deterministic load.
+    pub fn load(&self) -> &F {
+        &self.load
+    }
+    /// The load noise.
+    pub fn noise(&self) -> WhiteNoise {
+        self.noise
+    }
+}
+
+impl<K: MeshStiffness, F: Signal> System<2> for FrictionPair<K, F> {
+    type Coeffs = FrictionPairCoeffs;
+    const OBSERVABLES: &'static [&'static str] = GEAR_OBSERVABLES;
+
+    #[inline]
+    fn coeffs(&self, t: f64) -> FrictionPairCoeffs {
+        let theta = self.pinion.angle(t);
+        FrictionPairCoeffs {
+            q: self.friction.q_factor(theta),
+            stiffness: self.stiffness.stiffness(theta),
+            load: self.load.value(t),
+        }
+    }
+
+    #[inline]
+    fn drift(&self, _t: f64, c: &FrictionPairCoeffs, x: &State<2>, out: &mut State<2>) {
+        let g = self.backlash.g(x[0]);
+        out[0] = x[1];
+        out[1] = c.load - c.q * (self.damping.force(g, x[1]) + c.stiffness * g);
+    }
+
+    fn next_discontinuity(&self, t: f64) -> Option<f64> {
+        let theta = self.pinion.angle(t);
+        let friction = self
+            .friction
+            .next_jump(theta)
+            .map(|a| next_after(t, self.pinion.time_at(a)));
+        earliest(
+            earliest(self.pinion.next_switch_time(&self.stiffness, t), friction),
+            self.load.next_discontinuity(t),
+        )
+    }
+
+    fn observe(&self, t: f64, x: &State<2>, out: &mut [f64]) {
+        let g = self.backlash.g(x[0]);
+        let k = self.stiffness.stiffness(self.pinion.angle(t));
+        out[0] = x[0];
+        out[1] = x[1];
+        out[2] = k * g + self.damping.force(g, x[1]);
+    }
+}
+
+impl<K: MeshStiffness, F: Signal> StochasticSystem<2, 1> for FrictionPair<K, F> {
+    fn noise_kind(&self) -> NoiseKind {
+        if self.noise.intensity() > 0.0 {
+            NoiseKind::Additive
+        } else {
+            NoiseKind::None
+        }
+    }
+
+    #[inline]
+    fn diffusion(
+        &self,
+        _t: f64,
+        _c: &FrictionPairCoeffs,
+        _x: &State<2>,
+        out: &mut SMatrix<f64, 2, 1>,
+    ) {
+        out[0] = 0.0;
+        out[1] = self.noise.diffusion();
+    }
+}

@@ -1,0 +1,227 @@
+use nalgebra::SMatrix;
+
+use crate::error::{check, Result};
+use crate::excitation::{DrivingSpeed, PinionMotion, Signal, WhiteNoise};
+use crate::mesh::{Backlash, LumpedPair, MeshStiffness, ViscousDamping};
+
+use super::pinion::{earliest, next_after};
+use super::{NoiseKind, State, StochasticSystem, System};
+
+/// Which form of Chapter 3's lever arm `L` a [`SpeedDrivenPair`] uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LeverForm {
+    /// `L = R_p + R_g + μ l`, derived from Eqs. 3.1–3.2 (default).
+    Derived,
+    /// `L = R_g − R_p + μ (R_g + R_p) sin α0`, as Eq. 3.7 prints it.
+    Literal,
+}
+
+/// The equivalent lever arm `L` of Eq. 3.4 for a friction coefficient μ.
+///
+/// ```
+/// use geardyn::mesh::{LumpedPair, LumpedPairInputs};
+/// use geardyn::system::LeverArm;
+/// let pair = LumpedPair::new(LumpedPairInputs::table_3_3())?;
+/// let l = LeverArm::derived(&pair, 0.04)?;
+/// assert!((l.value() - (0.086 + 0.04 * 0.086 * 20f64.to_radians().sin())).abs() < 1e-12);
+/// # Ok::<(), geardyn::Error>(())
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LeverArm {
+    value: f64,
+    mu: f64,
+    form: LeverForm,
+}
+
+impl LeverArm {
+    /// The derived form, `μ >= 0`.
+    pub fn derived(pair: &LumpedPair, mu: f64) -> Result<Self> {
+        Self::new(pair, mu, LeverForm::Derived)
+    }
+    /// The literal Eq. 3.7 form, `μ >= 0`.
+    pub fn literal(pair: &LumpedPair, mu: f64) -> Result<Self> {
+        Self::new(pair, mu, LeverForm::Literal)
+    }
+    /// Either form, `μ >= 0`.
+    pub fn new(pair: &LumpedPair, mu: f64, form: LeverForm) -> Result<Self> {
+        check::non_negative("mu", mu)?;
+        let value = match form {
+            LeverForm::Derived => pair.lever_arm(mu),
+            LeverForm::Literal => pair.lever_arm_literal(mu),
+        };
+        Ok(Self { value, mu, form })
+    }
+    /// `L` (m).
+    pub fn value(&self) -> f64 {
+        self.value
+    }
+    /// μ.
+    pub fn mu(&self) -> f64 {
+        self.mu
+    }
+    /// The form.
+    pub fn form(&self) -> LeverForm {
+        self.form
+    }
+}
+
+/// Chapter 3's speed-driven gear pair (Eq. 3.11): the pinion follows a prescribed
+/// motion `θp(t)` ([`DrivingSpeed`]) and the gear responds,
+///
+/// `I_g θ̈g = I_p θ̈p + T(t) + ξ2(t) + [K(θp) g(δ) + c δ̇] L`, `δ = R_p θp − R_g θg`,
+///
+/// with `T` the equivalent load (Eq. 3.18 / 3.23), optional white noise `ξ2` of
+/// intensity `r2` on it, and the lever arm `L` of [`LeverArm`]. State `(θg, θ̇g)`.
+/// Observables: δ, δ̇, the mesh force `K g(δ) + c δ̇` (N) and `θ̇g`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpeedDrivenPair<K, F> {
+    geometry: LumpedPair,
+    stiffness: K,
+    damping: ViscousDamping,
+    backlash: Backlash,
+    lever: LeverArm,
+    load: F,
+    speed: DrivingSpeed,
+    noise: WhiteNoise,
+}
+
+/// Time-only coefficients of [`SpeedDrivenPair`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpeedDrivenCoeffs {
+    /// Pinion motion at `t`.
+    pub pinion: PinionMotion,
+    /// `K(θp(t))`.
+    pub stiffness: f64,
+    /// `T(t)`.
+    pub load: f64,
+}
+
+impl<K: MeshStiffness, F: Signal> SpeedDrivenPair<K, F> {
+    /// A pair from validated parts; `stiffness` is indexed by the pinion angle.
+    pub fn new(
+        geometry: LumpedPair,
+        stiffness: K,
+        damping: ViscousDamping,
+        backlash: Backlash,
+        lever: LeverArm,
+        load: F,
+        speed: DrivingSpeed,
+    ) -> Self {
+        Self {
+            geometry,
+            stiffness,
+            damping,
+            backlash,
+            lever,
+            load,
+            speed,
+            noise: WhiteNoise::none(),
+        }
+    }
+    /// Add white noise `ξ2` to the load.
+    pub fn with_noise(self, noise: WhiteNoise) -> Self {
+        Self { noise, ..self }
+    }
+    /// Replace the driving speed.
+    pub fn with_speed(self, speed: DrivingSpeed) -> Self {
+        Self { speed, ..self }
+    }
+    /// The geometry.
+    pub fn geometry(&self) -> &LumpedPair {
+        &self.geometry
+    }
+    /// The driving speed.
+    pub fn speed(&self) -> &DrivingSpeed {
+        &self.speed
+    }
+    /// The lever arm.
+    pub fn lever(&self) -> LeverArm {
+        self.lever
+    }
+    /// The load noise.
+    pub fn noise(&self) -> WhiteNoise {
+        self.noise
+    }
+    /// The state with no relative motion at `t = 0`: `θg = R_p θp(0)/R_g`,
+    /// `θ̇g = R_p θ̇p(0)/R_g` (so `δ(0) = δ̇(0) = 0`).
+    pub fn rest_state(&self) -> State<2> {
+        let i = self.geometry.inputs();
+        let ratio = i.base_radius_pinion / i.base_radius_gear;
+        let m = self.speed.motion(0.0);
+        State::<2>::new(ratio * m.angle, ratio * m.speed)
+    }
+    /// `(δ, δ̇)` at `(t, x)`.
+    pub fn relative(&self, pinion: &PinionMotion, x: &State<2>) -> (f64, f64) {
+        let i = self.geometry.inputs();
+        (
+            i.base_radius_pinion * pinion.angle - i.base_radius_gear * x[0],
+            i.base_radius_pinion * pinion.speed - i.base_radius_gear * x[1],
+        )
+    }
+}
+
+impl<K: MeshStiffness, F: Signal> System<2> for SpeedDrivenPair<K, F> {
+    type Coeffs = SpeedDrivenCoeffs;
+    const OBSERVABLES: &'static [&'static str] =
+        &["delta", "delta_dot", "contact_force", "theta_g_dot"];
+
+    #[inline]
+    fn coeffs(&self, t: f64) -> SpeedDrivenCoeffs {
+        let pinion = self.speed.motion(t);
+        SpeedDrivenCoeffs {
+            pinion,
+            stiffness: self.stiffness.stiffness(pinion.angle),
+            load: self.load.value(t),
+        }
+    }
+
+    #[inline]
+    fn drift(&self, _t: f64, c: &SpeedDrivenCoeffs, x: &State<2>, out: &mut State<2>) {
+        let i = self.geometry.inputs();
+        let (delta, delta_dot) = self.relative(&c.pinion, x);
+        let mesh = c.stiffness * self.backlash.g(delta) + self.damping.force(delta_dot);
+        out[0] = x[1];
+        out[1] = (i.inertia_pinion * c.pinion.acceleration + c.load + mesh * self.lever.value())
+            / i.inertia_gear;
+    }
+
+    fn next_discontinuity(&self, t: f64) -> Option<f64> {
+        let switch = self
+            .stiffness
+            .next_switch(self.speed.angle(t))
+            .and_then(|s| self.speed.time_at_angle(t, s))
+            .map(|ts| next_after(t, ts));
+        earliest(switch, self.load.next_discontinuity(t))
+    }
+
+    fn observe(&self, t: f64, x: &State<2>, out: &mut [f64]) {
+        let c = self.coeffs(t);
+        let (delta, delta_dot) = self.relative(&c.pinion, x);
+        out[0] = delta;
+        out[1] = delta_dot;
+        out[2] = c.stiffness * self.backlash.g(delta) + self.damping.force(delta_dot);
+        out[3] = x[1];
+    }
+}
+
+impl<K: MeshStiffness, F: Signal> StochasticSystem<2, 1> for SpeedDrivenPair<K, F> {
+    fn noise_kind(&self) -> NoiseKind {
+        if self.noise.intensity() > 0.0 {
+            NoiseKind::Additive
+        } else {
+            NoiseKind::None
+        }
+    }
+
+    #[inline]
+    fn diffusion(
+        &self,
+        _t: f64,
+        _c: &SpeedDrivenCoeffs,
+        _x: &State<2>,
+        out: &mut SMatrix<f64, 2, 1>,
+    ) {
+        out[0] = 0.0;
+        out[1] = self.noise.diffusion() / self.geometry.inputs().inertia_gear;
+    }
+}

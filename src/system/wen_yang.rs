@@ -1,0 +1,133 @@
+use nalgebra::SMatrix;
+
+use crate::excitation::{Signal, WhiteNoise};
+use crate::mesh::{Backlash, MeshStiffness, ViscousDamping};
+
+use super::pinion::earliest;
+use super::{NoiseKind, State, StochasticSystem, System, GEAR_OBSERVABLES};
+
+/// The Wen–Yang gear pair (Eq. 2.21 / Eq. 4.1), per unit equivalent mass:
+///
+/// `ẍ + c ẋ + k(t) g(x) = f(t) + ξ(t)`, `E[ξ(t) ξ(t+τ)] = r δ(τ)`,
+///
+/// with `k` a mesh stiffness indexed by time, `g` the backlash dead zone and `f` a
+/// deterministic load. State `(x, ẋ)`; one noise channel, `√r` on the velocity equation.
+/// Observables: δ = x, δ̇ = ẋ and the mesh force per unit mass `k g(x) + c ẋ`.
+///
+/// # Example
+///
+/// ```
+/// use geardyn::excitation::{FourierSeries, Harmonic};
+/// use geardyn::mesh::{Backlash, SquareWave, ViscousDamping};
+/// use geardyn::system::{State, System, WenYang};
+///
+/// let k = SquareWave::new(8.0e8, 4.5e8, 4.0e-4, 0.6)?;
+/// let load = FourierSeries::cosine(3.0e4, &[Harmonic::new(2.0e3, 100.0, 0.0)?])?;
+/// let pair = WenYang::new(k, ViscousDamping::new(2.0e3)?, Backlash::new(5.0e-5)?, load);
+/// let mut dx = State::<2>::zeros();
+/// pair.drift_into(0.0, &State::<2>::new(0.0, 0.0), &mut dx);
+/// assert_eq!(dx[1], 3.2e4); // inside the gap only the load acts
+/// # Ok::<(), geardyn::Error>(())
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct WenYang<K, F> {
+    stiffness: K,
+    damping: ViscousDamping,
+    backlash: Backlash,
+    load: F,
+    noise: WhiteNoise,
+}
+
+/// Time-only coefficients of [`WenYang`]: stiffness and load at `t`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WenYangCoeffs {
+    /// `k(t)`.
+    pub stiffness: f64,
+    /// `f(t)`.
+    pub load: f64,
+}
+
+impl<K: MeshStiffness, F: Signal> WenYang<K, F> {
+    /// A deterministic pair from validated parts.
+    pub fn new(stiffness: K, damping: ViscousDamping, backlash: Backlash, load: F) -> Self {
+        Self {
+            stiffness,
+            damping,
+            backlash,
+            load,
+            noise: WhiteNoise::none(),
+        }
+    }
+    /// Add white noise `ξ` of the given intensity to the load.
+    pub fn with_noise(self, noise: WhiteNoise) -> Self {
+        Self { noise, ..self }
+    }
+    /// The mesh stiffness.
+    pub fn stiffness(&self) -> &K {
+        &self.stiffness
+    }
+    /// The damping.
+    pub fn damping(&self) -> ViscousDamping {
+        self.damping
+    }
+    /// The backlash.
+    pub fn backlash(&self) -> Backlash {
+        self.backlash
+    }
+    /// The deterministic load.
+    pub fn load(&self) -> &F {
+        &self.load
+    }
+    /// The load noise.
+    pub fn noise(&self) -> WhiteNoise {
+        self.noise
+    }
+}
+
+impl<K: MeshStiffness, F: Signal> System<2> for WenYang<K, F> {
+    type Coeffs = WenYangCoeffs;
+    const OBSERVABLES: &'static [&'static str] = GEAR_OBSERVABLES;
+
+    #[inline]
+    fn coeffs(&self, t: f64) -> WenYangCoeffs {
+        WenYangCoeffs {
+            stiffness: self.stiffness.stiffness(t),
+            load: self.load.value(t),
+        }
+    }
+
+    #[inline]
+    fn drift(&self, _t: f64, c: &WenYangCoeffs, x: &State<2>, out: &mut State<2>) {
+        out[0] = x[1];
+        out[1] = c.load - self.damping.force(x[1]) - c.stiffness * self.backlash.g(x[0]);
+    }
+
+    fn next_discontinuity(&self, t: f64) -> Option<f64> {
+        earliest(
+            self.stiffness.next_switch(t),
+            self.load.next_discontinuity(t),
+        )
+    }
+
+    fn observe(&self, t: f64, x: &State<2>, out: &mut [f64]) {
+        out[0] = x[0];
+        out[1] = x[1];
+        out[2] = self.stiffness.stiffness(t) * self.backlash.g(x[0]) + self.damping.force(x[1]);
+    }
+}
+
+impl<K: MeshStiffness, F: Signal> StochasticSystem<2, 1> for WenYang<K, F> {
+    fn noise_kind(&self) -> NoiseKind {
+        if self.noise.intensity() > 0.0 {
+            NoiseKind::Additive
+        } else {
+            NoiseKind::None
+        }
+    }
+
+    #[inline]
+    fn diffusion(&self, _t: f64, _c: &WenYangCoeffs, _x: &State<2>, out: &mut SMatrix<f64, 2, 1>) {
+        out[0] = 0.0;
+        out[1] = self.noise.diffusion();
+    }
+}

@@ -1,0 +1,302 @@
+//! The ready compositions against hand-written equations, energy dissipation, and
+//! constructor validation.
+
+use approx::assert_relative_eq;
+use geardyn::excitation::{Constant, FourierSeries, Harmonic};
+use geardyn::integrate::{
+    DormandPrince, DormandPrinceOptions, Rk4, StepOutcome, Threshold, Tolerances,
+};
+use geardyn::mesh::{Backlash, MeshStiffness, SquareWave, ViscousDamping};
+use geardyn::presets;
+use geardyn::system::{
+    KinematicPinion, LeverArm, NoiseKind, State, StochasticSystem, System, WenYang,
+};
+use geardyn::Error;
+use nalgebra::SMatrix;
+use proptest::prelude::*;
+
+fn options(rtol: f64) -> DormandPrinceOptions {
+    DormandPrinceOptions {
+        tolerances: Tolerances::new(rtol, 1e-14).unwrap(),
+        initial_step: None,
+        max_step: f64::INFINITY,
+        max_steps: 10_000_000,
+    }
+}
+
+/// An unforced, damped backlash oscillator with constant stiffness.
+fn free_backlash(c: f64, k: f64, b: f64) -> WenYang<SquareWave, Constant> {
+    WenYang::new(
+        SquareWave::new(k, k, 1.0, 0.5).unwrap(),
+        ViscousDamping::new(c).unwrap(),
+        Backlash::new(b).unwrap(),
+        Constant::new(0.0).unwrap(),
+    )
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    /// `E = v²/2 + k G(x)` never grows along the unforced damped backlash oscillator
+    /// (dE/dt = −c v² ≤ 0). Dormand–Prince at rtol 1e-10 with steps cut at the contact
+    /// boundaries; the allowance is 1e-9 relative per step, far below any real gain.
+    #[test]
+    fn unforced_damped_backlash_oscillator_never_gains_energy(
+        c in 0.0f64..5.0,
+        k in 1.0f64..400.0,
+        b in 0.0f64..0.5,
+        x0 in -2.0f64..2.0,
+        v0 in -5.0f64..5.0,
+    ) {
+        let sys = free_backlash(c, k, b);
+        let energy = |x: &State<2>| 0.5 * x[1] * x[1] + k * sys.backlash().potential(x[0]);
+        let [upper, lower] = Threshold::backlash(0, b);
+        let mut stepper = DormandPrince::new(&sys, 0.0, State::<2>::new(x0, v0), 5.0, options(1e-10))
+            .unwrap()
+            .with_event(upper)
+            .with_event(lower);
+        let mut previous = energy(stepper.state());
+        let e0 = previous.max(1e-300);
+        loop {
+            let outcome = stepper.step().unwrap();
+            let e = energy(stepper.state());
+            prop_assert!(e <= previous + 1e-9 * e0, "energy grew from {previous} to {e} at t = {}", stepper.t());
+            previous = e;
+            if outcome == StepOutcome::Finished {
+                break;
+            }
+        }
+        if c > 0.5 && b == 0.0 {
+            prop_assert!(previous < e0);
+        }
+    }
+
+    /// Constructors of the system layer reject bad input with a named error.
+    #[test]
+    fn kinematic_pinion_rejects_bad_input(angle in proptest::num::f64::ANY, speed in proptest::num::f64::ANY) {
+        let r = KinematicPinion::new(angle, speed);
+        if !angle.is_finite() {
+            prop_assert!(matches!(r, Err(Error::NotFinite { name: "initial_angle", .. })), "{:?}", r);
+        } else if !speed.is_finite() {
+            prop_assert!(matches!(r, Err(Error::NotFinite { name: "speed", .. })), "{:?}", r);
+        } else if speed <= 0.0 {
+            prop_assert!(matches!(r, Err(Error::NotPositive { name: "speed", .. })), "{:?}", r);
+        } else {
+            prop_assert!(r.is_ok());
+        }
+    }
+
+    #[test]
+    fn lever_arm_rejects_bad_mu(mu in proptest::num::f64::ANY) {
+        let pair = presets::chapter3_geometry().unwrap();
+        let r = LeverArm::derived(&pair, mu);
+        if !mu.is_finite() {
+            prop_assert!(matches!(r, Err(Error::NotFinite { name: "mu", .. })), "{:?}", r);
+        } else if mu < 0.0 {
+            prop_assert!(matches!(r, Err(Error::Negative { name: "mu", .. })), "{:?}", r);
+        } else {
+            prop_assert!(r.is_ok());
+        }
+    }
+}
+
+#[test]
+fn ref1_preset_matches_the_reference_table() {
+    let sys = presets::ref1().unwrap();
+    // inside the gap at t = 0: only the load, f0 + f1
+    let mut dx = State::<2>::zeros();
+    sys.drift_into(0.0, &State::<2>::new(1e-5, 0.5), &mut dx);
+    assert_eq!(dx[0], 0.5);
+    assert_relative_eq!(dx[1], 3.2e4 - 2.0e3 * 0.5, max_relative = 1e-15);
+    // in contact during the single-tooth part of the mesh period
+    let t = 0.7 * 4.0e-4;
+    sys.drift_into(t, &State::<2>::new(1.5e-4, 0.0), &mut dx);
+    let expected = 3.0e4 + 2.0e3 * (100.0 * t).cos() - 4.5e8 * (1.5e-4 - 5.0e-5);
+    assert_relative_eq!(dx[1], expected, max_relative = 1e-12);
+    assert_eq!(sys.noise_kind(), NoiseKind::Additive);
+    let mut b = SMatrix::<f64, 2, 1>::zeros();
+    sys.diffusion(0.0, &sys.coeffs(0.0), &State::<2>::zeros(), &mut b);
+    assert_eq!(b[1], 1.0e3f64.sqrt());
+    // switches: 0.6 Tm and Tm
+    let switches: Vec<f64> = sys.discontinuities(0.0, 1.0e-3).collect();
+    let expected = [2.4e-4, 4.0e-4, 6.4e-4, 8.0e-4];
+    assert_eq!(switches.len(), expected.len(), "{switches:?}");
+    for (s, e) in switches.iter().zip(expected) {
+        assert_relative_eq!(*s, e, max_relative = 1e-12);
+    }
+}
+
+#[test]
+fn friction_pair_drift_is_equation_2_15() {
+    let mu = 0.04;
+    let sys = presets::chapter2(mu).unwrap();
+    let pair = presets::chapter2_geometry().unwrap();
+    let q = pair.friction_factors();
+    let phi_n = pair.mesh_angle();
+    let b = pair.inputs().backlash;
+    for &(t, delta, delta_dot) in &[
+        (1.0e-3, 6.0e-5, 0.01),
+        (2.2e-3, -7.0e-5, -0.2),
+        (0.31, 1.0e-4, 0.3),
+    ] {
+        let theta = presets::PINION_SPEED * t;
+        let roll = theta.rem_euclid(phi_n);
+        let big_q = q.q3 + mu * (q.q1 + roll * q.q2);
+        let k = if roll < 0.6 * phi_n { 1.6e8 } else { 0.9e8 };
+        let g = if delta > b {
+            delta - b
+        } else if delta < -b {
+            delta + b
+        } else {
+            0.0
+        };
+        let load = 2.0e4 + 5.0e3 * (100.0 * t).cos();
+        let expected = load - big_q * presets::CH2_CONTACT_DAMPING * g * delta_dot - big_q * k * g;
+        let mut dx = State::<2>::zeros();
+        sys.drift_into(t, &State::<2>::new(delta, delta_dot), &mut dx);
+        assert_relative_eq!(dx[1], expected, max_relative = 1e-12);
+        let mut obs = [0.0; 3];
+        sys.observe(t, &State::<2>::new(delta, delta_dot), &mut obs);
+        assert_relative_eq!(
+            obs[2],
+            k * g + presets::CH2_CONTACT_DAMPING * g * delta_dot,
+            max_relative = 1e-12
+        );
+    }
+    // the friction factor jumps at each mesh-cycle end, where the stiffness also switches
+    let period = phi_n / presets::PINION_SPEED;
+    let jumps: Vec<f64> = sys.discontinuities(0.0, 2.0 * period - 1e-9).collect();
+    let expected = [0.6 * period, period, 1.6 * period];
+    assert_eq!(jumps.len(), 3, "{jumps:?}");
+    for (j, e) in jumps.iter().zip(expected) {
+        assert_relative_eq!(*j, e, max_relative = 1e-12);
+    }
+}
+
+/// The relative coordinate of the two-degree-of-freedom form obeys Eq. 2.3: with μ = 0 it
+/// is exactly the reduced model of Eq. 2.15; with μ > 0 the two differ only by the
+/// small-angle form of `q1` (Eq. 2.12 uses `α0` where the derivation gives `sin α0`).
+#[test]
+fn two_dof_form_reduces_to_equation_2_15() {
+    let pair = presets::chapter2_geometry().unwrap();
+    let (rb1, rb2) = (pair.base_radius_pinion(), pair.base_radius_gear());
+    let (j1, j2) = (pair.inertia_pinion(), pair.inertia_gear());
+    for &mu in &[0.0, 0.04] {
+        let reduced = presets::chapter2(mu).unwrap();
+        let full = presets::chapter2_two_dof(mu).unwrap();
+        for &(t, delta, delta_dot) in &[(1.0e-3, 6.0e-5, 0.01), (2.2e-3, -7.0e-5, -0.2)] {
+            // a 2-DOF state with the kinematic pinion angle and the given relative motion
+            let theta1 = presets::PINION_SPEED * t;
+            let theta2 = (rb1 * theta1 - delta) / rb2;
+            let omega2 = (rb1 * presets::PINION_SPEED - delta_dot) / rb2;
+            let x4 = State::<4>::new(theta1, presets::PINION_SPEED, theta2, omega2);
+            let mut d4 = State::<4>::zeros();
+            full.drift_into(t, &x4, &mut d4);
+            let delta_ddot_full = rb1 * d4[1] - rb2 * d4[3];
+            let mut d2 = State::<2>::zeros();
+            reduced.drift_into(t, &State::<2>::new(delta, delta_dot), &mut d2);
+            let mut obs = [0.0; 3];
+            full.observe(t, &x4, &mut obs);
+            assert_relative_eq!(obs[0], delta, max_relative = 1e-9);
+            let normal = obs[2];
+            let q1_derived = (pair.inputs().pressure_angle + pair.half_tooth_angle())
+                * pair.friction_factors().q2
+                + pair.line_of_action() * rb2 / j2;
+            let q1_printed = pair.friction_factors().q1;
+            let expected = d2[1] - mu * normal * (q1_derived - q1_printed);
+            assert_relative_eq!(
+                delta_ddot_full,
+                expected,
+                max_relative = 1e-9,
+                epsilon = 1e-6
+            );
+            let _ = j1;
+        }
+    }
+}
+
+#[test]
+fn speed_driven_pair_drift_is_equation_3_11() {
+    let sys = presets::chapter3(1.0).unwrap();
+    let x0 = sys.rest_state();
+    let mut obs = [0.0; 4];
+    sys.observe(0.0, &x0, &mut obs);
+    assert_eq!(obs[0], 0.0);
+    assert!(obs[1].abs() < 1e-12);
+    let i = *sys.geometry().inputs();
+    let l = sys.lever().value();
+    for &(t, dth, dom) in &[(0.013, 1.4e-3, 0.2), (0.05, -3.0e-3, -0.1)] {
+        let m = sys.speed().motion(t);
+        let x = State::<2>::new(
+            i.base_radius_pinion * m.angle / i.base_radius_gear + dth,
+            m.speed * i.base_radius_pinion / i.base_radius_gear + dom,
+        );
+        let delta = i.base_radius_pinion * m.angle - i.base_radius_gear * x[0];
+        let delta_dot = i.base_radius_pinion * m.speed - i.base_radius_gear * x[1];
+        let k = sys.coeffs(t).stiffness;
+        let b = i.backlash;
+        let g = if delta > b {
+            delta - b
+        } else if delta < -b {
+            delta + b
+        } else {
+            0.0
+        };
+        let load = 500.0 + 50.0 * (100.0 * t).cos();
+        let expected = (i.inertia_pinion * m.acceleration
+            + load
+            + (k * g + presets::CH3_DAMPING * delta_dot) * l)
+            / i.inertia_gear;
+        let mut dx = State::<2>::zeros();
+        sys.drift_into(t, &x, &mut dx);
+        assert_relative_eq!(dx[1], expected, max_relative = 1e-12);
+    }
+    // the stiffness switches at the reported times: constant between them, jumps across
+    let stiffness = presets::chapter3_stiffness().unwrap();
+    let switches: Vec<f64> = sys.discontinuities(0.0, 0.01).collect();
+    assert!(switches.len() > 50, "{}", switches.len());
+    for s in switches {
+        let before = stiffness.stiffness(sys.speed().angle(s * (1.0 - 1e-9)));
+        let after = stiffness.stiffness(sys.speed().angle(s * (1.0 + 1e-9)));
+        assert_ne!(before, after, "no switch at {s}");
+    }
+}
+
+#[test]
+fn general_pair_with_friction_coefficients_is_equation_4_45() {
+    let sys = presets::chapter4().unwrap();
+    let pair = presets::chapter2_geometry().unwrap();
+    let q = pair.friction_factors();
+    let t = 3.3e-3;
+    let roll = (presets::PINION_SPEED * t).rem_euclid(pair.mesh_angle());
+    let l = q.q3 + presets::CH4_MU * (q.q2 * roll + q.q1);
+    let k = if roll < 0.6 * pair.mesh_angle() {
+        1.6e8
+    } else {
+        0.9e8
+    };
+    let (x, v) = (9.0e-5, -0.3);
+    let expected =
+        2.0e4 + 2.0e3 * (100.0 * t).cos() - presets::CH4_DAMPING * l * v - k * l * (x - 5.0e-5);
+    let mut dx = State::<2>::zeros();
+    sys.drift_into(t, &State::<2>::new(x, v), &mut dx);
+    assert_relative_eq!(dx[1], expected, max_relative = 1e-12);
+}
+
+/// Without backlash, with constant stiffness and a constant load, the Wen–Yang pair
+/// settles at `x = f0 / k`; RK4 reaches it to rounding.
+#[test]
+fn linear_pair_settles_at_the_static_deflection() {
+    let sys = WenYang::new(
+        SquareWave::new(4.0e4, 4.0e4, 1.0, 0.5).unwrap(),
+        ViscousDamping::new(50.0).unwrap(),
+        Backlash::new(0.0).unwrap(),
+        FourierSeries::cosine(10.0, &[Harmonic::new(0.0, 1.0, 0.0).unwrap()]).unwrap(),
+    );
+    let grid = [0.0, 2.0];
+    let x = Rk4::new(1e-4)
+        .unwrap()
+        .solve_to_grid(&sys, State::<2>::zeros(), &grid)
+        .unwrap();
+    assert_relative_eq!(x[1][0], 10.0 / 4.0e4, max_relative = 1e-12);
+}
