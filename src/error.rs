@@ -94,6 +94,12 @@ pub enum Error {
         /// The horizon (length of the interval).
         horizon: f64,
     },
+    /// Parts that cannot be combined as asked.
+    #[error("invalid composition: {reason}")]
+    InvalidComposition {
+        /// What is wrong.
+        reason: &'static str,
+    },
     /// The state became NaN or infinite during integration.
     #[error("state became non-finite at t = {time}")]
     NonFiniteState {

@@ -4,11 +4,19 @@
 //! noise given by its intensity, and the engine driving speed of Chapter 3 with its
 //! exact angle and acceleration (Eqs. 3.12–3.14, 3.24–3.26).
 
+mod diffusion;
+mod drive;
 mod fourier;
+mod random;
+mod sampled;
 mod speed;
 mod white_noise;
 
+pub use diffusion::DiffusionLoad;
+pub use drive::{LiteralStochasticSpeed, PinionDrive};
 pub use fourier::{Constant, FourierForm, FourierSeries, Harmonic};
+pub use random::{ParameterLaw, RandomParameter};
+pub use sampled::{Hold, SampledNoise, Sum};
 pub use speed::{DrivingSpeed, PinionMotion};
 pub use white_noise::WhiteNoise;
 

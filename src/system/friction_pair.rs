@@ -175,3 +175,17 @@ impl<K: MeshStiffness, F: Signal> StochasticSystem<2, 1> for FrictionPair<K, F> 
         out[1] = self.noise.diffusion();
     }
 }
+
+impl<K: MeshStiffness, F: Signal> super::LoadInput for FrictionPair<K, F> {
+    fn load_gain(&self) -> f64 {
+        1.0
+    }
+}
+
+impl<K: MeshStiffness, F: Signal> super::MeshForces for FrictionPair<K, F> {
+    #[inline]
+    fn mesh_forces(&self, _t: f64, c: &FrictionPairCoeffs, x: &State<2>) -> (f64, f64) {
+        let g = self.backlash.g(x[0]);
+        (c.q * self.damping.force(g, x[1]), c.q * c.stiffness * g)
+    }
+}

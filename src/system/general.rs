@@ -226,3 +226,21 @@ impl<K: MeshStiffness> Coefficients for FrictionCoefficients<K> {
         earliest(self.pinion.next_switch_time(&self.stiffness, t), friction)
     }
 }
+
+impl<C: Coefficients, F: Signal> super::LoadInput for GeneralPair<C, F> {
+    fn load_gain(&self) -> f64 {
+        1.0
+    }
+}
+
+impl<C: Coefficients, F: Signal> super::MeshForces for GeneralPair<C, F> {
+    #[inline]
+    fn mesh_forces(&self, _t: f64, c: &Self::Coeffs, x: &State<2>) -> (f64, f64) {
+        let k = &self.coefficients;
+        let cc = &c.coefficients;
+        (
+            k.damping(cc, x[0], x[1]) * x[1],
+            k.restoring(cc, x[0], x[1]),
+        )
+    }
+}

@@ -21,19 +21,27 @@
 
 use nalgebra::{SMatrix, SVector};
 
+mod diffusion_loaded;
+mod family;
 mod friction_pair;
 mod general;
+mod parametric;
 mod pinion;
 mod speed_driven;
+mod stochastic_speed;
 mod two_dof;
 mod wen_yang;
 
+pub use diffusion_loaded::{DiffusionLoaded, LoadInput};
+pub use family::{Family, SystemFamily};
 pub use friction_pair::{FrictionPair, FrictionPairCoeffs};
 pub use general::{
     Coefficients, FrictionCoefficients, FrictionTimeCoeffs, GeneralCoeffs, GeneralPair,
 };
+pub use parametric::{MeshForces, ParametricNoise};
 pub use pinion::KinematicPinion;
 pub use speed_driven::{LeverArm, LeverForm, SpeedDrivenCoeffs, SpeedDrivenPair};
+pub use stochastic_speed::{StochasticSpeedCoeffs, StochasticSpeedPair};
 pub use two_dof::{TwoDofCoeffs, TwoDofFrictionPair};
 pub use wen_yang::{WenYang, WenYangCoeffs};
 

@@ -1,7 +1,7 @@
 use nalgebra::SMatrix;
 
 use crate::error::{check, Result};
-use crate::excitation::{DrivingSpeed, PinionMotion, Signal, WhiteNoise};
+use crate::excitation::{DrivingSpeed, PinionDrive, PinionMotion, Signal, WhiteNoise};
 use crate::mesh::{Backlash, LumpedPair, MeshStiffness, ViscousDamping};
 
 use super::pinion::{earliest, next_after};
@@ -74,14 +74,14 @@ impl LeverArm {
 /// intensity `r2` on it, and the lever arm `L` of [`LeverArm`]. State `(θg, θ̇g)`.
 /// Observables: δ, δ̇, the mesh force `K g(δ) + c δ̇` (N) and `θ̇g`.
 #[derive(Debug, Clone, PartialEq)]
-pub struct SpeedDrivenPair<K, F> {
+pub struct SpeedDrivenPair<K, F, D = DrivingSpeed> {
     geometry: LumpedPair,
     stiffness: K,
     damping: ViscousDamping,
     backlash: Backlash,
     lever: LeverArm,
     load: F,
-    speed: DrivingSpeed,
+    speed: D,
     noise: WhiteNoise,
 }
 
@@ -96,7 +96,7 @@ pub struct SpeedDrivenCoeffs {
     pub load: f64,
 }
 
-impl<K: MeshStiffness, F: Signal> SpeedDrivenPair<K, F> {
+impl<K: MeshStiffness, F: Signal, D: PinionDrive> SpeedDrivenPair<K, F, D> {
     /// A pair from validated parts; `stiffness` is indexed by the pinion angle.
     pub fn new(
         geometry: LumpedPair,
@@ -105,7 +105,7 @@ impl<K: MeshStiffness, F: Signal> SpeedDrivenPair<K, F> {
         backlash: Backlash,
         lever: LeverArm,
         load: F,
-        speed: DrivingSpeed,
+        speed: D,
     ) -> Self {
         Self {
             geometry,
@@ -122,16 +122,41 @@ impl<K: MeshStiffness, F: Signal> SpeedDrivenPair<K, F> {
     pub fn with_noise(self, noise: WhiteNoise) -> Self {
         Self { noise, ..self }
     }
-    /// Replace the driving speed.
-    pub fn with_speed(self, speed: DrivingSpeed) -> Self {
-        Self { speed, ..self }
+    /// Replace the pinion drive (e.g. by a [`crate::excitation::LiteralStochasticSpeed`]).
+    pub fn with_drive<E: PinionDrive>(self, speed: E) -> SpeedDrivenPair<K, F, E> {
+        SpeedDrivenPair {
+            geometry: self.geometry,
+            stiffness: self.stiffness,
+            damping: self.damping,
+            backlash: self.backlash,
+            lever: self.lever,
+            load: self.load,
+            speed,
+            noise: self.noise,
+        }
+    }
+    /// The mesh stiffness.
+    pub fn stiffness(&self) -> &K {
+        &self.stiffness
+    }
+    /// The damping.
+    pub fn damping(&self) -> ViscousDamping {
+        self.damping
+    }
+    /// The backlash.
+    pub fn backlash(&self) -> Backlash {
+        self.backlash
+    }
+    /// The deterministic load.
+    pub fn load(&self) -> &F {
+        &self.load
     }
     /// The geometry.
     pub fn geometry(&self) -> &LumpedPair {
         &self.geometry
     }
-    /// The driving speed.
-    pub fn speed(&self) -> &DrivingSpeed {
+    /// The pinion drive.
+    pub fn speed(&self) -> &D {
         &self.speed
     }
     /// The lever arm.
@@ -160,7 +185,7 @@ impl<K: MeshStiffness, F: Signal> SpeedDrivenPair<K, F> {
     }
 }
 
-impl<K: MeshStiffness, F: Signal> System<2> for SpeedDrivenPair<K, F> {
+impl<K: MeshStiffness, F: Signal, D: PinionDrive> System<2> for SpeedDrivenPair<K, F, D> {
     type Coeffs = SpeedDrivenCoeffs;
     const OBSERVABLES: &'static [&'static str] =
         &["delta", "delta_dot", "contact_force", "theta_g_dot"];
@@ -191,7 +216,10 @@ impl<K: MeshStiffness, F: Signal> System<2> for SpeedDrivenPair<K, F> {
             .next_switch(self.speed.angle(t))
             .and_then(|s| self.speed.time_at_angle(t, s))
             .map(|ts| next_after(t, ts));
-        earliest(switch, self.load.next_discontinuity(t))
+        earliest(
+            earliest(switch, self.load.next_discontinuity(t)),
+            self.speed.next_discontinuity(t),
+        )
     }
 
     fn observe(&self, t: f64, x: &State<2>, out: &mut [f64]) {
@@ -204,7 +232,9 @@ impl<K: MeshStiffness, F: Signal> System<2> for SpeedDrivenPair<K, F> {
     }
 }
 
-impl<K: MeshStiffness, F: Signal> StochasticSystem<2, 1> for SpeedDrivenPair<K, F> {
+impl<K: MeshStiffness, F: Signal, D: PinionDrive> StochasticSystem<2, 1>
+    for SpeedDrivenPair<K, F, D>
+{
     fn noise_kind(&self) -> NoiseKind {
         if self.noise.intensity() > 0.0 {
             NoiseKind::Additive
@@ -223,5 +253,24 @@ impl<K: MeshStiffness, F: Signal> StochasticSystem<2, 1> for SpeedDrivenPair<K, 
     ) {
         out[0] = 0.0;
         out[1] = self.noise.diffusion() / self.geometry.inputs().inertia_gear;
+    }
+}
+
+impl<K: MeshStiffness, F: Signal, D: PinionDrive> super::LoadInput for SpeedDrivenPair<K, F, D> {
+    fn load_gain(&self) -> f64 {
+        1.0 / self.geometry.inputs().inertia_gear
+    }
+}
+
+impl<K: MeshStiffness, F: Signal, D: PinionDrive> super::MeshForces for SpeedDrivenPair<K, F, D> {
+    #[inline]
+    fn mesh_forces(&self, _t: f64, c: &SpeedDrivenCoeffs, x: &State<2>) -> (f64, f64) {
+        // θ̈g gains +(K g + c δ̇) L / I_g: the terms "subtracted" are their negatives.
+        let (delta, delta_dot) = self.relative(&c.pinion, x);
+        let scale = self.lever.value() / self.geometry.inputs().inertia_gear;
+        (
+            -scale * self.damping.force(delta_dot),
+            -scale * c.stiffness * self.backlash.g(delta),
+        )
     }
 }

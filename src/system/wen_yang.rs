@@ -131,3 +131,19 @@ impl<K: MeshStiffness, F: Signal> StochasticSystem<2, 1> for WenYang<K, F> {
         out[1] = self.noise.diffusion();
     }
 }
+
+impl<K: MeshStiffness, F: Signal> super::LoadInput for WenYang<K, F> {
+    fn load_gain(&self) -> f64 {
+        1.0
+    }
+}
+
+impl<K: MeshStiffness, F: Signal> super::MeshForces for WenYang<K, F> {
+    #[inline]
+    fn mesh_forces(&self, _t: f64, c: &WenYangCoeffs, x: &State<2>) -> (f64, f64) {
+        (
+            self.damping.force(x[1]),
+            c.stiffness * self.backlash.g(x[0]),
+        )
+    }
+}

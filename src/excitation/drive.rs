@@ -1,0 +1,166 @@
+use rand::Rng;
+use rand_distr::{Distribution, StandardNormal};
+
+use crate::error::{check, Error, Result};
+
+use super::{DrivingSpeed, PinionMotion, WhiteNoise};
+
+/// A prescribed pinion motion: what Chapter 3's speed-driven pair needs from its input.
+pub trait PinionDrive: core::fmt::Debug {
+    /// Angle, speed and acceleration at `t`.
+    fn motion(&self, t: f64) -> PinionMotion;
+    /// The angle at `t`.
+    #[inline]
+    fn angle(&self, t: f64) -> f64 {
+        self.motion(t).angle
+    }
+    /// The first time strictly after `t` at which the angle reaches `angle`, if the motion
+    /// is known to get there.
+    fn time_at_angle(&self, t: f64, angle: f64) -> Option<f64>;
+    /// The first time strictly after `t` at which the motion jumps.
+    #[inline]
+    fn next_discontinuity(&self, t: f64) -> Option<f64> {
+        let _ = t;
+        None
+    }
+}
+
+impl PinionDrive for DrivingSpeed {
+    #[inline]
+    fn motion(&self, t: f64) -> PinionMotion {
+        DrivingSpeed::motion(self, t)
+    }
+    #[inline]
+    fn angle(&self, t: f64) -> f64 {
+        DrivingSpeed::angle(self, t)
+    }
+    fn time_at_angle(&self, t: f64, angle: f64) -> Option<f64> {
+        DrivingSpeed::time_at_angle(self, t, angle)
+    }
+}
+
+/// The stochastic driving speed of Eq. 3.17 in the literal discretisation of
+/// Eqs. 3.21–3.22, for reproducing the thesis: on a step grid `t_i = i Δt`,
+///
+/// - `θ̇p = λ1 s(t) + ξ1(t_i)` with `ξ1(t_i) ~ N(0, r1)` independent per step,
+/// - `θp = λ1 ∫₀ᵗ s + √r1 t` (Eq. 3.21 adds `√r1 Δt` per step, which is not a Wiener
+///   increment),
+/// - `θ̈p = λ1 ṡ(t) + (ξ1(t_i) − ξ1(t_{i−1}))/Δt` (Eq. 3.22, with `ξ1(t_{−1}) = 0`).
+///
+/// The finite difference has variance `2 r1 / Δt²`, which grows without bound as the step
+/// shrinks: the form depends on its step and has no continuous-time limit. The consistent
+/// formulation is [`crate::system::StochasticSpeedPair`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct LiteralStochasticSpeed {
+    base: DrivingSpeed,
+    noise: WhiteNoise,
+    step: f64,
+    xi: Vec<f64>,
+}
+
+impl LiteralStochasticSpeed {
+    /// A realisation on `[0, duration]` with step `Δt`, drawing one standard normal per
+    /// step from `rng`, in time order.
+    pub fn generate<R: Rng + ?Sized>(
+        base: DrivingSpeed,
+        noise: WhiteNoise,
+        step: f64,
+        duration: f64,
+        rng: &mut R,
+    ) -> Result<Self> {
+        check::positive("step", step)?;
+        check::positive("duration", duration)?;
+        if step > duration {
+            return Err(Error::StepLargerThanHorizon {
+                step,
+                horizon: duration,
+            });
+        }
+        let count = (duration / step).ceil();
+        if !(count < 1.0e9) {
+            return Err(Error::OutOfRange {
+                name: "duration / step",
+                value: count,
+                range: "[1, 1e9) steps",
+            });
+        }
+        let s = noise.diffusion();
+        let xi = (0..=count as usize)
+            .map(|_| {
+                let z: f64 = StandardNormal.sample(rng);
+                s * z
+            })
+            .collect();
+        Ok(Self {
+            base,
+            noise,
+            step,
+            xi,
+        })
+    }
+    /// The step `Δt`.
+    pub fn step(&self) -> f64 {
+        self.step
+    }
+    /// The per-step samples `ξ1(t_i)`.
+    pub fn samples(&self) -> &[f64] {
+        &self.xi
+    }
+    #[inline]
+    fn index(&self, t: f64) -> usize {
+        let u = (t / self.step).floor();
+        if u >= 0.0 {
+            (u as usize).min(self.xi.len() - 1)
+        } else {
+            0
+        }
+    }
+}
+
+impl PinionDrive for LiteralStochasticSpeed {
+    fn motion(&self, t: f64) -> PinionMotion {
+        let m = self.base.motion(t);
+        let i = self.index(t);
+        let previous = if i == 0 { 0.0 } else { self.xi[i - 1] };
+        PinionMotion {
+            angle: m.angle + self.noise.diffusion() * t,
+            speed: m.speed + self.xi[i],
+            acceleration: m.acceleration + (self.xi[i] - previous) / self.step,
+        }
+    }
+    fn angle(&self, t: f64) -> f64 {
+        self.base.angle(t) + self.noise.diffusion() * t
+    }
+    fn time_at_angle(&self, t: f64, angle: f64) -> Option<f64> {
+        // θp(t) = base + √r1 t is increasing when the base speed is positive.
+        let min_speed = self.base.min_speed() + self.noise.diffusion();
+        if !(min_speed > 0.0) || !(angle > self.angle(t)) {
+            return None;
+        }
+        let (mut lo, mut hi) = (t, t + (angle - self.angle(t)) / min_speed);
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if mid <= lo || mid >= hi {
+                break;
+            }
+            if self.angle(mid) < angle {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        Some(hi)
+    }
+    fn next_discontinuity(&self, t: f64) -> Option<f64> {
+        let k = (t / self.step).floor() + 1.0;
+        let last = (self.xi.len() - 1) as f64;
+        if !(k <= last) {
+            return None;
+        }
+        let mut next = k.max(0.0) * self.step;
+        if next <= t {
+            next = (k.max(0.0) + 1.0) * self.step;
+        }
+        Some(next)
+    }
+}

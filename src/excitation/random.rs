@@ -1,0 +1,180 @@
+use rand::Rng;
+use rand_distr::{Distribution, StandardNormal};
+
+use crate::error::{check, Error, Result};
+
+/// The distribution of a parameter drawn once per path: the "statistical model" of an
+/// internal factor (friction coefficient, damping, stiffness level, backlash; Sections
+/// 1.1.5 and 1.2.2).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub enum ParameterLaw {
+    /// Always the same value.
+    Fixed(f64),
+    /// Uniform on `[low, high)`.
+    Uniform {
+        /// Lower bound.
+        low: f64,
+        /// Upper bound.
+        high: f64,
+    },
+    /// Normal `N(mean, std²)` truncated to `[low, high]` by rejection (the physical range).
+    TruncatedNormal {
+        /// Mean of the untruncated normal.
+        mean: f64,
+        /// Standard deviation of the untruncated normal.
+        std: f64,
+        /// Lower bound.
+        low: f64,
+        /// Upper bound.
+        high: f64,
+    },
+    /// Log-normal with the given mean and coefficient of variation (always positive).
+    LogNormal {
+        /// Mean.
+        mean: f64,
+        /// Coefficient of variation `std / mean`.
+        cv: f64,
+    },
+}
+
+/// A random parameter: a validated [`ParameterLaw`] that draws from an injected RNG.
+///
+/// ```
+/// use geardyn::excitation::RandomParameter;
+/// use rand::SeedableRng;
+/// let mu = RandomParameter::uniform(0.02, 0.08)?;
+/// let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+/// let x = mu.sample(&mut rng);
+/// assert!((0.02..0.08).contains(&x));
+/// assert_eq!(mu.mean(), 0.05);
+/// # Ok::<(), geardyn::Error>(())
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RandomParameter {
+    law: ParameterLaw,
+}
+
+impl RandomParameter {
+    /// A fixed value (finite).
+    pub fn fixed(value: f64) -> Result<Self> {
+        check::finite("value", value)?;
+        Ok(Self {
+            law: ParameterLaw::Fixed(value),
+        })
+    }
+    /// Uniform on `[low, high)`, `low < high`, both finite.
+    pub fn uniform(low: f64, high: f64) -> Result<Self> {
+        check::interval(low, high)?;
+        Ok(Self {
+            law: ParameterLaw::Uniform { low, high },
+        })
+    }
+    /// `N(mean, std²)` truncated to `[low, high]`; `std > 0`; the interval must hold at
+    /// least 1e-6 of the normal's mass (so rejection terminates quickly).
+    pub fn truncated_normal(mean: f64, std: f64, low: f64, high: f64) -> Result<Self> {
+        check::finite("mean", mean)?;
+        check::positive("std", std)?;
+        check::interval(low, high)?;
+        let mass = normal_cdf((high - mean) / std) - normal_cdf((low - mean) / std);
+        if !(mass >= 1e-6) {
+            return Err(Error::OutOfRange {
+                name: "truncation mass",
+                value: mass,
+                range: "[1e-6, 1]",
+            });
+        }
+        Ok(Self {
+            law: ParameterLaw::TruncatedNormal {
+                mean,
+                std,
+                low,
+                high,
+            },
+        })
+    }
+    /// Log-normal with mean `> 0` and coefficient of variation `cv > 0`.
+    pub fn log_normal(mean: f64, cv: f64) -> Result<Self> {
+        check::positive("mean", mean)?;
+        check::positive("cv", cv)?;
+        Ok(Self {
+            law: ParameterLaw::LogNormal { mean, cv },
+        })
+    }
+    /// The law.
+    pub fn law(&self) -> ParameterLaw {
+        self.law
+    }
+    /// The exact mean of the law.
+    pub fn mean(&self) -> f64 {
+        match self.law {
+            ParameterLaw::Fixed(v) => v,
+            ParameterLaw::Uniform { low, high } => 0.5 * (low + high),
+            ParameterLaw::TruncatedNormal {
+                mean,
+                std,
+                low,
+                high,
+            } => {
+                let (a, b) = ((low - mean) / std, (high - mean) / std);
+                let z = normal_cdf(b) - normal_cdf(a);
+                mean + std * (normal_pdf(a) - normal_pdf(b)) / z
+            }
+            ParameterLaw::LogNormal { mean, .. } => mean,
+        }
+    }
+    /// Draw a value. Uniform: one `f64` from `rng`; normal laws: standard normals until one
+    /// falls in range (truncated) or exactly one (log-normal); fixed: nothing.
+    pub fn sample<R: Rng + ?Sized>(&self, rng: &mut R) -> f64 {
+        match self.law {
+            ParameterLaw::Fixed(v) => v,
+            ParameterLaw::Uniform { low, high } => {
+                let u: f64 = rand::RngExt::random(rng);
+                low + (high - low) * u
+            }
+            ParameterLaw::TruncatedNormal {
+                mean,
+                std,
+                low,
+                high,
+            } => loop {
+                let z: f64 = StandardNormal.sample(rng);
+                let x = mean + std * z;
+                if (low..=high).contains(&x) {
+                    break x;
+                }
+            },
+            ParameterLaw::LogNormal { mean, cv } => {
+                let s2 = (1.0 + cv * cv).ln();
+                let m = mean.ln() - 0.5 * s2;
+                let z: f64 = StandardNormal.sample(rng);
+                (m + s2.sqrt() * z).exp()
+            }
+        }
+    }
+}
+
+fn normal_pdf(x: f64) -> f64 {
+    (-0.5 * x * x).exp() / (2.0 * core::f64::consts::PI).sqrt()
+}
+
+/// Standard normal CDF via the complementary error function (Numerical Recipes `erfcc`,
+/// relative error below 1.2e-7).
+fn normal_cdf(x: f64) -> f64 {
+    let z = (x / core::f64::consts::SQRT_2).abs();
+    let t = 1.0 / (1.0 + 0.5 * z);
+    let poly = -z * z - 1.26551223
+        + t * (1.00002368
+            + t * (0.37409196
+                + t * (0.09678418
+                    + t * (-0.18628806
+                        + t * (0.27886807
+                            + t * (-1.13520398
+                                + t * (1.48851587 + t * (-0.82215223 + t * 0.17087277))))))));
+    let erfc = t * poly.exp();
+    if x >= 0.0 {
+        1.0 - 0.5 * erfc
+    } else {
+        0.5 * erfc
+    }
+}
