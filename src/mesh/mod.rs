@@ -26,3 +26,25 @@ pub trait MeshStiffness: core::fmt::Debug {
     /// table) jumps; `None` for a smooth stiffness.
     fn next_switch(&self, s: f64) -> Option<f64>;
 }
+
+/// The first point of the lattice `offset + n · period` (`n` an integer) strictly after
+/// `x`, in O(1) with floor arithmetic. Guarded against rounding: for finite `x` the result
+/// is always `> x` (at worst the next float after `x`, when the lattice spacing is below
+/// the float spacing at `x`). `None` for a non-finite `x`.
+#[inline]
+pub(crate) fn next_on_lattice(x: f64, period: f64, offset: f64) -> Option<f64> {
+    if !x.is_finite() {
+        return None;
+    }
+    let n = ((x - offset) / period).floor();
+    if n.is_finite() {
+        // the exact answer is offset + (n + 1) period; rounding in n may shift it by one
+        for k in [-1.0, 0.0, 1.0, 2.0, 3.0] {
+            let c = offset + (n + k) * period;
+            if c > x {
+                return Some(c);
+            }
+        }
+    }
+    Some(x.next_up())
+}
