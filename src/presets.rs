@@ -144,7 +144,7 @@ pub fn chapter2_load() -> Result<FourierSeries> {
 /// The load noise of Table 2.2 as white noise: `r = s² h` with `s = 5×10³` and the hold
 /// time [`NOISE_HOLD_TIME`].
 pub fn chapter2_noise() -> Result<WhiteNoise> {
-    WhiteNoise::from_intensity(CH2_NOISE_STD * CH2_NOISE_STD * NOISE_HOLD_TIME)
+    WhiteNoise::from_held_std(CH2_NOISE_STD, NOISE_HOLD_TIME)
 }
 
 /// Chapter 2's friction model (Eq. 2.15) with Table 2.1, friction coefficient μ and the

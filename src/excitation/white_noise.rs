@@ -34,6 +34,51 @@ impl WhiteNoise {
             intensity: check::non_negative("intensity", intensity)?,
         })
     }
+    /// White noise equivalent to a signal held over `hold > 0` seconds with per-sample
+    /// standard deviation `std >= 0` (Table 2.2): `r = s² h`.
+    ///
+    /// ```
+    /// use geardyn::excitation::WhiteNoise;
+    /// let xi = WhiteNoise::from_held_std(5.0e3, 1.0e-4)?;
+    /// assert!((xi.intensity() - 2.5e3).abs() < 1e-9);
+    /// # Ok::<(), geardyn::Error>(())
+    /// ```
+    pub fn from_held_std(std: f64, hold: f64) -> Result<Self> {
+        check::non_negative("std", std)?;
+        check::positive("hold", hold)?;
+        Self::finite_intensity("std² · hold", std * std * hold)
+    }
+    /// White noise of two-sided power spectral density `S0 >= 0` per rad/s
+    /// (`R(τ) = ∫ S(ω) e^{iωτ} dω` over all ω): `r = 2π S0`.
+    pub fn from_two_sided_psd(s0: f64) -> Result<Self> {
+        check::non_negative("s0", s0)?;
+        Self::finite_intensity("2π · s0", 2.0 * core::f64::consts::PI * s0)
+    }
+    /// White noise given by `G0 = 2π S0` (the height of the delta in the autocovariance,
+    /// Eq. 4.23–4.24): `r = G0`.
+    pub fn from_g0(g0: f64) -> Result<Self> {
+        check::non_negative("g0", g0)?;
+        Ok(Self { intensity: g0 })
+    }
+    /// White noise of one-sided power spectral density `G >= 0` per Hz (f ≥ 0): `r = G/2`.
+    pub fn from_one_sided_psd_hz(g: f64) -> Result<Self> {
+        check::non_negative("g", g)?;
+        Ok(Self { intensity: 0.5 * g })
+    }
+    /// White noise that is `σ dW` in an SDE, `σ >= 0`: `r = σ²`.
+    pub fn from_diffusion(sigma: f64) -> Result<Self> {
+        check::non_negative("sigma", sigma)?;
+        Self::finite_intensity("sigma²", sigma * sigma)
+    }
+    fn finite_intensity(name: &'static str, r: f64) -> Result<Self> {
+        Ok(Self {
+            intensity: check::finite(name, r)?,
+        })
+    }
+    /// The two-sided power spectral density `S0 = r / 2π` per rad/s.
+    pub fn two_sided_psd(&self) -> f64 {
+        self.intensity / (2.0 * core::f64::consts::PI)
+    }
     /// No noise (`r = 0`).
     pub fn none() -> Self {
         Self { intensity: 0.0 }
