@@ -100,6 +100,14 @@ pub enum Error {
         /// What is wrong.
         reason: &'static str,
     },
+    /// A path of an ensemble became NaN or infinite.
+    #[error("path {index} became non-finite at t = {time}")]
+    NonFinitePath {
+        /// Path index.
+        index: u64,
+        /// The step end at which it was first non-finite.
+        time: f64,
+    },
     /// The state became NaN or infinite during integration.
     #[error("state became non-finite at t = {time}")]
     NonFiniteState {

@@ -11,6 +11,7 @@
 //! | 1 | [`mesh`] | mesh stiffness, backlash, damping, friction, gear geometry |
 //! | 2 | [`system`] | the SDE/ODE abstraction and the thesis models built from layer-1 parts |
 //! | 3 | [`integrate`] | fixed-step RK4, adaptive Dormand–Prince 5(4) with dense output and events |
+//! | 4 | [`ensemble`] | Monte Carlo ensembles: lockstep batches, per-path RNG streams, exact streaming statistics |
 //! | – | [`presets`] | the thesis's parameter tables, with every value it leaves out chosen once |
 //!
 //! Data flows one way: parameters → validated parts → a system value → an integrator →
@@ -23,6 +24,7 @@
 #![deny(missing_docs, missing_debug_implementations)]
 #![doc(test(attr(deny(warnings))))]
 
+pub mod ensemble;
 pub mod error;
 pub mod excitation;
 pub mod integrate;

@@ -1,0 +1,242 @@
+//! Exact, order-independent summation of `f64` values.
+//!
+//! The ensemble's statistics must be bit-identical for any number of threads, any batch
+//! size and any split into shards. Floating-point addition is not associative, so every
+//! sum the statistics need is kept *exactly*, in a fixed-point superaccumulator that
+//! covers the whole `f64` range: adding the same values in any order, or merging partial
+//! sums in any grouping, gives the same digits, and every statistic is a deterministic
+//! function of those digits.
+
+/// Weight of digit 0 is `2^E0`; `E0 ≤ −1074` (the smallest subnormal) and a multiple of 32.
+const E0: i32 = -1088;
+/// Number of 32-bit digits: enough for `2^1024` plus headroom for carries.
+const DIGITS: usize = 70;
+/// Additions allowed before carries must be propagated (each adds < 2^32 to a digit;
+/// an `i64` digit holds 2^62 safely).
+const CARRY_EVERY: u32 = 1 << 29;
+
+/// An exact sum of finite `f64` values.
+///
+/// ```
+/// use geardyn::ensemble::ExactSum;
+/// let mut a = ExactSum::default();
+/// for x in [1e300, 1.0, -1e300, 1e-300] {
+///     a.add(x);
+/// }
+/// assert_eq!(a.to_f64(), 1.0 + 1e-300); // nothing was lost
+/// ```
+#[derive(Clone, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct ExactSum {
+    #[cfg_attr(feature = "serde", serde(with = "digits_serde"))]
+    digits: [i64; DIGITS],
+    pending: u32,
+}
+
+impl Default for ExactSum {
+    fn default() -> Self {
+        Self {
+            digits: [0; DIGITS],
+            pending: 0,
+        }
+    }
+}
+
+impl core::fmt::Debug for ExactSum {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.debug_struct("ExactSum")
+            .field("value", &self.to_f64())
+            .finish()
+    }
+}
+
+impl ExactSum {
+    /// Add a finite value (non-finite values are ignored; callers check finiteness).
+    #[inline]
+    pub fn add(&mut self, x: f64) {
+        if x == 0.0 || !x.is_finite() {
+            return;
+        }
+        let bits = x.to_bits();
+        let exponent = ((bits >> 52) & 0x7ff) as i32;
+        let fraction = bits & ((1u64 << 52) - 1);
+        let (mantissa, e) = if exponent == 0 {
+            (fraction, -1074)
+        } else {
+            (fraction | (1u64 << 52), exponent - 1075)
+        };
+        let shift = (e - E0) as u32;
+        let word = (shift / 32) as usize;
+        let offset = shift % 32;
+        let v = (mantissa as u128) << offset;
+        let sign: i64 = if bits >> 63 == 1 { -1 } else { 1 };
+        self.digits[word] += sign * (v as u64 & 0xffff_ffff) as i64;
+        self.digits[word + 1] += sign * ((v >> 32) as u64 & 0xffff_ffff) as i64;
+        self.digits[word + 2] += sign * ((v >> 64) as u64) as i64;
+        self.pending += 1;
+        if self.pending >= CARRY_EVERY {
+            self.normalize();
+        }
+    }
+
+    /// Add another exact sum.
+    pub fn merge(&mut self, other: &ExactSum) {
+        self.normalize();
+        let mut o = other.clone();
+        o.normalize();
+        for (a, b) in self.digits.iter_mut().zip(o.digits.iter()) {
+            *a += *b;
+        }
+        self.pending = 1;
+        self.normalize();
+    }
+
+    /// Propagate carries so that every digit but the top one lies in `[0, 2^32)`.
+    fn normalize(&mut self) {
+        let mut carry = 0i64;
+        for d in self.digits.iter_mut().take(DIGITS - 1) {
+            let v = *d + carry;
+            carry = v >> 32;
+            *d = v & 0xffff_ffff;
+        }
+        self.digits[DIGITS - 1] += carry;
+        self.pending = 0;
+    }
+
+    /// The canonical digits (carries propagated).
+    fn canonical(&self) -> [i64; DIGITS] {
+        let mut c = self.clone();
+        c.normalize();
+        c.digits
+    }
+
+    /// The sum as a double-double `(hi, lo)` with `hi + lo` within about 2⁻¹⁰⁶ relative of
+    /// the exact value; a deterministic function of the exact sum.
+    pub fn to_double_double(&self) -> (f64, f64) {
+        let mut c = self.clone();
+        c.normalize();
+        // A negative total has a negative top digit: work with its magnitude.
+        let negative = c.digits[DIGITS - 1] < 0;
+        if negative {
+            c.digits.iter_mut().for_each(|x| *x = -*x);
+            c.normalize();
+        }
+        let d = c.digits;
+        // Sum from the top down in double-double: each digit is exact in f64.
+        let (mut hi, mut lo) = (0.0f64, 0.0f64);
+        for (j, &x) in d.iter().enumerate().rev() {
+            if x == 0 {
+                continue;
+            }
+            let term = ldexp(x as f64, 32 * j as i32 + E0);
+            let (s, e) = two_sum(hi, term);
+            let (s2, e2) = fast_two_sum(s, e + lo);
+            hi = s2;
+            lo = e2;
+        }
+        if negative {
+            (-hi, -lo)
+        } else {
+            (hi, lo)
+        }
+    }
+
+    /// The sum rounded to `f64` (deterministic).
+    pub fn to_f64(&self) -> f64 {
+        let (hi, lo) = self.to_double_double();
+        hi + lo
+    }
+}
+
+/// `x · 2^e`, exact whenever the result is representable (`x` an integer below 2^53).
+fn ldexp(x: f64, e: i32) -> f64 {
+    let pow2 = |e: i32| f64::from_bits(((e + 1023) as u64) << 52);
+    if e > 1023 {
+        x * pow2(1023) * if e - 1023 > 1023 { f64::INFINITY } else { pow2(e - 1023) }
+    } else if e >= -1022 {
+        x * pow2(e)
+    } else {
+        // two steps keep the intermediate normal; the final product is a multiple of
+        // 2^-1074 and so exact
+        x * pow2(e + 128) * pow2(-128)
+    }
+}
+
+#[inline]
+pub(crate) fn two_sum(a: f64, b: f64) -> (f64, f64) {
+    let s = a + b;
+    let bb = s - a;
+    let e = (a - (s - bb)) + (b - bb);
+    (s, e)
+}
+
+#[inline]
+pub(crate) fn fast_two_sum(a: f64, b: f64) -> (f64, f64) {
+    let s = a + b;
+    (s, b - (s - a))
+}
+
+#[cfg(feature = "serde")]
+mod digits_serde {
+    use super::DIGITS;
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    pub fn serialize<S: Serializer>(d: &[i64; DIGITS], s: S) -> Result<S::Ok, S::Error> {
+        d.as_slice().serialize(s)
+    }
+    pub fn deserialize<'de, D: Deserializer<'de>>(de: D) -> Result<[i64; DIGITS], D::Error> {
+        let v = Vec::<i64>::deserialize(de)?;
+        v.try_into()
+            .map_err(|_| serde::de::Error::custom("wrong number of digits in ExactSum"))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn order_and_grouping_do_not_change_the_digits() {
+        let xs: Vec<f64> = (0..2000)
+            .map(|i| ((i as f64) * 0.7311).sin() * 10f64.powi((i % 40) - 20))
+            .collect();
+        let mut forward = ExactSum::default();
+        xs.iter().for_each(|&x| forward.add(x));
+        let mut backward = ExactSum::default();
+        xs.iter().rev().for_each(|&x| backward.add(x));
+        let mut a = ExactSum::default();
+        let mut b = ExactSum::default();
+        xs[..777].iter().for_each(|&x| a.add(x));
+        xs[777..].iter().for_each(|&x| b.add(x));
+        a.merge(&b);
+        assert_eq!(forward.canonical(), backward.canonical());
+        assert_eq!(forward.canonical(), a.canonical());
+        assert_eq!(forward.to_f64().to_bits(), a.to_f64().to_bits());
+    }
+
+    #[test]
+    fn sums_are_exact() {
+        let mut s = ExactSum::default();
+        s.add(1.0);
+        s.add(1e-30);
+        s.add(-1.0);
+        assert_eq!(s.to_f64(), 1e-30);
+        let mut t = ExactSum::default();
+        for _ in 0..10 {
+            t.add(0.1);
+        }
+        // the exact sum of ten copies of fl(0.1), correctly represented
+        let (hi, lo) = t.to_double_double();
+        assert_eq!(hi, 1.0);
+        assert!((lo - 5.551115123125783e-17).abs() < 1e-32, "{lo}");
+        let mut n = ExactSum::default();
+        n.add(-3.5);
+        n.add(1.25);
+        assert_eq!(n.to_f64(), -2.25);
+        let mut sub = ExactSum::default();
+        sub.add(f64::MIN_POSITIVE / 8.0);
+        sub.add(f64::MAX);
+        sub.add(-f64::MAX);
+        assert_eq!(sub.to_f64(), f64::MIN_POSITIVE / 8.0);
+    }
+}

@@ -1,0 +1,57 @@
+//! Monte Carlo ensembles: many paths of a stochastic system, advanced in lockstep
+//! batches, summarised by streaming statistics on an output grid.
+//!
+//! # Reproducibility contract
+//!
+//! Path `i` draws every random number from its own stream,
+//! `ChaCha8Rng::seed_from_u64(seed)` with `set_stream(i)`: first whatever the initial-state
+//! sampler draws, then, step by step, the normals of [`crate::integrate::sde::Increment::sample`].
+//! All paths share the time grid, so a path's numbers do not depend on which batch or
+//! thread runs it. Every sum the statistics keep is exact ([`ExactSum`]), so the results
+//! are bit-identical for any number of threads, any batch size and any split into shards
+//! `[0, a) + [a, n)` merged afterwards.
+//!
+//! # Example
+//!
+//! ```
+//! use geardyn::ensemble::{Ensemble, EnsembleConfig};
+//! use geardyn::integrate::sde::Sra1;
+//! use geardyn::presets;
+//! use geardyn::system::State;
+//!
+//! let ref1 = presets::ref1()?;
+//! let grid = [0.005, 0.01];
+//! let config = EnsembleConfig::new(64, 0.0, &grid, 1e-5)?.seed(7);
+//! let result = Ensemble::new(&ref1, Sra1, config).initial_state(State::<2>::zeros()).run()?;
+//! let x = result.stats().moments(0, 1); // observable 0 (δ) at grid[1]
+//! assert_eq!(x.count(), 64);
+//! assert!(x.mean() > 5.0e-5); // the load has closed the gap
+//! # Ok::<(), geardyn::Error>(())
+//! ```
+
+mod exact;
+mod runner;
+mod stats;
+
+pub use exact::ExactSum;
+pub use runner::{
+    Ensemble, EnsembleConfig, EnsembleResult, NonFinitePolicy, SavePaths, SavedPath,
+};
+pub use stats::{EnsembleStats, Histogram, Histogram2d, Moments};
+
+/// The RNG of path `index` under master seed `seed`: ChaCha8 seeded from `seed`, on stream
+/// `index`.
+///
+/// ```
+/// use geardyn::ensemble::path_rng;
+/// use rand::Rng;
+/// let mut a = path_rng(1, 5);
+/// let mut b = path_rng(1, 5);
+/// assert_eq!(a.next_u64(), b.next_u64());
+/// ```
+pub fn path_rng(seed: u64, index: u64) -> rand_chacha::ChaCha8Rng {
+    use rand::SeedableRng;
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream(index);
+    rng
+}

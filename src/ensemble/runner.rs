@@ -1,0 +1,573 @@
+//! The ensemble runner.
+
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use rand_chacha::ChaCha8Rng;
+
+use crate::error::{check, Error, Result};
+use crate::integrate::sde::{Increment, SdeScheme};
+use crate::system::{State, StochasticSystem};
+
+use super::stats::{EnsembleStats, Histogram2dSpec, HistogramSpec};
+use super::path_rng;
+
+/// What to do with a path whose state becomes NaN or infinite.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum NonFinitePolicy {
+    /// Stop the run with [`Error::NonFinitePath`] naming the path and the time (the
+    /// smallest failing path index, whatever the thread count).
+    #[default]
+    Stop,
+    /// Exclude the path from every statistic and count it ([`EnsembleStats::excluded`]).
+    Exclude,
+}
+
+/// Which whole paths to keep (states at every output time), for phase portraits and
+/// Poincaré sections. Statistics never need them.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub enum SavePaths {
+    /// None (the default: memory independent of the number of paths).
+    #[default]
+    None,
+    /// Every path.
+    All,
+    /// The first `k` paths of the run's range.
+    First(usize),
+    /// The paths with these indices.
+    Indices(Vec<u64>),
+}
+
+/// One saved path: its index and its states at the output times.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SavedPath<const N: usize> {
+    /// Path index.
+    pub index: u64,
+    /// State at each output time.
+    pub states: Vec<State<N>>,
+}
+
+/// The configuration of an ensemble run: paths, time grid, step, seed and what to keep.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EnsembleConfig {
+    start: u64,
+    end: u64,
+    t0: f64,
+    grid: Vec<f64>,
+    step: f64,
+    seed: u64,
+    batch: usize,
+    threads: Option<usize>,
+    policy: NonFinitePolicy,
+    save: SavePaths,
+    histograms: Vec<HistogramSpec>,
+    histograms_2d: Vec<Histogram2dSpec>,
+}
+
+impl EnsembleConfig {
+    /// `paths >= 1` paths from `t0` (finite), statistics at the output times `grid`
+    /// (non-empty, finite, strictly increasing, `grid[0] >= t0`), nominal step
+    /// `0 < step <=` the smallest spacing of `t0, grid[0], grid[1], …` (zero spacing between
+    /// `t0` and `grid[0]` excepted). Seed 0, batches of 64 paths, all cores.
+    pub fn new(paths: u64, t0: f64, grid: &[f64], step: f64) -> Result<Self> {
+        if paths == 0 {
+            return Err(Error::TooFew {
+                name: "paths",
+                value: 0,
+                min: 1,
+            });
+        }
+        check::finite("t0", t0)?;
+        if grid.is_empty() {
+            return Err(Error::TooFew {
+                name: "grid",
+                value: 0,
+                min: 1,
+            });
+        }
+        for &g in grid {
+            check::finite("grid", g)?;
+        }
+        for (i, w) in grid.windows(2).enumerate() {
+            if !(w[1] > w[0]) {
+                return Err(Error::NotIncreasing {
+                    name: "grid",
+                    index: i + 1,
+                    value: w[1],
+                });
+            }
+        }
+        if grid[0] < t0 {
+            return Err(Error::TimeOutOfRange {
+                time: grid[0],
+                start: t0,
+                end: grid[grid.len() - 1],
+            });
+        }
+        check::positive("step", step)?;
+        let mut spacing = f64::INFINITY;
+        if grid[0] > t0 {
+            spacing = grid[0] - t0;
+        }
+        for w in grid.windows(2) {
+            spacing = spacing.min(w[1] - w[0]);
+        }
+        if step > spacing {
+            return Err(Error::StepLargerThanHorizon {
+                step,
+                horizon: spacing,
+            });
+        }
+        Ok(Self {
+            start: 0,
+            end: paths,
+            t0,
+            grid: grid.to_vec(),
+            step,
+            seed: 0,
+            batch: 64,
+            threads: None,
+            policy: NonFinitePolicy::Stop,
+            save: SavePaths::None,
+            histograms: Vec::new(),
+            histograms_2d: Vec::new(),
+        })
+    }
+    /// The master seed.
+    pub fn seed(self, seed: u64) -> Self {
+        Self { seed, ..self }
+    }
+    /// Run only the paths `start..end` of the master seed (a shard); `start < end`.
+    pub fn shard(self, start: u64, end: u64) -> Result<Self> {
+        if !(start < end) {
+            return Err(Error::EmptyInterval {
+                start: start as f64,
+                end: end as f64,
+            });
+        }
+        Ok(Self { start, end, ..self })
+    }
+    /// Paths per lockstep batch (`>= 1`); it changes speed, never the numbers.
+    pub fn batch_size(self, batch: usize) -> Result<Self> {
+        if batch == 0 {
+            return Err(Error::TooFew {
+                name: "batch_size",
+                value: 0,
+                min: 1,
+            });
+        }
+        Ok(Self { batch, ..self })
+    }
+    /// Worker threads (`>= 1`; default: rayon's global pool, one per core). Without the
+    /// `rayon` feature the run is single-threaded whatever this says. It changes speed,
+    /// never the numbers.
+    pub fn threads(self, threads: usize) -> Result<Self> {
+        if threads == 0 {
+            return Err(Error::TooFew {
+                name: "threads",
+                value: 0,
+                min: 1,
+            });
+        }
+        Ok(Self {
+            threads: Some(threads),
+            ..self
+        })
+    }
+    /// What to do with non-finite paths.
+    pub fn non_finite(self, policy: NonFinitePolicy) -> Self {
+        Self { policy, ..self }
+    }
+    /// Which whole paths to keep.
+    pub fn save(self, save: SavePaths) -> Self {
+        Self { save, ..self }
+    }
+    /// Request a fixed-bin histogram of observable `observable` on `[low, high)` with
+    /// `bins` bins at every output time.
+    pub fn histogram(mut self, observable: usize, low: f64, high: f64, bins: usize) -> Result<Self> {
+        super::Histogram::new(low, high, bins)?;
+        self.histograms.push(HistogramSpec {
+            observable,
+            low,
+            high,
+            bins,
+        });
+        Ok(self)
+    }
+    /// Request a 2-D histogram of observables `x.0` and `y.0`, each `(index, low, high, bins)`.
+    pub fn histogram_2d(
+        mut self,
+        x: (usize, f64, f64, usize),
+        y: (usize, f64, f64, usize),
+    ) -> Result<Self> {
+        super::Histogram2d::new((x.1, x.2, x.3), (y.1, y.2, y.3))?;
+        let spec = |s: (usize, f64, f64, usize)| HistogramSpec {
+            observable: s.0,
+            low: s.1,
+            high: s.2,
+            bins: s.3,
+        };
+        self.histograms_2d.push(Histogram2dSpec {
+            x: spec(x),
+            y: spec(y),
+        });
+        Ok(self)
+    }
+    /// Number of paths in this run.
+    pub fn paths(&self) -> u64 {
+        self.end - self.start
+    }
+    /// The path range.
+    pub fn range(&self) -> (u64, u64) {
+        (self.start, self.end)
+    }
+    /// The output grid.
+    pub fn grid(&self) -> &[f64] {
+        &self.grid
+    }
+    /// The nominal step.
+    pub fn step(&self) -> f64 {
+        self.step
+    }
+    /// The start time.
+    pub fn t0(&self) -> f64 {
+        self.t0
+    }
+    /// The master seed.
+    pub fn master_seed(&self) -> u64 {
+        self.seed
+    }
+}
+
+type Observer<'a, const N: usize> = Box<dyn Fn(f64, &State<N>) -> f64 + Sync + 'a>;
+type Sampler<'a, const N: usize> = Box<dyn Fn(&mut ChaCha8Rng) -> State<N> + Sync + 'a>;
+
+/// A Monte Carlo ensemble of a stochastic system under a scheme. Built with
+/// [`Ensemble::new`], configured with the builder methods, run with [`Ensemble::run`].
+pub struct Ensemble<'a, S, Sch, const N: usize, const M: usize> {
+    system: &'a S,
+    scheme: Sch,
+    config: EnsembleConfig,
+    initial: Option<State<N>>,
+    sampler: Option<Sampler<'a, N>>,
+    observers: Vec<(String, Observer<'a, N>)>,
+    progress: Option<&'a (dyn Fn(u64, u64) + Sync)>,
+}
+
+impl<S, Sch: core::fmt::Debug, const N: usize, const M: usize> core::fmt::Debug
+    for Ensemble<'_, S, Sch, N, M>
+{
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.debug_struct("Ensemble")
+            .field("scheme", &self.scheme)
+            .field("config", &self.config)
+            .field("initial", &self.initial)
+            .field("observers", &self.observers.len())
+            .finish_non_exhaustive()
+    }
+}
+
+/// The result of a run: the statistics and any saved paths.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EnsembleResult<const N: usize> {
+    stats: EnsembleStats,
+    saved: Vec<SavedPath<N>>,
+}
+
+impl<const N: usize> EnsembleResult<N> {
+    /// The statistics.
+    pub fn stats(&self) -> &EnsembleStats {
+        &self.stats
+    }
+    /// Take the statistics (e.g. to merge shards).
+    pub fn into_stats(self) -> EnsembleStats {
+        self.stats
+    }
+    /// The saved paths, by increasing index.
+    pub fn saved(&self) -> &[SavedPath<N>] {
+        &self.saved
+    }
+}
+
+struct Partial<const N: usize> {
+    stats: EnsembleStats,
+    saved: Vec<SavedPath<N>>,
+    failure: Option<(u64, f64)>,
+}
+
+impl<'a, S, Sch, const N: usize, const M: usize> Ensemble<'a, S, Sch, N, M>
+where
+    S: StochasticSystem<N, M> + Sync,
+    Sch: SdeScheme + Send + Sync,
+{
+    /// An ensemble of `system` integrated by `scheme`. Start state: zero unless
+    /// [`Ensemble::initial_state`] or [`Ensemble::initial_sampler`] says otherwise.
+    pub fn new(system: &'a S, scheme: Sch, config: EnsembleConfig) -> Self {
+        Self {
+            system,
+            scheme,
+            config,
+            initial: None,
+            sampler: None,
+            observers: Vec::new(),
+            progress: None,
+        }
+    }
+    /// Every path starts at `x0`.
+    pub fn initial_state(mut self, x0: State<N>) -> Self {
+        self.initial = Some(x0);
+        self.sampler = None;
+        self
+    }
+    /// Path `i` starts at `sampler(rng_i)`, drawn from its own stream before any increment.
+    pub fn initial_sampler(
+        mut self,
+        sampler: impl Fn(&mut ChaCha8Rng) -> State<N> + Sync + 'a,
+    ) -> Self {
+        self.sampler = Some(Box::new(sampler));
+        self.initial = None;
+        self
+    }
+    /// Add a user observable, summarised like the system's own (which come first).
+    pub fn observable(
+        mut self,
+        name: &str,
+        f: impl Fn(f64, &State<N>) -> f64 + Sync + 'a,
+    ) -> Self {
+        self.observers.push((name.to_string(), Box::new(f)));
+        self
+    }
+    /// Call `progress(paths done, paths total)` after each batch (from worker threads).
+    pub fn progress(mut self, progress: &'a (dyn Fn(u64, u64) + Sync)) -> Self {
+        self.progress = Some(progress);
+        self
+    }
+
+    fn names(&self) -> Vec<String> {
+        S::OBSERVABLES
+            .iter()
+            .map(|s| s.to_string())
+            .chain(self.observers.iter().map(|(n, _)| n.clone()))
+            .collect()
+    }
+
+    /// Run the ensemble.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::SchemeNotApplicable`] if the scheme does not apply to the system's noise,
+    /// [`Error::OutOfRange`] for a histogram of a non-existent observable,
+    /// [`Error::NonFinitePath`] under [`NonFinitePolicy::Stop`].
+    pub fn run(&self) -> Result<EnsembleResult<N>> {
+        self.scheme.check(self.system)?;
+        let names = self.names();
+        for spec in self
+            .config
+            .histograms
+            .iter()
+            .chain(self.config.histograms_2d.iter().flat_map(|s| [&s.x, &s.y]))
+        {
+            if spec.observable >= names.len() {
+                return Err(Error::OutOfRange {
+                    name: "histogram observable",
+                    value: spec.observable as f64,
+                    range: "an index of the system's observables or the added ones",
+                });
+            }
+        }
+        let c = &self.config;
+        let batches: Vec<(u64, u64)> = (c.start..c.end)
+            .step_by(c.batch)
+            .map(|a| (a, (a + c.batch as u64).min(c.end)))
+            .collect();
+        let done = AtomicU64::new(0);
+        let empty = || -> Result<Partial<N>> {
+            Ok(Partial {
+                stats: EnsembleStats::new(
+                    &c.grid,
+                    names.clone(),
+                    c.seed,
+                    &c.histograms,
+                    &c.histograms_2d,
+                )?,
+                saved: Vec::new(),
+                failure: None,
+            })
+        };
+        let run_batch = |acc: Result<Partial<N>>, batch: &(u64, u64)| -> Result<Partial<N>> {
+            let mut acc = acc?;
+            self.run_batch(batch.0, batch.1, names.len(), &mut acc);
+            let finished = done.fetch_add(batch.1 - batch.0, Ordering::Relaxed) + batch.1 - batch.0;
+            if let Some(p) = self.progress {
+                p(finished, c.paths());
+            }
+            Ok(acc)
+        };
+        let merge = |a: Result<Partial<N>>, b: Result<Partial<N>>| -> Result<Partial<N>> {
+            let (mut a, b) = (a?, b?);
+            a.stats.merge(&b.stats)?;
+            a.saved.extend(b.saved);
+            a.failure = match (a.failure, b.failure) {
+                (Some(x), Some(y)) => Some(if y.0 < x.0 { y } else { x }),
+                (x, y) => x.or(y),
+            };
+            Ok(a)
+        };
+        let partial = self.execute(&batches, &empty, &run_batch, &merge)?;
+        if let Some((index, time)) = partial.failure {
+            return Err(Error::NonFinitePath { index, time });
+        }
+        let mut saved = partial.saved;
+        saved.sort_by_key(|p| p.index);
+        let mut stats = partial.stats;
+        stats.add_range(c.start, c.end);
+        Ok(EnsembleResult { stats, saved })
+    }
+
+    #[cfg(feature = "rayon")]
+    fn execute<E, F, G>(
+        &self,
+        batches: &[(u64, u64)],
+        empty: &E,
+        run_batch: &F,
+        merge: &G,
+    ) -> Result<Partial<N>>
+    where
+        E: Fn() -> Result<Partial<N>> + Sync,
+        F: Fn(Result<Partial<N>>, &(u64, u64)) -> Result<Partial<N>> + Sync,
+        G: Fn(Result<Partial<N>>, Result<Partial<N>>) -> Result<Partial<N>> + Sync,
+    {
+        use rayon::prelude::*;
+        let work = || {
+            batches
+                .par_iter()
+                .fold(empty, run_batch)
+                .reduce(empty, merge)
+        };
+        match self.config.threads {
+            Some(k) => rayon::ThreadPoolBuilder::new()
+                .num_threads(k)
+                .build()
+                .map_err(|_| Error::InvalidComposition {
+                    reason: "could not start the worker threads",
+                })?
+                .install(work),
+            None => work(),
+        }
+    }
+
+    #[cfg(not(feature = "rayon"))]
+    fn execute<E, F, G>(
+        &self,
+        batches: &[(u64, u64)],
+        empty: &E,
+        run_batch: &F,
+        _merge: &G,
+    ) -> Result<Partial<N>>
+    where
+        E: Fn() -> Result<Partial<N>>,
+        F: Fn(Result<Partial<N>>, &(u64, u64)) -> Result<Partial<N>>,
+        G: Fn(Result<Partial<N>>, Result<Partial<N>>) -> Result<Partial<N>>,
+    {
+        batches.iter().fold(empty(), run_batch)
+    }
+
+    fn wants_saved(&self, index: u64) -> bool {
+        match &self.config.save {
+            SavePaths::None => false,
+            SavePaths::All => true,
+            SavePaths::First(k) => index - self.config.start < *k as u64,
+            SavePaths::Indices(v) => v.contains(&index),
+        }
+    }
+
+    /// Integrate paths `a..b` in lockstep and add them to `acc`.
+    fn run_batch(&self, a: u64, b: u64, n_obs: usize, acc: &mut Partial<N>) {
+        let c = &self.config;
+        let sys = self.system;
+        let n = (b - a) as usize;
+        let nt = c.grid.len();
+        let mut rngs: Vec<ChaCha8Rng> = (a..b).map(|i| path_rng(c.seed, i)).collect();
+        let mut xs: Vec<State<N>> = rngs
+            .iter_mut()
+            .map(|rng| match (&self.sampler, self.initial) {
+                (Some(f), _) => f(rng),
+                (None, Some(x0)) => x0,
+                (None, None) => State::<N>::zeros(),
+            })
+            .collect();
+        let mut incs = vec![Increment::<M>::zero(); n];
+        let mut failed: Vec<Option<f64>> = vec![None; n];
+        for (p, x) in xs.iter().enumerate() {
+            if !x.iter().all(|v| v.is_finite()) {
+                failed[p] = Some(c.t0);
+            }
+        }
+        let mut records = vec![0.0; n * nt * n_obs];
+        let save: Vec<bool> = (a..b).map(|i| self.wants_saved(i)).collect();
+        let mut saved: Vec<Vec<State<N>>> = save
+            .iter()
+            .map(|&s| if s { Vec::with_capacity(nt) } else { Vec::new() })
+            .collect();
+        let sys_obs = S::OBSERVABLES.len();
+        let mut t = c.t0;
+        for (g, &target) in c.grid.iter().enumerate() {
+            while t < target {
+                let mut next = t + c.step;
+                if let Some(d) = sys.next_discontinuity(t) {
+                    if d < next {
+                        next = d;
+                    }
+                }
+                if next >= target || target - next <= 1e-12 * c.step {
+                    next = target;
+                }
+                let h = next - t;
+                for (inc, rng) in incs.iter_mut().zip(rngs.iter_mut()) {
+                    *inc = Increment::sample(h, Sch::NEEDS_I10, rng);
+                }
+                self.scheme.step_batch(sys, t, h, &mut xs, &incs);
+                for (x, f) in xs.iter().zip(failed.iter_mut()) {
+                    if f.is_none() && !x.iter().all(|v| v.is_finite()) {
+                        *f = Some(next);
+                    }
+                }
+                t = next;
+            }
+            for (p, x) in xs.iter().enumerate() {
+                let row = &mut records[(p * nt + g) * n_obs..(p * nt + g + 1) * n_obs];
+                sys.observe(target, x, &mut row[..sys_obs]);
+                for (k, (_, f)) in self.observers.iter().enumerate() {
+                    row[sys_obs + k] = f(target, x);
+                }
+                if save[p] {
+                    saved[p].push(*x);
+                }
+            }
+        }
+        for p in 0..n {
+            let index = a + p as u64;
+            let record = &records[p * nt * n_obs..(p + 1) * nt * n_obs];
+            let bad = failed[p].is_some() || !record.iter().all(|v| v.is_finite());
+            if bad {
+                let time = failed[p].unwrap_or(c.grid[nt - 1]);
+                match c.policy {
+                    NonFinitePolicy::Stop => {
+                        acc.failure = match acc.failure {
+                            Some(f) if f.0 < index => Some(f),
+                            _ => Some((index, time)),
+                        };
+                    }
+                    NonFinitePolicy::Exclude => acc.stats.add_excluded(1),
+                }
+                continue;
+            }
+            acc.stats.push_path(record);
+            if save[p] {
+                acc.saved.push(SavedPath {
+                    index,
+                    states: core::mem::take(&mut saved[p]),
+                });
+            }
+        }
+    }
+}
