@@ -1,9 +1,15 @@
-use crate::error::Result;
+use crate::error::check::{interval, non_negative, positive};
+use crate::error::{Error, Result};
 use crate::system::{State, System};
 
-use super::{Event, Trajectory};
+use super::event::Direction;
+use super::rk4::{check_grid, check_state};
+use super::{all_finite, inside, Event, Switches, Trajectory};
 
 /// Relative and absolute tolerances of an adaptive integrator.
+///
+/// A step is accepted when the RMS over the components of
+/// `err_i / (atol + rtol · max(|x_i|, |x_new,i|))` is at most 1.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Tolerances {
     rtol: f64,
@@ -12,8 +18,23 @@ pub struct Tolerances {
 
 impl Tolerances {
     /// `rtol > 0`, `atol >= 0`.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::NotFinite`] for a NaN or infinite tolerance, [`Error::NotPositive`] for
+    /// `rtol <= 0`, [`Error::Negative`] for `atol < 0`.
     pub fn new(rtol: f64, atol: f64) -> Result<Self> {
-        todo!()
+        positive("rtol", rtol)?;
+        non_negative("atol", atol)?;
+        Ok(Self { rtol, atol })
+    }
+    /// The relative tolerance.
+    pub fn rtol(&self) -> f64 {
+        self.rtol
+    }
+    /// The absolute tolerance.
+    pub fn atol(&self) -> f64 {
+        self.atol
     }
 }
 
@@ -28,6 +49,29 @@ pub struct DormandPrinceOptions {
     pub max_step: f64,
     /// Step budget.
     pub max_steps: usize,
+}
+
+impl DormandPrinceOptions {
+    /// The given tolerances, an automatic first step, no step limit (`max_step = ∞`) and
+    /// a budget of 10⁷ steps.
+    pub fn new(tolerances: Tolerances) -> Self {
+        Self {
+            tolerances,
+            initial_step: None,
+            max_step: f64::INFINITY,
+            max_steps: 10_000_000,
+        }
+    }
+}
+
+impl Default for DormandPrinceOptions {
+    /// `rtol = 1e-6`, `atol = 1e-9`, otherwise as [`DormandPrinceOptions::new`].
+    fn default() -> Self {
+        Self::new(Tolerances {
+            rtol: 1e-6,
+            atol: 1e-9,
+        })
+    }
 }
 
 /// What one call of [`DormandPrince::step`] did.
@@ -47,8 +91,137 @@ pub enum StepOutcome {
     Finished,
 }
 
+// Dormand–Prince 5(4) tableau (Hairer, Nørsett & Wanner, Solving ODEs I, Table 5.2).
+const C2: f64 = 1.0 / 5.0;
+const C3: f64 = 3.0 / 10.0;
+const C4: f64 = 4.0 / 5.0;
+const C5: f64 = 8.0 / 9.0;
+const A21: f64 = 1.0 / 5.0;
+const A31: f64 = 3.0 / 40.0;
+const A32: f64 = 9.0 / 40.0;
+const A41: f64 = 44.0 / 45.0;
+const A42: f64 = -56.0 / 15.0;
+const A43: f64 = 32.0 / 9.0;
+const A51: f64 = 19372.0 / 6561.0;
+const A52: f64 = -25360.0 / 2187.0;
+const A53: f64 = 64448.0 / 6561.0;
+const A54: f64 = -212.0 / 729.0;
+const A61: f64 = 9017.0 / 3168.0;
+const A62: f64 = -355.0 / 33.0;
+const A63: f64 = 46732.0 / 5247.0;
+const A64: f64 = 49.0 / 176.0;
+const A65: f64 = -5103.0 / 18656.0;
+const A71: f64 = 35.0 / 384.0;
+const A73: f64 = 500.0 / 1113.0;
+const A74: f64 = 125.0 / 192.0;
+const A75: f64 = -2187.0 / 6784.0;
+const A76: f64 = 11.0 / 84.0;
+const E1: f64 = 71.0 / 57600.0;
+const E3: f64 = -71.0 / 16695.0;
+const E4: f64 = 71.0 / 1920.0;
+const E5: f64 = -17253.0 / 339200.0;
+const E6: f64 = 22.0 / 525.0;
+const E7: f64 = -1.0 / 40.0;
+// Dense output of order 4 (Hairer's `contd5`).
+const D1: f64 = -12715105075.0 / 11282082432.0;
+const D3: f64 = 87487479700.0 / 32700410799.0;
+const D4: f64 = -10690763975.0 / 1880347072.0;
+const D5: f64 = 701980252875.0 / 199316789632.0;
+const D6: f64 = -1453857185.0 / 822651844.0;
+const D7: f64 = 69997945.0 / 29380423.0;
+
+// Step-size controller (PI, as Hairer's DOPRI5).
+const SAFETY: f64 = 0.9;
+const FAC_MIN: f64 = 0.2;
+const FAC_MAX: f64 = 10.0;
+const BETA: f64 = 0.04;
+const EXPO1: f64 = 0.2 - BETA * 0.75;
+
 /// Adaptive Dormand–Prince 5(4) with FSAL, dense output of order 4, steps that land on
 /// known discontinuities, and event location on the dense output.
+///
+/// # Method
+///
+/// The 5(4) pair of Dormand & Prince with the local-extrapolation (order 5) solution, the
+/// error norm `sqrt(mean_i (err_i / (atol + rtol max(|x_i|, |x_new,i|)))²)`, Hairer's PI
+/// step controller (safety 0.9, step ratio within `[0.2, 10]`, β = 0.04), Hairer's
+/// initial-step heuristic and the fourth-order continuous extension of Hairer's `contd5`
+/// (Hairer, Nørsett & Wanner, *Solving Ordinary Differential Equations I*, §II.4–II.6).
+///
+/// # Discontinuities
+///
+/// Steps are clipped to end exactly on [`System::next_discontinuity`] and on `t_end`
+/// (a step within 1 % of such a target is stretched to it). After landing on a
+/// discontinuity the first-same-as-last derivative is evaluated afresh (just after the
+/// jump) and [`StepOutcome::Discontinuity`] is returned.
+///
+/// # Events
+///
+/// After each accepted step every event function is evaluated at the step end. A sign
+/// change in the allowed direction is located on the dense output by a bracketing
+/// Illinois/bisection solver to a bracket of `4 ε |t|`; the located time is the end of the
+/// bracket *past* the root, so the event function there already has its new sign. The
+/// earliest event of the step (lowest index on a tie) cuts the step: the state becomes the
+/// dense output at the event time, the derivative is re-evaluated there and
+/// [`StepOutcome::Event`] is returned. Restart rule: a value that is exactly zero (or NaN)
+/// keeps the sign the function had before, so a crossing counts only when the function
+/// reaches the strict opposite sign, and the root just located is never found again.
+/// A function that crosses zero twice within one step is not seen (limit `max_step`).
+/// A terminal event makes every later [`DormandPrince::step`] return
+/// [`StepOutcome::Finished`].
+///
+/// # Non-finite states
+///
+/// A trial step that produces NaN or ∞ is rejected and retried with a smaller step (it may
+/// be an overflow of a too-long step); if the step size then falls below `16 ε |t|`, the
+/// error is [`Error::NonFiniteState`] with the end time of the last non-finite trial.
+///
+/// # Example
+///
+/// ```
+/// use geardyn::integrate::{DormandPrince, DormandPrinceOptions, StepOutcome, Threshold, Tolerances};
+/// use geardyn::system::{State, System};
+///
+/// #[derive(Debug)]
+/// struct Oscillator { c: f64, k: f64 }
+///
+/// impl System<2> for Oscillator {
+///     type Coeffs = ();
+///     const OBSERVABLES: &'static [&'static str] = &["x", "v"];
+///     fn coeffs(&self, _t: f64) {}
+///     fn drift(&self, _t: f64, _c: &(), x: &State<2>, out: &mut State<2>) {
+///         out[0] = x[1];
+///         out[1] = -self.c * x[1] - self.k * x[0];
+///     }
+///     fn observe(&self, _t: f64, x: &State<2>, out: &mut [f64]) {
+///         out[0] = x[0];
+///         out[1] = x[1];
+///     }
+/// }
+///
+/// # fn main() -> geardyn::Result<()> {
+/// let sys = Oscillator { c: 0.0, k: 1.0 };
+/// let options = DormandPrinceOptions::new(Tolerances::new(1e-10, 1e-12)?);
+///
+/// // States on a grid, from the dense output.
+/// let dp = DormandPrince::new(&sys, 0.0, State::<2>::new(1.0, 0.0), 3.0, options)?;
+/// let xs = dp.solve_to_grid(&[0.0, 1.0, 2.0, 3.0])?;
+/// assert!((xs[2][0] - 2.0_f64.cos()).abs() < 1e-8);
+///
+/// // Drive the stepper by hand and locate the first zero of x (t = π/2).
+/// let mut dp = DormandPrince::new(&sys, 0.0, State::<2>::new(1.0, 0.0), 3.0, options)?
+///     .with_event(Threshold::backlash(0, 0.0)[0]);
+/// loop {
+///     match dp.step()? {
+///         StepOutcome::Event { index: 0 } => break,
+///         StepOutcome::Finished => unreachable!("x crosses zero before t = 3"),
+///         _ => {}
+///     }
+/// }
+/// assert!((dp.t() - std::f64::consts::FRAC_PI_2).abs() < 1e-9);
+/// # Ok(())
+/// # }
+/// ```
 pub struct DormandPrince<'a, S, const N: usize> {
     system: &'a S,
     t: f64,
@@ -56,6 +229,28 @@ pub struct DormandPrince<'a, S, const N: usize> {
     t_end: f64,
     options: DormandPrinceOptions,
     events: Vec<Box<dyn Event<N> + 'a>>,
+    /// Sign of each event function at the current time (0: not yet known).
+    event_sign: Vec<i8>,
+    /// The derivative at `(t, x)` (first same as last).
+    f: State<N>,
+    /// Proposed next step.
+    h: f64,
+    /// Previous error norm of the PI controller.
+    err_old: f64,
+    switches: Switches,
+    finished: bool,
+    /// The last step: start, length, state at its start and end, stages.
+    step_t0: f64,
+    step_h: f64,
+    /// End of the interval on which the dense output is valid (the step end, or the event
+    /// time after a cut).
+    step_valid_end: f64,
+    y0: State<N>,
+    y1: State<N>,
+    k: [State<N>; 7],
+    accepted: usize,
+    rejected: usize,
+    evaluations: usize,
 }
 
 impl<S, const N: usize> core::fmt::Debug for DormandPrince<'_, S, N> {
@@ -64,12 +259,36 @@ impl<S, const N: usize> core::fmt::Debug for DormandPrince<'_, S, N> {
             .field("t", &self.t)
             .field("x", &self.x)
             .field("t_end", &self.t_end)
+            .field("h", &self.h)
+            .field("options", &self.options)
+            .field("events", &self.events)
+            .field("finished", &self.finished)
             .finish()
     }
 }
 
+#[inline]
+fn sign(v: f64) -> i8 {
+    if v > 0.0 {
+        1
+    } else if v < 0.0 {
+        -1
+    } else {
+        0
+    }
+}
+
 impl<'a, S: System<N>, const N: usize> DormandPrince<'a, S, N> {
-    /// A stepper from `(t0, x0)` to `t_end`.
+    /// A stepper from `(t0, x0)` to `t_end`. Evaluates the drift at `t0` (and once more
+    /// for the automatic first step).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::NotFinite`] / [`Error::EmptyInterval`] for a bad interval,
+    /// [`Error::NotFinite`] (`x0`) for a non-finite initial state,
+    /// [`Error::NotFinite`] / [`Error::NotPositive`] for a bad `initial_step` or
+    /// `max_step` (`max_step = ∞` is allowed), [`Error::TooFew`] for `max_steps = 0`,
+    /// [`Error::NonFiniteState`] if the drift at `(t0, x0)` is not finite.
     pub fn new(
         system: &'a S,
         t0: f64,
@@ -77,10 +296,70 @@ impl<'a, S: System<N>, const N: usize> DormandPrince<'a, S, N> {
         t_end: f64,
         options: DormandPrinceOptions,
     ) -> Result<Self> {
-        todo!()
+        interval(t0, t_end)?;
+        check_state(&x0)?;
+        if let Some(h) = options.initial_step {
+            positive("initial_step", h)?;
+        }
+        if options.max_step.is_nan() {
+            return Err(Error::NotFinite {
+                name: "max_step",
+                value: options.max_step,
+            });
+        }
+        if !(options.max_step > 0.0) {
+            return Err(Error::NotPositive {
+                name: "max_step",
+                value: options.max_step,
+            });
+        }
+        if options.max_steps == 0 {
+            return Err(Error::TooFew {
+                name: "max_steps",
+                value: 0,
+                min: 1,
+            });
+        }
+        let merge = merge_distance(t0.abs().max(t_end.abs()));
+        let switches = Switches::new(system, t0, merge);
+        let mut dp = Self {
+            system,
+            t: t0,
+            x: x0,
+            t_end,
+            options,
+            events: Vec::new(),
+            event_sign: Vec::new(),
+            f: State::zeros(),
+            h: 0.0,
+            err_old: 1e-4,
+            switches,
+            finished: false,
+            step_t0: t0,
+            step_h: 0.0,
+            step_valid_end: t0,
+            y0: x0,
+            y1: x0,
+            k: [State::zeros(); 7],
+            accepted: 0,
+            rejected: 0,
+            evaluations: 0,
+        };
+        dp.f = dp.derivative_at_start(t0, &x0);
+        if !all_finite(&dp.f) {
+            return Err(Error::NonFiniteState { time: t0 });
+        }
+        dp.h = match options.initial_step {
+            Some(h) => h,
+            None => dp.initial_step(),
+        }
+        .min(options.max_step);
+        Ok(dp)
     }
-    /// Add an event to locate.
+
+    /// Add an event to locate. Its sign at the current time is recorded now.
     pub fn with_event(mut self, event: impl Event<N> + 'a) -> Self {
+        self.event_sign.push(sign(event.value(self.t, &self.x)));
         self.events.push(Box::new(event));
         self
     }
@@ -92,21 +371,448 @@ impl<'a, S: System<N>, const N: usize> DormandPrince<'a, S, N> {
     pub fn state(&self) -> &State<N> {
         &self.x
     }
-    /// Take one step.
+    /// End time.
+    pub fn t_end(&self) -> f64 {
+        self.t_end
+    }
+    /// The step size the controller proposes for the next step.
+    pub fn step_size(&self) -> f64 {
+        self.h
+    }
+    /// The interval `[start, end]` of the last step on which [`DormandPrince::dense`] is
+    /// valid (`end` is the event time after a cut; `[t0, t0]` before the first step).
+    pub fn last_step(&self) -> (f64, f64) {
+        (self.step_t0, self.step_valid_end)
+    }
+    /// Whether the end time or a terminal event has been reached.
+    pub fn is_finished(&self) -> bool {
+        self.finished || !(self.t < self.t_end)
+    }
+    /// Accepted steps so far.
+    pub fn accepted_steps(&self) -> usize {
+        self.accepted
+    }
+    /// Rejected trial steps so far.
+    pub fn rejected_steps(&self) -> usize {
+        self.rejected
+    }
+    /// Drift evaluations so far (including the first-step heuristic).
+    pub fn drift_evaluations(&self) -> usize {
+        self.evaluations
+    }
+
+    #[inline]
+    fn eval(&mut self, t: f64, x: &State<N>, out: &mut State<N>) {
+        self.evaluations += 1;
+        let c = self.system.coeffs(t);
+        self.system.drift(t, &c, x, out);
+    }
+
+    /// The derivative at `(t, x)`, just after `t` if `t` is a discontinuity.
+    fn derivative_at_start(&mut self, t: f64, x: &State<N>) -> State<N> {
+        let ts = if self.switches.at_start {
+            let room = (self.switches.next.min(self.t_end) - t).max(0.0);
+            t + inside(t, room)
+        } else {
+            t
+        };
+        let mut f = State::zeros();
+        self.eval(ts, x, &mut f);
+        f
+    }
+
+    #[inline]
+    fn scale(&self, a: f64, b: f64) -> f64 {
+        let tol = self.options.tolerances;
+        tol.atol + tol.rtol * a.abs().max(b.abs())
+    }
+
+    /// RMS norm of `v` scaled by the tolerances at `x` (Hairer's `hinit`).
+    fn norm(&self, v: &State<N>, x: &State<N>) -> f64 {
+        let mut s = 0.0;
+        for i in 0..N {
+            let r = v[i] / self.scale(x[i], x[i]);
+            if r.is_finite() {
+                s += r * r;
+            } else if v[i] != 0.0 {
+                return f64::INFINITY;
+            }
+        }
+        (s / N.max(1) as f64).sqrt()
+    }
+
+    /// Hairer's initial-step heuristic (order 5).
+    fn initial_step(&mut self) -> f64 {
+        let t0 = self.t;
+        let x0 = self.x;
+        let f0 = self.f;
+        let room = self.switches.next.min(self.t_end) - t0;
+        let d0 = self.norm(&x0, &x0);
+        let d1 = self.norm(&f0, &x0);
+        let mut h0 = if !(d0 >= 1e-10 && d1 >= 1e-10 && d1.is_finite()) {
+            1e-6
+        } else {
+            0.01 * d0 / d1
+        };
+        h0 = h0.min(self.options.max_step).min(0.5 * room);
+        let x1 = x0 + f0 * h0;
+        let mut f1 = State::zeros();
+        self.eval(t0 + h0, &x1, &mut f1);
+        let d2 = self.norm(&(f1 - f0), &x0) / h0;
+        let der12 = d1.max(d2);
+        let h1 = if !(der12 > 1e-15 && der12.is_finite()) {
+            (h0 * 1e-3).max(1e-6)
+        } else {
+            (0.01 / der12).powf(0.2)
+        };
+        let h = (100.0 * h0).min(h1).min(self.options.max_step);
+        if h > 0.0 && h.is_finite() {
+            h
+        } else {
+            h0
+        }
+    }
+
+    /// Take one step: an accepted step, possibly cut at an event.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::TooManySteps`] when the budget `max_steps` (accepted + rejected) is spent,
+    /// [`Error::StepSizeTooSmall`] when the controller's step falls below `16 ε |t|`,
+    /// [`Error::NonFiniteState`] as described in the type's documentation.
     pub fn step(&mut self) -> Result<StepOutcome> {
-        todo!()
+        if self.is_finished() {
+            self.finished = true;
+            return Ok(StepOutcome::Finished);
+        }
+        let mut h = self.h.min(self.options.max_step);
+        let mut last_rejected = false;
+        let mut non_finite_at: Option<f64> = None;
+        let t = self.t;
+        let x = self.x;
+        loop {
+            if self.accepted + self.rejected >= self.options.max_steps {
+                return Err(Error::TooManySteps {
+                    time: t,
+                    max_steps: self.options.max_steps,
+                });
+            }
+            if !(h > 16.0 * f64::EPSILON * t.abs()) {
+                return Err(match non_finite_at {
+                    Some(time) => Error::NonFiniteState { time },
+                    None => Error::StepSizeTooSmall { time: t, step: h },
+                });
+            }
+            let d = self.switches.next;
+            let target = d.min(self.t_end);
+            let (t_new, on_switch) = if t + 1.01 * h >= target {
+                (target, d <= target)
+            } else {
+                (t + h, false)
+            };
+            let dt = t_new - t;
+            self.k[0] = self.f;
+            let (x_new, err) = self.trial(t, &x, dt, on_switch);
+            if !err.is_finite() || !all_finite(&x_new) {
+                self.rejected += 1;
+                non_finite_at = Some(t_new);
+                h = dt * FAC_MIN;
+                last_rejected = true;
+                continue;
+            }
+            if err > 1.0 {
+                self.rejected += 1;
+                non_finite_at = None;
+                h = dt * (SAFETY * err.powf(-EXPO1)).max(FAC_MIN);
+                last_rejected = true;
+                continue;
+            }
+            // Accepted.
+            self.accepted += 1;
+            let fac = (SAFETY * err.max(1e-300).powf(-EXPO1) * self.err_old.powf(BETA))
+                .clamp(FAC_MIN, FAC_MAX);
+            let mut h_new = dt * fac;
+            if last_rejected {
+                h_new = h_new.min(dt);
+            }
+            self.h = h_new.min(self.options.max_step);
+            self.err_old = err.max(1e-4);
+            self.step_t0 = t;
+            self.step_h = dt;
+            self.step_valid_end = t_new;
+            self.y0 = x;
+            self.y1 = x_new;
+            self.t = t_new;
+            self.x = x_new;
+            if !self.events.is_empty() {
+                if let Some(outcome) = self.handle_events(on_switch)? {
+                    return Ok(outcome);
+                }
+            }
+            return Ok(self.finish_step(on_switch));
+        }
     }
-    /// Dense output at `t` within the last step.
+
+    /// After an accepted step ending at `self.t` (not cut): the next derivative.
+    fn finish_step(&mut self, on_switch: bool) -> StepOutcome {
+        if on_switch {
+            let merge = merge_distance(self.t);
+            self.switches.landed(self.system, self.t, merge);
+            let x = self.x;
+            self.f = self.derivative_at_start(self.t, &x);
+            StepOutcome::Discontinuity
+        } else {
+            self.switches.at_start = false;
+            self.f = self.k[6];
+            StepOutcome::Step
+        }
+    }
+
+    /// One trial step of length `h` from `(t, x)` with `k[0] = f(t, x)`; returns the
+    /// fifth-order solution and the error norm. Fills `k[1..7]`.
+    #[inline]
+    fn trial(&mut self, t: f64, x: &State<N>, h: f64, on_switch: bool) -> (State<N>, f64) {
+        let t_last = if on_switch {
+            t + h - inside(t + h, h)
+        } else {
+            t + h
+        };
+        let [k1, mut k2, mut k3, mut k4, mut k5, mut k6, mut k7] = self.k;
+        let y = x + k1 * (h * A21);
+        self.eval(t + C2 * h, &y, &mut k2);
+        let y = x + (k1 * A31 + k2 * A32) * h;
+        self.eval(t + C3 * h, &y, &mut k3);
+        let y = x + (k1 * A41 + k2 * A42 + k3 * A43) * h;
+        self.eval(t + C4 * h, &y, &mut k4);
+        let y = x + (k1 * A51 + k2 * A52 + k3 * A53 + k4 * A54) * h;
+        self.eval(t + C5 * h, &y, &mut k5);
+        let y = x + (k1 * A61 + k2 * A62 + k3 * A63 + k4 * A64 + k5 * A65) * h;
+        // Stages 6 and 7 share the time t + h: one coefficient evaluation.
+        let c = self.system.coeffs(t_last);
+        self.system.drift(t_last, &c, &y, &mut k6);
+        let x_new = x + (k1 * A71 + k3 * A73 + k4 * A74 + k5 * A75 + k6 * A76) * h;
+        self.system.drift(t_last, &c, &x_new, &mut k7);
+        self.evaluations += 2;
+        let e = (k1 * E1 + k3 * E3 + k4 * E4 + k5 * E5 + k6 * E6 + k7 * E7) * h;
+        let mut s = 0.0;
+        for i in 0..N {
+            let sk = self.scale(x[i], x_new[i]);
+            let r = e[i] / sk;
+            if r.is_finite() {
+                s += r * r;
+            } else if e[i] != 0.0 {
+                s = f64::INFINITY;
+            }
+        }
+        self.k = [k1, k2, k3, k4, k5, k6, k7];
+        (x_new, (s / N.max(1) as f64).sqrt())
+    }
+
+    /// Dense output of the last step at `t`, no range check.
+    #[inline]
+    fn dense_unchecked(&self, t: f64) -> State<N> {
+        if t == self.step_t0 {
+            return self.y0;
+        }
+        if t == self.t {
+            return self.x;
+        }
+        let h = self.step_h;
+        let theta = (t - self.step_t0) / h;
+        let theta1 = 1.0 - theta;
+        let k = &self.k;
+        let ydiff = self.y1 - self.y0;
+        let bspl = k[0] * h - ydiff;
+        let r4 = ydiff - k[6] * h - bspl;
+        let r5 = (k[0] * D1 + k[2] * D3 + k[3] * D4 + k[4] * D5 + k[5] * D6 + k[6] * D7) * h;
+        self.y0 + (ydiff + (bspl + (r4 + r5 * theta1) * theta) * theta1) * theta
+    }
+
+    /// Dense output at `t` within the last step (see [`DormandPrince::last_step`]).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::TimeOutOfRange`] if `t` lies outside the last step (or is NaN).
     pub fn dense(&self, t: f64) -> Result<State<N>> {
-        todo!()
+        if t >= self.step_t0 && t <= self.step_valid_end {
+            Ok(self.dense_unchecked(t))
+        } else {
+            Err(Error::TimeOutOfRange {
+                time: t,
+                start: self.step_t0,
+                end: self.step_valid_end,
+            })
+        }
     }
-    /// Run to the end, recording every step end (and event point).
-    pub fn solve(self) -> Result<Trajectory<N>> {
-        todo!()
+
+    /// Event bookkeeping after an accepted step ending at `self.t`; `Some` if an event was
+    /// found (the step is then cut at it).
+    fn handle_events(&mut self, on_switch: bool) -> Result<Option<StepOutcome>> {
+        let t_a = self.step_t0;
+        let t_b = self.t;
+        let mut best: Option<(f64, usize, i8)> = None;
+        for i in 0..self.events.len() {
+            let g_b = self.events[i].value(t_b, &self.x);
+            let s_new = sign(g_b);
+            let s_old = self.event_sign[i];
+            if s_new == 0 || s_old == 0 || s_new == s_old {
+                continue;
+            }
+            let counts = match self.events[i].direction() {
+                Direction::Either => true,
+                Direction::Rising => s_new > 0,
+                Direction::Falling => s_new < 0,
+            };
+            if !counts {
+                continue;
+            }
+            let g_a = self.events[i].value(t_a, &self.y0);
+            let t_root = self.locate(i, t_a, g_a, t_b, g_b, s_new);
+            if best.is_none_or(|(tb, _, _)| t_root < tb) {
+                best = Some((t_root, i, s_new));
+            }
+        }
+        let Some((t_e, index, s_e)) = best else {
+            self.update_signs(None);
+            return Ok(None);
+        };
+        if t_e < t_b {
+            let x_e = self.dense_unchecked(t_e);
+            self.t = t_e;
+            self.x = x_e;
+            self.step_valid_end = t_e;
+            self.switches.at_start = false;
+            let mut f = State::zeros();
+            self.eval(t_e, &x_e, &mut f);
+            if !all_finite(&f) {
+                return Err(Error::NonFiniteState { time: t_e });
+            }
+            self.f = f;
+        } else {
+            self.finish_step(on_switch);
+        }
+        self.update_signs(Some((index, s_e)));
+        if self.events[index].terminal() {
+            self.finished = true;
+        }
+        Ok(Some(StepOutcome::Event { index }))
     }
+
+    /// Record the event signs at the current `(t, x)`; zero keeps the old sign; the event
+    /// just located gets its new sign.
+    fn update_signs(&mut self, located: Option<(usize, i8)>) {
+        for i in 0..self.events.len() {
+            let s = sign(self.events[i].value(self.t, &self.x));
+            if s != 0 {
+                self.event_sign[i] = s;
+            }
+        }
+        if let Some((i, s)) = located {
+            self.event_sign[i] = s;
+        }
+    }
+
+    /// Locate the root of event `i` in `(a, b]`: `g(a)` does not have the sign `s_new`
+    /// (or is zero), `g(b)` has it strictly. Returns the bracket end on the new side.
+    fn locate(&self, i: usize, a: f64, g_a: f64, b: f64, g_b: f64, s_new: i8) -> f64 {
+        let event = &self.events[i];
+        let (mut a, mut fa, mut b, mut fb) = (a, g_a, b, g_b);
+        let mut side = 0i8;
+        for iter in 0..400 {
+            let tol = 4.0 * f64::EPSILON * a.abs().max(b.abs());
+            if b - a <= tol.max(f64::MIN_POSITIVE) {
+                break;
+            }
+            let mut m = b - fb * (b - a) / (fb - fa);
+            if iter % 3 == 2 || !(m > a && m < b) {
+                m = a + 0.5 * (b - a);
+            }
+            if !(m > a && m < b) {
+                break;
+            }
+            let gm = event.value(m, &self.dense_unchecked(m));
+            if sign(gm) == s_new {
+                b = m;
+                fb = gm;
+                if side == -1 {
+                    fa *= 0.5;
+                }
+                side = -1;
+            } else {
+                a = m;
+                fa = gm;
+                if side == 1 {
+                    fb *= 0.5;
+                }
+                side = 1;
+            }
+        }
+        b
+    }
+
+    /// Run to the end, recording the start and every step end (and event point).
+    ///
+    /// # Errors
+    ///
+    /// Those of [`DormandPrince::step`].
+    pub fn solve(mut self) -> Result<Trajectory<N>> {
+        let mut out = Trajectory {
+            t: vec![self.t],
+            x: vec![self.x],
+        };
+        while self.step()? != StepOutcome::Finished {
+            out.t.push(self.t);
+            out.x.push(self.x);
+        }
+        Ok(out)
+    }
+
     /// Run to the end and return the states at `grid` (increasing, within `[t0, t_end]`),
     /// from the dense output.
-    pub fn solve_to_grid(self, grid: &[f64]) -> Result<Vec<State<N>>> {
-        todo!()
+    ///
+    /// Each grid value comes from the dense output of the step containing it (the state
+    /// itself at a step end). The grid does not influence the steps, and integration stops
+    /// once the last grid time is reached. If a terminal event stops integration first,
+    /// the result holds only the grid times up to the event.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::TooFew`] for an empty grid, [`Error::NotFinite`] (`grid`) for a non-finite
+    /// time, [`Error::NotIncreasing`] if not strictly increasing,
+    /// [`Error::TimeOutOfRange`] for a time outside `[t, t_end]` (`t` the current time),
+    /// and those of [`DormandPrince::step`].
+    pub fn solve_to_grid(mut self, grid: &[f64]) -> Result<Vec<State<N>>> {
+        check_grid(grid)?;
+        for &g in [grid[0], grid[grid.len() - 1]].iter() {
+            if !(g >= self.t && g <= self.t_end) {
+                return Err(Error::TimeOutOfRange {
+                    time: g,
+                    start: self.t,
+                    end: self.t_end,
+                });
+            }
+        }
+        let mut out = Vec::with_capacity(grid.len());
+        let mut next = 0;
+        while next < grid.len() && grid[next] <= self.t {
+            out.push(self.x);
+            next += 1;
+        }
+        while next < grid.len() {
+            if self.step()? == StepOutcome::Finished {
+                break;
+            }
+            while next < grid.len() && grid[next] <= self.t {
+                out.push(self.dense_unchecked(grid[next]));
+                next += 1;
+            }
+        }
+        Ok(out)
     }
+}
+
+/// Distance below which two targets are merged.
+#[inline]
+fn merge_distance(t: f64) -> f64 {
+    16.0 * f64::EPSILON * t.abs()
 }

@@ -1,10 +1,59 @@
-use crate::error::Result;
+use crate::error::check::{finite, positive};
+use crate::error::{Error, Result};
 use crate::system::{State, System};
 
-use super::Trajectory;
+use super::{all_finite, first_non_finite, inside, Switches, Trajectory};
+
+/// Largest number of samples reserved up front by [`Rk4::solve`].
+const MAX_RESERVE: usize = 1 << 20;
 
 /// Classical fixed-step fourth-order Runge–Kutta. Steps are shortened to land exactly on
 /// every known discontinuity of the system and on every requested output time.
+///
+/// Each step of [`Rk4::solve`] and [`Rk4::solve_to_grid`] goes from `t` to the earliest of
+/// `t + h`, the next discontinuity after `t` (see
+/// [`System::next_discontinuity`]) and the next output time (or the end). A step that
+/// would leave a remainder shorter than about `1e-12 h + 16 ε |t|` before such a target is
+/// stretched to land on it, so no sliver steps appear. The time-only coefficients are
+/// computed once per distinct stage time (three times per step).
+///
+/// # Example
+///
+/// ```
+/// use geardyn::integrate::Rk4;
+/// use geardyn::system::{State, System};
+///
+/// #[derive(Debug)]
+/// struct Oscillator { c: f64, k: f64 }
+///
+/// impl System<2> for Oscillator {
+///     type Coeffs = ();
+///     const OBSERVABLES: &'static [&'static str] = &["x", "v"];
+///     fn coeffs(&self, _t: f64) {}
+///     fn drift(&self, _t: f64, _c: &(), x: &State<2>, out: &mut State<2>) {
+///         out[0] = x[1];
+///         out[1] = -self.c * x[1] - self.k * x[0];
+///     }
+///     fn observe(&self, _t: f64, x: &State<2>, out: &mut [f64]) {
+///         out[0] = x[0];
+///         out[1] = x[1];
+///     }
+/// }
+///
+/// # fn main() -> geardyn::Result<()> {
+/// let sys = Oscillator { c: 0.0, k: 1.0 };
+/// let rk4 = Rk4::new(0.01)?;
+/// let path = rk4.solve(&sys, 0.0, State::<2>::new(1.0, 0.0), 1.0)?;
+/// assert_eq!(path.len(), 101);
+/// assert_eq!(*path.t.last().unwrap(), 1.0);
+/// assert!((path.x[100][0] - 1.0_f64.cos()).abs() < 1e-9);
+///
+/// // Output on a grid that is not a multiple of the step: the steps land on it.
+/// let xs = rk4.solve_to_grid(&sys, State::<2>::new(1.0, 0.0), &[0.0, 0.123, 0.5])?;
+/// assert!((xs[1][0] - 0.123_f64.cos()).abs() < 1e-10);
+/// # Ok(())
+/// # }
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Rk4 {
     step: f64,
@@ -13,9 +62,19 @@ pub struct Rk4 {
 
 impl Rk4 {
     /// Nominal step `h > 0`.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::NotFinite`] if `step` is NaN or infinite, [`Error::NotPositive`] if it is
+    /// zero or negative.
     pub fn new(step: f64) -> Result<Self> {
-        todo!()
+        positive("step", step)?;
+        Ok(Self {
+            step,
+            land_on_discontinuities: true,
+        })
     }
+
     /// Step blindly across discontinuities (to show what landing on them buys).
     pub fn ignoring_discontinuities(self) -> Self {
         Self {
@@ -23,16 +82,34 @@ impl Rk4 {
             ..self
         }
     }
+
     /// The nominal step.
     pub fn step_size(&self) -> f64 {
         self.step
     }
-    /// One RK4 step of size `h` from `(t, x)`, in place. No checks.
+
+    /// Whether the drivers land on the system's known discontinuities (the default).
+    pub fn lands_on_discontinuities(&self) -> bool {
+        self.land_on_discontinuities
+    }
+
+    /// One RK4 step of size `h` from `(t, x)`, in place. No checks, no discontinuity
+    /// handling: the stages are evaluated at `t`, `t + h/2` (twice) and `t + h`.
     #[inline]
     pub fn step<S: System<N>, const N: usize>(&self, system: &S, t: f64, h: f64, x: &mut State<N>) {
-        todo!()
+        raw_step(system, t, t, h, t + h, x);
     }
-    /// Integrate from `(t0, x0)` to `t1`, recording every step.
+
+    /// Integrate from `(t0, x0)` to `t1`, recording `t0` and every step end (including the
+    /// steps that end on a discontinuity). The last sample is at `t1` exactly.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::NotFinite`] / [`Error::EmptyInterval`] for a bad interval,
+    /// [`Error::NotFinite`] (`x0`) for a non-finite initial state,
+    /// [`Error::StepLargerThanHorizon`] if `h > t1 − t0`,
+    /// [`Error::NonFiniteState`] (with the step end time) if the state becomes NaN or
+    /// infinite, [`Error::StepSizeTooSmall`] if `t + h` no longer advances `t`.
     pub fn solve<S: System<N>, const N: usize>(
         &self,
         system: &S,
@@ -40,16 +117,208 @@ impl Rk4 {
         x0: State<N>,
         t1: f64,
     ) -> Result<Trajectory<N>> {
-        todo!()
+        crate::error::check::interval(t0, t1)?;
+        check_state(&x0)?;
+        self.check_horizon(t1 - t0)?;
+        let estimate = ((t1 - t0) / self.step).ceil() + 2.0;
+        let cap = if estimate < MAX_RESERVE as f64 {
+            estimate as usize
+        } else {
+            MAX_RESERVE
+        };
+        let mut out = Trajectory {
+            t: Vec::with_capacity(cap),
+            x: Vec::with_capacity(cap),
+        };
+        out.t.push(t0);
+        out.x.push(x0);
+        let mut t = t0;
+        let mut x = x0;
+        let mut sw = self.switches(system, t0, t1);
+        self.advance(system, &mut t, &mut x, t1, &mut sw, |t, x| {
+            out.t.push(t);
+            out.x.push(*x);
+        })?;
+        Ok(out)
     }
+
     /// The states at the times of `grid` (increasing; `grid[0]` is the start time, where the
     /// state is `x0`).
+    ///
+    /// The steps land exactly on every grid time; after a grid time the next step again
+    /// has the nominal length (unless a discontinuity or the next grid time is closer).
+    /// A grid of one time returns `[x0]`.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::TooFew`] for an empty grid, [`Error::NotFinite`] (`grid`) for a non-finite
+    /// grid time, [`Error::NotIncreasing`] if the grid is not strictly increasing,
+    /// [`Error::StepLargerThanHorizon`] if `h` exceeds the grid's span, and the errors of
+    /// [`Rk4::solve`].
     pub fn solve_to_grid<S: System<N>, const N: usize>(
         &self,
         system: &S,
         x0: State<N>,
         grid: &[f64],
     ) -> Result<Vec<State<N>>> {
-        todo!()
+        check_grid(grid)?;
+        check_state(&x0)?;
+        let t0 = grid[0];
+        let t_last = grid[grid.len() - 1];
+        if grid.len() > 1 {
+            self.check_horizon(t_last - t0)?;
+        }
+        let mut out = Vec::with_capacity(grid.len());
+        out.push(x0);
+        let mut t = t0;
+        let mut x = x0;
+        let mut sw = self.switches(system, t0, t_last);
+        for &target in &grid[1..] {
+            self.advance(system, &mut t, &mut x, target, &mut sw, |_, _| {})?;
+            out.push(x);
+        }
+        Ok(out)
     }
+
+    fn check_horizon(&self, horizon: f64) -> Result<()> {
+        if self.step > horizon {
+            Err(Error::StepLargerThanHorizon {
+                step: self.step,
+                horizon,
+            })
+        } else {
+            Ok(())
+        }
+    }
+
+    #[inline]
+    fn merge_distance(&self, t: f64) -> f64 {
+        1e-12 * self.step + 16.0 * f64::EPSILON * t.abs()
+    }
+
+    fn switches<S: System<N>, const N: usize>(&self, system: &S, t0: f64, t1: f64) -> Switches {
+        if self.land_on_discontinuities {
+            Switches::new(system, t0, self.merge_distance(t0.abs().max(t1.abs())))
+        } else {
+            Switches {
+                next: f64::INFINITY,
+                at_start: false,
+            }
+        }
+    }
+
+    /// Integrate from `*t` to `target` (`> *t`), calling `on_step` after every step.
+    #[inline]
+    fn advance<S: System<N>, const N: usize>(
+        &self,
+        system: &S,
+        t: &mut f64,
+        x: &mut State<N>,
+        target: f64,
+        sw: &mut Switches,
+        mut on_step: impl FnMut(f64, &State<N>),
+    ) -> Result<()> {
+        let merge = self.merge_distance(target);
+        // Step ends are `anchor + n h` (one rounding each, no drift from summing steps);
+        // the anchor moves to every discontinuity landed on.
+        let mut anchor = *t;
+        let mut n: f64 = 0.0;
+        while *t < target {
+            let d = sw.next;
+            let mut t_next = (anchor + (n + 1.0) * self.step).min(d).min(target);
+            if target - t_next <= merge {
+                t_next = target;
+            } else if d - t_next <= merge {
+                t_next = d;
+            }
+            let on_switch = self.land_on_discontinuities && d <= t_next + merge;
+            if !(t_next > *t) {
+                return Err(Error::StepSizeTooSmall {
+                    time: *t,
+                    step: self.step,
+                });
+            }
+            let h = t_next - *t;
+            let t_first = if sw.at_start { *t + inside(*t, h) } else { *t };
+            let t_last = if on_switch {
+                t_next - inside(t_next, h)
+            } else {
+                t_next
+            };
+            raw_step(system, *t, t_first, h, t_last, x);
+            *t = t_next;
+            if !all_finite(x) {
+                return Err(Error::NonFiniteState { time: t_next });
+            }
+            if on_switch {
+                sw.landed(system, t_next, merge);
+                anchor = t_next;
+                n = 0.0;
+            } else {
+                sw.at_start = false;
+                n += 1.0;
+            }
+            on_step(t_next, x);
+        }
+        Ok(())
+    }
+}
+
+/// An RK4 step of length `h` from `t`, with the first stage evaluated at `t_first` and the
+/// last at `t_last` (both equal to the step ends except at a discontinuity).
+#[inline(always)]
+fn raw_step<S: System<N>, const N: usize>(
+    system: &S,
+    t: f64,
+    t_first: f64,
+    h: f64,
+    t_last: f64,
+    x: &mut State<N>,
+) {
+    let mut k1 = State::<N>::zeros();
+    let mut k2 = State::<N>::zeros();
+    let mut k3 = State::<N>::zeros();
+    let mut k4 = State::<N>::zeros();
+    let c = system.coeffs(t_first);
+    system.drift(t_first, &c, x, &mut k1);
+    let t_mid = t + 0.5 * h;
+    let c = system.coeffs(t_mid);
+    let y = *x + k1 * (0.5 * h);
+    system.drift(t_mid, &c, &y, &mut k2);
+    let y = *x + k2 * (0.5 * h);
+    system.drift(t_mid, &c, &y, &mut k3);
+    let c = system.coeffs(t_last);
+    let y = *x + k3 * h;
+    system.drift(t_last, &c, &y, &mut k4);
+    *x += (k1 + (k2 + k3) * 2.0 + k4) * (h / 6.0);
+}
+
+/// `x0` must be finite.
+pub(crate) fn check_state<const N: usize>(x0: &State<N>) -> Result<()> {
+    match first_non_finite(x0) {
+        Some(value) => Err(Error::NotFinite { name: "x0", value }),
+        None => Ok(()),
+    }
+}
+
+/// A grid must be non-empty, finite and strictly increasing.
+pub(crate) fn check_grid(grid: &[f64]) -> Result<()> {
+    if grid.is_empty() {
+        return Err(Error::TooFew {
+            name: "grid",
+            value: 0,
+            min: 1,
+        });
+    }
+    for (i, &g) in grid.iter().enumerate() {
+        finite("grid", g)?;
+        if i > 0 && !(g > grid[i - 1]) {
+            return Err(Error::NotIncreasing {
+                name: "grid",
+                index: i,
+                value: g,
+            });
+        }
+    }
+    Ok(())
 }
