@@ -116,6 +116,37 @@ pub enum Error {
         /// The budget.
         max_steps: usize,
     },
+    /// A numerical scheme was asked to integrate a system whose noise it does not handle
+    /// (it would converge to the wrong solution, or not at the stated order). Nothing was
+    /// run.
+    #[error("scheme `{scheme}` does not apply to {noise} noise: {reason}")]
+    SchemeNotApplicable {
+        /// The scheme's name (e.g. `sra1`).
+        scheme: &'static str,
+        /// The system's noise kind, as text (e.g. `multiplicative (Itô)`).
+        noise: &'static str,
+        /// Why, and what to use instead.
+        reason: &'static str,
+    },
+    /// A coarsening factor does not divide the number of fine steps of a Brownian path.
+    #[error("coarsening factor {factor} does not divide the {steps} fine steps of the path")]
+    IndivisibleSteps {
+        /// The coarsening factor.
+        factor: usize,
+        /// The number of fine steps.
+        steps: usize,
+    },
+    /// A known discontinuity of the system falls between the nodes of a fixed step grid
+    /// that cannot be refined (integration on a given Brownian path).
+    #[error("discontinuity at t = {time} is not on the step grid (step {step} from {start})")]
+    DiscontinuityOffGrid {
+        /// The discontinuity time.
+        time: f64,
+        /// The grid step.
+        step: f64,
+        /// The grid's start time.
+        start: f64,
+    },
     /// A requested time lies outside the data or the integration horizon.
     #[error("time {time} lies outside [{start}, {end}]")]
     TimeOutOfRange {

@@ -5,6 +5,7 @@
 mod dopri;
 mod event;
 mod rk4;
+pub mod sde;
 mod trajectory;
 
 pub use dopri::{DormandPrince, DormandPrinceOptions, StepOutcome, Tolerances};

@@ -171,6 +171,55 @@ pub trait StochasticSystem<const N: usize, const M: usize>: System<N> {
     /// The diffusion matrix `B(t, x)` written into `out`, given `c = self.coeffs(t)`.
     /// For additive noise `x` is ignored.
     fn diffusion(&self, t: f64, c: &Self::Coeffs, x: &State<N>, out: &mut SMatrix<f64, N, M>);
+
+    /// The Milstein terms `L^k b^k = (∂b^k/∂x) b^k` of every noise channel `k` (the
+    /// derivative of the diffusion column `b^k` along itself) written into column `k` of
+    /// `out`, given `c = self.coeffs(t)` and `b = B(t, x)`.
+    ///
+    /// Used by the Milstein scheme and by the Itô correction `½ Σ_k L^k b^k` of a
+    /// Stratonovich drift. The default is a central finite difference along `b^k`,
+    /// `[b^k(x + ε b^k) − b^k(x − ε b^k)] / (2ε)`, with `ε` chosen so that the
+    /// perturbation of `x` is `∛(f64::EPSILON) · (1 + ‖x‖_∞)` in the max norm (truncation
+    /// and rounding errors balanced: relative error of order `1e-10` for a smooth `B`). It
+    /// costs two diffusion evaluations per channel; a system that knows the derivative
+    /// should override it. For additive noise the terms are zero and the schemes skip
+    /// this call.
+    #[inline]
+    fn milstein_term(
+        &self,
+        t: f64,
+        c: &Self::Coeffs,
+        x: &State<N>,
+        b: &SMatrix<f64, N, M>,
+        out: &mut SMatrix<f64, N, M>,
+    ) {
+        // ∛(f64::EPSILON)
+        const CBRT_EPS: f64 = 6.055_454_452_393_34e-6;
+        let scale = 1.0 + x.amax();
+        let mut plus = SMatrix::<f64, N, M>::zeros();
+        let mut minus = SMatrix::<f64, N, M>::zeros();
+        for k in 0..M {
+            let col = b.column(k);
+            let norm = col.amax();
+            if norm == 0.0 {
+                out.column_mut(k).fill(0.0);
+                continue;
+            }
+            if !norm.is_finite() {
+                out.column_mut(k).fill(f64::NAN);
+                continue;
+            }
+            let eps = CBRT_EPS * scale / norm;
+            let xp = x + col * eps;
+            let xm = x - col * eps;
+            self.diffusion(t, c, &xp, &mut plus);
+            self.diffusion(t, c, &xm, &mut minus);
+            let inv = 0.5 / eps;
+            for i in 0..N {
+                out[(i, k)] = (plus[(i, k)] - minus[(i, k)]) * inv;
+            }
+        }
+    }
 }
 
 /// Index of the observables every gear-pair composition reports, in this order:

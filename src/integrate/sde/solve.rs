@@ -1,0 +1,444 @@
+//! Fixed-step drivers: one path from an injected RNG, or on a stored Brownian path.
+
+// Negated comparisons are deliberate: `!(a < b)` is true when either side is NaN, which is
+// what makes every check here NaN-safe (DESIGN principle 1).
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+use rand::Rng;
+
+use super::{BrownianPath, Increment, SdeScheme};
+use crate::error::{check, Error, Result};
+use crate::integrate::Trajectory;
+use crate::system::{State, StochasticSystem};
+
+/// Relative size (in units of the nominal step) below which a remaining gap to a target
+/// or a discontinuity is closed by snapping instead of by a separate step.
+const SNAP: f64 = 1e-12;
+
+/// The snap tolerance at times around `t` and `target` for a nominal step `h`: `1e-12 h`
+/// plus a few ulps of the times, so that accumulated rounding of `t += h` never leaves a
+/// sliver step.
+#[inline]
+fn snap_tol(h: f64, t: f64, target: f64) -> f64 {
+    SNAP * h + 4.0 * f64::EPSILON * t.abs().max(target.abs())
+}
+
+/// The first known discontinuity more than `tol` after `t` (a discontinuity within `tol`
+/// of `t` counts as reached). Defensive against systems that report times that are not
+/// strictly increasing or are NaN (those end the search).
+#[inline]
+fn next_disc_after<S: StochasticSystem<N, M>, const N: usize, const M: usize>(
+    system: &S,
+    t: f64,
+    tol: f64,
+) -> Option<f64> {
+    let mut probe = t;
+    for _ in 0..64 {
+        match system.next_discontinuity(probe) {
+            Some(d) if d > t + tol => return Some(d),
+            Some(d) if d > probe => probe = d,
+            _ => return None,
+        }
+    }
+    None
+}
+
+#[inline]
+fn check_state<const N: usize>(name: &'static str, x: &State<N>) -> Result<()> {
+    for v in x.iter() {
+        check::finite(name, *v)?;
+    }
+    Ok(())
+}
+
+/// What one call of [`Stepper::step`] did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum SdeStepOutcome {
+    /// An ordinary step (possibly shortened to land on the end time).
+    Step,
+    /// The step was shortened to land exactly on a known discontinuity of the system.
+    Discontinuity,
+    /// The end time had been reached: no step was taken.
+    Finished,
+}
+
+/// A fixed-step SDE integrator: a scheme and a nominal step `h`.
+///
+/// Steps are shortened to land exactly on every known discontinuity of the system
+/// ([`crate::system::System::next_discontinuity`]) and on every requested output time.
+/// A remaining gap below `1e-12 h` (plus a few ulps of `t`) is closed by snapping, so there
+/// is never a sliver step. The Brownian increment of each step is drawn from the injected
+/// RNG for the **actual** length of the step ([`Increment::sample`], `M` or `2M` normals
+/// per step in the documented order), so a run is a pure function of the RNG's state.
+///
+/// # Example
+///
+/// A noisy linear oscillator `ẍ + 0.2 ẋ + x = 0.5 ξ` integrated with SRA1:
+///
+/// ```
+/// use geardyn::integrate::sde::{SdeSolver, Sra1};
+/// use geardyn::system::{NoiseKind, State, StochasticSystem, System};
+/// use nalgebra::SMatrix;
+/// use rand::SeedableRng;
+///
+/// #[derive(Debug)]
+/// struct Noisy;
+/// impl System<2> for Noisy {
+///     type Coeffs = ();
+///     const OBSERVABLES: &'static [&'static str] = &["x", "v"];
+///     fn coeffs(&self, _t: f64) {}
+///     fn drift(&self, _t: f64, _c: &(), x: &State<2>, out: &mut State<2>) {
+///         out[0] = x[1];
+///         out[1] = -0.2 * x[1] - x[0];
+///     }
+///     fn observe(&self, _t: f64, x: &State<2>, out: &mut [f64]) {
+///         out.copy_from_slice(x.as_slice());
+///     }
+/// }
+/// impl StochasticSystem<2, 1> for Noisy {
+///     fn noise_kind(&self) -> NoiseKind {
+///         NoiseKind::Additive
+///     }
+///     fn diffusion(&self, _t: f64, _c: &(), _x: &State<2>, out: &mut SMatrix<f64, 2, 1>) {
+///         out[(0, 0)] = 0.0;
+///         out[(1, 0)] = 0.5;
+///     }
+/// }
+///
+/// let solver = SdeSolver::new(Sra1, 0.01).unwrap();
+/// let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(42);
+/// let grid = [0.0, 0.5, 1.0, 1.5, 2.0];
+/// let xs = solver
+///     .solve_to_grid(&Noisy, State::<2>::new(1.0, 0.0), &grid, &mut rng)
+///     .unwrap();
+/// assert_eq!(xs.len(), grid.len());
+/// assert_eq!(xs[0], State::<2>::new(1.0, 0.0));
+/// assert!(xs.iter().all(|x| x.iter().all(|v| v.is_finite())));
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SdeSolver<Sch> {
+    scheme: Sch,
+    step: f64,
+}
+
+impl<Sch: SdeScheme> SdeSolver<Sch> {
+    /// A solver with the given scheme and nominal step `step > 0`.
+    ///
+    /// # Errors
+    /// `step` NaN or infinite (`NotFinite`) or `<= 0` (`NotPositive`).
+    pub fn new(scheme: Sch, step: f64) -> Result<Self> {
+        check::positive("step", step)?;
+        Ok(Self { scheme, step })
+    }
+
+    /// The scheme.
+    pub fn scheme(&self) -> Sch {
+        self.scheme
+    }
+
+    /// The nominal step.
+    pub fn step_size(&self) -> f64 {
+        self.step
+    }
+
+    /// A stepper from `(t0, x0)` to `t_end`, which the caller drives
+    /// ([`Stepper::step`], [`Stepper::advance_to`]).
+    ///
+    /// # Errors
+    /// The scheme does not apply to the system's noise (`SchemeNotApplicable`); an empty,
+    /// reversed or non-finite interval; a step larger than `t_end − t0`
+    /// (`StepLargerThanHorizon`); a non-finite `x0` (`NotFinite`, name `x0`).
+    pub fn stepper<'a, S, const N: usize, const M: usize>(
+        &self,
+        system: &'a S,
+        t0: f64,
+        x0: State<N>,
+        t_end: f64,
+    ) -> Result<Stepper<'a, Sch, S, N, M>>
+    where
+        S: StochasticSystem<N, M>,
+    {
+        self.scheme.check(system)?;
+        check::interval(t0, t_end)?;
+        let horizon = t_end - t0;
+        if !(self.step <= horizon) {
+            return Err(Error::StepLargerThanHorizon {
+                step: self.step,
+                horizon,
+            });
+        }
+        check_state("x0", &x0)?;
+        let tol = snap_tol(self.step, t0, t_end);
+        Ok(Stepper {
+            scheme: self.scheme,
+            system,
+            h: self.step,
+            t: t0,
+            x: x0,
+            t_end,
+            disc: next_disc_after(system, t0, tol),
+            steps: 0,
+        })
+    }
+
+    /// Integrate one path from `(t0, x0)` to `t1`, recording every step (times and
+    /// states, starting with `(t0, x0)`).
+    ///
+    /// # Errors
+    /// As [`SdeSolver::stepper`]; `NonFiniteState` if the state becomes NaN or infinite.
+    pub fn solve<S, R, const N: usize, const M: usize>(
+        &self,
+        system: &S,
+        t0: f64,
+        x0: State<N>,
+        t1: f64,
+        rng: &mut R,
+    ) -> Result<Trajectory<N>>
+    where
+        S: StochasticSystem<N, M>,
+        R: Rng + ?Sized,
+    {
+        let mut stepper = self.stepper(system, t0, x0, t1)?;
+        let capacity = ((t1 - t0) / self.step).ceil().min(1e7) as usize + 2;
+        let mut out = Trajectory {
+            t: Vec::with_capacity(capacity),
+            x: Vec::with_capacity(capacity),
+        };
+        out.t.push(t0);
+        out.x.push(x0);
+        while stepper.step(rng)? != SdeStepOutcome::Finished {
+            out.t.push(stepper.t());
+            out.x.push(*stepper.state());
+        }
+        Ok(out)
+    }
+
+    /// Integrate one path from `(grid[0], x0)` and return the states at the times of
+    /// `grid` (strictly increasing; the first entry is `x0`). Every grid time is landed on
+    /// exactly, as is every known discontinuity.
+    ///
+    /// # Errors
+    /// Fewer than 2 grid times (`TooFew`), a non-finite grid time (`NotFinite`, name
+    /// `grid`), a grid that is not strictly increasing (`NotIncreasing`), a step larger
+    /// than the grid's span (`StepLargerThanHorizon`), a non-finite `x0`, a scheme that
+    /// does not apply (`SchemeNotApplicable`), a state that becomes non-finite
+    /// (`NonFiniteState`).
+    pub fn solve_to_grid<S, R, const N: usize, const M: usize>(
+        &self,
+        system: &S,
+        x0: State<N>,
+        grid: &[f64],
+        rng: &mut R,
+    ) -> Result<Vec<State<N>>>
+    where
+        S: StochasticSystem<N, M>,
+        R: Rng + ?Sized,
+    {
+        check_grid(grid)?;
+        let mut stepper = self.stepper(system, grid[0], x0, grid[grid.len() - 1])?;
+        let mut out = Vec::with_capacity(grid.len());
+        out.push(x0);
+        for &t in &grid[1..] {
+            stepper.advance_to(t, rng)?;
+            out.push(*stepper.state());
+        }
+        Ok(out)
+    }
+}
+
+/// `grid` has at least two entries, all finite, strictly increasing.
+pub(crate) fn check_grid(grid: &[f64]) -> Result<()> {
+    if grid.len() < 2 {
+        return Err(Error::TooFew {
+            name: "grid",
+            value: grid.len(),
+            min: 2,
+        });
+    }
+    for &t in grid {
+        check::finite("grid", t)?;
+    }
+    for (index, w) in grid.windows(2).enumerate() {
+        if !(w[1] > w[0]) {
+            return Err(Error::NotIncreasing {
+                name: "grid",
+                index: index + 1,
+                value: w[1],
+            });
+        }
+    }
+    Ok(())
+}
+
+/// A single path being integrated by a fixed-step scheme, driven by the caller
+/// (made by [`SdeSolver::stepper`]).
+#[derive(Debug)]
+pub struct Stepper<'a, Sch, S, const N: usize, const M: usize> {
+    scheme: Sch,
+    system: &'a S,
+    h: f64,
+    t: f64,
+    x: State<N>,
+    t_end: f64,
+    disc: Option<f64>,
+    steps: u64,
+}
+
+impl<Sch, S, const N: usize, const M: usize> Stepper<'_, Sch, S, N, M>
+where
+    Sch: SdeScheme,
+    S: StochasticSystem<N, M>,
+{
+    /// Current time.
+    pub fn t(&self) -> f64 {
+        self.t
+    }
+
+    /// Current state.
+    pub fn state(&self) -> &State<N> {
+        &self.x
+    }
+
+    /// End time.
+    pub fn t_end(&self) -> f64 {
+        self.t_end
+    }
+
+    /// Steps taken so far.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// Whether the end time has been reached.
+    pub fn is_finished(&self) -> bool {
+        !(self.t < self.t_end)
+    }
+
+    /// One step toward the end time: nominal, or shortened to land on the next known
+    /// discontinuity or on the end time. Draws the step's increment from `rng`.
+    ///
+    /// # Errors
+    /// `NonFiniteState` if the state becomes non-finite; `StepSizeTooSmall` if the step
+    /// is below the resolution of `t` (no progress possible).
+    pub fn step<R: Rng + ?Sized>(&mut self, rng: &mut R) -> Result<SdeStepOutcome> {
+        self.step_toward(self.t_end, rng)
+    }
+
+    /// Step until the time is exactly `target` (landing on it and on every discontinuity
+    /// before it).
+    ///
+    /// # Errors
+    /// `target` before the current time or after the end time, or not finite
+    /// (`TimeOutOfRange`); as [`Stepper::step`].
+    pub fn advance_to<R: Rng + ?Sized>(&mut self, target: f64, rng: &mut R) -> Result<()> {
+        if !(target >= self.t && target <= self.t_end) {
+            return Err(Error::TimeOutOfRange {
+                time: target,
+                start: self.t,
+                end: self.t_end,
+            });
+        }
+        while self.step_toward(target, rng)? != SdeStepOutcome::Finished {}
+        Ok(())
+    }
+
+    #[inline]
+    fn step_toward<R: Rng + ?Sized>(&mut self, target: f64, rng: &mut R) -> Result<SdeStepOutcome> {
+        let t = self.t;
+        if !(t < target) {
+            return Ok(SdeStepOutcome::Finished);
+        }
+        let tol = snap_tol(self.h, t, target);
+        let mut end = t + self.h;
+        let mut outcome = SdeStepOutcome::Step;
+        if let Some(d) = self.disc {
+            if d <= end + tol {
+                end = d;
+                outcome = SdeStepOutcome::Discontinuity;
+            }
+        }
+        if target <= end + tol {
+            if outcome == SdeStepOutcome::Discontinuity && end > target + tol {
+                outcome = SdeStepOutcome::Step;
+            }
+            end = target;
+        }
+        let h = end - t;
+        if !(h > 0.0) {
+            return Err(Error::StepSizeTooSmall {
+                time: t,
+                step: self.h,
+            });
+        }
+        let inc = Increment::<M>::sample(h, Sch::NEEDS_I10, rng);
+        self.scheme.step(self.system, t, h, &mut self.x, &inc);
+        self.t = end;
+        self.steps += 1;
+        if outcome == SdeStepOutcome::Discontinuity {
+            self.disc = next_disc_after(self.system, end, snap_tol(self.h, end, end));
+        }
+        if !self.x.iter().all(|v| v.is_finite()) {
+            return Err(Error::NonFiniteState { time: end });
+        }
+        Ok(outcome)
+    }
+}
+
+/// Integrate one path on a stored Brownian path, with the exact increments of the
+/// coarse grid of step `H = factor · path.step()` ([`BrownianPath::coarse`]): the
+/// building block of a strong-convergence study, where every step size sees the same
+/// realisation of `W`. Returns the states at every coarse node `t0 + i H`.
+///
+/// The grid cannot be refined, so every known discontinuity of the system in the path's
+/// span must lie on it (within `1e-9 H`); systems without discontinuities always qualify.
+///
+/// # Errors
+/// `factor` 0 or not dividing the path's length (`TooFew`, `IndivisibleSteps`); a
+/// discontinuity off the coarse grid (`DiscontinuityOffGrid`); a scheme that does not
+/// apply (`SchemeNotApplicable`); a non-finite `x0`; `NonFiniteState`.
+pub fn solve_on_path<Sch, S, const N: usize, const M: usize>(
+    scheme: &Sch,
+    system: &S,
+    x0: State<N>,
+    path: &BrownianPath<M>,
+    factor: usize,
+) -> Result<Trajectory<N>>
+where
+    Sch: SdeScheme,
+    S: StochasticSystem<N, M>,
+{
+    scheme.check(system)?;
+    check_state("x0", &x0)?;
+    let increments = path.coarse(factor)?;
+    let big_h = factor as f64 * path.step();
+    let t0 = path.t0();
+    for d in system.discontinuities(t0, path.t_end()) {
+        let r = (d - t0) / big_h;
+        if !((r - r.round()).abs() <= 1e-9) {
+            return Err(Error::DiscontinuityOffGrid {
+                time: d,
+                step: big_h,
+                start: t0,
+            });
+        }
+    }
+    let mut out = Trajectory {
+        t: Vec::with_capacity(increments.len() + 1),
+        x: Vec::with_capacity(increments.len() + 1),
+    };
+    let mut x = x0;
+    out.t.push(t0);
+    out.x.push(x);
+    for (i, inc) in increments.iter().enumerate() {
+        let t = t0 + i as f64 * big_h;
+        scheme.step(system, t, big_h, &mut x, inc);
+        let t_next = t0 + (i + 1) as f64 * big_h;
+        if !x.iter().all(|v| v.is_finite()) {
+            return Err(Error::NonFiniteState { time: t_next });
+        }
+        out.t.push(t_next);
+        out.x.push(x);
+    }
+    Ok(out)
+}
