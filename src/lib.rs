@@ -24,7 +24,7 @@
 #![deny(missing_docs, missing_debug_implementations)]
 #![doc(test(attr(deny(warnings))))]
 
-// pub mod ensemble;
+pub mod ensemble;
 pub mod error;
 pub mod excitation;
 pub mod integrate;

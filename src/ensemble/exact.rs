@@ -104,6 +104,7 @@ impl ExactSum {
     }
 
     /// The canonical digits (carries propagated).
+    #[cfg(test)]
     fn canonical(&self) -> [i64; DIGITS] {
         let mut c = self.clone();
         c.normalize();
@@ -152,7 +153,12 @@ impl ExactSum {
 fn ldexp(x: f64, e: i32) -> f64 {
     let pow2 = |e: i32| f64::from_bits(((e + 1023) as u64) << 52);
     if e > 1023 {
-        x * pow2(1023) * if e - 1023 > 1023 { f64::INFINITY } else { pow2(e - 1023) }
+        x * pow2(1023)
+            * if e - 1023 > 1023 {
+                f64::INFINITY
+            } else {
+                pow2(e - 1023)
+            }
     } else if e >= -1022 {
         x * pow2(e)
     } else {

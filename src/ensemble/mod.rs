@@ -34,9 +34,7 @@ mod runner;
 mod stats;
 
 pub use exact::ExactSum;
-pub use runner::{
-    Ensemble, EnsembleConfig, EnsembleResult, NonFinitePolicy, SavePaths, SavedPath,
-};
+pub use runner::{Ensemble, EnsembleConfig, EnsembleResult, NonFinitePolicy, SavePaths, SavedPath};
 pub use stats::{EnsembleStats, Histogram, Histogram2d, Moments};
 
 /// The RNG of path `index` under master seed `seed`: ChaCha8 seeded from `seed`, on stream

@@ -5,11 +5,11 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use rand_chacha::ChaCha8Rng;
 
 use crate::error::{check, Error, Result};
-use crate::integrate::sde::{Increment, SdeScheme};
+use crate::integrate::sde::{Clock, Increment, SdeScheme};
 use crate::system::{State, StochasticSystem};
 
-use super::stats::{EnsembleStats, Histogram2dSpec, HistogramSpec};
 use super::path_rng;
+use super::stats::{EnsembleStats, Histogram2dSpec, HistogramSpec};
 
 /// What to do with a path whose state becomes NaN or infinite.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -183,7 +183,13 @@ impl EnsembleConfig {
     }
     /// Request a fixed-bin histogram of observable `observable` on `[low, high)` with
     /// `bins` bins at every output time.
-    pub fn histogram(mut self, observable: usize, low: f64, high: f64, bins: usize) -> Result<Self> {
+    pub fn histogram(
+        mut self,
+        observable: usize,
+        low: f64,
+        high: f64,
+        bins: usize,
+    ) -> Result<Self> {
         super::Histogram::new(low, high, bins)?;
         self.histograms.push(HistogramSpec {
             observable,
@@ -328,11 +334,7 @@ where
         self
     }
     /// Add a user observable, summarised like the system's own (which come first).
-    pub fn observable(
-        mut self,
-        name: &str,
-        f: impl Fn(f64, &State<N>) -> f64 + Sync + 'a,
-    ) -> Self {
+    pub fn observable(mut self, name: &str, f: impl Fn(f64, &State<N>) -> f64 + Sync + 'a) -> Self {
         self.observers.push((name.to_string(), Box::new(f)));
         self
     }
@@ -395,7 +397,7 @@ where
         };
         let run_batch = |acc: Result<Partial<N>>, batch: &(u64, u64)| -> Result<Partial<N>> {
             let mut acc = acc?;
-            self.run_batch(batch.0, batch.1, names.len(), &mut acc);
+            self.run_batch(batch.0, batch.1, names.len(), &mut acc)?;
             let finished = done.fetch_add(batch.1 - batch.0, Ordering::Relaxed) + batch.1 - batch.0;
             if let Some(p) = self.progress {
                 p(finished, c.paths());
@@ -481,7 +483,7 @@ where
     }
 
     /// Integrate paths `a..b` in lockstep and add them to `acc`.
-    fn run_batch(&self, a: u64, b: u64, n_obs: usize, acc: &mut Partial<N>) {
+    fn run_batch(&self, a: u64, b: u64, n_obs: usize, acc: &mut Partial<N>) -> Result<()> {
         let c = &self.config;
         let sys = self.system;
         let n = (b - a) as usize;
@@ -506,32 +508,27 @@ where
         let save: Vec<bool> = (a..b).map(|i| self.wants_saved(i)).collect();
         let mut saved: Vec<Vec<State<N>>> = save
             .iter()
-            .map(|&s| if s { Vec::with_capacity(nt) } else { Vec::new() })
+            .map(|&s| {
+                if s {
+                    Vec::with_capacity(nt)
+                } else {
+                    Vec::new()
+                }
+            })
             .collect();
         let sys_obs = S::OBSERVABLES.len();
-        let mut t = c.t0;
+        let mut clock = Clock::new(sys, c.t0, c.step, c.grid[nt - 1]);
         for (g, &target) in c.grid.iter().enumerate() {
-            while t < target {
-                let mut next = t + c.step;
-                if let Some(d) = sys.next_discontinuity(t) {
-                    if d < next {
-                        next = d;
-                    }
-                }
-                if next >= target || target - next <= 1e-12 * c.step {
-                    next = target;
-                }
-                let h = next - t;
+            while let Some((t, h, _)) = clock.next(sys, target)? {
                 for (inc, rng) in incs.iter_mut().zip(rngs.iter_mut()) {
                     *inc = Increment::sample(h, Sch::NEEDS_I10, rng);
                 }
                 self.scheme.step_batch(sys, t, h, &mut xs, &incs);
                 for (x, f) in xs.iter().zip(failed.iter_mut()) {
                     if f.is_none() && !x.iter().all(|v| v.is_finite()) {
-                        *f = Some(next);
+                        *f = Some(clock.t);
                     }
                 }
-                t = next;
             }
             for (p, x) in xs.iter().enumerate() {
                 let row = &mut records[(p * nt + g) * n_obs..(p * nt + g + 1) * n_obs];
@@ -569,5 +566,6 @@ where
                 });
             }
         }
+        Ok(())
     }
 }

@@ -308,7 +308,12 @@ mod tests {
         let mean = xs.iter().sum::<f64>() / 1000.0;
         let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / 999.0;
         assert!((m.mean() - mean).abs() < 1e-9);
-        assert!((m.variance() - var).abs() < 1e-12 * var.max(1.0), "{} {}", m.variance(), var);
+        assert!(
+            (m.variance() - var).abs() < 1e-12 * var.max(1.0),
+            "{} {}",
+            m.variance(),
+            var
+        );
     }
 
     #[test]
@@ -383,10 +388,7 @@ impl EnsembleStats {
         }
         let mut histograms_2d = Vec::with_capacity(nt * histogram_2d_specs.len());
         for s in histogram_2d_specs {
-            let h = Histogram2d::new(
-                (s.x.low, s.x.high, s.x.bins),
-                (s.y.low, s.y.high, s.y.bins),
-            )?;
+            let h = Histogram2d::new((s.x.low, s.x.high, s.x.bins), (s.y.low, s.y.high, s.y.bins))?;
             histograms_2d.extend(core::iter::repeat_n(h, nt));
         }
         Ok(Self {
@@ -541,11 +543,15 @@ impl EnsembleStats {
     }
     /// Mean of observable `k` over time.
     pub fn mean_series(&self, k: usize) -> Vec<f64> {
-        (0..self.grid.len()).map(|t| self.moments(k, t).mean()).collect()
+        (0..self.grid.len())
+            .map(|t| self.moments(k, t).mean())
+            .collect()
     }
     /// Standard deviation of observable `k` over time.
     pub fn std_series(&self, k: usize) -> Vec<f64> {
-        (0..self.grid.len()).map(|t| self.moments(k, t).std()).collect()
+        (0..self.grid.len())
+            .map(|t| self.moments(k, t).std())
+            .collect()
     }
     /// Unbiased sample covariance of observables `i` and `j` at `grid[t]`.
     pub fn covariance(&self, i: usize, j: usize, t: usize) -> f64 {

@@ -45,4 +45,5 @@ pub use increment::{BrownianPath, Increment};
 pub use schemes::{
     noise_name, EulerMaruyama, Milstein, SdeScheme, Sra1, Sra3, StochasticHeun, SymplecticEuler,
 };
+pub(crate) use solve::Clock;
 pub use solve::{solve_on_path, SdeSolver, SdeStepOutcome, Stepper};

@@ -271,6 +271,76 @@ pub(crate) fn check_grid(grid: &[f64]) -> Result<()> {
     Ok(())
 }
 
+/// The step times of a fixed-step driver: nominal steps, shortened to land on every known
+/// discontinuity and on each target. The sequence depends on time alone, so the single-path
+/// [`Stepper`] and the ensemble's lockstep batches step through the same times.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Clock {
+    pub(crate) h: f64,
+    pub(crate) t: f64,
+    pub(crate) disc: Option<f64>,
+}
+
+impl Clock {
+    /// A clock at `t0` with nominal step `h`, for a run that ends at `t_end`.
+    pub(crate) fn new<S: StochasticSystem<N, M>, const N: usize, const M: usize>(
+        system: &S,
+        t0: f64,
+        h: f64,
+        t_end: f64,
+    ) -> Self {
+        Self {
+            h,
+            t: t0,
+            disc: next_disc_after(system, t0, snap_tol(h, t0, t_end)),
+        }
+    }
+
+    /// The next step toward `target`: `(start, length, outcome)`, advancing the clock to
+    /// the step's end; `None` once `target` is reached.
+    ///
+    /// # Errors
+    /// `StepSizeTooSmall` if the step is below the resolution of `t`.
+    #[inline]
+    pub(crate) fn next<S: StochasticSystem<N, M>, const N: usize, const M: usize>(
+        &mut self,
+        system: &S,
+        target: f64,
+    ) -> Result<Option<(f64, f64, SdeStepOutcome)>> {
+        let t = self.t;
+        if !(t < target) {
+            return Ok(None);
+        }
+        let tol = snap_tol(self.h, t, target);
+        let mut end = t + self.h;
+        let mut outcome = SdeStepOutcome::Step;
+        if let Some(d) = self.disc {
+            if d <= end + tol {
+                end = d;
+                outcome = SdeStepOutcome::Discontinuity;
+            }
+        }
+        if target <= end + tol {
+            if outcome == SdeStepOutcome::Discontinuity && end > target + tol {
+                outcome = SdeStepOutcome::Step;
+            }
+            end = target;
+        }
+        let h = end - t;
+        if !(h > 0.0) {
+            return Err(Error::StepSizeTooSmall {
+                time: t,
+                step: self.h,
+            });
+        }
+        self.t = end;
+        if outcome == SdeStepOutcome::Discontinuity {
+            self.disc = next_disc_after(system, end, snap_tol(self.h, end, end));
+        }
+        Ok(Some((t, h, outcome)))
+    }
+}
+
 /// A single path being integrated by a fixed-step scheme, driven by the caller
 /// (made by [`SdeSolver::stepper`]).
 #[derive(Debug)]
@@ -345,41 +415,21 @@ where
 
     #[inline]
     fn step_toward<R: Rng + ?Sized>(&mut self, target: f64, rng: &mut R) -> Result<SdeStepOutcome> {
-        let t = self.t;
-        if !(t < target) {
+        let mut clock = Clock {
+            h: self.h,
+            t: self.t,
+            disc: self.disc,
+        };
+        let Some((t, h, outcome)) = clock.next(self.system, target)? else {
             return Ok(SdeStepOutcome::Finished);
-        }
-        let tol = snap_tol(self.h, t, target);
-        let mut end = t + self.h;
-        let mut outcome = SdeStepOutcome::Step;
-        if let Some(d) = self.disc {
-            if d <= end + tol {
-                end = d;
-                outcome = SdeStepOutcome::Discontinuity;
-            }
-        }
-        if target <= end + tol {
-            if outcome == SdeStepOutcome::Discontinuity && end > target + tol {
-                outcome = SdeStepOutcome::Step;
-            }
-            end = target;
-        }
-        let h = end - t;
-        if !(h > 0.0) {
-            return Err(Error::StepSizeTooSmall {
-                time: t,
-                step: self.h,
-            });
-        }
+        };
         let inc = Increment::<M>::sample(h, Sch::NEEDS_I10, rng);
         self.scheme.step(self.system, t, h, &mut self.x, &inc);
-        self.t = end;
+        self.t = clock.t;
+        self.disc = clock.disc;
         self.steps += 1;
-        if outcome == SdeStepOutcome::Discontinuity {
-            self.disc = next_disc_after(self.system, end, snap_tol(self.h, end, end));
-        }
         if !self.x.iter().all(|v| v.is_finite()) {
-            return Err(Error::NonFiniteState { time: end });
+            return Err(Error::NonFiniteState { time: clock.t });
         }
         Ok(outcome)
     }

@@ -1,0 +1,164 @@
+//! The reference problems of `REFERENCE_PROBLEMS.md`, printed as one JSON line.
+//!
+//!     cargo run --release --example reference -- [--problem ref1] [--paths N] [--t-end T]
+//!         [--dt DT] [--scheme em|sym_em|heun|milstein|sra1|sra3] [--threads K] [--seed S]
+//!
+//! `wall_s` covers the ensemble run only. `normals_per_s` is measured in the same process
+//! just after the run: the same generator (ChaCha8, `rand_distr::StandardNormal`) on the
+//! same number of threads, filling buffers of standard normals and nothing else;
+//! `rng_bound_ratio = path_steps_per_s × normals_per_step / normals_per_s`.
+
+use std::time::Instant;
+
+use geardyn::ensemble::{path_rng, Ensemble, EnsembleConfig};
+use geardyn::integrate::sde::{
+    EulerMaruyama, Milstein, SdeScheme, Sra1, Sra3, StochasticHeun, SymplecticEuler,
+};
+use geardyn::presets;
+use geardyn::system::State;
+use rand_distr::{Distribution, StandardNormal};
+
+struct Args {
+    problem: String,
+    paths: u64,
+    t_end: f64,
+    dt: f64,
+    scheme: String,
+    threads: usize,
+    seed: u64,
+}
+
+fn parse() -> Result<Args, String> {
+    let mut a = Args {
+        problem: "ref1".into(),
+        paths: 2000,
+        t_end: presets::REF1_T_END,
+        dt: presets::REF1_DT,
+        scheme: "em".into(),
+        threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
+        seed: 1,
+    };
+    let mut it = std::env::args().skip(1);
+    while let Some(flag) = it.next() {
+        let mut value = || it.next().ok_or(format!("{flag} needs a value"));
+        match flag.as_str() {
+            "--problem" => a.problem = value()?,
+            "--paths" => a.paths = value()?.parse().map_err(|e| format!("--paths: {e}"))?,
+            "--t-end" => a.t_end = value()?.parse().map_err(|e| format!("--t-end: {e}"))?,
+            "--dt" => a.dt = value()?.parse().map_err(|e| format!("--dt: {e}"))?,
+            "--scheme" => a.scheme = value()?,
+            "--threads" => a.threads = value()?.parse().map_err(|e| format!("--threads: {e}"))?,
+            "--seed" => a.seed = value()?.parse().map_err(|e| format!("--seed: {e}"))?,
+            other => return Err(format!("unknown flag {other}")),
+        }
+    }
+    if a.problem != "ref1" {
+        return Err(format!("unknown problem {} (only ref1)", a.problem));
+    }
+    Ok(a)
+}
+
+struct Run {
+    wall: f64,
+    steps: u64,
+    normals_per_step: u64,
+    mean_x: f64,
+    std_x: f64,
+    mean_v: f64,
+    std_v: f64,
+}
+
+fn run<Sch: SdeScheme + Send + Sync>(a: &Args, scheme: Sch) -> geardyn::Result<Run> {
+    let sys = presets::ref1()?;
+    let config = EnsembleConfig::new(a.paths, 0.0, &[a.t_end], a.dt)?
+        .seed(a.seed)
+        .threads(a.threads)?;
+    let ensemble = Ensemble::new(&sys, scheme, config).initial_state(State::<2>::zeros());
+    let start = Instant::now();
+    let result = ensemble.run()?;
+    let wall = start.elapsed().as_secs_f64();
+    let s = result.stats();
+    Ok(Run {
+        wall,
+        steps: (a.t_end / a.dt).round() as u64,
+        normals_per_step: if Sch::NEEDS_I10 { 2 } else { 1 },
+        mean_x: s.moments(0, 0).mean(),
+        std_x: s.moments(0, 0).std(),
+        mean_v: s.moments(1, 0).mean(),
+        std_v: s.moments(1, 0).std(),
+    })
+}
+
+/// Standard normals per second from ChaCha8 on `threads` threads, filling buffers.
+fn normals_per_second(threads: usize, per_thread: usize) -> f64 {
+    let start = Instant::now();
+    std::thread::scope(|scope| {
+        for k in 0..threads {
+            scope.spawn(move || {
+                let mut rng = path_rng(12345, k as u64);
+                let mut buf = vec![0.0f64; 4096];
+                let mut acc = 0.0;
+                for _ in 0..per_thread / buf.len() {
+                    for x in buf.iter_mut() {
+                        *x = StandardNormal.sample(&mut rng);
+                    }
+                    acc += buf[17];
+                }
+                std::hint::black_box(acc);
+            });
+        }
+    });
+    (threads * (per_thread / 4096) * 4096) as f64 / start.elapsed().as_secs_f64()
+}
+
+fn main() {
+    let a = match parse() {
+        Ok(a) => a,
+        Err(e) => {
+            eprintln!("reference: {e}");
+            std::process::exit(2);
+        }
+    };
+    let r = match a.scheme.as_str() {
+        "em" => run(&a, EulerMaruyama),
+        "sym_em" => run(&a, SymplecticEuler::new(1)),
+        "heun" => run(&a, StochasticHeun),
+        "milstein" => run(&a, Milstein),
+        "sra1" => run(&a, Sra1),
+        "sra3" => run(&a, Sra3),
+        other => {
+            eprintln!("reference: unknown scheme {other}");
+            std::process::exit(2);
+        }
+    };
+    let r = match r {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("reference: {e}");
+            std::process::exit(1);
+        }
+    };
+    let path_steps = a.paths as f64 * r.steps as f64;
+    let path_steps_per_s = path_steps / r.wall;
+    let normals = normals_per_second(a.threads, 1 << 25);
+    let ratio = path_steps_per_s * r.normals_per_step as f64 / normals;
+    println!(
+        "{{\"problem\":\"{}\",\"scheme\":\"{}\",\"paths\":{},\"steps\":{},\"threads\":{},\
+\"wall_s\":{:.4},\"path_steps_per_s\":{:.4e},\"normals_per_step\":{},\"normals_per_s\":{:.4e},\
+\"rng_bound_ratio\":{:.3},\"mean_x\":{:.6e},\"std_x\":{:.6e},\"mean_v\":{:.6e},\"std_v\":{:.6e}}}",
+        a.problem,
+        a.scheme,
+        a.paths,
+        r.steps,
+        a.threads,
+        r.wall,
+        path_steps_per_s,
+        r.normals_per_step,
+        normals,
+        ratio,
+        r.mean_x,
+        r.std_x,
+        r.mean_v,
+        r.std_v
+    );
+}
