@@ -25,7 +25,7 @@ const CARRY_EVERY: u32 = 1 << 29;
 /// }
 /// assert_eq!(a.to_f64(), 1.0 + 1e-300); // nothing was lost
 /// ```
-#[derive(Clone, PartialEq, Eq)]
+#[derive(Clone)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct ExactSum {
     #[cfg_attr(feature = "serde", serde(with = "digits_serde"))]
@@ -41,6 +41,15 @@ impl Default for ExactSum {
         }
     }
 }
+
+/// Two sums are equal when their exact values are (whatever order they were built in).
+impl PartialEq for ExactSum {
+    fn eq(&self, other: &Self) -> bool {
+        self.canonical() == other.canonical()
+    }
+}
+
+impl Eq for ExactSum {}
 
 impl core::fmt::Debug for ExactSum {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
@@ -104,7 +113,6 @@ impl ExactSum {
     }
 
     /// The canonical digits (carries propagated).
-    #[cfg(test)]
     fn canonical(&self) -> [i64; DIGITS] {
         let mut c = self.clone();
         c.normalize();

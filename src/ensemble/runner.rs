@@ -3,6 +3,7 @@
 use std::sync::atomic::{AtomicU64, Ordering};
 
 use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
 
 use crate::error::{check, Error, Result};
 use crate::integrate::sde::{Clock, Increment, SdeScheme};
@@ -124,7 +125,7 @@ impl EnsembleConfig {
             grid: grid.to_vec(),
             step,
             seed: 0,
-            batch: 64,
+            batch: 256,
             threads: None,
             policy: NonFinitePolicy::Stop,
             save: SavePaths::None,
@@ -243,6 +244,9 @@ impl EnsembleConfig {
         self.seed
     }
 }
+
+/// Steps per block of pre-drawn normals.
+const BLOCK: usize = 32;
 
 type Observer<'a, const N: usize> = Box<dyn Fn(f64, &State<N>) -> f64 + Sync + 'a>;
 type Sampler<'a, const N: usize> = Box<dyn Fn(&mut ChaCha8Rng) -> State<N> + Sync + 'a>;
@@ -439,10 +443,14 @@ where
         G: Fn(Result<Partial<N>>, Result<Partial<N>>) -> Result<Partial<N>> + Sync,
     {
         use rayon::prelude::*;
+        // A few contiguous groups of batches per thread, each folded into one
+        // accumulator: memory stays O(threads × grid × observables²).
         let work = || {
+            let groups = 4 * rayon::current_num_threads().max(1);
+            let per_group = batches.len().div_ceil(groups).max(1);
             batches
-                .par_iter()
-                .fold(empty, run_batch)
+                .par_chunks(per_group)
+                .map(|group| group.iter().fold(empty(), run_batch))
                 .reduce(empty, merge)
         };
         match self.config.threads {
@@ -517,16 +525,39 @@ where
             })
             .collect();
         let sys_obs = S::OBSERVABLES.len();
+        // Normals are drawn per path in blocks of BLOCK steps, in the order
+        // `Increment::sample` would draw them, so the numbers match a single-path run.
+        let per_step = Increment::<M>::normals_per_step(Sch::NEEDS_I10);
+        let per_path = BLOCK * per_step;
+        let mut normals = vec![0.0f64; n * per_path];
+        let mut used = BLOCK;
         let mut clock = Clock::new(sys, c.t0, c.step, c.grid[nt - 1]);
         for (g, &target) in c.grid.iter().enumerate() {
             while let Some((t, h, _)) = clock.next(sys, target)? {
-                for (inc, rng) in incs.iter_mut().zip(rngs.iter_mut()) {
-                    *inc = Increment::sample(h, Sch::NEEDS_I10, rng);
+                if used == BLOCK {
+                    for (block, rng) in normals.chunks_exact_mut(per_path).zip(rngs.iter_mut()) {
+                        for z in block.iter_mut() {
+                            *z = StandardNormal.sample(rng);
+                        }
+                    }
+                    used = 0;
                 }
+                for (p, inc) in incs.iter_mut().enumerate() {
+                    let at = p * per_path + used * per_step;
+                    *inc = Increment::from_standard(h, Sch::NEEDS_I10, &normals[at..at + per_step]);
+                }
+                used += 1;
                 self.scheme.step_batch(sys, t, h, &mut xs, &incs);
-                for (x, f) in xs.iter().zip(failed.iter_mut()) {
-                    if f.is_none() && !x.iter().all(|v| v.is_finite()) {
-                        *f = Some(clock.t);
+                // One branch per batch step; the reduction has no floating-point chain.
+                let bad = xs
+                    .iter()
+                    .flat_map(|x| x.iter())
+                    .fold(false, |acc, v| acc | !v.is_finite());
+                if bad {
+                    for (x, f) in xs.iter().zip(failed.iter_mut()) {
+                        if f.is_none() && !x.iter().all(|v| v.is_finite()) {
+                            *f = Some(clock.t);
+                        }
                     }
                 }
             }

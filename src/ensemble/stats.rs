@@ -33,7 +33,10 @@ impl Moments {
     pub fn push(&mut self, x: f64) {
         self.count += 1;
         self.sum.add(x);
-        self.sum_sq.add(x * x);
+        // x² exactly, as a double-double: keeps the variance exact even when |mean| ≫ std
+        let (p, e) = two_prod(x, x);
+        self.sum_sq.add(p);
+        self.sum_sq.add(e);
         self.min = self.min.min(x);
         self.max = self.max.max(x);
     }
@@ -272,9 +275,24 @@ impl Histogram2d {
 }
 
 // Double-double helpers (Dekker / Knuth), enough for the variance.
+/// `a · b = p + e` exactly (Dekker's product with Veltkamp splitting: no FMA needed, exact
+/// for `|a|, |b| < 2^996` and products that neither overflow nor underflow).
+#[inline]
 fn two_prod(a: f64, b: f64) -> (f64, f64) {
+    #[inline]
+    fn split(x: f64) -> (f64, f64) {
+        let c = 134_217_729.0 * x; // 2^27 + 1
+        let hi = c - (c - x);
+        (hi, x - hi)
+    }
     let p = a * b;
-    (p, a.mul_add(b, -p))
+    if !p.is_finite() || p == 0.0 {
+        return (p, 0.0);
+    }
+    let (ah, al) = split(a);
+    let (bh, bl) = split(b);
+    let e = ((ah * bh - p) + ah * bl + al * bh) + al * bl;
+    (p, e)
 }
 
 fn dd_add(ah: f64, al: f64, bh: f64, bl: f64) -> (f64, f64) {
@@ -425,7 +443,9 @@ impl EnsembleStats {
             let mut p = 0;
             for i in 0..no {
                 for j in i + 1..no {
-                    self.cross[base + p].add(row[i] * row[j]);
+                    let (hi, lo) = two_prod(row[i], row[j]);
+                    self.cross[base + p].add(hi);
+                    self.cross[base + p].add(lo);
                     p += 1;
                 }
             }

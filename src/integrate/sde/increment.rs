@@ -70,16 +70,47 @@ impl<const M: usize> Increment<M> {
     /// `h` is not checked (the drivers validate it).
     #[inline]
     pub fn sample<R: Rng + ?Sized>(h: f64, with_i10: bool, rng: &mut R) -> Self {
+        let mut z = [0.0f64; 64];
+        let n = Self::normals_per_step(with_i10);
+        if n <= z.len() {
+            for v in z.iter_mut().take(n) {
+                *v = StandardNormal.sample(rng);
+            }
+            Self::from_standard(h, with_i10, &z[..n])
+        } else {
+            let z: Vec<f64> = (0..n).map(|_| StandardNormal.sample(rng)).collect();
+            Self::from_standard(h, with_i10, &z)
+        }
+    }
+
+    /// Standard normals one step consumes: `M`, or `2M` with `I_(1,0)`.
+    #[inline]
+    pub const fn normals_per_step(with_i10: bool) -> usize {
+        if with_i10 {
+            2 * M
+        } else {
+            M
+        }
+    }
+
+    /// The increment over a step `h` from the standard normals `z` that
+    /// [`Increment::sample`] would draw, in its order (`ξ1[0], (ξ2[0]), ξ1[1], …`;
+    /// `z.len() == normals_per_step(with_i10)`): `Increment::sample(h, w, rng)` equals
+    /// `from_standard(h, w, z)` bit for bit when `z` holds the same draws. The ensemble
+    /// draws its normals in blocks this way.
+    #[inline(always)]
+    pub fn from_standard(h: f64, with_i10: bool, z: &[f64]) -> Self {
         let sh = h.sqrt();
         let half = 0.5 * h * sh;
         let mut inc = Self::zero();
-        for k in 0..M {
-            let xi1: f64 = StandardNormal.sample(rng);
-            inc.dw[k] = sh * xi1;
-            if with_i10 {
-                let xi2: f64 = StandardNormal.sample(rng);
-                inc.i10[k] = half * (xi1 + xi2 * INV_SQRT_3);
-            } else {
+        if with_i10 {
+            for (k, pair) in z.chunks_exact(2).take(M).enumerate() {
+                inc.dw[k] = sh * pair[0];
+                inc.i10[k] = half * (pair[0] + pair[1] * INV_SQRT_3);
+            }
+        } else {
+            for (k, &xi1) in z.iter().take(M).enumerate() {
+                inc.dw[k] = sh * xi1;
                 inc.i10[k] = 0.5 * h * inc.dw[k];
             }
         }

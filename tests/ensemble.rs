@@ -1,0 +1,424 @@
+//! The Monte Carlo engine: bit-identical results for any threads, batch size and shard
+//! split; agreement with exact moments; non-finite paths; configuration errors.
+
+use geardyn::ensemble::{
+    path_rng, Ensemble, EnsembleConfig, EnsembleStats, NonFinitePolicy, SavePaths,
+};
+use geardyn::integrate::sde::{EulerMaruyama, SdeSolver, Sra1};
+use geardyn::presets;
+use geardyn::system::{NoiseKind, State, StochasticSystem, System};
+use geardyn::Error;
+use nalgebra::SMatrix;
+use proptest::prelude::*;
+use rand::Rng;
+use rand_distr::{Distribution, StandardNormal};
+
+/// `dX1 = λ dt + σ dW1`, `dX2 = σ (dW1 + dW2)`: `Cov(X1, X2)(t) = σ² t`,
+/// `Var X2 = 2σ² t + Var X2(0)`.
+#[derive(Debug)]
+struct Brownian {
+    lambda: f64,
+    sigma: f64,
+}
+
+impl System<2> for Brownian {
+    type Coeffs = ();
+    const OBSERVABLES: &'static [&'static str] = &["x1", "x2"];
+    fn coeffs(&self, _t: f64) {}
+    fn drift(&self, _t: f64, _c: &(), _x: &State<2>, out: &mut State<2>) {
+        out[0] = self.lambda;
+        out[1] = 0.0;
+    }
+    fn observe(&self, _t: f64, x: &State<2>, out: &mut [f64]) {
+        out[0] = x[0];
+        out[1] = x[1];
+    }
+}
+
+impl StochasticSystem<2, 2> for Brownian {
+    fn noise_kind(&self) -> NoiseKind {
+        NoiseKind::Additive
+    }
+    fn diffusion(&self, _t: f64, _c: &(), _x: &State<2>, out: &mut SMatrix<f64, 2, 2>) {
+        *out = SMatrix::<f64, 2, 2>::new(self.sigma, 0.0, self.sigma, self.sigma);
+    }
+}
+
+/// `x' = x²` (plus noise): blows up at `t = 1/x0`.
+#[derive(Debug)]
+struct BlowUp;
+
+impl System<1> for BlowUp {
+    type Coeffs = ();
+    const OBSERVABLES: &'static [&'static str] = &["x"];
+    fn coeffs(&self, _t: f64) {}
+    fn drift(&self, _t: f64, _c: &(), x: &State<1>, out: &mut State<1>) {
+        out[0] = x[0] * x[0];
+    }
+    fn observe(&self, _t: f64, x: &State<1>, out: &mut [f64]) {
+        out[0] = x[0];
+    }
+}
+
+impl StochasticSystem<1, 1> for BlowUp {
+    fn noise_kind(&self) -> NoiseKind {
+        NoiseKind::Additive
+    }
+    fn diffusion(&self, _t: f64, _c: &(), _x: &State<1>, out: &mut SMatrix<f64, 1, 1>) {
+        out[0] = 1e-3;
+    }
+}
+
+fn ref1_stats(config: EnsembleConfig) -> EnsembleStats {
+    let sys = presets::ref1().unwrap();
+    let stats = Ensemble::new(&sys, Sra1, config)
+        .initial_state(State::<2>::zeros())
+        .observable("energy", |_t, x: &State<2>| 0.5 * x[1] * x[1])
+        .run()
+        .unwrap()
+        .into_stats();
+    stats
+}
+
+fn ref1_config(paths: u64) -> EnsembleConfig {
+    let grid: Vec<f64> = (1..=5).map(|i| i as f64 * 2.0e-3).collect();
+    EnsembleConfig::new(paths, 0.0, &grid, 1.0e-5)
+        .unwrap()
+        .seed(42)
+        .histogram(0, 0.0, 2.0e-4, 20)
+        .unwrap()
+        .histogram_2d((0, 0.0, 2.0e-4, 8), (1, -3.0, 3.0, 8))
+        .unwrap()
+}
+
+fn assert_bit_identical(a: &EnsembleStats, b: &EnsembleStats) {
+    assert_eq!(a, b);
+    for k in 0..a.names().len() {
+        for t in 0..a.grid().len() {
+            let (x, y) = (a.moments(k, t), b.moments(k, t));
+            assert_eq!(x.mean().to_bits(), y.mean().to_bits());
+            assert_eq!(x.variance().to_bits(), y.variance().to_bits());
+            for j in 0..a.names().len() {
+                assert_eq!(
+                    a.covariance(k, j, t).to_bits(),
+                    b.covariance(k, j, t).to_bits()
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn results_do_not_depend_on_threads_or_batch_size() {
+    let reference = ref1_stats(ref1_config(150).threads(1).unwrap().batch_size(64).unwrap());
+    for (threads, batch) in [(2, 64), (8, 64), (2, 1), (2, 7), (1, 256), (8, 13)] {
+        let other = ref1_stats(
+            ref1_config(150)
+                .threads(threads)
+                .unwrap()
+                .batch_size(batch)
+                .unwrap(),
+        );
+        assert_bit_identical(&reference, &other);
+    }
+}
+
+#[test]
+fn shards_merge_to_the_single_run() {
+    let whole = ref1_stats(ref1_config(150));
+    for split in [1, 64, 77, 149] {
+        let mut a = ref1_stats(ref1_config(150).shard(0, split).unwrap());
+        let b = ref1_stats(
+            ref1_config(150)
+                .shard(split, 150)
+                .unwrap()
+                .batch_size(5)
+                .unwrap(),
+        );
+        a.merge(&b).unwrap();
+        assert_bit_identical(&whole, &a);
+        assert_eq!(a.ranges(), &[(0, 150)]);
+        // a shard merged twice, or a different run, is refused
+        assert!(matches!(a.merge(&b), Err(Error::InvalidComposition { .. })));
+    }
+    let other_seed = ref1_stats(ref1_config(10).seed(43).shard(150, 160).unwrap());
+    let mut w = whole.clone();
+    assert!(w.merge(&other_seed).is_err());
+}
+
+/// Pins the per-path streams and the statistics of a small run: a change of generator,
+/// stream layout or normal-drawing order shows here.
+#[test]
+fn golden_values() {
+    let mut rng = path_rng(1, 0);
+    let a = rng.next_u64();
+    let mut rng = path_rng(1, 5);
+    let z: f64 = StandardNormal.sample(&mut rng);
+    let stats = ref1_stats(ref1_config(16));
+    let m = stats.moments(0, 4);
+    println!(
+        "{a:#x} {:#x} {:#x} {:#x}",
+        z.to_bits(),
+        m.mean().to_bits(),
+        m.std().to_bits()
+    );
+    assert_eq!(a, GOLDEN_U64);
+    assert_eq!(z.to_bits(), GOLDEN_NORMAL);
+    assert_eq!(m.mean().to_bits(), GOLDEN_MEAN);
+    assert_eq!(m.std().to_bits(), GOLDEN_STD);
+}
+
+const GOLDEN_U64: u64 = 0x67094cea8ca40db1;
+const GOLDEN_NORMAL: u64 = 0xbfd0169bd6098532;
+const GOLDEN_MEAN: u64 = 0x3f20bbaa93b00472;
+const GOLDEN_STD: u64 = 0x3ef9e1b95df9abe8;
+
+#[test]
+fn an_ensemble_path_is_the_single_path_run_with_its_stream() {
+    let sys = presets::ref1().unwrap();
+    let grid = [1.0e-3, 2.5e-3, 4.0e-3];
+    let config = EnsembleConfig::new(20, 0.0, &grid, 1.0e-5)
+        .unwrap()
+        .seed(9)
+        .save(SavePaths::Indices(vec![3, 17]));
+    let result = Ensemble::new(&sys, Sra1, config).run().unwrap();
+    assert_eq!(result.saved().len(), 2);
+    for saved in result.saved() {
+        let mut rng = path_rng(9, saved.index);
+        let full_grid = [0.0, grid[0], grid[1], grid[2]];
+        let single = SdeSolver::new(Sra1, 1.0e-5)
+            .unwrap()
+            .solve_to_grid(&sys, State::<2>::zeros(), &full_grid, &mut rng)
+            .unwrap();
+        for (a, b) in saved.states.iter().zip(&single[1..]) {
+            assert_eq!(a, b, "path {}", saved.index);
+        }
+    }
+    let first = Ensemble::new(
+        &sys,
+        Sra1,
+        EnsembleConfig::new(20, 0.0, &grid, 1.0e-5)
+            .unwrap()
+            .save(SavePaths::First(4)),
+    )
+    .run()
+    .unwrap();
+    let idx: Vec<u64> = first.saved().iter().map(|p| p.index).collect();
+    assert_eq!(idx, vec![0, 1, 2, 3]);
+}
+
+/// Mean, variance and covariance of a Brownian system with a random start against the
+/// exact values, each within 4 standard errors (20 000 paths, fixed seed).
+#[test]
+fn moments_and_covariance_match_the_exact_values() {
+    let (lambda, sigma, m0, s0) = (0.7, 0.9, 1.5, 0.4);
+    let sys = Brownian { lambda, sigma };
+    let grid = [0.25, 0.5, 1.0];
+    let n = 20_000u64;
+    let config = EnsembleConfig::new(n, 0.0, &grid, 0.05)
+        .unwrap()
+        .seed(3)
+        .histogram(1, -6.0, 6.0, 48)
+        .unwrap();
+    let stats = Ensemble::new(&sys, EulerMaruyama, config)
+        .initial_sampler(move |rng| {
+            let z: f64 = StandardNormal.sample(rng);
+            State::<2>::new(m0 + s0 * z, 0.0)
+        })
+        .run()
+        .unwrap()
+        .into_stats();
+    for (i, &t) in grid.iter().enumerate() {
+        let v1 = s0 * s0 + sigma * sigma * t;
+        let v2 = 2.0 * sigma * sigma * t;
+        let cov = sigma * sigma * t;
+        let m = stats.moments(0, i);
+        let se_mean = (v1 / n as f64).sqrt();
+        assert!(
+            (m.mean() - (m0 + lambda * t)).abs() < 4.0 * se_mean,
+            "mean at {t}"
+        );
+        // SE of a normal sample variance: v sqrt(2/(n-1))
+        assert!(
+            (m.variance() - v1).abs() < 4.0 * v1 * (2.0 / n as f64).sqrt(),
+            "var at {t}"
+        );
+        let c = stats.covariance(0, 1, i);
+        let se_cov = ((v1 * v2 + cov * cov) / n as f64).sqrt();
+        assert!((c - cov).abs() < 4.0 * se_cov, "cov {c} vs {cov} at {t}");
+        // the histogram of x2 against the normal density: every bin within 4.5 SE
+        let h = stats.histogram(0, i);
+        assert_eq!(h.total(), n);
+        let w = h.width();
+        for (center, &count) in h.centers().iter().zip(h.counts()) {
+            let p = (-(center * center) / (2.0 * v2)).exp()
+                / (2.0 * std::f64::consts::PI * v2).sqrt()
+                * w;
+            let expected = p * n as f64;
+            assert!(
+                ((count as f64) - expected).abs() < 4.5 * expected.sqrt().max(1.0),
+                "bin {center}: {count} vs {expected}"
+            );
+        }
+    }
+}
+
+#[test]
+fn non_finite_paths_stop_the_run_or_are_excluded() {
+    let sys = BlowUp;
+    // paths 5 and 11 start at 2 and blow up near t = 0.5; the rest start at 0.1
+    let sampler = |rng: &mut rand_chacha::ChaCha8Rng| {
+        let _ = rng.next_u32();
+        State::<1>::new(0.1)
+    };
+    let grid = [0.25, 1.0];
+    let config = |policy| {
+        EnsembleConfig::new(16, 0.0, &grid, 1.0e-3)
+            .unwrap()
+            .non_finite(policy)
+            .batch_size(4)
+            .unwrap()
+    };
+    let run = |policy| {
+        Ensemble::new(&sys, EulerMaruyama, config(policy))
+            .initial_sampler(move |rng| {
+                let index = rng.get_stream();
+                if index == 5 || index == 11 {
+                    State::<1>::new(2.0)
+                } else {
+                    sampler(rng)
+                }
+            })
+            .run()
+    };
+    match run(NonFinitePolicy::Stop) {
+        Err(Error::NonFinitePath { index, time }) => {
+            assert_eq!(index, 5);
+            assert!(time > 0.45 && time < 0.55, "{time}");
+        }
+        other => panic!("expected NonFinitePath, got {other:?}"),
+    }
+    let stats = run(NonFinitePolicy::Exclude).unwrap().into_stats();
+    assert_eq!(stats.excluded(), 2);
+    assert_eq!(stats.paths(), 14);
+    assert!(stats.moments(0, 1).max() < 0.2);
+}
+
+#[test]
+fn progress_reports_every_path() {
+    let sys = presets::ref1().unwrap();
+    let seen = std::sync::Mutex::new(Vec::new());
+    let progress = |done: u64, total: u64| seen.lock().unwrap().push((done, total));
+    Ensemble::new(
+        &sys,
+        EulerMaruyama,
+        EnsembleConfig::new(50, 0.0, &[1e-3], 1e-5)
+            .unwrap()
+            .batch_size(8)
+            .unwrap(),
+    )
+    .progress(&progress)
+    .run()
+    .unwrap();
+    let seen = seen.into_inner().unwrap();
+    assert_eq!(seen.len(), 7);
+    assert_eq!(seen.iter().map(|s| s.0).max(), Some(50));
+    assert!(seen.iter().all(|s| s.1 == 50));
+}
+
+#[test]
+fn a_scheme_that_does_not_apply_is_refused_before_running() {
+    use geardyn::system::{Calculus, ParametricNoise};
+    let noisy = ParametricNoise::new(presets::ref1().unwrap(), 0.1, 0.0, Calculus::Ito).unwrap();
+    let r = Ensemble::new(
+        &noisy,
+        Sra1,
+        EnsembleConfig::new(4, 0.0, &[1e-3], 1e-5).unwrap(),
+    )
+    .run();
+    assert!(matches!(r, Err(Error::SchemeNotApplicable { .. })), "{r:?}");
+    let sys = presets::ref1().unwrap();
+    let bad_histogram = EnsembleConfig::new(4, 0.0, &[1e-3], 1e-5)
+        .unwrap()
+        .histogram(7, 0.0, 1.0, 4)
+        .unwrap();
+    let r = Ensemble::new(&sys, Sra1, bad_histogram).run();
+    assert!(matches!(r, Err(Error::OutOfRange { .. })), "{r:?}");
+}
+
+#[test]
+fn bad_configuration_is_a_named_error() {
+    assert!(matches!(
+        EnsembleConfig::new(0, 0.0, &[1.0], 0.1),
+        Err(Error::TooFew { name: "paths", .. })
+    ));
+    assert!(matches!(
+        EnsembleConfig::new(1, 0.0, &[], 0.1),
+        Err(Error::TooFew { name: "grid", .. })
+    ));
+    assert!(matches!(
+        EnsembleConfig::new(1, 0.5, &[0.2, 1.0], 0.1),
+        Err(Error::TimeOutOfRange { .. })
+    ));
+    assert!(matches!(
+        EnsembleConfig::new(1, 0.0, &[1.0, 0.5], 0.1),
+        Err(Error::NotIncreasing {
+            name: "grid",
+            index: 1,
+            ..
+        })
+    ));
+    assert!(matches!(
+        EnsembleConfig::new(1, 0.0, &[1.0], 0.0),
+        Err(Error::NotPositive { name: "step", .. })
+    ));
+    assert!(matches!(
+        EnsembleConfig::new(1, 0.0, &[1.0], f64::NAN),
+        Err(Error::NotFinite { name: "step", .. })
+    ));
+    assert!(matches!(
+        EnsembleConfig::new(1, 0.0, &[0.1, 0.15], 0.1),
+        Err(Error::StepLargerThanHorizon { .. })
+    ));
+    assert!(matches!(
+        EnsembleConfig::new(1, f64::INFINITY, &[1.0], 0.1),
+        Err(Error::NotFinite { name: "t0", .. })
+    ));
+    assert!(matches!(
+        EnsembleConfig::new(1, 0.0, &[f64::NAN], 0.1),
+        Err(Error::NotFinite { name: "grid", .. })
+    ));
+    let ok = EnsembleConfig::new(10, 0.0, &[1.0], 0.1).unwrap();
+    assert!(matches!(
+        ok.clone().batch_size(0),
+        Err(Error::TooFew {
+            name: "batch_size",
+            ..
+        })
+    ));
+    assert!(matches!(
+        ok.clone().threads(0),
+        Err(Error::TooFew {
+            name: "threads",
+            ..
+        })
+    ));
+    assert!(matches!(
+        ok.clone().shard(5, 5),
+        Err(Error::EmptyInterval { .. })
+    ));
+    assert!(ok.clone().histogram(0, 1.0, 0.0, 3).is_err());
+    assert!(ok.histogram(0, 0.0, 1.0, 0).is_err());
+}
+
+proptest! {
+    #[test]
+    fn config_never_panics(
+        paths in 0u64..5,
+        t0 in proptest::num::f64::ANY,
+        g in proptest::collection::vec(proptest::num::f64::ANY, 0..4),
+        step in proptest::num::f64::ANY,
+    ) {
+        let _ = EnsembleConfig::new(paths, t0, &g, step);
+    }
+}
