@@ -23,6 +23,9 @@
 #![forbid(unsafe_code)]
 #![deny(missing_docs, missing_debug_implementations)]
 #![doc(test(attr(deny(warnings))))]
+// Validation is written with negated comparisons on purpose: `!(x > 0.0)` is true for NaN,
+// which is what makes every check NaN-safe.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod ensemble;
 pub mod error;

@@ -139,7 +139,7 @@ impl EnsembleConfig {
     }
     /// Run only the paths `start..end` of the master seed (a shard); `start < end`.
     pub fn shard(self, start: u64, end: u64) -> Result<Self> {
-        if !(start < end) {
+        if start >= end {
             return Err(Error::EmptyInterval {
                 start: start as f64,
                 end: end as f64,
