@@ -2,6 +2,11 @@
 //!
 //!     cargo run --release --example reference -- [--problem ref1] [--paths N] [--t-end T]
 //!         [--dt DT] [--scheme em|sym_em|heun|milstein|sra1|sra3] [--threads K] [--seed S]
+//!         [--outputs K]
+//!
+//! `--outputs K` (default 1) keeps statistics at `K` evenly spaced times ending at `t_end`
+//! (the statistics printed are those at `t_end`); `peak_rss_mb` is the process's peak
+//! resident memory, which does not grow with the number of paths.
 //!
 //! `wall_s` covers the ensemble run only. `normals_per_s` is measured in the same process
 //! just after the run: the same generator (ChaCha8, `rand_distr::StandardNormal`) on the
@@ -26,6 +31,7 @@ struct Args {
     scheme: String,
     threads: usize,
     seed: u64,
+    outputs: usize,
 }
 
 fn parse() -> Result<Args, String> {
@@ -37,6 +43,7 @@ fn parse() -> Result<Args, String> {
         scheme: "em".into(),
         threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
         seed: 1,
+        outputs: 1,
     };
     let mut it = std::env::args().skip(1);
     while let Some(flag) = it.next() {
@@ -49,6 +56,7 @@ fn parse() -> Result<Args, String> {
             "--scheme" => a.scheme = value()?,
             "--threads" => a.threads = value()?.parse().map_err(|e| format!("--threads: {e}"))?,
             "--seed" => a.seed = value()?.parse().map_err(|e| format!("--seed: {e}"))?,
+            "--outputs" => a.outputs = value()?.parse().map_err(|e| format!("--outputs: {e}"))?,
             other => return Err(format!("unknown flag {other}")),
         }
     }
@@ -70,7 +78,9 @@ struct Run {
 
 fn run<Sch: SdeScheme + Send + Sync>(a: &Args, scheme: Sch) -> geardyn::Result<Run> {
     let sys = presets::ref1()?;
-    let config = EnsembleConfig::new(a.paths, 0.0, &[a.t_end], a.dt)?
+    let k = a.outputs.max(1);
+    let grid: Vec<f64> = (1..=k).map(|i| a.t_end * i as f64 / k as f64).collect();
+    let config = EnsembleConfig::new(a.paths, 0.0, &grid, a.dt)?
         .seed(a.seed)
         .threads(a.threads)?;
     let ensemble = Ensemble::new(&sys, scheme, config).initial_state(State::<2>::zeros());
@@ -78,15 +88,29 @@ fn run<Sch: SdeScheme + Send + Sync>(a: &Args, scheme: Sch) -> geardyn::Result<R
     let result = ensemble.run()?;
     let wall = start.elapsed().as_secs_f64();
     let s = result.stats();
+    let last = grid.len() - 1;
     Ok(Run {
         wall,
         steps: (a.t_end / a.dt).round() as u64,
         normals_per_step: if Sch::NEEDS_I10 { 2 } else { 1 },
-        mean_x: s.moments(0, 0).mean(),
-        std_x: s.moments(0, 0).std(),
-        mean_v: s.moments(1, 0).mean(),
-        std_v: s.moments(1, 0).std(),
+        mean_x: s.moments(0, last).mean(),
+        std_x: s.moments(0, last).std(),
+        mean_v: s.moments(1, last).mean(),
+        std_v: s.moments(1, last).std(),
     })
+}
+
+/// Peak resident memory of this process in MB (Linux; NaN elsewhere).
+fn peak_rss_mb() -> f64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("VmHWM:"))
+                .and_then(|l| l.split_whitespace().nth(1))
+                .and_then(|kb| kb.parse::<f64>().ok())
+        })
+        .map_or(f64::NAN, |kb| kb / 1024.0)
 }
 
 /// Standard normals per second from ChaCha8 on `threads` threads, filling buffers.
@@ -145,7 +169,7 @@ fn main() {
     println!(
         "{{\"problem\":\"{}\",\"scheme\":\"{}\",\"paths\":{},\"steps\":{},\"threads\":{},\
 \"wall_s\":{:.4},\"path_steps_per_s\":{:.4e},\"normals_per_step\":{},\"normals_per_s\":{:.4e},\
-\"rng_bound_ratio\":{:.3},\"mean_x\":{:.6e},\"std_x\":{:.6e},\"mean_v\":{:.6e},\"std_v\":{:.6e}}}",
+\"rng_bound_ratio\":{:.3},\"outputs\":{},\"peak_rss_mb\":{:.1},\"mean_x\":{:.6e},\"std_x\":{:.6e},\"mean_v\":{:.6e},\"std_v\":{:.6e}}}",
         a.problem,
         a.scheme,
         a.paths,
@@ -156,6 +180,8 @@ fn main() {
         r.normals_per_step,
         normals,
         ratio,
+        a.outputs.max(1),
+        peak_rss_mb(),
         r.mean_x,
         r.std_x,
         r.mean_v,

@@ -1,6 +1,8 @@
-//! Deterministic integrators: fixed-step RK4 and adaptive Dormand–Prince 5(4) with dense
-//! output and event location. Both make their steps land on every known discontinuity
-//! of the system ([`crate::system::System::next_discontinuity`]).
+//! Integrators. Deterministic: fixed-step RK4 and adaptive Dormand–Prince 5(4) with dense
+//! output and event location. Stochastic ([`sde`]): Euler–Maruyama, symplectic
+//! Euler–Maruyama, stochastic Heun, Milstein, SRA1 and SRA3. All make their steps land on
+//! every known discontinuity of the system
+//! ([`crate::system::System::next_discontinuity`]).
 //!
 //! # Steps at a discontinuity
 //!

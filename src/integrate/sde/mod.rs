@@ -46,4 +46,10 @@ pub use schemes::{
     noise_name, EulerMaruyama, Milstein, SdeScheme, Sra1, Sra3, StochasticHeun, SymplecticEuler,
 };
 pub(crate) use solve::Clock;
+
+/// The scheme to use when there is no reason to choose another: SRA1. Every gear model of
+/// the crate has additive noise, where SRA1 has strong order 2 on these oscillators and
+/// passes the exact stationary-density test at every step tried, while explicit
+/// Euler–Maruyama inflates the stationary velocity variance by `O(h)` (`docs/schemes.md`).
+pub type DefaultScheme = Sra1;
 pub use solve::{solve_on_path, SdeSolver, SdeStepOutcome, Stepper};
