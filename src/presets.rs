@@ -19,14 +19,16 @@
 use core::f64::consts::PI;
 
 use crate::error::Result;
-use crate::excitation::{DrivingSpeed, FourierSeries, Harmonic, WhiteNoise};
+use crate::excitation::{
+    Constant, DiffusionLoad, DrivingSpeed, FourierSeries, Harmonic, WhiteNoise,
+};
 use crate::mesh::{
     Backlash, ContactDamping, DiscPair, DiscPairInputs, Friction, FrictionFactors, LumpedPair,
     LumpedPairInputs, SquareWave, ViscousDamping,
 };
 use crate::system::{
-    FrictionCoefficients, FrictionPair, GeneralPair, KinematicPinion, LeverArm, SpeedDrivenPair,
-    State, TwoDofFrictionPair, WenYang,
+    DiffusionLoaded, FrictionCoefficients, FrictionPair, GeneralPair, KinematicPinion, LeverArm,
+    SpeedDrivenPair, State, StochasticSpeedPair, TwoDofFrictionPair, WenYang,
 };
 
 // ---------------------------------------------------------------------------------------
@@ -161,6 +163,25 @@ pub fn chapter2(mu: f64) -> Result<FrictionPair<SquareWave, FourierSeries>> {
     ))
 }
 
+/// Table 2.3's Gaussian diffusion load: `λ = 0`, `σ = 5×10³`, `Φ(0) ~ N(2×10⁴, (5×10³)²)`.
+pub fn chapter2_diffusion_load() -> Result<DiffusionLoad> {
+    DiffusionLoad::new(0.0, 5.0e3, 2.0e4, 5.0e3)
+}
+
+/// Chapter 2's friction model driven by Table 2.3's diffusion load (Section 2.5): state
+/// `(δ, δ̇, Φ)`; start it with `initial_state(0.0, 0.0, rng)`, which draws `Φ(0)`.
+pub fn chapter2_diffusion(mu: f64) -> Result<DiffusionLoaded<FrictionPair<SquareWave, Constant>>> {
+    let pair = FrictionPair::new(
+        chapter2_stiffness()?,
+        ContactDamping::new(CH2_CONTACT_DAMPING)?,
+        chapter2_friction(mu)?,
+        Backlash::new(DiscPairInputs::table_2_1().backlash)?,
+        pinion()?,
+        Constant::new(0.0)?,
+    );
+    DiffusionLoaded::new(pair, chapter2_diffusion_load()?)
+}
+
 /// Chapter 2's model in the two-degree-of-freedom form of Eqs. 2.1–2.2, with balanced
 /// torques that reproduce the equivalent load of Eq. 2.19 through Eq. 2.11:
 /// `T1 = Φ(t) R_b1 / q3`, `T2 = −(R_b2/R_b1) T1`. Start it with
@@ -265,6 +286,16 @@ pub fn chapter3(lambda1: f64) -> Result<SpeedDrivenPair<SquareWave, FourierSerie
         LeverArm::derived(&pair, CH3_MU)?,
         chapter3_load()?,
         chapter3_speed(lambda1)?,
+    ))
+}
+
+/// Chapter 3's pair under the stochastic speed of Eq. 3.27 (`r1 = 25`) and the stochastic
+/// load of Eq. 3.23 (`r2 = 2500`), in the consistent form; start it at `rest_state()`.
+pub fn chapter3_stochastic_speed() -> Result<StochasticSpeedPair<SquareWave, FourierSeries>> {
+    let base = chapter3(1.0)?.with_noise(WhiteNoise::from_intensity(CH3_LOAD_INTENSITY)?);
+    Ok(StochasticSpeedPair::new(
+        base,
+        WhiteNoise::from_intensity(CH3_SPEED_INTENSITY)?,
     ))
 }
 

@@ -300,3 +300,30 @@ fn linear_pair_settles_at_the_static_deflection() {
         .unwrap();
     assert_relative_eq!(x[1][0], 10.0 / 4.0e4, max_relative = 1e-12);
 }
+
+#[test]
+fn stochastic_presets_are_wired_as_documented() {
+    use geardyn::system::StochasticSystem;
+    let sys = presets::chapter2_diffusion(0.04).unwrap();
+    let mut rng = geardyn::ensemble::path_rng(1, 0);
+    let x0 = sys.initial_state(0.0, 0.0, &mut rng);
+    assert!((x0[2] - 2.0e4).abs() < 6.0 * 5.0e3);
+    let mut dx = State::<3>::zeros();
+    sys.drift_into(0.0, &x0, &mut dx);
+    assert_eq!(dx[1], x0[2]); // in the gap the load state alone drives δ̈
+    assert_eq!(dx[2], 0.0); // λ = 0
+    let mut b = SMatrix::<f64, 3, 1>::zeros();
+    sys.diffusion(0.0, &sys.coeffs(0.0), &x0, &mut b);
+    assert_eq!(b[2], 5.0e3);
+
+    let speed = presets::chapter3_stochastic_speed().unwrap();
+    let x = speed.rest_state();
+    let mut obs = [0.0; 4];
+    speed.observe(0.0, &x, &mut obs);
+    assert!(obs[0].abs() < 1e-15 && obs[1].abs() < 1e-12, "{obs:?}");
+    let mut b = SMatrix::<f64, 3, 2>::zeros();
+    speed.diffusion(0.0, &speed.coeffs(0.0), &x, &mut b);
+    assert_eq!(b[(0, 0)], 5.0); // √r1
+    assert_eq!(b[(2, 1)], 50.0); // √r2
+    assert_eq!(speed.noise_kind(), NoiseKind::Additive);
+}
