@@ -422,3 +422,46 @@ proptest! {
         let _ = EnsembleConfig::new(paths, t0, &g, step);
     }
 }
+
+/// Random stiffness drawn once per path (`k ~ U(k1, k2)`), constant load `f0`, no noise:
+/// the late-time mean deflection is `f0 E[1/k] = f0 ln(k2/k1)/(k2 − k1)`, within 4 SE;
+/// the run is bit-identical for 1 and 2 threads.
+#[test]
+fn a_family_draws_its_parameters_per_path() {
+    use geardyn::excitation::{Constant, RandomParameter};
+    use geardyn::mesh::{Backlash, SquareWave, ViscousDamping};
+    use geardyn::system::{Family, WenYang};
+    let (k1, k2, f0) = (50.0, 150.0, 2.0);
+    let law = RandomParameter::uniform(k1, k2).unwrap();
+    let family = Family::new(move |rng: &mut dyn rand::Rng| {
+        let k = law.sample(rng);
+        Ok(WenYang::new(
+            SquareWave::new(k, k, 1.0, 0.5)?,
+            ViscousDamping::new(8.0)?,
+            Backlash::new(0.0)?,
+            Constant::new(f0)?,
+        ))
+    });
+    let run = |threads| {
+        let config = EnsembleConfig::new(4000, 0.0, &[5.0], 0.01)
+            .unwrap()
+            .seed(11)
+            .threads(threads)
+            .unwrap();
+        Ensemble::family(&family, Sra1, config)
+            .run()
+            .unwrap()
+            .into_stats()
+    };
+    let stats = run(2);
+    assert_eq!(stats, run(1));
+    let m = stats.moments(0, 0);
+    let exact = f0 * (k2 / k1).ln() / (k2 - k1);
+    assert!(
+        (m.mean() - exact).abs() < 4.0 * m.standard_error(),
+        "{} vs {exact} ± {}",
+        m.mean(),
+        m.standard_error()
+    );
+    assert!(m.std() > 0.0);
+}

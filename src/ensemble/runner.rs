@@ -7,7 +7,7 @@ use rand_distr::{Distribution, StandardNormal};
 
 use crate::error::{check, Error, Result};
 use crate::integrate::sde::{Clock, Increment, SdeScheme};
-use crate::system::{State, StochasticSystem};
+use crate::system::{State, StochasticSystem, SystemFamily};
 
 use super::path_rng;
 use super::stats::{EnsembleStats, Histogram2dSpec, HistogramSpec};
@@ -250,11 +250,20 @@ const BLOCK: usize = 32;
 
 type Observer<'a, const N: usize> = Box<dyn Fn(f64, &State<N>) -> f64 + Sync + 'a>;
 type Sampler<'a, const N: usize> = Box<dyn Fn(&mut ChaCha8Rng) -> State<N> + Sync + 'a>;
+type Builder<'a, S> = Box<dyn Fn(&mut ChaCha8Rng) -> Result<S> + Sync + 'a>;
+
+/// Where the paths' system comes from.
+enum Source<'a, S> {
+    /// One system shared by every path (lockstep batches).
+    Shared(&'a S),
+    /// A system drawn per path from its own stream (random parameters).
+    Family(Builder<'a, S>),
+}
 
 /// A Monte Carlo ensemble of a stochastic system under a scheme. Built with
 /// [`Ensemble::new`], configured with the builder methods, run with [`Ensemble::run`].
 pub struct Ensemble<'a, S, Sch, const N: usize, const M: usize> {
-    system: &'a S,
+    source: Source<'a, S>,
     scheme: Sch,
     config: EnsembleConfig,
     initial: Option<State<N>>,
@@ -312,8 +321,24 @@ where
     /// An ensemble of `system` integrated by `scheme`. Start state: zero unless
     /// [`Ensemble::initial_state`] or [`Ensemble::initial_sampler`] says otherwise.
     pub fn new(system: &'a S, scheme: Sch, config: EnsembleConfig) -> Self {
+        Self::with_source(Source::Shared(system), scheme, config)
+    }
+
+    /// An ensemble whose paths each draw their own system from `family` (parameters drawn
+    /// once per path, the "statistical model"). Path `i`'s stream serves the family first,
+    /// then the initial-state sampler, then the increments. Each path runs as its own
+    /// batch (no lockstep sharing of coefficients across paths).
+    pub fn family<F>(family: &'a F, scheme: Sch, config: EnsembleConfig) -> Self
+    where
+        F: SystemFamily<System = S> + Sync,
+    {
+        let builder: Builder<'a, S> = Box::new(move |rng: &mut ChaCha8Rng| family.sample(rng));
+        Self::with_source(Source::Family(builder), scheme, config)
+    }
+
+    fn with_source(source: Source<'a, S>, scheme: Sch, config: EnsembleConfig) -> Self {
         Self {
-            system,
+            source,
             scheme,
             config,
             initial: None,
@@ -364,7 +389,13 @@ where
     /// [`Error::OutOfRange`] for a histogram of a non-existent observable,
     /// [`Error::NonFinitePath`] under [`NonFinitePolicy::Stop`].
     pub fn run(&self) -> Result<EnsembleResult<N>> {
-        self.scheme.check(self.system)?;
+        match &self.source {
+            Source::Shared(sys) => self.scheme.check(*sys)?,
+            Source::Family(build) => {
+                let first = build(&mut path_rng(self.config.seed, self.config.start))?;
+                self.scheme.check(&first)?;
+            }
+        }
         let names = self.names();
         for spec in self
             .config
@@ -381,9 +412,13 @@ where
             }
         }
         let c = &self.config;
+        let batch = match self.source {
+            Source::Shared(_) => c.batch,
+            Source::Family(_) => 1,
+        };
         let batches: Vec<(u64, u64)> = (c.start..c.end)
-            .step_by(c.batch)
-            .map(|a| (a, (a + c.batch as u64).min(c.end)))
+            .step_by(batch)
+            .map(|a| (a, (a + batch as u64).min(c.end)))
             .collect();
         let done = AtomicU64::new(0);
         let empty = || -> Result<Partial<N>> {
@@ -493,10 +528,32 @@ where
     /// Integrate paths `a..b` in lockstep and add them to `acc`.
     fn run_batch(&self, a: u64, b: u64, n_obs: usize, acc: &mut Partial<N>) -> Result<()> {
         let c = &self.config;
-        let sys = self.system;
+        let mut rngs: Vec<ChaCha8Rng> = (a..b).map(|i| path_rng(c.seed, i)).collect();
+        let owned;
+        let sys = match &self.source {
+            Source::Shared(sys) => *sys,
+            Source::Family(build) => {
+                // family batches hold one path
+                owned = build(&mut rngs[0])?;
+                self.scheme.check(&owned)?;
+                &owned
+            }
+        };
+        self.run_paths(sys, a, b, n_obs, &mut rngs, acc)
+    }
+
+    fn run_paths(
+        &self,
+        sys: &S,
+        a: u64,
+        b: u64,
+        n_obs: usize,
+        rngs: &mut [ChaCha8Rng],
+        acc: &mut Partial<N>,
+    ) -> Result<()> {
+        let c = &self.config;
         let n = (b - a) as usize;
         let nt = c.grid.len();
-        let mut rngs: Vec<ChaCha8Rng> = (a..b).map(|i| path_rng(c.seed, i)).collect();
         let mut xs: Vec<State<N>> = rngs
             .iter_mut()
             .map(|rng| match (&self.sampler, self.initial) {
