@@ -16,7 +16,8 @@ use super::stats::{EnsembleStats, Histogram2dSpec, HistogramSpec};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum NonFinitePolicy {
     /// Stop the run with [`Error::NonFinitePath`] naming the path and the time (the
-    /// smallest failing path index, whatever the thread count).
+    /// smallest failing path index, whatever the thread count): the end of the step where
+    /// its state first went non-finite, or the output time where an observable did.
     #[default]
     Stop,
     /// Exclude the path from every statistic and count it ([`EnsembleStats::excluded`]).
@@ -632,9 +633,12 @@ where
         for p in 0..n {
             let index = a + p as u64;
             let record = &records[p * nt * n_obs..(p + 1) * nt * n_obs];
-            let bad = failed[p].is_some() || !record.iter().all(|v| v.is_finite());
-            if bad {
-                let time = failed[p].unwrap_or(c.grid[nt - 1]);
+            // a non-finite state, or a non-finite observable at some output time
+            let bad_output = record
+                .chunks_exact(n_obs)
+                .position(|row| !row.iter().all(|v| v.is_finite()));
+            if failed[p].is_some() || bad_output.is_some() {
+                let time = failed[p].unwrap_or_else(|| c.grid[bad_output.unwrap_or(nt - 1)]);
                 match c.policy {
                     NonFinitePolicy::Stop => {
                         acc.failure = match acc.failure {
