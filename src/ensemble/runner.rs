@@ -398,6 +398,13 @@ where
             }
         }
         let names = self.names();
+        if names.is_empty() {
+            return Err(Error::TooFew {
+                name: "observables",
+                value: 0,
+                min: 1,
+            });
+        }
         for spec in self
             .config
             .histograms
