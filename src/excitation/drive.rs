@@ -1,3 +1,6 @@
+// NaN-safe negated comparisons (`!(x < max)`) are deliberate: NaN must fail every check.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
 

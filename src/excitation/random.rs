@@ -1,3 +1,6 @@
+// NaN-safe negated comparisons (`!(x < max)`) are deliberate: NaN must fail every check.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
 
@@ -64,18 +67,28 @@ impl RandomParameter {
         })
     }
     /// Uniform on `[low, high)`, `low < high`, both finite.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::NotFinite`] (`low`, `high`); [`Error::EmptyInterval`] if `high <= low`.
     pub fn uniform(low: f64, high: f64) -> Result<Self> {
-        check::interval(low, high)?;
+        bounds(low, high)?;
         Ok(Self {
             law: ParameterLaw::Uniform { low, high },
         })
     }
     /// `N(mean, std²)` truncated to `[low, high]`; `std > 0`; the interval must hold at
     /// least 1e-6 of the normal's mass (so rejection terminates quickly).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::NotFinite`] (`mean`, `low`, `high`); [`Error::NotFinite`] /
+    /// [`Error::NotPositive`] (`std`); [`Error::EmptyInterval`] if `high <= low`;
+    /// [`Error::OutOfRange`] (`truncation mass`) below 1e-6.
     pub fn truncated_normal(mean: f64, std: f64, low: f64, high: f64) -> Result<Self> {
         check::finite("mean", mean)?;
         check::positive("std", std)?;
-        check::interval(low, high)?;
+        bounds(low, high)?;
         let mass = normal_cdf((high - mean) / std) - normal_cdf((low - mean) / std);
         if !(mass >= 1e-6) {
             return Err(Error::OutOfRange {
@@ -109,7 +122,8 @@ impl RandomParameter {
     pub fn mean(&self) -> f64 {
         match self.law {
             ParameterLaw::Fixed(v) => v,
-            ParameterLaw::Uniform { low, high } => 0.5 * (low + high),
+            // Halves first: `low + high` may overflow.
+            ParameterLaw::Uniform { low, high } => 0.5 * low + 0.5 * high,
             ParameterLaw::TruncatedNormal {
                 mean,
                 std,
@@ -130,7 +144,20 @@ impl RandomParameter {
             ParameterLaw::Fixed(v) => v,
             ParameterLaw::Uniform { low, high } => {
                 let u: f64 = rand::RngExt::random(rng);
-                low + (high - low) * u
+                let span = high - low;
+                let x = if span.is_finite() {
+                    low + span * u
+                } else {
+                    // `high − low` overflows only for bounds of opposite signs, where
+                    // the convex combination cannot.
+                    low * (1.0 - u) + high * u
+                };
+                // Rounding may land on `high`; the interval is half-open.
+                if x < high {
+                    x
+                } else {
+                    high.next_down().max(low)
+                }
             }
             ParameterLaw::TruncatedNormal {
                 mean,
@@ -145,12 +172,31 @@ impl RandomParameter {
                 }
             },
             ParameterLaw::LogNormal { mean, cv } => {
-                let s2 = (1.0 + cv * cv).ln();
+                // ln(1 + cv²), without overflowing cv² for a large cv.
+                let s2 = if cv < 1.0 {
+                    (cv * cv).ln_1p()
+                } else {
+                    2.0 * cv.ln() + (cv * cv).recip().ln_1p()
+                };
                 let m = mean.ln() - 0.5 * s2;
                 let z: f64 = StandardNormal.sample(rng);
                 (m + s2.sqrt() * z).exp()
             }
         }
+    }
+}
+
+/// `low < high`, both finite, each named as the constructors name it.
+fn bounds(low: f64, high: f64) -> Result<()> {
+    check::finite("low", low)?;
+    check::finite("high", high)?;
+    if high > low {
+        Ok(())
+    } else {
+        Err(Error::EmptyInterval {
+            start: low,
+            end: high,
+        })
     }
 }
 

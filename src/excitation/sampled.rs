@@ -1,3 +1,6 @@
+// NaN-safe negated comparisons (`!(x < max)`) are deliberate: NaN must fail every check.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
 
@@ -77,8 +80,16 @@ impl SampledNoise {
     }
 
     /// A realisation of `noise` on `[0, duration]`: independent normal samples of standard
-    /// deviation `s = √(r / interval)` every `interval`, enough to cover `duration`.
-    /// Draws exactly `samples().len()` standard normals from `rng`, in time order.
+    /// deviation `s = √(r / interval)` every `interval`, enough to cover `duration` (at
+    /// least two). Draws exactly `samples().len()` standard normals from `rng`, in time
+    /// order.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::NotFinite`] / [`Error::NotPositive`] (`interval`, `duration`);
+    /// [`Error::OutOfRange`] (`duration / interval`) for `1e9` samples or more;
+    /// [`Error::NotFinite`] (`intensity / interval`) if the per-sample variance `r / h`
+    /// overflows.
     pub fn generate<R: Rng + ?Sized>(
         noise: WhiteNoise,
         interval: f64,
@@ -88,7 +99,8 @@ impl SampledNoise {
     ) -> Result<Self> {
         check::positive("interval", interval)?;
         check::positive("duration", duration)?;
-        let count = (duration / interval).ceil();
+        // At least one interval, even when `duration / interval` underflows to zero.
+        let count = (duration / interval).ceil().max(1.0);
         if !(count < 1.0e9) {
             return Err(Error::OutOfRange {
                 name: "duration / interval",
@@ -97,7 +109,7 @@ impl SampledNoise {
             });
         }
         let n = count as usize + 1;
-        let s = (noise.intensity() / interval).sqrt();
+        let s = check::finite("intensity / interval", noise.intensity() / interval)?.sqrt();
         let values = (0..n)
             .map(|_| {
                 let z: f64 = StandardNormal.sample(rng);
