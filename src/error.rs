@@ -171,6 +171,58 @@ pub enum Error {
         /// End of the admissible range.
         end: f64,
     },
+    /// A covariance matrix is singular or not positive definite, so the Gaussian density
+    /// it would define does not exist (Eqs. 4.9–4.11: `σ1 > 0`, `σ2 > 0`, `|ρ| < 1`).
+    #[error("covariance [[{s11}, {s12}], [{s12}, {s22}]] is singular or not positive definite")]
+    SingularCovariance {
+        /// Variance of the first component.
+        s11: f64,
+        /// Covariance of the two components.
+        s12: f64,
+        /// Variance of the second component.
+        s22: f64,
+    },
+    /// A path-integration grid cannot resolve the short-time transition density: its
+    /// standard deviation along `axis` is smaller than the admissible fraction of the
+    /// grid spacing.
+    #[error("grid too coarse for the step: short-time std along `{axis}` is {sigma}, below {min_ratio} x the spacing {spacing}")]
+    GridTooCoarse {
+        /// The grid axis (`x` or `v`).
+        axis: &'static str,
+        /// The short-time standard deviation.
+        sigma: f64,
+        /// The grid spacing along that axis.
+        spacing: f64,
+        /// The smallest admissible ratio `sigma / spacing`.
+        min_ratio: f64,
+    },
+    /// Probability mass left the path-integration grid (or was lost to interpolation)
+    /// beyond the admissible amount in one step.
+    #[error("probability mass {lost} left the grid in the step ending at t = {time} (threshold {threshold})")]
+    MassLeftGrid {
+        /// Mass lost in the step (`1 −` the mass before renormalisation).
+        lost: f64,
+        /// The admissible loss per step.
+        threshold: f64,
+        /// The step end time.
+        time: f64,
+    },
+    /// A period is not an integer multiple of the time step.
+    #[error("period {period} is not an integer multiple of the step {step}")]
+    PeriodNotMultiple {
+        /// The period.
+        period: f64,
+        /// The step.
+        step: f64,
+    },
+    /// A reference value that divides an error (Eq. 4.39, Eq. 4.60) is zero.
+    #[error("reference value `{name}` is zero at index {index}; the relative error is undefined")]
+    ZeroReference {
+        /// Which series.
+        name: &'static str,
+        /// Index of the zero value.
+        index: usize,
+    },
 }
 
 /// Validation helpers shared by every constructor (NaN-safe: each check is

@@ -12,6 +12,7 @@
 //! | 2 | [`system`] | the SDE/ODE abstraction and the thesis models built from layer-1 parts |
 //! | 3 | [`integrate`] | fixed-step RK4, adaptive Dormand–Prince 5(4) with dense output and events |
 //! | 4 | [`ensemble`] | Monte Carlo ensembles: lockstep batches, per-path RNG streams, exact streaming statistics |
+//! | 4 | [`pi`] | response PDF without sampling: Gaussian (linearised) solution, grid path integration, fitted correction η(t) |
 //! | – | [`presets`] | the thesis's parameter tables, with every value it leaves out chosen once |
 //!
 //! Data flows one way: parameters → validated parts → a system value → an integrator →
@@ -32,6 +33,7 @@ pub mod error;
 pub mod excitation;
 pub mod integrate;
 pub mod mesh;
+pub mod pi;
 pub mod presets;
 pub mod system;
 

@@ -1,0 +1,248 @@
+use nalgebra::{Matrix2, Vector2};
+
+use super::normal::BivariateNormal;
+use super::{flow, transition, Linearisation, Oscillator};
+use crate::error::{check, Error, Result};
+use crate::system::State;
+
+/// The thesis's tentative analytical solution (Section 4.3.1), corrected: a Gaussian
+/// density whose mean is the deterministic-load response and whose covariance is that of
+/// the model linearised along it.
+///
+/// 1. Deterministic-load solve (Eq. 4.17): the drift without noise, integrated by RK4 with
+///    steps no longer than `step`, landing on every known discontinuity and output time;
+///    this is `μ1(t)`, `μ2(t)` (Eqs. 4.13–4.14).
+/// 2. Coefficients frozen along it (Eqs. 4.15–4.18): on each step, `(λ_G1, λ_G2)` from
+///    [`Oscillator::linearise`] at the step's mid time and mid mean state.
+/// 3. Covariance of the linearised model `ẍ + λ_G1 ẋ + λ_G2 x = f + ξ`: the Lyapunov
+///    equation `Ṗ = A P + P Aᵀ + B Bᵀ`, `A = [[0, 1], [−λ_G2, −λ_G1]]`, `B Bᵀ = diag(0, r)`,
+///    propagated exactly over each step of frozen coefficients,
+///    `P ← Φ P Φᵀ + Q` with the closed-form `Φ` and `Q = r ∫₀^Δt [h, h']ᵀ[h, h'] ds` of
+///    [`super::transition`] — the corrected Eqs. 4.19–4.31 (contact, under- or over-damped)
+///    and 4.32–4.38 (no contact), which the thesis prints with a spurious `v²` and
+///    from `P = 0` at each step instead of propagating `P`.
+///
+/// For a linear model with piecewise-constant coefficients the covariance is exact to
+/// rounding whatever the step.
+///
+/// ```
+/// use geardyn::excitation::{Constant, WhiteNoise};
+/// use geardyn::mesh::{Backlash, FourierStiffness, ViscousDamping};
+/// use geardyn::pi::Gaussian;
+/// use geardyn::system::WenYang;
+///
+/// // ẍ + 0.5 ẋ + x = ξ, r = 1: stationary variances r/(2ck) = 1 and r/(2c) = 1.
+/// let sys = WenYang::new(FourierStiffness::new(1.0, 1.0, &[])?, ViscousDamping::new(0.5)?, Backlash::new(0.0)?, Constant::new(0.0)?)
+///     .with_noise(WhiteNoise::from_intensity(1.0)?);
+/// let sol = Gaussian::new(0.1)?.solve(&sys, 0.0, [0.0, 0.0], [[0.0, 0.0], [0.0, 0.0]], &[80.0])?;
+/// let p = &sol.points()[0];
+/// assert!((p.var_x() - 1.0).abs() < 1e-6 && (p.var_v() - 1.0).abs() < 1e-6);
+/// # Ok::<(), geardyn::Error>(())
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Gaussian {
+    step: f64,
+}
+
+/// The Gaussian solution at one output time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GaussianPoint {
+    t: f64,
+    mean: Vector2<f64>,
+    cov: Matrix2<f64>,
+    lin: Linearisation,
+}
+
+impl GaussianPoint {
+    /// The time.
+    pub fn t(&self) -> f64 {
+        self.t
+    }
+    /// `(μ1, μ2)`: the deterministic-load response (Eq. 4.17).
+    pub fn mean(&self) -> [f64; 2] {
+        [self.mean[0], self.mean[1]]
+    }
+    /// The covariance `[[σ1², σ12], [σ12, σ2²]]`.
+    pub fn covariance(&self) -> [[f64; 2]; 2] {
+        [
+            [self.cov[(0, 0)], self.cov[(0, 1)]],
+            [self.cov[(1, 0)], self.cov[(1, 1)]],
+        ]
+    }
+    /// `σ1²`.
+    pub fn var_x(&self) -> f64 {
+        self.cov[(0, 0)]
+    }
+    /// `σ2²`.
+    pub fn var_v(&self) -> f64 {
+        self.cov[(1, 1)]
+    }
+    /// `σ1`.
+    pub fn std_x(&self) -> f64 {
+        self.cov[(0, 0)].max(0.0).sqrt()
+    }
+    /// `σ2`.
+    pub fn std_v(&self) -> f64 {
+        self.cov[(1, 1)].max(0.0).sqrt()
+    }
+    /// `σ12`.
+    pub fn cov_xv(&self) -> f64 {
+        self.cov[(0, 1)]
+    }
+    /// The frozen coefficients `(λ_G1, λ_G2)` of the step that ended here (at the start
+    /// time: at the initial mean).
+    pub fn linearisation(&self) -> Linearisation {
+        self.lin
+    }
+    /// Whether that step was in tooth contact (`λ_G2 ≠ 0`, Eqs. 4.19–4.31) or in the gap
+    /// (Eqs. 4.32–4.38).
+    pub fn in_contact(&self) -> bool {
+        self.lin.stiffness != 0.0
+    }
+    /// Whether that step's linearised model was over-damped (`4λ_G2 < λ_G1²`, so
+    /// `β` of Eq. 4.22 is imaginary and `h = e^{αt} sinh(γt)/γ`).
+    pub fn over_damped(&self) -> bool {
+        4.0 * self.lin.stiffness < self.lin.damping * self.lin.damping
+    }
+    /// The bivariate normal density (Eqs. 4.9–4.11 with the `2ρ` term).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::SingularCovariance`] at a time where the covariance is singular (e.g. the
+    /// start, from a deterministic initial state).
+    pub fn normal(&self) -> Result<BivariateNormal> {
+        BivariateNormal::from_parts(self.mean, self.cov)
+    }
+}
+
+/// The Gaussian solution at the requested output times.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GaussianSolution {
+    points: Vec<GaussianPoint>,
+    steps: usize,
+}
+
+impl GaussianSolution {
+    /// One point per requested time, in order.
+    pub fn points(&self) -> &[GaussianPoint] {
+        &self.points
+    }
+    /// Number of propagation steps taken.
+    pub fn steps(&self) -> usize {
+        self.steps
+    }
+    /// A series over the output times, e.g. `sol.series(|p| p.std_v())`.
+    pub fn series(&self, f: impl Fn(&GaussianPoint) -> f64) -> Vec<f64> {
+        self.points.iter().map(f).collect()
+    }
+}
+
+impl Gaussian {
+    /// A solver whose steps are no longer than `step`.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::NotFinite`] / [`Error::NotPositive`] (`step`).
+    pub fn new(step: f64) -> Result<Self> {
+        Ok(Self {
+            step: check::positive("step", step)?,
+        })
+    }
+
+    /// The largest step.
+    pub fn step(&self) -> f64 {
+        self.step
+    }
+
+    /// Solve from the initial mean and covariance at `t0` and report at `times`
+    /// (non-decreasing, `>= t0`).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::NotFinite`] for non-finite input, [`Error::NotIncreasing`] (`times`) for
+    /// decreasing times, [`Error::TimeOutOfRange`] for a time before `t0`,
+    /// [`Error::SingularCovariance`] for an initial covariance that is not positive
+    /// semi-definite, [`Error::NotFinite`] (`intensity`) / [`Error::Negative`] for a bad
+    /// noise intensity, [`Error::NonFiniteState`] if the mean or covariance blows up.
+    pub fn solve<S: Oscillator>(
+        &self,
+        sys: &S,
+        t0: f64,
+        mean0: [f64; 2],
+        cov0: [[f64; 2]; 2],
+        times: &[f64],
+    ) -> Result<GaussianSolution> {
+        check::finite("t0", t0)?;
+        check::finite("mean0[0]", mean0[0])?;
+        check::finite("mean0[1]", mean0[1])?;
+        let r = check::non_negative("intensity", sys.intensity())?;
+        let (a, b, d) = (cov0[0][0], 0.5 * (cov0[0][1] + cov0[1][0]), cov0[1][1]);
+        for (name, v) in [("cov0[0][0]", a), ("cov0[0][1]", b), ("cov0[1][1]", d)] {
+            check::finite(name, v)?;
+        }
+        if a < 0.0 || d < 0.0 || a * d - b * b < -1e-12 * (a * d).max(f64::MIN_POSITIVE) {
+            return Err(Error::SingularCovariance {
+                s11: a,
+                s12: b,
+                s22: d,
+            });
+        }
+        for (i, &t) in times.iter().enumerate() {
+            check::finite("times", t)?;
+            if t < t0 {
+                return Err(Error::TimeOutOfRange {
+                    time: t,
+                    start: t0,
+                    end: f64::INFINITY,
+                });
+            }
+            if i > 0 && t < times[i - 1] {
+                return Err(Error::NotIncreasing {
+                    name: "times",
+                    index: i,
+                    value: t,
+                });
+            }
+        }
+        let mut mu = State::<2>::new(mean0[0], mean0[1]);
+        let mut p = Matrix2::new(a, b, b, d);
+        let mut lin = sys.linearise(t0, mu[0], mu[1]);
+        let mut t = t0;
+        let mut steps = 0;
+        let mut points = Vec::with_capacity(times.len());
+        for &target in times {
+            while t < target {
+                let merge = 1e-12 * self.step + 16.0 * f64::EPSILON * t.abs();
+                let mut t_next = (t + self.step).min(target);
+                if let Some(disc) = sys.next_discontinuity(t) {
+                    if disc > t && disc < t_next {
+                        t_next = disc;
+                    }
+                }
+                if target - t_next <= merge {
+                    t_next = target;
+                }
+                let h = t_next - t;
+                let mu_new = flow(sys, t, t_next, mu, h, &[]);
+                let mid = 0.5 * (mu + mu_new);
+                lin = sys.linearise(t + 0.5 * h, mid[0], mid[1]);
+                let tr = transition(lin.damping, lin.stiffness, r, h);
+                p = tr.phi * p * tr.phi.transpose() + tr.cov;
+                p = 0.5 * (p + p.transpose());
+                mu = mu_new;
+                t = t_next;
+                steps += 1;
+                if !(mu.iter().all(|v| v.is_finite()) && p.iter().all(|v| v.is_finite())) {
+                    return Err(Error::NonFiniteState { time: t });
+                }
+            }
+            points.push(GaussianPoint {
+                t: target,
+                mean: Vector2::new(mu[0], mu[1]),
+                cov: p,
+                lin,
+            });
+        }
+        Ok(GaussianSolution { points, steps })
+    }
+}

@@ -1,0 +1,762 @@
+use super::normal::BivariateNormal;
+use super::{flow, transition, Oscillator};
+use crate::error::{check, Error, Result};
+use crate::system::State;
+
+/// A regular node grid on the phase plane `[x_lo, x_hi] × [v_lo, v_hi]` with `nx × nv`
+/// nodes (end points included). The density is taken to be zero outside it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Grid {
+    x_lo: f64,
+    dx: f64,
+    nx: usize,
+    v_lo: f64,
+    dv: f64,
+    nv: usize,
+}
+
+impl Grid {
+    /// `nx` nodes on `[x.0, x.1]` and `nv` nodes on `[v.0, v.1]`.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::EmptyInterval`] / [`Error::NotFinite`] for a bad range,
+    /// [`Error::TooFew`] for fewer than 4 nodes on an axis or more than `u32::MAX` nodes.
+    pub fn new(x: (f64, f64), nx: usize, v: (f64, f64), nv: usize) -> Result<Self> {
+        check::interval(x.0, x.1)?;
+        check::interval(v.0, v.1)?;
+        for (name, n) in [("nx", nx), ("nv", nv)] {
+            if n < 4 {
+                return Err(Error::TooFew {
+                    name,
+                    value: n,
+                    min: 4,
+                });
+            }
+        }
+        if nx.checked_mul(nv).is_none_or(|n| n > u32::MAX as usize) {
+            return Err(Error::OutOfRange {
+                name: "nx * nv",
+                value: nx as f64 * nv as f64,
+                range: "[16, 2^32)",
+            });
+        }
+        Ok(Self {
+            x_lo: x.0,
+            dx: (x.1 - x.0) / (nx - 1) as f64,
+            nx,
+            v_lo: v.0,
+            dv: (v.1 - v.0) / (nv - 1) as f64,
+            nv,
+        })
+    }
+    /// Number of nodes along `x`.
+    pub fn nx(&self) -> usize {
+        self.nx
+    }
+    /// Number of nodes along `ẋ`.
+    pub fn nv(&self) -> usize {
+        self.nv
+    }
+    /// Node spacing along `x`.
+    pub fn dx(&self) -> f64 {
+        self.dx
+    }
+    /// Node spacing along `ẋ`.
+    pub fn dv(&self) -> f64 {
+        self.dv
+    }
+    /// The `i`-th `x` node.
+    #[inline]
+    pub fn x(&self, i: usize) -> f64 {
+        self.x_lo + i as f64 * self.dx
+    }
+    /// The `k`-th `ẋ` node.
+    #[inline]
+    pub fn v(&self, k: usize) -> f64 {
+        self.v_lo + k as f64 * self.dv
+    }
+    /// Flat index of node `(i, k)` (`x`-major: `i · nv + k`).
+    #[inline]
+    pub fn index(&self, i: usize, k: usize) -> usize {
+        i * self.nv + k
+    }
+    /// Number of nodes.
+    pub fn len(&self) -> usize {
+        self.nx * self.nv
+    }
+    /// Always false (a grid has at least 16 nodes).
+    pub fn is_empty(&self) -> bool {
+        false
+    }
+    /// The area `Δx Δẋ` a node stands for.
+    pub fn cell(&self) -> f64 {
+        self.dx * self.dv
+    }
+}
+
+/// A probability density sampled at the nodes of a [`Grid`], normalised so that
+/// `Σ p Δx Δẋ = 1`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Density {
+    grid: Grid,
+    values: Vec<f64>,
+}
+
+impl Density {
+    /// Sample `f(x, ẋ) >= 0` at the nodes and normalise.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::NotFinite`] (`density`) for a NaN/∞ or negative sample,
+    /// [`Error::NotPositive`] (`mass`) if every sample is zero.
+    pub fn from_fn(grid: Grid, f: impl Fn(f64, f64) -> f64) -> Result<Self> {
+        let mut values = vec![0.0; grid.len()];
+        for i in 0..grid.nx {
+            for k in 0..grid.nv {
+                let p = f(grid.x(i), grid.v(k));
+                if !(p >= 0.0 && p.is_finite()) {
+                    return Err(Error::NotFinite {
+                        name: "density",
+                        value: p,
+                    });
+                }
+                values[grid.index(i, k)] = p;
+            }
+        }
+        let mut d = Self { grid, values };
+        let m = d.mass();
+        check::positive("mass", m)?;
+        d.values.iter_mut().for_each(|p| *p /= m);
+        Ok(d)
+    }
+    /// A bivariate normal sampled on the grid and normalised (Eq. 4.12 with the
+    /// correlation kept).
+    ///
+    /// # Errors
+    ///
+    /// As [`Density::from_fn`] (a normal entirely off the grid has zero mass).
+    pub fn from_normal(grid: Grid, normal: &BivariateNormal) -> Result<Self> {
+        Self::from_fn(grid, |x, v| normal.density(x, v))
+    }
+    /// The grid.
+    pub fn grid(&self) -> &Grid {
+        &self.grid
+    }
+    /// The node values, `x`-major ([`Grid::index`]).
+    pub fn values(&self) -> &[f64] {
+        &self.values
+    }
+    /// `Σ p Δx Δẋ`.
+    pub fn mass(&self) -> f64 {
+        self.values.iter().sum::<f64>() * self.grid.cell()
+    }
+    /// The marginal density of `x` at the `x` nodes, `Σ_k p Δẋ`.
+    pub fn marginal_x(&self) -> Vec<f64> {
+        (0..self.grid.nx)
+            .map(|i| {
+                let row = &self.values[i * self.grid.nv..(i + 1) * self.grid.nv];
+                row.iter().sum::<f64>() * self.grid.dv
+            })
+            .collect()
+    }
+    /// The marginal density of `ẋ` at the `ẋ` nodes, `Σ_i p Δx`.
+    pub fn marginal_v(&self) -> Vec<f64> {
+        let mut m = vec![0.0; self.grid.nv];
+        for i in 0..self.grid.nx {
+            for (k, mk) in m.iter_mut().enumerate() {
+                *mk += self.values[self.grid.index(i, k)] * self.grid.dx;
+            }
+        }
+        m
+    }
+    /// `(E x, E ẋ)`.
+    pub fn mean(&self) -> [f64; 2] {
+        let (mut mx, mut mv) = (0.0, 0.0);
+        for i in 0..self.grid.nx {
+            for k in 0..self.grid.nv {
+                let p = self.values[self.grid.index(i, k)];
+                mx += p * self.grid.x(i);
+                mv += p * self.grid.v(k);
+            }
+        }
+        let c = self.grid.cell();
+        [mx * c, mv * c]
+    }
+    /// The covariance matrix `[[σ1², σ12], [σ12, σ2²]]`.
+    pub fn covariance(&self) -> [[f64; 2]; 2] {
+        let [mx, mv] = self.mean();
+        let (mut a, mut b, mut d) = (0.0, 0.0, 0.0);
+        for i in 0..self.grid.nx {
+            for k in 0..self.grid.nv {
+                let p = self.values[self.grid.index(i, k)];
+                let (x, v) = (self.grid.x(i) - mx, self.grid.v(k) - mv);
+                a += p * x * x;
+                b += p * x * v;
+                d += p * v * v;
+            }
+        }
+        let c = self.grid.cell();
+        [[a * c, b * c], [b * c, d * c]]
+    }
+    /// Mass on the outermost ring of nodes (a warning sign that the grid is too small).
+    pub fn boundary_mass(&self) -> f64 {
+        let g = &self.grid;
+        let mut s = 0.0;
+        for i in 0..g.nx {
+            for k in 0..g.nv {
+                if i == 0 || k == 0 || i + 1 == g.nx || k + 1 == g.nv {
+                    s += self.values[g.index(i, k)];
+                }
+            }
+        }
+        s * g.cell()
+    }
+}
+
+/// How the density is interpolated between nodes at the foot of a backward
+/// characteristic.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[non_exhaustive]
+pub enum Interpolation {
+    /// Bilinear: 4 non-negative weights; non-negativity is automatic; second order,
+    /// numerically diffusive.
+    Linear,
+    /// Bicubic convolution (Keys, `a = −1/2`): 16 weights, third order. Negative node
+    /// values it may produce are set to zero and reported.
+    #[default]
+    Cubic,
+}
+
+/// How the drift depends on time, which decides how many transition operators are built.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub enum Timing {
+    /// The drift does not depend on time: one operator, reused every step.
+    Autonomous,
+    /// The drift is periodic in time with this period (TVMS, `f1 cos φt` with commensurate
+    /// periods): one operator per phase step `t0 + mΔt`, `m < T/Δt`, reused every period.
+    Periodic {
+        /// The period `T` (a multiple of the step).
+        period: f64,
+    },
+}
+
+/// Options of [`PathIntegration`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PiOptions {
+    interpolation: Interpolation,
+    substeps: usize,
+    min_sigma_ratio: f64,
+    max_mass_loss: f64,
+    width: f64,
+}
+
+impl Default for PiOptions {
+    fn default() -> Self {
+        Self {
+            interpolation: Interpolation::Cubic,
+            substeps: 2,
+            min_sigma_ratio: 0.5,
+            max_mass_loss: 1e-2,
+            width: 6.0,
+        }
+    }
+}
+
+impl PiOptions {
+    /// Default options: cubic interpolation, 2 RK4 sub-steps per step, short-time σ of ẋ
+    /// at least 0.5 × `Δẋ`, at most 1 % of the mass lost per step, kernel cut at 6σ.
+    pub fn new() -> Self {
+        Self::default()
+    }
+    /// The interpolation.
+    pub fn interpolation(self, interpolation: Interpolation) -> Self {
+        Self {
+            interpolation,
+            ..self
+        }
+    }
+    /// RK4 sub-steps per PI step for the backward characteristics (`>= 1`).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::TooFew`] (`substeps`) for 0.
+    pub fn substeps(self, substeps: usize) -> Result<Self> {
+        if substeps == 0 {
+            return Err(Error::TooFew {
+                name: "substeps",
+                value: 0,
+                min: 1,
+            });
+        }
+        Ok(Self { substeps, ..self })
+    }
+    /// The smallest admissible ratio of the short-time standard deviation of `ẋ` to `Δẋ`.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::NotPositive`] (`min_sigma_ratio`).
+    pub fn min_sigma_ratio(self, ratio: f64) -> Result<Self> {
+        Ok(Self {
+            min_sigma_ratio: check::positive("min_sigma_ratio", ratio)?,
+            ..self
+        })
+    }
+    /// The largest admissible mass loss in one step (before renormalisation).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::OutOfRange`] (`max_mass_loss`) outside `(0, 1]`.
+    pub fn max_mass_loss(self, loss: f64) -> Result<Self> {
+        check::in_range(
+            "max_mass_loss",
+            loss,
+            f64::MIN_POSITIVE,
+            1.0,
+            true,
+            "(0, 1]",
+        )?;
+        Ok(Self {
+            max_mass_loss: loss,
+            ..self
+        })
+    }
+    /// Where the Gaussian kernel is cut, in standard deviations (`>= 3`).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::OutOfRange`] (`width`) below 3 or above 12.
+    pub fn width(self, width: f64) -> Result<Self> {
+        check::in_range("width", width, 3.0, 12.0, true, "[3, 12]")?;
+        Ok(Self { width, ..self })
+    }
+}
+
+/// A sparse transition operator: for each target node, the weights of the source nodes.
+#[derive(Debug, Clone, PartialEq)]
+struct Operator {
+    row_ptr: Vec<usize>,
+    cols: Vec<u32>,
+    weights: Vec<f64>,
+}
+
+/// Grid path integration (Eq. 4.8 solved numerically, Naess's PI method), for any
+/// [`Oscillator`] — the backlash and any other nonlinearity kept.
+///
+/// # The step
+///
+/// Over a step `Δt` the state moves as `X' = m(X) + η`: `m` the deterministic flow of the
+/// drift (RK4, sub-stepped, landing on the system's discontinuities) and `η ~ N(0, Q)`,
+/// `Q` the exact short-time covariance of the model linearised at the target node
+/// ([`super::transition`]; `≈ r [[Δt³/3, Δt²/2], [Δt²/2, Δt]]`). Then
+///
+/// `p'(X) = E_η[ p(m⁻¹(X − η)) |det Dm⁻¹(X − η)| ]`,
+///
+/// with `m⁻¹` evaluated by integrating the drift backward from `X − η` ("inverted"),
+/// the Jacobian by central differences of `m⁻¹`, and `p` interpolated at the foot
+/// ([`Interpolation`]).
+///
+/// # The v-marginal trick
+///
+/// `Q11 = rΔt³/3` is far below any practical `Δx²`, so the 2-D Gaussian is never
+/// resolved in `x`. `η` is written as `ζ (κ, 1) + ψ (1, 0)` with `ζ ~ N(0, Q22)`,
+/// `κ = Q12/Q22` (≈ Δt/2) and the conditional `ψ ~ N(0, Q11 − Q12²/Q22)` (≈ rΔt³/12).
+/// The expectation over `ζ` is a trapezoid rule on nodes no wider than `min(Δẋ, σζ)`
+/// (error `~ e^{−2π²}`); over `ψ` likewise when `σψ >= Δx/4`, and by its mean otherwise.
+/// Only `σζ` must be resolved: below `min_sigma_ratio · Δẋ` construction fails with
+/// [`Error::GridTooCoarse`].
+///
+/// # Mass and positivity
+///
+/// After each step negative node values (cubic interpolation only) are set to zero, the
+/// mass before renormalisation is reported ([`StepReport`]) and the density renormalised
+/// to 1. A loss above `max_mass_loss` ([`PiOptions`]) — mass leaving the grid — is
+/// [`Error::MassLeftGrid`], and the state is left unchanged.
+///
+/// # Periodic coefficients
+///
+/// With [`Timing::Periodic`] one operator is built per phase step of the period and reused
+/// every period; memory is `operators × nonzeros × 12` bytes ([`Self::nonzeros`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PathIntegration {
+    grid: Grid,
+    t0: f64,
+    dt: f64,
+    ops: Vec<Operator>,
+    options: PiOptions,
+}
+
+/// The evolving state of a [`PathIntegration`]: the density, its time and a scratch
+/// buffer (so that a step allocates nothing).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PiState {
+    density: Density,
+    scratch: Vec<f64>,
+    n: u64,
+    t: f64,
+}
+
+impl PiState {
+    /// The current density.
+    pub fn density(&self) -> &Density {
+        &self.density
+    }
+    /// The current time.
+    pub fn t(&self) -> f64 {
+        self.t
+    }
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.n
+    }
+}
+
+/// What one path-integration step did to the mass.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepReport {
+    /// The step end time.
+    pub t: f64,
+    /// `1 −` the mass before renormalisation (mass that left the grid, plus quadrature
+    /// error; negative for a gain).
+    pub lost: f64,
+    /// Mass of the negative node values set to zero.
+    pub clipped: f64,
+    /// Mass on the outermost ring of nodes after the step.
+    pub boundary: f64,
+    /// `|mass − 1|` after renormalisation (rounding only).
+    pub mass_error: f64,
+}
+
+/// The worst of several [`StepReport`]s.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PiRunReport {
+    /// Steps taken.
+    pub steps: u64,
+    /// Largest `|lost|` of a step.
+    pub max_lost: f64,
+    /// Sum of `lost` over the steps (the total correction the renormalisation made).
+    pub total_lost: f64,
+    /// Largest clipped mass of a step.
+    pub max_clipped: f64,
+    /// Largest boundary mass after a step.
+    pub max_boundary: f64,
+    /// Largest `|mass − 1|` after renormalisation.
+    pub max_mass_error: f64,
+}
+
+impl PathIntegration {
+    /// Build the transition operator(s) for `sys` on `grid`, step `dt`, starting at `t0`.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::NotFinite`] / [`Error::NotPositive`] (`t0`, `dt`, `intensity`),
+    /// [`Error::PeriodNotMultiple`] if a period is not a multiple of `dt`,
+    /// [`Error::SingularCovariance`] if the short-time covariance is singular (no noise),
+    /// [`Error::GridTooCoarse`] if the short-time σ of `ẋ` is below
+    /// `min_sigma_ratio · Δẋ`.
+    pub fn new<S: Oscillator>(
+        sys: &S,
+        grid: Grid,
+        t0: f64,
+        dt: f64,
+        timing: Timing,
+        options: PiOptions,
+    ) -> Result<Self> {
+        check::finite("t0", t0)?;
+        check::positive("dt", dt)?;
+        let r = check::positive("intensity", sys.intensity())?;
+        let phases = match timing {
+            Timing::Autonomous => 1,
+            Timing::Periodic { period } => {
+                check::positive("period", period)?;
+                let m = (period / dt).round();
+                if !(m >= 1.0 && (m * dt - period).abs() <= 1e-9 * period) || m > 1e6 {
+                    return Err(Error::PeriodNotMultiple { period, step: dt });
+                }
+                m as usize
+            }
+        };
+        let mut ops = Vec::with_capacity(phases);
+        for m in 0..phases {
+            ops.push(build(sys, &grid, t0 + m as f64 * dt, dt, r, &options)?);
+        }
+        Ok(Self {
+            grid,
+            t0,
+            dt,
+            ops,
+            options,
+        })
+    }
+
+    /// The grid.
+    pub fn grid(&self) -> &Grid {
+        &self.grid
+    }
+    /// The step.
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+    /// Number of transition operators (phase steps).
+    pub fn operators(&self) -> usize {
+        self.ops.len()
+    }
+    /// Total stored weights over all operators.
+    pub fn nonzeros(&self) -> usize {
+        self.ops.iter().map(|o| o.weights.len()).sum()
+    }
+
+    /// A state at `t0` holding `density`.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::InvalidComposition`] if the density lives on another grid.
+    pub fn start(&self, density: Density) -> Result<PiState> {
+        if density.grid != self.grid {
+            return Err(Error::InvalidComposition {
+                reason: "the density's grid is not the path integration's grid",
+            });
+        }
+        let n = density.values.len();
+        Ok(PiState {
+            density,
+            scratch: vec![0.0; n],
+            n: 0,
+            t: self.t0,
+        })
+    }
+
+    /// One step of Eq. 4.8. Allocates nothing.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::InvalidComposition`] for a state of another grid, [`Error::MassLeftGrid`]
+    /// (state unchanged) for a loss above the threshold or a non-finite density.
+    pub fn step(&self, st: &mut PiState) -> Result<StepReport> {
+        if st.density.grid != self.grid || st.scratch.len() != self.grid.len() {
+            return Err(Error::InvalidComposition {
+                reason: "the state's grid is not the path integration's grid",
+            });
+        }
+        let op = &self.ops[(st.n % self.ops.len() as u64) as usize];
+        let p = &st.density.values;
+        let out = &mut st.scratch;
+        let mut clipped = 0.0;
+        let mut raw = 0.0;
+        for (row, o) in out.iter_mut().enumerate() {
+            let (a, b) = (op.row_ptr[row], op.row_ptr[row + 1]);
+            let mut s = 0.0;
+            for (c, w) in op.cols[a..b].iter().zip(&op.weights[a..b]) {
+                s += w * p[*c as usize];
+            }
+            if s < 0.0 {
+                clipped -= s;
+                s = 0.0;
+            }
+            raw += s;
+            *o = s;
+        }
+        let cell = self.grid.cell();
+        let mass = raw * cell;
+        let t = self.t0 + (st.n + 1) as f64 * self.dt;
+        let lost = 1.0 - mass;
+        if !(lost <= self.options.max_mass_loss) || !mass.is_finite() {
+            return Err(Error::MassLeftGrid {
+                lost,
+                threshold: self.options.max_mass_loss,
+                time: t,
+            });
+        }
+        let inv = 1.0 / mass;
+        out.iter_mut().for_each(|v| *v *= inv);
+        core::mem::swap(&mut st.density.values, &mut st.scratch);
+        st.n += 1;
+        st.t = t;
+        let after = st.density.values.iter().sum::<f64>() * cell;
+        Ok(StepReport {
+            t,
+            lost,
+            clipped: clipped * cell,
+            boundary: st.density.boundary_mass(),
+            mass_error: (after - 1.0).abs(),
+        })
+    }
+
+    /// `steps` steps; the worst of their reports.
+    ///
+    /// # Errors
+    ///
+    /// As [`Self::step`] (the state holds the last good density).
+    pub fn advance(&self, st: &mut PiState, steps: u64) -> Result<PiRunReport> {
+        let mut rep = PiRunReport::default();
+        for _ in 0..steps {
+            let s = self.step(st)?;
+            rep.steps += 1;
+            rep.max_lost = rep.max_lost.max(s.lost.abs());
+            rep.total_lost += s.lost;
+            rep.max_clipped = rep.max_clipped.max(s.clipped);
+            rep.max_boundary = rep.max_boundary.max(s.boundary);
+            rep.max_mass_error = rep.max_mass_error.max(s.mass_error);
+        }
+        Ok(rep)
+    }
+}
+
+/// Keys cubic convolution kernel weights (`a = −1/2`) for fractional offset `t ∈ [0, 1)`:
+/// nodes `i0 − 1, i0, i0 + 1, i0 + 2`.
+#[inline]
+fn cubic_weights(t: f64) -> [f64; 4] {
+    let t2 = t * t;
+    let t3 = t2 * t;
+    [
+        -0.5 * t3 + t2 - 0.5 * t,
+        1.5 * t3 - 2.5 * t2 + 1.0,
+        -1.5 * t3 + 2.0 * t2 + 0.5 * t,
+        0.5 * t3 - 0.5 * t2,
+    ]
+}
+
+/// Interpolation stencil along one axis: (first node, weights, count).
+#[inline]
+fn stencil(f: f64, interp: Interpolation) -> (isize, [f64; 4], usize) {
+    let i0 = f.floor();
+    let t = f - i0;
+    match interp {
+        Interpolation::Linear => (i0 as isize, [1.0 - t, t, 0.0, 0.0], 2),
+        Interpolation::Cubic => (i0 as isize - 1, cubic_weights(t), 4),
+    }
+}
+
+fn build<S: Oscillator>(
+    sys: &S,
+    grid: &Grid,
+    ta: f64,
+    dt: f64,
+    r: f64,
+    opt: &PiOptions,
+) -> Result<Operator> {
+    let tb = ta + dt;
+    let switches: Vec<f64> = sys.discontinuities(ta, tb).collect();
+    let h_sub = dt / opt.substeps as f64;
+    let back = |z: State<2>| flow(sys, tb, ta, z, h_sub, &switches);
+    let (ex, ev) = (1e-3 * grid.dx, 1e-3 * grid.dv);
+    let mut row_ptr = Vec::with_capacity(grid.len() + 1);
+    let mut cols = Vec::new();
+    let mut weights = Vec::new();
+    let mut row: Vec<(u32, f64)> = Vec::new();
+    let mut zeta: Vec<(f64, f64)> = Vec::new();
+    let mut psi: Vec<(f64, f64)> = Vec::new();
+    row_ptr.push(0);
+    for i in 0..grid.nx {
+        for k in 0..grid.nv {
+            let (x, v) = (grid.x(i), grid.v(k));
+            let lin = sys.linearise(ta + 0.5 * dt, x, v);
+            let q = transition(lin.damping, lin.stiffness, r, dt).cov;
+            let q22 = q[(1, 1)];
+            if !(q22 > 0.0) || !q.iter().all(|e| e.is_finite()) {
+                return Err(Error::SingularCovariance {
+                    s11: q[(0, 0)],
+                    s12: q[(0, 1)],
+                    s22: q22,
+                });
+            }
+            let sz = q22.sqrt();
+            if sz < opt.min_sigma_ratio * grid.dv {
+                return Err(Error::GridTooCoarse {
+                    axis: "v",
+                    sigma: sz,
+                    spacing: grid.dv,
+                    min_ratio: opt.min_sigma_ratio,
+                });
+            }
+            let kappa = q[(0, 1)] / q22;
+            let sp = (q[(0, 0)] - q[(0, 1)] * q[(0, 1)] / q22).max(0.0).sqrt();
+            nodes(sz, grid.dv, opt.width, &mut zeta);
+            if sp >= 0.25 * grid.dx {
+                nodes(sp, grid.dx, opt.width, &mut psi);
+            } else {
+                psi.clear();
+                psi.push((0.0, 1.0));
+            }
+            row.clear();
+            for &(zl, wl) in &zeta {
+                for &(ps, ws) in &psi {
+                    let z = State::<2>::new(x - kappa * zl - ps, v - zl);
+                    let y = back(z);
+                    let dxp = back(z + State::<2>::new(ex, 0.0));
+                    let dxm = back(z - State::<2>::new(ex, 0.0));
+                    let dvp = back(z + State::<2>::new(0.0, ev));
+                    let dvm = back(z - State::<2>::new(0.0, ev));
+                    let j00 = (dxp[0] - dxm[0]) / (2.0 * ex);
+                    let j10 = (dxp[1] - dxm[1]) / (2.0 * ex);
+                    let j01 = (dvp[0] - dvm[0]) / (2.0 * ev);
+                    let j11 = (dvp[1] - dvm[1]) / (2.0 * ev);
+                    let jac = (j00 * j11 - j01 * j10).abs();
+                    let w = wl * ws * jac;
+                    if !(w.is_finite() && y.iter().all(|c| c.is_finite())) {
+                        return Err(Error::NonFiniteState { time: ta });
+                    }
+                    let fx = (y[0] - grid.x_lo) / grid.dx;
+                    let fv = (y[1] - grid.v_lo) / grid.dv;
+                    if !(fx > -3.0 && fx < grid.nx as f64 + 2.0)
+                        || !(fv > -3.0 && fv < grid.nv as f64 + 2.0)
+                    {
+                        continue;
+                    }
+                    let (ix, wx, nxs) = stencil(fx, opt.interpolation);
+                    let (iv, wv, nvs) = stencil(fv, opt.interpolation);
+                    for (a, wa) in wx.iter().enumerate().take(nxs) {
+                        let ii = ix + a as isize;
+                        if ii < 0 || ii >= grid.nx as isize {
+                            continue;
+                        }
+                        for (b, wb) in wv.iter().enumerate().take(nvs) {
+                            let kk = iv + b as isize;
+                            if kk < 0 || kk >= grid.nv as isize {
+                                continue;
+                            }
+                            let c = grid.index(ii as usize, kk as usize) as u32;
+                            row.push((c, w * wa * wb));
+                        }
+                    }
+                }
+            }
+            row.sort_unstable_by_key(|e| e.0);
+            let mut last = u32::MAX;
+            for &(c, w) in &row {
+                if c == last {
+                    if let Some(lw) = weights.last_mut() {
+                        *lw += w;
+                    }
+                } else {
+                    cols.push(c);
+                    weights.push(w);
+                    last = c;
+                }
+            }
+            row_ptr.push(cols.len());
+        }
+    }
+    Ok(Operator {
+        row_ptr,
+        cols,
+        weights,
+    })
+}
+
+/// Trapezoid nodes and normalised weights of `N(0, σ²)` on `[−wσ, wσ]` with spacing
+/// `min(spacing, σ)`.
+fn nodes(sigma: f64, spacing: f64, width: f64, out: &mut Vec<(f64, f64)>) {
+    out.clear();
+    let h = spacing.min(sigma);
+    let n = ((width * sigma / h).ceil() as usize).min(4096);
+    let mut total = 0.0;
+    for l in 0..=2 * n {
+        let z = (l as f64 - n as f64) * h;
+        let w = (-0.5 * (z / sigma).powi(2)).exp();
+        total += w;
+        out.push((z, w));
+    }
+    out.iter_mut().for_each(|e| e.1 /= total);
+}

@@ -1,0 +1,140 @@
+use nalgebra::{Matrix2, Vector2};
+
+use crate::error::{check, Error, Result};
+
+/// A bivariate normal density of `(x, ẋ)` (Eqs. 4.9–4.11, with the `2ρ` of Eq. 4.10
+/// restored):
+///
+/// `p(x, ẋ) = exp(−z / (2(1 − ρ²))) / (2π σ1 σ2 √(1 − ρ²))`,
+/// `z = (x−μ1)²/σ1² − 2ρ (x−μ1)(ẋ−μ2)/(σ1σ2) + (ẋ−μ2)²/σ2²`, `ρ = σ12/(σ1σ2)`.
+///
+/// ```
+/// use geardyn::pi::BivariateNormal;
+/// let p = BivariateNormal::new([0.0, 0.0], [[1.0, 0.5], [0.5, 1.0]])?;
+/// assert!((p.rho() - 0.5).abs() < 1e-15);
+/// // Integrates to 1 (coarse check on a grid).
+/// let h = 0.05;
+/// let mut mass = 0.0;
+/// for i in -200..=200 { for j in -200..=200 { mass += p.density(i as f64 * h, j as f64 * h) * h * h; } }
+/// assert!((mass - 1.0).abs() < 1e-6);
+/// # Ok::<(), geardyn::Error>(())
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BivariateNormal {
+    mean: Vector2<f64>,
+    cov: Matrix2<f64>,
+    s1: f64,
+    s2: f64,
+    rho: f64,
+}
+
+impl BivariateNormal {
+    /// From the mean `(μ1, μ2)` and the covariance `[[σ1², σ12], [σ12, σ2²]]`.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::NotFinite`] for a non-finite entry, [`Error::SingularCovariance`] unless
+    /// `σ1 > 0`, `σ2 > 0` and `|ρ| < 1` (the off-diagonal entries are averaged).
+    pub fn new(mean: [f64; 2], cov: [[f64; 2]; 2]) -> Result<Self> {
+        check::finite("mean[0]", mean[0])?;
+        check::finite("mean[1]", mean[1])?;
+        for (name, v) in [
+            ("cov[0][0]", cov[0][0]),
+            ("cov[0][1]", cov[0][1]),
+            ("cov[1][0]", cov[1][0]),
+            ("cov[1][1]", cov[1][1]),
+        ] {
+            check::finite(name, v)?;
+        }
+        Self::from_parts(
+            Vector2::new(mean[0], mean[1]),
+            Matrix2::new(cov[0][0], cov[0][1], cov[1][0], cov[1][1]),
+        )
+    }
+
+    pub(crate) fn from_parts(mean: Vector2<f64>, cov: Matrix2<f64>) -> Result<Self> {
+        let s12 = 0.5 * (cov[(0, 1)] + cov[(1, 0)]);
+        let (a, d) = (cov[(0, 0)], cov[(1, 1)]);
+        let singular = Error::SingularCovariance {
+            s11: a,
+            s12,
+            s22: d,
+        };
+        if !(a > 0.0 && d > 0.0) || !mean.iter().all(|v| v.is_finite()) || !s12.is_finite() {
+            return Err(singular);
+        }
+        let (s1, s2) = (a.sqrt(), d.sqrt());
+        let rho = s12 / (s1 * s2);
+        if !(rho.abs() < 1.0 - 1e-12) {
+            return Err(singular);
+        }
+        Ok(Self {
+            mean,
+            cov: Matrix2::new(a, s12, s12, d),
+            s1,
+            s2,
+            rho,
+        })
+    }
+
+    /// `(μ1, μ2)`.
+    pub fn mean(&self) -> [f64; 2] {
+        [self.mean[0], self.mean[1]]
+    }
+    /// The covariance matrix.
+    pub fn covariance(&self) -> [[f64; 2]; 2] {
+        [
+            [self.cov[(0, 0)], self.cov[(0, 1)]],
+            [self.cov[(1, 0)], self.cov[(1, 1)]],
+        ]
+    }
+    /// `σ1`, the standard deviation of `x`.
+    pub fn std_x(&self) -> f64 {
+        self.s1
+    }
+    /// `σ2`, the standard deviation of `ẋ`.
+    pub fn std_v(&self) -> f64 {
+        self.s2
+    }
+    /// `ρ = σ12 / (σ1 σ2)` (Eq. 4.11).
+    pub fn rho(&self) -> f64 {
+        self.rho
+    }
+
+    /// The joint density at `(x, ẋ)` (Eqs. 4.9–4.10 with the `2ρ` cross term).
+    #[inline]
+    pub fn density(&self, x: f64, v: f64) -> f64 {
+        let a = (x - self.mean[0]) / self.s1;
+        let b = (v - self.mean[1]) / self.s2;
+        let one = 1.0 - self.rho * self.rho;
+        let z = a * a - 2.0 * self.rho * a * b + b * b;
+        (-z / (2.0 * one)).exp() / (2.0 * core::f64::consts::PI * self.s1 * self.s2 * one.sqrt())
+    }
+
+    /// Eq. 4.10 as printed (cross term without the factor 2). Kept to show the erratum:
+    /// this function is not a normalised density unless `ρ = 0`. Use [`Self::density`].
+    pub fn density_as_printed(&self, x: f64, v: f64) -> f64 {
+        let a = (x - self.mean[0]) / self.s1;
+        let b = (v - self.mean[1]) / self.s2;
+        let one = 1.0 - self.rho * self.rho;
+        let z = a * a - self.rho * a * b + b * b;
+        (-z / (2.0 * one)).exp() / (2.0 * core::f64::consts::PI * self.s1 * self.s2 * one.sqrt())
+    }
+
+    /// The marginal density of `x`, `N(μ1, σ1²)`.
+    #[inline]
+    pub fn marginal_x(&self, x: f64) -> f64 {
+        normal_pdf(x, self.mean[0], self.s1)
+    }
+    /// The marginal density of `ẋ`, `N(μ2, σ2²)`.
+    #[inline]
+    pub fn marginal_v(&self, v: f64) -> f64 {
+        normal_pdf(v, self.mean[1], self.s2)
+    }
+}
+
+#[inline]
+pub(crate) fn normal_pdf(x: f64, mu: f64, s: f64) -> f64 {
+    let z = (x - mu) / s;
+    (-0.5 * z * z).exp() / (s * (2.0 * core::f64::consts::PI).sqrt())
+}
