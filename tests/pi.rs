@@ -192,6 +192,7 @@ fn l1_x(d: &Density, exact: impl Fn(f64) -> f64) -> f64 {
 }
 
 /// Run to (near) stationarity and return the x-marginal L1 error and the run report.
+#[allow(clippy::too_many_arguments)]
 fn stationary<S: Oscillator>(
     sys: &S,
     n: usize,
@@ -268,4 +269,206 @@ fn grid_pi_duffing_stationary_density() {
     eprintln!("duffing stationary: L1 {e:.3e}; report {rep:?}");
     assert!(e < 1e-2, "L1 {e}");
     assert!(rep.max_mass_error < 1e-10);
+}
+
+#[test]
+fn grid_pi_linear_transient_matches_exact_covariance() {
+    // Constant and square-wave (periodic operator reuse) stiffness.
+    let (c, r) = (0.5, 1.0);
+    let sq = SquareWave::new(1.5, 0.8, 2.0, 0.6).unwrap();
+    let sq_sys = WenYang::new(
+        sq,
+        ViscousDamping::new(c).unwrap(),
+        Backlash::new(0.0).unwrap(),
+        Constant::new(0.0).unwrap(),
+    )
+    .with_noise(WhiteNoise::from_intensity(r).unwrap());
+    let grid = Grid::new((-5.0, 5.0), 100, (-5.0, 5.0), 100).unwrap();
+    let p0a = [[0.1, 0.0], [0.0, 0.1]];
+    let init = BivariateNormal::new([1.5, 0.0], p0a).unwrap();
+    let dt = 0.1;
+    let times = [1.0, 3.0, 6.0];
+    let pi = PathIntegration::new(
+        &sq_sys,
+        grid,
+        0.0,
+        dt,
+        Timing::Periodic { period: 2.0 },
+        PiOptions::new(),
+    )
+    .unwrap();
+    assert_eq!(pi.operators(), 20);
+    let mut st = pi
+        .start(Density::from_normal(grid, &init).unwrap())
+        .unwrap();
+    let g = Gaussian::new(0.01)
+        .unwrap()
+        .solve(&sq_sys, 0.0, [1.5, 0.0], p0a, &times)
+        .unwrap();
+    let mut worst: f64 = 0.0;
+    for p in g.points() {
+        let steps = ((p.t() - st.t()) / dt).round() as u64;
+        let rep = pi.advance(&mut st, steps).unwrap();
+        assert!(rep.max_mass_error < 1e-10);
+        let cov = st.density().covariance();
+        let ex = p.covariance();
+        let m = st.density().mean();
+        let e = [
+            ((cov[0][0] - ex[0][0]) / ex[0][0]).abs(),
+            ((cov[1][1] - ex[1][1]) / ex[1][1]).abs(),
+            ((cov[0][1] - ex[0][1]) / (ex[0][0] * ex[1][1]).sqrt()).abs(),
+            (m[0] - p.mean()[0]).abs() / ex[0][0].sqrt(),
+            (m[1] - p.mean()[1]).abs() / ex[1][1].sqrt(),
+        ];
+        let w = e.iter().copied().fold(0.0, f64::max);
+        eprintln!(
+            "linear transient t={}: rel errors var_x/var_v/cov/mean_x/mean_v {e:?}",
+            p.t()
+        );
+        worst = worst.max(w);
+    }
+    assert!(worst < 2e-2, "worst {worst}");
+}
+
+#[test]
+fn grid_pi_converges_under_refinement() {
+    let sys = Duffing {
+        c: 0.5,
+        k: 1.0,
+        eps: 0.5,
+        r: 1.0,
+    };
+    let exact =
+        |x: f64| (-(2.0 * sys.c / sys.r) * (sys.k * x * x / 2.0 + sys.eps * x.powi(4) / 4.0)).exp();
+    let mut errs = Vec::new();
+    for &(n, dt) in &[(40usize, 0.4), (70, 0.2), (130, 0.1)] {
+        let (e, _) = stationary(
+            &sys,
+            n,
+            (-4.5, 4.5),
+            (-5.5, 5.5),
+            dt,
+            40.0,
+            Interpolation::Linear,
+            exact,
+        );
+        errs.push(e);
+    }
+    let orders: Vec<f64> = errs.windows(2).map(|w| (w[0] / w[1]).log2()).collect();
+    eprintln!("refinement (linear interpolation, grid ~x2 and dt /2 per level): L1 {errs:?}, observed orders {orders:?}");
+    assert!(errs[0] > errs[1] && errs[1] > errs[2]);
+}
+
+#[test]
+fn grid_pi_named_errors() {
+    let sys = linear_const(0.5, 1.0, 1.0);
+    let grid = Grid::new((-5.0, 5.0), 60, (-5.0, 5.0), 60).unwrap();
+    // step too small for the grid: sigma_v = sqrt(r dt) = 0.01 << dv
+    let e = PathIntegration::new(&sys, grid, 0.0, 1e-4, Timing::Autonomous, PiOptions::new())
+        .unwrap_err();
+    assert!(
+        matches!(e, geardyn::Error::GridTooCoarse { axis: "v", .. }),
+        "{e}"
+    );
+    // period not a multiple of the step
+    let e = PathIntegration::new(
+        &sys,
+        grid,
+        0.0,
+        0.3,
+        Timing::Periodic { period: 1.0 },
+        PiOptions::new(),
+    )
+    .unwrap_err();
+    assert!(matches!(e, geardyn::Error::PeriodNotMultiple { .. }));
+    // no noise
+    let quiet = linear_const(0.5, 1.0, 0.0);
+    assert!(
+        PathIntegration::new(&quiet, grid, 0.0, 0.1, Timing::Autonomous, PiOptions::new()).is_err()
+    );
+    // density leaving the grid: fast drift towards the edge
+    let pi =
+        PathIntegration::new(&sys, grid, 0.0, 0.1, Timing::Autonomous, PiOptions::new()).unwrap();
+    let p0 = BivariateNormal::new([4.0, 4.0], [[0.05, 0.0], [0.0, 0.05]]).unwrap();
+    let mut st = pi.start(Density::from_normal(grid, &p0).unwrap()).unwrap();
+    let e = pi.advance(&mut st, 50).unwrap_err();
+    assert!(matches!(e, geardyn::Error::MassLeftGrid { .. }), "{e}");
+    assert!((st.density().mass() - 1.0).abs() < 1e-12);
+    // singular covariance
+    assert!(matches!(
+        BivariateNormal::new([0.0, 0.0], [[1.0, 1.0], [1.0, 1.0]]),
+        Err(geardyn::Error::SingularCovariance { .. })
+    ));
+}
+
+#[test]
+fn bivariate_normal_has_the_two_rho_term() {
+    let p = BivariateNormal::new([0.3, -0.2], [[2.0, 0.9], [0.9, 1.0]]).unwrap();
+    let h = 0.02;
+    let (mut m, mut mp) = (0.0, 0.0);
+    for i in -600..=600 {
+        for j in -600..=600 {
+            let (x, v) = (0.3 + i as f64 * h, -0.2 + j as f64 * h);
+            m += p.density(x, v) * h * h;
+            mp += p.density_as_printed(x, v) * h * h;
+        }
+    }
+    assert!((m - 1.0).abs() < 1e-8, "{m}");
+    assert!(
+        (mp - 1.0).abs() > 1e-2,
+        "printed Eq. 4.10 is not normalised: {mp}"
+    );
+}
+
+#[test]
+fn nelder_mead_finds_known_minima() {
+    let q = |p: &[f64]| {
+        (p[0] - 1.0).powi(2)
+            + 2.0 * (p[1] + 2.0).powi(2)
+            + 0.5 * (p[2] - 0.3).powi(2)
+            + (p[3] - 4.0).abs()
+    };
+    let m = nelder_mead(
+        q,
+        &[0.0; 4],
+        &[1.0; 4],
+        geardyn::pi::NelderMeadOptions::default(),
+    )
+    .unwrap();
+    for (x, e) in m.x.iter().zip([1.0, -2.0, 0.3, 4.0]) {
+        assert!((x - e).abs() < 1e-5, "{:?}", m.x);
+    }
+    assert!(nelder_mead(q, &[], &[], Default::default()).is_err());
+}
+
+#[test]
+fn eta_fit_recovers_a_known_correction() {
+    let (period, split) = (0.01, 0.0015);
+    let truth = Eta::new(
+        1.15,
+        0.85,
+        2.0 * std::f64::consts::PI / period * 0.5,
+        period,
+        split,
+        0.0,
+    )
+    .unwrap();
+    let t: Vec<f64> = (0..400).map(|j| 0.25 + j as f64 * 0.05 / 400.0).collect();
+    let chi: Vec<f64> = t.iter().map(|&s| 1.0 + 0.2 * (700.0 * s).sin()).collect();
+    let zeta: Vec<f64> = t
+        .iter()
+        .zip(&chi)
+        .map(|(&s, c)| truth.value(s) * c + 1e-3)
+        .collect();
+    let opts = EtaOptions::new(period, split, 0.0).unwrap();
+    let fit = Eta::fit(&t, &chi, &zeta, &opts).unwrap();
+    eprintln!(
+        "eta fit: {:?}, kappa {}, training error {:.2e} (uncorrected {:.2e})",
+        fit.eta.parameters(),
+        fit.kappa,
+        fit.training_error,
+        fit.uncorrected_error
+    );
+    assert!(fit.training_error < 1e-2);
+    assert!(fit.training_error < 0.1 * fit.uncorrected_error);
 }

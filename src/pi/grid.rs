@@ -699,8 +699,10 @@ fn build<S: Oscillator>(
                     }
                     let fx = (y[0] - grid.x_lo) / grid.dx;
                     let fv = (y[1] - grid.v_lo) / grid.dv;
-                    if !(fx > -3.0 && fx < grid.nx as f64 + 2.0)
-                        || !(fv > -3.0 && fv < grid.nv as f64 + 2.0)
+                    if !(fx > -3.0
+                        && fx < grid.nx as f64 + 2.0
+                        && fv > -3.0
+                        && fv < grid.nv as f64 + 2.0)
                     {
                         continue;
                     }

@@ -127,11 +127,14 @@ impl<K: MeshStiffness, F: Signal> Oscillator for WenYang<K, F> {
     fn intensity(&self) -> f64 {
         self.noise().intensity()
     }
-    /// `λ_G1 = c`, `λ_G2 = k(t) g'(x)` (Eqs. 4.51, 4.56: `k` in contact, `0` in the gap).
+    /// `λ_G1 = c`, `λ_G2 = k(t) g'(x)` (Eqs. 4.51, 4.56: `k` in contact, `0` in the gap;
+    /// without backlash `g' = 1` everywhere).
     fn linearise(&self, t: f64, x: f64, _v: f64) -> Linearisation {
+        let b = self.backlash();
+        let slope = if b.half_gap() == 0.0 { 1.0 } else { b.slope(x) };
         Linearisation {
             damping: self.damping().coefficient(),
-            stiffness: self.stiffness().stiffness(t) * self.backlash().slope(x),
+            stiffness: self.stiffness().stiffness(t) * slope,
         }
     }
 }

@@ -60,7 +60,7 @@ impl BivariateNormal {
             s12,
             s22: d,
         };
-        if !(a > 0.0 && d > 0.0) || !mean.iter().all(|v| v.is_finite()) || !s12.is_finite() {
+        if !(a > 0.0 && d > 0.0 && mean.iter().all(|v| v.is_finite()) && s12.is_finite()) {
             return Err(singular);
         }
         let (s1, s2) = (a.sqrt(), d.sqrt());
