@@ -171,6 +171,25 @@ pub enum Error {
         /// End of the admissible range.
         end: f64,
     },
+    /// A reference value that a quantity is divided by is zero (a relative error against a
+    /// zero reference, a ratio of table entries, a relative band around a zero level).
+    #[error("`{name}` is zero at index {index}; it is used as a divisor")]
+    ZeroReference {
+        /// What the reference is.
+        name: &'static str,
+        /// Index of the (first) zero value.
+        index: usize,
+    },
+    /// An index (of a state component, an observable, a histogram) is out of range.
+    #[error("index `{name}` = {index} is out of range (length {len})")]
+    IndexOutOfRange {
+        /// What is indexed.
+        name: &'static str,
+        /// The offending index.
+        index: usize,
+        /// The number of valid indices.
+        len: usize,
+    },
 }
 
 /// Validation helpers shared by every constructor (NaN-safe: each check is

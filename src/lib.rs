@@ -12,6 +12,7 @@
 //! | 2 | [`system`] | the SDE/ODE abstraction and the thesis models built from layer-1 parts |
 //! | 3 | [`integrate`] | fixed-step RK4, adaptive Dormand–Prince 5(4) with dense output and events |
 //! | 4 | [`ensemble`] | Monte Carlo ensembles: lockstep batches, per-path RNG streams, exact streaming statistics |
+//! | 5 | [`analysis`] | moments with standard errors, histograms and KDEs, Poincaré sections, center distance, transient duration, safety intervals, sensitivity, Lyapunov exponent, error metrics |
 //! | – | [`presets`] | the thesis's parameter tables, with every value it leaves out chosen once |
 //!
 //! Data flows one way: parameters → validated parts → a system value → an integrator →
@@ -27,6 +28,7 @@
 // which is what makes every check NaN-safe.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod analysis;
 pub mod ensemble;
 pub mod error;
 pub mod excitation;

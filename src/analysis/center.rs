@@ -1,0 +1,346 @@
+//! Center distance (Eq. 2.23), its distribution, boxplot statistics (Fig. 2.17).
+
+use crate::ensemble::SavedPath;
+use crate::error::{check, Result};
+use crate::integrate::{Direction, DormandPrince, DormandPrinceOptions, EventFn, StepOutcome};
+use crate::system::{State, System};
+
+use super::safety::Proportion;
+use super::{
+    check_index, check_same_len, check_samples, check_states, quantile_sorted, sorted, TimeWindow,
+};
+
+/// The center distance of Eq. 2.23,
+/// `d = √((max δ − min δ) (max δ̇ − min δ̇))`, of two series of equal length.
+///
+/// # Errors
+///
+/// [`Error::TooFew`](crate::Error::TooFew) / [`Error::NotFinite`](crate::Error::NotFinite)
+/// (`x`, `v`), [`Error::LengthMismatch`](crate::Error::LengthMismatch) (`v`).
+///
+/// # Example
+///
+/// ```
+/// use geardyn::analysis::center_distance;
+/// let d = center_distance(&[0.0, 2.0, 1.0], &[-1.0, 1.0, 3.0])?;
+/// assert_eq!(d, (2.0f64 * 4.0).sqrt());
+/// # Ok::<(), geardyn::Error>(())
+/// ```
+pub fn center_distance(x: &[f64], v: &[f64]) -> Result<f64> {
+    check_samples("x", x)?;
+    check_samples("v", v)?;
+    check_same_len("v", v.len(), x.len())?;
+    let (xl, xh) = extent(x.iter().copied());
+    let (vl, vh) = extent(v.iter().copied());
+    Ok(((xh - xl) * (vh - vl)).sqrt())
+}
+
+fn extent(it: impl Iterator<Item = f64>) -> (f64, f64) {
+    it.fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), x| {
+        (l.min(x), h.max(x))
+    })
+}
+
+/// The center distance (Eq. 2.23) of state components `(x, v)` — δ and δ̇ — over a time
+/// window, from samples, from saved ensemble paths, or from the dense output of an
+/// integration.
+///
+/// # Example
+///
+/// The thesis's window `[0.35, 0.4]` s over saved paths:
+///
+/// ```
+/// use geardyn::analysis::{CenterDistance, TimeWindow};
+/// use geardyn::ensemble::SavedPath;
+/// use geardyn::system::State;
+///
+/// let grid: Vec<f64> = (0..=100).map(|i| 0.004 * i as f64).collect();
+/// let path = SavedPath {
+///     index: 0,
+///     states: grid.iter().map(|&t| State::<2>::new(t, 2.0 * t)).collect(),
+/// };
+/// let cd = CenterDistance::new(0, 1, TimeWindow::new(0.35, 0.4)?);
+/// let d = cd.of_saved(&grid, &[path])?;
+/// // samples at 0.352 … 0.4: ranges 0.048 and 0.096
+/// assert!((d[0] - (0.048f64 * 0.096).sqrt()).abs() < 1e-12);
+/// # Ok::<(), geardyn::Error>(())
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CenterDistance {
+    x: usize,
+    v: usize,
+    window: TimeWindow,
+}
+
+impl CenterDistance {
+    /// Components `x` (δ) and `v` (δ̇) over `window` (indices are checked against the
+    /// state dimension when used).
+    pub fn new(x: usize, v: usize, window: TimeWindow) -> Self {
+        Self { x, v, window }
+    }
+    /// The window.
+    pub fn window(&self) -> TimeWindow {
+        self.window
+    }
+    fn check<const N: usize>(&self) -> Result<()> {
+        check_index("x", self.x, N)?;
+        check_index("v", self.v, N)
+    }
+
+    /// From the samples `(times[i], states[i])` inside the window.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::IndexOutOfRange`](crate::Error::IndexOutOfRange) for a component `>= N`,
+    /// [`Error::LengthMismatch`](crate::Error::LengthMismatch) (`states`), bad times or a
+    /// window outside them (see [`TimeWindow`]), non-finite states.
+    pub fn of_samples<const N: usize>(&self, times: &[f64], states: &[State<N>]) -> Result<f64> {
+        self.check::<N>()?;
+        check_same_len("states", states.len(), times.len())?;
+        let r = self.window.select(times)?;
+        let s = &states[r];
+        check_states("states", s)?;
+        let (xl, xh) = extent(s.iter().map(|x| x[self.x]));
+        let (vl, vh) = extent(s.iter().map(|x| x[self.v]));
+        Ok(((xh - xl) * (vh - vl)).sqrt())
+    }
+
+    /// One center distance per saved path (states on the ensemble's output `grid`) — the
+    /// distribution of Fig. 2.17.
+    ///
+    /// # Errors
+    ///
+    /// As [`CenterDistance::of_samples`] for each path.
+    pub fn of_saved<const N: usize>(
+        &self,
+        grid: &[f64],
+        saved: &[SavedPath<N>],
+    ) -> Result<Vec<f64>> {
+        saved
+            .iter()
+            .map(|p| self.of_samples(grid, &p.states))
+            .collect()
+    }
+
+    /// From an integration of `system` from `(t0, x0)` with [`DormandPrince`] to the end
+    /// of the window: the extrema over the window are taken over the window ends (dense
+    /// output), every step end inside (steps land on known discontinuities, where a kink
+    /// extremum sits) and the roots of `ẋ_x` and `ẋ_v` (the drift components: interior
+    /// extrema), located as events on the dense output.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::IndexOutOfRange`](crate::Error::IndexOutOfRange) for a component `>= N`,
+    /// [`Error::NotFinite`](crate::Error::NotFinite) (`t0`),
+    /// [`Error::TimeOutOfRange`](crate::Error::TimeOutOfRange) if the window starts
+    /// before `t0`, and the errors of [`DormandPrince`].
+    pub fn of_system<S: System<N>, const N: usize>(
+        &self,
+        system: &S,
+        t0: f64,
+        x0: State<N>,
+        options: DormandPrinceOptions,
+    ) -> Result<f64> {
+        self.check::<N>()?;
+        check::finite("t0", t0)?;
+        let (ws, we) = (self.window.start(), self.window.end());
+        if ws < t0 {
+            return Err(crate::Error::TimeOutOfRange {
+                time: ws,
+                start: t0,
+                end: f64::INFINITY,
+            });
+        }
+        let derivative = move |k: usize| {
+            move |t: f64, x: &State<N>| {
+                let mut f = State::<N>::zeros();
+                system.drift_into(t, x, &mut f);
+                f[k]
+            }
+        };
+        let mut dp = DormandPrince::new(system, t0, x0, we, options)?
+            .with_event(EventFn {
+                f: derivative(self.x),
+                direction: Direction::Either,
+                terminal: false,
+            })
+            .with_event(EventFn {
+                f: derivative(self.v),
+                direction: Direction::Either,
+                terminal: false,
+            });
+        let (mut xl, mut xh) = (f64::INFINITY, f64::NEG_INFINITY);
+        let (mut vl, mut vh) = (f64::INFINITY, f64::NEG_INFINITY);
+        let mut take = |x: &State<N>| {
+            xl = xl.min(x[self.x]);
+            xh = xh.max(x[self.x]);
+            vl = vl.min(x[self.v]);
+            vh = vh.max(x[self.v]);
+        };
+        if ws == t0 {
+            take(&x0);
+        }
+        let mut started = ws == t0;
+        loop {
+            if dp.step()? == StepOutcome::Finished {
+                break;
+            }
+            if !started && dp.t() >= ws {
+                take(&dp.dense(ws)?);
+                started = true;
+            }
+            if dp.t() >= ws {
+                take(dp.state());
+            }
+        }
+        Ok(((xh - xl) * (vh - vl)).sqrt())
+    }
+}
+
+/// The fraction of `values` strictly above `reference`, with its binomial standard error
+/// (Section 2.5.1.3: 93 of 100 center distances above the deterministic one).
+///
+/// # Errors
+///
+/// [`Error::TooFew`](crate::Error::TooFew) / [`Error::NotFinite`](crate::Error::NotFinite)
+/// (`values`), [`Error::NotFinite`](crate::Error::NotFinite) (`reference`).
+///
+/// ```
+/// use geardyn::analysis::fraction_above;
+/// let p = fraction_above(&[0.3, 0.5, 0.6, 0.2], 0.34)?;
+/// assert_eq!((p.successes(), p.trials()), (2, 4));
+/// # Ok::<(), geardyn::Error>(())
+/// ```
+pub fn fraction_above(values: &[f64], reference: f64) -> Result<Proportion> {
+    check_samples("values", values)?;
+    check::finite("reference", reference)?;
+    let k = values.iter().filter(|&&v| v > reference).count();
+    Ok(Proportion::new(k as u64, values.len() as u64))
+}
+
+/// The `p`-quantile of `samples`, type 7 of Hyndman & Fan (R's default, NumPy's
+/// `linear`): with the sorted samples `x_(1) ≤ … ≤ x_(n)` and `h = (n − 1) p`,
+/// `Q(p) = x_(⌊h⌋+1) + (h − ⌊h⌋) (x_(⌊h⌋+2) − x_(⌊h⌋+1))`.
+///
+/// # Errors
+///
+/// [`Error::TooFew`](crate::Error::TooFew) / [`Error::NotFinite`](crate::Error::NotFinite)
+/// (`samples`), [`Error::OutOfRange`](crate::Error::OutOfRange) (`p`) outside `[0, 1]`.
+///
+/// ```
+/// use geardyn::analysis::quantile;
+/// assert_eq!(quantile(&[4.0, 1.0, 3.0, 2.0], 0.25)?, 1.75);
+/// # Ok::<(), geardyn::Error>(())
+/// ```
+pub fn quantile(samples: &[f64], p: f64) -> Result<f64> {
+    check_samples("samples", samples)?;
+    check::in_range("p", p, 0.0, 1.0, true, "[0, 1]")?;
+    Ok(quantile_sorted(&sorted(samples), p))
+}
+
+/// Boxplot statistics (Fig. 2.17): quartiles by [`quantile`] (type 7), whiskers at the
+/// most extreme data within `1.5 IQR` of the box (Tukey), and the outliers beyond them.
+///
+/// # Example
+///
+/// ```
+/// use geardyn::analysis::Boxplot;
+/// let b = Boxplot::from_samples(&[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 30.0])?;
+/// assert_eq!((b.q1(), b.median(), b.q3()), (3.0, 5.0, 7.0));
+/// assert_eq!(b.iqr(), 4.0);
+/// assert_eq!((b.lower_whisker(), b.upper_whisker()), (1.0, 8.0)); // fences −3, 13
+/// assert_eq!(b.outliers(), &[30.0]);
+/// # Ok::<(), geardyn::Error>(())
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct Boxplot {
+    count: usize,
+    min: f64,
+    q1: f64,
+    median: f64,
+    q3: f64,
+    max: f64,
+    lower_whisker: f64,
+    upper_whisker: f64,
+    outliers: Vec<f64>,
+}
+
+impl Boxplot {
+    /// Statistics of `samples`.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::TooFew`](crate::Error::TooFew) / [`Error::NotFinite`](crate::Error::NotFinite)
+    /// (`samples`).
+    pub fn from_samples(samples: &[f64]) -> Result<Self> {
+        check_samples("samples", samples)?;
+        let s = sorted(samples);
+        let q1 = quantile_sorted(&s, 0.25);
+        let median = quantile_sorted(&s, 0.5);
+        let q3 = quantile_sorted(&s, 0.75);
+        let iqr = q3 - q1;
+        let lo_fence = q1 - 1.5 * iqr;
+        let hi_fence = q3 + 1.5 * iqr;
+        let inside = s
+            .iter()
+            .copied()
+            .filter(|&x| x >= lo_fence && x <= hi_fence);
+        let (lower_whisker, upper_whisker) = extent(inside);
+        let outliers = s
+            .iter()
+            .copied()
+            .filter(|&x| x < lo_fence || x > hi_fence)
+            .collect();
+        Ok(Self {
+            count: s.len(),
+            min: s[0],
+            q1,
+            median,
+            q3,
+            max: s[s.len() - 1],
+            lower_whisker,
+            upper_whisker,
+            outliers,
+        })
+    }
+    /// Number of samples.
+    pub fn count(&self) -> usize {
+        self.count
+    }
+    /// Smallest sample.
+    pub fn min(&self) -> f64 {
+        self.min
+    }
+    /// First quartile.
+    pub fn q1(&self) -> f64 {
+        self.q1
+    }
+    /// Median.
+    pub fn median(&self) -> f64 {
+        self.median
+    }
+    /// Third quartile.
+    pub fn q3(&self) -> f64 {
+        self.q3
+    }
+    /// Largest sample.
+    pub fn max(&self) -> f64 {
+        self.max
+    }
+    /// Interquartile range `q3 − q1`.
+    pub fn iqr(&self) -> f64 {
+        self.q3 - self.q1
+    }
+    /// Smallest sample `>= q1 − 1.5 IQR`.
+    pub fn lower_whisker(&self) -> f64 {
+        self.lower_whisker
+    }
+    /// Largest sample `<= q3 + 1.5 IQR`.
+    pub fn upper_whisker(&self) -> f64 {
+        self.upper_whisker
+    }
+    /// Samples outside the whiskers, increasing.
+    pub fn outliers(&self) -> &[f64] {
+        &self.outliers
+    }
+}

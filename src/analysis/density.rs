@@ -1,0 +1,915 @@
+//! Probability densities: normalised histograms, Gaussian kernel density estimates (1-D,
+//! 2-D), marginals.
+
+use core::f64::consts::PI;
+
+use crate::ensemble::{Histogram, Histogram2d};
+use crate::error::{check, Error, Result};
+
+use super::{check_same_len, check_samples, check_samples_min, quantile_sorted, sorted};
+
+/// The kernel of [`Kde1d`] and [`Kde2d`] is cut off at this many bandwidths.
+///
+/// The Gaussian mass beyond ±8 bandwidths is `erfc(8/√2) ≈ 1.2e-15`, so the cut-off
+/// changes a density by less than that relative amount of its total mass.
+pub const KDE_CUTOFF: f64 = 8.0;
+
+/// A uniform grid of `n >= 2` points from `low` to `high` inclusive.
+///
+/// ```
+/// use geardyn::analysis::UniformGrid;
+/// let g = UniformGrid::new(-1.0, 1.0, 5)?;
+/// assert_eq!(g.points(), vec![-1.0, -0.5, 0.0, 0.5, 1.0]);
+/// assert_eq!(g.spacing(), 0.5);
+/// # Ok::<(), geardyn::Error>(())
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct UniformGrid {
+    low: f64,
+    high: f64,
+    n: usize,
+}
+
+impl UniformGrid {
+    /// `n >= 2` points, `low < high` finite.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::NotFinite`] / [`Error::EmptyInterval`] for a bad range, [`Error::TooFew`]
+    /// (`points`) for `n < 2`.
+    pub fn new(low: f64, high: f64, n: usize) -> Result<Self> {
+        check::interval(low, high)?;
+        if n < 2 {
+            return Err(Error::TooFew {
+                name: "points",
+                value: n,
+                min: 2,
+            });
+        }
+        check::finite("spacing", (high - low) / (n - 1) as f64)?;
+        Ok(Self { low, high, n })
+    }
+    /// First point.
+    pub fn low(&self) -> f64 {
+        self.low
+    }
+    /// Last point.
+    pub fn high(&self) -> f64 {
+        self.high
+    }
+    /// Number of points.
+    pub fn len(&self) -> usize {
+        self.n
+    }
+    /// Always `false` (a grid has at least two points).
+    pub fn is_empty(&self) -> bool {
+        false
+    }
+    /// Spacing `(high − low) / (n − 1)`.
+    pub fn spacing(&self) -> f64 {
+        (self.high - self.low) / (self.n - 1) as f64
+    }
+    /// Point `i`: `low + i · spacing` (the last one is `high` exactly).
+    pub fn point(&self, i: usize) -> f64 {
+        if i + 1 == self.n {
+            self.high
+        } else {
+            self.low + i as f64 * self.spacing()
+        }
+    }
+    /// All points.
+    pub fn points(&self) -> Vec<f64> {
+        (0..self.n).map(|i| self.point(i)).collect()
+    }
+    /// Trapezoid weights (`spacing/2` at the ends, `spacing` inside).
+    fn weight(&self, i: usize) -> f64 {
+        let h = self.spacing();
+        if i == 0 || i + 1 == self.n {
+            0.5 * h
+        } else {
+            h
+        }
+    }
+    /// Index range of the points within `[x − r, x + r]`.
+    fn window(&self, x: f64, r: f64) -> core::ops::Range<usize> {
+        let h = self.spacing();
+        let lo = ((x - r - self.low) / h).ceil().max(0.0);
+        let hi = ((x + r - self.low) / h).floor() + 1.0;
+        let hi = hi.min(self.n as f64);
+        if !(hi > lo) {
+            return 0..0;
+        }
+        (lo as usize)..(hi as usize)
+    }
+}
+
+/// A density sampled on a [`UniformGrid`]; integrals are by the trapezoid rule (the exact
+/// integral of the piecewise-linear interpolant).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Density1d {
+    grid: UniformGrid,
+    values: Vec<f64>,
+}
+
+impl Density1d {
+    /// A density from its values on `grid`.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::LengthMismatch`] (`values`) if `values.len() != grid.len()`,
+    /// [`Error::NotFinite`] (`values`) for a non-finite value.
+    pub fn new(grid: UniformGrid, values: Vec<f64>) -> Result<Self> {
+        check_same_len("values", values.len(), grid.len())?;
+        check_samples("values", &values)?;
+        Ok(Self { grid, values })
+    }
+    /// The grid.
+    pub fn grid(&self) -> &UniformGrid {
+        &self.grid
+    }
+    /// The grid points.
+    pub fn points(&self) -> Vec<f64> {
+        self.grid.points()
+    }
+    /// The values at the grid points.
+    pub fn values(&self) -> &[f64] {
+        &self.values
+    }
+    /// `∫ p` over the grid (trapezoid rule).
+    pub fn integral(&self) -> f64 {
+        self.values
+            .iter()
+            .enumerate()
+            .map(|(i, &v)| v * self.grid.weight(i))
+            .sum()
+    }
+    /// The linear interpolant at `x` (0 outside the grid).
+    pub fn at(&self, x: f64) -> f64 {
+        let h = self.grid.spacing();
+        let u = (x - self.grid.low) / h;
+        if !(u >= 0.0 && x <= self.grid.high) {
+            return 0.0;
+        }
+        let i = (u.floor() as usize).min(self.grid.n - 2);
+        let f = u - i as f64;
+        self.values[i] * (1.0 - f) + self.values[i + 1] * f
+    }
+    /// `P(a ≤ X ≤ b) = ∫_a^b p`: the exact integral of the linear interpolant over
+    /// `[a, b] ∩ [low, high]` (the density is taken as zero outside the grid).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::NotFinite`] for a non-finite bound, [`Error::EmptyInterval`] if `b <= a`.
+    pub fn probability(&self, a: f64, b: f64) -> Result<f64> {
+        check::interval(a, b)?;
+        let lo = a.max(self.grid.low);
+        let hi = b.min(self.grid.high);
+        if !(hi > lo) {
+            return Ok(0.0);
+        }
+        let h = self.grid.spacing();
+        let mut total = 0.0;
+        for i in 0..self.grid.n - 1 {
+            let x0 = self.grid.point(i);
+            let x1 = self.grid.point(i + 1);
+            let s = lo.max(x0);
+            let e = hi.min(x1);
+            if e > s {
+                // linear interpolant between (x0, v0) and (x1, v1), integrated on [s, e]
+                let (v0, v1) = (self.values[i], self.values[i + 1]);
+                let f = |x: f64| v0 + (v1 - v0) * (x - x0) / h;
+                total += 0.5 * (f(s) + f(e)) * (e - s);
+            }
+        }
+        Ok(total)
+    }
+    /// `∫ |p − q|` (trapezoid rule) against a density on the same grid.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::InvalidComposition`] if the grids differ.
+    pub fn l1_distance(&self, other: &Density1d) -> Result<f64> {
+        if self.grid != other.grid {
+            return Err(Error::InvalidComposition {
+                reason: "L1 distance needs densities on the same grid",
+            });
+        }
+        Ok(self
+            .values
+            .iter()
+            .zip(&other.values)
+            .enumerate()
+            .map(|(i, (p, q))| (p - q).abs() * self.grid.weight(i))
+            .sum())
+    }
+}
+
+/// A joint density on a product of two [`UniformGrid`]s, row-major:
+/// `values()[i * ny + j]` at `(x_i, y_j)`. Integrals by the 2-D trapezoid rule.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Density2d {
+    x: UniformGrid,
+    y: UniformGrid,
+    values: Vec<f64>,
+}
+
+impl Density2d {
+    /// A joint density from its values, row-major (`values[i * ny + j]`).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::LengthMismatch`] (`values`) if `values.len() != nx · ny`,
+    /// [`Error::NotFinite`] (`values`) for a non-finite value.
+    pub fn new(x: UniformGrid, y: UniformGrid, values: Vec<f64>) -> Result<Self> {
+        check_same_len("values", values.len(), x.len() * y.len())?;
+        check_samples("values", &values)?;
+        Ok(Self { x, y, values })
+    }
+    /// The x grid.
+    pub fn x_grid(&self) -> &UniformGrid {
+        &self.x
+    }
+    /// The y grid.
+    pub fn y_grid(&self) -> &UniformGrid {
+        &self.y
+    }
+    /// The values, row-major.
+    pub fn values(&self) -> &[f64] {
+        &self.values
+    }
+    /// The value at `(x_i, y_j)`.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::IndexOutOfRange`] for an index outside the grid.
+    pub fn value(&self, i: usize, j: usize) -> Result<f64> {
+        super::check_index("i", i, self.x.len())?;
+        super::check_index("j", j, self.y.len())?;
+        Ok(self.values[i * self.y.len() + j])
+    }
+    /// `∬ p` (2-D trapezoid rule).
+    pub fn integral(&self) -> f64 {
+        let ny = self.y.len();
+        let mut s = 0.0;
+        for i in 0..self.x.len() {
+            let wi = self.x.weight(i);
+            for j in 0..ny {
+                s += self.values[i * ny + j] * wi * self.y.weight(j);
+            }
+        }
+        s
+    }
+    /// The marginal density of x, `p_X(x_i) = ∫ p(x_i, y) dy` (trapezoid rule along y).
+    pub fn marginal_x(&self) -> Density1d {
+        let ny = self.y.len();
+        let values = (0..self.x.len())
+            .map(|i| {
+                (0..ny)
+                    .map(|j| self.values[i * ny + j] * self.y.weight(j))
+                    .sum()
+            })
+            .collect();
+        Density1d {
+            grid: self.x,
+            values,
+        }
+    }
+    /// The marginal density of y, `p_Y(y_j) = ∫ p(x, y_j) dx` (trapezoid rule along x).
+    pub fn marginal_y(&self) -> Density1d {
+        let ny = self.y.len();
+        let mut values = vec![0.0; ny];
+        for i in 0..self.x.len() {
+            let wi = self.x.weight(i);
+            for (j, v) in values.iter_mut().enumerate() {
+                *v += self.values[i * ny + j] * wi;
+            }
+        }
+        Density1d {
+            grid: self.y,
+            values,
+        }
+    }
+}
+
+/// A normalised histogram: bin densities `count / (total · width)`, so that
+/// `Σ density · width` is the fraction of the samples inside the range (1 when the range
+/// covers every sample; [`HistogramDensity::renormalised`] makes it 1 over the range).
+///
+/// ```
+/// use geardyn::analysis::HistogramDensity;
+/// let h = HistogramDensity::from_samples(&[0.1, 0.2, 0.6, 0.7, 0.8], 0.0, 1.0, 2)?;
+/// assert_eq!(h.density(), &[0.8, 1.2]);
+/// assert!((h.integral() - 1.0).abs() < 1e-15);
+/// assert!((h.probability(0.25, 0.75)? - 0.5).abs() < 1e-15); // 0.8·0.25 + 1.2·0.25
+/// # Ok::<(), geardyn::Error>(())
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct HistogramDensity {
+    low: f64,
+    high: f64,
+    counts: Vec<u64>,
+    total: u64,
+    density: Vec<f64>,
+}
+
+impl HistogramDensity {
+    fn from_counts(low: f64, high: f64, counts: Vec<u64>, total: u64) -> Result<Self> {
+        if total == 0 {
+            return Err(Error::TooFew {
+                name: "samples",
+                value: 0,
+                min: 1,
+            });
+        }
+        let width = (high - low) / counts.len() as f64;
+        let norm = total as f64 * width;
+        let density = counts.iter().map(|&c| c as f64 / norm).collect();
+        Ok(Self {
+            low,
+            high,
+            counts,
+            total,
+            density,
+        })
+    }
+
+    /// Histogram of `samples` with `bins` equal bins on `[low, high)` (the last bin also
+    /// takes `x = high`); samples outside count in the total only.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::TooFew`] (`samples` empty, `bins` zero), [`Error::NotFinite`] (`samples`),
+    /// [`Error::NotFinite`] / [`Error::EmptyInterval`] for a bad range.
+    pub fn from_samples(samples: &[f64], low: f64, high: f64, bins: usize) -> Result<Self> {
+        check_samples("samples", samples)?;
+        let mut h = Histogram::new(low, high, bins)?;
+        let mut at_high = 0;
+        for &x in samples {
+            if x == high {
+                at_high += 1;
+            } else {
+                h.push(x);
+            }
+        }
+        let mut counts = h.counts().to_vec();
+        counts[bins - 1] += at_high;
+        Self::from_counts(low, high, counts, samples.len() as u64)
+    }
+
+    /// From an ensemble [`Histogram`] (its under- and overflow count in the total).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::TooFew`] (`samples`) for an empty histogram.
+    pub fn from_histogram(h: &Histogram) -> Result<Self> {
+        let (low, high) = h.range();
+        Self::from_counts(low, high, h.counts().to_vec(), h.total())
+    }
+
+    /// The same bins normalised over the samples inside the range (integral 1).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::TooFew`] (`samples`) if no sample lies inside the range.
+    pub fn renormalised(&self) -> Result<Self> {
+        let inside = self.counts.iter().sum();
+        Self::from_counts(self.low, self.high, self.counts.clone(), inside)
+    }
+    /// `[low, high)`.
+    pub fn range(&self) -> (f64, f64) {
+        (self.low, self.high)
+    }
+    /// Bin width.
+    pub fn width(&self) -> f64 {
+        (self.high - self.low) / self.counts.len() as f64
+    }
+    /// Bin centres.
+    pub fn centers(&self) -> Vec<f64> {
+        let w = self.width();
+        (0..self.counts.len())
+            .map(|i| self.low + (i as f64 + 0.5) * w)
+            .collect()
+    }
+    /// Bin edges (`bins + 1` values).
+    pub fn edges(&self) -> Vec<f64> {
+        let w = self.width();
+        (0..=self.counts.len())
+            .map(|i| {
+                if i == self.counts.len() {
+                    self.high
+                } else {
+                    self.low + i as f64 * w
+                }
+            })
+            .collect()
+    }
+    /// Density per bin.
+    pub fn density(&self) -> &[f64] {
+        &self.density
+    }
+    /// Counts per bin.
+    pub fn counts(&self) -> &[u64] {
+        &self.counts
+    }
+    /// Samples counted in the normalisation.
+    pub fn total(&self) -> u64 {
+        self.total
+    }
+    /// `Σ density · width` (exact for a piecewise-constant density).
+    pub fn integral(&self) -> f64 {
+        self.density.iter().sum::<f64>() * self.width()
+    }
+    /// `∫_a^b` of the piecewise-constant density (bins partly inside count by overlap).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::NotFinite`] for a non-finite bound, [`Error::EmptyInterval`] if `b <= a`.
+    pub fn probability(&self, a: f64, b: f64) -> Result<f64> {
+        check::interval(a, b)?;
+        let edges = self.edges();
+        Ok(self
+            .density
+            .iter()
+            .enumerate()
+            .map(|(i, &d)| {
+                let s = a.max(edges[i]);
+                let e = b.min(edges[i + 1]);
+                if e > s {
+                    d * (e - s)
+                } else {
+                    0.0
+                }
+            })
+            .sum())
+    }
+}
+
+/// A normalised 2-D histogram: cell densities `count / (total · cell area)`, row-major
+/// (`density()[i * ny + j]`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct HistogramDensity2d {
+    x: (f64, f64, usize),
+    y: (f64, f64, usize),
+    counts: Vec<u64>,
+    total: u64,
+}
+
+impl HistogramDensity2d {
+    /// Histogram of the pairs `(x, y)` on `[x.0, x.1) × [y.0, y.1)` with `x.2 × y.2` cells
+    /// (upper edges inclusive); pairs outside count in the total only.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::TooFew`] for no pairs or zero bins, [`Error::NotFinite`] (`samples`) for
+    /// a non-finite coordinate, those of [`Histogram2d::new`] for bad ranges.
+    pub fn from_pairs(
+        pairs: &[(f64, f64)],
+        x: (f64, f64, usize),
+        y: (f64, f64, usize),
+    ) -> Result<Self> {
+        check_pairs(pairs)?;
+        // validates ranges and bin counts
+        Histogram2d::new(x, y)?;
+        let mut counts = vec![0u64; x.2 * y.2];
+        let bin = |v: f64, (lo, hi, n): (f64, f64, usize)| -> Option<usize> {
+            if v == hi {
+                return Some(n - 1);
+            }
+            let u = (v - lo) / (hi - lo) * n as f64;
+            if u >= 0.0 && u < n as f64 {
+                Some(u as usize)
+            } else {
+                None
+            }
+        };
+        for &(a, b) in pairs {
+            if let (Some(i), Some(j)) = (bin(a, x), bin(b, y)) {
+                counts[i * y.2 + j] += 1;
+            }
+        }
+        Ok(Self {
+            x,
+            y,
+            counts,
+            total: pairs.len() as u64,
+        })
+    }
+
+    /// From an ensemble [`Histogram2d`] (samples outside count in the total).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::TooFew`] (`samples`) for an empty histogram, [`Error::TooFew`] (`bins`)
+    /// if an axis has a single bin (its range cannot be recovered from the centres).
+    pub fn from_histogram(h: &Histogram2d) -> Result<Self> {
+        let (nx, ny) = h.shape();
+        if nx < 2 || ny < 2 {
+            return Err(Error::TooFew {
+                name: "bins",
+                value: nx.min(ny),
+                min: 2,
+            });
+        }
+        let total = h.counts().iter().sum::<u64>() + h.outside();
+        if total == 0 {
+            return Err(Error::TooFew {
+                name: "samples",
+                value: 0,
+                min: 1,
+            });
+        }
+        let (cx, cy) = h.centers();
+        let axis = |c: &[f64]| {
+            let w = c[1] - c[0];
+            let n = c.len();
+            (c[0] - 0.5 * w, c[n - 1] + 0.5 * w, n)
+        };
+        Ok(Self {
+            x: axis(&cx),
+            y: axis(&cy),
+            counts: h.counts().to_vec(),
+            total,
+        })
+    }
+    /// Cell widths `(wx, wy)`.
+    pub fn widths(&self) -> (f64, f64) {
+        (
+            (self.x.1 - self.x.0) / self.x.2 as f64,
+            (self.y.1 - self.y.0) / self.y.2 as f64,
+        )
+    }
+    /// Number of cells `(nx, ny)`.
+    pub fn shape(&self) -> (usize, usize) {
+        (self.x.2, self.y.2)
+    }
+    /// Cell centres along x and along y.
+    pub fn centers(&self) -> (Vec<f64>, Vec<f64>) {
+        let (wx, wy) = self.widths();
+        (
+            (0..self.x.2)
+                .map(|i| self.x.0 + (i as f64 + 0.5) * wx)
+                .collect(),
+            (0..self.y.2)
+                .map(|j| self.y.0 + (j as f64 + 0.5) * wy)
+                .collect(),
+        )
+    }
+    /// Counts, row-major.
+    pub fn counts(&self) -> &[u64] {
+        &self.counts
+    }
+    /// Density per cell, row-major.
+    pub fn density(&self) -> Vec<f64> {
+        let (wx, wy) = self.widths();
+        let norm = self.total as f64 * wx * wy;
+        self.counts.iter().map(|&c| c as f64 / norm).collect()
+    }
+    /// `Σ density · cell area` (the fraction of the pairs inside).
+    pub fn integral(&self) -> f64 {
+        self.counts.iter().sum::<u64>() as f64 / self.total as f64
+    }
+    /// Marginal histogram density of x (sum over y times `wy`).
+    pub fn marginal_x(&self) -> HistogramDensity {
+        let ny = self.y.2;
+        let counts = (0..self.x.2)
+            .map(|i| self.counts[i * ny..(i + 1) * ny].iter().sum())
+            .collect();
+        HistogramDensity::from_counts(self.x.0, self.x.1, counts, self.total)
+            .expect("total > 0 by construction")
+    }
+    /// Marginal histogram density of y (sum over x times `wx`).
+    pub fn marginal_y(&self) -> HistogramDensity {
+        let ny = self.y.2;
+        let mut counts = vec![0u64; ny];
+        for (k, &c) in self.counts.iter().enumerate() {
+            counts[k % ny] += c;
+        }
+        HistogramDensity::from_counts(self.y.0, self.y.1, counts, self.total)
+            .expect("total > 0 by construction")
+    }
+}
+
+fn check_pairs(pairs: &[(f64, f64)]) -> Result<()> {
+    if pairs.is_empty() {
+        return Err(Error::TooFew {
+            name: "samples",
+            value: 0,
+            min: 1,
+        });
+    }
+    for &(a, b) in pairs {
+        check::finite("samples", a)?;
+        check::finite("samples", b)?;
+    }
+    Ok(())
+}
+
+/// Bandwidth rule of a 1-D Gaussian KDE ([`Kde1d`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Bandwidth {
+    /// Silverman's rule of thumb, `h = 0.9 min(σ, IQR/1.34) n^(−1/5)` (σ the sample
+    /// standard deviation, IQR by type-7 quartiles). If `IQR = 0` (heavy ties) `σ` is
+    /// used alone.
+    Silverman,
+    /// Scott's rule, `h = σ n^(−1/5)` (the factor `n^(−1/(d+4))` times σ, as SciPy's
+    /// `gaussian_kde`; the normal-reference optimum would be `1.06 σ n^(−1/5)`).
+    Scott,
+    /// A given bandwidth `h > 0`.
+    Fixed(f64),
+}
+
+/// Bandwidth rule of a 2-D Gaussian KDE with a diagonal bandwidth matrix ([`Kde2d`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Bandwidth2d {
+    /// Scott's rule in two dimensions, `h_i = σ_i n^(−1/6)` (for `d = 2` it coincides
+    /// with Silverman's normal-reference rule `(4/(d+2))^(1/(d+4)) σ_i n^(−1/(d+4))`).
+    Scott,
+    /// As [`Bandwidth2d::Scott`] with the robust scale `min(σ_i, IQR_i/1.34)` per axis
+    /// (`σ_i` alone if `IQR_i = 0`).
+    Robust,
+    /// Given bandwidths `(h_x, h_y)`, both `> 0`.
+    Fixed(f64, f64),
+}
+
+/// Scale of sorted samples: `(σ, IQR/1.34)`.
+fn scales(s: &[f64]) -> (f64, f64) {
+    let n = s.len() as f64;
+    let mean = s.iter().sum::<f64>() / n;
+    let var = if s.len() > 1 {
+        s.iter().map(|&x| (x - mean) * (x - mean)).sum::<f64>() / (n - 1.0)
+    } else {
+        0.0
+    };
+    let iqr = quantile_sorted(s, 0.75) - quantile_sorted(s, 0.25);
+    (var.sqrt(), iqr / 1.34)
+}
+
+fn robust(sigma: f64, iqr: f64) -> f64 {
+    let m = sigma.min(iqr);
+    if m > 0.0 {
+        m
+    } else {
+        sigma
+    }
+}
+
+fn check_bandwidth(name: &'static str, h: f64) -> Result<f64> {
+    check::positive(name, h)
+}
+
+/// Gaussian kernel density estimate in one dimension,
+/// `p̂(x) = (1 / (n h)) Σ_i φ((x − x_i) / h)`, `φ` the standard normal density.
+///
+/// # Evaluation
+///
+/// Samples are kept sorted; a point or a grid is evaluated exactly except that each
+/// kernel is cut off at [`KDE_CUTOFF`] = 8 bandwidths (relative error below `1.2e-15` of
+/// the total mass). On a [`UniformGrid`] the cost is `n × (points within ±8h)` kernel
+/// evaluations: for 10⁵ samples with Silverman's bandwidth on a 200-point grid spanning
+/// ±5σ, about 3 × 10⁶ exponentials.
+///
+/// # Integral
+///
+/// On a grid that extends 8 bandwidths beyond the samples, the trapezoid integral of the
+/// estimate equals 1 up to the cut-off (1e-15) and the trapezoid error, which for a
+/// smooth, fully decayed integrand is of order `exp(−2π² h² / Δ²)` (spectral), i.e. below
+/// 1e-12 once the spacing `Δ < h / 1.2`.
+///
+/// # Example
+///
+/// ```
+/// use geardyn::analysis::{Bandwidth, Kde1d, UniformGrid};
+/// let samples = [-1.0, -0.2, 0.0, 0.3, 1.1];
+/// let kde = Kde1d::new(&samples, Bandwidth::Fixed(0.5))?;
+/// let grid = UniformGrid::new(-6.0, 6.0, 241)?;
+/// let p = kde.on_grid(&grid);
+/// assert!((p.integral() - 1.0).abs() < 1e-12);
+/// assert!((p.values()[120] - kde.density(0.0)).abs() < 1e-15);
+/// # Ok::<(), geardyn::Error>(())
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct Kde1d {
+    samples: Vec<f64>,
+    h: f64,
+}
+
+impl Kde1d {
+    /// An estimator from `samples` with the bandwidth from `rule`.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::TooFew`] (`samples`) for no sample (two for a rule), [`Error::NotFinite`]
+    /// (`samples`) for a non-finite sample, [`Error::NotFinite`] / [`Error::NotPositive`]
+    /// (`bandwidth`) for a zero, negative or NaN fixed bandwidth, or a rule that gives zero
+    /// (all samples equal).
+    pub fn new(samples: &[f64], rule: Bandwidth) -> Result<Self> {
+        check_samples("samples", samples)?;
+        let s = sorted(samples);
+        let n = s.len() as f64;
+        let h = match rule {
+            Bandwidth::Fixed(h) => h,
+            Bandwidth::Silverman | Bandwidth::Scott => {
+                check_samples_min("samples", samples, 2)?;
+                let (sigma, iqr) = scales(&s);
+                let scale = if rule == Bandwidth::Silverman {
+                    0.9 * robust(sigma, iqr)
+                } else {
+                    sigma
+                };
+                scale * n.powf(-0.2)
+            }
+        };
+        let h = check_bandwidth("bandwidth", h)?;
+        Ok(Self { samples: s, h })
+    }
+    /// The bandwidth `h`.
+    pub fn bandwidth(&self) -> f64 {
+        self.h
+    }
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.samples.len()
+    }
+    /// Always `false` (an estimator has samples).
+    pub fn is_empty(&self) -> bool {
+        self.samples.is_empty()
+    }
+    /// `p̂(x)` (0 for a non-finite `x`).
+    pub fn density(&self, x: f64) -> f64 {
+        if !x.is_finite() {
+            return 0.0;
+        }
+        let r = KDE_CUTOFF * self.h;
+        let lo = self.samples.partition_point(|&s| s < x - r);
+        let hi = self.samples.partition_point(|&s| s <= x + r);
+        let inv = 1.0 / self.h;
+        let sum: f64 = self.samples[lo..hi]
+            .iter()
+            .map(|&s| {
+                let u = (x - s) * inv;
+                (-0.5 * u * u).exp()
+            })
+            .sum();
+        sum * inv / (self.samples.len() as f64 * (2.0 * PI).sqrt())
+    }
+    /// `p̂` at every point of `grid`.
+    pub fn on_grid(&self, grid: &UniformGrid) -> Density1d {
+        let mut values = vec![0.0; grid.len()];
+        let r = KDE_CUTOFF * self.h;
+        let inv = 1.0 / self.h;
+        for &s in &self.samples {
+            for i in grid.window(s, r) {
+                let u = (grid.point(i) - s) * inv;
+                values[i] += (-0.5 * u * u).exp();
+            }
+        }
+        let norm = inv / (self.samples.len() as f64 * (2.0 * PI).sqrt());
+        for v in &mut values {
+            *v *= norm;
+        }
+        Density1d {
+            grid: *grid,
+            values,
+        }
+    }
+}
+
+/// Gaussian kernel density estimate in two dimensions with a diagonal bandwidth matrix,
+/// `p̂(x, y) = (1 / (n h_x h_y)) Σ_i φ((x − x_i)/h_x) φ((y − y_i)/h_y)` — the joint δ–δ̇
+/// density of Fig. 2.18.
+///
+/// The kernel is cut off at [`KDE_CUTOFF`] bandwidths along each axis. Because the
+/// kernel is a product, the x marginal of the estimate is exactly the 1-D estimate of
+/// the x samples with bandwidth `h_x` ([`Density2d::marginal_x`] reproduces it up to the
+/// trapezoid error along y).
+///
+/// # Example
+///
+/// ```
+/// use geardyn::analysis::{Bandwidth, Bandwidth2d, Kde1d, Kde2d, UniformGrid};
+/// let pairs = [(0.0, 1.0), (0.5, -0.5), (-0.4, 0.2), (0.1, 0.0)];
+/// let kde = Kde2d::new(&pairs, Bandwidth2d::Fixed(0.4, 0.6))?;
+/// let gx = UniformGrid::new(-4.0, 4.5, 171)?;
+/// let gy = UniformGrid::new(-5.5, 6.0, 231)?;
+/// let p = kde.on_grid(&gx, &gy);
+/// assert!((p.integral() - 1.0).abs() < 1e-12);
+/// let xs: Vec<f64> = pairs.iter().map(|p| p.0).collect();
+/// let px = Kde1d::new(&xs, Bandwidth::Fixed(0.4))?.on_grid(&gx);
+/// assert!(p.marginal_x().l1_distance(&px)? < 1e-12);
+/// # Ok::<(), geardyn::Error>(())
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct Kde2d {
+    pairs: Vec<(f64, f64)>,
+    hx: f64,
+    hy: f64,
+}
+
+impl Kde2d {
+    /// An estimator from the pairs `(x_i, y_i)` with the bandwidths from `rule`.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::TooFew`] (`samples`) for no pair (two for a rule), [`Error::NotFinite`]
+    /// (`samples`), [`Error::NotFinite`] / [`Error::NotPositive`] (`bandwidth_x`,
+    /// `bandwidth_y`) for a bad fixed bandwidth or a rule that gives zero.
+    pub fn new(pairs: &[(f64, f64)], rule: Bandwidth2d) -> Result<Self> {
+        check_pairs(pairs)?;
+        let (hx, hy) = match rule {
+            Bandwidth2d::Fixed(hx, hy) => (hx, hy),
+            Bandwidth2d::Scott | Bandwidth2d::Robust => {
+                if pairs.len() < 2 {
+                    return Err(Error::TooFew {
+                        name: "samples",
+                        value: pairs.len(),
+                        min: 2,
+                    });
+                }
+                let n = pairs.len() as f64;
+                let f = n.powf(-1.0 / 6.0);
+                let sx = sorted(&pairs.iter().map(|p| p.0).collect::<Vec<_>>());
+                let sy = sorted(&pairs.iter().map(|p| p.1).collect::<Vec<_>>());
+                let (ax, ix) = scales(&sx);
+                let (ay, iy) = scales(&sy);
+                if rule == Bandwidth2d::Scott {
+                    (ax * f, ay * f)
+                } else {
+                    (robust(ax, ix) * f, robust(ay, iy) * f)
+                }
+            }
+        };
+        let hx = check_bandwidth("bandwidth_x", hx)?;
+        let hy = check_bandwidth("bandwidth_y", hy)?;
+        let mut pairs = pairs.to_vec();
+        pairs.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+        Ok(Self { pairs, hx, hy })
+    }
+    /// The bandwidths `(h_x, h_y)`.
+    pub fn bandwidths(&self) -> (f64, f64) {
+        (self.hx, self.hy)
+    }
+    /// Number of pairs.
+    pub fn len(&self) -> usize {
+        self.pairs.len()
+    }
+    /// Always `false`.
+    pub fn is_empty(&self) -> bool {
+        self.pairs.is_empty()
+    }
+    /// `p̂(x, y)` (0 for a non-finite argument).
+    pub fn density(&self, x: f64, y: f64) -> f64 {
+        if !(x.is_finite() && y.is_finite()) {
+            return 0.0;
+        }
+        let rx = KDE_CUTOFF * self.hx;
+        let ry = KDE_CUTOFF * self.hy;
+        let lo = self.pairs.partition_point(|p| p.0 < x - rx);
+        let hi = self.pairs.partition_point(|p| p.0 <= x + rx);
+        let sum: f64 = self.pairs[lo..hi]
+            .iter()
+            .filter(|p| (p.1 - y).abs() <= ry)
+            .map(|p| {
+                let u = (x - p.0) / self.hx;
+                let v = (y - p.1) / self.hy;
+                (-0.5 * (u * u + v * v)).exp()
+            })
+            .sum();
+        sum / (self.pairs.len() as f64 * 2.0 * PI * self.hx * self.hy)
+    }
+    /// `p̂` on the product grid `gx × gy`.
+    pub fn on_grid(&self, gx: &UniformGrid, gy: &UniformGrid) -> Density2d {
+        let ny = gy.len();
+        let mut values = vec![0.0; gx.len() * ny];
+        let rx = KDE_CUTOFF * self.hx;
+        let ry = KDE_CUTOFF * self.hy;
+        let mut wy = Vec::new();
+        for &(a, b) in &self.pairs {
+            let jr = gy.window(b, ry);
+            if jr.is_empty() {
+                continue;
+            }
+            wy.clear();
+            wy.extend(jr.clone().map(|j| {
+                let v = (gy.point(j) - b) / self.hy;
+                (-0.5 * v * v).exp()
+            }));
+            for i in gx.window(a, rx) {
+                let u = (gx.point(i) - a) / self.hx;
+                let wx = (-0.5 * u * u).exp();
+                let row = &mut values[i * ny + jr.start..i * ny + jr.end];
+                for (v, &w) in row.iter_mut().zip(&wy) {
+                    *v += wx * w;
+                }
+            }
+        }
+        let norm = 1.0 / (self.pairs.len() as f64 * 2.0 * PI * self.hx * self.hy);
+        for v in &mut values {
+            *v *= norm;
+        }
+        Density2d {
+            x: *gx,
+            y: *gy,
+            values,
+        }
+    }
+}

@@ -1,0 +1,453 @@
+//! The largest Lyapunov exponent (Benettin's two-trajectory method) and bifurcation
+//! diagrams from stroboscopic sections.
+
+use crate::error::{check, Error, Result};
+use crate::integrate::{inside, DormandPrinceOptions, Rk4, Switches};
+use crate::system::{State, System};
+
+use super::check_states;
+use super::poincare::{Section, Stroboscopic};
+
+/// How [`Benettin`] follows the growth of a perturbation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum LyapunovMethod {
+    /// Two trajectories, the reference and a perturbed one at a small finite separation.
+    #[default]
+    TwoTrajectory,
+    /// The reference and a tangent vector `v`, `v̇ = J(t, x) v`, with the Jacobian–vector
+    /// product by a central difference `[a(t, x + εv) − a(t, x − εv)] / (2ε)`,
+    /// `ε = ∛ε_mach (1 + ‖x‖∞) / ‖v‖∞` (three drift evaluations per stage).
+    Tangent,
+}
+
+/// The largest Lyapunov exponent of a deterministic system by Benettin's method with
+/// periodic renormalisation (future work of Section 5.2.3).
+///
+/// # Method
+///
+/// After a transient `t_tr` (the reference alone), a perturbation of direction `u`
+/// (`(1, …, 1)/√N`) starts beside the reference `x`: either a perturbed trajectory
+/// `y = x + d0 u` ([`LyapunovMethod::TwoTrajectory`], the default) with
+/// `d0 = s (1 + ‖x‖∞)`, `s` the relative separation (default `1e-8`), or a unit tangent
+/// vector ([`LyapunovMethod::Tangent`]). Both are integrated with classical RK4 (step
+/// `h`, steps landing on every known discontinuity of the system, stages one-sided there
+/// as in [`Rk4`]) over intervals of length `τ`. At the end of interval `k` the growth
+/// `g_k = d_k / d0` of the separation (Euclidean norm) is recorded and the perturbation is
+/// renormalised to its initial size, `d0` recomputed from the current `‖x‖∞`. After
+/// `K = round(T/τ)` intervals
+///
+/// `λ₁ ≈ (1 / (K τ)) Σ_k ln g_k`.
+///
+/// The running estimate after each interval is the convergence history. The error is of
+/// order `1/(K τ)` (the transient of the direction and the bounded oscillation of the
+/// norm within an orbit) plus the RK4 error of the flow, `O(h⁴)`. Making `d0` relative to
+/// `‖x‖∞` keeps the perturbation resolvable when the reference itself grows (an unstable
+/// linear system). The Euclidean norm does not change the limit, but rescale the state
+/// if components differ by orders of magnitude (δ in m, δ̇ in m/s), so that the
+/// perturbation is small in every component.
+///
+/// # Example
+///
+/// A damped linear oscillator `ẍ + c ẋ + k x = 0` (underdamped) has `λ₁ = −c/2`:
+///
+/// ```
+/// use geardyn::analysis::{Benettin, LyapunovMethod};
+/// use geardyn::system::{State, System};
+///
+/// #[derive(Debug)]
+/// struct Oscillator { c: f64, k: f64 }
+/// impl System<2> for Oscillator {
+///     type Coeffs = ();
+///     const OBSERVABLES: &'static [&'static str] = &["x", "v"];
+///     fn coeffs(&self, _t: f64) {}
+///     fn drift(&self, _t: f64, _c: &(), x: &State<2>, out: &mut State<2>) {
+///         out[0] = x[1];
+///         out[1] = -self.c * x[1] - self.k * x[0];
+///     }
+///     fn observe(&self, _t: f64, x: &State<2>, out: &mut [f64]) { out.copy_from_slice(x.as_slice()); }
+/// }
+///
+/// let sys = Oscillator { c: 0.4, k: 9.0 };
+/// let x0 = State::<2>::new(1.0, 0.0);
+/// let est = Benettin::new(0.01, 1.0, 500.0)?.estimate(&sys, 0.0, x0)?;
+/// assert!((est.exponent() + 0.2).abs() < 1e-2);
+/// assert_eq!(est.history().len(), 500);
+/// let tangent = Benettin::new(0.01, 1.0, 500.0)?.method(LyapunovMethod::Tangent).estimate(&sys, 0.0, x0)?;
+/// assert!((tangent.exponent() - est.exponent()).abs() < 1e-6);
+/// # Ok::<(), geardyn::Error>(())
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Benettin {
+    step: f64,
+    interval: f64,
+    duration: f64,
+    transient: f64,
+    separation: f64,
+    method: LyapunovMethod,
+}
+
+/// Result of [`Benettin::estimate`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct LyapunovEstimate {
+    exponent: f64,
+    history: Vec<(f64, f64)>,
+}
+
+impl LyapunovEstimate {
+    /// The estimate of the largest exponent (1/time unit).
+    pub fn exponent(&self) -> f64 {
+        self.exponent
+    }
+    /// The running estimate after each renormalisation: `(t, λ(t))`.
+    pub fn history(&self) -> &[(f64, f64)] {
+        &self.history
+    }
+}
+
+impl Benettin {
+    /// RK4 step `h > 0`, renormalisation interval `τ >= h`, averaging time `T >= τ`; no
+    /// transient, two trajectories at the default relative separation `1e-8`.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::NotFinite`] / [`Error::NotPositive`] (`step`, `interval`, `duration`),
+    /// [`Error::StepLargerThanHorizon`] if `h > τ` or `τ > T`.
+    pub fn new(step: f64, interval: f64, duration: f64) -> Result<Self> {
+        check::positive("step", step)?;
+        check::positive("interval", interval)?;
+        check::positive("duration", duration)?;
+        if step > interval {
+            return Err(Error::StepLargerThanHorizon {
+                step,
+                horizon: interval,
+            });
+        }
+        if interval > duration {
+            return Err(Error::StepLargerThanHorizon {
+                step: interval,
+                horizon: duration,
+            });
+        }
+        Ok(Self {
+            step,
+            interval,
+            duration,
+            transient: 0.0,
+            separation: 1e-8,
+            method: LyapunovMethod::TwoTrajectory,
+        })
+    }
+    /// Integrate the reference alone for `transient >= 0` first.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::NotFinite`] / [`Error::Negative`] (`transient`).
+    pub fn transient(self, transient: f64) -> Result<Self> {
+        check::non_negative("transient", transient)?;
+        Ok(Self { transient, ..self })
+    }
+    /// The relative separation `s > 0` of the two trajectories:
+    /// `d0 = s (1 + ‖x‖∞)` at every renormalisation.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::NotFinite`] / [`Error::NotPositive`] (`separation`).
+    pub fn separation(self, s: f64) -> Result<Self> {
+        check::positive("separation", s)?;
+        Ok(Self {
+            separation: s,
+            ..self
+        })
+    }
+    /// The method.
+    pub fn method(self, method: LyapunovMethod) -> Self {
+        Self { method, ..self }
+    }
+    /// Number of renormalisation intervals, `max(1, round(T/τ))` (at most 10¹²).
+    pub fn intervals(&self) -> usize {
+        let k = (self.duration / self.interval).round();
+        if k >= 1e12 {
+            1_000_000_000_000
+        } else if k >= 1.0 {
+            k as usize
+        } else {
+            1
+        }
+    }
+
+    /// Estimate the largest exponent from `(t0, x0)`.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::NotFinite`] (`t0`, `x0`), [`Error::NonFiniteState`] if a trajectory
+    /// becomes non-finite, [`Error::StepSizeTooSmall`] if a step no longer advances time,
+    /// [`Error::InvalidComposition`] if the separation vanishes (the two trajectories
+    /// merged: increase the separation).
+    pub fn estimate<S: System<N>, const N: usize>(
+        &self,
+        system: &S,
+        t0: f64,
+        x0: State<N>,
+    ) -> Result<LyapunovEstimate> {
+        check::finite("t0", t0)?;
+        check_states("x0", &[x0])?;
+        let mut x = x0;
+        let mut t = t0;
+        if self.transient > 0.0 {
+            let t1 = t0 + self.transient;
+            let h = Rk4::new(self.step.min(self.transient))?;
+            x = *h.solve_to_grid(system, x, &[t0, t1])?.last().unwrap_or(&x);
+            t = t1;
+        }
+        let u = State::<N>::repeat(1.0 / (N.max(1) as f64).sqrt());
+        let k_total = self.intervals();
+        let mut history = Vec::with_capacity(k_total.min(1 << 20));
+        let mut sum_log = 0.0;
+        let start = t;
+        let mut v = u; // tangent vector, or the unit direction of y − x
+        for k in 1..=k_total {
+            let t_next = start + k as f64 * self.interval;
+            let growth = match self.method {
+                LyapunovMethod::TwoTrajectory => {
+                    let d0 = self.separation * (1.0 + x.amax());
+                    let mut y = x + v * d0;
+                    let mut none = State::<N>::zeros();
+                    advance(system, t, t_next, self.step, &mut x, &mut none, false)?;
+                    advance(system, t, t_next, self.step, &mut y, &mut none, false)?;
+                    let diff = y - x;
+                    let d = diff.norm();
+                    if !(d > 0.0) {
+                        return Err(Error::InvalidComposition {
+                            reason: "the perturbed and reference trajectories merged (separation 0): increase the separation",
+                        });
+                    }
+                    v = diff / d;
+                    d / d0
+                }
+                LyapunovMethod::Tangent => {
+                    advance(system, t, t_next, self.step, &mut x, &mut v, true)?;
+                    let d = v.norm();
+                    if !(d > 0.0 && d.is_finite()) {
+                        return Err(Error::InvalidComposition {
+                            reason: "the tangent vector vanished or overflowed: shorten the renormalisation interval",
+                        });
+                    }
+                    v /= d;
+                    d
+                }
+            };
+            sum_log += growth.ln();
+            t = t_next;
+            history.push((t, sum_log / (t - start)));
+        }
+        let exponent = history.last().map_or(f64::NAN, |h| h.1);
+        Ok(LyapunovEstimate { exponent, history })
+    }
+}
+
+/// `∛ε_mach`, the central-difference step factor.
+const CBRT_EPS: f64 = 6.055_454_452_393_34e-6;
+
+/// `J(t, x) v` by a central difference, given the coefficients at `t`.
+#[inline]
+fn jvp<S: System<N>, const N: usize>(
+    system: &S,
+    t: f64,
+    c: &S::Coeffs,
+    x: &State<N>,
+    v: &State<N>,
+) -> State<N> {
+    let nv = v.amax();
+    if !(nv > 0.0) {
+        return State::<N>::zeros();
+    }
+    let eps = CBRT_EPS * (1.0 + x.amax()) / nv;
+    let mut fp = State::<N>::zeros();
+    let mut fm = State::<N>::zeros();
+    system.drift(t, c, &(x + v * eps), &mut fp);
+    system.drift(t, c, &(x - v * eps), &mut fm);
+    (fp - fm) / (2.0 * eps)
+}
+
+/// RK4 from `t` to `t_end` for `x` (and the tangent `v` when `tangent`), steps of at most
+/// `h` landing on every known discontinuity, first and last stages one-sided there.
+fn advance<S: System<N>, const N: usize>(
+    system: &S,
+    t: f64,
+    t_end: f64,
+    h: f64,
+    x: &mut State<N>,
+    v: &mut State<N>,
+    tangent: bool,
+) -> Result<()> {
+    let merge = 1e-12 * h + 16.0 * f64::EPSILON * t_end.abs();
+    let mut sw = Switches::new(system, t, merge);
+    let mut t = t;
+    let mut f = State::<N>::zeros();
+    let stage = |ts: f64, x: &State<N>, v: &State<N>, f: &mut State<N>| -> State<N> {
+        let c = system.coeffs(ts);
+        system.drift(ts, &c, x, f);
+        if tangent {
+            jvp(system, ts, &c, x, v)
+        } else {
+            State::<N>::zeros()
+        }
+    };
+    while t < t_end {
+        let d = sw.next;
+        let mut t_next = (t + h).min(d).min(t_end);
+        if t_end - t_next <= merge {
+            t_next = t_end;
+        } else if d - t_next <= merge {
+            t_next = d;
+        }
+        if !(t_next > t) {
+            return Err(Error::StepSizeTooSmall { time: t, step: h });
+        }
+        let on_switch = d <= t_next + merge;
+        let dt = t_next - t;
+        let t_first = if sw.at_start { t + inside(t, dt) } else { t };
+        let t_last = if on_switch {
+            t_next - inside(t_next, dt)
+        } else {
+            t_next
+        };
+        let t_mid = t + 0.5 * dt;
+        let g1 = stage(t_first, x, v, &mut f);
+        let k1 = f;
+        let (x2, v2) = (*x + k1 * (0.5 * dt), *v + g1 * (0.5 * dt));
+        let g2 = stage(t_mid, &x2, &v2, &mut f);
+        let k2 = f;
+        let (x3, v3) = (*x + k2 * (0.5 * dt), *v + g2 * (0.5 * dt));
+        let g3 = stage(t_mid, &x3, &v3, &mut f);
+        let k3 = f;
+        let (x4, v4) = (*x + k3 * dt, *v + g3 * dt);
+        let g4 = stage(t_last, &x4, &v4, &mut f);
+        let k4 = f;
+        *x += (k1 + (k2 + k3) * 2.0 + k4) * (dt / 6.0);
+        if tangent {
+            *v += (g1 + (g2 + g3) * 2.0 + g4) * (dt / 6.0);
+        }
+        t = t_next;
+        if !(x.iter().all(|c| c.is_finite()) && v.iter().all(|c| c.is_finite())) {
+            return Err(Error::NonFiniteState { time: t });
+        }
+        if on_switch {
+            sw.landed(system, t, merge);
+        } else {
+            sw.at_start = false;
+        }
+    }
+    Ok(())
+}
+
+/// A bifurcation diagram over one parameter from stroboscopic sections: for each
+/// parameter value `p` a system is built, integrated past the section's skipped periods
+/// (the transient) and sampled at the section times.
+///
+/// By default every parameter starts from the same `(t0, x0)`; with
+/// [`Bifurcation::continuation`] each starts from the last section state of the previous
+/// one (following a branch; consistent when the phase is 0 and the system is periodic
+/// with the section's period, so that the state is re-used at the same phase).
+///
+/// # Example
+///
+/// ```
+/// use geardyn::analysis::{Bifurcation, Stroboscopic};
+/// use geardyn::integrate::DormandPrinceOptions;
+/// use geardyn::system::{State, System};
+///
+/// #[derive(Debug)]
+/// struct Forced { f: f64 }
+/// impl System<2> for Forced {
+///     type Coeffs = ();
+///     const OBSERVABLES: &'static [&'static str] = &["x", "v"];
+///     fn coeffs(&self, _t: f64) {}
+///     fn drift(&self, t: f64, _c: &(), x: &State<2>, out: &mut State<2>) {
+///         out[0] = x[1];
+///         out[1] = self.f * t.cos() - 0.5 * x[1] - 4.0 * x[0];
+///     }
+///     fn observe(&self, _t: f64, x: &State<2>, out: &mut [f64]) { out.copy_from_slice(x.as_slice()); }
+/// }
+///
+/// let strobe = Stroboscopic::new(2.0 * std::f64::consts::PI, 4)?.skip(30);
+/// let diagram = Bifurcation::new(strobe).run(
+///     &[1.0, 2.0],
+///     |f| Ok(Forced { f }),
+///     0.0,
+///     State::<2>::zeros(),
+///     DormandPrinceOptions::default(),
+/// )?;
+/// // linear: one point per parameter, proportional to the forcing
+/// let x1 = diagram[0].section.states[3][0];
+/// let x2 = diagram[1].section.states[3][0];
+/// assert!((x2 - 2.0 * x1).abs() < 1e-5);
+/// # Ok::<(), geardyn::Error>(())
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Bifurcation {
+    section: Stroboscopic,
+    continuation: bool,
+}
+
+/// The section points at one parameter value of a [`Bifurcation`] diagram.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BifurcationSlice<const N: usize> {
+    /// The parameter value.
+    pub parameter: f64,
+    /// The stroboscopic section there.
+    pub section: Section<N>,
+}
+
+impl Bifurcation {
+    /// A diagram sampled by `section` at each parameter.
+    pub fn new(section: Stroboscopic) -> Self {
+        Self {
+            section,
+            continuation: false,
+        }
+    }
+    /// Start each parameter from the last section state of the previous one.
+    pub fn continuation(self, on: bool) -> Self {
+        Self {
+            continuation: on,
+            ..self
+        }
+    }
+    /// Build and integrate a system for every parameter in `params` (in order).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::NotFinite`] (`parameter`) for a non-finite parameter, any error of
+    /// `build`, and those of [`Stroboscopic::section`].
+    pub fn run<S, F, const N: usize>(
+        &self,
+        params: &[f64],
+        build: F,
+        t0: f64,
+        x0: State<N>,
+        options: DormandPrinceOptions,
+    ) -> Result<Vec<BifurcationSlice<N>>>
+    where
+        S: System<N>,
+        F: Fn(f64) -> Result<S>,
+    {
+        let mut out = Vec::with_capacity(params.len());
+        let mut start = x0;
+        for &p in params {
+            check::finite("parameter", p)?;
+            let system = build(p)?;
+            let section = self.section.section(&system, t0, start, options)?;
+            if self.continuation {
+                if let Some(last) = section.states.last() {
+                    start = *last;
+                }
+            }
+            out.push(BifurcationSlice {
+                parameter: p,
+                section,
+            });
+        }
+        Ok(out)
+    }
+}

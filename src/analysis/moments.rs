@@ -1,0 +1,214 @@
+//! Moments over time, with the standard error of each.
+
+use crate::ensemble::{EnsembleStats, Moments};
+use crate::error::{Error, Result};
+
+use super::{check_index, check_samples_min};
+
+/// Mean, variance and standard deviation of one observable at one time, each with its
+/// standard error.
+///
+/// # Standard errors
+///
+/// - mean: `SE(x̄) = s / √n` (any distribution with a finite variance);
+/// - variance: `SE(s²) = s² √(2 / (n − 1))`, exact for normal samples;
+/// - standard deviation: `SE(s) ≈ s / √(2 (n − 1))`, the delta-method value for normal
+///   samples.
+///
+/// The variance and std errors assume normality because the ensemble accumulators keep
+/// `Σx` and `Σx²` only (no fourth moment). For heavy-tailed responses they are
+/// optimistic; the mean's error holds regardless.
+///
+/// # Example
+///
+/// ```
+/// use geardyn::analysis::MomentEstimate;
+/// let m = MomentEstimate::from_samples(&[1.0, 2.0, 3.0, 4.0, 5.0])?;
+/// assert_eq!(m.mean(), 3.0);
+/// assert_eq!(m.variance(), 2.5);
+/// assert!((m.mean_se() - (2.5f64 / 5.0).sqrt()).abs() < 1e-15);
+/// assert!((m.std_se() - 2.5f64.sqrt() / 8.0f64.sqrt()).abs() < 1e-15);
+/// # Ok::<(), geardyn::Error>(())
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MomentEstimate {
+    count: u64,
+    mean: f64,
+    variance: f64,
+    min: f64,
+    max: f64,
+}
+
+impl MomentEstimate {
+    fn new(count: u64, mean: f64, variance: f64, min: f64, max: f64) -> Self {
+        Self {
+            count,
+            mean,
+            variance,
+            min,
+            max,
+        }
+    }
+
+    /// From an ensemble accumulator (exact sums, see [`Moments`]).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::TooFew`] (`count`) with fewer than two samples.
+    pub fn from_moments(m: &Moments) -> Result<Self> {
+        if m.count() < 2 {
+            return Err(Error::TooFew {
+                name: "count",
+                value: m.count() as usize,
+                min: 2,
+            });
+        }
+        Ok(Self::new(
+            m.count(),
+            m.mean(),
+            m.variance(),
+            m.min(),
+            m.max(),
+        ))
+    }
+
+    /// From samples (two passes: mean, then `Σ(x − x̄)² / (n − 1)`).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::TooFew`] (`samples`) with fewer than two samples, [`Error::NotFinite`]
+    /// (`samples`) for a NaN or infinite sample.
+    pub fn from_samples(samples: &[f64]) -> Result<Self> {
+        check_samples_min("samples", samples, 2)?;
+        let n = samples.len() as f64;
+        let mean = samples.iter().sum::<f64>() / n;
+        let ss: f64 = samples.iter().map(|&x| (x - mean) * (x - mean)).sum();
+        let min = samples.iter().copied().fold(f64::INFINITY, f64::min);
+        let max = samples.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        Ok(Self::new(
+            samples.len() as u64,
+            mean,
+            ss / (n - 1.0),
+            min,
+            max,
+        ))
+    }
+
+    /// Number of samples `n`.
+    pub fn count(&self) -> u64 {
+        self.count
+    }
+    /// Sample mean `x̄`.
+    pub fn mean(&self) -> f64 {
+        self.mean
+    }
+    /// Standard error of the mean, `s / √n`.
+    pub fn mean_se(&self) -> f64 {
+        (self.variance / self.count as f64).sqrt()
+    }
+    /// Unbiased sample variance `s²`.
+    pub fn variance(&self) -> f64 {
+        self.variance
+    }
+    /// Standard error of `s²` for normal samples, `s² √(2 / (n − 1))`.
+    pub fn variance_se(&self) -> f64 {
+        self.variance * (2.0 / (self.count as f64 - 1.0)).sqrt()
+    }
+    /// Sample standard deviation `s`.
+    pub fn std(&self) -> f64 {
+        self.variance.sqrt()
+    }
+    /// Standard error of `s` for normal samples, `s / √(2 (n − 1))`.
+    pub fn std_se(&self) -> f64 {
+        self.std() / (2.0 * (self.count as f64 - 1.0)).sqrt()
+    }
+    /// Smallest sample.
+    pub fn min(&self) -> f64 {
+        self.min
+    }
+    /// Largest sample.
+    pub fn max(&self) -> f64 {
+        self.max
+    }
+}
+
+/// The moments of one ensemble observable at every output time, with standard errors
+/// (see [`MomentEstimate`] for the formulas).
+///
+/// # Example
+///
+/// ```
+/// use geardyn::analysis::MomentSeries;
+/// use geardyn::ensemble::{Ensemble, EnsembleConfig};
+/// use geardyn::integrate::sde::Sra1;
+/// use geardyn::presets;
+/// use geardyn::system::State;
+///
+/// let ref1 = presets::ref1()?;
+/// let grid = [0.002, 0.004];
+/// let config = EnsembleConfig::new(32, 0.0, &grid, 1e-5)?.seed(3);
+/// let result = Ensemble::new(&ref1, Sra1, config).initial_state(State::<2>::zeros()).run()?;
+/// let delta = MomentSeries::from_stats(result.stats(), 0)?;
+/// assert_eq!(delta.times(), &grid);
+/// assert!(delta.mean_se()[1] > 0.0 && delta.mean_se()[1] < delta.std()[1]);
+/// # Ok::<(), geardyn::Error>(())
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct MomentSeries {
+    times: Vec<f64>,
+    estimates: Vec<MomentEstimate>,
+}
+
+impl MomentSeries {
+    /// Observable `k` of the ensemble statistics, at every output time.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::IndexOutOfRange`] (`observable`) if `k` is not an observable of `stats`,
+    /// [`Error::TooFew`] (`count`) if fewer than two paths were summarised.
+    pub fn from_stats(stats: &EnsembleStats, k: usize) -> Result<Self> {
+        check_index("observable", k, stats.names().len())?;
+        let estimates = (0..stats.grid().len())
+            .map(|t| MomentEstimate::from_moments(stats.moments(k, t)))
+            .collect::<Result<Vec<_>>>()?;
+        Ok(Self {
+            times: stats.grid().to_vec(),
+            estimates,
+        })
+    }
+    /// The output times.
+    pub fn times(&self) -> &[f64] {
+        &self.times
+    }
+    /// The estimate at each output time.
+    pub fn estimates(&self) -> &[MomentEstimate] {
+        &self.estimates
+    }
+    fn map(&self, f: impl Fn(&MomentEstimate) -> f64) -> Vec<f64> {
+        self.estimates.iter().map(f).collect()
+    }
+    /// Mean over time.
+    pub fn mean(&self) -> Vec<f64> {
+        self.map(MomentEstimate::mean)
+    }
+    /// Standard error of the mean over time.
+    pub fn mean_se(&self) -> Vec<f64> {
+        self.map(MomentEstimate::mean_se)
+    }
+    /// Variance over time.
+    pub fn variance(&self) -> Vec<f64> {
+        self.map(MomentEstimate::variance)
+    }
+    /// Standard error of the variance over time (normal samples).
+    pub fn variance_se(&self) -> Vec<f64> {
+        self.map(MomentEstimate::variance_se)
+    }
+    /// Standard deviation over time.
+    pub fn std(&self) -> Vec<f64> {
+        self.map(MomentEstimate::std)
+    }
+    /// Standard error of the standard deviation over time (normal samples).
+    pub fn std_se(&self) -> Vec<f64> {
+        self.map(MomentEstimate::std_se)
+    }
+}

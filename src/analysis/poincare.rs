@@ -1,0 +1,540 @@
+//! Phase portraits and Poincaré sections (stroboscopic and hyperplane crossings).
+
+use crate::error::{check, Error, Result};
+use crate::integrate::{
+    inside, Direction, DormandPrince, DormandPrinceOptions, EventFn, StepOutcome, Trajectory,
+};
+use crate::system::{State, System};
+
+use super::{check_index, check_same_len, check_states, check_times, TimeWindow};
+
+/// The `(x, v)` pairs of components `(ix, iv)` of a sampled path over `window` (the whole
+/// path for `None`) — a phase portrait (δ vs δ̇ for the gear models).
+///
+/// Works on a saved ensemble path (`(stats.grid(), &path.states)`) and on a
+/// [`Trajectory`] (`(&traj.t, &traj.x)`).
+///
+/// # Errors
+///
+/// [`Error::LengthMismatch`] if `times` and `states` differ in length,
+/// [`Error::TooFew`] / [`Error::NotFinite`] / [`Error::NotIncreasing`] (`times`) for bad
+/// times, [`Error::IndexOutOfRange`] for a component index `>= N`, the errors of a window
+/// selection ([`TimeWindow`]).
+///
+/// # Example
+///
+/// ```
+/// use geardyn::analysis::{phase_portrait, TimeWindow};
+/// use geardyn::system::State;
+/// let t = [0.0, 1.0, 2.0, 3.0];
+/// let x: Vec<State<2>> = t.iter().map(|&t| State::<2>::new(t, -t)).collect();
+/// let pts = phase_portrait(&t, &x, (0, 1), Some(TimeWindow::new(1.0, 2.0)?))?;
+/// assert_eq!(pts, vec![(1.0, -1.0), (2.0, -2.0)]);
+/// # Ok::<(), geardyn::Error>(())
+/// ```
+pub fn phase_portrait<const N: usize>(
+    times: &[f64],
+    states: &[State<N>],
+    (ix, iv): (usize, usize),
+    window: Option<TimeWindow>,
+) -> Result<Vec<(f64, f64)>> {
+    check_same_len("states", states.len(), times.len())?;
+    check_times("times", times)?;
+    check_index("ix", ix, N)?;
+    check_index("iv", iv, N)?;
+    let range = match window {
+        Some(w) => w.select(times)?,
+        None => 0..times.len(),
+    };
+    Ok(states[range].iter().map(|x| (x[ix], x[iv])).collect())
+}
+
+/// Points of a Poincaré section: the times and the states there.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Section<const N: usize> {
+    /// Section times, increasing.
+    pub times: Vec<f64>,
+    /// States at those times.
+    pub states: Vec<State<N>>,
+}
+
+impl<const N: usize> Section<N> {
+    /// Number of points.
+    pub fn len(&self) -> usize {
+        self.times.len()
+    }
+    /// Whether there is no point.
+    pub fn is_empty(&self) -> bool {
+        self.times.is_empty()
+    }
+    /// Component `i` of every point (empty if `i >= N`).
+    pub fn component(&self, i: usize) -> Vec<f64> {
+        if i >= N {
+            return Vec::new();
+        }
+        self.states.iter().map(|x| x[i]).collect()
+    }
+    /// The pairs `(x[i], x[j])` of every point (empty if an index is `>= N`).
+    pub fn pairs(&self, i: usize, j: usize) -> Vec<(f64, f64)> {
+        if i >= N || j >= N {
+            return Vec::new();
+        }
+        self.states.iter().map(|x| (x[i], x[j])).collect()
+    }
+}
+
+/// A stroboscopic Poincaré section: the state at the times `t0 + φ + k T`,
+/// `k = skip, skip + 1, …, skip + points − 1`, for a forcing or mesh period `T`.
+///
+/// [`Stroboscopic::section`] integrates the system with [`DormandPrince`] and evaluates its
+/// dense output (order 4, valid on each accepted step) at exactly those times — not at
+/// the nearest step end. The first `skip` periods discard the transient.
+/// [`Stroboscopic::from_samples`] does the same on an already computed trajectory by cubic
+/// Hermite interpolation.
+///
+/// # Example
+///
+/// The periodic orbit of a forced linear oscillator is one point of the section:
+///
+/// ```
+/// use geardyn::analysis::Stroboscopic;
+/// use geardyn::integrate::{DormandPrinceOptions, Tolerances};
+/// use geardyn::system::{State, System};
+///
+/// #[derive(Debug)]
+/// struct Forced { c: f64, k: f64, f: f64, w: f64 }
+/// impl System<2> for Forced {
+///     type Coeffs = ();
+///     const OBSERVABLES: &'static [&'static str] = &["x", "v"];
+///     fn coeffs(&self, _t: f64) {}
+///     fn drift(&self, t: f64, _c: &(), x: &State<2>, out: &mut State<2>) {
+///         out[0] = x[1];
+///         out[1] = self.f * (self.w * t).cos() - self.c * x[1] - self.k * x[0];
+///     }
+///     fn observe(&self, _t: f64, x: &State<2>, out: &mut [f64]) { out.copy_from_slice(x.as_slice()); }
+/// }
+///
+/// let sys = Forced { c: 0.5, k: 4.0, f: 1.0, w: 1.5 };
+/// let period = 2.0 * std::f64::consts::PI / sys.w;
+/// let options = DormandPrinceOptions::new(Tolerances::new(1e-11, 1e-13)?);
+/// let s = Stroboscopic::new(period, 3)?.skip(60)
+///     .section(&sys, 0.0, State::<2>::new(1.0, 0.0), options)?;
+/// assert_eq!(s.len(), 3);
+/// assert!((s.states[0] - s.states[2]).norm() < 1e-8);
+/// # Ok::<(), geardyn::Error>(())
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Stroboscopic {
+    period: f64,
+    phase: f64,
+    skip: usize,
+    points: usize,
+}
+
+impl Stroboscopic {
+    /// `points >= 1` section points at period `period > 0`, phase 0, no skipped period.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::NotFinite`] / [`Error::NotPositive`] (`period`), [`Error::TooFew`]
+    /// (`points`) for zero points.
+    pub fn new(period: f64, points: usize) -> Result<Self> {
+        check::positive("period", period)?;
+        if points == 0 {
+            return Err(Error::TooFew {
+                name: "points",
+                value: 0,
+                min: 1,
+            });
+        }
+        Ok(Self {
+            period,
+            phase: 0.0,
+            skip: 0,
+            points,
+        })
+    }
+    /// The phase `φ >= 0` (a time offset from the start).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::NotFinite`] / [`Error::Negative`] (`phase`).
+    pub fn with_phase(self, phase: f64) -> Result<Self> {
+        check::non_negative("phase", phase)?;
+        Ok(Self { phase, ..self })
+    }
+    /// Discard the first `skip` section times (the transient).
+    pub fn skip(self, skip: usize) -> Self {
+        Self { skip, ..self }
+    }
+    /// The period `T`.
+    pub fn period(&self) -> f64 {
+        self.period
+    }
+    /// The phase `φ`.
+    pub fn phase(&self) -> f64 {
+        self.phase
+    }
+    /// Number of discarded section times.
+    pub fn skipped(&self) -> usize {
+        self.skip
+    }
+    /// Number of section points returned.
+    pub fn points(&self) -> usize {
+        self.points
+    }
+    /// Section time `k` from the start `t0` (one rounding: `t0 + φ + k T`).
+    fn time(&self, t0: f64, k: usize) -> f64 {
+        t0 + self.phase + k as f64 * self.period
+    }
+
+    /// Integrate from `(t0, x0)` and return the section (exactly [`Stroboscopic::points`]
+    /// points).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::NotFinite`] for a non-finite `t0` or last section time, those of
+    /// [`DormandPrince::new`] and [`DormandPrince::step`].
+    pub fn section<S: System<N>, const N: usize>(
+        &self,
+        system: &S,
+        t0: f64,
+        x0: State<N>,
+        options: DormandPrinceOptions,
+    ) -> Result<Section<N>> {
+        check::finite("t0", t0)?;
+        let last = self.skip.saturating_add(self.points - 1);
+        let t_end = check::finite("last section time", self.time(t0, last))?;
+        let mut out = Section {
+            times: Vec::with_capacity(self.points),
+            states: Vec::with_capacity(self.points),
+        };
+        let mut k = self.skip;
+        // Section times at the start itself.
+        while k <= last && self.time(t0, k) <= t0 {
+            out.times.push(self.time(t0, k));
+            out.states.push(x0);
+            k += 1;
+        }
+        if k > last {
+            return Ok(out);
+        }
+        let mut dp = DormandPrince::new(system, t0, x0, t_end, options)?;
+        while k <= last {
+            if dp.step()? == StepOutcome::Finished {
+                break;
+            }
+            while k <= last {
+                let tk = self.time(t0, k);
+                if tk > dp.t() {
+                    break;
+                }
+                out.times.push(tk);
+                out.states.push(dp.dense(tk)?);
+                k += 1;
+            }
+        }
+        Ok(out)
+    }
+
+    /// The section of a sampled trajectory: section times `traj.t[0] + φ + k T` within the
+    /// trajectory (after the skipped ones, at most [`Stroboscopic::points`]), each
+    /// interpolated by the cubic Hermite polynomial of the two neighbouring samples and the
+    /// drift there (order 4 in the sample spacing; at a sample that is a known
+    /// discontinuity the drift is taken on the side of the interval).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::TooFew`] / [`Error::NotFinite`] / [`Error::NotIncreasing`] (`times`) for
+    /// bad times, [`Error::LengthMismatch`] (`states`), [`Error::NotFinite`] (`states`).
+    pub fn from_samples<S: System<N>, const N: usize>(
+        &self,
+        system: &S,
+        traj: &Trajectory<N>,
+    ) -> Result<Section<N>> {
+        hermite_checks(traj)?;
+        let t0 = traj.t[0];
+        let t_last = traj.t[traj.len() - 1];
+        let mut out = Section::default();
+        let mut k = self.skip;
+        let mut j = 0;
+        while out.len() < self.points {
+            let tk = self.time(t0, k);
+            if !(tk <= t_last) {
+                break;
+            }
+            while j + 2 < traj.len() && traj.t[j + 1] < tk {
+                j += 1;
+            }
+            let x = if traj.len() == 1 {
+                traj.x[0]
+            } else {
+                let seg = Hermite::new(system, traj, j);
+                seg.eval(tk)
+            };
+            out.times.push(tk);
+            out.states.push(x);
+            k += 1;
+        }
+        Ok(out)
+    }
+}
+
+/// A hyperplane `n · x = c` of the state space, crossed in the chosen direction
+/// ([`Direction::Rising`]: `n · x − c` from negative to positive).
+///
+/// [`Hyperplane::section`] locates the crossings with the event machinery of
+/// [`DormandPrince`] (an [`EventFn`] on the dense output, located to a bracket of
+/// `4 ε |t|`; the state is the dense output there). [`Hyperplane::from_samples`] finds
+/// them in a sampled trajectory by cubic Hermite interpolation.
+///
+/// # Example
+///
+/// Crossings of `x = 0` by `x = cos t` (at `π/2 + kπ`):
+///
+/// ```
+/// use geardyn::analysis::Hyperplane;
+/// use geardyn::integrate::{Direction, DormandPrinceOptions, Tolerances};
+/// use geardyn::system::{State, System};
+///
+/// #[derive(Debug)]
+/// struct Harmonic;
+/// impl System<2> for Harmonic {
+///     type Coeffs = ();
+///     const OBSERVABLES: &'static [&'static str] = &["x", "v"];
+///     fn coeffs(&self, _t: f64) {}
+///     fn drift(&self, _t: f64, _c: &(), x: &State<2>, out: &mut State<2>) {
+///         out[0] = x[1];
+///         out[1] = -x[0];
+///     }
+///     fn observe(&self, _t: f64, x: &State<2>, out: &mut [f64]) { out.copy_from_slice(x.as_slice()); }
+/// }
+///
+/// let plane = Hyperplane::new(State::<2>::new(1.0, 0.0), 0.0, Direction::Either)?;
+/// let options = DormandPrinceOptions::new(Tolerances::new(1e-12, 1e-14)?);
+/// let s = plane.section(&Harmonic, 0.0, State::<2>::new(1.0, 0.0), 10.0, options)?;
+/// assert_eq!(s.len(), 3);
+/// assert!((s.times[1] - 1.5 * std::f64::consts::PI).abs() < 1e-9);
+/// # Ok::<(), geardyn::Error>(())
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Hyperplane<const N: usize> {
+    normal: State<N>,
+    offset: f64,
+    direction: Direction,
+}
+
+impl<const N: usize> Hyperplane<N> {
+    /// The hyperplane `normal · x = offset`.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::NotFinite`] (`normal`, `offset`), [`Error::NotPositive`] (`normal`) for
+    /// a zero normal.
+    pub fn new(normal: State<N>, offset: f64, direction: Direction) -> Result<Self> {
+        check_states("normal", &[normal])?;
+        check::positive("normal", normal.amax())?;
+        check::finite("offset", offset)?;
+        Ok(Self {
+            normal,
+            offset,
+            direction,
+        })
+    }
+    /// A coordinate plane `x[index] = level`.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::IndexOutOfRange`] (`index`), [`Error::NotFinite`] (`offset`).
+    pub fn coordinate(index: usize, level: f64, direction: Direction) -> Result<Self> {
+        check_index("index", index, N)?;
+        let mut n = State::<N>::zeros();
+        n[index] = 1.0;
+        Self::new(n, level, direction)
+    }
+    /// `n · x − c`.
+    pub fn value(&self, x: &State<N>) -> f64 {
+        self.normal.dot(x) - self.offset
+    }
+    /// The crossing direction.
+    pub fn direction(&self) -> Direction {
+        self.direction
+    }
+
+    /// Integrate from `(t0, x0)` to `t_end` and return every crossing in `(t0, t_end]`.
+    ///
+    /// A crossing counts when `n · x − c` reaches the strict opposite sign (a zero keeps
+    /// the previous sign), as for every event of [`DormandPrince`]; two crossings within
+    /// one step are not seen (limit `options.max_step`).
+    ///
+    /// # Errors
+    ///
+    /// Those of [`DormandPrince::new`] and [`DormandPrince::step`].
+    pub fn section<S: System<N>>(
+        &self,
+        system: &S,
+        t0: f64,
+        x0: State<N>,
+        t_end: f64,
+        options: DormandPrinceOptions,
+    ) -> Result<Section<N>> {
+        let plane = *self;
+        let event = EventFn {
+            f: move |_t: f64, x: &State<N>| plane.value(x),
+            direction: self.direction,
+            terminal: false,
+        };
+        let mut dp = DormandPrince::new(system, t0, x0, t_end, options)?.with_event(event);
+        let mut out = Section::default();
+        loop {
+            match dp.step()? {
+                StepOutcome::Finished => break,
+                StepOutcome::Event { .. } => {
+                    out.times.push(dp.t());
+                    out.states.push(*dp.state());
+                }
+                _ => {}
+            }
+        }
+        Ok(out)
+    }
+
+    /// The crossings of a sampled trajectory, located on the cubic Hermite interpolant of
+    /// each pair of neighbouring samples (states and drifts) by a bracketing
+    /// Illinois/bisection solver to `4 ε |t|`. Same counting rule as
+    /// [`Hyperplane::section`]; a crossing and its return within one sample interval are
+    /// not seen.
+    ///
+    /// # Errors
+    ///
+    /// As [`Stroboscopic::from_samples`].
+    pub fn from_samples<S: System<N>>(
+        &self,
+        system: &S,
+        traj: &Trajectory<N>,
+    ) -> Result<Section<N>> {
+        hermite_checks(traj)?;
+        let mut out = Section::default();
+        let mut prev = sign(self.value(&traj.x[0]));
+        for j in 1..traj.len() {
+            let s = sign(self.value(&traj.x[j]));
+            if s == 0 {
+                continue;
+            }
+            if prev != 0 && s != prev && counts(self.direction, s) {
+                let seg = Hermite::new(system, traj, j - 1);
+                let t = seg.root(|x| self.value(x), s);
+                out.times.push(t);
+                out.states.push(seg.eval(t));
+            }
+            prev = s;
+        }
+        Ok(out)
+    }
+}
+
+fn counts(direction: Direction, new_sign: i8) -> bool {
+    match direction {
+        Direction::Either => true,
+        Direction::Rising => new_sign > 0,
+        Direction::Falling => new_sign < 0,
+    }
+}
+
+fn sign(v: f64) -> i8 {
+    if v > 0.0 {
+        1
+    } else if v < 0.0 {
+        -1
+    } else {
+        0
+    }
+}
+
+/// Checks of a trajectory used for interpolation: times non-empty, finite and strictly
+/// increasing ([`Error::TooFew`], [`Error::NotFinite`], [`Error::NotIncreasing`],
+/// name `times`), as many states as times ([`Error::LengthMismatch`]), finite states
+/// ([`Error::NotFinite`], name `states`).
+pub(crate) fn hermite_checks<const N: usize>(traj: &Trajectory<N>) -> Result<()> {
+    check_same_len("states", traj.x.len(), traj.t.len())?;
+    check_times("times", &traj.t)?;
+    check_states("states", &traj.x)
+}
+
+/// Cubic Hermite interpolant on one sample interval.
+pub(crate) struct Hermite<const N: usize> {
+    t0: f64,
+    h: f64,
+    y0: State<N>,
+    y1: State<N>,
+    f0: State<N>,
+    f1: State<N>,
+}
+
+impl<const N: usize> Hermite<N> {
+    /// On `[t_j, t_{j+1}]`, drifts evaluated just inside the interval.
+    pub(crate) fn new<S: System<N>>(system: &S, traj: &Trajectory<N>, j: usize) -> Self {
+        let (t0, t1) = (traj.t[j], traj.t[j + 1]);
+        let h = t1 - t0;
+        let mut f0 = State::<N>::zeros();
+        let mut f1 = State::<N>::zeros();
+        system.drift_into(t0 + inside(t0, h), &traj.x[j], &mut f0);
+        system.drift_into(t1 - inside(t1, h), &traj.x[j + 1], &mut f1);
+        Self {
+            t0,
+            h,
+            y0: traj.x[j],
+            y1: traj.x[j + 1],
+            f0,
+            f1,
+        }
+    }
+    /// The interpolant at `t`.
+    pub(crate) fn eval(&self, t: f64) -> State<N> {
+        let s = (t - self.t0) / self.h;
+        let s2 = s * s;
+        let s3 = s2 * s;
+        let h00 = 2.0 * s3 - 3.0 * s2 + 1.0;
+        let h10 = s3 - 2.0 * s2 + s;
+        let h01 = -2.0 * s3 + 3.0 * s2;
+        let h11 = s3 - s2;
+        self.y0 * h00 + self.f0 * (h10 * self.h) + self.y1 * h01 + self.f1 * (h11 * self.h)
+    }
+    /// Root of `g(H(t))` in `[t0, t0 + h]`, `g` at the right end having the sign `s_new`;
+    /// returns the bracket end on the new side.
+    fn root(&self, g: impl Fn(&State<N>) -> f64, s_new: i8) -> f64 {
+        let (mut a, mut b) = (self.t0, self.t0 + self.h);
+        let (mut fa, mut fb) = (g(&self.y0), g(&self.y1));
+        let mut side = 0i8;
+        for iter in 0..400 {
+            let tol = 4.0 * f64::EPSILON * a.abs().max(b.abs());
+            if b - a <= tol.max(f64::MIN_POSITIVE) {
+                break;
+            }
+            let mut m = b - fb * (b - a) / (fb - fa);
+            if iter % 3 == 2 || !(m > a && m < b) {
+                m = a + 0.5 * (b - a);
+            }
+            if !(m > a && m < b) {
+                break;
+            }
+            let gm = g(&self.eval(m));
+            if sign(gm) == s_new {
+                b = m;
+                fb = gm;
+                if side == -1 {
+                    fa *= 0.5;
+                }
+                side = -1;
+            } else {
+                a = m;
+                fa = gm;
+                if side == 1 {
+                    fb *= 0.5;
+                }
+                side = 1;
+            }
+        }
+        b
+    }
+}
