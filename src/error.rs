@@ -215,13 +215,24 @@ pub enum Error {
         /// The step.
         step: f64,
     },
-    /// A reference value that divides an error (Eq. 4.39, Eq. 4.60) is zero.
-    #[error("reference value `{name}` is zero at index {index}; the relative error is undefined")]
+    /// A reference value that a quantity is divided by is zero (a relative error against a
+    /// zero reference, a ratio of table entries, a relative band around a zero level).
+    #[error("`{name}` is zero at index {index}; it is used as a divisor")]
     ZeroReference {
-        /// Which series.
+        /// What the reference is.
         name: &'static str,
-        /// Index of the zero value.
+        /// Index of the (first) zero value.
         index: usize,
+    },
+    /// An index (of a state component, an observable, a histogram) is out of range.
+    #[error("index `{name}` = {index} is out of range (length {len})")]
+    IndexOutOfRange {
+        /// What is indexed.
+        name: &'static str,
+        /// The offending index.
+        index: usize,
+        /// The number of valid indices.
+        len: usize,
     },
 }
 
