@@ -1,6 +1,7 @@
 //! Phase portraits and Poincaré sections (stroboscopic and hyperplane crossings).
 
 use crate::error::{check, Error, Result};
+use crate::integrate::event::{illinois_root, sign};
 use crate::integrate::{
     inside, Direction, DormandPrince, DormandPrinceOptions, EventFn, StepOutcome, Trajectory,
 };
@@ -441,16 +442,6 @@ fn counts(direction: Direction, new_sign: i8) -> bool {
     }
 }
 
-fn sign(v: f64) -> i8 {
-    if v > 0.0 {
-        1
-    } else if v < 0.0 {
-        -1
-    } else {
-        0
-    }
-}
-
 /// Checks of a trajectory used for interpolation: times non-empty, finite and strictly
 /// increasing ([`Error::TooFew`], [`Error::NotFinite`], [`Error::NotIncreasing`],
 /// name `times`), as many states as times ([`Error::LengthMismatch`]), finite states
@@ -503,38 +494,9 @@ impl<const N: usize> Hermite<N> {
     /// Root of `g(H(t))` in `[t0, t0 + h]`, `g` at the right end having the sign `s_new`;
     /// returns the bracket end on the new side.
     fn root(&self, g: impl Fn(&State<N>) -> f64, s_new: i8) -> f64 {
-        let (mut a, mut b) = (self.t0, self.t0 + self.h);
-        let (mut fa, mut fb) = (g(&self.y0), g(&self.y1));
-        let mut side = 0i8;
-        for iter in 0..400 {
-            let tol = 4.0 * f64::EPSILON * a.abs().max(b.abs());
-            if b - a <= tol.max(f64::MIN_POSITIVE) {
-                break;
-            }
-            let mut m = b - fb * (b - a) / (fb - fa);
-            if iter % 3 == 2 || !(m > a && m < b) {
-                m = a + 0.5 * (b - a);
-            }
-            if !(m > a && m < b) {
-                break;
-            }
-            let gm = g(&self.eval(m));
-            if sign(gm) == s_new {
-                b = m;
-                fb = gm;
-                if side == -1 {
-                    fa *= 0.5;
-                }
-                side = -1;
-            } else {
-                a = m;
-                fa = gm;
-                if side == 1 {
-                    fb *= 0.5;
-                }
-                side = 1;
-            }
-        }
-        b
+        let (a, b) = (self.t0, self.t0 + self.h);
+        illinois_root((a, g(&self.y0)), (b, g(&self.y1)), s_new, |m| {
+            g(&self.eval(m))
+        })
     }
 }

@@ -2,7 +2,7 @@ use crate::error::check::{interval, non_negative, positive};
 use crate::error::{Error, Result};
 use crate::system::{State, System};
 
-use super::event::Direction;
+use super::event::{illinois_root, sign, Direction};
 use super::rk4::{check_grid, check_state};
 use super::{all_finite, inside, Event, Switches, Trajectory};
 
@@ -264,17 +264,6 @@ impl<S, const N: usize> core::fmt::Debug for DormandPrince<'_, S, N> {
             .field("events", &self.events)
             .field("finished", &self.finished)
             .finish()
-    }
-}
-
-#[inline]
-fn sign(v: f64) -> i8 {
-    if v > 0.0 {
-        1
-    } else if v < 0.0 {
-        -1
-    } else {
-        0
     }
 }
 
@@ -716,38 +705,9 @@ impl<'a, S: System<N>, const N: usize> DormandPrince<'a, S, N> {
     /// (or is zero), `g(b)` has it strictly. Returns the bracket end on the new side.
     fn locate(&self, i: usize, a: f64, g_a: f64, b: f64, g_b: f64, s_new: i8) -> f64 {
         let event = &self.events[i];
-        let (mut a, mut fa, mut b, mut fb) = (a, g_a, b, g_b);
-        let mut side = 0i8;
-        for iter in 0..400 {
-            let tol = 4.0 * f64::EPSILON * a.abs().max(b.abs());
-            if b - a <= tol.max(f64::MIN_POSITIVE) {
-                break;
-            }
-            let mut m = b - fb * (b - a) / (fb - fa);
-            if iter % 3 == 2 || !(m > a && m < b) {
-                m = a + 0.5 * (b - a);
-            }
-            if !(m > a && m < b) {
-                break;
-            }
-            let gm = event.value(m, &self.dense_unchecked(m));
-            if sign(gm) == s_new {
-                b = m;
-                fb = gm;
-                if side == -1 {
-                    fa *= 0.5;
-                }
-                side = -1;
-            } else {
-                a = m;
-                fa = gm;
-                if side == 1 {
-                    fb *= 0.5;
-                }
-                side = 1;
-            }
-        }
-        b
+        illinois_root((a, g_a), (b, g_b), s_new, |m| {
+            event.value(m, &self.dense_unchecked(m))
+        })
     }
 
     /// Run to the end, recording the start and every step end (and event point).

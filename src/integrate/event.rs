@@ -94,3 +94,58 @@ impl<F: Fn(f64, &State<N>) -> f64, const N: usize> Event<N> for EventFn<F> {
         self.terminal
     }
 }
+
+/// The sign of an event value: 1, −1, or 0 for zero (and NaN).
+#[inline]
+pub(crate) fn sign(v: f64) -> i8 {
+    if v > 0.0 {
+        1
+    } else if v < 0.0 {
+        -1
+    } else {
+        0
+    }
+}
+
+/// Locate a sign change of `g` in `(a, b]` by the Illinois method with a forced bisection
+/// every third iteration, to a bracket of `4 ε max(|a|, |b|)`: `g(a) = fa` does not have
+/// the sign `s_new` (or is zero), `g(b) = fb` has it strictly. Returns the bracket end on
+/// the new side, where `g` already has its new sign.
+pub(crate) fn illinois_root(
+    (mut a, mut fa): (f64, f64),
+    (mut b, mut fb): (f64, f64),
+    s_new: i8,
+    mut g: impl FnMut(f64) -> f64,
+) -> f64 {
+    let mut side = 0i8;
+    for iter in 0..400 {
+        let tol = 4.0 * f64::EPSILON * a.abs().max(b.abs());
+        if b - a <= tol.max(f64::MIN_POSITIVE) {
+            break;
+        }
+        let mut m = b - fb * (b - a) / (fb - fa);
+        if iter % 3 == 2 || !(m > a && m < b) {
+            m = a + 0.5 * (b - a);
+        }
+        if !(m > a && m < b) {
+            break;
+        }
+        let gm = g(m);
+        if sign(gm) == s_new {
+            b = m;
+            fb = gm;
+            if side == -1 {
+                fa *= 0.5;
+            }
+            side = -1;
+        } else {
+            a = m;
+            fa = gm;
+            if side == 1 {
+                fb *= 0.5;
+            }
+            side = 1;
+        }
+    }
+    b
+}

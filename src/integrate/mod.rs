@@ -20,7 +20,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 mod dopri;
-mod event;
+pub(crate) mod event;
 mod rk4;
 pub mod sde;
 mod trajectory;
