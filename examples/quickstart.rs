@@ -1,138 +1,688 @@
-//! Free vibration of the Table 2.1 gear pair (the spirit of Fig. 2.4 of the thesis).
+//! The Chapter 2 white-noise study (Section 2.4 of the thesis): the friction model of
+//! Eq. 2.15 with Table 2.1's pair under the load `Φ0 + Φ1 cos ωt + ξ(t)` (Eq. 2.19,
+//! Table 2.2, `ξ` Gaussian white noise of intensity `r = s² h`), for the friction
+//! coefficients μ = 0 and μ = 0.04, each a Monte Carlo ensemble started at rest.
 //!
-//! The two-degree-of-freedom friction model (Eqs. 2.1–2.2) with no external torque,
-//! started with the teeth pressed together 20 µm beyond the backlash gap while the pinion
-//! turns at its nominal speed. Prints a summary and writes `free_vibration.csv`
-//! (t, θ1, θ2, δ, δ̇) to the output folder.
+//! It reproduces the numbers of Section 2.4.2 and the figures they come from:
 //!
-//!     cargo run --release --example quickstart [-- --out DIR]
+//! - a Markdown table of the mean and standard deviation of the relative displacement δ
+//!   and velocity δ̇ at t = 0.1 s (transient) and 0.7 s (steady state), for both μ,
+//!   beside the thesis's values, with the Monte Carlo standard error of each of ours;
+//! - the PDFs (histograms normalised to densities) of δ and δ̇ at 0.1 s and 0.7 s, both μ
+//!   on the same axes: Figs. 2.9–2.12;
+//! - the mean ± standard deviation of δ over time (the ensemble view of Fig. 2.8).
+//!
+//! The thesis leaves some parameters out; ours are chosen in `docs/assumptions.md`
+//! (`src/presets.rs`), so our numbers are not expected to match its numbers.
+//!
+//! The scheme is SRA1 with a fixed step that lands on every stiffness and friction switch.
+//! Its deterministic part, `1 + z + z²/2` on a linear mode, amplifies an undamped
+//! oscillation by about `(ω h)⁴ / 8` per step, i.e. at the growth rate `ω⁴ h³ / 8`. Here
+//! the only damping is the weak contact damping (decay rate about 10 s⁻¹) and the stiffest
+//! mesh has ω ≈ 5.6×10⁴ rad/s, so the step must be small: at h = 2 µs the artificial growth
+//! cancels the damping and the spread of the response comes out 20–30 % too large, at 4 µs
+//! and above paths blow up. The default h = 0.5 µs keeps the artificial rate near 1.5 % of
+//! the damping; halving it changes no statistic beyond its Monte Carlo error. The
+//! program prints this rate for the step it runs with.
+//!
+//! The histogram ranges are fixed before the main runs from a short pilot ensemble (the
+//! first paths of the same seed).
+//! CSV files and SVG figures go to the output folder (default
+//! `target/geardyn-output/quickstart/`); every plotted series is also in a CSV. A
+//! progress bar runs on standard error (plain progress lines when it is not a terminal).
+//!
+//!     cargo run --release --example quickstart [-- --paths N] [--seed S] [--dt DT] [--out DIR]
 
+use std::fmt::Write as _;
 use std::fs;
-use std::io::Write;
-use std::path::PathBuf;
+use std::io::{IsTerminal, Write as _};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::Instant;
 
-use geardyn::excitation::Constant;
-use geardyn::integrate::{
-    Direction, DormandPrince, DormandPrinceOptions, EventFn, StepOutcome, Tolerances,
-};
-use geardyn::mesh::{Backlash, ContactDamping};
+use geardyn::ensemble::{Ensemble, EnsembleConfig, EnsembleStats, NonFinitePolicy, SavePaths};
+use geardyn::integrate::sde::Sra1;
 use geardyn::presets;
-use geardyn::system::{State, System, TwoDofFrictionPair};
+use geardyn::system::State;
+use indicatif::{ProgressBar, ProgressStyle};
+use plotters::prelude::*;
 
-const T_END: f64 = 0.02;
-const SAMPLES: usize = 2001;
-const MU: f64 = 0.04;
+/// The two friction coefficients of Section 2.4.2.
+const MUS: [f64; 2] = [0.0, 0.04];
+/// Output grid spacing (s) and horizon (s).
+const GRID_SPACING: f64 = 5.0e-3;
+const T_END: f64 = 0.7;
+/// The two times of Figs. 2.9–2.12 (s).
+const TIMES: [f64; 2] = [0.1, 0.7];
+/// Paths of the pilot run that fixes the histogram ranges.
+const PILOT_PATHS: u64 = 64;
+/// Histogram bins.
+const BINS: usize = 50;
+/// Half-width of the histogram ranges, in pilot standard deviations about the pilot mean.
+const RANGE_SIGMAS: f64 = 5.0;
+/// Paths per lockstep batch: small enough for a progress bar that moves.
+const BATCH: usize = 64;
+/// Default step (s); see the module docs for why it is this small.
+const DEFAULT_DT: f64 = 5.0e-7;
+/// Metres to millimetres.
+const MM: f64 = 1.0e3;
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let out_dir = output_dir();
-    fs::create_dir_all(&out_dir)?;
+/// Observables of the Chapter 2 pair.
+const DELTA: usize = 0;
+const DELTA_DOT: usize = 1;
 
-    let geometry = presets::chapter2_geometry()?;
-    let b = geometry.inputs().backlash;
-    let pair = TwoDofFrictionPair::new(
-        geometry,
-        presets::chapter2_stiffness()?,
-        ContactDamping::new(presets::CH2_CONTACT_DAMPING)?,
-        presets::chapter2_friction(MU)?,
-        Backlash::new(b)?,
-        Constant::new(0.0)?,
-        Constant::new(0.0)?,
-    );
-    let (rb1, rb2) = (geometry.base_radius_pinion(), geometry.base_radius_gear());
-    let delta0 = b + 2.0e-5;
-    let omega1 = presets::PINION_SPEED;
-    let x0 = State::<4>::new(0.0, omega1, -delta0 / rb2, omega1 * rb1 / rb2);
+/// Section 2.4.2's values: (observable, time index, [mean μ=0, mean μ=0.04],
+/// [std μ=0, std μ=0.04]), in mm and mm/s.
+const THESIS: [(usize, usize, [f64; 2], [f64; 2]); 4] = [
+    (DELTA, 0, [-0.0296, -0.0293], [0.0322, 0.0414]),
+    (DELTA, 1, [0.0450, 0.0412], [0.0265, 0.0194]),
+    (DELTA_DOT, 0, [-0.196, -0.283], [0.322, 0.814]),
+    (DELTA_DOT, 1, [0.231, 0.376], [0.185, 0.294]),
+];
 
-    // Adaptive integration with the contact boundaries δ = ±b located as events.
-    let options = DormandPrinceOptions {
-        tolerances: Tolerances::new(1e-9, 1e-14)?,
-        initial_step: None,
-        max_step: 2.0e-5,
-        max_steps: 10_000_000,
-    };
-    let contact = |level: f64| EventFn {
-        f: move |_t: f64, x: &State<4>| rb1 * x[0] - rb2 * x[2] - level,
-        direction: Direction::Either,
-        terminal: false,
-    };
-    let grid: Vec<f64> = (0..SAMPLES)
-        .map(|i| T_END * i as f64 / (SAMPLES - 1) as f64)
-        .collect();
-    let mut stepper = DormandPrince::new(&pair, 0.0, x0, T_END, options)?
-        .with_event(contact(b))
-        .with_event(contact(-b));
-    let mut samples = Vec::with_capacity(SAMPLES);
-    let (mut next, mut steps, mut crossings) = (0, 0usize, 0usize);
-    loop {
-        let t_before = stepper.t();
-        let outcome = stepper.step()?;
-        steps += 1;
-        while next < grid.len() && grid[next] <= stepper.t() && grid[next] >= t_before {
-            samples.push((grid[next], stepper.dense(grid[next])?));
-            next += 1;
-        }
-        match outcome {
-            StepOutcome::Event { .. } => crossings += 1,
-            StepOutcome::Finished => break,
-            _ => {}
-        }
-    }
+type Error = Box<dyn std::error::Error>;
 
-    let path = out_dir.join("free_vibration.csv");
-    let mut csv = fs::File::create(&path)?;
-    writeln!(csv, "t_s,theta1_rad,theta2_rad,delta_m,delta_dot_m_per_s")?;
-    let (mut dmin, mut dmax) = (f64::INFINITY, f64::NEG_INFINITY);
-    let mut obs = [0.0; 3];
-    for (t, x) in &samples {
-        pair.observe(*t, x, &mut obs);
-        dmin = dmin.min(obs[0]);
-        dmax = dmax.max(obs[0]);
-        writeln!(
-            csv,
-            "{t:.9e},{:.12e},{:.12e},{:.9e},{:.9e}",
-            x[0], x[2], obs[0], obs[1]
-        )?;
-    }
-    let last = samples.last().map(|s| s.1).unwrap_or(x0);
-    pair.observe(T_END, &last, &mut obs);
-
-    println!("geardyn quickstart: free vibration of the Table 2.1 pair (Eqs. 2.1-2.2)");
-    println!("  friction coefficient      mu = {MU}");
-    println!("  backlash half-gap          b = {:.1} um", b * 1e6);
-    println!(
-        "  initial mesh deflection    delta(0) = {:.1} um",
-        delta0 * 1e6
-    );
-    println!("  pinion speed               {:.1} rad/s", omega1);
-    println!(
-        "  horizon                    {:.3} s, {steps} adaptive steps",
-        T_END
-    );
-    println!("  contact-boundary crossings {crossings} (delta = +/-b, located as events)");
-    println!(
-        "  delta range                [{:.2}, {:.2}] um",
-        dmin * 1e6,
-        dmax * 1e6
-    );
-    println!(
-        "  at t = {:.3} s              theta1 = {:.4} rad, theta2 = {:.4} rad, delta = {:.2} um",
-        T_END,
-        last[0],
-        last[2],
-        obs[0] * 1e6
-    );
-    println!("  wrote {}", path.display());
-    Ok(())
+struct Args {
+    paths: u64,
+    seed: u64,
+    dt: f64,
+    out: PathBuf,
 }
 
-fn output_dir() -> PathBuf {
-    let mut args = std::env::args().skip(1);
-    while let Some(a) = args.next() {
-        if a == "--out" {
-            if let Some(dir) = args.next() {
-                return PathBuf::from(dir);
+const USAGE: &str = "usage: quickstart [--paths N] [--seed S] [--dt DT] [--out DIR]";
+
+fn parse() -> Result<Args, String> {
+    let mut a = Args {
+        paths: 1000,
+        seed: 20_240_204,
+        dt: DEFAULT_DT,
+        out: PathBuf::from("target/geardyn-output/quickstart"),
+    };
+    let mut it = std::env::args().skip(1);
+    while let Some(flag) = it.next() {
+        let mut value = || it.next().ok_or(format!("{flag} needs a value"));
+        match flag.as_str() {
+            "--paths" => a.paths = value()?.parse().map_err(|e| format!("--paths: {e}"))?,
+            "--seed" => a.seed = value()?.parse().map_err(|e| format!("--seed: {e}"))?,
+            "--dt" => a.dt = value()?.parse().map_err(|e| format!("--dt: {e}"))?,
+            "--out" => a.out = PathBuf::from(value()?),
+            "-h" | "--help" => {
+                println!("{USAGE}");
+                std::process::exit(0);
+            }
+            other => return Err(format!("unknown flag {other}\n{USAGE}")),
+        }
+    }
+    if a.paths < 2 {
+        return Err("--paths must be at least 2".into());
+    }
+    Ok(a)
+}
+
+fn main() {
+    let args = match parse() {
+        Ok(a) => a,
+        Err(e) => {
+            eprintln!("quickstart: {e}");
+            std::process::exit(2);
+        }
+    };
+    if let Err(e) = run(&args) {
+        eprintln!("quickstart: {e}");
+        std::process::exit(1);
+    }
+}
+
+/// Progress of one ensemble on standard error: an indicatif bar on a terminal, otherwise
+/// a plain line at every quarter.
+struct Progress {
+    label: String,
+    bar: Option<ProgressBar>,
+    done: AtomicU64,
+    quarter: AtomicU64,
+    start: Instant,
+}
+
+impl Progress {
+    fn new(label: &str, total: u64) -> Self {
+        let bar = std::io::stderr().is_terminal().then(|| {
+            let style = ProgressStyle::with_template(
+                "{prefix:>14} [{wide_bar}] {pos}/{len} paths {elapsed_precise} eta {eta}",
+            )
+            .expect("valid template")
+            .progress_chars("=> ");
+            ProgressBar::new(total)
+                .with_style(style)
+                .with_prefix(label.to_string())
+        });
+        Self {
+            label: label.to_string(),
+            bar,
+            done: AtomicU64::new(0),
+            quarter: AtomicU64::new(0),
+            start: Instant::now(),
+        }
+    }
+
+    /// The ensemble's callback (called from worker threads, possibly out of order).
+    fn update(&self, done: u64, total: u64) {
+        let done = self.done.fetch_max(done, Ordering::Relaxed).max(done);
+        match &self.bar {
+            Some(bar) => bar.set_position(done),
+            None => {
+                let q = 4 * done / total.max(1);
+                if self.quarter.fetch_max(q, Ordering::Relaxed) < q {
+                    eprintln!(
+                        "{}: {done}/{total} paths, {:.1} s",
+                        self.label,
+                        self.start.elapsed().as_secs_f64()
+                    );
+                }
             }
         }
     }
-    PathBuf::from("target/geardyn-output/quickstart")
+
+    fn finish(&self) -> f64 {
+        if let Some(bar) = &self.bar {
+            bar.finish_and_clear();
+        }
+        self.start.elapsed().as_secs_f64()
+    }
+}
+
+/// Histogram ranges, one per (observable, time) of [`THESIS`].
+struct Ranges([(f64, f64); 4]);
+
+/// One μ's main run.
+struct Run {
+    mu: f64,
+    stats: EnsembleStats,
+    /// States at the two times of [`TIMES`], one per path.
+    at: [Vec<State<2>>; 2],
+    wall: f64,
+}
+
+fn run(args: &Args) -> Result<(), Error> {
+    let t_all = Instant::now();
+    let n_grid = (T_END / GRID_SPACING).round() as usize;
+    let grid: Vec<f64> = (0..=n_grid).map(|i| i as f64 * GRID_SPACING).collect();
+    let t_index = TIMES.map(|t| {
+        grid.iter()
+            .position(|&g| (g - t).abs() < 1e-9)
+            .expect("the grid holds the figure times")
+    });
+    let noise = presets::chapter2_noise()?;
+    fs::create_dir_all(&args.out)?;
+
+    println!("geardyn quickstart: Chapter 2, Section 2.4 (Gaussian white-noise load)");
+    println!("  model        Eq. 2.15, Table 2.1 pair, load Phi0 + Phi1 cos(w t) + xi(t) (Eq. 2.19, Table 2.2)");
+    println!(
+        "  load         Phi0 = {:.1e} m/s^2, Phi1 = {:.1e} m/s^2, w = {} rad/s",
+        presets::CH2_PHI0,
+        presets::CH2_PHI1,
+        presets::CH2_OMEGA
+    );
+    println!(
+        "  noise        white, intensity r = s^2 h = {:.3e} m^2/s^3 (s = {:.1e} m/s^2, h = {:.0e} s)",
+        noise.intensity(),
+        presets::CH2_NOISE_STD,
+        presets::NOISE_HOLD_TIME
+    );
+    println!("  friction     mu = 0 and mu = 0.04; start at rest, delta = delta_dot = 0");
+    println!(
+        "  scheme       SRA1 (Roessler), step dt = {:.2e} s, landing on every stiffness and friction switch",
+        args.dt
+    );
+    let omega = stiffest_mode()?;
+    println!(
+        "  step check   SRA1 growth rate w^4 h^3 / 8 = {:.2} 1/s at the stiffest mesh (w = {:.2e} rad/s),",
+        omega.powi(4) * args.dt.powi(3) / 8.0,
+        omega
+    );
+    println!(
+        "               against a contact-damping decay rate of about {:.0} 1/s: keep it well below",
+        presets::CH2_CONTACT_DAMPING * presets::CH2_PHI0 / (2.0 * mean_stiffness())
+    );
+    println!(
+        "  ensemble     {} paths per mu (+ {}-path pilot for the histogram ranges), seed {}",
+        args.paths,
+        PILOT_PATHS.min(args.paths),
+        args.seed
+    );
+    println!(
+        "  output grid  every {:.0} ms from 0 to {T_END} s",
+        GRID_SPACING * 1e3
+    );
+    println!();
+
+    // Pilot: fixes the histogram ranges before the main runs.
+    let pilot_paths = PILOT_PATHS.min(args.paths);
+    let mut pilot = Vec::new();
+    for mu in MUS {
+        let system = presets::chapter2(mu)?.with_noise(noise);
+        let config = EnsembleConfig::new(pilot_paths, 0.0, &TIMES, args.dt)?
+            .seed(args.seed)
+            .batch_size((pilot_paths as usize).div_ceil(2))?
+            .non_finite(NonFinitePolicy::Exclude);
+        let progress = Progress::new(&format!("pilot mu={mu}"), pilot_paths);
+        let cb = |d, t| progress.update(d, t);
+        let result = Ensemble::new(&system, Sra1, config)
+            .initial_state(State::<2>::zeros())
+            .progress(&cb)
+            .run()?;
+        progress.finish();
+        let stats = result.into_stats();
+        if stats.paths() < 2 {
+            return Err(too_coarse(mu, stats.excluded(), pilot_paths, args.dt).into());
+        }
+        pilot.push(stats);
+    }
+    let ranges = Ranges(THESIS.map(|(k, ti, _, _)| {
+        let (mut low, mut high) = (f64::INFINITY, f64::NEG_INFINITY);
+        for s in &pilot {
+            let m = s.moments(k, ti);
+            low = low.min(m.min()).min(m.mean() - RANGE_SIGMAS * m.std());
+            high = high.max(m.max()).max(m.mean() + RANGE_SIGMAS * m.std());
+        }
+        (low, high)
+    }));
+
+    // Main runs.
+    let mut runs = Vec::new();
+    for mu in MUS {
+        let system = presets::chapter2(mu)?.with_noise(noise);
+        let mut config = EnsembleConfig::new(args.paths, 0.0, &grid, args.dt)?
+            .seed(args.seed)
+            .batch_size(BATCH.min((args.paths as usize).div_ceil(2)))?
+            .save(SavePaths::All)
+            .non_finite(NonFinitePolicy::Exclude);
+        for (h, &(k, _, _, _)) in THESIS.iter().enumerate() {
+            let (low, high) = ranges.0[h];
+            config = config.histogram(k, low, high, BINS)?;
+        }
+        let progress = Progress::new(&format!("mu={mu}"), args.paths);
+        let cb = |d, t| progress.update(d, t);
+        let result = Ensemble::new(&system, Sra1, config)
+            .initial_state(State::<2>::zeros())
+            .progress(&cb)
+            .run()?;
+        let wall = progress.finish();
+        if result.stats().paths() < 2 {
+            return Err(too_coarse(mu, result.stats().excluded(), args.paths, args.dt).into());
+        }
+        let at = t_index.map(|ti| result.saved().iter().map(|p| p.states[ti]).collect());
+        runs.push(Run {
+            mu,
+            stats: result.into_stats(),
+            at,
+            wall,
+        });
+    }
+
+    for r in &runs {
+        println!(
+            "mu = {:<5} {} paths in {:.1} s ({} non-finite, excluded)",
+            r.mu,
+            r.stats.paths(),
+            r.wall,
+            r.stats.excluded()
+        );
+    }
+    for r in runs.iter().filter(|r| r.stats.excluded() > 0) {
+        println!(
+            "WARNING: mu = {}: {} of {} paths became non-finite and are left out of every \
+             statistic below, which is then biased: dt = {:.2e} s is too large, use a smaller --dt",
+            r.mu,
+            r.stats.excluded(),
+            args.paths,
+            args.dt
+        );
+    }
+    println!();
+
+    // The table.
+    let table = table(&runs, &t_index);
+    println!("{table}");
+    println!("Thesis: Section 2.4.2 text (mm and mm/s assumed); the parameters it omits are ours, see docs/assumptions.md.");
+    println!("s.e.: Monte Carlo standard error (of the std: delta method with the sample fourth moment).");
+    println!();
+
+    // Histograms: outside-range counts, CSV and SVG.
+    let figures = [
+        ("pdf_delta_0.1s", "Fig. 2.9", "δ", "mm", "1/mm"),
+        ("pdf_delta_0.7s", "Fig. 2.10", "δ", "mm", "1/mm"),
+        ("pdf_delta_dot_0.1s", "Fig. 2.11", "δ̇", "mm/s", "s/mm"),
+        ("pdf_delta_dot_0.7s", "Fig. 2.12", "δ̇", "mm/s", "s/mm"),
+    ];
+    let mut written = Vec::new();
+    for (h, &(_, ti, _, _)) in THESIS.iter().enumerate() {
+        let (name, fig, symbol, unit, density_unit) = figures[h];
+        for r in &runs {
+            let hist = r.stats.histogram(h, t_index[ti]);
+            if hist.underflow() + hist.overflow() > 0 {
+                println!(
+                    "note: {name}, mu = {}: {} below and {} above the histogram range",
+                    r.mu,
+                    hist.underflow(),
+                    hist.overflow()
+                );
+            }
+        }
+        let hists: Vec<_> = runs
+            .iter()
+            .map(|r| r.stats.histogram(h, t_index[ti]))
+            .collect();
+        let (low, _) = hists[0].range();
+        let width = hists[0].width();
+        let centers: Vec<f64> = hists[0].centers().iter().map(|c| c * MM).collect();
+        let dens: Vec<Vec<f64>> = hists
+            .iter()
+            .map(|hs| hs.density().iter().map(|d| d / MM).collect())
+            .collect();
+        let mut csv = String::new();
+        writeln!(
+            csv,
+            "bin_low,bin_high,bin_center,density_mu0,density_mu0.04,count_mu0,count_mu0.04"
+        )?;
+        for (i, c) in centers.iter().enumerate() {
+            let lo = (low + i as f64 * width) * MM;
+            let hi = (low + (i + 1) as f64 * width) * MM;
+            writeln!(
+                csv,
+                "{lo:.6e},{hi:.6e},{c:.6e},{:.6e},{:.6e},{},{}",
+                dens[0][i],
+                dens[1][i],
+                hists[0].counts()[i],
+                hists[1].counts()[i]
+            )?;
+        }
+        let csv_path = args.out.join(format!("{name}.csv"));
+        fs::write(&csv_path, csv)?;
+        let svg_path = args.out.join(format!("{name}.svg"));
+        let edges: Vec<f64> = (0..=BINS).map(|i| (low + i as f64 * width) * MM).collect();
+        let t = TIMES[ti];
+        pdf_figure(
+            &svg_path,
+            &format!("{fig}: PDF of {symbol} at t = {t} s"),
+            &format!("{symbol} ({unit})"),
+            &format!("PDF ({density_unit})"),
+            &edges,
+            &dens,
+        )?;
+        written.push(csv_path);
+        written.push(svg_path);
+    }
+
+    // Mean ± std of δ over time.
+    let mut csv = String::new();
+    writeln!(
+        csv,
+        "t_s,mean_mu0,std_mu0,mean_minus_std_mu0,mean_plus_std_mu0,mean_mu0.04,std_mu0.04,mean_minus_std_mu0.04,mean_plus_std_mu0.04"
+    )?;
+    let series: Vec<(Vec<f64>, Vec<f64>)> = runs
+        .iter()
+        .map(|r| {
+            let m = r.stats.mean_series(DELTA).iter().map(|v| v * MM).collect();
+            let s = r.stats.std_series(DELTA).iter().map(|v| v * MM).collect();
+            (m, s)
+        })
+        .collect();
+    for (i, t) in grid.iter().enumerate() {
+        write!(csv, "{t:.4}")?;
+        for (m, s) in &series {
+            write!(
+                csv,
+                ",{:.6e},{:.6e},{:.6e},{:.6e}",
+                m[i],
+                s[i],
+                m[i] - s[i],
+                m[i] + s[i]
+            )?;
+        }
+        writeln!(csv)?;
+    }
+    let csv_path = args.out.join("delta_mean_std.csv");
+    fs::write(&csv_path, csv)?;
+    let svg_path = args.out.join("delta_mean_std.svg");
+    mean_std_figure(&svg_path, &grid, &series)?;
+    written.push(csv_path);
+    written.push(svg_path);
+
+    let md_path = args.out.join("table.md");
+    fs::write(&md_path, &table)?;
+    written.push(md_path);
+
+    println!("wrote to {}:", args.out.display());
+    for p in &written {
+        println!("  {}", p.file_name().unwrap_or_default().to_string_lossy());
+    }
+    println!();
+    println!("total {:.1} s", t_all.elapsed().as_secs_f64());
+    std::io::stdout().flush()?;
+    Ok(())
+}
+
+/// Mean mesh stiffness (N/m) over a mesh cycle.
+fn mean_stiffness() -> f64 {
+    let f = presets::CONTACT_RATIO - 1.0;
+    f * presets::STIFFNESS_DOUBLE + (1.0 - f) * presets::STIFFNESS_SINGLE
+}
+
+/// Highest natural frequency of the mesh in contact (rad/s): `√(Q K)` at the largest
+/// friction factor (either μ) and the double-tooth stiffness.
+fn stiffest_mode() -> Result<f64, Error> {
+    let geometry = presets::chapter2_geometry()?;
+    let mut q_max = 0.0f64;
+    for mu in MUS {
+        let friction = presets::chapter2_friction(mu)?;
+        for i in 0..1000 {
+            let theta = geometry.mesh_angle() * i as f64 / 1000.0;
+            q_max = q_max.max(friction.q_factor(theta));
+        }
+    }
+    Ok((q_max * presets::STIFFNESS_DOUBLE).sqrt())
+}
+
+fn too_coarse(mu: f64, excluded: u64, paths: u64, dt: f64) -> String {
+    format!(
+        "mu = {mu}: {excluded} of {paths} paths became non-finite, too few left: \
+         dt = {dt:.2e} s is too large, use a smaller --dt"
+    )
+}
+
+/// Standard error of the sample standard deviation of `x` by the delta method,
+/// `√((m4 − m2²)/n) / (2 √m2)` with the central sample moments `m2`, `m4`.
+fn std_error(x: &[f64]) -> f64 {
+    let n = x.len() as f64;
+    let mean = x.iter().sum::<f64>() / n;
+    let m2 = x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n;
+    let m4 = x.iter().map(|v| (v - mean).powi(4)).sum::<f64>() / n;
+    if m2 > 0.0 {
+        ((m4 - m2 * m2).max(0.0) / n).sqrt() / (2.0 * m2.sqrt())
+    } else {
+        0.0
+    }
+}
+
+fn table(runs: &[Run], t_index: &[usize; 2]) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "| quantity | t (s) | mu | mean, thesis | mean, ours | s.e. | std, thesis | std, ours | s.e. |"
+    );
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
+    for &(k, ti, tm, ts) in &THESIS {
+        let (name, unit) = if k == DELTA {
+            ("delta", "mm")
+        } else {
+            ("delta_dot", "mm/s")
+        };
+        for (j, r) in runs.iter().enumerate() {
+            let m = r.stats.moments(k, t_index[ti]);
+            let (mean, std, se_mean) = (m.mean() * MM, m.std() * MM, m.standard_error() * MM);
+            let x: Vec<f64> = r.at[ti].iter().map(|x| x[k] * MM).collect();
+            let se_std = std_error(&x);
+            let _ = writeln!(
+                s,
+                "| {name} ({unit}) | {} | {} | {} | {} | {} | {} |",
+                TIMES[ti],
+                r.mu,
+                tm[j],
+                with_error(mean, se_mean),
+                ts[j],
+                with_error(std, se_std)
+            );
+        }
+    }
+    s
+}
+
+/// `"value | error"`, both to the decimals that show two significant digits of the error.
+fn with_error(value: f64, error: f64) -> String {
+    let decimals = if error > 0.0 && error.is_finite() {
+        (1 - error.log10().floor() as i32).clamp(0, 8) as usize
+    } else {
+        4
+    };
+    format!("{value:.decimals$} | {error:.decimals$}")
+}
+
+/// An axis label: plain with at most three decimals, or in exponent form when large or
+/// small.
+fn tick(v: &f64) -> String {
+    let a = v.abs();
+    if a == 0.0 {
+        "0".into()
+    } else if !(1e-2..1e4).contains(&a) {
+        format!("{v:.1e}")
+    } else {
+        let s = format!("{v:.3}");
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    }
+}
+
+const COLOURS: [RGBColor; 2] = [RGBColor(31, 119, 180), RGBColor(214, 39, 40)];
+
+/// Both μ's densities as step outlines on the same axes.
+fn pdf_figure(
+    path: &Path,
+    caption: &str,
+    xlabel: &str,
+    ylabel: &str,
+    edges: &[f64],
+    densities: &[Vec<f64>],
+) -> Result<(), Error> {
+    // Trim empty bins at both ends (of both densities).
+    let nonzero = |i: &usize| densities.iter().any(|d| d[*i] > 0.0);
+    let bins = edges.len() - 1;
+    let first = (0..bins).find(nonzero).unwrap_or(0);
+    let last = (0..bins).rev().find(nonzero).unwrap_or(bins - 1);
+    let (x0, x1) = (edges[first], edges[last + 1]);
+    let ymax = densities
+        .iter()
+        .flat_map(|d| d.iter().copied())
+        .fold(0.0f64, f64::max)
+        .max(f64::MIN_POSITIVE)
+        * 1.1;
+    let root = SVGBackend::new(path, (800, 500)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(caption, ("sans-serif", 22))
+        .margin(15)
+        .x_label_area_size(45)
+        .y_label_area_size(70)
+        .build_cartesian_2d(x0..x1, 0.0..ymax)?;
+    chart
+        .configure_mesh()
+        .x_desc(xlabel)
+        .y_desc(ylabel)
+        .x_label_formatter(&tick)
+        .y_label_formatter(&tick)
+        .draw()?;
+    for (j, d) in densities.iter().enumerate() {
+        let mut points = vec![(edges[first], 0.0)];
+        for i in first..=last {
+            points.push((edges[i], d[i]));
+            points.push((edges[i + 1], d[i]));
+        }
+        points.push((edges[last + 1], 0.0));
+        let colour = COLOURS[j];
+        chart
+            .draw_series(LineSeries::new(points, colour.stroke_width(2)))?
+            .label(format!("μ = {}", MUS[j]))
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour));
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()?;
+    root.present()?;
+    Ok(())
+}
+
+/// Mean (solid) and mean ± std (dashed) of δ over time, both μ.
+fn mean_std_figure(
+    path: &Path,
+    grid: &[f64],
+    series: &[(Vec<f64>, Vec<f64>)],
+) -> Result<(), Error> {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for (m, s) in series {
+        for (a, b) in m.iter().zip(s) {
+            lo = lo.min(a - b);
+            hi = hi.max(a + b);
+        }
+    }
+    let pad = 0.05 * (hi - lo).max(f64::MIN_POSITIVE);
+    let root = SVGBackend::new(path, (900, 500)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption("δ over time: mean ± standard deviation", ("sans-serif", 22))
+        .margin(15)
+        .x_label_area_size(45)
+        .y_label_area_size(70)
+        .build_cartesian_2d(grid[0]..grid[grid.len() - 1], (lo - pad)..(hi + pad))?;
+    chart
+        .configure_mesh()
+        .x_desc("t (s)")
+        .y_desc("δ (mm)")
+        .x_label_formatter(&tick)
+        .y_label_formatter(&tick)
+        .draw()?;
+    for (j, (m, s)) in series.iter().enumerate() {
+        let colour = COLOURS[j];
+        chart
+            .draw_series(LineSeries::new(
+                grid.iter().zip(m).map(|(&t, &v)| (t, v)),
+                colour.stroke_width(2),
+            ))?
+            .label(format!("μ = {}: mean", MUS[j]))
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour));
+        for sign in [-1.0, 1.0] {
+            let band = chart.draw_series(DashedLineSeries::new(
+                grid.iter()
+                    .zip(m.iter().zip(s))
+                    .map(|(&t, (&v, &d))| (t, v + sign * d)),
+                4,
+                4,
+                colour.stroke_width(1),
+            ))?;
+            if sign > 0.0 {
+                band.label(format!("μ = {}: mean ± std", MUS[j]))
+                    .legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(1))
+                    });
+            }
+        }
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::LowerRight)
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()?;
+    root.present()?;
+    Ok(())
 }
