@@ -151,7 +151,8 @@ fn friction_pair_drift_is_equation_2_15() {
             0.0
         };
         let load = 2.0e4 + 5.0e3 * (100.0 * t).cos();
-        let expected = load - big_q * presets::CH2_CONTACT_DAMPING * g * delta_dot - big_q * k * g;
+        let expected =
+            load - big_q * presets::CH2_CONTACT_DAMPING * g.abs() * delta_dot - big_q * k * g;
         let mut dx = State::<2>::zeros();
         sys.drift_into(t, &State::<2>::new(delta, delta_dot), &mut dx);
         assert_relative_eq!(dx[1], expected, max_relative = 1e-12);
@@ -159,7 +160,7 @@ fn friction_pair_drift_is_equation_2_15() {
         sys.observe(t, &State::<2>::new(delta, delta_dot), &mut obs);
         assert_relative_eq!(
             obs[2],
-            k * g + presets::CH2_CONTACT_DAMPING * g * delta_dot,
+            k * g + presets::CH2_CONTACT_DAMPING * g.abs() * delta_dot,
             max_relative = 1e-12
         );
     }
@@ -326,4 +327,68 @@ fn stochastic_presets_are_wired_as_documented() {
     assert_eq!(b[(0, 0)], 5.0); // √r1
     assert_eq!(b[(2, 1)], 50.0); // √r2
     assert_eq!(speed.noise_kind(), NoiseKind::Additive);
+}
+
+/// Contact damping must dissipate on both flanks. Unforced friction pair (μ = 0, constant
+/// stiffness, zero load) started on the back flank: `E = δ̇²/2 + q3 K G(δ)` never grows with
+/// the default dissipative form (`dE/dt = −q3 α |g| δ̇² ≤ 0`), while Eq. 2.15's literal
+/// `α g(δ) δ̇` feeds energy in (`dE/dt = −q3 α g δ̇² > 0` for `g < 0`).
+#[test]
+fn contact_damping_dissipates_on_both_flanks() {
+    use geardyn::excitation::Constant;
+    use geardyn::mesh::{ContactDamping, ContactForm};
+    use geardyn::system::FrictionPair;
+    let pair = presets::chapter2_geometry().unwrap();
+    let q3 = pair.friction_factors().q3;
+    let k = 1.6e8;
+    let b = pair.inputs().backlash;
+    let build = |form| {
+        FrictionPair::new(
+            SquareWave::new(k, k, pair.mesh_angle(), 0.5).unwrap(),
+            ContactDamping::new(presets::CH2_CONTACT_DAMPING)
+                .unwrap()
+                .with_form(form),
+            geardyn::mesh::Friction::new(0.0, pair.friction_factors(), pair.mesh_angle()).unwrap(),
+            Backlash::new(b).unwrap(),
+            presets::pinion().unwrap(),
+            Constant::new(0.0).unwrap(),
+        )
+    };
+    let energy =
+        |x: &State<2>| 0.5 * x[1] * x[1] + q3 * k * Backlash::new(b).unwrap().potential(x[0]);
+    let x0 = State::<2>::new(-b - 2.0e-5, 0.0);
+    let run = |form| {
+        let sys = build(form);
+        let [upper, lower] = Threshold::backlash(0, b);
+        let mut stepper = DormandPrince::new(&sys, 0.0, x0, 0.01, options(1e-11))
+            .unwrap()
+            .with_event(upper)
+            .with_event(lower);
+        let mut energies = vec![energy(&x0)];
+        let mut first_release = None;
+        loop {
+            let outcome = stepper.step().unwrap();
+            energies.push(energy(stepper.state()));
+            if first_release.is_none() && matches!(outcome, StepOutcome::Event { .. }) {
+                first_release = Some(energy(stepper.state()));
+            }
+            if outcome == StepOutcome::Finished {
+                break;
+            }
+        }
+        (energies, first_release.unwrap())
+    };
+    let (dissipative, released_dissipative) = run(ContactForm::Dissipative);
+    let (_, released_literal) = run(ContactForm::Literal);
+    let e0 = energy(&x0);
+    for w in dissipative.windows(2) {
+        assert!(w[1] <= w[0] + 1e-8 * e0, "{} > {}", w[1], w[0]);
+    }
+    assert!(*dissipative.last().unwrap() < e0);
+    // leaving the back flank for the first time
+    assert!(released_dissipative < e0);
+    assert!(
+        released_literal > e0,
+        "the literal form gains energy on the back flank"
+    );
 }

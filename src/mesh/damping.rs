@@ -39,27 +39,47 @@ impl ViscousDamping {
     }
 }
 
-/// Contact damping `α g(δ) δ̇` (Eq. 2.15): acts only while the teeth are in contact.
-/// Eq. 2.10 prints `α δ δ̇`; the model equation Eq. 2.15 uses `g(δ)`, which is what is
-/// implemented.
+/// How contact damping depends on the mesh deflection.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ContactForm {
+    /// `α |g(δ)| δ̇` (default): proportional to the penetration on either flank, so it
+    /// always dissipates.
+    #[default]
+    Dissipative,
+    /// `α g(δ) δ̇`, Eq. 2.15 taken literally: on the back flank (`δ < −b`, `g < 0`) the term
+    /// changes sign and feeds energy in.
+    Literal,
+}
+
+/// Contact damping `α |g(δ)| δ̇` (Eq. 2.15, corrected): acts only while the teeth are in
+/// contact, proportional to the penetration.
+///
+/// Eq. 2.10 prints `α δ δ̇`; the model equation Eq. 2.15 uses `α g(δ) δ̇`, which vanishes in
+/// the gap as a contact force must but changes sign on the back flank, where `g(δ) < 0`:
+/// there it would be negative damping. The default [`ContactForm::Dissipative`] uses
+/// `|g(δ)|`; [`ContactForm::Literal`] keeps the printed form (`docs/errata.md`).
 ///
 /// # Example
 ///
 /// ```
-/// use geardyn::mesh::{Backlash, ContactDamping};
+/// use geardyn::mesh::{Backlash, ContactDamping, ContactForm};
 ///
 /// let (b, d) = (Backlash::new(1.0e-3)?, ContactDamping::new(10.0)?);
 /// assert_eq!(d.force(b.g(0.5e-3), 3.0), 0.0); // inside the gap: no damping
 /// assert!((d.force(b.g(2.0e-3), 3.0) - 10.0 * 1.0e-3 * 3.0).abs() < 1e-15);
+/// // back flank: still opposes the motion
+/// assert!(d.force(b.g(-2.0e-3), 3.0) > 0.0);
+/// assert!(d.with_form(ContactForm::Literal).force(b.g(-2.0e-3), 3.0) < 0.0);
 /// # Ok::<(), geardyn::Error>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ContactDamping {
     alpha: f64,
+    form: ContactForm,
 }
 
 impl ContactDamping {
-    /// Coefficient `α >= 0`.
+    /// Coefficient `α >= 0`, dissipative form.
     ///
     /// # Errors
     ///
@@ -67,15 +87,28 @@ impl ContactDamping {
     pub fn new(alpha: f64) -> Result<Self> {
         Ok(Self {
             alpha: check::non_negative("alpha", alpha)?,
+            form: ContactForm::Dissipative,
         })
+    }
+    /// Choose the form (default [`ContactForm::Dissipative`]).
+    pub fn with_form(self, form: ContactForm) -> Self {
+        Self { form, ..self }
     }
     /// The coefficient.
     pub fn coefficient(&self) -> f64 {
         self.alpha
     }
-    /// Force `α g v` given the dead-zone value `g = g(δ)`.
+    /// The form.
+    pub fn form(&self) -> ContactForm {
+        self.form
+    }
+    /// Force `α |g| v` (or `α g v` in the literal form) given the dead-zone value `g = g(δ)`.
     #[inline]
     pub fn force(&self, g: f64, velocity: f64) -> f64 {
+        let g = match self.form {
+            ContactForm::Dissipative => g.abs(),
+            ContactForm::Literal => g,
+        };
         self.alpha * g * velocity
     }
 }

@@ -8,7 +8,7 @@ mod geometry;
 mod stiffness;
 
 pub use backlash::Backlash;
-pub use damping::{ContactDamping, ViscousDamping};
+pub use damping::{ContactDamping, ContactForm, ViscousDamping};
 pub use friction::{Friction, FrictionFactors, RollAngle};
 pub use geometry::{DiscPair, DiscPairInputs, LumpedPair, LumpedPairInputs};
 pub use stiffness::{FourierStiffness, Interpolation, SquareWave, TabulatedStiffness};
