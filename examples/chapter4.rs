@@ -45,25 +45,6 @@ fn main() -> geardyn::Result<()> {
     let t = Instant::now();
     let gauss = Gaussian::new(dt)?.solve(&sys, 0.0, [0.0, 0.0], [[0.0; 2]; 2], &grid)?;
     let t_gauss = t.elapsed().as_secs_f64();
-    if std::env::var("CH4_DEBUG").is_ok() {
-        let early = Gaussian::new(dt)?.solve(
-            &sys,
-            0.0,
-            [0.0, 0.0],
-            [[0.0; 2]; 2],
-            &[1e-4, 1e-3, 1e-2, 0.05, 0.1],
-        )?;
-        for p in early.points() {
-            println!(
-                "t={} mean {:?} std {:.3e} {:.3e} lin {:?}",
-                p.t(),
-                p.mean(),
-                p.std_x(),
-                p.std_v(),
-                p.linearisation()
-            );
-        }
-    }
 
     let t = Instant::now();
     let cfg = EnsembleConfig::new(paths, 0.0, &grid, dt)?.seed(4);
