@@ -2,7 +2,7 @@
 //!
 //!     cargo run --release --example reference -- [--problem ref1] [--paths N] [--t-end T]
 //!         [--dt DT] [--scheme em|sym_em|heun|milstein|sra1|sra3] [--threads K] [--seed S]
-//!         [--outputs K]
+//!         [--outputs K] [--batch B]
 //!
 //! `--outputs K` (default 1) keeps statistics at `K` evenly spaced times ending at `t_end`
 //! (the statistics printed are those at `t_end`); `peak_rss_mb` is the process's peak
@@ -32,6 +32,7 @@ struct Args {
     threads: usize,
     seed: u64,
     outputs: usize,
+    batch: Option<usize>,
 }
 
 fn parse() -> Result<Args, String> {
@@ -44,6 +45,7 @@ fn parse() -> Result<Args, String> {
         threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
         seed: 1,
         outputs: 1,
+        batch: None,
     };
     let mut it = std::env::args().skip(1);
     while let Some(flag) = it.next() {
@@ -57,6 +59,7 @@ fn parse() -> Result<Args, String> {
             "--threads" => a.threads = value()?.parse().map_err(|e| format!("--threads: {e}"))?,
             "--seed" => a.seed = value()?.parse().map_err(|e| format!("--seed: {e}"))?,
             "--outputs" => a.outputs = value()?.parse().map_err(|e| format!("--outputs: {e}"))?,
+            "--batch" => a.batch = Some(value()?.parse().map_err(|e| format!("--batch: {e}"))?),
             other => return Err(format!("unknown flag {other}")),
         }
     }
@@ -80,9 +83,12 @@ fn run<Sch: SdeScheme + Send + Sync>(a: &Args, scheme: Sch) -> geardyn::Result<R
     let sys = presets::ref1()?;
     let k = a.outputs.max(1);
     let grid: Vec<f64> = (1..=k).map(|i| a.t_end * i as f64 / k as f64).collect();
-    let config = EnsembleConfig::new(a.paths, 0.0, &grid, a.dt)?
+    let mut config = EnsembleConfig::new(a.paths, 0.0, &grid, a.dt)?
         .seed(a.seed)
         .threads(a.threads)?;
+    if let Some(b) = a.batch {
+        config = config.batch_size(b)?;
+    }
     let ensemble = Ensemble::new(&sys, scheme, config).initial_state(State::<2>::zeros());
     let start = Instant::now();
     let result = ensemble.run()?;
