@@ -607,12 +607,16 @@ where
                     }
                     used = 0;
                 }
-                for (p, inc) in incs.iter_mut().enumerate() {
-                    let at = p * per_path + used * per_step;
-                    *inc = Increment::from_standard(h, Sch::NEEDS_I10, &normals[at..at + per_step]);
-                }
+                self.scheme.step_batch_normals(
+                    sys,
+                    t,
+                    h,
+                    &mut xs,
+                    &normals,
+                    (per_path, used * per_step),
+                    &mut incs,
+                );
                 used += 1;
-                self.scheme.step_batch(sys, t, h, &mut xs, &incs);
                 // One branch per batch step; the reduction has no floating-point chain.
                 let bad = xs
                     .iter()

@@ -85,6 +85,34 @@ pub trait SdeScheme: Copy + core::fmt::Debug {
     ) where
         S: StochasticSystem<N, M>;
 
+    /// Advance every state of `xs` from `t` to `t + h`, path `i` driven by the standard
+    /// normals `normals[i * stride + offset..]` (the [`Increment::normals_per_step`] values
+    /// that [`Increment::sample`] would draw, in its order). Bit-identical to building the
+    /// increments with [`Increment::from_standard`] and calling [`SdeScheme::step_batch`],
+    /// which is what the default does (in `scratch`, one increment per path); a scheme may
+    /// fuse the two. The ensemble engine calls this with normals drawn in blocks.
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    fn step_batch_normals<S, const N: usize, const M: usize>(
+        &self,
+        system: &S,
+        t: f64,
+        h: f64,
+        xs: &mut [State<N>],
+        normals: &[f64],
+        (stride, offset): (usize, usize),
+        scratch: &mut [Increment<M>],
+    ) where
+        S: StochasticSystem<N, M>,
+    {
+        let per = Increment::<M>::normals_per_step(Self::NEEDS_I10);
+        for (p, inc) in scratch.iter_mut().enumerate().take(xs.len()) {
+            let at = p * stride + offset;
+            *inc = Increment::from_standard(h, Self::NEEDS_I10, &normals[at..at + per]);
+        }
+        self.step_batch(system, t, h, xs, &scratch[..xs.len()]);
+    }
+
     /// Advance one state from `t` to `t + h` in place (the slice-of-one batch).
     #[inline]
     fn step<S, const N: usize, const M: usize>(
@@ -167,6 +195,43 @@ impl SdeScheme for EulerMaruyama {
                 }
                 *x += a * h + b * inc.dw;
             }
+        }
+    }
+
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    fn step_batch_normals<S, const N: usize, const M: usize>(
+        &self,
+        system: &S,
+        t: f64,
+        h: f64,
+        xs: &mut [State<N>],
+        normals: &[f64],
+        (stride, offset): (usize, usize),
+        scratch: &mut [Increment<M>],
+    ) where
+        S: StochasticSystem<N, M>,
+    {
+        if !state_independent(system.noise_kind()) {
+            // multiplicative noise: the generic path (increments, then step_batch)
+            let per = Increment::<M>::normals_per_step(false);
+            for (p, inc) in scratch.iter_mut().enumerate().take(xs.len()) {
+                let at = p * stride + offset;
+                *inc = Increment::from_standard(h, false, &normals[at..at + per]);
+            }
+            self.step_batch(system, t, h, xs, &scratch[..xs.len()]);
+            return;
+        }
+        // additive noise: ΔW = √h ξ formed in place, exactly as Increment::from_standard
+        let sh = h.sqrt();
+        let c = system.coeffs(t);
+        let b = additive_diffusion(system, t, &c);
+        let mut a = State::<N>::zeros();
+        for (p, x) in xs.iter_mut().enumerate() {
+            let z = &normals[p * stride + offset..p * stride + offset + M];
+            let dw = nalgebra::SVector::<f64, M>::from_fn(|k, _| sh * z[k]);
+            system.drift(t, &c, x, &mut a);
+            *x += a * h + b * dw;
         }
     }
 }
