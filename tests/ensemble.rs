@@ -175,18 +175,24 @@ const GOLDEN_STD: u64 = 0x3ef9e1b95df9abe8;
 
 #[test]
 fn an_ensemble_path_is_the_single_path_run_with_its_stream() {
+    single_path_agreement(Sra1);
+    single_path_agreement(EulerMaruyama);
+    single_path_agreement(geardyn::integrate::sde::StochasticHeun);
+}
+
+fn single_path_agreement<Sch: geardyn::integrate::sde::SdeScheme + Send + Sync>(scheme: Sch) {
     let sys = presets::ref1().unwrap();
     let grid = [1.0e-3, 2.5e-3, 4.0e-3];
     let config = EnsembleConfig::new(20, 0.0, &grid, 1.0e-5)
         .unwrap()
         .seed(9)
         .save(SavePaths::Indices(vec![3, 17]));
-    let result = Ensemble::new(&sys, Sra1, config).run().unwrap();
+    let result = Ensemble::new(&sys, scheme, config).run().unwrap();
     assert_eq!(result.saved().len(), 2);
     for saved in result.saved() {
         let mut rng = path_rng(9, saved.index);
         let full_grid = [0.0, grid[0], grid[1], grid[2]];
-        let single = SdeSolver::new(Sra1, 1.0e-5)
+        let single = SdeSolver::new(scheme, 1.0e-5)
             .unwrap()
             .solve_to_grid(&sys, State::<2>::zeros(), &full_grid, &mut rng)
             .unwrap();
