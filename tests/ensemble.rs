@@ -170,8 +170,8 @@ fn golden_values() {
 
 const GOLDEN_U64: u64 = 0x67094cea8ca40db1;
 const GOLDEN_NORMAL: u64 = 0xbfd0169bd6098532;
-const GOLDEN_MEAN: u64 = 0x3f20bbaa93b00472;
-const GOLDEN_STD: u64 = 0x3ef9e1b95df9abe8;
+const GOLDEN_MEAN: u64 = 0x3f2073fa18d81b06;
+const GOLDEN_STD: u64 = 0x3ef9fe90ed7f8245;
 
 #[test]
 fn an_ensemble_path_is_the_single_path_run_with_its_stream() {

@@ -89,7 +89,8 @@ impl RandomParameter {
         check::finite("mean", mean)?;
         check::positive("std", std)?;
         bounds(low, high)?;
-        let mass = normal_cdf((high - mean) / std) - normal_cdf((low - mean) / std);
+        let mass =
+            normal_cdf(standardize(high, mean, std)) - normal_cdf(standardize(low, mean, std));
         if !(mass >= 1e-6) {
             return Err(Error::OutOfRange {
                 name: "truncation mass",
@@ -130,9 +131,12 @@ impl RandomParameter {
                 low,
                 high,
             } => {
-                let (a, b) = ((low - mean) / std, (high - mean) / std);
+                let (a, b) = (standardize(low, mean, std), standardize(high, mean, std));
                 let z = normal_cdf(b) - normal_cdf(a);
-                mean + std * (normal_pdf(a) - normal_pdf(b)) / z
+                let r = (normal_pdf(a) - normal_pdf(b)) / z;
+                // halves first: `mean + std · r` lies in [low, high] but its terms may
+                // overflow separately
+                (2.0 * (0.5 * mean + (0.5 * std) * r)).clamp(low, high)
             }
             ParameterLaw::LogNormal { mean, .. } => mean,
         }
@@ -166,7 +170,8 @@ impl RandomParameter {
                 high,
             } => loop {
                 let z: f64 = StandardNormal.sample(rng);
-                let x = mean + std * z;
+                // halves first: `mean + std z` may overflow although it lies in range
+                let x = 2.0 * (0.5 * mean + (0.5 * std) * z);
                 if (low..=high).contains(&x) {
                     break x;
                 }
@@ -198,6 +203,11 @@ fn bounds(low: f64, high: f64) -> Result<()> {
             end: high,
         })
     }
+}
+
+/// `(x − mean) / std` without overflow in the difference (the halves are exact).
+fn standardize(x: f64, mean: f64, std: f64) -> f64 {
+    (0.5 * x - 0.5 * mean) / (0.5 * std)
 }
 
 fn normal_pdf(x: f64) -> f64 {

@@ -4,6 +4,7 @@ use nalgebra::{SMatrix, SVector};
 
 use super::Increment;
 use crate::error::{Error, Result};
+use crate::integrate::inside;
 use crate::system::{Calculus, NoiseKind, State, StochasticSystem};
 
 /// The noise kind as text, as it appears in [`Error::SchemeNotApplicable`].
@@ -29,6 +30,16 @@ fn refuse(scheme: &'static str, kind: NoiseKind, reason: &'static str) -> Error 
 #[inline]
 fn state_independent(kind: NoiseKind) -> bool {
     matches!(kind, NoiseKind::None | NoiseKind::Additive)
+}
+
+/// The evaluation times of the ends of a step `[t, t + h]`: just inside it (a few ulps of
+/// `t`), so that coefficients which jump exactly at a step's end — the drivers make steps
+/// land on every known discontinuity — are read on the step's own side, whatever the
+/// rounding of the switch time.
+#[inline]
+fn stage_ends(t: f64, h: f64) -> (f64, f64) {
+    let end = t + h;
+    (t + inside(t, h), end - inside(end, h))
 }
 
 /// The diffusion matrix of an additive-noise system at `t` (the state is ignored by
@@ -173,6 +184,7 @@ impl SdeScheme for EulerMaruyama {
         S: StochasticSystem<N, M>,
     {
         debug_assert_eq!(xs.len(), increments.len());
+        let t = stage_ends(t, h).0;
         let kind = system.noise_kind();
         let c = system.coeffs(t);
         let mut a = State::<N>::zeros();
@@ -224,6 +236,7 @@ impl SdeScheme for EulerMaruyama {
         }
         // additive noise: ΔW = √h ξ formed in place, exactly as Increment::from_standard
         let sh = h.sqrt();
+        let t = stage_ends(t, h).0;
         let c = system.coeffs(t);
         let b = additive_diffusion(system, t, &c);
         let mut a = State::<N>::zeros();
@@ -317,6 +330,7 @@ impl SdeScheme for SymplecticEuler {
         S: StochasticSystem<N, M>,
     {
         debug_assert_eq!(xs.len(), increments.len());
+        let t = stage_ends(t, h).0;
         let split = self.split.min(N);
         let kind = system.noise_kind();
         let c = system.coeffs(t);
@@ -390,8 +404,9 @@ impl SdeScheme for StochasticHeun {
         S: StochasticSystem<N, M>,
     {
         debug_assert_eq!(xs.len(), increments.len());
+        let (t, t_right) = stage_ends(t, h);
         let kind = system.noise_kind();
-        let t1 = t + h;
+        let t1 = t_right;
         let c0 = system.coeffs(t);
         let c1 = system.coeffs(t1);
         let mut a0 = State::<N>::zeros();
@@ -465,6 +480,7 @@ impl SdeScheme for Milstein {
             return;
         }
         debug_assert_eq!(xs.len(), increments.len());
+        let t = stage_ends(t, h).0;
         let shift = if kind == NoiseKind::Multiplicative(Calculus::Ito) {
             h
         } else {
@@ -536,8 +552,9 @@ impl SdeScheme for Sra1 {
         S: StochasticSystem<N, M>,
     {
         debug_assert_eq!(xs.len(), increments.len());
+        let (t, t_right) = stage_ends(t, h);
         let t2 = t + 0.75 * h;
-        let t1 = t + h;
+        let t1 = t_right;
         let c0 = system.coeffs(t);
         let c2 = system.coeffs(t2);
         let c1 = system.coeffs(t1);
@@ -598,7 +615,8 @@ impl SdeScheme for Sra3 {
         S: StochasticSystem<N, M>,
     {
         debug_assert_eq!(xs.len(), increments.len());
-        let t1 = t + h;
+        let (t, t_right) = stage_ends(t, h);
+        let t1 = t_right;
         let th = t + 0.5 * h;
         let c0 = system.coeffs(t);
         let c1 = system.coeffs(t1);
