@@ -224,6 +224,15 @@ pub enum Error {
         /// Index of the (first) zero value.
         index: usize,
     },
+    /// A model does not provide what a method needs (e.g. the Gaussian expectations of
+    /// statistical linearisation). Nothing was run.
+    #[error("{method} is not available for this model: {reason}")]
+    NotSupported {
+        /// The method asked for.
+        method: &'static str,
+        /// What is missing, and what to do instead.
+        reason: &'static str,
+    },
     /// An index (of a state component, an observable, a histogram) is out of range.
     #[error("index `{name}` = {index} is out of range (length {len})")]
     IndexOutOfRange {

@@ -3,8 +3,9 @@
 use geardyn::excitation::{Constant, WhiteNoise};
 use geardyn::mesh::{Backlash, FourierStiffness, MeshStiffness, SquareWave, ViscousDamping};
 use geardyn::pi::{
-    nelder_mead, transition, BivariateNormal, Density, Eta, EtaOptions, Gaussian, Grid,
-    Interpolation, Linearisation, Oscillator, PathIntegration, PiOptions, Timing,
+    dead_zone_moments, erfc, nelder_mead, normal_cdf, transition, BivariateNormal, Density, Eta,
+    EtaOptions, Gaussian, GaussianForm, Grid, Interpolation, Linearisation, Oscillator,
+    PathIntegration, PiOptions, Timing,
 };
 use geardyn::system::{State, System, WenYang};
 use nalgebra::{Matrix2, Matrix4};
@@ -471,4 +472,143 @@ fn eta_fit_recovers_a_known_correction() {
     );
     assert!(fit.training_error < 1e-2);
     assert!(fit.training_error < 0.1 * fit.uncorrected_error);
+}
+
+#[test]
+fn erfc_matches_reference_values() {
+    // mpmath, 20 digits
+    let refs = [
+        (0.1, 0.887_537_083_981_715_1),
+        (0.3, 0.671_373_240_540_872_6),
+        (0.5, 0.479_500_122_186_953_46),
+        (1.0, 0.157_299_207_050_285_13),
+        (2.0, 0.004_677_734_981_047_266),
+        (3.0, 2.209_049_699_858_544_1e-5),
+        (4.0, 1.541_725_790_028_001_9e-8),
+        (5.0, 1.537_459_794_428_034_9e-12),
+        (10.0, 2.088_487_583_762_544_8e-45),
+        (-0.2, 1.222_702_589_210_478_5),
+        (-1.0, 1.842_700_792_949_714_9),
+        (-3.0, 1.999_977_909_503_001_4),
+    ];
+    for (x, e) in refs {
+        let got = erfc(x);
+        assert!(
+            ((got - e) / e).abs() < 1e-14,
+            "erfc({x}) = {got:e}, want {e:e}"
+        );
+    }
+    assert_eq!(erfc(0.0), 1.0);
+    assert_eq!(erfc(40.0), 0.0);
+    assert!(erfc(f64::NAN).is_nan());
+    assert!((normal_cdf(1.0) - 0.841_344_746_068_542_9).abs() < 1e-15);
+}
+
+#[test]
+fn dead_zone_moments_match_quadrature() {
+    let (b, m, s) = (0.5, 0.3, 0.8);
+    let n = 200_000;
+    let (lo, hi) = (m - 12.0 * s, m + 12.0 * s);
+    let h = (hi - lo) / n as f64;
+    let mut eg = 0.0;
+    for i in 0..n {
+        let x = lo + (i as f64 + 0.5) * h;
+        let w =
+            (-0.5 * ((x - m) / s).powi(2)).exp() / (s * (2.0 * std::f64::consts::PI).sqrt()) * h;
+        eg += w * (x - x.clamp(-b, b));
+    }
+    let (g, d) = dead_zone_moments(b, m, s);
+    assert!((g - eg).abs() < 1e-9, "{g} {eg}");
+    // E[g'] = d E[g] / dm
+    let e = 1e-5;
+    let fd = (dead_zone_moments(b, m + e, s).0 - dead_zone_moments(b, m - e, s).0) / (2.0 * e);
+    assert!((d - fd).abs() < 1e-9, "{d} {fd}");
+    // deterministic limit and no backlash
+    assert_eq!(dead_zone_moments(b, 0.7, 0.0), (0.7 - b, 1.0));
+    assert_eq!(dead_zone_moments(b, 0.2, 0.0), (0.0, 0.0));
+}
+
+#[test]
+fn statistical_linearisation_is_exact_for_linear_oscillators() {
+    let times = [0.5, 1.3, 3.7, 10.0];
+    let p0 = Matrix2::new(0.2, 0.05, 0.05, 0.1);
+    let p0a = [[0.2, 0.05], [0.05, 0.1]];
+    for &(c, k) in &[(0.3, 1.0), (3.0, 1.0)] {
+        let sys = linear_const(c, k, 1.0);
+        let sol = Gaussian::new(1e-3)
+            .unwrap()
+            .with_form(GaussianForm::Statistical)
+            .solve(&sys, 0.0, [1.0, 0.0], p0a, &times)
+            .unwrap();
+        let thesis = Gaussian::new(1e-3)
+            .unwrap()
+            .solve(&sys, 0.0, [1.0, 0.0], p0a, &times)
+            .unwrap();
+        for (p, q) in sol.points().iter().zip(thesis.points()) {
+            let cv = p.covariance();
+            let got = Matrix2::new(cv[0][0], cv[0][1], cv[1][0], cv[1][1]);
+            let ex = exact_cov(&sys, c, |_| k, 1.0, p0, p.t());
+            let e = rel(&got, &ex);
+            assert!(e < 1e-8, "c {c} t {} rel {e:e}", p.t());
+            let (m, mq) = (p.mean(), q.mean());
+            assert!((m[0] - mq[0]).abs() < 1e-10 && (m[1] - mq[1]).abs() < 1e-10);
+        }
+    }
+}
+
+#[test]
+fn statistical_linearisation_on_the_backlash_oscillator() {
+    // ẍ + c ẋ + k g(x) = f0 + ξ: exact stationary density p ∝ exp(−(2c/r)(v²/2 + kG(x) − f0 x)).
+    let (c, b, f0, r) = (0.5, 0.5, 0.2, 1.0);
+    let sys = WenYang::new(
+        FourierStiffness::new(1.0, 1.0, &[]).unwrap(),
+        ViscousDamping::new(c).unwrap(),
+        Backlash::new(b).unwrap(),
+        Constant::new(f0).unwrap(),
+    )
+    .with_noise(WhiteNoise::from_intensity(r).unwrap());
+    let bl = Backlash::new(b).unwrap();
+    let p = |x: f64| (-(2.0 * c / r) * (bl.potential(x) - f0 * x)).exp();
+    let (lo, hi, n) = (-40.0, 40.0, 400_000);
+    let h = (hi - lo) / n as f64;
+    let (mut z, mut m1, mut m2) = (0.0, 0.0, 0.0);
+    for i in 0..n {
+        let x = lo + (i as f64 + 0.5) * h;
+        let w = p(x);
+        z += w;
+        m1 += w * x;
+        m2 += w * x * x;
+    }
+    let (mean, var) = (m1 / z, m2 / z - (m1 / z).powi(2));
+    let var_v = r / (2.0 * c);
+    let t = [120.0];
+    let start = [[1e-4, 0.0], [0.0, 1e-4]];
+    let sl = Gaussian::new(0.01)
+        .unwrap()
+        .with_form(GaussianForm::Statistical)
+        .solve(&sys, 0.0, [0.0, 0.0], start, &t)
+        .unwrap()
+        .points()[0];
+    let th = Gaussian::new(0.01)
+        .unwrap()
+        .solve(&sys, 0.0, [0.0, 0.0], start, &t)
+        .unwrap()
+        .points()[0];
+    let e_mean = |g: f64| ((g - mean) / mean).abs();
+    let e_var = |g: f64| ((g - var) / var).abs();
+    eprintln!(
+        "backlash oscillator: exact mean {mean:.5} var {var:.5}; statistical {:.5} {:.5} (var_v {:.5}); thesis form {:.5} {:.5}",
+        sl.mean()[0],
+        sl.var_x(),
+        sl.var_v(),
+        th.mean()[0],
+        th.var_x()
+    );
+    // A Gaussian closure: mean within 2 %, variances within 2 % (measured 1.0 %, 1.2 %).
+    assert!(e_mean(sl.mean()[0]) < 0.02);
+    assert!(e_var(sl.var_x()) < 0.02);
+    assert!(((sl.var_v() - var_v) / var_v).abs() < 0.02);
+    // The frozen-path form is far off (mean b + f0/k = 0.7, variance r/(2ck) = 1).
+    assert!(e_mean(th.mean()[0]) > 10.0 * e_mean(sl.mean()[0]));
+    assert!(e_var(th.var_x()) > 10.0 * e_var(sl.var_x()));
 }

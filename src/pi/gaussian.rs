@@ -1,7 +1,7 @@
 use nalgebra::{Matrix2, Vector2};
 
 use super::normal::BivariateNormal;
-use super::{flow, transition, Linearisation, Oscillator};
+use super::{flow, transition, Equivalent, Linearisation, Oscillator};
 use crate::error::{check, Error, Result};
 use crate::system::State;
 
@@ -25,6 +25,11 @@ use crate::system::State;
 /// For a linear model with piecewise-constant coefficients the covariance is exact to
 /// rounding whatever the step.
 ///
+/// That is [`GaussianForm::Thesis`], the default. [`GaussianForm::Statistical`]
+/// (statistical, or equivalent, linearisation) instead propagates mean and covariance
+/// together, with the state-dependent restoring term replaced by its expectations over the
+/// current Gaussian ([`Oscillator::equivalent`]); see [`GaussianForm`].
+///
 /// ```
 /// use geardyn::excitation::{Constant, WhiteNoise};
 /// use geardyn::mesh::{Backlash, FourierStiffness, ViscousDamping};
@@ -42,6 +47,32 @@ use crate::system::State;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Gaussian {
     step: f64,
+    form: GaussianForm,
+}
+
+/// Which Gaussian solution [`Gaussian::solve`] computes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum GaussianForm {
+    /// The thesis's form (Section 4.3.1, corrected): mean = the deterministic-load
+    /// response, coefficients frozen along it, covariance propagated exactly step by step.
+    /// On a path that keeps grazing the backlash edge the frozen stiffness switches between
+    /// `kL` and `0` and the linear system can be parametrically unstable (the Chapter 4
+    /// case study: `σ1 ~ 1e17` by 0.05 s).
+    #[default]
+    Thesis,
+    /// Statistical (equivalent) linearisation, a Gaussian closure: with `x ~ N(m1, P11)`,
+    ///
+    /// `ṁ1 = m2`, `ṁ2 = E[a(t, X)]`, `Ṗ = A P + P Aᵀ + B Bᵀ`,
+    /// `A = [[0, 1], [−λ_G2, −λ_G1]]`, `λ_G2 = E[∂(G2 x)/∂x]`, `B Bᵀ = diag(0, r)`,
+    ///
+    /// from [`Oscillator::equivalent`] (for the dead zone `k L g(x)`:
+    /// `E[g]` and `E[g'] = Φ((m−b)/σ) + Φ((−b−m)/σ)`, [`super::dead_zone_moments`]),
+    /// integrated by RK4 on the combined `(m, P)` system with steps no longer than `step`,
+    /// landing on every discontinuity and output time. Exact for a linear model (up to the
+    /// RK4 error, `O(step⁴)`); for nonlinear models an approximation (the true density is
+    /// not Gaussian), but the mean feels the noise and the stiffness is averaged, so it
+    /// stays bounded where the frozen form blows up.
+    Statistical,
 }
 
 /// The Gaussian solution at one output time.
@@ -58,7 +89,8 @@ impl GaussianPoint {
     pub fn t(&self) -> f64 {
         self.t
     }
-    /// `(μ1, μ2)`: the deterministic-load response (Eq. 4.17).
+    /// `(μ1, μ2)`: the deterministic-load response (Eq. 4.17); for
+    /// [`GaussianForm::Statistical`] the closure mean.
     pub fn mean(&self) -> [f64; 2] {
         [self.mean[0], self.mean[1]]
     }
@@ -146,7 +178,18 @@ impl Gaussian {
     pub fn new(step: f64) -> Result<Self> {
         Ok(Self {
             step: check::positive("step", step)?,
+            form: GaussianForm::Thesis,
         })
+    }
+
+    /// The same solver computing `form`.
+    pub fn with_form(self, form: GaussianForm) -> Self {
+        Self { form, ..self }
+    }
+
+    /// The form computed.
+    pub fn form(&self) -> GaussianForm {
+        self.form
     }
 
     /// The largest step.
@@ -163,7 +206,9 @@ impl Gaussian {
     /// decreasing times, [`Error::TimeOutOfRange`] for a time before `t0`,
     /// [`Error::SingularCovariance`] for an initial covariance that is not positive
     /// semi-definite, [`Error::NotFinite`] (`intensity`) / [`Error::Negative`] for a bad
-    /// noise intensity, [`Error::NonFiniteState`] if the mean or covariance blows up.
+    /// noise intensity, [`Error::NonFiniteState`] if the mean or covariance blows up,
+    /// [`Error::NotSupported`] for [`GaussianForm::Statistical`] on a model whose
+    /// [`Oscillator::equivalent`] returns `None`.
     pub fn solve<S: Oscillator>(
         &self,
         sys: &S,
@@ -204,6 +249,9 @@ impl Gaussian {
                 });
             }
         }
+        if self.form == GaussianForm::Statistical {
+            return self.solve_statistical(sys, t0, mean0, [a, b, d], r, times);
+        }
         let mut mu = State::<2>::new(mean0[0], mean0[1]);
         let mut p = Matrix2::new(a, b, b, d);
         let mut lin = sys.linearise(t0, mu[0], mu[1]);
@@ -240,6 +288,102 @@ impl Gaussian {
                 t: target,
                 mean: Vector2::new(mu[0], mu[1]),
                 cov: p,
+                lin,
+            });
+        }
+        Ok(GaussianSolution { points, steps })
+    }
+}
+
+/// The right-hand side of the Gaussian closure: `y = (m1, m2, P11, P12, P22)`.
+fn closure_rhs<S: Oscillator>(
+    sys: &S,
+    r: f64,
+    t: f64,
+    y: &[f64; 5],
+) -> Option<([f64; 5], Equivalent)> {
+    let eq = sys.equivalent(t, [y[0], y[1]], y[2])?;
+    let (c, k) = (eq.lin.damping, eq.lin.stiffness);
+    Some((
+        [
+            y[1],
+            eq.accel,
+            2.0 * y[3],
+            y[4] - k * y[2] - c * y[3],
+            -2.0 * k * y[3] - 2.0 * c * y[4] + r,
+        ],
+        eq,
+    ))
+}
+
+impl Gaussian {
+    fn solve_statistical<S: Oscillator>(
+        &self,
+        sys: &S,
+        t0: f64,
+        mean0: [f64; 2],
+        cov0: [f64; 3],
+        r: f64,
+        times: &[f64],
+    ) -> Result<GaussianSolution> {
+        let unsupported = Error::NotSupported {
+            method: "statistical linearisation",
+            reason: "the model's Oscillator::equivalent returns None; implement it or use GaussianForm::Thesis",
+        };
+        let mut y = [mean0[0], mean0[1], cov0[0], cov0[1], cov0[2]];
+        let mut lin = match sys.equivalent(t0, mean0, cov0[0]) {
+            Some(eq) => eq.lin,
+            None => return Err(unsupported),
+        };
+        let mut t = t0;
+        let mut steps = 0;
+        let mut points = Vec::with_capacity(times.len());
+        let add = |y: &[f64; 5], k: &[f64; 5], h: f64| -> [f64; 5] {
+            core::array::from_fn(|i| y[i] + h * k[i])
+        };
+        for &target in times {
+            while t < target {
+                let merge = 1e-12 * self.step + 16.0 * f64::EPSILON * t.abs();
+                let mut t_next = (t + self.step).min(target);
+                if let Some(disc) = sys.next_discontinuity(t) {
+                    if disc > t && disc < t_next {
+                        t_next = disc;
+                    }
+                }
+                if target - t_next <= merge {
+                    t_next = target;
+                }
+                let h = t_next - t;
+                // Stages a few ulp inside the smooth piece [t, t_next].
+                let nudge = (8.0 * f64::EPSILON * t.abs().max(t_next.abs())).min(0.25 * h);
+                let clampt = |s: f64| s.clamp(t + nudge, t_next - nudge);
+                let stage = |s: f64, y: &[f64; 5]| closure_rhs(sys, r, clampt(s), y);
+                let Some((k1, _)) = stage(t, &y) else {
+                    return Err(unsupported);
+                };
+                let Some((k2, _)) = stage(t + 0.5 * h, &add(&y, &k1, 0.5 * h)) else {
+                    return Err(unsupported);
+                };
+                let Some((k3, _)) = stage(t + 0.5 * h, &add(&y, &k2, 0.5 * h)) else {
+                    return Err(unsupported);
+                };
+                let Some((k4, eq)) = stage(t_next, &add(&y, &k3, h)) else {
+                    return Err(unsupported);
+                };
+                for i in 0..5 {
+                    y[i] += h / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+                }
+                lin = eq.lin;
+                t = t_next;
+                steps += 1;
+                if !y.iter().all(|v| v.is_finite()) {
+                    return Err(Error::NonFiniteState { time: t });
+                }
+            }
+            points.push(GaussianPoint {
+                t: target,
+                mean: Vector2::new(y[0], y[1]),
+                cov: Matrix2::new(y[2], y[3], y[3], y[4]),
                 lin,
             });
         }

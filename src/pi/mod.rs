@@ -32,12 +32,12 @@ mod normal;
 mod optimise;
 
 pub use correction::{Correction, CorrectionFit, Eta, EtaFit, EtaOptions, Training};
-pub use gaussian::{Gaussian, GaussianPoint, GaussianSolution};
+pub use gaussian::{Gaussian, GaussianForm, GaussianPoint, GaussianSolution};
 pub use grid::{
     Density, Grid, Interpolation, PathIntegration, PiOptions, PiRunReport, PiState, StepReport,
     Timing,
 };
-pub use normal::BivariateNormal;
+pub use normal::{dead_zone_moments, erfc, normal_cdf, BivariateNormal};
 pub use optimise::{nelder_mead, Minimum, NelderMeadOptions};
 
 /// The coefficients of the linearised model `ẍ + λ_G1 ẋ + λ_G2 x = f(t) + ξ(t)` at one
@@ -49,6 +49,17 @@ pub struct Linearisation {
     /// `λ_G2`: the displacement coefficient (Eq. 4.16). Zero inside a backlash gap (no
     /// tooth contact, Eqs. 4.32–4.38).
     pub stiffness: f64,
+}
+
+/// The statistically (equivalently) linearised model at one time: the Gaussian
+/// expectations of the drift over `x ~ N(m1, σ1²)` (Section 1 of `docs/chapter4.md`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Equivalent {
+    /// `E[a(t, X)]`, the expected acceleration (the mean's equation `ṁ2 = E[a]`).
+    pub accel: f64,
+    /// The equivalent coefficients: `λ_G1` and `λ_G2 = E[∂(G2 x)/∂x]` (for a dead zone
+    /// `k L P(|x| > b)`).
+    pub lin: Linearisation,
 }
 
 /// A one-degree-of-freedom oscillator with additive white noise on the velocity equation
@@ -97,6 +108,14 @@ pub trait Oscillator: System<2> {
     fn intensity(&self) -> f64;
     /// `(λ_G1, λ_G2)` at `(t, x, ẋ)` (Eqs. 4.15–4.18).
     fn linearise(&self, t: f64, x: f64, v: f64) -> Linearisation;
+    /// Statistical linearisation at `t` for a Gaussian state with mean `mean` and
+    /// `Var[x] = var_x`: the expected acceleration and the equivalent coefficients
+    /// (used by [`GaussianForm::Statistical`]). `None` (the default) if the model does not
+    /// provide the expectations in closed form.
+    fn equivalent(&self, t: f64, mean: [f64; 2], var_x: f64) -> Option<Equivalent> {
+        let _ = (t, mean, var_x);
+        None
+    }
 }
 
 /// `∛ε`, the relative step of a central difference.
@@ -120,6 +139,22 @@ impl<C: Coefficients, F: Signal> Oscillator for GeneralPair<C, F> {
             stiffness,
         }
     }
+    /// From [`Coefficients::gaussian_restoring`] (`None` if the coefficients do not provide
+    /// it); `λ_G1 = G1` at the mean, exact when `G1` does not depend on the state (as for
+    /// [`crate::system::FrictionCoefficients`]).
+    fn equivalent(&self, t: f64, mean: [f64; 2], var_x: f64) -> Option<Equivalent> {
+        let k = self.coefficients();
+        let c = k.at(t);
+        let (er, ek) = k.gaussian_restoring(&c, mean[0], var_x.max(0.0).sqrt(), mean[1])?;
+        let g1 = k.damping(&c, mean[0], mean[1]);
+        Some(Equivalent {
+            accel: self.load().value(t) - g1 * mean[1] - er,
+            lin: Linearisation {
+                damping: g1,
+                stiffness: ek,
+            },
+        })
+    }
 }
 
 impl<K: MeshStiffness, F: Signal> Oscillator for WenYang<K, F> {
@@ -136,6 +171,20 @@ impl<K: MeshStiffness, F: Signal> Oscillator for WenYang<K, F> {
             damping: self.damping().coefficient(),
             stiffness: self.stiffness().stiffness(t) * slope,
         }
+    }
+    /// `E[a] = f(t) − c m2 − k(t) E[g(x)]`, `λ_G2 = k(t) E[g'(x)]` by
+    /// [`dead_zone_moments`].
+    fn equivalent(&self, t: f64, mean: [f64; 2], var_x: f64) -> Option<Equivalent> {
+        let k = self.stiffness().stiffness(t);
+        let c = self.damping().coefficient();
+        let (g, d) = dead_zone_moments(self.backlash().half_gap(), mean[0], var_x.max(0.0).sqrt());
+        Some(Equivalent {
+            accel: self.load().value(t) - c * mean[1] - k * g,
+            lin: Linearisation {
+                damping: c,
+                stiffness: k * d,
+            },
+        })
     }
 }
 

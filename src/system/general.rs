@@ -25,6 +25,18 @@ pub trait Coefficients: core::fmt::Debug {
         let _ = t;
         None
     }
+    /// For statistical linearisation: `(E[G2 x], E[∂(G2 x)/∂x])` over `x ~ N(mean_x, std_x²)`
+    /// at velocity `v`, or `None` (the default) if not available in closed form.
+    fn gaussian_restoring(
+        &self,
+        c: &Self::TimeCoeffs,
+        mean_x: f64,
+        std_x: f64,
+        v: f64,
+    ) -> Option<(f64, f64)> {
+        let _ = (c, mean_x, std_x, v);
+        None
+    }
 }
 
 /// Chapter 4's general gear model (Eq. 4.6):
@@ -215,6 +227,19 @@ impl<K: MeshStiffness> Coefficients for FrictionCoefficients<K> {
     #[inline]
     fn restoring(&self, c: &FrictionTimeCoeffs, x: f64, _v: f64) -> f64 {
         c.stiffness * c.lever * self.backlash.g(x)
+    }
+
+    /// `(k L E[g(x)], k L E[g'(x)])` by [`crate::pi::dead_zone_moments`].
+    fn gaussian_restoring(
+        &self,
+        c: &FrictionTimeCoeffs,
+        mean_x: f64,
+        std_x: f64,
+        _v: f64,
+    ) -> Option<(f64, f64)> {
+        let kl = c.stiffness * c.lever;
+        let (g, d) = crate::pi::dead_zone_moments(self.backlash.half_gap(), mean_x, std_x);
+        Some((kl * g, kl * d))
     }
 
     fn next_discontinuity(&self, t: f64) -> Option<f64> {
