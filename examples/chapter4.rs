@@ -1,18 +1,34 @@
-//! Chapter 4 case study (Section 4.4): the Gaussian (linearised) solution and its fitted
-//! correction η(t) against a Monte Carlo reference, Eq. 4.60 errors on the test window.
+//! Chapter 4 case study (Section 4.4): the Gaussian solution (the thesis's frozen-path form
+//! and statistical linearisation) and its fitted correction η(t) against a Monte Carlo
+//! reference: Eq. 4.60 errors on the test window [0.35, 0.4] s, the cost table in the shape
+//! of Table 4.2 for [0, 1.6] s, CSV series and SVG figures of the PDFs (Figs. 4.7, 4.8).
 //!
-//! `cargo run --release --example chapter4 [-- --paths N]` (default 200 paths, SRA1 with
-//! step 1e-6 s). Grid path integration is not run on this model (see docs/chapter4.md).
+//! `cargo run --release --example chapter4 [-- --paths N --train-paths N --cost-paths N
+//! --dt DT --gauss-step H --out DIR --check-dt]`
+//!
+//! `--check-dt` first runs 400 paths at `2 dt`, `dt` and `dt / 2` and prints the window
+//! averages of the moments (the step-halving check of the Monte Carlo reference).
+//!
+//! Defaults: 2000 reference paths, 1000 training paths (independent seeds), SRA1 with
+//! `dt = 2.5e-7 s` (`--dt`), Gaussian solutions with steps `1e-6 s` (`--gauss-step`),
+//! 8 paths over [0, 1.6] s for the per-sample cost, output under
+//! `target/geardyn-output/chapter4/`. Grid path integration is not run on this model (see
+//! `docs/chapter4.md` §4 for the grid and step it would need).
 
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use geardyn::ensemble::{Ensemble, EnsembleConfig};
+use geardyn::ensemble::{Ensemble, EnsembleConfig, EnsembleStats};
 use geardyn::excitation::WhiteNoise;
 use geardyn::integrate::sde::Sra1;
 use geardyn::mesh::MeshStiffness;
-use geardyn::pi::{Correction, EtaOptions, Gaussian, Training};
+use geardyn::pi::{
+    Correction, EtaOptions, Gaussian, GaussianForm, GaussianPoint, GaussianSolution, Training,
+};
 use geardyn::presets;
 use geardyn::system::State;
+use plotters::prelude::*;
 
 /// Eq. 4.60: mean relative error in percent.
 fn err(a: &[f64], b: &[f64]) -> f64 {
@@ -24,130 +40,568 @@ fn err(a: &[f64], b: &[f64]) -> f64 {
         * 100.0
 }
 
-fn main() -> geardyn::Result<()> {
-    let paths: u64 = std::env::args()
-        .skip_while(|a| a != "--paths")
+fn arg<T: std::str::FromStr>(name: &str, default: T) -> T {
+    std::env::args()
+        .skip_while(|a| a != name)
         .nth(1)
         .and_then(|s| s.parse().ok())
-        .unwrap_or(200);
+        .unwrap_or(default)
+}
+
+type BoxErr = Box<dyn std::error::Error>;
+
+const T_MARGINAL: f64 = 0.39;
+const T_JOINT: f64 = 0.76;
+const HORIZON: f64 = 1.6;
+// Histogram ranges (x in m, v in m/s), wide enough for the Monte Carlo spread.
+const X_RANGE: (f64, f64) = (-2.0e-3, 2.0e-3);
+const V_RANGE: (f64, f64) = (-100.0, 100.0);
+
+fn main() -> Result<(), BoxErr> {
+    let paths: u64 = arg("--paths", 2000);
+    let train_paths: u64 = arg("--train-paths", 1000);
+    let cost_paths: u64 = arg("--cost-paths", 8);
+    let dt: f64 = arg("--dt", 2.5e-7);
+    let gstep: f64 = arg("--gauss-step", 1e-6);
+    let out: PathBuf = arg("--out", PathBuf::from("target/geardyn-output/chapter4"));
+    std::fs::create_dir_all(&out)?;
     let sys = presets::chapter4()?.with_noise(WhiteNoise::from_intensity(presets::CH4_INTENSITY)?);
-    let dt = 1e-6;
-    let grid: Vec<f64> = (0..=3000).map(|i| 0.25 + i as f64 * 5e-5).collect();
-    let (train, test): (Vec<usize>, Vec<usize>) = (
-        (0..grid.len())
-            .filter(|&i| grid[i] <= 0.3 + 1e-12)
-            .collect(),
-        (0..grid.len())
-            .filter(|&i| grid[i] >= 0.35 - 1e-12)
-            .collect(),
-    );
+    if std::env::args().any(|a| a == "--check-dt") {
+        let g: Vec<f64> = (0..=50).map(|i| 0.35 + i as f64 * 1e-3).collect();
+        for h in [2.0 * dt, dt, 0.5 * dt] {
+            let t = Instant::now();
+            let r = Ensemble::new(&sys, Sra1, EnsembleConfig::new(400, 0.0, &g, h)?.seed(11))
+                .initial_state(State::<2>::zeros())
+                .run()?;
+            let s = r.stats();
+            let avg = |f: &dyn Fn(usize) -> f64| (0..g.len()).map(f).sum::<f64>() / g.len() as f64;
+            println!(
+                "dt {h:e} (400 paths, {:.1} s): window averages mu1 {:.3e} (se {:.1e}), mu2 {:.3e} (se {:.1e}), sigma1 {:.4e}, sigma2 {:.4} (se of sigma ~3.5 %)",
+                t.elapsed().as_secs_f64(),
+                avg(&|i| s.moments(0, i).mean()),
+                avg(&|i| s.moments(0, i).standard_error()),
+                avg(&|i| s.moments(1, i).mean()),
+                avg(&|i| s.moments(1, i).standard_error()),
+                avg(&|i| s.moments(0, i).std()),
+                avg(&|i| s.moments(1, i).std()),
+            );
+        }
+    }
+
+    // Output grid: every 1e-4 s on [0.25, 0.4] s, then the figure times.
+    let mut grid: Vec<f64> = (0..=1500).map(|i| 0.25 + i as f64 * 1e-4).collect();
+    let i_marg = grid
+        .iter()
+        .position(|&t| (t - T_MARGINAL).abs() < 1e-9)
+        .ok_or("0.39 s not on the grid")?;
+    grid.push(T_JOINT);
+    let i_joint = grid.len() - 1;
+    let train: Vec<usize> = (0..grid.len()).filter(|&i| grid[i] <= 0.3 + 1e-9).collect();
+    let test: Vec<usize> = (0..grid.len())
+        .filter(|&i| grid[i] >= 0.35 - 1e-9 && grid[i] <= 0.4 + 1e-9)
+        .collect();
+
+    // Gaussian solutions: the thesis's frozen-path form and statistical linearisation.
+    let zero = [[0.0; 2]; 2];
+    let t = Instant::now();
+    let thesis = Gaussian::new(gstep)?.solve(&sys, 0.0, [0.0, 0.0], zero, &grid);
+    let t_thesis = t.elapsed().as_secs_f64();
+    let sl_solver = Gaussian::new(gstep)?.with_form(GaussianForm::Statistical);
+    let t = Instant::now();
+    let sl = sl_solver.solve(&sys, 0.0, [0.0, 0.0], zero, &grid)?;
+    let t_sl = t.elapsed().as_secs_f64();
+    // The frozen form's blow-up, reported at a few early times.
+    let probe = [0.01, 0.02, 0.05, 0.1];
+    let thesis_probe = Gaussian::new(gstep)?.solve(&sys, 0.0, [0.0, 0.0], zero, &probe);
+
+    // Monte Carlo: training run (independent seed) and reference run.
+    let t = Instant::now();
+    let train_grid: Vec<f64> = train.iter().map(|&i| grid[i]).collect();
+    let mc_train = Ensemble::new(
+        &sys,
+        Sra1,
+        EnsembleConfig::new(train_paths, 0.0, &train_grid, dt)?.seed(5),
+    )
+    .initial_state(State::<2>::zeros())
+    .run()?;
+    let t_train = t.elapsed().as_secs_f64();
 
     let t = Instant::now();
-    let gauss = Gaussian::new(dt)?.solve(&sys, 0.0, [0.0, 0.0], [[0.0; 2]; 2], &grid)?;
-    let t_gauss = t.elapsed().as_secs_f64();
-
-    let t = Instant::now();
-    let cfg = EnsembleConfig::new(paths, 0.0, &grid, dt)?.seed(4);
+    let cfg = EnsembleConfig::new(paths, 0.0, &grid, dt)?
+        .seed(4)
+        .histogram(0, X_RANGE.0, X_RANGE.1, 80)?
+        .histogram(1, V_RANGE.0, V_RANGE.1, 80)?
+        .histogram_2d((0, X_RANGE.0, X_RANGE.1, 40), (1, V_RANGE.0, V_RANGE.1, 40))?;
     let mc = Ensemble::new(&sys, Sra1, cfg)
         .initial_state(State::<2>::zeros())
         .run()?;
     let t_mc = t.elapsed().as_secs_f64();
     let s = mc.stats();
-    let series = |k: usize, std: bool| -> Vec<f64> {
-        (0..grid.len())
+
+    // Fit η (Eqs. 4.57–4.59) to the training run, on top of the statistical solution.
+    let st = mc_train.stats();
+    let col = |s: &EnsembleStats, k: usize, std: bool| -> Vec<f64> {
+        (0..s.grid().len())
             .map(|i| {
+                let m = s.moments(k, i);
                 if std {
-                    s.moments(k, i).std()
+                    m.std()
                 } else {
-                    s.moments(k, i).mean()
+                    m.mean()
                 }
             })
             .collect()
     };
-    let (mx, mv, sx, sv) = (
-        series(0, false),
-        series(1, false),
-        series(0, true),
-        series(1, true),
-    );
-
-    // η family over the mesh period (Eqs. 4.57–4.58), T_m as in the thesis when it fits.
+    let (tsx, tsv) = (col(st, 0, true), col(st, 1, true));
     let period = sys.coefficients().stiffness().period() / presets::PINION_SPEED;
     let split = if 0.0015 < period {
         0.0015
     } else {
         0.6 * period
     };
-    let pick = |v: &[f64], idx: &[usize]| idx.iter().map(|&i| v[i]).collect::<Vec<f64>>();
-    let pts_train: Vec<_> = train.iter().map(|&i| gauss.points()[i]).collect();
-    let (sx_tr, sv_tr) = (pick(&sx, &train), pick(&sv, &train));
+    let pts_train: Vec<GaussianPoint> = train.iter().map(|&i| sl.points()[i]).collect();
     let t = Instant::now();
     let fit = Correction::fit(
         &pts_train,
         &Training {
+            // The Monte Carlo means are within their standard errors of zero (μ1 ~ 1e-5 m
+            // against σ1 ~ 2.6e-4 m): fitting η to them would fit noise.
             mean_x: None,
             mean_v: None,
-            std_x: Some(&sx_tr),
-            std_v: Some(&sv_tr),
+            std_x: Some(&tsx),
+            std_v: Some(&tsv),
             cov_xv: None,
         },
-        &EtaOptions::new(period, split, 0.0)?,
+        &EtaOptions::new(period, split, 0.25)?,
     )?;
     let t_fit = t.elapsed().as_secs_f64();
     let corr = fit.correction();
 
-    let g = |f: fn(&geardyn::pi::GaussianPoint) -> f64| -> Vec<f64> {
-        test.iter().map(|&i| f(&gauss.points()[i])).collect()
+    // Eq. 4.60 on the test window.
+    let (mx, mv, sx, sv) = (
+        col(s, 0, false),
+        col(s, 1, false),
+        col(s, 0, true),
+        col(s, 1, true),
+    );
+    let pick = |v: &[f64]| test.iter().map(|&i| v[i]).collect::<Vec<f64>>();
+    let refs = [pick(&mx), pick(&mv), pick(&sx), pick(&sv)];
+    let gauss_moms = |sol: &GaussianSolution| -> [Vec<f64>; 4] {
+        let p = |f: &dyn Fn(&GaussianPoint) -> f64| -> Vec<f64> {
+            test.iter().map(|&i| f(&sol.points()[i])).collect()
+        };
+        [
+            p(&|q| q.mean()[0]),
+            p(&|q| q.mean()[1]),
+            p(&|q| q.std_x()),
+            p(&|q| q.std_v()),
+        ]
     };
-    let c = |k: usize| -> Vec<f64> {
+    let corr_moms: [Vec<f64>; 4] = core::array::from_fn(|k| {
         test.iter()
-            .map(|&i| corr.moments(&gauss.points()[i])[k])
+            .map(|&i| corr.moments(&sl.points()[i])[k])
             .collect()
+    });
+    let row = |m: &[Vec<f64>; 4]| -> [f64; 4] { core::array::from_fn(|k| err(&m[k], &refs[k])) };
+    let mut table = String::new();
+    let n_test = test.len();
+    // Monte Carlo standard errors relative to the reference, averaged over the window.
+    let se: [f64; 4] = {
+        let avg =
+            |f: &dyn Fn(usize) -> f64| test.iter().map(|&i| f(i)).sum::<f64>() / n_test as f64;
+        let n = paths as f64;
+        [
+            avg(&|i| (s.moments(0, i).standard_error() / mx[i]).abs() * 100.0),
+            avg(&|i| (s.moments(1, i).standard_error() / mv[i]).abs() * 100.0),
+            avg(&|i| 100.0 / (2.0 * (n - 1.0)).sqrt() + 0.0 * sx[i]),
+            avg(&|i| 100.0 / (2.0 * (n - 1.0)).sqrt() + 0.0 * sv[i]),
+        ]
     };
-    let (mx_t, mv_t, sx_t, sv_t) = (
-        pick(&mx, &test),
-        pick(&mv, &test),
-        pick(&sx, &test),
-        pick(&sv, &test),
-    );
-    println!("Chapter 4 case study, test window [0.35, 0.4] s, Monte Carlo reference: {paths} paths (SRA1, dt = {dt:e} s)");
-    println!(
-        "{:<22} {:>8} {:>8} {:>8} {:>8}",
+    writeln!(
+        table,
+        "Chapter 4 case study: Eq. 4.60 average errors on [0.35, 0.4] s ({n_test} time points)"
+    )?;
+    writeln!(
+        table,
+        "Monte Carlo reference: {paths} paths, SRA1, dt = {dt:e} s (seed 4); Gaussian steps {gstep:e} s; η trained on [0.25, 0.3] s with {train_paths} independent paths (seed 5)"
+    )?;
+    writeln!(
+        table,
+        "{:<36} {:>10} {:>10} {:>10} {:>10}",
         "Eq. 4.60 error (%)", "mu1", "mu2", "sigma1", "sigma2"
-    );
-    println!(
-        "{:<22} {:>8.2} {:>8.2} {:>8.2} {:>8.2}",
-        "thesis (corrected)", 9.2, 2.25, 7.19, 5.28
-    );
-    println!(
-        "{:<22} {:>8.2} {:>8.2} {:>8.2} {:>8.2}",
-        "Gaussian",
-        err(&g(|p| p.mean()[0]), &mx_t),
-        err(&g(|p| p.mean()[1]), &mv_t),
-        err(&g(|p| p.std_x()), &sx_t),
-        err(&g(|p| p.std_v()), &sv_t)
-    );
-    println!(
-        "{:<22} {:>8.2} {:>8.2} {:>8.2} {:>8.2}",
-        "Gaussian + eta",
-        err(&c(0), &mx_t),
-        err(&c(1), &mv_t),
-        err(&c(2), &sx_t),
-        err(&c(3), &sv_t)
-    );
-    println!("grid PI                not run on this stiff model (see docs/chapter4.md)");
-    if let (Some(a), Some(b)) = (&fit.std_x, &fit.std_v) {
-        println!(
-            "eta1 {:?} kappa {} | eta2 {:?} kappa {}",
-            a.eta.parameters(),
-            a.kappa,
-            b.eta.parameters(),
-            b.kappa
-        );
+    )?;
+    let line = |t: &mut String, name: &str, r: [f64; 4]| -> std::fmt::Result {
+        writeln!(
+            t,
+            "{:<36} {:>10.2} {:>10.2} {:>10.2} {:>10.2}",
+            name, r[0], r[1], r[2], r[3]
+        )
+    };
+    line(
+        &mut table,
+        "thesis (its corrected method)",
+        [9.2, 2.25, 7.19, 5.28],
+    )?;
+    match &thesis {
+        Ok(sol) => line(
+            &mut table,
+            "Gaussian, thesis form (frozen)",
+            row(&gauss_moms(sol)),
+        )?,
+        Err(e) => writeln!(
+            table,
+            "{:<36} diverged: {e}",
+            "Gaussian, thesis form (frozen)"
+        )?,
     }
-    println!(
-        "cost: Gaussian {t_gauss:.2} s ({} steps), Monte Carlo {t_mc:.1} s, fit {t_fit:.2} s",
-        gauss.steps()
+    line(
+        &mut table,
+        "Gaussian, statistical linearisation",
+        row(&gauss_moms(&sl)),
+    )?;
+    line(&mut table, "statistical + η (corrected)", row(&corr_moms))?;
+    line(&mut table, "MC standard error (avg, % of ref)", se)?;
+    // The means are below their Monte Carlo noise: the mean error in units of σ_MC.
+    let z = |m: &[Vec<f64>; 4], k: usize| -> f64 {
+        m[k].iter()
+            .zip(&refs[k])
+            .zip(&refs[k + 2])
+            .map(|((a, b), s)| ((a - b) / s).abs())
+            .sum::<f64>()
+            / n_test as f64
+            * 100.0
+    };
+    writeln!(
+        table,
+        "mean error / sigma_MC (%): statistical mu1 {:.2}, mu2 {:.2}; MC standard error / sigma_MC {:.2}",
+        z(&gauss_moms(&sl), 0),
+        z(&gauss_moms(&sl), 1),
+        100.0 / (paths as f64).sqrt()
+    )?;
+    writeln!(
+        table,
+        "{:<36} not run: needs ~1e5+ nodes and an operator rebuilt every step (docs/chapter4.md §4)",
+        "grid path integration"
+    )?;
+    if let Ok(p) = &thesis_probe {
+        let s: Vec<String> = p
+            .points()
+            .iter()
+            .map(|q| format!("{:.2} s: {:.2e}", q.t(), q.std_x()))
+            .collect();
+        writeln!(table, "frozen-form sigma1 (m): {}", s.join(", "))?;
+    } else if let Err(e) = &thesis_probe {
+        writeln!(table, "frozen form on [0, 0.1] s: {e}")?;
+    }
+    for (name, f) in [
+        ("mu1", &fit.mean_x),
+        ("mu2", &fit.mean_v),
+        ("sigma1", &fit.std_x),
+        ("sigma2", &fit.std_v),
+    ] {
+        if let Some(f) = f {
+            writeln!(
+                table,
+                "eta[{name}]: (gamma1, gamma2, varpi) = {:?}, kappa {}, training error {:.4} (uncorrected {:.4})",
+                f.eta.parameters(),
+                f.kappa,
+                f.training_error,
+                f.uncorrected_error
+            )?;
+        }
+    }
+    print!("{table}");
+
+    // Table 4.2: cost on [0, 1.6] s.
+    let t = Instant::now();
+    let cost_grid = [HORIZON];
+    let _ = Ensemble::new(
+        &sys,
+        Sra1,
+        EnsembleConfig::new(cost_paths, 0.0, &cost_grid, dt)?.seed(6),
+    )
+    .initial_state(State::<2>::zeros())
+    .run()?;
+    let t_cost = t.elapsed().as_secs_f64();
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let h = t_cost / cost_paths as f64; // wall-clock per sample with all cores busy
+    let t = Instant::now();
+    let _ = sl_solver.solve(&sys, 0.0, [0.0, 0.0], zero, &cost_grid)?;
+    let h1 = t.elapsed().as_secs_f64();
+    let t = Instant::now();
+    let _ = Gaussian::new(gstep)?.solve(&sys, 0.0, [0.0, 0.0], zero, &cost_grid);
+    let h1_thesis = t.elapsed().as_secs_f64();
+    let h2 = t_train / train_paths as f64;
+    let mut cost = String::new();
+    writeln!(
+        cost,
+        "\nTable 4.2 shape: cost of [0, 1.6] s (wall clock; Monte Carlo on {threads} threads, Gaussian solve and fit on one; SRA1 dt = {dt:e} s)"
+    )?;
+    writeln!(
+        cost,
+        "  H  (one MC sample on [0, 1.6] s, measured over {cost_paths} paths) = {h:.4} s   [thesis 671.368 s]"
+    )?;
+    writeln!(
+        cost,
+        "  H1 (Gaussian solve on [0, 1.6] s, statistical form)         = {h1:.3} s   [thesis 11.3 s] (frozen form: {h1_thesis:.3} s)"
+    )?;
+    writeln!(
+        cost,
+        "  H2 (one training sample on [0, 0.3] s, from the training run) = {h2:.4} s   [thesis 125.284 s]"
+    )?;
+    writeln!(
+        cost,
+        "  fit of η (σ1, σ2; κ by 5-fold CV)                     = {t_fit:.2} s"
+    )?;
+    writeln!(
+        cost,
+        "{:<28} {:>22} {:>14} {:>14}",
+        "", "formula", "ours (s)", "thesis (s)"
+    )?;
+    writeln!(
+        cost,
+        "{:<28} {:>22} {:>14.1} {:>14.1}",
+        format!("MC method, N_m = {train_paths}"),
+        "H x N_m",
+        h * train_paths as f64,
+        67136.8
+    )?;
+    writeln!(
+        cost,
+        "{:<28} {:>22} {:>14.1} {:>14.1}",
+        format!("proposed, N_m = {train_paths}"),
+        "H1 + H2 x N_m + fit",
+        h1 + t_train + t_fit,
+        12539.7
+    )?;
+    writeln!(
+        cost,
+        "{:<28} {:>22} {:>14.1}",
+        format!("MC reference, {paths} paths"),
+        "H x paths",
+        h * paths as f64
+    )?;
+    // Monte Carlo alone at the corrected method's σ accuracy: the relative standard error
+    // of a sample standard deviation is ≈ 1/√(2N).
+    let e_sig = row(&corr_moms)[3].max(row(&corr_moms)[2]) / 100.0;
+    let n_eq = (1.0 / (2.0 * e_sig * e_sig)).ceil();
+    writeln!(
+        cost,
+        "{:<28} {:>22} {:>14.1}",
+        format!("MC alone, sigma to {:.0} %", 100.0 * e_sig),
+        format!("H x {n_eq}"),
+        h * n_eq
+    )?;
+    writeln!(
+        cost,
+        "{:<28} {:>22} {:>14}",
+        "grid path integration", "-", "not run"
+    )?;
+    writeln!(
+        cost,
+        "(measured here: reference run [0, 0.76] s {t_mc:.1} s, training run [0, 0.3] s {t_train:.1} s, Gaussian solves to 0.76 s: frozen {t_thesis:.2} s, statistical {t_sl:.2} s)"
+    )?;
+    print!("{cost}");
+    std::fs::write(out.join("tables.txt"), format!("{table}{cost}"))?;
+
+    // CSV of the compared series.
+    let mut csv = String::from(
+        "t,mc_mu1,mc_mu2,mc_sigma1,mc_sigma2,sl_mu1,sl_mu2,sl_sigma1,sl_sigma2,corr_mu1,corr_mu2,corr_sigma1,corr_sigma2,thesis_mu1,thesis_mu2,thesis_sigma1,thesis_sigma2\n",
     );
+    for i in 0..grid.len() - 1 {
+        let p = &sl.points()[i];
+        let c = corr.moments(p);
+        let th = thesis.as_ref().ok().map(|s| s.points()[i]);
+        let thv = th.map_or([f64::NAN; 4], |q| {
+            [q.mean()[0], q.mean()[1], q.std_x(), q.std_v()]
+        });
+        writeln!(
+            csv,
+            "{},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e}",
+            grid[i],
+            mx[i],
+            mv[i],
+            sx[i],
+            sv[i],
+            p.mean()[0],
+            p.mean()[1],
+            p.std_x(),
+            p.std_v(),
+            c[0],
+            c[1],
+            c[2],
+            c[3],
+            thv[0],
+            thv[1],
+            thv[2],
+            thv[3]
+        )?;
+    }
+    std::fs::write(out.join("moments.csv"), csv)?;
+
+    // PDFs: marginals at 0.39 s (Fig. 4.7), joint at 0.76 s (Fig. 4.8).
+    let hx = s.histogram(0, i_marg);
+    let hv = s.histogram(1, i_marg);
+    let nsl = sl.points()[i_marg].normal()?;
+    let ncorr = corr.apply(&sl.points()[i_marg])?;
+    let mut mcsv = String::from("x,mc_pdf_x,sl_pdf_x,corr_pdf_x,v,mc_pdf_v,sl_pdf_v,corr_pdf_v\n");
+    let (cx, dx, cv, dv) = (hx.centers(), hx.density(), hv.centers(), hv.density());
+    for i in 0..cx.len() {
+        writeln!(
+            mcsv,
+            "{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e}",
+            cx[i],
+            dx[i],
+            nsl.marginal_x(cx[i]),
+            ncorr.marginal_x(cx[i]),
+            cv[i],
+            dv[i],
+            nsl.marginal_v(cv[i]),
+            ncorr.marginal_v(cv[i])
+        )?;
+    }
+    std::fs::write(out.join("marginals_0.39s.csv"), mcsv)?;
+    marginal_svg(
+        &out.join("marginal_x_0.39s.svg"),
+        "x at 0.39 s",
+        &cx,
+        &dx,
+        &|x| nsl.marginal_x(x),
+        &|x| ncorr.marginal_x(x),
+    )?;
+    marginal_svg(
+        &out.join("marginal_v_0.39s.svg"),
+        "x_dot at 0.39 s",
+        &cv,
+        &dv,
+        &|v| nsl.marginal_v(v),
+        &|v| ncorr.marginal_v(v),
+    )?;
+    let h2d = s.histogram_2d(0, i_joint);
+    let (jx, jv) = h2d.centers();
+    let (nx, nv) = h2d.shape();
+    let mc_joint = h2d.density();
+    let jcorr = corr.apply(&sl.points()[i_joint])?;
+    let mut jcsv = String::from("x,v,mc_pdf,corr_pdf\n");
+    for i in 0..nx {
+        for j in 0..nv {
+            writeln!(
+                jcsv,
+                "{:e},{:e},{:e},{:e}",
+                jx[i],
+                jv[j],
+                mc_joint[i * nv + j],
+                jcorr.density(jx[i], jv[j])
+            )?;
+        }
+    }
+    std::fs::write(out.join("joint_0.76s.csv"), jcsv)?;
+    joint_svg(
+        &out.join("joint_mc_0.76s.svg"),
+        "Monte Carlo joint PDF at 0.76 s",
+        &jx,
+        &jv,
+        &|i, j| mc_joint[i * nv + j],
+    )?;
+    joint_svg(
+        &out.join("joint_corrected_0.76s.svg"),
+        "statistical + eta joint PDF at 0.76 s",
+        &jx,
+        &jv,
+        &|i, j| jcorr.density(jx[i], jv[j]),
+    )?;
+    println!("wrote tables, CSV and SVG to {}", out.display());
+    Ok(())
+}
+
+fn marginal_svg(
+    path: &Path,
+    title: &str,
+    c: &[f64],
+    mc: &[f64],
+    sl: &dyn Fn(f64) -> f64,
+    corr: &dyn Fn(f64) -> f64,
+) -> Result<(), BoxErr> {
+    let root = SVGBackend::new(path, (640, 420)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let ymax = c
+        .iter()
+        .zip(mc)
+        .map(|(&x, &m)| m.max(sl(x)).max(corr(x)))
+        .fold(0.0, f64::max)
+        * 1.1;
+    let mut ch = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 18))
+        .margin(10)
+        .x_label_area_size(30)
+        .y_label_area_size(60)
+        .build_cartesian_2d(c[0]..c[c.len() - 1], 0.0..ymax)?;
+    ch.configure_mesh().draw()?;
+    ch.draw_series(LineSeries::new(
+        c.iter().copied().zip(mc.iter().copied()),
+        &BLACK,
+    ))?
+    .label("Monte Carlo (histogram)")
+    .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], BLACK));
+    ch.draw_series(LineSeries::new(c.iter().map(|&x| (x, sl(x))), &BLUE))?
+        .label("statistical linearisation")
+        .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], BLUE));
+    ch.draw_series(LineSeries::new(c.iter().map(|&x| (x, corr(x))), &RED))?
+        .label("statistical + eta")
+        .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], RED));
+    ch.configure_series_labels()
+        .background_style(WHITE)
+        .border_style(BLACK)
+        .draw()?;
+    root.present()?;
+    Ok(())
+}
+
+fn joint_svg(
+    path: &Path,
+    title: &str,
+    x: &[f64],
+    v: &[f64],
+    p: &dyn Fn(usize, usize) -> f64,
+) -> Result<(), BoxErr> {
+    let root = SVGBackend::new(path, (560, 500)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let (dx, dv) = (x[1] - x[0], v[1] - v[0]);
+    let mut ch = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 18))
+        .margin(10)
+        .x_label_area_size(30)
+        .y_label_area_size(50)
+        .build_cartesian_2d(
+            (x[0] - 0.5 * dx)..(x[x.len() - 1] + 0.5 * dx),
+            (v[0] - 0.5 * dv)..(v[v.len() - 1] + 0.5 * dv),
+        )?;
+    ch.configure_mesh()
+        .x_desc("x (m)")
+        .y_desc("x_dot (m/s)")
+        .draw()?;
+    let mut pmax: f64 = 0.0;
+    for i in 0..x.len() {
+        for j in 0..v.len() {
+            pmax = pmax.max(p(i, j));
+        }
+    }
+    let pmax = pmax.max(f64::MIN_POSITIVE);
+    ch.draw_series(
+        (0..x.len())
+            .flat_map(|i| (0..v.len()).map(move |j| (i, j)))
+            .map(|(i, j)| {
+                let a = (p(i, j) / pmax).clamp(0.0, 1.0);
+                let shade = (255.0 * (1.0 - a)) as u8;
+                Rectangle::new(
+                    [
+                        (x[i] - 0.5 * dx, v[j] - 0.5 * dv),
+                        (x[i] + 0.5 * dx, v[j] + 0.5 * dv),
+                    ],
+                    RGBColor(255, shade, shade).filled(),
+                )
+            }),
+    )?;
+    root.present()?;
     Ok(())
 }
