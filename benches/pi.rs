@@ -1,0 +1,97 @@
+//! Path integration: one grid-PI step (100 × 100 Duffing oscillator, operator prebuilt)
+//! and the operator build; the Gaussian solution (thesis and statistical forms) on the
+//! Chapter 4 case study over [0, 0.05] s.
+
+use std::hint::black_box;
+use std::time::Duration;
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use geardyn::excitation::WhiteNoise;
+use geardyn::pi::{
+    BivariateNormal, Density, Gaussian, GaussianForm, Grid, Linearisation, Oscillator,
+    PathIntegration, PiOptions, Timing,
+};
+use geardyn::presets;
+use geardyn::system::{State, System};
+
+/// `ẍ + c ẋ + k x + ε x³ = ξ`.
+#[derive(Debug)]
+struct Duffing {
+    c: f64,
+    k: f64,
+    eps: f64,
+    r: f64,
+}
+
+impl System<2> for Duffing {
+    type Coeffs = ();
+    const OBSERVABLES: &'static [&'static str] = &["x", "v"];
+    fn coeffs(&self, _t: f64) {}
+    fn drift(&self, _t: f64, _c: &(), x: &State<2>, out: &mut State<2>) {
+        out[0] = x[1];
+        out[1] = -self.c * x[1] - self.k * x[0] - self.eps * x[0].powi(3);
+    }
+    fn observe(&self, _t: f64, x: &State<2>, out: &mut [f64]) {
+        out.copy_from_slice(x.as_slice());
+    }
+}
+
+impl Oscillator for Duffing {
+    fn intensity(&self) -> f64 {
+        self.r
+    }
+    fn linearise(&self, _t: f64, x: f64, _v: f64) -> Linearisation {
+        Linearisation {
+            damping: self.c,
+            stiffness: self.k + 3.0 * self.eps * x * x,
+        }
+    }
+}
+
+fn grid_pi(c: &mut Criterion) {
+    let sys = Duffing {
+        c: 0.5,
+        k: 1.0,
+        eps: 0.5,
+        r: 1.0,
+    };
+    let grid = Grid::new((-5.0, 5.0), 100, (-5.0, 5.0), 100).expect("grid");
+    let build = || {
+        PathIntegration::new(&sys, grid, 0.0, 0.1, Timing::Autonomous, PiOptions::new())
+            .expect("operator")
+    };
+    let mut g = c.benchmark_group("grid_pi_duffing_100x100");
+    g.sample_size(10).measurement_time(Duration::from_secs(5));
+    g.bench_function("build operator", |b| b.iter(|| black_box(build())));
+    let pi = build();
+    let p0 = BivariateNormal::new([0.0, 0.0], [[1.0, 0.0], [0.0, 1.0]]).expect("normal");
+    let mut st = pi
+        .start(Density::from_normal(grid, &p0).expect("density"))
+        .expect("start");
+    g.bench_function("one step", |b| {
+        b.iter(|| black_box(pi.step(&mut st).expect("step")))
+    });
+    g.finish();
+}
+
+fn gaussian(c: &mut Criterion) {
+    let sys = presets::chapter4()
+        .expect("preset")
+        .with_noise(WhiteNoise::from_intensity(presets::CH4_INTENSITY).expect("noise"));
+    let times = [0.05];
+    let mut g = c.benchmark_group("gaussian_chapter4_0.05s_step1e-6");
+    g.sample_size(10).measurement_time(Duration::from_secs(5));
+    for (name, form) in [
+        ("thesis form", GaussianForm::Thesis),
+        ("statistical", GaussianForm::Statistical),
+    ] {
+        let solver = Gaussian::new(1e-6).expect("step").with_form(form);
+        g.bench_function(name, |b| {
+            b.iter(|| black_box(solver.solve(&sys, 0.0, [0.0, 0.0], [[0.0; 2]; 2], &times)))
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, grid_pi, gaussian);
+criterion_main!(benches);
