@@ -11,7 +11,7 @@
 //!
 //! Defaults: 2000 reference paths, 1000 training paths (independent seeds), SRA1 with
 //! `dt = 2.5e-7 s` (`--dt`), Gaussian solutions with steps `1e-6 s` (`--gauss-step`),
-//! 8 paths over [0, 1.6] s for the per-sample cost, output under
+//! 256 paths over [0, 1.6] s for the per-sample cost, output under
 //! `target/geardyn-output/chapter4/`. Grid path integration is not run on this model (see
 //! `docs/chapter4.md` §4 for the grid and step it would need).
 
@@ -54,13 +54,13 @@ const T_MARGINAL: f64 = 0.39;
 const T_JOINT: f64 = 0.76;
 const HORIZON: f64 = 1.6;
 // Histogram ranges (x in m, v in m/s), wide enough for the Monte Carlo spread.
-const X_RANGE: (f64, f64) = (-2.0e-3, 2.0e-3);
-const V_RANGE: (f64, f64) = (-100.0, 100.0);
+const X_RANGE: (f64, f64) = (-1.5e-3, 1.5e-3);
+const V_RANGE: (f64, f64) = (-60.0, 60.0);
 
 fn main() -> Result<(), BoxErr> {
     let paths: u64 = arg("--paths", 2000);
     let train_paths: u64 = arg("--train-paths", 1000);
-    let cost_paths: u64 = arg("--cost-paths", 8);
+    let cost_paths: u64 = arg("--cost-paths", 256);
     let dt: f64 = arg("--dt", 2.5e-7);
     let gstep: f64 = arg("--gauss-step", 1e-6);
     let out: PathBuf = arg("--out", PathBuf::from("target/geardyn-output/chapter4"));
@@ -318,7 +318,9 @@ fn main() -> Result<(), BoxErr> {
     let _ = Ensemble::new(
         &sys,
         Sra1,
-        EnsembleConfig::new(cost_paths, 0.0, &cost_grid, dt)?.seed(6),
+        EnsembleConfig::new(cost_paths, 0.0, &cost_grid, dt)?
+            .seed(6)
+            .batch_size(64)?,
     )
     .initial_state(State::<2>::zeros())
     .run()?;

@@ -475,6 +475,7 @@ fn eta_fit_recovers_a_known_correction() {
 }
 
 #[test]
+#[allow(clippy::excessive_precision)]
 fn erfc_matches_reference_values() {
     // mpmath, 20 digits
     let refs = [

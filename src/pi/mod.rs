@@ -12,7 +12,7 @@
 //!
 //! | solver | what it gives | thesis |
 //! |---|---|---|
-//! | [`Gaussian`] | mean from the deterministic-load solve, covariance from the linearised system (Lyapunov equation propagated exactly step by step) | Eqs. 4.13–4.38, corrected |
+//! | [`Gaussian`] | mean from the deterministic-load solve, covariance from the linearised system (Lyapunov equation propagated exactly step by step); or, [`GaussianForm::Statistical`], mean and covariance of a Gaussian closure (statistical linearisation) | Eqs. 4.13–4.38, corrected |
 //! | [`PathIntegration`] | the full, non-Gaussian density on a 2-D grid (Eq. 4.8 solved numerically) | Eq. 4.8, Naess's PI |
 //! | [`Correction`] | `η(t)` fitted to a short Monte Carlo window | Eqs. 4.39–4.42, 4.57–4.59 |
 //!

@@ -151,6 +151,8 @@ pub(crate) fn normal_pdf(x: f64, mu: f64, s: f64) -> f64 {
 /// let e = geardyn::pi::erfc(1.0);
 /// assert!((e / 0.157_299_207_050_285_13 - 1.0).abs() < 1e-15);
 /// ```
+// The coefficients are Cody's published values, kept digit for digit.
+#[allow(clippy::excessive_precision)]
 pub fn erfc(x: f64) -> f64 {
     const A: [f64; 5] = [
         3.161_123_743_870_565_6,
