@@ -14,6 +14,7 @@
 //! | 4 | [`ensemble`] | Monte Carlo ensembles: lockstep batches, per-path RNG streams, exact streaming statistics |
 //! | 4 | [`pi`] | response PDF without sampling: Gaussian (linearised) solution, grid path integration, fitted correction η(t) |
 //! | 5 | [`analysis`] | moments with standard errors, histograms and KDEs, Poincaré sections, center distance, transient duration, safety intervals, sensitivity, Lyapunov exponent, error metrics |
+//! | 0 | [`special`] | the complementary error function and the normal CDF |
 //! | – | [`presets`] | the thesis's parameter tables, with every value it leaves out chosen once |
 //!
 //! Data flows one way: parameters → validated parts → a system value → an integrator →
@@ -37,6 +38,7 @@ pub mod integrate;
 pub mod mesh;
 pub mod pi;
 pub mod presets;
+pub mod special;
 pub mod system;
 
 pub use error::{Error, Result};

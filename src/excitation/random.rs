@@ -5,6 +5,7 @@ use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
 
 use crate::error::{check, Error, Result};
+use crate::special::normal_cdf;
 
 /// The distribution of a parameter drawn once per path: the "statistical model" of an
 /// internal factor (friction coefficient, damping, stiffness level, backlash; Sections
@@ -212,25 +213,4 @@ fn standardize(x: f64, mean: f64, std: f64) -> f64 {
 
 fn normal_pdf(x: f64) -> f64 {
     (-0.5 * x * x).exp() / (2.0 * core::f64::consts::PI).sqrt()
-}
-
-/// Standard normal CDF via the complementary error function (Numerical Recipes `erfcc`,
-/// relative error below 1.2e-7).
-fn normal_cdf(x: f64) -> f64 {
-    let z = (x / core::f64::consts::SQRT_2).abs();
-    let t = 1.0 / (1.0 + 0.5 * z);
-    let poly = -z * z - 1.26551223
-        + t * (1.00002368
-            + t * (0.37409196
-                + t * (0.09678418
-                    + t * (-0.18628806
-                        + t * (0.27886807
-                            + t * (-1.13520398
-                                + t * (1.48851587 + t * (-0.82215223 + t * 0.17087277))))))));
-    let erfc = t * poly.exp();
-    if x >= 0.0 {
-        1.0 - 0.5 * erfc
-    } else {
-        0.5 * erfc
-    }
 }

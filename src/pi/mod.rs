@@ -31,13 +31,14 @@ mod grid;
 mod normal;
 mod optimise;
 
+pub use crate::special::{erfc, normal_cdf};
 pub use correction::{Correction, CorrectionFit, Eta, EtaFit, EtaOptions, Training};
 pub use gaussian::{Gaussian, GaussianForm, GaussianPoint, GaussianSolution};
 pub use grid::{
     Density, Grid, Interpolation, PathIntegration, PiOptions, PiRunReport, PiState, StepReport,
     Timing,
 };
-pub use normal::{dead_zone_moments, erfc, normal_cdf, BivariateNormal};
+pub use normal::{dead_zone_moments, BivariateNormal};
 pub use optimise::{nelder_mead, Minimum, NelderMeadOptions};
 
 /// The coefficients of the linearised model `ẍ + λ_G1 ẋ + λ_G2 x = f(t) + ξ(t)` at one
