@@ -33,19 +33,19 @@
 //!
 //!     cargo run --release --example quickstart [-- --paths N] [--seed S] [--dt DT] [--out DIR]
 
+mod support;
+
 use std::fmt::Write as _;
 use std::fs;
-use std::io::{IsTerminal, Write as _};
+use std::io::Write as _;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
 use geardyn::ensemble::{Ensemble, EnsembleConfig, EnsembleStats, NonFinitePolicy, SavePaths};
 use geardyn::integrate::sde::Sra1;
 use geardyn::presets;
 use geardyn::system::State;
-use indicatif::{ProgressBar, ProgressStyle};
-use plotters::prelude::*;
+use support::{std_error, Error, Progress, Series, Style, MM};
 
 /// The two friction coefficients of Section 2.4.2.
 const MUS: [f64; 2] = [0.0, 0.04];
@@ -64,8 +64,6 @@ const RANGE_SIGMAS: f64 = 5.0;
 const BATCH: usize = 64;
 /// Default step (s); see the module docs for why it is this small.
 const DEFAULT_DT: f64 = 5.0e-7;
-/// Metres to millimetres.
-const MM: f64 = 1.0e3;
 
 /// Observables of the Chapter 2 pair.
 const DELTA: usize = 0;
@@ -79,8 +77,6 @@ const THESIS: [(usize, usize, [f64; 2], [f64; 2]); 4] = [
     (DELTA_DOT, 0, [-0.196, -0.283], [0.322, 0.814]),
     (DELTA_DOT, 1, [0.231, 0.376], [0.185, 0.294]),
 ];
-
-type Error = Box<dyn std::error::Error>;
 
 struct Args {
     paths: u64,
@@ -130,63 +126,6 @@ fn main() {
     if let Err(e) = run(&args) {
         eprintln!("quickstart: {e}");
         std::process::exit(1);
-    }
-}
-
-/// Progress of one ensemble on standard error: an indicatif bar on a terminal, otherwise
-/// a plain line at every quarter.
-struct Progress {
-    label: String,
-    bar: Option<ProgressBar>,
-    done: AtomicU64,
-    quarter: AtomicU64,
-    start: Instant,
-}
-
-impl Progress {
-    fn new(label: &str, total: u64) -> Self {
-        let bar = std::io::stderr().is_terminal().then(|| {
-            let style = ProgressStyle::with_template(
-                "{prefix:>14} [{wide_bar}] {pos}/{len} paths {elapsed_precise} eta {eta}",
-            )
-            .expect("valid template")
-            .progress_chars("=> ");
-            ProgressBar::new(total)
-                .with_style(style)
-                .with_prefix(label.to_string())
-        });
-        Self {
-            label: label.to_string(),
-            bar,
-            done: AtomicU64::new(0),
-            quarter: AtomicU64::new(0),
-            start: Instant::now(),
-        }
-    }
-
-    /// The ensemble's callback (called from worker threads, possibly out of order).
-    fn update(&self, done: u64, total: u64) {
-        let done = self.done.fetch_max(done, Ordering::Relaxed).max(done);
-        match &self.bar {
-            Some(bar) => bar.set_position(done),
-            None => {
-                let q = 4 * done / total.max(1);
-                if self.quarter.fetch_max(q, Ordering::Relaxed) < q {
-                    eprintln!(
-                        "{}: {done}/{total} paths, {:.1} s",
-                        self.label,
-                        self.start.elapsed().as_secs_f64()
-                    );
-                }
-            }
-        }
-    }
-
-    fn finish(&self) -> f64 {
-        if let Some(bar) = &self.bar {
-            bar.finish_and_clear();
-        }
-        self.start.elapsed().as_secs_f64()
     }
 }
 
@@ -490,20 +429,6 @@ fn too_coarse(mu: f64, excluded: u64, paths: u64, dt: f64) -> String {
     )
 }
 
-/// Standard error of the sample standard deviation of `x` by the delta method,
-/// `√((m4 − m2²)/n) / (2 √m2)` with the central sample moments `m2`, `m4`.
-fn std_error(x: &[f64]) -> f64 {
-    let n = x.len() as f64;
-    let mean = x.iter().sum::<f64>() / n;
-    let m2 = x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n;
-    let m4 = x.iter().map(|v| (v - mean).powi(4)).sum::<f64>() / n;
-    if m2 > 0.0 {
-        ((m4 - m2 * m2).max(0.0) / n).sqrt() / (2.0 * m2.sqrt())
-    } else {
-        0.0
-    }
-}
-
 fn table(runs: &[Run], t_index: &[usize; 2]) -> String {
     let mut s = String::new();
     let _ = writeln!(
@@ -539,31 +464,11 @@ fn table(runs: &[Run], t_index: &[usize; 2]) -> String {
 
 /// `"value | error"`, both to the decimals that show two significant digits of the error.
 fn with_error(value: f64, error: f64) -> String {
-    let decimals = if error > 0.0 && error.is_finite() {
-        (1 - error.log10().floor() as i32).clamp(0, 8) as usize
-    } else {
-        4
-    };
-    format!("{value:.decimals$} | {error:.decimals$}")
+    let d = support::decimals(error);
+    format!("{value:.d$} | {error:.d$}")
 }
 
-/// An axis label: plain with at most three decimals, or in exponent form when large or
-/// small.
-fn tick(v: &f64) -> String {
-    let a = v.abs();
-    if a == 0.0 {
-        "0".into()
-    } else if !(1e-2..1e4).contains(&a) {
-        format!("{v:.1e}")
-    } else {
-        let s = format!("{v:.3}");
-        s.trim_end_matches('0').trim_end_matches('.').to_string()
-    }
-}
-
-const COLOURS: [RGBColor; 2] = [RGBColor(31, 119, 180), RGBColor(214, 39, 40)];
-
-/// Both μ's densities as step outlines on the same axes.
+/// Both μ's densities as step outlines on the same axes, empty end bins trimmed.
 fn pdf_figure(
     path: &Path,
     caption: &str,
@@ -572,54 +477,23 @@ fn pdf_figure(
     edges: &[f64],
     densities: &[Vec<f64>],
 ) -> Result<(), Error> {
-    // Trim empty bins at both ends (of both densities).
     let nonzero = |i: &usize| densities.iter().any(|d| d[*i] > 0.0);
     let bins = edges.len() - 1;
     let first = (0..bins).find(nonzero).unwrap_or(0);
     let last = (0..bins).rev().find(nonzero).unwrap_or(bins - 1);
-    let (x0, x1) = (edges[first], edges[last + 1]);
-    let ymax = densities
+    let series: Vec<Series> = densities
         .iter()
-        .flat_map(|d| d.iter().copied())
-        .fold(0.0f64, f64::max)
-        .max(f64::MIN_POSITIVE)
-        * 1.1;
-    let root = SVGBackend::new(path, (800, 500)).into_drawing_area();
-    root.fill(&WHITE)?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(caption, ("sans-serif", 22))
-        .margin(15)
-        .x_label_area_size(45)
-        .y_label_area_size(70)
-        .build_cartesian_2d(x0..x1, 0.0..ymax)?;
-    chart
-        .configure_mesh()
-        .x_desc(xlabel)
-        .y_desc(ylabel)
-        .x_label_formatter(&tick)
-        .y_label_formatter(&tick)
-        .draw()?;
-    for (j, d) in densities.iter().enumerate() {
-        let mut points = vec![(edges[first], 0.0)];
-        for i in first..=last {
-            points.push((edges[i], d[i]));
-            points.push((edges[i + 1], d[i]));
-        }
-        points.push((edges[last + 1], 0.0));
-        let colour = COLOURS[j];
-        chart
-            .draw_series(LineSeries::new(points, colour.stroke_width(2)))?
-            .label(format!("μ = {}", MUS[j]))
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour));
-    }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .draw()?;
-    root.present()?;
-    Ok(())
+        .enumerate()
+        .map(|(j, d)| {
+            Series::steps(
+                &format!("μ = {}", MUS[j]),
+                &edges[first..=last + 1],
+                &d[first..=last],
+                j,
+            )
+        })
+        .collect();
+    support::line_figure(path, caption, xlabel, ylabel, &series, true)
 }
 
 /// Mean (solid) and mean ± std (dashed) of δ over time, both μ.
@@ -628,61 +502,25 @@ fn mean_std_figure(
     grid: &[f64],
     series: &[(Vec<f64>, Vec<f64>)],
 ) -> Result<(), Error> {
-    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for (m, s) in series {
-        for (a, b) in m.iter().zip(s) {
-            lo = lo.min(a - b);
-            hi = hi.max(a + b);
-        }
-    }
-    let pad = 0.05 * (hi - lo).max(f64::MIN_POSITIVE);
-    let root = SVGBackend::new(path, (900, 500)).into_drawing_area();
-    root.fill(&WHITE)?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption("δ over time: mean ± standard deviation", ("sans-serif", 22))
-        .margin(15)
-        .x_label_area_size(45)
-        .y_label_area_size(70)
-        .build_cartesian_2d(grid[0]..grid[grid.len() - 1], (lo - pad)..(hi + pad))?;
-    chart
-        .configure_mesh()
-        .x_desc("t (s)")
-        .y_desc("δ (mm)")
-        .x_label_formatter(&tick)
-        .y_label_formatter(&tick)
-        .draw()?;
+    let mut curves = Vec::new();
     for (j, (m, s)) in series.iter().enumerate() {
-        let colour = COLOURS[j];
-        chart
-            .draw_series(LineSeries::new(
-                grid.iter().zip(m).map(|(&t, &v)| (t, v)),
-                colour.stroke_width(2),
-            ))?
-            .label(format!("μ = {}: mean", MUS[j]))
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour));
+        curves.push(Series::line(&format!("μ = {}: mean", MUS[j]), grid, m, j));
         for sign in [-1.0, 1.0] {
-            let band = chart.draw_series(DashedLineSeries::new(
-                grid.iter()
-                    .zip(m.iter().zip(s))
-                    .map(|(&t, (&v, &d))| (t, v + sign * d)),
-                4,
-                4,
-                colour.stroke_width(1),
-            ))?;
-            if sign > 0.0 {
-                band.label(format!("μ = {}: mean ± std", MUS[j]))
-                    .legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(1))
-                    });
-            }
+            let band: Vec<f64> = m.iter().zip(s).map(|(v, d)| v + sign * d).collect();
+            let label = if sign > 0.0 {
+                format!("μ = {}: mean ± std", MUS[j])
+            } else {
+                String::new()
+            };
+            curves.push(Series::line(&label, grid, &band, j).styled(Style::Dashed));
         }
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::LowerRight)
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .draw()?;
-    root.present()?;
-    Ok(())
+    support::line_figure(
+        path,
+        "δ over time: mean ± standard deviation",
+        "t (s)",
+        "δ (mm)",
+        &curves,
+        false,
+    )
 }
