@@ -816,6 +816,12 @@ fn random_parameters_have_their_laws() {
     let expected = f0 * (k2 / k1).ln() / (k2 - k1);
     check("E x_static", a.mean(), a.se(), expected, 1.1 * expected);
 
+    // A subnormal std: the truncation at the mean keeps half the mass (no 0/0), and the
+    // law collapses onto its mean.
+    let tiny = RandomParameter::truncated_normal(1.0, 5e-324, 0.0, 1.0).unwrap();
+    assert_eq!(tiny.mean(), 1.0);
+    assert_eq!(tiny.sample(&mut path_rng(1, 0)), 1.0);
+
     // Truncated normal: the closed-form mean against Simpson quadrature and samples.
     let (mean, std, low, high) = (0.05, 0.02, 0.035, 0.12);
     let tn = RandomParameter::truncated_normal(mean, std, low, high).unwrap();

@@ -206,9 +206,15 @@ fn bounds(low: f64, high: f64) -> Result<()> {
     }
 }
 
-/// `(x − mean) / std` without overflow in the difference (the halves are exact).
+/// `(x − mean) / std`, without overflow of the difference (halves then) and without the
+/// `0/0` that halving a subnormal `std` would give.
 fn standardize(x: f64, mean: f64, std: f64) -> f64 {
-    (0.5 * x - 0.5 * mean) / (0.5 * std)
+    let d = x - mean;
+    if d.is_finite() {
+        d / std
+    } else {
+        (0.5 * x - 0.5 * mean) / (0.5 * std)
+    }
 }
 
 fn normal_pdf(x: f64) -> f64 {
