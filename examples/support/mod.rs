@@ -5,6 +5,8 @@
 //! Each example uses a subset, hence the module-wide `dead_code` allowance.
 #![allow(dead_code)]
 
+pub mod ch2;
+
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::fs;
@@ -199,6 +201,11 @@ impl Output {
         let p = self.dir.join(name);
         self.written.push(p.clone());
         p
+    }
+
+    /// Record a file that something else wrote (listed by [`Output::list`]).
+    pub fn record(&mut self, path: PathBuf) {
+        self.written.push(path);
     }
 
     /// Write `contents` to `name` in the folder.

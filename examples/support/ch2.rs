@@ -1,0 +1,592 @@
+//! Chapter 2 studies shared by the `quickstart` and `chapter2` examples:
+//!
+//! - [`white_noise_study`]: the Section 2.4 white-noise study (μ = 0 and 0.04, Monte Carlo
+//!   ensembles of the Table 2.1 pair under Eq. 2.19's load): the mean and standard
+//!   deviation of δ and δ̇ at 0.1 s and 0.7 s beside the thesis's, their PDFs
+//!   (Figs. 2.9–2.12) and the mean ± std of δ over time;
+//! - [`free_vibration`]: the Section 2.3 validation run (Fig. 2.4), free vibration of the
+//!   two-degree-of-freedom form (Eqs. 2.1–2.2).
+//!
+//! See `examples/quickstart.rs` for the numerical choices (scheme, step, pilot ranges).
+
+use std::fmt::Write as _;
+use std::fs;
+use std::path::{Path, PathBuf};
+
+use geardyn::ensemble::{Ensemble, EnsembleConfig, EnsembleStats, NonFinitePolicy, SavePaths};
+use geardyn::excitation::Constant;
+use geardyn::integrate::sde::Sra1;
+use geardyn::integrate::{
+    Direction, DormandPrince, DormandPrinceOptions, EventFn, StepOutcome, Tolerances,
+};
+use geardyn::mesh::{Backlash, ContactDamping};
+use geardyn::presets;
+use geardyn::system::{State, System, TwoDofFrictionPair};
+
+use super::{std_error, Error, Progress, Series, Style, MM};
+
+/// The two friction coefficients of Section 2.4.2.
+pub const MUS: [f64; 2] = [0.0, 0.04];
+/// Output grid spacing (s) and horizon (s).
+pub const GRID_SPACING: f64 = 5.0e-3;
+pub const T_END: f64 = 0.7;
+/// The two times of Figs. 2.9–2.12 (s).
+pub const TIMES: [f64; 2] = [0.1, 0.7];
+/// Paths of the pilot run that fixes the histogram ranges.
+pub const PILOT_PATHS: u64 = 64;
+/// Histogram bins.
+pub const BINS: usize = 50;
+/// Half-width of the histogram ranges, in pilot standard deviations about the pilot mean.
+pub const RANGE_SIGMAS: f64 = 5.0;
+/// Paths per lockstep batch: small enough for a progress bar that moves.
+pub const BATCH: usize = 64;
+/// Default step (s); see the module docs for why it is this small.
+pub const DEFAULT_DT: f64 = 5.0e-7;
+
+/// Observables of the Chapter 2 pair.
+pub const DELTA: usize = 0;
+pub const DELTA_DOT: usize = 1;
+
+/// Section 2.4.2's values: (observable, time index, [mean μ=0, mean μ=0.04],
+/// [std μ=0, std μ=0.04]), in mm and mm/s.
+pub const THESIS: [(usize, usize, [f64; 2], [f64; 2]); 4] = [
+    (DELTA, 0, [-0.0296, -0.0293], [0.0322, 0.0414]),
+    (DELTA, 1, [0.0450, 0.0412], [0.0265, 0.0194]),
+    (DELTA_DOT, 0, [-0.196, -0.283], [0.322, 0.814]),
+    (DELTA_DOT, 1, [0.231, 0.376], [0.185, 0.294]),
+];
+
+/// Histogram ranges, one per (observable, time) of [`THESIS`].
+struct Ranges([(f64, f64); 4]);
+
+/// One μ's main run.
+pub struct Run {
+    /// Friction coefficient.
+    pub mu: f64,
+    /// Streaming statistics on the output grid (every [`GRID_SPACING`] to [`T_END`]).
+    pub stats: EnsembleStats,
+    /// States at the two times of [`TIMES`], one per path.
+    pub at: [Vec<State<2>>; 2],
+    /// Wall-clock seconds of the run.
+    pub wall: f64,
+}
+
+/// The settings of [`white_noise_study`].
+pub struct NoiseArgs {
+    /// Paths per μ (at least 2).
+    pub paths: u64,
+    /// Master seed.
+    pub seed: u64,
+    /// SRA1 step (s).
+    pub dt: f64,
+    /// Output folder.
+    pub out: PathBuf,
+}
+
+/// What [`white_noise_study`] computed and wrote.
+pub struct NoiseStudy {
+    /// The output grid (s).
+    pub grid: Vec<f64>,
+    /// One run per μ of [`MUS`].
+    pub runs: Vec<Run>,
+    /// The Markdown table of moments beside the thesis's.
+    pub table: String,
+    /// The files written, in order.
+    pub written: Vec<PathBuf>,
+}
+
+/// The Section 2.4 study: prints its settings, runs the pilot and the two main ensembles,
+/// prints the table of moments beside the thesis's and writes the PDFs (Figs. 2.9–2.12),
+/// the mean ± std of δ and `table.md` to `args.out`.
+pub fn white_noise_study(args: &NoiseArgs) -> Result<NoiseStudy, Error> {
+    let n_grid = (T_END / GRID_SPACING).round() as usize;
+    let grid: Vec<f64> = (0..=n_grid).map(|i| i as f64 * GRID_SPACING).collect();
+    let t_index = TIMES.map(|t| {
+        grid.iter()
+            .position(|&g| (g - t).abs() < 1e-9)
+            .expect("the grid holds the figure times")
+    });
+    let noise = presets::chapter2_noise()?;
+    fs::create_dir_all(&args.out)?;
+
+    println!("geardyn quickstart: Chapter 2, Section 2.4 (Gaussian white-noise load)");
+    println!("  model        Eq. 2.15, Table 2.1 pair, load Phi0 + Phi1 cos(w t) + xi(t) (Eq. 2.19, Table 2.2)");
+    println!(
+        "  load         Phi0 = {:.1e} m/s^2, Phi1 = {:.1e} m/s^2, w = {} rad/s",
+        presets::CH2_PHI0,
+        presets::CH2_PHI1,
+        presets::CH2_OMEGA
+    );
+    println!(
+        "  noise        white, intensity r = s^2 h = {:.3e} m^2/s^3 (s = {:.1e} m/s^2, h = {:.0e} s)",
+        noise.intensity(),
+        presets::CH2_NOISE_STD,
+        presets::NOISE_HOLD_TIME
+    );
+    println!("  friction     mu = 0 and mu = 0.04; start at rest, delta = delta_dot = 0");
+    println!(
+        "  scheme       SRA1 (Roessler), step dt = {:.2e} s, landing on every stiffness and friction switch",
+        args.dt
+    );
+    let omega = stiffest_mode()?;
+    println!(
+        "  step check   SRA1 growth rate w^4 h^3 / 8 = {:.2} 1/s at the stiffest mesh (w = {:.2e} rad/s),",
+        omega.powi(4) * args.dt.powi(3) / 8.0,
+        omega
+    );
+    println!(
+        "               against a contact-damping decay rate of about {:.0} 1/s: keep it well below",
+        presets::CH2_CONTACT_DAMPING * presets::CH2_PHI0 / (2.0 * mean_stiffness())
+    );
+    println!(
+        "  ensemble     {} paths per mu (+ {}-path pilot for the histogram ranges), seed {}",
+        args.paths,
+        PILOT_PATHS.min(args.paths),
+        args.seed
+    );
+    println!(
+        "  output grid  every {:.0} ms from 0 to {T_END} s",
+        GRID_SPACING * 1e3
+    );
+    println!();
+
+    // Pilot: fixes the histogram ranges before the main runs.
+    let pilot_paths = PILOT_PATHS.min(args.paths);
+    let mut pilot = Vec::new();
+    for mu in MUS {
+        let system = presets::chapter2(mu)?.with_noise(noise);
+        let config = EnsembleConfig::new(pilot_paths, 0.0, &TIMES, args.dt)?
+            .seed(args.seed)
+            .batch_size((pilot_paths as usize).div_ceil(2))?
+            .non_finite(NonFinitePolicy::Exclude);
+        let progress = Progress::new(&format!("pilot mu={mu}"), pilot_paths);
+        let cb = |d, t| progress.update(d, t);
+        let result = Ensemble::new(&system, Sra1, config)
+            .initial_state(State::<2>::zeros())
+            .progress(&cb)
+            .run()?;
+        progress.finish();
+        let stats = result.into_stats();
+        if stats.paths() < 2 {
+            return Err(too_coarse(mu, stats.excluded(), pilot_paths, args.dt).into());
+        }
+        pilot.push(stats);
+    }
+    let ranges = Ranges(THESIS.map(|(k, ti, _, _)| {
+        let (mut low, mut high) = (f64::INFINITY, f64::NEG_INFINITY);
+        for s in &pilot {
+            let m = s.moments(k, ti);
+            low = low.min(m.min()).min(m.mean() - RANGE_SIGMAS * m.std());
+            high = high.max(m.max()).max(m.mean() + RANGE_SIGMAS * m.std());
+        }
+        (low, high)
+    }));
+
+    // Main runs.
+    let mut runs = Vec::new();
+    for mu in MUS {
+        let system = presets::chapter2(mu)?.with_noise(noise);
+        let mut config = EnsembleConfig::new(args.paths, 0.0, &grid, args.dt)?
+            .seed(args.seed)
+            .batch_size(BATCH.min((args.paths as usize).div_ceil(2)))?
+            .save(SavePaths::All)
+            .non_finite(NonFinitePolicy::Exclude);
+        for (h, &(k, _, _, _)) in THESIS.iter().enumerate() {
+            let (low, high) = ranges.0[h];
+            config = config.histogram(k, low, high, BINS)?;
+        }
+        let progress = Progress::new(&format!("mu={mu}"), args.paths);
+        let cb = |d, t| progress.update(d, t);
+        let result = Ensemble::new(&system, Sra1, config)
+            .initial_state(State::<2>::zeros())
+            .progress(&cb)
+            .run()?;
+        let wall = progress.finish();
+        if result.stats().paths() < 2 {
+            return Err(too_coarse(mu, result.stats().excluded(), args.paths, args.dt).into());
+        }
+        let at = t_index.map(|ti| result.saved().iter().map(|p| p.states[ti]).collect());
+        runs.push(Run {
+            mu,
+            stats: result.into_stats(),
+            at,
+            wall,
+        });
+    }
+
+    for r in &runs {
+        println!(
+            "mu = {:<5} {} paths in {:.1} s ({} non-finite, excluded)",
+            r.mu,
+            r.stats.paths(),
+            r.wall,
+            r.stats.excluded()
+        );
+    }
+    for r in runs.iter().filter(|r| r.stats.excluded() > 0) {
+        println!(
+            "WARNING: mu = {}: {} of {} paths became non-finite and are left out of every \
+             statistic below, which is then biased: dt = {:.2e} s is too large, use a smaller --dt",
+            r.mu,
+            r.stats.excluded(),
+            args.paths,
+            args.dt
+        );
+    }
+    println!();
+
+    // The table.
+    let table = table(&runs, &t_index);
+    println!("{table}");
+    println!("Thesis: Section 2.4.2 text (mm and mm/s assumed); the parameters it omits are ours, see docs/assumptions.md.");
+    println!("s.e.: Monte Carlo standard error (of the std: delta method with the sample fourth moment).");
+    println!();
+
+    // Histograms: outside-range counts, CSV and SVG.
+    let figures = [
+        ("pdf_delta_0.1s", "Fig. 2.9", "δ", "mm", "1/mm"),
+        ("pdf_delta_0.7s", "Fig. 2.10", "δ", "mm", "1/mm"),
+        ("pdf_delta_dot_0.1s", "Fig. 2.11", "δ̇", "mm/s", "s/mm"),
+        ("pdf_delta_dot_0.7s", "Fig. 2.12", "δ̇", "mm/s", "s/mm"),
+    ];
+    let mut written = Vec::new();
+    for (h, &(_, ti, _, _)) in THESIS.iter().enumerate() {
+        let (name, fig, symbol, unit, density_unit) = figures[h];
+        for r in &runs {
+            let hist = r.stats.histogram(h, t_index[ti]);
+            if hist.underflow() + hist.overflow() > 0 {
+                println!(
+                    "note: {name}, mu = {}: {} below and {} above the histogram range",
+                    r.mu,
+                    hist.underflow(),
+                    hist.overflow()
+                );
+            }
+        }
+        let hists: Vec<_> = runs
+            .iter()
+            .map(|r| r.stats.histogram(h, t_index[ti]))
+            .collect();
+        let (low, _) = hists[0].range();
+        let width = hists[0].width();
+        let centers: Vec<f64> = hists[0].centers().iter().map(|c| c * MM).collect();
+        let dens: Vec<Vec<f64>> = hists
+            .iter()
+            .map(|hs| hs.density().iter().map(|d| d / MM).collect())
+            .collect();
+        let mut csv = String::new();
+        writeln!(
+            csv,
+            "bin_low,bin_high,bin_center,density_mu0,density_mu0.04,count_mu0,count_mu0.04"
+        )?;
+        for (i, c) in centers.iter().enumerate() {
+            let lo = (low + i as f64 * width) * MM;
+            let hi = (low + (i + 1) as f64 * width) * MM;
+            writeln!(
+                csv,
+                "{lo:.6e},{hi:.6e},{c:.6e},{:.6e},{:.6e},{},{}",
+                dens[0][i],
+                dens[1][i],
+                hists[0].counts()[i],
+                hists[1].counts()[i]
+            )?;
+        }
+        let csv_path = args.out.join(format!("{name}.csv"));
+        fs::write(&csv_path, csv)?;
+        let svg_path = args.out.join(format!("{name}.svg"));
+        let edges: Vec<f64> = (0..=BINS).map(|i| (low + i as f64 * width) * MM).collect();
+        let t = TIMES[ti];
+        pdf_figure(
+            &svg_path,
+            &format!("{fig}: PDF of {symbol} at t = {t} s"),
+            &format!("{symbol} ({unit})"),
+            &format!("PDF ({density_unit})"),
+            &edges,
+            &dens,
+        )?;
+        written.push(csv_path);
+        written.push(svg_path);
+    }
+
+    // Mean ± std of δ over time.
+    let mut csv = String::new();
+    writeln!(
+        csv,
+        "t_s,mean_mu0,std_mu0,mean_minus_std_mu0,mean_plus_std_mu0,mean_mu0.04,std_mu0.04,mean_minus_std_mu0.04,mean_plus_std_mu0.04"
+    )?;
+    let series: Vec<(Vec<f64>, Vec<f64>)> = runs
+        .iter()
+        .map(|r| {
+            let m = r.stats.mean_series(DELTA).iter().map(|v| v * MM).collect();
+            let s = r.stats.std_series(DELTA).iter().map(|v| v * MM).collect();
+            (m, s)
+        })
+        .collect();
+    for (i, t) in grid.iter().enumerate() {
+        write!(csv, "{t:.4}")?;
+        for (m, s) in &series {
+            write!(
+                csv,
+                ",{:.6e},{:.6e},{:.6e},{:.6e}",
+                m[i],
+                s[i],
+                m[i] - s[i],
+                m[i] + s[i]
+            )?;
+        }
+        writeln!(csv)?;
+    }
+    let csv_path = args.out.join("delta_mean_std.csv");
+    fs::write(&csv_path, csv)?;
+    let svg_path = args.out.join("delta_mean_std.svg");
+    mean_std_figure(&svg_path, &grid, &series)?;
+    written.push(csv_path);
+    written.push(svg_path);
+
+    let md_path = args.out.join("table.md");
+    fs::write(&md_path, &table)?;
+    written.push(md_path);
+
+    Ok(NoiseStudy {
+        grid,
+        runs,
+        table,
+        written,
+    })
+}
+
+/// Mean mesh stiffness (N/m) over a mesh cycle.
+pub fn mean_stiffness() -> f64 {
+    let f = presets::CONTACT_RATIO - 1.0;
+    f * presets::STIFFNESS_DOUBLE + (1.0 - f) * presets::STIFFNESS_SINGLE
+}
+
+/// Highest natural frequency of the mesh in contact (rad/s): `√(Q K)` at the largest
+/// friction factor (either μ) and the double-tooth stiffness.
+pub fn stiffest_mode() -> Result<f64, Error> {
+    let geometry = presets::chapter2_geometry()?;
+    let mut q_max = 0.0f64;
+    for mu in MUS {
+        let friction = presets::chapter2_friction(mu)?;
+        for i in 0..1000 {
+            let theta = geometry.mesh_angle() * i as f64 / 1000.0;
+            q_max = q_max.max(friction.q_factor(theta));
+        }
+    }
+    Ok((q_max * presets::STIFFNESS_DOUBLE).sqrt())
+}
+
+fn too_coarse(mu: f64, excluded: u64, paths: u64, dt: f64) -> String {
+    format!(
+        "mu = {mu}: {excluded} of {paths} paths became non-finite, too few left: \
+         dt = {dt:.2e} s is too large, use a smaller --dt"
+    )
+}
+
+fn table(runs: &[Run], t_index: &[usize; 2]) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "| quantity | t (s) | mu | mean, thesis | mean, ours | s.e. | std, thesis | std, ours | s.e. |"
+    );
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
+    for &(k, ti, tm, ts) in &THESIS {
+        let (name, unit) = if k == DELTA {
+            ("delta", "mm")
+        } else {
+            ("delta_dot", "mm/s")
+        };
+        for (j, r) in runs.iter().enumerate() {
+            let m = r.stats.moments(k, t_index[ti]);
+            let (mean, std, se_mean) = (m.mean() * MM, m.std() * MM, m.standard_error() * MM);
+            let x: Vec<f64> = r.at[ti].iter().map(|x| x[k] * MM).collect();
+            let se_std = std_error(&x);
+            let _ = writeln!(
+                s,
+                "| {name} ({unit}) | {} | {} | {} | {} | {} | {} |",
+                TIMES[ti],
+                r.mu,
+                tm[j],
+                with_error(mean, se_mean),
+                ts[j],
+                with_error(std, se_std)
+            );
+        }
+    }
+    s
+}
+
+/// `"value | error"`, both to the decimals that show two significant digits of the error.
+fn with_error(value: f64, error: f64) -> String {
+    let d = super::decimals(error);
+    format!("{value:.d$} | {error:.d$}")
+}
+
+/// Both μ's densities as step outlines on the same axes, empty end bins trimmed.
+fn pdf_figure(
+    path: &Path,
+    caption: &str,
+    xlabel: &str,
+    ylabel: &str,
+    edges: &[f64],
+    densities: &[Vec<f64>],
+) -> Result<(), Error> {
+    let nonzero = |i: &usize| densities.iter().any(|d| d[*i] > 0.0);
+    let bins = edges.len() - 1;
+    let first = (0..bins).find(nonzero).unwrap_or(0);
+    let last = (0..bins).rev().find(nonzero).unwrap_or(bins - 1);
+    let series: Vec<Series> = densities
+        .iter()
+        .enumerate()
+        .map(|(j, d)| {
+            Series::steps(
+                &format!("μ = {}", MUS[j]),
+                &edges[first..=last + 1],
+                &d[first..=last],
+                j,
+            )
+        })
+        .collect();
+    super::line_figure(path, caption, xlabel, ylabel, &series, true)
+}
+
+/// Mean (solid) and mean ± std (dashed) of δ over time, both μ.
+fn mean_std_figure(
+    path: &Path,
+    grid: &[f64],
+    series: &[(Vec<f64>, Vec<f64>)],
+) -> Result<(), Error> {
+    let mut curves = Vec::new();
+    for (j, (m, s)) in series.iter().enumerate() {
+        curves.push(Series::line(&format!("μ = {}: mean", MUS[j]), grid, m, j));
+        for sign in [-1.0, 1.0] {
+            let band: Vec<f64> = m.iter().zip(s).map(|(v, d)| v + sign * d).collect();
+            let label = if sign > 0.0 {
+                format!("μ = {}: mean ± std", MUS[j])
+            } else {
+                String::new()
+            };
+            curves.push(Series::line(&label, grid, &band, j).styled(Style::Dashed));
+        }
+    }
+    super::line_figure(
+        path,
+        "δ over time: mean ± standard deviation",
+        "t (s)",
+        "δ (mm)",
+        &curves,
+        false,
+    )
+}
+
+// ---------------------------------------------------------------------------------------
+// Section 2.3: free vibration (Fig. 2.4)
+// ---------------------------------------------------------------------------------------
+
+/// Friction coefficient of the free-vibration run (the model of Ref. [50], Section 2.3).
+pub const FREE_MU: f64 = 0.04;
+/// Initial mesh deflection beyond the backlash gap (m).
+pub const FREE_PRELOAD: f64 = 2.0e-5;
+
+/// The free-vibration run of [`free_vibration`].
+pub struct FreeVibration {
+    /// Output times (s).
+    pub t: Vec<f64>,
+    /// States `(θ1, θ̇1, θ2, θ̇2)` at the output times.
+    pub x: Vec<State<4>>,
+    /// δ (m) and δ̇ (m/s) at the output times.
+    pub delta: Vec<(f64, f64)>,
+    /// Adaptive steps taken.
+    pub steps: usize,
+    /// Contact-boundary crossings (δ = ±b) located as events.
+    pub crossings: usize,
+    /// Backlash half-gap (m).
+    pub backlash: f64,
+    /// Initial mesh deflection δ(0) (m).
+    pub delta0: f64,
+}
+
+/// Free vibration of the Table 2.1 pair in the two-degree-of-freedom form (Eqs. 2.1–2.2)
+/// with no external torque, μ = [`FREE_MU`], started with the teeth pressed together
+/// [`FREE_PRELOAD`] beyond the backlash gap while the pinion turns at its nominal speed;
+/// Dormand–Prince (rtol 1e-9, atol 1e-14) with the contact boundaries δ = ±b located as
+/// events, sampled at `samples` equally spaced times on `[0, t_end]`.
+pub fn free_vibration(t_end: f64, samples: usize) -> Result<FreeVibration, Error> {
+    let geometry = presets::chapter2_geometry()?;
+    let b = geometry.inputs().backlash;
+    let pair = TwoDofFrictionPair::new(
+        geometry,
+        presets::chapter2_stiffness()?,
+        ContactDamping::new(presets::CH2_CONTACT_DAMPING)?,
+        presets::chapter2_friction(FREE_MU)?,
+        Backlash::new(b)?,
+        Constant::new(0.0)?,
+        Constant::new(0.0)?,
+    );
+    let (rb1, rb2) = (geometry.base_radius_pinion(), geometry.base_radius_gear());
+    let delta0 = b + FREE_PRELOAD;
+    let omega1 = presets::PINION_SPEED;
+    let x0 = State::<4>::new(0.0, omega1, -delta0 / rb2, omega1 * rb1 / rb2);
+
+    let options = DormandPrinceOptions {
+        tolerances: Tolerances::new(1e-9, 1e-14)?,
+        initial_step: None,
+        max_step: 2.0e-5,
+        max_steps: 10_000_000,
+    };
+    let contact = |level: f64| EventFn {
+        f: move |_t: f64, x: &State<4>| rb1 * x[0] - rb2 * x[2] - level,
+        direction: Direction::Either,
+        terminal: false,
+    };
+    let grid: Vec<f64> = (0..samples)
+        .map(|i| t_end * i as f64 / (samples - 1).max(1) as f64)
+        .collect();
+    let mut stepper = DormandPrince::new(&pair, 0.0, x0, t_end, options)?
+        .with_event(contact(b))
+        .with_event(contact(-b));
+    let (mut t, mut x) = (Vec::with_capacity(samples), Vec::with_capacity(samples));
+    let (mut next, mut steps, mut crossings) = (0, 0usize, 0usize);
+    loop {
+        let t_before = stepper.t();
+        let outcome = stepper.step()?;
+        steps += 1;
+        while next < grid.len() && grid[next] <= stepper.t() && grid[next] >= t_before {
+            t.push(grid[next]);
+            x.push(stepper.dense(grid[next])?);
+            next += 1;
+        }
+        match outcome {
+            StepOutcome::Event { .. } => crossings += 1,
+            StepOutcome::Finished => break,
+            _ => {}
+        }
+    }
+    let mut obs = [0.0; 3];
+    let delta = t
+        .iter()
+        .zip(&x)
+        .map(|(ti, xi)| {
+            pair.observe(*ti, xi, &mut obs);
+            (obs[0], obs[1])
+        })
+        .collect();
+    Ok(FreeVibration {
+        t,
+        x,
+        delta,
+        steps,
+        crossings,
+        backlash: b,
+        delta0,
+    })
+}
+
+/// [`free_vibration`] as CSV text: `t_s,theta1_rad,theta2_rad,delta_m,delta_dot_m_per_s`.
+pub fn free_vibration_csv(run: &FreeVibration) -> String {
+    let mut csv = String::from("t_s,theta1_rad,theta2_rad,delta_m,delta_dot_m_per_s\n");
+    for ((t, x), (d, v)) in run.t.iter().zip(&run.x).zip(&run.delta) {
+        let _ = writeln!(csv, "{t:.9e},{:.12e},{:.12e},{d:.9e},{v:.9e}", x[0], x[2]);
+    }
+    csv
+}
