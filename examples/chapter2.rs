@@ -80,6 +80,8 @@ const WINDOW: (f64, f64) = (0.35, 0.4);
 /// Output spacing before the window and inside it (s).
 const COARSE: f64 = 5.0e-4;
 const FINE: f64 = 5.0e-6;
+/// Output spacing of the uniform grid of Figs. 2.13–2.14 (s).
+const UNIFORM: f64 = 2.5e-5;
 /// The times of Fig. 2.18 (s).
 const JOINT_TIMES: [f64; 4] = [0.3, 0.33, 0.36, 0.4];
 /// Realisations of the thesis's center-distance count (93 of 100).
@@ -524,29 +526,34 @@ fn section_2_5(s: &Settings, out: &mut Output, tables: &mut String) -> Result<()
     }
     println!();
 
-    // Fig. 2.13: the load processes; Fig. 2.14: δ under them (μ = 0.04).
+    // Fig. 2.13: the load processes; Fig. 2.14: δ under them (μ = 0.04), on a uniform
+    // grid: paths 0 and 1 again (a two-path run of the same seed) and S1 by RK4.
     let r4 = runs
         .iter()
         .find(|r| r.mu == MU_25)
         .ok_or("mu = 0.04 missing")?;
+    let n_uniform = (WINDOW.1 / UNIFORM).round() as usize;
+    let uniform: Vec<f64> = (0..=n_uniform).map(|i| i as f64 * UNIFORM).collect();
+    let system = presets::chapter2_diffusion(MU_25)?;
+    let config = EnsembleConfig::new(2, 0.0, &uniform, s.dt)?
+        .seed(s.seed)
+        .save(SavePaths::All);
+    let two = Ensemble::new(&system, Sra1, config)
+        .initial_sampler(|rng| system.initial_state(0.0, 0.0, rng))
+        .run()?;
+    let x0 = State::<3>::new(0.0, 0.0, load.initial_mean());
+    let s1_uniform = Rk4::new(s.dt)?.solve_to_grid(&system, x0, &uniform)?;
+    let saved = two.saved();
+    if saved.len() < 2 {
+        return Err("the two-path run of Fig. 2.14 lost a path; use a smaller --dt".into());
+    }
     let col = |xs: &[State<3>], k: usize, scale: f64| -> Vec<f64> {
         xs.iter().map(|x| x[k] * scale).collect()
     };
-    let loads = [
-        col(&r4.s1, 2, 1.0),
-        col(&r4.s23[0], 2, 1.0),
-        col(&r4.s23[1], 2, 1.0),
-    ];
-    let deltas = [
-        col(&r4.s1, 0, MM),
-        col(&r4.s23[0], 0, MM),
-        col(&r4.s23[1], 0, MM),
-    ];
-    let vels = [
-        col(&r4.s1, 1, MM),
-        col(&r4.s23[0], 1, MM),
-        col(&r4.s23[1], 1, MM),
-    ];
+    let processes = [&s1_uniform, &saved[0].states, &saved[1].states];
+    let loads = processes.map(|x| col(x, 2, 1.0));
+    let deltas = processes.map(|x| col(x, 0, MM));
+    let vels = processes.map(|x| col(x, 1, MM));
     let names = ["S1", "S2", "S3"];
     out.csv(
         "fig2_13_2_14_loads_and_delta.csv",
@@ -563,14 +570,14 @@ fn section_2_5(s: &Settings, out: &mut Output, tables: &mut String) -> Result<()
             "delta_dot_S3_mm_per_s",
         ],
         &[
-            &grid, &loads[0], &loads[1], &loads[2], &deltas[0], &deltas[1], &deltas[2], &vels[0],
-            &vels[1], &vels[2],
+            &uniform, &loads[0], &loads[1], &loads[2], &deltas[0], &deltas[1], &deltas[2],
+            &vels[0], &vels[1], &vels[2],
         ],
     )?;
     let series = |ys: &[Vec<f64>]| -> Vec<Series> {
         ys.iter()
             .enumerate()
-            .map(|(k, y)| Series::line(names[k], &grid, y, k))
+            .map(|(k, y)| Series::line(names[k], &uniform, y, k))
             .collect()
     };
     let p = out.path("fig2_13_load_processes.svg");
@@ -591,9 +598,18 @@ fn section_2_5(s: &Settings, out: &mut Output, tables: &mut String) -> Result<()
         &series(&deltas),
         false,
     )?;
-    // Fig. 2.15: phase diagrams on the window.
+    // Fig. 2.15: phase diagrams on the window, from the main run's samples (5 µs apart).
     let w0 = index(WINDOW.0)?;
-    for k in 0..3 {
+    let window_t = &grid[w0..];
+    let window_states = [&r4.s1, &r4.s23[0], &r4.s23[1]];
+    for (k, states) in window_states.iter().enumerate() {
+        let d = col(&states[w0..], 0, MM);
+        let v = col(&states[w0..], 1, MM);
+        out.csv(
+            &format!("fig2_15_phase_{}.csv", names[k]),
+            &["t_s", "delta_mm", "delta_dot_mm_per_s"],
+            &[window_t, &d, &v],
+        )?;
         let p = out.path(&format!("fig2_15_phase_{}.svg", names[k]));
         line_figure(
             &p,
@@ -603,7 +619,7 @@ fn section_2_5(s: &Settings, out: &mut Output, tables: &mut String) -> Result<()
             ),
             "δ (mm)",
             "δ̇ (mm/s)",
-            &[Series::line(names[k], &deltas[k][w0..], &vels[k][w0..], k)],
+            &[Series::line(names[k], &d, &v, k)],
             false,
         )?;
     }

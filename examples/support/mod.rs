@@ -331,7 +331,8 @@ pub const COLOURS: [RGBColor; 10] = [
 /// small.
 pub fn tick(v: &f64) -> String {
     let a = v.abs();
-    if a == 0.0 {
+    // Rounding leaves ticks such as -5.6e-17 where 0 is meant.
+    if a < 1e-14 {
         "0".into()
     } else if !(1e-2..1e4).contains(&a) {
         format!("{v:.1e}")
