@@ -86,6 +86,7 @@ fn chapter2_tiny_run_prints_its_tables_and_writes_its_files() {
         .1;
     let files: Vec<&str> = listing
         .lines()
+        .skip(1) // the rest of the "wrote to" line
         .map(str::trim)
         .take_while(|l| !l.is_empty())
         .collect();
