@@ -250,6 +250,7 @@ fn section_2_4(s: &Settings, out: &mut Output, tables: &mut String) -> Result<()
     println!("== Section 2.4: white-noise load (Table 2.2) ==");
     // Figs. 2.9–2.12 and the moments: the quickstart's study.
     let study = ch2::white_noise_study(&NoiseArgs {
+        program: "chapter2",
         paths: s.paths_noise,
         seed: s.seed,
         dt: s.dt,

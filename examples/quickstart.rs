@@ -96,6 +96,7 @@ fn main() {
 fn run(args: &Args) -> Result<(), Error> {
     let t_all = Instant::now();
     let study = ch2::white_noise_study(&NoiseArgs {
+        program: "quickstart",
         paths: args.paths,
         seed: args.seed,
         dt: args.dt,

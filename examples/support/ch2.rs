@@ -73,6 +73,8 @@ pub struct Run {
 
 /// The settings of [`white_noise_study`].
 pub struct NoiseArgs {
+    /// The example's name, for the heading it prints.
+    pub program: &'static str,
     /// Paths per μ (at least 2).
     pub paths: u64,
     /// Master seed.
@@ -109,7 +111,10 @@ pub fn white_noise_study(args: &NoiseArgs) -> Result<NoiseStudy, Error> {
     let noise = presets::chapter2_noise()?;
     fs::create_dir_all(&args.out)?;
 
-    println!("geardyn quickstart: Chapter 2, Section 2.4 (Gaussian white-noise load)");
+    println!(
+        "geardyn {}: Chapter 2, Section 2.4 (Gaussian white-noise load)",
+        args.program
+    );
     println!("  model        Eq. 2.15, Table 2.1 pair, load Phi0 + Phi1 cos(w t) + xi(t) (Eq. 2.19, Table 2.2)");
     println!(
         "  load         Phi0 = {:.1e} m/s^2, Phi1 = {:.1e} m/s^2, w = {} rad/s",
