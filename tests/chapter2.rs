@@ -27,7 +27,7 @@ fn chapter2_tiny_run_prints_its_tables_and_writes_its_files() {
     let out = std::env::temp_dir().join(format!("geardyn-chapter2-{}", std::process::id()));
     let _ = fs::remove_dir_all(&out);
     // Two paths per μ in both sections at about the largest stable SRA1 step: a few
-    // seconds with the test profile's optimisation.
+    // seconds with the test profile's optimisation, about a minute unoptimised.
     let start = Instant::now();
     let run = Command::new(&exe)
         .args([
