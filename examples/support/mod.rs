@@ -5,6 +5,8 @@
 //! Each example uses a subset, hence the module-wide `dead_code` allowance.
 #![allow(dead_code)]
 
+pub mod ch2;
+
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::fs;
@@ -201,6 +203,11 @@ impl Output {
         p
     }
 
+    /// Record a file that something else wrote (listed by [`Output::list`]).
+    pub fn record(&mut self, path: PathBuf) {
+        self.written.push(path);
+    }
+
     /// Write `contents` to `name` in the folder.
     pub fn write(&mut self, name: &str, contents: &str) -> Result<PathBuf, Error> {
         let p = self.path(name);
@@ -324,7 +331,8 @@ pub const COLOURS: [RGBColor; 10] = [
 /// small.
 pub fn tick(v: &f64) -> String {
     let a = v.abs();
-    if a == 0.0 {
+    // Rounding leaves ticks such as -5.6e-17 where 0 is meant.
+    if a < 1e-14 {
         "0".into()
     } else if !(1e-2..1e4).contains(&a) {
         format!("{v:.1e}")
