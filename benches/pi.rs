@@ -1,14 +1,15 @@
-//! Path integration: one grid-PI step (100 × 100 Duffing oscillator, operator prebuilt)
-//! and the operator build; the Gaussian solution (thesis and statistical forms) on the
+//! Path integration: one grid-PI step (100 × 100 Duffing oscillator, operator prebuilt),
+//! the same step split around an additive harmonic force, one kick, and the operator build
+//! (central-difference and Liouville Jacobians); the Gaussian solution (thesis and statistical forms) on the
 //! Chapter 4 case study over [0, 0.05] s.
 
 use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use geardyn::excitation::WhiteNoise;
+use geardyn::excitation::{Harmonic, WhiteNoise};
 use geardyn::pi::{
-    BivariateNormal, Density, Gaussian, GaussianForm, Grid, Linearisation, Oscillator,
+    BivariateNormal, Density, Gaussian, GaussianForm, Grid, Jacobian, Linearisation, Oscillator,
     PathIntegration, PiOptions, Timing,
 };
 use geardyn::presets;
@@ -70,6 +71,40 @@ fn grid_pi(c: &mut Criterion) {
         .expect("start");
     g.bench_function("one step", |b| {
         b.iter(|| black_box(pi.step(&mut st).expect("step")))
+    });
+    // The same step with an additive harmonic force: two half kicks around it.
+    let split = PathIntegration::new(
+        &sys,
+        grid,
+        0.0,
+        0.1,
+        Timing::Autonomous,
+        PiOptions::new().forcing(Harmonic::new(0.3, 0.7, 0.0).expect("harmonic")),
+    )
+    .expect("operator");
+    let mut st = split
+        .start(Density::from_normal(grid, &p0).expect("density"))
+        .expect("start");
+    g.bench_function("one split step (forcing)", |b| {
+        b.iter(|| black_box(split.step(&mut st).expect("step")))
+    });
+    g.bench_function("one kick", |b| {
+        b.iter(|| black_box(split.kick(&mut st, 0.013).expect("kick")))
+    });
+    g.bench_function("build operator, Liouville Jacobian", |b| {
+        b.iter(|| {
+            black_box(
+                PathIntegration::new(
+                    &sys,
+                    grid,
+                    0.0,
+                    0.1,
+                    Timing::Autonomous,
+                    PiOptions::new().jacobian(Jacobian::Liouville),
+                )
+                .expect("operator"),
+            )
+        })
     });
     g.finish();
 }

@@ -4,7 +4,7 @@
 //! of Table 4.2 for [0, 1.6] s, CSV series and SVG figures of the PDFs (Figs. 4.7, 4.8).
 //!
 //! `cargo run --release --example chapter4 [-- --paths N --train-paths N --cost-paths N
-//! --dt DT --gauss-step H --out DIR --check-dt]`
+//! --dt DT --gauss-step H --out DIR --check-dt --pi-full --no-pi]`
 //!
 //! `--check-dt` first runs 400 paths at `2 dt`, `dt` and `dt / 2` and prints the window
 //! averages of the moments (the step-halving check of the Monte Carlo reference).
@@ -12,22 +12,29 @@
 //! Defaults: 2000 reference paths, 1000 training paths (independent seeds), SRA1 with
 //! `dt = 2.5e-7 s` (`--dt`), Gaussian solutions with steps `1e-6 s` (`--gauss-step`),
 //! 256 paths over [0, 1.6] s for the per-sample cost, output under
-//! `target/geardyn-output/chapter4/`. Grid path integration is not run on this model (see
-//! `docs/chapter4.md` §4 for the grid and step it would need).
+//! `target/geardyn-output/chapter4/`.
+//!
+//! Grid path integration (`PI_DEFAULT`; `--pi-full` for the finer `PI_FULL`, `--no-pi` to
+//! skip it) starts at 0.1 s from the statistical-linearisation Gaussian; one operator per
+//! phase step of the mesh period carries the drift with the mean load `f0`, and the
+//! incommensurate harmonic `f1 cos φt` enters by Strang splitting (`PiOptions::forcing`).
+//! Its cost for [0, 1.6] s is the operator build plus the measured time per step times the
+//! number of steps of [0, 1.6] s.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use geardyn::ensemble::{Ensemble, EnsembleConfig, EnsembleStats};
-use geardyn::excitation::WhiteNoise;
+use geardyn::excitation::{Constant, Harmonic, WhiteNoise};
 use geardyn::integrate::sde::Sra1;
 use geardyn::mesh::MeshStiffness;
 use geardyn::pi::{
-    Correction, EtaOptions, Gaussian, GaussianForm, GaussianPoint, GaussianSolution, Training,
+    Correction, Density, EtaOptions, Gaussian, GaussianForm, GaussianPoint, GaussianSolution, Grid,
+    Jacobian, PathIntegration, PiOptions, PiRunReport, Timing, Training,
 };
 use geardyn::presets;
-use geardyn::system::State;
+use geardyn::system::{GeneralPair, State};
 use plotters::prelude::*;
 
 /// Eq. 4.60: mean relative error in percent.
@@ -57,6 +64,163 @@ const HORIZON: f64 = 1.6;
 const X_RANGE: (f64, f64) = (-1.5e-3, 1.5e-3);
 const V_RANGE: (f64, f64) = (-60.0, 60.0);
 
+/// Grid path integration settings: `nx × nv` nodes on `X_RANGE × V_RANGE`, `per` steps per
+/// mesh period, RK4 sub-steps per step.
+#[derive(Debug, Clone, Copy)]
+struct PiConfig {
+    nx: usize,
+    nv: usize,
+    per: usize,
+    substeps: usize,
+}
+
+/// The default grid-PI run (within the example's two-minute budget on 2 cores).
+const PI_DEFAULT: PiConfig = PiConfig {
+    nx: 61,
+    nv: 201,
+    per: 25,
+    substeps: 20,
+};
+/// `--pi-full`: the refined grid-PI run.
+const PI_FULL: PiConfig = PiConfig {
+    nx: 121,
+    nv: 321,
+    per: 50,
+    substeps: 10,
+};
+
+/// When grid path integration starts, from the statistical-linearisation Gaussian (a delta
+/// at rest cannot be represented on the grid). The variance forgets it at the rate
+/// `c L ≈ 24 s⁻¹`: by 0.35 s to `e^{−6}`.
+const PI_START: f64 = 0.1;
+
+/// What the grid path-integration run gives back.
+struct PiRun {
+    /// μ1, μ2, σ1, σ2 at each output time of `grid` (NaN before `PI_START`).
+    moments: Vec<[f64; 4]>,
+    /// The density at 0.39 s and at 0.76 s.
+    marginal: Density,
+    joint: Density,
+    report: PiRunReport,
+    build: f64,
+    run: f64,
+    steps: u64,
+    dt: f64,
+    operators: usize,
+    megabytes: f64,
+    grid: Grid,
+}
+
+type Ch4 = GeneralPair<
+    geardyn::system::FrictionCoefficients<geardyn::mesh::SquareWave>,
+    geardyn::excitation::FourierSeries,
+>;
+
+/// Grid path integration of the case study from `PI_START` to the last output time: the
+/// operators carry the mesh-periodic drift with the load's mean `f0`; the harmonic
+/// `f1 cos φt` enters by Strang splitting (`PiOptions::forcing`).
+fn grid_pi(
+    sys: &Ch4,
+    cfg: PiConfig,
+    grid: &[f64],
+    i_marg: usize,
+    i_joint: usize,
+) -> Result<PiRun, BoxErr> {
+    let mean_load = GeneralPair::new(sys.coefficients().clone(), Constant::new(presets::CH4_F0)?)
+        .with_noise(sys.noise());
+    let tm = sys.coefficients().stiffness().period() / presets::PINION_SPEED;
+    let dt = tm / cfg.per as f64;
+    let g = Grid::new(X_RANGE, cfg.nx, V_RANGE, cfg.nv)?;
+    let opts = PiOptions::new()
+        .substeps(cfg.substeps)?
+        .jacobian(Jacobian::Liouville)
+        .forcing(Harmonic::new(presets::CH4_F1, presets::CH4_OMEGA, 0.0)?);
+    let t = Instant::now();
+    let pi = PathIntegration::new(
+        &mean_load,
+        g,
+        PI_START,
+        dt,
+        Timing::Periodic { period: tm },
+        opts,
+    )?;
+    let build = t.elapsed().as_secs_f64();
+    let start = Gaussian::new(1e-6)?
+        .with_form(GaussianForm::Statistical)
+        .solve(sys, 0.0, [0.0, 0.0], [[0.0; 2]; 2], &[PI_START])?;
+    let mut st = pi.start(Density::from_normal(g, &start.points()[0].normal()?)?)?;
+    let mut moments = vec![[f64::NAN; 4]; grid.len()];
+    let (mut marginal, mut joint) = (None, None);
+    let mut report = PiRunReport::default();
+    let t = Instant::now();
+    for (i, &ti) in grid.iter().enumerate() {
+        let n = ((ti - PI_START) / dt).round() as u64;
+        if n < st.steps() {
+            continue;
+        }
+        let todo = n - st.steps();
+        let r = pi.advance(&mut st, todo)?;
+        report.steps += r.steps;
+        report.max_lost = report.max_lost.max(r.max_lost);
+        report.total_lost += r.total_lost;
+        report.max_clipped = report.max_clipped.max(r.max_clipped);
+        report.max_boundary = report.max_boundary.max(r.max_boundary);
+        report.max_mass_error = report.max_mass_error.max(r.max_mass_error);
+        let (m, c) = (st.density().mean(), st.density().covariance());
+        moments[i] = [m[0], m[1], c[0][0].sqrt(), c[1][1].sqrt()];
+        if i == i_marg {
+            marginal = Some(st.density().clone());
+        }
+        if i == i_joint {
+            joint = Some(st.density().clone());
+        }
+    }
+    let run = t.elapsed().as_secs_f64();
+    Ok(PiRun {
+        moments,
+        marginal: marginal.ok_or("0.39 s not reached")?,
+        joint: joint.ok_or("0.76 s not reached")?,
+        report,
+        build,
+        run,
+        steps: st.steps(),
+        dt,
+        operators: pi.operators(),
+        megabytes: pi.nonzeros() as f64 * 12e-6,
+        grid: g,
+    })
+}
+
+/// Linear interpolation of node values `f` on `lo + i h` at `x` (zero outside).
+fn interp1(lo: f64, h: f64, f: &[f64], x: f64) -> f64 {
+    let u = (x - lo) / h;
+    if !(u >= 0.0 && u <= (f.len() - 1) as f64) {
+        return 0.0;
+    }
+    let i = (u.floor() as usize).min(f.len() - 2);
+    let t = u - i as f64;
+    (1.0 - t) * f[i] + t * f[i + 1]
+}
+
+/// Bilinear interpolation of a grid density at `(x, v)` (zero outside).
+fn interp2(d: &Density, x: f64, v: f64) -> f64 {
+    let g = d.grid();
+    let (u, w) = ((x - g.x(0)) / g.dx(), (v - g.v(0)) / g.dv());
+    if !(u >= 0.0 && u <= (g.nx() - 1) as f64 && w >= 0.0 && w <= (g.nv() - 1) as f64) {
+        return 0.0;
+    }
+    let (i, k) = (
+        (u.floor() as usize).min(g.nx() - 2),
+        (w.floor() as usize).min(g.nv() - 2),
+    );
+    let (a, b) = (u - i as f64, w - k as f64);
+    let p = d.values();
+    (1.0 - a) * (1.0 - b) * p[g.index(i, k)]
+        + a * (1.0 - b) * p[g.index(i + 1, k)]
+        + (1.0 - a) * b * p[g.index(i, k + 1)]
+        + a * b * p[g.index(i + 1, k + 1)]
+}
+
 fn main() -> Result<(), BoxErr> {
     let paths: u64 = arg("--paths", 2000);
     let train_paths: u64 = arg("--train-paths", 1000);
@@ -64,6 +228,9 @@ fn main() -> Result<(), BoxErr> {
     let dt: f64 = arg("--dt", 2.5e-7);
     let gstep: f64 = arg("--gauss-step", 1e-6);
     let out: PathBuf = arg("--out", PathBuf::from("target/geardyn-output/chapter4"));
+    let pi_full = std::env::args().any(|a| a == "--pi-full");
+    let no_pi = std::env::args().any(|a| a == "--no-pi");
+    let pi_cfg = if pi_full { PI_FULL } else { PI_DEFAULT };
     std::fs::create_dir_all(&out)?;
     let sys = presets::chapter4()?.with_noise(WhiteNoise::from_intensity(presets::CH4_INTENSITY)?);
     if std::env::args().any(|a| a == "--check-dt") {
@@ -137,6 +304,13 @@ fn main() -> Result<(), BoxErr> {
         .run()?;
     let t_mc = t.elapsed().as_secs_f64();
     let s = mc.stats();
+
+    // Grid path integration (after the Monte Carlo runs, so that its timing has the cores).
+    let pi = if no_pi {
+        None
+    } else {
+        Some(grid_pi(&sys, pi_cfg, &grid, i_marg, i_joint)?)
+    };
 
     // Fit η (Eqs. 4.57–4.59) to the training run, on top of the statistical solution.
     let st = mc_train.stats();
@@ -260,6 +434,13 @@ fn main() -> Result<(), BoxErr> {
         row(&gauss_moms(&sl)),
     )?;
     line(&mut table, "statistical + η (corrected)", row(&corr_moms))?;
+    let pi_moms: Option<[Vec<f64>; 4]> = pi
+        .as_ref()
+        .map(|p| core::array::from_fn(|k| test.iter().map(|&i| p.moments[i][k]).collect()));
+    match &pi_moms {
+        Some(m) => line(&mut table, "grid path integration", row(m))?,
+        None => writeln!(table, "{:<36} not run (--no-pi)", "grid path integration")?,
+    }
     line(&mut table, "MC standard error (avg, % of ref)", se)?;
     // The means are below their Monte Carlo noise: the mean error in units of σ_MC.
     let z = |m: &[Vec<f64>; 4], k: usize| -> f64 {
@@ -278,11 +459,44 @@ fn main() -> Result<(), BoxErr> {
         z(&gauss_moms(&sl), 1),
         100.0 / (paths as f64).sqrt()
     )?;
-    writeln!(
-        table,
-        "{:<36} not run: needs ~1e5+ nodes and an operator rebuilt every step (docs/chapter4.md §4)",
-        "grid path integration"
-    )?;
+    if let (Some(p), Some(m)) = (&pi, &pi_moms) {
+        let g = &p.grid;
+        writeln!(
+            table,
+            "mean error / sigma_MC (%): grid PI mu1 {:.2}, mu2 {:.2}",
+            z(m, 0),
+            z(m, 1)
+        )?;
+        writeln!(
+            table,
+            "grid PI{}: {} x {} nodes on [{:e}, {:e}] m x [{}, {}] m/s (dx {:.2e} m, dv {:.3} m/s), dt = T_m/{} = {:e} s, {} RK4 sub-steps, Liouville Jacobian, cubic interpolation; {} operators ({:.0} MB); f1 cos(phi t) by Strang splitting; from the statistical-linearisation Gaussian at {} s",
+            if pi_full { " (--pi-full)" } else { "" },
+            g.nx(),
+            g.nv(),
+            X_RANGE.0,
+            X_RANGE.1,
+            V_RANGE.0,
+            V_RANGE.1,
+            g.dx(),
+            g.dv(),
+            pi_cfg.per,
+            p.dt,
+            pi_cfg.substeps,
+            p.operators,
+            p.megabytes,
+            PI_START
+        )?;
+        writeln!(
+            table,
+            "grid PI mass: max loss/step {:.1e}, net renormalisation {:+.2e} over {} steps, max clipped/step {:.1e}, max boundary mass {:.1e}, |mass - 1| <= {:.1e}",
+            p.report.max_lost,
+            p.report.total_lost,
+            p.report.steps,
+            p.report.max_clipped,
+            p.report.max_boundary,
+            p.report.max_mass_error
+        )?;
+    }
     if let Ok(p) = &thesis_probe {
         let s: Vec<String> = p
             .points()
@@ -394,11 +608,32 @@ fn main() -> Result<(), BoxErr> {
         format!("H x {n_eq}"),
         h * n_eq
     )?;
-    writeln!(
-        cost,
-        "{:<28} {:>22} {:>14}",
-        "grid path integration", "-", "not run"
-    )?;
+    if let Some(p) = &pi {
+        // Measured on [PI_START, 0.76] s and scaled linearly with the number of steps.
+        let n16 = (HORIZON / p.dt).round();
+        let per_step = p.run / p.steps as f64;
+        writeln!(
+            cost,
+            "{:<28} {:>22} {:>14.1}",
+            "grid path integration",
+            "build + steps",
+            p.build + per_step * n16
+        )?;
+        writeln!(
+            cost,
+            "(grid PI: build {:.1} s on {threads} threads, {:.2} ms per step on one; [0, 1.6] s = {n16} steps, scaled from the {} steps run on [{PI_START}, {T_JOINT}] s in {:.1} s)",
+            p.build,
+            1e3 * per_step,
+            p.steps,
+            p.run
+        )?;
+    } else {
+        writeln!(
+            cost,
+            "{:<28} {:>22} {:>14}",
+            "grid path integration", "-", "not run"
+        )?;
+    }
     writeln!(
         cost,
         "(measured here: reference run [0, 0.76] s {t_mc:.1} s, training run [0, 0.3] s {t_train:.1} s, Gaussian solves to 0.76 s: frozen {t_thesis:.2} s, statistical {t_sl:.2} s)"
@@ -408,7 +643,7 @@ fn main() -> Result<(), BoxErr> {
 
     // CSV of the compared series.
     let mut csv = String::from(
-        "t,mc_mu1,mc_mu2,mc_sigma1,mc_sigma2,sl_mu1,sl_mu2,sl_sigma1,sl_sigma2,corr_mu1,corr_mu2,corr_sigma1,corr_sigma2,thesis_mu1,thesis_mu2,thesis_sigma1,thesis_sigma2\n",
+        "t,mc_mu1,mc_mu2,mc_sigma1,mc_sigma2,sl_mu1,sl_mu2,sl_sigma1,sl_sigma2,corr_mu1,corr_mu2,corr_sigma1,corr_sigma2,thesis_mu1,thesis_mu2,thesis_sigma1,thesis_sigma2,pi_mu1,pi_mu2,pi_sigma1,pi_sigma2\n",
     );
     for i in 0..grid.len() - 1 {
         let p = &sl.points()[i];
@@ -417,9 +652,10 @@ fn main() -> Result<(), BoxErr> {
         let thv = th.map_or([f64::NAN; 4], |q| {
             [q.mean()[0], q.mean()[1], q.std_x(), q.std_v()]
         });
+        let pim = pi.as_ref().map_or([f64::NAN; 4], |p| p.moments[i]);
         writeln!(
             csv,
-            "{},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e}",
+            "{},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e}",
             grid[i],
             mx[i],
             mv[i],
@@ -436,7 +672,11 @@ fn main() -> Result<(), BoxErr> {
             thv[0],
             thv[1],
             thv[2],
-            thv[3]
+            thv[3],
+            pim[0],
+            pim[1],
+            pim[2],
+            pim[3]
         )?;
     }
     std::fs::write(out.join("moments.csv"), csv)?;
@@ -446,20 +686,37 @@ fn main() -> Result<(), BoxErr> {
     let hv = s.histogram(1, i_marg);
     let nsl = sl.points()[i_marg].normal()?;
     let ncorr = corr.apply(&sl.points()[i_marg])?;
-    let mut mcsv = String::from("x,mc_pdf_x,sl_pdf_x,corr_pdf_x,v,mc_pdf_v,sl_pdf_v,corr_pdf_v\n");
+    // The grid-PI marginals at the nodes, interpolated to the histogram centres.
+    let (pi_mx, pi_mv) = match &pi {
+        Some(p) => (p.marginal.marginal_x(), p.marginal.marginal_v()),
+        None => (Vec::new(), Vec::new()),
+    };
+    let pi_x = |x: f64| -> f64 {
+        pi.as_ref()
+            .map_or(f64::NAN, |p| interp1(p.grid.x(0), p.grid.dx(), &pi_mx, x))
+    };
+    let pi_v = |v: f64| -> f64 {
+        pi.as_ref()
+            .map_or(f64::NAN, |p| interp1(p.grid.v(0), p.grid.dv(), &pi_mv, v))
+    };
+    let mut mcsv = String::from(
+        "x,mc_pdf_x,sl_pdf_x,corr_pdf_x,pi_pdf_x,v,mc_pdf_v,sl_pdf_v,corr_pdf_v,pi_pdf_v\n",
+    );
     let (cx, dx, cv, dv) = (hx.centers(), hx.density(), hv.centers(), hv.density());
     for i in 0..cx.len() {
         writeln!(
             mcsv,
-            "{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e}",
+            "{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e}",
             cx[i],
             dx[i],
             nsl.marginal_x(cx[i]),
             ncorr.marginal_x(cx[i]),
+            pi_x(cx[i]),
             cv[i],
             dv[i],
             nsl.marginal_v(cv[i]),
-            ncorr.marginal_v(cv[i])
+            ncorr.marginal_v(cv[i]),
+            pi_v(cv[i])
         )?;
     }
     std::fs::write(out.join("marginals_0.39s.csv"), mcsv)?;
@@ -470,6 +727,7 @@ fn main() -> Result<(), BoxErr> {
         &dx,
         &|x| nsl.marginal_x(x),
         &|x| ncorr.marginal_x(x),
+        pi.as_ref().map(|_| &pi_x as &dyn Fn(f64) -> f64),
     )?;
     marginal_svg(
         &out.join("marginal_v_0.39s.svg"),
@@ -478,22 +736,26 @@ fn main() -> Result<(), BoxErr> {
         &dv,
         &|v| nsl.marginal_v(v),
         &|v| ncorr.marginal_v(v),
+        pi.as_ref().map(|_| &pi_v as &dyn Fn(f64) -> f64),
     )?;
     let h2d = s.histogram_2d(0, i_joint);
     let (jx, jv) = h2d.centers();
     let (nx, nv) = h2d.shape();
     let mc_joint = h2d.density();
     let jcorr = corr.apply(&sl.points()[i_joint])?;
-    let mut jcsv = String::from("x,v,mc_pdf,corr_pdf\n");
+    let pi_joint =
+        |x: f64, v: f64| -> f64 { pi.as_ref().map_or(f64::NAN, |p| interp2(&p.joint, x, v)) };
+    let mut jcsv = String::from("x,v,mc_pdf,corr_pdf,pi_pdf\n");
     for i in 0..nx {
         for j in 0..nv {
             writeln!(
                 jcsv,
-                "{:e},{:e},{:e},{:e}",
+                "{:e},{:e},{:e},{:e},{:e}",
                 jx[i],
                 jv[j],
                 mc_joint[i * nv + j],
-                jcorr.density(jx[i], jv[j])
+                jcorr.density(jx[i], jv[j]),
+                pi_joint(jx[i], jv[j])
             )?;
         }
     }
@@ -512,6 +774,15 @@ fn main() -> Result<(), BoxErr> {
         &jv,
         &|i, j| jcorr.density(jx[i], jv[j]),
     )?;
+    if pi.is_some() {
+        joint_svg(
+            &out.join("joint_pi_0.76s.svg"),
+            "grid path integration joint PDF at 0.76 s",
+            &jx,
+            &jv,
+            &|i, j| pi_joint(jx[i], jv[j]),
+        )?;
+    }
     println!("wrote tables, CSV and SVG to {}", out.display());
     Ok(())
 }
@@ -523,13 +794,14 @@ fn marginal_svg(
     mc: &[f64],
     sl: &dyn Fn(f64) -> f64,
     corr: &dyn Fn(f64) -> f64,
+    pi: Option<&dyn Fn(f64) -> f64>,
 ) -> Result<(), BoxErr> {
     let root = SVGBackend::new(path, (640, 420)).into_drawing_area();
     root.fill(&WHITE)?;
     let ymax = c
         .iter()
         .zip(mc)
-        .map(|(&x, &m)| m.max(sl(x)).max(corr(x)))
+        .map(|(&x, &m)| m.max(sl(x)).max(corr(x)).max(pi.map_or(0.0, |f| f(x))))
         .fold(0.0, f64::max)
         * 1.1;
     let mut ch = ChartBuilder::on(&root)
@@ -551,6 +823,12 @@ fn marginal_svg(
     ch.draw_series(LineSeries::new(c.iter().map(|&x| (x, corr(x))), &RED))?
         .label("statistical + eta")
         .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], RED));
+    if let Some(pi) = pi {
+        let green = RGBColor(0, 150, 0);
+        ch.draw_series(LineSeries::new(c.iter().map(|&x| (x, pi(x))), &green))?
+            .label("grid path integration")
+            .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], green));
+    }
     ch.configure_series_labels()
         .background_style(WHITE)
         .border_style(BLACK)

@@ -1,6 +1,6 @@
 //! Response PDFs without sampling: Gaussian solution, grid path integration, correction.
 
-use geardyn::excitation::{Constant, WhiteNoise};
+use geardyn::excitation::{Constant, FourierSeries, Harmonic, WhiteNoise};
 use geardyn::mesh::{Backlash, FourierStiffness, MeshStiffness, SquareWave, ViscousDamping};
 use geardyn::pi::{
     dead_zone_moments, erfc, nelder_mead, normal_cdf, transition, BivariateNormal, Density, Eta,
@@ -194,7 +194,7 @@ fn l1_x(d: &Density, exact: impl Fn(f64) -> f64) -> f64 {
 
 /// Run to (near) stationarity and return the x-marginal L1 error and the run report.
 #[allow(clippy::too_many_arguments)]
-fn stationary<S: Oscillator>(
+fn stationary<S: Oscillator + Sync>(
     sys: &S,
     n: usize,
     xr: (f64, f64),
@@ -612,4 +612,278 @@ fn statistical_linearisation_on_the_backlash_oscillator() {
     // The frozen-path form is far off (mean b + f0/k = 0.7, variance r/(2ck) = 1).
     assert!(e_mean(th.mean()[0]) > 10.0 * e_mean(sl.mean()[0]));
     assert!(e_var(th.var_x()) > 10.0 * e_var(sl.var_x()));
+}
+
+// ---------------------------------------------------------------------------------------
+// Additive harmonic forcing by Strang splitting (PiOptions::forcing, PathIntegration::kick)
+// ---------------------------------------------------------------------------------------
+
+fn kick_setup(interp: Interpolation) -> (PathIntegration, Grid) {
+    let sys = linear_const(0.5, 1.0, 1.0);
+    let grid = Grid::new((-5.0, 5.0), 41, (-6.0, 6.0), 121).unwrap();
+    let pi = PathIntegration::new(
+        &sys,
+        grid,
+        0.0,
+        0.1,
+        Timing::Autonomous,
+        PiOptions::new().interpolation(interp),
+    )
+    .unwrap();
+    (pi, grid)
+}
+
+#[test]
+fn kick_is_an_exact_translation() {
+    for interp in [Interpolation::Cubic, Interpolation::Linear] {
+        let (pi, grid) = kick_setup(interp);
+        let n0 = BivariateNormal::new([0.3, -0.4], [[0.8, 0.2], [0.2, 0.4]]).unwrap();
+        let d0 = Density::from_normal(grid, &n0).unwrap();
+        // Whole cells: the values move by exactly three nodes.
+        let mut st = pi.start(d0.clone()).unwrap();
+        let rep = pi.kick(&mut st, 3.0 * grid.dv()).unwrap();
+        let (a, b) = (d0.values(), st.density().values());
+        let lost_edge: f64 = (0..grid.nx())
+            .flat_map(|i| (grid.nv() - 3..grid.nv()).map(move |k| (i, k)))
+            .map(|(i, k)| a[grid.index(i, k)])
+            .sum::<f64>()
+            * grid.cell();
+        let scale = 1.0 - lost_edge;
+        for i in 0..grid.nx() {
+            for k in 3..grid.nv() {
+                let (x, y) = (b[grid.index(i, k)] * scale, a[grid.index(i, k - 3)]);
+                assert!((x - y).abs() <= 1e-13 * a.iter().copied().fold(0.0, f64::max));
+            }
+        }
+        assert!((rep.lost - lost_edge).abs() < 1e-13, "{rep:?} {lost_edge}");
+        // A fractional shift: the mass is conserved, the mean moves by exactly dv, and the
+        // covariance is unchanged (cubic: the kernel reproduces quadratics) or grows by
+        // exactly s(1 − s) Δẋ² (linear).
+        let mut st = pi.start(d0.clone()).unwrap();
+        let (m0, c0) = (d0.mean(), d0.covariance());
+        let dv = 0.37 * grid.dv();
+        let rep = pi.kick(&mut st, dv).unwrap();
+        let (m1, c1) = (st.density().mean(), st.density().covariance());
+        eprintln!("{interp:?} kick: {rep:?}, mean {m0:?} -> {m1:?}, cov {c0:?} -> {c1:?}");
+        assert!(rep.lost.abs() < 1e-10, "{rep:?}");
+        assert!(rep.clipped < 1e-12, "{rep:?}");
+        assert!((m1[1] - m0[1] - dv).abs() < 1e-10, "{m0:?} {m1:?}");
+        assert!((m1[0] - m0[0]).abs() < 1e-12);
+        let extra = match interp {
+            Interpolation::Linear => 0.37 * 0.63 * grid.dv() * grid.dv(),
+            _ => 0.0,
+        };
+        assert!((c1[1][1] - c0[1][1] - extra).abs() < 1e-9, "{c0:?} {c1:?}");
+        assert!((c1[0][1] - c0[0][1]).abs() < 1e-9);
+        assert!((c1[0][0] - c0[0][0]).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn kick_rejects_bad_input() {
+    let (pi, grid) = kick_setup(Interpolation::Cubic);
+    let n0 = BivariateNormal::new([0.0, 0.0], [[1.0, 0.0], [0.0, 1.0]]).unwrap();
+    let mut st = pi.start(Density::from_normal(grid, &n0).unwrap()).unwrap();
+    let before = st.density().clone();
+    for dv in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        assert!(matches!(
+            pi.kick(&mut st, dv),
+            Err(geardyn::Error::NotFinite { name: "dv", .. })
+        ));
+    }
+    // Pushing the density off the grid: named error, state unchanged.
+    assert!(matches!(
+        pi.kick(&mut st, 8.0),
+        Err(geardyn::Error::MassLeftGrid { .. })
+    ));
+    assert_eq!(st.density(), &before);
+    // A state of another grid.
+    let other = Grid::new((-5.0, 5.0), 40, (-6.0, 6.0), 121).unwrap();
+    let (pi2, _) = kick_setup(Interpolation::Linear);
+    let _ = pi2;
+    let d = Density::from_normal(other, &n0).unwrap();
+    assert!(pi.start(d).is_err());
+}
+
+fn kick_setup_cached() -> &'static (PathIntegration, Grid) {
+    static CACHE: std::sync::OnceLock<(PathIntegration, Grid)> = std::sync::OnceLock::new();
+    CACHE.get_or_init(|| kick_setup(Interpolation::Cubic))
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig { cases: 128, ..proptest::prelude::ProptestConfig::default() })]
+    #[test]
+    fn kick_never_panics_and_conserves_mass(dv in proptest::num::f64::ANY) {
+        let (pi, grid) = kick_setup_cached();
+        let (pi, grid) = (pi, *grid);
+        let n0 = BivariateNormal::new([0.0, 0.0], [[1.0, 0.0], [0.0, 0.5]]).unwrap();
+        let mut st = pi.start(Density::from_normal(grid, &n0).unwrap()).unwrap();
+        match pi.kick(&mut st, dv) {
+            Ok(rep) => {
+                proptest::prop_assert!((st.density().mass() - 1.0).abs() < 1e-12);
+                if dv.abs() < 1.0 {
+                    proptest::prop_assert!(rep.lost.abs() < 1e-10, "{:?}", rep);
+                }
+            }
+            Err(e) => proptest::prop_assert!(
+                !dv.is_finite() || dv.abs() > 1.0,
+                "{e}"
+            ),
+        }
+    }
+
+    #[test]
+    fn forcing_options_never_panic(
+        a in proptest::num::f64::ANY,
+        w in proptest::num::f64::ANY,
+        p in proptest::num::f64::ANY,
+    ) {
+        if let Ok(h) = Harmonic::new(a, w, p) {
+            let o = PiOptions::new().forcing(h);
+            proptest::prop_assert_eq!(o.forcing_term(), Some(h));
+        }
+    }
+}
+
+/// Square-wave stiffness, `c = 0.5`, `r = 1`, no backlash, load `load`.
+fn square_linear<F: geardyn::excitation::Signal>(load: F) -> WenYang<SquareWave, F> {
+    WenYang::new(
+        SquareWave::new(1.5, 0.8, 2.0, 0.6).unwrap(),
+        ViscousDamping::new(0.5).unwrap(),
+        Backlash::new(0.0).unwrap(),
+        load,
+    )
+    .with_noise(WhiteNoise::from_intensity(1.0).unwrap())
+}
+
+#[test]
+fn split_forcing_matches_exact_moments_of_a_linear_oscillator() {
+    // Incommensurate load 0.6 cos(1.3 t + 0.2) against the stiffness period 2: the
+    // operators carry the stiffness only, the harmonic enters by the split kicks. The
+    // exact mean is the deterministic forced response (RK4, steps 1e-3, landing on the
+    // switches); the covariance does not depend on the load (Van Loan per segment).
+    let h = Harmonic::new(0.6, 1.3, 0.2).unwrap();
+    let full = square_linear(FourierSeries::cosine(0.0, &[h]).unwrap());
+    let free = square_linear(Constant::new(0.0).unwrap());
+    let grid = Grid::new((-4.0, 5.0), 100, (-5.0, 5.0), 100).unwrap();
+    let p0a = [[0.1, 0.0], [0.0, 0.1]];
+    let init = BivariateNormal::new([1.5, 0.0], p0a).unwrap();
+    let dt = 0.1;
+    let times = [1.0, 3.0, 6.0];
+    let pi = PathIntegration::new(
+        &free,
+        grid,
+        0.0,
+        dt,
+        Timing::Periodic { period: 2.0 },
+        PiOptions::new().forcing(h),
+    )
+    .unwrap();
+    let mut st = pi
+        .start(Density::from_normal(grid, &init).unwrap())
+        .unwrap();
+    let g = Gaussian::new(1e-3)
+        .unwrap()
+        .solve(&full, 0.0, [1.5, 0.0], p0a, &times)
+        .unwrap();
+    let k_of = |t: f64| free.stiffness().stiffness(t);
+    let mut worst: f64 = 0.0;
+    for p in g.points() {
+        let steps = ((p.t() - st.t()) / dt).round() as u64;
+        let rep = pi.advance(&mut st, steps).unwrap();
+        assert!(rep.max_mass_error < 1e-10);
+        let ex = exact_cov(
+            &free,
+            0.5,
+            k_of,
+            1.0,
+            Matrix2::new(0.1, 0.0, 0.0, 0.1),
+            p.t(),
+        );
+        let cov = st.density().covariance();
+        let m = st.density().mean();
+        let e = [
+            ((cov[0][0] - ex[(0, 0)]) / ex[(0, 0)]).abs(),
+            ((cov[1][1] - ex[(1, 1)]) / ex[(1, 1)]).abs(),
+            ((cov[0][1] - ex[(0, 1)]) / (ex[(0, 0)] * ex[(1, 1)]).sqrt()).abs(),
+            (m[0] - p.mean()[0]).abs() / ex[(0, 0)].sqrt(),
+            (m[1] - p.mean()[1]).abs() / ex[(1, 1)].sqrt(),
+        ];
+        eprintln!(
+            "split forcing t={}: rel errors var_x/var_v/cov/mean_x/mean_v {e:?}; forced mean {:?}",
+            p.t(),
+            p.mean()
+        );
+        worst = worst.max(e.iter().copied().fold(0.0, f64::max));
+    }
+    assert!(worst < 2e-2, "worst {worst}");
+}
+
+#[test]
+fn split_forcing_error_is_second_order() {
+    // A harmonic of the stiffness period (ω = π) can also be put in the drift: the
+    // difference between the split and the unsplit path integration on the same grid and
+    // step isolates the splitting error, which should fall ~4x per halving of Δt.
+    let h = Harmonic::new(0.8, core::f64::consts::PI, 0.3).unwrap();
+    let full = square_linear(FourierSeries::cosine(0.0, &[h]).unwrap());
+    let free = square_linear(Constant::new(0.0).unwrap());
+    let grid = Grid::new((-4.0, 5.0), 70, (-5.0, 5.0), 70).unwrap();
+    let init = BivariateNormal::new([1.5, 0.0], [[0.1, 0.0], [0.0, 0.1]]).unwrap();
+    let t_end = 4.0;
+    let mut diffs = Vec::new();
+    for dt in [0.2f64, 0.1] {
+        let run = |sys: &dyn Fn() -> PathIntegration| {
+            let pi = sys();
+            let mut st = pi
+                .start(Density::from_normal(grid, &init).unwrap())
+                .unwrap();
+            pi.advance(&mut st, (t_end / dt).round() as u64).unwrap();
+            st.density().clone()
+        };
+        let split = run(&|| {
+            PathIntegration::new(
+                &free,
+                grid,
+                0.0,
+                dt,
+                Timing::Periodic { period: 2.0 },
+                PiOptions::new().forcing(h),
+            )
+            .unwrap()
+        });
+        let whole = run(&|| {
+            PathIntegration::new(
+                &full,
+                grid,
+                0.0,
+                dt,
+                Timing::Periodic { period: 2.0 },
+                PiOptions::new(),
+            )
+            .unwrap()
+        });
+        let (a, b) = (split.mean(), whole.mean());
+        let l1: f64 = split
+            .values()
+            .iter()
+            .zip(whole.values())
+            .map(|(p, q)| (p - q).abs())
+            .sum::<f64>()
+            * grid.cell();
+        let (ca, cb) = (split.covariance(), whole.covariance());
+        let dc = (ca[0][0] - cb[0][0])
+            .abs()
+            .max((ca[1][1] - cb[1][1]).abs())
+            .max((ca[0][1] - cb[0][1]).abs());
+        eprintln!("dt {dt}: split mean {a:?}, unsplit mean {b:?}, cov diff {dc:.3e}, L1 {l1:.3e}");
+        diffs.push(((a[0] - b[0]).hypot(a[1] - b[1]), dc, l1));
+    }
+    // The mean and covariance differences are the splitting error alone (the cubic kick
+    // moves the mean exactly and keeps the covariance); the L1 difference also holds the
+    // interpolation error of the kicks, which grows with their number.
+    let order_mean = (diffs[0].0 / diffs[1].0).log2();
+    let order_cov = (diffs[0].1 / diffs[1].1).log2();
+    eprintln!("splitting error (mean, cov, L1): {diffs:?}; observed orders mean {order_mean:.2}, cov {order_cov:.2}");
+    assert!(order_mean > 1.7, "{order_mean}");
+    assert!(diffs[1].1 < 1e-3, "{diffs:?}");
 }

@@ -1,6 +1,7 @@
 use super::normal::BivariateNormal;
-use super::{flow, transition, Oscillator};
+use super::{flow, flow_traced, transition, Oscillator};
 use crate::error::{check, Error, Result};
+use crate::excitation::Harmonic;
 use crate::system::State;
 
 /// A regular node grid on the phase plane `[x_lo, x_hi] × [v_lo, v_hi]` with `nx × nv`
@@ -228,6 +229,23 @@ pub enum Interpolation {
     Cubic,
 }
 
+/// How the Jacobian `|det Dm⁻¹|` of the backward flow is evaluated at each foot.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[non_exhaustive]
+pub enum Jacobian {
+    /// Central differences of `m⁻¹` (four extra backward integrations per foot). Valid for
+    /// any drift.
+    #[default]
+    Differences,
+    /// Liouville's formula, `|det Dm⁻¹| = exp(∫_{t}^{t+Δt} λ_G1 ds)` along the backward
+    /// path (Simpson's rule on every RK4 sub-step; `λ_G1` from
+    /// [`Oscillator::linearise`]). Exact when `∂a/∂ẋ = −λ_G1`, i.e. when the velocity
+    /// coefficient does not depend on the state and the restoring term not on `ẋ` (as for
+    /// [`crate::system::FrictionCoefficients`], `WenYang`, a Duffing oscillator with
+    /// constant damping); about four times cheaper to build.
+    Liouville,
+}
+
 /// How the drift depends on time, which decides how many transition operators are built.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[non_exhaustive]
@@ -250,6 +268,8 @@ pub struct PiOptions {
     min_sigma_ratio: f64,
     max_mass_loss: f64,
     width: f64,
+    jacobian: Jacobian,
+    forcing: Option<Harmonic>,
 }
 
 impl Default for PiOptions {
@@ -260,6 +280,8 @@ impl Default for PiOptions {
             min_sigma_ratio: 0.5,
             max_mass_loss: 1e-2,
             width: 6.0,
+            jacobian: Jacobian::Differences,
+            forcing: None,
         }
     }
 }
@@ -322,6 +344,25 @@ impl PiOptions {
             ..self
         })
     }
+    /// How the Jacobian of the backward flow is evaluated (default
+    /// [`Jacobian::Differences`]).
+    pub fn jacobian(self, jacobian: Jacobian) -> Self {
+        Self { jacobian, ..self }
+    }
+    /// An additive harmonic force `h(t) = a cos(ωt + φ)` on the velocity equation, applied
+    /// by Strang splitting around each transition step, so that the operators need only
+    /// the period of the rest of the drift (see [`PathIntegration`], *Additive harmonic
+    /// forcing*).
+    pub fn forcing(self, forcing: Harmonic) -> Self {
+        Self {
+            forcing: Some(forcing),
+            ..self
+        }
+    }
+    /// The additive harmonic force, if any.
+    pub fn forcing_term(&self) -> Option<Harmonic> {
+        self.forcing
+    }
     /// Where the Gaussian kernel is cut, in standard deviations (`>= 3`).
     ///
     /// # Errors
@@ -362,8 +403,13 @@ struct Operator {
 /// `Q11 = rΔt³/3` is far below any practical `Δx²`, so the 2-D Gaussian is never
 /// resolved in `x`. `η` is written as `ζ (κ, 1) + ψ (1, 0)` with `ζ ~ N(0, Q22)`,
 /// `κ = Q12/Q22` (≈ Δt/2) and the conditional `ψ ~ N(0, Q11 − Q12²/Q22)` (≈ rΔt³/12).
-/// The expectation over `ζ` is a trapezoid rule on nodes no wider than `min(Δẋ, σζ)`
-/// (error `~ e^{−2π²}`); over `ψ` likewise when `σψ >= Δx/4`, and by its mean otherwise.
+/// The expectation over `ζ` is the 5-point Gauss–Hermite rule when `σζ < Δẋ`, else a
+/// trapezoid rule on nodes no wider than `min(Δẋ, σζ)`
+/// (error `~ e^{−2π²}`); over `ψ` likewise when `σψ >= Δx`, by the 3-point Gauss–Hermite
+/// rule when `σψ < Δx`, and by its mean only when `σψ < Δx/4` and `ψ` carries less than
+/// 1 % of the step's noise energy (`λ_G2 σψ² < 0.01 Q22`; true in the short-time regime
+/// `λ_G2 Δt² ≪ 1`, false for a stiff oscillator stepped over a good part of its period,
+/// where `λ_G2 Q11 ≈ Q22` and dropping `ψ` would drop half the injected energy).
 /// Only `σζ` must be resolved: below `min_sigma_ratio · Δẋ` construction fails with
 /// [`Error::GridTooCoarse`].
 ///
@@ -377,7 +423,67 @@ struct Operator {
 /// # Periodic coefficients
 ///
 /// With [`Timing::Periodic`] one operator is built per phase step of the period and reused
-/// every period; memory is `operators × nonzeros × 12` bytes ([`Self::nonzeros`]).
+/// every period; memory is `operators × nonzeros × 12` bytes ([`Self::nonzeros`]). With
+/// the `rayon` feature the operators are built in parallel.
+///
+/// # Additive harmonic forcing
+///
+/// A load `f0 + a cos(ωt + φ)` whose period is incommensurate with the period of the
+/// rest of the drift (a mesh period) would need a new operator every step. With
+/// [`PiOptions::forcing`] the model is
+///
+/// `ẍ = a(t, x, ẋ) + h(t) + ξ`, `h(t) = a cos(ωt + φ)`,
+///
+/// with `a(t, x, ẋ)` the drift of the system passed in (the load replaced by its mean,
+/// periodic), and a step `[t, t + Δt]` is the Strang splitting
+///
+/// `p ← K(t, t + Δt/2) p`, `p ← P_m p`, `p ← K(t + Δt/2, t + Δt) p`,
+///
+/// `P_m` the operator of phase `m` and `K(t1, t2)` the exact flow of `ẋ = 0, ẍ = h(t)`:
+/// the translation `p(x, ẋ) ← p(x, ẋ − H)` with `H = ∫_{t1}^{t2} h ds` (closed form),
+/// made by interpolation along `ẋ` on each `x` column ([`Self::kick`]). The
+/// interpolation ([`Interpolation`]) is shift-invariant, so the kick conserves the
+/// mass (except what crosses the edge) and, for the cubic kernel, which reproduces
+/// quadratics, the mean moves by exactly `H` and the covariance is unchanged. The
+/// splitting is second order in `Δt` for `ω_n Δt ≪ 1`, `ω_n` the natural frequency; for
+/// larger `ω_n Δt` the quasi-static response to `h` is scaled by `(θ/2) cot(θ/2)`,
+/// `θ = ω_n Δt` (the steady state of kick–rotate–kick).
+///
+/// ```
+/// use geardyn::excitation::Harmonic;
+/// use geardyn::pi::{BivariateNormal, Density, Grid, Linearisation, Oscillator};
+/// use geardyn::pi::{PathIntegration, PiOptions, Timing};
+/// use geardyn::system::{State, System};
+///
+/// // ẍ + 0.5 ẋ + x = 0.3 cos(0.7 t) + ξ, r = 1, from N(0, I) at t = 0.
+/// #[derive(Debug)]
+/// struct Lin;
+/// impl System<2> for Lin {
+///     type Coeffs = ();
+///     const OBSERVABLES: &'static [&'static str] = &["x", "v"];
+///     fn coeffs(&self, _t: f64) {}
+///     fn drift(&self, _t: f64, _c: &(), x: &State<2>, out: &mut State<2>) {
+///         out[0] = x[1];
+///         out[1] = -0.5 * x[1] - x[0];
+///     }
+///     fn observe(&self, _t: f64, x: &State<2>, out: &mut [f64]) { out.copy_from_slice(x.as_slice()); }
+/// }
+/// impl Oscillator for Lin {
+///     fn intensity(&self) -> f64 { 1.0 }
+///     fn linearise(&self, _t: f64, _x: f64, _v: f64) -> Linearisation {
+///         Linearisation { damping: 0.5, stiffness: 1.0 }
+///     }
+/// }
+/// let grid = Grid::new((-5.0, 5.0), 60, (-5.0, 5.0), 60)?;
+/// let opts = PiOptions::new().forcing(Harmonic::new(0.3, 0.7, 0.0)?);
+/// let pi = PathIntegration::new(&Lin, grid, 0.0, 0.1, Timing::Autonomous, opts)?;
+/// let start = BivariateNormal::new([0.0, 0.0], [[1.0, 0.0], [0.0, 1.0]])?;
+/// let mut st = pi.start(Density::from_normal(grid, &start)?)?;
+/// pi.advance(&mut st, 10)?;
+/// // the forced mean velocity after 1 s is ≈ 0.3 ∫ e^{-0.25 s} … ≈ 0.21
+/// assert!((st.density().mean()[1] - 0.21).abs() < 0.02);
+/// # Ok::<(), geardyn::Error>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct PathIntegration {
     grid: Grid,
@@ -393,6 +499,7 @@ pub struct PathIntegration {
 pub struct PiState {
     density: Density,
     scratch: Vec<f64>,
+    spare: Vec<f64>,
     n: u64,
     t: f64,
 }
@@ -446,7 +553,8 @@ pub struct PiRunReport {
 }
 
 impl PathIntegration {
-    /// Build the transition operator(s) for `sys` on `grid`, step `dt`, starting at `t0`.
+    /// Build the transition operator(s) for `sys` on `grid`, step `dt`, starting at `t0`
+    /// (in parallel over the phase steps with the `rayon` feature, hence `S: Sync`).
     ///
     /// # Errors
     ///
@@ -455,7 +563,7 @@ impl PathIntegration {
     /// [`Error::SingularCovariance`] if the short-time covariance is singular (no noise),
     /// [`Error::GridTooCoarse`] if the short-time σ of `ẋ` is below
     /// `min_sigma_ratio · Δẋ`.
-    pub fn new<S: Oscillator>(
+    pub fn new<S: Oscillator + Sync>(
         sys: &S,
         grid: Grid,
         t0: f64,
@@ -477,10 +585,17 @@ impl PathIntegration {
                 m as usize
             }
         };
-        let mut ops = Vec::with_capacity(phases);
-        for m in 0..phases {
-            ops.push(build(sys, &grid, t0 + m as f64 * dt, dt, r, &options)?);
-        }
+        let one = |m: usize| build(sys, &grid, t0 + m as f64 * dt, dt, r, &options);
+        #[cfg(feature = "rayon")]
+        let ops = {
+            use rayon::prelude::*;
+            (0..phases)
+                .into_par_iter()
+                .map(one)
+                .collect::<Result<Vec<_>>>()?
+        };
+        #[cfg(not(feature = "rayon"))]
+        let ops = (0..phases).map(one).collect::<Result<Vec<_>>>()?;
         Ok(Self {
             grid,
             t0,
@@ -522,6 +637,7 @@ impl PathIntegration {
         Ok(PiState {
             density,
             scratch: vec![0.0; n],
+            spare: vec![0.0; n],
             n: 0,
             t: self.t0,
         })
@@ -534,32 +650,47 @@ impl PathIntegration {
     /// [`Error::InvalidComposition`] for a state of another grid, [`Error::MassLeftGrid`]
     /// (state unchanged) for a loss above the threshold or a non-finite density.
     pub fn step(&self, st: &mut PiState) -> Result<StepReport> {
-        if st.density.grid != self.grid || st.scratch.len() != self.grid.len() {
+        if st.density.grid != self.grid
+            || st.scratch.len() != self.grid.len()
+            || st.spare.len() != self.grid.len()
+        {
             return Err(Error::InvalidComposition {
                 reason: "the state's grid is not the path integration's grid",
             });
         }
         let op = &self.ops[(st.n % self.ops.len() as u64) as usize];
-        let p = &st.density.values;
-        let out = &mut st.scratch;
+        let ta = self.t0 + st.n as f64 * self.dt;
+        let t = self.t0 + (st.n + 1) as f64 * self.dt;
         let mut clipped = 0.0;
-        let mut raw = 0.0;
+        // The density buffer is only read: on an error the state is unchanged.
+        let src: &[f64] = match self.options.forcing {
+            Some(h) => {
+                let kick = harmonic_integral(&h, ta, ta + 0.5 * self.dt);
+                clipped += self.translate(&st.density.values, &mut st.spare, kick);
+                &st.spare
+            }
+            None => &st.density.values,
+        };
+        let out = &mut st.scratch;
         for (row, o) in out.iter_mut().enumerate() {
             let (a, b) = (op.row_ptr[row], op.row_ptr[row + 1]);
             let mut s = 0.0;
             for (c, w) in op.cols[a..b].iter().zip(&op.weights[a..b]) {
-                s += w * p[*c as usize];
+                s += w * src[*c as usize];
             }
             if s < 0.0 {
                 clipped -= s;
                 s = 0.0;
             }
-            raw += s;
             *o = s;
         }
+        if let Some(h) = self.options.forcing {
+            let kick = harmonic_integral(&h, ta + 0.5 * self.dt, t);
+            clipped += self.translate(&st.scratch, &mut st.spare, kick);
+            core::mem::swap(&mut st.scratch, &mut st.spare);
+        }
         let cell = self.grid.cell();
-        let mass = raw * cell;
-        let t = self.t0 + (st.n + 1) as f64 * self.dt;
+        let mass = st.scratch.iter().sum::<f64>() * cell;
         let lost = 1.0 - mass;
         if !(lost <= self.options.max_mass_loss) || !mass.is_finite() {
             return Err(Error::MassLeftGrid {
@@ -569,7 +700,7 @@ impl PathIntegration {
             });
         }
         let inv = 1.0 / mass;
-        out.iter_mut().for_each(|v| *v *= inv);
+        st.scratch.iter_mut().for_each(|v| *v *= inv);
         core::mem::swap(&mut st.density.values, &mut st.scratch);
         st.n += 1;
         st.t = t;
@@ -581,6 +712,93 @@ impl PathIntegration {
             boundary: st.density.boundary_mass(),
             mass_error: (after - 1.0).abs(),
         })
+    }
+
+    /// Translate the density along `ẋ` by `dv`, `p(x, ẋ) ← p(x, ẋ − dv)` (the exact flow
+    /// of `ẋ = 0, ẍ = h(t)` with `dv = ∫ h`), by the shift-invariant interpolation of
+    /// [`PiOptions::interpolation`] along each `x` column, then renormalise. This is the
+    /// half step of [`PiOptions::forcing`]; the time and the step count are unchanged.
+    ///
+    /// The stencil weights sum to one, so no mass is made or lost except across the `ẋ`
+    /// edges (reported as `lost`) and by clipping negative values (cubic only,
+    /// `clipped`). The cubic kernel reproduces quadratics: the mean moves by exactly `dv`
+    /// and the covariance is unchanged, whatever the fractional shift.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::NotFinite`] (`dv`) for a NaN or infinite shift,
+    /// [`Error::InvalidComposition`] for a state of another grid,
+    /// [`Error::MassLeftGrid`] (state unchanged) for a loss above the threshold.
+    pub fn kick(&self, st: &mut PiState, dv: f64) -> Result<StepReport> {
+        check::finite("dv", dv)?;
+        if st.density.grid != self.grid || st.spare.len() != self.grid.len() {
+            return Err(Error::InvalidComposition {
+                reason: "the state's grid is not the path integration's grid",
+            });
+        }
+        let clipped = self.translate(&st.density.values, &mut st.spare, dv);
+        let cell = self.grid.cell();
+        let mass = st.spare.iter().sum::<f64>() * cell;
+        let lost = 1.0 - mass;
+        if !(lost <= self.options.max_mass_loss) || !mass.is_finite() {
+            return Err(Error::MassLeftGrid {
+                lost,
+                threshold: self.options.max_mass_loss,
+                time: st.t,
+            });
+        }
+        let inv = 1.0 / mass;
+        st.spare.iter_mut().for_each(|v| *v *= inv);
+        core::mem::swap(&mut st.density.values, &mut st.spare);
+        let after = st.density.values.iter().sum::<f64>() * cell;
+        Ok(StepReport {
+            t: st.t,
+            lost,
+            clipped: clipped * cell,
+            boundary: st.density.boundary_mass(),
+            mass_error: (after - 1.0).abs(),
+        })
+    }
+
+    /// `out(x, ẋ) = p(x, ẋ − dv)` by interpolation along `ẋ`; negative values set to zero.
+    /// Returns the sum of the clipped values (not yet times the cell).
+    fn translate(&self, p: &[f64], out: &mut [f64], dv: f64) -> f64 {
+        let nv = self.grid.nv;
+        let shift = dv / self.grid.dv;
+        if shift.abs() > nv as f64 + 4.0 {
+            // Everything leaves the grid.
+            out.iter_mut().for_each(|o| *o = 0.0);
+            return 0.0;
+        }
+        // Target k reads the source at fractional index k − dv/Δẋ: the same offset and
+        // weights for every k.
+        let (off, w, n) = stencil(-shift, self.options.interpolation);
+        let mut clipped = 0.0;
+        for (col, dst) in p.chunks_exact(nv).zip(out.chunks_exact_mut(nv)) {
+            for (k, o) in dst.iter_mut().enumerate() {
+                let j0 = k as isize + off;
+                let mut s = 0.0;
+                if j0 >= 0 && j0 + n as isize <= nv as isize {
+                    let j0 = j0 as usize;
+                    for (b, wb) in w.iter().enumerate().take(n) {
+                        s += wb * col[j0 + b];
+                    }
+                } else {
+                    for (b, wb) in w.iter().enumerate().take(n) {
+                        let j = j0 + b as isize;
+                        if j >= 0 && j < nv as isize {
+                            s += wb * col[j as usize];
+                        }
+                    }
+                }
+                if s < 0.0 {
+                    clipped -= s;
+                    s = 0.0;
+                }
+                *o = s;
+            }
+        }
+        clipped
     }
 
     /// `steps` steps; the worst of their reports.
@@ -601,6 +819,13 @@ impl PathIntegration {
         }
         Ok(rep)
     }
+}
+
+/// `∫_{t1}^{t2} a cos(ωs + φ) ds = (2a/ω) cos(ω(t1 + t2)/2 + φ) sin(ω(t2 − t1)/2)`.
+#[inline]
+fn harmonic_integral(h: &Harmonic, t1: f64, t2: f64) -> f64 {
+    let w = h.omega();
+    2.0 * h.amplitude() / w * (0.5 * w * (t1 + t2) + h.phase()).cos() * (0.5 * w * (t2 - t1)).sin()
 }
 
 /// Keys cubic convolution kernel weights (`a = −1/2`) for fractional offset `t ∈ [0, 1)`:
@@ -672,9 +897,27 @@ fn build<S: Oscillator>(
             }
             let kappa = q[(0, 1)] / q22;
             let sp = (q[(0, 0)] - q[(0, 1)] * q[(0, 1)] / q22).max(0.0).sqrt();
-            nodes(sz, grid.dv, opt.width, &mut zeta);
-            if sp >= 0.25 * grid.dx {
+            if sz < grid.dv {
+                // Narrower than a cell: the 5-point Gauss–Hermite rule (moments to the
+                // ninth exact), not a trapezoid at spacing σζ (13 feet at 6σ).
+                zeta.clear();
+                zeta.extend(GAUSS_HERMITE_5.iter().map(|&(z, w)| (z * sz, w)));
+            } else {
+                nodes(sz, grid.dv, opt.width, &mut zeta);
+            }
+            // ψ may be replaced by its mean only if it is narrower than Δx/4 and carries
+            // a negligible share of the step's noise energy: `λ_G2 σψ² ≪ Q22` holds for
+            // `λ_G2 Δt² ≪ 1` (the short-time regime), not for a stiff oscillator stepped
+            // over a good part of its period, where `λ_G2 Q11 ≈ Q22`.
+            let energy = lin.stiffness.max(0.0) * sp * sp;
+            if sp >= grid.dx {
                 nodes(sp, grid.dx, opt.width, &mut psi);
+            } else if sp >= 0.25 * grid.dx || energy >= PSI_ENERGY * q22 {
+                // Narrower than a cell: the 3-point Gauss–Hermite rule (moments to the
+                // fifth exact) instead of a trapezoid at spacing σψ.
+                let a = 3f64.sqrt() * sp;
+                psi.clear();
+                psi.extend([(-a, 1.0 / 6.0), (0.0, 2.0 / 3.0), (a, 1.0 / 6.0)]);
             } else {
                 psi.clear();
                 psi.push((0.0, 1.0));
@@ -683,16 +926,28 @@ fn build<S: Oscillator>(
             for &(zl, wl) in &zeta {
                 for &(ps, ws) in &psi {
                     let z = State::<2>::new(x - kappa * zl - ps, v - zl);
-                    let y = back(z);
-                    let dxp = back(z + State::<2>::new(ex, 0.0));
-                    let dxm = back(z - State::<2>::new(ex, 0.0));
-                    let dvp = back(z + State::<2>::new(0.0, ev));
-                    let dvm = back(z - State::<2>::new(0.0, ev));
-                    let j00 = (dxp[0] - dxm[0]) / (2.0 * ex);
-                    let j10 = (dxp[1] - dxm[1]) / (2.0 * ex);
-                    let j01 = (dvp[0] - dvm[0]) / (2.0 * ev);
-                    let j11 = (dvp[1] - dvm[1]) / (2.0 * ev);
-                    let jac = (j00 * j11 - j01 * j10).abs();
+                    let (y, jac) = match opt.jacobian {
+                        Jacobian::Differences => {
+                            let dxp = back(z + State::<2>::new(ex, 0.0));
+                            let dxm = back(z - State::<2>::new(ex, 0.0));
+                            let dvp = back(z + State::<2>::new(0.0, ev));
+                            let dvm = back(z - State::<2>::new(0.0, ev));
+                            let j00 = (dxp[0] - dxm[0]) / (2.0 * ex);
+                            let j10 = (dxp[1] - dxm[1]) / (2.0 * ex);
+                            let j01 = (dvp[0] - dvm[0]) / (2.0 * ev);
+                            let j11 = (dvp[1] - dvm[1]) / (2.0 * ev);
+                            (back(z), (j00 * j11 - j01 * j10).abs())
+                        }
+                        Jacobian::Liouville => {
+                            // d ln det / dt = tr ∂a/∂X = −λ_G1 forward; backward from tb
+                            // to ta the integral is −∫_{ta}^{tb} λ_G1, and det Dm⁻¹ is
+                            // its exponential with the sign flipped.
+                            let (y, i) = flow_traced(sys, tb, ta, z, h_sub, &switches, |t, s| {
+                                sys.linearise(t, s[0], s[1]).damping
+                            });
+                            (y, (-i).exp())
+                        }
+                    };
                     let w = wl * ws * jac;
                     if !(w.is_finite() && y.iter().all(|c| c.is_finite())) {
                         return Err(Error::NonFiniteState { time: ta });
@@ -746,6 +1001,19 @@ fn build<S: Oscillator>(
         weights,
     })
 }
+
+/// The 5-point Gauss–Hermite rule for `N(0, 1)`: (node, weight).
+const GAUSS_HERMITE_5: [(f64, f64); 5] = [
+    (-2.856_970_013_872_806, 0.011_257_411_327_720_69),
+    (-1.355_626_179_974_266, 0.222_075_922_005_612_6),
+    (0.0, 0.533_333_333_333_333_3),
+    (1.355_626_179_974_266, 0.222_075_922_005_612_6),
+    (2.856_970_013_872_806, 0.011_257_411_327_720_69),
+];
+
+/// Share of the step's noise energy `Q22` below which the conditional x-spread `ψ`
+/// (narrower than `Δx/4`) is replaced by its mean.
+const PSI_ENERGY: f64 = 1e-2;
 
 /// Trapezoid nodes and normalised weights of `N(0, σ²)` on `[−wσ, wσ]` with spacing
 /// `min(spacing, σ)`.

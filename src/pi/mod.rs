@@ -35,8 +35,8 @@ pub use crate::special::{erfc, normal_cdf};
 pub use correction::{Correction, CorrectionFit, Eta, EtaFit, EtaOptions, Training};
 pub use gaussian::{Gaussian, GaussianForm, GaussianPoint, GaussianSolution};
 pub use grid::{
-    Density, Grid, Interpolation, PathIntegration, PiOptions, PiRunReport, PiState, StepReport,
-    Timing,
+    Density, Grid, Interpolation, Jacobian, PathIntegration, PiOptions, PiRunReport, PiState,
+    StepReport, Timing,
 };
 pub use normal::{dead_zone_moments, BivariateNormal};
 pub use optimise::{nelder_mead, Minimum, NelderMeadOptions};
@@ -325,9 +325,40 @@ pub(crate) fn flow<S: System<2>>(
     sys: &S,
     t_from: f64,
     t_to: f64,
+    x: State<2>,
+    max_h: f64,
+    switches: &[f64],
+) -> State<2> {
+    flow_with(sys, t_from, t_to, x, max_h, switches, |_, _, _, _, _| {})
+}
+
+/// As [`flow`], and `∫_{t_from}^{t_to} g(s, x(s)) ds` (signed) along the path, by Simpson's
+/// rule on every RK4 step (the mid state is the one of the third stage); `g` is evaluated
+/// at times inside the piece, like the stages.
+pub(crate) fn flow_traced<S: System<2>>(
+    sys: &S,
+    t_from: f64,
+    t_to: f64,
+    x: State<2>,
+    max_h: f64,
+    switches: &[f64],
+    g: impl Fn(f64, &State<2>) -> f64,
+) -> (State<2>, f64) {
+    let mut total = 0.0;
+    let y = flow_with(sys, t_from, t_to, x, max_h, switches, |t, h, a, m, b| {
+        total += h / 6.0 * (g(t[0], a) + 4.0 * g(t[1], m) + g(t[2], b));
+    });
+    (y, total)
+}
+
+fn flow_with<S: System<2>>(
+    sys: &S,
+    t_from: f64,
+    t_to: f64,
     mut x: State<2>,
     max_h: f64,
     switches: &[f64],
+    mut trace: impl FnMut([f64; 3], f64, &State<2>, &State<2>, &State<2>),
 ) -> State<2> {
     let forward = t_to >= t_from;
     let n = switches.len();
@@ -340,13 +371,20 @@ pub(crate) fn flow<S: System<2>>(
         } else {
             switches[n - 1 - j]
         };
-        x = rk4_piece(sys, a, b, x, max_h);
+        x = rk4_piece(sys, a, b, x, max_h, &mut trace);
         a = b;
     }
     x
 }
 
-fn rk4_piece<S: System<2>>(sys: &S, a: f64, b: f64, mut x: State<2>, max_h: f64) -> State<2> {
+fn rk4_piece<S: System<2>>(
+    sys: &S,
+    a: f64,
+    b: f64,
+    mut x: State<2>,
+    max_h: f64,
+    trace: &mut impl FnMut([f64; 3], f64, &State<2>, &State<2>, &State<2>),
+) -> State<2> {
     let span = b - a;
     if span == 0.0 {
         return x;
@@ -363,11 +401,15 @@ fn rk4_piece<S: System<2>>(sys: &S, a: f64, b: f64, mut x: State<2>, max_h: f64)
     let mut k4 = State::<2>::zeros();
     for i in 0..steps as usize {
         let t = a + i as f64 * h;
-        sys.drift_into(clampt(t), &x, &mut k1);
-        sys.drift_into(clampt(t + 0.5 * h), &(x + k1 * (0.5 * h)), &mut k2);
-        sys.drift_into(clampt(t + 0.5 * h), &(x + k2 * (0.5 * h)), &mut k3);
-        sys.drift_into(clampt(t + h), &(x + k3 * h), &mut k4);
-        x += (k1 + (k2 + k3) * 2.0 + k4) * (h / 6.0);
+        let (t0, tm, t1) = (clampt(t), clampt(t + 0.5 * h), clampt(t + h));
+        sys.drift_into(t0, &x, &mut k1);
+        sys.drift_into(tm, &(x + k1 * (0.5 * h)), &mut k2);
+        let mid = x + k2 * (0.5 * h);
+        sys.drift_into(tm, &mid, &mut k3);
+        sys.drift_into(t1, &(x + k3 * h), &mut k4);
+        let next = x + (k1 + (k2 + k3) * 2.0 + k4) * (h / 6.0);
+        trace([t0, tm, t1], h, &x, &mid, &next);
+        x = next;
     }
     x
 }
