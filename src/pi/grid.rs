@@ -288,7 +288,8 @@ impl Default for PiOptions {
 
 impl PiOptions {
     /// Default options: cubic interpolation, 2 RK4 sub-steps per step, short-time σ of ẋ
-    /// at least 0.5 × `Δẋ`, at most 1 % of the mass lost per step, kernel cut at 6σ.
+    /// at least 0.5 × `Δẋ`, at most 1 % of the mass lost per step, kernel cut at 6σ,
+    /// central-difference Jacobian, no additive forcing.
     pub fn new() -> Self {
         Self::default()
     }
