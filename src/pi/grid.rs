@@ -242,7 +242,7 @@ pub enum Jacobian {
     /// [`Oscillator::linearise`]). Exact when `∂a/∂ẋ = −λ_G1`, i.e. when the velocity
     /// coefficient does not depend on the state and the restoring term not on `ẋ` (as for
     /// [`crate::system::FrictionCoefficients`], `WenYang`, a Duffing oscillator with
-    /// constant damping); about four times cheaper to build.
+    /// constant damping); 2.3 times cheaper to build on the Chapter 4 model.
     Liouville,
 }
 
@@ -481,8 +481,9 @@ struct Operator {
 /// let start = BivariateNormal::new([0.0, 0.0], [[1.0, 0.0], [0.0, 1.0]])?;
 /// let mut st = pi.start(Density::from_normal(grid, &start)?)?;
 /// pi.advance(&mut st, 10)?;
-/// // the forced mean velocity after 1 s is ≈ 0.3 ∫ e^{-0.25 s} … ≈ 0.21
-/// assert!((st.density().mean()[1] - 0.21).abs() < 0.02);
+/// // The mean follows the forced response from rest: x(1) = 0.11259, ẋ(1) = 0.17864.
+/// let m = st.density().mean();
+/// assert!((m[0] - 0.11259).abs() < 5e-3 && (m[1] - 0.17864).abs() < 5e-3);
 /// # Ok::<(), geardyn::Error>(())
 /// ```
 #[derive(Debug, Clone, PartialEq)]
