@@ -440,8 +440,8 @@ struct Operator {
 ///
 /// `p ← K(t, t + Δt/2) p`, `p ← P_m p`, `p ← K(t + Δt/2, t + Δt) p`,
 ///
-/// `P_m` the operator of phase `m` and `K(t1, t2)` the exact flow of `ẋ = 0, ẍ = h(t)`:
-/// the translation `p(x, ẋ) ← p(x, ẋ − H)` with `H = ∫_{t1}^{t2} h ds` (closed form),
+/// `P_m` the operator of phase `m` and `K(t1, t2)` the exact flow of the forcing alone
+/// (`x` fixed, `dẋ/dt = h(t)`): the translation `p(x, ẋ) ← p(x, ẋ − H)` with `H = ∫_{t1}^{t2} h ds` (closed form),
 /// made by interpolation along `ẋ` on each `x` column ([`Self::kick`]). The
 /// interpolation ([`Interpolation`]) is shift-invariant, so the kick conserves the
 /// mass (except what crosses the edge) and, for the cubic kernel, which reproduces
@@ -717,8 +717,9 @@ impl PathIntegration {
     }
 
     /// Translate the density along `ẋ` by `dv`, `p(x, ẋ) ← p(x, ẋ − dv)` (the exact flow
-    /// of `ẋ = 0, ẍ = h(t)` with `dv = ∫ h`), by the shift-invariant interpolation of
-    /// [`PiOptions::interpolation`] along each `x` column, then renormalise. This is the
+    /// of a force alone, `x` fixed and `dẋ/dt = h(t)`, with `dv = ∫ h`), by the
+    /// shift-invariant interpolation of [`PiOptions::interpolation`] along each `x`
+    /// column, then renormalise. This is the
     /// half step of [`PiOptions::forcing`]; the time and the step count are unchanged.
     ///
     /// The stencil weights sum to one, so no mass is made or lost except across the `ẋ`
