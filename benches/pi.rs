@@ -88,8 +88,12 @@ fn grid_pi(c: &mut Criterion) {
     g.bench_function("one split step (forcing)", |b| {
         b.iter(|| black_box(split.step(&mut st).expect("step")))
     });
-    g.bench_function("one kick", |b| {
-        b.iter(|| black_box(split.kick(&mut st, 0.013).expect("kick")))
+    // There and back, so that the density stays on the grid however many iterations run.
+    g.bench_function("two kicks (+dv, -dv)", |b| {
+        b.iter(|| {
+            black_box(split.kick(&mut st, 0.013).expect("kick"));
+            black_box(split.kick(&mut st, -0.013).expect("kick"))
+        })
     });
     g.bench_function("build operator, Liouville Jacobian", |b| {
         b.iter(|| {
