@@ -4,7 +4,7 @@ use geardyn::excitation::{Constant, FourierSeries, Harmonic, WhiteNoise};
 use geardyn::mesh::{Backlash, FourierStiffness, MeshStiffness, SquareWave, ViscousDamping};
 use geardyn::pi::{
     dead_zone_moments, erfc, nelder_mead, normal_cdf, transition, BivariateNormal, Density, Eta,
-    EtaOptions, Gaussian, GaussianForm, Grid, Interpolation, Linearisation, Oscillator,
+    EtaOptions, Gaussian, GaussianForm, Grid, Interpolation, Jacobian, Linearisation, Oscillator,
     PathIntegration, PiOptions, Timing,
 };
 use geardyn::system::{State, System, WenYang};
@@ -886,4 +886,42 @@ fn split_forcing_error_is_second_order() {
     eprintln!("splitting error (mean, cov, L1): {diffs:?}; observed orders mean {order_mean:.2}, cov {order_cov:.2}");
     assert!(order_mean > 1.7, "{order_mean}");
     assert!(diffs[1].1 < 1e-3, "{diffs:?}");
+}
+
+#[test]
+fn liouville_jacobian_equals_central_differences() {
+    // Constant damping: `det Dm⁻¹ = e^{cΔt}` exactly; the central differences agree to
+    // their truncation error.
+    let sys = Duffing {
+        c: 0.5,
+        k: 1.0,
+        eps: 0.5,
+        r: 1.0,
+    };
+    let grid = Grid::new((-4.0, 4.0), 50, (-4.0, 4.0), 50).unwrap();
+    let p0 = BivariateNormal::new([0.5, 0.0], [[0.5, 0.1], [0.1, 0.8]]).unwrap();
+    let run = |j: Jacobian| {
+        let pi = PathIntegration::new(
+            &sys,
+            grid,
+            0.0,
+            0.1,
+            Timing::Autonomous,
+            PiOptions::new().jacobian(j),
+        )
+        .unwrap();
+        let mut st = pi.start(Density::from_normal(grid, &p0).unwrap()).unwrap();
+        pi.advance(&mut st, 20).unwrap();
+        st.density().clone()
+    };
+    let (a, b) = (run(Jacobian::Differences), run(Jacobian::Liouville));
+    let l1: f64 = a
+        .values()
+        .iter()
+        .zip(b.values())
+        .map(|(p, q)| (p - q).abs())
+        .sum::<f64>()
+        * grid.cell();
+    eprintln!("Liouville vs central differences after 20 steps: L1 {l1:.3e}");
+    assert!(l1 < 1e-6, "{l1}");
 }
