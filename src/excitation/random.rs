@@ -208,7 +208,9 @@ fn bounds(low: f64, high: f64) -> Result<()> {
 
 /// `(x − mean) / std` without overflow in the difference (the halves are exact).
 fn standardize(x: f64, mean: f64, std: f64) -> f64 {
-    (0.5 * x - 0.5 * mean) / (0.5 * std)
+    // Halved against overflow of `x − mean`; `std` is not halved (the smallest subnormal
+    // would become 0), and the doubling is exact.
+    (0.5 * x - 0.5 * mean) / std * 2.0
 }
 
 fn normal_pdf(x: f64) -> f64 {
