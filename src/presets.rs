@@ -18,7 +18,7 @@
 
 use core::f64::consts::PI;
 
-use crate::error::Result;
+use crate::error::{check, Result};
 use crate::excitation::{
     Constant, DiffusionLoad, DrivingSpeed, FourierSeries, Harmonic, WhiteNoise,
 };
@@ -234,10 +234,22 @@ pub fn chapter2_two_dof_rest_state() -> Result<State<4>> {
 pub const CH3_DAMPING: f64 = 1.15e3;
 /// Chapter 3 friction coefficient (Table 3.3).
 pub const CH3_MU: f64 = 0.04;
-/// Eq. 3.23 load-noise intensity `r2`.
-pub const CH3_LOAD_INTENSITY: f64 = 2500.0;
-/// Eq. 3.27 speed-noise intensity `r1`.
-pub const CH3_SPEED_INTENSITY: f64 = 25.0;
+/// Eq. 3.23's `r2 = 2500`, read as the per-sample variance of the load noise ((N m)²),
+/// held over [`NOISE_HOLD_TIME`]: `η2 = √r2 / E(T)` (Eq. 3.29) treats `√r2` as a standard
+/// deviation of the load (`docs/assumptions.md`).
+pub const CH3_LOAD_VARIANCE: f64 = 2500.0;
+/// Eq. 3.27's `r1 = 25`, read as the per-sample variance of the speed noise ((rad/s)²),
+/// held over [`NOISE_HOLD_TIME`]: the thesis's "ratio of the uncertainty" `5/800 = 0.625 %`
+/// (Eq. 3.28) treats `√r1 = 5 rad/s` as a standard deviation of the speed.
+pub const CH3_SPEED_VARIANCE: f64 = 25.0;
+/// White-noise intensity of the Chapter 3 load noise, `r2 h` = 0.25 (N m)² s.
+pub const CH3_LOAD_INTENSITY: f64 = CH3_LOAD_VARIANCE * NOISE_HOLD_TIME;
+/// White-noise intensity of the Chapter 3 speed noise, `r1 h` = 2.5×10⁻³ rad²/s.
+pub const CH3_SPEED_INTENSITY: f64 = CH3_SPEED_VARIANCE * NOISE_HOLD_TIME;
+/// Mean driving speed `E(θ̇p)` of Eqs. 3.24 and 3.27 at λ1 = 1 (rad/s).
+pub const CH3_MEAN_SPEED: f64 = 800.0;
+/// Mean load `E(T)` of Eq. 3.23 (N m).
+pub const CH3_MEAN_LOAD: f64 = 500.0;
 
 /// Table 3.3's pair (tooth number assumed, see `docs/assumptions.md`).
 pub fn chapter3_geometry() -> Result<LumpedPair> {
@@ -258,7 +270,7 @@ pub fn chapter3_stiffness() -> Result<SquareWave> {
 /// `θp(0) = 0`.
 pub fn chapter3_speed(lambda1: f64) -> Result<DrivingSpeed> {
     let profile = FourierSeries::cosine(
-        800.0,
+        CH3_MEAN_SPEED,
         &[
             Harmonic::new(80.0, 100.0, PI / 2.0)?,
             Harmonic::new(20.0, 80.0, PI / 2.0)?,
@@ -269,13 +281,12 @@ pub fn chapter3_speed(lambda1: f64) -> Result<DrivingSpeed> {
 
 /// The deterministic part of the load of Eq. 3.23: `500 + 50 cos(100 t)` (N m).
 pub fn chapter3_load() -> Result<FourierSeries> {
-    FourierSeries::cosine(500.0, &[Harmonic::new(50.0, 100.0, 0.0)?])
+    FourierSeries::cosine(CH3_MEAN_LOAD, &[Harmonic::new(50.0, 100.0, 0.0)?])
 }
 
 /// Chapter 3's speed-driven model (Eq. 3.11) with Table 3.3, the derived lever arm, the
 /// load of Eq. 3.23 (deterministic part) and the speed of Eq. 3.24 scaled by λ1. Add
-/// `WhiteNoise::from_intensity(CH3_LOAD_INTENSITY)` with `with_noise` for §3.3.2. Start
-/// it at `rest_state()`.
+/// [`chapter3_load_noise`] with `with_noise` for §3.3.2. Start it at `rest_state()`.
 pub fn chapter3(lambda1: f64) -> Result<SpeedDrivenPair<SquareWave, FourierSeries>> {
     let pair = chapter3_geometry()?;
     Ok(SpeedDrivenPair::new(
@@ -289,13 +300,56 @@ pub fn chapter3(lambda1: f64) -> Result<SpeedDrivenPair<SquareWave, FourierSerie
     ))
 }
 
-/// Chapter 3's pair under the stochastic speed of Eq. 3.27 (`r1 = 25`) and the stochastic
-/// load of Eq. 3.23 (`r2 = 2500`), in the consistent form; start it at `rest_state()`.
+/// The load noise `ξ2` of Eq. 3.23: per-sample variance `r2 = 2500` held over
+/// [`NOISE_HOLD_TIME`], intensity [`CH3_LOAD_INTENSITY`].
+pub fn chapter3_load_noise() -> Result<WhiteNoise> {
+    WhiteNoise::from_held_variance(CH3_LOAD_VARIANCE, NOISE_HOLD_TIME)
+}
+
+/// The speed noise `ξ1` of Eq. 3.27: per-sample variance `r1 = 25` held over
+/// [`NOISE_HOLD_TIME`], intensity [`CH3_SPEED_INTENSITY`].
+pub fn chapter3_speed_noise() -> Result<WhiteNoise> {
+    WhiteNoise::from_held_variance(CH3_SPEED_VARIANCE, NOISE_HOLD_TIME)
+}
+
+/// Chapter 3's pair under the stochastic speed of Eq. 3.27 ([`chapter3_speed_noise`]) and
+/// the stochastic load of Eq. 3.23 ([`chapter3_load_noise`]), in the consistent form;
+/// start it at `rest_state()`.
 pub fn chapter3_stochastic_speed() -> Result<StochasticSpeedPair<SquareWave, FourierSeries>> {
-    let base = chapter3(1.0)?.with_noise(WhiteNoise::from_intensity(CH3_LOAD_INTENSITY)?);
+    let base = chapter3(1.0)?.with_noise(chapter3_load_noise()?);
+    Ok(StochasticSpeedPair::new(base, chapter3_speed_noise()?))
+}
+
+/// The pair of Section 3.3.4 (Table 3.4) at sensitivity levels `η1`, `η2` (fractions,
+/// not percent; Eqs. 3.28–3.29): per-sample variances `r1 = (η1 E θ̇p)²` and
+/// `r2 = (η2 E T)²` with `E θ̇p` = [`CH3_MEAN_SPEED`], `E T` = [`CH3_MEAN_LOAD`], held over
+/// [`NOISE_HOLD_TIME`]; otherwise as [`chapter3_stochastic_speed`].
+///
+/// ```
+/// let pair = geardyn::presets::chapter3_sensitivity(0.00625, 0.1)?;
+/// // η1 = 0.625 %, η2 = 10 % are Eq. 3.27's r1 = 25 and Eq. 3.23's r2 = 2500
+/// let reference = geardyn::presets::chapter3_stochastic_speed()?;
+/// assert!((pair.speed_noise().intensity() / reference.speed_noise().intensity() - 1.0).abs() < 1e-12);
+/// assert!((pair.base().noise().intensity() / reference.base().noise().intensity() - 1.0).abs() < 1e-12);
+/// # Ok::<(), geardyn::Error>(())
+/// ```
+///
+/// # Errors
+///
+/// [`crate::Error::NotFinite`] / [`crate::Error::Negative`] (`eta1`, `eta2`), and
+/// [`crate::Error::NotFinite`] (`variance`) if `(η E)²` overflows.
+pub fn chapter3_sensitivity(
+    eta1: f64,
+    eta2: f64,
+) -> Result<StochasticSpeedPair<SquareWave, FourierSeries>> {
+    check::non_negative("eta1", eta1)?;
+    check::non_negative("eta2", eta2)?;
+    let r1 = (eta1 * CH3_MEAN_SPEED).powi(2);
+    let r2 = (eta2 * CH3_MEAN_LOAD).powi(2);
+    let base = chapter3(1.0)?.with_noise(WhiteNoise::from_held_variance(r2, NOISE_HOLD_TIME)?);
     Ok(StochasticSpeedPair::new(
         base,
-        WhiteNoise::from_intensity(CH3_SPEED_INTENSITY)?,
+        WhiteNoise::from_held_variance(r1, NOISE_HOLD_TIME)?,
     ))
 }
 

@@ -310,7 +310,8 @@ fn sampled_noise_converges_to_white_noise() {
 /// whatever its step.
 #[test]
 fn literal_speed_acceleration_variance_grows_as_step_shrinks() {
-    let r1 = presets::CH3_SPEED_INTENSITY;
+    // Eqs. 3.21–3.22 use r1 = 25 as the variance of each step's sample.
+    let r1 = presets::CH3_SPEED_VARIANCE;
     let noise = WhiteNoise::from_intensity(r1).unwrap();
     let base = presets::chapter3_speed(1.0).unwrap();
     let mut previous = 0.0;
@@ -399,13 +400,19 @@ fn literal_speed_acceleration_variance_grows_as_step_shrinks() {
 // 3. The consistent stochastic speed
 // ---------------------------------------------------------------------------------------
 
+/// Eq. 3.27's `r1 = 25` and Eq. 3.23's `r2 = 2500` read as white-noise intensities (not
+/// the presets' held reading, `r h`): a large speed noise, the harder convergence test.
+const R1_AS_INTENSITY: f64 = presets::CH3_SPEED_VARIANCE;
+/// See [`R1_AS_INTENSITY`].
+const R2_AS_INTENSITY: f64 = presets::CH3_LOAD_VARIANCE;
+
 fn chapter3_stochastic_speed() -> StochasticSpeedPair<SquareWave, geardyn::excitation::FourierSeries>
 {
     StochasticSpeedPair::new(
         presets::chapter3(1.0)
             .unwrap()
-            .with_noise(WhiteNoise::from_intensity(presets::CH3_LOAD_INTENSITY).unwrap()),
-        WhiteNoise::from_intensity(presets::CH3_SPEED_INTENSITY).unwrap(),
+            .with_noise(WhiteNoise::from_intensity(R2_AS_INTENSITY).unwrap()),
+        WhiteNoise::from_intensity(R1_AS_INTENSITY).unwrap(),
     )
 }
 
@@ -426,7 +433,7 @@ fn chapter3_stochastic_speed() -> StochasticSpeedPair<SquareWave, geardyn::excit
 fn consistent_speed_form_converges() {
     let sys = chapter3_stochastic_speed();
     let speed = presets::chapter3_speed(1.0).unwrap();
-    let r1 = presets::CH3_SPEED_INTENSITY;
+    let r1 = R1_AS_INTENSITY;
     let t_end = 0.015;
     let grid = [0.005, 0.01, t_end];
     let paths = 16_000;
@@ -926,7 +933,19 @@ fn same_error<T>(got: &Result<T, Error>, expected: &Result<(), Error>) -> bool {
 fn white_noise_conventions_convert_exactly() {
     let held = WhiteNoise::from_held_std(5.0e3, 1.0e-4).unwrap();
     assert_eq!(held.intensity(), 5.0e3 * 5.0e3 * 1.0e-4);
-    assert!((held.intensity() - presets::CH3_LOAD_INTENSITY).abs() < 1e-9);
+    // Chapter 3 reads r1, r2 as per-sample variances held over the same hold time.
+    assert_eq!(
+        WhiteNoise::from_held_variance(presets::CH3_LOAD_VARIANCE, presets::NOISE_HOLD_TIME)
+            .unwrap()
+            .intensity(),
+        presets::CH3_LOAD_INTENSITY
+    );
+    assert_eq!(presets::chapter3_load_noise().unwrap().intensity(), 0.25);
+    assert!((presets::chapter3_speed_noise().unwrap().intensity() - 2.5e-3).abs() < 1e-18);
+    assert_eq!(
+        WhiteNoise::from_held_variance(5.0e3 * 5.0e3, 1.0e-4).unwrap(),
+        held
+    );
     assert_eq!(presets::chapter2_noise().unwrap(), held);
     for s0 in [0.0, 1.0, 397.887_357_729_738_3, 1.0e-300, 1.0e300] {
         let psd = WhiteNoise::from_two_sided_psd(s0).unwrap();
@@ -945,10 +964,7 @@ fn white_noise_conventions_convert_exactly() {
     let d = WhiteNoise::from_diffusion(50.0).unwrap();
     assert_eq!(d.intensity(), 2500.0);
     assert_eq!(d.diffusion(), 50.0);
-    assert_eq!(
-        WhiteNoise::from_intensity(presets::CH3_LOAD_INTENSITY).unwrap(),
-        d
-    );
+    assert_eq!(WhiteNoise::from_intensity(2500.0).unwrap(), d);
     assert_eq!(WhiteNoise::none().intensity(), 0.0);
     // Named errors, including overflowing products.
     assert_eq!(
@@ -1017,6 +1033,32 @@ proptest! {
         prop_assert!(same_error(&got, &expected));
         if let Ok(w) = got {
             prop_assert_eq!(w.intensity(), a * a * b);
+        }
+
+        let expected = expect_non_negative("variance", a)
+            .and(expect_positive("hold", b))
+            .and(expect_finite("variance · hold", a * b));
+        let got = WhiteNoise::from_held_variance(a, b);
+        prop_assert!(same_error(&got, &expected));
+        if let Ok(w) = got {
+            prop_assert_eq!(w.intensity(), a * b);
+            // the same noise as a held standard deviation √variance, up to rounding
+            if let Ok(s) = WhiteNoise::from_held_std(a.sqrt(), b) {
+                prop_assert!((s.intensity() - w.intensity()).abs() <= 4.0 * f64::EPSILON * w.intensity());
+            }
+        }
+
+        // Table 3.4's pair at (η1, η2) = (a, b)
+        let expected = expect_non_negative("eta1", a)
+            .and(expect_non_negative("eta2", b))
+            .and(expect_finite("variance", (a * presets::CH3_MEAN_SPEED).powi(2)))
+            .and(expect_finite("variance", (b * presets::CH3_MEAN_LOAD).powi(2)));
+        let got = presets::chapter3_sensitivity(a, b);
+        prop_assert!(same_error(&got, &expected), "{:?} vs {:?}", got.as_ref().err(), expected);
+        if let Ok(pair) = got {
+            let h = presets::NOISE_HOLD_TIME;
+            prop_assert_eq!(pair.speed_noise().intensity(), (a * presets::CH3_MEAN_SPEED).powi(2) * h);
+            prop_assert_eq!(pair.base().noise().intensity(), (b * presets::CH3_MEAN_LOAD).powi(2) * h);
         }
 
         let expected = expect_non_negative("s0", a).and(expect_finite("2π · s0", TAU * a));
@@ -1119,7 +1161,7 @@ proptest! {
         seed in 0u64..1000,
     ) {
         // LiteralStochasticSpeed::generate
-        let noise = WhiteNoise::from_intensity(presets::CH3_SPEED_INTENSITY).unwrap();
+        let noise = WhiteNoise::from_intensity(presets::CH3_SPEED_VARIANCE).unwrap();
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let mut expected = expect_positive("step", step).and(expect_positive("duration", duration));
         if expected.is_ok() && step > duration {

@@ -324,8 +324,9 @@ fn stochastic_presets_are_wired_as_documented() {
     assert!(obs[0].abs() < 1e-15 && obs[1].abs() < 1e-12, "{obs:?}");
     let mut b = SMatrix::<f64, 3, 2>::zeros();
     speed.diffusion(0.0, &speed.coeffs(0.0), &x, &mut b);
-    assert_eq!(b[(0, 0)], 5.0); // √r1
-    assert_eq!(b[(2, 1)], 50.0); // √r2
+    assert_eq!(b[(0, 0)], presets::CH3_SPEED_INTENSITY.sqrt()); // √(r1 h)
+    assert_eq!(b[(2, 1)], presets::CH3_LOAD_INTENSITY.sqrt()); // √(r2 h)
+    assert!((b[(0, 0)] - 0.05).abs() < 1e-15 && (b[(2, 1)] - 0.5).abs() < 1e-15);
     assert_eq!(speed.noise_kind(), NoiseKind::Additive);
 }
 

@@ -48,6 +48,30 @@ impl WhiteNoise {
         check::positive("hold", hold)?;
         Self::finite_intensity("std² · hold", std * std * hold)
     }
+    /// White noise equivalent to a signal held over `hold > 0` seconds whose per-sample
+    /// *variance* is `variance >= 0`: `r = variance · h`. This is how geardyn reads the
+    /// `r1`, `r2` of Chapter 3 (Eq. 3.16 calls them variances, and Eqs. 3.28–3.29 take
+    /// `√r` as a standard deviation of the speed or the load; `docs/conventions.md`).
+    ///
+    /// ```
+    /// use geardyn::excitation::WhiteNoise;
+    /// // r1 = 25 (rad/s)² of Eq. 3.27 held over 1e-4 s: intensity 2.5e-3 rad²/s
+    /// let xi = WhiteNoise::from_held_variance(25.0, 1.0e-4)?;
+    /// assert!((xi.intensity() - 2.5e-3).abs() < 1e-15);
+    /// assert!(WhiteNoise::from_held_variance(25.0, 0.0).is_err());
+    /// # Ok::<(), geardyn::Error>(())
+    /// ```
+    ///
+    /// # Errors
+    ///
+    /// [`crate::Error::NotFinite`] / [`crate::Error::Negative`] (`variance`),
+    /// [`crate::Error::NotFinite`] / [`crate::Error::NotPositive`] (`hold`),
+    /// [`crate::Error::NotFinite`] (`variance · hold`) if the product overflows.
+    pub fn from_held_variance(variance: f64, hold: f64) -> Result<Self> {
+        check::non_negative("variance", variance)?;
+        check::positive("hold", hold)?;
+        Self::finite_intensity("variance · hold", variance * hold)
+    }
     /// White noise of two-sided power spectral density `S0 >= 0` per rad/s
     /// (`R(τ) = ∫ S(ω) e^{iωτ} dω` over all ω): `r = 2π S0`.
     pub fn from_two_sided_psd(s0: f64) -> Result<Self> {
