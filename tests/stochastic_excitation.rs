@@ -396,6 +396,50 @@ fn literal_speed_acceleration_variance_grows_as_step_shrinks() {
     );
 }
 
+/// `LiteralStochasticSpeed::time_at_angle` inverts the angle to adjacent floats: the
+/// returned time reaches the target angle and the float before it does not (up to one
+/// rounding of the angle), for 2000 targets over a few mesh periods from several starts.
+#[test]
+fn literal_speed_time_at_angle_is_the_first_float() {
+    let noise = WhiteNoise::from_intensity(presets::CH3_SPEED_VARIANCE).unwrap();
+    let mut rng = path_rng(8, 0);
+    let drive = LiteralStochasticSpeed::generate(
+        presets::chapter3_speed(1.0).unwrap(),
+        noise,
+        1e-5,
+        0.05,
+        &mut rng,
+    )
+    .unwrap();
+    for k in 0..2000 {
+        let t = k as f64 * 2.3e-5;
+        let target = drive.angle(t) + 1e-4 + (k % 37) as f64 * 7.1e-3;
+        let ts = drive.time_at_angle(t, target).unwrap();
+        let slack = 2.0 * f64::EPSILON * target.abs();
+        assert!(ts > t);
+        assert!(drive.angle(ts) >= target - slack, "k = {k}");
+        assert!(drive.angle(ts.next_down()) <= target + slack, "k = {k}");
+        // Newton agrees with a plain bisection to a few ulp.
+        let (mut lo, mut hi) = (t, t + 1.0);
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if mid <= lo || mid >= hi {
+                break;
+            }
+            if drive.angle(mid) < target {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        assert!(
+            (ts - hi).abs() <= 8.0 * f64::EPSILON * hi,
+            "k = {k}: {ts} vs {hi}"
+        );
+    }
+    assert_eq!(drive.time_at_angle(0.01, drive.angle(0.01)), None);
+}
+
 // ---------------------------------------------------------------------------------------
 // 3. The consistent stochastic speed
 // ---------------------------------------------------------------------------------------

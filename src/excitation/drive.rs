@@ -141,18 +141,41 @@ impl PinionDrive for LiteralStochasticSpeed {
             return None;
         }
         let (mut lo, mut hi) = (t, t + (angle - self.angle(t)) / min_speed);
-        for _ in 0..200 {
-            let mid = 0.5 * (lo + hi);
-            if mid <= lo || mid >= hi {
-                break;
-            }
-            if self.angle(mid) < angle {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
+        if !hi.is_finite() {
+            return None;
         }
-        Some(hi)
+        // Safeguarded Newton on the bracket [lo, hi] (θp(lo) < angle <= θp(hi) while the
+        // base speed bound holds), then the bracket is closed to adjacent floats.
+        let slope = |tau: f64| self.base.speed(tau) + self.noise.diffusion();
+        let mut x = lo + (angle - self.angle(lo)) / slope(lo);
+        for _ in 0..100 {
+            if !(x > lo && x < hi) {
+                x = 0.5 * lo + 0.5 * hi;
+                if !(x > lo && x < hi) {
+                    break; // adjacent floats
+                }
+            }
+            let f = self.angle(x) - angle;
+            if f < 0.0 {
+                lo = x;
+            } else {
+                hi = x;
+            }
+            let d = slope(x);
+            let newton = x - f / d;
+            // Converged to within a few ulp: probe the float beside the root.
+            let tol = 4.0 * f64::EPSILON * x.abs().max(f64::MIN_POSITIVE);
+            x = if (newton - x).abs() <= tol {
+                if f < 0.0 {
+                    x.next_up()
+                } else {
+                    x.next_down()
+                }
+            } else {
+                newton
+            };
+        }
+        Some(hi.max(t.next_up()))
     }
     fn next_discontinuity(&self, t: f64) -> Option<f64> {
         let k = (t / self.step).floor() + 1.0;
