@@ -17,7 +17,7 @@
 //! Noise: `r1`, `r2` are read as per-sample variances held over 10⁻⁴ s
 //! (`presets::chapter3_speed_noise`, `docs/assumptions.md`). Scheme SRA1, step `--dt`
 //! (default 10⁻⁵ s; the run prints a step-halving check). Defaults: 2000 paths per
-//! configuration, 1000 per Table 3.4 cell, 1000 per literal-form step; `--full` uses
+//! configuration, 1000 per Table 3.4 cell, 500 per literal-form step; `--full` uses
 //! 20 000, 10 000 and 10 000 (the thesis does not state its sample sizes). Output under `target/geardyn-output/chapter3/`.
 
 mod support;
@@ -333,7 +333,7 @@ fn main() -> Result<(), Error> {
     let full = cli.has("--full");
     let paths: u64 = cli.get("--paths", if full { 20_000 } else { 2000 });
     let table_paths: u64 = cli.get("--table-paths", if full { 10_000 } else { 1000 });
-    let literal_paths: u64 = cli.get("--literal-paths", if full { 10_000 } else { 1000 });
+    let literal_paths: u64 = cli.get("--literal-paths", if full { 10_000 } else { 500 });
     let dt: f64 = cli.get("--dt", 1.0e-5);
     let seed: u64 = cli.get("--seed", 3_2024);
     let out_dir: PathBuf = cli.get("--out", PathBuf::from("target/geardyn-output/chapter3"));
@@ -746,6 +746,34 @@ fn main() -> Result<(), Error> {
         let tms: Vec<f64> = t.iter().map(|t| t * 1e3).collect();
         fig7.push(Series::line(name, &tms, sdv, j));
     }
+    // std δ at a few times: where the literal form's dependence on Δt shows.
+    const TIMES: [f64; 6] = [0.01, 0.05, 0.1, 0.2, 0.3, 0.4];
+    let mut time_rows = Vec::new();
+    for (name, n, _, _, (t, sdv), _) in &all {
+        let mut r = vec![name.clone()];
+        for &tt in &TIMES {
+            let i = index_of(t, tt)?;
+            r.push(e_with_error(sdv[i], se_std(sdv[i], *n)));
+        }
+        time_rows.push(r);
+    }
+    print_table(
+        &mut out,
+        "fig3_7_std_over_time.md",
+        "Fig. 3.7: std δ (m) at six times (SE for near-Gaussian samples)",
+        markdown_table(
+            &[
+                "driving speed",
+                "0.01 s",
+                "0.05 s",
+                "0.1 s",
+                "0.2 s",
+                "0.3 s",
+                "0.4 s",
+            ],
+            &time_rows,
+        ),
+    )?;
     print_table(
         &mut out,
         "fig3_6_std.md",

@@ -2,9 +2,11 @@
 
 use crate::error::{check, Error, Result};
 
-/// The relative noise intensity of Eqs. 3.28–3.29, `η = √r / |E|`: `η1 = √r1 / E(θ̇p)`
-/// for the driving speed, `η2 = √r2 / E(T)` for the load (`r` the white-noise intensity,
-/// `E[ξ(t) ξ(t + τ)] = r δ(τ)`, and `E` the mean of the excited quantity).
+/// The relative noise level of Eqs. 3.28–3.29, `η = √r / |E|`: `η1 = √r1 / E(θ̇p)`
+/// for the driving speed, `η2 = √r2 / E(T)` for the load, `E` the mean of the excited
+/// quantity and `r` the thesis's "variance" of the noise. For Chapter 3 geardyn reads `r`
+/// as the per-sample variance of a held noise (`WhiteNoise::from_held_variance`; its
+/// intensity is `r h`), which makes `η` a ratio of standard deviation to mean.
 ///
 /// The absolute value of the mean makes `η` non-negative whatever the sign convention of
 /// the speed or the load.
@@ -16,7 +18,7 @@ use crate::error::{check, Error, Result};
 ///
 /// ```
 /// use geardyn::analysis::relative_noise_intensity;
-/// // η1 = 0.5 % of a mean speed of 100 rad/s needs r1 = 0.25 (rad/s)² s
+/// // η1 = 0.5 % of a mean speed of 100 rad/s needs r1 = 0.25 (rad/s)²
 /// assert!((relative_noise_intensity(0.25, 100.0)? - 0.005).abs() < 1e-15);
 /// # Ok::<(), geardyn::Error>(())
 /// ```

@@ -1,0 +1,218 @@
+//! Chapter 3: the example run at a tiny size as a process (it exits 0, prints its tables
+//! and writes every file it names), and the step dependence of the two stochastic-speed
+//! forms under the presets' noise (r1, r2 read as held per-sample variances).
+
+use std::fs;
+use std::path::PathBuf;
+use std::process::Command;
+use std::time::Instant;
+
+use geardyn::ensemble::{path_rng, Ensemble, EnsembleConfig};
+use geardyn::excitation::{LiteralStochasticSpeed, WhiteNoise};
+use geardyn::integrate::sde::{SdeSolver, Sra1};
+use geardyn::presets;
+use geardyn::system::System;
+
+fn example(name: &str) -> PathBuf {
+    // target/<profile>/deps/<test> → target/<profile>/examples/<name>
+    let mut p = std::env::current_exe().unwrap();
+    p.pop();
+    p.pop();
+    p.push("examples");
+    p.push(name);
+    p
+}
+
+#[test]
+fn chapter3_tiny_run_prints_its_tables_and_writes_its_files() {
+    let exe = example("chapter3");
+    assert!(
+        exe.exists(),
+        "{} is missing: run `cargo test` on all targets (it builds the examples first)",
+        exe.display()
+    );
+    let out = std::env::temp_dir().join(format!("geardyn-chapter3-{}", std::process::id()));
+    let _ = fs::remove_dir_all(&out);
+    let start = Instant::now();
+    let run = Command::new(&exe)
+        .args([
+            "--paths",
+            "4",
+            "--table-paths",
+            "4",
+            "--literal-paths",
+            "2",
+            "--dt",
+            "2e-5",
+            "--seed",
+            "11",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let wall = start.elapsed().as_secs_f64();
+    let stdout = String::from_utf8_lossy(&run.stdout);
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(
+        run.status.success(),
+        "chapter3 failed ({}):\n{stdout}\n{stderr}",
+        run.status
+    );
+    eprintln!("chapter3 tiny run: {wall:.1} s");
+    assert!(stdout.contains("seed 11"), "{stdout}");
+    for heading in [
+        "## Step check",
+        "## Fig. 3.2",
+        "## Deterministic speed and load",
+        "## Fig. 3.5",
+        "## Figs. 3.6–3.7",
+        "## Table 3.4",
+        "## κ1, κ2",
+        "## Wall time",
+    ] {
+        assert!(stdout.contains(heading), "no {heading}:\n{stdout}");
+    }
+    // The thesis's numbers beside ours.
+    for thesis in [
+        "1.0655e-5",
+        "4.5109e-5",
+        "1.2578e-5",
+        "1.954",
+        "1.97",
+        "1.09",
+    ] {
+        assert!(stdout.contains(thesis), "no {thesis}:\n{stdout}");
+    }
+    for row in [
+        "| 0.50 % |",
+        "| 0.80 % |",
+        "| 1.25 |",
+        "| literal Δt=1e-5 |",
+    ] {
+        assert!(stdout.contains(row), "no row {row}:\n{stdout}");
+    }
+    assert!(stderr.contains("4/4 paths"), "{stderr}");
+
+    // Every file the run lists exists and is well formed.
+    let listed: Vec<&str> = stdout
+        .lines()
+        .skip_while(|l| !l.starts_with("wrote to "))
+        .skip(1)
+        .map(str::trim)
+        .collect();
+    assert!(listed.len() >= 30, "{listed:?}");
+    for name in &listed {
+        let text = fs::read_to_string(out.join(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
+        if name.ends_with(".csv") {
+            assert!(text.lines().count() >= 4, "{name}:\n{text}");
+            let width = text.lines().next().unwrap().split(',').count();
+            assert!(
+                text.lines().all(|l| l.split(',').count() == width),
+                "{name}"
+            );
+        } else if name.ends_with(".svg") {
+            assert!(text.contains("<svg") && text.contains("</svg>"), "{name}");
+        } else {
+            assert!(name.ends_with(".md"), "{name}");
+            assert!(text.contains("|---|"), "{name}:\n{text}");
+        }
+    }
+    for figure in [
+        "fig3_2_validation",
+        "fig3_3_gear_speed",
+        "fig3_4_delta",
+        "fig3_5_pdf_delta_dot",
+        "fig3_6_pdf_delta",
+        "fig3_7_std_delta",
+        "fig3_8_std_vs_eta1",
+        "fig3_9_std_vs_eta2",
+        "fig3_10_phase_mean",
+    ] {
+        assert!(
+            listed.contains(&format!("{figure}.svg").as_str()),
+            "{figure}.svg not written"
+        );
+    }
+    fs::remove_dir_all(&out).unwrap();
+}
+
+/// The two stochastic-speed forms under the presets' noise (`chapter3_speed_noise`, the
+/// held reading `r1 h`), over [0, 0.01] s.
+///
+/// Consistent form: SRA1 at h = 2e−5, 1e−5, 5e−6 s, 4000 paths, the same seed; std δ at
+/// 0.01 s must agree between the two finest steps within 3 SE (measured: see the
+/// printed line).
+///
+/// Literal form (Eqs. 3.21–3.22, `r1 = 25` the variance of each step's sample): at drive
+/// steps Δt = 1e−4 and 1e−5 s (800 paths each) its δ spread at 0.01 s differs by more
+/// than 5 SE (measured: see the printed line): its effect scales like an intensity
+/// `r1 Δt`.
+#[test]
+fn stochastic_speed_forms_under_the_presets() {
+    let t_end = 0.01;
+    let sys = presets::chapter3_stochastic_speed().unwrap();
+    let mut stds = Vec::new();
+    for h in [2e-5, 1e-5, 5e-6] {
+        let config = EnsembleConfig::new(4000, 0.0, &[t_end], h)
+            .unwrap()
+            .seed(17);
+        let r = Ensemble::new(&sys, Sra1, config)
+            .initial_state(sys.rest_state())
+            .run()
+            .unwrap();
+        let m = r.stats().moments(0, 0);
+        let se = m.std() / (2.0 * (m.count() as f64 - 1.0)).sqrt();
+        eprintln!("consistent h = {h:e}: std δ = {:.4e} ± {se:.1e}", m.std());
+        stds.push((m.std(), se));
+    }
+    let z = (stds[1].0 - stds[2].0) / stds[1].1.hypot(stds[2].1);
+    assert!(
+        z.abs() < 3.0,
+        "consistent form: finest steps {z:.2} SE apart"
+    );
+
+    let per_step = WhiteNoise::from_intensity(presets::CH3_SPEED_VARIANCE).unwrap();
+    let base = presets::chapter3(1.0)
+        .unwrap()
+        .with_noise(presets::chapter3_load_noise().unwrap());
+    let spread = |step: f64| {
+        let solver = SdeSolver::new(Sra1, step.min(1e-5)).unwrap();
+        let paths = 800;
+        let d: Vec<f64> = (0..paths)
+            .map(|i| {
+                let mut rng = path_rng(23, i);
+                let drive = LiteralStochasticSpeed::generate(
+                    presets::chapter3_speed(1.0).unwrap(),
+                    per_step,
+                    step,
+                    t_end,
+                    &mut rng,
+                )
+                .unwrap();
+                let s = base.clone().with_drive(drive);
+                let x = solver
+                    .solve_to_grid(&s, s.rest_state(), &[0.0, t_end], &mut rng)
+                    .unwrap()[1];
+                let mut o = [0.0; 4];
+                s.observe(t_end, &x, &mut o);
+                o[0]
+            })
+            .collect();
+        let n = d.len() as f64;
+        let mean = d.iter().sum::<f64>() / n;
+        let var = d.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0);
+        let std = var.sqrt();
+        (std, std / (2.0 * (n - 1.0)).sqrt())
+    };
+    let (coarse, fine) = (spread(1e-4), spread(1e-5));
+    let z = (coarse.0 - fine.0) / coarse.1.hypot(fine.1);
+    eprintln!(
+        "literal: std δ = {:.4e} ± {:.1e} (Δt = 1e-4), {:.4e} ± {:.1e} (Δt = 1e-5): {z:.1} SE",
+        coarse.0, coarse.1, fine.0, fine.1
+    );
+    assert!(
+        z > 5.0,
+        "the literal form's spread must depend on Δt (z = {z:.2})"
+    );
+}
