@@ -145,7 +145,7 @@ fn chapter3_tiny_run_prints_its_tables_and_writes_its_files() {
 /// printed line).
 ///
 /// Literal form (Eqs. 3.21–3.22, `r1 = 25` the variance of each step's sample): at drive
-/// steps Δt = 1e−4 and 1e−5 s (800 paths each) its δ spread at 0.01 s differs by more
+/// steps Δt = 1e−4 and 1e−5 s (1600 paths each) its δ spread at 0.01 s differs by more
 /// than 5 SE (measured: see the printed line): its effect scales like an intensity
 /// `r1 Δt`.
 #[test]
@@ -178,7 +178,7 @@ fn stochastic_speed_forms_under_the_presets() {
         .with_noise(presets::chapter3_load_noise().unwrap());
     let spread = |step: f64| {
         let solver = SdeSolver::new(Sra1, step.min(1e-5)).unwrap();
-        let paths = 800;
+        let paths = 1600;
         let d: Vec<f64> = (0..paths)
             .map(|i| {
                 let mut rng = path_rng(23, i);

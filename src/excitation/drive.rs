@@ -53,6 +53,10 @@ impl PinionDrive for DrivingSpeed {
 /// The finite difference has variance `2 r1 / Δt²`, which grows without bound as the step
 /// shrinks: the form depends on its step and has no continuous-time limit. The consistent
 /// formulation is [`crate::system::StochasticSpeedPair`].
+///
+/// `r1` is `noise.intensity()`, used as the variance of each step's sample, as
+/// Eqs. 3.21–3.22 use it: for Eq. 3.27 pass
+/// `WhiteNoise::from_intensity(presets::CH3_SPEED_VARIANCE)` (`r1 = 25`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct LiteralStochasticSpeed {
     base: DrivingSpeed,
