@@ -102,12 +102,15 @@ fn se_std(std: f64, n: u64) -> f64 {
     std / (2.0 * (n as f64 - 1.0)).sqrt()
 }
 
+/// A histogram as (bin edges, densities).
+type Pdf = (Vec<f64>, Vec<f64>);
+
 /// What one ensemble gives back.
 struct Run {
     label: String,
     stats: EnsembleStats,
     /// Histograms of δ and δ̇ at [`T_PDF`]: (edges, densities).
-    pdf: [(Vec<f64>, Vec<f64>); 2],
+    pdf: [Pdf; 2],
     wall: f64,
 }
 
@@ -136,7 +139,7 @@ fn ranges(pilot: &EnsembleStats) -> Result<[(f64, f64); 2], Error> {
     Ok([r(DELTA), r(DELTA_DOT)])
 }
 
-fn pdfs(stats: &EnsembleStats, t: f64) -> Result<[(Vec<f64>, Vec<f64>); 2], Error> {
+fn pdfs(stats: &EnsembleStats, t: f64) -> Result<[Pdf; 2], Error> {
     let i = index_of(stats.grid(), t)?;
     let one = |h: usize| {
         let hist = stats.histogram(h, i);
@@ -282,7 +285,7 @@ fn run_literal(step: f64, grid: &[f64], s: &Settings) -> Result<PathValues, Erro
 }
 
 /// Histogram density of `x` on `[lo, hi)` with [`BINS`] bins: (edges, densities).
-fn histogram(x: &[f64], lo: f64, hi: f64) -> (Vec<f64>, Vec<f64>) {
+fn histogram(x: &[f64], lo: f64, hi: f64) -> Pdf {
     let w = (hi - lo) / BINS as f64;
     let mut counts = vec![0u64; BINS];
     for &v in x {
