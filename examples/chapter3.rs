@@ -115,10 +115,30 @@ struct Run {
 }
 
 impl Run {
+    /// std of observable `k` (δ or δ̇) at `t` and its standard error by the delta method,
+    /// `√((m4 − m2²)/n) / (2 √m2)`, with the fourth central moment from the exact sums of
+    /// `x`, `x²` (the user observable after the system's) and their cross product: the
+    /// PDFs here are bimodal, so the Gaussian `s/√(2(n − 1))` would understate it.
     fn std_at(&self, k: usize, t: f64) -> Result<(f64, f64), Error> {
         let i = index_of(self.stats.grid(), t)?;
-        let m = self.stats.moments(k, i);
-        Ok((m.std(), se_std(m.std(), m.count())))
+        Ok(self.std_with_error(k, i))
+    }
+    fn std_with_error(&self, k: usize, i: usize) -> (f64, f64) {
+        let sq = self.stats.names().len() - 2 + k; // "delta_sq", "delta_dot_sq"
+        let (x, y) = (self.stats.moments(k, i), self.stats.moments(sq, i));
+        let n = x.count() as f64;
+        let mu = x.mean();
+        let ex2 = y.mean();
+        let ex3 = self.stats.covariance(k, sq, i) * (n - 1.0) / n + mu * ex2;
+        let ex4 = y.variance() * (n - 1.0) / n + ex2 * ex2;
+        let m2 = ex2 - mu * mu;
+        let m4 = ex4 - 4.0 * mu * ex3 + 6.0 * mu * mu * ex2 - 3.0 * mu.powi(4);
+        let se = if m2 > 0.0 {
+            ((m4 - m2 * m2).max(0.0) / n).sqrt() / (2.0 * m2.sqrt())
+        } else {
+            0.0
+        };
+        (x.std(), se)
     }
 }
 
@@ -181,8 +201,17 @@ where
         .histogram(DELTA_DOT, rv.0, rv.1, BINS)?;
     let progress = Progress::new(label, s.paths);
     let update = |d: u64, t: u64| progress.update(d, t);
+    let square = |k: usize| {
+        move |t: f64, x: &State<N>| {
+            let mut o = [0.0; 16];
+            sys.observe(t, x, &mut o[..S::OBSERVABLES.len()]);
+            o[k] * o[k]
+        }
+    };
     let result = Ensemble::new(sys, Sra1, config)
         .initial_state(x0)
+        .observable("delta_sq", square(DELTA))
+        .observable("delta_dot_sq", square(DELTA_DOT))
         .progress(&update)
         .run()?;
     let wall = progress.finish();
@@ -212,10 +241,15 @@ impl PathValues {
         let c = self.column(index_of(&self.grid, t)?);
         Ok((mean_std(&c).1, std_error(&c)))
     }
-    fn std_series(&self) -> Vec<f64> {
-        (0..self.grid.len())
-            .map(|i| mean_std(&self.column(i)).1)
-            .collect()
+    /// (t, std δ, its SE) at every grid time.
+    fn std_series(&self) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+        let (sd, se) = (0..self.grid.len())
+            .map(|i| {
+                let c = self.column(i);
+                (mean_std(&c).1, std_error(&c))
+            })
+            .unzip();
+        (self.grid.clone(), sd, se)
     }
 }
 
@@ -664,31 +698,89 @@ fn main() -> Result<(), Error> {
     for &step in &LITERAL_STEPS {
         literal.push(run_literal(step, &coarse, &lit_settings)?);
     }
+    // The literal form's step dependence with the speed noise alone (no load noise), at
+    // 15 ms, beside the consistent form at two steps.
+    let t_iso = 0.015;
+    let mut iso_rows = Vec::new();
+    let speed_only = geardyn::system::StochasticSpeedPair::new(
+        presets::chapter3(1.0)?,
+        presets::chapter3_speed_noise()?,
+    );
+    for h in [dt, 0.5 * dt] {
+        let r = Ensemble::new(
+            &speed_only,
+            Sra1,
+            EnsembleConfig::new(literal_paths, 0.0, &[t_iso], h)?
+                .seed(seed)
+                .save(SavePaths::All),
+        )
+        .initial_state(speed_only.rest_state())
+        .run()?;
+        let mut o = [0.0; 4];
+        let d: Vec<f64> = r
+            .saved()
+            .iter()
+            .map(|p| {
+                speed_only.observe(t_iso, &p.states[0], &mut o);
+                o[DELTA]
+            })
+            .collect();
+        iso_rows.push(vec![
+            format!("consistent, SRA1 step {h:e}"),
+            e_with_error(mean_std(&d).1, std_error(&d)),
+        ]);
+    }
+    let per_step = WhiteNoise::from_intensity(presets::CH3_SPEED_VARIANCE)?;
+    for &step in &LITERAL_STEPS {
+        let rk4 = Rk4::new(step.min(dt))?;
+        let base = presets::chapter3(1.0)?;
+        let mut d = Vec::new();
+        for i in 0..literal_paths {
+            let mut rng = geardyn::ensemble::path_rng(seed, i);
+            let drive = LiteralStochasticSpeed::generate(
+                presets::chapter3_speed(1.0)?,
+                per_step,
+                step,
+                t_iso,
+                &mut rng,
+            )?;
+            let sys = base.clone().with_drive(drive);
+            let x = rk4.solve_to_grid(&sys, sys.rest_state(), &[0.0, t_iso])?[1];
+            let mut o = [0.0; 4];
+            sys.observe(t_iso, &x, &mut o);
+            d.push(o[DELTA]);
+        }
+        iso_rows.push(vec![
+            format!("literal, Δt = {step:e} (RK4 {:e})", step.min(dt)),
+            e_with_error(mean_std(&d).1, std_error(&d)),
+        ]);
+    }
+    print_table(
+        &mut out,
+        "literal_step_dependence.md",
+        &format!(
+            "Speed noise alone (no load noise): std δ at 15 ms, {literal_paths} paths per row"
+        ),
+        markdown_table(&["form", "std δ (m)"], &iso_rows),
+    )?;
+
     let det_run = &lambda_runs[2];
     let (sd_det, sd_det_e) = det_run.std_at(DELTA, T_PDF)?;
     let mut rows = Vec::new();
     let mut fig6 = Vec::new();
     let mut fig7 = Vec::new();
     // (name, paths, std δ(0.2 s) ± SE, PDF, std δ series (t, std), wall)
-    type Row = (
-        String,
-        u64,
-        (f64, f64),
-        (Vec<f64>, Vec<f64>),
-        (Vec<f64>, Vec<f64>),
-        f64,
-    );
-    let coarse_series = |r: &Run| -> (Vec<f64>, Vec<f64>) {
+    // (t, std δ, its SE)
+    type Series3 = (Vec<f64>, Vec<f64>, Vec<f64>);
+    type Row = (String, u64, (f64, f64), Pdf, Series3, f64);
+    let coarse_series = |r: &Run| -> Series3 {
         let g = r.stats.grid();
         let idx: Vec<usize> = (0..g.len())
             .filter(|&i| ((g[i] / TICK).round() as u64).is_multiple_of(100))
             .collect();
-        (
-            idx.iter().map(|&i| g[i]).collect(),
-            idx.iter()
-                .map(|&i| r.stats.moments(DELTA, i).std())
-                .collect(),
-        )
+        let (sd, se): (Vec<f64>, Vec<f64>) =
+            idx.iter().map(|&i| r.std_with_error(DELTA, i)).unzip();
+        (idx.iter().map(|&i| g[i]).collect(), sd, se)
     };
     let mut all: Vec<Row> = Vec::new();
     for (r, name) in [
@@ -716,11 +808,11 @@ fn main() -> Result<(), Error> {
             r.values.len() as u64,
             r.std_at(T_PDF)?,
             histogram(&r.column(i), lo, hi),
-            (r.grid.clone(), r.std_series()),
+            r.std_series(),
             r.wall,
         ));
     }
-    for (j, (name, n, (s, se), (edges, dens), (t, sdv), wall)) in all.iter().enumerate() {
+    for (j, (name, n, (s, se), (edges, dens), (t, sdv, _), wall)) in all.iter().enumerate() {
         let ratio = s / sd_det;
         let ratio_se = ratio * ((se / s).powi(2) + (sd_det_e / sd_det).powi(2)).sqrt();
         rows.push(vec![
@@ -752,18 +844,18 @@ fn main() -> Result<(), Error> {
     // std δ at a few times: where the literal form's dependence on Δt shows.
     const TIMES: [f64; 6] = [0.01, 0.05, 0.1, 0.2, 0.3, 0.4];
     let mut time_rows = Vec::new();
-    for (name, n, _, _, (t, sdv), _) in &all {
+    for (name, _, _, _, (t, sdv, se), _) in &all {
         let mut r = vec![name.clone()];
         for &tt in &TIMES {
             let i = index_of(t, tt)?;
-            r.push(e_with_error(sdv[i], se_std(sdv[i], *n)));
+            r.push(e_with_error(sdv[i], se[i]));
         }
         time_rows.push(r);
     }
     print_table(
         &mut out,
         "fig3_7_std_over_time.md",
-        "Fig. 3.7: std δ (m) at six times (SE for near-Gaussian samples)",
+        "Fig. 3.7: std δ (m) at six times",
         markdown_table(
             &[
                 "driving speed",

@@ -7,9 +7,10 @@ use std::path::PathBuf;
 use std::process::Command;
 use std::time::Instant;
 
-use geardyn::ensemble::{path_rng, Ensemble, EnsembleConfig};
+use geardyn::ensemble::{path_rng, Ensemble, EnsembleConfig, SavePaths};
 use geardyn::excitation::{LiteralStochasticSpeed, WhiteNoise};
-use geardyn::integrate::sde::{SdeSolver, Sra1};
+use geardyn::integrate::sde::Sra1;
+use geardyn::integrate::Rk4;
 use geardyn::presets;
 use geardyn::system::System;
 
@@ -137,17 +138,32 @@ fn chapter3_tiny_run_prints_its_tables_and_writes_its_files() {
     fs::remove_dir_all(&out).unwrap();
 }
 
-/// The two stochastic-speed forms under the presets' noise (`chapter3_speed_noise`, the
-/// held reading `r1 h`), over [0, 0.01] s.
+/// Sample standard deviation and its standard error by the delta method with the sample
+/// kurtosis, `√((m4 − m2²)/n) / (2 √m2)` (the δ samples here are far from Gaussian).
+fn std_and_se(x: &[f64]) -> (f64, f64) {
+    let n = x.len() as f64;
+    let mean = x.iter().sum::<f64>() / n;
+    let m2 = x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n;
+    let m4 = x.iter().map(|v| (v - mean).powi(4)).sum::<f64>() / n;
+    (
+        (m2 * n / (n - 1.0)).sqrt(),
+        ((m4 - m2 * m2).max(0.0) / n).sqrt() / (2.0 * m2.sqrt()),
+    )
+}
+
+/// The two stochastic-speed forms under the presets' speed noise.
 ///
-/// Consistent form: SRA1 at h = 2e−5, 1e−5, 5e−6 s, 4000 paths, the same seed; std δ at
-/// 0.01 s must agree between the two finest steps within 3 SE (measured: see the
-/// printed line).
+/// Consistent form (`chapter3_stochastic_speed`: `r1 h`, `r2 h`, both noises): SRA1 at
+/// h = 2e−5, 1e−5, 5e−6 s, 4000 paths, the same seed; std δ at 0.01 s must agree between
+/// the two finest steps within 3 SE (measured: 9.551e−5, 9.438e−5, 9.583e−5 m, each
+/// ± 1.1e−6; the finest two 0.9 SE apart).
 ///
-/// Literal form (Eqs. 3.21–3.22, `r1 = 25` the variance of each step's sample): at drive
-/// steps Δt = 1e−4 and 1e−5 s (1600 paths each) its δ spread at 0.01 s differs by more
-/// than 5 SE (measured: see the printed line): its effect scales like an intensity
-/// `r1 Δt`.
+/// Literal form (Eqs. 3.21–3.22, `r1 = 25` the variance of each step's sample), with the
+/// speed noise alone (the load noise of Eq. 3.23 masks it at this sample size): at drive
+/// steps Δt = 1e−4 and 1e−5 s (1000 paths each, RK4 of step `min(Δt, 1e−5)` landing on
+/// every drive step) its δ spread at 0.015 s differs by more than 5 SE: its effect scales
+/// like an intensity `r1 Δt`. Measured: 8.80e−6 ± 3.7e−7 against 2.42e−6 ± 5.5e−8 m,
+/// 17 SE apart (ratio 3.6, about √10).
 #[test]
 fn stochastic_speed_forms_under_the_presets() {
     let t_end = 0.01;
@@ -156,15 +172,25 @@ fn stochastic_speed_forms_under_the_presets() {
     for h in [2e-5, 1e-5, 5e-6] {
         let config = EnsembleConfig::new(4000, 0.0, &[t_end], h)
             .unwrap()
-            .seed(17);
+            .seed(17)
+            .save(SavePaths::All);
         let r = Ensemble::new(&sys, Sra1, config)
             .initial_state(sys.rest_state())
             .run()
             .unwrap();
-        let m = r.stats().moments(0, 0);
-        let se = m.std() / (2.0 * (m.count() as f64 - 1.0)).sqrt();
-        eprintln!("consistent h = {h:e}: std δ = {:.4e} ± {se:.1e}", m.std());
-        stds.push((m.std(), se));
+        let mut o = [0.0; 4];
+        let d: Vec<f64> = r
+            .saved()
+            .iter()
+            .map(|p| {
+                sys.observe(t_end, &p.states[0], &mut o);
+                o[0]
+            })
+            .collect();
+        assert_eq!(d.len(), 4000);
+        let (std, se) = std_and_se(&d);
+        eprintln!("consistent h = {h:e}: std δ = {std:.4e} ± {se:.1e}");
+        stds.push((std, se));
     }
     let z = (stds[1].0 - stds[2].0) / stds[1].1.hypot(stds[2].1);
     assert!(
@@ -173,13 +199,11 @@ fn stochastic_speed_forms_under_the_presets() {
     );
 
     let per_step = WhiteNoise::from_intensity(presets::CH3_SPEED_VARIANCE).unwrap();
-    let base = presets::chapter3(1.0)
-        .unwrap()
-        .with_noise(presets::chapter3_load_noise().unwrap());
+    let base = presets::chapter3(1.0).unwrap();
+    let t_end = 0.015;
     let spread = |step: f64| {
-        let solver = SdeSolver::new(Sra1, step.min(1e-5)).unwrap();
-        let paths = 1600;
-        let d: Vec<f64> = (0..paths)
+        let rk4 = Rk4::new(step.min(1e-5)).unwrap();
+        let d: Vec<f64> = (0..1000)
             .map(|i| {
                 let mut rng = path_rng(23, i);
                 let drive = LiteralStochasticSpeed::generate(
@@ -191,19 +215,15 @@ fn stochastic_speed_forms_under_the_presets() {
                 )
                 .unwrap();
                 let s = base.clone().with_drive(drive);
-                let x = solver
-                    .solve_to_grid(&s, s.rest_state(), &[0.0, t_end], &mut rng)
+                let x = rk4
+                    .solve_to_grid(&s, s.rest_state(), &[0.0, t_end])
                     .unwrap()[1];
                 let mut o = [0.0; 4];
                 s.observe(t_end, &x, &mut o);
                 o[0]
             })
             .collect();
-        let n = d.len() as f64;
-        let mean = d.iter().sum::<f64>() / n;
-        let var = d.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0);
-        let std = var.sqrt();
-        (std, std / (2.0 * (n - 1.0)).sqrt())
+        std_and_se(&d)
     };
     let (coarse, fine) = (spread(1e-4), spread(1e-5));
     let z = (coarse.0 - fine.0) / coarse.1.hypot(fine.1);
