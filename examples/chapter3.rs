@@ -1112,6 +1112,41 @@ fn main() -> Result<(), Error> {
     };
     let (md, mv) = (mean(&consistent, DELTA), mean(&consistent, DELTA_DOT));
     let (dd, dv) = (mean(det_run, DELTA), mean(det_run, DELTA_DOT));
+    let se_of = |r: &Run, k: usize| -> Vec<f64> {
+        w.iter()
+            .map(|&i| r.stats.moments(k, i).standard_error())
+            .collect()
+    };
+    let (sd_se, sv_se) = (se_of(&consistent, DELTA), se_of(&consistent, DELTA_DOT));
+    let (dd_se, dv_se) = (se_of(det_run, DELTA), se_of(det_run, DELTA_DOT));
+    let max = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max(*x));
+    print_table(
+        &mut out,
+        "fig3_10_phase_mean.md",
+        "Fig. 3.10: the mean response on [0.38, 0.4] s, largest standard error of the means",
+        markdown_table(
+            &[
+                "driving speed",
+                "paths",
+                "max SE of E δ (m)",
+                "max SE of E δ̇ (m/s)",
+            ],
+            &[
+                vec![
+                    "stochastic, consistent".into(),
+                    format!("{}", consistent.stats.paths()),
+                    fmt_e(max(&sd_se)),
+                    fmt_e(max(&sv_se)),
+                ],
+                vec![
+                    "deterministic speed".into(),
+                    format!("{}", det_run.stats.paths()),
+                    fmt_e(max(&dd_se)),
+                    fmt_e(max(&dv_se)),
+                ],
+            ],
+        ),
+    )?;
     out.csv(
         "fig3_10_phase_mean.csv",
         &[
@@ -1120,8 +1155,12 @@ fn main() -> Result<(), Error> {
             "mean_delta_dot_stochastic_m_s",
             "mean_delta_deterministic_m",
             "mean_delta_dot_deterministic_m_s",
+            "se_mean_delta_stochastic_m",
+            "se_mean_delta_dot_stochastic_m_s",
+            "se_mean_delta_deterministic_m",
+            "se_mean_delta_dot_deterministic_m_s",
         ],
-        &[&t_w, &md, &mv, &dd, &dv],
+        &[&t_w, &md, &mv, &dd, &dv, &sd_se, &sv_se, &dd_se, &dv_se],
     )?;
     line_figure(
         &out.path("fig3_10_phase_mean.svg"),

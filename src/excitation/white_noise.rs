@@ -12,7 +12,7 @@ use crate::error::{check, Result};
 /// ```
 /// use geardyn::excitation::WhiteNoise;
 ///
-/// let xi = WhiteNoise::from_intensity(2500.0)?; // r2 of Eq. 3.23
+/// let xi = WhiteNoise::from_intensity(2500.0)?; // r = 2500, diffusion √r = 50
 /// assert_eq!(xi.diffusion(), 50.0);
 /// assert!(WhiteNoise::from_intensity(-1.0).is_err());
 /// # Ok::<(), geardyn::Error>(())
