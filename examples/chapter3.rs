@@ -500,7 +500,7 @@ fn main() -> Result<(), Error> {
                     fmt_e(d_aa2 / max_abs),
                 ],
                 vec![
-                    format!("Dormand–Prince vs (θp, θg, y) RK4 {:e}", 0.1 * dt),
+                    format!("Dormand–Prince vs (θp, θg, y) RK4 {:.0e}", 0.1 * dt),
                     fmt_e(d_cb2),
                     fmt_e(d_cb2 / max_abs),
                 ],
@@ -1071,6 +1071,8 @@ fn main() -> Result<(), Error> {
         );
         header.push(format!("std_delta_eta2_{}_m", eta_pct[i]));
         cols.push(along_eta1);
+        header.push(format!("thesis_std_delta_eta2_{}_m", eta_pct[i]));
+        cols.push(thesis1);
     }
     let refs: Vec<&[f64]> = cols.iter().map(|c| c.as_slice()).collect();
     let hdr: Vec<&str> = header.iter().map(|s| s.as_str()).collect();
@@ -1080,6 +1082,8 @@ fn main() -> Result<(), Error> {
     for i in 0..3 {
         cols9.push((0..3).map(|j| ours[j][i]).collect());
         header9.push(format!("std_delta_eta1_{}_m", eta_pct[i]));
+        cols9.push((0..3).map(|j| THESIS_TABLE_3_4[j][i]).collect());
+        header9.push(format!("thesis_std_delta_eta1_{}_m", eta_pct[i]));
     }
     let refs9: Vec<&[f64]> = cols9.iter().map(|c| c.as_slice()).collect();
     let hdr9: Vec<&str> = header9.iter().map(|s| s.as_str()).collect();
