@@ -53,6 +53,10 @@ impl PinionDrive for DrivingSpeed {
 /// The finite difference has variance `2 r1 / Δt²`, which grows without bound as the step
 /// shrinks: the form depends on its step and has no continuous-time limit. The consistent
 /// formulation is [`crate::system::StochasticSpeedPair`].
+///
+/// `r1` is `noise.intensity()`, used as the variance of each step's sample, as
+/// Eqs. 3.21–3.22 use it: for Eq. 3.27 pass
+/// `WhiteNoise::from_intensity(presets::CH3_SPEED_VARIANCE)` (`r1 = 25`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct LiteralStochasticSpeed {
     base: DrivingSpeed,
@@ -141,18 +145,41 @@ impl PinionDrive for LiteralStochasticSpeed {
             return None;
         }
         let (mut lo, mut hi) = (t, t + (angle - self.angle(t)) / min_speed);
-        for _ in 0..200 {
-            let mid = 0.5 * (lo + hi);
-            if mid <= lo || mid >= hi {
-                break;
-            }
-            if self.angle(mid) < angle {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
+        if !hi.is_finite() {
+            return None;
         }
-        Some(hi)
+        // Safeguarded Newton on the bracket [lo, hi] (θp(lo) < angle <= θp(hi) while the
+        // base speed bound holds), then the bracket is closed to adjacent floats.
+        let slope = |tau: f64| self.base.speed(tau) + self.noise.diffusion();
+        let mut x = lo + (angle - self.angle(lo)) / slope(lo);
+        for _ in 0..100 {
+            if !(x > lo && x < hi) {
+                x = 0.5 * lo + 0.5 * hi;
+                if !(x > lo && x < hi) {
+                    break; // adjacent floats
+                }
+            }
+            let f = self.angle(x) - angle;
+            if f < 0.0 {
+                lo = x;
+            } else {
+                hi = x;
+            }
+            let d = slope(x);
+            let newton = x - f / d;
+            // Converged to within a few ulp: probe the float beside the root.
+            let tol = 4.0 * f64::EPSILON * x.abs().max(f64::MIN_POSITIVE);
+            x = if (newton - x).abs() <= tol {
+                if f < 0.0 {
+                    x.next_up()
+                } else {
+                    x.next_down()
+                }
+            } else {
+                newton
+            };
+        }
+        Some(hi.max(t.next_up()))
     }
     fn next_discontinuity(&self, t: f64) -> Option<f64> {
         let k = (t / self.step).floor() + 1.0;
