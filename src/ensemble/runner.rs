@@ -249,6 +249,92 @@ impl EnsembleConfig {
 /// Steps per block of pre-drawn normals.
 const BLOCK: usize = 32;
 
+/// `f64`s per cache line.
+const LINE: usize = 8;
+
+/// The smallest batch the [`Dispenser`] hands out near the end of a run (unless the
+/// configured batch is smaller).
+const MIN_TAIL_BATCH: u64 = 32;
+
+/// Hands out consecutive path ranges to the workers: whole batches while plenty of paths
+/// remain, then ranges that shrink with what is left (about `1/(2 × workers)` of it, at
+/// least [`MIN_TAIL_BATCH`] paths), so that the workers finish at nearly the same time
+/// (guided self-scheduling). Which ranges a worker gets never changes the numbers.
+struct Dispenser {
+    next: AtomicU64,
+    end: u64,
+    batch: u64,
+    workers: u64,
+}
+
+impl Dispenser {
+    fn new(start: u64, end: u64, batch: u64, workers: u64) -> Self {
+        Self {
+            next: AtomicU64::new(start),
+            end,
+            batch: batch.max(1),
+            workers: workers.max(1),
+        }
+    }
+
+    /// The next range of paths, or `None` once every path is taken.
+    fn claim(&self) -> Option<(u64, u64)> {
+        let mut a = self.next.load(Ordering::Relaxed);
+        loop {
+            if a >= self.end {
+                return None;
+            }
+            let left = self.end - a;
+            let size = if self.workers == 1 {
+                self.batch
+            } else {
+                left.div_ceil(2 * self.workers)
+                    .clamp(MIN_TAIL_BATCH.min(self.batch), self.batch)
+            }
+            .min(left);
+            match self
+                .next
+                .compare_exchange_weak(a, a + size, Ordering::Relaxed, Ordering::Relaxed)
+            {
+                Ok(_) => return Some((a, a + size)),
+                Err(now) => a = now,
+            }
+        }
+    }
+
+    /// Hand out nothing more (after an error).
+    fn stop(&self) {
+        self.next.store(self.end, Ordering::Relaxed);
+    }
+}
+
+/// One worker's buffers, reused from batch to batch.
+struct Scratch<const N: usize, const M: usize> {
+    rngs: Vec<ChaCha8Rng>,
+    xs: Vec<State<N>>,
+    incs: Vec<Increment<M>>,
+    failed: Vec<Option<f64>>,
+    records: Vec<f64>,
+    save: Vec<bool>,
+    saved: Vec<Vec<State<N>>>,
+    normals: Vec<f64>,
+}
+
+impl<const N: usize, const M: usize> Default for Scratch<N, M> {
+    fn default() -> Self {
+        Self {
+            rngs: Vec::new(),
+            xs: Vec::new(),
+            incs: Vec::new(),
+            failed: Vec::new(),
+            records: Vec::new(),
+            save: Vec::new(),
+            saved: Vec::new(),
+            normals: Vec::new(),
+        }
+    }
+}
+
 type Observer<'a, const N: usize> = Box<dyn Fn(f64, &State<N>) -> f64 + Sync + 'a>;
 type Sampler<'a, const N: usize> = Box<dyn Fn(&mut ChaCha8Rng) -> State<N> + Sync + 'a>;
 type Builder<'a, S> = Box<dyn Fn(&mut ChaCha8Rng) -> Result<S> + Sync + 'a>;
@@ -421,13 +507,9 @@ where
         }
         let c = &self.config;
         let batch = match self.source {
-            Source::Shared(_) => c.batch,
+            Source::Shared(_) => c.batch as u64,
             Source::Family(_) => 1,
         };
-        let batches: Vec<(u64, u64)> = (c.start..c.end)
-            .step_by(batch)
-            .map(|a| (a, (a + batch as u64).min(c.end)))
-            .collect();
         let done = AtomicU64::new(0);
         let empty = || -> Result<Partial<N>> {
             Ok(Partial {
@@ -442,12 +524,20 @@ where
                 failure: None,
             })
         };
-        let run_batch = |acc: Result<Partial<N>>, batch: &(u64, u64)| -> Result<Partial<N>> {
-            let mut acc = acc?;
-            self.run_batch(batch.0, batch.1, names.len(), &mut acc)?;
-            let finished = done.fetch_add(batch.1 - batch.0, Ordering::Relaxed) + batch.1 - batch.0;
-            if let Some(p) = self.progress {
-                p(finished, c.paths());
+        // One worker: claim batches until none is left, folding them into one
+        // accumulator and reusing one set of buffers.
+        let worker = |dispenser: &Dispenser| -> Result<Partial<N>> {
+            let mut acc = empty()?;
+            let mut scratch = Scratch::default();
+            while let Some((a, b)) = dispenser.claim() {
+                if let Err(e) = self.run_batch(a, b, names.len(), &mut acc, &mut scratch) {
+                    dispenser.stop();
+                    return Err(e);
+                }
+                let finished = done.fetch_add(b - a, Ordering::Relaxed) + b - a;
+                if let Some(p) = self.progress {
+                    p(finished, c.paths());
+                }
             }
             Ok(acc)
         };
@@ -461,7 +551,7 @@ where
             };
             Ok(a)
         };
-        let partial = self.execute(&batches, &empty, &run_batch, &merge)?;
+        let partial = self.execute(batch, &empty, &worker, &merge)?;
         if let Some((index, time)) = partial.failure {
             return Err(Error::NonFinitePath { index, time });
         }
@@ -472,31 +562,29 @@ where
         Ok(EnsembleResult { stats, saved })
     }
 
+    /// One worker per thread, each claiming batches from a shared [`Dispenser`] until the
+    /// paths run out, so a thread slowed down by anything else on the machine simply
+    /// takes fewer batches; one accumulator per worker (memory `O(threads × grid ×
+    /// observables²)`), merged at the end.
     #[cfg(feature = "rayon")]
-    fn execute<E, F, G>(
-        &self,
-        batches: &[(u64, u64)],
-        empty: &E,
-        run_batch: &F,
-        merge: &G,
-    ) -> Result<Partial<N>>
+    fn execute<E, F, G>(&self, batch: u64, empty: &E, worker: &F, merge: &G) -> Result<Partial<N>>
     where
         E: Fn() -> Result<Partial<N>> + Sync,
-        F: Fn(Result<Partial<N>>, &(u64, u64)) -> Result<Partial<N>> + Sync,
+        F: Fn(&Dispenser) -> Result<Partial<N>> + Sync,
         G: Fn(Result<Partial<N>>, Result<Partial<N>>) -> Result<Partial<N>> + Sync,
     {
         use rayon::prelude::*;
-        // A few contiguous groups of batches per thread, each folded into one
-        // accumulator: memory stays O(threads × grid × observables²).
+        let c = &self.config;
         let work = || {
-            let groups = 4 * rayon::current_num_threads().max(1);
-            let per_group = batches.len().div_ceil(groups).max(1);
-            batches
-                .par_chunks(per_group)
-                .map(|group| group.iter().fold(empty(), run_batch))
+            let workers = rayon::current_num_threads().max(1);
+            let dispenser = Dispenser::new(c.start, c.end, batch, workers as u64);
+            (0..workers)
+                .into_par_iter()
+                .with_max_len(1)
+                .map(|_| worker(&dispenser))
                 .reduce(empty, merge)
         };
-        match self.config.threads {
+        match c.threads {
             Some(k) => rayon::ThreadPoolBuilder::new()
                 .num_threads(k)
                 .build()
@@ -509,19 +597,14 @@ where
     }
 
     #[cfg(not(feature = "rayon"))]
-    fn execute<E, F, G>(
-        &self,
-        batches: &[(u64, u64)],
-        empty: &E,
-        run_batch: &F,
-        _merge: &G,
-    ) -> Result<Partial<N>>
+    fn execute<E, F, G>(&self, batch: u64, _empty: &E, worker: &F, _merge: &G) -> Result<Partial<N>>
     where
         E: Fn() -> Result<Partial<N>>,
-        F: Fn(Result<Partial<N>>, &(u64, u64)) -> Result<Partial<N>>,
+        F: Fn(&Dispenser) -> Result<Partial<N>>,
         G: Fn(Result<Partial<N>>, Result<Partial<N>>) -> Result<Partial<N>>,
     {
-        batches.iter().fold(empty(), run_batch)
+        let c = &self.config;
+        worker(&Dispenser::new(c.start, c.end, batch, 1))
     }
 
     fn wants_saved(&self, index: u64) -> bool {
@@ -534,20 +617,28 @@ where
     }
 
     /// Integrate paths `a..b` in lockstep and add them to `acc`.
-    fn run_batch(&self, a: u64, b: u64, n_obs: usize, acc: &mut Partial<N>) -> Result<()> {
+    fn run_batch(
+        &self,
+        a: u64,
+        b: u64,
+        n_obs: usize,
+        acc: &mut Partial<N>,
+        scratch: &mut Scratch<N, M>,
+    ) -> Result<()> {
         let c = &self.config;
-        let mut rngs: Vec<ChaCha8Rng> = (a..b).map(|i| path_rng(c.seed, i)).collect();
+        scratch.rngs.clear();
+        scratch.rngs.extend((a..b).map(|i| path_rng(c.seed, i)));
         let owned;
         let sys = match &self.source {
             Source::Shared(sys) => *sys,
             Source::Family(build) => {
                 // family batches hold one path
-                owned = build(&mut rngs[0])?;
+                owned = build(&mut scratch.rngs[0])?;
                 self.scheme.check(&owned)?;
                 &owned
             }
         };
-        self.run_paths(sys, a, b, n_obs, &mut rngs, acc)
+        self.run_paths(sys, a, b, n_obs, scratch, acc)
     }
 
     fn run_paths(
@@ -556,52 +647,70 @@ where
         a: u64,
         b: u64,
         n_obs: usize,
-        rngs: &mut [ChaCha8Rng],
+        scratch: &mut Scratch<N, M>,
         acc: &mut Partial<N>,
     ) -> Result<()> {
         let c = &self.config;
         let n = (b - a) as usize;
         let nt = c.grid.len();
-        let mut xs: Vec<State<N>> = rngs
-            .iter_mut()
-            .map(|rng| match (&self.sampler, self.initial) {
-                (Some(f), _) => f(rng),
-                (None, Some(x0)) => x0,
-                (None, None) => State::<N>::zeros(),
-            })
-            .collect();
-        let mut incs = vec![Increment::<M>::zero(); n];
-        let mut failed: Vec<Option<f64>> = vec![None; n];
+        let Scratch {
+            rngs,
+            xs,
+            incs,
+            failed,
+            records,
+            save,
+            saved,
+            normals,
+        } = scratch;
+        xs.clear();
+        xs.extend(
+            rngs.iter_mut()
+                .map(|rng| match (&self.sampler, self.initial) {
+                    (Some(f), _) => f(rng),
+                    (None, Some(x0)) => x0,
+                    (None, None) => State::<N>::zeros(),
+                }),
+        );
+        incs.clear();
+        incs.resize(n, Increment::<M>::zero());
+        failed.clear();
+        failed.resize(n, None);
         for (p, x) in xs.iter().enumerate() {
             if !x.iter().all(|v| v.is_finite()) {
                 failed[p] = Some(c.t0);
             }
         }
-        let mut records = vec![0.0; n * nt * n_obs];
-        let save: Vec<bool> = (a..b).map(|i| self.wants_saved(i)).collect();
-        let mut saved: Vec<Vec<State<N>>> = save
-            .iter()
-            .map(|&s| {
-                if s {
-                    Vec::with_capacity(nt)
-                } else {
-                    Vec::new()
-                }
-            })
-            .collect();
+        records.clear();
+        records.resize(n * nt * n_obs, 0.0);
+        save.clear();
+        save.extend((a..b).map(|i| self.wants_saved(i)));
+        saved.clear();
+        saved.extend(save.iter().map(|&s| {
+            if s {
+                Vec::with_capacity(nt)
+            } else {
+                Vec::new()
+            }
+        }));
         let sys_obs = S::OBSERVABLES.len();
         // Normals are drawn per path in blocks of BLOCK steps, in the order
         // `Increment::sample` would draw them, so the numbers match a single-path run.
         let per_step = Increment::<M>::normals_per_step(Sch::NEEDS_I10);
         let per_path = BLOCK * per_step;
-        let mut normals = vec![0.0f64; n * per_path];
+        // Each path's block starts an odd number of cache lines after the previous one:
+        // with a power-of-two stride the batch's reads of one step would all fall into a
+        // few L1 sets and miss every time.
+        let stride = (per_path.div_ceil(LINE) | 1) * LINE;
+        normals.clear();
+        normals.resize(n * stride, 0.0);
         let mut used = BLOCK;
         let mut clock = Clock::new(sys, c.t0, c.step, c.grid[nt - 1]);
         for (g, &target) in c.grid.iter().enumerate() {
             while let Some((t, h, _)) = clock.next(sys, target)? {
                 if used == BLOCK {
-                    for (block, rng) in normals.chunks_exact_mut(per_path).zip(rngs.iter_mut()) {
-                        for z in block.iter_mut() {
+                    for (block, rng) in normals.chunks_exact_mut(stride).zip(rngs.iter_mut()) {
+                        for z in block[..per_path].iter_mut() {
                             *z = StandardNormal.sample(rng);
                         }
                     }
@@ -611,10 +720,10 @@ where
                     sys,
                     t,
                     h,
-                    &mut xs,
-                    &normals,
-                    (per_path, used * per_step),
-                    &mut incs,
+                    xs,
+                    normals,
+                    (stride, used * per_step),
+                    incs,
                 );
                 used += 1;
                 // One branch per batch step; the reduction has no floating-point chain.
