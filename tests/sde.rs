@@ -1335,6 +1335,66 @@ fn increments_consume_normals_in_documented_order() {
     assert!(r == probe);
 }
 
+/// `step_batch_normals_finite` steps exactly like `step_batch_normals` (bit for bit) and
+/// reports whether every state is finite afterwards, for the fused Euler–Maruyama loop and
+/// the default (SRA1), with finite, overflowing, infinite and NaN states in one batch.
+#[test]
+fn finite_check_of_the_normals_step_matches_a_separate_check() {
+    fn check<Sch: SdeScheme>(scheme: Sch) {
+        let sys = geardyn::presets::ref1().unwrap();
+        let per = Increment::<1>::normals_per_step(Sch::NEEDS_I10);
+        let (stride, offset) = (40, 3 * per);
+        let mut r = rng(4, 0);
+        let starts = [
+            State::<2>::new(1e-4, 0.3),
+            State::<2>::new(1e308, 1e308),
+            State::<2>::new(f64::INFINITY, 0.0),
+            State::<2>::new(0.0, f64::NAN),
+        ];
+        for bad in [None, Some(1), Some(2), Some(3)] {
+            let mut xs: Vec<State<2>> = (0..9)
+                .map(|p| State::<2>::new(1e-4 * p as f64, -0.1 * p as f64))
+                .collect();
+            if let Some(k) = bad {
+                xs[5] = starts[k];
+            }
+            let normals: Vec<f64> = (0..9 * stride)
+                .map(|_| StandardNormal.sample(&mut r))
+                .collect();
+            let mut scratch = vec![Increment::<1>::zero(); 9];
+            let mut a = xs.clone();
+            scheme.step_batch_normals(
+                &sys,
+                0.01,
+                1e-6,
+                &mut a,
+                &normals,
+                (stride, offset),
+                &mut scratch,
+            );
+            let mut b = xs.clone();
+            let finite = scheme.step_batch_normals_finite(
+                &sys,
+                0.01,
+                1e-6,
+                &mut b,
+                &normals,
+                (stride, offset),
+                &mut scratch,
+            );
+            for (x, y) in a.iter().zip(&b) {
+                for k in 0..2 {
+                    assert_eq!(x[k].to_bits(), y[k].to_bits());
+                }
+            }
+            assert_eq!(finite, a.iter().all(|x| x.iter().all(|v| v.is_finite())));
+            assert_eq!(finite, bad.is_none(), "{bad:?}");
+        }
+    }
+    check(EulerMaruyama);
+    check(Sra1);
+}
+
 /// The driver draws one increment per step, for the actual step length, and nothing else:
 /// replaying its step times by hand reproduces it bit for bit.
 #[test]

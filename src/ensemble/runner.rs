@@ -69,7 +69,7 @@ impl EnsembleConfig {
     /// `paths >= 1` paths from `t0` (finite), statistics at the output times `grid`
     /// (non-empty, finite, strictly increasing, `grid[0] >= t0`), nominal step
     /// `0 < step <=` the smallest spacing of `t0, grid[0], grid[1], …` (zero spacing between
-    /// `t0` and `grid[0]` excepted). Seed 0, batches of 64 paths, all cores.
+    /// `t0` and `grid[0]` excepted). Seed 0, batches of 256 paths, all cores.
     pub fn new(paths: u64, t0: f64, grid: &[f64], step: f64) -> Result<Self> {
         if paths == 0 {
             return Err(Error::TooFew {
@@ -148,7 +148,9 @@ impl EnsembleConfig {
         }
         Ok(Self { start, end, ..self })
     }
-    /// Paths per lockstep batch (`>= 1`); it changes speed, never the numbers.
+    /// Paths per lockstep batch (`>= 1`, default 256); it changes speed, never the
+    /// numbers. On several threads the last batches of a run are smaller (down to 32
+    /// paths), so that the threads finish together.
     pub fn batch_size(self, batch: usize) -> Result<Self> {
         if batch == 0 {
             return Err(Error::TooFew {
@@ -305,6 +307,18 @@ impl Dispenser {
     /// Hand out nothing more (after an error).
     fn stop(&self) {
         self.next.store(self.end, Ordering::Relaxed);
+    }
+}
+
+/// Fill the first `per_path` normals of each path's block (`stride` apart) from its own
+/// stream. Kept out of line: inlined into the step loop's function it ran short of
+/// registers.
+#[inline(never)]
+fn draw_blocks(normals: &mut [f64], stride: usize, per_path: usize, rngs: &mut [ChaCha8Rng]) {
+    for (block, rng) in normals.chunks_exact_mut(stride).zip(rngs.iter_mut()) {
+        for z in block[..per_path].iter_mut() {
+            *z = StandardNormal.sample(rng);
+        }
     }
 }
 
@@ -709,14 +723,11 @@ where
         for (g, &target) in c.grid.iter().enumerate() {
             while let Some((t, h, _)) = clock.next(sys, target)? {
                 if used == BLOCK {
-                    for (block, rng) in normals.chunks_exact_mut(stride).zip(rngs.iter_mut()) {
-                        for z in block[..per_path].iter_mut() {
-                            *z = StandardNormal.sample(rng);
-                        }
-                    }
+                    draw_blocks(normals, stride, per_path, rngs);
                     used = 0;
                 }
-                self.scheme.step_batch_normals(
+                // One branch per batch step (the scheme folds the check into its loop).
+                let finite = self.scheme.step_batch_normals_finite(
                     sys,
                     t,
                     h,
@@ -726,12 +737,7 @@ where
                     incs,
                 );
                 used += 1;
-                // One branch per batch step; the reduction has no floating-point chain.
-                let bad = xs
-                    .iter()
-                    .flat_map(|x| x.iter())
-                    .fold(false, |acc, v| acc | !v.is_finite());
-                if bad {
+                if !finite {
                     for (x, f) in xs.iter().zip(failed.iter_mut()) {
                         if f.is_none() && !x.iter().all(|v| v.is_finite()) {
                             *f = Some(clock.t);
@@ -779,5 +785,51 @@ where
             }
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Dispenser;
+
+    /// The claimed ranges tile `start..end` in order, none larger than the batch, and with
+    /// several workers the tail shrinks (but not below the floor unless the batch is).
+    #[test]
+    fn dispenser_tiles_the_range_and_shrinks_the_tail() {
+        for (start, end, batch, workers) in [
+            (0, 2000, 256, 2),
+            (7, 2000, 256, 1),
+            (0, 5, 256, 4),
+            (3, 100, 1, 2),
+            (0, 1_000_000, 256, 8),
+            (0, 1000, 13, 3),
+        ] {
+            let d = Dispenser::new(start, end, batch, workers);
+            let mut at = start;
+            let mut sizes = Vec::new();
+            while let Some((a, b)) = d.claim() {
+                assert_eq!(a, at);
+                assert!(b > a && b - a <= batch);
+                sizes.push(b - a);
+                at = b;
+            }
+            assert_eq!(at, end);
+            assert_eq!(d.claim(), None);
+            let floor = super::MIN_TAIL_BATCH.min(batch);
+            let (last, body) = sizes.split_last().unwrap();
+            assert!(body.iter().all(|&s| s >= floor) && *last >= 1);
+            if workers == 1 {
+                assert!(body.iter().all(|&s| s == batch));
+            }
+        }
+        let sizes: Vec<u64> = {
+            let d = Dispenser::new(0, 2000, 256, 2);
+            std::iter::from_fn(|| d.claim().map(|(a, b)| b - a)).collect()
+        };
+        assert_eq!(sizes[0], 256);
+        assert_eq!(*sizes.iter().rev().nth(1).unwrap(), 32);
+        let d = Dispenser::new(0, 100, 8, 2);
+        d.stop();
+        assert_eq!(d.claim(), None);
     }
 }

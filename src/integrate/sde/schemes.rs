@@ -32,6 +32,14 @@ fn state_independent(kind: NoiseKind) -> bool {
     matches!(kind, NoiseKind::None | NoiseKind::Additive)
 }
 
+/// Whether every component of every state is finite: one OR per component, no branch.
+#[inline]
+fn all_finite<const N: usize>(xs: &[State<N>]) -> bool {
+    !xs.iter()
+        .flat_map(|x| x.iter())
+        .fold(false, |bad, v| bad | !v.is_finite())
+}
+
 /// The evaluation times of the ends of a step `[t, t + h]`: just inside it (a few ulps of
 /// `t`), so that coefficients which jump exactly at a step's end — the drivers make steps
 /// land on every known discontinuity — are read on the step's own side, whatever the
@@ -122,6 +130,29 @@ pub trait SdeScheme: Copy + core::fmt::Debug {
             *inc = Increment::from_standard(h, Self::NEEDS_I10, &normals[at..at + per]);
         }
         self.step_batch(system, t, h, xs, &scratch[..xs.len()]);
+    }
+
+    /// [`SdeScheme::step_batch_normals`], returning whether every component of every state
+    /// of `xs` is finite after the step. The default checks the states after stepping; a
+    /// scheme may fold the check into its loop, while each state is still in registers.
+    /// The ensemble engine calls this once per batch step.
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    fn step_batch_normals_finite<S, const N: usize, const M: usize>(
+        &self,
+        system: &S,
+        t: f64,
+        h: f64,
+        xs: &mut [State<N>],
+        normals: &[f64],
+        (stride, offset): (usize, usize),
+        scratch: &mut [Increment<M>],
+    ) -> bool
+    where
+        S: StochasticSystem<N, M>,
+    {
+        self.step_batch_normals(system, t, h, xs, normals, (stride, offset), scratch);
+        all_finite(xs)
     }
 
     /// Advance one state from `t` to `t + h` in place (the slice-of-one batch).
@@ -224,6 +255,46 @@ impl SdeScheme for EulerMaruyama {
     ) where
         S: StochasticSystem<N, M>,
     {
+        self.normals_step::<S, N, M, false>(system, t, h, xs, normals, (stride, offset), scratch);
+    }
+
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    fn step_batch_normals_finite<S, const N: usize, const M: usize>(
+        &self,
+        system: &S,
+        t: f64,
+        h: f64,
+        xs: &mut [State<N>],
+        normals: &[f64],
+        (stride, offset): (usize, usize),
+        scratch: &mut [Increment<M>],
+    ) -> bool
+    where
+        S: StochasticSystem<N, M>,
+    {
+        self.normals_step::<S, N, M, true>(system, t, h, xs, normals, (stride, offset), scratch)
+    }
+}
+
+impl EulerMaruyama {
+    /// The step from blocks of normals; with `CHECK`, also whether every state is finite
+    /// afterwards (otherwise `true`).
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    fn normals_step<S, const N: usize, const M: usize, const CHECK: bool>(
+        &self,
+        system: &S,
+        t: f64,
+        h: f64,
+        xs: &mut [State<N>],
+        normals: &[f64],
+        (stride, offset): (usize, usize),
+        scratch: &mut [Increment<M>],
+    ) -> bool
+    where
+        S: StochasticSystem<N, M>,
+    {
         if !state_independent(system.noise_kind()) {
             // multiplicative noise: the generic path (increments, then step_batch)
             let per = Increment::<M>::normals_per_step(false);
@@ -232,7 +303,7 @@ impl SdeScheme for EulerMaruyama {
                 *inc = Increment::from_standard(h, false, &normals[at..at + per]);
             }
             self.step_batch(system, t, h, xs, &scratch[..xs.len()]);
-            return;
+            return !CHECK || all_finite(xs);
         }
         // additive noise: ΔW = √h ξ formed in place, exactly as Increment::from_standard
         let sh = h.sqrt();
@@ -240,12 +311,21 @@ impl SdeScheme for EulerMaruyama {
         let c = system.coeffs(t);
         let b = additive_diffusion(system, t, &c);
         let mut a = State::<N>::zeros();
-        for (p, x) in xs.iter_mut().enumerate() {
-            let z = &normals[p * stride + offset..p * stride + offset + M];
+        // `v - v` is +0 for finite `v` and NaN for an infinite or NaN one, and NaN stays in
+        // a sum: two vector instructions per state, no compare, no branch
+        let mut nan = State::<N>::zeros();
+        for (x, z) in xs.iter_mut().zip(normals[offset..].chunks(stride)) {
             let dw = nalgebra::SVector::<f64, M>::from_fn(|k, _| sh * z[k]);
             system.drift(t, &c, x, &mut a);
             *x += a * h + b * dw;
+            if CHECK {
+                #[allow(clippy::eq_op)] // x − x is the point: NaN exactly when x is not finite
+                {
+                    nan += *x - *x;
+                }
+            }
         }
+        !nan.iter().any(|v| v.is_nan())
     }
 }
 
