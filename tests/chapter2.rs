@@ -1,36 +1,16 @@
 //! The chapter2 example, run at a tiny size as a process: it exits 0, prints its tables
 //! and writes every file it names.
 
-use std::fs;
-use std::path::PathBuf;
-use std::process::Command;
-use std::time::Instant;
+mod common;
 
-fn example(name: &str) -> PathBuf {
-    // target/<profile>/deps/<test> → target/<profile>/examples/<name>
-    let mut p = std::env::current_exe().unwrap();
-    p.pop();
-    p.pop();
-    p.push("examples");
-    p.push(name);
-    p
-}
+use std::fs;
 
 #[test]
 fn chapter2_tiny_run_prints_its_tables_and_writes_its_files() {
-    let exe = example("chapter2");
-    assert!(
-        exe.exists(),
-        "{} is missing: run `cargo test` on all targets (it builds the examples first)",
-        exe.display()
-    );
-    let out = std::env::temp_dir().join(format!("geardyn-chapter2-{}", std::process::id()));
-    let _ = fs::remove_dir_all(&out);
-    // Two paths per μ in both sections at about the largest stable SRA1 step: a few
-    // seconds with the test profile's optimisation, about a minute unoptimised.
-    let start = Instant::now();
-    let run = Command::new(&exe)
-        .args([
+    let out = common::temp_out("chapter2");
+    let common::Run { stdout, stderr, .. } = common::run_example(
+        "chapter2",
+        &[
             "--paths-noise",
             "2",
             "--paths-diffusion",
@@ -39,20 +19,9 @@ fn chapter2_tiny_run_prints_its_tables_and_writes_its_files() {
             "2e-6",
             "--seed",
             "7",
-            "--out",
-        ])
-        .arg(&out)
-        .output()
-        .unwrap();
-    let wall = start.elapsed().as_secs_f64();
-    let stdout = String::from_utf8_lossy(&run.stdout);
-    let stderr = String::from_utf8_lossy(&run.stderr);
-    assert!(
-        run.status.success(),
-        "chapter2 failed ({}):\n{stdout}\n{stderr}",
-        run.status
+        ],
+        &out,
     );
-    eprintln!("chapter2 tiny run: {wall:.1} s");
     assert!(stdout.contains("seed 7"), "{stdout}");
     // Standard error is not a terminal here: plain progress lines instead of a bar.
     assert!(stderr.contains("2/2 paths"), "{stderr}");

@@ -2,10 +2,9 @@
 //! and writes every file it names), and the step dependence of the two stochastic-speed
 //! forms under the presets' noise (r1, r2 read as held per-sample variances).
 
+mod common;
+
 use std::fs;
-use std::path::PathBuf;
-use std::process::Command;
-use std::time::Instant;
 
 use geardyn::ensemble::{path_rng, Ensemble, EnsembleConfig, SavePaths};
 use geardyn::excitation::{LiteralStochasticSpeed, WhiteNoise};
@@ -14,29 +13,12 @@ use geardyn::integrate::Rk4;
 use geardyn::presets;
 use geardyn::system::System;
 
-fn example(name: &str) -> PathBuf {
-    // target/<profile>/deps/<test> → target/<profile>/examples/<name>
-    let mut p = std::env::current_exe().unwrap();
-    p.pop();
-    p.pop();
-    p.push("examples");
-    p.push(name);
-    p
-}
-
 #[test]
 fn chapter3_tiny_run_prints_its_tables_and_writes_its_files() {
-    let exe = example("chapter3");
-    assert!(
-        exe.exists(),
-        "{} is missing: run `cargo test` on all targets (it builds the examples first)",
-        exe.display()
-    );
-    let out = std::env::temp_dir().join(format!("geardyn-chapter3-{}", std::process::id()));
-    let _ = fs::remove_dir_all(&out);
-    let start = Instant::now();
-    let run = Command::new(&exe)
-        .args([
+    let out = common::temp_out("chapter3");
+    let common::Run { stdout, stderr, .. } = common::run_example(
+        "chapter3",
+        &[
             "--paths",
             "4",
             "--table-paths",
@@ -47,20 +29,9 @@ fn chapter3_tiny_run_prints_its_tables_and_writes_its_files() {
             "2e-5",
             "--seed",
             "11",
-            "--out",
-        ])
-        .arg(&out)
-        .output()
-        .unwrap();
-    let wall = start.elapsed().as_secs_f64();
-    let stdout = String::from_utf8_lossy(&run.stdout);
-    let stderr = String::from_utf8_lossy(&run.stderr);
-    assert!(
-        run.status.success(),
-        "chapter3 failed ({}):\n{stdout}\n{stderr}",
-        run.status
+        ],
+        &out,
     );
-    eprintln!("chapter3 tiny run: {wall:.1} s");
     assert!(stdout.contains("seed 11"), "{stdout}");
     for heading in [
         "## Step check",

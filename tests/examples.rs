@@ -1,49 +1,18 @@
 //! The quickstart example, run at a tiny size as a process: it exits 0 and writes every
 //! CSV and SVG file it names.
 
-use std::fs;
-use std::path::PathBuf;
-use std::process::Command;
-use std::time::Instant;
+mod common;
 
-fn example(name: &str) -> PathBuf {
-    // target/<profile>/deps/<test> → target/<profile>/examples/<name>
-    let mut p = std::env::current_exe().unwrap();
-    p.pop();
-    p.pop();
-    p.push("examples");
-    p.push(name);
-    p
-}
+use std::fs;
 
 #[test]
 fn quickstart_tiny_run_writes_its_files() {
-    let exe = example("quickstart");
-    assert!(
-        exe.exists(),
-        "{} is missing: run `cargo test` on all targets (it builds the examples first)",
-        exe.display()
+    let out = common::temp_out("quickstart");
+    let common::Run { stdout, stderr, .. } = common::run_example(
+        "quickstart",
+        &["--paths", "2", "--dt", "2e-6", "--seed", "7"],
+        &out,
     );
-    let out = std::env::temp_dir().join(format!("geardyn-quickstart-{}", std::process::id()));
-    let _ = fs::remove_dir_all(&out);
-    // Two paths per μ (and a two-path pilot) at about the largest stable step (SRA1 blows
-    // up at 4 µs here): well under a second with the test profile's optimisation, about
-    // ten seconds unoptimised.
-    let start = Instant::now();
-    let run = Command::new(&exe)
-        .args(["--paths", "2", "--dt", "2e-6", "--seed", "7", "--out"])
-        .arg(&out)
-        .output()
-        .unwrap();
-    let wall = start.elapsed().as_secs_f64();
-    let stdout = String::from_utf8_lossy(&run.stdout);
-    let stderr = String::from_utf8_lossy(&run.stderr);
-    assert!(
-        run.status.success(),
-        "quickstart failed ({}):\n{stdout}\n{stderr}",
-        run.status
-    );
-    eprintln!("quickstart --paths 2 --dt 2e-6: {wall:.1} s");
 
     // The table, with a row per (quantity, time, μ).
     assert!(stdout.contains("| quantity | t (s) | mu |"), "{stdout}");

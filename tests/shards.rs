@@ -2,6 +2,8 @@
 //! single run bit for bit.
 #![cfg(feature = "serde")]
 
+mod common;
+
 use std::path::PathBuf;
 use std::process::Command;
 
@@ -10,20 +12,9 @@ use geardyn::integrate::sde::Sra1;
 use geardyn::presets;
 use geardyn::system::State;
 
-fn example(name: &str) -> PathBuf {
-    // target/<profile>/deps/<test> → target/<profile>/examples/<name>
-    let mut p = std::env::current_exe().unwrap();
-    p.pop();
-    p.pop();
-    p.push("examples");
-    p.push(name);
-    p
-}
-
 #[test]
 fn two_processes_merge_to_the_single_run() {
-    let exe = example("shard");
-    assert!(exe.exists(), "build the example first: {}", exe.display());
+    let exe = common::example("shard");
     let dir = std::env::temp_dir().join(format!("geardyn-shards-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let (n, split) = (40u64, 17u64);
