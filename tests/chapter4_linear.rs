@@ -1,0 +1,258 @@
+//! The Chapter 4 model made linear (no backlash): where the Monte Carlo reference's slow
+//! convergence in the step comes from.
+//!
+//! With friction (`μ = 0.04`) the one-mesh-period Floquet multipliers of the linear model
+//! nearly coalesce (`cos θ = tr Φ / (2 √det Φ) ≈ 0.993`, against 0.44 at `μ = 0`): the
+//! model sits at the edge of a parametric-resonance tongue, where the stationary variance
+//! is very sensitive to the phase advance per mesh period. SRA1's deterministic part is a
+//! two-stage second-order Runge–Kutta rule whose oscillator runs fast by `(ωh)²/6`; that
+//! phase error, not the handling of the coefficient jumps, is what the ensemble's σ
+//! shows. The jumps are reported where `L` and `k` jump, SRA1's monodromy converges at
+//! second order, the exact covariance of SRA1's discrete map equals the ensemble's, and
+//! SRA3 (third-order deterministic part) matches the Lyapunov solution at the same step.
+//!
+//! Statistical tolerances are stated in standard errors (SE); seeds are fixed.
+
+use geardyn::ensemble::{Ensemble, EnsembleConfig, EnsembleStats};
+use geardyn::excitation::{FourierSeries, WhiteNoise};
+use geardyn::integrate::sde::{Increment, SdeScheme, Sra1, Sra3};
+use geardyn::integrate::Rk4;
+use geardyn::mesh::{Backlash, Friction, SquareWave};
+use geardyn::pi::{Gaussian, GaussianForm};
+use geardyn::presets;
+use geardyn::system::{Coefficients, FrictionCoefficients, GeneralPair, State, System};
+use nalgebra::{Matrix2, SVector};
+
+type Linear = GeneralPair<FrictionCoefficients<SquareWave>, FourierSeries>;
+
+const MESH_PERIOD: f64 = 2.5e-3;
+
+/// `presets::chapter4()` with `b = 0`, friction coefficient `mu`, and the load noise.
+fn linear_chapter4(mu: f64) -> Linear {
+    let base = presets::chapter4().unwrap();
+    let co = base.coefficients();
+    let fr = co.friction();
+    let coefficients = FrictionCoefficients::new(
+        co.damping(),
+        *co.stiffness(),
+        Backlash::new(0.0).unwrap(),
+        Friction::new(mu, fr.factors(), fr.mesh_angle()).unwrap(),
+        co.pinion(),
+    );
+    GeneralPair::new(coefficients, base.load().clone())
+        .with_noise(WhiteNoise::from_intensity(presets::CH4_INTENSITY).unwrap())
+}
+
+/// The steps of a fixed-step driver on `[t0, t1]`: nominal `h`, shortened to land on every
+/// reported discontinuity.
+fn steps(sys: &Linear, t0: f64, t1: f64, h: f64) -> Vec<(f64, f64)> {
+    let mut out = Vec::new();
+    let mut t = t0;
+    let mut disc = sys.next_discontinuity(t0);
+    while t1 - t > 1e-12 * h {
+        let mut end = (t + h).min(t1);
+        if let Some(d) = disc {
+            if d <= end + 1e-12 * h {
+                end = d;
+                disc = sys.next_discontinuity(d);
+            }
+        }
+        if (t1 - end).abs() <= 1e-12 * h {
+            end = t1;
+        }
+        out.push((t, end - t));
+        t = end;
+    }
+    out
+}
+
+/// The affine map of one step: `x' = M x + m + G (ΔW, I10)`.
+fn step_map(
+    step: impl Fn(f64, f64, &mut State<2>, &Increment<1>),
+    t: f64,
+    h: f64,
+) -> (Matrix2<f64>, Matrix2<f64>) {
+    let zero = Increment::<1>::zero();
+    let mut x0 = State::<2>::zeros();
+    step(t, h, &mut x0, &zero);
+    let mut m = Matrix2::zeros();
+    let mut g = Matrix2::zeros();
+    for j in 0..2 {
+        let mut e = State::<2>::zeros();
+        e[j] = 1.0;
+        step(t, h, &mut e, &zero);
+        m.set_column(j, &(e - x0));
+        let mut inc = Increment::<1>::zero();
+        if j == 0 {
+            inc.dw = SVector::<f64, 1>::new(1.0);
+        } else {
+            inc.i10 = SVector::<f64, 1>::new(1.0);
+        }
+        let mut y = State::<2>::zeros();
+        step(t, h, &mut y, &inc);
+        g.set_column(j, &(y - x0));
+    }
+    (m, g)
+}
+
+/// The one-mesh-period monodromy of a scheme's deterministic map, from 0.1 s.
+fn monodromy(sys: &Linear, h: f64, rk4: bool) -> Matrix2<f64> {
+    let mut phi = Matrix2::identity();
+    for (t, hh) in steps(sys, 0.1, 0.1 + MESH_PERIOD, h) {
+        let (m, _) = step_map(
+            |t, h, x, inc| {
+                if rk4 {
+                    Rk4::new(h).unwrap().step(sys, t, h, x)
+                } else {
+                    Sra1.step(sys, t, h, x, inc)
+                }
+            },
+            t,
+            hh,
+        );
+        phi = m * phi;
+    }
+    phi
+}
+
+/// `cos θ` of the Floquet multipliers `√det e^{±iθ}`.
+fn floquet_cos(phi: &Matrix2<f64>) -> f64 {
+    phi.trace() / (2.0 * phi.determinant().sqrt())
+}
+
+/// The exact covariance of a scheme's discrete map from rest, averaged (σ1, σ2) over `times`.
+fn discrete_sigma<Sch: SdeScheme>(sys: &Linear, scheme: Sch, h: f64, times: &[f64]) -> (f64, f64) {
+    let mut p = Matrix2::<f64>::zeros();
+    let mut t = 0.0;
+    let (mut s1, mut s2) = (0.0, 0.0);
+    for &target in times {
+        for (ts, hh) in steps(sys, t, target, h) {
+            let (m, g) = step_map(|t, h, x, inc| scheme.step(sys, t, h, x, inc), ts, hh);
+            // (ΔW, I10) covariance over a step of length hh.
+            let q = Matrix2::new(hh, 0.5 * hh * hh, 0.5 * hh * hh, hh * hh * hh / 3.0);
+            p = m * p * m.transpose() + g * q * g.transpose();
+        }
+        t = target;
+        s1 += p[(0, 0)].sqrt();
+        s2 += p[(1, 1)].sqrt();
+    }
+    let n = times.len() as f64;
+    (s1 / n, s2 / n)
+}
+
+fn window() -> Vec<f64> {
+    (0..=20).map(|i| 0.05 + i as f64 * 2.5e-3).collect()
+}
+
+/// Window averages of σ1 and of its standard error `σ/√(2(n−1))` (the SE of the average
+/// of correlated times is at most the average SE).
+fn ensemble_sigma(s: &EnsembleStats, n: u64, len: usize) -> (f64, f64) {
+    let sig = (1..len).map(|i| s.moments(0, i).std()).sum::<f64>() / (len - 1) as f64;
+    (sig, sig / (2.0 * (n as f64 - 1.0)).sqrt())
+}
+
+#[test]
+fn reported_discontinuities_are_where_lever_and_stiffness_jump() {
+    let sys = linear_chapter4(presets::CH4_MU);
+    let t0 = 0.1;
+    let mut reported = Vec::new();
+    let mut t = t0;
+    while let Some(d) = sys.next_discontinuity(t) {
+        if d > t0 + MESH_PERIOD + 1e-9 {
+            break;
+        }
+        reported.push(d);
+        t = d;
+    }
+    // Sample L and k finely; an L jump is a change far above its slope over one sample.
+    let c = sys.coefficients();
+    let n = 200_000;
+    let dt = MESH_PERIOD / n as f64;
+    let mut seen = Vec::new();
+    let mut prev = c.at(t0 + 0.5 * dt);
+    for i in 1..n {
+        let cur = c.at(t0 + (i as f64 + 0.5) * dt);
+        if cur.stiffness != prev.stiffness || (cur.lever - prev.lever).abs() > 1e-4 {
+            seen.push(t0 + i as f64 * dt);
+        }
+        prev = cur;
+    }
+    let last = c.at(t0 + MESH_PERIOD + 0.5 * dt);
+    if last.stiffness != prev.stiffness || (last.lever - prev.lever).abs() > 1e-4 {
+        seen.push(t0 + MESH_PERIOD);
+    }
+    assert_eq!(reported.len(), seen.len(), "{reported:?} vs {seen:?}");
+    for (r, s) in reported.iter().zip(&seen) {
+        assert!((r - s).abs() <= dt, "reported {r} vs sampled {s}");
+    }
+    // Just inside each side of every reported jump, L or k differs.
+    for &d in &reported {
+        let (a, b) = (c.at(d - 1e-12), c.at(d + 1e-12));
+        assert!(a.stiffness != b.stiffness || (a.lever - b.lever).abs() > 1e-4);
+    }
+}
+
+#[test]
+fn sra1_monodromy_converges_at_second_order_across_the_jumps() {
+    // A jump missed or read on the wrong side would leave an O(h) error in the
+    // one-period map; the trace error of SRA1's map falls 4-fold per halving.
+    for mu in [presets::CH4_MU, 0.0] {
+        let sys = linear_chapter4(mu);
+        let exact = monodromy(&sys, 2.5e-7, true);
+        let err: Vec<f64> = [1e-6, 5e-7, 2.5e-7]
+            .iter()
+            .map(|&h| (monodromy(&sys, h, false).trace() - exact.trace()).abs())
+            .collect();
+        println!("mu {mu}: SRA1 trace errors {err:?}");
+        for w in err.windows(2) {
+            let ratio = w[0] / w[1];
+            assert!((3.0..5.5).contains(&ratio), "mu {mu}: ratio {ratio}");
+        }
+    }
+    // With friction the exact multipliers nearly coalesce (edge of a resonance tongue).
+    let with = floquet_cos(&monodromy(&linear_chapter4(presets::CH4_MU), 2.5e-7, true));
+    let without = floquet_cos(&monodromy(&linear_chapter4(0.0), 2.5e-7, true));
+    println!("Floquet cos(theta): mu 0.04 {with:.5}, mu 0 {without:.5}");
+    assert!(with > 0.99 && with < 1.0);
+    assert!(without < 0.5);
+}
+
+#[test]
+fn ensemble_sigma_of_linear_chapter4_against_lyapunov() {
+    let sys = linear_chapter4(presets::CH4_MU);
+    let times = window();
+    let mut grid = vec![0.0];
+    grid.extend(&times);
+    let exact = Gaussian::new(2.5e-7)
+        .unwrap()
+        .with_form(GaussianForm::Statistical)
+        .solve(&sys, 0.0, [0.0, 0.0], [[0.0; 2]; 2], &times)
+        .unwrap();
+    let exact_s1 = exact.points().iter().map(|p| p.std_x()).sum::<f64>() / times.len() as f64;
+    let h = 5e-7;
+    let paths = 400;
+    let cfg = || EnsembleConfig::new(paths, 0.0, &grid, h).unwrap().seed(11);
+    let sra3 = Ensemble::new(&sys, Sra3, cfg())
+        .initial_state(State::<2>::zeros())
+        .run()
+        .unwrap();
+    let sra1 = Ensemble::new(&sys, Sra1, cfg())
+        .initial_state(State::<2>::zeros())
+        .run()
+        .unwrap();
+    let (s3, se3) = ensemble_sigma(sra3.stats(), paths, grid.len());
+    let (s1, se1) = ensemble_sigma(sra1.stats(), paths, grid.len());
+    let (map1, _) = discrete_sigma(&sys, Sra1, h, &times);
+    let (map3, _) = discrete_sigma(&sys, Sra3, h, &times);
+    println!(
+        "exact sigma1 {exact_s1:.4e}; SRA3 ensemble {s3:.4e} (map {map3:.4e}); SRA1 ensemble {s1:.4e} (map {map1:.4e}); SE {se1:.1e}"
+    );
+    // SRA3 matches the Lyapunov solution; so does its discrete map, to 0.5 %.
+    assert!((s3 - exact_s1).abs() < 3.0 * se3);
+    assert!((map3 / exact_s1 - 1.0).abs() < 5e-3);
+    // SRA1's ensemble is its discrete map's covariance (sampling, ΔW and I10 consistent)…
+    assert!((s1 - map1).abs() < 3.0 * se1);
+    // …and that map is far below the exact σ at this step: the bias is the scheme's.
+    assert!(exact_s1 - map1 > 4.0 * se1);
+    assert!(exact_s1 - s1 > 4.0 * se1);
+}
