@@ -4,6 +4,8 @@
 //! input.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+mod common;
+
 use std::f64::consts::PI;
 
 use geardyn::analysis::{
@@ -737,27 +739,9 @@ fn increase_rates_of_table_3_4() {
 // Lyapunov exponents and bifurcation diagrams
 // ---------------------------------------------------------------------------------------
 
-#[derive(Debug)]
-struct Damped {
-    c: f64,
-    k: f64,
-}
-impl System<2> for Damped {
-    type Coeffs = ();
-    const OBSERVABLES: &'static [&'static str] = &["x", "v"];
-    fn coeffs(&self, _t: f64) {}
-    fn drift(&self, _t: f64, _c: &(), x: &State<2>, out: &mut State<2>) {
-        out[0] = x[1];
-        out[1] = -self.c * x[1] - self.k * x[0];
-    }
-    fn observe(&self, _t: f64, x: &State<2>, out: &mut [f64]) {
-        out.copy_from_slice(x.as_slice());
-    }
-}
-
 #[test]
 fn lyapunov_exponent_of_a_damped_oscillator() {
-    let sys = Damped { c: 0.3, k: 4.0 };
+    let sys = common::LinearOscillator::free(0.3, 4.0);
     let est = Benettin::new(0.01, 1.0, 3000.0)
         .unwrap()
         .transient(10.0)

@@ -1,6 +1,8 @@
 //! The Monte Carlo engine: bit-identical results for any threads, batch size and shard
 //! split; agreement with exact moments; non-finite paths; configuration errors.
 
+mod common;
+
 use geardyn::ensemble::{
     path_rng, Ensemble, EnsembleConfig, EnsembleStats, NonFinitePolicy, SavePaths,
 };
@@ -41,31 +43,6 @@ impl StochasticSystem<2, 2> for Brownian {
     }
     fn diffusion(&self, _t: f64, _c: &(), _x: &State<2>, out: &mut SMatrix<f64, 2, 2>) {
         *out = SMatrix::<f64, 2, 2>::new(self.sigma, 0.0, self.sigma, self.sigma);
-    }
-}
-
-/// `x' = x²` (plus noise): blows up at `t = 1/x0`.
-#[derive(Debug)]
-struct BlowUp;
-
-impl System<1> for BlowUp {
-    type Coeffs = ();
-    const OBSERVABLES: &'static [&'static str] = &["x"];
-    fn coeffs(&self, _t: f64) {}
-    fn drift(&self, _t: f64, _c: &(), x: &State<1>, out: &mut State<1>) {
-        out[0] = x[0] * x[0];
-    }
-    fn observe(&self, _t: f64, x: &State<1>, out: &mut [f64]) {
-        out[0] = x[0];
-    }
-}
-
-impl StochasticSystem<1, 1> for BlowUp {
-    fn noise_kind(&self) -> NoiseKind {
-        NoiseKind::Additive
-    }
-    fn diffusion(&self, _t: f64, _c: &(), _x: &State<1>, out: &mut SMatrix<f64, 1, 1>) {
-        out[0] = 1e-3;
     }
 }
 
@@ -271,7 +248,7 @@ fn moments_and_covariance_match_the_exact_values() {
 
 #[test]
 fn non_finite_paths_stop_the_run_or_are_excluded() {
-    let sys = BlowUp;
+    let sys = common::BlowUp { s: 1e-3 };
     // paths 5 and 11 start at 2 and blow up near t = 0.5; the rest start at 0.1
     let sampler = |rng: &mut rand_chacha::ChaCha8Rng| {
         let _ = rng.next_u32();

@@ -2,6 +2,8 @@
 //! solutions, landing on discontinuities, event location, bad input.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+mod common;
+
 use geardyn::integrate::{
     Direction, DormandPrince, DormandPrinceOptions, EventFn, Rk4, StepOutcome, Threshold,
     Tolerances,
@@ -14,26 +16,7 @@ use proptest::prelude::*;
 // Test systems and exact solutions
 // ---------------------------------------------------------------------------------------
 
-/// `ẍ + c ẋ + k x = 0`.
-#[derive(Debug, Clone, Copy)]
-struct Oscillator {
-    c: f64,
-    k: f64,
-}
-
-impl System<2> for Oscillator {
-    type Coeffs = ();
-    const OBSERVABLES: &'static [&'static str] = &["x", "v"];
-    fn coeffs(&self, _t: f64) {}
-    fn drift(&self, _t: f64, _c: &(), x: &State<2>, out: &mut State<2>) {
-        out[0] = x[1];
-        out[1] = -self.c * x[1] - self.k * x[0];
-    }
-    fn observe(&self, _t: f64, x: &State<2>, out: &mut [f64]) {
-        out[0] = x[0];
-        out[1] = x[1];
-    }
-}
+use common::LinearOscillator as Oscillator;
 
 /// Exact flow of the underdamped `ẍ + c ẋ + k x = 0` over a time `tau`.
 fn flow(c: f64, k: f64, x: State<2>, tau: f64) -> State<2> {
@@ -177,7 +160,7 @@ impl System<2> for GoesNan {
     }
 }
 
-const OSC: Oscillator = Oscillator { c: 0.3, k: 4.0 };
+const OSC: Oscillator = Oscillator::free(0.3, 4.0);
 const SQUARE: SquareWave = SquareWave {
     c: 0.3,
     k_hi: 9.0,

@@ -6,6 +6,8 @@
 //! Run with `--nocapture` to see the measured numbers (they are recorded in
 //! `docs/schemes.md`).
 
+mod common;
+
 use geardyn::integrate::sde::{
     solve_on_path, BrownianPath, EulerMaruyama, Increment, Milstein, SdeScheme, SdeSolver,
     SdeStepOutcome, Sra1, Sra3, StochasticHeun, SymplecticEuler,
@@ -89,36 +91,7 @@ impl StochasticSystem<1, 1> for AdditiveScalar {
     }
 }
 
-/// `ẍ + c ẋ + k x = √r ξ`.
-#[derive(Debug, Clone, Copy)]
-struct LinearOscillator {
-    c: f64,
-    k: f64,
-    sqrt_r: f64,
-}
-
-impl System<2> for LinearOscillator {
-    type Coeffs = ();
-    const OBSERVABLES: &'static [&'static str] = &["x", "v"];
-    fn coeffs(&self, _t: f64) {}
-    fn drift(&self, _t: f64, _c: &(), x: &State<2>, out: &mut State<2>) {
-        out[0] = x[1];
-        out[1] = -self.c * x[1] - self.k * x[0];
-    }
-    fn observe(&self, _t: f64, x: &State<2>, out: &mut [f64]) {
-        out.copy_from_slice(x.as_slice());
-    }
-}
-
-impl StochasticSystem<2, 1> for LinearOscillator {
-    fn noise_kind(&self) -> NoiseKind {
-        NoiseKind::Additive
-    }
-    fn diffusion(&self, _t: f64, _c: &(), _x: &State<2>, out: &mut SMatrix<f64, 2, 1>) {
-        out[(0, 0)] = 0.0;
-        out[(1, 0)] = self.sqrt_r;
-    }
-}
+use common::LinearOscillator;
 
 /// Gaussian diffusion load `dΦ = λ dt + σ dW`.
 #[derive(Debug, Clone, Copy)]
@@ -1518,31 +1491,6 @@ fn coarse_increments_are_exact() {
 // Bad input
 // ---------------------------------------------------------------------------------------
 
-/// `x' = x²`: blows up at t = 1/x0.
-#[derive(Debug)]
-struct BlowUp;
-
-impl System<1> for BlowUp {
-    type Coeffs = ();
-    const OBSERVABLES: &'static [&'static str] = &["x"];
-    fn coeffs(&self, _t: f64) {}
-    fn drift(&self, _t: f64, _c: &(), x: &State<1>, out: &mut State<1>) {
-        out[0] = x[0] * x[0];
-    }
-    fn observe(&self, _t: f64, x: &State<1>, out: &mut [f64]) {
-        out[0] = x[0];
-    }
-}
-
-impl StochasticSystem<1, 1> for BlowUp {
-    fn noise_kind(&self) -> NoiseKind {
-        NoiseKind::Additive
-    }
-    fn diffusion(&self, _t: f64, _c: &(), _x: &State<1>, out: &mut SMatrix<f64, 1, 1>) {
-        out[(0, 0)] = 0.1;
-    }
-}
-
 #[test]
 fn named_errors_for_bad_input() {
     let sys = SmoothOscillator;
@@ -1599,7 +1547,13 @@ fn named_errors_for_bad_input() {
     ));
     let e = SdeSolver::new(EulerMaruyama, 0.01)
         .unwrap()
-        .solve(&BlowUp, 0.0, State::<1>::new(1.0), 5.0, &mut r)
+        .solve(
+            &common::BlowUp { s: 0.1 },
+            0.0,
+            State::<1>::new(1.0),
+            5.0,
+            &mut r,
+        )
         .unwrap_err();
     match e {
         Error::NonFiniteState { time } => assert!(time > 0.9 && time < 5.0, "{time}"),
