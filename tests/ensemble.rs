@@ -394,6 +394,39 @@ fn bad_configuration_is_a_named_error() {
     assert!(ok.histogram(0, 0.0, 1.0, 0).is_err());
 }
 
+/// A family whose builder fails for some paths: the run reports the error of the lowest
+/// failing path, the same for 1 and 2 threads.
+#[test]
+fn a_family_error_does_not_depend_on_the_threads() {
+    use geardyn::excitation::Constant;
+    use geardyn::mesh::{Backlash, SquareWave, ViscousDamping};
+    use geardyn::system::{Family, WenYang};
+    let family = Family::new(|rng: &mut dyn rand::Rng| {
+        let u: f64 = rand::RngExt::random(rng);
+        // about one path in twenty fails, with its own value in the error
+        let k = if u < 0.05 { -u } else { 100.0 };
+        Ok(WenYang::new(
+            SquareWave::new(k, k, 1.0, 0.5)?,
+            ViscousDamping::new(8.0)?,
+            Backlash::new(0.0)?,
+            Constant::new(1.0)?,
+        ))
+    });
+    let run = |threads| {
+        let config = EnsembleConfig::new(400, 0.0, &[0.5], 0.01)
+            .unwrap()
+            .seed(3)
+            .threads(threads)
+            .unwrap();
+        Ensemble::family(&family, Sra1, config).run().unwrap_err()
+    };
+    let one = run(1);
+    assert!(format!("{one:?}").contains("double"), "{one:?}");
+    for _ in 0..5 {
+        assert_eq!(format!("{:?}", run(2)), format!("{one:?}"));
+    }
+}
+
 proptest! {
     #[test]
     fn config_never_panics(

@@ -412,6 +412,8 @@ struct Partial<const N: usize> {
     stats: EnsembleStats,
     saved: Vec<SavedPath<N>>,
     failure: Option<(u64, f64)>,
+    /// The error of the first failed batch (by its first path), if any.
+    error: Option<(u64, Error)>,
 }
 
 impl<'a, S, Sch, const N: usize, const M: usize> Ensemble<'a, S, Sch, N, M>
@@ -536,17 +538,22 @@ where
                 )?,
                 saved: Vec::new(),
                 failure: None,
+                error: None,
             })
         };
         // One worker: claim batches until none is left, folding them into one
-        // accumulator and reusing one set of buffers.
+        // accumulator and reusing one set of buffers. After an error no new batch is
+        // handed out; every batch before the failed one was handed out already and
+        // finishes, so the error reported (that of the lowest failed batch) does not
+        // depend on the threads.
         let worker = |dispenser: &Dispenser| -> Result<Partial<N>> {
             let mut acc = empty()?;
             let mut scratch = Scratch::default();
             while let Some((a, b)) = dispenser.claim() {
                 if let Err(e) = self.run_batch(a, b, names.len(), &mut acc, &mut scratch) {
                     dispenser.stop();
-                    return Err(e);
+                    acc.error = Some((a, e));
+                    break;
                 }
                 let finished = done.fetch_add(b - a, Ordering::Relaxed) + b - a;
                 if let Some(p) = self.progress {
@@ -563,9 +570,16 @@ where
                 (Some(x), Some(y)) => Some(if y.0 < x.0 { y } else { x }),
                 (x, y) => x.or(y),
             };
+            a.error = match (a.error, b.error) {
+                (Some(x), Some(y)) => Some(if y.0 < x.0 { y } else { x }),
+                (x, y) => x.or(y),
+            };
             Ok(a)
         };
-        let partial = self.execute(batch, &empty, &worker, &merge)?;
+        let mut partial = self.execute(batch, &empty, &worker, &merge)?;
+        if let Some((_, e)) = partial.error.take() {
+            return Err(e);
+        }
         if let Some((index, time)) = partial.failure {
             return Err(Error::NonFinitePath { index, time });
         }
