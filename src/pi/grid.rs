@@ -691,8 +691,24 @@ impl PathIntegration {
             clipped += self.translate(&st.scratch, &mut st.spare, kick);
             core::mem::swap(&mut st.scratch, &mut st.spare);
         }
+        let report = self.commit(&mut st.density, &mut st.scratch, t, clipped)?;
+        st.n += 1;
+        st.t = t;
+        Ok(report)
+    }
+
+    /// Make `new` (the values after a step or kick, `clipped` their clipped sum) the
+    /// density at `t`: check the mass lost against the threshold (an error leaves the
+    /// density unchanged), renormalise, swap it in, report.
+    fn commit(
+        &self,
+        density: &mut Density,
+        new: &mut Vec<f64>,
+        t: f64,
+        clipped: f64,
+    ) -> Result<StepReport> {
         let cell = self.grid.cell();
-        let mass = st.scratch.iter().sum::<f64>() * cell;
+        let mass = new.iter().sum::<f64>() * cell;
         let lost = 1.0 - mass;
         if !(lost <= self.options.max_mass_loss) || !mass.is_finite() {
             return Err(Error::MassLeftGrid {
@@ -702,16 +718,14 @@ impl PathIntegration {
             });
         }
         let inv = 1.0 / mass;
-        st.scratch.iter_mut().for_each(|v| *v *= inv);
-        core::mem::swap(&mut st.density.values, &mut st.scratch);
-        st.n += 1;
-        st.t = t;
-        let after = st.density.values.iter().sum::<f64>() * cell;
+        new.iter_mut().for_each(|v| *v *= inv);
+        core::mem::swap(&mut density.values, new);
+        let after = density.values.iter().sum::<f64>() * cell;
         Ok(StepReport {
             t,
             lost,
             clipped: clipped * cell,
-            boundary: st.density.boundary_mass(),
+            boundary: density.boundary_mass(),
             mass_error: (after - 1.0).abs(),
         })
     }
@@ -740,27 +754,7 @@ impl PathIntegration {
             });
         }
         let clipped = self.translate(&st.density.values, &mut st.spare, dv);
-        let cell = self.grid.cell();
-        let mass = st.spare.iter().sum::<f64>() * cell;
-        let lost = 1.0 - mass;
-        if !(lost <= self.options.max_mass_loss) || !mass.is_finite() {
-            return Err(Error::MassLeftGrid {
-                lost,
-                threshold: self.options.max_mass_loss,
-                time: st.t,
-            });
-        }
-        let inv = 1.0 / mass;
-        st.spare.iter_mut().for_each(|v| *v *= inv);
-        core::mem::swap(&mut st.density.values, &mut st.spare);
-        let after = st.density.values.iter().sum::<f64>() * cell;
-        Ok(StepReport {
-            t: st.t,
-            lost,
-            clipped: clipped * cell,
-            boundary: st.density.boundary_mass(),
-            mass_error: (after - 1.0).abs(),
-        })
+        self.commit(&mut st.density, &mut st.spare, st.t, clipped)
     }
 
     /// `out(x, ẋ) = p(x, ẋ − dv)` by interpolation along `ẋ`; negative values set to zero.
