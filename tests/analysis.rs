@@ -1121,7 +1121,7 @@ fn special_f64() -> impl Strategy<Value = f64> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+    #![proptest_config(common::prop_config(256))]
 
     #[test]
     fn sample_analysers_never_panic(

@@ -428,6 +428,7 @@ fn a_family_error_does_not_depend_on_the_threads() {
 }
 
 proptest! {
+    #![proptest_config(common::prop_config(256))]
     #[test]
     fn config_never_panics(
         paths in 0u64..5,

@@ -616,6 +616,7 @@ fn same(a: &Error, b: &Error) -> bool {
 }
 
 proptest! {
+    #![proptest_config(common::prop_config(256))]
     #[test]
     fn rk4_new_rejects_bad_steps(h in special()) {
         match (Rk4::new(h), expected_positive("step", h)) {

@@ -3,6 +3,8 @@
 //! Every numerical tolerance below is stated next to its assertion, with the reason for
 //! its size (truncation or rounding bound).
 
+mod common;
+
 use core::f64::consts::{FRAC_PI_2, PI, TAU};
 
 use approx::assert_relative_eq;
@@ -128,6 +130,7 @@ fn quad_mean(k: &dyn MeshStiffness, s0: f64, n: usize) -> f64 {
 // ---------------------------------------------------------------------------------------
 
 proptest! {
+    #![proptest_config(common::prop_config(256))]
     #[test]
     fn backlash_g_is_odd_continuous_and_dead_in_the_gap(
         b in prop_oneof![Just(0.0), 0.0..1.0e-2_f64],
@@ -199,6 +202,7 @@ fn square_strategy() -> impl Strategy<Value = SquareWave> {
 }
 
 proptest! {
+    #![proptest_config(common::prop_config(256))]
     #[test]
     fn square_wave_is_periodic_with_the_right_levels(
         sq in square_strategy(),
@@ -321,6 +325,7 @@ fn table_strategy() -> impl Strategy<Value = TabulatedStiffness> {
 }
 
 proptest! {
+    #![proptest_config(common::prop_config(256))]
     #[test]
     fn table_is_periodic_and_its_mean_is_exact(
         k in table_strategy(),
@@ -415,6 +420,7 @@ fn table_edge_cases() {
 // ---------------------------------------------------------------------------------------
 
 proptest! {
+    #![proptest_config(common::prop_config(256))]
     #[test]
     fn fourier_stiffness_from_square_wave_is_periodic_with_the_square_wave_mean(
         kd in 1.0e8..2.0e8_f64,
@@ -527,6 +533,7 @@ fn fourier_stiffness_validation() {
 // ---------------------------------------------------------------------------------------
 
 proptest! {
+    #![proptest_config(common::prop_config(256))]
     #[test]
     fn fourier_series_derivatives_match_finite_differences(
         mean in -100.0..100.0_f64,
@@ -551,9 +558,14 @@ proptest! {
         prop_assert!((cd(&|x| s.eval(x)) - s.derivative(t)).abs() <= tol(moment(&hs, 3), m0));
         // d/dt ṡ = s̈
         prop_assert!((cd(&|x| s.derivative(x)) - s.second_derivative(t)).abs() <= tol(moment(&hs, 4), moment(&hs, 1)));
-        // ∫_a^b = F(b) − F(a), to rounding of F
+        // ∫_a^b = F(b) − F(a), to rounding of F: of its values, and of each harmonic's phase
+        // argument ω t + φ, which moves the term (a/ω) sin(ω t + φ) by |a| eps (|t| + |φ|/ω)
         let (a, b) = (t, 0.3 * t + 0.2);
-        prop_assert!((s.integral_between(a, b) - (s.integral(b) - s.integral(a))).abs() <= 8.0 * EPS * mi + 1e-300);
+        let arg: f64 = hs
+            .iter()
+            .map(|h| h.amplitude().abs() * (a.abs() + b.abs() + (h.phase().abs() + 1.0) / h.omega()))
+            .sum();
+        prop_assert!((s.integral_between(a, b) - (s.integral(b) - s.integral(a))).abs() <= 8.0 * EPS * (mi + arg) + 1e-300);
         prop_assert!((s.value(t) - s.eval(t)).abs() == 0.0);
     }
 
@@ -878,7 +890,7 @@ fn good_factors() -> FrictionFactors {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(512))]
+    #![proptest_config(common::prop_config(512))]
 
     #[test]
     fn scalar_constructors_validate(x in any_f64()) {

@@ -1,5 +1,7 @@
 //! Response PDFs without sampling: Gaussian solution, grid path integration, correction.
 
+mod common;
+
 use geardyn::excitation::{Constant, FourierSeries, Harmonic, WhiteNoise};
 use geardyn::mesh::{Backlash, FourierStiffness, MeshStiffness, SquareWave, ViscousDamping};
 use geardyn::pi::{
@@ -711,7 +713,7 @@ fn kick_setup_cached() -> &'static (PathIntegration, Grid) {
 }
 
 proptest::proptest! {
-    #![proptest_config(proptest::prelude::ProptestConfig { cases: 128, ..proptest::prelude::ProptestConfig::default() })]
+    #![proptest_config(common::prop_config(128))]
     #[test]
     fn kick_never_panics_and_conserves_mass(dv in proptest::num::f64::ANY) {
         let (pi, grid) = kick_setup_cached();

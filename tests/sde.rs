@@ -1585,7 +1585,7 @@ fn special_f64() -> impl Strategy<Value = f64> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(256))]
+    #![proptest_config(common::prop_config(256))]
 
     /// Any f64 for the step, the grid and the initial state: a result or a named error,
     /// never a panic (runs that would take more than 10⁵ steps are skipped).

@@ -8,6 +8,8 @@
 //! z-score against a deliberately wrong expectation (10 % off) and asserts that it would
 //! have been rejected. Run with `--nocapture` to see the numbers; the comments quote them.
 
+mod common;
+
 use core::f64::consts::{PI, TAU};
 
 use geardyn::ensemble::{path_rng, Ensemble, EnsembleConfig};
@@ -834,6 +836,110 @@ fn normal_cdf(x: f64) -> f64 {
     }
 }
 
+/// The standard normal upper tail `1 − Φ(x)`, accurate in relative terms for large `x`.
+fn normal_sf(x: f64) -> f64 {
+    normal_cdf(-x)
+}
+
+/// An RNG that counts the 32- and 64-bit words drawn from it.
+struct Counting {
+    inner: ChaCha8Rng,
+    words: u64,
+}
+
+impl rand::TryRng for Counting {
+    type Error = core::convert::Infallible;
+    fn try_next_u32(&mut self) -> Result<u32, Self::Error> {
+        self.words += 1;
+        Ok(rand::Rng::next_u32(&mut self.inner))
+    }
+    fn try_next_u64(&mut self) -> Result<u64, Self::Error> {
+        self.words += 1;
+        Ok(rand::Rng::next_u64(&mut self.inner))
+    }
+    fn try_fill_bytes(&mut self, dst: &mut [u8]) -> Result<(), Self::Error> {
+        self.words += dst.len().div_ceil(8) as u64;
+        rand::Rng::fill_bytes(&mut self.inner, dst);
+        Ok(())
+    }
+}
+
+/// The truncated normal in every regime of its sampler — an interval holding 0 that is
+/// wide (normal proposal) or narrow (uniform), a far tail holding 3.4e−6 of the mass and
+/// a finite tail interval (translated exponential), a short tail interval (uniform), a
+/// lower tail (reflection) — against the exact conditional CDF by Kolmogorov–Smirnov,
+/// 20 000 draws each (reject at `D √n > 1.95`, p = 0.001). Each draw costs few random
+/// words however small the mass: plain rejection would need 3e5 in the far tail.
+///
+/// Measured: `D √n` 0.80–1.03; 1.1–2.2 words per draw. The same draws against a wrong
+/// law (the std 10 % larger; doubled on the narrow interval holding 0) give `D √n` of
+/// 2.6–9.7. On [1, 1.05] std no wrong std is resolved: there the law is nearly uniform.
+#[test]
+fn truncated_normal_draws_follow_the_exact_law_in_every_regime() {
+    let (mean, std) = (0.05, 0.02);
+    let far = 50.0; // standardised stand-in for an unbounded side (bounds must be finite)
+    let n = 20_000;
+    // (standardised a, b, the std of a wrong law the test must tell apart)
+    let regimes = [
+        (-1.5, 2.0, Some(1.1)),
+        (-0.4, 0.9, Some(2.0)),
+        (4.5, far, Some(1.1)),
+        (2.0, 3.0, Some(1.1)),
+        (1.0, 1.05, None),
+        (-far, -2.0, Some(1.1)),
+    ];
+    for (a, b, wrong) in regimes {
+        let (low, high) = (mean + a * std, mean + b * std);
+        let law = RandomParameter::truncated_normal(mean, std, low, high).unwrap();
+        let mut rng = Counting {
+            inner: ChaCha8Rng::seed_from_u64(71),
+            words: 0,
+        };
+        let mut z: Vec<f64> = (0..n)
+            .map(|_| {
+                let x = law.sample(&mut rng);
+                assert!((low..=high).contains(&x), "{x} outside [{low}, {high}]");
+                (x - mean) / std
+            })
+            .collect();
+        z.sort_by(f64::total_cmp);
+        // the exact CDF of N(0, s²) conditioned on [a, b], from the tail it lies in
+        let cdf = |x: f64, s: f64| {
+            let (a, b, x) = (a / s, b / s, x / s);
+            if a >= 0.0 {
+                (normal_sf(a) - normal_sf(x)) / (normal_sf(a) - normal_sf(b))
+            } else {
+                (normal_cdf(x) - normal_cdf(a)) / (normal_cdf(b) - normal_cdf(a))
+            }
+        };
+        let ks = |s: f64| {
+            z.iter()
+                .enumerate()
+                .map(|(i, &x)| {
+                    let f = cdf(x, s);
+                    (f - i as f64 / n as f64).max((i + 1) as f64 / n as f64 - f)
+                })
+                .fold(0.0, f64::max)
+                * (n as f64).sqrt()
+        };
+        let d = ks(1.0);
+        let words = rng.words as f64 / n as f64;
+        eprintln!(
+            "truncated normal on [{a}, {b}] std: D√n = {d:.2}; {words:.2} random words per draw"
+        );
+        assert!(d <= 1.95, "[{a}, {b}]: D√n = {d}");
+        if let Some(s) = wrong {
+            let d_wrong = ks(s);
+            eprintln!("  against std × {s}: D√n = {d_wrong:.2}");
+            assert!(
+                d_wrong > 1.95,
+                "[{a}, {b}]: a wrong law passes, D√n = {d_wrong}"
+            );
+        }
+        assert!(words <= 8.0, "[{a}, {b}]: {words} random words per draw");
+    }
+}
+
 /// A stiffness `k ~ U[k1, k2)` drawn per path (`Family`, one RNG stream per path) in
 /// `ẍ + c ẋ + k x = f0`: the static response `f0/k` has `E = f0 ln(k2/k1)/(k2 − k1)`.
 /// Also the truncated-normal mean formula (against quadrature and sampling) and the
@@ -1068,6 +1174,7 @@ fn hold() -> impl Strategy<Value = Hold> {
 }
 
 proptest! {
+    #![proptest_config(common::prop_config(256))]
     #[test]
     fn white_noise_constructors_reject_bad_input(a in any_value(), b in any_value()) {
         let got = WhiteNoise::from_intensity(a);

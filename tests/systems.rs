@@ -1,6 +1,8 @@
 //! The ready compositions against hand-written equations, energy dissipation, and
 //! constructor validation.
 
+mod common;
+
 use approx::assert_relative_eq;
 use geardyn::excitation::{Constant, FourierSeries, Harmonic};
 use geardyn::integrate::{
@@ -35,7 +37,7 @@ fn free_backlash(c: f64, k: f64, b: f64) -> WenYang<SquareWave, Constant> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(48))]
+    #![proptest_config(common::prop_config(48))]
 
     /// `E = v²/2 + k G(x)` never grows along the unforced damped backlash oscillator
     /// (dE/dt = −c v² ≤ 0). Dormand–Prince at rtol 1e-10 with steps cut at the contact

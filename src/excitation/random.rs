@@ -22,7 +22,7 @@ pub enum ParameterLaw {
         /// Upper bound.
         high: f64,
     },
-    /// Normal `N(mean, std²)` truncated to `[low, high]` by rejection (the physical range).
+    /// Normal `N(mean, std²)` truncated to `[low, high]` (the physical range).
     TruncatedNormal {
         /// Mean of the untruncated normal.
         mean: f64,
@@ -79,7 +79,8 @@ impl RandomParameter {
         })
     }
     /// `N(mean, std²)` truncated to `[low, high]`; `std > 0`; the interval must hold at
-    /// least 1e-6 of the normal's mass (so rejection terminates quickly).
+    /// least 1e-6 of the normal's mass (an interval further out in a tail is rejected as a
+    /// likely mistake of units or sign; sampling itself would cope with it).
     ///
     /// # Errors
     ///
@@ -142,8 +143,11 @@ impl RandomParameter {
             ParameterLaw::LogNormal { mean, .. } => mean,
         }
     }
-    /// Draw a value. Uniform: one `f64` from `rng`; normal laws: standard normals until one
-    /// falls in range (truncated) or exactly one (log-normal); fixed: nothing.
+    /// Draw a value. Uniform: one `f64` from `rng`; log-normal: one standard normal;
+    /// truncated normal: an exact rejection sampler whose proposal suits the interval
+    /// (Robert 1995: the normal itself, a uniform, or a translated exponential in a tail),
+    /// so every draw costs a bounded expected number of random numbers however little
+    /// mass the interval holds; fixed: nothing.
     pub fn sample<R: Rng + ?Sized>(&self, rng: &mut R) -> f64 {
         match self.law {
             ParameterLaw::Fixed(v) => v,
@@ -169,14 +173,22 @@ impl RandomParameter {
                 std,
                 low,
                 high,
-            } => loop {
-                let z: f64 = StandardNormal.sample(rng);
-                // halves first: `mean + std z` may overflow although it lies in range
-                let x = 2.0 * (0.5 * mean + (0.5 * std) * z);
-                if (low..=high).contains(&x) {
-                    break x;
-                }
-            },
+            } => {
+                let z = truncated_standard_normal(
+                    standardize(low, mean, std),
+                    standardize(high, mean, std),
+                    rng,
+                );
+                let d = std * z;
+                let x = if d.is_finite() {
+                    mean + d
+                } else {
+                    // halves: `std z` overflows although `mean + std z` lies in range
+                    2.0 * (0.5 * mean + (0.5 * std) * z)
+                };
+                // rounding of the map back may step just outside the bounds
+                x.clamp(low, high)
+            }
             ParameterLaw::LogNormal { mean, cv } => {
                 // ln(1 + cv²), without overflowing cv² for a large cv.
                 let s2 = if cv < 1.0 {
@@ -215,6 +227,67 @@ fn standardize(x: f64, mean: f64, std: f64) -> f64 {
     } else {
         (0.5 * x - 0.5 * mean) / (0.5 * std)
     }
+}
+
+/// A standard normal conditioned on `[a, b]` (`a < b`, either may be infinite), by the
+/// rejection sampler of Robert (1995), "Simulation of truncated normal variables",
+/// *Statistics and Computing* 5, 121–125. The proposal is chosen by the interval:
+///
+/// - it holds 0 and is wider than `√(2π)`: the standard normal itself;
+/// - it holds 0 and is narrower: uniform on `[a, b]`, accepted with `exp(−z²/2)`;
+/// - it lies in a tail, `0 ≤ a`: uniform on `[a, b]`, accepted with `exp((a² − z²)/2)`,
+///   when the interval is short; otherwise `a + Exp(λ)` with the optimal rate
+///   `λ = (a + √(a² + 4))/2`, accepted with `exp(−(z − λ)²/2)` (the case `b ≤ 0` by
+///   symmetry).
+///
+/// Each choice keeps the acceptance rate bounded away from zero for any interval of
+/// positive mass, so the expected cost does not grow as the mass shrinks.
+fn truncated_standard_normal<R: Rng + ?Sized>(a: f64, b: f64, rng: &mut R) -> f64 {
+    // a uniform on (0, 1], safe under `ln`
+    let open = |rng: &mut R| 1.0 - rand::RngExt::random::<f64>(rng);
+    if a < 0.0 && b > 0.0 {
+        if b - a >= (2.0 * core::f64::consts::PI).sqrt() {
+            loop {
+                let z: f64 = StandardNormal.sample(rng);
+                if (a..=b).contains(&z) {
+                    return z;
+                }
+            }
+        }
+        loop {
+            let z = a + (b - a) * (1.0 - open(rng));
+            if open(rng) <= (-0.5 * z * z).exp() {
+                return z.clamp(a, b);
+            }
+        }
+    }
+    // a tail: reflect `b ≤ 0` onto `0 ≤ a`
+    let (sign, a, b) = if a >= 0.0 {
+        (1.0, a, b)
+    } else {
+        (-1.0, -b, -a)
+    };
+    let root = (a * a + 4.0).sqrt();
+    let uniform_is_better =
+        b - a < 2.0 * 0.5f64.exp() / (a + root) * (0.25 * (a * a - a * root)).exp();
+    let z = if uniform_is_better {
+        loop {
+            let z = a + (b - a) * (1.0 - open(rng));
+            // (a² − z²)/2 = (a − z)(a + z)/2, without cancellation
+            if open(rng) <= (0.5 * (a - z) * (a + z)).exp() {
+                break z.clamp(a, b);
+            }
+        }
+    } else {
+        let lambda = 0.5 * (a + root);
+        loop {
+            let z = a - open(rng).ln() / lambda;
+            if z <= b && open(rng) <= (-0.5 * (z - lambda) * (z - lambda)).exp() {
+                break z;
+            }
+        }
+    };
+    sign * z
 }
 
 fn normal_pdf(x: f64) -> f64 {

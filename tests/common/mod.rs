@@ -1,9 +1,28 @@
-//! Shared by the tests that run an example as a process.
+//! Shared by the integration tests: the property-test configuration, running an example
+//! as a process, and small systems with exact answers.
 #![allow(dead_code)]
 
 use std::path::PathBuf;
 use std::process::Command;
 use std::time::Instant;
+
+/// The seed every property test draws its cases from, unless `PROPTEST_RNG_SEED` is set.
+pub const PROPTEST_SEED: u64 = 0x6765_6172_6479_6e01;
+
+/// A property test's configuration: `cases` cases drawn from [`PROPTEST_SEED`], so every
+/// run checks the same inputs and a failure reproduces. `PROPTEST_RNG_SEED=<u64>` and
+/// `PROPTEST_CASES=<n>` in the environment explore other or more inputs.
+pub fn prop_config(cases: u32) -> proptest::test_runner::Config {
+    // `default()` reads the PROPTEST_* variables
+    let mut config = proptest::test_runner::Config::default();
+    if std::env::var_os("PROPTEST_CASES").is_none() {
+        config.cases = cases;
+    }
+    if std::env::var_os("PROPTEST_RNG_SEED").is_none() {
+        config.rng_seed = proptest::test_runner::RngSeed::Fixed(PROPTEST_SEED);
+    }
+    config
+}
 
 /// The built example `name`: target/<profile>/deps/<test> → target/<profile>/examples/<name>.
 /// `cargo test` builds the examples before the tests.
