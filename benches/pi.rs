@@ -1,4 +1,5 @@
-//! Path integration: one grid-PI step (100 × 100 Duffing oscillator, operator prebuilt),
+//! Path integration: one grid-PI step (100 × 100 Duffing oscillator, operator prebuilt; on
+//! all threads and on one),
 //! the same step split around an additive harmonic force, one kick, and the operator build
 //! (central-difference and Liouville Jacobians); the Gaussian solution (thesis and statistical forms) on the
 //! Chapter 4 case study over [0, 0.05] s.
@@ -72,6 +73,17 @@ fn grid_pi(c: &mut Criterion) {
     g.bench_function("one step", |b| {
         b.iter(|| black_box(pi.step(&mut st).expect("step")))
     });
+    // The same step on one thread: the ratio is the parallel speed-up of the product.
+    #[cfg(feature = "rayon")]
+    {
+        let one = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .expect("pool");
+        g.bench_function("one step, one thread", |b| {
+            b.iter(|| one.install(|| black_box(pi.step(&mut st).expect("step"))))
+        });
+    }
     // The same step with an additive harmonic force: two half kicks around it.
     let split = PathIntegration::new(
         &sys,

@@ -621,7 +621,7 @@ fn main() -> Result<(), BoxErr> {
         )?;
         writeln!(
             cost,
-            "(grid PI: build {:.1} s on {threads} threads, {:.2} ms per step on one; [0, 1.6] s = {n16} steps, scaled from the {} steps run on [{PI_START}, {T_JOINT}] s in {:.1} s)",
+            "(grid PI on {threads} threads: build {:.1} s, {:.2} ms per step; [0, 1.6] s = {n16} steps, scaled from the {} steps run on [{PI_START}, {T_JOINT}] s in {:.1} s)",
             p.build,
             1e3 * per_step,
             p.steps,

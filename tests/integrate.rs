@@ -460,6 +460,62 @@ fn backlash_events_started_outside_gap() {
     check_backlash_events(State::<2>::new(1.5, 0.0));
 }
 
+/// The undamped, unforced backlash oscillator conserves `E = v²/2 + k G(x)`; its contacts
+/// open and close at the event times. At rtol 1e-10 over 52 contact events, the energy
+/// change of an event step stays below 1e-12 relative, and the total drift (the contact
+/// phases' truncation) below 1e-8. The state at an event comes from a fresh step up to
+/// it; taken from the dense output of the step that ran past the contact, as before,
+/// an event step changed `E` by up to 7.9e-8 and the drift was 6.4e-8. Measured: 2.2e-16
+/// per event step, 5.1e-9 in total.
+#[test]
+fn undamped_backlash_conserves_energy_across_contact_events() {
+    let osc = Backlash {
+        c: 0.0,
+        k: 38.0,
+        b: 0.46,
+        f0: 0.0,
+        f1: 0.0,
+        omega: 1.0,
+    };
+    let energy = |x: &State<2>| {
+        let g = x[0] - x[0].clamp(-osc.b, osc.b);
+        0.5 * x[1] * x[1] + 0.5 * osc.k * g * g
+    };
+    let x0 = State::<2>::new(0.0054, 0.354);
+    let e0 = energy(&x0);
+    let [upper, lower] = Threshold::backlash(0, osc.b);
+    let mut dp = DormandPrince::new(&osc, 0.0, x0, 80.0, options(1e-10, 1e-14))
+        .unwrap()
+        .with_event(upper)
+        .with_event(lower);
+    let (mut events, mut worst, mut worst_event) = (0, 0.0f64, 0.0f64);
+    let mut previous = e0;
+    loop {
+        let outcome = dp.step().unwrap();
+        let e = energy(dp.state());
+        worst = worst.max((e - e0).abs() / e0);
+        match outcome {
+            StepOutcome::Event { .. } => {
+                events += 1;
+                worst_event = worst_event.max((e - previous).abs() / e0);
+            }
+            StepOutcome::Finished => break,
+            _ => {}
+        }
+        previous = e;
+    }
+    println!(
+        "undamped backlash: {events} contact events, max |ΔE|/E0 of an event step \
+         {worst_event:.2e}, max |E − E0|/E0 = {worst:.2e}"
+    );
+    assert!(events >= 40, "{events} events");
+    assert!(
+        worst_event <= 1e-12,
+        "energy change of an event step {worst_event}"
+    );
+    assert!(worst <= 1e-8, "energy drift {worst}");
+}
+
 // ---------------------------------------------------------------------------------------
 // 5. Terminal events and direction filters
 // ---------------------------------------------------------------------------------------

@@ -249,6 +249,50 @@ fn grid_pi_backlash_stationary_density() {
     assert!(rep.max_mass_error < 1e-10);
 }
 
+/// The step's product runs over blocks of rows in parallel: the density and the report
+/// (its clipped mass summed block by block) are the same bit for bit on 1, 2 or 3
+/// threads, on a periodic operator with clipping (cubic interpolation).
+#[cfg(feature = "rayon")]
+#[test]
+fn grid_pi_is_the_same_on_any_number_of_threads() {
+    let sys = WenYang::new(
+        SquareWave::new(1.5, 0.8, 2.0, 0.6).unwrap(),
+        ViscousDamping::new(0.5).unwrap(),
+        Backlash::new(0.5).unwrap(),
+        Constant::new(0.2).unwrap(),
+    )
+    .with_noise(WhiteNoise::from_intensity(1.0).unwrap());
+    let grid = Grid::new((-7.0, 7.5), 90, (-5.5, 5.5), 110).unwrap();
+    let opts = PiOptions::new().interpolation(Interpolation::Cubic);
+    let pi =
+        PathIntegration::new(&sys, grid, 0.0, 0.1, Timing::Periodic { period: 2.0 }, opts).unwrap();
+    let p0 = BivariateNormal::new([0.0, 0.0], [[1.0, 0.0], [0.0, 1.0]]).unwrap();
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mut st = pi.start(Density::from_normal(grid, &p0).unwrap()).unwrap();
+            let rep = pi.advance(&mut st, 60).unwrap();
+            (st.density().values().to_vec(), rep)
+        })
+    };
+    let (one, rep1) = run(1);
+    assert!(
+        rep1.max_clipped > 0.0,
+        "the run must clip for the check to bite"
+    );
+    for threads in [2, 3] {
+        let (p, rep) = run(threads);
+        assert!(
+            p.iter().zip(&one).all(|(a, b)| a.to_bits() == b.to_bits()),
+            "{threads} threads"
+        );
+        assert_eq!(rep, rep1, "{threads} threads");
+    }
+}
+
 #[test]
 fn grid_pi_duffing_stationary_density() {
     let sys = Duffing {

@@ -161,9 +161,16 @@ const EXPO1: f64 = 0.2 - BETA * 0.75;
 /// change in the allowed direction is located on the dense output by a bracketing
 /// Illinois/bisection solver to a bracket of `4 ε |t|`; the located time is the end of the
 /// bracket *past* the root, so the event function there already has its new sign. The
-/// earliest event of the step (lowest index on a tie) cuts the step: the state becomes the
-/// dense output at the event time, the derivative is re-evaluated there and
-/// [`StepOutcome::Event`] is returned. Restart rule: a value that is exactly zero (or NaN)
+/// earliest event of the step (lowest index on a tie) cuts the step. The step is then
+/// taken again from its start, and the crossing located once more on the map from the
+/// step length to the event value at the end of that fresh step, to the same bracket:
+/// the accepted step ran past the event, where the vector field may change (a contact
+/// opening or closing), so its dense output there is a polynomial across a kink, while
+/// the fresh step sees the side before the event only. (At backlash contacts at
+/// rtol 1e-10 this takes the energy error of an event from up to 4.8e-7 to rounding;
+/// it costs about six extra steps per event.) The derivative is re-evaluated at the
+/// event and [`StepOutcome::Event`] is returned; [`DormandPrince::dense`] then covers the
+/// fresh step. Restart rule: a value that is exactly zero (or NaN)
 /// keeps the sign the function had before, so a crossing counts only when the function
 /// reaches the strict opposite sign, and the root just located is never found again.
 /// A function that crosses zero twice within one step is not seen (limit `max_step`).
@@ -661,14 +668,14 @@ impl<'a, S: System<N>, const N: usize> DormandPrince<'a, S, N> {
                 best = Some((t_root, i, s_new));
             }
         }
-        let Some((t_e, index, s_e)) = best else {
+        let Some((t_dense, index, s_e)) = best else {
             self.update_signs(None);
             return Ok(None);
         };
+        let t_e = self.restep_to_event(index, s_e, t_dense);
         if t_e < t_b {
-            let x_e = self.dense_unchecked(t_e);
+            let x_e = self.x;
             self.t = t_e;
-            self.x = x_e;
             self.step_valid_end = t_e;
             self.switches.at_start = false;
             let mut f = State::zeros();
@@ -685,6 +692,107 @@ impl<'a, S: System<N>, const N: usize> DormandPrince<'a, S, N> {
             self.finished = true;
         }
         Ok(Some(StepOutcome::Event { index }))
+    }
+
+    /// Cut the step just accepted, `[t_a, t_b]`, at the crossing of event `i` (new sign
+    /// `s_new`), `t_guess` its root on the dense output: find the crossing on the
+    /// fresh-step map `τ ↦ g(τ, Φ(τ))`, `Φ(τ)` one Dormand–Prince step from `(t_a, y_a)` of
+    /// length `τ − t_a`, by Illinois on the bracket `[t_a, t_b]` to `4 ε |t|`, starting
+    /// at `t_guess`. Leaves the step as if it had been taken from `t_a` to the bracket end
+    /// past the root (state, stages and dense output), and returns that time; `t_b`
+    /// (nothing changed) if no probe fell past the root before `t_b`.
+    ///
+    /// The accepted step ran past the event, where the vector field may change (a contact
+    /// opening or closing), and its dense output is a polynomial across that kink: at a
+    /// backlash contact its state was off by up to 4e3 × rtol in energy. `Φ` sees only the
+    /// side before the event (up to the bracket width), so the state has the full order.
+    /// A probe past the root whose error estimate exceeds the tolerance only narrows the
+    /// bracket; a probe that is not finite ends the search with the dense output at
+    /// `t_guess` (the state and time of the plain method).
+    fn restep_to_event(&mut self, i: usize, s_new: i8, t_guess: f64) -> f64 {
+        let (t_a, y_a, t_b) = (self.step_t0, self.y0, self.t);
+        let (f_a, accepted) = (self.f, self.k);
+        let mut failed = false;
+        let mut lo = (t_a, self.events[i].value(t_a, &y_a));
+        let mut hi = (t_b, self.events[i].value(t_b, &self.x));
+        // the step past the root with the smallest end so far: (end, state, stages)
+        let mut past: Option<(f64, State<N>, [State<N>; 7])> = None;
+        let (mut m, mut side) = (t_guess, 0i8);
+        for iter in 0..64 {
+            let tol = 4.0 * f64::EPSILON * lo.0.abs().max(hi.0.abs());
+            if hi.0 - lo.0 <= tol.max(f64::MIN_POSITIVE) {
+                break;
+            }
+            if iter > 0 {
+                if lo.1 == 0.0 {
+                    // a probe on the root itself: the next one just past it
+                    m = lo.0 + 2.0 * tol;
+                } else {
+                    // the secant's distance back from `hi` to the root
+                    let d = hi.1 * (hi.0 - lo.0) / (hi.1 - lo.1);
+                    if d.abs() <= tol && past.as_ref().is_some_and(|p| p.0 == hi.0) {
+                        break;
+                    }
+                    m = if iter % 4 == 3 {
+                        lo.0 + 0.5 * (hi.0 - lo.0)
+                    } else {
+                        hi.0 - d
+                    };
+                }
+            }
+            if !(m > lo.0 && m < hi.0) {
+                m = lo.0 + 0.5 * (hi.0 - lo.0);
+                if !(m > lo.0 && m < hi.0) {
+                    break;
+                }
+            }
+            self.k[0] = f_a;
+            let (x_m, err) = self.trial(t_a, &y_a, m - t_a, false);
+            let g_m = self.events[i].value(m, &x_m);
+            if !all_finite(&x_m) || !g_m.is_finite() {
+                failed = true;
+                break;
+            }
+            if sign(g_m) == s_new {
+                hi = (m, g_m);
+                // a probe far past the root may cross the kink beyond tolerance: it
+                // still brackets the root, but its state is not kept
+                if err <= 1.0 {
+                    past = Some((m, x_m, self.k));
+                }
+                if side == -1 {
+                    lo.1 *= 0.5;
+                }
+                side = -1;
+            } else {
+                lo = (m, g_m);
+                if side == 1 {
+                    hi.1 *= 0.5;
+                }
+                side = 1;
+            }
+        }
+        match (failed, past) {
+            (false, Some((t_e, x_e, k))) => {
+                self.k = k;
+                self.step_h = t_e - t_a;
+                self.y1 = x_e;
+                self.x = x_e;
+                t_e
+            }
+            // the root is at the step end (to the bracket width): the step as accepted
+            (false, None) => {
+                self.k = accepted;
+                t_b
+            }
+            (true, _) => {
+                self.k = accepted;
+                if t_guess < t_b {
+                    self.x = self.dense_unchecked(t_guess);
+                }
+                t_guess
+            }
+        }
     }
 
     /// Record the event signs at the current `(t, x)`; zero keeps the old sign; the event

@@ -383,6 +383,49 @@ struct Operator {
     weights: Vec<f64>,
 }
 
+/// Rows per block of [`Operator::apply`]: the unit of parallel work, fixed so that the
+/// reported clipped mass is summed in the same order for any number of threads.
+const ROWS_PER_BLOCK: usize = 512;
+
+impl Operator {
+    /// `out = P src` (`out[row] = Σ w src[col]`), negative values set to zero; returns
+    /// their clipped sum. Each row is computed alone, so `out` does not depend on the
+    /// number of threads; the clipped sums of fixed blocks of rows go to `blocks` (one per
+    /// block) and are added in order.
+    fn apply(&self, src: &[f64], out: &mut [f64], blocks: &mut [f64]) -> f64 {
+        let block = |((k, rows), clipped): ((usize, &mut [f64]), &mut f64)| {
+            *clipped = 0.0;
+            for (i, o) in rows.iter_mut().enumerate() {
+                let row = k * ROWS_PER_BLOCK + i;
+                let (a, b) = (self.row_ptr[row], self.row_ptr[row + 1]);
+                let mut s = 0.0;
+                for (c, w) in self.cols[a..b].iter().zip(&self.weights[a..b]) {
+                    s += w * src[*c as usize];
+                }
+                if s < 0.0 {
+                    *clipped -= s;
+                    s = 0.0;
+                }
+                *o = s;
+            }
+        };
+        #[cfg(feature = "rayon")]
+        {
+            use rayon::prelude::*;
+            out.par_chunks_mut(ROWS_PER_BLOCK)
+                .enumerate()
+                .zip(blocks.par_iter_mut())
+                .for_each(block);
+        }
+        #[cfg(not(feature = "rayon"))]
+        out.chunks_mut(ROWS_PER_BLOCK)
+            .enumerate()
+            .zip(blocks.iter_mut())
+            .for_each(block);
+        blocks.iter().sum()
+    }
+}
+
 /// Grid path integration (Eq. 4.8 solved numerically, Naess's PI method), for any
 /// [`Oscillator`] — the backlash and any other nonlinearity kept.
 ///
@@ -425,7 +468,9 @@ struct Operator {
 ///
 /// With [`Timing::Periodic`] one operator is built per phase step of the period and reused
 /// every period; memory is `operators × nonzeros × 12` bytes ([`Self::nonzeros`]). With
-/// the `rayon` feature the operators are built in parallel.
+/// the `rayon` feature the operators are built, and each step's product applied, in
+/// parallel (over blocks of rows; the density is the same bit for bit on any number of
+/// threads).
 ///
 /// # Additive harmonic forcing
 ///
@@ -502,6 +547,7 @@ pub struct PiState {
     density: Density,
     scratch: Vec<f64>,
     spare: Vec<f64>,
+    blocks: Vec<f64>,
     n: u64,
     t: f64,
 }
@@ -640,6 +686,7 @@ impl PathIntegration {
             density,
             scratch: vec![0.0; n],
             spare: vec![0.0; n],
+            blocks: vec![0.0; n.div_ceil(ROWS_PER_BLOCK)],
             n: 0,
             t: self.t0,
         })
@@ -655,6 +702,7 @@ impl PathIntegration {
         if st.density.grid != self.grid
             || st.scratch.len() != self.grid.len()
             || st.spare.len() != self.grid.len()
+            || st.blocks.len() != self.grid.len().div_ceil(ROWS_PER_BLOCK)
         {
             return Err(Error::InvalidComposition {
                 reason: "the state's grid is not the path integration's grid",
@@ -673,19 +721,7 @@ impl PathIntegration {
             }
             None => &st.density.values,
         };
-        let out = &mut st.scratch;
-        for (row, o) in out.iter_mut().enumerate() {
-            let (a, b) = (op.row_ptr[row], op.row_ptr[row + 1]);
-            let mut s = 0.0;
-            for (c, w) in op.cols[a..b].iter().zip(&op.weights[a..b]) {
-                s += w * src[*c as usize];
-            }
-            if s < 0.0 {
-                clipped -= s;
-                s = 0.0;
-            }
-            *o = s;
-        }
+        clipped += op.apply(src, &mut st.scratch, &mut st.blocks);
         if let Some(h) = self.options.forcing {
             let kick = harmonic_integral(&h, ta + 0.5 * self.dt, t);
             clipped += self.translate(&st.scratch, &mut st.spare, kick);
