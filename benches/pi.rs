@@ -1,8 +1,9 @@
 //! Path integration: one grid-PI step (100 × 100 Duffing oscillator, operator prebuilt; on
 //! all threads and on one),
 //! the same step split around an additive harmonic force, one kick, and the operator build
-//! (central-difference and Liouville Jacobians); the Gaussian solution (thesis and statistical forms) on the
-//! Chapter 4 case study over [0, 0.05] s.
+//! (central-difference and Liouville Jacobians); one grid-PI step of the Chapter 4 case
+//! study (on all threads and on one); the Gaussian solution (thesis and statistical forms)
+//! on the Chapter 4 case study over [0, 0.05] s.
 
 use std::hint::black_box;
 use std::time::Duration;
@@ -125,6 +126,65 @@ fn grid_pi(c: &mut Criterion) {
     g.finish();
 }
 
+/// One grid-PI step of the Chapter 4 case study as `examples/chapter4.rs` runs it (61 × 201
+/// nodes, 25 phase operators of the mesh period, 103 MB, Liouville Jacobian, the
+/// harmonic by variation of constants), on all threads and on one: a step streams an
+/// operator larger than the caches.
+fn grid_pi_chapter4(c: &mut Criterion) {
+    use geardyn::excitation::Constant;
+    use geardyn::mesh::MeshStiffness;
+    use geardyn::system::GeneralPair;
+    let sys = presets::chapter4().expect("preset");
+    let noise = WhiteNoise::from_intensity(presets::CH4_INTENSITY).expect("noise");
+    let mean_load = GeneralPair::new(
+        sys.coefficients().clone(),
+        Constant::new(presets::CH4_F0).expect("load"),
+    )
+    .with_noise(noise);
+    let tm = sys.coefficients().stiffness().period() / presets::PINION_SPEED;
+    let b = sys.coefficients().backlash().half_gap();
+    let grid = Grid::new((-1.5e-3, 1.5e-3), 61, (-60.0, 60.0), 201).expect("grid");
+    let opts = PiOptions::new()
+        .substeps(20)
+        .expect("substeps")
+        .jacobian(Jacobian::Liouville)
+        .forcing_linearised(
+            Harmonic::new(presets::CH4_F1, presets::CH4_OMEGA, 0.0).expect("harmonic"),
+            [3.0 * b, 0.0],
+        )
+        .expect("forcing");
+    let pi = PathIntegration::new(
+        &mean_load,
+        grid,
+        0.1,
+        tm / 25.0,
+        Timing::Periodic { period: tm },
+        opts,
+    )
+    .expect("operators");
+    let p0 = BivariateNormal::new([0.0, 0.0], [[(2.6e-4f64).powi(2), 0.0], [0.0, 144.0]])
+        .expect("normal");
+    let mut st = pi
+        .start(Density::from_normal(grid, &p0).expect("density"))
+        .expect("start");
+    let mut g = c.benchmark_group("grid_pi_chapter4_61x201");
+    g.sample_size(10).measurement_time(Duration::from_secs(5));
+    g.bench_function("one step", |b| {
+        b.iter(|| black_box(pi.step(&mut st).expect("step")))
+    });
+    #[cfg(feature = "rayon")]
+    {
+        let one = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .expect("pool");
+        g.bench_function("one step, one thread", |b| {
+            b.iter(|| one.install(|| black_box(pi.step(&mut st).expect("step"))))
+        });
+    }
+    g.finish();
+}
+
 fn gaussian(c: &mut Criterion) {
     let sys = presets::chapter4()
         .expect("preset")
@@ -144,5 +204,5 @@ fn gaussian(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, grid_pi, gaussian);
+criterion_group!(benches, grid_pi, grid_pi_chapter4, gaussian);
 criterion_main!(benches);

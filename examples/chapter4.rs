@@ -17,7 +17,8 @@
 //! Grid path integration (`PI_DEFAULT`; `--pi-full` for the finer `PI_FULL`, `--no-pi` to
 //! skip it) starts at 0.1 s from the statistical-linearisation Gaussian; one operator per
 //! phase step of the mesh period carries the drift with the mean load `f0`, and the
-//! incommensurate harmonic `f1 cos φt` enters by Strang splitting (`PiOptions::forcing`).
+//! incommensurate harmonic `f1 cos φt` enters by variation of constants, linearised in
+//! contact (`PiOptions::forcing_linearised`).
 //! Its cost for [0, 1.6] s is the operator build plus the measured time per step times the
 //! number of steps of [0, 1.6] s.
 
@@ -118,7 +119,8 @@ type Ch4 = GeneralPair<
 
 /// Grid path integration of the case study from `PI_START` to the last output time: the
 /// operators carry the mesh-periodic drift with the load's mean `f0`; the harmonic
-/// `f1 cos φt` enters by Strang splitting (`PiOptions::forcing`).
+/// `f1 cos φt` enters by variation of constants, linearised in contact
+/// (`PiOptions::forcing_linearised`).
 fn grid_pi(
     sys: &Ch4,
     cfg: PiConfig,
@@ -131,10 +133,21 @@ fn grid_pi(
     let tm = sys.coefficients().stiffness().period() / presets::PINION_SPEED;
     let dt = tm / cfg.per as f64;
     let g = Grid::new(X_RANGE, cfg.nx, V_RANGE, cfg.nv)?;
+    let start = Gaussian::new(1e-6)?
+        .with_form(GaussianForm::Statistical)
+        .solve(sys, 0.0, [0.0, 0.0], [[0.0; 2]; 2], &[PI_START])?;
+    let start = start.points()[0].normal()?;
+    // ω_n Δt ≈ 5.6 in contact: Strang splitting would scale the response to f1 cos φt by
+    // (θ/2) cot(θ/2) ≈ −7.7. By variation of constants about a state in contact (three
+    // half-gaps: the mesh stiffness acts), the response is the contact dynamics' own.
+    let b = sys.coefficients().backlash().half_gap();
     let opts = PiOptions::new()
         .substeps(cfg.substeps)?
         .jacobian(Jacobian::Liouville)
-        .forcing(Harmonic::new(presets::CH4_F1, presets::CH4_OMEGA, 0.0)?);
+        .forcing_linearised(
+            Harmonic::new(presets::CH4_F1, presets::CH4_OMEGA, 0.0)?,
+            [3.0 * b, 0.0],
+        )?;
     let t = Instant::now();
     let pi = PathIntegration::new(
         &mean_load,
@@ -145,10 +158,7 @@ fn grid_pi(
         opts,
     )?;
     let build = t.elapsed().as_secs_f64();
-    let start = Gaussian::new(1e-6)?
-        .with_form(GaussianForm::Statistical)
-        .solve(sys, 0.0, [0.0, 0.0], [[0.0; 2]; 2], &[PI_START])?;
-    let mut st = pi.start(Density::from_normal(g, &start.points()[0].normal()?)?)?;
+    let mut st = pi.start(Density::from_normal(g, &start)?)?;
     let mut moments = vec![[f64::NAN; 4]; grid.len()];
     let (mut marginal, mut joint) = (None, None);
     let mut report = PiRunReport::default();
@@ -469,7 +479,7 @@ fn main() -> Result<(), BoxErr> {
         )?;
         writeln!(
             table,
-            "grid PI{}: {} x {} nodes on [{:e}, {:e}] m x [{}, {}] m/s (dx {:.2e} m, dv {:.3} m/s), dt = T_m/{} = {:e} s, {} RK4 sub-steps, Liouville Jacobian, cubic interpolation; {} operators ({:.0} MB); f1 cos(phi t) by Strang splitting; from the statistical-linearisation Gaussian at {} s",
+            "grid PI{}: {} x {} nodes on [{:e}, {:e}] m x [{}, {}] m/s (dx {:.2e} m, dv {:.3} m/s), dt = T_m/{} = {:e} s, {} RK4 sub-steps, Liouville Jacobian, cubic interpolation; {} operators ({:.0} MB); f1 cos(phi t) by variation of constants (linearised in contact); from the statistical-linearisation Gaussian at {} s",
             if pi_full { " (--pi-full)" } else { "" },
             g.nx(),
             g.nv(),

@@ -256,3 +256,118 @@ fn ensemble_sigma_of_linear_chapter4_against_lyapunov() {
     assert!(exact_s1 - map1 > 4.0 * se1);
     assert!(exact_s1 - s1 > 4.0 * se1);
 }
+
+/// Grid path integration on the linear (no-backlash) case study, which has an exact
+/// answer (the Lyapunov solution, Gaussian step 2.5e-7 s): window averages over the 500
+/// times `0.35 + k·1e-4 s` of σ1, σ2 and μ1, on the default grid of `examples/chapter4.rs`
+/// (61 × 201, `Δt = T_m/25`, `ω_n Δt ≈ 5.6`) and its `--pi-full` grid (121 × 321,
+/// `T_m/50`), the harmonic load applied by variation of constants and by Strang
+/// splitting. Slow (about two minutes in release); run with
+/// `cargo test --release --test chapter4_linear -- --ignored --nocapture`.
+///
+/// Measured: exact σ1 = 2.8747e-4 m, σ2 = 13.710 m/s, μ1 = 9.417e-6 m. Default grid:
+/// σ +6.5 % / +6.4 % either way; μ1 9.440e-6 (+0.2 %) by variation of constants,
+/// 8.354e-6 (−11 %) by Strang. Full grid: σ +2.2 % / +2.2 %; μ1 9.414e-6 (−0.03 %)
+/// against 9.301e-6 (−1.2 %).
+#[test]
+#[ignore]
+fn grid_pi_on_the_linear_case_study_against_its_exact_solution() {
+    use geardyn::excitation::{Constant, Harmonic};
+    use geardyn::mesh::MeshStiffness;
+    use geardyn::pi::{Density, Grid, Jacobian, PathIntegration, PiOptions, Timing};
+    let full = linear_chapter4(presets::CH4_MU);
+    let mean_load = GeneralPair::new(
+        full.coefficients().clone(),
+        Constant::new(presets::CH4_F0).unwrap(),
+    )
+    .with_noise(full.noise());
+    let tm = full.coefficients().stiffness().period() / presets::PINION_SPEED;
+    let times: Vec<f64> = (0..500).map(|k| 0.35 + k as f64 * 1e-4).collect();
+    let mut at = vec![0.1];
+    at.extend(&times);
+    let exact = Gaussian::new(2.5e-7)
+        .unwrap()
+        .with_form(GaussianForm::Statistical)
+        .solve(&full, 0.0, [0.0, 0.0], [[0.0; 2]; 2], &at)
+        .unwrap();
+    let n = times.len() as f64;
+    let window = |f: &dyn Fn(&geardyn::pi::GaussianPoint) -> f64| {
+        exact.points()[1..].iter().map(f).sum::<f64>() / n
+    };
+    let ex = [
+        window(&|p| p.std_x()),
+        window(&|p| p.std_v()),
+        window(&|p| p.mean()[0]),
+    ];
+    eprintln!(
+        "exact: σ1 {:.4e} m, σ2 {:.4} m/s, μ1 {:.4e} m",
+        ex[0], ex[1], ex[2]
+    );
+    let start = exact.points()[0].normal().unwrap();
+    let h = Harmonic::new(presets::CH4_F1, presets::CH4_OMEGA, 0.0).unwrap();
+    // (grid, nx, nv, steps per mesh period, RK4 sub-steps, σ tolerance, μ1 tolerance)
+    for (name, nx, nv, per, sub, sigma_tol, mu_tol) in [
+        ("default", 61, 201, 25, 20, 0.08, 0.01),
+        ("full", 121, 321, 50, 10, 0.03, 0.005),
+    ] {
+        let mut mu_err = [0.0; 2];
+        for (k, linearised) in [false, true].into_iter().enumerate() {
+            let opts = PiOptions::new()
+                .substeps(sub)
+                .unwrap()
+                .jacobian(Jacobian::Liouville);
+            let opts = if linearised {
+                opts.forcing_linearised(h, [0.0, 0.0]).unwrap()
+            } else {
+                opts.forcing(h)
+            };
+            let dt = tm / per as f64;
+            let g = Grid::new((-1.5e-3, 1.5e-3), nx, (-60.0, 60.0), nv).unwrap();
+            let pi = PathIntegration::new(
+                &mean_load,
+                g,
+                0.1,
+                dt,
+                Timing::Periodic { period: tm },
+                opts,
+            )
+            .unwrap();
+            let mut st = pi.start(Density::from_normal(g, &start).unwrap()).unwrap();
+            let mut got = [0.0; 3];
+            for &t in &times {
+                let todo = ((t - 0.1) / dt).round() as u64 - st.steps();
+                pi.advance(&mut st, todo).unwrap();
+                let c = st.density().covariance();
+                got[0] += c[0][0].sqrt() / n;
+                got[1] += c[1][1].sqrt() / n;
+                got[2] += st.density().mean()[0] / n;
+            }
+            let rel: Vec<f64> = got.iter().zip(&ex).map(|(g, e)| g / e - 1.0).collect();
+            eprintln!(
+                "{name}, {}: σ1 {:.4e} ({:+.2} %), σ2 {:.4} ({:+.2} %), μ1 {:.4e} ({:+.2} %)",
+                if linearised {
+                    "variation of constants"
+                } else {
+                    "Strang"
+                },
+                got[0],
+                100.0 * rel[0],
+                got[1],
+                100.0 * rel[1],
+                got[2],
+                100.0 * rel[2]
+            );
+            assert!(
+                rel[0].abs() < sigma_tol && rel[1].abs() < sigma_tol,
+                "{name}: {rel:?}"
+            );
+            mu_err[k] = rel[2].abs();
+        }
+        assert!(mu_err[1] < mu_tol, "{name}: μ1 off by {}", mu_err[1]);
+        assert!(
+            mu_err[0] > 2.0 * mu_err[1],
+            "{name}: Strang's μ1 error {} is not larger",
+            mu_err[0]
+        );
+    }
+}

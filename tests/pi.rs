@@ -783,23 +783,50 @@ proptest::proptest! {
         a in proptest::num::f64::ANY,
         w in proptest::num::f64::ANY,
         p in proptest::num::f64::ANY,
+        x in proptest::num::f64::ANY,
+        v in proptest::num::f64::ANY,
     ) {
         if let Ok(h) = Harmonic::new(a, w, p) {
             let o = PiOptions::new().forcing(h);
             proptest::prop_assert_eq!(o.forcing_term(), Some(h));
+            proptest::prop_assert_eq!(o.forcing_linearisation(), None);
+            match PiOptions::new().forcing_linearised(h, [x, v]) {
+                Ok(o) => {
+                    proptest::prop_assert!(x.is_finite() && v.is_finite());
+                    proptest::prop_assert_eq!(o.forcing_term(), Some(h));
+                    proptest::prop_assert_eq!(o.forcing_linearisation(), Some([x, v]));
+                }
+                Err(geardyn::Error::NotFinite { name, value }) => {
+                    proptest::prop_assert_eq!(name, "about");
+                    proptest::prop_assert!(!value.is_finite());
+                    proptest::prop_assert!(!x.is_finite() || !v.is_finite());
+                }
+                Err(e) => proptest::prop_assert!(false, "unexpected error {e:?}"),
+            }
         }
     }
 }
 
-/// Square-wave stiffness, `c = 0.5`, `r = 1`, no backlash, load `load`.
-fn square_linear<F: geardyn::excitation::Signal>(load: F) -> WenYang<SquareWave, F> {
+/// Square-wave stiffness `(k_double, k_single)` of period 2 (double-tooth share 0.6),
+/// damping `c`, noise intensity `r`, no backlash, load `load`.
+fn square_oscillator<F: geardyn::excitation::Signal>(
+    k: (f64, f64),
+    c: f64,
+    r: f64,
+    load: F,
+) -> WenYang<SquareWave, F> {
     WenYang::new(
-        SquareWave::new(1.5, 0.8, 2.0, 0.6).unwrap(),
-        ViscousDamping::new(0.5).unwrap(),
+        SquareWave::new(k.0, k.1, 2.0, 0.6).unwrap(),
+        ViscousDamping::new(c).unwrap(),
         Backlash::new(0.0).unwrap(),
         load,
     )
-    .with_noise(WhiteNoise::from_intensity(1.0).unwrap())
+    .with_noise(WhiteNoise::from_intensity(r).unwrap())
+}
+
+/// Square-wave stiffness 1.5/0.8, `c = 0.5`, `r = 1`, no backlash, load `load`.
+fn square_linear<F: geardyn::excitation::Signal>(load: F) -> WenYang<SquareWave, F> {
+    square_oscillator((1.5, 0.8), 0.5, 1.0, load)
 }
 
 #[test]
@@ -863,6 +890,70 @@ fn split_forcing_matches_exact_moments_of_a_linear_oscillator() {
         worst = worst.max(e.iter().copied().fold(0.0, f64::max));
     }
     assert!(worst < 2e-2, "worst {worst}");
+}
+
+/// Stiff, lightly damped square-wave oscillators stepped at `Δt = 0.5` with the
+/// incommensurate load `4 cos(1.3 t + 0.2)`: stiffness 40/25 (`θ = ω_n Δt ≈ 3.2 / 2.5`,
+/// where the linearised forcing translates along `ẋ` and `x` after the step) and 100/90
+/// (`θ ≈ 5 / 4.7`, kicks along `ẋ` before and after it). The variation-of-constants
+/// forcing gives the exact forced mean; the Strang splitting scales the response by
+/// `(θ/2) cot(θ/2)` (≈ 0 and ≈ −3) and misses it by more than σ.
+///
+/// Measured: worst mean error 3.1e-4 σ and 8.8e-5 σ (linearised) against 1.6 σ and
+/// 5.2 σ (Strang).
+#[test]
+fn linearised_forcing_is_exact_for_a_linear_oscillator_at_any_step() {
+    let h = Harmonic::new(4.0, 1.3, 0.2).unwrap();
+    for (k, x_range, x0) in [((40.0, 25.0), 1.3, 0.2), ((100.0, 90.0), 0.8, 0.1)] {
+        let make = |load: FourierSeries| square_oscillator(k, 0.05, 0.1, load);
+        let full = make(FourierSeries::cosine(0.0, &[h]).unwrap());
+        let free = make(FourierSeries::cosine(0.0, &[]).unwrap());
+        let grid = Grid::new((-x_range, x_range), 60, (-5.0, 5.0), 60).unwrap();
+        let p0 = [[0.005, 0.0], [0.0, 0.3]];
+        let init = BivariateNormal::new([x0, 0.0], p0).unwrap();
+        let dt = 0.5;
+        let times = [2.0, 5.0, 9.0];
+        let exact = Gaussian::new(1e-3)
+            .unwrap()
+            .solve(&full, 0.0, [x0, 0.0], p0, &times)
+            .unwrap();
+        let run = |opts: PiOptions| {
+            let opts = opts.substeps(40).unwrap();
+            let pi =
+                PathIntegration::new(&free, grid, 0.0, dt, Timing::Periodic { period: 2.0 }, opts)
+                    .unwrap();
+            let mut st = pi
+                .start(Density::from_normal(grid, &init).unwrap())
+                .unwrap();
+            let mut worst: f64 = 0.0;
+            for p in exact.points() {
+                let steps = ((p.t() - st.t()) / dt).round() as u64;
+                let rep = pi.advance(&mut st, steps).unwrap();
+                assert!(rep.max_mass_error < 1e-10);
+                let (m, cov) = (st.density().mean(), st.density().covariance());
+                let e = ((m[0] - p.mean()[0]) / cov[0][0].sqrt())
+                    .abs()
+                    .max(((m[1] - p.mean()[1]) / cov[1][1].sqrt()).abs());
+                eprintln!(
+                    "k {k:?}, t = {}: mean {m:?}, exact {:?}, error {e:.2e} σ",
+                    p.t(),
+                    p.mean()
+                );
+                worst = worst.max(e);
+            }
+            worst
+        };
+        let linearised = run(PiOptions::new().forcing_linearised(h, [0.0, 0.0]).unwrap());
+        let strang = run(PiOptions::new().forcing(h));
+        eprintln!(
+            "k {k:?}: worst mean error: linearised {linearised:.2e} σ, Strang {strang:.2e} σ"
+        );
+        assert!(linearised < 1e-2, "k {k:?}: linearised {linearised}");
+        assert!(
+            strang > 0.1,
+            "k {k:?}: Strang {strang}: the regime does not separate the two"
+        );
+    }
 }
 
 #[test]

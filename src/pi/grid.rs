@@ -2,7 +2,7 @@ use super::normal::BivariateNormal;
 use super::{flow, flow_traced, transition, Oscillator};
 use crate::error::{check, Error, Result};
 use crate::excitation::Harmonic;
-use crate::system::State;
+use crate::system::{State, System};
 
 /// A regular node grid on the phase plane `[x_lo, x_hi] × [v_lo, v_hi]` with `nx × nv`
 /// nodes (end points included). The density is taken to be zero outside it.
@@ -270,6 +270,7 @@ pub struct PiOptions {
     width: f64,
     jacobian: Jacobian,
     forcing: Option<Harmonic>,
+    about: Option<[f64; 2]>,
 }
 
 impl Default for PiOptions {
@@ -282,6 +283,7 @@ impl Default for PiOptions {
             width: 6.0,
             jacobian: Jacobian::Differences,
             forcing: None,
+            about: None,
         }
     }
 }
@@ -357,12 +359,39 @@ impl PiOptions {
     pub fn forcing(self, forcing: Harmonic) -> Self {
         Self {
             forcing: Some(forcing),
+            about: None,
             ..self
         }
+    }
+    /// The same force applied instead by variation of constants, exact for a linear
+    /// oscillator at any step: each step translates the density by the forced response
+    /// over the step of the oscillator linearised about the state `about = [x, ẋ]`, made
+    /// of kicks along `ẋ` around the transition step (see [`PathIntegration`], *Additive
+    /// harmonic forcing*). Use it when `ω_n Δt` is not small, where the Strang splitting
+    /// of [`Self::forcing`] scales the response by `(θ/2) cot(θ/2)`, `θ = ω_n Δt`. For a
+    /// backlash model, linearise about a state in contact.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::NotFinite`] (`about`) for a NaN or infinite component.
+    pub fn forcing_linearised(self, forcing: Harmonic, about: [f64; 2]) -> Result<Self> {
+        for a in about {
+            check::finite("about", a)?;
+        }
+        Ok(Self {
+            forcing: Some(forcing),
+            about: Some(about),
+            ..self
+        })
     }
     /// The additive harmonic force, if any.
     pub fn forcing_term(&self) -> Option<Harmonic> {
         self.forcing
+    }
+    /// The state the forcing is linearised about ([`Self::forcing_linearised`]); `None`
+    /// for the Strang splitting or no forcing.
+    pub fn forcing_linearisation(&self) -> Option<[f64; 2]> {
+        self.about
     }
     /// Where the Gaussian kernel is cut, in standard deviations (`>= 3`).
     ///
@@ -381,6 +410,33 @@ struct Operator {
     row_ptr: Vec<usize>,
     cols: Vec<u32>,
     weights: Vec<f64>,
+    /// The linearised step, with [`PiOptions::forcing_linearised`].
+    response: Option<Response>,
+}
+
+/// Over one step of the oscillator linearised about a fixed state: the forced responses
+/// from rest to `e₂ cos ωu` and `e₂ sin ωu` (`u` from the step start), and the image
+/// `Φ e₂` of a unit velocity.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Response {
+    cos: [f64; 2],
+    sin: [f64; 2],
+    phi_e2: [f64; 2],
+}
+
+impl Response {
+    /// Whether the translation `d` of a step is made of two kicks along `ẋ`, one before
+    /// the step and one after: when the kick before it, `e₁ = d_x / Φ₁₂`, is no larger
+    /// than `|d_ẋ| + |d_x|/Δt` for the response to a slow force (`z_c`). Undamped,
+    /// `e₁ / (HΔt) = tan(θ/2)/θ`, `H` the force: the kicks are small for small `θ` and
+    /// for `θ` a little beyond 3π/2 (the Chapter 4 model at `θ ≈ 5`), and grow without
+    /// bound near odd multiples of π. Otherwise `d` is a kick along `ẋ` and a translation
+    /// along `x` after the step.
+    fn kicks(&self, dt: f64) -> bool {
+        let [dx, dv] = self.cos;
+        let lever = self.phi_e2[0];
+        lever != 0.0 && (dx / lever).abs() <= dv.abs() + dx.abs() / dt
+    }
 }
 
 /// Rows per block of [`Operator::apply`]: the unit of parallel work, fixed so that the
@@ -493,7 +549,25 @@ impl Operator {
 /// quadratics, the mean moves by exactly `H` and the covariance is unchanged. The
 /// splitting is second order in `Δt` for `ω_n Δt ≪ 1`, `ω_n` the natural frequency; for
 /// larger `ω_n Δt` the quasi-static response to `h` is scaled by `(θ/2) cot(θ/2)`,
-/// `θ = ω_n Δt` (the steady state of kick–rotate–kick).
+/// `θ = ω_n Δt` (the steady state of kick–rotate–kick): negative beyond `θ = π`.
+///
+/// With [`PiOptions::forcing_linearised`] the force enters by variation of constants
+/// instead. Over a step the linearised forced response translates the state by
+///
+/// `d = ∫_t^{t+Δt} Φ(t + Δt, s) e₂ h(s) ds = a (cos α z_c − sin α z_s)`, `α = ωt + φ`,
+///
+/// `Φ` the transition of the oscillator linearised about a fixed state and `z_c`, `z_s`
+/// its responses over the step to `e₂ cos ωu` and `e₂ sin ωu` from rest (computed once
+/// per operator with `Φ e₂`, RK4 resolving `ω_n` and `ω`, landing on the switches). The
+/// step is `p ← K(e₁) p`, `p ← P_m p`, `p ← K(e₂) p` with kicks along `ẋ` chosen so
+/// that `Φ (0, e₁) + (0, e₂) = d`: `e₁ = d_x/Φ₁₂`, `e₂ = d_ẋ − Φ₂₂ e₁`, when these
+/// kicks are small (undamped, `e₁ ≈ HΔt tan(θ/2)/θ` for a slow force `H`: small for small
+/// `θ` and for `θ` a little beyond 3π/2); otherwise the step is `P_m`, then `K(d_ẋ)` and
+/// a translation along `x` by `d_x`. For a linear oscillator either is the exact
+/// affine step at any `Δt`; for a nonlinear one the error is that of the linearisation,
+/// weighted by the force. Kicks along `ẋ` are preferred because the density is usually
+/// better resolved in `ẋ` than in `x`, and each interpolated translation with clipping
+/// spreads a coarsely resolved density a little.
 ///
 /// ```
 /// use geardyn::excitation::Harmonic;
@@ -713,18 +787,44 @@ impl PathIntegration {
         let t = self.t0 + (st.n + 1) as f64 * self.dt;
         let mut clipped = 0.0;
         // The density buffer is only read: on an error the state is unchanged.
-        let src: &[f64] = match self.options.forcing {
-            Some(h) => {
-                let kick = harmonic_integral(&h, ta, ta + 0.5 * self.dt);
-                clipped += self.translate(&st.density.values, &mut st.spare, kick);
-                &st.spare
+        // The forcing as kicks along ẋ before and after the transition step, and, for a
+        // badly conditioned linearised step, a translation along x after it.
+        let (mut before, mut after, mut along_x) = (0.0, 0.0, 0.0);
+        if let Some(h) = self.options.forcing {
+            match op.response {
+                None => {
+                    before = harmonic_integral(&h, ta, ta + 0.5 * self.dt);
+                    after = harmonic_integral(&h, ta + 0.5 * self.dt, t);
+                }
+                Some(r) => {
+                    // h(ta + u) = a (cos α cos ωu − sin α sin ωu), α = ω ta + φ
+                    let alpha = h.omega() * ta + h.phase();
+                    let (ca, sa) = (h.amplitude() * alpha.cos(), h.amplitude() * alpha.sin());
+                    let d = [ca * r.cos[0] - sa * r.sin[0], ca * r.cos[1] - sa * r.sin[1]];
+                    if r.kicks(self.dt) {
+                        // Φ (0, before) + (0, after) = d
+                        before = d[0] / r.phi_e2[0];
+                        after = d[1] - r.phi_e2[1] * before;
+                    } else {
+                        after = d[1];
+                        along_x = d[0];
+                    }
+                }
             }
-            None => &st.density.values,
+        }
+        let src: &[f64] = if before != 0.0 {
+            clipped += self.translate(&st.density.values, &mut st.spare, before);
+            &st.spare
+        } else {
+            &st.density.values
         };
         clipped += op.apply(src, &mut st.scratch, &mut st.blocks);
-        if let Some(h) = self.options.forcing {
-            let kick = harmonic_integral(&h, ta + 0.5 * self.dt, t);
-            clipped += self.translate(&st.scratch, &mut st.spare, kick);
+        if after != 0.0 {
+            clipped += self.translate(&st.scratch, &mut st.spare, after);
+            core::mem::swap(&mut st.scratch, &mut st.spare);
+        }
+        if along_x != 0.0 {
+            clipped += self.translate_x(&st.scratch, &mut st.spare, along_x);
             core::mem::swap(&mut st.scratch, &mut st.spare);
         }
         let report = self.commit(&mut st.density, &mut st.scratch, t, clipped)?;
@@ -797,15 +897,12 @@ impl PathIntegration {
     /// Returns the sum of the clipped values (not yet times the cell).
     fn translate(&self, p: &[f64], out: &mut [f64], dv: f64) -> f64 {
         let nv = self.grid.nv;
-        let shift = dv / self.grid.dv;
-        if shift.abs() > nv as f64 + 4.0 {
-            // Everything leaves the grid.
-            out.iter_mut().for_each(|o| *o = 0.0);
-            return 0.0;
-        }
         // Target k reads the source at fractional index k − dv/Δẋ: the same offset and
         // weights for every k.
-        let (off, w, n) = stencil(-shift, self.options.interpolation);
+        let Some((off, w, n)) = self.shift_stencil(dv, self.grid.dv, nv) else {
+            out.fill(0.0);
+            return 0.0;
+        };
         let mut clipped = 0.0;
         for (col, dst) in p.chunks_exact(nv).zip(out.chunks_exact_mut(nv)) {
             for (k, o) in dst.iter_mut().enumerate() {
@@ -829,6 +926,42 @@ impl PathIntegration {
                     s = 0.0;
                 }
                 *o = s;
+            }
+        }
+        clipped
+    }
+
+    /// The interpolation stencil that reads a line of `len` nodes spaced `spacing` at the
+    /// offset `−d`; `None` if the shift carries everything off the grid.
+    fn shift_stencil(&self, d: f64, spacing: f64, len: usize) -> Option<(isize, [f64; 4], usize)> {
+        let shift = d / spacing;
+        (shift.abs() <= len as f64 + 4.0).then(|| stencil(-shift, self.options.interpolation))
+    }
+
+    /// `out(x, ẋ) = p(x − dx, ẋ)` by interpolation along `x`; negative values set to zero.
+    fn translate_x(&self, p: &[f64], out: &mut [f64], dx: f64) -> f64 {
+        let (nx, nv) = (self.grid.nx, self.grid.nv);
+        let Some((off, w, n)) = self.shift_stencil(dx, self.grid.dx, nx) else {
+            out.fill(0.0);
+            return 0.0;
+        };
+        let mut clipped = 0.0;
+        for (i, dst) in out.chunks_exact_mut(nv).enumerate() {
+            dst.iter_mut().for_each(|o| *o = 0.0);
+            for (b, wb) in w.iter().enumerate().take(n) {
+                let j = i as isize + off + b as isize;
+                if j >= 0 && j < nx as isize {
+                    let src = &p[j as usize * nv..(j as usize + 1) * nv];
+                    for (o, q) in dst.iter_mut().zip(src) {
+                        *o += wb * q;
+                    }
+                }
+            }
+            for o in dst.iter_mut() {
+                if *o < 0.0 {
+                    clipped -= *o;
+                    *o = 0.0;
+                }
             }
         }
         clipped
@@ -1028,11 +1161,87 @@ fn build<S: Oscillator>(
             row_ptr.push(cols.len());
         }
     }
+    let response = match (opt.forcing, opt.about) {
+        (Some(h), Some(about)) => Some(forced_response(sys, about, h.omega(), ta, dt, &switches)),
+        _ => None,
+    };
     Ok(Operator {
         row_ptr,
         cols,
         weights,
+        response,
     })
+}
+
+/// The oscillator linearised about a fixed state, `z̈ + λ_G1(t) ż + λ_G2(t) z = f(t)`,
+/// forced by `f = cos ω(t − ta)`, `sin ω(t − ta)` or nothing.
+struct LinearisedForced<'a, S> {
+    sys: &'a S,
+    about: [f64; 2],
+    omega: f64,
+    ta: f64,
+    drive: Drive,
+}
+
+#[derive(Clone, Copy)]
+enum Drive {
+    Cos,
+    Sin,
+    Free,
+}
+
+impl<S: Oscillator> System<2> for LinearisedForced<'_, S> {
+    type Coeffs = ();
+    const OBSERVABLES: &'static [&'static str] = &["x", "v"];
+    fn coeffs(&self, _t: f64) {}
+    fn drift(&self, t: f64, _c: &(), z: &State<2>, out: &mut State<2>) {
+        let lin = self.sys.linearise(t, self.about[0], self.about[1]);
+        let u = self.omega * (t - self.ta);
+        let f = match self.drive {
+            Drive::Cos => u.cos(),
+            Drive::Sin => u.sin(),
+            Drive::Free => 0.0,
+        };
+        out[0] = z[1];
+        out[1] = f - lin.damping * z[1] - lin.stiffness * z[0];
+    }
+    fn observe(&self, _t: f64, z: &State<2>, out: &mut [f64]) {
+        out.copy_from_slice(z.as_slice());
+    }
+}
+
+/// The linearised step over `[ta, ta + dt]` about `about` ([`Response`]): the responses
+/// from rest to `e₂ cos ω(t − ta)` and `e₂ sin ω(t − ta)`, `∫₀^Δt Φ(Δt, u) e₂ cos ωu du`
+/// and the same with the sine, and `Φ(Δt, 0) e₂`, `Φ` the linearised transition. RK4 with
+/// steps resolving both the linearised natural frequency and `ω` (`ω h ≤ 0.02`, error
+/// ≈ 1e-9 relative), cut at the switches.
+fn forced_response<S: Oscillator>(
+    sys: &S,
+    about: [f64; 2],
+    omega: f64,
+    ta: f64,
+    dt: f64,
+    switches: &[f64],
+) -> Response {
+    let lin = sys.linearise(ta + 0.5 * dt, about[0], about[1]);
+    let rate = lin.stiffness.abs().sqrt() + lin.damping.abs() + omega.abs();
+    let max_h = (0.02 / rate.max(f64::MIN_POSITIVE)).min(dt);
+    let one = |drive: Drive, z0: State<2>| {
+        let f = LinearisedForced {
+            sys,
+            about,
+            omega,
+            ta,
+            drive,
+        };
+        let z = flow(&f, ta, ta + dt, z0, max_h, switches);
+        [z[0], z[1]]
+    };
+    Response {
+        cos: one(Drive::Cos, State::<2>::zeros()),
+        sin: one(Drive::Sin, State::<2>::zeros()),
+        phi_e2: one(Drive::Free, State::<2>::new(0.0, 1.0)),
+    }
 }
 
 /// The 5-point Gauss–Hermite rule for `N(0, 1)`: (node, weight).
