@@ -516,6 +516,53 @@ fn undamped_backlash_conserves_energy_across_contact_events() {
     assert!(worst <= 1e-8, "energy drift {worst}");
 }
 
+/// With every contact an event, the forced, damped backlash oscillator converges in
+/// proportion to the tolerance, at the tolerance's size: the error of the state at t = 60
+/// (31 contact events) against an rtol 1e-13 run is at most 10 × rtol and falls at least
+/// 4 times per decade of rtol from 1e-7 to 1e-10. Measured: 1.37e-7, 1.44e-8, 1.47e-9,
+/// 1.48e-10 (1.5 × rtol). With the state at an event taken from the dense output of the
+/// step that ran past the contact: 7.9e-6, 1.0e-6, 1.3e-7, 1.2e-8 (80–130 × rtol).
+#[test]
+fn backlash_with_contact_events_converges_with_the_tolerance() {
+    let b = BACKLASH.b;
+    let run = |rtol: f64| {
+        let [upper, lower] = Threshold::backlash(0, b);
+        let mut dp = DormandPrince::new(
+            &BACKLASH,
+            0.0,
+            State::<2>::new(0.0, 0.3),
+            60.0,
+            options(rtol, 1e-15),
+        )
+        .unwrap()
+        .with_event(upper)
+        .with_event(lower);
+        let mut events = 0;
+        loop {
+            match dp.step().unwrap() {
+                StepOutcome::Event { .. } => events += 1,
+                StepOutcome::Finished => break,
+                _ => {}
+            }
+        }
+        (*dp.state(), events)
+    };
+    let (reference, events) = run(1e-13);
+    let errors: Vec<f64> = [1e-7, 1e-8, 1e-9, 1e-10]
+        .iter()
+        .map(|&rtol| (run(rtol).0 - reference).abs().max())
+        .collect();
+    let shown: Vec<String> = errors.iter().map(|e| format!("{e:.2e}")).collect();
+    println!("backlash, {events} events: error at t = 60 for rtol 1e-7..1e-10: {shown:?}");
+    assert!(events >= 20, "{events} events");
+    for (e, rtol) in errors.iter().zip([1e-7, 1e-8, 1e-9, 1e-10]) {
+        assert!(*e <= 10.0 * rtol, "error {e} at rtol {rtol}");
+    }
+    for w in errors.windows(2) {
+        assert!(w[0] >= 4.0 * w[1], "{errors:?}");
+    }
+}
+
 // ---------------------------------------------------------------------------------------
 // 5. Terminal events and direction filters
 // ---------------------------------------------------------------------------------------
