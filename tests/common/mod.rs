@@ -11,7 +11,8 @@ pub const PROPTEST_SEED: u64 = 0x6765_6172_6479_6e01;
 
 /// A property test's configuration: `cases` cases drawn from [`PROPTEST_SEED`], so every
 /// run checks the same inputs and a failure reproduces. `PROPTEST_RNG_SEED=<u64>` and
-/// `PROPTEST_CASES=<n>` in the environment explore other or more inputs.
+/// `PROPTEST_CASES=<n>` in the environment explore other or more inputs; the allowance
+/// of rejected inputs grows with the cases.
 pub fn prop_config(cases: u32) -> proptest::test_runner::Config {
     // `default()` reads the PROPTEST_* variables
     let mut config = proptest::test_runner::Config::default();
@@ -21,6 +22,8 @@ pub fn prop_config(cases: u32) -> proptest::test_runner::Config {
     if std::env::var_os("PROPTEST_RNG_SEED").is_none() {
         config.rng_seed = proptest::test_runner::RngSeed::Fixed(PROPTEST_SEED);
     }
+    // filters that reject a share of the inputs must not abort a long run
+    config.max_global_rejects = config.max_global_rejects.max(4 * config.cases);
     config
 }
 
