@@ -12,7 +12,7 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use geardyn::excitation::{Harmonic, WhiteNoise};
 use geardyn::pi::{
     BivariateNormal, Density, Gaussian, GaussianForm, Grid, Jacobian, Linearisation, Oscillator,
-    PathIntegration, PiOptions, Timing,
+    PathIntegration, PiOptions, PiState, Timing,
 };
 use geardyn::presets;
 use geardyn::system::{State, System};
@@ -51,6 +51,28 @@ impl Oscillator for Duffing {
     }
 }
 
+/// `one step` on all threads and, with rayon, `one step, one thread`: their ratio is the
+/// parallel speed-up of the step's product.
+fn one_step_on_all_threads_and_one(
+    g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    pi: &PathIntegration,
+    st: &mut PiState,
+) {
+    g.bench_function("one step", |b| {
+        b.iter(|| black_box(pi.step(st).expect("step")))
+    });
+    #[cfg(feature = "rayon")]
+    {
+        let one = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .expect("pool");
+        g.bench_function("one step, one thread", |b| {
+            b.iter(|| one.install(|| black_box(pi.step(st).expect("step"))))
+        });
+    }
+}
+
 fn grid_pi(c: &mut Criterion) {
     let sys = Duffing {
         c: 0.5,
@@ -71,20 +93,7 @@ fn grid_pi(c: &mut Criterion) {
     let mut st = pi
         .start(Density::from_normal(grid, &p0).expect("density"))
         .expect("start");
-    g.bench_function("one step", |b| {
-        b.iter(|| black_box(pi.step(&mut st).expect("step")))
-    });
-    // The same step on one thread: the ratio is the parallel speed-up of the product.
-    #[cfg(feature = "rayon")]
-    {
-        let one = rayon::ThreadPoolBuilder::new()
-            .num_threads(1)
-            .build()
-            .expect("pool");
-        g.bench_function("one step, one thread", |b| {
-            b.iter(|| one.install(|| black_box(pi.step(&mut st).expect("step"))))
-        });
-    }
+    one_step_on_all_threads_and_one(&mut g, &pi, &mut st);
     // The same step with an additive harmonic force: two half kicks around it.
     let split = PathIntegration::new(
         &sys,
@@ -169,19 +178,7 @@ fn grid_pi_chapter4(c: &mut Criterion) {
         .expect("start");
     let mut g = c.benchmark_group("grid_pi_chapter4_61x201");
     g.sample_size(10).measurement_time(Duration::from_secs(5));
-    g.bench_function("one step", |b| {
-        b.iter(|| black_box(pi.step(&mut st).expect("step")))
-    });
-    #[cfg(feature = "rayon")]
-    {
-        let one = rayon::ThreadPoolBuilder::new()
-            .num_threads(1)
-            .build()
-            .expect("pool");
-        g.bench_function("one step, one thread", |b| {
-            b.iter(|| one.install(|| black_box(pi.step(&mut st).expect("step"))))
-        });
-    }
+    one_step_on_all_threads_and_one(&mut g, &pi, &mut st);
     g.finish();
 }
 

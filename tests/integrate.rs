@@ -519,8 +519,8 @@ fn undamped_backlash_conserves_energy_across_contact_events() {
 /// With every contact an event, the forced, damped backlash oscillator converges in
 /// proportion to the tolerance, at the tolerance's size: the error of the state at t = 60
 /// (31 contact events) against an rtol 1e-13 run is at most 10 × rtol and falls at least
-/// 4 times per decade of rtol from 1e-7 to 1e-10. Measured: 1.37e-7, 1.44e-8, 1.47e-9,
-/// 1.48e-10 (1.5 × rtol). With the state at an event taken from the dense output of the
+/// 4 times per decade of rtol from 1e-7 to 1e-10. Measured: 1.34e-7, 1.52e-8, 1.47e-9,
+/// 1.48e-10 (1.3–1.5 × rtol). With the state at an event taken from the dense output of the
 /// step that ran past the contact: 7.9e-6, 1.0e-6, 1.3e-7, 1.2e-8 (80–130 × rtol).
 #[test]
 fn backlash_with_contact_events_converges_with_the_tolerance() {

@@ -125,14 +125,7 @@ fn gaussian_equals_exact_covariance_for_linear_oscillators() {
         }
     }
     // square-wave stiffness
-    let sq = SquareWave::new(1.5, 0.8, 2.0, 0.6).unwrap();
-    let sys = WenYang::new(
-        sq,
-        ViscousDamping::new(0.3).unwrap(),
-        Backlash::new(0.0).unwrap(),
-        Constant::new(0.5).unwrap(),
-    )
-    .with_noise(WhiteNoise::from_intensity(1.0).unwrap());
+    let sys = square_oscillator((1.5, 0.8), 0.3, 1.0, Constant::new(0.5).unwrap());
     let sol = Gaussian::new(0.07)
         .unwrap()
         .solve(&sys, 0.0, [0.0, 0.0], p0a, &times)
@@ -322,14 +315,7 @@ fn grid_pi_duffing_stationary_density() {
 fn grid_pi_linear_transient_matches_exact_covariance() {
     // Constant and square-wave (periodic operator reuse) stiffness.
     let (c, r) = (0.5, 1.0);
-    let sq = SquareWave::new(1.5, 0.8, 2.0, 0.6).unwrap();
-    let sq_sys = WenYang::new(
-        sq,
-        ViscousDamping::new(c).unwrap(),
-        Backlash::new(0.0).unwrap(),
-        Constant::new(0.0).unwrap(),
-    )
-    .with_noise(WhiteNoise::from_intensity(r).unwrap());
+    let sq_sys = square_oscillator((1.5, 0.8), c, r, Constant::new(0.0).unwrap());
     let grid = Grid::new((-5.0, 5.0), 100, (-5.0, 5.0), 100).unwrap();
     let p0a = [[0.1, 0.0], [0.0, 0.1]];
     let init = BivariateNormal::new([1.5, 0.0], p0a).unwrap();

@@ -2,7 +2,7 @@ use crate::error::check::{interval, non_negative, positive};
 use crate::error::{Error, Result};
 use crate::system::{State, System};
 
-use super::event::{illinois_root, sign, Direction};
+use super::event::{illinois_root, refine_root, sign, Direction};
 use super::rk4::{check_grid, check_state};
 use super::{all_finite, inside, Event, Switches, Trajectory};
 
@@ -159,7 +159,8 @@ const EXPO1: f64 = 0.2 - BETA * 0.75;
 ///
 /// After each accepted step every event function is evaluated at the step end. A sign
 /// change in the allowed direction is located on the dense output by a bracketing
-/// Illinois/bisection solver to a bracket of `4 ε |t|`; the located time is the end of the
+/// Illinois/bisection solver to a bracket of `4 ε |t|` (or until the secant puts the root
+/// within that of a probe past it); the located time is the end of the
 /// bracket *past* the root, so the event function there already has its new sign. The
 /// earliest event of the step (lowest index on a tie) cuts the step. The step is then
 /// taken again from its start, and the crossing located once more on the map from the
@@ -168,7 +169,7 @@ const EXPO1: f64 = 0.2 - BETA * 0.75;
 /// opening or closing), so its dense output there is a polynomial across a kink, while
 /// the fresh step sees the side before the event only. (At backlash contacts at
 /// rtol 1e-10 this takes the energy error of an event from up to 4.8e-7 to rounding;
-/// it costs about six extra steps per event.) The derivative is re-evaluated at the
+/// it costs three to four extra steps per event.) The derivative is re-evaluated at the
 /// event and [`StepOutcome::Event`] is returned; [`DormandPrince::dense`] then covers the
 /// fresh step. Restart rule: a value that is exactly zero (or NaN)
 /// keeps the sign the function had before, so a crossing counts only when the function
@@ -697,95 +698,75 @@ impl<'a, S: System<N>, const N: usize> DormandPrince<'a, S, N> {
     /// Cut the step just accepted, `[t_a, t_b]`, at the crossing of event `i` (new sign
     /// `s_new`), `t_guess` its root on the dense output: find the crossing on the
     /// fresh-step map `τ ↦ g(τ, Φ(τ))`, `Φ(τ)` one Dormand–Prince step from `(t_a, y_a)` of
-    /// length `τ − t_a`, by Illinois on the bracket `[t_a, t_b]` to `4 ε |t|`, starting
-    /// at `t_guess`. Leaves the step as if it had been taken from `t_a` to the bracket end
-    /// past the root (state, stages and dense output), and returns that time; `t_b`
-    /// (nothing changed) if no probe fell past the root before `t_b`.
+    /// length `τ − t_a`, by [`refine_root`] on the bracket `[t_a, t_b]`, first probe at
+    /// `t_guess`. Leaves the step as if it had been taken from `t_a` to the root's end
+    /// past it (state, stages and dense output), and returns that time; `t_b` (nothing
+    /// changed) if the root is at the step's end.
     ///
     /// The accepted step ran past the event, where the vector field may change (a contact
     /// opening or closing), and its dense output is a polynomial across that kink: at a
     /// backlash contact its state was off by up to 4e3 × rtol in energy. `Φ` sees only the
     /// side before the event (up to the bracket width), so the state has the full order.
-    /// A probe past the root whose error estimate exceeds the tolerance only narrows the
-    /// bracket; a probe that is not finite ends the search with the dense output at
-    /// `t_guess` (the state and time of the plain method).
+    /// A probe far past the root may cross the kink beyond tolerance: it narrows the
+    /// bracket, but its state is not kept. A probe that is not finite ends the search with
+    /// the dense output at `t_guess` (the state and time of the plain method).
     fn restep_to_event(&mut self, i: usize, s_new: i8, t_guess: f64) -> f64 {
         let (t_a, y_a, t_b) = (self.step_t0, self.y0, self.t);
-        let (f_a, accepted) = (self.f, self.k);
-        let mut failed = false;
-        let mut lo = (t_a, self.events[i].value(t_a, &y_a));
-        let mut hi = (t_b, self.events[i].value(t_b, &self.x));
-        // the step past the root with the smallest end so far: (end, state, stages)
-        let mut past: Option<(f64, State<N>, [State<N>; 7])> = None;
-        let (mut m, mut side) = (t_guess, 0i8);
-        for iter in 0..64 {
-            let tol = 4.0 * f64::EPSILON * lo.0.abs().max(hi.0.abs());
-            if hi.0 - lo.0 <= tol.max(f64::MIN_POSITIVE) {
-                break;
-            }
-            if iter > 0 {
-                if lo.1 == 0.0 {
-                    // a probe on the root itself: the next one just past it
-                    m = lo.0 + 2.0 * tol;
-                } else {
-                    // the secant's distance back from `hi` to the root
-                    let d = hi.1 * (hi.0 - lo.0) / (hi.1 - lo.1);
-                    if d.abs() <= tol && past.as_ref().is_some_and(|p| p.0 == hi.0) {
-                        break;
-                    }
-                    m = if iter % 4 == 3 {
-                        lo.0 + 0.5 * (hi.0 - lo.0)
-                    } else {
-                        hi.0 - d
-                    };
-                }
-            }
-            if !(m > lo.0 && m < hi.0) {
-                m = lo.0 + 0.5 * (hi.0 - lo.0);
-                if !(m > lo.0 && m < hi.0) {
-                    break;
-                }
-            }
-            self.k[0] = f_a;
-            let (x_m, err) = self.trial(t_a, &y_a, m - t_a, false);
-            let g_m = self.events[i].value(m, &x_m);
-            if !all_finite(&x_m) || !g_m.is_finite() {
-                failed = true;
-                break;
-            }
-            if sign(g_m) == s_new {
-                hi = (m, g_m);
-                // a probe far past the root may cross the kink beyond tolerance: it
-                // still brackets the root, but its state is not kept
-                if err <= 1.0 {
-                    past = Some((m, x_m, self.k));
-                }
-                if side == -1 {
-                    lo.1 *= 0.5;
-                }
-                side = -1;
-            } else {
-                lo = (m, g_m);
-                if side == 1 {
-                    hi.1 *= 0.5;
-                }
-                side = 1;
-            }
+        if t_guess >= t_b {
+            return t_b;
         }
-        match (failed, past) {
-            (false, Some((t_e, x_e, k))) => {
+        let (f_a, accepted) = (self.f, self.k);
+        let lo = (t_a, self.events[i].value(t_a, &y_a));
+        let hi = (t_b, self.events[i].value(t_b, &self.x));
+        // One fresh step to `m`: the event value there, and the state and stages if it
+        // lies past the root and is within tolerance.
+        type Kept<const N: usize> = Option<(State<N>, [State<N>; 7])>;
+        let probe = |this: &mut Self, m: f64| -> Option<(f64, Kept<N>)> {
+            this.k[0] = f_a;
+            let (x_m, err) = this.trial(t_a, &y_a, m - t_a, false);
+            let g_m = this.events[i].value(m, &x_m);
+            if !all_finite(&x_m) || !g_m.is_finite() {
+                return None;
+            }
+            let keep = (sign(g_m) == s_new && err <= 1.0).then_some((x_m, this.k));
+            Some((g_m, keep))
+        };
+        // the kept probe past the root with the smallest end: (end, state, stages)
+        let mut past: Option<(f64, State<N>, [State<N>; 7])> = None;
+        let root = refine_root(lo, hi, s_new, Some(t_guess), |m| {
+            let (g_m, keep) = probe(self, m)?;
+            if let Some((x, k)) = keep {
+                if past.as_ref().is_none_or(|p| m < p.0) {
+                    past = Some((m, x, k));
+                }
+            }
+            Some(g_m)
+        });
+        let kept = match root {
+            // the root is at the step's end: the step as accepted
+            Some(t) if t >= t_b => {
+                self.k = accepted;
+                return t_b;
+            }
+            Some(t) if past.as_ref().is_some_and(|p| p.0 == t) => past,
+            // the probe at the root's end crossed the kink beyond tolerance (or was
+            // never made): one more step to it, else a kept probe further on
+            Some(t) => match probe(self, t) {
+                Some((_, Some((x, k)))) => Some((t, x, k)),
+                Some((_, None)) => past,
+                None => None,
+            },
+            None => None,
+        };
+        match kept {
+            Some((t_e, x_e, k)) => {
                 self.k = k;
                 self.step_h = t_e - t_a;
                 self.y1 = x_e;
                 self.x = x_e;
                 t_e
             }
-            // the root is at the step end (to the bracket width): the step as accepted
-            (false, None) => {
-                self.k = accepted;
-                t_b
-            }
-            (true, _) => {
+            None => {
                 self.k = accepted;
                 if t_guess < t_b {
                     self.x = self.dense_unchecked(t_guess);

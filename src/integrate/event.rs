@@ -107,33 +107,68 @@ pub(crate) fn sign(v: f64) -> i8 {
     }
 }
 
-/// Locate a sign change of `g` in `(a, b]` by the Illinois method with a forced bisection
-/// every third iteration, to a bracket of `4 ε max(|a|, |b|)`: `g(a) = fa` does not have
+/// Locate a sign change of `g` in `(a, b]` by the Illinois method, with a bisection
+/// whenever two probes have not halved the bracket, to a bracket of `4 ε max(|a|, |b|)`: `g(a) = fa` does not have
 /// the sign `s_new` (or is zero), `g(b) = fb` has it strictly. Returns the bracket end on
 /// the new side, where `g` already has its new sign.
 pub(crate) fn illinois_root(
-    (mut a, mut fa): (f64, f64),
-    (mut b, mut fb): (f64, f64),
+    a: (f64, f64),
+    b: (f64, f64),
     s_new: i8,
     mut g: impl FnMut(f64) -> f64,
 ) -> f64 {
+    let found = refine_root(a, b, s_new, None, |m| Some(g(m)));
+    found.unwrap_or(b.0)
+}
+
+/// [`illinois_root`] for an expensive `g` that may fail: the first probe at `first` (a
+/// good guess) if given, and `None` as soon as `g` returns `None`. It also stops early
+/// when a probe on the root's new side is, by the secant through the bracket, within the
+/// bracket tolerance of the root (a `g` known to rounding there cannot narrow it
+/// further), and it probes just past the old side's end when the secant puts the root
+/// within the tolerance of it.
+pub(crate) fn refine_root(
+    (mut a, mut fa): (f64, f64),
+    (mut b, mut fb): (f64, f64),
+    s_new: i8,
+    first: Option<f64>,
+    mut g: impl FnMut(f64) -> Option<f64>,
+) -> Option<f64> {
     let mut side = 0i8;
+    // whether `b` is a probe (not the end the search started from)
+    let mut probed = false;
+    // the bracket widths one and two probes ago
+    let mut widths = [f64::INFINITY; 2];
     for iter in 0..400 {
         let tol = 4.0 * f64::EPSILON * a.abs().max(b.abs());
         if b - a <= tol.max(f64::MIN_POSITIVE) {
             break;
         }
-        let mut m = b - fb * (b - a) / (fb - fa);
-        if iter % 3 == 2 || !(m > a && m < b) {
+        let d = fb * (b - a) / (fb - fa);
+        if probed && d.abs() <= tol {
+            break;
+        }
+        let mut m = match first {
+            Some(t) if iter == 0 => t,
+            // the secant puts the root within the tolerance of `a` (a probe on or next to
+            // the root, `g` at rounding level there): the next probe just past it
+            _ if iter > 0 && (b - d) - a <= tol => a + tol,
+            // two probes that did not halve the bracket: bisect
+            _ if b - a > 0.5 * widths[1] => a + 0.5 * (b - a),
+            _ => b - d,
+        };
+        widths = [b - a, widths[0]];
+        if !(m > a && m < b) {
             m = a + 0.5 * (b - a);
         }
         if !(m > a && m < b) {
             break;
         }
-        let gm = g(m);
+        let gm = g(m)?;
         if sign(gm) == s_new {
             b = m;
             fb = gm;
+            probed = true;
             if side == -1 {
                 fa *= 0.5;
             }
@@ -147,5 +182,5 @@ pub(crate) fn illinois_root(
             side = 1;
         }
     }
-    b
+    Some(b)
 }
