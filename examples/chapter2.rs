@@ -40,6 +40,7 @@ use geardyn::ensemble::{Ensemble, EnsembleConfig, NonFinitePolicy, SavePaths};
 use geardyn::integrate::sde::Sra1;
 use geardyn::integrate::Rk4;
 use geardyn::presets;
+use geardyn::studies::{Comparison, Tolerance};
 use geardyn::system::{State, System};
 use support::ch2::{self, NoiseArgs};
 use support::{
@@ -48,14 +49,15 @@ use support::{
 };
 
 const USAGE: &str = "usage: chapter2 [--full] [--paths-noise N] [--paths-diffusion N] \
-[--seed S] [--dt DT] [--out DIR]
+[--seed S] [--dt DT] [--out DIR] [--values identified|by-eye]
 
   --full               larger ensembles (Section 2.4: 4000 paths per mu; Section 2.5: 1000)
   --paths-noise N      Section 2.4 paths per mu (default 500)
   --paths-diffusion N  Section 2.5 paths per mu (default 300)
   --seed S             master seed (default 20180702)
-  --dt DT              SRA1 and RK4 step in s (default 5e-7)
-  --out DIR            output folder (default target/geardyn-output/chapter2)";
+  --dt DT              SRA1 and RK4 step in s (default 0.05/w at the stiffest contact mode)
+  --out DIR            output folder (default target/geardyn-output/chapter2)
+  --values V           the omitted values: identified (default) or by-eye";
 
 /// Fixed default seed (printed).
 const DEFAULT_SEED: u64 = 20_180_702;
@@ -79,7 +81,7 @@ const MU_25: f64 = 0.04;
 const WINDOW: (f64, f64) = (0.35, 0.4);
 /// Output spacing before the window and inside it (s).
 const COARSE: f64 = 5.0e-4;
-const FINE: f64 = 5.0e-6;
+const FINE: f64 = 2.0e-6;
 /// Output spacing of the uniform grid of Figs. 2.13–2.14 (s).
 const UNIFORM: f64 = 2.5e-5;
 /// The times of Fig. 2.18 (s).
@@ -107,17 +109,27 @@ fn main() {
             "--seed",
             "--dt",
             "--out",
+            "--values",
         ],
         &["--full"],
     );
+    let values = ch2::values_flag(&cli);
+    let auto_dt = match ch2::stochastic_step(&values, ch2::T_END) {
+        Ok(dt) => dt,
+        Err(e) => {
+            eprintln!("chapter2: {e}");
+            std::process::exit(1);
+        }
+    };
     let full = cli.has("--full");
     let pick = |(d, f): (u64, u64)| if full { f } else { d };
     let settings = Settings {
         paths_noise: cli.get("--paths-noise", pick(NOISE_PATHS)),
         paths_diffusion: cli.get("--paths-diffusion", pick(DIFFUSION_PATHS)),
         seed: cli.get("--seed", DEFAULT_SEED),
-        dt: cli.get("--dt", ch2::DEFAULT_DT),
+        dt: cli.get("--dt", auto_dt),
         out: cli.get("--out", "target/geardyn-output/chapter2".to_string()),
+        values,
     };
     cli.require(
         settings.paths_noise >= 2 && settings.paths_diffusion >= 2,
@@ -125,7 +137,7 @@ fn main() {
     );
     cli.require(
         settings.dt > 0.0 && settings.dt <= FINE,
-        "--dt must be positive and at most 5e-6 s",
+        "--dt must be positive and at most 2e-6 s",
     );
     if let Err(e) = run(&settings) {
         eprintln!("chapter2: {e}");
@@ -139,6 +151,7 @@ struct Settings {
     seed: u64,
     dt: f64,
     out: String,
+    values: presets::Chapter2Values,
 }
 
 fn run(s: &Settings) -> Result<(), Error> {
@@ -153,10 +166,14 @@ fn run(s: &Settings) -> Result<(), Error> {
     );
     println!();
 
-    section_2_3(&mut out, &mut tables)?;
-    section_2_4(s, &mut out, &mut tables)?;
-    section_2_5(s, &mut out, &mut tables)?;
+    let mut comparison = Comparison::new();
+    section_2_3(s, &mut out, &mut tables)?;
+    section_2_4(s, &mut out, &mut tables, &mut comparison)?;
+    section_2_5(s, &mut out, &mut tables, &mut comparison)?;
 
+    println!("== Every number beside the thesis's (comparison.csv) ==");
+    println!("{comparison}");
+    out.write("comparison.csv", &comparison.to_csv())?;
     out.write("tables.md", &tables)?;
     out.list();
     println!();
@@ -183,9 +200,9 @@ fn emit(tables: &mut String, title: &str, table: &str, notes: &[&str]) {
 // Section 2.3
 // ---------------------------------------------------------------------------------------
 
-fn section_2_3(out: &mut Output, tables: &mut String) -> Result<(), Error> {
+fn section_2_3(s: &Settings, out: &mut Output, tables: &mut String) -> Result<(), Error> {
     println!("== Section 2.3: free vibration of the Table 2.1 pair (Fig. 2.4) ==");
-    let run = ch2::free_vibration(FREE_T_END, FREE_SAMPLES)?;
+    let run = ch2::free_vibration(&s.values, FREE_T_END, FREE_SAMPLES)?;
     out.write("fig2_4_free_vibration.csv", &ch2::free_vibration_csv(&run))?;
     let theta1: Vec<f64> = run.x.iter().map(|x| x[0]).collect();
     let theta2: Vec<f64> = run.x.iter().map(|x| x[2]).collect();
@@ -246,7 +263,12 @@ fn section_2_3(out: &mut Output, tables: &mut String) -> Result<(), Error> {
 // Section 2.4
 // ---------------------------------------------------------------------------------------
 
-fn section_2_4(s: &Settings, out: &mut Output, tables: &mut String) -> Result<(), Error> {
+fn section_2_4(
+    s: &Settings,
+    out: &mut Output,
+    tables: &mut String,
+    comparison: &mut Comparison,
+) -> Result<(), Error> {
     println!("== Section 2.4: white-noise load (Table 2.2) ==");
     // Figs. 2.9–2.12 and the moments: the quickstart's study.
     let study = ch2::white_noise_study(&NoiseArgs {
@@ -255,21 +277,65 @@ fn section_2_4(s: &Settings, out: &mut Output, tables: &mut String) -> Result<()
         seed: s.seed,
         dt: s.dt,
         out: out.dir().to_path_buf(),
+        values: s.values,
     })?;
-    for p in &study.written {
+    for p in study
+        .written
+        .iter()
+        .filter(|p| !p.ends_with("comparison.csv"))
+    {
         out.record(p.clone());
     }
+    comparison.extend(study.comparison.clone());
     tables.push_str("### Section 2.4: moments of δ and δ̇ (Figs. 2.9–2.12)\n\n");
     tables.push_str(&study.table);
     tables.push('\n');
 
+    // Fig. 2.5: a sample of the load Φ0 + Φ1 cos ωt + ξ, ξ held over h with per-sample
+    // standard deviation s (Table 2.2), over the first 50 ms.
+    {
+        use geardyn::excitation::{Hold, SampledNoise, Signal};
+        use rand::SeedableRng;
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(s.seed);
+        let noise = presets::chapter2_noise_with(&s.values)?;
+        let hold = s.values.noise_hold_time;
+        let xi = SampledNoise::generate(noise, hold, 0.05, Hold::ZeroOrder, &mut rng)?;
+        let load = presets::chapter2_with(&s.values, 0.0)?.load().clone();
+        let n = ((0.05 / hold).round() as usize).clamp(1, 20_000);
+        let t: Vec<f64> = (0..=n).map(|i| 0.05 * i as f64 / n as f64).collect();
+        let phi: Vec<f64> = t
+            .iter()
+            .map(|&ti| (load.value(ti) + xi.value(ti)) * 1e-3)
+            .collect();
+        let det: Vec<f64> = t.iter().map(|&ti| load.value(ti) * 1e-3).collect();
+        out.csv(
+            "fig2_5_load_sample.csv",
+            &["t_s", "phi_km_s2", "deterministic_km_s2"],
+            &[&t, &phi, &det],
+        )?;
+        let p = out.path("fig2_5_load_sample.svg");
+        line_figure(
+            &p,
+            &format!(
+                "Fig. 2.5: a sample of the load (ξ held over h = {hold:.0e} s, s = 5×10³ m/s²)"
+            ),
+            "t (s)",
+            "Φ (km/s²)",
+            &[
+                Series::line("Φ0 + Φ1 cos ωt + ξ", &t, &phi, 0),
+                Series::line("Φ0 + Φ1 cos ωt", &t, &det, 1),
+            ],
+            false,
+        )?;
+    }
+
     // Figs. 2.6–2.8: one path (path 0 of the seed) under each load, on a fine grid.
     let n = (PATH_T_END / PATH_SPACING).round() as usize;
     let grid: Vec<f64> = (0..=n).map(|i| i as f64 * PATH_SPACING).collect();
-    let noise = presets::chapter2_noise()?;
+    let noise = presets::chapter2_noise_with(&s.values)?;
     let mut paths = Vec::new(); // (mu, stochastic states, deterministic states)
     for mu in ch2::MUS {
-        let system = presets::chapter2(mu)?;
+        let system = presets::chapter2_with(&s.values, mu)?;
         let stochastic_system = system.clone().with_noise(noise);
         let config = EnsembleConfig::new(1, 0.0, &grid, s.dt)?
             .seed(s.seed)
@@ -352,7 +418,7 @@ fn section_2_4(s: &Settings, out: &mut Output, tables: &mut String) -> Result<()
     // stroboscopic samples one mesh period apart (the mesh ripple removed).
     let settle =
         Settling::relative(0.05)?.with_final_level(FinalLevel::MeanAfter(SETTLED_AFTER))?;
-    let mesh_period = presets::chapter2_geometry()?.mesh_angle() / presets::PINION_SPEED;
+    let mesh_period = presets::chapter2_geometry()?.mesh_angle() / s.values.pinion_speed;
     let every = (mesh_period / PATH_SPACING).round() as usize;
     let strobe_t: Vec<f64> = grid.iter().step_by(every).copied().collect();
     let strobe = |xs: &[State<2>]| -> Vec<f64> { xs.iter().step_by(every).map(|x| x[0]).collect() };
@@ -427,7 +493,12 @@ struct Diffusion {
     wall: f64,
 }
 
-fn section_2_5(s: &Settings, out: &mut Output, tables: &mut String) -> Result<(), Error> {
+fn section_2_5(
+    s: &Settings,
+    out: &mut Output,
+    tables: &mut String,
+    comparison: &mut Comparison,
+) -> Result<(), Error> {
     println!("== Section 2.5: diffusion load (Table 2.3) ==");
     let n_coarse = (WINDOW.0 / COARSE).round() as usize;
     let n_fine = ((WINDOW.1 - WINDOW.0) / FINE).round() as usize;
@@ -468,7 +539,7 @@ fn section_2_5(s: &Settings, out: &mut Output, tables: &mut String) -> Result<()
 
     let mut runs = Vec::new();
     for mu in MUS_25 {
-        let system = presets::chapter2_diffusion(mu)?;
+        let system = presets::chapter2_diffusion_with(&s.values, mu)?;
         let config = EnsembleConfig::new(s.paths_diffusion, 0.0, &grid, s.dt)?
             .seed(s.seed)
             .batch_size(64.min((s.paths_diffusion as usize).div_ceil(2)))?
@@ -535,7 +606,7 @@ fn section_2_5(s: &Settings, out: &mut Output, tables: &mut String) -> Result<()
         .ok_or("mu = 0.04 missing")?;
     let n_uniform = (WINDOW.1 / UNIFORM).round() as usize;
     let uniform: Vec<f64> = (0..=n_uniform).map(|i| i as f64 * UNIFORM).collect();
-    let system = presets::chapter2_diffusion(MU_25)?;
+    let system = presets::chapter2_diffusion_with(&s.values, MU_25)?;
     let config = EnsembleConfig::new(2, 0.0, &uniform, s.dt)?
         .seed(s.seed)
         .save(SavePaths::All);
@@ -669,6 +740,22 @@ fn section_2_5(s: &Settings, out: &mut Output, tables: &mut String) -> Result<()
     let first = &r4.center[..THESIS_REALISATIONS.min(r4.center.len())];
     let above_first = fraction_above(first, r4.s1_center)?;
     let above_all = fraction_above(&r4.center, r4.s1_center)?;
+    for k in 0..3 {
+        comparison.push(
+            format!("center distance {} (mm/s^1/2), mu = 0.04", names[k]),
+            THESIS_CENTER[k],
+            cd_rows[4][k],
+            0.0,
+            Tolerance::Relative(0.2),
+        )?;
+    }
+    comparison.push(
+        format!("paths above S1, first {} (%), mu = 0.04", first.len()),
+        93.0,
+        above_first.percent(),
+        100.0 * above_first.standard_error(),
+        Tolerance::StandardErrors(3.0),
+    )?;
     rows.push(vec![
         format!("fraction of paths above S1, first {}", first.len()),
         "93 %".into(),
@@ -695,7 +782,7 @@ fn section_2_5(s: &Settings, out: &mut Output, tables: &mut String) -> Result<()
         tables,
         "Section 2.5.1.3: center distance (Eq. 2.23) over [0.35, 0.4] s, μ = 0.04 (mm/s^½)",
         &markdown_table(&["load", "thesis", "ours"], &rows),
-        &["Ours: δ in mm, δ̇ in mm/s, extrema over samples 5 µs apart; S1 by RK4 under the constant load Φ = 2×10⁴ m/s²; ± is the binomial standard error."],
+        &["Ours: δ in mm, δ̇ in mm/s, extrema over samples 2 µs apart; S1 by RK4 under the constant load Φ = 2×10⁴ m/s²; ± is the binomial standard error."],
     );
 
     let mut boxes = Vec::new();
@@ -871,6 +958,23 @@ fn section_2_5(s: &Settings, out: &mut Output, tables: &mut String) -> Result<()
         let (mv, sv) = mean_std(&pdf_rows[1][j]);
         let n = (pdf_rows[0][j].len() as f64).sqrt();
         let s1 = r.s1[end];
+        comparison.push(
+            format!("Table 2.4 delta at 0.4 s under S1 (mm), mu = {}", r.mu),
+            THESIS_TABLE_2_4_DELTA[j],
+            s1[0] * MM,
+            0.0,
+            Tolerance::Relative(0.1),
+        )?;
+        comparison.push(
+            format!(
+                "Table 2.4 delta_dot at 0.4 s under S1 (mm/s), mu = {}",
+                r.mu
+            ),
+            THESIS_TABLE_2_4_DELTA_DOT[j],
+            s1[1] * MM,
+            0.0,
+            Tolerance::Report,
+        )?;
         rows.push(vec![
             r.mu.to_string(),
             format!("{}", THESIS_TABLE_2_4_DELTA[j]),
@@ -910,6 +1014,20 @@ fn section_2_5(s: &Settings, out: &mut Output, tables: &mut String) -> Result<()
             &pdf_rows[1][j],
             SAFE_DELTA_DOT.0 * MM,
             SAFE_DELTA_DOT.1 * MM,
+        )?;
+        comparison.push(
+            format!("Table 2.5 delta in [0.04, 0.055] mm (%), mu = {}", r.mu),
+            THESIS_TABLE_2_5_DELTA[j],
+            pd.percent(),
+            100.0 * pd.standard_error(),
+            Tolerance::Absolute(10.0),
+        )?;
+        comparison.push(
+            format!("Table 2.5 delta_dot in [-16, 16] mm/s (%), mu = {}", r.mu),
+            THESIS_TABLE_2_5_DELTA_DOT[j],
+            pv.percent(),
+            100.0 * pv.standard_error(),
+            Tolerance::Absolute(10.0),
         )?;
         let pc = |p: &geardyn::analysis::Proportion| {
             format!("{:.1} ± {:.1}", p.percent(), 100.0 * p.standard_error())

@@ -146,6 +146,7 @@ struct Settings {
     paths: u64,
     dt: f64,
     seed: u64,
+    values: presets::Chapter3Values,
 }
 
 /// Histogram ranges about the pilot mean of δ and δ̇ at [`T_PDF`].
@@ -257,11 +258,12 @@ impl PathValues {
 /// (`ξ1(t_i) ~ N(0, r1)` per step, from the path's stream), then is solved by SRA1 with
 /// steps `min(dt, step)` landing on every drive step; paths are split over two threads.
 fn run_literal(step: f64, grid: &[f64], s: &Settings) -> Result<PathValues, Error> {
+    let values = &s.values;
     let speed = presets::chapter3_speed(1.0)?;
     // Eqs. 3.21–3.22 use r1 as the variance of each step's sample.
     let per_step = WhiteNoise::from_intensity(presets::CH3_SPEED_VARIANCE)?;
-    let load = presets::chapter3_load_noise()?;
-    let base = presets::chapter3(1.0)?.with_noise(load);
+    let load = presets::chapter3_load_noise_with(values)?;
+    let base = presets::chapter3_with(values, 1.0)?.with_noise(load);
     let x0 = base.rest_state();
     let solver = SdeSolver::new(Sra1, s.dt.min(step))?;
     let label = format!("literal Δt={step:e}");
@@ -364,10 +366,22 @@ fn main() -> Result<(), Error> {
             "--dt",
             "--seed",
             "--out",
+            "--values",
         ],
         &["--full"],
     );
     let full = cli.has("--full");
+    let v: String = cli.get("--values", "identified".to_string());
+    cli.require(
+        v == "identified" || v == "by-eye",
+        "--values takes identified or by-eye",
+    );
+    let values = if v == "by-eye" {
+        presets::Chapter3Values::BY_EYE
+    } else {
+        presets::Chapter3Values::IDENTIFIED
+    };
+    let values = &values;
     let paths: u64 = cli.get("--paths", if full { 20_000 } else { 2000 });
     let table_paths: u64 = cli.get("--table-paths", if full { 10_000 } else { 1000 });
     let literal_paths: u64 = cli.get("--literal-paths", if full { 10_000 } else { 500 });
@@ -390,9 +404,9 @@ fn main() -> Result<(), Error> {
          intensities {:e} rad²/s and {:e} (N m)² s",
         presets::CH3_SPEED_VARIANCE,
         presets::CH3_LOAD_VARIANCE,
-        presets::NOISE_HOLD_TIME,
-        presets::CH3_SPEED_INTENSITY,
-        presets::CH3_LOAD_INTENSITY
+        values.noise_hold_time,
+        presets::CH3_SPEED_VARIANCE * values.noise_hold_time,
+        presets::CH3_LOAD_VARIANCE * values.noise_hold_time
     );
     let coarse = grid(HORIZON, false);
     let coarse_pdf = grid(T_PDF, false);
@@ -402,7 +416,7 @@ fn main() -> Result<(), Error> {
     // Step check: std δ(0.2 s) of the stochastic-speed pair at 2 dt, dt, dt/2.
     // -----------------------------------------------------------------------------------
     let check_paths = 400u64.min(paths.max(2));
-    let stochastic = presets::chapter3_stochastic_speed()?;
+    let stochastic = presets::chapter3_stochastic_speed_with(values)?;
     let mut check_rows = Vec::new();
     for h in [2.0 * dt, dt, 0.5 * dt] {
         let t = Instant::now();
@@ -434,7 +448,7 @@ fn main() -> Result<(), Error> {
     // -----------------------------------------------------------------------------------
     // §3.3.1, Fig. 3.2: the deterministic model in two formulations.
     // -----------------------------------------------------------------------------------
-    let det = presets::chapter3(1.0)?;
+    let det = presets::chapter3_with(values, 1.0)?;
     let det_y = geardyn::system::StochasticSpeedPair::new(det.clone(), WhiteNoise::none());
     let vgrid: Vec<f64> = (0..=8000).map(|i| i as f64 * 5.0e-5).collect();
     let a = Rk4::new(dt)?.solve_to_grid(&det, det.rest_state(), &vgrid)?;
@@ -508,7 +522,7 @@ fn main() -> Result<(), Error> {
         ),
     )?;
     // The deterministic response for each λ1: mesh frequency against the δ mode.
-    let geometry = presets::chapter3_geometry()?;
+    let geometry = presets::chapter3_geometry_with(values)?;
     let inp = geometry.inputs();
     let mode = |k: f64| (k * inp.base_radius_gear * det.lever().value() / inp.inertia_gear).sqrt();
     let (w_single, w_double) = (
@@ -518,7 +532,7 @@ fn main() -> Result<(), Error> {
     let teeth = 2.0 * std::f64::consts::PI / geometry.mesh_angle();
     let mut rows = Vec::new();
     for &l in &LAMBDAS {
-        let sys = presets::chapter3(l)?;
+        let sys = presets::chapter3_with(values, l)?;
         let xs = Rk4::new(dt)?.solve_to_grid(&sys, sys.rest_state(), &vgrid)?;
         let mut o = [0.0; 4];
         let (mut amp, mut gap, mut n) = (0.0f64, 0usize, 0usize);
@@ -579,9 +593,15 @@ fn main() -> Result<(), Error> {
     // -----------------------------------------------------------------------------------
     // §3.3.2: deterministic speed, stochastic load.
     // -----------------------------------------------------------------------------------
-    let settings = Settings { paths, dt, seed };
+    let settings = Settings {
+        paths,
+        dt,
+        seed,
+        values: *values,
+    };
     // Figs. 3.3–3.4: two realisations at λ1 = 1, every 50 µs.
-    let noisy1 = presets::chapter3(1.0)?.with_noise(presets::chapter3_load_noise()?);
+    let noisy1 =
+        presets::chapter3_with(values, 1.0)?.with_noise(presets::chapter3_load_noise_with(values)?);
     let solver = SdeSolver::new(Sra1, dt)?;
     let mut speeds = Vec::new();
     let mut deltas = Vec::new();
@@ -634,7 +654,8 @@ fn main() -> Result<(), Error> {
     // Fig. 3.5: PDFs of δ̇ at 0.2 s for the five λ1.
     let mut lambda_runs = Vec::new();
     for &l in &LAMBDAS {
-        let sys = presets::chapter3(l)?.with_noise(presets::chapter3_load_noise()?);
+        let sys = presets::chapter3_with(values, l)?
+            .with_noise(presets::chapter3_load_noise_with(values)?);
         let g = if l == 1.0 { &fine } else { &coarse_pdf };
         lambda_runs.push(run_system(
             &format!("λ1={l}"),
@@ -693,6 +714,7 @@ fn main() -> Result<(), Error> {
         paths: literal_paths,
         dt,
         seed,
+        values: *values,
     };
     let mut literal = Vec::new();
     for &step in &LITERAL_STEPS {
@@ -703,8 +725,8 @@ fn main() -> Result<(), Error> {
     let t_iso = 0.015;
     let mut iso_rows = Vec::new();
     let speed_only = geardyn::system::StochasticSpeedPair::new(
-        presets::chapter3(1.0)?,
-        presets::chapter3_speed_noise()?,
+        presets::chapter3_with(values, 1.0)?,
+        presets::chapter3_speed_noise_with(values)?,
     );
     for h in [dt, 0.5 * dt] {
         let r = Ensemble::new(
@@ -733,7 +755,7 @@ fn main() -> Result<(), Error> {
     let per_step = WhiteNoise::from_intensity(presets::CH3_SPEED_VARIANCE)?;
     for &step in &LITERAL_STEPS {
         let rk4 = Rk4::new(step.min(dt))?;
-        let base = presets::chapter3(1.0)?;
+        let base = presets::chapter3_with(values, 1.0)?;
         let mut d = Vec::new();
         for i in 0..literal_paths {
             let mut rng = geardyn::ensemble::path_rng(seed, i);
@@ -911,7 +933,7 @@ fn main() -> Result<(), Error> {
     for &e2 in &ETAS {
         let mut row = Vec::new();
         for &e1 in &ETAS {
-            let sys = presets::chapter3_sensitivity(e1, e2)?;
+            let sys = presets::chapter3_sensitivity_with(values, e1, e2)?;
             let label = format!("η1={:.2}% η2={:.2}%", 100.0 * e1, 100.0 * e2);
             let progress = Progress::new(&label, table_paths);
             let update = |d: u64, t: u64| progress.update(d, t);

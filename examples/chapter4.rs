@@ -4,7 +4,12 @@
 //! of Table 4.2 for [0, 1.6] s, CSV series and SVG figures of the PDFs (Figs. 4.7, 4.8).
 //!
 //! `cargo run --release --example chapter4 [-- --paths N --train-paths N --cost-paths N
-//! --dt DT --gauss-step H --out DIR --check-dt --pi-full --no-pi]`
+//! --dt DT --gauss-step H --out DIR --values identified|by-eye
+//! --pinion-angle kinematic|with-displacement --check-dt --pi-full --no-pi]`
+//!
+//! The omitted values are the identified ones (`cargo run --release --example calibrate`,
+//! `docs/assumptions.md`); `--values by-eye` runs the earlier ones. Every number beside
+//! the thesis's is also written to `comparison.csv`.
 //!
 //! `--check-dt` first runs 400 paths at `2 dt`, `dt` and `dt / 2` and prints the window
 //! averages of the moments (the step-halving check of the Monte Carlo reference).
@@ -22,6 +27,8 @@
 //! Its cost for [0, 1.6] s is the operator build plus the measured time per step times the
 //! number of steps of [0, 1.6] s.
 
+mod support;
+
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -32,40 +39,59 @@ use geardyn::integrate::sde::Sra1;
 use geardyn::mesh::MeshStiffness;
 use geardyn::pi::{
     Correction, Density, EtaOptions, Gaussian, GaussianForm, GaussianPoint, GaussianSolution, Grid,
-    Jacobian, PathIntegration, PiOptions, PiRunReport, Timing, Training,
+    Jacobian, OneStepSpan, PathIntegration, PiOptions, PiRunReport, Timing, Training,
 };
 use geardyn::presets;
+use geardyn::studies::{Comparison, Tolerance};
 use geardyn::system::{GeneralPair, State};
 use plotters::prelude::*;
+use support::ch4::THESIS_EQ_4_60;
 
-/// Eq. 4.60: mean relative error in percent.
+/// Eq. 4.60: mean relative error in percent (NaN where a reference value is zero).
 fn err(a: &[f64], b: &[f64]) -> f64 {
-    a.iter()
-        .zip(b)
-        .map(|(x, y)| ((x - y) / y).abs())
-        .sum::<f64>()
-        / a.len() as f64
-        * 100.0
-}
-
-fn arg<T: std::str::FromStr>(name: &str, default: T) -> T {
-    std::env::args()
-        .skip_while(|a| a != name)
-        .nth(1)
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(default)
+    geardyn::analysis::relative_average_error(a, b).map_or(f64::NAN, |e| 100.0 * e)
 }
 
 type BoxErr = Box<dyn std::error::Error>;
 
+const USAGE: &str = "usage: chapter4 [--paths N] [--train-paths N] [--cost-paths N] [--dt DT] \
+[--gauss-step H] [--out DIR] [--values identified|by-eye] [--pinion-angle kinematic|with-displacement] \
+[--check-dt] [--pi-full] [--no-pi]
+
+  --paths N            Monte Carlo reference paths (default 2000)
+  --train-paths N      training paths for eta (default 1000)
+  --cost-paths N       paths timed over [0, 1.6] s for Table 4.2 (default 256)
+  --dt DT              SRA1 step in s (default 2.5e-7)
+  --gauss-step H       Gaussian solver step in s (default 1e-6)
+  --out DIR            output folder (default target/geardyn-output/chapter4)
+  --values V           omitted values: identified (default) or by-eye
+  --pinion-angle A     the angle L reads: kinematic (default) or with-displacement
+  --check-dt           first compare the window moments at 2 dt, dt and dt/2
+  --pi-full            the refined grid path integration
+  --no-pi              skip grid path integration";
+
 const T_MARGINAL: f64 = 0.39;
 const T_JOINT: f64 = 0.76;
 const HORIZON: f64 = 1.6;
-// Histogram ranges (x in m, v in m/s), wide enough for the Monte Carlo spread.
-const X_RANGE: (f64, f64) = (-1.5e-3, 1.5e-3);
-const V_RANGE: (f64, f64) = (-60.0, 60.0);
+/// Half-width of the histogram and grid ranges, in standard deviations of the statistical
+/// Gaussian solution about its mean (the union over the output times).
+const RANGE_SIGMAS: f64 = 6.0;
 
-/// Grid path integration settings: `nx × nv` nodes on `X_RANGE × V_RANGE`, `per` steps per
+/// `((x_lo, x_hi), (v_lo, v_hi))`: the union over `sol`'s points of mean ± [`RANGE_SIGMAS`] σ.
+fn ranges(sol: &GaussianSolution) -> ((f64, f64), (f64, f64)) {
+    let mut r = (
+        (f64::INFINITY, f64::NEG_INFINITY),
+        (f64::INFINITY, f64::NEG_INFINITY),
+    );
+    for p in sol.points() {
+        let (m, sx, sv) = (p.mean(), RANGE_SIGMAS * p.std_x(), RANGE_SIGMAS * p.std_v());
+        r.0 = (r.0 .0.min(m[0] - sx), r.0 .1.max(m[0] + sx));
+        r.1 = (r.1 .0.min(m[1] - sv), r.1 .1.max(m[1] + sv));
+    }
+    r
+}
+
+/// Grid path integration settings: `nx × nv` nodes on the ranges of [`ranges`], `per` steps per
 /// mesh period, RK4 sub-steps per step.
 #[derive(Debug, Clone, Copy)]
 struct PiConfig {
@@ -127,12 +153,13 @@ fn grid_pi(
     grid: &[f64],
     i_marg: usize,
     i_joint: usize,
+    (x_range, v_range): ((f64, f64), (f64, f64)),
 ) -> Result<PiRun, BoxErr> {
     let mean_load = GeneralPair::new(sys.coefficients().clone(), Constant::new(presets::CH4_F0)?)
         .with_noise(sys.noise());
-    let tm = sys.coefficients().stiffness().period() / presets::PINION_SPEED;
+    let tm = sys.coefficients().stiffness().period() / sys.coefficients().pinion().speed();
     let dt = tm / cfg.per as f64;
-    let g = Grid::new(X_RANGE, cfg.nx, V_RANGE, cfg.nv)?;
+    let g = Grid::new(x_range, cfg.nx, v_range, cfg.nv)?;
     let start = Gaussian::new(1e-6)?
         .with_form(GaussianForm::Statistical)
         .solve(sys, 0.0, [0.0, 0.0], [[0.0; 2]; 2], &[PI_START])?;
@@ -232,18 +259,76 @@ fn interp2(d: &Density, x: f64, v: f64) -> f64 {
 }
 
 fn main() -> Result<(), BoxErr> {
-    let paths: u64 = arg("--paths", 2000);
-    let train_paths: u64 = arg("--train-paths", 1000);
-    let cost_paths: u64 = arg("--cost-paths", 256);
-    let dt: f64 = arg("--dt", 2.5e-7);
-    let gstep: f64 = arg("--gauss-step", 1e-6);
-    let out: PathBuf = arg("--out", PathBuf::from("target/geardyn-output/chapter4"));
-    let pi_full = std::env::args().any(|a| a == "--pi-full");
-    let no_pi = std::env::args().any(|a| a == "--no-pi");
+    let cli = support::Cli::parse(
+        USAGE,
+        &[
+            "--paths",
+            "--train-paths",
+            "--cost-paths",
+            "--dt",
+            "--gauss-step",
+            "--out",
+            "--values",
+            "--pinion-angle",
+        ],
+        &["--check-dt", "--pi-full", "--no-pi"],
+    );
+    let paths: u64 = cli.get("--paths", 2000);
+    let train_paths: u64 = cli.get("--train-paths", 1000);
+    let cost_paths: u64 = cli.get("--cost-paths", 256);
+    let dt: f64 = cli.get("--dt", 2.5e-7);
+    let gstep: f64 = cli.get("--gauss-step", 1e-6);
+    let out: PathBuf = cli.get("--out", PathBuf::from("target/geardyn-output/chapter4"));
+    let values_name: String = cli.get("--values", "identified".to_string());
+    let angle: String = cli.get("--pinion-angle", "kinematic".to_string());
+    cli.require(
+        values_name == "identified" || values_name == "by-eye",
+        "--values takes identified or by-eye",
+    );
+    cli.require(
+        angle == "kinematic" || angle == "with-displacement",
+        "--pinion-angle takes kinematic or with-displacement",
+    );
+    cli.require(
+        paths >= 2 && train_paths >= 2 && cost_paths >= 1,
+        "need at least 2 reference and 2 training paths",
+    );
+    cli.require(
+        dt > 0.0 && gstep > 0.0,
+        "--dt and --gauss-step must be positive",
+    );
+    let pi_full = cli.has("--pi-full");
+    let no_pi = cli.has("--no-pi");
     let pi_cfg = if pi_full { PI_FULL } else { PI_DEFAULT };
     std::fs::create_dir_all(&out)?;
-    let sys = presets::chapter4()?.with_noise(WhiteNoise::from_intensity(presets::CH4_INTENSITY)?);
-    if std::env::args().any(|a| a == "--check-dt") {
+    let form = if angle == "with-displacement" {
+        presets::PinionAngleForm::WithDisplacement
+    } else {
+        presets::PinionAngleForm::Kinematic
+    };
+    let base = if values_name == "by-eye" {
+        presets::chapter4_by_eye()?
+    } else {
+        presets::chapter4_with(&presets::Chapter4Values {
+            pinion_angle: form,
+            ..presets::Chapter4Values::IDENTIFIED
+        })?
+    };
+    let sys = base.with_noise(WhiteNoise::from_intensity(presets::CH4_INTENSITY)?);
+    let t_start = Instant::now();
+    let stage = |what: &str| {
+        eprintln!("[{:6.1} s] {what}", t_start.elapsed().as_secs_f64());
+    };
+    println!(
+        "Chapter 4 case study: {} values, L reads the {} pinion angle; c = {:.4e} kg/s, k = {:.3e} / {:.3e} N/m, w1 = {} rad/s",
+        values_name,
+        angle,
+        sys.coefficients().damping().coefficient(),
+        sys.coefficients().stiffness().double_tooth(),
+        sys.coefficients().stiffness().single_tooth(),
+        sys.coefficients().pinion().speed()
+    );
+    if cli.has("--check-dt") {
         let g: Vec<f64> = (0..=50).map(|i| 0.35 + i as f64 * 1e-3).collect();
         for h in [2.0 * dt, dt, 0.5 * dt] {
             let t = Instant::now();
@@ -278,20 +363,29 @@ fn main() -> Result<(), BoxErr> {
         .filter(|&i| grid[i] >= 0.35 - 1e-9 && grid[i] <= 0.4 + 1e-9)
         .collect();
 
-    // Gaussian solutions: the thesis's frozen-path form and statistical linearisation.
+    // Gaussian solutions: the thesis's frozen-path form (propagated, and its one-step
+    // covariance as printed) and statistical linearisation.
+    stage("Gaussian solutions");
     let zero = [[0.0; 2]; 2];
     let t = Instant::now();
     let thesis = Gaussian::new(gstep)?.solve(&sys, 0.0, [0.0, 0.0], zero, &grid);
     let t_thesis = t.elapsed().as_secs_f64();
+    let one_step = Gaussian::new(gstep)?
+        .with_form(GaussianForm::OneStep(OneStepSpan::SinceStart))
+        .solve(&sys, 0.0, [0.0, 0.0], zero, &grid);
     let sl_solver = Gaussian::new(gstep)?.with_form(GaussianForm::Statistical);
     let t = Instant::now();
     let sl = sl_solver.solve(&sys, 0.0, [0.0, 0.0], zero, &grid)?;
     let t_sl = t.elapsed().as_secs_f64();
+    let (x_range, v_range) = ranges(&sl);
     // The frozen form's blow-up, reported at a few early times.
     let probe = [0.01, 0.02, 0.05, 0.1];
     let thesis_probe = Gaussian::new(gstep)?.solve(&sys, 0.0, [0.0, 0.0], zero, &probe);
 
     // Monte Carlo: training run (independent seed) and reference run.
+    stage(&format!(
+        "Monte Carlo training run: {train_paths} paths on [0, 0.3] s"
+    ));
     let t = Instant::now();
     let train_grid: Vec<f64> = train.iter().map(|&i| grid[i]).collect();
     let mc_train = Ensemble::new(
@@ -303,15 +397,22 @@ fn main() -> Result<(), BoxErr> {
     .run()?;
     let t_train = t.elapsed().as_secs_f64();
 
+    stage(&format!(
+        "Monte Carlo reference run: {paths} paths on [0, {T_JOINT}] s"
+    ));
     let t = Instant::now();
     let cfg = EnsembleConfig::new(paths, 0.0, &grid, dt)?
         .seed(4)
-        .histogram(0, X_RANGE.0, X_RANGE.1, 80)?
-        .histogram(1, V_RANGE.0, V_RANGE.1, 80)?
-        .histogram_2d((0, X_RANGE.0, X_RANGE.1, 40), (1, V_RANGE.0, V_RANGE.1, 40))?;
+        .histogram(0, x_range.0, x_range.1, 80)?
+        .histogram(1, v_range.0, v_range.1, 80)?
+        .histogram_2d((0, x_range.0, x_range.1, 40), (1, v_range.0, v_range.1, 40))?;
+    let progress = support::Progress::new("reference", paths);
+    let cb = |d, t| progress.update(d, t);
     let mc = Ensemble::new(&sys, Sra1, cfg)
         .initial_state(State::<2>::zeros())
+        .progress(&cb)
         .run()?;
+    progress.finish();
     let t_mc = t.elapsed().as_secs_f64();
     let s = mc.stats();
 
@@ -319,7 +420,15 @@ fn main() -> Result<(), BoxErr> {
     let pi = if no_pi {
         None
     } else {
-        Some(grid_pi(&sys, pi_cfg, &grid, i_marg, i_joint)?)
+        stage("grid path integration");
+        Some(grid_pi(
+            &sys,
+            pi_cfg,
+            &grid,
+            i_marg,
+            i_joint,
+            (x_range, v_range),
+        )?)
     };
 
     // Fit η (Eqs. 4.57–4.59) to the training run, on top of the statistical solution.
@@ -337,7 +446,7 @@ fn main() -> Result<(), BoxErr> {
             .collect()
     };
     let (tsx, tsv) = (col(st, 0, true), col(st, 1, true));
-    let period = sys.coefficients().stiffness().period() / presets::PINION_SPEED;
+    let period = sys.coefficients().stiffness().period() / sys.coefficients().pinion().speed();
     let split = if 0.0015 < period {
         0.0015
     } else {
@@ -348,8 +457,7 @@ fn main() -> Result<(), BoxErr> {
     let fit = Correction::fit(
         &pts_train,
         &Training {
-            // The Monte Carlo means are within their standard errors of zero (μ1 ~ 1e-5 m
-            // against σ1 ~ 2.6e-4 m): fitting η to them would fit noise.
+            // As the thesis (Fig. 4.3): the means need no correction; η on σ1, σ2.
             mean_x: None,
             mean_v: None,
             std_x: Some(&tsx),
@@ -360,6 +468,23 @@ fn main() -> Result<(), BoxErr> {
     )?;
     let t_fit = t.elapsed().as_secs_f64();
     let corr = fit.correction();
+    // The thesis's own base: η on the one-step covariance as printed.
+    let one_step_corr = one_step.as_ref().ok().and_then(|base| {
+        let pts: Vec<GaussianPoint> = train.iter().map(|&i| base.points()[i]).collect();
+        Correction::fit(
+            &pts,
+            &Training {
+                mean_x: None,
+                mean_v: None,
+                std_x: Some(&tsx),
+                std_v: Some(&tsv),
+                cov_xv: None,
+            },
+            &EtaOptions::new(period, split, 0.25).ok()?,
+        )
+        .ok()
+        .map(|f| f.correction())
+    });
 
     // Eq. 4.60 on the test window.
     let (mx, mv, sx, sv) = (
@@ -444,6 +569,31 @@ fn main() -> Result<(), BoxErr> {
         row(&gauss_moms(&sl)),
     )?;
     line(&mut table, "statistical + η (corrected)", row(&corr_moms))?;
+    let one_step_moms = one_step.as_ref().ok().map(gauss_moms);
+    let one_step_corr_moms: Option<[Vec<f64>; 4]> =
+        match (one_step.as_ref().ok(), one_step_corr.as_ref()) {
+            (Some(base), Some(c)) => Some(core::array::from_fn(|k| {
+                test.iter()
+                    .map(|&i| c.moments(&base.points()[i])[k])
+                    .collect()
+            })),
+            _ => None,
+        };
+    match (&one_step_moms, &one_step_corr_moms) {
+        (Some(m), Some(c)) => {
+            line(&mut table, "one-step, as printed (Eqs. 4.29-4.31)", row(m))?;
+            line(&mut table, "one-step + η (the thesis's method)", row(c))?;
+        }
+        _ => writeln!(
+            table,
+            "{:<36} failed: {}",
+            "one-step, as printed",
+            one_step
+                .as_ref()
+                .err()
+                .map_or("η fit failed".to_string(), |e| e.to_string())
+        )?,
+    }
     let pi_moms: Option<[Vec<f64>; 4]> = pi
         .as_ref()
         .map(|p| core::array::from_fn(|k| test.iter().map(|&i| p.moments[i][k]).collect()));
@@ -483,10 +633,10 @@ fn main() -> Result<(), BoxErr> {
             if pi_full { " (--pi-full)" } else { "" },
             g.nx(),
             g.nv(),
-            X_RANGE.0,
-            X_RANGE.1,
-            V_RANGE.0,
-            V_RANGE.1,
+            x_range.0,
+            x_range.1,
+            v_range.0,
+            v_range.1,
             g.dx(),
             g.dv(),
             pi_cfg.per,
@@ -584,22 +734,43 @@ fn main() -> Result<(), BoxErr> {
         "{:<28} {:>22} {:>14} {:>14}",
         "", "formula", "ours (s)", "thesis (s)"
     )?;
-    writeln!(
-        cost,
-        "{:<28} {:>22} {:>14.1} {:>14.1}",
-        format!("MC method, N_m = {train_paths}"),
-        "H x N_m",
-        h * train_paths as f64,
-        67136.8
-    )?;
-    writeln!(
-        cost,
-        "{:<28} {:>22} {:>14.1} {:>14.1}",
-        format!("proposed, N_m = {train_paths}"),
-        "H1 + H2 x N_m + fit",
-        h1 + t_train + t_fit,
-        12539.7
-    )?;
+    // The thesis's N_m = 100 (Table 4.2), then ours: the proposed method's training cost
+    // scales with N_m like the Monte Carlo method's, so the saving is set by H2 / H.
+    let proposed = |n: f64| h1 + h2 * n + t_fit;
+    for (n, thesis_mc, thesis_proposed) in [
+        (100.0, Some(67136.8), Some(12539.7)),
+        (train_paths as f64, None, None),
+    ] {
+        let fmt = |v: Option<f64>| v.map_or(String::new(), |v| format!("{v:>14.1}"));
+        writeln!(
+            cost,
+            "{:<28} {:>22} {:>14.1} {}",
+            format!("MC method, N_m = {n}"),
+            "H x N_m",
+            h * n,
+            fmt(thesis_mc)
+        )?;
+        writeln!(
+            cost,
+            "{:<28} {:>22} {:>14.1} {}",
+            format!("proposed, N_m = {n}"),
+            "H1 + H2 x N_m + fit",
+            proposed(n),
+            fmt(thesis_proposed)
+        )?;
+        writeln!(
+            cost,
+            "{:<28} {:>22} {:>14.1} {}",
+            format!("saving (%), N_m = {n}"),
+            "1 - proposed / MC",
+            100.0 * (1.0 - proposed(n) / (h * n)),
+            if n == 100.0 {
+                format!("{:>14.1}", 81.3)
+            } else {
+                String::new()
+            }
+        )?;
+    }
     writeln!(
         cost,
         "{:<28} {:>22} {:>14.1}",
@@ -649,6 +820,66 @@ fn main() -> Result<(), BoxErr> {
         "(measured here: reference run [0, 0.76] s {t_mc:.1} s, training run [0, 0.3] s {t_train:.1} s, Gaussian solves to 0.76 s: frozen {t_thesis:.2} s, statistical {t_sl:.2} s)"
     )?;
     print!("{cost}");
+
+    // Every number beside the thesis's.
+    let mut comparison = Comparison::new();
+    let names = ["mu1", "mu2", "sigma1", "sigma2"];
+    let band = [
+        Tolerance::Report,
+        Tolerance::Report,
+        Tolerance::AtMost(2.0),
+        Tolerance::AtMost(2.0),
+    ];
+    for (method, moms) in [
+        ("statistical + eta", Some(&corr_moms)),
+        (
+            "one-step + eta (the thesis's method)",
+            one_step_corr_moms.as_ref(),
+        ),
+    ] {
+        if let Some(m) = moms {
+            let e = row(m);
+            for k in 0..4 {
+                comparison.push(
+                    format!("Eq. 4.60 error of {} (%), {method}", names[k]),
+                    THESIS_EQ_4_60[k],
+                    e[k],
+                    se[k],
+                    band[k],
+                )?;
+            }
+        }
+    }
+    comparison.push(
+        "H, one MC sample on [0, 1.6] s (s)",
+        671.368,
+        h,
+        0.0,
+        Tolerance::Report,
+    )?;
+    comparison.push(
+        "H1, Gaussian solve on [0, 1.6] s (s)",
+        11.3,
+        h1,
+        0.0,
+        Tolerance::Report,
+    )?;
+    comparison.push(
+        "H2, one training sample (s)",
+        125.284,
+        h2,
+        0.0,
+        Tolerance::Report,
+    )?;
+    comparison.push(
+        "Table 4.2 saving at N_m = 100 (%)",
+        81.3,
+        100.0 * (1.0 - proposed(100.0) / (h * 100.0)),
+        0.0,
+        Tolerance::Report,
+    )?;
+    println!("{comparison}");
+    std::fs::write(out.join("comparison.csv"), comparison.to_csv())?;
     std::fs::write(out.join("tables.txt"), format!("{table}{cost}"))?;
 
     // CSV of the compared series.
@@ -793,6 +1024,22 @@ fn main() -> Result<(), BoxErr> {
             &|i, j| pi_joint(jx[i], jv[j]),
         )?;
     }
+    // Figs. 4.2–4.6: a sample response, the means and standard deviations over time.
+    stage("figures 4.2-4.6");
+    moment_figures(&FigureInputs {
+        out: &out,
+        sys: &sys,
+        dt,
+        grid: &grid,
+        train: &train,
+        test: &test,
+        mc: s,
+        training: st,
+        sl: &sl,
+        corrected: &|i| corr.moments(&sl.points()[i]),
+        pi: pi.as_ref().map(|p| &p.moments[..]),
+        period: (period, split),
+    })?;
     println!("wrote tables, CSV and SVG to {}", out.display());
     Ok(())
 }
@@ -893,5 +1140,189 @@ fn joint_svg(
             }),
     )?;
     root.present()?;
+    Ok(())
+}
+
+/// What [`moment_figures`] draws from.
+struct FigureInputs<'a> {
+    out: &'a Path,
+    sys: &'a Ch4,
+    dt: f64,
+    grid: &'a [f64],
+    train: &'a [usize],
+    test: &'a [usize],
+    mc: &'a EnsembleStats,
+    training: &'a EnsembleStats,
+    sl: &'a GaussianSolution,
+    corrected: &'a dyn Fn(usize) -> [f64; 5],
+    pi: Option<&'a [[f64; 4]]>,
+    period: (f64, f64),
+}
+
+/// Fig. 4.2 (one sample of x over [0, 0.4] s), Fig. 4.3 (μ1, μ2 on the test window: Monte
+/// Carlo, Gaussian, grid PI), Fig. 4.4 (σ2 on the training window: Monte Carlo and the
+/// Gaussian base η is fitted to), Fig. 4.5 (σ2 over four mesh periods, the period T and
+/// T_m marked) and Fig. 4.6 (σ2 on the test window: Monte Carlo and the corrected
+/// solution); every series also as CSV.
+fn moment_figures(f: &FigureInputs<'_>) -> Result<(), BoxErr> {
+    use support::{line_figure, Series, Style};
+    const UM: f64 = 1e6;
+    // Fig. 4.2: path 0 of the reference seed, every 0.1 ms.
+    let sample_grid: Vec<f64> = (0..=4000).map(|i| i as f64 * 1e-4).collect();
+    let one = Ensemble::new(
+        f.sys,
+        Sra1,
+        EnsembleConfig::new(1, 0.0, &sample_grid, f.dt)?
+            .seed(4)
+            .save(geardyn::ensemble::SavePaths::All),
+    )
+    .initial_state(State::<2>::zeros())
+    .run()?;
+    let x: Vec<f64> = one.saved()[0].states.iter().map(|s| s[0] * UM).collect();
+    line_figure(
+        &f.out.join("fig4_2_sample_response.svg"),
+        "Fig. 4.2: a sample of the response x (path 0)",
+        "t (s)",
+        "x (µm)",
+        &[Series::line("x", &sample_grid, &x, 0)],
+        false,
+    )?;
+    support::csv_text(&["t_s", "x_um"], &[&sample_grid, &x])
+        .map(|c| std::fs::write(f.out.join("fig4_2_sample_response.csv"), c))??;
+    let at = |idx: &[usize]| -> Vec<f64> { idx.iter().map(|&i| f.grid[i]).collect() };
+    let (tt, tr) = (at(f.test), at(f.train));
+    let mc_test = support::ch4::mc_moments(f.mc, f.test);
+    let all_train: Vec<usize> = (0..f.training.grid().len()).collect();
+    let mc_train = support::ch4::mc_moments(f.training, &all_train);
+    let sl_test = support::ch4::gaussian_moments(f.sl, f.test);
+    let sl_train = support::ch4::gaussian_moments(f.sl, f.train);
+    let corr_test: Vec<[f64; 5]> = f.test.iter().map(|&i| (f.corrected)(i)).collect();
+    let pi_test =
+        |k: usize| -> Option<Vec<f64>> { f.pi.map(|p| f.test.iter().map(|&i| p[i][k]).collect()) };
+    // Fig. 4.3
+    for (k, name, unit, scale, file) in [
+        (0, "μ1 = E x", "µm", UM, "fig4_3a_mean_x"),
+        (1, "μ2 = E ẋ", "mm/s", 1e3, "fig4_3b_mean_v"),
+    ] {
+        let scaled = |v: &[f64]| -> Vec<f64> { v.iter().map(|x| x * scale).collect() };
+        let mut series = vec![
+            Series::line("Monte Carlo", &tt, &scaled(&mc_test[k]), 0),
+            Series::line("Gaussian (statistical)", &tt, &scaled(&sl_test[k]), 1)
+                .styled(Style::Dashed),
+        ];
+        if let Some(p) = pi_test(k) {
+            series.push(
+                Series::line("grid path integration", &tt, &scaled(&p), 2).styled(Style::Dashed),
+            );
+        }
+        line_figure(
+            &f.out.join(format!("{file}.svg")),
+            &format!("Fig. 4.3: {name} on the test window"),
+            "t (s)",
+            &format!("{name} ({unit})"),
+            &series,
+            false,
+        )?;
+    }
+    let mm = |v: &[f64]| -> Vec<f64> { v.iter().map(|x| x * 1e3).collect() };
+    // Fig. 4.4
+    line_figure(
+        &f.out.join("fig4_4_training_sigma_v.svg"),
+        "Fig. 4.4: σ2 on the training window [0.25, 0.3] s",
+        "t (s)",
+        "σ2 (mm/s)",
+        &[
+            Series::line("Monte Carlo (training run)", &tr, &mm(&mc_train[3]), 0),
+            Series::line("Gaussian base (statistical)", &tr, &mm(&sl_train[3]), 1)
+                .styled(Style::Dashed),
+        ],
+        false,
+    )?;
+    // Fig. 4.5: four mesh periods from 0.25 s, T and T_m marked.
+    let (period, split) = f.period;
+    let end = 0.25 + 4.0 * period;
+    let idx: Vec<usize> = (0..tr.len()).filter(|&i| tr[i] <= end).collect();
+    let t5: Vec<f64> = idx.iter().map(|&i| tr[i]).collect();
+    let s5: Vec<f64> = idx.iter().map(|&i| mc_train[3][i] * 1e3).collect();
+    let (lo, hi) = s5.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, &v| {
+        (a.0.min(v), a.1.max(v))
+    });
+    let mut series = vec![Series::line("σ2, Monte Carlo", &t5, &s5, 0)];
+    for n in 0..=4 {
+        let tn = 0.25 + n as f64 * period;
+        series.push(
+            Series::line(
+                if n == 0 { "period T" } else { "" },
+                &[tn, tn],
+                &[lo, hi],
+                3,
+            )
+            .styled(Style::Dashed),
+        );
+        if n < 4 {
+            let tm = tn + split;
+            series.push(
+                Series::line(if n == 0 { "T_m" } else { "" }, &[tm, tm], &[lo, hi], 4)
+                    .styled(Style::Dashed),
+            );
+        }
+    }
+    line_figure(
+        &f.out.join("fig4_5_periodicity_sigma_v.svg"),
+        &format!(
+            "Fig. 4.5: periodicity of σ2 (T = {:.2} ms, T_m = {:.2} ms)",
+            period * 1e3,
+            split * 1e3
+        ),
+        "t (s)",
+        "σ2 (mm/s)",
+        &series,
+        false,
+    )?;
+    // Fig. 4.6
+    let corr_v: Vec<f64> = corr_test.iter().map(|c| c[3] * 1e3).collect();
+    line_figure(
+        &f.out.join("fig4_6_testing_sigma_v.svg"),
+        "Fig. 4.6: σ2 on the test window [0.35, 0.4] s",
+        "t (s)",
+        "σ2 (mm/s)",
+        &[
+            Series::line("Monte Carlo (reference)", &tt, &mm(&mc_test[3]), 0),
+            Series::line("statistical + η (corrected)", &tt, &corr_v, 1).styled(Style::Dashed),
+        ],
+        false,
+    )?;
+    let corr_x: Vec<f64> = corr_test.iter().map(|c| c[2] * UM).collect();
+    let um = |v: &[f64]| -> Vec<f64> { v.iter().map(|x| x * UM).collect() };
+    let csv = support::csv_text(
+        &[
+            "t_s",
+            "mc_mu1_um",
+            "mc_mu2_mm_s",
+            "mc_sigma1_um",
+            "mc_sigma2_mm_s",
+            "gauss_mu1_um",
+            "gauss_mu2_mm_s",
+            "corr_sigma1_um",
+            "corr_sigma2_mm_s",
+        ],
+        &[
+            &tt,
+            &um(&mc_test[0]),
+            &mm(&mc_test[1]),
+            &um(&mc_test[2]),
+            &mm(&mc_test[3]),
+            &um(&sl_test[0]),
+            &mm(&sl_test[1]),
+            &corr_x,
+            &corr_v,
+        ],
+    )?;
+    std::fs::write(f.out.join("fig4_3_fig4_6_test_window.csv"), csv)?;
+    let csv = support::csv_text(
+        &["t_s", "mc_sigma2_mm_s", "gauss_sigma2_mm_s"],
+        &[&tr, &mm(&mc_train[3]), &mm(&sl_train[3])],
+    )?;
+    std::fs::write(f.out.join("fig4_4_fig4_5_training_window.csv"), csv)?;
     Ok(())
 }

@@ -24,7 +24,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let out_dir = output_dir();
     fs::create_dir_all(&out_dir)?;
 
-    let run = ch2::free_vibration(T_END, SAMPLES)?;
+    let run = ch2::free_vibration(
+        &geardyn::presets::Chapter2Values::IDENTIFIED,
+        T_END,
+        SAMPLES,
+    )?;
     let path = out_dir.join("free_vibration.csv");
     fs::write(&path, ch2::free_vibration_csv(&run))?;
 

@@ -12,18 +12,16 @@
 //!   on the same axes: Figs. 2.9–2.12;
 //! - the mean ± standard deviation of δ over time (the ensemble view of Fig. 2.8).
 //!
-//! The thesis leaves some parameters out; ours are chosen in `docs/assumptions.md`
-//! (`src/presets.rs`), so our numbers are not expected to match its numbers.
+//! The thesis leaves some parameters out; they are identified from its own numbers
+//! (`cargo run --release --example calibrate`, `docs/assumptions.md`) and are the presets'
+//! defaults; `--values by-eye` runs the earlier values read off its figures instead.
+//! Every number is also written to `comparison.csv` beside the thesis's, with its
+//! standard error, ratio and acceptance band.
 //!
-//! The scheme is SRA1 with a fixed step that lands on every stiffness and friction switch.
-//! Its deterministic part, `1 + z + z²/2` on a linear mode, amplifies an undamped
-//! oscillation by about `(ω h)⁴ / 8` per step, i.e. at the growth rate `ω⁴ h³ / 8`. Here
-//! the only damping is the weak contact damping (decay rate about 10 s⁻¹) and the stiffest
-//! mesh has ω ≈ 5.6×10⁴ rad/s, so the step must be small: at h = 2 µs the artificial growth
-//! cancels the damping and the spread of the response comes out 20–30 % too large, at 4 µs
-//! and above paths blow up. The default h = 0.5 µs keeps the artificial rate near 1.5 % of
-//! the damping; halving it changes no statistic beyond its Monte Carlo error. The
-//! program prints this rate for the step it runs with.
+//! The scheme is SRA1 with a fixed step that lands on every stiffness and friction switch,
+//! by default `0.05/ω` at the stiffest contact mode reached by 0.7 s (the literal roll
+//! angle of the identified values stiffens the pair over time); the program prints SRA1's
+//! artificial growth rate `ω⁴ h³ / 8` beside the contact damping for the step it runs with.
 //!
 //! The histogram ranges are fixed before the main runs from a short pilot ensemble (the
 //! first paths of the same seed).
@@ -32,6 +30,7 @@
 //! progress bar runs on standard error (plain progress lines when it is not a terminal).
 //!
 //!     cargo run --release --example quickstart [-- --paths N] [--seed S] [--dt DT] [--out DIR]
+//!                                              [--values identified|by-eye]
 
 mod support;
 
@@ -39,54 +38,45 @@ use std::io::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use support::ch2::{self, NoiseArgs, DEFAULT_DT};
-use support::Error;
+use geardyn::presets::Chapter2Values;
+use support::ch2::{self, NoiseArgs};
+use support::{Cli, Error};
 
 struct Args {
     paths: u64,
     seed: u64,
-    dt: f64,
+    dt: Option<f64>,
     out: PathBuf,
+    values: Chapter2Values,
 }
 
-const USAGE: &str = "usage: quickstart [--paths N] [--seed S] [--dt DT] [--out DIR]";
+const USAGE: &str =
+    "usage: quickstart [--paths N] [--seed S] [--dt DT] [--out DIR] [--values identified|by-eye]
 
-fn parse() -> Result<Args, String> {
-    let mut a = Args {
-        paths: 1000,
-        seed: 20_240_204,
-        dt: DEFAULT_DT,
-        out: PathBuf::from("target/geardyn-output/quickstart"),
-    };
-    let mut it = std::env::args().skip(1);
-    while let Some(flag) = it.next() {
-        let mut value = || it.next().ok_or(format!("{flag} needs a value"));
-        match flag.as_str() {
-            "--paths" => a.paths = value()?.parse().map_err(|e| format!("--paths: {e}"))?,
-            "--seed" => a.seed = value()?.parse().map_err(|e| format!("--seed: {e}"))?,
-            "--dt" => a.dt = value()?.parse().map_err(|e| format!("--dt: {e}"))?,
-            "--out" => a.out = PathBuf::from(value()?),
-            "-h" | "--help" => {
-                println!("{USAGE}");
-                std::process::exit(0);
-            }
-            other => return Err(format!("unknown flag {other}\n{USAGE}")),
-        }
-    }
-    if a.paths < 2 {
-        return Err("--paths must be at least 2".into());
-    }
-    Ok(a)
-}
+  --paths N      paths per mu (default 400)
+  --seed S       master seed (default 20240204)
+  --dt DT        SRA1 step in s (default 0.05/w at the stiffest contact mode)
+  --out DIR      output folder (default target/geardyn-output/quickstart)
+  --values V     the omitted values: identified (default) or by-eye";
 
 fn main() {
-    let args = match parse() {
-        Ok(a) => a,
-        Err(e) => {
-            eprintln!("quickstart: {e}");
-            std::process::exit(2);
-        }
+    let cli = Cli::parse(
+        USAGE,
+        &["--paths", "--seed", "--dt", "--out", "--values"],
+        &[],
+    );
+    let args = Args {
+        paths: cli.get("--paths", 400),
+        seed: cli.get("--seed", 20_240_204),
+        dt: cli
+            .get("--dt", f64::NAN)
+            .is_finite()
+            .then(|| cli.get("--dt", 0.0)),
+        out: PathBuf::from(cli.get("--out", "target/geardyn-output/quickstart".to_string())),
+        values: support::ch2::values_flag(&cli),
     };
+    cli.require(args.paths >= 2, "--paths must be at least 2");
+    cli.require(args.dt.is_none_or(|d| d > 0.0), "--dt must be positive");
     if let Err(e) = run(&args) {
         eprintln!("quickstart: {e}");
         std::process::exit(1);
@@ -99,8 +89,12 @@ fn run(args: &Args) -> Result<(), Error> {
         program: "quickstart",
         paths: args.paths,
         seed: args.seed,
-        dt: args.dt,
+        dt: match args.dt {
+            Some(d) => d,
+            None => ch2::stochastic_step(&args.values, ch2::T_END)?,
+        },
         out: args.out.clone(),
+        values: args.values,
     })?;
     println!("wrote to {}:", args.out.display());
     for p in &study.written {

@@ -243,6 +243,22 @@ pub enum Error {
         /// The number of valid indices.
         len: usize,
     },
+    /// Text the crate reads (a CSV table, a label) does not have the expected form.
+    #[error("cannot read {what} from `{text}`")]
+    Parse {
+        /// What was being read.
+        what: &'static str,
+        /// The offending text.
+        text: String,
+    },
+    /// A model evaluated by a study failed at the point where the study must start.
+    #[error("the model cannot be evaluated at the starting point of `{study}`: {reason}")]
+    ModelFailed {
+        /// The study.
+        study: &'static str,
+        /// The model's own error, as text.
+        reason: String,
+    },
 }
 
 /// Validation helpers shared by every constructor (NaN-safe: each check is

@@ -15,6 +15,7 @@
 //! | 4 | [`pi`] | response PDF without sampling: Gaussian (linearised) solution, grid path integration, fitted correction η(t) |
 //! | 5 | [`analysis`] | moments with standard errors, histograms and KDEs, Poincaré sections, center distance, transient duration, safety intervals, sensitivity, Lyapunov exponent, error metrics |
 //! | 0 | [`special`] | the complementary error function and the normal CDF |
+//! | 6 | [`studies`] | identification of omitted values from published numbers; comparison tables beside the thesis |
 //! | – | [`presets`] | the thesis's parameter tables, with every value it leaves out chosen once |
 //!
 //! Data flows one way: parameters → validated parts → a system value → an integrator →
@@ -39,6 +40,7 @@ pub mod mesh;
 pub mod pi;
 pub mod presets;
 pub mod special;
+pub mod studies;
 pub mod system;
 
 pub use error::{Error, Result};

@@ -16,7 +16,7 @@ fn chapter2_tiny_run_prints_its_tables_and_writes_its_files() {
             "--paths-diffusion",
             "2",
             "--dt",
-            "2e-6",
+            "5e-7",
             "--seed",
             "7",
         ],
@@ -64,6 +64,14 @@ fn chapter2_tiny_run_prints_its_tables_and_writes_its_files() {
         let text = fs::read_to_string(out.join(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
         if name.ends_with(".svg") {
             assert!(text.contains("<svg") && text.contains("</svg>"), "{name}");
+        } else if name.ends_with("comparison.csv") {
+            let table = geardyn::studies::Comparison::from_csv(&text)
+                .unwrap_or_else(|e| panic!("{name}: {e}"));
+            assert!(
+                table.rows().len() >= 40,
+                "{name}: {} rows",
+                table.rows().len()
+            );
         } else if name.ends_with(".csv") {
             assert!(text.lines().count() > 2, "{name}:\n{text}");
             let columns = text.lines().next().unwrap().split(',').count();
@@ -91,12 +99,72 @@ fn chapter2_tiny_run_prints_its_tables_and_writes_its_files() {
         "fig2_18_joint_pdf_0.33s.svg",
         "fig2_19_pdf_delta_0.4s.svg",
         "fig2_20_pdf_delta_dot_0.4s.svg",
+        "fig2_5_load_sample.svg",
         "tables.md",
+        "comparison.csv",
     ] {
         assert!(files.contains(&figure), "{figure} not listed: {files:?}");
     }
+    // Our numbers, not only the thesis's: every row of the comparison has a finite value.
+    let table = geardyn::studies::Comparison::from_csv(
+        &fs::read_to_string(out.join("comparison.csv")).unwrap(),
+    )
+    .unwrap();
+    assert!(table.rows().iter().all(|r| r.ours().is_finite()));
+    assert!(table
+        .rows()
+        .iter()
+        .any(|r| r.item().starts_with("Table 2.4 delta at 0.4 s") && r.thesis() == 0.0453));
     // Fig. 2.16: one row per μ.
     let fig16 = fs::read_to_string(out.join("fig2_16_center_distance_vs_mu.csv")).unwrap();
     assert_eq!(fig16.lines().count(), 1 + 6);
     fs::remove_dir_all(&out).unwrap();
+}
+
+/// The identified Chapter 2 values reproduce the deterministic numbers the thesis prints
+/// wherever its pair is in contact: Table 2.4's δ at 0.4 s within 10 % for μ = 0, 0.02,
+/// 0.03, 0.04, the S1 center distance within 20 % and Eq. 4.58's `T_m` to its printed
+/// precision. Table 2.4's δ at μ = 0.01 and 0.05 lies inside the backlash gap, which the
+/// in-contact response never reaches (`docs/assumptions.md` shows the sweep): the test
+/// checks that our response stays on the flank throughout [0.35, 0.4] s.
+#[test]
+fn identified_chapter2_values_reproduce_table_2_4_and_the_s1_center_distance() {
+    use geardyn::analysis::{CenterDistance, TimeWindow};
+    use geardyn::integrate::Rk4;
+    use geardyn::presets::{self, Chapter2Values};
+    use geardyn::system::State;
+
+    let v = Chapter2Values::IDENTIFIED;
+    let table_2_4 = [0.0515, 0.0431, 0.0511, 0.0515, 0.0508, 0.0453]; // mm
+    let b = presets::chapter2_geometry().unwrap().inputs().backlash;
+    let mut grid = vec![0.0];
+    grid.extend((0..=50_000).map(|i| 0.35 + i as f64 * 1.0e-6));
+    let window = CenterDistance::new(0, 1, TimeWindow::new(0.35, 0.4).unwrap());
+    for (j, mu) in [0.0, 0.01, 0.02, 0.03, 0.04, 0.05].into_iter().enumerate() {
+        let sys = presets::chapter2_constant_load_with(&v, mu).unwrap();
+        let x = Rk4::new(2.5e-7)
+            .unwrap()
+            .solve_to_grid(&sys, State::<2>::zeros(), &grid)
+            .unwrap();
+        assert_eq!(x.len(), grid.len());
+        let delta = x.last().unwrap()[0] * 1e3;
+        let ratio = delta / table_2_4[j];
+        if mu == 0.01 || mu == 0.05 {
+            assert!(x[1..].iter().all(|s| s[0] > b), "mu = {mu}: left the flank");
+            assert!(ratio > 1.1, "mu = {mu}: {delta} mm");
+        } else {
+            assert!(
+                (ratio - 1.0).abs() <= 0.1,
+                "mu = {mu}: {delta} mm against {}",
+                table_2_4[j]
+            );
+        }
+        if mu == 0.04 {
+            let d = window.of_samples(&grid, &x).unwrap() * 1e3;
+            assert!((d / 0.34 - 1.0).abs() <= 0.2, "S1 center distance {d}");
+        }
+    }
+    let mesh_period = presets::chapter2_geometry().unwrap().mesh_angle() / v.pinion_speed;
+    let t_m = (v.contact_ratio - 1.0) * mesh_period;
+    assert!((t_m - 0.0015).abs() <= 0.5e-4, "T_m = {t_m}");
 }

@@ -1048,3 +1048,60 @@ fn liouville_jacobian_equals_central_differences() {
     eprintln!("Liouville vs central differences after 20 steps: L1 {l1:.3e}");
     assert!(l1 < 1e-6, "{l1}");
 }
+
+/// The thesis's tentative solution as printed ([`GaussianForm::OneStep`]): for a linear
+/// oscillator with constant coefficients started from a zero covariance, the one-step
+/// covariance since the start is the exact propagated covariance (Van Loan); with a fixed
+/// span it is the exact covariance of one step of that span, at every output time.
+#[test]
+fn one_step_form_is_the_frozen_step_covariance() {
+    use geardyn::pi::OneStepSpan;
+    let times = [0.5, 1.3, 3.7, 10.0];
+    let zero = [[0.0; 2]; 2];
+    for &(c, k) in &[(0.3, 1.0), (3.0, 1.0)] {
+        let sys = linear_const(c, k, 0.7);
+        let since = Gaussian::new(0.05)
+            .unwrap()
+            .with_form(GaussianForm::OneStep(OneStepSpan::SinceStart))
+            .solve(&sys, 0.0, [1.0, 0.0], zero, &times)
+            .unwrap();
+        let fixed = Gaussian::new(0.05)
+            .unwrap()
+            .with_form(GaussianForm::OneStep(OneStepSpan::Fixed(0.2)))
+            .solve(&sys, 0.0, [1.0, 0.0], zero, &times)
+            .unwrap();
+        let propagated = Gaussian::new(0.05)
+            .unwrap()
+            .solve(&sys, 0.0, [1.0, 0.0], zero, &times)
+            .unwrap();
+        let (_, q) = van_loan(c, k, 0.7, 0.2);
+        for ((s, f), p) in since
+            .points()
+            .iter()
+            .zip(fixed.points())
+            .zip(propagated.points())
+        {
+            let m = |cv: [[f64; 2]; 2]| Matrix2::new(cv[0][0], cv[0][1], cv[1][0], cv[1][1]);
+            let exact = exact_cov(&sys, c, |_| k, 0.7, Matrix2::zeros(), s.t());
+            let e = rel(&m(s.covariance()), &exact);
+            assert!(e < 1e-9, "since start, c = {c}, t = {}: {e:e}", s.t());
+            assert!(
+                rel(&m(p.covariance()), &exact) < 1e-8,
+                "propagated, t = {}",
+                p.t()
+            );
+            assert!(
+                rel(&m(f.covariance()), &q) < 1e-9,
+                "fixed span, t = {}",
+                f.t()
+            );
+            assert_eq!(s.mean(), p.mean(), "the mean is the deterministic response");
+        }
+        assert_eq!(since.points().len(), times.len());
+    }
+    let bad = Gaussian::new(0.05)
+        .unwrap()
+        .with_form(GaussianForm::OneStep(OneStepSpan::Fixed(-1.0)))
+        .solve(&linear_const(0.3, 1.0, 1.0), 0.0, [0.0, 0.0], zero, &times);
+    assert!(bad.is_err());
+}

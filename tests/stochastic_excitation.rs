@@ -659,7 +659,12 @@ fn diffusion_load_moments_are_exact() {
     let friction_pair = |mu: f64| {
         FrictionPair::new(
             presets::chapter2_stiffness().unwrap(),
-            ContactDamping::new(presets::CH2_CONTACT_DAMPING).unwrap(),
+            ContactDamping::new(
+                presets::Chapter2Values::IDENTIFIED
+                    .contact_damping()
+                    .unwrap(),
+            )
+            .unwrap(),
             presets::chapter2_friction(mu).unwrap(),
             Backlash::new(DiscPairInputs::table_2_1().backlash).unwrap(),
             presets::pinion().unwrap(),

@@ -142,9 +142,17 @@ fn friction_pair_drift_is_equation_2_15() {
         (0.31, 1.0e-4, 0.3),
     ] {
         let theta = presets::PINION_SPEED * t;
-        let roll = theta.rem_euclid(phi_n);
+        let v = presets::Chapter2Values::IDENTIFIED;
+        let roll = match v.roll_angle {
+            geardyn::mesh::RollAngle::Wrapped => theta.rem_euclid(phi_n),
+            geardyn::mesh::RollAngle::Literal => theta,
+        };
         let big_q = q.q3 + mu * (q.q1 + roll * q.q2);
-        let k = if roll < 0.6 * phi_n { 1.6e8 } else { 0.9e8 };
+        let k = if theta.rem_euclid(phi_n) < 0.6 * phi_n {
+            v.k_double
+        } else {
+            v.k_single
+        };
         let g = if delta > b {
             delta - b
         } else if delta < -b {
@@ -153,8 +161,14 @@ fn friction_pair_drift_is_equation_2_15() {
             0.0
         };
         let load = 2.0e4 + 5.0e3 * (100.0 * t).cos();
-        let expected =
-            load - big_q * presets::CH2_CONTACT_DAMPING * g.abs() * delta_dot - big_q * k * g;
+        let expected = load
+            - big_q
+                * presets::Chapter2Values::IDENTIFIED
+                    .contact_damping()
+                    .unwrap()
+                * g.abs()
+                * delta_dot
+            - big_q * k * g;
         let mut dx = State::<2>::zeros();
         sys.drift_into(t, &State::<2>::new(delta, delta_dot), &mut dx);
         assert_relative_eq!(dx[1], expected, max_relative = 1e-12);
@@ -162,7 +176,12 @@ fn friction_pair_drift_is_equation_2_15() {
         sys.observe(t, &State::<2>::new(delta, delta_dot), &mut obs);
         assert_relative_eq!(
             obs[2],
-            k * g + presets::CH2_CONTACT_DAMPING * g.abs() * delta_dot,
+            k * g
+                + presets::Chapter2Values::IDENTIFIED
+                    .contact_damping()
+                    .unwrap()
+                    * g.abs()
+                    * delta_dot,
             max_relative = 1e-12
         );
     }
@@ -248,7 +267,12 @@ fn speed_driven_pair_drift_is_equation_3_11() {
         let load = 500.0 + 50.0 * (100.0 * t).cos();
         let expected = (i.inertia_pinion * m.acceleration
             + load
-            + (k * g + presets::CH3_DAMPING * delta_dot) * l)
+            + (k * g
+                + presets::Chapter3Values::IDENTIFIED
+                    .damping_coefficient()
+                    .unwrap()
+                    * delta_dot)
+                * l)
             / i.inertia_gear;
         let mut dx = State::<2>::zeros();
         sys.drift_into(t, &x, &mut dx);
@@ -271,18 +295,41 @@ fn general_pair_with_friction_coefficients_is_equation_4_45() {
     let pair = presets::chapter2_geometry().unwrap();
     let q = pair.friction_factors();
     let t = 3.3e-3;
-    let roll = (presets::PINION_SPEED * t).rem_euclid(pair.mesh_angle());
-    let l = q.q3 + presets::CH4_MU * (q.q2 * roll + q.q1);
-    let k = if roll < 0.6 * pair.mesh_angle() {
-        1.6e8
-    } else {
-        0.9e8
+    let v2 = presets::Chapter2Values::IDENTIFIED;
+    let theta = presets::PINION_SPEED * t;
+    let roll = match presets::Chapter4Values::IDENTIFIED.roll_angle {
+        geardyn::mesh::RollAngle::Wrapped => theta.rem_euclid(pair.mesh_angle()),
+        geardyn::mesh::RollAngle::Literal => theta,
     };
+    let l = q.q3 + presets::CH4_MU * (q.q2 * roll + q.q1);
+    let k = if theta.rem_euclid(pair.mesh_angle()) < 0.6 * pair.mesh_angle() {
+        v2.k_double
+    } else {
+        v2.k_single
+    };
+    let c = presets::Chapter4Values::IDENTIFIED
+        .damping_coefficient()
+        .unwrap();
     let (x, v) = (9.0e-5, -0.3);
-    let expected =
-        2.0e4 + 2.0e3 * (100.0 * t).cos() - presets::CH4_DAMPING * l * v - k * l * (x - 5.0e-5);
+    let expected = 2.0e4 + 2.0e3 * (100.0 * t).cos() - c * l * v - k * l * (x - 5.0e-5);
     let mut dx = State::<2>::zeros();
     sys.drift_into(t, &State::<2>::new(x, v), &mut dx);
+    assert_relative_eq!(dx[1], expected, max_relative = 1e-12);
+    // θ1 stochastic (§4.4.1): L reads θ1 = ω1 t + x / R_b1
+    let with_x = presets::chapter4_with(&presets::Chapter4Values {
+        pinion_angle: presets::PinionAngleForm::WithDisplacement,
+        ..presets::Chapter4Values::IDENTIFIED
+    })
+    .unwrap();
+    let theta_x = theta + x / pair.base_radius_pinion();
+    let roll_x = match presets::Chapter4Values::IDENTIFIED.roll_angle {
+        geardyn::mesh::RollAngle::Wrapped => theta_x.rem_euclid(pair.mesh_angle()),
+        geardyn::mesh::RollAngle::Literal => theta_x,
+    };
+    let lx = q.q3 + presets::CH4_MU * (q.q2 * roll_x + q.q1);
+    assert!((lx - l).abs() > 1e-6 * l, "the displacement moves L");
+    let expected = 2.0e4 + 2.0e3 * (100.0 * t).cos() - c * lx * v - k * lx * (x - 5.0e-5);
+    with_x.drift_into(t, &State::<2>::new(x, v), &mut dx);
     assert_relative_eq!(dx[1], expected, max_relative = 1e-12);
 }
 
@@ -348,9 +395,13 @@ fn contact_damping_dissipates_on_both_flanks() {
     let build = |form| {
         FrictionPair::new(
             SquareWave::new(k, k, pair.mesh_angle(), 0.5).unwrap(),
-            ContactDamping::new(presets::CH2_CONTACT_DAMPING)
-                .unwrap()
-                .with_form(form),
+            ContactDamping::new(
+                presets::Chapter2Values::IDENTIFIED
+                    .contact_damping()
+                    .unwrap(),
+            )
+            .unwrap()
+            .with_form(form),
             geardyn::mesh::Friction::new(0.0, pair.friction_factors(), pair.mesh_angle()).unwrap(),
             Backlash::new(b).unwrap(),
             presets::pinion().unwrap(),

@@ -40,8 +40,20 @@ pub const BINS: usize = 50;
 pub const RANGE_SIGMAS: f64 = 5.0;
 /// Paths per lockstep batch: small enough for a progress bar that moves.
 pub const BATCH: usize = 64;
-/// Default step (s); see the module docs for why it is this small.
-pub const DEFAULT_DT: f64 = 5.0e-7;
+
+/// The `--values identified|by-eye` flag of the Chapter 2 examples (default identified).
+pub fn values_flag(cli: &super::Cli) -> presets::Chapter2Values {
+    let v: String = cli.get("--values", "identified".to_string());
+    cli.require(
+        v == "identified" || v == "by-eye",
+        "--values takes identified or by-eye",
+    );
+    if v == "by-eye" {
+        presets::Chapter2Values::BY_EYE
+    } else {
+        presets::Chapter2Values::IDENTIFIED
+    }
+}
 
 /// Observables of the Chapter 2 pair.
 pub const DELTA: usize = 0;
@@ -83,10 +95,14 @@ pub struct NoiseArgs {
     pub dt: f64,
     /// Output folder.
     pub out: PathBuf,
+    /// The omitted values of the model.
+    pub values: presets::Chapter2Values,
 }
 
 /// What [`white_noise_study`] computed and wrote.
 pub struct NoiseStudy {
+    /// Every §2.4 number beside the thesis's (`comparison.csv`).
+    pub comparison: geardyn::studies::Comparison,
     /// The output grid (s).
     pub grid: Vec<f64>,
     /// One run per μ of [`MUS`].
@@ -108,7 +124,7 @@ pub fn white_noise_study(args: &NoiseArgs) -> Result<NoiseStudy, Error> {
             .position(|&g| (g - t).abs() < 1e-9)
             .expect("the grid holds the figure times")
     });
-    let noise = presets::chapter2_noise()?;
+    let noise = presets::chapter2_noise_with(&args.values)?;
     fs::create_dir_all(&args.out)?;
 
     println!(
@@ -120,20 +136,20 @@ pub fn white_noise_study(args: &NoiseArgs) -> Result<NoiseStudy, Error> {
         "  load         Phi0 = {:.1e} m/s^2, Phi1 = {:.1e} m/s^2, w = {} rad/s",
         presets::CH2_PHI0,
         presets::CH2_PHI1,
-        presets::CH2_OMEGA
+        args.values.load_frequency
     );
     println!(
         "  noise        white, intensity r = s^2 h = {:.3e} m^2/s^3 (s = {:.1e} m/s^2, h = {:.0e} s)",
         noise.intensity(),
         presets::CH2_NOISE_STD,
-        presets::NOISE_HOLD_TIME
+        args.values.noise_hold_time
     );
     println!("  friction     mu = 0 and mu = 0.04; start at rest, delta = delta_dot = 0");
     println!(
         "  scheme       SRA1 (Roessler), step dt = {:.2e} s, landing on every stiffness and friction switch",
         args.dt
     );
-    let omega = stiffest_mode()?;
+    let omega = stiffest_mode_of(&args.values, T_END)?;
     println!(
         "  step check   SRA1 growth rate w^4 h^3 / 8 = {:.2} 1/s at the stiffest mesh (w = {:.2e} rad/s),",
         omega.powi(4) * args.dt.powi(3) / 8.0,
@@ -141,7 +157,7 @@ pub fn white_noise_study(args: &NoiseArgs) -> Result<NoiseStudy, Error> {
     );
     println!(
         "               against a contact-damping decay rate of about {:.0} 1/s: keep it well below",
-        presets::CH2_CONTACT_DAMPING * presets::CH2_PHI0 / (2.0 * mean_stiffness())
+        args.values.contact_damping()? * presets::CH2_PHI0 / (2.0 * args.values.mean_stiffness())
     );
     println!(
         "  ensemble     {} paths per mu (+ {}-path pilot for the histogram ranges), seed {}",
@@ -159,7 +175,7 @@ pub fn white_noise_study(args: &NoiseArgs) -> Result<NoiseStudy, Error> {
     let pilot_paths = PILOT_PATHS.min(args.paths);
     let mut pilot = Vec::new();
     for mu in MUS {
-        let system = presets::chapter2(mu)?.with_noise(noise);
+        let system = presets::chapter2_with(&args.values, mu)?.with_noise(noise);
         let config = EnsembleConfig::new(pilot_paths, 0.0, &TIMES, args.dt)?
             .seed(args.seed)
             .batch_size((pilot_paths as usize).div_ceil(2))?
@@ -190,7 +206,7 @@ pub fn white_noise_study(args: &NoiseArgs) -> Result<NoiseStudy, Error> {
     // Main runs.
     let mut runs = Vec::new();
     for mu in MUS {
-        let system = presets::chapter2(mu)?.with_noise(noise);
+        let system = presets::chapter2_with(&args.values, mu)?.with_noise(noise);
         let mut config = EnsembleConfig::new(args.paths, 0.0, &grid, args.dt)?
             .seed(args.seed)
             .batch_size(BATCH.min((args.paths as usize).div_ceil(2)))?
@@ -240,8 +256,9 @@ pub fn white_noise_study(args: &NoiseArgs) -> Result<NoiseStudy, Error> {
     }
     println!();
 
-    // The table.
+    // The table, and the same numbers as a comparison.
     let table = table(&runs, &t_index);
+    let comparison = comparison(&runs, &t_index)?;
     println!("{table}");
     println!("Thesis: Section 2.4.2 text (mm and mm/s assumed); the parameters it omits are ours, see docs/assumptions.md.");
     println!("s.e.: Monte Carlo standard error (of the std: delta method with the sample fourth moment).");
@@ -352,33 +369,16 @@ pub fn white_noise_study(args: &NoiseArgs) -> Result<NoiseStudy, Error> {
     fs::write(&md_path, &table)?;
     written.push(md_path);
 
+    fs::write(args.out.join("comparison.csv"), comparison.to_csv())?;
+    written.push(args.out.join("comparison.csv"));
+    println!("{comparison}");
     Ok(NoiseStudy {
+        comparison,
         grid,
         runs,
         table,
         written,
     })
-}
-
-/// Mean mesh stiffness (N/m) over a mesh cycle.
-pub fn mean_stiffness() -> f64 {
-    let f = presets::CONTACT_RATIO - 1.0;
-    f * presets::STIFFNESS_DOUBLE + (1.0 - f) * presets::STIFFNESS_SINGLE
-}
-
-/// Highest natural frequency of the mesh in contact (rad/s): `√(Q K)` at the largest
-/// friction factor (either μ) and the double-tooth stiffness.
-pub fn stiffest_mode() -> Result<f64, Error> {
-    let geometry = presets::chapter2_geometry()?;
-    let mut q_max = 0.0f64;
-    for mu in MUS {
-        let friction = presets::chapter2_friction(mu)?;
-        for i in 0..1000 {
-            let theta = geometry.mesh_angle() * i as f64 / 1000.0;
-            q_max = q_max.max(friction.q_factor(theta));
-        }
-    }
-    Ok((q_max * presets::STIFFNESS_DOUBLE).sqrt())
 }
 
 fn too_coarse(mu: f64, excluded: u64, paths: u64, dt: f64) -> String {
@@ -419,6 +419,41 @@ fn table(runs: &[Run], t_index: &[usize; 2]) -> String {
         }
     }
     s
+}
+
+/// The §2.4 moments beside the thesis's: the means within their band of 10 % of the
+/// thesis's standard deviation, the standard deviations within 10 %.
+fn comparison(runs: &[Run], t_index: &[usize; 2]) -> Result<geardyn::studies::Comparison, Error> {
+    use geardyn::studies::{Comparison, Tolerance};
+    let mut c = Comparison::new();
+    for &(k, ti, tm, ts) in &THESIS {
+        let (name, unit) = if k == DELTA {
+            ("delta", "mm")
+        } else {
+            ("delta_dot", "mm/s")
+        };
+        for (j, r) in runs.iter().enumerate() {
+            let m = r.stats.moments(k, t_index[ti]);
+            let x: Vec<f64> = r.at[ti].iter().map(|x| x[k] * MM).collect();
+            let item =
+                |what: &str| format!("{what} {name} ({unit}), t = {} s, mu = {}", TIMES[ti], r.mu);
+            c.push(
+                item("mean"),
+                tm[j],
+                m.mean() * MM,
+                m.standard_error() * MM,
+                Tolerance::Absolute(0.1 * ts[j]),
+            )?;
+            c.push(
+                item("std"),
+                ts[j],
+                m.std() * MM,
+                std_error(&x),
+                Tolerance::Relative(0.1),
+            )?;
+        }
+    }
+    Ok(c)
 }
 
 /// `"value | error"`, both to the decimals that show two significant digits of the error.
@@ -516,21 +551,25 @@ pub struct FreeVibration {
 /// [`FREE_PRELOAD`] beyond the backlash gap while the pinion turns at its nominal speed;
 /// Dormand–Prince (rtol 1e-9, atol 1e-14) with the contact boundaries δ = ±b located as
 /// events, sampled at `samples` equally spaced times on `[0, t_end]`.
-pub fn free_vibration(t_end: f64, samples: usize) -> Result<FreeVibration, Error> {
+pub fn free_vibration(
+    values: &presets::Chapter2Values,
+    t_end: f64,
+    samples: usize,
+) -> Result<FreeVibration, Error> {
     let geometry = presets::chapter2_geometry()?;
     let b = geometry.inputs().backlash;
     let pair = TwoDofFrictionPair::new(
         geometry,
-        presets::chapter2_stiffness()?,
-        ContactDamping::new(presets::CH2_CONTACT_DAMPING)?,
-        presets::chapter2_friction(FREE_MU)?,
+        presets::chapter2_stiffness_with(values)?,
+        ContactDamping::new(values.contact_damping()?)?,
+        presets::chapter2_friction_with(values, FREE_MU)?,
         Backlash::new(b)?,
         Constant::new(0.0)?,
         Constant::new(0.0)?,
     );
     let (rb1, rb2) = (geometry.base_radius_pinion(), geometry.base_radius_gear());
     let delta0 = b + FREE_PRELOAD;
-    let omega1 = presets::PINION_SPEED;
+    let omega1 = values.pinion_speed;
     let x0 = State::<4>::new(0.0, omega1, -delta0 / rb2, omega1 * rb1 / rb2);
 
     let options = DormandPrinceOptions {
@@ -594,4 +633,174 @@ pub fn free_vibration_csv(run: &FreeVibration) -> String {
         let _ = writeln!(csv, "{t:.9e},{:.12e},{:.12e},{d:.9e},{v:.9e}", x[0], x[2]);
     }
     csv
+}
+
+// ---------------------------------------------------------------------------------------
+// Section 2.5 under the constant load S1: Table 2.4 and the S1 center distance
+// ---------------------------------------------------------------------------------------
+
+/// The center-distance window of Eq. 2.23 (s).
+pub const CENTER_WINDOW: (f64, f64) = (0.35, 0.4);
+/// Sample spacing on the center-distance window (s): extrema of samples this far apart
+/// under-read those of a mode of period `T` by at most `1 − cos(π·spacing/T)` (0.5 % for
+/// the stiffest identified mode, `T` ≈ 30 µs).
+pub const CENTER_SPACING: f64 = 1.0e-6;
+
+/// The RK4 step for the deterministic Chapter 2 runs: `0.1/ω` at the stiffest contact
+/// mode (`ω = √(Q_max k_double)`), at most 5×10⁻⁷ s. The response at 0.4 s is the
+/// periodic one, set by the last few mesh periods, so no phase error accumulates: δ and δ̇
+/// at 0.4 s agree with `0.05/ω` to four digits at the identified values.
+pub fn deterministic_step(values: &presets::Chapter2Values) -> Result<f64, Error> {
+    Ok((0.1 / stiffest_mode_of(values, CENTER_WINDOW.1)?).min(5.0e-7))
+}
+
+/// Highest natural frequency of the mesh in contact (rad/s), `√(Q K)` at the largest
+/// friction factor over a mesh cycle for μ ≤ 0.05 and the double-tooth stiffness (up to
+/// `t_end` for the literal roll angle, whose factor grows with time).
+pub fn stiffest_mode_of(values: &presets::Chapter2Values, t_end: f64) -> Result<f64, Error> {
+    let geometry = presets::chapter2_geometry()?;
+    let friction = presets::chapter2_friction_with(values, 0.05)?;
+    let theta_max = match values.roll_angle {
+        geardyn::mesh::RollAngle::Wrapped => geometry.mesh_angle(),
+        geardyn::mesh::RollAngle::Literal => values.pinion_speed * t_end,
+    };
+    let q_max = friction
+        .q_factor(theta_max * (1.0 - 1e-12))
+        .max(friction.q_factor(0.0));
+    Ok((q_max * values.k_double).sqrt())
+}
+
+/// The response under the constant load S1 = Φ0 from rest: what Table 2.4 prints (δ and
+/// δ̇ at 0.4 s) and the S1 center distance of Eq. 2.23 on [`CENTER_WINDOW`].
+#[derive(Debug, Clone, Copy)]
+pub struct ConstantLoad {
+    /// δ(0.4 s) (m).
+    pub delta: f64,
+    /// δ̇(0.4 s) (m/s).
+    pub delta_dot: f64,
+    /// Center distance on the window (m/s^½).
+    pub center: f64,
+    /// Smallest δ on the window (m).
+    pub delta_min: f64,
+}
+
+/// [`ConstantLoad`] at friction coefficient μ: RK4 with `step`, landing on every
+/// stiffness and friction switch, sampled every [`CENTER_SPACING`] on the window.
+pub fn constant_load(
+    values: &presets::Chapter2Values,
+    mu: f64,
+    step: f64,
+) -> Result<ConstantLoad, Error> {
+    let sys = presets::chapter2_constant_load_with(values, mu)?;
+    let n = ((CENTER_WINDOW.1 - CENTER_WINDOW.0) / CENTER_SPACING).round() as usize;
+    let mut grid = vec![0.0];
+    grid.extend((0..=n).map(|i| CENTER_WINDOW.0 + i as f64 * CENTER_SPACING));
+    let states =
+        geardyn::integrate::Rk4::new(step)?.solve_to_grid(&sys, State::<2>::zeros(), &grid)?;
+    let window = geardyn::analysis::CenterDistance::new(
+        DELTA,
+        DELTA_DOT,
+        geardyn::analysis::TimeWindow::new(CENTER_WINDOW.0, CENTER_WINDOW.1)?,
+    );
+    let center = window.of_samples(&grid, &states)?;
+    let last = states.last().ok_or("empty run")?;
+    let delta_min = states[1..]
+        .iter()
+        .map(|x| x[DELTA])
+        .fold(f64::INFINITY, f64::min);
+    Ok(ConstantLoad {
+        delta: last[DELTA],
+        delta_dot: last[DELTA_DOT],
+        center,
+        delta_min,
+    })
+}
+
+// ---------------------------------------------------------------------------------------
+// Section 2.5 under the diffusion load
+// ---------------------------------------------------------------------------------------
+
+/// One μ's diffusion-load ensemble, reduced to what Section 2.5 reports.
+pub struct DiffusionRun {
+    /// Center distance of every path on [`CENTER_WINDOW`] (m/s^½).
+    pub center: Vec<f64>,
+    /// (δ, δ̇) of every path at the window's end, 0.4 s (m, m/s).
+    pub end: Vec<(f64, f64)>,
+    /// The constant-load reference S1.
+    pub s1: ConstantLoad,
+    /// Paths excluded as non-finite.
+    pub excluded: u64,
+}
+
+/// The SRA1 step of the stochastic Chapter 2 runs to `t_end`: `0.05/ω` at the stiffest
+/// contact mode, at most 5×10⁻⁷ s (SRA1 is second order in the drift; `ω h` bounds its
+/// phase error).
+pub fn stochastic_step(values: &presets::Chapter2Values, t_end: f64) -> Result<f64, Error> {
+    Ok((0.05 / stiffest_mode_of(values, t_end)?).min(5.0e-7))
+}
+
+/// Section 2.5's ensemble at friction coefficient μ: `paths` paths of the diffusion load of
+/// Table 2.3 from rest (seed `seed`, SRA1 at `step`), sampled every `spacing` on
+/// [`CENTER_WINDOW`]; S1 by [`constant_load`].
+pub fn diffusion_run(
+    values: &presets::Chapter2Values,
+    mu: f64,
+    paths: u64,
+    seed: u64,
+    step: f64,
+    spacing: f64,
+) -> Result<DiffusionRun, Error> {
+    let system = presets::chapter2_diffusion_with(values, mu)?;
+    let n = ((CENTER_WINDOW.1 - CENTER_WINDOW.0) / spacing).round() as usize;
+    let grid: Vec<f64> = (0..=n)
+        .map(|i| CENTER_WINDOW.0 + i as f64 * spacing)
+        .collect();
+    let config = EnsembleConfig::new(paths, 0.0, &grid, step)?
+        .seed(seed)
+        .batch_size(BATCH.min((paths as usize).div_ceil(2)))?
+        .save(SavePaths::All)
+        .non_finite(NonFinitePolicy::Exclude);
+    let result = Ensemble::new(&system, Sra1, config)
+        .initial_sampler(|rng| system.initial_state(0.0, 0.0, rng))
+        .run()?;
+    let window = geardyn::analysis::CenterDistance::new(
+        DELTA,
+        DELTA_DOT,
+        geardyn::analysis::TimeWindow::new(CENTER_WINDOW.0, CENTER_WINDOW.1)?,
+    );
+    let center = window.of_saved(&grid, result.saved())?;
+    let end = result
+        .saved()
+        .iter()
+        .filter_map(|p| p.states.last().map(|x| (x[DELTA], x[DELTA_DOT])))
+        .collect();
+    Ok(DiffusionRun {
+        center,
+        end,
+        s1: constant_load(values, mu, deterministic_step(values)?)?,
+        excluded: result.stats().excluded(),
+    })
+}
+
+/// Section 2.4's ensemble at friction coefficient μ under the white-noise load of `values`
+/// (Eq. 2.19, `r = s² h`): the states of every path at the two times of [`TIMES`].
+pub fn noise_samples(
+    values: &presets::Chapter2Values,
+    mu: f64,
+    paths: u64,
+    seed: u64,
+    step: f64,
+) -> Result<[Vec<State<2>>; 2], Error> {
+    let system =
+        presets::chapter2_with(values, mu)?.with_noise(presets::chapter2_noise_with(values)?);
+    let config = EnsembleConfig::new(paths, 0.0, &TIMES, step)?
+        .seed(seed)
+        .batch_size(BATCH.min((paths as usize).div_ceil(2)))?
+        .save(SavePaths::All)
+        .non_finite(NonFinitePolicy::Exclude);
+    let result = Ensemble::new(&system, Sra1, config)
+        .initial_state(State::<2>::zeros())
+        .run()?;
+    let at = |i: usize| result.saved().iter().map(|p| p.states[i]).collect();
+    Ok([at(0), at(1)])
 }

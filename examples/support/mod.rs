@@ -6,6 +6,8 @@
 #![allow(dead_code)]
 
 pub mod ch2;
+pub mod ch3;
+pub mod ch4;
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;

@@ -51,7 +51,7 @@ pub struct Gaussian {
 }
 
 /// Which Gaussian solution [`Gaussian::solve`] computes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub enum GaussianForm {
     /// The thesis's form (Section 4.3.1, corrected): mean = the deterministic-load
     /// response, coefficients frozen along it, covariance propagated exactly step by step.
@@ -73,6 +73,23 @@ pub enum GaussianForm {
     /// not Gaussian), but the mean feels the noise and the stiffness is averaged, so it
     /// stays bounded where the frozen form blows up.
     Statistical,
+    /// The thesis's tentative solution as printed (Eqs. 4.26–4.31 and 4.36–4.38, with the
+    /// errata of the impulse response and the `v²` applied): the mean of
+    /// [`GaussianForm::Thesis`], and at each output time `t` the one-step conditional
+    /// covariance `r ∫₀^Δt [h, h']ᵀ[h, h'] ds` of the oscillator frozen at `t`
+    /// ([`super::transition`]), not propagated — the base on which the thesis fits its
+    /// modification function η.
+    OneStep(OneStepSpan),
+}
+
+/// The `Δt` of [`GaussianForm::OneStep`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum OneStepSpan {
+    /// A fixed `Δt` (s), the thesis's "time step".
+    Fixed(f64),
+    /// `Δt = t − t0`: the variance built up since the start by the oscillator frozen at `t`
+    /// (its stationary variance once `t − t0` exceeds a few decay times).
+    SinceStart,
 }
 
 /// The Gaussian solution at one output time.
@@ -252,6 +269,13 @@ impl Gaussian {
         if self.form == GaussianForm::Statistical {
             return self.solve_statistical(sys, t0, mean0, [a, b, d], r, times);
         }
+        let one_step = match self.form {
+            GaussianForm::OneStep(OneStepSpan::Fixed(dt)) => {
+                Some(Some(check::positive("one-step span", dt)?))
+            }
+            GaussianForm::OneStep(OneStepSpan::SinceStart) => Some(None),
+            _ => None,
+        };
         let mut mu = State::<2>::new(mean0[0], mean0[1]);
         let mut p = Matrix2::new(a, b, b, d);
         let mut lin = sys.linearise(t0, mu[0], mu[1]);
@@ -274,9 +298,11 @@ impl Gaussian {
                 let mu_new = flow(sys, t, t_next, mu, h, &[]);
                 let mid = 0.5 * (mu + mu_new);
                 lin = sys.linearise(t + 0.5 * h, mid[0], mid[1]);
-                let tr = transition(lin.damping, lin.stiffness, r, h);
-                p = tr.phi * p * tr.phi.transpose() + tr.cov;
-                p = 0.5 * (p + p.transpose());
+                if one_step.is_none() {
+                    let tr = transition(lin.damping, lin.stiffness, r, h);
+                    p = tr.phi * p * tr.phi.transpose() + tr.cov;
+                    p = 0.5 * (p + p.transpose());
+                }
                 mu = mu_new;
                 t = t_next;
                 steps += 1;
@@ -284,10 +310,25 @@ impl Gaussian {
                     return Err(Error::NonFiniteState { time: t });
                 }
             }
+            let cov = match one_step {
+                None => p,
+                Some(span) => {
+                    let dt = span.unwrap_or(target - t0);
+                    let at = sys.linearise(target, mu[0], mu[1]);
+                    if dt > 0.0 {
+                        transition(at.damping, at.stiffness, r, dt).cov
+                    } else {
+                        Matrix2::new(a, b, b, d)
+                    }
+                }
+            };
+            if !cov.iter().all(|v| v.is_finite()) {
+                return Err(Error::NonFiniteState { time: target });
+            }
             points.push(GaussianPoint {
                 t: target,
                 mean: Vector2::new(mu[0], mu[1]),
-                cov: p,
+                cov,
                 lin,
             });
         }

@@ -33,7 +33,7 @@ mod optimise;
 
 pub use crate::special::{erfc, normal_cdf};
 pub use correction::{Correction, CorrectionFit, Eta, EtaFit, EtaOptions, Training};
-pub use gaussian::{Gaussian, GaussianForm, GaussianPoint, GaussianSolution};
+pub use gaussian::{Gaussian, GaussianForm, GaussianPoint, GaussianSolution, OneStepSpan};
 pub use grid::{
     Density, Grid, Interpolation, Jacobian, PathIntegration, PiOptions, PiRunReport, PiState,
     StepReport, Timing,

@@ -146,6 +146,13 @@ impl<C: Coefficients, F: Signal> StochasticSystem<2, 1> for GeneralPair<C, F> {
 /// `L` has the form of Chapter 2's friction factor `Q`, so it is a [`Friction`] with
 /// factors `(q1, q2, q3) = (χ3, χ2, χ1)` (roll angle wrapped to the mesh cycle by default).
 /// `θ1` follows a [`KinematicPinion`], and the stiffness `k` is indexed by it.
+///
+/// §4.4.1 calls `θ1`, and so `L`, stochastic: with the gear turning kinematically,
+/// `x = R_b1 θ1 − R_b2 θ2` gives `θ1 = ω1 t + x / R_b1`
+/// ([`FrictionCoefficients::with_pinion_angle`], [`PinionAngle::WithDisplacement`]).
+/// Then `L` depends on the state; the stiffness stays indexed by the kinematic angle, so its
+/// switches remain known times, and the jumps of a wrapped `L` move with `x` by
+/// `x / (R_b1 ω1)` (steps land on their kinematic times only).
 #[derive(Debug, Clone, PartialEq)]
 pub struct FrictionCoefficients<K> {
     damping: ViscousDamping,
@@ -153,15 +160,32 @@ pub struct FrictionCoefficients<K> {
     backlash: Backlash,
     friction: Friction,
     pinion: KinematicPinion,
+    angle: PinionAngle,
 }
 
-/// Time-only part of [`FrictionCoefficients`]: `L(t)` and `k(t)`.
+/// The pinion angle `θ1` that `L(θ1)` of [`FrictionCoefficients`] reads.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum PinionAngle {
+    /// The kinematic angle `θ1 = θ1(0) + ω1 t` (default): `L` is a function of time.
+    #[default]
+    Kinematic,
+    /// `θ1 = θ1(0) + ω1 t + x / R_b1`, the gear turning kinematically: `L` follows the
+    /// displacement and is stochastic with it (§4.4.1).
+    WithDisplacement {
+        /// The pinion's base radius `R_b1` (m).
+        base_radius: f64,
+    },
+}
+
+/// Time-only part of [`FrictionCoefficients`]: `L(t)`, `k(t)` and the kinematic angle.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FrictionTimeCoeffs {
-    /// `L(θ1(t))`.
+    /// `L(θ1(t))` at the kinematic angle.
     pub lever: f64,
     /// `k(θ1(t))`.
     pub stiffness: f64,
+    /// The kinematic angle `θ1(t)` (rad).
+    pub angle: f64,
 }
 
 impl<K: MeshStiffness> FrictionCoefficients<K> {
@@ -179,6 +203,32 @@ impl<K: MeshStiffness> FrictionCoefficients<K> {
             backlash,
             friction,
             pinion,
+            angle: PinionAngle::Kinematic,
+        }
+    }
+    /// Choose the angle `L` reads (default [`PinionAngle::Kinematic`]).
+    ///
+    /// # Errors
+    ///
+    /// [`crate::Error::NotFinite`] / [`crate::Error::NotPositive`] (`base_radius`).
+    pub fn with_pinion_angle(self, angle: PinionAngle) -> crate::Result<Self> {
+        if let PinionAngle::WithDisplacement { base_radius } = angle {
+            crate::error::check::positive("base_radius", base_radius)?;
+        }
+        Ok(Self { angle, ..self })
+    }
+    /// The angle `L` reads.
+    pub fn pinion_angle(&self) -> PinionAngle {
+        self.angle
+    }
+    /// `L` at time `t` and displacement `x`.
+    #[inline]
+    fn lever_at(&self, c: &FrictionTimeCoeffs, x: f64) -> f64 {
+        match self.angle {
+            PinionAngle::Kinematic => c.lever,
+            PinionAngle::WithDisplacement { base_radius } => {
+                self.friction.q_factor(c.angle + x / base_radius)
+            }
         }
     }
     /// `L` at time `t` along the kinematic pinion angle.
@@ -216,20 +266,22 @@ impl<K: MeshStiffness> Coefficients for FrictionCoefficients<K> {
         FrictionTimeCoeffs {
             lever: self.friction.q_factor(theta),
             stiffness: self.stiffness.stiffness(theta),
+            angle: theta,
         }
     }
 
     #[inline]
-    fn damping(&self, c: &FrictionTimeCoeffs, _x: f64, _v: f64) -> f64 {
-        self.damping.coefficient() * c.lever
+    fn damping(&self, c: &FrictionTimeCoeffs, x: f64, _v: f64) -> f64 {
+        self.damping.coefficient() * self.lever_at(c, x)
     }
 
     #[inline]
     fn restoring(&self, c: &FrictionTimeCoeffs, x: f64, _v: f64) -> f64 {
-        c.stiffness * c.lever * self.backlash.g(x)
+        c.stiffness * self.lever_at(c, x) * self.backlash.g(x)
     }
 
-    /// `(k L E[g(x)], k L E[g'(x)])` by [`crate::pi::dead_zone_moments`].
+    /// `(k L E[g(x)], k L E[g'(x)])` by [`crate::pi::dead_zone_moments`]; with
+    /// [`PinionAngle::WithDisplacement`], `L` is taken at the mean displacement.
     fn gaussian_restoring(
         &self,
         c: &FrictionTimeCoeffs,
@@ -237,7 +289,7 @@ impl<K: MeshStiffness> Coefficients for FrictionCoefficients<K> {
         std_x: f64,
         _v: f64,
     ) -> Option<(f64, f64)> {
-        let kl = c.stiffness * c.lever;
+        let kl = c.stiffness * self.lever_at(c, mean_x);
         let (g, d) = crate::pi::dead_zone_moments(self.backlash.half_gap(), mean_x, std_x);
         Some((kl * g, kl * d))
     }

@@ -36,7 +36,7 @@ pub use diffusion_loaded::{DiffusionLoaded, LoadInput};
 pub use family::{Family, SystemFamily};
 pub use friction_pair::{FrictionPair, FrictionPairCoeffs};
 pub use general::{
-    Coefficients, FrictionCoefficients, FrictionTimeCoeffs, GeneralCoeffs, GeneralPair,
+    Coefficients, FrictionCoefficients, FrictionTimeCoeffs, GeneralCoeffs, GeneralPair, PinionAngle,
 };
 pub use parametric::{MeshForces, ParametricNoise};
 pub use pinion::KinematicPinion;

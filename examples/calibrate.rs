@@ -1,0 +1,949 @@
+//! Identification of the values the thesis leaves out, from the numbers it prints.
+//!
+//! ```text
+//! cargo run --release --example calibrate                  # every chapter
+//! cargo run --release --example calibrate -- --chapter 2   # one chapter
+//! cargo run --release --example calibrate -- --quick       # smaller sweeps and ensembles
+//! ```
+//!
+//! Each stage states its unknowns and targets, fits the unknowns by weighted least squares
+//! (`geardyn::studies::identify`: log residuals for positive quantities, linear for signed
+//! ones, each weighted by the printing precision, our standard error and the model
+//! discrepancy the target is allowed), prints the fitted values with their standard errors
+//! from the local curvature, every residual, and writes them as CSV; where a target cannot
+//! be met it runs the sweep that shows why. `docs/assumptions.md` records the outcome.
+
+mod support;
+
+use std::thread;
+
+use geardyn::mesh::RollAngle;
+use geardyn::presets::{self, Chapter2Values};
+use geardyn::studies::identify::{
+    Discrepancy, Estimate, FitOptions, Identification, Scale, Target, Unknown,
+};
+use geardyn::studies::{Comparison, Tolerance};
+
+use geardyn::excitation::WhiteNoise;
+use geardyn::pi::GaussianForm;
+use geardyn::presets::Chapter3Values;
+use geardyn::presets::Chapter4Values;
+use geardyn::system::LeverForm;
+use support::{ch2, ch3, ch4};
+use support::{Cli, Error, Output, MM};
+
+const USAGE: &str = "usage: calibrate [--chapter 2|3|4|all] [--quick] [--out DIR] [--seed S]
+
+Identifies the values the thesis leaves out from the numbers it prints, chapter by
+chapter, and writes the fits, residuals and sweeps as CSV to the output folder
+(default target/geardyn-output/calibrate).";
+
+/// The friction coefficients of Table 2.4.
+const MUS: [f64; 6] = [0.0, 0.01, 0.02, 0.03, 0.04, 0.05];
+/// Table 2.4 as printed: δ (mm) and δ̇ (mm/s) at 0.4 s under S1.
+const TABLE_2_4_DELTA: [&str; 6] = ["0.0515", "0.0431", "0.0511", "0.0515", "0.0508", "0.0453"];
+const TABLE_2_4_DELTA_DOT: [&str; 6] = ["-2.167", "-10.59", "7.079", "6.854", "-9.459", "-28.38"];
+/// The S1 center distance at μ = 0.04 (mm/s^½).
+const CENTER_S1: &str = "0.34";
+/// Model discrepancy allowed for the deterministic targets: δ and the center distance at
+/// the acceptance bands of the study (10 %, 20 %); δ̇, a snapshot of the mesh ripple,
+/// 10 mm/s, the size of the printed values.
+const DELTA_DISCREPANCY: f64 = 0.1;
+const CENTER_DISCREPANCY: f64 = 0.2;
+const DELTA_DOT_DISCREPANCY: f64 = 10.0;
+
+fn main() {
+    let cli = Cli::parse(USAGE, &["--chapter", "--out", "--seed"], &["--quick"]);
+    let chapter: String = cli.get("--chapter", "all".to_string());
+    cli.require(
+        ["2", "3", "4", "all"].contains(&chapter.as_str()),
+        "--chapter takes 2, 3, 4 or all",
+    );
+    let out: String = cli.get("--out", "target/geardyn-output/calibrate".to_string());
+    let settings = Settings {
+        quick: cli.has("--quick"),
+        seed: cli.get("--seed", 20_180_702),
+    };
+    let run = || -> Result<(), Error> {
+        let mut out = Output::new(out)?;
+        if chapter == "2" || chapter == "all" {
+            chapter2(&settings, &mut out)?;
+        }
+        if chapter == "3" || chapter == "all" {
+            chapter3(&settings, &mut out)?;
+        }
+        if chapter == "4" || chapter == "all" {
+            chapter4(&settings, &mut out)?;
+        }
+        out.list();
+        Ok(())
+    };
+    if let Err(e) = run() {
+        eprintln!("calibrate: {e}");
+        std::process::exit(1);
+    }
+}
+
+struct Settings {
+    quick: bool,
+    seed: u64,
+}
+
+/// `f(i)` for `i` in `0..n` on two threads, in order (errors as text: the example's error
+/// type is not `Send`).
+fn parallel<T: Send>(
+    n: usize,
+    f: impl Fn(usize) -> Result<T, String> + Sync,
+) -> Result<Vec<T>, Error> {
+    let results: Vec<Result<T, String>> = thread::scope(|scope| {
+        let f = &f;
+        let odd = scope.spawn(move || (0..n).filter(|i| i % 2 == 1).map(f).collect::<Vec<_>>());
+        let even: Vec<_> = (0..n).filter(|i| i % 2 == 0).map(f).collect();
+        let odd = odd.join().unwrap_or_default();
+        let mut all = Vec::with_capacity(n);
+        let (mut e, mut o) = (even.into_iter(), odd.into_iter());
+        for i in 0..n {
+            let next = if i % 2 == 0 { e.next() } else { o.next() };
+            all.push(next.unwrap_or_else(|| Err("worker thread failed".to_string())));
+        }
+        all
+    });
+    results
+        .into_iter()
+        .map(|r| r.map_err(Error::from))
+        .collect()
+}
+
+// ---------------------------------------------------------------------------------------
+// Chapter 2
+// ---------------------------------------------------------------------------------------
+
+/// Chapter 2's deterministic unknowns: mean stiffness K̄ (levels in Table 3.3's and REF-1's
+/// ratio 16 : 9), pinion speed ω1 and the contact damping ratio ζ.
+fn ch2_values(base: &Chapter2Values, u: &[f64]) -> Chapter2Values {
+    let f = base.contact_ratio - 1.0;
+    let k_double = u[0] / (f + (1.0 - f) * 9.0 / 16.0);
+    Chapter2Values {
+        k_double,
+        k_single: k_double * 9.0 / 16.0,
+        pinion_speed: u[1],
+        ..*base
+    }
+    .with_damping_ratio(u[2])
+}
+
+fn ch2_targets() -> Result<Vec<Target>, Error> {
+    let mut t = Vec::new();
+    for (mu, v) in MUS.iter().zip(TABLE_2_4_DELTA) {
+        t.push(
+            Target::printed(format!("Table 2.4 delta (mm), mu = {mu}"), v, Scale::Log)?
+                .with_discrepancy(Discrepancy::Relative(DELTA_DISCREPANCY))?,
+        );
+    }
+    for (mu, v) in MUS.iter().zip(TABLE_2_4_DELTA_DOT) {
+        t.push(
+            Target::printed(
+                format!("Table 2.4 delta_dot (mm/s), mu = {mu}"),
+                v,
+                Scale::Linear,
+            )?
+            .with_discrepancy(Discrepancy::Absolute(DELTA_DOT_DISCREPANCY))?,
+        );
+    }
+    t.push(
+        Target::printed(
+            "S1 center distance (mm/s^1/2), mu = 0.04",
+            CENTER_S1,
+            Scale::Log,
+        )?
+        .with_discrepancy(Discrepancy::Relative(CENTER_DISCREPANCY))?,
+    );
+    // Eq. 4.58's T_m, the double-tooth part of the mesh period of the same pair (Fig. 4.5),
+    // at its printed precision
+    t.push(Target::printed(
+        "double-tooth time T_m (s), Eq. 4.58",
+        "0.0015",
+        Scale::Log,
+    )?);
+    Ok(t)
+}
+
+/// Predictions of [`ch2_targets`] (δ in mm, δ̇ in mm/s, d in mm/s^½), the six μ on two
+/// threads.
+fn ch2_predict(values: &Chapter2Values) -> Result<Vec<Estimate>, Error> {
+    let h = ch2::deterministic_step(values)?;
+    let runs = parallel(MUS.len(), |i| {
+        ch2::constant_load(values, MUS[i], h).map_err(|e| e.to_string())
+    })?;
+    let mut p: Vec<Estimate> = runs.iter().map(|r| Estimate::exact(r.delta * MM)).collect();
+    p.extend(runs.iter().map(|r| Estimate::exact(r.delta_dot * MM)));
+    p.push(Estimate::exact(runs[4].center * MM));
+    let mesh_period = presets::chapter2_geometry()?.mesh_angle() / values.pinion_speed;
+    p.push(Estimate::exact((values.contact_ratio - 1.0) * mesh_period));
+    Ok(p)
+}
+
+fn chapter2(s: &Settings, out: &mut Output) -> Result<(), Error> {
+    println!("== Chapter 2: deterministic targets (Table 2.4, S1 center distance) ==");
+    println!("  unknowns  mean stiffness K (N/m, levels 16:9), pinion speed w1 (rad/s), contact damping ratio zeta");
+    println!("  targets   Table 2.4 delta and delta_dot at 0.4 s for six mu, the S1 center distance at mu = 0.04,");
+    println!(
+        "            the double-tooth time T_m = 0.0015 s of Eq. 4.58 (the same pair in Chapter 4)"
+    );
+    let targets = ch2_targets()?;
+    let unknowns = vec![
+        Unknown::log("mean stiffness (N/m)", 1.0e9, 1.0e8, 5.0e9)?,
+        Unknown::log("pinion speed (rad/s)", 125.66, 30.0, 3000.0)?,
+        Unknown::log("contact damping ratio", 0.05, 1.0e-3, 0.5)?,
+    ];
+    let options = FitOptions {
+        max_evals: if s.quick { 40 } else { 100 },
+        starts: vec![vec![2.0e9, 125.66, 0.03], vec![7.0e8, 125.66, 0.08]],
+        ..FitOptions::default()
+    };
+    let study = Identification::new(unknowns, targets)?.with_options(options)?;
+    let mut best: Option<(f64, RollAngle, Vec<f64>)> = None;
+    for (roll, name) in [
+        (RollAngle::Wrapped, "wrapped"),
+        (RollAngle::Literal, "literal"),
+    ] {
+        let base = Chapter2Values {
+            roll_angle: roll,
+            ..Chapter2Values::IDENTIFIED
+        };
+        let model = |u: &[f64]| {
+            ch2_predict(&ch2_values(&base, u)).map_err(|e| geardyn::Error::ModelFailed {
+                study: "Chapter 2 deterministic",
+                reason: e.to_string(),
+            })
+        };
+        let fit = study.fit(model)?;
+        println!(
+            "\n  roll angle {name}: sum r^2 = {:.3} over {} targets ({} evaluations{})",
+            fit.objective(),
+            fit.residuals().len(),
+            fit.evaluations(),
+            if fit.converged() {
+                ""
+            } else {
+                ", budget reached"
+            }
+        );
+        for u in fit.unknowns() {
+            match u.interval() {
+                Some((lo, hi)) => println!(
+                    "    {:<24} {:.4e}  (1 se: {:.3e} .. {:.3e})",
+                    u.name(),
+                    u.value(),
+                    lo,
+                    hi
+                ),
+                None => println!("    {:<24} {:.4e}  (not determined)", u.name(), u.value()),
+            }
+        }
+        let table = fit.comparison(1.0)?;
+        print!("{}", indent(&table.to_string()));
+        out.write(
+            &format!("ch2_deterministic_{name}_unknowns.csv"),
+            &fit.unknowns_csv(),
+        )?;
+        out.write(
+            &format!("ch2_deterministic_{name}_residuals.csv"),
+            &table.to_csv(),
+        )?;
+        if best.as_ref().is_none_or(|b| fit.objective() < b.0) {
+            best = Some((fit.objective(), roll, fit.values()));
+        }
+    }
+    let (_, roll, u) = best.ok_or("no fit")?;
+    let identified = ch2_values(
+        &Chapter2Values {
+            roll_angle: roll,
+            ..Chapter2Values::IDENTIFIED
+        },
+        &u,
+    );
+    println!("\n  best: {identified:?}");
+    ch2_regime_sweep(s, out, &identified)?;
+    ch2_diffusion(s, out, &identified)?;
+    ch2_white_noise(s, out, &identified)?;
+    Ok(())
+}
+
+/// Binomial percentage and its standard error.
+fn percent(hits: usize, n: usize) -> (f64, f64) {
+    let p = hits as f64 / n.max(1) as f64;
+    (100.0 * p, 100.0 * (p * (1.0 - p) / n.max(1) as f64).sqrt())
+}
+
+/// Table 2.5 bounds: δ (m) and δ̇ (m/s, the mm/s of the thesis).
+const SAFE_DELTA: (f64, f64) = (0.04e-3, 0.055e-3);
+const SAFE_DELTA_DOT: (f64, f64) = (-16.0e-3, 16.0e-3);
+const TABLE_2_5_DELTA: [f64; 6] = [91.0, 89.0, 85.0, 76.0, 87.0, 85.0];
+const TABLE_2_5_DELTA_DOT: [f64; 6] = [80.0, 79.0, 90.0, 90.0, 89.0, 87.0];
+
+/// Section 2.5's stochastic numbers at the identified values — no unknown of their own
+/// (the load is fully given by Table 2.3): Table 2.5, the share of paths above S1, S2 and
+/// S3; then the same at μ = 0.04 over the damping ratio, the unknown they depend on most.
+fn ch2_diffusion(s: &Settings, out: &mut Output, at: &Chapter2Values) -> Result<(), Error> {
+    let paths: u64 = if s.quick { 100 } else { 300 };
+    let step = ch2::stochastic_step(at, ch2::CENTER_WINDOW.1)?;
+    println!("\n== Chapter 2, Section 2.5 at the identified values ({paths} paths per mu, SRA1 {step:.2e} s) ==");
+    let mut table = Comparison::new();
+    let mut at_04 = None;
+    for (i, mu) in MUS.iter().enumerate() {
+        let run = ch2::diffusion_run(at, *mu, paths, s.seed, step, 2.0e-6)?;
+        let n = run.end.len();
+        let inside_d = run
+            .end
+            .iter()
+            .filter(|e| e.0 >= SAFE_DELTA.0 && e.0 <= SAFE_DELTA.1)
+            .count();
+        let inside_v = run
+            .end
+            .iter()
+            .filter(|e| e.1 >= SAFE_DELTA_DOT.0 && e.1 <= SAFE_DELTA_DOT.1)
+            .count();
+        let (pd, sd) = percent(inside_d, n);
+        let (pv, sv) = percent(inside_v, n);
+        table.push(
+            format!("Table 2.5 delta in [0.04, 0.055] mm (%), mu = {mu}"),
+            TABLE_2_5_DELTA[i],
+            pd,
+            sd,
+            Tolerance::Absolute(10.0),
+        )?;
+        table.push(
+            format!("Table 2.5 delta_dot in [-16, 16] mm/s (%), mu = {mu}"),
+            TABLE_2_5_DELTA_DOT[i],
+            pv,
+            sv,
+            Tolerance::Absolute(10.0),
+        )?;
+        if *mu == 0.04 {
+            at_04 = Some(run);
+        }
+    }
+    let run = at_04.ok_or("mu = 0.04 missing")?;
+    let first = &run.center[..run.center.len().min(100)];
+    let (pa, sa) = percent(
+        first.iter().filter(|&&d| d > run.s1.center).count(),
+        first.len(),
+    );
+    table.push(
+        "paths above S1, first 100 (%), mu = 0.04",
+        93.0,
+        pa,
+        sa,
+        Tolerance::StandardErrors(3.0),
+    )?;
+    table.push(
+        "S1 center distance (mm/s^1/2)",
+        0.34,
+        run.s1.center * MM,
+        0.0,
+        Tolerance::Relative(0.2),
+    )?;
+    table.push(
+        "S2 center distance, path 0 (mm/s^1/2)",
+        0.44,
+        run.center[0] * MM,
+        0.0,
+        Tolerance::Relative(0.2),
+    )?;
+    table.push(
+        "S3 center distance, path 1 (mm/s^1/2)",
+        0.59,
+        run.center[1] * MM,
+        0.0,
+        Tolerance::Relative(0.2),
+    )?;
+    let mut sorted = run.center.clone();
+    sorted.sort_by(f64::total_cmp);
+    let share_below = |d: f64| {
+        100.0 * sorted.iter().filter(|&&c| c * MM < d).count() as f64 / sorted.len() as f64
+    };
+    println!("  our center distances (mm/s^1/2): median {:.3}, 10-90 % {:.3} .. {:.3}; 0.44 and 0.59 are our {:.0} % and {:.0} % quantiles",
+        sorted[sorted.len() / 2] * MM, sorted[sorted.len() / 10] * MM, sorted[9 * sorted.len() / 10] * MM, share_below(0.44), share_below(0.59));
+    print!("{}", indent(&table.to_string()));
+    out.write("ch2_section_2_5_comparison.csv", &table.to_csv())?;
+
+    // the same numbers over the damping ratio, μ = 0.04
+    let zetas: Vec<f64> = if s.quick {
+        vec![0.003, 0.03, 0.3]
+    } else {
+        vec![0.002, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2]
+    };
+    let sweep_paths = paths.min(200);
+    println!("\n  mu = 0.04 over the damping ratio ({sweep_paths} paths each):");
+    println!(
+        "  {:>8} {:>12} {:>14} {:>12} {:>10}",
+        "zeta", "delta in %", "delta_dot in %", "above S1 %", "S1 d"
+    );
+    let mut csv = String::from(
+        "damping_ratio,delta_inside_pct,delta_dot_inside_pct,above_s1_pct,s1_center\n",
+    );
+    for z in zetas {
+        let v = at.with_damping_ratio(z);
+        let run = ch2::diffusion_run(
+            &v,
+            0.04,
+            sweep_paths,
+            s.seed,
+            ch2::stochastic_step(&v, ch2::CENTER_WINDOW.1)?,
+            2.0e-6,
+        )?;
+        let n = run.end.len();
+        let pd = percent(
+            run.end
+                .iter()
+                .filter(|e| e.0 >= SAFE_DELTA.0 && e.0 <= SAFE_DELTA.1)
+                .count(),
+            n,
+        )
+        .0;
+        let pv = percent(
+            run.end
+                .iter()
+                .filter(|e| e.1 >= SAFE_DELTA_DOT.0 && e.1 <= SAFE_DELTA_DOT.1)
+                .count(),
+            n,
+        )
+        .0;
+        let pa = percent(
+            run.center.iter().filter(|&&d| d > run.s1.center).count(),
+            run.center.len(),
+        )
+        .0;
+        println!(
+            "  {z:>8} {pd:>12.1} {pv:>14.1} {pa:>12.1} {:>10.3}",
+            run.s1.center * MM
+        );
+        csv.push_str(&format!("{z},{pd},{pv},{pa},{}\n", run.s1.center * MM));
+    }
+    out.write("ch2_section_2_5_damping_sweep.csv", &csv)?;
+    Ok(())
+}
+
+/// Section 2.4's moments (Figs. 2.9–2.12) as printed: (t index, [mean μ=0, μ=0.04],
+/// [std μ=0, μ=0.04]) for δ (mm) and δ̇ (mm/s).
+const SECTION_2_4_DELTA: [(usize, [&str; 2], [&str; 2]); 2] = [
+    (0, ["-0.0296", "-0.0293"], ["0.0322", "0.0414"]),
+    (1, ["0.0450", "0.0412"], ["0.0265", "0.0194"]),
+];
+const SECTION_2_4_DELTA_DOT: [(usize, [&str; 2], [&str; 2]); 2] = [
+    (0, ["-0.196", "-0.283"], ["0.322", "0.814"]),
+    (1, ["0.231", "0.376"], ["0.185", "0.294"]),
+];
+
+/// Section 2.4: the noise hold time `h` (`r = s² h`) is the one unknown left; profile it
+/// against the printed moments of δ, and show δ̇ in both unit readings at the optimum.
+fn ch2_white_noise(s: &Settings, out: &mut Output, at: &Chapter2Values) -> Result<(), Error> {
+    let paths: u64 = if s.quick { 40 } else { 100 };
+    let mus = [0.0, 0.04];
+    let mut targets = Vec::new();
+    for (t, means, stds) in SECTION_2_4_DELTA {
+        for m in 0..2 {
+            targets.push(
+                Target::printed(
+                    format!("mean delta (mm), t = {} s, mu = {}", ch2::TIMES[t], mus[m]),
+                    means[m],
+                    Scale::Linear,
+                )?
+                .with_discrepancy(Discrepancy::Absolute(0.005))?,
+            );
+            targets.push(
+                Target::printed(
+                    format!("std delta (mm), t = {} s, mu = {}", ch2::TIMES[t], mus[m]),
+                    stds[m],
+                    Scale::Log,
+                )?
+                .with_discrepancy(Discrepancy::Relative(0.1))?,
+            );
+        }
+    }
+    let study = Identification::new(
+        vec![Unknown::log("noise hold time (s)", 1.0e-4, 1.0e-9, 1.0e-2)?],
+        targets,
+    )?;
+    let step = ch2::stochastic_step(at, ch2::TIMES[1])?;
+    println!("\n== Chapter 2, Section 2.4: the noise hold time h (r = s^2 h), {paths} paths per mu, SRA1 {step:.2e} s ==");
+    // both μ at every h; predictions in the order of the targets
+    let samples = |h: f64| -> Result<Vec<[Vec<geardyn::system::State<2>>; 2]>, Error> {
+        let v = Chapter2Values {
+            noise_hold_time: h,
+            ..*at
+        };
+        mus.iter()
+            .map(|&mu| ch2::noise_samples(&v, mu, paths, s.seed, step))
+            .collect()
+    };
+    let stats = |x: &[f64]| -> (Estimate, Estimate) {
+        let (mean, std) = support::mean_std(x);
+        (
+            Estimate::new(mean, std / (x.len() as f64).sqrt()),
+            Estimate::new(std, support::std_error(x)),
+        )
+    };
+    let predict = |h: f64| -> Result<Vec<Estimate>, Error> {
+        let runs = samples(h)?;
+        let mut p = Vec::new();
+        for t in 0..2 {
+            for run in &runs {
+                let d: Vec<f64> = run[t].iter().map(|x| x[0] * MM).collect();
+                let (m, sd) = stats(&d);
+                p.push(m);
+                p.push(sd);
+            }
+        }
+        Ok(p)
+    };
+    let model = |u: &[f64]| {
+        predict(u[0]).map_err(|e| geardyn::Error::ModelFailed {
+            study: "Section 2.4",
+            reason: e.to_string(),
+        })
+    };
+    let holds: Vec<f64> = if s.quick {
+        vec![1e-7, 1e-6, 1e-5, 1e-4]
+    } else {
+        vec![1e-8, 3e-8, 1e-7, 3e-7, 1e-6, 3e-6, 1e-5, 3e-5, 1e-4]
+    };
+    let profile = study.profile(model, &[1.0e-4], 0, &holds, false)?;
+    let mut csv = String::from("noise_hold_time,intensity,objective\n");
+    println!("  {:>10} {:>12} {:>12}", "h (s)", "r (m^2/s^3)", "sum r^2");
+    for p in &profile {
+        let r = presets::CH2_NOISE_STD.powi(2) * p.value;
+        println!("  {:>10.1e} {:>12.3e} {:>12.2}", p.value, r, p.objective);
+        csv.push_str(&format!("{},{},{}\n", p.value, r, p.objective));
+    }
+    out.write("ch2_section_2_4_hold_profile.csv", &csv)?;
+    let best = profile
+        .iter()
+        .min_by(|a, b| a.objective.total_cmp(&b.objective))
+        .ok_or("empty profile")?;
+    let fit = study.evaluate(model, &[best.value])?;
+    println!("  best h = {:.1e} s on the grid:", best.value);
+    let mut table = fit.comparison(1.0)?;
+    // δ̇ beside the thesis in both readings of its unit
+    let runs = samples(best.value)?;
+    for (t, means, stds) in SECTION_2_4_DELTA_DOT {
+        for (m, run) in runs.iter().enumerate() {
+            let v: Vec<f64> = run[t].iter().map(|x| x[1]).collect();
+            let (sd_mm, se_mm) = (support::mean_std(&v).1 * MM, support::std_error(&v) * MM);
+            let _ = means;
+            table.push(
+                format!(
+                    "std delta_dot (mm/s), t = {} s, mu = {}",
+                    ch2::TIMES[t],
+                    mus[m]
+                ),
+                stds[m].parse()?,
+                sd_mm,
+                se_mm,
+                Tolerance::Relative(0.1),
+            )?;
+            table.push(
+                format!(
+                    "std delta_dot (m/s), t = {} s, mu = {}",
+                    ch2::TIMES[t],
+                    mus[m]
+                ),
+                stds[m].parse()?,
+                sd_mm / MM,
+                se_mm / MM,
+                Tolerance::Relative(0.1),
+            )?;
+        }
+    }
+    print!("{}", indent(&table.to_string()));
+    out.write("ch2_section_2_4_comparison.csv", &table.to_csv())?;
+    Ok(())
+}
+
+/// Table 2.4 puts δ(0.4 s) inside the gap at μ = 0.01 and 0.05. Over a grid of pinion
+/// speeds and damping ratios at the identified stiffness: how many of the six μ end in the
+/// gap, the S1 center distance, and whether the answer survives halving the step.
+fn ch2_regime_sweep(s: &Settings, out: &mut Output, at: &Chapter2Values) -> Result<(), Error> {
+    let zetas: Vec<f64> = if s.quick {
+        vec![1e-3, 1e-2, 1e-1]
+    } else {
+        vec![5e-4, 1e-3, 2e-3, 5e-3, 1e-2, 2e-2, 5e-2, 1e-1]
+    };
+    let speeds: Vec<f64> = if s.quick {
+        vec![100.0, 400.0, 1600.0]
+    } else {
+        (0..9).map(|i| 50.0 * 2f64.powf(i as f64 * 0.625)).collect()
+    };
+    println!("\n== Chapter 2: which (w1, zeta) put delta(0.4 s) in the gap for some mu ==");
+    let points: Vec<(f64, f64)> = zetas
+        .iter()
+        .flat_map(|&z| speeds.iter().map(move |&w| (w, z)))
+        .collect();
+    let rows = parallel(points.len(), |i| {
+        let (w, z) = points[i];
+        let v = Chapter2Values {
+            pinion_speed: w,
+            ..*at
+        }
+        .with_damping_ratio(z);
+        let run = || -> Result<(usize, f64, f64), Error> {
+            let h = ch2::deterministic_step(&v)?;
+            let (mut gap, mut change, mut center) = (0, 0.0f64, 0.0);
+            for mu in MUS {
+                let a = ch2::constant_load(&v, mu, h)?;
+                let b = ch2::constant_load(&v, mu, h / 2.0)?;
+                gap += usize::from(a.delta < presets::chapter2_geometry()?.inputs().backlash);
+                change = change.max((a.delta - b.delta).abs());
+                if mu == 0.04 {
+                    center = a.center;
+                }
+            }
+            Ok((gap, change, center))
+        };
+        run().map_err(|e| e.to_string())
+    })?;
+    let mut csv =
+        String::from("pinion_speed,damping_ratio,mu_in_gap,max_step_change_mm,center_s1\n");
+    println!("  rows: zeta; columns: w1 (rad/s); cell: mu in the gap / 6, * if delta(0.4) moves > 1 um on halving the step");
+    print!("  {:>8}", "zeta");
+    for w in &speeds {
+        print!(" {w:>7.0}");
+    }
+    println!();
+    for (zi, z) in zetas.iter().enumerate() {
+        print!("  {z:>8.0e}");
+        for wi in 0..speeds.len() {
+            let (gap, change, center) = rows[zi * speeds.len() + wi];
+            let (w, _) = points[zi * speeds.len() + wi];
+            csv.push_str(&format!("{w},{z},{gap},{},{}\n", change * MM, center * MM));
+            let mark = if change > 1.0e-6 { "*" } else { " " };
+            print!(" {:>6}{}", format!("{gap}/6"), mark);
+        }
+        println!();
+    }
+    out.write("ch2_regime_sweep.csv", &csv)?;
+    Ok(())
+}
+
+fn indent(text: &str) -> String {
+    text.lines().map(|l| format!("    {l}\n")).collect()
+}
+
+// ---------------------------------------------------------------------------------------
+// Chapter 3
+// ---------------------------------------------------------------------------------------
+
+/// Model discrepancy allowed for Table 3.4 and Fig. 3.5: the acceptance band, 30 %.
+const TABLE_3_4_DISCREPANCY: f64 = 0.3;
+/// Tooth numbers consistent with Table 3.3's base radii and a standard module:
+/// `m Z_p = 2 R_p / cos α0 = 72.4 mm` gives 18 (m = 4), 24 (3), 29 (2.5), 36 (2).
+const CH3_TEETH: [u32; 4] = [18, 24, 29, 36];
+
+fn ch3_targets() -> Result<Vec<Target>, Error> {
+    let mut t = Vec::new();
+    for (i, row) in ch3::TABLE_3_4.iter().enumerate() {
+        for (j, v) in row.iter().enumerate() {
+            t.push(
+                Target::printed(
+                    format!(
+                        "Table 3.4 std delta (m), eta2 = {}, eta1 = {}",
+                        ch3::ETAS[i],
+                        ch3::ETAS[j]
+                    ),
+                    v,
+                    Scale::Log,
+                )?
+                .with_discrepancy(Discrepancy::Relative(TABLE_3_4_DISCREPANCY))?,
+            );
+        }
+    }
+    for (l, v) in ch3::LAMBDAS.iter().zip(ch3::FIG_3_5) {
+        t.push(
+            Target::printed(
+                format!("Fig. 3.5 std (m, read as delta), lambda1 = {l}"),
+                v,
+                Scale::Log,
+            )?
+            .with_discrepancy(Discrepancy::Relative(TABLE_3_4_DISCREPANCY))?,
+        );
+    }
+    Ok(t)
+}
+
+/// Predictions of [`ch3_targets`]: std δ at 0.2 s in the nine cells of Table 3.4
+/// (consistent stochastic speed) and for the five λ1 of Fig. 3.5 (deterministic speed,
+/// load noise r2 = 2500), common random numbers in every cell.
+fn ch3_predict(v: &Chapter3Values, paths: u64, seed: u64) -> Result<Vec<Estimate>, Error> {
+    let cells: Vec<(usize, usize)> = (0..3).flat_map(|i| (0..3).map(move |j| (i, j))).collect();
+    let n = cells.len() + ch3::LAMBDAS.len();
+    parallel(n, |k| {
+        let run = || -> Result<Estimate, Error> {
+            let (count, m) = if k < cells.len() {
+                let (i, j) = cells[k];
+                let sys = presets::chapter3_sensitivity_with(v, ch3::ETAS[j], ch3::ETAS[i])?;
+                ch3::moments_at(&sys, sys.rest_state(), ch3::T_PDF, paths, seed)?
+            } else {
+                let l = ch3::LAMBDAS[k - cells.len()];
+                let sys =
+                    presets::chapter3_with(v, l)?.with_noise(presets::chapter3_load_noise_with(v)?);
+                ch3::moments_at(&sys, sys.rest_state(), ch3::T_PDF, paths, seed)?
+            };
+            if count < 2 {
+                return Err("fewer than two finite paths".into());
+            }
+            Ok(Estimate::new(m[0].std, m[0].std_se))
+        };
+        run().map_err(|e| e.to_string())
+    })
+}
+
+fn chapter3(s: &Settings, out: &mut Output) -> Result<(), Error> {
+    let paths: u64 = if s.quick { 100 } else { 300 };
+    println!("\n== Chapter 3: Table 3.4 and Fig. 3.5 ({paths} paths per cell, SRA1 {:.0e} s, std at {} s) ==", ch3::DT, ch3::T_PDF);
+    println!("  unknowns  damping ratio zeta of the delta mode, noise hold time h; discrete: tooth number, lever-arm form");
+    let study_from = |z0: f64| -> Result<Identification, Error> {
+        Ok(Identification::new(
+            vec![
+                Unknown::log("damping ratio", z0, 0.002, 0.8)?,
+                Unknown::log("noise hold time (s)", 1.0e-4, 1.0e-8, 1.0e-2)?,
+            ],
+            ch3_targets()?,
+        )?)
+    };
+    let study = study_from(0.05)?;
+    let values = |teeth: u32, arm: LeverForm, u: &[f64]| Chapter3Values {
+        pinion_teeth: teeth,
+        lever_arm: arm,
+        damping_ratio: u[0],
+        noise_hold_time: u[1],
+    };
+    let model_for = |teeth: u32, arm: LeverForm| {
+        move |u: &[f64]| {
+            ch3_predict(&values(teeth, arm, u), paths, s.seed).map_err(|e| {
+                geardyn::Error::ModelFailed {
+                    study: "Chapter 3",
+                    reason: e.to_string(),
+                }
+            })
+        }
+    };
+    // coarse scan of the discrete choices over the damping ratio, at h = 1e-4 s
+    let zetas: Vec<f64> = if s.quick {
+        vec![0.05]
+    } else {
+        vec![0.02, 0.05, 0.15]
+    };
+    let mut csv = String::from(
+        "pinion_teeth,lever_arm,damping_ratio,noise_hold_time,objective,kappa1,kappa2\n",
+    );
+    let mut scan = Vec::new();
+    println!(
+        "  {:>6} {:>8} {:>8} {:>10} {:>8} {:>8}",
+        "Z_p", "arm", "zeta", "sum r^2", "kappa1", "kappa2"
+    );
+    for teeth in CH3_TEETH {
+        for arm in [LeverForm::Derived, LeverForm::Literal] {
+            for &z in &zetas {
+                let p = ch3_predict(&values(teeth, arm, &[z, 1.0e-4]), paths, s.seed)?;
+                let f: f64 = study.residuals(&p)?.iter().map(|r| r * r).sum();
+                let k = ch3_kappa(&p)?;
+                println!(
+                    "  {teeth:>6} {:>8} {:>8} {:>10.1} {:>8.3} {:>8.3}",
+                    format!("{arm:?}"),
+                    z,
+                    f,
+                    k.0,
+                    k.1
+                );
+                csv.push_str(&format!(
+                    "{teeth},{arm:?},{z},{},{f},{},{}\n",
+                    1.0e-4, k.0, k.1
+                ));
+                scan.push((f, teeth, arm, z));
+            }
+        }
+    }
+    out.write("ch3_discrete_scan.csv", &csv)?;
+    scan.sort_by(|a, b| a.0.total_cmp(&b.0));
+    // fit (ζ, h) for the best two discrete choices
+    let mut best: Option<(f64, u32, LeverForm, Vec<f64>)> = None;
+    let mut tried = Vec::new();
+    for &(_, teeth, arm, z) in &scan {
+        if tried.contains(&(teeth, arm)) {
+            continue;
+        }
+        tried.push((teeth, arm));
+        if tried.len() > 2 {
+            break;
+        }
+        let fit = study_from(z)?
+            .with_options(FitOptions {
+                max_evals: if s.quick { 20 } else { 60 },
+                ..FitOptions::default()
+            })?
+            .fit(model_for(teeth, arm))?;
+        println!(
+            "\n  Z_p = {teeth}, {arm:?} lever arm: sum r^2 = {:.2} ({} evaluations)",
+            fit.objective(),
+            fit.evaluations()
+        );
+        for u in fit.unknowns() {
+            match u.interval() {
+                Some((lo, hi)) => println!(
+                    "    {:<24} {:.4e}  (1 se: {:.3e} .. {:.3e})",
+                    u.name(),
+                    u.value(),
+                    lo,
+                    hi
+                ),
+                None => println!("    {:<24} {:.4e}  (not determined)", u.name(), u.value()),
+            }
+        }
+        let mut table = fit.comparison(1.0)?;
+        let ours: Vec<Estimate> = fit.residuals().iter().map(|r| r.ours).collect();
+        let k = ch3_kappa(&ours)?;
+        table.push(
+            "kappa1 (Eq. 3.30, from the thesis's Table 3.4: 1.954)",
+            1.954,
+            k.0,
+            0.0,
+            Tolerance::Absolute(0.15),
+        )?;
+        table.push(
+            "kappa2 (Eq. 3.31, from the thesis's Table 3.4: 1.080)",
+            1.080,
+            k.1,
+            0.0,
+            Tolerance::Absolute(0.15),
+        )?;
+        print!("{}", indent(&table.to_string()));
+        out.write(
+            &format!("ch3_fit_z{teeth}_{arm:?}_unknowns.csv").to_lowercase(),
+            &fit.unknowns_csv(),
+        )?;
+        out.write(
+            &format!("ch3_fit_z{teeth}_{arm:?}_residuals.csv").to_lowercase(),
+            &table.to_csv(),
+        )?;
+        if best.as_ref().is_none_or(|b| fit.objective() < b.0) {
+            best = Some((fit.objective(), teeth, arm, fit.values()));
+        }
+    }
+    if let Some((_, teeth, arm, u)) = best {
+        println!("\n  best: {:?}", values(teeth, arm, &u));
+    }
+    Ok(())
+}
+
+/// κ1, κ2 (Eqs. 3.30–3.31) of the first nine predictions, Table 3.4's cells by rows.
+fn ch3_kappa(p: &[Estimate]) -> Result<(f64, f64), Error> {
+    let table: Vec<Vec<f64>> = (0..3)
+        .map(|i| (0..3).map(|j| p[3 * i + j].value).collect())
+        .collect();
+    let k = geardyn::analysis::increase_rates(&table)?;
+    Ok((k.kappa1, k.kappa2))
+}
+
+// ---------------------------------------------------------------------------------------
+// Chapter 4
+// ---------------------------------------------------------------------------------------
+
+/// Monte Carlo samples of the thesis's Eq. 4.60 study (`N_m` = 100, Table 4.2).
+const CH4_SAMPLES: u64 = 100;
+
+/// Chapter 4: the viscous damping ratio ζ is the one unknown (the pair is Chapter 2's).
+/// Its targets are the Eq. 4.60 errors of the corrected method against a Monte Carlo
+/// reference of the thesis's size (100 samples), averaged over independent references.
+fn chapter4(s: &Settings, out: &mut Output) -> Result<(), Error> {
+    let seeds: u64 = if s.quick { 2 } else { 4 };
+    let dt = 2.5e-7;
+    println!("\n== Chapter 4: the viscous damping ratio from Eq. 4.60 ({CH4_SAMPLES}-sample references x {seeds} seeds, SRA1 {dt:e} s) ==");
+    let mut targets = Vec::new();
+    for (name, v) in ["mu1", "mu2", "sigma1", "sigma2"]
+        .iter()
+        .zip(["9.2", "2.25", "7.19", "5.28"])
+    {
+        targets.push(
+            Target::printed(format!("Eq. 4.60 error of {name} (%)"), v, Scale::Log)?
+                .with_discrepancy(Discrepancy::Relative(0.3))?,
+        );
+    }
+    let study = Identification::new(
+        vec![Unknown::log("damping ratio", 0.05, 1.0e-6, 0.5)?],
+        targets,
+    )?;
+    let w = ch4::windows(&[]);
+    let test_grid: Vec<f64> = w.test.iter().map(|&i| w.grid[i]).collect();
+    let train_grid: Vec<f64> = w.train.iter().map(|&i| w.grid[i]).collect();
+    let all_test: Vec<usize> = (0..test_grid.len()).collect();
+    let model = |u: &[f64]| -> geardyn::Result<Vec<Estimate>> {
+        let run = || -> Result<(Vec<Estimate>, [f64; 3]), Error> {
+            let v = Chapter4Values::IDENTIFIED.with_damping_ratio(u[0]);
+            let sys = presets::chapter4_with(&v)?
+                .with_noise(WhiteNoise::from_intensity(presets::CH4_INTENSITY)?);
+            let base = ch4::gaussian(&sys, GaussianForm::Statistical, 1.0e-6, &w.grid)?;
+            let training = ch4::monte_carlo(&sys, CH4_SAMPLES, &train_grid, dt, s.seed ^ 0x5eed)?;
+            let fit = ch4::fit_correction(&base, &w, &training, ch4::eta_period(&sys), false)?;
+            let corrected = ch4::corrected_moments(&fit.correction(), &base, &w.test);
+            let mut errors = vec![Vec::new(); 4];
+            let mut level = [0.0; 3];
+            for k in 0..seeds {
+                let reference = ch4::monte_carlo(&sys, CH4_SAMPLES, &test_grid, dt, s.seed + k)?;
+                let m = ch4::mc_moments(&reference, &all_test);
+                for (e, v) in errors.iter_mut().zip(ch4::eq460(&corrected, &m)?) {
+                    e.push(v);
+                }
+                let n = m[0].len() as f64;
+                level[0] += m[0].iter().sum::<f64>() / n / seeds as f64;
+                level[1] += m[2].iter().sum::<f64>() / n / seeds as f64;
+                level[2] += m[0]
+                    .iter()
+                    .zip(&m[2])
+                    .map(|(a, b)| a / (b / (CH4_SAMPLES as f64).sqrt()))
+                    .sum::<f64>()
+                    / n
+                    / seeds as f64;
+            }
+            let est = errors
+                .iter()
+                .map(|e| {
+                    let (m, sd) = support::mean_std(e);
+                    Estimate::new(m, sd / (e.len() as f64).sqrt())
+                })
+                .collect();
+            Ok((est, level))
+        };
+        let (est, level) = run().map_err(|e| geardyn::Error::ModelFailed {
+            study: "Chapter 4",
+            reason: e.to_string(),
+        })?;
+        println!("    zeta {:.1e}: errors (%) {:.2} {:.2} {:.2} {:.2}; MC mean x {:.2e} m, std x {:.2e} m, mean/se {:.1}",
+            u[0], est[0].value, est[1].value, est[2].value, est[3].value, level[0], level[1], level[2]);
+        Ok(est)
+    };
+    let zetas: Vec<f64> = if s.quick {
+        vec![1e-4, 1e-2]
+    } else {
+        vec![1e-5, 3e-5, 1e-4, 3e-4, 1e-3, 1e-2, 5e-2]
+    };
+    let profile = study.profile(&model, &[0.05], 0, &zetas, false)?;
+    let mut csv = String::from("damping_ratio,objective\n");
+    for p in &profile {
+        csv.push_str(&format!("{},{}\n", p.value, p.objective));
+    }
+    let best = profile
+        .iter()
+        .min_by(|a, b| a.objective.total_cmp(&b.objective))
+        .ok_or("empty profile")?;
+    println!(
+        "  best zeta on the grid: {:.1e} (sum r^2 = {:.2})",
+        best.value, best.objective
+    );
+    let fit = study.evaluate(&model, &[best.value])?;
+    let table = fit.comparison(1.0)?;
+    print!("{}", indent(&table.to_string()));
+    out.write("ch4_damping_profile.csv", &csv)?;
+    out.write("ch4_comparison.csv", &table.to_csv())?;
+    Ok(())
+}
