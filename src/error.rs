@@ -15,7 +15,7 @@ pub type Result<T> = core::result::Result<T, Error>;
 #[non_exhaustive]
 pub enum Error {
     /// A parameter was NaN or infinite.
-    #[error("parameter `{name}` must be finite, got {value}")]
+    #[error("parameter `{name}` must be finite, got {value:?}")]
     NotFinite {
         /// Parameter name.
         name: &'static str,
@@ -23,7 +23,7 @@ pub enum Error {
         value: f64,
     },
     /// A parameter that must be strictly positive was zero or negative.
-    #[error("parameter `{name}` must be > 0, got {value}")]
+    #[error("parameter `{name}` must be > 0, got {value:?}")]
     NotPositive {
         /// Parameter name.
         name: &'static str,
@@ -31,7 +31,7 @@ pub enum Error {
         value: f64,
     },
     /// A parameter that must be non-negative was negative.
-    #[error("parameter `{name}` must be >= 0, got {value}")]
+    #[error("parameter `{name}` must be >= 0, got {value:?}")]
     Negative {
         /// Parameter name.
         name: &'static str,
@@ -39,7 +39,7 @@ pub enum Error {
         value: f64,
     },
     /// A parameter lies outside its admissible interval.
-    #[error("parameter `{name}` = {value} lies outside its admissible range {range}")]
+    #[error("parameter `{name}` = {value:?} lies outside its admissible range {range}")]
     OutOfRange {
         /// Parameter name.
         name: &'static str,
@@ -69,7 +69,7 @@ pub enum Error {
         expected: usize,
     },
     /// A sequence that must be strictly increasing is not (at `index`).
-    #[error("`{name}` must be strictly increasing; element {index} = {value} is not")]
+    #[error("`{name}` must be strictly increasing; element {index} = {value:?} is not")]
     NotIncreasing {
         /// Parameter name.
         name: &'static str,
@@ -79,20 +79,23 @@ pub enum Error {
         value: f64,
     },
     /// A time interval is empty or reversed.
-    #[error("empty or reversed time interval [{start}, {end}]")]
+    #[error("empty or reversed time interval [{start:?}, {end:?}]")]
     EmptyInterval {
         /// Start of the interval.
         start: f64,
         /// End of the interval.
         end: f64,
     },
-    /// A time step is larger than the interval it must cover.
-    #[error("time step {step} is larger than the horizon {horizon}")]
+    /// A time step is larger than the span it must fit in.
+    #[error("time step {step:?} is larger than {what}, {horizon:?}")]
     StepLargerThanHorizon {
         /// The step.
         step: f64,
-        /// The horizon (length of the interval).
+        /// The span the step must fit in (an interval's length, the smallest spacing of
+        /// the output times, a renormalisation interval, …).
         horizon: f64,
+        /// What the span is, as text (e.g. `the smallest output spacing`).
+        what: &'static str,
     },
     /// Parts that cannot be combined as asked.
     #[error("invalid composition: {reason}")]
@@ -101,7 +104,7 @@ pub enum Error {
         reason: &'static str,
     },
     /// A path of an ensemble became NaN or infinite.
-    #[error("path {index} became non-finite at t = {time}")]
+    #[error("path {index} became non-finite at t = {time:?}")]
     NonFinitePath {
         /// Path index.
         index: u64,
@@ -109,13 +112,13 @@ pub enum Error {
         time: f64,
     },
     /// The state became NaN or infinite during integration.
-    #[error("state became non-finite at t = {time}")]
+    #[error("state became non-finite at t = {time:?}")]
     NonFiniteState {
         /// Time at which the state was first non-finite.
         time: f64,
     },
     /// An adaptive integrator's step fell below the smallest admissible step.
-    #[error("step size {step} too small at t = {time}")]
+    #[error("step size {step:?} too small at t = {time:?}")]
     StepSizeTooSmall {
         /// Time at which it happened.
         time: f64,
@@ -123,7 +126,7 @@ pub enum Error {
         step: f64,
     },
     /// An adaptive integrator exceeded its step budget.
-    #[error("more than {max_steps} steps needed before t = {time}")]
+    #[error("more than {max_steps} steps needed before t = {time:?}")]
     TooManySteps {
         /// Time reached.
         time: f64,
@@ -152,7 +155,9 @@ pub enum Error {
     },
     /// A known discontinuity of the system falls between the nodes of a fixed step grid
     /// that cannot be refined (integration on a given Brownian path).
-    #[error("discontinuity at t = {time} is not on the step grid (step {step} from {start})")]
+    #[error(
+        "discontinuity at t = {time:?} is not on the step grid (step {step:?} from {start:?})"
+    )]
     DiscontinuityOffGrid {
         /// The discontinuity time.
         time: f64,
@@ -162,7 +167,7 @@ pub enum Error {
         start: f64,
     },
     /// A requested time lies outside the data or the integration horizon.
-    #[error("time {time} lies outside [{start}, {end}]")]
+    #[error("time {time:?} lies outside [{start:?}, {end:?}]")]
     TimeOutOfRange {
         /// The requested time.
         time: f64,
@@ -173,7 +178,9 @@ pub enum Error {
     },
     /// A covariance matrix is singular or not positive definite, so the Gaussian density
     /// it would define does not exist (Eqs. 4.9–4.11: `σ1 > 0`, `σ2 > 0`, `|ρ| < 1`).
-    #[error("covariance [[{s11}, {s12}], [{s12}, {s22}]] is singular or not positive definite")]
+    #[error(
+        "covariance [[{s11:?}, {s12:?}], [{s12:?}, {s22:?}]] is singular or not positive definite"
+    )]
     SingularCovariance {
         /// Variance of the first component.
         s11: f64,
@@ -185,7 +192,7 @@ pub enum Error {
     /// A path-integration grid cannot resolve the short-time transition density: its
     /// standard deviation along `axis` is smaller than the admissible fraction of the
     /// grid spacing.
-    #[error("grid too coarse for the step: short-time std along `{axis}` is {sigma}, below {min_ratio} x the spacing {spacing}")]
+    #[error("grid too coarse for the step: short-time std along `{axis}` is {sigma:?}, below {min_ratio:?} x the spacing {spacing:?}")]
     GridTooCoarse {
         /// The grid axis (`x` or `v`).
         axis: &'static str,
@@ -198,7 +205,7 @@ pub enum Error {
     },
     /// Probability mass left the path-integration grid (or was lost to interpolation)
     /// beyond the admissible amount in one step.
-    #[error("probability mass {lost} left the grid in the step ending at t = {time} (threshold {threshold})")]
+    #[error("probability mass {lost:?} left the grid in the step ending at t = {time:?} (threshold {threshold:?})")]
     MassLeftGrid {
         /// Mass lost in the step (`1 −` the mass before renormalisation).
         lost: f64,
@@ -208,7 +215,7 @@ pub enum Error {
         time: f64,
     },
     /// A period is not an integer multiple of the time step.
-    #[error("period {period} is not an integer multiple of the step {step}")]
+    #[error("period {period:?} is not an integer multiple of the step {step:?}")]
     PeriodNotMultiple {
         /// The period.
         period: f64,
@@ -232,6 +239,42 @@ pub enum Error {
         method: &'static str,
         /// What is missing, and what to do instead.
         reason: &'static str,
+    },
+    /// A size that comes from the caller — bins, grid nodes, saved samples, steps of a
+    /// stored path, operator weights, or a product of them — exceeds the library's limit
+    /// for it (`crate::limits`). Checked before anything is allocated.
+    #[error("`{name}` = {value} exceeds the limit {limit}")]
+    TooLarge {
+        /// What is counted.
+        name: &'static str,
+        /// The size asked for (`u128::MAX` when even that overflows).
+        value: u128,
+        /// The largest admissible size.
+        limit: u128,
+    },
+    /// Two shards of an ensemble cannot be merged: they are not of the same run (their
+    /// fingerprints differ in `what`), so the merged numbers would mean nothing.
+    #[error("the shards are not of the same run: they differ in {what}")]
+    ShardMismatch {
+        /// What differs (`seed`, `grid`, `step`, `scheme`, `system`, …).
+        what: &'static str,
+    },
+    /// A shard's statistics are inconsistent (a corrupted or hand-edited shard file, or
+    /// two shards whose merge would be): nothing was merged.
+    #[error("invalid shard: {reason}")]
+    InvalidShard {
+        /// What is wrong.
+        reason: &'static str,
+    },
+    /// A matrix that must be symmetric is not (beyond the stated tolerance).
+    #[error("`{name}` is not symmetric: {upper:?} above the diagonal, {lower:?} below")]
+    NotSymmetric {
+        /// The matrix.
+        name: &'static str,
+        /// The entry above the diagonal.
+        upper: f64,
+        /// The entry below it.
+        lower: f64,
     },
     /// An index (of a state component, an observable, a histogram) is out of range.
     #[error("index `{name}` = {index} is out of range (length {len})")]
@@ -319,6 +362,89 @@ pub(crate) mod check {
             Ok(value)
         } else {
             Err(Error::OutOfRange { name, value, range })
+        }
+    }
+
+    /// `value <= limit` for a size that comes from the caller.
+    #[inline]
+    pub fn size(name: &'static str, value: usize, limit: usize) -> Result<usize> {
+        if value <= limit {
+            Ok(value)
+        } else {
+            Err(Error::TooLarge {
+                name,
+                value: value as u128,
+                limit: limit as u128,
+            })
+        }
+    }
+
+    /// The product of sizes `factors`, if it is at most `limit` (checked before anything
+    /// is allocated; a product that overflows is reported as `u128::MAX`).
+    #[inline]
+    pub fn product(name: &'static str, factors: &[usize], limit: usize) -> Result<usize> {
+        let p = factors
+            .iter()
+            .try_fold(1u128, |acc, &f| acc.checked_mul(f as u128))
+            .unwrap_or(u128::MAX);
+        if p <= limit as u128 {
+            Ok(p as usize)
+        } else {
+            Err(Error::TooLarge {
+                name,
+                value: p,
+                limit: limit as u128,
+            })
+        }
+    }
+
+    /// The number of fixed steps of length `step` needed to cover `span`, if it is within
+    /// the step `budget`; else [`Error::TooManySteps`] at `end` (refused before anything
+    /// runs).
+    #[inline]
+    pub fn step_budget(span: f64, step: f64, budget: usize, end: f64) -> Result<()> {
+        let needed = (span / step).ceil();
+        if needed <= budget as f64 {
+            Ok(())
+        } else {
+            Err(Error::TooManySteps {
+                time: end,
+                max_steps: budget,
+            })
+        }
+    }
+
+    /// A step budget must allow at least one step.
+    #[inline]
+    pub fn budget(name: &'static str, budget: usize) -> Result<usize> {
+        if budget == 0 {
+            Err(Error::TooFew {
+                name,
+                value: 0,
+                min: 1,
+            })
+        } else {
+            Ok(budget)
+        }
+    }
+
+    /// The spacing `(high − low) / intervals` of a uniform partition of `[low, high]`
+    /// (bins of a histogram, nodes of a grid): `low < high` finite, a finite width
+    /// `high − low`, and a spacing that is a normal number of at least
+    /// `ε · max(|low|, |high|)`, so that the partition's points are distinct floats.
+    #[inline]
+    pub fn spacing(low: f64, high: f64, intervals: usize) -> Result<f64> {
+        interval(low, high)?;
+        let width = finite("high - low", high - low)?;
+        let h = width / intervals.max(1) as f64;
+        if h >= f64::MIN_POSITIVE && h >= f64::EPSILON * low.abs().max(high.abs()) {
+            Ok(h)
+        } else {
+            Err(Error::OutOfRange {
+                name: "spacing",
+                value: h,
+                range: ">= max(f64::MIN_POSITIVE, f64::EPSILON * max(|low|, |high|))",
+            })
         }
     }
 

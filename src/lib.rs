@@ -14,6 +14,7 @@
 //! | 4 | [`ensemble`] | Monte Carlo ensembles: lockstep batches, per-path RNG streams, exact streaming statistics |
 //! | 4 | [`pi`] | response PDF without sampling: Gaussian (linearised) solution, grid path integration, fitted correction η(t) |
 //! | 5 | [`analysis`] | moments with standard errors, histograms and KDEs, Poincaré sections, center distance, transient duration, safety intervals, sensitivity, Lyapunov exponent, error metrics |
+//! | 0 | [`limits`] | the limits on sizes that come from a caller, and the default step budget |
 //! | 0 | [`special`] | the complementary error function and the normal CDF |
 //! | – | [`presets`] | the thesis's parameter tables, with every value it leaves out chosen once |
 //!
@@ -35,6 +36,7 @@ pub mod ensemble;
 pub mod error;
 pub mod excitation;
 pub mod integrate;
+pub mod limits;
 pub mod mesh;
 pub mod pi;
 pub mod presets;
@@ -42,3 +44,8 @@ pub mod special;
 pub mod system;
 
 pub use error::{Error, Result};
+
+/// The linear-algebra crate the state and diffusion types come from (`State<N>` is a
+/// `nalgebra::SVector<f64, N>`), re-exported so that a system written against
+/// `geardyn::nalgebra` always matches the version the library uses.
+pub use nalgebra;

@@ -15,13 +15,14 @@
 
 use geardyn::ensemble::{Ensemble, EnsembleConfig, EnsembleStats};
 use geardyn::excitation::{FourierSeries, WhiteNoise};
-use geardyn::integrate::sde::{Increment, SdeScheme, Sra1, Sra3};
+use geardyn::integrate::sde::{Increment, SdeScheme, SdeSolver, Sra1, Sra3};
 use geardyn::integrate::Rk4;
 use geardyn::mesh::{Backlash, Friction, SquareWave};
 use geardyn::pi::{Gaussian, GaussianForm};
 use geardyn::presets;
 use geardyn::system::{Coefficients, FrictionCoefficients, GeneralPair, State, System};
 use nalgebra::{Matrix2, SVector};
+use rand::SeedableRng;
 
 type Linear = GeneralPair<FrictionCoefficients<SquareWave>, FourierSeries>;
 
@@ -43,25 +44,18 @@ fn linear_chapter4(mu: f64) -> Linear {
         .with_noise(WhiteNoise::from_intensity(presets::CH4_INTENSITY).unwrap())
 }
 
-/// The steps of a fixed-step driver on `[t0, t1]`: nominal `h`, shortened to land on every
-/// reported discontinuity.
+/// The steps of the library's fixed-step clock on `[t0, t1]` (the one every driver and the
+/// ensemble's batches follow): nominal `h`, shortened to land on every reported
+/// discontinuity and on `t1`; read off a stepper, whose step times depend on time alone.
 fn steps(sys: &Linear, t0: f64, t1: f64, h: f64) -> Vec<(f64, f64)> {
+    let solver = SdeSolver::new(Sra1, h).unwrap();
+    let mut stepper = solver.stepper(sys, t0, State::<2>::zeros(), t1).unwrap();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
     let mut out = Vec::new();
-    let mut t = t0;
-    let mut disc = sys.next_discontinuity(t0);
-    while t1 - t > 1e-12 * h {
-        let mut end = (t + h).min(t1);
-        if let Some(d) = disc {
-            if d <= end + 1e-12 * h {
-                end = d;
-                disc = sys.next_discontinuity(d);
-            }
-        }
-        if (t1 - end).abs() <= 1e-12 * h {
-            end = t1;
-        }
-        out.push((t, end - t));
-        t = end;
+    while !stepper.is_finished() {
+        let t = stepper.t();
+        stepper.step(&mut rng).unwrap();
+        out.push((t, stepper.t() - t));
     }
     out
 }

@@ -115,12 +115,80 @@ fn shards_merge_to_the_single_run() {
         a.merge(&b).unwrap();
         assert_bit_identical(&whole, &a);
         assert_eq!(a.ranges(), &[(0, 150)]);
-        // a shard merged twice, or a different run, is refused
-        assert!(matches!(a.merge(&b), Err(Error::InvalidComposition { .. })));
+        // a shard merged twice, or with itself, is refused and changes nothing
+        let before = a.clone();
+        assert!(matches!(a.merge(&b), Err(Error::InvalidShard { .. })));
+        assert!(matches!(a.merge(&before), Err(Error::InvalidShard { .. })));
+        assert_eq!(a, before);
     }
     let other_seed = ref1_stats(ref1_config(10).seed(43).shard(150, 160).unwrap());
     let mut w = whole.clone();
-    assert!(w.merge(&other_seed).is_err());
+    assert_eq!(
+        w.merge(&other_seed),
+        Err(Error::ShardMismatch { what: "seed" })
+    );
+}
+
+/// Shards that differ only in what the statistics do not list — start time, step, scheme,
+/// system, initial state, tag — are refused by name; the same run with disjoint ranges
+/// merges.
+#[test]
+fn shards_of_different_runs_are_refused_by_their_fingerprint() {
+    let grid = [2.0e-3, 4.0e-3];
+    let config = |t0: f64, step: f64| {
+        EnsembleConfig::new(20, t0, &grid, step)
+            .unwrap()
+            .seed(4)
+            .shard(10, 20)
+            .unwrap()
+    };
+    let base = presets::ref1().unwrap();
+    let run = |sys: &geardyn::system::WenYang<_, _>, config: EnsembleConfig, x0: f64| {
+        Ensemble::new(sys, Sra1, config)
+            .initial_state(State::<2>::new(x0, 0.0))
+            .run()
+            .unwrap()
+            .into_stats()
+    };
+    let first = run(
+        &base,
+        EnsembleConfig::new(20, 0.0, &grid, 1.0e-5)
+            .unwrap()
+            .seed(4)
+            .shard(0, 10)
+            .unwrap(),
+        0.0,
+    );
+    // the same run, the other half: merges
+    let mut merged = first.clone();
+    merged.merge(&run(&base, config(0.0, 1.0e-5), 0.0)).unwrap();
+    assert_eq!(merged.paths(), 20);
+    let other_system = presets::ref1()
+        .unwrap()
+        .with_noise(geardyn::excitation::WhiteNoise::from_intensity(1.0).unwrap());
+    let em = Ensemble::new(&base, EulerMaruyama, config(0.0, 1.0e-5))
+        .initial_state(State::<2>::zeros())
+        .run()
+        .unwrap()
+        .into_stats();
+    let tagged = run(&base, config(0.0, 1.0e-5).tag("model v2"), 0.0);
+    let cases = [
+        (run(&base, config(1.0e-5, 1.0e-5), 0.0), "t0"),
+        (run(&base, config(0.0, 5.0e-6), 0.0), "step"),
+        (em, "scheme"),
+        (run(&other_system, config(0.0, 1.0e-5), 0.0), "system"),
+        (run(&base, config(0.0, 1.0e-5), 1.0e-6), "initial state"),
+        (tagged, "tag"),
+    ];
+    for (other, what) in cases {
+        let mut a = first.clone();
+        assert_eq!(
+            a.merge(&other),
+            Err(Error::ShardMismatch { what }),
+            "{what}"
+        );
+        assert_eq!(a, first, "{what}: a refused merge changes nothing");
+    }
 }
 
 /// Pins the per-path streams and the statistics of a small run: a change of generator,
@@ -173,10 +241,12 @@ fn single_path_agreement<Sch: geardyn::integrate::sde::SdeScheme + Send + Sync>(
             .unwrap()
             .solve_to_grid(&sys, State::<2>::zeros(), &full_grid, &mut rng)
             .unwrap();
-        for (a, b) in saved.states.iter().zip(&single[1..]) {
-            assert_eq!(a, b, "path {}", saved.index);
-        }
+        assert_eq!(saved.states.len(), grid.len(), "path {}", saved.index);
+        assert_eq!(single.len(), full_grid.len());
+        assert_eq!(saved.states[..], single[1..], "path {}", saved.index);
     }
+    let indices: Vec<u64> = result.saved().iter().map(|p| p.index).collect();
+    assert_eq!(indices, vec![3, 17]);
     let first = Ensemble::new(
         &sys,
         Sra1,
@@ -326,7 +396,14 @@ fn a_scheme_that_does_not_apply_is_refused_before_running() {
         .histogram(7, 0.0, 1.0, 4)
         .unwrap();
     let r = Ensemble::new(&sys, Sra1, bad_histogram).run();
-    assert!(matches!(r, Err(Error::OutOfRange { .. })), "{r:?}");
+    assert_eq!(
+        r.unwrap_err(),
+        Error::IndexOutOfRange {
+            name: "histogram observable",
+            index: 7,
+            len: 3
+        }
+    );
 }
 
 #[test]
@@ -427,16 +504,126 @@ fn a_family_error_does_not_depend_on_the_threads() {
     }
 }
 
+/// A value that is usually ordinary and sometimes NaN, ±∞, zero, negative or huge.
+fn value() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        8 => 0.0..1.0f64,
+        1 => Just(f64::NAN),
+        1 => Just(f64::INFINITY),
+        1 => Just(f64::NEG_INFINITY),
+        1 => Just(0.0),
+        1 => -1.0..0.0f64,
+        1 => Just(1e300),
+    ]
+}
+
+/// What `EnsembleConfig::new` must return, from its documented rules.
+fn expected_config_error(paths: u64, t0: f64, g: &[f64], step: f64) -> Option<Error> {
+    if paths == 0 {
+        return Some(Error::TooFew {
+            name: "paths",
+            value: 0,
+            min: 1,
+        });
+    }
+    if !t0.is_finite() {
+        return Some(Error::NotFinite {
+            name: "t0",
+            value: t0,
+        });
+    }
+    if g.is_empty() {
+        return Some(Error::TooFew {
+            name: "grid",
+            value: 0,
+            min: 1,
+        });
+    }
+    if let Some(&v) = g.iter().find(|v| !v.is_finite()) {
+        return Some(Error::NotFinite {
+            name: "grid",
+            value: v,
+        });
+    }
+    if let Some(i) = (1..g.len()).find(|&i| !(g[i] > g[i - 1])) {
+        return Some(Error::NotIncreasing {
+            name: "grid",
+            index: i,
+            value: g[i],
+        });
+    }
+    if g[0] < t0 {
+        return Some(Error::TimeOutOfRange {
+            time: g[0],
+            start: t0,
+            end: g[g.len() - 1],
+        });
+    }
+    if !step.is_finite() {
+        return Some(Error::NotFinite {
+            name: "step",
+            value: step,
+        });
+    }
+    if !(step > 0.0) {
+        return Some(Error::NotPositive {
+            name: "step",
+            value: step,
+        });
+    }
+    let mut spacing = f64::INFINITY;
+    if g[0] > t0 {
+        spacing = g[0] - t0;
+    }
+    for w in g.windows(2) {
+        spacing = spacing.min(w[1] - w[0]);
+    }
+    (step > spacing).then_some(Error::StepLargerThanHorizon {
+        step,
+        horizon: spacing,
+        what: "the smallest spacing of t0 and the output times",
+    })
+}
+
 proptest! {
     #![proptest_config(common::prop_config(256))]
+    /// Mostly valid configurations (increasing grid from `t0`, a step below the spacing)
+    /// with one field sometimes corrupted: the result is exactly the documented error, or
+    /// a configuration that holds what was given.
     #[test]
-    fn config_never_panics(
-        paths in 0u64..5,
-        t0 in proptest::num::f64::ANY,
-        g in proptest::collection::vec(proptest::num::f64::ANY, 0..4),
-        step in proptest::num::f64::ANY,
+    fn config_is_valid_or_the_documented_error(
+        paths in prop_oneof![4 => 1u64..1000, 1 => Just(0u64)],
+        t0 in value(),
+        gaps in proptest::collection::vec(value(), 0..5),
+        step_fraction in value(),
+        corrupt in 0usize..8,
     ) {
-        let _ = EnsembleConfig::new(paths, t0, &g, step);
+        // t0, then increasing output times at the given gaps (some corrupted)
+        let mut g = Vec::new();
+        let mut t = t0;
+        for &d in &gaps {
+            t += d;
+            g.push(t);
+        }
+        if corrupt == 7 && g.len() > 1 {
+            g.swap(0, 1);
+        }
+        let spacing = gaps.iter().copied().fold(f64::INFINITY, f64::min);
+        let step = step_fraction * if spacing.is_finite() { spacing } else { 1.0 };
+        let got = EnsembleConfig::new(paths, t0, &g, step);
+        match (got, expected_config_error(paths, t0, &g, step)) {
+            (Err(e), Some(expected)) => prop_assert_eq!(
+                format!("{e:?}"), format!("{expected:?}")
+            ),
+            (Ok(c), None) => {
+                prop_assert_eq!(c.paths(), paths);
+                prop_assert_eq!(c.range(), (0, paths));
+                prop_assert_eq!(c.grid(), &g[..]);
+                prop_assert_eq!(c.step().to_bits(), step.to_bits());
+                prop_assert_eq!(c.t0().to_bits(), t0.to_bits());
+            }
+            (got, expected) => prop_assert!(false, "{got:?} vs {expected:?}"),
+        }
     }
 }
 

@@ -787,7 +787,7 @@ proptest! {
             let ok = matches!(got, Err(Error::NotFinite { name: "x0", .. }));
             prop_assert!(ok);
         } else if h > t1 {
-            let ok = matches!(got, Err(Error::StepLargerThanHorizon { step, horizon }) if step == h && horizon == t1);
+            let ok = matches!(got, Err(Error::StepLargerThanHorizon { step, horizon, .. }) if step == h && horizon == t1);
             prop_assert!(ok);
         } else {
             // Valid input succeeds or reports an overflow of a huge state.
@@ -1031,6 +1031,8 @@ fn rk4_grid_agrees_with_solve() {
         .unwrap()
         .solve_to_grid(&SQUARE, x0(), &path.t)
         .unwrap();
+    assert!(path.len() > 100, "{} samples", path.len());
+    assert_eq!((xs.len(), path.x.len()), (path.t.len(), path.t.len()));
     for (a, b) in xs.iter().zip(&path.x) {
         assert!(max_abs(a - b) < 1e-15, "{a:?} vs {b:?}");
     }
@@ -1040,6 +1042,7 @@ fn rk4_grid_agrees_with_solve() {
         .unwrap()
         .solve_to_grid(&SQUARE, x0(), &grid)
         .unwrap();
+    assert_eq!(xs.len(), grid.len());
     for (x, &t) in xs.iter().zip(&grid) {
         assert!(max_abs(x - SQUARE.exact(x0(), t)) < 1e-7, "t = {t}");
     }

@@ -212,6 +212,7 @@ impl StochasticSystem<1, 1> for Gbm {
             out[(0, 0)] = self.s * self.s * x[0];
         } else {
             // the provided finite difference
+            #[derive(Debug)]
             struct Fd(Gbm);
             impl System<1> for Fd {
                 type Coeffs = ();
@@ -1393,7 +1394,10 @@ fn driver_draws_one_increment_per_actual_step() {
 }
 
 /// A batch of K states with K increments equals K single steps, bit for bit, for every
-/// scheme, on additive and on (multi-channel) multiplicative systems.
+/// scheme, on additive and on (multi-channel) multiplicative systems; and the batch step
+/// from blocks of normals — the ensemble's path, which Euler–Maruyama fuses into one loop —
+/// equals building the increments with `Increment::from_standard` and calling
+/// `step_batch`, with its finiteness flag right.
 #[test]
 fn batch_step_equals_single_steps() {
     fn check<Sch: SdeScheme, S: StochasticSystem<2, M>, const M: usize>(scheme: Sch, sys: &S) {
@@ -1408,6 +1412,7 @@ fn batch_step_equals_single_steps() {
                 })
             })
             .collect();
+        let start = xs.clone();
         let incs: Vec<Increment<M>> = (0..k).map(|_| Increment::sample(h, true, &mut r)).collect();
         let mut singles = xs.clone();
         scheme.step_batch(sys, t, h, &mut xs, &incs);
@@ -1415,6 +1420,62 @@ fn batch_step_equals_single_steps() {
             scheme.step(sys, t, h, x, inc);
         }
         assert_eq!(xs, singles, "{}", Sch::NAME);
+
+        // blocks of normals, laid out as the ensemble lays them (stride, offset)
+        let per = Increment::<M>::normals_per_step(Sch::NEEDS_I10);
+        let (stride, offset) = (3 * per + 5, per);
+        let normals: Vec<f64> = (0..k * stride)
+            .map(|_| Distribution::<f64>::sample(&StandardNormal, &mut r))
+            .collect();
+        let from_normals: Vec<Increment<M>> = (0..k)
+            .map(|p| {
+                let at = p * stride + offset;
+                Increment::from_standard(h, Sch::NEEDS_I10, &normals[at..at + per]).unwrap()
+            })
+            .collect();
+        let mut expected = start.clone();
+        scheme.step_batch(sys, t, h, &mut expected, &from_normals);
+        let mut scratch = vec![Increment::<M>::zero(); k];
+        let mut blocks = start.clone();
+        scheme.step_batch_normals(
+            sys,
+            t,
+            h,
+            &mut blocks,
+            &normals,
+            (stride, offset),
+            &mut scratch,
+        );
+        assert_eq!(blocks, expected, "{}: step_batch_normals", Sch::NAME);
+        let mut checked = start.clone();
+        let finite = scheme.step_batch_normals_finite(
+            sys,
+            t,
+            h,
+            &mut checked,
+            &normals,
+            (stride, offset),
+            &mut scratch,
+        );
+        assert_eq!(
+            checked,
+            expected,
+            "{}: step_batch_normals_finite",
+            Sch::NAME
+        );
+        assert!(finite, "{}", Sch::NAME);
+        let mut bad = start.clone();
+        bad[3][1] = f64::INFINITY;
+        let finite = scheme.step_batch_normals_finite(
+            sys,
+            t,
+            h,
+            &mut bad,
+            &normals,
+            (stride, offset),
+            &mut scratch,
+        );
+        assert!(!finite, "{}: a non-finite state is reported", Sch::NAME);
     }
     let sys = SmoothOscillator;
     check(EulerMaruyama, &sys);
@@ -1513,7 +1574,8 @@ fn named_errors_for_bad_input() {
         s.solve_to_grid(&sys, x0, &[0.0, 0.25], &mut r).unwrap_err(),
         Error::StepLargerThanHorizon {
             step: 0.5,
-            horizon: 0.25
+            horizon: 0.25,
+            what: "the interval t_end − t0",
         }
     );
     assert!(matches!(
@@ -1559,12 +1621,63 @@ fn named_errors_for_bad_input() {
         Error::NonFiniteState { time } => assert!(time > 0.9 && time < 5.0, "{time}"),
         other => panic!("{other:?}"),
     }
-    // a step below the resolution of t
-    let tiny = SdeSolver::new(EulerMaruyama, 1e-20).unwrap();
-    assert!(matches!(
+    // a step below the resolution of t: refused by the step budget before anything runs,
+    // and with an unlimited budget stopped at the first step that cannot advance
+    let tiny = SdeSolver::new(EulerMaruyama, 1e-12).unwrap();
+    let before = r.clone();
+    assert_eq!(
         tiny.solve_to_grid(&sys, x0, &[1e6, 1e6 + 1.0], &mut r),
+        Err(Error::TooManySteps {
+            time: 1e6 + 1.0,
+            max_steps: geardyn::limits::DEFAULT_MAX_STEPS
+        })
+    );
+    assert!(r == before, "the RNG was used: something ran");
+    let unlimited = tiny.max_steps(usize::MAX).unwrap();
+    assert!(matches!(
+        unlimited.solve_to_grid(&sys, x0, &[1e6, 1e6 + 1.0], &mut r),
         Err(Error::StepSizeTooSmall { .. })
     ));
+    assert!(matches!(
+        SdeSolver::new(Sra1, 0.1).unwrap().max_steps(0),
+        Err(Error::TooFew {
+            name: "max_steps",
+            ..
+        })
+    ));
+    // a horizon of 1e300 at h = 1e-6 returns at once, whichever driver
+    let sra1 = SdeSolver::new(Sra1, 1e-6).unwrap();
+    let noisy = SmoothOscillator;
+    let start = State::<2>::new(0.5, 0.0);
+    for got in [
+        sra1.solve(&noisy, 0.0, start, 1e300, &mut r).map(|_| ()),
+        sra1.solve_to_grid(&noisy, start, &[0.0, 1e300], &mut r)
+            .map(|_| ()),
+        sra1.stepper(&noisy, 0.0, start, 1e300).map(|_| ()),
+    ] {
+        assert!(matches!(got, Err(Error::TooManySteps { .. })), "{got:?}");
+    }
+    // the budget counts the steps taken: the 20 nominal steps of [0, 1] fit 21, the steps
+    // shortened at the switches (every 0.185) do not
+    let switching = SquareWaveOscillator {
+        period: 0.37,
+        k_hi: 2.0,
+        k_lo: 1.0,
+    };
+    let budget = SdeSolver::new(Sra1, 0.05).unwrap().max_steps(21).unwrap();
+    let mut stepper = budget.stepper(&switching, 0.0, start, 1.0).unwrap();
+    let got = stepper.advance_to(1.0, &mut r);
+    assert!(
+        matches!(got, Err(Error::TooManySteps { max_steps: 21, time }) if time > 0.9 && time < 1.0),
+        "{got:?}"
+    );
+    assert_eq!(stepper.steps(), 21);
+    assert!(SdeSolver::new(Sra1, 0.05)
+        .unwrap()
+        .max_steps(26)
+        .unwrap()
+        .solve_to_grid(&switching, start, &[0.0, 1.0], &mut r)
+        .is_ok());
 }
 
 fn special_f64() -> impl Strategy<Value = f64> {

@@ -1284,11 +1284,11 @@ proptest! {
             let count = (duration / interval).ceil().max(1.0);
             let mut expected = expect_positive("interval", interval)
                 .and(expect_positive("duration", duration));
-            if expected.is_ok() && count >= 1.0e9 {
-                expected = Err(Error::OutOfRange {
-                    name: "duration / interval",
-                    value: count,
-                    range: "[1, 1e9) samples",
+            if expected.is_ok() && count >= geardyn::limits::MAX_SAMPLES as f64 {
+                expected = Err(Error::TooLarge {
+                    name: "samples (duration / interval + 1)",
+                    value: if count < 1e38 { count as u128 + 1 } else { u128::MAX },
+                    limit: geardyn::limits::MAX_SAMPLES as u128,
                 });
             }
             let expected = expected.and(expect_finite("intensity / interval", intensity / interval));
@@ -1322,14 +1322,18 @@ proptest! {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let mut expected = expect_positive("step", step).and(expect_positive("duration", duration));
         if expected.is_ok() && step > duration {
-            expected = Err(Error::StepLargerThanHorizon { step, horizon: duration });
+            expected = Err(Error::StepLargerThanHorizon {
+                step,
+                horizon: duration,
+                what: "the duration",
+            });
         }
         let count = (duration / step).ceil();
-        if expected.is_ok() && count >= 1.0e9 {
-            expected = Err(Error::OutOfRange {
-                name: "duration / step",
-                value: count,
-                range: "[1, 1e9) steps",
+        if expected.is_ok() && count >= geardyn::limits::MAX_SAMPLES as f64 {
+            expected = Err(Error::TooLarge {
+                name: "samples (duration / step + 1)",
+                value: if count < 1e38 { count as u128 + 1 } else { u128::MAX },
+                limit: geardyn::limits::MAX_SAMPLES as u128,
             });
         }
         let got = LiteralStochasticSpeed::generate(

@@ -40,13 +40,15 @@ proptest! {
     #![proptest_config(common::prop_config(48))]
 
     /// `E = v²/2 + k G(x)` never grows along the unforced damped backlash oscillator
-    /// (dE/dt = −c v² ≤ 0). Dormand–Prince at rtol 1e-10 with steps cut at the contact
-    /// boundaries; the allowance is 1e-9 relative per step, far below any real gain.
+    /// (dE/dt = −c v² ≤ 0), and what it loses is the energy dissipated, `c ∫ v² dt`
+    /// (Simpson's rule on the dense output of every step). Dormand–Prince at rtol 1e-10
+    /// with steps cut at the contact boundaries; the allowance is 1e-9 relative per step
+    /// for the monotonicity, 1e-7 of the initial energy for the balance.
     #[test]
     fn unforced_damped_backlash_oscillator_never_gains_energy(
         c in 0.0f64..5.0,
         k in 1.0f64..400.0,
-        b in 0.0f64..0.5,
+        b in prop_oneof![Just(0.0), 0.0f64..0.5],
         x0 in -2.0f64..2.0,
         v0 in -5.0f64..5.0,
     ) {
@@ -59,6 +61,7 @@ proptest! {
             .with_event(lower);
         let mut previous = energy(stepper.state());
         let e0 = previous.max(1e-300);
+        let mut dissipated = 0.0;
         loop {
             let outcome = stepper.step().unwrap();
             let e = energy(stepper.state());
@@ -67,9 +70,21 @@ proptest! {
             if outcome == StepOutcome::Finished {
                 break;
             }
+            let (a, z) = stepper.last_step();
+            if z > a {
+                let v = |t: f64| stepper.dense(t).unwrap()[1];
+                let (va, vm, vz) = (v(a), v(0.5 * (a + z)), v(z));
+                dissipated += c * (z - a) / 6.0 * (va * va + 4.0 * vm * vm + vz * vz);
+            }
         }
-        if c > 0.5 && b == 0.0 {
-            prop_assert!(previous < e0);
+        // what was lost is what the damping dissipated
+        prop_assert!(
+            (e0 - previous - dissipated).abs() <= 1e-7 * e0 + 1e-300,
+            "lost {} but dissipated {dissipated}", e0 - previous
+        );
+        // with damping and some initial speed, energy is strictly lost
+        if c > 0.5 && v0.abs() > 0.1 {
+            prop_assert!(previous < e0 && dissipated > 0.0, "{previous} vs {e0}");
         }
     }
 

@@ -3,8 +3,9 @@
 
 use core::f64::consts::PI;
 
-use crate::ensemble::{Histogram, Histogram2d};
+use crate::ensemble::{check_bins, Histogram, Histogram2d};
 use crate::error::{check, Error, Result};
+use crate::limits::{MAX_BINS, MAX_GRID_NODES};
 
 use super::{check_same_len, check_samples, check_samples_min, quantile_sorted, sorted};
 
@@ -31,14 +32,16 @@ pub struct UniformGrid {
 }
 
 impl UniformGrid {
-    /// `n >= 2` points, `low < high` finite.
+    /// `2 <= n <=` [`MAX_GRID_NODES`] points, `low < high` finite with a finite width, and a
+    /// spacing that is a normal number of at least `ε · max(|low|, |high|)` (the points are
+    /// distinct).
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`] / [`Error::EmptyInterval`] for a bad range, [`Error::TooFew`]
-    /// (`points`) for `n < 2`.
+    /// [`Error::NotFinite`] / [`Error::EmptyInterval`] for a bad range (`high − low` for an
+    /// infinite width), [`Error::TooFew`] / [`Error::TooLarge`] (`points`) for `n < 2` or
+    /// above the limit, [`Error::OutOfRange`] (`spacing`) for a zero or subnormal spacing.
     pub fn new(low: f64, high: f64, n: usize) -> Result<Self> {
-        check::interval(low, high)?;
         if n < 2 {
             return Err(Error::TooFew {
                 name: "points",
@@ -46,7 +49,8 @@ impl UniformGrid {
                 min: 2,
             });
         }
-        check::finite("spacing", (high - low) / (n - 1) as f64)?;
+        check::size("points", n, MAX_GRID_NODES)?;
+        check::spacing(low, high, n - 1)?;
         Ok(Self { low, high, n })
     }
     /// First point.
@@ -112,15 +116,16 @@ pub struct Density1d {
 }
 
 impl Density1d {
-    /// A density from its values on `grid`.
+    /// A density from its values on `grid` (finite and `>= 0`).
     ///
     /// # Errors
     ///
     /// [`Error::LengthMismatch`] (`values`) if `values.len() != grid.len()`,
-    /// [`Error::NotFinite`] (`values`) for a non-finite value.
+    /// [`Error::NotFinite`] / [`Error::Negative`] (`values`) for a non-finite or negative
+    /// value.
     pub fn new(grid: UniformGrid, values: Vec<f64>) -> Result<Self> {
         check_same_len("values", values.len(), grid.len())?;
-        check_samples("values", &values)?;
+        check_density_values(&values)?;
         Ok(Self { grid, values })
     }
     /// The grid.
@@ -214,15 +219,17 @@ pub struct Density2d {
 }
 
 impl Density2d {
-    /// A joint density from its values, row-major (`values[i * ny + j]`).
+    /// A joint density from its values, row-major (`values[i * ny + j]`, finite and
+    /// `>= 0`).
     ///
     /// # Errors
     ///
     /// [`Error::LengthMismatch`] (`values`) if `values.len() != nx · ny`,
-    /// [`Error::NotFinite`] (`values`) for a non-finite value.
+    /// [`Error::NotFinite`] / [`Error::Negative`] (`values`) for a non-finite or negative
+    /// value.
     pub fn new(x: UniformGrid, y: UniformGrid, values: Vec<f64>) -> Result<Self> {
-        check_same_len("values", values.len(), x.len() * y.len())?;
-        check_samples("values", &values)?;
+        check_same_len("values", values.len(), x.len().saturating_mul(y.len()))?;
+        check_density_values(&values)?;
         Ok(Self { x, y, values })
     }
     /// The x grid.
@@ -289,6 +296,15 @@ impl Density2d {
             values,
         }
     }
+}
+
+/// Density values: at least one, each finite and `>= 0`.
+fn check_density_values(values: &[f64]) -> Result<()> {
+    check_samples("values", values)?;
+    for &v in values {
+        check::non_negative("values", v)?;
+    }
+    Ok(())
 }
 
 /// A normalised histogram: bin densities `count / (total · width)`, so that
@@ -461,16 +477,19 @@ impl HistogramDensity2d {
     /// # Errors
     ///
     /// [`Error::TooFew`] for no pairs or zero bins, [`Error::NotFinite`] (`samples`) for
-    /// a non-finite coordinate, those of [`Histogram2d::new`] for bad ranges.
+    /// a non-finite coordinate, those of [`Histogram2d::new`] for bad ranges or more than
+    /// [`MAX_BINS`] cells (checked before anything is allocated).
     pub fn from_pairs(
         pairs: &[(f64, f64)],
         x: (f64, f64, usize),
         y: (f64, f64, usize),
     ) -> Result<Self> {
         check_pairs(pairs)?;
-        // validates ranges and bin counts
-        Histogram2d::new(x, y)?;
-        let mut counts = vec![0u64; x.2 * y.2];
+        // the validation of `Histogram2d::new`, without allocating
+        check_bins(x.0, x.1, x.2)?;
+        check_bins(y.0, y.1, y.2)?;
+        let n = check::product("x bins × y bins", &[x.2, y.2], MAX_BINS)?;
+        let mut counts = vec![0u64; n];
         let bin = |v: f64, (lo, hi, n): (f64, f64, usize)| -> Option<usize> {
             if v == hi {
                 return Some(n - 1);
@@ -633,6 +652,11 @@ pub enum Bandwidth2d {
 
 /// Scale of sorted samples: `(σ, IQR/1.34)`.
 fn scales(s: &[f64]) -> (f64, f64) {
+    // All samples equal (exactly: the sorted ends agree): no scale, whatever rounding
+    // the mean below would leave.
+    if s.first() == s.last() {
+        return (0.0, 0.0);
+    }
     let n = s.len() as f64;
     let mean = s.iter().sum::<f64>() / n;
     let var = if s.len() > 1 {
@@ -653,8 +677,18 @@ fn robust(sigma: f64, iqr: f64) -> f64 {
     }
 }
 
+/// A bandwidth: finite and a normal number (`>= f64::MIN_POSITIVE`), so that `1/h` and
+/// every density value are finite.
 fn check_bandwidth(name: &'static str, h: f64) -> Result<f64> {
-    check::positive(name, h)
+    check::positive(name, h)?;
+    check::in_range(
+        name,
+        h,
+        f64::MIN_POSITIVE,
+        f64::MAX,
+        true,
+        "[f64::MIN_POSITIVE, f64::MAX]",
+    )
 }
 
 /// Gaussian kernel density estimate in one dimension,
@@ -701,7 +735,8 @@ impl Kde1d {
     /// [`Error::TooFew`] (`samples`) for no sample (two for a rule), [`Error::NotFinite`]
     /// (`samples`) for a non-finite sample, [`Error::NotFinite`] / [`Error::NotPositive`]
     /// (`bandwidth`) for a zero, negative or NaN fixed bandwidth, or a rule that gives zero
-    /// (all samples equal).
+    /// (all samples equal, compared exactly), [`Error::OutOfRange`] (`bandwidth`) for a
+    /// subnormal one (below `f64::MIN_POSITIVE`, where `1/h` overflows).
     pub fn new(samples: &[f64], rule: Bandwidth) -> Result<Self> {
         check_samples("samples", samples)?;
         let s = sorted(samples);
@@ -750,7 +785,8 @@ impl Kde1d {
                 (-0.5 * u * u).exp()
             })
             .sum();
-        sum * inv / (self.samples.len() as f64 * (2.0 * PI).sqrt())
+        // normalised as `on_grid` does (the product `sum · inv` could overflow)
+        sum * (inv / (self.samples.len() as f64 * (2.0 * PI).sqrt()))
     }
     /// `p̂` at every point of `grid`.
     pub fn on_grid(&self, grid: &UniformGrid) -> Density1d {
@@ -811,8 +847,10 @@ impl Kde2d {
     /// # Errors
     ///
     /// [`Error::TooFew`] (`samples`) for no pair (two for a rule), [`Error::NotFinite`]
-    /// (`samples`), [`Error::NotFinite`] / [`Error::NotPositive`] (`bandwidth_x`,
-    /// `bandwidth_y`) for a bad fixed bandwidth or a rule that gives zero.
+    /// (`samples`), [`Error::NotFinite`] / [`Error::NotPositive`] / [`Error::OutOfRange`]
+    /// (`bandwidth_x`, `bandwidth_y`) for a bad fixed bandwidth (as for [`Kde1d::new`]) or
+    /// a rule that gives zero, [`Error::OutOfRange`] (`bandwidth_x * bandwidth_y`) if the
+    /// kernel's area is not a finite normal number.
     pub fn new(pairs: &[(f64, f64)], rule: Bandwidth2d) -> Result<Self> {
         check_pairs(pairs)?;
         let (hx, hy) = match rule {
@@ -840,6 +878,7 @@ impl Kde2d {
         };
         let hx = check_bandwidth("bandwidth_x", hx)?;
         let hy = check_bandwidth("bandwidth_y", hy)?;
+        check_bandwidth("bandwidth_x * bandwidth_y", hx * hy)?;
         let mut pairs = pairs.to_vec();
         pairs.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
         Ok(Self { pairs, hx, hy })

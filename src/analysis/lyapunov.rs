@@ -3,6 +3,7 @@
 
 use crate::error::{check, Error, Result};
 use crate::integrate::{inside, DormandPrinceOptions, Rk4, Switches};
+use crate::limits::{DEFAULT_MAX_STEPS, MAX_SAMPLES};
 use crate::system::{State, System};
 
 use super::check_states;
@@ -44,7 +45,17 @@ pub enum LyapunovMethod {
 /// `‖x‖∞` keeps the perturbation resolvable when the reference itself grows (an unstable
 /// linear system). The Euclidean norm does not change the limit, but rescale the state
 /// if components differ by orders of magnitude (δ in m, δ̇ in m/s), so that the
-/// perturbation is small in every component.
+/// perturbation is small in every component. The norm is evaluated scaled by the largest
+/// component (`‖d‖ = ‖d‖∞ ‖d / ‖d‖∞‖`), so that it does not overflow before the state
+/// does: an unstable system can be followed until its reference trajectory itself
+/// leaves the `f64` range, which is then reported as [`Error::NonFiniteState`].
+///
+/// # Step budget
+///
+/// The RK4 steps of the reference (transient and averaging time) are limited to
+/// [`Benettin::max_steps`] (default [`DEFAULT_MAX_STEPS`]): a request that needs more
+/// nominal steps is refused before any step ([`Error::TooManySteps`]), and so is one with
+/// more than [`MAX_SAMPLES`] renormalisation intervals ([`Error::TooLarge`]).
 ///
 /// # Example
 ///
@@ -84,6 +95,7 @@ pub struct Benettin {
     transient: f64,
     separation: f64,
     method: LyapunovMethod,
+    max_steps: usize,
 }
 
 /// Result of [`Benettin::estimate`].
@@ -120,12 +132,14 @@ impl Benettin {
             return Err(Error::StepLargerThanHorizon {
                 step,
                 horizon: interval,
+                what: "the renormalisation interval",
             });
         }
         if interval > duration {
             return Err(Error::StepLargerThanHorizon {
                 step: interval,
                 horizon: duration,
+                what: "the averaging time",
             });
         }
         Ok(Self {
@@ -135,7 +149,18 @@ impl Benettin {
             transient: 0.0,
             separation: 1e-8,
             method: LyapunovMethod::TwoTrajectory,
+            max_steps: DEFAULT_MAX_STEPS,
         })
+    }
+    /// The budget of RK4 steps of the reference trajectory (`>= 1`; default
+    /// [`DEFAULT_MAX_STEPS`]).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::TooFew`] (`max_steps`) for 0.
+    pub fn max_steps(self, max_steps: usize) -> Result<Self> {
+        check::budget("max_steps", max_steps)?;
+        Ok(Self { max_steps, ..self })
     }
     /// Integrate the reference alone for `transient >= 0` first.
     ///
@@ -179,8 +204,11 @@ impl Benettin {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`] (`t0`, `x0`), [`Error::NonFiniteState`] if a trajectory
-    /// becomes non-finite, [`Error::StepSizeTooSmall`] if a step no longer advances time,
+    /// [`Error::NotFinite`] (`t0`, `x0`), [`Error::TooManySteps`] /
+    /// [`Error::TooLarge`] (`intervals`) for a request beyond the step budget or the sample
+    /// limit (before any step), [`Error::NonFiniteState`] if a trajectory becomes
+    /// non-finite (the reference, or the perturbed one, left the `f64` range),
+    /// [`Error::StepSizeTooSmall`] if a step no longer advances time,
     /// [`Error::InvalidComposition`] if the separation vanishes (the two trajectories
     /// merged: increase the separation).
     pub fn estimate<S: System<N>, const N: usize>(
@@ -191,16 +219,19 @@ impl Benettin {
     ) -> Result<LyapunovEstimate> {
         check::finite("t0", t0)?;
         check_states("x0", &[x0])?;
+        let k_total = check::size("intervals", self.intervals(), MAX_SAMPLES)?;
+        let span = self.transient + k_total as f64 * self.interval;
+        check::step_budget(span, self.step, self.max_steps, t0 + span)?;
         let mut x = x0;
         let mut t = t0;
         if self.transient > 0.0 {
             let t1 = t0 + self.transient;
-            let h = Rk4::new(self.step.min(self.transient))?;
+            let h = Rk4::new(self.step.min(self.transient))?.max_steps(self.max_steps)?;
             x = *h.solve_to_grid(system, x, &[t0, t1])?.last().unwrap_or(&x);
             t = t1;
         }
         let u = State::<N>::repeat(1.0 / (N.max(1) as f64).sqrt());
-        let k_total = self.intervals();
+        let mut steps = 0usize;
         let mut history = Vec::with_capacity(k_total.min(1 << 20));
         let mut sum_log = 0.0;
         let start = t;
@@ -212,10 +243,31 @@ impl Benettin {
                     let d0 = self.separation * (1.0 + x.amax());
                     let mut y = x + v * d0;
                     let mut none = State::<N>::zeros();
-                    advance(system, t, t_next, self.step, &mut x, &mut none, false)?;
-                    advance(system, t, t_next, self.step, &mut y, &mut none, false)?;
+                    let mut y_steps = 0;
+                    advance(
+                        system,
+                        t,
+                        t_next,
+                        self.step,
+                        &mut x,
+                        &mut none,
+                        false,
+                        &mut steps,
+                        self.max_steps,
+                    )?;
+                    advance(
+                        system,
+                        t,
+                        t_next,
+                        self.step,
+                        &mut y,
+                        &mut none,
+                        false,
+                        &mut y_steps,
+                        usize::MAX,
+                    )?;
                     let diff = y - x;
-                    let d = diff.norm();
+                    let d = scaled_norm(&diff);
                     if !(d > 0.0) {
                         return Err(Error::InvalidComposition {
                             reason: "the perturbed and reference trajectories merged (separation 0): increase the separation",
@@ -225,8 +277,18 @@ impl Benettin {
                     d / d0
                 }
                 LyapunovMethod::Tangent => {
-                    advance(system, t, t_next, self.step, &mut x, &mut v, true)?;
-                    let d = v.norm();
+                    advance(
+                        system,
+                        t,
+                        t_next,
+                        self.step,
+                        &mut x,
+                        &mut v,
+                        true,
+                        &mut steps,
+                        self.max_steps,
+                    )?;
+                    let d = scaled_norm(&v);
                     if !(d > 0.0 && d.is_finite()) {
                         return Err(Error::InvalidComposition {
                             reason: "the tangent vector vanished or overflowed: shorten the renormalisation interval",
@@ -242,6 +304,22 @@ impl Benettin {
         }
         let exponent = history.last().map_or(f64::NAN, |h| h.1);
         Ok(LyapunovEstimate { exponent, history })
+    }
+}
+
+/// The Euclidean norm, scaled by the largest component when that lies outside
+/// `[1e-150, 1e150]`, so that it neither overflows beyond `1e154` nor underflows
+/// (`nalgebra`'s `norm` squares the components first); 0 for a zero vector, non-finite
+/// only for a non-finite component.
+#[inline]
+fn scaled_norm<const N: usize>(v: &State<N>) -> f64 {
+    let m = v.amax();
+    if (1e-150..=1e150).contains(&m) {
+        v.norm()
+    } else if m > 0.0 && m.is_finite() {
+        m * (v / m).norm()
+    } else {
+        m
     }
 }
 
@@ -270,7 +348,9 @@ fn jvp<S: System<N>, const N: usize>(
 }
 
 /// RK4 from `t` to `t_end` for `x` (and the tangent `v` when `tangent`), steps of at most
-/// `h` landing on every known discontinuity, first and last stages one-sided there.
+/// `h` landing on every known discontinuity, first and last stages one-sided there; the
+/// steps are counted in `steps` against `budget`.
+#[allow(clippy::too_many_arguments)]
 fn advance<S: System<N>, const N: usize>(
     system: &S,
     t: f64,
@@ -279,6 +359,8 @@ fn advance<S: System<N>, const N: usize>(
     x: &mut State<N>,
     v: &mut State<N>,
     tangent: bool,
+    steps: &mut usize,
+    budget: usize,
 ) -> Result<()> {
     let merge = 1e-12 * h + 16.0 * f64::EPSILON * t_end.abs();
     let mut sw = Switches::new(system, t, merge);
@@ -304,6 +386,13 @@ fn advance<S: System<N>, const N: usize>(
         if !(t_next > t) {
             return Err(Error::StepSizeTooSmall { time: t, step: h });
         }
+        if *steps >= budget {
+            return Err(Error::TooManySteps {
+                time: t,
+                max_steps: budget,
+            });
+        }
+        *steps += 1;
         let on_switch = d <= t_next + merge;
         let dt = t_next - t;
         let t_first = if sw.at_start { t + inside(t, dt) } else { t };

@@ -138,7 +138,8 @@ impl Stroboscopic {
     /// # Errors
     ///
     /// [`Error::NotFinite`] / [`Error::NotPositive`] (`period`), [`Error::TooFew`]
-    /// (`points`) for zero points.
+    /// (`points`) for zero points, [`Error::TooLarge`] (`points`) for more than
+    /// [`MAX_SAMPLES`](crate::limits::MAX_SAMPLES).
     pub fn new(period: f64, points: usize) -> Result<Self> {
         check::positive("period", period)?;
         if points == 0 {
@@ -148,6 +149,7 @@ impl Stroboscopic {
                 min: 1,
             });
         }
+        check::size("points", points, crate::limits::MAX_SAMPLES)?;
         Ok(Self {
             period,
             phase: 0.0,

@@ -15,7 +15,25 @@ const DIGITS: usize = 70;
 /// an `i64` digit holds 2^62 safely).
 const CARRY_EVERY: u32 = 1 << 29;
 
-/// An exact sum of finite `f64` values.
+/// Flags of the non-finite terms of an [`ExactSum`].
+const NAN: u8 = 1;
+const POS_INF: u8 = 2;
+const NEG_INF: u8 = 4;
+
+/// The largest magnitude the top digit may hold after carries are propagated: the sum
+/// then lies within `±2^1152`, far beyond `f64::MAX`; beyond it the sum saturates to ±∞.
+const TOP_LIMIT: i64 = 1 << 32;
+
+/// The largest magnitude a stored digit may have (before carries are propagated), so
+/// that propagating them cannot overflow an `i64`.
+const DIGIT_LIMIT: i64 = 1 << 62;
+
+/// An exact sum of `f64` values, with IEEE semantics for non-finite terms.
+///
+/// Finite terms are summed exactly, in any order. A NaN term makes the sum NaN; an
+/// infinite one makes it ±∞ (`+∞ + −∞` is NaN), as IEEE addition would: a non-finite
+/// term is never dropped. A finite total beyond `±2^1152` (it would take more than
+/// `2^128` terms of `f64::MAX`) saturates to ±∞.
 ///
 /// ```
 /// use geardyn::ensemble::ExactSum;
@@ -24,13 +42,21 @@ const CARRY_EVERY: u32 = 1 << 29;
 ///     a.add(x);
 /// }
 /// assert_eq!(a.to_f64(), 1.0 + 1e-300); // nothing was lost
+/// a.add(f64::INFINITY);
+/// assert_eq!(a.to_f64(), f64::INFINITY); // nor is a non-finite term
+/// assert!(!a.is_finite());
 /// ```
 #[derive(Clone)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(try_from = "serde_repr::RawExactSum", into = "serde_repr::RawExactSum")
+)]
 pub struct ExactSum {
-    #[cfg_attr(feature = "serde", serde(with = "digits_serde"))]
     digits: [i64; DIGITS],
     pending: u32,
+    /// The non-finite terms added ([`NAN`], [`POS_INF`], [`NEG_INF`]).
+    specials: u8,
 }
 
 impl Default for ExactSum {
@@ -38,14 +64,20 @@ impl Default for ExactSum {
         Self {
             digits: [0; DIGITS],
             pending: 0,
+            specials: 0,
         }
     }
 }
 
-/// Two sums are equal when their exact values are (whatever order they were built in).
+/// Two sums are equal when their values are (whatever order they were built in): the
+/// same exact finite value, or the same non-finite value.
 impl PartialEq for ExactSum {
     fn eq(&self, other: &Self) -> bool {
-        self.canonical() == other.canonical()
+        match (self.special_value(), other.special_value()) {
+            (None, None) => self.canonical() == other.canonical(),
+            (Some(a), Some(b)) => a.to_bits() == b.to_bits(),
+            _ => false,
+        }
     }
 }
 
@@ -60,10 +92,21 @@ impl core::fmt::Debug for ExactSum {
 }
 
 impl ExactSum {
-    /// Add a finite value (non-finite values are ignored; callers check finiteness).
+    /// Add a value: exactly if it is finite; a NaN or infinite value makes the sum
+    /// non-finite ([`ExactSum::is_finite`]).
     #[inline]
     pub fn add(&mut self, x: f64) {
-        if x == 0.0 || !x.is_finite() {
+        if x == 0.0 {
+            return;
+        }
+        if !x.is_finite() {
+            self.specials |= if x.is_nan() {
+                NAN
+            } else if x > 0.0 {
+                POS_INF
+            } else {
+                NEG_INF
+            };
             return;
         }
         let bits = x.to_bits();
@@ -93,14 +136,37 @@ impl ExactSum {
         self.normalize();
         let mut o = other.clone();
         o.normalize();
+        // both top digits lie within ±TOP_LIMIT, every other digit in [0, 2^32): no
+        // overflow
         for (a, b) in self.digits.iter_mut().zip(o.digits.iter()) {
             *a += *b;
         }
+        self.specials |= o.specials;
         self.pending = 1;
         self.normalize();
     }
 
-    /// Propagate carries so that every digit but the top one lies in `[0, 2^32)`.
+    /// Whether no NaN or infinite term was added (and the total did not saturate).
+    pub fn is_finite(&self) -> bool {
+        self.specials == 0
+    }
+
+    /// The value of a non-finite sum (`None` for a finite one).
+    fn special_value(&self) -> Option<f64> {
+        let s = self.specials;
+        if s == 0 {
+            None
+        } else if s & NAN != 0 || s & (POS_INF | NEG_INF) == POS_INF | NEG_INF {
+            Some(f64::NAN)
+        } else if s & POS_INF != 0 {
+            Some(f64::INFINITY)
+        } else {
+            Some(f64::NEG_INFINITY)
+        }
+    }
+
+    /// Propagate carries so that every digit but the top one lies in `[0, 2^32)`; a total
+    /// whose top digit leaves `±TOP_LIMIT` saturates to ±∞.
     fn normalize(&mut self) {
         let mut carry = 0i64;
         for d in self.digits.iter_mut().take(DIGITS - 1) {
@@ -108,7 +174,12 @@ impl ExactSum {
             carry = v >> 32;
             *d = v & 0xffff_ffff;
         }
-        self.digits[DIGITS - 1] += carry;
+        let top = self.digits[DIGITS - 1] + carry;
+        self.digits[DIGITS - 1] = top;
+        if !(-TOP_LIMIT..TOP_LIMIT).contains(&top) {
+            self.specials |= if top > 0 { POS_INF } else { NEG_INF };
+            self.digits = [0; DIGITS];
+        }
         self.pending = 0;
     }
 
@@ -120,10 +191,14 @@ impl ExactSum {
     }
 
     /// The sum as a double-double `(hi, lo)` with `hi + lo` within about 2⁻¹⁰⁶ relative of
-    /// the exact value; a deterministic function of the exact sum.
+    /// the exact value; a deterministic function of the exact sum. A non-finite sum is
+    /// `(NaN or ±∞, 0)`.
     pub fn to_double_double(&self) -> (f64, f64) {
         let mut c = self.clone();
         c.normalize();
+        if let Some(v) = c.special_value() {
+            return (v, 0.0);
+        }
         // A negative total has a negative top digit: work with its magnitude.
         let negative = c.digits[DIGITS - 1] < 0;
         if negative {
@@ -191,17 +266,64 @@ pub(crate) fn fast_two_sum(a: f64, b: f64) -> (f64, f64) {
 }
 
 #[cfg(feature = "serde")]
-mod digits_serde {
-    use super::DIGITS;
-    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+mod serde_repr {
+    use super::{ExactSum, DIGITS, DIGIT_LIMIT, NAN, NEG_INF, POS_INF};
+    use crate::error::Error;
 
-    pub fn serialize<S: Serializer>(d: &[i64; DIGITS], s: S) -> Result<S::Ok, S::Error> {
-        d.as_slice().serialize(s)
+    /// The stored form of an [`ExactSum`]: its canonical digits (carries propagated) and
+    /// the flags of its non-finite terms.
+    #[derive(Debug, serde::Serialize, serde::Deserialize)]
+    pub struct RawExactSum {
+        digits: Vec<i64>,
+        #[serde(default)]
+        pending: u32,
+        #[serde(default)]
+        specials: u8,
     }
-    pub fn deserialize<'de, D: Deserializer<'de>>(de: D) -> Result<[i64; DIGITS], D::Error> {
-        let v = Vec::<i64>::deserialize(de)?;
-        v.try_into()
-            .map_err(|_| serde::de::Error::custom("wrong number of digits in ExactSum"))
+
+    impl From<ExactSum> for RawExactSum {
+        fn from(s: ExactSum) -> Self {
+            Self {
+                digits: s.canonical().to_vec(),
+                pending: 0,
+                specials: s.specials,
+            }
+        }
+    }
+
+    impl TryFrom<RawExactSum> for ExactSum {
+        type Error = Error;
+        fn try_from(raw: RawExactSum) -> Result<Self, Error> {
+            let digits: [i64; DIGITS] = raw.digits.try_into().map_err(|_| Error::InvalidShard {
+                reason: "an exact sum has the wrong number of digits",
+            })?;
+            if digits
+                .iter()
+                .any(|d| !(-DIGIT_LIMIT..=DIGIT_LIMIT).contains(d))
+            {
+                return Err(Error::InvalidShard {
+                    reason: "an exact sum has a digit out of range",
+                });
+            }
+            if raw.specials & !(NAN | POS_INF | NEG_INF) != 0 {
+                return Err(Error::InvalidShard {
+                    reason: "an exact sum has unknown flags",
+                });
+            }
+            let mut s = ExactSum {
+                digits,
+                pending: 1,
+                specials: 0,
+            };
+            s.normalize();
+            if s.specials != 0 {
+                return Err(Error::InvalidShard {
+                    reason: "an exact sum lies beyond its range",
+                });
+            }
+            s.specials = raw.specials;
+            Ok(s)
+        }
     }
 }
 

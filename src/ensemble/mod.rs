@@ -35,7 +35,8 @@ mod stats;
 
 pub use exact::ExactSum;
 pub use runner::{Ensemble, EnsembleConfig, EnsembleResult, NonFinitePolicy, SavePaths, SavedPath};
-pub use stats::{EnsembleStats, Histogram, Histogram2d, Moments};
+pub(crate) use stats::check_bins;
+pub use stats::{EnsembleStats, Fingerprint, Histogram, Histogram2d, Moments};
 
 /// The RNG of path `index` under master seed `seed`: ChaCha8 seeded from `seed`, on stream
 /// `index`.

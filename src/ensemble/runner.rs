@@ -7,10 +7,11 @@ use rand_distr::{Distribution, StandardNormal};
 
 use crate::error::{check, Error, Result};
 use crate::integrate::sde::{Clock, Increment, SdeScheme};
+use crate::limits::{DEFAULT_MAX_STEPS, MAX_SAMPLES};
 use crate::system::{State, StochasticSystem, SystemFamily};
 
 use super::path_rng;
-use super::stats::{EnsembleStats, Histogram2dSpec, HistogramSpec};
+use super::stats::{EnsembleStats, Fingerprint, Histogram2dSpec, HistogramSpec};
 
 /// What to do with a path whose state becomes NaN or infinite.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -63,13 +64,16 @@ pub struct EnsembleConfig {
     save: SavePaths,
     histograms: Vec<HistogramSpec>,
     histograms_2d: Vec<Histogram2dSpec>,
+    max_steps: usize,
+    tag: String,
 }
 
 impl EnsembleConfig {
     /// `paths >= 1` paths from `t0` (finite), statistics at the output times `grid`
     /// (non-empty, finite, strictly increasing, `grid[0] >= t0`), nominal step
     /// `0 < step <=` the smallest spacing of `t0, grid[0], grid[1], …` (zero spacing between
-    /// `t0` and `grid[0]` excepted). Seed 0, batches of 256 paths, all cores.
+    /// `t0` and `grid[0]` excepted). Seed 0, batches of 256 paths, all cores, a budget of
+    /// [`DEFAULT_MAX_STEPS`] steps per path, no tag.
     pub fn new(paths: u64, t0: f64, grid: &[f64], step: f64) -> Result<Self> {
         if paths == 0 {
             return Err(Error::TooFew {
@@ -117,6 +121,7 @@ impl EnsembleConfig {
             return Err(Error::StepLargerThanHorizon {
                 step,
                 horizon: spacing,
+                what: "the smallest spacing of t0 and the output times",
             });
         }
         Ok(Self {
@@ -132,7 +137,39 @@ impl EnsembleConfig {
             save: SavePaths::None,
             histograms: Vec::new(),
             histograms_2d: Vec::new(),
+            max_steps: DEFAULT_MAX_STEPS,
+            tag: String::new(),
         })
+    }
+    /// The step budget of each path (`>= 1`; default [`DEFAULT_MAX_STEPS`]): a run whose
+    /// span `grid[last] − t0` needs more nominal steps is refused before anything runs,
+    /// and one whose steps (shortened to land on discontinuities and output times) exceed
+    /// it stops with [`Error::TooManySteps`]. It never changes the numbers.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::TooFew`] (`max_steps`) for 0.
+    pub fn max_steps(self, max_steps: usize) -> Result<Self> {
+        check::budget("max_steps", max_steps)?;
+        Ok(Self { max_steps, ..self })
+    }
+    /// A text that describes what the statistics depend on and the library cannot see —
+    /// a family's parameter laws, an initial sampler, the code of added observables, the
+    /// version of the caller's model. It goes into the shards' [`Fingerprint`], so shards
+    /// with different tags do not merge.
+    pub fn tag(self, tag: impl Into<String>) -> Self {
+        Self {
+            tag: tag.into(),
+            ..self
+        }
+    }
+    /// The step budget of each path.
+    pub fn step_budget(&self) -> usize {
+        self.max_steps
+    }
+    /// The tag.
+    pub fn description(&self) -> &str {
+        &self.tag
     }
     /// The master seed.
     pub fn seed(self, seed: u64) -> Self {
@@ -187,6 +224,13 @@ impl EnsembleConfig {
     }
     /// Request a fixed-bin histogram of observable `observable` on `[low, high)` with
     /// `bins` bins at every output time.
+    ///
+    /// # Errors
+    ///
+    /// Those of [`Histogram::new`](super::Histogram::new) (checked before anything is
+    /// allocated). The observable index is checked by [`Ensemble::run`], and the total
+    /// counts over the output times against
+    /// [`MAX_HISTOGRAM_COUNTS`](crate::limits::MAX_HISTOGRAM_COUNTS).
     pub fn histogram(
         mut self,
         observable: usize,
@@ -194,7 +238,7 @@ impl EnsembleConfig {
         high: f64,
         bins: usize,
     ) -> Result<Self> {
-        super::Histogram::new(low, high, bins)?;
+        super::check_bins(low, high, bins)?;
         self.histograms.push(HistogramSpec {
             observable,
             low,
@@ -204,12 +248,19 @@ impl EnsembleConfig {
         Ok(self)
     }
     /// Request a 2-D histogram of observables `x.0` and `y.0`, each `(index, low, high, bins)`.
+    ///
+    /// # Errors
+    ///
+    /// Those of [`Histogram2d::new`](super::Histogram2d::new) (checked before anything is
+    /// allocated), as for [`EnsembleConfig::histogram`].
     pub fn histogram_2d(
         mut self,
         x: (usize, f64, f64, usize),
         y: (usize, f64, f64, usize),
     ) -> Result<Self> {
-        super::Histogram2d::new((x.1, x.2, x.3), (y.1, y.2, y.3))?;
+        super::check_bins(x.1, x.2, x.3)?;
+        super::check_bins(y.1, y.2, y.3)?;
+        check::product("x bins × y bins", &[x.3, y.3], crate::limits::MAX_BINS)?;
         let spec = |s: (usize, f64, f64, usize)| HistogramSpec {
             observable: s.0,
             low: s.1,
@@ -246,6 +297,27 @@ impl EnsembleConfig {
     pub fn master_seed(&self) -> u64 {
         self.seed
     }
+}
+
+/// Observables at or beyond this magnitude (`2^512 ≈ 1.3e154`) are treated as non-finite:
+/// their squares and products would overflow the exact sums.
+const STATISTICS_BOUND: f64 = 1.340_780_792_994_259_7e154;
+
+/// A 64-bit FNV-1a hash of `value`'s `Debug` text, streamed (no string is built).
+fn debug_hash<T: core::fmt::Debug + ?Sized>(value: &T) -> u64 {
+    struct Fnv(u64);
+    impl core::fmt::Write for Fnv {
+        fn write_str(&mut self, s: &str) -> core::fmt::Result {
+            for b in s.bytes() {
+                self.0 = (self.0 ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3);
+            }
+            Ok(())
+        }
+    }
+    let mut h = Fnv(0xcbf2_9ce4_8422_2325);
+    // a `Debug` implementation that fails leaves a hash of what it wrote
+    let _ = core::fmt::write(&mut h, format_args!("{value:?}"));
+    h.0
 }
 
 /// Steps per block of pre-drawn normals.
@@ -365,6 +437,8 @@ enum Source<'a, S> {
 /// [`Ensemble::new`], configured with the builder methods, run with [`Ensemble::run`].
 pub struct Ensemble<'a, S, Sch, const N: usize, const M: usize> {
     source: Source<'a, S>,
+    /// The system's description in the shards' fingerprint.
+    system: String,
     scheme: Sch,
     config: EnsembleConfig,
     initial: Option<State<N>>,
@@ -423,8 +497,16 @@ where
 {
     /// An ensemble of `system` integrated by `scheme`. Start state: zero unless
     /// [`Ensemble::initial_state`] or [`Ensemble::initial_sampler`] says otherwise.
+    ///
+    /// The system's type and a hash of its `Debug` text (every parameter) go into the
+    /// statistics' [`Fingerprint`], so that shards of different systems do not merge.
     pub fn new(system: &'a S, scheme: Sch, config: EnsembleConfig) -> Self {
-        Self::with_source(Source::Shared(system), scheme, config)
+        let description = format!(
+            "{} {:016x}",
+            core::any::type_name::<S>(),
+            debug_hash(system)
+        );
+        Self::with_source(Source::Shared(system), scheme, config, description)
     }
 
     /// An ensemble whose paths each draw their own system from `family` (parameters drawn
@@ -436,12 +518,19 @@ where
         F: SystemFamily<System = S> + Sync,
     {
         let builder: Builder<'a, S> = Box::new(move |rng: &mut ChaCha8Rng| family.sample(rng));
-        Self::with_source(Source::Family(builder), scheme, config)
+        let description = format!("family {}", core::any::type_name::<F>());
+        Self::with_source(Source::Family(builder), scheme, config, description)
     }
 
-    fn with_source(source: Source<'a, S>, scheme: Sch, config: EnsembleConfig) -> Self {
+    fn with_source(
+        source: Source<'a, S>,
+        scheme: Sch,
+        config: EnsembleConfig,
+        system: String,
+    ) -> Self {
         Self {
             source,
+            system,
             scheme,
             config,
             initial: None,
@@ -484,12 +573,39 @@ where
             .collect()
     }
 
+    /// What the statistics' numbers depend on besides seed, grid, observables and
+    /// histograms.
+    fn fingerprint(&self) -> Fingerprint {
+        let c = &self.config;
+        let initial = match (&self.sampler, self.initial) {
+            (Some(_), _) => "sampler".to_string(),
+            (None, Some(x0)) => {
+                let bits: Vec<String> =
+                    x0.iter().map(|v| format!("{:016x}", v.to_bits())).collect();
+                format!("state {}", bits.join(" "))
+            }
+            (None, None) => "zero".to_string(),
+        };
+        Fingerprint::new(
+            c.t0,
+            c.step,
+            format!("{:?}", self.scheme),
+            self.system.clone(),
+            initial,
+            c.tag.clone(),
+        )
+    }
+
     /// Run the ensemble.
     ///
     /// # Errors
     ///
-    /// [`Error::SchemeNotApplicable`] if the scheme does not apply to the system's noise,
-    /// [`Error::OutOfRange`] for a histogram of a non-existent observable,
+    /// Before anything runs: [`Error::SchemeNotApplicable`] if the scheme does not apply
+    /// to the system's noise, [`Error::IndexOutOfRange`] for a histogram of a
+    /// non-existent observable, [`Error::TooManySteps`] if the span needs more nominal
+    /// steps than the budget ([`EnsembleConfig::max_steps`]), [`Error::TooLarge`] if the
+    /// statistics or the saved states would exceed the limits of [`crate::limits`].
+    /// While running: [`Error::TooManySteps`] when the budget is spent,
     /// [`Error::NonFinitePath`] under [`NonFinitePolicy::Stop`].
     pub fn run(&self) -> Result<EnsembleResult<N>> {
         match &self.source {
@@ -514,16 +630,28 @@ where
             .chain(self.config.histograms_2d.iter().flat_map(|s| [&s.x, &s.y]))
         {
             if spec.observable >= names.len() {
-                return Err(Error::OutOfRange {
+                return Err(Error::IndexOutOfRange {
                     name: "histogram observable",
-                    value: spec.observable as f64,
-                    range: "an index of the system's observables or the added ones",
+                    index: spec.observable,
+                    len: names.len(),
                 });
             }
         }
         let c = &self.config;
+        let t_end = c.grid[c.grid.len() - 1];
+        check::step_budget(t_end - c.t0, c.step, c.max_steps, t_end)?;
+        let nt = c.grid.len();
+        check::product(
+            "saved paths × output times",
+            &[self.saved_count(), nt],
+            MAX_SAMPLES,
+        )?;
+        let fingerprint = self.fingerprint();
+        // The batch's records (`paths × output times × observables`) stay within the
+        // sample limit; the batch size never changes the numbers.
+        let per_path = (nt * names.len()).max(1);
         let batch = match self.source {
-            Source::Shared(_) => c.batch as u64,
+            Source::Shared(_) => c.batch.min((MAX_SAMPLES / per_path).max(1)) as u64,
             Source::Family(_) => 1,
         };
         let done = AtomicU64::new(0);
@@ -533,6 +661,7 @@ where
                     &c.grid,
                     names.clone(),
                     c.seed,
+                    fingerprint.clone(),
                     &c.histograms,
                     &c.histograms_2d,
                 )?,
@@ -564,7 +693,7 @@ where
         };
         let merge = |a: Result<Partial<N>>, b: Result<Partial<N>>| -> Result<Partial<N>> {
             let (mut a, b) = (a?, b?);
-            a.stats.merge(&b.stats)?;
+            a.stats.absorb(&b.stats)?;
             a.saved.extend(b.saved);
             a.failure = match (a.failure, b.failure) {
                 (Some(x), Some(y)) => Some(if y.0 < x.0 { y } else { x }),
@@ -633,6 +762,18 @@ where
     {
         let c = &self.config;
         worker(&Dispenser::new(c.start, c.end, batch, 1))
+    }
+
+    /// How many paths of the run's range are saved.
+    fn saved_count(&self) -> usize {
+        let c = &self.config;
+        let paths = usize::try_from(c.paths()).unwrap_or(usize::MAX);
+        match &self.config.save {
+            SavePaths::None => 0,
+            SavePaths::All => paths,
+            SavePaths::First(k) => (*k).min(paths),
+            SavePaths::Indices(v) => v.iter().filter(|&&i| i >= c.start && i < c.end).count(),
+        }
     }
 
     fn wants_saved(&self, index: u64) -> bool {
@@ -734,8 +875,16 @@ where
         normals.resize(n * stride, 0.0);
         let mut used = BLOCK;
         let mut clock = Clock::new(sys, c.t0, c.step, c.grid[nt - 1]);
+        let mut steps = 0usize;
         for (g, &target) in c.grid.iter().enumerate() {
             while let Some((t, h, _)) = clock.next(sys, target)? {
+                steps += 1;
+                if steps > c.max_steps {
+                    return Err(Error::TooManySteps {
+                        time: t,
+                        max_steps: c.max_steps,
+                    });
+                }
                 if used == BLOCK {
                     draw_blocks(normals, stride, per_path, rngs);
                     used = 0;
@@ -773,10 +922,11 @@ where
         for p in 0..n {
             let index = a + p as u64;
             let record = &records[p * nt * n_obs..(p + 1) * nt * n_obs];
-            // a non-finite state, or a non-finite observable at some output time
+            // a non-finite state, or an observable at some output time that is non-finite
+            // or so large that its products in the exact sums would overflow
             let bad_output = record
                 .chunks_exact(n_obs)
-                .position(|row| !row.iter().all(|v| v.is_finite()));
+                .position(|row| !row.iter().all(|v| v.abs() < STATISTICS_BOUND));
             if failed[p].is_some() || bad_output.is_some() {
                 let time = failed[p].unwrap_or_else(|| c.grid[bad_output.unwrap_or(nt - 1)]);
                 match c.policy {

@@ -1,18 +1,49 @@
 //! Streaming, mergeable statistics on an output grid.
 
 use crate::error::{check, Error, Result};
+use crate::limits::{MAX_BINS, MAX_HISTOGRAM_COUNTS, MAX_STATISTICS};
 
 use super::exact::{fast_two_sum, two_sum, ExactSum};
 
 /// Exact moments of one observable at one output time: count, `Σx`, `Σx²`, min, max.
+///
+/// # Non-finite samples
+///
+/// A NaN or infinite sample is counted (in [`Moments::count`] and apart, in
+/// [`Moments::non_finite`]) and makes the statistics follow IEEE arithmetic, never a
+/// silently wrong finite number: the mean of samples holding a NaN (or both infinities)
+/// is NaN, holding `+∞` only is `+∞`; the variance, standard deviation and standard error
+/// are NaN. So is the variance when a finite sample's square overflows (`|x| ≥ 2^512 ≈
+/// 1.3e154`), where the exact sum of squares cannot be held; the mean is still exact.
+/// `min` and `max` are taken over the samples that are not NaN. (The ensemble never
+/// pushes such samples: it excludes or reports their paths.)
+///
+/// ```
+/// use geardyn::ensemble::Moments;
+/// let mut m = Moments::default();
+/// for x in [1.0, 3.0] {
+///     m.push(x);
+/// }
+/// assert_eq!((m.count(), m.mean(), m.variance()), (2, 2.0, 2.0));
+/// m.push(f64::NAN);
+/// assert_eq!((m.count(), m.non_finite()), (3, 1));
+/// assert!(m.mean().is_nan() && m.variance().is_nan());
+/// ```
 #[derive(Debug, Clone, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(try_from = "RawMoments")
+)]
 pub struct Moments {
     count: u64,
     sum: ExactSum,
     sum_sq: ExactSum,
+    #[cfg_attr(feature = "serde", serde(with = "extended_float"))]
     min: f64,
+    #[cfg_attr(feature = "serde", serde(with = "extended_float"))]
     max: f64,
+    non_finite: u64,
 }
 
 impl Default for Moments {
@@ -23,15 +54,34 @@ impl Default for Moments {
             sum_sq: ExactSum::default(),
             min: f64::INFINITY,
             max: f64::NEG_INFINITY,
+            non_finite: 0,
         }
     }
 }
 
+/// The largest count a deserialised accumulator may hold (`2^63`): adding samples one by
+/// one can then never overflow, and a merge that would is refused.
+const MAX_COUNT: u64 = 1 << 63;
+
+/// `a + b` for counts, or [`Error::InvalidShard`] if it overflows [`MAX_COUNT`].
+#[inline]
+fn add_counts(a: u64, b: u64) -> Result<u64> {
+    match a.checked_add(b) {
+        Some(s) if s <= MAX_COUNT => Ok(s),
+        _ => Err(Error::InvalidShard {
+            reason: "a count overflows 2^63 when merged",
+        }),
+    }
+}
+
 impl Moments {
-    /// Add one finite sample.
+    /// Add one sample (see the type's documentation for non-finite samples).
     #[inline]
     pub fn push(&mut self, x: f64) {
         self.count += 1;
+        if !x.is_finite() {
+            self.non_finite += 1;
+        }
         self.sum.add(x);
         // x² exactly, as a double-double: keeps the variance exact even when |mean| ≫ std
         let (p, e) = two_prod(x, x);
@@ -41,26 +91,42 @@ impl Moments {
         self.max = self.max.max(x);
     }
     /// Merge another accumulator (exact: the result does not depend on the grouping).
-    pub fn merge(&mut self, other: &Moments) {
-        self.count += other.count;
+    ///
+    /// # Errors
+    ///
+    /// [`Error::InvalidShard`] if the merged count would exceed `2^63` (nothing merged).
+    pub fn merge(&mut self, other: &Moments) -> Result<()> {
+        let count = add_counts(self.count, other.count)?;
+        let non_finite = add_counts(self.non_finite, other.non_finite)?;
+        self.count = count;
+        self.non_finite = non_finite;
         self.sum.merge(&other.sum);
         self.sum_sq.merge(&other.sum_sq);
         self.min = self.min.min(other.min);
         self.max = self.max.max(other.max);
+        Ok(())
     }
-    /// Number of samples.
+    /// Number of samples (non-finite ones included).
     pub fn count(&self) -> u64 {
         self.count
     }
-    /// Sample mean (NaN without samples).
+    /// Number of NaN or infinite samples.
+    pub fn non_finite(&self) -> u64 {
+        self.non_finite
+    }
+    /// Sample mean (NaN without samples; NaN or ±∞ with non-finite samples).
     pub fn mean(&self) -> f64 {
+        if !self.sum.is_finite() {
+            return self.sum.to_f64();
+        }
         let (h, l) = self.sum.to_double_double();
         dd_div(h, l, self.count as f64).0
     }
     /// Unbiased sample variance `(Σx² − (Σx)²/n) / (n − 1)`, evaluated in double-double
-    /// from the exact sums (NaN with fewer than two samples).
+    /// from the exact sums (NaN with fewer than two samples, a non-finite sample, or a
+    /// sample whose square overflows).
     pub fn variance(&self) -> f64 {
-        if self.count < 2 {
+        if self.count < 2 || !self.sum.is_finite() || !self.sum_sq.is_finite() {
             return f64::NAN;
         }
         let n = self.count as f64;
@@ -69,7 +135,13 @@ impl Moments {
         let (sqh, sql) = dd_mul(s1h, s1l, s1h, s1l);
         let (qh, ql) = dd_div(sqh, sql, n);
         let (dh, dl) = dd_add(s2h, s2l, -qh, -ql);
-        (dd_div(dh, dl, n - 1.0).0).max(0.0)
+        let v = dd_div(dh, dl, n - 1.0).0;
+        // `max` would turn a NaN (an overflow of `(Σx)²`) into 0
+        if v.is_nan() {
+            v
+        } else {
+            v.max(0.0)
+        }
     }
     /// Sample standard deviation.
     pub fn std(&self) -> f64 {
@@ -79,11 +151,11 @@ impl Moments {
     pub fn standard_error(&self) -> f64 {
         (self.variance() / self.count as f64).sqrt()
     }
-    /// Smallest sample (+∞ without samples).
+    /// Smallest sample that is not NaN (+∞ without one).
     pub fn min(&self) -> f64 {
         self.min
     }
-    /// Largest sample (−∞ without samples).
+    /// Largest sample that is not NaN (−∞ without one).
     pub fn max(&self) -> f64 {
         self.max
     }
@@ -92,35 +164,161 @@ impl Moments {
     }
 }
 
+/// The stored form of [`Moments`], validated when read.
+#[cfg(feature = "serde")]
+#[derive(serde::Deserialize)]
+struct RawMoments {
+    count: u64,
+    sum: ExactSum,
+    sum_sq: ExactSum,
+    #[serde(with = "extended_float")]
+    min: f64,
+    #[serde(with = "extended_float")]
+    max: f64,
+    #[serde(default)]
+    non_finite: u64,
+}
+
+#[cfg(feature = "serde")]
+impl TryFrom<RawMoments> for Moments {
+    type Error = Error;
+    fn try_from(r: RawMoments) -> Result<Self> {
+        let bad = |reason| Err(Error::InvalidShard { reason });
+        if r.count > MAX_COUNT {
+            return bad("a sample count exceeds 2^63");
+        }
+        if r.non_finite > r.count {
+            return bad("more non-finite samples than samples");
+        }
+        let empty = Moments::default();
+        if r.count == 0
+            && !(r.sum == empty.sum
+                && r.sum_sq == empty.sum_sq
+                && r.min == f64::INFINITY
+                && r.max == f64::NEG_INFINITY)
+        {
+            return bad("moments without samples hold values");
+        }
+        if r.non_finite == 0 && !r.sum.is_finite() {
+            return bad("a finite sample sum is not finite");
+        }
+        if r.count > r.non_finite && r.min > r.max {
+            return bad("moments with min > max");
+        }
+        if r.min.is_nan() || r.max.is_nan() {
+            return bad("moments with a NaN min or max");
+        }
+        Ok(Self {
+            count: r.count,
+            sum: r.sum,
+            sum_sq: r.sum_sq,
+            min: r.min,
+            max: r.max,
+            non_finite: r.non_finite,
+        })
+    }
+}
+
+/// An `f64` as JSON can hold it: a finite value as a number, `±∞` and NaN as the strings
+/// `"inf"`, `"-inf"` and `"NaN"` (JSON has no literal for them, and `serde_json` writes
+/// them as `null`, which it cannot read back as a number).
+#[cfg(feature = "serde")]
+mod extended_float {
+    use serde::{de, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(x: &f64, s: S) -> Result<S::Ok, S::Error> {
+        if x.is_finite() {
+            s.serialize_f64(*x)
+        } else if x.is_nan() {
+            s.serialize_str("NaN")
+        } else if *x > 0.0 {
+            s.serialize_str("inf")
+        } else {
+            s.serialize_str("-inf")
+        }
+    }
+
+    struct Visitor;
+
+    impl de::Visitor<'_> for Visitor {
+        type Value = f64;
+        fn expecting(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+            f.write_str("a number or one of \"inf\", \"-inf\", \"NaN\"")
+        }
+        fn visit_f64<E: de::Error>(self, v: f64) -> Result<f64, E> {
+            Ok(v)
+        }
+        fn visit_i64<E: de::Error>(self, v: i64) -> Result<f64, E> {
+            Ok(v as f64)
+        }
+        fn visit_u64<E: de::Error>(self, v: u64) -> Result<f64, E> {
+            Ok(v as f64)
+        }
+        fn visit_str<E: de::Error>(self, v: &str) -> Result<f64, E> {
+            match v {
+                "inf" => Ok(f64::INFINITY),
+                "-inf" => Ok(f64::NEG_INFINITY),
+                "NaN" => Ok(f64::NAN),
+                _ => Err(E::invalid_value(de::Unexpected::Str(v), &self)),
+            }
+        }
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+        d.deserialize_any(Visitor)
+    }
+}
+
 /// A fixed-bin histogram on `[low, high)` with `bins` bins, plus under- and overflow
-/// counts.
+/// counts (and a count of NaN samples, which fall in no bin).
 #[derive(Debug, Clone, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(try_from = "RawHistogram")
+)]
 pub struct Histogram {
     low: f64,
     high: f64,
     counts: Vec<u64>,
     underflow: u64,
     overflow: u64,
+    nan: u64,
+}
+
+/// Validate a histogram's range and bins before anything is allocated.
+pub(crate) fn check_bins(low: f64, high: f64, bins: usize) -> Result<()> {
+    if bins == 0 {
+        return Err(Error::TooFew {
+            name: "bins",
+            value: 0,
+            min: 1,
+        });
+    }
+    check::size("bins", bins, MAX_BINS)?;
+    check::spacing(low, high, bins)?;
+    Ok(())
 }
 
 impl Histogram {
-    /// An empty histogram; `low < high` finite, `bins >= 1`.
+    /// An empty histogram: `low < high` finite with a finite width, `1 <= bins <=`
+    /// [`MAX_BINS`], and a bin width that is a normal number of at least
+    /// `ε · max(|low|, |high|)`.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::TooFew`] (`bins` 0), [`Error::TooLarge`] (`bins` above the limit),
+    /// [`Error::NotFinite`] / [`Error::EmptyInterval`] for a bad range (`high − low` for an
+    /// infinite width), [`Error::OutOfRange`] (`spacing`) for a zero or subnormal bin width.
     pub fn new(low: f64, high: f64, bins: usize) -> Result<Self> {
-        check::interval(low, high)?;
-        if bins == 0 {
-            return Err(Error::TooFew {
-                name: "bins",
-                value: 0,
-                min: 1,
-            });
-        }
+        check_bins(low, high, bins)?;
         Ok(Self {
             low,
             high,
             counts: vec![0; bins],
             underflow: 0,
             overflow: 0,
+            nan: 0,
         })
     }
     /// Bin index of `x`, or `None` outside `[low, high)`.
@@ -139,10 +337,16 @@ impl Histogram {
         match self.bin(x) {
             Some(i) => self.counts[i] += 1,
             None if x < self.low => self.underflow += 1,
+            None if x.is_nan() => self.nan += 1,
             None => self.overflow += 1,
         }
     }
     /// Merge a histogram with the same bins.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::InvalidComposition`] for different bins, [`Error::InvalidShard`] if a
+    /// merged count would exceed `2^63` (nothing merged).
     pub fn merge(&mut self, other: &Histogram) -> Result<()> {
         if other.counts.len() != self.counts.len()
             || other.low.to_bits() != self.low.to_bits()
@@ -152,11 +356,13 @@ impl Histogram {
                 reason: "histograms with different bins cannot be merged",
             });
         }
+        add_counts(self.total(), other.total())?;
         for (a, b) in self.counts.iter_mut().zip(&other.counts) {
             *a += b;
         }
         self.underflow += other.underflow;
         self.overflow += other.overflow;
+        self.nan += other.nan;
         Ok(())
     }
     /// The counts per bin.
@@ -171,9 +377,13 @@ impl Histogram {
     pub fn overflow(&self) -> u64 {
         self.overflow
     }
-    /// Total samples, inside or outside the range.
+    /// NaN samples.
+    pub fn nan(&self) -> u64 {
+        self.nan
+    }
+    /// Total samples, inside or outside the range (NaN ones included).
     pub fn total(&self) -> u64 {
-        self.counts.iter().sum::<u64>() + self.underflow + self.overflow
+        self.counts.iter().sum::<u64>() + self.underflow + self.overflow + self.nan
     }
     /// `[low, high)`.
     pub fn range(&self) -> (f64, f64) {
@@ -198,10 +408,60 @@ impl Histogram {
     }
 }
 
+/// The sum of `counts`, if it stays within [`MAX_COUNT`].
+fn checked_total(counts: impl IntoIterator<Item = u64>) -> Option<u64> {
+    counts
+        .into_iter()
+        .try_fold(0u64, |a, c| a.checked_add(c).filter(|&s| s <= MAX_COUNT))
+}
+
+/// The stored form of a [`Histogram`], validated when read.
+#[cfg(feature = "serde")]
+#[derive(serde::Deserialize)]
+struct RawHistogram {
+    low: f64,
+    high: f64,
+    counts: Vec<u64>,
+    underflow: u64,
+    overflow: u64,
+    #[serde(default)]
+    nan: u64,
+}
+
+#[cfg(feature = "serde")]
+impl TryFrom<RawHistogram> for Histogram {
+    type Error = Error;
+    fn try_from(r: RawHistogram) -> Result<Self> {
+        check_bins(r.low, r.high, r.counts.len())?;
+        let all = r
+            .counts
+            .iter()
+            .copied()
+            .chain([r.underflow, r.overflow, r.nan]);
+        if checked_total(all).is_none() {
+            return Err(Error::InvalidShard {
+                reason: "a histogram's total exceeds 2^63",
+            });
+        }
+        Ok(Self {
+            low: r.low,
+            high: r.high,
+            counts: r.counts,
+            underflow: r.underflow,
+            overflow: r.overflow,
+            nan: r.nan,
+        })
+    }
+}
+
 /// A fixed-bin 2-D histogram over `[x_low, x_high) × [y_low, y_high)`, with a count of the
-/// samples outside.
+/// samples outside (a NaN coordinate counts as outside).
 #[derive(Debug, Clone, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(try_from = "RawHistogram2d")
+)]
 pub struct Histogram2d {
     x: Histogram,
     y: Histogram,
@@ -210,18 +470,20 @@ pub struct Histogram2d {
 }
 
 impl Histogram2d {
-    /// An empty 2-D histogram.
+    /// An empty 2-D histogram; each axis `(low, high, bins)` as in [`Histogram::new`], and
+    /// at most [`MAX_BINS`] cells in all (checked before anything is allocated).
+    ///
+    /// # Errors
+    ///
+    /// Those of [`Histogram::new`] for either axis, [`Error::TooLarge`] (`x bins × y bins`)
+    /// for too many cells.
     pub fn new(x: (f64, f64, usize), y: (f64, f64, usize)) -> Result<Self> {
-        let hx = Histogram::new(x.0, x.1, x.2)?;
-        let hy = Histogram::new(y.0, y.1, y.2)?;
-        let n = x.2.checked_mul(y.2).ok_or(Error::OutOfRange {
-            name: "bins",
-            value: f64::INFINITY,
-            range: "x bins × y bins < usize::MAX",
-        })?;
+        check_bins(x.0, x.1, x.2)?;
+        check_bins(y.0, y.1, y.2)?;
+        let n = check::product("x bins × y bins", &[x.2, y.2], MAX_BINS)?;
         Ok(Self {
-            x: hx,
-            y: hy,
+            x: Histogram::new(x.0, x.1, x.2)?,
+            y: Histogram::new(y.0, y.1, y.2)?,
             counts: vec![0; n],
             outside: 0,
         })
@@ -235,15 +497,21 @@ impl Histogram2d {
         }
     }
     /// Merge a histogram with the same bins.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::InvalidComposition`] for different bins, [`Error::InvalidShard`] if a
+    /// merged count would exceed `2^63` (nothing merged).
     pub fn merge(&mut self, other: &Histogram2d) -> Result<()> {
         if self.x.range() != other.x.range()
             || self.y.range() != other.y.range()
-            || self.counts.len() != other.counts.len()
+            || self.shape() != other.shape()
         {
             return Err(Error::InvalidComposition {
                 reason: "2-D histograms with different bins cannot be merged",
             });
         }
+        add_counts(self.total(), other.total())?;
         for (a, b) in self.counts.iter_mut().zip(&other.counts) {
             *a += b;
         }
@@ -258,6 +526,10 @@ impl Histogram2d {
     pub fn outside(&self) -> u64 {
         self.outside
     }
+    /// Total samples, inside or outside.
+    pub fn total(&self) -> u64 {
+        self.counts.iter().sum::<u64>() + self.outside
+    }
     /// Number of bins `(nx, ny)`.
     pub fn shape(&self) -> (usize, usize) {
         (self.x.counts.len(), self.y.counts.len())
@@ -271,6 +543,46 @@ impl Histogram2d {
         let total = self.counts.iter().sum::<u64>() + self.outside;
         let norm = total as f64 * self.x.width() * self.y.width();
         self.counts.iter().map(|&c| c as f64 / norm).collect()
+    }
+}
+
+/// The stored form of a [`Histogram2d`], validated when read.
+#[cfg(feature = "serde")]
+#[derive(serde::Deserialize)]
+struct RawHistogram2d {
+    x: Histogram,
+    y: Histogram,
+    counts: Vec<u64>,
+    outside: u64,
+}
+
+#[cfg(feature = "serde")]
+impl TryFrom<RawHistogram2d> for Histogram2d {
+    type Error = Error;
+    fn try_from(r: RawHistogram2d) -> Result<Self> {
+        let (nx, ny) = (r.x.counts.len(), r.y.counts.len());
+        let n = check::product("x bins × y bins", &[nx, ny], MAX_BINS)?;
+        if r.counts.len() != n {
+            return Err(Error::InvalidShard {
+                reason: "a 2-D histogram's counts do not match its bins",
+            });
+        }
+        if r.x.total() != 0 || r.y.total() != 0 {
+            return Err(Error::InvalidShard {
+                reason: "a 2-D histogram's axes hold counts",
+            });
+        }
+        if checked_total(r.counts.iter().copied().chain([r.outside])).is_none() {
+            return Err(Error::InvalidShard {
+                reason: "a 2-D histogram's total exceeds 2^63",
+            });
+        }
+        Ok(Self {
+            x: r.x,
+            y: r.y,
+            counts: r.counts,
+            outside: r.outside,
+        })
     }
 }
 
@@ -357,6 +669,15 @@ pub(crate) struct HistogramSpec {
     pub bins: usize,
 }
 
+impl HistogramSpec {
+    fn same(&self, other: &Self) -> bool {
+        self.observable == other.observable
+            && self.low.to_bits() == other.low.to_bits()
+            && self.high.to_bits() == other.high.to_bits()
+            && self.bins == other.bins
+    }
+}
+
 /// A 2-D histogram request.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -365,20 +686,116 @@ pub(crate) struct Histogram2dSpec {
     pub y: HistogramSpec,
 }
 
+/// What determines the numbers of an ensemble run besides what [`EnsembleStats`] keeps
+/// beside it (seed, output grid, observable names, histogram requests) and the path range:
+/// the start time, the nominal step, the scheme, the system, the initial state and a
+/// caller-given tag. Shards merge only when all of these agree bit for bit
+/// ([`EnsembleStats::merge`]).
+///
+/// The system is described by its type and a 64-bit FNV-1a hash of its `Debug` text
+/// (every parameter of the crate's systems, to the last bit of each `f64`); a family of
+/// systems with random parameters by its type only. What the library cannot see — a
+/// family's parameter laws, the code of an initial sampler or of an added observable —
+/// belongs in the tag ([`EnsembleConfig::tag`](super::EnsembleConfig::tag)).
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Fingerprint {
+    t0: f64,
+    step: f64,
+    scheme: String,
+    system: String,
+    initial: String,
+    tag: String,
+}
+
+impl Fingerprint {
+    pub(crate) fn new(
+        t0: f64,
+        step: f64,
+        scheme: String,
+        system: String,
+        initial: String,
+        tag: String,
+    ) -> Self {
+        Self {
+            t0,
+            step,
+            scheme,
+            system,
+            initial,
+            tag,
+        }
+    }
+    /// The start time.
+    pub fn t0(&self) -> f64 {
+        self.t0
+    }
+    /// The nominal step.
+    pub fn step(&self) -> f64 {
+        self.step
+    }
+    /// The scheme, as its `Debug` text (e.g. `Sra1`).
+    pub fn scheme(&self) -> &str {
+        &self.scheme
+    }
+    /// The system: its type and the hash of its `Debug` text (or `family` and the
+    /// family's type).
+    pub fn system(&self) -> &str {
+        &self.system
+    }
+    /// The initial state: `zero`, `state` and the bits of each component, or `sampler`.
+    pub fn initial(&self) -> &str {
+        &self.initial
+    }
+    /// The caller-given tag (empty by default).
+    pub fn tag(&self) -> &str {
+        &self.tag
+    }
+    /// The first field in which two fingerprints differ.
+    fn difference(&self, other: &Self) -> Option<&'static str> {
+        if self.t0.to_bits() != other.t0.to_bits() {
+            Some("t0")
+        } else if self.step.to_bits() != other.step.to_bits() {
+            Some("step")
+        } else if self.scheme != other.scheme {
+            Some("scheme")
+        } else if self.system != other.system {
+            Some("system")
+        } else if self.initial != other.initial {
+            Some("initial state")
+        } else if self.tag != other.tag {
+            Some("tag")
+        } else {
+            None
+        }
+    }
+}
+
 /// The statistics of an ensemble on its output grid: for every output time and observable
 /// the exact moments (count, mean, variance, min, max), the covariance of every pair of
 /// observables, and the requested fixed-bin histograms. Memory is
 /// `O(grid × observables²)`, independent of the number of paths.
 ///
-/// Two shards of the same run (same seed, grid, observables and histograms, disjoint path
-/// ranges) merge exactly: the merged statistics are bit-identical to one run over the
-/// union.
+/// Two shards of the same run (the same seed, grid, observables, histograms and
+/// [`Fingerprint`], disjoint path ranges) merge exactly: the merged statistics are
+/// bit-identical to one run over the union.
+///
+/// With the `serde` feature the statistics serialise, and every state the library writes
+/// reads back equal (a shard whose paths were all excluded included: its empty moments'
+/// `±∞` bounds are written as the strings `"inf"`, `"-inf"`). A document read back is
+/// validated — lengths, ranges, counts, digits, bins — and refused with the reason if it
+/// could not have been written by the library.
 #[derive(Debug, Clone, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(try_from = "RawStats")
+)]
 pub struct EnsembleStats {
     grid: Vec<f64>,
     names: Vec<String>,
     seed: u64,
+    fingerprint: Fingerprint,
     ranges: Vec<(u64, u64)>,
     excluded: u64,
     moments: Vec<Moments>,
@@ -389,16 +806,99 @@ pub struct EnsembleStats {
     histograms_2d: Vec<Histogram2d>,
 }
 
+/// The stored form of [`EnsembleStats`], validated when read.
+#[cfg(feature = "serde")]
+#[derive(serde::Deserialize)]
+struct RawStats {
+    grid: Vec<f64>,
+    names: Vec<String>,
+    seed: u64,
+    fingerprint: Fingerprint,
+    ranges: Vec<(u64, u64)>,
+    excluded: u64,
+    moments: Vec<Moments>,
+    cross: Vec<ExactSum>,
+    histogram_specs: Vec<HistogramSpec>,
+    histograms: Vec<Histogram>,
+    histogram_2d_specs: Vec<Histogram2dSpec>,
+    histograms_2d: Vec<Histogram2d>,
+}
+
+#[cfg(feature = "serde")]
+impl TryFrom<RawStats> for EnsembleStats {
+    type Error = Error;
+    fn try_from(r: RawStats) -> Result<Self> {
+        let s = Self {
+            grid: r.grid,
+            names: r.names,
+            seed: r.seed,
+            fingerprint: r.fingerprint,
+            ranges: r.ranges,
+            excluded: r.excluded,
+            moments: r.moments,
+            cross: r.cross,
+            histogram_specs: r.histogram_specs,
+            histograms: r.histograms,
+            histogram_2d_specs: r.histogram_2d_specs,
+            histograms_2d: r.histograms_2d,
+        };
+        s.validate()?;
+        Ok(s)
+    }
+}
+
+/// The number of unordered pairs of `n` observables.
+#[inline]
+fn pairs(n: usize) -> usize {
+    n * n.saturating_sub(1) / 2
+}
+
+/// The accumulator sizes of a run, checked against the limits before anything is
+/// allocated: `(exact-sum cells, histogram counts)`.
+fn check_sizes(
+    nt: usize,
+    no: usize,
+    specs: &[HistogramSpec],
+    specs_2d: &[Histogram2dSpec],
+) -> Result<()> {
+    // output times × (2 sums per moment + one per pair)
+    let per_time = (2 * no as u128).saturating_add(pairs(no) as u128);
+    let sums = (nt as u128).saturating_mul(per_time);
+    if sums > MAX_STATISTICS as u128 {
+        return Err(Error::TooLarge {
+            name: "output times × (2 × observables + observable pairs)",
+            value: sums,
+            limit: MAX_STATISTICS as u128,
+        });
+    }
+    let bins = specs
+        .iter()
+        .map(|s| s.bins as u128)
+        .chain(specs_2d.iter().map(|s| s.x.bins as u128 * s.y.bins as u128))
+        .fold(0u128, u128::saturating_add);
+    let counts = (nt as u128).saturating_mul(bins);
+    if counts > MAX_HISTOGRAM_COUNTS as u128 {
+        return Err(Error::TooLarge {
+            name: "output times × histogram bins",
+            value: counts,
+            limit: MAX_HISTOGRAM_COUNTS as u128,
+        });
+    }
+    Ok(())
+}
+
 impl EnsembleStats {
     pub(crate) fn new(
         grid: &[f64],
         names: Vec<String>,
         seed: u64,
+        fingerprint: Fingerprint,
         histogram_specs: &[HistogramSpec],
         histogram_2d_specs: &[Histogram2dSpec],
     ) -> Result<Self> {
         let nt = grid.len();
         let no = names.len();
+        check_sizes(nt, no, histogram_specs, histogram_2d_specs)?;
         let mut histograms = Vec::with_capacity(nt * histogram_specs.len());
         for s in histogram_specs {
             let h = Histogram::new(s.low, s.high, s.bins)?;
@@ -412,16 +912,100 @@ impl EnsembleStats {
         Ok(Self {
             grid: grid.to_vec(),
             seed,
+            fingerprint,
             ranges: Vec::new(),
             excluded: 0,
             moments: vec![Moments::default(); nt * no],
-            cross: vec![ExactSum::default(); nt * no * no.saturating_sub(1) / 2],
+            cross: vec![ExactSum::default(); nt * pairs(no)],
             histogram_specs: histogram_specs.to_vec(),
             histograms,
             histogram_2d_specs: histogram_2d_specs.to_vec(),
             histograms_2d,
             names,
         })
+    }
+
+    /// Every invariant of a state the library writes (checked on one read back).
+    #[cfg(feature = "serde")]
+    fn validate(&self) -> Result<()> {
+        let bad = |reason| Err(Error::InvalidShard { reason });
+        let nt = self.grid.len();
+        let no = self.names.len();
+        if nt == 0 || no == 0 {
+            return bad("no output times or no observables");
+        }
+        if !self.grid.iter().all(|g| g.is_finite()) || self.grid.windows(2).any(|w| !(w[1] > w[0]))
+        {
+            return bad("the output grid is not finite and strictly increasing");
+        }
+        let f = &self.fingerprint;
+        if !(f.t0.is_finite() && f.step > 0.0 && f.step.is_finite() && f.t0 <= self.grid[0]) {
+            return bad("the start time or step is invalid");
+        }
+        check_sizes(nt, no, &self.histogram_specs, &self.histogram_2d_specs)?;
+        if self.moments.len() != nt * no {
+            return bad("the number of moments does not match the grid and the observables");
+        }
+        if self.cross.len() != nt * pairs(no) {
+            return bad("the number of cross sums does not match the grid and the observables");
+        }
+        let spec_ok =
+            |s: &HistogramSpec| s.observable < no && check_bins(s.low, s.high, s.bins).is_ok();
+        let specs_2d = self.histogram_2d_specs.iter().flat_map(|s| [&s.x, &s.y]);
+        if !self.histogram_specs.iter().chain(specs_2d).all(spec_ok) {
+            return bad("a histogram request is invalid");
+        }
+        if self.histograms.len() != nt * self.histogram_specs.len()
+            || self.histograms_2d.len() != nt * self.histogram_2d_specs.len()
+        {
+            return bad("the number of histograms does not match the requests");
+        }
+        let matches = |h: &Histogram, s: &HistogramSpec| {
+            h.low.to_bits() == s.low.to_bits()
+                && h.high.to_bits() == s.high.to_bits()
+                && h.counts.len() == s.bins
+        };
+        for (i, h) in self.histograms.iter().enumerate() {
+            if !matches(h, &self.histogram_specs[i / nt]) {
+                return bad("a histogram does not match its request");
+            }
+        }
+        for (i, h) in self.histograms_2d.iter().enumerate() {
+            let s = &self.histogram_2d_specs[i / nt];
+            if !(matches(&h.x, &s.x) && matches(&h.y, &s.y)) {
+                return bad("a 2-D histogram does not match its request");
+            }
+        }
+        // path ranges: non-empty, sorted, disjoint and coalesced, as the library keeps them
+        if self.ranges.is_empty() {
+            return bad("no path range");
+        }
+        if self.ranges.iter().any(|&(a, b)| a >= b)
+            || self.ranges.windows(2).any(|w| w[1].0 <= w[0].1)
+        {
+            return bad("the path ranges are empty, unsorted or overlapping");
+        }
+        let covered = self
+            .ranges
+            .iter()
+            .try_fold(0u64, |acc, &(a, b)| acc.checked_add(b - a));
+        let paths = self.paths();
+        if covered != paths.checked_add(self.excluded) {
+            return bad("the path ranges do not match the paths summarised and excluded");
+        }
+        if self
+            .moments
+            .iter()
+            .any(|m| m.count != paths || m.non_finite != 0)
+        {
+            return bad("the moments do not all count every summarised path once");
+        }
+        if self.histograms.iter().any(|h| h.total() != paths)
+            || self.histograms_2d.iter().any(|h| h.total() != paths)
+        {
+            return bad("a histogram does not count every summarised path once");
+        }
+        Ok(())
     }
 
     #[inline]
@@ -434,7 +1018,7 @@ impl EnsembleStats {
     /// Add one path's record: `record[t * n_obs + k]` = observable `k` at `grid[t]`.
     pub(crate) fn push_path(&mut self, record: &[f64]) {
         let no = self.names.len();
-        let npairs = no * no.saturating_sub(1) / 2;
+        let npairs = pairs(no);
         for (t, row) in record.chunks_exact(no).enumerate() {
             for (k, &x) in row.iter().enumerate() {
                 self.moments[t * no + k].push(x);
@@ -477,38 +1061,60 @@ impl EnsembleStats {
         self.excluded += n;
     }
 
-    /// Merge the statistics of another shard of the same run.
-    ///
-    /// # Errors
-    ///
-    /// [`Error::InvalidComposition`] if the two differ in seed, grid, observables or
-    /// histograms, or if their path ranges overlap.
-    pub fn merge(&mut self, other: &EnsembleStats) -> Result<()> {
+    /// The first thing in which `other` is not a shard of the same run.
+    fn mismatch(&self, other: &EnsembleStats) -> Option<&'static str> {
         let same_grid = self.grid.len() == other.grid.len()
             && self
                 .grid
                 .iter()
                 .zip(&other.grid)
                 .all(|(a, b)| a.to_bits() == b.to_bits());
-        if self.seed != other.seed
-            || !same_grid
-            || self.names != other.names
-            || self.histogram_specs != other.histogram_specs
-            || self.histogram_2d_specs != other.histogram_2d_specs
+        let same_1d = self.histogram_specs.len() == other.histogram_specs.len()
+            && self
+                .histogram_specs
+                .iter()
+                .zip(&other.histogram_specs)
+                .all(|(a, b)| a.same(b));
+        let same_2d = self.histogram_2d_specs.len() == other.histogram_2d_specs.len()
+            && self
+                .histogram_2d_specs
+                .iter()
+                .zip(&other.histogram_2d_specs)
+                .all(|(a, b)| a.x.same(&b.x) && a.y.same(&b.y));
+        if self.seed != other.seed {
+            Some("seed")
+        } else if !same_grid {
+            Some("output grid")
+        } else if self.names != other.names {
+            Some("observables")
+        } else if !(same_1d && same_2d) {
+            Some("histograms")
+        } else {
+            self.fingerprint.difference(&other.fingerprint)
+        }
+    }
+
+    /// Add the sums of another accumulator of the same run (sizes already agree), with
+    /// every count checked before anything changes.
+    pub(crate) fn absorb(&mut self, other: &EnsembleStats) -> Result<()> {
+        if self.moments.len() != other.moments.len()
+            || self.cross.len() != other.cross.len()
+            || self.histograms.len() != other.histograms.len()
+            || self.histograms_2d.len() != other.histograms_2d.len()
         {
-            return Err(Error::InvalidComposition {
-                reason: "only shards of the same run (seed, grid, observables, histograms) merge",
+            return Err(Error::InvalidShard {
+                reason: "the shards' statistics differ in size",
             });
         }
-        for &(a, b) in &other.ranges {
-            if self.ranges.iter().any(|&(c, d)| a < d && c < b) {
-                return Err(Error::InvalidComposition {
-                    reason: "the shards' path ranges overlap",
-                });
-            }
-        }
+        // every moment counts the same paths, every histogram too: one check covers all
+        let excluded = add_counts(self.excluded, other.excluded)?;
+        add_counts(self.paths(), other.paths())?;
+        add_counts(
+            add_counts(self.paths(), self.excluded)?,
+            add_counts(other.paths(), other.excluded)?,
+        )?;
         for (a, b) in self.moments.iter_mut().zip(&other.moments) {
-            a.merge(b);
+            a.merge(b)?;
         }
         for (a, b) in self.cross.iter_mut().zip(&other.cross) {
             a.merge(b);
@@ -519,12 +1125,47 @@ impl EnsembleStats {
         for (a, b) in self.histograms_2d.iter_mut().zip(&other.histograms_2d) {
             a.merge(b)?;
         }
-        self.ranges.extend_from_slice(&other.ranges);
-        normalize_ranges(&mut self.ranges);
-        self.excluded += other.excluded;
+        self.excluded = excluded;
         Ok(())
     }
 
+    /// Merge the statistics of another shard of the same run.
+    ///
+    /// # Errors
+    ///
+    /// Nothing is merged on an error:
+    /// [`Error::ShardMismatch`] if the two differ in seed, output grid, observables,
+    /// histograms or anything of their [`Fingerprint`] (start time, step, scheme, system,
+    /// initial state, tag); [`Error::InvalidShard`] if either has no path range, if their
+    /// path ranges overlap (a shard merged twice, or with itself), or if a merged count
+    /// would exceed `2^63`.
+    pub fn merge(&mut self, other: &EnsembleStats) -> Result<()> {
+        if let Some(what) = self.mismatch(other) {
+            return Err(Error::ShardMismatch { what });
+        }
+        if self.ranges.is_empty() || other.ranges.is_empty() {
+            return Err(Error::InvalidShard {
+                reason: "a shard without a path range",
+            });
+        }
+        for &(a, b) in &other.ranges {
+            if self.ranges.iter().any(|&(c, d)| a < d && c < b) {
+                return Err(Error::InvalidShard {
+                    reason: "the shards' path ranges overlap",
+                });
+            }
+        }
+        self.absorb(other)?;
+        self.ranges.extend_from_slice(&other.ranges);
+        normalize_ranges(&mut self.ranges);
+        Ok(())
+    }
+
+    /// What the shard's numbers depend on besides its seed, grid, observables, histograms
+    /// and path range.
+    pub fn fingerprint(&self) -> &Fingerprint {
+        &self.fingerprint
+    }
     /// The output grid.
     pub fn grid(&self) -> &[f64] {
         &self.grid

@@ -81,14 +81,20 @@ impl LiteralStochasticSpeed {
             return Err(Error::StepLargerThanHorizon {
                 step,
                 horizon: duration,
+                what: "the duration",
             });
         }
         let count = (duration / step).ceil();
-        if !(count < 1.0e9) {
-            return Err(Error::OutOfRange {
-                name: "duration / step",
-                value: count,
-                range: "[1, 1e9) steps",
+        // count + 1 samples, within the sample limit (checked before anything is drawn)
+        if !(count < crate::limits::MAX_SAMPLES as f64) {
+            return Err(Error::TooLarge {
+                name: "samples (duration / step + 1)",
+                value: if count < 1e38 {
+                    count as u128 + 1
+                } else {
+                    u128::MAX
+                },
+                limit: crate::limits::MAX_SAMPLES as u128,
             });
         }
         let s = noise.diffusion();

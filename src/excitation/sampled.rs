@@ -87,7 +87,7 @@ impl SampledNoise {
     /// # Errors
     ///
     /// [`Error::NotFinite`] / [`Error::NotPositive`] (`interval`, `duration`);
-    /// [`Error::OutOfRange`] (`duration / interval`) for `1e9` samples or more;
+    /// [`Error::TooLarge`] for more than [`MAX_SAMPLES`](crate::limits::MAX_SAMPLES) samples;
     /// [`Error::NotFinite`] (`intensity / interval`) if the per-sample variance `r / h`
     /// overflows.
     pub fn generate<R: Rng + ?Sized>(
@@ -101,11 +101,16 @@ impl SampledNoise {
         check::positive("duration", duration)?;
         // At least one interval, even when `duration / interval` underflows to zero.
         let count = (duration / interval).ceil().max(1.0);
-        if !(count < 1.0e9) {
-            return Err(Error::OutOfRange {
-                name: "duration / interval",
-                value: count,
-                range: "[1, 1e9) samples",
+        // count + 1 samples, within the sample limit (checked before anything is drawn)
+        if !(count < crate::limits::MAX_SAMPLES as f64) {
+            return Err(Error::TooLarge {
+                name: "samples (duration / interval + 1)",
+                value: if count < 1e38 {
+                    count as u128 + 1
+                } else {
+                    u128::MAX
+                },
+                limit: crate::limits::MAX_SAMPLES as u128,
             });
         }
         let n = count as usize + 1;

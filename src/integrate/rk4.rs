@@ -1,5 +1,6 @@
-use crate::error::check::{finite, positive};
+use crate::error::check::{self, finite, positive};
 use crate::error::{Error, Result};
+use crate::limits::{DEFAULT_MAX_STEPS, MAX_SAMPLES};
 use crate::system::{State, System};
 
 use super::{all_finite, first_non_finite, inside, Switches, Trajectory};
@@ -16,6 +17,25 @@ const MAX_RESERVE: usize = 1 << 20;
 /// would leave a remainder shorter than about `1e-12 h + 16 ε |t|` before such a target is
 /// stretched to land on it, so no sliver steps appear. The time-only coefficients are
 /// computed once per distinct stage time (three times per step).
+///
+/// # Step budget
+///
+/// A run stops with [`Error::TooManySteps`] after [`Rk4::max_steps`] steps (default
+/// [`DEFAULT_MAX_STEPS`]); one whose span alone needs more nominal steps is refused
+/// before the first step. [`Rk4::solve`] records every step and so also refuses more than
+/// [`MAX_SAMPLES`] samples; [`Rk4::solve_to_grid`] keeps only the grid's.
+///
+/// # Contact kinks
+///
+/// The steps land on the known discontinuities of the system (stiffness switches), which
+/// are times, but not on the state-dependent kinks of the vector field — the contact
+/// points `|x| = b` of a backlash. A step across a kink has a local error of order
+/// `h²` instead of `h⁵`, so on an impacting orbit the error does not fall as `h⁴`: it
+/// falls irregularly, at an observed order between 1 and 4 depending on where the
+/// crossings fall within the steps (`tests/integrate.rs`,
+/// `rk4_order_drops_across_contact_kinks`). For a smooth error in the step on such orbits
+/// use [`crate::integrate::DormandPrince`] with [`crate::integrate::Threshold::backlash`]
+/// events, which locates every contact and restarts there (`docs/schemes.md`).
 ///
 /// # Example
 ///
@@ -58,6 +78,7 @@ const MAX_RESERVE: usize = 1 << 20;
 pub struct Rk4 {
     step: f64,
     land_on_discontinuities: bool,
+    max_steps: usize,
 }
 
 impl Rk4 {
@@ -72,7 +93,24 @@ impl Rk4 {
         Ok(Self {
             step,
             land_on_discontinuities: true,
+            max_steps: DEFAULT_MAX_STEPS,
         })
+    }
+
+    /// The step budget of one call of [`Rk4::solve`] or [`Rk4::solve_to_grid`] (`>= 1`;
+    /// default [`DEFAULT_MAX_STEPS`]).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::TooFew`] (`max_steps`) for 0.
+    pub fn max_steps(self, max_steps: usize) -> Result<Self> {
+        check::budget("max_steps", max_steps)?;
+        Ok(Self { max_steps, ..self })
+    }
+
+    /// The step budget.
+    pub fn step_budget(&self) -> usize {
+        self.max_steps
     }
 
     /// Step blindly across discontinuities (to show what landing on them buys).
@@ -107,9 +145,11 @@ impl Rk4 {
     ///
     /// [`Error::NotFinite`] / [`Error::EmptyInterval`] for a bad interval,
     /// [`Error::NotFinite`] (`x0`) for a non-finite initial state,
-    /// [`Error::StepLargerThanHorizon`] if `h > t1 − t0`,
-    /// [`Error::NonFiniteState`] (with the step end time) if the state becomes NaN or
-    /// infinite, [`Error::StepSizeTooSmall`] if `t + h` no longer advances `t`.
+    /// [`Error::StepLargerThanHorizon`] if `h > t1 − t0`, [`Error::TooManySteps`] if the
+    /// span needs more nominal steps than the budget (before any step) or the budget is
+    /// spent, [`Error::TooLarge`] (`samples`) for more than [`MAX_SAMPLES`] recorded
+    /// samples, [`Error::NonFiniteState`] (with the step end time) if the state becomes
+    /// NaN or infinite, [`Error::StepSizeTooSmall`] if `t + h` no longer advances `t`.
     pub fn solve<S: System<N>, const N: usize>(
         &self,
         system: &S,
@@ -119,13 +159,17 @@ impl Rk4 {
     ) -> Result<Trajectory<N>> {
         crate::error::check::interval(t0, t1)?;
         check_state(&x0)?;
-        self.check_horizon(t1 - t0)?;
-        let estimate = ((t1 - t0) / self.step).ceil() + 2.0;
-        let cap = if estimate < MAX_RESERVE as f64 {
-            estimate as usize
-        } else {
-            MAX_RESERVE
-        };
+        self.check_horizon(t1 - t0, "the interval t1 − t0")?;
+        check::step_budget(t1 - t0, self.step, self.max_steps, t1)?;
+        let estimate = ((t1 - t0) / self.step).ceil() + 1.0;
+        if !(estimate <= MAX_SAMPLES as f64) {
+            return Err(Error::TooLarge {
+                name: "samples",
+                value: estimate as u128,
+                limit: MAX_SAMPLES as u128,
+            });
+        }
+        let cap = (estimate as usize + 1).min(MAX_RESERVE);
         let mut out = Trajectory {
             t: Vec::with_capacity(cap),
             x: Vec::with_capacity(cap),
@@ -135,10 +179,24 @@ impl Rk4 {
         let mut t = t0;
         let mut x = x0;
         let mut sw = self.switches(system, t0, t1);
-        self.advance(system, &mut t, &mut x, t1, &mut sw, |t, x| {
-            out.t.push(t);
-            out.x.push(*x);
+        let mut steps = 0;
+        let mut full = false;
+        self.advance(system, &mut t, &mut x, t1, &mut sw, &mut steps, |t, x| {
+            if out.t.len() < MAX_SAMPLES {
+                out.t.push(t);
+                out.x.push(*x);
+            } else {
+                full = true;
+            }
         })?;
+        if full {
+            // more steps than estimated (steps shortened to land on discontinuities)
+            return Err(Error::TooLarge {
+                name: "samples",
+                value: steps as u128 + 1,
+                limit: MAX_SAMPLES as u128,
+            });
+        }
         Ok(out)
     }
 
@@ -154,7 +212,7 @@ impl Rk4 {
     /// [`Error::TooFew`] for an empty grid, [`Error::NotFinite`] (`grid`) for a non-finite
     /// grid time, [`Error::NotIncreasing`] if the grid is not strictly increasing,
     /// [`Error::StepLargerThanHorizon`] if `h` exceeds the grid's span, and the errors of
-    /// [`Rk4::solve`].
+    /// [`Rk4::solve`] (the sample limit apart).
     pub fn solve_to_grid<S: System<N>, const N: usize>(
         &self,
         system: &S,
@@ -166,25 +224,36 @@ impl Rk4 {
         let t0 = grid[0];
         let t_last = grid[grid.len() - 1];
         if grid.len() > 1 {
-            self.check_horizon(t_last - t0)?;
+            self.check_horizon(t_last - t0, "the span of the grid")?;
         }
+        check::step_budget(t_last - t0, self.step, self.max_steps, t_last)?;
         let mut out = Vec::with_capacity(grid.len());
         out.push(x0);
         let mut t = t0;
         let mut x = x0;
         let mut sw = self.switches(system, t0, t_last);
+        let mut steps = 0;
         for &target in &grid[1..] {
-            self.advance(system, &mut t, &mut x, target, &mut sw, |_, _| {})?;
+            self.advance(
+                system,
+                &mut t,
+                &mut x,
+                target,
+                &mut sw,
+                &mut steps,
+                |_, _| {},
+            )?;
             out.push(x);
         }
         Ok(out)
     }
 
-    fn check_horizon(&self, horizon: f64) -> Result<()> {
+    fn check_horizon(&self, horizon: f64, what: &'static str) -> Result<()> {
         if self.step > horizon {
             Err(Error::StepLargerThanHorizon {
                 step: self.step,
                 horizon,
+                what,
             })
         } else {
             Ok(())
@@ -207,8 +276,10 @@ impl Rk4 {
         }
     }
 
-    /// Integrate from `*t` to `target` (`> *t`), calling `on_step` after every step.
+    /// Integrate from `*t` to `target` (`> *t`), calling `on_step` after every step and
+    /// counting the steps in `steps` against the budget.
     #[inline]
+    #[allow(clippy::too_many_arguments)]
     fn advance<S: System<N>, const N: usize>(
         &self,
         system: &S,
@@ -216,6 +287,7 @@ impl Rk4 {
         x: &mut State<N>,
         target: f64,
         sw: &mut Switches,
+        steps: &mut usize,
         mut on_step: impl FnMut(f64, &State<N>),
     ) -> Result<()> {
         let merge = self.merge_distance(target);
@@ -238,6 +310,13 @@ impl Rk4 {
                     step: self.step,
                 });
             }
+            if *steps >= self.max_steps {
+                return Err(Error::TooManySteps {
+                    time: *t,
+                    max_steps: self.max_steps,
+                });
+            }
+            *steps += 1;
             let h = t_next - *t;
             let t_first = if sw.at_start { *t + inside(*t, h) } else { *t };
             let t_last = if on_switch {

@@ -11,7 +11,9 @@ pub use backlash::Backlash;
 pub use damping::{ContactDamping, ContactForm, ViscousDamping};
 pub use friction::{Friction, FrictionFactors, RollAngle};
 pub use geometry::{DiscPair, DiscPairInputs, LumpedPair, LumpedPairInputs};
-pub use stiffness::{FourierStiffness, Interpolation, SquareWave, TabulatedStiffness};
+pub use stiffness::{
+    ConstantStiffness, FourierStiffness, Interpolation, SquareWave, TabulatedStiffness,
+};
 
 /// A periodic mesh stiffness `k(s)` of a mesh coordinate `s`: time at constant speed,
 /// or the pinion roll angle.

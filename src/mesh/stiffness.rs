@@ -380,6 +380,56 @@ impl MeshStiffness for FourierStiffness {
     }
 }
 
+/// A constant mesh stiffness `k > 0` (N/m): a pair without time-varying mesh stiffness,
+/// or a linear oscillator built from the gear models.
+///
+/// It has no switch, its mean is `k`, and its period is reported as `+∞` (every period
+/// is one; none is distinguished).
+///
+/// ```
+/// use geardyn::mesh::{ConstantStiffness, MeshStiffness};
+/// let k = ConstantStiffness::new(2.0e8)?;
+/// assert_eq!((k.stiffness(0.3), k.mean(), k.next_switch(0.0)), (2.0e8, 2.0e8, None));
+/// assert!(ConstantStiffness::new(0.0).is_err());
+/// # Ok::<(), geardyn::Error>(())
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ConstantStiffness {
+    k: f64,
+}
+
+impl ConstantStiffness {
+    /// The stiffness `k > 0`.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::NotFinite`] / [`Error::NotPositive`] (`stiffness`).
+    pub fn new(k: f64) -> Result<Self> {
+        Ok(Self {
+            k: check::positive("stiffness", k)?,
+        })
+    }
+}
+
+impl MeshStiffness for ConstantStiffness {
+    #[inline]
+    fn stiffness(&self, _s: f64) -> f64 {
+        self.k
+    }
+    #[inline]
+    fn period(&self) -> f64 {
+        f64::INFINITY
+    }
+    #[inline]
+    fn mean(&self) -> f64 {
+        self.k
+    }
+    #[inline]
+    fn next_switch(&self, _s: f64) -> Option<f64> {
+        None
+    }
+}
+
 /// How a tabulated stiffness is interpolated between its nodes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Interpolation {

@@ -238,11 +238,12 @@ impl Eta {
                 });
             }
         }
-        if t.len() < 2 * opts.folds {
+        let min = opts.folds.saturating_mul(2);
+        if t.len() < min {
             return Err(Error::TooFew {
                 name: "training points",
                 value: t.len(),
-                min: 2 * opts.folds,
+                min,
             });
         }
         for j in 0..t.len() {

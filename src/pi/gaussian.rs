@@ -32,12 +32,12 @@ use crate::system::State;
 ///
 /// ```
 /// use geardyn::excitation::{Constant, WhiteNoise};
-/// use geardyn::mesh::{Backlash, FourierStiffness, ViscousDamping};
+/// use geardyn::mesh::{Backlash, ConstantStiffness, ViscousDamping};
 /// use geardyn::pi::Gaussian;
 /// use geardyn::system::WenYang;
 ///
 /// // ẍ + 0.5 ẋ + x = ξ, r = 1: stationary variances r/(2ck) = 1 and r/(2c) = 1.
-/// let sys = WenYang::new(FourierStiffness::new(1.0, 1.0, &[])?, ViscousDamping::new(0.5)?, Backlash::new(0.0)?, Constant::new(0.0)?)
+/// let sys = WenYang::new(ConstantStiffness::new(1.0)?, ViscousDamping::new(0.5)?, Backlash::new(0.0)?, Constant::new(0.0)?)
 ///     .with_noise(WhiteNoise::from_intensity(1.0)?);
 /// let sol = Gaussian::new(0.1)?.solve(&sys, 0.0, [0.0, 0.0], [[0.0, 0.0], [0.0, 0.0]], &[80.0])?;
 /// let p = &sol.points()[0];
@@ -48,6 +48,7 @@ use crate::system::State;
 pub struct Gaussian {
     step: f64,
     form: GaussianForm,
+    max_steps: usize,
 }
 
 /// Which Gaussian solution [`Gaussian::solve`] computes.
@@ -179,7 +180,21 @@ impl Gaussian {
         Ok(Self {
             step: check::positive("step", step)?,
             form: GaussianForm::Thesis,
+            max_steps: crate::limits::DEFAULT_MAX_STEPS,
         })
+    }
+
+    /// The step budget of one [`Gaussian::solve`] (`>= 1`; default
+    /// [`DEFAULT_MAX_STEPS`](crate::limits::DEFAULT_MAX_STEPS)): a span that needs more
+    /// nominal steps is refused before the first, and a run whose steps (shortened at
+    /// discontinuities and report times) exceed it stops with [`Error::TooManySteps`].
+    ///
+    /// # Errors
+    ///
+    /// [`Error::TooFew`] (`max_steps`) for 0.
+    pub fn max_steps(self, max_steps: usize) -> Result<Self> {
+        check::budget("max_steps", max_steps)?;
+        Ok(Self { max_steps, ..self })
     }
 
     /// The same solver computing `form`.
@@ -208,7 +223,9 @@ impl Gaussian {
     /// semi-definite, [`Error::NotFinite`] (`intensity`) / [`Error::Negative`] for a bad
     /// noise intensity, [`Error::NonFiniteState`] if the mean or covariance blows up,
     /// [`Error::NotSupported`] for [`GaussianForm::Statistical`] on a model whose
-    /// [`Oscillator::equivalent`] returns `None`.
+    /// [`Oscillator::equivalent`] returns `None`, [`Error::TooManySteps`] beyond the step
+    /// budget ([`Gaussian::max_steps`]), [`Error::StepSizeTooSmall`] if a step no longer
+    /// advances the time.
     pub fn solve<S: Oscillator>(
         &self,
         sys: &S,
@@ -249,6 +266,9 @@ impl Gaussian {
                 });
             }
         }
+        if let Some(&last) = times.last() {
+            check::step_budget(last - t0, self.step, self.max_steps, last)?;
+        }
         if self.form == GaussianForm::Statistical {
             return self.solve_statistical(sys, t0, mean0, [a, b, d], r, times);
         }
@@ -270,6 +290,7 @@ impl Gaussian {
                 if target - t_next <= merge {
                     t_next = target;
                 }
+                self.count_step(t, t_next, &mut steps)?;
                 let h = t_next - t;
                 let mu_new = flow(sys, t, t_next, mu, h, &[]);
                 let mid = 0.5 * (mu + mu_new);
@@ -279,7 +300,6 @@ impl Gaussian {
                 p = 0.5 * (p + p.transpose());
                 mu = mu_new;
                 t = t_next;
-                steps += 1;
                 if !(mu.iter().all(|v| v.is_finite()) && p.iter().all(|v| v.is_finite())) {
                     return Err(Error::NonFiniteState { time: t });
                 }
@@ -317,6 +337,26 @@ fn closure_rhs<S: Oscillator>(
 }
 
 impl Gaussian {
+    /// Count a step from `t` to `t_next` against the budget; a step that does not advance
+    /// the time is an error (it would never end).
+    #[inline]
+    fn count_step(&self, t: f64, t_next: f64, steps: &mut usize) -> Result<()> {
+        if !(t_next > t) {
+            return Err(Error::StepSizeTooSmall {
+                time: t,
+                step: self.step,
+            });
+        }
+        if *steps >= self.max_steps {
+            return Err(Error::TooManySteps {
+                time: t,
+                max_steps: self.max_steps,
+            });
+        }
+        *steps += 1;
+        Ok(())
+    }
+
     fn solve_statistical<S: Oscillator>(
         &self,
         sys: &S,
@@ -353,6 +393,7 @@ impl Gaussian {
                 if target - t_next <= merge {
                     t_next = target;
                 }
+                self.count_step(t, t_next, &mut steps)?;
                 let h = t_next - t;
                 // Stages a few ulp inside the smooth piece [t, t_next].
                 let nudge = (8.0 * f64::EPSILON * t.abs().max(t_next.abs())).min(0.25 * h);
@@ -375,7 +416,6 @@ impl Gaussian {
                 }
                 lin = eq.lin;
                 t = t_next;
-                steps += 1;
                 if !y.iter().all(|v| v.is_finite()) {
                     return Err(Error::NonFiniteState { time: t });
                 }

@@ -2,6 +2,10 @@ use super::normal::BivariateNormal;
 use super::{flow, flow_traced, transition, Oscillator};
 use crate::error::{check, Error, Result};
 use crate::excitation::Harmonic;
+use crate::limits::{
+    DEFAULT_MAX_STEPS, MAX_GRID_NODES, MAX_KERNEL_FEET, MAX_OPERATOR_WEIGHTS, MAX_SAMPLES,
+    MAX_SUBSTEPS,
+};
 use crate::system::{State, System};
 
 /// A regular node grid on the phase plane `[x_lo, x_hi] × [v_lo, v_hi]` with `nx × nv`
@@ -17,15 +21,18 @@ pub struct Grid {
 }
 
 impl Grid {
-    /// `nx` nodes on `[x.0, x.1]` and `nv` nodes on `[v.0, v.1]`.
+    /// `nx` nodes on `[x.0, x.1]` and `nv` nodes on `[v.0, v.1]`: at least 4 per axis, at
+    /// most [`MAX_GRID_NODES`] in all, each range finite with a finite width and a
+    /// spacing that is a normal number of at least `ε ·` its largest bound (the nodes are
+    /// distinct).
     ///
     /// # Errors
     ///
-    /// [`Error::EmptyInterval`] / [`Error::NotFinite`] for a bad range,
-    /// [`Error::TooFew`] for fewer than 4 nodes on an axis or more than `u32::MAX` nodes.
+    /// [`Error::EmptyInterval`] / [`Error::NotFinite`] for a bad range (`high − low` for
+    /// an infinite width), [`Error::TooFew`] for fewer than 4 nodes on an axis,
+    /// [`Error::TooLarge`] (`nx * nv`) for more than [`MAX_GRID_NODES`] nodes,
+    /// [`Error::OutOfRange`] (`spacing`) for a zero or subnormal spacing.
     pub fn new(x: (f64, f64), nx: usize, v: (f64, f64), nv: usize) -> Result<Self> {
-        check::interval(x.0, x.1)?;
-        check::interval(v.0, v.1)?;
         for (name, n) in [("nx", nx), ("nv", nv)] {
             if n < 4 {
                 return Err(Error::TooFew {
@@ -35,13 +42,9 @@ impl Grid {
                 });
             }
         }
-        if nx.checked_mul(nv).is_none_or(|n| n > u32::MAX as usize) {
-            return Err(Error::OutOfRange {
-                name: "nx * nv",
-                value: nx as f64 * nv as f64,
-                range: "[16, 2^32)",
-            });
-        }
+        check::product("nx * nv", &[nx, nv], MAX_GRID_NODES)?;
+        check::spacing(x.0, x.1, nx - 1)?;
+        check::spacing(v.0, v.1, nv - 1)?;
         Ok(Self {
             x_lo: x.0,
             dx: (x.1 - x.0) / (nx - 1) as f64,
@@ -265,6 +268,7 @@ pub enum Timing {
 pub struct PiOptions {
     interpolation: Interpolation,
     substeps: usize,
+    max_steps: usize,
     min_sigma_ratio: f64,
     max_mass_loss: f64,
     width: f64,
@@ -278,6 +282,7 @@ impl Default for PiOptions {
         Self {
             interpolation: Interpolation::Cubic,
             substeps: 2,
+            max_steps: DEFAULT_MAX_STEPS,
             min_sigma_ratio: 0.5,
             max_mass_loss: 1e-2,
             width: 6.0,
@@ -291,7 +296,8 @@ impl Default for PiOptions {
 impl PiOptions {
     /// Default options: cubic interpolation, 2 RK4 sub-steps per step, short-time σ of ẋ
     /// at least 0.5 × `Δẋ`, at most 1 % of the mass lost per step, kernel cut at 6σ,
-    /// central-difference Jacobian, no additive forcing.
+    /// central-difference Jacobian, no additive forcing, a budget of
+    /// [`DEFAULT_MAX_STEPS`] steps per [`PathIntegration::advance`].
     pub fn new() -> Self {
         Self::default()
     }
@@ -302,11 +308,12 @@ impl PiOptions {
             ..self
         }
     }
-    /// RK4 sub-steps per PI step for the backward characteristics (`>= 1`).
+    /// RK4 sub-steps per PI step for the backward characteristics (`1 ..=`
+    /// [`MAX_SUBSTEPS`]).
     ///
     /// # Errors
     ///
-    /// [`Error::TooFew`] (`substeps`) for 0.
+    /// [`Error::TooFew`] (`substeps`) for 0, [`Error::TooLarge`] above [`MAX_SUBSTEPS`].
     pub fn substeps(self, substeps: usize) -> Result<Self> {
         if substeps == 0 {
             return Err(Error::TooFew {
@@ -315,7 +322,18 @@ impl PiOptions {
                 min: 1,
             });
         }
+        check::size("substeps", substeps, MAX_SUBSTEPS)?;
         Ok(Self { substeps, ..self })
+    }
+    /// The step budget of one [`PathIntegration::advance`] (`>= 1`; default
+    /// [`DEFAULT_MAX_STEPS`]): more steps are refused before the first.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::TooFew`] (`max_steps`) for 0.
+    pub fn max_steps(self, max_steps: usize) -> Result<Self> {
+        check::budget("max_steps", max_steps)?;
+        Ok(Self { max_steps, ..self })
     }
     /// The smallest admissible ratio of the short-time standard deviation of `ẋ` to `Δẋ`.
     ///
@@ -684,7 +702,12 @@ impl PathIntegration {
     /// [`Error::PeriodNotMultiple`] if a period is not a multiple of `dt`,
     /// [`Error::SingularCovariance`] if the short-time covariance is singular (no noise),
     /// [`Error::GridTooCoarse`] if the short-time σ of `ẋ` is below
-    /// `min_sigma_ratio · Δẋ`.
+    /// `min_sigma_ratio · Δẋ`, [`Error::TooLarge`] if a row would need more than
+    /// [`MAX_KERNEL_FEET`] quadrature feet, an operator more than its share
+    /// (`1/operators`) of [`MAX_OPERATOR_WEIGHTS`] weights, or a step more than
+    /// [`MAX_SAMPLES`] discontinuities, [`Error::TooManySteps`] if the linearised forced
+    /// response of [`PiOptions::forcing_linearised`] needs more RK4 steps than the budget.
+    /// With several operators the error reported is that of the first failing one.
     pub fn new<S: Oscillator + Sync>(
         sys: &S,
         grid: Grid,
@@ -707,14 +730,15 @@ impl PathIntegration {
                 m as usize
             }
         };
-        let one = |m: usize| build(sys, &grid, t0 + m as f64 * dt, dt, r, &options);
+        // each operator may hold its share of the weight limit
+        let weights = MAX_OPERATOR_WEIGHTS / phases;
+        let one = |m: usize| build(sys, &grid, t0 + m as f64 * dt, dt, r, &options, weights);
         #[cfg(feature = "rayon")]
         let ops = {
             use rayon::prelude::*;
-            (0..phases)
-                .into_par_iter()
-                .map(one)
-                .collect::<Result<Vec<_>>>()?
+            // collected in order, so that the error reported is the first operator's
+            let built: Vec<Result<Operator>> = (0..phases).into_par_iter().map(one).collect();
+            built.into_iter().collect::<Result<Vec<_>>>()?
         };
         #[cfg(not(feature = "rayon"))]
         let ops = (0..phases).map(one).collect::<Result<Vec<_>>>()?;
@@ -971,8 +995,15 @@ impl PathIntegration {
     ///
     /// # Errors
     ///
-    /// As [`Self::step`] (the state holds the last good density).
+    /// [`Error::TooManySteps`] for more steps than the budget ([`PiOptions::max_steps`];
+    /// nothing is run); as [`Self::step`] (the state holds the last good density).
     pub fn advance(&self, st: &mut PiState, steps: u64) -> Result<PiRunReport> {
+        if steps > self.options.max_steps as u64 {
+            return Err(Error::TooManySteps {
+                time: st.t + steps as f64 * self.dt,
+                max_steps: self.options.max_steps,
+            });
+        }
         let mut rep = PiRunReport::default();
         for _ in 0..steps {
             let s = self.step(st)?;
@@ -1026,9 +1057,11 @@ fn build<S: Oscillator>(
     dt: f64,
     r: f64,
     opt: &PiOptions,
+    max_weights: usize,
 ) -> Result<Operator> {
     let tb = ta + dt;
-    let switches: Vec<f64> = sys.discontinuities(ta, tb).collect();
+    let switches: Vec<f64> = sys.discontinuities(ta, tb).take(MAX_SAMPLES + 1).collect();
+    check::size("discontinuities in a step", switches.len(), MAX_SAMPLES)?;
     let h_sub = dt / opt.substeps as f64;
     let back = |z: State<2>| flow(sys, tb, ta, z, h_sub, &switches);
     let (ex, ev) = (1e-3 * grid.dx, 1e-3 * grid.dv);
@@ -1088,6 +1121,11 @@ fn build<S: Oscillator>(
                 psi.clear();
                 psi.push((0.0, 1.0));
             }
+            check::product(
+                "kernel feet (ζ nodes × ψ nodes)",
+                &[zeta.len(), psi.len()],
+                MAX_KERNEL_FEET,
+            )?;
             row.clear();
             for &(zl, wl) in &zeta {
                 for &(ps, ws) in &psi {
@@ -1158,11 +1196,20 @@ fn build<S: Oscillator>(
                     last = c;
                 }
             }
+            check::size("operator weights", cols.len(), max_weights)?;
             row_ptr.push(cols.len());
         }
     }
     let response = match (opt.forcing, opt.about) {
-        (Some(h), Some(about)) => Some(forced_response(sys, about, h.omega(), ta, dt, &switches)),
+        (Some(h), Some(about)) => Some(forced_response(
+            sys,
+            about,
+            h.omega(),
+            ta,
+            dt,
+            &switches,
+            opt.max_steps,
+        )?),
         _ => None,
     };
     Ok(Operator {
@@ -1175,6 +1222,7 @@ fn build<S: Oscillator>(
 
 /// The oscillator linearised about a fixed state, `z̈ + λ_G1(t) ż + λ_G2(t) z = f(t)`,
 /// forced by `f = cos ω(t − ta)`, `sin ω(t − ta)` or nothing.
+#[derive(Debug)]
 struct LinearisedForced<'a, S> {
     sys: &'a S,
     about: [f64; 2],
@@ -1183,7 +1231,7 @@ struct LinearisedForced<'a, S> {
     drive: Drive,
 }
 
-#[derive(Clone, Copy)]
+#[derive(Debug, Clone, Copy)]
 enum Drive {
     Cos,
     Sin,
@@ -1214,7 +1262,7 @@ impl<S: Oscillator> System<2> for LinearisedForced<'_, S> {
 /// from rest to `e₂ cos ω(t − ta)` and `e₂ sin ω(t − ta)`, `∫₀^Δt Φ(Δt, u) e₂ cos ωu du`
 /// and the same with the sine, and `Φ(Δt, 0) e₂`, `Φ` the linearised transition. RK4 with
 /// steps resolving both the linearised natural frequency and `ω` (`ω h ≤ 0.02`, error
-/// ≈ 1e-9 relative), cut at the switches.
+/// ≈ 1e-9 relative), cut at the switches; more steps than `budget` are refused.
 fn forced_response<S: Oscillator>(
     sys: &S,
     about: [f64; 2],
@@ -1222,10 +1270,12 @@ fn forced_response<S: Oscillator>(
     ta: f64,
     dt: f64,
     switches: &[f64],
-) -> Response {
+    budget: usize,
+) -> Result<Response> {
     let lin = sys.linearise(ta + 0.5 * dt, about[0], about[1]);
     let rate = lin.stiffness.abs().sqrt() + lin.damping.abs() + omega.abs();
     let max_h = (0.02 / rate.max(f64::MIN_POSITIVE)).min(dt);
+    check::step_budget(dt, max_h, budget, ta + dt)?;
     let one = |drive: Drive, z0: State<2>| {
         let f = LinearisedForced {
             sys,
@@ -1237,11 +1287,11 @@ fn forced_response<S: Oscillator>(
         let z = flow(&f, ta, ta + dt, z0, max_h, switches);
         [z[0], z[1]]
     };
-    Response {
+    Ok(Response {
         cos: one(Drive::Cos, State::<2>::zeros()),
         sin: one(Drive::Sin, State::<2>::zeros()),
         phi_e2: one(Drive::Free, State::<2>::new(0.0, 1.0)),
-    }
+    })
 }
 
 /// The 5-point Gauss–Hermite rule for `N(0, 1)`: (node, weight).

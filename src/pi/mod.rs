@@ -38,7 +38,7 @@ pub use grid::{
     Density, Grid, Interpolation, Jacobian, PathIntegration, PiOptions, PiRunReport, PiState,
     StepReport, Timing,
 };
-pub use normal::{dead_zone_moments, BivariateNormal};
+pub use normal::{dead_zone_moments, BivariateNormal, SYMMETRY_TOLERANCE};
 pub use optimise::{nelder_mead, Minimum, NelderMeadOptions};
 
 /// The coefficients of the linearised model `ẍ + λ_G1 ẋ + λ_G2 x = f(t) + ξ(t)` at one

@@ -3,6 +3,11 @@ use nalgebra::{Matrix2, Vector2};
 use crate::error::{check, Error, Result};
 use crate::special::normal_cdf;
 
+/// The relative tolerance on the symmetry of a covariance given to
+/// [`BivariateNormal::new`]: the off-diagonal entries may differ by this fraction of
+/// `σ1 σ2` (the largest admissible `|σ12|`).
+pub const SYMMETRY_TOLERANCE: f64 = 1e-12;
+
 /// A bivariate normal density of `(x, ẋ)` (Eqs. 4.9–4.11, with the `2ρ` of Eq. 4.10
 /// restored):
 ///
@@ -34,8 +39,11 @@ impl BivariateNormal {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`] for a non-finite entry, [`Error::SingularCovariance`] unless
-    /// `σ1 > 0`, `σ2 > 0` and `|ρ| < 1` (the off-diagonal entries are averaged).
+    /// [`Error::NotFinite`] for a non-finite entry, [`Error::NotSymmetric`] (`cov`) if the
+    /// off-diagonal entries differ by more than [`SYMMETRY_TOLERANCE`]` · √(σ1² σ2²)` (a
+    /// covariance computed with rounding passes; `[[1, 0.9], [−0.9, 1]]` does not),
+    /// [`Error::SingularCovariance`] unless `σ1 > 0`, `σ2 > 0` and `|ρ| < 1` (the
+    /// off-diagonal entries, equal within the tolerance, are averaged).
     pub fn new(mean: [f64; 2], cov: [[f64; 2]; 2]) -> Result<Self> {
         check::finite("mean[0]", mean[0])?;
         check::finite("mean[1]", mean[1])?;
@@ -46,6 +54,14 @@ impl BivariateNormal {
             ("cov[1][1]", cov[1][1]),
         ] {
             check::finite(name, v)?;
+        }
+        let scale = cov[0][0].abs().sqrt() * cov[1][1].abs().sqrt();
+        if !((cov[0][1] - cov[1][0]).abs() <= SYMMETRY_TOLERANCE * scale) {
+            return Err(Error::NotSymmetric {
+                name: "cov",
+                upper: cov[0][1],
+                lower: cov[1][0],
+            });
         }
         Self::from_parts(
             Vector2::new(mean[0], mean[1]),

@@ -80,7 +80,11 @@ pub type State<const N: usize> = SVector<f64, N>;
 /// sys.drift_into(0.0, &State::<2>::new(1.0, 0.0), &mut dx);
 /// assert_eq!(dx, State::<2>::new(0.0, -4.0));
 /// ```
-pub trait System<const N: usize> {
+///
+/// A system is `Debug` (as every part of the crate is): the ensemble hashes its `Debug`
+/// text into the fingerprint of its statistics, so that shards of systems that differ in
+/// any parameter do not merge ([`crate::ensemble::Fingerprint`]).
+pub trait System<const N: usize>: core::fmt::Debug {
     /// Quantities that depend on time alone, shared by every path of a batch at one instant.
     type Coeffs: Copy + core::fmt::Debug;
 

@@ -76,10 +76,10 @@ impl<const M: usize> Increment<M> {
             for v in z.iter_mut().take(n) {
                 *v = StandardNormal.sample(rng);
             }
-            Self::from_standard(h, with_i10, &z[..n])
+            Self::from_standard_unchecked(h, with_i10, &z[..n])
         } else {
             let z: Vec<f64> = (0..n).map(|_| StandardNormal.sample(rng)).collect();
-            Self::from_standard(h, with_i10, &z)
+            Self::from_standard_unchecked(h, with_i10, &z)
         }
     }
 
@@ -98,8 +98,19 @@ impl<const M: usize> Increment<M> {
     /// `z.len() == normals_per_step(with_i10)`): `Increment::sample(h, w, rng)` equals
     /// `from_standard(h, w, z)` bit for bit when `z` holds the same draws. The ensemble
     /// draws its normals in blocks this way.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::LengthMismatch`] (`normals`) unless `z` holds exactly
+    /// [`Increment::normals_per_step`] values (too few would leave channels without noise).
+    pub fn from_standard(h: f64, with_i10: bool, z: &[f64]) -> Result<Self> {
+        check_same_normals(z.len(), Self::normals_per_step(with_i10))?;
+        Ok(Self::from_standard_unchecked(h, with_i10, z))
+    }
+
+    /// [`Increment::from_standard`] for a slice of the right length (the hot path).
     #[inline(always)]
-    pub fn from_standard(h: f64, with_i10: bool, z: &[f64]) -> Self {
+    pub(crate) fn from_standard_unchecked(h: f64, with_i10: bool, z: &[f64]) -> Self {
         let sh = h.sqrt();
         let half = 0.5 * h * sh;
         let mut inc = Self::zero();
@@ -144,6 +155,18 @@ impl<const M: usize> Increment<M> {
     }
 }
 
+fn check_same_normals(got: usize, expected: usize) -> Result<()> {
+    if got == expected {
+        Ok(())
+    } else {
+        Err(Error::LengthMismatch {
+            name: "normals",
+            got,
+            expected,
+        })
+    }
+}
+
 /// A Brownian path stored as exact increments `(ΔW, I_(1,0))` on a uniform fine grid
 /// `t0 + j h`, `j = 0..len`, from which exact increments on any coarser grid whose step is
 /// an integer multiple of `h` are aggregated ([`BrownianPath::coarse`]).
@@ -177,7 +200,9 @@ impl<const M: usize> BrownianPath<M> {
     /// [`Increment::sample`] (`with_i10 = true`: `2M` normals per fine step, in order).
     ///
     /// # Errors
-    /// `t0` not finite, `h` not finite and `> 0`, `steps == 0`, or a non-finite end time.
+    /// `t0` not finite, `h` not finite and `> 0`, `steps == 0` (`TooFew`), more than
+    /// [`MAX_SAMPLES`](crate::limits::MAX_SAMPLES) steps (`TooLarge`, checked before
+    /// anything is drawn), or a non-finite end time.
     pub fn sample<R: Rng + ?Sized>(t0: f64, h: f64, steps: usize, rng: &mut R) -> Result<Self> {
         Self::validate(t0, h, steps)?;
         let increments = (0..steps)
@@ -211,6 +236,7 @@ impl<const M: usize> BrownianPath<M> {
                 min: 1,
             });
         }
+        check::size("steps", steps, crate::limits::MAX_SAMPLES)?;
         check::finite("t_end", t0 + steps as f64 * h)?;
         Ok(())
     }

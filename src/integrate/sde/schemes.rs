@@ -127,7 +127,7 @@ pub trait SdeScheme: Copy + core::fmt::Debug {
         let per = Increment::<M>::normals_per_step(Self::NEEDS_I10);
         for (p, inc) in scratch.iter_mut().enumerate().take(xs.len()) {
             let at = p * stride + offset;
-            *inc = Increment::from_standard(h, Self::NEEDS_I10, &normals[at..at + per]);
+            *inc = Increment::from_standard_unchecked(h, Self::NEEDS_I10, &normals[at..at + per]);
         }
         self.step_batch(system, t, h, xs, &scratch[..xs.len()]);
     }
@@ -300,7 +300,7 @@ impl EulerMaruyama {
             let per = Increment::<M>::normals_per_step(false);
             for (p, inc) in scratch.iter_mut().enumerate().take(xs.len()) {
                 let at = p * stride + offset;
-                *inc = Increment::from_standard(h, false, &normals[at..at + per]);
+                *inc = Increment::from_standard_unchecked(h, false, &normals[at..at + per]);
             }
             self.step_batch(system, t, h, xs, &scratch[..xs.len()]);
             return !CHECK || all_finite(xs);

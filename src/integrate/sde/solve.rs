@@ -9,6 +9,7 @@ use rand::Rng;
 use super::{BrownianPath, Increment, SdeScheme};
 use crate::error::{check, Error, Result};
 use crate::integrate::Trajectory;
+use crate::limits::{DEFAULT_MAX_STEPS, MAX_SAMPLES};
 use crate::system::{State, StochasticSystem};
 
 /// Relative size (in units of the nominal step) below which a remaining gap to a target
@@ -72,6 +73,14 @@ pub enum SdeStepOutcome {
 /// RNG for the **actual** length of the step ([`Increment::sample`], `M` or `2M` normals
 /// per step in the documented order), so a run is a pure function of the RNG's state.
 ///
+/// # Step budget
+///
+/// A run stops with [`Error::TooManySteps`] after [`SdeSolver::max_steps`] steps (default
+/// [`DEFAULT_MAX_STEPS`]); one whose span alone needs more nominal steps is refused
+/// before the first step (so `solve(.., 0.0, x0, 1e300, ..)` with `h = 1e-6` returns at
+/// once). [`SdeSolver::solve`] records every step and also refuses more than
+/// [`MAX_SAMPLES`] samples.
+///
 /// # Example
 ///
 /// A noisy linear oscillator `ẍ + 0.2 ẋ + x = 0.5 ξ` integrated with SRA1:
@@ -120,6 +129,7 @@ pub enum SdeStepOutcome {
 pub struct SdeSolver<Sch> {
     scheme: Sch,
     step: f64,
+    max_steps: usize,
 }
 
 impl<Sch: SdeScheme> SdeSolver<Sch> {
@@ -129,7 +139,25 @@ impl<Sch: SdeScheme> SdeSolver<Sch> {
     /// `step` NaN or infinite (`NotFinite`) or `<= 0` (`NotPositive`).
     pub fn new(scheme: Sch, step: f64) -> Result<Self> {
         check::positive("step", step)?;
-        Ok(Self { scheme, step })
+        Ok(Self {
+            scheme,
+            step,
+            max_steps: DEFAULT_MAX_STEPS,
+        })
+    }
+
+    /// The step budget of one run (`>= 1`; default [`DEFAULT_MAX_STEPS`]).
+    ///
+    /// # Errors
+    /// `max_steps` 0 (`TooFew`).
+    pub fn max_steps(self, max_steps: usize) -> Result<Self> {
+        check::budget("max_steps", max_steps)?;
+        Ok(Self { max_steps, ..self })
+    }
+
+    /// The step budget.
+    pub fn step_budget(&self) -> usize {
+        self.max_steps
     }
 
     /// The scheme.
@@ -148,7 +176,8 @@ impl<Sch: SdeScheme> SdeSolver<Sch> {
     /// # Errors
     /// The scheme does not apply to the system's noise (`SchemeNotApplicable`); an empty,
     /// reversed or non-finite interval; a step larger than `t_end − t0`
-    /// (`StepLargerThanHorizon`); a non-finite `x0` (`NotFinite`, name `x0`).
+    /// (`StepLargerThanHorizon`); a span that needs more nominal steps than the budget
+    /// (`TooManySteps`); a non-finite `x0` (`NotFinite`, name `x0`).
     pub fn stepper<'a, S, const N: usize, const M: usize>(
         &self,
         system: &'a S,
@@ -166,8 +195,10 @@ impl<Sch: SdeScheme> SdeSolver<Sch> {
             return Err(Error::StepLargerThanHorizon {
                 step: self.step,
                 horizon,
+                what: "the interval t_end − t0",
             });
         }
+        check::step_budget(horizon, self.step, self.max_steps, t_end)?;
         check_state("x0", &x0)?;
         let tol = snap_tol(self.step, t0, t_end);
         Ok(Stepper {
@@ -179,6 +210,7 @@ impl<Sch: SdeScheme> SdeSolver<Sch> {
             t_end,
             disc: next_disc_after(system, t0, tol),
             steps: 0,
+            max_steps: self.max_steps,
         })
     }
 
@@ -186,7 +218,9 @@ impl<Sch: SdeScheme> SdeSolver<Sch> {
     /// states, starting with `(t0, x0)`).
     ///
     /// # Errors
-    /// As [`SdeSolver::stepper`]; `NonFiniteState` if the state becomes NaN or infinite.
+    /// As [`SdeSolver::stepper`]; more than [`MAX_SAMPLES`] samples to record (`TooLarge`);
+    /// `NonFiniteState` if the state becomes NaN or infinite; `TooManySteps` if the budget
+    /// is spent.
     pub fn solve<S, R, const N: usize, const M: usize>(
         &self,
         system: &S,
@@ -200,7 +234,16 @@ impl<Sch: SdeScheme> SdeSolver<Sch> {
         R: Rng + ?Sized,
     {
         let mut stepper = self.stepper(system, t0, x0, t1)?;
-        let capacity = ((t1 - t0) / self.step).ceil().min(1e7) as usize + 2;
+        let estimate = ((t1 - t0) / self.step).ceil() + 1.0;
+        let too_many = |n: f64| Error::TooLarge {
+            name: "samples",
+            value: n as u128,
+            limit: MAX_SAMPLES as u128,
+        };
+        if !(estimate <= MAX_SAMPLES as f64) {
+            return Err(too_many(estimate));
+        }
+        let capacity = estimate.min(1e7) as usize + 1;
         let mut out = Trajectory {
             t: Vec::with_capacity(capacity),
             x: Vec::with_capacity(capacity),
@@ -208,6 +251,10 @@ impl<Sch: SdeScheme> SdeSolver<Sch> {
         out.t.push(t0);
         out.x.push(x0);
         while stepper.step(rng)? != SdeStepOutcome::Finished {
+            if out.t.len() >= MAX_SAMPLES {
+                // more steps than estimated (steps shortened to land on discontinuities)
+                return Err(too_many(out.t.len() as f64 + 1.0));
+            }
             out.t.push(stepper.t());
             out.x.push(*stepper.state());
         }
@@ -223,7 +270,8 @@ impl<Sch: SdeScheme> SdeSolver<Sch> {
     /// `grid`), a grid that is not strictly increasing (`NotIncreasing`), a step larger
     /// than the grid's span (`StepLargerThanHorizon`), a non-finite `x0`, a scheme that
     /// does not apply (`SchemeNotApplicable`), a state that becomes non-finite
-    /// (`NonFiniteState`).
+    /// (`NonFiniteState`), the step budget exceeded (`TooManySteps`, before the first step
+    /// when the span alone needs more nominal steps).
     pub fn solve_to_grid<S, R, const N: usize, const M: usize>(
         &self,
         system: &S,
@@ -353,6 +401,7 @@ pub struct Stepper<'a, Sch, S, const N: usize, const M: usize> {
     t_end: f64,
     disc: Option<f64>,
     steps: u64,
+    max_steps: usize,
 }
 
 impl<Sch, S, const N: usize, const M: usize> Stepper<'_, Sch, S, N, M>
@@ -390,7 +439,8 @@ where
     ///
     /// # Errors
     /// `NonFiniteState` if the state becomes non-finite; `StepSizeTooSmall` if the step
-    /// is below the resolution of `t` (no progress possible).
+    /// is below the resolution of `t` (no progress possible); `TooManySteps` once the
+    /// solver's step budget is spent.
     pub fn step<R: Rng + ?Sized>(&mut self, rng: &mut R) -> Result<SdeStepOutcome> {
         self.step_toward(self.t_end, rng)
     }
@@ -423,6 +473,12 @@ where
         let Some((t, h, outcome)) = clock.next(self.system, target)? else {
             return Ok(SdeStepOutcome::Finished);
         };
+        if self.steps >= self.max_steps as u64 {
+            return Err(Error::TooManySteps {
+                time: t,
+                max_steps: self.max_steps,
+            });
+        }
         let inc = Increment::<M>::sample(h, Sch::NEEDS_I10, rng);
         self.scheme.step(self.system, t, h, &mut self.x, &inc);
         self.t = clock.t;
