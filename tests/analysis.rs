@@ -757,6 +757,39 @@ fn lyapunov_exponent_of_a_damped_oscillator() {
     assert!((est.history()[2999].0 - 3010.0).abs() < 1e-9);
 }
 
+/// An unstable linear oscillator `ẍ − 0.4 ẋ + 9 x = 0` (exact `λ1 = +0.2`) followed
+/// until the reference has grown to about `1e217`: the separation passes `1e154`, where
+/// its unscaled Euclidean norm would overflow, at about t = 1860. Both methods keep the
+/// exact exponent; run long enough for the reference itself to overflow, the error names
+/// that.
+#[test]
+fn lyapunov_exponent_of_an_unstable_oscillator_beyond_1e154() {
+    let sys = common::LinearOscillator::free(-0.4, 9.0);
+    let x0 = State::<2>::new(1.0, 0.0);
+    for method in [LyapunovMethod::TwoTrajectory, LyapunovMethod::Tangent] {
+        let est = Benettin::new(0.01, 1.0, 2500.0)
+            .unwrap()
+            .method(method)
+            .estimate(&sys, 0.0, x0)
+            .unwrap();
+        println!(
+            "unstable oscillator ({method:?}): λ1 = {:.6} (exact +0.2)",
+            est.exponent()
+        );
+        assert!((est.exponent() - 0.2).abs() < 2e-3, "{}", est.exponent());
+        // the running estimate stays right past the point where |y − x| passes 1e154
+        let at_2000 = est.history()[1999].1;
+        assert!((at_2000 - 0.2).abs() < 2e-3, "{at_2000}");
+    }
+    let overflow = Benettin::new(0.01, 1.0, 4000.0)
+        .unwrap()
+        .estimate(&sys, 0.0, x0);
+    assert!(
+        matches!(overflow, Err(Error::NonFiniteState { time }) if time > 3000.0 && time < 4000.0),
+        "{overflow:?}"
+    );
+}
+
 #[test]
 fn lyapunov_exponent_of_a_square_wave_mathieu_oscillator_matches_floquet() {
     let c = 0.05;

@@ -517,7 +517,9 @@ fn value() -> impl Strategy<Value = f64> {
     ]
 }
 
-/// What `EnsembleConfig::new` must return, from its documented rules.
+/// What `EnsembleConfig::new` must return, from its documented rules (the negated
+/// comparisons are NaN-safe, as in the library).
+#[allow(clippy::neg_cmp_op_on_partial_ord)]
 fn expected_config_error(paths: u64, t0: f64, g: &[f64], step: f64) -> Option<Error> {
     if paths == 0 {
         return Some(Error::TooFew {

@@ -563,6 +563,64 @@ fn backlash_with_contact_events_converges_with_the_tolerance() {
     }
 }
 
+/// RK4 lands its steps on the known discontinuities (times) but not on the contact points
+/// `|x| = b`, where the vector field has a kink: a step across one has a local error of
+/// order `h²`, so on an impacting orbit RK4's error does not fall as `h⁴`. The state at
+/// t = 60 of the forced backlash oscillator from (0, 0.3) (31 contacts) against an
+/// rtol 1e-13 Dormand–Prince run with contact events, for h = 0.02 … 0.00125: the error
+/// falls irregularly (3.1e-5, 6.2e-6, 2.4e-6, 4.4e-7, 7.2e-8: orders 2.35, 1.34, 2.46,
+/// 2.62 per halving, 2.13 fitted), while RK4 on the same oscillator without backlash (no
+/// kink) keeps order 4 (3.94 fitted) and Dormand–Prince with contact events converges in
+/// proportion to its tolerance (`backlash_with_contact_events_converges_with_the_tolerance`).
+#[test]
+fn rk4_order_drops_across_contact_kinks() {
+    let b = BACKLASH.b;
+    let x0 = State::<2>::new(0.0, 0.3);
+    let t1 = 60.0;
+    let reference = |sys: &Backlash| {
+        let [upper, lower] = Threshold::backlash(0, b);
+        let mut dp = DormandPrince::new(sys, 0.0, x0, t1, options(1e-13, 1e-15))
+            .unwrap()
+            .with_event(upper)
+            .with_event(lower);
+        while dp.step().unwrap() != StepOutcome::Finished {}
+        *dp.state()
+    };
+    let hs = [0.02, 0.01, 0.005, 0.0025, 0.00125];
+    let errors = |sys: &Backlash| -> Vec<f64> {
+        let exact = reference(sys);
+        hs.iter()
+            .map(|&h| {
+                let xs = Rk4::new(h)
+                    .unwrap()
+                    .solve_to_grid(sys, x0, &[0.0, t1])
+                    .unwrap();
+                max_abs(xs[1] - exact)
+            })
+            .collect()
+    };
+    let kinked = errors(&BACKLASH);
+    let smooth = errors(&Backlash { b: 0.0, ..BACKLASH });
+    let orders = |e: &[f64]| -> Vec<f64> { e.windows(2).map(|w| (w[0] / w[1]).log2()).collect() };
+    println!(
+        "RK4 at t = 60, h = {hs:?}: with contacts {} (orders {:.2?}, fitted {:.2}); \
+         without backlash {} (orders {:.2?}, fitted {:.2})",
+        sci(&kinked),
+        orders(&kinked),
+        fitted_order(&hs, &kinked),
+        sci(&smooth),
+        orders(&smooth),
+        fitted_order(&hs, &smooth)
+    );
+    // no kink: order 4
+    assert!((fitted_order(&hs, &smooth) - 4.0).abs() < 0.3);
+    // across kinks: convergent, but irregularly and far from order 4 (measured: fitted
+    // 2.13, per halving 2.35, 1.34, 2.46, 2.62)
+    assert!(kinked[hs.len() - 1] < kinked[0] / 100.0, "{kinked:?}");
+    assert!(fitted_order(&hs, &kinked) < 3.0, "{kinked:?}");
+    assert!(orders(&kinked).iter().any(|&o| o < 2.0), "{kinked:?}");
+}
+
 // ---------------------------------------------------------------------------------------
 // 5. Terminal events and direction filters
 // ---------------------------------------------------------------------------------------

@@ -389,7 +389,13 @@ fn grid_pi_converges_under_refinement() {
     }
     let orders: Vec<f64> = errs.windows(2).map(|w| (w[0] / w[1]).log2()).collect();
     eprintln!("refinement (linear interpolation, grid ~x2 and dt /2 per level): L1 {errs:?}, observed orders {orders:?}");
+    // With Δx ∝ Δt the interpolation error O(Δx²) per step and the short-time kernel's
+    // O(Δt²) per step both give a global error O(Δt): order 1. Measured: 0.25 from the
+    // coarsest level (pre-asymptotic), then 0.76 (and 0.81 for one more level, 250 nodes
+    // at Δt = 0.05).
     assert!(errs[0] > errs[1] && errs[1] > errs[2]);
+    assert!(orders[1] > orders[0], "{orders:?}");
+    assert!((0.6..1.3).contains(&orders[1]), "{orders:?}");
 }
 
 #[test]

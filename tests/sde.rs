@@ -814,7 +814,7 @@ fn dead_zone_exact(sys: &DeadZoneOscillator) -> [f64; 4] {
 /// Long-run statistics of one scheme at step `h`: `paths` independent paths, each
 /// `burn_in` then time averages over `span`; returns (estimates, SE) for
 /// (E x, Var x, P(|x| ≤ b), Var v, E v), the SE from the spread of the per-path averages.
-fn dead_zone_long_run<Sch: SdeScheme>(
+fn dead_zone_long_run<Sch: SdeScheme + Sync>(
     scheme: Sch,
     sys: &DeadZoneOscillator,
     h: f64,
@@ -824,9 +824,8 @@ fn dead_zone_long_run<Sch: SdeScheme>(
     seed: u64,
 ) -> ([f64; 5], [f64; 5]) {
     let solver = SdeSolver::new(scheme, h).unwrap();
-    let mut per_path: Vec<[f64; 5]> = Vec::with_capacity(paths);
     // raw per-path moments: E x, E x², P(gap), E v², E v
-    for i in 0..paths {
+    let one = |i: usize| -> [f64; 5] {
         let mut r = rng(seed, i as u64);
         let mut st = solver
             .stepper(sys, 0.0, State::<2>::zeros(), burn_in + span)
@@ -843,8 +842,16 @@ fn dead_zone_long_run<Sch: SdeScheme>(
             acc[4] += x[1];
             count += 1.0;
         }
-        per_path.push(acc.map(|a| a / count));
-    }
+        acc.map(|a| a / count)
+    };
+    // two threads, each path on its own stream: the numbers do not depend on the split
+    let half = paths / 2;
+    let per_path: Vec<[f64; 5]> = std::thread::scope(|scope| {
+        let upper = scope.spawn(|| (half..paths).map(one).collect::<Vec<_>>());
+        let mut lower: Vec<[f64; 5]> = (0..half).map(one).collect();
+        lower.extend(upper.join().unwrap());
+        lower
+    });
     let col = |k: usize| -> Vec<f64> { per_path.iter().map(|p| p[k]).collect() };
     let n = paths as f64;
     let (ex, vex) = mean_var(&col(0));
@@ -981,6 +988,99 @@ fn dead_zone_stationary_table() {
         row("sra1", h, &e, &s, &exact);
         let (e, s) = dead_zone_long_run(Sra3, &sys, h, paths, burn_in, span, 45);
         row("sra3", h, &e, &s, &exact);
+    }
+}
+
+/// The light-damping case (`c = 0.1`, `k = 1`, `b = 1`, `f0 = 0.5`, `r = 0.2`: the same
+/// `2c/r = 1` as [`dead_zone_system`], a five times longer relaxation time `2/c`), where a
+/// scheme's small frequency and amplitude errors per step are no longer hidden by the
+/// sampling error.
+fn light_damping_system() -> DeadZoneOscillator {
+    DeadZoneOscillator {
+        c: 0.1,
+        k: 1.0,
+        b: 1.0,
+        f0: 0.5,
+        sqrt_r: 0.2f64.sqrt(),
+    }
+}
+
+/// SRA1's stated validity region at light damping (`c = 0.1`, `docs/schemes.md`): at
+/// `ω h = 0.05` (`c h = 0.005`) every stationary statistic is within 4 SE of the exact
+/// density with a sample (400 paths × 20 000 time units) that resolves 0.1 % biases;
+/// at `ω h = 0.2` (`c h = 0.02`) the same sample shows the biases the page states —
+/// `P(|x| ≤ b)` too high and `E x` too low, each by more than 4 SE (measured +0.49 %,
+/// z +9.0 and −0.44 %, z −7.3) — so the boundary is not drawn too wide.
+#[test]
+fn sra1_stationary_density_at_light_damping() {
+    let sys = light_damping_system();
+    let exact = dead_zone_exact(&sys);
+    let (paths, burn_in, span) = (400, 100.0, 20_000.0);
+    let (e, s) = dead_zone_long_run(Sra1, &sys, 0.05, paths, burn_in, span, 41);
+    let z = dead_zone_z(&e, &s, &exact);
+    println!("sra1, c = 0.1, h = 0.05: z = {z:+.1?}, E v = {:+.1e}", e[4]);
+    assert!(z[..4].iter().all(|v| v.abs() < 4.0), "{z:?}");
+    assert!(e[4].abs() < 1e-3 * exact[3].sqrt(), "E v = {}", e[4]);
+    let (e, s) = dead_zone_long_run(Sra1, &sys, 0.2, paths, burn_in, span, 41);
+    let z = dead_zone_z(&e, &s, &exact);
+    println!("sra1, c = 0.1, h = 0.2: z = {z:+.1?}");
+    assert!(
+        z[2] > 4.0 && z[0] < -4.0,
+        "the bias at h = 0.2 is not seen: {z:?}"
+    );
+}
+
+/// The light-damping table for `docs/schemes.md`, and the same `x`-law at five times the
+/// damping (`c = 0.5`, `r = 1`) to separate what depends on `c h` from what depends on
+/// `ω h` (slow; run with `--ignored --nocapture`).
+#[test]
+#[ignore]
+fn dead_zone_light_damping_table() {
+    let (paths, burn_in, span) = (400, 100.0, 20_000.0);
+    fn row(name: &str, h: f64, e: &[f64; 5], s: &[f64; 5], exact: &[f64; 4]) {
+        let z = dead_zone_z(e, s, exact);
+        let cells: Vec<String> = (0..4)
+            .map(|k| {
+                format!(
+                    "{:.4} ({:+.2} %, z {:+.1})",
+                    e[k],
+                    100.0 * (e[k] / exact[k] - 1.0),
+                    z[k]
+                )
+            })
+            .collect();
+        let pass = z[..4].iter().all(|v| v.abs() < 4.0) && e[4].abs() < 1e-3 * exact[3].sqrt();
+        println!(
+            "| {name} | {h} | {} | {:+.1e} | {} |",
+            cells.join(" | "),
+            e[4],
+            if pass { "yes" } else { "no" }
+        );
+    }
+    for (c, r) in [(0.1, 0.2), (0.5, 1.0)] {
+        let sys = DeadZoneOscillator {
+            c,
+            sqrt_r: f64::sqrt(r),
+            ..light_damping_system()
+        };
+        let exact = dead_zone_exact(&sys);
+        println!(
+            "c = {c}, r = {r}: exact E x = {:.5}, Var x = {:.5}, P(|x|<=b) = {:.5}, Var v = {:.5}",
+            exact[0], exact[1], exact[2], exact[3]
+        );
+        for &h in &[0.2, 0.1, 0.05] {
+            for seed in [41, 141, 241] {
+                let (e, s) = dead_zone_long_run(Sra1, &sys, h, paths, burn_in, span, seed);
+                row(&format!("sra1 (seed {seed})"), h, &e, &s, &exact);
+            }
+            let (e, s) = dead_zone_long_run(Sra3, &sys, h, paths, burn_in, span, 45);
+            row("sra3", h, &e, &s, &exact);
+            let (e, s) = dead_zone_long_run(StochasticHeun, &sys, h, paths, burn_in, span, 44);
+            row("heun", h, &e, &s, &exact);
+            let (e, s) =
+                dead_zone_long_run(SymplecticEuler::new(1), &sys, h, paths, burn_in, span, 42);
+            row("sym_em", h, &e, &s, &exact);
+        }
     }
 }
 

@@ -54,13 +54,21 @@ impl MomentEstimate {
     ///
     /// # Errors
     ///
-    /// [`Error::TooFew`] (`count`) with fewer than two samples.
+    /// [`Error::TooFew`] (`count`) with fewer than two samples, [`Error::NotFinite`]
+    /// (`samples`, the mean) if the accumulator holds a NaN or infinite sample (as
+    /// [`MomentEstimate::from_samples`]).
     pub fn from_moments(m: &Moments) -> Result<Self> {
         if m.count() < 2 {
             return Err(Error::TooFew {
                 name: "count",
-                value: m.count() as usize,
+                value: usize::try_from(m.count()).unwrap_or(usize::MAX),
                 min: 2,
+            });
+        }
+        if m.non_finite() > 0 {
+            return Err(Error::NotFinite {
+                name: "samples",
+                value: m.mean(),
             });
         }
         Ok(Self::new(

@@ -11,7 +11,7 @@ use crate::limits::{DEFAULT_MAX_STEPS, MAX_SAMPLES};
 use crate::system::{State, StochasticSystem, SystemFamily};
 
 use super::path_rng;
-use super::stats::{EnsembleStats, Fingerprint, Histogram2dSpec, HistogramSpec};
+use super::stats::{check_sizes, EnsembleStats, Fingerprint, Histogram2dSpec, HistogramSpec};
 
 /// What to do with a path whose state becomes NaN or infinite.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -638,14 +638,15 @@ where
             }
         }
         let c = &self.config;
-        let t_end = c.grid[c.grid.len() - 1];
-        check::step_budget(t_end - c.t0, c.step, c.max_steps, t_end)?;
         let nt = c.grid.len();
+        check_sizes(nt, names.len(), &c.histograms, &c.histograms_2d)?;
         check::product(
             "saved paths × output times",
             &[self.saved_count(), nt],
             MAX_SAMPLES,
         )?;
+        let t_end = c.grid[nt - 1];
+        check::step_budget(t_end - c.t0, c.step, c.max_steps, t_end)?;
         let fingerprint = self.fingerprint();
         // The batch's records (`paths × output times × observables`) stay within the
         // sample limit; the batch size never changes the numbers.

@@ -853,9 +853,9 @@ fn pairs(n: usize) -> usize {
     n * n.saturating_sub(1) / 2
 }
 
-/// The accumulator sizes of a run, checked against the limits before anything is
-/// allocated: `(exact-sum cells, histogram counts)`.
-fn check_sizes(
+/// The accumulator sizes of a run — exact sums and histogram counts — checked against the
+/// limits before anything is allocated.
+pub(crate) fn check_sizes(
     nt: usize,
     no: usize,
     specs: &[HistogramSpec],

@@ -31,11 +31,13 @@ const MAX_RESERVE: usize = 1 << 20;
 /// are times, but not on the state-dependent kinks of the vector field — the contact
 /// points `|x| = b` of a backlash. A step across a kink has a local error of order
 /// `h²` instead of `h⁵`, so on an impacting orbit the error does not fall as `h⁴`: it
-/// falls irregularly, at an observed order between 1 and 4 depending on where the
-/// crossings fall within the steps (`tests/integrate.rs`,
-/// `rk4_order_drops_across_contact_kinks`). For a smooth error in the step on such orbits
-/// use [`crate::integrate::DormandPrince`] with [`crate::integrate::Threshold::backlash`]
-/// events, which locates every contact and restarts there (`docs/schemes.md`).
+/// falls irregularly, depending on where the crossings fall within the steps. Measured on
+/// a forced backlash oscillator with 31 contacts (`tests/integrate.rs`,
+/// `rk4_order_drops_across_contact_kinks`): orders 2.35, 1.34, 2.46, 2.62 per halving of
+/// `h` from 0.02 to 0.00125 (2.1 fitted), against 3.94 without backlash. For an error that
+/// falls with the tolerance on such orbits use [`crate::integrate::DormandPrince`] with
+/// [`crate::integrate::Threshold::backlash`] events, which locate every contact and
+/// restart the step there (`docs/schemes.md`).
 ///
 /// # Example
 ///

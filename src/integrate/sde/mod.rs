@@ -49,7 +49,9 @@ pub(crate) use solve::Clock;
 
 /// The scheme to use when there is no reason to choose another: SRA1. Every gear model of
 /// the crate has additive noise, where SRA1 has strong order 2 on these oscillators and
-/// passes the exact stationary-density test at every step tried, while explicit
-/// Euler–Maruyama inflates the stationary velocity variance by `O(h)` (`docs/schemes.md`).
+/// keeps its stationary biases below 0.2 % for `ω h ≤ 0.05–0.1` (`ω` the natural
+/// frequency in contact, damping ratios 0.1–0.5) and a few tenths of a percent at
+/// `ω h = 0.2`, while explicit Euler–Maruyama inflates the stationary velocity variance by
+/// `O(h)` (`docs/schemes.md`, where the validity is stated in `ω h` and `c h`).
 pub type DefaultScheme = Sra1;
 pub use solve::{solve_on_path, SdeSolver, SdeStepOutcome, Stepper};
