@@ -601,8 +601,12 @@ proptest! {
             prop_assert!(hx >= f64::MIN_POSITIVE && hy >= f64::MIN_POSITIVE);
             let p = k2.density(pairs[0].0, pairs[0].1);
             prop_assert!(p.is_finite() && p >= 0.0, "{}", p);
-            let on = k2.on_grid(&small, &y);
+            let on = k2.on_grid(&small, &y).unwrap();
             prop_assert!(all_finite(on.values()));
+            // a product of two grids beyond the node limit is refused, not allocated
+            let big = UniformGrid::new(0.0, 1.0, 1 << 13).unwrap();
+            let refused = matches!(k2.on_grid(&big, &big), Err(Error::TooLarge { .. }));
+            prop_assert!(refused);
         }
     }
 

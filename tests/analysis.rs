@@ -258,7 +258,7 @@ fn kde_and_histograms_integrate_to_one() {
     assert!((hx - m.std() * n.powf(-1.0 / 6.0)).abs() < 1e-12);
     let gy = UniformGrid::new(-12.0, 12.0, 241).unwrap();
     let gx = UniformGrid::new(-10.0, 10.0, 201).unwrap();
-    let p2 = kde2.on_grid(&gx, &gy);
+    let p2 = kde2.on_grid(&gx, &gy).unwrap();
     let err2 = (p2.integral() - 1.0).abs();
     println!("KDE 2-D: h = ({hx:.4}, {hy:.4}), |∫∫p − 1| = {err2:.2e}");
     assert!(err2 < 1e-10);
@@ -328,7 +328,7 @@ fn two_dimensional_marginals_agree_with_one_dimensional_estimates() {
     let (hx, hy) = kde2.bandwidths();
     let gx = UniformGrid::new(-7.0, 7.0, 281).unwrap();
     let gy = UniformGrid::new(-7.5, 7.5, 301).unwrap();
-    let p2 = kde2.on_grid(&gx, &gy);
+    let p2 = kde2.on_grid(&gx, &gy).unwrap();
     let px = Kde1d::new(&xs, Bandwidth::Fixed(hx)).unwrap().on_grid(&gx);
     let py = Kde1d::new(&ys, Bandwidth::Fixed(hy)).unwrap().on_grid(&gy);
     let ex = p2.marginal_x().l1_distance(&px).unwrap();
@@ -1181,7 +1181,7 @@ proptest! {
             if let Ok(k) = Kde2d::new(&pairs, rule) {
                 let _ = k.density(a, b);
                 if let (Ok(gx), Ok(gy)) = (UniformGrid::new(a, b, 9), UniformGrid::new(-1.0, 1.0, 7)) {
-                    let p = k.on_grid(&gx, &gy);
+                    let p = k.on_grid(&gx, &gy).unwrap();
                     let _ = p.marginal_x();
                     let _ = p.marginal_y();
                     let _ = p.integral();

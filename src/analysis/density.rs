@@ -827,7 +827,7 @@ impl Kde1d {
 /// let kde = Kde2d::new(&pairs, Bandwidth2d::Fixed(0.4, 0.6))?;
 /// let gx = UniformGrid::new(-4.0, 4.5, 171)?;
 /// let gy = UniformGrid::new(-5.5, 6.0, 231)?;
-/// let p = kde.on_grid(&gx, &gy);
+/// let p = kde.on_grid(&gx, &gy)?;
 /// assert!((p.integral() - 1.0).abs() < 1e-12);
 /// let xs: Vec<f64> = pairs.iter().map(|p| p.0).collect();
 /// let px = Kde1d::new(&xs, Bandwidth::Fixed(0.4))?.on_grid(&gx);
@@ -916,9 +916,15 @@ impl Kde2d {
         sum / (self.pairs.len() as f64 * 2.0 * PI * self.hx * self.hy)
     }
     /// `p̂` on the product grid `gx × gy`.
-    pub fn on_grid(&self, gx: &UniformGrid, gy: &UniformGrid) -> Density2d {
+    ///
+    /// # Errors
+    ///
+    /// [`Error::TooLarge`] (`nx * ny`) for more than [`MAX_GRID_NODES`] points in all
+    /// (checked before anything is allocated).
+    pub fn on_grid(&self, gx: &UniformGrid, gy: &UniformGrid) -> Result<Density2d> {
         let ny = gy.len();
-        let mut values = vec![0.0; gx.len() * ny];
+        let n = check::product("nx * ny", &[gx.len(), ny], MAX_GRID_NODES)?;
+        let mut values = vec![0.0; n];
         let rx = KDE_CUTOFF * self.hx;
         let ry = KDE_CUTOFF * self.hy;
         let mut wy = Vec::new();
@@ -945,10 +951,10 @@ impl Kde2d {
         for v in &mut values {
             *v *= norm;
         }
-        Density2d {
+        Ok(Density2d {
             x: *gx,
             y: *gy,
             values,
-        }
+        })
     }
 }

@@ -218,8 +218,18 @@ impl EnsembleConfig {
     pub fn non_finite(self, policy: NonFinitePolicy) -> Self {
         Self { policy, ..self }
     }
-    /// Which whole paths to keep.
+    /// Which whole paths to keep (at most
+    /// [`MAX_SAMPLES`](crate::limits::MAX_SAMPLES) states in all, checked by
+    /// [`Ensemble::run`]). Indices are kept sorted, each once.
     pub fn save(self, save: SavePaths) -> Self {
+        let save = match save {
+            SavePaths::Indices(mut v) => {
+                v.sort_unstable();
+                v.dedup();
+                SavePaths::Indices(v)
+            }
+            other => other,
+        };
         Self { save, ..self }
     }
     /// Request a fixed-bin histogram of observable `observable` on `[low, high)` with
@@ -782,7 +792,7 @@ where
             SavePaths::None => false,
             SavePaths::All => true,
             SavePaths::First(k) => index - self.config.start < *k as u64,
-            SavePaths::Indices(v) => v.contains(&index),
+            SavePaths::Indices(v) => v.binary_search(&index).is_ok(),
         }
     }
 

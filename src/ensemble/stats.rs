@@ -1215,6 +1215,10 @@ impl EnsembleStats {
             .collect()
     }
     /// Unbiased sample covariance of observables `i` and `j` at `grid[t]`.
+    ///
+    /// # Panics
+    ///
+    /// If an index is out of range, as [`EnsembleStats::moments`].
     pub fn covariance(&self, i: usize, j: usize, t: usize) -> f64 {
         if i == j {
             return self.moments(i, t).variance();
@@ -1239,10 +1243,18 @@ impl EnsembleStats {
         self.covariance(i, j, t) / (self.moments(i, t).std() * self.moments(j, t).std())
     }
     /// The `h`-th requested 1-D histogram at `grid[t]`.
+    ///
+    /// # Panics
+    ///
+    /// If `h` or `t` is out of range, as [`EnsembleStats::moments`].
     pub fn histogram(&self, h: usize, t: usize) -> &Histogram {
         &self.histograms[h * self.grid.len() + t]
     }
     /// The `h`-th requested 2-D histogram at `grid[t]`.
+    ///
+    /// # Panics
+    ///
+    /// If `h` or `t` is out of range, as [`EnsembleStats::moments`].
     pub fn histogram_2d(&self, h: usize, t: usize) -> &Histogram2d {
         &self.histograms_2d[h * self.grid.len() + t]
     }

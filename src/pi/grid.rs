@@ -704,7 +704,8 @@ impl PathIntegration {
     /// [`Error::GridTooCoarse`] if the short-time σ of `ẋ` is below
     /// `min_sigma_ratio · Δẋ`, [`Error::TooLarge`] if a row would need more than
     /// [`MAX_KERNEL_FEET`] quadrature feet, an operator more than its share
-    /// (`1/operators`) of [`MAX_OPERATOR_WEIGHTS`] weights, or a step more than
+    /// (`1/operators`) of [`MAX_OPERATOR_WEIGHTS`] weights (or the operators' row indices,
+    /// `operators × (nodes + 1)`, more than that limit), or a step more than
     /// [`MAX_SAMPLES`] discontinuities, [`Error::TooManySteps`] if the linearised forced
     /// response of [`PiOptions::forcing_linearised`] needs more RK4 steps than the budget.
     /// With several operators the error reported is that of the first failing one.
@@ -730,7 +731,12 @@ impl PathIntegration {
                 m as usize
             }
         };
-        // each operator may hold its share of the weight limit
+        // each operator has a row index per node and may hold its share of the weights
+        check::product(
+            "operators × (nodes + 1)",
+            &[phases, grid.len() + 1],
+            MAX_OPERATOR_WEIGHTS,
+        )?;
         let weights = MAX_OPERATOR_WEIGHTS / phases;
         let one = |m: usize| build(sys, &grid, t0 + m as f64 * dt, dt, r, &options, weights);
         #[cfg(feature = "rayon")]
