@@ -398,6 +398,28 @@ pub(crate) mod check {
         }
     }
 
+    /// The samples of a realisation drawn every `interval` over `duration`, with both end
+    /// points: `ceil(duration / interval) + 1`, if that is within
+    /// [`MAX_SAMPLES`](crate::limits::MAX_SAMPLES) (checked before anything is drawn);
+    /// `count` is the number of intervals.
+    #[inline]
+    pub fn sample_count(name: &'static str, count: f64) -> Result<usize> {
+        let limit = crate::limits::MAX_SAMPLES;
+        if count < limit as f64 {
+            Ok(count as usize + 1)
+        } else {
+            Err(Error::TooLarge {
+                name,
+                value: if count < 1e38 {
+                    count as u128 + 1
+                } else {
+                    u128::MAX
+                },
+                limit: limit as u128,
+            })
+        }
+    }
+
     /// The number of fixed steps of length `step` needed to cover `span`, if it is within
     /// the step `budget`; else [`Error::TooManySteps`] at `end` (refused before anything
     /// runs).

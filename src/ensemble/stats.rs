@@ -5,6 +5,32 @@ use crate::limits::{MAX_BINS, MAX_HISTOGRAM_COUNTS, MAX_STATISTICS};
 
 use super::exact::{fast_two_sum, two_sum, ExactSum};
 
+/// `Serialize` and `Deserialize` for a type whose fields derive them with
+/// `serde(remote = "Self")`: written as derived, read back only if its `validate` holds
+/// (every invariant of a state the library writes), else the error's reason.
+#[cfg(feature = "serde")]
+macro_rules! validated_serde {
+    ($t:ty) => {
+        impl serde::Serialize for $t {
+            fn serialize<S: serde::Serializer>(
+                &self,
+                s: S,
+            ) -> core::result::Result<S::Ok, S::Error> {
+                <$t>::serialize(self, s)
+            }
+        }
+        impl<'de> serde::Deserialize<'de> for $t {
+            fn deserialize<D: serde::Deserializer<'de>>(
+                d: D,
+            ) -> core::result::Result<Self, D::Error> {
+                let v = <$t>::deserialize(d)?;
+                v.validate().map_err(serde::de::Error::custom)?;
+                Ok(v)
+            }
+        }
+    };
+}
+
 /// Exact moments of one observable at one output time: count, `Σx`, `Σx²`, min, max.
 ///
 /// # Non-finite samples
@@ -33,7 +59,7 @@ use super::exact::{fast_two_sum, two_sum, ExactSum};
 #[cfg_attr(
     feature = "serde",
     derive(serde::Serialize, serde::Deserialize),
-    serde(try_from = "RawMoments")
+    serde(remote = "Self")
 )]
 pub struct Moments {
     count: u64,
@@ -164,60 +190,35 @@ impl Moments {
     }
 }
 
-/// The stored form of [`Moments`], validated when read.
 #[cfg(feature = "serde")]
-#[derive(serde::Deserialize)]
-struct RawMoments {
-    count: u64,
-    sum: ExactSum,
-    sum_sq: ExactSum,
-    #[serde(with = "extended_float")]
-    min: f64,
-    #[serde(with = "extended_float")]
-    max: f64,
-    #[serde(default)]
-    non_finite: u64,
+impl Moments {
+    /// The invariants of moments the library writes (checked on reading).
+    fn validate(&self) -> Result<()> {
+        let bad = |reason| Err(Error::InvalidShard { reason });
+        if self.count > MAX_COUNT {
+            return bad("a sample count exceeds 2^63");
+        }
+        if self.non_finite > self.count {
+            return bad("more non-finite samples than samples");
+        }
+        if self.count == 0 && *self != Moments::default() {
+            return bad("moments without samples hold values");
+        }
+        if self.non_finite == 0 && !self.sum.is_finite() {
+            return bad("a finite sample sum is not finite");
+        }
+        if self.count > self.non_finite && self.min > self.max {
+            return bad("moments with min > max");
+        }
+        if self.min.is_nan() || self.max.is_nan() {
+            return bad("moments with a NaN min or max");
+        }
+        Ok(())
+    }
 }
 
 #[cfg(feature = "serde")]
-impl TryFrom<RawMoments> for Moments {
-    type Error = Error;
-    fn try_from(r: RawMoments) -> Result<Self> {
-        let bad = |reason| Err(Error::InvalidShard { reason });
-        if r.count > MAX_COUNT {
-            return bad("a sample count exceeds 2^63");
-        }
-        if r.non_finite > r.count {
-            return bad("more non-finite samples than samples");
-        }
-        let empty = Moments::default();
-        if r.count == 0
-            && !(r.sum == empty.sum
-                && r.sum_sq == empty.sum_sq
-                && r.min == f64::INFINITY
-                && r.max == f64::NEG_INFINITY)
-        {
-            return bad("moments without samples hold values");
-        }
-        if r.non_finite == 0 && !r.sum.is_finite() {
-            return bad("a finite sample sum is not finite");
-        }
-        if r.count > r.non_finite && r.min > r.max {
-            return bad("moments with min > max");
-        }
-        if r.min.is_nan() || r.max.is_nan() {
-            return bad("moments with a NaN min or max");
-        }
-        Ok(Self {
-            count: r.count,
-            sum: r.sum,
-            sum_sq: r.sum_sq,
-            min: r.min,
-            max: r.max,
-            non_finite: r.non_finite,
-        })
-    }
-}
+validated_serde!(Moments);
 
 /// An `f64` as JSON can hold it: a finite value as a number, `±∞` and NaN as the strings
 /// `"inf"`, `"-inf"` and `"NaN"` (JSON has no literal for them, and `serde_json` writes
@@ -275,7 +276,7 @@ mod extended_float {
 #[cfg_attr(
     feature = "serde",
     derive(serde::Serialize, serde::Deserialize),
-    serde(try_from = "RawHistogram")
+    serde(remote = "Self")
 )]
 pub struct Histogram {
     low: f64,
@@ -415,44 +416,23 @@ fn checked_total(counts: impl IntoIterator<Item = u64>) -> Option<u64> {
         .try_fold(0u64, |a, c| a.checked_add(c).filter(|&s| s <= MAX_COUNT))
 }
 
-/// The stored form of a [`Histogram`], validated when read.
 #[cfg(feature = "serde")]
-#[derive(serde::Deserialize)]
-struct RawHistogram {
-    low: f64,
-    high: f64,
-    counts: Vec<u64>,
-    underflow: u64,
-    overflow: u64,
-    #[serde(default)]
-    nan: u64,
-}
-
-#[cfg(feature = "serde")]
-impl TryFrom<RawHistogram> for Histogram {
-    type Error = Error;
-    fn try_from(r: RawHistogram) -> Result<Self> {
-        check_bins(r.low, r.high, r.counts.len())?;
-        let all = r
-            .counts
-            .iter()
-            .copied()
-            .chain([r.underflow, r.overflow, r.nan]);
-        if checked_total(all).is_none() {
+impl Histogram {
+    /// The invariants of a histogram the library writes (checked on reading).
+    fn validate(&self) -> Result<()> {
+        check_bins(self.low, self.high, self.counts.len())?;
+        let all = self.counts.iter().copied();
+        if checked_total(all.chain([self.underflow, self.overflow, self.nan])).is_none() {
             return Err(Error::InvalidShard {
                 reason: "a histogram's total exceeds 2^63",
             });
         }
-        Ok(Self {
-            low: r.low,
-            high: r.high,
-            counts: r.counts,
-            underflow: r.underflow,
-            overflow: r.overflow,
-            nan: r.nan,
-        })
+        Ok(())
     }
 }
+
+#[cfg(feature = "serde")]
+validated_serde!(Histogram);
 
 /// A fixed-bin 2-D histogram over `[x_low, x_high) × [y_low, y_high)`, with a count of the
 /// samples outside (a NaN coordinate counts as outside).
@@ -460,7 +440,7 @@ impl TryFrom<RawHistogram> for Histogram {
 #[cfg_attr(
     feature = "serde",
     derive(serde::Serialize, serde::Deserialize),
-    serde(try_from = "RawHistogram2d")
+    serde(remote = "Self")
 )]
 pub struct Histogram2d {
     x: Histogram,
@@ -546,45 +526,34 @@ impl Histogram2d {
     }
 }
 
-/// The stored form of a [`Histogram2d`], validated when read.
 #[cfg(feature = "serde")]
-#[derive(serde::Deserialize)]
-struct RawHistogram2d {
-    x: Histogram,
-    y: Histogram,
-    counts: Vec<u64>,
-    outside: u64,
-}
-
-#[cfg(feature = "serde")]
-impl TryFrom<RawHistogram2d> for Histogram2d {
-    type Error = Error;
-    fn try_from(r: RawHistogram2d) -> Result<Self> {
-        let (nx, ny) = (r.x.counts.len(), r.y.counts.len());
+impl Histogram2d {
+    /// The invariants of a 2-D histogram the library writes (checked on reading; the
+    /// axes were checked as histograms).
+    fn validate(&self) -> Result<()> {
+        let (nx, ny) = self.shape();
         let n = check::product("x bins × y bins", &[nx, ny], MAX_BINS)?;
-        if r.counts.len() != n {
+        if self.counts.len() != n {
             return Err(Error::InvalidShard {
                 reason: "a 2-D histogram's counts do not match its bins",
             });
         }
-        if r.x.total() != 0 || r.y.total() != 0 {
+        if self.x.total() != 0 || self.y.total() != 0 {
             return Err(Error::InvalidShard {
                 reason: "a 2-D histogram's axes hold counts",
             });
         }
-        if checked_total(r.counts.iter().copied().chain([r.outside])).is_none() {
+        if checked_total(self.counts.iter().copied().chain([self.outside])).is_none() {
             return Err(Error::InvalidShard {
                 reason: "a 2-D histogram's total exceeds 2^63",
             });
         }
-        Ok(Self {
-            x: r.x,
-            y: r.y,
-            counts: r.counts,
-            outside: r.outside,
-        })
+        Ok(())
     }
 }
+
+#[cfg(feature = "serde")]
+validated_serde!(Histogram2d);
 
 // Double-double helpers (Dekker / Knuth), enough for the variance.
 /// `a · b = p + e` exactly (Dekker's product with Veltkamp splitting: no FMA needed, exact
@@ -789,7 +758,7 @@ impl Fingerprint {
 #[cfg_attr(
     feature = "serde",
     derive(serde::Serialize, serde::Deserialize),
-    serde(try_from = "RawStats")
+    serde(remote = "Self")
 )]
 pub struct EnsembleStats {
     grid: Vec<f64>,
@@ -806,46 +775,8 @@ pub struct EnsembleStats {
     histograms_2d: Vec<Histogram2d>,
 }
 
-/// The stored form of [`EnsembleStats`], validated when read.
 #[cfg(feature = "serde")]
-#[derive(serde::Deserialize)]
-struct RawStats {
-    grid: Vec<f64>,
-    names: Vec<String>,
-    seed: u64,
-    fingerprint: Fingerprint,
-    ranges: Vec<(u64, u64)>,
-    excluded: u64,
-    moments: Vec<Moments>,
-    cross: Vec<ExactSum>,
-    histogram_specs: Vec<HistogramSpec>,
-    histograms: Vec<Histogram>,
-    histogram_2d_specs: Vec<Histogram2dSpec>,
-    histograms_2d: Vec<Histogram2d>,
-}
-
-#[cfg(feature = "serde")]
-impl TryFrom<RawStats> for EnsembleStats {
-    type Error = Error;
-    fn try_from(r: RawStats) -> Result<Self> {
-        let s = Self {
-            grid: r.grid,
-            names: r.names,
-            seed: r.seed,
-            fingerprint: r.fingerprint,
-            ranges: r.ranges,
-            excluded: r.excluded,
-            moments: r.moments,
-            cross: r.cross,
-            histogram_specs: r.histogram_specs,
-            histograms: r.histograms,
-            histogram_2d_specs: r.histogram_2d_specs,
-            histograms_2d: r.histograms_2d,
-        };
-        s.validate()?;
-        Ok(s)
-    }
-}
+validated_serde!(EnsembleStats);
 
 /// The number of unordered pairs of `n` observables.
 #[inline]

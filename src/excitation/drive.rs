@@ -85,20 +85,9 @@ impl LiteralStochasticSpeed {
             });
         }
         let count = (duration / step).ceil();
-        // count + 1 samples, within the sample limit (checked before anything is drawn)
-        if !(count < crate::limits::MAX_SAMPLES as f64) {
-            return Err(Error::TooLarge {
-                name: "samples (duration / step + 1)",
-                value: if count < 1e38 {
-                    count as u128 + 1
-                } else {
-                    u128::MAX
-                },
-                limit: crate::limits::MAX_SAMPLES as u128,
-            });
-        }
+        let n = check::sample_count("samples (duration / step + 1)", count)?;
         let s = noise.diffusion();
-        let xi = (0..=count as usize)
+        let xi = (0..n)
             .map(|_| {
                 let z: f64 = StandardNormal.sample(rng);
                 s * z

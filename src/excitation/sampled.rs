@@ -101,19 +101,7 @@ impl SampledNoise {
         check::positive("duration", duration)?;
         // At least one interval, even when `duration / interval` underflows to zero.
         let count = (duration / interval).ceil().max(1.0);
-        // count + 1 samples, within the sample limit (checked before anything is drawn)
-        if !(count < crate::limits::MAX_SAMPLES as f64) {
-            return Err(Error::TooLarge {
-                name: "samples (duration / interval + 1)",
-                value: if count < 1e38 {
-                    count as u128 + 1
-                } else {
-                    u128::MAX
-                },
-                limit: crate::limits::MAX_SAMPLES as u128,
-            });
-        }
-        let n = count as usize + 1;
+        let n = check::sample_count("samples (duration / interval + 1)", count)?;
         let s = check::finite("intensity / interval", noise.intensity() / interval)?.sqrt();
         let values = (0..n)
             .map(|_| {
