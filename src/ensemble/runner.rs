@@ -508,14 +508,10 @@ where
     /// An ensemble of `system` integrated by `scheme`. Start state: zero unless
     /// [`Ensemble::initial_state`] or [`Ensemble::initial_sampler`] says otherwise.
     ///
-    /// The system's type and a hash of its `Debug` text (every parameter) go into the
+    /// A hash of the system's `Debug` text (its type and every parameter) goes into the
     /// statistics' [`Fingerprint`], so that shards of different systems do not merge.
     pub fn new(system: &'a S, scheme: Sch, config: EnsembleConfig) -> Self {
-        let description = format!(
-            "{} {:016x}",
-            core::any::type_name::<S>(),
-            debug_hash(system)
-        );
+        let description = format!("{:016x}", debug_hash(system));
         Self::with_source(Source::Shared(system), scheme, config, description)
     }
 
@@ -528,8 +524,14 @@ where
         F: SystemFamily<System = S> + Sync,
     {
         let builder: Builder<'a, S> = Box::new(move |rng: &mut ChaCha8Rng| family.sample(rng));
-        let description = format!("family {}", core::any::type_name::<F>());
-        Self::with_source(Source::Family(builder), scheme, config, description)
+        // a family's parameter laws are code, which the library cannot see: the tag says
+        // what they are
+        Self::with_source(
+            Source::Family(builder),
+            scheme,
+            config,
+            "family".to_string(),
+        )
     }
 
     fn with_source(
@@ -596,14 +598,14 @@ where
             }
             (None, None) => "zero".to_string(),
         };
-        Fingerprint::new(
-            c.t0,
-            c.step,
-            format!("{:?}", self.scheme),
-            self.system.clone(),
+        Fingerprint {
+            t0: c.t0,
+            step: c.step,
+            scheme: format!("{:?}", self.scheme),
+            system: self.system.clone(),
             initial,
-            c.tag.clone(),
-        )
+            tag: c.tag.clone(),
+        }
     }
 
     /// Run the ensemble.

@@ -661,40 +661,24 @@ pub(crate) struct Histogram2dSpec {
 /// caller-given tag. Shards merge only when all of these agree bit for bit
 /// ([`EnsembleStats::merge`]).
 ///
-/// The system is described by its type and a 64-bit FNV-1a hash of its `Debug` text
-/// (every parameter of the crate's systems, to the last bit of each `f64`); a family of
-/// systems with random parameters by its type only. What the library cannot see — a
-/// family's parameter laws, the code of an initial sampler or of an added observable —
-/// belongs in the tag ([`EnsembleConfig::tag`](super::EnsembleConfig::tag)).
+/// The system is described by a 64-bit FNV-1a hash of its `Debug` text — its type and
+/// every parameter of the crate's systems, to the last bit of each `f64` — which does not
+/// depend on the build; a family of systems with random parameters only as `family`. What
+/// the library cannot see — a family's parameter laws, the code of an initial sampler or
+/// of an added observable — belongs in the tag
+/// ([`EnsembleConfig::tag`](super::EnsembleConfig::tag)).
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Fingerprint {
-    t0: f64,
-    step: f64,
-    scheme: String,
-    system: String,
-    initial: String,
-    tag: String,
+    pub(super) t0: f64,
+    pub(super) step: f64,
+    pub(super) scheme: String,
+    pub(super) system: String,
+    pub(super) initial: String,
+    pub(super) tag: String,
 }
 
 impl Fingerprint {
-    pub(crate) fn new(
-        t0: f64,
-        step: f64,
-        scheme: String,
-        system: String,
-        initial: String,
-        tag: String,
-    ) -> Self {
-        Self {
-            t0,
-            step,
-            scheme,
-            system,
-            initial,
-            tag,
-        }
-    }
     /// The start time.
     pub fn t0(&self) -> f64 {
         self.t0
@@ -707,8 +691,7 @@ impl Fingerprint {
     pub fn scheme(&self) -> &str {
         &self.scheme
     }
-    /// The system: its type and the hash of its `Debug` text (or `family` and the
-    /// family's type).
+    /// The system: the hash of its `Debug` text, in hexadecimal (or `family`).
     pub fn system(&self) -> &str {
         &self.system
     }
