@@ -1013,3 +1013,139 @@ fn silent_nonsense_is_a_named_error() {
         "time step 1e-5 is larger than the smallest spacing of t0 and the output times, 1e-6"
     );
 }
+
+// ---------------------------------------------------------------------------------------
+// The other constructors and sample analysers
+// ---------------------------------------------------------------------------------------
+
+proptest! {
+    #![proptest_config(common::prop_config(128))]
+
+    /// Random parameters, white-noise conventions, diffusion loads, tabulated stiffness,
+    /// friction and damping parts, η corrections and their fits, the optimiser, and the
+    /// sample analysers: a named error, or finite values from finite, valid input.
+    #[test]
+    fn remaining_constructors_and_sample_analysers(
+        a in value(), b in value(), c in value(), d in value(),
+        xs in samples(12), ys in samples(12),
+        folds in size(),
+        evals in 0usize..300,
+        t in -10.0..10.0f64,
+    ) {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        use geardyn::excitation::{DiffusionLoad, RandomParameter};
+        for law in [
+            RandomParameter::fixed(a),
+            RandomParameter::uniform(a, b),
+            RandomParameter::truncated_normal(a, b, c, d),
+            RandomParameter::log_normal(a, b),
+        ] {
+            prop_assert!(named(&law));
+            if let Ok(law) = law {
+                prop_assert!(law.mean().is_finite());
+                for _ in 0..4 {
+                    prop_assert!(law.sample(&mut rng).is_finite());
+                }
+            }
+        }
+        for noise in [
+            WhiteNoise::from_intensity(a),
+            WhiteNoise::from_held_std(a, b),
+            WhiteNoise::from_held_variance(a, b),
+            WhiteNoise::from_two_sided_psd(a),
+            WhiteNoise::from_g0(a),
+            WhiteNoise::from_one_sided_psd_hz(a),
+            WhiteNoise::from_diffusion(a),
+        ] {
+            prop_assert!(named(&noise));
+            if let Ok(n) = noise {
+                prop_assert!(n.intensity().is_finite() && n.intensity() >= 0.0);
+                prop_assert!(n.diffusion().is_finite());
+            }
+        }
+        prop_assert!(named(&DiffusionLoad::new(a, b, c, d)));
+        // a tabulated stiffness from the samples as values on equal nodes
+        let nodes: Vec<f64> = (0..xs.len()).map(|i| i as f64 * 0.1).collect();
+        let k = geardyn::mesh::TabulatedStiffness::new(
+            a.abs().max(0.1 * xs.len() as f64 + 0.05),
+            &nodes,
+            &xs,
+            geardyn::mesh::Interpolation::Linear,
+        );
+        prop_assert!(named(&k));
+        if let Ok(k) = k {
+            prop_assert!(k.stiffness(t).is_finite() && k.stiffness(t) > 0.0);
+        }
+        prop_assert!(named(&SquareWave::from_contact_ratio(a, b, c, d)));
+        let factors = geardyn::mesh::FrictionFactors::new(a, b, c);
+        prop_assert!(named(&factors));
+        if let Ok(f) = factors {
+            prop_assert!(named(&geardyn::mesh::Friction::new(d, f, a)));
+        }
+        prop_assert!(named(&geardyn::mesh::ContactDamping::new(a)));
+        // η and its fit, with a short optimiser budget
+        use geardyn::pi::{Eta, EtaOptions, NelderMeadOptions};
+        let eta = Eta::new(a, b, c, d.abs(), 0.5 * d.abs(), 0.0);
+        prop_assert!(named(&eta));
+        if let Ok(eta) = eta {
+            prop_assert!(eta.value(t).is_finite());
+        }
+        let options = EtaOptions::new(1.0, 0.5, 0.0).unwrap();
+        let folded = options.clone().folds(folds);
+        prop_assert!(named(&folded));
+        let nm = NelderMeadOptions { max_evals: evals, ..NelderMeadOptions::default() };
+        let options = folded.unwrap_or_else(|_| options.folds(2).unwrap()).optimiser(nm);
+        let times: Vec<f64> = (0..xs.len()).map(|i| i as f64 * 0.05).collect();
+        let zeta: Vec<f64> = xs.iter().map(|x| 2.0 * x + 20.0).collect();
+        let fit = Eta::fit(&times, &xs, &zeta, &options);
+        prop_assert!(named(&fit));
+        if let Ok(fit) = fit {
+            prop_assert!(fit.eta.value(0.3).is_finite());
+            prop_assert!(fit.training_error.is_finite());
+        }
+        let m = geardyn::pi::nelder_mead(
+            |p: &[f64]| p.iter().map(|v| (v - 1.0) * (v - 1.0)).sum(),
+            &xs,
+            &ys,
+            nm,
+        );
+        prop_assert!(named(&m));
+        if let Ok(m) = m {
+            prop_assert!(m.f.is_finite() && m.evals <= evals.max(xs.len() + 1) + 2 * xs.len() + 4);
+        }
+        // sample analysers: finite answers from finite samples
+        use geardyn::analysis::{
+            center_distance, fraction_above, interval_probability, ks_two_sample, quantile,
+            relative_average_error, Boxplot, MomentEstimate,
+        };
+        let finite = !xs.is_empty() && xs.iter().all(|x| x.is_finite());
+        let q = quantile(&xs, c);
+        prop_assert!(named(&q));
+        if let Ok(q) = q {
+            prop_assert!(q.is_finite());
+        }
+        for p in [fraction_above(&xs, a), interval_probability(&xs, a, b)] {
+            prop_assert!(named(&p));
+            if let Ok(p) = p {
+                prop_assert!((0.0..=1.0).contains(&p.fraction()));
+            }
+        }
+        let bp = Boxplot::from_samples(&xs);
+        prop_assert!(named(&bp));
+        prop_assert_eq!(bp.is_ok(), finite);
+        let ks = ks_two_sample(&xs, &ys);
+        prop_assert!(named(&ks));
+        if let Ok(ks) = ks {
+            prop_assert!((0.0..=1.0).contains(&ks));
+        }
+        prop_assert!(named(&relative_average_error(&xs, &ys)));
+        prop_assert!(named(&center_distance(&xs, &ys)));
+        let me = MomentEstimate::from_samples(&xs);
+        prop_assert!(named(&me));
+        if let Ok(me) = me {
+            if xs.iter().all(|x| x.abs() < 1e150) {
+                prop_assert!(me.mean().is_finite() && me.variance().is_finite());
+            }
+        }
+    }
+}

@@ -36,7 +36,8 @@ impl Eta {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`] for a non-finite value, [`Error::NotPositive`] (`period`),
+    /// [`Error::NotFinite`] for a non-finite value (also `varpi * period`, the phase over
+    /// a period, so that `η` is finite everywhere), [`Error::NotPositive`] (`period`),
     /// [`Error::OutOfRange`] (`split`) outside `(0, T)`.
     pub fn new(
         gamma1: f64,
@@ -52,6 +53,7 @@ impl Eta {
         check::positive("period", period)?;
         check::open_range("split", split, 0.0, period, "(0, period)")?;
         check::finite("origin", origin)?;
+        check::finite("varpi * period", varpi * period)?;
         Ok(Self {
             gamma1,
             gamma2,
