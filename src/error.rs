@@ -103,7 +103,9 @@ pub enum Error {
         /// What is wrong.
         reason: &'static str,
     },
-    /// A path of an ensemble became NaN or infinite.
+    /// A path of an ensemble became NaN or infinite (its state, or an observable at an
+    /// output time; an observable of magnitude `2^512` or more counts as infinite, since
+    /// its square would overflow the statistics).
     #[error("path {index} became non-finite at t = {time:?}")]
     NonFinitePath {
         /// Path index.

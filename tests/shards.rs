@@ -340,3 +340,31 @@ fn merged_counts_are_checked() {
     );
     assert_eq!(a, before);
 }
+
+/// The accumulators alone round-trip too, non-finite samples and empty ones included.
+#[test]
+fn accumulators_round_trip() {
+    use geardyn::ensemble::{ExactSum, Histogram, Moments};
+    let mut m = Moments::default();
+    let mut e = ExactSum::default();
+    for x in [1.5, -2.0, f64::INFINITY, 1e-300] {
+        m.push(x);
+        e.add(x);
+    }
+    let mut h = Histogram::new(-1.0, 1.0, 4).unwrap();
+    for x in [0.5, -3.0, f64::NAN, 2.0] {
+        h.push(x);
+    }
+    let back: Moments = serde_json::from_str(&serde_json::to_string(&m).unwrap()).unwrap();
+    assert_eq!(back, m);
+    assert_eq!((back.non_finite(), back.mean()), (1, f64::INFINITY));
+    let empty: Moments =
+        serde_json::from_str(&serde_json::to_string(&Moments::default()).unwrap()).unwrap();
+    assert_eq!(empty, Moments::default());
+    let back: ExactSum = serde_json::from_str(&serde_json::to_string(&e).unwrap()).unwrap();
+    assert_eq!(back, e);
+    assert!(!back.is_finite());
+    let back: Histogram = serde_json::from_str(&serde_json::to_string(&h).unwrap()).unwrap();
+    assert_eq!(back, h);
+    assert_eq!(back.nan(), 1);
+}

@@ -285,6 +285,8 @@ impl<'a, S: System<N>, const N: usize> DormandPrince<'a, S, N> {
     /// [`Error::NotFinite`] (`x0`) for a non-finite initial state,
     /// [`Error::NotFinite`] / [`Error::NotPositive`] for a bad `initial_step` or
     /// `max_step` (`max_step = ∞` is allowed), [`Error::TooFew`] for `max_steps = 0`,
+    /// [`Error::TooManySteps`] if steps of at most `max_step` cannot cover the span within
+    /// `max_steps`,
     /// [`Error::NonFiniteState`] if the drift at `(t0, x0)` is not finite.
     pub fn new(
         system: &'a S,
@@ -316,6 +318,15 @@ impl<'a, S: System<N>, const N: usize> DormandPrince<'a, S, N> {
                 value: 0,
                 min: 1,
             });
+        }
+        if options.max_step.is_finite() {
+            // steps no longer than `max_step` cannot cover the span within the budget
+            crate::error::check::step_budget(
+                t_end - t0,
+                options.max_step,
+                options.max_steps,
+                t_end,
+            )?;
         }
         let merge = merge_distance(t0.abs().max(t_end.abs()));
         let switches = Switches::new(system, t0, merge);
