@@ -258,7 +258,7 @@ fn kde_and_histograms_integrate_to_one() {
     assert!((hx - m.std() * n.powf(-1.0 / 6.0)).abs() < 1e-12);
     let gy = UniformGrid::new(-12.0, 12.0, 241).unwrap();
     let gx = UniformGrid::new(-10.0, 10.0, 201).unwrap();
-    let p2 = kde2.on_grid(&gx, &gy);
+    let p2 = kde2.on_grid(&gx, &gy).unwrap();
     let err2 = (p2.integral() - 1.0).abs();
     println!("KDE 2-D: h = ({hx:.4}, {hy:.4}), |∫∫p − 1| = {err2:.2e}");
     assert!(err2 < 1e-10);
@@ -328,7 +328,7 @@ fn two_dimensional_marginals_agree_with_one_dimensional_estimates() {
     let (hx, hy) = kde2.bandwidths();
     let gx = UniformGrid::new(-7.0, 7.0, 281).unwrap();
     let gy = UniformGrid::new(-7.5, 7.5, 301).unwrap();
-    let p2 = kde2.on_grid(&gx, &gy);
+    let p2 = kde2.on_grid(&gx, &gy).unwrap();
     let px = Kde1d::new(&xs, Bandwidth::Fixed(hx)).unwrap().on_grid(&gx);
     let py = Kde1d::new(&ys, Bandwidth::Fixed(hy)).unwrap().on_grid(&gy);
     let ex = p2.marginal_x().l1_distance(&px).unwrap();
@@ -757,6 +757,39 @@ fn lyapunov_exponent_of_a_damped_oscillator() {
     assert!((est.history()[2999].0 - 3010.0).abs() < 1e-9);
 }
 
+/// An unstable linear oscillator `ẍ − 0.4 ẋ + 9 x = 0` (exact `λ1 = +0.2`) followed
+/// until the reference has grown to about `1e217`: the separation passes `1e154`, where
+/// its unscaled Euclidean norm would overflow, at about t = 1860. Both methods keep the
+/// exact exponent; run long enough for the reference itself to overflow, the error names
+/// that.
+#[test]
+fn lyapunov_exponent_of_an_unstable_oscillator_beyond_1e154() {
+    let sys = common::LinearOscillator::free(-0.4, 9.0);
+    let x0 = State::<2>::new(1.0, 0.0);
+    for method in [LyapunovMethod::TwoTrajectory, LyapunovMethod::Tangent] {
+        let est = Benettin::new(0.01, 1.0, 2500.0)
+            .unwrap()
+            .method(method)
+            .estimate(&sys, 0.0, x0)
+            .unwrap();
+        println!(
+            "unstable oscillator ({method:?}): λ1 = {:.6} (exact +0.2)",
+            est.exponent()
+        );
+        assert!((est.exponent() - 0.2).abs() < 2e-3, "{}", est.exponent());
+        // the running estimate stays right past the point where |y − x| passes 1e154
+        let at_2000 = est.history()[1999].1;
+        assert!((at_2000 - 0.2).abs() < 2e-3, "{at_2000}");
+    }
+    let overflow = Benettin::new(0.01, 1.0, 4000.0)
+        .unwrap()
+        .estimate(&sys, 0.0, x0);
+    assert!(
+        matches!(overflow, Err(Error::NonFiniteState { time }) if time > 3000.0 && time < 4000.0),
+        "{overflow:?}"
+    );
+}
+
 #[test]
 fn lyapunov_exponent_of_a_square_wave_mathieu_oscillator_matches_floquet() {
     let c = 0.05;
@@ -1148,7 +1181,7 @@ proptest! {
             if let Ok(k) = Kde2d::new(&pairs, rule) {
                 let _ = k.density(a, b);
                 if let (Ok(gx), Ok(gy)) = (UniformGrid::new(a, b, 9), UniformGrid::new(-1.0, 1.0, 7)) {
-                    let p = k.on_grid(&gx, &gy);
+                    let p = k.on_grid(&gx, &gy).unwrap();
                     let _ = p.marginal_x();
                     let _ = p.marginal_y();
                     let _ = p.integral();

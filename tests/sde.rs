@@ -212,6 +212,7 @@ impl StochasticSystem<1, 1> for Gbm {
             out[(0, 0)] = self.s * self.s * x[0];
         } else {
             // the provided finite difference
+            #[derive(Debug)]
             struct Fd(Gbm);
             impl System<1> for Fd {
                 type Coeffs = ();
@@ -813,7 +814,7 @@ fn dead_zone_exact(sys: &DeadZoneOscillator) -> [f64; 4] {
 /// Long-run statistics of one scheme at step `h`: `paths` independent paths, each
 /// `burn_in` then time averages over `span`; returns (estimates, SE) for
 /// (E x, Var x, P(|x| ≤ b), Var v, E v), the SE from the spread of the per-path averages.
-fn dead_zone_long_run<Sch: SdeScheme>(
+fn dead_zone_long_run<Sch: SdeScheme + Sync>(
     scheme: Sch,
     sys: &DeadZoneOscillator,
     h: f64,
@@ -823,9 +824,8 @@ fn dead_zone_long_run<Sch: SdeScheme>(
     seed: u64,
 ) -> ([f64; 5], [f64; 5]) {
     let solver = SdeSolver::new(scheme, h).unwrap();
-    let mut per_path: Vec<[f64; 5]> = Vec::with_capacity(paths);
     // raw per-path moments: E x, E x², P(gap), E v², E v
-    for i in 0..paths {
+    let one = |i: usize| -> [f64; 5] {
         let mut r = rng(seed, i as u64);
         let mut st = solver
             .stepper(sys, 0.0, State::<2>::zeros(), burn_in + span)
@@ -842,8 +842,16 @@ fn dead_zone_long_run<Sch: SdeScheme>(
             acc[4] += x[1];
             count += 1.0;
         }
-        per_path.push(acc.map(|a| a / count));
-    }
+        acc.map(|a| a / count)
+    };
+    // two threads, each path on its own stream: the numbers do not depend on the split
+    let half = paths / 2;
+    let per_path: Vec<[f64; 5]> = std::thread::scope(|scope| {
+        let upper = scope.spawn(|| (half..paths).map(one).collect::<Vec<_>>());
+        let mut lower: Vec<[f64; 5]> = (0..half).map(one).collect();
+        lower.extend(upper.join().unwrap());
+        lower
+    });
     let col = |k: usize| -> Vec<f64> { per_path.iter().map(|p| p[k]).collect() };
     let n = paths as f64;
     let (ex, vex) = mean_var(&col(0));
@@ -980,6 +988,99 @@ fn dead_zone_stationary_table() {
         row("sra1", h, &e, &s, &exact);
         let (e, s) = dead_zone_long_run(Sra3, &sys, h, paths, burn_in, span, 45);
         row("sra3", h, &e, &s, &exact);
+    }
+}
+
+/// The light-damping case (`c = 0.1`, `k = 1`, `b = 1`, `f0 = 0.5`, `r = 0.2`: the same
+/// `2c/r = 1` as [`dead_zone_system`], a five times longer relaxation time `2/c`), where a
+/// scheme's small frequency and amplitude errors per step are no longer hidden by the
+/// sampling error.
+fn light_damping_system() -> DeadZoneOscillator {
+    DeadZoneOscillator {
+        c: 0.1,
+        k: 1.0,
+        b: 1.0,
+        f0: 0.5,
+        sqrt_r: 0.2f64.sqrt(),
+    }
+}
+
+/// SRA1's stated validity region at light damping (`c = 0.1`, `docs/schemes.md`): at
+/// `ω h = 0.05` (`c h = 0.005`) every stationary statistic is within 4 SE of the exact
+/// density with a sample (400 paths × 20 000 time units) that resolves 0.1 % biases;
+/// at `ω h = 0.2` (`c h = 0.02`) the same sample shows the biases the page states —
+/// `P(|x| ≤ b)` too high and `E x` too low, each by more than 4 SE (measured +0.49 %,
+/// z +9.0 and −0.44 %, z −7.3) — so the boundary is not drawn too wide.
+#[test]
+fn sra1_stationary_density_at_light_damping() {
+    let sys = light_damping_system();
+    let exact = dead_zone_exact(&sys);
+    let (paths, burn_in, span) = (400, 100.0, 20_000.0);
+    let (e, s) = dead_zone_long_run(Sra1, &sys, 0.05, paths, burn_in, span, 41);
+    let z = dead_zone_z(&e, &s, &exact);
+    println!("sra1, c = 0.1, h = 0.05: z = {z:+.1?}, E v = {:+.1e}", e[4]);
+    assert!(z[..4].iter().all(|v| v.abs() < 4.0), "{z:?}");
+    assert!(e[4].abs() < 1e-3 * exact[3].sqrt(), "E v = {}", e[4]);
+    let (e, s) = dead_zone_long_run(Sra1, &sys, 0.2, paths, burn_in, span, 41);
+    let z = dead_zone_z(&e, &s, &exact);
+    println!("sra1, c = 0.1, h = 0.2: z = {z:+.1?}");
+    assert!(
+        z[2] > 4.0 && z[0] < -4.0,
+        "the bias at h = 0.2 is not seen: {z:?}"
+    );
+}
+
+/// The light-damping table for `docs/schemes.md`, and the same `x`-law at five times the
+/// damping (`c = 0.5`, `r = 1`) to separate what depends on `c h` from what depends on
+/// `ω h` (slow; run with `--ignored --nocapture`).
+#[test]
+#[ignore]
+fn dead_zone_light_damping_table() {
+    let (paths, burn_in, span) = (400, 100.0, 20_000.0);
+    fn row(name: &str, h: f64, e: &[f64; 5], s: &[f64; 5], exact: &[f64; 4]) {
+        let z = dead_zone_z(e, s, exact);
+        let cells: Vec<String> = (0..4)
+            .map(|k| {
+                format!(
+                    "{:.4} ({:+.2} %, z {:+.1})",
+                    e[k],
+                    100.0 * (e[k] / exact[k] - 1.0),
+                    z[k]
+                )
+            })
+            .collect();
+        let pass = z[..4].iter().all(|v| v.abs() < 4.0) && e[4].abs() < 1e-3 * exact[3].sqrt();
+        println!(
+            "| {name} | {h} | {} | {:+.1e} | {} |",
+            cells.join(" | "),
+            e[4],
+            if pass { "yes" } else { "no" }
+        );
+    }
+    for (c, r) in [(0.1, 0.2), (0.5, 1.0)] {
+        let sys = DeadZoneOscillator {
+            c,
+            sqrt_r: f64::sqrt(r),
+            ..light_damping_system()
+        };
+        let exact = dead_zone_exact(&sys);
+        println!(
+            "c = {c}, r = {r}: exact E x = {:.5}, Var x = {:.5}, P(|x|<=b) = {:.5}, Var v = {:.5}",
+            exact[0], exact[1], exact[2], exact[3]
+        );
+        for &h in &[0.2, 0.1, 0.05] {
+            for seed in [41, 141, 241] {
+                let (e, s) = dead_zone_long_run(Sra1, &sys, h, paths, burn_in, span, seed);
+                row(&format!("sra1 (seed {seed})"), h, &e, &s, &exact);
+            }
+            let (e, s) = dead_zone_long_run(Sra3, &sys, h, paths, burn_in, span, 45);
+            row("sra3", h, &e, &s, &exact);
+            let (e, s) = dead_zone_long_run(StochasticHeun, &sys, h, paths, burn_in, span, 44);
+            row("heun", h, &e, &s, &exact);
+            let (e, s) =
+                dead_zone_long_run(SymplecticEuler::new(1), &sys, h, paths, burn_in, span, 42);
+            row("sym_em", h, &e, &s, &exact);
+        }
     }
 }
 
@@ -1393,7 +1494,10 @@ fn driver_draws_one_increment_per_actual_step() {
 }
 
 /// A batch of K states with K increments equals K single steps, bit for bit, for every
-/// scheme, on additive and on (multi-channel) multiplicative systems.
+/// scheme, on additive and on (multi-channel) multiplicative systems; and the batch step
+/// from blocks of normals — the ensemble's path, which Euler–Maruyama fuses into one loop —
+/// equals building the increments with `Increment::from_standard` and calling
+/// `step_batch`, with its finiteness flag right.
 #[test]
 fn batch_step_equals_single_steps() {
     fn check<Sch: SdeScheme, S: StochasticSystem<2, M>, const M: usize>(scheme: Sch, sys: &S) {
@@ -1408,6 +1512,7 @@ fn batch_step_equals_single_steps() {
                 })
             })
             .collect();
+        let start = xs.clone();
         let incs: Vec<Increment<M>> = (0..k).map(|_| Increment::sample(h, true, &mut r)).collect();
         let mut singles = xs.clone();
         scheme.step_batch(sys, t, h, &mut xs, &incs);
@@ -1415,6 +1520,62 @@ fn batch_step_equals_single_steps() {
             scheme.step(sys, t, h, x, inc);
         }
         assert_eq!(xs, singles, "{}", Sch::NAME);
+
+        // blocks of normals, laid out as the ensemble lays them (stride, offset)
+        let per = Increment::<M>::normals_per_step(Sch::NEEDS_I10);
+        let (stride, offset) = (3 * per + 5, per);
+        let normals: Vec<f64> = (0..k * stride)
+            .map(|_| Distribution::<f64>::sample(&StandardNormal, &mut r))
+            .collect();
+        let from_normals: Vec<Increment<M>> = (0..k)
+            .map(|p| {
+                let at = p * stride + offset;
+                Increment::from_standard(h, Sch::NEEDS_I10, &normals[at..at + per]).unwrap()
+            })
+            .collect();
+        let mut expected = start.clone();
+        scheme.step_batch(sys, t, h, &mut expected, &from_normals);
+        let mut scratch = vec![Increment::<M>::zero(); k];
+        let mut blocks = start.clone();
+        scheme.step_batch_normals(
+            sys,
+            t,
+            h,
+            &mut blocks,
+            &normals,
+            (stride, offset),
+            &mut scratch,
+        );
+        assert_eq!(blocks, expected, "{}: step_batch_normals", Sch::NAME);
+        let mut checked = start.clone();
+        let finite = scheme.step_batch_normals_finite(
+            sys,
+            t,
+            h,
+            &mut checked,
+            &normals,
+            (stride, offset),
+            &mut scratch,
+        );
+        assert_eq!(
+            checked,
+            expected,
+            "{}: step_batch_normals_finite",
+            Sch::NAME
+        );
+        assert!(finite, "{}", Sch::NAME);
+        let mut bad = start.clone();
+        bad[3][1] = f64::INFINITY;
+        let finite = scheme.step_batch_normals_finite(
+            sys,
+            t,
+            h,
+            &mut bad,
+            &normals,
+            (stride, offset),
+            &mut scratch,
+        );
+        assert!(!finite, "{}: a non-finite state is reported", Sch::NAME);
     }
     let sys = SmoothOscillator;
     check(EulerMaruyama, &sys);
@@ -1513,7 +1674,8 @@ fn named_errors_for_bad_input() {
         s.solve_to_grid(&sys, x0, &[0.0, 0.25], &mut r).unwrap_err(),
         Error::StepLargerThanHorizon {
             step: 0.5,
-            horizon: 0.25
+            horizon: 0.25,
+            what: "the interval t_end − t0",
         }
     );
     assert!(matches!(
@@ -1559,12 +1721,63 @@ fn named_errors_for_bad_input() {
         Error::NonFiniteState { time } => assert!(time > 0.9 && time < 5.0, "{time}"),
         other => panic!("{other:?}"),
     }
-    // a step below the resolution of t
-    let tiny = SdeSolver::new(EulerMaruyama, 1e-20).unwrap();
-    assert!(matches!(
+    // a step below the resolution of t: refused by the step budget before anything runs,
+    // and with an unlimited budget stopped at the first step that cannot advance
+    let tiny = SdeSolver::new(EulerMaruyama, 1e-12).unwrap();
+    let before = r.clone();
+    assert_eq!(
         tiny.solve_to_grid(&sys, x0, &[1e6, 1e6 + 1.0], &mut r),
+        Err(Error::TooManySteps {
+            time: 1e6 + 1.0,
+            max_steps: geardyn::limits::DEFAULT_MAX_STEPS
+        })
+    );
+    assert!(r == before, "the RNG was used: something ran");
+    let unlimited = tiny.max_steps(usize::MAX).unwrap();
+    assert!(matches!(
+        unlimited.solve_to_grid(&sys, x0, &[1e6, 1e6 + 1.0], &mut r),
         Err(Error::StepSizeTooSmall { .. })
     ));
+    assert!(matches!(
+        SdeSolver::new(Sra1, 0.1).unwrap().max_steps(0),
+        Err(Error::TooFew {
+            name: "max_steps",
+            ..
+        })
+    ));
+    // a horizon of 1e300 at h = 1e-6 returns at once, whichever driver
+    let sra1 = SdeSolver::new(Sra1, 1e-6).unwrap();
+    let noisy = SmoothOscillator;
+    let start = State::<2>::new(0.5, 0.0);
+    for got in [
+        sra1.solve(&noisy, 0.0, start, 1e300, &mut r).map(|_| ()),
+        sra1.solve_to_grid(&noisy, start, &[0.0, 1e300], &mut r)
+            .map(|_| ()),
+        sra1.stepper(&noisy, 0.0, start, 1e300).map(|_| ()),
+    ] {
+        assert!(matches!(got, Err(Error::TooManySteps { .. })), "{got:?}");
+    }
+    // the budget counts the steps taken: the 20 nominal steps of [0, 1] fit 21, the steps
+    // shortened at the switches (every 0.185) do not
+    let switching = SquareWaveOscillator {
+        period: 0.37,
+        k_hi: 2.0,
+        k_lo: 1.0,
+    };
+    let budget = SdeSolver::new(Sra1, 0.05).unwrap().max_steps(21).unwrap();
+    let mut stepper = budget.stepper(&switching, 0.0, start, 1.0).unwrap();
+    let got = stepper.advance_to(1.0, &mut r);
+    assert!(
+        matches!(got, Err(Error::TooManySteps { max_steps: 21, time }) if time > 0.9 && time < 1.0),
+        "{got:?}"
+    );
+    assert_eq!(stepper.steps(), 21);
+    assert!(SdeSolver::new(Sra1, 0.05)
+        .unwrap()
+        .max_steps(26)
+        .unwrap()
+        .solve_to_grid(&switching, start, &[0.0, 1.0], &mut r)
+        .is_ok());
 }
 
 fn special_f64() -> impl Strategy<Value = f64> {

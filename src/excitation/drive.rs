@@ -81,18 +81,13 @@ impl LiteralStochasticSpeed {
             return Err(Error::StepLargerThanHorizon {
                 step,
                 horizon: duration,
+                what: "the duration",
             });
         }
         let count = (duration / step).ceil();
-        if !(count < 1.0e9) {
-            return Err(Error::OutOfRange {
-                name: "duration / step",
-                value: count,
-                range: "[1, 1e9) steps",
-            });
-        }
+        let n = check::sample_count("samples (duration / step + 1)", count)?;
         let s = noise.diffusion();
-        let xi = (0..=count as usize)
+        let xi = (0..n)
             .map(|_| {
                 let z: f64 = StandardNormal.sample(rng);
                 s * z

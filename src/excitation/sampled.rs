@@ -87,7 +87,7 @@ impl SampledNoise {
     /// # Errors
     ///
     /// [`Error::NotFinite`] / [`Error::NotPositive`] (`interval`, `duration`);
-    /// [`Error::OutOfRange`] (`duration / interval`) for `1e9` samples or more;
+    /// [`Error::TooLarge`] for more than [`MAX_SAMPLES`](crate::limits::MAX_SAMPLES) samples;
     /// [`Error::NotFinite`] (`intensity / interval`) if the per-sample variance `r / h`
     /// overflows.
     pub fn generate<R: Rng + ?Sized>(
@@ -101,14 +101,7 @@ impl SampledNoise {
         check::positive("duration", duration)?;
         // At least one interval, even when `duration / interval` underflows to zero.
         let count = (duration / interval).ceil().max(1.0);
-        if !(count < 1.0e9) {
-            return Err(Error::OutOfRange {
-                name: "duration / interval",
-                value: count,
-                range: "[1, 1e9) samples",
-            });
-        }
-        let n = count as usize + 1;
+        let n = check::sample_count("samples (duration / interval + 1)", count)?;
         let s = check::finite("intensity / interval", noise.intensity() / interval)?.sqrt();
         let values = (0..n)
             .map(|_| {
