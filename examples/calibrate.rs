@@ -32,11 +32,19 @@ use geardyn::system::LeverForm;
 use support::{ch2, ch3, ch4};
 use support::{Cli, Error, Output, MM};
 
-const USAGE: &str = "usage: calibrate [--chapter 2|3|4|all] [--quick] [--out DIR] [--seed S]
+const USAGE: &str =
+    "usage: calibrate [--chapter 2|3|4|all] [--stages LIST] [--quick] [--out DIR] [--seed S]
 
 Identifies the values the thesis leaves out from the numbers it prints, chapter by
 chapter, and writes the fits, residuals and sweeps as CSV to the output folder
-(default target/geardyn-output/calibrate).";
+(default target/geardyn-output/calibrate).
+
+  --chapter C    2, 3, 4 or all (default all)
+  --stages LIST  Chapter 2's stages to run, comma-separated, of fit, regime, diffusion,
+                 white-noise (default all); without fit, the later stages start from the
+                 identified preset
+  --quick        smaller fits, sweeps and ensembles
+  --seed S       master seed (default 20180702)";
 
 /// The friction coefficients of Table 2.4.
 const MUS: [f64; 6] = [0.0, 0.01, 0.02, 0.03, 0.04, 0.05];
@@ -53,7 +61,19 @@ const CENTER_DISCREPANCY: f64 = 0.2;
 const DELTA_DOT_DISCREPANCY: f64 = 10.0;
 
 fn main() {
-    let cli = Cli::parse(USAGE, &["--chapter", "--out", "--seed"], &["--quick"]);
+    let cli = Cli::parse(
+        USAGE,
+        &["--chapter", "--stages", "--out", "--seed"],
+        &["--quick"],
+    );
+    let stages: String = cli.get("--stages", "fit,regime,diffusion,white-noise".to_string());
+    let stages: Vec<String> = stages.split(',').map(|t| t.trim().to_string()).collect();
+    cli.require(
+        stages
+            .iter()
+            .all(|t| ["fit", "regime", "diffusion", "white-noise"].contains(&t.as_str())),
+        "--stages takes fit, regime, diffusion, white-noise",
+    );
     let chapter: String = cli.get("--chapter", "all".to_string());
     cli.require(
         ["2", "3", "4", "all"].contains(&chapter.as_str()),
@@ -63,6 +83,7 @@ fn main() {
     let settings = Settings {
         quick: cli.has("--quick"),
         seed: cli.get("--seed", 20_180_702),
+        stages,
     };
     let run = || -> Result<(), Error> {
         let mut out = Output::new(out)?;
@@ -87,6 +108,13 @@ fn main() {
 struct Settings {
     quick: bool,
     seed: u64,
+    stages: Vec<String>,
+}
+
+impl Settings {
+    fn runs(&self, stage: &str) -> bool {
+        self.stages.iter().any(|s| s == stage)
+    }
 }
 
 /// `f(i)` for `i` in `0..n` on two threads, in order (errors as text: the example's error
@@ -184,6 +212,25 @@ fn ch2_predict(values: &Chapter2Values) -> Result<Vec<Estimate>, Error> {
 }
 
 fn chapter2(s: &Settings, out: &mut Output) -> Result<(), Error> {
+    let identified = if s.runs("fit") {
+        ch2_fit(s, out)?
+    } else {
+        Chapter2Values::IDENTIFIED
+    };
+    if s.runs("regime") {
+        ch2_regime_sweep(s, out, &identified)?;
+    }
+    if s.runs("diffusion") {
+        ch2_diffusion(s, out, &identified)?;
+    }
+    if s.runs("white-noise") {
+        ch2_white_noise(s, out, &identified)?;
+    }
+    Ok(())
+}
+
+/// Chapter 2's deterministic stage; returns the best of the two roll-angle forms.
+fn ch2_fit(s: &Settings, out: &mut Output) -> Result<Chapter2Values, Error> {
     println!("== Chapter 2: deterministic targets (Table 2.4, S1 center distance) ==");
     println!("  unknowns  mean stiffness K (N/m, levels 16:9), pinion speed w1 (rad/s), contact damping ratio zeta");
     println!("  targets   Table 2.4 delta and delta_dot at 0.4 s for six mu, the S1 center distance at mu = 0.04,");
@@ -264,10 +311,7 @@ fn chapter2(s: &Settings, out: &mut Output) -> Result<(), Error> {
         &u,
     );
     println!("\n  best: {identified:?}");
-    ch2_regime_sweep(s, out, &identified)?;
-    ch2_diffusion(s, out, &identified)?;
-    ch2_white_noise(s, out, &identified)?;
-    Ok(())
+    Ok(identified)
 }
 
 /// Binomial percentage and its standard error.
@@ -505,9 +549,9 @@ fn ch2_white_noise(s: &Settings, out: &mut Output, at: &Chapter2Values) -> Resul
         })
     };
     let holds: Vec<f64> = if s.quick {
-        vec![1e-7, 1e-6, 1e-5, 1e-4]
+        vec![1e-7, 1e-5, 1e-3]
     } else {
-        vec![1e-8, 3e-8, 1e-7, 3e-7, 1e-6, 3e-6, 1e-5, 3e-5, 1e-4]
+        vec![1e-7, 1e-6, 1e-5, 3e-5, 1e-4, 3e-4, 1e-3, 3e-3]
     };
     let profile = study.profile(model, &[1.0e-4], 0, &holds, false)?;
     let mut csv = String::from("noise_hold_time,intensity,objective\n");
@@ -860,9 +904,12 @@ fn chapter4(s: &Settings, out: &mut Output) -> Result<(), Error> {
     let dt = 2.5e-7;
     println!("\n== Chapter 4: the viscous damping ratio from Eq. 4.60 ({CH4_SAMPLES}-sample references x {seeds} seeds, SRA1 {dt:e} s) ==");
     let mut targets = Vec::new();
-    for (name, v) in ["mu1", "mu2", "sigma1", "sigma2"]
+    // μ2, the mean velocity, oscillates about zero: its relative error (Eq. 4.60) is set by
+    // its zero crossings and the Monte Carlo noise (hundreds of % at any damping), so it is
+    // reported, not fitted.
+    for (name, v) in ["mu1", "sigma1", "sigma2"]
         .iter()
-        .zip(["9.2", "2.25", "7.19", "5.28"])
+        .zip(["9.2", "7.19", "5.28"])
     {
         targets.push(
             Target::printed(format!("Eq. 4.60 error of {name} (%)"), v, Scale::Log)?
@@ -878,7 +925,7 @@ fn chapter4(s: &Settings, out: &mut Output) -> Result<(), Error> {
     let train_grid: Vec<f64> = w.train.iter().map(|&i| w.grid[i]).collect();
     let all_test: Vec<usize> = (0..test_grid.len()).collect();
     let model = |u: &[f64]| -> geardyn::Result<Vec<Estimate>> {
-        let run = || -> Result<(Vec<Estimate>, [f64; 3]), Error> {
+        let run = || -> Result<(Vec<Estimate>, [f64; 3], f64), Error> {
             let v = Chapter4Values::IDENTIFIED.with_damping_ratio(u[0]);
             let sys = presets::chapter4_with(&v)?
                 .with_noise(WhiteNoise::from_intensity(presets::CH4_INTENSITY)?);
@@ -907,25 +954,28 @@ fn chapter4(s: &Settings, out: &mut Output) -> Result<(), Error> {
             }
             let est = errors
                 .iter()
-                .map(|e| {
+                .enumerate()
+                .filter(|(k, _)| *k != 1)
+                .map(|(_, e)| {
                     let (m, sd) = support::mean_std(e);
                     Estimate::new(m, sd / (e.len() as f64).sqrt())
                 })
                 .collect();
-            Ok((est, level))
+            let mu2 = support::mean_std(&errors[1]).0;
+            Ok((est, level, mu2))
         };
-        let (est, level) = run().map_err(|e| geardyn::Error::ModelFailed {
+        let (est, level, mu2) = run().map_err(|e| geardyn::Error::ModelFailed {
             study: "Chapter 4",
             reason: e.to_string(),
         })?;
-        println!("    zeta {:.1e}: errors (%) {:.2} {:.2} {:.2} {:.2}; MC mean x {:.2e} m, std x {:.2e} m, mean/se {:.1}",
-            u[0], est[0].value, est[1].value, est[2].value, est[3].value, level[0], level[1], level[2]);
+        println!("    zeta {:.1e}: errors (%) mu1 {:.2}, mu2 {:.0} (reported only), sigma1 {:.2}, sigma2 {:.2}; MC mean x {:.2e} m, std x {:.2e} m, mean/se {:.1}",
+            u[0], est[0].value, mu2, est[1].value, est[2].value, level[0], level[1], level[2]);
         Ok(est)
     };
     let zetas: Vec<f64> = if s.quick {
-        vec![1e-4, 1e-2]
+        vec![1e-3, 1e-2, 1e-1]
     } else {
-        vec![1e-5, 3e-5, 1e-4, 3e-4, 1e-3, 1e-2, 5e-2]
+        vec![1e-3, 3e-3, 5e-3, 7e-3, 1e-2, 1.4e-2, 2e-2, 5e-2]
     };
     let profile = study.profile(&model, &[0.05], 0, &zetas, false)?;
     let mut csv = String::from("damping_ratio,objective\n");

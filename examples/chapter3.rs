@@ -31,6 +31,7 @@ use geardyn::excitation::{LiteralStochasticSpeed, WhiteNoise};
 use geardyn::integrate::sde::{SdeSolver, Sra1};
 use geardyn::integrate::{DormandPrince, DormandPrinceOptions, Rk4, Tolerances};
 use geardyn::presets;
+use geardyn::studies::{Comparison, Tolerance};
 use geardyn::system::{State, StochasticSystem, System};
 use support::{
     line_figure, markdown_table, mean_std, std_error, with_error, Cli, Error, Output, Progress,
@@ -382,6 +383,7 @@ fn main() -> Result<(), Error> {
         presets::Chapter3Values::IDENTIFIED
     };
     let values = &values;
+    let mut comparison = Comparison::new();
     let paths: u64 = cli.get("--paths", if full { 20_000 } else { 2000 });
     let table_paths: u64 = cli.get("--table-paths", if full { 10_000 } else { 1000 });
     let literal_paths: u64 = cli.get("--literal-paths", if full { 10_000 } else { 500 });
@@ -676,6 +678,13 @@ fn main() -> Result<(), Error> {
             e_with_error(sd, sde),
             fmt_e(THESIS_STD_DELTA_DOT[j]),
         ]);
+        comparison.push(
+            format!("Fig. 3.5 std at 0.2 s (m, read as delta), lambda1 = {l}"),
+            THESIS_STD_DELTA_DOT[j],
+            sd,
+            sde,
+            Tolerance::Relative(0.3),
+        )?;
         let (edges, dens) = &r.pdf[1];
         let centres: Vec<f64> = edges.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect();
         out.csv(
@@ -788,6 +797,18 @@ fn main() -> Result<(), Error> {
 
     let det_run = &lambda_runs[2];
     let (sd_det, sd_det_e) = det_run.std_at(DELTA, T_PDF)?;
+    {
+        let (sd_st, sd_st_e) = consistent.std_at(DELTA, T_PDF)?;
+        let ratio = sd_st / sd_det;
+        let ratio_se = ratio * ((sd_st_e / sd_st).powi(2) + (sd_det_e / sd_det).powi(2)).sqrt();
+        comparison.push(
+            "std delta at 0.2 s, stochastic / deterministic speed (Fig. 3.7: about 2)",
+            2.0,
+            ratio,
+            ratio_se,
+            Tolerance::Report,
+        )?;
+    }
     let mut rows = Vec::new();
     let mut fig6 = Vec::new();
     let mut fig7 = Vec::new();
@@ -999,11 +1020,35 @@ fn main() -> Result<(), Error> {
     };
     let (k1_se, k2_se) = (jk_se(&|p| p.0), jk_se(&|p| p.1));
     let k_thesis = increase_rates(&THESIS_TABLE_3_4)?;
+    comparison.push(
+        "kappa1 (Eq. 3.30; the thesis's Table 3.4 gives 1.954)",
+        k_thesis.kappa1,
+        k_ours.kappa1,
+        k1_se,
+        Tolerance::Absolute(0.15),
+    )?;
+    comparison.push(
+        "kappa2 (Eq. 3.31; the thesis's Table 3.4 gives 1.080)",
+        k_thesis.kappa2,
+        k_ours.kappa2,
+        k2_se,
+        Tolerance::Absolute(0.15),
+    )?;
     let mut rows = Vec::new();
     for (i, &e2) in ETAS.iter().enumerate() {
         let mut r = vec![format!("{:.2} %", 100.0 * e2)];
         for j in 0..3 {
             let se = std_error(&cells[i][j]);
+            comparison.push(
+                format!(
+                    "Table 3.4 std delta at 0.2 s (m), eta2 = {e2}, eta1 = {}",
+                    ETAS[j]
+                ),
+                THESIS_TABLE_3_4[i][j],
+                ours[i][j],
+                se,
+                Tolerance::Relative(0.3),
+            )?;
             r.push(format!(
                 "{} / {}",
                 e_with_error(ours[i][j], se),
@@ -1220,6 +1265,8 @@ fn main() -> Result<(), Error> {
         "Wall time",
         markdown_table(&["run", "wall (s)"], &timing),
     )?;
+    println!("## Every number beside the thesis's (comparison.csv)\n\n{comparison}");
+    out.write("comparison.csv", &comparison.to_csv())?;
     println!("seed {seed}");
     out.list();
     Ok(())

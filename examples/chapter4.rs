@@ -49,7 +49,7 @@ use support::ch4::THESIS_EQ_4_60;
 
 /// Eq. 4.60: mean relative error in percent (NaN where a reference value is zero).
 fn err(a: &[f64], b: &[f64]) -> f64 {
-    geardyn::analysis::relative_average_error(a, b).map_or(f64::NAN, |e| 100.0 * e)
+    geardyn::analysis::relative_average_error(a, b).unwrap_or(f64::NAN)
 }
 
 type BoxErr = Box<dyn std::error::Error>;
@@ -416,6 +416,39 @@ fn main() -> Result<(), BoxErr> {
     let t_mc = t.elapsed().as_secs_f64();
     let s = mc.stats();
 
+    // θ1 stochastic (§4.4.1): L reading θ1 = ω1 t + x / R_b1 against the kinematic angle,
+    // the same paths (seed, noise) on the test window.
+    let theta_paths = paths.min(500);
+    stage(&format!(
+        "θ1 stochastic against kinematic: {theta_paths} paths each, same seed"
+    ));
+    let test_grid: Vec<f64> = test.iter().map(|&i| grid[i]).collect();
+    let theta_rows = if values_name == "identified" {
+        let other = presets::chapter4_with(&presets::Chapter4Values {
+            pinion_angle: match form {
+                presets::PinionAngleForm::Kinematic => presets::PinionAngleForm::WithDisplacement,
+                presets::PinionAngleForm::WithDisplacement => presets::PinionAngleForm::Kinematic,
+            },
+            ..presets::Chapter4Values::IDENTIFIED
+        })?
+        .with_noise(WhiteNoise::from_intensity(presets::CH4_INTENSITY)?);
+        let all: Vec<usize> = (0..test_grid.len()).collect();
+        let a = support::ch4::mc_moments(
+            &support::ch4::monte_carlo(&sys, theta_paths, &test_grid, dt, 9)?,
+            &all,
+        );
+        let b = support::ch4::mc_moments(
+            &support::ch4::monte_carlo(&other, theta_paths, &test_grid, dt, 9)?,
+            &all,
+        );
+        let avg = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+        Some(core::array::from_fn::<(f64, f64), 4, _>(|k| {
+            (avg(&a[k]), avg(&b[k]))
+        }))
+    } else {
+        None
+    };
+
     // Grid path integration (after the Monte Carlo runs, so that its timing has the cores).
     let pi = if no_pi {
         None
@@ -602,6 +635,18 @@ fn main() -> Result<(), BoxErr> {
         None => writeln!(table, "{:<36} not run (--no-pi)", "grid path integration")?,
     }
     line(&mut table, "MC standard error (avg, % of ref)", se)?;
+    if let Some(rows) = &theta_rows {
+        let other = if angle == "kinematic" {
+            "with-displacement"
+        } else {
+            "kinematic"
+        };
+        writeln!(
+            table,
+            "theta1 stochastic: window averages on [0.35, 0.4] s, {theta_paths} paths, this run's angle ({angle}) / the other ({other}): mu1 {:.4e} / {:.4e} m, mu2 {:.3e} / {:.3e} m/s, sigma1 {:.4e} / {:.4e} m, sigma2 {:.4e} / {:.4e} m/s",
+            rows[0].0, rows[0].1, rows[1].0, rows[1].1, rows[2].0, rows[2].1, rows[3].0, rows[3].1
+        )?;
+    }
     // The means are below their Monte Carlo noise: the mean error in units of σ_MC.
     let z = |m: &[Vec<f64>; 4], k: usize| -> f64 {
         m[k].iter()

@@ -139,6 +139,10 @@ fn main() {
     let mut i = 0;
     while i < args.len() {
         let value = args.get(i + 1);
+        if args[i] == "-h" || args[i] == "--help" {
+            println!("usage: convergence [--paths N] [--seed S]");
+            std::process::exit(0);
+        }
         match (args[i].as_str(), value) {
             ("--paths", Some(v)) => match v.parse() {
                 Ok(n) if n >= 2 => paths_n = n,

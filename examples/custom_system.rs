@@ -57,6 +57,14 @@ impl System<2> for HardeningPair {
 }
 
 fn main() -> geardyn::Result<()> {
+    if let Some(flag) = std::env::args().nth(1) {
+        println!("usage: custom_system (no flags)");
+        std::process::exit(if flag == "-h" || flag == "--help" {
+            0
+        } else {
+            2
+        });
+    }
     let period = 4.0e-4;
     let stiffness = TabulatedStiffness::new(
         period,

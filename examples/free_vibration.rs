@@ -80,13 +80,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 }
 
 fn output_dir() -> PathBuf {
-    let mut args = std::env::args().skip(1);
-    while let Some(a) = args.next() {
-        if a == "--out" {
-            if let Some(dir) = args.next() {
-                return PathBuf::from(dir);
-            }
-        }
-    }
-    PathBuf::from("target/geardyn-output/free_vibration")
+    let cli = support::Cli::parse(
+        "usage: free_vibration [--out DIR]  (default target/geardyn-output/free_vibration)",
+        &["--out"],
+        &[],
+    );
+    PathBuf::from(cli.get("--out", "target/geardyn-output/free_vibration".to_string()))
 }

@@ -60,7 +60,11 @@ fn parse() -> Result<Args, String> {
             "--seed" => a.seed = value()?.parse().map_err(|e| format!("--seed: {e}"))?,
             "--outputs" => a.outputs = value()?.parse().map_err(|e| format!("--outputs: {e}"))?,
             "--batch" => a.batch = Some(value()?.parse().map_err(|e| format!("--batch: {e}"))?),
-            other => return Err(format!("unknown flag {other}")),
+            "-h" | "--help" => {
+                println!("{USAGE}");
+                std::process::exit(0);
+            }
+            other => return Err(format!("unknown flag {other}\n{USAGE}")),
         }
     }
     if a.problem != "ref1" {
@@ -68,6 +72,9 @@ fn parse() -> Result<Args, String> {
     }
     Ok(a)
 }
+
+const USAGE: &str = "usage: reference [--problem ref1] [--paths N] [--t-end T] [--dt DT] \
+[--scheme em|sra1|...] [--threads K] [--seed S] [--outputs N] [--batch B]";
 
 struct Run {
     wall: f64,

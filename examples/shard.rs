@@ -33,8 +33,29 @@ fn run_shard(paths: u64, seed: u64, a: u64, b: u64) -> geardyn::Result<EnsembleS
     Ok(stats)
 }
 
+const USAGE: &str =
+    "usage: shard --out FILE [--paths N] [--seed S] [--range A B] | shard --merge FILE...";
+
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
+    if args.iter().any(|a| a == "-h" || a == "--help") {
+        println!("{USAGE}");
+        return Ok(());
+    }
+    if !args.iter().any(|a| a == "--merge") {
+        let mut i = 0;
+        while i < args.len() {
+            let takes = match args[i].as_str() {
+                "--out" | "--paths" | "--seed" => 1,
+                "--range" => 2,
+                other => {
+                    eprintln!("unknown flag {other}\n{USAGE}");
+                    std::process::exit(2);
+                }
+            };
+            i += 1 + takes;
+        }
+    }
     let value = |flag: &str| -> Option<&str> {
         args.iter()
             .position(|a| a == flag)

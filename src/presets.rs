@@ -152,8 +152,9 @@ pub enum ContactDampingValue {
 }
 
 impl Chapter2Values {
-    /// The values identified from Table 2.4 and the S1 center distance
-    /// (`examples/calibrate.rs`, `docs/assumptions.md`).
+    /// The values identified from Table 2.4, the S1 center distance and Eq. 4.58's `T_m`
+    /// (stiffness, speed, damping, roll angle) and from the §2.4 standard deviations
+    /// (noise hold time) by `examples/calibrate.rs` (`docs/assumptions.md`).
     pub const IDENTIFIED: Self = Self {
         k_double: 1.124_8e9,
         k_single: 1.124_8e9 * 9.0 / 16.0,
@@ -162,7 +163,7 @@ impl Chapter2Values {
         damping: ContactDampingValue::Ratio(0.052_9),
         roll_angle: RollAngle::Literal,
         load_frequency: 100.0,
-        noise_hold_time: 1.0e-4,
+        noise_hold_time: 1.0e-3,
     };
 
     /// The earlier values, read off the thesis's figures by eye: Table 3.3's stiffness,
@@ -446,7 +447,7 @@ pub fn chapter2_two_dof_rest_state() -> Result<State<4>> {
 /// let c = v.damping_coefficient()?;
 /// assert!((c - 1145.0).abs() < 1.0);
 /// let pair = presets::chapter3_with(&v, 1.0)?;
-/// assert_eq!(pair.lever_arm().value(), presets::chapter3_geometry_with(&v)?.lever_arm(0.04));
+/// assert_eq!(pair.lever().value(), presets::chapter3_geometry_with(&v)?.lever_arm(0.04));
 /// # Ok::<(), geardyn::Error>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -463,12 +464,13 @@ pub struct Chapter3Values {
 }
 
 impl Chapter3Values {
-    /// The values identified from Table 3.4 and Fig. 3.5.
+    /// The values identified from Table 3.4 and Fig. 3.5: `Z_p = 18` (module 4 mm), the
+    /// lever arm as Eq. 3.7 prints it, ζ = 0.188, a hold of 8.1×10⁻⁵ s.
     pub const IDENTIFIED: Self = Self {
-        pinion_teeth: 24,
-        damping_ratio: 0.05,
-        lever_arm: LeverForm::Derived,
-        noise_hold_time: 1.0e-4,
+        pinion_teeth: 18,
+        damping_ratio: 0.188,
+        lever_arm: LeverForm::Literal,
+        noise_hold_time: 8.1e-5,
     };
     /// The earlier choices: `Z_p = 24` from the base radius and module 3, ζ = 0.05 of the
     /// δ mode (`c = 1.15×10³ N s/m`, rounded), the derived lever arm, Chapter 2's 10⁻⁴ s hold.
@@ -741,10 +743,10 @@ pub enum PinionAngleForm {
 }
 
 impl Chapter4Values {
-    /// The values identified from Fig. 4.3 and the Eq. 4.60 errors
-    /// (`cargo run --release --example calibrate -- --chapter 4`).
+    /// The values identified from the Eq. 4.60 errors of μ1, σ1, σ2
+    /// (`cargo run --release --example calibrate -- --chapter 4`): ζ = 5×10⁻³.
     pub const IDENTIFIED: Self = Self {
-        damping: ViscousDampingValue::Ratio(0.05),
+        damping: ViscousDampingValue::Ratio(5.0e-3),
         pinion_angle: PinionAngleForm::Kinematic,
         roll_angle: RollAngle::Wrapped,
     };

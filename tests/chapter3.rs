@@ -76,7 +76,12 @@ fn chapter3_tiny_run_prints_its_tables_and_writes_its_files() {
     assert!(listed.len() >= 30, "{listed:?}");
     for name in &listed {
         let text = fs::read_to_string(out.join(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
-        if name.ends_with(".csv") {
+        if name.ends_with("comparison.csv") {
+            let table = geardyn::studies::Comparison::from_csv(&text)
+                .unwrap_or_else(|e| panic!("{name}: {e}"));
+            assert_eq!(table.rows().len(), 9 + 2 + 5 + 1, "{name}");
+            assert!(table.rows().iter().all(|r| r.ours().is_finite()));
+        } else if name.ends_with(".csv") {
             assert!(text.lines().count() >= 4, "{name}:\n{text}");
             let width = text.lines().next().unwrap().split(',').count();
             assert!(

@@ -1,5 +1,5 @@
-//! The Chapter 4 model made linear (no backlash): where the Monte Carlo reference's slow
-//! convergence in the step comes from.
+//! The Chapter 4 model on the by-eye values (`presets::chapter4_by_eye`) made linear (no
+//! backlash): where the Monte Carlo reference's slow convergence in the step comes from.
 //!
 //! With friction (`μ = 0.04`) the one-mesh-period Floquet multipliers of the linear model
 //! nearly coalesce (`cos θ = tr Φ / (2 √det Φ) ≈ 0.993`, against 0.44 at `μ = 0`): the
@@ -28,9 +28,10 @@ type Linear = GeneralPair<FrictionCoefficients<SquareWave>, FourierSeries>;
 
 const MESH_PERIOD: f64 = 2.5e-3;
 
-/// `presets::chapter4()` with `b = 0`, friction coefficient `mu`, and the load noise.
+/// `presets::chapter4_by_eye()` (the values this study was made on: light damping, at the
+/// edge of the tongue) with `b = 0`, friction coefficient `mu`, and the load noise.
 fn linear_chapter4(mu: f64) -> Linear {
-    let base = presets::chapter4().unwrap();
+    let base = presets::chapter4_by_eye().unwrap();
     let co = base.coefficients();
     let fr = co.friction();
     let coefficients = FrictionCoefficients::new(
@@ -275,7 +276,7 @@ fn grid_pi_on_the_linear_case_study_against_its_exact_solution() {
         Constant::new(presets::CH4_F0).unwrap(),
     )
     .with_noise(full.noise());
-    let tm = full.coefficients().stiffness().period() / presets::PINION_SPEED;
+    let tm = full.coefficients().stiffness().period() / full.coefficients().pinion().speed();
     let times: Vec<f64> = (0..500).map(|k| 0.35 + k as f64 * 1e-4).collect();
     let mut at = vec![0.1];
     at.extend(&times);

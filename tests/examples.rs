@@ -10,7 +10,7 @@ fn quickstart_tiny_run_writes_its_files() {
     let out = common::temp_out("quickstart");
     let common::Run { stdout, stderr, .. } = common::run_example(
         "quickstart",
-        &["--paths", "2", "--dt", "2e-6", "--seed", "7"],
+        &["--paths", "2", "--dt", "5e-7", "--seed", "7"],
         &out,
     );
 
@@ -45,5 +45,76 @@ fn quickstart_tiny_run_writes_its_files() {
     let series = fs::read_to_string(out.join("delta_mean_std.csv")).unwrap();
     assert_eq!(series.lines().count(), 1 + 141);
     assert!(fs::metadata(out.join("table.md")).unwrap().len() > 0);
+    fs::remove_dir_all(&out).unwrap();
+}
+
+/// The quickstart reads back its own comparison table.
+#[test]
+fn quickstart_writes_a_comparison_it_can_read_back() {
+    let out = common::temp_out("quickstart-comparison");
+    common::run_example("quickstart", &["--paths", "3", "--seed", "3"], &out);
+    let text = fs::read_to_string(out.join("comparison.csv")).unwrap();
+    let table = geardyn::studies::Comparison::from_csv(&text).unwrap();
+    assert_eq!(table.rows().len(), 16, "{text}");
+    assert!(table
+        .rows()
+        .iter()
+        .all(|r| r.ours().is_finite() && r.within().is_some()));
+    fs::remove_dir_all(&out).unwrap();
+}
+
+/// The chapter4 example at a tiny size: it exits 0, prints the Eq. 4.60 table with the
+/// thesis's row and ours, writes every figure and a comparison it can read back, and
+/// refuses an unknown flag.
+#[test]
+fn chapter4_tiny_run_writes_its_tables_and_figures() {
+    let out = common::temp_out("chapter4");
+    let common::Run { stdout, stderr, .. } = common::run_example(
+        "chapter4",
+        &[
+            "--paths",
+            "8",
+            "--train-paths",
+            "8",
+            "--cost-paths",
+            "2",
+            "--no-pi",
+        ],
+        &out,
+    );
+    for line in [
+        "thesis (its corrected method)",
+        "statistical + η (corrected)",
+        "one-step + η (the thesis's method)",
+        "MC method, N_m = 100",
+        "saving (%), N_m = 100",
+    ] {
+        assert!(stdout.contains(line), "no {line}:\n{stdout}");
+    }
+    assert!(stderr.contains("Monte Carlo reference run"), "{stderr}");
+    for file in [
+        "fig4_2_sample_response.svg",
+        "fig4_3a_mean_x.svg",
+        "fig4_3b_mean_v.svg",
+        "fig4_4_training_sigma_v.svg",
+        "fig4_5_periodicity_sigma_v.svg",
+        "fig4_6_testing_sigma_v.svg",
+        "marginal_x_0.39s.svg",
+        "joint_mc_0.76s.svg",
+        "moments.csv",
+    ] {
+        let text = fs::read_to_string(out.join(file)).unwrap_or_else(|e| panic!("{file}: {e}"));
+        assert!(text.len() > 100, "{file}");
+    }
+    let table = geardyn::studies::Comparison::from_csv(
+        &fs::read_to_string(out.join("comparison.csv")).unwrap(),
+    )
+    .unwrap();
+    assert!(table.rows().len() >= 12);
+    let bad = std::process::Command::new(common::example("chapter4"))
+        .arg("--no-such-flag")
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(2));
     fs::remove_dir_all(&out).unwrap();
 }

@@ -1094,20 +1094,28 @@ fn same_error<T>(got: &Result<T, Error>, expected: &Result<(), Error>) -> bool {
 fn white_noise_conventions_convert_exactly() {
     let held = WhiteNoise::from_held_std(5.0e3, 1.0e-4).unwrap();
     assert_eq!(held.intensity(), 5.0e3 * 5.0e3 * 1.0e-4);
-    // Chapter 3 reads r1, r2 as per-sample variances held over the same hold time.
+    // Chapter 3 reads r1, r2 as per-sample variances held over its own hold time.
+    let h3 = presets::Chapter3Values::IDENTIFIED.noise_hold_time;
     assert_eq!(
-        WhiteNoise::from_held_variance(presets::CH3_LOAD_VARIANCE, presets::NOISE_HOLD_TIME)
+        WhiteNoise::from_held_variance(presets::CH3_LOAD_VARIANCE, h3)
             .unwrap()
             .intensity(),
         presets::CH3_LOAD_INTENSITY
     );
-    assert_eq!(presets::chapter3_load_noise().unwrap().intensity(), 0.25);
-    assert!((presets::chapter3_speed_noise().unwrap().intensity() - 2.5e-3).abs() < 1e-18);
+    assert_eq!(
+        presets::chapter3_load_noise().unwrap().intensity(),
+        2500.0 * h3
+    );
+    assert!((presets::chapter3_speed_noise().unwrap().intensity() - 25.0 * h3).abs() < 1e-18);
     assert_eq!(
         WhiteNoise::from_held_variance(5.0e3 * 5.0e3, 1.0e-4).unwrap(),
         held
     );
-    assert_eq!(presets::chapter2_noise().unwrap(), held);
+    let h2 = presets::Chapter2Values::IDENTIFIED.noise_hold_time;
+    assert_eq!(
+        presets::chapter2_noise().unwrap(),
+        WhiteNoise::from_held_std(5.0e3, h2).unwrap()
+    );
     for s0 in [0.0, 1.0, 397.887_357_729_738_3, 1.0e-300, 1.0e300] {
         let psd = WhiteNoise::from_two_sided_psd(s0).unwrap();
         assert_eq!(psd.intensity(), TAU * s0);
@@ -1218,7 +1226,7 @@ proptest! {
         let got = presets::chapter3_sensitivity(a, b);
         prop_assert!(same_error(&got, &expected), "{:?} vs {:?}", got.as_ref().err(), expected);
         if let Ok(pair) = got {
-            let h = presets::NOISE_HOLD_TIME;
+            let h = presets::Chapter3Values::IDENTIFIED.noise_hold_time;
             prop_assert_eq!(pair.speed_noise().intensity(), (a * presets::CH3_MEAN_SPEED).powi(2) * h);
             prop_assert_eq!(pair.base().noise().intensity(), (b * presets::CH3_MEAN_LOAD).powi(2) * h);
         }

@@ -296,7 +296,14 @@ fn speed_driven_pair_drift_is_equation_3_11() {
     // the stiffness switches at the reported times: constant between them, jumps across
     let stiffness = presets::chapter3_stiffness().unwrap();
     let switches: Vec<f64> = sys.discontinuities(0.0, 0.01).collect();
-    assert!(switches.len() > 50, "{}", switches.len());
+    // two switches per mesh period 2π / (Z_p θ̇p), θ̇p ≈ 800 rad/s: ≈ 2 Z_p 800 × 0.01 / 2π
+    let z_p = f64::from(sys.geometry().inputs().teeth_pinion);
+    let expected = 2.0 * z_p * 800.0 * 0.01 / core::f64::consts::TAU;
+    assert!(
+        (switches.len() as f64 - expected).abs() < 0.2 * expected,
+        "{} switches, about {expected} expected",
+        switches.len()
+    );
     for s in switches {
         let before = stiffness.stiffness(sys.speed().angle(s * (1.0 - 1e-9)));
         let after = stiffness.stiffness(sys.speed().angle(s * (1.0 + 1e-9)));
@@ -390,7 +397,9 @@ fn stochastic_presets_are_wired_as_documented() {
     speed.diffusion(0.0, &speed.coeffs(0.0), &x, &mut b);
     assert_eq!(b[(0, 0)], presets::CH3_SPEED_INTENSITY.sqrt()); // √(r1 h)
     assert_eq!(b[(2, 1)], presets::CH3_LOAD_INTENSITY.sqrt()); // √(r2 h)
-    assert!((b[(0, 0)] - 0.05).abs() < 1e-15 && (b[(2, 1)] - 0.5).abs() < 1e-15);
+    let h = presets::Chapter3Values::IDENTIFIED.noise_hold_time;
+    assert!((b[(0, 0)] - (25.0 * h).sqrt()).abs() < 1e-15);
+    assert!((b[(2, 1)] - (2500.0 * h).sqrt()).abs() < 1e-15);
     assert_eq!(speed.noise_kind(), NoiseKind::Additive);
 }
 

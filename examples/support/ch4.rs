@@ -74,11 +74,12 @@ pub fn gaussian_moments(sol: &GaussianSolution, idx: &[usize]) -> [Vec<f64>; 4] 
     ]
 }
 
-/// Eq. 4.60 of each of the four moments against the reference (%).
+/// Eq. 4.60 of each of the four moments against the reference (%, as
+/// `relative_average_error` returns it).
 pub fn eq460(m: &[Vec<f64>; 4], reference: &[Vec<f64>; 4]) -> Result<[f64; 4], Error> {
     let mut e = [0.0; 4];
     for k in 0..4 {
-        e[k] = 100.0 * relative_average_error(&m[k], &reference[k])?;
+        e[k] = relative_average_error(&m[k], &reference[k])?;
     }
     Ok(e)
 }

@@ -26,6 +26,7 @@ const TOP_LIMIT: i64 = 1 << 32;
 
 /// The largest magnitude a stored digit may have (before carries are propagated), so
 /// that propagating them cannot overflow an `i64`.
+#[cfg(feature = "serde")]
 const DIGIT_LIMIT: i64 = 1 << 62;
 
 /// An exact sum of `f64` values, with IEEE semantics for non-finite terms.

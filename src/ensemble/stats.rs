@@ -410,6 +410,7 @@ impl Histogram {
 }
 
 /// The sum of `counts`, if it stays within [`MAX_COUNT`].
+#[cfg(feature = "serde")]
 fn checked_total(counts: impl IntoIterator<Item = u64>) -> Option<u64> {
     counts
         .into_iter()
