@@ -276,18 +276,7 @@ fn ch2_fit(s: &Settings, out: &mut Output) -> Result<Chapter2Values, Error> {
                 ", budget reached"
             }
         );
-        for u in fit.unknowns() {
-            match u.interval() {
-                Some((lo, hi)) => println!(
-                    "    {:<24} {:.4e}  (1 se: {:.3e} .. {:.3e})",
-                    u.name(),
-                    u.value(),
-                    lo,
-                    hi
-                ),
-                None => println!("    {:<24} {:.4e}  (not determined)", u.name(), u.value()),
-            }
-        }
+        print_unknowns(&fit);
         let table = fit.comparison(1.0)?;
         print!("{}", indent(&table.to_string()));
         out.write(
@@ -832,18 +821,7 @@ fn chapter3(s: &Settings, out: &mut Output) -> Result<(), Error> {
             fit.objective(),
             fit.evaluations()
         );
-        for u in fit.unknowns() {
-            match u.interval() {
-                Some((lo, hi)) => println!(
-                    "    {:<24} {:.4e}  (1 se: {:.3e} .. {:.3e})",
-                    u.name(),
-                    u.value(),
-                    lo,
-                    hi
-                ),
-                None => println!("    {:<24} {:.4e}  (not determined)", u.name(), u.value()),
-            }
-        }
+        print_unknowns(&fit);
         let mut table = fit.comparison(1.0)?;
         let ours: Vec<Estimate> = fit.residuals().iter().map(|r| r.ours).collect();
         let k = ch3_kappa(&ours)?;
@@ -996,4 +974,20 @@ fn chapter4(s: &Settings, out: &mut Output) -> Result<(), Error> {
     out.write("ch4_damping_profile.csv", &csv)?;
     out.write("ch4_comparison.csv", &table.to_csv())?;
     Ok(())
+}
+
+/// The fitted unknowns with their one-standard-error intervals.
+fn print_unknowns(fit: &geardyn::studies::identify::Fit) {
+    for u in fit.unknowns() {
+        match u.interval() {
+            Some((lo, hi)) => println!(
+                "    {:<24} {:.4e}  (1 se: {:.3e} .. {:.3e})",
+                u.name(),
+                u.value(),
+                lo,
+                hi
+            ),
+            None => println!("    {:<24} {:.4e}  (not determined)", u.name(), u.value()),
+        }
+    }
 }

@@ -5,7 +5,7 @@
 //!
 //! `cargo run --release --example chapter4 [-- --paths N --train-paths N --cost-paths N
 //! --dt DT --gauss-step H --out DIR --values identified|by-eye
-//! --pinion-angle kinematic|with-displacement --check-dt --pi-full --no-pi]`
+//! --pinion-angle kinematic|with-displacement --check-dt --pi --pi-full --no-pi]`
 //!
 //! The omitted values are the identified ones (`cargo run --release --example calibrate`,
 //! `docs/assumptions.md`); `--values by-eye` runs the earlier ones. Every number beside
@@ -38,8 +38,8 @@ use geardyn::excitation::{Constant, Harmonic, WhiteNoise};
 use geardyn::integrate::sde::Sra1;
 use geardyn::mesh::MeshStiffness;
 use geardyn::pi::{
-    Correction, Density, EtaOptions, Gaussian, GaussianForm, GaussianPoint, GaussianSolution, Grid,
-    Jacobian, OneStepSpan, PathIntegration, PiOptions, PiRunReport, Timing, Training,
+    Density, Gaussian, GaussianForm, GaussianSolution, Grid, Jacobian, OneStepSpan,
+    PathIntegration, PiOptions, PiRunReport, Timing,
 };
 use geardyn::presets;
 use geardyn::studies::{Comparison, Tolerance};
@@ -56,7 +56,7 @@ type BoxErr = Box<dyn std::error::Error>;
 
 const USAGE: &str = "usage: chapter4 [--paths N] [--train-paths N] [--cost-paths N] [--dt DT] \
 [--gauss-step H] [--out DIR] [--values identified|by-eye] [--pinion-angle kinematic|with-displacement] \
-[--check-dt] [--pi-full] [--no-pi]
+[--check-dt] [--pi] [--pi-full]
 
   --paths N            Monte Carlo reference paths (default 2000)
   --train-paths N      training paths for eta (default 1000)
@@ -67,7 +67,8 @@ const USAGE: &str = "usage: chapter4 [--paths N] [--train-paths N] [--cost-paths
   --values V           omitted values: identified (default) or by-eye
   --pinion-angle A     the angle L reads: kinematic (default) or with-displacement
   --check-dt           first compare the window moments at 2 dt, dt and dt/2
-  --pi-full            the refined grid path integration
+  --pi                 run grid path integration too (the by-eye values run it by default)
+  --pi-full            the refined grid path integration (implies --pi)
   --no-pi              skip grid path integration";
 
 const T_MARGINAL: f64 = 0.39;
@@ -271,7 +272,7 @@ fn main() -> Result<(), BoxErr> {
             "--values",
             "--pinion-angle",
         ],
-        &["--check-dt", "--pi-full", "--no-pi"],
+        &["--check-dt", "--pi", "--pi-full", "--no-pi"],
     );
     let paths: u64 = cli.get("--paths", 2000);
     let train_paths: u64 = cli.get("--train-paths", 1000);
@@ -298,7 +299,13 @@ fn main() -> Result<(), BoxErr> {
         "--dt and --gauss-step must be positive",
     );
     let pi_full = cli.has("--pi-full");
-    let no_pi = cli.has("--no-pi");
+    // At the identified values the pair is 3.6 times stiffer than the by-eye one and the
+    // grid operators of PI_DEFAULT take longer than the rest of the study by far, so grid
+    // path integration is opt-in there.
+    let no_pi = cli.has("--no-pi")
+        || !(cli.has("--pi")
+            || pi_full
+            || cli.get("--values", "identified".to_string()) == "by-eye");
     let pi_cfg = if pi_full { PI_FULL } else { PI_DEFAULT };
     std::fs::create_dir_all(&out)?;
     let form = if angle == "with-displacement" {
@@ -351,31 +358,27 @@ fn main() -> Result<(), BoxErr> {
     }
 
     // Output grid: every 1e-4 s on [0.25, 0.4] s, then the figure times.
-    let mut grid: Vec<f64> = (0..=1500).map(|i| 0.25 + i as f64 * 1e-4).collect();
+    let windows = support::ch4::windows(&[T_JOINT]);
+    let (grid, train, test) = (&windows.grid[..], &windows.train[..], &windows.test[..]);
     let i_marg = grid
         .iter()
         .position(|&t| (t - T_MARGINAL).abs() < 1e-9)
         .ok_or("0.39 s not on the grid")?;
-    grid.push(T_JOINT);
     let i_joint = grid.len() - 1;
-    let train: Vec<usize> = (0..grid.len()).filter(|&i| grid[i] <= 0.3 + 1e-9).collect();
-    let test: Vec<usize> = (0..grid.len())
-        .filter(|&i| grid[i] >= 0.35 - 1e-9 && grid[i] <= 0.4 + 1e-9)
-        .collect();
 
     // Gaussian solutions: the thesis's frozen-path form (propagated, and its one-step
     // covariance as printed) and statistical linearisation.
     stage("Gaussian solutions");
     let zero = [[0.0; 2]; 2];
     let t = Instant::now();
-    let thesis = Gaussian::new(gstep)?.solve(&sys, 0.0, [0.0, 0.0], zero, &grid);
+    let thesis = Gaussian::new(gstep)?.solve(&sys, 0.0, [0.0, 0.0], zero, grid);
     let t_thesis = t.elapsed().as_secs_f64();
     let one_step = Gaussian::new(gstep)?
         .with_form(GaussianForm::OneStep(OneStepSpan::SinceStart))
-        .solve(&sys, 0.0, [0.0, 0.0], zero, &grid);
+        .solve(&sys, 0.0, [0.0, 0.0], zero, grid);
     let sl_solver = Gaussian::new(gstep)?.with_form(GaussianForm::Statistical);
     let t = Instant::now();
-    let sl = sl_solver.solve(&sys, 0.0, [0.0, 0.0], zero, &grid)?;
+    let sl = sl_solver.solve(&sys, 0.0, [0.0, 0.0], zero, grid)?;
     let t_sl = t.elapsed().as_secs_f64();
     let (x_range, v_range) = ranges(&sl);
     // The frozen form's blow-up, reported at a few early times.
@@ -401,7 +404,7 @@ fn main() -> Result<(), BoxErr> {
         "Monte Carlo reference run: {paths} paths on [0, {T_JOINT}] s"
     ));
     let t = Instant::now();
-    let cfg = EnsembleConfig::new(paths, 0.0, &grid, dt)?
+    let cfg = EnsembleConfig::new(paths, 0.0, grid, dt)?
         .seed(4)
         .histogram(0, x_range.0, x_range.1, 80)?
         .histogram(1, v_range.0, v_range.1, 80)?
@@ -457,7 +460,7 @@ fn main() -> Result<(), BoxErr> {
         Some(grid_pi(
             &sys,
             pi_cfg,
-            &grid,
+            grid,
             i_marg,
             i_joint,
             (x_range, v_range),
@@ -478,45 +481,22 @@ fn main() -> Result<(), BoxErr> {
             })
             .collect()
     };
-    let (tsx, tsv) = (col(st, 0, true), col(st, 1, true));
     let period = sys.coefficients().stiffness().period() / sys.coefficients().pinion().speed();
     let split = if 0.0015 < period {
         0.0015
     } else {
         0.6 * period
     };
-    let pts_train: Vec<GaussianPoint> = train.iter().map(|&i| sl.points()[i]).collect();
     let t = Instant::now();
-    let fit = Correction::fit(
-        &pts_train,
-        &Training {
-            // As the thesis (Fig. 4.3): the means need no correction; η on σ1, σ2.
-            mean_x: None,
-            mean_v: None,
-            std_x: Some(&tsx),
-            std_v: Some(&tsv),
-            cov_xv: None,
-        },
-        &EtaOptions::new(period, split, 0.25)?,
-    )?;
+    // As the thesis (Fig. 4.3): the means need no correction; η on σ1, σ2.
+    let fit = support::ch4::fit_correction(&sl, &windows, st, (period, split), false)?;
     let t_fit = t.elapsed().as_secs_f64();
     let corr = fit.correction();
     // The thesis's own base: η on the one-step covariance as printed.
     let one_step_corr = one_step.as_ref().ok().and_then(|base| {
-        let pts: Vec<GaussianPoint> = train.iter().map(|&i| base.points()[i]).collect();
-        Correction::fit(
-            &pts,
-            &Training {
-                mean_x: None,
-                mean_v: None,
-                std_x: Some(&tsx),
-                std_v: Some(&tsv),
-                cov_xv: None,
-            },
-            &EtaOptions::new(period, split, 0.25).ok()?,
-        )
-        .ok()
-        .map(|f| f.correction())
+        support::ch4::fit_correction(base, &windows, st, (period, split), false)
+            .ok()
+            .map(|f| f.correction())
     });
 
     // Eq. 4.60 on the test window.
@@ -528,22 +508,8 @@ fn main() -> Result<(), BoxErr> {
     );
     let pick = |v: &[f64]| test.iter().map(|&i| v[i]).collect::<Vec<f64>>();
     let refs = [pick(&mx), pick(&mv), pick(&sx), pick(&sv)];
-    let gauss_moms = |sol: &GaussianSolution| -> [Vec<f64>; 4] {
-        let p = |f: &dyn Fn(&GaussianPoint) -> f64| -> Vec<f64> {
-            test.iter().map(|&i| f(&sol.points()[i])).collect()
-        };
-        [
-            p(&|q| q.mean()[0]),
-            p(&|q| q.mean()[1]),
-            p(&|q| q.std_x()),
-            p(&|q| q.std_v()),
-        ]
-    };
-    let corr_moms: [Vec<f64>; 4] = core::array::from_fn(|k| {
-        test.iter()
-            .map(|&i| corr.moments(&sl.points()[i])[k])
-            .collect()
-    });
+    let gauss_moms = |sol: &GaussianSolution| support::ch4::gaussian_moments(sol, test);
+    let corr_moms = support::ch4::corrected_moments(&corr, &sl, test);
     let row = |m: &[Vec<f64>; 4]| -> [f64; 4] { core::array::from_fn(|k| err(&m[k], &refs[k])) };
     let mut table = String::new();
     let n_test = test.len();
@@ -632,7 +598,11 @@ fn main() -> Result<(), BoxErr> {
         .map(|p| core::array::from_fn(|k| test.iter().map(|&i| p.moments[i][k]).collect()));
     match &pi_moms {
         Some(m) => line(&mut table, "grid path integration", row(m))?,
-        None => writeln!(table, "{:<36} not run (--no-pi)", "grid path integration")?,
+        None => writeln!(
+            table,
+            "{:<36} not run (--pi to run it)",
+            "grid path integration"
+        )?,
     }
     line(&mut table, "MC standard error (avg, % of ref)", se)?;
     if let Some(rows) = &theta_rows {
@@ -1075,9 +1045,9 @@ fn main() -> Result<(), BoxErr> {
         out: &out,
         sys: &sys,
         dt,
-        grid: &grid,
-        train: &train,
-        test: &test,
+        grid,
+        train,
+        test,
         mc: s,
         training: st,
         sl: &sl,
