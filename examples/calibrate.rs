@@ -303,15 +303,6 @@ fn ch2_fit(s: &Settings, out: &mut Output) -> Result<Chapter2Values, Error> {
     Ok(identified)
 }
 
-/// Binomial percentage and its standard error.
-fn percent(hits: usize, n: usize) -> (f64, f64) {
-    let p = hits as f64 / n.max(1) as f64;
-    (100.0 * p, 100.0 * (p * (1.0 - p) / n.max(1) as f64).sqrt())
-}
-
-/// Table 2.5 bounds: δ (m) and δ̇ (m/s, the mm/s of the thesis).
-const SAFE_DELTA: (f64, f64) = (0.04e-3, 0.055e-3);
-const SAFE_DELTA_DOT: (f64, f64) = (-16.0e-3, 16.0e-3);
 const TABLE_2_5_DELTA: [f64; 6] = [91.0, 89.0, 85.0, 76.0, 87.0, 85.0];
 const TABLE_2_5_DELTA_DOT: [f64; 6] = [80.0, 79.0, 90.0, 90.0, 89.0, 87.0];
 
@@ -326,31 +317,19 @@ fn ch2_diffusion(s: &Settings, out: &mut Output, at: &Chapter2Values) -> Result<
     let mut at_04 = None;
     for (i, mu) in MUS.iter().enumerate() {
         let run = ch2::diffusion_run(at, *mu, paths, s.seed, step, 2.0e-6)?;
-        let n = run.end.len();
-        let inside_d = run
-            .end
-            .iter()
-            .filter(|e| e.0 >= SAFE_DELTA.0 && e.0 <= SAFE_DELTA.1)
-            .count();
-        let inside_v = run
-            .end
-            .iter()
-            .filter(|e| e.1 >= SAFE_DELTA_DOT.0 && e.1 <= SAFE_DELTA_DOT.1)
-            .count();
-        let (pd, sd) = percent(inside_d, n);
-        let (pv, sv) = percent(inside_v, n);
+        let [pd, pv, _] = run.proportions(100)?;
         table.push(
             format!("Table 2.5 delta in [0.04, 0.055] mm (%), mu = {mu}"),
             TABLE_2_5_DELTA[i],
-            pd,
-            sd,
+            pd.percent(),
+            100.0 * pd.standard_error(),
             Tolerance::Absolute(10.0),
         )?;
         table.push(
             format!("Table 2.5 delta_dot in [-16, 16] mm/s (%), mu = {mu}"),
             TABLE_2_5_DELTA_DOT[i],
-            pv,
-            sv,
+            pv.percent(),
+            100.0 * pv.standard_error(),
             Tolerance::Absolute(10.0),
         )?;
         if *mu == 0.04 {
@@ -358,16 +337,12 @@ fn ch2_diffusion(s: &Settings, out: &mut Output, at: &Chapter2Values) -> Result<
         }
     }
     let run = at_04.ok_or("mu = 0.04 missing")?;
-    let first = &run.center[..run.center.len().min(100)];
-    let (pa, sa) = percent(
-        first.iter().filter(|&&d| d > run.s1.center).count(),
-        first.len(),
-    );
+    let [_, _, above] = run.proportions(100)?;
     table.push(
         "paths above S1, first 100 (%), mu = 0.04",
         93.0,
-        pa,
-        sa,
+        above.percent(),
+        100.0 * above.standard_error(),
         Tolerance::StandardErrors(3.0),
     )?;
     table.push(
@@ -426,28 +401,7 @@ fn ch2_diffusion(s: &Settings, out: &mut Output, at: &Chapter2Values) -> Result<
             ch2::stochastic_step(&v, ch2::CENTER_WINDOW.1)?,
             2.0e-6,
         )?;
-        let n = run.end.len();
-        let pd = percent(
-            run.end
-                .iter()
-                .filter(|e| e.0 >= SAFE_DELTA.0 && e.0 <= SAFE_DELTA.1)
-                .count(),
-            n,
-        )
-        .0;
-        let pv = percent(
-            run.end
-                .iter()
-                .filter(|e| e.1 >= SAFE_DELTA_DOT.0 && e.1 <= SAFE_DELTA_DOT.1)
-                .count(),
-            n,
-        )
-        .0;
-        let pa = percent(
-            run.center.iter().filter(|&&d| d > run.s1.center).count(),
-            run.center.len(),
-        )
-        .0;
+        let [pd, pv, pa] = run.proportions(run.center.len())?.map(|p| p.percent());
         println!(
             "  {z:>8} {pd:>12.1} {pv:>14.1} {pa:>12.1} {:>10.3}",
             run.s1.center * MM

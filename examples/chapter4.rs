@@ -469,24 +469,7 @@ fn main() -> Result<(), BoxErr> {
 
     // Fit η (Eqs. 4.57–4.59) to the training run, on top of the statistical solution.
     let st = mc_train.stats();
-    let col = |s: &EnsembleStats, k: usize, std: bool| -> Vec<f64> {
-        (0..s.grid().len())
-            .map(|i| {
-                let m = s.moments(k, i);
-                if std {
-                    m.std()
-                } else {
-                    m.mean()
-                }
-            })
-            .collect()
-    };
-    let period = sys.coefficients().stiffness().period() / sys.coefficients().pinion().speed();
-    let split = if 0.0015 < period {
-        0.0015
-    } else {
-        0.6 * period
-    };
+    let (period, split) = support::ch4::eta_period(&sys);
     let t = Instant::now();
     // As the thesis (Fig. 4.3): the means need no correction; η on σ1, σ2.
     let fit = support::ch4::fit_correction(&sl, &windows, st, (period, split), false)?;
@@ -500,12 +483,8 @@ fn main() -> Result<(), BoxErr> {
     });
 
     // Eq. 4.60 on the test window.
-    let (mx, mv, sx, sv) = (
-        col(s, 0, false),
-        col(s, 1, false),
-        col(s, 0, true),
-        col(s, 1, true),
-    );
+    let all: Vec<usize> = (0..grid.len()).collect();
+    let [mx, mv, sx, sv] = support::ch4::mc_moments(s, &all);
     let pick = |v: &[f64]| test.iter().map(|&i| v[i]).collect::<Vec<f64>>();
     let refs = [pick(&mx), pick(&mv), pick(&sx), pick(&sv)];
     let gauss_moms = |sol: &GaussianSolution| support::ch4::gaussian_moments(sol, test);
@@ -752,10 +731,11 @@ fn main() -> Result<(), BoxErr> {
     // The thesis's N_m = 100 (Table 4.2), then ours: the proposed method's training cost
     // scales with N_m like the Monte Carlo method's, so the saving is set by H2 / H.
     let proposed = |n: f64| h1 + h2 * n + t_fit;
-    for (n, thesis_mc, thesis_proposed) in [
-        (100.0, Some(67136.8), Some(12539.7)),
-        (train_paths as f64, None, None),
-    ] {
+    let mut sizes = vec![(100.0, Some(67136.8), Some(12539.7))];
+    if train_paths != 100 {
+        sizes.push((train_paths as f64, None, None));
+    }
+    for (n, thesis_mc, thesis_proposed) in sizes {
         let fmt = |v: Option<f64>| v.map_or(String::new(), |v| format!("{v:>14.1}"));
         writeln!(
             cost,

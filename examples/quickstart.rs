@@ -68,10 +68,7 @@ fn main() {
     let args = Args {
         paths: cli.get("--paths", 400),
         seed: cli.get("--seed", 20_240_204),
-        dt: cli
-            .get("--dt", f64::NAN)
-            .is_finite()
-            .then(|| cli.get("--dt", 0.0)),
+        dt: cli.opt("--dt"),
         out: PathBuf::from(cli.get("--out", "target/geardyn-output/quickstart".to_string())),
         values: support::ch2::values_flag(&cli),
     };

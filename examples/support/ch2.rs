@@ -732,6 +732,25 @@ pub struct DiffusionRun {
     pub excluded: u64,
 }
 
+/// Table 2.5's bounds: δ (m) and δ̇ (m/s; the thesis's mm/s).
+pub const SAFE_DELTA: (f64, f64) = (0.04e-3, 0.055e-3);
+pub const SAFE_DELTA_DOT: (f64, f64) = (-16.0e-3, 16.0e-3);
+
+impl DiffusionRun {
+    /// Table 2.5's probabilities at 0.4 s (δ, δ̇ in their safety intervals) and the share
+    /// of the first `first` paths whose center distance is above S1's.
+    pub fn proportions(&self, first: usize) -> Result<[geardyn::analysis::Proportion; 3], Error> {
+        use geardyn::analysis::{fraction_above, interval_probability};
+        let d: Vec<f64> = self.end.iter().map(|e| e.0).collect();
+        let v: Vec<f64> = self.end.iter().map(|e| e.1).collect();
+        Ok([
+            interval_probability(&d, SAFE_DELTA.0, SAFE_DELTA.1)?,
+            interval_probability(&v, SAFE_DELTA_DOT.0, SAFE_DELTA_DOT.1)?,
+            fraction_above(&self.center[..first.min(self.center.len())], self.s1.center)?,
+        ])
+    }
+}
+
 /// The SRA1 step of the stochastic Chapter 2 runs to `t_end`: `0.05/ω` at the stiffest
 /// contact mode, at most 5×10⁻⁷ s (SRA1 is second order in the drift; `ω h` bounds its
 /// phase error).

@@ -94,6 +94,20 @@ impl Cli {
         }
     }
 
+    /// The value of `flag`, parsed, if given; a value that does not parse exits with
+    /// status 2.
+    pub fn opt<T: FromStr>(&self, flag: &str) -> Option<T>
+    where
+        T::Err: std::fmt::Display,
+    {
+        self.values.get(flag).map(|s| {
+            s.parse().unwrap_or_else(|e| {
+                eprintln!("{flag} {s}: {e}\n{}", self.usage);
+                std::process::exit(2);
+            })
+        })
+    }
+
     /// Whether the switch `flag` was given.
     pub fn has(&self, flag: &str) -> bool {
         self.switches.iter().any(|s| s == flag)
