@@ -5,9 +5,9 @@ mod common;
 use geardyn::excitation::{Constant, FourierSeries, Harmonic, WhiteNoise};
 use geardyn::mesh::{Backlash, FourierStiffness, MeshStiffness, SquareWave, ViscousDamping};
 use geardyn::pi::{
-    dead_zone_moments, erfc, nelder_mead, normal_cdf, transition, BivariateNormal, Density, Eta,
-    EtaOptions, Gaussian, GaussianForm, Grid, Interpolation, Jacobian, Linearisation, Oscillator,
-    PathIntegration, PiOptions, Timing,
+    erfc, nelder_mead, normal_cdf, transition, BivariateNormal, Density, Eta, EtaOptions, Gaussian,
+    GaussianForm, Grid, Interpolation, Jacobian, Linearisation, Oscillator, PathIntegration,
+    PiOptions, Timing,
 };
 use geardyn::system::{State, System, WenYang};
 use nalgebra::{Matrix2, Matrix4};
@@ -556,15 +556,16 @@ fn dead_zone_moments_match_quadrature() {
             (-0.5 * ((x - m) / s).powi(2)).exp() / (s * (2.0 * std::f64::consts::PI).sqrt()) * h;
         eg += w * (x - x.clamp(-b, b));
     }
-    let (g, d) = dead_zone_moments(b, m, s);
+    let zone = Backlash::new(b).unwrap();
+    let (g, d) = zone.gaussian_moments(m, s);
     assert!((g - eg).abs() < 1e-9, "{g} {eg}");
     // E[g'] = d E[g] / dm
     let e = 1e-5;
-    let fd = (dead_zone_moments(b, m + e, s).0 - dead_zone_moments(b, m - e, s).0) / (2.0 * e);
+    let fd = (zone.gaussian_moments(m + e, s).0 - zone.gaussian_moments(m - e, s).0) / (2.0 * e);
     assert!((d - fd).abs() < 1e-9, "{d} {fd}");
     // deterministic limit and no backlash
-    assert_eq!(dead_zone_moments(b, 0.7, 0.0), (0.7 - b, 1.0));
-    assert_eq!(dead_zone_moments(b, 0.2, 0.0), (0.0, 0.0));
+    assert_eq!(zone.gaussian_moments(0.7, 0.0), (0.7 - b, 1.0));
+    assert_eq!(zone.gaussian_moments(0.2, 0.0), (0.0, 0.0));
 }
 
 #[test]

@@ -1,4 +1,5 @@
 use crate::error::{check, Result};
+use crate::special::normal_cdf;
 
 /// Backlash dead zone `g(δ)` with half-gap `b` (Eqs. 2.17, 3.9, 4.50) and its potential
 /// `G(δ) = ∫₀^δ g`.
@@ -60,5 +61,39 @@ impl Backlash {
     #[inline]
     pub fn in_contact(&self, delta: f64) -> bool {
         delta.abs() > self.half_gap
+    }
+    /// The Gaussian expectations of the dead zone for `δ ~ N(m, s²)`:
+    /// `(E[g(δ)], E[g'(δ)])`, the restoring term and the equivalent stiffness factor of
+    /// statistical linearisation (Section 1 of `docs/chapter4.md`).
+    ///
+    /// With `a = (m − b)/s`, `c = (m + b)/s`, φ, Φ the standard normal pdf and cdf:
+    /// `E[g] = (m − b) Φ(a) + s φ(a) + (m + b) Φ(−c) − s φ(c)`,
+    /// `E[g'] = P(|δ| > b) = Φ(a) + Φ(−c)`. For `s = 0` (a deterministic state) they are
+    /// `g(m)` and `g'(m)`; for `b = 0`, `(m, 1)` exactly.
+    ///
+    /// ```
+    /// use geardyn::mesh::Backlash;
+    /// let (g, d) = Backlash::new(0.0)?.gaussian_moments(3.0, 2.0);
+    /// assert_eq!((g, d), (3.0, 1.0));
+    /// // far outside the gap the dead zone is a shift: E[g] = m − b, E[g'] = 1
+    /// let (g, d) = Backlash::new(1.0)?.gaussian_moments(30.0, 1.0);
+    /// assert!((g - 29.0).abs() < 1e-12 && (d - 1.0).abs() < 1e-15);
+    /// # Ok::<(), geardyn::Error>(())
+    /// ```
+    pub fn gaussian_moments(&self, m: f64, s: f64) -> (f64, f64) {
+        let b = self.half_gap;
+        if b == 0.0 {
+            return (m, 1.0);
+        }
+        if !(s > 0.0) {
+            let g = m - m.clamp(-b, b);
+            return (g, f64::from(u8::from(m.abs() > b)));
+        }
+        let a = (m - b) / s;
+        let c = (m + b) / s;
+        let (pa, pc) = (normal_cdf(a), normal_cdf(-c));
+        let dens = |z: f64| (-0.5 * z * z).exp() * 0.398_942_280_401_432_7;
+        let g = (m - b) * pa + s * dens(a) + (m + b) * pc - s * dens(c);
+        (g, pa + pc)
     }
 }

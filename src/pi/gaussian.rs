@@ -67,7 +67,7 @@ pub enum GaussianForm {
     /// `A = [[0, 1], [−λ_G2, −λ_G1]]`, `λ_G2 = E[∂(G2 x)/∂x]`, `B Bᵀ = diag(0, r)`,
     ///
     /// from [`Oscillator::equivalent`] (for the dead zone `k L g(x)`:
-    /// `E[g]` and `E[g'] = Φ((m−b)/σ) + Φ((−b−m)/σ)`, [`super::dead_zone_moments`]),
+    /// `E[g]` and `E[g'] = Φ((m−b)/σ) + Φ((−b−m)/σ)`, [`crate::mesh::Backlash::gaussian_moments`]),
     /// integrated by RK4 on the combined `(m, P)` system with steps no longer than `step`,
     /// landing on every discontinuity and output time. Exact for a linear model (up to the
     /// RK4 error, `O(step⁴)`); for nonlinear models an approximation (the true density is

@@ -38,7 +38,7 @@ pub use grid::{
     Density, Grid, Interpolation, Jacobian, PathIntegration, PiOptions, PiRunReport, PiState,
     StepReport, Timing,
 };
-pub use normal::{dead_zone_moments, BivariateNormal, SYMMETRY_TOLERANCE};
+pub use normal::{BivariateNormal, SYMMETRY_TOLERANCE};
 pub use optimise::{nelder_mead, Minimum, NelderMeadOptions};
 
 /// The coefficients of the linearised model `ẍ + λ_G1 ẋ + λ_G2 x = f(t) + ξ(t)` at one
@@ -174,11 +174,13 @@ impl<K: MeshStiffness, F: Signal> Oscillator for WenYang<K, F> {
         }
     }
     /// `E[a] = f(t) − c m2 − k(t) E[g(x)]`, `λ_G2 = k(t) E[g'(x)]` by
-    /// [`dead_zone_moments`].
+    /// [`crate::mesh::Backlash::gaussian_moments`].
     fn equivalent(&self, t: f64, mean: [f64; 2], var_x: f64) -> Option<Equivalent> {
         let k = self.stiffness().stiffness(t);
         let c = self.damping().coefficient();
-        let (g, d) = dead_zone_moments(self.backlash().half_gap(), mean[0], var_x.max(0.0).sqrt());
+        let (g, d) = self
+            .backlash()
+            .gaussian_moments(mean[0], var_x.max(0.0).sqrt());
         Some(Equivalent {
             accel: self.load().value(t) - c * mean[1] - k * g,
             lin: Linearisation {

@@ -1,7 +1,6 @@
 use nalgebra::{Matrix2, Vector2};
 
 use crate::error::{check, Error, Result};
-use crate::special::normal_cdf;
 
 /// The relative tolerance on the symmetry of a covariance given to
 /// [`BivariateNormal::new`]: the off-diagonal entries may differ by this fraction of
@@ -154,37 +153,4 @@ impl BivariateNormal {
 pub(crate) fn normal_pdf(x: f64, mu: f64, s: f64) -> f64 {
     let z = (x - mu) / s;
     (-0.5 * z * z).exp() / (s * (2.0 * core::f64::consts::PI).sqrt())
-}
-
-/// The Gaussian expectations of the dead zone `g(x) = x − clamp(x, −b, b)` (Eq. 2.17) for
-/// `x ~ N(m, s²)`: `(E[g(x)], E[g'(x)])`, the restoring term and the equivalent stiffness
-/// factor of statistical linearisation.
-///
-/// With `a = (m − b)/s`, `c = (m + b)/s`, φ, Φ the standard normal pdf and cdf:
-/// `E[g] = (m − b) Φ(a) + s φ(a) + (m + b) Φ(−c) − s φ(c)`,
-/// `E[g'] = P(|x| > b) = Φ(a) + Φ(−c)`. For `s = 0` (a deterministic state) they are
-/// `g(m)` and `g'(m)`; for `b = 0`, `(m, 1)` exactly.
-///
-/// ```
-/// let (g, d) = geardyn::pi::dead_zone_moments(0.0, 3.0, 2.0);
-/// assert_eq!((g, d), (3.0, 1.0));
-/// // far outside the gap the dead zone is a shift: E[g] = m − b, E[g'] = 1
-/// let (g, d) = geardyn::pi::dead_zone_moments(1.0, 30.0, 1.0);
-/// assert!((g - 29.0).abs() < 1e-12 && (d - 1.0).abs() < 1e-15);
-/// ```
-pub fn dead_zone_moments(half_gap: f64, m: f64, s: f64) -> (f64, f64) {
-    let b = half_gap;
-    if b == 0.0 {
-        return (m, 1.0);
-    }
-    if !(s > 0.0) {
-        let g = m - m.clamp(-b, b);
-        return (g, f64::from(u8::from(m.abs() > b)));
-    }
-    let a = (m - b) / s;
-    let c = (m + b) / s;
-    let (pa, pc) = (normal_cdf(a), normal_cdf(-c));
-    let dens = |z: f64| (-0.5 * z * z).exp() * 0.398_942_280_401_432_7;
-    let g = (m - b) * pa + s * dens(a) + (m + b) * pc - s * dens(c);
-    (g, pa + pc)
 }

@@ -280,7 +280,7 @@ impl<K: MeshStiffness> Coefficients for FrictionCoefficients<K> {
         c.stiffness * self.lever_at(c, x) * self.backlash.g(x)
     }
 
-    /// `(k L E[g(x)], k L E[g'(x)])` by [`crate::pi::dead_zone_moments`]; with
+    /// `(k L E[g(x)], k L E[g'(x)])` by [`Backlash::gaussian_moments`]; with
     /// [`PinionAngle::WithDisplacement`], `L` is taken at the mean displacement.
     fn gaussian_restoring(
         &self,
@@ -290,7 +290,7 @@ impl<K: MeshStiffness> Coefficients for FrictionCoefficients<K> {
         _v: f64,
     ) -> Option<(f64, f64)> {
         let kl = c.stiffness * self.lever_at(c, mean_x);
-        let (g, d) = crate::pi::dead_zone_moments(self.backlash.half_gap(), mean_x, std_x);
+        let (g, d) = self.backlash.gaussian_moments(mean_x, std_x);
         Some((kl * g, kl * d))
     }
 
