@@ -11,11 +11,11 @@ use std::time::Duration;
 use criterion::{criterion_group, criterion_main, Criterion};
 use geardyn::excitation::{Harmonic, WhiteNoise};
 use geardyn::pi::{
-    BivariateNormal, Density, Gaussian, GaussianForm, Grid, Jacobian, Linearisation, Oscillator,
-    PathIntegration, PiOptions, PiState, Timing,
+    BivariateNormal, Density, Gaussian, GaussianForm, Grid, Jacobian, PathIntegration, PiOptions,
+    PiState, Timing,
 };
 use geardyn::presets;
-use geardyn::system::{State, System};
+use geardyn::system::{Linearisation, Linearise, State, System};
 
 /// `ẍ + c ẋ + k x + ε x³ = ξ`.
 #[derive(Debug)]
@@ -39,7 +39,7 @@ impl System<2> for Duffing {
     }
 }
 
-impl Oscillator for Duffing {
+impl Linearise for Duffing {
     fn intensity(&self) -> f64 {
         self.r
     }

@@ -6,10 +6,9 @@ use geardyn::excitation::{Constant, FourierSeries, Harmonic, WhiteNoise};
 use geardyn::mesh::{Backlash, FourierStiffness, MeshStiffness, SquareWave, ViscousDamping};
 use geardyn::pi::{
     erfc, nelder_mead, normal_cdf, transition, BivariateNormal, Density, Eta, EtaOptions, Gaussian,
-    GaussianForm, Grid, Interpolation, Jacobian, Linearisation, Oscillator, PathIntegration,
-    PiOptions, Timing,
+    GaussianForm, Grid, Interpolation, Jacobian, PathIntegration, PiOptions, Timing,
 };
-use geardyn::system::{State, System, WenYang};
+use geardyn::system::{Linearisation, Linearise, State, System, WenYang};
 use nalgebra::{Matrix2, Matrix4};
 
 type Linear<K> = WenYang<K, Constant>;
@@ -161,7 +160,7 @@ impl System<2> for Duffing {
         out[1] = x[1];
     }
 }
-impl Oscillator for Duffing {
+impl Linearise for Duffing {
     fn intensity(&self) -> f64 {
         self.r
     }
@@ -189,7 +188,7 @@ fn l1_x(d: &Density, exact: impl Fn(f64) -> f64) -> f64 {
 
 /// Run to (near) stationarity and return the x-marginal L1 error and the run report.
 #[allow(clippy::too_many_arguments)]
-fn stationary<S: Oscillator + Sync>(
+fn stationary<S: Linearise + Sync>(
     sys: &S,
     n: usize,
     xr: (f64, f64),

@@ -8,10 +8,9 @@ use geardyn::ensemble::{Ensemble, EnsembleConfig, EnsembleStats};
 use geardyn::integrate::sde::Sra1;
 use geardyn::mesh::MeshStiffness;
 use geardyn::pi::{
-    Correction, EtaOptions, Gaussian, GaussianForm, GaussianPoint, GaussianSolution, Oscillator,
-    Training,
+    Correction, EtaOptions, Gaussian, GaussianForm, GaussianPoint, GaussianSolution, Training,
 };
-use geardyn::system::{FrictionCoefficients, GeneralPair, State};
+use geardyn::system::{FrictionCoefficients, GeneralPair, Linearise, State};
 
 use super::Error;
 
@@ -116,7 +115,7 @@ where
 }
 
 /// The Gaussian solution of `form` from rest at the grid times.
-pub fn gaussian<S: Oscillator>(
+pub fn gaussian<S: Linearise>(
     sys: &S,
     form: GaussianForm,
     step: f64,

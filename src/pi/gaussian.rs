@@ -1,9 +1,9 @@
 use nalgebra::{Matrix2, Vector2};
 
 use super::normal::BivariateNormal;
-use super::{flow, transition, Equivalent, Linearisation, Oscillator};
+use super::{flow, transition};
 use crate::error::{check, Error, Result};
-use crate::system::State;
+use crate::system::{Equivalent, Linearisation, Linearise, State};
 
 /// The thesis's tentative analytical solution (Section 4.3.1), corrected: a Gaussian
 /// density whose mean is the deterministic-load response and whose covariance is that of
@@ -13,7 +13,7 @@ use crate::system::State;
 ///    steps no longer than `step`, landing on every known discontinuity and output time;
 ///    this is `μ1(t)`, `μ2(t)` (Eqs. 4.13–4.14).
 /// 2. Coefficients frozen along it (Eqs. 4.15–4.18): on each step, `(λ_G1, λ_G2)` from
-///    [`Oscillator::linearise`] at the step's mid time and mid mean state.
+///    [`Linearise::linearise`] at the step's mid time and mid mean state.
 /// 3. Covariance of the linearised model `ẍ + λ_G1 ẋ + λ_G2 x = f + ξ`: the Lyapunov
 ///    equation `Ṗ = A P + P Aᵀ + B Bᵀ`, `A = [[0, 1], [−λ_G2, −λ_G1]]`, `B Bᵀ = diag(0, r)`,
 ///    propagated exactly over each step of frozen coefficients,
@@ -28,7 +28,7 @@ use crate::system::State;
 /// That is [`GaussianForm::Thesis`], the default. [`GaussianForm::Statistical`]
 /// (statistical, or equivalent, linearisation) instead propagates mean and covariance
 /// together, with the state-dependent restoring term replaced by its expectations over the
-/// current Gaussian ([`Oscillator::equivalent`]); see [`GaussianForm`].
+/// current Gaussian ([`Linearise::equivalent`]); see [`GaussianForm`].
 ///
 /// ```
 /// use geardyn::excitation::{Constant, WhiteNoise};
@@ -66,7 +66,7 @@ pub enum GaussianForm {
     /// `ṁ1 = m2`, `ṁ2 = E[a(t, X)]`, `Ṗ = A P + P Aᵀ + B Bᵀ`,
     /// `A = [[0, 1], [−λ_G2, −λ_G1]]`, `λ_G2 = E[∂(G2 x)/∂x]`, `B Bᵀ = diag(0, r)`,
     ///
-    /// from [`Oscillator::equivalent`] (for the dead zone `k L g(x)`:
+    /// from [`Linearise::equivalent`] (for the dead zone `k L g(x)`:
     /// `E[g]` and `E[g'] = Φ((m−b)/σ) + Φ((−b−m)/σ)`, [`crate::mesh::Backlash::gaussian_moments`]),
     /// integrated by RK4 on the combined `(m, P)` system with steps no longer than `step`,
     /// landing on every discontinuity and output time. Exact for a linear model (up to the
@@ -240,10 +240,10 @@ impl Gaussian {
     /// semi-definite, [`Error::NotFinite`] (`intensity`) / [`Error::Negative`] for a bad
     /// noise intensity, [`Error::NonFiniteState`] if the mean or covariance blows up,
     /// [`Error::NotSupported`] for [`GaussianForm::Statistical`] on a model whose
-    /// [`Oscillator::equivalent`] returns `None`, [`Error::TooManySteps`] beyond the step
+    /// [`Linearise::equivalent`] returns `None`, [`Error::TooManySteps`] beyond the step
     /// budget ([`Gaussian::max_steps`]), [`Error::StepSizeTooSmall`] if a step no longer
     /// advances the time.
-    pub fn solve<S: Oscillator>(
+    pub fn solve<S: Linearise>(
         &self,
         sys: &S,
         t0: f64,
@@ -357,13 +357,13 @@ impl Gaussian {
 }
 
 /// The right-hand side of the Gaussian closure: `y = (m1, m2, P11, P12, P22)`.
-fn closure_rhs<S: Oscillator>(
+fn closure_rhs<S: Linearise>(
     sys: &S,
     r: f64,
     t: f64,
     y: &[f64; 5],
 ) -> Option<([f64; 5], Equivalent)> {
-    let eq = sys.equivalent(t, [y[0], y[1]], y[2])?;
+    let eq = sys.equivalent(t, &State::<2>::new(y[0], y[1]), y[2])?;
     let (c, k) = (eq.lin.damping, eq.lin.stiffness);
     Some((
         [
@@ -398,7 +398,7 @@ impl Gaussian {
         Ok(())
     }
 
-    fn solve_statistical<S: Oscillator>(
+    fn solve_statistical<S: Linearise>(
         &self,
         sys: &S,
         t0: f64,
@@ -409,10 +409,10 @@ impl Gaussian {
     ) -> Result<GaussianSolution> {
         let unsupported = Error::NotSupported {
             method: "statistical linearisation",
-            reason: "the model's Oscillator::equivalent returns None; implement it or use GaussianForm::Thesis",
+            reason: "the model's Linearise::equivalent returns None; implement it or use GaussianForm::Thesis",
         };
         let mut y = [mean0[0], mean0[1], cov0[0], cov0[1], cov0[2]];
-        let mut lin = match sys.equivalent(t0, mean0, cov0[0]) {
+        let mut lin = match sys.equivalent(t0, &State::<2>::new(mean0[0], mean0[1]), cov0[0]) {
             Some(eq) => eq.lin,
             None => return Err(unsupported),
         };

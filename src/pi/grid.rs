@@ -1,12 +1,12 @@
 use super::normal::BivariateNormal;
-use super::{flow, flow_traced, transition, Oscillator};
+use super::{flow, flow_traced, transition};
 use crate::error::{check, Error, Result};
 use crate::excitation::Harmonic;
 use crate::limits::{
     DEFAULT_MAX_STEPS, MAX_GRID_NODES, MAX_KERNEL_FEET, MAX_OPERATOR_WEIGHTS, MAX_SAMPLES,
     MAX_SUBSTEPS,
 };
-use crate::system::{State, System};
+use crate::system::{Linearise, State, System};
 
 /// A regular node grid on the phase plane `[x_lo, x_hi] × [v_lo, v_hi]` with `nx × nv`
 /// nodes (end points included). The density is taken to be zero outside it.
@@ -242,7 +242,7 @@ pub enum Jacobian {
     Differences,
     /// Liouville's formula, `|det Dm⁻¹| = exp(∫_{t}^{t+Δt} λ_G1 ds)` along the backward
     /// path (Simpson's rule on every RK4 sub-step; `λ_G1` from
-    /// [`Oscillator::linearise`]). Exact when `∂a/∂ẋ = −λ_G1`, i.e. when the velocity
+    /// [`Linearise::linearise`]). Exact when `∂a/∂ẋ = −λ_G1`, i.e. when the velocity
     /// coefficient does not depend on the state and the restoring term not on `ẋ` (as for
     /// [`crate::system::FrictionCoefficients`], `WenYang`, a Duffing oscillator with
     /// constant damping); 2.3 times cheaper to build on the Chapter 4 model.
@@ -501,7 +501,7 @@ impl Operator {
 }
 
 /// Grid path integration (Eq. 4.8 solved numerically, Naess's PI method), for any
-/// [`Oscillator`] — the backlash and any other nonlinearity kept.
+/// [`Linearise`] — the backlash and any other nonlinearity kept.
 ///
 /// # The step
 ///
@@ -589,9 +589,8 @@ impl Operator {
 ///
 /// ```
 /// use geardyn::excitation::Harmonic;
-/// use geardyn::pi::{BivariateNormal, Density, Grid, Linearisation, Oscillator};
-/// use geardyn::pi::{PathIntegration, PiOptions, Timing};
-/// use geardyn::system::{State, System};
+/// use geardyn::pi::{BivariateNormal, Density, Grid, PathIntegration, PiOptions, Timing};
+/// use geardyn::system::{Linearisation, Linearise, State, System};
 ///
 /// // ẍ + 0.5 ẋ + x = 0.3 cos(0.7 t) + ξ, r = 1, from N(0, I) at t = 0.
 /// #[derive(Debug)]
@@ -606,7 +605,7 @@ impl Operator {
 ///     }
 ///     fn observe(&self, _t: f64, x: &State<2>, out: &mut [f64]) { out.copy_from_slice(x.as_slice()); }
 /// }
-/// impl Oscillator for Lin {
+/// impl Linearise for Lin {
 ///     fn intensity(&self) -> f64 { 1.0 }
 ///     fn linearise(&self, _t: f64, _x: f64, _v: f64) -> Linearisation {
 ///         Linearisation { damping: 0.5, stiffness: 1.0 }
@@ -709,7 +708,7 @@ impl PathIntegration {
     /// [`MAX_SAMPLES`] discontinuities, [`Error::TooManySteps`] if the linearised forced
     /// response of [`PiOptions::forcing_linearised`] needs more RK4 steps than the budget.
     /// With several operators the error reported is that of the first failing one.
-    pub fn new<S: Oscillator + Sync>(
+    pub fn new<S: Linearise + Sync>(
         sys: &S,
         grid: Grid,
         t0: f64,
@@ -1056,7 +1055,7 @@ fn stencil(f: f64, interp: Interpolation) -> (isize, [f64; 4], usize) {
     }
 }
 
-fn build<S: Oscillator>(
+fn build<S: Linearise>(
     sys: &S,
     grid: &Grid,
     ta: f64,
@@ -1244,7 +1243,7 @@ enum Drive {
     Free,
 }
 
-impl<S: Oscillator> System<2> for LinearisedForced<'_, S> {
+impl<S: Linearise> System<2> for LinearisedForced<'_, S> {
     type Coeffs = ();
     const OBSERVABLES: &'static [&'static str] = &["x", "v"];
     fn coeffs(&self, _t: f64) {}
@@ -1269,7 +1268,7 @@ impl<S: Oscillator> System<2> for LinearisedForced<'_, S> {
 /// and the same with the sine, and `Φ(Δt, 0) e₂`, `Φ` the linearised transition. RK4 with
 /// steps resolving both the linearised natural frequency and `ω` (`ω h ≤ 0.02`, error
 /// ≈ 1e-9 relative), cut at the switches; more steps than `budget` are refused.
-fn forced_response<S: Oscillator>(
+fn forced_response<S: Linearise>(
     sys: &S,
     about: [f64; 2],
     omega: f64,

@@ -25,18 +25,6 @@ pub trait Coefficients: core::fmt::Debug {
         let _ = t;
         None
     }
-    /// For statistical linearisation: `(E[G2 x], E[∂(G2 x)/∂x])` over `x ~ N(mean_x, std_x²)`
-    /// at velocity `v`, or `None` (the default) if not available in closed form.
-    fn gaussian_restoring(
-        &self,
-        c: &Self::TimeCoeffs,
-        mean_x: f64,
-        std_x: f64,
-        v: f64,
-    ) -> Option<(f64, f64)> {
-        let _ = (c, mean_x, std_x, v);
-        None
-    }
 }
 
 /// Chapter 4's general gear model (Eq. 4.6):
@@ -223,7 +211,7 @@ impl<K: MeshStiffness> FrictionCoefficients<K> {
     }
     /// `L` at time `t` and displacement `x`.
     #[inline]
-    fn lever_at(&self, c: &FrictionTimeCoeffs, x: f64) -> f64 {
+    pub(super) fn lever_at(&self, c: &FrictionTimeCoeffs, x: f64) -> f64 {
         match self.angle {
             PinionAngle::Kinematic => c.lever,
             PinionAngle::WithDisplacement { base_radius } => {
@@ -278,20 +266,6 @@ impl<K: MeshStiffness> Coefficients for FrictionCoefficients<K> {
     #[inline]
     fn restoring(&self, c: &FrictionTimeCoeffs, x: f64, _v: f64) -> f64 {
         c.stiffness * self.lever_at(c, x) * self.backlash.g(x)
-    }
-
-    /// `(k L E[g(x)], k L E[g'(x)])` by [`Backlash::gaussian_moments`]; with
-    /// [`PinionAngle::WithDisplacement`], `L` is taken at the mean displacement.
-    fn gaussian_restoring(
-        &self,
-        c: &FrictionTimeCoeffs,
-        mean_x: f64,
-        std_x: f64,
-        _v: f64,
-    ) -> Option<(f64, f64)> {
-        let kl = c.stiffness * self.lever_at(c, mean_x);
-        let (g, d) = self.backlash.gaussian_moments(mean_x, std_x);
-        Some((kl * g, kl * d))
     }
 
     fn next_discontinuity(&self, t: f64) -> Option<f64> {

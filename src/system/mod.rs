@@ -25,6 +25,7 @@ mod diffusion_loaded;
 mod family;
 mod friction_pair;
 mod general;
+mod linearise;
 mod parametric;
 mod pinion;
 mod speed_driven;
@@ -38,6 +39,7 @@ pub use friction_pair::{FrictionPair, FrictionPairCoeffs};
 pub use general::{
     Coefficients, FrictionCoefficients, FrictionTimeCoeffs, GeneralCoeffs, GeneralPair, PinionAngle,
 };
+pub use linearise::{Equivalent, GaussianRestoring, Linearisation, Linearise};
 pub use parametric::{MeshForces, ParametricNoise};
 pub use pinion::KinematicPinion;
 pub use speed_driven::{LeverArm, LeverForm, SpeedDrivenCoeffs, SpeedDrivenPair};
