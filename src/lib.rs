@@ -39,6 +39,7 @@ pub mod excitation;
 pub mod integrate;
 pub mod limits;
 pub mod mesh;
+mod optimise;
 pub mod pi;
 pub mod presets;
 pub mod special;

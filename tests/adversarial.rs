@@ -1084,7 +1084,7 @@ proptest! {
         }
         prop_assert!(named(&geardyn::mesh::ContactDamping::new(a)));
         // η and its fit, with a short optimiser budget
-        use geardyn::pi::{Eta, EtaOptions, NelderMeadOptions};
+        use geardyn::pi::{Eta, EtaOptions};
         let eta = Eta::new(a, b, c, d.abs(), 0.5 * d.abs(), 0.0);
         prop_assert!(named(&eta));
         if let Ok(eta) = eta {
@@ -1093,8 +1093,7 @@ proptest! {
         let options = EtaOptions::new(1.0, 0.5, 0.0).unwrap();
         let folded = options.clone().folds(folds);
         prop_assert!(named(&folded));
-        let nm = NelderMeadOptions { max_evals: evals, ..NelderMeadOptions::default() };
-        let options = folded.unwrap_or_else(|_| options.folds(2).unwrap()).optimiser(nm);
+        let options = folded.unwrap_or_else(|_| options.folds(2).unwrap()).max_evals(evals);
         let times: Vec<f64> = (0..xs.len()).map(|i| i as f64 * 0.05).collect();
         let zeta: Vec<f64> = xs.iter().map(|x| 2.0 * x + 20.0).collect();
         let fit = Eta::fit(&times, &xs, &zeta, &options);
@@ -1102,16 +1101,6 @@ proptest! {
         if let Ok(fit) = fit {
             prop_assert!(fit.eta.value(0.3).is_finite());
             prop_assert!(fit.training_error.is_finite());
-        }
-        let m = geardyn::pi::nelder_mead(
-            |p: &[f64]| p.iter().map(|v| (v - 1.0) * (v - 1.0)).sum(),
-            &xs,
-            &ys,
-            nm,
-        );
-        prop_assert!(named(&m));
-        if let Ok(m) = m {
-            prop_assert!(m.f.is_finite() && m.evals <= evals.max(xs.len() + 1) + 2 * xs.len() + 4);
         }
         // sample analysers: finite answers from finite samples
         use geardyn::analysis::{

@@ -5,9 +5,10 @@ mod common;
 use geardyn::excitation::{Constant, FourierSeries, Harmonic, WhiteNoise};
 use geardyn::mesh::{Backlash, FourierStiffness, MeshStiffness, SquareWave, ViscousDamping};
 use geardyn::pi::{
-    erfc, nelder_mead, normal_cdf, transition, BivariateNormal, Density, Eta, EtaOptions, Gaussian,
-    GaussianForm, Grid, Interpolation, Jacobian, PathIntegration, PiOptions, Timing,
+    transition, BivariateNormal, Density, Eta, EtaOptions, Gaussian, GaussianForm, Grid,
+    Interpolation, Jacobian, PathIntegration, PiOptions, Timing,
 };
+use geardyn::special::{erfc, normal_cdf};
 use geardyn::system::{Linearisation, Linearise, State, System, WenYang};
 use nalgebra::{Matrix2, Matrix4};
 
@@ -456,27 +457,6 @@ fn bivariate_normal_has_the_two_rho_term() {
         (mp - 1.0).abs() > 1e-2,
         "printed Eq. 4.10 is not normalised: {mp}"
     );
-}
-
-#[test]
-fn nelder_mead_finds_known_minima() {
-    let q = |p: &[f64]| {
-        (p[0] - 1.0).powi(2)
-            + 2.0 * (p[1] + 2.0).powi(2)
-            + 0.5 * (p[2] - 0.3).powi(2)
-            + (p[3] - 4.0).abs()
-    };
-    let m = nelder_mead(
-        q,
-        &[0.0; 4],
-        &[1.0; 4],
-        geardyn::pi::NelderMeadOptions::default(),
-    )
-    .unwrap();
-    for (x, e) in m.x.iter().zip([1.0, -2.0, 0.3, 4.0]) {
-        assert!((x - e).abs() < 1e-5, "{:?}", m.x);
-    }
-    assert!(nelder_mead(q, &[], &[], Default::default()).is_err());
 }
 
 #[test]

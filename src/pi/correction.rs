@@ -1,7 +1,7 @@
 use super::gaussian::GaussianPoint;
 use super::normal::BivariateNormal;
-use super::optimise::{nelder_mead, NelderMeadOptions};
 use crate::error::{check, Error, Result};
+use crate::optimise::{nelder_mead, NelderMeadOptions};
 use nalgebra::{Matrix2, Vector2};
 
 /// The thesis's modification function (Eqs. 4.57–4.58), periodic with period `T`:
@@ -189,9 +189,16 @@ impl EtaOptions {
             ..self
         })
     }
-    /// The optimiser's options.
-    pub fn optimiser(self, optimiser: NelderMeadOptions) -> Self {
-        Self { optimiser, ..self }
+    /// The budget of objective evaluations of each start of the simplex search (default
+    /// 4000); a search that runs out returns its best point.
+    pub fn max_evals(self, max_evals: usize) -> Self {
+        Self {
+            optimiser: NelderMeadOptions {
+                max_evals,
+                ..self.optimiser
+            },
+            ..self
+        }
     }
 }
 
@@ -222,7 +229,7 @@ fn risk(eta: &Eta, t: &[f64], chi: &[f64], zeta: &[f64], idx: &[usize]) -> f64 {
 impl Eta {
     /// Fit `η` so that `η(t) χ(t) ≈ ζ(t)` — `χ` the tentative (Gaussian) series, `ζ` the
     /// Monte Carlo one, at times `t` — by minimising `ε + κ Q(η)` (Eqs. 4.39, 4.59) with
-    /// [`nelder_mead`] from several `ϖ` starts, κ chosen by K-fold cross-validation on
+    /// a Nelder–Mead simplex search from several `ϖ` starts, κ chosen by K-fold cross-validation on
     /// contiguous blocks of the window, then refitted on the whole window.
     ///
     /// # Errors

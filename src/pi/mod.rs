@@ -27,9 +27,7 @@ mod correction;
 mod gaussian;
 mod grid;
 mod normal;
-mod optimise;
 
-pub use crate::special::{erfc, normal_cdf};
 pub use correction::{Correction, CorrectionFit, Eta, EtaFit, EtaOptions, Training};
 pub use gaussian::{Gaussian, GaussianForm, GaussianPoint, GaussianSolution, OneStepSpan};
 pub use grid::{
@@ -37,7 +35,6 @@ pub use grid::{
     StepReport, Timing,
 };
 pub use normal::{BivariateNormal, SYMMETRY_TOLERANCE};
-pub use optimise::{nelder_mead, Minimum, NelderMeadOptions};
 
 /// The exact short-time transition of the linearised model over a step of constant
 /// coefficients: `X(t+Δt) = Φ X(t) + (forced part) + η`, `η ~ N(0, Q)`.

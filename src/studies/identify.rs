@@ -41,7 +41,7 @@
 use nalgebra::DMatrix;
 
 use crate::error::{check, Error, Result};
-use crate::pi::{nelder_mead, NelderMeadOptions};
+use crate::optimise::{nelder_mead, NelderMeadOptions};
 
 use super::{Comparison, Tolerance};
 
