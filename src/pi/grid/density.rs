@@ -1,0 +1,215 @@
+//! The phase-plane grid and a density sampled on it.
+
+use super::super::normal::BivariateNormal;
+use crate::error::{check, Error, Result};
+use crate::limits::MAX_GRID_NODES;
+
+/// A regular node grid on the phase plane `[x_lo, x_hi] × [v_lo, v_hi]` with `nx × nv`
+/// nodes (end points included). The density is taken to be zero outside it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Grid {
+    pub(super) x_lo: f64,
+    pub(super) dx: f64,
+    pub(super) nx: usize,
+    pub(super) v_lo: f64,
+    pub(super) dv: f64,
+    pub(super) nv: usize,
+}
+
+impl Grid {
+    /// `nx` nodes on `[x.0, x.1]` and `nv` nodes on `[v.0, v.1]`: at least 4 per axis, at
+    /// most [`MAX_GRID_NODES`] in all, each range finite with a finite width and a
+    /// spacing that is a normal number of at least `ε ·` its largest bound (the nodes are
+    /// distinct).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::EmptyInterval`] / [`Error::NotFinite`] for a bad range (`high − low` for
+    /// an infinite width), [`Error::TooFew`] for fewer than 4 nodes on an axis,
+    /// [`Error::TooLarge`] (`nx * nv`) for more than [`MAX_GRID_NODES`] nodes,
+    /// [`Error::OutOfRange`] (`spacing`) for a zero or subnormal spacing.
+    pub fn new(x: (f64, f64), nx: usize, v: (f64, f64), nv: usize) -> Result<Self> {
+        for (name, n) in [("nx", nx), ("nv", nv)] {
+            if n < 4 {
+                return Err(Error::TooFew {
+                    name,
+                    value: n,
+                    min: 4,
+                });
+            }
+        }
+        check::product("nx * nv", &[nx, nv], MAX_GRID_NODES)?;
+        check::spacing(x.0, x.1, nx - 1)?;
+        check::spacing(v.0, v.1, nv - 1)?;
+        Ok(Self {
+            x_lo: x.0,
+            dx: (x.1 - x.0) / (nx - 1) as f64,
+            nx,
+            v_lo: v.0,
+            dv: (v.1 - v.0) / (nv - 1) as f64,
+            nv,
+        })
+    }
+    /// Number of nodes along `x`.
+    pub fn nx(&self) -> usize {
+        self.nx
+    }
+    /// Number of nodes along `ẋ`.
+    pub fn nv(&self) -> usize {
+        self.nv
+    }
+    /// Node spacing along `x`.
+    pub fn dx(&self) -> f64 {
+        self.dx
+    }
+    /// Node spacing along `ẋ`.
+    pub fn dv(&self) -> f64 {
+        self.dv
+    }
+    /// The `i`-th `x` node.
+    #[inline]
+    pub fn x(&self, i: usize) -> f64 {
+        self.x_lo + i as f64 * self.dx
+    }
+    /// The `k`-th `ẋ` node.
+    #[inline]
+    pub fn v(&self, k: usize) -> f64 {
+        self.v_lo + k as f64 * self.dv
+    }
+    /// Flat index of node `(i, k)` (`x`-major: `i · nv + k`).
+    #[inline]
+    pub fn index(&self, i: usize, k: usize) -> usize {
+        i * self.nv + k
+    }
+    /// Number of nodes.
+    pub fn len(&self) -> usize {
+        self.nx * self.nv
+    }
+    /// Always false (a grid has at least 16 nodes).
+    pub fn is_empty(&self) -> bool {
+        false
+    }
+    /// The area `Δx Δẋ` a node stands for.
+    pub fn cell(&self) -> f64 {
+        self.dx * self.dv
+    }
+}
+
+/// A probability density sampled at the nodes of a [`Grid`], normalised so that
+/// `Σ p Δx Δẋ = 1`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Density {
+    pub(super) grid: Grid,
+    pub(super) values: Vec<f64>,
+}
+
+impl Density {
+    /// Sample `f(x, ẋ) >= 0` at the nodes and normalise.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::NotFinite`] (`density`) for a NaN/∞ or negative sample,
+    /// [`Error::NotPositive`] (`mass`) if every sample is zero.
+    pub fn from_fn(grid: Grid, f: impl Fn(f64, f64) -> f64) -> Result<Self> {
+        let mut values = vec![0.0; grid.len()];
+        for i in 0..grid.nx {
+            for k in 0..grid.nv {
+                let p = f(grid.x(i), grid.v(k));
+                if !(p >= 0.0 && p.is_finite()) {
+                    return Err(Error::NotFinite {
+                        name: "density",
+                        value: p,
+                    });
+                }
+                values[grid.index(i, k)] = p;
+            }
+        }
+        let mut d = Self { grid, values };
+        let m = d.mass();
+        check::positive("mass", m)?;
+        d.values.iter_mut().for_each(|p| *p /= m);
+        Ok(d)
+    }
+    /// A bivariate normal sampled on the grid and normalised (Eq. 4.12 with the
+    /// correlation kept).
+    ///
+    /// # Errors
+    ///
+    /// As [`Density::from_fn`] (a normal entirely off the grid has zero mass).
+    pub fn from_normal(grid: Grid, normal: &BivariateNormal) -> Result<Self> {
+        Self::from_fn(grid, |x, v| normal.density(x, v))
+    }
+    /// The grid.
+    pub fn grid(&self) -> &Grid {
+        &self.grid
+    }
+    /// The node values, `x`-major ([`Grid::index`]).
+    pub fn values(&self) -> &[f64] {
+        &self.values
+    }
+    /// `Σ p Δx Δẋ`.
+    pub fn mass(&self) -> f64 {
+        self.values.iter().sum::<f64>() * self.grid.cell()
+    }
+    /// The marginal density of `x` at the `x` nodes, `Σ_k p Δẋ`.
+    pub fn marginal_x(&self) -> Vec<f64> {
+        (0..self.grid.nx)
+            .map(|i| {
+                let row = &self.values[i * self.grid.nv..(i + 1) * self.grid.nv];
+                row.iter().sum::<f64>() * self.grid.dv
+            })
+            .collect()
+    }
+    /// The marginal density of `ẋ` at the `ẋ` nodes, `Σ_i p Δx`.
+    pub fn marginal_v(&self) -> Vec<f64> {
+        let mut m = vec![0.0; self.grid.nv];
+        for i in 0..self.grid.nx {
+            for (k, mk) in m.iter_mut().enumerate() {
+                *mk += self.values[self.grid.index(i, k)] * self.grid.dx;
+            }
+        }
+        m
+    }
+    /// `(E x, E ẋ)`.
+    pub fn mean(&self) -> [f64; 2] {
+        let (mut mx, mut mv) = (0.0, 0.0);
+        for i in 0..self.grid.nx {
+            for k in 0..self.grid.nv {
+                let p = self.values[self.grid.index(i, k)];
+                mx += p * self.grid.x(i);
+                mv += p * self.grid.v(k);
+            }
+        }
+        let c = self.grid.cell();
+        [mx * c, mv * c]
+    }
+    /// The covariance matrix `[[σ1², σ12], [σ12, σ2²]]`.
+    pub fn covariance(&self) -> [[f64; 2]; 2] {
+        let [mx, mv] = self.mean();
+        let (mut a, mut b, mut d) = (0.0, 0.0, 0.0);
+        for i in 0..self.grid.nx {
+            for k in 0..self.grid.nv {
+                let p = self.values[self.grid.index(i, k)];
+                let (x, v) = (self.grid.x(i) - mx, self.grid.v(k) - mv);
+                a += p * x * x;
+                b += p * x * v;
+                d += p * v * v;
+            }
+        }
+        let c = self.grid.cell();
+        [[a * c, b * c], [b * c, d * c]]
+    }
+    /// Mass on the outermost ring of nodes (a warning sign that the grid is too small).
+    pub fn boundary_mass(&self) -> f64 {
+        let g = &self.grid;
+        let mut s = 0.0;
+        for i in 0..g.nx {
+            for k in 0..g.nv {
+                if i == 0 || k == 0 || i + 1 == g.nx || k + 1 == g.nv {
+                    s += self.values[g.index(i, k)];
+                }
+            }
+        }
+        s * g.cell()
+    }
+}
