@@ -11,8 +11,8 @@ use std::time::Duration;
 use criterion::{criterion_group, criterion_main, Criterion};
 use geardyn::excitation::{Harmonic, WhiteNoise};
 use geardyn::pi::{
-    BivariateNormal, Density, Gaussian, GaussianForm, Grid, Jacobian, PathIntegration, PiOptions,
-    PiState, Timing,
+    BivariateNormal, Density, Gaussian, GaussianForm, Jacobian, PathIntegration, PhaseGrid,
+    PiOptions, PiState, Timing,
 };
 use geardyn::presets;
 use geardyn::system::{Linearisation, Linearise, State, System};
@@ -80,7 +80,7 @@ fn grid_pi(c: &mut Criterion) {
         eps: 0.5,
         r: 1.0,
     };
-    let grid = Grid::new((-5.0, 5.0), 100, (-5.0, 5.0), 100).expect("grid");
+    let grid = PhaseGrid::new((-5.0, 5.0), 100, (-5.0, 5.0), 100).expect("grid");
     let build = || {
         PathIntegration::new(&sys, grid, 0.0, 0.1, Timing::Autonomous, PiOptions::new())
             .expect("operator")
@@ -152,7 +152,7 @@ fn grid_pi_chapter4(c: &mut Criterion) {
     .with_noise(noise);
     let tm = sys.coefficients().stiffness().period() / presets::PINION_SPEED;
     let b = sys.coefficients().backlash().half_gap();
-    let grid = Grid::new((-1.5e-3, 1.5e-3), 61, (-60.0, 60.0), 201).expect("grid");
+    let grid = PhaseGrid::new((-1.5e-3, 1.5e-3), 61, (-60.0, 60.0), 201).expect("grid");
     let opts = PiOptions::new()
         .substeps(20)
         .expect("substeps")

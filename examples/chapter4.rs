@@ -38,8 +38,8 @@ use geardyn::excitation::{Constant, Harmonic, WhiteNoise};
 use geardyn::integrate::sde::Sra1;
 use geardyn::mesh::MeshStiffness;
 use geardyn::pi::{
-    Density, Gaussian, GaussianForm, GaussianSolution, Grid, Jacobian, OneStepSpan,
-    PathIntegration, PiOptions, PiRunReport, Timing,
+    Density, Gaussian, GaussianForm, GaussianSolution, Jacobian, OneStepSpan, PathIntegration,
+    PhaseGrid, PiOptions, PiRunReport, Timing,
 };
 use geardyn::presets;
 use geardyn::studies::{Comparison, Tolerance};
@@ -136,7 +136,7 @@ struct PiRun {
     dt: f64,
     operators: usize,
     megabytes: f64,
-    grid: Grid,
+    grid: PhaseGrid,
 }
 
 type Ch4 = GeneralPair<
@@ -160,7 +160,7 @@ fn grid_pi(
         .with_noise(sys.noise());
     let tm = sys.coefficients().stiffness().period() / sys.coefficients().pinion().speed();
     let dt = tm / cfg.per as f64;
-    let g = Grid::new(x_range, cfg.nx, v_range, cfg.nv)?;
+    let g = PhaseGrid::new(x_range, cfg.nx, v_range, cfg.nv)?;
     let start = Gaussian::new(1e-6)?
         .with_form(GaussianForm::Statistical)
         .solve(sys, 0.0, [0.0, 0.0], [[0.0; 2]; 2], &[PI_START])?;

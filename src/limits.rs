@@ -17,7 +17,7 @@
 //! | limit | counts | where |
 //! |---|---|---|
 //! | [`MAX_BINS`] | cells of one histogram (`nx · ny` for a 2-D one) | `Histogram`, `Histogram2d`, `EnsembleConfig::histogram*`, `HistogramDensity*` |
-//! | [`MAX_GRID_NODES`] | points of a grid (`nx · nv` for a phase-plane grid) | `UniformGrid`, `pi::Grid` |
+//! | [`MAX_GRID_NODES`] | points of a grid (`nx · nv` for a phase-plane grid) | `UniformGrid`, `pi::PhaseGrid` |
 //! | [`MAX_SAMPLES`] | samples one call records or returns | trajectories of `Rk4::solve`, `SdeSolver::solve`, `DormandPrince::solve`, `solve_on_path`; steps of a `BrownianPath`; Poincaré and Lyapunov points; the states an ensemble saves |
 //! | [`MAX_STATISTICS`] | exact sums of one ensemble accumulator: output times × (2 × observables + pairs of observables) | `Ensemble::run` |
 //! | [`MAX_HISTOGRAM_COUNTS`] | histogram counts of one ensemble accumulator: output times × bins, over every requested histogram | `Ensemble::run` |
@@ -28,7 +28,7 @@
 /// Cells of one histogram, 1-D or 2-D (`2^24`, 128 MiB of counts).
 pub const MAX_BINS: usize = 1 << 24;
 
-/// Points of one grid: a `UniformGrid`, or the `nx · nv` nodes of a `pi::Grid`
+/// Points of one grid: a `UniformGrid`, or the `nx · nv` nodes of a `pi::PhaseGrid`
 /// (`2^24`, 128 MiB per density).
 pub const MAX_GRID_NODES: usize = 1 << 24;
 

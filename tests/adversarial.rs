@@ -27,7 +27,9 @@ use geardyn::limits;
 use geardyn::mesh::{
     Backlash, ConstantStiffness, FourierStiffness, MeshStiffness, SquareWave, ViscousDamping,
 };
-use geardyn::pi::{BivariateNormal, Density, Gaussian, Grid, PathIntegration, PiOptions, Timing};
+use geardyn::pi::{
+    BivariateNormal, Density, Gaussian, PathIntegration, PhaseGrid, PiOptions, Timing,
+};
 use geardyn::system::{State, WenYang};
 use geardyn::{Error, Result};
 use proptest::prelude::*;
@@ -806,7 +808,7 @@ proptest! {
         dt in prop_oneof![3 => 0.05..0.5f64, 1 => value()],
         gauss_step in value(),
     ) {
-        let g = Grid::new(x, nx, v, nv);
+        let g = PhaseGrid::new(x, nx, v, nv);
         prop_assert!(named(&g));
         if let Ok(g) = g {
             prop_assert!(g.dx() > 0.0 && g.dv() > 0.0 && g.dx().is_finite() && g.dv().is_finite());
@@ -832,7 +834,7 @@ proptest! {
             _ => PiOptions::new().max_steps(4).unwrap(),
         };
         let sys = pi_system(0.5, 1.0, 1.0).unwrap();
-        let grid = Grid::new((-5.0, 5.0), 24, (-5.0, 5.0), 24).unwrap();
+        let grid = PhaseGrid::new((-5.0, 5.0), 24, (-5.0, 5.0), 24).unwrap();
         let pi = PathIntegration::new(&sys, grid, 0.0, dt, Timing::Autonomous, options);
         prop_assert!(named(&pi));
         if let Ok(pi) = pi {
@@ -943,7 +945,7 @@ fn silent_nonsense_is_a_named_error() {
     assert!(spacing(Histogram::new(0.0, 5e-324, 2).map(|_| ())));
     assert!(spacing(UniformGrid::new(0.0, 5e-324, 3).map(|_| ())));
     assert!(spacing(
-        Grid::new((0.0, 5e-324), 4, (0.0, 5e-324), 4).map(|_| ())
+        PhaseGrid::new((0.0, 5e-324), 4, (0.0, 5e-324), 4).map(|_| ())
     ));
     assert!(spacing(
         Histogram::new(1.0, 1.0 + 4.0 * f64::EPSILON, 16).map(|_| ())

@@ -269,7 +269,7 @@ fn ensemble_sigma_of_linear_chapter4_against_lyapunov() {
 fn grid_pi_on_the_linear_case_study_against_its_exact_solution() {
     use geardyn::excitation::{Constant, Harmonic};
     use geardyn::mesh::MeshStiffness;
-    use geardyn::pi::{Density, Grid, Jacobian, PathIntegration, PiOptions, Timing};
+    use geardyn::pi::{Density, Jacobian, PathIntegration, PhaseGrid, PiOptions, Timing};
     let full = linear_chapter4(presets::CH4_MU);
     let mean_load = GeneralPair::new(
         full.coefficients().clone(),
@@ -317,7 +317,7 @@ fn grid_pi_on_the_linear_case_study_against_its_exact_solution() {
                 opts.forcing(h)
             };
             let dt = tm / per as f64;
-            let g = Grid::new((-1.5e-3, 1.5e-3), nx, (-60.0, 60.0), nv).unwrap();
+            let g = PhaseGrid::new((-1.5e-3, 1.5e-3), nx, (-60.0, 60.0), nv).unwrap();
             let pi = PathIntegration::new(
                 &mean_load,
                 g,

@@ -5,8 +5,8 @@ mod common;
 use geardyn::excitation::{Constant, FourierSeries, Harmonic, WhiteNoise};
 use geardyn::mesh::{Backlash, FourierStiffness, MeshStiffness, SquareWave, ViscousDamping};
 use geardyn::pi::{
-    transition, BivariateNormal, Density, Eta, EtaOptions, Gaussian, GaussianForm, Grid,
-    Interpolation, Jacobian, PathIntegration, PiOptions, Timing,
+    transition, BivariateNormal, Density, DensityInterpolation, Eta, EtaOptions, Gaussian,
+    GaussianForm, Jacobian, PathIntegration, PhaseGrid, PiOptions, Timing,
 };
 use geardyn::special::{erfc, normal_cdf};
 use geardyn::system::{Linearisation, Linearise, State, System, WenYang};
@@ -196,10 +196,10 @@ fn stationary<S: Linearise + Sync>(
     vr: (f64, f64),
     dt: f64,
     t_end: f64,
-    interp: Interpolation,
+    interp: DensityInterpolation,
     exact: impl Fn(f64) -> f64,
 ) -> (f64, geardyn::pi::PiRunReport) {
-    let grid = Grid::new(xr, n, vr, n).unwrap();
+    let grid = PhaseGrid::new(xr, n, vr, n).unwrap();
     let pi = PathIntegration::new(
         sys,
         grid,
@@ -234,7 +234,7 @@ fn grid_pi_backlash_stationary_density() {
         (-5.5, 5.5),
         0.1,
         40.0,
-        Interpolation::Cubic,
+        DensityInterpolation::Cubic,
         exact,
     );
     eprintln!("backlash stationary: L1 {e:.3e}; report {rep:?}");
@@ -255,8 +255,8 @@ fn grid_pi_is_the_same_on_any_number_of_threads() {
         Constant::new(0.2).unwrap(),
     )
     .with_noise(WhiteNoise::from_intensity(1.0).unwrap());
-    let grid = Grid::new((-7.0, 7.5), 90, (-5.5, 5.5), 110).unwrap();
-    let opts = PiOptions::new().interpolation(Interpolation::Cubic);
+    let grid = PhaseGrid::new((-7.0, 7.5), 90, (-5.5, 5.5), 110).unwrap();
+    let opts = PiOptions::new().interpolation(DensityInterpolation::Cubic);
     let pi =
         PathIntegration::new(&sys, grid, 0.0, 0.1, Timing::Periodic { period: 2.0 }, opts).unwrap();
     let p0 = BivariateNormal::new([0.0, 0.0], [[1.0, 0.0], [0.0, 1.0]]).unwrap();
@@ -303,7 +303,7 @@ fn grid_pi_duffing_stationary_density() {
         (-5.5, 5.5),
         0.1,
         40.0,
-        Interpolation::Cubic,
+        DensityInterpolation::Cubic,
         exact,
     );
     eprintln!("duffing stationary: L1 {e:.3e}; report {rep:?}");
@@ -316,7 +316,7 @@ fn grid_pi_linear_transient_matches_exact_covariance() {
     // Constant and square-wave (periodic operator reuse) stiffness.
     let (c, r) = (0.5, 1.0);
     let sq_sys = square_oscillator((1.5, 0.8), c, r, Constant::new(0.0).unwrap());
-    let grid = Grid::new((-5.0, 5.0), 100, (-5.0, 5.0), 100).unwrap();
+    let grid = PhaseGrid::new((-5.0, 5.0), 100, (-5.0, 5.0), 100).unwrap();
     let p0a = [[0.1, 0.0], [0.0, 0.1]];
     let init = BivariateNormal::new([1.5, 0.0], p0a).unwrap();
     let dt = 0.1;
@@ -382,7 +382,7 @@ fn grid_pi_converges_under_refinement() {
             (-5.5, 5.5),
             dt,
             40.0,
-            Interpolation::Linear,
+            DensityInterpolation::Linear,
             exact,
         );
         errs.push(e);
@@ -401,7 +401,7 @@ fn grid_pi_converges_under_refinement() {
 #[test]
 fn grid_pi_named_errors() {
     let sys = linear_const(0.5, 1.0, 1.0);
-    let grid = Grid::new((-5.0, 5.0), 60, (-5.0, 5.0), 60).unwrap();
+    let grid = PhaseGrid::new((-5.0, 5.0), 60, (-5.0, 5.0), 60).unwrap();
     // step too small for the grid: sigma_v = sqrt(r dt) = 0.01 << dv
     let e = PathIntegration::new(&sys, grid, 0.0, 1e-4, Timing::Autonomous, PiOptions::new())
         .unwrap_err();
@@ -636,9 +636,9 @@ fn statistical_linearisation_on_the_backlash_oscillator() {
 // Additive harmonic forcing by Strang splitting (PiOptions::forcing, PathIntegration::kick)
 // ---------------------------------------------------------------------------------------
 
-fn kick_setup(interp: Interpolation) -> (PathIntegration, Grid) {
+fn kick_setup(interp: DensityInterpolation) -> (PathIntegration, PhaseGrid) {
     let sys = linear_const(0.5, 1.0, 1.0);
-    let grid = Grid::new((-5.0, 5.0), 41, (-6.0, 6.0), 121).unwrap();
+    let grid = PhaseGrid::new((-5.0, 5.0), 41, (-6.0, 6.0), 121).unwrap();
     let pi = PathIntegration::new(
         &sys,
         grid,
@@ -653,7 +653,7 @@ fn kick_setup(interp: Interpolation) -> (PathIntegration, Grid) {
 
 #[test]
 fn kick_is_an_exact_translation() {
-    for interp in [Interpolation::Cubic, Interpolation::Linear] {
+    for interp in [DensityInterpolation::Cubic, DensityInterpolation::Linear] {
         let (pi, grid) = kick_setup(interp);
         let n0 = BivariateNormal::new([0.3, -0.4], [[0.8, 0.2], [0.2, 0.4]]).unwrap();
         let d0 = Density::from_normal(grid, &n0).unwrap();
@@ -688,7 +688,7 @@ fn kick_is_an_exact_translation() {
         assert!((m1[1] - m0[1] - dv).abs() < 1e-10, "{m0:?} {m1:?}");
         assert!((m1[0] - m0[0]).abs() < 1e-12);
         let extra = match interp {
-            Interpolation::Linear => 0.37 * 0.63 * grid.dv() * grid.dv(),
+            DensityInterpolation::Linear => 0.37 * 0.63 * grid.dv() * grid.dv(),
             _ => 0.0,
         };
         assert!((c1[1][1] - c0[1][1] - extra).abs() < 1e-9, "{c0:?} {c1:?}");
@@ -699,7 +699,7 @@ fn kick_is_an_exact_translation() {
 
 #[test]
 fn kick_rejects_bad_input() {
-    let (pi, grid) = kick_setup(Interpolation::Cubic);
+    let (pi, grid) = kick_setup(DensityInterpolation::Cubic);
     let n0 = BivariateNormal::new([0.0, 0.0], [[1.0, 0.0], [0.0, 1.0]]).unwrap();
     let mut st = pi.start(Density::from_normal(grid, &n0).unwrap()).unwrap();
     let before = st.density().clone();
@@ -716,16 +716,16 @@ fn kick_rejects_bad_input() {
     ));
     assert_eq!(st.density(), &before);
     // A state of another grid.
-    let other = Grid::new((-5.0, 5.0), 40, (-6.0, 6.0), 121).unwrap();
-    let (pi2, _) = kick_setup(Interpolation::Linear);
+    let other = PhaseGrid::new((-5.0, 5.0), 40, (-6.0, 6.0), 121).unwrap();
+    let (pi2, _) = kick_setup(DensityInterpolation::Linear);
     let _ = pi2;
     let d = Density::from_normal(other, &n0).unwrap();
     assert!(pi.start(d).is_err());
 }
 
-fn kick_setup_cached() -> &'static (PathIntegration, Grid) {
-    static CACHE: std::sync::OnceLock<(PathIntegration, Grid)> = std::sync::OnceLock::new();
-    CACHE.get_or_init(|| kick_setup(Interpolation::Cubic))
+fn kick_setup_cached() -> &'static (PathIntegration, PhaseGrid) {
+    static CACHE: std::sync::OnceLock<(PathIntegration, PhaseGrid)> = std::sync::OnceLock::new();
+    CACHE.get_or_init(|| kick_setup(DensityInterpolation::Cubic))
 }
 
 proptest::proptest! {
@@ -810,7 +810,7 @@ fn split_forcing_matches_exact_moments_of_a_linear_oscillator() {
     let h = Harmonic::new(0.6, 1.3, 0.2).unwrap();
     let full = square_linear(FourierSeries::cosine(0.0, &[h]).unwrap());
     let free = square_linear(Constant::new(0.0).unwrap());
-    let grid = Grid::new((-4.0, 5.0), 100, (-5.0, 5.0), 100).unwrap();
+    let grid = PhaseGrid::new((-4.0, 5.0), 100, (-5.0, 5.0), 100).unwrap();
     let p0a = [[0.1, 0.0], [0.0, 0.1]];
     let init = BivariateNormal::new([1.5, 0.0], p0a).unwrap();
     let dt = 0.1;
@@ -880,7 +880,7 @@ fn linearised_forcing_is_exact_for_a_linear_oscillator_at_any_step() {
         let make = |load: FourierSeries| square_oscillator(k, 0.05, 0.1, load);
         let full = make(FourierSeries::cosine(0.0, &[h]).unwrap());
         let free = make(FourierSeries::cosine(0.0, &[]).unwrap());
-        let grid = Grid::new((-x_range, x_range), 60, (-5.0, 5.0), 60).unwrap();
+        let grid = PhaseGrid::new((-x_range, x_range), 60, (-5.0, 5.0), 60).unwrap();
         let p0 = [[0.005, 0.0], [0.0, 0.3]];
         let init = BivariateNormal::new([x0, 0.0], p0).unwrap();
         let dt = 0.5;
@@ -936,7 +936,7 @@ fn split_forcing_error_is_second_order() {
     let h = Harmonic::new(0.8, core::f64::consts::PI, 0.3).unwrap();
     let full = square_linear(FourierSeries::cosine(0.0, &[h]).unwrap());
     let free = square_linear(Constant::new(0.0).unwrap());
-    let grid = Grid::new((-4.0, 5.0), 70, (-5.0, 5.0), 70).unwrap();
+    let grid = PhaseGrid::new((-4.0, 5.0), 70, (-5.0, 5.0), 70).unwrap();
     let init = BivariateNormal::new([1.5, 0.0], [[0.1, 0.0], [0.0, 0.1]]).unwrap();
     let t_end = 4.0;
     let mut diffs = Vec::new();
@@ -1007,7 +1007,7 @@ fn liouville_jacobian_equals_central_differences() {
         eps: 0.5,
         r: 1.0,
     };
-    let grid = Grid::new((-4.0, 4.0), 50, (-4.0, 4.0), 50).unwrap();
+    let grid = PhaseGrid::new((-4.0, 4.0), 50, (-4.0, 4.0), 50).unwrap();
     let p0 = BivariateNormal::new([0.5, 0.0], [[0.5, 0.1], [0.1, 0.8]]).unwrap();
     let run = |j: Jacobian| {
         let pi = PathIntegration::new(

@@ -31,8 +31,8 @@ mod normal;
 pub use correction::{Correction, CorrectionFit, Eta, EtaFit, EtaOptions, Training};
 pub use gaussian::{Gaussian, GaussianForm, GaussianPoint, GaussianSolution, OneStepSpan};
 pub use grid::{
-    Density, Grid, Interpolation, Jacobian, PathIntegration, PiOptions, PiRunReport, PiState,
-    StepReport, Timing,
+    Density, DensityInterpolation, Jacobian, PathIntegration, PhaseGrid, PiOptions, PiRunReport,
+    PiState, StepReport, Timing,
 };
 pub use normal::{BivariateNormal, SYMMETRY_TOLERANCE};
 

@@ -7,7 +7,7 @@ use crate::limits::MAX_GRID_NODES;
 /// A regular node grid on the phase plane `[x_lo, x_hi] × [v_lo, v_hi]` with `nx × nv`
 /// nodes (end points included). The density is taken to be zero outside it.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Grid {
+pub struct PhaseGrid {
     pub(super) x_lo: f64,
     pub(super) dx: f64,
     pub(super) nx: usize,
@@ -16,7 +16,7 @@ pub struct Grid {
     pub(super) nv: usize,
 }
 
-impl Grid {
+impl PhaseGrid {
     /// `nx` nodes on `[x.0, x.1]` and `nv` nodes on `[v.0, v.1]`: at least 4 per axis, at
     /// most [`MAX_GRID_NODES`] in all, each range finite with a finite width and a
     /// spacing that is a normal number of at least `ε ·` its largest bound (the nodes are
@@ -95,11 +95,11 @@ impl Grid {
     }
 }
 
-/// A probability density sampled at the nodes of a [`Grid`], normalised so that
+/// A probability density sampled at the nodes of a [`PhaseGrid`], normalised so that
 /// `Σ p Δx Δẋ = 1`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Density {
-    pub(super) grid: Grid,
+    pub(super) grid: PhaseGrid,
     pub(super) values: Vec<f64>,
 }
 
@@ -110,7 +110,7 @@ impl Density {
     ///
     /// [`Error::NotFinite`] (`density`) for a NaN/∞ or negative sample,
     /// [`Error::NotPositive`] (`mass`) if every sample is zero.
-    pub fn from_fn(grid: Grid, f: impl Fn(f64, f64) -> f64) -> Result<Self> {
+    pub fn from_fn(grid: PhaseGrid, f: impl Fn(f64, f64) -> f64) -> Result<Self> {
         let mut values = vec![0.0; grid.len()];
         for i in 0..grid.nx {
             for k in 0..grid.nv {
@@ -136,14 +136,14 @@ impl Density {
     /// # Errors
     ///
     /// As [`Density::from_fn`] (a normal entirely off the grid has zero mass).
-    pub fn from_normal(grid: Grid, normal: &BivariateNormal) -> Result<Self> {
+    pub fn from_normal(grid: PhaseGrid, normal: &BivariateNormal) -> Result<Self> {
         Self::from_fn(grid, |x, v| normal.density(x, v))
     }
     /// The grid.
-    pub fn grid(&self) -> &Grid {
+    pub fn grid(&self) -> &PhaseGrid {
         &self.grid
     }
-    /// The node values, `x`-major ([`Grid::index`]).
+    /// The node values, `x`-major ([`PhaseGrid::index`]).
     pub fn values(&self) -> &[f64] {
         &self.values
     }

@@ -12,14 +12,14 @@ mod density;
 mod operator;
 mod solver;
 
-pub use density::{Density, Grid};
+pub use density::{Density, PhaseGrid};
 pub use solver::{PathIntegration, PiRunReport, PiState, StepReport};
 
 /// How the density is interpolated between nodes at the foot of a backward
 /// characteristic.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 #[non_exhaustive]
-pub enum Interpolation {
+pub enum DensityInterpolation {
     /// Bilinear: 4 non-negative weights; non-negativity is automatic; second order,
     /// numerically diffusive.
     Linear,
@@ -63,7 +63,7 @@ pub enum Timing {
 /// Options of [`PathIntegration`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PiOptions {
-    interpolation: Interpolation,
+    interpolation: DensityInterpolation,
     substeps: usize,
     max_steps: usize,
     min_sigma_ratio: f64,
@@ -77,7 +77,7 @@ pub struct PiOptions {
 impl Default for PiOptions {
     fn default() -> Self {
         Self {
-            interpolation: Interpolation::Cubic,
+            interpolation: DensityInterpolation::Cubic,
             substeps: 2,
             max_steps: DEFAULT_MAX_STEPS,
             min_sigma_ratio: 0.5,
@@ -99,7 +99,7 @@ impl PiOptions {
         Self::default()
     }
     /// The interpolation.
-    pub fn interpolation(self, interpolation: Interpolation) -> Self {
+    pub fn interpolation(self, interpolation: DensityInterpolation) -> Self {
         Self {
             interpolation,
             ..self

@@ -1,7 +1,7 @@
 //! The sparse transition operator of one path-integration step and its construction.
 
 use super::super::{flow, flow_traced, transition};
-use super::{Grid, Interpolation, Jacobian, PiOptions};
+use super::{DensityInterpolation, Jacobian, PhaseGrid, PiOptions};
 use crate::error::{check, Error, Result};
 use crate::limits::{MAX_KERNEL_FEET, MAX_SAMPLES};
 use crate::system::{Linearisation, Linearise, State, System};
@@ -98,14 +98,14 @@ fn cubic_weights(t: f64) -> [f64; 4] {
     ]
 }
 
-/// Interpolation stencil along one axis: (first node, weights, count).
+/// DensityInterpolation stencil along one axis: (first node, weights, count).
 #[inline]
-pub(super) fn stencil(f: f64, interp: Interpolation) -> (isize, [f64; 4], usize) {
+pub(super) fn stencil(f: f64, interp: DensityInterpolation) -> (isize, [f64; 4], usize) {
     let i0 = f.floor();
     let t = f - i0;
     match interp {
-        Interpolation::Linear => (i0 as isize, [1.0 - t, t, 0.0, 0.0], 2),
-        Interpolation::Cubic => (i0 as isize - 1, cubic_weights(t), 4),
+        DensityInterpolation::Linear => (i0 as isize, [1.0 - t, t, 0.0, 0.0], 2),
+        DensityInterpolation::Cubic => (i0 as isize - 1, cubic_weights(t), 4),
     }
 }
 
@@ -116,7 +116,7 @@ pub(super) fn stencil(f: f64, interp: Interpolation) -> (isize, [f64; 4], usize)
 /// per source node ([`compress_row`]).
 pub(super) fn build<S: Linearise>(
     sys: &S,
-    grid: &Grid,
+    grid: &PhaseGrid,
     ta: f64,
     dt: f64,
     r: f64,
@@ -197,7 +197,7 @@ fn kernel(
     lin: Linearisation,
     r: f64,
     dt: f64,
-    grid: &Grid,
+    grid: &PhaseGrid,
     opt: &PiOptions,
     zeta: &mut Vec<(f64, f64)>,
     psi: &mut Vec<(f64, f64)>,
@@ -309,8 +309,8 @@ impl<S: Linearise> Backward<'_, S> {
 /// Add to `row` the interpolation weights, times `w`, of the density at the foot `y`
 /// (nothing if the foot's stencil lies off the grid).
 fn scatter(
-    grid: &Grid,
-    interpolation: Interpolation,
+    grid: &PhaseGrid,
+    interpolation: DensityInterpolation,
     y: &State<2>,
     w: f64,
     row: &mut Vec<(u32, f64)>,

@@ -2,8 +2,8 @@
 
 use super::operator::{build, stencil, Operator, ROWS_PER_BLOCK};
 #[cfg(doc)]
-use super::Interpolation;
-use super::{Density, Grid, PiOptions, Timing};
+use super::DensityInterpolation;
+use super::{Density, PhaseGrid, PiOptions, Timing};
 use crate::error::{check, Error, Result};
 use crate::excitation::Harmonic;
 use crate::limits::MAX_OPERATOR_WEIGHTS;
@@ -25,7 +25,7 @@ use crate::system::Linearise;
 ///
 /// with `m⁻¹` evaluated by integrating the drift backward from `X − η` ("inverted"),
 /// the Jacobian by central differences of `m⁻¹`, and `p` interpolated at the foot
-/// ([`Interpolation`]).
+/// ([`DensityInterpolation`]).
 ///
 /// # The v-marginal trick
 ///
@@ -73,7 +73,7 @@ use crate::system::Linearise;
 /// `P_m` the operator of phase `m` and `K(t1, t2)` the exact flow of the forcing alone
 /// (`x` fixed, `dẋ/dt = h(t)`): the translation `p(x, ẋ) ← p(x, ẋ − H)` with `H = ∫_{t1}^{t2} h ds` (closed form),
 /// made by interpolation along `ẋ` on each `x` column ([`Self::kick`]). The
-/// interpolation ([`Interpolation`]) is shift-invariant, so the kick conserves the
+/// interpolation ([`DensityInterpolation`]) is shift-invariant, so the kick conserves the
 /// mass (except what crosses the edge) and, for the cubic kernel, which reproduces
 /// quadratics, the mean moves by exactly `H` and the covariance is unchanged. The
 /// splitting is second order in `Δt` for `ω_n Δt ≪ 1`, `ω_n` the natural frequency; for
@@ -100,7 +100,7 @@ use crate::system::Linearise;
 ///
 /// ```
 /// use geardyn::excitation::Harmonic;
-/// use geardyn::pi::{BivariateNormal, Density, Grid, PathIntegration, PiOptions, Timing};
+/// use geardyn::pi::{BivariateNormal, Density, PhaseGrid, PathIntegration, PiOptions, Timing};
 /// use geardyn::system::{Linearisation, Linearise, State, System};
 ///
 /// // ẍ + 0.5 ẋ + x = 0.3 cos(0.7 t) + ξ, r = 1, from N(0, I) at t = 0.
@@ -122,7 +122,7 @@ use crate::system::Linearise;
 ///         Linearisation { damping: 0.5, stiffness: 1.0 }
 ///     }
 /// }
-/// let grid = Grid::new((-5.0, 5.0), 60, (-5.0, 5.0), 60)?;
+/// let grid = PhaseGrid::new((-5.0, 5.0), 60, (-5.0, 5.0), 60)?;
 /// let opts = PiOptions::new().forcing(Harmonic::new(0.3, 0.7, 0.0)?);
 /// let pi = PathIntegration::new(&Lin, grid, 0.0, 0.1, Timing::Autonomous, opts)?;
 /// let start = BivariateNormal::new([0.0, 0.0], [[1.0, 0.0], [0.0, 1.0]])?;
@@ -135,7 +135,7 @@ use crate::system::Linearise;
 /// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct PathIntegration {
-    grid: Grid,
+    grid: PhaseGrid,
     t0: f64,
     dt: f64,
     ops: Vec<Operator>,
@@ -221,7 +221,7 @@ impl PathIntegration {
     /// With several operators the error reported is that of the first failing one.
     pub fn new<S: Linearise + Sync>(
         sys: &S,
-        grid: Grid,
+        grid: PhaseGrid,
         t0: f64,
         dt: f64,
         timing: Timing,
@@ -268,7 +268,7 @@ impl PathIntegration {
     }
 
     /// The grid.
-    pub fn grid(&self) -> &Grid {
+    pub fn grid(&self) -> &PhaseGrid {
         &self.grid
     }
     /// The step.
