@@ -10,6 +10,7 @@ use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use geardyn::excitation::{Harmonic, WhiteNoise};
+use geardyn::nalgebra::Matrix2;
 use geardyn::pi::{
     BivariateNormal, Density, Gaussian, GaussianForm, Jacobian, PathIntegration, PhaseGrid,
     PiOptions, PiState, Timing,
@@ -89,7 +90,8 @@ fn grid_pi(c: &mut Criterion) {
     g.sample_size(10).measurement_time(Duration::from_secs(5));
     g.bench_function("build operator", |b| b.iter(|| black_box(build())));
     let pi = build();
-    let p0 = BivariateNormal::new([0.0, 0.0], [[1.0, 0.0], [0.0, 1.0]]).expect("normal");
+    let p0 = BivariateNormal::new(State::<2>::zeros(), Matrix2::new(1.0, 0.0, 0.0, 1.0))
+        .expect("normal");
     let mut st = pi
         .start(Density::from_normal(grid, &p0).expect("density"))
         .expect("start");
@@ -159,7 +161,7 @@ fn grid_pi_chapter4(c: &mut Criterion) {
         .jacobian(Jacobian::Liouville)
         .forcing_linearised(
             Harmonic::new(presets::CH4_F1, presets::CH4_OMEGA, 0.0).expect("harmonic"),
-            [3.0 * b, 0.0],
+            State::<2>::new(3.0 * b, 0.0),
         )
         .expect("forcing");
     let pi = PathIntegration::new(
@@ -171,8 +173,11 @@ fn grid_pi_chapter4(c: &mut Criterion) {
         opts,
     )
     .expect("operators");
-    let p0 = BivariateNormal::new([0.0, 0.0], [[(2.6e-4f64).powi(2), 0.0], [0.0, 144.0]])
-        .expect("normal");
+    let p0 = BivariateNormal::new(
+        State::<2>::zeros(),
+        Matrix2::new((2.6e-4f64).powi(2), 0.0, 0.0, 144.0),
+    )
+    .expect("normal");
     let mut st = pi
         .start(Density::from_normal(grid, &p0).expect("density"))
         .expect("start");
@@ -195,7 +200,9 @@ fn gaussian(c: &mut Criterion) {
     ] {
         let solver = Gaussian::new(1e-6).expect("step").with_form(form);
         g.bench_function(name, |b| {
-            b.iter(|| black_box(solver.solve(&sys, 0.0, [0.0, 0.0], [[0.0; 2]; 2], &times)))
+            b.iter(|| {
+                black_box(solver.solve(&sys, 0.0, State::<2>::zeros(), Matrix2::zeros(), &times))
+            })
         });
     }
     g.finish();

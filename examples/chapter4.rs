@@ -37,6 +37,7 @@ use geardyn::ensemble::{Ensemble, EnsembleConfig, EnsembleStats};
 use geardyn::excitation::{Constant, Harmonic, WhiteNoise};
 use geardyn::integrate::sde::Sra1;
 use geardyn::mesh::MeshStiffness;
+use geardyn::nalgebra::Matrix2;
 use geardyn::pi::{
     Density, Gaussian, GaussianForm, GaussianSolution, Jacobian, OneStepSpan, PathIntegration,
     PhaseGrid, PiOptions, PiRunReport, Timing,
@@ -163,7 +164,7 @@ fn grid_pi(
     let g = PhaseGrid::new(x_range, cfg.nx, v_range, cfg.nv)?;
     let start = Gaussian::new(1e-6)?
         .with_form(GaussianForm::Statistical)
-        .solve(sys, 0.0, [0.0, 0.0], [[0.0; 2]; 2], &[PI_START])?;
+        .solve(sys, 0.0, State::<2>::zeros(), Matrix2::zeros(), &[PI_START])?;
     let start = start.points()[0].normal()?;
     // ω_n Δt ≈ 5.6 in contact: Strang splitting would scale the response to f1 cos φt by
     // (θ/2) cot(θ/2) ≈ −7.7. By variation of constants about a state in contact (three
@@ -174,7 +175,7 @@ fn grid_pi(
         .jacobian(Jacobian::Liouville)
         .forcing_linearised(
             Harmonic::new(presets::CH4_F1, presets::CH4_OMEGA, 0.0)?,
-            [3.0 * b, 0.0],
+            State::<2>::new(3.0 * b, 0.0),
         )?;
     let t = Instant::now();
     let pi = PathIntegration::new(
@@ -205,7 +206,7 @@ fn grid_pi(
         report.max_boundary = report.max_boundary.max(r.max_boundary);
         report.max_mass_error = report.max_mass_error.max(r.max_mass_error);
         let (m, c) = (st.density().mean(), st.density().covariance());
-        moments[i] = [m[0], m[1], c[0][0].sqrt(), c[1][1].sqrt()];
+        moments[i] = [m[0], m[1], c[(0, 0)].sqrt(), c[(1, 1)].sqrt()];
         if i == i_marg {
             marginal = Some(st.density().clone());
         }
@@ -369,21 +370,21 @@ fn main() -> Result<(), BoxErr> {
     // Gaussian solutions: the thesis's frozen-path form (propagated, and its one-step
     // covariance as printed) and statistical linearisation.
     stage("Gaussian solutions");
-    let zero = [[0.0; 2]; 2];
+    let zero = Matrix2::zeros();
     let t = Instant::now();
-    let thesis = Gaussian::new(gstep)?.solve(&sys, 0.0, [0.0, 0.0], zero, grid);
+    let thesis = Gaussian::new(gstep)?.solve(&sys, 0.0, State::<2>::zeros(), zero, grid);
     let t_thesis = t.elapsed().as_secs_f64();
     let one_step = Gaussian::new(gstep)?
         .with_form(GaussianForm::OneStep(OneStepSpan::SinceStart))
-        .solve(&sys, 0.0, [0.0, 0.0], zero, grid);
+        .solve(&sys, 0.0, State::<2>::zeros(), zero, grid);
     let sl_solver = Gaussian::new(gstep)?.with_form(GaussianForm::Statistical);
     let t = Instant::now();
-    let sl = sl_solver.solve(&sys, 0.0, [0.0, 0.0], zero, grid)?;
+    let sl = sl_solver.solve(&sys, 0.0, State::<2>::zeros(), zero, grid)?;
     let t_sl = t.elapsed().as_secs_f64();
     let (x_range, v_range) = ranges(&sl);
     // The frozen form's blow-up, reported at a few early times.
     let probe = [0.01, 0.02, 0.05, 0.1];
-    let thesis_probe = Gaussian::new(gstep)?.solve(&sys, 0.0, [0.0, 0.0], zero, &probe);
+    let thesis_probe = Gaussian::new(gstep)?.solve(&sys, 0.0, State::<2>::zeros(), zero, &probe);
 
     // Monte Carlo: training run (independent seed) and reference run.
     stage(&format!(
@@ -696,10 +697,10 @@ fn main() -> Result<(), BoxErr> {
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     let h = t_cost / cost_paths as f64; // wall-clock per sample with all cores busy
     let t = Instant::now();
-    let _ = sl_solver.solve(&sys, 0.0, [0.0, 0.0], zero, &cost_grid)?;
+    let _ = sl_solver.solve(&sys, 0.0, State::<2>::zeros(), zero, &cost_grid)?;
     let h1 = t.elapsed().as_secs_f64();
     let t = Instant::now();
-    let _ = Gaussian::new(gstep)?.solve(&sys, 0.0, [0.0, 0.0], zero, &cost_grid);
+    let _ = Gaussian::new(gstep)?.solve(&sys, 0.0, State::<2>::zeros(), zero, &cost_grid);
     let h1_thesis = t.elapsed().as_secs_f64();
     let h2 = t_train / train_paths as f64;
     let mut cost = String::new();

@@ -27,6 +27,7 @@ use geardyn::limits;
 use geardyn::mesh::{
     Backlash, ConstantStiffness, FourierStiffness, MeshStiffness, SquareWave, ViscousDamping,
 };
+use geardyn::nalgebra::Matrix2;
 use geardyn::pi::{
     BivariateNormal, Density, Gaussian, PathIntegration, PhaseGrid, PiOptions, Timing,
 };
@@ -814,7 +815,7 @@ proptest! {
             prop_assert!(g.dx() > 0.0 && g.dv() > 0.0 && g.dx().is_finite() && g.dv().is_finite());
             prop_assert!(g.len() <= limits::MAX_GRID_NODES);
         }
-        let normal = BivariateNormal::new([mean.0, mean.1], [[cov.0, cov.1], [cov.2, cov.3]]);
+        let normal = BivariateNormal::new(State::<2>::new(mean.0, mean.1), Matrix2::new(cov.0, cov.1, cov.2, cov.3));
         prop_assert!(named(&normal));
         if let Ok(n) = &normal {
             let scale = cov.0.abs().sqrt() * cov.3.abs().sqrt();
@@ -842,7 +843,7 @@ proptest! {
                 .ok()
                 .and_then(|n| Density::from_normal(grid, &n).ok())
                 .unwrap_or_else(|| {
-                    let n = BivariateNormal::new([0.0, 0.0], [[1.0, 0.0], [0.0, 1.0]]).unwrap();
+                    let n = BivariateNormal::new(State::<2>::zeros(), Matrix2::new(1.0, 0.0, 0.0, 1.0)).unwrap();
                     Density::from_normal(grid, &n).unwrap()
                 });
             let mut st = pi.start(start).unwrap();
@@ -854,7 +855,7 @@ proptest! {
         let gauss = Gaussian::new(gauss_step).and_then(|g| g.max_steps(2000));
         prop_assert!(named(&gauss));
         if let Ok(gauss) = gauss {
-            let sol = gauss.solve(&sys, 0.0, [0.0, 0.0], [[0.0; 2]; 2], &[1.0, 2.0]);
+            let sol = gauss.solve(&sys, 0.0, State::<2>::zeros(), Matrix2::zeros(), &[1.0, 2.0]);
             prop_assert!(named(&sol));
             if let Ok(sol) = sol {
                 prop_assert!(sol.points().iter().all(|p| p.var_x().is_finite() && p.var_v().is_finite()));
@@ -990,7 +991,7 @@ fn silent_nonsense_is_a_named_error() {
         Err(Error::Negative { name: "values", .. })
     ));
     assert_eq!(
-        BivariateNormal::new([0.0, 0.0], [[1.0, 0.9], [-0.9, 1.0]]),
+        BivariateNormal::new(State::<2>::zeros(), Matrix2::new(1.0, 0.9, -0.9, 1.0)),
         Err(Error::NotSymmetric {
             name: "cov",
             upper: 0.9,
@@ -998,7 +999,11 @@ fn silent_nonsense_is_a_named_error() {
         })
     );
     // rounding-level asymmetry passes and is averaged
-    assert!(BivariateNormal::new([0.0, 0.0], [[1.0, 0.5], [0.5 + 1e-16, 1.0]]).is_ok());
+    assert!(BivariateNormal::new(
+        State::<2>::zeros(),
+        Matrix2::new(1.0, 0.5, 0.5 + 1e-16, 1.0)
+    )
+    .is_ok());
     assert_eq!(
         Increment::<1>::from_standard(1e-3, true, &[0.5]),
         Err(Error::LengthMismatch {

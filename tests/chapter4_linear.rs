@@ -221,7 +221,7 @@ fn ensemble_sigma_of_linear_chapter4_against_lyapunov() {
     let exact = Gaussian::new(2.5e-7)
         .unwrap()
         .with_form(GaussianForm::Statistical)
-        .solve(&sys, 0.0, [0.0, 0.0], [[0.0; 2]; 2], &times)
+        .solve(&sys, 0.0, State::<2>::zeros(), Matrix2::zeros(), &times)
         .unwrap();
     let exact_s1 = exact.points().iter().map(|p| p.std_x()).sum::<f64>() / times.len() as f64;
     let h = 5e-7;
@@ -283,7 +283,7 @@ fn grid_pi_on_the_linear_case_study_against_its_exact_solution() {
     let exact = Gaussian::new(2.5e-7)
         .unwrap()
         .with_form(GaussianForm::Statistical)
-        .solve(&full, 0.0, [0.0, 0.0], [[0.0; 2]; 2], &at)
+        .solve(&full, 0.0, State::<2>::zeros(), Matrix2::zeros(), &at)
         .unwrap();
     let n = times.len() as f64;
     let window = |f: &dyn Fn(&geardyn::pi::GaussianPoint) -> f64| {
@@ -312,7 +312,7 @@ fn grid_pi_on_the_linear_case_study_against_its_exact_solution() {
                 .unwrap()
                 .jacobian(Jacobian::Liouville);
             let opts = if linearised {
-                opts.forcing_linearised(h, [0.0, 0.0]).unwrap()
+                opts.forcing_linearised(h, State::<2>::zeros()).unwrap()
             } else {
                 opts.forcing(h)
             };
@@ -333,8 +333,8 @@ fn grid_pi_on_the_linear_case_study_against_its_exact_solution() {
                 let todo = ((t - 0.1) / dt).round() as u64 - st.steps();
                 pi.advance(&mut st, todo).unwrap();
                 let c = st.density().covariance();
-                got[0] += c[0][0].sqrt() / n;
-                got[1] += c[1][1].sqrt() / n;
+                got[0] += c[(0, 0)].sqrt() / n;
+                got[1] += c[(1, 1)].sqrt() / n;
                 got[2] += st.density().mean()[0] / n;
             }
             let rel: Vec<f64> = got.iter().zip(&ex).map(|(g, e)| g / e - 1.0).collect();

@@ -108,17 +108,16 @@ fn exact_cov<S: System<2>>(
 fn gaussian_equals_exact_covariance_for_linear_oscillators() {
     let times = [0.5, 1.3, 3.7, 10.0, 25.0];
     let p0 = Matrix2::new(0.2, 0.05, 0.05, 0.1);
-    let p0a = [[0.2, 0.05], [0.05, 0.1]];
+    let p0a = Matrix2::new(0.2, 0.05, 0.05, 0.1);
     // constant stiffness, under- and over-damped
     for &(c, k) in &[(0.3, 1.0), (3.0, 1.0)] {
         let sys = linear_const(c, k, 1.0);
         let sol = Gaussian::new(0.07)
             .unwrap()
-            .solve(&sys, 0.0, [1.0, 0.0], p0a, &times)
+            .solve(&sys, 0.0, State::<2>::new(1.0, 0.0), p0a, &times)
             .unwrap();
         for p in sol.points() {
-            let cv = p.covariance();
-            let got = Matrix2::new(cv[0][0], cv[0][1], cv[1][0], cv[1][1]);
+            let got = p.covariance();
             let ex = exact_cov(&sys, c, |_| k, 1.0, p0, p.t());
             let e = rel(&got, &ex);
             assert!(e < 1e-8, "c={c} k={k} t={}: {e:e}", p.t());
@@ -128,12 +127,11 @@ fn gaussian_equals_exact_covariance_for_linear_oscillators() {
     let sys = square_oscillator((1.5, 0.8), 0.3, 1.0, Constant::new(0.5).unwrap());
     let sol = Gaussian::new(0.07)
         .unwrap()
-        .solve(&sys, 0.0, [0.0, 0.0], p0a, &times)
+        .solve(&sys, 0.0, State::<2>::zeros(), p0a, &times)
         .unwrap();
     let mut worst: f64 = 0.0;
     for p in sol.points() {
-        let cv = p.covariance();
-        let got = Matrix2::new(cv[0][0], cv[0][1], cv[1][0], cv[1][1]);
+        let got = p.covariance();
         let ex = exact_cov(&sys, 0.3, |t| sys.stiffness().stiffness(t), 1.0, p0, p.t());
         worst = worst.max(rel(&got, &ex));
     }
@@ -209,7 +207,7 @@ fn stationary<S: Linearise + Sync>(
         PiOptions::new().interpolation(interp),
     )
     .unwrap();
-    let p0 = BivariateNormal::new([0.0, 0.0], [[1.0, 0.0], [0.0, 1.0]]).unwrap();
+    let p0 = BivariateNormal::new(State::<2>::zeros(), Matrix2::new(1.0, 0.0, 0.0, 1.0)).unwrap();
     let mut st = pi.start(Density::from_normal(grid, &p0).unwrap()).unwrap();
     let rep = pi.advance(&mut st, (t_end / dt).round() as u64).unwrap();
     (l1_x(st.density(), exact), rep)
@@ -259,7 +257,7 @@ fn grid_pi_is_the_same_on_any_number_of_threads() {
     let opts = PiOptions::new().interpolation(DensityInterpolation::Cubic);
     let pi =
         PathIntegration::new(&sys, grid, 0.0, 0.1, Timing::Periodic { period: 2.0 }, opts).unwrap();
-    let p0 = BivariateNormal::new([0.0, 0.0], [[1.0, 0.0], [0.0, 1.0]]).unwrap();
+    let p0 = BivariateNormal::new(State::<2>::zeros(), Matrix2::new(1.0, 0.0, 0.0, 1.0)).unwrap();
     let run = |threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
@@ -317,8 +315,8 @@ fn grid_pi_linear_transient_matches_exact_covariance() {
     let (c, r) = (0.5, 1.0);
     let sq_sys = square_oscillator((1.5, 0.8), c, r, Constant::new(0.0).unwrap());
     let grid = PhaseGrid::new((-5.0, 5.0), 100, (-5.0, 5.0), 100).unwrap();
-    let p0a = [[0.1, 0.0], [0.0, 0.1]];
-    let init = BivariateNormal::new([1.5, 0.0], p0a).unwrap();
+    let p0a = Matrix2::new(0.1, 0.0, 0.0, 0.1);
+    let init = BivariateNormal::new(State::<2>::new(1.5, 0.0), p0a).unwrap();
     let dt = 0.1;
     let times = [1.0, 3.0, 6.0];
     let pi = PathIntegration::new(
@@ -336,7 +334,7 @@ fn grid_pi_linear_transient_matches_exact_covariance() {
         .unwrap();
     let g = Gaussian::new(0.01)
         .unwrap()
-        .solve(&sq_sys, 0.0, [1.5, 0.0], p0a, &times)
+        .solve(&sq_sys, 0.0, State::<2>::new(1.5, 0.0), p0a, &times)
         .unwrap();
     let mut worst: f64 = 0.0;
     for p in g.points() {
@@ -347,11 +345,11 @@ fn grid_pi_linear_transient_matches_exact_covariance() {
         let ex = p.covariance();
         let m = st.density().mean();
         let e = [
-            ((cov[0][0] - ex[0][0]) / ex[0][0]).abs(),
-            ((cov[1][1] - ex[1][1]) / ex[1][1]).abs(),
-            ((cov[0][1] - ex[0][1]) / (ex[0][0] * ex[1][1]).sqrt()).abs(),
-            (m[0] - p.mean()[0]).abs() / ex[0][0].sqrt(),
-            (m[1] - p.mean()[1]).abs() / ex[1][1].sqrt(),
+            ((cov[(0, 0)] - ex[(0, 0)]) / ex[(0, 0)]).abs(),
+            ((cov[(1, 1)] - ex[(1, 1)]) / ex[(1, 1)]).abs(),
+            ((cov[(0, 1)] - ex[(0, 1)]) / (ex[(0, 0)] * ex[(1, 1)]).sqrt()).abs(),
+            (m[0] - p.mean()[0]).abs() / ex[(0, 0)].sqrt(),
+            (m[1] - p.mean()[1]).abs() / ex[(1, 1)].sqrt(),
         ];
         let w = e.iter().copied().fold(0.0, f64::max);
         eprintln!(
@@ -428,21 +426,26 @@ fn grid_pi_named_errors() {
     // density leaving the grid: fast drift towards the edge
     let pi =
         PathIntegration::new(&sys, grid, 0.0, 0.1, Timing::Autonomous, PiOptions::new()).unwrap();
-    let p0 = BivariateNormal::new([4.0, 4.0], [[0.05, 0.0], [0.0, 0.05]]).unwrap();
+    let p0 = BivariateNormal::new(
+        State::<2>::new(4.0, 4.0),
+        Matrix2::new(0.05, 0.0, 0.0, 0.05),
+    )
+    .unwrap();
     let mut st = pi.start(Density::from_normal(grid, &p0).unwrap()).unwrap();
     let e = pi.advance(&mut st, 50).unwrap_err();
     assert!(matches!(e, geardyn::Error::MassLeftGrid { .. }), "{e}");
     assert!((st.density().mass() - 1.0).abs() < 1e-12);
     // singular covariance
     assert!(matches!(
-        BivariateNormal::new([0.0, 0.0], [[1.0, 1.0], [1.0, 1.0]]),
+        BivariateNormal::new(State::<2>::zeros(), Matrix2::new(1.0, 1.0, 1.0, 1.0)),
         Err(geardyn::Error::SingularCovariance { .. })
     ));
 }
 
 #[test]
 fn bivariate_normal_has_the_two_rho_term() {
-    let p = BivariateNormal::new([0.3, -0.2], [[2.0, 0.9], [0.9, 1.0]]).unwrap();
+    let p =
+        BivariateNormal::new(State::<2>::new(0.3, -0.2), Matrix2::new(2.0, 0.9, 0.9, 1.0)).unwrap();
     let h = 0.02;
     let (mut m, mut mp) = (0.0, 0.0);
     for i in -600..=600 {
@@ -551,21 +554,20 @@ fn dead_zone_moments_match_quadrature() {
 fn statistical_linearisation_is_exact_for_linear_oscillators() {
     let times = [0.5, 1.3, 3.7, 10.0];
     let p0 = Matrix2::new(0.2, 0.05, 0.05, 0.1);
-    let p0a = [[0.2, 0.05], [0.05, 0.1]];
+    let p0a = Matrix2::new(0.2, 0.05, 0.05, 0.1);
     for &(c, k) in &[(0.3, 1.0), (3.0, 1.0)] {
         let sys = linear_const(c, k, 1.0);
         let sol = Gaussian::new(1e-3)
             .unwrap()
             .with_form(GaussianForm::Statistical)
-            .solve(&sys, 0.0, [1.0, 0.0], p0a, &times)
+            .solve(&sys, 0.0, State::<2>::new(1.0, 0.0), p0a, &times)
             .unwrap();
         let thesis = Gaussian::new(1e-3)
             .unwrap()
-            .solve(&sys, 0.0, [1.0, 0.0], p0a, &times)
+            .solve(&sys, 0.0, State::<2>::new(1.0, 0.0), p0a, &times)
             .unwrap();
         for (p, q) in sol.points().iter().zip(thesis.points()) {
-            let cv = p.covariance();
-            let got = Matrix2::new(cv[0][0], cv[0][1], cv[1][0], cv[1][1]);
+            let got = p.covariance();
             let ex = exact_cov(&sys, c, |_| k, 1.0, p0, p.t());
             let e = rel(&got, &ex);
             assert!(e < 1e-8, "c {c} t {} rel {e:e}", p.t());
@@ -601,16 +603,16 @@ fn statistical_linearisation_on_the_backlash_oscillator() {
     let (mean, var) = (m1 / z, m2 / z - (m1 / z).powi(2));
     let var_v = r / (2.0 * c);
     let t = [120.0];
-    let start = [[1e-4, 0.0], [0.0, 1e-4]];
+    let start = Matrix2::new(1e-4, 0.0, 0.0, 1e-4);
     let sl = Gaussian::new(0.01)
         .unwrap()
         .with_form(GaussianForm::Statistical)
-        .solve(&sys, 0.0, [0.0, 0.0], start, &t)
+        .solve(&sys, 0.0, State::<2>::zeros(), start, &t)
         .unwrap()
         .points()[0];
     let th = Gaussian::new(0.01)
         .unwrap()
-        .solve(&sys, 0.0, [0.0, 0.0], start, &t)
+        .solve(&sys, 0.0, State::<2>::zeros(), start, &t)
         .unwrap()
         .points()[0];
     let e_mean = |g: f64| ((g - mean) / mean).abs();
@@ -655,7 +657,8 @@ fn kick_setup(interp: DensityInterpolation) -> (PathIntegration, PhaseGrid) {
 fn kick_is_an_exact_translation() {
     for interp in [DensityInterpolation::Cubic, DensityInterpolation::Linear] {
         let (pi, grid) = kick_setup(interp);
-        let n0 = BivariateNormal::new([0.3, -0.4], [[0.8, 0.2], [0.2, 0.4]]).unwrap();
+        let n0 = BivariateNormal::new(State::<2>::new(0.3, -0.4), Matrix2::new(0.8, 0.2, 0.2, 0.4))
+            .unwrap();
         let d0 = Density::from_normal(grid, &n0).unwrap();
         // Whole cells: the values move by exactly three nodes.
         let mut st = pi.start(d0.clone()).unwrap();
@@ -691,16 +694,19 @@ fn kick_is_an_exact_translation() {
             DensityInterpolation::Linear => 0.37 * 0.63 * grid.dv() * grid.dv(),
             _ => 0.0,
         };
-        assert!((c1[1][1] - c0[1][1] - extra).abs() < 1e-9, "{c0:?} {c1:?}");
-        assert!((c1[0][1] - c0[0][1]).abs() < 1e-9);
-        assert!((c1[0][0] - c0[0][0]).abs() < 1e-12);
+        assert!(
+            (c1[(1, 1)] - c0[(1, 1)] - extra).abs() < 1e-9,
+            "{c0:?} {c1:?}"
+        );
+        assert!((c1[(0, 1)] - c0[(0, 1)]).abs() < 1e-9);
+        assert!((c1[(0, 0)] - c0[(0, 0)]).abs() < 1e-12);
     }
 }
 
 #[test]
 fn kick_rejects_bad_input() {
     let (pi, grid) = kick_setup(DensityInterpolation::Cubic);
-    let n0 = BivariateNormal::new([0.0, 0.0], [[1.0, 0.0], [0.0, 1.0]]).unwrap();
+    let n0 = BivariateNormal::new(State::<2>::zeros(), Matrix2::new(1.0, 0.0, 0.0, 1.0)).unwrap();
     let mut st = pi.start(Density::from_normal(grid, &n0).unwrap()).unwrap();
     let before = st.density().clone();
     for dv in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
@@ -734,7 +740,7 @@ proptest::proptest! {
     fn kick_never_panics_and_conserves_mass(dv in proptest::num::f64::ANY) {
         let (pi, grid) = kick_setup_cached();
         let (pi, grid) = (pi, *grid);
-        let n0 = BivariateNormal::new([0.0, 0.0], [[1.0, 0.0], [0.0, 0.5]]).unwrap();
+        let n0 = BivariateNormal::new(State::<2>::zeros(), Matrix2::new(1.0, 0.0, 0.0, 0.5)).unwrap();
         let mut st = pi.start(Density::from_normal(grid, &n0).unwrap()).unwrap();
         match pi.kick(&mut st, dv) {
             Ok(rep) => {
@@ -762,11 +768,11 @@ proptest::proptest! {
             let o = PiOptions::new().forcing(h);
             proptest::prop_assert_eq!(o.forcing_term(), Some(h));
             proptest::prop_assert_eq!(o.forcing_linearisation(), None);
-            match PiOptions::new().forcing_linearised(h, [x, v]) {
+            match PiOptions::new().forcing_linearised(h, State::<2>::new(x, v)) {
                 Ok(o) => {
                     proptest::prop_assert!(x.is_finite() && v.is_finite());
                     proptest::prop_assert_eq!(o.forcing_term(), Some(h));
-                    proptest::prop_assert_eq!(o.forcing_linearisation(), Some([x, v]));
+                    proptest::prop_assert_eq!(o.forcing_linearisation(), Some(State::<2>::new(x, v)));
                 }
                 Err(geardyn::Error::NotFinite { name, value }) => {
                     proptest::prop_assert_eq!(name, "about");
@@ -811,8 +817,8 @@ fn split_forcing_matches_exact_moments_of_a_linear_oscillator() {
     let full = square_linear(FourierSeries::cosine(0.0, &[h]).unwrap());
     let free = square_linear(Constant::new(0.0).unwrap());
     let grid = PhaseGrid::new((-4.0, 5.0), 100, (-5.0, 5.0), 100).unwrap();
-    let p0a = [[0.1, 0.0], [0.0, 0.1]];
-    let init = BivariateNormal::new([1.5, 0.0], p0a).unwrap();
+    let p0a = Matrix2::new(0.1, 0.0, 0.0, 0.1);
+    let init = BivariateNormal::new(State::<2>::new(1.5, 0.0), p0a).unwrap();
     let dt = 0.1;
     let times = [1.0, 3.0, 6.0];
     let pi = PathIntegration::new(
@@ -829,7 +835,7 @@ fn split_forcing_matches_exact_moments_of_a_linear_oscillator() {
         .unwrap();
     let g = Gaussian::new(1e-3)
         .unwrap()
-        .solve(&full, 0.0, [1.5, 0.0], p0a, &times)
+        .solve(&full, 0.0, State::<2>::new(1.5, 0.0), p0a, &times)
         .unwrap();
     let k_of = |t: f64| free.stiffness().stiffness(t);
     let mut worst: f64 = 0.0;
@@ -848,9 +854,9 @@ fn split_forcing_matches_exact_moments_of_a_linear_oscillator() {
         let cov = st.density().covariance();
         let m = st.density().mean();
         let e = [
-            ((cov[0][0] - ex[(0, 0)]) / ex[(0, 0)]).abs(),
-            ((cov[1][1] - ex[(1, 1)]) / ex[(1, 1)]).abs(),
-            ((cov[0][1] - ex[(0, 1)]) / (ex[(0, 0)] * ex[(1, 1)]).sqrt()).abs(),
+            ((cov[(0, 0)] - ex[(0, 0)]) / ex[(0, 0)]).abs(),
+            ((cov[(1, 1)] - ex[(1, 1)]) / ex[(1, 1)]).abs(),
+            ((cov[(0, 1)] - ex[(0, 1)]) / (ex[(0, 0)] * ex[(1, 1)]).sqrt()).abs(),
             (m[0] - p.mean()[0]).abs() / ex[(0, 0)].sqrt(),
             (m[1] - p.mean()[1]).abs() / ex[(1, 1)].sqrt(),
         ];
@@ -881,13 +887,13 @@ fn linearised_forcing_is_exact_for_a_linear_oscillator_at_any_step() {
         let full = make(FourierSeries::cosine(0.0, &[h]).unwrap());
         let free = make(FourierSeries::cosine(0.0, &[]).unwrap());
         let grid = PhaseGrid::new((-x_range, x_range), 60, (-5.0, 5.0), 60).unwrap();
-        let p0 = [[0.005, 0.0], [0.0, 0.3]];
-        let init = BivariateNormal::new([x0, 0.0], p0).unwrap();
+        let p0 = Matrix2::new(0.005, 0.0, 0.0, 0.3);
+        let init = BivariateNormal::new(State::<2>::new(x0, 0.0), p0).unwrap();
         let dt = 0.5;
         let times = [2.0, 5.0, 9.0];
         let exact = Gaussian::new(1e-3)
             .unwrap()
-            .solve(&full, 0.0, [x0, 0.0], p0, &times)
+            .solve(&full, 0.0, State::<2>::new(x0, 0.0), p0, &times)
             .unwrap();
         let run = |opts: PiOptions| {
             let opts = opts.substeps(40).unwrap();
@@ -903,9 +909,9 @@ fn linearised_forcing_is_exact_for_a_linear_oscillator_at_any_step() {
                 let rep = pi.advance(&mut st, steps).unwrap();
                 assert!(rep.max_mass_error < 1e-10);
                 let (m, cov) = (st.density().mean(), st.density().covariance());
-                let e = ((m[0] - p.mean()[0]) / cov[0][0].sqrt())
+                let e = ((m[0] - p.mean()[0]) / cov[(0, 0)].sqrt())
                     .abs()
-                    .max(((m[1] - p.mean()[1]) / cov[1][1].sqrt()).abs());
+                    .max(((m[1] - p.mean()[1]) / cov[(1, 1)].sqrt()).abs());
                 eprintln!(
                     "k {k:?}, t = {}: mean {m:?}, exact {:?}, error {e:.2e} σ",
                     p.t(),
@@ -915,7 +921,9 @@ fn linearised_forcing_is_exact_for_a_linear_oscillator_at_any_step() {
             }
             worst
         };
-        let linearised = run(PiOptions::new().forcing_linearised(h, [0.0, 0.0]).unwrap());
+        let linearised = run(PiOptions::new()
+            .forcing_linearised(h, State::<2>::zeros())
+            .unwrap());
         let strang = run(PiOptions::new().forcing(h));
         eprintln!(
             "k {k:?}: worst mean error: linearised {linearised:.2e} σ, Strang {strang:.2e} σ"
@@ -937,7 +945,8 @@ fn split_forcing_error_is_second_order() {
     let full = square_linear(FourierSeries::cosine(0.0, &[h]).unwrap());
     let free = square_linear(Constant::new(0.0).unwrap());
     let grid = PhaseGrid::new((-4.0, 5.0), 70, (-5.0, 5.0), 70).unwrap();
-    let init = BivariateNormal::new([1.5, 0.0], [[0.1, 0.0], [0.0, 0.1]]).unwrap();
+    let init =
+        BivariateNormal::new(State::<2>::new(1.5, 0.0), Matrix2::new(0.1, 0.0, 0.0, 0.1)).unwrap();
     let t_end = 4.0;
     let mut diffs = Vec::new();
     for dt in [0.2f64, 0.1] {
@@ -980,10 +989,10 @@ fn split_forcing_error_is_second_order() {
             .sum::<f64>()
             * grid.cell();
         let (ca, cb) = (split.covariance(), whole.covariance());
-        let dc = (ca[0][0] - cb[0][0])
+        let dc = (ca[(0, 0)] - cb[(0, 0)])
             .abs()
-            .max((ca[1][1] - cb[1][1]).abs())
-            .max((ca[0][1] - cb[0][1]).abs());
+            .max((ca[(1, 1)] - cb[(1, 1)]).abs())
+            .max((ca[(0, 1)] - cb[(0, 1)]).abs());
         eprintln!("dt {dt}: split mean {a:?}, unsplit mean {b:?}, cov diff {dc:.3e}, L1 {l1:.3e}");
         diffs.push(((a[0] - b[0]).hypot(a[1] - b[1]), dc, l1));
     }
@@ -1008,7 +1017,8 @@ fn liouville_jacobian_equals_central_differences() {
         r: 1.0,
     };
     let grid = PhaseGrid::new((-4.0, 4.0), 50, (-4.0, 4.0), 50).unwrap();
-    let p0 = BivariateNormal::new([0.5, 0.0], [[0.5, 0.1], [0.1, 0.8]]).unwrap();
+    let p0 =
+        BivariateNormal::new(State::<2>::new(0.5, 0.0), Matrix2::new(0.5, 0.1, 0.1, 0.8)).unwrap();
     let run = |j: Jacobian| {
         let pi = PathIntegration::new(
             &sys,
@@ -1043,22 +1053,22 @@ fn liouville_jacobian_equals_central_differences() {
 fn one_step_form_is_the_frozen_step_covariance() {
     use geardyn::pi::OneStepSpan;
     let times = [0.5, 1.3, 3.7, 10.0];
-    let zero = [[0.0; 2]; 2];
+    let zero = Matrix2::zeros();
     for &(c, k) in &[(0.3, 1.0), (3.0, 1.0)] {
         let sys = linear_const(c, k, 0.7);
         let since = Gaussian::new(0.05)
             .unwrap()
             .with_form(GaussianForm::OneStep(OneStepSpan::SinceStart))
-            .solve(&sys, 0.0, [1.0, 0.0], zero, &times)
+            .solve(&sys, 0.0, State::<2>::new(1.0, 0.0), zero, &times)
             .unwrap();
         let fixed = Gaussian::new(0.05)
             .unwrap()
             .with_form(GaussianForm::OneStep(OneStepSpan::Fixed(0.2)))
-            .solve(&sys, 0.0, [1.0, 0.0], zero, &times)
+            .solve(&sys, 0.0, State::<2>::new(1.0, 0.0), zero, &times)
             .unwrap();
         let propagated = Gaussian::new(0.05)
             .unwrap()
-            .solve(&sys, 0.0, [1.0, 0.0], zero, &times)
+            .solve(&sys, 0.0, State::<2>::new(1.0, 0.0), zero, &times)
             .unwrap();
         let (_, q) = van_loan(c, k, 0.7, 0.2);
         for ((s, f), p) in since
@@ -1067,20 +1077,15 @@ fn one_step_form_is_the_frozen_step_covariance() {
             .zip(fixed.points())
             .zip(propagated.points())
         {
-            let m = |cv: [[f64; 2]; 2]| Matrix2::new(cv[0][0], cv[0][1], cv[1][0], cv[1][1]);
             let exact = exact_cov(&sys, c, |_| k, 0.7, Matrix2::zeros(), s.t());
-            let e = rel(&m(s.covariance()), &exact);
+            let e = rel(&s.covariance(), &exact);
             assert!(e < 1e-9, "since start, c = {c}, t = {}: {e:e}", s.t());
             assert!(
-                rel(&m(p.covariance()), &exact) < 1e-8,
+                rel(&p.covariance(), &exact) < 1e-8,
                 "propagated, t = {}",
                 p.t()
             );
-            assert!(
-                rel(&m(f.covariance()), &q) < 1e-9,
-                "fixed span, t = {}",
-                f.t()
-            );
+            assert!(rel(&f.covariance(), &q) < 1e-9, "fixed span, t = {}", f.t());
             assert_eq!(s.mean(), p.mean(), "the mean is the deterministic response");
         }
         assert_eq!(since.points().len(), times.len());
@@ -1088,6 +1093,12 @@ fn one_step_form_is_the_frozen_step_covariance() {
     let bad = Gaussian::new(0.05)
         .unwrap()
         .with_form(GaussianForm::OneStep(OneStepSpan::Fixed(-1.0)))
-        .solve(&linear_const(0.3, 1.0, 1.0), 0.0, [0.0, 0.0], zero, &times);
+        .solve(
+            &linear_const(0.3, 1.0, 1.0),
+            0.0,
+            State::<2>::zeros(),
+            zero,
+            &times,
+        );
     assert!(bad.is_err());
 }

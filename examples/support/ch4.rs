@@ -7,6 +7,7 @@ use geardyn::analysis::relative_average_error;
 use geardyn::ensemble::{Ensemble, EnsembleConfig, EnsembleStats};
 use geardyn::integrate::sde::Sra1;
 use geardyn::mesh::MeshStiffness;
+use geardyn::nalgebra::Matrix2;
 use geardyn::pi::{
     Correction, EtaOptions, Gaussian, GaussianForm, GaussianPoint, GaussianSolution, Training,
 };
@@ -121,9 +122,13 @@ pub fn gaussian<S: Linearise>(
     step: f64,
     grid: &[f64],
 ) -> Result<GaussianSolution, Error> {
-    Ok(Gaussian::new(step)?
-        .with_form(form)
-        .solve(sys, 0.0, [0.0, 0.0], [[0.0; 2]; 2], grid)?)
+    Ok(Gaussian::new(step)?.with_form(form).solve(
+        sys,
+        0.0,
+        State::<2>::zeros(),
+        Matrix2::zeros(),
+        grid,
+    )?)
 }
 
 /// η fitted to the standard deviations of a training ensemble (its grid = the training

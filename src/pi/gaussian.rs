@@ -33,13 +33,14 @@ use crate::system::{Equivalent, Linearisation, Linearise, State};
 /// ```
 /// use geardyn::excitation::{Constant, WhiteNoise};
 /// use geardyn::mesh::{Backlash, ConstantStiffness, ViscousDamping};
+/// use geardyn::nalgebra::Matrix2;
 /// use geardyn::pi::Gaussian;
-/// use geardyn::system::WenYang;
+/// use geardyn::system::{State, WenYang};
 ///
 /// // ẍ + 0.5 ẋ + x = ξ, r = 1: stationary variances r/(2ck) = 1 and r/(2c) = 1.
 /// let sys = WenYang::new(ConstantStiffness::new(1.0)?, ViscousDamping::new(0.5)?, Backlash::new(0.0)?, Constant::new(0.0)?)
 ///     .with_noise(WhiteNoise::from_intensity(1.0)?);
-/// let sol = Gaussian::new(0.1)?.solve(&sys, 0.0, [0.0, 0.0], [[0.0, 0.0], [0.0, 0.0]], &[80.0])?;
+/// let sol = Gaussian::new(0.1)?.solve(&sys, 0.0, State::<2>::zeros(), Matrix2::zeros(), &[80.0])?;
 /// let p = &sol.points()[0];
 /// assert!((p.var_x() - 1.0).abs() < 1e-6 && (p.var_v() - 1.0).abs() < 1e-6);
 /// # Ok::<(), geardyn::Error>(())
@@ -109,15 +110,12 @@ impl GaussianPoint {
     }
     /// `(μ1, μ2)`: the deterministic-load response (Eq. 4.17); for
     /// [`GaussianForm::Statistical`] the closure mean.
-    pub fn mean(&self) -> [f64; 2] {
-        [self.mean[0], self.mean[1]]
+    pub fn mean(&self) -> State<2> {
+        self.mean
     }
     /// The covariance `[[σ1², σ12], [σ12, σ2²]]`.
-    pub fn covariance(&self) -> [[f64; 2]; 2] {
-        [
-            [self.cov[(0, 0)], self.cov[(0, 1)]],
-            [self.cov[(1, 0)], self.cov[(1, 1)]],
-        ]
+    pub fn covariance(&self) -> Matrix2<f64> {
+        self.cov
     }
     /// `σ1²`.
     pub fn var_x(&self) -> f64 {
@@ -247,15 +245,19 @@ impl Gaussian {
         &self,
         sys: &S,
         t0: f64,
-        mean0: [f64; 2],
-        cov0: [[f64; 2]; 2],
+        mean0: State<2>,
+        cov0: Matrix2<f64>,
         times: &[f64],
     ) -> Result<GaussianSolution> {
         check::finite("t0", t0)?;
         check::finite("mean0[0]", mean0[0])?;
         check::finite("mean0[1]", mean0[1])?;
         let r = check::non_negative("intensity", sys.intensity())?;
-        let (a, b, d) = (cov0[0][0], 0.5 * (cov0[0][1] + cov0[1][0]), cov0[1][1]);
+        let (a, b, d) = (
+            cov0[(0, 0)],
+            0.5 * (cov0[(0, 1)] + cov0[(1, 0)]),
+            cov0[(1, 1)],
+        );
         for (name, v) in [("cov0[0][0]", a), ("cov0[0][1]", b), ("cov0[1][1]", d)] {
             check::finite(name, v)?;
         }
@@ -296,7 +298,7 @@ impl Gaussian {
             GaussianForm::OneStep(OneStepSpan::SinceStart) => Some(None),
             _ => None,
         };
-        let mut mu = State::<2>::new(mean0[0], mean0[1]);
+        let mut mu = mean0;
         let mut p = Matrix2::new(a, b, b, d);
         let mut lin = sys.linearise(t0, mu[0], mu[1]);
         let mut t = t0;
@@ -402,7 +404,7 @@ impl Gaussian {
         &self,
         sys: &S,
         t0: f64,
-        mean0: [f64; 2],
+        mean0: State<2>,
         cov0: [f64; 3],
         r: f64,
         times: &[f64],
@@ -412,7 +414,7 @@ impl Gaussian {
             reason: "the model's Linearise::equivalent returns None; implement it or use GaussianForm::Thesis",
         };
         let mut y = [mean0[0], mean0[1], cov0[0], cov0[1], cov0[2]];
-        let mut lin = match sys.equivalent(t0, &State::<2>::new(mean0[0], mean0[1]), cov0[0]) {
+        let mut lin = match sys.equivalent(t0, &mean0, cov0[0]) {
             Some(eq) => eq.lin,
             None => return Err(unsupported),
         };

@@ -1,5 +1,7 @@
 use nalgebra::{Matrix2, Vector2};
 
+use crate::system::State;
+
 use crate::error::{check, Error, Result};
 
 /// The relative tolerance on the symmetry of a covariance given to
@@ -15,7 +17,9 @@ pub const SYMMETRY_TOLERANCE: f64 = 1e-12;
 ///
 /// ```
 /// use geardyn::pi::BivariateNormal;
-/// let p = BivariateNormal::new([0.0, 0.0], [[1.0, 0.5], [0.5, 1.0]])?;
+/// use geardyn::nalgebra::Matrix2;
+/// use geardyn::system::State;
+/// let p = BivariateNormal::new(State::<2>::zeros(), Matrix2::new(1.0, 0.5, 0.5, 1.0))?;
 /// assert!((p.rho() - 0.5).abs() < 1e-15);
 /// // Integrates to 1 (coarse check on a grid).
 /// let h = 0.05;
@@ -43,29 +47,26 @@ impl BivariateNormal {
     /// covariance computed with rounding passes; `[[1, 0.9], [−0.9, 1]]` does not),
     /// [`Error::SingularCovariance`] unless `σ1 > 0`, `σ2 > 0` and `|ρ| < 1` (the
     /// off-diagonal entries, equal within the tolerance, are averaged).
-    pub fn new(mean: [f64; 2], cov: [[f64; 2]; 2]) -> Result<Self> {
+    pub fn new(mean: State<2>, cov: Matrix2<f64>) -> Result<Self> {
         check::finite("mean[0]", mean[0])?;
         check::finite("mean[1]", mean[1])?;
         for (name, v) in [
-            ("cov[0][0]", cov[0][0]),
-            ("cov[0][1]", cov[0][1]),
-            ("cov[1][0]", cov[1][0]),
-            ("cov[1][1]", cov[1][1]),
+            ("cov[0][0]", cov[(0, 0)]),
+            ("cov[0][1]", cov[(0, 1)]),
+            ("cov[1][0]", cov[(1, 0)]),
+            ("cov[1][1]", cov[(1, 1)]),
         ] {
             check::finite(name, v)?;
         }
-        let scale = cov[0][0].abs().sqrt() * cov[1][1].abs().sqrt();
-        if !((cov[0][1] - cov[1][0]).abs() <= SYMMETRY_TOLERANCE * scale) {
+        let scale = cov[(0, 0)].abs().sqrt() * cov[(1, 1)].abs().sqrt();
+        if !((cov[(0, 1)] - cov[(1, 0)]).abs() <= SYMMETRY_TOLERANCE * scale) {
             return Err(Error::NotSymmetric {
                 name: "cov",
-                upper: cov[0][1],
-                lower: cov[1][0],
+                upper: cov[(0, 1)],
+                lower: cov[(1, 0)],
             });
         }
-        Self::from_parts(
-            Vector2::new(mean[0], mean[1]),
-            Matrix2::new(cov[0][0], cov[0][1], cov[1][0], cov[1][1]),
-        )
+        Self::from_parts(mean, cov)
     }
 
     pub(crate) fn from_parts(mean: Vector2<f64>, cov: Matrix2<f64>) -> Result<Self> {
@@ -94,15 +95,12 @@ impl BivariateNormal {
     }
 
     /// `(μ1, μ2)`.
-    pub fn mean(&self) -> [f64; 2] {
-        [self.mean[0], self.mean[1]]
+    pub fn mean(&self) -> State<2> {
+        self.mean
     }
-    /// The covariance matrix.
-    pub fn covariance(&self) -> [[f64; 2]; 2] {
-        [
-            [self.cov[(0, 0)], self.cov[(0, 1)]],
-            [self.cov[(1, 0)], self.cov[(1, 1)]],
-        ]
+    /// The covariance matrix `[[σ1², σ12], [σ12, σ2²]]`.
+    pub fn covariance(&self) -> Matrix2<f64> {
+        self.cov
     }
     /// `σ1`, the standard deviation of `x`.
     pub fn std_x(&self) -> f64 {

@@ -3,6 +3,8 @@
 use super::super::normal::BivariateNormal;
 use crate::error::{check, Error, Result};
 use crate::limits::MAX_GRID_NODES;
+use crate::system::State;
+use nalgebra::Matrix2;
 
 /// A regular node grid on the phase plane `[x_lo, x_hi] × [v_lo, v_hi]` with `nx × nv`
 /// nodes (end points included). The density is taken to be zero outside it.
@@ -171,7 +173,7 @@ impl Density {
         m
     }
     /// `(E x, E ẋ)`.
-    pub fn mean(&self) -> [f64; 2] {
+    pub fn mean(&self) -> State<2> {
         let (mut mx, mut mv) = (0.0, 0.0);
         for i in 0..self.grid.nx {
             for k in 0..self.grid.nv {
@@ -181,11 +183,12 @@ impl Density {
             }
         }
         let c = self.grid.cell();
-        [mx * c, mv * c]
+        State::<2>::new(mx * c, mv * c)
     }
     /// The covariance matrix `[[σ1², σ12], [σ12, σ2²]]`.
-    pub fn covariance(&self) -> [[f64; 2]; 2] {
-        let [mx, mv] = self.mean();
+    pub fn covariance(&self) -> Matrix2<f64> {
+        let m = self.mean();
+        let (mx, mv) = (m[0], m[1]);
         let (mut a, mut b, mut d) = (0.0, 0.0, 0.0);
         for i in 0..self.grid.nx {
             for k in 0..self.grid.nv {
@@ -197,7 +200,7 @@ impl Density {
             }
         }
         let c = self.grid.cell();
-        [[a * c, b * c], [b * c, d * c]]
+        Matrix2::new(a * c, b * c, b * c, d * c)
     }
     /// Mass on the outermost ring of nodes (a warning sign that the grid is too small).
     pub fn boundary_mass(&self) -> f64 {

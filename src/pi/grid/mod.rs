@@ -7,6 +7,7 @@ use crate::excitation::Harmonic;
 use crate::limits::{DEFAULT_MAX_STEPS, MAX_SUBSTEPS};
 #[cfg(doc)]
 use crate::system::Linearise;
+use crate::system::State;
 
 mod density;
 mod operator;
@@ -71,7 +72,7 @@ pub struct PiOptions {
     width: f64,
     jacobian: Jacobian,
     forcing: Option<Harmonic>,
-    about: Option<[f64; 2]>,
+    about: Option<State<2>>,
 }
 
 impl Default for PiOptions {
@@ -180,7 +181,7 @@ impl PiOptions {
     }
     /// The same force applied instead by variation of constants, exact for a linear
     /// oscillator at any step: each step translates the density by the forced response
-    /// over the step of the oscillator linearised about the state `about = [x, ẋ]`, made
+    /// over the step of the oscillator linearised about the state `about = (x, ẋ)`, made
     /// of kicks along `ẋ` around the transition step (see [`PathIntegration`], *Additive
     /// harmonic forcing*). Use it when `ω_n Δt` is not small, where the Strang splitting
     /// of [`Self::forcing`] scales the response by `(θ/2) cot(θ/2)`, `θ = ω_n Δt`. For a
@@ -189,8 +190,8 @@ impl PiOptions {
     /// # Errors
     ///
     /// [`Error::NotFinite`] (`about`) for a NaN or infinite component.
-    pub fn forcing_linearised(self, forcing: Harmonic, about: [f64; 2]) -> Result<Self> {
-        for a in about {
+    pub fn forcing_linearised(self, forcing: Harmonic, about: State<2>) -> Result<Self> {
+        for &a in about.iter() {
             check::finite("about", a)?;
         }
         Ok(Self {
@@ -205,7 +206,7 @@ impl PiOptions {
     }
     /// The state the forcing is linearised about ([`Self::forcing_linearised`]); `None`
     /// for the Strang splitting or no forcing.
-    pub fn forcing_linearisation(&self) -> Option<[f64; 2]> {
+    pub fn forcing_linearisation(&self) -> Option<State<2>> {
         self.about
     }
     /// Where the Gaussian kernel is cut, in standard deviations (`>= 3`).

@@ -361,7 +361,7 @@ fn compress_row(row: &mut [(u32, f64)], cols: &mut Vec<u32>, weights: &mut Vec<f
 #[derive(Debug)]
 struct LinearisedForced<'a, S> {
     sys: &'a S,
-    about: [f64; 2],
+    about: State<2>,
     omega: f64,
     ta: f64,
     drive: Drive,
@@ -401,7 +401,7 @@ impl<S: Linearise> System<2> for LinearisedForced<'_, S> {
 /// ≈ 1e-9 relative), cut at the switches; more steps than `budget` are refused.
 fn forced_response<S: Linearise>(
     sys: &S,
-    about: [f64; 2],
+    about: State<2>,
     omega: f64,
     ta: f64,
     dt: f64,

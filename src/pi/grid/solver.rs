@@ -100,7 +100,8 @@ use crate::system::Linearise;
 ///
 /// ```
 /// use geardyn::excitation::Harmonic;
-/// use geardyn::pi::{BivariateNormal, Density, PhaseGrid, PathIntegration, PiOptions, Timing};
+/// use geardyn::nalgebra::Matrix2;
+/// use geardyn::pi::{BivariateNormal, Density, PathIntegration, PhaseGrid, PiOptions, Timing};
 /// use geardyn::system::{Linearisation, Linearise, State, System};
 ///
 /// // ẍ + 0.5 ẋ + x = 0.3 cos(0.7 t) + ξ, r = 1, from N(0, I) at t = 0.
@@ -125,7 +126,7 @@ use crate::system::Linearise;
 /// let grid = PhaseGrid::new((-5.0, 5.0), 60, (-5.0, 5.0), 60)?;
 /// let opts = PiOptions::new().forcing(Harmonic::new(0.3, 0.7, 0.0)?);
 /// let pi = PathIntegration::new(&Lin, grid, 0.0, 0.1, Timing::Autonomous, opts)?;
-/// let start = BivariateNormal::new([0.0, 0.0], [[1.0, 0.0], [0.0, 1.0]])?;
+/// let start = BivariateNormal::new(State::<2>::zeros(), Matrix2::new(1.0, 0.0, 0.0, 1.0))?;
 /// let mut st = pi.start(Density::from_normal(grid, &start)?)?;
 /// pi.advance(&mut st, 10)?;
 /// // The mean follows the forced response from rest: x(1) = 0.11259, ẋ(1) = 0.17864.
