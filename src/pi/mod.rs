@@ -6,9 +6,9 @@
 //! `ẍ = a(t, x, ẋ) + ξ(t)`, `E[ξ(t) ξ(t+τ)] = r δ(τ)`,
 //!
 //! written as the Itô system of Eq. 4.7, `dX = A(X, t) dt + B dW` with `X = (x, ẋ)` and
-//! `B = (0, √r)ᵀ`. A model enters through the [`Linearise`](crate::system::Linearise) trait: its drift (from
-//! [`System`]), its noise intensity `r`, and its linearisation
-//! `(λ_G1, λ_G2)` at a point (Eqs. 4.15–4.18).
+//! `B = (0, √r)ᵀ`. A model enters through the capability trait
+//! [`Linearise`](crate::system::Linearise): its drift (from [`System`]), its noise
+//! intensity `r`, and its linearisation `(λ_G1, λ_G2)` at a point (Eqs. 4.15–4.18).
 //!
 //! | solver | what it gives | thesis |
 //! |---|---|---|
@@ -21,12 +21,16 @@
 
 use nalgebra::Matrix2;
 
-use crate::system::{State, System};
+#[cfg(doc)]
+use crate::system::System;
 
 mod correction;
+mod flow;
 mod gaussian;
 mod grid;
 mod normal;
+
+use flow::{flow, flow_traced};
 
 pub use correction::{Correction, CorrectionFit, Eta, EtaFit, EtaOptions, Training};
 pub use gaussian::{Gaussian, GaussianForm, GaussianPoint, GaussianSolution, OneStepSpan};
@@ -162,101 +166,4 @@ pub fn transition(c: f64, k: f64, r: f64, dt: f64) -> Transition {
         phi,
         cov: Matrix2::new(q11, q12, q12, q22),
     }
-}
-
-/// Integrate the deterministic drift from `(t_from, x)` to `t_to` (either direction) by
-/// RK4 with steps no longer than `max_h`, cutting at the discontinuities listed in
-/// `switches` (increasing, inside the interval); stages are evaluated a few ulp inside each
-/// smooth piece.
-pub(crate) fn flow<S: System<2>>(
-    sys: &S,
-    t_from: f64,
-    t_to: f64,
-    x: State<2>,
-    max_h: f64,
-    switches: &[f64],
-) -> State<2> {
-    flow_with(sys, t_from, t_to, x, max_h, switches, |_, _, _, _, _| {})
-}
-
-/// As [`flow`], and `∫_{t_from}^{t_to} g(s, x(s)) ds` (signed) along the path, by Simpson's
-/// rule on every RK4 step (the mid state is the one of the third stage); `g` is evaluated
-/// at times inside the piece, like the stages.
-pub(crate) fn flow_traced<S: System<2>>(
-    sys: &S,
-    t_from: f64,
-    t_to: f64,
-    x: State<2>,
-    max_h: f64,
-    switches: &[f64],
-    g: impl Fn(f64, &State<2>) -> f64,
-) -> (State<2>, f64) {
-    let mut total = 0.0;
-    let y = flow_with(sys, t_from, t_to, x, max_h, switches, |t, h, a, m, b| {
-        total += h / 6.0 * (g(t[0], a) + 4.0 * g(t[1], m) + g(t[2], b));
-    });
-    (y, total)
-}
-
-fn flow_with<S: System<2>>(
-    sys: &S,
-    t_from: f64,
-    t_to: f64,
-    mut x: State<2>,
-    max_h: f64,
-    switches: &[f64],
-    mut trace: impl FnMut([f64; 3], f64, &State<2>, &State<2>, &State<2>),
-) -> State<2> {
-    let forward = t_to >= t_from;
-    let n = switches.len();
-    let mut a = t_from;
-    for j in 0..=n {
-        let b = if j == n {
-            t_to
-        } else if forward {
-            switches[j]
-        } else {
-            switches[n - 1 - j]
-        };
-        x = rk4_piece(sys, a, b, x, max_h, &mut trace);
-        a = b;
-    }
-    x
-}
-
-fn rk4_piece<S: System<2>>(
-    sys: &S,
-    a: f64,
-    b: f64,
-    mut x: State<2>,
-    max_h: f64,
-    trace: &mut impl FnMut([f64; 3], f64, &State<2>, &State<2>, &State<2>),
-) -> State<2> {
-    let span = b - a;
-    if span == 0.0 {
-        return x;
-    }
-    let steps = (span.abs() / max_h).ceil().max(1.0);
-    let h = span / steps;
-    let (lo, hi) = if a < b { (a, b) } else { (b, a) };
-    let nudge =
-        (8.0 * f64::EPSILON * lo.abs().max(hi.abs()).max(span.abs())).min(0.25 * span.abs());
-    let clampt = |t: f64| t.clamp(lo + nudge, hi - nudge);
-    let mut k1 = State::<2>::zeros();
-    let mut k2 = State::<2>::zeros();
-    let mut k3 = State::<2>::zeros();
-    let mut k4 = State::<2>::zeros();
-    for i in 0..steps as usize {
-        let t = a + i as f64 * h;
-        let (t0, tm, t1) = (clampt(t), clampt(t + 0.5 * h), clampt(t + h));
-        sys.drift_into(t0, &x, &mut k1);
-        sys.drift_into(tm, &(x + k1 * (0.5 * h)), &mut k2);
-        let mid = x + k2 * (0.5 * h);
-        sys.drift_into(tm, &mid, &mut k3);
-        sys.drift_into(t1, &(x + k3 * h), &mut k4);
-        let next = x + (k1 + (k2 + k3) * 2.0 + k4) * (h / 6.0);
-        trace([t0, tm, t1], h, &x, &mid, &next);
-        x = next;
-    }
-    x
 }
