@@ -815,7 +815,10 @@ proptest! {
             prop_assert!(g.dx() > 0.0 && g.dv() > 0.0 && g.dx().is_finite() && g.dv().is_finite());
             prop_assert!(g.len() <= limits::MAX_GRID_NODES);
         }
-        let normal = BivariateNormal::new(State::<2>::new(mean.0, mean.1), Matrix2::new(cov.0, cov.1, cov.2, cov.3));
+        let normal = BivariateNormal::new(
+            State::<2>::new(mean.0, mean.1),
+            Matrix2::new(cov.0, cov.1, cov.2, cov.3),
+        );
         prop_assert!(named(&normal));
         if let Ok(n) = &normal {
             let scale = cov.0.abs().sqrt() * cov.3.abs().sqrt();
@@ -843,7 +846,7 @@ proptest! {
                 .ok()
                 .and_then(|n| Density::from_normal(grid, &n).ok())
                 .unwrap_or_else(|| {
-                    let n = BivariateNormal::new(State::<2>::zeros(), Matrix2::new(1.0, 0.0, 0.0, 1.0)).unwrap();
+                    let n = BivariateNormal::new(State::<2>::zeros(), Matrix2::identity()).unwrap();
                     Density::from_normal(grid, &n).unwrap()
                 });
             let mut st = pi.start(start).unwrap();

@@ -772,7 +772,8 @@ proptest::proptest! {
                 Ok(o) => {
                     proptest::prop_assert!(x.is_finite() && v.is_finite());
                     proptest::prop_assert_eq!(o.forcing_term(), Some(h));
-                    proptest::prop_assert_eq!(o.forcing_linearisation(), Some(State::<2>::new(x, v)));
+                    let about = State::<2>::new(x, v);
+                    proptest::prop_assert_eq!(o.forcing_linearisation(), Some(about));
                 }
                 Err(geardyn::Error::NotFinite { name, value }) => {
                     proptest::prop_assert_eq!(name, "about");
