@@ -50,12 +50,14 @@ fn linear_chapter4(mu: f64) -> Linear {
 /// discontinuity and on `t1`; read off a stepper, whose step times depend on time alone.
 fn steps(sys: &Linear, t0: f64, t1: f64, h: f64) -> Vec<(f64, f64)> {
     let solver = SdeSolver::new(Sra1, h).unwrap();
-    let mut stepper = solver.stepper(sys, t0, State::<2>::zeros(), t1).unwrap();
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
+    let rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
+    let mut stepper = solver
+        .stepper(sys, t0, State::<2>::zeros(), t1, rng)
+        .unwrap();
     let mut out = Vec::new();
     while !stepper.is_finished() {
         let t = stepper.t();
-        stepper.step(&mut rng).unwrap();
+        stepper.step().unwrap();
         out.push((t, stepper.t() - t));
     }
     out

@@ -9,9 +9,10 @@
 mod common;
 
 use geardyn::integrate::sde::{
-    solve_on_path, BrownianPath, EulerMaruyama, Increment, Milstein, SdeScheme, SdeSolver,
-    SdeStepOutcome, Sra1, Sra3, StochasticHeun, SymplecticEuler,
+    solve_on_path, BrownianPath, EulerMaruyama, Increment, Milstein, SdeScheme, SdeSolver, Sra1,
+    Sra3, StochasticHeun, SymplecticEuler,
 };
+use geardyn::integrate::StepOutcome;
 use geardyn::system::{Calculus, NoiseKind, State, StochasticSystem, System};
 use geardyn::Error;
 use nalgebra::{SMatrix, SVector};
@@ -828,12 +829,12 @@ fn dead_zone_long_run<Sch: SdeScheme + Sync>(
     let one = |i: usize| -> [f64; 5] {
         let mut r = rng(seed, i as u64);
         let mut st = solver
-            .stepper(sys, 0.0, State::<2>::zeros(), burn_in + span)
+            .stepper(sys, 0.0, State::<2>::zeros(), burn_in + span, &mut r)
             .unwrap();
-        st.advance_to(burn_in, &mut r).unwrap();
+        st.advance_to(burn_in).unwrap();
         let mut acc = [0.0; 5];
         let mut count = 0.0;
-        while st.step(&mut r).unwrap() != SdeStepOutcome::Finished {
+        while st.step().unwrap() != StepOutcome::Finished {
             let x = st.state();
             acc[0] += x[0];
             acc[1] += x[0] * x[0];
@@ -1326,15 +1327,15 @@ fn steps_land_on_every_discontinuity() {
     }
     assert_eq!(*tr.t.last().unwrap(), 3.0);
     // steps that end on a switch are reported as such by the stepper
-    let mut st = solver
-        .stepper(&sys, 0.0, State::<2>::new(0.5, 0.0), 3.0)
-        .unwrap();
     let mut r = rng(71, 0);
+    let mut st = solver
+        .stepper(&sys, 0.0, State::<2>::new(0.5, 0.0), 3.0, &mut r)
+        .unwrap();
     let mut landed = Vec::new();
     loop {
-        match st.step(&mut r).unwrap() {
-            SdeStepOutcome::Discontinuity => landed.push(st.t()),
-            SdeStepOutcome::Finished => break,
+        match st.step().unwrap() {
+            StepOutcome::Discontinuity => landed.push(st.t()),
+            StepOutcome::Finished => break,
             _ => {}
         }
     }
@@ -1753,7 +1754,7 @@ fn named_errors_for_bad_input() {
         sra1.solve(&noisy, 0.0, start, 1e300, &mut r).map(|_| ()),
         sra1.solve_to_grid(&noisy, start, &[0.0, 1e300], &mut r)
             .map(|_| ()),
-        sra1.stepper(&noisy, 0.0, start, 1e300).map(|_| ()),
+        sra1.stepper(&noisy, 0.0, start, 1e300, &mut r).map(|_| ()),
     ] {
         assert!(matches!(got, Err(Error::TooManySteps { .. })), "{got:?}");
     }
@@ -1765,8 +1766,8 @@ fn named_errors_for_bad_input() {
         k_lo: 1.0,
     };
     let budget = SdeSolver::new(Sra1, 0.05).unwrap().max_steps(21).unwrap();
-    let mut stepper = budget.stepper(&switching, 0.0, start, 1.0).unwrap();
-    let got = stepper.advance_to(1.0, &mut r);
+    let mut stepper = budget.stepper(&switching, 0.0, start, 1.0, &mut r).unwrap();
+    let got = stepper.advance_to(1.0);
     assert!(
         matches!(got, Err(Error::TooManySteps { max_steps: 21, time }) if time > 0.9 && time < 1.0),
         "{got:?}"

@@ -2,7 +2,7 @@
 //! diagrams from stroboscopic sections.
 
 use crate::error::{check, Error, Result};
-use crate::integrate::{inside, DormandPrinceOptions, Rk4, Switches};
+use crate::integrate::{DormandPrinceOptions, Rk4, Stepper};
 use crate::limits::{DEFAULT_MAX_STEPS, MAX_SAMPLES};
 use crate::system::{State, System};
 
@@ -231,42 +231,25 @@ impl Benettin {
             t = t1;
         }
         let u = State::<N>::repeat(1.0 / (N.max(1) as f64).sqrt());
-        let mut steps = 0usize;
         let mut history = Vec::with_capacity(k_total.min(1 << 20));
         let mut sum_log = 0.0;
         let start = t;
-        let mut v = u; // tangent vector, or the unit direction of y − x
-        for k in 1..=k_total {
-            let t_next = start + k as f64 * self.interval;
-            let growth = match self.method {
-                LyapunovMethod::TwoTrajectory => {
-                    let d0 = self.separation * (1.0 + x.amax());
-                    let mut y = x + v * d0;
-                    let mut none = State::<N>::zeros();
-                    let mut y_steps = 0;
-                    advance(
-                        system,
-                        t,
-                        t_next,
-                        self.step,
-                        &mut x,
-                        &mut none,
-                        false,
-                        &mut steps,
-                        self.max_steps,
-                    )?;
-                    advance(
-                        system,
-                        t,
-                        t_next,
-                        self.step,
-                        &mut y,
-                        &mut none,
-                        false,
-                        &mut y_steps,
-                        usize::MAX,
-                    )?;
-                    let diff = y - x;
+        let end = start + k_total as f64 * self.interval;
+        let rk4 = Rk4::new(self.step)?.max_steps(self.max_steps)?;
+        let mut reference = rk4.stepper(system, start, x, end)?;
+        match self.method {
+            LyapunovMethod::TwoTrajectory => {
+                // the perturbed trajectory: its steps do not count against the budget
+                let free = rk4.max_steps(usize::MAX)?;
+                let mut perturbed = free.stepper(system, start, x, end)?;
+                let mut v = u; // the unit direction of y − x
+                for k in 1..=k_total {
+                    let t_next = start + k as f64 * self.interval;
+                    let d0 = self.separation * (1.0 + reference.state().amax());
+                    *perturbed.state_mut() = reference.state() + v * d0;
+                    reference.advance_to(t_next)?;
+                    perturbed.advance_to(t_next)?;
+                    let diff = perturbed.state() - reference.state();
                     let d = scaled_norm(&diff);
                     if !(d > 0.0) {
                         return Err(Error::InvalidComposition {
@@ -274,33 +257,28 @@ impl Benettin {
                         });
                     }
                     v = diff / d;
-                    d / d0
+                    sum_log += (d / d0).ln();
+                    history.push((t_next, sum_log / (t_next - start)));
                 }
-                LyapunovMethod::Tangent => {
-                    advance(
-                        system,
-                        t,
-                        t_next,
-                        self.step,
-                        &mut x,
-                        &mut v,
-                        true,
-                        &mut steps,
-                        self.max_steps,
-                    )?;
-                    let d = scaled_norm(&v);
+            }
+            LyapunovMethod::Tangent => {
+                let mut run = reference.with_tangent(u)?;
+                for k in 1..=k_total {
+                    let t_next = start + k as f64 * self.interval;
+                    run.advance_to(t_next)?;
+                    let d = run.tangent().map_or(f64::NAN, scaled_norm);
                     if !(d > 0.0 && d.is_finite()) {
                         return Err(Error::InvalidComposition {
                             reason: "the tangent vector vanished or overflowed: shorten the renormalisation interval",
                         });
                     }
-                    v /= d;
-                    d
+                    if let Some(v) = run.tangent_mut() {
+                        *v /= d;
+                    }
+                    sum_log += d.ln();
+                    history.push((t_next, sum_log / (t_next - start)));
                 }
-            };
-            sum_log += growth.ln();
-            t = t_next;
-            history.push((t, sum_log / (t - start)));
+            }
         }
         let exponent = history.last().map_or(f64::NAN, |h| h.1);
         Ok(LyapunovEstimate { exponent, history })
@@ -321,113 +299,6 @@ fn scaled_norm<const N: usize>(v: &State<N>) -> f64 {
     } else {
         m
     }
-}
-
-/// `∛ε_mach`, the central-difference step factor.
-const CBRT_EPS: f64 = 6.055_454_452_393_34e-6;
-
-/// `J(t, x) v` by a central difference, given the coefficients at `t`.
-#[inline]
-fn jvp<S: System<N>, const N: usize>(
-    system: &S,
-    t: f64,
-    c: &S::Coeffs,
-    x: &State<N>,
-    v: &State<N>,
-) -> State<N> {
-    let nv = v.amax();
-    if !(nv > 0.0) {
-        return State::<N>::zeros();
-    }
-    let eps = CBRT_EPS * (1.0 + x.amax()) / nv;
-    let mut fp = State::<N>::zeros();
-    let mut fm = State::<N>::zeros();
-    system.drift(t, c, &(x + v * eps), &mut fp);
-    system.drift(t, c, &(x - v * eps), &mut fm);
-    (fp - fm) / (2.0 * eps)
-}
-
-/// RK4 from `t` to `t_end` for `x` (and the tangent `v` when `tangent`), steps of at most
-/// `h` landing on every known discontinuity, first and last stages one-sided there; the
-/// steps are counted in `steps` against `budget`.
-#[allow(clippy::too_many_arguments)]
-fn advance<S: System<N>, const N: usize>(
-    system: &S,
-    t: f64,
-    t_end: f64,
-    h: f64,
-    x: &mut State<N>,
-    v: &mut State<N>,
-    tangent: bool,
-    steps: &mut usize,
-    budget: usize,
-) -> Result<()> {
-    let merge = 1e-12 * h + 16.0 * f64::EPSILON * t_end.abs();
-    let mut sw = Switches::new(system, t, merge);
-    let mut t = t;
-    let mut f = State::<N>::zeros();
-    let stage = |ts: f64, x: &State<N>, v: &State<N>, f: &mut State<N>| -> State<N> {
-        let c = system.coeffs(ts);
-        system.drift(ts, &c, x, f);
-        if tangent {
-            jvp(system, ts, &c, x, v)
-        } else {
-            State::<N>::zeros()
-        }
-    };
-    while t < t_end {
-        let d = sw.next;
-        let mut t_next = (t + h).min(d).min(t_end);
-        if t_end - t_next <= merge {
-            t_next = t_end;
-        } else if d - t_next <= merge {
-            t_next = d;
-        }
-        if !(t_next > t) {
-            return Err(Error::StepSizeTooSmall { time: t, step: h });
-        }
-        if *steps >= budget {
-            return Err(Error::TooManySteps {
-                time: t,
-                max_steps: budget,
-            });
-        }
-        *steps += 1;
-        let on_switch = d <= t_next + merge;
-        let dt = t_next - t;
-        let t_first = if sw.at_start { t + inside(t, dt) } else { t };
-        let t_last = if on_switch {
-            t_next - inside(t_next, dt)
-        } else {
-            t_next
-        };
-        let t_mid = t + 0.5 * dt;
-        let g1 = stage(t_first, x, v, &mut f);
-        let k1 = f;
-        let (x2, v2) = (*x + k1 * (0.5 * dt), *v + g1 * (0.5 * dt));
-        let g2 = stage(t_mid, &x2, &v2, &mut f);
-        let k2 = f;
-        let (x3, v3) = (*x + k2 * (0.5 * dt), *v + g2 * (0.5 * dt));
-        let g3 = stage(t_mid, &x3, &v3, &mut f);
-        let k3 = f;
-        let (x4, v4) = (*x + k3 * dt, *v + g3 * dt);
-        let g4 = stage(t_last, &x4, &v4, &mut f);
-        let k4 = f;
-        *x += (k1 + (k2 + k3) * 2.0 + k4) * (dt / 6.0);
-        if tangent {
-            *v += (g1 + (g2 + g3) * 2.0 + g4) * (dt / 6.0);
-        }
-        t = t_next;
-        if !(x.iter().all(|c| c.is_finite()) && v.iter().all(|c| c.is_finite())) {
-            return Err(Error::NonFiniteState { time: t });
-        }
-        if on_switch {
-            sw.landed(system, t, merge);
-        } else {
-            sw.at_start = false;
-        }
-    }
-    Ok(())
 }
 
 /// A bifurcation diagram over one parameter from stroboscopic sections: for each

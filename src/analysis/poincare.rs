@@ -1,9 +1,9 @@
 //! Phase portraits and Poincaré sections (stroboscopic and hyperplane crossings).
 
 use crate::error::{check, Error, Result};
-use crate::integrate::event::{illinois_root, sign};
 use crate::integrate::{
-    inside, Direction, DormandPrince, DormandPrinceOptions, EventFn, StepOutcome, Trajectory,
+    illinois_root, Clock, Direction, DormandPrince, DormandPrinceOptions, EventFn, StepOutcome,
+    Trajectory,
 };
 use crate::system::{State, System};
 
@@ -426,13 +426,24 @@ impl<const N: usize> Hyperplane<N> {
             }
             if prev != 0 && s != prev && counts(self.direction, s) {
                 let seg = Hermite::new(system, traj, j - 1);
-                let t = seg.root(|x| self.value(x), s);
+                let t = seg.root(|x| self.value(x));
                 out.times.push(t);
                 out.states.push(seg.eval(t));
             }
             prev = s;
         }
         Ok(out)
+    }
+}
+
+/// The sign of a section function: 1, −1, or 0 for zero (and NaN).
+pub(crate) fn sign(v: f64) -> i8 {
+    if v > 0.0 {
+        1
+    } else if v < 0.0 {
+        -1
+    } else {
+        0
     }
 }
 
@@ -471,8 +482,9 @@ impl<const N: usize> Hermite<N> {
         let h = t1 - t0;
         let mut f0 = State::<N>::zeros();
         let mut f1 = State::<N>::zeros();
-        system.drift_into(t0 + inside(t0, h), &traj.x[j], &mut f0);
-        system.drift_into(t1 - inside(t1, h), &traj.x[j + 1], &mut f1);
+        let (first, last) = Clock::stage_ends(t0, t1, true, true);
+        system.drift_into(first, &traj.x[j], &mut f0);
+        system.drift_into(last, &traj.x[j + 1], &mut f1);
         Self {
             t0,
             h,
@@ -495,10 +507,8 @@ impl<const N: usize> Hermite<N> {
     }
     /// Root of `g(H(t))` in `[t0, t0 + h]`, `g` at the right end having the sign `s_new`;
     /// returns the bracket end on the new side.
-    fn root(&self, g: impl Fn(&State<N>) -> f64, s_new: i8) -> f64 {
+    fn root(&self, g: impl Fn(&State<N>) -> f64) -> f64 {
         let (a, b) = (self.t0, self.t0 + self.h);
-        illinois_root((a, g(&self.y0)), (b, g(&self.y1)), s_new, |m| {
-            g(&self.eval(m))
-        })
+        illinois_root((a, g(&self.y0)), (b, g(&self.y1)), |m| g(&self.eval(m))).unwrap_or(b)
     }
 }

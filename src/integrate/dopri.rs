@@ -2,9 +2,9 @@ use crate::error::check::{interval, non_negative, positive};
 use crate::error::{Error, Result};
 use crate::system::{State, System};
 
-use super::event::{illinois_root, refine_root, sign, Direction};
-use super::rk4::{check_grid, check_state};
-use super::{all_finite, inside, Event, Switches, Trajectory};
+use super::event::{illinois, refine_root, sign, Direction};
+use super::rk4::check_state;
+use super::{all_finite, Clock, Event, StepOutcome, Stepper, TimeGrid, Trajectory};
 
 /// Relative and absolute tolerances of an adaptive integrator.
 ///
@@ -72,23 +72,6 @@ impl Default for DormandPrinceOptions {
             atol: 1e-9,
         })
     }
-}
-
-/// What one call of [`DormandPrince::step`] did.
-#[derive(Debug, Clone, Copy, PartialEq)]
-#[non_exhaustive]
-pub enum StepOutcome {
-    /// An ordinary accepted step.
-    Step,
-    /// The step ended on a known discontinuity of the system.
-    Discontinuity,
-    /// The step was cut at a located event (index into the events, in the order added).
-    Event {
-        /// Which event.
-        index: usize,
-    },
-    /// The end time was reached; further calls do nothing.
-    Finished,
 }
 
 // Dormand–Prince 5(4) tableau (Hairer, Nørsett & Wanner, Solving ODEs I, Table 5.2).
@@ -245,8 +228,12 @@ pub struct DormandPrince<'a, S, const N: usize> {
     h: f64,
     /// Previous error norm of the PI controller.
     err_old: f64,
-    switches: Switches,
+    clock: Clock,
     finished: bool,
+    /// The time [`Stepper::advance_to`] lands on (`+∞` otherwise).
+    land: f64,
+    /// The state was changed through [`Stepper::state_mut`]: the next step starts afresh.
+    dirty: bool,
     /// The last step: start, length, state at its start and end, stages.
     step_t0: f64,
     step_h: f64,
@@ -329,7 +316,7 @@ impl<'a, S: System<N>, const N: usize> DormandPrince<'a, S, N> {
             )?;
         }
         let merge = merge_distance(t0.abs().max(t_end.abs()));
-        let switches = Switches::new(system, t0, merge);
+        let clock = Clock::forward(system, t0, merge);
         let mut dp = Self {
             system,
             t: t0,
@@ -341,8 +328,10 @@ impl<'a, S: System<N>, const N: usize> DormandPrince<'a, S, N> {
             f: State::zeros(),
             h: 0.0,
             err_old: 1e-4,
-            switches,
+            clock,
             finished: false,
+            land: f64::INFINITY,
+            dirty: false,
             step_t0: t0,
             step_h: 0.0,
             step_valid_end: t0,
@@ -418,9 +407,9 @@ impl<'a, S: System<N>, const N: usize> DormandPrince<'a, S, N> {
 
     /// The derivative at `(t, x)`, just after `t` if `t` is a discontinuity.
     fn derivative_at_start(&mut self, t: f64, x: &State<N>) -> State<N> {
-        let ts = if self.switches.at_start {
-            let room = (self.switches.next.min(self.t_end) - t).max(0.0);
-            t + inside(t, room)
+        let ts = if self.clock.at_start() {
+            let room = (self.clock.next().min(self.t_end) - t).max(0.0);
+            t + Clock::inside(t, room)
         } else {
             t
         };
@@ -454,7 +443,7 @@ impl<'a, S: System<N>, const N: usize> DormandPrince<'a, S, N> {
         let t0 = self.t;
         let x0 = self.x;
         let f0 = self.f;
-        let room = self.switches.next.min(self.t_end) - t0;
+        let room = self.clock.next().min(self.t_end) - t0;
         let d0 = self.norm(&x0, &x0);
         let d1 = self.norm(&f0, &x0);
         let mut h0 = if !(d0 >= 1e-10 && d1 >= 1e-10 && d1.is_finite()) {
@@ -493,6 +482,12 @@ impl<'a, S: System<N>, const N: usize> DormandPrince<'a, S, N> {
             self.finished = true;
             return Ok(StepOutcome::Finished);
         }
+        if !(self.t < self.land) {
+            return Ok(StepOutcome::Finished);
+        }
+        if self.dirty {
+            self.restart()?;
+        }
         let mut h = self.h.min(self.options.max_step);
         let mut last_rejected = false;
         let mut non_finite_at: Option<f64> = None;
@@ -511,8 +506,8 @@ impl<'a, S: System<N>, const N: usize> DormandPrince<'a, S, N> {
                     None => Error::StepSizeTooSmall { time: t, step: h },
                 });
             }
-            let d = self.switches.next;
-            let target = d.min(self.t_end);
+            let d = self.clock.next();
+            let target = d.min(self.t_end).min(self.land);
             let (t_new, on_switch) = if t + 1.01 * h >= target {
                 (target, d <= target)
             } else {
@@ -565,12 +560,12 @@ impl<'a, S: System<N>, const N: usize> DormandPrince<'a, S, N> {
     fn finish_step(&mut self, on_switch: bool) -> StepOutcome {
         if on_switch {
             let merge = merge_distance(self.t);
-            self.switches.landed(self.system, self.t, merge);
+            self.clock.landed(self.system, self.t, merge);
             let x = self.x;
             self.f = self.derivative_at_start(self.t, &x);
             StepOutcome::Discontinuity
         } else {
-            self.switches.at_start = false;
+            self.clock.left();
             self.f = self.k[6];
             StepOutcome::Step
         }
@@ -581,7 +576,7 @@ impl<'a, S: System<N>, const N: usize> DormandPrince<'a, S, N> {
     #[inline]
     fn trial(&mut self, t: f64, x: &State<N>, h: f64, on_switch: bool) -> (State<N>, f64) {
         let t_last = if on_switch {
-            t + h - inside(t + h, h)
+            t + h - Clock::inside(t + h, h)
         } else {
             t + h
         };
@@ -642,6 +637,17 @@ impl<'a, S: System<N>, const N: usize> DormandPrince<'a, S, N> {
     ///
     /// [`Error::TimeOutOfRange`] if `t` lies outside the last step (or is NaN).
     pub fn dense(&self, t: f64) -> Result<State<N>> {
+        if self.dirty {
+            return if t == self.t {
+                Ok(self.x)
+            } else {
+                Err(Error::TimeOutOfRange {
+                    time: t,
+                    start: self.t,
+                    end: self.t,
+                })
+            };
+        }
         if t >= self.step_t0 && t <= self.step_valid_end {
             Ok(self.dense_unchecked(t))
         } else {
@@ -689,7 +695,7 @@ impl<'a, S: System<N>, const N: usize> DormandPrince<'a, S, N> {
             let x_e = self.x;
             self.t = t_e;
             self.step_valid_end = t_e;
-            self.switches.at_start = false;
+            self.clock.left();
             let mut f = State::zeros();
             self.eval(t_e, &x_e, &mut f);
             if !all_finite(&f) {
@@ -805,7 +811,7 @@ impl<'a, S: System<N>, const N: usize> DormandPrince<'a, S, N> {
     /// (or is zero), `g(b)` has it strictly. Returns the bracket end on the new side.
     fn locate(&self, i: usize, a: f64, g_a: f64, b: f64, g_b: f64, s_new: i8) -> f64 {
         let event = &self.events[i];
-        illinois_root((a, g_a), (b, g_b), s_new, |m| {
+        illinois((a, g_a), (b, g_b), s_new, |m| {
             event.value(m, &self.dense_unchecked(m))
         })
     }
@@ -815,20 +821,12 @@ impl<'a, S: System<N>, const N: usize> DormandPrince<'a, S, N> {
     /// # Errors
     ///
     /// Those of [`DormandPrince::step`].
-    pub fn solve(mut self) -> Result<Trajectory<N>> {
-        let mut out = Trajectory {
-            t: vec![self.t],
-            x: vec![self.x],
-        };
-        while self.step()? != StepOutcome::Finished {
-            out.t.push(self.t);
-            out.x.push(self.x);
-        }
-        Ok(out)
+    pub fn solve(self) -> Result<Trajectory<N>> {
+        Stepper::solve(self)
     }
 
-    /// Run to the end and return the states at `grid` (increasing, within `[t0, t_end]`),
-    /// from the dense output.
+    /// Run to the end and return the states at `grid` ([`TimeGrid`] contract, within
+    /// `[t, t_end]`), from the dense output.
     ///
     /// Each grid value comes from the dense output of the step containing it (the state
     /// itself at a step end). The grid does not influence the steps, and integration stops
@@ -837,12 +835,11 @@ impl<'a, S: System<N>, const N: usize> DormandPrince<'a, S, N> {
     ///
     /// # Errors
     ///
-    /// [`Error::TooFew`] for an empty grid, [`Error::NotFinite`] (`grid`) for a non-finite
-    /// time, [`Error::NotIncreasing`] if not strictly increasing,
-    /// [`Error::TimeOutOfRange`] for a time outside `[t, t_end]` (`t` the current time),
-    /// and those of [`DormandPrince::step`].
-    pub fn solve_to_grid(mut self, grid: &[f64]) -> Result<Vec<State<N>>> {
-        check_grid(grid)?;
+    /// Those of [`TimeGrid::check`], [`Error::TimeOutOfRange`] for a time outside
+    /// `[t, t_end]` (`t` the current time), and those of [`DormandPrince::step`].
+    pub fn solve_to_grid<G: AsRef<[f64]> + ?Sized>(mut self, grid: &G) -> Result<Vec<State<N>>> {
+        let grid = grid.as_ref();
+        TimeGrid::check(grid)?;
         for &g in [grid[0], grid[grid.len() - 1]].iter() {
             if !(g >= self.t && g <= self.t_end) {
                 return Err(Error::TimeOutOfRange {
@@ -868,6 +865,105 @@ impl<'a, S: System<N>, const N: usize> DormandPrince<'a, S, N> {
             }
         }
         Ok(out)
+    }
+}
+
+impl<S: System<N>, const N: usize> DormandPrince<'_, S, N> {
+    /// A fresh start at the current `(t, x)` after [`Stepper::state_mut`]: the derivative
+    /// evaluated anew, the dense output reduced to the current point, the event signs
+    /// recorded at the new state (the step size proposal is kept).
+    fn restart(&mut self) -> Result<()> {
+        self.dirty = false;
+        let (t, x) = (self.t, self.x);
+        if let Some(value) = super::first_non_finite(&x) {
+            return Err(Error::NotFinite {
+                name: "state",
+                value,
+            });
+        }
+        self.f = self.derivative_at_start(t, &x);
+        if !all_finite(&self.f) {
+            return Err(Error::NonFiniteState { time: t });
+        }
+        self.step_t0 = t;
+        self.step_valid_end = t;
+        self.step_h = 0.0;
+        self.y0 = x;
+        self.y1 = x;
+        self.update_signs(None);
+        Ok(())
+    }
+}
+
+impl<S: System<N>, const N: usize> Stepper<N> for DormandPrince<'_, S, N> {
+    fn t(&self) -> f64 {
+        self.t
+    }
+
+    fn state(&self) -> &State<N> {
+        &self.x
+    }
+
+    /// The state, to change in place: the next step re-evaluates the derivative there
+    /// (first same as last is dropped), [`DormandPrince::dense`] covers only the current
+    /// time until then, and the event signs are taken at the new state.
+    fn state_mut(&mut self) -> &mut State<N> {
+        self.dirty = true;
+        self.step_t0 = self.t;
+        self.step_valid_end = self.t;
+        &mut self.x
+    }
+
+    fn stop_time(&self) -> f64 {
+        self.t_end
+    }
+
+    fn set_stop_time(&mut self, t: f64) -> Result<()> {
+        if !(t.is_finite() && t >= self.t) {
+            return Err(Error::TimeOutOfRange {
+                time: t,
+                start: self.t,
+                end: self.t_end,
+            });
+        }
+        self.t_end = t;
+        Ok(())
+    }
+
+    fn is_finished(&self) -> bool {
+        DormandPrince::is_finished(self)
+    }
+
+    fn step(&mut self) -> Result<StepOutcome> {
+        DormandPrince::step(self)
+    }
+
+    /// Steps land on `t` as on the end time; a terminal event before `t` stops the run
+    /// there.
+    fn advance_to(&mut self, t: f64) -> Result<()> {
+        if !(t >= self.t && t <= self.t_end) {
+            return Err(Error::TimeOutOfRange {
+                time: t,
+                start: self.t,
+                end: self.t_end,
+            });
+        }
+        self.land = t;
+        let run = loop {
+            match DormandPrince::step(self) {
+                Ok(StepOutcome::Finished) => break Ok(()),
+                Ok(_) => {}
+                Err(e) => break Err(e),
+            }
+        };
+        self.land = f64::INFINITY;
+        run
+    }
+
+    /// From the dense output, as [`DormandPrince::solve_to_grid`]: the grid does not
+    /// influence the steps.
+    fn solve_to_grid<G: AsRef<[f64]> + ?Sized>(self, grid: &G) -> Result<Vec<State<N>>> {
+        DormandPrince::solve_to_grid(self, grid)
     }
 }
 

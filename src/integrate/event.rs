@@ -107,11 +107,43 @@ pub(crate) fn sign(v: f64) -> i8 {
     }
 }
 
-/// Locate a sign change of `g` in `(a, b]` by the Illinois method, with a bisection
-/// whenever two probes have not halved the bracket, to a bracket of `4 ε max(|a|, |b|)`: `g(a) = fa` does not have
-/// the sign `s_new` (or is zero), `g(b) = fb` has it strictly. Returns the bracket end on
-/// the new side, where `g` already has its new sign.
-pub(crate) fn illinois_root(
+/// Locate a sign change of a continuous `g` in a bracket `(a, b]`: the Illinois
+/// (modified regula falsi) method, with a bisection whenever two probes have not halved
+/// the bracket, to a bracket of `4 ε max(|a|, |b|)`.
+///
+/// `a = (a, g(a))` and `b = (b, g(b))` with `a < b`, `g(b)` strictly positive or negative
+/// and `g(a)` zero or of the other sign. Returns the end of the final bracket on `b`'s side
+/// (where `g` already has the sign of `g(b)`, a crossing time "just past" the root), or
+/// `None` for an invalid bracket (not finite, `a >= b`, `g(b) = 0`, or no sign change).
+/// At most 400 probes.
+///
+/// This is the root finder of the crate: [`crate::integrate::DormandPrince`] locates its
+/// events with it, and the section and crossing observers of [`crate::analysis`] their
+/// crossings.
+///
+/// # Example
+///
+/// ```
+/// use geardyn::integrate::illinois_root;
+///
+/// let g = |t: f64| t * t - 2.0;
+/// let root = illinois_root((1.0, g(1.0)), (2.0, g(2.0)), g).unwrap();
+/// assert!((root - 2.0_f64.sqrt()).abs() < 1e-15);
+/// assert!(g(root) > 0.0);
+/// assert!(illinois_root((1.0, g(1.0)), (1.2, g(1.2)), g).is_none());
+/// ```
+pub fn illinois_root(a: (f64, f64), b: (f64, f64), g: impl FnMut(f64) -> f64) -> Option<f64> {
+    let s_new = sign(b.1);
+    let valid = a.0.is_finite() && b.0.is_finite() && a.0 < b.0 && !a.1.is_nan();
+    if !valid || s_new == 0 || sign(a.1) == s_new {
+        return None;
+    }
+    Some(illinois(a, b, s_new, g))
+}
+
+/// [`illinois_root`] without the checks: `g(a) = fa` does not have the sign `s_new` (or
+/// is zero), `g(b) = fb` has it strictly. Returns the bracket end on the new side.
+pub(crate) fn illinois(
     a: (f64, f64),
     b: (f64, f64),
     s_new: i8,
@@ -121,7 +153,7 @@ pub(crate) fn illinois_root(
     found.unwrap_or(b.0)
 }
 
-/// [`illinois_root`] for an expensive `g` that may fail: the first probe at `first` (a
+/// [`illinois`] for an expensive `g` that may fail: the first probe at `first` (a
 /// good guess) if given, and `None` as soon as `g` returns `None`. It also stops early
 /// when a probe on the root's new side is, by the secant through the bracket, within the
 /// bracket tolerance of the root (a `g` known to rounding there cannot narrow it

@@ -1,8 +1,13 @@
-//! Integrators. Deterministic: fixed-step RK4 and adaptive Dormand–Prince 5(4) with dense
-//! output and event location. Stochastic ([`sde`]): Euler–Maruyama, symplectic
-//! Euler–Maruyama, stochastic Heun, Milstein, SRA1 and SRA3. All make their steps land on
-//! every known discontinuity of the system
-//! ([`crate::system::System::next_discontinuity`]).
+//! Integrators. Deterministic: fixed-step RK4 (forward and backward in time) and adaptive
+//! Dormand–Prince 5(4) with dense output and event location. Stochastic ([`sde`]):
+//! Euler–Maruyama, symplectic Euler–Maruyama, stochastic Heun, Milstein, SRA1 and SRA3.
+//!
+//! Every run is a [`Stepper`] (one contract: `t`, `state`, `state_mut`, `step` →
+//! [`StepOutcome`], `advance_to`, `set_stop_time`, `solve`, `solve_to_grid`), and every
+//! stepper makes its steps land on every known discontinuity of the system
+//! ([`crate::system::System::next_discontinuity`]) through one [`Clock`]. Output times
+//! follow one contract ([`TimeGrid`]); one root finder ([`illinois_root`]) locates
+//! crossings. `docs/contract.md` describes the contract.
 //!
 //! # Steps at a discontinuity
 //!
@@ -19,37 +24,30 @@
 // NaN-safe negated comparisons (`!(h > 0.0)`) are deliberate: NaN must fail every check.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+mod clock;
 mod dopri;
 pub(crate) mod event;
+mod grid;
 mod rk4;
 pub mod sde;
+mod stepper;
 mod trajectory;
 
-pub use dopri::{DormandPrince, DormandPrinceOptions, StepOutcome, Tolerances};
-pub use event::{Direction, Event, EventFn, Threshold};
-pub use rk4::Rk4;
+pub use clock::Clock;
+pub use dopri::{DormandPrince, DormandPrinceOptions, Tolerances};
+pub use event::{illinois_root, Direction, Event, EventFn, Threshold};
+pub use grid::TimeGrid;
+pub use rk4::{Rk4, Rk4Stepper};
+pub use stepper::{StepOutcome, Stepper};
 pub use trajectory::Trajectory;
 
-use crate::system::{State, System};
-
-/// Most discontinuities skipped at once when several lie within the merge distance.
-const MAX_MERGED_SWITCHES: usize = 64;
-
-/// The first known discontinuity strictly after `t`; `+∞` when there is none or the
-/// system's answer is unusable (NaN, not after `t`).
-#[inline]
-pub(crate) fn next_disc<S: System<N>, const N: usize>(system: &S, t: f64) -> f64 {
-    match system.next_discontinuity(t) {
-        Some(d) if d > t => d,
-        _ => f64::INFINITY,
-    }
-}
+use crate::system::State;
 
 /// How far inside a step of length `h` ending (or starting) at `t` a one-sided stage is
-/// evaluated.
+/// evaluated ([`Clock::inside`]).
 #[inline]
 pub(crate) fn inside(t: f64, h: f64) -> f64 {
-    (8.0 * f64::EPSILON * t.abs().max(h.abs())).min(0.25 * h.abs())
+    Clock::inside(t, h)
 }
 
 /// Whether every component is finite.
@@ -62,51 +60,4 @@ pub(crate) fn all_finite<const N: usize>(x: &State<N>) -> bool {
 #[inline]
 pub(crate) fn first_non_finite<const N: usize>(x: &State<N>) -> Option<f64> {
     x.iter().copied().find(|v| !v.is_finite())
-}
-
-/// Tracks the next known discontinuity ahead of the current time and whether the current
-/// time sits on one.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct Switches {
-    /// Next discontinuity strictly ahead (more than the merge distance), or `+∞`.
-    pub next: f64,
-    /// Whether the current time is (within the merge distance) a discontinuity.
-    pub at_start: bool,
-}
-
-impl Switches {
-    /// The tracker at the start time `t0`.
-    pub fn new<S: System<N>, const N: usize>(system: &S, t0: f64, merge: f64) -> Self {
-        let below = t0.next_down();
-        let before = if below.is_finite() {
-            next_disc(system, below)
-        } else {
-            f64::INFINITY
-        };
-        let mut s = Self {
-            next: next_disc(system, t0),
-            at_start: (before - t0).abs() <= merge,
-        };
-        s.skip(system, t0, merge);
-        s
-    }
-
-    /// Skip the discontinuities within `merge` of `t` (they count as being at `t`).
-    #[inline]
-    pub fn skip<S: System<N>, const N: usize>(&mut self, system: &S, t: f64, merge: f64) {
-        let mut k = 0;
-        while self.next - t <= merge && k < MAX_MERGED_SWITCHES {
-            self.at_start = true;
-            self.next = next_disc(system, self.next);
-            k += 1;
-        }
-    }
-
-    /// A step landed on a discontinuity at `t`.
-    #[inline]
-    pub fn landed<S: System<N>, const N: usize>(&mut self, system: &S, t: f64, merge: f64) {
-        self.at_start = true;
-        self.next = next_disc(system, t);
-        self.skip(system, t, merge);
-    }
 }

@@ -3,7 +3,7 @@ use crate::error::{Error, Result};
 use crate::limits::{DEFAULT_MAX_STEPS, MAX_SAMPLES};
 use crate::system::{State, System};
 
-use super::{all_finite, first_non_finite, inside, Switches, Trajectory};
+use super::{all_finite, first_non_finite, Clock, StepOutcome, Stepper, TimeGrid, Trajectory};
 
 /// Largest number of samples reserved up front by [`Rk4::solve`].
 const MAX_RESERVE: usize = 1 << 20;
@@ -140,6 +140,67 @@ impl Rk4 {
         raw_step(system, t, t, h, t + h, x);
     }
 
+    /// A stepper from `(t0, x0)` toward `t_end`, forward (`t_end > t0`) or backward in
+    /// time (`t_end < t0`, steps of `−h`); see [`Stepper`].
+    ///
+    /// # Errors
+    ///
+    /// [`Error::NotFinite`] for a non-finite `t0`, `t_end` or `x0`, [`Error::EmptyInterval`]
+    /// for `t_end = t0`, [`Error::StepLargerThanHorizon`] if `h > |t_end − t0|`,
+    /// [`Error::TooManySteps`] if the span needs more nominal steps than the budget (or,
+    /// backward, holds more discontinuities).
+    pub fn stepper<'a, S: System<N>, const N: usize>(
+        &self,
+        system: &'a S,
+        t0: f64,
+        x0: State<N>,
+        t_end: f64,
+    ) -> Result<Rk4Stepper<'a, S, N>> {
+        finite("start", t0)?;
+        finite("end", t_end)?;
+        if t0 == t_end {
+            return Err(Error::EmptyInterval {
+                start: t0,
+                end: t_end,
+            });
+        }
+        check_state(&x0)?;
+        let span = (t_end - t0).abs();
+        self.check_horizon(span, "the interval t_end − t0")?;
+        check::step_budget(span, self.step, self.max_steps, t_end)?;
+        self.make(system, t0, x0, t_end)
+    }
+
+    /// The stepper, inputs checked.
+    fn make<'a, S: System<N>, const N: usize>(
+        &self,
+        system: &'a S,
+        t0: f64,
+        x0: State<N>,
+        t_end: f64,
+    ) -> Result<Rk4Stepper<'a, S, N>> {
+        let forward = t_end > t0;
+        let clock = if self.land_on_discontinuities {
+            let merge = self.merge_distance(t0.abs().max(t_end.abs()));
+            Clock::new(system, t0, t_end, merge, self.max_steps)?
+        } else {
+            Clock::disabled(forward)
+        };
+        Ok(Rk4Stepper {
+            rk4: *self,
+            system,
+            t: t0,
+            x: x0,
+            t_end,
+            dir: if forward { 1.0 } else { -1.0 },
+            clock,
+            anchor: t0,
+            n: 0.0,
+            steps: 0,
+            tangent: None,
+        })
+    }
+
     /// Integrate from `(t0, x0)` to `t1`, recording `t0` and every step end (including the
     /// steps that end on a discontinuity). The last sample is at `t1` exactly.
     ///
@@ -152,6 +213,7 @@ impl Rk4 {
     /// spent, [`Error::TooLarge`] (`samples`) for more than [`MAX_SAMPLES`] recorded
     /// samples, [`Error::NonFiniteState`] (with the step end time) if the state becomes
     /// NaN or infinite, [`Error::StepSizeTooSmall`] if `t + h` no longer advances `t`.
+    /// (A backward run is made with [`Rk4::stepper`].)
     pub fn solve<S: System<N>, const N: usize>(
         &self,
         system: &S,
@@ -178,32 +240,29 @@ impl Rk4 {
         };
         out.t.push(t0);
         out.x.push(x0);
-        let mut t = t0;
-        let mut x = x0;
-        let mut sw = self.switches(system, t0, t1);
-        let mut steps = 0;
+        let mut run = self.make(system, t0, x0, t1)?;
         let mut full = false;
-        self.advance(system, &mut t, &mut x, t1, &mut sw, &mut steps, |t, x| {
+        while run.step()? != StepOutcome::Finished {
             if out.t.len() < MAX_SAMPLES {
-                out.t.push(t);
-                out.x.push(*x);
+                out.t.push(run.t);
+                out.x.push(run.x);
             } else {
                 full = true;
             }
-        })?;
+        }
         if full {
             // more steps than estimated (steps shortened to land on discontinuities)
             return Err(Error::TooLarge {
                 name: "samples",
-                value: steps as u128 + 1,
+                value: run.steps as u128 + 1,
                 limit: MAX_SAMPLES as u128,
             });
         }
         Ok(out)
     }
 
-    /// The states at the times of `grid` (increasing; `grid[0]` is the start time, where the
-    /// state is `x0`).
+    /// The states at the times of `grid` ([`TimeGrid`] contract; `grid[0]` is the start
+    /// time, where the state is `x0`).
     ///
     /// The steps land exactly on every grid time; after a grid time the next step again
     /// has the nominal length (unless a discontinuity or the next grid time is closer).
@@ -211,41 +270,30 @@ impl Rk4 {
     ///
     /// # Errors
     ///
-    /// [`Error::TooFew`] for an empty grid, [`Error::NotFinite`] (`grid`) for a non-finite
-    /// grid time, [`Error::NotIncreasing`] if the grid is not strictly increasing,
-    /// [`Error::StepLargerThanHorizon`] if `h` exceeds the grid's span, and the errors of
-    /// [`Rk4::solve`] (the sample limit apart).
-    pub fn solve_to_grid<S: System<N>, const N: usize>(
+    /// Those of [`TimeGrid::check`], [`Error::StepLargerThanHorizon`] if `h` exceeds the
+    /// grid's span, and the errors of [`Rk4::solve`] (the sample limit apart).
+    pub fn solve_to_grid<S: System<N>, G: AsRef<[f64]> + ?Sized, const N: usize>(
         &self,
         system: &S,
         x0: State<N>,
-        grid: &[f64],
+        grid: &G,
     ) -> Result<Vec<State<N>>> {
-        check_grid(grid)?;
+        let grid = grid.as_ref();
+        TimeGrid::check(grid)?;
         check_state(&x0)?;
         let t0 = grid[0];
         let t_last = grid[grid.len() - 1];
-        if grid.len() > 1 {
-            self.check_horizon(t_last - t0, "the span of the grid")?;
+        if grid.len() == 1 {
+            return Ok(vec![x0]);
         }
+        self.check_horizon(t_last - t0, "the span of the grid")?;
         check::step_budget(t_last - t0, self.step, self.max_steps, t_last)?;
         let mut out = Vec::with_capacity(grid.len());
         out.push(x0);
-        let mut t = t0;
-        let mut x = x0;
-        let mut sw = self.switches(system, t0, t_last);
-        let mut steps = 0;
+        let mut run = self.make(system, t0, x0, t_last)?;
         for &target in &grid[1..] {
-            self.advance(
-                system,
-                &mut t,
-                &mut x,
-                target,
-                &mut sw,
-                &mut steps,
-                |_, _| {},
-            )?;
-            out.push(x);
+            run.advance(target)?;
+            out.push(run.x);
         }
         Ok(out)
     }
@@ -266,87 +314,295 @@ impl Rk4 {
     fn merge_distance(&self, t: f64) -> f64 {
         1e-12 * self.step + 16.0 * f64::EPSILON * t.abs()
     }
+}
 
-    fn switches<S: System<N>, const N: usize>(&self, system: &S, t0: f64, t1: f64) -> Switches {
-        if self.land_on_discontinuities {
-            Switches::new(system, t0, self.merge_distance(t0.abs().max(t1.abs())))
+/// A run of [`Rk4`] from `(t0, x0)` toward a stop time, forward or backward in time
+/// (made by [`Rk4::stepper`]; the contract is [`Stepper`]).
+///
+/// Step ends are `anchor ± n h` (one rounding each, no drift from summing steps); the
+/// anchor moves to every discontinuity and every target landed on. Steps are shortened
+/// to land on the discontinuities the [`Clock`] reports, on the stop time and on the
+/// times of [`Stepper::advance_to`].
+#[derive(Debug, Clone)]
+pub struct Rk4Stepper<'a, S, const N: usize> {
+    rk4: Rk4,
+    system: &'a S,
+    t: f64,
+    x: State<N>,
+    t_end: f64,
+    /// `+1` forward, `−1` backward.
+    dir: f64,
+    clock: Clock,
+    anchor: f64,
+    n: f64,
+    steps: usize,
+    /// The tangent vector of the variational equation, if followed.
+    tangent: Option<State<N>>,
+}
+
+impl<S: System<N>, const N: usize> Rk4Stepper<'_, S, N> {
+    /// Steps taken so far.
+    pub fn steps(&self) -> usize {
+        self.steps
+    }
+
+    /// The integrator.
+    pub fn rk4(&self) -> &Rk4 {
+        &self.rk4
+    }
+
+    /// Also follow a tangent vector `v` (from `v0`) by the variational equation
+    /// `v̇ = J(t, x) v`, `J` the Jacobian of the drift ([`System::jvp_into`]), stepped by the
+    /// same RK4 stages as the state: the flow of the linearisation, as the Lyapunov
+    /// exponent needs it.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::NotFinite`] (`v0`) for a non-finite component.
+    pub fn with_tangent(mut self, v0: State<N>) -> Result<Self> {
+        if let Some(value) = first_non_finite(&v0) {
+            return Err(Error::NotFinite { name: "v0", value });
+        }
+        self.tangent = Some(v0);
+        Ok(self)
+    }
+
+    /// The tangent vector, if followed ([`Rk4Stepper::with_tangent`]).
+    pub fn tangent(&self) -> Option<&State<N>> {
+        self.tangent.as_ref()
+    }
+
+    /// The tangent vector, to change in place (renormalise it).
+    pub fn tangent_mut(&mut self) -> Option<&mut State<N>> {
+        self.tangent.as_mut()
+    }
+
+    /// Whether `a` lies strictly before `b` in the direction of the run.
+    #[inline]
+    fn before(&self, a: f64, b: f64) -> bool {
+        if self.dir > 0.0 {
+            a < b
         } else {
-            Switches {
-                next: f64::INFINITY,
-                at_start: false,
-            }
+            a > b
         }
     }
 
-    /// Integrate from `*t` to `target` (`> *t`), calling `on_step` after every step and
-    /// counting the steps in `steps` against the budget.
-    #[inline]
-    #[allow(clippy::too_many_arguments)]
-    fn advance<S: System<N>, const N: usize>(
-        &self,
-        system: &S,
-        t: &mut f64,
-        x: &mut State<N>,
-        target: f64,
-        sw: &mut Switches,
-        steps: &mut usize,
-        mut on_step: impl FnMut(f64, &State<N>),
-    ) -> Result<()> {
-        let merge = self.merge_distance(target);
-        // Step ends are `anchor + n h` (one rounding each, no drift from summing steps);
-        // the anchor moves to every discontinuity landed on.
-        let mut anchor = *t;
-        let mut n: f64 = 0.0;
-        while *t < target {
-            let d = sw.next;
-            let mut t_next = (anchor + (n + 1.0) * self.step).min(d).min(target);
-            if target - t_next <= merge {
-                t_next = target;
-            } else if d - t_next <= merge {
-                t_next = d;
-            }
-            let on_switch = self.land_on_discontinuities && d <= t_next + merge;
-            if !(t_next > *t) {
-                return Err(Error::StepSizeTooSmall {
-                    time: *t,
-                    step: self.step,
-                });
-            }
-            if *steps >= self.max_steps {
-                return Err(Error::TooManySteps {
-                    time: *t,
-                    max_steps: self.max_steps,
-                });
-            }
-            *steps += 1;
-            let h = t_next - *t;
-            let t_first = if sw.at_start { *t + inside(*t, h) } else { *t };
-            let t_last = if on_switch {
-                t_next - inside(t_next, h)
-            } else {
-                t_next
-            };
-            raw_step(system, *t, t_first, h, t_last, x);
-            *t = t_next;
-            if !all_finite(x) {
-                return Err(Error::NonFiniteState { time: t_next });
-            }
-            if on_switch {
-                sw.landed(system, t_next, merge);
-                anchor = t_next;
-                n = 0.0;
-            } else {
-                sw.at_start = false;
-                n += 1.0;
-            }
-            on_step(t_next, x);
-        }
+    /// Step until `target` (ahead of `t`, not past the stop time).
+    fn advance(&mut self, target: f64) -> Result<()> {
+        self.anchor = self.t;
+        self.n = 0.0;
+        while self.step_toward(target)? != StepOutcome::Finished {}
         Ok(())
+    }
+
+    /// One step toward `target`: nominal, or shortened to land on the next discontinuity or
+    /// on `target`.
+    #[inline]
+    fn step_toward(&mut self, target: f64) -> Result<StepOutcome> {
+        if !self.before(self.t, target) {
+            return Ok(StepOutcome::Finished);
+        }
+        let dir = self.dir;
+        let h = self.rk4.step;
+        let merge = self.rk4.merge_distance(target);
+        let d = self.clock.next();
+        let nominal = self.anchor + (self.n + 1.0) * (dir * h);
+        let mut t_next = if dir > 0.0 {
+            nominal.min(d).min(target)
+        } else {
+            nominal.max(d).max(target)
+        };
+        if dir * (target - t_next) <= merge {
+            t_next = target;
+        } else if dir * (d - t_next) <= merge {
+            t_next = d;
+        }
+        let on_switch = self.clock.is_enabled()
+            && if dir > 0.0 {
+                d <= t_next + merge
+            } else {
+                d >= t_next - merge
+            };
+        if !self.before(self.t, t_next) {
+            return Err(Error::StepSizeTooSmall {
+                time: self.t,
+                step: h,
+            });
+        }
+        if self.steps >= self.rk4.max_steps {
+            return Err(Error::TooManySteps {
+                time: self.t,
+                max_steps: self.rk4.max_steps,
+            });
+        }
+        self.steps += 1;
+        let (t_first, t_last) = Clock::stage_ends(self.t, t_next, self.clock.at_start(), on_switch);
+        let h = t_next - self.t;
+        let finite = match self.tangent {
+            None => {
+                raw_step(self.system, self.t, t_first, h, t_last, &mut self.x);
+                all_finite(&self.x)
+            }
+            Some(v) => {
+                let mut xv = (self.x, v);
+                raw_step_tangent(self.system, self.t, t_first, h, t_last, &mut xv);
+                (self.x, self.tangent) = (xv.0, Some(xv.1));
+                all_finite(&xv.0) && all_finite(&xv.1)
+            }
+        };
+        self.t = t_next;
+        if !finite {
+            return Err(Error::NonFiniteState { time: t_next });
+        }
+        if on_switch {
+            self.clock.landed(self.system, t_next, merge);
+            self.anchor = t_next;
+            self.n = 0.0;
+            Ok(StepOutcome::Discontinuity)
+        } else {
+            self.clock.left();
+            if t_next == target {
+                self.anchor = t_next;
+                self.n = 0.0;
+            } else {
+                self.n += 1.0;
+            }
+            Ok(StepOutcome::Step)
+        }
     }
 }
 
-/// An RK4 step of length `h` from `t`, with the first stage evaluated at `t_first` and the
-/// last at `t_last` (both equal to the step ends except at a discontinuity).
+impl<S: System<N>, const N: usize> Stepper<N> for Rk4Stepper<'_, S, N> {
+    fn t(&self) -> f64 {
+        self.t
+    }
+
+    fn state(&self) -> &State<N> {
+        &self.x
+    }
+
+    fn state_mut(&mut self) -> &mut State<N> {
+        &mut self.x
+    }
+
+    fn stop_time(&self) -> f64 {
+        self.t_end
+    }
+
+    fn set_stop_time(&mut self, t: f64) -> Result<()> {
+        if !(t.is_finite() && !self.before(t, self.t)) {
+            return Err(Error::TimeOutOfRange {
+                time: t,
+                start: self.t,
+                end: self.t_end,
+            });
+        }
+        if self.dir < 0.0 && self.clock.is_enabled() && t < self.t_end {
+            // backward past the discontinuities collected so far: collect afresh
+            let merge = self.rk4.merge_distance(self.t.abs().max(t.abs()));
+            let at_start = self.clock.at_start();
+            self.clock = Clock::new(self.system, self.t, t, merge, self.rk4.max_steps)?;
+            if !at_start {
+                self.clock.left();
+            }
+        }
+        self.t_end = t;
+        Ok(())
+    }
+
+    fn is_finished(&self) -> bool {
+        !self.before(self.t, self.t_end)
+    }
+
+    fn step(&mut self) -> Result<StepOutcome> {
+        self.step_toward(self.t_end)
+    }
+
+    fn advance_to(&mut self, t: f64) -> Result<()> {
+        if !(t.is_finite() && !self.before(t, self.t) && !self.before(self.t_end, t)) {
+            return Err(Error::TimeOutOfRange {
+                time: t,
+                start: self.t,
+                end: self.t_end,
+            });
+        }
+        self.advance(t)
+    }
+}
+
+/// A state RK4 advances: a vector of the state space, or a state with its tangent.
+trait Rk4Vector: Copy {
+    /// The zero vector.
+    fn zero() -> Self;
+    /// `self + k a`.
+    fn axpy(&self, k: &Self, a: f64) -> Self;
+    /// `self += (k1 + 2 (k2 + k3) + k4) h6`.
+    fn combine(&mut self, k: [&Self; 4], h6: f64);
+}
+
+impl<const N: usize> Rk4Vector for State<N> {
+    #[inline(always)]
+    fn zero() -> Self {
+        State::zeros()
+    }
+    #[inline(always)]
+    fn axpy(&self, k: &Self, a: f64) -> Self {
+        *self + *k * a
+    }
+    #[inline(always)]
+    fn combine(&mut self, [k1, k2, k3, k4]: [&Self; 4], h6: f64) {
+        *self += (k1 + (k2 + k3) * 2.0 + k4) * h6;
+    }
+}
+
+/// A state and a tangent vector, `(x, v)` of the variational equation `v̇ = J(t, x) v`.
+impl<const N: usize> Rk4Vector for (State<N>, State<N>) {
+    #[inline(always)]
+    fn zero() -> Self {
+        (State::zeros(), State::zeros())
+    }
+    #[inline(always)]
+    fn axpy(&self, k: &Self, a: f64) -> Self {
+        (self.0.axpy(&k.0, a), self.1.axpy(&k.1, a))
+    }
+    #[inline(always)]
+    fn combine(&mut self, [k1, k2, k3, k4]: [&Self; 4], h6: f64) {
+        self.0.combine([&k1.0, &k2.0, &k3.0, &k4.0], h6);
+        self.1.combine([&k1.1, &k2.1, &k3.1, &k4.1], h6);
+    }
+}
+
+/// An RK4 step of length `h` from `t` of `y' = f(t, y)`, with the first stage evaluated at
+/// `t_first` and the last at `t_last` (both equal to the step ends except at a
+/// discontinuity). `f(t, c, y, out)` gets the coefficients `c = coeffs(t)`, computed once
+/// per distinct stage time.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn rk4_step<C, Y: Rk4Vector>(
+    coeffs: impl Fn(f64) -> C,
+    f: impl Fn(f64, &C, &Y, &mut Y),
+    t: f64,
+    t_first: f64,
+    h: f64,
+    t_last: f64,
+    x: &mut Y,
+) {
+    let (mut k1, mut k2, mut k3, mut k4) = (Y::zero(), Y::zero(), Y::zero(), Y::zero());
+    let c = coeffs(t_first);
+    f(t_first, &c, x, &mut k1);
+    let t_mid = t + 0.5 * h;
+    let c = coeffs(t_mid);
+    let y = x.axpy(&k1, 0.5 * h);
+    f(t_mid, &c, &y, &mut k2);
+    let y = x.axpy(&k2, 0.5 * h);
+    f(t_mid, &c, &y, &mut k3);
+    let c = coeffs(t_last);
+    let y = x.axpy(&k3, h);
+    f(t_last, &c, &y, &mut k4);
+    x.combine([&k1, &k2, &k3, &k4], h / 6.0);
+}
+
+/// An RK4 step of a system (see [`rk4_step`]).
 #[inline(always)]
 fn raw_step<S: System<N>, const N: usize>(
     system: &S,
@@ -356,22 +612,40 @@ fn raw_step<S: System<N>, const N: usize>(
     t_last: f64,
     x: &mut State<N>,
 ) {
-    let mut k1 = State::<N>::zeros();
-    let mut k2 = State::<N>::zeros();
-    let mut k3 = State::<N>::zeros();
-    let mut k4 = State::<N>::zeros();
-    let c = system.coeffs(t_first);
-    system.drift(t_first, &c, x, &mut k1);
-    let t_mid = t + 0.5 * h;
-    let c = system.coeffs(t_mid);
-    let y = *x + k1 * (0.5 * h);
-    system.drift(t_mid, &c, &y, &mut k2);
-    let y = *x + k2 * (0.5 * h);
-    system.drift(t_mid, &c, &y, &mut k3);
-    let c = system.coeffs(t_last);
-    let y = *x + k3 * h;
-    system.drift(t_last, &c, &y, &mut k4);
-    *x += (k1 + (k2 + k3) * 2.0 + k4) * (h / 6.0);
+    rk4_step(
+        |t| system.coeffs(t),
+        |t, c, y, out| system.drift(t, c, y, out),
+        t,
+        t_first,
+        h,
+        t_last,
+        x,
+    );
+}
+
+/// An RK4 step of a system and its variational equation `v̇ = J(t, x) v`
+/// ([`System::jvp_into`]).
+#[inline(always)]
+fn raw_step_tangent<S: System<N>, const N: usize>(
+    system: &S,
+    t: f64,
+    t_first: f64,
+    h: f64,
+    t_last: f64,
+    xv: &mut (State<N>, State<N>),
+) {
+    rk4_step(
+        |t| system.coeffs(t),
+        |t, c, y: &(State<N>, State<N>), out: &mut (State<N>, State<N>)| {
+            system.drift(t, c, &y.0, &mut out.0);
+            system.jvp_into(t, &y.0, &y.1, &mut out.1);
+        },
+        t,
+        t_first,
+        h,
+        t_last,
+        xv,
+    );
 }
 
 /// `x0` must be finite.
@@ -380,26 +654,4 @@ pub(crate) fn check_state<const N: usize>(x0: &State<N>) -> Result<()> {
         Some(value) => Err(Error::NotFinite { name: "x0", value }),
         None => Ok(()),
     }
-}
-
-/// A grid must be non-empty, finite and strictly increasing.
-pub(crate) fn check_grid(grid: &[f64]) -> Result<()> {
-    if grid.is_empty() {
-        return Err(Error::TooFew {
-            name: "grid",
-            value: 0,
-            min: 1,
-        });
-    }
-    for (i, &g) in grid.iter().enumerate() {
-        finite("grid", g)?;
-        if i > 0 && !(g > grid[i - 1]) {
-            return Err(Error::NotIncreasing {
-                name: "grid",
-                index: i,
-                value: g,
-            });
-        }
-    }
-    Ok(())
 }

@@ -126,6 +126,31 @@ pub trait System<const N: usize>: core::fmt::Debug {
 
     /// The observables at `(t, x)` written into `out` (length `OBSERVABLES.len()`).
     fn observe(&self, t: f64, x: &State<N>, out: &mut [f64]);
+
+    /// The Jacobian–vector product `J(t, x) v = (∂a/∂x)(t, x) v` written into `out`: the
+    /// tangent dynamics `v̇ = J v` of the variational equation (Lyapunov exponents).
+    ///
+    /// The default is a central difference along `v`,
+    /// `[a(t, x + ε v) − a(t, x − ε v)] / (2ε)`, `ε = ∛ε_mach (1 + ‖x‖∞) / ‖v‖∞` (as the
+    /// default of [`StochasticSystem::milstein_term`]; two drift evaluations, one
+    /// coefficient evaluation); zero for `v = 0`. A system that knows its Jacobian should
+    /// override it.
+    #[inline]
+    fn jvp_into(&self, t: f64, x: &State<N>, v: &State<N>, out: &mut State<N>) {
+        // ∛(f64::EPSILON)
+        const CBRT_EPS: f64 = 6.055_454_452_393_34e-6;
+        let nv = v.amax();
+        if nv > 0.0 {
+            let eps = CBRT_EPS * (1.0 + x.amax()) / nv;
+            let c = self.coeffs(t);
+            let mut fm = State::<N>::zeros();
+            self.drift(t, &c, &(x + v * eps), out);
+            self.drift(t, &c, &(x - v * eps), &mut fm);
+            *out = (*out - fm) / (2.0 * eps);
+        } else {
+            out.fill(0.0);
+        }
+    }
 }
 
 /// Iterator over the known discontinuity times of a system in an interval

@@ -26,8 +26,9 @@
 //!   integer factor — the same realisation for every step size of a convergence study.
 //! * [`SdeScheme`]: the batch-first step (`coeffs` once per stage time for a whole slice
 //!   of paths).
-//! * [`SdeSolver`] / [`Stepper`]: one path to an output grid from an RNG, with steps that
-//!   land on every known discontinuity and output time; [`solve_on_path`]: one path on a
+//! * [`SdeSolver`] / [`Stepper`]: one path to an output grid from an RNG (which the
+//!   stepper owns or borrows; the contract is [`crate::integrate::Stepper`]), with steps
+//!   that land on every known discontinuity and output time; [`solve_on_path`]: one path on a
 //!   stored Brownian path.
 //!
 //! # Reproducibility
@@ -45,7 +46,7 @@ pub use increment::{BrownianPath, Increment};
 pub use schemes::{
     noise_name, EulerMaruyama, Milstein, SdeScheme, Sra1, Sra3, StochasticHeun, SymplecticEuler,
 };
-pub(crate) use solve::Clock;
+pub(crate) use solve::SdeClock as Clock;
 
 /// The scheme to use when there is no reason to choose another: SRA1. Every gear model of
 /// the crate has additive noise, where SRA1 has strong order 2 on these oscillators and
@@ -54,4 +55,4 @@ pub(crate) use solve::Clock;
 /// `ω h = 0.2`, while explicit Euler–Maruyama inflates the stationary velocity variance by
 /// `O(h)` (`docs/schemes.md`, where the validity is stated in `ω h` and `c h`).
 pub type DefaultScheme = Sra1;
-pub use solve::{solve_on_path, SdeSolver, SdeStepOutcome, Stepper};
+pub use solve::{solve_on_path, SdeSolver, Stepper};

@@ -8,7 +8,7 @@ use rand::Rng;
 
 use super::{BrownianPath, Increment, SdeScheme};
 use crate::error::{check, Error, Result};
-use crate::integrate::Trajectory;
+use crate::integrate::{Clock, StepOutcome, Stepper as StepperContract, TimeGrid, Trajectory};
 use crate::limits::{DEFAULT_MAX_STEPS, MAX_SAMPLES};
 use crate::system::{State, StochasticSystem};
 
@@ -24,44 +24,12 @@ fn snap_tol(h: f64, t: f64, target: f64) -> f64 {
     SNAP * h + 4.0 * f64::EPSILON * t.abs().max(target.abs())
 }
 
-/// The first known discontinuity more than `tol` after `t` (a discontinuity within `tol`
-/// of `t` counts as reached). Defensive against systems that report times that are not
-/// strictly increasing or are NaN (those end the search).
-#[inline]
-fn next_disc_after<S: StochasticSystem<N, M>, const N: usize, const M: usize>(
-    system: &S,
-    t: f64,
-    tol: f64,
-) -> Option<f64> {
-    let mut probe = t;
-    for _ in 0..64 {
-        match system.next_discontinuity(probe) {
-            Some(d) if d > t + tol => return Some(d),
-            Some(d) if d > probe => probe = d,
-            _ => return None,
-        }
-    }
-    None
-}
-
 #[inline]
 fn check_state<const N: usize>(name: &'static str, x: &State<N>) -> Result<()> {
     for v in x.iter() {
         check::finite(name, *v)?;
     }
     Ok(())
-}
-
-/// What one call of [`Stepper::step`] did.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-#[non_exhaustive]
-pub enum SdeStepOutcome {
-    /// An ordinary step (possibly shortened to land on the end time).
-    Step,
-    /// The step was shortened to land exactly on a known discontinuity of the system.
-    Discontinuity,
-    /// The end time had been reached: no step was taken.
-    Finished,
 }
 
 /// A fixed-step SDE integrator: a scheme and a nominal step `h`.
@@ -170,23 +138,27 @@ impl<Sch: SdeScheme> SdeSolver<Sch> {
         self.step
     }
 
-    /// A stepper from `(t0, x0)` to `t_end`, which the caller drives
-    /// ([`Stepper::step`], [`Stepper::advance_to`]).
+    /// A stepper from `(t0, x0)` to `t_end` that draws its increments from `rng` (owned;
+    /// pass `&mut rng` to keep the generator), which the caller drives
+    /// ([`Stepper::step`], [`Stepper::advance_to`]; the contract is
+    /// [`crate::integrate::Stepper`]).
     ///
     /// # Errors
     /// The scheme does not apply to the system's noise (`SchemeNotApplicable`); an empty,
     /// reversed or non-finite interval; a step larger than `t_end − t0`
     /// (`StepLargerThanHorizon`); a span that needs more nominal steps than the budget
     /// (`TooManySteps`); a non-finite `x0` (`NotFinite`, name `x0`).
-    pub fn stepper<'a, S, const N: usize, const M: usize>(
+    pub fn stepper<'a, S, R, const N: usize, const M: usize>(
         &self,
         system: &'a S,
         t0: f64,
         x0: State<N>,
         t_end: f64,
-    ) -> Result<Stepper<'a, Sch, S, N, M>>
+        rng: R,
+    ) -> Result<Stepper<'a, Sch, S, R, N, M>>
     where
         S: StochasticSystem<N, M>,
+        R: Rng,
     {
         self.scheme.check(system)?;
         check::interval(t0, t_end)?;
@@ -200,17 +172,15 @@ impl<Sch: SdeScheme> SdeSolver<Sch> {
         }
         check::step_budget(horizon, self.step, self.max_steps, t_end)?;
         check_state("x0", &x0)?;
-        let tol = snap_tol(self.step, t0, t_end);
         Ok(Stepper {
             scheme: self.scheme,
             system,
-            h: self.step,
-            t: t0,
+            clock: FixedSteps::new(system, t0, self.step, t_end),
             x: x0,
             t_end,
-            disc: next_disc_after(system, t0, tol),
             steps: 0,
             max_steps: self.max_steps,
+            rng,
         })
     }
 
@@ -233,7 +203,7 @@ impl<Sch: SdeScheme> SdeSolver<Sch> {
         S: StochasticSystem<N, M>,
         R: Rng + ?Sized,
     {
-        let mut stepper = self.stepper(system, t0, x0, t1)?;
+        let mut stepper = self.stepper(system, t0, x0, t1, &mut *rng)?;
         let estimate = ((t1 - t0) / self.step).ceil() + 1.0;
         let too_many = |n: f64| Error::TooLarge {
             name: "samples",
@@ -250,7 +220,7 @@ impl<Sch: SdeScheme> SdeSolver<Sch> {
         };
         out.t.push(t0);
         out.x.push(x0);
-        while stepper.step(rng)? != SdeStepOutcome::Finished {
+        while stepper.step()? != StepOutcome::Finished {
             if out.t.len() >= MAX_SAMPLES {
                 // more steps than estimated (steps shortened to land on discontinuities)
                 return Err(too_many(out.t.len() as f64 + 1.0));
@@ -262,75 +232,62 @@ impl<Sch: SdeScheme> SdeSolver<Sch> {
     }
 
     /// Integrate one path from `(grid[0], x0)` and return the states at the times of
-    /// `grid` (strictly increasing; the first entry is `x0`). Every grid time is landed on
-    /// exactly, as is every known discontinuity.
+    /// `grid` ([`TimeGrid`] contract; the first entry is `x0`; a grid of one time returns
+    /// `[x0]`). Every grid time is landed on exactly, as is every known discontinuity.
     ///
     /// # Errors
-    /// Fewer than 2 grid times (`TooFew`), a non-finite grid time (`NotFinite`, name
-    /// `grid`), a grid that is not strictly increasing (`NotIncreasing`), a step larger
+    /// Those of [`TimeGrid::check`] (`TooFew`, `NotFinite`, `NotIncreasing`, name `grid`),
+    /// a step larger
     /// than the grid's span (`StepLargerThanHorizon`), a non-finite `x0`, a scheme that
     /// does not apply (`SchemeNotApplicable`), a state that becomes non-finite
     /// (`NonFiniteState`), the step budget exceeded (`TooManySteps`, before the first step
     /// when the span alone needs more nominal steps).
-    pub fn solve_to_grid<S, R, const N: usize, const M: usize>(
+    pub fn solve_to_grid<S, G, R, const N: usize, const M: usize>(
         &self,
         system: &S,
         x0: State<N>,
-        grid: &[f64],
+        grid: &G,
         rng: &mut R,
     ) -> Result<Vec<State<N>>>
     where
         S: StochasticSystem<N, M>,
+        G: AsRef<[f64]> + ?Sized,
         R: Rng + ?Sized,
     {
-        check_grid(grid)?;
-        let mut stepper = self.stepper(system, grid[0], x0, grid[grid.len() - 1])?;
+        let grid = grid.as_ref();
+        TimeGrid::check(grid)?;
+        if grid.len() == 1 {
+            self.scheme.check(system)?;
+            check_state("x0", &x0)?;
+            return Ok(vec![x0]);
+        }
+        let mut stepper = self.stepper(system, grid[0], x0, grid[grid.len() - 1], &mut *rng)?;
         let mut out = Vec::with_capacity(grid.len());
         out.push(x0);
         for &t in &grid[1..] {
-            stepper.advance_to(t, rng)?;
+            stepper.advance_to(t)?;
             out.push(*stepper.state());
         }
         Ok(out)
     }
 }
 
-/// `grid` has at least two entries, all finite, strictly increasing.
-pub(crate) fn check_grid(grid: &[f64]) -> Result<()> {
-    if grid.len() < 2 {
-        return Err(Error::TooFew {
-            name: "grid",
-            value: grid.len(),
-            min: 2,
-        });
-    }
-    for &t in grid {
-        check::finite("grid", t)?;
-    }
-    for (index, w) in grid.windows(2).enumerate() {
-        if !(w[1] > w[0]) {
-            return Err(Error::NotIncreasing {
-                name: "grid",
-                index: index + 1,
-                value: w[1],
-            });
-        }
-    }
-    Ok(())
-}
-
 /// The step times of a fixed-step driver: nominal steps, shortened to land on every known
-/// discontinuity and on each target. The sequence depends on time alone, so the single-path
-/// [`Stepper`] and the ensemble's lockstep batches step through the same times.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct Clock {
+/// discontinuity (tracked by a [`Clock`] with merge distance `1e-12 h + 4 ε |t|`) and on
+/// each target. The sequence depends on time alone, so the single-path [`Stepper`] and the
+/// ensemble's lockstep batches step through the same times.
+#[derive(Debug, Clone)]
+pub(crate) struct FixedSteps {
     pub(crate) h: f64,
     pub(crate) t: f64,
-    pub(crate) disc: Option<f64>,
+    clock: Clock,
 }
 
-impl Clock {
-    /// A clock at `t0` with nominal step `h`, for a run that ends at `t_end`.
+/// The ensemble's name for [`FixedSteps`].
+pub(crate) type SdeClock = FixedSteps;
+
+impl FixedSteps {
+    /// The steps from `t0` with nominal step `h`, for a run that ends at `t_end`.
     pub(crate) fn new<S: StochasticSystem<N, M>, const N: usize, const M: usize>(
         system: &S,
         t0: f64,
@@ -340,12 +297,12 @@ impl Clock {
         Self {
             h,
             t: t0,
-            disc: next_disc_after(system, t0, snap_tol(h, t0, t_end)),
+            clock: Clock::forward(system, t0, snap_tol(h, t0, t_end)),
         }
     }
 
-    /// The next step toward `target`: `(start, length, outcome)`, advancing the clock to
-    /// the step's end; `None` once `target` is reached.
+    /// The next step toward `target`: `(start, length, outcome)`, advancing to the step's
+    /// end; `None` once `target` is reached.
     ///
     /// # Errors
     /// `StepSizeTooSmall` if the step is below the resolution of `t`.
@@ -354,23 +311,22 @@ impl Clock {
         &mut self,
         system: &S,
         target: f64,
-    ) -> Result<Option<(f64, f64, SdeStepOutcome)>> {
+    ) -> Result<Option<(f64, f64, StepOutcome)>> {
         let t = self.t;
         if !(t < target) {
             return Ok(None);
         }
         let tol = snap_tol(self.h, t, target);
         let mut end = t + self.h;
-        let mut outcome = SdeStepOutcome::Step;
-        if let Some(d) = self.disc {
-            if d <= end + tol {
-                end = d;
-                outcome = SdeStepOutcome::Discontinuity;
-            }
+        let mut outcome = StepOutcome::Step;
+        let d = self.clock.next();
+        if d <= end + tol {
+            end = d;
+            outcome = StepOutcome::Discontinuity;
         }
         if target <= end + tol {
-            if outcome == SdeStepOutcome::Discontinuity && end > target + tol {
-                outcome = SdeStepOutcome::Step;
+            if outcome == StepOutcome::Discontinuity && end > target + tol {
+                outcome = StepOutcome::Step;
             }
             end = target;
         }
@@ -382,36 +338,37 @@ impl Clock {
             });
         }
         self.t = end;
-        if outcome == SdeStepOutcome::Discontinuity {
-            self.disc = next_disc_after(system, end, snap_tol(self.h, end, end));
+        if outcome == StepOutcome::Discontinuity {
+            self.clock.landed(system, end, snap_tol(self.h, end, end));
         }
         Ok(Some((t, h, outcome)))
     }
 }
 
 /// A single path being integrated by a fixed-step scheme, driven by the caller
-/// (made by [`SdeSolver::stepper`]).
+/// (made by [`SdeSolver::stepper`]; the contract is [`crate::integrate::Stepper`]). It
+/// owns (or borrows) the RNG its increments come from.
 #[derive(Debug)]
-pub struct Stepper<'a, Sch, S, const N: usize, const M: usize> {
+pub struct Stepper<'a, Sch, S, R, const N: usize, const M: usize> {
     scheme: Sch,
     system: &'a S,
-    h: f64,
-    t: f64,
+    clock: FixedSteps,
     x: State<N>,
     t_end: f64,
-    disc: Option<f64>,
     steps: u64,
     max_steps: usize,
+    rng: R,
 }
 
-impl<Sch, S, const N: usize, const M: usize> Stepper<'_, Sch, S, N, M>
+impl<Sch, S, R, const N: usize, const M: usize> Stepper<'_, Sch, S, R, N, M>
 where
     Sch: SdeScheme,
     S: StochasticSystem<N, M>,
+    R: Rng,
 {
     /// Current time.
     pub fn t(&self) -> f64 {
-        self.t
+        self.clock.t
     }
 
     /// Current state.
@@ -429,20 +386,25 @@ where
         self.steps
     }
 
+    /// The RNG.
+    pub fn rng(&mut self) -> &mut R {
+        &mut self.rng
+    }
+
     /// Whether the end time has been reached.
     pub fn is_finished(&self) -> bool {
-        !(self.t < self.t_end)
+        !(self.clock.t < self.t_end)
     }
 
     /// One step toward the end time: nominal, or shortened to land on the next known
-    /// discontinuity or on the end time. Draws the step's increment from `rng`.
+    /// discontinuity or on the end time. Draws the step's increment from the RNG.
     ///
     /// # Errors
     /// `NonFiniteState` if the state becomes non-finite; `StepSizeTooSmall` if the step
     /// is below the resolution of `t` (no progress possible); `TooManySteps` once the
     /// solver's step budget is spent.
-    pub fn step<R: Rng + ?Sized>(&mut self, rng: &mut R) -> Result<SdeStepOutcome> {
-        self.step_toward(self.t_end, rng)
+    pub fn step(&mut self) -> Result<StepOutcome> {
+        self.step_toward(self.t_end)
     }
 
     /// Step until the time is exactly `target` (landing on it and on every discontinuity
@@ -451,43 +413,86 @@ where
     /// # Errors
     /// `target` before the current time or after the end time, or not finite
     /// (`TimeOutOfRange`); as [`Stepper::step`].
-    pub fn advance_to<R: Rng + ?Sized>(&mut self, target: f64, rng: &mut R) -> Result<()> {
-        if !(target >= self.t && target <= self.t_end) {
+    pub fn advance_to(&mut self, target: f64) -> Result<()> {
+        if !(target >= self.clock.t && target <= self.t_end) {
             return Err(Error::TimeOutOfRange {
                 time: target,
-                start: self.t,
+                start: self.clock.t,
                 end: self.t_end,
             });
         }
-        while self.step_toward(target, rng)? != SdeStepOutcome::Finished {}
+        while self.step_toward(target)? != StepOutcome::Finished {}
         Ok(())
     }
 
     #[inline]
-    fn step_toward<R: Rng + ?Sized>(&mut self, target: f64, rng: &mut R) -> Result<SdeStepOutcome> {
-        let mut clock = Clock {
-            h: self.h,
-            t: self.t,
-            disc: self.disc,
-        };
-        let Some((t, h, outcome)) = clock.next(self.system, target)? else {
-            return Ok(SdeStepOutcome::Finished);
-        };
+    fn step_toward(&mut self, target: f64) -> Result<StepOutcome> {
+        if !(self.clock.t < target) {
+            return Ok(StepOutcome::Finished);
+        }
         if self.steps >= self.max_steps as u64 {
             return Err(Error::TooManySteps {
-                time: t,
+                time: self.clock.t,
                 max_steps: self.max_steps,
             });
         }
-        let inc = Increment::<M>::sample(h, Sch::NEEDS_I10, rng);
+        let Some((t, h, outcome)) = self.clock.next(self.system, target)? else {
+            return Ok(StepOutcome::Finished);
+        };
+        let inc = Increment::<M>::sample(h, Sch::NEEDS_I10, &mut self.rng);
         self.scheme.step(self.system, t, h, &mut self.x, &inc);
-        self.t = clock.t;
-        self.disc = clock.disc;
         self.steps += 1;
         if !self.x.iter().all(|v| v.is_finite()) {
-            return Err(Error::NonFiniteState { time: clock.t });
+            return Err(Error::NonFiniteState { time: self.clock.t });
         }
         Ok(outcome)
+    }
+}
+
+impl<Sch, S, R, const N: usize, const M: usize> StepperContract<N> for Stepper<'_, Sch, S, R, N, M>
+where
+    Sch: SdeScheme,
+    S: StochasticSystem<N, M>,
+    R: Rng,
+{
+    fn t(&self) -> f64 {
+        self.clock.t
+    }
+
+    fn state(&self) -> &State<N> {
+        &self.x
+    }
+
+    fn state_mut(&mut self) -> &mut State<N> {
+        &mut self.x
+    }
+
+    fn stop_time(&self) -> f64 {
+        self.t_end
+    }
+
+    fn set_stop_time(&mut self, t: f64) -> Result<()> {
+        if !(t.is_finite() && t >= self.clock.t) {
+            return Err(Error::TimeOutOfRange {
+                time: t,
+                start: self.clock.t,
+                end: self.t_end,
+            });
+        }
+        self.t_end = t;
+        Ok(())
+    }
+
+    fn is_finished(&self) -> bool {
+        Stepper::is_finished(self)
+    }
+
+    fn step(&mut self) -> Result<StepOutcome> {
+        Stepper::step(self)
+    }
+
+    fn advance_to(&mut self, t: f64) -> Result<()> {
+        Stepper::advance_to(self, t)
     }
 }
 

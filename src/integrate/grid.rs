@@ -1,0 +1,184 @@
+//! Validated output times.
+
+use crate::error::check::finite;
+use crate::error::{Error, Result};
+
+/// Output times: at least one, all finite, strictly increasing.
+///
+/// The one contract of every list of output times in [`crate::integrate`]:
+/// [`crate::integrate::Rk4::solve_to_grid`], [`crate::integrate::DormandPrince::solve_to_grid`],
+/// [`crate::integrate::sde::SdeSolver::solve_to_grid`] and
+/// [`crate::integrate::Stepper::solve_to_grid`] take any `AsRef<[f64]>` (a slice, an array,
+/// a `Vec` or a `TimeGrid`) and check it with [`TimeGrid::check`]. The first time is the
+/// start of the run. A grid of one time asks for the initial state only.
+///
+/// # Example
+///
+/// ```
+/// use geardyn::integrate::TimeGrid;
+///
+/// # fn main() -> geardyn::Result<()> {
+/// let grid = TimeGrid::uniform(0.0, 1.0, 4)?;
+/// assert_eq!(grid.as_slice(), &[0.0, 0.25, 0.5, 0.75, 1.0]);
+/// assert_eq!(grid.index_of(0.5), Some(2));
+/// assert_eq!(grid.index_of(0.3), None);
+/// assert!(TimeGrid::new(&[0.0, 2.0, 1.0]).is_err());
+/// # Ok(())
+/// # }
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct TimeGrid {
+    times: Vec<f64>,
+}
+
+impl TimeGrid {
+    /// The grid of the given times.
+    ///
+    /// # Errors
+    ///
+    /// Those of [`TimeGrid::check`].
+    pub fn new(times: &[f64]) -> Result<Self> {
+        Self::check(times)?;
+        Ok(Self {
+            times: times.to_vec(),
+        })
+    }
+
+    /// The grid of a `Vec` of times, without copying.
+    ///
+    /// # Errors
+    ///
+    /// Those of [`TimeGrid::check`].
+    pub fn from_vec(times: Vec<f64>) -> Result<Self> {
+        Self::check(&times)?;
+        Ok(Self { times })
+    }
+
+    /// `intervals + 1` equally spaced times `t0 + i (t1 − t0) / intervals`, the last one
+    /// `t1` exactly.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::TooFew`] (`intervals`) for 0, [`Error::NotFinite`] / [`Error::EmptyInterval`]
+    /// for a bad interval, [`Error::NotIncreasing`] if the spacing is below the
+    /// resolution of the times.
+    pub fn uniform(t0: f64, t1: f64, intervals: usize) -> Result<Self> {
+        if intervals == 0 {
+            return Err(Error::TooFew {
+                name: "intervals",
+                value: 0,
+                min: 1,
+            });
+        }
+        crate::error::check::interval(t0, t1)?;
+        let h = (t1 - t0) / intervals as f64;
+        let mut times: Vec<f64> = (0..intervals).map(|i| t0 + i as f64 * h).collect();
+        times.push(t1);
+        Self::from_vec(times)
+    }
+
+    /// Check the contract on a list of times.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::TooFew`] (`grid`) for no time, [`Error::NotFinite`] (`grid`) for a NaN or
+    /// infinite time, [`Error::NotIncreasing`] (`grid`, the index of the first offending
+    /// time) if the times are not strictly increasing.
+    pub fn check(times: &[f64]) -> Result<()> {
+        if times.is_empty() {
+            return Err(Error::TooFew {
+                name: "grid",
+                value: 0,
+                min: 1,
+            });
+        }
+        for (i, &g) in times.iter().enumerate() {
+            finite("grid", g)?;
+            if i > 0 && !(g > times[i - 1]) {
+                return Err(Error::NotIncreasing {
+                    name: "grid",
+                    index: i,
+                    value: g,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Number of times (at least 1).
+    pub fn len(&self) -> usize {
+        self.times.len()
+    }
+
+    /// Always `false` (a grid holds at least one time).
+    pub fn is_empty(&self) -> bool {
+        false
+    }
+
+    /// The first time.
+    pub fn start(&self) -> f64 {
+        self.times[0]
+    }
+
+    /// The last time.
+    pub fn end(&self) -> f64 {
+        self.times[self.times.len() - 1]
+    }
+
+    /// The times.
+    pub fn as_slice(&self) -> &[f64] {
+        &self.times
+    }
+
+    /// The index of the time exactly equal to `t`, if any (binary search).
+    pub fn index_of(&self, t: f64) -> Option<usize> {
+        self.times
+            .binary_search_by(|g| g.partial_cmp(&t).unwrap_or(core::cmp::Ordering::Less))
+            .ok()
+    }
+
+    /// An iterator over the times.
+    pub fn iter(&self) -> core::iter::Copied<core::slice::Iter<'_, f64>> {
+        self.times.iter().copied()
+    }
+
+    /// The times, as a `Vec`.
+    pub fn into_vec(self) -> Vec<f64> {
+        self.times
+    }
+}
+
+impl AsRef<[f64]> for TimeGrid {
+    fn as_ref(&self) -> &[f64] {
+        &self.times
+    }
+}
+
+impl core::ops::Index<usize> for TimeGrid {
+    type Output = f64;
+    fn index(&self, i: usize) -> &f64 {
+        &self.times[i]
+    }
+}
+
+impl<'a> IntoIterator for &'a TimeGrid {
+    type Item = f64;
+    type IntoIter = core::iter::Copied<core::slice::Iter<'a, f64>>;
+    fn into_iter(self) -> Self::IntoIter {
+        self.iter()
+    }
+}
+
+impl TryFrom<Vec<f64>> for TimeGrid {
+    type Error = Error;
+    fn try_from(times: Vec<f64>) -> Result<Self> {
+        Self::from_vec(times)
+    }
+}
+
+impl TryFrom<&[f64]> for TimeGrid {
+    type Error = Error;
+    fn try_from(times: &[f64]) -> Result<Self> {
+        Self::new(times)
+    }
+}
