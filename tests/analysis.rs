@@ -11,15 +11,15 @@ use std::f64::consts::PI;
 use geardyn::analysis::{
     center_distance, fraction_above, increase_rates, interval_probability, ks_critical_value,
     ks_statistic, ks_two_sample, l1_distance, phase_portrait, quantile, relative_average_error,
-    relative_noise_intensity, Bandwidth, Bandwidth2d, Benettin, Bifurcation, Boxplot,
-    CenterDistance, Density1d, FinalLevel, HistogramDensity, HistogramDensity2d, Hyperplane, Kde1d,
-    Kde2d, LyapunovMethod, MomentEstimate, MomentSeries, Settling, Stroboscopic, TimeWindow,
-    UniformGrid,
+    relative_noise_intensity, Bandwidth, Bandwidth2d, Benettin, Boxplot, CenterDistance, Density1d,
+    FinalLevel, HistogramDensity, HistogramDensity2d, Hyperplane, Kde1d, Kde2d, LyapunovMethod,
+    MomentEstimate, MomentSeries, Settling, Stroboscopic, TimeWindow, UniformGrid,
 };
 use geardyn::ensemble::{Ensemble, EnsembleConfig, Histogram, Histogram2d, SavedPath};
 use geardyn::integrate::sde::Sra1;
 use geardyn::integrate::{Direction, DormandPrinceOptions, Rk4, Tolerances};
 use geardyn::mesh::{MeshStiffness, SquareWave};
+use geardyn::studies::Bifurcation;
 use geardyn::system::{State, System};
 use geardyn::Error;
 use proptest::prelude::*;
@@ -1246,4 +1246,77 @@ proptest! {
         let cd = CenterDistance::new(0, 1, TimeWindow::new(0.0, 1.0).unwrap());
         let _ = cd.of_system(&Harmonic, p, State::<2>::new(q, r), options(1e-6, 1e-9));
     }
+}
+
+// ---------------------------------------------------------------------------------------
+// Analysers as observers of any stepper; the variational equation
+// ---------------------------------------------------------------------------------------
+
+#[derive(Debug)]
+struct Duffing;
+impl System<2> for Duffing {
+    type Coeffs = ();
+    const OBSERVABLES: &'static [&'static str] = &["x", "v"];
+    fn coeffs(&self, _t: f64) {}
+    fn drift(&self, _t: f64, _c: &(), x: &State<2>, out: &mut State<2>) {
+        out[0] = x[1];
+        out[1] = -0.1 * x[1] - x[0] - x[0] * x[0] * x[0];
+    }
+    fn observe(&self, _t: f64, x: &State<2>, out: &mut [f64]) {
+        out.copy_from_slice(x.as_slice());
+    }
+}
+
+/// The default `jvp_into` (central difference) against the exact Jacobian
+/// `[[0, 1], [−1 − 3x², −0.1]]`: relative error of order `1e-10`.
+#[test]
+fn jvp_into_default_matches_the_exact_jacobian() {
+    let x = State::<2>::new(0.7, -0.3);
+    let v = State::<2>::new(0.4, 1.1);
+    let mut out = State::<2>::zeros();
+    Duffing.jvp_into(0.0, &x, &v, &mut out);
+    let exact = State::<2>::new(v[1], (-1.0 - 3.0 * x[0] * x[0]) * v[0] - 0.1 * v[1]);
+    assert!(
+        (out - exact).amax() < 1e-9 * exact.amax(),
+        "{out} vs {exact}"
+    );
+    Duffing.jvp_into(0.0, &x, &State::<2>::zeros(), &mut out);
+    assert_eq!(out, State::<2>::zeros());
+}
+
+/// The crossings and center-distance observers on an RK4 stepper give what the
+/// sample-based analysers give on the recorded run, bit for bit.
+#[test]
+fn observers_match_the_analysers_of_the_recorded_run() {
+    use geardyn::analysis::{CenterDistance, Hyperplane, TimeWindow};
+    use geardyn::integrate::observe;
+    let x0 = State::<2>::new(1.0, 0.0);
+    let rk4 = Rk4::new(0.005).unwrap();
+    let path = rk4.solve(&Duffing, 0.0, x0, 30.0).unwrap();
+    let plane = Hyperplane::coordinate(1, 0.0, Direction::Falling).unwrap();
+    let cd = CenterDistance::new(0, 1, TimeWindow::new(20.0, 30.0).unwrap());
+    let mut both = (plane.crossings(&Duffing), cd.observer::<2>().unwrap());
+    observe(
+        &mut rk4.stepper(&Duffing, 0.0, x0, 30.0).unwrap(),
+        &mut both,
+    )
+    .unwrap();
+    let (crossings, center) = both;
+    assert_eq!(
+        crossings.into_section(),
+        plane.from_samples(&Duffing, &path).unwrap()
+    );
+    assert_eq!(
+        center.distance().unwrap(),
+        cd.of_samples(&path.t, &path.x).unwrap()
+    );
+    let outside = CenterDistance::new(0, 1, TimeWindow::new(40.0, 50.0).unwrap());
+    assert!(matches!(
+        outside.observer::<2>().unwrap().distance(),
+        Err(Error::TooFew { .. })
+    ));
+    assert!(matches!(
+        CenterDistance::new(0, 2, TimeWindow::new(0.0, 1.0).unwrap()).observer::<2>(),
+        Err(Error::IndexOutOfRange { .. })
+    ));
 }

@@ -1105,3 +1105,230 @@ fn rk4_grid_agrees_with_solve() {
         assert!(max_abs(x - SQUARE.exact(x0(), t)) < 1e-7, "t = {t}");
     }
 }
+
+// ---------------------------------------------------------------------------------------
+// The stepping contract: one trait, backward flows, the clock, output grids
+// ---------------------------------------------------------------------------------------
+
+mod contract {
+    use super::*;
+    use geardyn::integrate::{illinois_root, observe, Clock, Observer, Stepper, TimeGrid};
+
+    fn square_wave() -> SquareWave {
+        SquareWave {
+            c: 0.1,
+            k_hi: 4.0,
+            k_lo: 1.0,
+            period: 0.37,
+            frac: 0.5,
+        }
+    }
+
+    #[test]
+    fn rk4_solve_is_the_stepper_bit_for_bit() {
+        let sys = square_wave();
+        let x0 = State::<2>::new(1.0, 0.0);
+        let rk4 = Rk4::new(0.01).unwrap();
+        let solved = rk4.solve(&sys, 0.0, x0, 3.0).unwrap();
+        let stepped = rk4.stepper(&sys, 0.0, x0, 3.0).unwrap().solve().unwrap();
+        assert_eq!(solved, stepped);
+        let grid = [0.0, 0.123, 0.5, 1.7, 3.0];
+        let on_grid = rk4.solve_to_grid(&sys, x0, &grid).unwrap();
+        let via_trait = Stepper::solve_to_grid(rk4.stepper(&sys, 0.0, x0, 3.0).unwrap(), &grid);
+        assert_eq!(on_grid, via_trait.unwrap());
+    }
+
+    /// Backward RK4 lands on every switch of `[0, 3]` and has order 4 against the exact
+    /// flow chained between the switches.
+    #[test]
+    fn rk4_runs_backward_with_order_four_across_switches() {
+        let sys = square_wave();
+        let x0 = State::<2>::new(1.0, 0.0);
+        let x3 = sys.exact(x0, 3.0);
+        let switches: Vec<f64> = sys.discontinuities(0.0, 3.0).collect();
+        let mut errors = Vec::new();
+        for h in [0.02, 0.01] {
+            let mut run = Rk4::new(h).unwrap().stepper(&sys, 3.0, x3, 0.0).unwrap();
+            let mut landed = Vec::new();
+            loop {
+                match run.step().unwrap() {
+                    StepOutcome::Discontinuity => landed.push(run.t()),
+                    StepOutcome::Finished => break,
+                    _ => {}
+                }
+            }
+            assert_eq!(run.t(), 0.0);
+            // t = 0 is a switch too: the last step lands on it as a discontinuity
+            assert_eq!(landed.pop(), Some(0.0));
+            landed.reverse();
+            assert_eq!(landed.len(), switches.len());
+            for (a, b) in landed.iter().zip(&switches) {
+                assert!((a - b).abs() <= 1e-13, "{a} vs {b}");
+            }
+            errors.push((run.state() - x0).amax());
+        }
+        let order = (errors[0] / errors[1]).log2();
+        assert!(errors[1] < 1e-8, "{errors:?}");
+        assert!((order - 4.0).abs() < 0.3, "order {order} ({errors:?})");
+    }
+
+    #[test]
+    fn the_clock_runs_backward_over_the_switches() {
+        let sys = square_wave();
+        let mut clock = Clock::new(&sys, 1.0, 0.0, 1e-12, 100).unwrap();
+        let mut seen = Vec::new();
+        while clock.next().is_finite() {
+            let d = clock.next();
+            seen.push(d);
+            clock.landed(&sys, d, 1e-12);
+            assert!(clock.at_start());
+        }
+        let forward: Vec<f64> = sys.discontinuities(0.0, 1.0).collect();
+        seen.reverse();
+        // the end of the run, t = 0, is a switch and is seen too
+        assert_eq!(seen[0], 0.0);
+        assert_eq!(seen[1..], forward[..]);
+        // a start on a switch is reported as such, both ways
+        let on = forward[0];
+        assert!(Clock::new(&sys, on, 0.0, 1e-12, 100).unwrap().at_start());
+        assert!(Clock::new(&sys, on, 2.0, 1e-12, 100).unwrap().at_start());
+        assert!(matches!(
+            Clock::new(&sys, 3.0, 0.0, 1e-12, 2),
+            Err(Error::TooManySteps { max_steps: 2, .. })
+        ));
+    }
+
+    /// A state reset at `t = 1` (velocity reversed) is a fresh start for Dormand–Prince:
+    /// the run continues on the exact flow from the new state.
+    #[test]
+    fn dormand_prince_restarts_after_state_mut() {
+        let sys = Oscillator::free(0.2, 4.0);
+        let x0 = State::<2>::new(1.0, 0.0);
+        let options = DormandPrinceOptions::new(Tolerances::new(1e-11, 1e-13).unwrap());
+        let mut dp = DormandPrince::new(&sys, 0.0, x0, 2.0, options).unwrap();
+        dp.advance_to(1.0).unwrap();
+        assert_eq!(dp.t(), 1.0);
+        let x1 = flow(0.2, 4.0, x0, 1.0);
+        assert!((dp.state() - x1).amax() < 1e-9);
+        let reset = State::<2>::new(dp.state()[0], -dp.state()[1]);
+        *dp.state_mut() = reset;
+        assert!(dp.dense(0.5).is_err());
+        assert_eq!(dp.dense(1.0).unwrap(), reset);
+        while dp.step().unwrap() != StepOutcome::Finished {}
+        let want = flow(0.2, 4.0, reset, 1.0);
+        assert!(
+            (dp.state() - want).amax() < 1e-9,
+            "{}",
+            (dp.state() - want).amax()
+        );
+    }
+
+    #[test]
+    fn the_stop_time_moves() {
+        let sys = Oscillator::free(0.0, 1.0);
+        let x0 = State::<2>::new(1.0, 0.0);
+        let rk4 = Rk4::new(0.01).unwrap();
+        let mut run = rk4.stepper(&sys, 0.0, x0, 1.0).unwrap();
+        while run.step().unwrap() != StepOutcome::Finished {}
+        run.set_stop_time(2.0).unwrap();
+        assert!(!run.is_finished());
+        while run.step().unwrap() != StepOutcome::Finished {}
+        assert_eq!(run.t(), 2.0);
+        assert!((run.state()[0] - 2.0_f64.cos()).abs() < 1e-9);
+        assert!(matches!(
+            run.set_stop_time(1.0),
+            Err(Error::TimeOutOfRange { .. })
+        ));
+        assert!(matches!(
+            run.advance_to(f64::NAN),
+            Err(Error::TimeOutOfRange { .. })
+        ));
+        let sde = Rk4::new(0.5).unwrap().stepper(&sys, 0.0, x0, 0.25);
+        assert!(matches!(sde, Err(Error::StepLargerThanHorizon { .. })));
+        assert!(matches!(
+            rk4.stepper(&sys, 1.0, x0, 1.0),
+            Err(Error::EmptyInterval { .. })
+        ));
+    }
+
+    /// An RK4 run of the tangent vector follows the exact linearised flow (a linear system
+    /// is its own variational equation).
+    #[test]
+    fn rk4_follows_the_tangent_flow() {
+        let sys = Oscillator::free(0.2, 4.0);
+        let x0 = State::<2>::new(1.0, 0.0);
+        let v0 = State::<2>::new(0.0, 1.0);
+        let mut run = Rk4::new(0.001)
+            .unwrap()
+            .stepper(&sys, 0.0, x0, 2.0)
+            .unwrap()
+            .with_tangent(v0)
+            .unwrap();
+        run.advance_to(2.0).unwrap();
+        let want = flow(0.2, 4.0, v0, 2.0);
+        assert!((run.tangent().unwrap() - want).amax() < 1e-9);
+        assert!((run.state() - flow(0.2, 4.0, x0, 2.0)).amax() < 1e-11);
+    }
+
+    #[test]
+    fn time_grid_is_the_one_contract() {
+        let g = TimeGrid::uniform(0.0, 1.0, 10).unwrap();
+        assert_eq!(g.len(), 11);
+        assert_eq!(g.end(), 1.0);
+        assert_eq!(g.index_of(0.5), Some(5));
+        assert_eq!(g.index_of(f64::NAN), None);
+        assert_eq!(g.iter().count(), 11);
+        assert!(TimeGrid::new(&[0.0]).is_ok());
+        assert!(matches!(
+            TimeGrid::new(&[]),
+            Err(Error::TooFew { name: "grid", .. })
+        ));
+        assert!(matches!(
+            TimeGrid::new(&[0.0, 0.0]),
+            Err(Error::NotIncreasing { index: 1, .. })
+        ));
+        assert!(matches!(
+            TimeGrid::new(&[0.0, f64::INFINITY]),
+            Err(Error::NotFinite { name: "grid", .. })
+        ));
+        assert!(TimeGrid::uniform(0.0, 1.0, 0).is_err());
+        // every solver takes it
+        let sys = Oscillator::free(0.0, 1.0);
+        let xs = Rk4::new(0.01)
+            .unwrap()
+            .solve_to_grid(&sys, State::<2>::new(1.0, 0.0), &g)
+            .unwrap();
+        assert!((xs[10][0] - 1.0_f64.cos()).abs() < 1e-9);
+    }
+
+    #[test]
+    fn illinois_root_is_public_and_checked() {
+        let g = |t: f64| t.cos();
+        let r = illinois_root((1.0, g(1.0)), (2.0, g(2.0)), g).unwrap();
+        assert!((r - std::f64::consts::FRAC_PI_2).abs() <= 4e-15);
+        assert!(g(r) < 0.0);
+        assert!(illinois_root((2.0, g(2.0)), (1.0, g(1.0)), g).is_none());
+        assert!(illinois_root((1.0, f64::NAN), (2.0, g(2.0)), g).is_none());
+    }
+
+    #[test]
+    fn observers_see_every_step() {
+        struct Count(usize, usize);
+        impl Observer<2> for Count {
+            fn start(&mut self, _t: f64, _x: &State<2>) {
+                self.0 += 1;
+            }
+            fn step(&mut self, _: f64, _: &State<2>, _: f64, _: &State<2>, _: StepOutcome) {
+                self.1 += 1;
+            }
+        }
+        let sys = square_wave();
+        let x0 = State::<2>::new(1.0, 0.0);
+        let rk4 = Rk4::new(0.01).unwrap();
+        let n = rk4.solve(&sys, 0.0, x0, 3.0).unwrap().len();
+        let mut pair = (Count(0, 0), Count(0, 0));
+        observe(&mut rk4.stepper(&sys, 0.0, x0, 3.0).unwrap(), &mut pair).unwrap();
+        assert_eq!((pair.0 .0, pair.0 .1), (1, n - 1));
+        assert_eq!((pair.1 .0, pair.1 .1), (1, n - 1));
+    }
+}

@@ -1842,3 +1842,91 @@ proptest! {
         let _ = BrownianPath::<1>::sample(g0, h, len * 3, &mut r);
     }
 }
+
+// ---------------------------------------------------------------------------------------
+// The stepping contract on SDE paths
+// ---------------------------------------------------------------------------------------
+
+/// A run through the `Stepper` trait (the stepper owns its RNG) is bit for bit the run of
+/// `SdeSolver::solve`, for every scheme; a reset state is a fresh start.
+#[test]
+fn sde_stepper_follows_the_contract_bit_for_bit() {
+    use geardyn::integrate::Stepper as _;
+    fn check<Sch: SdeScheme>(scheme: Sch) {
+        let sys = LinearOscillator {
+            c: 0.3,
+            k: 4.0,
+            sqrt_r: 0.5,
+        };
+        let solver = SdeSolver::new(scheme, 0.01).unwrap();
+        let x0 = State::<2>::new(0.5, 0.0);
+        let solved = solver.solve(&sys, 0.0, x0, 2.0, &mut rng(5, 1)).unwrap();
+        let stepper = solver.stepper(&sys, 0.0, x0, 2.0, rng(5, 1)).unwrap();
+        assert_eq!(stepper.solve().unwrap(), solved, "{scheme:?}");
+        let grid = [0.0, 0.5, 1.25, 2.0];
+        let on_grid = solver
+            .solve_to_grid(&sys, x0, &grid, &mut rng(5, 2))
+            .unwrap();
+        let stepper = solver.stepper(&sys, 0.0, x0, 2.0, rng(5, 2)).unwrap();
+        assert_eq!(stepper.solve_to_grid(&grid).unwrap(), on_grid);
+        // moving the stop time and resetting the state in between
+        let mut st = solver.stepper(&sys, 0.0, x0, 1.0, rng(5, 3)).unwrap();
+        st.advance_to(1.0).unwrap();
+        st.set_stop_time(2.0).unwrap();
+        *st.state_mut() = x0;
+        st.advance_to(2.0).unwrap();
+        assert!(st.state().iter().all(|v| v.is_finite()));
+        assert!(matches!(
+            st.set_stop_time(1.5),
+            Err(Error::TimeOutOfRange { .. })
+        ));
+    }
+    check(EulerMaruyama);
+    check(SymplecticEuler::default());
+    check(StochasticHeun);
+    check(Milstein);
+    check(Sra1);
+    check(Sra3);
+    // one output time asks for the initial state only, as for RK4
+    let solver = SdeSolver::new(Sra1, 0.01).unwrap();
+    let x0 = State::<2>::new(0.5, 0.0);
+    assert_eq!(
+        solver
+            .solve_to_grid(&SmoothOscillator, x0, &[0.0], &mut rng(0, 0))
+            .unwrap(),
+        vec![x0]
+    );
+}
+
+/// Poincaré sections of an SDE path: the crossings observer on the stepper equals the
+/// section of the recorded path.
+#[test]
+fn sde_paths_get_sections() {
+    use geardyn::analysis::Hyperplane;
+    use geardyn::integrate::{observe, Direction};
+    let sys = LinearOscillator {
+        c: 0.3,
+        k: 4.0,
+        sqrt_r: 0.5,
+    };
+    let solver = SdeSolver::new(Sra1, 0.01).unwrap();
+    let x0 = State::<2>::new(0.5, 0.0);
+    let plane = Hyperplane::coordinate(0, 0.0, Direction::Rising).unwrap();
+    let path = solver.solve(&sys, 0.0, x0, 20.0, &mut rng(9, 0)).unwrap();
+    let recorded = plane.from_samples(&sys, &path).unwrap();
+    let mut crossings = plane.crossings(&sys);
+    let mut st = solver.stepper(&sys, 0.0, x0, 20.0, rng(9, 0)).unwrap();
+    observe(&mut st, &mut crossings).unwrap();
+    let observed = crossings.into_section();
+    assert_eq!(observed, recorded);
+    // about one rising crossing per period 2π/√(k − c²/4) ≈ 3.15
+    assert!(
+        observed.len() >= 3 && observed.len() <= 12,
+        "{}",
+        observed.len()
+    );
+    assert!(observed
+        .states
+        .iter()
+        .all(|x| x[0].abs() < 1e-3 && x[1] > 0.0));
+}

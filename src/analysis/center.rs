@@ -2,7 +2,9 @@
 
 use crate::ensemble::SavedPath;
 use crate::error::{check, Result};
-use crate::integrate::{Direction, DormandPrince, DormandPrinceOptions, EventFn, StepOutcome};
+use crate::integrate::{
+    Direction, DormandPrince, DormandPrinceOptions, EventFn, Observer, StepOutcome,
+};
 use crate::system::{State, System};
 
 use super::safety::Proportion;
@@ -85,6 +87,52 @@ impl CenterDistance {
     fn check<const N: usize>(&self) -> Result<()> {
         check_index("x", self.x, N)?;
         check_index("v", self.v, N)
+    }
+
+    /// An [`Observer`] of any stepper ([`crate::integrate::observe`]; an SDE path as well
+    /// as an ODE run) that takes the extents over the run's start and step ends inside the
+    /// window: the center distance of those samples, as [`CenterDistance::of_samples`]
+    /// gives on the recorded run.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::IndexOutOfRange`](crate::Error::IndexOutOfRange) for a component `>= N`.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use geardyn::analysis::{CenterDistance, TimeWindow};
+    /// use geardyn::integrate::{observe, Rk4};
+    /// use geardyn::system::{State, System};
+    ///
+    /// #[derive(Debug)]
+    /// struct Harmonic;
+    /// impl System<2> for Harmonic {
+    ///     type Coeffs = ();
+    ///     const OBSERVABLES: &'static [&'static str] = &["x", "v"];
+    ///     fn coeffs(&self, _t: f64) {}
+    ///     fn drift(&self, _t: f64, _c: &(), x: &State<2>, out: &mut State<2>) {
+    ///         out[0] = x[1];
+    ///         out[1] = -x[0];
+    ///     }
+    ///     fn observe(&self, _t: f64, x: &State<2>, out: &mut [f64]) { out.copy_from_slice(x.as_slice()); }
+    /// }
+    ///
+    /// let cd = CenterDistance::new(0, 1, TimeWindow::new(10.0, 20.0)?);
+    /// let mut obs = cd.observer::<2>()?;
+    /// let mut run = Rk4::new(0.001)?.stepper(&Harmonic, 0.0, State::<2>::new(1.0, 0.0), 20.0)?;
+    /// observe(&mut run, &mut obs)?;
+    /// assert!((obs.distance()? - 2.0).abs() < 1e-5); // ranges 2 and 2 on the unit circle
+    /// # Ok::<(), geardyn::Error>(())
+    /// ```
+    pub fn observer<const N: usize>(&self) -> Result<CenterDistanceObserver<N>> {
+        self.check::<N>()?;
+        Ok(CenterDistanceObserver {
+            of: *self,
+            x: (f64::INFINITY, f64::NEG_INFINITY),
+            v: (f64::INFINITY, f64::NEG_INFINITY),
+            samples: 0,
+        })
     }
 
     /// From the samples `(times[i], states[i])` inside the window.
@@ -194,6 +242,59 @@ impl CenterDistance {
             }
         }
         Ok(((xh - xl) * (vh - vl)).sqrt())
+    }
+}
+
+/// The center distance (Eq. 2.23) of the samples of a run inside a window, an
+/// [`Observer`] (made by [`CenterDistance::observer`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CenterDistanceObserver<const N: usize> {
+    of: CenterDistance,
+    x: (f64, f64),
+    v: (f64, f64),
+    samples: usize,
+}
+
+impl<const N: usize> CenterDistanceObserver<N> {
+    fn take(&mut self, t: f64, x: &State<N>) {
+        if t >= self.of.window.start() && t <= self.of.window.end() {
+            let (a, b) = (x[self.of.x], x[self.of.v]);
+            self.x = (self.x.0.min(a), self.x.1.max(a));
+            self.v = (self.v.0.min(b), self.v.1.max(b));
+            self.samples += 1;
+        }
+    }
+
+    /// The samples taken so far (inside the window).
+    pub fn samples(&self) -> usize {
+        self.samples
+    }
+
+    /// The center distance of the samples taken.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::TooFew`](crate::Error::TooFew) (`samples`) if none fell inside the window,
+    /// [`Error::NotFinite`](crate::Error::NotFinite) (`states`) for a non-finite extent.
+    pub fn distance(&self) -> Result<f64> {
+        if self.samples == 0 {
+            return Err(crate::Error::TooFew {
+                name: "samples",
+                value: 0,
+                min: 1,
+            });
+        }
+        let d = ((self.x.1 - self.x.0) * (self.v.1 - self.v.0)).sqrt();
+        check::finite("states", d)
+    }
+}
+
+impl<const N: usize> Observer<N> for CenterDistanceObserver<N> {
+    fn start(&mut self, t: f64, x: &State<N>) {
+        self.take(t, x);
+    }
+    fn step(&mut self, _t0: f64, _x0: &State<N>, t1: f64, x1: &State<N>, _o: StepOutcome) {
+        self.take(t1, x1);
     }
 }
 

@@ -15,7 +15,7 @@
 //! | transient duration | [`Settling`], [`TransientDuration`] | Section 1.1.3 |
 //! | safety-interval probability | [`interval_probability`], [`Proportion`], [`Density1d::probability`] | Table 2.5 |
 //! | sensitivity | [`relative_noise_intensity`], [`increase_rates`] | Eqs. 3.28–3.31, Table 3.4 |
-//! | largest Lyapunov exponent, bifurcation diagram | [`Benettin`], [`Bifurcation`] | Section 5.2.3 |
+//! | largest Lyapunov exponent | [`Benettin`] (bifurcation diagrams: [`crate::studies::Bifurcation`]) | Section 5.2.3 |
 //! | error metrics | [`relative_average_error`], [`l1_distance`], [`ks_two_sample`], [`ks_statistic`] | Eq. 4.60 |
 //!
 //! `docs/analysis.md` gives every formula, convention and the test that validates it.
@@ -36,17 +36,19 @@ mod safety;
 mod sensitivity;
 mod transient;
 
-pub use center::{center_distance, fraction_above, quantile, Boxplot, CenterDistance};
+pub use center::{
+    center_distance, fraction_above, quantile, Boxplot, CenterDistance, CenterDistanceObserver,
+};
 pub use density::{
     Bandwidth, Bandwidth2d, Density1d, Density2d, HistogramDensity, HistogramDensity2d, Kde1d,
     Kde2d, UniformGrid, KDE_CUTOFF,
 };
-pub use lyapunov::{Benettin, Bifurcation, BifurcationSlice, LyapunovEstimate, LyapunovMethod};
+pub use lyapunov::{Benettin, LyapunovEstimate, LyapunovMethod};
 pub use metrics::{
     ks_critical_value, ks_statistic, ks_two_sample, l1_distance, relative_average_error,
 };
 pub use moments::{MomentEstimate, MomentSeries};
-pub use poincare::{phase_portrait, Hyperplane, Section, Stroboscopic};
+pub use poincare::{phase_portrait, Crossings, Hyperplane, Section, Stroboscopic};
 pub use safety::{interval_probability, Proportion};
 pub use sensitivity::{increase_rates, relative_noise_intensity, IncreaseRates};
 pub use transient::{FinalLevel, Settling, TransientDuration};

@@ -2,8 +2,8 @@
 
 use crate::error::{check, Error, Result};
 use crate::integrate::{
-    illinois_root, Clock, Direction, DormandPrince, DormandPrinceOptions, EventFn, StepOutcome,
-    Trajectory,
+    illinois_root, Clock, Direction, DormandPrince, DormandPrinceOptions, EventFn, Observer,
+    StepOutcome, Trajectory,
 };
 use crate::system::{State, System};
 
@@ -417,27 +417,112 @@ impl<const N: usize> Hyperplane<N> {
         traj: &Trajectory<N>,
     ) -> Result<Section<N>> {
         hermite_checks(traj)?;
-        let mut out = Section::default();
-        let mut prev = sign(self.value(&traj.x[0]));
+        let mut crossings = self.crossings(system);
+        crossings.start(traj.t[0], &traj.x[0]);
         for j in 1..traj.len() {
-            let s = sign(self.value(&traj.x[j]));
-            if s == 0 {
-                continue;
-            }
-            if prev != 0 && s != prev && counts(self.direction, s) {
-                let seg = Hermite::new(system, traj, j - 1);
-                let t = seg.root(|x| self.value(x));
-                out.times.push(t);
-                out.states.push(seg.eval(t));
-            }
-            prev = s;
+            let (t0, t1) = (traj.t[j - 1], traj.t[j]);
+            crossings.step(t0, &traj.x[j - 1], t1, &traj.x[j], StepOutcome::Step);
         }
-        Ok(out)
+        Ok(crossings.into_section())
+    }
+
+    /// An [`Observer`] that collects the crossings of the steps of any stepper
+    /// ([`crate::integrate::observe`]): an RK4 or Dormand–Prince run, or an SDE path. Each
+    /// crossing is located on the cubic Hermite interpolant of the step's ends and the
+    /// drift there, as [`Hyperplane::from_samples`] does on the recorded steps (for an SDE
+    /// path the drift-only interpolant places the crossing within the step, to the order of
+    /// the path's roughness). A step that starts from a state changed through
+    /// [`crate::integrate::Stepper::state_mut`] takes its side from the new state.
+    /// A coordinate plane ([`Hyperplane::coordinate`]) gives the threshold crossings
+    /// `x[i] = level`.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use geardyn::analysis::Hyperplane;
+    /// use geardyn::integrate::{observe, Direction, Rk4};
+    /// use geardyn::system::{State, System};
+    ///
+    /// #[derive(Debug)]
+    /// struct Harmonic;
+    /// impl System<2> for Harmonic {
+    ///     type Coeffs = ();
+    ///     const OBSERVABLES: &'static [&'static str] = &["x", "v"];
+    ///     fn coeffs(&self, _t: f64) {}
+    ///     fn drift(&self, _t: f64, _c: &(), x: &State<2>, out: &mut State<2>) {
+    ///         out[0] = x[1];
+    ///         out[1] = -x[0];
+    ///     }
+    ///     fn observe(&self, _t: f64, x: &State<2>, out: &mut [f64]) { out.copy_from_slice(x.as_slice()); }
+    /// }
+    ///
+    /// let plane = Hyperplane::coordinate(0, 0.0, Direction::Either)?;
+    /// let mut crossings = plane.crossings(&Harmonic);
+    /// let mut run = Rk4::new(0.01)?.stepper(&Harmonic, 0.0, State::<2>::new(1.0, 0.0), 10.0)?;
+    /// observe(&mut run, &mut crossings)?;
+    /// let s = crossings.into_section();
+    /// assert_eq!(s.len(), 3);
+    /// assert!((s.times[1] - 1.5 * std::f64::consts::PI).abs() < 1e-8);
+    /// # Ok::<(), geardyn::Error>(())
+    /// ```
+    pub fn crossings<'a, S: System<N>>(&self, system: &'a S) -> Crossings<'a, S, N> {
+        Crossings {
+            plane: *self,
+            system,
+            prev: 0,
+            section: Section::default(),
+        }
+    }
+}
+
+/// The crossings of a [`Hyperplane`] by the steps of a run, an [`Observer`] (made by
+/// [`Hyperplane::crossings`]).
+#[derive(Debug, Clone)]
+pub struct Crossings<'a, S, const N: usize> {
+    plane: Hyperplane<N>,
+    system: &'a S,
+    /// The last non-zero side.
+    prev: i8,
+    section: Section<N>,
+}
+
+impl<S, const N: usize> Crossings<'_, S, N> {
+    /// The crossings so far.
+    pub fn section(&self) -> &Section<N> {
+        &self.section
+    }
+    /// The crossings.
+    pub fn into_section(self) -> Section<N> {
+        self.section
+    }
+}
+
+impl<S: System<N>, const N: usize> Observer<N> for Crossings<'_, S, N> {
+    fn start(&mut self, _t: f64, x: &State<N>) {
+        self.prev = sign(self.plane.value(x));
+    }
+
+    fn step(&mut self, t0: f64, x0: &State<N>, t1: f64, x1: &State<N>, _outcome: StepOutcome) {
+        let s0 = sign(self.plane.value(x0));
+        if s0 != 0 {
+            self.prev = s0;
+        }
+        let s = sign(self.plane.value(x1));
+        if s == 0 {
+            return;
+        }
+        if self.prev != 0 && s != self.prev && counts(self.plane.direction, s) {
+            let seg = Hermite::between(self.system, (t0, x0), (t1, x1));
+            let t = seg.root(|x| self.plane.value(x));
+            self.section.times.push(t);
+            self.section.states.push(seg.eval(t));
+        }
+        self.prev = s;
     }
 }
 
 /// The sign of a section function: 1, −1, or 0 for zero (and NaN).
-pub(crate) fn sign(v: f64) -> i8 {
+fn sign(v: f64) -> i8 {
     if v > 0.0 {
         1
     } else if v < 0.0 {
@@ -478,18 +563,29 @@ pub(crate) struct Hermite<const N: usize> {
 impl<const N: usize> Hermite<N> {
     /// On `[t_j, t_{j+1}]`, drifts evaluated just inside the interval.
     pub(crate) fn new<S: System<N>>(system: &S, traj: &Trajectory<N>, j: usize) -> Self {
-        let (t0, t1) = (traj.t[j], traj.t[j + 1]);
-        let h = t1 - t0;
+        Self::between(
+            system,
+            (traj.t[j], &traj.x[j]),
+            (traj.t[j + 1], &traj.x[j + 1]),
+        )
+    }
+
+    /// On `[t0, t1]` between the states `x0` and `x1`.
+    pub(crate) fn between<S: System<N>>(
+        system: &S,
+        (t0, x0): (f64, &State<N>),
+        (t1, x1): (f64, &State<N>),
+    ) -> Self {
         let mut f0 = State::<N>::zeros();
         let mut f1 = State::<N>::zeros();
         let (first, last) = Clock::stage_ends(t0, t1, true, true);
-        system.drift_into(first, &traj.x[j], &mut f0);
-        system.drift_into(last, &traj.x[j + 1], &mut f1);
+        system.drift_into(first, x0, &mut f0);
+        system.drift_into(last, x1, &mut f1);
         Self {
             t0,
-            h,
-            y0: traj.x[j],
-            y1: traj.x[j + 1],
+            h: t1 - t0,
+            y0: *x0,
+            y1: *x1,
             f0,
             f1,
         }

@@ -3,6 +3,8 @@
 //! - [`identify`]: values a publication leaves out, identified from the numbers it
 //!   prints — weighted least squares on log or linear residuals, with the local curvature
 //!   and profiles that say how well each unknown is determined.
+//! - [`Bifurcation`]: a bifurcation diagram — a system built from each parameter value by
+//!   a closure, sampled by a stroboscopic section.
 //! - [`Comparison`]: published numbers beside ours, each with its standard error, ratio and
 //!   acceptance band, as a table a reader checks and a CSV file a program reads.
 //!
@@ -18,7 +20,9 @@
 //! # Ok::<(), geardyn::Error>(())
 //! ```
 
+mod bifurcation;
 mod comparison;
 pub mod identify;
 
+pub use bifurcation::{Bifurcation, BifurcationSlice};
 pub use comparison::{Comparison, ComparisonRow, Tolerance};
