@@ -1,9 +1,11 @@
 //! Analysers (layer 5): what the thesis computes from responses.
 //!
 //! Every analyser reads numbers that were already computed — ensemble statistics, saved
-//! paths, trajectories, plain sample slices — or, where the analysis is defined by the
-//! dynamics itself (Poincaré sections at exact times, the largest Lyapunov exponent, the
-//! center distance from the dense output), drives an integrator of
+//! paths, trajectories, plain sample slices — or observes the steps of any stepper of
+//! [`crate::integrate`] ([`crate::integrate::Observer`]: [`Hyperplane::crossings`],
+//! [`CenterDistance::observer`], on ODE runs and SDE paths alike). Where the analysis is
+//! defined by the dynamics itself (Poincaré sections at exact times, the largest Lyapunov
+//! exponent, the center distance from the dense output) it runs a stepper of
 //! [`crate::integrate`] on a [`System`](crate::system::System).
 //!
 //! | concept | items | thesis |

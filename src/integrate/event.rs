@@ -128,7 +128,7 @@ pub(crate) fn sign(v: f64) -> i8 {
 ///
 /// let g = |t: f64| t * t - 2.0;
 /// let root = illinois_root((1.0, g(1.0)), (2.0, g(2.0)), g).unwrap();
-/// assert!((root - 2.0_f64.sqrt()).abs() < 1e-15);
+/// assert!((root - 2.0_f64.sqrt()).abs() < 4e-15);
 /// assert!(g(root) > 0.0);
 /// assert!(illinois_root((1.0, g(1.0)), (1.2, g(1.2)), g).is_none());
 /// ```

@@ -38,8 +38,10 @@ pub enum StepOutcome {
 /// first-same-as-last derivative of Dormand–Prince are rebuilt). [`Stepper::solve`] and
 /// [`Stepper::solve_to_grid`] are provided on top.
 ///
-/// Observers ([`crate::analysis::Observer`]) read a stepper's steps: Poincaré sections,
-/// threshold crossings and center distances work the same on an ODE and on an SDE path.
+/// Observers ([`crate::integrate::Observer`], [`crate::integrate::observe`]) read a
+/// stepper's steps: Poincaré sections, threshold crossings and center distances
+/// ([`crate::analysis::Hyperplane::crossings`], [`crate::analysis::CenterDistance::observer`])
+/// work the same on an ODE run and on an SDE path.
 ///
 /// # Example
 ///
