@@ -490,7 +490,7 @@ impl<S: System<N>, const N: usize> Stepper<N> for Rk4Stepper<'_, S, N> {
     }
 
     fn set_stop_time(&mut self, t: f64) -> Result<()> {
-        if !(t.is_finite() && !self.before(t, self.t)) {
+        if !t.is_finite() || self.before(t, self.t) {
             return Err(Error::TimeOutOfRange {
                 time: t,
                 start: self.t,
