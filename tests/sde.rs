@@ -9,9 +9,10 @@
 mod common;
 
 use geardyn::integrate::sde::{
-    solve_on_path, BrownianPath, EulerMaruyama, Increment, Milstein, SdeScheme, SdeSolver,
-    SdeStepOutcome, Sra1, Sra3, StochasticHeun, SymplecticEuler,
+    solve_on_path, BrownianPath, EulerMaruyama, Increment, Milstein, SdeScheme, SdeSolver, Sra1,
+    Sra3, StochasticHeun, SymplecticEuler,
 };
+use geardyn::integrate::StepOutcome;
 use geardyn::system::{Calculus, NoiseKind, State, StochasticSystem, System};
 use geardyn::Error;
 use nalgebra::{SMatrix, SVector};
@@ -828,12 +829,12 @@ fn dead_zone_long_run<Sch: SdeScheme + Sync>(
     let one = |i: usize| -> [f64; 5] {
         let mut r = rng(seed, i as u64);
         let mut st = solver
-            .stepper(sys, 0.0, State::<2>::zeros(), burn_in + span)
+            .stepper(sys, 0.0, State::<2>::zeros(), burn_in + span, &mut r)
             .unwrap();
-        st.advance_to(burn_in, &mut r).unwrap();
+        st.advance_to(burn_in).unwrap();
         let mut acc = [0.0; 5];
         let mut count = 0.0;
-        while st.step(&mut r).unwrap() != SdeStepOutcome::Finished {
+        while st.step().unwrap() != StepOutcome::Finished {
             let x = st.state();
             acc[0] += x[0];
             acc[1] += x[0] * x[0];
@@ -1326,15 +1327,15 @@ fn steps_land_on_every_discontinuity() {
     }
     assert_eq!(*tr.t.last().unwrap(), 3.0);
     // steps that end on a switch are reported as such by the stepper
-    let mut st = solver
-        .stepper(&sys, 0.0, State::<2>::new(0.5, 0.0), 3.0)
-        .unwrap();
     let mut r = rng(71, 0);
+    let mut st = solver
+        .stepper(&sys, 0.0, State::<2>::new(0.5, 0.0), 3.0, &mut r)
+        .unwrap();
     let mut landed = Vec::new();
     loop {
-        match st.step(&mut r).unwrap() {
-            SdeStepOutcome::Discontinuity => landed.push(st.t()),
-            SdeStepOutcome::Finished => break,
+        match st.step().unwrap() {
+            StepOutcome::Discontinuity => landed.push(st.t()),
+            StepOutcome::Finished => break,
             _ => {}
         }
     }
@@ -1753,7 +1754,7 @@ fn named_errors_for_bad_input() {
         sra1.solve(&noisy, 0.0, start, 1e300, &mut r).map(|_| ()),
         sra1.solve_to_grid(&noisy, start, &[0.0, 1e300], &mut r)
             .map(|_| ()),
-        sra1.stepper(&noisy, 0.0, start, 1e300).map(|_| ()),
+        sra1.stepper(&noisy, 0.0, start, 1e300, &mut r).map(|_| ()),
     ] {
         assert!(matches!(got, Err(Error::TooManySteps { .. })), "{got:?}");
     }
@@ -1765,8 +1766,8 @@ fn named_errors_for_bad_input() {
         k_lo: 1.0,
     };
     let budget = SdeSolver::new(Sra1, 0.05).unwrap().max_steps(21).unwrap();
-    let mut stepper = budget.stepper(&switching, 0.0, start, 1.0).unwrap();
-    let got = stepper.advance_to(1.0, &mut r);
+    let mut stepper = budget.stepper(&switching, 0.0, start, 1.0, &mut r).unwrap();
+    let got = stepper.advance_to(1.0);
     assert!(
         matches!(got, Err(Error::TooManySteps { max_steps: 21, time }) if time > 0.9 && time < 1.0),
         "{got:?}"
@@ -1840,4 +1841,92 @@ proptest! {
         // Brownian paths from arbitrary parameters
         let _ = BrownianPath::<1>::sample(g0, h, len * 3, &mut r);
     }
+}
+
+// ---------------------------------------------------------------------------------------
+// The stepping contract on SDE paths
+// ---------------------------------------------------------------------------------------
+
+/// A run through the `Stepper` trait (the stepper owns its RNG) is bit for bit the run of
+/// `SdeSolver::solve`, for every scheme; a reset state is a fresh start.
+#[test]
+fn sde_stepper_follows_the_contract_bit_for_bit() {
+    use geardyn::integrate::Stepper as _;
+    fn check<Sch: SdeScheme>(scheme: Sch) {
+        let sys = LinearOscillator {
+            c: 0.3,
+            k: 4.0,
+            sqrt_r: 0.5,
+        };
+        let solver = SdeSolver::new(scheme, 0.01).unwrap();
+        let x0 = State::<2>::new(0.5, 0.0);
+        let solved = solver.solve(&sys, 0.0, x0, 2.0, &mut rng(5, 1)).unwrap();
+        let stepper = solver.stepper(&sys, 0.0, x0, 2.0, rng(5, 1)).unwrap();
+        assert_eq!(stepper.solve().unwrap(), solved, "{scheme:?}");
+        let grid = [0.0, 0.5, 1.25, 2.0];
+        let on_grid = solver
+            .solve_to_grid(&sys, x0, &grid, &mut rng(5, 2))
+            .unwrap();
+        let stepper = solver.stepper(&sys, 0.0, x0, 2.0, rng(5, 2)).unwrap();
+        assert_eq!(stepper.solve_to_grid(&grid).unwrap(), on_grid);
+        // moving the stop time and resetting the state in between
+        let mut st = solver.stepper(&sys, 0.0, x0, 1.0, rng(5, 3)).unwrap();
+        st.advance_to(1.0).unwrap();
+        st.set_stop_time(2.0).unwrap();
+        *st.state_mut() = x0;
+        st.advance_to(2.0).unwrap();
+        assert!(st.state().iter().all(|v| v.is_finite()));
+        assert!(matches!(
+            st.set_stop_time(1.5),
+            Err(Error::TimeOutOfRange { .. })
+        ));
+    }
+    check(EulerMaruyama);
+    check(SymplecticEuler::default());
+    check(StochasticHeun);
+    check(Milstein);
+    check(Sra1);
+    check(Sra3);
+    // one output time asks for the initial state only, as for RK4
+    let solver = SdeSolver::new(Sra1, 0.01).unwrap();
+    let x0 = State::<2>::new(0.5, 0.0);
+    assert_eq!(
+        solver
+            .solve_to_grid(&SmoothOscillator, x0, &[0.0], &mut rng(0, 0))
+            .unwrap(),
+        vec![x0]
+    );
+}
+
+/// Poincaré sections of an SDE path: the crossings observer on the stepper equals the
+/// section of the recorded path.
+#[test]
+fn sde_paths_get_sections() {
+    use geardyn::analysis::Hyperplane;
+    use geardyn::integrate::{observe, Direction};
+    let sys = LinearOscillator {
+        c: 0.3,
+        k: 4.0,
+        sqrt_r: 0.5,
+    };
+    let solver = SdeSolver::new(Sra1, 0.01).unwrap();
+    let x0 = State::<2>::new(0.5, 0.0);
+    let plane = Hyperplane::coordinate(0, 0.0, Direction::Rising).unwrap();
+    let path = solver.solve(&sys, 0.0, x0, 20.0, &mut rng(9, 0)).unwrap();
+    let recorded = plane.from_samples(&sys, &path).unwrap();
+    let mut crossings = plane.crossings(&sys);
+    let mut st = solver.stepper(&sys, 0.0, x0, 20.0, rng(9, 0)).unwrap();
+    observe(&mut st, &mut crossings).unwrap();
+    let observed = crossings.into_section();
+    assert_eq!(observed, recorded);
+    // about one rising crossing per period 2π/√(k − c²/4) ≈ 3.15
+    assert!(
+        observed.len() >= 3 && observed.len() <= 12,
+        "{}",
+        observed.len()
+    );
+    assert!(observed
+        .states
+        .iter()
+        .all(|x| x[0].abs() < 1e-3 && x[1] > 0.0));
 }

@@ -1,9 +1,11 @@
 //! Analysers (layer 5): what the thesis computes from responses.
 //!
 //! Every analyser reads numbers that were already computed — ensemble statistics, saved
-//! paths, trajectories, plain sample slices — or, where the analysis is defined by the
-//! dynamics itself (Poincaré sections at exact times, the largest Lyapunov exponent, the
-//! center distance from the dense output), drives an integrator of
+//! paths, trajectories, plain sample slices — or observes the steps of any stepper of
+//! [`crate::integrate`] ([`crate::integrate::Observer`]: [`Hyperplane::crossings`],
+//! [`CenterDistance::observer`], on ODE runs and SDE paths alike). Where the analysis is
+//! defined by the dynamics itself (Poincaré sections at exact times, the largest Lyapunov
+//! exponent, the center distance from the dense output) it runs a stepper of
 //! [`crate::integrate`] on a [`System`](crate::system::System).
 //!
 //! | concept | items | thesis |
@@ -15,7 +17,7 @@
 //! | transient duration | [`Settling`], [`TransientDuration`] | Section 1.1.3 |
 //! | safety-interval probability | [`interval_probability`], [`Proportion`], [`Density1d::probability`] | Table 2.5 |
 //! | sensitivity | [`relative_noise_intensity`], [`increase_rates`] | Eqs. 3.28–3.31, Table 3.4 |
-//! | largest Lyapunov exponent, bifurcation diagram | [`Benettin`], [`Bifurcation`] | Section 5.2.3 |
+//! | largest Lyapunov exponent | [`Benettin`] (bifurcation diagrams: [`crate::studies::Bifurcation`]) | Section 5.2.3 |
 //! | error metrics | [`relative_average_error`], [`l1_distance`], [`ks_two_sample`], [`ks_statistic`] | Eq. 4.60 |
 //!
 //! `docs/analysis.md` gives every formula, convention and the test that validates it.
@@ -36,17 +38,19 @@ mod safety;
 mod sensitivity;
 mod transient;
 
-pub use center::{center_distance, fraction_above, quantile, Boxplot, CenterDistance};
+pub use center::{
+    center_distance, fraction_above, quantile, Boxplot, CenterDistance, CenterDistanceObserver,
+};
 pub use density::{
     Bandwidth, Bandwidth2d, Density1d, Density2d, HistogramDensity, HistogramDensity2d, Kde1d,
     Kde2d, UniformGrid, KDE_CUTOFF,
 };
-pub use lyapunov::{Benettin, Bifurcation, BifurcationSlice, LyapunovEstimate, LyapunovMethod};
+pub use lyapunov::{Benettin, LyapunovEstimate, LyapunovMethod};
 pub use metrics::{
     ks_critical_value, ks_statistic, ks_two_sample, l1_distance, relative_average_error,
 };
 pub use moments::{MomentEstimate, MomentSeries};
-pub use poincare::{phase_portrait, Hyperplane, Section, Stroboscopic};
+pub use poincare::{phase_portrait, Crossings, Hyperplane, Section, Stroboscopic};
 pub use safety::{interval_probability, Proportion};
 pub use sensitivity::{increase_rates, relative_noise_intensity, IncreaseRates};
 pub use transient::{FinalLevel, Settling, TransientDuration};
