@@ -5,59 +5,9 @@ use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use geardyn::integrate::{DormandPrince, DormandPrinceOptions, Rk4, Tolerances};
-use geardyn::system::{State, System};
+use geardyn::system::State;
 
-/// `ẍ + c ẋ + k(t) x = 0`, `k` switching between two levels.
-#[derive(Debug, Clone, Copy)]
-struct SquareWave {
-    c: f64,
-    k_hi: f64,
-    k_lo: f64,
-    period: f64,
-    frac: f64,
-}
-
-impl SquareWave {
-    #[inline]
-    fn piece(&self, t: f64) -> (f64, f64) {
-        let p = self.period;
-        let mut n = (t / p).floor();
-        if t < n * p {
-            n -= 1.0;
-        }
-        if t >= (n + 1.0) * p {
-            n += 1.0;
-        }
-        let mid = n * p + self.frac * p;
-        if t < mid {
-            (self.k_hi, mid)
-        } else {
-            (self.k_lo, (n + 1.0) * p)
-        }
-    }
-}
-
-impl System<2> for SquareWave {
-    type Coeffs = f64;
-    const OBSERVABLES: &'static [&'static str] = &["x", "v"];
-    #[inline]
-    fn coeffs(&self, t: f64) -> f64 {
-        self.piece(t).0
-    }
-    #[inline]
-    fn drift(&self, _t: f64, k: &f64, x: &State<2>, out: &mut State<2>) {
-        out[0] = x[1];
-        out[1] = -self.c * x[1] - k * x[0];
-    }
-    #[inline]
-    fn next_discontinuity(&self, t: f64) -> Option<f64> {
-        Some(self.piece(t).1)
-    }
-    fn observe(&self, _t: f64, x: &State<2>, out: &mut [f64]) {
-        out[0] = x[0];
-        out[1] = x[1];
-    }
-}
+use geardyn::testing::PiecewiseOscillator as SquareWave;
 
 const SYS: SquareWave = SquareWave {
     c: 0.3,

@@ -11,45 +11,12 @@ use std::time::Duration;
 use criterion::{criterion_group, criterion_main, Criterion};
 use geardyn::excitation::{Harmonic, WhiteNoise};
 use geardyn::pi::{
-    BivariateNormal, Density, Gaussian, GaussianForm, Grid, Jacobian, Linearisation, Oscillator,
-    PathIntegration, PiOptions, PiState, Timing,
+    BivariateNormal, Density, Gaussian, GaussianForm, Grid, Jacobian, PathIntegration, PiOptions,
+    PiState, Timing,
 };
 use geardyn::presets;
-use geardyn::system::{State, System};
 
-/// `ẍ + c ẋ + k x + ε x³ = ξ`.
-#[derive(Debug)]
-struct Duffing {
-    c: f64,
-    k: f64,
-    eps: f64,
-    r: f64,
-}
-
-impl System<2> for Duffing {
-    type Coeffs = ();
-    const OBSERVABLES: &'static [&'static str] = &["x", "v"];
-    fn coeffs(&self, _t: f64) {}
-    fn drift(&self, _t: f64, _c: &(), x: &State<2>, out: &mut State<2>) {
-        out[0] = x[1];
-        out[1] = -self.c * x[1] - self.k * x[0] - self.eps * x[0].powi(3);
-    }
-    fn observe(&self, _t: f64, x: &State<2>, out: &mut [f64]) {
-        out.copy_from_slice(x.as_slice());
-    }
-}
-
-impl Oscillator for Duffing {
-    fn intensity(&self) -> f64 {
-        self.r
-    }
-    fn linearise(&self, _t: f64, x: f64, _v: f64) -> Linearisation {
-        Linearisation {
-            damping: self.c,
-            stiffness: self.k + 3.0 * self.eps * x * x,
-        }
-    }
-}
+use geardyn::testing::Duffing;
 
 /// `one step` on all threads and, with rayon, `one step, one thread`: their ratio is the
 /// parallel speed-up of the step's product.

@@ -22,38 +22,11 @@ use geardyn::integrate::sde::{
     solve_on_path, BrownianPath, EulerMaruyama, Milstein, SdeScheme, Sra1, Sra3, StochasticHeun,
     SymplecticEuler,
 };
-use geardyn::system::{NoiseKind, State, StochasticSystem, System};
-use nalgebra::SMatrix;
+use geardyn::system::State;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-#[derive(Debug, Clone, Copy)]
-struct SmoothOscillator;
-
-impl System<2> for SmoothOscillator {
-    type Coeffs = f64;
-    const OBSERVABLES: &'static [&'static str] = &["x", "v"];
-    fn coeffs(&self, t: f64) -> f64 {
-        0.5 * t.cos()
-    }
-    fn drift(&self, _t: f64, f: &f64, x: &State<2>, out: &mut State<2>) {
-        out[0] = x[1];
-        out[1] = -0.3 * x[1] - x[0] - x[0] * x[0] * x[0] + f;
-    }
-    fn observe(&self, _t: f64, x: &State<2>, out: &mut [f64]) {
-        out.copy_from_slice(x.as_slice());
-    }
-}
-
-impl StochasticSystem<2, 1> for SmoothOscillator {
-    fn noise_kind(&self) -> NoiseKind {
-        NoiseKind::Additive
-    }
-    fn diffusion(&self, _t: f64, _c: &f64, _x: &State<2>, out: &mut SMatrix<f64, 2, 1>) {
-        out[(0, 0)] = 0.0;
-        out[(1, 0)] = 0.5;
-    }
-}
+use geardyn::testing::SmoothOscillator;
 
 const T_END: f64 = 2.0;
 const FINE: usize = 4096;

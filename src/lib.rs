@@ -18,6 +18,7 @@
 //! | 0 | [`special`] | the complementary error function and the normal CDF |
 //! | 6 | [`studies`] | identification of omitted values from published numbers; comparison tables beside the thesis |
 //! | – | [`presets`] | the thesis's parameter tables, with every value it leaves out chosen once |
+//! | – | `testing` | reference problems with exact answers, for tests, benches and examples (feature `testing`) |
 //!
 //! Data flows one way: parameters → validated parts → a system value → an integrator →
 //! numbers. A part never knows the integrator that calls it.
@@ -44,6 +45,8 @@ pub mod presets;
 pub mod special;
 pub mod studies;
 pub mod system;
+#[cfg(feature = "testing")]
+pub mod testing;
 
 pub use error::{Error, Result};
 

@@ -10,7 +10,6 @@
 
 mod common;
 
-use common::LinearOscillator;
 use geardyn::analysis::{
     Bandwidth, Bandwidth2d, Benettin, Density1d, Density2d, HistogramDensity, HistogramDensity2d,
     Kde1d, Kde2d, LyapunovMethod, Stroboscopic, UniformGrid,
@@ -29,6 +28,7 @@ use geardyn::mesh::{
 };
 use geardyn::pi::{BivariateNormal, Density, Gaussian, Grid, PathIntegration, PiOptions, Timing};
 use geardyn::system::{State, WenYang};
+use geardyn::testing::LinearOscillator;
 use geardyn::{Error, Result};
 use proptest::prelude::*;
 use rand::SeedableRng;

@@ -19,8 +19,8 @@ use geardyn::analysis::{
 use geardyn::ensemble::{Ensemble, EnsembleConfig, Histogram, Histogram2d, SavedPath};
 use geardyn::integrate::sde::Sra1;
 use geardyn::integrate::{Direction, DormandPrinceOptions, Rk4, Tolerances};
-use geardyn::mesh::{MeshStiffness, SquareWave};
-use geardyn::system::{State, System};
+use geardyn::mesh::SquareWave;
+use geardyn::system::State;
 use geardyn::Error;
 use proptest::prelude::*;
 use rand::SeedableRng;
@@ -62,116 +62,13 @@ fn options(rtol: f64, atol: f64) -> DormandPrinceOptions {
     DormandPrinceOptions::new(Tolerances::new(rtol, atol).unwrap())
 }
 
-/// `ẍ + c ẋ + k x = F cos Ωt`.
-#[derive(Debug, Clone, Copy)]
-struct Forced {
-    c: f64,
-    k: f64,
-    f: f64,
-    w: f64,
-}
-
-impl Forced {
-    /// The steady-state (periodic) solution at `t`.
-    fn steady(&self, t: f64) -> State<2> {
-        let re = self.k - self.w * self.w;
-        let im = self.c * self.w;
-        let a = self.f / (re * re + im * im).sqrt();
-        let phi = im.atan2(re);
-        State::<2>::new(
-            a * (self.w * t - phi).cos(),
-            -a * self.w * (self.w * t - phi).sin(),
-        )
-    }
-}
-
-impl System<2> for Forced {
-    type Coeffs = f64;
-    const OBSERVABLES: &'static [&'static str] = &["x", "v"];
-    fn coeffs(&self, t: f64) -> f64 {
-        self.f * (self.w * t).cos()
-    }
-    fn drift(&self, _t: f64, load: &f64, x: &State<2>, out: &mut State<2>) {
-        out[0] = x[1];
-        out[1] = load - self.c * x[1] - self.k * x[0];
-    }
-    fn observe(&self, _t: f64, x: &State<2>, out: &mut [f64]) {
-        out.copy_from_slice(x.as_slice());
-    }
-}
-
-/// `ẍ + c ẋ + k(t) x = 0` with a square-wave `k` (Mathieu-like).
-#[derive(Debug, Clone, Copy)]
-struct Mathieu {
-    c: f64,
-    k: SquareWave,
-}
-
-impl System<2> for Mathieu {
-    type Coeffs = f64;
-    const OBSERVABLES: &'static [&'static str] = &["x", "v"];
-    fn coeffs(&self, t: f64) -> f64 {
-        self.k.stiffness(t)
-    }
-    fn drift(&self, _t: f64, k: &f64, x: &State<2>, out: &mut State<2>) {
-        out[0] = x[1];
-        out[1] = -self.c * x[1] - k * x[0];
-    }
-    fn next_discontinuity(&self, t: f64) -> Option<f64> {
-        self.k.next_switch(t)
-    }
-    fn observe(&self, _t: f64, x: &State<2>, out: &mut [f64]) {
-        out.copy_from_slice(x.as_slice());
-    }
-}
-
-/// `exp(A τ)` for `A = [[0, 1], [−k, −c]]`, in closed form (any damping).
-fn expm(k: f64, c: f64, tau: f64) -> [[f64; 2]; 2] {
-    let s = 0.5 * c;
-    let d = k - s * s;
-    // exp(Aτ) = e^{−sτ} [C I + S (A + s I)], C = cos/cosh, S = sin/ω or sinh/ω
-    let (cc, ss) = if d > 0.0 {
-        let w = d.sqrt();
-        ((w * tau).cos(), (w * tau).sin() / w)
-    } else if d < 0.0 {
-        let w = (-d).sqrt();
-        ((w * tau).cosh(), (w * tau).sinh() / w)
-    } else {
-        (1.0, tau)
-    };
-    let e = (-s * tau).exp();
-    // A + sI = [[s, 1], [−k, −c + s]]
-    [
-        [e * (cc + ss * s), e * ss],
-        [e * (-ss * k), e * (cc + ss * (s - c))],
-    ]
-}
-
-fn matmul(a: [[f64; 2]; 2], b: [[f64; 2]; 2]) -> [[f64; 2]; 2] {
-    let mut r = [[0.0; 2]; 2];
-    for i in 0..2 {
-        for j in 0..2 {
-            r[i][j] = a[i][0] * b[0][j] + a[i][1] * b[1][j];
-        }
-    }
-    r
-}
+use geardyn::testing::{
+    ForcedOscillator as Forced, HarmonicOscillator as Harmonic, LinearOscillator, Mathieu,
+};
 
 /// Largest Floquet exponent of [`Mathieu`] from the exact monodromy matrix.
 fn floquet(c: f64, k_hi: f64, k_lo: f64, period: f64, frac: f64) -> f64 {
-    let m = matmul(
-        expm(k_lo, c, (1.0 - frac) * period),
-        expm(k_hi, c, frac * period),
-    );
-    let tr = m[0][0] + m[1][1];
-    let det = m[0][0] * m[1][1] - m[0][1] * m[1][0];
-    let disc = 0.25 * tr * tr - det;
-    let modulus = if disc >= 0.0 {
-        (0.5 * tr).abs() + disc.sqrt()
-    } else {
-        det.sqrt()
-    };
-    modulus.ln() / period
+    Mathieu::floquet_exponent_of(c, k_hi, k_lo, period, frac)
 }
 
 // ---------------------------------------------------------------------------------------
@@ -441,21 +338,6 @@ fn stroboscopic_section_of_a_forced_oscillator_is_its_fixed_point() {
     for &(x, v) in &pts {
         // the orbit is the ellipse (x/A)² + (v/(AΩ))² = 1
         assert!(((x / amp).powi(2) + (v / (amp * sys.w)).powi(2) - 1.0).abs() < 1e-8);
-    }
-}
-
-#[derive(Debug)]
-struct Harmonic;
-impl System<2> for Harmonic {
-    type Coeffs = ();
-    const OBSERVABLES: &'static [&'static str] = &["x", "v"];
-    fn coeffs(&self, _t: f64) {}
-    fn drift(&self, _t: f64, _c: &(), x: &State<2>, out: &mut State<2>) {
-        out[0] = x[1];
-        out[1] = -x[0];
-    }
-    fn observe(&self, _t: f64, x: &State<2>, out: &mut [f64]) {
-        out.copy_from_slice(x.as_slice());
     }
 }
 
@@ -741,7 +623,7 @@ fn increase_rates_of_table_3_4() {
 
 #[test]
 fn lyapunov_exponent_of_a_damped_oscillator() {
-    let sys = common::LinearOscillator::free(0.3, 4.0);
+    let sys = LinearOscillator::free(0.3, 4.0);
     let est = Benettin::new(0.01, 1.0, 3000.0)
         .unwrap()
         .transient(10.0)
@@ -764,7 +646,7 @@ fn lyapunov_exponent_of_a_damped_oscillator() {
 /// that.
 #[test]
 fn lyapunov_exponent_of_an_unstable_oscillator_beyond_1e154() {
-    let sys = common::LinearOscillator::free(-0.4, 9.0);
+    let sys = LinearOscillator::free(-0.4, 9.0);
     let x0 = State::<2>::new(1.0, 0.0);
     for method in [LyapunovMethod::TwoTrajectory, LyapunovMethod::Tangent] {
         let est = Benettin::new(0.01, 1.0, 2500.0)

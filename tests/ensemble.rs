@@ -8,43 +8,13 @@ use geardyn::ensemble::{
 };
 use geardyn::integrate::sde::{EulerMaruyama, SdeSolver, Sra1};
 use geardyn::presets;
-use geardyn::system::{NoiseKind, State, StochasticSystem, System};
+use geardyn::system::State;
 use geardyn::Error;
-use nalgebra::SMatrix;
 use proptest::prelude::*;
 use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
 
-/// `dX1 = λ dt + σ dW1`, `dX2 = σ (dW1 + dW2)`: `Cov(X1, X2)(t) = σ² t`,
-/// `Var X2 = 2σ² t + Var X2(0)`.
-#[derive(Debug)]
-struct Brownian {
-    lambda: f64,
-    sigma: f64,
-}
-
-impl System<2> for Brownian {
-    type Coeffs = ();
-    const OBSERVABLES: &'static [&'static str] = &["x1", "x2"];
-    fn coeffs(&self, _t: f64) {}
-    fn drift(&self, _t: f64, _c: &(), _x: &State<2>, out: &mut State<2>) {
-        out[0] = self.lambda;
-        out[1] = 0.0;
-    }
-    fn observe(&self, _t: f64, x: &State<2>, out: &mut [f64]) {
-        out[0] = x[0];
-        out[1] = x[1];
-    }
-}
-
-impl StochasticSystem<2, 2> for Brownian {
-    fn noise_kind(&self) -> NoiseKind {
-        NoiseKind::Additive
-    }
-    fn diffusion(&self, _t: f64, _c: &(), _x: &State<2>, out: &mut SMatrix<f64, 2, 2>) {
-        *out = SMatrix::<f64, 2, 2>::new(self.sigma, 0.0, self.sigma, self.sigma);
-    }
-}
+use geardyn::testing::CorrelatedBrownian as Brownian;
 
 fn ref1_stats(config: EnsembleConfig) -> EnsembleStats {
     let sys = presets::ref1().unwrap();
@@ -318,7 +288,7 @@ fn moments_and_covariance_match_the_exact_values() {
 
 #[test]
 fn non_finite_paths_stop_the_run_or_are_excluded() {
-    let sys = common::BlowUp { s: 1e-3 };
+    let sys = geardyn::testing::BlowUp { s: 1e-3 };
     // paths 5 and 11 start at 2 and blow up near t = 0.5; the rest start at 0.1
     let sampler = |rng: &mut rand_chacha::ChaCha8Rng| {
         let _ = rng.next_u32();

@@ -6,10 +6,10 @@ use geardyn::excitation::{Constant, FourierSeries, Harmonic, WhiteNoise};
 use geardyn::mesh::{Backlash, FourierStiffness, MeshStiffness, SquareWave, ViscousDamping};
 use geardyn::pi::{
     dead_zone_moments, erfc, nelder_mead, normal_cdf, transition, BivariateNormal, Density, Eta,
-    EtaOptions, Gaussian, GaussianForm, Grid, Interpolation, Jacobian, Linearisation, Oscillator,
-    PathIntegration, PiOptions, Timing,
+    EtaOptions, Gaussian, GaussianForm, Grid, Interpolation, Jacobian, Oscillator, PathIntegration,
+    PiOptions, Timing,
 };
-use geardyn::system::{State, System, WenYang};
+use geardyn::system::{System, WenYang};
 use nalgebra::{Matrix2, Matrix4};
 
 type Linear<K> = WenYang<K, Constant>;
@@ -141,37 +141,7 @@ fn gaussian_equals_exact_covariance_for_linear_oscillators() {
     assert!(worst < 1e-8);
 }
 
-#[derive(Debug)]
-struct Duffing {
-    c: f64,
-    k: f64,
-    eps: f64,
-    r: f64,
-}
-impl System<2> for Duffing {
-    type Coeffs = ();
-    const OBSERVABLES: &'static [&'static str] = &["x", "v"];
-    fn coeffs(&self, _t: f64) {}
-    fn drift(&self, _t: f64, _c: &(), x: &State<2>, out: &mut State<2>) {
-        out[0] = x[1];
-        out[1] = -self.c * x[1] - self.k * x[0] - self.eps * x[0].powi(3);
-    }
-    fn observe(&self, _t: f64, x: &State<2>, out: &mut [f64]) {
-        out[0] = x[0];
-        out[1] = x[1];
-    }
-}
-impl Oscillator for Duffing {
-    fn intensity(&self) -> f64 {
-        self.r
-    }
-    fn linearise(&self, _t: f64, x: f64, _v: f64) -> Linearisation {
-        Linearisation {
-            damping: self.c,
-            stiffness: self.k + 3.0 * self.eps * x * x,
-        }
-    }
-}
+use geardyn::testing::Duffing;
 
 /// L1 distance between the grid x-marginal and an exact (unnormalised) density of x,
 /// normalised on a fine grid.

@@ -12,7 +12,7 @@ use geardyn::integrate::sde::{
     solve_on_path, BrownianPath, EulerMaruyama, Increment, Milstein, SdeScheme, SdeSolver,
     SdeStepOutcome, Sra1, Sra3, StochasticHeun, SymplecticEuler,
 };
-use geardyn::system::{Calculus, NoiseKind, State, StochasticSystem, System};
+use geardyn::system::{Calculus, State, StochasticSystem, System};
 use geardyn::Error;
 use nalgebra::{SMatrix, SVector};
 use proptest::prelude::*;
@@ -24,313 +24,10 @@ use rand_distr::{Distribution, StandardNormal};
 // Test systems
 // ---------------------------------------------------------------------------------------
 
-/// `x' = v, v' = −0.3 v − x − x³ + 0.5 cos t + 0.5 ξ`.
-#[derive(Debug, Clone, Copy)]
-struct SmoothOscillator;
-
-impl System<2> for SmoothOscillator {
-    type Coeffs = f64;
-    const OBSERVABLES: &'static [&'static str] = &["x", "v"];
-    fn coeffs(&self, t: f64) -> f64 {
-        0.5 * t.cos()
-    }
-    fn drift(&self, _t: f64, f: &f64, x: &State<2>, out: &mut State<2>) {
-        out[0] = x[1];
-        out[1] = -0.3 * x[1] - x[0] - x[0] * x[0] * x[0] + f;
-    }
-    fn observe(&self, _t: f64, x: &State<2>, out: &mut [f64]) {
-        out.copy_from_slice(x.as_slice());
-    }
-}
-
-impl StochasticSystem<2, 1> for SmoothOscillator {
-    fn noise_kind(&self) -> NoiseKind {
-        NoiseKind::Additive
-    }
-    fn diffusion(&self, _t: f64, _c: &f64, _x: &State<2>, out: &mut SMatrix<f64, 2, 1>) {
-        out[(0, 0)] = 0.0;
-        out[(1, 0)] = 0.5;
-    }
-}
-
-/// SDEProblemLibrary `prob_sde_additive`:
-/// `du = (β/√(1+t) − u/(2(1+t))) dt + αβ/√(1+t) dW`.
-#[derive(Debug, Clone, Copy)]
-struct AdditiveScalar {
-    alpha: f64,
-    beta: f64,
-}
-
-impl AdditiveScalar {
-    fn exact(&self, u0: f64, t: f64, w: f64) -> f64 {
-        let s = (1.0 + t).sqrt();
-        u0 / s + self.beta * (t + self.alpha * w) / s
-    }
-}
-
-impl System<1> for AdditiveScalar {
-    type Coeffs = (f64, f64);
-    const OBSERVABLES: &'static [&'static str] = &["u"];
-    fn coeffs(&self, t: f64) -> (f64, f64) {
-        (1.0 / (1.0 + t).sqrt(), 1.0 / (1.0 + t))
-    }
-    fn drift(&self, _t: f64, c: &(f64, f64), x: &State<1>, out: &mut State<1>) {
-        out[0] = self.beta * c.0 - 0.5 * x[0] * c.1;
-    }
-    fn observe(&self, _t: f64, x: &State<1>, out: &mut [f64]) {
-        out[0] = x[0];
-    }
-}
-
-impl StochasticSystem<1, 1> for AdditiveScalar {
-    fn noise_kind(&self) -> NoiseKind {
-        NoiseKind::Additive
-    }
-    fn diffusion(&self, _t: f64, c: &(f64, f64), _x: &State<1>, out: &mut SMatrix<f64, 1, 1>) {
-        out[(0, 0)] = self.alpha * self.beta * c.0;
-    }
-}
-
-use common::LinearOscillator;
-
-/// Gaussian diffusion load `dΦ = λ dt + σ dW`.
-#[derive(Debug, Clone, Copy)]
-struct GaussianDiffusion {
-    lambda: f64,
-    sigma: f64,
-}
-
-impl System<1> for GaussianDiffusion {
-    type Coeffs = ();
-    const OBSERVABLES: &'static [&'static str] = &["phi"];
-    fn coeffs(&self, _t: f64) {}
-    fn drift(&self, _t: f64, _c: &(), _x: &State<1>, out: &mut State<1>) {
-        out[0] = self.lambda;
-    }
-    fn observe(&self, _t: f64, x: &State<1>, out: &mut [f64]) {
-        out[0] = x[0];
-    }
-}
-
-impl StochasticSystem<1, 1> for GaussianDiffusion {
-    fn noise_kind(&self) -> NoiseKind {
-        NoiseKind::Additive
-    }
-    fn diffusion(&self, _t: f64, _c: &(), _x: &State<1>, out: &mut SMatrix<f64, 1, 1>) {
-        out[(0, 0)] = self.sigma;
-    }
-}
-
-/// `ẍ + c ẋ + k g(x) = f0 + √r ξ`, dead zone `g(x) = x − clamp(x, −b, b)`.
-#[derive(Debug, Clone, Copy)]
-struct DeadZoneOscillator {
-    c: f64,
-    k: f64,
-    b: f64,
-    f0: f64,
-    sqrt_r: f64,
-}
-
-impl DeadZoneOscillator {
-    fn potential(&self, x: f64) -> f64 {
-        let g = x - x.clamp(-self.b, self.b);
-        0.5 * g * g
-    }
-}
-
-impl System<2> for DeadZoneOscillator {
-    type Coeffs = ();
-    const OBSERVABLES: &'static [&'static str] = &["x", "v"];
-    fn coeffs(&self, _t: f64) {}
-    fn drift(&self, _t: f64, _c: &(), x: &State<2>, out: &mut State<2>) {
-        let g = x[0] - x[0].clamp(-self.b, self.b);
-        out[0] = x[1];
-        out[1] = -self.c * x[1] - self.k * g + self.f0;
-    }
-    fn observe(&self, _t: f64, x: &State<2>, out: &mut [f64]) {
-        out.copy_from_slice(x.as_slice());
-    }
-}
-
-impl StochasticSystem<2, 1> for DeadZoneOscillator {
-    fn noise_kind(&self) -> NoiseKind {
-        NoiseKind::Additive
-    }
-    fn diffusion(&self, _t: f64, _c: &(), _x: &State<2>, out: &mut SMatrix<f64, 2, 1>) {
-        out[(0, 0)] = 0.0;
-        out[(1, 0)] = self.sqrt_r;
-    }
-}
-
-/// Geometric Brownian motion `dX = a X dt + s X dW` in the stated calculus. `exact`
-/// chooses the exact Milstein term instead of the default finite difference.
-#[derive(Debug, Clone, Copy)]
-struct Gbm {
-    a: f64,
-    s: f64,
-    calculus: Calculus,
-    exact: bool,
-}
-
-impl Gbm {
-    fn exact_solution(&self, x0: f64, t: f64, w: f64) -> f64 {
-        match self.calculus {
-            Calculus::Ito => x0 * ((self.a - 0.5 * self.s * self.s) * t + self.s * w).exp(),
-            Calculus::Stratonovich => x0 * (self.a * t + self.s * w).exp(),
-        }
-    }
-}
-
-impl System<1> for Gbm {
-    type Coeffs = ();
-    const OBSERVABLES: &'static [&'static str] = &["x"];
-    fn coeffs(&self, _t: f64) {}
-    fn drift(&self, _t: f64, _c: &(), x: &State<1>, out: &mut State<1>) {
-        out[0] = self.a * x[0];
-    }
-    fn observe(&self, _t: f64, x: &State<1>, out: &mut [f64]) {
-        out[0] = x[0];
-    }
-}
-
-impl StochasticSystem<1, 1> for Gbm {
-    fn noise_kind(&self) -> NoiseKind {
-        NoiseKind::Multiplicative(self.calculus)
-    }
-    fn diffusion(&self, _t: f64, _c: &(), x: &State<1>, out: &mut SMatrix<f64, 1, 1>) {
-        out[(0, 0)] = self.s * x[0];
-    }
-    fn milstein_term(
-        &self,
-        t: f64,
-        c: &(),
-        x: &State<1>,
-        b: &SMatrix<f64, 1, 1>,
-        out: &mut SMatrix<f64, 1, 1>,
-    ) {
-        if self.exact {
-            out[(0, 0)] = self.s * self.s * x[0];
-        } else {
-            // the provided finite difference
-            #[derive(Debug)]
-            struct Fd(Gbm);
-            impl System<1> for Fd {
-                type Coeffs = ();
-                const OBSERVABLES: &'static [&'static str] = &["x"];
-                fn coeffs(&self, _t: f64) {}
-                fn drift(&self, t: f64, c: &(), x: &State<1>, out: &mut State<1>) {
-                    self.0.drift(t, c, x, out)
-                }
-                fn observe(&self, _t: f64, x: &State<1>, out: &mut [f64]) {
-                    out[0] = x[0];
-                }
-            }
-            impl StochasticSystem<1, 1> for Fd {
-                fn noise_kind(&self) -> NoiseKind {
-                    self.0.noise_kind()
-                }
-                fn diffusion(&self, t: f64, c: &(), x: &State<1>, out: &mut SMatrix<f64, 1, 1>) {
-                    self.0.diffusion(t, c, x, out)
-                }
-            }
-            Fd(*self).milstein_term(t, c, x, b, out);
-        }
-    }
-}
-
-/// Two uncoupled GBMs with diagonal noise (`N = M = 2`), default finite-difference Milstein
-/// term, to check batches on a multi-channel multiplicative system.
-#[derive(Debug, Clone, Copy)]
-struct DiagonalGbm {
-    calculus: Calculus,
-}
-
-impl System<2> for DiagonalGbm {
-    type Coeffs = f64;
-    const OBSERVABLES: &'static [&'static str] = &["x", "y"];
-    fn coeffs(&self, t: f64) -> f64 {
-        0.2 + 0.1 * t.sin()
-    }
-    fn drift(&self, _t: f64, c: &f64, x: &State<2>, out: &mut State<2>) {
-        out[0] = c * x[0];
-        out[1] = -0.3 * x[1] + 0.1 * x[0];
-    }
-    fn observe(&self, _t: f64, x: &State<2>, out: &mut [f64]) {
-        out.copy_from_slice(x.as_slice());
-    }
-}
-
-impl StochasticSystem<2, 2> for DiagonalGbm {
-    fn noise_kind(&self) -> NoiseKind {
-        NoiseKind::Multiplicative(self.calculus)
-    }
-    fn diffusion(&self, _t: f64, c: &f64, x: &State<2>, out: &mut SMatrix<f64, 2, 2>) {
-        out[(0, 0)] = 0.4 * x[0];
-        out[(0, 1)] = 0.0;
-        out[(1, 0)] = 0.0;
-        out[(1, 1)] = (0.5 + c) * x[1].sin();
-    }
-}
-
-/// `x' = v, v' = −0.3 v − k(t) x + 0.5 cos t + 0.5 ξ` with a square-wave stiffness:
-/// `k = k_hi` on `[j P, j P + P/2)`, `k_lo` on the rest; switches every `P/2`.
-#[derive(Debug, Clone, Copy)]
-struct SquareWaveOscillator {
-    period: f64,
-    k_hi: f64,
-    k_lo: f64,
-}
-
-impl SquareWaveOscillator {
-    fn switch(&self, j: f64) -> f64 {
-        j * (0.5 * self.period)
-    }
-}
-
-impl System<2> for SquareWaveOscillator {
-    type Coeffs = (f64, f64);
-    const OBSERVABLES: &'static [&'static str] = &["x", "v"];
-    fn coeffs(&self, t: f64) -> (f64, f64) {
-        // level on the half-period that starts at or before t (a switch time itself belongs
-        // to the level that follows it)
-        let j = (t / (0.5 * self.period)).floor();
-        let j = if self.switch(j + 1.0) <= t {
-            j + 1.0
-        } else {
-            j
-        };
-        let k = if (j as i64).rem_euclid(2) == 0 {
-            self.k_hi
-        } else {
-            self.k_lo
-        };
-        (k, 0.5 * t.cos())
-    }
-    fn drift(&self, _t: f64, c: &(f64, f64), x: &State<2>, out: &mut State<2>) {
-        out[0] = x[1];
-        out[1] = -0.3 * x[1] - c.0 * x[0] + c.1;
-    }
-    fn next_discontinuity(&self, t: f64) -> Option<f64> {
-        let mut j = (t / (0.5 * self.period)).floor() + 1.0;
-        while self.switch(j) <= t {
-            j += 1.0;
-        }
-        Some(self.switch(j))
-    }
-    fn observe(&self, _t: f64, x: &State<2>, out: &mut [f64]) {
-        out.copy_from_slice(x.as_slice());
-    }
-}
-
-impl StochasticSystem<2, 1> for SquareWaveOscillator {
-    fn noise_kind(&self) -> NoiseKind {
-        NoiseKind::Additive
-    }
-    fn diffusion(&self, _t: f64, _c: &(f64, f64), _x: &State<2>, out: &mut SMatrix<f64, 2, 1>) {
-        out[(0, 0)] = 0.0;
-        out[(1, 0)] = 0.5;
-    }
-}
+use geardyn::testing::{
+    AdditiveScalar, DeadZoneOscillator, DiagonalGbm, GaussianDiffusion, Gbm, LinearOscillator,
+    SmoothOscillator, SquareWaveOscillator,
+};
 
 // ---------------------------------------------------------------------------------------
 // Helpers
@@ -592,17 +289,7 @@ fn sra1_keeps_order_with_switches_on_the_grid() {
 
 /// Exact covariance `P(t) = ∫₀ᵗ e^{As} BBᵀ e^{Aᵀs} ds` by Van Loan's matrix exponential.
 fn exact_covariance(sys: &LinearOscillator, t: f64) -> SMatrix<f64, 2, 2> {
-    let a = SMatrix::<f64, 2, 2>::new(0.0, 1.0, -sys.k, -sys.c);
-    let q = SMatrix::<f64, 2, 2>::new(0.0, 0.0, 0.0, sys.sqrt_r * sys.sqrt_r);
-    let mut big = SMatrix::<f64, 4, 4>::zeros();
-    big.fixed_view_mut::<2, 2>(0, 0).copy_from(&(-a * t));
-    big.fixed_view_mut::<2, 2>(0, 2).copy_from(&(q * t));
-    big.fixed_view_mut::<2, 2>(2, 2)
-        .copy_from(&(a.transpose() * t));
-    let e = big.exp();
-    let f12 = e.fixed_view::<2, 2>(0, 2).into_owned();
-    let f22 = e.fixed_view::<2, 2>(2, 2).into_owned();
-    f22.transpose() * f12
+    sys.covariance(t)
 }
 
 /// Largest |z-score| of (Var x, Cov(x,v), Var v, E x, E v) over the grid times, from
@@ -789,7 +476,7 @@ fn gaussian_diffusion_moments() {
 fn dead_zone_exact(sys: &DeadZoneOscillator) -> [f64; 4] {
     let r = sys.sqrt_r * sys.sqrt_r;
     let beta = 2.0 * sys.c / r;
-    let w = |x: f64| (-beta * (sys.k * sys.potential(x) - sys.f0 * x)).exp();
+    let w = |x: f64| sys.stationary_weight(x);
     let simpson = |lo: f64, hi: f64, f: &dyn Fn(f64) -> f64| {
         let n = 4000;
         let dx = (hi - lo) / n as f64;
@@ -808,7 +495,7 @@ fn dead_zone_exact(sys: &DeadZoneOscillator) -> [f64; 4] {
     let m1 = int(&|x| x * w(x)) / z;
     let m2 = int(&|x| x * x * w(x)) / z;
     let gap = simpson(-sys.b, sys.b, &|x| w(x)) / z;
-    [m1, m2 - m1 * m1, gap, r / (2.0 * sys.c)]
+    [m1, m2 - m1 * m1, gap, sys.stationary_velocity_variance()]
 }
 
 /// Long-run statistics of one scheme at step `h`: `paths` independent paths, each
@@ -1710,7 +1397,7 @@ fn named_errors_for_bad_input() {
     let e = SdeSolver::new(EulerMaruyama, 0.01)
         .unwrap()
         .solve(
-            &common::BlowUp { s: 0.1 },
+            &geardyn::testing::BlowUp { s: 0.1 },
             0.0,
             State::<1>::new(1.0),
             5.0,

@@ -117,7 +117,7 @@ fn every_state_written_reads_back_bit_for_bit() {
 /// read back.
 #[test]
 fn a_shard_of_excluded_paths_round_trips() {
-    let sys = common::BlowUp { s: 1e-3 };
+    let sys = geardyn::testing::BlowUp { s: 1e-3 };
     let config = EnsembleConfig::new(8, 0.0, &[0.5, 1.0], 1.0e-3)
         .unwrap()
         .non_finite(NonFinitePolicy::Exclude);

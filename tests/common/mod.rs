@@ -1,5 +1,5 @@
-//! Shared by the integration tests: the property-test configuration, running an example
-//! as a process, and small systems with exact answers.
+//! Shared by the integration tests: the property-test configuration and running an
+//! example as a process. The small systems with exact answers are `geardyn::testing`.
 #![allow(dead_code)]
 
 use std::path::PathBuf;
@@ -84,78 +84,5 @@ pub fn run_example(name: &str, args: &[&str], out: &std::path::Path) -> Run {
         stdout,
         stderr,
         wall,
-    }
-}
-
-// ---------------------------------------------------------------------------------------
-// Small systems with exact answers, shared by the integrator, scheme, ensemble and
-// analysis tests.
-// ---------------------------------------------------------------------------------------
-
-use geardyn::system::{NoiseKind, State, StochasticSystem, System};
-use nalgebra::SMatrix;
-
-/// `ẍ + c ẋ + k x = √r ξ` (`sqrt_r = 0`: the free damped oscillator). Observables `x`, `v`.
-#[derive(Debug, Clone, Copy)]
-pub struct LinearOscillator {
-    pub c: f64,
-    pub k: f64,
-    pub sqrt_r: f64,
-}
-
-impl LinearOscillator {
-    /// The free oscillator `ẍ + c ẋ + k x = 0`.
-    pub const fn free(c: f64, k: f64) -> Self {
-        Self { c, k, sqrt_r: 0.0 }
-    }
-}
-
-impl System<2> for LinearOscillator {
-    type Coeffs = ();
-    const OBSERVABLES: &'static [&'static str] = &["x", "v"];
-    fn coeffs(&self, _t: f64) {}
-    fn drift(&self, _t: f64, _c: &(), x: &State<2>, out: &mut State<2>) {
-        out[0] = x[1];
-        out[1] = -self.c * x[1] - self.k * x[0];
-    }
-    fn observe(&self, _t: f64, x: &State<2>, out: &mut [f64]) {
-        out.copy_from_slice(x.as_slice());
-    }
-}
-
-impl StochasticSystem<2, 1> for LinearOscillator {
-    fn noise_kind(&self) -> NoiseKind {
-        NoiseKind::Additive
-    }
-    fn diffusion(&self, _t: f64, _c: &(), _x: &State<2>, out: &mut SMatrix<f64, 2, 1>) {
-        out[(0, 0)] = 0.0;
-        out[(1, 0)] = self.sqrt_r;
-    }
-}
-
-/// `dx = x² dt + s dW`: the drift blows up at `t = 1/x0`.
-#[derive(Debug, Clone, Copy)]
-pub struct BlowUp {
-    pub s: f64,
-}
-
-impl System<1> for BlowUp {
-    type Coeffs = ();
-    const OBSERVABLES: &'static [&'static str] = &["x"];
-    fn coeffs(&self, _t: f64) {}
-    fn drift(&self, _t: f64, _c: &(), x: &State<1>, out: &mut State<1>) {
-        out[0] = x[0] * x[0];
-    }
-    fn observe(&self, _t: f64, x: &State<1>, out: &mut [f64]) {
-        out[0] = x[0];
-    }
-}
-
-impl StochasticSystem<1, 1> for BlowUp {
-    fn noise_kind(&self) -> NoiseKind {
-        NoiseKind::Additive
-    }
-    fn diffusion(&self, _t: f64, _c: &(), _x: &State<1>, out: &mut SMatrix<f64, 1, 1>) {
-        out[(0, 0)] = self.s;
     }
 }
