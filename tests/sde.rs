@@ -1409,66 +1409,6 @@ fn increments_consume_normals_in_documented_order() {
     assert!(r == probe);
 }
 
-/// `step_batch_normals_finite` steps exactly like `step_batch_normals` (bit for bit) and
-/// reports whether every state is finite afterwards, for the fused Euler–Maruyama loop and
-/// the default (SRA1), with finite, overflowing, infinite and NaN states in one batch.
-#[test]
-fn finite_check_of_the_normals_step_matches_a_separate_check() {
-    fn check<Sch: SdeScheme>(scheme: Sch) {
-        let sys = geardyn::presets::ref1().unwrap();
-        let per = Increment::<1>::normals_per_step(Sch::NEEDS_I10);
-        let (stride, offset) = (40, 3 * per);
-        let mut r = rng(4, 0);
-        let starts = [
-            State::<2>::new(1e-4, 0.3),
-            State::<2>::new(1e308, 1e308),
-            State::<2>::new(f64::INFINITY, 0.0),
-            State::<2>::new(0.0, f64::NAN),
-        ];
-        for bad in [None, Some(1), Some(2), Some(3)] {
-            let mut xs: Vec<State<2>> = (0..9)
-                .map(|p| State::<2>::new(1e-4 * p as f64, -0.1 * p as f64))
-                .collect();
-            if let Some(k) = bad {
-                xs[5] = starts[k];
-            }
-            let normals: Vec<f64> = (0..9 * stride)
-                .map(|_| StandardNormal.sample(&mut r))
-                .collect();
-            let mut scratch = vec![Increment::<1>::zero(); 9];
-            let mut a = xs.clone();
-            scheme.step_batch_normals(
-                &sys,
-                0.01,
-                1e-6,
-                &mut a,
-                &normals,
-                (stride, offset),
-                &mut scratch,
-            );
-            let mut b = xs.clone();
-            let finite = scheme.step_batch_normals_finite(
-                &sys,
-                0.01,
-                1e-6,
-                &mut b,
-                &normals,
-                (stride, offset),
-                &mut scratch,
-            );
-            for (x, y) in a.iter().zip(&b) {
-                for k in 0..2 {
-                    assert_eq!(x[k].to_bits(), y[k].to_bits());
-                }
-            }
-            assert_eq!(finite, a.iter().all(|x| x.iter().all(|v| v.is_finite())));
-            assert_eq!(finite, bad.is_none(), "{bad:?}");
-        }
-    }
-    check(EulerMaruyama);
-    check(Sra1);
-}
-
 /// The driver draws one increment per step, for the actual step length, and nothing else:
 /// replaying its step times by hand reproduces it bit for bit.
 #[test]
@@ -1494,10 +1434,7 @@ fn driver_draws_one_increment_per_actual_step() {
 }
 
 /// A batch of K states with K increments equals K single steps, bit for bit, for every
-/// scheme, on additive and on (multi-channel) multiplicative systems; and the batch step
-/// from blocks of normals — the ensemble's path, which Euler–Maruyama fuses into one loop —
-/// equals building the increments with `Increment::from_standard` and calling
-/// `step_batch`, with its finiteness flag right.
+/// scheme, on additive and on (multi-channel) multiplicative systems.
 #[test]
 fn batch_step_equals_single_steps() {
     fn check<Sch: SdeScheme, S: StochasticSystem<2, M>, const M: usize>(scheme: Sch, sys: &S) {
@@ -1512,7 +1449,6 @@ fn batch_step_equals_single_steps() {
                 })
             })
             .collect();
-        let start = xs.clone();
         let incs: Vec<Increment<M>> = (0..k).map(|_| Increment::sample(h, true, &mut r)).collect();
         let mut singles = xs.clone();
         scheme.step_batch(sys, t, h, &mut xs, &incs);
@@ -1521,61 +1457,6 @@ fn batch_step_equals_single_steps() {
         }
         assert_eq!(xs, singles, "{}", Sch::NAME);
 
-        // blocks of normals, laid out as the ensemble lays them (stride, offset)
-        let per = Increment::<M>::normals_per_step(Sch::NEEDS_I10);
-        let (stride, offset) = (3 * per + 5, per);
-        let normals: Vec<f64> = (0..k * stride)
-            .map(|_| Distribution::<f64>::sample(&StandardNormal, &mut r))
-            .collect();
-        let from_normals: Vec<Increment<M>> = (0..k)
-            .map(|p| {
-                let at = p * stride + offset;
-                Increment::from_standard(h, Sch::NEEDS_I10, &normals[at..at + per]).unwrap()
-            })
-            .collect();
-        let mut expected = start.clone();
-        scheme.step_batch(sys, t, h, &mut expected, &from_normals);
-        let mut scratch = vec![Increment::<M>::zero(); k];
-        let mut blocks = start.clone();
-        scheme.step_batch_normals(
-            sys,
-            t,
-            h,
-            &mut blocks,
-            &normals,
-            (stride, offset),
-            &mut scratch,
-        );
-        assert_eq!(blocks, expected, "{}: step_batch_normals", Sch::NAME);
-        let mut checked = start.clone();
-        let finite = scheme.step_batch_normals_finite(
-            sys,
-            t,
-            h,
-            &mut checked,
-            &normals,
-            (stride, offset),
-            &mut scratch,
-        );
-        assert_eq!(
-            checked,
-            expected,
-            "{}: step_batch_normals_finite",
-            Sch::NAME
-        );
-        assert!(finite, "{}", Sch::NAME);
-        let mut bad = start.clone();
-        bad[3][1] = f64::INFINITY;
-        let finite = scheme.step_batch_normals_finite(
-            sys,
-            t,
-            h,
-            &mut bad,
-            &normals,
-            (stride, offset),
-            &mut scratch,
-        );
-        assert!(!finite, "{}: a non-finite state is reported", Sch::NAME);
     }
     let sys = SmoothOscillator;
     check(EulerMaruyama, &sys);

@@ -6,7 +6,7 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 
 use crate::error::{check, Error, Result};
-use crate::integrate::sde::{Clock, Increment, SdeScheme};
+use crate::integrate::sde::{Clock, Increment, Lanes, SdeScheme};
 use crate::limits::{DEFAULT_MAX_STEPS, MAX_SAMPLES};
 use crate::system::{State, StochasticSystem, SystemFamily};
 
@@ -333,9 +333,6 @@ fn debug_hash<T: core::fmt::Debug + ?Sized>(value: &T) -> u64 {
 /// Steps per block of pre-drawn normals.
 const BLOCK: usize = 32;
 
-/// `f64`s per cache line.
-const LINE: usize = 8;
-
 /// The smallest batch the [`Dispenser`] hands out near the end of a run (unless the
 /// configured batch is smaller).
 const MIN_TAIL_BATCH: u64 = 32;
@@ -392,14 +389,14 @@ impl Dispenser {
     }
 }
 
-/// Fill the first `per_path` normals of each path's block (`stride` apart) from its own
-/// stream. Kept out of line: inlined into the step loop's function it ran short of
-/// registers.
+/// Fill the first `per_path` normals of each path's block from its own stream, in the
+/// order of its draws: normal `j` of path `p` goes to row `j`, `normals[j * stride + p]`.
+/// Kept out of line: inlined into the step loop's function it ran short of registers.
 #[inline(never)]
 fn draw_blocks(normals: &mut [f64], stride: usize, per_path: usize, rngs: &mut [ChaCha8Rng]) {
-    for (block, rng) in normals.chunks_exact_mut(stride).zip(rngs.iter_mut()) {
-        for z in block[..per_path].iter_mut() {
-            *z = StandardNormal.sample(rng);
+    for (p, rng) in rngs.iter_mut().enumerate() {
+        for row in normals.chunks_exact_mut(stride).take(per_path) {
+            row[p] = StandardNormal.sample(rng);
         }
     }
 }
@@ -407,26 +404,22 @@ fn draw_blocks(normals: &mut [f64], stride: usize, per_path: usize, rngs: &mut [
 /// One worker's buffers, reused from batch to batch.
 struct Scratch<const N: usize, const M: usize> {
     rngs: Vec<ChaCha8Rng>,
-    xs: Vec<State<N>>,
-    incs: Vec<Increment<M>>,
+    lanes: Lanes<N, M>,
     failed: Vec<Option<f64>>,
     records: Vec<f64>,
     save: Vec<bool>,
     saved: Vec<Vec<State<N>>>,
-    normals: Vec<f64>,
 }
 
 impl<const N: usize, const M: usize> Default for Scratch<N, M> {
     fn default() -> Self {
         Self {
             rngs: Vec::new(),
-            xs: Vec::new(),
-            incs: Vec::new(),
+            lanes: Lanes::default(),
             failed: Vec::new(),
             records: Vec::new(),
             save: Vec::new(),
             saved: Vec::new(),
-            normals: Vec::new(),
         }
     }
 }
@@ -837,31 +830,29 @@ where
         let nt = c.grid.len();
         let Scratch {
             rngs,
-            xs,
-            incs,
+            lanes,
             failed,
             records,
             save,
             saved,
-            normals,
         } = scratch;
-        xs.clear();
-        xs.extend(
-            rngs.iter_mut()
-                .map(|rng| match (&self.sampler, self.initial) {
-                    (Some(f), _) => f(rng),
-                    (None, Some(x0)) => x0,
-                    (None, None) => State::<N>::zeros(),
-                }),
-        );
-        incs.clear();
-        incs.resize(n, Increment::<M>::zero());
+        // Normals are drawn per path in blocks of BLOCK steps, in the order
+        // `Increment::sample` would draw them, so the numbers match a single-path run.
+        let per_step = Increment::<M>::normals_per_step(Sch::NEEDS_I10);
+        let per_path = BLOCK * per_step;
+        lanes.reset(n, per_path);
         failed.clear();
         failed.resize(n, None);
-        for (p, x) in xs.iter().enumerate() {
+        for (p, rng) in rngs.iter_mut().enumerate() {
+            let x = match (&self.sampler, self.initial) {
+                (Some(f), _) => f(rng),
+                (None, Some(x0)) => x0,
+                (None, None) => State::<N>::zeros(),
+            };
             if !x.iter().all(|v| v.is_finite()) {
                 failed[p] = Some(c.t0);
             }
+            lanes.set_state(p, &x);
         }
         records.clear();
         records.resize(n * nt * n_obs, 0.0);
@@ -876,16 +867,6 @@ where
             }
         }));
         let sys_obs = S::OBSERVABLES.len();
-        // Normals are drawn per path in blocks of BLOCK steps, in the order
-        // `Increment::sample` would draw them, so the numbers match a single-path run.
-        let per_step = Increment::<M>::normals_per_step(Sch::NEEDS_I10);
-        let per_path = BLOCK * per_step;
-        // Each path's block starts an odd number of cache lines after the previous one:
-        // with a power-of-two stride the batch's reads of one step would all fall into a
-        // few L1 sets and miss every time.
-        let stride = (per_path.div_ceil(LINE) | 1) * LINE;
-        normals.clear();
-        normals.resize(n * stride, 0.0);
         let mut used = BLOCK;
         let mut clock = Clock::new(sys, c.t0, c.step, c.grid[nt - 1]);
         let mut steps = 0usize;
@@ -899,29 +880,24 @@ where
                     });
                 }
                 if used == BLOCK {
+                    let (normals, stride) = lanes.normals_mut();
                     draw_blocks(normals, stride, per_path, rngs);
                     used = 0;
                 }
-                // One branch per batch step (the scheme folds the check into its loop).
-                let finite = self.scheme.step_batch_normals_finite(
-                    sys,
-                    t,
-                    h,
-                    xs,
-                    normals,
-                    (stride, used * per_step),
-                    incs,
-                );
+                lanes.set_row(used * per_step);
+                self.scheme.step_lanes(sys, t, h, lanes);
                 used += 1;
-                if !finite {
-                    for (x, f) in xs.iter().zip(failed.iter_mut()) {
-                        if f.is_none() && !x.iter().all(|v| v.is_finite()) {
+                // one branch per batch step
+                if !lanes.all_finite() {
+                    for (p, f) in failed.iter_mut().enumerate() {
+                        if f.is_none() && !lanes.state(p).iter().all(|v| v.is_finite()) {
                             *f = Some(clock.t);
                         }
                     }
                 }
             }
-            for (p, x) in xs.iter().enumerate() {
+            for p in 0..n {
+                let x = &lanes.state(p);
                 let row = &mut records[(p * nt + g) * n_obs..(p * nt + g + 1) * n_obs];
                 sys.observe(target, x, &mut row[..sys_obs]);
                 for (k, (_, f)) in self.observers.iter().enumerate() {

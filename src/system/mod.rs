@@ -97,6 +97,46 @@ pub trait System<const N: usize>: core::fmt::Debug {
     /// The drift `a(t, x)` written into `out`, given the coefficients `c = self.coeffs(t)`.
     fn drift(&self, t: f64, c: &Self::Coeffs, x: &State<N>, out: &mut State<N>);
 
+    /// The drift of a batch of states stored as lanes (structure of arrays): `x[i][p]` is
+    /// component `i` of path `p`, and `out[i][p]` receives component `i` of `a(t, x_p)`,
+    /// given `c = self.coeffs(t)`. Every lane has the same length (the batch size).
+    ///
+    /// The ensemble's batch kernels call this once per stage. The default gathers each path
+    /// into a [`State`] and calls [`System::drift`], so it equals `drift` bit for bit; a
+    /// system overrides it with a loop over the lanes that the compiler can vectorise
+    /// (branch-free, no calls that are not inlined), which must give the same bits.
+    ///
+    /// ```
+    /// use geardyn::presets;
+    /// use geardyn::system::{State, System};
+    ///
+    /// let ref1 = presets::ref1()?;
+    /// let c = ref1.coeffs(0.0);
+    /// let (x0, x1) = ([1e-4, -2e-4, 0.0], [0.3, 0.0, -0.1]);
+    /// let (mut a0, mut a1) = ([0.0; 3], [0.0; 3]);
+    /// ref1.drift_lanes(0.0, &c, [&x0, &x1], [&mut a0, &mut a1]);
+    /// let mut a = State::<2>::zeros();
+    /// ref1.drift(0.0, &c, &State::<2>::new(x0[1], x1[1]), &mut a);
+    /// assert_eq!((a0[1], a1[1]), (a[0], a[1]));
+    /// # Ok::<(), geardyn::Error>(())
+    /// ```
+    #[inline]
+    fn drift_lanes(&self, t: f64, c: &Self::Coeffs, x: [&[f64]; N], out: [&mut [f64]; N]) {
+        let n = out.iter().map(|lane| lane.len()).min().unwrap_or(0);
+        let mut state = State::<N>::zeros();
+        let mut a = State::<N>::zeros();
+        let mut out = out;
+        for p in 0..n {
+            for (s, lane) in state.iter_mut().zip(&x) {
+                *s = lane[p];
+            }
+            self.drift(t, c, &state, &mut a);
+            for (lane, v) in out.iter_mut().zip(a.iter()) {
+                lane[p] = *v;
+            }
+        }
+    }
+
     /// The drift at `(t, x)`: [`System::coeffs`] followed by [`System::drift`].
     #[inline]
     fn drift_into(&self, t: f64, x: &State<N>, out: &mut State<N>) {

@@ -102,6 +102,18 @@ impl<K: MeshStiffness, F: Signal> System<2> for WenYang<K, F> {
         out[1] = c.load - self.damping.force(x[1]) - c.stiffness * self.backlash.g(x[0]);
     }
 
+    #[inline]
+    fn drift_lanes(&self, _t: f64, c: &WenYangCoeffs, x: [&[f64]; 2], out: [&mut [f64]; 2]) {
+        let [x0, x1] = x;
+        let [o0, o1] = out;
+        for (o, v) in o0.iter_mut().zip(x1) {
+            *o = *v;
+        }
+        for ((o, d), v) in o1.iter_mut().zip(x0).zip(x1) {
+            *o = c.load - self.damping.force(*v) - c.stiffness * self.backlash.g(*d);
+        }
+    }
+
     fn next_discontinuity(&self, t: f64) -> Option<f64> {
         earliest(
             self.stiffness.next_switch(t),

@@ -2,6 +2,10 @@
 
 use nalgebra::{SMatrix, SVector};
 
+mod lanes;
+
+pub(crate) use lanes::Lanes;
+
 use super::Increment;
 use crate::error::{Error, Result};
 use crate::integrate::inside;
@@ -30,14 +34,6 @@ fn refuse(scheme: &'static str, kind: NoiseKind, reason: &'static str) -> Error 
 #[inline]
 fn state_independent(kind: NoiseKind) -> bool {
     matches!(kind, NoiseKind::None | NoiseKind::Additive)
-}
-
-/// Whether every component of every state is finite: one OR per component, no branch.
-#[inline]
-fn all_finite<const N: usize>(xs: &[State<N>]) -> bool {
-    !xs.iter()
-        .flat_map(|x| x.iter())
-        .fold(false, |bad, v| bad | !v.is_finite())
 }
 
 /// The evaluation times of the ends of a step `[t, t + h]`: just inside it (a few ulps of
@@ -104,55 +100,23 @@ pub trait SdeScheme: Copy + core::fmt::Debug {
     ) where
         S: StochasticSystem<N, M>;
 
-    /// Advance every state of `xs` from `t` to `t + h`, path `i` driven by the standard
-    /// normals `normals[i * stride + offset..]` (the [`Increment::normals_per_step`] values
-    /// that [`Increment::sample`] would draw, in its order). Bit-identical to building the
-    /// increments with [`Increment::from_standard`] and calling [`SdeScheme::step_batch`],
-    /// which is what the default does (in `scratch`, one increment per path); a scheme may
-    /// fuse the two. The ensemble engine calls this with normals drawn in blocks.
+    /// The ensemble's batch step, on its own memory layout (crate-internal: the argument
+    /// cannot be named outside the crate). The default gathers each path and calls
+    /// [`SdeScheme::step_batch`]; the crate's schemes override it with kernels that loop
+    /// over the paths' lanes and give the same bits.
+    #[doc(hidden)]
     #[inline]
-    #[allow(clippy::too_many_arguments)]
-    fn step_batch_normals<S, const N: usize, const M: usize>(
+    #[allow(private_interfaces)]
+    fn step_lanes<S, const N: usize, const M: usize>(
         &self,
         system: &S,
         t: f64,
         h: f64,
-        xs: &mut [State<N>],
-        normals: &[f64],
-        (stride, offset): (usize, usize),
-        scratch: &mut [Increment<M>],
+        lanes: &mut Lanes<N, M>,
     ) where
         S: StochasticSystem<N, M>,
     {
-        let per = Increment::<M>::normals_per_step(Self::NEEDS_I10);
-        for (p, inc) in scratch.iter_mut().enumerate().take(xs.len()) {
-            let at = p * stride + offset;
-            *inc = Increment::from_standard_unchecked(h, Self::NEEDS_I10, &normals[at..at + per]);
-        }
-        self.step_batch(system, t, h, xs, &scratch[..xs.len()]);
-    }
-
-    /// [`SdeScheme::step_batch_normals`], returning whether every component of every state
-    /// of `xs` is finite after the step. The default checks the states after stepping; a
-    /// scheme may fold the check into its loop, while each state is still in registers.
-    /// The ensemble engine calls this once per batch step.
-    #[inline]
-    #[allow(clippy::too_many_arguments)]
-    fn step_batch_normals_finite<S, const N: usize, const M: usize>(
-        &self,
-        system: &S,
-        t: f64,
-        h: f64,
-        xs: &mut [State<N>],
-        normals: &[f64],
-        (stride, offset): (usize, usize),
-        scratch: &mut [Increment<M>],
-    ) -> bool
-    where
-        S: StochasticSystem<N, M>,
-    {
-        self.step_batch_normals(system, t, h, xs, normals, (stride, offset), scratch);
-        all_finite(xs)
+        lanes::generic(self, system, t, h, lanes);
     }
 
     /// Advance one state from `t` to `t + h` in place (the slice-of-one batch).
@@ -242,90 +206,21 @@ impl SdeScheme for EulerMaruyama {
     }
 
     #[inline]
-    #[allow(clippy::too_many_arguments)]
-    fn step_batch_normals<S, const N: usize, const M: usize>(
+    #[allow(private_interfaces)]
+    fn step_lanes<S, const N: usize, const M: usize>(
         &self,
         system: &S,
         t: f64,
         h: f64,
-        xs: &mut [State<N>],
-        normals: &[f64],
-        (stride, offset): (usize, usize),
-        scratch: &mut [Increment<M>],
+        lanes: &mut Lanes<N, M>,
     ) where
         S: StochasticSystem<N, M>,
     {
-        self.normals_step::<S, N, M, false>(system, t, h, xs, normals, (stride, offset), scratch);
-    }
-
-    #[inline]
-    #[allow(clippy::too_many_arguments)]
-    fn step_batch_normals_finite<S, const N: usize, const M: usize>(
-        &self,
-        system: &S,
-        t: f64,
-        h: f64,
-        xs: &mut [State<N>],
-        normals: &[f64],
-        (stride, offset): (usize, usize),
-        scratch: &mut [Increment<M>],
-    ) -> bool
-    where
-        S: StochasticSystem<N, M>,
-    {
-        self.normals_step::<S, N, M, true>(system, t, h, xs, normals, (stride, offset), scratch)
-    }
-}
-
-impl EulerMaruyama {
-    /// The step from blocks of normals; with `CHECK`, also whether every state is finite
-    /// afterwards (otherwise `true`).
-    #[inline]
-    #[allow(clippy::too_many_arguments)]
-    fn normals_step<S, const N: usize, const M: usize, const CHECK: bool>(
-        &self,
-        system: &S,
-        t: f64,
-        h: f64,
-        xs: &mut [State<N>],
-        normals: &[f64],
-        (stride, offset): (usize, usize),
-        scratch: &mut [Increment<M>],
-    ) -> bool
-    where
-        S: StochasticSystem<N, M>,
-    {
-        if !state_independent(system.noise_kind()) {
-            // multiplicative noise: the generic path (increments, then step_batch)
-            let per = Increment::<M>::normals_per_step(false);
-            for (p, inc) in scratch.iter_mut().enumerate().take(xs.len()) {
-                let at = p * stride + offset;
-                *inc = Increment::from_standard_unchecked(h, false, &normals[at..at + per]);
-            }
-            self.step_batch(system, t, h, xs, &scratch[..xs.len()]);
-            return !CHECK || all_finite(xs);
+        if state_independent(system.noise_kind()) {
+            lanes::euler_maruyama(system, t, h, lanes);
+        } else {
+            lanes::generic(self, system, t, h, lanes);
         }
-        // additive noise: ΔW = √h ξ formed in place, exactly as Increment::from_standard
-        let sh = h.sqrt();
-        let t = stage_ends(t, h).0;
-        let c = system.coeffs(t);
-        let b = additive_diffusion(system, t, &c);
-        let mut a = State::<N>::zeros();
-        // `v - v` is +0 for finite `v` and NaN for an infinite or NaN one, and NaN stays in
-        // a sum: two vector instructions per state, no compare, no branch
-        let mut nan = State::<N>::zeros();
-        for (x, z) in xs.iter_mut().zip(normals[offset..].chunks(stride)) {
-            let dw = nalgebra::SVector::<f64, M>::from_fn(|k, _| sh * z[k]);
-            system.drift(t, &c, x, &mut a);
-            *x += a * h + b * dw;
-            if CHECK {
-                #[allow(clippy::eq_op)] // x − x is the point: NaN exactly when x is not finite
-                {
-                    nan += *x - *x;
-                }
-            }
-        }
-        !nan.iter().any(|v| v.is_nan())
     }
 }
 
@@ -436,6 +331,24 @@ impl SdeScheme for SymplecticEuler {
             }
         }
     }
+
+    #[inline]
+    #[allow(private_interfaces)]
+    fn step_lanes<S, const N: usize, const M: usize>(
+        &self,
+        system: &S,
+        t: f64,
+        h: f64,
+        lanes: &mut Lanes<N, M>,
+    ) where
+        S: StochasticSystem<N, M>,
+    {
+        if state_independent(system.noise_kind()) {
+            lanes::symplectic_euler(self.split, system, t, h, lanes);
+        } else {
+            lanes::generic(self, system, t, h, lanes);
+        }
+    }
 }
 
 /// Stochastic Heun (predictor–corrector, trapezoidal), for the **Stratonovich** reading:
@@ -514,6 +427,24 @@ impl SdeScheme for StochasticHeun {
             }
         }
     }
+
+    #[inline]
+    #[allow(private_interfaces)]
+    fn step_lanes<S, const N: usize, const M: usize>(
+        &self,
+        system: &S,
+        t: f64,
+        h: f64,
+        lanes: &mut Lanes<N, M>,
+    ) where
+        S: StochasticSystem<N, M>,
+    {
+        if state_independent(system.noise_kind()) {
+            lanes::heun(system, t, h, lanes);
+        } else {
+            lanes::generic(self, system, t, h, lanes);
+        }
+    }
 }
 
 /// Milstein for diagonal / commutative noise, in the calculus the system states:
@@ -576,6 +507,24 @@ impl SdeScheme for Milstein {
             system.milstein_term(t, &c, x, &b, &mut lb);
             let w2: SVector<f64, M> = inc.dw.map(|w| 0.5 * (w * w - shift));
             *x += a * h + b * inc.dw + lb * w2;
+        }
+    }
+
+    #[inline]
+    #[allow(private_interfaces)]
+    fn step_lanes<S, const N: usize, const M: usize>(
+        &self,
+        system: &S,
+        t: f64,
+        h: f64,
+        lanes: &mut Lanes<N, M>,
+    ) where
+        S: StochasticSystem<N, M>,
+    {
+        if state_independent(system.noise_kind()) {
+            lanes::euler_maruyama(system, t, h, lanes);
+        } else {
+            lanes::generic(self, system, t, h, lanes);
         }
     }
 }
@@ -654,6 +603,24 @@ impl SdeScheme for Sra1 {
             *x += k1 * (1.0 / 3.0) + k2 * (2.0 / 3.0) + db * chi + b1 * inc.dw;
         }
     }
+
+    #[inline]
+    #[allow(private_interfaces)]
+    fn step_lanes<S, const N: usize, const M: usize>(
+        &self,
+        system: &S,
+        t: f64,
+        h: f64,
+        lanes: &mut Lanes<N, M>,
+    ) where
+        S: StochasticSystem<N, M>,
+    {
+        if state_independent(system.noise_kind()) {
+            lanes::sra1(system, t, h, lanes);
+        } else {
+            lanes::generic(self, system, t, h, lanes);
+        }
+    }
 }
 
 /// Rößler's SRA3, the three-stage stochastic Runge–Kutta method for additive noise
@@ -719,6 +686,24 @@ impl SdeScheme for Sra3 {
             *x += (k1 * (1.0 / 6.0) + k2 * (1.0 / 6.0) + k3 * (2.0 / 3.0)) * h
                 + db * chi
                 + b1 * inc.dw;
+        }
+    }
+
+    #[inline]
+    #[allow(private_interfaces)]
+    fn step_lanes<S, const N: usize, const M: usize>(
+        &self,
+        system: &S,
+        t: f64,
+        h: f64,
+        lanes: &mut Lanes<N, M>,
+    ) where
+        S: StochasticSystem<N, M>,
+    {
+        if state_independent(system.noise_kind()) {
+            lanes::sra3(system, t, h, lanes);
+        } else {
+            lanes::generic(self, system, t, h, lanes);
         }
     }
 }

@@ -1,0 +1,559 @@
+//! The ensemble's batch kernels: a batch of paths stored as lanes (structure of arrays,
+//! one contiguous lane per state component, the paths along it), stepped by loops over
+//! the paths that are branch-free so that the compiler vectorises them.
+//!
+//! Every kernel computes exactly what [`SdeScheme::step_batch`] computes for each path —
+//! the same operations in the same order — so the two agree bit for bit (the unit tests
+//! below check it for every scheme). The time-only coefficients and the additive
+//! diffusion matrices are computed once per stage for the whole batch.
+
+use nalgebra::SMatrix;
+
+use super::{additive_diffusion, stage_ends, SdeScheme};
+use crate::integrate::sde::Increment;
+use crate::system::{State, StochasticSystem};
+
+/// `1/√3` (as in [`Increment`]).
+const INV_SQRT_3: f64 = 0.577_350_269_189_625_8;
+
+/// `f64`s per cache line.
+const LINE: usize = 8;
+
+/// Scratch lanes a kernel may use: `4N + 2M` (SRA3 needs `k1, k2, k3` and a stage, plus
+/// `ΔW` and `χ`).
+const fn scratch_lanes(n: usize, m: usize) -> usize {
+    4 * n + 2 * m
+}
+
+/// A batch of paths in lanes, with the block of standard normals they draw.
+///
+/// Crate-internal: it appears in the public scheme trait only as the argument of a hidden
+/// method, and cannot be named or built outside the crate.
+#[derive(Debug, Clone, Default)]
+pub struct Lanes<const N: usize, const M: usize> {
+    /// Paths in the batch.
+    n: usize,
+    /// Distance between consecutive lanes (an odd number of cache lines, so that the
+    /// lanes do not all fall into the same few L1 sets).
+    stride: usize,
+    /// The states: lane `i` is `x[i * stride..][..n]`.
+    x: Vec<f64>,
+    /// Scratch lanes.
+    tmp: Vec<f64>,
+    /// Row `j` (`normals[j * stride..][..n]`) holds the `j`-th normal of the block of
+    /// every path.
+    normals: Vec<f64>,
+    /// The first row of the current step.
+    row: usize,
+    /// The generic kernel's states and increments.
+    states: Vec<State<N>>,
+    increments: Vec<Increment<M>>,
+    z: Vec<f64>,
+}
+
+impl<const N: usize, const M: usize> Lanes<N, M> {
+    /// Make room for `n` paths and `rows` normals per path (the contents are unspecified).
+    pub(crate) fn reset(&mut self, n: usize, rows: usize) {
+        self.n = n;
+        self.stride = (n.div_ceil(LINE) | 1) * LINE;
+        self.x.clear();
+        self.x.resize(N * self.stride, 0.0);
+        self.tmp.clear();
+        self.tmp.resize(scratch_lanes(N, M) * self.stride, 0.0);
+        self.normals.clear();
+        self.normals.resize(rows * self.stride, 0.0);
+        self.row = 0;
+    }
+
+    /// The state of path `p`.
+    #[inline]
+    pub(crate) fn state(&self, p: usize) -> State<N> {
+        State::<N>::from_fn(|i, _| self.x[i * self.stride + p])
+    }
+
+    /// Set the state of path `p`.
+    #[inline]
+    pub(crate) fn set_state(&mut self, p: usize, x: &State<N>) {
+        for (i, v) in x.iter().enumerate() {
+            self.x[i * self.stride + p] = *v;
+        }
+    }
+
+    /// The rows of normals and their stride: normal `j` of path `p` goes to
+    /// `rows[j * stride + p]`.
+    pub(crate) fn normals_mut(&mut self) -> (&mut [f64], usize) {
+        (&mut self.normals, self.stride)
+    }
+
+    /// The next step reads its normals from row `row` on.
+    pub(crate) fn set_row(&mut self, row: usize) {
+        self.row = row;
+    }
+
+    /// Whether every component of every state is finite: `v − v` is `+0` (all bits
+    /// zero) exactly for a finite `v`, so one OR of bits per component, no branch.
+    pub(crate) fn all_finite(&self) -> bool {
+        let mut bad = 0u64;
+        for lane in self.x.chunks_exact(self.stride) {
+            #[allow(clippy::eq_op)] // v − v is the point: NaN exactly when v is not finite
+            for v in &lane[..self.n] {
+                bad |= (v - v).to_bits();
+            }
+        }
+        bad == 0
+    }
+}
+
+/// `K` lanes of length `n`, `stride` apart, from the start of `buf`.
+#[inline]
+fn view<const K: usize>(buf: &[f64], stride: usize, n: usize) -> [&[f64]; K] {
+    core::array::from_fn(|i| &buf[i * stride..i * stride + n])
+}
+
+/// `K` mutable lanes of length `n`, `stride` apart, from the start of `buf`.
+#[inline]
+fn view_mut<const K: usize>(buf: &mut [f64], stride: usize, n: usize) -> [&mut [f64]; K] {
+    let mut lanes = buf.chunks_mut(stride).map(|lane| &mut lane[..n]);
+    core::array::from_fn(|_| lanes.next().expect("the buffer holds K lanes"))
+}
+
+/// Row `i` of `b`.
+#[inline]
+fn row<const N: usize, const M: usize>(b: &SMatrix<f64, N, M>, i: usize) -> [f64; M] {
+    core::array::from_fn(|k| b[(i, k)])
+}
+
+/// `(B v)_i` for path `p`, summed as nalgebra's matrix–vector product sums it (column by
+/// column), so that it equals `(b * v)[i]` bit for bit.
+#[inline(always)]
+fn dot<const M: usize>(row: &[f64; M], v: &[&[f64]; M], p: usize) -> f64 {
+    if M == 0 {
+        return 0.0;
+    }
+    let mut s = row[0] * v[0][p];
+    for k in 1..M {
+        s += row[k] * v[k][p];
+    }
+    s
+}
+
+/// `ΔW` (and, with `chi`, `χ = I_(1,0)/h`) of every path, lane by lane, from the rows of
+/// normals that start at `row`, formed exactly as [`Increment::from_standard`] forms them.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn increments<const M: usize>(
+    h: f64,
+    with_i10: bool,
+    normals: &[f64],
+    row: usize,
+    stride: usize,
+    n: usize,
+    dw: &mut [f64],
+    chi: Option<&mut [f64]>,
+) {
+    let sh = h.sqrt();
+    let per = if with_i10 { 2 } else { 1 };
+    for (k, lane) in dw.chunks_mut(stride).take(M).enumerate() {
+        let z1 = &normals[(row + per * k) * stride..][..n];
+        for (w, z) in lane[..n].iter_mut().zip(z1) {
+            *w = sh * z;
+        }
+    }
+    if let Some(chi) = chi {
+        let half = 0.5 * h * sh;
+        let inv_h = 1.0 / h;
+        for (k, lane) in chi.chunks_mut(stride).take(M).enumerate() {
+            let z1 = &normals[(row + 2 * k) * stride..][..n];
+            let z2 = &normals[(row + 2 * k + 1) * stride..][..n];
+            for ((c, a), b) in lane[..n].iter_mut().zip(z1).zip(z2) {
+                *c = half * (a + b * INV_SQRT_3) * inv_h;
+            }
+        }
+    }
+}
+
+/// Any scheme, any noise: each path gathered into a [`State`] with its [`Increment`],
+/// stepped by [`SdeScheme::step_batch`] and scattered back.
+pub(crate) fn generic<Sch, S, const N: usize, const M: usize>(
+    scheme: &Sch,
+    system: &S,
+    t: f64,
+    h: f64,
+    l: &mut Lanes<N, M>,
+) where
+    Sch: SdeScheme + ?Sized,
+    S: StochasticSystem<N, M>,
+{
+    let per = Increment::<M>::normals_per_step(Sch::NEEDS_I10);
+    let mut states = core::mem::take(&mut l.states);
+    let mut increments = core::mem::take(&mut l.increments);
+    let mut z = core::mem::take(&mut l.z);
+    states.clear();
+    increments.clear();
+    z.clear();
+    z.resize(per, 0.0);
+    for p in 0..l.n {
+        states.push(l.state(p));
+        for (j, v) in z.iter_mut().enumerate() {
+            *v = l.normals[(l.row + j) * l.stride + p];
+        }
+        increments.push(Increment::from_standard_unchecked(h, Sch::NEEDS_I10, &z));
+    }
+    scheme.step_batch(system, t, h, &mut states, &increments);
+    for (p, x) in states.iter().enumerate() {
+        l.set_state(p, x);
+    }
+    l.states = states;
+    l.increments = increments;
+    l.z = z;
+}
+
+/// Euler–Maruyama (and Milstein) for additive noise: `X' = X + (a h + B ΔW)`.
+pub(crate) fn euler_maruyama<S, const N: usize, const M: usize>(
+    system: &S,
+    t: f64,
+    h: f64,
+    l: &mut Lanes<N, M>,
+) where
+    S: StochasticSystem<N, M>,
+{
+    let (n, stride) = (l.n, l.stride);
+    let t = stage_ends(t, h).0;
+    let c = system.coeffs(t);
+    let b = additive_diffusion(system, t, &c);
+    let (a, rest) = l.tmp.split_at_mut(N * stride);
+    increments::<M>(h, false, &l.normals, l.row, stride, n, rest, None);
+    system.drift_lanes(t, &c, view(&l.x, stride, n), view_mut(a, stride, n));
+    let dw = view::<M>(rest, stride, n);
+    for (i, (x, a)) in l.x.chunks_mut(stride).zip(a.chunks(stride)).enumerate() {
+        let (x, a, bi) = (&mut x[..n], &a[..n], row(&b, i));
+        for p in 0..n {
+            x[p] += a[p] * h + dot(&bi, &dw, p);
+        }
+    }
+}
+
+/// Symplectic Euler–Maruyama for additive noise: the momenta first, then the positions
+/// with the drift at the partly updated state.
+pub(crate) fn symplectic_euler<S, const N: usize, const M: usize>(
+    split: usize,
+    system: &S,
+    t: f64,
+    h: f64,
+    l: &mut Lanes<N, M>,
+) where
+    S: StochasticSystem<N, M>,
+{
+    let (n, stride) = (l.n, l.stride);
+    let t = stage_ends(t, h).0;
+    let split = split.min(N);
+    let c = system.coeffs(t);
+    let b = additive_diffusion(system, t, &c);
+    let (a, rest) = l.tmp.split_at_mut(N * stride);
+    increments::<M>(h, false, &l.normals, l.row, stride, n, rest, None);
+    let dw = view::<M>(rest, stride, n);
+    for range in [split..N, 0..split] {
+        system.drift_lanes(t, &c, view(&l.x, stride, n), view_mut(a, stride, n));
+        for i in range {
+            let x = &mut l.x[i * stride..][..n];
+            let a = &a[i * stride..][..n];
+            let bi = row(&b, i);
+            for p in 0..n {
+                x[p] += a[p] * h + dot(&bi, &dw, p);
+            }
+        }
+    }
+}
+
+/// Stochastic Heun for additive noise: `X' = X + ½ (a0 + a1) h + ½ (B0 + B1) ΔW`.
+pub(crate) fn heun<S, const N: usize, const M: usize>(
+    system: &S,
+    t: f64,
+    h: f64,
+    l: &mut Lanes<N, M>,
+) where
+    S: StochasticSystem<N, M>,
+{
+    let (n, stride) = (l.n, l.stride);
+    let (t, t1) = stage_ends(t, h);
+    let c0 = system.coeffs(t);
+    let c1 = system.coeffs(t1);
+    let b0 = additive_diffusion(system, t, &c0);
+    let b1 = additive_diffusion(system, t1, &c1);
+    let bm = (b0 + b1) * 0.5;
+    let (a0, rest) = l.tmp.split_at_mut(N * stride);
+    let (a1, rest) = rest.split_at_mut(N * stride);
+    let (pred, rest) = rest.split_at_mut(N * stride);
+    increments::<M>(h, false, &l.normals, l.row, stride, n, rest, None);
+    let dw = view::<M>(rest, stride, n);
+    system.drift_lanes(t, &c0, view(&l.x, stride, n), view_mut(a0, stride, n));
+    for i in 0..N {
+        let (x, a, y) = (&l.x[i * stride..][..n], &a0[i * stride..][..n], &mut pred[i * stride..][..n]);
+        let bi = row(&b0, i);
+        for p in 0..n {
+            y[p] = x[p] + a[p] * h + dot(&bi, &dw, p);
+        }
+    }
+    system.drift_lanes(t1, &c1, view(pred, stride, n), view_mut(a1, stride, n));
+    for i in 0..N {
+        let x = &mut l.x[i * stride..][..n];
+        let (a, e) = (&a0[i * stride..][..n], &a1[i * stride..][..n]);
+        let bi = row(&bm, i);
+        for p in 0..n {
+            x[p] += (a[p] + e[p]) * (0.5 * h) + dot(&bi, &dw, p);
+        }
+    }
+}
+
+/// Rößler's SRA1.
+pub(crate) fn sra1<S, const N: usize, const M: usize>(
+    system: &S,
+    t: f64,
+    h: f64,
+    l: &mut Lanes<N, M>,
+) where
+    S: StochasticSystem<N, M>,
+{
+    let (n, stride) = (l.n, l.stride);
+    let (t, t1) = stage_ends(t, h);
+    let t2 = t + 0.75 * h;
+    let c0 = system.coeffs(t);
+    let c2 = system.coeffs(t2);
+    let c1 = system.coeffs(t1);
+    let b0 = additive_diffusion(system, t, &c0);
+    let b1 = additive_diffusion(system, t1, &c1);
+    let db = b0 - b1;
+    let b_stage = b1 * 1.5;
+    let (k1, rest) = l.tmp.split_at_mut(N * stride);
+    let (k2, rest) = rest.split_at_mut(N * stride);
+    let (stage, rest) = rest.split_at_mut(N * stride);
+    let (dw, rest) = rest.split_at_mut(M * stride);
+    let chi = &mut rest[..M * stride];
+    increments::<M>(h, true, &l.normals, l.row, stride, n, dw, Some(chi));
+    let (dw, chi) = (view::<M>(dw, stride, n), view::<M>(chi, stride, n));
+    system.drift_lanes(t, &c0, view(&l.x, stride, n), view_mut(k1, stride, n));
+    for i in 0..N {
+        let (x, k, y) = (&l.x[i * stride..][..n], &mut k1[i * stride..][..n], &mut stage[i * stride..][..n]);
+        let bi = row(&b_stage, i);
+        for p in 0..n {
+            k[p] *= h;
+            y[p] = x[p] + k[p] * 0.75 + dot(&bi, &chi, p);
+        }
+    }
+    system.drift_lanes(t2, &c2, view(stage, stride, n), view_mut(k2, stride, n));
+    for i in 0..N {
+        let x = &mut l.x[i * stride..][..n];
+        let (k, e) = (&k1[i * stride..][..n], &k2[i * stride..][..n]);
+        let (di, bi) = (row(&db, i), row(&b1, i));
+        for p in 0..n {
+            x[p] += k[p] * (1.0 / 3.0)
+                + e[p] * h * (2.0 / 3.0)
+                + dot(&di, &chi, p)
+                + dot(&bi, &dw, p);
+        }
+    }
+}
+
+/// Rößler's SRA3.
+pub(crate) fn sra3<S, const N: usize, const M: usize>(
+    system: &S,
+    t: f64,
+    h: f64,
+    l: &mut Lanes<N, M>,
+) where
+    S: StochasticSystem<N, M>,
+{
+    let (n, stride) = (l.n, l.stride);
+    let (t, t1) = stage_ends(t, h);
+    let th = t + 0.5 * h;
+    let c0 = system.coeffs(t);
+    let c1 = system.coeffs(t1);
+    let ch = system.coeffs(th);
+    let b0 = additive_diffusion(system, t, &c0);
+    let b1 = additive_diffusion(system, t1, &c1);
+    let db = b0 - b1;
+    let b_stage = b1 + b0 * 0.5;
+    let (k1, rest) = l.tmp.split_at_mut(N * stride);
+    let (k2, rest) = rest.split_at_mut(N * stride);
+    let (k3, rest) = rest.split_at_mut(N * stride);
+    let (stage, rest) = rest.split_at_mut(N * stride);
+    let (dw, rest) = rest.split_at_mut(M * stride);
+    let chi = &mut rest[..M * stride];
+    increments::<M>(h, true, &l.normals, l.row, stride, n, dw, Some(chi));
+    let (dw, chi) = (view::<M>(dw, stride, n), view::<M>(chi, stride, n));
+    system.drift_lanes(t, &c0, view(&l.x, stride, n), view_mut(k1, stride, n));
+    for i in 0..N {
+        let (x, k, y) = (&l.x[i * stride..][..n], &k1[i * stride..][..n], &mut stage[i * stride..][..n]);
+        for p in 0..n {
+            y[p] = x[p] + k[p] * h;
+        }
+    }
+    system.drift_lanes(t1, &c1, view(stage, stride, n), view_mut(k2, stride, n));
+    for i in 0..N {
+        let x = &l.x[i * stride..][..n];
+        let (a, e) = (&k1[i * stride..][..n], &k2[i * stride..][..n]);
+        let y = &mut stage[i * stride..][..n];
+        let bi = row(&b_stage, i);
+        for p in 0..n {
+            y[p] = x[p] + (a[p] + e[p]) * (0.25 * h) + dot(&bi, &chi, p);
+        }
+    }
+    system.drift_lanes(th, &ch, view(stage, stride, n), view_mut(k3, stride, n));
+    for i in 0..N {
+        let x = &mut l.x[i * stride..][..n];
+        let (a, e, f) = (&k1[i * stride..][..n], &k2[i * stride..][..n], &k3[i * stride..][..n]);
+        let (di, bi) = (row(&db, i), row(&b1, i));
+        for p in 0..n {
+            x[p] += (a[p] * (1.0 / 6.0) + e[p] * (1.0 / 6.0) + f[p] * (2.0 / 3.0)) * h
+                + dot(&di, &chi, p)
+                + dot(&bi, &dw, p);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use nalgebra::SMatrix;
+    use rand::SeedableRng;
+    use rand_distr::{Distribution, StandardNormal};
+
+    use super::Lanes;
+    use crate::integrate::sde::{
+        EulerMaruyama, Increment, Milstein, SdeScheme, Sra1, Sra3, StochasticHeun,
+        SymplecticEuler,
+    };
+    use crate::system::{Calculus, NoiseKind, State, StochasticSystem, System};
+
+    /// A two-channel system whose noise is additive or, with `gain != 0`, multiplicative.
+    #[derive(Debug)]
+    struct Probe {
+        gain: f64,
+        calculus: Calculus,
+    }
+
+    impl System<2> for Probe {
+        type Coeffs = f64;
+        const OBSERVABLES: &'static [&'static str] = &["x", "v"];
+        fn coeffs(&self, t: f64) -> f64 {
+            1.0 + 0.3 * (7.0 * t).cos()
+        }
+        fn drift(&self, _t: f64, c: &f64, x: &State<2>, out: &mut State<2>) {
+            out[0] = x[1];
+            out[1] = -c * x[0].sin() - 0.2 * x[1] + 0.1;
+        }
+        fn observe(&self, _t: f64, x: &State<2>, out: &mut [f64]) {
+            out.copy_from_slice(x.as_slice());
+        }
+    }
+
+    impl StochasticSystem<2, 2> for Probe {
+        fn noise_kind(&self) -> NoiseKind {
+            if self.gain == 0.0 {
+                NoiseKind::Additive
+            } else {
+                NoiseKind::Multiplicative(self.calculus)
+            }
+        }
+        fn diffusion(&self, _t: f64, c: &f64, x: &State<2>, out: &mut SMatrix<f64, 2, 2>) {
+            out[(0, 0)] = 0.01;
+            out[(1, 0)] = 0.3 * c + self.gain * x[1];
+            out[(0, 1)] = -0.02;
+            out[(1, 1)] = 0.1 + self.gain * x[0];
+        }
+    }
+
+    /// Every kernel equals building the increments and calling `step_batch`, bit for bit,
+    /// for every batch size (odd ones, and more than a cache line), and the finiteness
+    /// check is right.
+    fn check<Sch: SdeScheme, S: StochasticSystem<2, 2>>(scheme: Sch, sys: &S) {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let per = Increment::<2>::normals_per_step(Sch::NEEDS_I10);
+        let (t, h, rows) = (0.3, 0.05, 3 * per);
+        for n in [1, 7, 9, 33] {
+            let start: Vec<State<2>> = (0..n)
+                .map(|_| State::<2>::from_fn(|_, _| 0.4 * Distribution::<f64>::sample(&StandardNormal, &mut rng)))
+                .collect();
+            let mut lanes = Lanes::<2, 2>::default();
+            lanes.reset(n, rows);
+            for (p, x) in start.iter().enumerate() {
+                lanes.set_state(p, x);
+            }
+            let (normals, stride) = lanes.normals_mut();
+            let z: Vec<Vec<f64>> = (0..n)
+                .map(|_| (0..rows).map(|_| StandardNormal.sample(&mut rng)).collect())
+                .collect();
+            for (p, zs) in z.iter().enumerate() {
+                for (j, v) in zs.iter().enumerate() {
+                    normals[j * stride + p] = *v;
+                }
+            }
+            lanes.set_row(per);
+            let increments: Vec<Increment<2>> = z
+                .iter()
+                .map(|zs| Increment::from_standard(h, Sch::NEEDS_I10, &zs[per..2 * per]).unwrap())
+                .collect();
+            let mut expected = start.clone();
+            scheme.step_batch(sys, t, h, &mut expected, &increments);
+            scheme.step_lanes(sys, t, h, &mut lanes);
+            for (p, x) in expected.iter().enumerate() {
+                let y = lanes.state(p);
+                for i in 0..2 {
+                    assert_eq!(x[i].to_bits(), y[i].to_bits(), "{} n {n} p {p}", Sch::NAME);
+                }
+            }
+            assert!(lanes.all_finite());
+            for bad in [f64::INFINITY, f64::NAN, -f64::INFINITY] {
+                let mut broken = lanes.clone();
+                broken.set_state(n / 2, &State::<2>::new(0.0, bad));
+                assert!(!broken.all_finite());
+            }
+        }
+    }
+
+    #[test]
+    fn kernels_equal_the_batch_step() {
+        let additive = Probe {
+            gain: 0.0,
+            calculus: Calculus::Ito,
+        };
+        check(EulerMaruyama, &additive);
+        check(SymplecticEuler::new(1), &additive);
+        check(StochasticHeun, &additive);
+        check(Milstein, &additive);
+        check(Sra1, &additive);
+        check(Sra3, &additive);
+        let ito = Probe {
+            gain: 0.2,
+            calculus: Calculus::Ito,
+        };
+        let strat = Probe {
+            gain: 0.2,
+            calculus: Calculus::Stratonovich,
+        };
+        check(EulerMaruyama, &ito);
+        check(EulerMaruyama, &strat);
+        check(SymplecticEuler::new(1), &ito);
+        check(StochasticHeun, &strat);
+        check(Milstein, &ito);
+        check(Milstein, &strat);
+    }
+
+    /// The Wen–Yang lane drift equals its drift, bit for bit, with states in and out of
+    /// the gap, on its edges, and non-finite.
+    #[test]
+    fn wen_yang_lane_drift_equals_its_drift() {
+        let sys = crate::presets::ref1().unwrap();
+        let b = sys.backlash().half_gap();
+        let x0 = [0.0, -0.0, b, -b, 2.0 * b, -3.0 * b, 0.5 * b, f64::NAN, f64::INFINITY];
+        let x1 = [0.3, -0.0, 0.0, -1.0, 2.0, 1e300, -0.5, 0.0, 1.0];
+        let c = sys.coeffs(1.234e-3);
+        let (mut a0, mut a1) = ([0.0; 9], [0.0; 9]);
+        sys.drift_lanes(0.0, &c, [&x0, &x1], [&mut a0, &mut a1]);
+        for p in 0..9 {
+            let mut a = State::<2>::zeros();
+            sys.drift(0.0, &c, &State::<2>::new(x0[p], x1[p]), &mut a);
+            assert_eq!(a[0].to_bits(), a0[p].to_bits());
+            assert_eq!(a[1].to_bits(), a1[p].to_bits());
+        }
+    }
+}
