@@ -1456,7 +1456,6 @@ fn batch_step_equals_single_steps() {
             scheme.step(sys, t, h, x, inc);
         }
         assert_eq!(xs, singles, "{}", Sch::NAME);
-
     }
     let sys = SmoothOscillator;
     check(EulerMaruyama, &sys);

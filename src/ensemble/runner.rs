@@ -394,9 +394,12 @@ impl Dispenser {
 /// Kept out of line: inlined into the step loop's function it ran short of registers.
 #[inline(never)]
 fn draw_blocks(normals: &mut [f64], stride: usize, per_path: usize, rngs: &mut [ChaCha8Rng]) {
+    let normals = &mut normals[..per_path * stride];
     for (p, rng) in rngs.iter_mut().enumerate() {
-        for row in normals.chunks_exact_mut(stride).take(per_path) {
-            row[p] = StandardNormal.sample(rng);
+        let mut at = p;
+        for _ in 0..per_path {
+            normals[at] = StandardNormal.sample(rng);
+            at += stride;
         }
     }
 }

@@ -42,10 +42,10 @@ mod schemes;
 mod solve;
 
 pub use increment::{BrownianPath, Increment};
+pub(crate) use schemes::Lanes;
 pub use schemes::{
     noise_name, EulerMaruyama, Milstein, SdeScheme, Sra1, Sra3, StochasticHeun, SymplecticEuler,
 };
-pub(crate) use schemes::Lanes;
 pub(crate) use solve::Clock;
 
 /// The scheme to use when there is no reason to choose another: SRA1. Every gear model of

@@ -19,10 +19,10 @@ const INV_SQRT_3: f64 = 0.577_350_269_189_625_8;
 /// `f64`s per cache line.
 const LINE: usize = 8;
 
-/// Scratch lanes a kernel may use: `4N + 2M` (SRA3 needs `k1, k2, k3` and a stage, plus
-/// `ΔW` and `χ`).
+/// Scratch lanes a kernel may use: `4N + M` (SRA3 needs `k1, k2, k3` and a stage, and
+/// `χ`).
 const fn scratch_lanes(n: usize, m: usize) -> usize {
-    4 * n + 2 * m
+    4 * n + m
 }
 
 /// A batch of paths in lanes, with the block of standard normals they draw.
@@ -137,37 +137,39 @@ fn dot<const M: usize>(row: &[f64; M], v: &[&[f64]; M], p: usize) -> f64 {
     s
 }
 
-/// `ΔW` (and, with `chi`, `χ = I_(1,0)/h`) of every path, lane by lane, from the rows of
-/// normals that start at `row`, formed exactly as [`Increment::from_standard`] forms them.
-#[allow(clippy::too_many_arguments)]
+/// `(B ΔW)_i` for path `p` with `ΔW_k = √h z_k`, summed as nalgebra's matrix–vector
+/// product sums it (column by column), so that it equals `(b * dw)[i]` bit for bit.
+#[inline(always)]
+fn dot_scaled<const M: usize>(row: &[f64; M], sh: f64, z: &[&[f64]; M], p: usize) -> f64 {
+    if M == 0 {
+        return 0.0;
+    }
+    let mut s = row[0] * (sh * z[0][p]);
+    for k in 1..M {
+        s += row[k] * (sh * z[k][p]);
+    }
+    s
+}
+
+/// `χ = I_(1,0)/h` of every path, lane by lane, from the rows of normals that start at
+/// `row` (`ξ1[k]`, `ξ2[k]` in rows `row + 2k`, `row + 2k + 1`), formed exactly as
+/// [`Increment::from_standard`] forms `I_(1,0)`.
 #[inline]
-fn increments<const M: usize>(
+fn chi_lanes<const M: usize>(
     h: f64,
-    with_i10: bool,
     normals: &[f64],
     row: usize,
     stride: usize,
     n: usize,
-    dw: &mut [f64],
-    chi: Option<&mut [f64]>,
+    chi: &mut [f64],
 ) {
-    let sh = h.sqrt();
-    let per = if with_i10 { 2 } else { 1 };
-    for (k, lane) in dw.chunks_mut(stride).take(M).enumerate() {
-        let z1 = &normals[(row + per * k) * stride..][..n];
-        for (w, z) in lane[..n].iter_mut().zip(z1) {
-            *w = sh * z;
-        }
-    }
-    if let Some(chi) = chi {
-        let half = 0.5 * h * sh;
-        let inv_h = 1.0 / h;
-        for (k, lane) in chi.chunks_mut(stride).take(M).enumerate() {
-            let z1 = &normals[(row + 2 * k) * stride..][..n];
-            let z2 = &normals[(row + 2 * k + 1) * stride..][..n];
-            for ((c, a), b) in lane[..n].iter_mut().zip(z1).zip(z2) {
-                *c = half * (a + b * INV_SQRT_3) * inv_h;
-            }
+    let half = 0.5 * h * h.sqrt();
+    let inv_h = 1.0 / h;
+    for (k, lane) in chi.chunks_mut(stride).take(M).enumerate() {
+        let z1 = &normals[(row + 2 * k) * stride..][..n];
+        let z2 = &normals[(row + 2 * k + 1) * stride..][..n];
+        for ((c, a), b) in lane[..n].iter_mut().zip(z1).zip(z2) {
+            *c = half * (a + b * INV_SQRT_3) * inv_h;
         }
     }
 }
@@ -181,7 +183,7 @@ pub(crate) fn generic<Sch, S, const N: usize, const M: usize>(
     h: f64,
     l: &mut Lanes<N, M>,
 ) where
-    Sch: SdeScheme + ?Sized,
+    Sch: SdeScheme,
     S: StochasticSystem<N, M>,
 {
     let per = Increment::<M>::normals_per_step(Sch::NEEDS_I10);
@@ -208,6 +210,34 @@ pub(crate) fn generic<Sch, S, const N: usize, const M: usize>(
     l.z = z;
 }
 
+/// The scratch lanes `k1, k2, k3, stage` (each `N` lanes) and `χ` (`M` lanes).
+type Split<'a> = (
+    &'a mut [f64],
+    &'a mut [f64],
+    &'a mut [f64],
+    &'a mut [f64],
+    &'a mut [f64],
+);
+
+impl<const N: usize, const M: usize> Lanes<N, M> {
+    /// The states, the standard normals `ξ1[k]` of the current step as `M` lanes, and the
+    /// scratch lanes, with `χ` formed when `with_i10`.
+    fn split(&mut self, h: f64, with_i10: bool) -> (&mut [f64], [&[f64]; M], Split<'_>) {
+        let (s, n, row) = (self.stride, self.n, self.row);
+        let (k1, rest) = self.tmp.split_at_mut(N * s);
+        let (k2, rest) = rest.split_at_mut(N * s);
+        let (k3, rest) = rest.split_at_mut(N * s);
+        let (stage, rest) = rest.split_at_mut(N * s);
+        let chi = &mut rest[..M * s];
+        let per = if with_i10 { 2 } else { 1 };
+        if with_i10 {
+            chi_lanes::<M>(h, &self.normals, row, s, n, chi);
+        }
+        let z1 = view::<M>(&self.normals[row * s..], per * s, n);
+        (&mut self.x, z1, (k1, k2, k3, stage, chi))
+    }
+}
+
 /// Euler–Maruyama (and Milstein) for additive noise: `X' = X + (a h + B ΔW)`.
 pub(crate) fn euler_maruyama<S, const N: usize, const M: usize>(
     system: &S,
@@ -221,14 +251,18 @@ pub(crate) fn euler_maruyama<S, const N: usize, const M: usize>(
     let t = stage_ends(t, h).0;
     let c = system.coeffs(t);
     let b = additive_diffusion(system, t, &c);
-    let (a, rest) = l.tmp.split_at_mut(N * stride);
-    increments::<M>(h, false, &l.normals, l.row, stride, n, rest, None);
-    system.drift_lanes(t, &c, view(&l.x, stride, n), view_mut(a, stride, n));
-    let dw = view::<M>(rest, stride, n);
-    for (i, (x, a)) in l.x.chunks_mut(stride).zip(a.chunks(stride)).enumerate() {
-        let (x, a, bi) = (&mut x[..n], &a[..n], row(&b, i));
+    let sh = h.sqrt();
+    let (xs, z, (a, ..)) = l.split(h, false);
+    system.drift_lanes(t, &c, view(xs, stride, n), view_mut(a, stride, n));
+    // ΔW = √h ξ formed in the loop, exactly as `Increment::from_standard` forms it
+    for i in 0..N {
+        let (x, a, bi) = (
+            &mut xs[i * stride..][..n],
+            &a[i * stride..][..n],
+            row(&b, i),
+        );
         for p in 0..n {
-            x[p] += a[p] * h + dot(&bi, &dw, p);
+            x[p] += a[p] * h + dot_scaled(&bi, sh, &z, p);
         }
     }
 }
@@ -249,17 +283,18 @@ pub(crate) fn symplectic_euler<S, const N: usize, const M: usize>(
     let split = split.min(N);
     let c = system.coeffs(t);
     let b = additive_diffusion(system, t, &c);
-    let (a, rest) = l.tmp.split_at_mut(N * stride);
-    increments::<M>(h, false, &l.normals, l.row, stride, n, rest, None);
-    let dw = view::<M>(rest, stride, n);
+    let sh = h.sqrt();
+    let (xs, z, (a, ..)) = l.split(h, false);
     for range in [split..N, 0..split] {
-        system.drift_lanes(t, &c, view(&l.x, stride, n), view_mut(a, stride, n));
+        system.drift_lanes(t, &c, view(xs, stride, n), view_mut(a, stride, n));
         for i in range {
-            let x = &mut l.x[i * stride..][..n];
-            let a = &a[i * stride..][..n];
-            let bi = row(&b, i);
+            let (x, a, bi) = (
+                &mut xs[i * stride..][..n],
+                &a[i * stride..][..n],
+                row(&b, i),
+            );
             for p in 0..n {
-                x[p] += a[p] * h + dot(&bi, &dw, p);
+                x[p] += a[p] * h + dot_scaled(&bi, sh, &z, p);
             }
         }
     }
@@ -281,26 +316,22 @@ pub(crate) fn heun<S, const N: usize, const M: usize>(
     let b0 = additive_diffusion(system, t, &c0);
     let b1 = additive_diffusion(system, t1, &c1);
     let bm = (b0 + b1) * 0.5;
-    let (a0, rest) = l.tmp.split_at_mut(N * stride);
-    let (a1, rest) = rest.split_at_mut(N * stride);
-    let (pred, rest) = rest.split_at_mut(N * stride);
-    increments::<M>(h, false, &l.normals, l.row, stride, n, rest, None);
-    let dw = view::<M>(rest, stride, n);
-    system.drift_lanes(t, &c0, view(&l.x, stride, n), view_mut(a0, stride, n));
+    let sh = h.sqrt();
+    let (xs, z, (a0, a1, pred, ..)) = l.split(h, false);
+    system.drift_lanes(t, &c0, view(xs, stride, n), view_mut(a0, stride, n));
     for i in 0..N {
-        let (x, a, y) = (&l.x[i * stride..][..n], &a0[i * stride..][..n], &mut pred[i * stride..][..n]);
-        let bi = row(&b0, i);
+        let (x, a) = (&xs[i * stride..][..n], &a0[i * stride..][..n]);
+        let (y, bi) = (&mut pred[i * stride..][..n], row(&b0, i));
         for p in 0..n {
-            y[p] = x[p] + a[p] * h + dot(&bi, &dw, p);
+            y[p] = x[p] + a[p] * h + dot_scaled(&bi, sh, &z, p);
         }
     }
     system.drift_lanes(t1, &c1, view(pred, stride, n), view_mut(a1, stride, n));
     for i in 0..N {
-        let x = &mut l.x[i * stride..][..n];
-        let (a, e) = (&a0[i * stride..][..n], &a1[i * stride..][..n]);
-        let bi = row(&bm, i);
+        let x = &mut xs[i * stride..][..n];
+        let (a, e, bi) = (&a0[i * stride..][..n], &a1[i * stride..][..n], row(&bm, i));
         for p in 0..n {
-            x[p] += (a[p] + e[p]) * (0.5 * h) + dot(&bi, &dw, p);
+            x[p] += (a[p] + e[p]) * (0.5 * h) + dot_scaled(&bi, sh, &z, p);
         }
     }
 }
@@ -324,17 +355,13 @@ pub(crate) fn sra1<S, const N: usize, const M: usize>(
     let b1 = additive_diffusion(system, t1, &c1);
     let db = b0 - b1;
     let b_stage = b1 * 1.5;
-    let (k1, rest) = l.tmp.split_at_mut(N * stride);
-    let (k2, rest) = rest.split_at_mut(N * stride);
-    let (stage, rest) = rest.split_at_mut(N * stride);
-    let (dw, rest) = rest.split_at_mut(M * stride);
-    let chi = &mut rest[..M * stride];
-    increments::<M>(h, true, &l.normals, l.row, stride, n, dw, Some(chi));
-    let (dw, chi) = (view::<M>(dw, stride, n), view::<M>(chi, stride, n));
-    system.drift_lanes(t, &c0, view(&l.x, stride, n), view_mut(k1, stride, n));
+    let sh = h.sqrt();
+    let (xs, z, (k1, k2, _, stage, chi)) = l.split(h, true);
+    let chi = view::<M>(chi, stride, n);
+    system.drift_lanes(t, &c0, view(xs, stride, n), view_mut(k1, stride, n));
     for i in 0..N {
-        let (x, k, y) = (&l.x[i * stride..][..n], &mut k1[i * stride..][..n], &mut stage[i * stride..][..n]);
-        let bi = row(&b_stage, i);
+        let (x, k) = (&xs[i * stride..][..n], &mut k1[i * stride..][..n]);
+        let (y, bi) = (&mut stage[i * stride..][..n], row(&b_stage, i));
         for p in 0..n {
             k[p] *= h;
             y[p] = x[p] + k[p] * 0.75 + dot(&bi, &chi, p);
@@ -342,14 +369,14 @@ pub(crate) fn sra1<S, const N: usize, const M: usize>(
     }
     system.drift_lanes(t2, &c2, view(stage, stride, n), view_mut(k2, stride, n));
     for i in 0..N {
-        let x = &mut l.x[i * stride..][..n];
+        let x = &mut xs[i * stride..][..n];
         let (k, e) = (&k1[i * stride..][..n], &k2[i * stride..][..n]);
         let (di, bi) = (row(&db, i), row(&b1, i));
         for p in 0..n {
             x[p] += k[p] * (1.0 / 3.0)
                 + e[p] * h * (2.0 / 3.0)
                 + dot(&di, &chi, p)
-                + dot(&bi, &dw, p);
+                + dot_scaled(&bi, sh, &z, p);
         }
     }
 }
@@ -373,40 +400,42 @@ pub(crate) fn sra3<S, const N: usize, const M: usize>(
     let b1 = additive_diffusion(system, t1, &c1);
     let db = b0 - b1;
     let b_stage = b1 + b0 * 0.5;
-    let (k1, rest) = l.tmp.split_at_mut(N * stride);
-    let (k2, rest) = rest.split_at_mut(N * stride);
-    let (k3, rest) = rest.split_at_mut(N * stride);
-    let (stage, rest) = rest.split_at_mut(N * stride);
-    let (dw, rest) = rest.split_at_mut(M * stride);
-    let chi = &mut rest[..M * stride];
-    increments::<M>(h, true, &l.normals, l.row, stride, n, dw, Some(chi));
-    let (dw, chi) = (view::<M>(dw, stride, n), view::<M>(chi, stride, n));
-    system.drift_lanes(t, &c0, view(&l.x, stride, n), view_mut(k1, stride, n));
+    let sh = h.sqrt();
+    let (xs, z, (k1, k2, k3, stage, chi)) = l.split(h, true);
+    let chi = view::<M>(chi, stride, n);
+    system.drift_lanes(t, &c0, view(xs, stride, n), view_mut(k1, stride, n));
     for i in 0..N {
-        let (x, k, y) = (&l.x[i * stride..][..n], &k1[i * stride..][..n], &mut stage[i * stride..][..n]);
+        let (x, k, y) = (
+            &xs[i * stride..][..n],
+            &k1[i * stride..][..n],
+            &mut stage[i * stride..][..n],
+        );
         for p in 0..n {
             y[p] = x[p] + k[p] * h;
         }
     }
     system.drift_lanes(t1, &c1, view(stage, stride, n), view_mut(k2, stride, n));
     for i in 0..N {
-        let x = &l.x[i * stride..][..n];
+        let x = &xs[i * stride..][..n];
         let (a, e) = (&k1[i * stride..][..n], &k2[i * stride..][..n]);
-        let y = &mut stage[i * stride..][..n];
-        let bi = row(&b_stage, i);
+        let (y, bi) = (&mut stage[i * stride..][..n], row(&b_stage, i));
         for p in 0..n {
             y[p] = x[p] + (a[p] + e[p]) * (0.25 * h) + dot(&bi, &chi, p);
         }
     }
     system.drift_lanes(th, &ch, view(stage, stride, n), view_mut(k3, stride, n));
     for i in 0..N {
-        let x = &mut l.x[i * stride..][..n];
-        let (a, e, f) = (&k1[i * stride..][..n], &k2[i * stride..][..n], &k3[i * stride..][..n]);
+        let x = &mut xs[i * stride..][..n];
+        let (a, e, f) = (
+            &k1[i * stride..][..n],
+            &k2[i * stride..][..n],
+            &k3[i * stride..][..n],
+        );
         let (di, bi) = (row(&db, i), row(&b1, i));
         for p in 0..n {
             x[p] += (a[p] * (1.0 / 6.0) + e[p] * (1.0 / 6.0) + f[p] * (2.0 / 3.0)) * h
                 + dot(&di, &chi, p)
-                + dot(&bi, &dw, p);
+                + dot_scaled(&bi, sh, &z, p);
         }
     }
 }
@@ -419,8 +448,7 @@ mod tests {
 
     use super::Lanes;
     use crate::integrate::sde::{
-        EulerMaruyama, Increment, Milstein, SdeScheme, Sra1, Sra3, StochasticHeun,
-        SymplecticEuler,
+        EulerMaruyama, Increment, Milstein, SdeScheme, Sra1, Sra3, StochasticHeun, SymplecticEuler,
     };
     use crate::system::{Calculus, NoiseKind, State, StochasticSystem, System};
 
@@ -471,7 +499,11 @@ mod tests {
         let (t, h, rows) = (0.3, 0.05, 3 * per);
         for n in [1, 7, 9, 33] {
             let start: Vec<State<2>> = (0..n)
-                .map(|_| State::<2>::from_fn(|_, _| 0.4 * Distribution::<f64>::sample(&StandardNormal, &mut rng)))
+                .map(|_| {
+                    State::<2>::from_fn(|_, _| {
+                        0.4 * Distribution::<f64>::sample(&StandardNormal, &mut rng)
+                    })
+                })
                 .collect();
             let mut lanes = Lanes::<2, 2>::default();
             lanes.reset(n, rows);
@@ -544,7 +576,17 @@ mod tests {
     fn wen_yang_lane_drift_equals_its_drift() {
         let sys = crate::presets::ref1().unwrap();
         let b = sys.backlash().half_gap();
-        let x0 = [0.0, -0.0, b, -b, 2.0 * b, -3.0 * b, 0.5 * b, f64::NAN, f64::INFINITY];
+        let x0 = [
+            0.0,
+            -0.0,
+            b,
+            -b,
+            2.0 * b,
+            -3.0 * b,
+            0.5 * b,
+            f64::NAN,
+            f64::INFINITY,
+        ];
         let x1 = [0.3, -0.0, 0.0, -1.0, 2.0, 1e300, -0.5, 0.0, 1.0];
         let c = sys.coeffs(1.234e-3);
         let (mut a0, mut a1) = ([0.0; 9], [0.0; 9]);
