@@ -296,6 +296,13 @@ pub enum Error {
         /// The offending text.
         text: String,
     },
+    /// An ensemble run was cancelled by its observer ([`crate::ensemble::Control::Cancel`]);
+    /// nothing is returned of it.
+    #[error("the ensemble run was cancelled after {paths_done} paths")]
+    Cancelled {
+        /// Paths finished when the run stopped.
+        paths_done: u64,
+    },
     /// A model evaluated by a study failed at the point where the study must start.
     #[error("the model cannot be evaluated at the starting point of `{study}`: {reason}")]
     ModelFailed {

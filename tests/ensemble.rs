@@ -671,3 +671,155 @@ fn a_family_draws_its_parameters_per_path() {
     );
     assert!(m.std() > 0.0);
 }
+
+/// `dX = dt` without noise from `X(0) ~ U(0, 1)`: `X(t) = X(0) + t` exactly (up to the
+/// rounding of the steps, far below the margins used here).
+#[derive(Debug)]
+struct Drifting;
+
+impl System<1> for Drifting {
+    type Coeffs = ();
+    const OBSERVABLES: &'static [&'static str] = &["x"];
+    fn coeffs(&self, _t: f64) {}
+    fn drift(&self, _t: f64, _c: &(), _x: &State<1>, out: &mut State<1>) {
+        out[0] = 1.0;
+    }
+    fn observe(&self, _t: f64, x: &State<1>, out: &mut [f64]) {
+        out[0] = x[0];
+    }
+}
+
+impl StochasticSystem<1, 1> for Drifting {
+    fn noise_kind(&self) -> NoiseKind {
+        NoiseKind::None
+    }
+    fn diffusion(&self, _t: f64, _c: &(), _x: &State<1>, out: &mut SMatrix<f64, 1, 1>) {
+        out[0] = 0.0;
+    }
+}
+
+/// The exceedance counts and first-passage times of a level equal the exact ones, path by
+/// path, for `X(t) = X(0) + t`; and they do not depend on threads, batches or shards.
+#[test]
+fn exceedance_counts_and_first_passage_are_exact() {
+    use geardyn::ensemble::{Exceedance, Reduction};
+    let grid = [0.25, 0.5, 0.75, 1.0];
+    let level = 1.1;
+    let x0 = |rng: &mut rand_chacha::ChaCha8Rng| State::<1>::new(rng.random::<f64>());
+    let paths = 500u64;
+    let run = |config: EnsembleConfig| {
+        Ensemble::new(&Drifting, EulerMaruyama, config)
+            .initial_sampler(x0)
+            .run_with(Exceedance::new(0, level, grid.len()).unwrap())
+            .unwrap()
+            .1
+    };
+    let config = EnsembleConfig::new(paths, 0.0, &grid, 1e-3)
+        .unwrap()
+        .seed(5);
+    let whole = run(config.clone());
+    // exact: path i starts at its sampler's draw
+    let mut above = [0u64; 4];
+    let mut first = [0u64; 4];
+    let mut never = 0;
+    for i in 0..paths {
+        let start = x0(&mut path_rng(5, i))[0];
+        let mut hit = None;
+        for (g, t) in grid.iter().enumerate() {
+            assert!((start + t - level).abs() > 1e-9, "an ambiguous draw");
+            if start + t > level {
+                above[g] += 1;
+                hit.get_or_insert(g);
+            }
+        }
+        match hit {
+            Some(g) => first[g] += 1,
+            None => never += 1,
+        }
+    }
+    assert_eq!(whole.above(), &above);
+    assert_eq!(whole.first_passage(), &first);
+    assert_eq!(whole.never(), never);
+    assert_eq!(whole.paths(), paths);
+    assert!(never > 0 && first[1] > 0 && first[3] > 0);
+    for (threads, batch) in [(1, 7), (2, 13), (2, 256)] {
+        let c = config
+            .clone()
+            .threads(threads)
+            .unwrap()
+            .batch_size(batch)
+            .unwrap();
+        assert_eq!(run(c), whole);
+    }
+    let mut a = run(config.clone().shard(0, 123).unwrap());
+    let b = run(config.clone().shard(123, paths).unwrap());
+    a.merge(&b).unwrap();
+    assert_eq!(a, whole);
+    let other = Exceedance::new(0, 1.2, grid.len()).unwrap();
+    assert!(matches!(
+        a.clone().merge(&other),
+        Err(Error::ShardMismatch { .. })
+    ));
+    // a reduction of an observable that does not exist is refused before running
+    let bad = Ensemble::new(&Drifting, EulerMaruyama, config)
+        .run_with(Exceedance::new(1, level, grid.len()).unwrap());
+    assert!(matches!(bad, Err(Error::IndexOutOfRange { .. })));
+}
+
+/// The exceedance fraction of Brownian motion, `P(X(t) > a) = 1 − Φ(a/√t)`, within four
+/// standard errors, on `Brownian` (`X2 = σ (W1 + W2)`).
+#[test]
+fn exceedance_fraction_of_brownian_motion() {
+    use geardyn::ensemble::Exceedance;
+    let sys = Brownian {
+        lambda: 0.0,
+        sigma: 1.0,
+    };
+    let grid = [0.5, 1.0];
+    let config = EnsembleConfig::new(4000, 0.0, &grid, 0.01).unwrap().seed(9);
+    let (_, ex) = Ensemble::new(&sys, EulerMaruyama, config)
+        .run_with(Exceedance::new(1, 1.0, grid.len()).unwrap())
+        .unwrap();
+    for (g, t) in grid.iter().enumerate() {
+        // X2(t) ~ N(0, 2t)
+        let p = 0.5 * geardyn::special::erfc(1.0 / (2.0 * (2.0 * t)).sqrt());
+        let se = (p * (1.0 - p) / 4000.0).sqrt();
+        let got = ex.fraction_above(g);
+        assert!((got - p).abs() < 4.0 * se, "t {t}: {got} vs {p} ± {se}");
+    }
+}
+
+/// The observer is called after every `n`-th batch, never changes the numbers, and a
+/// cancellation stops the run with a named error.
+#[test]
+fn the_observer_sees_progress_and_can_cancel() {
+    use geardyn::ensemble::{Control, Every};
+    use std::sync::atomic::{AtomicU64, Ordering};
+    let config = ref1_config(96).batch_size(8).unwrap().threads(1).unwrap();
+    let sys = presets::ref1().unwrap();
+    let calls = AtomicU64::new(0);
+    let watched = Ensemble::new(&sys, Sra1, config.clone())
+        .initial_state(State::<2>::zeros())
+        .observable("energy", |_t, x: &State<2>| 0.5 * x[1] * x[1])
+        .observer(Every(3), |p| {
+            calls.fetch_add(1, Ordering::Relaxed);
+            assert_eq!(p.total, 96);
+            assert_eq!(p.done % 24, 0);
+            Control::Continue
+        })
+        .run()
+        .unwrap();
+    assert_eq!(calls.load(Ordering::Relaxed), 4);
+    assert_bit_identical(watched.stats(), &ref1_stats(config.clone()));
+    let cancelled = Ensemble::new(&sys, Sra1, config)
+        .initial_state(State::<2>::zeros())
+        .observer(Every(1), |p| {
+            if p.done >= 40 {
+                Control::Cancel
+            } else {
+                Control::Continue
+            }
+        })
+        .run();
+    assert_eq!(cancelled, Err(Error::Cancelled { paths_done: 40 }));
+}

@@ -30,10 +30,12 @@
 //! ```
 
 mod exact;
+mod reduce;
 mod runner;
 mod stats;
 
 pub use exact::ExactSum;
+pub use reduce::{Control, Every, Exceedance, PathOutputs, Progress, Reduction};
 pub use runner::{Ensemble, EnsembleConfig, EnsembleResult, NonFinitePolicy, SavePaths, SavedPath};
 pub(crate) use stats::check_bins;
 pub use stats::{EnsembleStats, Fingerprint, Histogram, Histogram2d, Moments};

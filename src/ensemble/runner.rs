@@ -1,6 +1,6 @@
 //! The ensemble runner.
 
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
@@ -11,6 +11,7 @@ use crate::limits::{DEFAULT_MAX_STEPS, MAX_SAMPLES};
 use crate::system::{State, StochasticSystem, SystemFamily};
 
 use super::path_rng;
+use super::reduce::{Control, Every, Nothing, PathOutputs, Progress, Reduction};
 use super::stats::{check_sizes, EnsembleStats, Fingerprint, Histogram2dSpec, HistogramSpec};
 
 /// What to do with a path whose state becomes NaN or infinite.
@@ -427,6 +428,7 @@ impl<const N: usize, const M: usize> Default for Scratch<N, M> {
     }
 }
 
+type Watcher<'a> = Box<dyn Fn(Progress) -> Control + Sync + 'a>;
 type Observer<'a, const N: usize> = Box<dyn Fn(f64, &State<N>) -> f64 + Sync + 'a>;
 type Sampler<'a, const N: usize> = Box<dyn Fn(&mut ChaCha8Rng) -> State<N> + Sync + 'a>;
 type Builder<'a, S> = Box<dyn Fn(&mut ChaCha8Rng) -> Result<S> + Sync + 'a>;
@@ -450,7 +452,7 @@ pub struct Ensemble<'a, S, Sch, const N: usize, const M: usize> {
     initial: Option<State<N>>,
     sampler: Option<Sampler<'a, N>>,
     observers: Vec<(String, Observer<'a, N>)>,
-    progress: Option<&'a (dyn Fn(u64, u64) + Sync)>,
+    watcher: Option<(u64, Watcher<'a>)>,
 }
 
 impl<S, Sch: core::fmt::Debug, const N: usize, const M: usize> core::fmt::Debug
@@ -488,8 +490,9 @@ impl<const N: usize> EnsembleResult<N> {
     }
 }
 
-struct Partial<const N: usize> {
+struct Partial<const N: usize, R> {
     stats: EnsembleStats,
+    reduction: R,
     saved: Vec<SavedPath<N>>,
     failure: Option<(u64, f64)>,
     /// The error of the first failed batch (by its first path), if any.
@@ -544,7 +547,7 @@ where
             initial: None,
             sampler: None,
             observers: Vec::new(),
-            progress: None,
+            watcher: None,
         }
     }
     /// Every path starts at `x0`.
@@ -567,10 +570,40 @@ where
         self.observers.push((name.to_string(), Box::new(f)));
         self
     }
-    /// Call `progress(paths done, paths total)` after each batch (from worker threads).
-    pub fn progress(mut self, progress: &'a (dyn Fn(u64, u64) + Sync)) -> Self {
-        self.progress = Some(progress);
+    /// Call `observer` with the run's [`Progress`] after every `every`-th finished batch
+    /// (from the worker threads; batches finish in any order, so `done` is what has
+    /// finished so far). When it returns [`Control::Cancel`], no new batch starts and
+    /// [`Ensemble::run`] returns [`Error::Cancelled`] with the paths finished by then (the
+    /// batches already running finish first). Observing never changes the numbers.
+    ///
+    /// ```
+    /// use geardyn::ensemble::{Control, Ensemble, EnsembleConfig, Every};
+    /// use geardyn::integrate::sde::Sra1;
+    /// use geardyn::{presets, Error};
+    ///
+    /// let ref1 = presets::ref1()?;
+    /// let config = EnsembleConfig::new(64, 0.0, &[0.001], 1e-5)?.batch_size(8)?.threads(1)?;
+    /// let run = Ensemble::new(&ref1, Sra1, config)
+    ///     .observer(Every(2), |p| if p.done >= 32 { Control::Cancel } else { Control::Continue })
+    ///     .run();
+    /// assert!(matches!(run, Err(Error::Cancelled { paths_done: 32 })));
+    /// # Ok::<(), geardyn::Error>(())
+    /// ```
+    pub fn observer(
+        mut self,
+        every: Every,
+        observer: impl Fn(Progress) -> Control + Sync + 'a,
+    ) -> Self {
+        self.watcher = Some((every.0.max(1), Box::new(observer)));
         self
+    }
+    /// Call `progress(paths done, paths total)` after each batch (from worker threads):
+    /// [`Ensemble::observer`] with [`Every`]`(1)` that never cancels.
+    pub fn progress(self, progress: &'a (dyn Fn(u64, u64) + Sync)) -> Self {
+        self.observer(Every(1), move |p| {
+            progress(p.done, p.total);
+            Control::Continue
+        })
     }
 
     fn names(&self) -> Vec<String> {
@@ -616,6 +649,19 @@ where
     /// While running: [`Error::TooManySteps`] when the budget is spent,
     /// [`Error::NonFinitePath`] under [`NonFinitePolicy::Stop`].
     pub fn run(&self) -> Result<EnsembleResult<N>> {
+        self.run_with(Nothing).map(|(result, _)| result)
+    }
+
+    /// Run the ensemble and also reduce its paths with `reduction` (an empty accumulator:
+    /// each worker starts from a copy of it, and the copies are merged at the end). The
+    /// statistics are those of [`Ensemble::run`]; the reduction sees every path that
+    /// enters them, once.
+    ///
+    /// # Errors
+    ///
+    /// Those of [`Ensemble::run`], and those of [`Reduction::check`] (before anything
+    /// runs) and [`Reduction::merge`].
+    pub fn run_with<R: Reduction>(&self, reduction: R) -> Result<(EnsembleResult<N>, R)> {
         match &self.source {
             Source::Shared(sys) => self.scheme.check(*sys)?,
             Source::Family(build) => {
@@ -647,6 +693,7 @@ where
         }
         let c = &self.config;
         let nt = c.grid.len();
+        reduction.check(nt, names.len())?;
         check_sizes(nt, names.len(), &c.histograms, &c.histograms_2d)?;
         check::product(
             "saved paths × output times",
@@ -664,8 +711,11 @@ where
             Source::Family(_) => 1,
         };
         let done = AtomicU64::new(0);
-        let empty = || -> Result<Partial<N>> {
+        let batches = AtomicU64::new(0);
+        let cancelled = AtomicBool::new(false);
+        let empty = || -> Result<Partial<N, R>> {
             Ok(Partial {
+                reduction: reduction.clone(),
                 stats: EnsembleStats::new(
                     &c.grid,
                     names.clone(),
@@ -684,7 +734,7 @@ where
         // handed out; every batch before the failed one was handed out already and
         // finishes, so the error reported (that of the lowest failed batch) does not
         // depend on the threads.
-        let worker = |dispenser: &Dispenser| -> Result<Partial<N>> {
+        let worker = |dispenser: &Dispenser| -> Result<Partial<N, R>> {
             let mut acc = empty()?;
             let mut scratch = Scratch::default();
             while let Some((a, b)) = dispenser.claim() {
@@ -694,15 +744,24 @@ where
                     break;
                 }
                 let finished = done.fetch_add(b - a, Ordering::Relaxed) + b - a;
-                if let Some(p) = self.progress {
-                    p(finished, c.paths());
+                if let Some((every, watch)) = &self.watcher {
+                    let k = batches.fetch_add(1, Ordering::Relaxed) + 1;
+                    let progress = Progress {
+                        done: finished,
+                        total: c.paths(),
+                    };
+                    if k % every == 0 && watch(progress) == Control::Cancel {
+                        cancelled.store(true, Ordering::Relaxed);
+                        dispenser.stop();
+                    }
                 }
             }
             Ok(acc)
         };
-        let merge = |a: Result<Partial<N>>, b: Result<Partial<N>>| -> Result<Partial<N>> {
+        let merge = |a: Result<Partial<N, R>>, b: Result<Partial<N, R>>| -> Result<Partial<N, R>> {
             let (mut a, b) = (a?, b?);
             a.stats.absorb(&b.stats)?;
+            a.reduction.merge(&b.reduction)?;
             a.saved.extend(b.saved);
             a.failure = match (a.failure, b.failure) {
                 (Some(x), Some(y)) => Some(if y.0 < x.0 { y } else { x }),
@@ -718,6 +777,11 @@ where
         if let Some((_, e)) = partial.error.take() {
             return Err(e);
         }
+        if cancelled.load(Ordering::Relaxed) {
+            return Err(Error::Cancelled {
+                paths_done: done.load(Ordering::Relaxed),
+            });
+        }
         if let Some((index, time)) = partial.failure {
             return Err(Error::NonFinitePath { index, time });
         }
@@ -725,7 +789,7 @@ where
         saved.sort_by_key(|p| p.index);
         let mut stats = partial.stats;
         stats.add_range(c.start, c.end);
-        Ok(EnsembleResult { stats, saved })
+        Ok((EnsembleResult { stats, saved }, partial.reduction))
     }
 
     /// One worker per thread, each claiming batches from a shared [`Dispenser`] until the
@@ -733,11 +797,18 @@ where
     /// takes fewer batches; one accumulator per worker (memory `O(threads × grid ×
     /// observables²)`), merged at the end.
     #[cfg(feature = "rayon")]
-    fn execute<E, F, G>(&self, batch: u64, empty: &E, worker: &F, merge: &G) -> Result<Partial<N>>
+    fn execute<R, E, F, G>(
+        &self,
+        batch: u64,
+        empty: &E,
+        worker: &F,
+        merge: &G,
+    ) -> Result<Partial<N, R>>
     where
-        E: Fn() -> Result<Partial<N>> + Sync,
-        F: Fn(&Dispenser) -> Result<Partial<N>> + Sync,
-        G: Fn(Result<Partial<N>>, Result<Partial<N>>) -> Result<Partial<N>> + Sync,
+        R: Send,
+        E: Fn() -> Result<Partial<N, R>> + Sync,
+        F: Fn(&Dispenser) -> Result<Partial<N, R>> + Sync,
+        G: Fn(Result<Partial<N, R>>, Result<Partial<N, R>>) -> Result<Partial<N, R>> + Sync,
     {
         use rayon::prelude::*;
         let c = &self.config;
@@ -763,11 +834,17 @@ where
     }
 
     #[cfg(not(feature = "rayon"))]
-    fn execute<E, F, G>(&self, batch: u64, _empty: &E, worker: &F, _merge: &G) -> Result<Partial<N>>
+    fn execute<R, E, F, G>(
+        &self,
+        batch: u64,
+        _empty: &E,
+        worker: &F,
+        _merge: &G,
+    ) -> Result<Partial<N, R>>
     where
-        E: Fn() -> Result<Partial<N>>,
-        F: Fn(&Dispenser) -> Result<Partial<N>>,
-        G: Fn(Result<Partial<N>>, Result<Partial<N>>) -> Result<Partial<N>>,
+        E: Fn() -> Result<Partial<N, R>>,
+        F: Fn(&Dispenser) -> Result<Partial<N, R>>,
+        G: Fn(Result<Partial<N, R>>, Result<Partial<N, R>>) -> Result<Partial<N, R>>,
     {
         let c = &self.config;
         worker(&Dispenser::new(c.start, c.end, batch, 1))
@@ -795,12 +872,12 @@ where
     }
 
     /// Integrate paths `a..b` in lockstep and add them to `acc`.
-    fn run_batch(
+    fn run_batch<R: Reduction>(
         &self,
         a: u64,
         b: u64,
         n_obs: usize,
-        acc: &mut Partial<N>,
+        acc: &mut Partial<N, R>,
         scratch: &mut Scratch<N, M>,
     ) -> Result<()> {
         let c = &self.config;
@@ -819,14 +896,14 @@ where
         self.run_paths(sys, a, b, n_obs, scratch, acc)
     }
 
-    fn run_paths(
+    fn run_paths<R: Reduction>(
         &self,
         sys: &S,
         a: u64,
         b: u64,
         n_obs: usize,
         scratch: &mut Scratch<N, M>,
-        acc: &mut Partial<N>,
+        acc: &mut Partial<N, R>,
     ) -> Result<()> {
         let c = &self.config;
         let n = (b - a) as usize;
@@ -933,6 +1010,12 @@ where
                 continue;
             }
             acc.stats.push_path(record);
+            acc.reduction.push_path(&PathOutputs {
+                index,
+                times: &c.grid,
+                observables: n_obs,
+                values: record,
+            });
             if save[p] {
                 acc.saved.push(SavedPath {
                     index,

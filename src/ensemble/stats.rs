@@ -977,7 +977,7 @@ impl EnsembleStats {
     }
 
     /// The first thing in which `other` is not a shard of the same run.
-    fn mismatch(&self, other: &EnsembleStats) -> Option<&'static str> {
+    pub(crate) fn mismatch(&self, other: &EnsembleStats) -> Option<&'static str> {
         let same_grid = self.grid.len() == other.grid.len()
             && self
                 .grid
