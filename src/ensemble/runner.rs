@@ -662,46 +662,9 @@ where
     /// Those of [`Ensemble::run`], and those of [`Reduction::check`] (before anything
     /// runs) and [`Reduction::merge`].
     pub fn run_with<R: Reduction>(&self, reduction: R) -> Result<(EnsembleResult<N>, R)> {
-        match &self.source {
-            Source::Shared(sys) => self.scheme.check(*sys)?,
-            Source::Family(build) => {
-                let first = build(&mut path_rng(self.config.seed, self.config.start))?;
-                self.scheme.check(&first)?;
-            }
-        }
-        let names = self.names();
-        if names.is_empty() {
-            return Err(Error::TooFew {
-                name: "observables",
-                value: 0,
-                min: 1,
-            });
-        }
-        for spec in self
-            .config
-            .histograms
-            .iter()
-            .chain(self.config.histograms_2d.iter().flat_map(|s| [&s.x, &s.y]))
-        {
-            if spec.observable >= names.len() {
-                return Err(Error::IndexOutOfRange {
-                    name: "histogram observable",
-                    index: spec.observable,
-                    len: names.len(),
-                });
-            }
-        }
+        let names = self.validate(&reduction)?;
         let c = &self.config;
         let nt = c.grid.len();
-        reduction.check(nt, names.len())?;
-        check_sizes(nt, names.len(), &c.histograms, &c.histograms_2d)?;
-        check::product(
-            "saved paths × output times",
-            &[self.saved_count(), nt],
-            MAX_SAMPLES,
-        )?;
-        let t_end = c.grid[nt - 1];
-        check::step_budget(t_end - c.t0, c.step, c.max_steps, t_end)?;
         let fingerprint = self.fingerprint();
         // The batch's records (`paths × output times × observables`) stay within the
         // sample limit; the batch size never changes the numbers.
@@ -750,7 +713,7 @@ where
                         done: finished,
                         total: c.paths(),
                     };
-                    if k % every == 0 && watch(progress) == Control::Cancel {
+                    if k.is_multiple_of(*every) && watch(progress) == Control::Cancel {
                         cancelled.store(true, Ordering::Relaxed);
                         dispenser.stop();
                     }
@@ -790,6 +753,51 @@ where
         let mut stats = partial.stats;
         stats.add_range(c.start, c.end);
         Ok((EnsembleResult { stats, saved }, partial.reduction))
+    }
+
+    /// Everything checked before a run; the observables' names.
+    fn validate<R: Reduction>(&self, reduction: &R) -> Result<Vec<String>> {
+        match &self.source {
+            Source::Shared(sys) => self.scheme.check(*sys)?,
+            Source::Family(build) => {
+                let first = build(&mut path_rng(self.config.seed, self.config.start))?;
+                self.scheme.check(&first)?;
+            }
+        }
+        let names = self.names();
+        if names.is_empty() {
+            return Err(Error::TooFew {
+                name: "observables",
+                value: 0,
+                min: 1,
+            });
+        }
+        for spec in self
+            .config
+            .histograms
+            .iter()
+            .chain(self.config.histograms_2d.iter().flat_map(|s| [&s.x, &s.y]))
+        {
+            if spec.observable >= names.len() {
+                return Err(Error::IndexOutOfRange {
+                    name: "histogram observable",
+                    index: spec.observable,
+                    len: names.len(),
+                });
+            }
+        }
+        let c = &self.config;
+        let nt = c.grid.len();
+        reduction.check(nt, names.len())?;
+        check_sizes(nt, names.len(), &c.histograms, &c.histograms_2d)?;
+        check::product(
+            "saved paths × output times",
+            &[self.saved_count(), nt],
+            MAX_SAMPLES,
+        )?;
+        let t_end = c.grid[nt - 1];
+        check::step_budget(t_end - c.t0, c.step, c.max_steps, t_end)?;
+        Ok(names)
     }
 
     /// One worker per thread, each claiming batches from a shared [`Dispenser`] until the
@@ -896,6 +904,57 @@ where
         self.run_paths(sys, a, b, n_obs, scratch, acc)
     }
 
+    /// Fold the finished paths `a..a + failed.len()` into `acc` (or record their failure).
+    #[allow(clippy::too_many_arguments)]
+    fn finish_paths<R: Reduction>(
+        &self,
+        a: u64,
+        n_obs: usize,
+        failed: &[Option<f64>],
+        records: &[f64],
+        save: &[bool],
+        saved: &mut [Vec<State<N>>],
+        acc: &mut Partial<N, R>,
+    ) {
+        let c = &self.config;
+        let (n, nt) = (failed.len(), c.grid.len());
+        for p in 0..n {
+            let index = a + p as u64;
+            let record = &records[p * nt * n_obs..(p + 1) * nt * n_obs];
+            // a non-finite state, or an observable at some output time that is non-finite
+            // or so large that its products in the exact sums would overflow
+            let bad_output = record
+                .chunks_exact(n_obs)
+                .position(|row| !row.iter().all(|v| v.abs() < STATISTICS_BOUND));
+            if failed[p].is_some() || bad_output.is_some() {
+                let time = failed[p].unwrap_or_else(|| c.grid[bad_output.unwrap_or(nt - 1)]);
+                match c.policy {
+                    NonFinitePolicy::Stop => {
+                        acc.failure = match acc.failure {
+                            Some(f) if f.0 < index => Some(f),
+                            _ => Some((index, time)),
+                        };
+                    }
+                    NonFinitePolicy::Exclude => acc.stats.add_excluded(1),
+                }
+                continue;
+            }
+            acc.stats.push_path(record);
+            acc.reduction.push_path(&PathOutputs {
+                index,
+                times: &c.grid,
+                observables: n_obs,
+                values: record,
+            });
+            if save[p] {
+                acc.saved.push(SavedPath {
+                    index,
+                    states: core::mem::take(&mut saved[p]),
+                });
+            }
+        }
+    }
+
     fn run_paths<R: Reduction>(
         &self,
         sys: &S,
@@ -988,41 +1047,7 @@ where
                 }
             }
         }
-        for p in 0..n {
-            let index = a + p as u64;
-            let record = &records[p * nt * n_obs..(p + 1) * nt * n_obs];
-            // a non-finite state, or an observable at some output time that is non-finite
-            // or so large that its products in the exact sums would overflow
-            let bad_output = record
-                .chunks_exact(n_obs)
-                .position(|row| !row.iter().all(|v| v.abs() < STATISTICS_BOUND));
-            if failed[p].is_some() || bad_output.is_some() {
-                let time = failed[p].unwrap_or_else(|| c.grid[bad_output.unwrap_or(nt - 1)]);
-                match c.policy {
-                    NonFinitePolicy::Stop => {
-                        acc.failure = match acc.failure {
-                            Some(f) if f.0 < index => Some(f),
-                            _ => Some((index, time)),
-                        };
-                    }
-                    NonFinitePolicy::Exclude => acc.stats.add_excluded(1),
-                }
-                continue;
-            }
-            acc.stats.push_path(record);
-            acc.reduction.push_path(&PathOutputs {
-                index,
-                times: &c.grid,
-                observables: n_obs,
-                values: record,
-            });
-            if save[p] {
-                acc.saved.push(SavedPath {
-                    index,
-                    states: core::mem::take(&mut saved[p]),
-                });
-            }
-        }
+        self.finish_paths(a, n_obs, failed, records, save, saved, acc);
         Ok(())
     }
 }
