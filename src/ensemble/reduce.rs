@@ -70,6 +70,13 @@ impl<'a> PathOutputs<'a> {
 ///         Ok(())
 ///     }
 /// }
+///
+/// let ref1 = geardyn::presets::ref1()?;
+/// let config = geardyn::ensemble::EnsembleConfig::new(16, 0.0, &[0.002], 1e-5)?;
+/// let (_, positive) = geardyn::ensemble::Ensemble::new(&ref1, geardyn::integrate::sde::Sra1, config)
+///     .run_with(PositiveAtEnd::default())?;
+/// assert!(positive.0 <= 16);
+/// # Ok::<(), geardyn::Error>(())
 /// ```
 pub trait Reduction: Clone + Send + Sync {
     /// Check, before anything runs, that the reduction fits a run with `outputs` output
