@@ -1,16 +1,17 @@
 //! The ensemble runner.
 
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 
 use crate::error::{check, Error, Result};
-use crate::integrate::sde::{Clock, Increment, SdeScheme};
+use crate::integrate::sde::{Clock, Increment, Lanes, SdeScheme};
 use crate::limits::{DEFAULT_MAX_STEPS, MAX_SAMPLES};
 use crate::system::{State, StochasticSystem, SystemFamily};
 
 use super::path_rng;
+use super::reduce::{Control, Every, Nothing, PathOutputs, Progress, Reduction};
 use super::stats::{check_sizes, EnsembleStats, Fingerprint, Histogram2dSpec, HistogramSpec};
 
 /// What to do with a path whose state becomes NaN or infinite.
@@ -333,9 +334,6 @@ fn debug_hash<T: core::fmt::Debug + ?Sized>(value: &T) -> u64 {
 /// Steps per block of pre-drawn normals.
 const BLOCK: usize = 32;
 
-/// `f64`s per cache line.
-const LINE: usize = 8;
-
 /// The smallest batch the [`Dispenser`] hands out near the end of a run (unless the
 /// configured batch is smaller).
 const MIN_TAIL_BATCH: u64 = 32;
@@ -392,14 +390,17 @@ impl Dispenser {
     }
 }
 
-/// Fill the first `per_path` normals of each path's block (`stride` apart) from its own
-/// stream. Kept out of line: inlined into the step loop's function it ran short of
-/// registers.
+/// Fill the first `per_path` normals of each path's block from its own stream, in the
+/// order of its draws: normal `j` of path `p` goes to row `j`, `normals[j * stride + p]`.
+/// Kept out of line: inlined into the step loop's function it ran short of registers.
 #[inline(never)]
 fn draw_blocks(normals: &mut [f64], stride: usize, per_path: usize, rngs: &mut [ChaCha8Rng]) {
-    for (block, rng) in normals.chunks_exact_mut(stride).zip(rngs.iter_mut()) {
-        for z in block[..per_path].iter_mut() {
-            *z = StandardNormal.sample(rng);
+    let normals = &mut normals[..per_path * stride];
+    for (p, rng) in rngs.iter_mut().enumerate() {
+        let mut at = p;
+        for _ in 0..per_path {
+            normals[at] = StandardNormal.sample(rng);
+            at += stride;
         }
     }
 }
@@ -407,30 +408,27 @@ fn draw_blocks(normals: &mut [f64], stride: usize, per_path: usize, rngs: &mut [
 /// One worker's buffers, reused from batch to batch.
 struct Scratch<const N: usize, const M: usize> {
     rngs: Vec<ChaCha8Rng>,
-    xs: Vec<State<N>>,
-    incs: Vec<Increment<M>>,
+    lanes: Lanes<N, M>,
     failed: Vec<Option<f64>>,
     records: Vec<f64>,
     save: Vec<bool>,
     saved: Vec<Vec<State<N>>>,
-    normals: Vec<f64>,
 }
 
 impl<const N: usize, const M: usize> Default for Scratch<N, M> {
     fn default() -> Self {
         Self {
             rngs: Vec::new(),
-            xs: Vec::new(),
-            incs: Vec::new(),
+            lanes: Lanes::default(),
             failed: Vec::new(),
             records: Vec::new(),
             save: Vec::new(),
             saved: Vec::new(),
-            normals: Vec::new(),
         }
     }
 }
 
+type Watcher<'a> = Box<dyn Fn(Progress) -> Control + Sync + 'a>;
 type Observer<'a, const N: usize> = Box<dyn Fn(f64, &State<N>) -> f64 + Sync + 'a>;
 type Sampler<'a, const N: usize> = Box<dyn Fn(&mut ChaCha8Rng) -> State<N> + Sync + 'a>;
 type Builder<'a, S> = Box<dyn Fn(&mut ChaCha8Rng) -> Result<S> + Sync + 'a>;
@@ -454,7 +452,7 @@ pub struct Ensemble<'a, S, Sch, const N: usize, const M: usize> {
     initial: Option<State<N>>,
     sampler: Option<Sampler<'a, N>>,
     observers: Vec<(String, Observer<'a, N>)>,
-    progress: Option<&'a (dyn Fn(u64, u64) + Sync)>,
+    watcher: Option<(u64, Watcher<'a>)>,
 }
 
 impl<S, Sch: core::fmt::Debug, const N: usize, const M: usize> core::fmt::Debug
@@ -492,8 +490,9 @@ impl<const N: usize> EnsembleResult<N> {
     }
 }
 
-struct Partial<const N: usize> {
+struct Partial<const N: usize, R> {
     stats: EnsembleStats,
+    reduction: R,
     saved: Vec<SavedPath<N>>,
     failure: Option<(u64, f64)>,
     /// The error of the first failed batch (by its first path), if any.
@@ -548,7 +547,7 @@ where
             initial: None,
             sampler: None,
             observers: Vec::new(),
-            progress: None,
+            watcher: None,
         }
     }
     /// Every path starts at `x0`.
@@ -571,10 +570,40 @@ where
         self.observers.push((name.to_string(), Box::new(f)));
         self
     }
-    /// Call `progress(paths done, paths total)` after each batch (from worker threads).
-    pub fn progress(mut self, progress: &'a (dyn Fn(u64, u64) + Sync)) -> Self {
-        self.progress = Some(progress);
+    /// Call `observer` with the run's [`Progress`] after every `every`-th finished batch
+    /// (from the worker threads; batches finish in any order, so `done` is what has
+    /// finished so far). When it returns [`Control::Cancel`], no new batch starts and
+    /// [`Ensemble::run`] returns [`Error::Cancelled`] with the paths finished by then (the
+    /// batches already running finish first). Observing never changes the numbers.
+    ///
+    /// ```
+    /// use geardyn::ensemble::{Control, Ensemble, EnsembleConfig, Every};
+    /// use geardyn::integrate::sde::Sra1;
+    /// use geardyn::{presets, Error};
+    ///
+    /// let ref1 = presets::ref1()?;
+    /// let config = EnsembleConfig::new(64, 0.0, &[0.001], 1e-5)?.batch_size(8)?.threads(1)?;
+    /// let run = Ensemble::new(&ref1, Sra1, config)
+    ///     .observer(Every(2), |p| if p.done >= 32 { Control::Cancel } else { Control::Continue })
+    ///     .run();
+    /// assert!(matches!(run, Err(Error::Cancelled { paths_done: 32 })));
+    /// # Ok::<(), geardyn::Error>(())
+    /// ```
+    pub fn observer(
+        mut self,
+        every: Every,
+        observer: impl Fn(Progress) -> Control + Sync + 'a,
+    ) -> Self {
+        self.watcher = Some((every.0.max(1), Box::new(observer)));
         self
+    }
+    /// Call `progress(paths done, paths total)` after each batch (from worker threads):
+    /// [`Ensemble::observer`] with [`Every`]`(1)` that never cancels.
+    pub fn progress(self, progress: &'a (dyn Fn(u64, u64) + Sync)) -> Self {
+        self.observer(Every(1), move |p| {
+            progress(p.done, p.total);
+            Control::Continue
+        })
     }
 
     fn names(&self) -> Vec<String> {
@@ -620,6 +649,114 @@ where
     /// While running: [`Error::TooManySteps`] when the budget is spent,
     /// [`Error::NonFinitePath`] under [`NonFinitePolicy::Stop`].
     pub fn run(&self) -> Result<EnsembleResult<N>> {
+        self.run_with(Nothing).map(|(result, _)| result)
+    }
+
+    /// Run the ensemble and also reduce its paths with `reduction` (an empty accumulator:
+    /// each worker starts from a copy of it, and the copies are merged at the end). The
+    /// statistics are those of [`Ensemble::run`]; the reduction sees every path that
+    /// enters them, once.
+    ///
+    /// # Errors
+    ///
+    /// Those of [`Ensemble::run`], and those of [`Reduction::check`] (before anything
+    /// runs) and [`Reduction::merge`].
+    pub fn run_with<R: Reduction>(&self, reduction: R) -> Result<(EnsembleResult<N>, R)> {
+        let names = self.validate(&reduction)?;
+        let c = &self.config;
+        let nt = c.grid.len();
+        let fingerprint = self.fingerprint();
+        // The batch's records (`paths × output times × observables`) stay within the
+        // sample limit; the batch size never changes the numbers.
+        let per_path = (nt * names.len()).max(1);
+        let batch = match self.source {
+            Source::Shared(_) => c.batch.min((MAX_SAMPLES / per_path).max(1)) as u64,
+            Source::Family(_) => 1,
+        };
+        let done = AtomicU64::new(0);
+        let batches = AtomicU64::new(0);
+        let cancelled = AtomicBool::new(false);
+        let empty = || -> Result<Partial<N, R>> {
+            Ok(Partial {
+                reduction: reduction.clone(),
+                stats: EnsembleStats::new(
+                    &c.grid,
+                    names.clone(),
+                    c.seed,
+                    fingerprint.clone(),
+                    &c.histograms,
+                    &c.histograms_2d,
+                )?,
+                saved: Vec::new(),
+                failure: None,
+                error: None,
+            })
+        };
+        // One worker: claim batches until none is left, folding them into one
+        // accumulator and reusing one set of buffers. After an error no new batch is
+        // handed out; every batch before the failed one was handed out already and
+        // finishes, so the error reported (that of the lowest failed batch) does not
+        // depend on the threads.
+        let worker = |dispenser: &Dispenser| -> Result<Partial<N, R>> {
+            let mut acc = empty()?;
+            let mut scratch = Scratch::default();
+            while let Some((a, b)) = dispenser.claim() {
+                if let Err(e) = self.run_batch(a, b, names.len(), &mut acc, &mut scratch) {
+                    dispenser.stop();
+                    acc.error = Some((a, e));
+                    break;
+                }
+                let finished = done.fetch_add(b - a, Ordering::Relaxed) + b - a;
+                if let Some((every, watch)) = &self.watcher {
+                    let k = batches.fetch_add(1, Ordering::Relaxed) + 1;
+                    let progress = Progress {
+                        done: finished,
+                        total: c.paths(),
+                    };
+                    if k.is_multiple_of(*every) && watch(progress) == Control::Cancel {
+                        cancelled.store(true, Ordering::Relaxed);
+                        dispenser.stop();
+                    }
+                }
+            }
+            Ok(acc)
+        };
+        let merge = |a: Result<Partial<N, R>>, b: Result<Partial<N, R>>| -> Result<Partial<N, R>> {
+            let (mut a, b) = (a?, b?);
+            a.stats.absorb(&b.stats)?;
+            a.reduction.merge(&b.reduction)?;
+            a.saved.extend(b.saved);
+            a.failure = match (a.failure, b.failure) {
+                (Some(x), Some(y)) => Some(if y.0 < x.0 { y } else { x }),
+                (x, y) => x.or(y),
+            };
+            a.error = match (a.error, b.error) {
+                (Some(x), Some(y)) => Some(if y.0 < x.0 { y } else { x }),
+                (x, y) => x.or(y),
+            };
+            Ok(a)
+        };
+        let mut partial = self.execute(batch, &empty, &worker, &merge)?;
+        if let Some((_, e)) = partial.error.take() {
+            return Err(e);
+        }
+        if cancelled.load(Ordering::Relaxed) {
+            return Err(Error::Cancelled {
+                paths_done: done.load(Ordering::Relaxed),
+            });
+        }
+        if let Some((index, time)) = partial.failure {
+            return Err(Error::NonFinitePath { index, time });
+        }
+        let mut saved = partial.saved;
+        saved.sort_by_key(|p| p.index);
+        let mut stats = partial.stats;
+        stats.add_range(c.start, c.end);
+        Ok((EnsembleResult { stats, saved }, partial.reduction))
+    }
+
+    /// Everything checked before a run; the observables' names.
+    fn validate<R: Reduction>(&self, reduction: &R) -> Result<Vec<String>> {
         match &self.source {
             Source::Shared(sys) => self.scheme.check(*sys)?,
             Source::Family(build) => {
@@ -651,6 +788,7 @@ where
         }
         let c = &self.config;
         let nt = c.grid.len();
+        reduction.check(nt, names.len())?;
         check_sizes(nt, names.len(), &c.histograms, &c.histograms_2d)?;
         check::product(
             "saved paths × output times",
@@ -659,77 +797,7 @@ where
         )?;
         let t_end = c.grid[nt - 1];
         check::step_budget(t_end - c.t0, c.step, c.max_steps, t_end)?;
-        let fingerprint = self.fingerprint();
-        // The batch's records (`paths × output times × observables`) stay within the
-        // sample limit; the batch size never changes the numbers.
-        let per_path = (nt * names.len()).max(1);
-        let batch = match self.source {
-            Source::Shared(_) => c.batch.min((MAX_SAMPLES / per_path).max(1)) as u64,
-            Source::Family(_) => 1,
-        };
-        let done = AtomicU64::new(0);
-        let empty = || -> Result<Partial<N>> {
-            Ok(Partial {
-                stats: EnsembleStats::new(
-                    &c.grid,
-                    names.clone(),
-                    c.seed,
-                    fingerprint.clone(),
-                    &c.histograms,
-                    &c.histograms_2d,
-                )?,
-                saved: Vec::new(),
-                failure: None,
-                error: None,
-            })
-        };
-        // One worker: claim batches until none is left, folding them into one
-        // accumulator and reusing one set of buffers. After an error no new batch is
-        // handed out; every batch before the failed one was handed out already and
-        // finishes, so the error reported (that of the lowest failed batch) does not
-        // depend on the threads.
-        let worker = |dispenser: &Dispenser| -> Result<Partial<N>> {
-            let mut acc = empty()?;
-            let mut scratch = Scratch::default();
-            while let Some((a, b)) = dispenser.claim() {
-                if let Err(e) = self.run_batch(a, b, names.len(), &mut acc, &mut scratch) {
-                    dispenser.stop();
-                    acc.error = Some((a, e));
-                    break;
-                }
-                let finished = done.fetch_add(b - a, Ordering::Relaxed) + b - a;
-                if let Some(p) = self.progress {
-                    p(finished, c.paths());
-                }
-            }
-            Ok(acc)
-        };
-        let merge = |a: Result<Partial<N>>, b: Result<Partial<N>>| -> Result<Partial<N>> {
-            let (mut a, b) = (a?, b?);
-            a.stats.absorb(&b.stats)?;
-            a.saved.extend(b.saved);
-            a.failure = match (a.failure, b.failure) {
-                (Some(x), Some(y)) => Some(if y.0 < x.0 { y } else { x }),
-                (x, y) => x.or(y),
-            };
-            a.error = match (a.error, b.error) {
-                (Some(x), Some(y)) => Some(if y.0 < x.0 { y } else { x }),
-                (x, y) => x.or(y),
-            };
-            Ok(a)
-        };
-        let mut partial = self.execute(batch, &empty, &worker, &merge)?;
-        if let Some((_, e)) = partial.error.take() {
-            return Err(e);
-        }
-        if let Some((index, time)) = partial.failure {
-            return Err(Error::NonFinitePath { index, time });
-        }
-        let mut saved = partial.saved;
-        saved.sort_by_key(|p| p.index);
-        let mut stats = partial.stats;
-        stats.add_range(c.start, c.end);
-        Ok(EnsembleResult { stats, saved })
+        Ok(names)
     }
 
     /// One worker per thread, each claiming batches from a shared [`Dispenser`] until the
@@ -737,11 +805,18 @@ where
     /// takes fewer batches; one accumulator per worker (memory `O(threads × grid ×
     /// observables²)`), merged at the end.
     #[cfg(feature = "rayon")]
-    fn execute<E, F, G>(&self, batch: u64, empty: &E, worker: &F, merge: &G) -> Result<Partial<N>>
+    fn execute<R, E, F, G>(
+        &self,
+        batch: u64,
+        empty: &E,
+        worker: &F,
+        merge: &G,
+    ) -> Result<Partial<N, R>>
     where
-        E: Fn() -> Result<Partial<N>> + Sync,
-        F: Fn(&Dispenser) -> Result<Partial<N>> + Sync,
-        G: Fn(Result<Partial<N>>, Result<Partial<N>>) -> Result<Partial<N>> + Sync,
+        R: Send,
+        E: Fn() -> Result<Partial<N, R>> + Sync,
+        F: Fn(&Dispenser) -> Result<Partial<N, R>> + Sync,
+        G: Fn(Result<Partial<N, R>>, Result<Partial<N, R>>) -> Result<Partial<N, R>> + Sync,
     {
         use rayon::prelude::*;
         let c = &self.config;
@@ -767,11 +842,17 @@ where
     }
 
     #[cfg(not(feature = "rayon"))]
-    fn execute<E, F, G>(&self, batch: u64, _empty: &E, worker: &F, _merge: &G) -> Result<Partial<N>>
+    fn execute<R, E, F, G>(
+        &self,
+        batch: u64,
+        _empty: &E,
+        worker: &F,
+        _merge: &G,
+    ) -> Result<Partial<N, R>>
     where
-        E: Fn() -> Result<Partial<N>>,
-        F: Fn(&Dispenser) -> Result<Partial<N>>,
-        G: Fn(Result<Partial<N>>, Result<Partial<N>>) -> Result<Partial<N>>,
+        E: Fn() -> Result<Partial<N, R>>,
+        F: Fn(&Dispenser) -> Result<Partial<N, R>>,
+        G: Fn(Result<Partial<N, R>>, Result<Partial<N, R>>) -> Result<Partial<N, R>>,
     {
         let c = &self.config;
         worker(&Dispenser::new(c.start, c.end, batch, 1))
@@ -799,12 +880,12 @@ where
     }
 
     /// Integrate paths `a..b` in lockstep and add them to `acc`.
-    fn run_batch(
+    fn run_batch<R: Reduction>(
         &self,
         a: u64,
         b: u64,
         n_obs: usize,
-        acc: &mut Partial<N>,
+        acc: &mut Partial<N, R>,
         scratch: &mut Scratch<N, M>,
     ) -> Result<()> {
         let c = &self.config;
@@ -823,115 +904,20 @@ where
         self.run_paths(sys, a, b, n_obs, scratch, acc)
     }
 
-    fn run_paths(
+    /// Fold the finished paths `a..a + failed.len()` into `acc` (or record their failure).
+    #[allow(clippy::too_many_arguments)]
+    fn finish_paths<R: Reduction>(
         &self,
-        sys: &S,
         a: u64,
-        b: u64,
         n_obs: usize,
-        scratch: &mut Scratch<N, M>,
-        acc: &mut Partial<N>,
-    ) -> Result<()> {
+        failed: &[Option<f64>],
+        records: &[f64],
+        save: &[bool],
+        saved: &mut [Vec<State<N>>],
+        acc: &mut Partial<N, R>,
+    ) {
         let c = &self.config;
-        let n = (b - a) as usize;
-        let nt = c.grid.len();
-        let Scratch {
-            rngs,
-            xs,
-            incs,
-            failed,
-            records,
-            save,
-            saved,
-            normals,
-        } = scratch;
-        xs.clear();
-        xs.extend(
-            rngs.iter_mut()
-                .map(|rng| match (&self.sampler, self.initial) {
-                    (Some(f), _) => f(rng),
-                    (None, Some(x0)) => x0,
-                    (None, None) => State::<N>::zeros(),
-                }),
-        );
-        incs.clear();
-        incs.resize(n, Increment::<M>::zero());
-        failed.clear();
-        failed.resize(n, None);
-        for (p, x) in xs.iter().enumerate() {
-            if !x.iter().all(|v| v.is_finite()) {
-                failed[p] = Some(c.t0);
-            }
-        }
-        records.clear();
-        records.resize(n * nt * n_obs, 0.0);
-        save.clear();
-        save.extend((a..b).map(|i| self.wants_saved(i)));
-        saved.clear();
-        saved.extend(save.iter().map(|&s| {
-            if s {
-                Vec::with_capacity(nt)
-            } else {
-                Vec::new()
-            }
-        }));
-        let sys_obs = S::OBSERVABLES.len();
-        // Normals are drawn per path in blocks of BLOCK steps, in the order
-        // `Increment::sample` would draw them, so the numbers match a single-path run.
-        let per_step = Increment::<M>::normals_per_step(Sch::NEEDS_I10);
-        let per_path = BLOCK * per_step;
-        // Each path's block starts an odd number of cache lines after the previous one:
-        // with a power-of-two stride the batch's reads of one step would all fall into a
-        // few L1 sets and miss every time.
-        let stride = (per_path.div_ceil(LINE) | 1) * LINE;
-        normals.clear();
-        normals.resize(n * stride, 0.0);
-        let mut used = BLOCK;
-        let mut clock = Clock::new(sys, c.t0, c.step, c.grid[nt - 1]);
-        let mut steps = 0usize;
-        for (g, &target) in c.grid.iter().enumerate() {
-            while let Some((t, h, _)) = clock.next(sys, target)? {
-                steps += 1;
-                if steps > c.max_steps {
-                    return Err(Error::TooManySteps {
-                        time: t,
-                        max_steps: c.max_steps,
-                    });
-                }
-                if used == BLOCK {
-                    draw_blocks(normals, stride, per_path, rngs);
-                    used = 0;
-                }
-                // One branch per batch step (the scheme folds the check into its loop).
-                let finite = self.scheme.step_batch_normals_finite(
-                    sys,
-                    t,
-                    h,
-                    xs,
-                    normals,
-                    (stride, used * per_step),
-                    incs,
-                );
-                used += 1;
-                if !finite {
-                    for (x, f) in xs.iter().zip(failed.iter_mut()) {
-                        if f.is_none() && !x.iter().all(|v| v.is_finite()) {
-                            *f = Some(clock.t);
-                        }
-                    }
-                }
-            }
-            for (p, x) in xs.iter().enumerate() {
-                let row = &mut records[(p * nt + g) * n_obs..(p * nt + g + 1) * n_obs];
-                sys.observe(target, x, &mut row[..sys_obs]);
-                for (k, (_, f)) in self.observers.iter().enumerate() {
-                    row[sys_obs + k] = f(target, x);
-                }
-                if save[p] {
-                    saved[p].push(*x);
-                }
-            }
-        }
+        let (n, nt) = (failed.len(), c.grid.len());
         for p in 0..n {
             let index = a + p as u64;
             let record = &records[p * nt * n_obs..(p + 1) * nt * n_obs];
@@ -954,6 +940,12 @@ where
                 continue;
             }
             acc.stats.push_path(record);
+            acc.reduction.push_path(&PathOutputs {
+                index,
+                times: &c.grid,
+                observables: n_obs,
+                values: record,
+            });
             if save[p] {
                 acc.saved.push(SavedPath {
                     index,
@@ -961,6 +953,101 @@ where
                 });
             }
         }
+    }
+
+    fn run_paths<R: Reduction>(
+        &self,
+        sys: &S,
+        a: u64,
+        b: u64,
+        n_obs: usize,
+        scratch: &mut Scratch<N, M>,
+        acc: &mut Partial<N, R>,
+    ) -> Result<()> {
+        let c = &self.config;
+        let n = (b - a) as usize;
+        let nt = c.grid.len();
+        let Scratch {
+            rngs,
+            lanes,
+            failed,
+            records,
+            save,
+            saved,
+        } = scratch;
+        // Normals are drawn per path in blocks of BLOCK steps, in the order
+        // `Increment::sample` would draw them, so the numbers match a single-path run.
+        let per_step = Increment::<M>::normals_per_step(Sch::NEEDS_I10);
+        let per_path = BLOCK * per_step;
+        lanes.reset(n, per_path);
+        failed.clear();
+        failed.resize(n, None);
+        for (p, rng) in rngs.iter_mut().enumerate() {
+            let x = match (&self.sampler, self.initial) {
+                (Some(f), _) => f(rng),
+                (None, Some(x0)) => x0,
+                (None, None) => State::<N>::zeros(),
+            };
+            if !x.iter().all(|v| v.is_finite()) {
+                failed[p] = Some(c.t0);
+            }
+            lanes.set_state(p, &x);
+        }
+        records.clear();
+        records.resize(n * nt * n_obs, 0.0);
+        save.clear();
+        save.extend((a..b).map(|i| self.wants_saved(i)));
+        saved.clear();
+        saved.extend(save.iter().map(|&s| {
+            if s {
+                Vec::with_capacity(nt)
+            } else {
+                Vec::new()
+            }
+        }));
+        let sys_obs = S::OBSERVABLES.len();
+        let mut used = BLOCK;
+        let mut clock = Clock::new(sys, c.t0, c.step, c.grid[nt - 1]);
+        let mut steps = 0usize;
+        for (g, &target) in c.grid.iter().enumerate() {
+            while let Some((t, h, _)) = clock.next(sys, target)? {
+                steps += 1;
+                if steps > c.max_steps {
+                    return Err(Error::TooManySteps {
+                        time: t,
+                        max_steps: c.max_steps,
+                    });
+                }
+                if used == BLOCK {
+                    let (normals, stride) = lanes.normals_mut();
+                    draw_blocks(normals, stride, per_path, rngs);
+                    used = 0;
+                }
+                lanes.set_row(used * per_step);
+                self.scheme.step_lanes(sys, t, h, lanes);
+                used += 1;
+                // one branch per batch step
+                if !lanes.all_finite() {
+                    for (p, f) in failed.iter_mut().enumerate() {
+                        if f.is_none() && !lanes.state(p).iter().all(|v| v.is_finite()) {
+                            *f = Some(clock.t);
+                        }
+                    }
+                }
+            }
+            for p in 0..n {
+                let x = &lanes.state(p);
+                let row = &mut records[(p * nt + g) * n_obs..(p * nt + g + 1) * n_obs];
+                sys.observe(target, x, &mut row[..sys_obs]);
+                for (k, (_, f)) in self.observers.iter().enumerate() {
+                    row[sys_obs + k] = f(target, x);
+                }
+                if save[p] {
+                    saved[p].push(*x);
+                }
+            }
+        }
+        self.finish_paths(a, n_obs, failed, records, save, saved, acc);
         Ok(())
     }
 }

@@ -43,6 +43,7 @@ mod schemes;
 mod solve;
 
 pub use increment::{BrownianPath, Increment};
+pub(crate) use schemes::Lanes;
 pub use schemes::{
     noise_name, EulerMaruyama, Milstein, SdeScheme, Sra1, Sra3, StochasticHeun, SymplecticEuler,
 };
