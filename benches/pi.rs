@@ -15,7 +15,7 @@ use geardyn::pi::{
     PathIntegration, PiOptions, PiState, Timing,
 };
 use geardyn::presets;
-use geardyn::system::{State, System};
+use geardyn::system::{LoadInput, State, System};
 
 /// `ẍ + c ẋ + k x + ε x³ = ξ`.
 #[derive(Debug)]

@@ -28,7 +28,7 @@ use geardyn::excitation::WhiteNoise;
 use geardyn::pi::GaussianForm;
 use geardyn::presets::Chapter3Values;
 use geardyn::presets::Chapter4Values;
-use geardyn::system::LeverForm;
+use geardyn::system::{LeverForm, LoadInput};
 use support::{ch2, ch3, ch4};
 use support::{Cli, Error, Output, MM};
 

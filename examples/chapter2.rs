@@ -41,7 +41,7 @@ use geardyn::integrate::sde::Sra1;
 use geardyn::integrate::Rk4;
 use geardyn::presets;
 use geardyn::studies::{Comparison, Tolerance};
-use geardyn::system::{State, System};
+use geardyn::system::{LoadInput, State, System};
 use support::ch2::{self, NoiseArgs};
 use support::{
     boxplot_figure, heatmap_figure, line_figure, markdown_table, mean_std, BoxSpec, Cli, Error,

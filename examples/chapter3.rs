@@ -32,7 +32,7 @@ use geardyn::integrate::sde::{SdeSolver, Sra1};
 use geardyn::integrate::{DormandPrince, DormandPrinceOptions, Rk4, Tolerances};
 use geardyn::presets;
 use geardyn::studies::{Comparison, Tolerance};
-use geardyn::system::{State, StochasticSystem, System};
+use geardyn::system::{LoadInput, State, StochasticSystem, System};
 use support::{
     line_figure, markdown_table, mean_std, std_error, with_error, Cli, Error, Output, Progress,
     Series, Style,
@@ -274,7 +274,7 @@ fn run_literal(step: f64, grid: &[f64], s: &Settings) -> Result<PathValues, Erro
         let mut rng = geardyn::ensemble::path_rng(s.seed, i);
         let drive =
             LiteralStochasticSpeed::generate(speed.clone(), per_step, step, HORIZON, &mut rng)?;
-        let sys = base.clone().with_drive(drive);
+        let sys = base.clone().map(|b| b.with_drive(drive));
         let xs = solver.solve_to_grid(&sys, x0, grid, &mut rng)?;
         let mut o = [0.0; 4];
         let d = grid

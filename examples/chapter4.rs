@@ -43,7 +43,7 @@ use geardyn::pi::{
 };
 use geardyn::presets;
 use geardyn::studies::{Comparison, Tolerance};
-use geardyn::system::{GeneralPair, State};
+use geardyn::system::{GeneralPair, LoadInput, State};
 use plotters::prelude::*;
 use support::ch4::THESIS_EQ_4_60;
 
@@ -139,9 +139,11 @@ struct PiRun {
     grid: Grid,
 }
 
-type Ch4 = GeneralPair<
-    geardyn::system::FrictionCoefficients<geardyn::mesh::SquareWave>,
-    geardyn::excitation::FourierSeries,
+type Ch4 = geardyn::system::LoadNoise<
+    GeneralPair<
+        geardyn::system::FrictionCoefficients<geardyn::mesh::SquareWave>,
+        geardyn::excitation::FourierSeries,
+    >,
 >;
 
 /// Grid path integration of the case study from `PI_START` to the last output time: the

@@ -28,8 +28,8 @@ use crate::mesh::{
 };
 use crate::system::{
     DiffusionLoaded, FrictionCoefficients, FrictionPair, GeneralPair, KinematicPinion, LeverArm,
-    LeverForm, PinionAngle, SpeedDrivenPair, State, StochasticSpeedPair, TwoDofFrictionPair,
-    WenYang,
+    LeverForm, LoadInput, LoadNoise, PinionAngle, SpeedDrivenPair, State, StochasticSpeedPair,
+    TwoDofFrictionPair, WenYang,
 };
 
 // ---------------------------------------------------------------------------------------
@@ -63,7 +63,7 @@ pub const REF1_DT: f64 = 1.0e-6;
 
 /// REF-1 (`REFERENCE_PROBLEMS.md`): the Wen–Yang pair under white-noise load, per unit
 /// equivalent mass, `x'' + c x' + k(t) g(x) = f0 + f1 cos(W t) + ξ(t)`, started at rest.
-pub fn ref1() -> Result<WenYang<SquareWave, FourierSeries>> {
+pub fn ref1() -> Result<LoadNoise<WenYang<SquareWave, FourierSeries>>> {
     let k = SquareWave::new(
         REF1_K_DOUBLE,
         REF1_K_SINGLE,
@@ -631,16 +631,17 @@ pub fn chapter3_speed_noise() -> Result<WhiteNoise> {
 /// Eq. 3.23, in the consistent form; start it at `rest_state()`.
 pub fn chapter3_stochastic_speed_with(
     values: &Chapter3Values,
-) -> Result<StochasticSpeedPair<SquareWave, FourierSeries>> {
-    let base = chapter3_with(values, 1.0)?.with_noise(chapter3_load_noise_with(values)?);
+) -> Result<LoadNoise<StochasticSpeedPair<SquareWave, FourierSeries>>> {
     Ok(StochasticSpeedPair::new(
-        base,
+        chapter3_with(values, 1.0)?,
         chapter3_speed_noise_with(values)?,
-    ))
+    )
+    .with_noise(chapter3_load_noise_with(values)?))
 }
 
 /// [`chapter3_stochastic_speed_with`] the identified values.
-pub fn chapter3_stochastic_speed() -> Result<StochasticSpeedPair<SquareWave, FourierSeries>> {
+pub fn chapter3_stochastic_speed(
+) -> Result<LoadNoise<StochasticSpeedPair<SquareWave, FourierSeries>>> {
     chapter3_stochastic_speed_with(&Chapter3Values::IDENTIFIED)
 }
 
@@ -656,7 +657,7 @@ pub fn chapter3_stochastic_speed() -> Result<StochasticSpeedPair<SquareWave, Fou
 /// // η1 = 0.625 %, η2 = 10 % are Eq. 3.27's r1 = 25 and Eq. 3.23's r2 = 2500
 /// let reference = presets::chapter3_stochastic_speed_with(&v)?;
 /// assert!((pair.speed_noise().intensity() / reference.speed_noise().intensity() - 1.0).abs() < 1e-12);
-/// assert!((pair.base().noise().intensity() / reference.base().noise().intensity() - 1.0).abs() < 1e-12);
+/// assert!((pair.noise().intensity() / reference.noise().intensity() - 1.0).abs() < 1e-12);
 /// # Ok::<(), geardyn::Error>(())
 /// ```
 ///
@@ -668,17 +669,17 @@ pub fn chapter3_sensitivity_with(
     values: &Chapter3Values,
     eta1: f64,
     eta2: f64,
-) -> Result<StochasticSpeedPair<SquareWave, FourierSeries>> {
+) -> Result<LoadNoise<StochasticSpeedPair<SquareWave, FourierSeries>>> {
     check::non_negative("eta1", eta1)?;
     check::non_negative("eta2", eta2)?;
     let r1 = (eta1 * CH3_MEAN_SPEED).powi(2);
     let r2 = (eta2 * CH3_MEAN_LOAD).powi(2);
     let h = values.noise_hold_time;
-    let base = chapter3_with(values, 1.0)?.with_noise(WhiteNoise::from_held_variance(r2, h)?);
     Ok(StochasticSpeedPair::new(
-        base,
+        chapter3_with(values, 1.0)?,
         WhiteNoise::from_held_variance(r1, h)?,
-    ))
+    )
+    .with_noise(WhiteNoise::from_held_variance(r2, h)?))
 }
 
 /// [`chapter3_sensitivity_with`] the identified values.
@@ -689,7 +690,7 @@ pub fn chapter3_sensitivity_with(
 pub fn chapter3_sensitivity(
     eta1: f64,
     eta2: f64,
-) -> Result<StochasticSpeedPair<SquareWave, FourierSeries>> {
+) -> Result<LoadNoise<StochasticSpeedPair<SquareWave, FourierSeries>>> {
     chapter3_sensitivity_with(&Chapter3Values::IDENTIFIED, eta1, eta2)
 }
 

@@ -28,7 +28,7 @@ use geardyn::mesh::{
     Backlash, ConstantStiffness, FourierStiffness, MeshStiffness, SquareWave, ViscousDamping,
 };
 use geardyn::pi::{BivariateNormal, Density, Gaussian, Grid, PathIntegration, PiOptions, Timing};
-use geardyn::system::{State, WenYang};
+use geardyn::system::{LoadInput, State, WenYang};
 use geardyn::{Error, Result};
 use proptest::prelude::*;
 use rand::SeedableRng;
@@ -778,7 +778,11 @@ fn a_horizon_beyond_the_budget_returns_at_once() {
 // ---------------------------------------------------------------------------------------
 
 /// `WenYang` with constant stiffness, no backlash, constant load and white noise.
-fn pi_system(c: f64, k: f64, r: f64) -> Result<WenYang<ConstantStiffness, Constant>> {
+fn pi_system(
+    c: f64,
+    k: f64,
+    r: f64,
+) -> Result<geardyn::system::LoadNoise<WenYang<ConstantStiffness, Constant>>> {
     Ok(WenYang::new(
         ConstantStiffness::new(k)?,
         ViscousDamping::new(c)?,

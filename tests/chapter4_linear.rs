@@ -20,11 +20,12 @@ use geardyn::integrate::Rk4;
 use geardyn::mesh::{Backlash, Friction, SquareWave};
 use geardyn::pi::{Gaussian, GaussianForm};
 use geardyn::presets;
-use geardyn::system::{Coefficients, FrictionCoefficients, GeneralPair, State, System};
+use geardyn::system::{Coefficients, FrictionCoefficients, GeneralPair, LoadInput, State, System};
 use nalgebra::{Matrix2, SVector};
 use rand::SeedableRng;
 
-type Linear = GeneralPair<FrictionCoefficients<SquareWave>, FourierSeries>;
+type Linear =
+    geardyn::system::LoadNoise<GeneralPair<FrictionCoefficients<SquareWave>, FourierSeries>>;
 
 const MESH_PERIOD: f64 = 2.5e-3;
 

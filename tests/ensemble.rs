@@ -8,7 +8,7 @@ use geardyn::ensemble::{
 };
 use geardyn::integrate::sde::{EulerMaruyama, SdeSolver, Sra1};
 use geardyn::presets;
-use geardyn::system::{NoiseKind, State, StochasticSystem, System};
+use geardyn::system::{LoadInput, NoiseKind, State, StochasticSystem, System};
 use geardyn::Error;
 use nalgebra::SMatrix;
 use proptest::prelude::*;

@@ -9,10 +9,10 @@ use geardyn::pi::{
     EtaOptions, Gaussian, GaussianForm, Grid, Interpolation, Jacobian, Linearisation, Oscillator,
     PathIntegration, PiOptions, Timing,
 };
-use geardyn::system::{State, System, WenYang};
+use geardyn::system::{LoadInput, State, System, WenYang};
 use nalgebra::{Matrix2, Matrix4};
 
-type Linear<K> = WenYang<K, Constant>;
+type Linear<K> = geardyn::system::LoadNoise<WenYang<K, Constant>>;
 
 fn linear_const(c: f64, k: f64, r: f64) -> Linear<FourierStiffness> {
     WenYang::new(
@@ -806,7 +806,7 @@ fn square_oscillator<F: geardyn::excitation::Signal>(
     c: f64,
     r: f64,
     load: F,
-) -> WenYang<SquareWave, F> {
+) -> geardyn::system::LoadNoise<WenYang<SquareWave, F>> {
     WenYang::new(
         SquareWave::new(k.0, k.1, 2.0, 0.6).unwrap(),
         ViscousDamping::new(c).unwrap(),
@@ -817,7 +817,9 @@ fn square_oscillator<F: geardyn::excitation::Signal>(
 }
 
 /// Square-wave stiffness 1.5/0.8, `c = 0.5`, `r = 1`, no backlash, load `load`.
-fn square_linear<F: geardyn::excitation::Signal>(load: F) -> WenYang<SquareWave, F> {
+fn square_linear<F: geardyn::excitation::Signal>(
+    load: F,
+) -> geardyn::system::LoadNoise<WenYang<SquareWave, F>> {
     square_oscillator((1.5, 0.8), 0.5, 1.0, load)
 }
 

@@ -22,8 +22,8 @@ use geardyn::integrate::Rk4;
 use geardyn::mesh::{Backlash, ContactDamping, DiscPairInputs, SquareWave, ViscousDamping};
 use geardyn::presets;
 use geardyn::system::{
-    Calculus, DiffusionLoaded, Family, FrictionPair, KinematicPinion, NoiseKind, ParametricNoise,
-    State, StochasticSpeedPair, StochasticSystem, SystemFamily, WenYang,
+    Calculus, DiffusionLoaded, Family, FrictionPair, KinematicPinion, LoadInput, NoiseKind,
+    ParametricNoise, State, StochasticSpeedPair, StochasticSystem, SystemFamily, WenYang,
 };
 use geardyn::Error;
 use nalgebra::{Matrix2, Matrix3, Matrix4, Vector2, Vector3};
@@ -452,14 +452,14 @@ const R1_AS_INTENSITY: f64 = presets::CH3_SPEED_VARIANCE;
 /// See [`R1_AS_INTENSITY`].
 const R2_AS_INTENSITY: f64 = presets::CH3_LOAD_VARIANCE;
 
-fn chapter3_stochastic_speed() -> StochasticSpeedPair<SquareWave, geardyn::excitation::FourierSeries>
+fn chapter3_stochastic_speed(
+) -> geardyn::system::LoadNoise<StochasticSpeedPair<SquareWave, geardyn::excitation::FourierSeries>>
 {
     StochasticSpeedPair::new(
-        presets::chapter3(1.0)
-            .unwrap()
-            .with_noise(WhiteNoise::from_intensity(R2_AS_INTENSITY).unwrap()),
+        presets::chapter3(1.0).unwrap(),
         WhiteNoise::from_intensity(R1_AS_INTENSITY).unwrap(),
     )
+    .with_noise(WhiteNoise::from_intensity(R2_AS_INTENSITY).unwrap())
 }
 
 /// `StochasticSpeedPair` (state `(θp, θg, y)`, all noise additive) under SRA1.
@@ -1228,7 +1228,7 @@ proptest! {
         if let Ok(pair) = got {
             let h = presets::Chapter3Values::IDENTIFIED.noise_hold_time;
             prop_assert_eq!(pair.speed_noise().intensity(), (a * presets::CH3_MEAN_SPEED).powi(2) * h);
-            prop_assert_eq!(pair.base().noise().intensity(), (b * presets::CH3_MEAN_LOAD).powi(2) * h);
+            prop_assert_eq!(pair.noise().intensity(), (b * presets::CH3_MEAN_LOAD).powi(2) * h);
         }
 
         let expected = expect_non_negative("s0", a).and(expect_finite("2π · s0", TAU * a));

@@ -21,7 +21,7 @@ use geardyn::integrate::{
 };
 use geardyn::mesh::{Backlash, ContactDamping};
 use geardyn::presets;
-use geardyn::system::{State, System, TwoDofFrictionPair};
+use geardyn::system::{LoadInput, State, System, TwoDofFrictionPair};
 
 use super::{std_error, Error, Progress, Series, Style, MM};
 

@@ -34,7 +34,7 @@ use crate::system::State;
 /// use geardyn::excitation::{Constant, WhiteNoise};
 /// use geardyn::mesh::{Backlash, ConstantStiffness, ViscousDamping};
 /// use geardyn::pi::Gaussian;
-/// use geardyn::system::WenYang;
+/// use geardyn::system::{LoadInput, WenYang};
 ///
 /// // ẍ + 0.5 ẋ + x = ξ, r = 1: stationary variances r/(2ck) = 1 and r/(2c) = 1.
 /// let sys = WenYang::new(ConstantStiffness::new(1.0)?, ViscousDamping::new(0.5)?, Backlash::new(0.0)?, Constant::new(0.0)?)

@@ -23,7 +23,7 @@ use nalgebra::Matrix2;
 
 use crate::excitation::Signal;
 use crate::mesh::MeshStiffness;
-use crate::system::{Coefficients, GeneralPair, State, System, WenYang};
+use crate::system::{Coefficients, GeneralPair, LoadInput, LoadNoise, State, System, WenYang};
 
 mod correction;
 mod gaussian;
@@ -123,9 +123,10 @@ pub trait Oscillator: System<2> {
 const CBRT_EPS: f64 = 6.055_454_452_393_34e-6;
 
 impl<C: Coefficients, F: Signal> Oscillator for GeneralPair<C, F> {
+    /// `0`: the noise is a [`LoadNoise`] on the pair.
     #[inline]
     fn intensity(&self) -> f64 {
-        self.noise().intensity()
+        0.0
     }
     /// `λ_G1 = G1(x, ẋ, t)` from [`Coefficients::damping`]; `λ_G2` the central difference
     /// of [`Coefficients::restoring`] in `x` with step `∛ε · |x|` (or `∛ε · 1e-30` at
@@ -158,10 +159,27 @@ impl<C: Coefficients, F: Signal> Oscillator for GeneralPair<C, F> {
     }
 }
 
-impl<K: MeshStiffness, F: Signal> Oscillator for WenYang<K, F> {
+/// The inner model with the load noise: `r = r_inner + g² r_ξ` (`g` the load gain), the
+/// linearisation the inner model's.
+impl<S: Oscillator + LoadInput> Oscillator for LoadNoise<S> {
     #[inline]
     fn intensity(&self) -> f64 {
-        self.noise().intensity()
+        let g = self.inner().load_gain();
+        self.inner().intensity() + g * g * self.noise().intensity()
+    }
+    fn linearise(&self, t: f64, x: f64, v: f64) -> Linearisation {
+        self.inner().linearise(t, x, v)
+    }
+    fn equivalent(&self, t: f64, mean: [f64; 2], var_x: f64) -> Option<Equivalent> {
+        self.inner().equivalent(t, mean, var_x)
+    }
+}
+
+impl<K: MeshStiffness, F: Signal> Oscillator for WenYang<K, F> {
+    /// `0`: the noise is a [`LoadNoise`] on the pair.
+    #[inline]
+    fn intensity(&self) -> f64 {
+        0.0
     }
     /// `λ_G1 = c`, `λ_G2 = k(t) g'(x)` (Eqs. 4.51, 4.56: `k` in contact, `0` in the gap;
     /// without backlash `g' = 1` everywhere).

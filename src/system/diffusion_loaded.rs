@@ -4,17 +4,7 @@ use rand::Rng;
 use crate::error::{Error, Result};
 use crate::excitation::DiffusionLoad;
 
-use super::{NoiseKind, State, StochasticSystem, System};
-
-/// A two-state system whose external load enters its velocity equation additively.
-///
-/// Implemented by every ready composition; it is what lets a load process be carried as
-/// an extra state component ([`DiffusionLoaded`]).
-pub trait LoadInput: System<2> {
-    /// The gain with which a unit of external load enters the acceleration
-    /// (1 for the models normalised per unit mass, `1/I_g` for [`super::SpeedDrivenPair`]).
-    fn load_gain(&self) -> f64;
-}
+use super::{LoadInput, NoiseKind, State, StochasticSystem, System};
 
 /// A two-state gear model driven by the Gaussian diffusion load `dΦ = λ dt + σ dW`
 /// (Eq. 2.20, Table 2.3), carried as a third state component: state `(x, ẋ, Φ)`.

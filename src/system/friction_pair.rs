@@ -1,10 +1,8 @@
-use nalgebra::SMatrix;
-
-use crate::excitation::{Signal, WhiteNoise};
+use crate::excitation::Signal;
 use crate::mesh::{Backlash, ContactDamping, Friction, MeshStiffness};
 
-use super::pinion::{earliest, next_after};
-use super::{KinematicPinion, NoiseKind, State, StochasticSystem, System, GEAR_OBSERVABLES};
+use super::discontinuity::next_after;
+use super::{earliest, Deterministic, KinematicPinion, State, System, GEAR_OBSERVABLES};
 
 /// Chapter 2's gear pair with sliding friction (Eq. 2.15):
 ///
@@ -13,7 +11,7 @@ use super::{KinematicPinion, NoiseKind, State, StochasticSystem, System, GEAR_OB
 /// with `Q(θ1) = q3 + μ (q1 + θ1 q2)` the friction factor (Eq. 2.16, roll angle wrapped
 /// to the mesh cycle by default), `α g(δ) δ̇` the contact damping, `K(θ1)` the mesh
 /// stiffness indexed by the pinion angle and `Φ` the equivalent load (Eq. 2.19) with
-/// optional white noise `ξ` of intensity `r`. The pinion angle follows a
+/// optional white noise `ξ` of intensity `r` ([`super::LoadNoise`]). The pinion angle follows a
 /// [`KinematicPinion`] (`θ1 = θ1(0) + ω1 t`); the two-degree-of-freedom form of
 /// Eqs. 2.1–2.2 is [`super::TwoDofFrictionPair`].
 ///
@@ -39,7 +37,6 @@ pub struct FrictionPair<K, F> {
     backlash: Backlash,
     pinion: KinematicPinion,
     load: F,
-    noise: WhiteNoise,
 }
 
 /// Time-only coefficients of [`FrictionPair`].
@@ -71,12 +68,7 @@ impl<K: MeshStiffness, F: Signal> FrictionPair<K, F> {
             backlash,
             pinion,
             load,
-            noise: WhiteNoise::none(),
         }
-    }
-    /// Add white noise to the load.
-    pub fn with_noise(self, noise: WhiteNoise) -> Self {
-        Self { noise, ..self }
     }
     /// Replace the friction (e.g. another μ), keeping every other part.
     pub fn with_friction(self, friction: Friction) -> Self {
@@ -105,10 +97,6 @@ impl<K: MeshStiffness, F: Signal> FrictionPair<K, F> {
     /// The deterministic load.
     pub fn load(&self) -> &F {
         &self.load
-    }
-    /// The load noise.
-    pub fn noise(&self) -> WhiteNoise {
-        self.noise
     }
 }
 
@@ -154,27 +142,7 @@ impl<K: MeshStiffness, F: Signal> System<2> for FrictionPair<K, F> {
     }
 }
 
-impl<K: MeshStiffness, F: Signal> StochasticSystem<2, 1> for FrictionPair<K, F> {
-    fn noise_kind(&self) -> NoiseKind {
-        if self.noise.intensity() > 0.0 {
-            NoiseKind::Additive
-        } else {
-            NoiseKind::None
-        }
-    }
-
-    #[inline]
-    fn diffusion(
-        &self,
-        _t: f64,
-        _c: &FrictionPairCoeffs,
-        _x: &State<2>,
-        out: &mut SMatrix<f64, 2, 1>,
-    ) {
-        out[0] = 0.0;
-        out[1] = self.noise.diffusion();
-    }
-}
+impl<K: MeshStiffness, F: Signal> Deterministic for FrictionPair<K, F> {}
 
 impl<K: MeshStiffness, F: Signal> super::LoadInput for FrictionPair<K, F> {
     fn load_gain(&self) -> f64 {

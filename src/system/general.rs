@@ -1,10 +1,8 @@
-use nalgebra::SMatrix;
-
-use crate::excitation::{Signal, WhiteNoise};
+use crate::excitation::Signal;
 use crate::mesh::{Backlash, Friction, MeshStiffness, ViscousDamping};
 
-use super::pinion::{earliest, next_after};
-use super::{KinematicPinion, NoiseKind, State, StochasticSystem, System};
+use super::discontinuity::next_after;
+use super::{earliest, Deterministic, KinematicPinion, State, System};
 
 /// The state-dependent coefficients of Chapter 4's general model (Eq. 4.6).
 ///
@@ -43,27 +41,19 @@ pub trait Coefficients: core::fmt::Debug {
 ///
 /// `ẍ + G1(x, ẋ, t) ẋ + G2(x, ẋ, t) x = f(t) + ξ(t)`, `E[ξ(t) ξ(t+τ)] = r δ(τ)`.
 ///
-/// State `(x, ẋ)`; one noise channel on the velocity equation. Observables: x, ẋ and the
+/// State `(x, ẋ)`; the white noise `ξ` is a [`super::LoadNoise`] on the load
+/// ([`super::LoadInput::with_noise`]). Observables: x, ẋ and the
 /// mesh term `G1 ẋ + G2 x`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GeneralPair<C, F> {
     coefficients: C,
     load: F,
-    noise: WhiteNoise,
 }
 
 impl<C: Coefficients, F: Signal> GeneralPair<C, F> {
     /// A deterministic-load model.
     pub fn new(coefficients: C, load: F) -> Self {
-        Self {
-            coefficients,
-            load,
-            noise: WhiteNoise::none(),
-        }
-    }
-    /// Add white noise to the load.
-    pub fn with_noise(self, noise: WhiteNoise) -> Self {
-        Self { noise, ..self }
+        Self { coefficients, load }
     }
     /// The coefficients.
     pub fn coefficients(&self) -> &C {
@@ -72,10 +62,6 @@ impl<C: Coefficients, F: Signal> GeneralPair<C, F> {
     /// The deterministic load.
     pub fn load(&self) -> &F {
         &self.load
-    }
-    /// The load noise.
-    pub fn noise(&self) -> WhiteNoise {
-        self.noise
     }
 }
 
@@ -124,21 +110,7 @@ impl<C: Coefficients, F: Signal> System<2> for GeneralPair<C, F> {
     }
 }
 
-impl<C: Coefficients, F: Signal> StochasticSystem<2, 1> for GeneralPair<C, F> {
-    fn noise_kind(&self) -> NoiseKind {
-        if self.noise.intensity() > 0.0 {
-            NoiseKind::Additive
-        } else {
-            NoiseKind::None
-        }
-    }
-
-    #[inline]
-    fn diffusion(&self, _t: f64, _c: &Self::Coeffs, _x: &State<2>, out: &mut SMatrix<f64, 2, 1>) {
-        out[0] = 0.0;
-        out[1] = self.noise.diffusion();
-    }
-}
+impl<C: Coefficients, F: Signal> Deterministic for GeneralPair<C, F> {}
 
 /// The friction coefficients of Chapter 4's case study (Eqs. 4.45–4.46):
 /// `G1 ẋ = c L ẋ`, `G2 x = k L g(x)`, `L(θ1) = χ1 + μ (χ2 θ1 + χ3)`.

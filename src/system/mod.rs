@@ -21,10 +21,16 @@
 
 use nalgebra::{SMatrix, SVector};
 
+#[macro_use]
+mod forward;
+
 mod diffusion_loaded;
+mod discontinuity;
 mod family;
 mod friction_pair;
+mod from_fn;
 mod general;
+mod load_noise;
 mod parametric;
 mod pinion;
 mod speed_driven;
@@ -32,12 +38,15 @@ mod stochastic_speed;
 mod two_dof;
 mod wen_yang;
 
-pub use diffusion_loaded::{DiffusionLoaded, LoadInput};
+pub use diffusion_loaded::DiffusionLoaded;
+pub use discontinuity::earliest;
 pub use family::{Family, SystemFamily};
 pub use friction_pair::{FrictionPair, FrictionPairCoeffs};
+pub use from_fn::{from_fn, FromFn, Observables, StateObservables};
 pub use general::{
     Coefficients, FrictionCoefficients, FrictionTimeCoeffs, GeneralCoeffs, GeneralPair, PinionAngle,
 };
+pub use load_noise::{Deterministic, LoadInput, LoadNoise};
 pub use parametric::{MeshForces, ParametricNoise};
 pub use pinion::KinematicPinion;
 pub use speed_driven::{LeverArm, LeverForm, SpeedDrivenCoeffs, SpeedDrivenPair};
@@ -88,8 +97,9 @@ pub trait System<const N: usize>: core::fmt::Debug {
     /// Quantities that depend on time alone, shared by every path of a batch at one instant.
     type Coeffs: Copy + core::fmt::Debug;
 
-    /// Names of the observables [`System::observe`] writes, in order.
-    const OBSERVABLES: &'static [&'static str];
+    /// Names of the observables [`System::observe`] writes, in order. The default names
+    /// the state components `x0, x1, …` ([`state_names`]).
+    const OBSERVABLES: &'static [&'static str] = state_names(N);
 
     /// The time-only coefficients at `t`.
     fn coeffs(&self, t: f64) -> Self::Coeffs;
@@ -124,9 +134,37 @@ pub trait System<const N: usize>: core::fmt::Debug {
         }
     }
 
-    /// The observables at `(t, x)` written into `out` (length `OBSERVABLES.len()`).
-    fn observe(&self, t: f64, x: &State<N>, out: &mut [f64]);
+    /// The observables at `(t, x)` written into `out` (length `OBSERVABLES.len()`). The
+    /// default copies the state, matching the default [`System::OBSERVABLES`].
+    #[inline]
+    fn observe(&self, t: f64, x: &State<N>, out: &mut [f64]) {
+        let _ = t;
+        for (o, xi) in out.iter_mut().zip(x.iter()) {
+            *o = *xi;
+        }
+    }
 }
+
+/// Names of the state components, `x0, x1, …`: the first `n` of [`STATE_NAMES`].
+///
+/// The default [`System::OBSERVABLES`] of an `N`-state system; a system with more than
+/// `STATE_NAMES.len()` components names its observables itself (using the default there
+/// fails to compile).
+///
+/// ```
+/// use geardyn::system::state_names;
+/// assert_eq!(state_names(3), ["x0", "x1", "x2"]);
+/// ```
+pub const fn state_names(n: usize) -> &'static [&'static str] {
+    STATE_NAMES.split_at(n).0
+}
+
+/// The names [`state_names`] draws from.
+pub const STATE_NAMES: &[&str] = &[
+    "x0", "x1", "x2", "x3", "x4", "x5", "x6", "x7", "x8", "x9", "x10", "x11", "x12", "x13", "x14",
+    "x15", "x16", "x17", "x18", "x19", "x20", "x21", "x22", "x23", "x24", "x25", "x26", "x27",
+    "x28", "x29", "x30", "x31",
+];
 
 /// Iterator over the known discontinuity times of a system in an interval
 /// (see [`System::discontinuities`]).

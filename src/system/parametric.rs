@@ -75,20 +75,7 @@ impl<S: StochasticSystem<2, 1> + MeshForces> System<2> for ParametricNoise<S> {
     type Coeffs = S::Coeffs;
     const OBSERVABLES: &'static [&'static str] = S::OBSERVABLES;
 
-    #[inline]
-    fn coeffs(&self, t: f64) -> S::Coeffs {
-        self.inner.coeffs(t)
-    }
-    #[inline]
-    fn drift(&self, t: f64, c: &S::Coeffs, x: &State<2>, out: &mut State<2>) {
-        self.inner.drift(t, c, x, out);
-    }
-    fn next_discontinuity(&self, t: f64) -> Option<f64> {
-        self.inner.next_discontinuity(t)
-    }
-    fn observe(&self, t: f64, x: &State<2>, out: &mut [f64]) {
-        self.inner.observe(t, x, out);
-    }
+    forward_system!(inner, 2);
 }
 
 impl<S: StochasticSystem<2, 1> + MeshForces> StochasticSystem<2, 3> for ParametricNoise<S> {

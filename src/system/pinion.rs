@@ -52,28 +52,6 @@ impl KinematicPinion {
     /// or `None`.
     pub(crate) fn next_switch_time<K: MeshStiffness>(&self, stiffness: &K, t: f64) -> Option<f64> {
         let s = stiffness.next_switch(self.angle(t))?;
-        Some(next_after(t, self.time_at(s)))
-    }
-}
-
-/// `candidate` if it lies strictly after `t`, else the next representable time after `t`
-/// (guards the rounding of an angle-to-time conversion).
-#[inline]
-pub(crate) fn next_after(t: f64, candidate: f64) -> f64 {
-    if candidate > t {
-        candidate
-    } else {
-        let up = f64::from_bits(t.abs().to_bits() + 1) - t.abs();
-        t + up.max(f64::MIN_POSITIVE)
-    }
-}
-
-/// The earliest of optional times.
-#[inline]
-pub(crate) fn earliest(a: Option<f64>, b: Option<f64>) -> Option<f64> {
-    match (a, b) {
-        (Some(x), Some(y)) => Some(x.min(y)),
-        (x, None) => x,
-        (None, y) => y,
+        Some(super::discontinuity::next_after(t, self.time_at(s)))
     }
 }

@@ -1,11 +1,9 @@
-use nalgebra::SMatrix;
-
 use crate::error::{check, Result};
-use crate::excitation::{DrivingSpeed, PinionDrive, PinionMotion, Signal, WhiteNoise};
+use crate::excitation::{DrivingSpeed, PinionDrive, PinionMotion, Signal};
 use crate::mesh::{Backlash, LumpedPair, MeshStiffness, ViscousDamping};
 
-use super::pinion::{earliest, next_after};
-use super::{NoiseKind, State, StochasticSystem, System};
+use super::discontinuity::next_after;
+use super::{earliest, Deterministic, State, System};
 
 /// Which form of Chapter 3's lever arm `L` a [`SpeedDrivenPair`] uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -71,7 +69,7 @@ impl LeverArm {
 /// `I_g θ̈g = I_p θ̈p + T(t) + ξ2(t) + [K(θp) g(δ) + c δ̇] L`, `δ = R_p θp − R_g θg`,
 ///
 /// with `T` the equivalent load (Eq. 3.18 / 3.23), optional white noise `ξ2` of
-/// intensity `r2` on it, and the lever arm `L` of [`LeverArm`]. State `(θg, θ̇g)`.
+/// intensity `r2` on it ([`super::LoadNoise`]), and the lever arm `L` of [`LeverArm`]. State `(θg, θ̇g)`.
 /// Observables: δ, δ̇, the mesh force `K g(δ) + c δ̇` (N) and `θ̇g`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SpeedDrivenPair<K, F, D = DrivingSpeed> {
@@ -82,7 +80,6 @@ pub struct SpeedDrivenPair<K, F, D = DrivingSpeed> {
     lever: LeverArm,
     load: F,
     speed: D,
-    noise: WhiteNoise,
 }
 
 /// Time-only coefficients of [`SpeedDrivenPair`].
@@ -115,12 +112,7 @@ impl<K: MeshStiffness, F: Signal, D: PinionDrive> SpeedDrivenPair<K, F, D> {
             lever,
             load,
             speed,
-            noise: WhiteNoise::none(),
         }
-    }
-    /// Add white noise `ξ2` to the load.
-    pub fn with_noise(self, noise: WhiteNoise) -> Self {
-        Self { noise, ..self }
     }
     /// Replace the pinion drive (e.g. by a [`crate::excitation::LiteralStochasticSpeed`]).
     pub fn with_drive<E: PinionDrive>(self, speed: E) -> SpeedDrivenPair<K, F, E> {
@@ -132,7 +124,6 @@ impl<K: MeshStiffness, F: Signal, D: PinionDrive> SpeedDrivenPair<K, F, D> {
             lever: self.lever,
             load: self.load,
             speed,
-            noise: self.noise,
         }
     }
     /// The mesh stiffness.
@@ -162,10 +153,6 @@ impl<K: MeshStiffness, F: Signal, D: PinionDrive> SpeedDrivenPair<K, F, D> {
     /// The lever arm.
     pub fn lever(&self) -> LeverArm {
         self.lever
-    }
-    /// The load noise.
-    pub fn noise(&self) -> WhiteNoise {
-        self.noise
     }
     /// The state with no relative motion at `t = 0`: `θg = R_p θp(0)/R_g`,
     /// `θ̇g = R_p θ̇p(0)/R_g` (so `δ(0) = δ̇(0) = 0`).
@@ -232,33 +219,16 @@ impl<K: MeshStiffness, F: Signal, D: PinionDrive> System<2> for SpeedDrivenPair<
     }
 }
 
-impl<K: MeshStiffness, F: Signal, D: PinionDrive> StochasticSystem<2, 1>
-    for SpeedDrivenPair<K, F, D>
-{
-    fn noise_kind(&self) -> NoiseKind {
-        if self.noise.intensity() > 0.0 {
-            NoiseKind::Additive
-        } else {
-            NoiseKind::None
-        }
-    }
-
-    #[inline]
-    fn diffusion(
-        &self,
-        _t: f64,
-        _c: &SpeedDrivenCoeffs,
-        _x: &State<2>,
-        out: &mut SMatrix<f64, 2, 1>,
-    ) {
-        out[0] = 0.0;
-        out[1] = self.noise.diffusion() / self.geometry.inputs().inertia_gear;
-    }
-}
+impl<K: MeshStiffness, F: Signal, D: PinionDrive> Deterministic for SpeedDrivenPair<K, F, D> {}
 
 impl<K: MeshStiffness, F: Signal, D: PinionDrive> super::LoadInput for SpeedDrivenPair<K, F, D> {
     fn load_gain(&self) -> f64 {
         1.0 / self.geometry.inputs().inertia_gear
+    }
+    /// `load / I_g`, as the drift divides.
+    #[inline]
+    fn load_entry(&self, load: f64) -> f64 {
+        load / self.geometry.inputs().inertia_gear
     }
 }
 

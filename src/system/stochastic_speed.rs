@@ -3,11 +3,11 @@ use nalgebra::SMatrix;
 use crate::excitation::{DrivingSpeed, Signal, WhiteNoise};
 use crate::mesh::{Backlash, LumpedPair, MeshStiffness, ViscousDamping};
 
-use super::pinion::earliest;
-use super::{LeverArm, NoiseKind, SpeedDrivenPair, State, StochasticSystem, System};
+use super::{LeverArm, LoadInput, NoiseKind, SpeedDrivenPair, State, StochasticSystem, System};
 
 /// Chapter 3's pair under a stochastic driving speed (Eq. 3.17), in the consistent
-/// formulation: `θ̇p = λ1 s(t) + √r1 ξ1`, load `T(t) + √r2 ξ2`.
+/// formulation: `θ̇p = λ1 s(t) + √r1 ξ1`, load `T(t) + √r2 ξ2` (the load noise `ξ2` a
+/// [`super::LoadNoise`], [`LoadInput::with_noise`]; without it channel `W2` is zero).
 ///
 /// Eq. 3.11 needs `θ̈p`, the derivative of white noise, which does not exist. Writing it
 /// for `y = I_g θ̇g − I_p θ̇p` removes it: with `δ = R_p θp − R_g θg`,
@@ -40,7 +40,7 @@ pub struct StochasticSpeedCoeffs {
 }
 
 impl<K: MeshStiffness, F: Signal> StochasticSpeedPair<K, F> {
-    /// From a speed-driven pair (its load noise is `ξ2`) and the speed noise `ξ1`.
+    /// From a speed-driven pair and the speed noise `ξ1`.
     pub fn new(base: SpeedDrivenPair<K, F, DrivingSpeed>, speed_noise: WhiteNoise) -> Self {
         Self { base, speed_noise }
     }
@@ -107,7 +107,7 @@ impl<K: MeshStiffness, F: Signal> System<3> for StochasticSpeedPair<K, F> {
     }
 
     fn next_discontinuity(&self, t: f64) -> Option<f64> {
-        earliest(self.base.load().next_discontinuity(t), None)
+        self.base.load().next_discontinuity(t)
     }
 
     fn observe(&self, t: f64, x: &State<3>, out: &mut [f64]) {
@@ -122,7 +122,7 @@ impl<K: MeshStiffness, F: Signal> System<3> for StochasticSpeedPair<K, F> {
 
 impl<K: MeshStiffness, F: Signal> StochasticSystem<3, 2> for StochasticSpeedPair<K, F> {
     fn noise_kind(&self) -> NoiseKind {
-        if self.speed_noise.intensity() > 0.0 || self.base.noise().intensity() > 0.0 {
+        if self.speed_noise.intensity() > 0.0 {
             NoiseKind::Additive
         } else {
             NoiseKind::None
@@ -148,6 +148,13 @@ impl<K: MeshStiffness, F: Signal> StochasticSystem<3, 2> for StochasticSpeedPair
             * s1;
         out[(0, 1)] = 0.0;
         out[(1, 1)] = 0.0;
-        out[(2, 1)] = self.base.noise().diffusion();
+        out[(2, 1)] = 0.0;
+    }
+}
+
+/// The load enters `ẏ` with unit gain, in channel `W2`.
+impl<K: MeshStiffness, F: Signal> LoadInput<3> for StochasticSpeedPair<K, F> {
+    fn load_gain(&self) -> f64 {
+        1.0
     }
 }

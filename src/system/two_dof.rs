@@ -1,9 +1,7 @@
-use nalgebra::SMatrix;
-
-use crate::excitation::{Signal, WhiteNoise};
+use crate::excitation::Signal;
 use crate::mesh::{Backlash, ContactDamping, DiscPair, Friction, MeshStiffness};
 
-use super::{NoiseKind, State, StochasticSystem, System, GEAR_OBSERVABLES};
+use super::{earliest, Deterministic, LoadInput, State, System, GEAR_OBSERVABLES};
 
 /// Chapter 2's friction model in its two-degree-of-freedom form (Eqs. 2.1–2.2):
 ///
@@ -16,8 +14,9 @@ use super::{NoiseKind, State, StochasticSystem, System, GEAR_OBSERVABLES};
 /// so it responds to the load; the stiffness switches then depend on the state and are
 /// not known times (locate them as events if needed).
 ///
-/// State `(θ1, θ̇1, θ2, θ̇2)`; one noise channel: white noise of intensity `r` (N² m² s)
-/// on the gear torque `T2`. Observables: δ, δ̇, contact force `F + G` (N).
+/// State `(θ1, θ̇1, θ2, θ̇2)`. White noise of intensity `r` (N² m² s) on the gear torque
+/// `T2` is a [`super::LoadNoise`] ([`LoadInput::with_noise`]; the load enters `θ̈2` with
+/// gain `1/J2`). Observables: δ, δ̇, contact force `F + G` (N).
 #[derive(Debug, Clone, PartialEq)]
 pub struct TwoDofFrictionPair<K, T1, T2> {
     geometry: DiscPair,
@@ -27,7 +26,6 @@ pub struct TwoDofFrictionPair<K, T1, T2> {
     backlash: Backlash,
     torque_pinion: T1,
     torque_gear: T2,
-    noise: WhiteNoise,
 }
 
 /// Time-only coefficients of [`TwoDofFrictionPair`]: the two torques.
@@ -58,12 +56,7 @@ impl<K: MeshStiffness, T1: Signal, T2: Signal> TwoDofFrictionPair<K, T1, T2> {
             backlash,
             torque_pinion,
             torque_gear,
-            noise: WhiteNoise::none(),
         }
-    }
-    /// Add white noise to the gear torque.
-    pub fn with_noise(self, noise: WhiteNoise) -> Self {
-        Self { noise, ..self }
     }
     /// The geometry.
     pub fn geometry(&self) -> &DiscPair {
@@ -114,7 +107,7 @@ impl<K: MeshStiffness, T1: Signal, T2: Signal> System<4> for TwoDofFrictionPair<
     }
 
     fn next_discontinuity(&self, t: f64) -> Option<f64> {
-        super::pinion::earliest(
+        earliest(
             self.torque_pinion.next_discontinuity(t),
             self.torque_gear.next_discontinuity(t),
         )
@@ -128,20 +121,15 @@ impl<K: MeshStiffness, T1: Signal, T2: Signal> System<4> for TwoDofFrictionPair<
     }
 }
 
-impl<K: MeshStiffness, T1: Signal, T2: Signal> StochasticSystem<4, 1>
-    for TwoDofFrictionPair<K, T1, T2>
-{
-    fn noise_kind(&self) -> NoiseKind {
-        if self.noise.intensity() > 0.0 {
-            NoiseKind::Additive
-        } else {
-            NoiseKind::None
-        }
-    }
+impl<K: MeshStiffness, T1: Signal, T2: Signal> Deterministic for TwoDofFrictionPair<K, T1, T2> {}
 
+impl<K: MeshStiffness, T1: Signal, T2: Signal> LoadInput<4> for TwoDofFrictionPair<K, T1, T2> {
+    fn load_gain(&self) -> f64 {
+        1.0 / self.geometry.inertia_gear()
+    }
+    /// `load / J2`, as the drift divides.
     #[inline]
-    fn diffusion(&self, _t: f64, _c: &TwoDofCoeffs, _x: &State<4>, out: &mut SMatrix<f64, 4, 1>) {
-        out.fill(0.0);
-        out[3] = self.noise.diffusion() / self.geometry.inertia_gear();
+    fn load_entry(&self, load: f64) -> f64 {
+        load / self.geometry.inertia_gear()
     }
 }

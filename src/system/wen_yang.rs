@@ -1,17 +1,15 @@
-use nalgebra::SMatrix;
-
-use crate::excitation::{Signal, WhiteNoise};
+use crate::excitation::Signal;
 use crate::mesh::{Backlash, MeshStiffness, ViscousDamping};
 
-use super::pinion::earliest;
-use super::{NoiseKind, State, StochasticSystem, System, GEAR_OBSERVABLES};
+use super::{earliest, Deterministic, State, System, GEAR_OBSERVABLES};
 
 /// The Wen–Yang gear pair (Eq. 2.21 / Eq. 4.1), per unit equivalent mass:
 ///
 /// `ẍ + c ẋ + k(t) g(x) = f(t) + ξ(t)`, `E[ξ(t) ξ(t+τ)] = r δ(τ)`,
 ///
 /// with `k` a mesh stiffness indexed by time, `g` the backlash dead zone and `f` a
-/// deterministic load. State `(x, ẋ)`; one noise channel, `√r` on the velocity equation.
+/// deterministic load; the white noise `ξ` is a [`super::LoadNoise`] on it
+/// ([`super::LoadInput::with_noise`]). State `(x, ẋ)`.
 /// Observables: δ = x, δ̇ = ẋ and the mesh force per unit mass `k g(x) + c ẋ`.
 ///
 /// # Example
@@ -35,7 +33,6 @@ pub struct WenYang<K, F> {
     damping: ViscousDamping,
     backlash: Backlash,
     load: F,
-    noise: WhiteNoise,
 }
 
 /// Time-only coefficients of [`WenYang`]: stiffness and load at `t`.
@@ -55,12 +52,7 @@ impl<K: MeshStiffness, F: Signal> WenYang<K, F> {
             damping,
             backlash,
             load,
-            noise: WhiteNoise::none(),
         }
-    }
-    /// Add white noise `ξ` of the given intensity to the load.
-    pub fn with_noise(self, noise: WhiteNoise) -> Self {
-        Self { noise, ..self }
     }
     /// The mesh stiffness.
     pub fn stiffness(&self) -> &K {
@@ -77,10 +69,6 @@ impl<K: MeshStiffness, F: Signal> WenYang<K, F> {
     /// The deterministic load.
     pub fn load(&self) -> &F {
         &self.load
-    }
-    /// The load noise.
-    pub fn noise(&self) -> WhiteNoise {
-        self.noise
     }
 }
 
@@ -116,21 +104,7 @@ impl<K: MeshStiffness, F: Signal> System<2> for WenYang<K, F> {
     }
 }
 
-impl<K: MeshStiffness, F: Signal> StochasticSystem<2, 1> for WenYang<K, F> {
-    fn noise_kind(&self) -> NoiseKind {
-        if self.noise.intensity() > 0.0 {
-            NoiseKind::Additive
-        } else {
-            NoiseKind::None
-        }
-    }
-
-    #[inline]
-    fn diffusion(&self, _t: f64, _c: &WenYangCoeffs, _x: &State<2>, out: &mut SMatrix<f64, 2, 1>) {
-        out[0] = 0.0;
-        out[1] = self.noise.diffusion();
-    }
-}
+impl<K: MeshStiffness, F: Signal> Deterministic for WenYang<K, F> {}
 
 impl<K: MeshStiffness, F: Signal> super::LoadInput for WenYang<K, F> {
     fn load_gain(&self) -> f64 {
