@@ -8,7 +8,7 @@
 use geardyn::excitation::{FourierSeries, Harmonic, Signal};
 use geardyn::integrate::Rk4;
 use geardyn::mesh::{Backlash, Interpolation, MeshStiffness, TabulatedStiffness, ViscousDamping};
-use geardyn::system::{State, System};
+use geardyn::system::{earliest, State, System};
 
 /// `ẍ + c ẋ + k(t) [g(x) + β g(x)³] = f(t)`, per unit mass.
 #[derive(Debug)]
@@ -45,7 +45,7 @@ impl System<2> for HardeningPair {
     }
 
     fn next_discontinuity(&self, t: f64) -> Option<f64> {
-        self.stiffness.next_switch(t)
+        earliest(self.stiffness.next_switch(t), self.load.next_discontinuity(t))
     }
 
     fn observe(&self, t: f64, x: &State<2>, out: &mut [f64]) {

@@ -18,6 +18,16 @@
 //! [`System::next_discontinuity`]; every integrator in [`crate::integrate`] makes its
 //! steps land on them, which is what keeps the nominal order of a scheme on a
 //! square-wave mesh stiffness.
+//!
+//! # Composition
+//!
+//! The ready models are deterministic ([`Deterministic`]); noise and extra states are
+//! decorators that forward the model's [`System`] methods: [`LoadNoise`] (white noise on
+//! the load, [`LoadInput::with_noise`]), [`DiffusionLoaded`] (a diffusion load as a state)
+//! and [`ParametricNoise`] (noise on damping and stiffness). A composition's
+//! discontinuities are the [`earliest`] of its parts'. A model of one's own is a few lines
+//! with [`from_fn`], or an `impl System` that keeps the default observables (the state,
+//! [`state_names`]).
 
 use nalgebra::{SMatrix, SVector};
 
