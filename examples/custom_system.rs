@@ -45,7 +45,10 @@ impl System<2> for HardeningPair {
     }
 
     fn next_discontinuity(&self, t: f64) -> Option<f64> {
-        earliest(self.stiffness.next_switch(t), self.load.next_discontinuity(t))
+        earliest(
+            self.stiffness.next_switch(t),
+            self.load.next_discontinuity(t),
+        )
     }
 
     fn observe(&self, t: f64, x: &State<2>, out: &mut [f64]) {

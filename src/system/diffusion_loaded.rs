@@ -92,11 +92,7 @@ impl<S: StochasticSystem<2, 1> + LoadInput> System<3> for DiffusionLoaded<S> {
 
 impl<S: StochasticSystem<2, 1> + LoadInput> StochasticSystem<3, 1> for DiffusionLoaded<S> {
     fn noise_kind(&self) -> NoiseKind {
-        if self.load.diffusion() > 0.0 {
-            NoiseKind::Additive
-        } else {
-            NoiseKind::None
-        }
+        NoiseKind::additive_if(self.load.diffusion() > 0.0)
     }
 
     #[inline]

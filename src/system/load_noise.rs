@@ -161,7 +161,7 @@ impl<S: StochasticSystem<N, M> + LoadInput<N>, const N: usize, const M: usize>
 {
     fn noise_kind(&self) -> NoiseKind {
         match self.inner.noise_kind() {
-            NoiseKind::None if self.noise.intensity() > 0.0 && M > 0 => NoiseKind::Additive,
+            NoiseKind::None => NoiseKind::additive_if(self.noise.intensity() > 0.0 && M > 0),
             kind => kind,
         }
     }

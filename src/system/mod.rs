@@ -211,6 +211,18 @@ pub enum NoiseKind {
     Multiplicative(Calculus),
 }
 
+impl NoiseKind {
+    /// [`NoiseKind::Additive`] if `noisy`, else [`NoiseKind::None`]: the kind of a system
+    /// whose noise is additive with a given intensity.
+    pub(crate) fn additive_if(noisy: bool) -> Self {
+        if noisy {
+            Self::Additive
+        } else {
+            Self::None
+        }
+    }
+}
+
 /// The stochastic calculus in which a multiplicative-noise SDE is read.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Calculus {

@@ -122,11 +122,7 @@ impl<K: MeshStiffness, F: Signal> System<3> for StochasticSpeedPair<K, F> {
 
 impl<K: MeshStiffness, F: Signal> StochasticSystem<3, 2> for StochasticSpeedPair<K, F> {
     fn noise_kind(&self) -> NoiseKind {
-        if self.speed_noise.intensity() > 0.0 {
-            NoiseKind::Additive
-        } else {
-            NoiseKind::None
-        }
+        NoiseKind::additive_if(self.speed_noise.intensity() > 0.0)
     }
 
     #[inline]
