@@ -24,7 +24,10 @@ use super::{Deterministic, LoadInput, State, System};
 /// let mut e = [0.0];
 /// sys.observe(0.0, &State::<2>::new(1.0, 1.0), &mut e);
 /// assert_eq!(e, [1.0]);
-/// assert_eq!(<_ as System<2>>::OBSERVABLES, ["energy"]);
+/// fn names<S: System<2>>(_: &S) -> &'static [&'static str] {
+///     S::OBSERVABLES
+/// }
+/// assert_eq!(names(&sys), ["energy"]);
 /// ```
 pub trait Observables<const N: usize>: core::fmt::Debug {
     /// Names of the observables, in order.
@@ -95,7 +98,10 @@ pub struct FromFn<D, J = fn(f64) -> Option<f64>, O = StateObservables> {
 /// assert_eq!(dx, State::<2>::new(0.0, -3.0));
 /// assert_eq!(sys.next_discontinuity(0.5), Some(1.0));
 /// assert_eq!(sys.next_discontinuity(1.0), None);
-/// assert_eq!(<_ as System<2>>::OBSERVABLES, ["x0", "x1"]);
+/// fn names<S: System<2>>(_: &S) -> &'static [&'static str] {
+///     S::OBSERVABLES
+/// }
+/// assert_eq!(names(&sys), ["x0", "x1"]);
 /// assert_eq!(format!("{sys:?}"), "oscillator c = 0.1, k = 4");
 ///
 /// // the stochastic variant: white noise of intensity 0.25 on the load
