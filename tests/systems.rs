@@ -470,3 +470,102 @@ fn contact_damping_dissipates_on_both_flanks() {
         "the literal form gains energy on the back flank"
     );
 }
+
+/// `LoadNoise` puts the former noise columns where the models had them, bit for bit:
+/// `√r` on the velocity of the per-unit-mass models, `√r / I_g` for Chapter 3,
+/// `√r / J2` on `θ̇2` of the two-degree-of-freedom pair, `√r2` in channel `W2` of the
+/// stochastic-speed pair; every `System` method is the inner model's.
+#[test]
+fn load_noise_is_the_former_noise_column_and_forwards_the_model() {
+    use geardyn::excitation::WhiteNoise;
+    use geardyn::system::{LoadInput, StochasticSpeedPair};
+    let noise = WhiteNoise::from_intensity(2.5e3).unwrap();
+    let d = noise.diffusion();
+
+    let ref1 = presets::ref1().unwrap();
+    assert_eq!(ref1.noise_kind(), NoiseKind::Additive);
+    let mut b = SMatrix::<f64, 2, 1>::zeros();
+    let x = State::<2>::new(3.0e-5, -0.2);
+    ref1.diffusion(0.0, &ref1.coeffs(0.0), &x, &mut b);
+    assert_eq!((b[0], b[1]), (0.0, presets::REF1_INTENSITY.sqrt()));
+    let inner = ref1.inner();
+    for t in [0.0, 1.3e-4, 7.7e-3] {
+        let (mut a, mut e) = (State::<2>::zeros(), State::<2>::zeros());
+        ref1.drift_into(t, &x, &mut a);
+        inner.drift_into(t, &x, &mut e);
+        assert_eq!(a, e);
+        assert_eq!(ref1.next_discontinuity(t), inner.next_discontinuity(t));
+        let (mut o, mut p) = ([0.0; 3], [0.0; 3]);
+        ref1.observe(t, &x, &mut o);
+        inner.observe(t, &x, &mut p);
+        assert_eq!(o, p);
+    }
+    assert_eq!(inner.noise_kind(), NoiseKind::None);
+
+    let ch3 = presets::chapter3(1.0).unwrap().with_noise(noise);
+    let ig = ch3.geometry().inputs().inertia_gear;
+    ch3.diffusion(0.0, &ch3.coeffs(0.0), &x, &mut b);
+    assert_eq!((b[0], b[1]), (0.0, d / ig));
+
+    let two = presets::chapter2_two_dof(0.04).unwrap().with_noise(noise);
+    let mut b4 = SMatrix::<f64, 4, 1>::zeros();
+    two.diffusion(0.0, &two.coeffs(0.0), &State::<4>::zeros(), &mut b4);
+    assert_eq!(
+        b4.as_slice(),
+        &[0.0, 0.0, 0.0, d / two.geometry().inertia_gear()]
+    );
+
+    let speed = WhiteNoise::from_intensity(4.0).unwrap();
+    let bare = StochasticSpeedPair::new(presets::chapter3(1.0).unwrap(), speed);
+    let noisy = bare.clone().with_noise(noise);
+    let x3 = bare.rest_state();
+    let (mut b0, mut b1) = (SMatrix::<f64, 3, 2>::zeros(), SMatrix::<f64, 3, 2>::zeros());
+    bare.diffusion(0.0, &bare.coeffs(0.0), &x3, &mut b0);
+    noisy.diffusion(0.0, &noisy.coeffs(0.0), &x3, &mut b1);
+    assert_eq!(b0.column(0), b1.column(0));
+    assert_eq!(b0.column(1).as_slice(), &[0.0, 0.0, 0.0]);
+    assert_eq!(b1.column(1).as_slice(), &[0.0, 0.0, d]);
+
+    // two load noises in one channel: independent, so their intensities add
+    let twice =
+        geardyn::system::LoadNoise::new(presets::chapter2(0.04).unwrap().with_noise(noise), noise);
+    twice.diffusion(0.0, &twice.coeffs(0.0), &x, &mut b);
+    assert_relative_eq!(b[1] * b[1], 2.0 * noise.intensity(), max_relative = 1e-15);
+    // `with_noise` on a noisy model replaces its noise
+    let quiet = presets::ref1().unwrap().with_noise(WhiteNoise::none());
+    assert_eq!(quiet.noise_kind(), NoiseKind::None);
+    assert_eq!(quiet.noise(), WhiteNoise::none());
+}
+
+/// A user model from closures: the drift, its discontinuities combined with `earliest`,
+/// the state as the default observables, and white noise on the last equation.
+#[test]
+fn from_fn_builds_a_system_in_a_few_lines() {
+    use geardyn::excitation::WhiteNoise;
+    use geardyn::system::{earliest, from_fn, LoadInput};
+    let k = SquareWave::new(2.0, 1.0, 0.5, 0.6).unwrap();
+    let sys = from_fn(move |t, x: &State<2>, out: &mut State<2>| {
+        out[0] = x[1];
+        out[1] = -k.stiffness(t) * x[0];
+    })
+    .with_discontinuities(move |t| earliest(k.next_switch(t), (t < 0.7).then_some(0.7)))
+    .with_label("switched oscillator");
+    let mut dx = State::<2>::zeros();
+    sys.drift_into(0.1, &State::<2>::new(1.0, 0.5), &mut dx);
+    assert_eq!(dx, State::<2>::new(0.5, -2.0));
+    sys.drift_into(0.4, &State::<2>::new(1.0, 0.5), &mut dx);
+    assert_eq!(dx, State::<2>::new(0.5, -1.0));
+    let times: Vec<f64> = sys.discontinuities(0.0, 1.2).collect();
+    assert_eq!(times.len(), 5);
+    assert!(times.contains(&0.7));
+    assert!(times.windows(2).all(|w| w[0] < w[1]));
+    let mut o = [0.0; 2];
+    sys.observe(0.0, &State::<2>::new(1.0, 0.5), &mut o);
+    assert_eq!(o, [1.0, 0.5]);
+    assert_eq!(format!("{sys:?}"), "switched oscillator");
+    assert_eq!(sys.noise_kind(), NoiseKind::None);
+    let noisy = sys.with_noise(WhiteNoise::from_intensity(9.0).unwrap());
+    let mut b = SMatrix::<f64, 2, 1>::zeros();
+    noisy.diffusion(0.0, &(), &State::<2>::zeros(), &mut b);
+    assert_eq!((b[0], b[1]), (0.0, 3.0));
+}

@@ -78,7 +78,8 @@ pub trait LoadInput<const N: usize = 2>: System<N> {
 /// The noise enters through the model's load gain ([`LoadInput::load_entry`]) on its last
 /// equation, in the model's last noise channel: the diffusion is the inner model's with
 /// `load_entry(√r)` in that entry (combined as `√(b² + load_entry(√r)²)` with an entry the
-/// inner model already has there, two independent noises in one channel). Everything
+/// inner model already has there, two independent noises in one channel).
+/// [`LoadNoise::with_noise`] replaces the noise of a `LoadNoise`. Everything
 /// else — coefficients, drift, discontinuities, observables — is the inner model's: every
 /// [`System`] method is forwarded, and the inner model's own accessors are reachable
 /// through `Deref` (`noisy.backlash()`) or [`LoadNoise::inner`].
@@ -126,6 +127,12 @@ impl<S> LoadNoise<S> {
     /// The load noise.
     pub fn noise(&self) -> WhiteNoise {
         self.noise
+    }
+    /// The same model with the load noise replaced by `noise` (`ref1.with_noise(r)` is
+    /// REF-1 at intensity `r`). Wrap in a second [`LoadNoise::new`] to add an independent
+    /// noise instead.
+    pub fn with_noise(self, noise: WhiteNoise) -> Self {
+        Self { noise, ..self }
     }
     /// The same noise on another model (e.g. the inner model with one part replaced).
     pub fn map<T>(self, f: impl FnOnce(S) -> T) -> LoadNoise<T> {
