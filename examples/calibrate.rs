@@ -669,12 +669,12 @@ fn ch3_predict(v: &Chapter3Values, paths: u64, seed: u64) -> Result<Vec<Estimate
             let (count, m) = if k < cells.len() {
                 let (i, j) = cells[k];
                 let sys = presets::chapter3_sensitivity_with(v, ch3::ETAS[j], ch3::ETAS[i])?;
-                ch3::moments_at(&sys, sys.rest_state(), ch3::T_PDF, paths, seed)?
+                ch3::moments_at(&sys, sys.inner().rest_state(), ch3::T_PDF, paths, seed)?
             } else {
                 let l = ch3::LAMBDAS[k - cells.len()];
                 let sys =
                     presets::chapter3_with(v, l)?.with_noise(presets::chapter3_load_noise_with(v)?);
-                ch3::moments_at(&sys, sys.rest_state(), ch3::T_PDF, paths, seed)?
+                ch3::moments_at(&sys, sys.inner().rest_state(), ch3::T_PDF, paths, seed)?
             };
             if count < 2 {
                 return Err("fewer than two finite paths".into());
@@ -863,7 +863,8 @@ fn chapter4(s: &Settings, out: &mut Output) -> Result<(), Error> {
                 .with_noise(WhiteNoise::from_intensity(presets::CH4_INTENSITY)?);
             let base = ch4::gaussian(&sys, GaussianForm::Statistical, 1.0e-6, &w.grid)?;
             let training = ch4::monte_carlo(&sys, CH4_SAMPLES, &train_grid, dt, s.seed ^ 0x5eed)?;
-            let fit = ch4::fit_correction(&base, &w, &training, ch4::eta_period(&sys), false)?;
+            let fit =
+                ch4::fit_correction(&base, &w, &training, ch4::eta_period(sys.inner()), false)?;
             let corrected = ch4::corrected_moments(&fit.correction(), &base, &w.test);
             let mut errors = vec![Vec::new(); 4];
             let mut level = [0.0; 3];

@@ -265,7 +265,7 @@ fn run_literal(step: f64, grid: &[f64], s: &Settings) -> Result<PathValues, Erro
     let per_step = WhiteNoise::from_intensity(presets::CH3_SPEED_VARIANCE)?;
     let load = presets::chapter3_load_noise_with(values)?;
     let base = presets::chapter3_with(values, 1.0)?.with_noise(load);
-    let x0 = base.rest_state();
+    let x0 = base.inner().rest_state();
     let solver = SdeSolver::new(Sra1, s.dt.min(step))?;
     let label = format!("literal Δt={step:e}");
     let progress = Progress::new(&label, s.paths);
@@ -427,7 +427,7 @@ fn main() -> Result<(), Error> {
             Sra1,
             EnsembleConfig::new(check_paths, 0.0, &[0.1, T_PDF], h)?.seed(seed ^ 0x51),
         )
-        .initial_state(stochastic.rest_state())
+        .initial_state(stochastic.inner().rest_state())
         .run()?;
         let m = r.stats().moments(DELTA, 1);
         check_rows.push(vec![
@@ -609,7 +609,7 @@ fn main() -> Result<(), Error> {
     let mut deltas = Vec::new();
     for i in 0..2u64 {
         let mut rng = geardyn::ensemble::path_rng(seed, i);
-        let xs = solver.solve_to_grid(&noisy1, noisy1.rest_state(), &vgrid, &mut rng)?;
+        let xs = solver.solve_to_grid(&noisy1, noisy1.inner().rest_state(), &vgrid, &mut rng)?;
         let mut o = [0.0; 4];
         let (mut v, mut d) = (Vec::new(), Vec::new());
         for (&t, x) in vgrid.iter().zip(&xs) {
@@ -662,7 +662,7 @@ fn main() -> Result<(), Error> {
         lambda_runs.push(run_system(
             &format!("λ1={l}"),
             &sys,
-            sys.rest_state(),
+            sys.inner().rest_state(),
             g,
             &settings,
         )?);
@@ -715,7 +715,7 @@ fn main() -> Result<(), Error> {
     let consistent = run_system(
         "consistent",
         &stochastic,
-        stochastic.rest_state(),
+        stochastic.inner().rest_state(),
         &fine,
         &settings,
     )?;
@@ -966,7 +966,7 @@ fn main() -> Result<(), Error> {
                     .batch_size(BATCH)?
                     .save(SavePaths::All),
             )
-            .initial_state(sys.rest_state())
+            .initial_state(sys.inner().rest_state())
             .progress(&update)
             .run()?;
             progress.finish();

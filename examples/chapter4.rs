@@ -158,9 +158,13 @@ fn grid_pi(
     i_joint: usize,
     (x_range, v_range): ((f64, f64), (f64, f64)),
 ) -> Result<PiRun, BoxErr> {
-    let mean_load = GeneralPair::new(sys.coefficients().clone(), Constant::new(presets::CH4_F0)?)
-        .with_noise(sys.noise());
-    let tm = sys.coefficients().stiffness().period() / sys.coefficients().pinion().speed();
+    let mean_load = GeneralPair::new(
+        sys.inner().coefficients().clone(),
+        Constant::new(presets::CH4_F0)?,
+    )
+    .with_noise(sys.noise());
+    let tm = sys.inner().coefficients().stiffness().period()
+        / sys.inner().coefficients().pinion().speed();
     let dt = tm / cfg.per as f64;
     let g = Grid::new(x_range, cfg.nx, v_range, cfg.nv)?;
     let start = Gaussian::new(1e-6)?
@@ -170,7 +174,7 @@ fn grid_pi(
     // ω_n Δt ≈ 5.6 in contact: Strang splitting would scale the response to f1 cos φt by
     // (θ/2) cot(θ/2) ≈ −7.7. By variation of constants about a state in contact (three
     // half-gaps: the mesh stiffness acts), the response is the contact dynamics' own.
-    let b = sys.coefficients().backlash().half_gap();
+    let b = sys.inner().coefficients().backlash().half_gap();
     let opts = PiOptions::new()
         .substeps(cfg.substeps)?
         .jacobian(Jacobian::Liouville)
@@ -332,10 +336,10 @@ fn main() -> Result<(), BoxErr> {
         "Chapter 4 case study: {} values, L reads the {} pinion angle; c = {:.4e} kg/s, k = {:.3e} / {:.3e} N/m, w1 = {} rad/s",
         values_name,
         angle,
-        sys.coefficients().damping().coefficient(),
-        sys.coefficients().stiffness().double_tooth(),
-        sys.coefficients().stiffness().single_tooth(),
-        sys.coefficients().pinion().speed()
+        sys.inner().coefficients().damping().coefficient(),
+        sys.inner().coefficients().stiffness().double_tooth(),
+        sys.inner().coefficients().stiffness().single_tooth(),
+        sys.inner().coefficients().pinion().speed()
     );
     if cli.has("--check-dt") {
         let g: Vec<f64> = (0..=50).map(|i| 0.35 + i as f64 * 1e-3).collect();
@@ -471,7 +475,7 @@ fn main() -> Result<(), BoxErr> {
 
     // Fit η (Eqs. 4.57–4.59) to the training run, on top of the statistical solution.
     let st = mc_train.stats();
-    let (period, split) = support::ch4::eta_period(&sys);
+    let (period, split) = support::ch4::eta_period(sys.inner());
     let t = Instant::now();
     // As the thesis (Fig. 4.3): the means need no correction; η on σ1, σ2.
     let fit = support::ch4::fit_correction(&sl, &windows, st, (period, split), false)?;

@@ -151,7 +151,7 @@ fn stochastic_speed_forms_under_the_presets() {
             .seed(17)
             .save(SavePaths::All);
         let r = Ensemble::new(&sys, Sra1, config)
-            .initial_state(sys.rest_state())
+            .initial_state(sys.inner().rest_state())
             .run()
             .unwrap();
         let mut o = [0.0; 4];

@@ -161,7 +161,7 @@ fn reported_discontinuities_are_where_lever_and_stiffness_jump() {
         t = d;
     }
     // Sample L and k finely; an L jump is a change far above its slope over one sample.
-    let c = sys.coefficients();
+    let c = sys.inner().coefficients();
     let n = 200_000;
     let dt = MESH_PERIOD / n as f64;
     let mut seen = Vec::new();
@@ -273,11 +273,12 @@ fn grid_pi_on_the_linear_case_study_against_its_exact_solution() {
     use geardyn::pi::{Density, Grid, Jacobian, PathIntegration, PiOptions, Timing};
     let full = linear_chapter4(presets::CH4_MU);
     let mean_load = GeneralPair::new(
-        full.coefficients().clone(),
+        full.inner().coefficients().clone(),
         Constant::new(presets::CH4_F0).unwrap(),
     )
     .with_noise(full.noise());
-    let tm = full.coefficients().stiffness().period() / full.coefficients().pinion().speed();
+    let tm = full.inner().coefficients().stiffness().period()
+        / full.inner().coefficients().pinion().speed();
     let times: Vec<f64> = (0..500).map(|k| 0.35 + k as f64 * 1e-4).collect();
     let mut at = vec![0.1];
     at.extend(&times);

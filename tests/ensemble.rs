@@ -8,7 +8,7 @@ use geardyn::ensemble::{
 };
 use geardyn::integrate::sde::{EulerMaruyama, SdeSolver, Sra1};
 use geardyn::presets;
-use geardyn::system::{LoadInput, NoiseKind, State, StochasticSystem, System};
+use geardyn::system::{NoiseKind, State, StochasticSystem, System};
 use geardyn::Error;
 use nalgebra::SMatrix;
 use proptest::prelude::*;
@@ -143,7 +143,9 @@ fn shards_of_different_runs_are_refused_by_their_fingerprint() {
             .unwrap()
     };
     let base = presets::ref1().unwrap();
-    let run = |sys: &geardyn::system::WenYang<_, _>, config: EnsembleConfig, x0: f64| {
+    let run = |sys: &geardyn::system::LoadNoise<geardyn::system::WenYang<_, _>>,
+               config: EnsembleConfig,
+               x0: f64| {
         Ensemble::new(sys, Sra1, config)
             .initial_state(State::<2>::new(x0, 0.0))
             .run()

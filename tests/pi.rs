@@ -134,7 +134,14 @@ fn gaussian_equals_exact_covariance_for_linear_oscillators() {
     for p in sol.points() {
         let cv = p.covariance();
         let got = Matrix2::new(cv[0][0], cv[0][1], cv[1][0], cv[1][1]);
-        let ex = exact_cov(&sys, 0.3, |t| sys.stiffness().stiffness(t), 1.0, p0, p.t());
+        let ex = exact_cov(
+            &sys,
+            0.3,
+            |t| sys.inner().stiffness().stiffness(t),
+            1.0,
+            p0,
+            p.t(),
+        );
         worst = worst.max(rel(&got, &ex));
     }
     eprintln!("gaussian vs exact (square wave): max rel error {worst:e}");
@@ -853,7 +860,7 @@ fn split_forcing_matches_exact_moments_of_a_linear_oscillator() {
         .unwrap()
         .solve(&full, 0.0, [1.5, 0.0], p0a, &times)
         .unwrap();
-    let k_of = |t: f64| free.stiffness().stiffness(t);
+    let k_of = |t: f64| free.inner().stiffness().stiffness(t);
     let mut worst: f64 = 0.0;
     for p in g.points() {
         let steps = ((p.t() - st.t()) / dt).round() as u64;

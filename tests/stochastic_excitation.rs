@@ -488,7 +488,7 @@ fn consistent_speed_form_converges() {
         let config = EnsembleConfig::new(paths, 0.0, &grid, h).unwrap().seed(5);
         let speed = &speed;
         let result = Ensemble::new(&sys, Sra1, config)
-            .initial_state(sys.rest_state())
+            .initial_state(sys.inner().rest_state())
             .observable("theta_p_dev", move |t, x| x[0] - speed.angle(t))
             .observable("theta_p_dev2", move |t, x| (x[0] - speed.angle(t)).powi(2))
             .run()
@@ -536,8 +536,10 @@ fn consistent_speed_form_converges() {
         let mut rng = path_rng(6, i as u64);
         let path = BrownianPath::<2>::sample(0.0, fine, steps, &mut rng).unwrap();
         [8usize, 4, 2, 1].map(|factor| {
-            let tr = solve_on_path(&Sra1, &sys, sys.rest_state(), &path, factor).unwrap();
-            sys.relative(speed.speed(t_end), tr.x.last().unwrap()).0
+            let tr = solve_on_path(&Sra1, &sys, sys.inner().rest_state(), &path, factor).unwrap();
+            sys.inner()
+                .relative(speed.speed(t_end), tr.x.last().unwrap())
+                .0
         })
     });
     let column = |j: usize| runs.iter().map(|r| r[j]).collect::<Vec<f64>>();
@@ -1227,7 +1229,7 @@ proptest! {
         prop_assert!(same_error(&got, &expected), "{:?} vs {:?}", got.as_ref().err(), expected);
         if let Ok(pair) = got {
             let h = presets::Chapter3Values::IDENTIFIED.noise_hold_time;
-            prop_assert_eq!(pair.speed_noise().intensity(), (a * presets::CH3_MEAN_SPEED).powi(2) * h);
+            prop_assert_eq!(pair.inner().speed_noise().intensity(), (a * presets::CH3_MEAN_SPEED).powi(2) * h);
             prop_assert_eq!(pair.noise().intensity(), (b * presets::CH3_MEAN_LOAD).powi(2) * h);
         }
 

@@ -389,7 +389,7 @@ fn stochastic_presets_are_wired_as_documented() {
     assert_eq!(b[2], 5.0e3);
 
     let speed = presets::chapter3_stochastic_speed().unwrap();
-    let x = speed.rest_state();
+    let x = speed.inner().rest_state();
     let mut obs = [0.0; 4];
     speed.observe(0.0, &x, &mut obs);
     assert!(obs[0].abs() < 1e-15 && obs[1].abs() < 1e-12, "{obs:?}");
@@ -503,7 +503,7 @@ fn load_noise_is_the_former_noise_column_and_forwards_the_model() {
     assert_eq!(inner.noise_kind(), NoiseKind::None);
 
     let ch3 = presets::chapter3(1.0).unwrap().with_noise(noise);
-    let ig = ch3.geometry().inputs().inertia_gear;
+    let ig = ch3.inner().geometry().inputs().inertia_gear;
     ch3.diffusion(0.0, &ch3.coeffs(0.0), &x, &mut b);
     assert_eq!((b[0], b[1]), (0.0, d / ig));
 
@@ -512,7 +512,7 @@ fn load_noise_is_the_former_noise_column_and_forwards_the_model() {
     two.diffusion(0.0, &two.coeffs(0.0), &State::<4>::zeros(), &mut b4);
     assert_eq!(
         b4.as_slice(),
-        &[0.0, 0.0, 0.0, d / two.geometry().inertia_gear()]
+        &[0.0, 0.0, 0.0, d / two.inner().geometry().inertia_gear()]
     );
 
     let speed = WhiteNoise::from_intensity(4.0).unwrap();
