@@ -656,7 +656,7 @@ pub fn chapter3_stochastic_speed(
 /// let pair = presets::chapter3_sensitivity_with(&v, 0.00625, 0.1)?;
 /// // η1 = 0.625 %, η2 = 10 % are Eq. 3.27's r1 = 25 and Eq. 3.23's r2 = 2500
 /// let reference = presets::chapter3_stochastic_speed_with(&v)?;
-/// assert!((pair.speed_noise().intensity() / reference.speed_noise().intensity() - 1.0).abs() < 1e-12);
+/// assert!((pair.inner().speed_noise().intensity() / reference.inner().speed_noise().intensity() - 1.0).abs() < 1e-12);
 /// assert!((pair.noise().intensity() / reference.noise().intensity() - 1.0).abs() < 1e-12);
 /// # Ok::<(), geardyn::Error>(())
 /// ```
