@@ -16,7 +16,7 @@ use geardyn::pi::{
     PiOptions, PiState, Timing,
 };
 use geardyn::presets;
-use geardyn::system::State;
+use geardyn::system::{LoadInput, State};
 
 use geardyn::testing::Duffing;
 

@@ -30,7 +30,7 @@ use geardyn::nalgebra::Matrix2;
 use geardyn::pi::{
     BivariateNormal, Density, Gaussian, PathIntegration, PhaseGrid, PiOptions, Timing,
 };
-use geardyn::system::{State, WenYang};
+use geardyn::system::{LoadInput, State, WenYang};
 use geardyn::testing::LinearOscillator;
 use geardyn::{Error, Result};
 use proptest::prelude::*;
@@ -781,7 +781,11 @@ fn a_horizon_beyond_the_budget_returns_at_once() {
 // ---------------------------------------------------------------------------------------
 
 /// `WenYang` with constant stiffness, no backlash, constant load and white noise.
-fn pi_system(c: f64, k: f64, r: f64) -> Result<WenYang<ConstantStiffness, Constant>> {
+fn pi_system(
+    c: f64,
+    k: f64,
+    r: f64,
+) -> Result<geardyn::system::LoadNoise<WenYang<ConstantStiffness, Constant>>> {
     Ok(WenYang::new(
         ConstantStiffness::new(k)?,
         ViscousDamping::new(c)?,

@@ -20,11 +20,12 @@ use geardyn::integrate::Rk4;
 use geardyn::mesh::{Backlash, Friction, SquareWave};
 use geardyn::pi::{Gaussian, GaussianForm};
 use geardyn::presets;
-use geardyn::system::{Coefficients, FrictionCoefficients, GeneralPair, State, System};
+use geardyn::system::{Coefficients, FrictionCoefficients, GeneralPair, LoadInput, State, System};
 use nalgebra::{Matrix2, SVector};
 use rand::SeedableRng;
 
-type Linear = GeneralPair<FrictionCoefficients<SquareWave>, FourierSeries>;
+type Linear =
+    geardyn::system::LoadNoise<GeneralPair<FrictionCoefficients<SquareWave>, FourierSeries>>;
 
 const MESH_PERIOD: f64 = 2.5e-3;
 
@@ -162,7 +163,7 @@ fn reported_discontinuities_are_where_lever_and_stiffness_jump() {
         t = d;
     }
     // Sample L and k finely; an L jump is a change far above its slope over one sample.
-    let c = sys.coefficients();
+    let c = sys.inner().coefficients();
     let n = 200_000;
     let dt = MESH_PERIOD / n as f64;
     let mut seen = Vec::new();
@@ -274,11 +275,12 @@ fn grid_pi_on_the_linear_case_study_against_its_exact_solution() {
     use geardyn::pi::{Density, Jacobian, PathIntegration, PhaseGrid, PiOptions, Timing};
     let full = linear_chapter4(presets::CH4_MU);
     let mean_load = GeneralPair::new(
-        full.coefficients().clone(),
+        full.inner().coefficients().clone(),
         Constant::new(presets::CH4_F0).unwrap(),
     )
     .with_noise(full.noise());
-    let tm = full.coefficients().stiffness().period() / full.coefficients().pinion().speed();
+    let tm = full.inner().coefficients().stiffness().period()
+        / full.inner().coefficients().pinion().speed();
     let times: Vec<f64> = (0..500).map(|k| 0.35 + k as f64 * 1e-4).collect();
     let mut at = vec![0.1];
     at.extend(&times);

@@ -9,10 +9,10 @@ use geardyn::pi::{
     GaussianForm, Jacobian, PathIntegration, PhaseGrid, PiOptions, Timing,
 };
 use geardyn::special::{erfc, normal_cdf};
-use geardyn::system::{Linearise, State, System, WenYang};
+use geardyn::system::{Linearise, LoadInput, State, System, WenYang};
 use nalgebra::{Matrix2, Matrix4};
 
-type Linear<K> = WenYang<K, Constant>;
+type Linear<K> = geardyn::system::LoadNoise<WenYang<K, Constant>>;
 
 fn linear_const(c: f64, k: f64, r: f64) -> Linear<FourierStiffness> {
     WenYang::new(
@@ -132,7 +132,14 @@ fn gaussian_equals_exact_covariance_for_linear_oscillators() {
     let mut worst: f64 = 0.0;
     for p in sol.points() {
         let got = p.covariance();
-        let ex = exact_cov(&sys, 0.3, |t| sys.stiffness().stiffness(t), 1.0, p0, p.t());
+        let ex = exact_cov(
+            &sys,
+            0.3,
+            |t| sys.inner().stiffness().stiffness(t),
+            1.0,
+            p0,
+            p.t(),
+        );
         worst = worst.max(rel(&got, &ex));
     }
     eprintln!("gaussian vs exact (square wave): max rel error {worst:e}");
@@ -763,7 +770,7 @@ fn square_oscillator<F: geardyn::excitation::Signal>(
     c: f64,
     r: f64,
     load: F,
-) -> WenYang<SquareWave, F> {
+) -> geardyn::system::LoadNoise<WenYang<SquareWave, F>> {
     WenYang::new(
         SquareWave::new(k.0, k.1, 2.0, 0.6).unwrap(),
         ViscousDamping::new(c).unwrap(),
@@ -774,7 +781,9 @@ fn square_oscillator<F: geardyn::excitation::Signal>(
 }
 
 /// Square-wave stiffness 1.5/0.8, `c = 0.5`, `r = 1`, no backlash, load `load`.
-fn square_linear<F: geardyn::excitation::Signal>(load: F) -> WenYang<SquareWave, F> {
+fn square_linear<F: geardyn::excitation::Signal>(
+    load: F,
+) -> geardyn::system::LoadNoise<WenYang<SquareWave, F>> {
     square_oscillator((1.5, 0.8), 0.5, 1.0, load)
 }
 
@@ -808,7 +817,7 @@ fn split_forcing_matches_exact_moments_of_a_linear_oscillator() {
         .unwrap()
         .solve(&full, 0.0, State::<2>::new(1.5, 0.0), p0a, &times)
         .unwrap();
-    let k_of = |t: f64| free.stiffness().stiffness(t);
+    let k_of = |t: f64| free.inner().stiffness().stiffness(t);
     let mut worst: f64 = 0.0;
     for p in g.points() {
         let steps = ((p.t() - st.t()) / dt).round() as u64;

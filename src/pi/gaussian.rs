@@ -35,7 +35,7 @@ use crate::system::{Equivalent, Linearisation, Linearise, State};
 /// use geardyn::mesh::{Backlash, ConstantStiffness, ViscousDamping};
 /// use geardyn::nalgebra::Matrix2;
 /// use geardyn::pi::Gaussian;
-/// use geardyn::system::{State, WenYang};
+/// use geardyn::system::{LoadInput, State, WenYang};
 ///
 /// // ẍ + 0.5 ẋ + x = ξ, r = 1: stationary variances r/(2ck) = 1 and r/(2c) = 1.
 /// let sys = WenYang::new(ConstantStiffness::new(1.0)?, ViscousDamping::new(0.5)?, Backlash::new(0.0)?, Constant::new(0.0)?)

@@ -5,7 +5,7 @@ use crate::excitation::Signal;
 use crate::mesh::MeshStiffness;
 
 use super::{Coefficients, FrictionCoefficients, FrictionTimeCoeffs, GeneralPair, State};
-use super::{System, WenYang};
+use super::{LoadInput, LoadNoise, System, WenYang};
 
 /// The coefficients of the linearised model `ẍ + λ_G1 ẋ + λ_G2 x = f(t) + ξ(t)` at one
 /// point (Eq. 4.18).
@@ -125,9 +125,10 @@ impl<K: MeshStiffness> GaussianRestoring for FrictionCoefficients<K> {
 const CBRT_EPS: f64 = 6.055_454_452_393_34e-6;
 
 impl<C: GaussianRestoring, F: Signal> Linearise for GeneralPair<C, F> {
+    /// `0`: the noise is a [`LoadNoise`] on the pair.
     #[inline]
     fn intensity(&self) -> f64 {
-        self.noise().intensity()
+        0.0
     }
     /// `λ_G1 = G1(x, ẋ, t)` from [`Coefficients::damping`]; `λ_G2` the central difference
     /// of [`Coefficients::restoring`] in `x` with step `∛ε · |x|` (or `∛ε · 1e-30` at
@@ -161,9 +162,10 @@ impl<C: GaussianRestoring, F: Signal> Linearise for GeneralPair<C, F> {
 }
 
 impl<K: MeshStiffness, F: Signal> Linearise for WenYang<K, F> {
+    /// `0`: the noise is a [`LoadNoise`] on the pair.
     #[inline]
     fn intensity(&self) -> f64 {
-        self.noise().intensity()
+        0.0
     }
     /// `λ_G1 = c`, `λ_G2 = k(t) g'(x)` (Eqs. 4.51, 4.56: `k` in contact, `0` in the gap;
     /// without backlash `g' = 1` everywhere).
@@ -190,5 +192,21 @@ impl<K: MeshStiffness, F: Signal> Linearise for WenYang<K, F> {
                 stiffness: k * d,
             },
         })
+    }
+}
+
+/// The inner model with the load noise: `r = r_inner + g² r_ξ` (`g` the load gain), the
+/// linearisation the inner model's.
+impl<S: Linearise + LoadInput> Linearise for LoadNoise<S> {
+    #[inline]
+    fn intensity(&self) -> f64 {
+        let g = self.inner().load_gain();
+        self.inner().intensity() + g * g * self.noise().intensity()
+    }
+    fn linearise(&self, t: f64, x: f64, v: f64) -> Linearisation {
+        self.inner().linearise(t, x, v)
+    }
+    fn equivalent(&self, t: f64, mean: &State<2>, var_x: f64) -> Option<Equivalent> {
+        self.inner().equivalent(t, mean, var_x)
     }
 }
