@@ -3,9 +3,9 @@
 
 use core::f64::consts::PI;
 
-use crate::ensemble::{check_bins, Histogram, Histogram2d};
+use crate::ensemble::{Bins, Bins2d, Histogram, Histogram2d};
 use crate::error::{check, Error, Result};
-use crate::limits::{MAX_BINS, MAX_GRID_NODES};
+use crate::limits::MAX_GRID_NODES;
 
 use super::{check_same_len, check_samples, check_samples_min, quantile_sorted, sorted};
 
@@ -321,15 +321,14 @@ fn check_density_values(values: &[f64]) -> Result<()> {
 /// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct HistogramDensity {
-    low: f64,
-    high: f64,
+    bins: Bins,
     counts: Vec<u64>,
     total: u64,
     density: Vec<f64>,
 }
 
 impl HistogramDensity {
-    fn from_counts(low: f64, high: f64, counts: Vec<u64>, total: u64) -> Result<Self> {
+    fn from_counts(bins: Bins, counts: Vec<u64>, total: u64) -> Result<Self> {
         if total == 0 {
             return Err(Error::TooFew {
                 name: "samples",
@@ -337,12 +336,9 @@ impl HistogramDensity {
                 min: 1,
             });
         }
-        let width = (high - low) / counts.len() as f64;
-        let norm = total as f64 * width;
-        let density = counts.iter().map(|&c| c as f64 / norm).collect();
+        let density = bins.density(&counts, total);
         Ok(Self {
-            low,
-            high,
+            bins,
             counts,
             total,
             density,
@@ -350,7 +346,7 @@ impl HistogramDensity {
     }
 
     /// Histogram of `samples` with `bins` equal bins on `[low, high)` (the last bin also
-    /// takes `x = high`); samples outside count in the total only.
+    /// takes `x = high`, [`Bins::index_closed`]); samples outside count in the total only.
     ///
     /// # Errors
     ///
@@ -358,28 +354,24 @@ impl HistogramDensity {
     /// [`Error::NotFinite`] / [`Error::EmptyInterval`] for a bad range.
     pub fn from_samples(samples: &[f64], low: f64, high: f64, bins: usize) -> Result<Self> {
         check_samples("samples", samples)?;
-        let mut h = Histogram::new(low, high, bins)?;
-        let mut at_high = 0;
+        let b = Bins::new(low, high, bins)?;
+        let mut counts = vec![0u64; bins];
         for &x in samples {
-            if x == high {
-                at_high += 1;
-            } else {
-                h.push(x);
+            if let Some(i) = b.index_closed(x) {
+                counts[i] += 1;
             }
         }
-        let mut counts = h.counts().to_vec();
-        counts[bins - 1] += at_high;
-        Self::from_counts(low, high, counts, samples.len() as u64)
+        Self::from_counts(b, counts, samples.len() as u64)
     }
 
-    /// From an ensemble [`Histogram`] (its under- and overflow count in the total).
+    /// From an ensemble [`Histogram`] (its under- and overflow count in the total): the
+    /// same bins, and the same densities as [`Histogram::density`].
     ///
     /// # Errors
     ///
     /// [`Error::TooFew`] (`samples`) for an empty histogram.
     pub fn from_histogram(h: &Histogram) -> Result<Self> {
-        let (low, high) = h.range();
-        Self::from_counts(low, high, h.counts().to_vec(), h.total())
+        Self::from_counts(h.bins(), h.counts().to_vec(), h.total())
     }
 
     /// The same bins normalised over the samples inside the range (integral 1).
@@ -389,35 +381,27 @@ impl HistogramDensity {
     /// [`Error::TooFew`] (`samples`) if no sample lies inside the range.
     pub fn renormalised(&self) -> Result<Self> {
         let inside = self.counts.iter().sum();
-        Self::from_counts(self.low, self.high, self.counts.clone(), inside)
+        Self::from_counts(self.bins, self.counts.clone(), inside)
+    }
+    /// Its bins.
+    pub fn bins(&self) -> Bins {
+        self.bins
     }
     /// `[low, high)`.
     pub fn range(&self) -> (f64, f64) {
-        (self.low, self.high)
+        self.bins.range()
     }
     /// Bin width.
     pub fn width(&self) -> f64 {
-        (self.high - self.low) / self.counts.len() as f64
+        self.bins.width()
     }
-    /// Bin centres.
+    /// Bin centres ([`Bins::centers`]).
     pub fn centers(&self) -> Vec<f64> {
-        let w = self.width();
-        (0..self.counts.len())
-            .map(|i| self.low + (i as f64 + 0.5) * w)
-            .collect()
+        self.bins.centers()
     }
-    /// Bin edges (`bins + 1` values).
+    /// Bin edges (`bins + 1` values, [`Bins::edges`]).
     pub fn edges(&self) -> Vec<f64> {
-        let w = self.width();
-        (0..=self.counts.len())
-            .map(|i| {
-                if i == self.counts.len() {
-                    self.high
-                } else {
-                    self.low + i as f64 * w
-                }
-            })
-            .collect()
+        self.bins.edges()
     }
     /// Density per bin.
     pub fn density(&self) -> &[f64] {
@@ -464,72 +448,49 @@ impl HistogramDensity {
 /// (`density()[i * ny + j]`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct HistogramDensity2d {
-    x: (f64, f64, usize),
-    y: (f64, f64, usize),
+    bins: Bins2d,
     counts: Vec<u64>,
     total: u64,
 }
 
 impl HistogramDensity2d {
     /// Histogram of the pairs `(x, y)` on `[x.0, x.1) × [y.0, y.1)` with `x.2 × y.2` cells
-    /// (upper edges inclusive); pairs outside count in the total only.
+    /// (upper edges inclusive, [`Bins2d::index_closed`]); pairs outside count in the total
+    /// only.
     ///
     /// # Errors
     ///
     /// [`Error::TooFew`] for no pairs or zero bins, [`Error::NotFinite`] (`samples`) for
-    /// a non-finite coordinate, those of [`Histogram2d::new`] for bad ranges or more than
-    /// [`MAX_BINS`] cells (checked before anything is allocated).
+    /// a non-finite coordinate, those of [`Bins2d::new`] for bad ranges or more than
+    /// [`MAX_BINS`](crate::limits::MAX_BINS) cells (checked before anything is allocated).
     pub fn from_pairs(
         pairs: &[(f64, f64)],
         x: (f64, f64, usize),
         y: (f64, f64, usize),
     ) -> Result<Self> {
         check_pairs(pairs)?;
-        // the validation of `Histogram2d::new`, without allocating
-        check_bins(x.0, x.1, x.2)?;
-        check_bins(y.0, y.1, y.2)?;
-        let n = check::product("x bins × y bins", &[x.2, y.2], MAX_BINS)?;
-        let mut counts = vec![0u64; n];
-        let bin = |v: f64, (lo, hi, n): (f64, f64, usize)| -> Option<usize> {
-            if v == hi {
-                return Some(n - 1);
-            }
-            let u = (v - lo) / (hi - lo) * n as f64;
-            if u >= 0.0 && u < n as f64 {
-                Some(u as usize)
-            } else {
-                None
-            }
-        };
+        let bins = Bins2d::new(x, y)?;
+        let mut counts = vec![0u64; bins.len()];
         for &(a, b) in pairs {
-            if let (Some(i), Some(j)) = (bin(a, x), bin(b, y)) {
-                counts[i * y.2 + j] += 1;
+            if let Some(k) = bins.index_closed(a, b) {
+                counts[k] += 1;
             }
         }
         Ok(Self {
-            x,
-            y,
+            bins,
             counts,
             total: pairs.len() as u64,
         })
     }
 
-    /// From an ensemble [`Histogram2d`] (samples outside count in the total).
+    /// From an ensemble [`Histogram2d`] (samples outside count in the total): the same
+    /// cells, and the same densities as [`Histogram2d::density`].
     ///
     /// # Errors
     ///
-    /// [`Error::TooFew`] (`samples`) for an empty histogram, [`Error::TooFew`] (`bins`)
-    /// if an axis has a single bin (its range cannot be recovered from the centres).
+    /// [`Error::TooFew`] (`samples`) for an empty histogram.
     pub fn from_histogram(h: &Histogram2d) -> Result<Self> {
-        let (nx, ny) = h.shape();
-        if nx < 2 || ny < 2 {
-            return Err(Error::TooFew {
-                name: "bins",
-                value: nx.min(ny),
-                min: 2,
-            });
-        }
-        let total = h.counts().iter().sum::<u64>() + h.outside();
+        let total = h.total();
         if total == 0 {
             return Err(Error::TooFew {
                 name: "samples",
@@ -537,51 +498,35 @@ impl HistogramDensity2d {
                 min: 1,
             });
         }
-        let (cx, cy) = h.centers();
-        let axis = |c: &[f64]| {
-            let w = c[1] - c[0];
-            let n = c.len();
-            (c[0] - 0.5 * w, c[n - 1] + 0.5 * w, n)
-        };
         Ok(Self {
-            x: axis(&cx),
-            y: axis(&cy),
+            bins: h.bins(),
             counts: h.counts().to_vec(),
             total,
         })
     }
+    /// Its cells.
+    pub fn bins(&self) -> Bins2d {
+        self.bins
+    }
     /// Cell widths `(wx, wy)`.
     pub fn widths(&self) -> (f64, f64) {
-        (
-            (self.x.1 - self.x.0) / self.x.2 as f64,
-            (self.y.1 - self.y.0) / self.y.2 as f64,
-        )
+        self.bins.widths()
     }
     /// Number of cells `(nx, ny)`.
     pub fn shape(&self) -> (usize, usize) {
-        (self.x.2, self.y.2)
+        self.bins.shape()
     }
-    /// Cell centres along x and along y.
+    /// Cell centres along x and along y ([`Bins2d::centers`]).
     pub fn centers(&self) -> (Vec<f64>, Vec<f64>) {
-        let (wx, wy) = self.widths();
-        (
-            (0..self.x.2)
-                .map(|i| self.x.0 + (i as f64 + 0.5) * wx)
-                .collect(),
-            (0..self.y.2)
-                .map(|j| self.y.0 + (j as f64 + 0.5) * wy)
-                .collect(),
-        )
+        self.bins.centers()
     }
     /// Counts, row-major.
     pub fn counts(&self) -> &[u64] {
         &self.counts
     }
-    /// Density per cell, row-major.
+    /// Density per cell, row-major ([`Bins2d::density`]).
     pub fn density(&self) -> Vec<f64> {
-        let (wx, wy) = self.widths();
-        let norm = self.total as f64 * wx * wy;
-        self.counts.iter().map(|&c| c as f64 / norm).collect()
+        self.bins.density(&self.counts, self.total)
     }
     /// `Σ density · cell area` (the fraction of the pairs inside).
     pub fn integral(&self) -> f64 {
@@ -589,21 +534,14 @@ impl HistogramDensity2d {
     }
     /// Marginal histogram density of x (sum over y times `wy`).
     pub fn marginal_x(&self) -> HistogramDensity {
-        let ny = self.y.2;
-        let counts = (0..self.x.2)
-            .map(|i| self.counts[i * ny..(i + 1) * ny].iter().sum())
-            .collect();
-        HistogramDensity::from_counts(self.x.0, self.x.1, counts, self.total)
+        let (counts, _) = self.bins.marginals(&self.counts);
+        HistogramDensity::from_counts(self.bins.x(), counts, self.total)
             .expect("total > 0 by construction")
     }
     /// Marginal histogram density of y (sum over x times `wx`).
     pub fn marginal_y(&self) -> HistogramDensity {
-        let ny = self.y.2;
-        let mut counts = vec![0u64; ny];
-        for (k, &c) in self.counts.iter().enumerate() {
-            counts[k % ny] += c;
-        }
-        HistogramDensity::from_counts(self.y.0, self.y.1, counts, self.total)
+        let (_, counts) = self.bins.marginals(&self.counts);
+        HistogramDensity::from_counts(self.bins.y(), counts, self.total)
             .expect("total > 0 by construction")
     }
 }

@@ -3,6 +3,7 @@
 use crate::error::{check, Error, Result};
 use crate::limits::{MAX_BINS, MAX_HISTOGRAM_COUNTS, MAX_STATISTICS};
 
+use super::bins::{check_bins, Bins, Bins2d};
 use super::exact::{fast_two_sum, two_sum, ExactSum};
 
 /// `Serialize` and `Deserialize` for a type whose fields derive them with
@@ -287,20 +288,6 @@ pub struct Histogram {
     nan: u64,
 }
 
-/// Validate a histogram's range and bins before anything is allocated.
-pub(crate) fn check_bins(low: f64, high: f64, bins: usize) -> Result<()> {
-    if bins == 0 {
-        return Err(Error::TooFew {
-            name: "bins",
-            value: 0,
-            min: 1,
-        });
-    }
-    check::size("bins", bins, MAX_BINS)?;
-    check::spacing(low, high, bins)?;
-    Ok(())
-}
-
 impl Histogram {
     /// An empty histogram: `low < high` finite with a finite width, `1 <= bins <=`
     /// [`MAX_BINS`], and a bin width that is a normal number of at least
@@ -312,25 +299,29 @@ impl Histogram {
     /// [`Error::NotFinite`] / [`Error::EmptyInterval`] for a bad range (`high − low` for an
     /// infinite width), [`Error::OutOfRange`] (`spacing`) for a zero or subnormal bin width.
     pub fn new(low: f64, high: f64, bins: usize) -> Result<Self> {
-        check_bins(low, high, bins)?;
-        Ok(Self {
+        let b = Bins::new(low, high, bins)?;
+        Ok(Self::empty(b))
+    }
+    fn empty(b: Bins) -> Self {
+        let (low, high) = b.range();
+        Self {
             low,
             high,
-            counts: vec![0; bins],
+            counts: vec![0; b.len()],
             underflow: 0,
             overflow: 0,
             nan: 0,
-        })
+        }
     }
-    /// Bin index of `x`, or `None` outside `[low, high)`.
+    /// Its bins.
+    #[inline]
+    pub fn bins(&self) -> Bins {
+        Bins::unchecked(self.low, self.high, self.counts.len())
+    }
+    /// Bin index of `x`, or `None` outside `[low, high)` ([`Bins::index`]).
     #[inline]
     pub fn bin(&self, x: f64) -> Option<usize> {
-        let u = (x - self.low) / (self.high - self.low) * self.counts.len() as f64;
-        if u >= 0.0 && u < self.counts.len() as f64 {
-            Some(u as usize)
-        } else {
-            None
-        }
+        self.bins().index(x)
     }
     /// Count one sample.
     #[inline]
@@ -392,20 +383,16 @@ impl Histogram {
     }
     /// Bin width.
     pub fn width(&self) -> f64 {
-        (self.high - self.low) / self.counts.len() as f64
+        self.bins().width()
     }
-    /// Bin centres.
+    /// Bin centres ([`Bins::centers`]).
     pub fn centers(&self) -> Vec<f64> {
-        let w = self.width();
-        (0..self.counts.len())
-            .map(|i| self.low + (i as f64 + 0.5) * w)
-            .collect()
+        self.bins().centers()
     }
     /// The density estimate per bin: `count / (total · width)` (integrates to the fraction
-    /// of samples inside the range).
+    /// of samples inside the range; [`Bins::density`]).
     pub fn density(&self) -> Vec<f64> {
-        let norm = self.total() as f64 * self.width();
-        self.counts.iter().map(|&c| c as f64 / norm).collect()
+        self.bins().density(&self.counts, self.total())
     }
 }
 
@@ -459,22 +446,25 @@ impl Histogram2d {
     /// Those of [`Histogram::new`] for either axis, [`Error::TooLarge`] (`x bins × y bins`)
     /// for too many cells.
     pub fn new(x: (f64, f64, usize), y: (f64, f64, usize)) -> Result<Self> {
-        check_bins(x.0, x.1, x.2)?;
-        check_bins(y.0, y.1, y.2)?;
-        let n = check::product("x bins × y bins", &[x.2, y.2], MAX_BINS)?;
+        let b = Bins2d::new(x, y)?;
         Ok(Self {
-            x: Histogram::new(x.0, x.1, x.2)?,
-            y: Histogram::new(y.0, y.1, y.2)?,
-            counts: vec![0; n],
+            x: Histogram::empty(b.x()),
+            y: Histogram::empty(b.y()),
+            counts: vec![0; b.len()],
             outside: 0,
         })
+    }
+    /// Its cells.
+    #[inline]
+    pub fn bins(&self) -> Bins2d {
+        Bins2d::unchecked(self.x.bins(), self.y.bins())
     }
     /// Count one sample.
     #[inline]
     pub fn push(&mut self, x: f64, y: f64) {
-        match (self.x.bin(x), self.y.bin(y)) {
-            (Some(i), Some(j)) => self.counts[i * self.y.counts.len() + j] += 1,
-            _ => self.outside += 1,
+        match self.bins().index(x, y) {
+            Some(k) => self.counts[k] += 1,
+            None => self.outside += 1,
         }
     }
     /// Merge a histogram with the same bins.
@@ -515,15 +505,13 @@ impl Histogram2d {
     pub fn shape(&self) -> (usize, usize) {
         (self.x.counts.len(), self.y.counts.len())
     }
-    /// The x and y bin centres.
+    /// The x and y bin centres ([`Bins2d::centers`]).
     pub fn centers(&self) -> (Vec<f64>, Vec<f64>) {
-        (self.x.centers(), self.y.centers())
+        self.bins().centers()
     }
-    /// Density per cell: `count / (total · cell area)`.
+    /// Density per cell: `count / (total · cell area)` ([`Bins2d::density`]).
     pub fn density(&self) -> Vec<f64> {
-        let total = self.counts.iter().sum::<u64>() + self.outside;
-        let norm = total as f64 * self.x.width() * self.y.width();
-        self.counts.iter().map(|&c| c as f64 / norm).collect()
+        self.bins().density(&self.counts, self.total())
     }
 }
 
