@@ -39,7 +39,7 @@ pub use dopri::{DormandPrince, DormandPrinceOptions, Tolerances};
 pub use event::{illinois_root, Direction, Event, EventFn, Threshold};
 pub use grid::TimeGrid;
 pub use observe::{observe, Observer};
-pub use rk4::{Rk4, Rk4Stepper};
+pub use rk4::{Rk4, Rk4Stages, Rk4Stepper};
 pub use stepper::{StepOutcome, Stepper};
 pub use trajectory::Trajectory;
 

@@ -80,6 +80,7 @@ const MAX_RESERVE: usize = 1 << 20;
 pub struct Rk4 {
     step: f64,
     land_on_discontinuities: bool,
+    equal_steps: bool,
     max_steps: usize,
 }
 
@@ -95,6 +96,7 @@ impl Rk4 {
         Ok(Self {
             step,
             land_on_discontinuities: true,
+            equal_steps: false,
             max_steps: DEFAULT_MAX_STEPS,
         })
     }
@@ -131,6 +133,55 @@ impl Rk4 {
     /// Whether the drivers land on the system's known discontinuities (the default).
     pub fn lands_on_discontinuities(&self) -> bool {
         self.land_on_discontinuities
+    }
+
+    /// Divide every smooth piece of a run into equal steps: a piece from `a` (the start, a
+    /// discontinuity or a time landed on) to `b` (the next discontinuity, the stop time or
+    /// the time of [`Stepper::advance_to`], whichever comes first) is crossed in
+    /// `n = ⌈|b − a| / h⌉` steps of exactly `(b − a) / n`, ending at `a + i (b − a) / n`
+    /// and, the last, on `b`. The default instead takes steps of `h` and shortens the
+    /// last one before `b`.
+    ///
+    /// This is how path integration follows its characteristics (`crate::pi`): the
+    /// sub-steps of a step never shrink to a sliver before a switch, and the step count
+    /// depends only on the lengths of the pieces.
+    ///
+    /// ```
+    /// use geardyn::integrate::{Rk4, Stepper};
+    /// use geardyn::system::{State, System};
+    ///
+    /// #[derive(Debug)]
+    /// struct Drift;
+    /// impl System<1> for Drift {
+    ///     type Coeffs = ();
+    ///     const OBSERVABLES: &'static [&'static str] = &["x"];
+    ///     fn coeffs(&self, _t: f64) {}
+    ///     fn drift(&self, _t: f64, _c: &(), _x: &State<1>, out: &mut State<1>) {
+    ///         out[0] = 1.0;
+    ///     }
+    ///     fn observe(&self, _t: f64, x: &State<1>, out: &mut [f64]) {
+    ///         out[0] = x[0];
+    ///     }
+    /// }
+    ///
+    /// # fn main() -> geardyn::Result<()> {
+    /// // 1 in steps of at most 0.4: three steps of 1/3 (not 0.4, 0.4, 0.2).
+    /// let run = Rk4::new(0.4)?.equal_steps().stepper(&Drift, 0.0, State::<1>::zeros(), 1.0)?;
+    /// let path = run.solve()?;
+    /// assert_eq!(path.t, vec![0.0, 1.0 / 3.0, 2.0 / 3.0, 1.0]);
+    /// # Ok(())
+    /// # }
+    /// ```
+    pub fn equal_steps(self) -> Self {
+        Self {
+            equal_steps: true,
+            ..self
+        }
+    }
+
+    /// Whether every smooth piece is crossed in equal steps ([`Rk4::equal_steps`]).
+    pub fn takes_equal_steps(&self) -> bool {
+        self.equal_steps
     }
 
     /// One RK4 step of size `h` from `(t, x)`, in place. No checks, no discontinuity
@@ -196,8 +247,10 @@ impl Rk4 {
             clock,
             anchor: t0,
             n: 0.0,
+            piece: Piece::default(),
             steps: 0,
             tangent: None,
+            stages: None,
         })
     }
 
@@ -322,8 +375,12 @@ impl Rk4 {
 /// Step ends are `anchor ± n h` (one rounding each, no drift from summing steps); the
 /// anchor moves to every discontinuity and every target landed on. Steps are shortened
 /// to land on the discontinuities the [`Clock`] reports, on the stop time and on the
-/// times of [`Stepper::advance_to`].
-#[derive(Debug, Clone)]
+/// times of [`Stepper::advance_to`]. With [`Rk4::equal_steps`] every piece between two
+/// such times is crossed in equal steps instead.
+///
+/// [`Rk4Stepper::stages`] shows the last step at its stage times (start, RK4 midpoint,
+/// end), for quadratures along the path by Simpson's rule.
+#[derive(Debug)]
 pub struct Rk4Stepper<'a, S, const N: usize> {
     rk4: Rk4,
     system: &'a S,
@@ -335,9 +392,115 @@ pub struct Rk4Stepper<'a, S, const N: usize> {
     clock: Clock,
     anchor: f64,
     n: f64,
+    /// The piece being crossed ([`Rk4::equal_steps`]).
+    piece: Piece,
     steps: usize,
     /// The tangent vector of the variational equation, if followed.
     tangent: Option<State<N>>,
+    /// The last step at its stage times.
+    stages: Option<Rk4Stages<N>>,
+}
+
+/// A smooth piece crossed in equal steps ([`Rk4::equal_steps`]): its end, its number of
+/// steps and their (signed) length.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Piece {
+    end: f64,
+    count: f64,
+    h: f64,
+}
+
+impl Default for Piece {
+    fn default() -> Self {
+        Self {
+            end: f64::NAN,
+            count: 0.0,
+            h: 0.0,
+        }
+    }
+}
+
+impl<S, const N: usize> Clone for Rk4Stepper<'_, S, N> {
+    fn clone(&self) -> Self {
+        Self {
+            rk4: self.rk4,
+            system: self.system,
+            t: self.t,
+            x: self.x,
+            t_end: self.t_end,
+            dir: self.dir,
+            clock: self.clock.clone(),
+            anchor: self.anchor,
+            n: self.n,
+            piece: self.piece,
+            steps: self.steps,
+            tangent: self.tangent,
+            stages: self.stages,
+        }
+    }
+}
+
+/// One step of an [`Rk4Stepper`] seen at its stage times ([`Rk4Stepper::stages`]).
+///
+/// RK4 evaluates its first stage at the start `(t₀, x₀)`, its second and third at the
+/// mid time `t₀ + h/2` — the third at `x_m = x₀ + (h/2) k₂`, the method's estimate of the
+/// state there — and its last at the end. With the end state `x₁` that gives Simpson's
+/// rule for an integral along the path, `∫ g(s, x(s)) ds ≈ h/6 (g(t₀, x₀) + 4 g(t_m, x_m)
+/// + g(t₁, x₁))` ([`Rk4Stages::simpson`]), fourth-order like the step.
+///
+/// ```
+/// use geardyn::integrate::{Rk4, StepOutcome, Stepper};
+/// use geardyn::system::{State, System};
+///
+/// /// `ẋ = −x`.
+/// #[derive(Debug)]
+/// struct Decay;
+/// impl System<1> for Decay {
+///     type Coeffs = ();
+///     const OBSERVABLES: &'static [&'static str] = &["x"];
+///     fn coeffs(&self, _t: f64) {}
+///     fn drift(&self, _t: f64, _c: &(), x: &State<1>, out: &mut State<1>) {
+///         out[0] = -x[0];
+///     }
+///     fn observe(&self, _t: f64, x: &State<1>, out: &mut [f64]) {
+///         out[0] = x[0];
+///     }
+/// }
+///
+/// # fn main() -> geardyn::Result<()> {
+/// // ∫₀² e^{−s} ds = 1 − e^{−2} along x(s) = e^{−s}.
+/// let mut run = Rk4::new(0.01)?.stepper(&Decay, 0.0, State::<1>::new(1.0), 2.0)?;
+/// let mut integral = 0.0;
+/// while run.step()? != StepOutcome::Finished {
+///     integral += run.stages().unwrap().simpson(|_, x| x[0]);
+/// }
+/// assert!((integral - (1.0 - (-2.0f64).exp())).abs() < 1e-10);
+/// # Ok(())
+/// # }
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rk4Stages<const N: usize> {
+    /// The step (negative backward in time).
+    pub h: f64,
+    /// The times of the first stage, the mid stages and the last stage: the step's start,
+    /// `t₀ + h/2` and its end, the first and last nudged inside the step at a
+    /// discontinuity ([`Clock::stage_ends`]).
+    pub t: [f64; 3],
+    /// The state at the start, the third stage's state `x₀ + (h/2) k₂` and the state at
+    /// the end.
+    pub x: [State<N>; 3],
+}
+
+impl<const N: usize> Rk4Stages<N> {
+    /// Simpson's rule on the step, `h/6 (g(t₀, x₀) + 4 g(t_m, x_m) + g(t₁, x₁))` at the
+    /// stage times and states (signed: negative for a step backward in time over a
+    /// positive `g`).
+    #[inline]
+    pub fn simpson(&self, g: impl Fn(f64, &State<N>) -> f64) -> f64 {
+        let [t0, tm, t1] = self.t;
+        let [x0, xm, x1] = &self.x;
+        self.h / 6.0 * (g(t0, x0) + 4.0 * g(tm, xm) + g(t1, x1))
+    }
 }
 
 impl<S: System<N>, const N: usize> Rk4Stepper<'_, S, N> {
@@ -377,6 +540,39 @@ impl<S: System<N>, const N: usize> Rk4Stepper<'_, S, N> {
         self.tangent.as_mut()
     }
 
+    /// The last step at its stage times ([`Rk4Stages`]); `None` before the first step.
+    pub fn stages(&self) -> Option<&Rk4Stages<N>> {
+        self.stages.as_ref()
+    }
+
+    /// The end of the next step of a run in equal steps ([`Rk4::equal_steps`]): the
+    /// piece toward the next discontinuity `d` or `target` is planned when one starts
+    /// (or the one planned no longer ends there).
+    #[inline]
+    fn equal_step_end(&mut self, target: f64, d: f64, merge: f64) -> f64 {
+        let end = if self.dir * (target - d) <= merge {
+            target
+        } else {
+            d
+        };
+        if self.n == 0.0 || self.n >= self.piece.count || end != self.piece.end {
+            self.anchor = self.t;
+            self.n = 0.0;
+            let len = end - self.t;
+            let count = (len.abs() / self.rk4.step).ceil().max(1.0);
+            self.piece = Piece {
+                end,
+                count,
+                h: len / count,
+            };
+        }
+        if self.n + 1.0 >= self.piece.count {
+            self.piece.end
+        } else {
+            self.anchor + (self.n + 1.0) * self.piece.h
+        }
+    }
+
     /// Whether `a` lies strictly before `b` in the direction of the run.
     #[inline]
     fn before(&self, a: f64, b: f64) -> bool {
@@ -406,7 +602,11 @@ impl<S: System<N>, const N: usize> Rk4Stepper<'_, S, N> {
         let h = self.rk4.step;
         let merge = self.rk4.merge_distance(target);
         let d = self.clock.next();
-        let nominal = self.anchor + (self.n + 1.0) * (dir * h);
+        let nominal = if self.rk4.equal_steps {
+            self.equal_step_end(target, d, merge)
+        } else {
+            self.anchor + (self.n + 1.0) * (dir * h)
+        };
         let mut t_next = if dir > 0.0 {
             nominal.min(d).min(target)
         } else {
@@ -437,19 +637,29 @@ impl<S: System<N>, const N: usize> Rk4Stepper<'_, S, N> {
         }
         self.steps += 1;
         let (t_first, t_last) = Clock::stage_ends(self.t, t_next, self.clock.at_start(), on_switch);
-        let h = t_next - self.t;
-        let finite = match self.tangent {
+        let h = if self.rk4.equal_steps && t_next == nominal {
+            self.piece.h
+        } else {
+            t_next - self.t
+        };
+        let x0 = self.x;
+        let (mid, finite) = match self.tangent {
             None => {
-                raw_step(self.system, self.t, t_first, h, t_last, &mut self.x);
-                all_finite(&self.x)
+                let mid = raw_step(self.system, self.t, t_first, h, t_last, &mut self.x);
+                (mid, all_finite(&self.x))
             }
             Some(v) => {
                 let mut xv = (self.x, v);
-                raw_step_tangent(self.system, self.t, t_first, h, t_last, &mut xv);
+                let mid = raw_step_tangent(self.system, self.t, t_first, h, t_last, &mut xv);
                 (self.x, self.tangent) = (xv.0, Some(xv.1));
-                all_finite(&xv.0) && all_finite(&xv.1)
+                (mid.0, all_finite(&xv.0) && all_finite(&xv.1))
             }
         };
+        self.stages = Some(Rk4Stages {
+            h,
+            t: [t_first, self.t + 0.5 * h, t_last],
+            x: [x0, mid, self.x],
+        });
         self.t = t_next;
         if !finite {
             return Err(Error::NonFiniteState { time: t_next });
@@ -575,7 +785,7 @@ impl<const N: usize> Rk4Vector for (State<N>, State<N>) {
 /// An RK4 step of length `h` from `t` of `y' = f(t, y)`, with the first stage evaluated at
 /// `t_first` and the last at `t_last` (both equal to the step ends except at a
 /// discontinuity). `f(t, c, y, out)` gets the coefficients `c = coeffs(t)`, computed once
-/// per distinct stage time.
+/// per distinct stage time. Returns the state of the third stage, `y + (h/2) k₂`.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn rk4_step<C, Y: Rk4Vector>(
@@ -586,7 +796,7 @@ fn rk4_step<C, Y: Rk4Vector>(
     h: f64,
     t_last: f64,
     x: &mut Y,
-) {
+) -> Y {
     let (mut k1, mut k2, mut k3, mut k4) = (Y::zero(), Y::zero(), Y::zero(), Y::zero());
     let c = coeffs(t_first);
     f(t_first, &c, x, &mut k1);
@@ -594,12 +804,13 @@ fn rk4_step<C, Y: Rk4Vector>(
     let c = coeffs(t_mid);
     let y = x.axpy(&k1, 0.5 * h);
     f(t_mid, &c, &y, &mut k2);
-    let y = x.axpy(&k2, 0.5 * h);
-    f(t_mid, &c, &y, &mut k3);
+    let mid = x.axpy(&k2, 0.5 * h);
+    f(t_mid, &c, &mid, &mut k3);
     let c = coeffs(t_last);
     let y = x.axpy(&k3, h);
     f(t_last, &c, &y, &mut k4);
     x.combine([&k1, &k2, &k3, &k4], h / 6.0);
+    mid
 }
 
 /// An RK4 step of a system (see [`rk4_step`]).
@@ -611,7 +822,7 @@ fn raw_step<S: System<N>, const N: usize>(
     h: f64,
     t_last: f64,
     x: &mut State<N>,
-) {
+) -> State<N> {
     rk4_step(
         |t| system.coeffs(t),
         |t, c, y, out| system.drift(t, c, y, out),
@@ -620,7 +831,7 @@ fn raw_step<S: System<N>, const N: usize>(
         h,
         t_last,
         x,
-    );
+    )
 }
 
 /// An RK4 step of a system and its variational equation `v̇ = J(t, x) v`
@@ -633,7 +844,7 @@ fn raw_step_tangent<S: System<N>, const N: usize>(
     h: f64,
     t_last: f64,
     xv: &mut (State<N>, State<N>),
-) {
+) -> (State<N>, State<N>) {
     rk4_step(
         |t| system.coeffs(t),
         |t, c, y: &(State<N>, State<N>), out: &mut (State<N>, State<N>)| {
@@ -645,7 +856,7 @@ fn raw_step_tangent<S: System<N>, const N: usize>(
         h,
         t_last,
         xv,
-    );
+    )
 }
 
 /// `x0` must be finite.

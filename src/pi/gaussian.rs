@@ -1,9 +1,12 @@
+use core::cell::Cell;
+
 use nalgebra::{Matrix2, Vector2};
 
 use super::normal::BivariateNormal;
-use super::{flow, transition};
+use super::transition;
 use crate::error::{check, Error, Result};
-use crate::system::{Equivalent, Linearisation, Linearise, State};
+use crate::integrate::{Rk4, Rk4Stepper, StepOutcome, Stepper, TimeGrid};
+use crate::system::{Linearisation, Linearise, State, System};
 
 /// The thesis's tentative analytical solution (Section 4.3.1), corrected: a Gaussian
 /// density whose mean is the deterministic-load response and whose covariance is that of
@@ -230,6 +233,11 @@ impl Gaussian {
     /// Solve from the initial mean and covariance at `t0` and report at `times`
     /// (non-decreasing, `>= t0`).
     ///
+    /// The steps run on the distinct times after `t0` (a [`TimeGrid`] starting at `t0`),
+    /// landing on each; a time equal to `t0` reports the initial mean and covariance, and a
+    /// time given more than once is reported once per mention (the same point). No time
+    /// gives an empty solution.
+    ///
     /// # Errors
     ///
     /// [`Error::NotFinite`] for non-finite input, [`Error::NotIncreasing`] (`times`) for
@@ -253,223 +261,324 @@ impl Gaussian {
         check::finite("mean0[0]", mean0[0])?;
         check::finite("mean0[1]", mean0[1])?;
         let r = check::non_negative("intensity", sys.intensity())?;
-        let (a, b, d) = (
-            cov0[(0, 0)],
-            0.5 * (cov0[(0, 1)] + cov0[(1, 0)]),
-            cov0[(1, 1)],
-        );
-        for (name, v) in [("cov0[0][0]", a), ("cov0[0][1]", b), ("cov0[1][1]", d)] {
-            check::finite(name, v)?;
-        }
-        if a < 0.0 || d < 0.0 || a * d - b * b < -1e-12 * (a * d).max(f64::MIN_POSITIVE) {
-            return Err(Error::SingularCovariance {
-                s11: a,
-                s12: b,
-                s22: d,
-            });
-        }
-        for (i, &t) in times.iter().enumerate() {
-            check::finite("times", t)?;
-            if t < t0 {
-                return Err(Error::TimeOutOfRange {
-                    time: t,
-                    start: t0,
-                    end: f64::INFINITY,
-                });
+        let cov0 = initial_covariance(cov0)?;
+        let (grid, index) = output_times(t0, times)?;
+        check::step_budget(grid.end() - t0, self.step, self.max_steps, grid.end())?;
+        let (at_grid, steps) = match self.form {
+            GaussianForm::Statistical => self.solve_statistical(sys, &grid, mean0, cov0, r)?,
+            GaussianForm::Thesis => self.solve_frozen(sys, &grid, mean0, cov0, r, None)?,
+            GaussianForm::OneStep(span) => {
+                let span = match span {
+                    OneStepSpan::Fixed(dt) => Some(check::positive("one-step span", dt)?),
+                    OneStepSpan::SinceStart => None,
+                };
+                self.solve_frozen(sys, &grid, mean0, cov0, r, Some(span))?
             }
-            if i > 0 && t < times[i - 1] {
-                return Err(Error::NotIncreasing {
-                    name: "times",
-                    index: i,
-                    value: t,
-                });
-            }
-        }
-        if let Some(&last) = times.last() {
-            check::step_budget(last - t0, self.step, self.max_steps, last)?;
-        }
-        if self.form == GaussianForm::Statistical {
-            return self.solve_statistical(sys, t0, mean0, [a, b, d], r, times);
-        }
-        let one_step = match self.form {
-            GaussianForm::OneStep(OneStepSpan::Fixed(dt)) => {
-                Some(Some(check::positive("one-step span", dt)?))
-            }
-            GaussianForm::OneStep(OneStepSpan::SinceStart) => Some(None),
-            _ => None,
         };
-        let mut mu = mean0;
-        let mut p = Matrix2::new(a, b, b, d);
-        let mut lin = sys.linearise(t0, mu[0], mu[1]);
-        let mut t = t0;
-        let mut steps = 0;
-        let mut points = Vec::with_capacity(times.len());
-        for &target in times {
-            while t < target {
-                let merge = 1e-12 * self.step + 16.0 * f64::EPSILON * t.abs();
-                let mut t_next = (t + self.step).min(target);
-                if let Some(disc) = sys.next_discontinuity(t) {
-                    if disc > t && disc < t_next {
-                        t_next = disc;
-                    }
-                }
-                if target - t_next <= merge {
-                    t_next = target;
-                }
-                self.count_step(t, t_next, &mut steps)?;
-                let h = t_next - t;
-                let mu_new = flow(sys, t, t_next, mu, h, &[]);
-                let mid = 0.5 * (mu + mu_new);
-                lin = sys.linearise(t + 0.5 * h, mid[0], mid[1]);
-                if one_step.is_none() {
-                    let tr = transition(lin.damping, lin.stiffness, r, h);
-                    p = tr.phi * p * tr.phi.transpose() + tr.cov;
-                    p = 0.5 * (p + p.transpose());
-                }
-                mu = mu_new;
-                t = t_next;
-                if !(mu.iter().all(|v| v.is_finite()) && p.iter().all(|v| v.is_finite())) {
-                    return Err(Error::NonFiniteState { time: t });
-                }
-            }
-            let cov = match one_step {
-                None => p,
-                Some(span) => {
-                    let dt = span.unwrap_or(target - t0);
-                    let at = sys.linearise(target, mu[0], mu[1]);
-                    if dt > 0.0 {
-                        transition(at.damping, at.stiffness, r, dt).cov
-                    } else {
-                        Matrix2::new(a, b, b, d)
-                    }
-                }
-            };
-            if !cov.iter().all(|v| v.is_finite()) {
-                return Err(Error::NonFiniteState { time: target });
-            }
-            points.push(GaussianPoint {
-                t: target,
-                mean: Vector2::new(mu[0], mu[1]),
-                cov,
-                lin,
-            });
-        }
+        let points = index.iter().map(|&k| at_grid[k]).collect();
         Ok(GaussianSolution { points, steps })
     }
-}
 
-/// The right-hand side of the Gaussian closure: `y = (m1, m2, P11, P12, P22)`.
-fn closure_rhs<S: Linearise>(
-    sys: &S,
-    r: f64,
-    t: f64,
-    y: &[f64; 5],
-) -> Option<([f64; 5], Equivalent)> {
-    let eq = sys.equivalent(t, &State::<2>::new(y[0], y[1]), y[2])?;
-    let (c, k) = (eq.lin.damping, eq.lin.stiffness);
-    Some((
-        [
-            y[1],
-            eq.accel,
-            2.0 * y[3],
-            y[4] - k * y[2] - c * y[3],
-            -2.0 * k * y[3] - 2.0 * c * y[4] + r,
-        ],
-        eq,
-    ))
-}
-
-impl Gaussian {
-    /// Count a step from `t` to `t_next` against the budget; a step that does not advance
-    /// the time is an error (it would never end).
-    #[inline]
-    fn count_step(&self, t: f64, t_next: f64, steps: &mut usize) -> Result<()> {
-        if !(t_next > t) {
-            return Err(Error::StepSizeTooSmall {
-                time: t,
-                step: self.step,
-            });
+    /// The RK4 run of `sys` from `(grid[0], x0)` to the end of `grid` (`None` for a grid
+    /// of one time): steps no longer than [`Gaussian::step`], landing on every
+    /// discontinuity and grid time, within the step budget.
+    fn run<'a, Sy: System<N>, const N: usize>(
+        &self,
+        sys: &'a Sy,
+        grid: &TimeGrid,
+        x0: State<N>,
+    ) -> Result<Option<Rk4Stepper<'a, Sy, N>>> {
+        if grid.len() == 1 {
+            return Ok(None);
         }
-        if *steps >= self.max_steps {
-            return Err(Error::TooManySteps {
-                time: t,
-                max_steps: self.max_steps,
-            });
-        }
-        *steps += 1;
-        Ok(())
+        let span = grid.end() - grid.start();
+        let rk4 = Rk4::new(self.step.min(span))?.max_steps(self.max_steps)?;
+        rk4.stepper(sys, grid.start(), x0, grid.end()).map(Some)
     }
 
+    /// [`GaussianForm::Thesis`] and [`GaussianForm::OneStep`] (`one_step`: its span, `None`
+    /// for [`OneStepSpan::SinceStart`]) at the times of `grid`, and the steps taken.
+    fn solve_frozen<S: Linearise>(
+        &self,
+        sys: &S,
+        grid: &TimeGrid,
+        mean0: State<2>,
+        cov0: Matrix2<f64>,
+        r: f64,
+        one_step: Option<Option<f64>>,
+    ) -> Result<(Vec<GaussianPoint>, usize)> {
+        let t0 = grid.start();
+        let mut frozen = Frozen {
+            sys,
+            r,
+            t0,
+            cov0,
+            one_step,
+            p: cov0,
+            lin: sys.linearise(t0, mean0[0], mean0[1]),
+        };
+        let mut points = vec![frozen.point(t0, &mean0)?];
+        let Some(mut run) = self.run(sys, grid, mean0)? else {
+            return Ok((points, 0));
+        };
+        through(&mut run, grid, &mut frozen, &mut points)?;
+        Ok((points, run.steps()))
+    }
+
+    /// [`GaussianForm::Statistical`] at the times of `grid`, and the steps taken.
     fn solve_statistical<S: Linearise>(
         &self,
         sys: &S,
-        t0: f64,
+        grid: &TimeGrid,
         mean0: State<2>,
-        cov0: [f64; 3],
+        cov0: Matrix2<f64>,
         r: f64,
-        times: &[f64],
-    ) -> Result<GaussianSolution> {
-        let unsupported = Error::NotSupported {
+    ) -> Result<(Vec<GaussianPoint>, usize)> {
+        let unsupported = || Error::NotSupported {
             method: "statistical linearisation",
             reason: "the model's Linearise::equivalent returns None; implement it or use GaussianForm::Thesis",
         };
-        let mut y = [mean0[0], mean0[1], cov0[0], cov0[1], cov0[2]];
-        let mut lin = match sys.equivalent(t0, &mean0, cov0[0]) {
-            Some(eq) => eq.lin,
-            None => return Err(unsupported),
+        let t0 = grid.start();
+        let Some(eq) = sys.equivalent(t0, &mean0, cov0[(0, 0)]) else {
+            return Err(unsupported());
         };
-        let mut t = t0;
-        let mut steps = 0;
-        let mut points = Vec::with_capacity(times.len());
-        let add = |y: &[f64; 5], k: &[f64; 5], h: f64| -> [f64; 5] {
-            core::array::from_fn(|i| y[i] + h * k[i])
+        let closure = Closure {
+            sys,
+            r,
+            lin: Cell::new(eq.lin),
+            unsupported: Cell::new(false),
         };
-        for &target in times {
-            while t < target {
-                let merge = 1e-12 * self.step + 16.0 * f64::EPSILON * t.abs();
-                let mut t_next = (t + self.step).min(target);
-                if let Some(disc) = sys.next_discontinuity(t) {
-                    if disc > t && disc < t_next {
-                        t_next = disc;
-                    }
-                }
-                if target - t_next <= merge {
-                    t_next = target;
-                }
-                self.count_step(t, t_next, &mut steps)?;
-                let h = t_next - t;
-                // Stages a few ulp inside the smooth piece [t, t_next].
-                let nudge = (8.0 * f64::EPSILON * t.abs().max(t_next.abs())).min(0.25 * h);
-                let clampt = |s: f64| s.clamp(t + nudge, t_next - nudge);
-                let stage = |s: f64, y: &[f64; 5]| closure_rhs(sys, r, clampt(s), y);
-                let Some((k1, _)) = stage(t, &y) else {
-                    return Err(unsupported);
-                };
-                let Some((k2, _)) = stage(t + 0.5 * h, &add(&y, &k1, 0.5 * h)) else {
-                    return Err(unsupported);
-                };
-                let Some((k3, _)) = stage(t + 0.5 * h, &add(&y, &k2, 0.5 * h)) else {
-                    return Err(unsupported);
-                };
-                let Some((k4, eq)) = stage(t_next, &add(&y, &k3, h)) else {
-                    return Err(unsupported);
-                };
-                for i in 0..5 {
-                    y[i] += h / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
-                }
-                lin = eq.lin;
-                t = t_next;
-                if !y.iter().all(|v| v.is_finite()) {
-                    return Err(Error::NonFiniteState { time: t });
-                }
-            }
-            points.push(GaussianPoint {
-                t: target,
-                mean: Vector2::new(y[0], y[1]),
-                cov: Matrix2::new(y[2], y[3], y[3], y[4]),
-                lin,
+        let y0 = State::<5>::from([
+            mean0[0],
+            mean0[1],
+            cov0[(0, 0)],
+            cov0[(0, 1)],
+            cov0[(1, 1)],
+        ]);
+        let mut report = &closure;
+        let mut points = vec![report.point(t0, &y0)?];
+        let Some(mut run) = self.run(&closure, grid, y0)? else {
+            return Ok((points, 0));
+        };
+        match through(&mut run, grid, &mut report, &mut points) {
+            Err(_) if closure.unsupported.get() => Err(unsupported()),
+            Err(e) => Err(e),
+            Ok(()) => Ok((points, run.steps())),
+        }
+    }
+}
+
+/// The initial covariance, symmetrised.
+///
+/// # Errors
+///
+/// [`Error::NotFinite`] for a non-finite entry, [`Error::SingularCovariance`] if it is
+/// not positive semi-definite.
+fn initial_covariance(cov0: Matrix2<f64>) -> Result<Matrix2<f64>> {
+    let (a, b, d) = (
+        cov0[(0, 0)],
+        0.5 * (cov0[(0, 1)] + cov0[(1, 0)]),
+        cov0[(1, 1)],
+    );
+    for (name, v) in [("cov0[0][0]", a), ("cov0[0][1]", b), ("cov0[1][1]", d)] {
+        check::finite(name, v)?;
+    }
+    if a < 0.0 || d < 0.0 || a * d - b * b < -1e-12 * (a * d).max(f64::MIN_POSITIVE) {
+        return Err(Error::SingularCovariance {
+            s11: a,
+            s12: b,
+            s22: d,
+        });
+    }
+    Ok(Matrix2::new(a, b, b, d))
+}
+
+/// The output times of [`Gaussian::solve`] (non-decreasing, `>= t0`) as a [`TimeGrid`]
+/// of `t0` and the distinct later times, with the grid index of each requested time.
+///
+/// # Errors
+///
+/// [`Error::NotFinite`] (`times`), [`Error::TimeOutOfRange`] for a time before `t0`,
+/// [`Error::NotIncreasing`] (`times`, the index of the first decreasing time).
+fn output_times(t0: f64, times: &[f64]) -> Result<(TimeGrid, Vec<usize>)> {
+    let mut distinct = Vec::with_capacity(times.len() + 1);
+    distinct.push(t0);
+    let mut index = Vec::with_capacity(times.len());
+    for (i, &t) in times.iter().enumerate() {
+        check::finite("times", t)?;
+        if t < t0 {
+            return Err(Error::TimeOutOfRange {
+                time: t,
+                start: t0,
+                end: f64::INFINITY,
             });
         }
-        Ok(GaussianSolution { points, steps })
+        let last = distinct[distinct.len() - 1];
+        if t < last {
+            return Err(Error::NotIncreasing {
+                name: "times",
+                index: i,
+                value: t,
+            });
+        }
+        if t > last {
+            distinct.push(t);
+        }
+        index.push(distinct.len() - 1);
+    }
+    Ok((TimeGrid::from_vec(distinct)?, index))
+}
+
+/// What a Gaussian solution follows along an RK4 run of its moment equations
+/// ([`through`]).
+trait Moments<const N: usize> {
+    /// After each step from `(t0, x0)` to `(t1, x1)`.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::NonFiniteState`] if a moment the run does not step blows up.
+    fn step(&mut self, t0: f64, x0: &State<N>, t1: f64, x1: &State<N>) -> Result<()> {
+        let _ = (t0, x0, t1, x1);
+        Ok(())
+    }
+
+    /// The solution at an output time `t` where the run's state is `x`.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::NonFiniteState`] for a covariance that is not finite.
+    fn point(&self, t: f64, x: &State<N>) -> Result<GaussianPoint>;
+}
+
+/// Step `run` to every time of `grid` after its first (each landed on), `moments` seeing
+/// every step; push the solution at each time to `points`.
+fn through<S: System<N>, M: Moments<N>, const N: usize>(
+    run: &mut Rk4Stepper<'_, S, N>,
+    grid: &TimeGrid,
+    moments: &mut M,
+    points: &mut Vec<GaussianPoint>,
+) -> Result<()> {
+    for t in grid.iter().skip(1) {
+        run.set_stop_time(t)?;
+        loop {
+            let (ta, xa) = (run.t(), *run.state());
+            if run.step()? == StepOutcome::Finished {
+                break;
+            }
+            moments.step(ta, &xa, run.t(), run.state())?;
+        }
+        points.push(moments.point(t, run.state())?);
+    }
+    Ok(())
+}
+
+/// [`GaussianForm::Thesis`] (and [`GaussianForm::OneStep`]) along the mean, the
+/// deterministic-load response stepped by RK4 on the model itself: after each step, the
+/// coefficients frozen at its mid time and mid mean (Eqs. 4.15–4.18) and the covariance
+/// propagated exactly over it, `P ← Φ P Φᵀ + Q` ([`transition`]).
+struct Frozen<'a, S> {
+    sys: &'a S,
+    r: f64,
+    t0: f64,
+    cov0: Matrix2<f64>,
+    /// The span of [`GaussianForm::OneStep`] (`None` inside: since the start); `None`
+    /// for the propagated covariance.
+    one_step: Option<Option<f64>>,
+    p: Matrix2<f64>,
+    lin: Linearisation,
+}
+
+impl<S: Linearise> Moments<2> for Frozen<'_, S> {
+    fn step(&mut self, t0: f64, mu0: &State<2>, t1: f64, mu1: &State<2>) -> Result<()> {
+        let h = t1 - t0;
+        let mid = 0.5 * (mu0 + mu1);
+        self.lin = self.sys.linearise(t0 + 0.5 * h, mid[0], mid[1]);
+        if self.one_step.is_none() {
+            let tr = transition(self.lin.damping, self.lin.stiffness, self.r, h);
+            let p = tr.phi * self.p * tr.phi.transpose() + tr.cov;
+            self.p = 0.5 * (p + p.transpose());
+            if !self.p.iter().all(|v| v.is_finite()) {
+                return Err(Error::NonFiniteState { time: t1 });
+            }
+        }
+        Ok(())
+    }
+
+    fn point(&self, t: f64, mu: &State<2>) -> Result<GaussianPoint> {
+        let cov = match self.one_step {
+            None => self.p,
+            Some(span) => {
+                let dt = span.unwrap_or(t - self.t0);
+                let at = self.sys.linearise(t, mu[0], mu[1]);
+                if dt > 0.0 {
+                    transition(at.damping, at.stiffness, self.r, dt).cov
+                } else {
+                    self.cov0
+                }
+            }
+        };
+        if !cov.iter().all(|v| v.is_finite()) {
+            return Err(Error::NonFiniteState { time: t });
+        }
+        Ok(GaussianPoint {
+            t,
+            mean: Vector2::new(mu[0], mu[1]),
+            cov,
+            lin: self.lin,
+        })
+    }
+}
+
+/// The moment equations of the Gaussian closure ([`GaussianForm::Statistical`]) as a
+/// system on `y = (m1, m2, P11, P12, P22)`:
+///
+/// `ṁ1 = m2`, `ṁ2 = E[a]`, `Ṗ11 = 2 P12`, `Ṗ12 = P22 − λ_G2 P11 − λ_G1 P12`,
+/// `Ṗ22 = −2 λ_G2 P12 − 2 λ_G1 P22 + r`,
+///
+/// the expectations from [`Linearise::equivalent`], the discontinuities the model's. The
+/// linearisation of the last drift evaluation (the last stage of a step) is kept for the
+/// report; a model without `equivalent` makes the drift NaN and is flagged.
+#[derive(Debug)]
+struct Closure<'a, S> {
+    sys: &'a S,
+    r: f64,
+    lin: Cell<Linearisation>,
+    unsupported: Cell<bool>,
+}
+
+impl<S: Linearise> System<5> for Closure<'_, S> {
+    type Coeffs = ();
+    const OBSERVABLES: &'static [&'static str] = &["m1", "m2", "P11", "P12", "P22"];
+    fn coeffs(&self, _t: f64) {}
+    fn drift(&self, t: f64, _c: &(), y: &State<5>, out: &mut State<5>) {
+        let Some(eq) = self.sys.equivalent(t, &State::<2>::new(y[0], y[1]), y[2]) else {
+            self.unsupported.set(true);
+            out.fill(f64::NAN);
+            return;
+        };
+        let (c, k) = (eq.lin.damping, eq.lin.stiffness);
+        out[0] = y[1];
+        out[1] = eq.accel;
+        out[2] = 2.0 * y[3];
+        out[3] = y[4] - k * y[2] - c * y[3];
+        out[4] = -2.0 * k * y[3] - 2.0 * c * y[4] + self.r;
+        self.lin.set(eq.lin);
+    }
+    fn next_discontinuity(&self, t: f64) -> Option<f64> {
+        self.sys.next_discontinuity(t)
+    }
+    fn observe(&self, _t: f64, y: &State<5>, out: &mut [f64]) {
+        out.copy_from_slice(y.as_slice());
+    }
+}
+
+impl<S: Linearise> Moments<5> for &Closure<'_, S> {
+    fn point(&self, t: f64, y: &State<5>) -> Result<GaussianPoint> {
+        Ok(GaussianPoint {
+            t,
+            mean: Vector2::new(y[0], y[1]),
+            cov: Matrix2::new(y[2], y[3], y[3], y[4]),
+            lin: self.lin.get(),
+        })
     }
 }

@@ -30,7 +30,7 @@ mod gaussian;
 mod grid;
 mod normal;
 
-use flow::{flow, flow_traced};
+use flow::Flow;
 
 pub use correction::{Correction, CorrectionFit, Eta, EtaFit, EtaOptions, Training};
 pub use gaussian::{Gaussian, GaussianForm, GaussianPoint, GaussianSolution, OneStepSpan};

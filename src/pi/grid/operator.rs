@@ -1,6 +1,6 @@
 //! The sparse transition operator of one path-integration step and its construction.
 
-use super::super::{flow, flow_traced, transition};
+use super::super::{transition, Flow};
 use super::{DensityInterpolation, Jacobian, PhaseGrid, PiOptions};
 use crate::error::{check, Error, Result};
 use crate::limits::{MAX_KERNEL_FEET, MAX_SAMPLES};
@@ -124,14 +124,12 @@ pub(super) fn build<S: Linearise>(
     max_weights: usize,
 ) -> Result<Operator> {
     let tb = ta + dt;
-    let switches: Vec<f64> = sys.discontinuities(ta, tb).take(MAX_SAMPLES + 1).collect();
-    check::size("discontinuities in a step", switches.len(), MAX_SAMPLES)?;
+    // Bounds what the flows' clock collects.
+    let switches = sys.discontinuities(ta, tb).take(MAX_SAMPLES + 1).count();
+    check::size("discontinuities in a step", switches, MAX_SAMPLES)?;
     let back = Backward {
         sys,
-        ta,
-        tb,
-        h_sub: dt / opt.substeps as f64,
-        switches: &switches,
+        flow: Flow::new(sys, tb, ta, dt / opt.substeps as f64)?,
     };
     let (ex, ev) = (1e-3 * grid.dx, 1e-3 * grid.dv);
     let mut row_ptr = Vec::with_capacity(grid.len() + 1);
@@ -150,7 +148,7 @@ pub(super) fn build<S: Linearise>(
             for &(zl, wl) in &zeta {
                 for &(ps, ws) in &psi {
                     let z = State::<2>::new(x - kappa * zl - ps, v - zl);
-                    let (y, jac) = back.foot(z, opt.jacobian, ex, ev);
+                    let (y, jac) = back.foot(z, opt.jacobian, ex, ev)?;
                     let w = wl * ws * jac;
                     if !(w.is_finite() && y.iter().all(|c| c.is_finite())) {
                         return Err(Error::NonFiniteState { time: ta });
@@ -170,7 +168,6 @@ pub(super) fn build<S: Linearise>(
             h.omega(),
             ta,
             dt,
-            &switches,
             opt.max_steps,
         )?),
         _ => None,
@@ -256,51 +253,38 @@ fn kernel(
 }
 
 /// The backward flow `m⁻¹` of one step `[ta, tb]`: the drift integrated from `tb` back to
-/// `ta` by RK4 with sub-step `h_sub`, landing on the step's discontinuities.
+/// `ta` by RK4 in equal sub-steps per smooth piece, landing on the step's discontinuities
+/// ([`Flow`]).
 struct Backward<'a, S> {
     sys: &'a S,
-    ta: f64,
-    tb: f64,
-    h_sub: f64,
-    switches: &'a [f64],
+    flow: Flow<'a, S>,
 }
 
 impl<S: Linearise> Backward<'_, S> {
-    /// `m⁻¹(z)`.
-    fn flow(&self, z: State<2>) -> State<2> {
-        flow(self.sys, self.tb, self.ta, z, self.h_sub, self.switches)
-    }
-
     /// The foot `m⁻¹(z)` and `|det Dm⁻¹(z)|`, the Jacobian by central differences with
     /// steps `(ex, ev)` or by Liouville's formula ([`Jacobian`]).
-    fn foot(&self, z: State<2>, jacobian: Jacobian, ex: f64, ev: f64) -> (State<2>, f64) {
+    fn foot(&self, z: State<2>, jacobian: Jacobian, ex: f64, ev: f64) -> Result<(State<2>, f64)> {
         match jacobian {
             Jacobian::Differences => {
-                let dxp = self.flow(z + State::<2>::new(ex, 0.0));
-                let dxm = self.flow(z - State::<2>::new(ex, 0.0));
-                let dvp = self.flow(z + State::<2>::new(0.0, ev));
-                let dvm = self.flow(z - State::<2>::new(0.0, ev));
+                let dxp = self.flow.map(z + State::<2>::new(ex, 0.0))?;
+                let dxm = self.flow.map(z - State::<2>::new(ex, 0.0))?;
+                let dvp = self.flow.map(z + State::<2>::new(0.0, ev))?;
+                let dvm = self.flow.map(z - State::<2>::new(0.0, ev))?;
                 let j00 = (dxp[0] - dxm[0]) / (2.0 * ex);
                 let j10 = (dxp[1] - dxm[1]) / (2.0 * ex);
                 let j01 = (dvp[0] - dvm[0]) / (2.0 * ev);
                 let j11 = (dvp[1] - dvm[1]) / (2.0 * ev);
-                (self.flow(z), (j00 * j11 - j01 * j10).abs())
+                Ok((self.flow.map(z)?, (j00 * j11 - j01 * j10).abs()))
             }
             Jacobian::Liouville => {
                 // d ln det / dt = tr ∂a/∂X = −λ_G1 forward; backward from tb
                 // to ta the integral is −∫_{ta}^{tb} λ_G1, and det Dm⁻¹ is
                 // its exponential with the sign flipped.
                 let sys = self.sys;
-                let (y, i) = flow_traced(
-                    sys,
-                    self.tb,
-                    self.ta,
-                    z,
-                    self.h_sub,
-                    self.switches,
-                    |t, s| sys.linearise(t, s[0], s[1]).damping,
-                );
-                (y, (-i).exp())
+                let (y, i) = self
+                    .flow
+                    .traced(z, |t, s| sys.linearise(t, s[0], s[1]).damping)?;
+                Ok((y, (-i).exp()))
             }
         }
     }
@@ -389,6 +373,9 @@ impl<S: Linearise> System<2> for LinearisedForced<'_, S> {
         out[0] = z[1];
         out[1] = f - lin.damping * z[1] - lin.stiffness * z[0];
     }
+    fn next_discontinuity(&self, t: f64) -> Option<f64> {
+        self.sys.next_discontinuity(t)
+    }
     fn observe(&self, _t: f64, z: &State<2>, out: &mut [f64]) {
         out.copy_from_slice(z.as_slice());
     }
@@ -398,14 +385,14 @@ impl<S: Linearise> System<2> for LinearisedForced<'_, S> {
 /// from rest to `e₂ cos ω(t − ta)` and `e₂ sin ω(t − ta)`, `∫₀^Δt Φ(Δt, u) e₂ cos ωu du`
 /// and the same with the sine, and `Φ(Δt, 0) e₂`, `Φ` the linearised transition. RK4 with
 /// steps resolving both the linearised natural frequency and `ω` (`ω h ≤ 0.02`, error
-/// ≈ 1e-9 relative), cut at the switches; more steps than `budget` are refused.
+/// ≈ 1e-9 relative), in equal steps per smooth piece ([`Flow`]); more nominal steps than
+/// `budget` are refused.
 fn forced_response<S: Linearise>(
     sys: &S,
     about: State<2>,
     omega: f64,
     ta: f64,
     dt: f64,
-    switches: &[f64],
     budget: usize,
 ) -> Result<Response> {
     let lin = sys.linearise(ta + 0.5 * dt, about[0], about[1]);
@@ -420,13 +407,13 @@ fn forced_response<S: Linearise>(
             ta,
             drive,
         };
-        let z = flow(&f, ta, ta + dt, z0, max_h, switches);
-        [z[0], z[1]]
+        let z = Flow::new(&f, ta, ta + dt, max_h)?.map(z0)?;
+        Ok([z[0], z[1]])
     };
     Ok(Response {
-        cos: one(Drive::Cos, State::<2>::zeros()),
-        sin: one(Drive::Sin, State::<2>::zeros()),
-        phi_e2: one(Drive::Free, State::<2>::new(0.0, 1.0)),
+        cos: one(Drive::Cos, State::<2>::zeros())?,
+        sin: one(Drive::Sin, State::<2>::zeros())?,
+        phi_e2: one(Drive::Free, State::<2>::new(0.0, 1.0))?,
     })
 }
 
