@@ -139,6 +139,42 @@ fn gaussian_equals_exact_covariance_for_linear_oscillators() {
     assert!(worst < 1e-8);
 }
 
+/// The output times of `Gaussian::solve`: the start time reports the initial moments, a
+/// repeated time the same point again, and the steps are those of the distinct times; on
+/// a square-wave stiffness (switches at 1.2, 2, 3.2) the mean agrees with a fine run to the
+/// RK4 error (measured 5e-7 at step 0.07).
+#[test]
+fn gaussian_reports_the_start_and_repeated_times() {
+    let sys = square_oscillator((1.5, 0.8), 0.3, 1.0, Constant::new(0.5).unwrap());
+    let p0 = Matrix2::new(0.2, 0.05, 0.05, 0.1);
+    let x0 = State::<2>::new(1.0, 0.0);
+    for form in [GaussianForm::Thesis, GaussianForm::Statistical] {
+        let g = Gaussian::new(0.07).unwrap().with_form(form);
+        let repeated = g
+            .solve(&sys, 0.0, x0, p0, &[0.0, 0.0, 1.3, 1.3, 3.7])
+            .unwrap();
+        let distinct = g.solve(&sys, 0.0, x0, p0, &[1.3, 3.7]).unwrap();
+        let pts = repeated.points();
+        assert_eq!(pts.len(), 5);
+        assert_eq!((pts[0].mean(), pts[0].covariance()), (x0, p0));
+        assert_eq!(pts[0], pts[1]);
+        assert_eq!(pts[2], pts[3]);
+        assert_eq!(&pts[3..], distinct.points());
+        assert_eq!(repeated.steps(), distinct.steps());
+        let fine = Gaussian::new(1e-3)
+            .unwrap()
+            .with_form(form)
+            .solve(&sys, 0.0, x0, p0, &[3.7])
+            .unwrap();
+        let e = (pts[4].mean() - fine.points()[0].mean()).amax();
+        eprintln!("{form:?}: mean at 3.7, step 0.07 against 1e-3: {e:.2e}");
+        assert!(e < 1e-5, "{form:?}: {e:e}");
+        assert!(g.solve(&sys, 0.0, x0, p0, &[]).unwrap().points().is_empty());
+        assert!(g.solve(&sys, 0.0, x0, p0, &[1.0, 0.5]).is_err());
+        assert!(g.solve(&sys, 0.0, x0, p0, &[-0.1]).is_err());
+    }
+}
+
 #[derive(Debug)]
 struct Duffing {
     c: f64,

@@ -72,7 +72,7 @@ fn next_after<S: System<N>, const N: usize>(system: &S, t: f64) -> f64 {
 /// # Ok(())
 /// # }
 /// ```
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, PartialEq)]
 pub struct Clock {
     forward: bool,
     /// Whether discontinuities are tracked at all.
@@ -83,6 +83,27 @@ pub struct Clock {
     at_start: bool,
     /// Backward: the discontinuities still ahead (below the current time), increasing.
     behind: Vec<f64>,
+}
+
+impl Clone for Clock {
+    fn clone(&self) -> Self {
+        Self {
+            forward: self.forward,
+            enabled: self.enabled,
+            next: self.next,
+            at_start: self.at_start,
+            behind: self.behind.clone(),
+        }
+    }
+
+    /// Reuses the allocation of the collected discontinuities.
+    fn clone_from(&mut self, source: &Self) {
+        self.forward = source.forward;
+        self.enabled = source.enabled;
+        self.next = source.next;
+        self.at_start = source.at_start;
+        self.behind.clone_from(&source.behind);
+    }
 }
 
 impl Clock {

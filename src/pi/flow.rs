@@ -4,6 +4,8 @@
 //! An [`Rk4Stepper`] in equal steps per smooth piece ([`Rk4::equal_steps`]), landing on
 //! the discontinuities through the crate's [`crate::integrate::Clock`].
 
+use core::cell::RefCell;
+
 use crate::error::Result;
 use crate::integrate::{Rk4, Rk4Stepper, StepOutcome, Stepper};
 use crate::system::{State, System};
@@ -15,9 +17,11 @@ use crate::system::{State, System};
 ///
 /// The run is set up once (the discontinuities of a backward run are collected once) and
 /// cloned for each state mapped.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub(crate) struct Flow<'a, S> {
     run: Rk4Stepper<'a, S, 2>,
+    /// The run of the state being mapped, restarted from `run`.
+    scratch: RefCell<Rk4Stepper<'a, S, 2>>,
 }
 
 impl<'a, S: System<2>> Flow<'a, S> {
@@ -31,7 +35,10 @@ impl<'a, S: System<2>> Flow<'a, S> {
         let run = Rk4::new(max_h)?
             .equal_steps()
             .stepper(sys, t_from, State::<2>::zeros(), t_to)?;
-        Ok(Self { run })
+        Ok(Self {
+            scratch: RefCell::new(run.clone()),
+            run,
+        })
     }
 
     /// The image of `x`.
@@ -40,9 +47,12 @@ impl<'a, S: System<2>> Flow<'a, S> {
     ///
     /// Those of [`Stepper::step`] ([`crate::Error::NonFiniteState`] if the state blows up).
     pub(crate) fn map(&self, x: State<2>) -> Result<State<2>> {
-        let mut run = self.run.clone();
+        let mut run = self.scratch.borrow_mut();
+        run.clone_from(&self.run);
         *run.state_mut() = x;
-        while run.step()? != StepOutcome::Finished {}
+        while !run.is_finished() {
+            run.step()?;
+        }
         Ok(*run.state())
     }
 
@@ -57,7 +67,8 @@ impl<'a, S: System<2>> Flow<'a, S> {
         x: State<2>,
         g: impl Fn(f64, &State<2>) -> f64,
     ) -> Result<(State<2>, f64)> {
-        let mut run = self.run.clone();
+        let mut run = self.scratch.borrow_mut();
+        run.clone_from(&self.run);
         *run.state_mut() = x;
         let mut total = 0.0;
         while run.step()? != StepOutcome::Finished {

@@ -334,9 +334,11 @@ impl Gaussian {
         cov0: Matrix2<f64>,
         r: f64,
     ) -> Result<(Vec<GaussianPoint>, usize)> {
-        let unsupported = || Error::NotSupported {
+        let unsupported = || {
+            Error::NotSupported {
             method: "statistical linearisation",
             reason: "the model's Linearise::equivalent returns None; implement it or use GaussianForm::Thesis",
+        }
         };
         let t0 = grid.start();
         let Some(eq) = sys.equivalent(t0, &mean0, cov0[(0, 0)]) else {
@@ -348,13 +350,7 @@ impl Gaussian {
             lin: Cell::new(eq.lin),
             unsupported: Cell::new(false),
         };
-        let y0 = State::<5>::from([
-            mean0[0],
-            mean0[1],
-            cov0[(0, 0)],
-            cov0[(0, 1)],
-            cov0[(1, 1)],
-        ]);
+        let y0 = State::<5>::from([mean0[0], mean0[1], cov0[(0, 0)], cov0[(0, 1)], cov0[(1, 1)]]);
         let mut report = &closure;
         let mut points = vec![report.point(t0, &y0)?];
         let Some(mut run) = self.run(&closure, grid, y0)? else {
