@@ -30,8 +30,6 @@ mod gaussian;
 mod grid;
 mod normal;
 
-use flow::Flow;
-
 pub use correction::{Correction, CorrectionFit, Eta, EtaFit, EtaOptions, Training};
 pub use gaussian::{Gaussian, GaussianForm, GaussianPoint, GaussianSolution, OneStepSpan};
 pub use grid::{

@@ -1,6 +1,7 @@
 //! The sparse transition operator of one path-integration step and its construction.
 
-use super::super::{transition, Flow};
+use super::super::flow::{copy, stack, Five, Flow};
+use super::super::transition;
 use super::{DensityInterpolation, Jacobian, PhaseGrid, PiOptions};
 use crate::error::{check, Error, Result};
 use crate::limits::{MAX_KERNEL_FEET, MAX_SAMPLES};
@@ -127,9 +128,12 @@ pub(super) fn build<S: Linearise>(
     // Bounds what the flows' clock collects.
     let switches = sys.discontinuities(ta, tb).take(MAX_SAMPLES + 1).count();
     check::size("discontinuities in a step", switches, MAX_SAMPLES)?;
+    let h_sub = dt / opt.substeps as f64;
+    let five = Five(sys);
     let back = Backward {
         sys,
-        flow: Flow::new(sys, tb, ta, dt / opt.substeps as f64)?,
+        flow: Flow::new(sys, tb, ta, h_sub)?,
+        five: Flow::new(&five, tb, ta, h_sub)?,
     };
     let (ex, ev) = (1e-3 * grid.dx, 1e-3 * grid.dv);
     let mut row_ptr = Vec::with_capacity(grid.len() + 1);
@@ -258,6 +262,8 @@ fn kernel(
 struct Backward<'a, S> {
     sys: &'a S,
     flow: Flow<'a, S>,
+    /// The same flow of five states at once ([`Five`]).
+    five: Flow<'a, Five<'a, S>, 10>,
 }
 
 impl<S: Linearise> Backward<'_, S> {
@@ -266,15 +272,14 @@ impl<S: Linearise> Backward<'_, S> {
     fn foot(&self, z: State<2>, jacobian: Jacobian, ex: f64, ev: f64) -> Result<(State<2>, f64)> {
         match jacobian {
             Jacobian::Differences => {
-                let dxp = self.flow.map(z + State::<2>::new(ex, 0.0))?;
-                let dxm = self.flow.map(z - State::<2>::new(ex, 0.0))?;
-                let dvp = self.flow.map(z + State::<2>::new(0.0, ev))?;
-                let dvm = self.flow.map(z - State::<2>::new(0.0, ev))?;
+                let (dx, dv) = (State::<2>::new(ex, 0.0), State::<2>::new(0.0, ev));
+                let feet = self.five.map(stack([z + dx, z - dx, z + dv, z - dv, z]))?;
+                let [dxp, dxm, dvp, dvm, y] = core::array::from_fn(|k| copy(&feet, k));
                 let j00 = (dxp[0] - dxm[0]) / (2.0 * ex);
                 let j10 = (dxp[1] - dxm[1]) / (2.0 * ex);
                 let j01 = (dvp[0] - dvm[0]) / (2.0 * ev);
                 let j11 = (dvp[1] - dvm[1]) / (2.0 * ev);
-                Ok((self.flow.map(z)?, (j00 * j11 - j01 * j10).abs()))
+                Ok((y, (j00 * j11 - j01 * j10).abs()))
             }
             Jacobian::Liouville => {
                 // d ln det / dt = tr ∂a/∂X = −λ_G1 forward; backward from tb
