@@ -1,102 +1,126 @@
-//! The deterministic flow of a drift by RK4, forward or backward in time, landing on
-//! the discontinuities: the characteristics of path integration and the mean of the
-//! Gaussian solution.
+//! The deterministic flow of a drift over one step, forward or backward in time: the
+//! characteristics of path integration and the forced responses of its linearised step.
+//!
+//! An [`Rk4Stepper`] in equal steps per smooth piece ([`Rk4::equal_steps`]), landing on
+//! the discontinuities through the crate's [`crate::integrate::Clock`].
 
+use core::cell::RefCell;
+
+use crate::error::Result;
+use crate::integrate::{Rk4, Rk4Stepper, Stepper};
 use crate::system::{State, System};
 
-/// Integrate the deterministic drift from `(t_from, x)` to `t_to` (either direction) by
-/// RK4 with steps no longer than `max_h`, cutting at the discontinuities listed in
-/// `switches` (increasing, inside the interval); stages are evaluated a few ulp inside each
-/// smooth piece.
-pub(crate) fn flow<S: System<2>>(
-    sys: &S,
-    t_from: f64,
-    t_to: f64,
-    x: State<2>,
-    max_h: f64,
-    switches: &[f64],
-) -> State<2> {
-    flow_with(sys, t_from, t_to, x, max_h, switches, |_, _, _, _, _| {})
+/// The flow map `x(t_from) ↦ x(t_to)` of the drift, either direction: RK4 with every
+/// smooth piece of `[t_from, t_to]` (cut at the system's discontinuities) crossed in
+/// equal steps no longer than `max_h`, the stages of a step that touches a discontinuity
+/// evaluated a few ulp inside its piece ([`crate::integrate::Clock::stage_ends`]).
+///
+/// The run is set up once (the discontinuities of a backward run are collected once) and
+/// restarted from that template for each state mapped.
+#[derive(Debug)]
+pub(crate) struct Flow<'a, S, const N: usize = 2> {
+    run: Rk4Stepper<'a, S, N>,
+    /// The run of the state being mapped, restarted from `run`.
+    scratch: RefCell<Rk4Stepper<'a, S, N>>,
 }
 
-/// As [`flow`], and `∫_{t_from}^{t_to} g(s, x(s)) ds` (signed) along the path, by Simpson's
-/// rule on every RK4 step (the mid state is the one of the third stage); `g` is evaluated
-/// at times inside the piece, like the stages.
-pub(crate) fn flow_traced<S: System<2>>(
-    sys: &S,
-    t_from: f64,
-    t_to: f64,
-    x: State<2>,
-    max_h: f64,
-    switches: &[f64],
-    g: impl Fn(f64, &State<2>) -> f64,
-) -> (State<2>, f64) {
-    let mut total = 0.0;
-    let y = flow_with(sys, t_from, t_to, x, max_h, switches, |t, h, a, m, b| {
-        total += h / 6.0 * (g(t[0], a) + 4.0 * g(t[1], m) + g(t[2], b));
-    });
-    (y, total)
+impl<'a, S: System<N>, const N: usize> Flow<'a, S, N> {
+    /// The flow of `sys` from `t_from` to `t_to` (`≠ t_from`) in steps no longer than
+    /// `max_h` (`<= |t_to − t_from|`).
+    ///
+    /// # Errors
+    ///
+    /// Those of [`Rk4::new`] and [`Rk4::stepper`].
+    pub(crate) fn new(sys: &'a S, t_from: f64, t_to: f64, max_h: f64) -> Result<Self> {
+        let run = Rk4::new(max_h)?
+            .equal_steps()
+            .stepper(sys, t_from, State::<N>::zeros(), t_to)?;
+        Ok(Self {
+            scratch: RefCell::new(run.clone()),
+            run,
+        })
+    }
+
+    /// The image of `x`.
+    ///
+    /// # Errors
+    ///
+    /// Those of [`Stepper::step`] ([`crate::Error::NonFiniteState`] if the state blows up).
+    pub(crate) fn map(&self, x: State<N>) -> Result<State<N>> {
+        let mut run = self.scratch.borrow_mut();
+        run.clone_from(&self.run);
+        *run.state_mut() = x;
+        while !run.is_finished() {
+            run.step()?;
+        }
+        Ok(*run.state())
+    }
+
+    /// The image of `x` and `∫_{t_from}^{t_to} g(s, x(s)) ds` (signed) along the path, by
+    /// Simpson's rule on every step at its stage times ([`crate::integrate::Rk4Stages`]).
+    ///
+    /// # Errors
+    ///
+    /// Those of [`Flow::map`].
+    pub(crate) fn traced(
+        &self,
+        x: State<N>,
+        g: impl Fn(f64, &State<N>) -> f64,
+    ) -> Result<(State<N>, f64)> {
+        let mut run = self.scratch.borrow_mut();
+        run.clone_from(&self.run);
+        *run.state_mut() = x;
+        let mut total = 0.0;
+        while !run.is_finished() {
+            run.step()?;
+            if let Some(stages) = run.stages() {
+                total += stages.simpson(&g);
+            }
+        }
+        Ok((*run.state(), total))
+    }
 }
 
-fn flow_with<S: System<2>>(
-    sys: &S,
-    t_from: f64,
-    t_to: f64,
-    mut x: State<2>,
-    max_h: f64,
-    switches: &[f64],
-    mut trace: impl FnMut([f64; 3], f64, &State<2>, &State<2>, &State<2>),
-) -> State<2> {
-    let forward = t_to >= t_from;
-    let n = switches.len();
-    let mut a = t_from;
-    for j in 0..=n {
-        let b = if j == n {
-            t_to
-        } else if forward {
-            switches[j]
-        } else {
-            switches[n - 1 - j]
-        };
-        x = rk4_piece(sys, a, b, x, max_h, &mut trace);
-        a = b;
+/// Five copies of a two-dimensional system side by side, `(x₁, …, x₅)`: the five backward
+/// flows of a central-difference Jacobian in one run. RK4 acts component by component and
+/// the steps depend on the time alone, so each copy gets the bits of its own run; the
+/// time-only coefficients are computed once per stage for all five.
+#[derive(Debug)]
+pub(crate) struct Five<'a, S>(pub(crate) &'a S);
+
+impl<S: System<2>> System<10> for Five<'_, S> {
+    type Coeffs = S::Coeffs;
+    const OBSERVABLES: &'static [&'static str] =
+        &["x1", "v1", "x2", "v2", "x3", "v3", "x4", "v4", "x5", "v5"];
+    fn coeffs(&self, t: f64) -> S::Coeffs {
+        self.0.coeffs(t)
     }
-    x
+    #[inline]
+    fn drift(&self, t: f64, c: &S::Coeffs, x: &State<10>, out: &mut State<10>) {
+        let mut o = State::<2>::zeros();
+        for i in 0..5 {
+            self.0
+                .drift(t, c, &State::<2>::new(x[2 * i], x[2 * i + 1]), &mut o);
+            out[2 * i] = o[0];
+            out[2 * i + 1] = o[1];
+        }
+    }
+    fn next_discontinuity(&self, t: f64) -> Option<f64> {
+        self.0.next_discontinuity(t)
+    }
+    fn observe(&self, _t: f64, x: &State<10>, out: &mut [f64]) {
+        out.copy_from_slice(x.as_slice());
+    }
 }
 
-fn rk4_piece<S: System<2>>(
-    sys: &S,
-    a: f64,
-    b: f64,
-    mut x: State<2>,
-    max_h: f64,
-    trace: &mut impl FnMut([f64; 3], f64, &State<2>, &State<2>, &State<2>),
-) -> State<2> {
-    let span = b - a;
-    if span == 0.0 {
-        return x;
-    }
-    let steps = (span.abs() / max_h).ceil().max(1.0);
-    let h = span / steps;
-    let (lo, hi) = if a < b { (a, b) } else { (b, a) };
-    let nudge =
-        (8.0 * f64::EPSILON * lo.abs().max(hi.abs()).max(span.abs())).min(0.25 * span.abs());
-    let clampt = |t: f64| t.clamp(lo + nudge, hi - nudge);
-    let mut k1 = State::<2>::zeros();
-    let mut k2 = State::<2>::zeros();
-    let mut k3 = State::<2>::zeros();
-    let mut k4 = State::<2>::zeros();
-    for i in 0..steps as usize {
-        let t = a + i as f64 * h;
-        let (t0, tm, t1) = (clampt(t), clampt(t + 0.5 * h), clampt(t + h));
-        sys.drift_into(t0, &x, &mut k1);
-        sys.drift_into(tm, &(x + k1 * (0.5 * h)), &mut k2);
-        let mid = x + k2 * (0.5 * h);
-        sys.drift_into(tm, &mid, &mut k3);
-        sys.drift_into(t1, &(x + k3 * h), &mut k4);
-        let next = x + (k1 + (k2 + k3) * 2.0 + k4) * (h / 6.0);
-        trace([t0, tm, t1], h, &x, &mid, &next);
-        x = next;
-    }
-    x
+/// `(x₁, …, x₅)` stacked for [`Five`].
+#[inline]
+pub(crate) fn stack(x: [State<2>; 5]) -> State<10> {
+    State::<10>::from_fn(|r, _| x[r / 2][r % 2])
+}
+
+/// Copy `k` of a stacked state.
+#[inline]
+pub(crate) fn copy(x: &State<10>, k: usize) -> State<2> {
+    State::<2>::new(x[2 * k], x[2 * k + 1])
 }
