@@ -259,10 +259,10 @@ fn ch2_fit(s: &Settings, out: &mut Output) -> Result<Chapter2Values, Error> {
             ..Chapter2Values::IDENTIFIED
         };
         let model = |u: &[f64]| {
-            ch2_predict(&ch2_values(&base, u)).map_err(|e| geardyn::Error::ModelFailed {
+            ch2_predict(&ch2_values(&base, u)).map_err(|e| geardyn::Error::Run(geardyn::RunError::ModelFailed {
                 study: "Chapter 2 deterministic",
-                reason: e.to_string(),
-            })
+                source: Box::new(e),
+            }))
         };
         let fit = study.fit(model)?;
         println!(
@@ -486,10 +486,10 @@ fn ch2_white_noise(s: &Settings, out: &mut Output, at: &Chapter2Values) -> Resul
         Ok(p)
     };
     let model = |u: &[f64]| {
-        predict(u[0]).map_err(|e| geardyn::Error::ModelFailed {
+        predict(u[0]).map_err(|e| geardyn::Error::Run(geardyn::RunError::ModelFailed {
             study: "Section 2.4",
-            reason: e.to_string(),
-        })
+            source: Box::new(e),
+        }))
     };
     let holds: Vec<f64> = if s.quick {
         vec![1e-7, 1e-5, 1e-3]
@@ -708,10 +708,10 @@ fn chapter3(s: &Settings, out: &mut Output) -> Result<(), Error> {
     let model_for = |teeth: u32, arm: LeverForm| {
         move |u: &[f64]| {
             ch3_predict(&values(teeth, arm, u), paths, s.seed).map_err(|e| {
-                geardyn::Error::ModelFailed {
+                geardyn::Error::Run(geardyn::RunError::ModelFailed {
                     study: "Chapter 3",
-                    reason: e.to_string(),
-                }
+                    source: Box::new(e),
+                })
             })
         }
     };
@@ -897,10 +897,10 @@ fn chapter4(s: &Settings, out: &mut Output) -> Result<(), Error> {
             let mu2 = support::mean_std(&errors[1]).0;
             Ok((est, level, mu2))
         };
-        let (est, level, mu2) = run().map_err(|e| geardyn::Error::ModelFailed {
+        let (est, level, mu2) = run().map_err(|e| geardyn::Error::Run(geardyn::RunError::ModelFailed {
             study: "Chapter 4",
-            reason: e.to_string(),
-        })?;
+            source: Box::new(e),
+        }))?;
         println!("    zeta {:.1e}: errors (%) mu1 {:.2}, mu2 {:.0} (reported only), sigma1 {:.2}, sigma2 {:.2}; MC mean x {:.2e} m, std x {:.2e} m, mean/se {:.1}",
             u[0], est[0].value, mu2, est[1].value, est[2].value, level[0], level[1], level[2]);
         Ok(est)

@@ -6,7 +6,7 @@
 //!
 //! | layer | module | what it holds |
 //! |---|---|---|
-//! | 0 | [`error`] | one error enum with the offending values; [`Result`] |
+//! | 0 | [`error`] | the error tree (configuration, run, merge, data) with the offending values; [`Result`] |
 //! | 1 | [`excitation`] | deterministic signals (constant, Fourier series), white noise, engine driving speed |
 //! | 1 | [`mesh`] | mesh stiffness, backlash, damping, friction, gear geometry |
 //! | 2 | [`system`] | the SDE/ODE abstraction and the thesis models built from layer-1 parts |
@@ -49,7 +49,7 @@ pub mod system;
 #[cfg(feature = "testing")]
 pub mod testing;
 
-pub use error::{Error, Result};
+pub use error::{ConfigError, DataError, Error, MergeError, Result, RunError};
 
 /// The linear-algebra crate the state and diffusion types come from (`State<N>` is a
 /// `nalgebra::SVector<f64, N>`), re-exported so that a system written against

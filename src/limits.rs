@@ -3,14 +3,14 @@
 //! Every count a caller passes — bins, grid nodes, output times, saved samples, steps of
 //! a stored Brownian path, transition-operator weights, and the products of such counts —
 //! is checked against the limit below **before** anything is allocated; a size above it
-//! is [`Error::TooLarge`](crate::Error::TooLarge) with the value and the limit, never a
+//! is [`ConfigError::TooLarge`](crate::ConfigError::TooLarge) with the value and the limit, never a
 //! "capacity overflow" panic or an allocation failure. The limits are far above what the
 //! thesis's problems need (its largest histogram has 80 bins, its largest path-integration
 //! grid 121 × 321 nodes) and small enough that the buffers fit the memory of a
 //! workstation.
 //!
 //! Every solver stops after a budget of steps ([`DEFAULT_MAX_STEPS`] unless set
-//! otherwise) with [`Error::TooManySteps`](crate::Error::TooManySteps); a fixed-step run
+//! otherwise) with [`RunError::TooManySteps`](crate::RunError::TooManySteps); a fixed-step run
 //! whose horizon alone needs more nominal steps than the budget is refused before the
 //! first step.
 //!

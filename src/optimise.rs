@@ -2,6 +2,7 @@
 //! and the identification of omitted values): the Nelder–Mead simplex method. Written here
 //! to keep the core free of an optimiser dependency; not public API.
 
+use crate::error::ConfigError;
 use crate::error::{check, Error, Result};
 
 /// Options of [`nelder_mead`].
@@ -47,8 +48,8 @@ pub(crate) struct Minimum {
 ///
 /// # Errors
 ///
-/// [`Error::TooFew`] (`x0`) for an empty start, [`Error::LengthMismatch`] (`step`),
-/// [`Error::NotFinite`] for a non-finite start or step, [`Error::NotPositive`] (`step`)
+/// [`ConfigError::TooFew`](crate::ConfigError::TooFew) (`x0`) for an empty start, [`ConfigError::LengthMismatch`](crate::ConfigError::LengthMismatch) (`step`),
+/// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) for a non-finite start or step, [`ConfigError::NotPositive`](crate::ConfigError::NotPositive) (`step`)
 /// for a zero step.
 pub(crate) fn nelder_mead(
     f: impl FnMut(&[f64]) -> f64,
@@ -117,27 +118,27 @@ impl<F: FnMut(&[f64]) -> f64> Counted<F> {
 fn check_start(x0: &[f64], step: &[f64]) -> Result<()> {
     let n = x0.len();
     if n == 0 {
-        return Err(Error::TooFew {
+        return Err(Error::Config(ConfigError::TooFew {
             name: "x0",
             value: 0,
             min: 1,
-        });
+        }));
     }
     if step.len() != n {
-        return Err(Error::LengthMismatch {
+        return Err(Error::Config(ConfigError::LengthMismatch {
             name: "step",
             got: step.len(),
             expected: n,
-        });
+        }));
     }
     for (&x, &s) in x0.iter().zip(step) {
         check::finite("x0", x)?;
         check::finite("step", s)?;
         if s == 0.0 {
-            return Err(Error::NotPositive {
+            return Err(Error::Config(ConfigError::NotPositive {
                 name: "step",
                 value: s,
-            });
+            }));
         }
     }
     Ok(())
@@ -255,19 +256,19 @@ mod tests {
         let opts = NelderMeadOptions::default();
         assert!(matches!(
             nelder_mead(f, &[], &[], opts),
-            Err(Error::TooFew { name: "x0", .. })
+            Err(Error::Config(ConfigError::TooFew { name: "x0", .. }))
         ));
         assert!(matches!(
             nelder_mead(f, &[1.0], &[1.0, 1.0], opts),
-            Err(Error::LengthMismatch { name: "step", .. })
+            Err(Error::Config(ConfigError::LengthMismatch { name: "step", .. }))
         ));
         assert!(matches!(
             nelder_mead(f, &[f64::NAN], &[1.0], opts),
-            Err(Error::NotFinite { name: "x0", .. })
+            Err(Error::Config(ConfigError::NotFinite { name: "x0", .. }))
         ));
         assert!(matches!(
             nelder_mead(f, &[1.0], &[0.0], opts),
-            Err(Error::NotPositive { name: "step", .. })
+            Err(Error::Config(ConfigError::NotPositive { name: "step", .. }))
         ));
     }
 

@@ -663,8 +663,8 @@ pub fn chapter3_stochastic_speed(
 ///
 /// # Errors
 ///
-/// [`crate::Error::NotFinite`] / [`crate::Error::Negative`] (`eta1`, `eta2`), and
-/// [`crate::Error::NotFinite`] (`variance`) if `(η E)²` overflows.
+/// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) / [`ConfigError::Negative`](crate::ConfigError::Negative) (`eta1`, `eta2`), and
+/// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`variance`) if `(η E)²` overflows.
 pub fn chapter3_sensitivity_with(
     values: &Chapter3Values,
     eta1: f64,

@@ -10,6 +10,7 @@
 
 mod common;
 
+use geardyn::{ConfigError, RunError};
 use geardyn::analysis::{
     Bandwidth, Bandwidth2d, Benettin, Density1d, Density2d, HistogramDensity, HistogramDensity2d,
     Kde1d, Kde2d, LyapunovMethod, Stroboscopic, UniformGrid,
@@ -345,10 +346,10 @@ fn ensembles_beyond_the_limits_are_refused_before_running() {
     assert!(
         matches!(
             r,
-            Err(Error::TooLarge {
+            Err(Error::Config(ConfigError::TooLarge {
                 name: "output times × histogram bins",
                 ..
-            })
+            }))
         ),
         "{r:?}"
     );
@@ -359,41 +360,41 @@ fn ensembles_beyond_the_limits_are_refused_before_running() {
         .unwrap();
     assert!(matches!(
         Ensemble::new(&NOISY, Sra1, all).run(),
-        Err(Error::TooLarge {
+        Err(Error::Config(ConfigError::TooLarge {
             name: "saved paths × output times",
             ..
-        })
+        }))
     ));
     let many: Vec<f64> = (1..=400_000).map(|i| i as f64 * 1e-3).collect();
     let wide = EnsembleConfig::new(1, 0.0, &many, 5e-4).unwrap();
     assert!(matches!(
         Ensemble::new(&NOISY, Sra1, wide).run(),
-        Err(Error::TooLarge { .. })
+        Err(Error::Config(ConfigError::TooLarge { .. }))
     ));
     // the examples of the issue: refused, not aborted
     let one = EnsembleConfig::new(4, 0.0, &[1.0], 0.1).unwrap();
     assert!(matches!(
         one.clone().histogram(0, 0.0, 1.0, usize::MAX),
-        Err(Error::TooLarge { name: "bins", .. })
+        Err(Error::Config(ConfigError::TooLarge { name: "bins", .. }))
     ));
     assert!(matches!(
         one.clone()
             .histogram_2d((0, 0.0, 1.0, 1 << 33), (1, 0.0, 1.0, 1 << 33)),
-        Err(Error::TooLarge { .. })
+        Err(Error::Config(ConfigError::TooLarge { .. }))
     ));
     assert!(matches!(
         Histogram::new(0.0, 1.0, 1 << 40),
-        Err(Error::TooLarge { .. })
+        Err(Error::Config(ConfigError::TooLarge { .. }))
     ));
     assert!(matches!(
         HistogramDensity2d::from_pairs(&[(0.5, 0.5)], (0.0, 1.0, 1 << 33), (0.0, 1.0, 1 << 33)),
-        Err(Error::TooLarge { .. })
+        Err(Error::Config(ConfigError::TooLarge { .. }))
     ));
     // a horizon that needs more steps than the budget
     let long = EnsembleConfig::new(4, 0.0, &[1e300], 1e-6).unwrap();
     assert!(matches!(
         Ensemble::new(&NOISY, Sra1, long).run(),
-        Err(Error::TooManySteps { .. })
+        Err(Error::Run(RunError::TooManySteps { .. }))
     ));
 }
 
@@ -608,7 +609,7 @@ proptest! {
             prop_assert!(all_finite(on.values()));
             // a product of two grids beyond the node limit is refused, not allocated
             let big = UniformGrid::new(0.0, 1.0, 1 << 13).unwrap();
-            let refused = matches!(k2.on_grid(&big, &big), Err(Error::TooLarge { .. }));
+            let refused = matches!(k2.on_grid(&big, &big), Err(Error::Config(ConfigError::TooLarge { .. })));
             prop_assert!(refused);
         }
     }
@@ -758,19 +759,19 @@ fn a_horizon_beyond_the_budget_returns_at_once() {
     let sra1 = SdeSolver::new(Sra1, 1e-6).unwrap();
     assert!(matches!(
         sra1.solve(&NOISY, 0.0, x0, 1e300, &mut rng),
-        Err(Error::TooManySteps {
+        Err(Error::Run(RunError::TooManySteps {
             max_steps: limits::DEFAULT_MAX_STEPS,
             ..
-        })
+        }))
     ));
     let rk4 = Rk4::new(1e-6).unwrap();
     assert!(matches!(
         rk4.solve_to_grid(&NOISY, x0, &[0.0, 1e300]),
-        Err(Error::TooManySteps { .. })
+        Err(Error::Run(RunError::TooManySteps { .. }))
     ));
     assert!(matches!(
         BrownianPath::<1>::sample(0.0, 1e-300, usize::MAX / 64, &mut rng),
-        Err(Error::TooLarge { name: "steps", .. })
+        Err(Error::Config(ConfigError::TooLarge { name: "steps", .. }))
     ));
     let b = Benettin::new(1e-6, 1.0, 1e12).unwrap();
     assert!(b.estimate(&NOISY, 0.0, x0).is_err());
@@ -944,10 +945,10 @@ fn silent_nonsense_is_a_named_error() {
     let spacing = |r: Result<()>| {
         matches!(
             r,
-            Err(Error::OutOfRange {
+            Err(Error::Config(ConfigError::OutOfRange {
                 name: "spacing",
                 ..
-            })
+            }))
         )
     };
     assert!(spacing(Histogram::new(0.0, 5e-324, 2).map(|_| ())));
@@ -960,50 +961,50 @@ fn silent_nonsense_is_a_named_error() {
     ));
     assert!(matches!(
         Histogram::new(-1e308, 1e308, 3),
-        Err(Error::NotFinite {
+        Err(Error::Config(ConfigError::NotFinite {
             name: "high - low",
             ..
-        })
+        }))
     ));
     assert!(matches!(
         Kde1d::new(&[0.0], Bandwidth::Fixed(5e-324)),
-        Err(Error::OutOfRange {
+        Err(Error::Config(ConfigError::OutOfRange {
             name: "bandwidth",
             ..
-        })
+        }))
     ));
     let k = Kde1d::new(&[0.0, 0.5], Bandwidth::Fixed(f64::MIN_POSITIVE)).unwrap();
     assert!(k.density(0.0).is_finite() && k.density(0.0) > 0.0);
     for rule in [Bandwidth::Scott, Bandwidth::Silverman] {
         assert!(matches!(
             Kde1d::new(&[0.1; 3], rule),
-            Err(Error::NotPositive {
+            Err(Error::Config(ConfigError::NotPositive {
                 name: "bandwidth",
                 ..
-            })
+            }))
         ));
     }
     for rule in [Bandwidth2d::Scott, Bandwidth2d::Robust] {
         assert!(matches!(
             Kde2d::new(&[(0.1, 1.0), (0.1, 2.0), (0.1, 3.0)], rule),
-            Err(Error::NotPositive {
+            Err(Error::Config(ConfigError::NotPositive {
                 name: "bandwidth_x",
                 ..
-            })
+            }))
         ));
     }
     let grid = UniformGrid::new(0.0, 1.0, 3).unwrap();
     assert!(matches!(
         Density1d::new(grid, vec![0.5, -0.1, 0.5]),
-        Err(Error::Negative { name: "values", .. })
+        Err(Error::Config(ConfigError::Negative { name: "values", .. }))
     ));
     assert_eq!(
         BivariateNormal::new(State::<2>::zeros(), Matrix2::new(1.0, 0.9, -0.9, 1.0)),
-        Err(Error::NotSymmetric {
+        Err(Error::Config(ConfigError::NotSymmetric {
             name: "cov",
             upper: 0.9,
             lower: -0.9
-        })
+        }))
     );
     // rounding-level asymmetry passes and is averaged
     assert!(BivariateNormal::new(
@@ -1013,11 +1014,11 @@ fn silent_nonsense_is_a_named_error() {
     .is_ok());
     assert_eq!(
         Increment::<1>::from_standard(1e-3, true, &[0.5]),
-        Err(Error::LengthMismatch {
+        Err(Error::Config(ConfigError::LengthMismatch {
             name: "normals",
             got: 1,
             expected: 2
-        })
+        }))
     );
     let e = EnsembleConfig::new(1, 0.0, &[1e-6], 1e-5)
         .unwrap_err()

@@ -6,6 +6,7 @@
 
 mod common;
 
+use geardyn::{ConfigError, RunError};
 use std::f64::consts::PI;
 
 use geardyn::analysis::{
@@ -107,7 +108,7 @@ fn moment_estimates_and_standard_errors() {
     assert!(rel(series.std_se()[1], direct.std_se()) < 1e-9);
     assert!(matches!(
         MomentSeries::from_stats(result.stats(), 9),
-        Err(Error::IndexOutOfRange { .. })
+        Err(Error::Config(ConfigError::IndexOutOfRange { .. }))
     ));
 }
 
@@ -530,7 +531,7 @@ fn transient_duration_of_an_exponential_approach() {
             .with_final_level(FinalLevel::Given(0.0))
             .unwrap()
             .duration(&t, &x),
-        Err(Error::ZeroReference { .. })
+        Err(Error::Run(RunError::ZeroReference { .. }))
     ));
     let d = Settling::absolute(0.01)
         .unwrap()
@@ -600,20 +601,20 @@ fn increase_rates_of_table_3_4() {
     assert!((relative_noise_intensity(4.0, 400.0).unwrap() - 0.005).abs() < 1e-15);
     assert!(matches!(
         relative_noise_intensity(1.0, 0.0),
-        Err(Error::ZeroReference { .. })
+        Err(Error::Run(RunError::ZeroReference { .. }))
     ));
     // bad tables
     assert!(matches!(
         increase_rates(&[[1.0, 2.0]]),
-        Err(Error::TooFew { .. })
+        Err(Error::Config(ConfigError::TooFew { .. }))
     ));
     assert!(matches!(
         increase_rates(&[vec![1.0, 2.0], vec![1.0]]),
-        Err(Error::LengthMismatch { .. })
+        Err(Error::Config(ConfigError::LengthMismatch { .. }))
     ));
     assert!(matches!(
         increase_rates(&[[1.0, 0.0], [1.0, 2.0]]),
-        Err(Error::ZeroReference { index: 1, .. })
+        Err(Error::Run(RunError::ZeroReference { index: 1, .. }))
     ));
 }
 
@@ -667,7 +668,7 @@ fn lyapunov_exponent_of_an_unstable_oscillator_beyond_1e154() {
         .unwrap()
         .estimate(&sys, 0.0, x0);
     assert!(
-        matches!(overflow, Err(Error::NonFiniteState { time }) if time > 3000.0 && time < 4000.0),
+        matches!(overflow, Err(Error::Run(RunError::NonFiniteState { time })) if time > 3000.0 && time < 4000.0),
         "{overflow:?}"
     );
 }
@@ -744,12 +745,19 @@ fn bifurcation_diagram_of_a_linear_oscillator() {
     // a failing build is reported
     let bad = Bifurcation::new(strobe).run(
         &[1.0],
-        |_| -> geardyn::Result<Forced> { Err(Error::InvalidComposition { reason: "test" }) },
+        |_| -> geardyn::Result<Forced> { Err(ConfigError::NotSupported {
+                method: "test",
+                reason: "test",
+            }
+            .into()) },
         0.0,
         State::<2>::zeros(),
         options(1e-8, 1e-10),
     );
-    assert!(matches!(bad, Err(Error::InvalidComposition { .. })));
+    assert!(matches!(
+        bad,
+        Err(Error::Config(ConfigError::NotSupported { .. }))
+    ));
 }
 
 // ---------------------------------------------------------------------------------------
@@ -765,14 +773,14 @@ fn relative_average_error_of_eq_4_60() {
     assert!((e - 50.0).abs() < 1e-12);
     assert_eq!(
         relative_average_error(&[1.0, 1.0], &[1.0, 0.0]),
-        Err(Error::ZeroReference {
+        Err(Error::Run(RunError::ZeroReference {
             name: "b",
             index: 1
-        })
+        }))
     );
     assert!(matches!(
         relative_average_error(&[1.0], &[1.0, 2.0]),
-        Err(Error::LengthMismatch { .. })
+        Err(Error::Config(ConfigError::LengthMismatch { .. }))
     ));
 }
 
@@ -813,7 +821,7 @@ fn l1_and_kolmogorov_smirnov_distances() {
     assert!(ks_statistic(&shifted, normal_cdf).unwrap() > ks_critical_value(0.01, 2_000).unwrap());
     assert!(matches!(
         ks_statistic(&[0.5], |_| 2.0),
-        Err(Error::OutOfRange { name: "cdf", .. })
+        Err(Error::Config(ConfigError::OutOfRange { name: "cdf", .. }))
     ));
 }
 
@@ -826,77 +834,77 @@ fn bad_input_is_a_named_error() {
     let empty: [f64; 0] = [];
     assert!(matches!(
         Kde1d::new(&empty, Bandwidth::Silverman),
-        Err(Error::TooFew { .. })
+        Err(Error::Config(ConfigError::TooFew { .. }))
     ));
     assert!(matches!(
         Kde1d::new(&[1.0, 2.0], Bandwidth::Fixed(0.0)),
-        Err(Error::NotPositive {
+        Err(Error::Config(ConfigError::NotPositive {
             name: "bandwidth",
             ..
-        })
+        }))
     ));
     assert!(matches!(
         Kde1d::new(&[1.0, 2.0], Bandwidth::Fixed(-1.0)),
-        Err(Error::NotPositive {
+        Err(Error::Config(ConfigError::NotPositive {
             name: "bandwidth",
             ..
-        })
+        }))
     ));
     assert!(matches!(
         Kde1d::new(&[1.0, 2.0], Bandwidth::Fixed(f64::NAN)),
-        Err(Error::NotFinite {
+        Err(Error::Config(ConfigError::NotFinite {
             name: "bandwidth",
             ..
-        })
+        }))
     ));
     assert!(matches!(
         Kde1d::new(&[3.0, 3.0, 3.0], Bandwidth::Silverman),
-        Err(Error::NotPositive {
+        Err(Error::Config(ConfigError::NotPositive {
             name: "bandwidth",
             ..
-        })
+        }))
     ));
     assert!(matches!(
         Kde1d::new(&[1.0, f64::NAN], Bandwidth::Scott),
-        Err(Error::NotFinite {
+        Err(Error::Config(ConfigError::NotFinite {
             name: "samples",
             ..
-        })
+        }))
     ));
     assert!(matches!(
         Kde2d::new(&[(0.0, 0.0)], Bandwidth2d::Scott),
-        Err(Error::TooFew { .. })
+        Err(Error::Config(ConfigError::TooFew { .. }))
     ));
     assert!(matches!(
         Kde2d::new(&[(0.0, 1.0), (1.0, 0.0)], Bandwidth2d::Fixed(1.0, 0.0)),
-        Err(Error::NotPositive {
+        Err(Error::Config(ConfigError::NotPositive {
             name: "bandwidth_y",
             ..
-        })
+        }))
     ));
     assert!(matches!(
         UniformGrid::new(0.0, 1.0, 1),
-        Err(Error::TooFew { .. })
+        Err(Error::Config(ConfigError::TooFew { .. }))
     ));
     assert!(matches!(
         UniformGrid::new(1.0, 0.0, 5),
-        Err(Error::EmptyInterval { .. })
+        Err(Error::Config(ConfigError::EmptyInterval { .. }))
     ));
     assert!(matches!(
         HistogramDensity::from_samples(&[1.0], 0.0, 2.0, 0),
-        Err(Error::TooFew { name: "bins", .. })
+        Err(Error::Config(ConfigError::TooFew { name: "bins", .. }))
     ));
     assert!(matches!(
         quantile(&[1.0], 1.5),
-        Err(Error::OutOfRange { name: "p", .. })
+        Err(Error::Config(ConfigError::OutOfRange { name: "p", .. }))
     ));
     assert!(matches!(
         Boxplot::from_samples(&empty),
-        Err(Error::TooFew { .. })
+        Err(Error::Config(ConfigError::TooFew { .. }))
     ));
     assert!(matches!(
         center_distance(&[1.0, 2.0], &[1.0]),
-        Err(Error::LengthMismatch { .. })
+        Err(Error::Config(ConfigError::LengthMismatch { .. }))
     ));
     // windows outside the data, or holding no sample
     let t = [0.0, 1.0, 2.0];
@@ -904,95 +912,95 @@ fn bad_input_is_a_named_error() {
     let outside = CenterDistance::new(0, 1, TimeWindow::new(1.5, 3.0).unwrap());
     assert!(matches!(
         outside.of_samples(&t, &xs),
-        Err(Error::TimeOutOfRange { .. })
+        Err(Error::Config(ConfigError::TimeOutOfRange { .. }))
     ));
     let between = CenterDistance::new(0, 1, TimeWindow::new(1.2, 1.8).unwrap());
     assert!(matches!(
         between.of_samples(&t, &xs),
-        Err(Error::TooFew { .. })
+        Err(Error::Config(ConfigError::TooFew { .. }))
     ));
     let bad_index = CenterDistance::new(0, 2, TimeWindow::new(0.0, 1.0).unwrap());
     assert!(matches!(
         bad_index.of_samples(&t, &xs),
-        Err(Error::IndexOutOfRange {
+        Err(Error::Config(ConfigError::IndexOutOfRange {
             name: "v",
             index: 2,
             len: 2
-        })
+        }))
     ));
     assert!(matches!(
         phase_portrait(&[0.0, 0.0, 1.0], &xs, (0, 1), None),
-        Err(Error::NotIncreasing { .. })
+        Err(Error::Config(ConfigError::NotIncreasing { .. }))
     ));
     assert!(matches!(
         phase_portrait(&t, &xs[..2], (0, 1), None),
-        Err(Error::LengthMismatch { .. })
+        Err(Error::Config(ConfigError::LengthMismatch { .. }))
     ));
     assert!(matches!(
         TimeWindow::new(f64::NAN, 1.0),
-        Err(Error::NotFinite { .. })
+        Err(Error::Config(ConfigError::NotFinite { .. }))
     ));
     assert!(matches!(
         Settling::relative(0.0),
-        Err(Error::NotPositive {
+        Err(Error::Config(ConfigError::NotPositive {
             name: "fraction",
             ..
-        })
+        }))
     ));
     assert!(matches!(
         Settling::default().duration(&[0.0, 1.0], &[1.0, f64::INFINITY]),
-        Err(Error::NotFinite { name: "values", .. })
+        Err(Error::Config(ConfigError::NotFinite { name: "values", .. }))
     ));
     assert!(matches!(
         Settling::default()
             .with_final_level(FinalLevel::MeanAfter(5.0))
             .unwrap()
             .duration(&[0.0, 1.0], &[1.0, 1.0]),
-        Err(Error::TimeOutOfRange { .. })
+        Err(Error::Config(ConfigError::TimeOutOfRange { .. }))
     ));
     assert!(matches!(
         interval_probability(&[1.0], 2.0, 1.0),
-        Err(Error::EmptyInterval { .. })
+        Err(Error::Config(ConfigError::EmptyInterval { .. }))
     ));
     assert!(matches!(
         Stroboscopic::new(0.0, 3),
-        Err(Error::NotPositive { .. })
+        Err(Error::Config(ConfigError::NotPositive { .. }))
     ));
     assert!(matches!(
         Stroboscopic::new(1.0, 0),
-        Err(Error::TooFew { .. })
+        Err(Error::Config(ConfigError::TooFew { .. }))
     ));
     assert!(matches!(
         Stroboscopic::new(1.0, 1).unwrap().with_phase(-1.0),
-        Err(Error::Negative { .. })
+        Err(Error::Config(ConfigError::Negative { .. }))
     ));
     assert!(matches!(
         Hyperplane::new(State::<2>::zeros(), 0.0, Direction::Either),
-        Err(Error::NotPositive { name: "normal", .. })
+        Err(Error::Config(ConfigError::NotPositive { name: "normal", .. }))
     ));
     assert!(matches!(
         Hyperplane::<2>::coordinate(2, 0.0, Direction::Either),
-        Err(Error::IndexOutOfRange { .. })
+        Err(Error::Config(ConfigError::IndexOutOfRange { .. }))
     ));
     assert!(matches!(
         Benettin::new(2.0, 1.0, 10.0),
-        Err(Error::StepLargerThanHorizon { .. })
+        Err(Error::Config(ConfigError::StepLargerThanHorizon { .. }))
     ));
     assert!(matches!(
         Benettin::new(0.1, 1.0, 10.0).unwrap().separation(0.0),
-        Err(Error::NotPositive { .. })
+        Err(Error::Config(ConfigError::NotPositive { .. }))
     ));
     assert!(matches!(
         ks_two_sample(&empty, &[1.0]),
-        Err(Error::TooFew { .. })
+        Err(Error::Config(ConfigError::TooFew { .. }))
     ));
     assert!(matches!(
         ks_critical_value(1.0, 10),
-        Err(Error::OutOfRange { .. })
+        Err(Error::Config(ConfigError::OutOfRange { .. }))
     ));
     assert!(matches!(
         l1_distance(&[0.0, 1.0], &[1.0, 1.0], &[1.0]),
-        Err(Error::LengthMismatch { .. })
+        Err(Error::Config(ConfigError::LengthMismatch { .. }))
     ));
     let g = UniformGrid::new(0.0, 1.0, 3).unwrap();
     let g2 = UniformGrid::new(0.0, 1.0, 4).unwrap();
@@ -1000,11 +1008,11 @@ fn bad_input_is_a_named_error() {
     let b = Density1d::new(g2, vec![1.0; 4]).unwrap();
     assert!(matches!(
         a.l1_distance(&b),
-        Err(Error::InvalidComposition { .. })
+        Err(Error::Config(ConfigError::GridMismatch { .. }))
     ));
     assert!(matches!(
         Density1d::new(g, vec![1.0; 2]),
-        Err(Error::LengthMismatch { .. })
+        Err(Error::Config(ConfigError::LengthMismatch { .. }))
     ));
     // a trajectory with NaN states
     let traj = geardyn::integrate::Trajectory {
@@ -1015,7 +1023,7 @@ fn bad_input_is_a_named_error() {
         Hyperplane::<2>::coordinate(0, 0.5, Direction::Either)
             .unwrap()
             .from_samples(&Harmonic, &traj),
-        Err(Error::NotFinite { name: "states", .. })
+        Err(Error::Config(ConfigError::NotFinite { name: "states", .. }))
     ));
 }
 
@@ -1195,10 +1203,10 @@ fn observers_match_the_analysers_of_the_recorded_run() {
     let outside = CenterDistance::new(0, 1, TimeWindow::new(40.0, 50.0).unwrap());
     assert!(matches!(
         outside.observer::<2>().unwrap().distance(),
-        Err(Error::TooFew { .. })
+        Err(Error::Config(ConfigError::TooFew { .. }))
     ));
     assert!(matches!(
         CenterDistance::new(0, 2, TimeWindow::new(0.0, 1.0).unwrap()).observer::<2>(),
-        Err(Error::IndexOutOfRange { .. })
+        Err(Error::Config(ConfigError::IndexOutOfRange { .. }))
     ));
 }

@@ -3,6 +3,7 @@
 
 mod common;
 
+use geardyn::{ConfigError, MergeError, RunError};
 use geardyn::ensemble::{
     path_rng, Ensemble, EnsembleConfig, EnsembleStats, NonFinitePolicy, SavePaths,
 };
@@ -88,15 +89,15 @@ fn shards_merge_to_the_single_run() {
         assert_eq!(a.ranges(), &[(0, 150)]);
         // a shard merged twice, or with itself, is refused and changes nothing
         let before = a.clone();
-        assert!(matches!(a.merge(&b), Err(Error::InvalidShard { .. })));
-        assert!(matches!(a.merge(&before), Err(Error::InvalidShard { .. })));
+        assert!(matches!(a.merge(&b), Err(Error::Merge(MergeError::RangesOverlap { .. }))));
+        assert!(matches!(a.merge(&before), Err(Error::Merge(MergeError::RangesOverlap { .. }))));
         assert_eq!(a, before);
     }
     let other_seed = ref1_stats(ref1_config(10).seed(43).shard(150, 160).unwrap());
     let mut w = whole.clone();
     assert_eq!(
         w.merge(&other_seed),
-        Err(Error::ShardMismatch { what: "seed" })
+        Err(Error::Merge(MergeError::ShardMismatch { what: "seed" }))
     );
 }
 
@@ -157,7 +158,7 @@ fn shards_of_different_runs_are_refused_by_their_fingerprint() {
         let mut a = first.clone();
         assert_eq!(
             a.merge(&other),
-            Err(Error::ShardMismatch { what }),
+            Err(Error::Merge(MergeError::ShardMismatch { what })),
             "{what}"
         );
         assert_eq!(a, first, "{what}: a refused merge changes nothing");
@@ -318,7 +319,7 @@ fn non_finite_paths_stop_the_run_or_are_excluded() {
             .run()
     };
     match run(NonFinitePolicy::Stop) {
-        Err(Error::NonFinitePath { index, time }) => {
+        Err(Error::Run(RunError::NonFinitePath { index, time })) => {
             assert_eq!(index, 5);
             assert!(time > 0.45 && time < 0.55, "{time}");
         }
@@ -362,7 +363,7 @@ fn a_scheme_that_does_not_apply_is_refused_before_running() {
         EnsembleConfig::new(4, 0.0, &[1e-3], 1e-5).unwrap(),
     )
     .run();
-    assert!(matches!(r, Err(Error::SchemeNotApplicable { .. })), "{r:?}");
+    assert!(matches!(r, Err(Error::Config(ConfigError::SchemeNotApplicable { .. }))), "{r:?}");
     let sys = presets::ref1().unwrap();
     let bad_histogram = EnsembleConfig::new(4, 0.0, &[1e-3], 1e-5)
         .unwrap()
@@ -371,11 +372,11 @@ fn a_scheme_that_does_not_apply_is_refused_before_running() {
     let r = Ensemble::new(&sys, Sra1, bad_histogram).run();
     assert_eq!(
         r.unwrap_err(),
-        Error::IndexOutOfRange {
+        Error::Config(ConfigError::IndexOutOfRange {
             name: "histogram observable",
             index: 7,
             len: 3
-        }
+        })
     );
 }
 
@@ -383,62 +384,62 @@ fn a_scheme_that_does_not_apply_is_refused_before_running() {
 fn bad_configuration_is_a_named_error() {
     assert!(matches!(
         EnsembleConfig::new(0, 0.0, &[1.0], 0.1),
-        Err(Error::TooFew { name: "paths", .. })
+        Err(Error::Config(ConfigError::TooFew { name: "paths", .. }))
     ));
     assert!(matches!(
         EnsembleConfig::new(1, 0.0, &[], 0.1),
-        Err(Error::TooFew { name: "grid", .. })
+        Err(Error::Config(ConfigError::TooFew { name: "grid", .. }))
     ));
     assert!(matches!(
         EnsembleConfig::new(1, 0.5, &[0.2, 1.0], 0.1),
-        Err(Error::TimeOutOfRange { .. })
+        Err(Error::Config(ConfigError::TimeOutOfRange { .. }))
     ));
     assert!(matches!(
         EnsembleConfig::new(1, 0.0, &[1.0, 0.5], 0.1),
-        Err(Error::NotIncreasing {
+        Err(Error::Config(ConfigError::NotIncreasing {
             name: "grid",
             index: 1,
             ..
-        })
+        }))
     ));
     assert!(matches!(
         EnsembleConfig::new(1, 0.0, &[1.0], 0.0),
-        Err(Error::NotPositive { name: "step", .. })
+        Err(Error::Config(ConfigError::NotPositive { name: "step", .. }))
     ));
     assert!(matches!(
         EnsembleConfig::new(1, 0.0, &[1.0], f64::NAN),
-        Err(Error::NotFinite { name: "step", .. })
+        Err(Error::Config(ConfigError::NotFinite { name: "step", .. }))
     ));
     assert!(matches!(
         EnsembleConfig::new(1, 0.0, &[0.1, 0.15], 0.1),
-        Err(Error::StepLargerThanHorizon { .. })
+        Err(Error::Config(ConfigError::StepLargerThanHorizon { .. }))
     ));
     assert!(matches!(
         EnsembleConfig::new(1, f64::INFINITY, &[1.0], 0.1),
-        Err(Error::NotFinite { name: "t0", .. })
+        Err(Error::Config(ConfigError::NotFinite { name: "t0", .. }))
     ));
     assert!(matches!(
         EnsembleConfig::new(1, 0.0, &[f64::NAN], 0.1),
-        Err(Error::NotFinite { name: "grid", .. })
+        Err(Error::Config(ConfigError::NotFinite { name: "grid", .. }))
     ));
     let ok = EnsembleConfig::new(10, 0.0, &[1.0], 0.1).unwrap();
     assert!(matches!(
         ok.clone().batch_size(0),
-        Err(Error::TooFew {
+        Err(Error::Config(ConfigError::TooFew {
             name: "batch_size",
             ..
-        })
+        }))
     ));
     assert!(matches!(
         ok.clone().threads(0),
-        Err(Error::TooFew {
+        Err(Error::Config(ConfigError::TooFew {
             name: "threads",
             ..
-        })
+        }))
     ));
     assert!(matches!(
         ok.clone().shard(5, 5),
-        Err(Error::EmptyInterval { .. })
+        Err(Error::Config(ConfigError::EmptyInterval { .. }))
     ));
     assert!(ok.clone().histogram(0, 1.0, 0.0, 3).is_err());
     assert!(ok.histogram(0, 0.0, 1.0, 0).is_err());
@@ -495,56 +496,56 @@ fn value() -> impl Strategy<Value = f64> {
 #[allow(clippy::neg_cmp_op_on_partial_ord)]
 fn expected_config_error(paths: u64, t0: f64, g: &[f64], step: f64) -> Option<Error> {
     if paths == 0 {
-        return Some(Error::TooFew {
+        return Some(Error::Config(ConfigError::TooFew {
             name: "paths",
             value: 0,
             min: 1,
-        });
+        }));
     }
     if !t0.is_finite() {
-        return Some(Error::NotFinite {
+        return Some(Error::Config(ConfigError::NotFinite {
             name: "t0",
             value: t0,
-        });
+        }));
     }
     if g.is_empty() {
-        return Some(Error::TooFew {
+        return Some(Error::Config(ConfigError::TooFew {
             name: "grid",
             value: 0,
             min: 1,
-        });
+        }));
     }
     if let Some(&v) = g.iter().find(|v| !v.is_finite()) {
-        return Some(Error::NotFinite {
+        return Some(Error::Config(ConfigError::NotFinite {
             name: "grid",
             value: v,
-        });
+        }));
     }
     if let Some(i) = (1..g.len()).find(|&i| !(g[i] > g[i - 1])) {
-        return Some(Error::NotIncreasing {
+        return Some(Error::Config(ConfigError::NotIncreasing {
             name: "grid",
             index: i,
             value: g[i],
-        });
+        }));
     }
     if g[0] < t0 {
-        return Some(Error::TimeOutOfRange {
+        return Some(Error::Config(ConfigError::TimeOutOfRange {
             time: g[0],
             start: t0,
             end: g[g.len() - 1],
-        });
+        }));
     }
     if !step.is_finite() {
-        return Some(Error::NotFinite {
+        return Some(Error::Config(ConfigError::NotFinite {
             name: "step",
             value: step,
-        });
+        }));
     }
     if !(step > 0.0) {
-        return Some(Error::NotPositive {
+        return Some(Error::Config(ConfigError::NotPositive {
             name: "step",
             value: step,
-        });
+        }));
     }
     let mut spacing = f64::INFINITY;
     if g[0] > t0 {
@@ -553,11 +554,11 @@ fn expected_config_error(paths: u64, t0: f64, g: &[f64], step: f64) -> Option<Er
     for w in g.windows(2) {
         spacing = spacing.min(w[1] - w[0]);
     }
-    (step > spacing).then_some(Error::StepLargerThanHorizon {
+    (step > spacing).then_some(Error::Config(ConfigError::StepLargerThanHorizon {
         step,
         horizon: spacing,
         what: "the smallest spacing of t0 and the output times",
-    })
+    }))
 }
 
 proptest! {
@@ -731,12 +732,12 @@ fn exceedance_counts_and_first_passage_are_exact() {
     let other = Exceedance::new(0, 1.2, grid.len()).unwrap();
     assert!(matches!(
         a.clone().merge(&other),
-        Err(Error::ShardMismatch { .. })
+        Err(Error::Merge(MergeError::ShardMismatch { .. }))
     ));
     // a reduction of an observable that does not exist is refused before running
     let bad = Ensemble::new(&Drifting, EulerMaruyama, config)
         .run_with(Exceedance::new(1, level, grid.len()).unwrap());
-    assert!(matches!(bad, Err(Error::IndexOutOfRange { .. })));
+    assert!(matches!(bad, Err(Error::Config(ConfigError::IndexOutOfRange { .. }))));
 }
 
 /// The exceedance fraction of Brownian motion, `P(X(t) > a) = 1 − Φ(a/√t)`, within four
@@ -794,5 +795,5 @@ fn the_observer_sees_progress_and_can_cancel() {
             }
         })
         .run();
-    assert_eq!(cancelled, Err(Error::Cancelled { paths_done: 40 }));
+    assert_eq!(cancelled, Err(Error::Run(RunError::Cancelled { paths_done: 40 })));
 }

@@ -4,6 +4,7 @@
 
 mod common;
 
+use geardyn::{ConfigError, RunError};
 use geardyn::integrate::{
     Direction, DormandPrince, DormandPrinceOptions, EventFn, Rk4, StepOutcome, Threshold,
     Tolerances,
@@ -629,9 +630,9 @@ fn special() -> impl Strategy<Value = f64> {
 
 fn expected_positive(name: &'static str, v: f64) -> Option<Error> {
     if !v.is_finite() {
-        Some(Error::NotFinite { name, value: v })
+        Some(Error::Config(ConfigError::NotFinite { name, value: v }))
     } else if v <= 0.0 {
-        Some(Error::NotPositive { name, value: v })
+        Some(Error::Config(ConfigError::NotPositive { name, value: v }))
     } else {
         None
     }
@@ -656,9 +657,9 @@ proptest! {
     #[test]
     fn tolerances_new_rejects_bad_values(rtol in special(), atol in special()) {
         let want = expected_positive("rtol", rtol).or(if !atol.is_finite() {
-            Some(Error::NotFinite { name: "atol", value: atol })
+            Some(Error::Config(ConfigError::NotFinite { name: "atol", value: atol }))
         } else if atol < 0.0 {
-            Some(Error::Negative { name: "atol", value: atol })
+            Some(Error::Config(ConfigError::Negative { name: "atol", value: atol }))
         } else {
             None
         });
@@ -675,20 +676,20 @@ proptest! {
     ) {
         let got = DormandPrince::new(&OSC, t0, State::<2>::new(1.0, x), t1, options(1e-6, 1e-9));
         let want = if !t0.is_finite() {
-            Some(Error::NotFinite { name: "start", value: t0 })
+            Some(Error::Config(ConfigError::NotFinite { name: "start", value: t0 }))
         } else if !t1.is_finite() {
-            Some(Error::NotFinite { name: "end", value: t1 })
+            Some(Error::Config(ConfigError::NotFinite { name: "end", value: t1 }))
         } else if !(t1 > t0) {
-            Some(Error::EmptyInterval { start: t0, end: t1 })
+            Some(Error::Config(ConfigError::EmptyInterval { start: t0, end: t1 }))
         } else if !x.is_finite() {
-            Some(Error::NotFinite { name: "x0", value: x })
+            Some(Error::Config(ConfigError::NotFinite { name: "x0", value: x }))
         } else {
             None
         };
         match (got, want) {
             (Ok(_), None) => {}
             // A finite but huge state may overflow the drift: reported, not a panic.
-            (Err(Error::NonFiniteState { time }), None) => prop_assert_eq!(time, t0),
+            (Err(Error::Run(RunError::NonFiniteState { time })), None) => prop_assert_eq!(time, t0),
             (Err(e), Some(w)) => prop_assert!(same(&e, &w), "{:?} vs {:?}", e, w),
             (got, want) => prop_assert!(false, "{:?} vs {:?}", got, want),
         }
@@ -702,20 +703,20 @@ proptest! {
         let got = rk4.solve(&OSC, 0.0, State::<2>::new(x, 0.0), t1_run);
         let t1 = t1_run;
         if !t1.is_finite() {
-            let ok = matches!(got, Err(Error::NotFinite { name: "end", .. }));
+            let ok = matches!(got, Err(Error::Config(ConfigError::NotFinite { name: "end", .. })));
             prop_assert!(ok);
         } else if !(t1 > 0.0) {
-            let ok = matches!(got, Err(Error::EmptyInterval { .. }));
+            let ok = matches!(got, Err(Error::Config(ConfigError::EmptyInterval { .. })));
             prop_assert!(ok);
         } else if !x.is_finite() {
-            let ok = matches!(got, Err(Error::NotFinite { name: "x0", .. }));
+            let ok = matches!(got, Err(Error::Config(ConfigError::NotFinite { name: "x0", .. })));
             prop_assert!(ok);
         } else if h > t1 {
-            let ok = matches!(got, Err(Error::StepLargerThanHorizon { step, horizon, .. }) if step == h && horizon == t1);
+            let ok = matches!(got, Err(Error::Config(ConfigError::StepLargerThanHorizon { step, horizon, .. })) if step == h && horizon == t1);
             prop_assert!(ok);
         } else {
             // Valid input succeeds or reports an overflow of a huge state.
-            let ok = matches!(got, Ok(_) | Err(Error::NonFiniteState { .. }));
+            let ok = matches!(got, Ok(_) | Err(Error::Run(RunError::NonFiniteState { .. })));
             prop_assert!(ok);
         }
     }
@@ -749,24 +750,24 @@ proptest! {
         for got in [got_dp.map(|v| v.len()), got_rk.map(|v| v.len())] {
             match (got, want) {
                 (Ok(n), None) => prop_assert_eq!(n, grid.len()),
-                (Err(Error::TooFew { name: "grid", value: 0, min: 1 }), Some("TooFew")) => {}
-                (Err(Error::NotFinite { name: "grid", value }), Some("NotFinite")) => {
+                (Err(Error::Config(ConfigError::TooFew { name: "grid", value: 0, min: 1 })), Some("TooFew")) => {}
+                (Err(Error::Config(ConfigError::NotFinite { name: "grid", value })), Some("NotFinite")) => {
                     let i = first_bad(&grid).unwrap();
                     let ok = same(
-                        &Error::NotFinite { name: "grid", value },
-                        &Error::NotFinite { name: "grid", value: grid[i] },
+                        &Error::Config(ConfigError::NotFinite { name: "grid", value }),
+                        &Error::Config(ConfigError::NotFinite { name: "grid", value: grid[i] }),
                     );
                     prop_assert!(ok);
                 }
-                (Err(Error::NotIncreasing { name: "grid", index, value }), Some("NotIncreasing")) => {
+                (Err(Error::Config(ConfigError::NotIncreasing { name: "grid", index, value })), Some("NotIncreasing")) => {
                     prop_assert!(!(grid[index] > grid[index - 1]) && value == grid[index]);
                 }
                 // RK4 with a grid span shorter than its step.
-                (Err(Error::StepLargerThanHorizon { .. }), None) => {
+                (Err(Error::Config(ConfigError::StepLargerThanHorizon { .. })), None) => {
                     prop_assert!(grid[grid.len() - 1] - grid[0] < 1e-3);
                 }
                 // Dormand–Prince only accepts grids from its current time on.
-                (Err(Error::TimeOutOfRange { .. }), None) => {}
+                (Err(Error::Config(ConfigError::TimeOutOfRange { .. })), None) => {}
                 (got, want) => prop_assert!(false, "{:?} vs {:?}", got, want),
             }
         }
@@ -779,7 +780,7 @@ fn dopri_grid_outside_horizon() {
         let dp = DormandPrince::new(&OSC, 0.0, x0(), 1.0, options(1e-6, 1e-9)).unwrap();
         let got = dp.solve_to_grid(&[bad.min(0.5), bad.max(0.5)]);
         assert!(
-            matches!(got, Err(Error::TimeOutOfRange { time, start: 0.0, end: 1.0 }) if time == bad),
+            matches!(got, Err(Error::Config(ConfigError::TimeOutOfRange { time, start: 0.0, end: 1.0 })) if time == bad),
             "{got:?}"
         );
     }
@@ -789,7 +790,7 @@ fn dopri_grid_outside_horizon() {
 fn dense_outside_last_step_is_an_error() {
     let mut dp = DormandPrince::new(&OSC, 0.0, x0(), 10.0, options(1e-6, 1e-9)).unwrap();
     assert_eq!(dp.dense(0.0).unwrap(), x0());
-    assert!(matches!(dp.dense(0.1), Err(Error::TimeOutOfRange { .. })));
+    assert!(matches!(dp.dense(0.1), Err(Error::Config(ConfigError::TimeOutOfRange { .. }))));
     dp.step().unwrap();
     dp.step().unwrap();
     let (a, b) = dp.last_step();
@@ -798,7 +799,7 @@ fn dense_outside_last_step_is_an_error() {
     assert!(dp.dense(0.5 * (a + b)).is_ok());
     for t in [0.0, a * 0.999, b * 1.001, f64::NAN] {
         assert!(
-            matches!(dp.dense(t), Err(Error::TimeOutOfRange { .. })),
+            matches!(dp.dense(t), Err(Error::Config(ConfigError::TimeOutOfRange { .. }))),
             "{t}"
         );
     }
@@ -851,7 +852,7 @@ fn bad_options_are_rejected() {
         .solve()
         .unwrap_err();
     assert!(
-        matches!(err, Error::TooManySteps { max_steps: 5, time } if time > 0.0 && time < 100.0)
+        matches!(err, Error::Run(RunError::TooManySteps { max_steps: 5, time }) if time > 0.0 && time < 100.0)
     );
 }
 
@@ -864,7 +865,7 @@ fn non_finite_drift_is_reported_with_its_time() {
         .solve(&sys, 0.0, x0(), 2.0)
         .unwrap_err();
     match err {
-        Error::NonFiniteState { time } => assert!(time > 1.0 && time <= 1.0 + h + 1e-12, "{time}"),
+        Error::Run(RunError::NonFiniteState { time }) => assert!(time > 1.0 && time <= 1.0 + h + 1e-12, "{time}"),
         e => panic!("{e:?}"),
     }
     let err = DormandPrince::new(&sys, 0.0, x0(), 2.0, options(1e-8, 1e-10))
@@ -872,7 +873,7 @@ fn non_finite_drift_is_reported_with_its_time() {
         .solve()
         .unwrap_err();
     match err {
-        Error::NonFiniteState { time } => assert!(time > 1.0 && time < 1.0 + 1e-6, "{time}"),
+        Error::Run(RunError::NonFiniteState { time }) => assert!(time > 1.0 && time < 1.0 + 1e-6, "{time}"),
         e => panic!("{e:?}"),
     }
 }
@@ -1060,7 +1061,7 @@ mod contract {
         assert!(Clock::new(&sys, on, 2.0, 1e-12, 100).unwrap().at_start());
         assert!(matches!(
             Clock::new(&sys, 3.0, 0.0, 1e-12, 2),
-            Err(Error::TooManySteps { max_steps: 2, .. })
+            Err(Error::Run(RunError::TooManySteps { max_steps: 2, .. }))
         ));
     }
 
@@ -1103,17 +1104,17 @@ mod contract {
         assert!((run.state()[0] - 2.0_f64.cos()).abs() < 1e-9);
         assert!(matches!(
             run.set_stop_time(1.0),
-            Err(Error::TimeOutOfRange { .. })
+            Err(Error::Config(ConfigError::TimeOutOfRange { .. }))
         ));
         assert!(matches!(
             run.advance_to(f64::NAN),
-            Err(Error::TimeOutOfRange { .. })
+            Err(Error::Config(ConfigError::TimeOutOfRange { .. }))
         ));
         let sde = Rk4::new(0.5).unwrap().stepper(&sys, 0.0, x0, 0.25);
-        assert!(matches!(sde, Err(Error::StepLargerThanHorizon { .. })));
+        assert!(matches!(sde, Err(Error::Config(ConfigError::StepLargerThanHorizon { .. }))));
         assert!(matches!(
             rk4.stepper(&sys, 1.0, x0, 1.0),
-            Err(Error::EmptyInterval { .. })
+            Err(Error::Config(ConfigError::EmptyInterval { .. }))
         ));
     }
 
@@ -1147,15 +1148,15 @@ mod contract {
         assert!(TimeGrid::new(&[0.0]).is_ok());
         assert!(matches!(
             TimeGrid::new(&[]),
-            Err(Error::TooFew { name: "grid", .. })
+            Err(Error::Config(ConfigError::TooFew { name: "grid", .. }))
         ));
         assert!(matches!(
             TimeGrid::new(&[0.0, 0.0]),
-            Err(Error::NotIncreasing { index: 1, .. })
+            Err(Error::Config(ConfigError::NotIncreasing { index: 1, .. }))
         ));
         assert!(matches!(
             TimeGrid::new(&[0.0, f64::INFINITY]),
-            Err(Error::NotFinite { name: "grid", .. })
+            Err(Error::Config(ConfigError::NotFinite { name: "grid", .. }))
         ));
         assert!(TimeGrid::uniform(0.0, 1.0, 0).is_err());
         // every solver takes it

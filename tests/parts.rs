@@ -5,6 +5,7 @@
 
 mod common;
 
+use geardyn::ConfigError;
 use core::f64::consts::{FRAC_PI_2, PI, TAU};
 
 use approx::assert_relative_eq;
@@ -28,13 +29,13 @@ const EPS: f64 = f64::EPSILON;
 /// (variant, parameter name) of an error.
 fn kind(e: &Error) -> (&'static str, &'static str) {
     match e {
-        Error::NotFinite { name, .. } => ("NotFinite", name),
-        Error::NotPositive { name, .. } => ("NotPositive", name),
-        Error::Negative { name, .. } => ("Negative", name),
-        Error::OutOfRange { name, .. } => ("OutOfRange", name),
-        Error::TooFew { name, .. } => ("TooFew", name),
-        Error::LengthMismatch { name, .. } => ("LengthMismatch", name),
-        Error::NotIncreasing { name, .. } => ("NotIncreasing", name),
+        Error::Config(ConfigError::NotFinite { name, .. }) => ("NotFinite", name),
+        Error::Config(ConfigError::NotPositive { name, .. }) => ("NotPositive", name),
+        Error::Config(ConfigError::Negative { name, .. }) => ("Negative", name),
+        Error::Config(ConfigError::OutOfRange { name, .. }) => ("OutOfRange", name),
+        Error::Config(ConfigError::TooFew { name, .. }) => ("TooFew", name),
+        Error::Config(ConfigError::LengthMismatch { name, .. }) => ("LengthMismatch", name),
+        Error::Config(ConfigError::NotIncreasing { name, .. }) => ("NotIncreasing", name),
         _ => ("other", ""),
     }
 }

@@ -381,7 +381,7 @@ fn grid_pi_named_errors() {
     let e = PathIntegration::new(&sys, grid, 0.0, 1e-4, Timing::Autonomous, PiOptions::new())
         .unwrap_err();
     assert!(
-        matches!(e, geardyn::Error::GridTooCoarse { axis: "v", .. }),
+        matches!(e, geardyn::Error::Config(geardyn::ConfigError::GridTooCoarse { axis: "v", .. })),
         "{e}"
     );
     // period not a multiple of the step
@@ -394,7 +394,7 @@ fn grid_pi_named_errors() {
         PiOptions::new(),
     )
     .unwrap_err();
-    assert!(matches!(e, geardyn::Error::PeriodNotMultiple { .. }));
+    assert!(matches!(e, geardyn::Error::Config(geardyn::ConfigError::PeriodNotMultiple { .. })));
     // no noise
     let quiet = linear_const(0.5, 1.0, 0.0);
     assert!(
@@ -410,12 +410,12 @@ fn grid_pi_named_errors() {
     .unwrap();
     let mut st = pi.start(Density::from_normal(grid, &p0).unwrap()).unwrap();
     let e = pi.advance(&mut st, 50).unwrap_err();
-    assert!(matches!(e, geardyn::Error::MassLeftGrid { .. }), "{e}");
+    assert!(matches!(e, geardyn::Error::Run(geardyn::RunError::MassLeftGrid { .. })), "{e}");
     assert!((st.density().mass() - 1.0).abs() < 1e-12);
     // singular covariance
     assert!(matches!(
         BivariateNormal::new(State::<2>::zeros(), Matrix2::new(1.0, 1.0, 1.0, 1.0)),
-        Err(geardyn::Error::SingularCovariance { .. })
+        Err(geardyn::Error::Run(geardyn::RunError::SingularCovariance { .. }))
     ));
 }
 
@@ -689,13 +689,13 @@ fn kick_rejects_bad_input() {
     for dv in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
         assert!(matches!(
             pi.kick(&mut st, dv),
-            Err(geardyn::Error::NotFinite { name: "dv", .. })
+            Err(geardyn::Error::Config(geardyn::ConfigError::NotFinite { name: "dv", .. }))
         ));
     }
     // Pushing the density off the grid: named error, state unchanged.
     assert!(matches!(
         pi.kick(&mut st, 8.0),
-        Err(geardyn::Error::MassLeftGrid { .. })
+        Err(geardyn::Error::Run(geardyn::RunError::MassLeftGrid { .. }))
     ));
     assert_eq!(st.density(), &before);
     // A state of another grid.
@@ -752,7 +752,7 @@ proptest::proptest! {
                     let about = State::<2>::new(x, v);
                     proptest::prop_assert_eq!(o.forcing_linearisation(), Some(about));
                 }
-                Err(geardyn::Error::NotFinite { name, value }) => {
+                Err(geardyn::Error::Config(geardyn::ConfigError::NotFinite { name, value })) => {
                     proptest::prop_assert_eq!(name, "about");
                     proptest::prop_assert!(!value.is_finite());
                     proptest::prop_assert!(!x.is_finite() || !v.is_finite());

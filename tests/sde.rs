@@ -8,6 +8,7 @@
 
 mod common;
 
+use geardyn::{ConfigError, RunError};
 use geardyn::integrate::sde::{
     solve_on_path, BrownianPath, EulerMaruyama, Increment, Milstein, SdeScheme, SdeSolver, Sra1,
     Sra3, StochasticHeun, SymplecticEuler,
@@ -281,7 +282,7 @@ fn sra1_keeps_order_with_switches_on_the_grid() {
         k_lo: 0.5,
     };
     let err = solve_on_path(&Sra1, &off, x0, &paths[0], 16).unwrap_err();
-    assert!(matches!(err, Error::DiscontinuityOffGrid { .. }), "{err}");
+    assert!(matches!(err, Error::Config(ConfigError::DiscontinuityOffGrid { .. })), "{err}");
 }
 
 // ---------------------------------------------------------------------------------------
@@ -901,11 +902,11 @@ fn assert_refused<Sch: SdeScheme, S: StochasticSystem<1, 1>>(scheme: Sch, sys: &
         .solve_to_grid(sys, State::<1>::new(1.0), &[0.0, 1.0], &mut r)
         .unwrap_err();
     match &err {
-        Error::SchemeNotApplicable {
+        Error::Config(ConfigError::SchemeNotApplicable {
             scheme: name,
             noise: kind,
             ..
-        } => {
+        }) => {
             assert_eq!(*name, Sch::NAME);
             assert_eq!(*kind, noise);
         }
@@ -918,7 +919,7 @@ fn assert_refused<Sch: SdeScheme, S: StochasticSystem<1, 1>>(scheme: Sch, sys: &
     let path = BrownianPath::<1>::sample(0.0, 0.1, 10, &mut rng(2, 0)).unwrap();
     assert!(matches!(
         solve_on_path(&scheme, sys, State::<1>::new(1.0), &path, 1),
-        Err(Error::SchemeNotApplicable { .. })
+        Err(Error::Config(ConfigError::SchemeNotApplicable { .. }))
     ));
 }
 
@@ -947,18 +948,18 @@ fn schemes_refuse_noise_they_do_not_handle() {
         .unwrap_err();
     assert!(matches!(
         e,
-        Error::SchemeNotApplicable {
+        Error::Config(ConfigError::SchemeNotApplicable {
             scheme: "sym_em",
             noise: "multiplicative (Stratonovich)",
             ..
-        }
+        })
     ));
     // a split outside [1, N)
     for split in [0, 2, 5] {
         let e = SymplecticEuler::new(split)
             .check::<_, 2, 1>(&SmoothOscillator)
             .unwrap_err();
-        assert!(matches!(e, Error::OutOfRange { name: "split", .. }), "{e}");
+        assert!(matches!(e, Error::Config(ConfigError::OutOfRange { name: "split", .. })), "{e}");
     }
     // what applies is accepted
     assert!(EulerMaruyama.check::<_, 1, 1>(&ito).is_ok());
@@ -1204,15 +1205,15 @@ fn coarse_increments_are_exact() {
     assert!(((cov - tc) / ((tw * ti + tc * tc) / n).sqrt()).abs() < 4.0);
     assert_eq!(
         path.coarse(0).unwrap_err(),
-        Error::TooFew {
+        Error::Config(ConfigError::TooFew {
             name: "factor",
             value: 0,
             min: 1
-        }
+        })
     );
     assert!(matches!(
         path.coarse(7),
-        Err(Error::IndivisibleSteps { factor: 7, .. })
+        Err(Error::Config(ConfigError::IndivisibleSteps { factor: 7, .. }))
     ));
 }
 
@@ -1227,40 +1228,40 @@ fn named_errors_for_bad_input() {
     let mut r = rng(0, 0);
     assert!(matches!(
         SdeSolver::new(Sra1, 0.0),
-        Err(Error::NotPositive { name: "step", .. })
+        Err(Error::Config(ConfigError::NotPositive { name: "step", .. }))
     ));
     assert!(matches!(
         SdeSolver::new(Sra1, -1.0),
-        Err(Error::NotPositive { name: "step", .. })
+        Err(Error::Config(ConfigError::NotPositive { name: "step", .. }))
     ));
     assert!(matches!(
         SdeSolver::new(Sra1, f64::NAN),
-        Err(Error::NotFinite { name: "step", .. })
+        Err(Error::Config(ConfigError::NotFinite { name: "step", .. }))
     ));
     let s = SdeSolver::new(Sra1, 0.5).unwrap();
     assert_eq!(
         s.solve_to_grid(&sys, x0, &[0.0, 0.25], &mut r).unwrap_err(),
-        Error::StepLargerThanHorizon {
+        Error::Config(ConfigError::StepLargerThanHorizon {
             step: 0.5,
             horizon: 0.25,
             what: "the interval t_end − t0",
-        }
+        })
     );
     assert!(matches!(
         s.solve_to_grid(&sys, x0, &[], &mut r),
-        Err(Error::TooFew { name: "grid", .. })
+        Err(Error::Config(ConfigError::TooFew { name: "grid", .. }))
     ));
     assert!(matches!(
         s.solve_to_grid(&sys, x0, &[0.0, 2.0, 1.0], &mut r),
-        Err(Error::NotIncreasing {
+        Err(Error::Config(ConfigError::NotIncreasing {
             name: "grid",
             index: 2,
             ..
-        })
+        }))
     ));
     assert!(matches!(
         s.solve_to_grid(&sys, x0, &[0.0, f64::NAN, 1.0], &mut r),
-        Err(Error::NotFinite { name: "grid", .. })
+        Err(Error::Config(ConfigError::NotFinite { name: "grid", .. }))
     ));
     assert!(matches!(
         s.solve_to_grid(
@@ -1269,11 +1270,11 @@ fn named_errors_for_bad_input() {
             &[0.0, 1.0],
             &mut r
         ),
-        Err(Error::NotFinite { name: "x0", .. })
+        Err(Error::Config(ConfigError::NotFinite { name: "x0", .. }))
     ));
     assert!(matches!(
         s.solve(&sys, 1.0, x0, 1.0, &mut r),
-        Err(Error::EmptyInterval { .. })
+        Err(Error::Config(ConfigError::EmptyInterval { .. }))
     ));
     let e = SdeSolver::new(EulerMaruyama, 0.01)
         .unwrap()
@@ -1286,7 +1287,7 @@ fn named_errors_for_bad_input() {
         )
         .unwrap_err();
     match e {
-        Error::NonFiniteState { time } => assert!(time > 0.9 && time < 5.0, "{time}"),
+        Error::Run(RunError::NonFiniteState { time }) => assert!(time > 0.9 && time < 5.0, "{time}"),
         other => panic!("{other:?}"),
     }
     // a step below the resolution of t: refused by the step budget before anything runs,
@@ -1295,23 +1296,23 @@ fn named_errors_for_bad_input() {
     let before = r.clone();
     assert_eq!(
         tiny.solve_to_grid(&sys, x0, &[1e6, 1e6 + 1.0], &mut r),
-        Err(Error::TooManySteps {
+        Err(Error::Run(RunError::TooManySteps {
             time: 1e6 + 1.0,
             max_steps: geardyn::limits::DEFAULT_MAX_STEPS
-        })
+        }))
     );
     assert!(r == before, "the RNG was used: something ran");
     let unlimited = tiny.max_steps(usize::MAX).unwrap();
     assert!(matches!(
         unlimited.solve_to_grid(&sys, x0, &[1e6, 1e6 + 1.0], &mut r),
-        Err(Error::StepSizeTooSmall { .. })
+        Err(Error::Run(RunError::StepSizeTooSmall { .. }))
     ));
     assert!(matches!(
         SdeSolver::new(Sra1, 0.1).unwrap().max_steps(0),
-        Err(Error::TooFew {
+        Err(Error::Config(ConfigError::TooFew {
             name: "max_steps",
             ..
-        })
+        }))
     ));
     // a horizon of 1e300 at h = 1e-6 returns at once, whichever driver
     let sra1 = SdeSolver::new(Sra1, 1e-6).unwrap();
@@ -1323,7 +1324,7 @@ fn named_errors_for_bad_input() {
             .map(|_| ()),
         sra1.stepper(&noisy, 0.0, start, 1e300, &mut r).map(|_| ()),
     ] {
-        assert!(matches!(got, Err(Error::TooManySteps { .. })), "{got:?}");
+        assert!(matches!(got, Err(Error::Run(RunError::TooManySteps { .. }))), "{got:?}");
     }
     // the budget counts the steps taken: the 20 nominal steps of [0, 1] fit 21, the steps
     // shortened at the switches (every 0.185) do not
@@ -1336,7 +1337,7 @@ fn named_errors_for_bad_input() {
     let mut stepper = budget.stepper(&switching, 0.0, start, 1.0, &mut r).unwrap();
     let got = stepper.advance_to(1.0);
     assert!(
-        matches!(got, Err(Error::TooManySteps { max_steps: 21, time }) if time > 0.9 && time < 1.0),
+        matches!(got, Err(Error::Run(RunError::TooManySteps { max_steps: 21, time })) if time > 0.9 && time < 1.0),
         "{got:?}"
     );
     assert_eq!(stepper.steps(), 21);
@@ -1392,7 +1393,7 @@ proptest! {
         let mut r = rng(0, 0);
         match SdeSolver::new(Sra1, h) {
             Err(e) => {
-                let named = matches!(e, Error::NotFinite { .. } | Error::NotPositive { .. });
+                let named = matches!(e, Error::Config(ConfigError::NotFinite { .. }) | Error::Config(ConfigError::NotPositive { .. }));
                 prop_assert!(named, "unexpected error {:?}", e);
             }
             Ok(s) => {
@@ -1445,7 +1446,7 @@ fn sde_stepper_follows_the_contract_bit_for_bit() {
         assert!(st.state().iter().all(|v| v.is_finite()));
         assert!(matches!(
             st.set_stop_time(1.5),
-            Err(Error::TimeOutOfRange { .. })
+            Err(Error::Config(ConfigError::TimeOutOfRange { .. }))
         ));
     }
     check(EulerMaruyama);

@@ -12,7 +12,7 @@ use geardyn::ensemble::{Ensemble, EnsembleConfig, EnsembleStats, NonFinitePolicy
 use geardyn::integrate::sde::{EulerMaruyama, Sra1};
 use geardyn::presets;
 use geardyn::system::State;
-use geardyn::Error;
+use geardyn::{Error, MergeError};
 
 #[test]
 fn two_processes_merge_to_the_single_run() {
@@ -334,7 +334,10 @@ fn merged_counts_are_checked() {
     let b = big((1 << 62) + 17, 1 << 62);
     let before = a.clone();
     assert!(
-        matches!(a.merge(&b), Err(Error::InvalidShard { .. })),
+        matches!(
+            a.merge(&b),
+            Err(Error::Merge(MergeError::CountOverflow { .. }))
+        ),
         "{:?}",
         a.merge(&b)
     );

@@ -10,6 +10,7 @@
 
 mod common;
 
+use geardyn::ConfigError;
 use core::f64::consts::{PI, TAU};
 
 use geardyn::ensemble::{path_rng, Ensemble, EnsembleConfig};
@@ -677,13 +678,13 @@ fn diffusion_load_moments_are_exact() {
     let noisy = friction_pair(0.04).with_noise(presets::chapter2_noise().unwrap());
     assert!(matches!(
         DiffusionLoaded::new(noisy, load),
-        Err(Error::InvalidComposition { .. })
+        Err(Error::Config(ConfigError::InnerModelNoisy { .. }))
     ));
     let noisy = oscillator(k, c, Constant::new(0.0).unwrap())
         .with_noise(WhiteNoise::from_intensity(1.0).unwrap());
     assert!(matches!(
         DiffusionLoaded::new(noisy, load),
-        Err(Error::InvalidComposition { .. })
+        Err(Error::Config(ConfigError::InnerModelNoisy { .. }))
     ));
     // Without diffusion the composition is an ODE.
     let still = DiffusionLoaded::new(
@@ -793,19 +794,19 @@ fn parametric_damping_noise_ito_vs_stratonovich() {
     // SRA1 is an additive-noise scheme; Heun converges to the Stratonovich solution.
     assert!(matches!(
         Ensemble::new(&ito, Sra1, config()).initial_state(x0).run(),
-        Err(Error::SchemeNotApplicable { scheme: "sra1", .. })
+        Err(Error::Config(ConfigError::SchemeNotApplicable { scheme: "sra1", .. }))
     ));
     assert!(matches!(
         Ensemble::new(&strat, Sra1, config())
             .initial_state(x0)
             .run(),
-        Err(Error::SchemeNotApplicable { scheme: "sra1", .. })
+        Err(Error::Config(ConfigError::SchemeNotApplicable { scheme: "sra1", .. }))
     ));
     assert!(matches!(
         Ensemble::new(&ito, StochasticHeun, config())
             .initial_state(x0)
             .run(),
-        Err(Error::SchemeNotApplicable { scheme: "heun", .. })
+        Err(Error::Config(ConfigError::SchemeNotApplicable { scheme: "heun", .. }))
     ));
     // Without noise levels the composition keeps the inner model's (none) noise.
     let quiet = ParametricNoise::new(
@@ -1054,7 +1055,7 @@ fn expect_finite(name: &'static str, v: f64) -> Result<(), Error> {
     if v.is_finite() {
         Ok(())
     } else {
-        Err(Error::NotFinite { name, value: v })
+        Err(Error::Config(ConfigError::NotFinite { name, value: v }))
     }
 }
 fn expect_positive(name: &'static str, v: f64) -> Result<(), Error> {
@@ -1062,7 +1063,7 @@ fn expect_positive(name: &'static str, v: f64) -> Result<(), Error> {
     if v > 0.0 {
         Ok(())
     } else {
-        Err(Error::NotPositive { name, value: v })
+        Err(Error::Config(ConfigError::NotPositive { name, value: v }))
     }
 }
 fn expect_non_negative(name: &'static str, v: f64) -> Result<(), Error> {
@@ -1070,7 +1071,7 @@ fn expect_non_negative(name: &'static str, v: f64) -> Result<(), Error> {
     if v >= 0.0 {
         Ok(())
     } else {
-        Err(Error::Negative { name, value: v })
+        Err(Error::Config(ConfigError::Negative { name, value: v }))
     }
 }
 fn expect_bounds(low: f64, high: f64) -> Result<(), Error> {
@@ -1079,10 +1080,10 @@ fn expect_bounds(low: f64, high: f64) -> Result<(), Error> {
     if high > low {
         Ok(())
     } else {
-        Err(Error::EmptyInterval {
+        Err(Error::Config(ConfigError::EmptyInterval {
             start: low,
             end: high,
-        })
+        }))
     }
 }
 
@@ -1142,24 +1143,24 @@ fn white_noise_conventions_convert_exactly() {
         format!("{:?}", WhiteNoise::from_held_std(1e200, 1e200)),
         format!(
             "{:?}",
-            Err::<(), _>(Error::NotFinite {
+            Err::<(), _>(Error::Config(ConfigError::NotFinite {
                 name: "std² · hold",
                 value: f64::INFINITY
-            })
+            }))
         )
     );
     assert!(matches!(
         WhiteNoise::from_two_sided_psd(f64::MAX),
-        Err(Error::NotFinite {
+        Err(Error::Config(ConfigError::NotFinite {
             name: "2π · s0",
             ..
-        })
+        }))
     ));
     assert!(matches!(
         WhiteNoise::from_diffusion(1e200),
-        Err(Error::NotFinite {
+        Err(Error::Config(ConfigError::NotFinite {
             name: "sigma²", ..
-        })
+        }))
     ));
 }
 
@@ -1277,11 +1278,11 @@ proptest! {
         let min = match hold { Hold::ZeroOrder => 1, Hold::Linear => 2 };
         let mut expected = expect_finite("start", start).and(expect_positive("interval", interval));
         if expected.is_ok() && values.len() < min {
-            expected = Err(Error::TooFew { name: "values", value: values.len(), min });
+            expected = Err(Error::Config(ConfigError::TooFew { name: "values", value: values.len(), min }));
         }
         if expected.is_ok() {
             if let Some(&v) = values.iter().find(|v| !v.is_finite()) {
-                expected = Err(Error::NotFinite { name: "values", value: v });
+                expected = Err(Error::Config(ConfigError::NotFinite { name: "values", value: v }));
             }
         }
         let got = SampledNoise::new(start, interval, values.clone(), hold);
@@ -1300,11 +1301,11 @@ proptest! {
             let mut expected = expect_positive("interval", interval)
                 .and(expect_positive("duration", duration));
             if expected.is_ok() && count >= geardyn::limits::MAX_SAMPLES as f64 {
-                expected = Err(Error::TooLarge {
+                expected = Err(Error::Config(ConfigError::TooLarge {
                     name: "samples (duration / interval + 1)",
                     value: if count < 1e38 { count as u128 + 1 } else { u128::MAX },
                     limit: geardyn::limits::MAX_SAMPLES as u128,
-                });
+                }));
             }
             let expected = expected.and(expect_finite("intensity / interval", intensity / interval));
             let got = SampledNoise::generate(noise, interval, duration, hold, &mut rng);
@@ -1337,19 +1338,19 @@ proptest! {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let mut expected = expect_positive("step", step).and(expect_positive("duration", duration));
         if expected.is_ok() && step > duration {
-            expected = Err(Error::StepLargerThanHorizon {
+            expected = Err(Error::Config(ConfigError::StepLargerThanHorizon {
                 step,
                 horizon: duration,
                 what: "the duration",
-            });
+            }));
         }
         let count = (duration / step).ceil();
         if expected.is_ok() && count >= geardyn::limits::MAX_SAMPLES as f64 {
-            expected = Err(Error::TooLarge {
+            expected = Err(Error::Config(ConfigError::TooLarge {
                 name: "samples (duration / step + 1)",
                 value: if count < 1e38 { count as u128 + 1 } else { u128::MAX },
                 limit: geardyn::limits::MAX_SAMPLES as u128,
-            });
+            }));
         }
         let got = LiteralStochasticSpeed::generate(
             presets::chapter3_speed(1.0).unwrap(), noise, step, duration, &mut rng);
@@ -1439,7 +1440,7 @@ proptest! {
             let mass = normal_cdf((d - a) / b) - normal_cdf((c - a) / b);
             match &got {
                 Ok(_) => prop_assert!(mass > 0.9e-6, "mass {}", mass),
-                Err(Error::OutOfRange { name: "truncation mass", .. }) => {
+                Err(Error::Config(ConfigError::OutOfRange { name: "truncation mass", .. })) => {
                     prop_assert!(mass < 1.1e-6, "mass {}", mass)
                 }
                 Err(e) => prop_assert!(false, "unexpected error {:?}", e),

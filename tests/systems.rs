@@ -3,6 +3,7 @@
 
 mod common;
 
+use geardyn::ConfigError;
 use approx::assert_relative_eq;
 use geardyn::excitation::{Constant, FourierSeries, Harmonic};
 use geardyn::integrate::{
@@ -93,11 +94,11 @@ proptest! {
     fn kinematic_pinion_rejects_bad_input(angle in proptest::num::f64::ANY, speed in proptest::num::f64::ANY) {
         let r = KinematicPinion::new(angle, speed);
         if !angle.is_finite() {
-            prop_assert!(matches!(r, Err(Error::NotFinite { name: "initial_angle", .. })), "{:?}", r);
+            prop_assert!(matches!(r, Err(Error::Config(ConfigError::NotFinite { name: "initial_angle", .. }))), "{:?}", r);
         } else if !speed.is_finite() {
-            prop_assert!(matches!(r, Err(Error::NotFinite { name: "speed", .. })), "{:?}", r);
+            prop_assert!(matches!(r, Err(Error::Config(ConfigError::NotFinite { name: "speed", .. }))), "{:?}", r);
         } else if speed <= 0.0 {
-            prop_assert!(matches!(r, Err(Error::NotPositive { name: "speed", .. })), "{:?}", r);
+            prop_assert!(matches!(r, Err(Error::Config(ConfigError::NotPositive { name: "speed", .. }))), "{:?}", r);
         } else {
             prop_assert!(r.is_ok());
         }
@@ -108,9 +109,9 @@ proptest! {
         let pair = presets::chapter3_geometry().unwrap();
         let r = LeverArm::derived(&pair, mu);
         if !mu.is_finite() {
-            prop_assert!(matches!(r, Err(Error::NotFinite { name: "mu", .. })), "{:?}", r);
+            prop_assert!(matches!(r, Err(Error::Config(ConfigError::NotFinite { name: "mu", .. }))), "{:?}", r);
         } else if mu < 0.0 {
-            prop_assert!(matches!(r, Err(Error::Negative { name: "mu", .. })), "{:?}", r);
+            prop_assert!(matches!(r, Err(Error::Config(ConfigError::Negative { name: "mu", .. }))), "{:?}", r);
         } else {
             prop_assert!(r.is_ok());
         }

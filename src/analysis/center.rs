@@ -17,8 +17,8 @@ use super::{
 ///
 /// # Errors
 ///
-/// [`Error::TooFew`](crate::Error::TooFew) / [`Error::NotFinite`](crate::Error::NotFinite)
-/// (`x`, `v`), [`Error::LengthMismatch`](crate::Error::LengthMismatch) (`v`).
+/// [`ConfigError::TooFew`](crate::ConfigError::TooFew) / [`ConfigError::NotFinite`](crate::ConfigError::NotFinite)
+/// (`x`, `v`), [`ConfigError::LengthMismatch`](crate::ConfigError::LengthMismatch) (`v`).
 ///
 /// # Example
 ///
@@ -96,7 +96,7 @@ impl CenterDistance {
     ///
     /// # Errors
     ///
-    /// [`Error::IndexOutOfRange`](crate::Error::IndexOutOfRange) for a component `>= N`.
+    /// [`ConfigError::IndexOutOfRange`](crate::ConfigError::IndexOutOfRange) for a component `>= N`.
     ///
     /// # Example
     ///
@@ -139,8 +139,8 @@ impl CenterDistance {
     ///
     /// # Errors
     ///
-    /// [`Error::IndexOutOfRange`](crate::Error::IndexOutOfRange) for a component `>= N`,
-    /// [`Error::LengthMismatch`](crate::Error::LengthMismatch) (`states`), bad times or a
+    /// [`ConfigError::IndexOutOfRange`](crate::ConfigError::IndexOutOfRange) for a component `>= N`,
+    /// [`ConfigError::LengthMismatch`](crate::ConfigError::LengthMismatch) (`states`), bad times or a
     /// window outside them (see [`TimeWindow`]), non-finite states.
     pub fn of_samples<const N: usize>(&self, times: &[f64], states: &[State<N>]) -> Result<f64> {
         self.check::<N>()?;
@@ -178,9 +178,9 @@ impl CenterDistance {
     ///
     /// # Errors
     ///
-    /// [`Error::IndexOutOfRange`](crate::Error::IndexOutOfRange) for a component `>= N`,
-    /// [`Error::NotFinite`](crate::Error::NotFinite) (`t0`),
-    /// [`Error::TimeOutOfRange`](crate::Error::TimeOutOfRange) if the window starts
+    /// [`ConfigError::IndexOutOfRange`](crate::ConfigError::IndexOutOfRange) for a component `>= N`,
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`t0`),
+    /// [`ConfigError::TimeOutOfRange`](crate::ConfigError::TimeOutOfRange) if the window starts
     /// before `t0`, and the errors of [`DormandPrince`].
     pub fn of_system<S: System<N>, const N: usize>(
         &self,
@@ -193,11 +193,11 @@ impl CenterDistance {
         check::finite("t0", t0)?;
         let (ws, we) = (self.window.start(), self.window.end());
         if ws < t0 {
-            return Err(crate::Error::TimeOutOfRange {
+            return Err(crate::Error::Config(crate::ConfigError::TimeOutOfRange {
                 time: ws,
                 start: t0,
                 end: f64::INFINITY,
-            });
+            }));
         }
         let derivative = move |k: usize| {
             move |t: f64, x: &State<N>| {
@@ -274,15 +274,15 @@ impl<const N: usize> CenterDistanceObserver<N> {
     ///
     /// # Errors
     ///
-    /// [`Error::TooFew`](crate::Error::TooFew) (`samples`) if none fell inside the window,
-    /// [`Error::NotFinite`](crate::Error::NotFinite) (`states`) for a non-finite extent.
+    /// [`ConfigError::TooFew`](crate::ConfigError::TooFew) (`samples`) if none fell inside the window,
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`states`) for a non-finite extent.
     pub fn distance(&self) -> Result<f64> {
         if self.samples == 0 {
-            return Err(crate::Error::TooFew {
+            return Err(crate::Error::Config(crate::ConfigError::TooFew {
                 name: "samples",
                 value: 0,
                 min: 1,
-            });
+            }));
         }
         let d = ((self.x.1 - self.x.0) * (self.v.1 - self.v.0)).sqrt();
         check::finite("states", d)
@@ -303,8 +303,8 @@ impl<const N: usize> Observer<N> for CenterDistanceObserver<N> {
 ///
 /// # Errors
 ///
-/// [`Error::TooFew`](crate::Error::TooFew) / [`Error::NotFinite`](crate::Error::NotFinite)
-/// (`values`), [`Error::NotFinite`](crate::Error::NotFinite) (`reference`).
+/// [`ConfigError::TooFew`](crate::ConfigError::TooFew) / [`ConfigError::NotFinite`](crate::ConfigError::NotFinite)
+/// (`values`), [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`reference`).
 ///
 /// ```
 /// use geardyn::analysis::fraction_above;
@@ -325,8 +325,8 @@ pub fn fraction_above(values: &[f64], reference: f64) -> Result<Proportion> {
 ///
 /// # Errors
 ///
-/// [`Error::TooFew`](crate::Error::TooFew) / [`Error::NotFinite`](crate::Error::NotFinite)
-/// (`samples`), [`Error::OutOfRange`](crate::Error::OutOfRange) (`p`) outside `[0, 1]`.
+/// [`ConfigError::TooFew`](crate::ConfigError::TooFew) / [`ConfigError::NotFinite`](crate::ConfigError::NotFinite)
+/// (`samples`), [`ConfigError::OutOfRange`](crate::ConfigError::OutOfRange) (`p`) outside `[0, 1]`.
 ///
 /// ```
 /// use geardyn::analysis::quantile;
@@ -371,7 +371,7 @@ impl Boxplot {
     ///
     /// # Errors
     ///
-    /// [`Error::TooFew`](crate::Error::TooFew) / [`Error::NotFinite`](crate::Error::NotFinite)
+    /// [`ConfigError::TooFew`](crate::ConfigError::TooFew) / [`ConfigError::NotFinite`](crate::ConfigError::NotFinite)
     /// (`samples`).
     pub fn from_samples(samples: &[f64]) -> Result<Self> {
         check_samples("samples", samples)?;

@@ -1,6 +1,7 @@
 //! Probability densities: normalised histograms, Gaussian kernel density estimates (1-D,
 //! 2-D), marginals.
 
+use crate::error::ConfigError;
 use core::f64::consts::PI;
 
 use crate::ensemble::{check_bins, Histogram, Histogram2d};
@@ -38,16 +39,16 @@ impl UniformGrid {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`] / [`Error::EmptyInterval`] for a bad range (`high − low` for an
-    /// infinite width), [`Error::TooFew`] / [`Error::TooLarge`] (`points`) for `n < 2` or
-    /// above the limit, [`Error::OutOfRange`] (`spacing`) for a zero or subnormal spacing.
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) / [`ConfigError::EmptyInterval`](crate::ConfigError::EmptyInterval) for a bad range (`high − low` for an
+    /// infinite width), [`ConfigError::TooFew`](crate::ConfigError::TooFew) / [`ConfigError::TooLarge`](crate::ConfigError::TooLarge) (`points`) for `n < 2` or
+    /// above the limit, [`ConfigError::OutOfRange`](crate::ConfigError::OutOfRange) (`spacing`) for a zero or subnormal spacing.
     pub fn new(low: f64, high: f64, n: usize) -> Result<Self> {
         if n < 2 {
-            return Err(Error::TooFew {
+            return Err(Error::Config(ConfigError::TooFew {
                 name: "points",
                 value: n,
                 min: 2,
-            });
+            }));
         }
         check::size("points", n, MAX_GRID_NODES)?;
         check::spacing(low, high, n - 1)?;
@@ -120,8 +121,8 @@ impl Density1d {
     ///
     /// # Errors
     ///
-    /// [`Error::LengthMismatch`] (`values`) if `values.len() != grid.len()`,
-    /// [`Error::NotFinite`] / [`Error::Negative`] (`values`) for a non-finite or negative
+    /// [`ConfigError::LengthMismatch`](crate::ConfigError::LengthMismatch) (`values`) if `values.len() != grid.len()`,
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) / [`ConfigError::Negative`](crate::ConfigError::Negative) (`values`) for a non-finite or negative
     /// value.
     pub fn new(grid: UniformGrid, values: Vec<f64>) -> Result<Self> {
         check_same_len("values", values.len(), grid.len())?;
@@ -164,7 +165,7 @@ impl Density1d {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`] for a non-finite bound, [`Error::EmptyInterval`] if `b <= a`.
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) for a non-finite bound, [`ConfigError::EmptyInterval`](crate::ConfigError::EmptyInterval) if `b <= a`.
     pub fn probability(&self, a: f64, b: f64) -> Result<f64> {
         check::interval(a, b)?;
         let lo = a.max(self.grid.low);
@@ -195,9 +196,12 @@ impl Density1d {
     /// [`Error::InvalidComposition`] if the grids differ.
     pub fn l1_distance(&self, other: &Density1d) -> Result<f64> {
         if self.grid != other.grid {
-            return Err(Error::InvalidComposition {
-                reason: "L1 distance needs densities on the same grid",
-            });
+            let axis = |g: &UniformGrid| (g.low, g.spacing(), g.n);
+            return Err(Error::Config(ConfigError::GridMismatch {
+                axis: "grid",
+                expected: axis(&self.grid),
+                got: axis(&other.grid),
+            }));
         }
         Ok(self
             .values
@@ -224,8 +228,8 @@ impl Density2d {
     ///
     /// # Errors
     ///
-    /// [`Error::LengthMismatch`] (`values`) if `values.len() != nx · ny`,
-    /// [`Error::NotFinite`] / [`Error::Negative`] (`values`) for a non-finite or negative
+    /// [`ConfigError::LengthMismatch`](crate::ConfigError::LengthMismatch) (`values`) if `values.len() != nx · ny`,
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) / [`ConfigError::Negative`](crate::ConfigError::Negative) (`values`) for a non-finite or negative
     /// value.
     pub fn new(x: UniformGrid, y: UniformGrid, values: Vec<f64>) -> Result<Self> {
         check_same_len("values", values.len(), x.len().saturating_mul(y.len()))?;
@@ -248,7 +252,7 @@ impl Density2d {
     ///
     /// # Errors
     ///
-    /// [`Error::IndexOutOfRange`] for an index outside the grid.
+    /// [`ConfigError::IndexOutOfRange`](crate::ConfigError::IndexOutOfRange) for an index outside the grid.
     pub fn value(&self, i: usize, j: usize) -> Result<f64> {
         super::check_index("i", i, self.x.len())?;
         super::check_index("j", j, self.y.len())?;
@@ -331,11 +335,11 @@ pub struct HistogramDensity {
 impl HistogramDensity {
     fn from_counts(low: f64, high: f64, counts: Vec<u64>, total: u64) -> Result<Self> {
         if total == 0 {
-            return Err(Error::TooFew {
+            return Err(Error::Config(ConfigError::TooFew {
                 name: "samples",
                 value: 0,
                 min: 1,
-            });
+            }));
         }
         let width = (high - low) / counts.len() as f64;
         let norm = total as f64 * width;
@@ -354,8 +358,8 @@ impl HistogramDensity {
     ///
     /// # Errors
     ///
-    /// [`Error::TooFew`] (`samples` empty, `bins` zero), [`Error::NotFinite`] (`samples`),
-    /// [`Error::NotFinite`] / [`Error::EmptyInterval`] for a bad range.
+    /// [`ConfigError::TooFew`](crate::ConfigError::TooFew) (`samples` empty, `bins` zero), [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`samples`),
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) / [`ConfigError::EmptyInterval`](crate::ConfigError::EmptyInterval) for a bad range.
     pub fn from_samples(samples: &[f64], low: f64, high: f64, bins: usize) -> Result<Self> {
         check_samples("samples", samples)?;
         let mut h = Histogram::new(low, high, bins)?;
@@ -376,7 +380,7 @@ impl HistogramDensity {
     ///
     /// # Errors
     ///
-    /// [`Error::TooFew`] (`samples`) for an empty histogram.
+    /// [`ConfigError::TooFew`](crate::ConfigError::TooFew) (`samples`) for an empty histogram.
     pub fn from_histogram(h: &Histogram) -> Result<Self> {
         let (low, high) = h.range();
         Self::from_counts(low, high, h.counts().to_vec(), h.total())
@@ -386,7 +390,7 @@ impl HistogramDensity {
     ///
     /// # Errors
     ///
-    /// [`Error::TooFew`] (`samples`) if no sample lies inside the range.
+    /// [`ConfigError::TooFew`](crate::ConfigError::TooFew) (`samples`) if no sample lies inside the range.
     pub fn renormalised(&self) -> Result<Self> {
         let inside = self.counts.iter().sum();
         Self::from_counts(self.low, self.high, self.counts.clone(), inside)
@@ -439,7 +443,7 @@ impl HistogramDensity {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`] for a non-finite bound, [`Error::EmptyInterval`] if `b <= a`.
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) for a non-finite bound, [`ConfigError::EmptyInterval`](crate::ConfigError::EmptyInterval) if `b <= a`.
     pub fn probability(&self, a: f64, b: f64) -> Result<f64> {
         check::interval(a, b)?;
         let edges = self.edges();
@@ -476,7 +480,7 @@ impl HistogramDensity2d {
     ///
     /// # Errors
     ///
-    /// [`Error::TooFew`] for no pairs or zero bins, [`Error::NotFinite`] (`samples`) for
+    /// [`ConfigError::TooFew`](crate::ConfigError::TooFew) for no pairs or zero bins, [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`samples`) for
     /// a non-finite coordinate, those of [`Histogram2d::new`] for bad ranges or more than
     /// [`MAX_BINS`] cells (checked before anything is allocated).
     pub fn from_pairs(
@@ -518,24 +522,24 @@ impl HistogramDensity2d {
     ///
     /// # Errors
     ///
-    /// [`Error::TooFew`] (`samples`) for an empty histogram, [`Error::TooFew`] (`bins`)
+    /// [`ConfigError::TooFew`](crate::ConfigError::TooFew) (`samples`) for an empty histogram, [`ConfigError::TooFew`](crate::ConfigError::TooFew) (`bins`)
     /// if an axis has a single bin (its range cannot be recovered from the centres).
     pub fn from_histogram(h: &Histogram2d) -> Result<Self> {
         let (nx, ny) = h.shape();
         if nx < 2 || ny < 2 {
-            return Err(Error::TooFew {
+            return Err(Error::Config(ConfigError::TooFew {
                 name: "bins",
                 value: nx.min(ny),
                 min: 2,
-            });
+            }));
         }
         let total = h.counts().iter().sum::<u64>() + h.outside();
         if total == 0 {
-            return Err(Error::TooFew {
+            return Err(Error::Config(ConfigError::TooFew {
                 name: "samples",
                 value: 0,
                 min: 1,
-            });
+            }));
         }
         let (cx, cy) = h.centers();
         let axis = |c: &[f64]| {
@@ -610,11 +614,11 @@ impl HistogramDensity2d {
 
 fn check_pairs(pairs: &[(f64, f64)]) -> Result<()> {
     if pairs.is_empty() {
-        return Err(Error::TooFew {
+        return Err(Error::Config(ConfigError::TooFew {
             name: "samples",
             value: 0,
             min: 1,
-        });
+        }));
     }
     for &(a, b) in pairs {
         check::finite("samples", a)?;
@@ -732,10 +736,10 @@ impl Kde1d {
     ///
     /// # Errors
     ///
-    /// [`Error::TooFew`] (`samples`) for no sample (two for a rule), [`Error::NotFinite`]
-    /// (`samples`) for a non-finite sample, [`Error::NotFinite`] / [`Error::NotPositive`]
+    /// [`ConfigError::TooFew`](crate::ConfigError::TooFew) (`samples`) for no sample (two for a rule), [`ConfigError::NotFinite`](crate::ConfigError::NotFinite)
+    /// (`samples`) for a non-finite sample, [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) / [`ConfigError::NotPositive`](crate::ConfigError::NotPositive)
     /// (`bandwidth`) for a zero, negative or NaN fixed bandwidth, or a rule that gives zero
-    /// (all samples equal, compared exactly), [`Error::OutOfRange`] (`bandwidth`) for a
+    /// (all samples equal, compared exactly), [`ConfigError::OutOfRange`](crate::ConfigError::OutOfRange) (`bandwidth`) for a
     /// subnormal one (below `f64::MIN_POSITIVE`, where `1/h` overflows).
     pub fn new(samples: &[f64], rule: Bandwidth) -> Result<Self> {
         check_samples("samples", samples)?;
@@ -846,10 +850,10 @@ impl Kde2d {
     ///
     /// # Errors
     ///
-    /// [`Error::TooFew`] (`samples`) for no pair (two for a rule), [`Error::NotFinite`]
-    /// (`samples`), [`Error::NotFinite`] / [`Error::NotPositive`] / [`Error::OutOfRange`]
+    /// [`ConfigError::TooFew`](crate::ConfigError::TooFew) (`samples`) for no pair (two for a rule), [`ConfigError::NotFinite`](crate::ConfigError::NotFinite)
+    /// (`samples`), [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) / [`ConfigError::NotPositive`](crate::ConfigError::NotPositive) / [`ConfigError::OutOfRange`](crate::ConfigError::OutOfRange)
     /// (`bandwidth_x`, `bandwidth_y`) for a bad fixed bandwidth (as for [`Kde1d::new`]) or
-    /// a rule that gives zero, [`Error::OutOfRange`] (`bandwidth_x * bandwidth_y`) if the
+    /// a rule that gives zero, [`ConfigError::OutOfRange`](crate::ConfigError::OutOfRange) (`bandwidth_x * bandwidth_y`) if the
     /// kernel's area is not a finite normal number.
     pub fn new(pairs: &[(f64, f64)], rule: Bandwidth2d) -> Result<Self> {
         check_pairs(pairs)?;
@@ -857,11 +861,11 @@ impl Kde2d {
             Bandwidth2d::Fixed(hx, hy) => (hx, hy),
             Bandwidth2d::Scott | Bandwidth2d::Robust => {
                 if pairs.len() < 2 {
-                    return Err(Error::TooFew {
+                    return Err(Error::Config(ConfigError::TooFew {
                         name: "samples",
                         value: pairs.len(),
                         min: 2,
-                    });
+                    }));
                 }
                 let n = pairs.len() as f64;
                 let f = n.powf(-1.0 / 6.0);
@@ -919,7 +923,7 @@ impl Kde2d {
     ///
     /// # Errors
     ///
-    /// [`Error::TooLarge`] (`nx * ny`) for more than [`MAX_GRID_NODES`] points in all
+    /// [`ConfigError::TooLarge`](crate::ConfigError::TooLarge) (`nx * ny`) for more than [`MAX_GRID_NODES`] points in all
     /// (checked before anything is allocated).
     pub fn on_grid(&self, gx: &UniformGrid, gy: &UniformGrid) -> Result<Density2d> {
         let ny = gy.len();

@@ -1,6 +1,7 @@
 //! The largest Lyapunov exponent (Benettin's method, two trajectories or the variational
 //! equation).
 
+use crate::error::{ConfigError, RunError};
 use crate::error::{check, Error, Result};
 use crate::integrate::{Rk4, Stepper};
 use crate::limits::{DEFAULT_MAX_STEPS, MAX_SAMPLES};
@@ -47,14 +48,14 @@ pub enum LyapunovMethod {
 /// perturbation is small in every component. The norm is evaluated scaled by the largest
 /// component (`‖d‖ = ‖d‖∞ ‖d / ‖d‖∞‖`), so that it does not overflow before the state
 /// does: an unstable system can be followed until its reference trajectory itself
-/// leaves the `f64` range, which is then reported as [`Error::NonFiniteState`].
+/// leaves the `f64` range, which is then reported as [`RunError::NonFiniteState`](crate::RunError::NonFiniteState).
 ///
 /// # Step budget
 ///
 /// The RK4 steps of the reference (transient and averaging time) are limited to
 /// [`Benettin::max_steps`] (default [`DEFAULT_MAX_STEPS`]): a request that needs more
-/// nominal steps is refused before any step ([`Error::TooManySteps`]), and so is one with
-/// more than [`MAX_SAMPLES`] renormalisation intervals ([`Error::TooLarge`]).
+/// nominal steps is refused before any step ([`RunError::TooManySteps`](crate::RunError::TooManySteps)), and so is one with
+/// more than [`MAX_SAMPLES`] renormalisation intervals ([`ConfigError::TooLarge`](crate::ConfigError::TooLarge)).
 ///
 /// # Example
 ///
@@ -121,25 +122,25 @@ impl Benettin {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`] / [`Error::NotPositive`] (`step`, `interval`, `duration`),
-    /// [`Error::StepLargerThanHorizon`] if `h > τ` or `τ > T`.
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) / [`ConfigError::NotPositive`](crate::ConfigError::NotPositive) (`step`, `interval`, `duration`),
+    /// [`ConfigError::StepLargerThanHorizon`](crate::ConfigError::StepLargerThanHorizon) if `h > τ` or `τ > T`.
     pub fn new(step: f64, interval: f64, duration: f64) -> Result<Self> {
         check::positive("step", step)?;
         check::positive("interval", interval)?;
         check::positive("duration", duration)?;
         if step > interval {
-            return Err(Error::StepLargerThanHorizon {
+            return Err(Error::Config(ConfigError::StepLargerThanHorizon {
                 step,
                 horizon: interval,
                 what: "the renormalisation interval",
-            });
+            }));
         }
         if interval > duration {
-            return Err(Error::StepLargerThanHorizon {
+            return Err(Error::Config(ConfigError::StepLargerThanHorizon {
                 step: interval,
                 horizon: duration,
                 what: "the averaging time",
-            });
+            }));
         }
         Ok(Self {
             step,
@@ -156,7 +157,7 @@ impl Benettin {
     ///
     /// # Errors
     ///
-    /// [`Error::TooFew`] (`max_steps`) for 0.
+    /// [`ConfigError::TooFew`](crate::ConfigError::TooFew) (`max_steps`) for 0.
     pub fn max_steps(self, max_steps: usize) -> Result<Self> {
         check::budget("max_steps", max_steps)?;
         Ok(Self { max_steps, ..self })
@@ -165,7 +166,7 @@ impl Benettin {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`] / [`Error::Negative`] (`transient`).
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) / [`ConfigError::Negative`](crate::ConfigError::Negative) (`transient`).
     pub fn transient(self, transient: f64) -> Result<Self> {
         check::non_negative("transient", transient)?;
         Ok(Self { transient, ..self })
@@ -175,7 +176,7 @@ impl Benettin {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`] / [`Error::NotPositive`] (`separation`).
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) / [`ConfigError::NotPositive`](crate::ConfigError::NotPositive) (`separation`).
     pub fn separation(self, s: f64) -> Result<Self> {
         check::positive("separation", s)?;
         Ok(Self {
@@ -203,11 +204,11 @@ impl Benettin {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`] (`t0`, `x0`), [`Error::TooManySteps`] /
-    /// [`Error::TooLarge`] (`intervals`) for a request beyond the step budget or the sample
-    /// limit (before any step), [`Error::NonFiniteState`] if a trajectory becomes
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`t0`, `x0`), [`RunError::TooManySteps`](crate::RunError::TooManySteps) /
+    /// [`ConfigError::TooLarge`](crate::ConfigError::TooLarge) (`intervals`) for a request beyond the step budget or the sample
+    /// limit (before any step), [`RunError::NonFiniteState`](crate::RunError::NonFiniteState) if a trajectory becomes
     /// non-finite (the reference, or the perturbed one, left the `f64` range),
-    /// [`Error::StepSizeTooSmall`] if a step no longer advances time,
+    /// [`RunError::StepSizeTooSmall`](crate::RunError::StepSizeTooSmall) if a step no longer advances time,
     /// [`Error::InvalidComposition`] if the separation vanishes (the two trajectories
     /// merged: increase the separation).
     pub fn estimate<S: System<N>, const N: usize>(
@@ -251,9 +252,7 @@ impl Benettin {
                     let diff = perturbed.state() - reference.state();
                     let d = scaled_norm(&diff);
                     if !(d > 0.0) {
-                        return Err(Error::InvalidComposition {
-                            reason: "the perturbed and reference trajectories merged (separation 0): increase the separation",
-                        });
+                        return Err(Error::Run(RunError::TrajectoriesMerged { time: t_next }));
                     }
                     v = diff / d;
                     sum_log += (d / d0).ln();
@@ -267,9 +266,10 @@ impl Benettin {
                     run.advance_to(t_next)?;
                     let d = run.tangent().map_or(f64::NAN, scaled_norm);
                     if !(d > 0.0 && d.is_finite()) {
-                        return Err(Error::InvalidComposition {
-                            reason: "the tangent vector vanished or overflowed: shorten the renormalisation interval",
-                        });
+                        return Err(Error::Run(RunError::TangentDegenerate {
+                            time: t_next,
+                            norm: d,
+                        }));
                     }
                     if let Some(v) = run.tangent_mut() {
                         *v /= d;

@@ -1,5 +1,6 @@
 //! Error metrics: Eq. 4.60, L1 distance of densities, Kolmogorov–Smirnov distances.
 
+use crate::error::{ConfigError, RunError};
 use crate::error::{check, Error, Result};
 
 use super::{check_same_len, check_samples, check_samples_min, check_times, sorted};
@@ -13,8 +14,8 @@ use super::{check_same_len, check_samples, check_samples_min, check_times, sorte
 ///
 /// # Errors
 ///
-/// [`Error::TooFew`] / [`Error::NotFinite`] (`a`, `b`), [`Error::LengthMismatch`] (`b`),
-/// [`Error::ZeroReference`] (`b`, with the index) for a zero reference value.
+/// [`ConfigError::TooFew`](crate::ConfigError::TooFew) / [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`a`, `b`), [`ConfigError::LengthMismatch`](crate::ConfigError::LengthMismatch) (`b`),
+/// [`RunError::ZeroReference`](crate::RunError::ZeroReference) (`b`, with the index) for a zero reference value.
 ///
 /// # Example
 ///
@@ -32,10 +33,10 @@ pub fn relative_average_error(a: &[f64], b: &[f64]) -> Result<f64> {
     let mut s = 0.0;
     for (j, (&x, &r)) in a.iter().zip(b).enumerate() {
         if r == 0.0 {
-            return Err(Error::ZeroReference {
+            return Err(Error::Run(RunError::ZeroReference {
                 name: "b",
                 index: j,
-            });
+            }));
         }
         s += (x - r).abs() / r.abs();
     }
@@ -51,9 +52,9 @@ pub fn relative_average_error(a: &[f64], b: &[f64]) -> Result<f64> {
 ///
 /// # Errors
 ///
-/// [`Error::TooFew`] (`x`: at least two points), [`Error::NotFinite`] /
-/// [`Error::NotIncreasing`] (`x`), [`Error::LengthMismatch`] (`p`, `q`),
-/// [`Error::NotFinite`] (`p`, `q`).
+/// [`ConfigError::TooFew`](crate::ConfigError::TooFew) (`x`: at least two points), [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) /
+/// [`ConfigError::NotIncreasing`](crate::ConfigError::NotIncreasing) (`x`), [`ConfigError::LengthMismatch`](crate::ConfigError::LengthMismatch) (`p`, `q`),
+/// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`p`, `q`).
 ///
 /// ```
 /// use geardyn::analysis::l1_distance;
@@ -82,7 +83,7 @@ pub fn l1_distance(x: &[f64], p: &[f64], q: &[f64]) -> Result<f64> {
 ///
 /// # Errors
 ///
-/// [`Error::TooFew`] / [`Error::NotFinite`] (`a`, `b`).
+/// [`ConfigError::TooFew`](crate::ConfigError::TooFew) / [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`a`, `b`).
 ///
 /// ```
 /// use geardyn::analysis::ks_two_sample;
@@ -119,7 +120,7 @@ pub fn ks_two_sample(a: &[f64], b: &[f64]) -> Result<f64> {
 ///
 /// # Errors
 ///
-/// [`Error::TooFew`] / [`Error::NotFinite`] (`samples`), [`Error::OutOfRange`] (`cdf`)
+/// [`ConfigError::TooFew`](crate::ConfigError::TooFew) / [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`samples`), [`ConfigError::OutOfRange`](crate::ConfigError::OutOfRange) (`cdf`)
 /// if the CDF returns a value outside `[0, 1]` (or NaN) at a sample.
 ///
 /// ```
@@ -147,7 +148,7 @@ pub fn ks_statistic(samples: &[f64], cdf: impl Fn(f64) -> f64) -> Result<f64> {
 ///
 /// # Errors
 ///
-/// [`Error::OutOfRange`] (`alpha`) outside `(0, 1)`, [`Error::TooFew`] (`n`) for `n = 0`.
+/// [`ConfigError::OutOfRange`](crate::ConfigError::OutOfRange) (`alpha`) outside `(0, 1)`, [`ConfigError::TooFew`](crate::ConfigError::TooFew) (`n`) for `n = 0`.
 ///
 /// ```
 /// use geardyn::analysis::ks_critical_value;
@@ -157,11 +158,11 @@ pub fn ks_statistic(samples: &[f64], cdf: impl Fn(f64) -> f64) -> Result<f64> {
 pub fn ks_critical_value(alpha: f64, n: usize) -> Result<f64> {
     check::open_range("alpha", alpha, 0.0, 1.0, "(0, 1)")?;
     if n == 0 {
-        return Err(Error::TooFew {
+        return Err(Error::Config(ConfigError::TooFew {
             name: "n",
             value: 0,
             min: 1,
-        });
+        }));
     }
     Ok((-(0.5 * alpha).ln() / 2.0).sqrt() / (n as f64).sqrt())
 }

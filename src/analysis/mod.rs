@@ -55,6 +55,7 @@ pub use safety::{interval_probability, Proportion};
 pub use sensitivity::{increase_rates, relative_noise_intensity, IncreaseRates};
 pub use transient::{FinalLevel, Settling, TransientDuration};
 
+use crate::error::ConfigError;
 use crate::error::{check, Error, Result};
 use crate::system::State;
 
@@ -82,7 +83,7 @@ impl TimeWindow {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`] for a non-finite end, [`Error::EmptyInterval`] if
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) for a non-finite end, [`ConfigError::EmptyInterval`](crate::ConfigError::EmptyInterval) if
     /// `end <= start`.
     pub fn new(start: f64, end: f64) -> Result<Self> {
         check::interval(start, end)?;
@@ -108,27 +109,27 @@ impl TimeWindow {
         let last = times[times.len() - 1];
         let slack = 1e-9 * (last - first).abs();
         if self.start < first - slack || self.start > last {
-            return Err(Error::TimeOutOfRange {
+            return Err(Error::Config(ConfigError::TimeOutOfRange {
                 time: self.start,
                 start: first,
                 end: last,
-            });
+            }));
         }
         if self.end > last + slack {
-            return Err(Error::TimeOutOfRange {
+            return Err(Error::Config(ConfigError::TimeOutOfRange {
                 time: self.end,
                 start: first,
                 end: last,
-            });
+            }));
         }
         let lo = times.partition_point(|&t| t < self.start - slack);
         let hi = times.partition_point(|&t| t <= self.end + slack);
         if hi <= lo {
-            return Err(Error::TooFew {
+            return Err(Error::Config(ConfigError::TooFew {
                 name: "samples in window",
                 value: 0,
                 min: 1,
-            });
+            }));
         }
         Ok(lo..hi)
     }
@@ -137,11 +138,11 @@ impl TimeWindow {
 /// Samples must be non-empty and finite.
 pub(crate) fn check_samples(name: &'static str, xs: &[f64]) -> Result<()> {
     if xs.is_empty() {
-        return Err(Error::TooFew {
+        return Err(Error::Config(ConfigError::TooFew {
             name,
             value: 0,
             min: 1,
-        });
+        }));
     }
     for &x in xs {
         check::finite(name, x)?;
@@ -152,11 +153,11 @@ pub(crate) fn check_samples(name: &'static str, xs: &[f64]) -> Result<()> {
 /// At least `min` samples, all finite.
 pub(crate) fn check_samples_min(name: &'static str, xs: &[f64], min: usize) -> Result<()> {
     if xs.len() < min {
-        return Err(Error::TooFew {
+        return Err(Error::Config(ConfigError::TooFew {
             name,
             value: xs.len(),
             min,
-        });
+        }));
     }
     check_samples(name, xs)
 }
@@ -166,11 +167,11 @@ pub(crate) fn check_times(name: &'static str, ts: &[f64]) -> Result<()> {
     check_samples(name, ts)?;
     for i in 1..ts.len() {
         if !(ts[i] > ts[i - 1]) {
-            return Err(Error::NotIncreasing {
+            return Err(Error::Config(ConfigError::NotIncreasing {
                 name,
                 index: i,
                 value: ts[i],
-            });
+            }));
         }
     }
     Ok(())
@@ -181,7 +182,7 @@ pub(crate) fn check_index(name: &'static str, index: usize, len: usize) -> Resul
     if index < len {
         Ok(())
     } else {
-        Err(Error::IndexOutOfRange { name, index, len })
+        Err(Error::Config(ConfigError::IndexOutOfRange { name, index, len }))
     }
 }
 
@@ -200,11 +201,11 @@ pub(crate) fn check_same_len(name: &'static str, got: usize, expected: usize) ->
     if got == expected {
         Ok(())
     } else {
-        Err(Error::LengthMismatch {
+        Err(Error::Config(ConfigError::LengthMismatch {
             name,
             got,
             expected,
-        })
+        }))
     }
 }
 

@@ -1,5 +1,6 @@
 //! Moments over time, with the standard error of each.
 
+use crate::error::ConfigError;
 use crate::ensemble::{EnsembleStats, Moments};
 use crate::error::{Error, Result};
 
@@ -54,22 +55,22 @@ impl MomentEstimate {
     ///
     /// # Errors
     ///
-    /// [`Error::TooFew`] (`count`) with fewer than two samples, [`Error::NotFinite`]
+    /// [`ConfigError::TooFew`](crate::ConfigError::TooFew) (`count`) with fewer than two samples, [`ConfigError::NotFinite`](crate::ConfigError::NotFinite)
     /// (`samples`, the mean) if the accumulator holds a NaN or infinite sample (as
     /// [`MomentEstimate::from_samples`]).
     pub fn from_moments(m: &Moments) -> Result<Self> {
         if m.count() < 2 {
-            return Err(Error::TooFew {
+            return Err(Error::Config(ConfigError::TooFew {
                 name: "count",
                 value: usize::try_from(m.count()).unwrap_or(usize::MAX),
                 min: 2,
-            });
+            }));
         }
         if m.non_finite() > 0 {
-            return Err(Error::NotFinite {
+            return Err(Error::Config(ConfigError::NotFinite {
                 name: "samples",
                 value: m.mean(),
-            });
+            }));
         }
         Ok(Self::new(
             m.count(),
@@ -84,7 +85,7 @@ impl MomentEstimate {
     ///
     /// # Errors
     ///
-    /// [`Error::TooFew`] (`samples`) with fewer than two samples, [`Error::NotFinite`]
+    /// [`ConfigError::TooFew`](crate::ConfigError::TooFew) (`samples`) with fewer than two samples, [`ConfigError::NotFinite`](crate::ConfigError::NotFinite)
     /// (`samples`) for a NaN or infinite sample.
     pub fn from_samples(samples: &[f64]) -> Result<Self> {
         check_samples_min("samples", samples, 2)?;
@@ -172,8 +173,8 @@ impl MomentSeries {
     ///
     /// # Errors
     ///
-    /// [`Error::IndexOutOfRange`] (`observable`) if `k` is not an observable of `stats`,
-    /// [`Error::TooFew`] (`count`) if fewer than two paths were summarised.
+    /// [`ConfigError::IndexOutOfRange`](crate::ConfigError::IndexOutOfRange) (`observable`) if `k` is not an observable of `stats`,
+    /// [`ConfigError::TooFew`](crate::ConfigError::TooFew) (`count`) if fewer than two paths were summarised.
     pub fn from_stats(stats: &EnsembleStats, k: usize) -> Result<Self> {
         check_index("observable", k, stats.names().len())?;
         let estimates = (0..stats.grid().len())

@@ -1,5 +1,6 @@
 //! Phase portraits and Poincaré sections (stroboscopic and hyperplane crossings).
 
+use crate::error::ConfigError;
 use crate::error::{check, Error, Result};
 use crate::integrate::{
     illinois_root, Clock, Direction, DormandPrince, DormandPrinceOptions, EventFn, Observer,
@@ -17,9 +18,9 @@ use super::{check_index, check_same_len, check_states, check_times, TimeWindow};
 ///
 /// # Errors
 ///
-/// [`Error::LengthMismatch`] if `times` and `states` differ in length,
-/// [`Error::TooFew`] / [`Error::NotFinite`] / [`Error::NotIncreasing`] (`times`) for bad
-/// times, [`Error::IndexOutOfRange`] for a component index `>= N`, the errors of a window
+/// [`ConfigError::LengthMismatch`](crate::ConfigError::LengthMismatch) if `times` and `states` differ in length,
+/// [`ConfigError::TooFew`](crate::ConfigError::TooFew) / [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) / [`ConfigError::NotIncreasing`](crate::ConfigError::NotIncreasing) (`times`) for bad
+/// times, [`ConfigError::IndexOutOfRange`](crate::ConfigError::IndexOutOfRange) for a component index `>= N`, the errors of a window
 /// selection ([`TimeWindow`]).
 ///
 /// # Example
@@ -137,17 +138,17 @@ impl Stroboscopic {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`] / [`Error::NotPositive`] (`period`), [`Error::TooFew`]
-    /// (`points`) for zero points, [`Error::TooLarge`] (`points`) for more than
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) / [`ConfigError::NotPositive`](crate::ConfigError::NotPositive) (`period`), [`ConfigError::TooFew`](crate::ConfigError::TooFew)
+    /// (`points`) for zero points, [`ConfigError::TooLarge`](crate::ConfigError::TooLarge) (`points`) for more than
     /// [`MAX_SAMPLES`](crate::limits::MAX_SAMPLES).
     pub fn new(period: f64, points: usize) -> Result<Self> {
         check::positive("period", period)?;
         if points == 0 {
-            return Err(Error::TooFew {
+            return Err(Error::Config(ConfigError::TooFew {
                 name: "points",
                 value: 0,
                 min: 1,
-            });
+            }));
         }
         check::size("points", points, crate::limits::MAX_SAMPLES)?;
         Ok(Self {
@@ -161,7 +162,7 @@ impl Stroboscopic {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`] / [`Error::Negative`] (`phase`).
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) / [`ConfigError::Negative`](crate::ConfigError::Negative) (`phase`).
     pub fn with_phase(self, phase: f64) -> Result<Self> {
         check::non_negative("phase", phase)?;
         Ok(Self { phase, ..self })
@@ -196,7 +197,7 @@ impl Stroboscopic {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`] for a non-finite `t0` or last section time, those of
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) for a non-finite `t0` or last section time, those of
     /// [`DormandPrince::new`] and [`DormandPrince::step`].
     pub fn section<S: System<N>, const N: usize>(
         &self,
@@ -248,8 +249,8 @@ impl Stroboscopic {
     ///
     /// # Errors
     ///
-    /// [`Error::TooFew`] / [`Error::NotFinite`] / [`Error::NotIncreasing`] (`times`) for
-    /// bad times, [`Error::LengthMismatch`] (`states`), [`Error::NotFinite`] (`states`).
+    /// [`ConfigError::TooFew`](crate::ConfigError::TooFew) / [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) / [`ConfigError::NotIncreasing`](crate::ConfigError::NotIncreasing) (`times`) for
+    /// bad times, [`ConfigError::LengthMismatch`](crate::ConfigError::LengthMismatch) (`states`), [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`states`).
     pub fn from_samples<S: System<N>, const N: usize>(
         &self,
         system: &S,
@@ -332,7 +333,7 @@ impl<const N: usize> Hyperplane<N> {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`] (`normal`, `offset`), [`Error::NotPositive`] (`normal`) for
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`normal`, `offset`), [`ConfigError::NotPositive`](crate::ConfigError::NotPositive) (`normal`) for
     /// a zero normal.
     pub fn new(normal: State<N>, offset: f64, direction: Direction) -> Result<Self> {
         check_states("normal", &[normal])?;
@@ -348,7 +349,7 @@ impl<const N: usize> Hyperplane<N> {
     ///
     /// # Errors
     ///
-    /// [`Error::IndexOutOfRange`] (`index`), [`Error::NotFinite`] (`offset`).
+    /// [`ConfigError::IndexOutOfRange`](crate::ConfigError::IndexOutOfRange) (`index`), [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`offset`).
     pub fn coordinate(index: usize, level: f64, direction: Direction) -> Result<Self> {
         check_index("index", index, N)?;
         let mut n = State::<N>::zeros();
@@ -541,9 +542,9 @@ fn counts(direction: Direction, new_sign: i8) -> bool {
 }
 
 /// Checks of a trajectory used for interpolation: times non-empty, finite and strictly
-/// increasing ([`Error::TooFew`], [`Error::NotFinite`], [`Error::NotIncreasing`],
-/// name `times`), as many states as times ([`Error::LengthMismatch`]), finite states
-/// ([`Error::NotFinite`], name `states`).
+/// increasing ([`ConfigError::TooFew`](crate::ConfigError::TooFew), [`ConfigError::NotFinite`](crate::ConfigError::NotFinite), [`ConfigError::NotIncreasing`](crate::ConfigError::NotIncreasing),
+/// name `times`), as many states as times ([`ConfigError::LengthMismatch`](crate::ConfigError::LengthMismatch)), finite states
+/// ([`ConfigError::NotFinite`](crate::ConfigError::NotFinite), name `states`).
 pub(crate) fn hermite_checks<const N: usize>(traj: &Trajectory<N>) -> Result<()> {
     check_same_len("states", traj.x.len(), traj.t.len())?;
     check_times("times", &traj.t)?;

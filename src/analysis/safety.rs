@@ -49,8 +49,8 @@ impl Proportion {
 ///
 /// # Errors
 ///
-/// [`Error::TooFew`](crate::Error::TooFew) / [`Error::NotFinite`](crate::Error::NotFinite)
-/// (`samples`), [`Error::EmptyInterval`](crate::Error::EmptyInterval) if `b <= a`.
+/// [`ConfigError::TooFew`](crate::ConfigError::TooFew) / [`ConfigError::NotFinite`](crate::ConfigError::NotFinite)
+/// (`samples`), [`ConfigError::EmptyInterval`](crate::ConfigError::EmptyInterval) if `b <= a`.
 ///
 /// # Example
 ///

@@ -1,5 +1,6 @@
 //! Sensitivity indices η1, η2 and the average increase rates κ1, κ2 (Eqs. 3.28–3.31).
 
+use crate::error::{ConfigError, RunError};
 use crate::error::{check, Error, Result};
 
 /// The relative noise level of Eqs. 3.28–3.29, `η = √r / |E|`: `η1 = √r1 / E(θ̇p)`
@@ -13,8 +14,8 @@ use crate::error::{check, Error, Result};
 ///
 /// # Errors
 ///
-/// [`Error::NotFinite`] / [`Error::Negative`] (`intensity`), [`Error::NotFinite`]
-/// (`mean`), [`Error::ZeroReference`] (`mean`) for a zero mean.
+/// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) / [`ConfigError::Negative`](crate::ConfigError::Negative) (`intensity`), [`ConfigError::NotFinite`](crate::ConfigError::NotFinite)
+/// (`mean`), [`RunError::ZeroReference`](crate::RunError::ZeroReference) (`mean`) for a zero mean.
 ///
 /// ```
 /// use geardyn::analysis::relative_noise_intensity;
@@ -26,10 +27,10 @@ pub fn relative_noise_intensity(intensity: f64, mean: f64) -> Result<f64> {
     check::non_negative("intensity", intensity)?;
     check::finite("mean", mean)?;
     if mean == 0.0 {
-        return Err(Error::ZeroReference {
+        return Err(Error::Run(RunError::ZeroReference {
             name: "mean",
             index: 0,
-        });
+        }));
     }
     Ok(intensity.sqrt() / mean.abs())
 }
@@ -58,9 +59,9 @@ pub struct IncreaseRates {
 ///
 /// # Errors
 ///
-/// [`Error::TooFew`] (`rows`, `columns`) for fewer than two of either,
-/// [`Error::LengthMismatch`] (`row`) for a ragged table, [`Error::NotFinite`] (`table`),
-/// [`Error::ZeroReference`] (`table`, flat row-major index) for a zero entry that would
+/// [`ConfigError::TooFew`](crate::ConfigError::TooFew) (`rows`, `columns`) for fewer than two of either,
+/// [`ConfigError::LengthMismatch`](crate::ConfigError::LengthMismatch) (`row`) for a ragged table, [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`table`),
+/// [`RunError::ZeroReference`](crate::RunError::ZeroReference) (`table`, flat row-major index) for a zero entry that would
 /// divide.
 ///
 /// # Example
@@ -79,28 +80,28 @@ pub struct IncreaseRates {
 pub fn increase_rates<R: AsRef<[f64]>>(table: &[R]) -> Result<IncreaseRates> {
     let m = table.len();
     if m < 2 {
-        return Err(Error::TooFew {
+        return Err(Error::Config(ConfigError::TooFew {
             name: "rows",
             value: m,
             min: 2,
-        });
+        }));
     }
     let n = table[0].as_ref().len();
     if n < 2 {
-        return Err(Error::TooFew {
+        return Err(Error::Config(ConfigError::TooFew {
             name: "columns",
             value: n,
             min: 2,
-        });
+        }));
     }
     for row in table {
         let row = row.as_ref();
         if row.len() != n {
-            return Err(Error::LengthMismatch {
+            return Err(Error::Config(ConfigError::LengthMismatch {
                 name: "row",
                 got: row.len(),
                 expected: n,
-            });
+            }));
         }
         for &v in row {
             check::finite("table", v)?;
@@ -110,10 +111,10 @@ pub fn increase_rates<R: AsRef<[f64]>>(table: &[R]) -> Result<IncreaseRates> {
     let ratio = |num: f64, i: usize, j: usize| -> Result<f64> {
         let den = at(i, j);
         if den == 0.0 {
-            return Err(Error::ZeroReference {
+            return Err(Error::Run(RunError::ZeroReference {
                 name: "table",
                 index: i * n + j,
-            });
+            }));
         }
         Ok(num / den)
     };

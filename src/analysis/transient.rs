@@ -1,5 +1,6 @@
 //! Transient duration: settling into a band around the final level (Section 1.1.3).
 
+use crate::error::{ConfigError, RunError};
 use crate::error::{check, Error, Result};
 
 use super::{check_same_len, check_samples, check_times};
@@ -64,7 +65,7 @@ impl Settling {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`] / [`Error::NotPositive`] (`fraction`).
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) / [`ConfigError::NotPositive`](crate::ConfigError::NotPositive) (`fraction`).
     pub fn relative(fraction: f64) -> Result<Self> {
         check::positive("fraction", fraction)?;
         Ok(Self {
@@ -76,7 +77,7 @@ impl Settling {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`] / [`Error::NotPositive`] (`half_width`).
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) / [`ConfigError::NotPositive`](crate::ConfigError::NotPositive) (`half_width`).
     pub fn absolute(half_width: f64) -> Result<Self> {
         check::positive("half_width", half_width)?;
         Ok(Self {
@@ -88,7 +89,7 @@ impl Settling {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`] for a non-finite time or level.
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) for a non-finite time or level.
     pub fn with_final_level(self, level: FinalLevel) -> Result<Self> {
         match level {
             FinalLevel::MeanAfter(t) => {
@@ -106,10 +107,10 @@ impl Settling {
     ///
     /// # Errors
     ///
-    /// [`Error::TooFew`] / [`Error::NotFinite`] / [`Error::NotIncreasing`] for bad times
-    /// or values, [`Error::LengthMismatch`] (`values`),
-    /// [`Error::TimeOutOfRange`] if a [`FinalLevel::MeanAfter`] window holds no sample,
-    /// [`Error::ZeroReference`] (`final level`) for a relative band around `L = 0`.
+    /// [`ConfigError::TooFew`](crate::ConfigError::TooFew) / [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) / [`ConfigError::NotIncreasing`](crate::ConfigError::NotIncreasing) for bad times
+    /// or values, [`ConfigError::LengthMismatch`](crate::ConfigError::LengthMismatch) (`values`),
+    /// [`ConfigError::TimeOutOfRange`](crate::ConfigError::TimeOutOfRange) if a [`FinalLevel::MeanAfter`] window holds no sample,
+    /// [`RunError::ZeroReference`](crate::RunError::ZeroReference) (`final level`) for a relative band around `L = 0`.
     pub fn duration(&self, times: &[f64], values: &[f64]) -> Result<TransientDuration> {
         check_times("times", times)?;
         check_samples("values", values)?;
@@ -121,11 +122,11 @@ impl Settling {
             FinalLevel::MeanAfter(t) => {
                 let k = times.partition_point(|&s| s < t);
                 if k == n {
-                    return Err(Error::TimeOutOfRange {
+                    return Err(Error::Config(ConfigError::TimeOutOfRange {
                         time: t,
                         start: times[0],
                         end: times[n - 1],
-                    });
+                    }));
                 }
                 values[k..].iter().sum::<f64>() / (n - k) as f64
             }
@@ -134,10 +135,10 @@ impl Settling {
             Band::Absolute(w) => w,
             Band::Relative(f) => {
                 if level == 0.0 {
-                    return Err(Error::ZeroReference {
+                    return Err(Error::Run(RunError::ZeroReference {
                         name: "final level",
                         index: n - 1,
-                    });
+                    }));
                 }
                 f * level.abs()
             }

@@ -269,7 +269,7 @@ pub(crate) fn fast_two_sum(a: f64, b: f64) -> (f64, f64) {
 #[cfg(feature = "serde")]
 mod serde_repr {
     use super::{ExactSum, DIGITS, DIGIT_LIMIT, NAN, NEG_INF, POS_INF};
-    use crate::error::Error;
+    use crate::error::{Error, MergeError};
 
     /// The stored form of an [`ExactSum`]: its canonical digits (carries propagated) and
     /// the flags of its non-finite terms.
@@ -295,21 +295,28 @@ mod serde_repr {
     impl TryFrom<RawExactSum> for ExactSum {
         type Error = Error;
         fn try_from(raw: RawExactSum) -> Result<Self, Error> {
-            let digits: [i64; DIGITS] = raw.digits.try_into().map_err(|_| Error::InvalidShard {
-                reason: "an exact sum has the wrong number of digits",
+            let got = raw.digits.len();
+            let digits: [i64; DIGITS] = raw.digits.try_into().map_err(|_| MergeError::DigitCount {
+                expected: DIGITS,
+                got,
             })?;
-            if digits
+            if let Some((index, &digit)) = digits
                 .iter()
-                .any(|d| !(-DIGIT_LIMIT..=DIGIT_LIMIT).contains(d))
+                .enumerate()
+                .find(|(_, d)| !(-DIGIT_LIMIT..=DIGIT_LIMIT).contains(*d))
             {
-                return Err(Error::InvalidShard {
-                    reason: "an exact sum has a digit out of range",
-                });
+                return Err(MergeError::DigitOutOfRange {
+                    index,
+                    digit,
+                    limit: DIGIT_LIMIT,
+                }
+                .into());
             }
             if raw.specials & !(NAN | POS_INF | NEG_INF) != 0 {
-                return Err(Error::InvalidShard {
-                    reason: "an exact sum has unknown flags",
-                });
+                return Err(MergeError::UnknownFlags {
+                    flags: raw.specials,
+                }
+                .into());
             }
             let mut s = ExactSum {
                 digits,
@@ -318,9 +325,7 @@ mod serde_repr {
             };
             s.normalize();
             if s.specials != 0 {
-                return Err(Error::InvalidShard {
-                    reason: "an exact sum lies beyond its range",
-                });
+                return Err(MergeError::SumOutOfRange.into());
             }
             s.specials = raw.specials;
             Ok(s)

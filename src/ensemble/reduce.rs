@@ -1,6 +1,7 @@
 //! Reductions of an ensemble's paths (what a run keeps of each finished path) and the
 //! observer of its progress.
 
+use crate::error::{ConfigError, MergeError};
 use crate::error::{Error, Result};
 
 use super::EnsembleStats;
@@ -84,7 +85,7 @@ pub trait Reduction: Clone + Send + Sync {
     ///
     /// # Errors
     ///
-    /// Whatever the reduction refuses (e.g. [`Error::IndexOutOfRange`] for an observable
+    /// Whatever the reduction refuses (e.g. [`ConfigError::IndexOutOfRange`](crate::ConfigError::IndexOutOfRange) for an observable
     /// it reads that does not exist).
     fn check(&self, outputs: usize, observables: usize) -> Result<()> {
         let _ = (outputs, observables);
@@ -96,7 +97,7 @@ pub trait Reduction: Clone + Send + Sync {
     ///
     /// # Errors
     ///
-    /// [`Error::ShardMismatch`] if the two are not reductions of the same kind (their
+    /// [`MergeError::ShardMismatch`](crate::MergeError::ShardMismatch) if the two are not reductions of the same kind (their
     /// parameters differ); nothing is merged on an error.
     fn merge(&mut self, other: &Self) -> Result<()>;
 }
@@ -104,7 +105,7 @@ pub trait Reduction: Clone + Send + Sync {
 impl Reduction for EnsembleStats {
     fn check(&self, outputs: usize, observables: usize) -> Result<()> {
         if self.grid().len() != outputs || self.names().len() != observables {
-            return Err(Error::ShardMismatch { what: "grid" });
+            return Err(Error::Merge(MergeError::ShardMismatch { what: "grid" }));
         }
         Ok(())
     }
@@ -115,7 +116,7 @@ impl Reduction for EnsembleStats {
     /// are not touched (use [`EnsembleStats::merge`] for shards).
     fn merge(&mut self, other: &Self) -> Result<()> {
         if let Some(what) = self.mismatch(other) {
-            return Err(Error::ShardMismatch { what });
+            return Err(Error::Merge(MergeError::ShardMismatch { what }));
         }
         self.absorb(other)
     }
@@ -171,16 +172,16 @@ impl Exceedance {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`] (`level`), [`Error::TooFew`] (`outputs`), [`Error::TooLarge`]
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`level`), [`ConfigError::TooFew`](crate::ConfigError::TooFew) (`outputs`), [`ConfigError::TooLarge`](crate::ConfigError::TooLarge)
     /// beyond [`crate::limits::MAX_SAMPLES`] outputs.
     pub fn new(observable: usize, level: f64, outputs: usize) -> Result<Self> {
         crate::error::check::finite("level", level)?;
         if outputs == 0 {
-            return Err(Error::TooFew {
+            return Err(Error::Config(ConfigError::TooFew {
                 name: "outputs",
                 value: 0,
                 min: 1,
-            });
+            }));
         }
         crate::error::check::size("outputs", outputs, crate::limits::MAX_SAMPLES)?;
         Ok(Self {
@@ -229,18 +230,18 @@ impl Exceedance {
 impl Reduction for Exceedance {
     fn check(&self, outputs: usize, observables: usize) -> Result<()> {
         if self.observable >= observables {
-            return Err(Error::IndexOutOfRange {
+            return Err(Error::Config(ConfigError::IndexOutOfRange {
                 name: "exceedance observable",
                 index: self.observable,
                 len: observables,
-            });
+            }));
         }
         if self.above.len() != outputs {
-            return Err(Error::LengthMismatch {
+            return Err(Error::Config(ConfigError::LengthMismatch {
                 name: "exceedance outputs",
                 got: self.above.len(),
                 expected: outputs,
-            });
+            }));
         }
         Ok(())
     }
@@ -267,12 +268,15 @@ impl Reduction for Exceedance {
             || self.level.to_bits() != other.level.to_bits()
             || self.above.len() != other.above.len()
         {
-            return Err(Error::ShardMismatch { what: "exceedance" });
+            return Err(Error::Merge(MergeError::ShardMismatch { what: "exceedance" }));
         }
         let sum = |a: u64, b: u64| {
-            a.checked_add(b).ok_or(Error::InvalidShard {
-                reason: "a merged count exceeds 2^64",
-            })
+            a.checked_add(b)
+                .ok_or(Error::Merge(MergeError::CountOverflow {
+                    a,
+                    b,
+                    limit: u64::MAX,
+                }))
         };
         let above: Vec<u64> = self
             .above
@@ -319,6 +323,6 @@ pub enum Control {
     /// Go on.
     #[default]
     Continue,
-    /// Stop: no new batch starts, and the run returns [`Error::Cancelled`].
+    /// Stop: no new batch starts, and the run returns [`RunError::Cancelled`](crate::RunError::Cancelled).
     Cancel,
 }

@@ -1,5 +1,6 @@
 //! The ensemble runner.
 
+use crate::error::{ConfigError, RunError};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 use rand_chacha::ChaCha8Rng;
@@ -17,7 +18,7 @@ use super::stats::{check_sizes, EnsembleStats, Fingerprint, Histogram2dSpec, His
 /// What to do with a path whose state becomes NaN or infinite.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum NonFinitePolicy {
-    /// Stop the run with [`Error::NonFinitePath`] naming the path and the time (the
+    /// Stop the run with [`RunError::NonFinitePath`](crate::RunError::NonFinitePath) naming the path and the time (the
     /// smallest failing path index, whatever the thread count): the end of the step where
     /// its state first went non-finite, or the output time where an observable did.
     #[default]
@@ -77,38 +78,38 @@ impl EnsembleConfig {
     /// [`DEFAULT_MAX_STEPS`] steps per path, no tag.
     pub fn new(paths: u64, t0: f64, grid: &[f64], step: f64) -> Result<Self> {
         if paths == 0 {
-            return Err(Error::TooFew {
+            return Err(Error::Config(ConfigError::TooFew {
                 name: "paths",
                 value: 0,
                 min: 1,
-            });
+            }));
         }
         check::finite("t0", t0)?;
         if grid.is_empty() {
-            return Err(Error::TooFew {
+            return Err(Error::Config(ConfigError::TooFew {
                 name: "grid",
                 value: 0,
                 min: 1,
-            });
+            }));
         }
         for &g in grid {
             check::finite("grid", g)?;
         }
         for (i, w) in grid.windows(2).enumerate() {
             if !(w[1] > w[0]) {
-                return Err(Error::NotIncreasing {
+                return Err(Error::Config(ConfigError::NotIncreasing {
                     name: "grid",
                     index: i + 1,
                     value: w[1],
-                });
+                }));
             }
         }
         if grid[0] < t0 {
-            return Err(Error::TimeOutOfRange {
+            return Err(Error::Config(ConfigError::TimeOutOfRange {
                 time: grid[0],
                 start: t0,
                 end: grid[grid.len() - 1],
-            });
+            }));
         }
         check::positive("step", step)?;
         let mut spacing = f64::INFINITY;
@@ -119,11 +120,11 @@ impl EnsembleConfig {
             spacing = spacing.min(w[1] - w[0]);
         }
         if step > spacing {
-            return Err(Error::StepLargerThanHorizon {
+            return Err(Error::Config(ConfigError::StepLargerThanHorizon {
                 step,
                 horizon: spacing,
                 what: "the smallest spacing of t0 and the output times",
-            });
+            }));
         }
         Ok(Self {
             start: 0,
@@ -145,11 +146,11 @@ impl EnsembleConfig {
     /// The step budget of each path (`>= 1`; default [`DEFAULT_MAX_STEPS`]): a run whose
     /// span `grid[last] − t0` needs more nominal steps is refused before anything runs,
     /// and one whose steps (shortened to land on discontinuities and output times) exceed
-    /// it stops with [`Error::TooManySteps`]. It never changes the numbers.
+    /// it stops with [`RunError::TooManySteps`](crate::RunError::TooManySteps). It never changes the numbers.
     ///
     /// # Errors
     ///
-    /// [`Error::TooFew`] (`max_steps`) for 0.
+    /// [`ConfigError::TooFew`](crate::ConfigError::TooFew) (`max_steps`) for 0.
     pub fn max_steps(self, max_steps: usize) -> Result<Self> {
         check::budget("max_steps", max_steps)?;
         Ok(Self { max_steps, ..self })
@@ -179,10 +180,10 @@ impl EnsembleConfig {
     /// Run only the paths `start..end` of the master seed (a shard); `start < end`.
     pub fn shard(self, start: u64, end: u64) -> Result<Self> {
         if start >= end {
-            return Err(Error::EmptyInterval {
+            return Err(Error::Config(ConfigError::EmptyInterval {
                 start: start as f64,
                 end: end as f64,
-            });
+            }));
         }
         Ok(Self { start, end, ..self })
     }
@@ -191,11 +192,11 @@ impl EnsembleConfig {
     /// paths), so that the threads finish together.
     pub fn batch_size(self, batch: usize) -> Result<Self> {
         if batch == 0 {
-            return Err(Error::TooFew {
+            return Err(Error::Config(ConfigError::TooFew {
                 name: "batch_size",
                 value: 0,
                 min: 1,
-            });
+            }));
         }
         Ok(Self { batch, ..self })
     }
@@ -204,11 +205,11 @@ impl EnsembleConfig {
     /// never the numbers.
     pub fn threads(self, threads: usize) -> Result<Self> {
         if threads == 0 {
-            return Err(Error::TooFew {
+            return Err(Error::Config(ConfigError::TooFew {
                 name: "threads",
                 value: 0,
                 min: 1,
-            });
+            }));
         }
         Ok(Self {
             threads: Some(threads),
@@ -573,7 +574,7 @@ where
     /// Call `observer` with the run's [`Progress`] after every `every`-th finished batch
     /// (from the worker threads; batches finish in any order, so `done` is what has
     /// finished so far). When it returns [`Control::Cancel`], no new batch starts and
-    /// [`Ensemble::run`] returns [`Error::Cancelled`] with the paths finished by then (the
+    /// [`Ensemble::run`] returns [`RunError::Cancelled`](crate::RunError::Cancelled) with the paths finished by then (the
     /// batches already running finish first). Observing never changes the numbers.
     ///
     /// ```
@@ -586,7 +587,7 @@ where
     /// let run = Ensemble::new(&ref1, Sra1, config)
     ///     .observer(Every(2), |p| if p.done >= 32 { Control::Cancel } else { Control::Continue })
     ///     .run();
-    /// assert!(matches!(run, Err(Error::Cancelled { paths_done: 32 })));
+    /// assert!(matches!(run, Err(Error::Run(RunError::Cancelled { paths_done: 32 }))));
     /// # Ok::<(), geardyn::Error>(())
     /// ```
     pub fn observer(
@@ -641,13 +642,13 @@ where
     ///
     /// # Errors
     ///
-    /// Before anything runs: [`Error::SchemeNotApplicable`] if the scheme does not apply
-    /// to the system's noise, [`Error::IndexOutOfRange`] for a histogram of a
-    /// non-existent observable, [`Error::TooManySteps`] if the span needs more nominal
-    /// steps than the budget ([`EnsembleConfig::max_steps`]), [`Error::TooLarge`] if the
+    /// Before anything runs: [`ConfigError::SchemeNotApplicable`](crate::ConfigError::SchemeNotApplicable) if the scheme does not apply
+    /// to the system's noise, [`ConfigError::IndexOutOfRange`](crate::ConfigError::IndexOutOfRange) for a histogram of a
+    /// non-existent observable, [`RunError::TooManySteps`](crate::RunError::TooManySteps) if the span needs more nominal
+    /// steps than the budget ([`EnsembleConfig::max_steps`]), [`ConfigError::TooLarge`](crate::ConfigError::TooLarge) if the
     /// statistics or the saved states would exceed the limits of [`crate::limits`].
-    /// While running: [`Error::TooManySteps`] when the budget is spent,
-    /// [`Error::NonFinitePath`] under [`NonFinitePolicy::Stop`].
+    /// While running: [`RunError::TooManySteps`](crate::RunError::TooManySteps) when the budget is spent,
+    /// [`RunError::NonFinitePath`](crate::RunError::NonFinitePath) under [`NonFinitePolicy::Stop`].
     pub fn run(&self) -> Result<EnsembleResult<N>> {
         self.run_with(Nothing).map(|(result, _)| result)
     }
@@ -741,12 +742,12 @@ where
             return Err(e);
         }
         if cancelled.load(Ordering::Relaxed) {
-            return Err(Error::Cancelled {
+            return Err(Error::Run(RunError::Cancelled {
                 paths_done: done.load(Ordering::Relaxed),
-            });
+            }));
         }
         if let Some((index, time)) = partial.failure {
-            return Err(Error::NonFinitePath { index, time });
+            return Err(Error::Run(RunError::NonFinitePath { index, time }));
         }
         let mut saved = partial.saved;
         saved.sort_by_key(|p| p.index);
@@ -766,11 +767,11 @@ where
         }
         let names = self.names();
         if names.is_empty() {
-            return Err(Error::TooFew {
+            return Err(Error::Config(ConfigError::TooFew {
                 name: "observables",
                 value: 0,
                 min: 1,
-            });
+            }));
         }
         for spec in self
             .config
@@ -779,11 +780,11 @@ where
             .chain(self.config.histograms_2d.iter().flat_map(|s| [&s.x, &s.y]))
         {
             if spec.observable >= names.len() {
-                return Err(Error::IndexOutOfRange {
+                return Err(Error::Config(ConfigError::IndexOutOfRange {
                     name: "histogram observable",
                     index: spec.observable,
                     len: names.len(),
-                });
+                }));
             }
         }
         let c = &self.config;
@@ -833,9 +834,7 @@ where
             Some(k) => rayon::ThreadPoolBuilder::new()
                 .num_threads(k)
                 .build()
-                .map_err(|_| Error::InvalidComposition {
-                    reason: "could not start the worker threads",
-                })?
+                .map_err(|_| Error::Run(RunError::ThreadsUnavailable { threads: k }))?
                 .install(work),
             None => work(),
         }
@@ -1013,10 +1012,10 @@ where
             while let Some((t, h, _)) = clock.next(sys, target)? {
                 steps += 1;
                 if steps > c.max_steps {
-                    return Err(Error::TooManySteps {
+                    return Err(Error::Run(RunError::TooManySteps {
                         time: t,
                         max_steps: c.max_steps,
-                    });
+                    }));
                 }
                 if used == BLOCK {
                     let (normals, stride) = lanes.normals_mut();

@@ -1,5 +1,6 @@
 //! Streaming, mergeable statistics on an output grid.
 
+use crate::error::{ConfigError, MergeError};
 use crate::error::{check, Error, Result};
 use crate::limits::{MAX_BINS, MAX_HISTOGRAM_COUNTS, MAX_STATISTICS};
 
@@ -94,9 +95,12 @@ const MAX_COUNT: u64 = 1 << 63;
 fn add_counts(a: u64, b: u64) -> Result<u64> {
     match a.checked_add(b) {
         Some(s) if s <= MAX_COUNT => Ok(s),
-        _ => Err(Error::InvalidShard {
-            reason: "a count overflows 2^63 when merged",
-        }),
+        _ => Err(MergeError::CountOverflow {
+            a,
+            b,
+            limit: MAX_COUNT,
+        }
+        .into()),
     }
 }
 
@@ -194,24 +198,35 @@ impl Moments {
 impl Moments {
     /// The invariants of moments the library writes (checked on reading).
     fn validate(&self) -> Result<()> {
-        let bad = |reason| Err(Error::InvalidShard { reason });
+        let bad = |e: MergeError| Err(e.into());
         if self.count > MAX_COUNT {
-            return bad("a sample count exceeds 2^63");
+            return bad(MergeError::CountTooLarge {
+                what: "sample count",
+                count: self.count.into(),
+                limit: MAX_COUNT,
+            });
         }
         if self.non_finite > self.count {
-            return bad("more non-finite samples than samples");
+            return bad(MergeError::NonFiniteCount {
+                count: self.count,
+                non_finite: self.non_finite,
+            });
         }
         if self.count == 0 && *self != Moments::default() {
-            return bad("moments without samples hold values");
+            return bad(MergeError::EmptyMomentsHoldValues);
         }
         if self.non_finite == 0 && !self.sum.is_finite() {
-            return bad("a finite sample sum is not finite");
+            return bad(MergeError::SumNotFinite { count: self.count });
         }
+        let extremes = MergeError::InvalidExtremes {
+            min: self.min,
+            max: self.max,
+        };
         if self.count > self.non_finite && self.min > self.max {
-            return bad("moments with min > max");
+            return bad(extremes);
         }
         if self.min.is_nan() || self.max.is_nan() {
-            return bad("moments with a NaN min or max");
+            return bad(extremes);
         }
         Ok(())
     }
@@ -290,11 +305,11 @@ pub struct Histogram {
 /// Validate a histogram's range and bins before anything is allocated.
 pub(crate) fn check_bins(low: f64, high: f64, bins: usize) -> Result<()> {
     if bins == 0 {
-        return Err(Error::TooFew {
+        return Err(Error::Config(ConfigError::TooFew {
             name: "bins",
             value: 0,
             min: 1,
-        });
+        }));
     }
     check::size("bins", bins, MAX_BINS)?;
     check::spacing(low, high, bins)?;
@@ -308,9 +323,9 @@ impl Histogram {
     ///
     /// # Errors
     ///
-    /// [`Error::TooFew`] (`bins` 0), [`Error::TooLarge`] (`bins` above the limit),
-    /// [`Error::NotFinite`] / [`Error::EmptyInterval`] for a bad range (`high − low` for an
-    /// infinite width), [`Error::OutOfRange`] (`spacing`) for a zero or subnormal bin width.
+    /// [`ConfigError::TooFew`](crate::ConfigError::TooFew) (`bins` 0), [`ConfigError::TooLarge`](crate::ConfigError::TooLarge) (`bins` above the limit),
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) / [`ConfigError::EmptyInterval`](crate::ConfigError::EmptyInterval) for a bad range (`high − low` for an
+    /// infinite width), [`ConfigError::OutOfRange`](crate::ConfigError::OutOfRange) (`spacing`) for a zero or subnormal bin width.
     pub fn new(low: f64, high: f64, bins: usize) -> Result<Self> {
         check_bins(low, high, bins)?;
         Ok(Self {
@@ -353,9 +368,12 @@ impl Histogram {
             || other.low.to_bits() != self.low.to_bits()
             || other.high.to_bits() != self.high.to_bits()
         {
-            return Err(Error::InvalidComposition {
-                reason: "histograms with different bins cannot be merged",
-            });
+            return Err(MergeError::BinsMismatch {
+                axis: "",
+                expected: (self.low, self.high, self.counts.len()),
+                got: (other.low, other.high, other.counts.len()),
+            }
+            .into());
         }
         add_counts(self.total(), other.total())?;
         for (a, b) in self.counts.iter_mut().zip(&other.counts) {
@@ -424,9 +442,14 @@ impl Histogram {
         check_bins(self.low, self.high, self.counts.len())?;
         let all = self.counts.iter().copied();
         if checked_total(all.chain([self.underflow, self.overflow, self.nan])).is_none() {
-            return Err(Error::InvalidShard {
-                reason: "a histogram's total exceeds 2^63",
-            });
+            return Err(MergeError::CountTooLarge {
+                what: "histogram total",
+                count: (self.counts.iter().chain([&self.underflow, &self.overflow, &self.nan]))
+                    .map(|&c| u128::from(c))
+                    .sum(),
+                limit: MAX_COUNT,
+            }
+            .into());
         }
         Ok(())
     }
@@ -456,7 +479,7 @@ impl Histogram2d {
     ///
     /// # Errors
     ///
-    /// Those of [`Histogram::new`] for either axis, [`Error::TooLarge`] (`x bins × y bins`)
+    /// Those of [`Histogram::new`] for either axis, [`ConfigError::TooLarge`](crate::ConfigError::TooLarge) (`x bins × y bins`)
     /// for too many cells.
     pub fn new(x: (f64, f64, usize), y: (f64, f64, usize)) -> Result<Self> {
         check_bins(x.0, x.1, x.2)?;
@@ -488,9 +511,18 @@ impl Histogram2d {
             || self.y.range() != other.y.range()
             || self.shape() != other.shape()
         {
-            return Err(Error::InvalidComposition {
-                reason: "2-D histograms with different bins cannot be merged",
-            });
+            let bins = |h: &Histogram| (h.low, h.high, h.counts.len());
+            let (axis, a, b) = if bins(&self.x) != bins(&other.x) {
+                ("x", &self.x, &other.x)
+            } else {
+                ("y", &self.y, &other.y)
+            };
+            return Err(MergeError::BinsMismatch {
+                axis,
+                expected: bins(a),
+                got: bins(b),
+            }
+            .into());
         }
         add_counts(self.total(), other.total())?;
         for (a, b) in self.counts.iter_mut().zip(&other.counts) {
@@ -535,19 +567,27 @@ impl Histogram2d {
         let (nx, ny) = self.shape();
         let n = check::product("x bins × y bins", &[nx, ny], MAX_BINS)?;
         if self.counts.len() != n {
-            return Err(Error::InvalidShard {
-                reason: "a 2-D histogram's counts do not match its bins",
-            });
+            return Err(MergeError::SizeMismatch {
+                what: "2-D histogram cells",
+                expected: n,
+                got: self.counts.len(),
+            }
+            .into());
         }
         if self.x.total() != 0 || self.y.total() != 0 {
-            return Err(Error::InvalidShard {
-                reason: "a 2-D histogram's axes hold counts",
-            });
+            return Err(MergeError::AxesHoldCounts {
+                x: self.x.total(),
+                y: self.y.total(),
+            }
+            .into());
         }
         if checked_total(self.counts.iter().copied().chain([self.outside])).is_none() {
-            return Err(Error::InvalidShard {
-                reason: "a 2-D histogram's total exceeds 2^63",
-            });
+            return Err(MergeError::CountTooLarge {
+                what: "2-D histogram total",
+                count: self.counts.iter().chain([&self.outside]).map(|&c| u128::from(c)).sum(),
+                limit: MAX_COUNT,
+            }
+            .into());
         }
         Ok(())
     }
@@ -780,11 +820,11 @@ pub(crate) fn check_sizes(
     let per_time = (2 * no as u128).saturating_add(pairs(no) as u128);
     let sums = (nt as u128).saturating_mul(per_time);
     if sums > MAX_STATISTICS as u128 {
-        return Err(Error::TooLarge {
+        return Err(Error::Config(ConfigError::TooLarge {
             name: "output times × (2 × observables + observable pairs)",
             value: sums,
             limit: MAX_STATISTICS as u128,
-        });
+        }));
     }
     let bins = specs
         .iter()
@@ -793,11 +833,11 @@ pub(crate) fn check_sizes(
         .fold(0u128, u128::saturating_add);
     let counts = (nt as u128).saturating_mul(bins);
     if counts > MAX_HISTOGRAM_COUNTS as u128 {
-        return Err(Error::TooLarge {
+        return Err(Error::Config(ConfigError::TooLarge {
             name: "output times × histogram bins",
             value: counts,
             limit: MAX_HISTOGRAM_COUNTS as u128,
-        });
+        }));
     }
     Ok(())
 }
@@ -843,37 +883,70 @@ impl EnsembleStats {
     /// Every invariant of a state the library writes (checked on one read back).
     #[cfg(feature = "serde")]
     fn validate(&self) -> Result<()> {
-        let bad = |reason| Err(Error::InvalidShard { reason });
+        let bad = |e: MergeError| Err(e.into());
         let nt = self.grid.len();
         let no = self.names.len();
         if nt == 0 || no == 0 {
-            return bad("no output times or no observables");
+            return bad(MergeError::NoOutputs {
+                times: nt,
+                observables: no,
+            });
         }
-        if !self.grid.iter().all(|g| g.is_finite()) || self.grid.windows(2).any(|w| !(w[1] > w[0]))
-        {
-            return bad("the output grid is not finite and strictly increasing");
+        let bad_time = (0..nt).find(|&i| !self.grid[i].is_finite() || (i > 0 && !(self.grid[i] > self.grid[i - 1])));
+        if let Some(index) = bad_time {
+            return bad(MergeError::GridNotIncreasing {
+                index,
+                value: self.grid[index],
+            });
         }
         let f = &self.fingerprint;
         if !(f.t0.is_finite() && f.step > 0.0 && f.step.is_finite() && f.t0 <= self.grid[0]) {
-            return bad("the start time or step is invalid");
+            return bad(MergeError::InvalidStart {
+                t0: f.t0,
+                step: f.step,
+                first_time: self.grid[0],
+            });
         }
         check_sizes(nt, no, &self.histogram_specs, &self.histogram_2d_specs)?;
         if self.moments.len() != nt * no {
-            return bad("the number of moments does not match the grid and the observables");
+            return bad(MergeError::SizeMismatch {
+                what: "moments",
+                expected: nt * no,
+                got: self.moments.len(),
+            });
         }
         if self.cross.len() != nt * pairs(no) {
-            return bad("the number of cross sums does not match the grid and the observables");
+            return bad(MergeError::SizeMismatch {
+                what: "cross sums",
+                expected: nt * pairs(no),
+                got: self.cross.len(),
+            });
         }
         let spec_ok =
             |s: &HistogramSpec| s.observable < no && check_bins(s.low, s.high, s.bins).is_ok();
         let specs_2d = self.histogram_2d_specs.iter().flat_map(|s| [&s.x, &s.y]);
-        if !self.histogram_specs.iter().chain(specs_2d).all(spec_ok) {
-            return bad("a histogram request is invalid");
+        let all_specs = self.histogram_specs.iter().chain(specs_2d);
+        if let Some((index, s)) = all_specs.enumerate().find(|(_, s)| !spec_ok(s)) {
+            return bad(MergeError::InvalidHistogramRequest {
+                index,
+                observable: s.observable,
+                observables: no,
+                bins: (s.low, s.high, s.bins),
+            });
         }
-        if self.histograms.len() != nt * self.histogram_specs.len()
-            || self.histograms_2d.len() != nt * self.histogram_2d_specs.len()
-        {
-            return bad("the number of histograms does not match the requests");
+        if self.histograms.len() != nt * self.histogram_specs.len() {
+            return bad(MergeError::SizeMismatch {
+                what: "histograms",
+                expected: nt * self.histogram_specs.len(),
+                got: self.histograms.len(),
+            });
+        }
+        if self.histograms_2d.len() != nt * self.histogram_2d_specs.len() {
+            return bad(MergeError::SizeMismatch {
+                what: "2-D histograms",
+                expected: nt * self.histogram_2d_specs.len(),
+                got: self.histograms_2d.len(),
+            });
         }
         let matches = |h: &Histogram, s: &HistogramSpec| {
             h.low.to_bits() == s.low.to_bits()
@@ -882,23 +955,33 @@ impl EnsembleStats {
         };
         for (i, h) in self.histograms.iter().enumerate() {
             if !matches(h, &self.histogram_specs[i / nt]) {
-                return bad("a histogram does not match its request");
+                return bad(MergeError::HistogramNotAsRequested {
+                    index: i,
+                    dimensions: 1,
+                });
             }
         }
         for (i, h) in self.histograms_2d.iter().enumerate() {
             let s = &self.histogram_2d_specs[i / nt];
             if !(matches(&h.x, &s.x) && matches(&h.y, &s.y)) {
-                return bad("a 2-D histogram does not match its request");
+                return bad(MergeError::HistogramNotAsRequested {
+                    index: i,
+                    dimensions: 2,
+                });
             }
         }
         // path ranges: non-empty, sorted, disjoint and coalesced, as the library keeps them
         if self.ranges.is_empty() {
-            return bad("no path range");
+            return bad(MergeError::NoPathRange);
         }
-        if self.ranges.iter().any(|&(a, b)| a >= b)
-            || self.ranges.windows(2).any(|w| w[1].0 <= w[0].1)
-        {
-            return bad("the path ranges are empty, unsorted or overlapping");
+        if let Some(&range) = self.ranges.iter().find(|&&(a, b)| a >= b) {
+            return bad(MergeError::EmptyRange { range });
+        }
+        if let Some(w) = self.ranges.windows(2).find(|w| w[1].0 <= w[0].1) {
+            return bad(MergeError::RangesNotCoalesced {
+                first: w[0],
+                second: w[1],
+            });
         }
         let covered = self
             .ranges
@@ -906,19 +989,29 @@ impl EnsembleStats {
             .try_fold(0u64, |acc, &(a, b)| acc.checked_add(b - a));
         let paths = self.paths();
         if covered != paths.checked_add(self.excluded) {
-            return bad("the path ranges do not match the paths summarised and excluded");
+            return bad(MergeError::RangeCoverage {
+                covered: self.ranges.iter().map(|&(a, b)| u128::from(b - a)).sum(),
+                paths,
+                excluded: self.excluded,
+            });
         }
-        if self
-            .moments
-            .iter()
-            .any(|m| m.count != paths || m.non_finite != 0)
-        {
-            return bad("the moments do not all count every summarised path once");
+        let miscounted = |m: &Moments| m.count != paths || m.non_finite != 0;
+        if let Some((index, m)) = self.moments.iter().enumerate().find(|(_, m)| miscounted(m)) {
+            return bad(MergeError::MomentCount {
+                index,
+                count: m.count,
+                non_finite: m.non_finite,
+                paths,
+            });
         }
-        if self.histograms.iter().any(|h| h.total() != paths)
-            || self.histograms_2d.iter().any(|h| h.total() != paths)
-        {
-            return bad("a histogram does not count every summarised path once");
+        let totals = self.histograms.iter().map(|h| (1, h.total()));
+        let totals_2d = self.histograms_2d.iter().map(|h| (2, h.total()));
+        if let Some((dimensions, total)) = totals.chain(totals_2d).find(|&(_, t)| t != paths) {
+            return bad(MergeError::HistogramCount {
+                dimensions,
+                total,
+                paths,
+            });
         }
         Ok(())
     }
@@ -1017,9 +1110,19 @@ impl EnsembleStats {
             || self.histograms.len() != other.histograms.len()
             || self.histograms_2d.len() != other.histograms_2d.len()
         {
-            return Err(Error::InvalidShard {
-                reason: "the shards' statistics differ in size",
-            });
+            let sizes = [
+                ("moments", self.moments.len(), other.moments.len()),
+                ("cross sums", self.cross.len(), other.cross.len()),
+                ("histograms", self.histograms.len(), other.histograms.len()),
+                ("2-D histograms", self.histograms_2d.len(), other.histograms_2d.len()),
+            ];
+            let (what, expected, got) = sizes.into_iter().find(|s| s.1 != s.2).unwrap_or(sizes[0]);
+            return Err(MergeError::SizeMismatch {
+                what,
+                expected,
+                got,
+            }
+            .into());
         }
         // every moment counts the same paths, every histogram too: one check covers all
         let excluded = add_counts(self.excluded, other.excluded)?;
@@ -1049,25 +1152,25 @@ impl EnsembleStats {
     /// # Errors
     ///
     /// Nothing is merged on an error:
-    /// [`Error::ShardMismatch`] if the two differ in seed, output grid, observables,
+    /// [`MergeError::ShardMismatch`](crate::MergeError::ShardMismatch) if the two differ in seed, output grid, observables,
     /// histograms or anything of their [`Fingerprint`] (start time, step, scheme, system,
     /// initial state, tag); [`Error::InvalidShard`] if either has no path range, if their
     /// path ranges overlap (a shard merged twice, or with itself), or if a merged count
     /// would exceed `2^63`.
     pub fn merge(&mut self, other: &EnsembleStats) -> Result<()> {
         if let Some(what) = self.mismatch(other) {
-            return Err(Error::ShardMismatch { what });
+            return Err(Error::Merge(MergeError::ShardMismatch { what }));
         }
         if self.ranges.is_empty() || other.ranges.is_empty() {
-            return Err(Error::InvalidShard {
-                reason: "a shard without a path range",
-            });
+            return Err(MergeError::NoPathRange.into());
         }
         for &(a, b) in &other.ranges {
-            if self.ranges.iter().any(|&(c, d)| a < d && c < b) {
-                return Err(Error::InvalidShard {
-                    reason: "the shards' path ranges overlap",
-                });
+            if let Some(&first) = self.ranges.iter().find(|&&(c, d)| a < d && c < b) {
+                return Err(MergeError::RangesOverlap {
+                    first,
+                    second: (a, b),
+                }
+                .into());
             }
         }
         self.absorb(other)?;

@@ -1,6 +1,7 @@
 // NaN-safe negated comparisons (`!(x < max)`) are deliberate: NaN must fail every check.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+use crate::error::ConfigError;
 use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
 
@@ -78,11 +79,11 @@ impl LiteralStochasticSpeed {
         check::positive("step", step)?;
         check::positive("duration", duration)?;
         if step > duration {
-            return Err(Error::StepLargerThanHorizon {
+            return Err(Error::Config(ConfigError::StepLargerThanHorizon {
                 step,
                 horizon: duration,
                 what: "the duration",
-            });
+            }));
         }
         let count = (duration / step).ceil();
         let n = check::sample_count("samples (duration / step + 1)", count)?;

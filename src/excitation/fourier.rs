@@ -1,3 +1,4 @@
+use crate::error::ConfigError;
 use crate::error::{check, Error, Result};
 
 use super::Signal;
@@ -24,7 +25,7 @@ impl Constant {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`] (`value`) if `value` is NaN or infinite.
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`value`) if `value` is NaN or infinite.
     pub fn new(value: f64) -> Result<Self> {
         Ok(Self {
             value: check::finite("value", value)?,
@@ -71,8 +72,8 @@ impl Harmonic {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`] for a NaN or infinite `amplitude`, `omega` or `phase`;
-    /// [`Error::NotPositive`] (`omega`) for `ω <= 0`.
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) for a NaN or infinite `amplitude`, `omega` or `phase`;
+    /// [`ConfigError::NotPositive`](crate::ConfigError::NotPositive) (`omega`) for `ω <= 0`.
     pub fn new(amplitude: f64, omega: f64, phase: f64) -> Result<Self> {
         Ok(Self {
             amplitude: check::finite("amplitude", amplitude)?,
@@ -151,7 +152,7 @@ impl FourierSeries {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`] (`mean`) for a non-finite `a0`; [`Error::NotFinite`]
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`mean`) for a non-finite `a0`; [`ConfigError::NotFinite`](crate::ConfigError::NotFinite)
     /// (`harmonics`) if `|a0| + Σ|a_j|`, `Σ|a_j| ω_j`, `Σ|a_j| ω_j²` or `Σ|a_j|/ω_j`
     /// overflows (the signal, a derivative or the antiderivative would not be finite).
     pub fn cosine(mean: f64, harmonics: &[Harmonic]) -> Result<Self> {
@@ -181,10 +182,10 @@ impl FourierSeries {
         }
         for value in [sum, d1, d2, 2.0 * int] {
             if !value.is_finite() {
-                return Err(Error::NotFinite {
+                return Err(Error::Config(ConfigError::NotFinite {
                     name: "harmonics",
                     value,
-                });
+                }));
             }
         }
         Ok(Self {

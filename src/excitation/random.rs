@@ -1,6 +1,7 @@
 // NaN-safe negated comparisons (`!(x < max)`) are deliberate: NaN must fail every check.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+use crate::error::ConfigError;
 use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
 
@@ -71,7 +72,7 @@ impl RandomParameter {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`] (`low`, `high`); [`Error::EmptyInterval`] if `high <= low`.
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`low`, `high`); [`ConfigError::EmptyInterval`](crate::ConfigError::EmptyInterval) if `high <= low`.
     pub fn uniform(low: f64, high: f64) -> Result<Self> {
         bounds(low, high)?;
         Ok(Self {
@@ -84,9 +85,9 @@ impl RandomParameter {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`] (`mean`, `low`, `high`); [`Error::NotFinite`] /
-    /// [`Error::NotPositive`] (`std`); [`Error::EmptyInterval`] if `high <= low`;
-    /// [`Error::OutOfRange`] (`truncation mass`) below 1e-6.
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`mean`, `low`, `high`); [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) /
+    /// [`ConfigError::NotPositive`](crate::ConfigError::NotPositive) (`std`); [`ConfigError::EmptyInterval`](crate::ConfigError::EmptyInterval) if `high <= low`;
+    /// [`ConfigError::OutOfRange`](crate::ConfigError::OutOfRange) (`truncation mass`) below 1e-6.
     pub fn truncated_normal(mean: f64, std: f64, low: f64, high: f64) -> Result<Self> {
         check::finite("mean", mean)?;
         check::positive("std", std)?;
@@ -94,11 +95,11 @@ impl RandomParameter {
         let mass =
             normal_cdf(standardize(high, mean, std)) - normal_cdf(standardize(low, mean, std));
         if !(mass >= 1e-6) {
-            return Err(Error::OutOfRange {
+            return Err(Error::Config(ConfigError::OutOfRange {
                 name: "truncation mass",
                 value: mass,
                 range: "[1e-6, 1]",
-            });
+            }));
         }
         Ok(Self {
             law: ParameterLaw::TruncatedNormal {
@@ -211,10 +212,10 @@ fn bounds(low: f64, high: f64) -> Result<()> {
     if high > low {
         Ok(())
     } else {
-        Err(Error::EmptyInterval {
+        Err(Error::Config(ConfigError::EmptyInterval {
             start: low,
             end: high,
-        })
+        }))
     }
 }
 

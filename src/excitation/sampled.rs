@@ -1,6 +1,7 @@
 // NaN-safe negated comparisons (`!(x < max)`) are deliberate: NaN must fail every check.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+use crate::error::ConfigError;
 use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
 
@@ -60,11 +61,11 @@ impl SampledNoise {
             Hold::Linear => 2,
         };
         if values.len() < min {
-            return Err(Error::TooFew {
+            return Err(Error::Config(ConfigError::TooFew {
                 name: "values",
                 value: values.len(),
                 min,
-            });
+            }));
         }
         for &v in &values {
             check::finite("values", v)?;
@@ -86,9 +87,9 @@ impl SampledNoise {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`] / [`Error::NotPositive`] (`interval`, `duration`);
-    /// [`Error::TooLarge`] for more than [`MAX_SAMPLES`](crate::limits::MAX_SAMPLES) samples;
-    /// [`Error::NotFinite`] (`intensity / interval`) if the per-sample variance `r / h`
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) / [`ConfigError::NotPositive`](crate::ConfigError::NotPositive) (`interval`, `duration`);
+    /// [`ConfigError::TooLarge`](crate::ConfigError::TooLarge) for more than [`MAX_SAMPLES`](crate::limits::MAX_SAMPLES) samples;
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`intensity / interval`) if the per-sample variance `r / h`
     /// overflows.
     pub fn generate<R: Rng + ?Sized>(
         noise: WhiteNoise,

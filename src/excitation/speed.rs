@@ -1,3 +1,4 @@
+use crate::error::ConfigError;
 use crate::error::{check, Error, Result};
 
 use super::FourierSeries;
@@ -54,8 +55,8 @@ impl DrivingSpeed {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`] (`initial_angle`, `scale`) for NaN or infinite values, and
-    /// [`Error::NotFinite`] (`scale`) if `λ1` times the profile's amplitude sums overflows.
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`initial_angle`, `scale`) for NaN or infinite values, and
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`scale`) if `λ1` times the profile's amplitude sums overflows.
     pub fn new(speed: FourierSeries, initial_angle: f64, scale: f64) -> Result<Self> {
         check::finite("initial_angle", initial_angle)?;
         check::finite("scale", scale)?;
@@ -68,10 +69,10 @@ impl DrivingSpeed {
         for v in [a, d1, 2.0 * int] {
             let scaled = scale.abs() * v;
             if !scaled.is_finite() {
-                return Err(Error::NotFinite {
+                return Err(Error::Config(ConfigError::NotFinite {
                     name: "scale",
                     value: scaled,
-                });
+                }));
             }
         }
         Ok(Self {

@@ -27,8 +27,8 @@ impl WhiteNoise {
     ///
     /// # Errors
     ///
-    /// [`crate::Error::NotFinite`] (`intensity`) for NaN or ±∞,
-    /// [`crate::Error::Negative`] (`intensity`) for `r < 0`.
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`intensity`) for NaN or ±∞,
+    /// [`ConfigError::Negative`](crate::ConfigError::Negative) (`intensity`) for `r < 0`.
     pub fn from_intensity(intensity: f64) -> Result<Self> {
         Ok(Self {
             intensity: check::non_negative("intensity", intensity)?,
@@ -64,9 +64,9 @@ impl WhiteNoise {
     ///
     /// # Errors
     ///
-    /// [`crate::Error::NotFinite`] / [`crate::Error::Negative`] (`variance`),
-    /// [`crate::Error::NotFinite`] / [`crate::Error::NotPositive`] (`hold`),
-    /// [`crate::Error::NotFinite`] (`variance · hold`) if the product overflows.
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) / [`ConfigError::Negative`](crate::ConfigError::Negative) (`variance`),
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) / [`ConfigError::NotPositive`](crate::ConfigError::NotPositive) (`hold`),
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`variance · hold`) if the product overflows.
     pub fn from_held_variance(variance: f64, hold: f64) -> Result<Self> {
         check::non_negative("variance", variance)?;
         check::positive("hold", hold)?;

@@ -1,5 +1,6 @@
 //! The discontinuity clock shared by every stepper.
 
+use crate::error::RunError;
 use crate::error::{Error, Result};
 use crate::system::System;
 
@@ -91,7 +92,7 @@ impl Clock {
     ///
     /// # Errors
     ///
-    /// Backward only: [`Error::TooManySteps`] (with `max_steps = budget`) if `[t_end, t0]`
+    /// Backward only: [`RunError::TooManySteps`](crate::RunError::TooManySteps) (with `max_steps = budget`) if `[t_end, t0]`
     /// holds more than `budget` discontinuities.
     pub fn new<S: System<N>, const N: usize>(
         system: &S,
@@ -112,10 +113,10 @@ impl Clock {
         };
         while d <= t0 + merge {
             if behind.len() >= budget {
-                return Err(Error::TooManySteps {
+                return Err(Error::Run(RunError::TooManySteps {
                     time: d,
                     max_steps: budget,
-                });
+                }));
             }
             behind.push(d);
             d = next_after(system, d);

@@ -1,3 +1,4 @@
+use crate::error::{ConfigError, RunError};
 use crate::error::check::{interval, non_negative, positive};
 use crate::error::{Error, Result};
 use crate::system::{State, System};
@@ -21,8 +22,8 @@ impl Tolerances {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`] for a NaN or infinite tolerance, [`Error::NotPositive`] for
-    /// `rtol <= 0`, [`Error::Negative`] for `atol < 0`.
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) for a NaN or infinite tolerance, [`ConfigError::NotPositive`](crate::ConfigError::NotPositive) for
+    /// `rtol <= 0`, [`ConfigError::Negative`](crate::ConfigError::Negative) for `atol < 0`.
     pub fn new(rtol: f64, atol: f64) -> Result<Self> {
         positive("rtol", rtol)?;
         non_negative("atol", atol)?;
@@ -165,7 +166,7 @@ const EXPO1: f64 = 0.2 - BETA * 0.75;
 ///
 /// A trial step that produces NaN or ∞ is rejected and retried with a smaller step (it may
 /// be an overflow of a too-long step); if the step size then falls below `16 ε |t|`, the
-/// error is [`Error::NonFiniteState`] with the end time of the last non-finite trial.
+/// error is [`RunError::NonFiniteState`](crate::RunError::NonFiniteState) with the end time of the last non-finite trial.
 ///
 /// # Example
 ///
@@ -268,13 +269,13 @@ impl<'a, S: System<N>, const N: usize> DormandPrince<'a, S, N> {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`] / [`Error::EmptyInterval`] for a bad interval,
-    /// [`Error::NotFinite`] (`x0`) for a non-finite initial state,
-    /// [`Error::NotFinite`] / [`Error::NotPositive`] for a bad `initial_step` or
-    /// `max_step` (`max_step = ∞` is allowed), [`Error::TooFew`] for `max_steps = 0`,
-    /// [`Error::TooManySteps`] if steps of at most `max_step` cannot cover the span within
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) / [`ConfigError::EmptyInterval`](crate::ConfigError::EmptyInterval) for a bad interval,
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`x0`) for a non-finite initial state,
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) / [`ConfigError::NotPositive`](crate::ConfigError::NotPositive) for a bad `initial_step` or
+    /// `max_step` (`max_step = ∞` is allowed), [`ConfigError::TooFew`](crate::ConfigError::TooFew) for `max_steps = 0`,
+    /// [`RunError::TooManySteps`](crate::RunError::TooManySteps) if steps of at most `max_step` cannot cover the span within
     /// `max_steps`,
-    /// [`Error::NonFiniteState`] if the drift at `(t0, x0)` is not finite.
+    /// [`RunError::NonFiniteState`](crate::RunError::NonFiniteState) if the drift at `(t0, x0)` is not finite.
     pub fn new(
         system: &'a S,
         t0: f64,
@@ -288,23 +289,23 @@ impl<'a, S: System<N>, const N: usize> DormandPrince<'a, S, N> {
             positive("initial_step", h)?;
         }
         if options.max_step.is_nan() {
-            return Err(Error::NotFinite {
+            return Err(Error::Config(ConfigError::NotFinite {
                 name: "max_step",
                 value: options.max_step,
-            });
+            }));
         }
         if !(options.max_step > 0.0) {
-            return Err(Error::NotPositive {
+            return Err(Error::Config(ConfigError::NotPositive {
                 name: "max_step",
                 value: options.max_step,
-            });
+            }));
         }
         if options.max_steps == 0 {
-            return Err(Error::TooFew {
+            return Err(Error::Config(ConfigError::TooFew {
                 name: "max_steps",
                 value: 0,
                 min: 1,
-            });
+            }));
         }
         if options.max_step.is_finite() {
             // steps no longer than `max_step` cannot cover the span within the budget
@@ -344,7 +345,7 @@ impl<'a, S: System<N>, const N: usize> DormandPrince<'a, S, N> {
         };
         dp.f = dp.derivative_at_start(t0, &x0);
         if !all_finite(&dp.f) {
-            return Err(Error::NonFiniteState { time: t0 });
+            return Err(Error::Run(RunError::NonFiniteState { time: t0 }));
         }
         dp.h = match options.initial_step {
             Some(h) => h,
@@ -474,9 +475,9 @@ impl<'a, S: System<N>, const N: usize> DormandPrince<'a, S, N> {
     ///
     /// # Errors
     ///
-    /// [`Error::TooManySteps`] when the budget `max_steps` (accepted + rejected) is spent,
-    /// [`Error::StepSizeTooSmall`] when the controller's step falls below `16 ε |t|`,
-    /// [`Error::NonFiniteState`] as described in the type's documentation.
+    /// [`RunError::TooManySteps`](crate::RunError::TooManySteps) when the budget `max_steps` (accepted + rejected) is spent,
+    /// [`RunError::StepSizeTooSmall`](crate::RunError::StepSizeTooSmall) when the controller's step falls below `16 ε |t|`,
+    /// [`RunError::NonFiniteState`](crate::RunError::NonFiniteState) as described in the type's documentation.
     pub fn step(&mut self) -> Result<StepOutcome> {
         if self.is_finished() {
             self.finished = true;
@@ -495,15 +496,15 @@ impl<'a, S: System<N>, const N: usize> DormandPrince<'a, S, N> {
         let x = self.x;
         loop {
             if self.accepted + self.rejected >= self.options.max_steps {
-                return Err(Error::TooManySteps {
+                return Err(Error::Run(RunError::TooManySteps {
                     time: t,
                     max_steps: self.options.max_steps,
-                });
+                }));
             }
             if !(h > 16.0 * f64::EPSILON * t.abs()) {
                 return Err(match non_finite_at {
-                    Some(time) => Error::NonFiniteState { time },
-                    None => Error::StepSizeTooSmall { time: t, step: h },
+                    Some(time) => Error::Run(RunError::NonFiniteState { time }),
+                    None => Error::Run(RunError::StepSizeTooSmall { time: t, step: h }),
                 });
             }
             let d = self.clock.next();
@@ -635,27 +636,27 @@ impl<'a, S: System<N>, const N: usize> DormandPrince<'a, S, N> {
     ///
     /// # Errors
     ///
-    /// [`Error::TimeOutOfRange`] if `t` lies outside the last step (or is NaN).
+    /// [`ConfigError::TimeOutOfRange`](crate::ConfigError::TimeOutOfRange) if `t` lies outside the last step (or is NaN).
     pub fn dense(&self, t: f64) -> Result<State<N>> {
         if self.dirty {
             return if t == self.t {
                 Ok(self.x)
             } else {
-                Err(Error::TimeOutOfRange {
+                Err(Error::Config(ConfigError::TimeOutOfRange {
                     time: t,
                     start: self.t,
                     end: self.t,
-                })
+                }))
             };
         }
         if t >= self.step_t0 && t <= self.step_valid_end {
             Ok(self.dense_unchecked(t))
         } else {
-            Err(Error::TimeOutOfRange {
+            Err(Error::Config(ConfigError::TimeOutOfRange {
                 time: t,
                 start: self.step_t0,
                 end: self.step_valid_end,
-            })
+            }))
         }
     }
 
@@ -699,7 +700,7 @@ impl<'a, S: System<N>, const N: usize> DormandPrince<'a, S, N> {
             let mut f = State::zeros();
             self.eval(t_e, &x_e, &mut f);
             if !all_finite(&f) {
-                return Err(Error::NonFiniteState { time: t_e });
+                return Err(Error::Run(RunError::NonFiniteState { time: t_e }));
             }
             self.f = f;
         } else {
@@ -835,18 +836,18 @@ impl<'a, S: System<N>, const N: usize> DormandPrince<'a, S, N> {
     ///
     /// # Errors
     ///
-    /// Those of [`TimeGrid::check`], [`Error::TimeOutOfRange`] for a time outside
+    /// Those of [`TimeGrid::check`], [`ConfigError::TimeOutOfRange`](crate::ConfigError::TimeOutOfRange) for a time outside
     /// `[t, t_end]` (`t` the current time), and those of [`DormandPrince::step`].
     pub fn solve_to_grid<G: AsRef<[f64]> + ?Sized>(mut self, grid: &G) -> Result<Vec<State<N>>> {
         let grid = grid.as_ref();
         TimeGrid::check(grid)?;
         for &g in [grid[0], grid[grid.len() - 1]].iter() {
             if !(g >= self.t && g <= self.t_end) {
-                return Err(Error::TimeOutOfRange {
+                return Err(Error::Config(ConfigError::TimeOutOfRange {
                     time: g,
                     start: self.t,
                     end: self.t_end,
-                });
+                }));
             }
         }
         let mut out = Vec::with_capacity(grid.len());
@@ -876,14 +877,14 @@ impl<S: System<N>, const N: usize> DormandPrince<'_, S, N> {
         self.dirty = false;
         let (t, x) = (self.t, self.x);
         if let Some(value) = super::first_non_finite(&x) {
-            return Err(Error::NotFinite {
+            return Err(Error::Config(ConfigError::NotFinite {
                 name: "state",
                 value,
-            });
+            }));
         }
         self.f = self.derivative_at_start(t, &x);
         if !all_finite(&self.f) {
-            return Err(Error::NonFiniteState { time: t });
+            return Err(Error::Run(RunError::NonFiniteState { time: t }));
         }
         self.step_t0 = t;
         self.step_valid_end = t;
@@ -920,11 +921,11 @@ impl<S: System<N>, const N: usize> Stepper<N> for DormandPrince<'_, S, N> {
 
     fn set_stop_time(&mut self, t: f64) -> Result<()> {
         if !(t.is_finite() && t >= self.t) {
-            return Err(Error::TimeOutOfRange {
+            return Err(Error::Config(ConfigError::TimeOutOfRange {
                 time: t,
                 start: self.t,
                 end: self.t_end,
-            });
+            }));
         }
         self.t_end = t;
         Ok(())
@@ -942,11 +943,11 @@ impl<S: System<N>, const N: usize> Stepper<N> for DormandPrince<'_, S, N> {
     /// there.
     fn advance_to(&mut self, t: f64) -> Result<()> {
         if !(t >= self.t && t <= self.t_end) {
-            return Err(Error::TimeOutOfRange {
+            return Err(Error::Config(ConfigError::TimeOutOfRange {
                 time: t,
                 start: self.t,
                 end: self.t_end,
-            });
+            }));
         }
         self.land = t;
         let run = loop {

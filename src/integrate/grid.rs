@@ -1,5 +1,6 @@
 //! Validated output times.
 
+use crate::error::ConfigError;
 use crate::error::check::finite;
 use crate::error::{Error, Result};
 
@@ -59,16 +60,16 @@ impl TimeGrid {
     ///
     /// # Errors
     ///
-    /// [`Error::TooFew`] (`intervals`) for 0, [`Error::NotFinite`] / [`Error::EmptyInterval`]
-    /// for a bad interval, [`Error::NotIncreasing`] if the spacing is below the
+    /// [`ConfigError::TooFew`](crate::ConfigError::TooFew) (`intervals`) for 0, [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) / [`ConfigError::EmptyInterval`](crate::ConfigError::EmptyInterval)
+    /// for a bad interval, [`ConfigError::NotIncreasing`](crate::ConfigError::NotIncreasing) if the spacing is below the
     /// resolution of the times.
     pub fn uniform(t0: f64, t1: f64, intervals: usize) -> Result<Self> {
         if intervals == 0 {
-            return Err(Error::TooFew {
+            return Err(Error::Config(ConfigError::TooFew {
                 name: "intervals",
                 value: 0,
                 min: 1,
-            });
+            }));
         }
         crate::error::check::interval(t0, t1)?;
         let h = (t1 - t0) / intervals as f64;
@@ -81,25 +82,25 @@ impl TimeGrid {
     ///
     /// # Errors
     ///
-    /// [`Error::TooFew`] (`grid`) for no time, [`Error::NotFinite`] (`grid`) for a NaN or
-    /// infinite time, [`Error::NotIncreasing`] (`grid`, the index of the first offending
+    /// [`ConfigError::TooFew`](crate::ConfigError::TooFew) (`grid`) for no time, [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`grid`) for a NaN or
+    /// infinite time, [`ConfigError::NotIncreasing`](crate::ConfigError::NotIncreasing) (`grid`, the index of the first offending
     /// time) if the times are not strictly increasing.
     pub fn check(times: &[f64]) -> Result<()> {
         if times.is_empty() {
-            return Err(Error::TooFew {
+            return Err(Error::Config(ConfigError::TooFew {
                 name: "grid",
                 value: 0,
                 min: 1,
-            });
+            }));
         }
         for (i, &g) in times.iter().enumerate() {
             finite("grid", g)?;
             if i > 0 && !(g > times[i - 1]) {
-                return Err(Error::NotIncreasing {
+                return Err(Error::Config(ConfigError::NotIncreasing {
                     name: "grid",
                     index: i,
                     value: g,
-                });
+                }));
             }
         }
         Ok(())

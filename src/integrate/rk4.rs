@@ -1,3 +1,4 @@
+use crate::error::{ConfigError, RunError};
 use crate::error::check::{self, finite, positive};
 use crate::error::{Error, Result};
 use crate::limits::{DEFAULT_MAX_STEPS, MAX_SAMPLES};
@@ -20,7 +21,7 @@ const MAX_RESERVE: usize = 1 << 20;
 ///
 /// # Step budget
 ///
-/// A run stops with [`Error::TooManySteps`] after [`Rk4::max_steps`] steps (default
+/// A run stops with [`RunError::TooManySteps`](crate::RunError::TooManySteps) after [`Rk4::max_steps`] steps (default
 /// [`DEFAULT_MAX_STEPS`]); one whose span alone needs more nominal steps is refused
 /// before the first step. [`Rk4::solve`] records every step and so also refuses more than
 /// [`MAX_SAMPLES`] samples; [`Rk4::solve_to_grid`] keeps only the grid's.
@@ -88,7 +89,7 @@ impl Rk4 {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`] if `step` is NaN or infinite, [`Error::NotPositive`] if it is
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) if `step` is NaN or infinite, [`ConfigError::NotPositive`](crate::ConfigError::NotPositive) if it is
     /// zero or negative.
     pub fn new(step: f64) -> Result<Self> {
         positive("step", step)?;
@@ -104,7 +105,7 @@ impl Rk4 {
     ///
     /// # Errors
     ///
-    /// [`Error::TooFew`] (`max_steps`) for 0.
+    /// [`ConfigError::TooFew`](crate::ConfigError::TooFew) (`max_steps`) for 0.
     pub fn max_steps(self, max_steps: usize) -> Result<Self> {
         check::budget("max_steps", max_steps)?;
         Ok(Self { max_steps, ..self })
@@ -145,9 +146,9 @@ impl Rk4 {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`] for a non-finite `t0`, `t_end` or `x0`, [`Error::EmptyInterval`]
-    /// for `t_end = t0`, [`Error::StepLargerThanHorizon`] if `h > |t_end − t0|`,
-    /// [`Error::TooManySteps`] if the span needs more nominal steps than the budget (or,
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) for a non-finite `t0`, `t_end` or `x0`, [`ConfigError::EmptyInterval`](crate::ConfigError::EmptyInterval)
+    /// for `t_end = t0`, [`ConfigError::StepLargerThanHorizon`](crate::ConfigError::StepLargerThanHorizon) if `h > |t_end − t0|`,
+    /// [`RunError::TooManySteps`](crate::RunError::TooManySteps) if the span needs more nominal steps than the budget (or,
     /// backward, holds more discontinuities).
     pub fn stepper<'a, S: System<N>, const N: usize>(
         &self,
@@ -159,10 +160,10 @@ impl Rk4 {
         finite("start", t0)?;
         finite("end", t_end)?;
         if t0 == t_end {
-            return Err(Error::EmptyInterval {
+            return Err(Error::Config(ConfigError::EmptyInterval {
                 start: t0,
                 end: t_end,
-            });
+            }));
         }
         check_state(&x0)?;
         let span = (t_end - t0).abs();
@@ -206,13 +207,13 @@ impl Rk4 {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`] / [`Error::EmptyInterval`] for a bad interval,
-    /// [`Error::NotFinite`] (`x0`) for a non-finite initial state,
-    /// [`Error::StepLargerThanHorizon`] if `h > t1 − t0`, [`Error::TooManySteps`] if the
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) / [`ConfigError::EmptyInterval`](crate::ConfigError::EmptyInterval) for a bad interval,
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`x0`) for a non-finite initial state,
+    /// [`ConfigError::StepLargerThanHorizon`](crate::ConfigError::StepLargerThanHorizon) if `h > t1 − t0`, [`RunError::TooManySteps`](crate::RunError::TooManySteps) if the
     /// span needs more nominal steps than the budget (before any step) or the budget is
-    /// spent, [`Error::TooLarge`] (`samples`) for more than [`MAX_SAMPLES`] recorded
-    /// samples, [`Error::NonFiniteState`] (with the step end time) if the state becomes
-    /// NaN or infinite, [`Error::StepSizeTooSmall`] if `t + h` no longer advances `t`.
+    /// spent, [`ConfigError::TooLarge`](crate::ConfigError::TooLarge) (`samples`) for more than [`MAX_SAMPLES`] recorded
+    /// samples, [`RunError::NonFiniteState`](crate::RunError::NonFiniteState) (with the step end time) if the state becomes
+    /// NaN or infinite, [`RunError::StepSizeTooSmall`](crate::RunError::StepSizeTooSmall) if `t + h` no longer advances `t`.
     /// (A backward run is made with [`Rk4::stepper`].)
     pub fn solve<S: System<N>, const N: usize>(
         &self,
@@ -227,11 +228,11 @@ impl Rk4 {
         check::step_budget(t1 - t0, self.step, self.max_steps, t1)?;
         let estimate = ((t1 - t0) / self.step).ceil() + 1.0;
         if !(estimate <= MAX_SAMPLES as f64) {
-            return Err(Error::TooLarge {
+            return Err(Error::Config(ConfigError::TooLarge {
                 name: "samples",
                 value: estimate as u128,
                 limit: MAX_SAMPLES as u128,
-            });
+            }));
         }
         let cap = (estimate as usize + 1).min(MAX_RESERVE);
         let mut out = Trajectory {
@@ -252,11 +253,11 @@ impl Rk4 {
         }
         if full {
             // more steps than estimated (steps shortened to land on discontinuities)
-            return Err(Error::TooLarge {
+            return Err(Error::Config(ConfigError::TooLarge {
                 name: "samples",
                 value: run.steps as u128 + 1,
                 limit: MAX_SAMPLES as u128,
-            });
+            }));
         }
         Ok(out)
     }
@@ -270,7 +271,7 @@ impl Rk4 {
     ///
     /// # Errors
     ///
-    /// Those of [`TimeGrid::check`], [`Error::StepLargerThanHorizon`] if `h` exceeds the
+    /// Those of [`TimeGrid::check`], [`ConfigError::StepLargerThanHorizon`](crate::ConfigError::StepLargerThanHorizon) if `h` exceeds the
     /// grid's span, and the errors of [`Rk4::solve`] (the sample limit apart).
     pub fn solve_to_grid<S: System<N>, G: AsRef<[f64]> + ?Sized, const N: usize>(
         &self,
@@ -300,11 +301,11 @@ impl Rk4 {
 
     fn check_horizon(&self, horizon: f64, what: &'static str) -> Result<()> {
         if self.step > horizon {
-            Err(Error::StepLargerThanHorizon {
+            Err(Error::Config(ConfigError::StepLargerThanHorizon {
                 step: self.step,
                 horizon,
                 what,
-            })
+            }))
         } else {
             Ok(())
         }
@@ -358,10 +359,10 @@ impl<S: System<N>, const N: usize> Rk4Stepper<'_, S, N> {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`] (`v0`) for a non-finite component.
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`v0`) for a non-finite component.
     pub fn with_tangent(mut self, v0: State<N>) -> Result<Self> {
         if let Some(value) = first_non_finite(&v0) {
-            return Err(Error::NotFinite { name: "v0", value });
+            return Err(Error::Config(ConfigError::NotFinite { name: "v0", value }));
         }
         self.tangent = Some(v0);
         Ok(self)
@@ -424,16 +425,16 @@ impl<S: System<N>, const N: usize> Rk4Stepper<'_, S, N> {
                 d >= t_next - merge
             };
         if !self.before(self.t, t_next) {
-            return Err(Error::StepSizeTooSmall {
+            return Err(Error::Run(RunError::StepSizeTooSmall {
                 time: self.t,
                 step: h,
-            });
+            }));
         }
         if self.steps >= self.rk4.max_steps {
-            return Err(Error::TooManySteps {
+            return Err(Error::Run(RunError::TooManySteps {
                 time: self.t,
                 max_steps: self.rk4.max_steps,
-            });
+            }));
         }
         self.steps += 1;
         let (t_first, t_last) = Clock::stage_ends(self.t, t_next, self.clock.at_start(), on_switch);
@@ -452,7 +453,7 @@ impl<S: System<N>, const N: usize> Rk4Stepper<'_, S, N> {
         };
         self.t = t_next;
         if !finite {
-            return Err(Error::NonFiniteState { time: t_next });
+            return Err(Error::Run(RunError::NonFiniteState { time: t_next }));
         }
         if on_switch {
             self.clock.landed(self.system, t_next, merge);
@@ -491,11 +492,11 @@ impl<S: System<N>, const N: usize> Stepper<N> for Rk4Stepper<'_, S, N> {
 
     fn set_stop_time(&mut self, t: f64) -> Result<()> {
         if !t.is_finite() || self.before(t, self.t) {
-            return Err(Error::TimeOutOfRange {
+            return Err(Error::Config(ConfigError::TimeOutOfRange {
                 time: t,
                 start: self.t,
                 end: self.t_end,
-            });
+            }));
         }
         if self.dir < 0.0 && self.clock.is_enabled() && t < self.t_end {
             // backward past the discontinuities collected so far: collect afresh
@@ -520,11 +521,11 @@ impl<S: System<N>, const N: usize> Stepper<N> for Rk4Stepper<'_, S, N> {
 
     fn advance_to(&mut self, t: f64) -> Result<()> {
         if !(t.is_finite() && !self.before(t, self.t) && !self.before(self.t_end, t)) {
-            return Err(Error::TimeOutOfRange {
+            return Err(Error::Config(ConfigError::TimeOutOfRange {
                 time: t,
                 start: self.t,
                 end: self.t_end,
-            });
+            }));
         }
         self.advance(t)
     }
@@ -651,7 +652,7 @@ fn raw_step_tangent<S: System<N>, const N: usize>(
 /// `x0` must be finite.
 pub(crate) fn check_state<const N: usize>(x0: &State<N>) -> Result<()> {
     match first_non_finite(x0) {
-        Some(value) => Err(Error::NotFinite { name: "x0", value }),
+        Some(value) => Err(Error::Config(ConfigError::NotFinite { name: "x0", value })),
         None => Ok(()),
     }
 }

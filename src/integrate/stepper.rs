@@ -1,5 +1,6 @@
 //! The stepping contract shared by every integrator.
 
+use crate::error::ConfigError;
 use crate::error::{Error, Result};
 use crate::limits::MAX_SAMPLES;
 use crate::system::State;
@@ -105,7 +106,7 @@ pub trait Stepper<const N: usize> {
     ///
     /// # Errors
     ///
-    /// [`Error::TimeOutOfRange`] if `t` is not finite or lies behind the current time.
+    /// [`ConfigError::TimeOutOfRange`](crate::ConfigError::TimeOutOfRange) if `t` is not finite or lies behind the current time.
     fn set_stop_time(&mut self, t: f64) -> Result<()>;
 
     /// Whether the run has reached its stop time (or stopped at a terminal event).
@@ -124,14 +125,14 @@ pub trait Stepper<const N: usize> {
     ///
     /// # Errors
     ///
-    /// [`Error::TimeOutOfRange`] for a `t` outside that range; those of [`Stepper::step`].
+    /// [`ConfigError::TimeOutOfRange`](crate::ConfigError::TimeOutOfRange) for a `t` outside that range; those of [`Stepper::step`].
     fn advance_to(&mut self, t: f64) -> Result<()>;
 
     /// Run to the stop time, recording the current time and state and every step's end.
     ///
     /// # Errors
     ///
-    /// [`Error::TooLarge`] (`samples`) for more than [`MAX_SAMPLES`] samples; those of
+    /// [`ConfigError::TooLarge`](crate::ConfigError::TooLarge) (`samples`) for more than [`MAX_SAMPLES`] samples; those of
     /// [`Stepper::step`].
     fn solve(mut self) -> Result<Trajectory<N>>
     where
@@ -143,11 +144,11 @@ pub trait Stepper<const N: usize> {
         };
         while self.step()? != StepOutcome::Finished {
             if out.t.len() >= MAX_SAMPLES {
-                return Err(Error::TooLarge {
+                return Err(Error::Config(ConfigError::TooLarge {
                     name: "samples",
                     value: out.t.len() as u128 + 1,
                     limit: MAX_SAMPLES as u128,
-                });
+                }));
             }
             out.t.push(self.t());
             out.x.push(*self.state());

@@ -31,7 +31,7 @@ impl Backlash {
     ///
     /// # Errors
     ///
-    /// [`crate::Error::NotFinite`] / [`crate::Error::Negative`] (`half_gap`).
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) / [`ConfigError::Negative`](crate::ConfigError::Negative) (`half_gap`).
     pub fn new(half_gap: f64) -> Result<Self> {
         Ok(Self {
             half_gap: check::non_negative("half_gap", half_gap)?,

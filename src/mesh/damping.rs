@@ -22,7 +22,7 @@ impl ViscousDamping {
     ///
     /// # Errors
     ///
-    /// [`crate::Error::NotFinite`] / [`crate::Error::Negative`] (`c`).
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) / [`ConfigError::Negative`](crate::ConfigError::Negative) (`c`).
     pub fn new(c: f64) -> Result<Self> {
         Ok(Self {
             c: check::non_negative("c", c)?,
@@ -83,7 +83,7 @@ impl ContactDamping {
     ///
     /// # Errors
     ///
-    /// [`crate::Error::NotFinite`] / [`crate::Error::Negative`] (`alpha`).
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) / [`ConfigError::Negative`](crate::ConfigError::Negative) (`alpha`).
     pub fn new(alpha: f64) -> Result<Self> {
         Ok(Self {
             alpha: check::non_negative("alpha", alpha)?,

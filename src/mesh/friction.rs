@@ -1,3 +1,4 @@
+use crate::error::ConfigError;
 use crate::error::{check, Error, Result};
 
 use super::next_on_lattice;
@@ -21,7 +22,7 @@ impl FrictionFactors {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`] (`q1`, `q2`, `q3`); [`Error::NotPositive`] (`q3`).
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`q1`, `q2`, `q3`); [`ConfigError::NotPositive`](crate::ConfigError::NotPositive) (`q3`).
     pub fn new(q1: f64, q2: f64, q3: f64) -> Result<Self> {
         check::finite("q1", q1)?;
         check::finite("q2", q2)?;
@@ -89,9 +90,9 @@ impl Friction {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`] / [`Error::Negative`] (`mu`); the errors of
-    /// [`FrictionFactors::new`]; [`Error::NotFinite`] / [`Error::NotPositive`]
-    /// (`mesh_angle`); [`Error::OutOfRange`] (`mu`) if `Q` is not finite and positive
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) / [`ConfigError::Negative`](crate::ConfigError::Negative) (`mu`); the errors of
+    /// [`FrictionFactors::new`]; [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) / [`ConfigError::NotPositive`](crate::ConfigError::NotPositive)
+    /// (`mesh_angle`); [`ConfigError::OutOfRange`](crate::ConfigError::OutOfRange) (`mu`) if `Q` is not finite and positive
     /// over a mesh cycle.
     pub fn new(mu: f64, factors: FrictionFactors, mesh_angle: f64) -> Result<Self> {
         check::non_negative("mu", mu)?;
@@ -123,11 +124,11 @@ impl Friction {
         for value in ends {
             let positive = value > 0.0 && value.is_finite();
             if !positive {
-                return Err(Error::OutOfRange {
+                return Err(Error::Config(ConfigError::OutOfRange {
                     name: "mu",
                     value: self.mu,
                     range: "Q(θ1) = q3 ± μ(q1 + θ1 q2) finite and > 0 over a mesh cycle",
-                });
+                }));
             }
         }
         Ok(())
@@ -144,8 +145,8 @@ impl Friction {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`] / [`Error::OutOfRange`] (`pitch_angle`) outside `[0, φn)`;
-    /// [`Error::OutOfRange`] (`mu`) if `Q` is no longer positive over a mesh cycle.
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) / [`ConfigError::OutOfRange`](crate::ConfigError::OutOfRange) (`pitch_angle`) outside `[0, φn)`;
+    /// [`ConfigError::OutOfRange`](crate::ConfigError::OutOfRange) (`mu`) if `Q` is no longer positive over a mesh cycle.
     pub fn with_pitch_reversal(self, pitch_angle: f64) -> Result<Self> {
         check::in_range(
             "pitch_angle",

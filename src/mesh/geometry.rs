@@ -1,3 +1,4 @@
+use crate::error::ConfigError;
 use core::f64::consts::{FRAC_PI_2, PI, TAU};
 
 use crate::error::{check, Error, Result};
@@ -59,11 +60,11 @@ impl Default for DiscPairInputs {
 
 fn teeth(name: &'static str, z: u32) -> Result<()> {
     if z < 1 {
-        return Err(Error::TooFew {
+        return Err(Error::Config(ConfigError::TooFew {
             name,
             value: z as usize,
             min: 1,
-        });
+        }));
     }
     Ok(())
 }
@@ -106,11 +107,11 @@ impl DiscPair {
     ///
     /// # Errors
     ///
-    /// Each error names the field: [`Error::NotFinite`] / [`Error::NotPositive`] for
+    /// Each error names the field: [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) / [`ConfigError::NotPositive`](crate::ConfigError::NotPositive) for
     /// `density`, `youngs_modulus`, `pitch_radius_pinion`, `pitch_radius_gear`,
-    /// `face_width`; [`Error::OutOfRange`] for `poisson_ratio` outside `[0, 0.5)` and
-    /// `pressure_angle` outside `(0, π/2)`; [`Error::TooFew`] for `teeth_pinion`,
-    /// `teeth_gear` = 0; [`Error::NotFinite`] / [`Error::Negative`] for `backlash`.
+    /// `face_width`; [`ConfigError::OutOfRange`](crate::ConfigError::OutOfRange) for `poisson_ratio` outside `[0, 0.5)` and
+    /// `pressure_angle` outside `(0, π/2)`; [`ConfigError::TooFew`](crate::ConfigError::TooFew) for `teeth_pinion`,
+    /// `teeth_gear` = 0; [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) / [`ConfigError::Negative`](crate::ConfigError::Negative) for `backlash`.
     /// Derived quantities that under- or overflow are reported under their accessor's
     /// name (`inertia_pinion`, `inertia_gear` not positive and finite; `q1`, `q2`, `q3`
     /// not finite; `line_of_action` not finite).
@@ -294,11 +295,11 @@ impl LumpedPair {
     ///
     /// # Errors
     ///
-    /// Each error names the field: [`Error::NotFinite`] / [`Error::NotPositive`] for
+    /// Each error names the field: [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) / [`ConfigError::NotPositive`](crate::ConfigError::NotPositive) for
     /// `inertia_pinion`, `inertia_gear`, `base_radius_pinion`, `base_radius_gear`;
-    /// [`Error::OutOfRange`] for `pressure_angle` outside `(0, π/2)`; [`Error::TooFew`]
-    /// for `teeth_pinion` = 0; [`Error::NotFinite`] / [`Error::Negative`] for `backlash`;
-    /// [`Error::NotFinite`] (`line_of_action`, `lever_arm`) if `l` or `R_p + R_g + l`
+    /// [`ConfigError::OutOfRange`](crate::ConfigError::OutOfRange) for `pressure_angle` outside `(0, π/2)`; [`ConfigError::TooFew`](crate::ConfigError::TooFew)
+    /// for `teeth_pinion` = 0; [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) / [`ConfigError::Negative`](crate::ConfigError::Negative) for `backlash`;
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`line_of_action`, `lever_arm`) if `l` or `R_p + R_g + l`
     /// (the lever arm at `μ = 1`) overflows.
     pub fn new(inputs: LumpedPairInputs) -> Result<Self> {
         check::positive("inertia_pinion", inputs.inertia_pinion)?;

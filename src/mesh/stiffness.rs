@@ -1,3 +1,4 @@
+use crate::error::ConfigError;
 use core::f64::consts::{PI, TAU};
 
 use crate::error::{check, Error, Result};
@@ -49,8 +50,8 @@ impl SquareWave {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`] / [`Error::NotPositive`] naming `double_tooth`,
-    /// `single_tooth` or `period`; [`Error::OutOfRange`] (`double_fraction`) outside
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) / [`ConfigError::NotPositive`](crate::ConfigError::NotPositive) naming `double_tooth`,
+    /// `single_tooth` or `period`; [`ConfigError::OutOfRange`](crate::ConfigError::OutOfRange) (`double_fraction`) outside
     /// `(0, 1)`.
     pub fn new(
         double_tooth: f64,
@@ -74,7 +75,7 @@ impl SquareWave {
     ///
     /// # Errors
     ///
-    /// As [`SquareWave::new`]; [`Error::OutOfRange`] (`contact_ratio`) outside `(1, 2)`.
+    /// As [`SquareWave::new`]; [`ConfigError::OutOfRange`](crate::ConfigError::OutOfRange) (`contact_ratio`) outside `(1, 2)`.
     pub fn from_contact_ratio(
         double_tooth: f64,
         single_tooth: f64,
@@ -91,7 +92,7 @@ impl SquareWave {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`] (`phase`).
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`phase`).
     pub fn with_phase(self, phase: f64) -> Result<Self> {
         check::finite("phase", phase)?;
         let mut p = phase.rem_euclid(self.period);
@@ -210,9 +211,9 @@ impl FourierStiffness {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`] / [`Error::NotPositive`] for `mean` or `period`;
-    /// [`Error::OutOfRange`] (`omega`) for a frequency that is not a positive integer
-    /// multiple of `2π/period`; [`Error::OutOfRange`] (`harmonics`, value = the certified
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) / [`ConfigError::NotPositive`](crate::ConfigError::NotPositive) for `mean` or `period`;
+    /// [`ConfigError::OutOfRange`](crate::ConfigError::OutOfRange) (`omega`) for a frequency that is not a positive integer
+    /// multiple of `2π/period`; [`ConfigError::OutOfRange`](crate::ConfigError::OutOfRange) (`harmonics`, value = the certified
     /// lower bound of `k`, or `Σ|a_j|` when no certificate was tried) when `k > 0` cannot
     /// be established.
     pub fn new(mean: f64, period: f64, harmonics: &[Harmonic]) -> Result<Self> {
@@ -220,10 +221,10 @@ impl FourierStiffness {
         check::positive("period", period)?;
         let w0 = TAU / period;
         if !w0.is_finite() {
-            return Err(Error::NotFinite {
+            return Err(Error::Config(ConfigError::NotFinite {
                 name: "period",
                 value: w0,
-            });
+            }));
         }
         let mut snapped = Vec::with_capacity(harmonics.len());
         let mut max_m = 0.0_f64;
@@ -234,11 +235,11 @@ impl FourierStiffness {
             let m = ratio.round();
             let integer = m >= 1.0 && (ratio - m).abs() <= 1e-9 * m;
             if !integer {
-                return Err(Error::OutOfRange {
+                return Err(Error::Config(ConfigError::OutOfRange {
                     name: "omega",
                     value: h.omega(),
                     range: "positive integer multiples of 2π/period (rel. tol. 1e-9)",
-                });
+                }));
             }
             let omega = m * w0;
             max_m = max_m.max(m);
@@ -257,11 +258,11 @@ impl FourierStiffness {
                 None => (false, amp_sum),
             };
             if !certified {
-                return Err(Error::OutOfRange {
+                return Err(Error::Config(ConfigError::OutOfRange {
                     name: "harmonics",
                     value,
                     range: "k(s) > 0 for all s (Σ|a_j| < mean, or a certified minimum > 0)",
-                });
+                }));
             }
         }
         Ok(Self {
@@ -316,22 +317,22 @@ impl FourierStiffness {
     ///
     /// # Errors
     ///
-    /// [`Error::TooFew`] (`n`) for `n = 0`; [`Error::OutOfRange`] (`n`) for `n > 512`;
-    /// [`Error::OutOfRange`] (`harmonics`) if positivity cannot be certified.
+    /// [`ConfigError::TooFew`](crate::ConfigError::TooFew) (`n`) for `n = 0`; [`ConfigError::OutOfRange`](crate::ConfigError::OutOfRange) (`n`) for `n > 512`;
+    /// [`ConfigError::OutOfRange`](crate::ConfigError::OutOfRange) (`harmonics`) if positivity cannot be certified.
     pub fn from_square_wave(square: &SquareWave, n: usize) -> Result<Self> {
         if n < 1 {
-            return Err(Error::TooFew {
+            return Err(Error::Config(ConfigError::TooFew {
                 name: "n",
                 value: n,
                 min: 1,
-            });
+            }));
         }
         if n > MAX_SQUARE_WAVE_HARMONICS {
-            return Err(Error::OutOfRange {
+            return Err(Error::Config(ConfigError::OutOfRange {
                 name: "n",
                 value: n as f64,
                 range: "[1, 512]",
-            });
+            }));
         }
         let period = square.period;
         let w0 = TAU / period;
@@ -403,7 +404,7 @@ impl ConstantStiffness {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`] / [`Error::NotPositive`] (`stiffness`).
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) / [`ConfigError::NotPositive`](crate::ConfigError::NotPositive) (`stiffness`).
     pub fn new(k: f64) -> Result<Self> {
         Ok(Self {
             k: check::positive("stiffness", k)?,
@@ -476,11 +477,11 @@ impl TabulatedStiffness {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`] / [`Error::NotPositive`] (`period`); [`Error::TooFew`]
-    /// (`nodes`, min 2); [`Error::LengthMismatch`] (`values`); [`Error::NotFinite`]
-    /// (`nodes`); [`Error::OutOfRange`] (`nodes`) if the first node is not 0 or the last
-    /// is not `< period`; [`Error::NotIncreasing`] (`nodes`); [`Error::NotFinite`] /
-    /// [`Error::NotPositive`] (`values`).
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) / [`ConfigError::NotPositive`](crate::ConfigError::NotPositive) (`period`); [`ConfigError::TooFew`](crate::ConfigError::TooFew)
+    /// (`nodes`, min 2); [`ConfigError::LengthMismatch`](crate::ConfigError::LengthMismatch) (`values`); [`ConfigError::NotFinite`](crate::ConfigError::NotFinite)
+    /// (`nodes`); [`ConfigError::OutOfRange`](crate::ConfigError::OutOfRange) (`nodes`) if the first node is not 0 or the last
+    /// is not `< period`; [`ConfigError::NotIncreasing`](crate::ConfigError::NotIncreasing) (`nodes`); [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) /
+    /// [`ConfigError::NotPositive`](crate::ConfigError::NotPositive) (`values`).
     pub fn new(
         period: f64,
         nodes: &[f64],
@@ -489,47 +490,47 @@ impl TabulatedStiffness {
     ) -> Result<Self> {
         check::positive("period", period)?;
         if nodes.len() < 2 {
-            return Err(Error::TooFew {
+            return Err(Error::Config(ConfigError::TooFew {
                 name: "nodes",
                 value: nodes.len(),
                 min: 2,
-            });
+            }));
         }
         if values.len() != nodes.len() {
-            return Err(Error::LengthMismatch {
+            return Err(Error::Config(ConfigError::LengthMismatch {
                 name: "values",
                 got: values.len(),
                 expected: nodes.len(),
-            });
+            }));
         }
         for &x in nodes {
             check::finite("nodes", x)?;
         }
         if nodes[0] != 0.0 {
-            return Err(Error::OutOfRange {
+            return Err(Error::Config(ConfigError::OutOfRange {
                 name: "nodes",
                 value: nodes[0],
                 range: "first node = 0",
-            });
+            }));
         }
         for (i, w) in nodes.windows(2).enumerate() {
             let increasing = w[1] > w[0];
             if !increasing {
-                return Err(Error::NotIncreasing {
+                return Err(Error::Config(ConfigError::NotIncreasing {
                     name: "nodes",
                     index: i + 1,
                     value: w[1],
-                });
+                }));
             }
         }
         let last = nodes[nodes.len() - 1];
         let below = last < period;
         if !below {
-            return Err(Error::OutOfRange {
+            return Err(Error::Config(ConfigError::OutOfRange {
                 name: "nodes",
                 value: last,
                 range: "[0, period)",
-            });
+            }));
         }
         for &v in values {
             check::positive("values", v)?;

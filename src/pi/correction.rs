@@ -1,3 +1,4 @@
+use crate::error::{ConfigError, RunError};
 use super::gaussian::GaussianPoint;
 use super::normal::BivariateNormal;
 use crate::error::{check, Error, Result};
@@ -36,9 +37,9 @@ impl Eta {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`] for a non-finite value (also `varpi * period`, the phase over
-    /// a period, so that `η` is finite everywhere), [`Error::NotPositive`] (`period`),
-    /// [`Error::OutOfRange`] (`split`) outside `(0, T)`.
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) for a non-finite value (also `varpi * period`, the phase over
+    /// a period, so that `η` is finite everywhere), [`ConfigError::NotPositive`](crate::ConfigError::NotPositive) (`period`),
+    /// [`ConfigError::OutOfRange`](crate::ConfigError::OutOfRange) (`split`) outside `(0, T)`.
     pub fn new(
         gamma1: f64,
         gamma2: f64,
@@ -136,14 +137,14 @@ impl EtaOptions {
     ///
     /// # Errors
     ///
-    /// [`Error::TooFew`] for none, [`Error::Negative`] / [`Error::NotFinite`] (`kappa`).
+    /// [`ConfigError::TooFew`](crate::ConfigError::TooFew) for none, [`ConfigError::Negative`](crate::ConfigError::Negative) / [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`kappa`).
     pub fn kappas(self, kappas: &[f64]) -> Result<Self> {
         if kappas.is_empty() {
-            return Err(Error::TooFew {
+            return Err(Error::Config(ConfigError::TooFew {
                 name: "kappas",
                 value: 0,
                 min: 1,
-            });
+            }));
         }
         for &k in kappas {
             check::non_negative("kappa", k)?;
@@ -157,14 +158,14 @@ impl EtaOptions {
     ///
     /// # Errors
     ///
-    /// [`Error::TooFew`] (`folds`).
+    /// [`ConfigError::TooFew`](crate::ConfigError::TooFew) (`folds`).
     pub fn folds(self, folds: usize) -> Result<Self> {
         if folds < 2 {
-            return Err(Error::TooFew {
+            return Err(Error::Config(ConfigError::TooFew {
                 name: "folds",
                 value: folds,
                 min: 2,
-            });
+            }));
         }
         Ok(Self { folds, ..self })
     }
@@ -172,14 +173,14 @@ impl EtaOptions {
     ///
     /// # Errors
     ///
-    /// [`Error::TooFew`] for none, [`Error::NotFinite`] (`varpi`).
+    /// [`ConfigError::TooFew`](crate::ConfigError::TooFew) for none, [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`varpi`).
     pub fn varpi_starts(self, starts: &[f64]) -> Result<Self> {
         if starts.is_empty() {
-            return Err(Error::TooFew {
+            return Err(Error::Config(ConfigError::TooFew {
                 name: "varpi_starts",
                 value: 0,
                 min: 1,
-            });
+            }));
         }
         for &w in starts {
             check::finite("varpi", w)?;
@@ -234,36 +235,36 @@ impl Eta {
     ///
     /// # Errors
     ///
-    /// [`Error::LengthMismatch`] for series of different lengths, [`Error::TooFew`] for
-    /// fewer than `2 × folds` points, [`Error::NotFinite`] for non-finite data,
-    /// [`Error::ZeroReference`] (`zeta`) for a zero Monte Carlo value.
+    /// [`ConfigError::LengthMismatch`](crate::ConfigError::LengthMismatch) for series of different lengths, [`ConfigError::TooFew`](crate::ConfigError::TooFew) for
+    /// fewer than `2 × folds` points, [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) for non-finite data,
+    /// [`RunError::ZeroReference`](crate::RunError::ZeroReference) (`zeta`) for a zero Monte Carlo value.
     pub fn fit(t: &[f64], chi: &[f64], zeta: &[f64], opts: &EtaOptions) -> Result<EtaFit> {
         for (name, s) in [("chi", chi), ("zeta", zeta)] {
             if s.len() != t.len() {
-                return Err(Error::LengthMismatch {
+                return Err(Error::Config(ConfigError::LengthMismatch {
                     name,
                     got: s.len(),
                     expected: t.len(),
-                });
+                }));
             }
         }
         let min = opts.folds.saturating_mul(2);
         if t.len() < min {
-            return Err(Error::TooFew {
+            return Err(Error::Config(ConfigError::TooFew {
                 name: "training points",
                 value: t.len(),
                 min,
-            });
+            }));
         }
         for j in 0..t.len() {
             check::finite("t", t[j])?;
             check::finite("chi", chi[j])?;
             check::finite("zeta", zeta[j])?;
             if zeta[j] == 0.0 {
-                return Err(Error::ZeroReference {
+                return Err(Error::Run(RunError::ZeroReference {
                     name: "zeta",
                     index: j,
-                });
+                }));
             }
         }
         let base = Eta::identity(opts.period, opts.split, opts.origin)?;
@@ -440,7 +441,7 @@ impl Correction {
     ///
     /// # Errors
     ///
-    /// [`Error::SingularCovariance`] if the corrected covariance is not positive definite.
+    /// [`RunError::SingularCovariance`](crate::RunError::SingularCovariance) if the corrected covariance is not positive definite.
     pub fn apply(&self, p: &GaussianPoint) -> Result<BivariateNormal> {
         let [m1, m2, s1, s2, s12] = self.moments(p);
         BivariateNormal::from_parts(

@@ -1,3 +1,4 @@
+use crate::error::{ConfigError, RunError};
 use nalgebra::{Matrix2, Vector2};
 
 use super::normal::BivariateNormal;
@@ -156,7 +157,7 @@ impl GaussianPoint {
     ///
     /// # Errors
     ///
-    /// [`Error::SingularCovariance`] at a time where the covariance is singular (e.g. the
+    /// [`RunError::SingularCovariance`](crate::RunError::SingularCovariance) at a time where the covariance is singular (e.g. the
     /// start, from a deterministic initial state).
     pub fn normal(&self) -> Result<BivariateNormal> {
         BivariateNormal::from_parts(self.mean, self.cov)
@@ -190,7 +191,7 @@ impl Gaussian {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`] / [`Error::NotPositive`] (`step`).
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) / [`ConfigError::NotPositive`](crate::ConfigError::NotPositive) (`step`).
     pub fn new(step: f64) -> Result<Self> {
         Ok(Self {
             step: check::positive("step", step)?,
@@ -202,11 +203,11 @@ impl Gaussian {
     /// The step budget of one [`Gaussian::solve`] (`>= 1`; default
     /// [`DEFAULT_MAX_STEPS`](crate::limits::DEFAULT_MAX_STEPS)): a span that needs more
     /// nominal steps is refused before the first, and a run whose steps (shortened at
-    /// discontinuities and report times) exceed it stops with [`Error::TooManySteps`].
+    /// discontinuities and report times) exceed it stops with [`RunError::TooManySteps`](crate::RunError::TooManySteps).
     ///
     /// # Errors
     ///
-    /// [`Error::TooFew`] (`max_steps`) for 0.
+    /// [`ConfigError::TooFew`](crate::ConfigError::TooFew) (`max_steps`) for 0.
     pub fn max_steps(self, max_steps: usize) -> Result<Self> {
         check::budget("max_steps", max_steps)?;
         Ok(Self { max_steps, ..self })
@@ -232,14 +233,14 @@ impl Gaussian {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`] for non-finite input, [`Error::NotIncreasing`] (`times`) for
-    /// decreasing times, [`Error::TimeOutOfRange`] for a time before `t0`,
-    /// [`Error::SingularCovariance`] for an initial covariance that is not positive
-    /// semi-definite, [`Error::NotFinite`] (`intensity`) / [`Error::Negative`] for a bad
-    /// noise intensity, [`Error::NonFiniteState`] if the mean or covariance blows up,
-    /// [`Error::NotSupported`] for [`GaussianForm::Statistical`] on a model whose
-    /// [`Linearise::equivalent`] returns `None`, [`Error::TooManySteps`] beyond the step
-    /// budget ([`Gaussian::max_steps`]), [`Error::StepSizeTooSmall`] if a step no longer
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) for non-finite input, [`ConfigError::NotIncreasing`](crate::ConfigError::NotIncreasing) (`times`) for
+    /// decreasing times, [`ConfigError::TimeOutOfRange`](crate::ConfigError::TimeOutOfRange) for a time before `t0`,
+    /// [`RunError::SingularCovariance`](crate::RunError::SingularCovariance) for an initial covariance that is not positive
+    /// semi-definite, [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`intensity`) / [`ConfigError::Negative`](crate::ConfigError::Negative) for a bad
+    /// noise intensity, [`RunError::NonFiniteState`](crate::RunError::NonFiniteState) if the mean or covariance blows up,
+    /// [`ConfigError::NotSupported`](crate::ConfigError::NotSupported) for [`GaussianForm::Statistical`] on a model whose
+    /// [`Linearise::equivalent`] returns `None`, [`RunError::TooManySteps`](crate::RunError::TooManySteps) beyond the step
+    /// budget ([`Gaussian::max_steps`]), [`RunError::StepSizeTooSmall`](crate::RunError::StepSizeTooSmall) if a step no longer
     /// advances the time.
     pub fn solve<S: Linearise>(
         &self,
@@ -262,27 +263,27 @@ impl Gaussian {
             check::finite(name, v)?;
         }
         if a < 0.0 || d < 0.0 || a * d - b * b < -1e-12 * (a * d).max(f64::MIN_POSITIVE) {
-            return Err(Error::SingularCovariance {
+            return Err(Error::Run(RunError::SingularCovariance {
                 s11: a,
                 s12: b,
                 s22: d,
-            });
+            }));
         }
         for (i, &t) in times.iter().enumerate() {
             check::finite("times", t)?;
             if t < t0 {
-                return Err(Error::TimeOutOfRange {
+                return Err(Error::Config(ConfigError::TimeOutOfRange {
                     time: t,
                     start: t0,
                     end: f64::INFINITY,
-                });
+                }));
             }
             if i > 0 && t < times[i - 1] {
-                return Err(Error::NotIncreasing {
+                return Err(Error::Config(ConfigError::NotIncreasing {
                     name: "times",
                     index: i,
                     value: t,
-                });
+                }));
             }
         }
         if let Some(&last) = times.last() {
@@ -329,7 +330,7 @@ impl Gaussian {
                 mu = mu_new;
                 t = t_next;
                 if !(mu.iter().all(|v| v.is_finite()) && p.iter().all(|v| v.is_finite())) {
-                    return Err(Error::NonFiniteState { time: t });
+                    return Err(Error::Run(RunError::NonFiniteState { time: t }));
                 }
             }
             let cov = match one_step {
@@ -345,7 +346,7 @@ impl Gaussian {
                 }
             };
             if !cov.iter().all(|v| v.is_finite()) {
-                return Err(Error::NonFiniteState { time: target });
+                return Err(Error::Run(RunError::NonFiniteState { time: target }));
             }
             points.push(GaussianPoint {
                 t: target,
@@ -385,16 +386,16 @@ impl Gaussian {
     #[inline]
     fn count_step(&self, t: f64, t_next: f64, steps: &mut usize) -> Result<()> {
         if !(t_next > t) {
-            return Err(Error::StepSizeTooSmall {
+            return Err(Error::Run(RunError::StepSizeTooSmall {
                 time: t,
                 step: self.step,
-            });
+            }));
         }
         if *steps >= self.max_steps {
-            return Err(Error::TooManySteps {
+            return Err(Error::Run(RunError::TooManySteps {
                 time: t,
                 max_steps: self.max_steps,
-            });
+            }));
         }
         *steps += 1;
         Ok(())
@@ -409,10 +410,10 @@ impl Gaussian {
         r: f64,
         times: &[f64],
     ) -> Result<GaussianSolution> {
-        let unsupported = Error::NotSupported {
+        let unsupported = Error::Config(ConfigError::NotSupported {
             method: "statistical linearisation",
             reason: "the model's Linearise::equivalent returns None; implement it or use GaussianForm::Thesis",
-        };
+        });
         let mut y = [mean0[0], mean0[1], cov0[0], cov0[1], cov0[2]];
         let mut lin = match sys.equivalent(t0, &mean0, cov0[0]) {
             Some(eq) => eq.lin,
@@ -460,7 +461,7 @@ impl Gaussian {
                 lin = eq.lin;
                 t = t_next;
                 if !y.iter().all(|v| v.is_finite()) {
-                    return Err(Error::NonFiniteState { time: t });
+                    return Err(Error::Run(RunError::NonFiniteState { time: t }));
                 }
             }
             points.push(GaussianPoint {

@@ -1,3 +1,4 @@
+use crate::error::{ConfigError, RunError};
 use nalgebra::{Matrix2, Vector2};
 
 use crate::system::State;
@@ -42,10 +43,10 @@ impl BivariateNormal {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`] for a non-finite entry, [`Error::NotSymmetric`] (`cov`) if the
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) for a non-finite entry, [`ConfigError::NotSymmetric`](crate::ConfigError::NotSymmetric) (`cov`) if the
     /// off-diagonal entries differ by more than [`SYMMETRY_TOLERANCE`]` · √(σ1² σ2²)` (a
     /// covariance computed with rounding passes; `[[1, 0.9], [−0.9, 1]]` does not),
-    /// [`Error::SingularCovariance`] unless `σ1 > 0`, `σ2 > 0` and `|ρ| < 1` (the
+    /// [`RunError::SingularCovariance`](crate::RunError::SingularCovariance) unless `σ1 > 0`, `σ2 > 0` and `|ρ| < 1` (the
     /// off-diagonal entries, equal within the tolerance, are averaged).
     pub fn new(mean: State<2>, cov: Matrix2<f64>) -> Result<Self> {
         check::finite("mean[0]", mean[0])?;
@@ -60,11 +61,11 @@ impl BivariateNormal {
         }
         let scale = cov[(0, 0)].abs().sqrt() * cov[(1, 1)].abs().sqrt();
         if !((cov[(0, 1)] - cov[(1, 0)]).abs() <= SYMMETRY_TOLERANCE * scale) {
-            return Err(Error::NotSymmetric {
+            return Err(Error::Config(ConfigError::NotSymmetric {
                 name: "cov",
                 upper: cov[(0, 1)],
                 lower: cov[(1, 0)],
-            });
+            }));
         }
         Self::from_parts(mean, cov)
     }
@@ -72,11 +73,11 @@ impl BivariateNormal {
     pub(crate) fn from_parts(mean: Vector2<f64>, cov: Matrix2<f64>) -> Result<Self> {
         let s12 = 0.5 * (cov[(0, 1)] + cov[(1, 0)]);
         let (a, d) = (cov[(0, 0)], cov[(1, 1)]);
-        let singular = Error::SingularCovariance {
+        let singular = Error::Run(RunError::SingularCovariance {
             s11: a,
             s12,
             s22: d,
-        };
+        });
         if !(a > 0.0 && d > 0.0 && mean.iter().all(|v| v.is_finite()) && s12.is_finite()) {
             return Err(singular);
         }

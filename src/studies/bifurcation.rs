@@ -84,7 +84,7 @@ impl Bifurcation {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`](crate::Error::NotFinite) (`parameter`) for a non-finite parameter, any error of
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`parameter`) for a non-finite parameter, any error of
     /// `build`, and those of [`Stroboscopic::section`].
     pub fn run<S, F, const N: usize>(
         &self,

@@ -1,3 +1,4 @@
+use crate::error::{ConfigError, DataError};
 use core::fmt;
 
 use crate::error::{check, Error, Result};
@@ -77,12 +78,12 @@ impl Tolerance {
     ///
     /// # Errors
     ///
-    /// [`Error::Parse`] for any other text.
+    /// [`DataError::Parse`](crate::DataError::Parse) for any other text.
     pub fn parse(text: &str) -> Result<Self> {
-        let bad = || Error::Parse {
+        let bad = || Error::Data(DataError::Parse {
             what: "tolerance",
             text: text.to_string(),
-        };
+        });
         let number = |s: &str| s.trim().parse::<f64>().map_err(|_| bad());
         let t = text.trim();
         let tol = if t == "-" {
@@ -170,8 +171,8 @@ impl Comparison {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`] (`thesis`, `ours`, `se`), [`Error::Negative`] (`se`, or the
-    /// tolerance's parameter), [`Error::TooFew`] (`item`) for an empty item.
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`thesis`, `ours`, `se`), [`ConfigError::Negative`](crate::ConfigError::Negative) (`se`, or the
+    /// tolerance's parameter), [`ConfigError::TooFew`](crate::ConfigError::TooFew) (`item`) for an empty item.
     pub fn push(
         &mut self,
         item: impl Into<String>,
@@ -182,11 +183,11 @@ impl Comparison {
     ) -> Result<&mut Self> {
         let item = item.into();
         if item.trim().is_empty() {
-            return Err(Error::TooFew {
+            return Err(Error::Config(ConfigError::TooFew {
                 name: "item",
                 value: 0,
                 min: 1,
-            });
+            }));
         }
         check::finite("thesis", thesis)?;
         check::finite("ours", ours)?;
@@ -251,23 +252,23 @@ impl Comparison {
     ///
     /// # Errors
     ///
-    /// [`Error::Parse`] for a missing header, a line with the wrong number of fields, a
+    /// [`DataError::Parse`](crate::DataError::Parse) for a missing header, a line with the wrong number of fields, a
     /// number or tolerance that does not parse, or a `ratio`/`within` that disagrees with
     /// the row's values; the errors of [`Comparison::push`].
     pub fn from_csv(text: &str) -> Result<Self> {
         let mut lines = text.lines();
         if lines.next().map(str::trim) != Some(HEADER) {
-            return Err(Error::Parse {
+            return Err(Error::Data(DataError::Parse {
                 what: "comparison header",
                 text: text.lines().next().unwrap_or("").to_string(),
-            });
+            }));
         }
         let mut table = Self::new();
         for line in lines.filter(|l| !l.trim().is_empty()) {
-            let bad = |what: &'static str| Error::Parse {
+            let bad = |what: &'static str| Error::Data(DataError::Parse {
                 what,
                 text: line.to_string(),
-            };
+            });
             let fields = split_csv(line).ok_or_else(|| bad("comparison row"))?;
             if fields.len() != 7 {
                 return Err(bad("comparison row (7 fields)"));
@@ -469,7 +470,7 @@ mod tests {
             format!("{good}y,1,2\n"),
         ] {
             assert!(
-                matches!(Comparison::from_csv(&bad), Err(Error::Parse { .. })),
+                matches!(Comparison::from_csv(&bad), Err(Error::Data(DataError::Parse { .. }))),
                 "{bad}"
             );
         }

@@ -38,6 +38,7 @@
 //! # Ok::<(), geardyn::Error>(())
 //! ```
 
+use crate::error::{ConfigError, DataError, RunError};
 use nalgebra::DMatrix;
 
 use crate::error::{check, Error, Result};
@@ -81,8 +82,8 @@ impl Target {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`] (`value`, `precision`), [`Error::Negative`] (`precision`),
-    /// [`Error::NotPositive`] (`value`) on the log scale.
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`value`, `precision`), [`ConfigError::Negative`](crate::ConfigError::Negative) (`precision`),
+    /// [`ConfigError::NotPositive`](crate::ConfigError::NotPositive) (`value`) on the log scale.
     pub fn new(name: impl Into<String>, value: f64, precision: f64, scale: Scale) -> Result<Self> {
         check::finite("value", value)?;
         if scale == Scale::Log {
@@ -103,14 +104,14 @@ impl Target {
     ///
     /// # Errors
     ///
-    /// [`Error::Parse`] if `printed` is not a decimal number; the errors of
+    /// [`DataError::Parse`](crate::DataError::Parse) if `printed` is not a decimal number; the errors of
     /// [`Target::new`].
     pub fn printed(name: impl Into<String>, printed: &str, scale: Scale) -> Result<Self> {
         let text = printed.trim();
-        let bad = || Error::Parse {
+        let bad = || Error::Data(DataError::Parse {
             what: "printed number",
             text: printed.to_string(),
-        };
+        });
         let value: f64 = text.parse().map_err(|_| bad())?;
         let (mantissa, exponent) = match text.find(['e', 'E']) {
             Some(i) => (&text[..i], text[i + 1..].parse::<i32>().map_err(|_| bad())?),
@@ -125,7 +126,7 @@ impl Target {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`] / [`Error::Negative`] (`discrepancy`).
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) / [`ConfigError::Negative`](crate::ConfigError::Negative) (`discrepancy`).
     pub fn with_discrepancy(self, discrepancy: Discrepancy) -> Result<Self> {
         match discrepancy {
             Discrepancy::Relative(v) | Discrepancy::Absolute(v) => {
@@ -230,17 +231,17 @@ impl Unknown {
             check::positive("lower", lower)?;
         }
         if !(lower < upper) {
-            return Err(Error::EmptyInterval {
+            return Err(Error::Config(ConfigError::EmptyInterval {
                 start: lower,
                 end: upper,
-            });
+            }));
         }
         if !(initial >= lower && initial <= upper) {
-            return Err(Error::OutOfRange {
+            return Err(Error::Config(ConfigError::OutOfRange {
                 name: "initial",
                 value: initial,
                 range: "[lower, upper]",
-            });
+            }));
         }
         Ok(Self {
             name,
@@ -255,8 +256,8 @@ impl Unknown {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`]; [`Error::NotPositive`] (`lower`); [`Error::EmptyInterval`]
-    /// unless `lower < upper`; [`Error::OutOfRange`] (`initial`) outside the bounds.
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite); [`ConfigError::NotPositive`](crate::ConfigError::NotPositive) (`lower`); [`ConfigError::EmptyInterval`](crate::ConfigError::EmptyInterval)
+    /// unless `lower < upper`; [`ConfigError::OutOfRange`](crate::ConfigError::OutOfRange) (`initial`) outside the bounds.
     pub fn log(name: impl Into<String>, initial: f64, lower: f64, upper: f64) -> Result<Self> {
         Self::new(name.into(), initial, lower, upper, true)
     }
@@ -402,7 +403,7 @@ impl Fit {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`] (`ours`) for a prediction that is not finite, [`Error::Negative`]
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`ours`) for a prediction that is not finite, [`ConfigError::Negative`](crate::ConfigError::Negative)
     /// for a negative `k`.
     pub fn comparison(&self, k: f64) -> Result<Comparison> {
         check::non_negative("k", k)?;
@@ -443,22 +444,22 @@ impl Fit {
     ///
     /// # Errors
     ///
-    /// [`Error::Parse`] for a missing header, a wrong field count, a number that does not
+    /// [`DataError::Parse`](crate::DataError::Parse) for a missing header, a wrong field count, a number that does not
     /// parse or an interval that disagrees with the value and `se`.
     pub fn unknowns_from_csv(text: &str) -> Result<Vec<FittedUnknown>> {
         let mut lines = text.lines();
         if lines.next().map(str::trim) != Some("unknown,value,se,low,high,scale") {
-            return Err(Error::Parse {
+            return Err(Error::Data(DataError::Parse {
                 what: "unknowns header",
                 text: text.lines().next().unwrap_or("").to_string(),
-            });
+            }));
         }
         let mut out = Vec::new();
         for line in lines.filter(|l| !l.trim().is_empty()) {
-            let bad = |what: &'static str| Error::Parse {
+            let bad = |what: &'static str| Error::Data(DataError::Parse {
                 what,
                 text: line.to_string(),
-            };
+            });
             let f: Vec<&str> = line.split(',').collect();
             if f.len() != 6 || f[0].is_empty() {
                 return Err(bad("unknowns row (6 fields)"));
@@ -545,21 +546,21 @@ impl Identification {
     ///
     /// # Errors
     ///
-    /// [`Error::TooFew`] (`unknowns`, `targets`) if either is empty.
+    /// [`ConfigError::TooFew`](crate::ConfigError::TooFew) (`unknowns`, `targets`) if either is empty.
     pub fn new(unknowns: Vec<Unknown>, targets: Vec<Target>) -> Result<Self> {
         if unknowns.is_empty() {
-            return Err(Error::TooFew {
+            return Err(Error::Config(ConfigError::TooFew {
                 name: "unknowns",
                 value: 0,
                 min: 1,
-            });
+            }));
         }
         if targets.is_empty() {
-            return Err(Error::TooFew {
+            return Err(Error::Config(ConfigError::TooFew {
                 name: "targets",
                 value: 0,
                 min: 1,
-            });
+            }));
         }
         Ok(Self {
             unknowns,
@@ -572,34 +573,34 @@ impl Identification {
     ///
     /// # Errors
     ///
-    /// [`Error::TooFew`] (`max_evals`) below 1; [`Error::NotFinite`] /
-    /// [`Error::NotPositive`] (`ftol`, `xtol`); [`Error::LengthMismatch`] (`starts`) for a
-    /// start of the wrong length; [`Error::OutOfRange`] (`start`) outside the bounds.
+    /// [`ConfigError::TooFew`](crate::ConfigError::TooFew) (`max_evals`) below 1; [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) /
+    /// [`ConfigError::NotPositive`](crate::ConfigError::NotPositive) (`ftol`, `xtol`); [`ConfigError::LengthMismatch`](crate::ConfigError::LengthMismatch) (`starts`) for a
+    /// start of the wrong length; [`ConfigError::OutOfRange`](crate::ConfigError::OutOfRange) (`start`) outside the bounds.
     pub fn with_options(self, options: FitOptions) -> Result<Self> {
         if options.max_evals == 0 {
-            return Err(Error::TooFew {
+            return Err(Error::Config(ConfigError::TooFew {
                 name: "max_evals",
                 value: 0,
                 min: 1,
-            });
+            }));
         }
         check::positive("ftol", options.ftol)?;
         check::positive("xtol", options.xtol)?;
         for s in &options.starts {
             if s.len() != self.unknowns.len() {
-                return Err(Error::LengthMismatch {
+                return Err(Error::Config(ConfigError::LengthMismatch {
                     name: "starts",
                     got: s.len(),
                     expected: self.unknowns.len(),
-                });
+                }));
             }
             for (u, &v) in self.unknowns.iter().zip(s) {
                 if !u.inside(v) {
-                    return Err(Error::OutOfRange {
+                    return Err(Error::Config(ConfigError::OutOfRange {
                         name: "start",
                         value: v,
                         range: "the unknown's [lower, upper]",
-                    });
+                    }));
                 }
             }
         }
@@ -619,14 +620,14 @@ impl Identification {
     ///
     /// # Errors
     ///
-    /// [`Error::LengthMismatch`] (`predictions`).
+    /// [`ConfigError::LengthMismatch`](crate::ConfigError::LengthMismatch) (`predictions`).
     pub fn residuals(&self, predictions: &[Estimate]) -> Result<Vec<f64>> {
         if predictions.len() != self.targets.len() {
-            return Err(Error::LengthMismatch {
+            return Err(Error::Config(ConfigError::LengthMismatch {
                 name: "predictions",
                 got: predictions.len(),
                 expected: self.targets.len(),
-            });
+            }));
         }
         Ok(self
             .targets
@@ -641,7 +642,7 @@ impl Identification {
     ///
     /// # Errors
     ///
-    /// [`Error::ModelFailed`] if the model fails or returns the wrong number of
+    /// [`RunError::ModelFailed`](crate::RunError::ModelFailed) if the model fails or returns the wrong number of
     /// predictions at the initial values; the errors of [`Identification::residuals`].
     pub fn fit<M>(&self, mut model: M) -> Result<Fit>
     where
@@ -652,14 +653,14 @@ impl Identification {
         starts.extend(self.options.starts.iter().cloned());
         let mut counter = Counter::default();
         // the model must work where the study starts
-        let first = model(&initial).map_err(|e| Error::ModelFailed {
+        let first = model(&initial).map_err(|e| Error::Run(RunError::ModelFailed {
             study: "identification",
-            reason: e.to_string(),
-        })?;
-        self.residuals(&first).map_err(|e| Error::ModelFailed {
+            source: Box::new(e),
+        }))?;
+        self.residuals(&first).map_err(|e| Error::Run(RunError::ModelFailed {
             study: "identification",
-            reason: e.to_string(),
-        })?;
+            source: Box::new(e),
+        }))?;
         counter.evaluations += 1;
         let free: Vec<usize> = (0..self.unknowns.len()).collect();
         let mut best: Option<(Vec<f64>, f64, bool)> = None;
@@ -671,11 +672,11 @@ impl Identification {
                 b.2 &= converged;
             }
         }
-        let (x, _, converged) = best.ok_or(Error::TooFew {
+        let (x, _, converged) = best.ok_or(Error::Config(ConfigError::TooFew {
             name: "starts",
             value: 0,
             min: 1,
-        })?;
+        }))?;
         self.finish(&mut model, &x, converged, counter)
     }
 
@@ -683,18 +684,18 @@ impl Identification {
     ///
     /// # Errors
     ///
-    /// [`Error::ModelFailed`] if the model fails there; [`Error::LengthMismatch`]
+    /// [`RunError::ModelFailed`](crate::RunError::ModelFailed) if the model fails there; [`ConfigError::LengthMismatch`](crate::ConfigError::LengthMismatch)
     /// (`values`).
     pub fn evaluate<M>(&self, mut model: M, values: &[f64]) -> Result<Fit>
     where
         M: FnMut(&[f64]) -> Result<Vec<Estimate>>,
     {
         if values.len() != self.unknowns.len() {
-            return Err(Error::LengthMismatch {
+            return Err(Error::Config(ConfigError::LengthMismatch {
                 name: "values",
                 got: values.len(),
                 expected: self.unknowns.len(),
-            });
+            }));
         }
         self.finish(&mut model, values, true, Counter::default())
     }
@@ -704,8 +705,8 @@ impl Identification {
     ///
     /// # Errors
     ///
-    /// [`Error::IndexOutOfRange`] (`index`); [`Error::LengthMismatch`] (`from`);
-    /// [`Error::OutOfRange`] (`value`) for a value outside the unknown's bounds.
+    /// [`ConfigError::IndexOutOfRange`](crate::ConfigError::IndexOutOfRange) (`index`); [`ConfigError::LengthMismatch`](crate::ConfigError::LengthMismatch) (`from`);
+    /// [`ConfigError::OutOfRange`](crate::ConfigError::OutOfRange) (`value`) for a value outside the unknown's bounds.
     pub fn profile<M>(
         &self,
         mut model: M,
@@ -719,18 +720,18 @@ impl Identification {
     {
         let n = self.unknowns.len();
         if index >= n {
-            return Err(Error::IndexOutOfRange {
+            return Err(Error::Config(ConfigError::IndexOutOfRange {
                 name: "index",
                 index,
                 len: n,
-            });
+            }));
         }
         if from.len() != n {
-            return Err(Error::LengthMismatch {
+            return Err(Error::Config(ConfigError::LengthMismatch {
                 name: "from",
                 got: from.len(),
                 expected: n,
-            });
+            }));
         }
         let free: Vec<usize> = (0..n).filter(|&j| j != index).collect();
         let mut counter = Counter::default();
@@ -738,11 +739,11 @@ impl Identification {
         let mut start = from.to_vec();
         for &v in values {
             if !self.unknowns[index].inside(v) {
-                return Err(Error::OutOfRange {
+                return Err(Error::Config(ConfigError::OutOfRange {
                     name: "value",
                     value: v,
                     range: "the profiled unknown's [lower, upper]",
-                });
+                }));
             }
             start[index] = v;
             let (x, f) = if refit && !free.is_empty() {
@@ -836,10 +837,10 @@ impl Identification {
     {
         let at = |model: &mut M, x: &[f64], counter: &mut Counter| -> Result<Vec<Estimate>> {
             counter.evaluations += 1;
-            let p = model(x).map_err(|e| Error::ModelFailed {
+            let p = model(x).map_err(|e| Error::Run(RunError::ModelFailed {
                 study: "identification",
-                reason: e.to_string(),
-            })?;
+                source: Box::new(e),
+            }))?;
             self.residuals(&p)?;
             Ok(p)
         };
@@ -1088,22 +1089,22 @@ mod tests {
         let unknowns = vec![Unknown::log("a", 1.0, 0.1, 10.0).unwrap()];
         let study = Identification::new(unknowns.clone(), targets.clone()).unwrap();
         let failing = |_: &[f64]| -> Result<Vec<Estimate>> {
-            Err(Error::NotSupported {
+            Err(Error::Config(ConfigError::NotSupported {
                 method: "m",
                 reason: "r",
-            })
+            }))
         };
-        assert!(matches!(study.fit(failing), Err(Error::ModelFailed { .. })));
+        assert!(matches!(study.fit(failing), Err(Error::Run(RunError::ModelFailed { .. }))));
         let short = |_: &[f64]| Ok(Vec::new());
-        assert!(matches!(study.fit(short), Err(Error::ModelFailed { .. })));
+        assert!(matches!(study.fit(short), Err(Error::Run(RunError::ModelFailed { .. }))));
         // a model that fails away from the start is +∞ there, and counted
         let fit = study
             .fit(|p: &[f64]| {
                 if p[0] > 1.5 {
-                    Err(Error::NotSupported {
+                    Err(Error::Config(ConfigError::NotSupported {
                         method: "m",
                         reason: "r",
-                    })
+                    }))
                 } else {
                     Ok(vec![Estimate::exact(p[0] * 2.0)])
                 }

@@ -1,7 +1,7 @@
 use nalgebra::SMatrix;
 use rand::Rng;
 
-use crate::error::{Error, Result};
+use crate::error::{ConfigError, Error, Result};
 use crate::excitation::DiffusionLoad;
 
 use super::{LoadInput, NoiseKind, State, StochasticSystem, System};
@@ -41,9 +41,10 @@ impl<S: StochasticSystem<2, 1> + LoadInput> DiffusionLoaded<S> {
     /// Drive `inner` by `load`; `inner` must have no noise of its own.
     pub fn new(inner: S, load: DiffusionLoad) -> Result<Self> {
         if inner.noise_kind() != NoiseKind::None {
-            return Err(Error::InvalidComposition {
-                reason: "the inner model of DiffusionLoaded must carry no noise of its own",
-            });
+            return Err(Error::Config(ConfigError::InnerModelNoisy {
+                decorator: "DiffusionLoaded",
+                noise: crate::integrate::sde::noise_name(inner.noise_kind()),
+            }));
         }
         Ok(Self { inner, load })
     }

@@ -170,7 +170,7 @@ impl<K: MeshStiffness> FrictionCoefficients<K> {
     ///
     /// # Errors
     ///
-    /// [`crate::Error::NotFinite`] / [`crate::Error::NotPositive`] (`base_radius`).
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) / [`ConfigError::NotPositive`](crate::ConfigError::NotPositive) (`base_radius`).
     pub fn with_pinion_angle(self, angle: PinionAngle) -> crate::Result<Self> {
         if let PinionAngle::WithDisplacement { base_radius } = angle {
             crate::error::check::positive("base_radius", base_radius)?;

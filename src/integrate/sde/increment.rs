@@ -1,6 +1,7 @@
 //! Brownian increments `(ΔW, I_(1,0))` over one step, their exact aggregation, and a
 //! stored fine Brownian path that yields exact coarse increments.
 
+use crate::error::ConfigError;
 use nalgebra::SVector;
 use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
@@ -101,7 +102,7 @@ impl<const M: usize> Increment<M> {
     ///
     /// # Errors
     ///
-    /// [`Error::LengthMismatch`] (`normals`) unless `z` holds exactly
+    /// [`ConfigError::LengthMismatch`](crate::ConfigError::LengthMismatch) (`normals`) unless `z` holds exactly
     /// [`Increment::normals_per_step`] values (too few would leave channels without noise).
     pub fn from_standard(h: f64, with_i10: bool, z: &[f64]) -> Result<Self> {
         check_same_normals(z.len(), Self::normals_per_step(with_i10))?;
@@ -159,11 +160,11 @@ fn check_same_normals(got: usize, expected: usize) -> Result<()> {
     if got == expected {
         Ok(())
     } else {
-        Err(Error::LengthMismatch {
+        Err(Error::Config(ConfigError::LengthMismatch {
             name: "normals",
             got,
             expected,
-        })
+        }))
     }
 }
 
@@ -230,11 +231,11 @@ impl<const M: usize> BrownianPath<M> {
         check::finite("t0", t0)?;
         check::positive("step", h)?;
         if steps == 0 {
-            return Err(Error::TooFew {
+            return Err(Error::Config(ConfigError::TooFew {
                 name: "steps",
                 value: steps,
                 min: 1,
-            });
+            }));
         }
         check::size("steps", steps, crate::limits::MAX_SAMPLES)?;
         check::finite("t_end", t0 + steps as f64 * h)?;
@@ -292,17 +293,17 @@ impl<const M: usize> BrownianPath<M> {
     /// (`IndivisibleSteps`).
     pub fn coarse(&self, factor: usize) -> Result<Vec<Increment<M>>> {
         if factor == 0 {
-            return Err(Error::TooFew {
+            return Err(Error::Config(ConfigError::TooFew {
                 name: "factor",
                 value: 0,
                 min: 1,
-            });
+            }));
         }
         if !self.len().is_multiple_of(factor) {
-            return Err(Error::IndivisibleSteps {
+            return Err(Error::Config(ConfigError::IndivisibleSteps {
                 factor,
                 steps: self.len(),
-            });
+            }));
         }
         let h = self.h;
         Ok(self

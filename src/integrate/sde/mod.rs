@@ -11,7 +11,7 @@
 //! | [`Sra3`] (`sra3`) | none, additive | 1.5 (2 observed on oscillators) | 3 | `2M` |
 //!
 //! A scheme that does not apply to a system is refused with
-//! [`crate::Error::SchemeNotApplicable`] before anything runs. References:
+//! [`ConfigError::SchemeNotApplicable`](crate::ConfigError::SchemeNotApplicable) before anything runs. References:
 //! P. E. Kloeden, E. Platen, *Numerical Solution of Stochastic Differential Equations*,
 //! Springer 1992; A. Rößler, "Runge–Kutta Methods for the Strong Approximation of
 //! Solutions of Stochastic Differential Equations", SIAM J. Numer. Anal. 48(3):922–952,

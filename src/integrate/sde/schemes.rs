@@ -1,5 +1,6 @@
 //! The fixed-step SDE schemes, batch-first.
 
+use crate::error::ConfigError;
 use nalgebra::{SMatrix, SVector};
 
 mod lanes;
@@ -11,7 +12,7 @@ use crate::error::{Error, Result};
 use crate::integrate::inside;
 use crate::system::{Calculus, NoiseKind, State, StochasticSystem};
 
-/// The noise kind as text, as it appears in [`Error::SchemeNotApplicable`].
+/// The noise kind as text, as it appears in [`ConfigError::SchemeNotApplicable`](crate::ConfigError::SchemeNotApplicable).
 pub fn noise_name(kind: NoiseKind) -> &'static str {
     match kind {
         NoiseKind::None => "no",
@@ -23,11 +24,11 @@ pub fn noise_name(kind: NoiseKind) -> &'static str {
 
 #[inline]
 fn refuse(scheme: &'static str, kind: NoiseKind, reason: &'static str) -> Error {
-    Error::SchemeNotApplicable {
+    Error::Config(ConfigError::SchemeNotApplicable {
         scheme,
         noise: noise_name(kind),
         reason,
-    }
+    })
 }
 
 /// Whether the diffusion matrix does not depend on the state.
@@ -80,7 +81,7 @@ pub trait SdeScheme: Copy + core::fmt::Debug {
     /// step instead of `M`).
     const NEEDS_I10: bool;
 
-    /// Refuse, with [`Error::SchemeNotApplicable`], a system whose noise kind the scheme
+    /// Refuse, with [`ConfigError::SchemeNotApplicable`](crate::ConfigError::SchemeNotApplicable), a system whose noise kind the scheme
     /// does not handle (and validate scheme parameters against `N`).
     fn check<S, const N: usize, const M: usize>(&self, system: &S) -> Result<()>
     where
@@ -284,11 +285,11 @@ impl SdeScheme for SymplecticEuler {
             ));
         }
         if self.split == 0 || self.split >= N {
-            return Err(Error::OutOfRange {
+            return Err(Error::Config(ConfigError::OutOfRange {
                 name: "split",
                 value: self.split as f64,
                 range: "[1, N) (N = state dimension)",
-            });
+            }));
         }
         Ok(())
     }

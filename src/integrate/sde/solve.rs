@@ -4,6 +4,7 @@
 // what makes every check here NaN-safe (DESIGN principle 1).
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+use crate::error::{ConfigError, RunError};
 use rand::Rng;
 
 use super::{BrownianPath, Increment, SdeScheme};
@@ -43,7 +44,7 @@ fn check_state<const N: usize>(name: &'static str, x: &State<N>) -> Result<()> {
 ///
 /// # Step budget
 ///
-/// A run stops with [`Error::TooManySteps`] after [`SdeSolver::max_steps`] steps (default
+/// A run stops with [`RunError::TooManySteps`](crate::RunError::TooManySteps) after [`SdeSolver::max_steps`] steps (default
 /// [`DEFAULT_MAX_STEPS`]); one whose span alone needs more nominal steps is refused
 /// before the first step (so `solve(.., 0.0, x0, 1e300, ..)` with `h = 1e-6` returns at
 /// once). [`SdeSolver::solve`] records every step and also refuses more than
@@ -164,11 +165,11 @@ impl<Sch: SdeScheme> SdeSolver<Sch> {
         check::interval(t0, t_end)?;
         let horizon = t_end - t0;
         if !(self.step <= horizon) {
-            return Err(Error::StepLargerThanHorizon {
+            return Err(Error::Config(ConfigError::StepLargerThanHorizon {
                 step: self.step,
                 horizon,
                 what: "the interval t_end − t0",
-            });
+            }));
         }
         check::step_budget(horizon, self.step, self.max_steps, t_end)?;
         check_state("x0", &x0)?;
@@ -205,11 +206,11 @@ impl<Sch: SdeScheme> SdeSolver<Sch> {
     {
         let mut stepper = self.stepper(system, t0, x0, t1, &mut *rng)?;
         let estimate = ((t1 - t0) / self.step).ceil() + 1.0;
-        let too_many = |n: f64| Error::TooLarge {
+        let too_many = |n: f64| Error::Config(ConfigError::TooLarge {
             name: "samples",
             value: n as u128,
             limit: MAX_SAMPLES as u128,
-        };
+        });
         if !(estimate <= MAX_SAMPLES as f64) {
             return Err(too_many(estimate));
         }
@@ -332,10 +333,10 @@ impl FixedSteps {
         }
         let h = end - t;
         if !(h > 0.0) {
-            return Err(Error::StepSizeTooSmall {
+            return Err(Error::Run(RunError::StepSizeTooSmall {
                 time: t,
                 step: self.h,
-            });
+            }));
         }
         self.t = end;
         if outcome == StepOutcome::Discontinuity {
@@ -415,11 +416,11 @@ where
     /// (`TimeOutOfRange`); as [`Stepper::step`].
     pub fn advance_to(&mut self, target: f64) -> Result<()> {
         if !(target >= self.clock.t && target <= self.t_end) {
-            return Err(Error::TimeOutOfRange {
+            return Err(Error::Config(ConfigError::TimeOutOfRange {
                 time: target,
                 start: self.clock.t,
                 end: self.t_end,
-            });
+            }));
         }
         while self.step_toward(target)? != StepOutcome::Finished {}
         Ok(())
@@ -431,10 +432,10 @@ where
             return Ok(StepOutcome::Finished);
         }
         if self.steps >= self.max_steps as u64 {
-            return Err(Error::TooManySteps {
+            return Err(Error::Run(RunError::TooManySteps {
                 time: self.clock.t,
                 max_steps: self.max_steps,
-            });
+            }));
         }
         let Some((t, h, outcome)) = self.clock.next(self.system, target)? else {
             return Ok(StepOutcome::Finished);
@@ -443,7 +444,7 @@ where
         self.scheme.step(self.system, t, h, &mut self.x, &inc);
         self.steps += 1;
         if !self.x.iter().all(|v| v.is_finite()) {
-            return Err(Error::NonFiniteState { time: self.clock.t });
+            return Err(Error::Run(RunError::NonFiniteState { time: self.clock.t }));
         }
         Ok(outcome)
     }
@@ -473,11 +474,11 @@ where
 
     fn set_stop_time(&mut self, t: f64) -> Result<()> {
         if !(t.is_finite() && t >= self.clock.t) {
-            return Err(Error::TimeOutOfRange {
+            return Err(Error::Config(ConfigError::TimeOutOfRange {
                 time: t,
                 start: self.clock.t,
                 end: self.t_end,
-            });
+            }));
         }
         self.t_end = t;
         Ok(())
@@ -527,11 +528,11 @@ where
     for d in system.discontinuities(t0, path.t_end()) {
         let r = (d - t0) / big_h;
         if !((r - r.round()).abs() <= 1e-9) {
-            return Err(Error::DiscontinuityOffGrid {
+            return Err(Error::Config(ConfigError::DiscontinuityOffGrid {
                 time: d,
                 step: big_h,
                 start: t0,
-            });
+            }));
         }
     }
     let mut out = Trajectory {
@@ -546,7 +547,7 @@ where
         scheme.step(system, t, big_h, &mut x, inc);
         let t_next = t0 + (i + 1) as f64 * big_h;
         if !x.iter().all(|v| v.is_finite()) {
-            return Err(Error::NonFiniteState { time: t_next });
+            return Err(Error::Run(RunError::NonFiniteState { time: t_next }));
         }
         out.t.push(t_next);
         out.x.push(x);

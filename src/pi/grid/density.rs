@@ -1,5 +1,6 @@
 //! The phase-plane grid and a density sampled on it.
 
+use crate::error::ConfigError;
 use super::super::normal::BivariateNormal;
 use crate::error::{check, Error, Result};
 use crate::limits::MAX_GRID_NODES;
@@ -19,6 +20,22 @@ pub struct PhaseGrid {
 }
 
 impl PhaseGrid {
+    /// The error for a density or state of grid `other` used with this grid: the first
+    /// axis that differs, as `(first node, spacing, nodes)`.
+    pub(crate) fn mismatch(&self, other: &PhaseGrid) -> Error {
+        let x = |g: &PhaseGrid| (g.x_lo, g.dx, g.nx);
+        let v = |g: &PhaseGrid| (g.v_lo, g.dv, g.nv);
+        let (axis, expected, got) = if x(self) != x(other) {
+            ("x", x(self), x(other))
+        } else {
+            ("v", v(self), v(other))
+        };
+        Error::Config(ConfigError::GridMismatch {
+            axis,
+            expected,
+            got,
+        })
+    }
     /// `nx` nodes on `[x.0, x.1]` and `nv` nodes on `[v.0, v.1]`: at least 4 per axis, at
     /// most [`MAX_GRID_NODES`] in all, each range finite with a finite width and a
     /// spacing that is a normal number of at least `ε ·` its largest bound (the nodes are
@@ -26,18 +43,18 @@ impl PhaseGrid {
     ///
     /// # Errors
     ///
-    /// [`Error::EmptyInterval`] / [`Error::NotFinite`] for a bad range (`high − low` for
-    /// an infinite width), [`Error::TooFew`] for fewer than 4 nodes on an axis,
-    /// [`Error::TooLarge`] (`nx * nv`) for more than [`MAX_GRID_NODES`] nodes,
-    /// [`Error::OutOfRange`] (`spacing`) for a zero or subnormal spacing.
+    /// [`ConfigError::EmptyInterval`](crate::ConfigError::EmptyInterval) / [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) for a bad range (`high − low` for
+    /// an infinite width), [`ConfigError::TooFew`](crate::ConfigError::TooFew) for fewer than 4 nodes on an axis,
+    /// [`ConfigError::TooLarge`](crate::ConfigError::TooLarge) (`nx * nv`) for more than [`MAX_GRID_NODES`] nodes,
+    /// [`ConfigError::OutOfRange`](crate::ConfigError::OutOfRange) (`spacing`) for a zero or subnormal spacing.
     pub fn new(x: (f64, f64), nx: usize, v: (f64, f64), nv: usize) -> Result<Self> {
         for (name, n) in [("nx", nx), ("nv", nv)] {
             if n < 4 {
-                return Err(Error::TooFew {
+                return Err(Error::Config(ConfigError::TooFew {
                     name,
                     value: n,
                     min: 4,
-                });
+                }));
             }
         }
         check::product("nx * nv", &[nx, nv], MAX_GRID_NODES)?;
@@ -110,18 +127,18 @@ impl Density {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`] (`density`) for a NaN/∞ or negative sample,
-    /// [`Error::NotPositive`] (`mass`) if every sample is zero.
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`density`) for a NaN/∞ or negative sample,
+    /// [`ConfigError::NotPositive`](crate::ConfigError::NotPositive) (`mass`) if every sample is zero.
     pub fn from_fn(grid: PhaseGrid, f: impl Fn(f64, f64) -> f64) -> Result<Self> {
         let mut values = vec![0.0; grid.len()];
         for i in 0..grid.nx {
             for k in 0..grid.nv {
                 let p = f(grid.x(i), grid.v(k));
                 if !(p >= 0.0 && p.is_finite()) {
-                    return Err(Error::NotFinite {
+                    return Err(Error::Config(ConfigError::NotFinite {
                         name: "density",
                         value: p,
-                    });
+                    }));
                 }
                 values[grid.index(i, k)] = p;
             }

@@ -2,6 +2,7 @@
 //! density ([`density`]), the sparse transition operators ([`operator`]) and the solver
 //! that steps a density with them ([`solver`]); the options are here.
 
+use crate::error::ConfigError;
 use crate::error::{check, Error, Result};
 use crate::excitation::Harmonic;
 use crate::limits::{DEFAULT_MAX_STEPS, MAX_SUBSTEPS};
@@ -111,14 +112,14 @@ impl PiOptions {
     ///
     /// # Errors
     ///
-    /// [`Error::TooFew`] (`substeps`) for 0, [`Error::TooLarge`] above [`MAX_SUBSTEPS`].
+    /// [`ConfigError::TooFew`](crate::ConfigError::TooFew) (`substeps`) for 0, [`ConfigError::TooLarge`](crate::ConfigError::TooLarge) above [`MAX_SUBSTEPS`].
     pub fn substeps(self, substeps: usize) -> Result<Self> {
         if substeps == 0 {
-            return Err(Error::TooFew {
+            return Err(Error::Config(ConfigError::TooFew {
                 name: "substeps",
                 value: 0,
                 min: 1,
-            });
+            }));
         }
         check::size("substeps", substeps, MAX_SUBSTEPS)?;
         Ok(Self { substeps, ..self })
@@ -128,7 +129,7 @@ impl PiOptions {
     ///
     /// # Errors
     ///
-    /// [`Error::TooFew`] (`max_steps`) for 0.
+    /// [`ConfigError::TooFew`](crate::ConfigError::TooFew) (`max_steps`) for 0.
     pub fn max_steps(self, max_steps: usize) -> Result<Self> {
         check::budget("max_steps", max_steps)?;
         Ok(Self { max_steps, ..self })
@@ -137,7 +138,7 @@ impl PiOptions {
     ///
     /// # Errors
     ///
-    /// [`Error::NotPositive`] (`min_sigma_ratio`).
+    /// [`ConfigError::NotPositive`](crate::ConfigError::NotPositive) (`min_sigma_ratio`).
     pub fn min_sigma_ratio(self, ratio: f64) -> Result<Self> {
         Ok(Self {
             min_sigma_ratio: check::positive("min_sigma_ratio", ratio)?,
@@ -148,7 +149,7 @@ impl PiOptions {
     ///
     /// # Errors
     ///
-    /// [`Error::OutOfRange`] (`max_mass_loss`) outside `(0, 1]`.
+    /// [`ConfigError::OutOfRange`](crate::ConfigError::OutOfRange) (`max_mass_loss`) outside `(0, 1]`.
     pub fn max_mass_loss(self, loss: f64) -> Result<Self> {
         check::in_range(
             "max_mass_loss",
@@ -189,7 +190,7 @@ impl PiOptions {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`] (`about`) for a NaN or infinite component.
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`about`) for a NaN or infinite component.
     pub fn forcing_linearised(self, forcing: Harmonic, about: State<2>) -> Result<Self> {
         for &a in about.iter() {
             check::finite("about", a)?;
@@ -213,7 +214,7 @@ impl PiOptions {
     ///
     /// # Errors
     ///
-    /// [`Error::OutOfRange`] (`width`) below 3 or above 12.
+    /// [`ConfigError::OutOfRange`](crate::ConfigError::OutOfRange) (`width`) below 3 or above 12.
     pub fn width(self, width: f64) -> Result<Self> {
         check::in_range("width", width, 3.0, 12.0, true, "[3, 12]")?;
         Ok(Self { width, ..self })

@@ -1,5 +1,6 @@
 //! The sparse transition operator of one path-integration step and its construction.
 
+use crate::error::{ConfigError, RunError};
 use super::super::{flow, flow_traced, transition};
 use super::{DensityInterpolation, Jacobian, PhaseGrid, PiOptions};
 use crate::error::{check, Error, Result};
@@ -153,7 +154,7 @@ pub(super) fn build<S: Linearise>(
                     let (y, jac) = back.foot(z, opt.jacobian, ex, ev);
                     let w = wl * ws * jac;
                     if !(w.is_finite() && y.iter().all(|c| c.is_finite())) {
-                        return Err(Error::NonFiniteState { time: ta });
+                        return Err(Error::Run(RunError::NonFiniteState { time: ta }));
                     }
                     scatter(grid, opt.interpolation, &y, w, &mut row);
                 }
@@ -190,8 +191,8 @@ pub(super) fn build<S: Linearise>(
 ///
 /// # Errors
 ///
-/// [`Error::SingularCovariance`] for a singular or non-finite `Q`,
-/// [`Error::GridTooCoarse`] if `σζ < min_sigma_ratio · Δẋ`, [`Error::TooLarge`] for more
+/// [`RunError::SingularCovariance`](crate::RunError::SingularCovariance) for a singular or non-finite `Q`,
+/// [`ConfigError::GridTooCoarse`](crate::ConfigError::GridTooCoarse) if `σζ < min_sigma_ratio · Δẋ`, [`ConfigError::TooLarge`](crate::ConfigError::TooLarge) for more
 /// than [`MAX_KERNEL_FEET`] feet.
 fn kernel(
     lin: Linearisation,
@@ -205,20 +206,20 @@ fn kernel(
     let q = transition(lin.damping, lin.stiffness, r, dt).cov;
     let q22 = q[(1, 1)];
     if !(q22 > 0.0) || !q.iter().all(|e| e.is_finite()) {
-        return Err(Error::SingularCovariance {
+        return Err(Error::Run(RunError::SingularCovariance {
             s11: q[(0, 0)],
             s12: q[(0, 1)],
             s22: q22,
-        });
+        }));
     }
     let sz = q22.sqrt();
     if sz < opt.min_sigma_ratio * grid.dv {
-        return Err(Error::GridTooCoarse {
+        return Err(Error::Config(ConfigError::GridTooCoarse {
             axis: "v",
             sigma: sz,
             spacing: grid.dv,
             min_ratio: opt.min_sigma_ratio,
-        });
+        }));
     }
     let kappa = q[(0, 1)] / q22;
     let sp = (q[(0, 0)] - q[(0, 1)] * q[(0, 1)] / q22).max(0.0).sqrt();

@@ -1,5 +1,6 @@
 //! The path-integration solver: operators built once, a density stepped with them.
 
+use crate::error::{ConfigError, RunError};
 use super::operator::{build, stencil, Operator, ROWS_PER_BLOCK};
 #[cfg(doc)]
 use super::DensityInterpolation;
@@ -40,14 +41,14 @@ use crate::system::Linearise;
 /// `λ_G2 Δt² ≪ 1`, false for a stiff oscillator stepped over a good part of its period,
 /// where `λ_G2 Q11 ≈ Q22` and dropping `ψ` would drop half the injected energy).
 /// Only `σζ` must be resolved: below `min_sigma_ratio · Δẋ` construction fails with
-/// [`Error::GridTooCoarse`].
+/// [`ConfigError::GridTooCoarse`](crate::ConfigError::GridTooCoarse).
 ///
 /// # Mass and positivity
 ///
 /// After each step negative node values (cubic interpolation only) are set to zero, the
 /// mass before renormalisation is reported ([`StepReport`]) and the density renormalised
 /// to 1. A loss above `max_mass_loss` ([`PiOptions`]) — mass leaving the grid — is
-/// [`Error::MassLeftGrid`], and the state is left unchanged.
+/// [`RunError::MassLeftGrid`](crate::RunError::MassLeftGrid), and the state is left unchanged.
 ///
 /// # Periodic coefficients
 ///
@@ -209,15 +210,15 @@ impl PathIntegration {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`] / [`Error::NotPositive`] (`t0`, `dt`, `intensity`),
-    /// [`Error::PeriodNotMultiple`] if a period is not a multiple of `dt`,
-    /// [`Error::SingularCovariance`] if the short-time covariance is singular (no noise),
-    /// [`Error::GridTooCoarse`] if the short-time σ of `ẋ` is below
-    /// `min_sigma_ratio · Δẋ`, [`Error::TooLarge`] if a row would need more than
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) / [`ConfigError::NotPositive`](crate::ConfigError::NotPositive) (`t0`, `dt`, `intensity`),
+    /// [`ConfigError::PeriodNotMultiple`](crate::ConfigError::PeriodNotMultiple) if a period is not a multiple of `dt`,
+    /// [`RunError::SingularCovariance`](crate::RunError::SingularCovariance) if the short-time covariance is singular (no noise),
+    /// [`ConfigError::GridTooCoarse`](crate::ConfigError::GridTooCoarse) if the short-time σ of `ẋ` is below
+    /// `min_sigma_ratio · Δẋ`, [`ConfigError::TooLarge`](crate::ConfigError::TooLarge) if a row would need more than
     /// [`MAX_KERNEL_FEET`] quadrature feet, an operator more than its share
     /// (`1/operators`) of [`MAX_OPERATOR_WEIGHTS`] weights (or the operators' row indices,
     /// `operators × (nodes + 1)`, more than that limit), or a step more than
-    /// [`MAX_SAMPLES`] discontinuities, [`Error::TooManySteps`] if the linearised forced
+    /// [`MAX_SAMPLES`] discontinuities, [`RunError::TooManySteps`](crate::RunError::TooManySteps) if the linearised forced
     /// response of [`PiOptions::forcing_linearised`] needs more RK4 steps than the budget.
     /// With several operators the error reported is that of the first failing one.
     pub fn new<S: Linearise + Sync>(
@@ -237,7 +238,7 @@ impl PathIntegration {
                 check::positive("period", period)?;
                 let m = (period / dt).round();
                 if !(m >= 1.0 && (m * dt - period).abs() <= 1e-9 * period) || m > 1e6 {
-                    return Err(Error::PeriodNotMultiple { period, step: dt });
+                    return Err(Error::Config(ConfigError::PeriodNotMultiple { period, step: dt }));
                 }
                 m as usize
             }
@@ -289,12 +290,10 @@ impl PathIntegration {
     ///
     /// # Errors
     ///
-    /// [`Error::InvalidComposition`] if the density lives on another grid.
+    /// [`ConfigError::GridMismatch`](crate::ConfigError::GridMismatch) if the density lives on another grid.
     pub fn start(&self, density: Density) -> Result<PiState> {
         if density.grid != self.grid {
-            return Err(Error::InvalidComposition {
-                reason: "the density's grid is not the path integration's grid",
-            });
+            return Err(self.grid.mismatch(&density.grid));
         }
         let n = density.values.len();
         Ok(PiState {
@@ -311,7 +310,7 @@ impl PathIntegration {
     ///
     /// # Errors
     ///
-    /// [`Error::InvalidComposition`] for a state of another grid, [`Error::MassLeftGrid`]
+    /// [`ConfigError::GridMismatch`](crate::ConfigError::GridMismatch) for a state of another grid, [`RunError::MassLeftGrid`](crate::RunError::MassLeftGrid)
     /// (state unchanged) for a loss above the threshold or a non-finite density.
     pub fn step(&self, st: &mut PiState) -> Result<StepReport> {
         if st.density.grid != self.grid
@@ -319,9 +318,7 @@ impl PathIntegration {
             || st.spare.len() != self.grid.len()
             || st.blocks.len() != self.grid.len().div_ceil(ROWS_PER_BLOCK)
         {
-            return Err(Error::InvalidComposition {
-                reason: "the state's grid is not the path integration's grid",
-            });
+            return Err(self.grid.mismatch(&st.density.grid));
         }
         let op = &self.ops[(st.n % self.ops.len() as u64) as usize];
         let ta = self.t0 + st.n as f64 * self.dt;
@@ -388,11 +385,11 @@ impl PathIntegration {
         let mass = new.iter().sum::<f64>() * cell;
         let lost = 1.0 - mass;
         if !(lost <= self.options.max_mass_loss) || !mass.is_finite() {
-            return Err(Error::MassLeftGrid {
+            return Err(Error::Run(RunError::MassLeftGrid {
                 lost,
                 threshold: self.options.max_mass_loss,
                 time: t,
-            });
+            }));
         }
         let inv = 1.0 / mass;
         new.iter_mut().for_each(|v| *v *= inv);
@@ -420,15 +417,13 @@ impl PathIntegration {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`] (`dv`) for a NaN or infinite shift,
-    /// [`Error::InvalidComposition`] for a state of another grid,
-    /// [`Error::MassLeftGrid`] (state unchanged) for a loss above the threshold.
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`dv`) for a NaN or infinite shift,
+    /// [`ConfigError::GridMismatch`](crate::ConfigError::GridMismatch) for a state of another grid,
+    /// [`RunError::MassLeftGrid`](crate::RunError::MassLeftGrid) (state unchanged) for a loss above the threshold.
     pub fn kick(&self, st: &mut PiState, dv: f64) -> Result<StepReport> {
         check::finite("dv", dv)?;
         if st.density.grid != self.grid || st.spare.len() != self.grid.len() {
-            return Err(Error::InvalidComposition {
-                reason: "the state's grid is not the path integration's grid",
-            });
+            return Err(self.grid.mismatch(&st.density.grid));
         }
         let clipped = self.translate(&st.density.values, &mut st.spare, dv);
         self.commit(&mut st.density, &mut st.spare, st.t, clipped)
@@ -512,14 +507,14 @@ impl PathIntegration {
     ///
     /// # Errors
     ///
-    /// [`Error::TooManySteps`] for more steps than the budget ([`PiOptions::max_steps`];
+    /// [`RunError::TooManySteps`](crate::RunError::TooManySteps) for more steps than the budget ([`PiOptions::max_steps`];
     /// nothing is run); as [`Self::step`] (the state holds the last good density).
     pub fn advance(&self, st: &mut PiState, steps: u64) -> Result<PiRunReport> {
         if steps > self.options.max_steps as u64 {
-            return Err(Error::TooManySteps {
+            return Err(Error::Run(RunError::TooManySteps {
                 time: st.t + steps as f64 * self.dt,
                 max_steps: self.options.max_steps,
-            });
+            }));
         }
         let mut rep = PiRunReport::default();
         for _ in 0..steps {
