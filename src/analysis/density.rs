@@ -193,7 +193,7 @@ impl Density1d {
     ///
     /// # Errors
     ///
-    /// [`Error::InvalidComposition`] if the grids differ.
+    /// [`ConfigError::GridMismatch`](crate::ConfigError::GridMismatch) if the grids differ.
     pub fn l1_distance(&self, other: &Density1d) -> Result<f64> {
         if self.grid != other.grid {
             let axis = |g: &UniformGrid| (g.low, g.spacing(), g.n);

@@ -209,8 +209,8 @@ impl Benettin {
     /// limit (before any step), [`RunError::NonFiniteState`](crate::RunError::NonFiniteState) if a trajectory becomes
     /// non-finite (the reference, or the perturbed one, left the `f64` range),
     /// [`RunError::StepSizeTooSmall`](crate::RunError::StepSizeTooSmall) if a step no longer advances time,
-    /// [`Error::InvalidComposition`] if the separation vanishes (the two trajectories
-    /// merged: increase the separation).
+    /// [`RunError::TrajectoriesMerged`](crate::RunError::TrajectoriesMerged) if the separation vanishes
+    /// (the two trajectories merged: increase the separation).
     pub fn estimate<S: System<N>, const N: usize>(
         &self,
         system: &S,

@@ -90,7 +90,7 @@ impl Default for Moments {
 /// one can then never overflow, and a merge that would is refused.
 const MAX_COUNT: u64 = 1 << 63;
 
-/// `a + b` for counts, or [`Error::InvalidShard`] if it overflows [`MAX_COUNT`].
+/// `a + b` for counts, or [`MergeError::CountOverflow`] if it overflows [`MAX_COUNT`].
 #[inline]
 fn add_counts(a: u64, b: u64) -> Result<u64> {
     match a.checked_add(b) {
@@ -124,7 +124,7 @@ impl Moments {
     ///
     /// # Errors
     ///
-    /// [`Error::InvalidShard`] if the merged count would exceed `2^63` (nothing merged).
+    /// [`MergeError::CountOverflow`] if the merged count would exceed `2^63` (nothing merged).
     pub fn merge(&mut self, other: &Moments) -> Result<()> {
         let count = add_counts(self.count, other.count)?;
         let non_finite = add_counts(self.non_finite, other.non_finite)?;
@@ -361,7 +361,7 @@ impl Histogram {
     ///
     /// # Errors
     ///
-    /// [`Error::InvalidComposition`] for different bins, [`Error::InvalidShard`] if a
+    /// [`MergeError::BinsMismatch`] for different bins, [`MergeError::CountOverflow`] if a
     /// merged count would exceed `2^63` (nothing merged).
     pub fn merge(&mut self, other: &Histogram) -> Result<()> {
         if other.counts.len() != self.counts.len()
@@ -504,7 +504,7 @@ impl Histogram2d {
     ///
     /// # Errors
     ///
-    /// [`Error::InvalidComposition`] for different bins, [`Error::InvalidShard`] if a
+    /// [`MergeError::BinsMismatch`] for different bins, [`MergeError::CountOverflow`] if a
     /// merged count would exceed `2^63` (nothing merged).
     pub fn merge(&mut self, other: &Histogram2d) -> Result<()> {
         if self.x.range() != other.x.range()
@@ -1154,9 +1154,9 @@ impl EnsembleStats {
     /// Nothing is merged on an error:
     /// [`MergeError::ShardMismatch`](crate::MergeError::ShardMismatch) if the two differ in seed, output grid, observables,
     /// histograms or anything of their [`Fingerprint`] (start time, step, scheme, system,
-    /// initial state, tag); [`Error::InvalidShard`] if either has no path range, if their
-    /// path ranges overlap (a shard merged twice, or with itself), or if a merged count
-    /// would exceed `2^63`.
+    /// initial state, tag); [`MergeError::NoPathRange`] if either has no path range,
+    /// [`MergeError::RangesOverlap`] if their path ranges overlap (a shard merged twice, or
+    /// with itself), [`MergeError::CountOverflow`] if a merged count would exceed `2^63`.
     pub fn merge(&mut self, other: &EnsembleStats) -> Result<()> {
         if let Some(what) = self.mismatch(other) {
             return Err(Error::Merge(MergeError::ShardMismatch { what }));
