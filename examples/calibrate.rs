@@ -198,6 +198,18 @@ fn ch2_targets() -> Result<Vec<Target>, Error> {
 
 /// Predictions of [`ch2_targets`] (δ in mm, δ̇ in mm/s, d in mm/s^½), the six μ on two
 /// threads.
+/// A study's model failed: its own error, when it is the library's, as the source.
+fn model_failed(study: &'static str, e: Error) -> geardyn::Error {
+    match e.downcast::<geardyn::Error>() {
+        Ok(source) => geardyn::RunError::ModelFailed { study, source }.into(),
+        Err(other) => geardyn::DataError::Parse {
+            what: "a model's prediction",
+            text: other.to_string(),
+        }
+        .into(),
+    }
+}
+
 fn ch2_predict(values: &Chapter2Values) -> Result<Vec<Estimate>, Error> {
     let h = ch2::deterministic_step(values)?;
     let runs = parallel(MUS.len(), |i| {
@@ -259,10 +271,8 @@ fn ch2_fit(s: &Settings, out: &mut Output) -> Result<Chapter2Values, Error> {
             ..Chapter2Values::IDENTIFIED
         };
         let model = |u: &[f64]| {
-            ch2_predict(&ch2_values(&base, u)).map_err(|e| geardyn::Error::ModelFailed {
-                study: "Chapter 2 deterministic",
-                reason: e.to_string(),
-            })
+            ch2_predict(&ch2_values(&base, u))
+                .map_err(|e| model_failed("Chapter 2 deterministic", e))
         };
         let fit = study.fit(model)?;
         println!(
@@ -485,12 +495,7 @@ fn ch2_white_noise(s: &Settings, out: &mut Output, at: &Chapter2Values) -> Resul
         }
         Ok(p)
     };
-    let model = |u: &[f64]| {
-        predict(u[0]).map_err(|e| geardyn::Error::ModelFailed {
-            study: "Section 2.4",
-            reason: e.to_string(),
-        })
-    };
+    let model = |u: &[f64]| predict(u[0]).map_err(|e| model_failed("Section 2.4", e));
     let holds: Vec<f64> = if s.quick {
         vec![1e-7, 1e-5, 1e-3]
     } else {
@@ -707,12 +712,8 @@ fn chapter3(s: &Settings, out: &mut Output) -> Result<(), Error> {
     };
     let model_for = |teeth: u32, arm: LeverForm| {
         move |u: &[f64]| {
-            ch3_predict(&values(teeth, arm, u), paths, s.seed).map_err(|e| {
-                geardyn::Error::ModelFailed {
-                    study: "Chapter 3",
-                    reason: e.to_string(),
-                }
-            })
+            ch3_predict(&values(teeth, arm, u), paths, s.seed)
+                .map_err(|e| model_failed("Chapter 3", e))
         }
     };
     // coarse scan of the discrete choices over the damping ratio, at h = 1e-4 s
@@ -897,10 +898,7 @@ fn chapter4(s: &Settings, out: &mut Output) -> Result<(), Error> {
             let mu2 = support::mean_std(&errors[1]).0;
             Ok((est, level, mu2))
         };
-        let (est, level, mu2) = run().map_err(|e| geardyn::Error::ModelFailed {
-            study: "Chapter 4",
-            reason: e.to_string(),
-        })?;
+        let (est, level, mu2) = run().map_err(|e| model_failed("Chapter 4", e))?;
         println!("    zeta {:.1e}: errors (%) mu1 {:.2}, mu2 {:.0} (reported only), sigma1 {:.2}, sigma2 {:.2}; MC mean x {:.2e} m, std x {:.2e} m, mean/se {:.1}",
             u[0], est[0].value, mu2, est[1].value, est[2].value, level[0], level[1], level[2]);
         Ok(est)

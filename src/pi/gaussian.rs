@@ -5,6 +5,7 @@ use nalgebra::{Matrix2, Vector2};
 use super::normal::BivariateNormal;
 use super::transition;
 use crate::error::{check, Error, Result};
+use crate::error::{ConfigError, RunError};
 use crate::integrate::{Rk4, Rk4Stepper, StepOutcome, Stepper, TimeGrid};
 use crate::system::{Linearisation, Linearise, State, System};
 
@@ -159,7 +160,7 @@ impl GaussianPoint {
     ///
     /// # Errors
     ///
-    /// [`Error::SingularCovariance`] at a time where the covariance is singular (e.g. the
+    /// [`RunError::SingularCovariance`](crate::RunError::SingularCovariance) at a time where the covariance is singular (e.g. the
     /// start, from a deterministic initial state).
     pub fn normal(&self) -> Result<BivariateNormal> {
         BivariateNormal::from_parts(self.mean, self.cov)
@@ -193,7 +194,7 @@ impl Gaussian {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`] / [`Error::NotPositive`] (`step`).
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) / [`ConfigError::NotPositive`](crate::ConfigError::NotPositive) (`step`).
     pub fn new(step: f64) -> Result<Self> {
         Ok(Self {
             step: check::positive("step", step)?,
@@ -205,11 +206,11 @@ impl Gaussian {
     /// The step budget of one [`Gaussian::solve`] (`>= 1`; default
     /// [`DEFAULT_MAX_STEPS`](crate::limits::DEFAULT_MAX_STEPS)): a span that needs more
     /// nominal steps is refused before the first, and a run whose steps (shortened at
-    /// discontinuities and report times) exceed it stops with [`Error::TooManySteps`].
+    /// discontinuities and report times) exceed it stops with [`RunError::TooManySteps`](crate::RunError::TooManySteps).
     ///
     /// # Errors
     ///
-    /// [`Error::TooFew`] (`max_steps`) for 0.
+    /// [`ConfigError::TooFew`](crate::ConfigError::TooFew) (`max_steps`) for 0.
     pub fn max_steps(self, max_steps: usize) -> Result<Self> {
         check::budget("max_steps", max_steps)?;
         Ok(Self { max_steps, ..self })
@@ -240,14 +241,14 @@ impl Gaussian {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`] for non-finite input, [`Error::NotIncreasing`] (`times`) for
-    /// decreasing times, [`Error::TimeOutOfRange`] for a time before `t0`,
-    /// [`Error::SingularCovariance`] for an initial covariance that is not positive
-    /// semi-definite, [`Error::NotFinite`] (`intensity`) / [`Error::Negative`] for a bad
-    /// noise intensity, [`Error::NonFiniteState`] if the mean or covariance blows up,
-    /// [`Error::NotSupported`] for [`GaussianForm::Statistical`] on a model whose
-    /// [`Linearise::equivalent`] returns `None`, [`Error::TooManySteps`] beyond the step
-    /// budget ([`Gaussian::max_steps`]), [`Error::StepSizeTooSmall`] if a step no longer
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) for non-finite input, [`ConfigError::NotIncreasing`](crate::ConfigError::NotIncreasing) (`times`) for
+    /// decreasing times, [`ConfigError::TimeOutOfRange`](crate::ConfigError::TimeOutOfRange) for a time before `t0`,
+    /// [`RunError::SingularCovariance`](crate::RunError::SingularCovariance) for an initial covariance that is not positive
+    /// semi-definite, [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`intensity`) / [`ConfigError::Negative`](crate::ConfigError::Negative) for a bad
+    /// noise intensity, [`RunError::NonFiniteState`](crate::RunError::NonFiniteState) if the mean or covariance blows up,
+    /// [`ConfigError::NotSupported`](crate::ConfigError::NotSupported) for [`GaussianForm::Statistical`] on a model whose
+    /// [`Linearise::equivalent`] returns `None`, [`RunError::TooManySteps`](crate::RunError::TooManySteps) beyond the step
+    /// budget ([`Gaussian::max_steps`]), [`RunError::StepSizeTooSmall`](crate::RunError::StepSizeTooSmall) if a step no longer
     /// advances the time.
     pub fn solve<S: Linearise>(
         &self,
@@ -335,10 +336,10 @@ impl Gaussian {
         r: f64,
     ) -> Result<(Vec<GaussianPoint>, usize)> {
         let unsupported = || {
-            Error::NotSupported {
+            Error::Config(ConfigError::NotSupported {
             method: "statistical linearisation",
             reason: "the model's Linearise::equivalent returns None; implement it or use GaussianForm::Thesis",
-        }
+        })
         };
         let t0 = grid.start();
         let Some(eq) = sys.equivalent(t0, &mean0, cov0[(0, 0)]) else {
@@ -368,7 +369,7 @@ impl Gaussian {
 ///
 /// # Errors
 ///
-/// [`Error::NotFinite`] for a non-finite entry, [`Error::SingularCovariance`] if it is
+/// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) for a non-finite entry, [`RunError::SingularCovariance`](crate::RunError::SingularCovariance) if it is
 /// not positive semi-definite.
 fn initial_covariance(cov0: Matrix2<f64>) -> Result<Matrix2<f64>> {
     let (a, b, d) = (
@@ -380,11 +381,11 @@ fn initial_covariance(cov0: Matrix2<f64>) -> Result<Matrix2<f64>> {
         check::finite(name, v)?;
     }
     if a < 0.0 || d < 0.0 || a * d - b * b < -1e-12 * (a * d).max(f64::MIN_POSITIVE) {
-        return Err(Error::SingularCovariance {
+        return Err(Error::Run(RunError::SingularCovariance {
             s11: a,
             s12: b,
             s22: d,
-        });
+        }));
     }
     Ok(Matrix2::new(a, b, b, d))
 }
@@ -394,8 +395,8 @@ fn initial_covariance(cov0: Matrix2<f64>) -> Result<Matrix2<f64>> {
 ///
 /// # Errors
 ///
-/// [`Error::NotFinite`] (`times`), [`Error::TimeOutOfRange`] for a time before `t0`,
-/// [`Error::NotIncreasing`] (`times`, the index of the first decreasing time).
+/// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`times`), [`ConfigError::TimeOutOfRange`](crate::ConfigError::TimeOutOfRange) for a time before `t0`,
+/// [`ConfigError::NotIncreasing`](crate::ConfigError::NotIncreasing) (`times`, the index of the first decreasing time).
 fn output_times(t0: f64, times: &[f64]) -> Result<(TimeGrid, Vec<usize>)> {
     let mut distinct = Vec::with_capacity(times.len() + 1);
     distinct.push(t0);
@@ -403,19 +404,19 @@ fn output_times(t0: f64, times: &[f64]) -> Result<(TimeGrid, Vec<usize>)> {
     for (i, &t) in times.iter().enumerate() {
         check::finite("times", t)?;
         if t < t0 {
-            return Err(Error::TimeOutOfRange {
+            return Err(Error::Config(ConfigError::TimeOutOfRange {
                 time: t,
                 start: t0,
                 end: f64::INFINITY,
-            });
+            }));
         }
         let last = distinct[distinct.len() - 1];
         if t < last {
-            return Err(Error::NotIncreasing {
+            return Err(Error::Config(ConfigError::NotIncreasing {
                 name: "times",
                 index: i,
                 value: t,
-            });
+            }));
         }
         if t > last {
             distinct.push(t);
@@ -432,7 +433,7 @@ trait Moments<const N: usize> {
     ///
     /// # Errors
     ///
-    /// [`Error::NonFiniteState`] if a moment the run does not step blows up.
+    /// [`RunError::NonFiniteState`](crate::RunError::NonFiniteState) if a moment the run does not step blows up.
     fn step(&mut self, t0: f64, x0: &State<N>, t1: f64, x1: &State<N>) -> Result<()> {
         let _ = (t0, x0, t1, x1);
         Ok(())
@@ -442,7 +443,7 @@ trait Moments<const N: usize> {
     ///
     /// # Errors
     ///
-    /// [`Error::NonFiniteState`] for a covariance that is not finite.
+    /// [`RunError::NonFiniteState`](crate::RunError::NonFiniteState) for a covariance that is not finite.
     fn point(&self, t: f64, x: &State<N>) -> Result<GaussianPoint>;
 }
 
@@ -494,7 +495,7 @@ impl<S: Linearise> Moments<2> for Frozen<'_, S> {
             let p = tr.phi * self.p * tr.phi.transpose() + tr.cov;
             self.p = 0.5 * (p + p.transpose());
             if !self.p.iter().all(|v| v.is_finite()) {
-                return Err(Error::NonFiniteState { time: t1 });
+                return Err(Error::Run(RunError::NonFiniteState { time: t1 }));
             }
         }
         Ok(())
@@ -514,7 +515,7 @@ impl<S: Linearise> Moments<2> for Frozen<'_, S> {
             }
         };
         if !cov.iter().all(|v| v.is_finite()) {
-            return Err(Error::NonFiniteState { time: t });
+            return Err(Error::Run(RunError::NonFiniteState { time: t }));
         }
         Ok(GaussianPoint {
             t,

@@ -4,6 +4,7 @@ use super::super::flow::{copy, stack, Five, Flow};
 use super::super::transition;
 use super::{DensityInterpolation, Jacobian, PhaseGrid, PiOptions};
 use crate::error::{check, Error, Result};
+use crate::error::{ConfigError, RunError};
 use crate::limits::{MAX_KERNEL_FEET, MAX_SAMPLES};
 use crate::system::{Linearisation, Linearise, State, System};
 
@@ -155,7 +156,7 @@ pub(super) fn build<S: Linearise>(
                     let (y, jac) = back.foot(z, opt.jacobian, ex, ev)?;
                     let w = wl * ws * jac;
                     if !(w.is_finite() && y.iter().all(|c| c.is_finite())) {
-                        return Err(Error::NonFiniteState { time: ta });
+                        return Err(Error::Run(RunError::NonFiniteState { time: ta }));
                     }
                     scatter(grid, opt.interpolation, &y, w, &mut row);
                 }
@@ -191,8 +192,8 @@ pub(super) fn build<S: Linearise>(
 ///
 /// # Errors
 ///
-/// [`Error::SingularCovariance`] for a singular or non-finite `Q`,
-/// [`Error::GridTooCoarse`] if `σζ < min_sigma_ratio · Δẋ`, [`Error::TooLarge`] for more
+/// [`RunError::SingularCovariance`](crate::RunError::SingularCovariance) for a singular or non-finite `Q`,
+/// [`ConfigError::GridTooCoarse`](crate::ConfigError::GridTooCoarse) if `σζ < min_sigma_ratio · Δẋ`, [`ConfigError::TooLarge`](crate::ConfigError::TooLarge) for more
 /// than [`MAX_KERNEL_FEET`] feet.
 fn kernel(
     lin: Linearisation,
@@ -206,20 +207,20 @@ fn kernel(
     let q = transition(lin.damping, lin.stiffness, r, dt).cov;
     let q22 = q[(1, 1)];
     if !(q22 > 0.0) || !q.iter().all(|e| e.is_finite()) {
-        return Err(Error::SingularCovariance {
+        return Err(Error::Run(RunError::SingularCovariance {
             s11: q[(0, 0)],
             s12: q[(0, 1)],
             s22: q22,
-        });
+        }));
     }
     let sz = q22.sqrt();
     if sz < opt.min_sigma_ratio * grid.dv {
-        return Err(Error::GridTooCoarse {
+        return Err(Error::Config(ConfigError::GridTooCoarse {
             axis: "v",
             sigma: sz,
             spacing: grid.dv,
             min_ratio: opt.min_sigma_ratio,
-        });
+        }));
     }
     let kappa = q[(0, 1)] / q22;
     let sp = (q[(0, 0)] - q[(0, 1)] * q[(0, 1)] / q22).max(0.0).sqrt();
@@ -413,7 +414,7 @@ fn forced_response<S: Linearise>(
             drive,
         };
         let z = Flow::new(&f, ta, ta + dt, max_h)?.map(z0)?;
-        Ok([z[0], z[1]])
+        Ok::<_, Error>([z[0], z[1]])
     };
     Ok(Response {
         cos: one(Drive::Cos, State::<2>::zeros())?,
