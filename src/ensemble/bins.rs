@@ -2,17 +2,17 @@
 //! ensemble's streaming histograms ([`super::Histogram`], [`super::Histogram2d`]) and the
 //! analysis densities (`analysis::HistogramDensity`, `analysis::HistogramDensity2d`).
 
-use crate::error::{check, Error, Result};
+use crate::error::{check, ConfigError, Error, Result};
 use crate::limits::MAX_BINS;
 
 /// Validate a histogram's range and bins before anything is allocated.
 pub(crate) fn check_bins(low: f64, high: f64, bins: usize) -> Result<()> {
     if bins == 0 {
-        return Err(Error::TooFew {
+        return Err(Error::Config(ConfigError::TooFew {
             name: "bins",
             value: 0,
             min: 1,
-        });
+        }));
     }
     check::size("bins", bins, MAX_BINS)?;
     check::spacing(low, high, bins)?;
@@ -45,9 +45,9 @@ impl Bins {
     ///
     /// # Errors
     ///
-    /// [`Error::TooFew`] (`bins` 0), [`Error::TooLarge`] (`bins` above the limit),
-    /// [`Error::NotFinite`] / [`Error::EmptyInterval`] for a bad range (`high − low` for an
-    /// infinite width), [`Error::OutOfRange`] (`spacing`) for a zero or subnormal bin width.
+    /// [`ConfigError::TooFew`](crate::ConfigError::TooFew) (`bins` 0), [`ConfigError::TooLarge`](crate::ConfigError::TooLarge) (`bins` above the limit),
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) / [`ConfigError::EmptyInterval`](crate::ConfigError::EmptyInterval) for a bad range (`high − low` for an
+    /// infinite width), [`ConfigError::OutOfRange`](crate::ConfigError::OutOfRange) (`spacing`) for a zero or subnormal bin width.
     pub fn new(low: f64, high: f64, bins: usize) -> Result<Self> {
         check_bins(low, high, bins)?;
         Ok(Self::unchecked(low, high, bins))
@@ -142,7 +142,7 @@ impl Bins2d {
     ///
     /// # Errors
     ///
-    /// Those of [`Bins::new`] for either axis, [`Error::TooLarge`] (`x bins × y bins`) for
+    /// Those of [`Bins::new`] for either axis, [`ConfigError::TooLarge`](crate::ConfigError::TooLarge) (`x bins × y bins`) for
     /// too many cells.
     pub fn new(x: (f64, f64, usize), y: (f64, f64, usize)) -> Result<Self> {
         let x = Bins::new(x.0, x.1, x.2)?;

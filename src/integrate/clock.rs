@@ -1,5 +1,6 @@
 //! The discontinuity clock shared by every stepper.
 
+use crate::error::RunError;
 use crate::error::{Error, Result};
 use crate::system::System;
 
@@ -72,7 +73,7 @@ fn next_after<S: System<N>, const N: usize>(system: &S, t: f64) -> f64 {
 /// # Ok(())
 /// # }
 /// ```
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, PartialEq)]
 pub struct Clock {
     forward: bool,
     /// Whether discontinuities are tracked at all.
@@ -85,13 +86,34 @@ pub struct Clock {
     behind: Vec<f64>,
 }
 
+impl Clone for Clock {
+    fn clone(&self) -> Self {
+        Self {
+            forward: self.forward,
+            enabled: self.enabled,
+            next: self.next,
+            at_start: self.at_start,
+            behind: self.behind.clone(),
+        }
+    }
+
+    /// Reuses the allocation of the collected discontinuities.
+    fn clone_from(&mut self, source: &Self) {
+        self.forward = source.forward;
+        self.enabled = source.enabled;
+        self.next = source.next;
+        self.at_start = source.at_start;
+        self.behind.clone_from(&source.behind);
+    }
+}
+
 impl Clock {
     /// The clock of a run from `t0` toward `t_end` (either side of `t0`), with the merge
     /// distance `merge` at the start.
     ///
     /// # Errors
     ///
-    /// Backward only: [`Error::TooManySteps`] (with `max_steps = budget`) if `[t_end, t0]`
+    /// Backward only: [`RunError::TooManySteps`](crate::RunError::TooManySteps) (with `max_steps = budget`) if `[t_end, t0]`
     /// holds more than `budget` discontinuities.
     pub fn new<S: System<N>, const N: usize>(
         system: &S,
@@ -112,10 +134,10 @@ impl Clock {
         };
         while d <= t0 + merge {
             if behind.len() >= budget {
-                return Err(Error::TooManySteps {
+                return Err(Error::Run(RunError::TooManySteps {
                     time: d,
                     max_steps: budget,
-                });
+                }));
             }
             behind.push(d);
             d = next_after(system, d);

@@ -1,4 +1,5 @@
 use crate::error::check::{self, finite, positive};
+use crate::error::{ConfigError, RunError};
 use crate::error::{Error, Result};
 use crate::limits::{DEFAULT_MAX_STEPS, MAX_SAMPLES};
 use crate::system::{State, System};
@@ -20,7 +21,7 @@ const MAX_RESERVE: usize = 1 << 20;
 ///
 /// # Step budget
 ///
-/// A run stops with [`Error::TooManySteps`] after [`Rk4::max_steps`] steps (default
+/// A run stops with [`RunError::TooManySteps`](crate::RunError::TooManySteps) after [`Rk4::max_steps`] steps (default
 /// [`DEFAULT_MAX_STEPS`]); one whose span alone needs more nominal steps is refused
 /// before the first step. [`Rk4::solve`] records every step and so also refuses more than
 /// [`MAX_SAMPLES`] samples; [`Rk4::solve_to_grid`] keeps only the grid's.
@@ -80,6 +81,7 @@ const MAX_RESERVE: usize = 1 << 20;
 pub struct Rk4 {
     step: f64,
     land_on_discontinuities: bool,
+    equal_steps: bool,
     max_steps: usize,
 }
 
@@ -88,13 +90,14 @@ impl Rk4 {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`] if `step` is NaN or infinite, [`Error::NotPositive`] if it is
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) if `step` is NaN or infinite, [`ConfigError::NotPositive`](crate::ConfigError::NotPositive) if it is
     /// zero or negative.
     pub fn new(step: f64) -> Result<Self> {
         positive("step", step)?;
         Ok(Self {
             step,
             land_on_discontinuities: true,
+            equal_steps: false,
             max_steps: DEFAULT_MAX_STEPS,
         })
     }
@@ -104,7 +107,7 @@ impl Rk4 {
     ///
     /// # Errors
     ///
-    /// [`Error::TooFew`] (`max_steps`) for 0.
+    /// [`ConfigError::TooFew`](crate::ConfigError::TooFew) (`max_steps`) for 0.
     pub fn max_steps(self, max_steps: usize) -> Result<Self> {
         check::budget("max_steps", max_steps)?;
         Ok(Self { max_steps, ..self })
@@ -133,6 +136,55 @@ impl Rk4 {
         self.land_on_discontinuities
     }
 
+    /// Divide every smooth piece of a run into equal steps: a piece from `a` (the start, a
+    /// discontinuity or a time landed on) to `b` (the next discontinuity, the stop time or
+    /// the time of [`Stepper::advance_to`], whichever comes first) is crossed in
+    /// `n = ⌈|b − a| / h⌉` steps of exactly `(b − a) / n`, ending at `a + i (b − a) / n`
+    /// and, the last, on `b`. The default instead takes steps of `h` and shortens the
+    /// last one before `b`.
+    ///
+    /// This is how path integration follows its characteristics (`crate::pi`): the
+    /// sub-steps of a step never shrink to a sliver before a switch, and the step count
+    /// depends only on the lengths of the pieces.
+    ///
+    /// ```
+    /// use geardyn::integrate::{Rk4, Stepper};
+    /// use geardyn::system::{State, System};
+    ///
+    /// #[derive(Debug)]
+    /// struct Drift;
+    /// impl System<1> for Drift {
+    ///     type Coeffs = ();
+    ///     const OBSERVABLES: &'static [&'static str] = &["x"];
+    ///     fn coeffs(&self, _t: f64) {}
+    ///     fn drift(&self, _t: f64, _c: &(), _x: &State<1>, out: &mut State<1>) {
+    ///         out[0] = 1.0;
+    ///     }
+    ///     fn observe(&self, _t: f64, x: &State<1>, out: &mut [f64]) {
+    ///         out[0] = x[0];
+    ///     }
+    /// }
+    ///
+    /// # fn main() -> geardyn::Result<()> {
+    /// // 1 in steps of at most 0.4: three steps of 1/3 (not 0.4, 0.4, 0.2).
+    /// let run = Rk4::new(0.4)?.equal_steps().stepper(&Drift, 0.0, State::<1>::zeros(), 1.0)?;
+    /// let path = run.solve()?;
+    /// assert_eq!(path.t, vec![0.0, 1.0 / 3.0, 2.0 / 3.0, 1.0]);
+    /// # Ok(())
+    /// # }
+    /// ```
+    pub fn equal_steps(self) -> Self {
+        Self {
+            equal_steps: true,
+            ..self
+        }
+    }
+
+    /// Whether every smooth piece is crossed in equal steps ([`Rk4::equal_steps`]).
+    pub fn takes_equal_steps(&self) -> bool {
+        self.equal_steps
+    }
+
     /// One RK4 step of size `h` from `(t, x)`, in place. No checks, no discontinuity
     /// handling: the stages are evaluated at `t`, `t + h/2` (twice) and `t + h`.
     #[inline]
@@ -145,9 +197,9 @@ impl Rk4 {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`] for a non-finite `t0`, `t_end` or `x0`, [`Error::EmptyInterval`]
-    /// for `t_end = t0`, [`Error::StepLargerThanHorizon`] if `h > |t_end − t0|`,
-    /// [`Error::TooManySteps`] if the span needs more nominal steps than the budget (or,
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) for a non-finite `t0`, `t_end` or `x0`, [`ConfigError::EmptyInterval`](crate::ConfigError::EmptyInterval)
+    /// for `t_end = t0`, [`ConfigError::StepLargerThanHorizon`](crate::ConfigError::StepLargerThanHorizon) if `h > |t_end − t0|`,
+    /// [`RunError::TooManySteps`](crate::RunError::TooManySteps) if the span needs more nominal steps than the budget (or,
     /// backward, holds more discontinuities).
     pub fn stepper<'a, S: System<N>, const N: usize>(
         &self,
@@ -159,10 +211,10 @@ impl Rk4 {
         finite("start", t0)?;
         finite("end", t_end)?;
         if t0 == t_end {
-            return Err(Error::EmptyInterval {
+            return Err(Error::Config(ConfigError::EmptyInterval {
                 start: t0,
                 end: t_end,
-            });
+            }));
         }
         check_state(&x0)?;
         let span = (t_end - t0).abs();
@@ -196,8 +248,10 @@ impl Rk4 {
             clock,
             anchor: t0,
             n: 0.0,
+            piece: Piece::default(),
             steps: 0,
             tangent: None,
+            stages: None,
         })
     }
 
@@ -206,13 +260,13 @@ impl Rk4 {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`] / [`Error::EmptyInterval`] for a bad interval,
-    /// [`Error::NotFinite`] (`x0`) for a non-finite initial state,
-    /// [`Error::StepLargerThanHorizon`] if `h > t1 − t0`, [`Error::TooManySteps`] if the
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) / [`ConfigError::EmptyInterval`](crate::ConfigError::EmptyInterval) for a bad interval,
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`x0`) for a non-finite initial state,
+    /// [`ConfigError::StepLargerThanHorizon`](crate::ConfigError::StepLargerThanHorizon) if `h > t1 − t0`, [`RunError::TooManySteps`](crate::RunError::TooManySteps) if the
     /// span needs more nominal steps than the budget (before any step) or the budget is
-    /// spent, [`Error::TooLarge`] (`samples`) for more than [`MAX_SAMPLES`] recorded
-    /// samples, [`Error::NonFiniteState`] (with the step end time) if the state becomes
-    /// NaN or infinite, [`Error::StepSizeTooSmall`] if `t + h` no longer advances `t`.
+    /// spent, [`ConfigError::TooLarge`](crate::ConfigError::TooLarge) (`samples`) for more than [`MAX_SAMPLES`] recorded
+    /// samples, [`RunError::NonFiniteState`](crate::RunError::NonFiniteState) (with the step end time) if the state becomes
+    /// NaN or infinite, [`RunError::StepSizeTooSmall`](crate::RunError::StepSizeTooSmall) if `t + h` no longer advances `t`.
     /// (A backward run is made with [`Rk4::stepper`].)
     pub fn solve<S: System<N>, const N: usize>(
         &self,
@@ -227,11 +281,11 @@ impl Rk4 {
         check::step_budget(t1 - t0, self.step, self.max_steps, t1)?;
         let estimate = ((t1 - t0) / self.step).ceil() + 1.0;
         if !(estimate <= MAX_SAMPLES as f64) {
-            return Err(Error::TooLarge {
+            return Err(Error::Config(ConfigError::TooLarge {
                 name: "samples",
                 value: estimate as u128,
                 limit: MAX_SAMPLES as u128,
-            });
+            }));
         }
         let cap = (estimate as usize + 1).min(MAX_RESERVE);
         let mut out = Trajectory {
@@ -252,11 +306,11 @@ impl Rk4 {
         }
         if full {
             // more steps than estimated (steps shortened to land on discontinuities)
-            return Err(Error::TooLarge {
+            return Err(Error::Config(ConfigError::TooLarge {
                 name: "samples",
                 value: run.steps as u128 + 1,
                 limit: MAX_SAMPLES as u128,
-            });
+            }));
         }
         Ok(out)
     }
@@ -270,7 +324,7 @@ impl Rk4 {
     ///
     /// # Errors
     ///
-    /// Those of [`TimeGrid::check`], [`Error::StepLargerThanHorizon`] if `h` exceeds the
+    /// Those of [`TimeGrid::check`], [`ConfigError::StepLargerThanHorizon`](crate::ConfigError::StepLargerThanHorizon) if `h` exceeds the
     /// grid's span, and the errors of [`Rk4::solve`] (the sample limit apart).
     pub fn solve_to_grid<S: System<N>, G: AsRef<[f64]> + ?Sized, const N: usize>(
         &self,
@@ -300,11 +354,11 @@ impl Rk4 {
 
     fn check_horizon(&self, horizon: f64, what: &'static str) -> Result<()> {
         if self.step > horizon {
-            Err(Error::StepLargerThanHorizon {
+            Err(Error::Config(ConfigError::StepLargerThanHorizon {
                 step: self.step,
                 horizon,
                 what,
-            })
+            }))
         } else {
             Ok(())
         }
@@ -322,8 +376,12 @@ impl Rk4 {
 /// Step ends are `anchor ± n h` (one rounding each, no drift from summing steps); the
 /// anchor moves to every discontinuity and every target landed on. Steps are shortened
 /// to land on the discontinuities the [`Clock`] reports, on the stop time and on the
-/// times of [`Stepper::advance_to`].
-#[derive(Debug, Clone)]
+/// times of [`Stepper::advance_to`]. With [`Rk4::equal_steps`] every piece between two
+/// such times is crossed in equal steps instead.
+///
+/// [`Rk4Stepper::stages`] shows the last step at its stage times (start, RK4 midpoint,
+/// end), for quadratures along the path by Simpson's rule.
+#[derive(Debug)]
 pub struct Rk4Stepper<'a, S, const N: usize> {
     rk4: Rk4,
     system: &'a S,
@@ -335,9 +393,133 @@ pub struct Rk4Stepper<'a, S, const N: usize> {
     clock: Clock,
     anchor: f64,
     n: f64,
+    /// The piece being crossed ([`Rk4::equal_steps`]).
+    piece: Piece,
     steps: usize,
     /// The tangent vector of the variational equation, if followed.
     tangent: Option<State<N>>,
+    /// The last step at its stage times.
+    stages: Option<Rk4Stages<N>>,
+}
+
+/// A smooth piece crossed in equal steps ([`Rk4::equal_steps`]): its end, its number of
+/// steps and their (signed) length.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Piece {
+    end: f64,
+    count: f64,
+    h: f64,
+}
+
+impl Default for Piece {
+    fn default() -> Self {
+        Self {
+            end: f64::NAN,
+            count: 0.0,
+            h: 0.0,
+        }
+    }
+}
+
+impl<S, const N: usize> Clone for Rk4Stepper<'_, S, N> {
+    fn clone(&self) -> Self {
+        Self {
+            rk4: self.rk4,
+            system: self.system,
+            t: self.t,
+            x: self.x,
+            t_end: self.t_end,
+            dir: self.dir,
+            clock: self.clock.clone(),
+            anchor: self.anchor,
+            n: self.n,
+            piece: self.piece,
+            steps: self.steps,
+            tangent: self.tangent,
+            stages: self.stages,
+        }
+    }
+
+    /// Reuses the clock's allocation: a run restarted from a template many times
+    /// (`template.clone_from`) does not allocate.
+    fn clone_from(&mut self, source: &Self) {
+        self.rk4 = source.rk4;
+        self.system = source.system;
+        self.t = source.t;
+        self.x = source.x;
+        self.t_end = source.t_end;
+        self.dir = source.dir;
+        self.clock.clone_from(&source.clock);
+        self.anchor = source.anchor;
+        self.n = source.n;
+        self.piece = source.piece;
+        self.steps = source.steps;
+        self.tangent = source.tangent;
+        self.stages = source.stages;
+    }
+}
+
+/// One step of an [`Rk4Stepper`] seen at its stage times ([`Rk4Stepper::stages`]).
+///
+/// RK4 evaluates its first stage at the start `(t₀, x₀)`, its second and third at the
+/// mid time `t₀ + h/2` — the third at `x_m = x₀ + (h/2) k₂`, the method's estimate of the
+/// state there — and its last at the end. With the end state `x₁` that gives Simpson's
+/// rule for an integral along the path, `∫ g(s, x(s)) ds ≈ h/6 (g(t₀, x₀) + 4 g(t_m, x_m)
+/// + g(t₁, x₁))` ([`Rk4Stages::simpson`]), fourth-order like the step.
+///
+/// ```
+/// use geardyn::integrate::{Rk4, StepOutcome, Stepper};
+/// use geardyn::system::{State, System};
+///
+/// /// `ẋ = −x`.
+/// #[derive(Debug)]
+/// struct Decay;
+/// impl System<1> for Decay {
+///     type Coeffs = ();
+///     const OBSERVABLES: &'static [&'static str] = &["x"];
+///     fn coeffs(&self, _t: f64) {}
+///     fn drift(&self, _t: f64, _c: &(), x: &State<1>, out: &mut State<1>) {
+///         out[0] = -x[0];
+///     }
+///     fn observe(&self, _t: f64, x: &State<1>, out: &mut [f64]) {
+///         out[0] = x[0];
+///     }
+/// }
+///
+/// # fn main() -> geardyn::Result<()> {
+/// // ∫₀² e^{−s} ds = 1 − e^{−2} along x(s) = e^{−s}.
+/// let mut run = Rk4::new(0.01)?.stepper(&Decay, 0.0, State::<1>::new(1.0), 2.0)?;
+/// let mut integral = 0.0;
+/// while run.step()? != StepOutcome::Finished {
+///     integral += run.stages().unwrap().simpson(|_, x| x[0]);
+/// }
+/// assert!((integral - (1.0 - (-2.0f64).exp())).abs() < 1e-10);
+/// # Ok(())
+/// # }
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rk4Stages<const N: usize> {
+    /// The step (negative backward in time).
+    pub h: f64,
+    /// The times of the first stage, the mid stages and the last stage: the step's start,
+    /// `t₀ + h/2` and its end, the first and last nudged inside the step at a
+    /// discontinuity ([`Clock::stage_ends`]).
+    pub t: [f64; 3],
+    /// The state at the start, the third stage's state `x₀ + (h/2) k₂` and the state at
+    /// the end.
+    pub x: [State<N>; 3],
+}
+
+impl<const N: usize> Rk4Stages<N> {
+    /// Simpson's rule on the step, `h/6 (g(t₀, x₀) + 4 g(t_m, x_m) + g(t₁, x₁))` at the
+    /// stage times and states (signed: negative for a step backward in time over a
+    /// positive `g`).
+    #[inline]
+    pub fn simpson(&self, g: impl Fn(f64, &State<N>) -> f64) -> f64 {
+        let [t0, tm, t1] = self.t;
+        let [x0, xm, x1] = &self.x;
+        self.h / 6.0 * (g(t0, x0) + 4.0 * g(tm, xm) + g(t1, x1))
+    }
 }
 
 impl<S: System<N>, const N: usize> Rk4Stepper<'_, S, N> {
@@ -358,10 +540,10 @@ impl<S: System<N>, const N: usize> Rk4Stepper<'_, S, N> {
     ///
     /// # Errors
     ///
-    /// [`Error::NotFinite`] (`v0`) for a non-finite component.
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`v0`) for a non-finite component.
     pub fn with_tangent(mut self, v0: State<N>) -> Result<Self> {
         if let Some(value) = first_non_finite(&v0) {
-            return Err(Error::NotFinite { name: "v0", value });
+            return Err(Error::Config(ConfigError::NotFinite { name: "v0", value }));
         }
         self.tangent = Some(v0);
         Ok(self)
@@ -375,6 +557,39 @@ impl<S: System<N>, const N: usize> Rk4Stepper<'_, S, N> {
     /// The tangent vector, to change in place (renormalise it).
     pub fn tangent_mut(&mut self) -> Option<&mut State<N>> {
         self.tangent.as_mut()
+    }
+
+    /// The last step at its stage times ([`Rk4Stages`]); `None` before the first step.
+    pub fn stages(&self) -> Option<&Rk4Stages<N>> {
+        self.stages.as_ref()
+    }
+
+    /// The end of the next step of a run in equal steps ([`Rk4::equal_steps`]): the
+    /// piece toward the next discontinuity `d` or `target` is planned when one starts
+    /// (or the one planned no longer ends there).
+    #[inline]
+    fn equal_step_end(&mut self, target: f64, d: f64, merge: f64) -> f64 {
+        let end = if self.dir * (target - d) <= merge {
+            target
+        } else {
+            d
+        };
+        if self.n == 0.0 || self.n >= self.piece.count || end != self.piece.end {
+            self.anchor = self.t;
+            self.n = 0.0;
+            let len = end - self.t;
+            let count = (len.abs() / self.rk4.step).ceil().max(1.0);
+            self.piece = Piece {
+                end,
+                count,
+                h: len / count,
+            };
+        }
+        if self.n + 1.0 >= self.piece.count {
+            self.piece.end
+        } else {
+            self.anchor + (self.n + 1.0) * self.piece.h
+        }
     }
 
     /// Whether `a` lies strictly before `b` in the direction of the run.
@@ -406,7 +621,11 @@ impl<S: System<N>, const N: usize> Rk4Stepper<'_, S, N> {
         let h = self.rk4.step;
         let merge = self.rk4.merge_distance(target);
         let d = self.clock.next();
-        let nominal = self.anchor + (self.n + 1.0) * (dir * h);
+        let nominal = if self.rk4.equal_steps {
+            self.equal_step_end(target, d, merge)
+        } else {
+            self.anchor + (self.n + 1.0) * (dir * h)
+        };
         let mut t_next = if dir > 0.0 {
             nominal.min(d).min(target)
         } else {
@@ -424,35 +643,45 @@ impl<S: System<N>, const N: usize> Rk4Stepper<'_, S, N> {
                 d >= t_next - merge
             };
         if !self.before(self.t, t_next) {
-            return Err(Error::StepSizeTooSmall {
+            return Err(Error::Run(RunError::StepSizeTooSmall {
                 time: self.t,
                 step: h,
-            });
+            }));
         }
         if self.steps >= self.rk4.max_steps {
-            return Err(Error::TooManySteps {
+            return Err(Error::Run(RunError::TooManySteps {
                 time: self.t,
                 max_steps: self.rk4.max_steps,
-            });
+            }));
         }
         self.steps += 1;
         let (t_first, t_last) = Clock::stage_ends(self.t, t_next, self.clock.at_start(), on_switch);
-        let h = t_next - self.t;
-        let finite = match self.tangent {
+        let h = if self.rk4.equal_steps && t_next == nominal {
+            self.piece.h
+        } else {
+            t_next - self.t
+        };
+        let x0 = self.x;
+        let (mid, finite) = match self.tangent {
             None => {
-                raw_step(self.system, self.t, t_first, h, t_last, &mut self.x);
-                all_finite(&self.x)
+                let mid = raw_step(self.system, self.t, t_first, h, t_last, &mut self.x);
+                (mid, all_finite(&self.x))
             }
             Some(v) => {
                 let mut xv = (self.x, v);
-                raw_step_tangent(self.system, self.t, t_first, h, t_last, &mut xv);
+                let mid = raw_step_tangent(self.system, self.t, t_first, h, t_last, &mut xv);
                 (self.x, self.tangent) = (xv.0, Some(xv.1));
-                all_finite(&xv.0) && all_finite(&xv.1)
+                (mid.0, all_finite(&xv.0) && all_finite(&xv.1))
             }
         };
+        self.stages = Some(Rk4Stages {
+            h,
+            t: [t_first, self.t + 0.5 * h, t_last],
+            x: [x0, mid, self.x],
+        });
         self.t = t_next;
         if !finite {
-            return Err(Error::NonFiniteState { time: t_next });
+            return Err(Error::Run(RunError::NonFiniteState { time: t_next }));
         }
         if on_switch {
             self.clock.landed(self.system, t_next, merge);
@@ -491,11 +720,11 @@ impl<S: System<N>, const N: usize> Stepper<N> for Rk4Stepper<'_, S, N> {
 
     fn set_stop_time(&mut self, t: f64) -> Result<()> {
         if !t.is_finite() || self.before(t, self.t) {
-            return Err(Error::TimeOutOfRange {
+            return Err(Error::Config(ConfigError::TimeOutOfRange {
                 time: t,
                 start: self.t,
                 end: self.t_end,
-            });
+            }));
         }
         if self.dir < 0.0 && self.clock.is_enabled() && t < self.t_end {
             // backward past the discontinuities collected so far: collect afresh
@@ -520,11 +749,11 @@ impl<S: System<N>, const N: usize> Stepper<N> for Rk4Stepper<'_, S, N> {
 
     fn advance_to(&mut self, t: f64) -> Result<()> {
         if !(t.is_finite() && !self.before(t, self.t) && !self.before(self.t_end, t)) {
-            return Err(Error::TimeOutOfRange {
+            return Err(Error::Config(ConfigError::TimeOutOfRange {
                 time: t,
                 start: self.t,
                 end: self.t_end,
-            });
+            }));
         }
         self.advance(t)
     }
@@ -575,7 +804,7 @@ impl<const N: usize> Rk4Vector for (State<N>, State<N>) {
 /// An RK4 step of length `h` from `t` of `y' = f(t, y)`, with the first stage evaluated at
 /// `t_first` and the last at `t_last` (both equal to the step ends except at a
 /// discontinuity). `f(t, c, y, out)` gets the coefficients `c = coeffs(t)`, computed once
-/// per distinct stage time.
+/// per distinct stage time. Returns the state of the third stage, `y + (h/2) k₂`.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn rk4_step<C, Y: Rk4Vector>(
@@ -586,7 +815,7 @@ fn rk4_step<C, Y: Rk4Vector>(
     h: f64,
     t_last: f64,
     x: &mut Y,
-) {
+) -> Y {
     let (mut k1, mut k2, mut k3, mut k4) = (Y::zero(), Y::zero(), Y::zero(), Y::zero());
     let c = coeffs(t_first);
     f(t_first, &c, x, &mut k1);
@@ -594,12 +823,13 @@ fn rk4_step<C, Y: Rk4Vector>(
     let c = coeffs(t_mid);
     let y = x.axpy(&k1, 0.5 * h);
     f(t_mid, &c, &y, &mut k2);
-    let y = x.axpy(&k2, 0.5 * h);
-    f(t_mid, &c, &y, &mut k3);
+    let mid = x.axpy(&k2, 0.5 * h);
+    f(t_mid, &c, &mid, &mut k3);
     let c = coeffs(t_last);
     let y = x.axpy(&k3, h);
     f(t_last, &c, &y, &mut k4);
     x.combine([&k1, &k2, &k3, &k4], h / 6.0);
+    mid
 }
 
 /// An RK4 step of a system (see [`rk4_step`]).
@@ -611,7 +841,7 @@ fn raw_step<S: System<N>, const N: usize>(
     h: f64,
     t_last: f64,
     x: &mut State<N>,
-) {
+) -> State<N> {
     rk4_step(
         |t| system.coeffs(t),
         |t, c, y, out| system.drift(t, c, y, out),
@@ -620,7 +850,7 @@ fn raw_step<S: System<N>, const N: usize>(
         h,
         t_last,
         x,
-    );
+    )
 }
 
 /// An RK4 step of a system and its variational equation `v̇ = J(t, x) v`
@@ -633,7 +863,7 @@ fn raw_step_tangent<S: System<N>, const N: usize>(
     h: f64,
     t_last: f64,
     xv: &mut (State<N>, State<N>),
-) {
+) -> (State<N>, State<N>) {
     rk4_step(
         |t| system.coeffs(t),
         |t, c, y: &(State<N>, State<N>), out: &mut (State<N>, State<N>)| {
@@ -645,13 +875,110 @@ fn raw_step_tangent<S: System<N>, const N: usize>(
         h,
         t_last,
         xv,
-    );
+    )
 }
 
 /// `x0` must be finite.
 pub(crate) fn check_state<const N: usize>(x0: &State<N>) -> Result<()> {
     match first_non_finite(x0) {
-        Some(value) => Err(Error::NotFinite { name: "x0", value }),
+        Some(value) => Err(Error::Config(ConfigError::NotFinite { name: "x0", value })),
         None => Ok(()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `ẋ = (−1)^⌊t⌋`: a drift that switches at every integer time.
+    #[derive(Debug)]
+    struct Alternating;
+
+    impl System<1> for Alternating {
+        type Coeffs = ();
+        const OBSERVABLES: &'static [&'static str] = &["x"];
+        fn coeffs(&self, _t: f64) {}
+        fn drift(&self, t: f64, _c: &(), _x: &State<1>, out: &mut State<1>) {
+            out[0] = if t.floor().rem_euclid(2.0) == 0.0 {
+                1.0
+            } else {
+                -1.0
+            };
+        }
+        fn next_discontinuity(&self, t: f64) -> Option<f64> {
+            Some(t.floor() + 1.0)
+        }
+        fn observe(&self, _t: f64, x: &State<1>, out: &mut [f64]) {
+            out[0] = x[0];
+        }
+    }
+
+    /// `∫ (−1)^⌊s⌋ ds` from 0 to `t`.
+    fn primitive(t: f64) -> f64 {
+        let n = t.floor();
+        let whole = if n.rem_euclid(2.0) == 0.0 { 0.0 } else { 1.0 };
+        let sign = if n.rem_euclid(2.0) == 0.0 { 1.0 } else { -1.0 };
+        whole + sign * (t - n)
+    }
+
+    #[test]
+    fn equal_steps_cross_each_piece_in_equal_steps_backward() {
+        // Pieces [2.7, 2], [2, 1], [1, 0.2] at h = 0.3: 3, 4 and 3 equal steps.
+        let rk4 = Rk4::new(0.3).unwrap().equal_steps();
+        let x0 = State::<1>::new(primitive(2.7));
+        let mut run = rk4.stepper(&Alternating, 2.7, x0, 0.2).unwrap();
+        let mut ends = vec![run.t()];
+        let mut landings = 0;
+        while let outcome @ (StepOutcome::Step | StepOutcome::Discontinuity) = run.step().unwrap() {
+            ends.push(run.t());
+            let stages = run.stages().unwrap();
+            assert!(stages.h < 0.0 && stages.t[0] <= ends[ends.len() - 2]);
+            if outcome == StepOutcome::Discontinuity {
+                landings += 1;
+            }
+        }
+        assert_eq!((ends.len() - 1, landings), (10, 2));
+        assert_eq!(run.steps(), 10);
+        for (piece, (a, b, n)) in [(0, 3), (3, 7), (7, 10)].iter().zip([
+            (2.7, 2.0, 3.0),
+            (2.0, 1.0, 4.0),
+            (1.0, 0.2, 3.0),
+        ]) {
+            assert_eq!(ends[piece.0], a);
+            assert_eq!(ends[piece.1], b);
+            for i in piece.0..piece.1 {
+                let len = ends[i + 1] - ends[i];
+                assert!((len - (b - a) / n).abs() < 1e-15, "{i}: {len}");
+            }
+        }
+        // The drift is constant on every piece: RK4 is exact there.
+        assert!((run.state()[0] - primitive(0.2)).abs() < 1e-14);
+    }
+
+    #[test]
+    fn equal_steps_follow_advance_to_and_a_moved_stop_time() {
+        let rk4 = Rk4::new(0.25).unwrap().equal_steps();
+        let mut run = rk4
+            .stepper(&Alternating, 0.1, State::<1>::zeros(), 0.9)
+            .unwrap();
+        run.advance_to(0.5).unwrap(); // [0.1, 0.5]: 2 steps of 0.2
+        assert_eq!((run.t(), run.steps()), (0.5, 2));
+        run.step().unwrap(); // [0.5, 0.9]: 2 steps of 0.2
+        assert!((run.t() - 0.7).abs() < 1e-15);
+        run.set_stop_time(1.6).unwrap(); // [0.7, 1]: 2 steps, [1, 1.6]: 3 steps
+        while run.step().unwrap() != StepOutcome::Finished {}
+        assert_eq!((run.t(), run.steps()), (1.6, 8));
+        assert!((run.state()[0] - (primitive(1.6) - primitive(0.1))).abs() < 1e-14);
+    }
+
+    #[test]
+    fn nominal_steps_end_on_the_anchor_grid() {
+        let rk4 = Rk4::new(0.3).unwrap();
+        let path = rk4
+            .stepper(&Alternating, 0.0, State::<1>::zeros(), 1.0)
+            .unwrap()
+            .solve()
+            .unwrap();
+        assert_eq!(path.t, vec![0.0, 0.3, 0.6, 0.8999999999999999, 1.0]);
     }
 }
