@@ -50,7 +50,9 @@ pub use metrics::{
     ks_critical_value, ks_statistic, ks_two_sample, l1_distance, relative_average_error,
 };
 pub use moments::{MomentEstimate, MomentSeries};
-pub use poincare::{phase_portrait, Crossings, Hyperplane, Section, Stroboscopic};
+pub use poincare::{
+    phase_portrait, Crossings, Hyperplane, Section, Stroboscopic, StroboscopicObserver,
+};
 pub use safety::{interval_probability, Proportion};
 pub use sensitivity::{increase_rates, relative_noise_intensity, IncreaseRates};
 pub use transient::{FinalLevel, Settling, TransientDuration};

@@ -257,30 +257,111 @@ impl Stroboscopic {
         traj: &Trajectory<N>,
     ) -> Result<Section<N>> {
         hermite_checks(traj)?;
-        let t0 = traj.t[0];
-        let t_last = traj.t[traj.len() - 1];
-        let mut out = Section::default();
-        let mut k = self.skip;
-        let mut j = 0;
-        while out.len() < self.points {
-            let tk = self.time(t0, k);
-            if !(tk <= t_last) {
-                break;
-            }
-            while j + 2 < traj.len() && traj.t[j + 1] < tk {
-                j += 1;
-            }
-            let x = if traj.len() == 1 {
-                traj.x[0]
-            } else {
-                let seg = Hermite::new(system, traj, j);
-                seg.eval(tk)
-            };
-            out.times.push(tk);
-            out.states.push(x);
-            k += 1;
+        let mut strobe = self.observer(system);
+        strobe.start(traj.t[0], &traj.x[0]);
+        for j in 1..traj.len() {
+            let (t0, t1) = (traj.t[j - 1], traj.t[j]);
+            strobe.step(t0, &traj.x[j - 1], t1, &traj.x[j], StepOutcome::Step);
         }
-        Ok(out)
+        Ok(strobe.into_section())
+    }
+
+    /// An [`Observer`] that collects the section on the steps of any stepper
+    /// ([`crate::integrate::observe`]): an RK4 or Dormand–Prince run, or an SDE path. The
+    /// section times are counted from the run's start; each is interpolated on the step
+    /// that contains it by the cubic Hermite polynomial of the step's ends and the drift
+    /// there, as [`Stroboscopic::from_samples`] does on recorded steps (for an SDE path the
+    /// drift-only interpolant is exact at the step ends and places the point within the
+    /// step to the order of the path's roughness).
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use geardyn::analysis::Stroboscopic;
+    /// use geardyn::integrate::{observe, Rk4};
+    /// use geardyn::system::{from_fn, State};
+    ///
+    /// // x'' = −x: the section at period π/2 cycles through the four quarter-turn states
+    /// let sys = from_fn(|_t, x: &State<2>, out: &mut State<2>| {
+    ///     out[0] = x[1];
+    ///     out[1] = -x[0];
+    /// });
+    /// let quarter = 0.5 * std::f64::consts::PI;
+    /// let mut strobe = Stroboscopic::new(quarter, 4)?.observer(&sys);
+    /// let mut run = Rk4::new(1e-3)?.stepper(&sys, 0.0, State::<2>::new(1.0, 0.0), 7.0)?;
+    /// observe(&mut run, &mut strobe)?;
+    /// let s = strobe.into_section();
+    /// assert_eq!(s.len(), 4);
+    /// assert!((s.states[1] - State::<2>::new(0.0, -1.0)).norm() < 1e-9);
+    /// assert!((s.states[2] - State::<2>::new(-1.0, 0.0)).norm() < 1e-9);
+    /// # Ok::<(), geardyn::Error>(())
+    /// ```
+    pub fn observer<'a, S: System<N>, const N: usize>(
+        &self,
+        system: &'a S,
+    ) -> StroboscopicObserver<'a, S, N> {
+        StroboscopicObserver {
+            strobe: *self,
+            system,
+            t0: 0.0,
+            k: self.skip,
+            section: Section::default(),
+        }
+    }
+}
+
+/// The points of a [`Stroboscopic`] section on the steps of a run, an [`Observer`] (made
+/// by [`Stroboscopic::observer`]).
+#[derive(Debug, Clone)]
+pub struct StroboscopicObserver<'a, S, const N: usize> {
+    strobe: Stroboscopic,
+    system: &'a S,
+    /// The run's start time.
+    t0: f64,
+    /// The next section index.
+    k: usize,
+    section: Section<N>,
+}
+
+impl<S, const N: usize> StroboscopicObserver<'_, S, N> {
+    /// The section points so far.
+    pub fn section(&self) -> &Section<N> {
+        &self.section
+    }
+    /// The section points.
+    pub fn into_section(self) -> Section<N> {
+        self.section
+    }
+    /// The last section index (`skip + points − 1`).
+    fn last(&self) -> usize {
+        self.strobe.skip.saturating_add(self.strobe.points - 1)
+    }
+    /// The next section time, while one is left.
+    fn next_time(&self) -> Option<f64> {
+        (self.k <= self.last()).then(|| self.strobe.time(self.t0, self.k))
+    }
+}
+
+impl<S: System<N>, const N: usize> Observer<N> for StroboscopicObserver<'_, S, N> {
+    fn start(&mut self, t: f64, x: &State<N>) {
+        self.t0 = t;
+        self.k = self.strobe.skip;
+        self.section = Section::default();
+        while let Some(tk) = self.next_time().filter(|&tk| tk <= t) {
+            self.section.times.push(tk);
+            self.section.states.push(*x);
+            self.k += 1;
+        }
+    }
+
+    fn step(&mut self, t0: f64, x0: &State<N>, t1: f64, x1: &State<N>, _outcome: StepOutcome) {
+        let mut seg = None;
+        while let Some(tk) = self.next_time().filter(|&tk| tk <= t1) {
+            let h = seg.get_or_insert_with(|| Hermite::between(self.system, (t0, x0), (t1, x1)));
+            self.section.times.push(tk);
+            self.section.states.push(h.eval(tk));
+            self.k += 1;
+        }
     }
 }
 
@@ -562,15 +643,6 @@ pub(crate) struct Hermite<const N: usize> {
 }
 
 impl<const N: usize> Hermite<N> {
-    /// On `[t_j, t_{j+1}]`, drifts evaluated just inside the interval.
-    pub(crate) fn new<S: System<N>>(system: &S, traj: &Trajectory<N>, j: usize) -> Self {
-        Self::between(
-            system,
-            (traj.t[j], &traj.x[j]),
-            (traj.t[j + 1], &traj.x[j + 1]),
-        )
-    }
-
     /// On `[t0, t1]` between the states `x0` and `x1`.
     pub(crate) fn between<S: System<N>>(
         system: &S,

@@ -35,11 +35,11 @@ mod reduce;
 mod runner;
 mod stats;
 
+pub(crate) use bins::check_bins;
+pub use bins::{Bins, Bins2d};
 pub use exact::ExactSum;
 pub use reduce::{Control, Every, Exceedance, PathOutputs, Progress, Reduction};
 pub use runner::{Ensemble, EnsembleConfig, EnsembleResult, NonFinitePolicy, SavePaths, SavedPath};
-pub use bins::{Bins, Bins2d};
-pub(crate) use bins::check_bins;
 pub use stats::{EnsembleStats, Fingerprint, Histogram, Histogram2d, Moments};
 
 /// The RNG of path `index` under master seed `seed`: ChaCha8 seeded from `seed`, on stream

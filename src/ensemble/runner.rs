@@ -8,6 +8,7 @@ use rand_distr::{Distribution, StandardNormal};
 
 use crate::error::{check, Error, Result};
 use crate::integrate::sde::{Clock, Increment, Lanes, SdeScheme};
+use crate::integrate::TimeGrid;
 use crate::limits::{DEFAULT_MAX_STEPS, MAX_SAMPLES};
 use crate::system::{State, StochasticSystem, SystemFamily};
 
@@ -85,25 +86,11 @@ impl EnsembleConfig {
             }));
         }
         check::finite("t0", t0)?;
-        if grid.is_empty() {
-            return Err(Error::Config(ConfigError::TooFew {
-                name: "grid",
-                value: 0,
-                min: 1,
-            }));
-        }
+        // every time finite before the order is checked (a NaN is reported as such)
         for &g in grid {
             check::finite("grid", g)?;
         }
-        for (i, w) in grid.windows(2).enumerate() {
-            if !(w[1] > w[0]) {
-                return Err(Error::Config(ConfigError::NotIncreasing {
-                    name: "grid",
-                    index: i + 1,
-                    value: w[1],
-                }));
-            }
-        }
+        TimeGrid::check(grid)?;
         if grid[0] < t0 {
             return Err(Error::Config(ConfigError::TimeOutOfRange {
                 time: grid[0],

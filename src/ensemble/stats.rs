@@ -9,7 +9,8 @@ use super::exact::{fast_two_sum, two_sum, ExactSum};
 
 /// `Serialize` and `Deserialize` for a type whose fields derive them with
 /// `serde(remote = "Self")`: written as derived, read back only if its `validate` holds
-/// (every invariant of a state the library writes), else the error's reason.
+/// (every invariant of a state the library writes), else `invalid shard: ` and the
+/// [`MergeError`] that says which.
 #[cfg(feature = "serde")]
 macro_rules! validated_serde {
     ($t:ty) => {
@@ -26,7 +27,8 @@ macro_rules! validated_serde {
                 d: D,
             ) -> core::result::Result<Self, D::Error> {
                 let v = <$t>::deserialize(d)?;
-                v.validate().map_err(serde::de::Error::custom)?;
+                v.validate()
+                    .map_err(|e| serde::de::Error::custom(format_args!("invalid shard: {e}")))?;
                 Ok(v)
             }
         }
@@ -967,6 +969,14 @@ impl EnsembleStats {
                 });
             }
         }
+        self.validate_counts()
+    }
+
+    /// The path ranges (non-empty, sorted, disjoint and coalesced, covering the paths
+    /// summarised and excluded) and the counts of every moment and histogram.
+    #[cfg(feature = "serde")]
+    fn validate_counts(&self) -> Result<()> {
+        let bad = |e: MergeError| Err(e.into());
         // path ranges: non-empty, sorted, disjoint and coalesced, as the library keeps them
         if self.ranges.is_empty() {
             return bad(MergeError::NoPathRange);
