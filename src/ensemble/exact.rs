@@ -292,45 +292,60 @@ mod serde_repr {
         }
     }
 
-    impl TryFrom<RawExactSum> for ExactSum {
-        type Error = Error;
-        fn try_from(raw: RawExactSum) -> Result<Self, Error> {
-            let got = raw.digits.len();
-            let digits: [i64; DIGITS] =
-                raw.digits.try_into().map_err(|_| MergeError::DigitCount {
-                    expected: DIGITS,
-                    got,
-                })?;
-            if let Some((index, &digit)) = digits
-                .iter()
-                .enumerate()
-                .find(|(_, d)| !(-DIGIT_LIMIT..=DIGIT_LIMIT).contains(*d))
-            {
-                return Err(MergeError::DigitOutOfRange {
-                    index,
-                    digit,
-                    limit: DIGIT_LIMIT,
-                }
-                .into());
-            }
-            if raw.specials & !(NAN | POS_INF | NEG_INF) != 0 {
-                return Err(MergeError::UnknownFlags {
-                    flags: raw.specials,
-                }
-                .into());
-            }
-            let mut s = ExactSum {
-                digits,
-                pending: 1,
-                specials: 0,
-            };
-            s.normalize();
-            if s.specials != 0 {
-                return Err(MergeError::SumOutOfRange.into());
-            }
-            s.specials = raw.specials;
-            Ok(s)
+    /// A stored sum refused: shown as `invalid shard: ` and the [`MergeError`], as every
+    /// refused shard document is.
+    #[derive(Debug)]
+    pub struct Refused(Error);
+
+    impl core::fmt::Display for Refused {
+        fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+            write!(f, "invalid shard: {}", self.0)
         }
+    }
+
+    impl TryFrom<RawExactSum> for ExactSum {
+        type Error = Refused;
+        fn try_from(raw: RawExactSum) -> Result<Self, Refused> {
+            check(raw).map_err(Refused)
+        }
+    }
+
+    /// The sum a stored one stands for, if it is one the library writes.
+    fn check(raw: RawExactSum) -> Result<ExactSum, Error> {
+        let got = raw.digits.len();
+        let digits: [i64; DIGITS] = raw.digits.try_into().map_err(|_| MergeError::DigitCount {
+            expected: DIGITS,
+            got,
+        })?;
+        if let Some((index, &digit)) = digits
+            .iter()
+            .enumerate()
+            .find(|(_, d)| !(-DIGIT_LIMIT..=DIGIT_LIMIT).contains(*d))
+        {
+            return Err(MergeError::DigitOutOfRange {
+                index,
+                digit,
+                limit: DIGIT_LIMIT,
+            }
+            .into());
+        }
+        if raw.specials & !(NAN | POS_INF | NEG_INF) != 0 {
+            return Err(MergeError::UnknownFlags {
+                flags: raw.specials,
+            }
+            .into());
+        }
+        let mut s = ExactSum {
+            digits,
+            pending: 1,
+            specials: 0,
+        };
+        s.normalize();
+        if s.specials != 0 {
+            return Err(MergeError::SumOutOfRange.into());
+        }
+        s.specials = raw.specials;
+        Ok(s)
     }
 }
 
