@@ -567,7 +567,7 @@ where
     /// ```
     /// use geardyn::ensemble::{Control, Ensemble, EnsembleConfig, Every};
     /// use geardyn::integrate::sde::Sra1;
-    /// use geardyn::{presets, Error};
+    /// use geardyn::{presets, Error, RunError};
     ///
     /// let ref1 = presets::ref1()?;
     /// let config = EnsembleConfig::new(64, 0.0, &[0.001], 1e-5)?.batch_size(8)?.threads(1)?;

@@ -465,7 +465,11 @@ impl<S, const N: usize> Clone for Rk4Stepper<'_, S, N> {
 /// mid time `t₀ + h/2` — the third at `x_m = x₀ + (h/2) k₂`, the method's estimate of the
 /// state there — and its last at the end. With the end state `x₁` that gives Simpson's
 /// rule for an integral along the path, `∫ g(s, x(s)) ds ≈ h/6 (g(t₀, x₀) + 4 g(t_m, x_m)
-/// + g(t₁, x₁))` ([`Rk4Stages::simpson`]), fourth-order like the step.
+/// + g(t₁, x₁))` ([`Rk4Stages::simpson`]), at no extra drift evaluation. `x_m` is only a
+/// second-order estimate of `x(t_m)` (local error `O(h³)`), so the rule is exact for a `g`
+/// that does not depend on the state and converges at second order in `h` for one that
+/// does: on `ẋ = −x` below the error is `(h²/12) ∫ x ds` to leading order, 7.2e-6 at
+/// `h = 0.01`.
 ///
 /// ```
 /// use geardyn::integrate::{Rk4, StepOutcome, Stepper};
@@ -493,7 +497,16 @@ impl<S, const N: usize> Clone for Rk4Stepper<'_, S, N> {
 /// while run.step()? != StepOutcome::Finished {
 ///     integral += run.stages().unwrap().simpson(|_, x| x[0]);
 /// }
-/// assert!((integral - (1.0 - (-2.0f64).exp())).abs() < 1e-10);
+/// let exact = 1.0 - (-2.0f64).exp();
+/// let leading = 0.01f64.powi(2) / 12.0 * exact; // (h²/12) ∫ x ds
+/// assert!(((integral - exact) / leading - 1.0).abs() < 0.05);
+/// // a g that does not depend on the state is integrated exactly
+/// let mut run = Rk4::new(0.01)?.stepper(&Decay, 0.0, State::<1>::new(1.0), 2.0)?;
+/// let mut t2 = 0.0;
+/// while run.step()? != StepOutcome::Finished {
+///     t2 += run.stages().unwrap().simpson(|t, _| t * t);
+/// }
+/// assert!((t2 - 8.0 / 3.0).abs() < 1e-12);
 /// # Ok(())
 /// # }
 /// ```
