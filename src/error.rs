@@ -247,6 +247,23 @@ pub enum ConfigError {
         /// The number of valid indices.
         len: usize,
     },
+    /// A time that is not one of the output times (up to rounding); `nearest` is the
+    /// output time closest to it.
+    #[error("time {} is not an output time (the nearest is {})", num(.time), num(.nearest))]
+    NotAnOutputTime {
+        /// The requested time.
+        time: f64,
+        /// The nearest output time.
+        nearest: f64,
+    },
+    /// A name (of an observable) that is not among the names known.
+    #[error("no {what} is called `{name}`")]
+    UnknownName {
+        /// What is named (`observable`).
+        what: &'static str,
+        /// The name asked for.
+        name: String,
+    },
     /// A matrix that must be symmetric is not (beyond the stated tolerance).
     #[error("`{name}` is not symmetric: {} above the diagonal, {} below", num(.upper), num(.lower))]
     NotSymmetric {

@@ -1,10 +1,10 @@
 //! Streaming, mergeable statistics on an output grid.
 
-use crate::error::{check, Error, Result};
 use crate::error::{ConfigError, MergeError};
-use crate::limits::{MAX_BINS, MAX_HISTOGRAM_COUNTS, MAX_STATISTICS};
+use crate::error::{Error, Result};
+use crate::limits::{MAX_HISTOGRAM_COUNTS, MAX_STATISTICS};
 
-use super::bins::{check_bins, Bins, Bins2d};
+use super::bins::{Bins, Bins2d};
 use super::exact::{fast_two_sum, two_sum, ExactSum};
 
 /// `Serialize` and `Deserialize` for a type whose fields derive them with
@@ -290,6 +290,24 @@ mod extended_float {
 
 /// A fixed-bin histogram on `[low, high)` with `bins` bins, plus under- and overflow
 /// counts (and a count of NaN samples, which fall in no bin).
+///
+/// ```
+/// use geardyn::ensemble::Histogram;
+/// let mut h = Histogram::new(0.0, 1.0, 4)?;
+/// for x in [0.1, 0.3, 0.35, 0.9, 1.0, -0.5, f64::NAN] {
+///     h.push(x);
+/// }
+/// assert_eq!(h.counts(), [1, 2, 0, 1]);
+/// assert_eq!((h.underflow(), h.overflow(), h.nan(), h.total()), (1, 1, 1, 7));
+/// // density per bin: count / (total · width), over every sample pushed
+/// assert_eq!(h.density()[1], 2.0 / (7.0 * 0.25));
+/// let mut other = Histogram::new(0.0, 1.0, 4)?;
+/// other.push(0.6);
+/// h.merge(&other)?;
+/// assert_eq!(h.counts(), [1, 2, 1, 1]);
+/// assert!(h.merge(&Histogram::new(0.0, 2.0, 4)?).is_err()); // other bins
+/// # Ok::<(), geardyn::Error>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(
     feature = "serde",
@@ -307,7 +325,7 @@ pub struct Histogram {
 
 impl Histogram {
     /// An empty histogram: `low < high` finite with a finite width, `1 <= bins <=`
-    /// [`MAX_BINS`], and a bin width that is a normal number of at least
+    /// [`MAX_BINS`](crate::limits::MAX_BINS), and a bin width that is a normal number of at least
     /// `ε · max(|low|, |high|)`.
     ///
     /// # Errors
@@ -428,7 +446,7 @@ fn checked_total(counts: impl IntoIterator<Item = u64>) -> Option<u64> {
 impl Histogram {
     /// The invariants of a histogram the library writes (checked on reading).
     fn validate(&self) -> Result<()> {
-        check_bins(self.low, self.high, self.counts.len())?;
+        Bins::new(self.low, self.high, self.counts.len())?;
         let all = self.counts.iter().copied();
         if checked_total(all.chain([self.underflow, self.overflow, self.nan])).is_none() {
             return Err(MergeError::CountTooLarge {
@@ -452,6 +470,19 @@ validated_serde!(Histogram);
 
 /// A fixed-bin 2-D histogram over `[x_low, x_high) × [y_low, y_high)`, with a count of the
 /// samples outside (a NaN coordinate counts as outside).
+///
+/// ```
+/// use geardyn::ensemble::Histogram2d;
+/// let mut h = Histogram2d::new((0.0, 1.0, 2), (0.0, 1.0, 2))?;
+/// for (x, y) in [(0.2, 0.2), (0.7, 0.2), (0.7, 0.8), (0.7, 0.9), (2.0, 0.5)] {
+///     h.push(x, y);
+/// }
+/// // cells in row order of x: (x0, y0), (x0, y1), (x1, y0), (x1, y1)
+/// assert_eq!(h.counts(), [1, 0, 1, 2]);
+/// assert_eq!((h.outside(), h.total()), (1, 5));
+/// assert_eq!(h.density()[3], 2.0 / (5.0 * 0.25));
+/// # Ok::<(), geardyn::Error>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(
     feature = "serde",
@@ -467,7 +498,7 @@ pub struct Histogram2d {
 
 impl Histogram2d {
     /// An empty 2-D histogram; each axis `(low, high, bins)` as in [`Histogram::new`], and
-    /// at most [`MAX_BINS`] cells in all (checked before anything is allocated).
+    /// at most [`MAX_BINS`](crate::limits::MAX_BINS) cells in all (checked before anything is allocated).
     ///
     /// # Errors
     ///
@@ -558,7 +589,8 @@ impl Histogram2d {
     /// axes were checked as histograms).
     fn validate(&self) -> Result<()> {
         let (nx, ny) = self.shape();
-        let n = check::product("x bins × y bins", &[nx, ny], MAX_BINS)?;
+        let x = (self.x.low, self.x.high, nx);
+        let n = Bins2d::new(x, (self.y.low, self.y.high, ny))?.len();
         if self.counts.len() != n {
             return Err(MergeError::SizeMismatch {
                 what: "2-D histogram cells",
@@ -776,6 +808,37 @@ impl Fingerprint {
 /// `±∞` bounds are written as the strings `"inf"`, `"-inf"`). A document read back is
 /// validated — lengths, ranges, counts, digits, bins — and refused with the reason if it
 /// could not have been written by the library.
+///
+/// # Example
+///
+/// REF-1 in two shards of 32 paths: the merged statistics are those of one run of 64, read
+/// by observable name and output time.
+///
+/// ```
+/// use geardyn::ensemble::{Ensemble, EnsembleConfig};
+/// use geardyn::integrate::sde::Sra1;
+/// use geardyn::presets;
+///
+/// let ref1 = presets::ref1()?;
+/// let times = [0.5e-3, 1.0e-3];
+/// let config = EnsembleConfig::new(64, 0.0, &times, 1e-5)?
+///     .seed(7)
+///     .histogram(0, -2e-4, 4e-4, 30)?;
+/// let run = |c: EnsembleConfig| Ensemble::new(&ref1, Sra1, c).run().map(|r| r.into_stats());
+/// let whole = run(config.clone())?;
+/// let mut merged = run(config.clone().shard(0, 32)?)?;
+/// merged.merge(&run(config.shard(32, 64)?)?)?;
+/// assert_eq!(merged, whole);
+///
+/// let delta = whole.moments_at("delta", 1.0e-3)?;
+/// assert_eq!(delta.count(), 64);
+/// assert!(delta.mean() > 0.0 && delta.standard_error() < delta.std());
+/// assert_eq!(whole.time_index(0.1e-3 * 5.0)?, 0); // up to rounding
+/// assert!(whole.time_index(0.7e-3).is_err()); // not an output time
+/// let h = whole.histogram(0, 1);
+/// assert_eq!(h.total(), 64);
+/// # Ok::<(), geardyn::Error>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(
     feature = "serde",
@@ -922,7 +985,7 @@ impl EnsembleStats {
             });
         }
         let spec_ok =
-            |s: &HistogramSpec| s.observable < no && check_bins(s.low, s.high, s.bins).is_ok();
+            |s: &HistogramSpec| s.observable < no && Bins::new(s.low, s.high, s.bins).is_ok();
         let specs_2d = self.histogram_2d_specs.iter().flat_map(|s| [&s.x, &s.y]);
         let all_specs = self.histogram_specs.iter().chain(specs_2d);
         if let Some((index, s)) = all_specs.enumerate().find(|(_, s)| !spec_ok(s)) {
@@ -1230,6 +1293,49 @@ impl EnsembleStats {
     /// If `k` or `t` is out of range (indices come from the caller's own configuration).
     pub fn moments(&self, k: usize, t: usize) -> &Moments {
         &self.moments[t * self.names.len() + k]
+    }
+    /// The index of the output time `t`: the grid time equal to `t` up to rounding
+    /// (`|t − grid[i]| <= 4 ε max(|t|, |grid[i]|)`, so `0.1 * 3.0` finds the output time
+    /// `0.3`).
+    ///
+    /// # Errors
+    ///
+    /// [`ConfigError::NotAnOutputTime`](crate::ConfigError::NotAnOutputTime) (with the
+    /// nearest output time) for any other `t`, NaN included.
+    pub fn time_index(&self, t: f64) -> Result<usize> {
+        let g = &self.grid;
+        let above = g.partition_point(|&x| x < t);
+        let nearest = match (above.checked_sub(1), g.get(above)) {
+            (Some(b), Some(&a)) if a - t < t - g[b] => above,
+            (Some(b), _) => b,
+            (None, _) => 0,
+        };
+        let x = g[nearest];
+        if (t - x).abs() <= 4.0 * f64::EPSILON * t.abs().max(x.abs()) {
+            Ok(nearest)
+        } else {
+            Err(ConfigError::NotAnOutputTime {
+                time: t,
+                nearest: x,
+            }
+            .into())
+        }
+    }
+    /// Moments of the observable called `name` at the output time `t` (by name and time;
+    /// [`EnsembleStats::moments`] takes indices).
+    ///
+    /// # Errors
+    ///
+    /// [`ConfigError::UnknownName`](crate::ConfigError::UnknownName) for a name that is not
+    /// an observable of the run, those of [`EnsembleStats::time_index`].
+    pub fn moments_at(&self, name: &str, t: f64) -> Result<&Moments> {
+        let k = self
+            .observable(name)
+            .ok_or_else(|| ConfigError::UnknownName {
+                what: "observable",
+                name: name.to_string(),
+            })?;
+        Ok(self.moments(k, self.time_index(t)?))
     }
     /// Mean of observable `k` over time.
     pub fn mean_series(&self, k: usize) -> Vec<f64> {
