@@ -9,6 +9,17 @@ use nalgebra::Matrix2;
 
 /// A regular node grid on the phase plane `[x_lo, x_hi] × [v_lo, v_hi]` with `nx × nv`
 /// nodes (end points included). The density is taken to be zero outside it.
+///
+/// ```
+/// use geardyn::pi::PhaseGrid;
+/// let g = PhaseGrid::new((-1.0, 1.0), 5, (0.0, 3.0), 4)?;
+/// assert_eq!((g.nx(), g.nv(), g.len()), (5, 4, 20));
+/// assert_eq!((g.dx(), g.dv(), g.cell()), (0.5, 1.0, 0.5));
+/// assert_eq!((g.x(4), g.v(1)), (1.0, 1.0));
+/// assert_eq!(g.index(1, 2), 6); // node (x1, v2): x-major, i · nv + k
+/// assert!(PhaseGrid::new((-1.0, 1.0), 3, (0.0, 1.0), 4).is_err()); // fewer than 4 nodes
+/// # Ok::<(), geardyn::Error>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PhaseGrid {
     pub(super) x_lo: f64,
@@ -116,6 +127,21 @@ impl PhaseGrid {
 
 /// A probability density sampled at the nodes of a [`PhaseGrid`], normalised so that
 /// `Σ p Δx Δẋ = 1`.
+///
+/// ```
+/// use geardyn::pi::{BivariateNormal, Density, PhaseGrid};
+/// use geardyn::nalgebra::Matrix2;
+/// use geardyn::system::State;
+/// let grid = PhaseGrid::new((-6.0, 6.0), 121, (-6.0, 6.0), 121)?;
+/// let cov = Matrix2::new(1.0, 0.3, 0.3, 0.5);
+/// let normal = BivariateNormal::new(State::<2>::new(0.5, -0.2), cov)?;
+/// let p = Density::from_normal(grid, &normal)?;
+/// assert!((p.mass() - 1.0).abs() < 1e-12);
+/// assert!((p.mean() - State::<2>::new(0.5, -0.2)).amax() < 1e-6);
+/// assert!((p.covariance() - cov).amax() < 1e-3); // the sampled normal, on a 0.1 grid
+/// assert_eq!(p.marginal_x().len(), 121);
+/// # Ok::<(), geardyn::Error>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct Density {
     pub(super) grid: PhaseGrid,
