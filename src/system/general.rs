@@ -32,6 +32,36 @@ pub trait Coefficients: core::fmt::Debug {
 /// State `(x, ẋ)`; the white noise `ξ` is a [`super::LoadNoise`] on the load
 /// ([`super::LoadInput::with_noise`]). Observables: x, ẋ and the
 /// mesh term `G1 ẋ + G2 x`.
+///
+/// # Example
+///
+/// A user's own coefficients: a Duffing oscillator `G1 = 0.2`, `G2 x = x + x³`, driven by
+/// `f(t) = 0.3` and white noise of intensity 0.05.
+///
+/// ```
+/// use geardyn::excitation::{Constant, WhiteNoise};
+/// use geardyn::system::{Coefficients, GeneralPair, LoadInput, State, System};
+///
+/// #[derive(Debug)]
+/// struct Duffing;
+/// impl Coefficients for Duffing {
+///     type TimeCoeffs = ();
+///     fn at(&self, _t: f64) {}
+///     fn damping(&self, _c: &(), _x: f64, _v: f64) -> f64 { 0.2 }
+///     fn restoring(&self, _c: &(), x: f64, _v: f64) -> f64 { x + x * x * x }
+/// }
+///
+/// let pair = GeneralPair::new(Duffing, Constant::new(0.3)?);
+/// let mut a = State::<2>::zeros();
+/// pair.drift_into(0.0, &State::<2>::new(1.0, 0.5), &mut a);
+/// assert_eq!(a, State::<2>::new(0.5, 0.3 - 0.2 * 0.5 - 2.0));
+/// let mut obs = [0.0; 3];
+/// pair.observe(0.0, &State::<2>::new(1.0, 0.5), &mut obs);
+/// assert_eq!(obs, [1.0, 0.5, 0.2 * 0.5 + 2.0]); // x, ẋ, the mesh term
+/// let noisy = pair.with_noise(WhiteNoise::from_intensity(0.05)?);
+/// assert_eq!(noisy.noise().intensity(), 0.05);
+/// # Ok::<(), geardyn::Error>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct GeneralPair<C, F> {
     coefficients: C,
