@@ -63,6 +63,20 @@ pub const REF1_DT: f64 = 1.0e-6;
 
 /// REF-1 (`REFERENCE_PROBLEMS.md`): the Wen–Yang pair under white-noise load, per unit
 /// equivalent mass, `x'' + c x' + k(t) g(x) = f0 + f1 cos(W t) + ξ(t)`, started at rest.
+///
+/// ```
+/// use geardyn::ensemble::{Ensemble, EnsembleConfig};
+/// use geardyn::integrate::sde::Sra1;
+/// use geardyn::presets;
+///
+/// let ref1 = presets::ref1()?;
+/// assert_eq!(ref1.noise().intensity(), presets::REF1_INTENSITY);
+/// let config = EnsembleConfig::new(32, 0.0, &[2e-3], 1e-5)?.seed(1);
+/// let stats = Ensemble::new(&ref1, Sra1, config).run()?.into_stats();
+/// let delta = stats.moments_at("delta", 2e-3)?;
+/// assert!(delta.mean() > 0.0); // the mean load closes the backlash gap
+/// # Ok::<(), geardyn::Error>(())
+/// ```
 pub fn ref1() -> Result<LoadNoise<WenYang<SquareWave, FourierSeries>>> {
     let k = SquareWave::new(
         REF1_K_DOUBLE,
@@ -585,6 +599,17 @@ pub fn chapter3_with(
 }
 
 /// [`chapter3_with`] the identified values.
+///
+/// ```
+/// use geardyn::integrate::Rk4;
+/// use geardyn::presets;
+/// use geardyn::system::State;
+///
+/// let pair = presets::chapter3(0.3)?;
+/// let states = Rk4::new(1e-6)?.solve_to_grid(&pair, State::<2>::zeros(), &[0.0, 5e-3])?;
+/// assert!(states[1].iter().all(|v| v.is_finite()));
+/// # Ok::<(), geardyn::Error>(())
+/// ```
 pub fn chapter3(lambda1: f64) -> Result<SpeedDrivenPair<SquareWave, FourierSeries>> {
     chapter3_with(&Chapter3Values::IDENTIFIED, lambda1)
 }
@@ -831,6 +856,22 @@ pub fn chapter4_with(
 }
 
 /// [`chapter4_with`] the identified values.
+///
+/// ```
+/// use geardyn::excitation::WhiteNoise;
+/// use geardyn::integrate::Rk4;
+/// use geardyn::presets;
+/// use geardyn::system::{LoadInput, State};
+///
+/// let pair = presets::chapter4()?;
+/// let grid = [0.0, 2e-3, 4e-3];
+/// let states = Rk4::new(1e-6)?.solve_to_grid(&pair, State::<2>::zeros(), &grid)?;
+/// assert!(states.iter().all(|x| x.iter().all(|v| v.is_finite())));
+/// // the stochastic case: white noise of the thesis's intensity on the load
+/// let noisy = pair.with_noise(WhiteNoise::from_intensity(presets::CH4_INTENSITY)?);
+/// assert_eq!(noisy.noise().intensity(), presets::CH4_INTENSITY);
+/// # Ok::<(), geardyn::Error>(())
+/// ```
 pub fn chapter4() -> Result<GeneralPair<FrictionCoefficients<SquareWave>, FourierSeries>> {
     chapter4_with(&Chapter4Values::IDENTIFIED)
 }
