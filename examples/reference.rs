@@ -4,6 +4,10 @@
 //!         [--dt DT] [--scheme em|sym_em|heun|milstein|sra1|sra3] [--threads K] [--seed S]
 //!         [--outputs K] [--batch B]
 //!
+//! `--problem ref1-family` is REF-1 with a random damping coefficient, drawn per path
+//! uniformly within ±50 % of REF-1's (`Ensemble::family`; every member has REF-1's mesh
+//! period, so the paths share their step times).
+//!
 //! `--outputs K` (default 1) keeps statistics at `K` evenly spaced times ending at `t_end`
 //! (the statistics printed are those at `t_end`); `peak_rss_mb` is the process's peak
 //! resident memory, which does not grow with the number of paths.
@@ -16,11 +20,13 @@
 use std::time::Instant;
 
 use geardyn::ensemble::{path_rng, Ensemble, EnsembleConfig};
+use geardyn::excitation::{FourierSeries, Harmonic, RandomParameter, WhiteNoise};
 use geardyn::integrate::sde::{
     EulerMaruyama, Milstein, SdeScheme, Sra1, Sra3, StochasticHeun, SymplecticEuler,
 };
+use geardyn::mesh::{Backlash, SquareWave, ViscousDamping};
 use geardyn::presets;
-use geardyn::system::State;
+use geardyn::system::{Family, LoadInput, LoadNoise, State, SystemFamily, WenYang};
 use rand_distr::{Distribution, StandardNormal};
 
 struct Args {
@@ -67,13 +73,17 @@ fn parse() -> Result<Args, String> {
             other => return Err(format!("unknown flag {other}\n{USAGE}")),
         }
     }
-    if a.problem != "ref1" {
-        return Err(format!("unknown problem {} (only ref1)", a.problem));
+    if a.problem != "ref1" && a.problem != "ref1-family" {
+        return Err(format!(
+            "unknown problem {} (ref1 or ref1-family)",
+            a.problem
+        ));
     }
     Ok(a)
 }
 
-const USAGE: &str = "usage: reference [--problem ref1] [--paths N] [--t-end T] [--dt DT] \
+const USAGE: &str =
+    "usage: reference [--problem ref1|ref1-family] [--paths N] [--t-end T] [--dt DT] \
 [--scheme em|sra1|...] [--threads K] [--seed S] [--outputs N] [--batch B]";
 
 struct Run {
@@ -96,7 +106,13 @@ fn run<Sch: SdeScheme + Send + Sync>(a: &Args, scheme: Sch) -> geardyn::Result<R
     if let Some(b) = a.batch {
         config = config.batch_size(b)?;
     }
-    let ensemble = Ensemble::new(&sys, scheme, config).initial_state(State::<2>::zeros());
+    let family = ref1_family()?;
+    let ensemble = if a.problem == "ref1-family" {
+        Ensemble::family(&family, scheme, config)
+    } else {
+        Ensemble::new(&sys, scheme, config)
+    }
+    .initial_state(State::<2>::zeros());
     let start = Instant::now();
     let result = ensemble.run()?;
     let wall = start.elapsed().as_secs_f64();
@@ -112,6 +128,34 @@ fn run<Sch: SdeScheme + Send + Sync>(a: &Args, scheme: Sch) -> geardyn::Result<R
         std_v: s.moments(1, last).std(),
     })
 }
+
+/// REF-1 with its damping coefficient drawn per path from `U(0.5 c, 1.5 c)`.
+fn ref1_family() -> geardyn::Result<impl SystemFamily<System = Ref1> + Sync> {
+    let damping =
+        RandomParameter::uniform(0.5 * presets::REF1_DAMPING, 1.5 * presets::REF1_DAMPING)?;
+    Ok(Family::new(move |rng: &mut dyn rand::Rng| {
+        let k = SquareWave::new(
+            presets::REF1_K_DOUBLE,
+            presets::REF1_K_SINGLE,
+            presets::REF1_MESH_PERIOD,
+            presets::REF1_DOUBLE_FRACTION,
+        )?;
+        let load = FourierSeries::cosine(
+            presets::REF1_F0,
+            &[Harmonic::new(presets::REF1_F1, presets::REF1_OMEGA, 0.0)?],
+        )?;
+        Ok(WenYang::new(
+            k,
+            ViscousDamping::new(damping.sample(rng))?,
+            Backlash::new(presets::REF1_BACKLASH)?,
+            load,
+        )
+        .with_noise(WhiteNoise::from_intensity(presets::REF1_INTENSITY)?))
+    }))
+}
+
+/// REF-1's system type.
+type Ref1 = LoadNoise<WenYang<SquareWave, FourierSeries>>;
 
 /// Peak resident memory of this process in MB (Linux; NaN elsewhere).
 fn peak_rss_mb() -> f64 {
