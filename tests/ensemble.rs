@@ -815,3 +815,150 @@ fn the_observer_sees_progress_and_can_cancel() {
         Err(Error::Run(RunError::Cancelled { paths_done: 40 }))
     );
 }
+
+/// A REF-1-like family: random stiffness and damping, and a mesh period of 1 (40 % of
+/// the paths), 1.25 (40 %) or its own value (20 %), so that a batch holds groups of
+/// members with equal switching times, interleaved, and members alone.
+fn mixed_family() -> impl geardyn::system::SystemFamily<
+    System = geardyn::system::LoadNoise<
+        geardyn::system::WenYang<geardyn::mesh::SquareWave, geardyn::excitation::Constant>,
+    >,
+> + Sync {
+    use geardyn::excitation::{Constant, RandomParameter, WhiteNoise};
+    use geardyn::mesh::{Backlash, SquareWave, ViscousDamping};
+    use geardyn::system::{Family, LoadInput, WenYang};
+    let k = RandomParameter::uniform(80.0, 120.0).unwrap();
+    let c = RandomParameter::uniform(0.5, 1.5).unwrap();
+    Family::new(move |rng: &mut dyn rand::Rng| {
+        let u: f64 = rand::RngExt::random(rng);
+        let period = if u < 0.4 {
+            1.0
+        } else if u < 0.8 {
+            1.25
+        } else {
+            1.0 + u
+        };
+        let k = k.sample(rng);
+        Ok(WenYang::new(
+            SquareWave::new(1.2 * k, k, period, 0.6)?,
+            ViscousDamping::new(c.sample(rng))?,
+            Backlash::new(0.05)?,
+            Constant::new(1.0)?,
+        )
+        .with_noise(WhiteNoise::from_intensity(2.0)?))
+    })
+}
+
+/// The bits of every moment, covariance and histogram count, and of every saved state.
+fn digest(result: &geardyn::ensemble::EnsembleResult<2>) -> u64 {
+    let mut h = 0xcbf2_9ce4_8422_2325u64;
+    let mut eat = |v: u64| h = (h ^ v).wrapping_mul(0x0000_0100_0000_01b3);
+    let s = result.stats();
+    for k in 0..s.names().len() {
+        for t in 0..s.grid().len() {
+            eat(s.moments(k, t).mean().to_bits());
+            eat(s.moments(k, t).variance().to_bits());
+            for j in 0..s.names().len() {
+                eat(s.covariance(k, j, t).to_bits());
+            }
+        }
+    }
+    for t in 0..s.grid().len() {
+        for &count in s.histogram(0, t).counts() {
+            eat(count);
+        }
+    }
+    for path in result.saved() {
+        eat(path.index);
+        for x in &path.states {
+            eat(x[0].to_bits());
+            eat(x[1].to_bits());
+        }
+    }
+    h
+}
+
+/// A family runs in lockstep batches with the numbers of one path per batch: the same
+/// statistics and saved paths for batch sizes 1, 7 and 256 on 1 and 2 threads (pinned to
+/// the values of one path per batch), though its members switch at different times.
+#[test]
+fn a_family_gives_the_same_numbers_for_any_batch_and_threads() {
+    let family = mixed_family();
+    let run = |batch: usize, threads: usize| {
+        let grid: Vec<f64> = (1..=4).map(|i| i as f64 * 0.5).collect();
+        let config = EnsembleConfig::new(300, 0.0, &grid, 0.01)
+            .unwrap()
+            .seed(5)
+            .batch_size(batch)
+            .unwrap()
+            .threads(threads)
+            .unwrap()
+            .histogram(0, -1.0, 1.0, 16)
+            .unwrap()
+            .save(SavePaths::Indices(vec![0, 1, 2, 6, 150, 299]));
+        Ensemble::family(&family, Sra1, config)
+            .initial_sampler(|rng| State::<2>::new(0.0, StandardNormal.sample(rng)))
+            .observable("energy", |_t, x: &State<2>| 0.5 * x[1] * x[1])
+            .run()
+            .unwrap()
+    };
+    let one = run(1, 1);
+    println!("family digest {:#x}", digest(&one));
+    assert_eq!(one.saved().len(), 6);
+    for (batch, threads) in [(7, 1), (256, 1), (1, 2), (7, 2), (256, 2)] {
+        let other = run(batch, threads);
+        assert_bit_identical(one.stats(), other.stats());
+        assert_eq!(
+            digest(&one),
+            digest(&other),
+            "batch {batch}, threads {threads}"
+        );
+    }
+    assert_eq!(digest(&one), GOLDEN_FAMILY);
+}
+
+const GOLDEN_FAMILY: u64 = 0xe901408f6bde60c8;
+
+/// A family whose members are all one fixed system gives the numbers of that system's
+/// shared ensemble, bit for bit (the statistics differ only in their fingerprint), for
+/// every batch size and a scheme with and without its own lane kernel.
+#[test]
+fn a_family_of_one_system_matches_the_shared_ensemble() {
+    use geardyn::integrate::sde::{SdeScheme, StochasticHeun};
+    use geardyn::system::Family;
+    fn check<Sch: SdeScheme + Send + Sync>(scheme: Sch) {
+        let sys = presets::ref1().unwrap();
+        let family = Family::new(|_rng: &mut dyn rand::Rng| presets::ref1());
+        for batch in [1, 7, 256] {
+            let config = ref1_config(40)
+                .batch_size(batch)
+                .unwrap()
+                .save(SavePaths::First(9));
+            let family_run = Ensemble::family(&family, scheme, config.clone())
+                .run()
+                .unwrap();
+            let shared_run = Ensemble::new(&sys, scheme, config).run().unwrap();
+            let (a, b) = (family_run.stats(), shared_run.stats());
+            assert_ne!(a.fingerprint(), b.fingerprint());
+            for k in 0..a.names().len() {
+                for t in 0..a.grid().len() {
+                    let (x, y) = (a.moments(k, t), b.moments(k, t));
+                    assert_eq!(x.mean().to_bits(), y.mean().to_bits());
+                    assert_eq!(x.variance().to_bits(), y.variance().to_bits());
+                    assert_eq!(a.histogram(0, t), b.histogram(0, t));
+                }
+            }
+            assert_eq!(family_run.saved().len(), 9, "{scheme:?}, batch {batch}");
+            for (p, q) in family_run.saved().iter().zip(shared_run.saved()) {
+                assert_eq!(p.index, q.index);
+                for (x, y) in p.states.iter().zip(&q.states) {
+                    assert_eq!(x[0].to_bits(), y[0].to_bits());
+                    assert_eq!(x[1].to_bits(), y[1].to_bits());
+                }
+            }
+        }
+    }
+    check(Sra1);
+    check(EulerMaruyama);
+    check(StochasticHeun);
+}
