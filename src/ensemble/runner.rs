@@ -1,13 +1,14 @@
 //! The ensemble runner.
 
 use crate::error::{ConfigError, RunError};
+use std::ops::Range;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 
 use crate::error::{check, Error, Result};
-use crate::integrate::sde::{Clock, Increment, Lanes, SdeScheme};
+use crate::integrate::sde::{step_lanes_per_path, Clock, Increment, Lanes, SdeScheme};
 use crate::limits::{DEFAULT_MAX_STEPS, MAX_SAMPLES};
 use crate::system::{State, StochasticSystem, SystemFamily};
 
@@ -408,7 +409,10 @@ fn draw_blocks(normals: &mut [f64], stride: usize, per_path: usize, rngs: &mut [
 
 /// One worker's buffers, reused from batch to batch.
 struct Scratch<const N: usize, const M: usize> {
+    /// The batch's streams and path indices, in the order its paths run (grouped by
+    /// switching times in a family batch).
     rngs: Vec<ChaCha8Rng>,
+    indices: Vec<u64>,
     lanes: Lanes<N, M>,
     failed: Vec<Option<f64>>,
     records: Vec<f64>,
@@ -420,6 +424,7 @@ impl<const N: usize, const M: usize> Default for Scratch<N, M> {
     fn default() -> Self {
         Self {
             rngs: Vec::new(),
+            indices: Vec::new(),
             lanes: Lanes::default(),
             failed: Vec::new(),
             records: Vec::new(),
@@ -427,6 +432,79 @@ impl<const N: usize, const M: usize> Default for Scratch<N, M> {
             saved: Vec::new(),
         }
     }
+}
+
+/// The systems of a lockstep batch's paths.
+trait BatchSystems<S> {
+    /// The system of path `p` of the batch.
+    fn get(&self, p: usize) -> &S;
+    /// Advance every path of `lanes` from `t` to `t + h`.
+    fn step<Sch: SdeScheme, const N: usize, const M: usize>(
+        &self,
+        scheme: &Sch,
+        t: f64,
+        h: f64,
+        lanes: &mut Lanes<N, M>,
+    ) where
+        S: StochasticSystem<N, M>;
+}
+
+/// One system for every path: the scheme's lane kernels, which compute the time-only
+/// coefficients once per batch step.
+struct SharedSystem<'s, S>(&'s S);
+
+impl<S> BatchSystems<S> for SharedSystem<'_, S> {
+    #[inline]
+    fn get(&self, _p: usize) -> &S {
+        self.0
+    }
+    #[inline]
+    fn step<Sch: SdeScheme, const N: usize, const M: usize>(
+        &self,
+        scheme: &Sch,
+        t: f64,
+        h: f64,
+        lanes: &mut Lanes<N, M>,
+    ) where
+        S: StochasticSystem<N, M>,
+    {
+        scheme.step_lanes(self.0, t, h, lanes);
+    }
+}
+
+/// One system per path (`self[p]` for path `p`): each path stepped alone with its own
+/// system, exactly as in a batch of its own.
+impl<S> BatchSystems<S> for [S] {
+    #[inline]
+    fn get(&self, p: usize) -> &S {
+        &self[p]
+    }
+    #[inline]
+    fn step<Sch: SdeScheme, const N: usize, const M: usize>(
+        &self,
+        scheme: &Sch,
+        t: f64,
+        h: f64,
+        lanes: &mut Lanes<N, M>,
+    ) where
+        S: StochasticSystem<N, M>,
+    {
+        step_lanes_per_path(scheme, self, t, h, lanes);
+    }
+}
+
+/// `v` reordered so that its `k`-th element is the `order[k]`-th of `v` (`order` is a
+/// permutation).
+fn permute<T>(v: Vec<T>, order: &[usize]) -> Vec<T> {
+    let mut slots: Vec<Option<T>> = v.into_iter().map(Some).collect();
+    order
+        .iter()
+        .map(|&p| {
+            slots[p]
+                .take()
+                .expect("a permutation takes each element once")
+        })
+        .collect()
 }
 
 type Watcher<'a> = Box<dyn Fn(Progress) -> Control + Sync + 'a>;
@@ -670,10 +748,7 @@ where
         // The batch's records (`paths × output times × observables`) stay within the
         // sample limit; the batch size never changes the numbers.
         let per_path = (nt * names.len()).max(1);
-        let batch = match self.source {
-            Source::Shared(_) => c.batch.min((MAX_SAMPLES / per_path).max(1)) as u64,
-            Source::Family(_) => 1,
-        };
+        let batch = c.batch.min((MAX_SAMPLES / per_path).max(1)) as u64;
         let done = AtomicU64::new(0);
         let batches = AtomicU64::new(0);
         let cancelled = AtomicBool::new(false);
@@ -890,24 +965,132 @@ where
         let c = &self.config;
         scratch.rngs.clear();
         scratch.rngs.extend((a..b).map(|i| path_rng(c.seed, i)));
-        let owned;
-        let sys = match &self.source {
-            Source::Shared(sys) => *sys,
-            Source::Family(build) => {
-                // family batches hold one path
-                owned = build(&mut scratch.rngs[0])?;
-                self.scheme.check(&owned)?;
-                &owned
-            }
-        };
-        self.run_paths(sys, a, b, n_obs, scratch, acc)
+        scratch.indices.clear();
+        scratch.indices.extend(a..b);
+        match &self.source {
+            Source::Shared(sys) => self.run_paths(
+                &SharedSystem(*sys),
+                0..(b - a) as usize,
+                n_obs,
+                scratch,
+                acc,
+            ),
+            Source::Family(build) => self.run_family(build, n_obs, scratch, acc),
+        }
     }
 
-    /// Fold the finished paths `a..a + failed.len()` into `acc` (or record their failure).
+    /// Integrate the paths of `scratch` (a batch), each with its own member of the family
+    /// drawn from its own stream, in path order, and checked by the scheme. The members
+    /// are grouped by their switching times ([`Ensemble::group`]) and each group runs in
+    /// lockstep. When a member cannot be drawn (or is refused), the paths before it run
+    /// first, so that the error reported is that of the lowest failing path, as when each
+    /// path is a batch of its own.
+    fn run_family<R: Reduction>(
+        &self,
+        build: &Builder<'a, S>,
+        n_obs: usize,
+        scratch: &mut Scratch<N, M>,
+        acc: &mut Partial<N, R>,
+    ) -> Result<()> {
+        let mut members = Vec::with_capacity(scratch.rngs.len());
+        let mut failure = None;
+        for rng in scratch.rngs.iter_mut() {
+            match build(rng).and_then(|m| self.scheme.check(&m).map(|()| m)) {
+                Ok(m) => members.push(m),
+                Err(e) => {
+                    failure = Some(e);
+                    break;
+                }
+            }
+        }
+        scratch.rngs.truncate(members.len());
+        scratch.indices.truncate(members.len());
+        let (members, groups) = self.group(members, scratch);
+        for range in groups {
+            self.run_paths(&members[range.clone()], range, n_obs, scratch, acc)?;
+        }
+        failure.map_or(Ok(()), Err)
+    }
+
+    /// Group a family batch's members by their discontinuity schedules
+    /// ([`Ensemble::schedule`]): members with bit-identical schedules step through the
+    /// same times and share a lockstep batch. The members, and the streams and indices of
+    /// `scratch`, are reordered so that each group is contiguous, groups in the order of
+    /// their first member and paths in their order within a group; the groups' ranges.
+    fn group(&self, members: Vec<S>, scratch: &mut Scratch<N, M>) -> (Vec<S>, Vec<Range<usize>>) {
+        let n = members.len();
+        let mut bits = Vec::new();
+        let mut spans: Vec<Option<Range<usize>>> = Vec::with_capacity(n);
+        for m in &members {
+            let from = bits.len();
+            spans.push(self.schedule(m, &mut bits).then_some(from..bits.len()));
+        }
+        let schedule = |p: usize| spans[p].clone().map(|r| &bits[r]);
+        let mut firsts: Vec<usize> = Vec::new();
+        let mut ids = Vec::with_capacity(n);
+        for p in 0..n {
+            let same = |&q: &usize| schedule(p).is_some() && schedule(q) == schedule(p);
+            ids.push(firsts.iter().position(same).unwrap_or_else(|| {
+                firsts.push(p);
+                firsts.len() - 1
+            }));
+        }
+        let mut members = members;
+        if !ids.is_sorted() {
+            let mut order: Vec<usize> = (0..n).collect();
+            order.sort_by_key(|&p| ids[p]);
+            members = permute(members, &order);
+            scratch.rngs = permute(core::mem::take(&mut scratch.rngs), &order);
+            scratch.indices = permute(core::mem::take(&mut scratch.indices), &order);
+            ids.sort_unstable();
+        }
+        let mut groups = Vec::with_capacity(firsts.len());
+        let mut from = 0;
+        for p in 1..=n {
+            if p == n || ids[p] != ids[from] {
+                groups.push(from..p);
+                from = p;
+            }
+        }
+        (members, groups)
+    }
+
+    /// Append to `out` what decides the step times of a path of `sys` (its steps land on
+    /// the system's discontinuities): the answers of
+    /// [`System::next_discontinuity`](crate::system::System::next_discontinuity), as bits, just before `t0`, at `t0`, along the chain of discontinuities that
+    /// follows up to `t_end + step`, and at every output time (where a step may land
+    /// next to a discontinuity). Under its contract (the first discontinuity strictly
+    /// after `t`) the answers anywhere on the span follow from these, so members with
+    /// equal schedules step through the same times. `false` (schedule not comparable)
+    /// past the step budget's number of discontinuities.
+    fn schedule(&self, sys: &S, out: &mut Vec<u64>) -> bool {
+        let c = &self.config;
+        let t_end = c.grid[c.grid.len() - 1];
+        let mut push = |d: Option<f64>| match d {
+            Some(d) => out.extend([1, d.to_bits()]),
+            None => out.push(0),
+        };
+        push(sys.next_discontinuity(c.t0.next_down()));
+        for &g in &c.grid {
+            push(sys.next_discontinuity(g));
+        }
+        let mut t = c.t0;
+        for _ in 0..=c.max_steps {
+            let d = sys.next_discontinuity(t);
+            push(d);
+            match d {
+                Some(d) if d > t && d <= t_end + c.step => t = d,
+                _ => return true,
+            }
+        }
+        false
+    }
+
+    /// Fold the finished paths with indices `indices` into `acc` (or record their failure).
     #[allow(clippy::too_many_arguments)]
     fn finish_paths<R: Reduction>(
         &self,
-        a: u64,
+        indices: &[u64],
         n_obs: usize,
         failed: &[Option<f64>],
         records: &[f64],
@@ -917,8 +1100,7 @@ where
     ) {
         let c = &self.config;
         let (n, nt) = (failed.len(), c.grid.len());
-        for p in 0..n {
-            let index = a + p as u64;
+        for (p, &index) in indices.iter().enumerate().take(n) {
             let record = &records[p * nt * n_obs..(p + 1) * nt * n_obs];
             // a non-finite state, or an observable at some output time that is non-finite
             // or so large that its products in the exact sums would overflow
@@ -954,26 +1136,30 @@ where
         }
     }
 
-    fn run_paths<R: Reduction>(
+    /// Integrate the paths `range` of `scratch` in lockstep, path `p` of the range with
+    /// the system `systems.get(p)` (whose step times are all those of the first), and add
+    /// them to `acc`.
+    fn run_paths<R: Reduction, B: BatchSystems<S> + ?Sized>(
         &self,
-        sys: &S,
-        a: u64,
-        b: u64,
+        systems: &B,
+        range: Range<usize>,
         n_obs: usize,
         scratch: &mut Scratch<N, M>,
         acc: &mut Partial<N, R>,
     ) -> Result<()> {
         let c = &self.config;
-        let n = (b - a) as usize;
+        let n = range.len();
         let nt = c.grid.len();
         let Scratch {
             rngs,
+            indices,
             lanes,
             failed,
             records,
             save,
             saved,
         } = scratch;
+        let (rngs, indices) = (&mut rngs[range.clone()], &indices[range]);
         // Normals are drawn per path in blocks of BLOCK steps, in the order
         // `Increment::sample` would draw them, so the numbers match a single-path run.
         let per_step = Increment::<M>::normals_per_step(Sch::NEEDS_I10);
@@ -995,7 +1181,7 @@ where
         records.clear();
         records.resize(n * nt * n_obs, 0.0);
         save.clear();
-        save.extend((a..b).map(|i| self.wants_saved(i)));
+        save.extend(indices.iter().map(|&i| self.wants_saved(i)));
         saved.clear();
         saved.extend(save.iter().map(|&s| {
             if s {
@@ -1006,6 +1192,7 @@ where
         }));
         let sys_obs = S::OBSERVABLES.len();
         let mut used = BLOCK;
+        let sys = systems.get(0);
         let mut clock = Clock::new(sys, c.t0, c.step, c.grid[nt - 1]);
         let mut steps = 0usize;
         for (g, &target) in c.grid.iter().enumerate() {
@@ -1023,7 +1210,7 @@ where
                     used = 0;
                 }
                 lanes.set_row(used * per_step);
-                self.scheme.step_lanes(sys, t, h, lanes);
+                systems.step(&self.scheme, t, h, lanes);
                 used += 1;
                 // one branch per batch step
                 if !lanes.all_finite() {
@@ -1037,7 +1224,7 @@ where
             for p in 0..n {
                 let x = &lanes.state(p);
                 let row = &mut records[(p * nt + g) * n_obs..(p * nt + g + 1) * n_obs];
-                sys.observe(target, x, &mut row[..sys_obs]);
+                systems.get(p).observe(target, x, &mut row[..sys_obs]);
                 for (k, (_, f)) in self.observers.iter().enumerate() {
                     row[sys_obs + k] = f(target, x);
                 }
@@ -1046,14 +1233,71 @@ where
                 }
             }
         }
-        self.finish_paths(a, n_obs, failed, records, save, saved, acc);
+        self.finish_paths(indices, n_obs, failed, records, save, saved, acc);
         Ok(())
     }
 }
 
 #[cfg(test)]
 mod tests {
-    use super::Dispenser;
+    use super::{Dispenser, Ensemble, EnsembleConfig, Scratch};
+    use crate::ensemble::path_rng;
+    use crate::excitation::Constant;
+    use crate::integrate::sde::Sra1;
+    use crate::mesh::{Backlash, SquareWave, ViscousDamping};
+    use crate::system::WenYang;
+
+    /// A family batch's members are grouped by their switching times, not their other
+    /// parameters: groups in the order of their first member, paths in order within a
+    /// group, each stream and index moved with its member.
+    #[test]
+    fn family_members_are_grouped_by_their_switching_times() {
+        let member = |period: f64, damping: f64| {
+            WenYang::new(
+                SquareWave::new(2.0, 1.0, period, 0.5).unwrap(),
+                ViscousDamping::new(damping).unwrap(),
+                Backlash::new(0.0).unwrap(),
+                Constant::new(1.0).unwrap(),
+            )
+        };
+        // (period, damping) of paths 10..17; 20 and 40 first switch beyond the span
+        // (t_end = 3), at different times
+        let params = [
+            (1.0, 1.0),
+            (1.25, 1.0),
+            (1.0, 2.0),
+            (20.0, 1.0),
+            (1.25, 3.0),
+            (1.0, 1.0),
+            (40.0, 1.0),
+        ];
+        let members: Vec<_> = params.iter().map(|&(p, c)| member(p, c)).collect();
+        let config = EnsembleConfig::new(7, 0.0, &[1.0, 3.0], 0.01).unwrap();
+        let first = member(1.0, 1.0);
+        let ensemble = Ensemble::new(&first, Sra1, config);
+        let mut scratch = Scratch::<2, 1> {
+            indices: (10..17).collect(),
+            rngs: (10..17).map(|i| path_rng(0, i)).collect(),
+            ..Scratch::default()
+        };
+        let (members, groups) = ensemble.group(members, &mut scratch);
+        assert_eq!(groups, vec![0..3, 3..5, 5..6, 6..7]);
+        assert_eq!(scratch.indices, vec![10, 12, 15, 11, 14, 13, 16]);
+        for (k, &i) in scratch.indices.iter().enumerate() {
+            assert_eq!(scratch.rngs[k], path_rng(0, i));
+            let (period, damping) = params[(i - 10) as usize];
+            assert_eq!(
+                format!("{:?}", members[k]),
+                format!("{:?}", member(period, damping))
+            );
+        }
+        // already in order: nothing moves
+        let members: Vec<_> = [1.0, 1.0, 2.0].iter().map(|&p| member(p, 1.0)).collect();
+        scratch.indices = vec![0, 1, 2];
+        let (_, groups) = ensemble.group(members, &mut scratch);
+        assert_eq!(groups, vec![0..2, 2..3]);
+        assert_eq!(scratch.indices, vec![0, 1, 2]);
+    }
 
     /// The claimed ranges tile `start..end` in order, none larger than the batch, and with
     /// several workers the tail shrinks (but not below the floor unless the batch is).

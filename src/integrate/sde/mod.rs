@@ -43,10 +43,10 @@ mod schemes;
 mod solve;
 
 pub use increment::{BrownianPath, Increment};
-pub(crate) use schemes::Lanes;
 pub use schemes::{
     noise_name, EulerMaruyama, Milstein, SdeScheme, Sra1, Sra3, StochasticHeun, SymplecticEuler,
 };
+pub(crate) use schemes::{step_lanes_per_path, Lanes};
 pub(crate) use solve::SdeClock as Clock;
 
 /// The scheme to use when there is no reason to choose another: SRA1. Every gear model of

@@ -5,7 +5,7 @@ use nalgebra::{SMatrix, SVector};
 
 mod lanes;
 
-pub(crate) use lanes::Lanes;
+pub(crate) use lanes::{per_path as step_lanes_per_path, Lanes};
 
 use super::Increment;
 use crate::error::{Error, Result};

@@ -186,6 +186,44 @@ pub(crate) fn generic<Sch, S, const N: usize, const M: usize>(
     Sch: SdeScheme,
     S: StochasticSystem<N, M>,
 {
+    gathered::<Sch, N, M>(h, l, |states, increments| {
+        scheme.step_batch(system, t, h, states, increments);
+    });
+}
+
+/// Each path with its own system (`systems[p]` for path `p`, one per path): gathered as
+/// by [`generic`] and stepped alone by [`SdeScheme::step_batch`], so that it computes
+/// exactly what a batch of that path alone computes.
+pub(crate) fn per_path<Sch, S, const N: usize, const M: usize>(
+    scheme: &Sch,
+    systems: &[S],
+    t: f64,
+    h: f64,
+    l: &mut Lanes<N, M>,
+) where
+    Sch: SdeScheme,
+    S: StochasticSystem<N, M>,
+{
+    debug_assert_eq!(systems.len(), l.n);
+    gathered::<Sch, N, M>(h, l, |states, increments| {
+        let paths = states.iter_mut().zip(increments);
+        for (system, (x, dw)) in systems.iter().zip(paths) {
+            let (x, dw) = (core::slice::from_mut(x), core::slice::from_ref(dw));
+            scheme.step_batch(system, t, h, x, dw);
+        }
+    });
+}
+
+/// Gather every path into a [`State`] with its [`Increment`] over a step `h`, let `step`
+/// advance them, and scatter them back.
+#[inline]
+fn gathered<Sch, const N: usize, const M: usize>(
+    h: f64,
+    l: &mut Lanes<N, M>,
+    step: impl FnOnce(&mut [State<N>], &[Increment<M>]),
+) where
+    Sch: SdeScheme,
+{
     let per = Increment::<M>::normals_per_step(Sch::NEEDS_I10);
     let mut states = core::mem::take(&mut l.states);
     let mut increments = core::mem::take(&mut l.increments);
@@ -201,7 +239,7 @@ pub(crate) fn generic<Sch, S, const N: usize, const M: usize>(
         }
         increments.push(Increment::from_standard_unchecked(h, Sch::NEEDS_I10, &z));
     }
-    scheme.step_batch(system, t, h, &mut states, &increments);
+    step(&mut states, &increments);
     for (p, x) in states.iter().enumerate() {
         l.set_state(p, x);
     }
@@ -490,40 +528,82 @@ mod tests {
         }
     }
 
+    /// `n` random states in lanes with three steps of random normals (the current step
+    /// the second), and the increments of the current step.
+    fn filled<Sch: SdeScheme>(
+        n: usize,
+        h: f64,
+        rng: &mut rand_chacha::ChaCha8Rng,
+    ) -> (Vec<State<2>>, Vec<Increment<2>>, Lanes<2, 2>) {
+        let per = Increment::<2>::normals_per_step(Sch::NEEDS_I10);
+        let rows = 3 * per;
+        let start: Vec<State<2>> = (0..n)
+            .map(|_| {
+                State::<2>::from_fn(|_, _| 0.4 * Distribution::<f64>::sample(&StandardNormal, rng))
+            })
+            .collect();
+        let mut lanes = Lanes::<2, 2>::default();
+        lanes.reset(n, rows);
+        for (p, x) in start.iter().enumerate() {
+            lanes.set_state(p, x);
+        }
+        let (normals, stride) = lanes.normals_mut();
+        let z: Vec<Vec<f64>> = (0..n)
+            .map(|_| (0..rows).map(|_| StandardNormal.sample(rng)).collect())
+            .collect();
+        for (p, zs) in z.iter().enumerate() {
+            for (j, v) in zs.iter().enumerate() {
+                normals[j * stride + p] = *v;
+            }
+        }
+        lanes.set_row(per);
+        let increments = z
+            .iter()
+            .map(|zs| Increment::from_standard(h, Sch::NEEDS_I10, &zs[per..2 * per]).unwrap())
+            .collect();
+        (start, increments, lanes)
+    }
+
+    /// The per-path kernel steps each path with its own system exactly as a batch of that
+    /// path alone (`step_batch`, and so the lane kernel of a batch of one), with additive
+    /// and multiplicative members side by side.
+    #[test]
+    fn the_per_path_kernel_equals_one_path_batches() {
+        fn check<Sch: SdeScheme>(scheme: Sch) {
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+            let (t, h) = (0.3, 0.05);
+            let n = 11;
+            let systems: Vec<Probe> = (0..n)
+                .map(|p| Probe {
+                    gain: if p % 3 == 0 { 0.0 } else { 0.05 * p as f64 },
+                    calculus: Calculus::Ito,
+                })
+                .collect();
+            let (start, increments, mut lanes) = filled::<Sch>(n, h, &mut rng);
+            super::per_path(&scheme, &systems, t, h, &mut lanes);
+            for p in 0..n {
+                let mut x = [start[p]];
+                scheme.step_batch(&systems[p], t, h, &mut x, &increments[p..=p]);
+                let y = lanes.state(p);
+                for i in 0..2 {
+                    assert_eq!(x[0][i].to_bits(), y[i].to_bits(), "{} p {p}", Sch::NAME);
+                }
+            }
+        }
+        check(EulerMaruyama);
+        check(StochasticHeun);
+        check(Milstein);
+        check(SymplecticEuler::new(1));
+    }
+
     /// Every kernel equals building the increments and calling `step_batch`, bit for bit,
     /// for every batch size (odd ones, and more than a cache line), and the finiteness
     /// check is right.
     fn check<Sch: SdeScheme, S: StochasticSystem<2, 2>>(scheme: Sch, sys: &S) {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
-        let per = Increment::<2>::normals_per_step(Sch::NEEDS_I10);
-        let (t, h, rows) = (0.3, 0.05, 3 * per);
+        let (t, h) = (0.3, 0.05);
         for n in [1, 7, 9, 33] {
-            let start: Vec<State<2>> = (0..n)
-                .map(|_| {
-                    State::<2>::from_fn(|_, _| {
-                        0.4 * Distribution::<f64>::sample(&StandardNormal, &mut rng)
-                    })
-                })
-                .collect();
-            let mut lanes = Lanes::<2, 2>::default();
-            lanes.reset(n, rows);
-            for (p, x) in start.iter().enumerate() {
-                lanes.set_state(p, x);
-            }
-            let (normals, stride) = lanes.normals_mut();
-            let z: Vec<Vec<f64>> = (0..n)
-                .map(|_| (0..rows).map(|_| StandardNormal.sample(&mut rng)).collect())
-                .collect();
-            for (p, zs) in z.iter().enumerate() {
-                for (j, v) in zs.iter().enumerate() {
-                    normals[j * stride + p] = *v;
-                }
-            }
-            lanes.set_row(per);
-            let increments: Vec<Increment<2>> = z
-                .iter()
-                .map(|zs| Increment::from_standard(h, Sch::NEEDS_I10, &zs[per..2 * per]).unwrap())
-                .collect();
+            let (start, increments, mut lanes) = filled::<Sch>(n, h, &mut rng);
             let mut expected = start.clone();
             scheme.step_batch(sys, t, h, &mut expected, &increments);
             scheme.step_lanes(sys, t, h, &mut lanes);
