@@ -595,8 +595,21 @@ where
 
     /// An ensemble whose paths each draw their own system from `family` (parameters drawn
     /// once per path, the "statistical model"). Path `i`'s stream serves the family first,
-    /// then the initial-state sampler, then the increments. Each path runs as its own
-    /// batch (no lockstep sharing of coefficients across paths).
+    /// then the initial-state sampler, then the increments. Every member is checked by
+    /// the scheme ([`SdeScheme::check`]); an error of the family or of the check stops the
+    /// run with the error of the lowest failing path.
+    ///
+    /// Paths run in lockstep batches of up to [`EnsembleConfig::batch_size`] paths, one
+    /// system per path: a batch draws its members in path order, then groups those whose
+    /// discontinuity schedules on `[t0, t_end]` are identical — the answers of
+    /// [`System::next_discontinuity`](crate::system::System::next_discontinuity) along the
+    /// chain of discontinuities from `t0` and at the output times, compared bit for bit —
+    /// since only such paths share their step times. Each group runs in lockstep (a
+    /// member whose schedule matches no other's runs alone); each path is stepped with its
+    /// own system by [`SdeScheme::step_batch`], so the numbers are those of one path per
+    /// batch, for any batch size, thread count and shard split. A random parameter that
+    /// moves the discontinuities (a random speed or mesh period) leaves every path alone;
+    /// one that does not (a damping, a noise intensity) groups the whole batch.
     pub fn family<F>(family: &'a F, scheme: Sch, config: EnsembleConfig) -> Self
     where
         F: SystemFamily<System = S> + Sync,
