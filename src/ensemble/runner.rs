@@ -1026,23 +1026,31 @@ where
     }
 
     /// Group a family batch's members by their discontinuity schedules
-    /// ([`Ensemble::schedule`]): members with bit-identical schedules step through the
-    /// same times and share a lockstep batch. The members, and the streams and indices of
+    /// ([`Ensemble::schedule`]): members whose schedules are equal bit for bit step through
+    /// the same times and share a lockstep batch (a hash of each schedule finds the
+    /// candidates, a walk of both confirms). The members, and the streams and indices of
     /// `scratch`, are reordered so that each group is contiguous, groups in the order of
     /// their first member and paths in their order within a group; the groups' ranges.
     fn group(&self, members: Vec<S>, scratch: &mut Scratch<N, M>) -> (Vec<S>, Vec<Range<usize>>) {
+        use std::hash::{DefaultHasher, Hash, Hasher};
         let n = members.len();
-        let mut bits = Vec::new();
-        let mut spans: Vec<Option<Range<usize>>> = Vec::with_capacity(n);
-        for m in &members {
-            let from = bits.len();
-            spans.push(self.schedule(m, &mut bits).then_some(from..bits.len()));
-        }
-        let schedule = |p: usize| spans[p].clone().map(|r| &bits[r]);
+        // a schedule longer than the step budget is compared with none
+        let keys: Vec<Option<u64>> = members
+            .iter()
+            .map(|m| {
+                let mut h = DefaultHasher::new();
+                let len = self.schedule(m).inspect(|d| d.hash(&mut h)).count();
+                (len < self.schedule_cap()).then(|| h.finish())
+            })
+            .collect();
         let mut firsts: Vec<usize> = Vec::new();
         let mut ids = Vec::with_capacity(n);
         for p in 0..n {
-            let same = |&q: &usize| schedule(p).is_some() && schedule(q) == schedule(p);
+            let same = |&q: &usize| {
+                keys[p].is_some()
+                    && keys[q] == keys[p]
+                    && self.schedule(&members[q]).eq(self.schedule(&members[p]))
+            };
             ids.push(firsts.iter().position(same).unwrap_or_else(|| {
                 firsts.push(p);
                 firsts.len() - 1
@@ -1068,35 +1076,37 @@ where
         (members, groups)
     }
 
-    /// Append to `out` what decides the step times of a path of `sys` (its steps land on
-    /// the system's discontinuities): the answers of
-    /// [`System::next_discontinuity`](crate::system::System::next_discontinuity), as bits, just before `t0`, at `t0`, along the chain of discontinuities that
-    /// follows up to `t_end + step`, and at every output time (where a step may land
-    /// next to a discontinuity). Under its contract (the first discontinuity strictly
-    /// after `t`) the answers anywhere on the span follow from these, so members with
-    /// equal schedules step through the same times. `false` (schedule not comparable)
-    /// past the step budget's number of discontinuities.
-    fn schedule(&self, sys: &S, out: &mut Vec<u64>) -> bool {
+    /// What decides the step times of a path of `sys` (its steps land on the system's
+    /// discontinuities): the answers of
+    /// [`System::next_discontinuity`](crate::system::System::next_discontinuity), as bits,
+    /// just before `t0`, at every output time (where a step may land next to a
+    /// discontinuity), and at `t0` and along the chain of discontinuities that follows, up
+    /// to the first beyond `t_end + step` (one more than the step budget at most). Under
+    /// its contract (the first discontinuity strictly after `t`) the answers anywhere on
+    /// the span follow from these, so members with equal schedules step through the same
+    /// times. Computed as it is read: no memory, one call per item.
+    fn schedule<'s>(&'s self, sys: &'s S) -> impl Iterator<Item = Option<u64>> + 's {
         let c = &self.config;
-        let t_end = c.grid[c.grid.len() - 1];
-        let mut push = |d: Option<f64>| match d {
-            Some(d) => out.extend([1, d.to_bits()]),
-            None => out.push(0),
-        };
-        push(sys.next_discontinuity(c.t0.next_down()));
-        for &g in &c.grid {
-            push(sys.next_discontinuity(g));
-        }
-        let mut t = c.t0;
-        for _ in 0..=c.max_steps {
-            let d = sys.next_discontinuity(t);
-            push(d);
-            match d {
-                Some(d) if d > t && d <= t_end + c.step => t = d,
-                _ => return true,
-            }
-        }
-        false
+        let limit = c.grid[c.grid.len() - 1] + c.step;
+        let at = move |t: f64| sys.next_discontinuity(t);
+        let probes = core::iter::once(c.t0.next_down()).chain(c.grid.iter().copied());
+        let chain = core::iter::successors(Some((c.t0, at(c.t0))), move |&(t, d)| match d {
+            Some(d) if d > t && d <= limit => Some((d, at(d))),
+            _ => None,
+        });
+        probes
+            .map(at)
+            .chain(chain.map(|(_, d)| d))
+            .map(|d| d.map(f64::to_bits))
+            .take(self.schedule_cap())
+    }
+
+    /// The most items of a [`Ensemble::schedule`]: one probe before `t0`, one per output
+    /// time, and a chain of one more than the step budget; a schedule that reaches it is
+    /// compared with none.
+    fn schedule_cap(&self) -> usize {
+        let c = &self.config;
+        c.max_steps.saturating_add(c.grid.len() + 2)
     }
 
     /// Fold the finished paths with indices `indices` into `acc` (or record their failure).
@@ -1310,6 +1320,12 @@ mod tests {
         let (_, groups) = ensemble.group(members, &mut scratch);
         assert_eq!(groups, vec![0..2, 2..3]);
         assert_eq!(scratch.indices, vec![0, 1, 2]);
+        // more discontinuities on the span than the step budget: compared with none
+        let config = EnsembleConfig::new(2, 0.0, &[1.0, 3.0], 0.01).unwrap();
+        let ensemble = Ensemble::new(&first, Sra1, config.max_steps(4).unwrap());
+        let members: Vec<_> = [1.0, 1.0].iter().map(|&p| member(p, 1.0)).collect();
+        let (_, groups) = ensemble.group(members, &mut scratch);
+        assert_eq!(groups, vec![0..1, 1..2]);
     }
 
     /// The claimed ranges tile `start..end` in order, none larger than the batch, and with
