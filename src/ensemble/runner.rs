@@ -607,9 +607,10 @@ where
     /// since only such paths share their step times. Each group runs in lockstep (a
     /// member whose schedule matches no other's runs alone); each path is stepped with its
     /// own system by [`SdeScheme::step_batch`], so the numbers are those of one path per
-    /// batch, for any batch size, thread count and shard split. A random parameter that
-    /// moves the discontinuities (a random speed or mesh period) leaves every path alone;
-    /// one that does not (a damping, a noise intensity) groups the whole batch.
+    /// batch, for any batch size, thread count and shard split. A parameter that does not
+    /// move the discontinuities (a damping, a noise intensity) keeps the whole batch in
+    /// one group; a speed or mesh period drawn from a continuous law leaves every path
+    /// alone.
     pub fn family<F>(family: &'a F, scheme: Sch, config: EnsembleConfig) -> Self
     where
         F: SystemFamily<System = S> + Sync,
