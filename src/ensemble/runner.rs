@@ -8,7 +8,7 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 
 use crate::error::{check, Error, Result};
-use crate::integrate::sde::{step_lanes_per_path, Clock, Increment, Lanes, SdeScheme};
+use crate::integrate::sde::{step_lanes_per_path, FixedSteps, Increment, Lanes, SdeScheme};
 use crate::integrate::TimeGrid;
 use crate::limits::{DEFAULT_MAX_STEPS, MAX_SAMPLES};
 use crate::system::{State, StochasticSystem, SystemFamily};
@@ -1204,7 +1204,7 @@ where
         let sys_obs = S::OBSERVABLES.len();
         let mut used = BLOCK;
         let sys = systems.get(0);
-        let mut clock = Clock::new(sys, c.t0, c.step, c.grid[nt - 1]);
+        let mut clock = FixedSteps::new(sys, c.t0, c.step, c.grid[nt - 1]);
         let mut steps = 0usize;
         for (g, &target) in c.grid.iter().enumerate() {
             while let Some((t, h, _)) = clock.next(sys, target)? {

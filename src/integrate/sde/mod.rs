@@ -47,7 +47,7 @@ pub use schemes::{
     noise_name, EulerMaruyama, Milstein, SdeScheme, Sra1, Sra3, StochasticHeun, SymplecticEuler,
 };
 pub(crate) use schemes::{step_lanes_per_path, Lanes};
-pub(crate) use solve::SdeClock as Clock;
+pub(crate) use solve::FixedSteps;
 
 /// The scheme to use when there is no reason to choose another: SRA1. Every gear model of
 /// the crate has additive noise, where SRA1 has strong order 2 on these oscillators and

@@ -286,9 +286,6 @@ pub(crate) struct FixedSteps {
     clock: Clock,
 }
 
-/// The ensemble's name for [`FixedSteps`].
-pub(crate) type SdeClock = FixedSteps;
-
 impl FixedSteps {
     /// The steps from `t0` with nominal step `h`, for a run that ends at `t_end`.
     pub(crate) fn new<S: StochasticSystem<N, M>, const N: usize, const M: usize>(
