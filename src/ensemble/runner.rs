@@ -386,10 +386,8 @@ impl Dispenser {
 fn draw_blocks(normals: &mut [f64], stride: usize, per_path: usize, rngs: &mut [ChaCha8Rng]) {
     let normals = &mut normals[..per_path * stride];
     for (p, rng) in rngs.iter_mut().enumerate() {
-        let mut at = p;
-        for _ in 0..per_path {
-            normals[at] = StandardNormal.sample(rng);
-            at += stride;
+        for x in normals[p..].iter_mut().step_by(stride) {
+            *x = StandardNormal.sample(rng);
         }
     }
 }
