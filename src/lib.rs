@@ -23,6 +23,66 @@
 //! Data flows one way: parameters → validated parts → a system value → an integrator →
 //! numbers. A part never knows the integrator that calls it.
 //!
+//! # A Monte Carlo ensemble
+//!
+//! Paths of REF-1 (a Wen–Yang pair under a white-noise load) in lockstep batches, each with
+//! its own random stream: exact streaming statistics, read by observable and time,
+//! bit-identical for any number of threads, batch size or split into shards.
+//!
+//! ```
+//! use geardyn::ensemble::{Ensemble, EnsembleConfig};
+//! use geardyn::integrate::sde::Sra1;
+//! use geardyn::presets;
+//!
+//! let ref1 = presets::ref1()?;
+//! let config = EnsembleConfig::new(200, 0.0, &[1e-3, 2e-3], 1e-5)?.seed(1);
+//! let stats = Ensemble::new(&ref1, Sra1, config).run()?.into_stats();
+//! let delta = stats.moments_at("delta", 2e-3)?;
+//! println!(
+//!     "δ(2 ms) = {:.3e} ± {:.1e} m, std {:.2e} m",
+//!     delta.mean(),
+//!     delta.standard_error(),
+//!     delta.std()
+//! );
+//! # Ok::<(), geardyn::Error>(())
+//! ```
+//!
+//! # A response PDF without sampling
+//!
+//! Grid path integration (Chapter 4) of a backlash oscillator
+//! `ẍ + 0.5 ẋ + g(x) = 0.2 + ξ`, `g` the dead zone of half-gap 0.5, toward its stationary
+//! density:
+//!
+//! ```
+//! use geardyn::excitation::{Constant, WhiteNoise};
+//! use geardyn::mesh::{Backlash, ConstantStiffness, ViscousDamping};
+//! use geardyn::nalgebra::Matrix2;
+//! use geardyn::pi::{BivariateNormal, Density, PathIntegration, PhaseGrid, PiOptions, Timing};
+//! use geardyn::system::{LoadInput, State, WenYang};
+//!
+//! let pair = WenYang::new(
+//!     ConstantStiffness::new(1.0)?,
+//!     ViscousDamping::new(0.5)?,
+//!     Backlash::new(0.5)?,
+//!     Constant::new(0.2)?,
+//! )
+//! .with_noise(WhiteNoise::from_intensity(1.0)?);
+//! let grid = PhaseGrid::new((-7.0, 7.5), 60, (-5.5, 5.5), 60)?;
+//! let pi = PathIntegration::new(&pair, grid, 0.0, 0.1, Timing::Autonomous, PiOptions::new())?;
+//! let start = BivariateNormal::new(State::<2>::zeros(), Matrix2::identity())?;
+//! let mut state = pi.start(Density::from_normal(grid, &start)?)?;
+//! pi.advance(&mut state, 50)?; // to t = 5
+//! let p = state.density();
+//! assert!((p.mass() - 1.0).abs() < 1e-9);
+//! println!("E[x] = {:.3}, E[ẋ] = {:.3}", p.mean()[0], p.mean()[1]);
+//! # Ok::<(), geardyn::Error>(())
+//! ```
+//!
+//! The long-form pages — the model as implemented, the errata, the assumptions, the noise
+//! conventions, the schemes, ensembles, analysis, path integration, the chapter studies and
+//! the measured performance — are in the repository's `docs/` folder; `docs/contract.md` is
+//! the contributor's first page.
+//!
 //! Equation numbers (Eq. 2.15, …) refer to the thesis the crate implements; `docs/model.md`
 //! lists the equations as implemented and `docs/errata.md` the corrections to the printed
 //! ones.
