@@ -707,7 +707,9 @@ pub enum MergeError {
     SumOutOfRange,
 }
 
-/// Text the crate reads (a CSV table, a label) that does not have the expected form.
+/// Text the crate reads (a CSV table, a label, a document read back with `serde`) that
+/// does not have the expected form, or a stored result that breaks an invariant of the
+/// results the library writes.
 #[derive(Debug, Clone, PartialEq, Error)]
 #[non_exhaustive]
 pub enum DataError {
@@ -719,12 +721,85 @@ pub enum DataError {
         /// The offending text.
         text: String,
     },
+    /// Stored times that are not strictly monotone: increasing, or decreasing for a run
+    /// backward in time (the order of the first two); `index` is the first time out of
+    /// order.
+    #[error("`{name}` must be strictly monotone; element {index} = {} is out of order", num(.value))]
+    NotMonotone {
+        /// What the times are.
+        name: &'static str,
+        /// Index of the first offending time.
+        index: usize,
+        /// The offending time.
+        value: f64,
+    },
+    /// Stored times that decrease (equal times are admissible).
+    #[error("`{name}` must be non-decreasing; element {index} = {} is below the one before", num(.value))]
+    Decreasing {
+        /// What the times are.
+        name: &'static str,
+        /// Index of the first offending time.
+        index: usize,
+        /// The offending time.
+        value: f64,
+    },
+    /// Stored samples that are not sorted (they are kept in increasing order).
+    #[error("`{name}` must be sorted; element {index} = {} is below the one before", num(.value))]
+    NotSorted {
+        /// What the samples are.
+        name: &'static str,
+        /// Index of the first offending sample.
+        index: usize,
+        /// The offending sample.
+        value: f64,
+    },
+    /// Stored path indices that are not strictly increasing (they are kept sorted, each
+    /// once).
+    #[error("path indices must be strictly increasing; element {index} = {value} is not")]
+    IndicesNotIncreasing {
+        /// Index of the first offending element.
+        index: usize,
+        /// The offending path index.
+        value: u64,
+    },
+    /// Stored bin counts whose sum exceeds the total they are normalised by.
+    #[error("the bin counts sum to {counts}, more than the total {total}")]
+    CountsExceedTotal {
+        /// The sum of the counts (exact).
+        counts: u128,
+        /// The total.
+        total: u64,
+    },
+    /// A stored estimate that is not the last of its running estimates.
+    #[error("the estimate {} is not the last running estimate {}", num(.estimate), num(.last))]
+    NotLastEstimate {
+        /// The stored estimate.
+        estimate: f64,
+        /// The last running estimate.
+        last: f64,
+    },
+    /// Stored extremes with `min > max` (or one of them not finite).
+    #[error("`{name}` has min {} and max {}", num(.min), num(.max))]
+    InvalidExtremes {
+        /// What the extremes are of.
+        name: &'static str,
+        /// The minimum.
+        min: f64,
+        /// The maximum.
+        max: f64,
+    },
+    /// A stored value that may not be NaN is.
+    #[error("`{name}` is NaN")]
+    NaN {
+        /// The value.
+        name: &'static str,
+    },
 }
 
 /// Validation helpers shared by every constructor (NaN-safe: each check is
 /// written so that NaN fails it).
 pub(crate) mod check {
-    use super::{ConfigError, Error, Result, RunError};
+    use super::{ConfigError, DataError, Error, Result, RunError};
 
     /// `value` is finite.
     #[inline]
@@ -905,6 +980,85 @@ pub(crate) mod check {
                 range: ">= max(f64::MIN_POSITIVE, f64::EPSILON * max(|low|, |high|))",
             }
             .into())
+        }
+    }
+
+    /// Samples: at least one, each finite.
+    pub fn samples(name: &'static str, xs: &[f64]) -> Result<()> {
+        if xs.is_empty() {
+            return Err(Error::Config(ConfigError::TooFew {
+                name,
+                value: 0,
+                min: 1,
+            }));
+        }
+        for &x in xs {
+            finite(name, x)?;
+        }
+        Ok(())
+    }
+
+    /// At least `min` samples, each finite.
+    pub fn samples_min(name: &'static str, xs: &[f64], min: usize) -> Result<()> {
+        if xs.len() < min {
+            return Err(Error::Config(ConfigError::TooFew {
+                name,
+                value: xs.len(),
+                min,
+            }));
+        }
+        samples(name, xs)
+    }
+
+    /// Times: at least one, finite and strictly increasing.
+    pub fn times(name: &'static str, ts: &[f64]) -> Result<()> {
+        samples(name, ts)?;
+        for i in 1..ts.len() {
+            if !(ts[i] > ts[i - 1]) {
+                return Err(Error::Config(ConfigError::NotIncreasing {
+                    name,
+                    index: i,
+                    value: ts[i],
+                }));
+            }
+        }
+        Ok(())
+    }
+
+    /// Times (possibly none), finite and strictly monotone: increasing, or decreasing if
+    /// the second is below the first (a run backward in time).
+    pub fn monotone_times(name: &'static str, ts: &[f64]) -> Result<()> {
+        for &t in ts {
+            finite(name, t)?;
+        }
+        let down = ts.len() > 1 && ts[1] < ts[0];
+        for i in 1..ts.len() {
+            let ordered = if down {
+                ts[i] < ts[i - 1]
+            } else {
+                ts[i] > ts[i - 1]
+            };
+            if !ordered {
+                return Err(Error::Data(DataError::NotMonotone {
+                    name,
+                    index: i,
+                    value: ts[i],
+                }));
+            }
+        }
+        Ok(())
+    }
+
+    /// `got == expected` for two lengths that must agree.
+    pub fn same_len(name: &'static str, got: usize, expected: usize) -> Result<()> {
+        if got == expected {
+            Ok(())
+        } else {
+            Err(Error::Config(ConfigError::LengthMismatch {
+                name,
+                got,
+                expected,
+            }))
         }
     }
 

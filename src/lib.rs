@@ -43,6 +43,8 @@ pub mod mesh;
 mod optimise;
 pub mod pi;
 pub mod presets;
+#[cfg(feature = "serde")]
+mod serde_io;
 pub mod special;
 pub mod studies;
 pub mod system;

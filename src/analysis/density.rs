@@ -26,6 +26,7 @@ pub const KDE_CUTOFF: f64 = 8.0;
 /// # Ok::<(), geardyn::Error>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct UniformGrid {
     low: f64,
     high: f64,
@@ -111,6 +112,7 @@ impl UniformGrid {
 /// A density sampled on a [`UniformGrid`]; integrals are by the trapezoid rule (the exact
 /// integral of the piecewise-linear interpolant).
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Density1d {
     grid: UniformGrid,
     values: Vec<f64>,
@@ -216,6 +218,7 @@ impl Density1d {
 /// A joint density on a product of two [`UniformGrid`]s, row-major:
 /// `values()[i * ny + j]` at `(x_i, y_j)`. Integrals by the 2-D trapezoid rule.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Density2d {
     x: UniformGrid,
     y: UniformGrid,
@@ -324,22 +327,41 @@ fn check_density_values(values: &[f64]) -> Result<()> {
 /// # Ok::<(), geardyn::Error>(())
 /// ```
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct HistogramDensity {
     bins: Bins,
     counts: Vec<u64>,
     total: u64,
+    #[cfg_attr(feature = "serde", serde(skip))]
     density: Vec<f64>,
+}
+
+/// Counts of a normalised histogram: one per bin, normalised by a `total >= 1` that
+/// counts every one of them ([`ConfigError::LengthMismatch`](crate::ConfigError::LengthMismatch) (`counts`),
+/// [`ConfigError::TooFew`](crate::ConfigError::TooFew) (`samples`),
+/// [`DataError::CountsExceedTotal`](crate::DataError::CountsExceedTotal)).
+fn check_counts(bins: usize, counts: &[u64], total: u64) -> Result<()> {
+    check_same_len("counts", counts.len(), bins)?;
+    if total == 0 {
+        return Err(Error::Config(ConfigError::TooFew {
+            name: "samples",
+            value: 0,
+            min: 1,
+        }));
+    }
+    let sum: u128 = counts.iter().map(|&c| u128::from(c)).sum();
+    if sum > u128::from(total) {
+        return Err(Error::Data(crate::error::DataError::CountsExceedTotal {
+            counts: sum,
+            total,
+        }));
+    }
+    Ok(())
 }
 
 impl HistogramDensity {
     fn from_counts(bins: Bins, counts: Vec<u64>, total: u64) -> Result<Self> {
-        if total == 0 {
-            return Err(Error::Config(ConfigError::TooFew {
-                name: "samples",
-                value: 0,
-                min: 1,
-            }));
-        }
+        check_counts(bins.len(), &counts, total)?;
         let density = bins.density(&counts, total);
         Ok(Self {
             bins,
@@ -451,6 +473,7 @@ impl HistogramDensity {
 /// A normalised 2-D histogram: cell densities `count / (total · cell area)`, row-major
 /// (`density()[i * ny + j]`).
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct HistogramDensity2d {
     bins: Bins2d,
     counts: Vec<u64>,
@@ -458,6 +481,15 @@ pub struct HistogramDensity2d {
 }
 
 impl HistogramDensity2d {
+    fn from_counts(bins: Bins2d, counts: Vec<u64>, total: u64) -> Result<Self> {
+        check_counts(bins.len(), &counts, total)?;
+        Ok(Self {
+            bins,
+            counts,
+            total,
+        })
+    }
+
     /// Histogram of the pairs `(x, y)` on `[x.0, x.1) × [y.0, y.1)` with `x.2 × y.2` cells
     /// (upper edges inclusive, [`Bins2d::index_closed`]); pairs outside count in the total
     /// only.
@@ -480,11 +512,7 @@ impl HistogramDensity2d {
                 counts[k] += 1;
             }
         }
-        Ok(Self {
-            bins,
-            counts,
-            total: pairs.len() as u64,
-        })
+        Self::from_counts(bins, counts, pairs.len() as u64)
     }
 
     /// From an ensemble [`Histogram2d`] (samples outside count in the total): the same
@@ -494,19 +522,7 @@ impl HistogramDensity2d {
     ///
     /// [`ConfigError::TooFew`](crate::ConfigError::TooFew) (`samples`) for an empty histogram.
     pub fn from_histogram(h: &Histogram2d) -> Result<Self> {
-        let total = h.total();
-        if total == 0 {
-            return Err(Error::Config(ConfigError::TooFew {
-                name: "samples",
-                value: 0,
-                min: 1,
-            }));
-        }
-        Ok(Self {
-            bins: h.bins(),
-            counts: h.counts().to_vec(),
-            total,
-        })
+        Self::from_counts(h.bins(), h.counts().to_vec(), h.total())
     }
     /// Its cells.
     pub fn bins(&self) -> Bins2d {
@@ -664,6 +680,7 @@ fn check_bandwidth(name: &'static str, h: f64) -> Result<f64> {
 /// # Ok::<(), geardyn::Error>(())
 /// ```
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Kde1d {
     samples: Vec<f64>,
     h: f64,
@@ -777,6 +794,7 @@ impl Kde1d {
 /// # Ok::<(), geardyn::Error>(())
 /// ```
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Kde2d {
     pairs: Vec<(f64, f64)>,
     hx: f64,
@@ -899,4 +917,109 @@ impl Kde2d {
             values,
         })
     }
+}
+
+/// The stored forms of the densities and estimators, each read back through its
+/// constructor: a grid through [`UniformGrid::new`], a density through
+/// [`Density1d::new`] / [`Density2d::new`], a histogram density through the checks of its
+/// counts (the densities are recomputed from them), a KDE through the checks of its
+/// samples and bandwidth (with the samples as they were kept: sorted).
+#[cfg(feature = "serde")]
+mod stored {
+    use super::*;
+    use crate::error::DataError;
+    use crate::serde_io::constructed_deserialize;
+
+    #[derive(serde::Deserialize)]
+    pub(super) struct RawGrid {
+        low: f64,
+        high: f64,
+        n: usize,
+    }
+    constructed_deserialize!(UniformGrid, RawGrid, "uniform grid", |r| UniformGrid::new(
+        r.low, r.high, r.n
+    ));
+
+    #[derive(serde::Deserialize)]
+    pub(super) struct RawDensity1d {
+        grid: UniformGrid,
+        values: Vec<f64>,
+    }
+    constructed_deserialize!(Density1d, RawDensity1d, "density", |r| Density1d::new(
+        r.grid, r.values
+    ));
+
+    #[derive(serde::Deserialize)]
+    pub(super) struct RawDensity2d {
+        x: UniformGrid,
+        y: UniformGrid,
+        values: Vec<f64>,
+    }
+    constructed_deserialize!(Density2d, RawDensity2d, "density", |r| Density2d::new(
+        r.x, r.y, r.values
+    ));
+
+    #[derive(serde::Deserialize)]
+    pub(super) struct RawCounts<B> {
+        bins: B,
+        counts: Vec<u64>,
+        total: u64,
+    }
+    constructed_deserialize!(
+        HistogramDensity,
+        RawCounts<Bins>,
+        "histogram density",
+        |r| HistogramDensity::from_counts(r.bins, r.counts, r.total)
+    );
+    constructed_deserialize!(
+        HistogramDensity2d,
+        RawCounts<Bins2d>,
+        "histogram density",
+        |r| HistogramDensity2d::from_counts(r.bins, r.counts, r.total)
+    );
+
+    /// `xs` sorted (as [`sorted`] keeps samples), else [`DataError::NotSorted`].
+    fn check_sorted(name: &'static str, xs: impl Iterator<Item = f64>) -> Result<()> {
+        let mut prev = f64::NEG_INFINITY;
+        for (index, x) in xs.enumerate() {
+            if prev.total_cmp(&x).is_gt() {
+                return Err(Error::Data(DataError::NotSorted {
+                    name,
+                    index,
+                    value: x,
+                }));
+            }
+            prev = x;
+        }
+        Ok(())
+    }
+
+    #[derive(serde::Deserialize)]
+    pub(super) struct RawKde1d {
+        samples: Vec<f64>,
+        h: f64,
+    }
+    constructed_deserialize!(Kde1d, RawKde1d, "kernel density estimate", |r| {
+        let kde = Kde1d::new(&r.samples, Bandwidth::Fixed(r.h))?;
+        check_sorted("samples", r.samples.iter().copied())?;
+        Ok(Kde1d {
+            samples: r.samples,
+            ..kde
+        })
+    });
+
+    #[derive(serde::Deserialize)]
+    pub(super) struct RawKde2d {
+        pairs: Vec<(f64, f64)>,
+        hx: f64,
+        hy: f64,
+    }
+    constructed_deserialize!(Kde2d, RawKde2d, "kernel density estimate", |r| {
+        let kde = Kde2d::new(&r.pairs, Bandwidth2d::Fixed(r.hx, r.hy))?;
+        check_sorted("samples", r.pairs.iter().map(|p| p.0))?;
+        Ok(Kde2d {
+            pairs: r.pairs,
+            ..kde
+        })
+    });
 }

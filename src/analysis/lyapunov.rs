@@ -99,7 +99,16 @@ pub struct Benettin {
 }
 
 /// Result of [`Benettin::estimate`].
+///
+/// With the `serde` feature an estimate serialises as `{"exponent": λ, "history": [[t,
+/// λ(t)], ...]}` and is read back only if the history is non-empty, its times finite and
+/// strictly increasing, its estimates finite, and the exponent its last estimate.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(remote = "Self")
+)]
 pub struct LyapunovEstimate {
     exponent: f64,
     history: Vec<(f64, f64)>,
@@ -115,6 +124,27 @@ impl LyapunovEstimate {
         &self.history
     }
 }
+
+#[cfg(feature = "serde")]
+impl LyapunovEstimate {
+    /// The invariants of an estimate [`Benettin::estimate`] returns (checked on reading).
+    fn validate(&self) -> Result<()> {
+        let (times, values): (Vec<f64>, Vec<f64>) = self.history.iter().copied().unzip();
+        check::times("history times", &times)?;
+        check::samples("history estimates", &values)?;
+        let last = values[values.len() - 1];
+        if self.exponent.to_bits() != last.to_bits() {
+            return Err(Error::Data(crate::error::DataError::NotLastEstimate {
+                estimate: self.exponent,
+                last,
+            }));
+        }
+        Ok(())
+    }
+}
+
+#[cfg(feature = "serde")]
+crate::serde_io::validated_serde!(LyapunovEstimate, "Lyapunov estimate");
 
 impl Benettin {
     /// RK4 step `h > 0`, renormalisation interval `τ >= h`, averaging time `T >= τ`; no

@@ -59,7 +59,6 @@ pub use transient::{FinalLevel, Settling, TransientDuration};
 
 use crate::error::ConfigError;
 use crate::error::{check, Error, Result};
-use crate::system::State;
 
 /// A closed time window `[start, end]`, `start < end`.
 ///
@@ -137,47 +136,11 @@ impl TimeWindow {
     }
 }
 
-/// Samples must be non-empty and finite.
-pub(crate) fn check_samples(name: &'static str, xs: &[f64]) -> Result<()> {
-    if xs.is_empty() {
-        return Err(Error::Config(ConfigError::TooFew {
-            name,
-            value: 0,
-            min: 1,
-        }));
-    }
-    for &x in xs {
-        check::finite(name, x)?;
-    }
-    Ok(())
-}
-
-/// At least `min` samples, all finite.
-pub(crate) fn check_samples_min(name: &'static str, xs: &[f64], min: usize) -> Result<()> {
-    if xs.len() < min {
-        return Err(Error::Config(ConfigError::TooFew {
-            name,
-            value: xs.len(),
-            min,
-        }));
-    }
-    check_samples(name, xs)
-}
-
-/// Times must be non-empty, finite and strictly increasing.
-pub(crate) fn check_times(name: &'static str, ts: &[f64]) -> Result<()> {
-    check_samples(name, ts)?;
-    for i in 1..ts.len() {
-        if !(ts[i] > ts[i - 1]) {
-            return Err(Error::Config(ConfigError::NotIncreasing {
-                name,
-                index: i,
-                value: ts[i],
-            }));
-        }
-    }
-    Ok(())
-}
+pub(crate) use crate::integrate::check_states;
+pub(crate) use check::same_len as check_same_len;
+pub(crate) use check::{
+    samples as check_samples, samples_min as check_samples_min, times as check_times,
+};
 
 /// `index < len`.
 pub(crate) fn check_index(name: &'static str, index: usize, len: usize) -> Result<()> {
@@ -188,29 +151,6 @@ pub(crate) fn check_index(name: &'static str, index: usize, len: usize) -> Resul
             name,
             index,
             len,
-        }))
-    }
-}
-
-/// Every component of every state is finite.
-pub(crate) fn check_states<const N: usize>(name: &'static str, xs: &[State<N>]) -> Result<()> {
-    for x in xs {
-        for &v in x.iter() {
-            check::finite(name, v)?;
-        }
-    }
-    Ok(())
-}
-
-/// `times` and `states` have the same length.
-pub(crate) fn check_same_len(name: &'static str, got: usize, expected: usize) -> Result<()> {
-    if got == expected {
-        Ok(())
-    } else {
-        Err(Error::Config(ConfigError::LengthMismatch {
-            name,
-            got,
-            expected,
         }))
     }
 }

@@ -32,9 +32,16 @@ use super::{check_index, check_samples_min};
 /// # Ok::<(), geardyn::Error>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(remote = "Self")
+)]
 pub struct MomentEstimate {
     count: u64,
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_io::extended_float"))]
     mean: f64,
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_io::extended_float"))]
     variance: f64,
     min: f64,
     max: f64,
@@ -163,10 +170,66 @@ impl MomentEstimate {
 /// # Ok::<(), geardyn::Error>(())
 /// ```
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(remote = "Self")
+)]
 pub struct MomentSeries {
     times: Vec<f64>,
     estimates: Vec<MomentEstimate>,
 }
+
+/// The invariants of the estimates the library makes (checked on reading): at least two
+/// samples, finite extremes `min <= max`, a mean that is not NaN (it may overflow to
+/// `±∞`), a variance that is not negative (it is NaN when a square overflows).
+#[cfg(feature = "serde")]
+impl MomentEstimate {
+    fn validate(&self) -> Result<()> {
+        use crate::error::DataError;
+        if self.count < 2 {
+            return Err(Error::Config(ConfigError::TooFew {
+                name: "count",
+                value: usize::try_from(self.count).unwrap_or(usize::MAX),
+                min: 2,
+            }));
+        }
+        if !(self.min.is_finite() && self.max.is_finite() && self.min <= self.max) {
+            return Err(Error::Data(DataError::InvalidExtremes {
+                name: "samples",
+                min: self.min,
+                max: self.max,
+            }));
+        }
+        if self.mean.is_nan() {
+            return Err(Error::Data(DataError::NaN { name: "mean" }));
+        }
+        if self.variance < 0.0 {
+            return Err(Error::Config(ConfigError::Negative {
+                name: "variance",
+                value: self.variance,
+            }));
+        }
+        Ok(())
+    }
+}
+
+#[cfg(feature = "serde")]
+crate::serde_io::validated_serde!(MomentEstimate, "moment estimate");
+
+/// The invariants of a series the library makes (checked on reading; each estimate is
+/// checked as it is read): output times finite and strictly increasing, one estimate
+/// each.
+#[cfg(feature = "serde")]
+impl MomentSeries {
+    fn validate(&self) -> Result<()> {
+        crate::error::check::times("times", &self.times)?;
+        crate::error::check::same_len("estimates", self.estimates.len(), self.times.len())
+    }
+}
+
+#[cfg(feature = "serde")]
+crate::serde_io::validated_serde!(MomentSeries, "moment series");
 
 impl MomentSeries {
     /// Observable `k` of the ensemble statistics, at every output time.

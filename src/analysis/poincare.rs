@@ -52,12 +52,42 @@ pub fn phase_portrait<const N: usize>(
 }
 
 /// Points of a Poincaré section: the times and the states there.
+///
+/// With the `serde` feature a section serialises as `{"times": [...], "states": [[...],
+/// ...]}` and is read back only if it holds as many states as times, the times finite
+/// and strictly monotone, the states finite.
 #[derive(Debug, Clone, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Section<const N: usize> {
-    /// Section times, increasing.
+    /// Section times, increasing (decreasing for a run backward in time).
     pub times: Vec<f64>,
     /// States at those times.
+    #[cfg_attr(
+        feature = "serde",
+        serde(serialize_with = "crate::serde_io::serialize_states")
+    )]
     pub states: Vec<State<N>>,
+}
+
+#[cfg(feature = "serde")]
+impl<'de, const N: usize> serde::Deserialize<'de> for Section<N> {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> core::result::Result<Self, D::Error> {
+        #[derive(serde::Deserialize)]
+        struct Raw {
+            times: Vec<f64>,
+            states: Vec<Vec<f64>>,
+        }
+        let raw = Raw::deserialize(d)?;
+        let read = || -> Result<Self> {
+            let states = crate::serde_io::states("states", raw.states)?;
+            crate::integrate::check_path(("times", &raw.times), ("states", &states))?;
+            Ok(Self {
+                times: raw.times,
+                states,
+            })
+        };
+        read().map_err(|e| crate::serde_io::refused("section", e))
+    }
 }
 
 impl<const N: usize> Section<N> {

@@ -32,6 +32,7 @@ pub(crate) fn check_bins(low: f64, high: f64, bins: usize) -> Result<()> {
 /// # Ok::<(), geardyn::Error>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Bins {
     low: f64,
     high: f64,
@@ -131,6 +132,7 @@ impl Bins {
 /// # Ok::<(), geardyn::Error>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Bins2d {
     x: Bins,
     y: Bins,
@@ -215,4 +217,32 @@ impl Bins2d {
         }
         (mx, my)
     }
+}
+
+/// The stored forms: bins `{low, high, n}` and cells `{x, y}`, read back through
+/// [`Bins::new`] and [`Bins2d::new`].
+#[cfg(feature = "serde")]
+mod stored {
+    use super::{Bins, Bins2d};
+
+    #[derive(serde::Deserialize)]
+    pub(super) struct RawBins {
+        low: f64,
+        high: f64,
+        n: usize,
+    }
+
+    #[derive(serde::Deserialize)]
+    pub(super) struct RawBins2d {
+        x: RawBins,
+        y: RawBins,
+    }
+
+    crate::serde_io::constructed_deserialize!(Bins, RawBins, "bins", |r| Bins::new(
+        r.low, r.high, r.n
+    ));
+    crate::serde_io::constructed_deserialize!(Bins2d, RawBins2d, "bins", |r| Bins2d::new(
+        (r.x.low, r.x.high, r.x.n),
+        (r.y.low, r.y.high, r.y.n)
+    ));
 }

@@ -18,6 +18,7 @@ use super::stats::{check_sizes, EnsembleStats, Fingerprint, Histogram2dSpec, His
 
 /// What to do with a path whose state becomes NaN or infinite.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum NonFinitePolicy {
     /// Stop the run with [`RunError::NonFinitePath`](crate::RunError::NonFinitePath) naming the path and the time (the
     /// smallest failing path index, whatever the thread count): the end of the step where
@@ -31,6 +32,7 @@ pub enum NonFinitePolicy {
 /// Which whole paths to keep (states at every output time), for phase portraits and
 /// Poincaré sections. Statistics never need them.
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum SavePaths {
     /// None (the default: memory independent of the number of paths).
     #[default]
@@ -53,7 +55,13 @@ pub struct SavedPath<const N: usize> {
 }
 
 /// The configuration of an ensemble run: paths, time grid, step, seed and what to keep.
+///
+/// With the `serde` feature a configuration serialises field by field and is read back
+/// through its builder ([`EnsembleConfig::new`], [`EnsembleConfig::shard`], …), so a
+/// document holds only what the builder accepts (and saved path indices sorted, each
+/// once, as [`EnsembleConfig::save`] keeps them).
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct EnsembleConfig {
     start: u64,
     end: u64,
@@ -297,6 +305,68 @@ impl EnsembleConfig {
         self.seed
     }
 }
+
+/// The stored form of an [`EnsembleConfig`], read back through its builder.
+#[cfg(feature = "serde")]
+#[derive(serde::Deserialize)]
+struct RawEnsembleConfig {
+    start: u64,
+    end: u64,
+    t0: f64,
+    grid: Vec<f64>,
+    step: f64,
+    seed: u64,
+    batch: usize,
+    threads: Option<usize>,
+    policy: NonFinitePolicy,
+    save: SavePaths,
+    histograms: Vec<HistogramSpec>,
+    histograms_2d: Vec<Histogram2dSpec>,
+    max_steps: usize,
+    tag: String,
+}
+
+#[cfg(feature = "serde")]
+impl RawEnsembleConfig {
+    /// The configuration the builder makes of the stored fields.
+    fn build(self) -> Result<EnsembleConfig> {
+        if let SavePaths::Indices(v) = &self.save {
+            if let Some(i) = (1..v.len()).find(|&i| v[i] <= v[i - 1]) {
+                return Err(Error::Data(crate::error::DataError::IndicesNotIncreasing {
+                    index: i,
+                    value: v[i],
+                }));
+            }
+        }
+        let mut c = EnsembleConfig::new(self.end, self.t0, &self.grid, self.step)?
+            .shard(self.start, self.end)?
+            .seed(self.seed)
+            .batch_size(self.batch)?
+            .non_finite(self.policy)
+            .save(self.save)
+            .max_steps(self.max_steps)?
+            .tag(self.tag);
+        if let Some(n) = self.threads {
+            c = c.threads(n)?;
+        }
+        for h in self.histograms {
+            c = c.histogram(h.observable, h.low, h.high, h.bins)?;
+        }
+        for h in self.histograms_2d {
+            let axis = |s: HistogramSpec| (s.observable, s.low, s.high, s.bins);
+            c = c.histogram_2d(axis(h.x), axis(h.y))?;
+        }
+        Ok(c)
+    }
+}
+
+#[cfg(feature = "serde")]
+crate::serde_io::constructed_deserialize!(
+    EnsembleConfig,
+    RawEnsembleConfig,
+    "ensemble configuration",
+    RawEnsembleConfig::build
+);
 
 /// Observables at or beyond this magnitude (`2^512 ≈ 1.3e154`) are treated as non-finite:
 /// their squares and products would overflow the exact sums.

@@ -7,33 +7,8 @@ use crate::limits::{MAX_HISTOGRAM_COUNTS, MAX_STATISTICS};
 use super::bins::{Bins, Bins2d};
 use super::exact::{fast_two_sum, two_sum, ExactSum};
 
-/// `Serialize` and `Deserialize` for a type whose fields derive them with
-/// `serde(remote = "Self")`: written as derived, read back only if its `validate` holds
-/// (every invariant of a state the library writes), else `invalid shard: ` and the
-/// [`MergeError`] that says which.
 #[cfg(feature = "serde")]
-macro_rules! validated_serde {
-    ($t:ty) => {
-        impl serde::Serialize for $t {
-            fn serialize<S: serde::Serializer>(
-                &self,
-                s: S,
-            ) -> core::result::Result<S::Ok, S::Error> {
-                <$t>::serialize(self, s)
-            }
-        }
-        impl<'de> serde::Deserialize<'de> for $t {
-            fn deserialize<D: serde::Deserializer<'de>>(
-                d: D,
-            ) -> core::result::Result<Self, D::Error> {
-                let v = <$t>::deserialize(d)?;
-                v.validate()
-                    .map_err(|e| serde::de::Error::custom(format_args!("invalid shard: {e}")))?;
-                Ok(v)
-            }
-        }
-    };
-}
+use crate::serde_io::validated_serde;
 
 /// Exact moments of one observable at one output time: count, `Σx`, `Σx²`, min, max.
 ///
@@ -236,57 +211,10 @@ impl Moments {
 }
 
 #[cfg(feature = "serde")]
-validated_serde!(Moments);
+validated_serde!(Moments, "shard");
 
-/// An `f64` as JSON can hold it: a finite value as a number, `±∞` and NaN as the strings
-/// `"inf"`, `"-inf"` and `"NaN"` (JSON has no literal for them, and `serde_json` writes
-/// them as `null`, which it cannot read back as a number).
 #[cfg(feature = "serde")]
-mod extended_float {
-    use serde::{de, Deserializer, Serializer};
-
-    pub fn serialize<S: Serializer>(x: &f64, s: S) -> Result<S::Ok, S::Error> {
-        if x.is_finite() {
-            s.serialize_f64(*x)
-        } else if x.is_nan() {
-            s.serialize_str("NaN")
-        } else if *x > 0.0 {
-            s.serialize_str("inf")
-        } else {
-            s.serialize_str("-inf")
-        }
-    }
-
-    struct Visitor;
-
-    impl de::Visitor<'_> for Visitor {
-        type Value = f64;
-        fn expecting(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-            f.write_str("a number or one of \"inf\", \"-inf\", \"NaN\"")
-        }
-        fn visit_f64<E: de::Error>(self, v: f64) -> Result<f64, E> {
-            Ok(v)
-        }
-        fn visit_i64<E: de::Error>(self, v: i64) -> Result<f64, E> {
-            Ok(v as f64)
-        }
-        fn visit_u64<E: de::Error>(self, v: u64) -> Result<f64, E> {
-            Ok(v as f64)
-        }
-        fn visit_str<E: de::Error>(self, v: &str) -> Result<f64, E> {
-            match v {
-                "inf" => Ok(f64::INFINITY),
-                "-inf" => Ok(f64::NEG_INFINITY),
-                "NaN" => Ok(f64::NAN),
-                _ => Err(E::invalid_value(de::Unexpected::Str(v), &self)),
-            }
-        }
-    }
-
-    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
-        d.deserialize_any(Visitor)
-    }
-}
+use crate::serde_io::extended_float;
 
 /// A fixed-bin histogram on `[low, high)` with `bins` bins, plus under- and overflow
 /// counts (and a count of NaN samples, which fall in no bin).
@@ -466,7 +394,7 @@ impl Histogram {
 }
 
 #[cfg(feature = "serde")]
-validated_serde!(Histogram);
+validated_serde!(Histogram, "shard");
 
 /// A fixed-bin 2-D histogram over `[x_low, x_high) × [y_low, y_high)`, with a count of the
 /// samples outside (a NaN coordinate counts as outside).
@@ -624,7 +552,7 @@ impl Histogram2d {
 }
 
 #[cfg(feature = "serde")]
-validated_serde!(Histogram2d);
+validated_serde!(Histogram2d, "shard");
 
 // Double-double helpers (Dekker / Knuth), enough for the variance.
 /// `a · b = p + e` exactly (Dekker's product with Veltkamp splitting: no FMA needed, exact
@@ -861,7 +789,7 @@ pub struct EnsembleStats {
 }
 
 #[cfg(feature = "serde")]
-validated_serde!(EnsembleStats);
+validated_serde!(EnsembleStats, "shard");
 
 /// The number of unordered pairs of `n` observables.
 #[inline]

@@ -16,6 +16,7 @@ use super::Signal;
 /// # Ok::<(), geardyn::Error>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Constant {
     value: f64,
 }
@@ -61,6 +62,7 @@ impl Signal for Constant {
 /// # Ok::<(), geardyn::Error>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Harmonic {
     amplitude: f64,
     omega: f64,
@@ -97,6 +99,7 @@ impl Harmonic {
 
 /// Whether a Fourier series is written with cosines (Eqs. 2.19, 3.18) or sines (Eq. 3.12).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum FourierForm {
     /// `a0 + Σ a_j cos(ω_j t + φ_j)`.
     Cosine,
@@ -141,6 +144,7 @@ pub enum FourierForm {
 /// # Ok::<(), geardyn::Error>(())
 /// ```
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct FourierSeries {
     mean: f64,
     harmonics: Vec<Harmonic>,
@@ -307,4 +311,41 @@ impl Signal for FourierSeries {
     fn value(&self, t: f64) -> f64 {
         self.eval(t)
     }
+}
+
+/// The stored forms of the signals, read back through their constructors.
+#[cfg(feature = "serde")]
+mod stored {
+    use super::*;
+    use crate::serde_io::constructed_deserialize;
+
+    #[derive(serde::Deserialize)]
+    pub(super) struct RawConstant {
+        value: f64,
+    }
+    constructed_deserialize!(Constant, RawConstant, "constant", |r| Constant::new(
+        r.value
+    ));
+
+    #[derive(serde::Deserialize)]
+    pub(super) struct RawHarmonic {
+        amplitude: f64,
+        omega: f64,
+        phase: f64,
+    }
+    constructed_deserialize!(Harmonic, RawHarmonic, "harmonic", |r| Harmonic::new(
+        r.amplitude,
+        r.omega,
+        r.phase
+    ));
+
+    #[derive(serde::Deserialize)]
+    pub(super) struct RawSeries {
+        mean: f64,
+        harmonics: Vec<Harmonic>,
+        form: FourierForm,
+    }
+    constructed_deserialize!(FourierSeries, RawSeries, "Fourier series", |r| {
+        FourierSeries::build(r.mean, &r.harmonics, r.form)
+    });
 }

@@ -18,6 +18,7 @@ use crate::error::{check, Result};
 /// # Ok::<(), geardyn::Error>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct WhiteNoise {
     intensity: f64,
 }
@@ -116,4 +117,19 @@ impl WhiteNoise {
     pub fn diffusion(&self) -> f64 {
         self.intensity.sqrt()
     }
+}
+
+/// The stored form of a [`WhiteNoise`], read back through its constructor.
+#[cfg(feature = "serde")]
+mod stored {
+    use super::*;
+
+    #[derive(serde::Deserialize)]
+    pub(super) struct Raw {
+        intensity: f64,
+    }
+
+    crate::serde_io::constructed_deserialize!(WhiteNoise, Raw, "white noise", |r| {
+        WhiteNoise::from_intensity(r.intensity)
+    });
 }

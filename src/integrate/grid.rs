@@ -27,7 +27,11 @@ use crate::error::{Error, Result};
 /// # Ok(())
 /// # }
 /// ```
+///
+/// With the `serde` feature a grid serialises as the array of its times and is read back
+/// only if [`TimeGrid::check`] holds.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize), serde(transparent))]
 pub struct TimeGrid {
     times: Vec<f64>,
 }
@@ -183,3 +187,6 @@ impl TryFrom<&[f64]> for TimeGrid {
         Self::new(times)
     }
 }
+
+#[cfg(feature = "serde")]
+crate::serde_io::constructed_deserialize!(TimeGrid, Vec<f64>, "time grid", TimeGrid::from_vec);

@@ -41,6 +41,7 @@ pub use grid::TimeGrid;
 pub use observe::{observe, Observer};
 pub use rk4::{Rk4, Rk4Stages, Rk4Stepper};
 pub use stepper::{StepOutcome, Stepper};
+pub(crate) use trajectory::check_path;
 pub use trajectory::Trajectory;
 
 use crate::system::State;
@@ -56,6 +57,19 @@ pub(crate) fn inside(t: f64, h: f64) -> f64 {
 #[inline]
 pub(crate) fn all_finite<const N: usize>(x: &State<N>) -> bool {
     x.iter().all(|v| v.is_finite())
+}
+
+/// Every component of every state is finite ([`ConfigError::NotFinite`](crate::ConfigError::NotFinite), `name`).
+pub(crate) fn check_states<const N: usize>(
+    name: &'static str,
+    xs: &[State<N>],
+) -> crate::Result<()> {
+    for x in xs {
+        for &v in x.iter() {
+            crate::error::check::finite(name, v)?;
+        }
+    }
+    Ok(())
 }
 
 /// The first non-finite component of `x`, if any.

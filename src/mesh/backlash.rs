@@ -22,6 +22,7 @@ use crate::special::normal_cdf;
 /// # Ok::<(), geardyn::Error>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Backlash {
     half_gap: f64,
 }
@@ -96,4 +97,19 @@ impl Backlash {
         let g = (m - b) * pa + s * dens(a) + (m + b) * pc - s * dens(c);
         (g, pa + pc)
     }
+}
+
+/// The stored form of a [`Backlash`], read back through its constructor.
+#[cfg(feature = "serde")]
+mod stored {
+    use super::*;
+
+    #[derive(serde::Deserialize)]
+    pub(super) struct Raw {
+        half_gap: f64,
+    }
+
+    crate::serde_io::constructed_deserialize!(Backlash, Raw, "backlash", |r| Backlash::new(
+        r.half_gap
+    ));
 }

@@ -13,6 +13,7 @@ use crate::error::{check, Result};
 /// # Ok::<(), geardyn::Error>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct ViscousDamping {
     c: f64,
 }
@@ -111,4 +112,19 @@ impl ContactDamping {
         };
         self.alpha * g * velocity
     }
+}
+
+/// The stored form of a [`ViscousDamping`], read back through its constructor.
+#[cfg(feature = "serde")]
+mod stored {
+    use super::*;
+
+    #[derive(serde::Deserialize)]
+    pub(super) struct Raw {
+        c: f64,
+    }
+
+    crate::serde_io::constructed_deserialize!(ViscousDamping, Raw, "damping", |r| {
+        ViscousDamping::new(r.c)
+    });
 }

@@ -37,6 +37,7 @@ use super::{next_on_lattice, MeshStiffness};
 /// # Ok::<(), geardyn::Error>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct SquareWave {
     double_tooth: f64,
     single_tooth: f64,
@@ -626,4 +627,26 @@ impl MeshStiffness for TabulatedStiffness {
         }
         Some(s.next_up())
     }
+}
+
+/// The stored form of a [`SquareWave`], read back through its constructor.
+#[cfg(feature = "serde")]
+mod stored {
+    use super::*;
+
+    #[derive(serde::Deserialize)]
+    pub(super) struct Raw {
+        double_tooth: f64,
+        single_tooth: f64,
+        period: f64,
+        double_fraction: f64,
+        phase: f64,
+    }
+
+    crate::serde_io::constructed_deserialize!(SquareWave, Raw, "square wave", |r| {
+        let w = SquareWave::new(r.double_tooth, r.single_tooth, r.period, r.double_fraction)?;
+        // stored reduced, as `with_phase` keeps it
+        check::in_range("phase", r.phase, 0.0, r.period, false, "[0, period)")?;
+        w.with_phase(r.phase)
+    });
 }

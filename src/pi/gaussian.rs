@@ -99,10 +99,22 @@ pub enum OneStepSpan {
 }
 
 /// The Gaussian solution at one output time.
+///
+/// With the `serde` feature a point serialises as `{"t", "mean": [μ1, μ2], "cov": [[σ1²,
+/// σ12], [σ21, σ2²]], "lin": {"damping", "stiffness"}}` and is read back only if every
+/// number is finite and the covariance symmetric within
+/// [`SYMMETRY_TOLERANCE`](super::SYMMETRY_TOLERANCE).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(remote = "Self")
+)]
 pub struct GaussianPoint {
     t: f64,
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_io::vector2"))]
     mean: Vector2<f64>,
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_io::matrix2"))]
     cov: Matrix2<f64>,
     lin: Linearisation,
 }
@@ -168,7 +180,15 @@ impl GaussianPoint {
 }
 
 /// The Gaussian solution at the requested output times.
+///
+/// With the `serde` feature a solution serialises as `{"points": [...], "steps"}` and is
+/// read back only if every point is valid and their times do not decrease.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(remote = "Self")
+)]
 pub struct GaussianSolution {
     points: Vec<GaussianPoint>,
     steps: usize,
@@ -188,6 +208,52 @@ impl GaussianSolution {
         self.points.iter().map(f).collect()
     }
 }
+
+#[cfg(feature = "serde")]
+impl GaussianPoint {
+    /// The invariants of a point the solver returns (checked on reading).
+    fn validate(&self) -> Result<()> {
+        check::finite("t", self.t)?;
+        for (name, v) in [
+            ("mean[0]", self.mean[0]),
+            ("mean[1]", self.mean[1]),
+            ("cov[0][0]", self.cov[(0, 0)]),
+            ("cov[0][1]", self.cov[(0, 1)]),
+            ("cov[1][0]", self.cov[(1, 0)]),
+            ("cov[1][1]", self.cov[(1, 1)]),
+            ("damping", self.lin.damping),
+            ("stiffness", self.lin.stiffness),
+        ] {
+            check::finite(name, v)?;
+        }
+        super::normal::check_symmetric("cov", &self.cov)
+    }
+}
+
+#[cfg(feature = "serde")]
+crate::serde_io::validated_serde!(GaussianPoint, "Gaussian point");
+
+#[cfg(feature = "serde")]
+impl GaussianSolution {
+    /// The invariants of a solution the solver returns (checked on reading; each point is
+    /// checked as it is read): times that do not decrease (a time asked for twice is
+    /// there twice).
+    fn validate(&self) -> Result<()> {
+        for (index, w) in self.points.windows(2).enumerate() {
+            if w[1].t < w[0].t {
+                return Err(Error::Data(crate::error::DataError::Decreasing {
+                    name: "times",
+                    index: index + 1,
+                    value: w[1].t,
+                }));
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(feature = "serde")]
+crate::serde_io::validated_serde!(GaussianSolution, "Gaussian solution");
 
 impl Gaussian {
     /// A solver whose steps are no longer than `step`.

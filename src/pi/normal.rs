@@ -29,6 +29,10 @@ pub const SYMMETRY_TOLERANCE: f64 = 1e-12;
 /// assert!((mass - 1.0).abs() < 1e-6);
 /// # Ok::<(), geardyn::Error>(())
 /// ```
+///
+/// With the `serde` feature a normal serialises as `{"mean": [μ1, μ2], "cov": [[σ1²,
+/// σ12], [σ12, σ2²]]}` and is read back through [`BivariateNormal::new`] (with the
+/// covariance exactly symmetric, as it is written).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BivariateNormal {
     mean: Vector2<f64>,
@@ -36,6 +40,20 @@ pub struct BivariateNormal {
     s1: f64,
     s2: f64,
     rho: f64,
+}
+
+/// The off-diagonal entries of a covariance `cov` equal within
+/// [`SYMMETRY_TOLERANCE`]` · √(|σ1²| |σ2²|)` ([`ConfigError::NotSymmetric`], `name`).
+pub(crate) fn check_symmetric(name: &'static str, cov: &Matrix2<f64>) -> Result<()> {
+    let scale = cov[(0, 0)].abs().sqrt() * cov[(1, 1)].abs().sqrt();
+    if !((cov[(0, 1)] - cov[(1, 0)]).abs() <= SYMMETRY_TOLERANCE * scale) {
+        return Err(Error::Config(ConfigError::NotSymmetric {
+            name,
+            upper: cov[(0, 1)],
+            lower: cov[(1, 0)],
+        }));
+    }
+    Ok(())
 }
 
 impl BivariateNormal {
@@ -59,14 +77,7 @@ impl BivariateNormal {
         ] {
             check::finite(name, v)?;
         }
-        let scale = cov[(0, 0)].abs().sqrt() * cov[(1, 1)].abs().sqrt();
-        if !((cov[(0, 1)] - cov[(1, 0)]).abs() <= SYMMETRY_TOLERANCE * scale) {
-            return Err(Error::Config(ConfigError::NotSymmetric {
-                name: "cov",
-                upper: cov[(0, 1)],
-                lower: cov[(1, 0)],
-            }));
-        }
+        check_symmetric("cov", &cov)?;
         Self::from_parts(mean, cov)
     }
 
@@ -152,4 +163,46 @@ impl BivariateNormal {
 pub(crate) fn normal_pdf(x: f64, mu: f64, s: f64) -> f64 {
     let z = (x - mu) / s;
     (-0.5 * z * z).exp() / (s * (2.0 * core::f64::consts::PI).sqrt())
+}
+
+/// The stored form of a [`BivariateNormal`]: its mean and covariance.
+#[cfg(feature = "serde")]
+mod stored {
+    use super::{BivariateNormal, Matrix2, Vector2};
+    use crate::error::{ConfigError, Error};
+
+    #[derive(serde::Serialize, serde::Deserialize)]
+    pub(super) struct RawNormal {
+        #[serde(with = "crate::serde_io::vector2")]
+        mean: Vector2<f64>,
+        #[serde(with = "crate::serde_io::matrix2")]
+        cov: Matrix2<f64>,
+    }
+
+    impl serde::Serialize for BivariateNormal {
+        fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+            RawNormal {
+                mean: self.mean,
+                cov: self.cov,
+            }
+            .serialize(s)
+        }
+    }
+
+    crate::serde_io::constructed_deserialize!(
+        BivariateNormal,
+        RawNormal,
+        "bivariate normal",
+        |r| {
+            // written symmetric: the averaging of `new` must not change it
+            if r.cov[(0, 1)].to_bits() != r.cov[(1, 0)].to_bits() {
+                return Err(Error::Config(ConfigError::NotSymmetric {
+                    name: "cov",
+                    upper: r.cov[(0, 1)],
+                    lower: r.cov[(1, 0)],
+                }));
+            }
+            BivariateNormal::new(r.mean, r.cov)
+        }
+    );
 }

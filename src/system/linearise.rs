@@ -10,6 +10,7 @@ use super::{LoadInput, LoadNoise, System, WenYang};
 /// The coefficients of the linearised model `ẍ + λ_G1 ẋ + λ_G2 x = f(t) + ξ(t)` at one
 /// point (Eq. 4.18).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Linearisation {
     /// `λ_G1`: the velocity coefficient (Eq. 4.15, the thesis's `G1(μ1, μ2)`).
     pub damping: f64,

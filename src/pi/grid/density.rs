@@ -20,7 +20,16 @@ use nalgebra::Matrix2;
 /// assert!(PhaseGrid::new((-1.0, 1.0), 3, (0.0, 1.0), 4).is_err()); // fewer than 4 nodes
 /// # Ok::<(), geardyn::Error>(())
 /// ```
+///
+/// With the `serde` feature a grid serialises as its first nodes, spacings and node
+/// counts (`x_lo`, `dx`, `nx`, `v_lo`, `dv`, `nv`) and is read back only if its axes are
+/// ones [`PhaseGrid::new`] accepts.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(remote = "Self")
+)]
 pub struct PhaseGrid {
     pub(super) x_lo: f64,
     pub(super) dx: f64,
@@ -28,6 +37,23 @@ pub struct PhaseGrid {
     pub(super) v_lo: f64,
     pub(super) dv: f64,
     pub(super) nv: usize,
+}
+
+/// The axes `(first node, last node, nodes)` of a grid [`PhaseGrid::new`] accepts.
+fn check_axes(x: (f64, f64, usize), v: (f64, f64, usize)) -> Result<()> {
+    for (name, n) in [("nx", x.2), ("nv", v.2)] {
+        if n < 4 {
+            return Err(Error::Config(ConfigError::TooFew {
+                name,
+                value: n,
+                min: 4,
+            }));
+        }
+    }
+    check::product("nx * nv", &[x.2, v.2], MAX_GRID_NODES)?;
+    check::spacing(x.0, x.1, x.2 - 1)?;
+    check::spacing(v.0, v.1, v.2 - 1)?;
+    Ok(())
 }
 
 impl PhaseGrid {
@@ -59,18 +85,7 @@ impl PhaseGrid {
     /// [`ConfigError::TooLarge`](crate::ConfigError::TooLarge) (`nx * nv`) for more than [`MAX_GRID_NODES`] nodes,
     /// [`ConfigError::OutOfRange`](crate::ConfigError::OutOfRange) (`spacing`) for a zero or subnormal spacing.
     pub fn new(x: (f64, f64), nx: usize, v: (f64, f64), nv: usize) -> Result<Self> {
-        for (name, n) in [("nx", nx), ("nv", nv)] {
-            if n < 4 {
-                return Err(Error::Config(ConfigError::TooFew {
-                    name,
-                    value: n,
-                    min: 4,
-                }));
-            }
-        }
-        check::product("nx * nv", &[nx, nv], MAX_GRID_NODES)?;
-        check::spacing(x.0, x.1, nx - 1)?;
-        check::spacing(v.0, v.1, nv - 1)?;
+        check_axes((x.0, x.1, nx), (v.0, v.1, nv))?;
         Ok(Self {
             x_lo: x.0,
             dx: (x.1 - x.0) / (nx - 1) as f64,
@@ -142,10 +157,30 @@ impl PhaseGrid {
 /// assert_eq!(p.marginal_x().len(), 121);
 /// # Ok::<(), geardyn::Error>(())
 /// ```
+///
+/// With the `serde` feature a density serialises as `{"grid", "values"}` and is read
+/// back only if it has one value per node, each finite and `>= 0`, and unit mass (within
+/// `1e-9`: a normalised density carries rounding only).
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(remote = "Self")
+)]
 pub struct Density {
     pub(super) grid: PhaseGrid,
     pub(super) values: Vec<f64>,
+}
+
+/// A density value: finite and `>= 0` ([`ConfigError::NotFinite`] (`density`) else).
+fn check_value(p: f64) -> Result<()> {
+    if !(p >= 0.0 && p.is_finite()) {
+        return Err(Error::Config(ConfigError::NotFinite {
+            name: "density",
+            value: p,
+        }));
+    }
+    Ok(())
 }
 
 impl Density {
@@ -160,12 +195,7 @@ impl Density {
         for i in 0..grid.nx {
             for k in 0..grid.nv {
                 let p = f(grid.x(i), grid.v(k));
-                if !(p >= 0.0 && p.is_finite()) {
-                    return Err(Error::Config(ConfigError::NotFinite {
-                        name: "density",
-                        value: p,
-                    }));
-                }
+                check_value(p)?;
                 values[grid.index(i, k)] = p;
             }
         }
@@ -259,3 +289,48 @@ impl Density {
         s * g.cell()
     }
 }
+
+/// How far from 1 the mass `Σ p Δx Δẋ` of a density read back may be: normalised
+/// densities carry rounding only.
+#[cfg(feature = "serde")]
+const MASS_TOLERANCE: f64 = 1e-9;
+
+#[cfg(feature = "serde")]
+impl PhaseGrid {
+    /// The invariants of a grid [`PhaseGrid::new`] returns (checked on reading).
+    fn validate(&self) -> Result<()> {
+        let last = |lo: f64, h: f64, n: usize| lo + n.saturating_sub(1) as f64 * h;
+        check_axes(
+            (self.x_lo, last(self.x_lo, self.dx, self.nx), self.nx),
+            (self.v_lo, last(self.v_lo, self.dv, self.nv), self.nv),
+        )
+    }
+}
+
+#[cfg(feature = "serde")]
+crate::serde_io::validated_serde!(PhaseGrid, "phase grid");
+
+#[cfg(feature = "serde")]
+impl Density {
+    /// The invariants of a density the library makes (checked on reading; the grid is
+    /// checked as it is read).
+    fn validate(&self) -> Result<()> {
+        check::same_len("values", self.values.len(), self.grid.len())?;
+        for &p in &self.values {
+            check_value(p)?;
+        }
+        let mass = self.mass();
+        check::in_range(
+            "mass",
+            mass,
+            1.0 - MASS_TOLERANCE,
+            1.0 + MASS_TOLERANCE,
+            true,
+            "1 ± MASS_TOLERANCE",
+        )?;
+        Ok(())
+    }
+}
+
+#[cfg(feature = "serde")]
+crate::serde_io::validated_serde!(Density, "density");
