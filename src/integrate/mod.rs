@@ -41,6 +41,7 @@ pub use grid::TimeGrid;
 pub use observe::{observe, Observer};
 pub use rk4::{Rk4, Rk4Stages, Rk4Stepper};
 pub use stepper::{StepOutcome, Stepper};
+#[cfg(feature = "serde")]
 pub(crate) use trajectory::check_path;
 pub use trajectory::Trajectory;
 
