@@ -1,6 +1,6 @@
 //! Errors: one tree for the whole crate.
 //!
-//! [`Error`] has one variant per category, each holding that category's own enum:
+//! [`Error`](enum@Error) has one variant per category, each holding that category's own enum:
 //!
 //! | category | enum | meaning |
 //! |---|---|---|
@@ -12,7 +12,7 @@
 //! Every variant carries the values involved (the parameter's name and the offending
 //! value, the sizes or ranges that disagree), so a caller can match on the kind and a
 //! message such as `parameter `backlash` must be finite, got NaN` can be acted on
-//! without a debugger. Each category converts into [`Error`] with `?` or `.into()`.
+//! without a debugger. Each category converts into [`Error`](enum@Error) with `?` or `.into()`.
 //! Floats in messages are shown by [`Num`] (`1e-5`, not `0.00001`).
 //!
 //! ```

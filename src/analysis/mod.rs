@@ -84,7 +84,7 @@ impl TimeWindow {
     ///
     /// # Errors
     ///
-    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) for a non-finite end, [`ConfigError::EmptyInterval`](crate::ConfigError::EmptyInterval) if
+    /// [`ConfigError::NotFinite`] for a non-finite end, [`ConfigError::EmptyInterval`] if
     /// `end <= start`.
     pub fn new(start: f64, end: f64) -> Result<Self> {
         check::interval(start, end)?;

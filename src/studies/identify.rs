@@ -82,8 +82,8 @@ impl Target {
     ///
     /// # Errors
     ///
-    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`value`, `precision`), [`ConfigError::Negative`](crate::ConfigError::Negative) (`precision`),
-    /// [`ConfigError::NotPositive`](crate::ConfigError::NotPositive) (`value`) on the log scale.
+    /// [`ConfigError::NotFinite`] (`value`, `precision`), [`ConfigError::Negative`] (`precision`),
+    /// [`ConfigError::NotPositive`] (`value`) on the log scale.
     pub fn new(name: impl Into<String>, value: f64, precision: f64, scale: Scale) -> Result<Self> {
         check::finite("value", value)?;
         if scale == Scale::Log {
@@ -104,7 +104,7 @@ impl Target {
     ///
     /// # Errors
     ///
-    /// [`DataError::Parse`](crate::DataError::Parse) if `printed` is not a decimal number; the errors of
+    /// [`DataError::Parse`] if `printed` is not a decimal number; the errors of
     /// [`Target::new`].
     pub fn printed(name: impl Into<String>, printed: &str, scale: Scale) -> Result<Self> {
         let text = printed.trim();
@@ -128,7 +128,7 @@ impl Target {
     ///
     /// # Errors
     ///
-    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) / [`ConfigError::Negative`](crate::ConfigError::Negative) (`discrepancy`).
+    /// [`ConfigError::NotFinite`] / [`ConfigError::Negative`] (`discrepancy`).
     pub fn with_discrepancy(self, discrepancy: Discrepancy) -> Result<Self> {
         match discrepancy {
             Discrepancy::Relative(v) | Discrepancy::Absolute(v) => {
@@ -258,8 +258,8 @@ impl Unknown {
     ///
     /// # Errors
     ///
-    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite); [`ConfigError::NotPositive`](crate::ConfigError::NotPositive) (`lower`); [`ConfigError::EmptyInterval`](crate::ConfigError::EmptyInterval)
-    /// unless `lower < upper`; [`ConfigError::OutOfRange`](crate::ConfigError::OutOfRange) (`initial`) outside the bounds.
+    /// [`ConfigError::NotFinite`]; [`ConfigError::NotPositive`] (`lower`); [`ConfigError::EmptyInterval`]
+    /// unless `lower < upper`; [`ConfigError::OutOfRange`] (`initial`) outside the bounds.
     pub fn log(name: impl Into<String>, initial: f64, lower: f64, upper: f64) -> Result<Self> {
         Self::new(name.into(), initial, lower, upper, true)
     }
@@ -405,7 +405,7 @@ impl Fit {
     ///
     /// # Errors
     ///
-    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`ours`) for a prediction that is not finite, [`ConfigError::Negative`](crate::ConfigError::Negative)
+    /// [`ConfigError::NotFinite`] (`ours`) for a prediction that is not finite, [`ConfigError::Negative`]
     /// for a negative `k`.
     pub fn comparison(&self, k: f64) -> Result<Comparison> {
         check::non_negative("k", k)?;
@@ -446,7 +446,7 @@ impl Fit {
     ///
     /// # Errors
     ///
-    /// [`DataError::Parse`](crate::DataError::Parse) for a missing header, a wrong field count, a number that does not
+    /// [`DataError::Parse`] for a missing header, a wrong field count, a number that does not
     /// parse or an interval that disagrees with the value and `se`.
     pub fn unknowns_from_csv(text: &str) -> Result<Vec<FittedUnknown>> {
         let mut lines = text.lines();
@@ -550,7 +550,7 @@ impl Identification {
     ///
     /// # Errors
     ///
-    /// [`ConfigError::TooFew`](crate::ConfigError::TooFew) (`unknowns`, `targets`) if either is empty.
+    /// [`ConfigError::TooFew`] (`unknowns`, `targets`) if either is empty.
     pub fn new(unknowns: Vec<Unknown>, targets: Vec<Target>) -> Result<Self> {
         if unknowns.is_empty() {
             return Err(Error::Config(ConfigError::TooFew {
@@ -577,9 +577,9 @@ impl Identification {
     ///
     /// # Errors
     ///
-    /// [`ConfigError::TooFew`](crate::ConfigError::TooFew) (`max_evals`) below 1; [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) /
-    /// [`ConfigError::NotPositive`](crate::ConfigError::NotPositive) (`ftol`, `xtol`); [`ConfigError::LengthMismatch`](crate::ConfigError::LengthMismatch) (`starts`) for a
-    /// start of the wrong length; [`ConfigError::OutOfRange`](crate::ConfigError::OutOfRange) (`start`) outside the bounds.
+    /// [`ConfigError::TooFew`] (`max_evals`) below 1; [`ConfigError::NotFinite`] /
+    /// [`ConfigError::NotPositive`] (`ftol`, `xtol`); [`ConfigError::LengthMismatch`] (`starts`) for a
+    /// start of the wrong length; [`ConfigError::OutOfRange`] (`start`) outside the bounds.
     pub fn with_options(self, options: FitOptions) -> Result<Self> {
         if options.max_evals == 0 {
             return Err(Error::Config(ConfigError::TooFew {
@@ -624,7 +624,7 @@ impl Identification {
     ///
     /// # Errors
     ///
-    /// [`ConfigError::LengthMismatch`](crate::ConfigError::LengthMismatch) (`predictions`).
+    /// [`ConfigError::LengthMismatch`] (`predictions`).
     pub fn residuals(&self, predictions: &[Estimate]) -> Result<Vec<f64>> {
         if predictions.len() != self.targets.len() {
             return Err(Error::Config(ConfigError::LengthMismatch {
@@ -646,7 +646,7 @@ impl Identification {
     ///
     /// # Errors
     ///
-    /// [`RunError::ModelFailed`](crate::RunError::ModelFailed) if the model fails or returns the wrong number of
+    /// [`RunError::ModelFailed`] if the model fails or returns the wrong number of
     /// predictions at the initial values; the errors of [`Identification::residuals`].
     pub fn fit<M>(&self, mut model: M) -> Result<Fit>
     where
@@ -692,7 +692,7 @@ impl Identification {
     ///
     /// # Errors
     ///
-    /// [`RunError::ModelFailed`](crate::RunError::ModelFailed) if the model fails there; [`ConfigError::LengthMismatch`](crate::ConfigError::LengthMismatch)
+    /// [`RunError::ModelFailed`] if the model fails there; [`ConfigError::LengthMismatch`]
     /// (`values`).
     pub fn evaluate<M>(&self, mut model: M, values: &[f64]) -> Result<Fit>
     where
@@ -713,8 +713,8 @@ impl Identification {
     ///
     /// # Errors
     ///
-    /// [`ConfigError::IndexOutOfRange`](crate::ConfigError::IndexOutOfRange) (`index`); [`ConfigError::LengthMismatch`](crate::ConfigError::LengthMismatch) (`from`);
-    /// [`ConfigError::OutOfRange`](crate::ConfigError::OutOfRange) (`value`) for a value outside the unknown's bounds.
+    /// [`ConfigError::IndexOutOfRange`] (`index`); [`ConfigError::LengthMismatch`] (`from`);
+    /// [`ConfigError::OutOfRange`] (`value`) for a value outside the unknown's bounds.
     pub fn profile<M>(
         &self,
         mut model: M,
