@@ -264,6 +264,15 @@ pub enum ConfigError {
         /// The name asked for.
         name: String,
     },
+    /// A statistic that was not requested for an observable (a quantile sketch of an
+    /// observable without [`crate::ensemble::EnsembleConfig::quantiles`]).
+    #[error("no {what} was requested for `{name}`")]
+    NotRequested {
+        /// What was not requested (`quantile sketch`).
+        what: &'static str,
+        /// The observable's name.
+        name: String,
+    },
     /// A matrix that must be symmetric is not (beyond the stated tolerance).
     #[error("`{name}` is not symmetric: {} above the diagonal, {} below", num(.upper), num(.lower))]
     NotSymmetric {
@@ -702,6 +711,90 @@ pub enum MergeError {
         /// The flags.
         flags: u8,
     },
+    /// Stored moments whose sum of squares (`power` 2) or fourth powers (4) of finite
+    /// samples is NaN or `−∞`, which the library cannot write.
+    #[error("moments of finite samples with a sum of {power}-th powers {}", num(.value))]
+    InvalidPowerSum {
+        /// The power (2, 3 or 4).
+        power: u32,
+        /// The stored sum (rounded).
+        value: f64,
+    },
+    /// Two quantile sketches of different relative accuracies.
+    #[error("quantile sketches of relative accuracy {} and {} cannot be merged", num(.expected), num(.got))]
+    SketchAccuracyMismatch {
+        /// The accuracy of the sketch merged into.
+        expected: f64,
+        /// The accuracy of the other.
+        got: f64,
+    },
+    /// A stored quantile sketch whose relative accuracy
+    /// [`crate::ensemble::QuantileSketch::new`] refuses.
+    #[error("a quantile sketch of relative accuracy {}", num(.alpha))]
+    InvalidSketchAccuracy {
+        /// The stored accuracy.
+        alpha: f64,
+    },
+    /// A stored quantile sketch's store (`positive` or `negative`) is not one the library
+    /// writes: more buckets than the cap, or empty buckets at either end.
+    #[error("the {store} store of a quantile sketch holds {buckets} buckets (at most {limit}, the first and last non-empty)")]
+    SketchBuckets {
+        /// `positive` or `negative`.
+        store: &'static str,
+        /// Its buckets.
+        buckets: usize,
+        /// The cap ([`crate::limits::MAX_SKETCH_BUCKETS`]).
+        limit: usize,
+    },
+    /// A stored quantile sketch's bucket indices leave the range its accuracy allows.
+    #[error("the {store} store of a quantile sketch spans buckets {first} to {last}, beyond [{low}, {high}]")]
+    SketchIndexOutOfRange {
+        /// `positive` or `negative`.
+        store: &'static str,
+        /// Its first bucket index.
+        first: i64,
+        /// Its last bucket index.
+        last: i64,
+        /// The lowest index the accuracy allows (that of the smallest subnormal).
+        low: i64,
+        /// The highest (that of `f64::MAX`).
+        high: i64,
+    },
+    /// A stored quantile request is invalid (an observable out of range, or an accuracy
+    /// [`crate::ensemble::QuantileSketch::new`] refuses).
+    #[error("quantile request {index} (accuracy {}, observable {observable} of {observables}) is invalid", num(.alpha))]
+    InvalidQuantileRequest {
+        /// Index of the request.
+        index: usize,
+        /// The observable it sketches.
+        observable: usize,
+        /// The number of observables.
+        observables: usize,
+        /// Its relative accuracy.
+        alpha: f64,
+    },
+    /// A stored quantile sketch does not have the accuracy of its request.
+    #[error("quantile sketch {index} has accuracy {}, its request {}", num(.got), num(.expected))]
+    SketchNotAsRequested {
+        /// Index of the sketch.
+        index: usize,
+        /// The accuracy requested.
+        expected: f64,
+        /// The sketch's.
+        got: f64,
+    },
+    /// A stored quantile sketch does not count every summarised path once.
+    #[error("quantile sketch {index} counts {count} samples ({non_finite} non-finite) for {paths} paths")]
+    SketchCount {
+        /// Index of the sketch.
+        index: usize,
+        /// Its sample count.
+        count: u64,
+        /// Its non-finite samples.
+        non_finite: u64,
+        /// Paths summarised.
+        paths: u64,
+    },
     /// A stored exact sum's digits lie beyond the range an exact sum can hold.
     #[error("an exact sum lies beyond its range")]
     SumOutOfRange,
@@ -718,6 +811,51 @@ pub enum DataError {
         what: &'static str,
         /// The offending text.
         text: String,
+    },
+    /// A record read (a summary) lacks `what`.
+    #[error("record {record} has no `{what}`")]
+    Missing {
+        /// What is missing.
+        what: &'static str,
+        /// Index of the record (from 0).
+        record: usize,
+    },
+    /// A line repeats `what`, which a record holds once.
+    #[error("line {line} repeats `{what}`")]
+    Duplicate {
+        /// What is repeated.
+        what: &'static str,
+        /// The line (from 1).
+        line: usize,
+    },
+    /// A value read lies outside what `what` admits (a negative standard deviation, a
+    /// relative accuracy outside `[1e-6, 1)`, a probability outside `[0, 1]`, …).
+    #[error("`{what}` cannot be {}", num(.value))]
+    Inadmissible {
+        /// What the value is.
+        what: &'static str,
+        /// The value.
+        value: f64,
+    },
+    /// A sequence read that must be increasing is not (at `index`).
+    #[error("`{what}` must be increasing; element {index} = {} is not", num(.value))]
+    NotIncreasing {
+        /// What the sequence is.
+        what: &'static str,
+        /// Index of the first offending element.
+        index: usize,
+        /// The offending element.
+        value: f64,
+    },
+    /// Two lengths read that must agree do not.
+    #[error("`{what}` has length {got}, expected {expected}")]
+    LengthMismatch {
+        /// What is counted.
+        what: &'static str,
+        /// The length expected.
+        expected: usize,
+        /// The length found.
+        got: usize,
     },
 }
 

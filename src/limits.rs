@@ -19,8 +19,9 @@
 //! | [`MAX_BINS`] | cells of one histogram (`nx · ny` for a 2-D one) | `Histogram`, `Histogram2d`, `EnsembleConfig::histogram*`, `HistogramDensity*` |
 //! | [`MAX_GRID_NODES`] | points of a grid (`nx · nv` for a phase-plane grid) | `UniformGrid`, `pi::PhaseGrid` |
 //! | [`MAX_SAMPLES`] | samples one call records or returns | trajectories of `Rk4::solve`, `SdeSolver::solve`, `DormandPrince::solve`, `solve_on_path`; steps of a `BrownianPath`; Poincaré and Lyapunov points; the states an ensemble saves |
-//! | [`MAX_STATISTICS`] | exact sums of one ensemble accumulator: output times × (2 × observables + pairs of observables) | `Ensemble::run` |
-//! | [`MAX_HISTOGRAM_COUNTS`] | histogram counts of one ensemble accumulator: output times × bins, over every requested histogram | `Ensemble::run` |
+//! | [`MAX_STATISTICS`] | exact sums of one ensemble accumulator: output times × (4 × observables + pairs of observables) | `Ensemble::run` |
+//! | [`MAX_HISTOGRAM_COUNTS`] | histogram counts of one ensemble accumulator: output times × bins, over every requested histogram, and `2 ×` [`MAX_SKETCH_BUCKETS`] per quantile sketch | `Ensemble::run` |
+//! | [`MAX_SKETCH_BUCKETS`] | buckets of each store of a quantile sketch (the lowest collapse beyond it) | `QuantileSketch`, `EnsembleConfig::quantiles` |
 //! | [`MAX_OPERATOR_WEIGHTS`] | stored weights of the transition operators of a grid path integration, over all operators | `PathIntegration::new` |
 //! | [`MAX_KERNEL_FEET`] | quadrature feet of one row of a transition operator | `PathIntegration::new` |
 //! | [`MAX_SUBSTEPS`] | RK4 sub-steps of a path-integration step | `PiOptions::substeps` |
@@ -37,12 +38,18 @@ pub const MAX_GRID_NODES: usize = 1 << 24;
 pub const MAX_SAMPLES: usize = 1 << 24;
 
 /// Exact sums (568 bytes each) in one ensemble accumulator: output times ×
-/// (2 × observables + observable pairs) (`2^20`, about 600 MB).
+/// (4 × observables + observable pairs) (`2^20`, about 600 MB).
 pub const MAX_STATISTICS: usize = 1 << 20;
 
 /// Histogram counts in one ensemble accumulator: output times × bins, summed over the
 /// requested histograms (`2^26`, 512 MiB).
 pub const MAX_HISTOGRAM_COUNTS: usize = 1 << 26;
+
+/// Buckets of each of the two stores (positive and negative values) of a quantile sketch
+/// (`ensemble::QuantileSketch`, `2^12`, 32 KiB each): beyond it the lowest buckets
+/// collapse into one. An ensemble accumulator's sketches count in
+/// [`MAX_HISTOGRAM_COUNTS`] at `2 × MAX_SKETCH_BUCKETS` each.
+pub const MAX_SKETCH_BUCKETS: usize = 1 << 12;
 
 /// Stored weights (12 bytes each) of all the transition operators of one grid path
 /// integration (`2^28`, 3 GiB); each of `m` phase operators may hold `1/m` of it.

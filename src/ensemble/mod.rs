@@ -29,18 +29,51 @@
 //! # Ok::<(), geardyn::Error>(())
 //! ```
 
+/// `Serialize` and `Deserialize` for a type whose fields derive them with
+/// `serde(remote = "Self")`: written as derived, read back only if its `validate` holds
+/// (every invariant of a state the library writes), else `label: ` and the error that
+/// says which (`invalid shard: ` and a [`crate::MergeError`] for the accumulators).
+#[cfg(feature = "serde")]
+macro_rules! validated_serde {
+    ($t:ty, $label:literal) => {
+        impl serde::Serialize for $t {
+            fn serialize<S: serde::Serializer>(
+                &self,
+                s: S,
+            ) -> core::result::Result<S::Ok, S::Error> {
+                <$t>::serialize(self, s)
+            }
+        }
+        impl<'de> serde::Deserialize<'de> for $t {
+            fn deserialize<D: serde::Deserializer<'de>>(
+                d: D,
+            ) -> core::result::Result<Self, D::Error> {
+                let v = <$t>::deserialize(d)?;
+                v.validate().map_err(|e| {
+                    serde::de::Error::custom(format_args!(concat!($label, ": {}"), e))
+                })?;
+                Ok(v)
+            }
+        }
+    };
+}
+
 mod bins;
 mod exact;
 mod reduce;
 mod runner;
+mod sketch;
 mod stats;
+mod summary;
 
 pub(crate) use bins::check_bins;
 pub use bins::{Bins, Bins2d};
 pub use exact::ExactSum;
 pub use reduce::{Control, Every, Exceedance, PathOutputs, Progress, Reduction};
 pub use runner::{Ensemble, EnsembleConfig, EnsembleResult, NonFinitePolicy, SavePaths, SavedPath};
+pub use sketch::{QuantileSketch, SketchPdf};
 pub use stats::{EnsembleStats, Fingerprint, Histogram, Histogram2d, Moments};
+pub use summary::Summary;
 
 /// The RNG of path `index` under master seed `seed`: ChaCha8 seeded from `seed`, on stream
 /// `index`.

@@ -14,7 +14,9 @@ use crate::system::{State, StochasticSystem, SystemFamily};
 
 use super::path_rng;
 use super::reduce::{Control, Every, Nothing, PathOutputs, Progress, Reduction};
-use super::stats::{check_sizes, EnsembleStats, Fingerprint, Histogram2dSpec, HistogramSpec};
+use super::stats::{
+    check_sizes, EnsembleStats, Fingerprint, Histogram2dSpec, HistogramSpec, QuantileSpec,
+};
 
 /// What to do with a path whose state becomes NaN or infinite.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -67,6 +69,7 @@ pub struct EnsembleConfig {
     save: SavePaths,
     histograms: Vec<HistogramSpec>,
     histograms_2d: Vec<Histogram2dSpec>,
+    quantiles: Vec<QuantileSpec>,
     max_steps: usize,
     tag: String,
 }
@@ -126,6 +129,7 @@ impl EnsembleConfig {
             save: SavePaths::None,
             histograms: Vec::new(),
             histograms_2d: Vec::new(),
+            quantiles: Vec::new(),
             max_steps: DEFAULT_MAX_STEPS,
             tag: String::new(),
         })
@@ -270,6 +274,22 @@ impl EnsembleConfig {
             x: spec(x),
             y: spec(y),
         });
+        Ok(self)
+    }
+    /// Request a quantile sketch of observable `observable` with relative accuracy `alpha`
+    /// at every output time ([`QuantileSketch`](super::QuantileSketch): quantiles and a
+    /// density without choosing a range; [`EnsembleStats::summary_at`]).
+    ///
+    /// # Errors
+    ///
+    /// Those of [`QuantileSketch::new`](super::QuantileSketch::new). The observable index
+    /// is checked by [`Ensemble::run`], and the sketches' buckets at their cap
+    /// ([`MAX_SKETCH_BUCKETS`](crate::limits::MAX_SKETCH_BUCKETS) per sign) with the
+    /// histograms' counts against
+    /// [`MAX_HISTOGRAM_COUNTS`](crate::limits::MAX_HISTOGRAM_COUNTS).
+    pub fn quantiles(mut self, observable: usize, alpha: f64) -> Result<Self> {
+        super::sketch::check_alpha(alpha)?;
+        self.quantiles.push(QuantileSpec { observable, alpha });
         Ok(self)
     }
     /// Number of paths in this run.
@@ -674,6 +694,7 @@ where
                     fingerprint.clone(),
                     &c.histograms,
                     &c.histograms_2d,
+                    &c.quantiles,
                 )?,
                 saved: Vec::new(),
                 failure: None,
@@ -775,9 +796,22 @@ where
             }
         }
         let c = &self.config;
+        if let Some(q) = c.quantiles.iter().find(|q| q.observable >= names.len()) {
+            return Err(Error::Config(ConfigError::IndexOutOfRange {
+                name: "quantile observable",
+                index: q.observable,
+                len: names.len(),
+            }));
+        }
         let nt = c.grid.len();
         reduction.check(nt, names.len())?;
-        check_sizes(nt, names.len(), &c.histograms, &c.histograms_2d)?;
+        check_sizes(
+            nt,
+            names.len(),
+            &c.histograms,
+            &c.histograms_2d,
+            &c.quantiles,
+        )?;
         check::product(
             "saved paths × output times",
             &[self.saved_count(), nt],

@@ -6,36 +6,13 @@ use crate::limits::{MAX_HISTOGRAM_COUNTS, MAX_STATISTICS};
 
 use super::bins::{Bins, Bins2d};
 use super::exact::{fast_two_sum, two_sum, ExactSum};
+use super::sketch::QuantileSketch;
+use super::summary::Summary;
 
-/// `Serialize` and `Deserialize` for a type whose fields derive them with
-/// `serde(remote = "Self")`: written as derived, read back only if its `validate` holds
-/// (every invariant of a state the library writes), else `invalid shard: ` and the
-/// [`MergeError`] that says which.
-#[cfg(feature = "serde")]
-macro_rules! validated_serde {
-    ($t:ty) => {
-        impl serde::Serialize for $t {
-            fn serialize<S: serde::Serializer>(
-                &self,
-                s: S,
-            ) -> core::result::Result<S::Ok, S::Error> {
-                <$t>::serialize(self, s)
-            }
-        }
-        impl<'de> serde::Deserialize<'de> for $t {
-            fn deserialize<D: serde::Deserializer<'de>>(
-                d: D,
-            ) -> core::result::Result<Self, D::Error> {
-                let v = <$t>::deserialize(d)?;
-                v.validate()
-                    .map_err(|e| serde::de::Error::custom(format_args!("invalid shard: {e}")))?;
-                Ok(v)
-            }
-        }
-    };
-}
-
-/// Exact moments of one observable at one output time: count, `Σx`, `Σx²`, min, max.
+/// Exact moments of one observable at one output time: count, `Σx`, `Σx²`, `Σx³`, `Σx⁴`,
+/// min, max. Each power of a sample enters its sum exactly (as the unevaluated sum of two,
+/// four and six `f64` products), so every statistic is a function of the multiset of
+/// samples: bit-identical for any order and any grouping of merges.
 ///
 /// # Non-finite samples
 ///
@@ -45,6 +22,8 @@ macro_rules! validated_serde {
 /// is NaN, holding `+∞` only is `+∞`; the variance, standard deviation and standard error
 /// are NaN. So is the variance when a finite sample's square overflows (`|x| ≥ 2^512 ≈
 /// 1.3e154`), where the exact sum of squares cannot be held; the mean is still exact.
+/// Likewise the skewness, kurtosis and the standard error of the standard deviation are
+/// NaN when a cube or fourth power overflows (`|x| ≥ 2^256 ≈ 1.2e77`).
 /// `min` and `max` are taken over the samples that are not NaN. (The ensemble never
 /// pushes such samples: it excludes or reports their paths.)
 ///
@@ -58,6 +37,13 @@ macro_rules! validated_serde {
 /// m.push(f64::NAN);
 /// assert_eq!((m.count(), m.non_finite()), (3, 1));
 /// assert!(m.mean().is_nan() && m.variance().is_nan());
+///
+/// let mut u = Moments::default();
+/// for x in [1.0, 2.0, 3.0, 10.0] {
+///     u.push(x);
+/// }
+/// assert!(u.skewness() > 0.0); // a long right tail
+/// assert!(u.std_standard_error() > 0.0 && u.std_standard_error() < u.std());
 /// ```
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(
@@ -69,6 +55,8 @@ pub struct Moments {
     count: u64,
     sum: ExactSum,
     sum_sq: ExactSum,
+    sum_cube: ExactSum,
+    sum_quad: ExactSum,
     #[cfg_attr(feature = "serde", serde(with = "extended_float"))]
     min: f64,
     #[cfg_attr(feature = "serde", serde(with = "extended_float"))]
@@ -82,6 +70,8 @@ impl Default for Moments {
             count: 0,
             sum: ExactSum::default(),
             sum_sq: ExactSum::default(),
+            sum_cube: ExactSum::default(),
+            sum_quad: ExactSum::default(),
             min: f64::INFINITY,
             max: f64::NEG_INFINITY,
             non_finite: 0,
@@ -91,11 +81,11 @@ impl Default for Moments {
 
 /// The largest count a deserialised accumulator may hold (`2^63`): adding samples one by
 /// one can then never overflow, and a merge that would is refused.
-const MAX_COUNT: u64 = 1 << 63;
+pub(crate) const MAX_COUNT: u64 = 1 << 63;
 
 /// `a + b` for counts, or [`MergeError::CountOverflow`] if it overflows [`MAX_COUNT`].
 #[inline]
-fn add_counts(a: u64, b: u64) -> Result<u64> {
+pub(crate) fn add_counts(a: u64, b: u64) -> Result<u64> {
     match a.checked_add(b) {
         Some(s) if s <= MAX_COUNT => Ok(s),
         _ => Err(MergeError::CountOverflow {
@@ -120,6 +110,23 @@ impl Moments {
         let (p, e) = two_prod(x, x);
         self.sum_sq.add(p);
         self.sum_sq.add(e);
+        // x³ = (p + e) x and x⁴ = (p + e)² = p² + 2pe + e², each product exact as a pair
+        // (e = 0 when p overflows: its products would be ∞ · 0)
+        let terms = |s: &mut ExactSum, a: f64, b: f64| {
+            let (h, l) = two_prod(a, b);
+            s.add(h);
+            s.add(l);
+        };
+        terms(&mut self.sum_cube, p, x);
+        terms(&mut self.sum_quad, p, p);
+        if e != 0.0 {
+            terms(&mut self.sum_cube, e, x);
+            // once p² overflows the sum is +∞ whatever else is added (and 2pe could be −∞)
+            if (p * p).is_finite() {
+                terms(&mut self.sum_quad, 2.0 * p, e);
+                terms(&mut self.sum_quad, e, e);
+            }
+        }
         self.min = self.min.min(x);
         self.max = self.max.max(x);
     }
@@ -135,6 +142,8 @@ impl Moments {
         self.non_finite = non_finite;
         self.sum.merge(&other.sum);
         self.sum_sq.merge(&other.sum_sq);
+        self.sum_cube.merge(&other.sum_cube);
+        self.sum_quad.merge(&other.sum_quad);
         self.min = self.min.min(other.min);
         self.max = self.max.max(other.max);
         Ok(())
@@ -195,6 +204,62 @@ impl Moments {
     pub(crate) fn sum(&self) -> &ExactSum {
         &self.sum
     }
+    /// The biased central moments `m_k = (1/n) Σ(x − x̄)^k`, `k = 2, 3, 4`, evaluated in
+    /// double-double from the exact power sums (NaN with fewer than two samples, or a
+    /// non-finite sum).
+    fn central_moments(&self) -> [f64; 3] {
+        let sums = [&self.sum, &self.sum_sq, &self.sum_cube, &self.sum_quad];
+        if self.count < 2 || sums.iter().any(|s| !s.is_finite()) {
+            return [f64::NAN; 3];
+        }
+        let n = self.count as f64;
+        let [a1, a2, a3, a4] = sums.map(|s| {
+            let (h, l) = s.to_double_double();
+            dd_div(h, l, n)
+        });
+        let mul = |a: (f64, f64), b: (f64, f64)| dd_mul(a.0, a.1, b.0, b.1);
+        let add = |a: (f64, f64), b: (f64, f64)| dd_add(a.0, a.1, b.0, b.1);
+        let scale = |c: f64, a: (f64, f64)| dd_mul(c, 0.0, a.0, a.1);
+        let mu = a1;
+        let mu2 = mul(mu, mu);
+        let mu3 = mul(mu2, mu);
+        // m2 = a2 − μ², m3 = a3 − 3μ a2 + 2μ³, m4 = a4 − 4μ a3 + 6μ² a2 − 3μ⁴
+        let m2 = add(a2, scale(-1.0, mu2));
+        let m3 = add(add(a3, scale(-3.0, mul(mu, a2))), scale(2.0, mu3));
+        let m4 = add(
+            add(a4, scale(-4.0, mul(mu, a3))),
+            add(scale(6.0, mul(mu2, a2)), scale(-3.0, mul(mu3, mu))),
+        );
+        [m2.0.max(0.0), m3.0, m4.0.max(0.0)]
+    }
+    /// Sample skewness `g1 = m3 / m2^(3/2)`, with the biased central moments
+    /// `m_k = (1/n) Σ(x − x̄)^k` (the moment estimator, not the adjusted `G1`; NaN with
+    /// fewer than two samples, zero spread or a non-finite power sum).
+    pub fn skewness(&self) -> f64 {
+        let [m2, m3, _] = self.central_moments();
+        m3 / (m2 * m2.sqrt())
+    }
+    /// Sample **excess** kurtosis `g2 = m4 / m2² − 3` (0 for normal samples, −1.2 for
+    /// uniform, 6 for exponential), with the biased central moments of
+    /// [`Moments::skewness`] (the moment estimator, not the adjusted `G2`).
+    pub fn kurtosis(&self) -> f64 {
+        let [m2, _, m4] = self.central_moments();
+        m4 / (m2 * m2) - 3.0
+    }
+    /// Standard error of the standard deviation from the fourth central moment, without
+    /// assuming normal samples. The variance of the sample variance `s²` is
+    /// `Var(s²) = (μ4 − σ⁴ (n − 3)/(n − 1)) / n` (e.g. Cramér, *Mathematical Methods of
+    /// Statistics*, 1946, §27.4; for normal samples it is `2σ⁴/(n − 1)`), estimated with
+    /// `μ4 ≈ m4` and `σ² ≈ s²`; the delta method for `s = √s²` gives
+    /// `se(s) ≈ √Var(s²) / (2s)`. NaN with fewer than two samples, zero spread or a
+    /// non-finite power sum.
+    pub fn std_standard_error(&self) -> f64 {
+        let [_, _, m4] = self.central_moments();
+        let n = self.count as f64;
+        let s2 = self.variance();
+        let var_s2 = ((m4 - s2 * s2 * (n - 3.0) / (n - 1.0)) / n).max(0.0);
+        var_s2.sqrt() / (2.0 * s2.sqrt())
+    }
 }
 
 #[cfg(feature = "serde")]
@@ -221,6 +286,16 @@ impl Moments {
         if self.non_finite == 0 && !self.sum.is_finite() {
             return bad(MergeError::SumNotFinite { count: self.count });
         }
+        if self.non_finite == 0 {
+            // of finite samples, the sums of squares and of fourth powers are finite or +∞
+            // (an overflow), never NaN or −∞ (the sum of cubes may be NaN: +∞ and −∞)
+            for (power, s) in [(2, &self.sum_sq), (4, &self.sum_quad)] {
+                let value = s.to_f64();
+                if value.is_nan() || value == f64::NEG_INFINITY {
+                    return bad(MergeError::InvalidPowerSum { power, value });
+                }
+            }
+        }
         let extremes = MergeError::InvalidExtremes {
             min: self.min,
             max: self.max,
@@ -236,13 +311,13 @@ impl Moments {
 }
 
 #[cfg(feature = "serde")]
-validated_serde!(Moments);
+validated_serde!(Moments, "invalid shard");
 
 /// An `f64` as JSON can hold it: a finite value as a number, `±∞` and NaN as the strings
 /// `"inf"`, `"-inf"` and `"NaN"` (JSON has no literal for them, and `serde_json` writes
 /// them as `null`, which it cannot read back as a number).
 #[cfg(feature = "serde")]
-mod extended_float {
+pub(crate) mod extended_float {
     use serde::{de, Deserializer, Serializer};
 
     pub fn serialize<S: Serializer>(x: &f64, s: S) -> Result<S::Ok, S::Error> {
@@ -285,6 +360,35 @@ mod extended_float {
 
     pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
         d.deserialize_any(Visitor)
+    }
+}
+
+/// A sequence of `f64` written as [`extended_float`] writes each.
+#[cfg(feature = "serde")]
+pub(crate) mod extended_floats {
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    struct Ext(f64);
+
+    impl Serialize for Ext {
+        fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+            super::extended_float::serialize(&self.0, s)
+        }
+    }
+
+    impl<'de> Deserialize<'de> for Ext {
+        fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+            super::extended_float::deserialize(d).map(Ext)
+        }
+    }
+
+    pub fn serialize<S: Serializer>(xs: &[f64], s: S) -> Result<S::Ok, S::Error> {
+        s.collect_seq(xs.iter().map(|&x| Ext(x)))
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
+        let v = Vec::<Ext>::deserialize(d)?;
+        Ok(v.into_iter().map(|e| e.0).collect())
     }
 }
 
@@ -436,7 +540,7 @@ impl Histogram {
 
 /// The sum of `counts`, if it stays within [`MAX_COUNT`].
 #[cfg(feature = "serde")]
-fn checked_total(counts: impl IntoIterator<Item = u64>) -> Option<u64> {
+pub(crate) fn checked_total(counts: impl IntoIterator<Item = u64>) -> Option<u64> {
     counts
         .into_iter()
         .try_fold(0u64, |a, c| a.checked_add(c).filter(|&s| s <= MAX_COUNT))
@@ -466,7 +570,7 @@ impl Histogram {
 }
 
 #[cfg(feature = "serde")]
-validated_serde!(Histogram);
+validated_serde!(Histogram, "invalid shard");
 
 /// A fixed-bin 2-D histogram over `[x_low, x_high) × [y_low, y_high)`, with a count of the
 /// samples outside (a NaN coordinate counts as outside).
@@ -624,7 +728,7 @@ impl Histogram2d {
 }
 
 #[cfg(feature = "serde")]
-validated_serde!(Histogram2d);
+validated_serde!(Histogram2d, "invalid shard");
 
 // Double-double helpers (Dekker / Knuth), enough for the variance.
 /// `a · b = p + e` exactly (Dekker's product with Veltkamp splitting: no FMA needed, exact
@@ -726,6 +830,20 @@ pub(crate) struct Histogram2dSpec {
     pub y: HistogramSpec,
 }
 
+/// A quantile-sketch request: observable index and relative accuracy.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub(crate) struct QuantileSpec {
+    pub observable: usize,
+    pub alpha: f64,
+}
+
+impl QuantileSpec {
+    fn same(&self, other: &Self) -> bool {
+        self.observable == other.observable && self.alpha.to_bits() == other.alpha.to_bits()
+    }
+}
+
 /// What determines the numbers of an ensemble run besides what [`EnsembleStats`] keeps
 /// beside it (seed, output grid, observable names, histogram requests) and the path range:
 /// the start time, the nominal step, the scheme, the system, the initial state and a
@@ -795,12 +913,13 @@ impl Fingerprint {
 }
 
 /// The statistics of an ensemble on its output grid: for every output time and observable
-/// the exact moments (count, mean, variance, min, max), the covariance of every pair of
-/// observables, and the requested fixed-bin histograms. Memory is
+/// the exact moments (count, mean, variance, skewness, kurtosis, min, max), the covariance
+/// of every pair of observables, the requested fixed-bin histograms and the requested
+/// quantile sketches ([`QuantileSketch`], [`EnsembleStats::summary_at`]). Memory is
 /// `O(grid × observables²)`, independent of the number of paths.
 ///
-/// Two shards of the same run (the same seed, grid, observables, histograms and
-/// [`Fingerprint`], disjoint path ranges) merge exactly: the merged statistics are
+/// Two shards of the same run (the same seed, grid, observables, histograms, quantile
+/// sketches and [`Fingerprint`], disjoint path ranges) merge exactly: the merged statistics are
 /// bit-identical to one run over the union.
 ///
 /// With the `serde` feature the statistics serialise, and every state the library writes
@@ -858,10 +977,12 @@ pub struct EnsembleStats {
     histograms: Vec<Histogram>,
     histogram_2d_specs: Vec<Histogram2dSpec>,
     histograms_2d: Vec<Histogram2d>,
+    quantile_specs: Vec<QuantileSpec>,
+    sketches: Vec<QuantileSketch>,
 }
 
 #[cfg(feature = "serde")]
-validated_serde!(EnsembleStats);
+validated_serde!(EnsembleStats, "invalid shard");
 
 /// The number of unordered pairs of `n` observables.
 #[inline]
@@ -876,13 +997,14 @@ pub(crate) fn check_sizes(
     no: usize,
     specs: &[HistogramSpec],
     specs_2d: &[Histogram2dSpec],
+    quantile_specs: &[QuantileSpec],
 ) -> Result<()> {
-    // output times × (2 sums per moment + one per pair)
-    let per_time = (2 * no as u128).saturating_add(pairs(no) as u128);
+    // output times × (4 sums per moment + one per pair)
+    let per_time = (4 * no as u128).saturating_add(pairs(no) as u128);
     let sums = (nt as u128).saturating_mul(per_time);
     if sums > MAX_STATISTICS as u128 {
         return Err(Error::Config(ConfigError::TooLarge {
-            name: "output times × (2 × observables + observable pairs)",
+            name: "output times × (4 × observables + observable pairs)",
             value: sums,
             limit: MAX_STATISTICS as u128,
         }));
@@ -900,6 +1022,18 @@ pub(crate) fn check_sizes(
             limit: MAX_HISTOGRAM_COUNTS as u128,
         }));
     }
+    // every sketch at its cap: 2 stores of MAX_SKETCH_BUCKETS
+    let cap = 2 * crate::limits::MAX_SKETCH_BUCKETS as u128;
+    let buckets = (nt as u128)
+        .saturating_mul(quantile_specs.len() as u128)
+        .saturating_mul(cap);
+    if counts.saturating_add(buckets) > MAX_HISTOGRAM_COUNTS as u128 {
+        return Err(Error::Config(ConfigError::TooLarge {
+            name: "output times × (histogram bins + 2 × sketch buckets per quantile sketch)",
+            value: counts.saturating_add(buckets),
+            limit: MAX_HISTOGRAM_COUNTS as u128,
+        }));
+    }
     Ok(())
 }
 
@@ -911,10 +1045,15 @@ impl EnsembleStats {
         fingerprint: Fingerprint,
         histogram_specs: &[HistogramSpec],
         histogram_2d_specs: &[Histogram2dSpec],
+        quantile_specs: &[QuantileSpec],
     ) -> Result<Self> {
         let nt = grid.len();
         let no = names.len();
-        check_sizes(nt, no, histogram_specs, histogram_2d_specs)?;
+        check_sizes(nt, no, histogram_specs, histogram_2d_specs, quantile_specs)?;
+        let mut sketches = Vec::with_capacity(nt * quantile_specs.len());
+        for s in quantile_specs {
+            sketches.extend(core::iter::repeat_n(QuantileSketch::new(s.alpha)?, nt));
+        }
         let mut histograms = Vec::with_capacity(nt * histogram_specs.len());
         for s in histogram_specs {
             let h = Histogram::new(s.low, s.high, s.bins)?;
@@ -937,6 +1076,8 @@ impl EnsembleStats {
             histograms,
             histogram_2d_specs: histogram_2d_specs.to_vec(),
             histograms_2d,
+            quantile_specs: quantile_specs.to_vec(),
+            sketches,
             names,
         })
     }
@@ -969,7 +1110,13 @@ impl EnsembleStats {
                 first_time: self.grid[0],
             });
         }
-        check_sizes(nt, no, &self.histogram_specs, &self.histogram_2d_specs)?;
+        check_sizes(
+            nt,
+            no,
+            &self.histogram_specs,
+            &self.histogram_2d_specs,
+            &self.quantile_specs,
+        )?;
         if self.moments.len() != nt * no {
             return bad(MergeError::SizeMismatch {
                 what: "moments",
@@ -1032,7 +1179,47 @@ impl EnsembleStats {
                 });
             }
         }
+        self.validate_sketches()?;
         self.validate_counts()
+    }
+
+    /// The quantile requests (valid, of existing observables) and their sketches (one per
+    /// request and output time, of the requested accuracy).
+    #[cfg(feature = "serde")]
+    fn validate_sketches(&self) -> Result<()> {
+        let (nt, no) = (self.grid.len(), self.names.len());
+        let spec_ok =
+            |s: &QuantileSpec| s.observable < no && super::sketch::check_alpha(s.alpha).is_ok();
+        let specs = self.quantile_specs.iter().enumerate();
+        if let Some((index, s)) = specs.clone().find(|(_, s)| !spec_ok(s)) {
+            return Err(MergeError::InvalidQuantileRequest {
+                index,
+                observable: s.observable,
+                observables: no,
+                alpha: s.alpha,
+            }
+            .into());
+        }
+        if self.sketches.len() != nt * self.quantile_specs.len() {
+            return Err(MergeError::SizeMismatch {
+                what: "quantile sketches",
+                expected: nt * self.quantile_specs.len(),
+                got: self.sketches.len(),
+            }
+            .into());
+        }
+        for (index, q) in self.sketches.iter().enumerate() {
+            let expected = self.quantile_specs[index / nt].alpha;
+            if q.alpha().to_bits() != expected.to_bits() {
+                return Err(MergeError::SketchNotAsRequested {
+                    index,
+                    expected,
+                    got: q.alpha(),
+                }
+                .into());
+            }
+        }
+        Ok(())
     }
 
     /// The path ranges (non-empty, sorted, disjoint and coalesced, covering the paths
@@ -1083,6 +1270,20 @@ impl EnsembleStats {
                 paths,
             });
         }
+        let miscounted = |q: &QuantileSketch| q.count() != paths || q.non_finite() != 0;
+        if let Some((index, q)) = self
+            .sketches
+            .iter()
+            .enumerate()
+            .find(|(_, q)| miscounted(q))
+        {
+            return bad(MergeError::SketchCount {
+                index,
+                count: q.count(),
+                non_finite: q.non_finite(),
+                paths,
+            });
+        }
         Ok(())
     }
 
@@ -1126,6 +1327,11 @@ impl EnsembleStats {
                 );
             }
         }
+        for (q, spec) in self.quantile_specs.iter().enumerate() {
+            for t in 0..nt {
+                self.sketches[q * nt + t].push(record[t * no + spec.observable]);
+            }
+        }
     }
 
     pub(crate) fn add_range(&mut self, start: u64, end: u64) {
@@ -1159,6 +1365,12 @@ impl EnsembleStats {
                 .iter()
                 .zip(&other.histogram_2d_specs)
                 .all(|(a, b)| a.x.same(&b.x) && a.y.same(&b.y));
+        let same_quantiles = self.quantile_specs.len() == other.quantile_specs.len()
+            && self
+                .quantile_specs
+                .iter()
+                .zip(&other.quantile_specs)
+                .all(|(a, b)| a.same(b));
         if self.seed != other.seed {
             Some("seed")
         } else if !same_grid {
@@ -1167,6 +1379,8 @@ impl EnsembleStats {
             Some("observables")
         } else if !(same_1d && same_2d) {
             Some("histograms")
+        } else if !same_quantiles {
+            Some("quantile sketches")
         } else {
             self.fingerprint.difference(&other.fingerprint)
         }
@@ -1179,6 +1393,7 @@ impl EnsembleStats {
             || self.cross.len() != other.cross.len()
             || self.histograms.len() != other.histograms.len()
             || self.histograms_2d.len() != other.histograms_2d.len()
+            || self.sketches.len() != other.sketches.len()
         {
             let sizes = [
                 ("moments", self.moments.len(), other.moments.len()),
@@ -1188,6 +1403,11 @@ impl EnsembleStats {
                     "2-D histograms",
                     self.histograms_2d.len(),
                     other.histograms_2d.len(),
+                ),
+                (
+                    "quantile sketches",
+                    self.sketches.len(),
+                    other.sketches.len(),
                 ),
             ];
             let (what, expected, got) = sizes.into_iter().find(|s| s.1 != s.2).unwrap_or(sizes[0]);
@@ -1215,6 +1435,9 @@ impl EnsembleStats {
             a.merge(b)?;
         }
         for (a, b) in self.histograms_2d.iter_mut().zip(&other.histograms_2d) {
+            a.merge(b)?;
+        }
+        for (a, b) in self.sketches.iter_mut().zip(&other.sketches) {
             a.merge(b)?;
         }
         self.excluded = excluded;
@@ -1329,13 +1552,74 @@ impl EnsembleStats {
     /// [`ConfigError::UnknownName`](crate::ConfigError::UnknownName) for a name that is not
     /// an observable of the run, those of [`EnsembleStats::time_index`].
     pub fn moments_at(&self, name: &str, t: f64) -> Result<&Moments> {
-        let k = self
-            .observable(name)
-            .ok_or_else(|| ConfigError::UnknownName {
+        let k = self.observable_index(name)?;
+        Ok(self.moments(k, self.time_index(t)?))
+    }
+    /// The index of the observable `name`, or [`ConfigError::UnknownName`].
+    fn observable_index(&self, name: &str) -> Result<usize> {
+        self.observable(name).ok_or_else(|| {
+            ConfigError::UnknownName {
                 what: "observable",
                 name: name.to_string(),
+            }
+            .into()
+        })
+    }
+    /// The `q`-th requested quantile sketch at `grid[t]`.
+    ///
+    /// # Panics
+    ///
+    /// If `q` or `t` is out of range, as [`EnsembleStats::moments`].
+    pub fn sketch(&self, q: usize, t: usize) -> &QuantileSketch {
+        &self.sketches[q * self.grid.len() + t]
+    }
+    /// The quantile sketch of the observable `name` at the output time `t` (the first
+    /// requested for it, if there are several).
+    ///
+    /// # Errors
+    ///
+    /// [`ConfigError::UnknownName`](crate::ConfigError::UnknownName) for a name that is not
+    /// an observable of the run, [`ConfigError::NotRequested`](crate::ConfigError::NotRequested)
+    /// if no sketch of it was requested
+    /// ([`EnsembleConfig::quantiles`](super::EnsembleConfig::quantiles)), those of
+    /// [`EnsembleStats::time_index`].
+    pub fn sketch_at(&self, name: &str, t: f64) -> Result<&QuantileSketch> {
+        let k = self.observable_index(name)?;
+        let q = self
+            .quantile_specs
+            .iter()
+            .position(|s| s.observable == k)
+            .ok_or_else(|| ConfigError::NotRequested {
+                what: "quantile sketch",
+                name: name.to_string(),
             })?;
-        Ok(self.moments(k, self.time_index(t)?))
+        Ok(self.sketch(q, self.time_index(t)?))
+    }
+    /// The [`Summary`] of the observable `name` at the output time `t`: its moments and
+    /// the quantiles [`Summary::LEVELS`] and the density of its quantile sketch.
+    ///
+    /// # Errors
+    ///
+    /// Those of [`EnsembleStats::sketch_at`].
+    pub fn summary_at(&self, name: &str, t: f64) -> Result<Summary> {
+        self.summary_with(name, t, &Summary::LEVELS)
+    }
+    /// As [`EnsembleStats::summary_at`], with the quantiles `levels` (strictly increasing,
+    /// in `[0, 1]`).
+    ///
+    /// # Errors
+    ///
+    /// Those of [`EnsembleStats::sketch_at`] and [`Summary::new`].
+    pub fn summary_with(&self, name: &str, t: f64, levels: &[f64]) -> Result<Summary> {
+        let sketch = self.sketch_at(name, t)?;
+        let moments = self.moments_at(name, t)?;
+        Summary::new(
+            name,
+            self.grid[self.time_index(t)?],
+            moments,
+            sketch,
+            levels,
+        )
     }
     /// Mean of observable `k` over time.
     pub fn mean_series(&self, k: usize) -> Vec<f64> {

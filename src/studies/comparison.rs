@@ -392,7 +392,7 @@ fn ratio_text(r: f64) -> String {
     }
 }
 
-fn quote(s: &str) -> String {
+pub(crate) fn quote(s: &str) -> String {
     if s.contains([',', '"', '\n', '\r']) {
         format!("\"{}\"", s.replace('"', "\"\""))
     } else {
@@ -401,7 +401,7 @@ fn quote(s: &str) -> String {
 }
 
 /// Split one CSV line with RFC 4180 quoting; `None` for an unterminated quote.
-fn split_csv(line: &str) -> Option<Vec<String>> {
+pub(crate) fn split_csv(line: &str) -> Option<Vec<String>> {
     let mut fields = Vec::new();
     let mut field = String::new();
     let mut chars = line.chars().peekable();

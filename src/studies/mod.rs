@@ -21,7 +21,7 @@
 //! ```
 
 mod bifurcation;
-mod comparison;
+pub(crate) mod comparison;
 pub mod identify;
 
 pub use bifurcation::{Bifurcation, BifurcationSlice};

@@ -1,0 +1,480 @@
+//! The summary of one observable at one output time, as a user takes it away: moments,
+//! their standard errors, quantiles and a density, written as JSON (`serde`) or CSV.
+
+use crate::error::{check, ConfigError, DataError, Error, Result};
+use crate::studies::comparison::{quote, split_csv};
+
+use super::sketch::{check_alpha, QuantileSketch, SketchPdf};
+use super::stats::Moments;
+
+/// The summary of one observable at one output time: count, mean and its standard error,
+/// standard deviation and its standard error (from the fourth moment,
+/// [`Moments::std_standard_error`]), min, max, quantiles of relative accuracy `α` and the
+/// density of the quantile sketch ([`SketchPdf`]).
+///
+/// With the `serde` feature it serialises (`serde_json::to_string(&summary)`), and a
+/// document read back is validated as [`Summary::from_csv`] validates a table.
+/// [`Summary::to_csv`] writes it as rows `name,time,statistic,value`.
+///
+/// # Example
+///
+/// The mean, standard deviation, quantiles and density of δ at the last output time of a
+/// REF-1 ensemble, without saving paths or choosing a range, written as CSV and read back:
+///
+/// ```
+/// use geardyn::ensemble::{Ensemble, EnsembleConfig, Summary};
+/// use geardyn::integrate::sde::Sra1;
+///
+/// let ref1 = geardyn::presets::ref1()?;
+/// let config = EnsembleConfig::new(64, 0.0, &[1.0e-3, 2.0e-3], 1e-5)?.quantiles(0, 0.01)?;
+/// let stats = Ensemble::new(&ref1, Sra1, config).run()?.into_stats();
+/// let delta = stats.summary_at("delta", 2.0e-3)?;
+/// assert_eq!(delta.count(), 64);
+/// assert!(delta.std_standard_error() < delta.std());
+/// let (q05, q95) = (delta.quantile(0.05), delta.quantile(0.95)); // α = 1 %
+/// assert!(q05.is_some() && q05 <= q95);
+/// assert_eq!(delta.pdf().edges().len(), delta.pdf().density().len() + 1);
+///
+/// let csv = delta.to_csv(); // std::fs::write("delta.csv", &csv)
+/// assert_eq!(Summary::from_csv(&csv)?, vec![delta]);
+/// # Ok::<(), geardyn::Error>(())
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(remote = "Self")
+)]
+pub struct Summary {
+    name: String,
+    time: f64,
+    count: u64,
+    #[cfg_attr(feature = "serde", serde(with = "super::stats::extended_float"))]
+    mean: f64,
+    #[cfg_attr(feature = "serde", serde(with = "super::stats::extended_float"))]
+    mean_se: f64,
+    #[cfg_attr(feature = "serde", serde(with = "super::stats::extended_float"))]
+    std: f64,
+    #[cfg_attr(feature = "serde", serde(with = "super::stats::extended_float"))]
+    std_se: f64,
+    #[cfg_attr(feature = "serde", serde(with = "super::stats::extended_float"))]
+    min: f64,
+    #[cfg_attr(feature = "serde", serde(with = "super::stats::extended_float"))]
+    max: f64,
+    alpha: f64,
+    levels: Vec<f64>,
+    #[cfg_attr(feature = "serde", serde(with = "super::stats::extended_floats"))]
+    quantiles: Vec<f64>,
+    pdf: SketchPdf,
+}
+
+#[cfg(feature = "serde")]
+validated_serde!(Summary, "invalid summary");
+
+/// The header of a summary table.
+const HEADER: &str = "name,time,statistic,value";
+
+/// The scalar statistics, in the order written.
+const SCALARS: [&str; 8] = [
+    "count", "mean", "mean_se", "std", "std_se", "min", "max", "alpha",
+];
+
+impl Summary {
+    /// The quantile levels of [`EnsembleStats::summary_at`](super::EnsembleStats::summary_at).
+    pub const LEVELS: [f64; 7] = [0.01, 0.05, 0.25, 0.5, 0.75, 0.95, 0.99];
+
+    /// The summary of the samples of `moments` and `sketch` (the same samples) of the
+    /// observable `name` at `time`, with the quantiles `levels`.
+    ///
+    /// # Errors
+    ///
+    /// [`ConfigError::OutOfRange`](crate::ConfigError::OutOfRange) (`q`) for a level
+    /// outside `[0, 1]`, [`ConfigError::NotIncreasing`](crate::ConfigError::NotIncreasing)
+    /// (`levels`) for levels not strictly increasing,
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`time`).
+    pub fn new(
+        name: &str,
+        time: f64,
+        moments: &Moments,
+        sketch: &QuantileSketch,
+        levels: &[f64],
+    ) -> Result<Self> {
+        check::finite("time", time)?;
+        let quantiles = sketch.quantiles(levels)?;
+        if let Some(i) = (1..levels.len()).find(|&i| !(levels[i] > levels[i - 1])) {
+            return Err(ConfigError::NotIncreasing {
+                name: "levels",
+                index: i,
+                value: levels[i],
+            }
+            .into());
+        }
+        Ok(Self {
+            name: name.to_string(),
+            time,
+            count: moments.count(),
+            mean: moments.mean(),
+            mean_se: moments.standard_error(),
+            std: moments.std(),
+            std_se: moments.std_standard_error(),
+            min: moments.min(),
+            max: moments.max(),
+            alpha: sketch.alpha(),
+            levels: levels.to_vec(),
+            quantiles,
+            pdf: sketch.pdf(),
+        })
+    }
+    /// The observable's name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+    /// The output time.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+    /// Number of samples.
+    pub fn count(&self) -> u64 {
+        self.count
+    }
+    /// Sample mean.
+    pub fn mean(&self) -> f64 {
+        self.mean
+    }
+    /// Standard error of the mean, `s / √n`.
+    pub fn mean_standard_error(&self) -> f64 {
+        self.mean_se
+    }
+    /// Sample standard deviation.
+    pub fn std(&self) -> f64 {
+        self.std
+    }
+    /// Standard error of the standard deviation ([`Moments::std_standard_error`]).
+    pub fn std_standard_error(&self) -> f64 {
+        self.std_se
+    }
+    /// Smallest sample.
+    pub fn min(&self) -> f64 {
+        self.min
+    }
+    /// Largest sample.
+    pub fn max(&self) -> f64 {
+        self.max
+    }
+    /// The relative accuracy `α` of the quantiles.
+    pub fn alpha(&self) -> f64 {
+        self.alpha
+    }
+    /// The quantile levels.
+    pub fn levels(&self) -> &[f64] {
+        &self.levels
+    }
+    /// The quantiles at [`Summary::levels`].
+    pub fn quantiles(&self) -> &[f64] {
+        &self.quantiles
+    }
+    /// The quantile at the level `q` (`None` if it is not one of the levels).
+    pub fn quantile(&self, q: f64) -> Option<f64> {
+        let i = self.levels.iter().position(|&l| l == q)?;
+        Some(self.quantiles[i])
+    }
+    /// The density of the quantile sketch.
+    pub fn pdf(&self) -> &SketchPdf {
+        &self.pdf
+    }
+
+    /// Every invariant of a summary the library writes (checked on reading).
+    fn validate(&self) -> Result<()> {
+        let bad =
+            |what: &'static str, value: f64| Err(DataError::Inadmissible { what, value }.into());
+        if !self.time.is_finite() {
+            return bad("time", self.time);
+        }
+        if check_alpha(self.alpha).is_err() {
+            return bad("alpha", self.alpha);
+        }
+        for (what, v) in [
+            ("mean_se", self.mean_se),
+            ("std", self.std),
+            ("std_se", self.std_se),
+        ] {
+            if v < 0.0 {
+                return bad(what, v);
+            }
+        }
+        if self.quantiles.len() != self.levels.len() {
+            return Err(DataError::LengthMismatch {
+                what: "quantiles",
+                expected: self.levels.len(),
+                got: self.quantiles.len(),
+            }
+            .into());
+        }
+        if let Some(&q) = self.levels.iter().find(|&&q| !(0.0..=1.0).contains(&q)) {
+            return bad("quantile level", q);
+        }
+        increasing("quantile levels", &self.levels, true)?;
+        let none = self.quantiles.iter().all(|q| q.is_nan());
+        if !none {
+            increasing("quantiles", &self.quantiles, false)?;
+        }
+        let pdf = &self.pdf;
+        let edges = if pdf.density.is_empty() {
+            0
+        } else {
+            pdf.density.len() + 1
+        };
+        if pdf.edges.len() != edges {
+            return Err(DataError::LengthMismatch {
+                what: "pdf edges",
+                expected: edges,
+                got: pdf.edges.len(),
+            }
+            .into());
+        }
+        increasing("pdf edges", &pdf.edges, false)?;
+        if let Some(&d) = pdf.density.iter().find(|&&d| !(d >= 0.0)) {
+            return bad("pdf density", d);
+        }
+        if !(0.0..=1.0).contains(&pdf.zeros) {
+            return bad("pdf zeros", pdf.zeros);
+        }
+        Ok(())
+    }
+
+    /// The summary as a CSV table `name,time,statistic,value`, header included: the
+    /// statistics `count`, `mean`, `mean_se`, `std`, `std_se`, `min`, `max`, `alpha`, one
+    /// row `q<level>` per quantile (e.g. `q0.05`), `pdf_zeros`, then the rows `pdf_edge`
+    /// and `pdf_density` in order. Numbers are written so that they read back bit for bit
+    /// (`NaN`, `inf`, `-inf` as such).
+    pub fn to_csv(&self) -> String {
+        Self::csv(core::slice::from_ref(self))
+    }
+
+    /// Several summaries as one CSV table (as [`Summary::to_csv`], one header).
+    pub fn csv(summaries: &[Summary]) -> String {
+        let mut out = format!("{HEADER}\n");
+        for s in summaries {
+            let head = format!("{},{}", quote(&s.name), s.time);
+            let mut row = |statistic: &str, value: String| {
+                out.push_str(&format!("{head},{statistic},{value}\n"));
+            };
+            row("count", s.count.to_string());
+            let scalars = [s.mean, s.mean_se, s.std, s.std_se, s.min, s.max, s.alpha];
+            for (name, v) in SCALARS[1..].iter().zip(scalars) {
+                row(name, format!("{v:e}"));
+            }
+            for (l, q) in s.levels.iter().zip(&s.quantiles) {
+                row(&format!("q{l}"), format!("{q:e}"));
+            }
+            row("pdf_zeros", format!("{:e}", s.pdf.zeros));
+            for e in &s.pdf.edges {
+                row("pdf_edge", format!("{e:e}"));
+            }
+            for d in &s.pdf.density {
+                row("pdf_density", format!("{d:e}"));
+            }
+        }
+        out
+    }
+
+    /// Read a table written by [`Summary::to_csv`] or [`Summary::csv`]: each summary
+    /// starts at its `count` row, and is validated as the library writes them.
+    ///
+    /// # Errors
+    ///
+    /// [`DataError::Parse`](crate::DataError::Parse) for a missing header, a row without
+    /// four fields, an unknown statistic, a number that does not parse, or a row of
+    /// another observable or time than its summary's;
+    /// [`DataError::Duplicate`](crate::DataError::Duplicate) for a statistic given twice,
+    /// [`DataError::Missing`](crate::DataError::Missing) for one not given;
+    /// [`DataError::Inadmissible`](crate::DataError::Inadmissible),
+    /// [`DataError::NotIncreasing`](crate::DataError::NotIncreasing) and
+    /// [`DataError::LengthMismatch`](crate::DataError::LengthMismatch) for values the
+    /// library cannot have written (a negative standard deviation, decreasing quantiles,
+    /// densities without their edges, …).
+    pub fn from_csv(text: &str) -> Result<Vec<Summary>> {
+        let records = records(text)?;
+        let mut rows = records.into_iter();
+        match rows.next() {
+            Some((_, h)) if h.len() == 4 && h.join(",") == HEADER => {}
+            other => return Err(parse("summary header", other.map(|r| r.1.join(",")))),
+        }
+        let mut out: Vec<Reader> = Vec::new();
+        for (line, fields) in rows {
+            let [name, time, statistic, value]: [String; 4] = fields
+                .try_into()
+                .map_err(|f: Vec<String>| parse("summary row (4 fields)", Some(f.join(","))))?;
+            if statistic == "count" {
+                let t = time
+                    .parse::<f64>()
+                    .map_err(|_| parse("summary time", Some(time.clone())))?;
+                out.push(Reader::new(name.clone(), time.clone(), t));
+            }
+            let r = match out.last_mut() {
+                Some(r) if r.name == name && r.time_text == time => r,
+                _ => return Err(parse("summary row of the summary above", Some(name))),
+            };
+            r.read(line, &statistic, &value)?;
+        }
+        out.into_iter()
+            .enumerate()
+            .map(|(record, r)| r.finish(record))
+            .collect()
+    }
+}
+
+/// `xs` increasing (strictly if `strict`), no NaN.
+fn increasing(what: &'static str, xs: &[f64], strict: bool) -> Result<()> {
+    let ok = |a: f64, b: f64| if strict { b > a } else { b >= a };
+    if let Some(i) = (0..xs.len()).find(|&i| xs[i].is_nan() || (i > 0 && !ok(xs[i - 1], xs[i]))) {
+        return Err(DataError::NotIncreasing {
+            what,
+            index: i,
+            value: xs[i],
+        }
+        .into());
+    }
+    Ok(())
+}
+
+fn parse(what: &'static str, text: Option<String>) -> Error {
+    DataError::Parse {
+        what,
+        text: text.unwrap_or_default(),
+    }
+    .into()
+}
+
+/// The CSV records of `text` with their first line (from 1): a quoted field may span
+/// lines; blank lines are skipped.
+fn records(text: &str) -> Result<Vec<(usize, Vec<String>)>> {
+    let mut out = Vec::new();
+    let mut pending = String::new();
+    let mut start = 0;
+    for (i, piece) in text.split('\n').enumerate() {
+        if pending.is_empty() {
+            start = i + 1;
+        } else {
+            pending.push('\n');
+        }
+        pending.push_str(piece);
+        let record = pending.strip_suffix('\r').unwrap_or(&pending);
+        if record.trim().is_empty() {
+            pending.clear();
+            continue;
+        }
+        if let Some(fields) = split_csv(record) {
+            out.push((start, fields));
+            pending.clear();
+        }
+    }
+    if !pending.is_empty() {
+        return Err(parse("summary row (an unterminated quote)", Some(pending)));
+    }
+    Ok(out)
+}
+
+/// A summary being read from its rows.
+struct Reader {
+    name: String,
+    time_text: String,
+    time: f64,
+    scalars: [Option<f64>; 8],
+    count: u64,
+    levels: Vec<f64>,
+    quantiles: Vec<f64>,
+    zeros: Option<f64>,
+    edges: Vec<f64>,
+    density: Vec<f64>,
+}
+
+impl Reader {
+    fn new(name: String, time_text: String, time: f64) -> Self {
+        Self {
+            name,
+            time_text,
+            time,
+            scalars: [None; 8],
+            count: 0,
+            levels: Vec::new(),
+            quantiles: Vec::new(),
+            zeros: None,
+            edges: Vec::new(),
+            density: Vec::new(),
+        }
+    }
+
+    fn read(&mut self, line: usize, statistic: &str, value: &str) -> Result<()> {
+        let num = |s: &str| {
+            s.parse::<f64>()
+                .map_err(|_| parse("summary value", Some(s.into())))
+        };
+        let once = |slot: &mut Option<f64>, what: &'static str, v: f64| {
+            if slot.replace(v).is_some() {
+                return Err(Error::Data(DataError::Duplicate { what, line }));
+            }
+            Ok(())
+        };
+        if let Some(k) = SCALARS.iter().position(|&s| s == statistic) {
+            if k == 0 {
+                self.count = value
+                    .parse::<u64>()
+                    .map_err(|_| parse("summary count", Some(value.into())))?;
+            }
+            let v = if k == 0 { 0.0 } else { num(value)? };
+            return once(&mut self.scalars[k], SCALARS[k], v);
+        }
+        match statistic {
+            "pdf_zeros" => once(&mut self.zeros, "pdf_zeros", num(value)?)?,
+            "pdf_edge" => self.edges.push(num(value)?),
+            "pdf_density" => self.density.push(num(value)?),
+            _ => {
+                let level = statistic
+                    .strip_prefix('q')
+                    .and_then(|l| l.parse::<f64>().ok())
+                    .ok_or_else(|| parse("summary statistic", Some(statistic.into())))?;
+                if self.levels.contains(&level) {
+                    return Err(DataError::Duplicate {
+                        what: "quantile",
+                        line,
+                    }
+                    .into());
+                }
+                self.levels.push(level);
+                self.quantiles.push(num(value)?);
+            }
+        }
+        Ok(())
+    }
+
+    fn finish(self, record: usize) -> Result<Summary> {
+        let missing = |what: &'static str| Error::Data(DataError::Missing { what, record });
+        let mut v = [0.0; 8];
+        for (k, slot) in self.scalars.iter().enumerate() {
+            v[k] = slot.ok_or_else(|| missing(SCALARS[k]))?;
+        }
+        let zeros = self.zeros.ok_or_else(|| missing("pdf_zeros"))?;
+        let s = Summary {
+            name: self.name,
+            time: self.time,
+            count: self.count,
+            mean: v[1],
+            mean_se: v[2],
+            std: v[3],
+            std_se: v[4],
+            min: v[5],
+            max: v[6],
+            alpha: v[7],
+            levels: self.levels,
+            quantiles: self.quantiles,
+            pdf: SketchPdf {
+                edges: self.edges,
+                density: self.density,
+                zeros,
+            },
+        };
+        s.validate()?;
+        Ok(s)
+    }
+}
