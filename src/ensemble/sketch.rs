@@ -174,14 +174,15 @@ impl SketchPdf {
 ///
 /// # Memory cap
 ///
-/// Each store holds at most [`MAX_SKETCH_BUCKETS`] consecutive buckets: when the highest
-/// index of a store is `T`, the samples of that sign below `γ^(T − cap)` in magnitude are
-/// counted in bucket `T − cap + 1`, the lowest one kept (DDSketch's collapse of the lowest
-/// buckets). The rule depends on `T` alone, the largest magnitude of the sign, so it
-/// keeps the sketch a function of the multiset. Its effect: quantiles of magnitudes above
-/// `max |x| · γ^(−cap)` keep the relative accuracy `α`; smaller ones are returned as that
-/// bucket's value, too large in magnitude by at most `max |x| · γ^(1 − cap)` — with
-/// `α = 0.01` that is `10^(−35)` of the largest magnitude, with `α = 0.001` `1/3600` of it.
+/// Each store holds at most [`MAX_SKETCH_BUCKETS`] (`cap`) consecutive buckets: when the
+/// highest index of a store is `T`, the samples of that sign below `γ^(T − cap)` in
+/// magnitude are counted in bucket `T − cap + 1`, the lowest one kept (DDSketch's collapse
+/// of the lowest buckets). The rule depends on `T` alone — the largest magnitude of the
+/// sign — so it keeps the sketch a function of the multiset. Its effect: quantiles of
+/// magnitudes above `max |x| · γ^(1 − cap)` keep the relative accuracy `α`; smaller ones
+/// are returned as that bucket's value, larger in magnitude but at most
+/// `max |x| · γ^(2 − cap)` — with `α = 0.01` about `10^(−35)` of the largest magnitude,
+/// with `α = 0.001` about `1/3600` of it.
 /// The collapse is rarely reached: a sketch of samples spanning a range of magnitudes
 /// `r` holds about `ln r / (2α)` buckets per sign.
 ///
@@ -478,6 +479,7 @@ impl QuantileSketch {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use rand_distr::Distribution;
 
     #[test]
     fn the_logarithm_is_accurate() {
@@ -511,6 +513,124 @@ mod tests {
             let v = QuantileSketch::edge(i, lg) * rep;
             assert!((v - x).abs() <= 0.01 * x * (1.0 + 1e-9), "{x} {v}");
         }
+    }
+
+    fn draw(seed: u64, n: usize, f: impl Fn(&mut rand_chacha::ChaCha8Rng) -> f64) -> Vec<f64> {
+        use rand::SeedableRng;
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        (0..n).map(|_| f(&mut rng)).collect()
+    }
+
+    fn sketch_of(alpha: f64, xs: &[f64]) -> QuantileSketch {
+        let mut s = QuantileSketch::new(alpha).unwrap();
+        xs.iter().for_each(|&x| s.push(x));
+        s
+    }
+
+    /// Every quantile level `k/200` of 20 000 samples of both signs (seed 21), zeros and
+    /// magnitudes over `10^±decades` is within `α` (relative) of the exact sample quantile
+    /// of rank `⌊q (n − 1)⌋` while the magnitudes fit the cap (α = 0.05 and 0.01 over
+    /// 10^±12, α = 0.001 over 10^±1.5); beyond it (α = 0.001 over 10^±12) a quantile
+    /// below the collapse is returned larger in magnitude, at most `max |x| γ^(2 − cap)`.
+    #[test]
+    fn quantiles_are_within_alpha_of_the_exact_sample_quantiles() {
+        use rand::RngExt;
+        for (alpha, decades) in [(0.05, 12.0), (0.01, 12.0), (0.001, 1.5), (0.001, 12.0)] {
+            let xs = draw(21, 20_000, |r| {
+                let u: f64 = r.random();
+                let sign = if r.random::<f64>() < 0.3 { -1.0 } else { 1.0 };
+                if u < 0.01 {
+                    0.0
+                } else {
+                    sign * 10f64.powf(decades * (2.0 * r.random::<f64>() - 1.0))
+                }
+            });
+            let mut sorted = xs.clone();
+            sorted.sort_by(f64::total_cmp);
+            let s = sketch_of(alpha, &xs);
+            let gamma = s.gamma();
+            let cap = MAX_SKETCH_BUCKETS as i32;
+            for k in 0..=200 {
+                let q = k as f64 / 200.0;
+                let exact = sorted[(q * (xs.len() - 1) as f64).floor() as usize];
+                let got = s.quantile(q).unwrap();
+                let largest = if exact < 0.0 {
+                    -sorted[0]
+                } else {
+                    sorted[xs.len() - 1]
+                };
+                let within = (got - exact).abs() <= alpha * exact.abs() * (1.0 + 1e-9);
+                // the collapse starts between max |x| γ^(−cap) and max |x| γ^(1 − cap)
+                let maybe_collapsed = exact.abs() < largest * gamma.powi(1 - cap);
+                let raised = got.abs() >= exact.abs() && got.abs() <= largest * gamma.powi(2 - cap);
+                let ok = within || (maybe_collapsed && raised);
+                assert!(ok, "α {alpha} q {q}: {got} {exact}");
+            }
+            assert!(s.positive.counts.len() <= MAX_SKETCH_BUCKETS);
+        }
+    }
+
+    /// Exponential samples (rate 1, n = 200 000, seed 22): the quantile `q` is `−ln(1 − q)`
+    /// within `α x_q` plus 4 standard errors of a sample quantile (`√(q/((1 − q) n))`), and
+    /// every bucket's density on [0.5, 2] is `e^(−x)` averaged over it within 5 standard
+    /// errors of its count; the densities integrate to 1.
+    #[test]
+    fn quantiles_and_density_of_exponential_samples() {
+        let n = 200_000;
+        let alpha = 0.01;
+        let s = sketch_of(alpha, &draw(22, n, |r| rand_distr::Exp1.sample(r)));
+        let nf = n as f64;
+        for q in [0.01, 0.05, 0.25, 0.5, 0.75, 0.95, 0.99] {
+            let x = -(1.0f64 - q).ln();
+            let sd = (q / ((1.0 - q) * nf)).sqrt();
+            let got = s.quantile(q).unwrap();
+            assert!((got - x).abs() <= alpha * x + 4.0 * sd, "q {q}: {got} {x}");
+        }
+        let pdf = s.pdf();
+        let widths: Vec<f64> = pdf.edges().windows(2).map(|w| w[1] - w[0]).collect();
+        let mass: f64 = pdf.density().iter().zip(&widths).map(|(d, w)| d * w).sum();
+        assert!((mass - 1.0).abs() < 1e-12, "{mass}");
+        for (k, w) in pdf.edges().windows(2).enumerate() {
+            if w[0] >= 0.5 && w[1] <= 2.0 {
+                let expected = ((-w[0]).exp() - (-w[1]).exp()) / (w[1] - w[0]);
+                let sd = (expected * (w[1] - w[0]) * nf).sqrt() / (nf * (w[1] - w[0]));
+                let d = pdf.density()[k];
+                assert!(
+                    (d - expected).abs() < 5.0 * sd,
+                    "[{}, {}): {d} {expected}",
+                    w[0],
+                    w[1]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn the_pdf_spans_both_signs_and_sets_zeros_apart() {
+        let s = sketch_of(0.1, &[-2.0, -1.0, 0.0, 0.0, 1.0, 3.0, f64::NAN]);
+        assert_eq!(
+            (s.count(), s.finite(), s.non_finite(), s.zeros()),
+            (7, 6, 1, 2)
+        );
+        let pdf = s.pdf();
+        assert_eq!(pdf.zeros(), 2.0 / 6.0);
+        assert_eq!(pdf.edges().len(), pdf.density().len() + 1);
+        assert!(pdf.edges().windows(2).all(|w| w[0] < w[1]));
+        let mass: f64 = (0..pdf.density().len())
+            .map(|k| pdf.density()[k] * (pdf.edges()[k + 1] - pdf.edges()[k]))
+            .sum();
+        assert!((mass - 4.0 / 6.0).abs() < 1e-12);
+        // the gap between the stores holds nothing
+        let gap = pdf.edges().iter().position(|&e| e > 0.0).unwrap() - 1;
+        assert_eq!(pdf.density()[gap], 0.0);
+        assert!(pdf.edges()[gap] < 0.0);
+        assert_eq!(s.quantile(0.0).unwrap(), s.quantiles(&[0.0]).unwrap()[0]);
+        assert!(s.quantile(0.0).unwrap() < -1.8 && s.quantile(1.0).unwrap() > 2.7);
+        assert_eq!(s.quantile(0.5).unwrap(), 0.0);
+        let empty = QuantileSketch::new(0.1).unwrap();
+        assert!(empty.quantile(0.5).unwrap().is_nan());
+        assert_eq!(empty.pdf(), SketchPdf::default());
+        assert!(s.quantile(1.5).is_err() && s.quantiles(&[0.5, f64::NAN]).is_err());
     }
 
     #[test]

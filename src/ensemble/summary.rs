@@ -478,3 +478,176 @@ impl Reader {
         Ok(s)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn summary(name: &str, xs: &[f64]) -> Summary {
+        let mut m = Moments::default();
+        let mut s = QuantileSketch::new(0.02).unwrap();
+        for &x in xs {
+            m.push(x);
+            s.push(x);
+        }
+        Summary::new(name, 0.15, &m, &s, &Summary::LEVELS).unwrap()
+    }
+
+    fn some() -> Vec<Summary> {
+        let xs: Vec<f64> = (0..500).map(|i| (i as f64 * 0.713).sin() * 1e-4).collect();
+        vec![
+            summary("delta", &xs),
+            summary("a \"quoted\", odd\r\nname", &[0.0, 2.5, 1e-300, -7.0]),
+            summary("empty", &[]),
+        ]
+    }
+
+    #[test]
+    fn csv_reads_back_what_it_writes() {
+        let all = some();
+        assert!(all[2].mean().is_nan() && all[2].quantiles()[0].is_nan());
+        let text = Summary::csv(&all);
+        assert!(text.starts_with("name,time,statistic,value\ndelta,0.15,count,500\n"));
+        let back = Summary::from_csv(&text).unwrap();
+        // NaN statistics compare unequal: compare the text written again, and the bits
+        let again = Summary::csv(&back);
+        assert_eq!(again, text);
+        assert_eq!(back[0], all[0]);
+        assert_eq!(back[1], all[1]);
+        assert_eq!(back[2].name(), "empty");
+        assert_eq!(
+            Summary::from_csv(&all[0].to_csv()).unwrap(),
+            vec![all[0].clone()]
+        );
+        // CRLF line ends read the same (names without line breaks)
+        let plain = Summary::csv(&[all[0].clone(), all[2].clone()]);
+        let crlf = plain.replace('\n', "\r\n");
+        assert_eq!(Summary::csv(&Summary::from_csv(&crlf).unwrap()), plain);
+    }
+
+    #[cfg(feature = "serde")]
+    #[test]
+    fn json_reads_back_what_it_writes_and_is_validated() {
+        for s in some() {
+            let text = serde_json::to_string(&s).unwrap();
+            let back: Summary = serde_json::from_str(&text).unwrap();
+            assert_eq!(serde_json::to_string(&back).unwrap(), text);
+        }
+        let mut v = serde_json::to_value(&some()[0]).unwrap();
+        v["std"] = serde_json::json!(-1.0);
+        let e = serde_json::from_value::<Summary>(v)
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("invalid summary: `std` cannot be -1"), "{e}");
+    }
+
+    #[test]
+    fn bad_tables_are_refused_with_the_reason() {
+        let text = some()[0].to_csv();
+        let edit = |from: &str, to: &str| {
+            assert!(text.contains(from), "{from}");
+            Summary::from_csv(&text.replacen(from, to, 1)).unwrap_err()
+        };
+        let is = |e: Error, f: fn(&DataError) -> bool| match e {
+            Error::Data(d) => assert!(f(&d), "{d}"),
+            other => panic!("{other}"),
+        };
+        is(edit("name,time", "nom,time"), |d| {
+            matches!(
+                d,
+                DataError::Parse {
+                    what: "summary header",
+                    ..
+                }
+            )
+        });
+        is(edit(",std,", ",sd,"), |d| {
+            matches!(
+                d,
+                DataError::Parse {
+                    what: "summary statistic",
+                    ..
+                }
+            )
+        });
+        is(edit(",mean,", ",std,"), |d| {
+            matches!(
+                d,
+                DataError::Duplicate {
+                    what: "std",
+                    line: 5
+                }
+            )
+        });
+        is(edit("delta,0.15,alpha", "delta,0.15,q0.01"), |d| {
+            matches!(
+                d,
+                DataError::Duplicate {
+                    what: "quantile",
+                    ..
+                }
+            )
+        });
+        let zeros = format!("delta,0.15,pdf_zeros,{:e}\n", some()[0].pdf().zeros());
+        is(edit(&zeros, ""), |d| {
+            matches!(
+                d,
+                DataError::Missing {
+                    what: "pdf_zeros",
+                    record: 0
+                }
+            )
+        });
+        is(edit("count,500", "count,-1"), |d| {
+            matches!(
+                d,
+                DataError::Parse {
+                    what: "summary count",
+                    ..
+                }
+            )
+        });
+        is(edit("delta,0.15,max", "delta,0.16,max"), |d| {
+            matches!(
+                d,
+                DataError::Parse {
+                    what: "summary row of the summary above",
+                    ..
+                }
+            )
+        });
+        is(edit("delta,0.15,mean", "delta,0.15,mean,1"), |d| {
+            matches!(
+                d,
+                DataError::Parse {
+                    what: "summary row (4 fields)",
+                    ..
+                }
+            )
+        });
+        is(edit("alpha,2e-2", "alpha,2e0"), |d| {
+            matches!(d, DataError::Inadmissible { what: "alpha", .. })
+        });
+        let std = format!("std,{:e}", some()[0].std());
+        is(edit(&std, "std,-1e0"), |d| {
+            matches!(d, DataError::Inadmissible { what: "std", .. })
+        });
+        let q99 = format!("q0.99,{:e}", some()[0].quantile(0.99).unwrap());
+        is(edit(&q99, "q0.99,-1e9"), |d| {
+            matches!(
+                d,
+                DataError::NotIncreasing {
+                    what: "quantiles",
+                    ..
+                }
+            )
+        });
+        is(edit("pdf_density,", "pdf_edge,"), |d| {
+            matches!(d, DataError::LengthMismatch { .. })
+        });
+        let unterminated = Summary::from_csv(&format!("{text}\"delta,0.15,count,1\n"));
+        is(unterminated.unwrap_err(), |d| {
+            matches!(d, DataError::Parse { .. })
+        });
+    }
+}
