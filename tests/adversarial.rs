@@ -15,7 +15,8 @@ use geardyn::analysis::{
     Kde1d, Kde2d, LyapunovMethod, Stroboscopic, UniformGrid,
 };
 use geardyn::ensemble::{
-    Ensemble, EnsembleConfig, ExactSum, Histogram, Histogram2d, Moments, NonFinitePolicy, SavePaths,
+    Ensemble, EnsembleConfig, ExactSum, Histogram, Histogram2d, Moments, NonFinitePolicy,
+    QuantileSketch, SavePaths,
 };
 use geardyn::excitation::{Constant, FourierSeries, Harmonic, Hold, SampledNoise, WhiteNoise};
 use geardyn::integrate::sde::{
@@ -237,6 +238,61 @@ proptest! {
 // Ensembles
 // ---------------------------------------------------------------------------------------
 
+proptest! {
+    #![proptest_config(common::prop_config(256))]
+
+    /// Quantile sketches: an accuracy outside [1e-6, 1) (NaN, ±∞, 0, negative, ≥ 1) is a
+    /// named error, at `QuantileSketch::new` and `EnsembleConfig::quantiles` alike; a
+    /// level outside [0, 1] too. Any samples give a count of them all, quantiles within
+    /// the finite samples' range (up to `α`), increasing in the level, and a density
+    /// whose bins are ordered and integrate to the fraction of non-zero finite samples.
+    #[test]
+    fn quantile_sketches(
+        alpha in prop_oneof![3 => 1e-3..0.5f64, 1 => value()],
+        observable in size(),
+        xs in values(40),
+        split in 0usize..40,
+        levels in proptest::collection::vec(value(), 0..6),
+    ) {
+        let config = EnsembleConfig::new(4, 0.0, &[0.5], 0.05).unwrap();
+        let s = QuantileSketch::new(alpha);
+        let c = config.quantiles(observable, alpha);
+        prop_assert!(named(&s) && named(&c));
+        prop_assert_eq!(s.is_ok(), c.is_ok());
+        let valid = alpha.is_finite() && (1e-6..1.0).contains(&alpha);
+        prop_assert_eq!(s.is_ok(), valid);
+        let Ok(mut s) = s else { return Ok(()) };
+        let mut other = s.clone();
+        let split = split.min(xs.len());
+        xs[..split].iter().for_each(|&x| s.push(x));
+        xs[split..].iter().for_each(|&x| other.push(x));
+        s.merge(&other).unwrap();
+        prop_assert_eq!(s.count(), xs.len() as u64);
+        let finite: Vec<f64> = xs.iter().copied().filter(|x| x.is_finite()).collect();
+        prop_assert_eq!(s.finite(), finite.len() as u64);
+        let r = s.quantiles(&levels);
+        prop_assert!(named(&r));
+        let in_unit = levels.iter().all(|q| (0.0..=1.0).contains(q));
+        prop_assert_eq!(r.is_ok(), in_unit);
+        let all = s.quantiles(&[0.0, 0.25, 0.5, 0.75, 1.0]).unwrap();
+        if finite.is_empty() {
+            prop_assert!(all.iter().all(|q| q.is_nan()));
+        } else {
+            prop_assert!(all.windows(2).all(|w| w[0] <= w[1]));
+            let lo = finite.iter().copied().fold(f64::INFINITY, f64::min);
+            let hi = finite.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            // relative accuracy, down to the spacing of the subnormals
+            let slack = |x: f64| alpha * x.abs() * (1.0 + 1e-9) + f64::MIN_POSITIVE;
+            prop_assert!(all[0] >= lo - slack(lo) && all[4] <= hi + slack(hi));
+        }
+        let pdf = s.pdf();
+        prop_assert!(pdf.edges().windows(2).all(|w| w[0] <= w[1]));
+        prop_assert!(pdf.density().iter().all(|d| *d >= 0.0));
+        let merged = s.merge(&QuantileSketch::new(if alpha == 0.5 { 0.25 } else { 0.5 }).unwrap());
+        prop_assert!(merged.is_err() && named(&merged));
+    }
+}
+
 fn save_paths() -> impl Strategy<Value = SavePaths> {
     prop_oneof![
         Just(SavePaths::None),
@@ -457,6 +513,8 @@ fn shard(a: u64, b: u64) -> geardyn::ensemble::EnsembleStats {
         .unwrap()
         .histogram_2d((0, -2.0, 2.0, 3), (1, -2.0, 2.0, 3))
         .unwrap()
+        .quantiles(1, 0.05)
+        .unwrap()
         .shard(a, b)
         .unwrap();
     Ensemble::new(&NOISY, Sra1, config)
@@ -511,8 +569,14 @@ proptest! {
                 for k in 0..s.names().len() {
                     for t in 0..nt {
                         let _ = (s.moments(k, t).mean(), s.moments(k, t).std());
+                        let _ = (s.moments(k, t).kurtosis(), s.moments(k, t).std_standard_error());
                         let _ = s.covariance(0, k, t);
                     }
+                }
+                for t in 0..nt {
+                    let q = s.sketch(0, t);
+                    let _ = (q.quantiles(&[0.0, 0.5, 1.0]).unwrap(), q.pdf());
+                    let _ = s.summary_at(&s.names()[1].clone(), s.grid()[t]).map(|x| x.to_csv());
                 }
                 let second = shard(8, 20);
                 let merged = s.merge(&second);

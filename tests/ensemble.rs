@@ -815,3 +815,125 @@ fn the_observer_sees_progress_and_can_cancel() {
         Err(Error::Run(RunError::Cancelled { paths_done: 40 }))
     );
 }
+
+/// Quantile sketches and summaries: bit-identical for any threads, batch size and split
+/// into shards; read by name and time; the sketch's quantiles of δ within `α` of the
+/// exact quantiles of the saved paths; requests checked and compared when merging.
+#[test]
+fn quantile_sketches_are_exact_across_threads_batches_and_shards() {
+    use geardyn::ensemble::Summary;
+    let config = |paths: u64| {
+        ref1_config(paths)
+            .quantiles(0, 0.01)
+            .unwrap()
+            .quantiles(3, 0.001)
+            .unwrap()
+    };
+    let bits = |s: &EnsembleStats| -> Vec<u64> {
+        let mut out = Vec::new();
+        for q in 0..2 {
+            for t in 0..s.grid().len() {
+                let qs = s.sketch(q, t).quantiles(&Summary::LEVELS).unwrap();
+                out.extend(qs.iter().map(|x| x.to_bits()));
+            }
+        }
+        out
+    };
+    let reference = ref1_stats(config(150).threads(1).unwrap().batch_size(64).unwrap());
+    for (threads, batch) in [(2, 7), (8, 13)] {
+        let other = ref1_stats(
+            config(150)
+                .threads(threads)
+                .unwrap()
+                .batch_size(batch)
+                .unwrap(),
+        );
+        assert_bit_identical(&reference, &other);
+        assert_eq!(bits(&reference), bits(&other));
+    }
+    let mut a = ref1_stats(config(150).shard(0, 77).unwrap());
+    a.merge(&ref1_stats(
+        config(150).shard(77, 150).unwrap().batch_size(5).unwrap(),
+    ))
+    .unwrap();
+    assert_bit_identical(&reference, &a);
+    assert_eq!(bits(&reference), bits(&a));
+
+    // by name and time: the summary is the moments and the sketch
+    let s = reference.summary_at("delta", 1.0e-2).unwrap();
+    let m = reference.moments_at("delta", 1.0e-2).unwrap();
+    assert_eq!((s.count(), s.mean(), s.std()), (150, m.mean(), m.std()));
+    assert_eq!(s.std_standard_error(), m.std_standard_error());
+    assert_eq!(s.alpha(), 0.01);
+    let sketch = reference.sketch_at("delta", 1.0e-2).unwrap();
+    assert_eq!(sketch, reference.sketch(0, 4));
+    assert_eq!(
+        s.quantiles(),
+        &sketch.quantiles(&Summary::LEVELS).unwrap()[..]
+    );
+    assert_eq!(
+        reference.sketch_at("energy", 2.0e-3).unwrap().alpha(),
+        0.001
+    );
+    assert!(matches!(
+        reference.sketch_at("delta_dot", 2.0e-3),
+        Err(Error::Config(ConfigError::NotRequested { .. }))
+    ));
+    assert!(matches!(
+        reference.summary_at("nothing", 2.0e-3),
+        Err(Error::Config(ConfigError::UnknownName { .. }))
+    ));
+    assert!(matches!(
+        reference.summary_at("delta", 3.0e-3),
+        Err(Error::Config(ConfigError::NotAnOutputTime { .. }))
+    ));
+
+    // against the exact quantiles of the same paths
+    let sys = presets::ref1().unwrap();
+    let run = Ensemble::new(&sys, Sra1, config(150).save(SavePaths::All))
+        .initial_state(State::<2>::zeros())
+        .observable("energy", |_t, x: &State<2>| 0.5 * x[1] * x[1])
+        .run()
+        .unwrap();
+    assert_eq!(run.stats(), &reference);
+    for t in 0..5 {
+        let mut delta: Vec<f64> = run.saved().iter().map(|p| p.states[t][0]).collect();
+        delta.sort_by(f64::total_cmp);
+        for q in [0.0, 0.01, 0.1, 0.5, 0.9, 0.99, 1.0] {
+            let exact = delta[(q * 149.0f64).floor() as usize];
+            let got = reference.sketch(0, t).quantile(q).unwrap();
+            assert!((got - exact).abs() <= 0.01 * exact.abs() * (1.0 + 1e-9));
+        }
+    }
+
+    // shards with other quantile requests are of another run
+    let other = ref1_stats(
+        ref1_config(150)
+            .quantiles(0, 0.02)
+            .unwrap()
+            .quantiles(3, 0.001)
+            .unwrap()
+            .shard(150, 160)
+            .unwrap(),
+    );
+    let mut w = reference.clone();
+    assert_eq!(
+        w.merge(&other),
+        Err(Error::Merge(MergeError::ShardMismatch {
+            what: "quantile sketches"
+        }))
+    );
+    // an observable that does not exist is refused before the run
+    let bad = ref1_config(4).quantiles(9, 0.01).unwrap();
+    let r = Ensemble::new(&sys, Sra1, bad).run();
+    assert!(matches!(
+        r,
+        Err(Error::Config(ConfigError::IndexOutOfRange {
+            name: "quantile observable",
+            index: 9,
+            ..
+        }))
+    ));
+    assert!(ref1_config(4).quantiles(0, 0.0).is_err());
+    assert!(ref1_config(4).quantiles(0, f64::NAN).is_err());
+}

@@ -371,3 +371,79 @@ fn accumulators_round_trip() {
     assert_eq!(back, h);
     assert_eq!(back.nan(), 1);
 }
+
+/// Quantile sketches and summaries round trip; a corrupted sketch is refused with the
+/// reason.
+#[test]
+fn sketches_and_summaries_round_trip_and_are_validated() {
+    use geardyn::ensemble::{QuantileSketch, Summary};
+    use serde_json::json;
+    let sys = presets::ref1().unwrap();
+    let config = EnsembleConfig::new(40, 0.0, &[2.0e-3, 4.0e-3], 1.0e-5)
+        .unwrap()
+        .seed(5)
+        .quantiles(0, 0.01)
+        .unwrap()
+        .shard(0, 17)
+        .unwrap();
+    let stats = Ensemble::new(&sys, Sra1, config)
+        .initial_state(State::<2>::zeros())
+        .run()
+        .unwrap()
+        .into_stats();
+    round_trip(&stats);
+    let summary = stats.summary_at("delta", 4.0e-3).unwrap();
+    let text = serde_json::to_string(&summary).unwrap();
+    let back: Summary = serde_json::from_str(&text).unwrap();
+    assert_eq!(back, summary);
+    let sketch = stats.sketch(0, 1).clone();
+    let back: QuantileSketch =
+        serde_json::from_str(&serde_json::to_string(&sketch).unwrap()).unwrap();
+    assert_eq!(back, sketch);
+    let refused = |pointer: &str, value: serde_json::Value, reason: &str| {
+        let e = corrupted(&stats, |v| set(v, pointer, value))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("invalid shard") && e.contains(reason),
+            "{pointer}: {e}"
+        );
+    };
+    refused("/sketches/0/alpha", json!(2.0), "relative accuracy 2");
+    refused("/quantile_specs/0/alpha", json!(0.02), "has accuracy 0.01");
+    refused(
+        "/quantile_specs/0/observable",
+        json!(7),
+        "quantile request 0",
+    );
+    refused("/sketches/1/zero", json!(5), "counts 22 samples");
+    let store =
+        |offset: i32, counts: serde_json::Value| json!({ "offset": offset, "counts": counts });
+    refused(
+        "/sketches/1/positive",
+        store(i32::MAX - 3, json!([17])),
+        "beyond",
+    );
+    refused(
+        "/sketches/1/positive",
+        store(0, json!([0, 17])),
+        "first and last non-empty",
+    );
+    refused(
+        "/sketches/1/negative",
+        store(5, json!([])),
+        "first and last non-empty",
+    );
+    refused("/sketches/0/non_finite", json!(u64::MAX), "sketch total");
+    refused("/moments/0/sum_quad/specials", json!(4), "4-th powers -inf");
+    let e = corrupted(&stats, |v| {
+        v.pointer_mut("/sketches")
+            .unwrap()
+            .as_array_mut()
+            .unwrap()
+            .pop();
+    })
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("quantile sketches"), "{e}");
+}

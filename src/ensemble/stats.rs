@@ -964,7 +964,8 @@ impl QuantileSpec {
 }
 
 /// What determines the numbers of an ensemble run besides what [`EnsembleStats`] keeps
-/// beside it (seed, output grid, observable names, histogram requests) and the path range:
+/// beside it (seed, output grid, observable names, histogram and quantile requests) and the
+/// path range:
 /// the start time, the nominal step, the scheme, the system, the initial state and a
 /// caller-given tag. Shards merge only when all of these agree bit for bit
 /// ([`EnsembleStats::merge`]).
@@ -1569,7 +1570,7 @@ impl EnsembleStats {
     ///
     /// Nothing is merged on an error:
     /// [`MergeError::ShardMismatch`](crate::MergeError::ShardMismatch) if the two differ in seed, output grid, observables,
-    /// histograms or anything of their [`Fingerprint`] (start time, step, scheme, system,
+    /// histograms, quantile sketches or anything of their [`Fingerprint`] (start time, step, scheme, system,
     /// initial state, tag); [`MergeError::NoPathRange`] if either has no path range,
     /// [`MergeError::RangesOverlap`] if their path ranges overlap (a shard merged twice, or
     /// with itself), [`MergeError::CountOverflow`] if a merged count would exceed `2^63`.

@@ -19,7 +19,8 @@ use super::stats::Moments;
 /// # Example
 ///
 /// The mean, standard deviation, quantiles and density of δ at the last output time of a
-/// REF-1 ensemble, without saving paths or choosing a range, written as CSV and read back:
+/// REF-1 ensemble, without saving paths or choosing a range, written as JSON and CSV and
+/// read back:
 ///
 /// ```
 /// use geardyn::ensemble::{Ensemble, EnsembleConfig, Summary};
@@ -35,6 +36,11 @@ use super::stats::Moments;
 /// assert!(q05.is_some() && q05 <= q95);
 /// assert_eq!(delta.pdf().edges().len(), delta.pdf().density().len() + 1);
 ///
+/// #[cfg(feature = "serde")]
+/// let _json = {
+///     let json = serde_json::to_string(&delta).expect("JSON"); // std::fs::write("delta.json", &json)
+///     assert_eq!(serde_json::from_str::<Summary>(&json).expect("read back"), delta);
+/// };
 /// let csv = delta.to_csv(); // std::fs::write("delta.csv", &csv)
 /// assert_eq!(Summary::from_csv(&csv)?, vec![delta]);
 /// # Ok::<(), geardyn::Error>(())
