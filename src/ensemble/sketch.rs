@@ -258,11 +258,6 @@ impl QuantileSketch {
     fn index(a: f64, ln_gamma: f64) -> i32 {
         (ln(a) / ln_gamma).ceil() as i32
     }
-    /// The indices of the smallest subnormal and of `f64::MAX`: every bucket lies within.
-    fn index_range(&self) -> (i32, i32) {
-        let lg = ln(self.gamma());
-        (Self::index(5e-324, lg), Self::index(f64::MAX, lg))
-    }
     /// `γ^i`, at most `f64::MAX`.
     fn edge(i: i32, ln_gamma: f64) -> f64 {
         (i as f64 * ln_gamma).exp().min(f64::MAX)
@@ -427,6 +422,11 @@ impl QuantileSketch {
 
 #[cfg(feature = "serde")]
 impl QuantileSketch {
+    /// The indices of the smallest subnormal and of `f64::MAX`: every bucket lies within.
+    fn index_range(&self) -> (i32, i32) {
+        let lg = ln(self.gamma());
+        (Self::index(5e-324, lg), Self::index(f64::MAX, lg))
+    }
     /// The invariants of a sketch the library writes (checked on reading).
     pub(crate) fn validate(&self) -> Result<()> {
         if check_alpha(self.alpha).is_err() {
