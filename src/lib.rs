@@ -94,6 +94,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod analysis;
+mod csv_field;
 pub mod ensemble;
 pub mod error;
 pub mod excitation;

@@ -162,3 +162,31 @@ pub(crate) mod extended_float {
         d.deserialize_any(Visitor)
     }
 }
+
+/// A sequence of `f64` written as [`extended_float`] writes each.
+pub(crate) mod extended_floats {
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    struct Ext(f64);
+
+    impl Serialize for Ext {
+        fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+            super::extended_float::serialize(&self.0, s)
+        }
+    }
+
+    impl<'de> Deserialize<'de> for Ext {
+        fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+            super::extended_float::deserialize(d).map(Ext)
+        }
+    }
+
+    pub fn serialize<S: Serializer>(xs: &[f64], s: S) -> Result<S::Ok, S::Error> {
+        s.collect_seq(xs.iter().map(|&x| Ext(x)))
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
+        let v = Vec::<Ext>::deserialize(d)?;
+        Ok(v.into_iter().map(|e| e.0).collect())
+    }
+}

@@ -33,14 +33,18 @@ mod bins;
 mod exact;
 mod reduce;
 mod runner;
+mod sketch;
 mod stats;
+mod summary;
 
 pub(crate) use bins::check_bins;
 pub use bins::{Bins, Bins2d};
 pub use exact::ExactSum;
 pub use reduce::{Control, Every, Exceedance, PathOutputs, Progress, Reduction};
 pub use runner::{Ensemble, EnsembleConfig, EnsembleResult, NonFinitePolicy, SavePaths, SavedPath};
+pub use sketch::{QuantileSketch, SketchPdf};
 pub use stats::{EnsembleStats, Fingerprint, Histogram, Histogram2d, Moments};
+pub use summary::Summary;
 
 /// The RNG of path `index` under master seed `seed`: ChaCha8 seeded from `seed`, on stream
 /// `index`.
