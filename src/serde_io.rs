@@ -11,7 +11,10 @@ use nalgebra::{Matrix2, Vector2};
 use serde::{Serialize, Serializer};
 
 use crate::error::{check, Error, Result};
-use crate::system::State;
+use nalgebra::SVector;
+
+/// A state (`crate::system::State`, an `SVector<f64, N>`).
+type State<const N: usize> = SVector<f64, N>;
 
 /// The error of a refused document: `invalid {what}: ` and the error that says which
 /// invariant it breaks.

@@ -349,6 +349,51 @@ mod serde_repr {
     }
 }
 
+// Double-double arithmetic (Dekker, Knuth): enough for the variance and the higher
+// moments from the exact sums.
+
+/// `a · b = p + e` exactly (Dekker's product with Veltkamp splitting: no FMA needed, exact
+/// for `|a|, |b| < 2^996` and products that neither overflow nor underflow).
+#[inline]
+pub(crate) fn two_prod(a: f64, b: f64) -> (f64, f64) {
+    #[inline]
+    fn split(x: f64) -> (f64, f64) {
+        let c = 134_217_729.0 * x; // 2^27 + 1
+        let hi = c - (c - x);
+        (hi, x - hi)
+    }
+    let p = a * b;
+    if !p.is_finite() || p == 0.0 {
+        return (p, 0.0);
+    }
+    let (ah, al) = split(a);
+    let (bh, bl) = split(b);
+    let e = ((ah * bh - p) + ah * bl + al * bh) + al * bl;
+    (p, e)
+}
+
+/// `(ah + al) + (bh + bl)` as a double-double.
+pub(crate) fn dd_add(ah: f64, al: f64, bh: f64, bl: f64) -> (f64, f64) {
+    let (s, e) = two_sum(ah, bh);
+    let e = e + al + bl;
+    fast_two_sum(s, e)
+}
+
+/// `(ah + al) · (bh + bl)` as a double-double.
+pub(crate) fn dd_mul(ah: f64, al: f64, bh: f64, bl: f64) -> (f64, f64) {
+    let (p, e) = two_prod(ah, bh);
+    let e = e + ah * bl + al * bh;
+    fast_two_sum(p, e)
+}
+
+/// `(ah + al) / b` as a double-double.
+pub(crate) fn dd_div(ah: f64, al: f64, b: f64) -> (f64, f64) {
+    let q1 = ah / b;
+    let (p, e) = two_prod(q1, b);
+    let r = ((ah - p) - e + al) / b;
+    fast_two_sum(q1, r)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -31,6 +31,7 @@
 
 mod bins;
 mod exact;
+mod moments;
 mod reduce;
 mod runner;
 mod sketch;
@@ -40,10 +41,11 @@ mod summary;
 pub(crate) use bins::check_bins;
 pub use bins::{Bins, Bins2d};
 pub use exact::ExactSum;
+pub use moments::Moments;
 pub use reduce::{Control, Every, Exceedance, PathOutputs, Progress, Reduction};
 pub use runner::{Ensemble, EnsembleConfig, EnsembleResult, NonFinitePolicy, SavePaths, SavedPath};
 pub use sketch::{QuantileSketch, SketchPdf};
-pub use stats::{EnsembleStats, Fingerprint, Histogram, Histogram2d, Moments};
+pub use stats::{EnsembleStats, Fingerprint, Histogram, Histogram2d};
 pub use summary::Summary;
 
 /// The RNG of path `index` under master seed `seed`: ChaCha8 seeded from `seed`, on stream

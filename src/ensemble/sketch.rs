@@ -5,7 +5,7 @@ use crate::limits::MAX_SKETCH_BUCKETS;
 #[cfg(feature = "serde")]
 use crate::serde_io::validated_serde;
 
-use super::stats::add_counts;
+use super::moments::add_counts;
 
 /// The smallest relative accuracy a sketch accepts.
 pub(crate) const MIN_ALPHA: f64 = 1e-6;
@@ -462,7 +462,7 @@ impl QuantileSketch {
         }
         let counts = self.positive.counts.iter().chain(&self.negative.counts);
         let all = counts.copied().chain([self.zero, self.non_finite]);
-        if super::stats::checked_total(all).is_none() {
+        if super::moments::checked_total(all).is_none() {
             let counts = self.positive.counts.iter().chain(&self.negative.counts);
             return Err(MergeError::CountTooLarge {
                 what: "sketch total",
@@ -470,7 +470,7 @@ impl QuantileSketch {
                     .chain([&self.zero, &self.non_finite])
                     .map(|&c| u128::from(c))
                     .sum(),
-                limit: super::stats::MAX_COUNT,
+                limit: super::moments::MAX_COUNT,
             }
             .into());
         }

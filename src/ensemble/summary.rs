@@ -6,8 +6,8 @@ use crate::error::{check, ConfigError, DataError, Error, Result};
 #[cfg(feature = "serde")]
 use crate::serde_io::validated_serde;
 
+use super::moments::Moments;
 use super::sketch::{check_alpha, QuantileSketch, SketchPdf};
-use super::stats::Moments;
 
 /// The summary of one observable at one output time: count, mean and its standard error,
 /// standard deviation and its standard error (from the fourth moment,

@@ -43,7 +43,7 @@ impl<S: StochasticSystem<2, 1> + LoadInput> DiffusionLoaded<S> {
         if inner.noise_kind() != NoiseKind::None {
             return Err(Error::Config(ConfigError::InnerModelNoisy {
                 decorator: "DiffusionLoaded",
-                noise: crate::integrate::sde::noise_name(inner.noise_kind()),
+                noise: inner.noise_kind().name(),
             }));
         }
         Ok(Self { inner, load })

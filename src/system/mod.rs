@@ -279,6 +279,22 @@ pub enum NoiseKind {
 }
 
 impl NoiseKind {
+    /// The kind as text, as it appears in error messages
+    /// ([`ConfigError::SchemeNotApplicable`](crate::ConfigError::SchemeNotApplicable)).
+    ///
+    /// ```
+    /// use geardyn::system::{Calculus, NoiseKind};
+    /// assert_eq!(NoiseKind::Additive.name(), "additive");
+    /// assert_eq!(NoiseKind::Multiplicative(Calculus::Ito).name(), "multiplicative (Itô)");
+    /// ```
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::None => "no",
+            Self::Additive => "additive",
+            Self::Multiplicative(Calculus::Ito) => "multiplicative (Itô)",
+            Self::Multiplicative(Calculus::Stratonovich) => "multiplicative (Stratonovich)",
+        }
+    }
     /// [`NoiseKind::Additive`] if `noisy`, else [`NoiseKind::None`]: the kind of a system
     /// whose noise is additive with a given intensity.
     pub(crate) fn additive_if(noisy: bool) -> Self {

@@ -43,10 +43,10 @@ mod schemes;
 mod solve;
 
 pub use increment::{BrownianPath, Increment};
-pub use schemes::{
-    noise_name, EulerMaruyama, Milstein, SdeScheme, Sra1, Sra3, StochasticHeun, SymplecticEuler,
-};
 pub(crate) use schemes::{step_lanes_per_path, Lanes};
+pub use schemes::{
+    EulerMaruyama, Milstein, SdeScheme, Sra1, Sra3, StochasticHeun, SymplecticEuler,
+};
 pub(crate) use solve::FixedSteps;
 
 /// The scheme to use when there is no reason to choose another: SRA1. Every gear model of

@@ -12,21 +12,11 @@ use crate::error::{Error, Result};
 use crate::integrate::inside;
 use crate::system::{Calculus, NoiseKind, State, StochasticSystem};
 
-/// The noise kind as text, as it appears in [`ConfigError::SchemeNotApplicable`](crate::ConfigError::SchemeNotApplicable).
-pub fn noise_name(kind: NoiseKind) -> &'static str {
-    match kind {
-        NoiseKind::None => "no",
-        NoiseKind::Additive => "additive",
-        NoiseKind::Multiplicative(Calculus::Ito) => "multiplicative (Itô)",
-        NoiseKind::Multiplicative(Calculus::Stratonovich) => "multiplicative (Stratonovich)",
-    }
-}
-
 #[inline]
 fn refuse(scheme: &'static str, kind: NoiseKind, reason: &'static str) -> Error {
     Error::Config(ConfigError::SchemeNotApplicable {
         scheme,
-        noise: noise_name(kind),
+        noise: kind.name(),
         reason,
     })
 }
