@@ -30,7 +30,10 @@
 //! progress bar runs on standard error (plain progress lines when it is not a terminal).
 //!
 //!     cargo run --release --example quickstart [-- --paths N] [--seed S] [--dt DT] [--out DIR]
-//!                                              [--values identified|by-eye]
+//!                                              [--full] [--values identified|by-eye]
+//!
+//! `--help` lists the flags; `--out`, `--seed`, `--paths` and `--full` mean the same in
+//! every example (`examples/support/cli.rs`).
 
 mod support;
 
@@ -38,9 +41,26 @@ use std::io::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
 
+use clap::Parser;
 use geardyn::presets::Chapter2Values;
 use support::ch2::{self, NoiseArgs};
-use support::{Cli, Error};
+use support::cli::{Common, Values};
+use support::Error;
+
+/// The Chapter 2 white-noise study (Section 2.4): both friction coefficients, each a Monte
+/// Carlo ensemble, beside the thesis's numbers.
+#[derive(Parser, Debug)]
+#[command(name = "quickstart")]
+struct Cli {
+    #[command(flatten)]
+    common: Common,
+    /// SRA1 step in s [default: 0.05/ω at the stiffest contact mode reached by 0.7 s]
+    #[arg(long, value_name = "DT", value_parser = support::cli::positive)]
+    dt: Option<f64>,
+    /// The values the thesis omits
+    #[arg(long, value_enum, default_value_t)]
+    values: Values,
+}
 
 struct Args {
     paths: u64,
@@ -50,30 +70,16 @@ struct Args {
     values: Chapter2Values,
 }
 
-const USAGE: &str =
-    "usage: quickstart [--paths N] [--seed S] [--dt DT] [--out DIR] [--values identified|by-eye]
-
-  --paths N      paths per mu (default 400)
-  --seed S       master seed (default 20240204)
-  --dt DT        SRA1 step in s (default 0.05/w at the stiffest contact mode)
-  --out DIR      output folder (default target/geardyn-output/quickstart)
-  --values V     the omitted values: identified (default) or by-eye";
-
 fn main() {
-    let cli = Cli::parse(
-        USAGE,
-        &["--paths", "--seed", "--dt", "--out", "--values"],
-        &[],
-    );
+    let cli = Cli::parse();
     let args = Args {
-        paths: cli.get("--paths", 400),
-        seed: cli.get("--seed", 20_240_204),
-        dt: cli.opt("--dt"),
-        out: PathBuf::from(cli.get("--out", "target/geardyn-output/quickstart".to_string())),
-        values: support::ch2::values_flag(&cli),
+        // paths per μ; --full: the 4000 of chapter2 --full
+        paths: cli.common.paths_or(400, 4000),
+        seed: cli.common.seed_or(20_240_204),
+        dt: cli.dt,
+        out: cli.common.out_dir("quickstart"),
+        values: cli.values.chapter2(),
     };
-    cli.require(args.paths >= 2, "--paths must be at least 2");
-    cli.require(args.dt.is_none_or(|d| d > 0.0), "--dt must be positive");
     if let Err(e) = run(&args) {
         eprintln!("quickstart: {e}");
         std::process::exit(1);

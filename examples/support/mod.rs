@@ -8,6 +8,7 @@
 pub mod ch2;
 pub mod ch3;
 pub mod ch4;
+pub mod cli;
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
