@@ -17,7 +17,13 @@
 //! ```text
 //! cargo run --release --example convergence -- --paths 2000 --seed 1
 //! ```
+//!
+//! The JSON line is also written to `convergence.json` in the `--out` folder (default
+//! `target/geardyn-output/convergence`); `--full` runs 10⁴ paths; `--help` lists the flags.
 
+mod support;
+
+use clap::Parser;
 use geardyn::integrate::sde::{
     solve_on_path, BrownianPath, EulerMaruyama, Milstein, SdeScheme, Sra1, Sra3, StochasticHeun,
     SymplecticEuler,
@@ -27,6 +33,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use geardyn::testing::SmoothOscillator;
+use support::cli::Common;
 
 const T_END: f64 = 2.0;
 const FINE: usize = 4096;
@@ -105,41 +112,20 @@ fn study<Sch: SdeScheme>(scheme: Sch, paths: &[BrownianPath<1>], reference: &[f6
     }
 }
 
+/// Observed strong and weak orders of every SDE scheme on one problem.
+#[derive(Parser, Debug)]
+#[command(name = "convergence")]
+struct Cli {
+    #[command(flatten)]
+    common: Common,
+}
+
 fn main() {
-    let mut paths_n: usize = 2000;
-    let mut seed: u64 = 1;
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let mut i = 0;
-    while i < args.len() {
-        let value = args.get(i + 1);
-        if args[i] == "-h" || args[i] == "--help" {
-            println!("usage: convergence [--paths N] [--seed S]");
-            std::process::exit(0);
-        }
-        match (args[i].as_str(), value) {
-            ("--paths", Some(v)) => match v.parse() {
-                Ok(n) if n >= 2 => paths_n = n,
-                _ => {
-                    eprintln!("--paths needs an integer >= 2, got {v}");
-                    std::process::exit(2);
-                }
-            },
-            ("--seed", Some(v)) => match v.parse() {
-                Ok(s) => seed = s,
-                Err(_) => {
-                    eprintln!("--seed needs an unsigned integer, got {v}");
-                    std::process::exit(2);
-                }
-            },
-            (flag, _) => {
-                eprintln!(
-                    "usage: convergence [--paths N] [--seed S]  (unknown or incomplete: {flag})"
-                );
-                std::process::exit(2);
-            }
-        }
-        i += 2;
-    }
+    let cli = Cli::parse();
+    // --full: 10⁴ coupled paths
+    let paths_n = cli.common.paths_or(2000, 10_000) as usize;
+    let seed = cli.common.seed_or(1);
+    let out = cli.common.out_dir("convergence");
 
     let paths: Vec<BrownianPath<1>> = (0..paths_n)
         .map(|i| {
@@ -204,9 +190,15 @@ fn main() {
             )
         })
         .collect();
-    println!();
-    println!(
+    let line = format!(
         "{{\"problem\":\"smooth_oscillator\",\"paths\":{paths_n},\"seed\":{seed},\"schemes\":[{}]}}",
         schemes.join(",")
     );
+    println!();
+    println!("{line}");
+    let file = out.join("convergence.json");
+    if let Err(e) = std::fs::create_dir_all(&out).and_then(|()| std::fs::write(&file, &line)) {
+        eprintln!("convergence: {}: {e}", file.display());
+        std::process::exit(1);
+    }
 }

@@ -5,6 +5,7 @@
 //!
 //!     cargo run --release --example custom_system
 
+use clap::Parser;
 use geardyn::excitation::{FourierSeries, Harmonic, Signal};
 use geardyn::integrate::Rk4;
 use geardyn::mesh::{Backlash, Interpolation, MeshStiffness, TabulatedStiffness, ViscousDamping};
@@ -59,15 +60,14 @@ impl System<2> for HardeningPair {
     }
 }
 
+/// A gear-pair model composed from parts; prints its response (no flags, writes nothing).
+#[derive(clap::Parser, Debug)]
+#[command(name = "custom_system")]
+struct Cli {}
+
 fn main() -> geardyn::Result<()> {
-    if let Some(flag) = std::env::args().nth(1) {
-        println!("usage: custom_system (no flags)");
-        std::process::exit(if flag == "-h" || flag == "--help" {
-            0
-        } else {
-            2
-        });
-    }
+    // No flags: `--help` says so, anything else is refused.
+    Cli::parse();
     let period = 4.0e-4;
     let stiffness = TabulatedStiffness::new(
         period,

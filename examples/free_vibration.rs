@@ -15,7 +15,9 @@ mod support;
 use std::fs;
 use std::path::PathBuf;
 
+use clap::Parser;
 use support::ch2::{self, FREE_MU};
+use support::cli::OutOnly;
 
 const T_END: f64 = 0.02;
 const SAMPLES: usize = 2001;
@@ -79,11 +81,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     Ok(())
 }
 
+/// Free vibration of the Table 2.1 gear pair (no random numbers: only `--out`).
+#[derive(Parser, Debug)]
+#[command(name = "free_vibration")]
+struct Cli {
+    #[command(flatten)]
+    out: OutOnly,
+}
+
 fn output_dir() -> PathBuf {
-    let cli = support::Cli::parse(
-        "usage: free_vibration [--out DIR]  (default target/geardyn-output/free_vibration)",
-        &["--out"],
-        &[],
-    );
-    PathBuf::from(cli.get("--out", "target/geardyn-output/free_vibration".to_string()))
+    Cli::parse().out.out_dir("free_vibration")
 }

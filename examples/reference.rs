@@ -2,7 +2,11 @@
 //!
 //!     cargo run --release --example reference -- [--problem ref1] [--paths N] [--t-end T]
 //!         [--dt DT] [--scheme em|sym_em|heun|milstein|sra1|sra3] [--threads K] [--seed S]
-//!         [--outputs K] [--batch B]
+//!         [--outputs K] [--batch B] [--out DIR] [--full]
+//!
+//! The line is also written to `reference.json` in the `--out` folder (default
+//! `target/geardyn-output/reference`); `--full` runs REF-1's 10⁴ paths; `--help` lists
+//! the flags.
 //!
 //! `--problem ref1-family` is REF-1 with a random damping coefficient, drawn per path
 //! uniformly within ±50 % of REF-1's (`Ensemble::family`; every member has REF-1's mesh
@@ -17,7 +21,12 @@
 //! same number of threads, filling buffers of standard normals and nothing else;
 //! `rng_bound_ratio = path_steps_per_s × normals_per_step / normals_per_s`.
 
+mod support;
+
+use std::path::PathBuf;
 use std::time::Instant;
+
+use clap::{Parser, ValueEnum};
 
 use geardyn::ensemble::{path_rng, Ensemble, EnsembleConfig};
 use geardyn::excitation::{FourierSeries, Harmonic, RandomParameter, WhiteNoise};
@@ -28,6 +37,7 @@ use geardyn::mesh::{Backlash, SquareWave, ViscousDamping};
 use geardyn::presets;
 use geardyn::system::{Family, LoadInput, LoadNoise, State, SystemFamily, WenYang};
 use rand_distr::{Distribution, StandardNormal};
+use support::cli::Common;
 
 struct Args {
     problem: String,
@@ -35,56 +45,99 @@ struct Args {
     t_end: f64,
     dt: f64,
     scheme: String,
+    kind: Scheme,
     threads: usize,
     seed: u64,
     outputs: usize,
     batch: Option<usize>,
+    out: PathBuf,
 }
 
-fn parse() -> Result<Args, String> {
-    let mut a = Args {
-        problem: "ref1".into(),
-        paths: 2000,
-        t_end: presets::REF1_T_END,
-        dt: presets::REF1_DT,
-        scheme: "em".into(),
-        threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
-        seed: 1,
-        outputs: 1,
-        batch: None,
-    };
-    let mut it = std::env::args().skip(1);
-    while let Some(flag) = it.next() {
-        let mut value = || it.next().ok_or(format!("{flag} needs a value"));
-        match flag.as_str() {
-            "--problem" => a.problem = value()?,
-            "--paths" => a.paths = value()?.parse().map_err(|e| format!("--paths: {e}"))?,
-            "--t-end" => a.t_end = value()?.parse().map_err(|e| format!("--t-end: {e}"))?,
-            "--dt" => a.dt = value()?.parse().map_err(|e| format!("--dt: {e}"))?,
-            "--scheme" => a.scheme = value()?,
-            "--threads" => a.threads = value()?.parse().map_err(|e| format!("--threads: {e}"))?,
-            "--seed" => a.seed = value()?.parse().map_err(|e| format!("--seed: {e}"))?,
-            "--outputs" => a.outputs = value()?.parse().map_err(|e| format!("--outputs: {e}"))?,
-            "--batch" => a.batch = Some(value()?.parse().map_err(|e| format!("--batch: {e}"))?),
-            "-h" | "--help" => {
-                println!("{USAGE}");
-                std::process::exit(0);
-            }
-            other => return Err(format!("unknown flag {other}\n{USAGE}")),
-        }
-    }
-    if a.problem != "ref1" && a.problem != "ref1-family" {
-        return Err(format!(
-            "unknown problem {} (ref1 or ref1-family)",
-            a.problem
-        ));
-    }
-    Ok(a)
+/// The reference problems of REFERENCE_PROBLEMS.md, printed as one JSON line.
+#[derive(Parser, Debug)]
+#[command(name = "reference")]
+struct Cli {
+    #[command(flatten)]
+    common: Common,
+    /// The problem
+    #[arg(long, value_enum, default_value_t = Problem::Ref1)]
+    problem: Problem,
+    /// End time in s [default: REF-1's]
+    #[arg(long, value_name = "T", value_parser = support::cli::positive)]
+    t_end: Option<f64>,
+    /// Step in s [default: REF-1's]
+    #[arg(long, value_name = "DT", value_parser = support::cli::positive)]
+    dt: Option<f64>,
+    /// The scheme
+    #[arg(long, value_enum, default_value_t = Scheme::Em)]
+    scheme: Scheme,
+    /// Worker threads [default: the available parallelism]
+    #[arg(long, value_name = "K", value_parser = clap::value_parser!(u64).range(1..))]
+    threads: Option<u64>,
+    /// Statistics at K evenly spaced times ending at the end time
+    #[arg(long, value_name = "K", default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
+    outputs: u64,
+    /// Paths per batch [default: the ensemble's]
+    #[arg(long, value_name = "B", value_parser = clap::value_parser!(u64).range(1..))]
+    batch: Option<u64>,
 }
 
-const USAGE: &str =
-    "usage: reference [--problem ref1|ref1-family] [--paths N] [--t-end T] [--dt DT] \
-[--scheme em|sra1|...] [--threads K] [--seed S] [--outputs N] [--batch B]";
+#[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+enum Problem {
+    /// REF-1
+    #[value(name = "ref1")]
+    Ref1,
+    /// REF-1 with a random damping coefficient per path
+    #[value(name = "ref1-family")]
+    Ref1Family,
+}
+
+#[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+enum Scheme {
+    /// Euler–Maruyama
+    #[value(name = "em")]
+    Em,
+    /// Symplectic Euler
+    #[value(name = "sym_em")]
+    SymEm,
+    /// Stochastic Heun
+    #[value(name = "heun")]
+    Heun,
+    /// Milstein
+    #[value(name = "milstein")]
+    Milstein,
+    /// SRA1
+    #[value(name = "sra1")]
+    Sra1,
+    /// SRA3
+    #[value(name = "sra3")]
+    Sra3,
+}
+
+fn parse() -> Args {
+    let cli = Cli::parse();
+    fn name(v: &impl ValueEnum) -> String {
+        v.to_possible_value()
+            .map_or(String::new(), |p| p.get_name().to_string())
+    }
+    Args {
+        problem: name(&cli.problem),
+        // --full: REF-1's 10⁴ paths
+        paths: cli.common.paths_or(2000, 10_000),
+        t_end: cli.t_end.unwrap_or(presets::REF1_T_END),
+        dt: cli.dt.unwrap_or(presets::REF1_DT),
+        scheme: name(&cli.scheme),
+        kind: cli.scheme,
+        threads: cli.threads.map_or_else(
+            || std::thread::available_parallelism().map_or(1, |n| n.get()),
+            |k| k as usize,
+        ),
+        seed: cli.common.seed_or(1),
+        outputs: cli.outputs as usize,
+        batch: cli.batch.map(|b| b as usize),
+        out: cli.common.out_dir("reference"),
+    }
+}
 
 struct Run {
     wall: f64,
@@ -193,24 +246,14 @@ fn normals_per_second(threads: usize, per_thread: usize) -> f64 {
 }
 
 fn main() {
-    let a = match parse() {
-        Ok(a) => a,
-        Err(e) => {
-            eprintln!("reference: {e}");
-            std::process::exit(2);
-        }
-    };
-    let r = match a.scheme.as_str() {
-        "em" => run(&a, EulerMaruyama),
-        "sym_em" => run(&a, SymplecticEuler::new(1)),
-        "heun" => run(&a, StochasticHeun),
-        "milstein" => run(&a, Milstein),
-        "sra1" => run(&a, Sra1),
-        "sra3" => run(&a, Sra3),
-        other => {
-            eprintln!("reference: unknown scheme {other}");
-            std::process::exit(2);
-        }
+    let a = parse();
+    let r = match a.kind {
+        Scheme::Em => run(&a, EulerMaruyama),
+        Scheme::SymEm => run(&a, SymplecticEuler::new(1)),
+        Scheme::Heun => run(&a, StochasticHeun),
+        Scheme::Milstein => run(&a, Milstein),
+        Scheme::Sra1 => run(&a, Sra1),
+        Scheme::Sra3 => run(&a, Sra3),
     };
     let r = match r {
         Ok(r) => r,
@@ -223,7 +266,7 @@ fn main() {
     let path_steps_per_s = path_steps / r.wall;
     let normals = normals_per_second(a.threads, 1 << 25);
     let ratio = path_steps_per_s * r.normals_per_step as f64 / normals;
-    println!(
+    let line = format!(
         "{{\"problem\":\"{}\",\"scheme\":\"{}\",\"paths\":{},\"steps\":{},\"threads\":{},\
 \"wall_s\":{:.4},\"path_steps_per_s\":{:.4e},\"normals_per_step\":{},\"normals_per_s\":{:.4e},\
 \"rng_bound_ratio\":{:.3},\"outputs\":{},\"peak_rss_mb\":{:.1},\"mean_x\":{:.6e},\"std_x\":{:.6e},\"mean_v\":{:.6e},\"std_v\":{:.6e}}}",
@@ -244,4 +287,10 @@ fn main() {
         r.mean_v,
         r.std_v
     );
+    println!("{line}");
+    let file = a.out.join("reference.json");
+    if let Err(e) = std::fs::create_dir_all(&a.out).and_then(|()| std::fs::write(&file, &line)) {
+        eprintln!("reference: {}: {e}", file.display());
+        std::process::exit(1);
+    }
 }

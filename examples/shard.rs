@@ -3,17 +3,26 @@
 //! statistics are bit-identical to one run over all paths.
 //!
 //! ```text
-//! cargo run --release --features serde --example shard -- --paths 1000 --range 0 400 --out a.json
-//! cargo run --release --features serde --example shard -- --paths 1000 --range 400 1000 --out b.json
-//! cargo run --release --features serde --example shard -- --merge a.json b.json
+//! cargo run --release --features serde --example shard -- --paths 1000 --range 0 400 --out s
+//! cargo run --release --features serde --example shard -- --paths 1000 --range 400 1000 --out s
+//! cargo run --release --features serde --example shard -- --merge s/shard-0-400.json s/shard-400-1000.json
 //! ```
+//!
+//! A shard of paths `A..B` is written to `shard-A-B.json` in the `--out` folder (default
+//! `target/geardyn-output/shard`); `--help` lists the flags.
 //!
 //! The problem is REF-1 (SRA1, step 1e-6) with statistics at 10, 20, …, 50 ms.
 
+mod support;
+
+use std::path::PathBuf;
+
+use clap::Parser;
 use geardyn::ensemble::{Ensemble, EnsembleConfig, EnsembleStats};
 use geardyn::integrate::sde::Sra1;
 use geardyn::presets;
 use geardyn::system::State;
+use support::cli::Common;
 
 /// The configuration every shard of this run shares.
 pub fn config(paths: u64, seed: u64) -> geardyn::Result<EnsembleConfig> {
@@ -33,38 +42,25 @@ fn run_shard(paths: u64, seed: u64, a: u64, b: u64) -> geardyn::Result<EnsembleS
     Ok(stats)
 }
 
-const USAGE: &str =
-    "usage: shard --out FILE [--paths N] [--seed S] [--range A B] | shard --merge FILE...";
+/// One shard of the REF-1 ensemble written to a file, or shard files merged.
+#[derive(Parser, Debug)]
+#[command(name = "shard")]
+struct Cli {
+    #[command(flatten)]
+    common: Common,
+    /// The paths of this shard, `A B` (paths A..B of --paths) [default: all]
+    #[arg(long, num_args = 2, value_names = ["A", "B"], conflicts_with = "merge")]
+    range: Option<Vec<u64>>,
+    /// Merge these shard files and print the merged statistics
+    #[arg(long, num_args = 1.., value_name = "FILE")]
+    merge: Option<Vec<PathBuf>>,
+}
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    if args.iter().any(|a| a == "-h" || a == "--help") {
-        println!("{USAGE}");
-        return Ok(());
-    }
-    if !args.iter().any(|a| a == "--merge") {
-        let mut i = 0;
-        while i < args.len() {
-            let takes = match args[i].as_str() {
-                "--out" | "--paths" | "--seed" => 1,
-                "--range" => 2,
-                other => {
-                    eprintln!("unknown flag {other}\n{USAGE}");
-                    std::process::exit(2);
-                }
-            };
-            i += 1 + takes;
-        }
-    }
-    let value = |flag: &str| -> Option<&str> {
-        args.iter()
-            .position(|a| a == flag)
-            .and_then(|i| args.get(i + 1))
-            .map(String::as_str)
-    };
-    if let Some(i) = args.iter().position(|a| a == "--merge") {
+    let cli = Cli::parse();
+    if let Some(files) = &cli.merge {
         let mut merged: Option<EnsembleStats> = None;
-        for file in &args[i + 1..] {
+        for file in files {
             let stats: EnsembleStats = serde_json::from_str(&std::fs::read_to_string(file)?)?;
             match merged.as_mut() {
                 None => merged = Some(stats),
@@ -83,18 +79,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         );
         return Ok(());
     }
-    let paths: u64 = value("--paths").unwrap_or("1000").parse()?;
-    let seed: u64 = value("--seed").unwrap_or("1").parse()?;
-    let (a, b) = match args.iter().position(|a| a == "--range") {
-        Some(i) => (
-            args.get(i + 1).ok_or("--range a b")?.parse()?,
-            args.get(i + 2).ok_or("--range a b")?.parse()?,
-        ),
-        None => (0, paths),
+    // --full: the 10⁴ paths of REF-1's reference statistics
+    let paths = cli.common.paths_or(1000, 10_000);
+    let seed = cli.common.seed_or(1);
+    let (a, b) = match cli.range.as_deref() {
+        Some(&[a, b]) => (a, b),
+        _ => (0, paths),
     };
-    let out = value("--out").ok_or("--out FILE is required")?;
+    let dir = cli.common.out_dir("shard");
+    std::fs::create_dir_all(&dir)?;
+    let out = dir.join(format!("shard-{a}-{b}.json"));
     let stats = run_shard(paths, seed, a, b)?;
-    std::fs::write(out, serde_json::to_string(&stats)?)?;
-    eprintln!("shard {a}..{b} of {paths}: wrote {out}");
+    std::fs::write(&out, serde_json::to_string(&stats)?)?;
+    eprintln!("shard {a}..{b} of {paths}: wrote {}", out.display());
     Ok(())
 }

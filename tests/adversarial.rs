@@ -15,7 +15,7 @@ use geardyn::analysis::{
     Kde1d, Kde2d, LyapunovMethod, Stroboscopic, UniformGrid,
 };
 use geardyn::ensemble::{
-    Ensemble, EnsembleConfig, ExactSum, Histogram, Histogram2d, Moments, NonFinitePolicy,
+    Ensemble, EnsembleConfig, ExactSum, Histogram, Histogram2d, Moments, NonFinitePolicy, PdfRange,
     QuantileSketch, SavePaths,
 };
 use geardyn::excitation::{Constant, FourierSeries, Harmonic, Hold, SampledNoise, WhiteNoise};
@@ -290,6 +290,22 @@ proptest! {
         prop_assert!(pdf.density().iter().all(|d| *d >= 0.0));
         let merged = s.merge(&QuantileSketch::new(if alpha == 0.5 { 0.25 } else { 0.5 }).unwrap());
         prop_assert!(merged.is_err() && named(&merged));
+        // a density on uniform bins: any request is a density or a named error, never a
+        // panic; a density is non-negative and holds 1 − outside of the finite samples
+        for range in [
+            PdfRange::Support,
+            PdfRange::Central(levels.first().copied().unwrap_or(0.9)),
+            PdfRange::Given(all[0], levels.get(1).copied().unwrap_or(1.0)),
+        ] {
+            let b = s.binned_pdf(observable, range);
+            prop_assert!(named(&b));
+            if let Ok(b) = b {
+                prop_assert!(b.density().iter().all(|d| d.is_finite() && *d >= 0.0));
+                prop_assert!((0.0..=1.0).contains(&b.outside()));
+                let total = b.integral() + b.outside();
+                prop_assert!((total - 1.0).abs() < 1e-9, "{total}");
+            }
+        }
     }
 }
 

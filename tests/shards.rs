@@ -22,12 +22,12 @@ fn two_processes_merge_to_the_single_run() {
     let (n, split) = (40u64, 17u64);
     let mut files = Vec::new();
     for (a, b) in [(0, split), (split, n)] {
-        let file = dir.join(format!("{a}-{b}.json"));
+        let file = dir.join(format!("shard-{a}-{b}.json"));
         let status = Command::new(&exe)
             .args(["--paths", &n.to_string(), "--seed", "5", "--range"])
             .args([a.to_string(), b.to_string()])
             .arg("--out")
-            .arg(&file)
+            .arg(&dir)
             .status()
             .unwrap();
         assert!(status.success());

@@ -29,6 +29,7 @@
 //! # Ok::<(), geardyn::Error>(())
 //! ```
 
+mod binned;
 mod bins;
 mod exact;
 mod moments;
@@ -38,6 +39,7 @@ mod sketch;
 mod stats;
 mod summary;
 
+pub use binned::{BinnedPdf, PdfRange};
 pub(crate) use bins::check_bins;
 pub use bins::{Bins, Bins2d};
 pub use exact::ExactSum;

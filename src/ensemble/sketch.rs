@@ -370,6 +370,24 @@ impl QuantileSketch {
         }
         qs.iter().map(|&q| self.quantile(q)).collect()
     }
+    /// The sketch's buckets in increasing order of value, each `(low, high, count)`:
+    /// the negative store's `[−γ^i, −γ^(i−1))`, the zeros as `(0, 0, zeros)`, then the
+    /// positive store's `[γ^(i−1), γ^i)`; empty buckets left out.
+    pub(crate) fn spans(&self) -> Vec<(f64, f64, u64)> {
+        let lg = ln(self.gamma());
+        let mut out =
+            Vec::with_capacity(self.negative.counts.len() + self.positive.counts.len() + 1);
+        for (i, c) in self.negative.buckets().rev() {
+            out.push((-Self::edge(i, lg), -Self::edge(i - 1, lg), c));
+        }
+        if self.zero > 0 {
+            out.push((0.0, 0.0, self.zero));
+        }
+        for (i, c) in self.positive.buckets() {
+            out.push((Self::edge(i - 1, lg), Self::edge(i, lg), c));
+        }
+        out
+    }
     /// The density estimate of the buckets ([`SketchPdf`]): bucket `i` of the positive
     /// store is the bin `[γ^(i−1), γ^i)`, of the negative store `[−γ^i, −γ^(i−1))`; a
     /// density is `count / (finite samples · width)`.

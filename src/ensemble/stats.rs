@@ -4,6 +4,7 @@ use crate::error::{ConfigError, MergeError};
 use crate::error::{Error, Result};
 use crate::limits::{MAX_HISTOGRAM_COUNTS, MAX_STATISTICS};
 
+use super::binned::{BinnedPdf, PdfRange};
 use super::bins::{Bins, Bins2d};
 use super::exact::{dd_add, dd_div, dd_mul, two_prod, ExactSum};
 use super::moments::{add_counts, Moments};
@@ -1315,6 +1316,35 @@ impl EnsembleStats {
             sketch,
             levels,
         )
+    }
+    /// The density of the observable `name` at the output time `t` on `bins` uniform bins
+    /// over a range the library chooses by `range` — no range fixed before the run and no
+    /// saved paths: the quantile sketch's counts spread over the bins
+    /// ([`QuantileSketch::binned_pdf`], [`BinnedPdf`] for the error bound per bin).
+    ///
+    /// ```
+    /// use geardyn::ensemble::{Ensemble, EnsembleConfig, PdfRange};
+    /// use geardyn::integrate::sde::Sra1;
+    /// use geardyn::presets;
+    ///
+    /// // REF-1's δ at 2 ms: no histogram range chosen before the run, no paths saved
+    /// let config = EnsembleConfig::new(500, 0.0, &[1e-3, 2e-3], 1e-6)?
+    ///     .seed(7)
+    ///     .quantiles(0, 0.002)?;
+    /// let stats = Ensemble::new(&presets::ref1()?, Sra1, config).run()?.into_stats();
+    /// let pdf = stats.pdf_at("delta", 2e-3, 30, PdfRange::Central(0.99))?;
+    /// assert!(pdf.outside() <= 0.01);
+    /// assert!((pdf.integral() + pdf.outside() - 1.0).abs() < 1e-12);
+    /// let all = stats.pdf_at("delta", 2e-3, 30, PdfRange::Support)?;
+    /// assert_eq!(all.outside(), 0.0);
+    /// # Ok::<(), geardyn::Error>(())
+    /// ```
+    ///
+    /// # Errors
+    ///
+    /// Those of [`EnsembleStats::sketch_at`] and [`QuantileSketch::binned_pdf`].
+    pub fn pdf_at(&self, name: &str, t: f64, bins: usize, range: PdfRange) -> Result<BinnedPdf> {
+        self.sketch_at(name, t)?.binned_pdf(bins, range)
     }
     /// Mean of observable `k` over time.
     pub fn mean_series(&self, k: usize) -> Vec<f64> {

@@ -6,13 +6,17 @@ use crate::error::{check, ConfigError, DataError, Error, Result};
 #[cfg(feature = "serde")]
 use crate::serde_io::validated_serde;
 
+use super::binned::{BinnedPdf, PdfRange};
+use super::bins::Bins;
 use super::moments::Moments;
 use super::sketch::{check_alpha, QuantileSketch, SketchPdf};
 
 /// The summary of one observable at one output time: count, mean and its standard error,
 /// standard deviation and its standard error (from the fourth moment,
-/// [`Moments::std_standard_error`]), min, max, quantiles of relative accuracy `α` and the
-/// density of the quantile sketch ([`SketchPdf`]).
+/// [`Moments::std_standard_error`]), min, max, quantiles of relative accuracy `α`, the
+/// density of the quantile sketch's buckets ([`SketchPdf`]) and the density on
+/// [`Summary::PDF_BINS`] uniform bins over the central [`Summary::PDF_COVERAGE`] of the
+/// samples ([`BinnedPdf`], [`PdfRange::Central`]: the range chosen by the library).
 ///
 /// With the `serde` feature it serialises (`serde_json::to_string(&summary)`), and a
 /// document read back is validated as [`Summary::from_csv`] validates a table.
@@ -37,6 +41,9 @@ use super::sketch::{check_alpha, QuantileSketch, SketchPdf};
 /// let (q05, q95) = (delta.quantile(0.05), delta.quantile(0.95)); // α = 1 %
 /// assert!(q05.is_some() && q05 <= q95);
 /// assert_eq!(delta.pdf().edges().len(), delta.pdf().density().len() + 1);
+/// let pdf = delta.binned_pdf().expect("δ spreads over an interval"); // 50 uniform bins
+/// assert_eq!(pdf.density().len(), Summary::PDF_BINS);
+/// assert!(pdf.outside() <= 1.0 - Summary::PDF_COVERAGE);
 ///
 /// #[cfg(feature = "serde")]
 /// let _json = {
@@ -74,6 +81,7 @@ pub struct Summary {
     #[cfg_attr(feature = "serde", serde(with = "crate::serde_io::extended_floats"))]
     quantiles: Vec<f64>,
     pdf: SketchPdf,
+    binned: Option<BinnedPdf>,
 }
 
 #[cfg(feature = "serde")]
@@ -90,6 +98,11 @@ const SCALARS: [&str; 8] = [
 impl Summary {
     /// The quantile levels of [`EnsembleStats::summary_at`](super::EnsembleStats::summary_at).
     pub const LEVELS: [f64; 7] = [0.01, 0.05, 0.25, 0.5, 0.75, 0.95, 0.99];
+    /// The number of uniform bins of [`Summary::binned_pdf`].
+    pub const PDF_BINS: usize = 50;
+    /// The fraction of the samples the range of [`Summary::binned_pdf`] is chosen to
+    /// cover ([`PdfRange::Central`]).
+    pub const PDF_COVERAGE: f64 = 0.999;
 
     /// The summary of the samples of `moments` and `sketch` (the same samples) of the
     /// observable `name` at `time`, with the quantiles `levels`.
@@ -131,6 +144,10 @@ impl Summary {
             levels: levels.to_vec(),
             quantiles,
             pdf: sketch.pdf(),
+            // the only failures of valid constants: no finite sample, or none spread
+            binned: sketch
+                .binned_pdf(Self::PDF_BINS, PdfRange::Central(Self::PDF_COVERAGE))
+                .ok(),
         })
     }
     /// The observable's name.
@@ -186,9 +203,15 @@ impl Summary {
         let i = self.levels.iter().position(|&l| l == q)?;
         Some(self.quantiles[i])
     }
-    /// The density of the quantile sketch.
+    /// The density of the quantile sketch's buckets (variable widths, no range chosen).
     pub fn pdf(&self) -> &SketchPdf {
         &self.pdf
+    }
+    /// The density on [`Summary::PDF_BINS`] uniform bins over the central
+    /// [`Summary::PDF_COVERAGE`] of the samples ([`BinnedPdf`]); `None` when the samples
+    /// span no interval (none finite, or all in one value).
+    pub fn binned_pdf(&self) -> Option<&BinnedPdf> {
+        self.binned.as_ref()
     }
 
     /// Every invariant of a summary the library writes (checked on reading).
@@ -247,13 +270,16 @@ impl Summary {
         if !(0.0..=1.0).contains(&pdf.zeros) {
             return bad("pdf zeros", pdf.zeros);
         }
-        Ok(())
+        self.binned.as_ref().map_or(Ok(()), BinnedPdf::validate)
     }
 
     /// The summary as a CSV table `name,time,statistic,value`, header included: the
     /// statistics `count`, `mean`, `mean_se`, `std`, `std_se`, `min`, `max`, `alpha`, one
     /// row `q<level>` per quantile (e.g. `q0.05`), `pdf_zeros`, then the rows `pdf_edge`
-    /// and `pdf_density` in order. Numbers are written so that they read back bit for bit
+    /// and `pdf_density` in order; with a binned density, the rows `binned_low`,
+    /// `binned_high`, `binned_outside`, the rule (`binned_support` 1,
+    /// `binned_central` with the coverage, or `binned_given` 1), then `binned_density` and
+    /// `binned_bound` ([`BinnedPdf::straddling`]) per bin in order. Numbers are written so that they read back bit for bit
     /// (`NaN`, `inf`, `-inf` as such).
     pub fn to_csv(&self) -> String {
         Self::csv(core::slice::from_ref(self))
@@ -281,6 +307,23 @@ impl Summary {
             }
             for d in &s.pdf.density {
                 row("pdf_density", format!("{d:e}"));
+            }
+            if let Some(b) = &s.binned {
+                let (low, high) = b.bins().range();
+                row("binned_low", format!("{low:e}"));
+                row("binned_high", format!("{high:e}"));
+                row("binned_outside", format!("{:e}", b.outside()));
+                match b.range_rule() {
+                    PdfRange::Support => row("binned_support", "1".into()),
+                    PdfRange::Central(c) => row("binned_central", format!("{c:e}")),
+                    PdfRange::Given(..) => row("binned_given", "1".into()),
+                }
+                for d in b.density() {
+                    row("binned_density", format!("{d:e}"));
+                }
+                for d in b.straddling() {
+                    row("binned_bound", format!("{d:e}"));
+                }
             }
         }
         out
@@ -395,6 +438,44 @@ struct Reader {
     zeros: Option<f64>,
     edges: Vec<f64>,
     density: Vec<f64>,
+    binned: Binned,
+}
+
+/// The binned-density rows of a summary being read.
+#[derive(Default)]
+struct Binned {
+    low: Option<f64>,
+    high: Option<f64>,
+    outside: Option<f64>,
+    rule: Option<(&'static str, f64)>,
+    density: Vec<f64>,
+    bound: Vec<f64>,
+}
+
+impl Binned {
+    /// The density, `None` without any of its rows.
+    fn finish(self, record: usize) -> Result<Option<BinnedPdf>> {
+        let any = self.low.is_some()
+            || self.high.is_some()
+            || self.outside.is_some()
+            || self.rule.is_some()
+            || !self.density.is_empty()
+            || !self.bound.is_empty();
+        if !any {
+            return Ok(None);
+        }
+        let missing = |what: &'static str| Error::Data(DataError::Missing { what, record });
+        let low = self.low.ok_or_else(|| missing("binned_low"))?;
+        let high = self.high.ok_or_else(|| missing("binned_high"))?;
+        let outside = self.outside.ok_or_else(|| missing("binned_outside"))?;
+        let range = match self.rule.ok_or_else(|| missing("binned rule"))? {
+            ("binned_central", c) => PdfRange::Central(c),
+            ("binned_given", _) => PdfRange::Given(low, high),
+            _ => PdfRange::Support,
+        };
+        let bins = Bins::new(low, high, self.density.len())?;
+        BinnedPdf::from_parts(bins, self.density, outside, self.bound, range).map(Some)
+    }
 }
 
 impl Reader {
@@ -410,6 +491,7 @@ impl Reader {
             zeros: None,
             edges: Vec::new(),
             density: Vec::new(),
+            binned: Binned::default(),
         }
     }
 
@@ -437,6 +519,25 @@ impl Reader {
             "pdf_zeros" => once(&mut self.zeros, "pdf_zeros", num(value)?)?,
             "pdf_edge" => self.edges.push(num(value)?),
             "pdf_density" => self.density.push(num(value)?),
+            "binned_low" => once(&mut self.binned.low, "binned_low", num(value)?)?,
+            "binned_high" => once(&mut self.binned.high, "binned_high", num(value)?)?,
+            "binned_outside" => once(&mut self.binned.outside, "binned_outside", num(value)?)?,
+            rule @ ("binned_support" | "binned_central" | "binned_given") => {
+                let rule: &'static str = match rule {
+                    "binned_support" => "binned_support",
+                    "binned_central" => "binned_central",
+                    _ => "binned_given",
+                };
+                if self.binned.rule.replace((rule, num(value)?)).is_some() {
+                    return Err(DataError::Duplicate {
+                        what: "binned rule",
+                        line,
+                    }
+                    .into());
+                }
+            }
+            "binned_density" => self.binned.density.push(num(value)?),
+            "binned_bound" => self.binned.bound.push(num(value)?),
             _ => {
                 let level = statistic
                     .strip_prefix('q')
@@ -463,6 +564,7 @@ impl Reader {
             v[k] = slot.ok_or_else(|| missing(SCALARS[k]))?;
         }
         let zeros = self.zeros.ok_or_else(|| missing("pdf_zeros"))?;
+        let binned = self.binned.finish(record)?;
         let s = Summary {
             name: self.name,
             time: self.time,
@@ -481,6 +583,7 @@ impl Reader {
                 density: self.density,
                 zeros,
             },
+            binned,
         };
         s.validate()?;
         Ok(s)
@@ -592,6 +695,38 @@ mod tests {
                 d,
                 DataError::Duplicate {
                     what: "quantile",
+                    ..
+                }
+            )
+        });
+        // the binned density: every row needed, densities >= 0, the bins' count
+        let b = some()[0].binned_pdf().unwrap().clone();
+        let high = format!("delta,0.15,binned_high,{:e}\n", b.bins().range().1);
+        is(edit(&high, ""), |d| {
+            matches!(
+                d,
+                DataError::Missing {
+                    what: "binned_high",
+                    ..
+                }
+            )
+        });
+        let d0 = format!("delta,0.15,binned_density,{:e}\n", b.density()[0]);
+        is(edit(&d0, "delta,0.15,binned_density,-1e0\n"), |d| {
+            matches!(
+                d,
+                DataError::Inadmissible {
+                    what: "binned pdf density",
+                    ..
+                }
+            )
+        });
+        let b0 = format!("delta,0.15,binned_bound,{:e}\n", b.straddling()[0]);
+        is(edit(&b0, ""), |d| {
+            matches!(
+                d,
+                DataError::LengthMismatch {
+                    what: "binned pdf bounds",
                     ..
                 }
             )
