@@ -17,6 +17,8 @@ mod support;
 
 use std::thread;
 
+use clap::{Parser, ValueEnum};
+
 use geardyn::mesh::RollAngle;
 use geardyn::presets::{self, Chapter2Values};
 use geardyn::studies::identify::{
@@ -29,22 +31,56 @@ use geardyn::pi::GaussianForm;
 use geardyn::presets::Chapter3Values;
 use geardyn::presets::Chapter4Values;
 use geardyn::system::{LeverForm, LoadInput};
+use support::cli::OutOnly;
 use support::{ch2, ch3, ch4};
-use support::{Cli, Error, Output, MM};
+use support::{Error, Output, MM};
 
-const USAGE: &str =
-    "usage: calibrate [--chapter 2|3|4|all] [--stages LIST] [--quick] [--out DIR] [--seed S]
+/// Identifies the values the thesis leaves out from the numbers it prints, chapter by
+/// chapter, and writes the fits, residuals and sweeps as CSV to the output folder.
+#[derive(Parser, Debug)]
+#[command(name = "calibrate")]
+struct Cli {
+    #[command(flatten)]
+    out: OutOnly,
+    /// Base seed of the per-path random streams
+    #[arg(long, value_name = "N", default_value_t = 20_180_702)]
+    seed: u64,
+    /// The chapter to calibrate
+    #[arg(long, value_enum, default_value_t = Chapter::All)]
+    chapter: Chapter,
+    /// Chapter 2's stages to run; without fit, the later stages start from the identified
+    /// preset [default: all]
+    #[arg(long, value_enum, value_delimiter = ',', value_name = "LIST")]
+    stages: Vec<Stage>,
+    /// Smaller fits, sweeps and ensembles (each stage's sizes are its own, so there is no
+    /// --paths)
+    #[arg(long)]
+    quick: bool,
+}
 
-Identifies the values the thesis leaves out from the numbers it prints, chapter by
-chapter, and writes the fits, residuals and sweeps as CSV to the output folder
-(default target/geardyn-output/calibrate).
+#[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+enum Chapter {
+    #[value(name = "2")]
+    Two,
+    #[value(name = "3")]
+    Three,
+    #[value(name = "4")]
+    Four,
+    #[value(name = "all")]
+    All,
+}
 
-  --chapter C    2, 3, 4 or all (default all)
-  --stages LIST  Chapter 2's stages to run, comma-separated, of fit, regime, diffusion,
-                 white-noise (default all); without fit, the later stages start from the
-                 identified preset
-  --quick        smaller fits, sweeps and ensembles
-  --seed S       master seed (default 20180702)";
+#[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+enum Stage {
+    /// The fit of the omitted values to the printed numbers
+    Fit,
+    /// The regime sweep
+    Regime,
+    /// The diffusion-load study
+    Diffusion,
+    /// The white-noise study
+    WhiteNoise,
+}
 
 /// The friction coefficients of Table 2.4.
 const MUS: [f64; 6] = [0.0, 0.01, 0.02, 0.03, 0.04, 0.05];
@@ -61,39 +97,32 @@ const CENTER_DISCREPANCY: f64 = 0.2;
 const DELTA_DOT_DISCREPANCY: f64 = 10.0;
 
 fn main() {
-    let cli = Cli::parse(
-        USAGE,
-        &["--chapter", "--stages", "--out", "--seed"],
-        &["--quick"],
-    );
-    let stages: String = cli.get("--stages", "fit,regime,diffusion,white-noise".to_string());
-    let stages: Vec<String> = stages.split(',').map(|t| t.trim().to_string()).collect();
-    cli.require(
-        stages
-            .iter()
-            .all(|t| ["fit", "regime", "diffusion", "white-noise"].contains(&t.as_str())),
-        "--stages takes fit, regime, diffusion, white-noise",
-    );
-    let chapter: String = cli.get("--chapter", "all".to_string());
-    cli.require(
-        ["2", "3", "4", "all"].contains(&chapter.as_str()),
-        "--chapter takes 2, 3, 4 or all",
-    );
-    let out: String = cli.get("--out", "target/geardyn-output/calibrate".to_string());
-    let settings = Settings {
-        quick: cli.has("--quick"),
-        seed: cli.get("--seed", 20_180_702),
-        stages,
+    let cli = Cli::parse();
+    let stages = if cli.stages.is_empty() {
+        Stage::value_variants().to_vec()
+    } else {
+        cli.stages.clone()
     };
+    let name = |v: Stage| {
+        v.to_possible_value()
+            .map_or(String::new(), |p| p.get_name().to_string())
+    };
+    let out = cli.out.out_dir("calibrate");
+    let settings = Settings {
+        quick: cli.quick,
+        seed: cli.seed,
+        stages: stages.into_iter().map(name).collect(),
+    };
+    let chapter = cli.chapter;
     let run = || -> Result<(), Error> {
         let mut out = Output::new(out)?;
-        if chapter == "2" || chapter == "all" {
+        if matches!(chapter, Chapter::Two | Chapter::All) {
             chapter2(&settings, &mut out)?;
         }
-        if chapter == "3" || chapter == "all" {
+        if matches!(chapter, Chapter::Three | Chapter::All) {
             chapter3(&settings, &mut out)?;
         }
-        if chapter == "4" || chapter == "all" {
+        if matches!(chapter, Chapter::Four | Chapter::All) {
             chapter4(&settings, &mut out)?;
         }
         out.list();
