@@ -20,6 +20,22 @@ use super::stats::{
 };
 
 /// What to do with a path whose state becomes NaN or infinite.
+///
+/// ```
+/// use geardyn::ensemble::{Ensemble, EnsembleConfig, NonFinitePolicy};
+/// use geardyn::integrate::sde::EulerMaruyama;
+/// use geardyn::{presets, Error, RunError};
+///
+/// // a step far above REF-1's stability limit (h ω ≈ 6): every path overflows
+/// let config = EnsembleConfig::new(8, 0.0, &[0.2], 2e-4)?;
+/// let sys = presets::ref1()?;
+/// let stop = Ensemble::new(&sys, EulerMaruyama, config.clone()).run();
+/// assert!(matches!(stop, Err(Error::Run(RunError::NonFinitePath { index: 0, .. }))));
+/// let exclude = config.non_finite(NonFinitePolicy::Exclude);
+/// let stats = Ensemble::new(&sys, EulerMaruyama, exclude).run()?.into_stats();
+/// assert_eq!((stats.paths(), stats.excluded()), (0, 8));
+/// # Ok::<(), geardyn::Error>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum NonFinitePolicy {
@@ -34,6 +50,20 @@ pub enum NonFinitePolicy {
 
 /// Which whole paths to keep (states at every output time), for phase portraits and
 /// Poincaré sections. Statistics never need them.
+///
+/// ```
+/// use geardyn::ensemble::{Ensemble, EnsembleConfig, SavePaths};
+/// use geardyn::integrate::sde::Sra1;
+///
+/// let times = [1e-3, 2e-3, 3e-3];
+/// let config = EnsembleConfig::new(16, 0.0, &times, 1e-5)?.save(SavePaths::Indices(vec![3, 7]));
+/// let result = Ensemble::new(&geardyn::presets::ref1()?, Sra1, config).run()?;
+/// let saved = result.saved();
+/// assert_eq!(saved.iter().map(|p| p.index).collect::<Vec<_>>(), [3, 7]);
+/// assert_eq!(saved[0].states.len(), times.len()); // δ, δ̇ at each output time
+/// assert_eq!(result.stats().paths(), 16); // statistics over every path all the same
+/// # Ok::<(), geardyn::Error>(())
+/// ```
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum SavePaths {
@@ -63,6 +93,24 @@ pub struct SavedPath<const N: usize> {
 /// through its builder ([`EnsembleConfig::new`], [`EnsembleConfig::shard`], …), so a
 /// document holds only what the builder accepts (and saved path indices sorted, each
 /// once, as [`EnsembleConfig::save`] keeps them).
+///
+/// ```
+/// use geardyn::ensemble::{EnsembleConfig, NonFinitePolicy};
+///
+/// let times: Vec<f64> = (1..=10).map(|i| i as f64 * 1e-2).collect();
+/// let config = EnsembleConfig::new(10_000, 0.0, &times, 1e-6)?
+///     .seed(42)
+///     .non_finite(NonFinitePolicy::Exclude)
+///     .histogram(0, -1e-4, 3e-4, 50)? // δ, range fixed before the run
+///     .quantiles(0, 0.005)?; // δ's quantiles and density, no range needed
+/// assert_eq!((config.paths(), config.master_seed()), (10_000, 42));
+/// // one shard of a run split across processes: paths 2500..5000 of the same ensemble
+/// let shard = config.clone().shard(2500, 5000)?;
+/// assert_eq!((shard.paths(), shard.range()), (2500, (2500, 5000)));
+/// assert!(config.clone().shard(5000, 2500).is_err()); // an empty range
+/// assert!(EnsembleConfig::new(10, 0.0, &times, 0.02).is_err()); // step above the spacing
+/// # Ok::<(), geardyn::Error>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct EnsembleConfig {
@@ -597,6 +645,27 @@ enum Source<'a, S> {
 
 /// A Monte Carlo ensemble of a stochastic system under a scheme. Built with
 /// [`Ensemble::new`], configured with the builder methods, run with [`Ensemble::run`].
+///
+/// ```
+/// use geardyn::ensemble::{Ensemble, EnsembleConfig};
+/// use geardyn::integrate::sde::Sra1;
+/// use geardyn::system::State;
+/// use rand_distr::{Distribution, Normal};
+///
+/// let sys = geardyn::presets::ref1()?;
+/// let config = EnsembleConfig::new(200, 0.0, &[5e-3, 1e-2], 1e-6)?.seed(3);
+/// let start = Normal::new(0.0, 1e-5).unwrap();
+/// let result = Ensemble::new(&sys, Sra1, config)
+///     // each path's start drawn from its own stream (the same for any thread count)
+///     .initial_sampler(move |rng| State::<2>::new(start.sample(rng), 0.0))
+///     // an observable of the user's, summarised beside δ and δ̇
+///     .observable("delta_um", |_, x| x[0] * 1e6)
+///     .run()?;
+/// let s = result.stats();
+/// let (delta, um) = (s.moments_at("delta", 1e-2)?, s.moments_at("delta_um", 1e-2)?);
+/// assert!((um.mean() - 1e6 * delta.mean()).abs() <= 1e-9 * um.mean().abs());
+/// # Ok::<(), geardyn::Error>(())
+/// ```
 pub struct Ensemble<'a, S, Sch, const N: usize, const M: usize> {
     source: Source<'a, S>,
     /// The system's description in the shards' fingerprint.
@@ -686,6 +755,30 @@ where
     /// move the discontinuities (a damping, a noise intensity) keeps the whole batch in
     /// one group; a speed or mesh period drawn from a continuous law leaves every path
     /// alone.
+    ///
+    /// ```
+    /// use geardyn::ensemble::{Ensemble, EnsembleConfig};
+    /// use geardyn::integrate::sde::Sra1;
+    /// use geardyn::excitation::{FourierSeries, Harmonic, RandomParameter, WhiteNoise};
+    /// use geardyn::mesh::{Backlash, SquareWave, ViscousDamping};
+    /// use geardyn::presets::*;
+    /// use geardyn::system::{Family, LoadInput, WenYang};
+    ///
+    /// // REF-1 with a damping drawn per path within ±50 % of its own
+    /// let damping = RandomParameter::uniform(0.5 * REF1_DAMPING, 1.5 * REF1_DAMPING)?;
+    /// let family = Family::new(move |rng: &mut dyn rand::Rng| {
+    ///     let k = SquareWave::new(REF1_K_DOUBLE, REF1_K_SINGLE, REF1_MESH_PERIOD, REF1_DOUBLE_FRACTION)?;
+    ///     let load = FourierSeries::cosine(REF1_F0, &[Harmonic::new(REF1_F1, REF1_OMEGA, 0.0)?])?;
+    ///     let c = ViscousDamping::new(damping.sample(rng))?;
+    ///     Ok(WenYang::new(k, c, Backlash::new(REF1_BACKLASH)?, load)
+    ///         .with_noise(WhiteNoise::from_intensity(REF1_INTENSITY)?))
+    /// });
+    /// let config = EnsembleConfig::new(64, 0.0, &[1e-2], 1e-6)?.seed(9);
+    /// let stats = Ensemble::family(&family, Sra1, config.clone()).run()?.into_stats();
+    /// let one = Ensemble::family(&family, Sra1, config.batch_size(1)?).run()?.into_stats();
+    /// assert_eq!(stats, one); // lockstep batches change nothing
+    /// # Ok::<(), geardyn::Error>(())
+    /// ```
     pub fn family<F>(family: &'a F, scheme: Sch, config: EnsembleConfig) -> Self
     where
         F: SystemFamily<System = S> + Sync,

@@ -238,6 +238,21 @@ impl Eta {
     /// [`ConfigError::LengthMismatch`](crate::ConfigError::LengthMismatch) for series of different lengths, [`ConfigError::TooFew`](crate::ConfigError::TooFew) for
     /// fewer than `2 × folds` points, [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) for non-finite data,
     /// [`RunError::ZeroReference`](crate::RunError::ZeroReference) (`zeta`) for a zero Monte Carlo value.
+    ///
+    /// ```
+    /// use geardyn::pi::{Eta, EtaOptions};
+    ///
+    /// // a tentative series χ that the reference ζ exceeds by 20 % in the first quarter of
+    /// // each period and falls short of by 20 % in the rest: η recovers both levels
+    /// let truth = Eta::new(1.2, 0.8, 0.0, 1.0, 0.25, 0.0)?;
+    /// let t: Vec<f64> = (0..400).map(|i| i as f64 * 0.01).collect();
+    /// let chi: Vec<f64> = t.iter().map(|t| 2.0 + t.sin()).collect();
+    /// let zeta: Vec<f64> = t.iter().zip(&chi).map(|(&t, c)| truth.value(t) * c).collect();
+    /// let fit = Eta::fit(&t, &chi, &zeta, &EtaOptions::new(1.0, 0.25, 0.0)?)?;
+    /// assert!(fit.uncorrected_error > 0.15 && fit.training_error < 0.02);
+    /// assert!(Eta::fit(&t, &chi, &zeta[1..], &EtaOptions::new(1.0, 0.25, 0.0)?).is_err());
+    /// # Ok::<(), geardyn::Error>(())
+    /// ```
     pub fn fit(t: &[f64], chi: &[f64], zeta: &[f64], opts: &EtaOptions) -> Result<EtaFit> {
         for (name, s) in [("chi", chi), ("zeta", zeta)] {
             if s.len() != t.len() {
