@@ -597,3 +597,46 @@ fn parts() {
     );
     round_trip(presets::ref1().unwrap().inner().stiffness());
 }
+
+#[test]
+fn boxplots() {
+    let b =
+        geardyn::analysis::Boxplot::from_samples(&[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 30.0])
+            .unwrap();
+    round_trip(&b);
+    refused(&b, set("/q1", json!(9.0)), "invalid boxplot: ");
+    refused(&b, set("/median", json!(f64::MAX)), "boxplot statistics");
+    refused(&b, set("/outliers", json!([5.0])), "boxplot outlier");
+    refused(&b, set("/count", json!(1)), "more than the total");
+}
+
+#[test]
+fn ensemble_results_and_saved_paths() {
+    let config = EnsembleConfig::new(12, 0.0, &[1e-3, 2e-3], 1e-5)
+        .unwrap()
+        .seed(4)
+        .save(SavePaths::Indices(vec![2, 5, 9]));
+    let result = Ensemble::new(&presets::ref1().unwrap(), Sra1, config)
+        .run()
+        .unwrap();
+    let back = round_trip(&result);
+    assert_eq!(back.saved()[1].index, 5);
+    round_trip(&result.saved()[0]);
+    refused(
+        &result.saved()[0],
+        set("/states/1", json!([1.0])),
+        "invalid saved path: ",
+    );
+    refused(
+        &result,
+        set("/saved/1/index", json!(2)),
+        "strictly increasing",
+    );
+    refused(&result, set("/saved/2/index", json!(12)), "saved path");
+    refused(
+        &result,
+        set("/saved/0/states", json!([[0.0, 0.0]])),
+        "saved path states",
+    );
+    refused(&result, set("/stats/seed", json!("x")), "");
+}

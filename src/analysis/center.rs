@@ -353,7 +353,16 @@ pub fn quantile(samples: &[f64], p: f64) -> Result<f64> {
 /// assert_eq!(b.outliers(), &[30.0]);
 /// # Ok::<(), geardyn::Error>(())
 /// ```
+///
+/// With the `serde` feature it serialises field by field; a document read back is
+/// validated: finite statistics in the order `min ≤ lower whisker ≤ q1 ≤ median ≤ q3 ≤
+/// upper whisker ≤ max`, fewer outliers than samples, sorted, each beyond a whisker.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(remote = "Self")
+)]
 pub struct Boxplot {
     count: usize,
     min: f64,
@@ -366,7 +375,55 @@ pub struct Boxplot {
     outliers: Vec<f64>,
 }
 
+#[cfg(feature = "serde")]
+crate::serde_io::validated_serde!(Boxplot, "boxplot");
+
 impl Boxplot {
+    /// The invariants of a boxplot [`Boxplot::from_samples`] builds (checked on reading).
+    #[cfg(feature = "serde")]
+    fn validate(&self) -> Result<()> {
+        use crate::error::DataError;
+        let order = [
+            self.min,
+            self.lower_whisker,
+            self.q1,
+            self.median,
+            self.q3,
+            self.upper_whisker,
+            self.max,
+        ];
+        if let Some(i) = (0..order.len())
+            .find(|&i| !order[i].is_finite() || (i > 0 && !(order[i] >= order[i - 1])))
+        {
+            return Err(DataError::NotIncreasing {
+                what: "boxplot statistics",
+                index: i,
+                value: order[i],
+            }
+            .into());
+        }
+        let n = self.outliers.len();
+        if self.count == 0 || n >= self.count {
+            return Err(DataError::CountsExceedTotal {
+                counts: n as u128,
+                total: self.count as u64,
+            }
+            .into());
+        }
+        let beyond = |x: f64| x < self.lower_whisker || x > self.upper_whisker;
+        if let Some(i) = (0..n).find(|&i| {
+            let x = self.outliers[i];
+            !(x >= self.min && x <= self.max && beyond(x))
+                || (i > 0 && !(x >= self.outliers[i - 1]))
+        }) {
+            return Err(DataError::Inadmissible {
+                what: "boxplot outlier",
+                value: self.outliers[i],
+            }
+            .into());
+        }
+        Ok(())
+    }
     /// Statistics of `samples`.
     ///
     /// # Errors

@@ -79,12 +79,41 @@ pub enum SavePaths {
 }
 
 /// One saved path: its index and its states at the output times.
+///
+/// With the `serde` feature it serialises as `{"index": i, "states": [[...], ...]}`; a
+/// document read back holds finite states of `N` components.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct SavedPath<const N: usize> {
     /// Path index.
     pub index: u64,
     /// State at each output time.
+    #[cfg_attr(
+        feature = "serde",
+        serde(serialize_with = "crate::serde_io::serialize_states")
+    )]
     pub states: Vec<State<N>>,
+}
+
+#[cfg(feature = "serde")]
+impl<'de, const N: usize> serde::Deserialize<'de> for SavedPath<N> {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> core::result::Result<Self, D::Error> {
+        #[derive(serde::Deserialize)]
+        struct Raw {
+            index: u64,
+            states: Vec<Vec<f64>>,
+        }
+        let raw = Raw::deserialize(d)?;
+        let read = || -> Result<Self> {
+            let states = crate::serde_io::states("states", raw.states)?;
+            crate::integrate::check_states("states", &states)?;
+            Ok(Self {
+                index: raw.index,
+                states,
+            })
+        };
+        read().map_err(|e| crate::serde_io::refused("saved path", e))
+    }
 }
 
 /// The configuration of an ensemble run: paths, time grid, step, seed and what to keep.
@@ -692,10 +721,59 @@ impl<S, Sch: core::fmt::Debug, const N: usize, const M: usize> core::fmt::Debug
 }
 
 /// The result of a run: the statistics and any saved paths.
+///
+/// With the `serde` feature it serialises as `{"stats": …, "saved": [...]}`; a document
+/// read back is validated: the statistics as [`EnsembleStats`] are, the saved paths by
+/// increasing index, each a path of the statistics' ranges with one state per output time.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct EnsembleResult<const N: usize> {
     stats: EnsembleStats,
     saved: Vec<SavedPath<N>>,
+}
+
+#[cfg(feature = "serde")]
+impl<'de, const N: usize> serde::Deserialize<'de> for EnsembleResult<N> {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> core::result::Result<Self, D::Error> {
+        #[derive(serde::Deserialize)]
+        #[serde(bound = "")]
+        struct Raw<const N: usize> {
+            stats: EnsembleStats,
+            saved: Vec<SavedPath<N>>,
+        }
+        let raw = Raw::<N>::deserialize(d)?;
+        let read = || -> Result<Self> {
+            let nt = raw.stats.grid().len();
+            for (k, p) in raw.saved.iter().enumerate() {
+                if k > 0 && p.index <= raw.saved[k - 1].index {
+                    return Err(crate::error::DataError::IndicesNotIncreasing {
+                        index: k,
+                        value: p.index,
+                    }
+                    .into());
+                }
+                if !raw
+                    .stats
+                    .ranges()
+                    .iter()
+                    .any(|&(a, b)| (a..b).contains(&p.index))
+                {
+                    return Err(ConfigError::IndexOutOfRange {
+                        name: "saved path",
+                        index: p.index as usize,
+                        len: raw.stats.ranges().last().map_or(0, |r| r.1 as usize),
+                    }
+                    .into());
+                }
+                check::same_len("saved path states", p.states.len(), nt)?;
+            }
+            Ok(Self {
+                stats: raw.stats,
+                saved: raw.saved,
+            })
+        };
+        read().map_err(|e| crate::serde_io::refused("ensemble result", e))
+    }
 }
 
 impl<const N: usize> EnsembleResult<N> {
