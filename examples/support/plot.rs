@@ -201,8 +201,9 @@ fn power_of_ten(n: i32) -> String {
 
 /// The factor to multiply an axis's values by and the label to show with them, for values
 /// up to `max_abs` in size: unchanged when `max_abs` is in [0.1, 1000), zero or not
-/// finite; otherwise the unit's SI prefix chosen to put it in [1, 1000), or, for a unit
-/// that does not take one, a factor `×10ⁿ` (n a multiple of 3) written into the label.
+/// finite; otherwise the unit without prefix if that puts it in [0.1, 1000), else the SI
+/// prefix that puts it in [1, 1000), or, for a unit that does not take one, a factor
+/// `×10ⁿ` (n a multiple of 3) written into the label.
 pub fn si_scale(label: &str, max_abs: f64) -> (f64, String) {
     if !(max_abs.is_finite() && max_abs > 0.0) || (0.1..1000.0).contains(&max_abs) {
         return (1.0, label.to_string());
@@ -212,7 +213,12 @@ pub fn si_scale(label: &str, max_abs: f64) -> (f64, String) {
         if let Some(u) = parse_unit(unit) {
             // max_abs in base units (to the power the unit appears with)
             let base = max_abs * 10f64.powi(u.exp * u.power);
-            let e = engineering(base) * u.power;
+            // the unprefixed unit when it reads well, else the engineering prefix
+            let e = if (0.1..1000.0).contains(&base) {
+                0
+            } else {
+                engineering(base) * u.power
+            };
             if let Some((_, p)) = PREFIXES.iter().find(|(k, _)| *k == e) {
                 let factor = 10f64.powi((u.exp - e) * u.power);
                 let unit = format!("{}{p}{}{}", u.before, u.base, u.after);
@@ -1048,4 +1054,122 @@ pub fn boxplot_figure(
     }
     root.present()?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn close(a: f64, b: f64) -> bool {
+        (a - b).abs() <= 1e-12 * a.abs().max(b.abs())
+    }
+
+    #[test]
+    fn prefixes_follow_the_range() {
+        let cases = [
+            ("δ (m)", 3e-4, 1e6, "δ (µm)"),
+            ("δ (mm)", 3e-4, 1e6, "δ (nm)"),
+            ("δ (mm)", 0.06, 1e3, "δ (µm)"),
+            ("PDF (1/m)", 3e4, 1e-3, "PDF (1/mm)"),
+            ("PDF (1/mm/s)", 5e3, 1e-3, "PDF (1/µm/s)"),
+            ("PDF (1/(mm/s))", 5e3, 1e-3, "PDF (1/(µm/s))"),
+            ("PDF (s/m)", 2e3, 1e-3, "PDF (s/mm)"),
+            ("PDF (s/mm)", 6e-4, 1e3, "PDF (s/m)"),
+            ("δ̇ (mm/s)", 3.7e3, 1e-3, "δ̇ (m/s)"),
+            ("Φ (km/s²)", 2e-3, 1e3, "Φ (m/s²)"),
+            ("F (N)", 3e4, 1e-3, "F (kN)"),
+            ("std δ (m)", 1.5e-5, 1e6, "std δ (µm)"),
+        ];
+        for (label, max, factor, want) in cases {
+            let (f, l) = si_scale(label, max);
+            assert!(close(f, factor), "{label} {max}: factor {f}");
+            assert_eq!(l, want, "{label} {max}");
+            let scaled = max * f;
+            assert!((0.1..1000.0).contains(&scaled), "{label}: {scaled}");
+        }
+    }
+
+    #[test]
+    fn readable_ranges_and_unknown_units() {
+        for (label, max) in [("t (s)", 0.7), ("PDF (s/m)", 6.0), ("θ̇g (rad/s)", 120.0)] {
+            assert_eq!(si_scale(label, max), (1.0, label.to_string()));
+        }
+        let (f, l) = si_scale("F (N/m · m = N per unit Q)", 3e4);
+        assert!(close(f, 1e-3));
+        assert_eq!(l, "F (×10³ N/m · m = N per unit Q)");
+        let (f, l) = si_scale("x", 3e-5);
+        assert!(close(f, 1e6));
+        assert_eq!(l, "x (×10⁻⁶)");
+        // beyond the prefixes: a factor
+        let (f, l) = si_scale("x (m)", 3e-13);
+        assert!(close(f, 1e15));
+        assert_eq!(l, "x (×10⁻¹⁵ m)");
+        assert_eq!(si_scale("x (m)", 0.0), (1.0, "x (m)".into()));
+        assert_eq!(si_scale("x (m)", f64::NAN), (1.0, "x (m)".into()));
+    }
+
+    #[test]
+    fn ticks_one_format() {
+        let a = Axis::new("t (s)", 0.0, 0.7, 8);
+        let texts: Vec<String> = a.ticks.iter().map(|&v| a.text(v)).collect();
+        assert_eq!(
+            texts,
+            ["0.0", "0.1", "0.2", "0.3", "0.4", "0.5", "0.6", "0.7"]
+        );
+        let a = Axis::new("δ (m)", -3e-4, 3e-4, 6);
+        assert_eq!(a.label, "δ (µm)");
+        let texts: Vec<String> = a.ticks.iter().map(|&v| a.text(v)).collect();
+        assert_eq!(texts, ["-300", "-200", "-100", "0", "100", "200", "300"]);
+        let a = Axis::new("", 0.0, 0.0015, 6);
+        assert!(a.ticks.iter().all(|&v| !a.text(v).contains('e')));
+        assert!(Axis::new("x", 1.0, 1.0, 6).ticks.len() == 1);
+        assert!(Axis::new("x", 0.0, 1e300, 6).ticks.len() <= MAX_TICKS);
+        assert_eq!(tick(&0.002), "0.002");
+        assert_eq!(tick(&12345.0), "12345");
+        assert_eq!(tick(&-5.6e-17), "0");
+    }
+
+    #[test]
+    fn steps_cover_the_occupied_bins() {
+        let s = Series::steps(
+            "",
+            &[0.0, 1.0, 2.0, 3.0, 4.0, 5.0],
+            &[0.0, 0.0, 1.0, 2.0, 0.0],
+            0,
+        );
+        assert_eq!(
+            s.points,
+            [
+                (2.0, 0.0),
+                (2.0, 1.0),
+                (3.0, 1.0),
+                (3.0, 2.0),
+                (4.0, 2.0),
+                (4.0, 0.0)
+            ]
+        );
+        assert!(Series::steps("", &[0.0, 1.0], &[1.0, 2.0], 0)
+            .points
+            .is_empty());
+        assert_eq!(Series::steps("", &[0.0, 1.0], &[0.0], 0).points.len(), 4);
+    }
+
+    #[test]
+    fn segments_meet_rectangles() {
+        let r = [0.0, 0.0, 1.0, 1.0];
+        assert!(segment_meets((-1.0, 0.5), (2.0, 0.5), r));
+        assert!(segment_meets((0.5, 0.5), (0.5, 0.5), r));
+        assert!(!segment_meets((-1.0, 2.0), (2.0, 2.0), r));
+        assert!(!segment_meets((-1.0, 0.0), (0.0, -1.5), r));
+        assert!(!segment_meets((2.0, 2.0), (2.0, 2.0), r));
+    }
+
+    #[test]
+    fn bad_grids_are_refused() {
+        let p = std::env::temp_dir().join("geardyn_plot_test.svg");
+        assert!(heatmap_figure(&p, "", "x", "y", &[0.0], &[0.0, 1.0], &[0.0, 0.0]).is_err());
+        assert!(heatmap_figure(&p, "", "x", "y", &[1.0, 0.0], &[0.0, 1.0], &[0.0; 4]).is_err());
+        assert!(heatmap_figure(&p, "", "x", "y", &[0.0, 1.0], &[0.0, 1.0], &[0.0; 3]).is_err());
+        assert!(boxplot_figure(&p, "", "x", "y", &[]).is_err());
+    }
 }
