@@ -202,8 +202,9 @@ fn power_of_ten(n: i32) -> String {
 /// The factor to multiply an axis's values by and the label to show with them, for values
 /// up to `max_abs` in size: unchanged when `max_abs` is in [0.1, 1000), zero or not
 /// finite; otherwise the unit without prefix if that puts it in [0.1, 1000), else the SI
-/// prefix that puts it in [1, 1000), or, for a unit that does not take one, a factor
-/// `×10ⁿ` (n a multiple of 3) written into the label.
+/// prefix that puts it in [1, 1000); a label without a unit that takes a prefix (`μ`,
+/// `η1 (%)`, compound units) is kept for `max_abs` in [10⁻³, 10⁵) (plain ticks) and gets a
+/// factor `×10ⁿ` (n a multiple of 3) written into it beyond.
 pub fn si_scale(label: &str, max_abs: f64) -> (f64, String) {
     if !(max_abs.is_finite() && max_abs > 0.0) || (0.1..1000.0).contains(&max_abs) {
         return (1.0, label.to_string());
@@ -225,11 +226,17 @@ pub fn si_scale(label: &str, max_abs: f64) -> (f64, String) {
                 return (factor, format!("{name} ({unit})"));
             }
         }
+        if (1e-3..1e5).contains(&max_abs) {
+            return (1.0, label.to_string());
+        }
         let n = engineering(max_abs);
         return (
             10f64.powi(-n),
             format!("{name} (×{} {unit})", power_of_ten(n)),
         );
+    }
+    if (1e-3..1e5).contains(&max_abs) {
+        return (1.0, label.to_string());
     }
     let n = engineering(max_abs);
     let sep = if label.is_empty() { "" } else { " " };
@@ -1094,7 +1101,10 @@ mod tests {
         for (label, max) in [("t (s)", 0.7), ("PDF (s/m)", 6.0), ("θ̇g (rad/s)", 120.0)] {
             assert_eq!(si_scale(label, max), (1.0, label.to_string()));
         }
-        let (f, l) = si_scale("F (N/m · m = N per unit Q)", 3e4);
+        for (label, max) in [("μ", 0.05), ("F (N/m · m)", 3e4), ("η1 (%)", 0.8)] {
+            assert_eq!(si_scale(label, max), (1.0, label.to_string()));
+        }
+        let (f, l) = si_scale("F (N/m · m = N per unit Q)", 3e5);
         assert!(close(f, 1e-3));
         assert_eq!(l, "F (×10³ N/m · m = N per unit Q)");
         let (f, l) = si_scale("x", 3e-5);
