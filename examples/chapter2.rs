@@ -22,9 +22,21 @@
 //! Markdown and written to `tables.md`. `docs/chapter2.md` discusses the numbers.
 //!
 //! ```text
-//! cargo run --release --example chapter2 [-- --full] [--paths-noise N] [--paths-diffusion N]
-//!                                        [--seed S] [--dt DT] [--out DIR]
+//! cargo run --release --example chapter2 [-- --full] [--paths N] [--paths-noise N]
+//!                                        [--paths-diffusion N] [--seed S] [--dt DT]
+//!                                        [--out DIR] [--values identified|by-eye]
 //! ```
+//!
+//! `--help` lists the flags. `--out`, `--seed`, `--paths` and `--full` mean what they mean
+//! in every example (`examples/support/cli.rs`): `--paths N` scales both ensemble sizes
+//! by `N / 500` (`Common::scaled`: without `--full`, Section 2.4 runs `N` paths per μ and
+//! Section 2.5 `0.6 N`); the chapter's own `--paths-noise` and `--paths-diffusion` set either size alone and
+//! take precedence.
+//!
+//! The procedures are those of `geardyn::studies` — an ensemble per friction coefficient
+//! ([`EnsembleSweep`](geardyn::studies::EnsembleSweep)), the center-distance summaries,
+//! the safety-interval table, the stroboscopic settling analyser — run here with the
+//! thesis's values; this file prints, tabulates and draws.
 
 mod support;
 
@@ -32,32 +44,46 @@ use std::fmt::Write as _;
 use std::io::Write as _;
 use std::time::Instant;
 
+use clap::Parser;
 use geardyn::analysis::{
-    fraction_above, interval_probability, Boxplot, CenterDistance, FinalLevel, HistogramDensity,
-    HistogramDensity2d, Settling, TimeWindow,
+    CenterDistance, FinalLevel, HistogramDensity, HistogramDensity2d, MomentEstimate, Settling,
+    TimeWindow,
 };
 use geardyn::ensemble::{Ensemble, EnsembleConfig, NonFinitePolicy, SavePaths};
 use geardyn::integrate::sde::Sra1;
 use geardyn::integrate::Rk4;
 use geardyn::presets;
-use geardyn::studies::{Comparison, Tolerance};
-use geardyn::system::{LoadInput, State, System};
-use support::ch2::{self, NoiseArgs};
+use geardyn::studies::{
+    enough_paths, CenterDistanceSummary, Comparison, EnsembleSweep, SafetyTable, Start,
+    StroboscopicSettling, Tolerance,
+};
+use geardyn::system::{DiffusionLoaded, FrictionPair, LoadInput, State, System};
+use support::ch2::{self, Bars, NoiseArgs};
+use support::cli::{Common, Values};
 use support::{
-    boxplot_figure, heatmap_figure, line_figure, markdown_table, mean_std, BoxSpec, Cli, Error,
-    Output, Progress, Series, Style, MM,
+    boxplot_figure, heatmap_figure, line_figure, markdown_table, BoxSpec, Error, Output, Series,
+    Style, MM,
 };
 
-const USAGE: &str = "usage: chapter2 [--full] [--paths-noise N] [--paths-diffusion N] \
-[--seed S] [--dt DT] [--out DIR] [--values identified|by-eye]
-
-  --full               larger ensembles (Section 2.4: 4000 paths per mu; Section 2.5: 1000)
-  --paths-noise N      Section 2.4 paths per mu (default 500)
-  --paths-diffusion N  Section 2.5 paths per mu (default 300)
-  --seed S             master seed (default 20180702)
-  --dt DT              SRA1 and RK4 step in s (default 0.05/w at the stiffest contact mode)
-  --out DIR            output folder (default target/geardyn-output/chapter2)
-  --values V           the omitted values: identified (default) or by-eye";
+/// Chapter 2 of the thesis, figure by figure and table by table (Sections 2.3–2.5).
+#[derive(Parser, Debug)]
+#[command(name = "chapter2")]
+struct Cli {
+    #[command(flatten)]
+    common: Common,
+    /// Section 2.4 paths per μ [default: 500, 4000 with --full, scaled by --paths/500]
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(2..))]
+    paths_noise: Option<u64>,
+    /// Section 2.5 paths per μ [default: 300, 1000 with --full, scaled by --paths/500]
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(2..))]
+    paths_diffusion: Option<u64>,
+    /// SRA1 and RK4 step in s, at most 2e-6 [default: 0.05/ω at the stiffest contact mode]
+    #[arg(long, value_name = "DT", value_parser = support::cli::positive)]
+    dt: Option<f64>,
+    /// The values the thesis omits
+    #[arg(long, value_enum, default_value_t)]
+    values: Values,
+}
 
 /// Fixed default seed (printed).
 const DEFAULT_SEED: u64 = 20_180_702;
@@ -101,44 +127,37 @@ const THESIS_TABLE_2_5_DELTA_DOT: [f64; 6] = [80.0, 79.0, 90.0, 90.0, 89.0, 87.0
 const THESIS_CENTER: [f64; 3] = [0.34, 0.44, 0.59];
 
 fn main() {
-    let cli = Cli::parse(
-        USAGE,
-        &[
-            "--paths-noise",
-            "--paths-diffusion",
-            "--seed",
-            "--dt",
-            "--out",
-            "--values",
-        ],
-        &["--full"],
-    );
-    let values = ch2::values_flag(&cli);
-    let auto_dt = match ch2::stochastic_step(&values, ch2::T_END) {
+    let cli = Cli::parse();
+    let values = cli.values.chapter2();
+    let dt = match cli.dt {
+        Some(dt) if dt > FINE => {
+            eprintln!("chapter2: --dt must be at most 2e-6 s, got {dt:e}");
+            std::process::exit(2);
+        }
+        Some(dt) => Ok(dt),
+        None => ch2::stochastic_step(&values, ch2::T_END),
+    };
+    let dt = match dt {
         Ok(dt) => dt,
         Err(e) => {
             eprintln!("chapter2: {e}");
             std::process::exit(1);
         }
     };
-    let full = cli.has("--full");
-    let pick = |(d, f): (u64, u64)| if full { f } else { d };
+    let c = &cli.common;
+    let base = NOISE_PATHS.0;
     let settings = Settings {
-        paths_noise: cli.get("--paths-noise", pick(NOISE_PATHS)),
-        paths_diffusion: cli.get("--paths-diffusion", pick(DIFFUSION_PATHS)),
-        seed: cli.get("--seed", DEFAULT_SEED),
-        dt: cli.get("--dt", auto_dt),
-        out: cli.get("--out", "target/geardyn-output/chapter2".to_string()),
+        paths_noise: cli
+            .paths_noise
+            .unwrap_or_else(|| c.scaled(base, NOISE_PATHS.0, NOISE_PATHS.1)),
+        paths_diffusion: cli
+            .paths_diffusion
+            .unwrap_or_else(|| c.scaled(base, DIFFUSION_PATHS.0, DIFFUSION_PATHS.1)),
+        seed: c.seed_or(DEFAULT_SEED),
+        dt,
+        out: c.out_dir("chapter2").to_string_lossy().into_owned(),
         values,
     };
-    cli.require(
-        settings.paths_noise >= 2 && settings.paths_diffusion >= 2,
-        "--paths-noise and --paths-diffusion must be at least 2",
-    );
-    cli.require(
-        settings.dt > 0.0 && settings.dt <= FINE,
-        "--dt must be positive and at most 2e-6 s",
-    );
     if let Err(e) = run(&settings) {
         eprintln!("chapter2: {e}");
         std::process::exit(1);
@@ -291,92 +310,125 @@ fn section_2_4(
     tables.push_str(&study.table);
     tables.push('\n');
 
-    // Fig. 2.5: a sample of the load Φ0 + Φ1 cos ωt + ξ, ξ held over h with per-sample
-    // standard deviation s (Table 2.2), over the first 50 ms.
-    {
-        use geardyn::excitation::{Hold, SampledNoise, Signal};
-        use rand::SeedableRng;
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(s.seed);
-        let noise = presets::chapter2_noise_with(&s.values)?;
-        let hold = s.values.noise_hold_time;
-        let xi = SampledNoise::generate(noise, hold, 0.05, Hold::ZeroOrder, &mut rng)?;
-        let load = presets::chapter2_with(&s.values, 0.0)?.load().clone();
-        let n = ((0.05 / hold).round() as usize).clamp(1, 20_000);
-        let t: Vec<f64> = (0..=n).map(|i| 0.05 * i as f64 / n as f64).collect();
-        let phi: Vec<f64> = t
-            .iter()
-            .map(|&ti| (load.value(ti) + xi.value(ti)) * 1e-3)
-            .collect();
-        let det: Vec<f64> = t.iter().map(|&ti| load.value(ti) * 1e-3).collect();
-        out.csv(
-            "fig2_5_load_sample.csv",
-            &["t_s", "phi_km_s2", "deterministic_km_s2"],
-            &[&t, &phi, &det],
-        )?;
-        let p = out.path("fig2_5_load_sample.svg");
-        line_figure(
-            &p,
-            &format!(
-                "Fig. 2.5: a sample of the load (ξ held over h = {hold:.0e} s, s = 5×10³ m/s²)"
-            ),
-            "t (s)",
-            "Φ (km/s²)",
-            &[
-                Series::line("Φ0 + Φ1 cos ωt + ξ", &t, &phi, 0),
-                Series::line("Φ0 + Φ1 cos ωt", &t, &det, 1),
-            ],
-            false,
-        )?;
-    }
-
-    // Figs. 2.6–2.8: one path (path 0 of the seed) under each load, on a fine grid.
+    fig_2_5(s, out)?;
     let n = (PATH_T_END / PATH_SPACING).round() as usize;
     let grid: Vec<f64> = (0..=n).map(|i| i as f64 * PATH_SPACING).collect();
+    let paths = single_paths(s, &grid)?;
+    figs_2_6_to_2_8(out, &grid, &paths)?;
+    transient_durations(s, tables, &grid, &paths, &study)
+}
+
+/// Fig. 2.5: a sample of the load Φ0 + Φ1 cos ωt + ξ, ξ held over h with per-sample
+/// standard deviation s (Table 2.2), over the first 50 ms.
+fn fig_2_5(s: &Settings, out: &mut Output) -> Result<(), Error> {
+    use geardyn::excitation::{Hold, SampledNoise, Signal};
+    use rand::SeedableRng;
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(s.seed);
     let noise = presets::chapter2_noise_with(&s.values)?;
-    let mut paths = Vec::new(); // (mu, stochastic states, deterministic states)
-    for mu in ch2::MUS {
-        let system = presets::chapter2_with(&s.values, mu)?;
-        let stochastic_system = system.clone().with_noise(noise);
-        let config = EnsembleConfig::new(1, 0.0, &grid, s.dt)?
-            .seed(s.seed)
-            .save(SavePaths::All);
-        let result = Ensemble::new(&stochastic_system, Sra1, config)
-            .initial_state(State::<2>::zeros())
-            .run()?;
-        let stochastic = result.saved()[0].states.clone();
-        let deterministic = Rk4::new(s.dt)?.solve_to_grid(&system, State::<2>::zeros(), &grid)?;
-        let force = |states: &[State<2>]| -> Vec<f64> {
-            let mut obs = [0.0; 3];
-            grid.iter()
-                .zip(states)
-                .map(|(t, x)| {
-                    system.observe(*t, x, &mut obs);
-                    obs[2]
+    let hold = s.values.noise_hold_time;
+    let xi = SampledNoise::generate(noise, hold, 0.05, Hold::ZeroOrder, &mut rng)?;
+    let load = presets::chapter2_with(&s.values, 0.0)?.load().clone();
+    let n = ((0.05 / hold).round() as usize).clamp(1, 20_000);
+    let t: Vec<f64> = (0..=n).map(|i| 0.05 * i as f64 / n as f64).collect();
+    let phi: Vec<f64> = t
+        .iter()
+        .map(|&ti| (load.value(ti) + xi.value(ti)) * 1e-3)
+        .collect();
+    let det: Vec<f64> = t.iter().map(|&ti| load.value(ti) * 1e-3).collect();
+    out.csv(
+        "fig2_5_load_sample.csv",
+        &["t_s", "phi_km_s2", "deterministic_km_s2"],
+        &[&t, &phi, &det],
+    )?;
+    let p = out.path("fig2_5_load_sample.svg");
+    line_figure(
+        &p,
+        &format!("Fig. 2.5: a sample of the load (ξ held over h = {hold:.0e} s, s = 5×10³ m/s²)"),
+        "t (s)",
+        "Φ (km/s²)",
+        &[
+            Series::line("Φ0 + Φ1 cos ωt + ξ", &t, &phi, 0),
+            Series::line("Φ0 + Φ1 cos ωt", &t, &det, 1),
+        ],
+        false,
+    )?;
+    Ok(())
+}
+
+/// One path under the stochastic load and the deterministic run, with their contact forces.
+struct SinglePath {
+    mu: f64,
+    stochastic: Vec<State<2>>,
+    deterministic: Vec<State<2>>,
+    force_stochastic: Vec<f64>,
+    force_deterministic: Vec<f64>,
+}
+
+/// Figs. 2.6–2.8: path 0 of the seed under each load for each μ of [`ch2::MUS`] (a
+/// one-path sweep), and the deterministic load by RK4, on `grid`.
+fn single_paths(s: &Settings, grid: &[f64]) -> Result<Vec<SinglePath>, Error> {
+    let noise = presets::chapter2_noise_with(&s.values)?;
+    let config = EnsembleConfig::new(1, 0.0, grid, s.dt)?
+        .seed(s.seed)
+        .save(SavePaths::All);
+    let points = EnsembleSweep::new(config)
+        .start(Start::At(State::<2>::zeros()))
+        .run(
+            &ch2::MUS,
+            |mu| Ok(presets::chapter2_with(&s.values, mu)?.with_noise(noise)),
+            Sra1,
+            |mu, _, result| {
+                let system = presets::chapter2_with(&s.values, mu)?;
+                let stochastic = enough_paths(result, 1)?.saved()[0].states.clone();
+                let deterministic =
+                    Rk4::new(s.dt)?.solve_to_grid(&system, State::<2>::zeros(), grid)?;
+                let force = |states: &[State<2>]| -> Vec<f64> {
+                    let mut obs = [0.0; 3];
+                    grid.iter()
+                        .zip(states)
+                        .map(|(t, x)| {
+                            system.observe(*t, x, &mut obs);
+                            obs[2]
+                        })
+                        .collect()
+                };
+                Ok(SinglePath {
+                    mu,
+                    force_stochastic: force(&stochastic),
+                    force_deterministic: force(&deterministic),
+                    stochastic,
+                    deterministic,
                 })
-                .collect()
-        };
-        let (fs, fd) = (force(&stochastic), force(&deterministic));
-        paths.push((mu, stochastic, deterministic, fs, fd));
-    }
-    let delta_mm = |xs: &[State<2>]| -> Vec<f64> { xs.iter().map(|x| x[0] * MM).collect() };
-    // CSV of every series of Figs. 2.6–2.8.
-    let mut columns: Vec<Vec<f64>> = vec![grid.clone()];
+            },
+        )?;
+    Ok(points.into_iter().map(|p| p.value).collect())
+}
+
+/// δ (mm) of every state.
+fn delta_mm(xs: &[State<2>]) -> Vec<f64> {
+    xs.iter().map(|x| x[0] * MM).collect()
+}
+
+/// The CSV of every series of Figs. 2.6–2.8, and the figures.
+fn figs_2_6_to_2_8(out: &mut Output, grid: &[f64], paths: &[SinglePath]) -> Result<(), Error> {
+    let mut columns: Vec<Vec<f64>> = vec![grid.to_vec()];
     let mut header = vec!["t_s".to_string()];
-    for (mu, st, de, fs, fd) in &paths {
-        columns.push(delta_mm(st));
+    for p in paths {
+        let mu = p.mu;
+        columns.push(delta_mm(&p.stochastic));
         header.push(format!("delta_mm_stochastic_mu{mu}"));
-        columns.push(delta_mm(de));
+        columns.push(delta_mm(&p.deterministic));
         header.push(format!("delta_mm_deterministic_mu{mu}"));
-        columns.push(fs.clone());
+        columns.push(p.force_stochastic.clone());
         header.push(format!("contact_force_N_stochastic_mu{mu}"));
-        columns.push(fd.clone());
+        columns.push(p.force_deterministic.clone());
         header.push(format!("contact_force_N_deterministic_mu{mu}"));
     }
     let header_ref: Vec<&str> = header.iter().map(String::as_str).collect();
     let col_ref: Vec<&[f64]> = columns.iter().map(Vec::as_slice).collect();
     out.csv("fig2_6_to_2_8_paths.csv", &header_ref, &col_ref)?;
-    let (mu4, st4, de4, fs4, fd4) = &paths[1];
-    let (mu0, st0, _, _, _) = &paths[0];
+    let (p4, p0) = (&paths[1], &paths[0]);
+    let (mu4, mu0) = (p4.mu, p0.mu);
     let p = out.path("fig2_6_delta_stochastic_vs_deterministic.svg");
     line_figure(
         &p,
@@ -384,8 +436,8 @@ fn section_2_4(
         "t (s)",
         "δ (mm)",
         &[
-            Series::line("stochastic", &grid, &delta_mm(st4), 0),
-            Series::line("deterministic", &grid, &delta_mm(de4), 1),
+            Series::line("stochastic", grid, &delta_mm(&p4.stochastic), 0),
+            Series::line("deterministic", grid, &delta_mm(&p4.deterministic), 1),
         ],
         false,
     )?;
@@ -396,8 +448,8 @@ fn section_2_4(
         "t (s)",
         "contact force (N/m · m = N per unit Q)",
         &[
-            Series::line("stochastic", &grid, fs4, 0),
-            Series::line("deterministic", &grid, fd4, 1),
+            Series::line("stochastic", grid, &p4.force_stochastic, 0),
+            Series::line("deterministic", grid, &p4.force_deterministic, 1),
         ],
         true,
     )?;
@@ -408,58 +460,68 @@ fn section_2_4(
         "t (s)",
         "δ (mm)",
         &[
-            Series::line(&format!("μ = {mu0}"), &grid, &delta_mm(st0), 0),
-            Series::line(&format!("μ = {mu4}"), &grid, &delta_mm(st4), 1),
+            Series::line(&format!("μ = {mu0}"), grid, &delta_mm(&p0.stochastic), 0),
+            Series::line(&format!("μ = {mu4}"), grid, &delta_mm(&p4.stochastic), 1),
         ],
         false,
     )?;
+    Ok(())
+}
 
-    // Transient durations by the analyser: ±5 % of the mean after SETTLED_AFTER, on
-    // stroboscopic samples one mesh period apart (the mesh ripple removed).
+/// Transient durations by the analyser: ±5 % of the mean after [`SETTLED_AFTER`], on
+/// stroboscopic samples one mesh period apart (the mesh ripple removed) for single paths,
+/// on every output time of the ensemble statistics.
+fn transient_durations(
+    s: &Settings,
+    tables: &mut String,
+    grid: &[f64],
+    paths: &[SinglePath],
+    study: &ch2::NoiseStudy,
+) -> Result<(), Error> {
     let settle =
         Settling::relative(0.05)?.with_final_level(FinalLevel::MeanAfter(SETTLED_AFTER))?;
     let mesh_period = presets::chapter2_geometry()?.mesh_angle() / s.values.pinion_speed;
-    let every = (mesh_period / PATH_SPACING).round() as usize;
-    let strobe_t: Vec<f64> = grid.iter().step_by(every).copied().collect();
-    let strobe = |xs: &[State<2>]| -> Vec<f64> { xs.iter().step_by(every).map(|x| x[0]).collect() };
+    let strobe = StroboscopicSettling::from_period(settle, mesh_period, PATH_SPACING)?;
+    let every_output = StroboscopicSettling::new(settle, 1)?;
+    let delta = |xs: &[State<2>]| -> Vec<f64> { xs.iter().map(|x| x[0]).collect() };
     let fmt = |d: Option<f64>| d.map_or("not settled by 0.7 s".to_string(), |d| format!("{d:.3}"));
     let mut rows = Vec::new();
-    for (mu, st, de, _, _) in &paths {
-        let (thesis_st, thesis_de) = if *mu == 0.0 {
+    for p in paths {
+        let (thesis_st, thesis_de) = if p.mu == 0.0 {
             ("0.2 (Fig. 2.8)", "—")
         } else {
             ("0.6 (Fig. 2.6)", "0.3 (Fig. 2.6)")
         };
-        let d = settle.duration(&strobe_t, &strobe(de))?;
-        rows.push(vec![
-            format!("δ, deterministic load, one path"),
-            mu.to_string(),
-            thesis_de.into(),
-            fmt(d.duration()),
-        ]);
-        let d = settle.duration(&strobe_t, &strobe(st))?;
-        rows.push(vec![
-            "δ, stochastic load, one path".into(),
-            mu.to_string(),
-            thesis_st.into(),
-            fmt(d.duration()),
-        ]);
+        for (series, states, thesis) in [
+            (
+                "δ, deterministic load, one path",
+                &p.deterministic,
+                thesis_de,
+            ),
+            ("δ, stochastic load, one path", &p.stochastic, thesis_st),
+        ] {
+            let d = strobe.duration(grid, &delta(states))?;
+            rows.push(vec![
+                series.to_string(),
+                p.mu.to_string(),
+                thesis.into(),
+                fmt(d.duration()),
+            ]);
+        }
     }
     for r in &study.runs {
-        let m = settle.duration(&study.grid, &r.stats.mean_series(0))?;
-        rows.push(vec![
-            format!("ensemble mean of δ ({} paths)", r.stats.paths()),
-            r.mu.to_string(),
-            "—".into(),
-            fmt(m.duration()),
-        ]);
-        let sd = settle.duration(&study.grid, &r.stats.std_series(0))?;
-        rows.push(vec![
-            format!("ensemble std of δ ({} paths)", r.stats.paths()),
-            r.mu.to_string(),
-            "—".into(),
-            fmt(sd.duration()),
-        ]);
+        for (what, series) in [
+            ("mean", r.stats.mean_series(0)),
+            ("std", r.stats.std_series(0)),
+        ] {
+            let d = every_output.duration(&study.grid, &series)?;
+            rows.push(vec![
+                format!("ensemble {what} of δ ({} paths)", r.stats.paths()),
+                r.mu.to_string(),
+                "—".into(),
+                fmt(d.duration()),
+            ]);
+        }
     }
     emit(
         tables,
@@ -479,18 +541,42 @@ fn section_2_4(
 /// What one μ's Section 2.5 ensemble leaves behind (its saved paths are dropped).
 struct Diffusion {
     mu: f64,
-    /// Center distances (mm/s^½) of every path over the window.
-    center: Vec<f64>,
+    /// Center distances (mm/s^½) of every path over the window, beside S1's.
+    center: CenterDistanceSummary,
     /// (δ mm, δ̇ mm/s) of every path at the Fig. 2.18 times.
     joint: Vec<Vec<(f64, f64)>>,
     /// Paths 0 and 1 (S2, S3) on the whole grid.
     s23: Vec<Vec<State<3>>>,
     /// The deterministic S1 run on the grid.
     s1: Vec<State<3>>,
-    /// Center distance of S1.
-    s1_center: f64,
     excluded: u64,
     wall: f64,
+}
+
+/// The Section 2.5 pair: Eq. 2.15 with the diffusion load of Table 2.3 as a third state.
+type DiffusionPair =
+    DiffusionLoaded<FrictionPair<geardyn::mesh::SquareWave, geardyn::excitation::Constant>>;
+
+/// The output grid of Section 2.5: every [`COARSE`] to the window, every [`FINE`] on it.
+struct DiffusionGrid {
+    t: Vec<f64>,
+}
+
+impl DiffusionGrid {
+    fn new() -> Self {
+        let n_coarse = (WINDOW.0 / COARSE).round() as usize;
+        let n_fine = ((WINDOW.1 - WINDOW.0) / FINE).round() as usize;
+        let mut t: Vec<f64> = (0..n_coarse).map(|i| i as f64 * COARSE).collect();
+        t.extend((0..=n_fine).map(|j| WINDOW.0 + j as f64 * FINE));
+        Self { t }
+    }
+    /// The index of the output time `t`.
+    fn index(&self, t: f64) -> Result<usize, Error> {
+        self.t
+            .iter()
+            .position(|&g| (g - t).abs() < 1e-9)
+            .ok_or_else(|| format!("t = {t} is not on the output grid").into())
+    }
 }
 
 fn section_2_5(
@@ -500,21 +586,7 @@ fn section_2_5(
     comparison: &mut Comparison,
 ) -> Result<(), Error> {
     println!("== Section 2.5: diffusion load (Table 2.3) ==");
-    let n_coarse = (WINDOW.0 / COARSE).round() as usize;
-    let n_fine = ((WINDOW.1 - WINDOW.0) / FINE).round() as usize;
-    let mut grid: Vec<f64> = (0..n_coarse).map(|i| i as f64 * COARSE).collect();
-    grid.extend((0..=n_fine).map(|j| WINDOW.0 + j as f64 * FINE));
-    let index = |t: f64| -> Result<usize, Error> {
-        grid.iter()
-            .position(|&g| (g - t).abs() < 1e-9)
-            .ok_or_else(|| format!("t = {t} is not on the output grid").into())
-    };
-    let joint_idx: Vec<usize> = JOINT_TIMES
-        .iter()
-        .map(|&t| index(t))
-        .collect::<Result<_, _>>()?;
-    let end = grid.len() - 1;
-    let window = CenterDistance::new(0, 1, TimeWindow::new(WINDOW.0, WINDOW.1)?);
+    let grid = DiffusionGrid::new();
     let load = presets::chapter2_diffusion_load()?;
     println!(
         "  load         dPhi = {} dt + {:.1e} dW, Phi(0) ~ N({:.1e}, ({:.1e})^2); S1: Phi = {:.1e} constant",
@@ -536,74 +608,109 @@ fn section_2_5(
         WINDOW.0,
         WINDOW.1
     );
-
-    let mut runs = Vec::new();
-    for mu in MUS_25 {
-        let system = presets::chapter2_diffusion_with(&s.values, mu)?;
-        let config = EnsembleConfig::new(s.paths_diffusion, 0.0, &grid, s.dt)?
-            .seed(s.seed)
-            .batch_size(64.min((s.paths_diffusion as usize).div_ceil(2)))?
-            .save(SavePaths::All)
-            .non_finite(NonFinitePolicy::Exclude);
-        let progress = Progress::new(&format!("S2.5 mu={mu}"), s.paths_diffusion);
-        let cb = |d, t| progress.update(d, t);
-        let result = Ensemble::new(&system, Sra1, config)
-            .initial_sampler(|rng| system.initial_state(0.0, 0.0, rng))
-            .progress(&cb)
-            .run()?;
-        let wall = progress.finish();
-        let saved = result.saved();
-        if saved.len() < 2 {
-            return Err(
-                format!("mu = {mu}: fewer than two finite paths; use a smaller --dt").into(),
-            );
-        }
-        let center: Vec<f64> = window
-            .of_saved(&grid, saved)?
-            .into_iter()
-            .map(|d| d * MM)
-            .collect();
-        let joint = joint_idx
-            .iter()
-            .map(|&i| {
-                saved
-                    .iter()
-                    .map(|p| (p.states[i][0] * MM, p.states[i][1] * MM))
-                    .collect()
-            })
-            .collect();
-        let s23 = saved[..2].iter().map(|p| p.states.clone()).collect();
-        let x0 = State::<3>::new(0.0, 0.0, load.initial_mean());
-        let s1 = Rk4::new(s.dt)?.solve_to_grid(&system, x0, &grid)?;
-        let s1_center = window.of_samples(&grid, &s1)? * MM;
-        runs.push(Diffusion {
-            mu,
-            center,
-            joint,
-            s23,
-            s1,
-            s1_center,
-            excluded: result.stats().excluded(),
-            wall,
-        });
-    }
+    let runs = diffusion_runs(s, &grid)?;
     for r in &runs {
         println!(
             "  mu = {:<5} {} paths in {:.1} s ({} non-finite, excluded)",
             r.mu,
-            r.center.len(),
+            r.center.distances().len(),
             r.wall,
             r.excluded
         );
     }
     println!();
-
-    // Fig. 2.13: the load processes; Fig. 2.14: δ under them (μ = 0.04), on a uniform
-    // grid: paths 0 and 1 again (a two-path run of the same seed) and S1 by RK4.
     let r4 = runs
         .iter()
         .find(|r| r.mu == MU_25)
         .ok_or("mu = 0.04 missing")?;
+    figs_2_13_2_14(s, out)?;
+    fig_2_15(out, &grid, r4)?;
+    center_distances(out, tables, comparison, &runs, r4)?;
+    fig_2_18(out, r4)?;
+    let at_end = figs_2_19_2_20(out, &runs)?;
+    table_2_4(tables, comparison, &runs, &at_end, grid.t.len() - 1)?;
+    table_2_5(tables, comparison, &runs, &at_end)
+}
+
+/// The Section 2.5 sweep: an ensemble per μ of [`MUS_25`] under the diffusion load from
+/// its random initial load, each reduced to its center distances (beside S1's, by RK4),
+/// its states at the Fig. 2.18 times and paths 0 and 1.
+fn diffusion_runs(s: &Settings, grid: &DiffusionGrid) -> Result<Vec<Diffusion>, Error> {
+    let joint_idx: Vec<usize> = JOINT_TIMES
+        .iter()
+        .map(|&t| grid.index(t))
+        .collect::<Result<_, _>>()?;
+    let window = CenterDistance::new(0, 1, TimeWindow::new(WINDOW.0, WINDOW.1)?);
+    let load = presets::chapter2_diffusion_load()?;
+    let config = EnsembleConfig::new(s.paths_diffusion, 0.0, &grid.t, s.dt)?
+        .seed(s.seed)
+        .batch_size(64.min((s.paths_diffusion as usize).div_ceil(2)))?
+        .save(SavePaths::All)
+        .non_finite(NonFinitePolicy::Exclude);
+    let bars = Bars::new("S2.5 mu=", &MUS_25, s.paths_diffusion);
+    let points = EnsembleSweep::new(config)
+        .start(Start::Sampled(&|system: &DiffusionPair, rng| {
+            system.initial_state(0.0, 0.0, rng)
+        }))
+        .progress(&|i, d, t| bars.update(i, d, t))
+        .run(
+            &MUS_25,
+            |mu| presets::chapter2_diffusion_with(&s.values, mu),
+            Sra1,
+            |mu, system, result| {
+                bars.finish(mu);
+                let result = enough_paths(result, 2)?;
+                let saved = result.saved();
+                let center: Vec<f64> = window
+                    .of_saved(&grid.t, saved)?
+                    .into_iter()
+                    .map(|d| d * MM)
+                    .collect();
+                let joint = joint_idx
+                    .iter()
+                    .map(|&i| {
+                        saved
+                            .iter()
+                            .map(|p| (p.states[i][0] * MM, p.states[i][1] * MM))
+                            .collect()
+                    })
+                    .collect();
+                let x0 = State::<3>::new(0.0, 0.0, load.initial_mean());
+                let s1 = Rk4::new(s.dt)?.solve_to_grid(system, x0, &grid.t)?;
+                let s1_center = window.of_samples(&grid.t, &s1)? * MM;
+                Ok(Diffusion {
+                    mu,
+                    center: CenterDistanceSummary::new(center, s1_center)?,
+                    joint,
+                    s23: saved[..2].iter().map(|p| p.states.clone()).collect(),
+                    s1,
+                    excluded: result.stats().excluded(),
+                    wall: 0.0,
+                })
+            },
+        )
+        .map_err(|e| ch2::hint_dt(e, s.dt))?;
+    Ok(points
+        .into_iter()
+        .map(|p| Diffusion {
+            wall: p.seconds,
+            ..p.value
+        })
+        .collect())
+}
+
+/// The state component `k` of every state, times `scale`.
+fn col(xs: &[State<3>], k: usize, scale: f64) -> Vec<f64> {
+    xs.iter().map(|x| x[k] * scale).collect()
+}
+
+/// The names of the three load processes.
+const LOADS: [&str; 3] = ["S1", "S2", "S3"];
+
+/// Fig. 2.13: the load processes; Fig. 2.14: δ under them (μ = 0.04), on a uniform grid:
+/// paths 0 and 1 again (a two-path run of the same seed) and S1 by RK4.
+fn figs_2_13_2_14(s: &Settings, out: &mut Output) -> Result<(), Error> {
+    let load = presets::chapter2_diffusion_load()?;
     let n_uniform = (WINDOW.1 / UNIFORM).round() as usize;
     let uniform: Vec<f64> = (0..=n_uniform).map(|i| i as f64 * UNIFORM).collect();
     let system = presets::chapter2_diffusion_with(&s.values, MU_25)?;
@@ -619,14 +726,10 @@ fn section_2_5(
     if saved.len() < 2 {
         return Err("the two-path run of Fig. 2.14 lost a path; use a smaller --dt".into());
     }
-    let col = |xs: &[State<3>], k: usize, scale: f64| -> Vec<f64> {
-        xs.iter().map(|x| x[k] * scale).collect()
-    };
     let processes = [&s1_uniform, &saved[0].states, &saved[1].states];
     let loads = processes.map(|x| col(x, 2, 1.0));
     let deltas = processes.map(|x| col(x, 0, MM));
     let vels = processes.map(|x| col(x, 1, MM));
-    let names = ["S1", "S2", "S3"];
     out.csv(
         "fig2_13_2_14_loads_and_delta.csv",
         &[
@@ -649,7 +752,7 @@ fn section_2_5(
     let series = |ys: &[Vec<f64>]| -> Vec<Series> {
         ys.iter()
             .enumerate()
-            .map(|(k, y)| Series::line(names[k], &uniform, y, k))
+            .map(|(k, y)| Series::line(LOADS[k], &uniform, y, k))
             .collect()
     };
     let p = out.path("fig2_13_load_processes.svg");
@@ -670,36 +773,52 @@ fn section_2_5(
         &series(&deltas),
         false,
     )?;
-    // Fig. 2.15: phase diagrams on the window, from the main run's samples (5 µs apart).
-    let w0 = index(WINDOW.0)?;
-    let window_t = &grid[w0..];
+    Ok(())
+}
+
+/// Fig. 2.15: phase diagrams on the window, from the main run's samples (2 µs apart).
+fn fig_2_15(out: &mut Output, grid: &DiffusionGrid, r4: &Diffusion) -> Result<(), Error> {
+    let w0 = grid.index(WINDOW.0)?;
+    let window_t = &grid.t[w0..];
     let window_states = [&r4.s1, &r4.s23[0], &r4.s23[1]];
     for (k, states) in window_states.iter().enumerate() {
         let d = col(&states[w0..], 0, MM);
         let v = col(&states[w0..], 1, MM);
         out.csv(
-            &format!("fig2_15_phase_{}.csv", names[k]),
+            &format!("fig2_15_phase_{}.csv", LOADS[k]),
             &["t_s", "delta_mm", "delta_dot_mm_per_s"],
             &[window_t, &d, &v],
         )?;
-        let p = out.path(&format!("fig2_15_phase_{}.svg", names[k]));
+        let p = out.path(&format!("fig2_15_phase_{}.svg", LOADS[k]));
         line_figure(
             &p,
             &format!(
                 "Fig. 2.15: phase diagram on [0.35, 0.4] s, {} (μ = 0.04)",
-                names[k]
+                LOADS[k]
             ),
             "δ (mm)",
             "δ̇ (mm/s)",
-            &[Series::line(names[k], &d, &v, k)],
+            &[Series::line(LOADS[k], &d, &v, k)],
             false,
         )?;
     }
+    Ok(())
+}
 
-    // Center distances: Fig. 2.16, the fraction above S1, Fig. 2.17.
+/// Center distances: Fig. 2.16, the fraction above S1 (Section 2.5.1.3), Fig. 2.17.
+fn center_distances(
+    out: &mut Output,
+    tables: &mut String,
+    comparison: &mut Comparison,
+    runs: &[Diffusion],
+    r4: &Diffusion,
+) -> Result<(), Error> {
     let cd_rows: Vec<[f64; 3]> = runs
         .iter()
-        .map(|r| [r.s1_center, r.center[0], r.center[1]])
+        .map(|r| {
+            let d = r.center.distances();
+            [r.center.reference(), d[0], d[1]]
+        })
         .collect();
     let mus: Vec<f64> = runs.iter().map(|r| r.mu).collect();
     let cd_cols: Vec<Vec<f64>> = (0..3)
@@ -717,7 +836,7 @@ fn section_2_5(
     )?;
     let mut fig16 = Vec::new();
     for k in 0..3 {
-        fig16.push(Series::line(names[k], &mus, &cd_cols[k], k));
+        fig16.push(Series::line(LOADS[k], &mus, &cd_cols[k], k));
         fig16.push(Series::line("", &mus, &cd_cols[k], k).styled(Style::Points));
     }
     let p = out.path("fig2_16_center_distance_vs_mu.svg");
@@ -729,89 +848,80 @@ fn section_2_5(
         &fig16,
         true,
     )?;
+    let r4_row = cd_rows[runs.iter().position(|r| r.mu == MU_25).unwrap_or(4)];
     let mut rows = Vec::new();
     for k in 0..3 {
         rows.push(vec![
-            names[k].into(),
+            LOADS[k].into(),
             format!("{:.2}", THESIS_CENTER[k]),
-            format!("{:.3}", cd_rows[4][k]),
+            format!("{:.3}", r4_row[k]),
         ]);
-    }
-    let first = &r4.center[..THESIS_REALISATIONS.min(r4.center.len())];
-    let above_first = fraction_above(first, r4.s1_center)?;
-    let above_all = fraction_above(&r4.center, r4.s1_center)?;
-    for k in 0..3 {
         comparison.push(
-            format!("center distance {} (mm/s^1/2), mu = 0.04", names[k]),
+            format!("center distance {} (mm/s^1/2), mu = 0.04", LOADS[k]),
             THESIS_CENTER[k],
-            cd_rows[4][k],
+            r4_row[k],
             0.0,
             Tolerance::Relative(0.2),
         )?;
     }
+    let above_first = r4.center.above_first(THESIS_REALISATIONS)?;
+    let above_all = r4.center.above();
     comparison.push(
-        format!("paths above S1, first {} (%), mu = 0.04", first.len()),
+        format!(
+            "paths above S1, first {} (%), mu = 0.04",
+            above_first.trials()
+        ),
         93.0,
         above_first.percent(),
         100.0 * above_first.standard_error(),
         Tolerance::StandardErrors(3.0),
     )?;
-    rows.push(vec![
-        format!("fraction of paths above S1, first {}", first.len()),
-        "93 %".into(),
-        format!(
-            "{:.0} % ± {:.0} % ({} of {})",
-            above_first.percent(),
-            100.0 * above_first.standard_error(),
-            above_first.successes(),
-            above_first.trials()
-        ),
-    ]);
-    rows.push(vec![
-        format!("fraction of paths above S1, all {}", r4.center.len()),
-        "93 %".into(),
-        format!(
-            "{:.1} % ± {:.1} % ({} of {})",
-            above_all.percent(),
-            100.0 * above_all.standard_error(),
-            above_all.successes(),
-            above_all.trials()
-        ),
-    ]);
+    for (p, which, d) in [(above_first, "first", 0), (above_all, "all", 1)] {
+        rows.push(vec![
+            format!("fraction of paths above S1, {which} {}", p.trials()),
+            "93 %".into(),
+            format!(
+                "{:.d$} % ± {:.d$} % ({} of {})",
+                p.percent(),
+                100.0 * p.standard_error(),
+                p.successes(),
+                p.trials()
+            ),
+        ]);
+    }
     emit(
         tables,
         "Section 2.5.1.3: center distance (Eq. 2.23) over [0.35, 0.4] s, μ = 0.04 (mm/s^½)",
         &markdown_table(&["load", "thesis", "ours"], &rows),
         &["Ours: δ in mm, δ̇ in mm/s, extrema over samples 2 µs apart; S1 by RK4 under the constant load Φ = 2×10⁴ m/s²; ± is the binomial standard error."],
     );
+    fig_2_17(out, tables, runs)
+}
 
+/// Fig. 2.17: the boxplots of the center distances against μ, and their table.
+fn fig_2_17(out: &mut Output, tables: &mut String, runs: &[Diffusion]) -> Result<(), Error> {
     let mut boxes = Vec::new();
     let mut rows = Vec::new();
     let mut box_cols: Vec<Vec<f64>> = vec![Vec::new(); 8];
-    for r in &runs {
-        let b = Boxplot::from_samples(&r.center)?;
-        let (mean, sd) = mean_std(&r.center);
+    for r in runs {
+        let five = r.center.five();
+        let m = r.center.moments();
         boxes.push(BoxSpec {
             label: format!("{}", r.mu),
-            five: [b.min(), b.q1(), b.median(), b.q3(), b.max()],
+            five,
         });
-        for (c, v) in
-            box_cols
-                .iter_mut()
-                .zip([r.mu, b.min(), b.q1(), b.median(), b.q3(), b.max(), mean, sd])
+        let [min, q1, median, q3, max] = five;
+        for (c, v) in box_cols
+            .iter_mut()
+            .zip([r.mu, min, q1, median, q3, max, m.mean(), m.std()])
         {
             c.push(v);
         }
-        rows.push(vec![
-            r.mu.to_string(),
-            format!("{:.3}", b.min()),
-            format!("{:.3}", b.q1()),
-            format!("{:.3}", b.median()),
-            format!("{:.3}", b.q3()),
-            format!("{:.3}", b.max()),
-            support::with_error(mean, sd / (r.center.len() as f64).sqrt()),
-            format!("{:.3}", r.s1_center),
-        ]);
+        let mut row = vec![r.mu.to_string()];
+        row.extend(five.iter().map(|v| format!("{v:.3}")));
+        row.push(support::with_error(m.mean(), m.mean_se()));
+        row.push(format!("{:.3}", r.center.reference()));
+        rows.push(row);
     }
     out.csv(
         "fig2_17_center_distance_boxplots.csv",
@@ -835,22 +945,29 @@ fn section_2_5(
         ),
         &["Thesis: Fig. 2.17 only; widest ranges at μ = 0.01 and 0.03, narrowest at 0 and 0.02 (text)."],
     );
+    Ok(())
+}
 
-    // Fig. 2.18: joint PDF of (δ, δ̇) at four times, μ = 0.04, on common ranges.
-    let all: Vec<(f64, f64)> = r4.joint.iter().flatten().copied().collect();
-    let (mut xl, mut xh, mut yl, mut yh) = (
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-    );
-    for &(x, y) in &all {
-        xl = xl.min(x);
-        xh = xh.max(x);
-        yl = yl.min(y);
-        yh = yh.max(y);
+/// `[a, b]`, widened to a small interval about `a` when it is empty.
+fn widen(a: f64, b: f64) -> (f64, f64) {
+    if b > a {
+        (a, b)
+    } else {
+        (a - 1e-6, b + 1e-6)
     }
-    let widen = |a: f64, b: f64| if b > a { (a, b) } else { (a - 1e-6, b + 1e-6) };
+}
+
+/// The smallest and largest of `xs`.
+fn extent(xs: impl Iterator<Item = f64>) -> (f64, f64) {
+    xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), x| {
+        (l.min(x), h.max(x))
+    })
+}
+
+/// Fig. 2.18: joint PDF of (δ, δ̇) at four times, μ = 0.04, on common ranges.
+fn fig_2_18(out: &mut Output, r4: &Diffusion) -> Result<(), Error> {
+    let (xl, xh) = extent(r4.joint.iter().flatten().map(|p| p.0));
+    let (yl, yh) = extent(r4.joint.iter().flatten().map(|p| p.1));
     let ((xl, xh), (yl, yh)) = (widen(xl, xh), widen(yl, yh));
     let bins2 = 30;
     for (k, t) in JOINT_TIMES.iter().enumerate() {
@@ -881,33 +998,31 @@ fn section_2_5(
             &dens,
         )?;
     }
+    Ok(())
+}
 
-    // Figs. 2.19–2.20: PDFs at 0.4 s for each μ; Tables 2.4 and 2.5.
+/// Figs. 2.19–2.20: PDFs of δ and δ̇ at 0.4 s for each μ; returns the samples,
+/// `[δ, δ̇][μ][path]`.
+fn figs_2_19_2_20(out: &mut Output, runs: &[Diffusion]) -> Result<[Vec<Vec<f64>>; 2], Error> {
     let last_k = JOINT_TIMES.len() - 1; // 0.4 s
     let bins = 40;
-    let mut pdf_rows = Vec::new();
-    for (which, fig, sym, unit) in [(0usize, "2_19", "δ", "mm"), (1, "2_20", "δ̇", "mm/s")] {
-        let samples: Vec<Vec<f64>> = runs
-            .iter()
+    let samples = [0usize, 1].map(|which| -> Vec<Vec<f64>> {
+        runs.iter()
             .map(|r| {
                 r.joint[last_k]
                     .iter()
                     .map(|p| if which == 0 { p.0 } else { p.1 })
                     .collect()
             })
-            .collect();
-        let lo = samples
-            .iter()
-            .flatten()
-            .copied()
-            .fold(f64::INFINITY, f64::min);
-        let hi = samples
-            .iter()
-            .flatten()
-            .copied()
-            .fold(f64::NEG_INFINITY, f64::max);
+            .collect()
+    });
+    for (which, fig, sym, unit, name) in [
+        (0usize, "2_19", "δ", "mm", "delta"),
+        (1, "2_20", "δ̇", "mm/s", "delta_dot"),
+    ] {
+        let (lo, hi) = extent(samples[which].iter().flatten().copied());
         let (lo, hi) = widen(lo, hi);
-        let hists: Vec<HistogramDensity> = samples
+        let hists: Vec<HistogramDensity> = samples[which]
             .iter()
             .map(|x| HistogramDensity::from_samples(x, lo, hi, bins))
             .collect::<Result<_, _>>()?;
@@ -927,18 +1042,8 @@ fn section_2_5(
         }
         let hr: Vec<&str> = header.iter().map(String::as_str).collect();
         let cr: Vec<&[f64]> = cols.iter().map(Vec::as_slice).collect();
-        out.csv(
-            &format!(
-                "fig{fig}_pdf_{}_0.4s.csv",
-                if which == 0 { "delta" } else { "delta_dot" }
-            ),
-            &hr,
-            &cr,
-        )?;
-        let p = out.path(&format!(
-            "fig{fig}_pdf_{}_0.4s.svg",
-            if which == 0 { "delta" } else { "delta_dot" }
-        ));
+        out.csv(&format!("fig{fig}_pdf_{name}_0.4s.csv"), &hr, &cr)?;
+        let p = out.path(&format!("fig{fig}_pdf_{name}_0.4s.svg"));
         line_figure(
             &p,
             &format!(
@@ -950,13 +1055,23 @@ fn section_2_5(
             &curves,
             true,
         )?;
-        pdf_rows.push(samples);
     }
+    Ok(samples)
+}
+
+/// Table 2.4: δ and δ̇ at 0.4 s under S1 (`end` the grid index of 0.4 s), beside the
+/// stochastic mean and std.
+fn table_2_4(
+    tables: &mut String,
+    comparison: &mut Comparison,
+    runs: &[Diffusion],
+    at_end: &[Vec<Vec<f64>>; 2],
+    end: usize,
+) -> Result<(), Error> {
     let mut rows = Vec::new();
     for (j, r) in runs.iter().enumerate() {
-        let (md, sd) = mean_std(&pdf_rows[0][j]);
-        let (mv, sv) = mean_std(&pdf_rows[1][j]);
-        let n = (pdf_rows[0][j].len() as f64).sqrt();
+        let d = MomentEstimate::from_samples(&at_end[0][j])?;
+        let v = MomentEstimate::from_samples(&at_end[1][j])?;
         let s1 = r.s1[end];
         comparison.push(
             format!("Table 2.4 delta at 0.4 s under S1 (mm), mu = {}", r.mu),
@@ -979,12 +1094,12 @@ fn section_2_5(
             r.mu.to_string(),
             format!("{}", THESIS_TABLE_2_4_DELTA[j]),
             format!("{:.4}", s1[0] * MM),
-            support::with_error(md, sd / n),
-            format!("{sd:.4}"),
+            support::with_error(d.mean(), d.mean_se()),
+            format!("{:.4}", d.std()),
             format!("{}", THESIS_TABLE_2_4_DELTA_DOT[j]),
             format!("{:.1}", s1[1] * MM),
-            support::with_error(mv, sv / n),
-            format!("{sv:.1}"),
+            support::with_error(v.mean(), v.mean_se()),
+            format!("{:.1}", v.std()),
         ]);
     }
     emit(
@@ -1006,15 +1121,31 @@ fn section_2_5(
         ),
         &["Thesis δ̇ unit unstated (mm/s assumed). S1: RK4 at the SRA1 step under Φ = 2×10⁴ m/s² from rest."],
     );
+    Ok(())
+}
+
+/// Table 2.5: the probabilities of the safety intervals at 0.4 s, δ̇'s in both readings
+/// of its unit.
+fn table_2_5(
+    tables: &mut String,
+    comparison: &mut Comparison,
+    runs: &[Diffusion],
+    at_end: &[Vec<Vec<f64>>; 2],
+) -> Result<(), Error> {
+    let safety = SafetyTable::new(&[
+        SAFE_DELTA,
+        SAFE_DELTA_DOT,
+        (SAFE_DELTA_DOT.0 * MM, SAFE_DELTA_DOT.1 * MM),
+    ])?;
+    let pc = |p: &geardyn::analysis::Proportion| {
+        format!("{:.1} ± {:.1}", p.percent(), 100.0 * p.standard_error())
+    };
     let mut rows = Vec::new();
     for (j, r) in runs.iter().enumerate() {
-        let pd = interval_probability(&pdf_rows[0][j], SAFE_DELTA.0, SAFE_DELTA.1)?;
-        let pv = interval_probability(&pdf_rows[1][j], SAFE_DELTA_DOT.0, SAFE_DELTA_DOT.1)?;
-        let pv_m = interval_probability(
-            &pdf_rows[1][j],
-            SAFE_DELTA_DOT.0 * MM,
-            SAFE_DELTA_DOT.1 * MM,
-        )?;
+        let (d, v) = (&at_end[0][j], &at_end[1][j]);
+        let [pd, pv, pv_m] = safety.row(&[d, v, v])?[..] else {
+            return Err("a safety row has three columns".into());
+        };
         comparison.push(
             format!("Table 2.5 delta in [0.04, 0.055] mm (%), mu = {}", r.mu),
             THESIS_TABLE_2_5_DELTA[j],
@@ -1029,9 +1160,6 @@ fn section_2_5(
             100.0 * pv.standard_error(),
             Tolerance::Absolute(10.0),
         )?;
-        let pc = |p: &geardyn::analysis::Proportion| {
-            format!("{:.1} ± {:.1}", p.percent(), 100.0 * p.standard_error())
-        };
         rows.push(vec![
             r.mu.to_string(),
             format!("{}", THESIS_TABLE_2_5_DELTA[j]),

@@ -23,7 +23,9 @@ use geardyn::mesh::{Backlash, ContactDamping};
 use geardyn::presets;
 use geardyn::system::{LoadInput, State, System, TwoDofFrictionPair};
 
-use super::{std_error, Error, Progress, Series, Style, MM};
+use geardyn::studies::{enough_paths, pilot_ranges, EnsembleSweep, Start};
+
+use super::{Error, Progress, Series, Style, MM};
 
 /// The two friction coefficients of Section 2.4.2.
 pub const MUS: [f64; 2] = [0.0, 0.04];
@@ -41,20 +43,6 @@ pub const RANGE_SIGMAS: f64 = 5.0;
 /// Paths per lockstep batch: small enough for a progress bar that moves.
 pub const BATCH: usize = 64;
 
-/// The `--values identified|by-eye` flag of the Chapter 2 examples (default identified).
-pub fn values_flag(cli: &super::Cli) -> presets::Chapter2Values {
-    let v: String = cli.get("--values", "identified".to_string());
-    cli.require(
-        v == "identified" || v == "by-eye",
-        "--values takes identified or by-eye",
-    );
-    if v == "by-eye" {
-        presets::Chapter2Values::BY_EYE
-    } else {
-        presets::Chapter2Values::IDENTIFIED
-    }
-}
-
 /// Observables of the Chapter 2 pair.
 pub const DELTA: usize = 0;
 pub const DELTA_DOT: usize = 1;
@@ -68,8 +56,52 @@ pub const THESIS: [(usize, usize, [f64; 2], [f64; 2]); 4] = [
     (DELTA_DOT, 1, [0.231, 0.376], [0.185, 0.294]),
 ];
 
-/// Histogram ranges, one per (observable, time) of [`THESIS`].
-struct Ranges([(f64, f64); 4]);
+/// One progress bar per parameter value of a sweep.
+pub struct Bars {
+    params: Vec<f64>,
+    bars: Vec<Progress>,
+}
+
+impl Bars {
+    /// Bars labelled `label` and the value, each of `paths` paths.
+    pub fn new(label: &str, params: &[f64], paths: u64) -> Self {
+        Self {
+            params: params.to_vec(),
+            bars: params
+                .iter()
+                .map(|p| Progress::new(&format!("{label}{p}"), paths))
+                .collect(),
+        }
+    }
+    /// The sweep's progress callback.
+    pub fn update(&self, i: usize, done: u64, total: u64) {
+        if let Some(bar) = self.bars.get(i) {
+            bar.update(done, total);
+        }
+    }
+    /// Clear the bar of the value `p`.
+    pub fn finish(&self, p: f64) {
+        if let Some(i) = self.params.iter().position(|&q| q == p) {
+            self.bars[i].finish();
+        }
+    }
+}
+
+/// An error of a Chapter 2 ensemble, with the advice to take a smaller step when too few
+/// paths stayed finite.
+pub fn hint_dt(e: geardyn::Error, dt: f64) -> Error {
+    match e {
+        geardyn::Error::Config(geardyn::ConfigError::TooFew {
+            name: "finite paths",
+            value,
+            ..
+        }) => format!(
+            "only {value} paths stayed finite: dt = {dt:.2e} s is too large, use a smaller --dt"
+        )
+        .into(),
+        e => e.into(),
+    }
+}
 
 /// One μ's main run.
 pub struct Run {
@@ -77,8 +109,6 @@ pub struct Run {
     pub mu: f64,
     /// Streaming statistics on the output grid (every [`GRID_SPACING`] to [`T_END`]).
     pub stats: EnsembleStats,
-    /// States at the two times of [`TIMES`], one per path.
-    pub at: [Vec<State<2>>; 2],
     /// Wall-clock seconds of the run.
     pub wall: f64,
 }
@@ -113,20 +143,48 @@ pub struct NoiseStudy {
     pub written: Vec<PathBuf>,
 }
 
-/// The Section 2.4 study: prints its settings, runs the pilot and the two main ensembles,
+/// The Section 2.4 study: prints its settings, runs the pilot and the two main ensembles
+/// (`geardyn::studies::EnsembleSweep`, histogram ranges by `studies::pilot_ranges`),
 /// prints the table of moments beside the thesis's and writes the PDFs (Figs. 2.9–2.12),
 /// the mean ± std of δ and `table.md` to `args.out`.
 pub fn white_noise_study(args: &NoiseArgs) -> Result<NoiseStudy, Error> {
     let n_grid = (T_END / GRID_SPACING).round() as usize;
     let grid: Vec<f64> = (0..=n_grid).map(|i| i as f64 * GRID_SPACING).collect();
-    let t_index = TIMES.map(|t| {
-        grid.iter()
-            .position(|&g| (g - t).abs() < 1e-9)
-            .expect("the grid holds the figure times")
-    });
-    let noise = presets::chapter2_noise_with(&args.values)?;
     fs::create_dir_all(&args.out)?;
+    print_settings(args)?;
+    let runs = noise_runs(args, &grid)?;
+    let stats = &runs[0].stats;
+    let t_index = [stats.time_index(TIMES[0])?, stats.time_index(TIMES[1])?];
 
+    // The table, and the same numbers as a comparison.
+    let table = table(&runs, &t_index);
+    let comparison = comparison(&runs, &t_index)?;
+    println!("{table}");
+    println!("Thesis: Section 2.4.2 text (mm and mm/s assumed); the parameters it omits are ours, see docs/assumptions.md.");
+    println!("s.e.: Monte Carlo standard error (of the std: delta method with the sample fourth moment).");
+    println!();
+
+    let mut written = pdf_files(args, &runs, &t_index)?;
+    written.extend(mean_std_files(args, &grid, &runs)?);
+    let md_path = args.out.join("table.md");
+    fs::write(&md_path, &table)?;
+    written.push(md_path);
+
+    fs::write(args.out.join("comparison.csv"), comparison.to_csv())?;
+    written.push(args.out.join("comparison.csv"));
+    println!("{comparison}");
+    Ok(NoiseStudy {
+        comparison,
+        grid,
+        runs,
+        table,
+        written,
+    })
+}
+
+/// The settings of the study, printed before it runs.
+fn print_settings(args: &NoiseArgs) -> Result<(), Error> {
+    let noise = presets::chapter2_noise_with(&args.values)?;
     println!(
         "geardyn {}: Chapter 2, Section 2.4 (Gaussian white-noise load)",
         args.program
@@ -170,70 +228,57 @@ pub fn white_noise_study(args: &NoiseArgs) -> Result<NoiseStudy, Error> {
         GRID_SPACING * 1e3
     );
     println!();
+    Ok(())
+}
 
+/// The pilot sweep (histogram ranges) and the main sweep over [`MUS`], with their
+/// progress bars and the count of excluded paths.
+fn noise_runs(args: &NoiseArgs, grid: &[f64]) -> Result<Vec<Run>, Error> {
+    let noise = presets::chapter2_noise_with(&args.values)?;
+    let build = |mu| Ok(presets::chapter2_with(&args.values, mu)?.with_noise(noise));
     // Pilot: fixes the histogram ranges before the main runs.
     let pilot_paths = PILOT_PATHS.min(args.paths);
-    let mut pilot = Vec::new();
-    for mu in MUS {
-        let system = presets::chapter2_with(&args.values, mu)?.with_noise(noise);
-        let config = EnsembleConfig::new(pilot_paths, 0.0, &TIMES, args.dt)?
-            .seed(args.seed)
-            .batch_size((pilot_paths as usize).div_ceil(2))?
-            .non_finite(NonFinitePolicy::Exclude);
-        let progress = Progress::new(&format!("pilot mu={mu}"), pilot_paths);
-        let cb = |d, t| progress.update(d, t);
-        let result = Ensemble::new(&system, Sra1, config)
-            .initial_state(State::<2>::zeros())
-            .progress(&cb)
-            .run()?;
-        progress.finish();
-        let stats = result.into_stats();
-        if stats.paths() < 2 {
-            return Err(too_coarse(mu, stats.excluded(), pilot_paths, args.dt).into());
-        }
-        pilot.push(stats);
-    }
-    let ranges = Ranges(THESIS.map(|(k, ti, _, _)| {
-        let (mut low, mut high) = (f64::INFINITY, f64::NEG_INFINITY);
-        for s in &pilot {
-            let m = s.moments(k, ti);
-            low = low.min(m.min()).min(m.mean() - RANGE_SIGMAS * m.std());
-            high = high.max(m.max()).max(m.mean() + RANGE_SIGMAS * m.std());
-        }
-        (low, high)
-    }));
+    let config = EnsembleConfig::new(pilot_paths, 0.0, &TIMES, args.dt)?
+        .seed(args.seed)
+        .batch_size((pilot_paths as usize).div_ceil(2))?
+        .non_finite(NonFinitePolicy::Exclude);
+    let bars = Bars::new("pilot mu=", &MUS, pilot_paths);
+    let pilot = EnsembleSweep::new(config)
+        .start(Start::At(State::<2>::zeros()))
+        .progress(&|i, d, t| bars.update(i, d, t))
+        .run(&MUS, build, Sra1, |mu, _, r| {
+            bars.finish(mu);
+            Ok(enough_paths(r, 2)?.into_stats())
+        })
+        .map_err(|e| hint_dt(e, args.dt))?;
+    let pilot: Vec<EnsembleStats> = pilot.into_iter().map(|p| p.value).collect();
+    let targets = THESIS.map(|(k, ti, _, _)| (k, ti));
+    let ranges = pilot_ranges(&pilot, &targets, RANGE_SIGMAS)?;
 
     // Main runs.
-    let mut runs = Vec::new();
-    for mu in MUS {
-        let system = presets::chapter2_with(&args.values, mu)?.with_noise(noise);
-        let mut config = EnsembleConfig::new(args.paths, 0.0, &grid, args.dt)?
-            .seed(args.seed)
-            .batch_size(BATCH.min((args.paths as usize).div_ceil(2)))?
-            .save(SavePaths::All)
-            .non_finite(NonFinitePolicy::Exclude);
-        for (h, &(k, _, _, _)) in THESIS.iter().enumerate() {
-            let (low, high) = ranges.0[h];
-            config = config.histogram(k, low, high, BINS)?;
-        }
-        let progress = Progress::new(&format!("mu={mu}"), args.paths);
-        let cb = |d, t| progress.update(d, t);
-        let result = Ensemble::new(&system, Sra1, config)
-            .initial_state(State::<2>::zeros())
-            .progress(&cb)
-            .run()?;
-        let wall = progress.finish();
-        if result.stats().paths() < 2 {
-            return Err(too_coarse(mu, result.stats().excluded(), args.paths, args.dt).into());
-        }
-        let at = t_index.map(|ti| result.saved().iter().map(|p| p.states[ti]).collect());
-        runs.push(Run {
-            mu,
-            stats: result.into_stats(),
-            at,
-            wall,
-        });
+    let mut config = EnsembleConfig::new(args.paths, 0.0, grid, args.dt)?
+        .seed(args.seed)
+        .batch_size(BATCH.min((args.paths as usize).div_ceil(2)))?
+        .non_finite(NonFinitePolicy::Exclude);
+    for (&(k, _), &(low, high)) in targets.iter().zip(&ranges) {
+        config = config.histogram(k, low, high, BINS)?;
     }
+    let bars = Bars::new("mu=", &MUS, args.paths);
+    let runs: Vec<Run> = EnsembleSweep::new(config)
+        .start(Start::At(State::<2>::zeros()))
+        .progress(&|i, d, t| bars.update(i, d, t))
+        .run(&MUS, build, Sra1, |mu, _, r| {
+            bars.finish(mu);
+            Ok(enough_paths(r, 2)?.into_stats())
+        })
+        .map_err(|e| hint_dt(e, args.dt))?
+        .into_iter()
+        .map(|p| Run {
+            mu: p.parameter,
+            stats: p.value,
+            wall: p.seconds,
+        })
+        .collect();
 
     for r in &runs {
         println!(
@@ -255,16 +300,12 @@ pub fn white_noise_study(args: &NoiseArgs) -> Result<NoiseStudy, Error> {
         );
     }
     println!();
+    Ok(runs)
+}
 
-    // The table, and the same numbers as a comparison.
-    let table = table(&runs, &t_index);
-    let comparison = comparison(&runs, &t_index)?;
-    println!("{table}");
-    println!("Thesis: Section 2.4.2 text (mm and mm/s assumed); the parameters it omits are ours, see docs/assumptions.md.");
-    println!("s.e.: Monte Carlo standard error (of the std: delta method with the sample fourth moment).");
-    println!();
-
-    // Histograms: outside-range counts, CSV and SVG.
+/// Figs. 2.9–2.12: the ensembles' histograms as CSV and SVG, with their outside-range
+/// counts.
+fn pdf_files(args: &NoiseArgs, runs: &[Run], t_index: &[usize; 2]) -> Result<Vec<PathBuf>, Error> {
     let figures = [
         ("pdf_delta_0.1s", "Fig. 2.9", "δ", "mm", "1/mm"),
         ("pdf_delta_0.7s", "Fig. 2.10", "δ", "mm", "1/mm"),
@@ -274,8 +315,11 @@ pub fn white_noise_study(args: &NoiseArgs) -> Result<NoiseStudy, Error> {
     let mut written = Vec::new();
     for (h, &(_, ti, _, _)) in THESIS.iter().enumerate() {
         let (name, fig, symbol, unit, density_unit) = figures[h];
-        for r in &runs {
-            let hist = r.stats.histogram(h, t_index[ti]);
+        let hists: Vec<_> = runs
+            .iter()
+            .map(|r| r.stats.histogram(h, t_index[ti]))
+            .collect();
+        for (r, hist) in runs.iter().zip(&hists) {
             if hist.underflow() + hist.overflow() > 0 {
                 println!(
                     "note: {name}, mu = {}: {} below and {} above the histogram range",
@@ -285,10 +329,6 @@ pub fn white_noise_study(args: &NoiseArgs) -> Result<NoiseStudy, Error> {
                 );
             }
         }
-        let hists: Vec<_> = runs
-            .iter()
-            .map(|r| r.stats.histogram(h, t_index[ti]))
-            .collect();
         let (low, _) = hists[0].range();
         let width = hists[0].width();
         let centers: Vec<f64> = hists[0].centers().iter().map(|c| c * MM).collect();
@@ -329,8 +369,11 @@ pub fn white_noise_study(args: &NoiseArgs) -> Result<NoiseStudy, Error> {
         written.push(csv_path);
         written.push(svg_path);
     }
+    Ok(written)
+}
 
-    // Mean ± std of δ over time.
+/// The mean ± std of δ over time, both μ, as CSV and SVG.
+fn mean_std_files(args: &NoiseArgs, grid: &[f64], runs: &[Run]) -> Result<Vec<PathBuf>, Error> {
     let mut csv = String::new();
     writeln!(
         csv,
@@ -361,31 +404,8 @@ pub fn white_noise_study(args: &NoiseArgs) -> Result<NoiseStudy, Error> {
     let csv_path = args.out.join("delta_mean_std.csv");
     fs::write(&csv_path, csv)?;
     let svg_path = args.out.join("delta_mean_std.svg");
-    mean_std_figure(&svg_path, &grid, &series)?;
-    written.push(csv_path);
-    written.push(svg_path);
-
-    let md_path = args.out.join("table.md");
-    fs::write(&md_path, &table)?;
-    written.push(md_path);
-
-    fs::write(args.out.join("comparison.csv"), comparison.to_csv())?;
-    written.push(args.out.join("comparison.csv"));
-    println!("{comparison}");
-    Ok(NoiseStudy {
-        comparison,
-        grid,
-        runs,
-        table,
-        written,
-    })
-}
-
-fn too_coarse(mu: f64, excluded: u64, paths: u64, dt: f64) -> String {
-    format!(
-        "mu = {mu}: {excluded} of {paths} paths became non-finite, too few left: \
-         dt = {dt:.2e} s is too large, use a smaller --dt"
-    )
+    mean_std_figure(&svg_path, grid, &series)?;
+    Ok(vec![csv_path, svg_path])
 }
 
 fn table(runs: &[Run], t_index: &[usize; 2]) -> String {
@@ -404,8 +424,7 @@ fn table(runs: &[Run], t_index: &[usize; 2]) -> String {
         for (j, r) in runs.iter().enumerate() {
             let m = r.stats.moments(k, t_index[ti]);
             let (mean, std, se_mean) = (m.mean() * MM, m.std() * MM, m.standard_error() * MM);
-            let x: Vec<f64> = r.at[ti].iter().map(|x| x[k] * MM).collect();
-            let se_std = std_error(&x);
+            let se_std = m.std_standard_error() * MM;
             let _ = writeln!(
                 s,
                 "| {name} ({unit}) | {} | {} | {} | {} | {} | {} |",
@@ -434,7 +453,6 @@ fn comparison(runs: &[Run], t_index: &[usize; 2]) -> Result<geardyn::studies::Co
         };
         for (j, r) in runs.iter().enumerate() {
             let m = r.stats.moments(k, t_index[ti]);
-            let x: Vec<f64> = r.at[ti].iter().map(|x| x[k] * MM).collect();
             let item =
                 |what: &str| format!("{what} {name} ({unit}), t = {} s, mu = {}", TIMES[ti], r.mu);
             c.push(
@@ -448,7 +466,7 @@ fn comparison(runs: &[Run], t_index: &[usize; 2]) -> Result<geardyn::studies::Co
                 item("std"),
                 ts[j],
                 m.std() * MM,
-                std_error(&x),
+                m.std_standard_error() * MM,
                 Tolerance::Relative(0.1),
             )?;
         }

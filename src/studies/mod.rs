@@ -26,3 +26,12 @@ pub mod identify;
 
 pub use bifurcation::{Bifurcation, BifurcationSlice};
 pub use comparison::{Comparison, ComparisonRow, Tolerance};
+mod center_distance;
+mod safety;
+mod sweep;
+mod transient;
+
+pub use center_distance::CenterDistanceSummary;
+pub use safety::SafetyTable;
+pub use sweep::{enough_paths, pilot_ranges, EnsembleSweep, Start, SweepPoint};
+pub use transient::StroboscopicSettling;
