@@ -647,7 +647,7 @@ fn diffusion_runs(s: &Settings, grid: &DiffusionGrid) -> Result<Vec<Diffusion>, 
         .batch_size(64.min((s.paths_diffusion as usize).div_ceil(2)))?
         .save(SavePaths::All)
         .non_finite(NonFinitePolicy::Exclude);
-    let bars = Bars::new("S2.5 mu=", &MUS_25, s.paths_diffusion);
+    let bars = Bars::new("S2.5 mu=", &MUS_25);
     let points = EnsembleSweep::new(config)
         .start(Start::Sampled(&|system: &DiffusionPair, rng| {
             system.initial_state(0.0, 0.0, rng)

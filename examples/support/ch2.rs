@@ -12,6 +12,7 @@
 use std::fmt::Write as _;
 use std::fs;
 use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
 
 use geardyn::ensemble::{Ensemble, EnsembleConfig, EnsembleStats, NonFinitePolicy, SavePaths};
 use geardyn::excitation::Constant;
@@ -56,33 +57,39 @@ pub const THESIS: [(usize, usize, [f64; 2], [f64; 2]); 4] = [
     (DELTA_DOT, 1, [0.231, 0.376], [0.185, 0.294]),
 ];
 
-/// One progress bar per parameter value of a sweep.
+/// One progress bar per parameter value of a sweep, each started by the sweep's first
+/// report for its value (as its ensemble starts).
 pub struct Bars {
+    label: String,
     params: Vec<f64>,
-    bars: Vec<Progress>,
+    bars: Vec<OnceLock<Progress>>,
 }
 
 impl Bars {
-    /// Bars labelled `label` and the value, each of `paths` paths.
-    pub fn new(label: &str, params: &[f64], paths: u64) -> Self {
+    /// Bars labelled `label` and the value.
+    pub fn new(label: &str, params: &[f64]) -> Self {
         Self {
+            label: label.to_string(),
             params: params.to_vec(),
-            bars: params
-                .iter()
-                .map(|p| Progress::new(&format!("{label}{p}"), paths))
-                .collect(),
+            bars: params.iter().map(|_| OnceLock::new()).collect(),
         }
     }
     /// The sweep's progress callback.
     pub fn update(&self, i: usize, done: u64, total: u64) {
-        if let Some(bar) = self.bars.get(i) {
-            bar.update(done, total);
+        if let (Some(bar), Some(p)) = (self.bars.get(i), self.params.get(i)) {
+            bar.get_or_init(|| Progress::new(&format!("{}{p}", self.label), total))
+                .update(done, total);
         }
     }
     /// Clear the bar of the value `p`.
     pub fn finish(&self, p: f64) {
-        if let Some(i) = self.params.iter().position(|&q| q == p) {
-            self.bars[i].finish();
+        if let Some(bar) = self
+            .params
+            .iter()
+            .position(|&q| q == p)
+            .and_then(|i| self.bars[i].get())
+        {
+            bar.finish();
         }
     }
 }
@@ -242,7 +249,7 @@ fn noise_runs(args: &NoiseArgs, grid: &[f64]) -> Result<Vec<Run>, Error> {
         .seed(args.seed)
         .batch_size((pilot_paths as usize).div_ceil(2))?
         .non_finite(NonFinitePolicy::Exclude);
-    let bars = Bars::new("pilot mu=", &MUS, pilot_paths);
+    let bars = Bars::new("pilot mu=", &MUS);
     let pilot = EnsembleSweep::new(config)
         .start(Start::At(State::<2>::zeros()))
         .progress(&|i, d, t| bars.update(i, d, t))
@@ -263,7 +270,7 @@ fn noise_runs(args: &NoiseArgs, grid: &[f64]) -> Result<Vec<Run>, Error> {
     for (&(k, _), &(low, high)) in targets.iter().zip(&ranges) {
         config = config.histogram(k, low, high, BINS)?;
     }
-    let bars = Bars::new("mu=", &MUS, args.paths);
+    let bars = Bars::new("mu=", &MUS);
     let runs: Vec<Run> = EnsembleSweep::new(config)
         .start(Start::At(State::<2>::zeros()))
         .progress(&|i, d, t| bars.update(i, d, t))

@@ -114,7 +114,9 @@ impl<'a, S, const N: usize> EnsembleSweep<'a, S, N> {
     pub fn start(self, start: Start<'a, S, N>) -> Self {
         Self { start, ..self }
     }
-    /// Report progress as `progress(value index, paths done, paths)` (from worker threads).
+    /// Report progress as `progress(value index, paths done, paths)`: once with no path
+    /// done as each value's ensemble starts, then from the worker threads as its batches
+    /// finish (possibly out of order).
     pub fn progress(self, progress: &'a (dyn Fn(usize, u64, u64) + Sync)) -> Self {
         Self {
             progress: Some(progress),
@@ -166,6 +168,7 @@ impl<'a, S, const N: usize> EnsembleSweep<'a, S, N> {
                     progress(i, done, total);
                 }
             };
+            report(0, self.config.paths());
             let result = ensemble.progress(&report).run()?;
             let value = reduce(p, &system, result)?;
             points.push(SweepPoint {
