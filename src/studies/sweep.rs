@@ -187,14 +187,16 @@ impl<'a, S, const N: usize> EnsembleSweep<'a, S, N> {
 /// that blew up (a step too large for the stiffest mode) are left out.
 ///
 /// ```
-/// use geardyn::ensemble::{EnsembleStats, Moments};
-/// # use geardyn::ensemble::{Ensemble, EnsembleConfig};
-/// # use geardyn::integrate::sde::Sra1;
-/// # let ref1 = geardyn::presets::ref1()?;
-/// # let config = EnsembleConfig::new(4, 0.0, &[0.001], 1e-5)?.seed(1);
-/// # let result = Ensemble::new(&ref1, Sra1, config).run()?;
-/// let stats = geardyn::studies::enough_paths(result, 2)?.into_stats();
+/// use geardyn::ensemble::{Ensemble, EnsembleConfig};
+/// use geardyn::integrate::sde::Sra1;
+/// use geardyn::studies::enough_paths;
+///
+/// let ref1 = geardyn::presets::ref1()?;
+/// let config = EnsembleConfig::new(4, 0.0, &[0.001], 1e-5)?.seed(1);
+/// let result = Ensemble::new(&ref1, Sra1, config).run()?;
+/// let stats = enough_paths(result.clone(), 2)?.into_stats();
 /// assert_eq!(stats.paths(), 4);
+/// assert!(enough_paths(result, 5).unwrap_err().is_config());
 /// # Ok::<(), geardyn::Error>(())
 /// ```
 ///

@@ -11,8 +11,8 @@ use crate::error::{check, Result};
 ///
 /// # Example
 ///
-/// `1 + e^{−t} + 0.5 sin(2π t / T)` never stays within ±5 % of 1, but its samples one
-/// period apart settle at `ln 20`, to one period:
+/// `1 + e^{−t} + 0.5 sin(2π t / T)` leaves the band ±5 % of 1 in every period to the end,
+/// but its samples one period apart settle at `ln 20`, to one period:
 ///
 /// ```
 /// use geardyn::analysis::{FinalLevel, Settling};
@@ -24,7 +24,7 @@ use crate::error::{check, Result};
 ///     .map(|&t| 1.0 + (-t).exp() + 0.5 * (2.0 * std::f64::consts::PI * t / period).sin())
 ///     .collect();
 /// let rule = Settling::relative(0.05)?.with_final_level(FinalLevel::Given(1.0))?;
-/// assert_eq!(rule.duration(&t, &x)?.duration(), None);
+/// assert!(rule.duration(&t, &x)?.duration().unwrap() > 19.9); // the last zero crossing
 /// let strobe = StroboscopicSettling::from_period(rule, period, h)?;
 /// assert_eq!(strobe.every(), 100);
 /// let d = strobe.duration(&t, &x)?.duration().unwrap();
