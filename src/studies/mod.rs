@@ -5,6 +5,11 @@
 //!   and profiles that say how well each unknown is determined.
 //! - [`Bifurcation`]: a bifurcation diagram — a system built from each parameter value by
 //!   a closure, sampled by a stroboscopic section.
+//! - [`SensitivityTable`]: a two-parameter table of standard deviations (Table 3.4), an
+//!   ensemble per cell with common random numbers, and the increase rates κ1, κ2 with
+//!   [`jackknife`] standard errors.
+//! - [`StepCheck`]: a statistic at the steps `2h`, `h`, `h/2` with its
+//!   [`observed_order`].
 //! - [`Comparison`]: published numbers beside ours, each with its standard error, ratio and
 //!   acceptance band, as a table a reader checks and a CSV file a program reads.
 //!
@@ -23,6 +28,12 @@
 mod bifurcation;
 pub(crate) mod comparison;
 pub mod identify;
+mod jackknife;
+mod sensitivity;
+mod step_check;
 
 pub use bifurcation::{Bifurcation, BifurcationSlice};
 pub use comparison::{Comparison, ComparisonRow, Tolerance};
+pub use jackknife::{jackknife, GroupedMoments, JackknifeEstimate, MAX_JACKKNIFE_GROUPS};
+pub use sensitivity::{SensitivityResult, SensitivityTable};
+pub use step_check::{observed_order, StepCheck, StepCheckResult};
