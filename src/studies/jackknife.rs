@@ -55,7 +55,10 @@ pub struct JackknifeEstimate {
 /// assert!((mean.standard_error - s / 5f64.sqrt()).abs() < 1e-14);
 /// # Ok::<(), geardyn::Error>(())
 /// ```
-pub fn jackknife<const K: usize, F>(groups: usize, mut statistic: F) -> Result<[JackknifeEstimate; K]>
+pub fn jackknife<const K: usize, F>(
+    groups: usize,
+    mut statistic: F,
+) -> Result<[JackknifeEstimate; K]>
 where
     F: FnMut(Option<usize>) -> Result<[f64; K]>,
 {
@@ -188,7 +191,12 @@ impl GroupedMoments {
             }
         }
         let mut m = Moments::default();
-        for (_, g) in self.groups.iter().enumerate().filter(|(j, _)| Some(*j) != skip) {
+        for (_, g) in self
+            .groups
+            .iter()
+            .enumerate()
+            .filter(|(j, _)| Some(*j) != skip)
+        {
             m.merge(g)?;
         }
         Ok(m)
@@ -272,7 +280,10 @@ mod tests {
         let (m, s) = mean_std(&x);
         assert!((j.estimate - m).abs() < 1e-15 * m);
         let exact = s / (n as f64).sqrt();
-        assert!((j.standard_error - exact).abs() < 1e-12 * exact, "{j:?} {exact}");
+        assert!(
+            (j.standard_error - exact).abs() < 1e-12 * exact,
+            "{j:?} {exact}"
+        );
     }
 
     #[test]
@@ -285,13 +296,14 @@ mod tests {
             grouped.groups[i % g].push(v);
         }
         let [j] = jackknife(g, |skip| Ok([grouped.merged(skip)?.mean()])).unwrap();
-        let means: Vec<f64> = (0..g)
-            .map(|k| grouped.group(k).unwrap().mean())
-            .collect();
+        let means: Vec<f64> = (0..g).map(|k| grouped.group(k).unwrap().mean()).collect();
         let (mm, sm) = mean_std(&means);
         let exact = sm / (g as f64).sqrt();
         assert!((mm - mean_std(&x).0).abs() < 1e-14);
-        assert!((j.standard_error - exact).abs() < 1e-12 * exact, "{j:?} {exact}");
+        assert!(
+            (j.standard_error - exact).abs() < 1e-12 * exact,
+            "{j:?} {exact}"
+        );
         assert_eq!(j.groups, g);
     }
 
@@ -317,7 +329,10 @@ mod tests {
             Err(Error::Config(ConfigError::TooFew { name: "groups", .. }))
         ));
         let big = jackknife(MAX_JACKKNIFE_GROUPS + 1, |_| Ok([0.0]));
-        assert!(matches!(big, Err(Error::Config(ConfigError::TooLarge { .. }))));
+        assert!(matches!(
+            big,
+            Err(Error::Config(ConfigError::TooLarge { .. }))
+        ));
         let nan = jackknife(3, |skip| Ok([if skip == Some(1) { f64::NAN } else { 1.0 }]));
         assert!(matches!(
             nan,

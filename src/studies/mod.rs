@@ -8,6 +8,8 @@
 //! - [`SensitivityTable`]: a two-parameter table of standard deviations (Table 3.4), an
 //!   ensemble per cell with common random numbers, and the increase rates κ1, κ2 with
 //!   [`jackknife`] standard errors.
+//! - [`PdfEnsemble`]: an ensemble per parameter value (or one) with the PDFs of chosen
+//!   observables at one time, the histogram ranges chosen by a pilot run (Fig. 3.5).
 //! - [`StepCheck`]: a statistic at the steps `2h`, `h`, `h/2` with its
 //!   [`observed_order`].
 //! - [`Comparison`]: published numbers beside ours, each with its standard error, ratio and
@@ -29,11 +31,15 @@ mod bifurcation;
 pub(crate) mod comparison;
 pub mod identify;
 mod jackknife;
+mod pdf_sweep;
 mod sensitivity;
 mod step_check;
+#[cfg(test)]
+mod study_tests;
 
 pub use bifurcation::{Bifurcation, BifurcationSlice};
 pub use comparison::{Comparison, ComparisonRow, Tolerance};
 pub use jackknife::{jackknife, GroupedMoments, JackknifeEstimate, MAX_JACKKNIFE_GROUPS};
+pub use pdf_sweep::{PdfEnsemble, PdfRun, PILOT_SEED_MASK};
 pub use sensitivity::{SensitivityResult, SensitivityTable};
 pub use step_check::{observed_order, StepCheck, StepCheckResult};
