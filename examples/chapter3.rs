@@ -717,7 +717,7 @@ fn fig_3_5_std(ctx: &mut Ctx, runs: &[PdfRun]) -> Result<(), Error> {
             Series::line("", &LAMBDAS, &hi, 0).styled(Style::Dashed),
             Series::line("thesis", &LAMBDAS, &ctx.thesis_fig_3_5, 1).styled(Style::Points),
         ],
-        true,
+        false,
     )
 }
 
