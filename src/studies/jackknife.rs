@@ -205,6 +205,14 @@ impl GroupedMoments {
 
 impl Reduction for GroupedMoments {
     fn check(&self, outputs: usize, observables: usize) -> Result<()> {
+        // a deserialised value may hold any number of groups
+        if self.groups.len() < 2 {
+            return Err(Error::Config(ConfigError::TooFew {
+                name: "groups",
+                value: self.groups.len(),
+                min: 2,
+            }));
+        }
         if self.output >= outputs {
             return Err(Error::Config(ConfigError::IndexOutOfRange {
                 name: "output time",
@@ -222,6 +230,9 @@ impl Reduction for GroupedMoments {
         Ok(())
     }
     fn push_path(&mut self, path: &PathOutputs<'_>) {
+        if self.groups.is_empty() {
+            return;
+        }
         let g = (path.index() % self.groups.len() as u64) as usize;
         if let Some(row) = path.at(self.output) {
             if let Some(&v) = row.get(self.observable) {
@@ -345,5 +356,11 @@ mod tests {
         assert!(g.check(1, 0).is_err());
         let mut other = GroupedMoments::new(5, 0, 0).unwrap();
         assert!(other.merge(&g).is_err());
+        let empty = GroupedMoments {
+            output: 0,
+            observable: 0,
+            groups: Vec::new(),
+        };
+        assert!(empty.check(1, 1).is_err());
     }
 }
