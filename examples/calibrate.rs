@@ -853,20 +853,20 @@ fn chapter4(s: &Settings, out: &mut Output) -> Result<(), Error> {
         vec![Unknown::log("damping ratio", 0.05, 1.0e-6, 0.5)?],
         targets,
     )?;
-    let w = ch4::windows(&[]);
-    let test_grid: Vec<f64> = w.test.iter().map(|&i| w.grid[i]).collect();
-    let train_grid: Vec<f64> = w.train.iter().map(|&i| w.grid[i]).collect();
+    let w = ch4::windows(&[])?;
+    let test_grid = w.test_times();
+    let train_grid = w.train_times();
     let all_test: Vec<usize> = (0..test_grid.len()).collect();
     let model = |u: &[f64]| -> geardyn::Result<Vec<Estimate>> {
         let run = || -> Result<(Vec<Estimate>, [f64; 3], f64), Error> {
             let v = Chapter4Values::IDENTIFIED.with_damping_ratio(u[0]);
             let sys = presets::chapter4_with(&v)?
                 .with_noise(WhiteNoise::from_intensity(presets::CH4_INTENSITY)?);
-            let base = ch4::gaussian(&sys, GaussianForm::Statistical, 1.0e-6, &w.grid)?;
+            let base = ch4::gaussian(&sys, GaussianForm::Statistical, 1.0e-6, w.grid())?;
             let training = ch4::monte_carlo(&sys, CH4_SAMPLES, &train_grid, dt, s.seed ^ 0x5eed)?;
             let fit =
                 ch4::fit_correction(&base, &w, &training, ch4::eta_period(sys.inner()), false)?;
-            let corrected = ch4::corrected_moments(&fit.correction(), &base, &w.test);
+            let corrected = ch4::corrected_moments(&fit.correction(), &base, w.test());
             let mut errors = vec![Vec::new(); 4];
             let mut level = [0.0; 3];
             for k in 0..seeds {

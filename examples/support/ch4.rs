@@ -1,16 +1,16 @@
 //! Chapter 4's Eq. 4.60 protocol shared by the `chapter4` and `calibrate` examples: the
-//! output grid with its training window [0.25, 0.3] s and test window [0.35, 0.4] s, the
-//! Monte Carlo moments, the Gaussian solutions, the fitted correction η and the average
-//! errors of Eq. 4.60 (`geardyn::analysis::relative_average_error`).
+//! thesis's output grid with its training window [0.25, 0.3] s and test window
+//! [0.35, 0.4] s, and the thesis's split of the mesh period; the procedures are
+//! `geardyn::studies::{CorrectionProtocol, ResponseMoments, fit_correction}`.
 
-use geardyn::analysis::relative_average_error;
 use geardyn::ensemble::{Ensemble, EnsembleConfig, EnsembleStats};
 use geardyn::integrate::sde::Sra1;
 use geardyn::mesh::MeshStiffness;
 use geardyn::nalgebra::Matrix2;
 use geardyn::pi::{
-    Correction, EtaOptions, Gaussian, GaussianForm, GaussianPoint, GaussianSolution, Training,
+    Correction, CorrectionFit, EtaOptions, Gaussian, GaussianForm, GaussianSolution,
 };
+use geardyn::studies::{ResponseMoments, Windows};
 use geardyn::system::{FrictionCoefficients, GeneralPair, Linearise, State};
 
 use super::Error;
@@ -23,65 +23,34 @@ pub const SPACING: f64 = 1.0e-4;
 pub const T_M: f64 = 0.0015;
 
 /// The output grid: every [`SPACING`] on [0.25, 0.4] s, then `extra` times (after 0.4 s);
-/// the indices of the training and the test window.
-pub struct Windows {
-    /// Output times (s).
-    pub grid: Vec<f64>,
-    /// Indices of [0.25, 0.3] s.
-    pub train: Vec<usize>,
-    /// Indices of [0.35, 0.4] s.
-    pub test: Vec<usize>,
-}
-
-/// [`Windows`] with `extra` output times appended.
-pub fn windows(extra: &[f64]) -> Windows {
+/// training window [0.25, 0.3] s, test window [0.35, 0.4] s.
+pub fn windows(extra: &[f64]) -> Result<Windows, Error> {
     let mut grid: Vec<f64> = (0..=1500).map(|i| 0.25 + i as f64 * SPACING).collect();
     grid.extend_from_slice(extra);
-    let train = (0..grid.len()).filter(|&i| grid[i] <= 0.3 + 1e-9).collect();
-    let test = (0..grid.len())
-        .filter(|&i| grid[i] >= 0.35 - 1e-9 && grid[i] <= 0.4 + 1e-9)
-        .collect();
-    Windows { grid, train, test }
+    Ok(Windows::new(grid, (0.25, 0.3), (0.35, 0.4))?)
+}
+
+/// The `η` options of the thesis's fit: the mesh period and split of [`eta_period`],
+/// origin at the start of the training window.
+pub fn eta_options(period: (f64, f64)) -> Result<EtaOptions, Error> {
+    Ok(EtaOptions::new(period.0, period.1, 0.25)?)
 }
 
 /// `[μ1, μ2, σ1, σ2]` of an ensemble at the indices `idx`.
 pub fn mc_moments(s: &EnsembleStats, idx: &[usize]) -> [Vec<f64>; 4] {
-    let col = |k: usize, std: bool| -> Vec<f64> {
-        idx.iter()
-            .map(|&i| {
-                let m = s.moments(k, i);
-                if std {
-                    m.std()
-                } else {
-                    m.mean()
-                }
-            })
-            .collect()
-    };
-    [col(0, false), col(1, false), col(0, true), col(1, true)]
+    ResponseMoments::of_ensemble(s, idx).into_columns()
 }
 
-/// `[μ1, μ2, σ1, σ2]` of a Gaussian solution at the indices `idx`.
-pub fn gaussian_moments(sol: &GaussianSolution, idx: &[usize]) -> [Vec<f64>; 4] {
-    let p = |f: &dyn Fn(&GaussianPoint) -> f64| -> Vec<f64> {
-        idx.iter().map(|&i| f(&sol.points()[i])).collect()
-    };
-    [
-        p(&|q| q.mean()[0]),
-        p(&|q| q.mean()[1]),
-        p(&|q| q.std_x()),
-        p(&|q| q.std_v()),
-    ]
-}
-
-/// Eq. 4.60 of each of the four moments against the reference (%, as
-/// `relative_average_error` returns it).
+/// Eq. 4.60 of each of the four moments against the reference (%).
 pub fn eq460(m: &[Vec<f64>; 4], reference: &[Vec<f64>; 4]) -> Result<[f64; 4], Error> {
-    let mut e = [0.0; 4];
-    for k in 0..4 {
-        e[k] = relative_average_error(&m[k], &reference[k])?;
-    }
-    Ok(e)
+    let series = |c: &[Vec<f64>; 4]| ResponseMoments {
+        t: Vec::new(),
+        mean_x: c[0].clone(),
+        mean_v: c[1].clone(),
+        std_x: c[2].clone(),
+        std_v: c[3].clone(),
+    };
+    Ok(series(m).eq460(&series(reference))?)
 }
 
 /// The mesh period and the split `T_m` of Eq. 4.58 for a pair (`T_m` = 0.0015 s when it
@@ -139,28 +108,17 @@ pub fn fit_correction(
     training: &EnsembleStats,
     period: (f64, f64),
     means: bool,
-) -> Result<geardyn::pi::CorrectionFit, Error> {
-    let all: Vec<usize> = (0..training.grid().len()).collect();
-    let [mx, mv, sx, sv] = mc_moments(training, &all);
-    let pts: Vec<GaussianPoint> = w.train.iter().map(|&i| base.points()[i]).collect();
-    Ok(Correction::fit(
-        &pts,
-        &Training {
-            mean_x: means.then_some(&mx[..]),
-            mean_v: means.then_some(&mv[..]),
-            std_x: Some(&sx),
-            std_v: Some(&sv),
-            cov_xv: None,
-        },
-        &EtaOptions::new(period.0, period.1, 0.25)?,
+) -> Result<CorrectionFit, Error> {
+    Ok(geardyn::studies::fit_correction(
+        w,
+        base,
+        training,
+        &eta_options(period)?,
+        means,
     )?)
 }
 
 /// `[μ1, μ2, σ1, σ2]` of the corrected solution at the indices `idx`.
 pub fn corrected_moments(c: &Correction, base: &GaussianSolution, idx: &[usize]) -> [Vec<f64>; 4] {
-    core::array::from_fn(|k| {
-        idx.iter()
-            .map(|&i| c.moments(&base.points()[i])[k])
-            .collect()
-    })
+    ResponseMoments::of_corrected(c, base, idx).into_columns()
 }

@@ -7,6 +7,11 @@
 //!   a closure, sampled by a stroboscopic section.
 //! - [`Comparison`]: published numbers beside ours, each with its standard error, ratio and
 //!   acceptance band, as a table a reader checks and a CSV file a program reads.
+//! - [`CorrectionProtocol`]: the train/test protocol of the fitted correction `η`
+//!   (Section 4.4, Eq. 4.60) on [`Windows`] of an output grid, reported as a
+//!   [`CorrectionReport`].
+//! - [`CostStudy`]: the cost accounting of Table 4.2 ([`Costs`]).
+//! - [`step_refinement`]: a Monte Carlo reference at several steps ([`StepLevel`]).
 //!
 //! ```
 //! use geardyn::studies::{Comparison, Tolerance};
@@ -22,7 +27,16 @@
 
 mod bifurcation;
 pub(crate) mod comparison;
+mod correction;
+mod cost;
 pub mod identify;
+mod refinement;
 
 pub use bifurcation::{Bifurcation, BifurcationSlice};
 pub use comparison::{Comparison, ComparisonRow, Tolerance};
+pub use correction::{
+    fit_correction, CorrectionFits, CorrectionProtocol, CorrectionReport, EtaSummary,
+    GaussianSolutions, ResponseMoments, Windows,
+};
+pub use cost::{CostStudy, Costs};
+pub use refinement::{step_refinement, StepLevel};

@@ -245,6 +245,65 @@ impl Density {
         }
         m
     }
+    /// The density at `(x, ẋ)` by bilinear interpolation between the four surrounding
+    /// nodes; zero outside the grid (the density is taken to be zero there).
+    ///
+    /// At a node it is the node value; on a density that is linear in each coordinate it
+    /// is exact.
+    ///
+    /// ```
+    /// use geardyn::pi::{Density, PhaseGrid};
+    /// let grid = PhaseGrid::new((0.0, 1.0), 11, (0.0, 2.0), 11)?;
+    /// let p = Density::from_fn(grid, |x, v| 1.0 + x + 0.5 * v)?; // normalised: / 2.5
+    /// assert!((p.at(0.33, 1.27) - (1.0 + 0.33 + 0.5 * 1.27) / 2.5).abs() < 1e-12);
+    /// assert_eq!(p.at(1.01, 1.0), 0.0);
+    /// # Ok::<(), geardyn::Error>(())
+    /// ```
+    pub fn at(&self, x: f64, v: f64) -> f64 {
+        let g = &self.grid;
+        let (u, w) = ((x - g.x(0)) / g.dx(), (v - g.v(0)) / g.dv());
+        if !(u >= 0.0 && u <= (g.nx - 1) as f64 && w >= 0.0 && w <= (g.nv - 1) as f64) {
+            return 0.0;
+        }
+        let (i, k) = (
+            (u.floor() as usize).min(g.nx - 2),
+            (w.floor() as usize).min(g.nv - 2),
+        );
+        let (a, b) = (u - i as f64, w - k as f64);
+        let p = &self.values;
+        (1.0 - a) * (1.0 - b) * p[g.index(i, k)]
+            + a * (1.0 - b) * p[g.index(i + 1, k)]
+            + (1.0 - a) * b * p[g.index(i, k + 1)]
+            + a * b * p[g.index(i + 1, k + 1)]
+    }
+    /// The marginal density of `x` ([`Density::marginal_x`]) at the points `xs`, by
+    /// linear interpolation between the nodes; zero outside the grid.
+    ///
+    /// ```
+    /// use geardyn::pi::{Density, PhaseGrid};
+    /// let grid = PhaseGrid::new((0.0, 1.0), 11, (0.0, 1.0), 5)?;
+    /// let p = Density::from_fn(grid, |x, _| 1.0 + x)?;
+    /// let m = p.marginal_x_at(&[0.0, 0.25, 2.0]);
+    /// let nodes = p.marginal_x();
+    /// assert!((m[0] - nodes[0]).abs() < 1e-15);
+    /// assert!((m[1] - 0.5 * (nodes[2] + nodes[3])).abs() < 1e-12);
+    /// assert_eq!(m[2], 0.0);
+    /// # Ok::<(), geardyn::Error>(())
+    /// ```
+    pub fn marginal_x_at(&self, xs: &[f64]) -> Vec<f64> {
+        let m = self.marginal_x();
+        xs.iter()
+            .map(|&x| interpolate(self.grid.x(0), self.grid.dx(), &m, x))
+            .collect()
+    }
+    /// The marginal density of `ẋ` ([`Density::marginal_v`]) at the points `vs`, by
+    /// linear interpolation between the nodes; zero outside the grid.
+    pub fn marginal_v_at(&self, vs: &[f64]) -> Vec<f64> {
+        let m = self.marginal_v();
+        vs.iter()
+            .map(|&v| interpolate(self.grid.v(0), self.grid.dv(), &m, v))
+            .collect()
+    }
     /// `(E x, E ẋ)`.
     pub fn mean(&self) -> State<2> {
         let (mut mx, mut mv) = (0.0, 0.0);
@@ -288,6 +347,18 @@ impl Density {
         }
         s * g.cell()
     }
+}
+
+/// Linear interpolation at `x` of the node values `f` at `lo + i h` (`f.len() >= 2`;
+/// zero outside `[lo, lo + (len − 1) h]`).
+fn interpolate(lo: f64, h: f64, f: &[f64], x: f64) -> f64 {
+    let u = (x - lo) / h;
+    if !(u >= 0.0 && u <= (f.len() - 1) as f64) {
+        return 0.0;
+    }
+    let i = (u.floor() as usize).min(f.len() - 2);
+    let t = u - i as f64;
+    (1.0 - t) * f[i] + t * f[i + 1]
 }
 
 /// How far from 1 the mass `Σ p Δx Δẋ` of a density read back may be: normalised
