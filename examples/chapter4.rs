@@ -535,6 +535,10 @@ fn reference(
     Ok((mc.into_stats(), t.elapsed().as_secs_f64()))
 }
 
+/// The θ1 comparison: paths, and `(this run's angle, the other)` window averages of μ1,
+/// μ2, σ1, σ2.
+type ThetaRows = (u64, [(f64, f64); 4]);
+
 /// θ1 stochastic (§4.4.1): the window averages on the test window of L reading
 /// θ1 = ω1 t + x / R_b1 and of the kinematic angle, the same paths (seed, noise); the
 /// identified values only.
@@ -542,7 +546,7 @@ fn theta_rows(
     s: &Setup,
     protocol: &CorrectionProtocol,
     t0: Instant,
-) -> Result<Option<(u64, [(f64, f64); 4])>, BoxErr> {
+) -> Result<Option<ThetaRows>, BoxErr> {
     let paths = s.paths.min(500);
     stage(
         t0,
@@ -582,7 +586,7 @@ fn error_table(
     report: &CorrectionReport,
     pi: Option<&PiRun>,
     pi_moms: Option<&ResponseMoments>,
-    theta: Option<(u64, [(f64, f64); 4])>,
+    theta: Option<ThetaRows>,
     (x_range, v_range): ((f64, f64), (f64, f64)),
     probe: &geardyn::Result<GaussianSolution>,
 ) -> Result<String, BoxErr> {
@@ -879,7 +883,7 @@ fn moments_csv(
     );
     let all: Vec<usize> = (0..grid.len()).collect();
     let m = ResponseMoments::of_ensemble(mc, &all);
-    for i in 0..grid.len() - 1 {
+    for (i, t) in grid[..grid.len() - 1].iter().enumerate() {
         let p = &sol.statistical.points()[i];
         let c = corr.moments(p);
         let th = sol.frozen.as_ref().ok().map(|s| s.points()[i]);
@@ -909,7 +913,7 @@ fn moments_csv(
             pim[2],
             pim[3],
         ];
-        write!(csv, "{}", grid[i])?;
+        write!(csv, "{t}")?;
         for v in row {
             write!(csv, ",{v:e}")?;
         }

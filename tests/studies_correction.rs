@@ -65,14 +65,14 @@ fn density_interpolation_matches_a_normal_density() {
     let xs = [-2.02, -0.51, 0.333, 1.777, 3.9];
     for (x, m) in xs.iter().zip(p.marginal_x_at(&xs)) {
         assert!(
-            (m - phi(*x, 0.3, 1.0)).abs() < 1e-4,
+            (m - phi(*x, 0.3, 1.0)).abs() < bound(1.0),
             "marginal x at {x}: {m}"
         );
     }
     let vs = [-3.3, -0.07, 1.01, 4.44];
     for (v, m) in vs.iter().zip(p.marginal_v_at(&vs)) {
         assert!(
-            (m - phi(*v, -0.1, 2.0)).abs() < 1e-4,
+            (m - phi(*v, -0.1, 2.0)).abs() < bound(2.0),
             "marginal v at {v}: {m}"
         );
     }

@@ -355,14 +355,16 @@ pub fn fit_correction(
 ///
 /// Every ensemble starts at rest at `t = 0`, as the Gaussian solutions do.
 ///
-/// ```no_run
+/// ```
 /// use geardyn::studies::{CorrectionProtocol, Windows};
 /// use geardyn::pi::EtaOptions;
-/// # fn run(sys: &impl geardyn::system::Linearise) {}
 /// let grid: Vec<f64> = (0..=1500).map(|i| 0.25 + i as f64 * 1e-4).collect();
 /// let w = Windows::new(grid, (0.25, 0.3), (0.35, 0.4))?;
 /// let p = CorrectionProtocol::new(w, 2.5e-7, 1e-6, EtaOptions::new(2.5e-3, 1.5e-3, 0.25)?)?
 ///     .training(1000, 5)?;
+/// assert_eq!((p.training_paths(), p.windows().test().len()), (1000, 501));
+/// // Then: p.gaussian(&sys)?, p.train(&sys)?, a reference ensemble on
+/// // p.ensemble_config(paths, p.windows().grid(), seed)?, p.fit_all(..)?, p.evaluate(..)?
 /// # Ok::<(), geardyn::Error>(())
 /// ```
 #[derive(Debug, Clone)]

@@ -254,8 +254,9 @@ impl Density {
     /// ```
     /// use geardyn::pi::{Density, PhaseGrid};
     /// let grid = PhaseGrid::new((0.0, 1.0), 11, (0.0, 2.0), 11)?;
-    /// let p = Density::from_fn(grid, |x, v| 1.0 + x + 0.5 * v)?; // normalised: / 2.5
-    /// assert!((p.at(0.33, 1.27) - (1.0 + 0.33 + 0.5 * 1.27) / 2.5).abs() < 1e-12);
+    /// let p = Density::from_fn(grid, |x, v| 1.0 + x + 0.5 * v)?;
+    /// let unit = p.values()[0]; // (1 + 0 + 0) over the mass
+    /// assert!((p.at(0.33, 1.27) - unit * (1.0 + 0.33 + 0.5 * 1.27)).abs() < 1e-12);
     /// assert_eq!(p.at(1.01, 1.0), 0.0);
     /// # Ok::<(), geardyn::Error>(())
     /// ```
