@@ -611,7 +611,7 @@ fn error_table(
     match (&sol.frozen, report.frozen) {
         (Err(e), _) => writeln!(table, "{frozen:<36} diverged: {e}")?,
         (Ok(_), Some(r)) => line(&mut table, frozen, r)?,
-        (Ok(_), None) => unreachable!("a frozen solution has its errors"),
+        (Ok(_), None) => writeln!(table, "{frozen:<36} no errors")?,
     }
     line(
         &mut table,
