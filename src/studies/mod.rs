@@ -14,6 +14,11 @@
 //!   [`observed_order`].
 //! - [`Comparison`]: published numbers beside ours, each with its standard error, ratio and
 //!   acceptance band, as a table a reader checks and a CSV file a program reads.
+//! - [`CorrectionProtocol`]: the train/test protocol of the fitted correction `η`
+//!   (Section 4.4, Eq. 4.60) on [`Windows`] of an output grid, reported as a
+//!   [`CorrectionReport`].
+//! - [`CostStudy`]: the cost accounting of Table 4.2 ([`Costs`]).
+//! - [`step_refinement`]: a Monte Carlo reference at several steps ([`StepLevel`]).
 //!
 //! ```
 //! use geardyn::studies::{Comparison, Tolerance};
@@ -28,27 +33,35 @@
 //! ```
 
 mod bifurcation;
+mod center_distance;
 pub(crate) mod comparison;
+mod correction;
+mod cost;
 pub mod identify;
 mod jackknife;
 mod pdf_sweep;
+mod refinement;
+mod safety;
 mod sensitivity;
 mod step_check;
 #[cfg(test)]
 mod study_tests;
-
-pub use bifurcation::{Bifurcation, BifurcationSlice};
-pub use comparison::{Comparison, ComparisonRow, Tolerance};
-mod center_distance;
-mod safety;
 mod sweep;
 mod transient;
 
+pub use bifurcation::{Bifurcation, BifurcationSlice};
 pub use center_distance::CenterDistanceSummary;
-pub use safety::SafetyTable;
-pub use sweep::{enough_paths, pilot_ranges, EnsembleSweep, Start, SweepPoint};
-pub use transient::StroboscopicSettling;
+pub use comparison::{Comparison, ComparisonRow, Tolerance};
+pub use correction::{
+    fit_correction, CorrectionFits, CorrectionProtocol, CorrectionReport, EtaSummary,
+    GaussianSolutions, ResponseMoments, Windows,
+};
+pub use cost::{CostStudy, Costs};
 pub use jackknife::{jackknife, GroupedMoments, JackknifeEstimate, MAX_JACKKNIFE_GROUPS};
 pub use pdf_sweep::{PdfEnsemble, PdfRun, PILOT_SEED_MASK};
+pub use refinement::{step_refinement, StepLevel};
+pub use safety::SafetyTable;
 pub use sensitivity::{SensitivityResult, SensitivityTable};
 pub use step_check::{observed_order, StepCheck, StepCheckResult};
+pub use sweep::{enough_paths, pilot_ranges, EnsembleSweep, Start, SweepPoint};
+pub use transient::StroboscopicSettling;
