@@ -11,14 +11,16 @@ use crate::limits::MAX_BINS;
 use crate::system::{State, StochasticSystem};
 
 use super::sensitivity::output_index;
+use super::sweep::pilot_ranges;
 
 /// The seed of the pilot run is the main seed with these bits flipped, so that the pilot's
 /// paths are not the first paths of the main run.
 pub const PILOT_SEED_MASK: u64 = 0x9e37;
 
 /// An ensemble with histograms of some observables at every output time, their ranges
-/// chosen before the run by a pilot ensemble: `mean ± k·std` of each observable at the
-/// PDF time over the pilot's paths (default 64 paths, `k = 5`, 50 bins; the pilot runs on
+/// chosen before the run by a pilot ensemble ([`pilot_ranges`](super::pilot_ranges): every
+/// pilot sample and `mean ± k·std` of each observable at the PDF time over the pilot's
+/// paths; default 64 paths, `k = 5`, 50 bins; the pilot runs on
 /// the output times `{t/2, t}` with seed `seed ^` [`PILOT_SEED_MASK`]). Samples outside
 /// the range count in the total only, so a density integrates to the fraction inside.
 ///
@@ -239,13 +241,10 @@ impl PdfEnsemble {
         let mut config = EnsembleConfig::new(self.paths, 0.0, grid, self.step)?
             .seed(self.seed)
             .batch_size(self.batch)?;
-        let mut ranges = Vec::with_capacity(self.observables.len());
-        for &k in &self.observables {
-            let m = pilot.stats().moments(k, 1);
-            let w = self.sigmas * m.std().max(1e-12);
-            let range = (m.mean() - w, m.mean() + w);
-            config = config.histogram(k, range.0, range.1, self.bins)?;
-            ranges.push(range);
+        let targets: Vec<(usize, usize)> = self.observables.iter().map(|&k| (k, 1)).collect();
+        let ranges = pilot_ranges(core::slice::from_ref(pilot.stats()), &targets, self.sigmas)?;
+        for (&k, &(low, high)) in self.observables.iter().zip(&ranges) {
+            config = config.histogram(k, low, high, self.bins)?;
         }
         let mut ensemble = Ensemble::new(system, scheme, config).initial_state(x0);
         if let Some(p) = progress {
