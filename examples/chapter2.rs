@@ -436,8 +436,10 @@ fn figs_2_6_to_2_8(out: &mut Output, grid: &[f64], paths: &[SinglePath]) -> Resu
         "t (s)",
         "δ (mm)",
         &[
+            // the deterministic run dashed on top of the stochastic band
             Series::line("stochastic", grid, &delta_mm(&p4.stochastic), 0),
-            Series::line("deterministic", grid, &delta_mm(&p4.deterministic), 1),
+            Series::line("deterministic", grid, &delta_mm(&p4.deterministic), 1)
+                .styled(Style::Dashed),
         ],
         false,
     )?;
@@ -449,7 +451,7 @@ fn figs_2_6_to_2_8(out: &mut Output, grid: &[f64], paths: &[SinglePath]) -> Resu
         "contact force (N/m · m = N per unit Q)",
         &[
             Series::line("stochastic", grid, &p4.force_stochastic, 0),
-            Series::line("deterministic", grid, &p4.force_deterministic, 1),
+            Series::line("deterministic", grid, &p4.force_deterministic, 1).styled(Style::Dashed),
         ],
         true,
     )?;
@@ -839,6 +841,8 @@ fn center_distances(
         fig16.push(Series::line(LOADS[k], &mus, &cd_cols[k], k));
         fig16.push(Series::line("", &mus, &cd_cols[k], k).styled(Style::Points));
     }
+    // the thesis's S1, S2, S3 at μ = 0.04 (Section 2.5.1.3)
+    fig16.push(Series::line("thesis", &[MU_25; 3], &THESIS_CENTER, 3).styled(Style::Points));
     let p = out.path("fig2_16_center_distance_vs_mu.svg");
     line_figure(
         &p,
