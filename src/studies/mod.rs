@@ -7,6 +7,12 @@
 //!   a closure, sampled by a stroboscopic section.
 //! - [`Comparison`]: published numbers beside ours, each with its standard error, ratio and
 //!   acceptance band, as a table a reader checks and a CSV file a program reads.
+//! - [`EnsembleSweep`]: a Monte Carlo ensemble per parameter value (Section 2.4's two
+//!   friction coefficients, Fig. 2.16's six), the system built by a closure, each ensemble
+//!   reduced by the caller into a [`SweepPoint`]; [`pilot_ranges`] for histogram ranges
+//!   from pilot ensembles, [`enough_paths`] against ensembles that lost their paths.
+//! - [`CenterDistanceSummary`] (Figs. 2.16–2.17), [`SafetyTable`] (Table 2.5),
+//!   [`StroboscopicSettling`] (the transient durations of Figs. 2.6 and 2.8).
 //!
 //! ```
 //! use geardyn::studies::{Comparison, Tolerance};
