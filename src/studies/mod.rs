@@ -19,6 +19,12 @@
 //!   [`CorrectionReport`].
 //! - [`CostStudy`]: the cost accounting of Table 4.2 ([`Costs`]).
 //! - [`step_refinement`]: a Monte Carlo reference at several steps ([`StepLevel`]).
+//! - [`EnsembleSweep`]: a Monte Carlo ensemble per parameter value (Section 2.4's two
+//!   friction coefficients, Fig. 2.16's six), the system built by a closure, each ensemble
+//!   reduced by the caller into a [`SweepPoint`]; [`pilot_ranges`] for histogram ranges
+//!   from pilot ensembles, [`enough_paths`] against ensembles that lost their paths.
+//! - [`CenterDistanceSummary`] (Figs. 2.16–2.17), [`SafetyTable`] (Table 2.5),
+//!   [`StroboscopicSettling`] (the transient durations of Figs. 2.6 and 2.8).
 //!
 //! ```
 //! use geardyn::studies::{Comparison, Tolerance};
