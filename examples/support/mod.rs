@@ -1,5 +1,5 @@
 //! Shared plumbing of the study examples (`quickstart`, `chapter2`, `chapter3`): command-line
-//! flags, a progress bar, an output folder that records what it wrote, CSV series,
+//! flags ([`cli`], clap), a progress bar, an output folder that records what it wrote, CSV series,
 //! Markdown tables, Monte Carlo error formatting, and the SVG figures of [`plot`].
 //!
 //! Each example uses a subset, hence the module-wide `dead_code` allowance.
@@ -13,12 +13,10 @@ pub mod plot;
 
 pub use plot::*;
 
-use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::fs;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
-use std::str::FromStr;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
@@ -29,101 +27,6 @@ pub type Error = Box<dyn std::error::Error>;
 
 /// Metres to millimetres (the thesis prints mm and mm/s).
 pub const MM: f64 = 1.0e3;
-
-// ---------------------------------------------------------------------------------------
-// Command line
-// ---------------------------------------------------------------------------------------
-
-/// Parsed `--flag value` and `--switch` arguments, checked against a list of known names.
-pub struct Cli {
-    usage: String,
-    values: BTreeMap<String, String>,
-    switches: Vec<String>,
-}
-
-impl Cli {
-    /// Parse the process arguments. `valued` lists the flags that take a value, `switches`
-    /// the ones that do not (all with their leading `--`). `-h`/`--help` prints `usage`
-    /// and exits; an unknown flag or a missing value exits with status 2.
-    pub fn parse(usage: &str, valued: &[&str], switches: &[&str]) -> Self {
-        match Self::try_parse(std::env::args().skip(1), usage, valued, switches) {
-            Ok(cli) => cli,
-            Err(e) => {
-                eprintln!("{e}\n{usage}");
-                std::process::exit(2);
-            }
-        }
-    }
-
-    fn try_parse(
-        mut args: impl Iterator<Item = String>,
-        usage: &str,
-        valued: &[&str],
-        switches: &[&str],
-    ) -> Result<Self, String> {
-        let mut cli = Cli {
-            usage: usage.to_string(),
-            values: BTreeMap::new(),
-            switches: Vec::new(),
-        };
-        while let Some(flag) = args.next() {
-            if flag == "-h" || flag == "--help" {
-                println!("{usage}");
-                std::process::exit(0);
-            } else if valued.contains(&flag.as_str()) {
-                let value = args.next().ok_or(format!("{flag} needs a value"))?;
-                cli.values.insert(flag, value);
-            } else if switches.contains(&flag.as_str()) {
-                cli.switches.push(flag);
-            } else {
-                return Err(format!("unknown argument {flag}"));
-            }
-        }
-        Ok(cli)
-    }
-
-    /// The value of `flag`, parsed, or `default` when absent; a value that does not parse
-    /// exits with status 2.
-    pub fn get<T: FromStr>(&self, flag: &str, default: T) -> T
-    where
-        T::Err: std::fmt::Display,
-    {
-        match self.values.get(flag) {
-            None => default,
-            Some(s) => s.parse().unwrap_or_else(|e| {
-                eprintln!("{flag} {s}: {e}\n{}", self.usage);
-                std::process::exit(2);
-            }),
-        }
-    }
-
-    /// The value of `flag`, parsed, if given; a value that does not parse exits with
-    /// status 2.
-    pub fn opt<T: FromStr>(&self, flag: &str) -> Option<T>
-    where
-        T::Err: std::fmt::Display,
-    {
-        self.values.get(flag).map(|s| {
-            s.parse().unwrap_or_else(|e| {
-                eprintln!("{flag} {s}: {e}\n{}", self.usage);
-                std::process::exit(2);
-            })
-        })
-    }
-
-    /// Whether the switch `flag` was given.
-    pub fn has(&self, flag: &str) -> bool {
-        self.switches.iter().any(|s| s == flag)
-    }
-
-    /// Exit with status 2 and the usage when `ok` is false.
-    pub fn require(&self, ok: bool, message: &str) {
-        if !ok {
-            eprintln!("{message}\n{}", self.usage);
-            std::process::exit(2);
-        }
-    }
-}
 
 // ---------------------------------------------------------------------------------------
 // Progress
