@@ -448,7 +448,7 @@ fn figs_2_6_to_2_8(out: &mut Output, grid: &[f64], paths: &[SinglePath]) -> Resu
         &p,
         &format!("Fig. 2.7: contact force K g(δ) + α g(δ) δ̇ (μ = {mu4})"),
         "t (s)",
-        "contact force (N/m · m = N per unit Q)",
+        "contact force (N)",
         &[
             Series::line("stochastic", grid, &p4.force_stochastic, 0),
             Series::line("deterministic", grid, &p4.force_deterministic, 1).styled(Style::Dashed),

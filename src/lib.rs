@@ -80,7 +80,8 @@
 //!
 //! The long-form pages — the model as implemented, the errata, the assumptions, the noise
 //! conventions, the schemes, ensembles, analysis, path integration, the chapter studies and
-//! the measured performance — are in the repository's `docs/` folder; `docs/contract.md` is
+//! the measured performance, the examples' figures (`docs/figures.md`) — are in the
+//! repository's `docs/` folder; `docs/contract.md` is
 //! the contributor's first page.
 //!
 //! Equation numbers (Eq. 2.15, …) refer to the thesis the crate implements; `docs/model.md`
