@@ -258,17 +258,7 @@ pub fn pilot_ranges(
             min: 1,
         }));
     }
-    let in_range = |name: &'static str, index: usize, len: usize| -> Result<()> {
-        if index < len {
-            Ok(())
-        } else {
-            Err(Error::Config(ConfigError::IndexOutOfRange {
-                name,
-                index,
-                len,
-            }))
-        }
-    };
+    let in_range = crate::analysis::check_index;
     targets
         .iter()
         .map(|&(k, ti)| {
