@@ -46,8 +46,8 @@ use std::time::Instant;
 
 use clap::Parser;
 use geardyn::analysis::{
-    CenterDistance, FinalLevel, HistogramDensity, HistogramDensity2d, MomentEstimate, Settling,
-    TimeWindow,
+    Bandwidth2d, CenterDistance, FinalLevel, HistogramDensity, Kde2d, MomentEstimate, Settling,
+    TimeWindow, UniformGrid,
 };
 use geardyn::ensemble::{Ensemble, EnsembleConfig, NonFinitePolicy, SavePaths};
 use geardyn::integrate::sde::Sra1;
@@ -968,16 +968,18 @@ fn extent(xs: impl Iterator<Item = f64>) -> (f64, f64) {
     })
 }
 
-/// Fig. 2.18: joint PDF of (δ, δ̇) at four times, μ = 0.04, on common ranges.
+/// Fig. 2.18: joint PDF of (δ, δ̇) at four times, μ = 0.04, on common ranges: a Gaussian
+/// kernel density estimate (`Kde2d`, Scott's bandwidths) of the paths' states on a 60 × 60
+/// grid — a smooth density where a 2-D histogram of a few hundred samples is speckle.
 fn fig_2_18(out: &mut Output, r4: &Diffusion) -> Result<(), Error> {
     let (xl, xh) = extent(r4.joint.iter().flatten().map(|p| p.0));
     let (yl, yh) = extent(r4.joint.iter().flatten().map(|p| p.1));
     let ((xl, xh), (yl, yh)) = (widen(xl, xh), widen(yl, yh));
-    let bins2 = 30;
+    let (gx, gy) = (UniformGrid::new(xl, xh, 60)?, UniformGrid::new(yl, yh, 60)?);
+    let (cx, cy) = (gx.points(), gy.points());
     for (k, t) in JOINT_TIMES.iter().enumerate() {
-        let h = HistogramDensity2d::from_pairs(&r4.joint[k], (xl, xh, bins2), (yl, yh, bins2))?;
-        let (cx, cy) = h.centers();
-        let dens = h.density();
+        let kde = Kde2d::new(&r4.joint[k], Bandwidth2d::Scott)?;
+        let dens = kde.on_grid(&gx, &gy)?.values().to_vec();
         let mut xs = Vec::new();
         let mut ys = Vec::new();
         for x in &cx {
@@ -994,7 +996,10 @@ fn fig_2_18(out: &mut Output, r4: &Diffusion) -> Result<(), Error> {
         let p = out.path(&format!("fig2_18_joint_pdf_{t}s.svg"));
         heatmap_figure(
             &p,
-            &format!("Fig. 2.18: joint PDF of (δ, δ̇) at t = {t} s (μ = 0.04)"),
+            &format!(
+                "Fig. 2.18: joint PDF of (δ, δ̇) at t = {t} s (μ = 0.04, KDE of {} paths)",
+                r4.joint[k].len()
+            ),
             "δ (mm)",
             "δ̇ (mm/s)",
             &cx,
