@@ -1215,3 +1215,111 @@ fn observers_match_the_analysers_of_the_recorded_run() {
         Err(Error::Config(ConfigError::IndexOutOfRange { .. }))
     ));
 }
+
+/// Rice's formula against the crossings counted on simulated paths of the stationary
+/// linear oscillator `ẍ + c ẋ + k x = √r ξ` (σ_x² = r/(2ck), σ_v² = r/(2c)): the mean
+/// count of up-crossings of `b = σ_x` over `[20, 200]` s per path, across 64 independent
+/// paths, within 4 standard errors of `ν⁺(b) · 180 s` from the closed form; the grid
+/// density of the stationary normal gives the same rate to its quadrature error.
+#[test]
+fn rice_rate_matches_counted_upcrossings() {
+    use geardyn::analysis::CrossingRate;
+    use geardyn::integrate::sde::SdeSolver;
+    use geardyn::nalgebra::Matrix2;
+    use geardyn::pi::{BivariateNormal, Density, PhaseGrid};
+    use geardyn::testing::LinearOscillator;
+
+    let sys = LinearOscillator {
+        c: 0.5,
+        k: 4.0 * PI * PI,
+        sqrt_r: 1.0,
+    };
+    let (sx2, sv2) = (1.0 / (2.0 * sys.c * sys.k), 1.0 / (2.0 * sys.c));
+    let normal =
+        BivariateNormal::new(State::<2>::zeros(), Matrix2::new(sx2, 0.0, 0.0, sv2)).unwrap();
+    let b = sx2.sqrt();
+    let (burn, end, dt) = (20.0, 200.0, 1e-3);
+    let solver = SdeSolver::new(Sra1, dt).unwrap();
+    let counts: Vec<f64> = (0..64u64)
+        .map(|p| {
+            let rng = ChaCha8Rng::seed_from_u64(9100 + p);
+            let mut st = solver
+                .stepper(&sys, 0.0, State::<2>::zeros(), end, rng)
+                .unwrap();
+            let (mut below, mut n) = (true, 0u32);
+            while !st.is_finished() {
+                st.step().unwrap();
+                let x = st.state()[0];
+                if st.t() > burn && below && x >= b {
+                    n += 1;
+                }
+                below = x < b;
+            }
+            f64::from(n)
+        })
+        .collect();
+    let counted = MomentEstimate::from_samples(&counts).unwrap();
+    let exact = normal.upcrossing_rate(b).unwrap();
+    let expected = exact * (end - burn);
+    let z = (counted.mean() - expected) / counted.mean_se();
+    assert!(
+        z.abs() < 4.0,
+        "counted {counted:?}, Rice {expected} (z = {z})"
+    );
+
+    let grid = PhaseGrid::new((-8.0 * b, 8.0 * b), 161, (-8.0, 8.0), 160).unwrap();
+    let on_grid = Density::from_normal(grid, &normal)
+        .unwrap()
+        .upcrossing_rate(b)
+        .unwrap();
+    assert!(
+        (on_grid - exact).abs() < 1e-3 * exact,
+        "{on_grid} vs {exact}"
+    );
+}
+
+/// Rice's formula on a kernel estimate: with a fixed bandwidth `H = diag(h_x², h_v²)` the
+/// expected estimate of a normal density `N(0, Σ)` is exactly `N(0, Σ + H)`, so the rate
+/// from 20 000 independent normal pairs lies within 4 standard errors (from 20 batches)
+/// of that normal's closed-form rate.
+#[test]
+fn rice_rate_of_a_kernel_estimate_is_unbiased_for_the_smoothed_normal() {
+    use geardyn::analysis::CrossingRate;
+    use geardyn::nalgebra::Matrix2;
+    use geardyn::pi::BivariateNormal;
+
+    let (sx, sv, hx, hv, b) = (0.16, 1.0, 0.04, 0.25, 0.2);
+    let mut rng = ChaCha8Rng::seed_from_u64(77);
+    let pairs: Vec<(f64, f64)> = (0..20_000)
+        .map(|_| {
+            let (a, c): (f64, f64) = (
+                StandardNormal.sample(&mut rng),
+                StandardNormal.sample(&mut rng),
+            );
+            (sx * a, sv * c)
+        })
+        .collect();
+    let rule = Bandwidth2d::Fixed(hx, hv);
+    let batches: Vec<f64> = pairs
+        .chunks(1000)
+        .map(|c| Kde2d::new(c, rule).unwrap().upcrossing_rate(b).unwrap())
+        .collect();
+    let all = Kde2d::new(&pairs, rule)
+        .unwrap()
+        .upcrossing_rate(b)
+        .unwrap();
+    let m = MomentEstimate::from_samples(&batches).unwrap();
+    assert!(
+        (m.mean() - all).abs() < 1e-12 * all,
+        "linear in the samples"
+    );
+    let smoothed = BivariateNormal::new(
+        State::<2>::zeros(),
+        Matrix2::new(sx * sx + hx * hx, 0.0, 0.0, sv * sv + hv * hv),
+    )
+    .unwrap()
+    .upcrossing_rate(b)
+    .unwrap();
+    let z = (all - smoothed) / m.mean_se();
+    assert!(z.abs() < 4.0, "{all} vs {smoothed} (z = {z})");
+}

@@ -847,6 +847,10 @@ impl Kde2d {
     pub fn bandwidths(&self) -> (f64, f64) {
         (self.hx, self.hy)
     }
+    /// The pairs, sorted by `x`.
+    pub(crate) fn pairs(&self) -> &[(f64, f64)] {
+        &self.pairs
+    }
     /// Number of pairs.
     pub fn len(&self) -> usize {
         self.pairs.len()

@@ -15,6 +15,7 @@
 //! | phase portraits, Poincaré sections | [`phase_portrait`], [`Stroboscopic`], [`Hyperplane`], [`Section`] | Figs. 2.13–2.15 |
 //! | center distance, boxplots | [`center_distance`], [`CenterDistance`], [`Boxplot`], [`quantile`], [`fraction_above`] | Eq. 2.23, Figs. 2.16–2.17 |
 //! | transient duration | [`Settling`], [`TransientDuration`] | Section 1.1.3 |
+//! | level crossings: Rice's formula, Poisson survival | [`CrossingRate`], [`poisson_survival`], [`poisson_survival_series`] | beyond the thesis |
 //! | safety-interval probability | [`interval_probability`], [`Proportion`], [`Density1d::probability`] | Table 2.5 |
 //! | sensitivity | [`relative_noise_intensity`], [`increase_rates`] | Eqs. 3.28–3.31, Table 3.4 |
 //! | largest Lyapunov exponent | [`Benettin`] (bifurcation diagrams: [`crate::studies::Bifurcation`]) | Section 5.2.3 |
@@ -29,6 +30,7 @@
 //! named [`Error`] variants.
 
 mod center;
+mod crossing;
 mod density;
 mod lyapunov;
 mod metrics;
@@ -41,6 +43,7 @@ mod transient;
 pub use center::{
     center_distance, fraction_above, quantile, Boxplot, CenterDistance, CenterDistanceObserver,
 };
+pub use crossing::{poisson_survival, poisson_survival_series, CrossingRate};
 pub use density::{
     Bandwidth, Bandwidth2d, Density1d, Density2d, HistogramDensity, HistogramDensity2d, Kde1d,
     Kde2d, UniformGrid, KDE_CUTOFF,
