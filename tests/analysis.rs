@@ -1323,3 +1323,83 @@ fn rice_rate_of_a_kernel_estimate_is_unbiased_for_the_smoothed_normal() {
     let z = (all - smoothed) / m.mean_se();
     assert!(z.abs() < 4.0, "{all} vs {smoothed} (z = {z})");
 }
+
+/// The Welch spectrum of an ensemble against the exact spectrum of the stationary linear
+/// oscillator `ẍ + c ẋ + k x = √D ξ`, one-sided in Hz `G(f) = 2D / ((k − ω²)² + (cω)²)`
+/// (`S_x(ω) = (D/2π) / ((k − ω²)² + (cω)²)` two-sided). Two checks:
+/// - the exact expectation of the estimator (window, leakage and aliasing included), from
+///   the exact autocovariance `R(τ)` of the sampled process, agrees with `G(f_k)` to the
+///   smoothing of the Hann window (1 % up to 10 Hz with 0.024 Hz bins);
+/// - the ensemble's estimate is within 4.5 standard errors (between paths) of that
+///   expectation at every bin up to 10 Hz.
+#[test]
+fn welch_spectrum_of_the_linear_oscillator_is_exact() {
+    use geardyn::analysis::{Detrend, Welch};
+    use geardyn::ensemble::WelchPsd;
+    use geardyn::testing::LinearOscillator;
+
+    let sys = LinearOscillator {
+        c: 2.0,
+        k: 4.0 * PI * PI,
+        sqrt_r: 1.0,
+    };
+    let d = sys.sqrt_r * sys.sqrt_r;
+    let (dt, n, l) = (0.01, 32768, 4096);
+    let grid: Vec<f64> = (0..n).map(|i| 20.0 + i as f64 * dt).collect();
+    let welch = Welch::new(l, dt).unwrap().detrend(Detrend::None);
+    let config = EnsembleConfig::new(32, 0.0, &grid, 2e-3).unwrap().seed(12);
+    let (_, psd) = Ensemble::new(&sys, Sra1, config)
+        .run_with(WelchPsd::new(0, &grid, welch.clone()).unwrap())
+        .unwrap();
+    let s = psd.spectrum().unwrap();
+    assert_eq!((s.series(), s.segments()), (32, 15));
+
+    // the exact autocovariance of x and the exact expectation of the estimate
+    let wn = sys.k.sqrt();
+    let zeta = sys.c / (2.0 * wn);
+    let wd = wn * (1.0 - zeta * zeta).sqrt();
+    let var = d / (2.0 * sys.c * sys.k);
+    let r = |tau: f64| {
+        let t = tau.abs();
+        var * (-zeta * wn * t).exp()
+            * ((wd * t).cos() + zeta / (1.0 - zeta * zeta).sqrt() * (wd * t).sin())
+    };
+    let w: Vec<f64> = (0..l)
+        .map(|m| 0.5 * (1.0 - (2.0 * PI * m as f64 / l as f64).cos()))
+        .collect();
+    let u: f64 = w.iter().map(|x| x * x).sum();
+    let lag: Vec<f64> = (0..l)
+        .map(|t| (0..l - t).map(|m| w[m] * w[m + t]).sum::<f64>() * r(t as f64 * dt))
+        .collect();
+    let expected = |k: usize| {
+        let sum: f64 = lag[0]
+            + 2.0
+                * (1..l)
+                    .map(|t| lag[t] * (2.0 * PI * (k * t) as f64 / l as f64).cos())
+                    .sum::<f64>();
+        2.0 * dt / u * sum
+    };
+    let g_exact = |f: f64| {
+        let om = 2.0 * PI * f;
+        2.0 * d / ((sys.k - om * om).powi(2) + (sys.c * om).powi(2))
+    };
+    let se = s.std_error().unwrap();
+    let mut worst = (0.0f64, 0.0f64);
+    for (k, (g, se)) in s.density().iter().zip(se).enumerate().take(411).skip(1) {
+        let f = k as f64 * s.resolution();
+        let e = expected(k);
+        worst.0 = worst.0.max((e / g_exact(f) - 1.0).abs());
+        let z = (g - e) / se;
+        worst.1 = worst.1.max(z.abs());
+        assert!(
+            z.abs() < 4.5,
+            "bin {k} ({f} Hz): {} vs {e} (z = {z})",
+            s.density()[k]
+        );
+    }
+    assert!(worst.0 < 0.01, "leakage {}", worst.0);
+    assert!(
+        worst.1 > 0.5,
+        "the spread between paths is the standard error"
+    );
+}

@@ -32,7 +32,7 @@ use crate::special::normal_cdf;
 /// use geardyn::pi::BivariateNormal;
 /// use geardyn::system::State;
 /// // the stationary linear oscillator ẍ + c ẋ + k x = √D ξ: σ_x² = D/(2ck), σ_v² = D/(2c)
-/// let (c, k, d) = (0.4, 25.0, 2.0);
+/// let (c, k, d): (f64, f64, f64) = (0.4, 25.0, 2.0);
 /// let (sx, sv) = ((d / (2.0 * c * k)).sqrt(), (d / (2.0 * c)).sqrt());
 /// let p = BivariateNormal::new(State::<2>::zeros(), Matrix2::new(sx * sx, 0.0, 0.0, sv * sv))?;
 /// let b = 2.0 * sx;
