@@ -80,7 +80,8 @@
 //!
 //! The long-form pages — the model as implemented, the errata, the assumptions, the noise
 //! conventions, the schemes, ensembles, analysis, path integration, the chapter studies and
-//! the measured performance, the examples' figures (`docs/figures.md`) — are in the
+//! the measured performance, the examples' figures (`docs/figures.md`), the analyses beyond
+//! the thesis (`docs/analyses.md`: crossing rates, spectra) — are in the
 //! repository's `docs/` folder; `docs/contract.md` is
 //! the contributor's first page.
 //!
