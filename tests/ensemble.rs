@@ -1084,3 +1084,108 @@ fn quantile_sketches_are_exact_across_threads_batches_and_shards() {
     assert!(ref1_config(4).quantiles(0, 0.0).is_err());
     assert!(ref1_config(4).quantiles(0, f64::NAN).is_err());
 }
+
+/// The Ornstein–Uhlenbeck process `dX = −θ X dt + σ dW`.
+#[derive(Debug, Clone, Copy)]
+struct OrnsteinUhlenbeck {
+    theta: f64,
+    sigma: f64,
+}
+
+impl System<1> for OrnsteinUhlenbeck {
+    type Coeffs = ();
+    fn coeffs(&self, _t: f64) {}
+    fn drift(&self, _t: f64, _c: &(), x: &State<1>, out: &mut State<1>) {
+        out[0] = -self.theta * x[0];
+    }
+}
+
+impl StochasticSystem<1, 1> for OrnsteinUhlenbeck {
+    fn noise_kind(&self) -> NoiseKind {
+        NoiseKind::Additive
+    }
+    fn diffusion(&self, _t: f64, _c: &(), _x: &State<1>, out: &mut SMatrix<f64, 1, 1>) {
+        out[0] = self.sigma;
+    }
+}
+
+/// The exact mean first-passage time of the OU process from `x0` up to `b`:
+/// `T = (2/σ²) ∫_{x0}^{b} e^{θy²/σ²} ∫_{−∞}^{y} e^{−θz²/σ²} dz dy`, the inner integral
+/// `(σ/√θ)(√π/2) erfc(−y√θ/σ)`, the outer by composite Simpson on 2000 intervals.
+fn ou_mean_first_passage(p: OrnsteinUhlenbeck, x0: f64, b: f64) -> f64 {
+    let (th, s) = (p.theta, p.sigma);
+    let f = |y: f64| {
+        (th * y * y / (s * s)).exp()
+            * (s / th.sqrt())
+            * (std::f64::consts::PI.sqrt() / 2.0)
+            * geardyn::special::erfc(-y * th.sqrt() / s)
+    };
+    let n = 2000;
+    let h = (b - x0) / n as f64;
+    let inner: f64 = (1..n)
+        .map(|k| if k % 2 == 1 { 4.0 } else { 2.0 } * f(x0 + k as f64 * h))
+        .sum();
+    2.0 / (s * s) * (f(x0) + inner + f(b)) * h / 3.0
+}
+
+/// Monte Carlo first passage (`Exceedance`, no saved paths) against the exact mean
+/// first-passage time of an OU process. The first passage is resolved to the output
+/// grid `Δ`, which misses the excursions between outputs: the monitored level acts as
+/// `b + β σ √Δ`, `β = −ζ(1/2)/√(2π) ≈ 0.5826` (Siegmund's correction, Broadie, Glasserman
+/// & Kou, Math. Finance 7, 1997). The ensemble's mean is within 4 standard errors of the
+/// exact mean at the corrected level, and more than 4 away from the uncorrected one.
+#[test]
+fn first_passage_of_ornstein_uhlenbeck_matches_the_exact_mean() {
+    use geardyn::ensemble::Exceedance;
+    let p = OrnsteinUhlenbeck {
+        theta: 1.0,
+        sigma: std::f64::consts::SQRT_2,
+    };
+    let (b, dt, horizon, paths) = (1.0, 4e-3, 25.0f64, 4000u64);
+    let outputs = (horizon / dt).round() as usize;
+    let grid: Vec<f64> = (1..=outputs).map(|i| i as f64 * dt).collect();
+    let config = EnsembleConfig::new(paths, 0.0, &grid, dt).unwrap().seed(31);
+    let (_, ex) = Ensemble::new(&p, Sra1, config)
+        .initial_state(State::<1>::zeros())
+        .run_with(Exceedance::new(0, b, grid.len()).unwrap())
+        .unwrap();
+    assert_eq!(ex.never(), 0, "every path crosses within 12 mean times");
+    let n = paths as f64;
+    let (s1, s2) = ex
+        .first_passage()
+        .iter()
+        .zip(&grid)
+        .fold((0.0, 0.0), |(a, c), (&k, &t)| {
+            (a + k as f64 * t, c + k as f64 * t * t)
+        });
+    let mean = s1 / n;
+    let se = ((s2 / n - mean * mean) * n / (n - 1.0) / n).sqrt();
+    let beta = 0.5826;
+    let corrected = ou_mean_first_passage(p, 0.0, b + beta * p.sigma * dt.sqrt());
+    let plain = ou_mean_first_passage(p, 0.0, b);
+    // the quadrature against the integral to 30 digits (mpmath.quad, independently)
+    assert!((plain - 2.093_406_649_678_32).abs() < 1e-10, "{plain}");
+    let z = (mean - corrected) / se;
+    assert!(
+        z.abs() < 4.0,
+        "mean {mean} ± {se}, exact (corrected) {corrected}: z = {z}"
+    );
+    assert!(
+        ((mean - plain) / se).abs() > 4.0,
+        "the monitoring bias is resolved"
+    );
+}
+
+/// An output grid built as `i · step` is accepted with that step, although rounding makes
+/// some spacings a few ulps below it; a step truly larger than a spacing is refused.
+#[test]
+fn a_grid_of_multiples_of_the_step_is_accepted() {
+    let step = 4e-3;
+    let grid: Vec<f64> = (1..=6250).map(|i| i as f64 * step).collect();
+    assert!(grid.windows(2).any(|w| w[1] - w[0] < step), "rounding present");
+    assert!(EnsembleConfig::new(8, 0.0, &grid, step).is_ok());
+    assert!(matches!(
+        EnsembleConfig::new(8, 0.0, &grid, step * (1.0 + 1e-9)),
+        Err(Error::Config(ConfigError::StepLargerThanHorizon { .. }))
+    ));
+}

@@ -8,7 +8,9 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 
 use crate::error::{check, Error, Result};
-use crate::integrate::sde::{step_lanes_per_path, FixedSteps, Increment, Lanes, SdeScheme};
+use crate::integrate::sde::{
+    snap_tol, step_lanes_per_path, FixedSteps, Increment, Lanes, SdeScheme,
+};
 use crate::integrate::TimeGrid;
 use crate::limits::{DEFAULT_MAX_STEPS, MAX_SAMPLES};
 use crate::system::{State, StochasticSystem, SystemFamily};
@@ -195,7 +197,10 @@ impl EnsembleConfig {
         for w in grid.windows(2) {
             spacing = spacing.min(w[1] - w[0]);
         }
-        if step > spacing {
+        // a spacing equal to the step up to the rounding of the grid's times (a grid built
+        // as `i · step`) is one step, snapped onto the output time as the stepper does
+        let last = grid[grid.len() - 1];
+        if step > spacing + snap_tol(step, last, last) {
             return Err(Error::Config(ConfigError::StepLargerThanHorizon {
                 step,
                 horizon: spacing,

@@ -21,7 +21,7 @@ const SNAP: f64 = 1e-12;
 /// plus a few ulps of the times, so that accumulated rounding of `t += h` never leaves a
 /// sliver step.
 #[inline]
-fn snap_tol(h: f64, t: f64, target: f64) -> f64 {
+pub(crate) fn snap_tol(h: f64, t: f64, target: f64) -> f64 {
     SNAP * h + 4.0 * f64::EPSILON * t.abs().max(target.abs())
 }
 
