@@ -1182,7 +1182,10 @@ fn first_passage_of_ornstein_uhlenbeck_matches_the_exact_mean() {
 fn a_grid_of_multiples_of_the_step_is_accepted() {
     let step = 4e-3;
     let grid: Vec<f64> = (1..=6250).map(|i| i as f64 * step).collect();
-    assert!(grid.windows(2).any(|w| w[1] - w[0] < step), "rounding present");
+    assert!(
+        grid.windows(2).any(|w| w[1] - w[0] < step),
+        "rounding present"
+    );
     assert!(EnsembleConfig::new(8, 0.0, &grid, step).is_ok());
     assert!(matches!(
         EnsembleConfig::new(8, 0.0, &grid, step * (1.0 + 1e-9)),

@@ -1135,3 +1135,91 @@ fn one_step_form_is_the_frozen_step_covariance() {
         );
     assert!(bad.is_err());
 }
+
+/// First passage by path integration with an absorbing boundary against Monte Carlo
+/// (`Exceedance`) monitored on the same steps: `ẍ + 0.5 ẋ + x = ξ` (r = 1, stationary
+/// σ_x = 1) from `N(0, diag(0.25, 0.25))`, the level `x = 2` over [0, 20] s with Δt =
+/// 0.05 s. At every 2 s the probability of a crossing from 4000 SRA1 paths is within 4
+/// standard errors of the path-integration one on a 181 × 120 grid (at 20 s: 0.3225 ±
+/// 0.0074 against 0.340); a 91-node x grid is further off (0.350); the survival never
+/// increases.
+#[test]
+fn first_passage_by_path_integration_matches_monte_carlo() {
+    use geardyn::ensemble::{Ensemble, EnsembleConfig, Exceedance};
+    use geardyn::integrate::sde::Sra1;
+    use geardyn::testing::LinearOscillator;
+    use rand_distr::{Distribution, StandardNormal};
+
+    let sys = LinearOscillator {
+        c: 0.5,
+        k: 1.0,
+        sqrt_r: 1.0,
+    };
+    let (level, dt, steps) = (2.0, 0.05, 400u64);
+    let start =
+        BivariateNormal::new(State::<2>::zeros(), Matrix2::new(0.25, 0.0, 0.0, 0.25)).unwrap();
+    let on = |nx: usize| {
+        let grid = PhaseGrid::new((-6.0, 3.0), nx, (-6.0, 6.0), 120).unwrap();
+        let pi = PathIntegration::new(&sys, grid, 0.0, dt, Timing::Autonomous, PiOptions::new())
+            .unwrap();
+        let mut st = pi
+            .start(Density::from_normal(grid, &start).unwrap())
+            .unwrap();
+        let fp = pi.first_passage(&mut st, level, steps).unwrap();
+        // a level outside the grid is refused
+        assert!(pi.first_passage(&mut st, 3.5, 1).is_err());
+        fp
+    };
+    let (coarse, fp) = (on(91), on(181));
+    assert_eq!(fp.times.len(), steps as usize + 1);
+    assert!(fp.survival.windows(2).all(|w| w[1] <= w[0]));
+    // P(x > 2) = P(z > 4) ≈ 3.17e-5 at the start, the straddling cell split at b
+    assert!(
+        (1.0 - fp.survival[0] - 3.17e-5).abs() < 3e-6,
+        "{}",
+        fp.survival[0]
+    );
+
+    let times: Vec<f64> = (1..=steps).map(|i| i as f64 * dt).collect();
+    let paths = 4000u64;
+    let config = EnsembleConfig::new(paths, 0.0, &times, 0.005)
+        .unwrap()
+        .seed(8);
+    let (_, ex) = Ensemble::new(&sys, Sra1, config)
+        .initial_sampler(|rng| {
+            let (a, b): (f64, f64) = (StandardNormal.sample(rng), StandardNormal.sample(rng));
+            State::<2>::new(0.5 * a, 0.5 * b)
+        })
+        .run_with(Exceedance::new(0, level, times.len()).unwrap())
+        .unwrap();
+    let mut crossed = 0u64;
+    let crossed_pi = fp.crossed();
+    for (g, &k) in ex.first_passage().iter().enumerate() {
+        crossed += k;
+        if (g + 1) % 40 == 0 {
+            let p = crossed as f64 / paths as f64;
+            let se = (p * (1.0 - p) / paths as f64).sqrt();
+            let q = crossed_pi[g + 1];
+            assert!(
+                (p - q).abs() < 4.0 * se,
+                "t {}: MC {p} ± {se}, PI {q}",
+                times[g]
+            );
+        }
+    }
+    let p_end = crossed as f64 / paths as f64;
+    assert!(
+        p_end > 0.1 && p_end < 0.9,
+        "a probability the test resolves: {p_end}"
+    );
+    // the interpolation in x diffuses mass across the boundary: halving Δx brings the
+    // path-integration probability towards Monte Carlo
+    let (c, f) = (
+        coarse.crossed()[steps as usize],
+        fp.crossed()[steps as usize],
+    );
+    assert!(
+        (f - p_end).abs() < 0.7 * (c - p_end).abs(),
+        "coarse {c}, fine {f}, MC {p_end}"
+    );
+}

@@ -126,6 +126,18 @@ impl StochasticSystem<2, 1> for LinearOscillator {
     }
 }
 
+impl crate::system::Linearise for LinearOscillator {
+    fn intensity(&self) -> f64 {
+        self.sqrt_r * self.sqrt_r
+    }
+    fn linearise(&self, _t: f64, _x: f64, _v: f64) -> crate::system::Linearisation {
+        crate::system::Linearisation {
+            damping: self.c,
+            stiffness: self.k,
+        }
+    }
+}
+
 /// `ẍ + c ẋ + k(t) x = 0`, `k = k_hi` for the first `frac` of each `period` (from
 /// `t = 0`), `k_lo` after: a linear oscillator whose stiffness jumps, solved exactly by
 /// chaining [`LinearOscillator::flow`] between the switches ([`exact`](Self::exact)).

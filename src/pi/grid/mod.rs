@@ -15,7 +15,7 @@ mod operator;
 mod solver;
 
 pub use density::{Density, PhaseGrid};
-pub use solver::{PathIntegration, PiRunReport, PiState, StepReport};
+pub use solver::{FirstPassage, PathIntegration, PiRunReport, PiState, StepReport};
 
 /// How the density is interpolated between nodes at the foot of a backward
 /// characteristic.

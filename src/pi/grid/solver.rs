@@ -533,6 +533,118 @@ impl PathIntegration {
     }
 }
 
+/// First passage by path integration ([`PathIntegration::first_passage`]): the survival
+/// probability `S(t_n)`, the probability that `x` has stayed at or below the level at
+/// every step up to `t_n`, and the mass absorbed at each step.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct FirstPassage {
+    /// The level (the absorbing boundary `x = b`).
+    pub level: f64,
+    /// The times `t_0, t_0 + Δt, …` (the start included).
+    pub times: Vec<f64>,
+    /// `S(t_n)`; `S(t_0)` is the mass at or below the level at the start.
+    pub survival: Vec<f64>,
+}
+
+impl FirstPassage {
+    /// `P(T ≤ t_n) = 1 − S(t_n)`, the probability that the level was crossed by `t_n`.
+    pub fn crossed(&self) -> Vec<f64> {
+        self.survival.iter().map(|s| 1.0 - s).collect()
+    }
+}
+
+impl PathIntegration {
+    /// Remove the mass above `level` and renormalise the rest: the fraction removed (0
+    /// when none is above). Each node carries the mass of its cell
+    /// `[x_i − Δx/2, x_i + Δx/2]`; a cell wholly above `b` is removed, and the cell that
+    /// straddles `b` loses the fraction of its width above `b`.
+    fn absorb_above(&self, st: &mut PiState, level: f64) -> f64 {
+        let g = &self.grid;
+        let total: f64 = st.density.values.iter().sum();
+        let mut removed = 0.0;
+        for i in 0..g.nx() {
+            let above = ((g.x(i) + 0.5 * g.dx() - level) / g.dx()).clamp(0.0, 1.0);
+            if above == 0.0 {
+                continue;
+            }
+            for k in 0..g.nv() {
+                let v = &mut st.density.values[g.index(i, k)];
+                removed += above * *v;
+                *v *= 1.0 - above;
+            }
+        }
+        let kept = total - removed;
+        if removed > 0.0 && kept > 0.0 {
+            let inv = 1.0 / (kept * g.cell());
+            st.density.values.iter_mut().for_each(|v| *v *= inv);
+        }
+        if total > 0.0 {
+            removed / total
+        } else {
+            0.0
+        }
+    }
+
+    /// First passage of `x` above `level` by path integration with an absorbing boundary
+    /// (Naess & Johnsen 1993): after each of `steps` steps the mass above the level is
+    /// removed, the rest renormalised, and the survival multiplied by the fraction kept,
+    /// `S(t_{n+1}) = S(t_n) (1 − q_{n+1})`. The boundary is monitored at the steps, like a
+    /// Monte Carlo first passage on an output grid of spacing `Δt` ([`crate::ensemble::Exceedance`]);
+    /// in `x` each node stands for its cell, and the cell across `b` loses the part of its
+    /// width above `b`. Renormalising
+    /// the kept mass is exact: the density carried on is the one of the paths that have
+    /// not crossed, conditioned on that.
+    ///
+    /// # Errors
+    ///
+    /// [`ConfigError::OutOfRange`](crate::ConfigError::OutOfRange) (`level`) for a level outside the grid's `x` range;
+    /// [`RunError::TooManySteps`](crate::RunError::TooManySteps) for more steps than the budget (nothing is run); as
+    /// [`Self::step`] (the state holds the last good density). A state whose mass is all
+    /// above the level gives `S = 0` from then on, and the state is not stepped further.
+    pub fn first_passage(&self, st: &mut PiState, level: f64, steps: u64) -> Result<FirstPassage> {
+        check::in_range(
+            "level",
+            level,
+            self.grid.x(0),
+            self.grid.x(self.grid.nx() - 1),
+            true,
+            "the path-integration grid's x range",
+        )?;
+        if steps > self.options.max_steps as u64 {
+            return Err(Error::Run(RunError::TooManySteps {
+                time: st.t + steps as f64 * self.dt,
+                max_steps: self.options.max_steps,
+            }));
+        }
+        let cap = usize::try_from(steps)
+            .unwrap_or(usize::MAX)
+            .saturating_add(1);
+        let mut times = Vec::with_capacity(cap);
+        let mut survival = Vec::with_capacity(cap);
+        let mut s = 1.0 - self.absorb_above(st, level);
+        times.push(st.t);
+        survival.push(s);
+        let n0 = st.n;
+        for j in 1..=steps {
+            if s > 0.0 {
+                self.step(st)?;
+                s *= 1.0 - self.absorb_above(st, level);
+                times.push(st.t);
+            } else {
+                // nothing left to carry: the state stays where the mass ran out
+                times.push(self.t0 + (n0 + j) as f64 * self.dt);
+            }
+            survival.push(s);
+        }
+        Ok(FirstPassage {
+            level,
+            times,
+            survival,
+        })
+    }
+}
+
 /// `∫_{t1}^{t2} a cos(ωs + φ) ds = (2a/ω) cos(ω(t1 + t2)/2 + φ) sin(ω(t2 − t1)/2)`.
 #[inline]
 fn harmonic_integral(h: &Harmonic, t1: f64, t2: f64) -> f64 {
