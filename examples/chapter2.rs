@@ -61,8 +61,8 @@ use geardyn::system::{DiffusionLoaded, FrictionPair, LoadInput, State, System};
 use support::ch2::{self, Bars, NoiseArgs};
 use support::cli::{Common, Values};
 use support::{
-    boxplot_figure, heatmap_figure, line_figure, markdown_table, BoxSpec, Error, Output, Series,
-    Style, MM,
+    boxplot_figure, heatmap_overlay_figure, line_figure, markdown_table, panel_figure, BoxSpec,
+    Error, Layout, Output, Panel, Series, Style, MM,
 };
 
 /// Chapter 2 of the thesis, figure by figure and table by table (Sections 2.3–2.5).
@@ -110,6 +110,8 @@ const COARSE: f64 = 5.0e-4;
 const FINE: f64 = 2.0e-6;
 /// Output spacing of the uniform grid of Figs. 2.13–2.14 (s).
 const UNIFORM: f64 = 2.5e-5;
+/// Fig. 2.14 starts here (s): before, δ climbs from rest onto the flank.
+const FIG_2_14_FROM: f64 = 0.005;
 /// The times of Fig. 2.18 (s).
 const JOINT_TIMES: [f64; 4] = [0.3, 0.33, 0.36, 0.4];
 /// Realisations of the thesis's center-distance count (93 of 100).
@@ -429,6 +431,20 @@ fn figs_2_6_to_2_8(out: &mut Output, grid: &[f64], paths: &[SinglePath]) -> Resu
     out.csv("fig2_6_to_2_8_paths.csv", &header_ref, &col_ref)?;
     let (p4, p0) = (&paths[1], &paths[0]);
     let (mu4, mu0) = (p4.mu, p0.mu);
+    // the thesis's "steady from" times (Section 2.4.2, by eye) as vertical dashed lines
+    let deltas = paths
+        .iter()
+        .flat_map(|p| [delta_mm(&p.stochastic), delta_mm(&p.deterministic)]);
+    let (lo, hi) = extent(deltas.flatten());
+    let steady = |what: &str, t: f64, colour: usize| {
+        Series::line(
+            &format!("thesis: steady from {t} s ({what})"),
+            &[t, t],
+            &[lo, hi],
+            colour,
+        )
+        .styled(Style::Dashed)
+    };
     let p = out.path("fig2_6_delta_stochastic_vs_deterministic.svg");
     line_figure(
         &p,
@@ -437,9 +453,11 @@ fn figs_2_6_to_2_8(out: &mut Output, grid: &[f64], paths: &[SinglePath]) -> Resu
         "δ (mm)",
         &[
             // the deterministic run dashed on top of the stochastic band
-            Series::line("stochastic", grid, &delta_mm(&p4.stochastic), 0),
+            Series::line("stochastic", grid, &delta_mm(&p4.stochastic), 0).styled(Style::Thin),
             Series::line("deterministic", grid, &delta_mm(&p4.deterministic), 1)
                 .styled(Style::Dashed),
+            steady("stochastic", 0.6, 2),
+            steady("deterministic", 0.3, 3),
         ],
         false,
     )?;
@@ -450,7 +468,7 @@ fn figs_2_6_to_2_8(out: &mut Output, grid: &[f64], paths: &[SinglePath]) -> Resu
         "t (s)",
         "contact force (N)",
         &[
-            Series::line("stochastic", grid, &p4.force_stochastic, 0),
+            Series::line("stochastic", grid, &p4.force_stochastic, 0).styled(Style::Thin),
             Series::line("deterministic", grid, &p4.force_deterministic, 1).styled(Style::Dashed),
         ],
         true,
@@ -464,6 +482,8 @@ fn figs_2_6_to_2_8(out: &mut Output, grid: &[f64], paths: &[SinglePath]) -> Resu
         &[
             Series::line(&format!("μ = {mu0}"), grid, &delta_mm(&p0.stochastic), 0),
             Series::line(&format!("μ = {mu4}"), grid, &delta_mm(&p4.stochastic), 1),
+            steady(&format!("μ = {mu0}"), 0.2, 2),
+            steady(&format!("μ = {mu4}"), 0.6, 3),
         ],
         false,
     )?;
@@ -626,10 +646,10 @@ fn section_2_5(
         .find(|r| r.mu == MU_25)
         .ok_or("mu = 0.04 missing")?;
     figs_2_13_2_14(s, out)?;
-    fig_2_15(out, &grid, r4)?;
+    fig_2_15(s, out, &grid, r4)?;
     center_distances(out, tables, comparison, &runs, r4)?;
-    fig_2_18(out, r4)?;
-    let at_end = figs_2_19_2_20(out, &runs)?;
+    fig_2_18(out, &grid, r4)?;
+    let at_end = figs_2_19_2_20(out, &runs, grid.t.len() - 1)?;
     table_2_4(tables, comparison, &runs, &at_end, grid.t.len() - 1)?;
     table_2_5(tables, comparison, &runs, &at_end)
 }
@@ -766,23 +786,79 @@ fn figs_2_13_2_14(s: &Settings, out: &mut Output) -> Result<(), Error> {
         &series(&loads),
         false,
     )?;
-    let p = out.path("fig2_14_delta_three_loads.svg");
-    line_figure(
-        &p,
-        "Fig. 2.14: δ under the three load processes (μ = 0.04)",
-        "t (s)",
-        "δ (mm)",
-        &series(&deltas),
-        false,
-    )?;
-    Ok(())
+    fig_2_14(out, &uniform, &deltas)
 }
 
-/// Fig. 2.15: phase diagrams on the window, from the main run's samples (2 µs apart).
-fn fig_2_15(out: &mut Output, grid: &DiffusionGrid, r4: &Diffusion) -> Result<(), Error> {
+/// Fig. 2.14: δ under each load in its own panel (one column, the same axes), thin lines
+/// (a path that oscillates at the mesh frequency over 0.4 s is a band at 3 px), from
+/// [`FIG_2_14_FROM`] on (the climb from rest would set the scale), with the thesis's δ at
+/// 0.4 s under S1 (Table 2.4, μ = 0.04) on the S1 panel.
+fn fig_2_14(out: &mut Output, uniform: &[f64], deltas: &[Vec<f64>; 3]) -> Result<(), Error> {
+    let thesis_s1 = THESIS_TABLE_2_4_DELTA[MUS_25.iter().position(|&m| m == MU_25).unwrap_or(4)];
+    let i0 = uniform.partition_point(|&t| t < FIG_2_14_FROM);
+    let panels: Vec<Panel> = deltas
+        .iter()
+        .enumerate()
+        .map(|(k, d)| {
+            let mut series =
+                vec![Series::line("", &uniform[i0..], &d[i0..], k).styled(Style::Thin)];
+            if k == 0 {
+                series.push(Series::points(
+                    "thesis, δ(0.4 s) (Table 2.4)",
+                    &[WINDOW.1],
+                    &[thesis_s1],
+                    7,
+                ));
+            }
+            let what = if k == 0 {
+                "constant load"
+            } else {
+                "a realisation"
+            };
+            Panel {
+                title: format!("{}: {what}", LOADS[k]),
+                series,
+            }
+        })
+        .collect();
+    let p = out.path("fig2_14_delta_three_loads.svg");
+    panel_figure(
+        &p,
+        &format!(
+            "Fig. 2.14: δ under the three load processes (μ = 0.04), from {} ms on",
+            FIG_2_14_FROM * 1e3
+        ),
+        ("t (s)", "δ (mm)"),
+        &panels,
+        Layout {
+            columns: 1,
+            panel: (900, 330),
+            shared_y: true,
+            from_zero: false,
+        },
+    )
+}
+
+/// Fig. 2.15: phase diagrams on the window, from the main run's samples (2 µs apart): each
+/// path as a thin line (its loops stay apart; a 3 px line over 25 000 samples is a blob),
+/// with the deterministic attractor on top — S1 over the last mesh period of the window.
+fn fig_2_15(
+    s: &Settings,
+    out: &mut Output,
+    grid: &DiffusionGrid,
+    r4: &Diffusion,
+) -> Result<(), Error> {
     let w0 = grid.index(WINDOW.0)?;
     let window_t = &grid.t[w0..];
     let window_states = [&r4.s1, &r4.s23[0], &r4.s23[1]];
+    let mesh_period = presets::chapter2_geometry()?.mesh_angle() / s.values.pinion_speed;
+    let a0 = grid.t.partition_point(|&t| t < WINDOW.1 - mesh_period);
+    let attractor = Series::line(
+        &format!("S1, last {:.1} ms", mesh_period * 1e3),
+        &col(&r4.s1[a0..], 0, MM),
+        &col(&r4.s1[a0..], 1, MM),
+        7,
+    );
     for (k, states) in window_states.iter().enumerate() {
         let d = col(&states[w0..], 0, MM);
         let v = col(&states[w0..], 1, MM);
@@ -800,7 +876,11 @@ fn fig_2_15(out: &mut Output, grid: &DiffusionGrid, r4: &Diffusion) -> Result<()
             ),
             "δ (mm)",
             "δ̇ (mm/s)",
-            &[Series::line(LOADS[k], &d, &v, k)],
+            &[
+                Series::line(&format!("{}, [0.35, 0.4] s", LOADS[k]), &d, &v, k)
+                    .styled(Style::Thin),
+                attractor.clone(),
+            ],
             false,
         )?;
     }
@@ -971,7 +1051,7 @@ fn extent(xs: impl Iterator<Item = f64>) -> (f64, f64) {
 /// Fig. 2.18: joint PDF of (δ, δ̇) at four times, μ = 0.04, on common ranges: a Gaussian
 /// kernel density estimate (`Kde2d`, Scott's bandwidths) of the paths' states on a 60 × 60
 /// grid — a smooth density where a 2-D histogram of a few hundred samples is speckle.
-fn fig_2_18(out: &mut Output, r4: &Diffusion) -> Result<(), Error> {
+fn fig_2_18(out: &mut Output, grid: &DiffusionGrid, r4: &Diffusion) -> Result<(), Error> {
     let (xl, xh) = extent(r4.joint.iter().flatten().map(|p| p.0));
     let (yl, yh) = extent(r4.joint.iter().flatten().map(|p| p.1));
     let ((xl, xh), (yl, yh)) = (widen(xl, xh), widen(yl, yh));
@@ -993,26 +1073,75 @@ fn fig_2_18(out: &mut Output, r4: &Diffusion) -> Result<(), Error> {
             &["delta_mm", "delta_dot_mm_per_s", "density"],
             &[&xs, &ys, &dens],
         )?;
-        let p = out.path(&format!("fig2_18_joint_pdf_{t}s.svg"));
-        heatmap_figure(
-            &p,
-            &format!(
-                "Fig. 2.18: joint PDF of (δ, δ̇) at t = {t} s (μ = 0.04, KDE of {} paths)",
-                r4.joint[k].len()
-            ),
-            "δ (mm)",
-            "δ̇ (mm/s)",
-            &cx,
-            &cy,
-            &dens,
-        )?;
+        let s1 = r4.s1[grid.index(*t)?];
+        fig_2_18_panel(out, k, &r4.joint[k], &kde, (s1[0] * MM, s1[1] * MM))?;
     }
     Ok(())
 }
 
+/// One panel of Fig. 2.18 on its own range (the samples at that time ± 3 bandwidths, and
+/// the marks), so that a concentrated density fills its panel, with the deterministic
+/// state `s1` (mm, mm/s) at that time and, at 0.4 s, the thesis's (Table 2.4); the grid
+/// also as CSV (`…_own_range.csv`).
+fn fig_2_18_panel(
+    out: &mut Output,
+    k: usize,
+    samples: &[(f64, f64)],
+    kde: &Kde2d,
+    s1: (f64, f64),
+) -> Result<(), Error> {
+    let t = JOINT_TIMES[k];
+    let pairs = kde.len();
+    let mut marks = vec![Series::points("S1, ours", &[s1.0], &[s1.1], 1)];
+    if k == JOINT_TIMES.len() - 1 {
+        let j = MUS_25.iter().position(|&m| m == MU_25).unwrap_or(4);
+        marks.push(
+            Series::line(
+                "S1, thesis (Table 2.4)",
+                &[THESIS_TABLE_2_4_DELTA[j]],
+                &[THESIS_TABLE_2_4_DELTA_DOT[j]],
+                3,
+            )
+            .styled(Style::Marks),
+        );
+    }
+    let (hx, hy) = kde.bandwidths();
+    let marked = || marks.iter().flat_map(|m| m.points.iter().copied());
+    let (xl, xh) = extent(samples.iter().copied().chain(marked()).map(|p| p.0));
+    let (yl, yh) = extent(samples.iter().copied().chain(marked()).map(|p| p.1));
+    let (gx, gy) = (
+        UniformGrid::new(xl - 3.0 * hx, xh + 3.0 * hx, 60)?,
+        UniformGrid::new(yl - 3.0 * hy, yh + 3.0 * hy, 60)?,
+    );
+    let dens = kde.on_grid(&gx, &gy)?.values().to_vec();
+    let (cx, cy) = (gx.points(), gy.points());
+    let xs: Vec<f64> = cx.iter().flat_map(|&x| cy.iter().map(move |_| x)).collect();
+    let ys: Vec<f64> = cx.iter().flat_map(|_| cy.iter().copied()).collect();
+    out.csv(
+        &format!("fig2_18_joint_pdf_{t}s_own_range.csv"),
+        &["delta_mm", "delta_dot_mm_per_s", "density"],
+        &[&xs, &ys, &dens],
+    )?;
+    let p = out.path(&format!("fig2_18_joint_pdf_{t}s.svg"));
+    heatmap_overlay_figure(
+        &p,
+        &format!(
+            "Fig. 2.18 ({}): joint PDF at t = {t} s (μ = 0.04, {pairs} paths; own range)",
+            ['a', 'b', 'c', 'd'][k]
+        ),
+        ("δ (mm)", "δ̇ (mm/s)", "PDF (1/(mm·mm/s))"),
+        (&cx, &cy, &dens),
+        &marks,
+    )
+}
+
 /// Figs. 2.19–2.20: PDFs of δ and δ̇ at 0.4 s for each μ; returns the samples,
 /// `[δ, δ̇][μ][path]`.
-fn figs_2_19_2_20(out: &mut Output, runs: &[Diffusion]) -> Result<[Vec<Vec<f64>>; 2], Error> {
+fn figs_2_19_2_20(
+    out: &mut Output,
+    runs: &[Diffusion],
+    end: usize,
+) -> Result<[Vec<Vec<f64>>; 2], Error> {
     let last_k = JOINT_TIMES.len() - 1; // 0.4 s
     let bins = 40;
     let samples = [0usize, 1].map(|which| -> Vec<Vec<f64>> {
@@ -1038,34 +1167,84 @@ fn figs_2_19_2_20(out: &mut Output, runs: &[Diffusion]) -> Result<[Vec<Vec<f64>>
         let edges = hists[0].edges();
         let mut header = vec!["bin_low".to_string(), "bin_high".to_string()];
         let mut cols: Vec<Vec<f64>> = vec![edges[..bins].to_vec(), edges[1..].to_vec()];
-        let mut curves = Vec::new();
-        for (j, (r, h)) in runs.iter().zip(&hists).enumerate() {
+        for (r, h) in runs.iter().zip(&hists) {
             header.push(format!("density_mu{}", r.mu));
             cols.push(h.density().to_vec());
-            curves.push(Series::steps(
-                &format!("μ = {}", r.mu),
-                &edges,
-                h.density(),
-                j,
-            ));
         }
         let hr: Vec<&str> = header.iter().map(String::as_str).collect();
         let cr: Vec<&[f64]> = cols.iter().map(Vec::as_slice).collect();
         out.csv(&format!("fig{fig}_pdf_{name}_0.4s.csv"), &hr, &cr)?;
         let p = out.path(&format!("fig{fig}_pdf_{name}_0.4s.svg"));
-        line_figure(
+        panel_figure(
             &p,
             &format!(
-                "Fig. {}: PDF of {sym} at t = 0.4 s for each μ",
-                fig.replace('_', ".")
+                "Fig. {}: PDF of {sym} at t = 0.4 s, one panel per μ ({} paths each, same axes)",
+                fig.replace('_', "."),
+                samples[which][0].len()
             ),
-            &format!("{sym} ({unit})"),
-            &format!("PDF (1/{unit})"),
-            &curves,
-            true,
+            (&format!("{sym} ({unit})"), &format!("PDF (1/{unit})")),
+            &pdf_panels(runs, &hists, which, end)?,
+            Layout {
+                columns: 3,
+                panel: (560, 420),
+                shared_y: true,
+                from_zero: true,
+            },
         )?;
     }
     Ok(samples)
+}
+
+/// The panels of Fig. 2.19 (`which` 0, δ) or 2.20 (1, δ̇): per μ our histogram, our S1
+/// response at 0.4 s (grid index `end`) and the thesis's (Table 2.4) as vertical lines —
+/// the thesis's only when it lies within a tenth of our range of it (else the title gives
+/// it), so that it does not shrink ours to a spike.
+fn pdf_panels(
+    runs: &[Diffusion],
+    hists: &[HistogramDensity],
+    which: usize,
+    end: usize,
+) -> Result<Vec<Panel>, Error> {
+    let top = hists
+        .iter()
+        .flat_map(|h| h.density().iter().copied())
+        .fold(0.0, f64::max);
+    let thesis = [THESIS_TABLE_2_4_DELTA, THESIS_TABLE_2_4_DELTA_DOT][which];
+    let vertical = |label: &str, x: f64, colour: usize, style: Style| {
+        Series::line(label, &[x, x], &[0.0, top], colour).styled(style)
+    };
+    let s1: Vec<f64> = runs
+        .iter()
+        .map(|r| Ok(r.s1.get(end).ok_or("S1 has no state at 0.4 s")?[which] * MM))
+        .collect::<Result<_, Error>>()?;
+    let ours: Vec<Series> = hists
+        .iter()
+        .map(|h| Series::steps("ours, stochastic", &h.edges(), h.density(), 0))
+        .collect();
+    let (lo, hi) = extent(
+        ours.iter()
+            .flat_map(|o| o.points.iter().map(|p| p.0))
+            .chain(s1.iter().copied()),
+    );
+    let near = |x: f64| x >= lo - 0.1 * (hi - lo) && x <= hi + 0.1 * (hi - lo);
+    let unit = ["mm", "mm/s"][which];
+    let mut panels = Vec::new();
+    for (j, (r, o)) in runs.iter().zip(ours).enumerate() {
+        let mut series = vec![o, vertical("S1, ours", s1[j], 7, Style::Solid)];
+        let mut title = format!("μ = {}", r.mu);
+        if near(thesis[j]) {
+            series.push(vertical(
+                "S1, thesis (Table 2.4)",
+                thesis[j],
+                3,
+                Style::Dashed,
+            ));
+        } else {
+            let _ = write!(title, "; thesis S1 {} {unit} off scale", thesis[j]);
+        }
+        panels.push(Panel { title, series });
+    }
+    Ok(panels)
 }
 
 /// Table 2.4: δ and δ̇ at 0.4 s under S1 (`end` the grid index of 0.4 s), beside the

@@ -320,8 +320,13 @@ fn pdf_files(args: &NoiseArgs, runs: &[Run], t_index: &[usize; 2]) -> Result<Vec
         ("pdf_delta_dot_0.7s", "Fig. 2.12", "δ̇", "mm/s", "s/mm"),
     ];
     let mut written = Vec::new();
-    for (h, &(_, ti, _, _)) in THESIS.iter().enumerate() {
+    for (h, &(k, ti, tm, ts)) in THESIS.iter().enumerate() {
         let (name, fig, symbol, unit, density_unit) = figures[h];
+        let ours = [0, 1].map(|j| {
+            let m = runs[j].stats.moments(k, t_index[ti]);
+            (m.mean() * MM, m.std() * MM)
+        });
+        let thesis = [0, 1].map(|j| (tm[j], ts[j]));
         let hists: Vec<_> = runs
             .iter()
             .map(|r| r.stats.histogram(h, t_index[ti]))
@@ -372,6 +377,7 @@ fn pdf_files(args: &NoiseArgs, runs: &[Run], t_index: &[usize; 2]) -> Result<Vec
             &format!("PDF ({density_unit})"),
             &edges,
             &dens,
+            [ours, thesis],
         )?;
         written.push(csv_path);
         written.push(svg_path);
@@ -487,7 +493,10 @@ fn with_error(value: f64, error: f64) -> String {
     format!("{value:.d$} | {error:.d$}")
 }
 
-/// Both μ's densities as step outlines on the same axes, empty end bins trimmed.
+/// Both μ's densities as step outlines on the same axes, empty end bins trimmed, and above
+/// them each μ's mean ± std, ours (solid, a dot at the mean) and the thesis's (dashed, a
+/// cross): `moments[0][j]`, `moments[1][j]` = (mean, std) of ours and of the thesis at
+/// μ = `MUS[j]`.
 fn pdf_figure(
     path: &Path,
     caption: &str,
@@ -495,6 +504,7 @@ fn pdf_figure(
     ylabel: &str,
     edges: &[f64],
     densities: &[Vec<f64>],
+    moments: [[(f64, f64); 2]; 2],
 ) -> Result<(), Error> {
     let nonzero = |i: &usize| densities.iter().any(|d| d[*i] > 0.0);
     let bins = edges.len() - 1;
@@ -512,6 +522,26 @@ fn pdf_figure(
             )
         })
         .collect();
+    let mut series = series;
+    let top = densities
+        .iter()
+        .flat_map(|d| d.iter().copied())
+        .fold(0.0, f64::max);
+    for (j, mu) in MUS.iter().enumerate() {
+        for (w, (who, style, mark)) in [
+            ("ours", Style::Solid, Style::Points),
+            ("thesis", Style::Dashed, Style::Marks),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let (m, s) = moments[w][j];
+            let y = top * (1.06 + 0.08 * (2 * j + w) as f64);
+            let label = format!("μ = {mu}: mean ± std, {who}");
+            series.push(Series::line(&label, &[m - s, m + s], &[y, y], j).styled(style));
+            series.push(Series::line("", &[m], &[y], j).styled(mark));
+        }
+    }
     super::line_figure(path, caption, xlabel, ylabel, &series, true)
 }
 
@@ -532,6 +562,17 @@ fn mean_std_figure(
                 String::new()
             };
             curves.push(Series::line(&label, grid, &band, j).styled(Style::Dashed));
+        }
+    }
+    // the thesis's mean (cross) ± std (bar) at 0.1 s and 0.7 s (Section 2.4.2)
+    for (j, mu) in MUS.iter().enumerate() {
+        let mut label = format!("μ = {mu}: thesis mean ± std");
+        for &(_, ti, tm, ts) in THESIS.iter().filter(|r| r.0 == DELTA) {
+            let t = TIMES[ti] + 0.006 * (2.0 * j as f64 - 1.0);
+            let bar = [tm[j] - ts[j], tm[j] + ts[j]];
+            curves.push(Series::line(&label, &[t, t], &bar, j + 2));
+            curves.push(Series::line("", &[t], &[tm[j]], j + 2).styled(Style::Marks));
+            label.clear();
         }
     }
     super::line_figure(

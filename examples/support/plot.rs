@@ -47,6 +47,9 @@ const DASH: (u32, u32) = (10, 6);
 const SOLID_WIDTH: u32 = 3;
 const DASHED_WIDTH: u32 = 2;
 const DOT_RADIUS: i32 = 3;
+/// Width of a [`Style::Thin`] line and half-size of a [`Style::Marks`] cross, in pixels.
+const THIN_WIDTH: u32 = 1;
+const MARK_SIZE: i32 = 7;
 /// At most this many ticks on an axis (the spacing is a 1, 2 or 5 times a power of ten).
 const MAX_TICKS: usize = 12;
 
@@ -322,9 +325,14 @@ pub enum Style {
     Dashed,
     /// Dots at the points, no line.
     Points,
+    /// A thin solid line (1 px), for long oscillating paths whose thick line is a band.
+    Thin,
+    /// Crosses at the points, no line (values to compare with beside dots of ours).
+    Marks,
 }
 
 /// One plotted curve.
+#[derive(Clone)]
 pub struct Series {
     /// Legend entry (empty: no entry).
     pub label: String,
@@ -497,7 +505,9 @@ impl<'a> Legend<'a> {
                 !series.iter().any(|s| {
                     let pts: Vec<(f64, f64)> = s.drawn(f.0, f.1).map(|p| plot.pixel(p)).collect();
                     match s.style {
-                        Style::Points => pts.iter().any(|&p| segment_meets(p, p, rect)),
+                        Style::Points | Style::Marks => {
+                            pts.iter().any(|&p| segment_meets(p, p, rect))
+                        }
                         _ if pts.len() == 1 => segment_meets(pts[0], pts[0], rect),
                         _ => pts.windows(2).any(|w| segment_meets(w[0], w[1], rect)),
                     }
@@ -534,10 +544,22 @@ impl<'a> Legend<'a> {
             let sw = SWATCH as i32;
             let colour = s.rgb();
             match s.style {
-                Style::Solid => {
+                Style::Solid | Style::Thin => {
+                    let width = if s.style == Style::Thin {
+                        THIN_WIDTH + 1
+                    } else {
+                        SOLID_WIDTH
+                    };
                     root.draw(&PathElement::new(
                         vec![(sx, cy), (sx + sw, cy)],
-                        colour.stroke_width(SOLID_WIDTH),
+                        colour.stroke_width(width),
+                    ))?;
+                }
+                Style::Marks => {
+                    root.draw(&Cross::new(
+                        (sx + sw / 2, cy),
+                        MARK_SIZE,
+                        colour.stroke_width(DASHED_WIDTH),
                     ))?;
                 }
                 Style::Dashed => {
@@ -728,73 +750,80 @@ fn widen(a: f64, b: f64, pad: f64) -> (f64, f64) {
     }
 }
 
-/// Curves on one pair of axes, as SVG; the axes span the points drawn (the y-range
-/// includes 0 when `from_zero`), with SI prefixes per axis ([`Axis`]) and a legend in a free
-/// corner or beside the plot.
-pub fn line_figure(
-    path: &Path,
-    caption: &str,
-    xlabel: &str,
-    ylabel: &str,
-    series: &[Series],
-    from_zero: bool,
-) -> Result<(), Error> {
+/// The x and y ranges the axes of `series` span: the points drawn, the y range including 0
+/// when `from_zero` (and starting there when the data do).
+fn line_ranges(series: &[Series], from_zero: bool) -> ((f64, f64), (f64, f64)) {
     let ((x0, x1), (data_y0, y1)) = bounds(series);
-    let (x0, x1) = widen(x0, x1, 0.0);
-    let (y0, y1) = if from_zero {
+    let x = widen(x0, x1, 0.0);
+    let y = if from_zero {
         let (y0, y1) = widen(data_y0.min(0.0), y1, 0.05);
         // densities and spreads: the axis starts at 0 when the data do
         (if data_y0 >= 0.0 { 0.0 } else { y0 }, y1)
     } else {
         widen(data_y0, y1, 0.05)
     };
-    let xa = Axis::new(xlabel, x0, x1, 8);
-    let ya = Axis::new(ylabel, y0, y1, 6);
-    let legend = Legend::new(series);
-    let (w, h) = SIZE;
-    let (left, right) = (MARGIN + y_area(&ya), right_margin(&xa));
-    let caption_h = caption_height(caption);
-    let plot = PlotBox {
-        left: left as f64,
-        right: (w - right) as f64,
-        top: caption_h as f64,
+    (x, y)
+}
+
+/// The plot area of a line chart of `size` pixels with these axes and caption.
+fn plot_box((w, h): (u32, u32), caption: &str, xa: &Axis, ya: &Axis) -> PlotBox {
+    PlotBox {
+        left: (MARGIN + y_area(ya)) as f64,
+        right: (w - right_margin(xa)) as f64,
+        top: caption_height(caption) as f64,
         bottom: (h - MARGIN - X_AREA) as f64,
         x: xa.range,
         y: ya.range,
-    };
-    let f = (xa.factor, ya.factor);
-    let corner = if legend.entries.is_empty() {
-        None
-    } else {
-        legend.free_corner(&plot, series, f)
-    };
-    let column = if legend.entries.is_empty() || corner.is_some() {
-        0
-    } else {
-        legend.width as u32 + 12
-    };
-    let root = SVGBackend::new(path, (w + column, h)).into_drawing_area();
-    root.fill(&WHITE)?;
-    let top = draw_caption(&root, caption)?;
-    let mut chart = ChartBuilder::on(&root)
+    }
+}
+
+/// Draw `series` on the axes `xa`, `ya` in `area`, under `caption`, leaving `column`
+/// pixels free on the right (for a legend beside the plot).
+fn draw_lines<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    caption: &str,
+    (xa, ya): (&Axis, &Axis),
+    series: &[Series],
+    column: u32,
+) -> Result<(), Error>
+where
+    DB::ErrorType: 'static,
+{
+    let top = draw_caption(area, caption)?;
+    let mut chart = ChartBuilder::on(area)
         .margin_top(top)
         .margin_bottom(MARGIN)
         .margin_left(MARGIN)
-        .margin_right(right + column)
+        .margin_right(right_margin(xa) + column)
         .x_label_area_size(X_AREA)
-        .y_label_area_size(y_area(&ya))
-        .build_cartesian_2d(Ticked::from(&xa), Ticked::from(&ya))?;
+        .y_label_area_size(y_area(ya))
+        .build_cartesian_2d(Ticked::from(xa), Ticked::from(ya))?;
     mesh_style(
         &mut chart,
         (&xa.label, &|v| xa.text(*v)),
         (&ya.label, &|v| ya.text(*v)),
     )?;
+    draw_series(&mut chart, series, (xa.factor, ya.factor))
+}
+
+/// Draw each series in its style on `chart`, the values times the factors `f`.
+fn draw_series<DB: DrawingBackend>(
+    chart: &mut ChartContext<'_, DB, Plane>,
+    series: &[Series],
+    f: (f64, f64),
+) -> Result<(), Error>
+where
+    DB::ErrorType: 'static,
+{
     for s in series {
         let colour = s.rgb();
         let pts: Vec<(f64, f64)> = s.drawn(f.0, f.1).collect();
         match s.style {
             Style::Solid => {
                 chart.draw_series(LineSeries::new(pts, colour.stroke_width(SOLID_WIDTH)))?;
+            }
+            Style::Thin => {
+                chart.draw_series(LineSeries::new(pts, colour.stroke_width(THIN_WIDTH)))?;
             }
             Style::Dashed => {
                 chart.draw_series(DashedLineSeries::new(
@@ -810,12 +839,158 @@ pub fn line_figure(
                         .map(|p| Circle::new(p, DOT_RADIUS, colour.filled())),
                 )?;
             }
+            Style::Marks => {
+                chart.draw_series(
+                    pts.into_iter()
+                        .map(|p| Cross::new(p, MARK_SIZE, colour.stroke_width(DASHED_WIDTH))),
+                )?;
+            }
         }
     }
+    Ok(())
+}
+
+/// Curves on one pair of axes, as SVG; the axes span the points drawn (the y-range
+/// includes 0 when `from_zero`), with SI prefixes per axis ([`Axis`]) and a legend in a free
+/// corner or beside the plot.
+pub fn line_figure(
+    path: &Path,
+    caption: &str,
+    xlabel: &str,
+    ylabel: &str,
+    series: &[Series],
+    from_zero: bool,
+) -> Result<(), Error> {
+    let ((x0, x1), (y0, y1)) = line_ranges(series, from_zero);
+    let xa = Axis::new(xlabel, x0, x1, 8);
+    let ya = Axis::new(ylabel, y0, y1, 6);
+    let legend = Legend::new(series);
+    let plot = plot_box(SIZE, caption, &xa, &ya);
+    let f = (xa.factor, ya.factor);
+    let corner = if legend.entries.is_empty() {
+        None
+    } else {
+        legend.free_corner(&plot, series, f)
+    };
+    let column = if legend.entries.is_empty() || corner.is_some() {
+        0
+    } else {
+        legend.width as u32 + 12
+    };
+    let (w, h) = SIZE;
+    let root = SVGBackend::new(path, (w + column, h)).into_drawing_area();
+    root.fill(&WHITE)?;
+    draw_lines(&root, caption, (&xa, &ya), series, column)?;
+    let right = right_margin(&xa) as f64;
     match corner {
         Some(at) => legend.draw(&root, at)?,
-        None if column > 0 => legend.draw(&root, (plot.right + right as f64, plot.top))?,
+        None if column > 0 => legend.draw(&root, (plot.right + right, plot.top))?,
         None => {}
+    }
+    root.present()?;
+    Ok(())
+}
+
+/// One panel of a [`panel_figure`]: its title and its curves.
+pub struct Panel {
+    /// Title above the panel (states what differs between panels).
+    pub title: String,
+    /// The curves.
+    pub series: Vec<Series>,
+}
+
+/// The layout of a [`panel_figure`].
+#[derive(Clone, Copy)]
+pub struct Layout {
+    /// Panels per row (at least 1).
+    pub columns: usize,
+    /// Size of one panel in pixels.
+    pub panel: (u32, u32),
+    /// One y range for every panel (else each panel spans its own points).
+    pub shared_y: bool,
+    /// The y ranges include 0, as in [`line_figure`].
+    pub from_zero: bool,
+}
+
+/// Small multiples: `panels` in rows of `layout.columns`, each drawn as a [`line_figure`]
+/// under its own title, all on the same x range (and the same y range when
+/// `layout.shared_y`), one caption over the grid. Each panel's legend (its labelled
+/// series) sits in a free corner of the panel when every panel has one; else one legend of
+/// the distinct labels of all panels sits in a column to the right of the grid.
+pub fn panel_figure(
+    path: &Path,
+    caption: &str,
+    (xlabel, ylabel): (&str, &str),
+    panels: &[Panel],
+    layout: Layout,
+) -> Result<(), Error> {
+    if panels.is_empty() || layout.columns == 0 || layout.panel.0 < 200 || layout.panel.1 < 200 {
+        return Err("panel figure: need a panel, a column and panels of 200 × 200 px".into());
+    }
+    let all: Vec<Series> = panels
+        .iter()
+        .flat_map(|p| p.series.iter())
+        .cloned()
+        .collect();
+    let (xr, shared) = line_ranges(&all, layout.from_zero);
+    let xa = Axis::new(xlabel, xr.0, xr.1, 6);
+    let axes: Vec<Axis> = panels
+        .iter()
+        .map(|p| {
+            let yr = if layout.shared_y {
+                shared
+            } else {
+                line_ranges(&p.series, layout.from_zero).1
+            };
+            Axis::new(ylabel, yr.0, yr.1, 5)
+        })
+        .collect();
+    // the distinct labels, in order of first appearance
+    let mut seen = Vec::new();
+    let entries: Vec<Series> = all
+        .into_iter()
+        .filter(|s| {
+            let new = !s.label.is_empty() && !seen.contains(&s.label);
+            if new {
+                seen.push(s.label.clone());
+            }
+            new
+        })
+        .collect();
+    let legend = Legend::new(&entries);
+    let own: Vec<Legend> = panels.iter().map(|p| Legend::new(&p.series)).collect();
+    let corners: Vec<Option<(f64, f64)>> = panels
+        .iter()
+        .zip(&axes)
+        .zip(&own)
+        .map(|((p, ya), l)| {
+            let plot = plot_box(layout.panel, &p.title, &xa, ya);
+            l.free_corner(&plot, &p.series, (xa.factor, ya.factor))
+        })
+        .collect();
+    let beside = own
+        .iter()
+        .zip(&corners)
+        .any(|(l, c)| !l.entries.is_empty() && c.is_none());
+    let column = if beside { legend.width as u32 + 24 } else { 0 };
+    let cols = layout.columns.min(panels.len());
+    let rows = panels.len().div_ceil(cols);
+    let top = caption_height(caption);
+    let (pw, ph) = layout.panel;
+    let root = SVGBackend::new(path, (pw * cols as u32 + column, top + ph * rows as u32))
+        .into_drawing_area();
+    root.fill(&WHITE)?;
+    draw_caption(&root, caption)?;
+    for (k, (p, ya)) in panels.iter().zip(&axes).enumerate() {
+        let (r, c) = ((k / cols) as u32, (k % cols) as u32);
+        let area = root.clone().shrink((c * pw, top + r * ph), (pw, ph));
+        draw_lines(&area, &p.title, (&xa, ya), &p.series, 0)?;
+        if let (false, Some(at)) = (beside || own[k].entries.is_empty(), corners[k]) {
+            own[k].draw(&area, at)?;
+        }
+    }
+    if beside {
+        legend.draw(&root, ((pw * cols as u32 + 12) as f64, top as f64 + 10.0))?;
     }
     root.present()?;
     Ok(())
@@ -870,6 +1045,20 @@ pub fn heatmap_figure_with(
     y: &[f64],
     values: &[f64],
 ) -> Result<(), Error> {
+    heatmap_overlay_figure(path, caption, (xlabel, ylabel, zlabel), (x, y, values), &[])
+}
+
+/// [`heatmap_figure_with`] with the curves `overlay` drawn over the shading (values to
+/// compare with, a deterministic orbit), each in its style, and their legend in a corner
+/// free of curves and of cells above 5 % of the maximum, or beside the colour bar. The
+/// axes span the grid: points of `overlay` outside it are not drawn.
+pub fn heatmap_overlay_figure(
+    path: &Path,
+    caption: &str,
+    (xlabel, ylabel, zlabel): (&str, &str, &str),
+    (x, y, values): (&[f64], &[f64], &[f64]),
+    overlay: &[Series],
+) -> Result<(), Error> {
     let increasing =
         |g: &[f64]| g.iter().all(|v| v.is_finite()) && g.windows(2).all(|w| w[1] > w[0]);
     if x.len() < 2 || y.len() < 2 || x.len().checked_mul(y.len()) != Some(values.len()) {
@@ -892,10 +1081,48 @@ pub fn heatmap_figure_with(
     let bar_labels = (za.widest() + 14.0 + DESC_FONT * 1.5) as u32;
     let bar_w = 24;
     let bar_total = 20 + bar_w + bar_labels + MARGIN;
-    let root = SVGBackend::new(path, (w, h)).into_drawing_area();
+    let ny = y.len();
+    let inside = |(px, py): &(f64, f64)| {
+        (xa.range.0..=xa.range.1).contains(&(px * xa.factor))
+            && (ya.range.0..=ya.range.1).contains(&(py * ya.factor))
+    };
+    let overlay: Vec<Series> = overlay
+        .iter()
+        .map(|s| Series {
+            points: s.points.iter().copied().filter(inside).collect(),
+            ..s.clone()
+        })
+        .collect();
+    let legend = Legend::new(&overlay);
+    let corner = if legend.entries.is_empty() {
+        None
+    } else {
+        // the dense cells count as drawn points
+        let cells: Vec<(f64, f64)> = (0..x.len())
+            .flat_map(|i| (0..ny).map(move |j| (i, j)))
+            .filter(|&(i, j)| values[i * ny + j] > 0.05 * pmax)
+            .map(|(i, j)| (x[i], y[j]))
+            .collect();
+        let mut drawn = overlay.clone();
+        drawn.push(Series {
+            label: String::new(),
+            points: cells,
+            style: Style::Points,
+            colour: 0,
+        });
+        let plot = plot_box((w - bar_total, h), caption, &xa, &ya);
+        legend.free_corner(&plot, &drawn, (xa.factor, ya.factor))
+    };
+    let column = if legend.entries.is_empty() || corner.is_some() {
+        0
+    } else {
+        legend.width as u32 + 12
+    };
+    let root = SVGBackend::new(path, (w + column, h)).into_drawing_area();
     root.fill(&WHITE)?;
     let top = draw_caption(&root, caption)?;
-    let (main, bar) = root.split_horizontally(w - bar_total);
+    let (main, rest) = root.split_horizontally(w - bar_total);
+    let (bar, side) = rest.split_horizontally(bar_total);
     let mut chart = ChartBuilder::on(&main)
         .margin_top(top)
         .margin_bottom(MARGIN)
@@ -909,7 +1136,6 @@ pub fn heatmap_figure_with(
         (&xa.label, &|v| xa.text(*v)),
         (&ya.label, &|v| ya.text(*v)),
     )?;
-    let ny = y.len();
     let (fx, fy) = (xa.factor, ya.factor);
     chart.draw_series(
         (0..x.len())
@@ -917,10 +1143,12 @@ pub fn heatmap_figure_with(
             .filter_map(|(i, j)| {
                 let a = values[i * ny + j] / pmax;
                 (a > 0.0).then(|| {
+                    // each cell reaches 5 % into the next one (drawn after it), so that
+                    // pixel rounding leaves no white seams between cells
                     Rectangle::new(
                         [
                             ((x[i] - 0.5 * dx) * fx, (y[j] - 0.5 * dy) * fy),
-                            ((x[i] + 0.5 * dx) * fx, (y[j] + 0.5 * dy) * fy),
+                            ((x[i] + 0.55 * dx) * fx, (y[j] + 0.55 * dy) * fy),
                         ],
                         shade(a).filled(),
                     )
@@ -953,6 +1181,12 @@ pub fn heatmap_figure_with(
         [(0.0, 0.0), (1.0, zmax)],
         BLACK.stroke_width(1),
     )))?;
+    draw_series(&mut chart, &overlay, (fx, fy))?;
+    match corner {
+        Some(at) => legend.draw(&main, at)?,
+        None if column > 0 => legend.draw(&side, (0.0, top as f64))?,
+        None => {}
+    }
     root.present()?;
     Ok(())
 }
