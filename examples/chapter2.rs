@@ -46,8 +46,8 @@ use std::time::Instant;
 
 use clap::Parser;
 use geardyn::analysis::{
-    Bandwidth2d, CenterDistance, FinalLevel, HistogramDensity, Kde2d, MomentEstimate, Settling,
-    TimeWindow, UniformGrid,
+    quantile, Bandwidth2d, CenterDistance, FinalLevel, HistogramDensity, Kde2d, MomentEstimate,
+    Settling, TimeWindow, UniformGrid,
 };
 use geardyn::ensemble::{Ensemble, EnsembleConfig, NonFinitePolicy, SavePaths};
 use geardyn::integrate::sde::Sra1;
@@ -1048,9 +1048,10 @@ fn extent(xs: impl Iterator<Item = f64>) -> (f64, f64) {
     })
 }
 
-/// Fig. 2.18: joint PDF of (δ, δ̇) at four times, μ = 0.04, on common ranges: a Gaussian
-/// kernel density estimate (`Kde2d`, Scott's bandwidths) of the paths' states on a 60 × 60
-/// grid — a smooth density where a 2-D histogram of a few hundred samples is speckle.
+/// Fig. 2.18: joint PDF of (δ, δ̇) at four times, μ = 0.04: a Gaussian kernel density
+/// estimate (`Kde2d`, Scott's bandwidths) of the paths' states on a 60 × 60 grid over the
+/// range common to the four times, as CSV (a smooth density where a 2-D histogram of a few
+/// hundred samples is speckle); each figure on its own range ([`fig_2_18_panel`]).
 fn fig_2_18(out: &mut Output, grid: &DiffusionGrid, r4: &Diffusion) -> Result<(), Error> {
     let (xl, xh) = extent(r4.joint.iter().flatten().map(|p| p.0));
     let (yl, yh) = extent(r4.joint.iter().flatten().map(|p| p.1));
@@ -1074,24 +1075,25 @@ fn fig_2_18(out: &mut Output, grid: &DiffusionGrid, r4: &Diffusion) -> Result<()
             &[&xs, &ys, &dens],
         )?;
         let s1 = r4.s1[grid.index(*t)?];
-        fig_2_18_panel(out, k, &r4.joint[k], &kde, (s1[0] * MM, s1[1] * MM))?;
+        fig_2_18_panel(out, k, &r4.joint[k], (s1[0] * MM, s1[1] * MM))?;
     }
     Ok(())
 }
 
-/// One panel of Fig. 2.18 on its own range (the samples at that time ± 3 bandwidths, and
-/// the marks), so that a concentrated density fills its panel, with the deterministic
-/// state `s1` (mm, mm/s) at that time and, at 0.4 s, the thesis's (Table 2.4); the grid
-/// also as CSV (`…_own_range.csv`).
+/// One panel of Fig. 2.18 on its own range — the central range of that time's samples
+/// ([`central_range`] of each coordinate) with the marks, two bandwidths beyond — so that
+/// a concentrated density fills its panel whatever a few paths off the flank do, with the
+/// deterministic state `s1` (mm, mm/s) at that time and, at 0.4 s, the thesis's
+/// (Table 2.4). The density drawn is a `Kde2d` with the robust bandwidths (Scott's, from
+/// the standard deviation, would be set by those few paths); its grid also as CSV
+/// (`…_own_range.csv`).
 fn fig_2_18_panel(
     out: &mut Output,
     k: usize,
     samples: &[(f64, f64)],
-    kde: &Kde2d,
     s1: (f64, f64),
 ) -> Result<(), Error> {
     let t = JOINT_TIMES[k];
-    let pairs = kde.len();
     let mut marks = vec![Series::points("S1, ours", &[s1.0], &[s1.1], 1)];
     if k == JOINT_TIMES.len() - 1 {
         let j = MUS_25.iter().position(|&m| m == MU_25).unwrap_or(4);
@@ -1105,14 +1107,21 @@ fn fig_2_18_panel(
             .styled(Style::Marks),
         );
     }
-    let (hx, hy) = kde.bandwidths();
     let marked = || marks.iter().flat_map(|m| m.points.iter().copied());
-    let (xl, xh) = extent(samples.iter().copied().chain(marked()).map(|p| p.0));
-    let (yl, yh) = extent(samples.iter().copied().chain(marked()).map(|p| p.1));
-    let (gx, gy) = (
-        UniformGrid::new(xl - 3.0 * hx, xh + 3.0 * hx, 60)?,
-        UniformGrid::new(yl - 3.0 * hy, yh + 3.0 * hy, 60)?,
-    );
+    let kde = Kde2d::new(samples, Bandwidth2d::Robust)?;
+    let (hx, hy) = kde.bandwidths();
+    // the central range and the marks, and two bandwidths beyond
+    let range = |c: fn(&(f64, f64)) -> f64, h: f64| -> Result<(f64, f64), Error> {
+        let (a, b) = central_range(&samples.iter().map(c).collect::<Vec<_>>())?;
+        let (ml, mh) = extent(marked().map(|p| c(&p)));
+        Ok((a.min(ml) - 2.0 * h, b.max(mh) + 2.0 * h))
+    };
+    let ((xl, xh), (yl, yh)) = (range(|p| p.0, hx)?, range(|p| p.1, hy)?);
+    let off = samples
+        .iter()
+        .filter(|p| p.0 < xl || p.0 > xh || p.1 < yl || p.1 > yh)
+        .count();
+    let (gx, gy) = (UniformGrid::new(xl, xh, 60)?, UniformGrid::new(yl, yh, 60)?);
     let dens = kde.on_grid(&gx, &gy)?.values().to_vec();
     let (cx, cy) = (gx.points(), gy.points());
     let xs: Vec<f64> = cx.iter().flat_map(|&x| cy.iter().map(move |_| x)).collect();
@@ -1126,8 +1135,9 @@ fn fig_2_18_panel(
     heatmap_overlay_figure(
         &p,
         &format!(
-            "Fig. 2.18 ({}): joint PDF at t = {t} s (μ = 0.04, {pairs} paths; own range)",
-            ['a', 'b', 'c', 'd'][k]
+            "Fig. 2.18 ({}): joint PDF at t = {t} s, μ = 0.04 ({off} of {} paths off range)",
+            ['a', 'b', 'c', 'd'][k],
+            samples.len()
         ),
         ("δ (mm)", "δ̇ (mm/s)", "PDF (1/(mm·mm/s))"),
         (&cx, &cy, &dens),
@@ -1160,20 +1170,19 @@ fn figs_2_19_2_20(
     ] {
         let (lo, hi) = extent(samples[which].iter().flatten().copied());
         let (lo, hi) = widen(lo, hi);
-        let hists: Vec<HistogramDensity> = samples[which]
-            .iter()
-            .map(|x| HistogramDensity::from_samples(x, lo, hi, bins))
-            .collect::<Result<_, _>>()?;
-        let edges = hists[0].edges();
-        let mut header = vec!["bin_low".to_string(), "bin_high".to_string()];
-        let mut cols: Vec<Vec<f64>> = vec![edges[..bins].to_vec(), edges[1..].to_vec()];
-        for (r, h) in runs.iter().zip(&hists) {
-            header.push(format!("density_mu{}", r.mu));
-            cols.push(h.density().to_vec());
-        }
-        let hr: Vec<&str> = header.iter().map(String::as_str).collect();
-        let cr: Vec<&[f64]> = cols.iter().map(Vec::as_slice).collect();
-        out.csv(&format!("fig{fig}_pdf_{name}_0.4s.csv"), &hr, &cr)?;
+        let hists = histograms(&samples[which], (lo, hi), bins)?;
+        histogram_csv(out, &format!("fig{fig}_pdf_{name}_0.4s.csv"), runs, &hists)?;
+        // the figure: on the central range, so that a few paths off the flank do not
+        // squeeze the rest into one bin
+        let pooled: Vec<f64> = samples[which].iter().flatten().copied().collect();
+        let range = central_range(&pooled)?;
+        let shown = histograms(&samples[which], range, bins)?;
+        histogram_csv(
+            out,
+            &format!("fig{fig}_pdf_{name}_0.4s_central.csv"),
+            runs,
+            &shown,
+        )?;
         let p = out.path(&format!("fig{fig}_pdf_{name}_0.4s.svg"));
         panel_figure(
             &p,
@@ -1183,10 +1192,10 @@ fn figs_2_19_2_20(
                 samples[which][0].len()
             ),
             (&format!("{sym} ({unit})"), &format!("PDF (1/{unit})")),
-            &pdf_panels(runs, &hists, which, end)?,
+            &pdf_panels(runs, (&shown, &samples[which], range), which, end)?,
             Layout {
                 columns: 3,
-                panel: (560, 420),
+                panel: (640, 420),
                 shared_y: true,
                 from_zero: true,
             },
@@ -1195,13 +1204,56 @@ fn figs_2_19_2_20(
     Ok(samples)
 }
 
-/// The panels of Fig. 2.19 (`which` 0, δ) or 2.20 (1, δ̇): per μ our histogram, our S1
-/// response at 0.4 s (grid index `end`) and the thesis's (Table 2.4) as vertical lines —
-/// the thesis's only when it lies within a tenth of our range of it (else the title gives
-/// it), so that it does not shrink ours to a spike.
-fn pdf_panels(
+/// The share of the samples left out at each end of [`central_range`].
+const TAIL: f64 = 0.005;
+
+/// The range a figure shows: the [`TAIL`] and `1 − TAIL` quantiles of `samples`, widened
+/// by a tenth of their distance on each side.
+fn central_range(samples: &[f64]) -> Result<(f64, f64), Error> {
+    let (a, b) = widen(quantile(samples, TAIL)?, quantile(samples, 1.0 - TAIL)?);
+    Ok((a - 0.1 * (b - a), b + 0.1 * (b - a)))
+}
+
+/// A histogram density of each sample set on `range` with `bins` bins.
+fn histograms(
+    samples: &[Vec<f64>],
+    (lo, hi): (f64, f64),
+    bins: usize,
+) -> Result<Vec<HistogramDensity>, Error> {
+    Ok(samples
+        .iter()
+        .map(|x| HistogramDensity::from_samples(x, lo, hi, bins))
+        .collect::<Result<_, _>>()?)
+}
+
+/// The bin edges and each μ's density as CSV.
+fn histogram_csv(
+    out: &mut Output,
+    name: &str,
     runs: &[Diffusion],
     hists: &[HistogramDensity],
+) -> Result<(), Error> {
+    let edges = hists.first().ok_or("no histogram")?.edges();
+    let bins = edges.len() - 1;
+    let mut header = vec!["bin_low".to_string(), "bin_high".to_string()];
+    let mut cols: Vec<Vec<f64>> = vec![edges[..bins].to_vec(), edges[1..].to_vec()];
+    for (r, h) in runs.iter().zip(hists) {
+        header.push(format!("density_mu{}", r.mu));
+        cols.push(h.density().to_vec());
+    }
+    let hr: Vec<&str> = header.iter().map(String::as_str).collect();
+    let cr: Vec<&[f64]> = cols.iter().map(Vec::as_slice).collect();
+    out.csv(name, &hr, &cr)
+}
+
+/// The panels of Fig. 2.19 (`which` 0, δ) or 2.20 (1, δ̇): per μ our histogram on
+/// `range` (the paths outside it counted in the title), our S1 response at 0.4 s (grid
+/// index `end`) and the thesis's (Table 2.4) as vertical lines — the thesis's only when it
+/// lies within a tenth of the range (else the title gives it), so that it does not shrink
+/// ours to a spike.
+fn pdf_panels(
+    runs: &[Diffusion],
+    (hists, samples, range): (&[HistogramDensity], &[Vec<f64>], (f64, f64)),
     which: usize,
     end: usize,
 ) -> Result<Vec<Panel>, Error> {
@@ -1232,6 +1284,13 @@ fn pdf_panels(
     for (j, (r, o)) in runs.iter().zip(ours).enumerate() {
         let mut series = vec![o, vertical("S1, ours", s1[j], 7, Style::Solid)];
         let mut title = format!("μ = {}", r.mu);
+        let off = samples[j]
+            .iter()
+            .filter(|&&x| x < range.0 || x > range.1)
+            .count();
+        if off > 0 {
+            let _ = write!(title, " · {off} off range");
+        }
         if near(thesis[j]) {
             series.push(vertical(
                 "S1, thesis (Table 2.4)",
@@ -1240,7 +1299,7 @@ fn pdf_panels(
                 Style::Dashed,
             ));
         } else {
-            let _ = write!(title, "; thesis S1 {} {unit} off scale", thesis[j]);
+            let _ = write!(title, " · thesis {} {unit} off scale", thesis[j]);
         }
         panels.push(Panel { title, series });
     }
