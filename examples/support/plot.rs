@@ -1416,4 +1416,44 @@ mod tests {
         assert!(heatmap_figure(&p, "", "x", "y", &[0.0, 1.0], &[0.0, 1.0], &[0.0; 3]).is_err());
         assert!(boxplot_figure(&p, "", "x", "y", &[]).is_err());
     }
+
+    #[test]
+    fn panels_and_overlays() {
+        let p = std::env::temp_dir().join("geardyn_plot_panels_test.svg");
+        let panel = |k: usize| Panel {
+            title: format!("panel {k}"),
+            series: vec![Series::line("a", &[0.0, 1.0], &[0.0, k as f64], k)],
+        };
+        let layout = Layout {
+            columns: 2,
+            panel: (400, 300),
+            shared_y: true,
+            from_zero: false,
+        };
+        assert!(panel_figure(&p, "", ("x", "y"), &[], layout).is_err());
+        let zero = Layout {
+            columns: 0,
+            ..layout
+        };
+        assert!(panel_figure(&p, "", ("x", "y"), &[panel(1)], zero).is_err());
+        let panels: Vec<Panel> = (1..=3).map(panel).collect();
+        panel_figure(&p, "three panels", ("x (s)", "y (m)"), &panels, layout).unwrap();
+        let svg = std::fs::read_to_string(&p).unwrap();
+        // two columns of 400 px, two rows of 300 px under the caption
+        assert!(svg.contains("width=\"800\""), "{}", &svg[..200]);
+        for k in 1..=3 {
+            assert!(svg.contains(&format!("panel {k}")));
+        }
+        let marks = [Series::points("thesis", &[0.5], &[0.5], 1).styled(Style::Marks)];
+        let grid = [0.0, 1.0];
+        heatmap_overlay_figure(
+            &p,
+            "",
+            ("x (m)", "y (m)", "PDF (1/m²)"),
+            (&grid, &grid, &[1.0, 0.0, 0.0, 0.0]),
+            &marks,
+        )
+        .unwrap();
+        assert!(std::fs::read_to_string(&p).unwrap().contains("thesis"));
+    }
 }
