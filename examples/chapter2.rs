@@ -430,7 +430,7 @@ fn figs_2_6_to_2_8(out: &mut Output, grid: &[f64], paths: &[SinglePath]) -> Resu
     let col_ref: Vec<&[f64]> = columns.iter().map(Vec::as_slice).collect();
     out.csv("fig2_6_to_2_8_paths.csv", &header_ref, &col_ref)?;
     let (p4, p0) = (&paths[1], &paths[0]);
-    let (mu4, mu0) = (p4.mu, p0.mu);
+    let mu4 = p4.mu;
     // the thesis's "steady from" times (Section 2.4.2, by eye) as vertical dashed lines
     let deltas = paths
         .iter()
@@ -473,19 +473,26 @@ fn figs_2_6_to_2_8(out: &mut Output, grid: &[f64], paths: &[SinglePath]) -> Resu
         ],
         true,
     )?;
+    // Fig. 2.8: one panel per μ (two bands on one axis hide each other)
+    let panels = [(p0, 0.2, 0), (p4, 0.6, 1)].map(|(p, steady_from, k)| Panel {
+        title: format!("μ = {}", p.mu),
+        series: vec![
+            Series::line("", grid, &delta_mm(&p.stochastic), k).styled(Style::Thin),
+            steady("stochastic", steady_from, 3),
+        ],
+    });
     let p = out.path("fig2_8_delta_with_without_friction.svg");
-    line_figure(
+    panel_figure(
         &p,
         "Fig. 2.8: δ under stochastic load with (μ = 0.04) and without (μ = 0) friction",
-        "t (s)",
-        "δ (mm)",
-        &[
-            Series::line(&format!("μ = {mu0}"), grid, &delta_mm(&p0.stochastic), 0),
-            Series::line(&format!("μ = {mu4}"), grid, &delta_mm(&p4.stochastic), 1),
-            steady(&format!("μ = {mu0}"), 0.2, 2),
-            steady(&format!("μ = {mu4}"), 0.6, 3),
-        ],
-        false,
+        ("t (s)", "δ (mm)"),
+        &panels,
+        Layout {
+            columns: 1,
+            panel: (900, 360),
+            shared_y: true,
+            from_zero: false,
+        },
     )?;
     Ok(())
 }
@@ -1135,7 +1142,7 @@ fn fig_2_18_panel(
     heatmap_overlay_figure(
         &p,
         &format!(
-            "Fig. 2.18 ({}): joint PDF at t = {t} s, μ = 0.04 ({off} of {} paths off range)",
+            "Fig. 2.18 ({}): joint PDF, t = {t} s, μ = 0.04 ({off} of {} off range)",
             ['a', 'b', 'c', 'd'][k],
             samples.len()
         ),
