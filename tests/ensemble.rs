@@ -1192,3 +1192,109 @@ fn a_grid_of_multiples_of_the_step_is_accepted() {
         Err(Error::Config(ConfigError::StepLargerThanHorizon { .. }))
     ));
 }
+
+/// `dX = μ dt + σ dW`: Brownian motion with drift (SRA1 is exact on it).
+#[derive(Debug, Clone, Copy)]
+struct DriftedBrownian {
+    mu: f64,
+    sigma: f64,
+}
+
+impl System<1> for DriftedBrownian {
+    type Coeffs = ();
+    fn coeffs(&self, _t: f64) {}
+    fn drift(&self, _t: f64, _c: &(), _x: &State<1>, out: &mut State<1>) {
+        out[0] = self.mu;
+    }
+}
+
+impl StochasticSystem<1, 1> for DriftedBrownian {
+    fn noise_kind(&self) -> NoiseKind {
+        NoiseKind::Additive
+    }
+    fn diffusion(&self, _t: f64, _c: &(), _x: &State<1>, out: &mut SMatrix<f64, 1, 1>) {
+        out[0] = self.sigma;
+    }
+}
+
+/// Adaptive multilevel splitting against crude Monte Carlo on the same steps, where the
+/// probability is large enough for both: the OU process `dX = −X dt + √2 dW` above
+/// `b = 2` within 1 s (p ≈ 0.03), 4 ms steps. The two agree within 4 combined standard
+/// errors.
+#[test]
+fn splitting_matches_crude_monte_carlo() {
+    use geardyn::ensemble::{Exceedance, Splitting};
+    let p = OrnsteinUhlenbeck {
+        theta: 1.0,
+        sigma: std::f64::consts::SQRT_2,
+    };
+    let (b, dt, t_end) = (2.0, 4e-3, 1.0);
+    let grid: Vec<f64> = (1..=250).map(|i| i as f64 * dt).collect();
+    let paths = 20_000u64;
+    let config = EnsembleConfig::new(paths, 0.0, &grid, dt).unwrap().seed(4);
+    let (_, ex) = Ensemble::new(&p, Sra1, config)
+        .initial_state(State::<1>::zeros())
+        .run_with(Exceedance::new(0, b, grid.len()).unwrap())
+        .unwrap();
+    let crude = (paths - ex.never()) as f64 / paths as f64;
+    let crude_se = (crude * (1.0 - crude) / paths as f64).sqrt();
+    let s = Splitting::new(100, 0.0, t_end, dt, b)
+        .unwrap()
+        .replicas(10)
+        .unwrap()
+        .seed(5);
+    let r = s.run(&p, Sra1, State::<1>::zeros(), |_t, x| x[0]).unwrap();
+    assert_eq!(r.steps_per_path, 250);
+    let z = (r.probability - crude) / (r.std_error.powi(2) + crude_se.powi(2)).sqrt();
+    assert!(
+        z.abs() < 4.0,
+        "splitting {r:?} vs crude {crude} ± {crude_se}: z = {z}"
+    );
+    // the same seed gives the same bits
+    let again = s.run(&p, Sra1, State::<1>::zeros(), |_t, x| x[0]).unwrap();
+    assert_eq!(again, r);
+}
+
+/// A probability near 1e-6: Brownian motion with drift `μ = −1`, `σ = 1` above `b = 4`
+/// within 1 s. Exactly (reflection principle) `P = Φ((μT − b)/(σ√T)) + e^{2μb/σ²}
+/// Φ((−b − μT)/(σ√T))` for a continuously watched path; watched at the steps `h` it is
+/// that at `b + β σ √h` (Siegmund's correction, β ≈ 0.5826): 6.71e-7 at `h = 1 ms`. The
+/// splitting estimate is within 4 standard errors of it, with a relative standard error
+/// under 20 %, at less than 1/100 of the steps crude Monte Carlo needs for that error.
+#[test]
+fn splitting_estimates_a_probability_near_one_in_a_million() {
+    use geardyn::ensemble::Splitting;
+    use geardyn::special::normal_cdf;
+    let sys = DriftedBrownian {
+        mu: -1.0,
+        sigma: 1.0,
+    };
+    let (b, h, t) = (4.0, 1e-3f64, 1.0f64);
+    let exact = |b: f64| {
+        let (m, s) = (sys.mu, sys.sigma);
+        normal_cdf((m * t - b) / (s * t.sqrt()))
+            + (2.0 * m * b / (s * s)).exp() * normal_cdf((-b - m * t) / (s * t.sqrt()))
+    };
+    let watched = exact(b + 0.5826 * sys.sigma * h.sqrt());
+    assert!((watched - 6.7126e-7).abs() < 1e-10, "{watched}");
+    let r = Splitting::new(200, 0.0, t, h, b)
+        .unwrap()
+        .replicas(20)
+        .unwrap()
+        .seed(11)
+        .run(&sys, Sra1, State::<1>::zeros(), |_t, x| x[0])
+        .unwrap();
+    let z = (r.probability - watched) / r.std_error;
+    assert!(z.abs() < 4.0, "{r:?} vs {watched}: z = {z}");
+    assert!(
+        r.relative_error() < 0.2,
+        "relative error {}",
+        r.relative_error()
+    );
+    let ratio = r.steps as f64 / r.crude_steps();
+    assert!(ratio < 0.01, "cost ratio {ratio}");
+    eprintln!(
+        "p {} ± {} (exact {watched}), cost ratio {ratio}, steps {}",
+        r.probability, r.std_error, r.steps
+    );
+}

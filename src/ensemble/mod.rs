@@ -37,6 +37,7 @@ mod psd;
 mod reduce;
 mod runner;
 mod sketch;
+mod splitting;
 mod stats;
 mod summary;
 
@@ -49,6 +50,7 @@ pub use psd::WelchPsd;
 pub use reduce::{Control, Every, Exceedance, PathOutputs, Progress, Reduction};
 pub use runner::{Ensemble, EnsembleConfig, EnsembleResult, NonFinitePolicy, SavePaths, SavedPath};
 pub use sketch::{QuantileSketch, SketchPdf};
+pub use splitting::{RareEvent, Splitting};
 pub use stats::{EnsembleStats, Fingerprint, Histogram, Histogram2d};
 pub use summary::Summary;
 
