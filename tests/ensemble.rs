@@ -1293,8 +1293,4 @@ fn splitting_estimates_a_probability_near_one_in_a_million() {
     );
     let ratio = r.steps as f64 / r.crude_steps();
     assert!(ratio < 0.01, "cost ratio {ratio}");
-    eprintln!(
-        "p {} ± {} (exact {watched}), cost ratio {ratio}, steps {}",
-        r.probability, r.std_error, r.steps
-    );
 }
