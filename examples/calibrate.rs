@@ -19,6 +19,7 @@ use std::thread;
 
 use clap::{Parser, ValueEnum};
 
+use geardyn::ensemble::Moments;
 use geardyn::mesh::RollAngle;
 use geardyn::presets::{self, Chapter2Values};
 use geardyn::studies::identify::{
@@ -237,6 +238,14 @@ fn model_failed(study: &'static str, e: Error) -> geardyn::Error {
         }
         .into(),
     }
+}
+
+/// The exact moments of samples (mean, standard deviation, and their standard errors,
+/// that of the standard deviation from the fourth moment).
+fn moments(x: &[f64]) -> Moments {
+    let mut m = Moments::default();
+    x.iter().for_each(|&v| m.push(v));
+    m
 }
 
 fn ch2_predict(values: &Chapter2Values) -> Result<Vec<Estimate>, Error> {
@@ -505,10 +514,10 @@ fn ch2_white_noise(s: &Settings, out: &mut Output, at: &Chapter2Values) -> Resul
             .collect()
     };
     let stats = |x: &[f64]| -> (Estimate, Estimate) {
-        let (mean, std) = support::mean_std(x);
+        let m = moments(x);
         (
-            Estimate::new(mean, std / (x.len() as f64).sqrt()),
-            Estimate::new(std, support::std_error(x)),
+            Estimate::new(m.mean(), m.standard_error()),
+            Estimate::new(m.std(), m.std_standard_error()),
         )
     };
     let predict = |h: f64| -> Result<Vec<Estimate>, Error> {
@@ -551,7 +560,8 @@ fn ch2_white_noise(s: &Settings, out: &mut Output, at: &Chapter2Values) -> Resul
     for (t, means, stds) in SECTION_2_4_DELTA_DOT {
         for (m, run) in runs.iter().enumerate() {
             let v: Vec<f64> = run[t].iter().map(|x| x[1]).collect();
-            let (sd_mm, se_mm) = (support::mean_std(&v).1 * MM, support::std_error(&v) * MM);
+            let v = moments(&v);
+            let (sd_mm, se_mm) = (v.std() * MM, v.std_standard_error() * MM);
             let _ = means;
             table.push(
                 format!(
@@ -920,11 +930,11 @@ fn chapter4(s: &Settings, out: &mut Output) -> Result<(), Error> {
                 .enumerate()
                 .filter(|(k, _)| *k != 1)
                 .map(|(_, e)| {
-                    let (m, sd) = support::mean_std(e);
-                    Estimate::new(m, sd / (e.len() as f64).sqrt())
+                    let m = moments(e);
+                    Estimate::new(m.mean(), m.standard_error())
                 })
                 .collect();
-            let mu2 = support::mean_std(&errors[1]).0;
+            let mu2 = moments(&errors[1]).mean();
             Ok((est, level, mu2))
         };
         let (est, level, mu2) = run().map_err(|e| model_failed("Chapter 4", e))?;

@@ -20,7 +20,7 @@
 //!
 //! Noise: `r1`, `r2` are read as per-sample variances held over 10⁻⁴ s
 //! (`presets::chapter3_speed_noise`, `docs/assumptions.md`). Scheme SRA1, step `--dt`
-//! (default 10⁻⁵ s, at most 4×10⁻⁵ s; the run prints a step check, `studies::StepCheck`).
+//! (default 10⁻⁵ s, at most 4×10⁻⁵ s; the run prints a step check, `studies::StepStudy`).
 //!
 //! Sizes: `--paths` (default 2000, `--full` 20 000) paths per configuration. The Table 3.4
 //! cells (default 1000, `--full` 10 000) and the literal form's steps (default 500,
@@ -42,7 +42,7 @@ use geardyn::integrate::sde::Sra1;
 use geardyn::integrate::{DormandPrince, DormandPrinceOptions, Rk4, Tolerances};
 use geardyn::mesh::SquareWave;
 use geardyn::presets::{self, Chapter3Values};
-use geardyn::studies::{Comparison, PdfEnsemble, PdfRun, SensitivityTable, StepCheck, Tolerance};
+use geardyn::studies::{Comparison, PdfEnsemble, PdfRun, SensitivityTable, StepStudy, Tolerance};
 use geardyn::system::{Family, LoadInput, SpeedDrivenPair, State, StochasticSpeedPair, System};
 use support::ch3;
 use support::ch3::{ETAS, LAMBDAS, T_PDF};
@@ -321,19 +321,21 @@ fn run(mut ctx: Ctx, full: bool) -> Result<(), Error> {
 fn step_check(ctx: &mut Ctx) -> Result<(), Error> {
     let check_paths = 400u64.min(ctx.paths.max(2));
     let stochastic = presets::chapter3_stochastic_speed_with(&ctx.values)?;
-    let check = StepCheck::new(ctx.dt, check_paths, &[0.1, T_PDF], T_PDF)?
+    let steps = [2.0 * ctx.dt, ctx.dt, 0.5 * ctx.dt];
+    let check = StepStudy::new(&steps, check_paths, &[0.1, T_PDF])?
+        .at(T_PDF)?
         .seed(ctx.seed ^ 0x51)
-        .observable(DELTA)
+        .observables(&[DELTA])?
         .run(&stochastic, Sra1, stochastic.inner().rest_state())?;
     let mut rows = Vec::new();
-    for ((h, m), wall) in check.steps.iter().zip(&check.moments).zip(check.seconds) {
+    for l in &check.levels {
         // the Gaussian standard error of the std, as the table always quoted
-        let e = MomentEstimate::from_moments(m)?;
+        let e = MomentEstimate::from_moments(&l.at[0])?;
         rows.push(vec![
-            format!("{h:e}"),
+            format!("{:e}", l.dt),
             e_with_error(e.mean(), e.mean_se()),
             e_with_error(e.std(), e.std_se()),
-            format!("{wall:.1}"),
+            format!("{:.1}", l.seconds),
         ]);
     }
     print_table(

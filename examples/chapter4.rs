@@ -502,7 +502,12 @@ fn main() -> Result<(), BoxErr> {
 fn check_dt(sys: &Ch4, s: &Setup) -> Result<(), BoxErr> {
     let g: Vec<f64> = (0..=50).map(|i| 0.35 + i as f64 * 1e-3).collect();
     let steps = [2.0 * s.dt, s.dt, 0.5 * s.dt];
-    for l in geardyn::studies::step_refinement(sys, &g, 400, s.seed + 7, &steps)? {
+    let study = geardyn::studies::StepStudy::new(&steps, 400, &g)?.seed(s.seed + 7);
+    for l in study
+        .observables(&[0, 1])?
+        .run(sys, Sra1, Default::default())?
+        .levels
+    {
         println!(
             "dt {:e} (400 paths, {:.1} s): window averages mu1 {:.3e} (se {:.1e}), mu2 {:.3e} (se {:.1e}), sigma1 {:.4e}, sigma2 {:.4} (se of sigma ~3.5 %)",
             l.dt, l.seconds, l.mean[0], l.mean_se[0], l.mean[1], l.mean_se[1], l.std[0], l.std[1],

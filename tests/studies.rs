@@ -298,3 +298,242 @@ fn study_results_serialise() {
         serde_json::from_str(&serde_json::to_string(&p).unwrap()).unwrap();
     assert_eq!(back, p);
 }
+
+/// Every result type of the studies, each from a small run (or, for [`Costs`], as a
+/// program fills it), as JSON values.
+#[cfg(feature = "serde")]
+mod json {
+    use geardyn::integrate::sde::Sra1;
+    use geardyn::studies::{
+        Costs, EnsembleSweep, PdfEnsemble, PdfRun, SensitivityResult, StepStudy, StepStudyResult,
+        SweepPoint,
+    };
+    use geardyn::system::State;
+    use proptest::prelude::*;
+    use serde_json::{json, Value};
+
+    use super::diffusion;
+
+    fn sweep() -> Vec<SweepPoint<f64>> {
+        let config = geardyn::ensemble::EnsembleConfig::new(20, 0.0, &[0.5], 0.05)
+            .unwrap()
+            .seed(1);
+        EnsembleSweep::new(config)
+            .run(&[0.5, 1.0], diffusion, Sra1, |_, _, r| {
+                Ok(r.stats().moments(0, 0).std())
+            })
+            .unwrap()
+    }
+    fn pdf_run() -> PdfRun {
+        PdfEnsemble::new(40, &[0.25, 0.5], 0.05, 0.5, &[0])
+            .unwrap()
+            .seed(2)
+            .bins(8)
+            .unwrap()
+            .run(&diffusion(1.0).unwrap(), Sra1, State::<1>::zeros(), None)
+            .unwrap()
+    }
+    fn sensitivity() -> SensitivityResult {
+        geardyn::studies::SensitivityTable::new(&[1.0, 2.0], &[0.5, 1.0], 20, &[0.5], 0.5, 0.05)
+            .unwrap()
+            .seed(3)
+            .groups(4)
+            .unwrap()
+            .run(Sra1, |a, b| Ok((diffusion(a * b)?, State::<1>::zeros())))
+            .unwrap()
+    }
+    fn step_study() -> StepStudyResult {
+        StepStudy::new(&[0.1, 0.05, 0.025], 20, &[0.25, 0.5])
+            .unwrap()
+            .at(0.5)
+            .unwrap()
+            .seed(4)
+            .run(&diffusion(1.0).unwrap(), Sra1, State::<1>::zeros())
+            .unwrap()
+    }
+    fn costs() -> Costs {
+        Costs {
+            horizon: 0.4,
+            threads: 2,
+            paths: 100,
+            sample: 0.5,
+            gaussian: 11.3,
+            gaussian_frozen: 20.0,
+            training_sample: 0.1,
+            fit: 0.01,
+        }
+    }
+
+    /// Each type's JSON and a reader that says whether it is accepted.
+    type Reader = fn(Value) -> Result<(), String>;
+    fn reader<T: serde::de::DeserializeOwned>(v: Value) -> Result<(), String> {
+        serde_json::from_value::<T>(v)
+            .map(|_| ())
+            .map_err(|e| e.to_string())
+    }
+    fn documents() -> Vec<(&'static str, Value, Reader)> {
+        let s = sensitivity();
+        vec![
+            ("sweep point", json!(sweep()[0]), reader::<SweepPoint<f64>>),
+            ("pdf run", json!(pdf_run()), reader::<PdfRun>),
+            ("sensitivity result", json!(s), reader::<SensitivityResult>),
+            (
+                "jackknife estimate",
+                json!(s.kappa1),
+                reader::<geardyn::studies::JackknifeEstimate>,
+            ),
+            (
+                "grouped moments",
+                json!(s.cells[0][0]),
+                reader::<geardyn::studies::GroupedMoments>,
+            ),
+            ("step study", json!(step_study()), reader::<StepStudyResult>),
+            ("costs", json!(costs()), reader::<Costs>),
+        ]
+    }
+
+    #[test]
+    fn every_study_result_reads_back_equal() {
+        fn same<T>(x: &T)
+        where
+            T: serde::Serialize + serde::de::DeserializeOwned + PartialEq + core::fmt::Debug,
+        {
+            let text = serde_json::to_string(x).unwrap();
+            let back: T = serde_json::from_str(&text).unwrap();
+            assert_eq!(&back, x);
+            assert_eq!(serde_json::to_string(&back).unwrap(), text);
+        }
+        let s = sensitivity();
+        same(&sweep());
+        let mut swept = PdfEnsemble::new(40, &[0.25, 0.5], 0.05, 0.5, &[0])
+            .unwrap()
+            .bins(8)
+            .unwrap()
+            .sweep(
+                &[1.0],
+                Sra1,
+                |a| Ok((diffusion(a)?, State::<1>::zeros())),
+                None,
+            )
+            .unwrap();
+        same(&swept.pop().unwrap());
+        same(&s);
+        same(&s.kappa1);
+        same(&s.cells[1][0]);
+        same(&step_study());
+        same(&costs());
+        // a PdfEnsemble::run has no parameter value: NaN reads back
+        let run = pdf_run();
+        assert!(run.value.is_nan());
+        let text = serde_json::to_string(&run).unwrap();
+        let back = serde_json::from_str::<PdfRun>(&text).unwrap();
+        assert!(back.value.is_nan() && back.stats == run.stats && back.pdfs == run.pdfs);
+        assert_eq!(serde_json::to_string(&back).unwrap(), text);
+    }
+
+    /// The edits that break an invariant of one document, as JSON pointers and values
+    /// (`None`: remove the last element of the array there).
+    fn breaks(what: &str, bad: f64) -> Vec<(&'static str, Option<Value>)> {
+        let neg = json!(-bad.abs() - 1e-300);
+        match what {
+            "sweep point" => vec![
+                ("/seconds", Some(neg.clone())),
+                ("/parameter", Some(json!("NaN"))),
+            ],
+            "pdf run" => vec![
+                ("/seconds", Some(neg.clone())),
+                ("/pdfs", None),
+                ("/ranges/0/1", Some(json!(-1e300))),
+                ("/ranges/0/0", Some(json!(bad.abs() + 1e300))),
+            ],
+            "sensitivity result" => vec![
+                ("/std/0/1", Some(neg.clone())),
+                ("/std_se/1/0", Some(neg.clone())),
+                ("/std/1", None),
+                ("/cells/0", None),
+                ("/rows", None),
+                ("/kappa1/standard_error", Some(neg.clone())),
+                ("/kappa2/groups", Some(json!(1))),
+                ("/cells/0/0/groups", None),
+            ],
+            "jackknife estimate" => vec![
+                ("/standard_error", Some(neg.clone())),
+                ("/groups", Some(json!(bad.abs() + 0.5))),
+                ("/groups", Some(json!(1))),
+            ],
+            "grouped moments" => vec![
+                ("/groups/0/count", Some(json!("NaN"))),
+                ("/groups/0/count", Some(json!(-1))),
+                ("/groups", Some(json!([]))),
+            ],
+            "step study" => vec![
+                ("/levels/0/dt", Some(neg.clone())),
+                ("/levels/0/dt", Some(json!(0.0))),
+                ("/levels/1/std/0", Some(neg.clone())),
+                ("/levels/2/mean_se/0", Some(neg.clone())),
+                ("/levels/0/mean", None),
+                ("/levels/0/at", None),
+                ("/levels/1/seconds", Some(neg.clone())),
+                ("/levels/0/at/0/count", Some(json!("NaN"))),
+                ("/observables", None),
+            ],
+            "costs" => vec![
+                ("/sample", Some(neg.clone())),
+                ("/fit", Some(neg.clone())),
+                ("/threads", Some(json!(-1))),
+                ("/horizon", Some(json!("NaN"))),
+            ],
+            other => panic!("{other}"),
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+        #[test]
+        fn bad_documents_are_refused(doc in 0usize..7, edit in 0usize..16, bad in 0.0f64..1e6) {
+            let docs = documents();
+            let (what, value, read) = &docs[doc];
+            let edits = breaks(what, bad);
+            let (pointer, to) = &edits[edit % edits.len()];
+            let mut v = value.clone();
+            let target = v.pointer_mut(pointer).unwrap_or_else(|| panic!("{what}: {pointer}"));
+            match to {
+                Some(x) => *target = x.clone(),
+                None => { target.as_array_mut().expect("an array").pop(); }
+            }
+            let e = read(v).expect_err(&format!("{what}: {pointer} = {to:?} accepted"));
+            prop_assert!(!e.is_empty());
+        }
+    }
+
+    #[test]
+    fn refusals_name_the_broken_invariant() {
+        let mut v = json!(step_study());
+        v["levels"][1]["std"][0] = json!(-1.0);
+        let e = serde_json::from_value::<StepStudyResult>(v)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("invalid step level: `standard deviation` cannot be -1"),
+            "{e}"
+        );
+        let mut v = json!(sensitivity());
+        v["std_se"][0].as_array_mut().unwrap().pop();
+        let e = serde_json::from_value::<SensitivityResult>(v)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with(
+                "invalid sensitivity result: `sensitivity columns` has length 1, expected 2"
+            ),
+            "{e}"
+        );
+        let mut v = json!(pdf_run());
+        v["seconds"] = json!(-2.0);
+        let e = serde_json::from_value::<PdfRun>(v).unwrap_err().to_string();
+        assert!(
+            e.starts_with("invalid pdf run: `seconds` cannot be -2"),
+            "{e}"
+        );
+    }
+}

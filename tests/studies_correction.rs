@@ -10,9 +10,7 @@ use geardyn::excitation::{Constant, WhiteNoise};
 use geardyn::mesh::{Backlash, FourierStiffness, ViscousDamping};
 use geardyn::nalgebra::Matrix2;
 use geardyn::pi::{BivariateNormal, Density, EtaOptions, PhaseGrid};
-use geardyn::studies::{
-    step_refinement, CorrectionProtocol, CostStudy, Costs, ResponseMoments, Windows,
-};
+use geardyn::studies::{CorrectionProtocol, CostStudy, Costs, ResponseMoments, StepStudy, Windows};
 use geardyn::system::{LoadInput, State, WenYang};
 
 type Linear = geardyn::system::LoadNoise<WenYang<FourierStiffness, Constant>>;
@@ -233,7 +231,11 @@ fn cost_accounting() {
 fn step_refinement_converges_to_the_stationary_moments() {
     let sys = oscillator();
     let window: Vec<f64> = (0..=20).map(|i| 1.0 + i as f64 * 0.01).collect();
-    let levels = step_refinement(&sys, &window, 1000, 3, &[2e-3, 1e-3, 5e-4]).unwrap();
+    let levels = StepStudy::new(&[2e-3, 1e-3, 5e-4], 1000, &window)
+        .and_then(|s| s.seed(3).observables(&[0, 1]))
+        .and_then(|s| s.run(&sys, geardyn::integrate::sde::Sra1, State::<2>::zeros()))
+        .unwrap()
+        .levels;
     assert_eq!(levels.len(), 3);
     let (sx, sv) = stationary_std();
     let n = 1000.0f64;
@@ -244,8 +246,8 @@ fn step_refinement_converges_to_the_stationary_moments() {
         assert!((l.std[0] - sx).abs() < 4.0 * sx / (2.0 * n).sqrt(), "{l:?}");
         assert!((l.std[1] - sv).abs() < 4.0 * sv / (2.0 * n).sqrt(), "{l:?}");
     }
-    assert!(step_refinement(&sys, &window, 10, 3, &[0.0]).is_err());
-    assert!(step_refinement(&sys, &[1.0, 0.5], 10, 3, &[1e-3]).is_err());
+    assert!(StepStudy::new(&[0.0], 10, &window).is_err());
+    assert!(StepStudy::new(&[1e-3], 10, &[1.0, 0.5]).is_err());
 }
 
 #[cfg(feature = "serde")]

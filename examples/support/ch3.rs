@@ -1,11 +1,11 @@
 //! Chapter 3 studies shared by the `chapter3` and `calibrate` examples: the standard
-//! deviation of δ (and δ̇) at one time over an ensemble, with its delta-method error.
+//! deviation of δ (and δ̇) at one time over an ensemble, with its fourth-moment error.
 
-use geardyn::ensemble::{Ensemble, EnsembleConfig, NonFinitePolicy, SavePaths};
+use geardyn::ensemble::{Ensemble, EnsembleConfig, NonFinitePolicy};
 use geardyn::integrate::sde::Sra1;
 use geardyn::system::{State, StochasticSystem};
 
-use super::{mean_std, std_error, Error};
+use super::Error;
 
 /// The time of Table 3.4 and Figs. 3.5–3.6 (s): the thesis's PDF time.
 pub const T_PDF: f64 = 0.2;
@@ -40,7 +40,8 @@ pub struct Spread {
 }
 
 /// [`Spread`] of each observable of `system` at `t`, over `paths` paths from `x0` (seed
-/// `seed`, SRA1 `DT`), with the number of finite paths.
+/// `seed`, SRA1 `DT`), with the number of finite paths (the fourth-moment error of the
+/// standard deviation, `Moments::std_standard_error`).
 pub fn moments_at<S, const N: usize, const M: usize>(
     system: &S,
     x0: State<N>,
@@ -54,31 +55,21 @@ where
     let config = EnsembleConfig::new(paths, 0.0, &[0.5 * t, t], DT)?
         .seed(seed)
         .batch_size(64.min((paths as usize).div_ceil(2)))?
-        .save(SavePaths::All)
         .non_finite(NonFinitePolicy::Exclude);
     let result = Ensemble::new(system, Sra1, config)
         .initial_state(x0)
         .run()?;
-    let k = S::OBSERVABLES.len();
-    let mut columns = vec![Vec::with_capacity(result.saved().len()); k];
-    let mut o = vec![0.0; k];
-    for p in result.saved() {
-        system.observe(t, &p.states[1], &mut o);
-        for (c, v) in columns.iter_mut().zip(&o) {
-            c.push(*v);
-        }
-    }
-    let n = result.saved().len();
+    let stats = result.stats();
+    let n = usize::try_from(stats.paths())?;
     Ok((
         n,
-        columns
-            .iter()
-            .map(|c| {
-                let (mean, std) = mean_std(c);
+        (0..S::OBSERVABLES.len())
+            .map(|k| {
+                let m = stats.moments(k, 1);
                 Spread {
-                    mean,
-                    std,
-                    std_se: std_error(c),
+                    mean: m.mean(),
+                    std: m.std(),
+                    std_se: m.std_standard_error(),
                 }
             })
             .collect(),

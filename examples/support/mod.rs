@@ -191,31 +191,6 @@ pub fn markdown_table(header: &[&str], rows: &[Vec<String>]) -> String {
 // Monte Carlo errors
 // ---------------------------------------------------------------------------------------
 
-/// Standard error of the sample standard deviation of `x` by the delta method,
-/// `√((m4 − m2²)/n) / (2 √m2)` with the central sample moments `m2`, `m4`.
-pub fn std_error(x: &[f64]) -> f64 {
-    let n = x.len() as f64;
-    if x.is_empty() {
-        return f64::NAN;
-    }
-    let mean = x.iter().sum::<f64>() / n;
-    let m2 = x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n;
-    let m4 = x.iter().map(|v| (v - mean).powi(4)).sum::<f64>() / n;
-    if m2 > 0.0 {
-        ((m4 - m2 * m2).max(0.0) / n).sqrt() / (2.0 * m2.sqrt())
-    } else {
-        0.0
-    }
-}
-
-/// Mean and sample standard deviation of `x`.
-pub fn mean_std(x: &[f64]) -> (f64, f64) {
-    let n = x.len() as f64;
-    let mean = x.iter().sum::<f64>() / n;
-    let var = x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
-    (mean, var.sqrt())
-}
-
 /// `"value ± error"`, both to the decimals that show two significant digits of the error.
 pub fn with_error(value: f64, error: f64) -> String {
     let d = decimals(error);

@@ -23,7 +23,11 @@ use std::time::Instant;
 /// assert_eq!(Costs::paths_for_std(0.05), 200.0); // 1 / (2 · 0.05²)
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(remote = "Self")
+)]
 pub struct Costs {
     /// The horizon the costs are for (s of model time).
     pub horizon: f64,
@@ -43,7 +47,32 @@ pub struct Costs {
     pub fit: f64,
 }
 
+#[cfg(feature = "serde")]
+crate::serde_io::validated_serde!(Costs, "costs");
+
 impl Costs {
+    /// The invariants of costs the library writes (checked on reading): a finite
+    /// horizon and finite costs (s), none negative.
+    #[cfg_attr(not(feature = "serde"), allow(dead_code))]
+    fn validate(&self) -> crate::Result<()> {
+        let all = [
+            self.horizon,
+            self.sample,
+            self.gaussian,
+            self.gaussian_frozen,
+            self.training_sample,
+            self.fit,
+        ];
+        match all.iter().find(|v| !(v.is_finite() && **v >= 0.0)) {
+            Some(&value) => Err(crate::DataError::Inadmissible {
+                what: "cost",
+                value,
+            }
+            .into()),
+            None => Ok(()),
+        }
+    }
+
     /// The Monte Carlo method at `n` samples: `H N_m`.
     pub fn monte_carlo(&self, n: f64) -> f64 {
         self.sample * n

@@ -3,7 +3,7 @@
 //! per-group accumulator an ensemble fills for it.
 
 use crate::ensemble::{Moments, PathOutputs, Reduction};
-use crate::error::{ConfigError, Error, MergeError, Result};
+use crate::error::{ConfigError, DataError, Error, MergeError, Result};
 
 /// The largest number of jackknife groups (each group costs one evaluation of the
 /// statistic).
@@ -16,7 +16,11 @@ pub const MAX_JACKKNIFE_GROUPS: usize = 1 << 16;
 /// *An Introduction to the Bootstrap*, 1993, Eq. 11.5). For the mean with one sample per
 /// group it is `s/√n` exactly.
 #[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(remote = "Self")
+)]
 pub struct JackknifeEstimate {
     /// The statistic of the whole sample.
     pub estimate: f64,
@@ -117,11 +121,61 @@ where
 /// # Ok::<(), geardyn::Error>(())
 /// ```
 #[derive(Debug, Clone, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(remote = "Self")
+)]
 pub struct GroupedMoments {
     output: usize,
     observable: usize,
     groups: Vec<Moments>,
+}
+
+#[cfg(feature = "serde")]
+crate::serde_io::validated_serde!(JackknifeEstimate, "jackknife estimate");
+#[cfg(feature = "serde")]
+crate::serde_io::validated_serde!(GroupedMoments, "grouped moments");
+
+#[cfg_attr(not(feature = "serde"), allow(dead_code))]
+/// `Error::Data` unless `groups` is a number of jackknife groups, `[2, MAX_JACKKNIFE_GROUPS]`.
+fn check_groups(groups: usize) -> Result<()> {
+    if (2..=MAX_JACKKNIFE_GROUPS).contains(&groups) {
+        Ok(())
+    } else {
+        Err(DataError::Inadmissible {
+            what: "jackknife groups",
+            value: groups as f64,
+        }
+        .into())
+    }
+}
+
+impl JackknifeEstimate {
+    /// The invariants of an estimate the library writes (checked on reading): a finite
+    /// estimate, a finite standard error `≥ 0`, `[2, MAX_JACKKNIFE_GROUPS]` groups.
+    #[cfg_attr(not(feature = "serde"), allow(dead_code))]
+    pub(crate) fn validate(&self) -> Result<()> {
+        check_groups(self.groups)?;
+        for (what, value) in [
+            ("jackknife estimate", self.estimate),
+            ("jackknife standard error", self.standard_error),
+        ] {
+            if !value.is_finite() {
+                return Err(DataError::Inadmissible { what, value }.into());
+            }
+        }
+        super::step_study::non_negative("jackknife standard error", &[self.standard_error])
+    }
+}
+
+impl GroupedMoments {
+    /// The invariants of grouped moments the library writes (checked on reading; each
+    /// group's [`Moments`] is checked as it is read).
+    #[cfg_attr(not(feature = "serde"), allow(dead_code))]
+    fn validate(&self) -> Result<()> {
+        check_groups(self.groups.len())
+    }
 }
 
 impl GroupedMoments {

@@ -9,16 +9,17 @@
 //!   ensemble per cell with common random numbers, and the increase rates κ1, κ2 with
 //!   [`jackknife`] standard errors.
 //! - [`PdfEnsemble`]: an ensemble per parameter value (or one) with the PDFs of chosen
-//!   observables at one time, the histogram ranges chosen by a pilot run (Fig. 3.5).
-//! - [`StepCheck`]: a statistic at the steps `2h`, `h`, `h/2` with its
-//!   [`observed_order`].
+//!   observables at one time, the histogram ranges chosen by a pilot run (Fig. 3.5): an
+//!   [`EnsembleSweep`] whose points each run a pilot first.
+//! - [`StepStudy`]: the same ensemble at several steps, the moments at a time and
+//!   averaged over the output grid ([`StepLevel`]), with the [`observed_order`] where
+//!   three steps halve (Chapter 3's step check, Section 4.4's `2 dt, dt, dt/2`).
 //! - [`Comparison`]: published numbers beside ours, each with its standard error, ratio and
 //!   acceptance band, as a table a reader checks and a CSV file a program reads.
 //! - [`CorrectionProtocol`]: the train/test protocol of the fitted correction `η`
 //!   (Section 4.4, Eq. 4.60) on [`Windows`] of an output grid, reported as a
 //!   [`CorrectionReport`].
 //! - [`CostStudy`]: the cost accounting of Table 4.2 ([`Costs`]).
-//! - [`step_refinement`]: a Monte Carlo reference at several steps ([`StepLevel`]).
 //! - [`EnsembleSweep`]: a Monte Carlo ensemble per parameter value (Section 2.4's two
 //!   friction coefficients, Fig. 2.16's six), the system built by a closure, each ensemble
 //!   reduced by the caller into a [`SweepPoint`]; [`pilot_ranges`] for histogram ranges
@@ -46,10 +47,9 @@ mod cost;
 pub mod identify;
 mod jackknife;
 mod pdf_sweep;
-mod refinement;
 mod safety;
 mod sensitivity;
-mod step_check;
+mod step_study;
 #[cfg(test)]
 mod study_tests;
 mod sweep;
@@ -65,9 +65,10 @@ pub use correction::{
 pub use cost::{CostStudy, Costs};
 pub use jackknife::{jackknife, GroupedMoments, JackknifeEstimate, MAX_JACKKNIFE_GROUPS};
 pub use pdf_sweep::{PdfEnsemble, PdfRun, PILOT_SEED_MASK};
-pub use refinement::{step_refinement, StepLevel};
 pub use safety::SafetyTable;
 pub use sensitivity::{SensitivityResult, SensitivityTable};
-pub use step_check::{observed_order, StepCheck, StepCheckResult};
+pub use step_study::{
+    observed_order, StepLevel, StepOrder, StepStudy, StepStudyResult, MAX_STEP_LEVELS,
+};
 pub use sweep::{enough_paths, pilot_ranges, EnsembleSweep, Start, SweepPoint};
 pub use transient::StroboscopicSettling;

@@ -5,13 +5,13 @@ use std::time::Instant;
 
 use crate::analysis::HistogramDensity;
 use crate::ensemble::{Ensemble, EnsembleConfig, EnsembleStats};
-use crate::error::{check, ConfigError, Error, Result};
+use crate::error::{check, ConfigError, DataError, Error, Result};
 use crate::integrate::sde::SdeScheme;
 use crate::limits::MAX_BINS;
 use crate::system::{State, StochasticSystem};
 
 use super::sensitivity::output_index;
-use super::sweep::pilot_ranges;
+use super::sweep::{pilot_ranges, EnsembleSweep};
 
 /// The seed of the pilot run is the main seed with these bits flipped, so that the pilot's
 /// paths are not the first paths of the main run.
@@ -67,9 +67,14 @@ pub struct PdfEnsemble {
 
 /// One run of a [`PdfEnsemble`].
 #[derive(Debug, Clone, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(remote = "Self")
+)]
 pub struct PdfRun {
     /// The parameter value (NaN for [`PdfEnsemble::run`]).
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_io::extended_float"))]
     pub value: f64,
     /// The histogram range of each observable, in the order asked for.
     pub ranges: Vec<(f64, f64)>,
@@ -79,6 +84,38 @@ pub struct PdfRun {
     pub pdfs: Vec<HistogramDensity>,
     /// Wall-clock seconds of the pilot and the main run.
     pub seconds: f64,
+}
+
+#[cfg(feature = "serde")]
+crate::serde_io::validated_serde!(PdfRun, "pdf run");
+
+impl PdfRun {
+    /// The invariants of a run the library writes (checked on reading; the statistics and
+    /// densities are checked as they are read): a PDF per range, each on its range
+    /// `low < high` (finite), and a wall clock `≥ 0`.
+    #[cfg_attr(not(feature = "serde"), allow(dead_code))]
+    fn validate(&self) -> Result<()> {
+        super::step_study::lengths("pdf run densities", self.ranges.len(), &[self.pdfs.len()])?;
+        super::step_study::check_seconds(self.seconds)?;
+        if self.value.is_infinite() {
+            return Err(DataError::Inadmissible {
+                what: "pdf run value",
+                value: self.value,
+            }
+            .into());
+        }
+        for (&(low, high), pdf) in self.ranges.iter().zip(&self.pdfs) {
+            if !(low.is_finite() && high.is_finite() && low < high) || pdf.range() != (low, high) {
+                return Err(DataError::InvalidExtremes {
+                    name: "pdf run range",
+                    min: low,
+                    max: high,
+                }
+                .into());
+            }
+        }
+        Ok(())
+    }
 }
 
 impl PdfEnsemble {
@@ -204,18 +241,26 @@ impl PdfEnsemble {
         S: StochasticSystem<N, M> + Sync,
         Sch: SdeScheme + Send + Sync,
     {
-        self.run_on(&self.grid, f64::NAN, system, scheme, x0, progress)
+        let start = Instant::now();
+        let (config, ranges) = self.configure(&self.grid, system, scheme, x0)?;
+        let mut ensemble = Ensemble::new(system, scheme, config).initial_state(x0);
+        if let Some(p) = progress {
+            ensemble = ensemble.progress(p);
+        }
+        let mut run = self.reduce(f64::NAN, ranges, ensemble.run()?.into_stats())?;
+        run.seconds = start.elapsed().as_secs_f64();
+        Ok(run)
     }
 
-    fn run_on<S, Sch, const N: usize, const M: usize>(
+    /// The configuration of the main run of one value on `grid` from `x0`: the pilot
+    /// ensemble, then the histogram ranges it gives.
+    fn configure<S, Sch, const N: usize, const M: usize>(
         &self,
         grid: &[f64],
-        value: f64,
         system: &S,
         scheme: Sch,
         x0: State<N>,
-        progress: Option<&(dyn Fn(u64, u64) + Sync)>,
-    ) -> Result<PdfRun>
+    ) -> Result<(EnsembleConfig, Vec<(f64, f64)>)>
     where
         S: StochasticSystem<N, M> + Sync,
         Sch: SdeScheme + Send + Sync,
@@ -231,7 +276,6 @@ impl PdfEnsemble {
                 len: S::OBSERVABLES.len(),
             }));
         }
-        let start = Instant::now();
         let pilot_grid = [0.5 * self.time, self.time];
         let pilot_config = EnsembleConfig::new(self.pilot_paths, 0.0, &pilot_grid, self.step)?
             .seed(self.seed ^ PILOT_SEED_MASK);
@@ -246,12 +290,12 @@ impl PdfEnsemble {
         for (&k, &(low, high)) in self.observables.iter().zip(&ranges) {
             config = config.histogram(k, low, high, self.bins)?;
         }
-        let mut ensemble = Ensemble::new(system, scheme, config).initial_state(x0);
-        if let Some(p) = progress {
-            ensemble = ensemble.progress(p);
-        }
-        let stats = ensemble.run()?.into_stats();
-        let i = output_index(grid, self.time)?;
+        Ok((config, ranges))
+    }
+
+    /// The run of one value from its main ensemble's statistics.
+    fn reduce(&self, value: f64, ranges: Vec<(f64, f64)>, stats: EnsembleStats) -> Result<PdfRun> {
+        let i = output_index(stats.grid(), self.time)?;
         let pdfs = (0..self.observables.len())
             .map(|h| HistogramDensity::from_histogram(stats.histogram(h, i)))
             .collect::<Result<_>>()?;
@@ -260,14 +304,24 @@ impl PdfEnsemble {
             ranges,
             stats,
             pdfs,
-            seconds: start.elapsed().as_secs_f64(),
+            seconds: 0.0,
         })
+    }
+
+    /// The output times of value `value`: its own ([`PdfEnsemble::grid_for`]) or the
+    /// common grid.
+    fn grid_of(&self, value: f64) -> &[f64] {
+        self.grids
+            .iter()
+            .find(|(w, _)| *w == value)
+            .map_or(self.grid.as_slice(), |(_, g)| g.as_slice())
     }
 
     /// Run a sweep: `build(value)` gives the system and its initial state for each value;
     /// every value runs with the same seed (common random numbers), on the grid of
-    /// [`PdfEnsemble::grid_for`] if it has one. `progress(index, done, total)` is called
-    /// as the paths of value `index` finish.
+    /// [`PdfEnsemble::grid_for`] if it has one — an [`EnsembleSweep`] whose points each
+    /// run a pilot first. `progress(index, done, total)` is called as in
+    /// [`EnsembleSweep::progress`] (the pilot runs unreported).
     ///
     /// # Errors
     ///
@@ -284,18 +338,30 @@ impl PdfEnsemble {
         Sch: SdeScheme + Send + Sync,
         F: FnMut(f64) -> Result<(S, State<N>)>,
     {
-        let mut runs = Vec::with_capacity(values.len());
-        for (j, &v) in values.iter().enumerate() {
-            let (system, x0) = build(v)?;
-            let grid = self
-                .grids
-                .iter()
-                .find(|(w, _)| *w == v)
-                .map_or(self.grid.as_slice(), |(_, g)| g.as_slice());
-            let report = progress.map(|p| move |d: u64, t: u64| p(j, d, t));
-            let report_ref = report.as_ref().map(|r| r as &(dyn Fn(u64, u64) + Sync));
-            runs.push(self.run_on(grid, v, &system, scheme, x0, report_ref)?);
+        let base = EnsembleConfig::new(self.paths, 0.0, &self.grid, self.step)?.seed(self.seed);
+        let mut sweep = EnsembleSweep::new(base);
+        if let Some(p) = progress {
+            sweep = sweep.progress(p);
         }
-        Ok(runs)
+        let ranges = core::cell::RefCell::new(Vec::new());
+        let points = sweep.run_points(
+            values,
+            |v| build(v).map(|(system, x0)| (system, Some(x0))),
+            scheme,
+            |_, v, system: &S, x0| {
+                let x0 = x0.unwrap_or_else(State::zeros);
+                let (config, r) = self.configure(self.grid_of(v), system, scheme, x0)?;
+                *ranges.borrow_mut() = r;
+                Ok(config)
+            },
+            |v, _, result| self.reduce(v, ranges.take(), result.into_stats()),
+        )?;
+        Ok(points
+            .into_iter()
+            .map(|p| PdfRun {
+                seconds: p.seconds,
+                ..p.value
+            })
+            .collect())
     }
 }

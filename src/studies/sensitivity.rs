@@ -78,8 +78,8 @@ pub(crate) fn output_index(grid: &[f64], time: f64) -> Result<usize> {
 /// assert!(table.kappa1.standard_error < 1e-9);
 /// # Ok::<(), geardyn::Error>(())
 /// ```
-#[derive(Debug, Clone, PartialEq)]
-pub struct SensitivityTable {
+#[derive(Clone)]
+pub struct SensitivityTable<'a> {
     rows: Vec<f64>,
     columns: Vec<f64>,
     paths: u64,
@@ -90,13 +90,34 @@ pub struct SensitivityTable {
     seed: u64,
     observable: usize,
     groups: usize,
+    progress: Option<&'a (dyn Fn(usize, u64, u64) + Sync)>,
+}
+
+impl core::fmt::Debug for SensitivityTable<'_> {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.debug_struct("SensitivityTable")
+            .field("rows", &self.rows)
+            .field("columns", &self.columns)
+            .field("paths", &self.paths)
+            .field("grid", &self.grid)
+            .field("time", &self.time)
+            .field("step", &self.step)
+            .field("seed", &self.seed)
+            .field("observable", &self.observable)
+            .field("groups", &self.groups)
+            .finish_non_exhaustive()
+    }
 }
 
 /// The result of a [`SensitivityTable`]: per cell `[row][column]` the moments of the
 /// observable at the study's time in jackknife groups, the standard deviation and its
 /// standard error (from the fourth moment, [`Moments::std_standard_error`]), and κ1, κ2.
 #[derive(Debug, Clone, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(remote = "Self")
+)]
 pub struct SensitivityResult {
     /// The row parameter values (κ2 runs along them).
     pub rows: Vec<f64>,
@@ -116,7 +137,55 @@ pub struct SensitivityResult {
     pub kappa2: JackknifeEstimate,
 }
 
-impl SensitivityTable {
+#[cfg(feature = "serde")]
+crate::serde_io::validated_serde!(SensitivityResult, "sensitivity result");
+
+impl SensitivityResult {
+    /// The invariants of a result the library writes (checked on reading): finite
+    /// parameter values and time, every table `rows × columns`, cells with the same
+    /// number of groups as κ1 and κ2, standard deviations and errors not negative.
+    #[cfg_attr(not(feature = "serde"), allow(dead_code))]
+    fn validate(&self) -> Result<()> {
+        use super::step_study::{lengths, non_negative};
+        use crate::error::DataError;
+        for v in self.rows.iter().chain(&self.columns).chain([&self.time]) {
+            if !v.is_finite() {
+                return Err(DataError::Inadmissible {
+                    what: "sensitivity parameter",
+                    value: *v,
+                }
+                .into());
+            }
+        }
+        let (n, m) = (self.rows.len(), self.columns.len());
+        lengths(
+            "sensitivity rows",
+            n,
+            &[self.cells.len(), self.std.len(), self.std_se.len()],
+        )?;
+        for i in 0..n {
+            lengths(
+                "sensitivity columns",
+                m,
+                &[self.cells[i].len(), self.std[i].len(), self.std_se[i].len()],
+            )?;
+            non_negative("standard deviation", &self.std[i])?;
+            non_negative("standard error", &self.std_se[i])?;
+            for c in &self.cells[i] {
+                lengths("jackknife groups", self.kappa1.groups, &[c.groups()])?;
+            }
+        }
+        self.kappa1.validate()?;
+        self.kappa2.validate()?;
+        lengths(
+            "jackknife groups",
+            self.kappa1.groups,
+            &[self.kappa2.groups],
+        )
+    }
+}
+
+impl<'a> SensitivityTable<'a> {
     /// A study over `rows × columns` parameter values (each at least two, as
     /// [`increase_rates`] needs), `paths` paths per cell run on the output times `grid`
     /// with the fixed step `step`, the statistic at the output time `time`. Defaults:
@@ -160,6 +229,7 @@ impl SensitivityTable {
             seed: 0,
             observable: 0,
             groups: 10usize.min(usize::try_from(paths).unwrap_or(usize::MAX)),
+            progress: None,
         })
     }
     /// The seed of every cell (common random numbers).
@@ -172,6 +242,16 @@ impl SensitivityTable {
     pub fn observable(mut self, observable: usize) -> Self {
         self.observable = observable;
         self
+    }
+    /// Report progress as `progress(cell index, paths done, paths)`, the cells numbered
+    /// row by row (`row · columns + column`): once with no path done as each cell's
+    /// ensemble starts, then from the worker threads as its batches finish (possibly out
+    /// of order) — as [`EnsembleSweep::progress`](super::EnsembleSweep::progress).
+    pub fn progress(self, progress: &'a (dyn Fn(usize, u64, u64) + Sync)) -> Self {
+        Self {
+            progress: Some(progress),
+            ..self
+        }
     }
     /// The number of jackknife groups (path `i` in group `i mod groups`).
     ///
@@ -212,15 +292,23 @@ impl SensitivityTable {
         F: FnMut(f64, f64) -> Result<(S, State<N>)>,
     {
         let mut cells = Vec::with_capacity(self.rows.len());
-        for &a in &self.rows {
+        for (r, &a) in self.rows.iter().enumerate() {
             let mut row = Vec::with_capacity(self.columns.len());
-            for &b in &self.columns {
+            for (c, &b) in self.columns.iter().enumerate() {
                 let (system, x0) = build(a, b)?;
                 let config =
                     EnsembleConfig::new(self.paths, 0.0, &self.grid, self.step)?.seed(self.seed);
                 let reduction = GroupedMoments::new(self.groups, self.output, self.observable)?;
+                let cell = r * self.columns.len() + c;
+                let report = |done, total| {
+                    if let Some(progress) = self.progress {
+                        progress(cell, done, total);
+                    }
+                };
+                report(0, self.paths);
                 let (_, grouped) = Ensemble::new(&system, scheme, config)
                     .initial_state(x0)
+                    .progress(&report)
                     .run_with(reduction)?;
                 row.push(grouped);
             }

@@ -4,7 +4,7 @@
 
 use nalgebra::SMatrix;
 
-use super::{observed_order, PdfEnsemble, SensitivityTable, StepCheck};
+use super::{observed_order, PdfEnsemble, SensitivityTable, StepStudy};
 use crate::error::{ConfigError, Error};
 use crate::integrate::sde::Sra1;
 use crate::system::{NoiseKind, State, StochasticSystem, System};
@@ -107,23 +107,66 @@ fn sensitivity_table_refuses_bad_input() {
 }
 
 #[test]
-fn step_check_of_the_ou_process() {
+fn step_study_of_the_ou_process() {
     let (t, sigma) = (1.0, 0.7);
-    let r = StepCheck::new(0.01, 4000, &[0.5, t], t)
+    let r = StepStudy::new(&[0.02, 0.01, 0.005], 4000, &[0.5, t])
+        .unwrap()
+        .at(t)
         .unwrap()
         .seed(3)
         .run(&Ou { sigma }, Sra1, State::<1>::zeros())
         .unwrap();
-    assert_eq!(r.steps, [0.02, 0.01, 0.005]);
-    for m in &r.moments {
+    let steps: Vec<f64> = r.levels.iter().map(|l| l.dt).collect();
+    assert_eq!(steps, [0.02, 0.01, 0.005]);
+    for l in &r.levels {
+        let m = &l.at[0];
+        assert_eq!(m.count(), 4000);
         assert!((m.mean() / m.standard_error()).abs() < 4.0);
         let z = (m.std() - exact_std(sigma, t)) / m.std_standard_error();
         assert!(z.abs() < 4.0, "{z}");
+        // the grid averages are the averages of the two output times' moments
+        let s = (exact_std(sigma, 0.5) + exact_std(sigma, t)) / 2.0;
+        let z = (l.std[0] - s) / m.std_standard_error();
+        assert!(z.abs() < 4.0, "{z}");
+        assert!(l.mean[0].abs() < 4.0 * l.mean_se[0]);
+        assert!(l.seconds >= 0.0);
     }
-    assert!(r.mean_difference_in_se(0, 2).abs() < 4.0);
-    assert!(r.std_difference_in_se(0, 1).abs() < 4.0);
-    assert!(r.mean_difference_in_se(0, 3).is_nan());
-    assert!(r.seconds.iter().all(|s| *s >= 0.0));
+    assert!(r.mean_difference_in_se(0, 2, 0).abs() < 4.0);
+    assert!(r.std_difference_in_se(0, 1, 0).abs() < 4.0);
+    assert!(r.mean_difference_in_se(0, 3, 0).is_nan());
+    assert!(r.mean_difference_in_se(0, 1, 1).is_nan());
+    let orders = r.orders(0);
+    assert_eq!(orders.len(), 1);
+    assert_eq!(orders[0].levels, [0, 1, 2]);
+    let at = |l: usize| r.levels[l].at[0].mean();
+    assert_eq!(orders[0].mean, observed_order(at(0), at(1), at(2)));
+    // steps that do not halve have no order; without a time, no moments at it
+    let r = StepStudy::new(&[0.02, 0.01, 0.004], 20, &[0.5, t])
+        .unwrap()
+        .run(&Ou { sigma }, Sra1, State::<1>::zeros())
+        .unwrap();
+    assert!(r.orders(0).is_empty() && r.levels.iter().all(|l| l.at.is_empty()));
+    assert!(r.mean_difference_in_se(0, 1, 0).is_nan());
+    // bad input: named errors before anything runs
+    assert!(StepStudy::new(&[], 10, &[0.5]).is_err());
+    assert!(StepStudy::new(&[0.0], 10, &[0.5]).is_err());
+    assert!(StepStudy::new(&[f64::NAN], 10, &[0.5]).is_err());
+    assert!(StepStudy::new(&[0.01; 65], 10, &[0.5]).is_err());
+    assert!(StepStudy::new(&[0.01], 10, &[0.5, 0.4]).is_err());
+    let study = StepStudy::new(&[0.01], 10, &[0.5]).unwrap();
+    assert!(matches!(
+        study.clone().at(0.4),
+        Err(Error::Config(ConfigError::NotAnOutputTime { .. }))
+    ));
+    assert!(study.clone().observables(&[]).is_err());
+    let e = study
+        .observables(&[1])
+        .unwrap()
+        .run(&Ou { sigma }, Sra1, State::<1>::zeros());
+    assert!(matches!(
+        e,
+        Err(Error::Config(ConfigError::IndexOutOfRange { .. }))
+    ));
 }
 
 #[test]

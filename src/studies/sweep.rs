@@ -8,6 +8,8 @@ use std::time::Instant;
 use rand_chacha::ChaCha8Rng;
 
 use crate::ensemble::{Ensemble, EnsembleConfig, EnsembleResult, EnsembleStats};
+#[cfg(feature = "serde")]
+use crate::error::DataError;
 use crate::error::{check, ConfigError, Error, Result};
 use crate::integrate::sde::SdeScheme;
 use crate::system::{State, StochasticSystem};
@@ -31,8 +33,15 @@ impl<S, const N: usize> core::fmt::Debug for Start<'_, S, N> {
 }
 
 /// One parameter value of a sweep and what its ensemble was reduced to.
+///
+/// With the `serde` feature it is read back only with a finite parameter value and a
+/// finite wall clock `≥ 0` (the value `T` checks itself as it is read).
 #[derive(Debug, Clone, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(remote = "Self")
+)]
 pub struct SweepPoint<T> {
     /// The parameter value.
     pub parameter: f64,
@@ -40,6 +49,33 @@ pub struct SweepPoint<T> {
     pub value: T,
     /// Wall-clock seconds of the ensemble and its reduction.
     pub seconds: f64,
+}
+
+#[cfg(feature = "serde")]
+impl<T: serde::Serialize> serde::Serialize for SweepPoint<T> {
+    fn serialize<Se: serde::Serializer>(&self, s: Se) -> core::result::Result<Se::Ok, Se::Error> {
+        SweepPoint::<T>::serialize(self, s)
+    }
+}
+
+#[cfg(feature = "serde")]
+impl<'de, T: serde::Deserialize<'de>> serde::Deserialize<'de> for SweepPoint<T> {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> core::result::Result<Self, D::Error> {
+        let p = SweepPoint::<T>::deserialize(d)?;
+        let bad = |what: &'static str, value: f64| {
+            crate::serde_io::refused(
+                "sweep point",
+                DataError::Inadmissible { what, value }.into(),
+            )
+        };
+        if !p.parameter.is_finite() {
+            return Err(bad("sweep parameter", p.parameter));
+        }
+        if !(p.seconds.is_finite() && p.seconds >= 0.0) {
+            return Err(bad("seconds", p.seconds));
+        }
+        Ok(p)
+    }
 }
 
 /// A parameter sweep: for each value `p`, a system `build(p)`, one Monte Carlo ensemble of
@@ -140,12 +176,43 @@ impl<'a, S, const N: usize> EnsembleSweep<'a, S, N> {
         params: &[f64],
         mut build: B,
         scheme: Sch,
-        mut reduce: R,
+        reduce: R,
     ) -> Result<Vec<SweepPoint<T>>>
     where
         S: StochasticSystem<N, M> + Sync,
         Sch: SdeScheme + Send + Sync,
         B: FnMut(f64) -> Result<S>,
+        R: FnMut(f64, &S, EnsembleResult<N>) -> Result<T>,
+    {
+        self.run_points(
+            params,
+            |p| Ok((build(p)?, None)),
+            scheme,
+            |_, _, _, _| Ok(self.config.clone()),
+            reduce,
+        )
+    }
+
+    /// The one procedure of every sweep (of [`EnsembleSweep::run`] and
+    /// [`PdfEnsemble::sweep`](super::PdfEnsemble::sweep)): for each value `p` (index `i`),
+    /// `build(p)` gives the system and, optionally, the state every path starts at (else
+    /// the sweep's [`Start`]); `configure(i, p, &system, start)` gives the configuration
+    /// of its ensemble (e.g. with histograms whose ranges a pilot run chose); the ensemble
+    /// runs under `scheme` with the sweep's progress hook and is reduced by
+    /// `reduce(p, &system, result)`. The wall clock of a point covers all three.
+    pub(crate) fn run_points<Sch, B, C, R, T, const M: usize>(
+        &self,
+        params: &[f64],
+        mut build: B,
+        scheme: Sch,
+        mut configure: C,
+        mut reduce: R,
+    ) -> Result<Vec<SweepPoint<T>>>
+    where
+        S: StochasticSystem<N, M> + Sync,
+        Sch: SdeScheme + Send + Sync,
+        B: FnMut(f64) -> Result<(S, Option<State<N>>)>,
+        C: FnMut(usize, f64, &S, Option<State<N>>) -> Result<EnsembleConfig>,
         R: FnMut(f64, &S, EnsembleResult<N>) -> Result<T>,
     {
         params
@@ -154,11 +221,14 @@ impl<'a, S, const N: usize> EnsembleSweep<'a, S, N> {
         let mut points = Vec::with_capacity(params.len());
         for (i, &p) in params.iter().enumerate() {
             let clock = Instant::now();
-            let system = build(p)?;
-            let ensemble = Ensemble::new(&system, scheme, self.config.clone());
-            let ensemble = match &self.start {
-                Start::At(x0) => ensemble.initial_state(*x0),
-                Start::Sampled(sampler) => {
+            let (system, x0) = build(p)?;
+            let config = configure(i, p, &system, x0)?;
+            let paths = config.paths();
+            let ensemble = Ensemble::new(&system, scheme, config);
+            let ensemble = match (x0, &self.start) {
+                (Some(x0), _) => ensemble.initial_state(x0),
+                (None, Start::At(x0)) => ensemble.initial_state(*x0),
+                (None, Start::Sampled(sampler)) => {
                     let system = &system;
                     ensemble.initial_sampler(move |rng| sampler(system, rng))
                 }
@@ -168,7 +238,7 @@ impl<'a, S, const N: usize> EnsembleSweep<'a, S, N> {
                     progress(i, done, total);
                 }
             };
-            report(0, self.config.paths());
+            report(0, paths);
             let result = ensemble.progress(&report).run()?;
             let value = reduce(p, &system, result)?;
             points.push(SweepPoint {
