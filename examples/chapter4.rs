@@ -56,7 +56,7 @@ use geardyn::studies::{
     ResponseMoments, Tolerance, Windows,
 };
 use geardyn::system::{GeneralPair, LoadInput, State};
-use support::ch4::THESIS_EQ_4_60;
+use support::ch4::{band, THESIS_EQ_4_60, T_M};
 use support::cli::{Common, Values};
 use support::{heatmap_figure, line_figure, Series, Style};
 
@@ -502,6 +502,7 @@ fn main() -> Result<(), BoxErr> {
 fn check_dt(sys: &Ch4, s: &Setup) -> Result<(), BoxErr> {
     let g: Vec<f64> = (0..=50).map(|i| 0.35 + i as f64 * 1e-3).collect();
     let steps = [2.0 * s.dt, s.dt, 0.5 * s.dt];
+    sra1_stable(sys, &steps)?;
     for l in geardyn::studies::step_refinement(sys, &g, 400, s.seed + 7, &steps)? {
         println!(
             "dt {:e} (400 paths, {:.1} s): window averages mu1 {:.3e} (se {:.1e}), mu2 {:.3e} (se {:.1e}), sigma1 {:.4e}, sigma2 {:.4} (se of sigma ~3.5 %)",
@@ -509,6 +510,29 @@ fn check_dt(sys: &Ch4, s: &Setup) -> Result<(), BoxErr> {
         );
     }
     Ok(())
+}
+
+/// Refuse a step above SRA1's stability bound on the pair in contact (`x = ±3b`) over a
+/// mesh period (`geardyn::studies::sra1_step_bound`): such a step makes paths non-finite.
+fn sra1_stable(sys: &Ch4, steps: &[f64]) -> Result<(), BoxErr> {
+    let pair = sys.inner();
+    let (b, t_m) = (
+        pair.coefficients().backlash().half_gap(),
+        support::ch4::eta_period(pair).0,
+    );
+    let states = (0..1000).flat_map(|i| {
+        let t = T_MARGINAL + t_m * i as f64 / 1000.0;
+        [(t, 3.0 * b, 1e-3), (t, -3.0 * b, -1e-3)]
+    });
+    let bound = geardyn::studies::sra1_step_bound(sys, states)?;
+    match steps.iter().find(|&&h| h > bound) {
+        Some(h) => Err(format!(
+            "--check-dt runs dt = {h:e} s, above SRA1's stability bound {bound:.3e} s on this pair in contact (the largest step with |R(h lambda)| <= 1 over a mesh period); choose --dt <= {:.3e} s",
+            bound / 2.0
+        )
+        .into()),
+        None => Ok(()),
+    }
 }
 
 /// The Monte Carlo reference on the protocol's grid, with the histograms of the PDF
@@ -964,13 +988,16 @@ fn marginal_outputs(out: &Path, f: &Pdfs<'_>) -> Result<(), BoxErr> {
         writeln!(mcsv, "{}", cells.join(","))?;
     }
     std::fs::write(out.join("marginals_0.39s.csv"), mcsv)?;
+    // x and its density in one prefix (x (mm) beside PDF (1/mm)).
+    let (lx, unit) = support::ch4::length_unit(cx.iter().fold(0.0, |a, x| x.abs().max(a)));
+    let (xlabel, ylabel) = (format!("x ({unit})"), format!("PDF (1/{unit})"));
     for (file, caption, xlabel, ylabel, scale, c, d, sl, corr, pi) in [
         (
             "marginal_x_0.39s.svg",
             "Fig. 4.7: PDF of x at 0.39 s",
-            "x (µm)",
-            "PDF (1/µm)",
-            1e6,
+            xlabel.as_str(),
+            ylabel.as_str(),
+            lx,
             &cx,
             &dx,
             &slx,
@@ -1033,8 +1060,9 @@ fn joint_outputs(out: &Path, f: &Pdfs<'_>) -> Result<(), BoxErr> {
         }
     }
     std::fs::write(out.join("joint_0.76s.csv"), jcsv)?;
-    let um: Vec<f64> = jx.iter().map(|x| x * 1e6).collect();
-    let per_um = |p: &[f64]| -> Vec<f64> { p.iter().map(|d| d * 1e-6).collect() };
+    let (lx, unit) = support::ch4::length_unit(jx.iter().fold(0.0, |a, x| x.abs().max(a)));
+    let xs: Vec<f64> = jx.iter().map(|x| x * lx).collect();
+    let per_unit = |p: &[f64]| -> Vec<f64> { p.iter().map(|d| d / lx).collect() };
     let mut maps = vec![
         (
             "joint_mc_0.76s.svg",
@@ -1058,11 +1086,11 @@ fn joint_outputs(out: &Path, f: &Pdfs<'_>) -> Result<(), BoxErr> {
         heatmap_figure(
             &out.join(file),
             caption,
-            "x (µm)",
+            &format!("x ({unit})"),
             "ẋ (m/s)",
-            &um,
+            &xs,
             &jv,
-            &per_um(p),
+            &per_unit(p),
         )?;
     }
     Ok(())
@@ -1112,7 +1140,7 @@ fn moment_figures(f: &FigureInputs<'_>) -> Result<(), BoxErr> {
         "Fig. 4.2: a sample of the response x (path 0)",
         "t (s)",
         "x (µm)",
-        &[Series::line("x", &sample_grid, &x, 0)],
+        &sample_with_windows(&sample_grid, &x),
         false,
     )?;
     support::csv_text(&["t_s", "x_um"], &[&sample_grid, &x])
@@ -1132,8 +1160,10 @@ fn moment_figures(f: &FigureInputs<'_>) -> Result<(), BoxErr> {
         (0, "μ1 = E x", "µm", UM, "fig4_3a_mean_x"),
         (1, "μ2 = E ẋ", "mm/s", 1e3, "fig4_3b_mean_v"),
     ] {
+        let mc_k = scaled(mc_test.columns()[k], scale);
+        let e = THESIS_EQ_4_60[k];
         let mut series = vec![
-            Series::line("Monte Carlo", &tt, &scaled(mc_test.columns()[k], scale), 0),
+            Series::line("Monte Carlo", &tt, &mc_k, 0),
             Series::line(
                 "Gaussian (statistical)",
                 &tt,
@@ -1148,6 +1178,7 @@ fn moment_figures(f: &FigureInputs<'_>) -> Result<(), BoxErr> {
                     .styled(Style::Dashed),
             );
         }
+        series.extend(band(&thesis_band(e), &tt, &mc_k, e, 5));
         line_figure(
             &f.out.join(format!("{file}.svg")),
             &format!("Fig. 4.3: {name} on the test window"),
@@ -1174,6 +1205,8 @@ fn moment_figures(f: &FigureInputs<'_>) -> Result<(), BoxErr> {
     periodicity_figure(f.out, &tr, &mc_train.std_v, f.period)?;
     // Fig. 4.6
     let corr_v: Vec<f64> = corr_test.iter().map(|c| c[3] * 1e3).collect();
+    let e = THESIS_EQ_4_60[3];
+    let [b0, b1] = band(&thesis_band(e), &tt, &mm(&mc_test.std_v), e, 5);
     line_figure(
         &f.out.join("fig4_6_testing_sigma_v.svg"),
         "Fig. 4.6: σ2 on the test window [0.35, 0.4] s",
@@ -1182,6 +1215,8 @@ fn moment_figures(f: &FigureInputs<'_>) -> Result<(), BoxErr> {
         &[
             Series::line("Monte Carlo (reference)", &tt, &mm(&mc_test.std_v), 0),
             Series::line("statistical + η (corrected)", &tt, &corr_v, 1).styled(Style::Dashed),
+            b0,
+            b1,
         ],
         false,
     )?;
@@ -1220,6 +1255,33 @@ fn moment_figures(f: &FigureInputs<'_>) -> Result<(), BoxErr> {
     Ok(())
 }
 
+/// The thesis's Eq. 4.60 average error `e` (%) as a band about the Monte Carlo curve.
+fn thesis_band(e: f64) -> String {
+    format!("Monte Carlo ± {e} % (thesis's Eq. 4.60 error)")
+}
+
+/// Fig. 4.2's series: the sample, and the thesis's training and test windows
+/// ([0.25, 0.3] s, [0.35, 0.4] s; §4.4.1) as dashed verticals over the sample's range.
+fn sample_with_windows(t: &[f64], x: &[f64]) -> Vec<Series> {
+    let (lo, hi) = x.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, &v| {
+        (a.0.min(v), a.1.max(v))
+    });
+    let mut series = vec![Series::line("x", t, x, 0)];
+    for (k, (label, ends)) in [
+        ("thesis's training window", [0.25, 0.3]),
+        ("thesis's test window", [0.35, 0.4]),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        for (j, te) in ends.into_iter().enumerate() {
+            let l = if j == 0 { label } else { "" };
+            series.push(Series::line(l, &[te, te], &[lo, hi], 3 + k).styled(Style::Dashed));
+        }
+    }
+    series
+}
+
 /// Fig. 4.5: σ2 of the training run over four mesh periods from 0.25 s, the period T and
 /// the split T_m marked.
 fn periodicity_figure(
@@ -1242,7 +1304,11 @@ fn periodicity_figure(
         series.push(Series::line(label, &[tn, tn], &[lo, hi], 3).styled(Style::Dashed));
         if n < 4 {
             let tm = tn + split;
-            let label = if n == 0 { "T_m" } else { "" };
+            let label = match (n, split == T_M) {
+                (0, true) => "T_m = 1.5 ms (thesis)",
+                (0, false) => "T_m (0.6 T)",
+                _ => "",
+            };
             series.push(Series::line(label, &[tm, tm], &[lo, hi], 4).styled(Style::Dashed));
         }
     }

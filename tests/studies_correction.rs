@@ -119,7 +119,17 @@ fn protocol_on_a_linear_oscillator_errs_by_monte_carlo_noise_only() {
     // The Gaussian solution is exact: Eq. 4.60 averages |MC relative error| (expected
     // 0.8 SE for a normal error); each method within 3 SE of the reference.
     let se = r.standard_error;
-    assert!((se[2] - 100.0 / (2.0 * 1999.0f64).sqrt()).abs() < 1e-12);
+    // se(σ) from the fourth moment: the response is Gaussian (excess kurtosis 0), so it is
+    // the normal-theory 1/√(2(N − 1)) up to the sampling error of the kurtosis (se of g2
+    // √(24/N) = 0.11, 2.7 % of se(σ) at one time): within 10 % (over 3 SE).
+    let normal = 100.0 / (2.0 * 1999.0f64).sqrt();
+    for k in [2, 3] {
+        assert!(
+            (se[k] / normal - 1.0).abs() < 0.1,
+            "se[{k}] {} vs {normal}",
+            se[k]
+        );
+    }
     for (name, e) in [
         ("statistical", r.statistical),
         ("corrected", r.corrected),

@@ -13,7 +13,7 @@ use geardyn::pi::{
 use geardyn::studies::{ResponseMoments, Windows};
 use geardyn::system::{FrictionCoefficients, GeneralPair, Linearise, State};
 
-use super::Error;
+use super::{Error, Series, Style};
 
 /// The thesis's Eq. 4.60 errors of its corrected method (%): μ1, μ2, σ1, σ2.
 pub const THESIS_EQ_4_60: [f64; 4] = [9.2, 2.25, 7.19, 5.28];
@@ -121,4 +121,30 @@ pub fn fit_correction(
 /// `[μ1, μ2, σ1, σ2]` of the corrected solution at the indices `idx`.
 pub fn corrected_moments(c: &Correction, base: &GaussianSolution, idx: &[usize]) -> [Vec<f64>; 4] {
     ResponseMoments::of_corrected(c, base, idx).into_columns()
+}
+
+/// The length unit for a displacement axis whose largest value is `max_m` (m) and its
+/// density: the first of m, mm, µm, nm in which the axis reads at least 0.1, so that the
+/// axis (below 100 in that unit for the chapter's ranges) and the density in its inverse
+/// (a few tenths to a few tens) keep the same prefix. `(factor from m, unit)`.
+pub fn length_unit(max_m: f64) -> (f64, &'static str) {
+    [(1.0, "m"), (1e3, "mm"), (1e6, "µm"), (1e9, "nm")]
+        .into_iter()
+        .find(|(f, _)| max_m * f >= 0.1)
+        .unwrap_or((1e9, "nm"))
+}
+
+/// A band `reference × (1 ± e/100)` as two dashed lines of one legend entry `label` (the
+/// thesis's Eq. 4.60 average error `e` % drawn about the Monte Carlo curve).
+pub fn band(label: &str, t: &[f64], reference: &[f64], e: f64, colour: usize) -> [Series; 2] {
+    let at = |s: f64| -> Vec<f64> {
+        reference
+            .iter()
+            .map(|r| r + s * e / 100.0 * r.abs())
+            .collect()
+    };
+    [
+        Series::line(label, t, &at(1.0), colour).styled(Style::Dashed),
+        Series::line("", t, &at(-1.0), colour).styled(Style::Dashed),
+    ]
 }

@@ -4,7 +4,7 @@
 //! window against an independent Monte Carlo reference.
 
 use crate::analysis::relative_average_error;
-use crate::ensemble::{Ensemble, EnsembleConfig, EnsembleStats};
+use crate::ensemble::{Ensemble, EnsembleConfig, EnsembleStats, Moments};
 use crate::error::{check, ConfigError, Error, Result};
 use crate::integrate::sde::Sra1;
 use crate::pi::{
@@ -280,7 +280,9 @@ pub struct CorrectionReport {
     /// The one-step form with `η` (the thesis's method).
     pub one_step_corrected: Option<[f64; 4]>,
     /// The Monte Carlo standard errors relative to the reference (%), averaged over the
-    /// window: `se(μ)/|μ|` for the means, `1/√(2(N − 1))` for the standard deviations.
+    /// window: `se(μ)/|μ|` for the means and `se(σ)/σ` for the standard deviations, `se(σ)`
+    /// from the fourth central moment ([`Moments::std_standard_error`]: no normality
+    /// assumed; for normal samples it is `≈ 1/√(2(N − 1))`).
     pub standard_error: [f64; 4],
     /// The fitted `η`s of the statistical base.
     pub eta: Vec<EtaSummary>,
@@ -581,14 +583,6 @@ impl CorrectionProtocol {
             ),
             _ => (None, None),
         };
-        let n = reference.paths() as f64;
-        let avg =
-            |f: &dyn Fn(usize) -> f64| test.iter().map(|&i| f(i)).sum::<f64>() / test.len() as f64;
-        let rel = |k: usize, i: usize| {
-            let m = reference.moments(k, i);
-            (m.standard_error() / m.mean()).abs() * 100.0
-        };
-        let sd = 100.0 / (2.0 * (n - 1.0)).sqrt();
         Ok(CorrectionReport {
             reference_paths: reference.paths(),
             frozen,
@@ -596,14 +590,63 @@ impl CorrectionProtocol {
             corrected: corrected(&fits.statistical, &sol.statistical).eq460(&r)?,
             one_step,
             one_step_corrected,
-            standard_error: [
-                avg(&|i| rel(0, i)),
-                avg(&|i| rel(1, i)),
-                avg(&|_| sd),
-                avg(&|_| sd),
-            ],
+            standard_error: relative_standard_errors(|k, i| reference.moments(k, i), test),
             eta: EtaSummary::of(&fits.statistical),
             reference: r,
         })
+    }
+}
+
+/// The Monte Carlo standard errors relative to the estimate (%), averaged over the times
+/// `idx`, of `[μ1, μ2, σ1, σ2]` from the moments of coordinate `k` at time `i`
+/// (`moments(k, i)`): `100 se(μ)/|μ|` and `100 se(σ)/σ`, `se(σ)` from the fourth central
+/// moment ([`Moments::std_standard_error`]).
+fn relative_standard_errors<'a>(
+    moments: impl Fn(usize, usize) -> &'a Moments,
+    idx: &[usize],
+) -> [f64; 4] {
+    let avg = |f: &dyn Fn(&Moments) -> f64, k: usize| {
+        idx.iter().map(|&i| f(moments(k, i))).sum::<f64>() / idx.len() as f64
+    };
+    let mean = |m: &Moments| (m.standard_error() / m.mean()).abs() * 100.0;
+    let std = |m: &Moments| m.std_standard_error() / m.std() * 100.0;
+    [avg(&mean, 0), avg(&mean, 1), avg(&std, 0), avg(&std, 1)]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `n` samples at the midpoints `(j + ½)/n` of `[0, 1]`, and the same scaled by `a`
+    /// and shifted by `a`: uniform samples, whose fourth central moment is `1.8 σ⁴`.
+    fn uniform(n: usize, a: f64) -> [Moments; 2] {
+        let mut m = [Moments::default(), Moments::default()];
+        for j in 0..n {
+            let u = (j as f64 + 0.5) / n as f64;
+            m[0].push(u);
+            m[1].push(a + a * u);
+        }
+        m
+    }
+
+    #[test]
+    fn standard_errors_of_sigma_from_the_fourth_moment() {
+        // Uniform samples: Var(s²) = (μ4 − σ⁴ (n − 3)/(n − 1)) / n → 0.8 σ⁴ / n, so
+        // se(s)/s = √0.8 / (2√n) = 0.632 of the normal-theory 1/√(2(n − 1)).
+        let n = 10_000;
+        let m = uniform(n, 3.0);
+        let at = [0usize, 1, 2];
+        let se = relative_standard_errors(|k, _| &m[k], &at);
+        let nf = n as f64;
+        let exact = 100.0 * 0.8f64.sqrt() / (2.0 * nf.sqrt());
+        for k in [2, 3] {
+            assert!((se[k] / exact - 1.0).abs() < 1e-3, "{} vs {exact}", se[k]);
+            assert!((se[k] / (100.0 / (2.0 * (nf - 1.0)).sqrt()) - 0.4f64.sqrt()).abs() < 1e-3);
+        }
+        // The means: se(μ)/|μ| with σ = 1/√12 (times a) and μ = ½ (times 3a/2 = 4.5).
+        let mean_x = 100.0 / 12f64.sqrt() / nf.sqrt() / 0.5;
+        let mean_v = 100.0 * 3.0 / 12f64.sqrt() / nf.sqrt() / 4.5;
+        assert!((se[0] / mean_x - 1.0).abs() < 1e-3, "{}", se[0]);
+        assert!((se[1] / mean_v - 1.0).abs() < 1e-3, "{}", se[1]);
     }
 }

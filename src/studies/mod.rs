@@ -18,7 +18,8 @@
 //!   (Section 4.4, Eq. 4.60) on [`Windows`] of an output grid, reported as a
 //!   [`CorrectionReport`].
 //! - [`CostStudy`]: the cost accounting of Table 4.2 ([`Costs`]).
-//! - [`step_refinement`]: a Monte Carlo reference at several steps ([`StepLevel`]).
+//! - [`step_refinement`]: a Monte Carlo reference at several steps ([`StepLevel`]);
+//!   [`sra1_step_bound`]: the largest step at which SRA1 is stable on the model.
 //! - [`EnsembleSweep`]: a Monte Carlo ensemble per parameter value (Section 2.4's two
 //!   friction coefficients, Fig. 2.16's six), the system built by a closure, each ensemble
 //!   reduced by the caller into a [`SweepPoint`]; [`pilot_ranges`] for histogram ranges
@@ -49,6 +50,7 @@ mod pdf_sweep;
 mod refinement;
 mod safety;
 mod sensitivity;
+mod step_bound;
 mod step_check;
 #[cfg(test)]
 mod study_tests;
@@ -68,6 +70,7 @@ pub use pdf_sweep::{PdfEnsemble, PdfRun, PILOT_SEED_MASK};
 pub use refinement::{step_refinement, StepLevel};
 pub use safety::SafetyTable;
 pub use sensitivity::{SensitivityResult, SensitivityTable};
+pub use step_bound::{sra1_stable_step, sra1_step_bound};
 pub use step_check::{observed_order, StepCheck, StepCheckResult};
 pub use sweep::{enough_paths, pilot_ranges, EnsembleSweep, Start, SweepPoint};
 pub use transient::StroboscopicSettling;
