@@ -1148,6 +1148,7 @@ fn moment_figures(f: &FigureInputs<'_>) -> Result<(), BoxErr> {
     let (test, train) = (f.windows.test(), f.windows.train());
     let (tt, tr) = (f.windows.test_times(), f.windows.train_times());
     let mc_test = ResponseMoments::of_ensemble(f.mc, test);
+    let avg = mc_test.window_average();
     let all_train: Vec<usize> = (0..f.training.grid().len()).collect();
     let mc_train = ResponseMoments::of_ensemble(f.training, &all_train);
     let sl_test = ResponseMoments::of_gaussian(f.sl, test);
@@ -1161,7 +1162,6 @@ fn moment_figures(f: &FigureInputs<'_>) -> Result<(), BoxErr> {
         (1, "μ2 = E ẋ", "mm/s", 1e3, "fig4_3b_mean_v"),
     ] {
         let mc_k = scaled(mc_test.columns()[k], scale);
-        let e = THESIS_EQ_4_60[k];
         let mut series = vec![
             Series::line("Monte Carlo", &tt, &mc_k, 0),
             Series::line(
@@ -1178,7 +1178,11 @@ fn moment_figures(f: &FigureInputs<'_>) -> Result<(), BoxErr> {
                     .styled(Style::Dashed),
             );
         }
-        series.extend(band(&thesis_band(e), &tt, &mc_k, e, 5));
+        // μ2 oscillates about zero: its relative error has no level to draw.
+        if k == 0 {
+            let e = THESIS_EQ_4_60[0];
+            series.extend(band(&thesis_band(e), &tt, avg[0] * scale, e, 5));
+        }
         line_figure(
             &f.out.join(format!("{file}.svg")),
             &format!("Fig. 4.3: {name} on the test window"),
@@ -1206,18 +1210,17 @@ fn moment_figures(f: &FigureInputs<'_>) -> Result<(), BoxErr> {
     // Fig. 4.6
     let corr_v: Vec<f64> = corr_test.iter().map(|c| c[3] * 1e3).collect();
     let e = THESIS_EQ_4_60[3];
-    let [b0, b1] = band(&thesis_band(e), &tt, &mm(&mc_test.std_v), e, 5);
+    let mut s6 = vec![
+        Series::line("Monte Carlo (reference)", &tt, &mm(&mc_test.std_v), 0),
+        Series::line("statistical + η (corrected)", &tt, &corr_v, 1).styled(Style::Dashed),
+    ];
+    s6.extend(band(&thesis_band(e), &tt, avg[3] * 1e3, e, 5));
     line_figure(
         &f.out.join("fig4_6_testing_sigma_v.svg"),
         "Fig. 4.6: σ2 on the test window [0.35, 0.4] s",
         "t (s)",
         "σ2 (mm/s)",
-        &[
-            Series::line("Monte Carlo (reference)", &tt, &mm(&mc_test.std_v), 0),
-            Series::line("statistical + η (corrected)", &tt, &corr_v, 1).styled(Style::Dashed),
-            b0,
-            b1,
-        ],
+        &s6,
         false,
     )?;
     let corr_x: Vec<f64> = corr_test.iter().map(|c| c[2] * UM).collect();
@@ -1255,9 +1258,9 @@ fn moment_figures(f: &FigureInputs<'_>) -> Result<(), BoxErr> {
     Ok(())
 }
 
-/// The thesis's Eq. 4.60 average error `e` (%) as a band about the Monte Carlo curve.
+/// The label of the thesis's Eq. 4.60 average error `e` (%) about the Monte Carlo mean.
 fn thesis_band(e: f64) -> String {
-    format!("Monte Carlo ± {e} % (thesis's Eq. 4.60 error)")
+    format!("MC window mean ± {e} % (thesis's Eq. 4.60 error)")
 }
 
 /// Fig. 4.2's series: the sample, and the thesis's training and test windows

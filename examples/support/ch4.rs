@@ -134,17 +134,21 @@ pub fn length_unit(max_m: f64) -> (f64, &'static str) {
         .unwrap_or((1e9, "nm"))
 }
 
-/// A band `reference × (1 ± e/100)` as two dashed lines of one legend entry `label` (the
-/// thesis's Eq. 4.60 average error `e` % drawn about the Monte Carlo curve).
-pub fn band(label: &str, t: &[f64], reference: &[f64], e: f64, colour: usize) -> [Series; 2] {
-    let at = |s: f64| -> Vec<f64> {
-        reference
-            .iter()
-            .map(|r| r + s * e / 100.0 * r.abs())
-            .collect()
+/// The thesis's Eq. 4.60 average error `e` (%) drawn about the window mean `level` of the
+/// Monte Carlo curve over the times `t`: two dashed horizontals at `level (1 ± e/100)`, one
+/// legend entry `label`.
+pub fn band(label: &str, t: &[f64], level: f64, e: f64, colour: usize) -> Vec<Series> {
+    let ends = match (t.first(), t.last()) {
+        (Some(&a), Some(&b)) => [a, b],
+        _ => return Vec::new(),
     };
-    [
-        Series::line(label, t, &at(1.0), colour).styled(Style::Dashed),
-        Series::line("", t, &at(-1.0), colour).styled(Style::Dashed),
-    ]
+    [1.0, -1.0]
+        .into_iter()
+        .enumerate()
+        .map(|(j, s)| {
+            let y = level * (1.0 + s * e / 100.0);
+            let l = if j == 0 { label } else { "" };
+            Series::line(l, &ends, &[y, y], colour).styled(Style::Dashed)
+        })
+        .collect()
 }
