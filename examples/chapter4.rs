@@ -19,7 +19,10 @@
 //! the thesis's is also written to `comparison.csv`.
 //!
 //! `--check-dt` first runs 400 paths at `2 dt`, `dt` and `dt / 2` and prints the window
-//! averages of the moments (the step-halving check of the Monte Carlo reference).
+//! averages of the moments (the step-halving check of the Monte Carlo reference). It
+//! refuses, before running, a `2 dt` above SRA1's stability bound on the pair in contact
+//! (`geardyn::studies::sra1_step_bound`, 2.28e-6 s at the identified values): the error
+//! names the step and the bound.
 //!
 //! Defaults: 2000 reference paths (seed 4; `--seed S` moves every seed by `S − 4`), 1000
 //! training paths (seed 5), SRA1 with `dt = 2.5e-7 s` (`--dt`), Gaussian solutions with

@@ -82,22 +82,27 @@ pub fn sra1_stable_step(lin: Linearisation) -> Result<f64> {
 /// the step above which SRA1 amplifies the model's free response somewhere.
 ///
 /// ```
-/// use geardyn::excitation::{Constant, WhiteNoise};
+/// use geardyn::excitation::{Constant, Harmonic, WhiteNoise};
 /// use geardyn::mesh::{Backlash, FourierStiffness, ViscousDamping};
-/// use geardyn::studies::sra1_step_bound;
-/// use geardyn::system::{LoadInput, WenYang};
+/// use geardyn::studies::{sra1_stable_step, sra1_step_bound};
+/// use geardyn::system::{LoadInput, Linearisation, WenYang};
+/// use std::f64::consts::TAU;
 ///
-/// // ẍ + 20 ẋ + 400 (1 + 0.2 cos t) x = 4 + ξ: the stiffest time has ω² = 480
+/// // ẍ + 20 ẋ + (400 + 80 cos t) x = 4 + ξ: the stiffest time, t = 0, has λ_G2 = 480
 /// let sys = WenYang::new(
-///     FourierStiffness::new(400.0, 1.0, &[(0.2, 0.0)])?,
+///     FourierStiffness::new(400.0, TAU, &[Harmonic::new(80.0, 1.0, 0.0)?])?,
 ///     ViscousDamping::new(20.0)?,
 ///     Backlash::new(0.0)?,
 ///     Constant::new(4.0)?,
 /// )
 /// .with_noise(WhiteNoise::from_intensity(8.0)?);
-/// let times = (0..64).map(|i| (i as f64 / 64.0 * std::f64::consts::TAU, 0.0, 0.0));
+/// let times = (0..64).map(|i| (i as f64 / 64.0 * TAU, 0.0, 0.0));
 /// let h = sra1_step_bound(&sys, times)?;
-/// assert!(h > 0.05 && h < 0.2);
+/// let stiffest = sra1_stable_step(Linearisation { damping: 20.0, stiffness: 480.0 })?;
+/// assert!((h - stiffest).abs() < 1e-12 * stiffest);
+/// // at the mean stiffness 400 the cubic's root is exactly 0.1
+/// let mean = sra1_stable_step(Linearisation { damping: 20.0, stiffness: 400.0 })?;
+/// assert!((mean - 0.1).abs() < 1e-14 && h < mean);
 /// # Ok::<(), geardyn::Error>(())
 /// ```
 ///
