@@ -4,7 +4,7 @@
 //! of Table 4.2 for [0, 1.6] s, CSV series and SVG figures of the PDFs (Figs. 4.7, 4.8).
 //!
 //! The procedures are the library's (`geardyn::studies::{CorrectionProtocol, CostStudy,
-//! step_refinement}`); this program sets the thesis's values, prints and draws.
+//! StepStudy, sra1_step_bound}`); this program sets the thesis's values, prints and draws.
 //!
 //! `cargo run --release --example chapter4 [-- --paths N --train-paths N --cost-paths N
 //! --dt DT --gauss-step H --out DIR --seed S --values identified|by-eye
@@ -19,7 +19,10 @@
 //! the thesis's is also written to `comparison.csv`.
 //!
 //! `--check-dt` first runs 400 paths at `2 dt`, `dt` and `dt / 2` and prints the window
-//! averages of the moments (the step-halving check of the Monte Carlo reference).
+//! averages of the moments (the step-halving check of the Monte Carlo reference). It
+//! refuses, before running, a `2 dt` above SRA1's stability bound on the pair in contact
+//! (`geardyn::studies::sra1_step_bound`, 2.28e-6 s at the identified values): the error
+//! names the step and the bound.
 //!
 //! Defaults: 2000 reference paths (seed 4; `--seed S` moves every seed by `S − 4`), 1000
 //! training paths (seed 5), SRA1 with `dt = 2.5e-7 s` (`--dt`), Gaussian solutions with
@@ -56,7 +59,7 @@ use geardyn::studies::{
     ResponseMoments, Tolerance, Windows,
 };
 use geardyn::system::{GeneralPair, LoadInput, State};
-use support::ch4::THESIS_EQ_4_60;
+use support::ch4::{band, THESIS_EQ_4_60, T_M};
 use support::cli::{Common, Values};
 use support::{heatmap_figure, line_figure, Series, Style};
 
@@ -502,6 +505,7 @@ fn main() -> Result<(), BoxErr> {
 fn check_dt(sys: &Ch4, s: &Setup) -> Result<(), BoxErr> {
     let g: Vec<f64> = (0..=50).map(|i| 0.35 + i as f64 * 1e-3).collect();
     let steps = [2.0 * s.dt, s.dt, 0.5 * s.dt];
+    sra1_stable(sys, &steps)?;
     let study = geardyn::studies::StepStudy::new(&steps, 400, &g)?.seed(s.seed + 7);
     for l in study
         .observables(&[0, 1])?
@@ -514,6 +518,29 @@ fn check_dt(sys: &Ch4, s: &Setup) -> Result<(), BoxErr> {
         );
     }
     Ok(())
+}
+
+/// Refuse a step above SRA1's stability bound on the pair in contact (`x = ±3b`) over a
+/// mesh period (`geardyn::studies::sra1_step_bound`): such a step makes paths non-finite.
+fn sra1_stable(sys: &Ch4, steps: &[f64]) -> Result<(), BoxErr> {
+    let pair = sys.inner();
+    let (b, t_m) = (
+        pair.coefficients().backlash().half_gap(),
+        support::ch4::eta_period(pair).0,
+    );
+    let states = (0..1000).flat_map(|i| {
+        let t = T_MARGINAL + t_m * i as f64 / 1000.0;
+        [(t, 3.0 * b, 1e-3), (t, -3.0 * b, -1e-3)]
+    });
+    let bound = geardyn::studies::sra1_step_bound(sys, states)?;
+    match steps.iter().find(|&&h| h > bound) {
+        Some(h) => Err(format!(
+            "--check-dt runs dt = {h:e} s, above SRA1's stability bound {bound:.3e} s on this pair in contact (the largest step with |R(h lambda)| <= 1 over a mesh period); choose --dt <= {:.3e} s",
+            bound / 2.0
+        )
+        .into()),
+        None => Ok(()),
+    }
 }
 
 /// The Monte Carlo reference on the protocol's grid, with the histograms of the PDF
@@ -969,13 +996,16 @@ fn marginal_outputs(out: &Path, f: &Pdfs<'_>) -> Result<(), BoxErr> {
         writeln!(mcsv, "{}", cells.join(","))?;
     }
     std::fs::write(out.join("marginals_0.39s.csv"), mcsv)?;
+    // x and its density in one prefix (x (mm) beside PDF (1/mm)).
+    let (lx, unit) = support::ch4::length_unit(cx.iter().fold(0.0, |a, x| x.abs().max(a)));
+    let (xlabel, ylabel) = (format!("x ({unit})"), format!("PDF (1/{unit})"));
     for (file, caption, xlabel, ylabel, scale, c, d, sl, corr, pi) in [
         (
             "marginal_x_0.39s.svg",
             "Fig. 4.7: PDF of x at 0.39 s",
-            "x (µm)",
-            "PDF (1/µm)",
-            1e6,
+            xlabel.as_str(),
+            ylabel.as_str(),
+            lx,
             &cx,
             &dx,
             &slx,
@@ -1038,8 +1068,9 @@ fn joint_outputs(out: &Path, f: &Pdfs<'_>) -> Result<(), BoxErr> {
         }
     }
     std::fs::write(out.join("joint_0.76s.csv"), jcsv)?;
-    let um: Vec<f64> = jx.iter().map(|x| x * 1e6).collect();
-    let per_um = |p: &[f64]| -> Vec<f64> { p.iter().map(|d| d * 1e-6).collect() };
+    let (lx, unit) = support::ch4::length_unit(jx.iter().fold(0.0, |a, x| x.abs().max(a)));
+    let xs: Vec<f64> = jx.iter().map(|x| x * lx).collect();
+    let per_unit = |p: &[f64]| -> Vec<f64> { p.iter().map(|d| d / lx).collect() };
     let mut maps = vec![
         (
             "joint_mc_0.76s.svg",
@@ -1063,11 +1094,11 @@ fn joint_outputs(out: &Path, f: &Pdfs<'_>) -> Result<(), BoxErr> {
         heatmap_figure(
             &out.join(file),
             caption,
-            "x (µm)",
+            &format!("x ({unit})"),
             "ẋ (m/s)",
-            &um,
+            &xs,
             &jv,
-            &per_um(p),
+            &per_unit(p),
         )?;
     }
     Ok(())
@@ -1117,7 +1148,7 @@ fn moment_figures(f: &FigureInputs<'_>) -> Result<(), BoxErr> {
         "Fig. 4.2: a sample of the response x (path 0)",
         "t (s)",
         "x (µm)",
-        &[Series::line("x", &sample_grid, &x, 0)],
+        &sample_with_windows(&sample_grid, &x),
         false,
     )?;
     support::csv_text(&["t_s", "x_um"], &[&sample_grid, &x])
@@ -1125,6 +1156,7 @@ fn moment_figures(f: &FigureInputs<'_>) -> Result<(), BoxErr> {
     let (test, train) = (f.windows.test(), f.windows.train());
     let (tt, tr) = (f.windows.test_times(), f.windows.train_times());
     let mc_test = ResponseMoments::of_ensemble(f.mc, test);
+    let avg = mc_test.window_average();
     let all_train: Vec<usize> = (0..f.training.grid().len()).collect();
     let mc_train = ResponseMoments::of_ensemble(f.training, &all_train);
     let sl_test = ResponseMoments::of_gaussian(f.sl, test);
@@ -1137,8 +1169,9 @@ fn moment_figures(f: &FigureInputs<'_>) -> Result<(), BoxErr> {
         (0, "μ1 = E x", "µm", UM, "fig4_3a_mean_x"),
         (1, "μ2 = E ẋ", "mm/s", 1e3, "fig4_3b_mean_v"),
     ] {
+        let mc_k = scaled(mc_test.columns()[k], scale);
         let mut series = vec![
-            Series::line("Monte Carlo", &tt, &scaled(mc_test.columns()[k], scale), 0),
+            Series::line("Monte Carlo", &tt, &mc_k, 0),
             Series::line(
                 "Gaussian (statistical)",
                 &tt,
@@ -1152,6 +1185,11 @@ fn moment_figures(f: &FigureInputs<'_>) -> Result<(), BoxErr> {
                 Series::line("grid path integration", &tt, &scaled(&p, scale), 2)
                     .styled(Style::Dashed),
             );
+        }
+        // μ2 oscillates about zero: its relative error has no level to draw.
+        if k == 0 {
+            let e = THESIS_EQ_4_60[0];
+            series.extend(band(&thesis_band(e), &tt, avg[0] * scale, e, 5));
         }
         line_figure(
             &f.out.join(format!("{file}.svg")),
@@ -1179,15 +1217,18 @@ fn moment_figures(f: &FigureInputs<'_>) -> Result<(), BoxErr> {
     periodicity_figure(f.out, &tr, &mc_train.std_v, f.period)?;
     // Fig. 4.6
     let corr_v: Vec<f64> = corr_test.iter().map(|c| c[3] * 1e3).collect();
+    let e = THESIS_EQ_4_60[3];
+    let mut s6 = vec![
+        Series::line("Monte Carlo (reference)", &tt, &mm(&mc_test.std_v), 0),
+        Series::line("statistical + η (corrected)", &tt, &corr_v, 1).styled(Style::Dashed),
+    ];
+    s6.extend(band(&thesis_band(e), &tt, avg[3] * 1e3, e, 5));
     line_figure(
         &f.out.join("fig4_6_testing_sigma_v.svg"),
         "Fig. 4.6: σ2 on the test window [0.35, 0.4] s",
         "t (s)",
         "σ2 (mm/s)",
-        &[
-            Series::line("Monte Carlo (reference)", &tt, &mm(&mc_test.std_v), 0),
-            Series::line("statistical + η (corrected)", &tt, &corr_v, 1).styled(Style::Dashed),
-        ],
+        &s6,
         false,
     )?;
     let corr_x: Vec<f64> = corr_test.iter().map(|c| c[2] * UM).collect();
@@ -1225,6 +1266,33 @@ fn moment_figures(f: &FigureInputs<'_>) -> Result<(), BoxErr> {
     Ok(())
 }
 
+/// The label of the thesis's Eq. 4.60 average error `e` (%) about the Monte Carlo mean.
+fn thesis_band(e: f64) -> String {
+    format!("MC window mean ± {e} % (thesis's Eq. 4.60 error)")
+}
+
+/// Fig. 4.2's series: the sample, and the thesis's training and test windows
+/// ([0.25, 0.3] s, [0.35, 0.4] s; §4.4.1) as dashed verticals over the sample's range.
+fn sample_with_windows(t: &[f64], x: &[f64]) -> Vec<Series> {
+    let (lo, hi) = x.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, &v| {
+        (a.0.min(v), a.1.max(v))
+    });
+    let mut series = vec![Series::line("x", t, x, 0)];
+    for (k, (label, ends)) in [
+        ("thesis's training window", [0.25, 0.3]),
+        ("thesis's test window", [0.35, 0.4]),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        for (j, te) in ends.into_iter().enumerate() {
+            let l = if j == 0 { label } else { "" };
+            series.push(Series::line(l, &[te, te], &[lo, hi], 3 + k).styled(Style::Dashed));
+        }
+    }
+    series
+}
+
 /// Fig. 4.5: σ2 of the training run over four mesh periods from 0.25 s, the period T and
 /// the split T_m marked.
 fn periodicity_figure(
@@ -1247,7 +1315,11 @@ fn periodicity_figure(
         series.push(Series::line(label, &[tn, tn], &[lo, hi], 3).styled(Style::Dashed));
         if n < 4 {
             let tm = tn + split;
-            let label = if n == 0 { "T_m" } else { "" };
+            let label = match (n, split == T_M) {
+                (0, true) => "T_m = 1.5 ms (thesis)",
+                (0, false) => "T_m (0.6 T)",
+                _ => "",
+            };
             series.push(Series::line(label, &[tm, tm], &[lo, hi], 4).styled(Style::Dashed));
         }
     }

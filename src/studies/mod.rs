@@ -20,6 +20,8 @@
 //!   (Section 4.4, Eq. 4.60) on [`Windows`] of an output grid, reported as a
 //!   [`CorrectionReport`].
 //! - [`CostStudy`]: the cost accounting of Table 4.2 ([`Costs`]).
+//! - [`sra1_step_bound`]: the largest step at which SRA1 is stable on the model
+//!   ([`sra1_stable_step`] of one linearisation).
 //! - [`EnsembleSweep`]: a Monte Carlo ensemble per parameter value (Section 2.4's two
 //!   friction coefficients, Fig. 2.16's six), the system built by a closure, each ensemble
 //!   reduced by the caller into a [`SweepPoint`]; [`pilot_ranges`] for histogram ranges
@@ -49,6 +51,7 @@ mod jackknife;
 mod pdf_sweep;
 mod safety;
 mod sensitivity;
+mod step_bound;
 mod step_study;
 #[cfg(test)]
 mod study_tests;
@@ -67,6 +70,7 @@ pub use jackknife::{jackknife, GroupedMoments, JackknifeEstimate, MAX_JACKKNIFE_
 pub use pdf_sweep::{PdfEnsemble, PdfRun, PILOT_SEED_MASK};
 pub use safety::SafetyTable;
 pub use sensitivity::{SensitivityResult, SensitivityTable};
+pub use step_bound::{sra1_stable_step, sra1_step_bound};
 pub use step_study::{
     observed_order, StepLevel, StepOrder, StepStudy, StepStudyResult, MAX_STEP_LEVELS,
 };
