@@ -85,8 +85,18 @@ fn moment_estimates_and_standard_errors() {
     assert!(m.mean().abs() < 4.0 * m.mean_se());
     assert!((m.std() - 1.0).abs() < 4.0 * m.std_se());
     assert!((m.variance() - 1.0).abs() < 4.0 * m.variance_se());
-    assert!((m.std_se() - m.std() / (2.0 * 9999.0f64).sqrt()).abs() < 1e-15);
-    assert!((m.variance_se() - m.variance() * (2.0 / 9999.0f64).sqrt()).abs() < 1e-15);
+    // normal samples: m4/s⁴ ≈ 3 with a standard error √(24/n) ≈ 0.049, so the
+    // fourth-moment errors lie within 4 % of the normal-theory ones
+    assert!((m.fourth_central_moment() / m.variance().powi(2) - 3.0).abs() < 4.0 * 0.049);
+    let normal_std_se = m.std() / (2.0 * 9999.0f64).sqrt();
+    assert!((m.std_se() / normal_std_se - 1.0).abs() < 0.04);
+    let normal_var_se = m.variance() * (2.0 / 9999.0f64).sqrt();
+    assert!((m.variance_se() / normal_var_se - 1.0).abs() < 0.04);
+    // uniform samples (kurtosis −1.2): SE(s²) = √(0.8/n)·s² against √(2/n)·s², i.e. √0.4
+    let u: Vec<f64> = (0..10_000).map(|i| (i as f64 + 0.5) / 10_000.0).collect();
+    let mu = MomentEstimate::from_samples(&u).unwrap();
+    let ratio = mu.variance_se() / (mu.variance() * (2.0 / 9999.0f64).sqrt());
+    assert!((ratio - 0.4f64.sqrt()).abs() < 1e-3, "{ratio}");
 
     // from the ensemble accumulators: same numbers as from the samples of the paths
     let ref1 = geardyn::presets::ref1().unwrap();

@@ -12,13 +12,14 @@ use super::{check_index, check_samples_min};
 /// # Standard errors
 ///
 /// - mean: `SE(x̄) = s / √n` (any distribution with a finite variance);
-/// - variance: `SE(s²) = s² √(2 / (n − 1))`, exact for normal samples;
-/// - standard deviation: `SE(s) ≈ s / √(2 (n − 1))`, the delta-method value for normal
-///   samples.
+/// - variance: `SE(s²) = √((m4 − s⁴ (n − 3)/(n − 1)) / n)`, from the fourth central
+///   moment `m4` (Cramér 1946, §27.4; `s² √(2/(n − 1))` for normal samples);
+/// - standard deviation: `SE(s) ≈ SE(s²) / (2s)` (the delta method).
 ///
-/// The variance and std errors assume normality because the ensemble accumulators keep
-/// `Σx` and `Σx²` only (no fourth moment). For heavy-tailed responses they are
-/// optimistic; the mean's error holds regardless.
+/// No normality is assumed: [`MomentEstimate::from_samples`] computes `m4` from the
+/// samples, [`MomentEstimate::from_moments`] from the accumulator's exact power sums (as
+/// [`Moments::std_standard_error`]). An estimate read from a file without `m4` has NaN
+/// variance and standard-deviation errors.
 ///
 /// # Example
 ///
@@ -28,7 +29,9 @@ use super::{check_index, check_samples_min};
 /// assert_eq!(m.mean(), 3.0);
 /// assert_eq!(m.variance(), 2.5);
 /// assert!((m.mean_se() - (2.5f64 / 5.0).sqrt()).abs() < 1e-15);
-/// assert!((m.std_se() - 2.5f64.sqrt() / 8.0f64.sqrt()).abs() < 1e-15);
+/// // m4 = (16 + 1 + 0 + 1 + 16)/5 = 6.8: SE(s²) = √((6.8 − 6.25 · 2/4)/5)
+/// assert!((m.variance_se() - ((6.8 - 6.25 * 0.5) / 5.0f64).sqrt()).abs() < 1e-15);
+/// assert!((m.std_se() - m.variance_se() / (2.0 * 2.5f64.sqrt())).abs() < 1e-15);
 /// # Ok::<(), geardyn::Error>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -45,16 +48,28 @@ pub struct MomentEstimate {
     variance: f64,
     min: f64,
     max: f64,
+    /// The biased fourth central moment `m4` (NaN when unknown).
+    #[cfg_attr(
+        feature = "serde",
+        serde(with = "crate::serde_io::extended_float", default = "unknown")
+    )]
+    fourth: f64,
+}
+
+#[cfg(feature = "serde")]
+fn unknown() -> f64 {
+    f64::NAN
 }
 
 impl MomentEstimate {
-    fn new(count: u64, mean: f64, variance: f64, min: f64, max: f64) -> Self {
+    fn new(count: u64, mean: f64, variance: f64, min: f64, max: f64, fourth: f64) -> Self {
         Self {
             count,
             mean,
             variance,
             min,
             max,
+            fourth,
         }
     }
 
@@ -85,10 +100,11 @@ impl MomentEstimate {
             m.variance(),
             m.min(),
             m.max(),
+            m.fourth_central_moment(),
         ))
     }
 
-    /// From samples (two passes: mean, then `Σ(x − x̄)² / (n − 1)`).
+    /// From samples (two passes: mean, then `Σ(x − x̄)² / (n − 1)` and `Σ(x − x̄)⁴ / n`).
     ///
     /// # Errors
     ///
@@ -99,6 +115,7 @@ impl MomentEstimate {
         let n = samples.len() as f64;
         let mean = samples.iter().sum::<f64>() / n;
         let ss: f64 = samples.iter().map(|&x| (x - mean) * (x - mean)).sum();
+        let m4 = samples.iter().map(|&x| (x - mean).powi(4)).sum::<f64>() / n;
         let min = samples.iter().copied().fold(f64::INFINITY, f64::min);
         let max = samples.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         Ok(Self::new(
@@ -107,6 +124,7 @@ impl MomentEstimate {
             ss / (n - 1.0),
             min,
             max,
+            m4,
         ))
     }
 
@@ -126,17 +144,22 @@ impl MomentEstimate {
     pub fn variance(&self) -> f64 {
         self.variance
     }
-    /// Standard error of `s²` for normal samples, `s² √(2 / (n − 1))`.
+    /// Standard error of `s²` from the fourth central moment (see the type's
+    /// documentation).
     pub fn variance_se(&self) -> f64 {
-        self.variance * (2.0 / (self.count as f64 - 1.0)).sqrt()
+        crate::ensemble::variance_se(self.count as f64, self.variance, self.fourth)
+    }
+    /// The biased fourth central moment `m4 = (1/n) Σ(x − x̄)⁴` (NaN when unknown).
+    pub fn fourth_central_moment(&self) -> f64 {
+        self.fourth
     }
     /// Sample standard deviation `s`.
     pub fn std(&self) -> f64 {
         self.variance.sqrt()
     }
-    /// Standard error of `s` for normal samples, `s / √(2 (n − 1))`.
+    /// Standard error of `s`, `SE(s²) / (2s)`.
     pub fn std_se(&self) -> f64 {
-        self.std() / (2.0 * (self.count as f64 - 1.0)).sqrt()
+        crate::ensemble::std_se(self.count as f64, self.variance, self.fourth)
     }
     /// Smallest sample.
     pub fn min(&self) -> f64 {
@@ -271,7 +294,7 @@ impl MomentSeries {
     pub fn variance(&self) -> Vec<f64> {
         self.map(MomentEstimate::variance)
     }
-    /// Standard error of the variance over time (normal samples).
+    /// Standard error of the variance over time.
     pub fn variance_se(&self) -> Vec<f64> {
         self.map(MomentEstimate::variance_se)
     }
@@ -279,7 +302,7 @@ impl MomentSeries {
     pub fn std(&self) -> Vec<f64> {
         self.map(MomentEstimate::std)
     }
-    /// Standard error of the standard deviation over time (normal samples).
+    /// Standard error of the standard deviation over time.
     pub fn std_se(&self) -> Vec<f64> {
         self.map(MomentEstimate::std_se)
     }

@@ -33,6 +33,7 @@ mod binned;
 mod bins;
 mod exact;
 mod moments;
+pub(crate) use moments::{std_se, variance_se};
 mod psd;
 mod reduce;
 mod runner;

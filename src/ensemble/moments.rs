@@ -253,12 +253,28 @@ impl Moments {
     /// `se(s) ≈ √Var(s²) / (2s)`. NaN with fewer than two samples, zero spread or a
     /// non-finite power sum.
     pub fn std_standard_error(&self) -> f64 {
-        let [_, _, m4] = self.central_moments();
-        let n = self.count as f64;
-        let s2 = self.variance();
-        let var_s2 = ((m4 - s2 * s2 * (n - 3.0) / (n - 1.0)) / n).max(0.0);
-        var_s2.sqrt() / (2.0 * s2.sqrt())
+        std_se(
+            self.count as f64,
+            self.variance(),
+            self.fourth_central_moment(),
+        )
     }
+    /// The biased fourth central moment `m4 = (1/n) Σ(x − x̄)⁴` (NaN with fewer than two
+    /// samples or a non-finite power sum).
+    pub fn fourth_central_moment(&self) -> f64 {
+        self.central_moments()[2]
+    }
+}
+
+/// `SE(s²) = √((μ4 − σ⁴ (n − 3)/(n − 1)) / n)` with `μ4 ≈ m4`, `σ² ≈ s²` (Cramér 1946,
+/// §27.4): the standard error of the sample variance without assuming normal samples.
+pub(crate) fn variance_se(n: f64, s2: f64, m4: f64) -> f64 {
+    ((m4 - s2 * s2 * (n - 3.0) / (n - 1.0)) / n).max(0.0).sqrt()
+}
+
+/// `SE(s) ≈ SE(s²) / (2s)` (the delta method on [`variance_se`]).
+pub(crate) fn std_se(n: f64, s2: f64, m4: f64) -> f64 {
+    variance_se(n, s2, m4) / (2.0 * s2.sqrt())
 }
 
 #[cfg(feature = "serde")]
