@@ -13,7 +13,7 @@
 //! a stationary Gaussian process with `E ẋ = 0` and `x`, `ẋ` independent it is
 //! `ν⁺(b) = σ_v / (2π σ_x) · exp(−(b − μ_x)² / (2σ_x²))`.
 
-use crate::analysis::{Density2d, Kde2d, KDE_CUTOFF};
+use crate::analysis::{Density2d, HistogramDensity2d, Kde2d, KDE_CUTOFF};
 use crate::error::{check, ConfigError, Error, Result};
 use crate::pi::{BivariateNormal, Density};
 use crate::special::normal_cdf;
@@ -208,6 +208,48 @@ impl CrossingRate for Kde2d {
     }
 }
 
+impl HistogramDensity2d {
+    fn rice(&self, level: f64, up: bool) -> Result<f64> {
+        check::finite("level", level)?;
+        let (bx, by) = (self.bins().x(), self.bins().y());
+        let Some(i) = bx.index_closed(level) else {
+            return Err(Error::Config(ConfigError::OutOfRange {
+                name: "level",
+                value: level,
+                range: "the histogram's x range",
+            }));
+        };
+        let (_, ny) = self.shape();
+        let density = self.density();
+        let edges = by.edges();
+        // ∫ over cell j of v⁺ dv (or v⁻), exactly
+        let part = |a: f64, b: f64| {
+            let (a, b) = if up {
+                (a.max(0.0), b.max(0.0))
+            } else {
+                ((-b).max(0.0), (-a).max(0.0))
+            };
+            0.5 * (b * b - a * a)
+        };
+        Ok((0..ny)
+            .map(|j| density[i * ny + j] * part(edges[j], edges[j + 1]))
+            .sum())
+    }
+}
+
+impl CrossingRate for HistogramDensity2d {
+    /// Exact for the histogram (piecewise constant): the cell row that holds `b`, each
+    /// cell's density times `∫ v⁺ dv` over its `y` interval; `y` is the velocity of `x`.
+    /// An ensemble's [`crate::ensemble::Histogram2d`] of `(δ, δ̇)` gives the rate through
+    /// [`HistogramDensity2d::from_histogram`].
+    fn upcrossing_rate(&self, level: f64) -> Result<f64> {
+        self.rice(level, true)
+    }
+    fn downcrossing_rate(&self, level: f64) -> Result<f64> {
+        self.rice(level, false)
+    }
+}
+
 /// The Poisson estimate of the probability of no crossing in `[0, T]` at a constant rate
 /// `ν`: `P = exp(−ν T)`. It treats the crossings as independent events, which holds for
 /// high levels of a stationary process (Lin 1967, Section 9.4); near the mean, where the
@@ -386,6 +428,29 @@ mod tests {
             );
             assert!((a - e).abs() <= 1e-13 * e, "{a} {e}");
         }
+    }
+
+    #[test]
+    fn histogram_rate_is_exact_for_the_histogram() {
+        // pairs on a lattice: in the x cell [0.5, 1) the velocities fall in
+        // [−1, 0), [0, 1), [1, 2) with 1, 2, 1 pairs: of 8 pairs in all
+        let pairs = [
+            (0.7, -0.5),
+            (0.7, 0.5),
+            (0.8, 0.5),
+            (0.7, 1.5),
+            (0.2, 0.5),
+            (0.2, 0.5),
+            (0.2, -0.5),
+            (0.2, 1.5),
+        ];
+        let h = HistogramDensity2d::from_pairs(&pairs, (0.0, 1.0, 2), (-1.0, 2.0, 3)).unwrap();
+        // density per cell = count / (8 · 0.5 · 1); ∫ v⁺ over [0, 1) is 1/2, over [1, 2) 3/2
+        let d = |k: f64| k / 4.0;
+        let up = d(2.0) * 0.5 + d(1.0) * 1.5;
+        assert!((h.upcrossing_rate(0.75).unwrap() - up).abs() < 1e-15);
+        assert!((h.downcrossing_rate(0.75).unwrap() - d(1.0) * 0.5).abs() < 1e-15);
+        assert!(h.upcrossing_rate(1.5).unwrap_err().is_config());
     }
 
     #[test]
