@@ -204,15 +204,14 @@ impl Welch {
         }
     }
     /// The average one-sided periodogram of the segments of `x` written into `out`
-    /// (`bins()` long), with `buf` as scratch; returns the number of segments (at least
-    /// one: the caller checks the length).
-    pub(crate) fn average_into(
-        &self,
-        x: &[f64],
-        buf: &mut Vec<Complex<f64>>,
-        out: &mut [f64],
-    ) -> usize {
+    /// (`bins()` long); returns the number of segments (at least one: the caller checks
+    /// the length). The segment buffer and the FFT's scratch are allocated once per call,
+    /// not per segment.
+    pub(crate) fn average_into(&self, x: &[f64], out: &mut [f64]) -> usize {
         let (l, step) = (self.segment, self.segment - self.overlap);
+        let zero = Complex::new(0.0, 0.0);
+        let mut buf = Vec::with_capacity(l);
+        let mut scratch = vec![zero; self.fft.get_inplace_scratch_len()];
         let count = self.segments_in(x.len());
         out.iter_mut().for_each(|o| *o = 0.0);
         let scale = self.dt / self.power;
@@ -228,7 +227,7 @@ impl Welch {
                     .zip(&self.weights)
                     .map(|(v, w)| Complex::new((v - mean) * w, 0.0)),
             );
-            self.fft.process(buf);
+            self.fft.process_with_scratch(&mut buf, &mut scratch);
             for (k, o) in out.iter_mut().enumerate() {
                 let fold = if k == 0 || 2 * k == l { 1.0 } else { 2.0 };
                 *o += fold * scale * buf[k].norm_sqr();
@@ -248,7 +247,7 @@ impl Welch {
         self.check_series(x.len())?;
         check::samples("samples", x)?;
         let mut density = vec![0.0; self.bins()];
-        let segments = self.average_into(x, &mut Vec::with_capacity(self.segment), &mut density);
+        let segments = self.average_into(x, &mut density);
         Ok(Spectrum {
             resolution: self.resolution(),
             density,

@@ -146,8 +146,7 @@ impl Reduction for WelchPsd {
             return;
         }
         let mut g = vec![0.0; self.welch.bins()];
-        self.welch
-            .average_into(&x, &mut Vec::with_capacity(self.welch.segment()), &mut g);
+        self.welch.average_into(&x, &mut g);
         for ((s, q), v) in self.sum.iter_mut().zip(&mut self.sum_sq).zip(&g) {
             s.add(*v);
             q.add(v * v);

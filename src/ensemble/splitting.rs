@@ -261,7 +261,7 @@ impl Splitting {
         } else {
             f64::NAN
         };
-        let steps_per_path = FixedCount::of(system, self.t0, self.step, self.t_end)?;
+        let steps_per_path = clock_steps(system, self.t0, self.step, self.t_end)?;
         Ok(RareEvent {
             probability,
             std_error,
@@ -341,21 +341,33 @@ impl Splitting {
             self.continue_path(system, scheme, score, &mut p, rng, steps)?;
             ps.push(p);
         }
-        let n = self.particles as f64;
+        let n_paths = self.particles;
+        let n = n_paths as f64;
         let mut weight = 1.0;
         let mut iteration = 0u64;
-        let mut scores: Vec<f64> = Vec::with_capacity(self.particles);
+        let (mut scores, mut order) = (Vec::with_capacity(n_paths), Vec::with_capacity(n_paths));
+        let (mut out, mut kept) = (Vec::with_capacity(n_paths), Vec::with_capacity(n_paths));
         loop {
             scores.clear();
             scores.extend(ps.iter().map(Particle::score));
-            let mut sorted = scores.clone();
-            sorted.sort_unstable_by(f64::total_cmp);
-            let l = sorted[self.removed - 1];
+            // the k-th smallest score
+            order.clear();
+            order.extend_from_slice(&scores);
+            let l = *order
+                .select_nth_unstable_by(self.removed - 1, f64::total_cmp)
+                .1;
             if l >= self.level {
                 break;
             }
-            let out: Vec<usize> = (0..ps.len()).filter(|&i| scores[i] <= l).collect();
-            let kept: Vec<usize> = (0..ps.len()).filter(|&i| scores[i] > l).collect();
+            out.clear();
+            kept.clear();
+            for (i, &s) in scores.iter().enumerate() {
+                if s <= l {
+                    out.push(i);
+                } else {
+                    kept.push(i);
+                }
+            }
             if kept.is_empty() {
                 // every path at or below the level: the estimate is zero
                 return Ok((0.0, iteration));
@@ -385,21 +397,18 @@ impl Splitting {
     }
 }
 
-/// The number of steps of the step clock from `t0` to `t_end`.
-struct FixedCount;
-
-impl FixedCount {
-    fn of<S: StochasticSystem<N, M>, const N: usize, const M: usize>(
-        system: &S,
-        t0: f64,
-        h: f64,
-        t_end: f64,
-    ) -> Result<u64> {
-        let mut clock = FixedSteps::new(system, t0, h, t_end);
-        let mut n = 0u64;
-        while clock.next(system, t_end)?.is_some() {
-            n += 1;
-        }
-        Ok(n)
+/// The number of steps of the step clock from `t0` to `t_end` (the known
+/// discontinuities add theirs).
+fn clock_steps<S: StochasticSystem<N, M>, const N: usize, const M: usize>(
+    system: &S,
+    t0: f64,
+    h: f64,
+    t_end: f64,
+) -> Result<u64> {
+    let mut clock = FixedSteps::new(system, t0, h, t_end);
+    let mut n = 0u64;
+    while clock.next(system, t_end)?.is_some() {
+        n += 1;
     }
+    Ok(n)
 }
