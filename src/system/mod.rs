@@ -46,6 +46,7 @@ mod parametric;
 mod pinion;
 mod speed_driven;
 mod stochastic_speed;
+mod transverse_torsional;
 mod two_dof;
 mod wen_yang;
 
@@ -63,6 +64,7 @@ pub use parametric::{MeshForces, ParametricNoise};
 pub use pinion::KinematicPinion;
 pub use speed_driven::{LeverArm, LeverForm, SpeedDrivenCoeffs, SpeedDrivenPair};
 pub use stochastic_speed::{StochasticSpeedCoeffs, StochasticSpeedPair};
+pub use transverse_torsional::{Rotor, TransverseTorsional, BEARING_OBSERVABLES};
 pub use two_dof::{TwoDofCoeffs, TwoDofFrictionPair};
 pub use wen_yang::{WenYang, WenYangCoeffs};
 
