@@ -475,6 +475,8 @@ mod tests {
         .unwrap()
     }
 
+    /// States with `δ = (s − 2.5) µm`, `s = −4, …, 4`: in contact on both sides and in the
+    /// gap, never within 0.5 µm of its edges.
     fn states() -> Vec<State<6>> {
         (0..9)
             .map(|i| {
@@ -482,7 +484,7 @@ mod tests {
                 State::<6>::from_column_slice(&[
                     -3.0e-6 * s,
                     0.01 * s,
-                    2.0e-6,
+                    2.5e-6,
                     -0.02 * s,
                     4.0e-6 * s,
                     0.03,
