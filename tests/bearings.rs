@@ -88,8 +88,8 @@ fn natural_frequencies_match_the_eigenvalues_of_m_inv_k() {
     assert!(worst < 1e-10, "{worst}");
 }
 
-/// Rigid bearings in the limit: the torsional frequency tends to `√(k/m_e)`, and the
-/// matrices are symmetric with `K w = k |w|² w`-free bearing part.
+/// Rigid bearings in the limit: the lowest frequency tends to the torsional one,
+/// `√(k/m_e)`; the stiffness matrix is symmetric.
 #[test]
 fn stiff_bearings_leave_the_torsional_frequency() {
     let k_mesh = 2.0e8;
