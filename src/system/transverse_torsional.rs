@@ -126,8 +126,9 @@ impl Rotor {
 /// `m_e p̈ = F(t) − F_m`,
 ///
 /// with the equivalent mass `m_e = (I_p/r_p² · I_g/r_g²) / (I_p/r_p² + I_g/r_g²)` (kg) and
-/// the load `F(t) = m_e (r_p T_p/I_p + r_g T_g/I_g)` (N) along the line of action (a
-/// driving torque `T_p` and a braking `T_g = −T_p r_g/r_p` give `F = T_p/r_p`). As the
+/// the load `F(t) = m_e (r_p T_p/I_p + r_g T_g/I_g)` (N) along the line of action, for a
+/// driving torque `T_p` on the pinion and a resisting torque `T_g` on the gear (both
+/// positive in a loaded drive; balanced, `T_g = T_p r_g/r_p` and `F = T_p/r_p`). As the
 /// bearings stiffen, `y_p, y_g = O(1/k_b)` and the pair tends to the one-degree-of-freedom
 /// model `δ̈ + (c/m_e) δ̇ + (k/m_e) g(δ) = F/m_e` ([`super::WenYang`] per unit mass),
 /// the difference in `δ` falling as `1/k_b` (`docs/analyses.md`, "A model with
