@@ -7,28 +7,8 @@
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use geardyn::ensemble::Splitting;
 use geardyn::integrate::sde::Sra1;
-use geardyn::nalgebra::SMatrix;
-use geardyn::system::{NoiseKind, State, StochasticSystem, System};
-
-#[derive(Debug, Clone, Copy)]
-struct DriftedBrownian;
-
-impl System<1> for DriftedBrownian {
-    type Coeffs = ();
-    fn coeffs(&self, _t: f64) {}
-    fn drift(&self, _t: f64, _c: &(), _x: &State<1>, out: &mut State<1>) {
-        out[0] = -1.0;
-    }
-}
-
-impl StochasticSystem<1, 1> for DriftedBrownian {
-    fn noise_kind(&self) -> NoiseKind {
-        NoiseKind::Additive
-    }
-    fn diffusion(&self, _t: f64, _c: &(), _x: &State<1>, out: &mut SMatrix<f64, 1, 1>) {
-        out[0] = 1.0;
-    }
-}
+use geardyn::system::State;
+use geardyn::testing::DriftedBrownian;
 
 fn splitting(c: &mut Criterion) {
     let s = |replicas| {
@@ -40,7 +20,15 @@ fn splitting(c: &mut Criterion) {
     };
     let run = |replicas| {
         s(replicas)
-            .run(&DriftedBrownian, Sra1, State::<1>::zeros(), |_t, x| x[0])
+            .run(
+                &DriftedBrownian {
+                    mu: -1.0,
+                    sigma: 1.0,
+                },
+                Sra1,
+                State::<1>::zeros(),
+                |_t, x| x[0],
+            )
             .unwrap()
     };
     // the estimate and its cost, from 20 replicas, once

@@ -17,6 +17,7 @@ use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
 
 use geardyn::testing::CorrelatedBrownian as Brownian;
+use geardyn::testing::{DriftedBrownian, OrnsteinUhlenbeck, SIEGMUND_BETA};
 
 fn ref1_stats(config: EnsembleConfig) -> EnsembleStats {
     let sys = presets::ref1().unwrap();
@@ -1085,49 +1086,6 @@ fn quantile_sketches_are_exact_across_threads_batches_and_shards() {
     assert!(ref1_config(4).quantiles(0, f64::NAN).is_err());
 }
 
-/// The Ornstein–Uhlenbeck process `dX = −θ X dt + σ dW`.
-#[derive(Debug, Clone, Copy)]
-struct OrnsteinUhlenbeck {
-    theta: f64,
-    sigma: f64,
-}
-
-impl System<1> for OrnsteinUhlenbeck {
-    type Coeffs = ();
-    fn coeffs(&self, _t: f64) {}
-    fn drift(&self, _t: f64, _c: &(), x: &State<1>, out: &mut State<1>) {
-        out[0] = -self.theta * x[0];
-    }
-}
-
-impl StochasticSystem<1, 1> for OrnsteinUhlenbeck {
-    fn noise_kind(&self) -> NoiseKind {
-        NoiseKind::Additive
-    }
-    fn diffusion(&self, _t: f64, _c: &(), _x: &State<1>, out: &mut SMatrix<f64, 1, 1>) {
-        out[0] = self.sigma;
-    }
-}
-
-/// The exact mean first-passage time of the OU process from `x0` up to `b`:
-/// `T = (2/σ²) ∫_{x0}^{b} e^{θy²/σ²} ∫_{−∞}^{y} e^{−θz²/σ²} dz dy`, the inner integral
-/// `(σ/√θ)(√π/2) erfc(−y√θ/σ)`, the outer by composite Simpson on 2000 intervals.
-fn ou_mean_first_passage(p: OrnsteinUhlenbeck, x0: f64, b: f64) -> f64 {
-    let (th, s) = (p.theta, p.sigma);
-    let f = |y: f64| {
-        (th * y * y / (s * s)).exp()
-            * (s / th.sqrt())
-            * (std::f64::consts::PI.sqrt() / 2.0)
-            * geardyn::special::erfc(-y * th.sqrt() / s)
-    };
-    let n = 2000;
-    let h = (b - x0) / n as f64;
-    let inner: f64 = (1..n)
-        .map(|k| if k % 2 == 1 { 4.0 } else { 2.0 } * f(x0 + k as f64 * h))
-        .sum();
-    2.0 / (s * s) * (f(x0) + inner + f(b)) * h / 3.0
-}
-
 /// Monte Carlo first passage (`Exceedance`, no saved paths) against the exact mean
 /// first-passage time of an OU process. The first passage is resolved to the output
 /// grid `Δ`, which misses the excursions between outputs: the monitored level acts as
@@ -1160,9 +1118,9 @@ fn first_passage_of_ornstein_uhlenbeck_matches_the_exact_mean() {
         });
     let mean = s1 / n;
     let se = ((s2 / n - mean * mean) * n / (n - 1.0) / n).sqrt();
-    let beta = 0.5826;
-    let corrected = ou_mean_first_passage(p, 0.0, b + beta * p.sigma * dt.sqrt());
-    let plain = ou_mean_first_passage(p, 0.0, b);
+    let beta = SIEGMUND_BETA;
+    let corrected = p.mean_first_passage(0.0, b + beta * p.sigma * dt.sqrt());
+    let plain = p.mean_first_passage(0.0, b);
     // the quadrature against the integral to 30 digits (mpmath.quad, independently)
     assert!((plain - 2.093_406_649_678_32).abs() < 1e-10, "{plain}");
     let z = (mean - corrected) / se;
@@ -1191,30 +1149,6 @@ fn a_grid_of_multiples_of_the_step_is_accepted() {
         EnsembleConfig::new(8, 0.0, &grid, step * (1.0 + 1e-9)),
         Err(Error::Config(ConfigError::StepLargerThanHorizon { .. }))
     ));
-}
-
-/// `dX = μ dt + σ dW`: Brownian motion with drift (SRA1 is exact on it).
-#[derive(Debug, Clone, Copy)]
-struct DriftedBrownian {
-    mu: f64,
-    sigma: f64,
-}
-
-impl System<1> for DriftedBrownian {
-    type Coeffs = ();
-    fn coeffs(&self, _t: f64) {}
-    fn drift(&self, _t: f64, _c: &(), _x: &State<1>, out: &mut State<1>) {
-        out[0] = self.mu;
-    }
-}
-
-impl StochasticSystem<1, 1> for DriftedBrownian {
-    fn noise_kind(&self) -> NoiseKind {
-        NoiseKind::Additive
-    }
-    fn diffusion(&self, _t: f64, _c: &(), _x: &State<1>, out: &mut SMatrix<f64, 1, 1>) {
-        out[0] = self.sigma;
-    }
 }
 
 /// Adaptive multilevel splitting against crude Monte Carlo on the same steps, where the
@@ -1264,18 +1198,12 @@ fn splitting_matches_crude_monte_carlo() {
 #[test]
 fn splitting_estimates_a_probability_near_one_in_a_million() {
     use geardyn::ensemble::Splitting;
-    use geardyn::special::normal_cdf;
     let sys = DriftedBrownian {
         mu: -1.0,
         sigma: 1.0,
     };
     let (b, h, t) = (4.0, 1e-3f64, 1.0f64);
-    let exact = |b: f64| {
-        let (m, s) = (sys.mu, sys.sigma);
-        normal_cdf((m * t - b) / (s * t.sqrt()))
-            + (2.0 * m * b / (s * s)).exp() * normal_cdf((-b - m * t) / (s * t.sqrt()))
-    };
-    let watched = exact(b + 0.5826 * sys.sigma * h.sqrt());
+    let watched = sys.exceedance_probability(b + SIEGMUND_BETA * sys.sigma * h.sqrt(), t);
     assert!((watched - 6.7126e-7).abs() < 1e-10, "{watched}");
     let r = Splitting::new(200, 0.0, t, h, b)
         .unwrap()

@@ -9,7 +9,7 @@
 //! | family | types |
 //! |---|---|
 //! | deterministic ([`ode`]) | [`LinearOscillator`], [`PiecewiseOscillator`], [`ForcedDeadZone`], [`Cubic`], [`GoesNan`], [`ForcedOscillator`], [`Mathieu`], [`HarmonicOscillator`], [`BlowUp`] |
-//! | stochastic ([`sde`]) | [`SmoothOscillator`], [`AdditiveScalar`], [`GaussianDiffusion`], [`DeadZoneOscillator`], [`Gbm`], [`DiagonalGbm`], [`SquareWaveOscillator`], [`CorrelatedBrownian`] |
+//! | stochastic ([`sde`]) | [`SmoothOscillator`], [`AdditiveScalar`], [`GaussianDiffusion`], [`DeadZoneOscillator`], [`Gbm`], [`DiagonalGbm`], [`SquareWaveOscillator`], [`CorrelatedBrownian`], [`OrnsteinUhlenbeck`], [`DriftedBrownian`] |
 //! | path integration ([`pi`]) | [`Duffing`] |
 //! | gear pair | [`ref1`] (REF-1, the Wen–Yang pair the performance figures are measured on) |
 //!
@@ -36,8 +36,9 @@ pub use ode::{
 };
 pub use pi::Duffing;
 pub use sde::{
-    AdditiveScalar, CorrelatedBrownian, DeadZoneOscillator, DiagonalGbm, GaussianDiffusion, Gbm,
-    SmoothOscillator, SquareWaveOscillator,
+    AdditiveScalar, CorrelatedBrownian, DeadZoneOscillator, DiagonalGbm, DriftedBrownian,
+    GaussianDiffusion, Gbm, OrnsteinUhlenbeck, SmoothOscillator, SquareWaveOscillator,
+    SIEGMUND_BETA,
 };
 
 /// REF-1, the reference gear pair (the Wen–Yang pair under white-noise load, per unit

@@ -445,3 +445,122 @@ impl StochasticSystem<2, 2> for CorrelatedBrownian {
         *out = SMatrix::<f64, 2, 2>::new(self.sigma, 0.0, self.sigma, self.sigma);
     }
 }
+
+/// `β = −ζ(1/2)/√(2π) ≈ 0.5826`: a diffusion watched only every `h` crosses `b` as a
+/// continuously watched one crosses `b + β σ √h` (Siegmund's correction; Broadie,
+/// Glasserman & Kou, Math. Finance 7, 1997), for a noise `σ` on the crossing coordinate.
+pub const SIEGMUND_BETA: f64 = 0.5826;
+
+/// The Ornstein–Uhlenbeck process `dX = −θ X dt + σ dW`: Gaussian, with the
+/// [`stationary_variance`](Self::stationary_variance) `σ²/(2θ)` and the exact
+/// [`mean_first_passage`](Self::mean_first_passage) time to a level above the start.
+///
+/// ```
+/// use geardyn::testing::OrnsteinUhlenbeck;
+///
+/// let ou = OrnsteinUhlenbeck { theta: 1.0, sigma: std::f64::consts::SQRT_2 };
+/// assert!((ou.stationary_variance() - 1.0).abs() < 1e-15);
+/// // from 0 to 1: 2.0934066496783 s (the integral to 30 digits, independently)
+/// assert!((ou.mean_first_passage(0.0, 1.0) - 2.093_406_649_678_32).abs() < 1e-10);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OrnsteinUhlenbeck {
+    /// The mean-reversion rate `θ` (> 0).
+    pub theta: f64,
+    /// The diffusion `σ`.
+    pub sigma: f64,
+}
+
+impl OrnsteinUhlenbeck {
+    /// `Var X(∞) = σ²/(2θ)`.
+    pub fn stationary_variance(&self) -> f64 {
+        self.sigma * self.sigma / (2.0 * self.theta)
+    }
+    /// The mean first-passage time from `x0` up to `b > x0` (Gardiner, *Stochastic
+    /// Methods*, Eq. 5.5.22 for the OU potential):
+    /// `T = (2/σ²) ∫_{x0}^{b} e^{θy²/σ²} ∫_{−∞}^{y} e^{−θz²/σ²} dz dy`, the inner integral
+    /// `(σ/√θ)(√π/2) erfc(−y√θ/σ)` in closed form, the outer by composite Simpson on 2000
+    /// intervals (relative error below 1e-12 for `b − x0` up to a few `σ/√θ`).
+    pub fn mean_first_passage(&self, x0: f64, b: f64) -> f64 {
+        let (th, s) = (self.theta, self.sigma);
+        let f = |y: f64| {
+            (th * y * y / (s * s)).exp()
+                * (s / th.sqrt())
+                * (core::f64::consts::PI.sqrt() / 2.0)
+                * crate::special::erfc(-y * th.sqrt() / s)
+        };
+        let n = 2000;
+        let h = (b - x0) / n as f64;
+        let inner: f64 = (1..n)
+            .map(|k| if k % 2 == 1 { 4.0 } else { 2.0 } * f(x0 + k as f64 * h))
+            .sum();
+        2.0 / (s * s) * (f(x0) + inner + f(b)) * h / 3.0
+    }
+}
+
+impl System<1> for OrnsteinUhlenbeck {
+    type Coeffs = ();
+    fn coeffs(&self, _t: f64) {}
+    fn drift(&self, _t: f64, _c: &(), x: &State<1>, out: &mut State<1>) {
+        out[0] = -self.theta * x[0];
+    }
+}
+
+impl StochasticSystem<1, 1> for OrnsteinUhlenbeck {
+    fn noise_kind(&self) -> NoiseKind {
+        NoiseKind::Additive
+    }
+    fn diffusion(&self, _t: f64, _c: &(), _x: &State<1>, out: &mut SMatrix<f64, 1, 1>) {
+        out[0] = self.sigma;
+    }
+}
+
+/// Brownian motion with drift, `dX = μ dt + σ dW` (SRA1 is exact on it), with the exact
+/// [`exceedance_probability`](Self::exceedance_probability) of a level within a time by
+/// the reflection principle.
+///
+/// ```
+/// use geardyn::testing::{DriftedBrownian, SIEGMUND_BETA};
+///
+/// let bm = DriftedBrownian { mu: -1.0, sigma: 1.0 };
+/// // above 4 within 1 s, watched every 1 ms: near one in a million
+/// let p = bm.exceedance_probability(4.0 + SIEGMUND_BETA * 1e-3f64.sqrt(), 1.0);
+/// assert!((p - 6.7126e-7).abs() < 1e-10);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DriftedBrownian {
+    /// The drift `μ`.
+    pub mu: f64,
+    /// The diffusion `σ` (> 0).
+    pub sigma: f64,
+}
+
+impl DriftedBrownian {
+    /// `P(max_{s ≤ t} X(s) > b)` from `X(0) = 0`, `b > 0`, for a continuously watched
+    /// path (reflection principle; Borodin & Salminen, *Handbook of Brownian Motion*,
+    /// 1.1.4): `Φ((μt − b)/(σ√t)) + e^{2μb/σ²} Φ((−b − μt)/(σ√t))`. Watched at steps `h`,
+    /// use the level `b + β σ √h` ([`SIEGMUND_BETA`]).
+    pub fn exceedance_probability(&self, b: f64, t: f64) -> f64 {
+        use crate::special::normal_cdf;
+        let (m, s) = (self.mu, self.sigma);
+        normal_cdf((m * t - b) / (s * t.sqrt()))
+            + (2.0 * m * b / (s * s)).exp() * normal_cdf((-b - m * t) / (s * t.sqrt()))
+    }
+}
+
+impl System<1> for DriftedBrownian {
+    type Coeffs = ();
+    fn coeffs(&self, _t: f64) {}
+    fn drift(&self, _t: f64, _c: &(), _x: &State<1>, out: &mut State<1>) {
+        out[0] = self.mu;
+    }
+}
+
+impl StochasticSystem<1, 1> for DriftedBrownian {
+    fn noise_kind(&self) -> NoiseKind {
+        NoiseKind::Additive
+    }
+    fn diffusion(&self, _t: f64, _c: &(), _x: &State<1>, out: &mut SMatrix<f64, 1, 1>) {
+        out[0] = self.sigma;
+    }
+}

@@ -359,3 +359,66 @@ fn square_wave_oscillator_switches_every_half_period() {
     assert_eq!(sys.coeffs(0.25).0, 1.0);
     assert_eq!(sys.coeffs(0.5).0, 4.0);
 }
+
+#[test]
+fn ornstein_uhlenbeck_variance_and_mean_first_passage_solve_their_equations() {
+    let ou = OrnsteinUhlenbeck {
+        theta: 1.3,
+        sigma: 0.8,
+    };
+    // the stationary Lyapunov equation −2θ V + σ² = 0, from the drift and diffusion
+    let mut b = SMatrix::<f64, 1, 1>::zeros();
+    ou.diffusion(0.0, &(), &State::<1>::zeros(), &mut b);
+    let a = drift(&ou, 0.0, State::<1>::new(1.0))[0];
+    let v = ou.stationary_variance();
+    assert!((2.0 * a * v + b[(0, 0)] * b[(0, 0)]).abs() < 1e-15);
+    // T(x0) to the level b solves (σ²/2) T'' − θ x0 T' = −1 with T(b) = 0
+    let level = 0.9;
+    let t = |x0: f64| ou.mean_first_passage(x0, level);
+    assert_eq!(t(level), 0.0);
+    for x0 in [-0.5, 0.0, 0.4] {
+        let h = 1e-3;
+        let d1 = (t(x0 + h) - t(x0 - h)) / (2.0 * h);
+        let d2 = (t(x0 + h) - 2.0 * t(x0) + t(x0 - h)) / (h * h);
+        let residual = 0.5 * ou.sigma * ou.sigma * d2 - ou.theta * x0 * d1 + 1.0;
+        assert!(residual.abs() < 1e-5, "x0 {x0}: residual {residual}");
+    }
+    // the published value for θ = 1, σ = √2, from 0 to 1 (the integral to 30 digits)
+    let unit = OrnsteinUhlenbeck {
+        theta: 1.0,
+        sigma: std::f64::consts::SQRT_2,
+    };
+    assert!((unit.mean_first_passage(0.0, 1.0) - 2.093_406_649_678_32).abs() < 1e-10);
+}
+
+#[test]
+fn drifted_brownian_exceedance_is_the_integral_of_the_inverse_gaussian_density() {
+    let bm = DriftedBrownian {
+        mu: -0.7,
+        sigma: 1.4,
+    };
+    let (m, s, b) = (bm.mu, bm.sigma, 1.5);
+    // the first-passage density b/(σ√(2π t³)) exp(−(b − μt)²/(2σ²t)) is its derivative
+    let density = |t: f64| {
+        b / (s * (2.0 * std::f64::consts::PI * t * t * t).sqrt())
+            * (-(b - m * t).powi(2) / (2.0 * s * s * t)).exp()
+    };
+    for t in [0.3, 1.0, 4.0] {
+        let h = 1e-4;
+        let d =
+            (bm.exceedance_probability(b, t + h) - bm.exceedance_probability(b, t - h)) / (2.0 * h);
+        assert!((d - density(t)).abs() < 1e-7 * density(t).max(1.0), "t {t}");
+    }
+    // without drift, twice the tail of N(0, σ² t) (the reflection principle)
+    let free = DriftedBrownian { mu: 0.0, sigma: s };
+    let p = free.exceedance_probability(b, 2.0);
+    let tail = 2.0 * crate::special::normal_cdf(-b / (s * 2.0f64.sqrt()));
+    assert!((p - tail).abs() < 1e-15);
+    // the watched probability of the splitting test, near one in a million
+    let unit = DriftedBrownian {
+        mu: -1.0,
+        sigma: 1.0,
+    };
+    let watched = unit.exceedance_probability(4.0 + SIEGMUND_BETA * 1e-3f64.sqrt(), 1.0);
+    assert!((watched - 6.7126e-7).abs() < 1e-10, "{watched}");
+}
