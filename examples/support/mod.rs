@@ -9,6 +9,7 @@ pub mod ch2;
 pub mod ch3;
 pub mod ch4;
 pub mod cli;
+pub mod design;
 pub mod plot;
 
 pub use plot::*;

@@ -264,6 +264,9 @@ pub struct Axis {
     pub step: f64,
     /// Decimals of every tick label.
     pub decimals: usize,
+    /// A logarithmic axis: the drawn values are `log₁₀` of the data, ticked at decades
+    /// and labelled `10ⁿ` ([`Axis::log10`]).
+    pub log: bool,
 }
 
 impl Axis {
@@ -294,11 +297,45 @@ impl Axis {
             ticks,
             step,
             decimals,
+            log: false,
+        }
+    }
+
+    /// A logarithmic axis for positive data over `lo..hi`: drawn in `log₁₀`, from the decade
+    /// at or below `lo` to the one at or above `hi`, ticked at every decade (every second or
+    /// fifth when there are many) and labelled `10ⁿ`; the label is kept as given (no
+    /// prefix: the ticks carry the powers).
+    pub fn log10(label: &str, lo: f64, hi: f64) -> Self {
+        let (a, b) = if lo > 0.0 && hi >= lo && hi.is_finite() {
+            (
+                lo.log10().floor(),
+                hi.log10().ceil().max(lo.log10().floor() + 1.0),
+            )
+        } else {
+            (0.0, 1.0)
+        };
+        let step = [1.0, 2.0, 5.0, 10.0]
+            .into_iter()
+            .find(|s| (b - a) / s <= 8.0)
+            .unwrap_or(10.0);
+        let first = (a / step).ceil();
+        let n = (((b / step).floor() - first) as usize + 1).min(MAX_TICKS);
+        Self {
+            factor: 1.0,
+            label: label.to_string(),
+            range: (a, b),
+            ticks: (0..n).map(|k| (first + k as f64) * step).collect(),
+            step,
+            decimals: 0,
+            log: true,
         }
     }
 
     /// The text of the tick at `v` (a drawn value).
     pub fn text(&self, v: f64) -> String {
+        if self.log {
+            return power_of_ten(v.round() as i32);
+        }
         let v = if v.abs() < 1e-6 * self.step { 0.0 } else { v };
         format!("{v:.*}", self.decimals)
     }
@@ -864,8 +901,44 @@ pub fn line_figure(
     let ((x0, x1), (y0, y1)) = line_ranges(series, from_zero);
     let xa = Axis::new(xlabel, x0, x1, 8);
     let ya = Axis::new(ylabel, y0, y1, 6);
+    draw_line_figure(path, caption, (&xa, &ya), series)
+}
+
+/// [`line_figure`] with a logarithmic y axis ([`Axis::log10`]): points with `y <= 0` are
+/// left out, the axis spans the decades of the rest.
+pub fn line_figure_log_y(
+    path: &Path,
+    caption: &str,
+    xlabel: &str,
+    ylabel: &str,
+    series: &[Series],
+) -> Result<(), Error> {
+    let logged: Vec<Series> = series
+        .iter()
+        .map(|s| Series {
+            points: s
+                .points
+                .iter()
+                .map(|&(x, y)| (x, if y > 0.0 { y.log10() } else { f64::NAN }))
+                .collect(),
+            ..s.clone()
+        })
+        .collect();
+    let ((x0, x1), (y0, y1)) = line_ranges(&logged, false);
+    let xa = Axis::new(xlabel, x0, x1, 8);
+    let ya = Axis::log10(ylabel, 10f64.powf(y0), 10f64.powf(y1));
+    draw_line_figure(path, caption, (&xa, &ya), &logged)
+}
+
+/// A line figure on the axes `xa`, `ya`, its legend in a free corner or beside the plot.
+fn draw_line_figure(
+    path: &Path,
+    caption: &str,
+    (xa, ya): (&Axis, &Axis),
+    series: &[Series],
+) -> Result<(), Error> {
     let legend = Legend::new(series);
-    let plot = plot_box(SIZE, caption, &xa, &ya);
+    let plot = plot_box(SIZE, caption, xa, ya);
     let f = (xa.factor, ya.factor);
     let corner = if legend.entries.is_empty() {
         None
@@ -880,8 +953,8 @@ pub fn line_figure(
     let (w, h) = SIZE;
     let root = SVGBackend::new(path, (w + column, h)).into_drawing_area();
     root.fill(&WHITE)?;
-    draw_lines(&root, caption, (&xa, &ya), series, column)?;
-    let right = right_margin(&xa) as f64;
+    draw_lines(&root, caption, (xa, ya), series, column)?;
+    let right = right_margin(xa) as f64;
     match corner {
         Some(at) => legend.draw(&root, at)?,
         None if column > 0 => legend.draw(&root, (plot.right + right, plot.top))?,
