@@ -3,9 +3,10 @@
 //! bound on the dynamic transmission error is passed within a time, how small the
 //! probability of a far level is, and what spectrum a sensor on the mesh sees.
 //!
-//! The pair is the plain [`Pair`] at the top of this file (REF-1's values, per unit
+//! The pair is the plain [`Pair`] ([`MY_PAIR`]) at the top of this file (REF-1's values, per unit
 //! equivalent mass: `δ'' + c δ' + k(t) g(δ) = f0 + f1 cos Ωt + ξ(t)`): edit it for your
-//! own. One Monte Carlo ensemble (SRA1, started at rest) is run over a transient and a
+//! own, and the levels asked about in [`MY_BOUNDS`]. A new stage is a function and a
+//! line in [`STAGES`]. One Monte Carlo ensemble (SRA1, started at rest) is run over a transient and a
 //! stationary window; its paths are reduced as they finish (no path is saved). Stages, in
 //! order (each prints its progress and adds rows to the summary table):
 //!
@@ -19,30 +20,30 @@
 //!    (`analysis::CrossingRate`) from the histogram and from the Gaussian solution, beside
 //!    the counted rates with their standard errors; figure `crossing_rate.svg` (log y),
 //!    the contact-loss level `δ = b` and the safety bound marked.
-//! 4. **first passage** — `P(T ≤ t)` of the safety bound by Monte Carlo with its 95 %
+//! 4. **path integration** — the same first passage by grid path integration with an
+//!    absorbing boundary (`PathIntegration::first_passage`), from the Gaussian solution at
+//!    the window's start (about 40 s; `--no-pi` leaves it out).
+//! 5. **first passage** — `P(T ≤ t)` of the safety bound by Monte Carlo with its 95 %
 //!    Wilson band, and the Poisson estimate `1 − exp(−ν⁺ t)` from both Rice rates
-//!    (`analysis::poisson_survival`); figure `first_passage.svg`.
-//! 5. **rare event** — the probability of a far level within a short time by adaptive
-//!    multilevel splitting (`ensemble::Splitting`), with its relative standard error and
+//!    (`analysis::poisson_survival`), beside path integration; figure `first_passage.svg`.
+//! 6. **rare event** — the probability that the amplitude about the static deflection
+//!    passes a far level within a short time, by adaptive multilevel splitting (`ensemble::Splitting`), with its relative standard error and
 //!    its cost against crude Monte Carlo.
-//! 6. **spectra** — the one-sided PSDs `G(f)` ((unit)²/Hz, `Σ G df` the variance) of δ and
+//! 7. **spectra** — the one-sided PSDs `G(f)` ((unit)²/Hz, `Σ G df` the variance) of δ and
 //!    of the mesh force, with the mesh-frequency harmonics identified
 //!    (`Spectrum::harmonics`) and marked; figures `psd_delta.svg`, `psd_force.svg`.
-//!
-//! Grid path integration of the first passage (`PathIntegration::first_passage`) is left
-//! out here: on this pair (natural frequency 4 kHz, mesh period 0.4 ms) its operators for a
-//! grid that resolves the window cost more than the rest of the study; `docs/analyses.md`
-//! validates it on a linear oscillator.
 //!
 //! The summary table is printed and written to `summary.csv` (quantity, value, standard
 //! error, unit, method); every figure has its CSV beside it. Output goes to
 //! `target/geardyn-output/design_study/` (`--out DIR`).
 //!
 //!     cargo run --release --example design_study [-- --paths N] [--seed S] [--out DIR] [--quick]
+//!                                                 [--no-pi]
 //!
-//! Defaults: 200 paths (seed 15), the window [8, 40] ms after a start at rest, outputs
-//! every 10 µs, SRA1 at 1 µs; `--quick` runs 48 paths over a window of 16 ms. The default
-//! run takes about 2 minutes on 2 cores (measured time in the README's table).
+//! Defaults: 200 paths (seed 15), the window [8, 400] ms after a start at rest, outputs
+//! every 10 µs, SRA1 at 1 µs, Welch segments of 16 384 samples (6.1 Hz bins), splitting with
+//! 100 paths × 40 replicas; `--quick` runs 48 paths over [8, 40] ms (98 Hz bins, 50 × 4).
+//! The default run took 107 s on 2 cores shared with other runs (58 s of CPU; 2026-12-17).
 
 mod support;
 
@@ -159,7 +160,7 @@ impl Pair {
 struct Cli {
     #[command(flatten)]
     common: Common,
-    /// A small, fast run (48 paths, a 16 ms window): for a first look
+    /// A small, fast run (48 paths, a 32 ms window): for a first look
     #[arg(long)]
     quick: bool,
     /// Leave out the grid path integration of the first passage
