@@ -59,8 +59,8 @@ use geardyn::integrate::sde::Sra1;
 use geardyn::mesh::{Backlash, SquareWave, ViscousDamping};
 use geardyn::nalgebra::Matrix2;
 use geardyn::pi::{
-    BivariateNormal, Density, FirstPassage, Gaussian, GaussianForm, Jacobian, PathIntegration,
-    PhaseGrid, PiOptions, Timing,
+    BivariateNormal, Density, FirstPassage, Gaussian, GaussianForm, GaussianSolution, Jacobian,
+    PathIntegration, PhaseGrid, PiOptions, Timing,
 };
 use geardyn::system::{LoadInput, LoadNoise, State, WenYang};
 use support::cli::Common;
@@ -327,6 +327,19 @@ fn run(cli: &Cli) -> Result<(), Error> {
     Ok(())
 }
 
+/// The Gaussian solution (statistical linearisation) of the pair from rest at `times`.
+fn gaussian_at(ctx: &Ctx, times: &[f64]) -> Result<GaussianSolution, Error> {
+    Ok(Gaussian::new(ctx.setup.dt)?
+        .with_form(GaussianForm::Statistical)
+        .solve(
+            &ctx.model,
+            0.0,
+            State::<2>::zeros(),
+            Matrix2::zeros(),
+            times,
+        )?)
+}
+
 /// The Gaussian solution (statistical linearisation) from rest, at 200 times over the
 /// window; the levels of the crossing figure from its mean and standard deviation.
 fn gaussian(ctx: &mut Ctx) -> Result<Vec<Row>, Error> {
@@ -334,15 +347,7 @@ fn gaussian(ctx: &mut Ctx) -> Result<Vec<Row>, Error> {
     let times: Vec<f64> = (0..200)
         .map(|i| t0 + (i as f64 + 0.5) * (t1 - t0) / 200.0)
         .collect();
-    let sol = Gaussian::new(ctx.setup.dt)?
-        .with_form(GaussianForm::Statistical)
-        .solve(
-            &ctx.model,
-            0.0,
-            State::<2>::zeros(),
-            Matrix2::zeros(),
-            &times,
-        )?;
+    let sol = gaussian_at(ctx, &times)?;
     ctx.normals = sol
         .points()
         .iter()
@@ -548,15 +553,7 @@ fn path_integration(ctx: &mut Ctx) -> Result<Vec<Row>, Error> {
         Constant::new(p.f0)?,
     )
     .with_noise(WhiteNoise::from_intensity(p.intensity)?);
-    let start = Gaussian::new(ctx.setup.dt)?
-        .with_form(GaussianForm::Statistical)
-        .solve(
-            &ctx.model,
-            0.0,
-            State::<2>::zeros(),
-            Matrix2::zeros(),
-            &[t0],
-        )?;
+    let start = gaussian_at(ctx, &[t0])?;
     let start = start.points()[0].normal()?;
     let (m, sd) = (start.mean()[0], ctx.sd);
     let sv = ctx.normals.iter().map(|n| n.std_v()).fold(0.0, f64::max);

@@ -118,3 +118,38 @@ fn chapter4_tiny_run_writes_its_tables_and_figures() {
     assert_eq!(bad.status.code(), Some(2));
     fs::remove_dir_all(&out).unwrap();
 }
+
+/// The design study at a tiny size: every stage runs, the summary table names each
+/// method, and every figure has its CSV beside it.
+#[test]
+fn design_study_tiny_run_writes_its_summary_and_figures() {
+    let out = common::temp_out("design-study");
+    let common::Run { stdout, .. } = common::run_example(
+        "design_study",
+        &["--quick", "--no-pi", "--paths", "4", "--seed", "3"],
+        &out,
+    );
+    assert!(stdout.contains("4 paths"), "{stdout}");
+    let summary = fs::read_to_string(out.join("summary.csv")).unwrap();
+    assert!(
+        summary.starts_with("quantity,value,std_error,unit,method"),
+        "{summary}"
+    );
+    for method in [
+        "Rice, ensemble histogram",
+        "Rice, Gaussian solution",
+        "counted, Monte Carlo",
+        "Monte Carlo (binomial SE)",
+        "multilevel splitting",
+        "Welch, one-sided",
+    ] {
+        assert!(summary.contains(method), "no {method}:\n{summary}");
+    }
+    for stem in ["crossing_rate", "first_passage", "psd_delta", "psd_force"] {
+        let csv = fs::read_to_string(out.join(format!("{stem}.csv"))).unwrap();
+        assert!(csv.lines().count() > 2, "{stem}.csv:\n{csv}");
+        let svg = fs::read_to_string(out.join(format!("{stem}.svg"))).unwrap();
+        assert!(svg.contains("<svg") && svg.contains("</svg>"), "{stem}.svg");
+    }
+    fs::remove_dir_all(&out).unwrap();
+}
