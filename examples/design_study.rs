@@ -51,7 +51,7 @@ use std::time::Instant;
 
 use clap::Parser;
 use geardyn::analysis::{
-    poisson_survival, CrossingRate, HistogramDensity2d, Line, Spectrum, Welch,
+    poisson_survival, CrossingRate, HistogramDensity2d, Line, Proportion, Spectrum, Welch,
 };
 use geardyn::ensemble::{Ensemble, EnsembleConfig, Exceedance, Histogram2d, Splitting, WelchPsd};
 use geardyn::excitation::{Constant, FourierSeries, Harmonic, WhiteNoise};
@@ -64,7 +64,7 @@ use geardyn::pi::{
 };
 use geardyn::system::{LoadInput, LoadNoise, State, WenYang};
 use support::cli::Common;
-use support::design::{rows_csv, rows_text, run_stages, wilson, Both, Row, Stage, WindowStats};
+use support::design::{rows_csv, rows_text, run_stages, Row, Stage, WindowStats};
 use support::{line_figure, line_figure_log_y, Error, Output, Series, Style};
 
 /// The gear pair, per unit equivalent mass (SI units): edit these for your own pair.
@@ -400,12 +400,12 @@ fn ensemble(ctx: &mut Ctx) -> Result<Vec<Row>, Error> {
     let mut levels = ctx.levels.clone();
     levels.extend([ctx.pair.backlash, ctx.bounds.safety]);
     let welch = Welch::new(s.segment, s.out_dt)?;
-    let reduction = Both(
-        Both(
+    let reduction = (
+        (
             WindowStats::new(joint, &levels),
             Exceedance::new(0, ctx.bounds.safety, ctx.grid.len())?,
         ),
-        Both(
+        (
             WelchPsd::new(0, &ctx.grid, welch.clone())?,
             WelchPsd::new(2, &ctx.grid, welch)?,
         ),
@@ -413,10 +413,9 @@ fn ensemble(ctx: &mut Ctx) -> Result<Vec<Row>, Error> {
     let config = EnsembleConfig::new(s.paths, 0.0, &ctx.grid, s.dt)?.seed(s.seed);
     let progress = support::Progress::new("ensemble", s.paths);
     let update = |d, t| progress.update(d, t);
-    let (_, Both(Both(window, exceed), Both(psd_d, psd_f))) =
-        Ensemble::new(&ctx.model, Sra1, config)
-            .progress(&update)
-            .run_with(reduction)?;
+    let (_, ((window, exceed), (psd_d, psd_f))) = Ensemble::new(&ctx.model, Sra1, config)
+        .progress(&update)
+        .run_with(reduction)?;
     let secs = progress.finish();
     println!(
         "  ensemble: {} paths in {secs:.1} s ({:.2e} path-steps/s)",
@@ -611,7 +610,7 @@ fn first_passage(ctx: &mut Ctx) -> Result<Vec<Row>, Error> {
     for (g, &k) in ex.first_passage().iter().enumerate() {
         crossed += k;
         p.push(crossed as f64 / n as f64);
-        let (a, c) = wilson(crossed, n, 1.96);
+        let (a, c) = Proportion::from_counts(crossed, n)?.wilson(1.96)?;
         lo.push(a);
         hi.push(c);
         pois_h.push(1.0 - poisson_survival(nu_h, t[g])?);

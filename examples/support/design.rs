@@ -111,30 +111,6 @@ pub fn run_stages<C>(ctx: &mut C, stages: &[Stage<C>]) -> Result<Vec<Row>, Error
     Ok(rows)
 }
 
-/// Two reductions of one run, each seeing every path.
-#[derive(Debug, Clone)]
-pub struct Both<A, B>(pub A, pub B);
-
-impl<A: Reduction, B: Reduction> Reduction for Both<A, B> {
-    fn check(&self, outputs: usize, observables: usize) -> geardyn::Result<()> {
-        self.0.check(outputs, observables)?;
-        self.1.check(outputs, observables)
-    }
-    fn push_path(&mut self, path: &PathOutputs<'_>) {
-        self.0.push_path(path);
-        self.1.push_path(path);
-    }
-    fn merge(&mut self, other: &Self) -> geardyn::Result<()> {
-        // nothing merged on an error: both into copies first
-        let mut a = self.0.clone();
-        a.merge(&other.0)?;
-        let mut b = self.1.clone();
-        b.merge(&other.1)?;
-        *self = Both(a, b);
-        Ok(())
-    }
-}
-
 /// What one run keeps of `(δ, δ̇)` (observables 0 and 1) over its whole output grid (a
 /// stationary window): the 2-D histogram of the pairs of every output time of every path
 /// (the time average of the joint density, whose Rice rate is the mean crossing rate over
@@ -256,15 +232,4 @@ impl Reduction for WindowStats {
         self.paths += other.paths;
         Ok(())
     }
-}
-
-/// The Wilson score interval of a proportion `k / n` at `z` standard normal deviates
-/// (`z = 1.96`: 95 %), `(low, high)`.
-pub fn wilson(k: u64, n: u64, z: f64) -> (f64, f64) {
-    let (k, n) = (k as f64, n as f64);
-    let p = k / n;
-    let d = 1.0 + z * z / n;
-    let centre = (p + z * z / (2.0 * n)) / d;
-    let half = z * (p * (1.0 - p) / n + z * z / (4.0 * n * n)).sqrt() / d;
-    ((centre - half).max(0.0), (centre + half).min(1.0))
 }

@@ -122,6 +122,41 @@ impl Reduction for EnsembleStats {
     }
 }
 
+/// Two reductions of one run, each seeing every path: `(a, b)` reduces as `a` and `b`
+/// would in two runs of the same configuration (nest pairs for more, `(a, (b, c))`).
+/// A merge changes neither on an error.
+///
+/// ```
+/// use geardyn::ensemble::{Ensemble, EnsembleConfig, Exceedance};
+///
+/// let ref1 = geardyn::presets::ref1()?;
+/// let config = EnsembleConfig::new(8, 0.0, &[0.001, 0.002], 1e-5)?;
+/// let ensemble = Ensemble::new(&ref1, geardyn::integrate::sde::Sra1, config);
+/// let high = Exceedance::new(0, 1.2e-4, 2)?;
+/// let low = Exceedance::new(0, 0.8e-4, 2)?;
+/// let (_, (a, b)) = ensemble.run_with((high.clone(), low.clone()))?;
+/// assert_eq!(a, ensemble.run_with(high)?.1);
+/// assert_eq!(b, ensemble.run_with(low)?.1);
+/// # Ok::<(), geardyn::Error>(())
+/// ```
+impl<A: Reduction, B: Reduction> Reduction for (A, B) {
+    fn check(&self, outputs: usize, observables: usize) -> Result<()> {
+        self.0.check(outputs, observables)?;
+        self.1.check(outputs, observables)
+    }
+    fn push_path(&mut self, path: &PathOutputs<'_>) {
+        self.0.push_path(path);
+        self.1.push_path(path);
+    }
+    fn merge(&mut self, other: &Self) -> Result<()> {
+        let mut a = self.0.clone();
+        a.merge(&other.0)?;
+        self.1.merge(&other.1)?;
+        self.0 = a;
+        Ok(())
+    }
+}
+
 /// The reduction that keeps nothing (a run of [`EnsembleStats`] alone).
 #[derive(Debug, Clone, Copy, Default)]
 pub(crate) struct Nothing;
