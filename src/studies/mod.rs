@@ -26,6 +26,9 @@
 //!   friction coefficients, Fig. 2.16's six), the system built by a closure, each ensemble
 //!   reduced by the caller into a [`SweepPoint`]; [`pilot_ranges`] for histogram ranges
 //!   from pilot ensembles, [`enough_paths`] against ensembles that lost their paths.
+//! - [`SpeedSweep`]: the frequency response over speed — deterministic sweeps up and
+//!   down continued from each attractor ([`Branch`], [`Jump`], hysteresis), an ensemble per
+//!   speed ([`NoisyPoint`]) and the Gaussian estimate ([`GaussianRms`]).
 //! - [`CenterDistanceSummary`] (Figs. 2.16–2.17), [`SafetyTable`] (Table 2.5),
 //!   [`StroboscopicSettling`] (the transient durations of Figs. 2.6 and 2.8).
 //!
@@ -51,6 +54,7 @@ mod jackknife;
 mod pdf_sweep;
 mod safety;
 mod sensitivity;
+mod speed_sweep;
 mod step_bound;
 mod step_study;
 #[cfg(test)]
@@ -70,6 +74,10 @@ pub use jackknife::{jackknife, GroupedMoments, JackknifeEstimate, MAX_JACKKNIFE_
 pub use pdf_sweep::{PdfEnsemble, PdfRun, PILOT_SEED_MASK};
 pub use safety::SafetyTable;
 pub use sensitivity::{SensitivityResult, SensitivityTable};
+pub use speed_sweep::{
+    Branch, Contact, FrequencyResponse, GaussianRms, Jump, NoisyOptions, NoisyPoint, ResponsePoint,
+    SpeedSweep, Spread, SweepDirection, WindowStats, MAX_SPEEDS,
+};
 pub use step_bound::{sra1_stable_step, sra1_step_bound};
 pub use step_study::{
     observed_order, StepLevel, StepOrder, StepStudy, StepStudyResult, MAX_STEP_LEVELS,

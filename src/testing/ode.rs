@@ -188,6 +188,35 @@ impl PiecewiseOscillator {
         }
         x
     }
+
+    /// Exact solution at `t1 ≥ 0` from `(0, x0)` of the same oscillator with a constant
+    /// load and an offset, `ẍ + c ẋ + k(t) (x − b) = f0` (a gear pair in contact, `b` the
+    /// backlash half-gap): on each piece the flow about the piece's equilibrium
+    /// `b + f0/k`, chained between the switches.
+    pub fn forced_exact(&self, b: f64, f0: f64, x0: State<2>, t1: f64) -> State<2> {
+        let (mut t, mut x) = (0.0, x0);
+        while t < t1 {
+            let (k, s) = self.piece(t);
+            let end = s.min(t1);
+            let eq = State::<2>::new(b + f0 / k, 0.0);
+            x = eq + LinearOscillator::free(self.c, k).flow(x - eq, end - t);
+            t = end;
+        }
+        x
+    }
+
+    /// The state at `t = 0` (a multiple of the period) of the periodic orbit of
+    /// [`forced_exact`](Self::forced_exact): `x(0) = (I − Φ)⁻¹ p`, with `Φ` the monodromy
+    /// matrix (the unforced flow over one period, a product of the closed-form flows of
+    /// the pieces) and `p` the forced response over one period from rest. `None` if
+    /// `I − Φ` is singular (a Floquet multiplier at 1).
+    pub fn periodic_orbit(&self, b: f64, f0: f64) -> Option<State<2>> {
+        let col0 = self.exact(State::<2>::new(1.0, 0.0), self.period);
+        let col1 = self.exact(State::<2>::new(0.0, 1.0), self.period);
+        let phi = SMatrix::<f64, 2, 2>::from_columns(&[col0, col1]);
+        let p = self.forced_exact(b, f0, State::<2>::zeros(), self.period);
+        (SMatrix::<f64, 2, 2>::identity() - phi).lu().solve(&p)
+    }
 }
 
 impl System<2> for PiecewiseOscillator {

@@ -123,6 +123,34 @@ fn piecewise_oscillator_exact_solution_matches_rk4_landing_on_the_switches() {
 }
 
 #[test]
+fn forced_piecewise_periodic_orbit_repeats_and_attracts_the_flow_from_rest() {
+    let sys = PiecewiseOscillator {
+        c: 0.3,
+        k_hi: 9.0,
+        k_lo: 4.0,
+        period: 0.37,
+        frac: 0.6,
+    };
+    let (b, f0) = (0.5, 2.0);
+    let x = sys.periodic_orbit(b, f0).unwrap();
+    // one period of the exact flow returns to it
+    let back = sys.forced_exact(b, f0, x, sys.period);
+    assert!((back - x).amax() < 1e-13, "{back} vs {x}");
+    // the flow from rest decays onto it (e^{−c t/2} ≈ 1e-19 at t = 800 periods)
+    let settled = sys.forced_exact(b, f0, State::<2>::zeros(), 800.0 * sys.period);
+    assert!((settled - x).amax() < 1e-10);
+    // the forced exact flow solves the ODE within a piece
+    let f = |t: f64, y: State<2>| {
+        let k = sys.piece(t).0;
+        State::<2>::new(y[1], f0 - sys.c * y[1] - k * (y[0] - b))
+    };
+    for t in [0.1, 0.3] {
+        let d = diff(|s| sys.forced_exact(b, f0, x, s), t, 1e-6);
+        assert!((d - f(t, sys.forced_exact(b, f0, x, t))).amax() < 1e-6);
+    }
+}
+
+#[test]
 fn mathieu_floquet_exponent_matches_the_monodromy_of_the_chained_flows() {
     let (c, k_hi, k_lo, frac) = (0.05, 1.5, 0.5, 0.5);
     for period in [core::f64::consts::PI, 2.0] {
