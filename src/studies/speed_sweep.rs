@@ -350,8 +350,10 @@ impl Reduction for PathWindows {
 ///
 /// Each speed runs `paths` paths from `t = 0` to `horizon`; the window is the whole forcing
 /// periods from `⌈settle / T⌉ T` to the horizon, sampled `samples_per_period` times per
-/// period (the sweep's). The step at a speed is the largest `h ≤ max_step` that divides
-/// the sample spacing `T / samples_per_period`, so that steps land on the samples.
+/// period (the sweep's) at the midpoints of the sample intervals, as
+/// [`SpeedSweep::run`] samples. The step at a speed is the largest `h ≤ max_step` that
+/// divides half the sample spacing `T / samples_per_period`, so that steps land on the
+/// samples.
 /// Speed `k` runs with the seed `path_rng(seed, k).next_u64()` (its own stream,
 /// [`crate::ensemble::path_rng`]): the same seed gives the same bits for any thread count
 /// and batch size.
@@ -426,10 +428,12 @@ impl NoisyOptions {
 /// (the stroboscopic period: the mesh period, or a common period of all the forcing).
 /// [`SpeedSweep::run`] integrates it by Dormand–Prince from the previous point's attractor
 /// (the state at phase 0 after the previous window; the first point from `x0`) through
-/// `settle` periods of transient, then samples `samples_per_period` points per period over
-/// `window` periods by the dense output (an [`analysis::Stroboscopic`](crate::analysis::Stroboscopic)
-/// section at `T / samples_per_period`). The window gives the [`WindowStats`]; its points
-/// at the multiples of `T` are the stroboscopic section, whose period is the smallest
+/// `settle` periods of transient, then samples `m = samples_per_period` points per period
+/// over `window` periods by the dense output (an
+/// [`analysis::Stroboscopic`](crate::analysis::Stroboscopic) section at `T / m`, at the
+/// midpoints `(j + ½) T/m`, so that no sample falls on a stiffness switch at phase 0, where
+/// the mesh force has two values). The window gives the [`WindowStats`]; every `m`-th
+/// sample is the stroboscopic section (at phase `T/(2m)`), whose period is the smallest
 /// `p ≤ max_period` with `|x_{k+p} − x_k|_i ≤ tol · range_i` for every section point `k`
 /// and component `i` (`range_i` the peak-to-peak of component `i` over the window).
 ///
@@ -528,7 +532,10 @@ impl SpeedSweep {
     /// [`ConfigError::NotFinite`] / [`ConfigError::Negative`] (`backlash`).
     pub fn backlash(self, b: f64) -> Result<Self> {
         check::non_negative("backlash", b)?;
-        Ok(Self { backlash: b, ..self })
+        Ok(Self {
+            backlash: b,
+            ..self
+        })
     }
     /// Forcing periods of transient before each window (deterministic sweeps).
     pub fn settle(self, periods: usize) -> Result<Self> {
@@ -687,13 +694,16 @@ impl SpeedSweep {
         for (_, speed) in self.order(direction) {
             let (system, period) = build(speed)?;
             check::positive("period", period)?;
-            let strobe = Stroboscopic::new(period / m as f64, self.window * m + 1)?
+            // samples at the midpoints (j + ½) T/m: none on a switch at phase 0, where an
+            // observable of a jumping coefficient (the mesh force) has two values
+            let spacing = period / m as f64;
+            let strobe = Stroboscopic::new(spacing, self.window * m)?
+                .with_phase(0.5 * spacing)?
                 .skip(self.settle * m);
             let section = strobe.section(&system, 0.0, start, options)?;
-            let samples = &section.states[..self.window * m];
-            let (mut xs, mut fs) = (Vec::with_capacity(samples.len()), Vec::new());
-            fs.reserve(samples.len());
-            for (t, x) in section.times.iter().zip(samples) {
+            let (mut xs, mut fs) = (Vec::with_capacity(section.len()), Vec::new());
+            fs.reserve(section.len());
+            for (t, x) in section.times.iter().zip(&section.states) {
                 system.observe(*t, x, &mut obs);
                 xs.push(obs[dte]);
                 fs.push(obs[force]);
@@ -701,7 +711,18 @@ impl SpeedSweep {
             let stats = WindowStats::of(xs.into_iter(), fs.into_iter(), self.backlash);
             let strobes: Vec<State<N>> = section.states.iter().step_by(m).copied().collect();
             let response_period = self.detect_period(&strobes, &section.states);
-            let attractor = *section.states.last().unwrap_or(&start);
+            // the last half sample to the end of the window (phase 0)
+            let (t_last, x_last) = match (section.times.last(), section.states.last()) {
+                (Some(t), Some(x)) => (*t, *x),
+                _ => (0.0, start),
+            };
+            let end = Stroboscopic::new(0.5 * spacing, 1)?.skip(1);
+            let attractor = end
+                .section(&system, t_last, x_last, options)?
+                .states
+                .last()
+                .copied()
+                .unwrap_or(x_last);
             start = attractor;
             points.push(ResponsePoint {
                 speed,
@@ -757,9 +778,9 @@ impl SpeedSweep {
             *r = self.tolerance * (hi - lo).max(f64::MIN_POSITIVE);
         }
         (1..=self.max_period).find(|&p| {
-            section.windows(p + 1).all(|w| {
-                (0..N).all(|i| (w[p][i] - w[0][i]).abs() <= range[i])
-            })
+            section
+                .windows(p + 1)
+                .all(|w| (0..N).all(|i| (w[p][i] - w[0][i]).abs() <= range[i]))
         })
     }
 
@@ -778,11 +799,18 @@ impl SpeedSweep {
         }
         let m = self.samples;
         let count = check::sample_count("noisy window samples", periods * m as f64)?;
-        check::size("noisy window samples", count, crate::limits::MAX_STATISTICS / 2)?;
+        check::size(
+            "noisy window samples",
+            count,
+            crate::limits::MAX_STATISTICS / 2,
+        )?;
         let spacing = period / m as f64;
         let t0 = first * period;
-        let grid = (0..count).map(|j| t0 + j as f64 * spacing).collect();
-        let sub = (spacing / noise.max_step).ceil().max(1.0);
+        let grid = (0..count)
+            .map(|j| t0 + (j as f64 + 0.5) * spacing)
+            .collect();
+        // an even number of steps per spacing: the steps land on the midpoint samples
+        let sub = 2.0 * (0.5 * spacing / noise.max_step).ceil().max(1.0);
         Ok((grid, spacing / sub))
     }
 
@@ -806,7 +834,7 @@ impl SpeedSweep {
     ) -> Result<Vec<NoisyPoint>>
     where
         S: StochasticSystem<N, M> + Sync,
-        Sch: SdeScheme + Send + Sync + Clone,
+        Sch: SdeScheme + Send + Sync,
         F: Fn(f64) -> Result<(S, f64)>,
     {
         if starts.len() != 1 && starts.len() != self.speeds.len() {
@@ -827,7 +855,7 @@ impl SpeedSweep {
                 config = config.threads(t)?;
             }
             let x0 = starts[if starts.len() == 1 { 0 } else { k }];
-            let (_, r) = Ensemble::new(&system, scheme.clone(), config)
+            let (_, r) = Ensemble::new(&system, scheme, config)
                 .initial_state(x0)
                 .run_with(PathWindows::new(dte, force, self.backlash))?;
             let n = r.rms.count().max(1) as f64;
