@@ -10,6 +10,7 @@ pub mod ch3;
 pub mod ch4;
 pub mod cli;
 pub mod plot;
+pub mod sweep_figure;
 
 pub use plot::*;
 

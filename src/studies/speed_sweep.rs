@@ -88,31 +88,53 @@ pub struct WindowStats {
 
 impl WindowStats {
     /// The statistics of the samples `dte[j]`, `force[j]` (same length, at least one),
-    /// the contact judged against the half-gap `b`, the sums kept by [`Moments`].
-    fn of(dte: impl Iterator<Item = f64>, force: impl Iterator<Item = f64>, b: f64) -> Self {
-        let (mut x, mut f) = (Moments::default(), Moments::default());
-        dte.for_each(|v| x.push(v));
-        force.for_each(|v| f.push(v));
-        // population RMS: the unbiased variance times (n − 1)/n
-        let rms = |m: &Moments| {
-            let n = m.count() as f64;
-            if m.count() < 2 {
-                0.0
-            } else {
-                (m.variance() * (n - 1.0) / n).sqrt()
-            }
-        };
-        let force_mean = f.mean();
+    /// the contact judged against the half-gap `b`: two passes over each series (the mean,
+    /// then the squares about it), in sample order, so a path's numbers do not depend on
+    /// where it runs.
+    fn of<I, J>(dte: impl Fn() -> I, force: impl Fn() -> J, b: f64) -> Self
+    where
+        I: Iterator<Item = f64>,
+        J: Iterator<Item = f64>,
+    {
+        let (x, f) = (Series::of(dte), Series::of(force));
         Self {
-            dte_mean: x.mean(),
-            dte_rms: rms(&x),
-            dte_peak_to_peak: x.max() - x.min(),
-            dte_min: x.min(),
-            force_mean,
-            force_rms: rms(&f),
-            force_max: f.max(),
-            dynamic_factor: f.max() / force_mean,
-            contact: Contact::of(x.min(), b),
+            dte_mean: x.mean,
+            dte_rms: x.rms,
+            dte_peak_to_peak: x.max - x.min,
+            dte_min: x.min,
+            force_mean: f.mean,
+            force_rms: f.rms,
+            force_max: f.max,
+            dynamic_factor: f.max / f.mean,
+            contact: Contact::of(x.min, b),
+        }
+    }
+}
+
+/// Mean, RMS about the mean (`√((1/n) Σ (x − x̄)²)`), min and max of one series.
+struct Series {
+    mean: f64,
+    rms: f64,
+    min: f64,
+    max: f64,
+}
+
+impl Series {
+    fn of<I: Iterator<Item = f64>>(series: impl Fn() -> I) -> Self {
+        let (mut n, mut sum, mut min, mut max) = (0usize, 0.0, f64::INFINITY, f64::NEG_INFINITY);
+        for x in series() {
+            n += 1;
+            sum += x;
+            min = min.min(x);
+            max = max.max(x);
+        }
+        let mean = sum / n as f64;
+        let ss: f64 = series().map(|x| (x - mean) * (x - mean)).sum();
+        Self {
+            mean,
+            rms: (ss / n as f64).sqrt(),
+            min,
+            max,
         }
     }
 }
@@ -312,8 +334,8 @@ impl Reduction for PathWindows {
     }
     fn push_path(&mut self, path: &PathOutputs<'_>) {
         let w = WindowStats::of(
-            path.series(self.dte),
-            path.series(self.force),
+            || path.series(self.dte),
+            || path.series(self.force),
             self.backlash,
         );
         self.rms.push(w.dte_rms);
@@ -365,6 +387,7 @@ pub struct NoisyOptions {
     settle: f64,
     seed: u64,
     threads: Option<usize>,
+    samples: Option<usize>,
 }
 
 impl NoisyOptions {
@@ -395,6 +418,27 @@ impl NoisyOptions {
             settle,
             seed: 0,
             threads: None,
+            samples: None,
+        })
+    }
+    /// Samples per forcing period of the noisy window (`≥ 2`; default: the sweep's
+    /// [`SpeedSweep::samples_per_period`]). Each sample is an output time of the
+    /// ensemble, kept in its statistics, so fewer samples cost less.
+    ///
+    /// # Errors
+    ///
+    /// [`ConfigError::TooFew`] (`samples_per_period`) below 2.
+    pub fn samples_per_period(self, samples: usize) -> Result<Self> {
+        if samples < 2 {
+            return Err(Error::Config(ConfigError::TooFew {
+                name: "samples_per_period",
+                value: samples,
+                min: 2,
+            }));
+        }
+        Ok(Self {
+            samples: Some(samples),
+            ..self
         })
     }
     /// The sweep's seed.
@@ -708,7 +752,8 @@ impl SpeedSweep {
                 xs.push(obs[dte]);
                 fs.push(obs[force]);
             }
-            let stats = WindowStats::of(xs.into_iter(), fs.into_iter(), self.backlash);
+            let stats =
+                WindowStats::of(|| xs.iter().copied(), || fs.iter().copied(), self.backlash);
             let strobes: Vec<State<N>> = section.states.iter().step_by(m).copied().collect();
             let response_period = self.detect_period(&strobes, &section.states);
             // the last half sample to the end of the window (phase 0)
@@ -797,7 +842,7 @@ impl SpeedSweep {
                 what: "the window (horizon − settle) of the noisy sweep",
             }));
         }
-        let m = self.samples;
+        let m = noise.samples.unwrap_or(self.samples);
         let count = check::sample_count("noisy window samples", periods * m as f64)?;
         check::size(
             "noisy window samples",
