@@ -582,6 +582,10 @@ impl SpeedSweep {
         })
     }
     /// Forcing periods of transient before each window (deterministic sweeps).
+    ///
+    /// # Errors
+    ///
+    /// [`ConfigError::TooLarge`] if the samples of the transient and the window overflow.
     pub fn settle(self, periods: usize) -> Result<Self> {
         self.check_samples(periods, self.window, self.samples)?;
         Ok(Self {

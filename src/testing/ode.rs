@@ -210,6 +210,14 @@ impl PiecewiseOscillator {
     /// matrix (the unforced flow over one period, a product of the closed-form flows of
     /// the pieces) and `p` the forced response over one period from rest. `None` if
     /// `I − Φ` is singular (a Floquet multiplier at 1).
+    ///
+    /// ```
+    /// use geardyn::testing::PiecewiseOscillator;
+    ///
+    /// let osc = PiecewiseOscillator { c: 0.3, k_hi: 9.0, k_lo: 4.0, period: 0.37, frac: 0.6 };
+    /// let x = osc.periodic_orbit(0.5, 2.0).unwrap();
+    /// assert!((osc.forced_exact(0.5, 2.0, x, osc.period) - x).amax() < 1e-13);
+    /// ```
     pub fn periodic_orbit(&self, b: f64, f0: f64) -> Option<State<2>> {
         let col0 = self.exact(State::<2>::new(1.0, 0.0), self.period);
         let col1 = self.exact(State::<2>::new(0.0, 1.0), self.period);
