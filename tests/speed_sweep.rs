@@ -363,3 +363,39 @@ fn bad_periods_names_and_windows_are_refused() {
     assert!(SpeedSweep::new(&[1.0]).unwrap().window(3).is_err()); // below 2 × max_period 8
     assert!(SpeedSweep::new(&[1.0]).unwrap().max_period(0).is_err());
 }
+
+/// The `frequency_response` example at a tiny size: it exits 0, prints its table and
+/// timings, writes its CSV and figure, and refuses an unknown flag.
+#[test]
+fn frequency_response_example_tiny_run_writes_its_files() {
+    let out = common::temp_out("frequency_response");
+    let common::Run { stdout, stderr, .. } = common::run_example(
+        "frequency_response",
+        &[
+            "--points",
+            "3",
+            "--paths",
+            "2",
+            "--horizon",
+            "0.01",
+            "--from",
+            "1000",
+            "--to",
+            "3000",
+        ],
+        &out,
+    );
+    assert!(stdout.contains("| f_mesh (Hz) |"), "{stdout}");
+    assert!(stdout.contains("wall clock:"), "{stdout}");
+    assert!(stderr.contains("ensembles: 3 speeds × 2 paths"), "{stderr}");
+    let csv = std::fs::read_to_string(out.join("frequency_response.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 4);
+    let svg = std::fs::read_to_string(out.join("frequency_response.svg")).unwrap();
+    assert!(svg.contains("dB re 1 µm"));
+    let bad = std::process::Command::new(common::example("frequency_response"))
+        .arg("--no-such-flag")
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+    std::fs::remove_dir_all(&out).unwrap();
+}
