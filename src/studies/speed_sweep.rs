@@ -62,7 +62,8 @@ impl Contact {
 /// `rms = √((1/n) Σ (x_j − x̄)²)` and `peak_to_peak = max x_j − min x_j`. The **static
 /// mesh force** is the window mean `F̄` of the mesh-force observable: over whole periods of
 /// a periodic (or a long window of a stationary) response the mean acceleration vanishes,
-/// so `F̄` is the mean load. The **dynamic factor** is `max F_j / F̄`, the peak dynamic
+/// so `F̄` is the mean load (up to the sampling: the midpoint rule of a force that jumps
+/// at the stiffness switches, 0.5 % for REF-1 at 32 samples per period). The **dynamic factor** is `max F_j / F̄`, the peak dynamic
 /// mesh force over the static one (1 for a rigid pair, `1 + amplitude/F̄` otherwise).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WindowStats {
