@@ -11,6 +11,7 @@ pub mod ch4;
 pub mod cli;
 pub mod design;
 pub mod plot;
+pub mod sweep_figure;
 
 pub use plot::*;
 
