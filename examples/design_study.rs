@@ -56,15 +56,18 @@ use geardyn::analysis::{
 use geardyn::ensemble::{Ensemble, EnsembleConfig, Exceedance, Histogram2d, Splitting, WelchPsd};
 use geardyn::excitation::{Constant, FourierSeries, Harmonic, WhiteNoise};
 use geardyn::integrate::sde::Sra1;
+use geardyn::integrate::{DormandPrinceOptions, Tolerances};
 use geardyn::mesh::{Backlash, SquareWave, ViscousDamping};
 use geardyn::nalgebra::Matrix2;
 use geardyn::pi::{
     BivariateNormal, Density, FirstPassage, Gaussian, GaussianForm, GaussianSolution, Jacobian,
     PathIntegration, PhaseGrid, PiOptions, Timing,
 };
+use geardyn::studies::{NoisyOptions, SpeedSweep};
 use geardyn::system::{LoadInput, LoadNoise, State, WenYang};
 use support::cli::Common;
 use support::design::{rows_csv, rows_text, run_stages, Row, Stage, WindowStats};
+use support::sweep_figure::{frequency_response_csv, frequency_response_figure};
 use support::{line_figure, line_figure_log_y, Error, Output, Series, Style};
 
 /// The gear pair, per unit equivalent mass (SI units): edit these for your own pair.
@@ -152,6 +155,23 @@ impl Pair {
         )
         .with_noise(WhiteNoise::from_intensity(self.intensity)?))
     }
+
+    /// The pair at mesh frequency `f` (Hz) with noise intensity `r`, and its mesh period
+    /// (the stroboscopic period of the sweep). The load is the mean `f0`: the fluctuation
+    /// `f1 cos Ωt` does not repeat with the mesh period, so with it the response has no
+    /// stroboscopic period to follow from speed to speed.
+    fn at_mesh_frequency(&self, f: f64, r: f64) -> geardyn::Result<(Model, f64)> {
+        let period = 1.0 / f;
+        let k = SquareWave::new(self.k_double, self.k_single, period, self.double_fraction)?;
+        let sys = WenYang::new(
+            k,
+            ViscousDamping::new(self.damping)?,
+            Backlash::new(self.backlash)?,
+            FourierSeries::cosine(self.f0, &[])?,
+        )
+        .with_noise(WhiteNoise::from_intensity(r)?);
+        Ok((sys, period))
+    }
 }
 
 /// The design study: crossings, first passage, a rare event and spectra of a gear pair.
@@ -185,6 +205,10 @@ struct Setup {
     /// Splitting: particles and replicas.
     particles: usize,
     replicas: usize,
+    /// Speed sweep: speeds, paths per speed, time per speed of each noisy path (s).
+    speeds: usize,
+    sweep_paths: u64,
+    sweep_horizon: f64,
 }
 
 /// What the stages share.
@@ -263,6 +287,10 @@ const STAGES: &[Stage<Ctx>] = &[
         name: "spectra",
         run: spectra,
     },
+    Stage {
+        name: "frequency response",
+        run: frequency_response,
+    },
 ];
 
 fn main() {
@@ -289,6 +317,9 @@ fn run(cli: &Cli) -> Result<(), Error> {
         segment: if quick { 1024 } else { 16384 },
         particles: if quick { 50 } else { 100 },
         replicas: if quick { 4 } else { 40 },
+        speeds: if quick { 12 } else { 40 },
+        sweep_paths: if quick { 16 } else { 100 },
+        sweep_horizon: if quick { 0.02 } else { 0.1 },
     };
     let pair = MY_PAIR;
     let outputs = ((setup.t_end - setup.t_start) / setup.out_dt).round() as usize + 1;
@@ -880,6 +911,151 @@ fn spectra(ctx: &mut Ctx) -> Result<Vec<Row>, Error> {
             f64::NAN,
             unit,
             "Welch, one-sided",
+        ));
+    }
+    Ok(rows)
+}
+
+/// The frequency response over speed (`studies::SpeedSweep`): mesh frequencies from 0.4 to
+/// 2.8 times the pair's, swept up and down (each speed continued from the previous one's
+/// attractor), an ensemble per speed started on the deterministic attractor, and the
+/// Gaussian estimate; figure `frequency_response.svg`, table `frequency_response.csv`.
+fn frequency_response(ctx: &mut Ctx) -> Result<Vec<Row>, Error> {
+    let s = &ctx.setup;
+    let pair = ctx.pair;
+    let f_mesh = 1.0 / pair.mesh_period;
+    let n = s.speeds;
+    let speeds: Vec<f64> = (0..n)
+        .map(|i| f_mesh * (0.4 + 2.4 * i as f64 / (n - 1) as f64))
+        .collect();
+    let sweep = SpeedSweep::new(&speeds)?
+        .backlash(pair.backlash)?
+        .samples_per_period(16)?;
+    let k_mean =
+        pair.double_fraction * pair.k_double + (1.0 - pair.double_fraction) * pair.k_single;
+    let rest = State::<2>::new(pair.backlash + pair.f0 / k_mean, 0.0);
+    let options = DormandPrinceOptions::new(Tolerances::new(1e-10, 1e-15)?);
+    let mut result = sweep.run_both(|f| pair.at_mesh_frequency(f, 0.0), rest, options)?;
+    println!("  deterministic sweeps up and down at {n} speeds");
+    let noise = NoisyOptions::new(s.sweep_paths, s.dt, s.sweep_horizon, 0.5 * s.sweep_horizon)?
+        .seed(s.seed)
+        .samples_per_period(8)?;
+    let starts = result.attractors();
+    result.noisy = sweep.ensemble(
+        |f| pair.at_mesh_frequency(f, pair.intensity),
+        Sra1,
+        &noise,
+        &starts,
+    )?;
+    println!(
+        "  {} paths per speed over {} s",
+        s.sweep_paths, s.sweep_horizon
+    );
+    let gaussian = Gaussian::new(s.dt)?.with_form(GaussianForm::Statistical);
+    result.gaussian = sweep.gaussian(
+        |f| pair.at_mesh_frequency(f, pair.intensity),
+        &gaussian,
+        &noise,
+        &starts,
+    )?;
+    frequency_response_csv(&mut ctx.out, &result, "frequency_response.csv")?;
+    let svg = ctx.out.path("frequency_response.svg");
+    frequency_response_figure(&result, "mesh frequency (Hz)", &svg)?;
+
+    let mut rows = Vec::new();
+    for (name, branch) in [("up", &result.up), ("down", &result.down)] {
+        let peak = branch
+            .points
+            .iter()
+            .max_by(|a, b| a.stats.dte_rms.total_cmp(&b.stats.dte_rms))
+            .ok_or("no speeds")?;
+        rows.push(Row::new(
+            &format!("largest DTE RMS, sweep {name}"),
+            peak.stats.dte_rms,
+            f64::NAN,
+            "m",
+            "speed sweep",
+        ));
+        rows.push(Row::new(
+            &format!("  at mesh frequency, sweep {name}"),
+            peak.speed,
+            f64::NAN,
+            "Hz",
+            "speed sweep",
+        ));
+        let lost = branch
+            .points
+            .iter()
+            .filter(|p| p.stats.contact.lost())
+            .count();
+        rows.push(Row::new(
+            &format!("speeds with contact loss, sweep {name}"),
+            lost as f64,
+            f64::NAN,
+            "",
+            "speed sweep",
+        ));
+        for j in branch.jumps(1.5)? {
+            rows.push(Row::new(
+                &format!(
+                    "jump, sweep {name}: RMS ratio from {:.0} to {:.0} Hz",
+                    j.from, j.to
+                ),
+                j.rms_after / j.rms_before,
+                f64::NAN,
+                "",
+                "speed sweep",
+            ));
+        }
+    }
+    let hysteresis = result.hysteresis(0.2)?;
+    if let (Some(lo), Some(hi)) = (hysteresis.first(), hysteresis.last()) {
+        rows.push(Row::new(
+            "hysteresis from",
+            *lo,
+            f64::NAN,
+            "Hz",
+            "up against down sweep",
+        ));
+        rows.push(Row::new(
+            "hysteresis to",
+            *hi,
+            f64::NAN,
+            "Hz",
+            "up against down sweep",
+        ));
+    }
+    // the speed nearest the pair's own
+    let i = (0..n)
+        .min_by(|&a, &b| {
+            (speeds[a] - f_mesh)
+                .abs()
+                .total_cmp(&(speeds[b] - f_mesh).abs())
+        })
+        .ok_or("no speeds")?;
+    if let Some(z) = result.noisy.get(i) {
+        rows.push(Row::new(
+            &format!("DTE RMS with noise at {:.0} Hz", z.speed),
+            z.dte_rms.mean,
+            z.dte_rms.se,
+            "m",
+            "ensemble per speed",
+        ));
+        rows.push(Row::new(
+            &format!("dynamic factor with noise at {:.0} Hz", z.speed),
+            z.dynamic_factor.mean,
+            z.dynamic_factor.se,
+            "",
+            "ensemble per speed",
+        ));
+    }
+    if let Some(g) = result.gaussian.get(i) {
+        rows.push(Row::new(
+            &format!("DTE RMS, Gaussian estimate at {:.0} Hz", speeds[i]),
+            g.rms,
+            f64::NAN,
+            "m",
+            "statistical linearisation",
         ));
     }
     Ok(rows)

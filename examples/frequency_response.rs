@@ -33,7 +33,7 @@ use geardyn::presets::{
 use geardyn::studies::{NoisyOptions, SpeedSweep};
 use geardyn::system::{LoadInput, LoadNoise, State, WenYang};
 use support::cli::Common;
-use support::sweep_figure::frequency_response_figure;
+use support::sweep_figure::{frequency_response_csv, frequency_response_figure};
 use support::{Error, Output};
 
 /// The frequency response of REF-1 over the mesh frequency, deterministic up and down and
@@ -171,42 +171,7 @@ fn run(cli: Cli) -> Result<(), Error> {
     println!("wall clock: deterministic {t_det:.2} s, ensembles {t_mc:.2} s, Gaussian {t_g:.2} s");
 
     let mut out = Output::new(cli.common.out_dir("frequency_response"))?;
-    let col = |f: &dyn Fn(usize) -> f64| (0..n).map(f).collect::<Vec<f64>>();
-    let columns = [
-        col(&|i| speeds[i]),
-        col(&|i| up[i].stats.dte_rms),
-        col(&|i| up[i].stats.dte_peak_to_peak),
-        col(&|i| up[i].stats.dynamic_factor),
-        col(&|i| down[i].stats.dte_rms),
-        col(&|i| down[i].stats.dte_peak_to_peak),
-        col(&|i| down[i].stats.dynamic_factor),
-        col(&|i| result.noisy[i].dte_rms.mean),
-        col(&|i| result.noisy[i].dte_rms.std),
-        col(&|i| result.noisy[i].dte_rms.se),
-        col(&|i| result.noisy[i].dynamic_factor.mean),
-        col(&|i| result.noisy[i].contact_lost),
-        col(&|i| result.gaussian[i].rms),
-    ];
-    let refs: Vec<&[f64]> = columns.iter().map(|c| c.as_slice()).collect();
-    out.csv(
-        "frequency_response.csv",
-        &[
-            "f_mesh_hz",
-            "up_rms_m",
-            "up_pp_m",
-            "up_dynamic_factor",
-            "down_rms_m",
-            "down_pp_m",
-            "down_dynamic_factor",
-            "noisy_rms_mean_m",
-            "noisy_rms_std_m",
-            "noisy_rms_se_m",
-            "noisy_dynamic_factor_mean",
-            "noisy_contact_lost_fraction",
-            "gaussian_rms_m",
-        ],
-        &refs,
-    )?;
+    frequency_response_csv(&mut out, &result, "frequency_response.csv")?;
     let svg = out.path("frequency_response.svg");
     frequency_response_figure(&result, "mesh frequency (Hz)", &svg)?;
     out.list();

@@ -8,7 +8,7 @@ use std::path::Path;
 use geardyn::studies::FrequencyResponse;
 
 use super::plot::{line_figure, Series, Style};
-use super::Error;
+use super::{Error, Output};
 
 /// Draw `result` to the SVG `path` (`speed_label` names the speed axis with its unit, e.g.
 /// `mesh frequency (Hz)`). Lines that `result` does not hold (no ensemble, no Gaussian
@@ -71,4 +71,59 @@ pub fn frequency_response_figure<const N: usize>(
         &series,
         false,
     )
+}
+
+/// Write `result` as the CSV `name` in `out`, one row per speed: the deterministic up and
+/// down sweeps (DTE RMS, peak-to-peak, dynamic factor), the ensemble's DTE RMS (mean, std,
+/// standard error), dynamic factor and fraction of paths that lose contact, and the
+/// Gaussian estimate (NaN where `result` holds none).
+pub fn frequency_response_csv<const N: usize>(
+    out: &mut Output,
+    result: &FrequencyResponse<N>,
+    name: &str,
+) -> Result<(), Error> {
+    let up = result.up.by_speed();
+    let down = result.down.by_speed();
+    let n = up.len().min(down.len());
+    let nan = f64::NAN;
+    let noisy = |i: usize, f: &dyn Fn(&geardyn::studies::NoisyPoint) -> f64| {
+        result.noisy.get(i).map_or(nan, f)
+    };
+    let col = |f: &dyn Fn(usize) -> f64| (0..n).map(f).collect::<Vec<f64>>();
+    let columns = [
+        col(&|i| up[i].speed),
+        col(&|i| up[i].stats.dte_rms),
+        col(&|i| up[i].stats.dte_peak_to_peak),
+        col(&|i| up[i].stats.dynamic_factor),
+        col(&|i| down[i].stats.dte_rms),
+        col(&|i| down[i].stats.dte_peak_to_peak),
+        col(&|i| down[i].stats.dynamic_factor),
+        col(&|i| noisy(i, &|z| z.dte_rms.mean)),
+        col(&|i| noisy(i, &|z| z.dte_rms.std)),
+        col(&|i| noisy(i, &|z| z.dte_rms.se)),
+        col(&|i| noisy(i, &|z| z.dynamic_factor.mean)),
+        col(&|i| noisy(i, &|z| z.contact_lost)),
+        col(&|i| result.gaussian.get(i).map_or(nan, |g| g.rms)),
+    ];
+    let refs: Vec<&[f64]> = columns.iter().map(|c| c.as_slice()).collect();
+    out.csv(
+        name,
+        &[
+            "f_mesh_hz",
+            "up_rms_m",
+            "up_pp_m",
+            "up_dynamic_factor",
+            "down_rms_m",
+            "down_pp_m",
+            "down_dynamic_factor",
+            "noisy_rms_mean_m",
+            "noisy_rms_std_m",
+            "noisy_rms_se_m",
+            "noisy_dynamic_factor_mean",
+            "noisy_contact_lost_fraction",
+            "gaussian_rms_m",
+        ],
+        &refs,
+    )?;
+    Ok(())
 }
