@@ -483,6 +483,24 @@ pub enum RunError {
         /// Paths finished when the run stopped.
         paths_done: u64,
     },
+    /// Another process of a distributed ensemble (`ensemble::mpi`, feature `mpi`)
+    /// failed: every other rank returns this, with the failing rank's message, so that no
+    /// rank is left waiting.
+    #[error("rank {rank} of the distributed run failed: {message}")]
+    OnRank {
+        /// The rank whose error this is (the one with the lowest failing path).
+        rank: usize,
+        /// Its error's message.
+        message: String,
+    },
+    /// A checkpoint file could not be read, written or renamed (`ensemble::checkpoint`).
+    #[error("checkpoint `{path}`: {message}")]
+    Checkpoint {
+        /// The checkpoint file.
+        path: String,
+        /// The operating system's message.
+        message: String,
+    },
     /// A model evaluated by a study failed at the point where the study must start.
     #[error("the model cannot be evaluated at the starting point of `{study}`: {source}")]
     ModelFailed {
@@ -504,6 +522,15 @@ pub enum MergeError {
     #[error("the shards are not of the same run: they differ in {what}")]
     ShardMismatch {
         /// What differs (`seed`, `output grid`, `step`, `scheme`, `system`, …).
+        what: &'static str,
+    },
+    /// A process of a distributed ensemble runs another configuration than rank 0
+    /// (`ensemble::mpi`): refused on every rank before any path runs.
+    #[error("rank {rank} runs another ensemble than rank 0: they differ in {what}")]
+    RankMismatch {
+        /// The lowest rank that differs from rank 0.
+        rank: usize,
+        /// What differs (`seed`, `output grid`, `paths`, `scheme`, …).
         what: &'static str,
     },
     /// Two histograms with different bins, each given as `(low, high, bins)`; `axis` is

@@ -31,8 +31,12 @@
 
 mod binned;
 mod bins;
+#[cfg(feature = "serde")]
+mod checkpoint;
 mod exact;
 mod moments;
+#[cfg(feature = "mpi")]
+pub mod mpi;
 pub(crate) use moments::{std_se, variance_se};
 mod psd;
 mod reduce;
@@ -45,6 +49,8 @@ mod summary;
 pub use binned::{BinnedPdf, PdfRange};
 pub(crate) use bins::check_bins;
 pub use bins::{Bins, Bins2d};
+#[cfg(feature = "serde")]
+pub use checkpoint::Checkpoint;
 pub use exact::ExactSum;
 pub use moments::Moments;
 pub use psd::WelchPsd;

@@ -407,6 +407,10 @@ impl EnsembleConfig {
     pub fn master_seed(&self) -> u64 {
         self.seed
     }
+    /// The policy for non-finite paths.
+    pub fn policy(&self) -> NonFinitePolicy {
+        self.policy
+    }
 }
 
 /// The stored form of an [`EnsembleConfig`], read back through its builder.
@@ -979,6 +983,34 @@ where
             initial,
             tag: c.tag.clone(),
         }
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &EnsembleConfig {
+        &self.config
+    }
+
+    /// Run only the paths `start..end` from now on (a shard of the same ensemble; used by
+    /// the distributed and checkpointed runs).
+    pub(crate) fn set_range(&mut self, start: u64, end: u64) -> Result<()> {
+        self.config = self.config.clone().shard(start, end)?;
+        Ok(())
+    }
+
+    /// The statistics of no path of this run, after every check [`Ensemble::run`] makes
+    /// before anything runs: what a shard of it must agree with.
+    pub(crate) fn empty_stats(&self) -> Result<EnsembleStats> {
+        let names = self.validate(&Nothing)?;
+        let c = &self.config;
+        EnsembleStats::new(
+            &c.grid,
+            names,
+            c.seed,
+            self.fingerprint(),
+            &c.histograms,
+            &c.histograms_2d,
+            &c.quantiles,
+        )
     }
 
     /// Run the ensemble.
