@@ -138,8 +138,7 @@ fn checkpointed(
 fn read(checkpoint: &Checkpoint, config: EnsembleConfig) -> geardyn::Result<Option<EnsembleStats>> {
     let sys = presets::ref1().unwrap();
     let ensemble = Ensemble::new(&sys, Sra1, config).initial_state(State::<2>::zeros());
-    let read = checkpoint.read(&ensemble);
-    read
+    checkpoint.read(&ensemble)
 }
 
 #[test]

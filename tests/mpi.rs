@@ -167,3 +167,31 @@ fn a_configuration_that_differs_between_ranks_is_refused_everywhere() {
         assert!(!stderr.contains(": paths "), "{stderr}");
     }
 }
+
+/// The ranks' ranges tile the paths in rank order, differ in length by at most one, and
+/// are empty only when there are more ranks than paths (no `mpirun` needed).
+#[test]
+fn rank_ranges_tile_the_paths() {
+    for start in [0u64, 7, u64::MAX - 40] {
+        for n in 0..=40u64 {
+            for ranks in 1..=9usize {
+                let ranges: Vec<_> = (0..ranks)
+                    .map(|r| rank_range(start, start + n, r, ranks))
+                    .collect();
+                assert_eq!(ranges[0].0, start);
+                assert_eq!(ranges[ranks - 1].1, start + n);
+                assert!(ranges.windows(2).all(|w| w[0].1 == w[1].0));
+                let lens: Vec<u64> = ranges.iter().map(|r| r.1 - r.0).collect();
+                let (lo, hi) = (lens.iter().min().unwrap(), lens.iter().max().unwrap());
+                assert!(hi - lo <= 1, "{lens:?}");
+                assert_eq!(
+                    lens.contains(&0),
+                    n < ranks as u64,
+                    "{n} paths, {ranks} ranks"
+                );
+            }
+        }
+    }
+    // the largest ranges: no overflow
+    assert_eq!(rank_range(0, u64::MAX, 1, 2), (u64::MAX / 2, u64::MAX));
+}

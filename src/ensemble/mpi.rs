@@ -54,7 +54,8 @@ use crate::system::StochasticSystem;
 /// use geardyn::ensemble::mpi::rank_range;
 /// assert_eq!(rank_range(0, 10, 0, 3), (0, 3));
 /// assert_eq!(rank_range(0, 10, 2, 3), (6, 10));
-/// assert_eq!(rank_range(5, 7, 1, 4), (5, 5)); // more ranks than paths: empty
+/// assert_eq!(rank_range(5, 7, 0, 4), (5, 5)); // more ranks than paths: empty
+/// assert_eq!(rank_range(5, 7, 1, 4), (5, 6));
 /// ```
 pub fn rank_range(start: u64, end: u64, rank: usize, ranks: usize) -> (u64, u64) {
     let n = u128::from(end.saturating_sub(start));

@@ -992,6 +992,7 @@ where
 
     /// Run only the paths `start..end` from now on (a shard of the same ensemble; used by
     /// the distributed and checkpointed runs).
+    #[cfg(feature = "serde")]
     pub(crate) fn set_range(&mut self, start: u64, end: u64) -> Result<()> {
         self.config = self.config.clone().shard(start, end)?;
         Ok(())
@@ -999,6 +1000,7 @@ where
 
     /// The statistics of no path of this run, after every check [`Ensemble::run`] makes
     /// before anything runs: what a shard of it must agree with.
+    #[cfg(feature = "serde")]
     pub(crate) fn empty_stats(&self) -> Result<EnsembleStats> {
         let names = self.validate(&Nothing)?;
         let c = &self.config;
