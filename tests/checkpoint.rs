@@ -71,9 +71,15 @@ fn a_child_killed_at_random_points_resumes_to_the_bits_of_one_run() {
     let file = out.join("checkpoint.json");
     let mut rng = Lcg(0x6765_6172);
     let mut progress = Vec::new();
-    for _ in 0..5 {
+    // five kills, and up to five more, later, while none has come after a chunk (a
+    // machine slower than during the uninterrupted run)
+    for kill in 0..10 {
+        if kill >= 5 && progress.last() > Some(&0) {
+            break;
+        }
+        let late = if kill >= 5 { 0.5 } else { 0.0 };
         let mut child = args(&out).spawn().unwrap();
-        let wait = duration.mul_f64(0.1 + 0.4 * rng.uniform());
+        let wait = duration.mul_f64(0.1 + late + 0.4 * rng.uniform());
         std::thread::sleep(wait);
         child.kill().ok();
         child.wait().unwrap();
