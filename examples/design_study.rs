@@ -32,6 +32,12 @@
 //! 7. **spectra** — the one-sided PSDs `G(f)` ((unit)²/Hz, `Σ G df` the variance) of δ and
 //!    of the mesh force, with the mesh-frequency harmonics identified
 //!    (`Spectrum::harmonics`) and marked; figures `psd_delta.svg`, `psd_force.svg`.
+//! 8. **frequency response** — the pair swept over the mesh frequency (0.4 to 2.8 times
+//!    its own, `studies::SpeedSweep`), up and down, each speed continued from the previous
+//!    one's attractor: DTE RMS and peak-to-peak, dynamic factor, response period, contact
+//!    loss, the jumps and the hysteresis between the sweeps; with noise, an ensemble per
+//!    speed from the deterministic attractor and the Gaussian estimate; figure
+//!    `frequency_response.svg`, table `frequency_response.csv`.
 //!
 //! The summary table is printed and written to `summary.csv` (quantity, value, standard
 //! error, unit, method); every figure has its CSV beside it. Output goes to
@@ -42,8 +48,9 @@
 //!
 //! Defaults: 200 paths (seed 15), the window [8, 400] ms after a start at rest, outputs
 //! every 10 µs, SRA1 at 1 µs, Welch segments of 16 384 samples (6.1 Hz bins), splitting with
-//! 100 paths × 40 replicas; `--quick` runs 48 paths over [8, 40] ms (98 Hz bins, 50 × 4).
-//! The default run took 107 s on 2 cores shared with other runs (58 s of CPU; 2026-12-17).
+//! 100 paths × 40 replicas, a speed sweep of 40 speeds with 100 paths each over 0.1 s;
+//! `--quick` runs 48 paths over [8, 40] ms (98 Hz bins, 50 × 4; 12 speeds × 16 paths).
+//! The default run takes 39 s on 2 idle cores (58 s of CPU; 2026-12-17).
 
 mod support;
 

@@ -142,10 +142,18 @@ fn design_study_tiny_run_writes_its_summary_and_figures() {
         "Monte Carlo (binomial SE)",
         "multilevel splitting",
         "Welch, one-sided",
+        "speed sweep",
+        "ensemble per speed",
     ] {
         assert!(summary.contains(method), "no {method}:\n{summary}");
     }
-    for stem in ["crossing_rate", "first_passage", "psd_delta", "psd_force"] {
+    for stem in [
+        "crossing_rate",
+        "first_passage",
+        "psd_delta",
+        "psd_force",
+        "frequency_response",
+    ] {
         let csv = fs::read_to_string(out.join(format!("{stem}.csv"))).unwrap();
         assert!(csv.lines().count() > 2, "{stem}.csv:\n{csv}");
         let svg = fs::read_to_string(out.join(format!("{stem}.svg"))).unwrap();
