@@ -6,30 +6,13 @@
 //! (`docs/performance.md`).
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use geardyn::excitation::{FourierSeries, WhiteNoise};
 use geardyn::integrate::sde::Sra1;
-use geardyn::mesh::{Backlash, SquareWave, ViscousDamping};
 use geardyn::presets::{
-    REF1_BACKLASH, REF1_DAMPING, REF1_DOUBLE_FRACTION, REF1_F0, REF1_INTENSITY, REF1_K_DOUBLE,
-    REF1_K_SINGLE,
+    ref1_at_mesh_frequency, REF1_BACKLASH, REF1_DOUBLE_FRACTION, REF1_F0, REF1_INTENSITY,
+    REF1_K_DOUBLE, REF1_K_SINGLE,
 };
 use geardyn::studies::{NoisyOptions, SpeedSweep};
-use geardyn::system::{LoadInput, LoadNoise, State, WenYang};
-
-type Pair = LoadNoise<WenYang<SquareWave, FourierSeries>>;
-
-fn pair(f: f64) -> geardyn::Result<(Pair, f64)> {
-    let period = 1.0 / f;
-    let k = SquareWave::new(REF1_K_DOUBLE, REF1_K_SINGLE, period, REF1_DOUBLE_FRACTION)?;
-    let sys = WenYang::new(
-        k,
-        ViscousDamping::new(REF1_DAMPING)?,
-        Backlash::new(REF1_BACKLASH)?,
-        FourierSeries::cosine(REF1_F0, &[])?,
-    )
-    .with_noise(WhiteNoise::from_intensity(REF1_INTENSITY)?);
-    Ok((sys, period))
-}
+use geardyn::system::State;
 
 fn sweep(c: &mut Criterion) {
     let all: Vec<f64> = (0..60).map(|i| 1000.0 + 6000.0 * i as f64 / 59.0).collect();
@@ -50,7 +33,17 @@ fn sweep(c: &mut Criterion) {
     // about 1e5 steps per path (0.1 s at ≤ 1e-6 s, landing on the samples)
     group.throughput(Throughput::Elements(speeds.len() as u64 * 200 * 100_000));
     group.bench_function("ref1_6_speeds_200_paths_0.1s", |b| {
-        b.iter(|| sweep.ensemble(pair, Sra1, &noise, &start).unwrap().len())
+        b.iter(|| {
+            sweep
+                .ensemble(
+                    |f| ref1_at_mesh_frequency(f, REF1_INTENSITY),
+                    Sra1,
+                    &noise,
+                    &start,
+                )
+                .unwrap()
+                .len()
+        })
     });
     group.finish();
 }

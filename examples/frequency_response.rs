@@ -3,7 +3,7 @@
 //! then an ensemble of noisy paths per speed (started on the up sweep's attractor) and the
 //! Gaussian estimate (statistical linearisation) beside it.
 //!
-//! The pair is REF-1 (`presets::ref1`) with its mesh period set by the speed and the
+//! The pair is REF-1 (`presets::ref1_at_mesh_frequency`) with its mesh period set by the speed and the
 //! constant load `f0` (REF-1's slow load fluctuation at 100 rad/s is left out: it is not
 //! commensurate with the mesh period, so the response would have no stroboscopic period).
 //! It prints a table per speed and the wall-clock time of each part, and writes
@@ -21,17 +21,15 @@ mod support;
 use std::time::Instant;
 
 use clap::Parser;
-use geardyn::excitation::{FourierSeries, WhiteNoise};
 use geardyn::integrate::sde::Sra1;
 use geardyn::integrate::{DormandPrinceOptions, Tolerances};
-use geardyn::mesh::{Backlash, SquareWave, ViscousDamping};
 use geardyn::pi::{Gaussian, GaussianForm};
 use geardyn::presets::{
-    REF1_BACKLASH, REF1_DAMPING, REF1_DOUBLE_FRACTION, REF1_DT, REF1_F0, REF1_INTENSITY,
+    ref1_at_mesh_frequency, REF1_BACKLASH, REF1_DOUBLE_FRACTION, REF1_DT, REF1_F0, REF1_INTENSITY,
     REF1_K_DOUBLE, REF1_K_SINGLE,
 };
 use geardyn::studies::{NoisyOptions, SpeedSweep};
-use geardyn::system::{LoadInput, LoadNoise, State, WenYang};
+use geardyn::system::State;
 use support::cli::Common;
 use support::sweep_figure::{frequency_response_csv, frequency_response_figure};
 use support::{Error, Output};
@@ -66,22 +64,6 @@ struct Cli {
     threads: Option<usize>,
 }
 
-type Pair = LoadNoise<WenYang<SquareWave, FourierSeries>>;
-
-/// REF-1 at mesh frequency `f` (Hz) with noise intensity `r`, and its mesh period.
-fn pair(f: f64, r: f64) -> geardyn::Result<(Pair, f64)> {
-    let period = 1.0 / f;
-    let k = SquareWave::new(REF1_K_DOUBLE, REF1_K_SINGLE, period, REF1_DOUBLE_FRACTION)?;
-    let sys = WenYang::new(
-        k,
-        ViscousDamping::new(REF1_DAMPING)?,
-        Backlash::new(REF1_BACKLASH)?,
-        FourierSeries::cosine(REF1_F0, &[])?,
-    )
-    .with_noise(WhiteNoise::from_intensity(r)?);
-    Ok((sys, period))
-}
-
 fn main() {
     if let Err(e) = run(Cli::parse()) {
         eprintln!("frequency_response: {e}");
@@ -108,7 +90,7 @@ fn run(cli: Cli) -> Result<(), Error> {
     let rest = State::<2>::new(REF1_BACKLASH + REF1_F0 / k_mean, 0.0);
 
     let clock = Instant::now();
-    let mut result = sweep.run_both(|f| pair(f, 0.0), rest, options)?;
+    let mut result = sweep.run_both(|f| ref1_at_mesh_frequency(f, 0.0), rest, options)?;
     let t_det = clock.elapsed().as_secs_f64();
     eprintln!("deterministic sweeps up and down: {t_det:.2} s");
 
@@ -120,7 +102,12 @@ fn run(cli: Cli) -> Result<(), Error> {
     }
     let starts = result.attractors();
     let clock = Instant::now();
-    result.noisy = sweep.ensemble(|f| pair(f, REF1_INTENSITY), Sra1, &noise, &starts)?;
+    result.noisy = sweep.ensemble(
+        |f| ref1_at_mesh_frequency(f, REF1_INTENSITY),
+        Sra1,
+        &noise,
+        &starts,
+    )?;
     let t_mc = clock.elapsed().as_secs_f64();
     eprintln!(
         "ensembles: {n} speeds × {paths} paths over {} s: {t_mc:.2} s",
@@ -128,7 +115,12 @@ fn run(cli: Cli) -> Result<(), Error> {
     );
     let gaussian = Gaussian::new(cli.dt)?.with_form(GaussianForm::Statistical);
     let clock = Instant::now();
-    result.gaussian = sweep.gaussian(|f| pair(f, REF1_INTENSITY), &gaussian, &noise, &starts)?;
+    result.gaussian = sweep.gaussian(
+        |f| ref1_at_mesh_frequency(f, REF1_INTENSITY),
+        &gaussian,
+        &noise,
+        &starts,
+    )?;
     let t_g = clock.elapsed().as_secs_f64();
     eprintln!("Gaussian estimates: {t_g:.2} s");
 

@@ -81,8 +81,9 @@
 //! The long-form pages — the model as implemented, the errata, the assumptions, the noise
 //! conventions, the schemes, ensembles, analysis, path integration, the chapter studies and
 //! the measured performance, the examples' figures (`docs/figures.md`), the analyses beyond
-//! the thesis (`docs/analyses.md`: crossing rates, spectra) — are in the
-//! repository's `docs/` folder; `docs/contract.md` is
+//! the thesis (`docs/analyses.md`: crossing rates, first passage, spectra, the frequency
+//! response over speed, a model with bearings), ensembles over MPI and checkpoints
+//! (`docs/distributed.md`) — are in the repository's `docs/` folder; `docs/contract.md` is
 //! the contributor's first page.
 //!
 //! Equation numbers (Eq. 2.15, …) refer to the thesis the crate implements; `docs/model.md`

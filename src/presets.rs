@@ -94,6 +94,40 @@ pub fn ref1() -> Result<LoadNoise<WenYang<SquareWave, FourierSeries>>> {
     .with_noise(WhiteNoise::from_intensity(REF1_INTENSITY)?))
 }
 
+/// REF-1 at mesh frequency `f_mesh` (Hz) with load-noise intensity `intensity`
+/// (m²/s³), and its mesh period `1/f_mesh` — a point of a speed sweep
+/// ([`crate::studies::SpeedSweep`]). The load is the mean `f0` alone: REF-1's fluctuation
+/// `f1 cos(W t)` does not repeat with the mesh period, so with it the response would have
+/// no stroboscopic period to follow from one speed to the next.
+///
+/// ```
+/// let (pair, period) = geardyn::presets::ref1_at_mesh_frequency(2500.0, 0.0)?;
+/// assert_eq!(period, 4.0e-4);
+/// assert_eq!(pair.noise().intensity(), 0.0);
+/// # Ok::<(), geardyn::Error>(())
+/// ```
+///
+/// # Errors
+///
+/// [`ConfigError::NotPositive`](crate::ConfigError::NotPositive) unless `f_mesh` is
+/// finite and positive; the white noise's error for a bad `intensity`.
+pub fn ref1_at_mesh_frequency(
+    f_mesh: f64,
+    intensity: f64,
+) -> Result<(LoadNoise<WenYang<SquareWave, FourierSeries>>, f64)> {
+    crate::error::check::positive("f_mesh", f_mesh)?;
+    let period = 1.0 / f_mesh;
+    let k = SquareWave::new(REF1_K_DOUBLE, REF1_K_SINGLE, period, REF1_DOUBLE_FRACTION)?;
+    let pair = WenYang::new(
+        k,
+        ViscousDamping::new(REF1_DAMPING)?,
+        Backlash::new(REF1_BACKLASH)?,
+        FourierSeries::cosine(REF1_F0, &[])?,
+    )
+    .with_noise(WhiteNoise::from_intensity(intensity)?);
+    Ok((pair, period))
+}
+
 // ---------------------------------------------------------------------------------------
 // Shared values
 // ---------------------------------------------------------------------------------------
