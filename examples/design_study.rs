@@ -22,7 +22,9 @@
 //!    the contact-loss level `δ = b` and the safety bound marked.
 //! 4. **path integration** — the same first passage by grid path integration with an
 //!    absorbing boundary (`PathIntegration::first_passage`), from the Gaussian solution at
-//!    the window's start (about 40 s; `--no-pi` leaves it out).
+//!    the window's start (about 40 s; `--no-pi` leaves it out). It absorbs at its steps
+//!    (a tenth of the mesh period), so it counts fewer first passages than Monte Carlo
+//!    watching every output (`docs/analyses.md` measures the difference).
 //! 5. **first passage** — `P(T ≤ t)` of the safety bound by Monte Carlo with its 95 %
 //!    Wilson band, and the Poisson estimate `1 − exp(−ν⁺ t)` from both Rice rates
 //!    (`analysis::poisson_survival`), beside path integration; figure `first_passage.svg`.
