@@ -1189,6 +1189,70 @@ fn splitting_matches_crude_monte_carlo() {
     assert_eq!(again, r);
 }
 
+/// Adaptive multilevel splitting against crude Monte Carlo on a gear pair, where the
+/// probability is above 1e-3: REF-1 started at its static deflection `δ_s = b + f0/k̄`,
+/// the score the amplitude `√((δ − δ_s)² + (δ̇/ω̄)²)` about it (`k̄` the mean mesh
+/// stiffness, `ω̄ = √k̄`), a level (140 µm) passed within 2 ms by about 1.5 % of the paths. Crude
+/// Monte Carlo watches the score at every SRA1 step as splitting does (outputs at the
+/// steps); the two agree within 4 combined standard errors.
+#[test]
+fn splitting_matches_crude_monte_carlo_on_a_gear_pair() {
+    use geardyn::ensemble::{PathOutputs, Reduction, Splitting};
+    use geardyn::presets::{
+        REF1_BACKLASH, REF1_DOUBLE_FRACTION, REF1_F0, REF1_K_DOUBLE, REF1_K_SINGLE,
+    };
+    let ref1 = presets::ref1().unwrap();
+    let k = REF1_DOUBLE_FRACTION * REF1_K_DOUBLE + (1.0 - REF1_DOUBLE_FRACTION) * REF1_K_SINGLE;
+    let (static_delta, omega) = (REF1_BACKLASH + REF1_F0 / k, k.sqrt());
+    let amplitude = move |d: f64, v: f64| ((d - static_delta).powi(2) + (v / omega).powi(2)).sqrt();
+    let (level, dt, steps) = (LEVEL, 1e-6, 2000usize);
+    const LEVEL: f64 = 1.4e-4;
+
+    /// Paths whose amplitude passes the level at some output.
+    #[derive(Debug, Clone)]
+    struct Passed<F>(u64, f64, F);
+    impl<F: Fn(f64, f64) -> f64 + Clone + Send + Sync> Reduction for Passed<F> {
+        fn push_path(&mut self, path: &PathOutputs<'_>) {
+            let hit = (0..path.times().len())
+                .filter_map(|g| path.at(g))
+                .any(|row| (self.2)(row[0], row[1]) >= self.1);
+            self.0 += u64::from(hit);
+        }
+        fn merge(&mut self, other: &Self) -> geardyn::Result<()> {
+            self.0 += other.0;
+            Ok(())
+        }
+    }
+
+    let x0 = State::<2>::new(static_delta, 0.0);
+    let grid: Vec<f64> = (1..=steps).map(|i| i as f64 * dt).collect();
+    let paths = 6000u64;
+    let config = EnsembleConfig::new(paths, 0.0, &grid, dt).unwrap().seed(8);
+    let (_, passed) = Ensemble::new(&ref1, Sra1, config)
+        .initial_state(x0)
+        .run_with(Passed(0, level, amplitude))
+        .unwrap();
+    let crude = passed.0 as f64 / paths as f64;
+    let crude_se = (crude * (1.0 - crude) / paths as f64).sqrt();
+    let r = Splitting::new(100, 0.0, steps as f64 * dt, dt, level)
+        .unwrap()
+        .replicas(10)
+        .unwrap()
+        .seed(9)
+        .run(&ref1, Sra1, x0, |_t, x| amplitude(x[0], x[1]))
+        .unwrap();
+    let z = (r.probability - crude) / (r.std_error.powi(2) + crude_se.powi(2)).sqrt();
+    eprintln!(
+        "splitting {:.4e} ± {:.2e}, crude {crude:.4e} ± {crude_se:.2e}, z = {z:.2}",
+        r.probability, r.std_error
+    );
+    assert!(crude > 1e-3 && crude < 0.2, "crude {crude}");
+    assert!(
+        z.abs() < 4.0,
+        "splitting {r:?} vs crude {crude} ± {crude_se}: z = {z}"
+    );
+}
+
 /// A probability near 1e-6: Brownian motion with drift `μ = −1`, `σ = 1` above `b = 4`
 /// within 1 s. Exactly (reflection principle) `P = Φ((μT − b)/(σ√T)) + e^{2μb/σ²}
 /// Φ((−b − μT)/(σ√T))` for a continuously watched path; watched at the steps `h` it is
