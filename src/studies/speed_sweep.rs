@@ -836,6 +836,19 @@ impl SpeedSweep {
 
     /// The window sample times of an ensemble at period `period`: whole periods from
     /// `⌈settle/T⌉ T` to the horizon, `samples_per_period` per period, and the step.
+    /// `starts` of [`SpeedSweep::ensemble`] and [`SpeedSweep::gaussian`] holds one state
+    /// (for every speed) or one per speed.
+    fn check_starts(&self, starts: usize) -> Result<()> {
+        if starts != 1 && starts != self.speeds.len() {
+            return Err(Error::Config(ConfigError::LengthMismatch {
+                name: "starts",
+                got: starts,
+                expected: self.speeds.len(),
+            }));
+        }
+        Ok(())
+    }
+
     fn noisy_grid(&self, period: f64, noise: &NoisyOptions) -> Result<(Vec<f64>, f64)> {
         check::positive("period", period)?;
         let first = (noise.settle / period).ceil();
@@ -887,13 +900,7 @@ impl SpeedSweep {
         Sch: SdeScheme + Send + Sync,
         F: Fn(f64) -> Result<(S, f64)>,
     {
-        if starts.len() != 1 && starts.len() != self.speeds.len() {
-            return Err(Error::Config(ConfigError::LengthMismatch {
-                name: "starts",
-                got: starts.len(),
-                expected: self.speeds.len(),
-            }));
-        }
+        self.check_starts(starts.len())?;
         let (dte, force) = self.indices(S::OBSERVABLES)?;
         let mut out = Vec::with_capacity(self.speeds.len());
         for (k, &speed) in self.speeds.iter().enumerate() {
@@ -904,7 +911,7 @@ impl SpeedSweep {
             if let Some(t) = noise.threads {
                 config = config.threads(t)?;
             }
-            let x0 = starts[if starts.len() == 1 { 0 } else { k }];
+            let x0 = starts[k.min(starts.len() - 1)];
             let (_, r) = Ensemble::new(&system, scheme, config)
                 .initial_state(x0)
                 .run_with(PathWindows::new(dte, force, self.backlash))?;
@@ -947,18 +954,12 @@ impl SpeedSweep {
         S: Linearise,
         F: Fn(f64) -> Result<(S, f64)>,
     {
-        if starts.len() != 1 && starts.len() != self.speeds.len() {
-            return Err(Error::Config(ConfigError::LengthMismatch {
-                name: "starts",
-                got: starts.len(),
-                expected: self.speeds.len(),
-            }));
-        }
+        self.check_starts(starts.len())?;
         let mut out = Vec::with_capacity(self.speeds.len());
         for (k, &speed) in self.speeds.iter().enumerate() {
             let (system, period) = build(speed)?;
             let (grid, _) = self.noisy_grid(period, noise)?;
-            let x0 = starts[if starts.len() == 1 { 0 } else { k }];
+            let x0 = starts[k.min(starts.len() - 1)];
             let sol = gaussian.solve(&system, 0.0, x0, Matrix2::zeros(), &grid)?;
             let (mut mu, mut var, mut sd) =
                 (Moments::default(), Moments::default(), Moments::default());
