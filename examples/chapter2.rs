@@ -1342,7 +1342,7 @@ fn table_2_4(
             THESIS_TABLE_2_4_DELTA_DOT[j],
             s1[1] * MM,
             0.0,
-            Tolerance::Report,
+            Tolerance::report("a snapshot that swings by tens of mm/s with ω1"),
         )?;
         rows.push(vec![
             r.mu.to_string(),

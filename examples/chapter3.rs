@@ -847,7 +847,7 @@ fn stochastic_speed(ctx: &mut Ctx, det: &PdfRun) -> Result<Vec<Form>, Error> {
         2.0,
         r,
         r_se,
-        Tolerance::Report,
+        Tolerance::report("read off a figure at one time"),
     )?;
     forms_tables(ctx, &forms, sd_det)?;
     Ok(forms)

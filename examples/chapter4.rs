@@ -866,10 +866,10 @@ fn comparison(report: &CorrectionReport, c: &Costs) -> Result<Comparison, BoxErr
     let mut comparison = Comparison::new();
     let names = ["mu1", "mu2", "sigma1", "sigma2"];
     let band = [
-        Tolerance::Report,
-        Tolerance::Report,
-        Tolerance::AtMost(2.0),
-        Tolerance::AtMost(2.0),
+        Tolerance::Factor(2.0),
+        Tolerance::Factor(2.0),
+        Tolerance::Factor(2.0),
+        Tolerance::Factor(2.0),
     ];
     for (method, e) in [
         ("statistical + eta", Some(report.corrected)),
@@ -885,7 +885,7 @@ fn comparison(report: &CorrectionReport, c: &Costs) -> Result<Comparison, BoxErr
                     THESIS_EQ_4_60[k],
                     e[k],
                     report.standard_error[k],
-                    band[k],
+                    band[k].clone(),
                 )?;
             }
         }
@@ -896,7 +896,13 @@ fn comparison(report: &CorrectionReport, c: &Costs) -> Result<Comparison, BoxErr
         ("H2, one training sample (s)", 125.284, c.training_sample),
         ("Table 4.2 saving at N_m = 100 (%)", 81.3, c.saving(100.0)),
     ] {
-        comparison.push(item, thesis, ours, 0.0, Tolerance::Report)?;
+        comparison.push(
+            item,
+            thesis,
+            ours,
+            0.0,
+            Tolerance::report("run time of another machine and solver"),
+        )?;
     }
     Ok(comparison)
 }

@@ -4,8 +4,9 @@ use core::fmt;
 use crate::csv_field::{quote, split_csv};
 use crate::error::{check, Error, Result};
 
-/// The acceptance band of one published number.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// The acceptance band of one published number. Every band is two-sided; a row without
+/// one says why ([`Tolerance::Report`]).
+#[derive(Debug, Clone, PartialEq)]
 pub enum Tolerance {
     /// `|ours − thesis| <= f |thesis|` (`f = 0.1` is "within 10 %").
     Relative(f64),
@@ -13,19 +14,64 @@ pub enum Tolerance {
     Absolute(f64),
     /// `|ours − thesis| <= k se`, `se` our standard error.
     StandardErrors(f64),
-    /// `ours <= thesis + k se`: at most the published value, up to `k` standard errors.
-    AtMost(f64),
-    /// Reported beside the thesis, with no acceptance band.
-    Report,
+    /// `thesis / f <= ours <= thesis f` (`f >= 1`; both of one sign): "within a factor of
+    /// `f`", for a number that is only known to its order (a share outside an interval, a
+    /// duration read off a figure).
+    Factor(f64),
+    /// The thesis's value lies in our `[low, high]` — for a number the thesis took from one
+    /// random path, compared with the range (say 10–90 %) of ours over many paths; `ours`
+    /// is then our median.
+    Contains {
+        /// Lower end of our range.
+        low: f64,
+        /// Upper end of our range.
+        high: f64,
+    },
+    /// Reported beside the thesis with no band, and why (non-empty).
+    Report(String),
 }
 
 impl Tolerance {
+    /// A report-only row with its reason.
+    pub fn report(reason: impl Into<String>) -> Self {
+        Self::Report(reason.into())
+    }
+
     fn validate(self) -> Result<Self> {
-        match self {
-            Self::Relative(v) | Self::Absolute(v) | Self::StandardErrors(v) | Self::AtMost(v) => {
-                check::non_negative("tolerance", v)?;
+        match &self {
+            Self::Relative(v) | Self::Absolute(v) | Self::StandardErrors(v) => {
+                check::non_negative("tolerance", *v)?;
             }
-            Self::Report => {}
+            Self::Factor(f) => {
+                check::finite("tolerance factor", *f)?;
+                if !(*f >= 1.0) {
+                    return Err(Error::Config(ConfigError::OutOfRange {
+                        name: "tolerance factor",
+                        value: *f,
+                        range: "[1, ∞)",
+                    }));
+                }
+            }
+            Self::Contains { low, high } => {
+                check::finite("range low", *low)?;
+                check::finite("range high", *high)?;
+                if !(low <= high) {
+                    return Err(Error::Config(ConfigError::OutOfRange {
+                        name: "range high",
+                        value: *high,
+                        range: "[low, ∞)",
+                    }));
+                }
+            }
+            Self::Report(reason) => {
+                if reason.trim().is_empty() || reason.contains('\n') {
+                    return Err(Error::Config(ConfigError::TooFew {
+                        name: "report reason",
+                        value: 0,
+                        min: 1,
+                    }));
+                }
+            }
         }
         Ok(self)
     }
@@ -38,20 +84,25 @@ impl Tolerance {
             Self::Relative(f) => Some(off <= f * thesis.abs()),
             Self::Absolute(a) => Some(off <= a),
             Self::StandardErrors(k) => Some(off <= k * se),
-            Self::AtMost(k) => Some(ours <= thesis + k * se),
-            Self::Report => None,
+            Self::Factor(f) => {
+                let r = ours / thesis;
+                Some(r.is_finite() && r > 0.0 && r <= f && r >= 1.0 / f)
+            }
+            Self::Contains { low, high } => Some(low <= thesis && thesis <= high),
+            Self::Report(_) => None,
         }
     }
 
     /// The label written to tables and CSV files, read back by [`Tolerance::parse`]:
-    /// `10%`, `±0.15`, `3 se`, `<=+2 se`, `-`.
+    /// `10%`, `±0.15`, `3 se`, `×2`, `in [0.2, 0.41]`, `report: why`.
     pub fn label(&self) -> String {
-        match *self {
+        match self {
             Self::Relative(f) => format!("{}%", f * 100.0),
             Self::Absolute(a) => format!("±{a}"),
             Self::StandardErrors(k) => format!("{k} se"),
-            Self::AtMost(k) => format!("<=+{k} se"),
-            Self::Report => "-".to_string(),
+            Self::Factor(f) => format!("×{f}"),
+            Self::Contains { low, high } => format!("in [{low}, {high}]"),
+            Self::Report(reason) => format!("report: {reason}"),
         }
     }
 
@@ -66,12 +117,21 @@ impl Tolerance {
                 s
             }
         };
-        match *self {
+        match self {
             Self::Relative(f) => format!("{}%", g(f * 100.0)),
-            Self::Absolute(a) => format!("±{}", number(a)),
-            Self::StandardErrors(k) => format!("{} se", g(k)),
-            Self::AtMost(k) => format!("<=+{} se", g(k)),
-            Self::Report => "-".to_string(),
+            Self::Absolute(a) => format!("±{}", number(*a)),
+            Self::StandardErrors(k) => format!("{} se", g(*k)),
+            Self::Factor(f) => format!("×{}", g(*f)),
+            Self::Contains { low, high } => format!("in [{}, {}]", number(*low), number(*high)),
+            Self::Report(_) => "report".to_string(),
+        }
+    }
+
+    /// The reason of a report-only row.
+    pub fn reason(&self) -> Option<&str> {
+        match self {
+            Self::Report(r) => Some(r),
+            _ => None,
         }
     }
 
@@ -89,10 +149,16 @@ impl Tolerance {
         };
         let number = |s: &str| s.trim().parse::<f64>().map_err(|_| bad());
         let t = text.trim();
-        let tol = if t == "-" {
-            Self::Report
-        } else if let Some(rest) = t.strip_prefix("<=+").and_then(|s| s.strip_suffix(" se")) {
-            Self::AtMost(number(rest)?)
+        let tol = if let Some(reason) = t.strip_prefix("report: ") {
+            Self::Report(reason.to_string())
+        } else if let Some(rest) = t.strip_prefix("in [").and_then(|s| s.strip_suffix(']')) {
+            let (low, high) = rest.split_once(", ").ok_or_else(bad)?;
+            Self::Contains {
+                low: number(low)?,
+                high: number(high)?,
+            }
+        } else if let Some(rest) = t.strip_prefix('×') {
+            Self::Factor(number(rest)?)
         } else if let Some(rest) = t.strip_suffix(" se") {
             Self::StandardErrors(number(rest)?)
         } else if let Some(rest) = t.strip_suffix('%') {
@@ -142,8 +208,8 @@ impl ComparisonRow {
         }
     }
     /// The acceptance band.
-    pub fn tolerance(&self) -> Tolerance {
-        self.tolerance
+    pub fn tolerance(&self) -> &Tolerance {
+        &self.tolerance
     }
     /// Whether ours is within the band (`None` if there is none).
     pub fn within(&self) -> Option<bool> {
@@ -408,10 +474,27 @@ mod tests {
             Tolerance::Relative(0.1),
         )
         .unwrap();
-        t.push("zero thesis", 0.0, 2.0, 0.0, Tolerance::Report)
+        t.push(
+            "zero thesis",
+            0.0,
+            2.0,
+            0.0,
+            Tolerance::report("a sign, not a size"),
+        )
+        .unwrap();
+        t.push("factor", 7.19, 8.0, 0.5, Tolerance::Factor(2.0))
             .unwrap();
-        t.push("at most", 7.19, 8.0, 0.5, Tolerance::AtMost(2.0))
-            .unwrap();
+        t.push(
+            "one path",
+            0.44,
+            0.31,
+            0.0,
+            Tolerance::Contains {
+                low: 0.2,
+                high: 0.41,
+            },
+        )
+        .unwrap();
         t.push("pp", 91.0, 85.0, 2.0, Tolerance::Absolute(10.0))
             .unwrap();
         t.push("se", 93.0, 80.0, 2.0, Tolerance::StandardErrors(3.0))
@@ -421,9 +504,28 @@ mod tests {
         let within: Vec<_> = t.rows().iter().map(|r| r.within()).collect();
         assert_eq!(
             within,
-            [Some(true), None, Some(true), Some(true), Some(false)]
+            [
+                Some(true),
+                None,
+                Some(true),
+                Some(false),
+                Some(true),
+                Some(false)
+            ]
         );
-        assert_eq!(t.outside().count(), 1);
+        assert_eq!(t.outside().count(), 2);
+    }
+
+    #[test]
+    fn factor_is_two_sided_and_needs_one_sign() {
+        let f = Tolerance::Factor(2.0);
+        assert_eq!(f.within(10.0, 5.0, 0.0), Some(true));
+        assert_eq!(f.within(10.0, 20.0, 0.0), Some(true));
+        assert_eq!(f.within(10.0, 4.9, 0.0), Some(false));
+        assert_eq!(f.within(10.0, 20.1, 0.0), Some(false));
+        assert_eq!(f.within(10.0, 0.0, 0.0), Some(false));
+        assert_eq!(f.within(10.0, -10.0, 0.0), Some(false));
+        assert_eq!(f.within(0.0, 0.0, 0.0), Some(false));
     }
 
     #[test]
@@ -453,9 +555,24 @@ mod tests {
     #[test]
     fn bad_rows_are_refused() {
         let mut t = Comparison::new();
-        assert!(t.push("", 1.0, 1.0, 0.0, Tolerance::Report).is_err());
-        assert!(t.push("x", f64::NAN, 1.0, 0.0, Tolerance::Report).is_err());
-        assert!(t.push("x", 1.0, 1.0, -1.0, Tolerance::Report).is_err());
+        let why = || Tolerance::report("why");
+        assert!(t.push("", 1.0, 1.0, 0.0, why()).is_err());
+        assert!(t.push("x", f64::NAN, 1.0, 0.0, why()).is_err());
+        assert!(t.push("x", 1.0, 1.0, -1.0, why()).is_err());
+        assert!(t.push("x", 1.0, 1.0, 0.0, Tolerance::report(" ")).is_err());
+        assert!(t.push("x", 1.0, 1.0, 0.0, Tolerance::Factor(0.5)).is_err());
+        assert!(t
+            .push(
+                "x",
+                1.0,
+                1.0,
+                0.0,
+                Tolerance::Contains {
+                    low: 2.0,
+                    high: 1.0
+                }
+            )
+            .is_err());
         assert!(t
             .push("x", 1.0, 1.0, 0.0, Tolerance::Relative(-0.1))
             .is_err());
