@@ -188,6 +188,57 @@ pub struct Chapter2Values {
     pub load_frequency: f64,
     /// Hold time of the sampled noise of Table 2.2 (s): `r = s² h`.
     pub noise_hold_time: f64,
+    /// How the thesis's printed loads and the stiffness are read ([`UnitReading`]).
+    pub units: UnitReading,
+}
+
+/// How Chapter 2's printed numbers are read. Table 2.1 gives lengths in mm, ρ in kg/mm³ and
+/// E in N/mm²; the loads of Tables 2.2–2.3 (`Φ0 = 2×10⁴`, …) carry no unit. The model is
+/// always solved in SI; a reading says what the printed loads and the stiffness values
+/// mean in it (`docs/assumptions.md` compares the readings against every printed number).
+///
+/// `Q = q3 + μ(q1 + θ1 q2)` is `R²/J`, the same number in mm and in m, so the readings
+/// differ only in the loads and in the force unit of the stiffness:
+///
+/// | reading | loads `Φ` | stiffness | contact mode at `K̄` |
+/// |---|---|---|---|
+/// | [`UnitReading::Si`] | m/s² | N/m | `√(q3 K̄)` |
+/// | [`UnitReading::Millimetre`] | mm/s² (÷1000 in SI) | kg/s² (= N/m) | `√(q3 K̄)` |
+/// | [`UnitReading::MillimetreNewton`] | mm/s² (÷1000) | N/m, entered as N/mm (÷1000) | `√(q3 K̄ / 1000)` |
+///
+/// [`UnitReading::MillimetreNewton`] is a script that keeps mm, kg and s with forces in
+/// newtons: its accelerations `q3 K g` come out in N/kg = m/s² but are integrated as
+/// mm/s², so every stiffness-over-inertia ratio is 1000 times smaller than the physical
+/// one. Its dynamics are those of [`UnitReading::Millimetre`] at a stiffness 1000 times
+/// smaller; it differs in what the stiffness value means physically.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum UnitReading {
+    /// SI throughout: `Φ` in m/s², stiffness in N/m.
+    #[default]
+    Si,
+    /// A script consistent in mm, kg and s: `Φ` in mm/s², stiffness in kg/s².
+    Millimetre,
+    /// A script in mm, kg and s with forces in N: `Φ` in mm/s², stiffness in N/mm.
+    MillimetreNewton,
+}
+
+impl UnitReading {
+    /// The SI value of a printed load: `Φ_SI = scale · Φ_printed`.
+    pub fn load_scale(self) -> f64 {
+        match self {
+            Self::Si => 1.0,
+            Self::Millimetre | Self::MillimetreNewton => 1.0e-3,
+        }
+    }
+
+    /// The stiffness the model integrates over the physical one (1, or 10⁻³ for a force
+    /// unit lost in a mm script).
+    pub fn stiffness_scale(self) -> f64 {
+        match self {
+            Self::Si | Self::Millimetre => 1.0,
+            Self::MillimetreNewton => 1.0e-3,
+        }
+    }
 }
 
 /// How [`Chapter2Values::damping`] is given.
@@ -212,6 +263,7 @@ impl Chapter2Values {
         roll_angle: RollAngle::Literal,
         load_frequency: 100.0,
         noise_hold_time: 1.0e-3,
+        units: UnitReading::Si,
     };
 
     /// The earlier values, read off the thesis's figures by eye: Table 3.3's stiffness,
@@ -225,6 +277,7 @@ impl Chapter2Values {
         roll_angle: RollAngle::Wrapped,
         load_frequency: 100.0,
         noise_hold_time: 1.0e-4,
+        units: UnitReading::Si,
     };
 
     /// The mean stiffness over a mesh cycle, `K̄ = f k_double + (1 − f) k_single`,
@@ -234,13 +287,30 @@ impl Chapter2Values {
         f * self.k_double + (1.0 - f) * self.k_single
     }
 
-    /// The contact mode's natural frequency at μ = 0, `√(q3 K̄)` (rad/s).
+    /// The stiffness levels the model integrates (N/m): `(k_double, k_single)` times
+    /// [`UnitReading::stiffness_scale`].
+    pub fn model_stiffness(&self) -> (f64, f64) {
+        let s = self.units.stiffness_scale();
+        (s * self.k_double, s * self.k_single)
+    }
+
+    /// A printed load of Chapter 2 in the model's SI unit (m/s²).
+    pub fn load(&self, printed: f64) -> f64 {
+        self.units.load_scale() * printed
+    }
+
+    /// The contact mode's natural frequency at μ = 0, `√(q3 K̄)` (rad/s), `K̄` as the
+    /// model integrates it.
     ///
     /// # Errors
     ///
     /// Those of [`chapter2_geometry`].
     pub fn contact_frequency(&self) -> Result<f64> {
-        Ok((chapter2_geometry()?.friction_factors().q3 * self.mean_stiffness()).sqrt())
+        Ok((chapter2_geometry()?.friction_factors().q3 * self.model_mean_stiffness()).sqrt())
+    }
+
+    fn model_mean_stiffness(&self) -> f64 {
+        self.units.stiffness_scale() * self.mean_stiffness()
     }
 
     /// The contact damping coefficient α of Eq. 2.15 (N s/m²).
@@ -252,7 +322,8 @@ impl Chapter2Values {
         Ok(match self.damping {
             ContactDampingValue::Coefficient(alpha) => alpha,
             ContactDampingValue::Ratio(zeta) => {
-                2.0 * zeta * self.contact_frequency()? * self.mean_stiffness() / CH2_PHI0
+                2.0 * zeta * self.contact_frequency()? * self.model_mean_stiffness()
+                    / self.load(CH2_PHI0)
             }
         })
     }
@@ -266,7 +337,8 @@ impl Chapter2Values {
         Ok(match self.damping {
             ContactDampingValue::Ratio(zeta) => zeta,
             ContactDampingValue::Coefficient(alpha) => {
-                alpha * CH2_PHI0 / (2.0 * self.contact_frequency()? * self.mean_stiffness())
+                alpha * self.load(CH2_PHI0)
+                    / (2.0 * self.contact_frequency()? * self.model_mean_stiffness())
             }
         })
     }
@@ -301,9 +373,10 @@ pub fn chapter2_geometry() -> Result<DiscPair> {
 
 /// Chapter 2's square-wave mesh stiffness, indexed by the pinion angle (period `2π/Z1`).
 pub fn chapter2_stiffness_with(values: &Chapter2Values) -> Result<SquareWave> {
+    let (k_double, k_single) = values.model_stiffness();
     SquareWave::from_contact_ratio(
-        values.k_double,
-        values.k_single,
+        k_double,
+        k_single,
         chapter2_geometry()?.mesh_angle(),
         values.contact_ratio,
     )
@@ -341,7 +414,7 @@ pub fn chapter2_load() -> Result<FourierSeries> {
 /// The load noise of Table 2.2 as white noise: `r = s² h` with `s = 5×10³` and the hold
 /// time of `values`.
 pub fn chapter2_noise_with(values: &Chapter2Values) -> Result<WhiteNoise> {
-    WhiteNoise::from_held_std(CH2_NOISE_STD, values.noise_hold_time)
+    WhiteNoise::from_held_std(values.load(CH2_NOISE_STD), values.noise_hold_time)
 }
 
 /// [`chapter2_noise_with`] the identified values.
@@ -372,8 +445,12 @@ pub fn chapter2_with(
     mu: f64,
 ) -> Result<FrictionPair<SquareWave, FourierSeries>> {
     let load = FourierSeries::cosine(
-        CH2_PHI0,
-        &[Harmonic::new(CH2_PHI1, values.load_frequency, 0.0)?],
+        values.load(CH2_PHI0),
+        &[Harmonic::new(
+            values.load(CH2_PHI1),
+            values.load_frequency,
+            0.0,
+        )?],
     )?;
     chapter2_pair(values, mu, load)
 }
@@ -394,12 +471,23 @@ pub fn chapter2_constant_load_with(
     values: &Chapter2Values,
     mu: f64,
 ) -> Result<FrictionPair<SquareWave, Constant>> {
-    chapter2_pair(values, mu, Constant::new(CH2_PHI0)?)
+    chapter2_pair(values, mu, Constant::new(values.load(CH2_PHI0))?)
 }
 
-/// Table 2.3's Gaussian diffusion load: `λ = 0`, `σ = 5×10³`, `Φ(0) ~ N(2×10⁴, (5×10³)²)`.
+/// Table 2.3's Gaussian diffusion load: `λ = 0`, `σ = 5×10³`, `Φ(0) ~ N(2×10⁴, (5×10³)²)`
+/// (SI).
 pub fn chapter2_diffusion_load() -> Result<DiffusionLoad> {
-    DiffusionLoad::new(0.0, 5.0e3, 2.0e4, 5.0e3)
+    chapter2_diffusion_load_with(&Chapter2Values::IDENTIFIED)
+}
+
+/// Table 2.3's Gaussian diffusion load in the unit reading of `values`.
+pub fn chapter2_diffusion_load_with(values: &Chapter2Values) -> Result<DiffusionLoad> {
+    DiffusionLoad::new(
+        0.0,
+        values.load(5.0e3),
+        values.load(2.0e4),
+        values.load(5.0e3),
+    )
 }
 
 /// Chapter 2's friction model driven by Table 2.3's diffusion load (Section 2.5), with
@@ -411,7 +499,7 @@ pub fn chapter2_diffusion_with(
 ) -> Result<DiffusionLoaded<FrictionPair<SquareWave, Constant>>> {
     DiffusionLoaded::new(
         chapter2_pair(values, mu, Constant::new(0.0)?)?,
-        chapter2_diffusion_load()?,
+        chapter2_diffusion_load_with(values)?,
     )
 }
 
@@ -436,8 +524,12 @@ pub fn chapter2_two_dof_with(
     let t2 = -rb2 / q3;
     let torque = |scale: f64| {
         FourierSeries::cosine(
-            scale * CH2_PHI0,
-            &[Harmonic::new(scale * CH2_PHI1, values.load_frequency, 0.0)?],
+            scale * values.load(CH2_PHI0),
+            &[Harmonic::new(
+                scale * values.load(CH2_PHI1),
+                values.load_frequency,
+                0.0,
+            )?],
         )
     };
     Ok(TwoDofFrictionPair::new(

@@ -199,14 +199,14 @@ fn print_settings(args: &NoiseArgs) -> Result<(), Error> {
     println!("  model        Eq. 2.15, Table 2.1 pair, load Phi0 + Phi1 cos(w t) + xi(t) (Eq. 2.19, Table 2.2)");
     println!(
         "  load         Phi0 = {:.1e} m/s^2, Phi1 = {:.1e} m/s^2, w = {} rad/s",
-        presets::CH2_PHI0,
-        presets::CH2_PHI1,
+        args.values.load(presets::CH2_PHI0),
+        args.values.load(presets::CH2_PHI1),
         args.values.load_frequency
     );
     println!(
         "  noise        white, intensity r = s^2 h = {:.3e} m^2/s^3 (s = {:.1e} m/s^2, h = {:.0e} s)",
         noise.intensity(),
-        presets::CH2_NOISE_STD,
+        args.values.load(presets::CH2_NOISE_STD),
         args.values.noise_hold_time
     );
     println!("  friction     mu = 0 and mu = 0.04; start at rest, delta = delta_dot = 0");
@@ -222,7 +222,7 @@ fn print_settings(args: &NoiseArgs) -> Result<(), Error> {
     );
     println!(
         "               against a contact-damping decay rate of about {:.0} 1/s: keep it well below",
-        args.values.contact_damping()? * presets::CH2_PHI0 / (2.0 * args.values.mean_stiffness())
+        args.values.damping_ratio()? * args.values.contact_frequency()?
     );
     println!(
         "  ensemble     {} paths per mu (+ {}-path pilot for the histogram ranges), seed {}",
@@ -733,7 +733,7 @@ pub fn stiffest_mode_of(values: &presets::Chapter2Values, t_end: f64) -> Result<
     let q_max = friction
         .q_factor(theta_max * (1.0 - 1e-12))
         .max(friction.q_factor(0.0));
-    Ok((q_max * values.k_double).sqrt())
+    Ok((q_max * values.model_stiffness().0).sqrt())
 }
 
 /// The response under the constant load S1 = Φ0 from rest: what Table 2.4 prints (δ and
