@@ -55,10 +55,11 @@ use geardyn::integrate::Rk4;
 use geardyn::presets;
 use geardyn::studies::{
     enough_paths, CenterDistanceSummary, Comparison, EnsembleSweep, SafetyTable, Start,
-    StroboscopicSettling, Tolerance,
+    StroboscopicSettling,
 };
 use geardyn::system::{DiffusionLoaded, FrictionPair, LoadInput, State, System};
 use support::ch2::{self, Bars, NoiseArgs};
+use support::ch2_rows::{self, Share, Transients};
 use support::cli::{Common, Values};
 use support::{
     boxplot_figure, heatmap_overlay_figure, line_figure, markdown_table, panel_figure, BoxSpec,
@@ -102,7 +103,7 @@ const PATH_SPACING: f64 = 1.0e-4;
 const SETTLED_AFTER: f64 = 0.5;
 
 /// Section 2.5: friction coefficients, horizon, the center-distance window.
-const MUS_25: [f64; 6] = [0.0, 0.01, 0.02, 0.03, 0.04, 0.05];
+const MUS_25: [f64; 6] = ch2_rows::SECTION_2_5_MUS;
 const MU_25: f64 = 0.04;
 const WINDOW: (f64, f64) = (0.35, 0.4);
 /// Output spacing before the window and inside it (s).
@@ -115,18 +116,22 @@ const FIG_2_14_FROM: f64 = 0.005;
 /// The times of Fig. 2.18 (s).
 const JOINT_TIMES: [f64; 4] = [0.3, 0.33, 0.36, 0.4];
 /// Realisations of the thesis's center-distance count (93 of 100).
-const THESIS_REALISATIONS: usize = 100;
+const THESIS_REALISATIONS: usize = ch2_rows::ABOVE_S1_PATHS;
 /// Safety intervals of Table 2.5: δ in mm, δ̇ in the thesis's (unstated) unit.
 const SAFE_DELTA: (f64, f64) = (0.04, 0.055);
 const SAFE_DELTA_DOT: (f64, f64) = (-16.0, 16.0);
 
-/// Thesis values transcribed from the text.
-const THESIS_TABLE_2_4_DELTA: [f64; 6] = [0.0515, 0.0431, 0.0511, 0.0515, 0.0508, 0.0453];
-const THESIS_TABLE_2_4_DELTA_DOT: [f64; 6] = [-2.167, -10.59, 7.079, 6.854, -9.459, -28.38];
-const THESIS_TABLE_2_5_DELTA: [f64; 6] = [91.0, 89.0, 85.0, 76.0, 87.0, 85.0];
-const THESIS_TABLE_2_5_DELTA_DOT: [f64; 6] = [80.0, 79.0, 90.0, 90.0, 89.0, 87.0];
+/// Thesis values transcribed from the text (`examples/support/ch2_rows.rs`, the one place
+/// of Chapter 2's printed numbers and their bands).
+const THESIS_TABLE_2_4_DELTA: [f64; 6] = ch2_rows::TABLE_2_4_DELTA;
+const THESIS_TABLE_2_4_DELTA_DOT: [f64; 6] = ch2_rows::TABLE_2_4_DELTA_DOT;
+const THESIS_TABLE_2_5_DELTA: [f64; 6] = ch2_rows::TABLE_2_5_DELTA;
+const THESIS_TABLE_2_5_DELTA_DOT: [f64; 6] = ch2_rows::TABLE_2_5_DELTA_DOT;
 /// Center distances at μ = 0.04 over [0.35, 0.4] s (mm/s^½): S1, S2, S3.
-const THESIS_CENTER: [f64; 3] = [0.34, 0.44, 0.59];
+const THESIS_CENTER: [f64; 3] = ch2_rows::CENTER;
+/// Fig. 2.14's settling rule: the final level is δ's mean from this time to 0.4 s; a path
+/// whose settling time is not before it is "not steady by 0.4 s".
+const STEADY_LEVEL_FROM: f64 = 0.375;
 
 fn main() {
     let cli = Cli::parse();
@@ -189,8 +194,23 @@ fn run(s: &Settings) -> Result<(), Error> {
 
     let mut comparison = Comparison::new();
     section_2_3(s, &mut out, &mut tables)?;
-    section_2_4(s, &mut out, &mut tables, &mut comparison)?;
-    section_2_5(s, &mut out, &mut tables, &mut comparison)?;
+    let white_noise = section_2_4(s, &mut out, &mut tables, &mut comparison)?;
+    let mut rows_2_5 = Comparison::new();
+    let (s1_settling, not_steady) = section_2_5(s, &mut out, &mut tables, &mut rows_2_5)?;
+    comparison.extend(ch2_rows::transients(&Transients {
+        deterministic_mu004: white_noise[0],
+        stochastic_mu004: white_noise[1],
+        stochastic_mu0: white_noise[2],
+        s1: s1_settling,
+        not_steady,
+    })?);
+    comparison.extend(rows_2_5);
+    emit(
+        &mut tables,
+        "The bands of comparison.csv and why (examples/support/ch2_rows.rs)",
+        &ch2_rows::bands_markdown(),
+        &[],
+    );
 
     println!("== Every number beside the thesis's (comparison.csv) ==");
     println!("{comparison}");
@@ -284,12 +304,14 @@ fn section_2_3(s: &Settings, out: &mut Output, tables: &mut String) -> Result<()
 // Section 2.4
 // ---------------------------------------------------------------------------------------
 
+/// Section 2.4; returns the transient durations of Figs. 2.6 and 2.8 (deterministic
+/// μ = 0.04, stochastic μ = 0.04, stochastic μ = 0; `None`: not settled).
 fn section_2_4(
     s: &Settings,
     out: &mut Output,
     tables: &mut String,
     comparison: &mut Comparison,
-) -> Result<(), Error> {
+) -> Result<[Option<f64>; 3], Error> {
     println!("== Section 2.4: white-noise load (Table 2.2) ==");
     // Figs. 2.9–2.12 and the moments: the quickstart's study.
     let study = ch2::white_noise_study(&NoiseArgs {
@@ -506,7 +528,8 @@ fn transient_durations(
     grid: &[f64],
     paths: &[SinglePath],
     study: &ch2::NoiseStudy,
-) -> Result<(), Error> {
+) -> Result<[Option<f64>; 3], Error> {
+    let mut measured = [None; 3];
     let settle =
         Settling::relative(0.05)?.with_final_level(FinalLevel::MeanAfter(SETTLED_AFTER))?;
     let mesh_period = presets::chapter2_geometry()?.mesh_angle() / s.values.pinion_speed;
@@ -521,15 +544,28 @@ fn transient_durations(
         } else {
             ("0.6 (Fig. 2.6)", "0.3 (Fig. 2.6)")
         };
-        for (series, states, thesis) in [
+        for (series, states, thesis, deterministic) in [
             (
                 "δ, deterministic load, one path",
                 &p.deterministic,
                 thesis_de,
+                true,
             ),
-            ("δ, stochastic load, one path", &p.stochastic, thesis_st),
+            (
+                "δ, stochastic load, one path",
+                &p.stochastic,
+                thesis_st,
+                false,
+            ),
         ] {
             let d = strobe.duration(grid, &delta(states))?;
+            // the rows of ch2_rows::transients (the thesis gives no deterministic μ = 0 time)
+            match (p.mu == 0.0, deterministic) {
+                (false, true) => measured[0] = d.duration(),
+                (false, false) => measured[1] = d.duration(),
+                (true, false) => measured[2] = d.duration(),
+                (true, true) => {}
+            }
             rows.push(vec![
                 series.to_string(),
                 p.mu.to_string(),
@@ -560,7 +596,7 @@ fn transient_durations(
             &format!("Ours: first time after which δ stays within ±5 % of its mean over t ≥ {SETTLED_AFTER} s (geardyn::analysis::Settling), sampled once per mesh period ({:.1} ms) for single paths, every 5 ms for ensemble statistics.", mesh_period * 1e3),
         ],
     );
-    Ok(())
+    Ok(measured)
 }
 
 // ---------------------------------------------------------------------------------------
@@ -578,6 +614,10 @@ struct Diffusion {
     s23: Vec<Vec<State<3>>>,
     /// The deterministic S1 run on the grid.
     s1: Vec<State<3>>,
+    /// Fig. 2.14: the time from which each path is steady ([`steady_from`]; `None`: not
+    /// steady by 0.4 s), and S1's.
+    steady: Vec<Option<f64>>,
+    s1_steady: Option<f64>,
     excluded: u64,
     wall: f64,
 }
@@ -608,12 +648,14 @@ impl DiffusionGrid {
     }
 }
 
+/// Section 2.5; returns Fig. 2.14's measured values at μ = 0.04: the time from which S1
+/// is steady, and the share of the paths not steady by 0.4 s.
 fn section_2_5(
     s: &Settings,
     out: &mut Output,
     tables: &mut String,
     comparison: &mut Comparison,
-) -> Result<(), Error> {
+) -> Result<(Option<f64>, Share), Error> {
     println!("== Section 2.5: diffusion load (Table 2.3) ==");
     let grid = DiffusionGrid::new();
     let load = presets::chapter2_diffusion_load()?;
@@ -653,12 +695,95 @@ fn section_2_5(
         .find(|r| r.mu == MU_25)
         .ok_or("mu = 0.04 missing")?;
     figs_2_13_2_14(s, out)?;
+    let fig_2_14 = fig_2_14_steady(tables, r4)?;
     fig_2_15(s, out, &grid, r4)?;
     center_distances(out, tables, comparison, &runs, r4)?;
     fig_2_18(out, &grid, r4)?;
     let at_end = figs_2_19_2_20(out, &runs, grid.t.len() - 1)?;
     table_2_4(tables, comparison, &runs, &at_end, grid.t.len() - 1)?;
-    table_2_5(tables, comparison, &runs, &at_end)
+    table_2_5(tables, comparison, &runs, &at_end)?;
+    Ok(fig_2_14)
+}
+
+/// The output indices nearest to every mesh period `k T` up to the grid's end (repeats
+/// dropped): samples one mesh period apart, which remove the mesh ripple.
+fn strobe_indices(t: &[f64], period: f64) -> Vec<usize> {
+    let end = t.last().copied().unwrap_or(0.0);
+    let mut idx: Vec<usize> = Vec::new();
+    let mut k = 0usize;
+    while k as f64 * period <= end + 1e-12 && !t.is_empty() {
+        let target = k as f64 * period;
+        let i = t.partition_point(|&g| g < target).min(t.len() - 1);
+        let i = if i > 0 && target - t[i - 1] < t[i] - target {
+            i - 1
+        } else {
+            i
+        };
+        if idx.last() != Some(&i) {
+            idx.push(i);
+        }
+        k += 1;
+    }
+    idx
+}
+
+/// Fig. 2.14's rule: δ (the first state component) sampled at `strobe` must stay within
+/// ±5 % of its mean over [[`STEADY_LEVEL_FROM`], 0.4] s; the settling time if it is
+/// before [`STEADY_LEVEL_FROM`], else `None` (not steady by 0.4 s).
+fn steady_from(t: &[f64], states: &[State<3>], strobe: &[usize]) -> geardyn::Result<Option<f64>> {
+    let rule =
+        Settling::relative(0.05)?.with_final_level(FinalLevel::MeanAfter(STEADY_LEVEL_FROM))?;
+    let ts: Vec<f64> = strobe.iter().map(|&i| t[i]).collect();
+    let xs: Vec<f64> = strobe.iter().map(|&i| states[i][0]).collect();
+    Ok(rule
+        .duration(&ts, &xs)?
+        .settling_time()
+        .filter(|&t| t < STEADY_LEVEL_FROM))
+}
+
+/// Fig. 2.14's transient durations at μ = 0.04: S1's, S2's and S3's (paths 0 and 1) and
+/// the share of all paths not steady by 0.4 s, as a table; returns S1's and the share.
+fn fig_2_14_steady(tables: &mut String, r4: &Diffusion) -> Result<(Option<f64>, Share), Error> {
+    let n = r4.steady.len() as u64;
+    let unsettled = r4.steady.iter().filter(|d| d.is_none()).count() as u64;
+    let p = geardyn::analysis::Proportion::from_counts(unsettled, n)?;
+    let fmt = |d: Option<f64>| d.map_or("not steady by 0.4 s".to_string(), |d| format!("{d:.4}"));
+    let mut rows = vec![vec![
+        "S1 (constant load)".to_string(),
+        "0.35".into(),
+        fmt(r4.s1_steady),
+    ]];
+    for (k, name) in ["S2 (path 0)", "S3 (path 1)"].iter().enumerate() {
+        if let Some(d) = r4.steady.get(k) {
+            rows.push(vec![
+                name.to_string(),
+                "not steady by 0.4 s".into(),
+                fmt(*d),
+            ]);
+        }
+    }
+    rows.push(vec![
+        format!("paths not steady by 0.4 s, all {n}"),
+        "2 of 2".into(),
+        format!(
+            "{:.1} % ± {:.1} % ({unsettled} of {n})",
+            p.percent(),
+            100.0 * p.standard_error()
+        ),
+    ]);
+    emit(
+        tables,
+        "Section 2.5.1.1: transient durations under the three loads (Fig. 2.14), μ = 0.04 (s)",
+        &markdown_table(&["load", "thesis (by eye)", "ours"], &rows),
+        &[&format!("Ours: the time from which δ, sampled once per mesh period, stays within ±5 % of its mean over [{STEADY_LEVEL_FROM}, 0.4] s; not steady when that time is not before {STEADY_LEVEL_FROM} s. ± is the binomial standard error.")],
+    );
+    Ok((
+        r4.s1_steady,
+        Share {
+            percent: p.percent(),
+            se: 100.0 * p.standard_error(),
+        },
+    ))
 }
 
 /// The Section 2.5 sweep: an ensemble per μ of [`MUS_25`] under the diffusion load from
@@ -676,6 +801,8 @@ fn diffusion_runs(s: &Settings, grid: &DiffusionGrid) -> Result<Vec<Diffusion>, 
         .batch_size(64.min((s.paths_diffusion as usize).div_ceil(2)))?
         .save(SavePaths::All)
         .non_finite(NonFinitePolicy::Exclude);
+    let mesh_period = presets::chapter2_geometry()?.mesh_angle() / s.values.pinion_speed;
+    let strobe = strobe_indices(&grid.t, mesh_period);
     let bars = Bars::new("S2.5 mu=", &MUS_25);
     let points = EnsembleSweep::new(config)
         .start(Start::Sampled(&|system: &DiffusionPair, rng| {
@@ -707,12 +834,19 @@ fn diffusion_runs(s: &Settings, grid: &DiffusionGrid) -> Result<Vec<Diffusion>, 
                 let x0 = State::<3>::new(0.0, 0.0, load.initial_mean());
                 let s1 = Rk4::new(s.dt)?.solve_to_grid(system, x0, &grid.t)?;
                 let s1_center = window.of_samples(&grid.t, &s1)? * MM;
+                let steady = saved
+                    .iter()
+                    .map(|p| steady_from(&grid.t, &p.states, &strobe))
+                    .collect::<geardyn::Result<_>>()?;
+                let s1_steady = steady_from(&grid.t, &s1, &strobe)?;
                 Ok(Diffusion {
                     mu,
                     center: CenterDistanceSummary::new(center, s1_center)?,
                     joint,
                     s23: saved[..2].iter().map(|p| p.states.clone()).collect(),
                     s1,
+                    steady,
+                    s1_steady,
                     excluded: result.stats().excluded(),
                     wall: 0.0,
                 })
@@ -947,26 +1081,21 @@ fn center_distances(
             format!("{:.2}", THESIS_CENTER[k]),
             format!("{:.3}", r4_row[k]),
         ]);
-        comparison.push(
-            format!("center distance {} (mm/s^1/2), mu = 0.04", LOADS[k]),
-            THESIS_CENTER[k],
-            r4_row[k],
-            0.0,
-            Tolerance::Relative(0.2),
-        )?;
     }
+    let d = r4.center.distances();
+    rows.push(vec![
+        format!("our 10 %, 50 %, 90 % quantiles over {} paths", d.len()),
+        "—".into(),
+        format!(
+            "{:.3}, {:.3}, {:.3}",
+            quantile(d, 0.1)?,
+            quantile(d, 0.5)?,
+            quantile(d, 0.9)?
+        ),
+    ]);
+    comparison.extend(ch2_rows::center_distances(r4.center.reference(), d)?);
     let above_first = r4.center.above_first(THESIS_REALISATIONS)?;
     let above_all = r4.center.above();
-    comparison.push(
-        format!(
-            "paths above S1, first {} (%), mu = 0.04",
-            above_first.trials()
-        ),
-        93.0,
-        above_first.percent(),
-        100.0 * above_first.standard_error(),
-        Tolerance::StandardErrors(3.0),
-    )?;
     for (p, which, d) in [(above_first, "first", 0), (above_all, "all", 1)] {
         rows.push(vec![
             format!("fraction of paths above S1, {which} {}", p.trials()),
@@ -986,11 +1115,16 @@ fn center_distances(
         &markdown_table(&["load", "thesis", "ours"], &rows),
         &["Ours: δ in mm, δ̇ in mm/s, extrema over samples 2 µs apart; S1 by RK4 under the constant load Φ = 2×10⁴ m/s²; ± is the binomial standard error."],
     );
-    fig_2_17(out, tables, runs)
+    fig_2_17(out, tables, comparison, runs)
 }
 
 /// Fig. 2.17: the boxplots of the center distances against μ, and their table.
-fn fig_2_17(out: &mut Output, tables: &mut String, runs: &[Diffusion]) -> Result<(), Error> {
+fn fig_2_17(
+    out: &mut Output,
+    tables: &mut String,
+    comparison: &mut Comparison,
+    runs: &[Diffusion],
+) -> Result<(), Error> {
     let mut boxes = Vec::new();
     let mut rows = Vec::new();
     let mut box_cols: Vec<Vec<f64>> = vec![Vec::new(); 8];
@@ -1036,6 +1170,14 @@ fn fig_2_17(out: &mut Output, tables: &mut String, runs: &[Diffusion]) -> Result
         ),
         &["Thesis: Fig. 2.17 only; widest ranges at μ = 0.01 and 0.03, narrowest at 0 and 0.02 (text)."],
     );
+    let ranges: Vec<(f64, f64)> = runs
+        .iter()
+        .map(|r| {
+            let five = r.center.five();
+            (r.mu, five[4] - five[0])
+        })
+        .collect();
+    comparison.extend(ch2_rows::fig_2_17_ranking(&ranges)?);
     Ok(())
 }
 
@@ -1323,27 +1465,14 @@ fn table_2_4(
     end: usize,
 ) -> Result<(), Error> {
     let mut rows = Vec::new();
+    let mut measured = Vec::new();
+    let mut not_near = Vec::new();
     for (j, r) in runs.iter().enumerate() {
         let d = MomentEstimate::from_samples(&at_end[0][j])?;
         let v = MomentEstimate::from_samples(&at_end[1][j])?;
         let s1 = r.s1[end];
-        comparison.push(
-            format!("Table 2.4 delta at 0.4 s under S1 (mm), mu = {}", r.mu),
-            THESIS_TABLE_2_4_DELTA[j],
-            s1[0] * MM,
-            0.0,
-            Tolerance::Relative(0.1),
-        )?;
-        comparison.push(
-            format!(
-                "Table 2.4 delta_dot at 0.4 s under S1 (mm/s), mu = {}",
-                r.mu
-            ),
-            THESIS_TABLE_2_4_DELTA_DOT[j],
-            s1[1] * MM,
-            0.0,
-            Tolerance::report("a snapshot that swings by tens of mm/s with ω1"),
-        )?;
+        measured.push((r.mu, s1[0] * MM, s1[1] * MM));
+        not_near.push((r.mu, v.mean(), v.mean_se(), s1[1] * MM));
         rows.push(vec![
             r.mu.to_string(),
             format!("{}", THESIS_TABLE_2_4_DELTA[j]),
@@ -1375,6 +1504,8 @@ fn table_2_4(
         ),
         &["Thesis δ̇ unit unstated (mm/s assumed). S1: RK4 at the SRA1 step under Φ = 2×10⁴ m/s² from rest."],
     );
+    comparison.extend(ch2_rows::table_2_4(&measured)?);
+    comparison.extend(ch2_rows::figs_2_19_2_20(&not_near)?);
     Ok(())
 }
 
@@ -1395,25 +1526,17 @@ fn table_2_5(
         format!("{:.1} ± {:.1}", p.percent(), 100.0 * p.standard_error())
     };
     let mut rows = Vec::new();
+    let mut measured = Vec::new();
+    let share = |p: &geardyn::analysis::Proportion| Share {
+        percent: p.percent(),
+        se: 100.0 * p.standard_error(),
+    };
     for (j, r) in runs.iter().enumerate() {
         let (d, v) = (&at_end[0][j], &at_end[1][j]);
         let [pd, pv, pv_m] = safety.row(&[d, v, v])?[..] else {
             return Err("a safety row has three columns".into());
         };
-        comparison.push(
-            format!("Table 2.5 delta in [0.04, 0.055] mm (%), mu = {}", r.mu),
-            THESIS_TABLE_2_5_DELTA[j],
-            pd.percent(),
-            100.0 * pd.standard_error(),
-            Tolerance::Absolute(10.0),
-        )?;
-        comparison.push(
-            format!("Table 2.5 delta_dot in [-16, 16] mm/s (%), mu = {}", r.mu),
-            THESIS_TABLE_2_5_DELTA_DOT[j],
-            pv.percent(),
-            100.0 * pv.standard_error(),
-            Tolerance::Absolute(10.0),
-        )?;
+        measured.push((r.mu, share(&pd), share(&pv)));
         rows.push(vec![
             r.mu.to_string(),
             format!("{}", THESIS_TABLE_2_5_DELTA[j]),
@@ -1439,5 +1562,6 @@ fn table_2_5(
         ),
         &["± is the binomial standard error. The thesis does not state δ̇'s unit: both readings are shown."],
     );
+    comparison.extend(ch2_rows::table_2_5(&measured)?);
     Ok(())
 }

@@ -35,6 +35,8 @@ fn chapter2_tiny_run_prints_its_tables_and_writes_its_files() {
         "### Section 2.5.2.1: center distance distribution",
         "### Table 2.4",
         "### Table 2.5",
+        "### Section 2.5.1.1: transient durations under the three loads (Fig. 2.14)",
+        "### The bands of comparison.csv and why",
     ] {
         assert!(stdout.contains(heading), "no {heading}:\n{stdout}");
     }
@@ -67,11 +69,7 @@ fn chapter2_tiny_run_prints_its_tables_and_writes_its_files() {
         } else if name.ends_with("comparison.csv") {
             let table = geardyn::studies::Comparison::from_csv(&text)
                 .unwrap_or_else(|e| panic!("{name}: {e}"));
-            assert!(
-                table.rows().len() >= 40,
-                "{name}: {} rows",
-                table.rows().len()
-            );
+            assert_eq!(table.rows().len(), 61, "{name}");
         } else if name.ends_with(".csv") {
             assert!(text.lines().count() > 2, "{name}:\n{text}");
             let columns = text.lines().next().unwrap().split(',').count();
@@ -111,10 +109,53 @@ fn chapter2_tiny_run_prints_its_tables_and_writes_its_files() {
     )
     .unwrap();
     assert!(table.rows().iter().all(|r| r.ours().is_finite()));
-    assert!(table
-        .rows()
-        .iter()
-        .any(|r| r.item().starts_with("Table 2.4 delta at 0.4 s") && r.thesis() == 0.0453));
+    // The rows of examples/support/ch2_rows.rs, each group with its count.
+    for (prefix, n) in [
+        ("mean delta (mm)", 4),
+        ("std delta (mm)", 4),
+        ("mean delta_dot (mm/s)", 4),
+        ("std delta_dot (mm/s)", 4),
+        ("transient duration (s; -1 = not settled by 0.7 s)", 3),
+        (
+            "transient duration (s; -1 = not settled by 0.4 s), Fig. 2.14, S1",
+            1,
+        ),
+        ("paths not steady by 0.4 s (%), Fig. 2.14 S2 and S3", 1),
+        ("center distance S1", 1),
+        (
+            "center distance S2 (mm/s^1/2), mu = 0.04: in our 10-90 % range",
+            1,
+        ),
+        (
+            "center distance S3 (mm/s^1/2), mu = 0.04: in our 10-90 % range",
+            1,
+        ),
+        ("paths above S1, first 2 (%)", 1),
+        ("Fig. 2.17: mu = ", 4),
+        ("Table 2.4 delta - b at 0.4 s under S1 (um)", 6),
+        ("Table 2.4 delta_dot at 0.4 s under S1 (mm/s)", 6),
+        ("Figs. 2.19-2.20: stochastic mean delta_dot", 6),
+        ("Table 2.5 delta outside", 6),
+        ("Table 2.5 delta_dot outside", 6),
+        ("Table 2.5: lowest", 2),
+    ] {
+        let found = table
+            .rows()
+            .iter()
+            .filter(|r| r.item().starts_with(prefix))
+            .count();
+        assert_eq!(found, n, "{prefix}");
+    }
+    // Table 2.4 on δ − b (µm): the thesis's 0.0453 mm is −4.7 µm.
+    assert!(table.rows().iter().any(|r| r
+        .item()
+        .starts_with("Table 2.4 delta - b at 0.4 s under S1 (um), mu = 0.05")
+        && (r.thesis() + 4.7).abs() < 1e-9));
+    // Only Table 2.4's δ̇ snapshots are report-only, each with its reason.
+    for r in table.rows().iter().filter(|r| r.within().is_none()) {
+        assert!(r.item().starts_with("Table 2.4 delta_dot"), "{}", r.item());
+        assert!(r.tolerance().reason().is_some_and(|w| w.len() > 20));
+    }
     // Fig. 2.16: one row per μ.
     let fig16 = fs::read_to_string(out.join("fig2_16_center_distance_vs_mu.csv")).unwrap();
     assert_eq!(fig16.lines().count(), 1 + 6);

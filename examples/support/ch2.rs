@@ -29,12 +29,12 @@ use geardyn::studies::{enough_paths, pilot_ranges, EnsembleSweep, Start};
 use super::{Error, Progress, Series, Style, MM};
 
 /// The two friction coefficients of Section 2.4.2.
-pub const MUS: [f64; 2] = [0.0, 0.04];
+pub const MUS: [f64; 2] = super::ch2_rows::SECTION_2_4_MUS;
 /// Output grid spacing (s) and horizon (s).
 pub const GRID_SPACING: f64 = 5.0e-3;
 pub const T_END: f64 = 0.7;
 /// The two times of Figs. 2.9–2.12 (s).
-pub const TIMES: [f64; 2] = [0.1, 0.7];
+pub const TIMES: [f64; 2] = super::ch2_rows::SECTION_2_4_TIMES;
 /// Paths of the pilot run that fixes the histogram ranges.
 pub const PILOT_PATHS: u64 = 64;
 /// Histogram bins.
@@ -45,17 +45,12 @@ pub const RANGE_SIGMAS: f64 = 5.0;
 pub const BATCH: usize = 64;
 
 /// Observables of the Chapter 2 pair.
-pub const DELTA: usize = 0;
-pub const DELTA_DOT: usize = 1;
+pub const DELTA: usize = super::ch2_rows::DELTA;
+pub const DELTA_DOT: usize = super::ch2_rows::DELTA_DOT;
 
-/// Section 2.4.2's values: (observable, time index, [mean μ=0, mean μ=0.04],
-/// [std μ=0, std μ=0.04]), in mm and mm/s.
-pub const THESIS: [(usize, usize, [f64; 2], [f64; 2]); 4] = [
-    (DELTA, 0, [-0.0296, -0.0293], [0.0322, 0.0414]),
-    (DELTA, 1, [0.0450, 0.0412], [0.0265, 0.0194]),
-    (DELTA_DOT, 0, [-0.196, -0.283], [0.322, 0.814]),
-    (DELTA_DOT, 1, [0.231, 0.376], [0.185, 0.294]),
-];
+/// Section 2.4.2's values (`ch2_rows::SECTION_2_4`): (observable, time index, [mean μ=0,
+/// mean μ=0.04], [std μ=0, std μ=0.04]), in mm and mm/s.
+pub const THESIS: [(usize, usize, [f64; 2], [f64; 2]); 4] = super::ch2_rows::SECTION_2_4;
 
 /// One progress bar per parameter value of a sweep, each started by the sweep's first
 /// report for its value (as its ensemble starts).
@@ -453,38 +448,21 @@ fn table(runs: &[Run], t_index: &[usize; 2]) -> String {
     s
 }
 
-/// The §2.4 moments beside the thesis's: the means within their band of 10 % of the
-/// thesis's standard deviation, the standard deviations within 10 %.
+/// The §2.4 moments beside the thesis's, as `ch2_rows::section_2_4` judges them.
 fn comparison(runs: &[Run], t_index: &[usize; 2]) -> Result<geardyn::studies::Comparison, Error> {
-    use geardyn::studies::{Comparison, Tolerance};
-    let mut c = Comparison::new();
-    for &(k, ti, tm, ts) in &THESIS {
-        let (name, unit) = if k == DELTA {
-            ("delta", "mm")
-        } else {
-            ("delta_dot", "mm/s")
-        };
-        for (j, r) in runs.iter().enumerate() {
-            let m = r.stats.moments(k, t_index[ti]);
-            let item =
-                |what: &str| format!("{what} {name} ({unit}), t = {} s, mu = {}", TIMES[ti], r.mu);
-            c.push(
-                item("mean"),
-                tm[j],
-                m.mean() * MM,
-                m.standard_error() * MM,
-                Tolerance::Absolute(0.1 * ts[j]),
-            )?;
-            c.push(
-                item("std"),
-                ts[j],
-                m.std() * MM,
-                m.std_standard_error() * MM,
-                Tolerance::Relative(0.1),
-            )?;
-        }
-    }
-    Ok(c)
+    use super::ch2_rows::{section_2_4, Moment};
+    let ours = THESIS.map(|(k, ti, _, _)| {
+        [0, 1].map(|j| {
+            let m = runs[j].stats.moments(k, t_index[ti]);
+            Moment {
+                mean: m.mean() * MM,
+                mean_se: m.standard_error() * MM,
+                std: m.std() * MM,
+                std_se: m.std_standard_error() * MM,
+            }
+        })
+    });
+    Ok(section_2_4(&ours)?)
 }
 
 /// `"value | error"`, both to the decimals that show two significant digits of the error.

@@ -6,6 +6,7 @@
 #![allow(dead_code)]
 
 pub mod ch2;
+pub mod ch2_rows;
 pub mod ch3;
 pub mod ch4;
 pub mod cli;
