@@ -133,7 +133,27 @@ struct Cli {
     /// Skip grid path integration
     #[arg(long)]
     no_pi: bool,
+    /// Monte Carlo samples of the thesis's protocol, N_m of Table 4.2: the training and
+    /// reference runs are made of shards of N_m paths, each pair one replicate of the
+    /// thesis's Eq. 4.60 study [default: 100, at most --paths and --train-paths]
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(2..))]
+    nm: Option<u64>,
+    /// Only run the thesis's protocol (N_m-path training and reference, 4 replicates) at
+    /// each damping ratio ZETA (default 1e-3, 3e-3, 5e-3, 7e-3, 1e-2, 1.4e-2, 2e-2, 5e-2)
+    /// and print every reading of Eq. 4.60 (identified values)
+    #[arg(long, value_name = "ZETA", value_delimiter = ',', num_args = 0..)]
+    zeta_sweep: Option<Vec<f64>>,
 }
+
+/// `N_m` of Table 4.2: the thesis's Monte Carlo samples.
+const NM: u64 = 100;
+/// Replicates of the thesis's protocol at each damping ratio of `--zeta-sweep`.
+const SWEEP_REPLICATES: u64 = 4;
+/// The damping ratios of `--zeta-sweep` (those of `docs/assumptions.md`'s profile).
+const SWEEP_ZETAS: [f64; 8] = [1e-3, 3e-3, 5e-3, 7e-3, 1e-2, 1.4e-2, 2e-2, 5e-2];
+
+/// The start, from rest, of the Gaussian solution [`settling_time`] takes as settled.
+const SETTLED_START: f64 = -0.4;
 
 const T_MARGINAL: f64 = 0.39;
 const T_JOINT: f64 = 0.76;
@@ -311,6 +331,8 @@ struct Setup {
     angle: Angle,
     /// The reference seed; training `+1`, cost `+2`, θ1 runs `+5`, `--check-dt` `+7`.
     seed: u64,
+    /// `N_m`: the paths of one training and of one reference of the thesis's protocol.
+    nm: u64,
     pi: Option<PiConfig>,
     pi_full: bool,
 }
@@ -323,11 +345,13 @@ impl Setup {
         // grid operators of PI_DEFAULT take longer than the rest of the study by far, so grid
         // path integration is opt-in there.
         let no_pi = cli.no_pi || !(cli.pi || pi_full || cli.values == Values::ByEye);
+        let paths = c.paths.unwrap_or(2000);
+        let train_paths = cli
+            .train_paths
+            .unwrap_or_else(|| c.scaled(2000, 1000, 1000));
         Self {
-            paths: c.paths.unwrap_or(2000),
-            train_paths: cli
-                .train_paths
-                .unwrap_or_else(|| c.scaled(2000, 1000, 1000)),
+            paths,
+            train_paths,
             cost_paths: cli.cost_paths.unwrap_or_else(|| c.scaled(2000, 256, 256)),
             dt: cli.dt,
             gstep: cli.gauss_step,
@@ -335,6 +359,7 @@ impl Setup {
             values: cli.values,
             angle: cli.pinion_angle,
             seed: c.seed_or(4),
+            nm: cli.nm.unwrap_or(NM).min(paths).min(train_paths),
             pi: (!no_pi).then_some(if pi_full { PI_FULL } else { PI_DEFAULT }),
             pi_full,
         }
@@ -383,6 +408,9 @@ fn main() -> Result<(), BoxErr> {
     if cli.check_dt {
         check_dt(&sys, &s)?;
     }
+    if let Some(zetas) = &cli.zeta_sweep {
+        return zeta_sweep(&s, zetas);
+    }
     // Output grid: every 1e-4 s on [0.25, 0.4] s, then the figure times.
     let windows = support::ch4::windows(&[T_JOINT])?;
     let grid = windows.grid().to_vec();
@@ -405,23 +433,28 @@ fn main() -> Result<(), BoxErr> {
     // The frozen form's blow-up, reported at a few early times.
     let probe = protocol.solve(&sys, GaussianForm::Thesis, &[0.01, 0.02, 0.05, 0.1]);
 
-    // Monte Carlo: training run (independent seed) and reference run.
+    // Monte Carlo: training run (independent seed) and reference run, each in shards of
+    // N_m paths (merged, the same numbers as one run): shard k of each is replicate k of
+    // the thesis's protocol.
     stage(
         t0,
         &format!(
-            "Monte Carlo training run: {} paths on [0, 0.3] s",
-            s.train_paths
+            "Monte Carlo training run: {} paths on [0, 0.3] s (shards of {})",
+            s.train_paths, s.nm
         ),
     );
-    let (mc_train, t_train) = protocol.train(&sys)?;
+    let train_cfg =
+        protocol.ensemble_config(s.train_paths, &protocol.windows().train_times(), s.seed + 1)?;
+    let (mc_train, train_shards, t_train) =
+        sharded(&sys, train_cfg, s.nm, "training", |st| st.clone())?;
     stage(
         t0,
         &format!(
-            "Monte Carlo reference run: {} paths on [0, {T_JOINT}] s",
-            s.paths
+            "Monte Carlo reference run: {} paths on [0, {T_JOINT}] s (shards of {})",
+            s.paths, s.nm
         ),
     );
-    let (mc, t_mc) = reference(&sys, &protocol, &s, ranges)?;
+    let (mc, ref_shards, t_mc) = reference(&sys, &protocol, &s, ranges)?;
     let theta = theta_rows(&s, &protocol, t0)?;
 
     // Grid path integration (after the Monte Carlo runs, so that its timing has the cores).
@@ -438,6 +471,23 @@ fn main() -> Result<(), BoxErr> {
     // own base, the one-step covariance as printed; Eq. 4.60 on the test window.
     let fits = protocol.fit_all(&sol, &mc_train)?;
     let report = protocol.evaluate(&sol, &fits, &mc)?;
+    stage(
+        t0,
+        &format!(
+            "the thesis's protocol: η fitted on each {}-path training shard",
+            s.nm
+        ),
+    );
+    let thesis = thesis_protocol(
+        &protocol,
+        &sol,
+        &fits,
+        &report,
+        &train_shards,
+        &ref_shards,
+        s.nm,
+    )?;
+    let settle = settling_time(&protocol, &sys)?;
     let test = protocol.windows().test();
     let pi_moms = pi.as_ref().map(|p| ResponseMoments {
         t: protocol.windows().test_times(),
@@ -458,6 +508,8 @@ fn main() -> Result<(), BoxErr> {
         &probe,
     )?;
     print!("{table}");
+    let nm_table = protocol_table(&thesis, &report)?;
+    print!("{nm_table}");
 
     // Table 4.2: cost on [0, 1.6] s.
     let costs = CostStudy::new(HORIZON, s.cost_paths, s.dt, s.gstep)?
@@ -465,10 +517,17 @@ fn main() -> Result<(), BoxErr> {
         .measure(&sys, (t_train, s.train_paths), fits.seconds)?;
     let cost = cost_table(&s, &costs, &report, pi.as_ref(), (t_mc, t_train), &sol)?;
     print!("{cost}");
-    let comparison = comparison(&report, &costs)?;
+    let comparison = comparison(&Rows {
+        sys: &sys,
+        setup: &s,
+        thesis: &thesis,
+        report: &report,
+        costs: &costs,
+        settle,
+    })?;
     println!("{comparison}");
     std::fs::write(s.out.join("comparison.csv"), comparison.to_csv())?;
-    std::fs::write(s.out.join("tables.txt"), format!("{table}{cost}"))?;
+    std::fs::write(s.out.join("tables.txt"), format!("{table}{nm_table}{cost}"))?;
 
     let corr = fits.statistical.correction();
     moments_csv(&s.out, &grid, &mc, &sol, &corr, pi.as_ref())?;
@@ -544,27 +603,59 @@ fn sra1_stable(sys: &Ch4, steps: &[f64]) -> Result<(), BoxErr> {
 }
 
 /// The Monte Carlo reference on the protocol's grid, with the histograms of the PDF
-/// figures on `ranges`; its wall clock (s).
+/// figures on `ranges`, run in shards of `N_m` paths: the merged statistics, the test-window
+/// moments of each full shard, the wall clock (s).
 fn reference(
     sys: &Ch4,
     protocol: &CorrectionProtocol,
     s: &Setup,
     (x, v): ((f64, f64), (f64, f64)),
-) -> Result<(EnsembleStats, f64), BoxErr> {
-    let t = Instant::now();
+) -> Result<(EnsembleStats, Vec<ResponseMoments>, f64), BoxErr> {
     let cfg = protocol
         .ensemble_config(s.paths, protocol.windows().grid(), s.seed)?
         .histogram(0, x.0, x.1, 80)?
         .histogram(1, v.0, v.1, 80)?
         .histogram_2d((0, x.0, x.1, 40), (1, v.0, v.1, 40))?;
-    let progress = support::Progress::new("reference", s.paths);
-    let cb = |d, t| progress.update(d, t);
-    let mc = Ensemble::new(sys, Sra1, cfg)
-        .initial_state(State::<2>::zeros())
-        .progress(&cb)
-        .run()?;
+    let test = protocol.windows().test();
+    sharded(sys, cfg, s.nm, "reference", |st| {
+        ResponseMoments::of_ensemble(st, test)
+    })
+}
+
+/// The ensemble of `cfg` run in shards of `nm` paths of its master seed (the last one the
+/// remainder): the merged statistics (those of one run of every path), `keep` of each
+/// shard of `nm` paths, and the wall clock (s).
+fn sharded<T>(
+    sys: &Ch4,
+    cfg: EnsembleConfig,
+    nm: u64,
+    label: &str,
+    keep: impl Fn(&EnsembleStats) -> T,
+) -> Result<(EnsembleStats, Vec<T>, f64), BoxErr> {
+    let t = Instant::now();
+    let paths = cfg.paths();
+    let progress = support::Progress::new(label, paths);
+    let (mut merged, mut kept): (Option<EnsembleStats>, Vec<T>) = (None, Vec::new());
+    let mut start = 0;
+    while start < paths {
+        let end = (start + nm).min(paths);
+        let cb = |d, _| progress.update(start + d, paths);
+        let st = Ensemble::new(sys, Sra1, cfg.clone().shard(start, end)?)
+            .initial_state(State::<2>::zeros())
+            .progress(&cb)
+            .run()?
+            .into_stats();
+        if end - start == nm {
+            kept.push(keep(&st));
+        }
+        match merged.as_mut() {
+            None => merged = Some(st),
+            Some(m) => m.merge(&st)?,
+        }
+        start = end;
+    }
     progress.finish();
-    Ok((mc.into_stats(), t.elapsed().as_secs_f64()))
+    Ok((merged.ok_or("no paths")?, kept, t.elapsed().as_secs_f64()))
 }
 
 /// The θ1 comparison: paths, and `(this run's angle, the other)` window averages of μ1,
@@ -859,52 +950,6 @@ fn cost_table(
     }
     writeln!(cost, "(measured here: reference run [0, 0.76] s {t_mc:.1} s, training run [0, 0.3] s {t_train:.1} s, Gaussian solves to 0.76 s: frozen {:.2} s, statistical {:.2} s)", sol.frozen_seconds, sol.statistical_seconds)?;
     Ok(cost)
-}
-
-/// Every number beside the thesis's.
-fn comparison(report: &CorrectionReport, c: &Costs) -> Result<Comparison, BoxErr> {
-    let mut comparison = Comparison::new();
-    let names = ["mu1", "mu2", "sigma1", "sigma2"];
-    let band = [
-        Tolerance::Factor(2.0),
-        Tolerance::Factor(2.0),
-        Tolerance::Factor(2.0),
-        Tolerance::Factor(2.0),
-    ];
-    for (method, e) in [
-        ("statistical + eta", Some(report.corrected)),
-        (
-            "one-step + eta (the thesis's method)",
-            report.one_step_corrected,
-        ),
-    ] {
-        if let Some(e) = e {
-            for k in 0..4 {
-                comparison.push(
-                    format!("Eq. 4.60 error of {} (%), {method}", names[k]),
-                    THESIS_EQ_4_60[k],
-                    e[k],
-                    report.standard_error[k],
-                    band[k].clone(),
-                )?;
-            }
-        }
-    }
-    for (item, thesis, ours) in [
-        ("H, one MC sample on [0, 1.6] s (s)", 671.368, c.sample),
-        ("H1, Gaussian solve on [0, 1.6] s (s)", 11.3, c.gaussian),
-        ("H2, one training sample (s)", 125.284, c.training_sample),
-        ("Table 4.2 saving at N_m = 100 (%)", 81.3, c.saving(100.0)),
-    ] {
-        comparison.push(
-            item,
-            thesis,
-            ours,
-            0.0,
-            Tolerance::report("run time of another machine and solver"),
-        )?;
-    }
-    Ok(comparison)
 }
 
 /// `moments.csv`: the four moments of each method on the output grid (without 0.76 s).
@@ -1342,4 +1387,439 @@ fn periodicity_figure(
         false,
     )?;
     Ok(())
+}
+
+/// The thesis's Eq. 4.60 study replicated (§4.4.3.1 with Table 4.2's `N_m`): replicate `k`
+/// fits η on training shard `k` (`N_m` paths) and compares with reference shard `k`
+/// (`N_m` paths); every error in each reading of `support::ch4::READINGS`.
+struct ThesisProtocol {
+    nm: u64,
+    /// Statistical + η, one row per replicate.
+    statistical: Vec<[f64; 5]>,
+    /// One-step + η (the thesis's method), one row per replicate (empty where its base or
+    /// a fit failed).
+    one_step: Vec<[f64; 5]>,
+    /// The Monte Carlo moments of the reference shards no replicate uses (pooled) as the
+    /// method: the error sampling alone makes against one `N_m`-path reference.
+    floor: Option<(u64, Vec<[f64; 5]>)>,
+    /// Statistical + η and one-step + η against the whole reference, every reading.
+    full: [f64; 5],
+    full_one_step: Option<[f64; 5]>,
+}
+
+/// [`ThesisProtocol`] from the training shards and the test-window moments of the
+/// reference shards.
+fn thesis_protocol(
+    protocol: &CorrectionProtocol,
+    sol: &GaussianSolutions,
+    fits: &geardyn::studies::CorrectionFits,
+    report: &CorrectionReport,
+    train: &[EnsembleStats],
+    refs: &[ResponseMoments],
+    nm: u64,
+) -> Result<ThesisProtocol, BoxErr> {
+    use support::ch4::{eq460_readings, pooled, replicate_errors};
+    let test = protocol.windows().test();
+    let k = train.len().min(refs.len());
+    if k == 0 {
+        return Err("no training or reference shard of N_m paths".into());
+    }
+    let (mut statistical, mut one_step, mut one_ok) = (Vec::new(), Vec::new(), true);
+    for i in 0..k {
+        let f = protocol.fit(&sol.statistical, &train[i])?;
+        let m = ResponseMoments::of_corrected(&f.correction(), &sol.statistical, test);
+        statistical.push(eq460_readings(&m, &refs[i])?);
+        match (&sol.one_step, one_ok) {
+            (Ok(base), true) => match protocol.fit(base, &train[i]) {
+                Ok(f) => {
+                    let m = ResponseMoments::of_corrected(&f.correction(), base, test);
+                    one_step.push(eq460_readings(&m, &refs[i])?);
+                }
+                Err(_) => one_ok = false,
+            },
+            _ => one_ok = false,
+        }
+    }
+    if !one_ok {
+        one_step.clear();
+    }
+    let floor = (refs.len() > k)
+        .then(|| -> Result<_, BoxErr> {
+            let others = pooled(&refs[k..], nm);
+            Ok((
+                (refs.len() - k) as u64 * nm,
+                replicate_errors(&[others], &refs[..k])?,
+            ))
+        })
+        .transpose()?;
+    let full = eq460_readings(
+        &ResponseMoments::of_corrected(&fits.statistical.correction(), &sol.statistical, test),
+        &report.reference,
+    )?;
+    let full_one_step = match (&sol.one_step, &fits.one_step) {
+        (Ok(base), Some(f)) => Some(eq460_readings(
+            &ResponseMoments::of_corrected(&f.correction(), base, test),
+            &report.reference,
+        )?),
+        _ => None,
+    };
+    Ok(ThesisProtocol {
+        nm,
+        statistical,
+        one_step,
+        floor,
+        full,
+        full_one_step,
+    })
+}
+
+/// One line of mean ± se cells.
+fn se_line(t: &mut String, name: &str, cells: [(f64, f64); 5]) -> std::fmt::Result {
+    write!(t, "{name:<40}")?;
+    for (m, se) in cells {
+        write!(t, " {:>8.2} ± {:<5.2}", m, se)?;
+    }
+    writeln!(t)
+}
+
+/// The Eq. 4.60 table under the thesis's protocol, every reading, and the same readings
+/// against the whole reference.
+fn protocol_table(p: &ThesisProtocol, report: &CorrectionReport) -> Result<String, BoxErr> {
+    use support::ch4::{summary, READINGS, THESIS_READINGS};
+    let mut t = String::new();
+    let k = p.statistical.len();
+    writeln!(
+        t,
+        "\nEq. 4.60 error (%) under the thesis's protocol: η trained on N_m = {nm} paths, reference N_m = {nm} paths; mean ± se over {k} replicates (training shard k, reference shard k, independent)",
+        nm = p.nm
+    )?;
+    write!(t, "{:<40}", "denominator")?;
+    for r in READINGS {
+        write!(t, " {r:>16}")?;
+    }
+    writeln!(t)?;
+    se_line(&mut t, "thesis", THESIS_READINGS.map(|v| (v, 0.0)))?;
+    se_line(&mut t, "statistical + η", summary(&p.statistical))?;
+    if p.one_step.is_empty() {
+        writeln!(t, "{:<40} failed", "one-step + η (the thesis's method)")?;
+    } else {
+        se_line(
+            &mut t,
+            "one-step + η (the thesis's method)",
+            summary(&p.one_step),
+        )?;
+    }
+    if let Some((n, f)) = &p.floor {
+        se_line(
+            &mut t,
+            &format!("MC of {n} other paths (sampling floor)"),
+            summary(f),
+        )?;
+    }
+    writeln!(
+        t,
+        "(an exact mean errs by 100 sqrt(2/pi)/sqrt(N_m) = {:.2} % of sigma against an N_m-path reference: Eq. 4.60's mu2 over sigma2_MC cannot reach the thesis's 2.25 % at N_m = {})",
+        100.0 * (2.0 / std::f64::consts::PI).sqrt() / (p.nm as f64).sqrt(),
+        p.nm
+    )?;
+    write!(
+        t,
+        "against the whole reference ({} paths):",
+        report.reference_paths
+    )?;
+    for (r, v) in READINGS.iter().zip(p.full) {
+        write!(t, " {r} {v:.2},")?;
+    }
+    if let Some(o) = p.full_one_step {
+        write!(t, " one-step + η:")?;
+        for (r, v) in READINGS.iter().zip(o) {
+            write!(t, " {r} {v:.2},")?;
+        }
+    }
+    writeln!(t)?;
+    Ok(t)
+}
+
+/// A reading of the thesis's "stable after 2.5 s" (Fig. 4.2): the last time on [0, 0.4] s
+/// (every 1e-4 s) at which the statistical Gaussian from rest at 0 differs from the one
+/// from rest at [`SETTLED_START`] (long forgotten) by more than 2 % of σ1 in μ1 or σ1 (s).
+fn settling_time(protocol: &CorrectionProtocol, sys: &Ch4) -> Result<f64, BoxErr> {
+    let grid: Vec<f64> = (1..=4000).map(|i| i as f64 * 1e-4).collect();
+    let solve = |t0: f64| {
+        Gaussian::new(protocol.gauss_step())?
+            .with_form(GaussianForm::Statistical)
+            .solve(sys, t0, State::<2>::zeros(), Matrix2::zeros(), &grid)
+    };
+    let (a, b) = (solve(0.0)?, solve(SETTLED_START)?);
+    let mut settle = 0.0;
+    for (t, (p, q)) in grid.iter().zip(a.points().iter().zip(b.points())) {
+        let off = (p.mean()[0] - q.mean()[0])
+            .abs()
+            .max((p.std_x() - q.std_x()).abs());
+        if off > 0.02 * q.std_x() {
+            settle = *t;
+        }
+    }
+    Ok(settle)
+}
+
+/// `--zeta-sweep`: the thesis's protocol ([`SWEEP_REPLICATES`] replicates of `N_m`-path
+/// training and reference; statistical + η and one-step + η) at each damping ratio, every
+/// reading of Eq. 4.60; `zeta_sweep.csv`.
+fn zeta_sweep(s: &Setup, zetas: &[f64]) -> Result<(), BoxErr> {
+    use support::ch4::{replicate_errors, summary, READINGS, THESIS_READINGS};
+    if s.values != Values::Identified {
+        return Err("--zeta-sweep runs on the identified values".into());
+    }
+    let zetas = if zetas.is_empty() {
+        SWEEP_ZETAS.to_vec()
+    } else {
+        zetas.to_vec()
+    };
+    let windows = support::ch4::windows(&[])?;
+    let (test, test_times) = (windows.test(), windows.test_times());
+    let all: Vec<usize> = (0..test_times.len()).collect();
+    let n = s.nm * SWEEP_REPLICATES;
+    println!(
+        "Eq. 4.60 error (%) under the thesis's protocol at each damping ratio: statistical + η (S) and one-step + η (O), N_m = {} training and reference paths, mean ± se over {SWEEP_REPLICATES} replicates (training seed {}, reference seed {}, shard k of each)",
+        s.nm,
+        s.seed + 1,
+        s.seed
+    );
+    let mut t = format!("{:<40}", "zeta");
+    for r in READINGS {
+        write!(t, " {r:>16}")?;
+    }
+    writeln!(t, " {:>14}", "MC mean x / se")?;
+    se_line(&mut t, "thesis", THESIS_READINGS.map(|v| (v, 0.0)))?;
+    print!("{t}");
+    let mut csv = String::from("zeta,method,replicates,nm");
+    for r in READINGS {
+        write!(csv, ",{r},{r} se")?;
+    }
+    csv.push_str(",mc_mean_x_over_se\n");
+    for z in zetas {
+        let values = presets::Chapter4Values {
+            pinion_angle: s.angle.form(),
+            ..Values::Identified.chapter4()
+        }
+        .with_damping_ratio(z);
+        let sys = presets::chapter4_with(&values)?
+            .with_noise(WhiteNoise::from_intensity(presets::CH4_INTENSITY)?);
+        let period = support::ch4::eta_period(sys.inner());
+        let protocol = CorrectionProtocol::new(
+            windows.clone(),
+            s.dt,
+            s.gstep,
+            support::ch4::eta_options(period)?,
+        )?;
+        let one_step = GaussianForm::OneStep(geardyn::pi::OneStepSpan::SinceStart);
+        let bases = [
+            (
+                "S",
+                protocol.solve(&sys, GaussianForm::Statistical, windows.grid()),
+            ),
+            ("O", protocol.solve(&sys, one_step, windows.grid())),
+        ];
+        let train_cfg = protocol.ensemble_config(n, &windows.train_times(), s.seed + 1)?;
+        let (_, train, _) = sharded(&sys, train_cfg, s.nm, "training", |st| st.clone())?;
+        let ref_cfg = protocol.ensemble_config(n, &test_times, s.seed)?;
+        let (_, refs, _) = sharded(&sys, ref_cfg, s.nm, "reference", |st| {
+            ResponseMoments::of_ensemble(st, &all)
+        })?;
+        let level = refs
+            .iter()
+            .map(|r| {
+                r.mean_x
+                    .iter()
+                    .zip(&r.std_x)
+                    .map(|(m, sd)| m / (sd / (s.nm as f64).sqrt()))
+                    .sum::<f64>()
+                    / r.t.len() as f64
+            })
+            .sum::<f64>()
+            / refs.len() as f64;
+        for (method, base) in &bases {
+            let corrected = base.as_ref().map_err(|e| e.to_string()).and_then(|base| {
+                train
+                    .iter()
+                    .map(|tr| {
+                        let f = protocol.fit(base, tr).map_err(|e| e.to_string())?;
+                        Ok(ResponseMoments::of_corrected(&f.correction(), base, test))
+                    })
+                    .collect::<Result<Vec<_>, String>>()
+            });
+            let corrected = match corrected {
+                Ok(c) => c,
+                Err(e) => {
+                    println!("{:<40} failed: {e}", format!("{z:e} {method}"));
+                    continue;
+                }
+            };
+            let sm = summary(&replicate_errors(&corrected, &refs)?);
+            let mut line = String::new();
+            se_line(&mut line, &format!("{z:e} {method}"), sm)?;
+            println!("{} {level:>14.1}", line.trim_end());
+            write!(csv, "{z},{method},{},{}", refs.len(), s.nm)?;
+            for (m, se) in sm {
+                write!(csv, ",{m},{se}")?;
+            }
+            writeln!(csv, ",{level}")?;
+        }
+    }
+    std::fs::write(s.out.join("zeta_sweep.csv"), csv)?;
+    println!("wrote {}", s.out.join("zeta_sweep.csv").display());
+    Ok(())
+}
+
+/// What the comparison rows are made of.
+struct Rows<'a> {
+    sys: &'a Ch4,
+    setup: &'a Setup,
+    thesis: &'a ThesisProtocol,
+    report: &'a CorrectionReport,
+    costs: &'a Costs,
+    /// [`settling_time`].
+    settle: f64,
+}
+
+/// Every number of Chapter 4 beside ours (`comparison.csv`): the Eq. 4.60 errors under the
+/// thesis's protocol (the rows that count) and against the whole reference (reported),
+/// `T_m` of Eq. 4.58, the inputs of §4.4, the settling the thesis reads off Fig. 4.2, and
+/// Table 4.2.
+fn comparison(r: &Rows<'_>) -> Result<Comparison, BoxErr> {
+    use support::ch4::{summary, READINGS, THESIS_READINGS};
+    let mut comparison = Comparison::new();
+    let nm = r.thesis.nm;
+    let mu2_reading = Tolerance::report(
+        "the other reading of Eq. 4.60 for mu2: mu2 oscillates about zero, so over abs(mu2_MC) the error is set by its zero crossings; Eq. 4.60 prints sigma2_MC as the denominator (the mu2 / sigma2_MC row is the one compared)",
+    );
+    for (method, reps) in [
+        ("statistical + eta", &r.thesis.statistical),
+        ("one-step + eta (the thesis's method)", &r.thesis.one_step),
+    ] {
+        if reps.is_empty() {
+            continue;
+        }
+        let sm = summary(reps);
+        for k in 0..5 {
+            comparison.push(
+                format!(
+                    "Eq. 4.60 error of {} (%), {method}, N_m = {nm} training and reference, mean of {} replicates",
+                    READINGS[k],
+                    reps.len()
+                ),
+                THESIS_READINGS[k],
+                sm[k].0,
+                sm[k].1,
+                if k == 2 {
+                    mu2_reading.clone()
+                } else {
+                    Tolerance::Factor(2.0)
+                },
+            )?;
+        }
+    }
+    let whole = Tolerance::report(format!(
+        "against the whole {}-path reference and the {}-path training, not the thesis's protocol (N_m = {NM}): the error without most of the sampling noise",
+        r.report.reference_paths, r.setup.train_paths
+    ));
+    let se = r.report.standard_error;
+    let mu2_se = 100.0 / (r.report.reference_paths as f64).sqrt();
+    for (k, se) in [(0, se[0]), (1, mu2_se), (3, se[2]), (4, se[3])] {
+        comparison.push(
+            format!(
+                "Eq. 4.60 error of {} (%), statistical + eta, whole reference",
+                READINGS[k]
+            ),
+            THESIS_READINGS[k],
+            r.thesis.full[k],
+            se,
+            whole.clone(),
+        )?;
+    }
+    let co = r.sys.inner().coefficients();
+    let t_m = co.stiffness().double_fraction() * co.stiffness().period() / co.pinion().speed();
+    comparison.push(
+        "T_m of Eq. 4.58, the double-tooth part of the mesh period (s)",
+        T_M,
+        t_m,
+        0.0,
+        Tolerance::Absolute(0.5e-4),
+    )?;
+    let load = r.sys.inner().load();
+    let harmonic = load.harmonics().first().ok_or("no load harmonic")?;
+    let input = Tolerance::Relative(0.0);
+    for (item, thesis, ours) in [
+        (
+            "friction coefficient mu (input, Section 4.4)",
+            0.04,
+            co.friction().coefficient(),
+        ),
+        ("load f0 (input, Section 4.4)", 2.0e4, load.mean()),
+        ("load f1 (input, Section 4.4)", 2.0e3, harmonic.amplitude()),
+        (
+            "load frequency phi (rad/s, input, Section 4.4)",
+            100.0,
+            harmonic.omega(),
+        ),
+        (
+            "white-noise intensity r (input, Section 4.4)",
+            2.0e3,
+            r.sys.noise().intensity(),
+        ),
+        (
+            "N_m, Monte Carlo samples of the training and of the reference (Table 4.2)",
+            100.0,
+            nm as f64,
+        ),
+    ] {
+        comparison.push(item, thesis, ours, 0.0, input.clone())?;
+    }
+    comparison.push(
+        "time from which the response is stable (s), Fig. 4.2",
+        0.25,
+        r.settle,
+        0.0,
+        Tolerance::report(
+            "the thesis judges it by eye on one sample path and prints 2.5 s, past the 0.4 s it shows (read as 0.25 s, its training window's start); ours: the last time the statistical Gaussian from rest differs from a long-settled one by over 2 % of sigma1 in mu1 or sigma1",
+        ),
+    )?;
+    let c = r.costs;
+    let seconds = Tolerance::report("run time in seconds of another machine and solver");
+    for (item, thesis, ours) in [
+        ("H, one MC sample on [0, 1.6] s (s)", 671.368, c.sample),
+        ("H1, Gaussian solve on [0, 1.6] s (s)", 11.3, c.gaussian),
+        ("H2, one training sample (s)", 125.284, c.training_sample),
+        (
+            "Table 4.2 MC method at N_m = 100, H x N_m (s)",
+            67136.8,
+            c.monte_carlo(100.0),
+        ),
+        (
+            "Table 4.2 proposed method at N_m = 100, H1 + H2 x N_m (+ fit) (s)",
+            12539.7,
+            c.proposed(100.0),
+        ),
+    ] {
+        comparison.push(item, thesis, ours, 0.0, seconds.clone())?;
+    }
+    // A ratio of two costs of one run: the training span over the whole span when the cost
+    // per step is the same (0.3 / 1.6 = 0.1875).
+    comparison.push(
+        "H2 / H, a training sample over a full sample (Section 4.4.3.2)",
+        125.284 / 671.368,
+        c.training_sample / c.sample,
+        0.0,
+        Tolerance::Relative(0.1),
+    )?;
+    // 1 - H2/H - H1/(N_m H): the spans' ratio, less the fixed cost's share (machine and code).
+    comparison.push(
+        "Table 4.2 saving at N_m = 100 (%)",
+        81.3,
+        c.saving(100.0),
+        0.0,
+        Tolerance::Absolute(10.0),
+    )?;
+    Ok(comparison)
 }

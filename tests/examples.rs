@@ -64,8 +64,10 @@ fn quickstart_writes_a_comparison_it_can_read_back() {
 }
 
 /// The chapter4 example at a tiny size: it exits 0, prints the Eq. 4.60 table with the
-/// thesis's row and ours, writes every figure and a comparison it can read back, and
-/// refuses an unknown flag.
+/// thesis's row and ours and the table under the thesis's protocol, writes every figure
+/// and a comparison it can read back with a row for every number of the chapter (a band
+/// that passes neither an error of 0 nor one of ten times the thesis's, or a reason), runs
+/// the damping sweep, and refuses an unknown flag.
 #[test]
 fn chapter4_tiny_run_writes_its_tables_and_figures() {
     let out = common::temp_out("chapter4");
@@ -73,11 +75,13 @@ fn chapter4_tiny_run_writes_its_tables_and_figures() {
         "chapter4",
         &[
             "--paths",
-            "8",
+            "12",
             "--train-paths",
             "8",
             "--cost-paths",
             "2",
+            "--nm",
+            "4",
             "--no-pi",
         ],
         &out,
@@ -86,6 +90,8 @@ fn chapter4_tiny_run_writes_its_tables_and_figures() {
         "thesis (its corrected method)",
         "statistical + η (corrected)",
         "one-step + η (the thesis's method)",
+        "under the thesis's protocol: η trained on N_m = 4 paths, reference N_m = 4 paths; mean ± se over 2 replicates",
+        "MC of 4 other paths (sampling floor)",
         "MC method, N_m = 100",
         "saving (%), N_m = 100",
     ] {
@@ -110,7 +116,98 @@ fn chapter4_tiny_run_writes_its_tables_and_figures() {
         &fs::read_to_string(out.join("comparison.csv")).unwrap(),
     )
     .unwrap();
-    assert!(table.rows().len() >= 12);
+    let row = |part: &str| {
+        table
+            .rows()
+            .iter()
+            .find(|r| r.item().contains(part))
+            .unwrap_or_else(|| panic!("no row {part}:\n{}", table.to_markdown()))
+    };
+    use geardyn::studies::Tolerance;
+    // The rows that count: Eq. 4.60 under the thesis's protocol, two-sided, μ2 over σ2_MC.
+    for (moment, thesis) in [
+        ("mu1 / abs(mu1_MC)", 9.2),
+        ("mu2 / sigma2_MC", 2.25),
+        ("sigma1 / sigma1_MC", 7.19),
+        ("sigma2 / sigma2_MC", 5.28),
+    ] {
+        for method in ["statistical + eta", "one-step + eta (the thesis's method)"] {
+            let r = row(&format!(
+                "Eq. 4.60 error of {moment} (%), {method}, N_m = 4 training and reference, mean of 2 replicates"
+            ));
+            assert_eq!(r.thesis(), thesis);
+            assert_eq!(r.tolerance(), &Tolerance::Factor(2.0), "{}", r.item());
+        }
+        let whole = row(&format!(
+            "Eq. 4.60 error of {moment} (%), statistical + eta, whole reference"
+        ));
+        assert!(whole.tolerance().reason().is_some());
+    }
+    // μ2 over |μ2_MC| is reported, with its reason.
+    let other = row("Eq. 4.60 error of mu2 / abs(mu2_MC) (%), statistical + eta, N_m = 4");
+    assert!(other
+        .tolerance()
+        .reason()
+        .unwrap()
+        .contains("zero crossings"));
+    // The numbers that had no row: T_m (the model's), Table 4.2's saving and H2 / H, N_m.
+    let t_m = row("T_m of Eq. 4.58");
+    assert_eq!(t_m.thesis(), 0.0015);
+    assert_eq!(t_m.within(), Some(true), "{}", t_m.ours());
+    assert!(row("Table 4.2 saving at N_m = 100 (%)").within().is_some());
+    assert!(row("H2 / H").within().is_some());
+    // This tiny run is not the thesis's protocol, and says so.
+    assert_eq!(row("N_m, Monte Carlo samples").within(), Some(false));
+    for item in [
+        "friction coefficient",
+        "load f0",
+        "load f1",
+        "load frequency",
+        "white-noise intensity",
+    ] {
+        assert_eq!(row(item).within(), Some(true), "{item}");
+    }
+    for item in [
+        "H, one MC sample",
+        "H1,",
+        "H2, one",
+        "MC method at N_m = 100",
+        "proposed method at N_m = 100",
+        "stable",
+    ] {
+        assert!(row(item).tolerance().reason().is_some(), "{item}");
+    }
+    // No band passes a result without the effect: an error (or value) of 0, or ten times
+    // the thesis's.
+    for r in table.rows() {
+        if r.tolerance().reason().is_none() {
+            for ours in [0.0, 10.0 * r.thesis()] {
+                assert_eq!(
+                    r.tolerance().within(r.thesis(), ours, r.se()),
+                    Some(false),
+                    "{} passes {ours}",
+                    r.item()
+                );
+            }
+        }
+    }
+    // The damping sweep under the thesis's protocol, at one damping ratio.
+    let sweep = common::run_example(
+        "chapter4",
+        &["--zeta-sweep", "5e-3", "--paths", "2", "--train-paths", "2"],
+        &out,
+    );
+    assert!(
+        sweep.stdout.contains("at each damping ratio"),
+        "{}",
+        sweep.stdout
+    );
+    let csv = fs::read_to_string(out.join("zeta_sweep.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 3, "{csv}");
+    assert!(
+        csv.starts_with("zeta,method,replicates,nm,mu1 / abs(mu1_MC)"),
+        "{csv}"
+    );
     let bad = std::process::Command::new(common::example("chapter4"))
         .arg("--no-such-flag")
         .output()

@@ -152,3 +152,107 @@ pub fn band(label: &str, t: &[f64], level: f64, e: f64, colour: usize) -> Vec<Se
         })
         .collect()
 }
+
+/// The Eq. 4.60 readings of [`eq460_readings`], in order.
+pub const READINGS: [&str; 5] = [
+    "mu1 / abs(mu1_MC)",
+    "mu2 / sigma2_MC",
+    "mu2 / abs(mu2_MC)",
+    "sigma1 / sigma1_MC",
+    "sigma2 / sigma2_MC",
+];
+
+/// The thesis's value of each of [`READINGS`] (its one μ2 error under both readings).
+pub const THESIS_READINGS: [f64; 5] = [
+    THESIS_EQ_4_60[0],
+    THESIS_EQ_4_60[1],
+    THESIS_EQ_4_60[1],
+    THESIS_EQ_4_60[2],
+    THESIS_EQ_4_60[3],
+];
+
+/// Eq. 4.60 of a method's moments `m` against a reference `r` (%), each moment over its
+/// denominator ([`READINGS`]): μ1 over `|μ1_MC|`; μ2 over `σ2_MC`, the denominator Eq. 4.60
+/// prints (`|σ̃2 − σ2^MC| / σ2^MC`, "also used" for μ2), and over `|μ2_MC|`, the other
+/// reading (μ2 oscillates about zero, so this one is set by its zero crossings); σ1, σ2 over
+/// `σ1_MC`, `σ2_MC`.
+pub fn eq460_readings(m: &ResponseMoments, r: &ResponseMoments) -> Result<[f64; 5], Error> {
+    let e = m.eq460(r)?;
+    if r.std_v.len() != m.mean_v.len() || r.std_v.iter().any(|s| s.is_nan() || *s <= 0.0) {
+        return Err("a reference sigma2 that is not positive, or series of other lengths".into());
+    }
+    let over_sigma = m
+        .mean_v
+        .iter()
+        .zip(&r.mean_v)
+        .zip(&r.std_v)
+        .map(|((a, b), s)| (a - b).abs() / s)
+        .sum::<f64>()
+        * 100.0
+        / r.std_v.len().max(1) as f64;
+    Ok([e[0], over_sigma, e[1], e[2], e[3]])
+}
+
+/// The mean over replicates and its standard error (their spread over `√K`; 0 for one).
+pub fn mean_se(v: &[f64]) -> (f64, f64) {
+    let n = v.len() as f64;
+    let mean = v.iter().sum::<f64>() / n.max(1.0);
+    if v.len() < 2 {
+        return (mean, 0.0);
+    }
+    let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0);
+    (mean, (var / n).sqrt())
+}
+
+/// [`mean_se`] of each reading over the replicates.
+pub fn summary(replicates: &[[f64; 5]]) -> [(f64, f64); 5] {
+    core::array::from_fn(|k| mean_se(&replicates.iter().map(|r| r[k]).collect::<Vec<_>>()))
+}
+
+/// One series of a [`ResponseMoments`].
+type Column<'a> = &'a dyn Fn(&ResponseMoments) -> &Vec<f64>;
+
+/// The moments of the union of equal shards of `n` paths each, from their own moments:
+/// the mean of the means, and the pooled variance `Σ((n − 1) s² + n (m − m̄)²) / (K n − 1)`.
+pub fn pooled(shards: &[ResponseMoments], n: u64) -> ResponseMoments {
+    let (k, n) = (shards.len() as f64, n as f64);
+    let len = shards.first().map_or(0, |s| s.t.len());
+    let mean = |col: Column, i: usize| shards.iter().map(|s| col(s)[i]).sum::<f64>() / k;
+    let std = |m: Column, s: Column, i: usize| {
+        let mbar = mean(m, i);
+        let ss: f64 = shards
+            .iter()
+            .map(|r| (n - 1.0) * s(r)[i].powi(2) + n * (m(r)[i] - mbar).powi(2))
+            .sum();
+        (ss / (k * n - 1.0)).sqrt()
+    };
+    let (mx, mv, sx, sv): (Column, Column, Column, Column) =
+        (&|r| &r.mean_x, &|r| &r.mean_v, &|r| &r.std_x, &|r| &r.std_v);
+    ResponseMoments {
+        t: shards.first().map_or(Vec::new(), |s| s.t.clone()),
+        mean_x: (0..len).map(|i| mean(mx, i)).collect(),
+        mean_v: (0..len).map(|i| mean(mv, i)).collect(),
+        std_x: (0..len).map(|i| std(mx, sx, i)).collect(),
+        std_v: (0..len).map(|i| std(mv, sv, i)).collect(),
+    }
+}
+
+/// The thesis's protocol replicated (§4.4, Table 4.2: `N_m` training and `N_m` reference
+/// samples): replicate `k` compares `corrected[k % corrected.len()]` (a method's moments on
+/// the test window) with `references[k]` (one `N_m`-path reference on the same times), in
+/// every reading of [`eq460_readings`]. One training and several references (the
+/// `calibrate` example's Chapter 4 stage) or a training per reference (the `chapter4`
+/// example) alike.
+pub fn replicate_errors(
+    corrected: &[ResponseMoments],
+    references: &[ResponseMoments],
+) -> Result<Vec<[f64; 5]>, Error> {
+    if corrected.is_empty() {
+        return Err("no corrected solution".into());
+    }
+    references
+        .iter()
+        .enumerate()
+        .map(|(k, r)| eq460_readings(&corrected[k % corrected.len()], r))
+        .collect()
+}
