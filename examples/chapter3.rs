@@ -42,10 +42,15 @@ use geardyn::integrate::sde::Sra1;
 use geardyn::integrate::{DormandPrince, DormandPrinceOptions, Rk4, Tolerances};
 use geardyn::mesh::SquareWave;
 use geardyn::presets::{self, Chapter3Values};
-use geardyn::studies::{Comparison, PdfEnsemble, PdfRun, SensitivityTable, StepStudy, Tolerance};
-use geardyn::system::{Family, LoadInput, SpeedDrivenPair, State, StochasticSpeedPair, System};
+use geardyn::studies::{
+    Comparison, PdfEnsemble, PdfRun, SensitivityResult, SensitivityTable, StepStudy, Tolerance,
+};
+use geardyn::system::{
+    Family, LeverForm, LoadInput, SpeedDrivenPair, State, StochasticSpeedPair, System,
+};
 use support::ch3;
 use support::ch3::{ETAS, LAMBDAS, T_PDF};
+use support::ch3_readings::{self, Case, Reading, ReadingTable};
 use support::cli::{Common, Values};
 use support::{line_figure, markdown_table, with_error, Error, Output, Progress, Series, Style};
 
@@ -67,6 +72,21 @@ struct Cli {
     /// The values the thesis omits
     #[arg(long, value_enum, default_value_t)]
     values: Values,
+    /// Run only the κ1 study: Table 3.4 under every reading of the stochastic speed
+    /// (consistent, literal Eqs. 3.21–3.22, noise per accepted Dormand–Prince step)
+    #[arg(long)]
+    kappa_study: bool,
+    /// With --kappa-study: also sweep the omitted values (tooth number, lever arm, damping
+    /// ratio) under the consistent, literal and adaptive readings
+    #[arg(long)]
+    kappa_sweep: bool,
+    /// With --kappa-study: only the literal Eqs. 3.21–3.22 with r1 read as the standard
+    /// deviation, over the drive step Δt (5e-5, 3e-5, 2e-5, 1e-5 s)
+    #[arg(long)]
+    kappa_steps: bool,
+    /// Paths per Table 3.4 cell in the κ1 study, at least 2
+    #[arg(long, value_name = "N", default_value_t = 300, value_parser = clap::value_parser!(u64).range(2..))]
+    kappa_paths: u64,
 }
 
 /// A step in `(0, MAX_DT]`, for `value_parser`.
@@ -244,7 +264,12 @@ fn main() {
         thesis_table,
         thesis_fig_3_5,
     };
-    if let Err(e) = run(ctx, full) {
+    let result = if cli.kappa_study {
+        kappa_study(ctx, cli.kappa_paths, cli.kappa_sweep, cli.kappa_steps)
+    } else {
+        run(ctx, full)
+    };
+    if let Err(e) = result {
         fail(e);
     }
 }
@@ -672,6 +697,7 @@ fn lambda_sweep(ctx: &mut Ctx) -> Result<Vec<PdfRun>, Error> {
         )?;
         pdf_series.push(occupied(&format!("λ1 = {l}"), pdf, j));
     }
+    fig_3_5_ratios(ctx, &runs)?;
     print_table(
         &mut ctx.out,
         "fig3_5_std.md",
@@ -691,6 +717,29 @@ fn lambda_sweep(ctx: &mut Ctx) -> Result<Vec<PdfRun>, Error> {
         true,
     )?;
     Ok(runs)
+}
+
+/// Fig. 3.5's shape: each level's std over the λ1 = 1 level's, ours against the
+/// thesis's. A response flat in λ1 gives 1 for each; the band ±0.1 is below the smallest
+/// distance of a thesis ratio from 1 (0.149, λ1 = 0.5), so a flat response fails all four.
+/// Errors by first-order propagation as if the two levels were independent (they share the
+/// seed, so the true error is smaller).
+fn fig_3_5_ratios(ctx: &mut Ctx, runs: &[PdfRun]) -> Result<(), Error> {
+    let reference = std_at(&runs[2].stats, DELTA, T_PDF)?;
+    for (j, (r, &l)) in runs.iter().zip(&LAMBDAS).enumerate() {
+        if j == 2 {
+            continue;
+        }
+        let (q, q_se) = ratio(std_at(&r.stats, DELTA, T_PDF)?, reference);
+        ctx.comparison.push(
+            format!("Fig. 3.5 std at 0.2 s, lambda1 = {l} over lambda1 = 1"),
+            ctx.thesis_fig_3_5[j] / ctx.thesis_fig_3_5[2],
+            q,
+            q_se,
+            Tolerance::Absolute(0.1),
+        )?;
+    }
+    Ok(())
 }
 
 /// The standard deviations of Fig. 3.5 against λ1: ours (std δ ± one standard error) and
@@ -843,14 +892,121 @@ fn stochastic_speed(ctx: &mut Ctx, det: &PdfRun) -> Result<Vec<Form>, Error> {
     let sd_det = std_at(&det.stats, DELTA, T_PDF)?;
     let (r, r_se) = ratio(std_at(&forms[1].stats, DELTA, T_PDF)?, sd_det);
     ctx.comparison.push(
-        "std delta at 0.2 s, stochastic / deterministic speed (Fig. 3.7: about 2)",
+        "Fig. 3.6 std delta at 0.2 s, stochastic / deterministic speed (about 2)",
         2.0,
         r,
         r_se,
-        Tolerance::report("read off a figure at one time"),
+        Tolerance::Factor(1.5),
+    )?;
+    fig_3_7_window(ctx, &forms[1].stats, &det.stats)?;
+    eq_3_25_coefficients(ctx)?;
+    ctx.comparison.push(
+        "Eq. 3.28 ratio of the uncertainty of Eq. 3.27, sqrt(r1) / E(speed) (5/800)",
+        0.00625,
+        presets::CH3_SPEED_VARIANCE.sqrt() / presets::CH3_MEAN_SPEED,
+        0.0,
+        Tolerance::report("an input (r1 = 25 read as a per-sample variance), not a result"),
     )?;
     forms_tables(ctx, &forms, sd_det)?;
     Ok(forms)
+}
+
+/// Fig. 3.7's "always greater (about twice greater)" over (0, 0.4] s: the ratio of the
+/// stochastic- to the deterministic-speed std δ at every whole millisecond, its mean, its
+/// minimum and its maximum, each against 2 within a factor 1.5 ([1.33, 3]: "about twice";
+/// a speed noise with no effect gives 1 and fails). The error of the mean is the mean of
+/// the per-time errors (the times are correlated, so this bounds it); min and max have
+/// the error at the time they occur.
+fn fig_3_7_window(
+    ctx: &mut Ctx,
+    stochastic: &EnsembleStats,
+    det: &EnsembleStats,
+) -> Result<(), Error> {
+    let (t, s, s_se) = std_series(stochastic);
+    let (td, d, d_se) = std_series(det);
+    if t != td {
+        return Err("Fig. 3.7: the two forms are on different grids".into());
+    }
+    let q: Vec<(f64, f64)> = (0..t.len())
+        .filter(|&i| t[i] > 0.0)
+        .map(|i| ratio((s[i], s_se[i]), (d[i], d_se[i])))
+        .collect();
+    if q.is_empty() {
+        return Err("Fig. 3.7: no time after 0".into());
+    }
+    let n = q.len() as f64;
+    let mean = q.iter().map(|v| v.0).sum::<f64>() / n;
+    let mean_se = q.iter().map(|v| v.1).sum::<f64>() / n;
+    let min = q.iter().fold(q[0], |m, v| if v.0 < m.0 { *v } else { m });
+    let max = q.iter().fold(q[0], |m, v| if v.0 > m.0 { *v } else { m });
+    for (what, (v, se)) in [
+        ("mean", (mean, mean_se)),
+        ("minimum", min),
+        ("maximum", max),
+    ] {
+        ctx.comparison.push(
+            format!(
+                "Fig. 3.7 std delta, stochastic / deterministic speed, {what} over (0, 0.4] s \
+                 (about 2 throughout)"
+            ),
+            2.0,
+            v,
+            se,
+            Tolerance::Factor(1.5),
+        )?;
+    }
+    Ok(())
+}
+
+/// The coefficients Eqs. 3.25–3.26 print for the angle and the acceleration of Eq. 3.24's
+/// speed (λ1 = 1), against the library's exact integral and derivative
+/// (`presets::chapter3_speed`): `θp − 800 t = a1 (cos 100t − 1) + a2 (cos 80t − 1)` and
+/// `θ̈p = −b1 cos 100t − b2 cos 80t`, solved from two times. Within 0.1 %: they are
+/// closed forms, not estimates (Eq. 3.25's 0.2 is 20/80 = 0.25 misprinted).
+fn eq_3_25_coefficients(ctx: &mut Ctx) -> Result<(), Error> {
+    let speed = presets::chapter3_speed(1.0)?;
+    let (ta, tb) = (std::f64::consts::PI / 100.0, std::f64::consts::PI / 80.0);
+    // 2×2 solve of [p q; r s] (x, y) = (u, v)
+    let solve = |p: f64, q: f64, r: f64, s: f64, u: f64, v: f64| {
+        let det = p * s - q * r;
+        ((u * s - q * v) / det, (p * v - r * u) / det)
+    };
+    let c = |w: f64, t: f64| (w * t).cos();
+    let f = |t: f64| speed.angle(t) - presets::CH3_MEAN_SPEED * t;
+    let (a1, a2) = solve(
+        c(100.0, ta) - 1.0,
+        c(80.0, ta) - 1.0,
+        c(100.0, tb) - 1.0,
+        c(80.0, tb) - 1.0,
+        f(ta),
+        f(tb),
+    );
+    let (b1, b2) = solve(
+        -c(100.0, ta),
+        -c(80.0, ta),
+        -c(100.0, tb),
+        -c(80.0, tb),
+        speed.acceleration(ta),
+        speed.acceleration(tb),
+    );
+    for (item, thesis, ours) in [
+        ("Eq. 3.25 angle coefficient of cos(100t) (rad)", 0.8, a1),
+        ("Eq. 3.25 angle coefficient of cos(80t) (rad)", 0.2, a2),
+        (
+            "Eq. 3.26 acceleration amplitude at 100 rad/s (rad/s2)",
+            8000.0,
+            b1,
+        ),
+        (
+            "Eq. 3.26 acceleration amplitude at 80 rad/s (rad/s2)",
+            1600.0,
+            b2,
+        ),
+    ] {
+        ctx.comparison
+            .push(item, thesis, ours, 0.0, Tolerance::Relative(1e-3))?;
+    }
+    Ok(())
 }
 
 /// Figs. 3.6–3.7 of the five forms: the tables, CSV files and figures.
@@ -968,20 +1124,32 @@ fn table_3_4(ctx: &mut Ctx) -> Result<(), Error> {
     })?;
     let (k1, k2) = (table.kappa1, table.kappa2);
     let k_thesis = increase_rates(&ctx.thesis_table)?;
-    ctx.comparison.push(
-        "kappa1 (Eq. 3.30; the thesis's Table 3.4 gives 1.954)",
-        k_thesis.kappa1,
-        k1.estimate,
-        k1.standard_error,
-        Tolerance::Absolute(0.15),
-    )?;
-    ctx.comparison.push(
-        "kappa2 (Eq. 3.31; the thesis's Table 3.4 gives 1.080)",
-        k_thesis.kappa2,
-        k2.estimate,
-        k2.standard_error,
-        Tolerance::Absolute(0.15),
-    )?;
+    // κ bands narrower than their distance to 1 (no effect of the noise level): ±0.3 for
+    // κ1 (the linear bound 1.265 fails it), ±0.04 for κ2.
+    for (item, thesis, k, band) in [
+        (
+            "kappa1 (Eq. 3.30 on the thesis's Table 3.4)",
+            k_thesis.kappa1,
+            k1,
+            0.3,
+        ),
+        ("kappa1 (the thesis's text)", THESIS_KAPPA.0, k1, 0.3),
+        (
+            "kappa2 (Eq. 3.31 on the thesis's Table 3.4)",
+            k_thesis.kappa2,
+            k2,
+            0.04,
+        ),
+        ("kappa2 (the thesis's text)", THESIS_KAPPA.1, k2, 0.04),
+    ] {
+        ctx.comparison.push(
+            item,
+            thesis,
+            k.estimate,
+            k.standard_error,
+            Tolerance::Absolute(band),
+        )?;
+    }
     let mut rows = Vec::new();
     for (i, &e2) in ETAS.iter().enumerate() {
         let mut r = vec![format!("{:.2} %", 100.0 * e2)];
@@ -1002,6 +1170,7 @@ fn table_3_4(ctx: &mut Ctx) -> Result<(), Error> {
         }
         rows.push(r);
     }
+    table_3_4_ratios(ctx, &table)?;
     print_table(
         &mut ctx.out,
         "table3_4.md",
@@ -1042,6 +1211,77 @@ fn table_3_4(ctx: &mut Ctx) -> Result<(), Error> {
         ),
     )?;
     eta_figures(ctx, &table.std)
+}
+
+/// Table 3.4's shape: the six ratios of neighbouring η1 levels (the terms of κ1, ±0.3 as
+/// κ1: the thesis's 1.85–2.11 lie at least 0.85 from 1, so a response with no η1 effect
+/// fails them) and, per η1 column, the ratio of the highest η2 level to the lowest (±0.04
+/// as κ2: the thesis's 1.074–1.219 lie at least 0.074 from 1). The neighbouring η2 ratios
+/// are not rows: one of them (1.006) is closer to 1 than any Monte Carlo band can resolve.
+/// Errors: delete-a-group jackknife over the cells' groups (common random numbers).
+fn table_3_4_ratios(ctx: &mut Ctx, table: &SensitivityResult) -> Result<(), Error> {
+    let groups = table.kappa1.groups;
+    let std = |skip: Option<usize>| -> geardyn::Result<Vec<Vec<f64>>> {
+        table
+            .cells
+            .iter()
+            .map(|row| {
+                row.iter()
+                    .map(|c| c.merged(skip).map(|m| m.std()))
+                    .collect()
+            })
+            .collect()
+    };
+    let ratios = |s: &[Vec<f64>]| -> [f64; 9] {
+        [
+            s[0][1] / s[0][0],
+            s[0][2] / s[0][1],
+            s[1][1] / s[1][0],
+            s[1][2] / s[1][1],
+            s[2][1] / s[2][0],
+            s[2][2] / s[2][1],
+            s[2][0] / s[0][0],
+            s[2][1] / s[0][1],
+            s[2][2] / s[0][2],
+        ]
+    };
+    let ours = geardyn::studies::jackknife(groups, |skip| Ok(ratios(&std(skip)?)))?;
+    let thesis_rows: Vec<Vec<f64>> = ctx.thesis_table.iter().map(|r| r.to_vec()).collect();
+    let thesis = ratios(&thesis_rows);
+    let pct = |e: f64| format!("{:.2}", 100.0 * e);
+    for (k, (o, t)) in ours.iter().zip(thesis).enumerate() {
+        let (item, band) = if k < 6 {
+            let (i, j) = (k / 2, k % 2);
+            (
+                format!(
+                    "Table 3.4 ratio eta1 = {} % over {} %, eta2 = {} %",
+                    pct(ETAS[j + 1]),
+                    pct(ETAS[j]),
+                    pct(ETAS[i])
+                ),
+                0.3,
+            )
+        } else {
+            let j = k - 6;
+            (
+                format!(
+                    "Table 3.4 ratio eta2 = {} % over {} %, eta1 = {} %",
+                    pct(ETAS[2]),
+                    pct(ETAS[0]),
+                    pct(ETAS[j])
+                ),
+                0.04,
+            )
+        };
+        ctx.comparison.push(
+            item,
+            t,
+            o.estimate,
+            o.standard_error,
+            Tolerance::Absolute(band),
+        )?;
+    }
+    Ok(())
 }
 
 /// Figs. 3.8–3.9: the rows and the columns of Table 3.4, ours as lines, the thesis's as
@@ -1185,5 +1425,251 @@ fn phase_mean(ctx: &mut Ctx, stochastic: &EnsembleStats, det: &EnsembleStats) ->
         ],
         false,
     )?;
+    Ok(())
+}
+
+/// The readings of the κ1 study, in the order of its table.
+fn kappa_cases(dt: f64) -> Vec<Case> {
+    let adaptive = |rtol: f64, atol: f64, land: bool| Reading::Adaptive { rtol, atol, land };
+    let mut cases: Vec<Case> = [
+        Reading::Consistent { dt },
+        Reading::Literal { step: 1.0e-4 },
+        Reading::Literal { step: 1.0e-5 },
+        adaptive(1.0e-3, 1.0e-6, false),
+        adaptive(1.0e-4, 1.0e-7, false),
+        adaptive(1.0e-6, 1.0e-9, false),
+        adaptive(1.0e-3, 1.0e-6, true),
+        adaptive(1.0e-6, 1.0e-9, true),
+    ]
+    .into_iter()
+    .map(|reading| Case {
+        reading,
+        r1_as_std: false,
+    })
+    .collect();
+    for reading in [
+        Reading::Consistent { dt },
+        Reading::Literal { step: 1.0e-4 },
+        adaptive(1.0e-3, 1.0e-6, false),
+        adaptive(1.0e-6, 1.0e-9, true),
+    ] {
+        cases.push(Case {
+            reading,
+            r1_as_std: true,
+        });
+    }
+    cases
+}
+
+/// The readings of the sweep over the omitted values.
+fn sweep_cases(dt: f64) -> Vec<Case> {
+    let mut cases = Vec::new();
+    for r1_as_std in [false, true] {
+        for reading in [
+            Reading::Consistent { dt },
+            Reading::Literal { step: 1.0e-4 },
+            Reading::Adaptive {
+                rtol: 1.0e-3,
+                atol: 1.0e-6,
+                land: false,
+            },
+        ] {
+            cases.push(Case { reading, r1_as_std });
+        }
+    }
+    cases
+}
+
+/// `--kappa-study`: Table 3.4, κ1 and κ2 under the consistent model and every reading of
+/// [`kappa_cases`], `paths` per cell, the run's seed in every cell; with `sweep`, also
+/// every reading of [`sweep_cases`] over the omitted values at a third of the paths.
+fn kappa_study(mut ctx: Ctx, paths: u64, sweep: bool, steps: bool) -> Result<(), Error> {
+    let (values, seed, dt) = (ctx.values, ctx.seed, ctx.dt);
+    println!("κ1 study: seed {seed}, {paths} paths per cell, std δ at {T_PDF} s");
+    let k_thesis = increase_rates(&ctx.thesis_table)?;
+    let (cases, stem) = if steps {
+        let cases = [5.0e-5, 3.0e-5, 2.0e-5, 1.0e-5]
+            .into_iter()
+            .map(|step| Case {
+                reading: Reading::Literal { step },
+                r1_as_std: true,
+            })
+            .collect();
+        (cases, "kappa_literal_steps")
+    } else {
+        (kappa_cases(dt), "kappa_readings")
+    };
+    let mut tables = Vec::new();
+    for case in cases {
+        let t = ch3_readings::run_reading(&values, case, paths, dt, seed)?;
+        eprintln!(
+            "{}: κ1 = {}, κ2 = {}, {:.1} s",
+            case.label(),
+            with_error(t.kappa1.0, t.kappa1.1),
+            with_error(t.kappa2.0, t.kappa2.1),
+            t.seconds
+        );
+        tables.push(t);
+    }
+    kappa_tables(&mut ctx, stem, &tables, k_thesis.kappa1, &|_| None)?;
+    if sweep && !steps {
+        let sweep_paths = (paths / 3).max(2);
+        let mut sweep_tables = Vec::new();
+        let mut labels = Vec::new();
+        for teeth in [18u32, 24, 29, 36] {
+            for lever_arm in [LeverForm::Literal, LeverForm::Derived] {
+                for zeta in [0.05, 0.188, 0.5] {
+                    let v = Chapter3Values {
+                        pinion_teeth: teeth,
+                        damping_ratio: zeta,
+                        lever_arm,
+                        ..values
+                    };
+                    for case in sweep_cases(dt) {
+                        let t = ch3_readings::run_reading(&v, case, sweep_paths, dt, seed)?;
+                        let what = format!(
+                            "Z_p = {teeth}, {} lever, ζ = {zeta}",
+                            if lever_arm == LeverForm::Literal {
+                                "literal"
+                            } else {
+                                "derived"
+                            }
+                        );
+                        eprintln!(
+                            "{what}, {}: κ1 = {}, {:.1} s",
+                            case.label(),
+                            with_error(t.kappa1.0, t.kappa1.1),
+                            t.seconds
+                        );
+                        labels.push(what);
+                        sweep_tables.push(t);
+                    }
+                }
+            }
+        }
+        kappa_tables(
+            &mut ctx,
+            "kappa_sweep",
+            &sweep_tables,
+            k_thesis.kappa1,
+            &|i| Some(labels[i].clone()),
+        )?;
+    }
+    println!("seed {seed}");
+    ctx.out.list();
+    Ok(())
+}
+
+/// The κ table and the cells' table of a κ1 study, as Markdown and CSV under `stem`;
+/// `values(i)` names the omitted values of table `i` (a sweep).
+fn kappa_tables(
+    ctx: &mut Ctx,
+    stem: &str,
+    tables: &[ReadingTable],
+    kappa1_thesis: f64,
+    values: &dyn Fn(usize) -> Option<String>,
+) -> Result<(), Error> {
+    let with_values = values(0).is_some();
+    let mut rows = Vec::new();
+    let mut cells = Vec::new();
+    let mut csv = String::from(
+        "values,reading,paths,mean_step_s,kappa1,kappa1_se,kappa2,kappa2_se,within_0.3_of_kappa1,\
+         std_e2_0.005_e1_0.005,std_e2_0.005_e1_0.0065,std_e2_0.005_e1_0.008,\
+         std_e2_0.0065_e1_0.005,std_e2_0.0065_e1_0.0065,std_e2_0.0065_e1_0.008,\
+         std_e2_0.008_e1_0.005,std_e2_0.008_e1_0.0065,std_e2_0.008_e1_0.008\n",
+    );
+    for (k, t) in tables.iter().enumerate() {
+        let label = t.case.label();
+        let named = values(k).unwrap_or_else(|| "identified".to_string());
+        let within = (t.kappa1.0 - kappa1_thesis).abs() <= 0.3;
+        let mut row = Vec::new();
+        if with_values {
+            row.push(named.clone());
+        }
+        row.extend([
+            label.clone(),
+            format!("{:.2e}", t.mean_step),
+            with_error(t.kappa1.0, t.kappa1.1),
+            with_error(t.kappa2.0, t.kappa2.1),
+            if within { "yes" } else { "no" }.to_string(),
+            format!("{:.1}", t.seconds),
+        ]);
+        rows.push(row);
+        let mut r = vec![if with_values {
+            format!("{named}, {label}")
+        } else {
+            label.clone()
+        }];
+        for row in &t.std {
+            for v in row {
+                r.push(format!("{:.3}", v * 1e5));
+            }
+        }
+        cells.push(r);
+        csv.push_str(&format!(
+            "\"{named}\",\"{label}\",{},{},{},{},{},{},{}",
+            t.paths, t.mean_step, t.kappa1.0, t.kappa1.1, t.kappa2.0, t.kappa2.1, within
+        ));
+        for row in &t.std {
+            for v in row {
+                csv.push_str(&format!(",{v}"));
+            }
+        }
+        csv.push('\n');
+    }
+    let mut thesis_row = vec!["thesis (Table 3.4)".to_string()];
+    for row in &ctx.thesis_table {
+        for v in row {
+            thesis_row.push(format!("{:.3}", v * 1e5));
+        }
+    }
+    cells.push(thesis_row);
+    let paths = tables.first().map_or(0, |t| t.paths);
+    let mut header = Vec::new();
+    if with_values {
+        header.push("omitted values");
+    }
+    header.extend([
+        "reading",
+        "mean step (s)",
+        "κ1",
+        "κ2",
+        "κ1 within 0.3",
+        "wall (s)",
+    ]);
+    print_table(
+        &mut ctx.out,
+        &format!("{stem}.md"),
+        &format!(
+            "κ1 study ({stem}): κ1, κ2 (jackknife SE), {paths} paths per cell, seed {} \
+             (thesis: κ1 = {kappa1_thesis:.3})",
+            ctx.seed
+        ),
+        markdown_table(&header, &rows),
+    )?;
+    print_table(
+        &mut ctx.out,
+        &format!("{stem}_cells.md"),
+        &format!(
+            "κ1 study ({stem}): std δ(0.2 s) per cell in 1e-5 m, η2/η1 in % (rows of Table 3.4 \
+             left to right)"
+        ),
+        markdown_table(
+            &[
+                "reading",
+                "0.5/0.5",
+                "0.5/0.65",
+                "0.5/0.8",
+                "0.65/0.5",
+                "0.65/0.65",
+                "0.65/0.8",
+                "0.8/0.5",
+                "0.8/0.65",
+                "0.8/0.8",
+            ],
+            &cells,
+        ),
+    )?;
+    ctx.out.write(&format!("{stem}.csv"), &csv)?;
     Ok(())
 }

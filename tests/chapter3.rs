@@ -79,8 +79,7 @@ fn chapter3_tiny_run_prints_its_tables_and_writes_its_files() {
         if name.ends_with("comparison.csv") {
             let table = geardyn::studies::Comparison::from_csv(&text)
                 .unwrap_or_else(|e| panic!("{name}: {e}"));
-            assert_eq!(table.rows().len(), 9 + 2 + 5 + 1, "{name}");
-            assert!(table.rows().iter().all(|r| r.ours().is_finite()));
+            check_comparison(&table);
         } else if name.ends_with(".csv") {
             assert!(text.lines().count() >= 4, "{name}:\n{text}");
             let width = text.lines().next().unwrap().split(',').count();
@@ -110,6 +109,81 @@ fn chapter3_tiny_run_prints_its_tables_and_writes_its_files() {
             listed.contains(&format!("{figure}.svg").as_str()),
             "{figure}.svg not written"
         );
+    }
+    fs::remove_dir_all(&out).unwrap();
+}
+
+/// The rows of `comparison.csv`: every number Chapter 3 prints, levels and ratios, each
+/// with a two-sided band or the reason it has none.
+fn check_comparison(table: &geardyn::studies::Comparison) {
+    use geardyn::studies::Tolerance;
+    let rows = table.rows();
+    // Fig. 3.5: 5 levels + 4 ratios; Figs. 3.6–3.7: 0.2 s + mean, min, max over the
+    // window; Eq. 3.28's 0.625 %; κ1, κ2 against the table and the text; Table 3.4: 9
+    // levels + 6 η1 ratios + 3 η2 ratios; Eqs. 3.25–3.26's four coefficients.
+    assert_eq!(rows.len(), 5 + 4 + 1 + 3 + 1 + 4 + 9 + 6 + 3 + 4, "{table}");
+    assert!(rows.iter().all(|r| r.ours().is_finite()));
+    let count = |needle: &str| rows.iter().filter(|r| r.item().contains(needle)).count();
+    for (needle, n) in [
+        ("Fig. 3.5 std at 0.2 s (m, read as delta)", 5),
+        ("over lambda1 = 1", 4),
+        ("Fig. 3.6 std delta at 0.2 s", 1),
+        ("over (0, 0.4] s", 3),
+        ("Eq. 3.28", 1),
+        ("kappa1", 2),
+        ("kappa2", 2),
+        ("Table 3.4 std delta at 0.2 s", 9),
+        ("Table 3.4 ratio eta1", 6),
+        ("Table 3.4 ratio eta2", 3),
+        ("Eq. 3.25", 2),
+        ("Eq. 3.26", 2),
+    ] {
+        assert_eq!(count(needle), n, "{needle}:\n{table}");
+    }
+    for r in rows {
+        match r.tolerance() {
+            Tolerance::Report(why) => assert!(!why.trim().is_empty(), "{}", r.item()),
+            _ => assert!(r.within().is_some(), "{}", r.item()),
+        }
+        // κ bands narrower than the distance to "no effect"
+        if r.item().starts_with("kappa") {
+            let Tolerance::Absolute(a) = r.tolerance() else {
+                panic!("{}: {:?}", r.item(), r.tolerance())
+            };
+            assert!(*a < (r.thesis() - 1.0).abs(), "{}", r.item());
+        }
+    }
+    // a response flat in λ1 fails every Fig. 3.5 ratio
+    for r in rows
+        .iter()
+        .filter(|r| r.item().contains("over lambda1 = 1"))
+    {
+        assert_eq!(r.tolerance().within(r.thesis(), 1.0, 0.0), Some(false));
+    }
+}
+
+/// The κ1 study (`--kappa-study`) at a tiny size: one line per reading in its CSV.
+#[test]
+fn chapter3_kappa_study_tiny_run_writes_its_tables() {
+    let out = common::temp_out("chapter3_kappa");
+    let common::Run { stdout, .. } = common::run_example(
+        "chapter3",
+        &["--kappa-study", "--kappa-paths", "4", "--seed", "5"],
+        &out,
+    );
+    assert!(stdout.contains("## κ1 study"), "{stdout}");
+    assert!(stdout.contains("Dormand–Prince"), "{stdout}");
+    let csv = fs::read_to_string(out.join("kappa_readings.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines.len(), 1 + 12, "{csv}");
+    for l in &lines[1..] {
+        let fields: Vec<&str> = l.rsplitn(17, ',').collect();
+        assert_eq!(fields.len(), 17, "{l}");
+        for f in &fields[..16] {
+            if *f != "true" && *f != "false" {
+                assert!(f.parse::<f64>().unwrap().is_finite(), "{l}");
+            }
+        }
     }
     fs::remove_dir_all(&out).unwrap();
 }

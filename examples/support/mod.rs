@@ -8,6 +8,7 @@
 pub mod ch2;
 pub mod ch2_rows;
 pub mod ch3;
+pub mod ch3_readings;
 pub mod ch4;
 pub mod cli;
 pub mod design;
