@@ -21,7 +21,7 @@ use clap::{Parser, ValueEnum};
 
 use geardyn::ensemble::Moments;
 use geardyn::mesh::RollAngle;
-use geardyn::presets::{self, Chapter2Values};
+use geardyn::presets::{self, Chapter2Values, UnitReading};
 use geardyn::studies::identify::{
     Discrepancy, Estimate, FitOptions, Identification, Scale, Target, Unknown,
 };
@@ -75,6 +75,9 @@ enum Chapter {
 enum Stage {
     /// The fit of the omitted values to the printed numbers
     Fit,
+    /// The unit readings of the printed loads and stiffness, scanned over stiffness and
+    /// damping against Table 2.4, the S1 center distance and the transient durations
+    Readings,
     /// The regime sweep
     Regime,
     /// The diffusion-load study
@@ -267,6 +270,9 @@ fn chapter2(s: &Settings, out: &mut Output) -> Result<(), Error> {
     } else {
         Chapter2Values::IDENTIFIED
     };
+    if s.runs("readings") {
+        ch2_readings(s, out)?;
+    }
     if s.runs("regime") {
         ch2_regime_sweep(s, out, &identified)?;
     }
@@ -655,6 +661,279 @@ fn ch2_regime_sweep(s: &Settings, out: &mut Output, at: &Chapter2Values) -> Resu
     }
     out.write("ch2_regime_sweep.csv", &csv)?;
     Ok(())
+}
+
+/// The durations Figs. 2.6 and 2.14 print for the deterministic runs at μ = 0.04 (s): the
+/// load of Eq. 2.19 settled by about 0.3 s, the constant load S1 by about 0.35 s.
+const SETTLING_EQ_2_19: f64 = 0.3;
+const SETTLING_S1: f64 = 0.35;
+
+/// When δ of a deterministic run from rest at μ settles (s): into ±5 % of its mean over
+/// [0.5, 0.7] s, sampled once per mesh period (as the chapter2 example measures it);
+/// `None` when it has not settled by 0.7 s. Under S1 with `constant`, else Eq. 2.19.
+fn ch2_settling(v: &Chapter2Values, mu: f64, constant: bool) -> Result<Option<f64>, Error> {
+    use geardyn::analysis::{FinalLevel, Settling};
+    use geardyn::studies::StroboscopicSettling;
+    use geardyn::system::State;
+    let h = ch2::deterministic_step(v)?;
+    let spacing = 1.0e-4;
+    let grid: Vec<f64> = (0..=7000).map(|i| i as f64 * spacing).collect();
+    let rule = Settling::relative(0.05)?.with_final_level(FinalLevel::MeanAfter(0.5))?;
+    let period = presets::chapter2_geometry()?.mesh_angle() / v.pinion_speed;
+    let strobe = StroboscopicSettling::from_period(rule, period, spacing)?;
+    let rk4 = geardyn::integrate::Rk4::new(h)?;
+    let states = if constant {
+        let sys = presets::chapter2_constant_load_with(v, mu)?;
+        rk4.solve_to_grid(&sys, State::<2>::zeros(), &grid)?
+    } else {
+        let sys = presets::chapter2_with(v, mu)?;
+        rk4.solve_to_grid(&sys, State::<2>::zeros(), &grid)?
+    };
+    let delta: Vec<f64> = states.iter().map(|x| x[0]).collect();
+    Ok(strobe.duration(&grid, &delta)?.duration())
+}
+
+/// The unit readings of Chapter 2 ([`UnitReading`]) against the deterministic numbers:
+/// for each reading and roll-angle form, a grid over the mean stiffness (as the model
+/// integrates it) and the contact damping ratio at the identified ω1 (which `T_m` pins),
+/// scored by `Σ r²` over Table 2.4 (δ − b within 25 %, δ̇ within 10 mm/s), the S1 center
+/// distance (20 %) and the settling times of Figs. 2.6 and 2.14 (a factor of 2 is one
+/// unit; a run that has not settled by 0.7 s counts as settling at 1.4 s).
+/// `UnitReading::MillimetreNewton` has the dynamics of `Millimetre` at a 1000 times
+/// smaller stiffness and is reported beside it.
+fn ch2_readings(s: &Settings, out: &mut Output) -> Result<(), Error> {
+    println!(
+        "
+== Chapter 2: unit readings x roll angle x mean stiffness x damping ratio =="
+    );
+    let zetas: Vec<f64> = if s.quick {
+        vec![0.01, 0.05, 0.1]
+    } else {
+        vec![
+            0.003, 0.005, 0.01, 0.02, 0.03, 0.04, 0.05, 0.06, 0.08, 0.1, 0.15, 0.2,
+        ]
+    };
+    // SI around the identified 9.28e8 N/m; mm around Wen–Yang's mean 6.6e8 N/m read in
+    // N/mm (6.6e5 in the model)
+    let si: Vec<f64> = vec![3.0e8, 5.0e8, 6.6e8, 9.28e8, 1.3e9, 2.0e9];
+    let mm: Vec<f64> = vec![
+        2.0e5, 3.0e5, 4.0e5, 5.0e5, 6.6e5, 8.5e5, 1.0e6, 1.2e6, 1.5e6, 2.0e6,
+    ];
+    let mut points = Vec::new();
+    for (units, ks) in [(UnitReading::Si, &si), (UnitReading::Millimetre, &mm)] {
+        for roll in [RollAngle::Literal, RollAngle::Wrapped] {
+            for &k in ks.iter().step_by(if s.quick { 3 } else { 1 }) {
+                for &z in &zetas {
+                    let base = Chapter2Values {
+                        units,
+                        roll_angle: roll,
+                        ..Chapter2Values::IDENTIFIED
+                    };
+                    points.push(ch2_values(&base, &[k, base.pinion_speed, z]));
+                }
+            }
+        }
+    }
+    let thesis_db: Vec<f64> = TABLE_2_4_DELTA
+        .iter()
+        .map(|t| t.parse::<f64>().map(|d| d - 0.05))
+        .collect::<Result<_, _>>()?;
+    let thesis_dd: Vec<f64> = TABLE_2_4_DELTA_DOT
+        .iter()
+        .map(|t| t.parse::<f64>())
+        .collect::<Result<_, _>>()?;
+    let rows = parallel(points.len(), |i| {
+        let v = &points[i];
+        let run = || -> Result<(f64, usize, Vec<f64>), Error> {
+            let h = ch2::deterministic_step(v)?;
+            let (mut objective, mut within) = (0.0, 0);
+            let mut cols = Vec::new();
+            let mut center = 0.0;
+            for (j, mu) in MUS.iter().enumerate() {
+                let a = ch2::constant_load(v, *mu, h)?;
+                let db = a.delta * MM - 0.05;
+                let r = (db - thesis_db[j]) / (0.25 * thesis_db[j].abs());
+                within += usize::from(r.abs() <= 1.0);
+                let rv = (a.delta_dot * MM - thesis_dd[j]) / DELTA_DOT_DISCREPANCY;
+                objective += r * r + rv * rv;
+                cols.push(db);
+                cols.push(a.delta_dot * MM);
+                if *mu == 0.04 {
+                    center = a.center * MM;
+                }
+            }
+            let rc = (center / 0.34).ln() / CENTER_DISCREPANCY;
+            let t26 = ch2_settling(v, 0.04, false)?.unwrap_or(1.4);
+            let t214 = ch2_settling(v, 0.04, true)?.unwrap_or(1.4);
+            let f = |t: f64, thesis: f64| (t / thesis).ln() / 2f64.ln();
+            objective += rc * rc + f(t26, SETTLING_EQ_2_19).powi(2) + f(t214, SETTLING_S1).powi(2);
+            cols.extend([center, t26, t214]);
+            Ok((objective, within, cols))
+        };
+        run().map_err(|e| e.to_string())
+    })?;
+    let mut csv = String::from("reading,roll_angle,mean_stiffness_model,damping_ratio,objective,delta_minus_b_within_25pct");
+    for mu in MUS {
+        csv.push_str(&format!(",delta_minus_b_mm_mu{mu},delta_dot_mm_s_mu{mu}"));
+    }
+    csv.push_str(",center_s1,settling_eq_2_19_s,settling_s1_s\n");
+    let mut order: Vec<usize> = (0..points.len()).collect();
+    order.sort_by(|&a, &b| rows[a].0.total_cmp(&rows[b].0));
+    for (v, (objective, within, cols)) in points.iter().zip(&rows) {
+        let k_model = v.contact_ratio - 1.0 + (2.0 - v.contact_ratio) * 9.0 / 16.0;
+        csv.push_str(&format!(
+            "{:?},{:?},{},{},{objective},{within}",
+            v.units,
+            v.roll_angle,
+            k_model * v.model_stiffness().0,
+            v.damping_ratio()?
+        ));
+        for c in cols {
+            csv.push_str(&format!(",{c}"));
+        }
+        csv.push('\n');
+    }
+    out.write("ch2_reading_scan.csv", &csv)?;
+    // the best few of each reading and roll angle, then scored on the stochastic numbers too
+    let per_key = if s.quick { 1 } else { 3 };
+    let paths: u64 = if s.quick { 50 } else { 200 };
+    let key = |v: &Chapter2Values| format!("{:?}/{:?}", v.units, v.roll_angle);
+    let mut keys: Vec<String> = Vec::new();
+    for v in &points {
+        if !keys.contains(&key(v)) {
+            keys.push(key(v));
+        }
+    }
+    let mut summary = String::from("reading,roll_angle,mean_stiffness_model,damping_ratio,deterministic_objective,stochastic_objective,stochastic_within,stochastic_rows\n");
+    println!("  the best {per_key} of each reading and roll angle by the 15 deterministic targets, then {paths} paths per mu:");
+    for k in &keys {
+        for &i in order
+            .iter()
+            .filter(|&&i| key(&points[i]) == *k)
+            .take(per_key)
+        {
+            let v = &points[i];
+            let (objective, within, cols) = &rows[i];
+            let table = ch2_stochastic_rows(v, paths, s.seed)?;
+            let stochastic: f64 = table
+                .rows()
+                .iter()
+                .filter_map(|r| r.residual())
+                .map(|r| r * r)
+                .sum();
+            let inside = table
+                .rows()
+                .iter()
+                .filter(|r| r.within() == Some(true))
+                .count();
+            let k_model = (v.contact_ratio - 1.0 + (2.0 - v.contact_ratio) * 9.0 / 16.0)
+                * v.model_stiffness().0;
+            println!(
+                "\n    {k:<22} K = {k_model:.2e} N/m (model), zeta = {:.3}: deterministic sum r^2 = {objective:.1} (delta - b within 25 % for {within}/6, d_S1 = {:.3}, settling {:.3} s under Eq. 2.19, {:.3} s under S1); stochastic sum r^2 = {stochastic:.1}, {inside} of {} rows within",
+                v.damping_ratio()?,
+                cols[12],
+                cols[13],
+                cols[14],
+                table.rows().len()
+            );
+            print!("{}", indent(&table.to_string()));
+            summary.push_str(&format!(
+                "{:?},{:?},{k_model},{},{objective},{stochastic},{inside},{}\n",
+                v.units,
+                v.roll_angle,
+                v.damping_ratio()?,
+                table.rows().len()
+            ));
+        }
+    }
+    out.write("ch2_reading_best.csv", &summary)?;
+    Ok(())
+}
+
+/// Sections 2.4 and 2.5 at `v` with the bands of the chapter2 example: Table 2.5 on the
+/// share outside each interval (a factor of 2), the 93 % of paths above S1 (10 points),
+/// S2 and S3 against our 10–90 % range, and the §2.4 standard deviations (δ within 20 %,
+/// δ̇ within a factor of 2).
+fn ch2_stochastic_rows(v: &Chapter2Values, paths: u64, seed: u64) -> Result<Comparison, Error> {
+    let mut table = Comparison::new();
+    let step = ch2::stochastic_step(v, ch2::CENTER_WINDOW.1)?;
+    for (i, mu) in MUS.iter().enumerate() {
+        let run = ch2::diffusion_run(v, *mu, paths, seed, step, 2.0e-6)?;
+        let [pd, pv, above] = run.proportions(100)?;
+        for (what, p, thesis) in [
+            ("delta outside [0.04, 0.055] mm", pd, TABLE_2_5_DELTA[i]),
+            (
+                "delta_dot outside [-16, 16] mm/s",
+                pv,
+                TABLE_2_5_DELTA_DOT[i],
+            ),
+        ] {
+            table.push(
+                format!("Table 2.5 {what} (%), mu = {mu}"),
+                100.0 - thesis,
+                100.0 - p.percent(),
+                100.0 * p.standard_error(),
+                Tolerance::Factor(2.0),
+            )?;
+        }
+        if *mu == 0.04 {
+            table.push(
+                "paths above S1, first 100 (%), mu = 0.04",
+                93.0,
+                above.percent(),
+                100.0 * above.standard_error(),
+                Tolerance::Absolute(10.0),
+            )?;
+            let mut sorted: Vec<f64> = run.center.iter().map(|c| c * MM).collect();
+            sorted.sort_by(f64::total_cmp);
+            let q = |p: f64| sorted[((sorted.len() - 1) as f64 * p).round() as usize];
+            for (name, thesis) in [("S2", 0.44), ("S3", 0.59)] {
+                table.push(
+                    format!("{name} center distance (mm/s^1/2) in our 10-90 % range"),
+                    thesis,
+                    q(0.5),
+                    0.0,
+                    Tolerance::Contains {
+                        low: q(0.1),
+                        high: q(0.9),
+                    },
+                )?;
+            }
+        }
+    }
+    let step = ch2::stochastic_step(v, ch2::TIMES[1])?;
+    for (m, mu) in [0.0, 0.04].into_iter().enumerate() {
+        let samples = ch2::noise_samples(v, mu, paths, seed, step)?;
+        for (t, samples) in samples.iter().enumerate() {
+            for (k, name, unit, thesis, band) in [
+                (
+                    0,
+                    "delta",
+                    "mm",
+                    SECTION_2_4_DELTA[t].2[m],
+                    Tolerance::Relative(0.2),
+                ),
+                (
+                    1,
+                    "delta_dot",
+                    "mm/s",
+                    SECTION_2_4_DELTA_DOT[t].2[m],
+                    Tolerance::Factor(2.0),
+                ),
+            ] {
+                let x: Vec<f64> = samples.iter().map(|x| x[k] * MM).collect();
+                let m = moments(&x);
+                table.push(
+                    format!("std {name} ({unit}), t = {} s, mu = {mu}", ch2::TIMES[t]),
+                    thesis.parse()?,
+                    m.std(),
+                    m.std_standard_error(),
+                    band,
+                )?;
+            }
+        }
+    }
+    Ok(table)
 }
 
 fn indent(text: &str) -> String {

@@ -215,6 +215,30 @@ impl ComparisonRow {
     pub fn within(&self) -> Option<bool> {
         self.tolerance.within(self.thesis, self.ours, self.se)
     }
+
+    /// How far ours lies from the thesis's value in units of the band: `|r| <= 1` is
+    /// within it, `r > 0` means ours is above. `(ours − thesis) / (f |thesis|)`,
+    /// `/ a`, `/ (k se)`; `ln(ours / thesis) / ln f` for a factor (ours of the other sign
+    /// or 0 is read as 1 % of the thesis's value); for a range, the thesis's value from
+    /// the range's middle in half-widths, with the sign of ours. `None` for a report, or
+    /// a band of zero width. A sum of squares of these is an objective that scores a model
+    /// against a whole table.
+    pub fn residual(&self) -> Option<f64> {
+        let (t, o) = (self.thesis, self.ours);
+        let r = match self.tolerance {
+            Tolerance::Relative(f) => (o - t) / (f * t.abs()),
+            Tolerance::Absolute(a) => (o - t) / a,
+            Tolerance::StandardErrors(k) => (o - t) / (k * self.se),
+            Tolerance::Factor(f) => {
+                let ratio = o / t;
+                let ratio = if ratio > 0.0 { ratio } else { 0.01 };
+                ratio.ln() / f.ln()
+            }
+            Tolerance::Contains { low, high } => (0.5 * (low + high) - t) / (0.5 * (high - low)),
+            Tolerance::Report(_) => return None,
+        };
+        r.is_finite().then_some(r)
+    }
 }
 
 /// Published numbers beside ours: `item, thesis, ours, se, ratio, tolerance, within`.
@@ -514,6 +538,42 @@ mod tests {
             ]
         );
         assert_eq!(t.outside().count(), 2);
+    }
+
+    #[test]
+    fn residuals_are_one_at_the_band_edge() {
+        let mut t = Comparison::new();
+        t.push("rel", 10.0, 11.0, 0.0, Tolerance::Relative(0.1))
+            .unwrap();
+        t.push("abs", 93.0, 83.0, 0.0, Tolerance::Absolute(10.0))
+            .unwrap();
+        t.push("se", 1.0, 1.6, 0.2, Tolerance::StandardErrors(3.0))
+            .unwrap();
+        t.push("factor", 10.0, 5.0, 0.0, Tolerance::Factor(2.0))
+            .unwrap();
+        t.push(
+            "range",
+            0.41,
+            0.3,
+            0.0,
+            Tolerance::Contains {
+                low: 0.21,
+                high: 0.41,
+            },
+        )
+        .unwrap();
+        t.push("report", 1.0, 2.0, 0.0, Tolerance::report("why"))
+            .unwrap();
+        let r: Vec<Option<f64>> = t.rows().iter().map(ComparisonRow::residual).collect();
+        for (got, want) in r.iter().zip([1.0, -1.0, 1.0, -1.0, -1.0]) {
+            assert!((got.unwrap() - want).abs() < 1e-12, "{r:?}");
+        }
+        assert_eq!(r[5], None);
+        // within exactly when |r| <= 1 (up to rounding at the edge)
+        for row in t.rows().iter().take(5) {
+            let inside = row.residual().unwrap().abs() <= 1.0 + 1e-12;
+            assert_eq!(row.within(), Some(inside), "{}", row.item());
+        }
     }
 
     #[test]
