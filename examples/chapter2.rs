@@ -19,7 +19,11 @@
 //!
 //! The parameters the thesis omits are those of `docs/assumptions.md` (`src/presets.rs`).
 //! Every figure is an SVG, every plotted series also a CSV; the tables are printed as
-//! Markdown and written to `tables.md`. `docs/chapter2.md` discusses the numbers.
+//! Markdown and written to `tables.md`. Every printed number of the chapter is a row of
+//! `comparison.csv`, built by `examples/support/ch2_rows.rs` (the thesis's values, each
+//! band with its reason — also the last table of `tables.md`; `tests/trivial_models.rs`
+//! checks that a rigid pair, μ without effect and load without effect fail them).
+//! `docs/chapter2.md` discusses the numbers.
 //!
 //! ```text
 //! cargo run --release --example chapter2 [-- --full] [--paths N] [--paths-noise N]

@@ -16,7 +16,10 @@
 //! (`cargo run --release --example calibrate`, `docs/assumptions.md`) and are the presets'
 //! defaults; `--values by-eye` runs the earlier values read off its figures instead.
 //! Every number is also written to `comparison.csv` beside the thesis's, with its
-//! standard error, ratio and acceptance band.
+//! standard error, ratio and acceptance band — the rows and bands of
+//! `examples/support/ch2_rows.rs` (std δ within 20 %, std δ̇ within a factor of 2, the
+//! means within a tenth of the thesis's std), which `tests/trivial_models.rs` checks a
+//! trivial model fails.
 //!
 //! The scheme is SRA1 with a fixed step that lands on every stiffness and friction switch,
 //! by default `0.05/ω` at the stiffest contact mode reached by 0.7 s (the literal roll

@@ -119,7 +119,7 @@ pub const BANDS: &[Band] = &[
     Band {
         rows: "Table 2.5 share outside each interval, 100 − p (twelve cells)",
         tolerance: "×2",
-        reason: "compared on the share outside (9–24 %), the part that varies: a pair that never leaves the interval (0 % outside) fails; a factor of 2 is about 3 binomial standard errors of a share of 15 % over 100 paths",
+        reason: "compared on the share outside (9–24 %), the part that varies: a pair that never leaves the interval (0 % outside) fails; a factor of 2 about a share of 15 % (7.5–30 %) spans 2 to 4 binomial standard errors of 100 paths",
     },
     Band {
         rows: "Table 2.5 μ of the lowest probability (δ: 0.03, δ̇: 0.01)",
@@ -159,7 +159,7 @@ pub const BANDS: &[Band] = &[
     Band {
         rows: "Figs. 2.19–2.20: stochastic mean δ̇ at 0.4 s not near S1's (six μ)",
         tolerance: "±0 on 1/0",
-        reason: "'did not fall in the center region' read as 'distinguishable from S1 by the sample': 1 when |mean − S1| exceeds 3 standard errors of our mean; a load without effect (mean = S1) fails",
+        reason: "'did not fall in the center region' read as 'distinguishable from S1 by the sample': 1 when the mean is more than 3 of its standard errors from S1; a load without effect (mean = S1) fails",
     },
 ];
 
