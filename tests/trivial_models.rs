@@ -143,16 +143,17 @@ fn rigid() -> Measured {
 /// thesis: what it prints at one μ only stays).
 fn mu_blind() -> Measured {
     let mut m = thesis();
-    for h in 0..4 {
-        m.section_2_4[h][1] = m.section_2_4[h][0];
+    for pair in &mut m.section_2_4 {
+        pair[1] = pair[0];
     }
     let (d0, v0) = (m.table_2_4[0].1, m.table_2_4[0].2);
     let (p0, q0) = (m.table_2_5[0].1, m.table_2_5[0].2);
-    for j in 0..6 {
-        m.table_2_4[j] = (MUS[j], d0, v0);
-        m.table_2_5[j] = (MUS[j], p0, q0);
-        m.ranges[j].1 = m.ranges[0].1;
-        m.delta_dot_means[j] = (MUS[j], v0 + 10.0, 1.0, v0);
+    let r0 = m.ranges[0].1;
+    for (j, &mu) in MUS.iter().enumerate() {
+        m.table_2_4[j] = (mu, d0, v0);
+        m.table_2_5[j] = (mu, p0, q0);
+        m.ranges[j].1 = r0;
+        m.delta_dot_means[j] = (mu, v0 + 10.0, 1.0, v0);
     }
     m.transients.stochastic_mu004 = m.transients.stochastic_mu0;
     m
@@ -162,21 +163,19 @@ fn mu_blind() -> Measured {
 /// every path at S1's state (Table 2.4), the same center distance and settling as S1.
 fn load_blind() -> Measured {
     let mut m = thesis();
-    for h in 0..4 {
-        for j in 0..2 {
-            m.section_2_4[h][j].std = 0.0;
-        }
+    for moment in m.section_2_4.iter_mut().flatten() {
+        moment.std = 0.0;
     }
     let inside = |x: f64, (a, b): (f64, f64)| if (a..=b).contains(&x) { 100.0 } else { 0.0 };
-    for j in 0..6 {
+    for (j, &mu) in MUS.iter().enumerate() {
         let (_, d, v) = m.table_2_4[j];
         m.table_2_5[j] = (
-            MUS[j],
+            mu,
             share(inside(d, (0.04, 0.055))),
             share(inside(v, (-16.0, 16.0))),
         );
         m.ranges[j].1 = 0.0;
-        m.delta_dot_means[j] = (MUS[j], v, 0.0, v);
+        m.delta_dot_means[j] = (mu, v, 0.0, v);
     }
     m.distances = vec![m.s1_center; 300];
     m.transients.stochastic_mu004 = m.transients.deterministic_mu004;
