@@ -218,6 +218,22 @@ fn run(s: &Settings) -> Result<(), Error> {
 
     println!("== Every number beside the thesis's (comparison.csv) ==");
     println!("{comparison}");
+    let banded = comparison
+        .rows()
+        .iter()
+        .filter(|r| r.within().is_some())
+        .count();
+    println!(
+        "{} of the {banded} rows with a band are within it",
+        banded - comparison.outside().count()
+    );
+    println!();
+    emit(
+        &mut tables,
+        "The targets of the Chapter 2 rows",
+        &ch2_rows::targets_markdown(&comparison),
+        &[],
+    );
     out.write("comparison.csv", &comparison.to_csv())?;
     out.write("tables.md", &tables)?;
     out.list();

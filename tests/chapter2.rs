@@ -37,6 +37,7 @@ fn chapter2_tiny_run_prints_its_tables_and_writes_its_files() {
         "### Table 2.5",
         "### Section 2.5.1.1: transient durations under the three loads (Fig. 2.14)",
         "### The bands of comparison.csv and why",
+        "### The targets of the Chapter 2 rows",
     ] {
         assert!(stdout.contains(heading), "no {heading}:\n{stdout}");
     }

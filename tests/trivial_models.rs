@@ -270,6 +270,32 @@ fn the_thesis_own_numbers_pass_every_row() {
 }
 
 #[test]
+fn the_thesis_meets_every_target_and_no_trivial_model_meets_them_all() {
+    let met = |m: &Measured| -> Vec<bool> {
+        let t = ch2_rows::targets(&rows(m));
+        assert_eq!(t.len(), ch2_rows::TARGETS.len());
+        t.into_iter().map(|(.., met)| met).collect()
+    };
+    assert!(met(&thesis()).iter().all(|&m| m));
+    assert!(met(&rigid()).iter().all(|&m| !m));
+    // μ without effect misses Table 2.4's target (and meets Table 2.5's: see above)
+    assert!(!met(&mu_blind())[0]);
+    // load without effect misses every target on a spread or a share
+    let load = met(&load_blind());
+    for (k, name) in [
+        (2, "93 %"),
+        (3, "Table 2.5"),
+        (4, "S2, S3"),
+        (5, "std δ"),
+        (6, "std δ̇"),
+    ] {
+        assert!(!load[k], "load without effect meets the {name} target");
+    }
+    let md = ch2_rows::targets_markdown(&rows(&rigid()));
+    assert_eq!(md.lines().count(), 2 + ch2_rows::TARGETS.len());
+}
+
+#[test]
 fn a_rigid_pair_fails_every_row_with_a_band() {
     let table = rows(&rigid());
     let passed: Vec<_> = table

@@ -494,3 +494,87 @@ pub fn figs_2_19_2_20(measured: &[(f64, f64, f64, f64)]) -> Result<Comparison> {
     }
     Ok(c)
 }
+
+// ---------------------------------------------------------------------------------------
+// The targets
+// ---------------------------------------------------------------------------------------
+
+/// One target of the tracker (issue 23): at least `needed` of the rows whose items start
+/// with one of `prefixes` within their bands.
+pub struct Target {
+    /// What is asked.
+    pub name: &'static str,
+    /// The rows it counts.
+    pub prefixes: &'static [&'static str],
+    /// How many of them must be within.
+    pub needed: usize,
+}
+
+/// The targets of the Chapter 2 rows at the adopted values.
+pub const TARGETS: &[Target] = &[
+    Target {
+        name: "Table 2.4 δ − b within 25 % for at least 4 of the 6 μ",
+        prefixes: &["Table 2.4 delta - b"],
+        needed: 4,
+    },
+    Target {
+        name: "transient durations of Figs. 2.6 and 2.8 within a factor of 2",
+        prefixes: &["transient duration (s; -1 = not settled by 0.7 s)"],
+        needed: 3,
+    },
+    Target {
+        name: "93 % of the paths above S1 within 10 points",
+        prefixes: &["paths above S1"],
+        needed: 1,
+    },
+    Target {
+        name: "Table 2.5's share outside within a factor of 2 for at least 8 of 12 cells",
+        prefixes: &["Table 2.5 delta outside", "Table 2.5 delta_dot outside"],
+        needed: 8,
+    },
+    Target {
+        name: "S2 and S3 inside our 10–90 % range",
+        prefixes: &["center distance S2", "center distance S3"],
+        needed: 2,
+    },
+    Target {
+        name: "§2.4 std δ within 20 %",
+        prefixes: &["std delta (mm)"],
+        needed: 4,
+    },
+    Target {
+        name: "§2.4 std δ̇ within a factor of 2",
+        prefixes: &["std delta_dot"],
+        needed: 4,
+    },
+];
+
+/// Each target that `table` has rows for: (target, rows within, rows counted, met).
+pub fn targets(table: &Comparison) -> Vec<(&'static Target, usize, usize, bool)> {
+    TARGETS
+        .iter()
+        .filter_map(|t| {
+            let rows: Vec<_> = table
+                .rows()
+                .iter()
+                .filter(|r| t.prefixes.iter().any(|p| r.item().starts_with(p)))
+                .collect();
+            let within = rows.iter().filter(|r| r.within() == Some(true)).count();
+            (!rows.is_empty()).then_some((t, within, rows.len(), within >= t.needed))
+        })
+        .collect()
+}
+
+/// [`targets`] as a Markdown table.
+pub fn targets_markdown(table: &Comparison) -> String {
+    let mut s = String::from("| target | rows within | met |\n|---|---|---|\n");
+    for (t, within, of, met) in targets(table) {
+        s.push_str(&format!(
+            "| {} | {within} of {of} (needed {}) | {} |\n",
+            t.name,
+            t.needed,
+            if met { "yes" } else { "**no**" }
+        ));
+    }
+    s
+}
