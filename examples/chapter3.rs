@@ -84,6 +84,9 @@ struct Cli {
     /// deviation, over the drive step Δt (5e-5, 3e-5, 2e-5, 1e-5 s)
     #[arg(long)]
     kappa_steps: bool,
+    /// With --kappa-steps: the drive steps Δt in s, comma-separated [default: 5e-5,3e-5,2e-5,1e-5]
+    #[arg(long, value_name = "DT,...", value_delimiter = ',', value_parser = support::cli::positive)]
+    kappa_drive_steps: Vec<f64>,
     /// Paths per Table 3.4 cell in the κ1 study, at least 2
     #[arg(long, value_name = "N", default_value_t = 300, value_parser = clap::value_parser!(u64).range(2..))]
     kappa_paths: u64,
@@ -265,7 +268,12 @@ fn main() {
         thesis_fig_3_5,
     };
     let result = if cli.kappa_study {
-        kappa_study(ctx, cli.kappa_paths, cli.kappa_sweep, cli.kappa_steps)
+        kappa_study(
+            ctx,
+            cli.kappa_paths,
+            cli.kappa_sweep,
+            cli.kappa_steps.then_some(cli.kappa_drive_steps),
+        )
     } else {
         run(ctx, full)
     };
@@ -1483,12 +1491,23 @@ fn sweep_cases(dt: f64) -> Vec<Case> {
 /// `--kappa-study`: Table 3.4, κ1 and κ2 under the consistent model and every reading of
 /// [`kappa_cases`], `paths` per cell, the run's seed in every cell; with `sweep`, also
 /// every reading of [`sweep_cases`] over the omitted values at a third of the paths.
-fn kappa_study(mut ctx: Ctx, paths: u64, sweep: bool, steps: bool) -> Result<(), Error> {
+fn kappa_study(
+    mut ctx: Ctx,
+    paths: u64,
+    sweep: bool,
+    drive_steps: Option<Vec<f64>>,
+) -> Result<(), Error> {
     let (values, seed, dt) = (ctx.values, ctx.seed, ctx.dt);
     println!("κ1 study: seed {seed}, {paths} paths per cell, std δ at {T_PDF} s");
     let k_thesis = increase_rates(&ctx.thesis_table)?;
-    let (cases, stem) = if steps {
-        let cases = [5.0e-5, 3.0e-5, 2.0e-5, 1.0e-5]
+    let steps = drive_steps.is_some();
+    let (cases, stem) = if let Some(list) = drive_steps {
+        let list = if list.is_empty() {
+            vec![5.0e-5, 3.0e-5, 2.0e-5, 1.0e-5]
+        } else {
+            list
+        };
+        let cases = list
             .into_iter()
             .map(|step| Case {
                 reading: Reading::Literal { step },
@@ -1512,6 +1531,10 @@ fn kappa_study(mut ctx: Ctx, paths: u64, sweep: bool, steps: bool) -> Result<(),
         tables.push(t);
     }
     kappa_tables(&mut ctx, stem, &tables, k_thesis.kappa1, &|_| None)?;
+    if steps {
+        let last = tables.iter().map(|t| t.mean_step).collect::<Vec<_>>();
+        literal_std_fig_3_6(&mut ctx, paths, &last)?;
+    }
     if sweep && !steps {
         let sweep_paths = (paths / 3).max(2);
         let mut sweep_tables = Vec::new();
@@ -1672,4 +1695,55 @@ fn kappa_tables(
     )?;
     ctx.out.write(&format!("{stem}.csv"), &csv)?;
     Ok(())
+}
+
+/// Under the literal reading with `r1` as the standard deviation: std δ(0.2 s) at Eq. 3.27's
+/// `r1 = 25` (a 25 rad/s sample std) and Eq. 3.23's `r2 = 2500` for each drive step,
+/// beside the deterministic speed with the same load noise (Fig. 3.6's "about twice").
+fn literal_std_fig_3_6(ctx: &mut Ctx, paths: u64, drive_steps: &[f64]) -> Result<(), Error> {
+    let values = ctx.values;
+    let det = presets::chapter3_with(&values, 1.0)?
+        .with_noise(presets::chapter3_load_noise_with(&values)?);
+    let config = EnsembleConfig::new(paths, 0.0, &[0.5 * T_PDF, T_PDF], ctx.dt)?.seed(ctx.seed);
+    let r = Ensemble::new(&det, Sra1, config)
+        .initial_state(det.inner().rest_state())
+        .run()?;
+    let m = r.stats().moments(DELTA, 1);
+    let reference = (m.std(), m.std_standard_error());
+    let eta2 = presets::CH3_LOAD_VARIANCE.sqrt() / presets::CH3_MEAN_LOAD;
+    let mut rows = vec![vec![
+        "deterministic speed".to_string(),
+        e_with_error(reference.0, reference.1),
+        "1".to_string(),
+    ]];
+    for &step in drive_steps {
+        let d: Vec<f64> = (0..paths)
+            .map(|p| {
+                ch3_readings::literal_delta(
+                    &values,
+                    (presets::CH3_SPEED_VARIANCE, eta2),
+                    (step, ctx.dt),
+                    ctx.seed,
+                    p,
+                )
+            })
+            .collect::<Result<_, _>>()?;
+        let mut m = Moments::default();
+        for v in d {
+            m.push(v);
+        }
+        let s = (m.std(), m.std_standard_error());
+        let (q, q_se) = ratio(s, reference);
+        rows.push(vec![
+            format!("literal Δt = {step:e} s, r1 = 25 as the std"),
+            e_with_error(s.0, s.1),
+            with_error(q, q_se),
+        ]);
+    }
+    print_table(
+        &mut ctx.out,
+        "kappa_literal_steps_fig3_6.md",
+        &format!("Fig. 3.6 under the literal reading with r1 as the std: std δ(0.2 s), r2 = 2500, {paths} paths"),
+        markdown_table(&["driving speed", "std δ (m)", "÷ deterministic"], &rows),
+    )
 }
