@@ -185,6 +185,25 @@ fn chapter3_kappa_study_tiny_run_writes_its_tables() {
             }
         }
     }
+    // the literal form with r1 as the std over the drive step, and its Fig. 3.6 check
+    let common::Run { stdout, .. } = common::run_example(
+        "chapter3",
+        &[
+            "--kappa-study",
+            "--kappa-steps",
+            "--kappa-drive-steps",
+            "1e-4,5e-5",
+            "--kappa-paths",
+            "4",
+            "--seed",
+            "5",
+        ],
+        &out,
+    );
+    assert!(stdout.contains("kappa_literal_steps_fig3_6.md"), "{stdout}");
+    let csv = fs::read_to_string(out.join("kappa_literal_steps.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 2, "{csv}");
+    assert!(csv.contains("r1 as the std"), "{csv}");
     fs::remove_dir_all(&out).unwrap();
 }
 
