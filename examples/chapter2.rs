@@ -28,7 +28,7 @@
 //! ```text
 //! cargo run --release --example chapter2 [-- --full] [--paths N] [--paths-noise N]
 //!                                        [--paths-diffusion N] [--seed S] [--dt DT]
-//!                                        [--out DIR] [--values identified|by-eye]
+//!                                        [--out DIR] [--values identified|by-eye|mm-newton]
 //! ```
 //!
 //! `--help` lists the flags. `--out`, `--seed`, `--paths` and `--full` mean what they mean
@@ -64,7 +64,7 @@ use geardyn::studies::{
 use geardyn::system::{DiffusionLoaded, FrictionPair, LoadInput, State, System};
 use support::ch2::{self, Bars, NoiseArgs};
 use support::ch2_rows::{self, Share, Transients};
-use support::cli::{Common, Values};
+use support::cli::{Chapter2Choice, Common};
 use support::{
     boxplot_figure, heatmap_overlay_figure, line_figure, markdown_table, panel_figure, BoxSpec,
     Error, Layout, Output, Panel, Series, Style, MM,
@@ -87,7 +87,7 @@ struct Cli {
     dt: Option<f64>,
     /// The values the thesis omits
     #[arg(long, value_enum, default_value_t)]
-    values: Values,
+    values: Chapter2Choice,
 }
 
 /// Fixed default seed (printed).
@@ -139,7 +139,7 @@ const STEADY_LEVEL_FROM: f64 = 0.375;
 
 fn main() {
     let cli = Cli::parse();
-    let values = cli.values.chapter2();
+    let values = cli.values.values();
     let dt = match cli.dt {
         Some(dt) if dt > FINE => {
             eprintln!("chapter2: --dt must be at most 2e-6 s, got {dt:e}");
@@ -678,7 +678,7 @@ fn section_2_5(
 ) -> Result<(Option<f64>, Share), Error> {
     println!("== Section 2.5: diffusion load (Table 2.3) ==");
     let grid = DiffusionGrid::new();
-    let load = presets::chapter2_diffusion_load()?;
+    let load = presets::chapter2_diffusion_load_with(&s.values)?;
     println!(
         "  load         dPhi = {} dt + {:.1e} dW, Phi(0) ~ N({:.1e}, ({:.1e})^2); S1: Phi = {:.1e} constant",
         load.drift(),
@@ -815,7 +815,7 @@ fn diffusion_runs(s: &Settings, grid: &DiffusionGrid) -> Result<Vec<Diffusion>, 
         .map(|&t| grid.index(t))
         .collect::<Result<_, _>>()?;
     let window = CenterDistance::new(0, 1, TimeWindow::new(WINDOW.0, WINDOW.1)?);
-    let load = presets::chapter2_diffusion_load()?;
+    let load = presets::chapter2_diffusion_load_with(&s.values)?;
     let config = EnsembleConfig::new(s.paths_diffusion, 0.0, &grid.t, s.dt)?
         .seed(s.seed)
         .batch_size(64.min((s.paths_diffusion as usize).div_ceil(2)))?
@@ -893,7 +893,7 @@ const LOADS: [&str; 3] = ["S1", "S2", "S3"];
 /// Fig. 2.13: the load processes; Fig. 2.14: δ under them (μ = 0.04), on a uniform grid:
 /// paths 0 and 1 again (a two-path run of the same seed) and S1 by RK4.
 fn figs_2_13_2_14(s: &Settings, out: &mut Output) -> Result<(), Error> {
-    let load = presets::chapter2_diffusion_load()?;
+    let load = presets::chapter2_diffusion_load_with(&s.values)?;
     let n_uniform = (WINDOW.1 / UNIFORM).round() as usize;
     let uniform: Vec<f64> = (0..=n_uniform).map(|i| i as f64 * UNIFORM).collect();
     let system = presets::chapter2_diffusion_with(&s.values, MU_25)?;

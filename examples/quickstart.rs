@@ -33,7 +33,7 @@
 //! progress bar runs on standard error (plain progress lines when it is not a terminal).
 //!
 //!     cargo run --release --example quickstart [-- --paths N] [--seed S] [--dt DT] [--out DIR]
-//!                                              [--full] [--values identified|by-eye]
+//!                                              [--full] [--values identified|by-eye|mm-newton]
 //!
 //! `--help` lists the flags; `--out`, `--seed`, `--paths` and `--full` mean the same in
 //! every example (`examples/support/cli.rs`).
@@ -47,7 +47,7 @@ use std::time::Instant;
 use clap::Parser;
 use geardyn::presets::Chapter2Values;
 use support::ch2::{self, NoiseArgs};
-use support::cli::{Common, Values};
+use support::cli::{Chapter2Choice, Common};
 use support::Error;
 
 /// The Chapter 2 white-noise study (Section 2.4): both friction coefficients, each a Monte
@@ -62,7 +62,7 @@ struct Cli {
     dt: Option<f64>,
     /// The values the thesis omits
     #[arg(long, value_enum, default_value_t)]
-    values: Values,
+    values: Chapter2Choice,
 }
 
 struct Args {
@@ -81,7 +81,7 @@ fn main() {
         seed: cli.common.seed_or(20_240_204),
         dt: cli.dt,
         out: cli.common.out_dir("quickstart"),
-        values: cli.values.chapter2(),
+        values: cli.values.values(),
     };
     if let Err(e) = run(&args) {
         eprintln!("quickstart: {e}");

@@ -280,6 +280,24 @@ impl Chapter2Values {
         units: UnitReading::Si,
     };
 
+    /// The candidate of the [`UnitReading::MillimetreNewton`] reading (`docs/assumptions.md`,
+    /// "The unit readings"): Wen–Yang's levels 8.0 / 4.5×10⁸ N/m, which the thesis says
+    /// Chapter 2 keeps, read by a mm script whose force unit is lost (a contact mode at
+    /// about 3.6×10³ rad/s), the literal roll angle and the damping ratio 0.06 that puts
+    /// the settling of Figs. 2.6 and 2.14 at 0.27 and 0.26 s (thesis 0.3, 0.35 s); ω1,
+    /// the load frequency and the hold time as [`Chapter2Values::IDENTIFIED`].
+    pub const MILLIMETRE_NEWTON: Self = Self {
+        k_double: 8.0e8,
+        k_single: 4.5e8,
+        contact_ratio: CONTACT_RATIO,
+        pinion_speed: 125.8,
+        damping: ContactDampingValue::Ratio(0.06),
+        roll_angle: RollAngle::Literal,
+        load_frequency: 100.0,
+        noise_hold_time: 1.0e-3,
+        units: UnitReading::MillimetreNewton,
+    };
+
     /// The mean stiffness over a mesh cycle, `K̄ = f k_double + (1 − f) k_single`,
     /// `f = ε − 1` (N/m).
     pub fn mean_stiffness(&self) -> f64 {

@@ -99,6 +99,30 @@ pub enum Values {
     ByEye,
 }
 
+/// Which values stand in for the ones Chapter 2 omits (`--values` of chapter2 and the
+/// quickstart): [`Values`] and the candidate of the mm reading with forces in newtons.
+#[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Chapter2Choice {
+    /// Identified from the numbers the thesis prints, the loads read in SI
+    #[default]
+    Identified,
+    /// Read off the thesis's figures by eye
+    ByEye,
+    /// The loads read in mm/s² and Wen–Yang's stiffness in N/mm (docs/assumptions.md)
+    MmNewton,
+}
+
+impl Chapter2Choice {
+    /// The Chapter 2 values.
+    pub fn values(self) -> presets::Chapter2Values {
+        match self {
+            Self::Identified => presets::Chapter2Values::IDENTIFIED,
+            Self::ByEye => presets::Chapter2Values::BY_EYE,
+            Self::MmNewton => presets::Chapter2Values::MILLIMETRE_NEWTON,
+        }
+    }
+}
+
 impl Values {
     /// The Chapter 2 values.
     pub fn chapter2(self) -> presets::Chapter2Values {
