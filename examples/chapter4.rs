@@ -26,8 +26,17 @@
 //!
 //! Defaults: 2000 reference paths (seed 4; `--seed S` moves every seed by `S − 4`), 1000
 //! training paths (seed 5), SRA1 with `dt = 2.5e-7 s` (`--dt`), Gaussian solutions with
-//! steps `1e-6 s` (`--gauss-step`), 256 paths over [0, 1.6] s for the per-sample cost
-//! (seed 6), output under `target/geardyn-output/chapter4/`.
+//! steps `1e-6 s` (`--gauss-step`), 100 paths over [0, 1.6] s for the per-sample cost
+//! (seed 6: the Monte Carlo method of Table 4.2 at its `N_m = 100`, run in one batch like
+//! each training shard), output under `target/geardyn-output/chapter4/`.
+//!
+//! The Eq. 4.60 rows of `comparison.csv` follow the thesis's protocol: the training and
+//! reference runs are made of shards of `N_m = 100` paths (`--nm`; merged, they are the
+//! runs above), and replicate `k` fits η on training shard `k` and compares it with
+//! reference shard `k` (ten replicates by default). Eq. 4.60 divides μ1 by `|μ1_MC|`, σ1
+//! and σ2 by `σ1_MC`, `σ2_MC`, and μ2 by `σ2_MC`, the denominator it prints (over
+//! `|μ2_MC|` too, reported). `--zeta-sweep` runs only that protocol (four replicates) at
+//! several damping ratios.
 //!
 //! Grid path integration (`PI_DEFAULT`; `--pi-full` for the finer `PI_FULL`, `--no-pi` to
 //! skip it) starts at 0.1 s from the statistical-linearisation Gaussian; one operator per
@@ -106,7 +115,7 @@ struct Cli {
     /// Training paths for η [default: 1000, scaled with --paths]
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(2..))]
     train_paths: Option<u64>,
-    /// Paths timed over [0, 1.6] s for Table 4.2 [default: 256, scaled with --paths]
+    /// Paths timed over [0, 1.6] s for Table 4.2 [default: 100, N_m, scaled with --paths]
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
     cost_paths: Option<u64>,
     /// SRA1 step in s
@@ -352,7 +361,7 @@ impl Setup {
         Self {
             paths,
             train_paths,
-            cost_paths: cli.cost_paths.unwrap_or_else(|| c.scaled(2000, 256, 256)),
+            cost_paths: cli.cost_paths.unwrap_or_else(|| c.scaled(2000, NM, NM)),
             dt: cli.dt,
             gstep: cli.gauss_step,
             out: c.out_dir("chapter4"),
@@ -1813,13 +1822,24 @@ fn comparison(r: &Rows<'_>) -> Result<Comparison, BoxErr> {
         0.0,
         Tolerance::Relative(0.1),
     )?;
-    // 1 - H2/H - H1/(N_m H): the spans' ratio, less the fixed cost's share (machine and code).
+    // Table 4.2's formula, 1 - (H1 + H2 N_m) / (H N_m) = 1 - H2/H - H1/(N_m H): the spans'
+    // ratio less the Gaussian solve's share (a few points here, 0.02 in the thesis).
+    let n = NM as f64;
     comparison.push(
-        "Table 4.2 saving at N_m = 100 (%)",
+        "Table 4.2 saving at N_m = 100, 1 - (H1 + H2 x N_m) / (H x N_m) (%)",
         81.3,
-        c.saving(100.0),
+        100.0 * (1.0 - (c.gaussian + c.training_sample * n) / (c.sample * n)),
         0.0,
         Tolerance::Absolute(10.0),
+    )?;
+    comparison.push(
+        "saving at N_m = 100 with the fit of eta, 1 - (H1 + H2 x N_m + fit) / (H x N_m) (%)",
+        81.3,
+        c.saving(n),
+        0.0,
+        Tolerance::report(
+            "Table 4.2 does not count the fit of eta; ours (seconds on one core, kappa by cross-validation) is a machine's and code's fixed cost against 100 cheap samples",
+        ),
     )?;
     Ok(comparison)
 }

@@ -154,7 +154,13 @@ fn chapter4_tiny_run_writes_its_tables_and_figures() {
     let t_m = row("T_m of Eq. 4.58");
     assert_eq!(t_m.thesis(), 0.0015);
     assert_eq!(t_m.within(), Some(true), "{}", t_m.ours());
-    assert!(row("Table 4.2 saving at N_m = 100 (%)").within().is_some());
+    assert!(row("Table 4.2 saving at N_m = 100, 1 - (H1 + H2 x N_m)")
+        .within()
+        .is_some());
+    assert!(row("saving at N_m = 100 with the fit")
+        .tolerance()
+        .reason()
+        .is_some());
     assert!(row("H2 / H").within().is_some());
     // This tiny run is not the thesis's protocol, and says so.
     assert_eq!(row("N_m, Monte Carlo samples").within(), Some(false));
