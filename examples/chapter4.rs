@@ -8,7 +8,8 @@
 //!
 //! `cargo run --release --example chapter4 [-- --paths N --train-paths N --cost-paths N
 //! --dt DT --gauss-step H --out DIR --seed S --values identified|by-eye
-//! --pinion-angle kinematic|with-displacement --check-dt --pi --pi-full --no-pi --full]`
+//! --pinion-angle kinematic|with-displacement --check-dt --pi --pi-full --no-pi --full
+//! --nm N --zeta-sweep [ZETA,...]]`
 //!
 //! `--help` lists the flags; `--out`, `--seed`, `--paths` and `--full` mean the same in
 //! every example (`examples/support/cli.rs`): `--paths` alone scales the training and cost
