@@ -499,7 +499,7 @@ pub fn figs_2_19_2_20(measured: &[(f64, f64, f64, f64)]) -> Result<Comparison> {
 // The targets
 // ---------------------------------------------------------------------------------------
 
-/// One target of the tracker (issue 23): at least `needed` of the rows whose items start
+/// One reproduction target: at least `needed` of the rows whose items start
 /// with one of `prefixes` within their bands.
 pub struct Target {
     /// What is asked.
