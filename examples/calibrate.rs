@@ -847,6 +847,66 @@ fn ch2_readings(s: &Settings, out: &mut Output) -> Result<(), Error> {
         }
     }
     out.write("ch2_reading_best.csv", &summary)?;
+    ch2_pinion_speed_phase(s, out, &thesis_db)?;
+    Ok(())
+}
+
+/// Table 2.4's snapshot against the pinion speed: `T_m = 0.0015 s` at its printed precision
+/// (±0.5×10⁻⁴ s) admits ω1 from 121.5 to 129.9 rad/s, over which 0.4 s moves through five
+/// mesh periods — so the phase of the snapshot is free. For the adopted values and the mm
+/// candidate, how many of the six δ − b are within 25 % at each ω1 (every 0.05 rad/s).
+fn ch2_pinion_speed_phase(s: &Settings, out: &mut Output, thesis_db: &[f64]) -> Result<(), Error> {
+    let step: f64 = if s.quick { 0.5 } else { 0.05 };
+    let n = ((129.8 - 121.6) / step).round() as usize;
+    let speeds: Vec<f64> = (0..=n).map(|i| 121.6 + step * i as f64).collect();
+    let mut csv = String::from("values,pinion_speed,delta_minus_b_within_25pct");
+    for mu in MUS {
+        csv.push_str(&format!(",delta_minus_b_um_mu{mu},delta_dot_mm_s_mu{mu}"));
+    }
+    csv.push('\n');
+    println!(
+        "\n  Table 2.4 against the pinion speed the printed T_m admits ({} speeds):",
+        speeds.len()
+    );
+    for (name, base) in [
+        ("identified", Chapter2Values::IDENTIFIED),
+        ("mm-newton", Chapter2Values::MILLIMETRE_NEWTON),
+    ] {
+        let rows = parallel(speeds.len(), |i| {
+            let v = Chapter2Values {
+                pinion_speed: speeds[i],
+                ..base
+            };
+            let run = || -> Result<(usize, Vec<f64>), Error> {
+                let h = ch2::deterministic_step(&v)?;
+                let mut within = 0;
+                let mut cols = Vec::new();
+                for (j, mu) in MUS.iter().enumerate() {
+                    let a = ch2::constant_load(&v, *mu, h)?;
+                    let db = a.delta * MM - 0.05;
+                    within += usize::from(
+                        ((db - thesis_db[j]) / (0.25 * thesis_db[j].abs())).abs() <= 1.0,
+                    );
+                    cols.push(db * 1.0e3);
+                    cols.push(a.delta_dot * MM);
+                }
+                Ok((within, cols))
+            };
+            run().map_err(|e| e.to_string())
+        })?;
+        let mut counts = [0usize; 7];
+        for (w, (within, cols)) in speeds.iter().zip(&rows) {
+            counts[*within] += 1;
+            csv.push_str(&format!("{name},{w},{within}"));
+            for c in cols {
+                csv.push_str(&format!(",{c}"));
+            }
+            csv.push('\n');
+        }
+        let most = counts.iter().rposition(|&c| c > 0).unwrap_or(0);
+        println!("    {name:<11} at most {most} of 6 within; speeds with 0..6 within: {counts:?}");
+    }
+    out.write("ch2_reading_pinion_speed.csv", &csv)?;
     Ok(())
 }
 
