@@ -357,9 +357,6 @@ fn ch2_fit(s: &Settings, out: &mut Output) -> Result<Chapter2Values, Error> {
     Ok(identified)
 }
 
-const TABLE_2_5_DELTA: [f64; 6] = [91.0, 89.0, 85.0, 76.0, 87.0, 85.0];
-const TABLE_2_5_DELTA_DOT: [f64; 6] = [80.0, 79.0, 90.0, 90.0, 89.0, 87.0];
-
 /// Section 2.5's stochastic numbers at the identified values — no unknown of their own
 /// (the load is fully given by Table 2.3): Table 2.5, the share of paths above S1, S2 and
 /// S3; then the same at μ = 0.04 over the damping ratio, the unknown they depend on most.
@@ -367,59 +364,7 @@ fn ch2_diffusion(s: &Settings, out: &mut Output, at: &Chapter2Values) -> Result<
     let paths: u64 = if s.quick { 100 } else { 300 };
     let step = ch2::stochastic_step(at, ch2::CENTER_WINDOW.1)?;
     println!("\n== Chapter 2, Section 2.5 at the identified values ({paths} paths per mu, SRA1 {step:.2e} s) ==");
-    let mut table = Comparison::new();
-    let mut at_04 = None;
-    for (i, mu) in MUS.iter().enumerate() {
-        let run = ch2::diffusion_run(at, *mu, paths, s.seed, step, 2.0e-6)?;
-        let [pd, pv, _] = run.proportions(100)?;
-        table.push(
-            format!("Table 2.5 delta in [0.04, 0.055] mm (%), mu = {mu}"),
-            TABLE_2_5_DELTA[i],
-            pd.percent(),
-            100.0 * pd.standard_error(),
-            Tolerance::Absolute(10.0),
-        )?;
-        table.push(
-            format!("Table 2.5 delta_dot in [-16, 16] mm/s (%), mu = {mu}"),
-            TABLE_2_5_DELTA_DOT[i],
-            pv.percent(),
-            100.0 * pv.standard_error(),
-            Tolerance::Absolute(10.0),
-        )?;
-        if *mu == 0.04 {
-            at_04 = Some(run);
-        }
-    }
-    let run = at_04.ok_or("mu = 0.04 missing")?;
-    let [_, _, above] = run.proportions(100)?;
-    table.push(
-        "paths above S1, first 100 (%), mu = 0.04",
-        93.0,
-        above.percent(),
-        100.0 * above.standard_error(),
-        Tolerance::StandardErrors(3.0),
-    )?;
-    table.push(
-        "S1 center distance (mm/s^1/2)",
-        0.34,
-        run.s1.center * MM,
-        0.0,
-        Tolerance::Relative(0.2),
-    )?;
-    table.push(
-        "S2 center distance, path 0 (mm/s^1/2)",
-        0.44,
-        run.center[0] * MM,
-        0.0,
-        Tolerance::Relative(0.2),
-    )?;
-    table.push(
-        "S3 center distance, path 1 (mm/s^1/2)",
-        0.59,
-        run.center[1] * MM,
-        0.0,
-        Tolerance::Relative(0.2),
-    )?;
+    let (table, run) = ch2_section_2_5(at, paths, s.seed, step)?;
     let mut sorted = run.center.clone();
     sorted.sort_by(f64::total_cmp);
     let share_below = |d: f64| {
@@ -910,89 +855,67 @@ fn ch2_pinion_speed_phase(s: &Settings, out: &mut Output, thesis_db: &[f64]) -> 
     Ok(())
 }
 
-/// Sections 2.4 and 2.5 at `v` with the bands of the chapter2 example: Table 2.5 on the
-/// share outside each interval (a factor of 2), the 93 % of paths above S1 (10 points),
-/// S2 and S3 against our 10–90 % range, and the §2.4 standard deviations (δ within 20 %,
-/// δ̇ within a factor of 2).
+/// Section 2.5 at `v` with the chapter2 example's rows (`support::ch2_rows`): Table 2.5
+/// on the share outside each interval, S1, S2 and S3 against our 10–90 % range, the 93 %
+/// above S1; and the μ = 0.04 run they come from.
+fn ch2_section_2_5(
+    v: &Chapter2Values,
+    paths: u64,
+    seed: u64,
+    step: f64,
+) -> Result<(Comparison, ch2::DiffusionRun), Error> {
+    use support::ch2_rows::{self, Share};
+    let share = |p: geardyn::analysis::Proportion| Share {
+        percent: p.percent(),
+        se: 100.0 * p.standard_error(),
+    };
+    let mut measured = Vec::new();
+    let mut at_04 = None;
+    for mu in MUS {
+        let run = ch2::diffusion_run(v, mu, paths, seed, step, 2.0e-6)?;
+        let [pd, pv, _] = run.proportions(100)?;
+        measured.push((mu, share(pd), share(pv)));
+        if mu == 0.04 {
+            at_04 = Some(run);
+        }
+    }
+    let run = at_04.ok_or("mu = 0.04 missing")?;
+    let mut table = ch2_rows::table_2_5(&measured)?;
+    let centers: Vec<f64> = run.center.iter().map(|c| c * MM).collect();
+    table.extend(ch2_rows::center_distances(run.s1.center * MM, &centers)?);
+    Ok((table, run))
+}
+
+/// Sections 2.4 and 2.5 at `v` with the chapter2 example's rows (`support::ch2_rows`).
 fn ch2_stochastic_rows(v: &Chapter2Values, paths: u64, seed: u64) -> Result<Comparison, Error> {
-    let mut table = Comparison::new();
+    use support::ch2_rows::{self, Moment, SECTION_2_4, SECTION_2_4_MUS};
     let step = ch2::stochastic_step(v, ch2::CENTER_WINDOW.1)?;
-    for (i, mu) in MUS.iter().enumerate() {
-        let run = ch2::diffusion_run(v, *mu, paths, seed, step, 2.0e-6)?;
-        let [pd, pv, above] = run.proportions(100)?;
-        for (what, p, thesis) in [
-            ("delta outside [0.04, 0.055] mm", pd, TABLE_2_5_DELTA[i]),
-            (
-                "delta_dot outside [-16, 16] mm/s",
-                pv,
-                TABLE_2_5_DELTA_DOT[i],
-            ),
-        ] {
-            table.push(
-                format!("Table 2.5 {what} (%), mu = {mu}"),
-                100.0 - thesis,
-                100.0 - p.percent(),
-                100.0 * p.standard_error(),
-                Tolerance::Factor(2.0),
-            )?;
-        }
-        if *mu == 0.04 {
-            table.push(
-                "paths above S1, first 100 (%), mu = 0.04",
-                93.0,
-                above.percent(),
-                100.0 * above.standard_error(),
-                Tolerance::Absolute(10.0),
-            )?;
-            let mut sorted: Vec<f64> = run.center.iter().map(|c| c * MM).collect();
-            sorted.sort_by(f64::total_cmp);
-            let q = |p: f64| sorted[((sorted.len() - 1) as f64 * p).round() as usize];
-            for (name, thesis) in [("S2", 0.44), ("S3", 0.59)] {
-                table.push(
-                    format!("{name} center distance (mm/s^1/2) in our 10-90 % range"),
-                    thesis,
-                    q(0.5),
-                    0.0,
-                    Tolerance::Contains {
-                        low: q(0.1),
-                        high: q(0.9),
-                    },
-                )?;
-            }
-        }
-    }
+    let (mut table, _) = ch2_section_2_5(v, paths, seed, step)?;
     let step = ch2::stochastic_step(v, ch2::TIMES[1])?;
-    for (m, mu) in [0.0, 0.04].into_iter().enumerate() {
-        let samples = ch2::noise_samples(v, mu, paths, seed, step)?;
-        for (t, samples) in samples.iter().enumerate() {
-            for (k, name, unit, thesis, band) in [
-                (
-                    0,
-                    "delta",
-                    "mm",
-                    SECTION_2_4_DELTA[t].2[m],
-                    Tolerance::Relative(0.2),
-                ),
-                (
-                    1,
-                    "delta_dot",
-                    "mm/s",
-                    SECTION_2_4_DELTA_DOT[t].2[m],
-                    Tolerance::Factor(2.0),
-                ),
-            ] {
-                let x: Vec<f64> = samples.iter().map(|x| x[k] * MM).collect();
-                let m = moments(&x);
-                table.push(
-                    format!("std {name} ({unit}), t = {} s, mu = {mu}", ch2::TIMES[t]),
-                    thesis.parse()?,
-                    m.std(),
-                    m.std_standard_error(),
-                    band,
-                )?;
-            }
+    let runs = SECTION_2_4_MUS
+        .iter()
+        .map(|&mu| ch2::noise_samples(v, mu, paths, seed, step))
+        .collect::<Result<Vec<_>, _>>()?;
+    let zero = Moment {
+        mean: 0.0,
+        mean_se: 0.0,
+        std: 0.0,
+        std_se: 0.0,
+    };
+    let mut ours = [[zero; 2]; 4];
+    for (h, &(k, ti, _, _)) in SECTION_2_4.iter().enumerate() {
+        for (j, run) in runs.iter().enumerate() {
+            let x: Vec<f64> = run[ti].iter().map(|x| x[k] * MM).collect();
+            let m = moments(&x);
+            ours[h][j] = Moment {
+                mean: m.mean(),
+                mean_se: m.standard_error(),
+                std: m.std(),
+                std_se: m.std_standard_error(),
+            };
         }
     }
+    table.extend(ch2_rows::section_2_4(&ours)?);
     Ok(table)
 }
 
