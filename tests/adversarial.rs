@@ -1233,3 +1233,71 @@ proptest! {
         }
     }
 }
+
+// ---------------------------------------------------------------------------------------
+// Comparison tables and the Chapter 2 unit readings
+// ---------------------------------------------------------------------------------------
+
+fn tolerance() -> impl Strategy<Value = geardyn::studies::Tolerance> {
+    use geardyn::studies::Tolerance;
+    prop_oneof![
+        value().prop_map(Tolerance::Relative),
+        value().prop_map(Tolerance::Absolute),
+        value().prop_map(Tolerance::StandardErrors),
+        value().prop_map(Tolerance::Factor),
+        (value(), value()).prop_map(|(low, high)| Tolerance::Contains { low, high }),
+        "[ -~\n,\"]{0,12}".prop_map(Tolerance::Report),
+    ]
+}
+
+proptest! {
+    #![proptest_config(common::prop_config(256))]
+
+    /// A row with a bad band (negative, NaN, a factor below 1, a range upside down, a
+    /// report without a reason) is a named error; a good one is written to CSV and read
+    /// back bit for bit, its `within` agrees with its residual, and labels that do not
+    /// parse are named errors.
+    #[test]
+    fn comparison_rows(
+        tol in tolerance(),
+        thesis in value(),
+        ours in value(),
+        se in value(),
+        label in "[ -~]{0,16}",
+    ) {
+        use geardyn::studies::{Comparison, Tolerance};
+        let mut table = Comparison::new();
+        let pushed = table.push("item, with \"quotes\"", thesis, ours, se, tol.clone()).map(|_| ());
+        prop_assert!(named(&pushed));
+        if pushed.is_ok() {
+            let back = Comparison::from_csv(&table.to_csv());
+            prop_assert!(back.is_ok(), "{:?}", back);
+            prop_assert_eq!(back.unwrap(), table.clone());
+            let row = &table.rows()[0];
+            if let (Some(within), Some(r)) = (row.within(), row.residual()) {
+                if (r.abs() - 1.0).abs() > 1e-9 && !matches!(tol, Tolerance::Factor(_)) {
+                    prop_assert_eq!(within, r.abs() <= 1.0, "{:?} r = {}", tol, r);
+                }
+            }
+            prop_assert_eq!(row.within().is_none(), matches!(tol, Tolerance::Report(_)));
+        }
+        let parsed = Tolerance::parse(&label);
+        prop_assert!(named(&parsed));
+    }
+
+    /// Every unit reading scales a printed load and the stiffness by a fixed positive
+    /// factor, and the presets built in it are valid or a named error, never a panic.
+    #[test]
+    fn chapter2_unit_readings(printed in value(), zeta in value(), which in 0usize..3) {
+        use geardyn::presets::{self, Chapter2Values, UnitReading};
+        let units = [UnitReading::Si, UnitReading::Millimetre, UnitReading::MillimetreNewton][which];
+        let v = Chapter2Values { units, ..Chapter2Values::IDENTIFIED };
+        prop_assert!(units.load_scale() > 0.0 && units.stiffness_scale() > 0.0);
+        let scaled = v.load(printed);
+        prop_assert!(scaled.to_bits() == (units.load_scale() * printed).to_bits());
+        let v = v.with_damping_ratio(zeta);
+        prop_assert!(named(&presets::chapter2_with(&v, 0.04).map(|_| ())));
+        prop_assert!(named(&presets::chapter2_diffusion_with(&v, 0.04).map(|_| ())));
+        prop_assert!(named(&presets::chapter2_noise_with(&v).map(|_| ())));
+    }
+}

@@ -64,13 +64,15 @@ impl Tolerance {
                 }
             }
             Self::Report(reason) => {
-                if reason.trim().is_empty() || reason.contains('\n') {
+                if reason.trim().is_empty() || reason.contains(['\n', '\r']) {
                     return Err(Error::Config(ConfigError::TooFew {
                         name: "report reason",
                         value: 0,
                         min: 1,
                     }));
                 }
+                // the reason as it reads back from a table: without surrounding blanks
+                return Ok(Self::Report(reason.trim().to_string()));
             }
         }
         Ok(self)
@@ -93,11 +95,19 @@ impl Tolerance {
         }
     }
 
-    /// The label written to tables and CSV files, read back by [`Tolerance::parse`]:
-    /// `10%`, `±0.15`, `3 se`, `×2`, `in [0.2, 0.41]`, `report: why`.
+    /// The label written to tables and CSV files, read back by [`Tolerance::parse`] bit
+    /// for bit: `10%`, `±0.15`, `3 se`, `×2`, `in [0.2, 0.41]`, `report: why` (a relative
+    /// band that no percentage gives back exactly is written `0.1234 relative`).
     pub fn label(&self) -> String {
         match self {
-            Self::Relative(f) => format!("{}%", f * 100.0),
+            Self::Relative(f) => {
+                let percent = f * 100.0;
+                if percent / 100.0 == *f {
+                    format!("{percent}%")
+                } else {
+                    format!("{f} relative")
+                }
+            }
             Self::Absolute(a) => format!("±{a}"),
             Self::StandardErrors(k) => format!("{k} se"),
             Self::Factor(f) => format!("×{f}"),
@@ -163,6 +173,8 @@ impl Tolerance {
             Self::StandardErrors(number(rest)?)
         } else if let Some(rest) = t.strip_suffix('%') {
             Self::Relative(number(rest)? / 100.0)
+        } else if let Some(rest) = t.strip_suffix(" relative") {
+            Self::Relative(number(rest)?)
         } else if let Some(rest) = t.strip_prefix('±') {
             Self::Absolute(number(rest)?)
         } else {
