@@ -1229,17 +1229,7 @@ fn table_3_4(ctx: &mut Ctx) -> Result<(), Error> {
 /// Errors: delete-a-group jackknife over the cells' groups (common random numbers).
 fn table_3_4_ratios(ctx: &mut Ctx, table: &SensitivityResult) -> Result<(), Error> {
     let groups = table.kappa1.groups;
-    let std = |skip: Option<usize>| -> geardyn::Result<Vec<Vec<f64>>> {
-        table
-            .cells
-            .iter()
-            .map(|row| {
-                row.iter()
-                    .map(|c| c.merged(skip).map(|m| m.std()))
-                    .collect()
-            })
-            .collect()
-    };
+    let std = |skip: Option<usize>| table.std_table(skip);
     let ratios = |s: &[Vec<f64>]| -> [f64; 9] {
         [
             s[0][1] / s[0][0],

@@ -151,7 +151,7 @@ struct Cli {
     /// Only run the thesis's protocol (N_m-path training and reference, 4 replicates) at
     /// each damping ratio ZETA (default 1e-3, 3e-3, 5e-3, 7e-3, 1e-2, 1.4e-2, 2e-2, 5e-2)
     /// and print every reading of Eq. 4.60 (identified values)
-    #[arg(long, value_name = "ZETA", value_delimiter = ',', num_args = 0..)]
+    #[arg(long, value_name = "ZETA", value_delimiter = ',', num_args = 0.., value_parser = support::cli::positive)]
     zeta_sweep: Option<Vec<f64>>,
 }
 

@@ -140,7 +140,30 @@ pub struct SensitivityResult {
 #[cfg(feature = "serde")]
 crate::serde_io::validated_serde!(SensitivityResult, "sensitivity result");
 
+/// The standard deviation of every cell, `[row][column]`, from all groups but `skip`.
+fn std_table(cells: &[Vec<GroupedMoments>], skip: Option<usize>) -> Result<Vec<Vec<f64>>> {
+    cells
+        .iter()
+        .map(|row| {
+            row.iter()
+                .map(|c| c.merged(skip).map(|m| m.std()))
+                .collect()
+        })
+        .collect()
+}
+
 impl SensitivityResult {
+    /// The standard deviation of every cell, `[row][column]`, from all jackknife groups but
+    /// `skip` (`None`: all of them) — the table a jackknife of any statistic of the cells
+    /// recomputes, as κ1 and κ2 are.
+    ///
+    /// # Errors
+    ///
+    /// Those of [`GroupedMoments::merged`] (a group index out of range).
+    pub fn std_table(&self, skip: Option<usize>) -> Result<Vec<Vec<f64>>> {
+        std_table(&self.cells, skip)
+    }
+
     /// The invariants of a result the library writes (checked on reading): finite
     /// parameter values and time, every table `rows × columns`, cells with the same
     /// number of groups as κ1 and κ2, standard deviations and errors not negative.
@@ -314,22 +337,12 @@ impl<'a> SensitivityTable<'a> {
             }
             cells.push(row);
         }
-        let table = |skip: Option<usize>| -> Result<Vec<Vec<f64>>> {
-            cells
-                .iter()
-                .map(|row| {
-                    row.iter()
-                        .map(|c| c.merged(skip).map(|m| m.std()))
-                        .collect()
-                })
-                .collect()
-        };
         let all: Vec<Vec<Moments>> = cells
             .iter()
             .map(|row| row.iter().map(GroupedMoments::all).collect())
             .collect::<Result<_>>()?;
         let [kappa1, kappa2] = jackknife(self.groups, |skip| {
-            let k = increase_rates(&table(skip)?)?;
+            let k = increase_rates(&std_table(&cells, skip)?)?;
             Ok([k.kappa1, k.kappa2])
         })?;
         Ok(SensitivityResult {
