@@ -15,7 +15,7 @@
 //! 2. **ensemble** — the ensemble: the 2-D histogram of `(δ, δ̇)` pooled over the window,
 //!    the up-crossings counted at each level between outputs, the first passage of the
 //!    safety bound (`ensemble::Exceedance`), and the Welch PSDs of δ and of the mesh
-//!    force (`ensemble::WelchPsd`).
+//!    force (`analysis::WelchPsd`).
 //! 3. **crossings** — the crossing rate `ν⁺(b)` against the level by Rice's formula
 //!    (`analysis::CrossingRate`) from the histogram and from the Gaussian solution, beside
 //!    the counted rates with their standard errors; figure `crossing_rate.svg` (log y),
@@ -60,9 +60,9 @@ use std::time::Instant;
 
 use clap::Parser;
 use geardyn::analysis::{
-    poisson_survival, CrossingRate, HistogramDensity2d, Line, Proportion, Spectrum, Welch,
+    poisson_survival, CrossingRate, HistogramDensity2d, Line, Proportion, Spectrum, Welch, WelchPsd,
 };
-use geardyn::ensemble::{Ensemble, EnsembleConfig, Exceedance, Histogram2d, Splitting, WelchPsd};
+use geardyn::ensemble::{Ensemble, EnsembleConfig, Exceedance, Histogram2d, Splitting};
 use geardyn::excitation::{Constant, FourierSeries, Harmonic, WhiteNoise};
 use geardyn::integrate::sde::Sra1;
 use geardyn::integrate::{DormandPrinceOptions, Tolerances};

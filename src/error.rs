@@ -1238,6 +1238,45 @@ pub(crate) mod check {
             Err(ConfigError::EmptyInterval { start, end }.into())
         }
     }
+
+    /// Checks of values read back from a file or built by hand into a result type
+    /// (`Error::Data`): what a computation cannot produce.
+    pub mod data {
+        use super::super::{DataError, Result};
+
+        /// Every length of `got` is `expected`.
+        pub fn lengths(what: &'static str, expected: usize, got: &[usize]) -> Result<()> {
+            match got.iter().find(|&&g| g != expected) {
+                Some(&got) => Err(DataError::LengthMismatch {
+                    what,
+                    expected,
+                    got,
+                }
+                .into()),
+                None => Ok(()),
+            }
+        }
+
+        /// No value is negative (NaN, the statistic of too few samples, passes).
+        pub fn non_negative(what: &'static str, values: &[f64]) -> Result<()> {
+            match values.iter().find(|v| **v < 0.0) {
+                Some(&value) => Err(DataError::Inadmissible { what, value }.into()),
+                None => Ok(()),
+            }
+        }
+
+        /// A wall clock is finite and `≥ 0`.
+        pub fn seconds(seconds: f64) -> Result<()> {
+            match seconds.is_finite() && seconds >= 0.0 {
+                true => Ok(()),
+                false => Err(DataError::Inadmissible {
+                    what: "seconds",
+                    value: seconds,
+                }
+                .into()),
+            }
+        }
+    }
 }
 
 #[cfg(test)]

@@ -1344,8 +1344,8 @@ fn rice_rate_of_a_kernel_estimate_is_unbiased_for_the_smoothed_normal() {
 ///   expectation at every bin up to 10 Hz.
 #[test]
 fn welch_spectrum_of_the_linear_oscillator_is_exact() {
+    use geardyn::analysis::WelchPsd;
     use geardyn::analysis::{Detrend, Welch};
-    use geardyn::ensemble::WelchPsd;
     use geardyn::testing::LinearOscillator;
 
     let sys = LinearOscillator {

@@ -16,7 +16,7 @@
 //! | center distance, boxplots | [`center_distance`], [`CenterDistance`], [`Boxplot`], [`quantile`], [`fraction_above`] | Eq. 2.23, Figs. 2.16–2.17 |
 //! | transient duration | [`Settling`], [`TransientDuration`] | Section 1.1.3 |
 //! | level crossings: Rice's formula, Poisson survival | [`CrossingRate`], [`poisson_survival`], [`poisson_survival_series`] | beyond the thesis |
-//! | power spectral densities (Welch), mesh harmonics | [`Welch`], [`Spectrum`], [`crate::ensemble::WelchPsd`] | beyond the thesis |
+//! | power spectral densities (Welch), mesh harmonics | [`Welch`], [`Spectrum`], [`WelchPsd`] | beyond the thesis |
 //! | safety-interval probability | [`interval_probability`], [`Proportion`], [`Density1d::probability`] | Table 2.5 |
 //! | sensitivity | [`relative_noise_intensity`], [`increase_rates`] | Eqs. 3.28–3.31, Table 3.4 |
 //! | largest Lyapunov exponent | [`Benettin`] (bifurcation diagrams: [`crate::studies::Bifurcation`]) | Section 5.2.3 |
@@ -37,6 +37,7 @@ mod lyapunov;
 mod metrics;
 mod moments;
 mod poincare;
+mod psd;
 mod safety;
 mod sensitivity;
 mod spectrum;
@@ -58,6 +59,7 @@ pub use moments::{MomentEstimate, MomentSeries};
 pub use poincare::{
     phase_portrait, Crossings, Hyperplane, Section, Stroboscopic, StroboscopicObserver,
 };
+pub use psd::WelchPsd;
 pub use safety::{interval_probability, Proportion};
 pub use sensitivity::{increase_rates, relative_noise_intensity, IncreaseRates};
 pub use spectrum::{Detrend, Line, Spectrum, Welch, Window, MAX_SEGMENT};

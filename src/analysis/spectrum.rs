@@ -270,7 +270,7 @@ impl Welch {
 }
 
 /// A one-sided power spectral density `G(f_k)` on the bins `f_k = k · df`, from
-/// [`Welch::psd`] (one series) or [`crate::ensemble::WelchPsd`] (the average over an
+/// [`Welch::psd`] (one series) or [`WelchPsd`](super::WelchPsd) (the average over an
 /// ensemble's paths, with its standard error).
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]

@@ -38,7 +38,6 @@ mod moments;
 #[cfg(feature = "mpi")]
 pub mod mpi;
 pub(crate) use moments::{std_se, variance_se};
-mod psd;
 mod reduce;
 mod runner;
 mod sketch;
@@ -53,7 +52,6 @@ pub use bins::{Bins, Bins2d};
 pub use checkpoint::Checkpoint;
 pub use exact::ExactSum;
 pub use moments::Moments;
-pub use psd::WelchPsd;
 pub use reduce::{Control, Every, Exceedance, PathOutputs, Progress, Reduction};
 pub use runner::{Ensemble, EnsembleConfig, EnsembleResult, NonFinitePolicy, SavePaths, SavedPath};
 pub use sketch::{QuantileSketch, SketchPdf};

@@ -190,3 +190,69 @@ impl TryFrom<&[f64]> for TimeGrid {
 
 #[cfg(feature = "serde")]
 crate::serde_io::constructed_deserialize!(TimeGrid, Vec<f64>, "time grid", TimeGrid::from_vec);
+
+/// The index of the output time `t` on the increasing `grid`: the grid time equal to `t`
+/// up to rounding (`|t − grid[i]| <= 4 ε max(|t|, |grid[i]|)`, so `0.1 * 3.0` finds the
+/// output time `0.3`). The one lookup of an output time by value in the crate.
+///
+/// # Errors
+///
+/// [`ConfigError::NotAnOutputTime`] (with the nearest output time) for any other `t`, NaN
+/// included; [`ConfigError::TooFew`] (`grid`) for an empty grid.
+pub(crate) fn output_index(grid: &[f64], t: f64) -> Result<usize> {
+    if grid.is_empty() {
+        return Err(Error::Config(ConfigError::TooFew {
+            name: "grid",
+            value: 0,
+            min: 1,
+        }));
+    }
+    let above = grid.partition_point(|&x| x < t);
+    let nearest = match (above.checked_sub(1), grid.get(above)) {
+        (Some(b), Some(&a)) if a - t < t - grid[b] => above,
+        (Some(b), _) => b,
+        (None, _) => 0,
+    };
+    let x = grid[nearest];
+    if (t - x).abs() <= 4.0 * f64::EPSILON * t.abs().max(x.abs()) {
+        Ok(nearest)
+    } else {
+        Err(Error::Config(ConfigError::NotAnOutputTime {
+            time: t,
+            nearest: x,
+        }))
+    }
+}
+
+#[cfg(test)]
+mod lookup_tests {
+    use super::output_index;
+    use crate::error::{ConfigError, Error};
+
+    #[test]
+    fn finds_a_time_up_to_rounding_and_names_the_nearest_otherwise() {
+        let grid = [0.0, 0.1, 0.2, 0.30000000000000004, 0.4];
+        assert_eq!(output_index(&grid, 0.1 * 3.0).unwrap(), 3);
+        assert_eq!(output_index(&grid, 0.3).unwrap(), 3);
+        assert_eq!(output_index(&grid, 0.0).unwrap(), 0);
+        assert_eq!(output_index(&grid, 0.4).unwrap(), 4);
+        for (t, nearest) in [
+            (0.26, 0.30000000000000004),
+            (0.24, 0.2),
+            (-1.0, 0.0),
+            (9.0, 0.4),
+        ] {
+            match output_index(&grid, t) {
+                Err(Error::Config(ConfigError::NotAnOutputTime { time, nearest: n })) => {
+                    assert_eq!((time, n), (t, nearest))
+                }
+                other => panic!("{other:?}"),
+            }
+        }
+        assert!(output_index(&grid, f64::NAN).is_err());
+        assert!(matches!(
+            output_index(&[], 0.0),
+            Err(Error::Config(ConfigError::TooFew { name: "grid", .. }))
+        ));
+    }
+}

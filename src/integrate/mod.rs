@@ -27,7 +27,7 @@
 mod clock;
 mod dopri;
 pub(crate) mod event;
-mod grid;
+pub(crate) mod grid;
 mod observe;
 mod rk4;
 pub mod sde;

@@ -165,7 +165,7 @@ impl JackknifeEstimate {
                 return Err(DataError::Inadmissible { what, value }.into());
             }
         }
-        super::step_study::non_negative("jackknife standard error", &[self.standard_error])
+        crate::error::check::data::non_negative("jackknife standard error", &[self.standard_error])
     }
 }
 

@@ -10,8 +10,8 @@ use crate::integrate::sde::SdeScheme;
 use crate::limits::MAX_BINS;
 use crate::system::{State, StochasticSystem};
 
-use super::sensitivity::output_index;
 use super::sweep::{pilot_ranges, EnsembleSweep};
+use crate::integrate::grid::output_index;
 
 /// The seed of the pilot run is the main seed with these bits flipped, so that the pilot's
 /// paths are not the first paths of the main run.
@@ -95,8 +95,12 @@ impl PdfRun {
     /// `low < high` (finite), and a wall clock `≥ 0`.
     #[cfg_attr(not(feature = "serde"), allow(dead_code))]
     fn validate(&self) -> Result<()> {
-        super::step_study::lengths("pdf run densities", self.ranges.len(), &[self.pdfs.len()])?;
-        super::step_study::check_seconds(self.seconds)?;
+        crate::error::check::data::lengths(
+            "pdf run densities",
+            self.ranges.len(),
+            &[self.pdfs.len()],
+        )?;
+        crate::error::check::data::seconds(self.seconds)?;
         if self.value.is_infinite() {
             return Err(DataError::Inadmissible {
                 what: "pdf run value",

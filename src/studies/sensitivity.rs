@@ -5,33 +5,11 @@
 use crate::analysis::increase_rates;
 use crate::ensemble::{Ensemble, EnsembleConfig, Moments};
 use crate::error::{ConfigError, Error, Result};
+use crate::integrate::grid::output_index;
 use crate::integrate::sde::SdeScheme;
 use crate::system::{State, StochasticSystem};
 
 use super::jackknife::{jackknife, GroupedMoments, JackknifeEstimate};
-
-/// The output index of `time` on `grid` (up to rounding, as
-/// [`EnsembleStats::time_index`](crate::ensemble::EnsembleStats::time_index)), or
-/// [`ConfigError::NotAnOutputTime`] with the nearest output time.
-pub(crate) fn output_index(grid: &[f64], time: f64) -> Result<usize> {
-    let nearest = grid
-        .iter()
-        .enumerate()
-        .min_by(|a, b| (a.1 - time).abs().total_cmp(&(b.1 - time).abs()))
-        .map(|(i, &x)| (i, x));
-    match nearest {
-        Some((i, x)) if (time - x).abs() <= 4.0 * f64::EPSILON * time.abs().max(x.abs()) => Ok(i),
-        Some((_, x)) => Err(Error::Config(ConfigError::NotAnOutputTime {
-            time,
-            nearest: x,
-        })),
-        None => Err(Error::Config(ConfigError::TooFew {
-            name: "grid",
-            value: 0,
-            min: 1,
-        })),
-    }
-}
 
 /// A two-parameter sensitivity study (Section 3.3.4, Table 3.4): for every pair of a row
 /// value `a` and a column value `b` a system is built by a closure and run as an ensemble
@@ -169,7 +147,7 @@ impl SensitivityResult {
     /// number of groups as κ1 and κ2, standard deviations and errors not negative.
     #[cfg_attr(not(feature = "serde"), allow(dead_code))]
     fn validate(&self) -> Result<()> {
-        use super::step_study::{lengths, non_negative};
+        use crate::error::check::data::{lengths, non_negative};
         use crate::error::DataError;
         for v in self.rows.iter().chain(&self.columns).chain([&self.time]) {
             if !v.is_finite() {

@@ -11,7 +11,8 @@ use crate::error::{check, ConfigError, DataError, Error, Result};
 use crate::integrate::sde::SdeScheme;
 use crate::system::{State, StochasticSystem};
 
-use super::sensitivity::output_index;
+use crate::error::check::data::{lengths, non_negative};
+use crate::integrate::grid::output_index;
 
 /// The largest number of steps of a [`StepStudy`] (each runs a whole ensemble).
 pub const MAX_STEP_LEVELS: usize = 64;
@@ -109,7 +110,7 @@ impl StepLevel {
             }
             .into());
         }
-        check_seconds(self.seconds)?;
+        check::data::seconds(self.seconds)?;
         let n = self.mean.len();
         lengths("step level", n, &[self.mean_se.len(), self.std.len()])?;
         if !self.at.is_empty() {
@@ -227,39 +228,6 @@ impl StepStudyResult {
         self.pair(i, j, k).map_or(f64::NAN, |(a, b)| {
             (a.std() - b.std()) / a.std_standard_error().hypot(b.std_standard_error())
         })
-    }
-}
-
-/// `Error::Data` unless every length of `got` is `expected`.
-pub(crate) fn lengths(what: &'static str, expected: usize, got: &[usize]) -> Result<()> {
-    match got.iter().find(|&&g| g != expected) {
-        Some(&got) => Err(DataError::LengthMismatch {
-            what,
-            expected,
-            got,
-        }
-        .into()),
-        None => Ok(()),
-    }
-}
-
-/// `Error::Data` if a value is negative (NaN, the statistic of too few samples, passes).
-pub(crate) fn non_negative(what: &'static str, values: &[f64]) -> Result<()> {
-    match values.iter().find(|v| **v < 0.0) {
-        Some(&value) => Err(DataError::Inadmissible { what, value }.into()),
-        None => Ok(()),
-    }
-}
-
-/// `Error::Data` unless a wall clock is finite and `≥ 0`.
-pub(crate) fn check_seconds(seconds: f64) -> Result<()> {
-    match seconds.is_finite() && seconds >= 0.0 {
-        true => Ok(()),
-        false => Err(DataError::Inadmissible {
-            what: "seconds",
-            value: seconds,
-        }
-        .into()),
     }
 }
 

@@ -1,11 +1,9 @@
 //! The Welch spectrum of an observable averaged over an ensemble's paths, streaming: each
 //! finished path's average periodogram is added to exact sums and the path is dropped.
 
-use crate::analysis::{Spectrum, Welch};
+use super::{Spectrum, Welch};
+use crate::ensemble::{ExactSum, PathOutputs, Reduction};
 use crate::error::{ConfigError, Error, MergeError, Result};
-
-use super::reduce::{PathOutputs, Reduction};
-use super::ExactSum;
 
 /// Relative tolerance on the spacing of the output grid against the Welch sample
 /// interval (the grid's times are sums of steps, so they carry rounding).
@@ -21,8 +19,8 @@ const SPACING_TOLERANCE: f64 = 1e-9;
 /// segment; start it after the transient for a stationary spectrum.
 ///
 /// ```
-/// use geardyn::analysis::Welch;
-/// use geardyn::ensemble::{Ensemble, EnsembleConfig, WelchPsd};
+/// use geardyn::analysis::{Welch, WelchPsd};
+/// use geardyn::ensemble::{Ensemble, EnsembleConfig};
 /// use geardyn::integrate::sde::Sra1;
 ///
 /// let ref1 = geardyn::presets::ref1()?;
