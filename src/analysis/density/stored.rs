@@ -1,0 +1,103 @@
+//! The stored forms of the densities and estimators, each read back through its
+//! constructor: a grid through [`UniformGrid::new`], a density through
+//! [`Density1d::new`] / [`Density2d::new`], a histogram density through the checks of its
+//! counts (the densities are recomputed from them), a KDE through the checks of its
+//! samples and bandwidth (with the samples as they were kept: sorted).
+
+use super::*;
+use crate::ensemble::{Bins, Bins2d};
+use crate::error::{DataError, Error, Result};
+use crate::serde_io::constructed_deserialize;
+
+#[derive(serde::Deserialize)]
+pub(super) struct RawGrid {
+    low: f64,
+    high: f64,
+    n: usize,
+}
+constructed_deserialize!(UniformGrid, RawGrid, "uniform grid", |r| UniformGrid::new(
+    r.low, r.high, r.n
+));
+
+#[derive(serde::Deserialize)]
+pub(super) struct RawDensity1d {
+    grid: UniformGrid,
+    values: Vec<f64>,
+}
+constructed_deserialize!(Density1d, RawDensity1d, "density", |r| Density1d::new(
+    r.grid, r.values
+));
+
+#[derive(serde::Deserialize)]
+pub(super) struct RawDensity2d {
+    x: UniformGrid,
+    y: UniformGrid,
+    values: Vec<f64>,
+}
+constructed_deserialize!(Density2d, RawDensity2d, "density", |r| Density2d::new(
+    r.x, r.y, r.values
+));
+
+#[derive(serde::Deserialize)]
+pub(super) struct RawCounts<B> {
+    bins: B,
+    counts: Vec<u64>,
+    total: u64,
+}
+constructed_deserialize!(
+    HistogramDensity,
+    RawCounts<Bins>,
+    "histogram density",
+    |r| HistogramDensity::from_counts(r.bins, r.counts, r.total)
+);
+constructed_deserialize!(
+    HistogramDensity2d,
+    RawCounts<Bins2d>,
+    "histogram density",
+    |r| HistogramDensity2d::from_counts(r.bins, r.counts, r.total)
+);
+
+/// `xs` sorted (as [`sorted`] keeps samples), else [`DataError::NotSorted`].
+fn check_sorted(name: &'static str, xs: impl Iterator<Item = f64>) -> Result<()> {
+    let mut prev = f64::NEG_INFINITY;
+    for (index, x) in xs.enumerate() {
+        if prev.total_cmp(&x).is_gt() {
+            return Err(Error::Data(DataError::NotSorted {
+                name,
+                index,
+                value: x,
+            }));
+        }
+        prev = x;
+    }
+    Ok(())
+}
+
+#[derive(serde::Deserialize)]
+pub(super) struct RawKde1d {
+    samples: Vec<f64>,
+    h: f64,
+}
+constructed_deserialize!(Kde1d, RawKde1d, "kernel density estimate", |r| {
+    let kde = Kde1d::new(&r.samples, Bandwidth::Fixed(r.h))?;
+    check_sorted("samples", r.samples.iter().copied())?;
+    Ok(Kde1d {
+        samples: r.samples,
+        ..kde
+    })
+});
+
+#[derive(serde::Deserialize)]
+pub(super) struct RawKde2d {
+    pairs: Vec<(f64, f64)>,
+    hx: f64,
+    hy: f64,
+}
+constructed_deserialize!(Kde2d, RawKde2d, "kernel density estimate", |r| {
+    let kde = Kde2d::new(&r.pairs, Bandwidth2d::Fixed(r.hx, r.hy))?;
+    check_sorted("samples", r.pairs.iter().map(|p| p.0))?;
+    Ok(Kde2d {
+        pairs: r.pairs,
+        ..kde
+    })
+});
