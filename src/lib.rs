@@ -97,6 +97,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod analysis;
+pub(crate) mod check;
 mod csv_field;
 pub mod ensemble;
 pub mod error;
