@@ -75,6 +75,16 @@ pub(crate) fn open_range(
     }
 }
 
+/// `value >= min` for a count that must reach `min` ([`ConfigError::TooFew`]).
+#[inline]
+pub(crate) fn at_least(name: &'static str, value: usize, min: usize) -> Result<usize> {
+    if value >= min {
+        Ok(value)
+    } else {
+        Err(ConfigError::TooFew { name, value, min }.into())
+    }
+}
+
 /// `value <= limit` for a size that comes from the caller.
 #[inline]
 pub(crate) fn size(name: &'static str, value: usize, limit: usize) -> Result<usize> {
@@ -187,13 +197,7 @@ pub(crate) fn spacing(low: f64, high: f64, intervals: usize) -> Result<f64> {
 
 /// Samples: at least one, each finite.
 pub(crate) fn samples(name: &'static str, xs: &[f64]) -> Result<()> {
-    if xs.is_empty() {
-        return Err(Error::Config(ConfigError::TooFew {
-            name,
-            value: 0,
-            min: 1,
-        }));
-    }
+    at_least(name, xs.len(), 1)?;
     for &x in xs {
         finite(name, x)?;
     }
@@ -202,13 +206,7 @@ pub(crate) fn samples(name: &'static str, xs: &[f64]) -> Result<()> {
 
 /// At least `min` samples, each finite.
 pub(crate) fn samples_min(name: &'static str, xs: &[f64], min: usize) -> Result<()> {
-    if xs.len() < min {
-        return Err(Error::Config(ConfigError::TooFew {
-            name,
-            value: xs.len(),
-            min,
-        }));
-    }
+    at_least(name, xs.len(), min)?;
     samples(name, xs)
 }
 

@@ -55,13 +55,7 @@ impl WelchPsd {
     /// by more than `1e-9` of it.
     pub fn new(observable: usize, grid: &[f64], welch: Welch) -> Result<Self> {
         crate::error::check::times("grid", grid)?;
-        if grid.len() < welch.segment() {
-            return Err(Error::Config(ConfigError::TooFew {
-                name: "grid",
-                value: grid.len(),
-                min: welch.segment(),
-            }));
-        }
+        crate::check::at_least("grid", grid.len(), welch.segment())?;
         let dt = welch.dt();
         for w in grid.windows(2) {
             let h = w[1] - w[0];

@@ -79,21 +79,9 @@ pub struct IncreaseRates {
 /// ```
 pub fn increase_rates<R: AsRef<[f64]>>(table: &[R]) -> Result<IncreaseRates> {
     let m = table.len();
-    if m < 2 {
-        return Err(Error::Config(ConfigError::TooFew {
-            name: "rows",
-            value: m,
-            min: 2,
-        }));
-    }
+    check::at_least("rows", m, 2)?;
     let n = table[0].as_ref().len();
-    if n < 2 {
-        return Err(Error::Config(ConfigError::TooFew {
-            name: "columns",
-            value: n,
-            min: 2,
-        }));
-    }
+    check::at_least("columns", n, 2)?;
     for row in table {
         let row = row.as_ref();
         if row.len() != n {

@@ -21,7 +21,7 @@ use std::sync::Arc;
 use rustfft::num_complex::Complex;
 use rustfft::{Fft, FftPlanner};
 
-use crate::error::{check, ConfigError, Error, Result};
+use crate::error::{check, Result};
 
 /// The longest segment [`Welch`] accepts (`2²²` samples).
 pub const MAX_SEGMENT: usize = 1 << 22;
@@ -130,13 +130,7 @@ impl Welch {
     /// [`ConfigError::TooFew`] / [`ConfigError::TooLarge`] (`segment`),
     /// [`ConfigError::NotFinite`] / [`ConfigError::NotPositive`] (`dt`).
     pub fn new(segment: usize, dt: f64) -> Result<Self> {
-        if segment < 8 {
-            return Err(Error::Config(ConfigError::TooFew {
-                name: "segment",
-                value: segment,
-                min: 8,
-            }));
-        }
+        check::at_least("segment", segment, 8)?;
         check::size("segment", segment, MAX_SEGMENT)?;
         check::positive("dt", dt)?;
         let fft = FftPlanner::new().plan_fft_forward(segment);
@@ -258,13 +252,7 @@ impl Welch {
         })
     }
     fn check_series(&self, len: usize) -> Result<()> {
-        if len < self.segment {
-            return Err(Error::Config(ConfigError::TooFew {
-                name: "samples",
-                value: len,
-                min: self.segment,
-            }));
-        }
+        check::at_least("samples", len, self.segment)?;
         Ok(())
     }
 }

@@ -1,11 +1,10 @@
 // NaN-safe negated comparisons (`!(x < max)`) are deliberate: NaN must fail every check.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-use crate::error::ConfigError;
 use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
 
-use crate::error::{check, Error, Result};
+use crate::error::{check, Result};
 
 use super::{Signal, WhiteNoise};
 
@@ -60,13 +59,7 @@ impl SampledNoise {
             Hold::ZeroOrder => 1,
             Hold::Linear => 2,
         };
-        if values.len() < min {
-            return Err(Error::Config(ConfigError::TooFew {
-                name: "values",
-                value: values.len(),
-                min,
-            }));
-        }
+        check::at_least("values", values.len(), min)?;
         for &v in &values {
             check::finite("values", v)?;
         }

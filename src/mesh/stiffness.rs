@@ -321,13 +321,7 @@ impl FourierStiffness {
     /// [`ConfigError::TooFew`](crate::ConfigError::TooFew) (`n`) for `n = 0`; [`ConfigError::OutOfRange`](crate::ConfigError::OutOfRange) (`n`) for `n > 512`;
     /// [`ConfigError::OutOfRange`](crate::ConfigError::OutOfRange) (`harmonics`) if positivity cannot be certified.
     pub fn from_square_wave(square: &SquareWave, n: usize) -> Result<Self> {
-        if n < 1 {
-            return Err(Error::Config(ConfigError::TooFew {
-                name: "n",
-                value: n,
-                min: 1,
-            }));
-        }
+        check::at_least("n", n, 1)?;
         if n > MAX_SQUARE_WAVE_HARMONICS {
             return Err(Error::Config(ConfigError::OutOfRange {
                 name: "n",
@@ -490,13 +484,7 @@ impl TabulatedStiffness {
         interpolation: Interpolation,
     ) -> Result<Self> {
         check::positive("period", period)?;
-        if nodes.len() < 2 {
-            return Err(Error::Config(ConfigError::TooFew {
-                name: "nodes",
-                value: nodes.len(),
-                min: 2,
-            }));
-        }
+        check::at_least("nodes", nodes.len(), 2)?;
         if values.len() != nodes.len() {
             return Err(Error::Config(ConfigError::LengthMismatch {
                 name: "values",

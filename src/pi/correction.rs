@@ -139,13 +139,7 @@ impl EtaOptions {
     ///
     /// [`ConfigError::TooFew`](crate::ConfigError::TooFew) for none, [`ConfigError::Negative`](crate::ConfigError::Negative) / [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`kappa`).
     pub fn kappas(self, kappas: &[f64]) -> Result<Self> {
-        if kappas.is_empty() {
-            return Err(Error::Config(ConfigError::TooFew {
-                name: "kappas",
-                value: 0,
-                min: 1,
-            }));
-        }
+        check::at_least("kappas", kappas.len(), 1)?;
         for &k in kappas {
             check::non_negative("kappa", k)?;
         }
@@ -160,13 +154,7 @@ impl EtaOptions {
     ///
     /// [`ConfigError::TooFew`](crate::ConfigError::TooFew) (`folds`).
     pub fn folds(self, folds: usize) -> Result<Self> {
-        if folds < 2 {
-            return Err(Error::Config(ConfigError::TooFew {
-                name: "folds",
-                value: folds,
-                min: 2,
-            }));
-        }
+        check::at_least("folds", folds, 2)?;
         Ok(Self { folds, ..self })
     }
     /// Starting values of `ϖ` for the multi-start optimisation.
@@ -175,13 +163,7 @@ impl EtaOptions {
     ///
     /// [`ConfigError::TooFew`](crate::ConfigError::TooFew) for none, [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`varpi`).
     pub fn varpi_starts(self, starts: &[f64]) -> Result<Self> {
-        if starts.is_empty() {
-            return Err(Error::Config(ConfigError::TooFew {
-                name: "varpi_starts",
-                value: 0,
-                min: 1,
-            }));
-        }
+        check::at_least("varpi_starts", starts.len(), 1)?;
         for &w in starts {
             check::finite("varpi", w)?;
         }
@@ -264,13 +246,7 @@ impl Eta {
             }
         }
         let min = opts.folds.saturating_mul(2);
-        if t.len() < min {
-            return Err(Error::Config(ConfigError::TooFew {
-                name: "training points",
-                value: t.len(),
-                min,
-            }));
-        }
+        check::at_least("training points", t.len(), min)?;
         for j in 0..t.len() {
             check::finite("t", t[j])?;
             check::finite("chi", chi[j])?;

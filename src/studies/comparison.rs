@@ -287,13 +287,7 @@ impl Comparison {
         tolerance: Tolerance,
     ) -> Result<&mut Self> {
         let item = item.into();
-        if item.trim().is_empty() {
-            return Err(Error::Config(ConfigError::TooFew {
-                name: "item",
-                value: 0,
-                min: 1,
-            }));
-        }
+        check::at_least("item", item.trim().len(), 1)?;
         check::finite("thesis", thesis)?;
         check::finite("ours", ours)?;
         check::non_negative("se", se)?;

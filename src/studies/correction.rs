@@ -61,13 +61,7 @@ impl Windows {
         };
         let (train, test) = (pick(train), pick(test));
         for (name, w) in [("train", &train), ("test", &test)] {
-            if w.len() < 2 {
-                return Err(Error::Config(ConfigError::TooFew {
-                    name,
-                    value: w.len(),
-                    min: 2,
-                }));
-            }
+            check::at_least(name, w.len(), 2)?;
         }
         Ok(Self { grid, train, test })
     }

@@ -140,13 +140,7 @@ impl PdfEnsemble {
     ) -> Result<Self> {
         EnsembleConfig::new(paths, 0.0, grid, step)?;
         output_index(grid, time)?;
-        if observables.is_empty() {
-            return Err(Error::Config(ConfigError::TooFew {
-                name: "observables",
-                value: 0,
-                min: 1,
-            }));
-        }
+        check::at_least("observables", observables.len(), 1)?;
         Ok(Self {
             paths,
             grid: grid.to_vec(),

@@ -206,13 +206,7 @@ impl<'a> SensitivityTable<'a> {
         step: f64,
     ) -> Result<Self> {
         for (name, v) in [("rows", rows), ("columns", columns)] {
-            if v.len() < 2 {
-                return Err(Error::Config(ConfigError::TooFew {
-                    name,
-                    value: v.len(),
-                    min: 2,
-                }));
-            }
+            crate::check::at_least(name, v.len(), 2)?;
             for &p in v {
                 crate::error::check::finite("parameter", p)?;
             }

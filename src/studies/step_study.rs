@@ -242,13 +242,7 @@ impl StepStudy {
     /// (`steps`) above [`MAX_STEP_LEVELS`], and those of [`EnsembleConfig::new`] at each
     /// step (a step not positive or not finite, a bad grid).
     pub fn new(steps: &[f64], paths: u64, grid: &[f64]) -> Result<Self> {
-        if steps.is_empty() {
-            return Err(Error::Config(ConfigError::TooFew {
-                name: "steps",
-                value: 0,
-                min: 1,
-            }));
-        }
+        check::at_least("steps", steps.len(), 1)?;
         check::size("steps", steps.len(), MAX_STEP_LEVELS)?;
         for &h in steps {
             check::positive("step", h)?;
@@ -284,13 +278,7 @@ impl StepStudy {
     ///
     /// [`ConfigError::TooFew`] (`observables`) for none.
     pub fn observables(mut self, observables: &[usize]) -> Result<Self> {
-        if observables.is_empty() {
-            return Err(Error::Config(ConfigError::TooFew {
-                name: "observables",
-                value: 0,
-                min: 1,
-            }));
-        }
+        check::at_least("observables", observables.len(), 1)?;
         self.observables = observables.to_vec();
         Ok(self)
     }

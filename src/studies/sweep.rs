@@ -321,13 +321,7 @@ pub fn pilot_ranges(
     sigmas: f64,
 ) -> Result<Vec<(f64, f64)>> {
     check::positive("sigmas", sigmas)?;
-    if pilots.is_empty() {
-        return Err(Error::Config(ConfigError::TooFew {
-            name: "pilots",
-            value: 0,
-            min: 1,
-        }));
-    }
+    check::at_least("pilots", pilots.len(), 1)?;
     let in_range = crate::analysis::check_index;
     targets
         .iter()

@@ -33,13 +33,7 @@ impl UniformGrid {
     /// infinite width), [`ConfigError::TooFew`](crate::ConfigError::TooFew) / [`ConfigError::TooLarge`](crate::ConfigError::TooLarge) (`points`) for `n < 2` or
     /// above the limit, [`ConfigError::OutOfRange`](crate::ConfigError::OutOfRange) (`spacing`) for a zero or subnormal spacing.
     pub fn new(low: f64, high: f64, n: usize) -> Result<Self> {
-        if n < 2 {
-            return Err(Error::Config(ConfigError::TooFew {
-                name: "points",
-                value: n,
-                min: 2,
-            }));
-        }
+        check::at_least("points", n, 2)?;
         check::size("points", n, MAX_GRID_NODES)?;
         check::spacing(low, high, n - 1)?;
         Ok(Self { low, high, n })

@@ -258,13 +258,7 @@ impl HistogramDensity2d {
 }
 
 pub(super) fn check_pairs(pairs: &[(f64, f64)]) -> Result<()> {
-    if pairs.is_empty() {
-        return Err(Error::Config(ConfigError::TooFew {
-            name: "samples",
-            value: 0,
-            min: 1,
-        }));
-    }
+    check::at_least("samples", pairs.len(), 1)?;
     for &(a, b) in pairs {
         check::finite("samples", a)?;
         check::finite("samples", b)?;

@@ -2,7 +2,7 @@
 
 use core::f64::consts::PI;
 
-use crate::error::{check, ConfigError, Error, Result};
+use crate::error::{check, Result};
 use crate::limits::MAX_GRID_NODES;
 
 use super::super::{check_samples, check_samples_min, quantile_sorted, sorted};
@@ -250,13 +250,7 @@ impl Kde2d {
         let (hx, hy) = match rule {
             Bandwidth2d::Fixed(hx, hy) => (hx, hy),
             Bandwidth2d::Scott | Bandwidth2d::Robust => {
-                if pairs.len() < 2 {
-                    return Err(Error::Config(ConfigError::TooFew {
-                        name: "samples",
-                        value: pairs.len(),
-                        min: 2,
-                    }));
-                }
+                check::at_least("samples", pairs.len(), 2)?;
                 let n = pairs.len() as f64;
                 let f = n.powf(-1.0 / 6.0);
                 let sx = sorted(&pairs.iter().map(|p| p.0).collect::<Vec<_>>());

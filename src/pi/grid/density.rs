@@ -42,13 +42,7 @@ pub struct PhaseGrid {
 /// The axes `(first node, last node, nodes)` of a grid [`PhaseGrid::new`] accepts.
 fn check_axes(x: (f64, f64, usize), v: (f64, f64, usize)) -> Result<()> {
     for (name, n) in [("nx", x.2), ("nv", v.2)] {
-        if n < 4 {
-            return Err(Error::Config(ConfigError::TooFew {
-                name,
-                value: n,
-                min: 4,
-            }));
-        }
+        check::at_least(name, n, 4)?;
     }
     check::product("nx * nv", &[x.2, v.2], MAX_GRID_NODES)?;
     check::spacing(x.0, x.1, x.2 - 1)?;

@@ -256,20 +256,8 @@ impl Identification {
     ///
     /// [`ConfigError::TooFew`] (`unknowns`, `targets`) if either is empty.
     pub fn new(unknowns: Vec<Unknown>, targets: Vec<Target>) -> Result<Self> {
-        if unknowns.is_empty() {
-            return Err(Error::Config(ConfigError::TooFew {
-                name: "unknowns",
-                value: 0,
-                min: 1,
-            }));
-        }
-        if targets.is_empty() {
-            return Err(Error::Config(ConfigError::TooFew {
-                name: "targets",
-                value: 0,
-                min: 1,
-            }));
-        }
+        check::at_least("unknowns", unknowns.len(), 1)?;
+        check::at_least("targets", targets.len(), 1)?;
         Ok(Self {
             unknowns,
             targets,
