@@ -409,11 +409,11 @@ impl Comparison {
         for r in &self.rows {
             s.push_str(&format!(
                 "| {} | {} | {} | {} | {} | {} |\n",
-                r.item,
+                cell(&r.item),
                 number(r.thesis),
                 with_se(r.ours, r.se),
                 ratio_text(r.ratio()),
-                r.tolerance.short_label(),
+                cell(&r.tolerance.short_label()),
                 match r.within() {
                     Some(true) => "yes",
                     Some(false) => "**no**",
@@ -423,6 +423,11 @@ impl Comparison {
         }
         s
     }
+}
+
+/// A Markdown table cell: `|` escaped, line breaks as spaces.
+fn cell(text: &str) -> String {
+    text.replace('|', "\\|").replace(['\r', '\n'], " ")
 }
 
 impl fmt::Display for Comparison {
@@ -492,6 +497,20 @@ fn ratio_text(r: f64) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn markdown_cells_escape_the_column_separator() {
+        let mut t = Comparison::new();
+        t.push("P(|δ| > b)", 0.5, 0.5, 0.0, Tolerance::report("a | b"))
+            .unwrap();
+        let md = t.to_markdown();
+        let row = md.lines().nth(2).unwrap();
+        assert!(row.starts_with("| P(\\|δ\\| > b) |"), "{row}");
+        // every unescaped `|` is a column separator: seven of them for six columns
+        let separators = row.len() - row.replace('|', "").len() - row.matches("\\|").count();
+        assert_eq!(separators, 7, "{row}");
+        assert_eq!(md.lines().count(), 3);
+    }
 
     #[test]
     fn csv_round_trip_keeps_every_bit() {
