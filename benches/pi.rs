@@ -15,8 +15,8 @@ use geardyn::pi::{
     BivariateNormal, Density, Gaussian, GaussianForm, Jacobian, PathIntegration, PhaseGrid,
     PiOptions, PiState, Timing,
 };
-use geardyn::presets;
 use geardyn::system::{LoadInput, State};
+use geardyn_thesis::values;
 
 use geardyn::testing::Duffing;
 
@@ -113,14 +113,14 @@ fn grid_pi_chapter4(c: &mut Criterion) {
     use geardyn::excitation::Constant;
     use geardyn::mesh::MeshStiffness;
     use geardyn::system::GeneralPair;
-    let sys = presets::chapter4().expect("preset");
-    let noise = WhiteNoise::from_intensity(presets::CH4_INTENSITY).expect("noise");
+    let sys = values::chapter4().expect("preset");
+    let noise = WhiteNoise::from_intensity(values::CH4_INTENSITY).expect("noise");
     let mean_load = GeneralPair::new(
         sys.coefficients().clone(),
-        Constant::new(presets::CH4_F0).expect("load"),
+        Constant::new(values::CH4_F0).expect("load"),
     )
     .with_noise(noise);
-    let tm = sys.coefficients().stiffness().period() / presets::PINION_SPEED;
+    let tm = sys.coefficients().stiffness().period() / values::PINION_SPEED;
     let b = sys.coefficients().backlash().half_gap();
     let grid = PhaseGrid::new((-1.5e-3, 1.5e-3), 61, (-60.0, 60.0), 201).expect("grid");
     let opts = PiOptions::new()
@@ -128,7 +128,7 @@ fn grid_pi_chapter4(c: &mut Criterion) {
         .expect("substeps")
         .jacobian(Jacobian::Liouville)
         .forcing_linearised(
-            Harmonic::new(presets::CH4_F1, presets::CH4_OMEGA, 0.0).expect("harmonic"),
+            Harmonic::new(values::CH4_F1, values::CH4_OMEGA, 0.0).expect("harmonic"),
             State::<2>::new(3.0 * b, 0.0),
         )
         .expect("forcing");
@@ -156,9 +156,9 @@ fn grid_pi_chapter4(c: &mut Criterion) {
 }
 
 fn gaussian(c: &mut Criterion) {
-    let sys = presets::chapter4()
+    let sys = values::chapter4()
         .expect("preset")
-        .with_noise(WhiteNoise::from_intensity(presets::CH4_INTENSITY).expect("noise"));
+        .with_noise(WhiteNoise::from_intensity(values::CH4_INTENSITY).expect("noise"));
     let times = [0.05];
     let mut g = c.benchmark_group("gaussian_chapter4_0.05s_step1e-6");
     g.sample_size(10).measurement_time(Duration::from_secs(5));

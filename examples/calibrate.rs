@@ -21,7 +21,6 @@ use clap::{Parser, ValueEnum};
 
 use geardyn::ensemble::Moments;
 use geardyn::mesh::RollAngle;
-use geardyn::presets::{self, Chapter2Values, UnitReading};
 use geardyn::studies::identify::{
     Discrepancy, Estimate, FitOptions, Identification, Scale, Target, Unknown,
 };
@@ -29,11 +28,10 @@ use geardyn::studies::{Comparison, Tolerance};
 
 use geardyn::excitation::WhiteNoise;
 use geardyn::pi::GaussianForm;
-use geardyn::presets::Chapter3Values;
-use geardyn::presets::Chapter4Values;
 use geardyn::system::{LeverForm, LoadInput};
+use geardyn_thesis::values::{self, Chapter2Values, Chapter3Values, Chapter4Values, UnitReading};
+use geardyn_thesis::{chapter2 as ch2, chapter3 as ch3, chapter4 as ch4};
 use support::cli::OutOnly;
-use support::{ch2, ch3, ch4};
 use support::{Error, Output, MM};
 
 /// Identifies the values the thesis leaves out from the numbers it prints, chapter by
@@ -259,7 +257,7 @@ fn ch2_predict(values: &Chapter2Values) -> Result<Vec<Estimate>, Error> {
     let mut p: Vec<Estimate> = runs.iter().map(|r| Estimate::exact(r.delta * MM)).collect();
     p.extend(runs.iter().map(|r| Estimate::exact(r.delta_dot * MM)));
     p.push(Estimate::exact(runs[4].center * MM));
-    let mesh_period = presets::chapter2_geometry()?.mesh_angle() / values.pinion_speed;
+    let mesh_period = values::chapter2_geometry()?.mesh_angle() / values.pinion_speed;
     p.push(Estimate::exact((values.contact_ratio - 1.0) * mesh_period));
     Ok(p)
 }
@@ -494,7 +492,7 @@ fn ch2_white_noise(s: &Settings, out: &mut Output, at: &Chapter2Values) -> Resul
     let mut csv = String::from("noise_hold_time,intensity,objective\n");
     println!("  {:>10} {:>12} {:>12}", "h (s)", "r (m^2/s^3)", "sum r^2");
     for p in &profile {
-        let r = presets::CH2_NOISE_STD.powi(2) * p.value;
+        let r = values::CH2_NOISE_STD.powi(2) * p.value;
         println!("  {:>10.1e} {:>12.3e} {:>12.2}", p.value, r, p.objective);
         csv.push_str(&format!("{},{},{}\n", p.value, r, p.objective));
     }
@@ -575,7 +573,7 @@ fn ch2_regime_sweep(s: &Settings, out: &mut Output, at: &Chapter2Values) -> Resu
             for mu in MUS {
                 let a = ch2::constant_load(&v, mu, h)?;
                 let b = ch2::constant_load(&v, mu, h / 2.0)?;
-                gap += usize::from(a.delta < presets::chapter2_geometry()?.inputs().backlash);
+                gap += usize::from(a.delta < values::chapter2_geometry()?.inputs().backlash);
                 change = change.max((a.delta - b.delta).abs());
                 if mu == 0.04 {
                     center = a.center;
@@ -624,14 +622,14 @@ fn ch2_settling(v: &Chapter2Values, mu: f64, constant: bool) -> Result<Option<f6
     let spacing = 1.0e-4;
     let grid: Vec<f64> = (0..=7000).map(|i| i as f64 * spacing).collect();
     let rule = Settling::relative(0.05)?.with_final_level(FinalLevel::MeanAfter(0.5))?;
-    let period = presets::chapter2_geometry()?.mesh_angle() / v.pinion_speed;
+    let period = values::chapter2_geometry()?.mesh_angle() / v.pinion_speed;
     let strobe = StroboscopicSettling::from_period(rule, period, spacing)?;
     let rk4 = geardyn::integrate::Rk4::new(h)?;
     let states = if constant {
-        let sys = presets::chapter2_constant_load_with(v, mu)?;
+        let sys = values::chapter2_constant_load_with(v, mu)?;
         rk4.solve_to_grid(&sys, State::<2>::zeros(), &grid)?
     } else {
-        let sys = presets::chapter2_with(v, mu)?;
+        let sys = values::chapter2_with(v, mu)?;
         rk4.solve_to_grid(&sys, State::<2>::zeros(), &grid)?
     };
     let delta: Vec<f64> = states.iter().map(|x| x[0]).collect();
@@ -855,7 +853,7 @@ fn ch2_pinion_speed_phase(s: &Settings, out: &mut Output, thesis_db: &[f64]) -> 
     Ok(())
 }
 
-/// Section 2.5 at `v` with the chapter2 example's rows (`support::ch2_rows`): Table 2.5
+/// Section 2.5 at `v` with the chapter2 example's rows (`geardyn_thesis::chapter2::rows`): Table 2.5
 /// on the share outside each interval, S1, S2 and S3 against our 10–90 % range, the 93 %
 /// above S1; and the μ = 0.04 run they come from.
 fn ch2_section_2_5(
@@ -864,7 +862,7 @@ fn ch2_section_2_5(
     seed: u64,
     step: f64,
 ) -> Result<(Comparison, ch2::DiffusionRun), Error> {
-    use support::ch2_rows::{self, Share};
+    use geardyn_thesis::chapter2::rows::{self as ch2_rows, Share};
     let share = |p: geardyn::analysis::Proportion| Share {
         percent: p.percent(),
         se: 100.0 * p.standard_error(),
@@ -886,9 +884,9 @@ fn ch2_section_2_5(
     Ok((table, run))
 }
 
-/// Sections 2.4 and 2.5 at `v` with the chapter2 example's rows (`support::ch2_rows`).
+/// Sections 2.4 and 2.5 at `v` with the chapter2 example's rows (`geardyn_thesis::chapter2::rows`).
 fn ch2_stochastic_rows(v: &Chapter2Values, paths: u64, seed: u64) -> Result<Comparison, Error> {
-    use support::ch2_rows::{self, Moment, SECTION_2_4, SECTION_2_4_MUS};
+    use geardyn_thesis::chapter2::rows::{self as ch2_rows, Moment, SECTION_2_4, SECTION_2_4_MUS};
     let step = ch2::stochastic_step(v, ch2::CENTER_WINDOW.1)?;
     let (mut table, _) = ch2_section_2_5(v, paths, seed, step)?;
     let step = ch2::stochastic_step(v, ch2::TIMES[1])?;
@@ -974,12 +972,12 @@ fn ch3_predict(v: &Chapter3Values, paths: u64, seed: u64) -> Result<Vec<Estimate
         let run = || -> Result<Estimate, Error> {
             let (count, m) = if k < cells.len() {
                 let (i, j) = cells[k];
-                let sys = presets::chapter3_sensitivity_with(v, ch3::ETAS[j], ch3::ETAS[i])?;
+                let sys = values::chapter3_sensitivity_with(v, ch3::ETAS[j], ch3::ETAS[i])?;
                 ch3::moments_at(&sys, sys.inner().rest_state(), ch3::T_PDF, paths, seed)?
             } else {
                 let l = ch3::LAMBDAS[k - cells.len()];
                 let sys =
-                    presets::chapter3_with(v, l)?.with_noise(presets::chapter3_load_noise_with(v)?);
+                    values::chapter3_with(v, l)?.with_noise(values::chapter3_load_noise_with(v)?);
                 ch3::moments_at(&sys, sys.inner().rest_state(), ch3::T_PDF, paths, seed)?
             };
             if count < 2 {
@@ -1161,8 +1159,8 @@ fn chapter4(s: &Settings, out: &mut Output) -> Result<(), Error> {
     let model = |u: &[f64]| -> geardyn::Result<Vec<Estimate>> {
         let run = || -> Result<(Vec<Estimate>, [f64; 3], f64), Error> {
             let v = Chapter4Values::IDENTIFIED.with_damping_ratio(u[0]);
-            let sys = presets::chapter4_with(&v)?
-                .with_noise(WhiteNoise::from_intensity(presets::CH4_INTENSITY)?);
+            let sys = values::chapter4_with(&v)?
+                .with_noise(WhiteNoise::from_intensity(values::CH4_INTENSITY)?);
             let base = ch4::gaussian(&sys, GaussianForm::Statistical, 1.0e-6, w.grid())?;
             let training = ch4::monte_carlo(&sys, CH4_SAMPLES, &train_grid, dt, s.seed ^ 0x5eed)?;
             let fit =

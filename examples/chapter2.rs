@@ -8,7 +8,7 @@
 //!   transient durations measured by `geardyn::analysis::Settling`; the Monte Carlo PDFs
 //!   of δ and δ̇ at 0.1 s and 0.7 s (Figs. 2.9–2.12) with their mean and standard deviation
 //!   beside the thesis's — the same study as the `quickstart` example
-//!   (`examples/support/ch2.rs`).
+//!   (`examples/support/noise_study.rs`).
 //! - §2.5, diffusion load (Eq. 2.20, Table 2.3): the load processes S1 (constant), S2, S3
 //!   (two realisations, Fig. 2.13), δ under them (Fig. 2.14), phase diagrams on
 //!   [0.35, 0.4] s (Fig. 2.15), center distances (Eq. 2.23) against μ ∈ {0, …, 0.05}
@@ -17,10 +17,10 @@
 //!   (Figs. 2.19–2.20), Table 2.4 (deterministic responses at 0.4 s) and Table 2.5
 //!   (safety-interval probabilities).
 //!
-//! The parameters the thesis omits are those of `docs/assumptions.md` (`src/presets.rs`).
+//! The parameters the thesis omits are those of `docs/assumptions.md` (`geardyn_thesis::values`).
 //! Every figure is an SVG, every plotted series also a CSV; the tables are printed as
 //! Markdown and written to `tables.md`. Every printed number of the chapter is a row of
-//! `comparison.csv`, built by `examples/support/ch2_rows.rs` (the thesis's values, each
+//! `comparison.csv`, built by `geardyn_thesis::chapter2::rows` (the thesis's values, each
 //! band with its reason — also the last table of `tables.md`; `tests/trivial_models.rs`
 //! checks that a rigid pair, μ without effect and load without effect fail them).
 //! `docs/chapter2.md` discusses the numbers.
@@ -56,15 +56,16 @@ use geardyn::analysis::{
 use geardyn::ensemble::{Ensemble, EnsembleConfig, NonFinitePolicy, SavePaths};
 use geardyn::integrate::sde::Sra1;
 use geardyn::integrate::Rk4;
-use geardyn::presets;
 use geardyn::studies::{
     enough_paths, CenterDistanceSummary, Comparison, EnsembleSweep, SafetyTable, Start,
     StroboscopicSettling,
 };
 use geardyn::system::{DiffusionLoaded, FrictionPair, LoadInput, State, System};
-use support::ch2::{self, Bars, NoiseArgs};
-use support::ch2_rows::{self, Share, Transients};
+use geardyn_thesis::chapter2::rows::{self as ch2_rows, Share, Transients};
+use geardyn_thesis::chapter2::{self as ch2};
+use geardyn_thesis::values;
 use support::cli::{Chapter2Choice, Common};
+use support::noise_study::{self, Bars, NoiseArgs};
 use support::{
     boxplot_figure, heatmap_overlay_figure, line_figure, markdown_table, panel_figure, BoxSpec,
     Error, Layout, Output, Panel, Series, Style, MM,
@@ -125,7 +126,7 @@ const THESIS_REALISATIONS: usize = ch2_rows::ABOVE_S1_PATHS;
 const SAFE_DELTA: (f64, f64) = (0.04, 0.055);
 const SAFE_DELTA_DOT: (f64, f64) = (-16.0, 16.0);
 
-/// Thesis values transcribed from the text (`examples/support/ch2_rows.rs`, the one place
+/// Thesis values transcribed from the text (`geardyn_thesis::chapter2::rows`, the one place
 /// of Chapter 2's printed numbers and their bands).
 const THESIS_TABLE_2_4_DELTA: [f64; 6] = ch2_rows::TABLE_2_4_DELTA;
 const THESIS_TABLE_2_4_DELTA_DOT: [f64; 6] = ch2_rows::TABLE_2_4_DELTA_DOT;
@@ -181,7 +182,7 @@ struct Settings {
     seed: u64,
     dt: f64,
     out: String,
-    values: presets::Chapter2Values,
+    values: values::Chapter2Values,
 }
 
 fn run(s: &Settings) -> Result<(), Error> {
@@ -334,7 +335,7 @@ fn section_2_4(
 ) -> Result<[Option<f64>; 3], Error> {
     println!("== Section 2.4: white-noise load (Table 2.2) ==");
     // Figs. 2.9–2.12 and the moments: the quickstart's study.
-    let study = ch2::white_noise_study(&NoiseArgs {
+    let study = noise_study::white_noise_study(&NoiseArgs {
         program: "chapter2",
         paths: s.paths_noise,
         seed: s.seed,
@@ -368,10 +369,10 @@ fn fig_2_5(s: &Settings, out: &mut Output) -> Result<(), Error> {
     use geardyn::excitation::{Hold, SampledNoise, Signal};
     use rand::SeedableRng;
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(s.seed);
-    let noise = presets::chapter2_noise_with(&s.values)?;
+    let noise = values::chapter2_noise_with(&s.values)?;
     let hold = s.values.noise_hold_time;
     let xi = SampledNoise::generate(noise, hold, 0.05, Hold::ZeroOrder, &mut rng)?;
-    let load = presets::chapter2_with(&s.values, 0.0)?.load().clone();
+    let load = values::chapter2_with(&s.values, 0.0)?.load().clone();
     let n = ((0.05 / hold).round() as usize).clamp(1, 20_000);
     let t: Vec<f64> = (0..=n).map(|i| 0.05 * i as f64 / n as f64).collect();
     let phi: Vec<f64> = t
@@ -411,7 +412,7 @@ struct SinglePath {
 /// Figs. 2.6–2.8: path 0 of the seed under each load for each μ of [`ch2::MUS`] (a
 /// one-path sweep), and the deterministic load by RK4, on `grid`.
 fn single_paths(s: &Settings, grid: &[f64]) -> Result<Vec<SinglePath>, Error> {
-    let noise = presets::chapter2_noise_with(&s.values)?;
+    let noise = values::chapter2_noise_with(&s.values)?;
     let config = EnsembleConfig::new(1, 0.0, grid, s.dt)?
         .seed(s.seed)
         .save(SavePaths::All);
@@ -419,10 +420,10 @@ fn single_paths(s: &Settings, grid: &[f64]) -> Result<Vec<SinglePath>, Error> {
         .start(Start::At(State::<2>::zeros()))
         .run(
             &ch2::MUS,
-            |mu| Ok(presets::chapter2_with(&s.values, mu)?.with_noise(noise)),
+            |mu| Ok(values::chapter2_with(&s.values, mu)?.with_noise(noise)),
             Sra1,
             |mu, _, result| {
-                let system = presets::chapter2_with(&s.values, mu)?;
+                let system = values::chapter2_with(&s.values, mu)?;
                 let stochastic = enough_paths(result, 1)?.saved()[0].states.clone();
                 let deterministic =
                     Rk4::new(s.dt)?.solve_to_grid(&system, State::<2>::zeros(), grid)?;
@@ -547,12 +548,12 @@ fn transient_durations(
     tables: &mut String,
     grid: &[f64],
     paths: &[SinglePath],
-    study: &ch2::NoiseStudy,
+    study: &noise_study::NoiseStudy,
 ) -> Result<[Option<f64>; 3], Error> {
     let mut measured = [None; 3];
     let settle =
         Settling::relative(0.05)?.with_final_level(FinalLevel::MeanAfter(SETTLED_AFTER))?;
-    let mesh_period = presets::chapter2_geometry()?.mesh_angle() / s.values.pinion_speed;
+    let mesh_period = values::chapter2_geometry()?.mesh_angle() / s.values.pinion_speed;
     let strobe = StroboscopicSettling::from_period(settle, mesh_period, PATH_SPACING)?;
     let every_output = StroboscopicSettling::new(settle, 1)?;
     let delta = |xs: &[State<2>]| -> Vec<f64> { xs.iter().map(|x| x[0]).collect() };
@@ -678,7 +679,7 @@ fn section_2_5(
 ) -> Result<(Option<f64>, Share), Error> {
     println!("== Section 2.5: diffusion load (Table 2.3) ==");
     let grid = DiffusionGrid::new();
-    let load = presets::chapter2_diffusion_load_with(&s.values)?;
+    let load = values::chapter2_diffusion_load_with(&s.values)?;
     println!(
         "  load         dPhi = {} dt + {:.1e} dW, Phi(0) ~ N({:.1e}, ({:.1e})^2); S1: Phi = {:.1e} constant",
         load.drift(),
@@ -815,13 +816,13 @@ fn diffusion_runs(s: &Settings, grid: &DiffusionGrid) -> Result<Vec<Diffusion>, 
         .map(|&t| grid.index(t))
         .collect::<Result<_, _>>()?;
     let window = CenterDistance::new(0, 1, TimeWindow::new(WINDOW.0, WINDOW.1)?);
-    let load = presets::chapter2_diffusion_load_with(&s.values)?;
+    let load = values::chapter2_diffusion_load_with(&s.values)?;
     let config = EnsembleConfig::new(s.paths_diffusion, 0.0, &grid.t, s.dt)?
         .seed(s.seed)
         .batch_size(64.min((s.paths_diffusion as usize).div_ceil(2)))?
         .save(SavePaths::All)
         .non_finite(NonFinitePolicy::Exclude);
-    let mesh_period = presets::chapter2_geometry()?.mesh_angle() / s.values.pinion_speed;
+    let mesh_period = values::chapter2_geometry()?.mesh_angle() / s.values.pinion_speed;
     let strobe = strobe_indices(&grid.t, mesh_period);
     let bars = Bars::new("S2.5 mu=", &MUS_25);
     let points = EnsembleSweep::new(config)
@@ -831,7 +832,7 @@ fn diffusion_runs(s: &Settings, grid: &DiffusionGrid) -> Result<Vec<Diffusion>, 
         .progress(&|i, d, t| bars.update(i, d, t))
         .run(
             &MUS_25,
-            |mu| presets::chapter2_diffusion_with(&s.values, mu),
+            |mu| values::chapter2_diffusion_with(&s.values, mu),
             Sra1,
             |mu, system, result| {
                 bars.finish(mu);
@@ -872,7 +873,7 @@ fn diffusion_runs(s: &Settings, grid: &DiffusionGrid) -> Result<Vec<Diffusion>, 
                 })
             },
         )
-        .map_err(|e| ch2::hint_dt(e, s.dt))?;
+        .map_err(|e| noise_study::hint_dt(e, s.dt))?;
     Ok(points
         .into_iter()
         .map(|p| Diffusion {
@@ -893,10 +894,10 @@ const LOADS: [&str; 3] = ["S1", "S2", "S3"];
 /// Fig. 2.13: the load processes; Fig. 2.14: δ under them (μ = 0.04), on a uniform grid:
 /// paths 0 and 1 again (a two-path run of the same seed) and S1 by RK4.
 fn figs_2_13_2_14(s: &Settings, out: &mut Output) -> Result<(), Error> {
-    let load = presets::chapter2_diffusion_load_with(&s.values)?;
+    let load = values::chapter2_diffusion_load_with(&s.values)?;
     let n_uniform = (WINDOW.1 / UNIFORM).round() as usize;
     let uniform: Vec<f64> = (0..=n_uniform).map(|i| i as f64 * UNIFORM).collect();
-    let system = presets::chapter2_diffusion_with(&s.values, MU_25)?;
+    let system = values::chapter2_diffusion_with(&s.values, MU_25)?;
     let config = EnsembleConfig::new(2, 0.0, &uniform, s.dt)?
         .seed(s.seed)
         .save(SavePaths::All);
@@ -1012,7 +1013,7 @@ fn fig_2_15(
     let w0 = grid.index(WINDOW.0)?;
     let window_t = &grid.t[w0..];
     let window_states = [&r4.s1, &r4.s23[0], &r4.s23[1]];
-    let mesh_period = presets::chapter2_geometry()?.mesh_angle() / s.values.pinion_speed;
+    let mesh_period = values::chapter2_geometry()?.mesh_angle() / s.values.pinion_speed;
     let a0 = grid.t.partition_point(|&t| t < WINDOW.1 - mesh_period);
     let attractor = Series::line(
         &format!("S1, last {:.1} ms", mesh_period * 1e3),

@@ -19,7 +19,7 @@
 //!   response.
 //!
 //! Noise: `r1`, `r2` are read as per-sample variances held over 10⁻⁴ s
-//! (`presets::chapter3_speed_noise`, `docs/assumptions.md`). Scheme SRA1, step `--dt`
+//! (`values::chapter3_speed_noise`, `docs/assumptions.md`). Scheme SRA1, step `--dt`
 //! (default 10⁻⁵ s, at most 4×10⁻⁵ s; the run prints a step check, `studies::StepStudy`).
 //!
 //! Sizes: `--paths` (default 2000, `--full` 20 000) paths per configuration. The Table 3.4
@@ -41,16 +41,15 @@ use geardyn::excitation::{LiteralStochasticSpeed, WhiteNoise};
 use geardyn::integrate::sde::Sra1;
 use geardyn::integrate::{DormandPrince, DormandPrinceOptions, Rk4, Tolerances};
 use geardyn::mesh::SquareWave;
-use geardyn::presets::{self, Chapter3Values};
 use geardyn::studies::{
     Comparison, PdfEnsemble, PdfRun, SensitivityResult, SensitivityTable, StepStudy, Tolerance,
 };
 use geardyn::system::{
     Family, LeverForm, LoadInput, SpeedDrivenPair, State, StochasticSpeedPair, System,
 };
-use support::ch3;
-use support::ch3::{ETAS, LAMBDAS, T_PDF};
-use support::ch3_readings::{self, Case, Reading, ReadingTable};
+use geardyn_thesis::chapter3::readings::{self as ch3_readings, Case, Reading, ReadingTable};
+use geardyn_thesis::chapter3::{self as ch3, ETAS, LAMBDAS, T_PDF};
+use geardyn_thesis::values::{self, Chapter3Values};
 use support::cli::{Common, Values};
 use support::{line_figure, markdown_table, with_error, Error, Output, Progress, Series, Style};
 
@@ -103,7 +102,7 @@ fn step(s: &str) -> Result<f64, String> {
 }
 
 /// Table 3.4 (rows η2, columns η1, m) and the standard deviations of Fig. 3.5 as the
-/// thesis prints them (`support::ch3`, shared with `calibrate`).
+/// thesis prints them (`geardyn_thesis::chapter3`, shared with `calibrate`).
 fn thesis_values() -> Result<([[f64; 3]; 3], [f64; 5]), Error> {
     let mut table = [[0.0; 3]; 3];
     for (row, printed) in table.iter_mut().zip(&ch3::TABLE_3_4) {
@@ -296,11 +295,11 @@ fn run(mut ctx: Ctx, full: bool) -> Result<(), Error> {
     println!(
         "noise: r1 = {} (rad/s)², r2 = {} (N m)², per-sample variances held over {:e} s: \
          intensities {:e} rad²/s and {:e} (N m)² s",
-        presets::CH3_SPEED_VARIANCE,
-        presets::CH3_LOAD_VARIANCE,
+        values::CH3_SPEED_VARIANCE,
+        values::CH3_LOAD_VARIANCE,
         values.noise_hold_time,
-        presets::CH3_SPEED_VARIANCE * values.noise_hold_time,
-        presets::CH3_LOAD_VARIANCE * values.noise_hold_time
+        values::CH3_SPEED_VARIANCE * values.noise_hold_time,
+        values::CH3_LOAD_VARIANCE * values.noise_hold_time
     );
     step_check(&mut ctx)?;
     validation(&mut ctx)?;
@@ -353,7 +352,7 @@ fn run(mut ctx: Ctx, full: bool) -> Result<(), Error> {
 /// Step check: δ(0.2 s) of the stochastic-speed pair at 2 dt, dt, dt/2.
 fn step_check(ctx: &mut Ctx) -> Result<(), Error> {
     let check_paths = 400u64.min(ctx.paths.max(2));
-    let stochastic = presets::chapter3_stochastic_speed_with(&ctx.values)?;
+    let stochastic = values::chapter3_stochastic_speed_with(&ctx.values)?;
     let steps = [2.0 * ctx.dt, ctx.dt, 0.5 * ctx.dt];
     let check = StepStudy::new(&steps, check_paths, &[0.1, T_PDF])?
         .at(T_PDF)?
@@ -395,7 +394,7 @@ fn deltas<S: System<N>, const N: usize>(sys: &S, grid: &[f64], xs: &[State<N>]) 
 /// response at each λ1 against the δ mode.
 fn validation(ctx: &mut Ctx) -> Result<(), Error> {
     let (dt, vgrid) = (ctx.dt, &ctx.vgrid);
-    let det = presets::chapter3_with(&ctx.values, 1.0)?;
+    let det = values::chapter3_with(&ctx.values, 1.0)?;
     let det_y = StochasticSpeedPair::new(det.clone(), WhiteNoise::none());
     let da = deltas(
         &det,
@@ -502,17 +501,17 @@ fn deterministic_response(
     det: &SpeedDrivenPair<SquareWave, FourierSeries>,
 ) -> Result<(), Error> {
     let values = &ctx.values;
-    let geometry = presets::chapter3_geometry_with(values)?;
+    let geometry = values::chapter3_geometry_with(values)?;
     let inp = geometry.inputs();
     let mode = |k: f64| (k * inp.base_radius_gear * det.lever().value() / inp.inertia_gear).sqrt();
     let (w_single, w_double) = (
-        mode(presets::STIFFNESS_SINGLE),
-        mode(presets::STIFFNESS_DOUBLE),
+        mode(values::STIFFNESS_SINGLE),
+        mode(values::STIFFNESS_DOUBLE),
     );
     let teeth = 2.0 * std::f64::consts::PI / geometry.mesh_angle();
     let mut rows = Vec::new();
     for &l in &LAMBDAS {
-        let sys = presets::chapter3_with(values, l)?;
+        let sys = values::chapter3_with(values, l)?;
         let xs = Rk4::new(ctx.dt)?.solve_to_grid(&sys, sys.rest_state(), &ctx.vgrid)?;
         let d = deltas(&sys, &ctx.vgrid, &xs);
         let late: Vec<f64> = ctx
@@ -527,7 +526,7 @@ fn deterministic_response(
             .iter()
             .filter(|v| v.abs() <= sys.backlash().half_gap())
             .count();
-        let mesh = teeth * presets::CH3_MEAN_SPEED * l;
+        let mesh = teeth * values::CH3_MEAN_SPEED * l;
         rows.push(vec![
             format!("{l}"),
             format!("{:.0} ± {:.0}", mesh, 0.125 * mesh),
@@ -560,7 +559,7 @@ fn deterministic_response(
 fn realisations(ctx: &mut Ctx) -> Result<(), Error> {
     let values = &ctx.values;
     let noisy1 =
-        presets::chapter3_with(values, 1.0)?.with_noise(presets::chapter3_load_noise_with(values)?);
+        values::chapter3_with(values, 1.0)?.with_noise(values::chapter3_load_noise_with(values)?);
     let solver = geardyn::integrate::sde::SdeSolver::new(Sra1, ctx.dt)?;
     let (mut speeds, mut deltas) = (Vec::new(), Vec::new());
     for i in 0..2u64 {
@@ -671,8 +670,8 @@ fn lambda_sweep(ctx: &mut Ctx) -> Result<Vec<PdfRun>, Error> {
         &LAMBDAS,
         Sra1,
         |l| {
-            let sys = presets::chapter3_with(&values, l)?
-                .with_noise(presets::chapter3_load_noise_with(&values)?);
+            let sys = values::chapter3_with(&values, l)?
+                .with_noise(values::chapter3_load_noise_with(&values)?);
             let x0 = sys.inner().rest_state();
             Ok((sys, x0))
         },
@@ -786,11 +785,11 @@ fn fig_3_5_std(ctx: &mut Ctx, runs: &[PdfRun]) -> Result<(), Error> {
 /// `range`.
 fn run_literal(ctx: &Ctx, step: f64, range: (f64, f64)) -> Result<Form, Error> {
     let values = &ctx.values;
-    let speed = presets::chapter3_speed(1.0)?;
+    let speed = values::chapter3_speed(1.0)?;
     // Eqs. 3.21–3.22 use r1 as the variance of each step's sample.
-    let per_step = WhiteNoise::from_intensity(presets::CH3_SPEED_VARIANCE)?;
-    let load = presets::chapter3_load_noise_with(values)?;
-    let base = presets::chapter3_with(values, 1.0)?.with_noise(load);
+    let per_step = WhiteNoise::from_intensity(values::CH3_SPEED_VARIANCE)?;
+    let load = values::chapter3_load_noise_with(values)?;
+    let base = values::chapter3_with(values, 1.0)?.with_noise(load);
     let x0 = base.inner().rest_state();
     let family = Family::new(|rng: &mut dyn rand::Rng| {
         let drive = LiteralStochasticSpeed::generate(speed.clone(), per_step, step, HORIZON, rng)?;
@@ -823,8 +822,8 @@ fn literal_step_dependence(ctx: &mut Ctx) -> Result<(), Error> {
     let t_iso = 0.015;
     let mut rows = Vec::new();
     let speed_only = StochasticSpeedPair::new(
-        presets::chapter3_with(&values, 1.0)?,
-        presets::chapter3_speed_noise_with(&values)?,
+        values::chapter3_with(&values, 1.0)?,
+        values::chapter3_speed_noise_with(&values)?,
     );
     for h in [dt, 0.5 * dt] {
         let config = EnsembleConfig::new(paths, 0.0, &[t_iso], h)?.seed(ctx.seed);
@@ -837,15 +836,15 @@ fn literal_step_dependence(ctx: &mut Ctx) -> Result<(), Error> {
             e_with_error(m.std(), m.std_standard_error()),
         ]);
     }
-    let per_step = WhiteNoise::from_intensity(presets::CH3_SPEED_VARIANCE)?;
-    let base = presets::chapter3_with(&values, 1.0)?;
+    let per_step = WhiteNoise::from_intensity(values::CH3_SPEED_VARIANCE)?;
+    let base = values::chapter3_with(&values, 1.0)?;
     for &step in &LITERAL_STEPS {
         // deterministic per path once the drive is drawn: RK4
         let rk4 = Rk4::new(step.min(dt))?;
         let mut m = Moments::default();
         for i in 0..paths {
             let mut rng = geardyn::ensemble::path_rng(ctx.seed, i);
-            let speed = presets::chapter3_speed(1.0)?;
+            let speed = values::chapter3_speed(1.0)?;
             let drive = LiteralStochasticSpeed::generate(speed, per_step, step, t_iso, &mut rng)?;
             let sys = base.clone().with_drive(drive);
             let x = rk4.solve_to_grid(&sys, sys.rest_state(), &[0.0, t_iso])?[1];
@@ -867,7 +866,7 @@ fn literal_step_dependence(ctx: &mut Ctx) -> Result<(), Error> {
 /// §3.3.3, Figs. 3.6–3.7: the deterministic speed (`det`), the consistent stochastic
 /// speed and the literal form at three steps; returns the five forms in that order.
 fn stochastic_speed(ctx: &mut Ctx, det: &PdfRun) -> Result<Vec<Form>, Error> {
-    let stochastic = presets::chapter3_stochastic_speed_with(&ctx.values)?;
+    let stochastic = values::chapter3_stochastic_speed_with(&ctx.values)?;
     let progress = Progress::new("consistent", ctx.paths);
     let update = |d: u64, t: u64| progress.update(d, t);
     let consistent = pdf_ensemble(ctx, &ctx.fine)?.run(
@@ -911,7 +910,7 @@ fn stochastic_speed(ctx: &mut Ctx, det: &PdfRun) -> Result<Vec<Form>, Error> {
     ctx.comparison.push(
         "Eq. 3.28 ratio of the uncertainty of Eq. 3.27, sqrt(r1) / E(speed) (5/800)",
         0.00625,
-        presets::CH3_SPEED_VARIANCE.sqrt() / presets::CH3_MEAN_SPEED,
+        values::CH3_SPEED_VARIANCE.sqrt() / values::CH3_MEAN_SPEED,
         0.0,
         Tolerance::report("an input (r1 = 25 read as a per-sample variance), not a result"),
     )?;
@@ -968,11 +967,11 @@ fn fig_3_7_window(
 
 /// The coefficients Eqs. 3.25–3.26 print for the angle and the acceleration of Eq. 3.24's
 /// speed (λ1 = 1), against the library's exact integral and derivative
-/// (`presets::chapter3_speed`): `θp − 800 t = a1 (cos 100t − 1) + a2 (cos 80t − 1)` and
+/// (`values::chapter3_speed`): `θp − 800 t = a1 (cos 100t − 1) + a2 (cos 80t − 1)` and
 /// `θ̈p = −b1 cos 100t − b2 cos 80t`, solved from two times. Within 0.1 %: they are
 /// closed forms, not estimates (Eq. 3.25's 0.2 is 20/80 = 0.25 misprinted).
 fn eq_3_25_coefficients(ctx: &mut Ctx) -> Result<(), Error> {
-    let speed = presets::chapter3_speed(1.0)?;
+    let speed = values::chapter3_speed(1.0)?;
     let (ta, tb) = (std::f64::consts::PI / 100.0, std::f64::consts::PI / 80.0);
     // 2×2 solve of [p q; r s] (x, y) = (u, v)
     let solve = |p: f64, q: f64, r: f64, s: f64, u: f64, v: f64| {
@@ -980,7 +979,7 @@ fn eq_3_25_coefficients(ctx: &mut Ctx) -> Result<(), Error> {
         ((u * s - q * v) / det, (p * v - r * u) / det)
     };
     let c = |w: f64, t: f64| (w * t).cos();
-    let f = |t: f64| speed.angle(t) - presets::CH3_MEAN_SPEED * t;
+    let f = |t: f64| speed.angle(t) - values::CH3_MEAN_SPEED * t;
     let (a1, a2) = solve(
         c(100.0, ta) - 1.0,
         c(80.0, ta) - 1.0,
@@ -1126,7 +1125,7 @@ fn table_3_4(ctx: &mut Ctx) -> Result<(), Error> {
     .observable(DELTA);
     // rows η2, columns η1
     let table = study.run(Sra1, |e2, e1| {
-        let sys = presets::chapter3_sensitivity_with(&values, e1, e2)?;
+        let sys = values::chapter3_sensitivity_with(&values, e1, e2)?;
         let x0 = sys.inner().rest_state();
         Ok((sys, x0))
     })?;
@@ -1692,15 +1691,15 @@ fn kappa_tables(
 /// beside the deterministic speed with the same load noise (Fig. 3.6's "about twice").
 fn literal_std_fig_3_6(ctx: &mut Ctx, paths: u64, drive_steps: &[f64]) -> Result<(), Error> {
     let values = ctx.values;
-    let det = presets::chapter3_with(&values, 1.0)?
-        .with_noise(presets::chapter3_load_noise_with(&values)?);
+    let det =
+        values::chapter3_with(&values, 1.0)?.with_noise(values::chapter3_load_noise_with(&values)?);
     let config = EnsembleConfig::new(paths, 0.0, &[0.5 * T_PDF, T_PDF], ctx.dt)?.seed(ctx.seed);
     let r = Ensemble::new(&det, Sra1, config)
         .initial_state(det.inner().rest_state())
         .run()?;
     let m = r.stats().moments(DELTA, 1);
     let reference = (m.std(), m.std_standard_error());
-    let eta2 = presets::CH3_LOAD_VARIANCE.sqrt() / presets::CH3_MEAN_LOAD;
+    let eta2 = values::CH3_LOAD_VARIANCE.sqrt() / values::CH3_MEAN_LOAD;
     let mut rows = vec![vec![
         "deterministic speed".to_string(),
         e_with_error(reference.0, reference.1),
@@ -1711,7 +1710,7 @@ fn literal_std_fig_3_6(ctx: &mut Ctx, paths: u64, drive_steps: &[f64]) -> Result
             .map(|p| {
                 ch3_readings::literal_delta(
                     &values,
-                    (presets::CH3_SPEED_VARIANCE, eta2),
+                    (values::CH3_SPEED_VARIANCE, eta2),
                     (step, ctx.dt),
                     ctx.seed,
                     p,

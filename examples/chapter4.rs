@@ -63,13 +63,14 @@ use geardyn::pi::{
     Density, Gaussian, GaussianForm, GaussianSolution, Jacobian, PathIntegration, PhaseGrid,
     PiOptions, PiRunReport, Timing,
 };
-use geardyn::presets;
 use geardyn::studies::{
     Comparison, CorrectionProtocol, CorrectionReport, CostStudy, Costs, GaussianSolutions,
     ResponseMoments, Tolerance, Windows,
 };
 use geardyn::system::{GeneralPair, LoadInput, State};
-use support::ch4::{band, THESIS_EQ_4_60, T_M};
+use geardyn_thesis::chapter4::{self as ch4, THESIS_EQ_4_60, T_M};
+use geardyn_thesis::values;
+use support::band;
 use support::cli::{Common, Values};
 use support::{heatmap_figure, line_figure, Series, Style};
 
@@ -92,10 +93,10 @@ impl Angle {
             Angle::WithDisplacement => "with-displacement",
         }
     }
-    fn form(self) -> presets::PinionAngleForm {
+    fn form(self) -> values::PinionAngleForm {
         match self {
-            Angle::Kinematic => presets::PinionAngleForm::Kinematic,
-            Angle::WithDisplacement => presets::PinionAngleForm::WithDisplacement,
+            Angle::Kinematic => values::PinionAngleForm::Kinematic,
+            Angle::WithDisplacement => values::PinionAngleForm::WithDisplacement,
         }
     }
     fn other(self) -> Self {
@@ -254,7 +255,7 @@ fn grid_pi(
 ) -> Result<PiRun, BoxErr> {
     let mean_load = GeneralPair::new(
         sys.inner().coefficients().clone(),
-        Constant::new(presets::CH4_F0)?,
+        Constant::new(values::CH4_F0)?,
     )
     .with_noise(sys.noise());
     let tm = sys.inner().coefficients().stiffness().period()
@@ -273,7 +274,7 @@ fn grid_pi(
         .substeps(cfg.substeps)?
         .jacobian(Jacobian::Liouville)
         .forcing_linearised(
-            Harmonic::new(presets::CH4_F1, presets::CH4_OMEGA, 0.0)?,
+            Harmonic::new(values::CH4_F1, values::CH4_OMEGA, 0.0)?,
             State::<2>::new(3.0 * b, 0.0),
         )?;
     let t = Instant::now();
@@ -385,13 +386,13 @@ impl Setup {
     /// The case study's pair with the load noise; L reading `angle` (identified values).
     fn model(&self, angle: Angle) -> Result<Ch4, BoxErr> {
         let base = match self.values {
-            Values::ByEye => presets::chapter4_by_eye()?,
-            Values::Identified => presets::chapter4_with(&presets::Chapter4Values {
+            Values::ByEye => values::chapter4_by_eye()?,
+            Values::Identified => values::chapter4_with(&values::Chapter4Values {
                 pinion_angle: angle.form(),
                 ..self.values.chapter4()
             })?,
         };
-        Ok(base.with_noise(WhiteNoise::from_intensity(presets::CH4_INTENSITY)?))
+        Ok(base.with_noise(WhiteNoise::from_intensity(values::CH4_INTENSITY)?))
     }
 }
 
@@ -422,17 +423,16 @@ fn main() -> Result<(), BoxErr> {
         return zeta_sweep(&s, zetas);
     }
     // Output grid: every 1e-4 s on [0.25, 0.4] s, then the figure times.
-    let windows = support::ch4::windows(&[T_JOINT])?;
+    let windows = ch4::windows(&[T_JOINT])?;
     let grid = windows.grid().to_vec();
     let i_marg = grid
         .iter()
         .position(|&t| (t - T_MARGINAL).abs() < 1e-9)
         .ok_or("0.39 s not on the grid")?;
     let i_joint = grid.len() - 1;
-    let period = support::ch4::eta_period(sys.inner());
-    let protocol =
-        CorrectionProtocol::new(windows, s.dt, s.gstep, support::ch4::eta_options(period)?)?
-            .training(s.train_paths, s.seed + 1)?;
+    let period = ch4::eta_period(sys.inner());
+    let protocol = CorrectionProtocol::new(windows, s.dt, s.gstep, ch4::eta_options(period)?)?
+        .training(s.train_paths, s.seed + 1)?;
 
     // Gaussian solutions: the thesis's frozen-path form (propagated, and its one-step
     // covariance as printed) and statistical linearisation.
@@ -595,7 +595,7 @@ fn sra1_stable(sys: &Ch4, steps: &[f64]) -> Result<(), BoxErr> {
     let pair = sys.inner();
     let (b, t_m) = (
         pair.coefficients().backlash().half_gap(),
-        support::ch4::eta_period(pair).0,
+        ch4::eta_period(pair).0,
     );
     let states = (0..1000).flat_map(|i| {
         let t = T_MARGINAL + t_m * i as f64 / 1000.0;
@@ -1058,7 +1058,7 @@ fn marginal_outputs(out: &Path, f: &Pdfs<'_>) -> Result<(), BoxErr> {
     }
     std::fs::write(out.join("marginals_0.39s.csv"), mcsv)?;
     // x and its density in one prefix (x (mm) beside PDF (1/mm)).
-    let (lx, unit) = support::ch4::length_unit(cx.iter().fold(0.0, |a, x| x.abs().max(a)));
+    let (lx, unit) = support::length_unit(cx.iter().fold(0.0, |a, x| x.abs().max(a)));
     let (xlabel, ylabel) = (format!("x ({unit})"), format!("PDF (1/{unit})"));
     for (file, caption, xlabel, ylabel, scale, c, d, sl, corr, pi) in [
         (
@@ -1129,7 +1129,7 @@ fn joint_outputs(out: &Path, f: &Pdfs<'_>) -> Result<(), BoxErr> {
         }
     }
     std::fs::write(out.join("joint_0.76s.csv"), jcsv)?;
-    let (lx, unit) = support::ch4::length_unit(jx.iter().fold(0.0, |a, x| x.abs().max(a)));
+    let (lx, unit) = support::length_unit(jx.iter().fold(0.0, |a, x| x.abs().max(a)));
     let xs: Vec<f64> = jx.iter().map(|x| x * lx).collect();
     let per_unit = |p: &[f64]| -> Vec<f64> { p.iter().map(|d| d / lx).collect() };
     let mut maps = vec![
@@ -1401,7 +1401,7 @@ fn periodicity_figure(
 
 /// The thesis's Eq. 4.60 study replicated (§4.4.3.1 with Table 4.2's `N_m`): replicate `k`
 /// fits η on training shard `k` (`N_m` paths) and compares with reference shard `k`
-/// (`N_m` paths); every error in each reading of `support::ch4::READINGS`.
+/// (`N_m` paths); every error in each reading of `ch4::READINGS`.
 struct ThesisProtocol {
     nm: u64,
     /// Statistical + η, one row per replicate.
@@ -1428,7 +1428,7 @@ fn thesis_protocol(
     refs: &[ResponseMoments],
     nm: u64,
 ) -> Result<ThesisProtocol, BoxErr> {
-    use support::ch4::{eq460_readings, pooled, replicate_errors};
+    use ch4::{eq460_readings, pooled, replicate_errors};
     let test = protocol.windows().test();
     let k = train.len().min(refs.len());
     if k == 0 {
@@ -1495,7 +1495,7 @@ fn se_line(t: &mut String, name: &str, cells: [(f64, f64); 5]) -> std::fmt::Resu
 /// The Eq. 4.60 table under the thesis's protocol, every reading, and the same readings
 /// against the whole reference.
 fn protocol_table(p: &ThesisProtocol, report: &CorrectionReport) -> Result<String, BoxErr> {
-    use support::ch4::{summary, READINGS, THESIS_READINGS};
+    use ch4::{summary, READINGS, THESIS_READINGS};
     let mut t = String::new();
     let k = p.statistical.len();
     writeln!(
@@ -1577,7 +1577,7 @@ fn settling_time(protocol: &CorrectionProtocol, sys: &Ch4) -> Result<f64, BoxErr
 /// training and reference; statistical + η and one-step + η) at each damping ratio, every
 /// reading of Eq. 4.60; `zeta_sweep.csv`.
 fn zeta_sweep(s: &Setup, zetas: &[f64]) -> Result<(), BoxErr> {
-    use support::ch4::{replicate_errors, summary, READINGS, THESIS_READINGS};
+    use ch4::{replicate_errors, summary, READINGS, THESIS_READINGS};
     if s.values != Values::Identified {
         return Err("--zeta-sweep runs on the identified values".into());
     }
@@ -1586,7 +1586,7 @@ fn zeta_sweep(s: &Setup, zetas: &[f64]) -> Result<(), BoxErr> {
     } else {
         zetas.to_vec()
     };
-    let windows = support::ch4::windows(&[])?;
+    let windows = ch4::windows(&[])?;
     let (test, test_times) = (windows.test(), windows.test_times());
     let all: Vec<usize> = (0..test_times.len()).collect();
     let n = s.nm * SWEEP_REPLICATES;
@@ -1609,20 +1609,16 @@ fn zeta_sweep(s: &Setup, zetas: &[f64]) -> Result<(), BoxErr> {
     }
     csv.push_str(",mc_mean_x_over_se\n");
     for z in zetas {
-        let values = presets::Chapter4Values {
+        let values = values::Chapter4Values {
             pinion_angle: s.angle.form(),
             ..Values::Identified.chapter4()
         }
         .with_damping_ratio(z);
-        let sys = presets::chapter4_with(&values)?
-            .with_noise(WhiteNoise::from_intensity(presets::CH4_INTENSITY)?);
-        let period = support::ch4::eta_period(sys.inner());
-        let protocol = CorrectionProtocol::new(
-            windows.clone(),
-            s.dt,
-            s.gstep,
-            support::ch4::eta_options(period)?,
-        )?;
+        let sys = values::chapter4_with(&values)?
+            .with_noise(WhiteNoise::from_intensity(values::CH4_INTENSITY)?);
+        let period = ch4::eta_period(sys.inner());
+        let protocol =
+            CorrectionProtocol::new(windows.clone(), s.dt, s.gstep, ch4::eta_options(period)?)?;
         let one_step = GaussianForm::OneStep(geardyn::pi::OneStepSpan::SinceStart);
         let bases = [
             (
@@ -1698,7 +1694,7 @@ struct Rows<'a> {
 /// `T_m` of Eq. 4.58, the inputs of §4.4, the settling the thesis reads off Fig. 4.2, and
 /// Table 4.2.
 fn comparison(r: &Rows<'_>) -> Result<Comparison, BoxErr> {
-    use support::ch4::{summary, READINGS, THESIS_READINGS};
+    use ch4::{summary, READINGS, THESIS_READINGS};
     let mut comparison = Comparison::new();
     let nm = r.thesis.nm;
     let mu2_reading = Tolerance::report(

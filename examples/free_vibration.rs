@@ -4,7 +4,7 @@
 //! started with the teeth pressed together 20 µm beyond the backlash gap while the pinion
 //! turns at its nominal speed. Prints a summary and writes `free_vibration.csv`
 //! (t, θ1, θ2, δ, δ̇) to the output folder. The run itself is shared with the `chapter2`
-//! example (`examples/support/ch2.rs`).
+//! example (`geardyn_thesis::chapter2::free_vibration`).
 //!
 //! ```text
 //! cargo run --release --example free_vibration [-- --out DIR]
@@ -16,7 +16,7 @@ use std::fs;
 use std::path::PathBuf;
 
 use clap::Parser;
-use support::ch2::{self, FREE_MU};
+use geardyn_thesis::chapter2::{self as ch2, FREE_MU};
 use support::cli::OutOnly;
 
 const T_END: f64 = 0.02;
@@ -27,7 +27,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     fs::create_dir_all(&out_dir)?;
 
     let run = ch2::free_vibration(
-        &geardyn::presets::Chapter2Values::IDENTIFIED,
+        &geardyn_thesis::values::Chapter2Values::IDENTIFIED,
         T_END,
         SAMPLES,
     )?;
@@ -55,7 +55,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     println!(
         "  pinion speed               {:.1} rad/s",
-        geardyn::presets::PINION_SPEED
+        geardyn_thesis::values::PINION_SPEED
     );
     println!(
         "  horizon                    {:.3} s, {} adaptive steps",

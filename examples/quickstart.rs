@@ -17,7 +17,7 @@
 //! defaults; `--values by-eye` runs the earlier values read off its figures instead.
 //! Every number is also written to `comparison.csv` beside the thesis's, with its
 //! standard error, ratio and acceptance band — the rows and bands of
-//! `examples/support/ch2_rows.rs` (std δ within 20 %, std δ̇ within a factor of 2, the
+//! `geardyn_thesis::chapter2::rows` (std δ within 20 %, std δ̇ within a factor of 2, the
 //! means within a tenth of the thesis's std), which `tests/trivial_models.rs` checks a
 //! trivial model fails.
 //!
@@ -45,9 +45,10 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use clap::Parser;
-use geardyn::presets::Chapter2Values;
-use support::ch2::{self, NoiseArgs};
+use geardyn_thesis::chapter2 as ch2;
+use geardyn_thesis::values::Chapter2Values;
 use support::cli::{Chapter2Choice, Common};
+use support::noise_study::{self, NoiseArgs};
 use support::Error;
 
 /// The Chapter 2 white-noise study (Section 2.4): both friction coefficients, each a Monte
@@ -91,7 +92,7 @@ fn main() {
 
 fn run(args: &Args) -> Result<(), Error> {
     let t_all = Instant::now();
-    let study = ch2::white_noise_study(&NoiseArgs {
+    let study = noise_study::white_noise_study(&NoiseArgs {
         program: "quickstart",
         paths: args.paths,
         seed: args.seed,

@@ -17,7 +17,7 @@
 //! | 0 | [`limits`] | the limits on sizes that come from a caller, and the default step budget |
 //! | 0 | [`special`] | the complementary error function and the normal CDF |
 //! | 6 | [`studies`] | identification of omitted values from published numbers; comparison tables beside the thesis |
-//! | – | [`presets`] | the thesis's parameter tables, with every value it leaves out chosen once |
+//! | – | [`presets`] | reusable reference models (REF-1); the thesis's values and chapter models are the workspace crate `geardyn-thesis` |
 //! | – | `testing` | reference problems with exact answers, for tests, benches and examples (feature `testing`) |
 //!
 //! Data flows one way: parameters → validated parts → a system value → an integrator →

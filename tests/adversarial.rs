@@ -1289,15 +1289,15 @@ proptest! {
     /// factor, and the presets built in it are valid or a named error, never a panic.
     #[test]
     fn chapter2_unit_readings(printed in value(), zeta in value(), which in 0usize..3) {
-        use geardyn::presets::{self, Chapter2Values, UnitReading};
+        use geardyn_thesis::values::{self, Chapter2Values, UnitReading};
         let units = [UnitReading::Si, UnitReading::Millimetre, UnitReading::MillimetreNewton][which];
         let v = Chapter2Values { units, ..Chapter2Values::IDENTIFIED };
         prop_assert!(units.load_scale() > 0.0 && units.stiffness_scale() > 0.0);
         let scaled = v.load(printed);
         prop_assert!(scaled.to_bits() == (units.load_scale() * printed).to_bits());
         let v = v.with_damping_ratio(zeta);
-        prop_assert!(named(&presets::chapter2_with(&v, 0.04).map(|_| ())));
-        prop_assert!(named(&presets::chapter2_diffusion_with(&v, 0.04).map(|_| ())));
-        prop_assert!(named(&presets::chapter2_noise_with(&v).map(|_| ())));
+        prop_assert!(named(&values::chapter2_with(&v, 0.04).map(|_| ())));
+        prop_assert!(named(&values::chapter2_diffusion_with(&v, 0.04).map(|_| ())));
+        prop_assert!(named(&values::chapter2_noise_with(&v).map(|_| ())));
     }
 }

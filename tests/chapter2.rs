@@ -110,7 +110,7 @@ fn chapter2_tiny_run_prints_its_tables_and_writes_its_files() {
     )
     .unwrap();
     assert!(table.rows().iter().all(|r| r.ours().is_finite()));
-    // The rows of examples/support/ch2_rows.rs, each group with its count.
+    // The rows of geardyn_thesis::chapter2::rows, each group with its count.
     for (prefix, n) in [
         ("mean delta (mm)", 4),
         ("std delta (mm)", 4),
@@ -173,17 +173,17 @@ fn chapter2_tiny_run_prints_its_tables_and_writes_its_files() {
 fn identified_chapter2_values_reproduce_table_2_4_and_the_s1_center_distance() {
     use geardyn::analysis::{CenterDistance, TimeWindow};
     use geardyn::integrate::Rk4;
-    use geardyn::presets::{self, Chapter2Values};
     use geardyn::system::State;
+    use geardyn_thesis::values::{self, Chapter2Values};
 
     let v = Chapter2Values::IDENTIFIED;
     let table_2_4 = [0.0515, 0.0431, 0.0511, 0.0515, 0.0508, 0.0453]; // mm
-    let b = presets::chapter2_geometry().unwrap().inputs().backlash;
+    let b = values::chapter2_geometry().unwrap().inputs().backlash;
     let mut grid = vec![0.0];
     grid.extend((0..=50_000).map(|i| 0.35 + i as f64 * 1.0e-6));
     let window = CenterDistance::new(0, 1, TimeWindow::new(0.35, 0.4).unwrap());
     for (j, mu) in [0.0, 0.01, 0.02, 0.03, 0.04, 0.05].into_iter().enumerate() {
-        let sys = presets::chapter2_constant_load_with(&v, mu).unwrap();
+        let sys = values::chapter2_constant_load_with(&v, mu).unwrap();
         let x = Rk4::new(2.5e-7)
             .unwrap()
             .solve_to_grid(&sys, State::<2>::zeros(), &grid)
@@ -206,7 +206,7 @@ fn identified_chapter2_values_reproduce_table_2_4_and_the_s1_center_distance() {
             assert!((d / 0.34 - 1.0).abs() <= 0.2, "S1 center distance {d}");
         }
     }
-    let mesh_period = presets::chapter2_geometry().unwrap().mesh_angle() / v.pinion_speed;
+    let mesh_period = values::chapter2_geometry().unwrap().mesh_angle() / v.pinion_speed;
     let t_m = (v.contact_ratio - 1.0) * mesh_period;
     assert!((t_m - 0.0015).abs() <= 0.5e-4, "T_m = {t_m}");
 }

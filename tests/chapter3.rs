@@ -10,8 +10,8 @@ use geardyn::ensemble::{path_rng, Ensemble, EnsembleConfig, SavePaths};
 use geardyn::excitation::{LiteralStochasticSpeed, WhiteNoise};
 use geardyn::integrate::sde::Sra1;
 use geardyn::integrate::Rk4;
-use geardyn::presets;
 use geardyn::system::System;
+use geardyn_thesis::values;
 
 #[test]
 fn chapter3_tiny_run_prints_its_tables_and_writes_its_files() {
@@ -236,7 +236,7 @@ fn std_and_se(x: &[f64]) -> (f64, f64) {
 #[test]
 fn stochastic_speed_forms_under_the_presets() {
     let t_end = 0.01;
-    let sys = presets::chapter3_stochastic_speed().unwrap();
+    let sys = values::chapter3_stochastic_speed().unwrap();
     let mut stds = Vec::new();
     for h in [2e-5, 1e-5, 5e-6] {
         let config = EnsembleConfig::new(4000, 0.0, &[t_end], h)
@@ -267,8 +267,8 @@ fn stochastic_speed_forms_under_the_presets() {
         "consistent form: finest steps {z:.2} SE apart"
     );
 
-    let per_step = WhiteNoise::from_intensity(presets::CH3_SPEED_VARIANCE).unwrap();
-    let base = presets::chapter3(1.0).unwrap();
+    let per_step = WhiteNoise::from_intensity(values::CH3_SPEED_VARIANCE).unwrap();
+    let base = values::chapter3(1.0).unwrap();
     let t_end = 0.015;
     let spread = |step: f64| {
         let rk4 = Rk4::new(step.min(1e-5)).unwrap();
@@ -276,7 +276,7 @@ fn stochastic_speed_forms_under_the_presets() {
             .map(|i| {
                 let mut rng = path_rng(23, i);
                 let drive = LiteralStochasticSpeed::generate(
-                    presets::chapter3_speed(1.0).unwrap(),
+                    values::chapter3_speed(1.0).unwrap(),
                     per_step,
                     step,
                     t_end,

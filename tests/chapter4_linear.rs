@@ -1,4 +1,4 @@
-//! The Chapter 4 model on the by-eye values (`presets::chapter4_by_eye`) made linear (no
+//! The Chapter 4 model on the by-eye values (`values::chapter4_by_eye`) made linear (no
 //! backlash): where the Monte Carlo reference's slow convergence in the step comes from.
 //!
 //! With friction (`μ = 0.04`) the one-mesh-period Floquet multipliers of the linear model
@@ -19,8 +19,8 @@ use geardyn::integrate::sde::{Increment, SdeScheme, SdeSolver, Sra1, Sra3};
 use geardyn::integrate::Rk4;
 use geardyn::mesh::{Backlash, Friction, SquareWave};
 use geardyn::pi::{Gaussian, GaussianForm};
-use geardyn::presets;
 use geardyn::system::{Coefficients, FrictionCoefficients, GeneralPair, LoadInput, State, System};
+use geardyn_thesis::values;
 use nalgebra::{Matrix2, SVector};
 use rand::SeedableRng;
 
@@ -29,10 +29,10 @@ type Linear =
 
 const MESH_PERIOD: f64 = 2.5e-3;
 
-/// `presets::chapter4_by_eye()` (the values this study was made on: light damping, at the
+/// `values::chapter4_by_eye()` (the values this study was made on: light damping, at the
 /// edge of the tongue) with `b = 0`, friction coefficient `mu`, and the load noise.
 fn linear_chapter4(mu: f64) -> Linear {
-    let base = presets::chapter4_by_eye().unwrap();
+    let base = values::chapter4_by_eye().unwrap();
     let co = base.coefficients();
     let fr = co.friction();
     let coefficients = FrictionCoefficients::new(
@@ -43,7 +43,7 @@ fn linear_chapter4(mu: f64) -> Linear {
         co.pinion(),
     );
     GeneralPair::new(coefficients, base.load().clone())
-        .with_noise(WhiteNoise::from_intensity(presets::CH4_INTENSITY).unwrap())
+        .with_noise(WhiteNoise::from_intensity(values::CH4_INTENSITY).unwrap())
 }
 
 /// The steps of the library's fixed-step clock on `[t0, t1]` (the one every driver and the
@@ -151,7 +151,7 @@ fn ensemble_sigma(s: &EnsembleStats, n: u64, len: usize) -> (f64, f64) {
 
 #[test]
 fn reported_discontinuities_are_where_lever_and_stiffness_jump() {
-    let sys = linear_chapter4(presets::CH4_MU);
+    let sys = linear_chapter4(values::CH4_MU);
     let t0 = 0.1;
     let mut reported = Vec::new();
     let mut t = t0;
@@ -194,7 +194,7 @@ fn reported_discontinuities_are_where_lever_and_stiffness_jump() {
 fn sra1_monodromy_converges_at_second_order_across_the_jumps() {
     // A jump missed or read on the wrong side would leave an O(h) error in the
     // one-period map; the trace error of SRA1's map falls 4-fold per halving.
-    for mu in [presets::CH4_MU, 0.0] {
+    for mu in [values::CH4_MU, 0.0] {
         let sys = linear_chapter4(mu);
         let exact = monodromy(&sys, 2.5e-7, true);
         let err: Vec<f64> = [1e-6, 5e-7, 2.5e-7]
@@ -208,7 +208,7 @@ fn sra1_monodromy_converges_at_second_order_across_the_jumps() {
         }
     }
     // With friction the exact multipliers nearly coalesce (edge of a resonance tongue).
-    let with = floquet_cos(&monodromy(&linear_chapter4(presets::CH4_MU), 2.5e-7, true));
+    let with = floquet_cos(&monodromy(&linear_chapter4(values::CH4_MU), 2.5e-7, true));
     let without = floquet_cos(&monodromy(&linear_chapter4(0.0), 2.5e-7, true));
     println!("Floquet cos(theta): mu 0.04 {with:.5}, mu 0 {without:.5}");
     assert!(with > 0.99 && with < 1.0);
@@ -217,7 +217,7 @@ fn sra1_monodromy_converges_at_second_order_across_the_jumps() {
 
 #[test]
 fn ensemble_sigma_of_linear_chapter4_against_lyapunov() {
-    let sys = linear_chapter4(presets::CH4_MU);
+    let sys = linear_chapter4(values::CH4_MU);
     let times = window();
     let mut grid = vec![0.0];
     grid.extend(&times);
@@ -273,10 +273,10 @@ fn grid_pi_on_the_linear_case_study_against_its_exact_solution() {
     use geardyn::excitation::{Constant, Harmonic};
     use geardyn::mesh::MeshStiffness;
     use geardyn::pi::{Density, Jacobian, PathIntegration, PhaseGrid, PiOptions, Timing};
-    let full = linear_chapter4(presets::CH4_MU);
+    let full = linear_chapter4(values::CH4_MU);
     let mean_load = GeneralPair::new(
         full.inner().coefficients().clone(),
-        Constant::new(presets::CH4_F0).unwrap(),
+        Constant::new(values::CH4_F0).unwrap(),
     )
     .with_noise(full.noise());
     let tm = full.inner().coefficients().stiffness().period()
@@ -303,7 +303,7 @@ fn grid_pi_on_the_linear_case_study_against_its_exact_solution() {
         ex[0], ex[1], ex[2]
     );
     let start = exact.points()[0].normal().unwrap();
-    let h = Harmonic::new(presets::CH4_F1, presets::CH4_OMEGA, 0.0).unwrap();
+    let h = Harmonic::new(values::CH4_F1, values::CH4_OMEGA, 0.0).unwrap();
     // (grid, nx, nv, steps per mesh period, RK4 sub-steps, σ tolerance, μ1 tolerance)
     for (name, nx, nv, per, sub, sigma_tol, mu_tol) in [
         ("default", 61, 201, 25, 20, 0.08, 0.01),

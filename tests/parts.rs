@@ -13,11 +13,11 @@ use geardyn::excitation::{
     Constant, DrivingSpeed, FourierForm, FourierSeries, Harmonic, Signal, WhiteNoise,
 };
 use geardyn::mesh::{
-    Backlash, ContactDamping, DiscPair, DiscPairInputs, FourierStiffness, Friction,
-    FrictionFactors, Interpolation, LumpedPair, LumpedPairInputs, MeshStiffness, RollAngle,
-    SquareWave, TabulatedStiffness, ViscousDamping,
+    Backlash, ContactDamping, DiscPair, FourierStiffness, Friction, FrictionFactors, Interpolation,
+    LumpedPair, MeshStiffness, RollAngle, SquareWave, TabulatedStiffness, ViscousDamping,
 };
 use geardyn::Error;
+use geardyn_thesis::values;
 use proptest::prelude::*;
 
 const EPS: f64 = f64::EPSILON;
@@ -692,7 +692,7 @@ fn eq_3_24_driving_speed_exact_and_literal() {
 
 #[test]
 fn table_2_1_derived_values() {
-    let pair = DiscPair::new(DiscPairInputs::table_2_1()).unwrap();
+    let pair = DiscPair::new(values::table_2_1()).unwrap();
     let a = 20.0_f64.to_radians();
     let rb1 = 0.02 * a.cos();
     let rb2 = 0.08 * a.cos();
@@ -752,7 +752,7 @@ fn table_2_1_derived_values() {
         3.0 * PI / 40.0,
         max_relative = 1e-13
     );
-    let inputs = DiscPairInputs::table_2_1();
+    let inputs = values::table_2_1();
     assert_eq!(inputs.poisson_ratio, 0.3);
     assert_eq!(inputs.youngs_modulus, 2.068e11);
     assert_eq!((inputs.teeth_pinion, inputs.teeth_gear), (20, 80));
@@ -761,7 +761,7 @@ fn table_2_1_derived_values() {
 
 #[test]
 fn friction_wrapped_stays_periodic_literal_grows() {
-    let pair = DiscPair::new(DiscPairInputs::table_2_1()).unwrap();
+    let pair = DiscPair::new(values::table_2_1()).unwrap();
     let q = pair.friction_factors();
     let phi = pair.mesh_angle();
     let mu = 0.04;
@@ -808,7 +808,7 @@ fn friction_wrapped_stays_periodic_literal_grows() {
 
 #[test]
 fn friction_pitch_point_reversal_changes_q() {
-    let pair = DiscPair::new(DiscPairInputs::table_2_1()).unwrap();
+    let pair = DiscPair::new(values::table_2_1()).unwrap();
     let q = pair.friction_factors();
     let phi = pair.mesh_angle();
     let mu = 0.04;
@@ -854,7 +854,7 @@ fn friction_pitch_point_reversal_changes_q() {
 
 #[test]
 fn chapter_3_lever_arm_derived_vs_literal() {
-    let inputs = LumpedPairInputs::table_3_3();
+    let inputs = values::table_3_3();
     assert_eq!(inputs.teeth_pinion, 24);
     let pair = LumpedPair::new(inputs).unwrap();
     let a = 20.0_f64.to_radians();
@@ -885,7 +885,7 @@ fn chapter_3_lever_arm_derived_vs_literal() {
 // ---------------------------------------------------------------------------------------
 
 fn good_factors() -> FrictionFactors {
-    DiscPair::new(DiscPairInputs::table_2_1())
+    DiscPair::new(values::table_2_1())
         .unwrap()
         .friction_factors()
 }
@@ -1066,7 +1066,7 @@ proptest! {
 
     #[test]
     fn disc_pair_validates(x in any_f64(), field in 0usize..10, z in 0u32..4) {
-        let mut i = DiscPairInputs::table_2_1();
+        let mut i = values::table_2_1();
         let (name, exp): (&str, Expect) = match field {
             0 => { i.density = x; ("density", exp_positive(x)) }
             1 => { i.youngs_modulus = x; ("youngs_modulus", exp_positive(x)) }
@@ -1099,7 +1099,7 @@ proptest! {
 
     #[test]
     fn lumped_pair_validates(x in any_f64(), field in 0usize..7, z in 0u32..4) {
-        let mut i = LumpedPairInputs::table_3_3();
+        let mut i = values::table_3_3();
         let (name, exp): (&str, Expect) = match field {
             0 => { i.inertia_pinion = x; ("inertia_pinion", exp_positive(x)) }
             1 => { i.inertia_gear = x; ("inertia_gear", exp_positive(x)) }

@@ -11,9 +11,10 @@ use geardyn::system::{LoadInput, State};
 
 #[test]
 fn case_study_paths_stay_finite_below_the_bound_and_blow_up_above_it() {
-    let pair = geardyn::presets::chapter4().unwrap();
+    let pair = geardyn_thesis::values::chapter4().unwrap();
     let b = pair.coefficients().backlash().half_gap();
-    let sys = pair.with_noise(WhiteNoise::from_intensity(geardyn::presets::CH4_INTENSITY).unwrap());
+    let sys =
+        pair.with_noise(WhiteNoise::from_intensity(geardyn_thesis::values::CH4_INTENSITY).unwrap());
     // one mesh period (2.5 ms) in contact on either flank
     let states = (0..1000).flat_map(|i| {
         let t = 0.39 + 2.5e-3 * i as f64 / 1000.0;

@@ -20,13 +20,13 @@ use geardyn::excitation::{
 };
 use geardyn::integrate::sde::{solve_on_path, BrownianPath, Milstein, Sra1, StochasticHeun};
 use geardyn::integrate::Rk4;
-use geardyn::mesh::{Backlash, ContactDamping, DiscPairInputs, SquareWave, ViscousDamping};
-use geardyn::presets;
+use geardyn::mesh::{Backlash, ContactDamping, SquareWave, ViscousDamping};
 use geardyn::system::{
     Calculus, DiffusionLoaded, Family, FrictionPair, KinematicPinion, LoadInput, NoiseKind,
     ParametricNoise, State, StochasticSpeedPair, StochasticSystem, SystemFamily, WenYang,
 };
 use geardyn::Error;
+use geardyn_thesis::values;
 use nalgebra::{Matrix2, Matrix3, Matrix4, Vector2, Vector3};
 use proptest::prelude::*;
 use rand::SeedableRng;
@@ -314,9 +314,9 @@ fn sampled_noise_converges_to_white_noise() {
 #[test]
 fn literal_speed_acceleration_variance_grows_as_step_shrinks() {
     // Eqs. 3.21–3.22 use r1 = 25 as the variance of each step's sample.
-    let r1 = presets::CH3_SPEED_VARIANCE;
+    let r1 = values::CH3_SPEED_VARIANCE;
     let noise = WhiteNoise::from_intensity(r1).unwrap();
-    let base = presets::chapter3_speed(1.0).unwrap();
+    let base = values::chapter3_speed(1.0).unwrap();
     let mut previous = 0.0;
     for (j, dt) in [1e-3, 1e-4, 1e-5].into_iter().enumerate() {
         let steps = 20_000;
@@ -364,7 +364,7 @@ fn literal_speed_acceleration_variance_grows_as_step_shrinks() {
             let mut rng = path_rng(21, i as u64);
             let drive =
                 LiteralStochasticSpeed::generate(base.clone(), noise, dt, t_end, &mut rng).unwrap();
-            let sys = presets::chapter3(1.0).unwrap().with_drive(drive);
+            let sys = values::chapter3(1.0).unwrap().with_drive(drive);
             let x = Rk4::new(dt.min(1e-5))
                 .unwrap()
                 .solve_to_grid(&sys, sys.rest_state(), &[0.0, t_end])
@@ -404,10 +404,10 @@ fn literal_speed_acceleration_variance_grows_as_step_shrinks() {
 /// rounding of the angle), for 2000 targets over a few mesh periods from several starts.
 #[test]
 fn literal_speed_time_at_angle_is_the_first_float() {
-    let noise = WhiteNoise::from_intensity(presets::CH3_SPEED_VARIANCE).unwrap();
+    let noise = WhiteNoise::from_intensity(values::CH3_SPEED_VARIANCE).unwrap();
     let mut rng = path_rng(8, 0);
     let drive = LiteralStochasticSpeed::generate(
-        presets::chapter3_speed(1.0).unwrap(),
+        values::chapter3_speed(1.0).unwrap(),
         noise,
         1e-5,
         0.05,
@@ -449,15 +449,15 @@ fn literal_speed_time_at_angle_is_the_first_float() {
 
 /// Eq. 3.27's `r1 = 25` and Eq. 3.23's `r2 = 2500` read as white-noise intensities (not
 /// the presets' held reading, `r h`): a large speed noise, the harder convergence test.
-const R1_AS_INTENSITY: f64 = presets::CH3_SPEED_VARIANCE;
+const R1_AS_INTENSITY: f64 = values::CH3_SPEED_VARIANCE;
 /// See [`R1_AS_INTENSITY`].
-const R2_AS_INTENSITY: f64 = presets::CH3_LOAD_VARIANCE;
+const R2_AS_INTENSITY: f64 = values::CH3_LOAD_VARIANCE;
 
 fn chapter3_stochastic_speed(
 ) -> geardyn::system::LoadNoise<StochasticSpeedPair<SquareWave, geardyn::excitation::FourierSeries>>
 {
     StochasticSpeedPair::new(
-        presets::chapter3(1.0).unwrap(),
+        values::chapter3(1.0).unwrap(),
         WhiteNoise::from_intensity(R1_AS_INTENSITY).unwrap(),
     )
     .with_noise(WhiteNoise::from_intensity(R2_AS_INTENSITY).unwrap())
@@ -479,7 +479,7 @@ fn chapter3_stochastic_speed(
 #[test]
 fn consistent_speed_form_converges() {
     let sys = chapter3_stochastic_speed();
-    let speed = presets::chapter3_speed(1.0).unwrap();
+    let speed = values::chapter3_speed(1.0).unwrap();
     let r1 = R1_AS_INTENSITY;
     let t_end = 0.015;
     let grid = [0.005, 0.01, t_end];
@@ -661,21 +661,21 @@ fn diffusion_load_moments_are_exact() {
     let load = DiffusionLoad::new(0.0, 5.0e3, 2.0e4, 5.0e3).unwrap();
     let friction_pair = |mu: f64| {
         FrictionPair::new(
-            presets::chapter2_stiffness().unwrap(),
+            values::chapter2_stiffness().unwrap(),
             ContactDamping::new(
-                presets::Chapter2Values::IDENTIFIED
+                values::Chapter2Values::IDENTIFIED
                     .contact_damping()
                     .unwrap(),
             )
             .unwrap(),
-            presets::chapter2_friction(mu).unwrap(),
-            Backlash::new(DiscPairInputs::table_2_1().backlash).unwrap(),
-            presets::pinion().unwrap(),
+            values::chapter2_friction(mu).unwrap(),
+            Backlash::new(values::table_2_1().backlash).unwrap(),
+            values::pinion().unwrap(),
             Constant::new(0.0).unwrap(),
         )
     };
     assert!(DiffusionLoaded::new(friction_pair(0.04), load).is_ok());
-    let noisy = friction_pair(0.04).with_noise(presets::chapter2_noise().unwrap());
+    let noisy = friction_pair(0.04).with_noise(values::chapter2_noise().unwrap());
     assert!(matches!(
         DiffusionLoaded::new(noisy, load),
         Err(Error::Config(ConfigError::InnerModelNoisy { .. }))
@@ -1107,25 +1107,25 @@ fn white_noise_conventions_convert_exactly() {
     let held = WhiteNoise::from_held_std(5.0e3, 1.0e-4).unwrap();
     assert_eq!(held.intensity(), 5.0e3 * 5.0e3 * 1.0e-4);
     // Chapter 3 reads r1, r2 as per-sample variances held over its own hold time.
-    let h3 = presets::Chapter3Values::IDENTIFIED.noise_hold_time;
+    let h3 = values::Chapter3Values::IDENTIFIED.noise_hold_time;
     assert_eq!(
-        WhiteNoise::from_held_variance(presets::CH3_LOAD_VARIANCE, h3)
+        WhiteNoise::from_held_variance(values::CH3_LOAD_VARIANCE, h3)
             .unwrap()
             .intensity(),
-        presets::CH3_LOAD_INTENSITY
+        values::CH3_LOAD_INTENSITY
     );
     assert_eq!(
-        presets::chapter3_load_noise().unwrap().intensity(),
+        values::chapter3_load_noise().unwrap().intensity(),
         2500.0 * h3
     );
-    assert!((presets::chapter3_speed_noise().unwrap().intensity() - 25.0 * h3).abs() < 1e-18);
+    assert!((values::chapter3_speed_noise().unwrap().intensity() - 25.0 * h3).abs() < 1e-18);
     assert_eq!(
         WhiteNoise::from_held_variance(5.0e3 * 5.0e3, 1.0e-4).unwrap(),
         held
     );
-    let h2 = presets::Chapter2Values::IDENTIFIED.noise_hold_time;
+    let h2 = values::Chapter2Values::IDENTIFIED.noise_hold_time;
     assert_eq!(
-        presets::chapter2_noise().unwrap(),
+        values::chapter2_noise().unwrap(),
         WhiteNoise::from_held_std(5.0e3, h2).unwrap()
     );
     for s0 in [0.0, 1.0, 397.887_357_729_738_3, 1.0e-300, 1.0e300] {
@@ -1233,14 +1233,14 @@ proptest! {
         // Table 3.4's pair at (η1, η2) = (a, b)
         let expected = expect_non_negative("eta1", a)
             .and(expect_non_negative("eta2", b))
-            .and(expect_finite("variance", (a * presets::CH3_MEAN_SPEED).powi(2)))
-            .and(expect_finite("variance", (b * presets::CH3_MEAN_LOAD).powi(2)));
-        let got = presets::chapter3_sensitivity(a, b);
+            .and(expect_finite("variance", (a * values::CH3_MEAN_SPEED).powi(2)))
+            .and(expect_finite("variance", (b * values::CH3_MEAN_LOAD).powi(2)));
+        let got = values::chapter3_sensitivity(a, b);
         prop_assert!(same_error(&got, &expected), "{:?} vs {:?}", got.as_ref().err(), expected);
         if let Ok(pair) = got {
-            let h = presets::Chapter3Values::IDENTIFIED.noise_hold_time;
-            prop_assert_eq!(pair.inner().speed_noise().intensity(), (a * presets::CH3_MEAN_SPEED).powi(2) * h);
-            prop_assert_eq!(pair.noise().intensity(), (b * presets::CH3_MEAN_LOAD).powi(2) * h);
+            let h = values::Chapter3Values::IDENTIFIED.noise_hold_time;
+            prop_assert_eq!(pair.inner().speed_noise().intensity(), (a * values::CH3_MEAN_SPEED).powi(2) * h);
+            prop_assert_eq!(pair.noise().intensity(), (b * values::CH3_MEAN_LOAD).powi(2) * h);
         }
 
         let expected = expect_non_negative("s0", a).and(expect_finite("2π · s0", TAU * a));
@@ -1343,7 +1343,7 @@ proptest! {
         seed in 0u64..1000,
     ) {
         // LiteralStochasticSpeed::generate
-        let noise = WhiteNoise::from_intensity(presets::CH3_SPEED_VARIANCE).unwrap();
+        let noise = WhiteNoise::from_intensity(values::CH3_SPEED_VARIANCE).unwrap();
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let mut expected = expect_positive("step", step).and(expect_positive("duration", duration));
         if expected.is_ok() && step > duration {
@@ -1362,7 +1362,7 @@ proptest! {
             }));
         }
         let got = LiteralStochasticSpeed::generate(
-            presets::chapter3_speed(1.0).unwrap(), noise, step, duration, &mut rng);
+            values::chapter3_speed(1.0).unwrap(), noise, step, duration, &mut rng);
         prop_assert!(same_error(&got, &expected), "{:?} vs {:?}", got.as_ref().err(), expected);
         if let Ok(drive) = got {
             prop_assert_eq!(drive.samples().len(), count as usize + 1);

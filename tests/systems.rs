@@ -15,6 +15,7 @@ use geardyn::system::{
 };
 use geardyn::ConfigError;
 use geardyn::Error;
+use geardyn_thesis::values;
 use nalgebra::SMatrix;
 use proptest::prelude::*;
 
@@ -106,7 +107,7 @@ proptest! {
 
     #[test]
     fn lever_arm_rejects_bad_mu(mu in proptest::num::f64::ANY) {
-        let pair = presets::chapter3_geometry().unwrap();
+        let pair = values::chapter3_geometry().unwrap();
         let r = LeverArm::derived(&pair, mu);
         if !mu.is_finite() {
             prop_assert!(matches!(r, Err(Error::Config(ConfigError::NotFinite { name: "mu", .. }))), "{:?}", r);
@@ -147,8 +148,8 @@ fn ref1_preset_matches_the_reference_table() {
 #[test]
 fn friction_pair_drift_is_equation_2_15() {
     let mu = 0.04;
-    let sys = presets::chapter2(mu).unwrap();
-    let pair = presets::chapter2_geometry().unwrap();
+    let sys = values::chapter2(mu).unwrap();
+    let pair = values::chapter2_geometry().unwrap();
     let q = pair.friction_factors();
     let phi_n = pair.mesh_angle();
     let b = pair.inputs().backlash;
@@ -157,8 +158,8 @@ fn friction_pair_drift_is_equation_2_15() {
         (2.2e-3, -7.0e-5, -0.2),
         (0.31, 1.0e-4, 0.3),
     ] {
-        let theta = presets::PINION_SPEED * t;
-        let v = presets::Chapter2Values::IDENTIFIED;
+        let theta = values::PINION_SPEED * t;
+        let v = values::Chapter2Values::IDENTIFIED;
         let roll = match v.roll_angle {
             geardyn::mesh::RollAngle::Wrapped => theta.rem_euclid(phi_n),
             geardyn::mesh::RollAngle::Literal => theta,
@@ -179,7 +180,7 @@ fn friction_pair_drift_is_equation_2_15() {
         let load = 2.0e4 + 5.0e3 * (100.0 * t).cos();
         let expected = load
             - big_q
-                * presets::Chapter2Values::IDENTIFIED
+                * values::Chapter2Values::IDENTIFIED
                     .contact_damping()
                     .unwrap()
                 * g.abs()
@@ -193,7 +194,7 @@ fn friction_pair_drift_is_equation_2_15() {
         assert_relative_eq!(
             obs[2],
             k * g
-                + presets::Chapter2Values::IDENTIFIED
+                + values::Chapter2Values::IDENTIFIED
                     .contact_damping()
                     .unwrap()
                     * g.abs()
@@ -202,7 +203,7 @@ fn friction_pair_drift_is_equation_2_15() {
         );
     }
     // the friction factor jumps at each mesh-cycle end, where the stiffness also switches
-    let period = phi_n / presets::PINION_SPEED;
+    let period = phi_n / values::PINION_SPEED;
     let jumps: Vec<f64> = sys.discontinuities(0.0, 2.0 * period - 1e-9).collect();
     let expected = [0.6 * period, period, 1.6 * period];
     assert_eq!(jumps.len(), 3, "{jumps:?}");
@@ -216,18 +217,18 @@ fn friction_pair_drift_is_equation_2_15() {
 /// small-angle form of `q1` (Eq. 2.12 uses `α0` where the derivation gives `sin α0`).
 #[test]
 fn two_dof_form_reduces_to_equation_2_15() {
-    let pair = presets::chapter2_geometry().unwrap();
+    let pair = values::chapter2_geometry().unwrap();
     let (rb1, rb2) = (pair.base_radius_pinion(), pair.base_radius_gear());
     let (j1, j2) = (pair.inertia_pinion(), pair.inertia_gear());
     for &mu in &[0.0, 0.04] {
-        let reduced = presets::chapter2(mu).unwrap();
-        let full = presets::chapter2_two_dof(mu).unwrap();
+        let reduced = values::chapter2(mu).unwrap();
+        let full = values::chapter2_two_dof(mu).unwrap();
         for &(t, delta, delta_dot) in &[(1.0e-3, 6.0e-5, 0.01), (2.2e-3, -7.0e-5, -0.2)] {
             // a 2-DOF state with the kinematic pinion angle and the given relative motion
-            let theta1 = presets::PINION_SPEED * t;
+            let theta1 = values::PINION_SPEED * t;
             let theta2 = (rb1 * theta1 - delta) / rb2;
-            let omega2 = (rb1 * presets::PINION_SPEED - delta_dot) / rb2;
-            let x4 = State::<4>::new(theta1, presets::PINION_SPEED, theta2, omega2);
+            let omega2 = (rb1 * values::PINION_SPEED - delta_dot) / rb2;
+            let x4 = State::<4>::new(theta1, values::PINION_SPEED, theta2, omega2);
             let mut d4 = State::<4>::zeros();
             full.drift_into(t, &x4, &mut d4);
             let delta_ddot_full = rb1 * d4[1] - rb2 * d4[3];
@@ -255,7 +256,7 @@ fn two_dof_form_reduces_to_equation_2_15() {
 
 #[test]
 fn speed_driven_pair_drift_is_equation_3_11() {
-    let sys = presets::chapter3(1.0).unwrap();
+    let sys = values::chapter3(1.0).unwrap();
     let x0 = sys.rest_state();
     let mut obs = [0.0; 4];
     sys.observe(0.0, &x0, &mut obs);
@@ -284,7 +285,7 @@ fn speed_driven_pair_drift_is_equation_3_11() {
         let expected = (i.inertia_pinion * m.acceleration
             + load
             + (k * g
-                + presets::Chapter3Values::IDENTIFIED
+                + values::Chapter3Values::IDENTIFIED
                     .damping_coefficient()
                     .unwrap()
                     * delta_dot)
@@ -295,7 +296,7 @@ fn speed_driven_pair_drift_is_equation_3_11() {
         assert_relative_eq!(dx[1], expected, max_relative = 1e-12);
     }
     // the stiffness switches at the reported times: constant between them, jumps across
-    let stiffness = presets::chapter3_stiffness().unwrap();
+    let stiffness = values::chapter3_stiffness().unwrap();
     let switches: Vec<f64> = sys.discontinuities(0.0, 0.01).collect();
     // two switches per mesh period 2π / (Z_p θ̇p), θ̇p ≈ 800 rad/s: ≈ 2 Z_p 800 × 0.01 / 2π
     let z_p = f64::from(sys.geometry().inputs().teeth_pinion);
@@ -314,23 +315,23 @@ fn speed_driven_pair_drift_is_equation_3_11() {
 
 #[test]
 fn general_pair_with_friction_coefficients_is_equation_4_45() {
-    let sys = presets::chapter4().unwrap();
-    let pair = presets::chapter2_geometry().unwrap();
+    let sys = values::chapter4().unwrap();
+    let pair = values::chapter2_geometry().unwrap();
     let q = pair.friction_factors();
     let t = 3.3e-3;
-    let v2 = presets::Chapter2Values::IDENTIFIED;
-    let theta = presets::PINION_SPEED * t;
-    let roll = match presets::Chapter4Values::IDENTIFIED.roll_angle {
+    let v2 = values::Chapter2Values::IDENTIFIED;
+    let theta = values::PINION_SPEED * t;
+    let roll = match values::Chapter4Values::IDENTIFIED.roll_angle {
         geardyn::mesh::RollAngle::Wrapped => theta.rem_euclid(pair.mesh_angle()),
         geardyn::mesh::RollAngle::Literal => theta,
     };
-    let l = q.q3 + presets::CH4_MU * (q.q2 * roll + q.q1);
+    let l = q.q3 + values::CH4_MU * (q.q2 * roll + q.q1);
     let k = if theta.rem_euclid(pair.mesh_angle()) < 0.6 * pair.mesh_angle() {
         v2.k_double
     } else {
         v2.k_single
     };
-    let c = presets::Chapter4Values::IDENTIFIED
+    let c = values::Chapter4Values::IDENTIFIED
         .damping_coefficient()
         .unwrap();
     let (x, v) = (9.0e-5, -0.3);
@@ -339,17 +340,17 @@ fn general_pair_with_friction_coefficients_is_equation_4_45() {
     sys.drift_into(t, &State::<2>::new(x, v), &mut dx);
     assert_relative_eq!(dx[1], expected, max_relative = 1e-12);
     // θ1 stochastic (§4.4.1): L reads θ1 = ω1 t + x / R_b1
-    let with_x = presets::chapter4_with(&presets::Chapter4Values {
-        pinion_angle: presets::PinionAngleForm::WithDisplacement,
-        ..presets::Chapter4Values::IDENTIFIED
+    let with_x = values::chapter4_with(&values::Chapter4Values {
+        pinion_angle: values::PinionAngleForm::WithDisplacement,
+        ..values::Chapter4Values::IDENTIFIED
     })
     .unwrap();
     let theta_x = theta + x / pair.base_radius_pinion();
-    let roll_x = match presets::Chapter4Values::IDENTIFIED.roll_angle {
+    let roll_x = match values::Chapter4Values::IDENTIFIED.roll_angle {
         geardyn::mesh::RollAngle::Wrapped => theta_x.rem_euclid(pair.mesh_angle()),
         geardyn::mesh::RollAngle::Literal => theta_x,
     };
-    let lx = q.q3 + presets::CH4_MU * (q.q2 * roll_x + q.q1);
+    let lx = q.q3 + values::CH4_MU * (q.q2 * roll_x + q.q1);
     assert!((lx - l).abs() > 1e-6 * l, "the displacement moves L");
     let expected = 2.0e4 + 2.0e3 * (100.0 * t).cos() - c * lx * v - k * lx * (x - 5.0e-5);
     with_x.drift_into(t, &State::<2>::new(x, v), &mut dx);
@@ -377,7 +378,7 @@ fn linear_pair_settles_at_the_static_deflection() {
 #[test]
 fn stochastic_presets_are_wired_as_documented() {
     use geardyn::system::StochasticSystem;
-    let sys = presets::chapter2_diffusion(0.04).unwrap();
+    let sys = values::chapter2_diffusion(0.04).unwrap();
     let mut rng = geardyn::ensemble::path_rng(1, 0);
     let x0 = sys.initial_state(0.0, 0.0, &mut rng);
     assert!((x0[2] - 2.0e4).abs() < 6.0 * 5.0e3);
@@ -389,16 +390,16 @@ fn stochastic_presets_are_wired_as_documented() {
     sys.diffusion(0.0, &sys.coeffs(0.0), &x0, &mut b);
     assert_eq!(b[2], 5.0e3);
 
-    let speed = presets::chapter3_stochastic_speed().unwrap();
+    let speed = values::chapter3_stochastic_speed().unwrap();
     let x = speed.inner().rest_state();
     let mut obs = [0.0; 4];
     speed.observe(0.0, &x, &mut obs);
     assert!(obs[0].abs() < 1e-15 && obs[1].abs() < 1e-12, "{obs:?}");
     let mut b = SMatrix::<f64, 3, 2>::zeros();
     speed.diffusion(0.0, &speed.coeffs(0.0), &x, &mut b);
-    assert_eq!(b[(0, 0)], presets::CH3_SPEED_INTENSITY.sqrt()); // √(r1 h)
-    assert_eq!(b[(2, 1)], presets::CH3_LOAD_INTENSITY.sqrt()); // √(r2 h)
-    let h = presets::Chapter3Values::IDENTIFIED.noise_hold_time;
+    assert_eq!(b[(0, 0)], values::CH3_SPEED_INTENSITY.sqrt()); // √(r1 h)
+    assert_eq!(b[(2, 1)], values::CH3_LOAD_INTENSITY.sqrt()); // √(r2 h)
+    let h = values::Chapter3Values::IDENTIFIED.noise_hold_time;
     assert!((b[(0, 0)] - (25.0 * h).sqrt()).abs() < 1e-15);
     assert!((b[(2, 1)] - (2500.0 * h).sqrt()).abs() < 1e-15);
     assert_eq!(speed.noise_kind(), NoiseKind::Additive);
@@ -413,7 +414,7 @@ fn contact_damping_dissipates_on_both_flanks() {
     use geardyn::excitation::Constant;
     use geardyn::mesh::{ContactDamping, ContactForm};
     use geardyn::system::FrictionPair;
-    let pair = presets::chapter2_geometry().unwrap();
+    let pair = values::chapter2_geometry().unwrap();
     let q3 = pair.friction_factors().q3;
     let k = 1.6e8;
     let b = pair.inputs().backlash;
@@ -421,7 +422,7 @@ fn contact_damping_dissipates_on_both_flanks() {
         FrictionPair::new(
             SquareWave::new(k, k, pair.mesh_angle(), 0.5).unwrap(),
             ContactDamping::new(
-                presets::Chapter2Values::IDENTIFIED
+                values::Chapter2Values::IDENTIFIED
                     .contact_damping()
                     .unwrap(),
             )
@@ -429,7 +430,7 @@ fn contact_damping_dissipates_on_both_flanks() {
             .with_form(form),
             geardyn::mesh::Friction::new(0.0, pair.friction_factors(), pair.mesh_angle()).unwrap(),
             Backlash::new(b).unwrap(),
-            presets::pinion().unwrap(),
+            values::pinion().unwrap(),
             Constant::new(0.0).unwrap(),
         )
     };
@@ -503,12 +504,12 @@ fn load_noise_is_the_former_noise_column_and_forwards_the_model() {
     }
     assert_eq!(inner.noise_kind(), NoiseKind::None);
 
-    let ch3 = presets::chapter3(1.0).unwrap().with_noise(noise);
+    let ch3 = values::chapter3(1.0).unwrap().with_noise(noise);
     let ig = ch3.inner().geometry().inputs().inertia_gear;
     ch3.diffusion(0.0, &ch3.coeffs(0.0), &x, &mut b);
     assert_eq!((b[0], b[1]), (0.0, d / ig));
 
-    let two = presets::chapter2_two_dof(0.04).unwrap().with_noise(noise);
+    let two = values::chapter2_two_dof(0.04).unwrap().with_noise(noise);
     let mut b4 = SMatrix::<f64, 4, 1>::zeros();
     two.diffusion(0.0, &two.coeffs(0.0), &State::<4>::zeros(), &mut b4);
     assert_eq!(
@@ -517,7 +518,7 @@ fn load_noise_is_the_former_noise_column_and_forwards_the_model() {
     );
 
     let speed = WhiteNoise::from_intensity(4.0).unwrap();
-    let bare = StochasticSpeedPair::new(presets::chapter3(1.0).unwrap(), speed);
+    let bare = StochasticSpeedPair::new(values::chapter3(1.0).unwrap(), speed);
     let noisy = bare.clone().with_noise(noise);
     let x3 = bare.rest_state();
     let (mut b0, mut b1) = (SMatrix::<f64, 3, 2>::zeros(), SMatrix::<f64, 3, 2>::zeros());
@@ -529,7 +530,7 @@ fn load_noise_is_the_former_noise_column_and_forwards_the_model() {
 
     // two load noises in one channel: independent, so their intensities add
     let twice =
-        geardyn::system::LoadNoise::new(presets::chapter2(0.04).unwrap().with_noise(noise), noise);
+        geardyn::system::LoadNoise::new(values::chapter2(0.04).unwrap().with_noise(noise), noise);
     twice.diffusion(0.0, &twice.coeffs(0.0), &x, &mut b);
     assert_relative_eq!(b[1] * b[1], 2.0 * noise.intensity(), max_relative = 1e-15);
     // `with_noise` on a noisy model replaces its noise

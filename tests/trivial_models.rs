@@ -1,4 +1,4 @@
-//! The Chapter 2 rows (`examples/support/ch2_rows.rs`) against trivial models: a band that
+//! The Chapter 2 rows (`geardyn_thesis::chapter2::rows`) against trivial models: a band that
 //! a model without the physics passes does not test the physics. Each model's measured
 //! values are synthesised (no run), fed to the same functions that judge the examples'
 //! runs, and the rows it must fail are named:
@@ -12,11 +12,8 @@
 //! - (c) load without effect (stochastic = deterministic: std 0, every path at S1) fails
 //!   every row on a spread, a share or a stochastic-against-deterministic statement.
 
-#[path = "../examples/support/ch2_rows.rs"]
-mod ch2_rows;
-
-use ch2_rows::{Moment, Share, Transients};
 use geardyn::studies::{Comparison, Tolerance};
+use geardyn_thesis::chapter2::rows::{self as ch2_rows, Moment, Share, Transients};
 
 /// Everything the rows take.
 #[derive(Clone)]

@@ -14,7 +14,7 @@
 use std::path::PathBuf;
 
 use clap::{Args, ValueEnum};
-use geardyn::presets;
+use geardyn_thesis::values;
 
 /// The flags shared by the Monte Carlo examples.
 #[derive(Args, Debug, Clone)]
@@ -114,37 +114,37 @@ pub enum Chapter2Choice {
 
 impl Chapter2Choice {
     /// The Chapter 2 values.
-    pub fn values(self) -> presets::Chapter2Values {
+    pub fn values(self) -> values::Chapter2Values {
         match self {
-            Self::Identified => presets::Chapter2Values::IDENTIFIED,
-            Self::ByEye => presets::Chapter2Values::BY_EYE,
-            Self::MmNewton => presets::Chapter2Values::MILLIMETRE_NEWTON,
+            Self::Identified => values::Chapter2Values::IDENTIFIED,
+            Self::ByEye => values::Chapter2Values::BY_EYE,
+            Self::MmNewton => values::Chapter2Values::MILLIMETRE_NEWTON,
         }
     }
 }
 
 impl Values {
     /// The Chapter 2 values.
-    pub fn chapter2(self) -> presets::Chapter2Values {
+    pub fn chapter2(self) -> values::Chapter2Values {
         match self {
-            Values::Identified => presets::Chapter2Values::IDENTIFIED,
-            Values::ByEye => presets::Chapter2Values::BY_EYE,
+            Values::Identified => values::Chapter2Values::IDENTIFIED,
+            Values::ByEye => values::Chapter2Values::BY_EYE,
         }
     }
 
     /// The Chapter 3 values.
-    pub fn chapter3(self) -> presets::Chapter3Values {
+    pub fn chapter3(self) -> values::Chapter3Values {
         match self {
-            Values::Identified => presets::Chapter3Values::IDENTIFIED,
-            Values::ByEye => presets::Chapter3Values::BY_EYE,
+            Values::Identified => values::Chapter3Values::IDENTIFIED,
+            Values::ByEye => values::Chapter3Values::BY_EYE,
         }
     }
 
     /// The Chapter 4 values.
-    pub fn chapter4(self) -> presets::Chapter4Values {
+    pub fn chapter4(self) -> values::Chapter4Values {
         match self {
-            Values::Identified => presets::Chapter4Values::IDENTIFIED,
-            Values::ByEye => presets::Chapter4Values::BY_EYE,
+            Values::Identified => values::Chapter4Values::IDENTIFIED,
+            Values::ByEye => values::Chapter4Values::BY_EYE,
         }
     }
 }

@@ -5,13 +5,9 @@
 //! Each example uses a subset, hence the module-wide `dead_code` allowance.
 #![allow(dead_code)]
 
-pub mod ch2;
-pub mod ch2_rows;
-pub mod ch3;
-pub mod ch3_readings;
-pub mod ch4;
 pub mod cli;
 pub mod design;
+pub mod noise_study;
 pub mod plot;
 pub mod sweep_figure;
 

@@ -1530,3 +1530,33 @@ mod tests {
         assert!(std::fs::read_to_string(&p).unwrap().contains("thesis"));
     }
 }
+
+/// The length unit for a displacement axis whose largest value is `max_m` (m) and its
+/// density: the first of m, mm, µm, nm in which the axis reads at least 0.1, so that the
+/// axis (below 100 in that unit for the chapter's ranges) and the density in its inverse
+/// (a few tenths to a few tens) keep the same prefix. `(factor from m, unit)`.
+pub fn length_unit(max_m: f64) -> (f64, &'static str) {
+    [(1.0, "m"), (1e3, "mm"), (1e6, "µm"), (1e9, "nm")]
+        .into_iter()
+        .find(|(f, _)| max_m * f >= 0.1)
+        .unwrap_or((1e9, "nm"))
+}
+
+/// The thesis's Eq. 4.60 average error `e` (%) drawn about the window mean `level` of the
+/// Monte Carlo curve over the times `t`: two dashed horizontals at `level (1 ± e/100)`, one
+/// legend entry `label`.
+pub fn band(label: &str, t: &[f64], level: f64, e: f64, colour: usize) -> Vec<Series> {
+    let ends = match (t.first(), t.last()) {
+        (Some(&a), Some(&b)) => [a, b],
+        _ => return Vec::new(),
+    };
+    [1.0, -1.0]
+        .into_iter()
+        .enumerate()
+        .map(|(j, s)| {
+            let y = level * (1.0 + s * e / 100.0);
+            let l = if j == 0 { label } else { "" };
+            Series::line(l, &ends, &[y, y], colour).styled(Style::Dashed)
+        })
+        .collect()
+}

@@ -56,8 +56,7 @@ impl PinionDrive for DrivingSpeed {
 /// formulation is [`crate::system::StochasticSpeedPair`].
 ///
 /// `r1` is `noise.intensity()`, used as the variance of each step's sample, as
-/// Eqs. 3.21–3.22 use it: for Eq. 3.27 pass
-/// `WhiteNoise::from_intensity(presets::CH3_SPEED_VARIANCE)` (`r1 = 25`).
+/// Eqs. 3.21–3.22 use it: for Eq. 3.27 pass `WhiteNoise::from_intensity(25.0)` (`r1 = 25`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct LiteralStochasticSpeed {
     base: DrivingSpeed,

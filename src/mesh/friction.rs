@@ -64,7 +64,18 @@ pub enum RollAngle {
 /// ```
 /// use geardyn::mesh::{DiscPair, DiscPairInputs, Friction};
 ///
-/// let pair = DiscPair::new(DiscPairInputs::table_2_1())?;
+/// let pair = DiscPair::new(DiscPairInputs {
+///     density: 7800.0,
+///     youngs_modulus: 2.068e11,
+///     poisson_ratio: 0.3,
+///     pitch_radius_pinion: 0.020,
+///     pitch_radius_gear: 0.080,
+///     pressure_angle: 20.0_f64.to_radians(),
+///     teeth_pinion: 20,
+///     teeth_gear: 80,
+///     face_width: 0.010,
+///     backlash: 5.0e-5,
+/// })?;
 /// let q = pair.friction_factors();
 /// let fr = Friction::new(0.04, q, pair.mesh_angle())?;
 /// let phi_n = pair.mesh_angle();

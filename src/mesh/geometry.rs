@@ -30,34 +30,6 @@ pub struct DiscPairInputs {
     pub backlash: f64,
 }
 
-impl DiscPairInputs {
-    /// Table 2.1 in SI units (Poisson ratio 0.3: the printed 0.03 is a misprint).
-    ///
-    /// ρ = 7.8e-6 kg/mm³ = 7800 kg/m³, E = 2.068e5 N/mm² = 2.068e11 Pa, ν = 0.3,
-    /// r1 = 0.020 m, r2 = 0.080 m, α0 = 20°, Z1 = 20, Z2 = 80, L = 0.010 m, b = 5e-5 m.
-    pub fn table_2_1() -> Self {
-        Self {
-            density: 7800.0,
-            youngs_modulus: 2.068e11,
-            poisson_ratio: 0.3,
-            pitch_radius_pinion: 0.020,
-            pitch_radius_gear: 0.080,
-            pressure_angle: 20.0_f64.to_radians(),
-            teeth_pinion: 20,
-            teeth_gear: 80,
-            face_width: 0.010,
-            backlash: 5.0e-5,
-        }
-    }
-}
-
-impl Default for DiscPairInputs {
-    /// [`DiscPairInputs::table_2_1`].
-    fn default() -> Self {
-        Self::table_2_1()
-    }
-}
-
 fn teeth(name: &'static str, z: u32) -> Result<()> {
     if z < 1 {
         return Err(Error::Config(ConfigError::TooFew {
@@ -85,14 +57,27 @@ fn pressure_angle(alpha0: f64) -> Result<f64> {
 /// ```
 /// use geardyn::mesh::{DiscPair, DiscPairInputs};
 ///
-/// let pair = DiscPair::new(DiscPairInputs::table_2_1())?;
+/// // Table 2.1 of the thesis in SI units
+/// let inputs = DiscPairInputs {
+///     density: 7800.0,
+///     youngs_modulus: 2.068e11,
+///     poisson_ratio: 0.3,
+///     pitch_radius_pinion: 0.020,
+///     pitch_radius_gear: 0.080,
+///     pressure_angle: 20.0_f64.to_radians(),
+///     teeth_pinion: 20,
+///     teeth_gear: 80,
+///     face_width: 0.010,
+///     backlash: 5.0e-5,
+/// };
+/// let pair = DiscPair::new(inputs)?;
 /// let rb1 = 0.020 * 20.0_f64.to_radians().cos();
 /// assert!((pair.base_radius_pinion() - rb1).abs() < 1e-15);
 /// let j1 = 7800.0 * core::f64::consts::PI * 0.020_f64.powi(4) * 0.010 / 2.0;
 /// assert!((pair.inertia_pinion() - j1).abs() < 1e-18);
 /// assert!((pair.mesh_angle() - core::f64::consts::TAU / 20.0).abs() < 1e-15);
 ///
-/// let mut bad = DiscPairInputs::table_2_1();
+/// let mut bad = inputs;
 /// bad.poisson_ratio = 0.5;
 /// assert!(DiscPair::new(bad).is_err());
 /// # Ok::<(), geardyn::Error>(())
@@ -240,33 +225,6 @@ pub struct LumpedPairInputs {
     pub backlash: f64,
 }
 
-impl LumpedPairInputs {
-    /// Table 3.3 in SI units, with the tooth number that Table 3.3 omits taken from
-    /// `docs/assumptions.md`.
-    ///
-    /// `I_p = 2.6e-4 kg m²`, `I_g = 0.0045 kg m²`, `R_p = 0.034 m`, `R_g = 0.052 m`,
-    /// `α0 = 20°`, `b = 5e-5 m` (0.05 mm), and the assumed `Z_p = 24`: the pitch radius
-    /// `R_p / cos α0 = 36.2 mm` with the standard module 3 mm gives `Z = 24.1 → 24`.
-    pub fn table_3_3() -> Self {
-        Self {
-            inertia_pinion: 2.6e-4,
-            inertia_gear: 0.0045,
-            base_radius_pinion: 0.034,
-            base_radius_gear: 0.052,
-            pressure_angle: 20.0_f64.to_radians(),
-            teeth_pinion: 24,
-            backlash: 5.0e-5,
-        }
-    }
-}
-
-impl Default for LumpedPairInputs {
-    /// [`LumpedPairInputs::table_3_3`].
-    fn default() -> Self {
-        Self::table_3_3()
-    }
-}
-
 /// A validated pair given by inertias and base radii, with Chapter 3's lever arm.
 ///
 /// Eq. 3.7 prints `L = R_g − R_p + μ (R_g + R_p) sin α0`; subtracting Eq. 3.2 from
@@ -279,7 +237,16 @@ impl Default for LumpedPairInputs {
 /// ```
 /// use geardyn::mesh::{LumpedPair, LumpedPairInputs};
 ///
-/// let pair = LumpedPair::new(LumpedPairInputs::table_3_3())?;
+/// // Table 3.3 of the thesis in SI units, 24 pinion teeth
+/// let pair = LumpedPair::new(LumpedPairInputs {
+///     inertia_pinion: 2.6e-4,
+///     inertia_gear: 0.0045,
+///     base_radius_pinion: 0.034,
+///     base_radius_gear: 0.052,
+///     pressure_angle: 20.0_f64.to_radians(),
+///     teeth_pinion: 24,
+///     backlash: 5.0e-5,
+/// })?;
 /// let l = 0.086 * 20.0_f64.to_radians().sin();
 /// assert!((pair.lever_arm(0.04) - (0.086 + 0.04 * l)).abs() < 1e-15);
 /// assert!((pair.lever_arm_literal(0.04) - (0.018 + 0.04 * l)).abs() < 1e-15);

@@ -7,13 +7,25 @@ use crate::error::Result;
 /// factors, Sections 1.1.5 and 1.2.2).
 ///
 /// ```
-/// use geardyn::excitation::RandomParameter;
-/// use geardyn::presets;
-/// use geardyn::system::{Family, SystemFamily};
+/// use geardyn::excitation::{Constant, RandomParameter};
+/// use geardyn::mesh::{Backlash, ContactDamping, Friction, FrictionFactors, SquareWave};
+/// use geardyn::system::{Family, FrictionPair, KinematicPinion, SystemFamily};
 /// use rand::SeedableRng;
 ///
+/// // a Chapter 2 friction pair with friction coefficient μ
+/// let pair = |mu: f64| -> geardyn::Result<_> {
+///     let phi_n = core::f64::consts::TAU / 20.0;
+///     Ok(FrictionPair::new(
+///         SquareWave::from_contact_ratio(1.6e8, 0.9e8, phi_n, 1.6)?,
+///         ContactDamping::new(1.32e5)?,
+///         Friction::new(mu, FrictionFactors::new(8.3, 17.7, 19.1)?, phi_n)?,
+///         Backlash::new(5.0e-5)?,
+///         KinematicPinion::new(0.0, 125.8)?,
+///         Constant::new(2.0e4)?,
+///     ))
+/// };
 /// let mu = RandomParameter::uniform(0.02, 0.08)?;
-/// let family = Family::new(move |rng: &mut dyn rand::Rng| presets::chapter2(mu.sample(rng)));
+/// let family = Family::new(move |rng: &mut dyn rand::Rng| pair(mu.sample(rng)));
 /// let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
 /// let pair = family.sample(&mut rng)?;
 /// assert!((0.02..0.08).contains(&pair.friction().coefficient()));

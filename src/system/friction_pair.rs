@@ -20,10 +20,19 @@ use super::{earliest, Deterministic, KinematicPinion, State, System, GEAR_OBSERV
 /// # Example
 ///
 /// ```
-/// use geardyn::presets;
-/// use geardyn::system::{State, System};
+/// use geardyn::excitation::{FourierSeries, Harmonic};
+/// use geardyn::mesh::{Backlash, ContactDamping, Friction, FrictionFactors, SquareWave};
+/// use geardyn::system::{FrictionPair, KinematicPinion, State, System};
 ///
-/// let pair = presets::chapter2(0.04)?;
+/// let phi_n = core::f64::consts::TAU / 20.0; // mesh angle of a 20-tooth pinion
+/// let pair = FrictionPair::new(
+///     SquareWave::from_contact_ratio(1.6e8, 0.9e8, phi_n, 1.6)?,
+///     ContactDamping::new(1.32e5)?,
+///     Friction::new(0.04, FrictionFactors::new(8.3, 17.7, 19.1)?, phi_n)?,
+///     Backlash::new(5.0e-5)?,
+///     KinematicPinion::new(0.0, 125.8)?,
+///     FourierSeries::cosine(2.0e4, &[Harmonic::new(5.0e3, 100.0, 0.0)?])?,
+/// );
 /// let mut dx = State::<2>::zeros();
 /// pair.drift_into(0.0, &State::<2>::new(0.0, 0.0), &mut dx);
 /// assert_eq!(dx[1], 2.0e4 + 5.0e3); // Φ(0) = Φ0 + Φ1; no contact inside the gap

@@ -19,7 +19,15 @@ pub enum LeverForm {
 /// ```
 /// use geardyn::mesh::{LumpedPair, LumpedPairInputs};
 /// use geardyn::system::LeverArm;
-/// let pair = LumpedPair::new(LumpedPairInputs::table_3_3())?;
+/// let pair = LumpedPair::new(LumpedPairInputs {
+///     inertia_pinion: 2.6e-4,
+///     inertia_gear: 0.0045,
+///     base_radius_pinion: 0.034,
+///     base_radius_gear: 0.052,
+///     pressure_angle: 20.0_f64.to_radians(),
+///     teeth_pinion: 24,
+///     backlash: 5.0e-5,
+/// })?;
 /// let l = LeverArm::derived(&pair, 0.04)?;
 /// assert!((l.value() - (0.086 + 0.04 * 0.086 * 20f64.to_radians().sin())).abs() < 1e-12);
 /// # Ok::<(), geardyn::Error>(())

@@ -12,8 +12,7 @@
 //!   [`adaptive_delta`] describes: Eq. 3.22's slope divides by the solver's own step, so the
 //!   step size the response asks for feeds back into the forcing.
 //!
-//! Thesis-specific, so it lives here and not in the library: it uses only the public
-//! stepper API (`DormandPrince::new`, `Stepper::step`, `Stepper::state_mut`) and the
+//! It uses only the public stepper API (`DormandPrince::new`, `Stepper::step`, `Stepper::state_mut`) and the
 //! public parts of `SpeedDrivenPair`.
 
 use std::cell::Cell;
@@ -27,13 +26,14 @@ use geardyn::excitation::{
 };
 use geardyn::integrate::sde::{SdeSolver, Sra1};
 use geardyn::integrate::{DormandPrince, DormandPrinceOptions, Stepper, Tolerances};
-use geardyn::presets::{self, Chapter3Values, CH3_MEAN_LOAD, CH3_MEAN_SPEED};
+
 use geardyn::studies::jackknife;
 use geardyn::system::{LoadInput, SpeedDrivenPair, System};
 use rand_distr::{Distribution, StandardNormal};
 
-use super::ch3::{ETAS, T_PDF};
-use super::Error;
+use super::{ETAS, T_PDF};
+use crate::values::{self, Chapter3Values, CH3_MEAN_LOAD, CH3_MEAN_SPEED};
+use crate::Error;
 
 /// Jackknife groups (path `i` in group `i mod GROUPS`).
 pub const GROUPS: usize = 10;
@@ -42,19 +42,34 @@ pub const GROUPS: usize = 10;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Reading {
     /// The library's consistent form (`dθp = s dt + √(r1 h) dW1`), SRA1 at step `dt` (s).
-    Consistent { dt: f64 },
+    Consistent {
+        /// SRA1 step (s).
+        dt: f64,
+    },
     /// Eqs. 3.21–3.22 on a fixed drive step Δt (s).
-    Literal { step: f64 },
+    Literal {
+        /// Drive step Δt (s).
+        step: f64,
+    },
     /// Noise per accepted Dormand–Prince step, tolerances `rtol`, `atol`; `land` lands the
     /// steps on the stiffness switches (the library's default; Matlab's `ode45` does not).
-    Adaptive { rtol: f64, atol: f64, land: bool },
+    Adaptive {
+        /// Relative tolerance.
+        rtol: f64,
+        /// Absolute tolerance.
+        atol: f64,
+        /// Land the steps on the stiffness switches.
+        land: bool,
+    },
 }
 
 /// A reading and how `r1` enters it: `r1_as_std` takes `r1 = (η1 E θ̇p)²` as the standard
 /// deviation of `ξ1` (a square root left out) instead of its variance (Eq. 3.28).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Case {
+    /// The discretisation.
     pub reading: Reading,
+    /// `r1` read as the standard deviation of `ξ1`.
     pub r1_as_std: bool,
 }
 
@@ -95,13 +110,21 @@ impl Case {
 /// readings; the drive step otherwise) and the wall time.
 #[derive(Debug, Clone)]
 pub struct ReadingTable {
+    /// The reading.
     pub case: Case,
+    /// Paths per cell.
     pub paths: u64,
+    /// std δ(0.2 s) per cell (m), rows η2, columns η1.
     pub std: [[f64; 3]; 3],
+    /// Fourth-moment standard errors of [`ReadingTable::std`] (m).
     pub std_se: [[f64; 3]; 3],
+    /// κ1 and its jackknife standard error.
     pub kappa1: (f64, f64),
+    /// κ2 and its jackknife standard error.
     pub kappa2: (f64, f64),
+    /// Mean accepted step (adaptive readings) or the drive step (s).
     pub mean_step: f64,
+    /// Wall time (s).
     pub seconds: f64,
 }
 
@@ -193,17 +216,17 @@ pub fn adaptive_delta(
     seed: u64,
     path: u64,
 ) -> Result<(f64, usize), Error> {
-    let det = presets::chapter3_with(values, 1.0)?;
+    let det = values::chapter3_with(values, 1.0)?;
     let s2 = eta2 * CH3_MEAN_LOAD;
     let drive = StepHeldDrive {
-        base: presets::chapter3_speed(1.0)?,
+        base: values::chapter3_speed(1.0)?,
         sigma: s1,
         xi: Cell::new(0.0),
         slope: Cell::new(0.0),
         land,
     };
     let load = StepHeldLoad {
-        base: presets::chapter3_load()?,
+        base: values::chapter3_load()?,
         xi: Cell::new(0.0),
     };
     let sys = SpeedDrivenPair::new(
@@ -253,7 +276,7 @@ pub fn literal_delta(
     let mut rng = path_rng(seed, path);
     let per_step = WhiteNoise::from_intensity(s1 * s1)?;
     let drive = LiteralStochasticSpeed::generate(
-        presets::chapter3_speed(1.0)?,
+        values::chapter3_speed(1.0)?,
         per_step,
         step,
         T_PDF,
@@ -261,7 +284,7 @@ pub fn literal_delta(
     )?;
     let load =
         WhiteNoise::from_held_variance((eta2 * CH3_MEAN_LOAD).powi(2), values.noise_hold_time)?;
-    let sys = presets::chapter3_with(values, 1.0)?
+    let sys = values::chapter3_with(values, 1.0)?
         .with_noise(load)
         .map(|b| b.with_drive(drive));
     let x0 = sys.inner().rest_state();
@@ -375,7 +398,7 @@ pub fn run_reading(
             match case.reading {
                 Reading::Consistent { dt } => {
                     // the preset's η1 gives √r1 = η1 E θ̇p: the level whose √r1 is s1
-                    let sys = presets::chapter3_sensitivity_with(values, s1 / CH3_MEAN_SPEED, e2)?;
+                    let sys = values::chapter3_sensitivity_with(values, s1 / CH3_MEAN_SPEED, e2)?;
                     let x0 = sys.inner().rest_state();
                     let config = EnsembleConfig::new(paths, 0.0, &[0.5 * T_PDF, T_PDF], dt)?
                         .seed(seed)

@@ -4,12 +4,10 @@
 //! Every function here is pure: it takes our measured values (mm, mm/s, s, %) and returns
 //! [`Comparison`] rows. Nothing here runs a model, so the same rows judge the examples'
 //! runs (`examples/chapter2.rs`, `examples/quickstart.rs`) and the trivial models of
-//! `tests/trivial_models.rs` (a rigid pair, μ without effect, load without effect), which
-//! include this file by path — hence it uses only geardyn's public API.
+//! `tests/trivial_models.rs` (a rigid pair, μ without effect, load without effect).
 //!
 //! The bands ([`BANDS`]): every one two-sided, on the quantity that varies, and too narrow
 //! for a trivial model to pass; a report-only row says why in its tolerance column.
-#![allow(dead_code)]
 
 use geardyn::analysis::{fraction_above, quantile};
 use geardyn::studies::{Comparison, Tolerance};
@@ -22,11 +20,13 @@ use geardyn::Result;
 /// Table 2.1: the backlash half-gap `b` (mm).
 pub const BACKLASH_MM: f64 = 0.05;
 
-/// Section 2.4's friction coefficients and times (s).
+/// Section 2.4's friction coefficients.
 pub const SECTION_2_4_MUS: [f64; 2] = [0.0, 0.04];
+/// Section 2.4's times (s).
 pub const SECTION_2_4_TIMES: [f64; 2] = [0.1, 0.7];
-/// Observables of [`SECTION_2_4`].
+/// Observable δ of [`SECTION_2_4`] (the Chapter 2 pair's first).
 pub const DELTA: usize = 0;
+/// Observable δ̇ of [`SECTION_2_4`].
 pub const DELTA_DOT: usize = 1;
 /// Section 2.4.2's text (Figs. 2.9–2.12): (observable, time index, [mean μ = 0, mean
 /// μ = 0.04], [std μ = 0, std μ = 0.04]), in mm and mm/s (the unit of δ̇ is unstated).
@@ -39,11 +39,13 @@ pub const SECTION_2_4: [(usize, usize, [f64; 2], [f64; 2]); 4] = [
 
 /// Section 2.5's friction coefficients (Tables 2.4–2.5, Figs. 2.16–2.20).
 pub const SECTION_2_5_MUS: [f64; 6] = [0.0, 0.01, 0.02, 0.03, 0.04, 0.05];
-/// Table 2.4: δ (mm) and δ̇ (mm/s assumed) at 0.4 s under the constant load S1.
+/// Table 2.4: δ (mm) at 0.4 s under the constant load S1, at [`SECTION_2_5_MUS`].
 pub const TABLE_2_4_DELTA: [f64; 6] = [0.0515, 0.0431, 0.0511, 0.0515, 0.0508, 0.0453];
+/// Table 2.4: δ̇ (mm/s assumed) at 0.4 s, as [`TABLE_2_4_DELTA`].
 pub const TABLE_2_4_DELTA_DOT: [f64; 6] = [-2.167, -10.59, 7.079, 6.854, -9.459, -28.38];
-/// Table 2.5: percentage of paths with δ ∈ [0.04, 0.055] mm and δ̇ ∈ [−16, 16] at 0.4 s.
+/// Table 2.5: percentage of paths with δ ∈ [0.04, 0.055] mm at 0.4 s.
 pub const TABLE_2_5_DELTA: [f64; 6] = [91.0, 89.0, 85.0, 76.0, 87.0, 85.0];
+/// Table 2.5: percentage of paths with δ̇ ∈ [−16, 16] at 0.4 s.
 pub const TABLE_2_5_DELTA_DOT: [f64; 6] = [80.0, 79.0, 90.0, 90.0, 89.0, 87.0];
 /// Table 2.5's text: the μ of the lowest δ and the lowest δ̇ probability.
 pub const TABLE_2_5_LOWEST: [f64; 2] = [0.03, 0.01];
@@ -57,13 +59,17 @@ pub const ABOVE_S1_PATHS: usize = 100;
 /// (μ = 0.04, the stochastic one also Fig. 2.8's), Fig. 2.8 stochastic at μ = 0, Fig. 2.14
 /// S1 (μ = 0.04).
 pub const FIG_2_6_DETERMINISTIC: f64 = 0.3;
+/// Fig. 2.6 (and 2.8): the stochastic transient at μ = 0.04 (s).
 pub const FIG_2_6_STOCHASTIC: f64 = 0.6;
+/// Fig. 2.8: the stochastic transient at μ = 0 (s).
 pub const FIG_2_8_STOCHASTIC_MU0: f64 = 0.2;
+/// Fig. 2.14: the transient under S1 at μ = 0.04 (s).
 pub const FIG_2_14_S1: f64 = 0.35;
 /// Fig. 2.14: S2 and S3 (two of two paths) not steady by 0.4 s (%).
 pub const FIG_2_14_NOT_STEADY: f64 = 100.0;
 /// Fig. 2.17's text: the two narrowest and the two widest center-distance ranges (μ).
 pub const FIG_2_17_NARROWEST: [f64; 2] = [0.0, 0.02];
+/// Fig. 2.17's text: the two widest center-distance ranges (μ).
 pub const FIG_2_17_WIDEST: [f64; 2] = [0.01, 0.03];
 /// Figs. 2.19–2.20: how far (in standard errors of our mean) the stochastic mean δ̇ must be
 /// from S1's to be "not in the center region around" it.
@@ -80,6 +86,7 @@ pub fn not_steady_floor() -> f64 {
 // ---------------------------------------------------------------------------------------
 
 /// One kind of row: which rows, the band, and why.
+#[derive(Debug, Clone, Copy)]
 pub struct Band {
     /// The rows it applies to.
     pub rows: &'static str,
@@ -182,16 +189,22 @@ pub fn bands_markdown() -> String {
 /// A mean and standard deviation with their standard errors.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Moment {
+    /// Mean.
     pub mean: f64,
+    /// Standard error of the mean.
     pub mean_se: f64,
+    /// Standard deviation.
     pub std: f64,
+    /// Standard error of the standard deviation.
     pub std_se: f64,
 }
 
 /// A percentage and its standard error (points).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Share {
+    /// Percentage.
     pub percent: f64,
+    /// Its standard error (points).
     pub se: f64,
 }
 
@@ -210,8 +223,9 @@ pub struct Transients {
     pub not_steady: Share,
 }
 
-/// The horizons of the runs behind [`Transients`] (s).
+/// The horizon of the white-noise runs behind [`Transients`] (s).
 pub const WHITE_NOISE_HORIZON: f64 = 0.7;
+/// The horizon of the diffusion-load runs behind [`Transients`] (s).
 pub const DIFFUSION_HORIZON: f64 = 0.4;
 
 // ---------------------------------------------------------------------------------------
@@ -501,6 +515,7 @@ pub fn figs_2_19_2_20(measured: &[(f64, f64, f64, f64)]) -> Result<Comparison> {
 
 /// One reproduction target: at least `needed` of the rows whose items start
 /// with one of `prefixes` within their bands.
+#[derive(Debug, Clone, Copy)]
 pub struct Target {
     /// What is asked.
     pub name: &'static str,

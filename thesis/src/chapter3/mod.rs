@@ -1,11 +1,15 @@
-//! Chapter 3 studies shared by the `chapter3` and `calibrate` examples: the standard
-//! deviation of δ (and δ̇) at one time over an ensemble, with its fourth-moment error.
+//! Chapter 3's protocols, shared by the `chapter3` and `calibrate` examples: the times,
+//! step and sensitivity levels of Table 3.4 and Fig. 3.5 with the values they print, and
+//! the standard deviation of δ (and δ̇) at one time over an ensemble, with its
+//! fourth-moment error. The readings of the stochastic driving speed are [`readings`].
 
 use geardyn::ensemble::{Ensemble, EnsembleConfig, NonFinitePolicy};
 use geardyn::integrate::sde::Sra1;
 use geardyn::system::{State, StochasticSystem};
 
-use super::Error;
+use crate::Error;
+
+pub mod readings;
 
 /// The time of Table 3.4 and Figs. 3.5–3.6 (s): the thesis's PDF time.
 pub const T_PDF: f64 = 0.2;
@@ -22,6 +26,7 @@ pub const TABLE_3_4: [[&str; 3]; 3] = [
 /// The λ1 of Fig. 3.5 and the standard deviations its text prints (labelled δ̇, of the
 /// size of a δ in metres).
 pub const LAMBDAS: [f64; 5] = [0.5, 0.75, 1.0, 1.25, 1.5];
+/// The standard deviations Fig. 3.5's text prints at [`LAMBDAS`] (m).
 pub const FIG_3_5: [&str; 5] = [
     "1.4458e-5",
     "1.5137e-5",
@@ -34,8 +39,11 @@ pub const FIG_3_5: [&str; 5] = [
 /// delta-method error.
 #[derive(Debug, Clone, Copy)]
 pub struct Spread {
+    /// Mean.
     pub mean: f64,
+    /// Standard deviation.
     pub std: f64,
+    /// Delta-method standard error of the standard deviation.
     pub std_se: f64,
 }
 

@@ -1,4 +1,4 @@
-//! Chapter 4's Eq. 4.60 protocol shared by the `chapter4` and `calibrate` examples: the
+//! Chapter 4's Eq. 4.60 protocol, shared by the `chapter4` and `calibrate` examples: the
 //! thesis's output grid with its training window [0.25, 0.3] s and test window
 //! [0.35, 0.4] s, and the thesis's split of the mesh period; the procedures are
 //! `geardyn::studies::{CorrectionProtocol, ResponseMoments, fit_correction}`.
@@ -13,7 +13,7 @@ use geardyn::pi::{
 use geardyn::studies::{ResponseMoments, Windows};
 use geardyn::system::{FrictionCoefficients, GeneralPair, Linearise, State};
 
-use super::{Error, Series, Style};
+use crate::Error;
 
 /// The thesis's Eq. 4.60 errors of its corrected method (%): μ1, μ2, σ1, σ2.
 pub const THESIS_EQ_4_60: [f64; 4] = [9.2, 2.25, 7.19, 5.28];
@@ -121,36 +121,6 @@ pub fn fit_correction(
 /// `[μ1, μ2, σ1, σ2]` of the corrected solution at the indices `idx`.
 pub fn corrected_moments(c: &Correction, base: &GaussianSolution, idx: &[usize]) -> [Vec<f64>; 4] {
     ResponseMoments::of_corrected(c, base, idx).into_columns()
-}
-
-/// The length unit for a displacement axis whose largest value is `max_m` (m) and its
-/// density: the first of m, mm, µm, nm in which the axis reads at least 0.1, so that the
-/// axis (below 100 in that unit for the chapter's ranges) and the density in its inverse
-/// (a few tenths to a few tens) keep the same prefix. `(factor from m, unit)`.
-pub fn length_unit(max_m: f64) -> (f64, &'static str) {
-    [(1.0, "m"), (1e3, "mm"), (1e6, "µm"), (1e9, "nm")]
-        .into_iter()
-        .find(|(f, _)| max_m * f >= 0.1)
-        .unwrap_or((1e9, "nm"))
-}
-
-/// The thesis's Eq. 4.60 average error `e` (%) drawn about the window mean `level` of the
-/// Monte Carlo curve over the times `t`: two dashed horizontals at `level (1 ± e/100)`, one
-/// legend entry `label`.
-pub fn band(label: &str, t: &[f64], level: f64, e: f64, colour: usize) -> Vec<Series> {
-    let ends = match (t.first(), t.last()) {
-        (Some(&a), Some(&b)) => [a, b],
-        _ => return Vec::new(),
-    };
-    [1.0, -1.0]
-        .into_iter()
-        .enumerate()
-        .map(|(j, s)| {
-            let y = level * (1.0 + s * e / 100.0);
-            let l = if j == 0 { label } else { "" };
-            Series::line(l, &ends, &[y, y], colour).styled(Style::Dashed)
-        })
-        .collect()
 }
 
 /// The Eq. 4.60 readings of [`eq460_readings`], in order.
