@@ -787,8 +787,8 @@ pub fn chapter3_stochastic_speed(
 ///
 /// # Errors
 ///
-/// [`ConfigError::NotFinite`](geardyn::ConfigError::NotFinite) / [`ConfigError::Negative`](geardyn::ConfigError::Negative) (`eta1`, `eta2`), and
-/// [`ConfigError::NotFinite`](geardyn::ConfigError::NotFinite) (`variance`) if `(η E)²` overflows.
+/// [`ConfigError::NotFinite`] / [`ConfigError::Negative`] (`eta1`, `eta2`), and
+/// [`ConfigError::NotFinite`] (`variance`) if `(η E)²` overflows.
 pub fn chapter3_sensitivity_with(
     values: &Chapter3Values,
     eta1: f64,
