@@ -1286,3 +1286,51 @@ fn splitting_estimates_a_probability_near_one_in_a_million() {
     let ratio = r.steps as f64 / r.crude_steps();
     assert!(ratio < 0.01, "cost ratio {ratio}");
 }
+
+/// A reduction run alone computes no default statistics and sees the same paths: REF-1's
+/// first passage of δ over a level at every step, counted by [`Exceedance`] alone, equals
+/// the counts over the saved paths of the run of the default statistics, path for path,
+/// and both see every path.
+#[test]
+fn a_reduction_alone_counts_the_paths_of_the_default_statistics() {
+    use geardyn::ensemble::Exceedance;
+    let ref1 = presets::ref1().unwrap();
+    let (dt, steps, level) = (presets::REF1_DT, 1000usize, 1.5e-4);
+    let grid: Vec<f64> = (1..=steps).map(|i| i as f64 * dt).collect();
+    let config = EnsembleConfig::new(48, 0.0, &grid, dt)
+        .unwrap()
+        .seed(11)
+        .batch_size(16)
+        .unwrap();
+    let x0 = State::<2>::new(1.2e-4, 0.0);
+    let full = Ensemble::new(&ref1, Sra1, config.clone().save(SavePaths::All))
+        .initial_state(x0)
+        .run()
+        .unwrap();
+    let (saved, alone) = Ensemble::new(&ref1, Sra1, config)
+        .initial_state(x0)
+        .run_with(Exceedance::new(0, level, grid.len()).unwrap())
+        .unwrap();
+    assert!(saved.is_empty());
+    let (mut above, mut first, mut never) = (vec![0u64; steps], vec![0u64; steps], 0u64);
+    for path in full.saved() {
+        let hits: Vec<bool> = path.states.iter().map(|x| x[0] > level).collect();
+        for (g, &h) in hits.iter().enumerate() {
+            above[g] += u64::from(h);
+        }
+        match hits.iter().position(|&h| h) {
+            Some(g) => first[g] += 1,
+            None => never += 1,
+        }
+    }
+    assert_eq!(alone.above(), &above[..]);
+    assert_eq!(alone.first_passage(), &first[..]);
+    assert_eq!(
+        (alone.never(), alone.paths()),
+        (never, full.stats().paths())
+    );
+    assert!(
+        0 < never && never < 48,
+        "some paths cross, some do not: {never}"
+    );
+}

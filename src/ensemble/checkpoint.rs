@@ -42,7 +42,7 @@ where
     S: StochasticSystem<N, M> + Sync,
     Sch: SdeScheme + Send + Sync,
 {
-    let empty = ensemble.empty_stats()?;
+    let empty = ensemble.statistics()?;
     let c = ensemble.config();
     let json = |v: &serde_json::Value| v.to_string();
     let value = serde_json::to_value(&empty).map_err(|e| parse_error("statistics", &e))?;

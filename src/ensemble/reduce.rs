@@ -51,8 +51,9 @@ impl<'a> PathOutputs<'a> {
 /// [`super::ExactSum`]s; a plain floating-point sum would depend on the order).
 ///
 /// [`EnsembleStats`] is the default reduction ([`super::Ensemble::run`]); [`Exceedance`]
-/// counts level crossings and first-passage times; [`super::Ensemble::run_with`] runs any.
-/// Paths excluded as non-finite ([`super::NonFinitePolicy::Exclude`]) are not pushed.
+/// counts level crossings and first-passage times; [`super::Ensemble::run_with`] runs any
+/// in its place (pair them for several), and then computes nothing else. Paths excluded
+/// as non-finite ([`super::NonFinitePolicy::Exclude`]) are not pushed.
 ///
 /// ```
 /// use geardyn::ensemble::{PathOutputs, Reduction};
@@ -157,7 +158,7 @@ impl<A: Reduction, B: Reduction> Reduction for (A, B) {
     }
 }
 
-/// The reduction that keeps nothing (a run of [`EnsembleStats`] alone).
+/// The reduction that keeps nothing (the checks of a run of [`EnsembleStats`]).
 #[derive(Debug, Clone, Copy, Default)]
 pub(crate) struct Nothing;
 
@@ -183,11 +184,11 @@ impl Reduction for Nothing {
 /// let grid = [0.002, 0.004, 0.006];
 /// let config = EnsembleConfig::new(32, 0.0, &grid, 1e-5)?.seed(3);
 /// // δ (observable 0) beyond the half-gap 5e-5: teeth in contact
-/// let (result, contact) = Ensemble::new(&ref1, Sra1, config)
+/// let (_, contact) = Ensemble::new(&ref1, Sra1, config)
 ///     .run_with(Exceedance::new(0, 5e-5, grid.len())?)?;
 /// assert_eq!(contact.paths(), 32);
 /// assert_eq!(contact.first_passage().iter().sum::<u64>() + contact.never(), 32);
-/// assert!(contact.above()[2] <= 32 && result.stats().moments(0, 2).count() == 32);
+/// assert!(contact.above()[2] <= 32);
 /// # Ok::<(), geardyn::Error>(())
 /// ```
 #[derive(Debug, Clone, PartialEq)]

@@ -114,9 +114,9 @@ where
 ///
 /// let ref1 = geardyn::presets::ref1()?;
 /// let config = EnsembleConfig::new(40, 0.0, &[0.002], 1e-5)?.seed(1);
-/// let (result, groups) =
-///     Ensemble::new(&ref1, Sra1, config).run_with(GroupedMoments::new(10, 0, 0)?)?;
-/// assert_eq!(groups.all()?, *result.stats().moments(0, 0));
+/// let ensemble = Ensemble::new(&ref1, Sra1, config);
+/// let (_, groups) = ensemble.run_with(GroupedMoments::new(10, 0, 0)?)?;
+/// assert_eq!(groups.all()?, *ensemble.run()?.stats().moments(0, 0));
 /// assert_eq!(groups.without(3)?.count(), 36);
 /// # Ok::<(), geardyn::Error>(())
 /// ```

@@ -179,11 +179,10 @@ where
                             _ => Some((index, time)),
                         };
                     }
-                    NonFinitePolicy::Exclude => acc.stats.add_excluded(1),
+                    NonFinitePolicy::Exclude => acc.excluded += 1,
                 }
                 continue;
             }
-            acc.stats.push_path(record);
             acc.reduction.push_path(&PathOutputs {
                 index,
                 times: &c.grid,

@@ -171,9 +171,11 @@ impl<const N: usize> EnsembleResult<N> {
     }
 }
 
+/// What a run (or one worker's share of it) has gathered.
 struct Partial<const N: usize, R> {
-    stats: EnsembleStats,
     reduction: R,
+    /// Paths excluded as non-finite ([`NonFinitePolicy::Exclude`]).
+    excluded: u64,
     saved: Vec<SavedPath<N>>,
     failure: Option<(u64, f64)>,
     /// The error of the first failed batch (by its first path), if any.
@@ -369,11 +371,11 @@ where
         Ok(())
     }
 
-    /// The statistics of no path of this run, after every check [`Ensemble::run`] makes
-    /// before anything runs: what a shard of it must agree with.
-    #[cfg(feature = "serde")]
-    pub(crate) fn empty_stats(&self) -> Result<EnsembleStats> {
-        let names = self.validate(&Nothing)?;
+    /// The default statistics of this run with no path in them, after every check
+    /// [`Ensemble::run`] makes before anything runs: the reduction it runs, and what a
+    /// shard of it must agree with.
+    pub(crate) fn statistics(&self) -> Result<EnsembleStats> {
+        let names = self.validate(&Nothing, true)?;
         let c = &self.config;
         EnsembleStats::new(
             &c.grid,
@@ -386,7 +388,9 @@ where
         )
     }
 
-    /// Run the ensemble.
+    /// Run the ensemble and compute its default statistics: the moments of every
+    /// observable at every output time, with the histograms and quantile sketches the
+    /// configuration asks for ([`EnsembleStats`]).
     ///
     /// # Errors
     ///
@@ -398,23 +402,40 @@ where
     /// While running: [`RunError::TooManySteps`](crate::RunError::TooManySteps) when the budget is spent,
     /// [`RunError::NonFinitePath`](crate::RunError::NonFinitePath) under [`NonFinitePolicy::Stop`].
     pub fn run(&self) -> Result<EnsembleResult<N>> {
-        self.run_with(Nothing).map(|(result, _)| result)
+        let stats = self.statistics()?;
+        let names = stats.names().to_vec();
+        let run = self.reduce(names, stats)?;
+        let mut stats = run.reduction;
+        stats.add_range(self.config.start, self.config.end);
+        stats.add_excluded(run.excluded);
+        Ok(EnsembleResult {
+            stats,
+            saved: run.saved,
+        })
     }
 
-    /// Run the ensemble and also reduce its paths with `reduction` (an empty accumulator:
-    /// each worker starts from a copy of it, and the copies are merged at the end). The
-    /// statistics are those of [`Ensemble::run`]; the reduction sees every path that
-    /// enters them, once.
+    /// Run the ensemble and reduce its paths with `reduction` alone (an empty
+    /// accumulator: each worker starts from a copy of it, and the copies are merged at the
+    /// end): the default statistics of [`Ensemble::run`] are not computed, nor the
+    /// histograms and quantiles of the configuration. The reduction sees every path that
+    /// [`Ensemble::run`] would summarise, once; the saved paths
+    /// ([`EnsembleConfig::save`]) come with it, by increasing index.
     ///
     /// # Errors
     ///
-    /// Those of [`Ensemble::run`], and those of [`Reduction::check`] (before anything
-    /// runs) and [`Reduction::merge`].
-    pub fn run_with<R: Reduction>(&self, reduction: R) -> Result<(EnsembleResult<N>, R)> {
-        let names = self.validate(&reduction)?;
+    /// Those of [`Ensemble::run`] but the statistics' own (histogram observables, sizes),
+    /// and those of [`Reduction::check`] (before anything runs) and [`Reduction::merge`].
+    pub fn run_with<R: Reduction>(&self, reduction: R) -> Result<(Vec<SavedPath<N>>, R)> {
+        let names = self.validate(&reduction, false)?;
+        let run = self.reduce(names, reduction)?;
+        Ok((run.saved, run.reduction))
+    }
+
+    /// Run the paths of the configuration's range through `reduction` (checked by
+    /// [`Ensemble::validate`]; `names` are the observables').
+    fn reduce<R: Reduction>(&self, names: Vec<String>, reduction: R) -> Result<Partial<N, R>> {
         let c = &self.config;
         let nt = c.grid.len();
-        let fingerprint = self.fingerprint();
         // The batch's records (`paths × output times × observables`) stay within the
         // sample limit; the batch size never changes the numbers.
         let per_path = (nt * names.len()).max(1);
@@ -425,16 +446,8 @@ where
         let empty = || -> Result<Partial<N, R>> {
             Ok(Partial {
                 reduction: reduction.clone(),
-                stats: EnsembleStats::new(
-                    &c.grid,
-                    names.clone(),
-                    c.seed,
-                    fingerprint.clone(),
-                    &c.histograms,
-                    &c.histograms_2d,
-                    &c.quantiles,
-                )?,
                 saved: Vec::new(),
+                excluded: 0,
                 failure: None,
                 error: None,
             })
@@ -470,8 +483,8 @@ where
         };
         let merge = |a: Result<Partial<N, R>>, b: Result<Partial<N, R>>| -> Result<Partial<N, R>> {
             let (mut a, b) = (a?, b?);
-            a.stats.absorb(&b.stats)?;
             a.reduction.merge(&b.reduction)?;
+            a.excluded += b.excluded;
             a.saved.extend(b.saved);
             a.failure = match (a.failure, b.failure) {
                 (Some(x), Some(y)) => Some(if y.0 < x.0 { y } else { x }),
@@ -495,15 +508,13 @@ where
         if let Some((index, time)) = partial.failure {
             return Err(Error::Run(RunError::NonFinitePath { index, time }));
         }
-        let mut saved = partial.saved;
-        saved.sort_by_key(|p| p.index);
-        let mut stats = partial.stats;
-        stats.add_range(c.start, c.end);
-        Ok((EnsembleResult { stats, saved }, partial.reduction))
+        partial.saved.sort_by_key(|p| p.index);
+        Ok(partial)
     }
 
-    /// Everything checked before a run; the observables' names.
-    fn validate<R: Reduction>(&self, reduction: &R) -> Result<Vec<String>> {
+    /// Everything checked before a run (with the default `statistics` or without); the
+    /// observables' names.
+    fn validate<R: Reduction>(&self, reduction: &R, statistics: bool) -> Result<Vec<String>> {
         match &self.source {
             Source::Shared(sys) => self.scheme.check(*sys)?,
             Source::Family(build) => {
@@ -519,37 +530,37 @@ where
                 min: 1,
             }));
         }
-        for spec in self
-            .config
-            .histograms
-            .iter()
-            .chain(self.config.histograms_2d.iter().flat_map(|s| [&s.x, &s.y]))
-        {
-            if spec.observable >= names.len() {
+        let c = &self.config;
+        if statistics {
+            let specs_2d = c.histograms_2d.iter().flat_map(|s| [&s.x, &s.y]);
+            for spec in c.histograms.iter().chain(specs_2d) {
+                if spec.observable >= names.len() {
+                    return Err(Error::Config(ConfigError::IndexOutOfRange {
+                        name: "histogram observable",
+                        index: spec.observable,
+                        len: names.len(),
+                    }));
+                }
+            }
+            if let Some(q) = c.quantiles.iter().find(|q| q.observable >= names.len()) {
                 return Err(Error::Config(ConfigError::IndexOutOfRange {
-                    name: "histogram observable",
-                    index: spec.observable,
+                    name: "quantile observable",
+                    index: q.observable,
                     len: names.len(),
                 }));
             }
         }
-        let c = &self.config;
-        if let Some(q) = c.quantiles.iter().find(|q| q.observable >= names.len()) {
-            return Err(Error::Config(ConfigError::IndexOutOfRange {
-                name: "quantile observable",
-                index: q.observable,
-                len: names.len(),
-            }));
-        }
         let nt = c.grid.len();
         reduction.check(nt, names.len())?;
-        check_sizes(
-            nt,
-            names.len(),
-            &c.histograms,
-            &c.histograms_2d,
-            &c.quantiles,
-        )?;
+        if statistics {
+            check_sizes(
+                nt,
+                names.len(),
+                &c.histograms,
+                &c.histograms_2d,
+                &c.quantiles,
+            )?;
+        }
         check::product(
             "saved paths × output times",
             &[self.saved_count(), nt],
