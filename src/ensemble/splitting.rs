@@ -121,13 +121,7 @@ impl Splitting {
     /// (`step`); [`ConfigError::StepLargerThanHorizon`]; [`ConfigError::TooLarge`]
     /// (`particles × steps`) if the paths would store more than [`MAX_SAMPLES`] states.
     pub fn new(particles: usize, t0: f64, t_end: f64, step: f64, level: f64) -> Result<Self> {
-        if particles < 2 {
-            return Err(Error::Config(ConfigError::TooFew {
-                name: "particles",
-                value: particles,
-                min: 2,
-            }));
-        }
+        check::at_least("particles", particles, 2)?;
         check::interval(t0, t_end)?;
         check::positive("step", step)?;
         check::finite("level", level)?;

@@ -66,13 +66,7 @@ pub fn jackknife<const K: usize, F>(
 where
     F: FnMut(Option<usize>) -> Result<[f64; K]>,
 {
-    if groups < 2 {
-        return Err(Error::Config(ConfigError::TooFew {
-            name: "groups",
-            value: groups,
-            min: 2,
-        }));
-    }
+    crate::check::at_least("groups", groups, 2)?;
     crate::error::check::size("jackknife groups", groups, MAX_JACKKNIFE_GROUPS)?;
     let full = statistic(None)?;
     let mut replicates = Vec::with_capacity(groups);
@@ -187,13 +181,7 @@ impl GroupedMoments {
     /// [`ConfigError::TooFew`] (`groups`) below 2, [`ConfigError::TooLarge`] (`jackknife
     /// groups`) above [`MAX_JACKKNIFE_GROUPS`].
     pub fn new(groups: usize, output: usize, observable: usize) -> Result<Self> {
-        if groups < 2 {
-            return Err(Error::Config(ConfigError::TooFew {
-                name: "groups",
-                value: groups,
-                min: 2,
-            }));
-        }
+        crate::check::at_least("groups", groups, 2)?;
         crate::error::check::size("jackknife groups", groups, MAX_JACKKNIFE_GROUPS)?;
         Ok(Self {
             output,
@@ -260,13 +248,7 @@ impl GroupedMoments {
 impl Reduction for GroupedMoments {
     fn check(&self, outputs: usize, observables: usize) -> Result<()> {
         // a deserialised value may hold any number of groups
-        if self.groups.len() < 2 {
-            return Err(Error::Config(ConfigError::TooFew {
-                name: "groups",
-                value: self.groups.len(),
-                min: 2,
-            }));
-        }
+        crate::check::at_least("groups", self.groups.len(), 2)?;
         if self.output >= outputs {
             return Err(Error::Config(ConfigError::IndexOutOfRange {
                 name: "output time",

@@ -430,13 +430,7 @@ impl NoisyOptions {
     ///
     /// [`ConfigError::TooFew`] (`samples_per_period`) below 2.
     pub fn samples_per_period(self, samples: usize) -> Result<Self> {
-        if samples < 2 {
-            return Err(Error::Config(ConfigError::TooFew {
-                name: "samples_per_period",
-                value: samples,
-                min: 2,
-            }));
-        }
+        check::at_least("samples_per_period", samples, 2)?;
         Ok(Self {
             samples: Some(samples),
             ..self
@@ -614,13 +608,7 @@ impl SpeedSweep {
     ///
     /// [`ConfigError::TooFew`] (`samples_per_period`), [`ConfigError::TooLarge`].
     pub fn samples_per_period(self, samples: usize) -> Result<Self> {
-        if samples < 2 {
-            return Err(Error::Config(ConfigError::TooFew {
-                name: "samples_per_period",
-                value: samples,
-                min: 2,
-            }));
-        }
+        check::at_least("samples_per_period", samples, 2)?;
         self.check_samples(self.settle, self.window, samples)?;
         Ok(Self { samples, ..self })
     }
@@ -667,13 +655,7 @@ impl SpeedSweep {
 
     fn check_window(&self, window: usize, max_period: usize) -> Result<()> {
         let min = max_period.saturating_mul(2);
-        if window < min {
-            return Err(Error::Config(ConfigError::TooFew {
-                name: "window",
-                value: window,
-                min,
-            }));
-        }
+        check::at_least("window", window, min)?;
         Ok(())
     }
     fn check_samples(&self, settle: usize, window: usize, samples: usize) -> Result<()> {

@@ -523,13 +523,7 @@ where
             }
         }
         let names = self.names();
-        if names.is_empty() {
-            return Err(Error::Config(ConfigError::TooFew {
-                name: "observables",
-                value: 0,
-                min: 1,
-            }));
-        }
+        check::at_least("observables", names.len(), 1)?;
         let c = &self.config;
         if statistics {
             let specs_2d = c.histograms_2d.iter().flat_map(|s| [&s.x, &s.y]);
