@@ -2,11 +2,14 @@
 
 use std::sync::atomic::{AtomicU64, Ordering};
 
-use crate::error::{Error, Result, RunError};
+use crate::error::Result;
+#[cfg(feature = "rayon")]
+use crate::error::{Error, RunError};
 use crate::integrate::sde::SdeScheme;
 use crate::system::StochasticSystem;
 
 use super::{Ensemble, Partial};
+
 /// The smallest batch the [`Dispenser`] hands out near the end of a run (unless the
 /// configured batch is smaller).
 const MIN_TAIL_BATCH: u64 = 32;
