@@ -4,7 +4,7 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use geardyn::integrate::{DormandPrince, DormandPrinceOptions, Rk4, Tolerances};
+use geardyn::integrate::{DormandPrince, DormandPrinceOptions, Rk4, Stepper, Tolerances};
 use geardyn::system::State;
 
 use geardyn::testing::PiecewiseOscillator as SquareWave;
@@ -59,7 +59,7 @@ fn benches(c: &mut Criterion) {
             b.iter(|| {
                 DormandPrince::new(&SYS, 0.0, black_box(x0), 10.0, opt)
                     .unwrap()
-                    .solve_to_grid(&grid)
+                    .dense_to_grid(&grid)
                     .unwrap()
             })
         });

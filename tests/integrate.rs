@@ -5,7 +5,7 @@
 mod common;
 
 use geardyn::integrate::{
-    Direction, DormandPrince, DormandPrinceOptions, EventFn, Rk4, StepOutcome, Threshold,
+    Direction, DormandPrince, DormandPrinceOptions, EventFn, Rk4, StepOutcome, Stepper, Threshold,
     Tolerances,
 };
 use geardyn::system::{State, System};
@@ -121,7 +121,7 @@ fn dopri_meets_tolerance_on_damped_oscillator() {
     let rtol = 1e-8;
     let grid = uniform_grid(0.0, 10.0, 1000);
     let dp = DormandPrince::new(&OSC, 0.0, x0(), 10.0, options(rtol, 1e-14)).unwrap();
-    let xs = dp.solve_to_grid(&grid).unwrap();
+    let xs = dp.dense_to_grid(&grid).unwrap();
     assert_eq!(xs.len(), grid.len());
     let exact: Vec<State<2>> = grid.iter().map(|&t| flow(OSC.c, OSC.k, x0(), t)).collect();
     let e = scaled_error(&xs, &exact, rtol);
@@ -205,7 +205,7 @@ fn dopri_meets_tolerance_on_square_wave() {
     let grid = uniform_grid(0.0, t1, 500);
     let exact: Vec<State<2>> = grid.iter().map(|&t| SQUARE.exact(x0(), t)).collect();
     let dp = DormandPrince::new(&SQUARE, 0.0, x0(), t1, options(rtol, 1e-14)).unwrap();
-    let xs = dp.solve_to_grid(&grid).unwrap();
+    let xs = dp.dense_to_grid(&grid).unwrap();
     let e = scaled_error(&xs, &exact, rtol);
     println!("DOPRI square wave: max error / (rtol · amplitude) = {e:.3}");
     assert!(e < 5.0, "scaled error {e}");
@@ -744,7 +744,7 @@ proptest! {
             }
         }
         let dp = DormandPrince::new(&OSC, 0.0, x0(), 1.0, options(1e-6, 1e-9)).unwrap();
-        let got_dp = dp.solve_to_grid(&grid);
+        let got_dp = dp.dense_to_grid(&grid);
         let got_rk = Rk4::new(1e-3).unwrap().solve_to_grid(&OSC, x0(), &grid);
         let first_bad = |g: &[f64]| g.iter().position(|v| !v.is_finite());
         for got in [got_dp.map(|v| v.len()), got_rk.map(|v| v.len())] {
@@ -778,7 +778,7 @@ proptest! {
 fn dopri_grid_outside_horizon() {
     for bad in [-0.1_f64, 1.5] {
         let dp = DormandPrince::new(&OSC, 0.0, x0(), 1.0, options(1e-6, 1e-9)).unwrap();
-        let got = dp.solve_to_grid(&[bad.min(0.5), bad.max(0.5)]);
+        let got = dp.dense_to_grid(&[bad.min(0.5), bad.max(0.5)]);
         assert!(
             matches!(got, Err(Error::Config(ConfigError::TimeOutOfRange { time, start: 0.0, end: 1.0 })) if time == bad),
             "{got:?}"
@@ -903,7 +903,7 @@ fn dopri_grid_matches_solve() {
     // At the step ends the grid values are the step states themselves.
     let xs = DormandPrince::new(&SQUARE, 0.0, x0(), t1, options(rtol, 1e-13))
         .unwrap()
-        .solve_to_grid(&path.t)
+        .dense_to_grid(&path.t)
         .unwrap();
     assert_eq!(xs, path.x);
     // Between step ends: the dense output agrees with the exact solution to the tolerance,
@@ -911,7 +911,7 @@ fn dopri_grid_matches_solve() {
     let grid = uniform_grid(0.0, t1, 777);
     let xs = DormandPrince::new(&SQUARE, 0.0, x0(), t1, options(rtol, 1e-13))
         .unwrap()
-        .solve_to_grid(&grid)
+        .dense_to_grid(&grid)
         .unwrap();
     let exact: Vec<State<2>> = grid.iter().map(|&t| SQUARE.exact(x0(), t)).collect();
     let e = scaled_error(&xs, &exact, rtol);
@@ -920,7 +920,7 @@ fn dopri_grid_matches_solve() {
     // Grid not starting at t0 is fine: only the requested times are returned.
     let xs2 = DormandPrince::new(&SQUARE, 0.0, x0(), t1, options(rtol, 1e-13))
         .unwrap()
-        .solve_to_grid(&grid[100..])
+        .dense_to_grid(&grid[100..])
         .unwrap();
     assert_eq!(xs2.as_slice(), &xs[100..]);
 }
@@ -989,7 +989,7 @@ fn rk4_grid_agrees_with_solve() {
 
 mod contract {
     use super::*;
-    use geardyn::integrate::{illinois_root, observe, Clock, Observer, Stepper, TimeGrid};
+    use geardyn::integrate::{illinois_root, observe, Clock, Observer, TimeGrid};
 
     fn square_wave() -> SquareWave {
         SquareWave {

@@ -12,7 +12,7 @@ use geardyn::integrate::sde::{
     solve_on_path, BrownianPath, EulerMaruyama, Increment, Milstein, SdeScheme, SdeSolver, Sra1,
     Sra3, StochasticHeun, SymplecticEuler,
 };
-use geardyn::integrate::StepOutcome;
+use geardyn::integrate::{StepOutcome, Stepper as _};
 use geardyn::system::{Calculus, State, StochasticSystem, System};
 use geardyn::Error;
 use geardyn::{ConfigError, RunError};

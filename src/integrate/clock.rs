@@ -7,6 +7,31 @@ use crate::system::System;
 /// Most discontinuities skipped at once when several lie within the merge distance.
 const MAX_MERGED: usize = 64;
 
+/// The part of the merge distance proportional to the nominal step.
+const MERGE_PER_STEP: f64 = 1e-12;
+
+/// The part of the merge distance in units of `ε |t|`.
+const MERGE_ULPS: f64 = 4.0;
+
+/// The merge distance of the crate: two times closer than
+/// `1e-12 h + 4 ε max(|a|, |b|)` count as one (`h` the nominal step, 0 for an adaptive
+/// stepper; `a`, `b` the times compared). It absorbs the rounding of step ends, so no
+/// sliver step is left before a target or a discontinuity.
+#[inline]
+pub(crate) fn merge_distance(h: f64, a: f64, b: f64) -> f64 {
+    MERGE_PER_STEP * h + MERGE_ULPS * f64::EPSILON * a.abs().max(b.abs())
+}
+
+/// Where the next step ends ([`Clock::plan`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Landing {
+    /// The end of the step.
+    pub(crate) end: f64,
+    /// Whether the end is a discontinuity: the last stage is nudged inside the step and
+    /// the clock is told with [`Clock::landed`].
+    pub(crate) switch: bool,
+}
+
 /// The first known discontinuity strictly after `t`; `+∞` when there is none or the
 /// system's answer is unusable (NaN, not after `t`).
 #[inline]
@@ -25,8 +50,11 @@ fn next_after<S: System<N>, const N: usize>(system: &S, t: f64) -> f64 {
 /// whether the current time sits on one ([`Clock::at_start`]). Discontinuities closer to
 /// the current time than the *merge distance* a stepper passes count as being at the
 /// current time (they are skipped, at most 64 at once): the stepper lands on one target
-/// for all of them. The merge distances of the crate's steppers are `1e-12 |h| + 16 ε |t|`
-/// (RK4), `16 ε |t|` (Dormand–Prince) and `1e-12 h + 4 ε |t|` (SDE schemes).
+/// for all of them. Every stepper of the crate uses one merge distance,
+/// `1e-12 h + 4 ε |t|` (`h` the nominal step, 0 for Dormand–Prince), and one planner for
+/// the end of its next step: the earliest of its nominal end, the next discontinuity and
+/// its target, snapped onto the target (or else the discontinuity) within the merge
+/// distance.
 ///
 /// A step that ends on a discontinuity evaluates its last stage [`Clock::inside`] before
 /// it, and the step that starts there its first stage as far after it, so every stage of
@@ -154,7 +182,7 @@ impl Clock {
     }
 
     /// The clock of a run forward from `t0` (never fails).
-    pub fn forward<S: System<N>, const N: usize>(system: &S, t0: f64, merge: f64) -> Self {
+    pub(crate) fn forward<S: System<N>, const N: usize>(system: &S, t0: f64, merge: f64) -> Self {
         let below = t0.next_down();
         let before = if below.is_finite() {
             next_after(system, below)
@@ -173,7 +201,7 @@ impl Clock {
     }
 
     /// A clock that knows no discontinuity (to step blindly across them).
-    pub fn disabled(forward: bool) -> Self {
+    pub(crate) fn disabled(forward: bool) -> Self {
         Self {
             forward,
             enabled: false,
@@ -199,27 +227,10 @@ impl Clock {
         self.at_start
     }
 
-    /// Whether the clock runs forward in time.
-    #[inline]
-    pub fn is_forward(&self) -> bool {
-        self.forward
-    }
-
     /// Whether the clock tracks discontinuities ([`Clock::disabled`] does not).
     #[inline]
-    pub fn is_enabled(&self) -> bool {
+    pub(crate) fn is_enabled(&self) -> bool {
         self.enabled
-    }
-
-    /// How far ahead of the current time `t` the next discontinuity lies, in the
-    /// direction of the run (`+∞` if there is none).
-    #[inline]
-    pub fn ahead(&self, t: f64) -> f64 {
-        if self.forward {
-            self.next - t
-        } else {
-            t - self.next
-        }
     }
 
     /// A step landed on a discontinuity at `t`: the next one is looked up (those within
@@ -256,7 +267,23 @@ impl Clock {
     /// start, `on_switch` for the end), the step's ends otherwise.
     #[inline]
     pub fn stage_ends(t: f64, t_next: f64, at_start: bool, on_switch: bool) -> (f64, f64) {
-        let h = t_next - t;
+        Self::stage_times(t, t_next, t_next - t, at_start, on_switch)
+    }
+
+    /// The nudge rule: the first and last stage times of a step from `t` to `end` of
+    /// signed length `h`, each moved [`Clock::inside`] the step when that end is one-sided
+    /// (`at_start`, `on_switch`). The fixed-step SDE schemes treat both ends of every step
+    /// as one-sided (`end = t + h`, both flags set); Dormand–Prince nudges the derivative it
+    /// carries into a step from a discontinuity by the room to its next target (`h`), the
+    /// step's length being chosen after it.
+    #[inline]
+    pub(crate) fn stage_times(
+        t: f64,
+        end: f64,
+        h: f64,
+        at_start: bool,
+        on_switch: bool,
+    ) -> (f64, f64) {
         let first = if !at_start {
             t
         } else if h >= 0.0 {
@@ -265,13 +292,43 @@ impl Clock {
             t - Self::inside(t, h)
         };
         let last = if !on_switch {
-            t_next
+            end
         } else if h >= 0.0 {
-            t_next - Self::inside(t_next, h)
+            end - Self::inside(end, h)
         } else {
-            t_next + Self::inside(t_next, h)
+            end + Self::inside(end, h)
         };
         (first, last)
+    }
+
+    /// The landing planner: the end of the next step, in the direction of the run, of a
+    /// stepper whose nominal step would end at `nominal` and which must land on `target`
+    /// (an output time or the stop time). The end is the earliest of `nominal`, the next
+    /// discontinuity [`Clock::next`] and `target`; an end within `merge` before `target` is
+    /// moved onto it, or else one within `merge` before the discontinuity onto that. The end
+    /// is a switch when the discontinuity lies no more than `merge` past it (then it is
+    /// taken to happen at the end).
+    #[inline]
+    pub(crate) fn plan(&self, nominal: f64, target: f64, merge: f64) -> Landing {
+        let d = self.next;
+        let dir = if self.forward { 1.0 } else { -1.0 };
+        let mut end = if self.forward {
+            nominal.min(d).min(target)
+        } else {
+            nominal.max(d).max(target)
+        };
+        if dir * (target - end) <= merge {
+            end = target;
+        } else if dir * (d - end) <= merge {
+            end = d;
+        }
+        let switch = self.enabled
+            && if self.forward {
+                d <= end + merge
+            } else {
+                d >= end - merge
+            };
+        Landing { end, switch }
     }
 
     fn skip_forward<S: System<N>, const N: usize>(&mut self, system: &S, t: f64, merge: f64) {
@@ -299,5 +356,122 @@ impl Clock {
             k += 1;
         }
         self.next = self.behind.last().copied().unwrap_or(f64::NEG_INFINITY);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::system::State;
+
+    /// One discontinuity, at `self.0`.
+    #[derive(Debug)]
+    struct SwitchAt(f64);
+
+    impl System<1> for SwitchAt {
+        type Coeffs = ();
+        const OBSERVABLES: &'static [&'static str] = &["x"];
+        fn coeffs(&self, _t: f64) {}
+        fn drift(&self, _t: f64, _c: &(), _x: &State<1>, out: &mut State<1>) {
+            out[0] = 0.0;
+        }
+        fn next_discontinuity(&self, t: f64) -> Option<f64> {
+            (t < self.0).then_some(self.0)
+        }
+        fn observe(&self, _t: f64, x: &State<1>, out: &mut [f64]) {
+            out[0] = x[0];
+        }
+    }
+
+    /// The nominal step of the cases.
+    const H: f64 = 0.1;
+
+    fn merge() -> f64 {
+        merge_distance(H, 1.0, 5.0)
+    }
+
+    /// The landing of a forward step from 0.9 with nominal end `nominal` toward `target`,
+    /// the discontinuity at `d`.
+    fn plan(d: f64, nominal: f64, target: f64) -> Landing {
+        Clock::forward(&SwitchAt(d), 0.9, merge()).plan(nominal, target, merge())
+    }
+
+    fn landing(end: f64, switch: bool) -> Landing {
+        Landing { end, switch }
+    }
+
+    #[test]
+    fn merge_distance_is_one_rule() {
+        assert_eq!(merge(), 1e-12 * H + 4.0 * f64::EPSILON * 5.0);
+        assert_eq!(merge_distance(0.0, -3.0, 2.0), 12.0 * f64::EPSILON);
+    }
+
+    #[test]
+    fn planner_lands_on_a_discontinuity_within_the_merge_distance() {
+        let (n, m) = (1.0, merge());
+        // just inside the merge distance past the nominal end: stretched onto it
+        assert_eq!(plan(n + 0.5 * m, n, 5.0), landing(n + 0.5 * m, true));
+        // just outside: the nominal step, no switch
+        assert_eq!(plan(n + 2.0 * m, n, 5.0), landing(n, false));
+        // exactly on the nominal end
+        assert_eq!(plan(n, n, 5.0), landing(n, true));
+        // just before it: shortened onto it
+        assert_eq!(plan(n - 0.5 * m, n, 5.0), landing(n - 0.5 * m, true));
+    }
+
+    #[test]
+    fn planner_lands_on_a_target_closer_than_one_step() {
+        let (n, m, target) = (1.0, merge(), 0.93);
+        assert_eq!(plan(3.0, n, target), landing(target, false));
+        // a discontinuity within the merge distance of the target happens at the target
+        assert_eq!(plan(target + 0.5 * m, n, target), landing(target, true));
+        assert_eq!(plan(target - 0.5 * m, n, target), landing(target, true));
+        assert_eq!(plan(target, n, target), landing(target, true));
+        // a nominal end within the merge distance before the target is stretched onto it
+        assert_eq!(plan(3.0, target - 0.5 * m, target), landing(target, false));
+        assert_eq!(
+            plan(3.0, target - 2.0 * m, target),
+            landing(target - 2.0 * m, false)
+        );
+    }
+
+    #[test]
+    fn planner_runs_backward_and_blind() {
+        let m = merge();
+        let back = Clock::new(&SwitchAt(0.5), 2.0, 0.0, m, 100).unwrap();
+        assert_eq!(back.plan(0.5 + 0.5 * m, 0.0, m), landing(0.5, true));
+        assert_eq!(back.plan(0.6, 0.0, m), landing(0.6, false));
+        assert_eq!(back.plan(0.3, 0.4, m), landing(0.5, true));
+        let blind = Clock::disabled(true);
+        assert_eq!(
+            blind.plan(1.0, 1.0 + 0.5 * m, m),
+            landing(1.0 + 0.5 * m, false)
+        );
+    }
+
+    #[test]
+    fn stage_ends_are_nudged_on_a_switch_only() {
+        let inside = 8.0 * f64::EPSILON;
+        assert_eq!(Clock::inside(1.0, H), inside);
+        // a step from 0.9 landing on a switch at 1: the last stage just before it
+        let switch = plan(1.0, 1.0, 5.0);
+        assert!(switch.switch);
+        let (first, last) = Clock::stage_ends(0.9, switch.end, false, switch.switch);
+        assert_eq!((first, last), (0.9, 1.0 - inside));
+        // the step from the switch: the first stage just after it
+        let (first, last) = Clock::stage_ends(1.0, 1.1, true, false);
+        assert_eq!((first, last), (1.0 + inside, 1.1));
+        assert_eq!(Clock::stage_ends(0.9, 1.0, false, false), (0.9, 1.0));
+        // backward, both ends on switches
+        let (first, last) = Clock::stage_ends(1.0, 0.9, true, true);
+        assert_eq!((first, last), (1.0 - inside, 0.9 + Clock::inside(0.9, -H)));
+        // the SDE schemes' steps: both ends one-sided, the end at `t + h`
+        let (t, h) = (0.9, H);
+        assert_eq!(
+            Clock::stage_times(t, t + h, h, true, true),
+            (t + Clock::inside(t, h), (t + h) - Clock::inside(t + h, h))
+        );
+        // a step shorter than 32 ulps is nudged by a quarter of its length
+        assert_eq!(Clock::inside(1.0, 4.0 * f64::EPSILON), f64::EPSILON);
     }
 }

@@ -5,7 +5,7 @@ use crate::system::{State, System};
 
 use super::event::{illinois, refine_root, sign, Direction};
 use super::rk4::check_state;
-use super::{all_finite, Clock, Event, StepOutcome, Stepper, TimeGrid, Trajectory};
+use super::{all_finite, merge_distance, Clock, Event, Landing, StepOutcome, Stepper, TimeGrid};
 
 /// Relative and absolute tolerances of an adaptive integrator.
 ///
@@ -135,7 +135,8 @@ const EXPO1: f64 = 0.2 - BETA * 0.75;
 /// # Discontinuities
 ///
 /// Steps are clipped to end exactly on [`System::next_discontinuity`] and on `t_end`
-/// (a step within 1 % of such a target is stretched to it). After landing on a
+/// (a step within 1 % of such a target is stretched to it; the [`Clock`] plans the
+/// landing as for every stepper, with the merge distance `4 ε |t|`). After landing on a
 /// discontinuity the first-same-as-last derivative is evaluated afresh (just after the
 /// jump) and [`StepOutcome::Discontinuity`] is returned.
 ///
@@ -159,7 +160,7 @@ const EXPO1: f64 = 0.2 - BETA * 0.75;
 /// keeps the sign the function had before, so a crossing counts only when the function
 /// reaches the strict opposite sign, and the root just located is never found again.
 /// A function that crosses zero twice within one step is not seen (limit `max_step`).
-/// A terminal event makes every later [`DormandPrince::step`] return
+/// A terminal event makes every later [`Stepper::step`] return
 /// [`StepOutcome::Finished`].
 ///
 /// # Non-finite states
@@ -171,7 +172,9 @@ const EXPO1: f64 = 0.2 - BETA * 0.75;
 /// # Example
 ///
 /// ```
-/// use geardyn::integrate::{DormandPrince, DormandPrinceOptions, StepOutcome, Threshold, Tolerances};
+/// use geardyn::integrate::{
+///     DormandPrince, DormandPrinceOptions, StepOutcome, Stepper, Threshold, Tolerances,
+/// };
 /// use geardyn::system::{State, System};
 ///
 /// #[derive(Debug)]
@@ -197,7 +200,7 @@ const EXPO1: f64 = 0.2 - BETA * 0.75;
 ///
 /// // States on a grid, from the dense output.
 /// let dp = DormandPrince::new(&sys, 0.0, State::<2>::new(1.0, 0.0), 3.0, options)?;
-/// let xs = dp.solve_to_grid(&[0.0, 1.0, 2.0, 3.0])?;
+/// let xs = dp.dense_to_grid(&[0.0, 1.0, 2.0, 3.0])?;
 /// assert!((xs[2][0] - 2.0_f64.cos()).abs() < 1e-8);
 ///
 /// // Drive the stepper by hand and locate the first zero of x (t = π/2).
@@ -316,8 +319,7 @@ impl<'a, S: System<N>, const N: usize> DormandPrince<'a, S, N> {
                 t_end,
             )?;
         }
-        let merge = merge_distance(t0.abs().max(t_end.abs()));
-        let clock = Clock::forward(system, t0, merge);
+        let clock = Clock::forward(system, t0, merge_distance(0.0, t0, t_end));
         let mut dp = Self {
             system,
             t: t0,
@@ -361,18 +363,6 @@ impl<'a, S: System<N>, const N: usize> DormandPrince<'a, S, N> {
         self.events.push(Box::new(event));
         self
     }
-    /// Current time.
-    pub fn t(&self) -> f64 {
-        self.t
-    }
-    /// Current state.
-    pub fn state(&self) -> &State<N> {
-        &self.x
-    }
-    /// End time.
-    pub fn t_end(&self) -> f64 {
-        self.t_end
-    }
     /// The step size the controller proposes for the next step.
     pub fn step_size(&self) -> f64 {
         self.h
@@ -381,10 +371,6 @@ impl<'a, S: System<N>, const N: usize> DormandPrince<'a, S, N> {
     /// valid (`end` is the event time after a cut; `[t0, t0]` before the first step).
     pub fn last_step(&self) -> (f64, f64) {
         (self.step_t0, self.step_valid_end)
-    }
-    /// Whether the end time or a terminal event has been reached.
-    pub fn is_finished(&self) -> bool {
-        self.finished || !(self.t < self.t_end)
     }
     /// Accepted steps so far.
     pub fn accepted_steps(&self) -> usize {
@@ -408,12 +394,9 @@ impl<'a, S: System<N>, const N: usize> DormandPrince<'a, S, N> {
 
     /// The derivative at `(t, x)`, just after `t` if `t` is a discontinuity.
     fn derivative_at_start(&mut self, t: f64, x: &State<N>) -> State<N> {
-        let ts = if self.clock.at_start() {
-            let room = (self.clock.next().min(self.t_end) - t).max(0.0);
-            t + Clock::inside(t, room)
-        } else {
-            t
-        };
+        // the step's length is not known yet: nudged by the room to the next target
+        let room = (self.clock.next().min(self.t_end) - t).max(0.0);
+        let ts = Clock::stage_times(t, t + room, room, self.clock.at_start(), false).0;
         let mut f = State::zeros();
         self.eval(ts, x, &mut f);
         f
@@ -471,14 +454,8 @@ impl<'a, S: System<N>, const N: usize> DormandPrince<'a, S, N> {
         }
     }
 
-    /// Take one step: an accepted step, possibly cut at an event.
-    ///
-    /// # Errors
-    ///
-    /// [`RunError::TooManySteps`](crate::RunError::TooManySteps) when the budget `max_steps` (accepted + rejected) is spent,
-    /// [`RunError::StepSizeTooSmall`](crate::RunError::StepSizeTooSmall) when the controller's step falls below `16 ε |t|`,
-    /// [`RunError::NonFiniteState`](crate::RunError::NonFiniteState) as described in the type's documentation.
-    pub fn step(&mut self) -> Result<StepOutcome> {
+    /// One step ([`Stepper::step`]): an accepted step, possibly cut at an event.
+    fn step_once(&mut self) -> Result<StepOutcome> {
         if self.is_finished() {
             self.finished = true;
             return Ok(StepOutcome::Finished);
@@ -507,13 +484,17 @@ impl<'a, S: System<N>, const N: usize> DormandPrince<'a, S, N> {
                     None => Error::Run(RunError::StepSizeTooSmall { time: t, step: h }),
                 });
             }
-            let d = self.clock.next();
-            let target = d.min(self.t_end).min(self.land);
-            let (t_new, on_switch) = if t + 1.01 * h >= target {
-                (target, d <= target)
-            } else {
-                (t + h, false)
-            };
+            // a step that would end within 1 % of its step before the next target or
+            // discontinuity is stretched onto it
+            let target = self.t_end.min(self.land);
+            let reach = self.clock.next().min(target);
+            let nominal = if t + 1.01 * h >= reach { reach } else { t + h };
+            let Landing {
+                end: t_new,
+                switch: on_switch,
+            } = self
+                .clock
+                .plan(nominal, target, merge_distance(0.0, t, target));
             let dt = t_new - t;
             self.k[0] = self.f;
             let (x_new, err) = self.trial(t, &x, dt, on_switch);
@@ -560,7 +541,7 @@ impl<'a, S: System<N>, const N: usize> DormandPrince<'a, S, N> {
     /// After an accepted step ending at `self.t` (not cut): the next derivative.
     fn finish_step(&mut self, on_switch: bool) -> StepOutcome {
         if on_switch {
-            let merge = merge_distance(self.t);
+            let merge = merge_distance(0.0, self.t, self.t);
             self.clock.landed(self.system, self.t, merge);
             let x = self.x;
             self.f = self.derivative_at_start(self.t, &x);
@@ -576,11 +557,7 @@ impl<'a, S: System<N>, const N: usize> DormandPrince<'a, S, N> {
     /// fifth-order solution and the error norm. Fills `k[1..7]`.
     #[inline]
     fn trial(&mut self, t: f64, x: &State<N>, h: f64, on_switch: bool) -> (State<N>, f64) {
-        let t_last = if on_switch {
-            t + h - Clock::inside(t + h, h)
-        } else {
-            t + h
-        };
+        let t_last = Clock::stage_times(t, t + h, h, false, on_switch).1;
         let [k1, mut k2, mut k3, mut k4, mut k5, mut k6, mut k7] = self.k;
         let y = x + k1 * (h * A21);
         self.eval(t + C2 * h, &y, &mut k2);
@@ -817,17 +794,9 @@ impl<'a, S: System<N>, const N: usize> DormandPrince<'a, S, N> {
         })
     }
 
-    /// Run to the end, recording the start and every step end (and event point).
-    ///
-    /// # Errors
-    ///
-    /// Those of [`DormandPrince::step`].
-    pub fn solve(self) -> Result<Trajectory<N>> {
-        Stepper::solve(self)
-    }
-
     /// Run to the end and return the states at `grid` ([`TimeGrid`] contract, within
-    /// `[t, t_end]`), from the dense output.
+    /// `[t, t_end]`), interpolated by the dense output. ([`Stepper::solve_to_grid`] lands
+    /// the steps on the grid instead.)
     ///
     /// Each grid value comes from the dense output of the step containing it (the state
     /// itself at a step end). The grid does not influence the steps, and integration stops
@@ -837,8 +806,8 @@ impl<'a, S: System<N>, const N: usize> DormandPrince<'a, S, N> {
     /// # Errors
     ///
     /// Those of [`TimeGrid::check`], [`ConfigError::TimeOutOfRange`](crate::ConfigError::TimeOutOfRange) for a time outside
-    /// `[t, t_end]` (`t` the current time), and those of [`DormandPrince::step`].
-    pub fn solve_to_grid<G: AsRef<[f64]> + ?Sized>(mut self, grid: &G) -> Result<Vec<State<N>>> {
+    /// `[t, t_end]` (`t` the current time), and those of [`Stepper::step`].
+    pub fn dense_to_grid<G: AsRef<[f64]> + ?Sized>(mut self, grid: &G) -> Result<Vec<State<N>>> {
         let grid = grid.as_ref();
         TimeGrid::check(grid)?;
         for &g in [grid[0], grid[grid.len() - 1]].iter() {
@@ -931,12 +900,20 @@ impl<S: System<N>, const N: usize> Stepper<N> for DormandPrince<'_, S, N> {
         Ok(())
     }
 
+    /// Whether the end time or a terminal event has been reached.
     fn is_finished(&self) -> bool {
-        DormandPrince::is_finished(self)
+        self.finished || !(self.t < self.t_end)
     }
 
+    /// An accepted step, possibly cut at an event.
+    ///
+    /// # Errors
+    ///
+    /// [`RunError::TooManySteps`](crate::RunError::TooManySteps) when the budget `max_steps` (accepted + rejected) is spent,
+    /// [`RunError::StepSizeTooSmall`](crate::RunError::StepSizeTooSmall) when the controller's step falls below `16 ε |t|`,
+    /// [`RunError::NonFiniteState`](crate::RunError::NonFiniteState) as described in the type's documentation.
     fn step(&mut self) -> Result<StepOutcome> {
-        DormandPrince::step(self)
+        self.step_once()
     }
 
     /// Steps land on `t` as on the end time; a terminal event before `t` stops the run
@@ -951,7 +928,7 @@ impl<S: System<N>, const N: usize> Stepper<N> for DormandPrince<'_, S, N> {
         }
         self.land = t;
         let run = loop {
-            match DormandPrince::step(self) {
+            match self.step_once() {
                 Ok(StepOutcome::Finished) => break Ok(()),
                 Ok(_) => {}
                 Err(e) => break Err(e),
@@ -960,16 +937,4 @@ impl<S: System<N>, const N: usize> Stepper<N> for DormandPrince<'_, S, N> {
         self.land = f64::INFINITY;
         run
     }
-
-    /// From the dense output, as [`DormandPrince::solve_to_grid`]: the grid does not
-    /// influence the steps.
-    fn solve_to_grid<G: AsRef<[f64]> + ?Sized>(self, grid: &G) -> Result<Vec<State<N>>> {
-        DormandPrince::solve_to_grid(self, grid)
-    }
-}
-
-/// Distance below which two targets are merged.
-#[inline]
-fn merge_distance(t: f64) -> f64 {
-    16.0 * f64::EPSILON * t.abs()
 }

@@ -17,9 +17,10 @@
 //! the system returns exactly at `t_d`. The time shift (about `8 ε max(|t|, h)`) is far
 //! below any truncation error.
 //!
-//! Two targets (an output time, a discontinuity, the end) closer together than about
-//! `1e-12 h + 16 ε |t|` are merged: the step lands on the output time or the end, and
-//! the discontinuity is taken to happen there.
+//! Two targets (an output time, a discontinuity, the end) closer together than
+//! `1e-12 h + 4 ε |t|` (`h` the nominal step, 0 for Dormand–Prince) are merged: the step
+//! lands on the output time or the end, and the discontinuity is taken to happen there.
+//! One planner ([`Clock`]) chooses the end of every step of every stepper.
 
 // NaN-safe negated comparisons (`!(h > 0.0)`) are deliberate: NaN must fail every check.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
@@ -35,6 +36,7 @@ mod stepper;
 mod trajectory;
 
 pub use clock::Clock;
+pub(crate) use clock::{merge_distance, Landing};
 pub use dopri::{DormandPrince, DormandPrinceOptions, Tolerances};
 pub use event::{illinois_root, Direction, Event, EventFn, Threshold};
 pub use grid::TimeGrid;
@@ -46,13 +48,6 @@ pub(crate) use trajectory::check_path;
 pub use trajectory::Trajectory;
 
 use crate::system::State;
-
-/// How far inside a step of length `h` ending (or starting) at `t` a one-sided stage is
-/// evaluated ([`Clock::inside`]).
-#[inline]
-pub(crate) fn inside(t: f64, h: f64) -> f64 {
-    Clock::inside(t, h)
-}
 
 /// Whether every component is finite.
 #[inline]

@@ -4,10 +4,10 @@ use crate::error::{Error, Result};
 use crate::limits::{DEFAULT_MAX_STEPS, MAX_SAMPLES};
 use crate::system::{State, System};
 
-use super::{all_finite, first_non_finite, Clock, StepOutcome, Stepper, TimeGrid, Trajectory};
-
-/// Largest number of samples reserved up front by [`Rk4::solve`].
-const MAX_RESERVE: usize = 1 << 20;
+use super::{
+    all_finite, first_non_finite, merge_distance, Clock, Landing, StepOutcome, Stepper, TimeGrid,
+    Trajectory,
+};
 
 /// Classical fixed-step fourth-order Runge–Kutta. Steps are shortened to land exactly on
 /// every known discontinuity of the system and on every requested output time.
@@ -15,7 +15,7 @@ const MAX_RESERVE: usize = 1 << 20;
 /// Each step of [`Rk4::solve`] and [`Rk4::solve_to_grid`] goes from `t` to the earliest of
 /// `t + h`, the next discontinuity after `t` (see
 /// [`System::next_discontinuity`]) and the next output time (or the end). A step that
-/// would leave a remainder shorter than about `1e-12 h + 16 ε |t|` before such a target is
+/// would leave a remainder shorter than `1e-12 h + 4 ε |t|` before such a target is
 /// stretched to land on it, so no sliver steps appear. The time-only coefficients are
 /// computed once per distinct stage time (three times per step).
 ///
@@ -233,7 +233,7 @@ impl Rk4 {
     ) -> Result<Rk4Stepper<'a, S, N>> {
         let forward = t_end > t0;
         let clock = if self.land_on_discontinuities {
-            let merge = self.merge_distance(t0.abs().max(t_end.abs()));
+            let merge = merge_distance(self.step, t0, t_end);
             Clock::new(system, t0, t_end, merge, self.max_steps)?
         } else {
             Clock::disabled(forward)
@@ -256,7 +256,8 @@ impl Rk4 {
     }
 
     /// Integrate from `(t0, x0)` to `t1`, recording `t0` and every step end (including the
-    /// steps that end on a discontinuity). The last sample is at `t1` exactly.
+    /// steps that end on a discontinuity): [`Stepper::solve`] of the stepper from `(t0, x0)`
+    /// after the checks below. The last sample is at `t1` exactly.
     ///
     /// # Errors
     ///
@@ -287,36 +288,12 @@ impl Rk4 {
                 limit: MAX_SAMPLES as u128,
             }));
         }
-        let cap = (estimate as usize + 1).min(MAX_RESERVE);
-        let mut out = Trajectory {
-            t: Vec::with_capacity(cap),
-            x: Vec::with_capacity(cap),
-        };
-        out.t.push(t0);
-        out.x.push(x0);
-        let mut run = self.make(system, t0, x0, t1)?;
-        let mut full = false;
-        while run.step()? != StepOutcome::Finished {
-            if out.t.len() < MAX_SAMPLES {
-                out.t.push(run.t);
-                out.x.push(run.x);
-            } else {
-                full = true;
-            }
-        }
-        if full {
-            // more steps than estimated (steps shortened to land on discontinuities)
-            return Err(Error::Config(ConfigError::TooLarge {
-                name: "samples",
-                value: run.steps as u128 + 1,
-                limit: MAX_SAMPLES as u128,
-            }));
-        }
-        Ok(out)
+        self.make(system, t0, x0, t1)?.solve()
     }
 
     /// The states at the times of `grid` ([`TimeGrid`] contract; `grid[0]` is the start
-    /// time, where the state is `x0`).
+    /// time, where the state is `x0`): [`Stepper::solve_to_grid`] of the stepper from
+    /// `(grid[0], x0)`.
     ///
     /// The steps land exactly on every grid time; after a grid time the next step again
     /// has the nominal length (unless a discontinuity or the next grid time is closer).
@@ -342,14 +319,7 @@ impl Rk4 {
         }
         self.check_horizon(t_last - t0, "the span of the grid")?;
         check::step_budget(t_last - t0, self.step, self.max_steps, t_last)?;
-        let mut out = Vec::with_capacity(grid.len());
-        out.push(x0);
-        let mut run = self.make(system, t0, x0, t_last)?;
-        for &target in &grid[1..] {
-            run.advance(target)?;
-            out.push(run.x);
-        }
-        Ok(out)
+        self.make(system, t0, x0, t_last)?.solve_to_grid(grid)
     }
 
     fn check_horizon(&self, horizon: f64, what: &'static str) -> Result<()> {
@@ -362,11 +332,6 @@ impl Rk4 {
         } else {
             Ok(())
         }
-    }
-
-    #[inline]
-    fn merge_distance(&self, t: f64) -> f64 {
-        1e-12 * self.step + 16.0 * f64::EPSILON * t.abs()
     }
 }
 
@@ -630,31 +595,17 @@ impl<S: System<N>, const N: usize> Rk4Stepper<'_, S, N> {
         if !self.before(self.t, target) {
             return Ok(StepOutcome::Finished);
         }
-        let dir = self.dir;
         let h = self.rk4.step;
-        let merge = self.rk4.merge_distance(target);
-        let d = self.clock.next();
+        let merge = merge_distance(h, self.t, target);
         let nominal = if self.rk4.equal_steps {
-            self.equal_step_end(target, d, merge)
+            self.equal_step_end(target, self.clock.next(), merge)
         } else {
-            self.anchor + (self.n + 1.0) * (dir * h)
+            self.anchor + (self.n + 1.0) * (self.dir * h)
         };
-        let mut t_next = if dir > 0.0 {
-            nominal.min(d).min(target)
-        } else {
-            nominal.max(d).max(target)
-        };
-        if dir * (target - t_next) <= merge {
-            t_next = target;
-        } else if dir * (d - t_next) <= merge {
-            t_next = d;
-        }
-        let on_switch = self.clock.is_enabled()
-            && if dir > 0.0 {
-                d <= t_next + merge
-            } else {
-                d >= t_next - merge
-            };
+        let Landing {
+            end: t_next,
+            switch: on_switch,
+        } = self.clock.plan(nominal, target, merge);
         if !self.before(self.t, t_next) {
             return Err(Error::Run(RunError::StepSizeTooSmall {
                 time: self.t,
@@ -697,6 +648,7 @@ impl<S: System<N>, const N: usize> Rk4Stepper<'_, S, N> {
             return Err(Error::Run(RunError::NonFiniteState { time: t_next }));
         }
         if on_switch {
+            let merge = merge_distance(self.rk4.step, t_next, t_next);
             self.clock.landed(self.system, t_next, merge);
             self.anchor = t_next;
             self.n = 0.0;
@@ -741,7 +693,7 @@ impl<S: System<N>, const N: usize> Stepper<N> for Rk4Stepper<'_, S, N> {
         }
         if self.dir < 0.0 && self.clock.is_enabled() && t < self.t_end {
             // backward past the discontinuities collected so far: collect afresh
-            let merge = self.rk4.merge_distance(self.t.abs().max(t.abs()));
+            let merge = merge_distance(self.rk4.step, self.t, t);
             let at_start = self.clock.at_start();
             self.clock = Clock::new(self.system, self.t, t, merge, self.rk4.max_steps)?;
             if !at_start {

@@ -42,12 +42,14 @@ mod increment;
 mod schemes;
 mod solve;
 
+/// The merge distance of the step clock ([`crate::integrate::Clock`]).
+pub(crate) use crate::integrate::merge_distance as snap_tol;
 pub use increment::{BrownianPath, Increment};
 pub(crate) use schemes::{step_lanes_per_path, Lanes};
 pub use schemes::{
     EulerMaruyama, Milstein, SdeScheme, Sra1, Sra3, StochasticHeun, SymplecticEuler,
 };
-pub(crate) use solve::{snap_tol, FixedSteps};
+pub(crate) use solve::FixedSteps;
 
 /// The scheme to use when there is no reason to choose another: SRA1. Every gear model of
 /// the crate has additive noise, where SRA1 has strong order 2 on these oscillators and

@@ -9,7 +9,7 @@ pub(crate) use lanes::{per_path as step_lanes_per_path, Lanes};
 
 use super::Increment;
 use crate::error::{Error, Result};
-use crate::integrate::inside;
+use crate::integrate::Clock;
 use crate::system::{Calculus, NoiseKind, State, StochasticSystem};
 
 #[inline]
@@ -27,14 +27,13 @@ fn state_independent(kind: NoiseKind) -> bool {
     matches!(kind, NoiseKind::None | NoiseKind::Additive)
 }
 
-/// The evaluation times of the ends of a step `[t, t + h]`: just inside it (a few ulps of
-/// `t`), so that coefficients which jump exactly at a step's end — the drivers make steps
-/// land on every known discontinuity — are read on the step's own side, whatever the
-/// rounding of the switch time.
+/// The evaluation times of the ends of a step `[t, t + h]`: just inside it, both ends
+/// taken as one-sided ([`Clock::stage_times`]), so that coefficients which jump exactly
+/// at a step's end — the drivers make steps land on every known discontinuity — are read
+/// on the step's own side, whatever the rounding of the switch time.
 #[inline]
 fn stage_ends(t: f64, h: f64) -> (f64, f64) {
-    let end = t + h;
-    (t + inside(t, h), end - inside(end, h))
+    Clock::stage_times(t, t + h, h, true, true)
 }
 
 /// The diffusion matrix of an additive-noise system at `t` (the state is ignored by

@@ -9,21 +9,10 @@ use rand::Rng;
 
 use super::{BrownianPath, Increment, SdeScheme};
 use crate::error::{check, Error, Result};
+use crate::integrate::{merge_distance, Landing};
 use crate::integrate::{Clock, StepOutcome, Stepper as StepperContract, TimeGrid, Trajectory};
 use crate::limits::{DEFAULT_MAX_STEPS, MAX_SAMPLES};
 use crate::system::{State, StochasticSystem};
-
-/// Relative size (in units of the nominal step) below which a remaining gap to a target
-/// or a discontinuity is closed by snapping instead of by a separate step.
-const SNAP: f64 = 1e-12;
-
-/// The snap tolerance at times around `t` and `target` for a nominal step `h`: `1e-12 h`
-/// plus a few ulps of the times, so that accumulated rounding of `t += h` never leaves a
-/// sliver step.
-#[inline]
-pub(crate) fn snap_tol(h: f64, t: f64, target: f64) -> f64 {
-    SNAP * h + 4.0 * f64::EPSILON * t.abs().max(target.abs())
-}
 
 #[inline]
 fn check_state<const N: usize>(name: &'static str, x: &State<N>) -> Result<()> {
@@ -37,7 +26,7 @@ fn check_state<const N: usize>(name: &'static str, x: &State<N>) -> Result<()> {
 ///
 /// Steps are shortened to land exactly on every known discontinuity of the system
 /// ([`crate::system::System::next_discontinuity`]) and on every requested output time.
-/// A remaining gap below `1e-12 h` (plus a few ulps of `t`) is closed by snapping, so there
+/// A remaining gap below `1e-12 h + 4 ε |t|` is closed by snapping, so there
 /// is never a sliver step. The Brownian increment of each step is drawn from the injected
 /// RNG for the **actual** length of the step ([`Increment::sample`], `M` or `2M` normals
 /// per step in the documented order), so a run is a pure function of the RNG's state.
@@ -141,7 +130,7 @@ impl<Sch: SdeScheme> SdeSolver<Sch> {
 
     /// A stepper from `(t0, x0)` to `t_end` that draws its increments from `rng` (owned;
     /// pass `&mut rng` to keep the generator), which the caller drives
-    /// ([`Stepper::step`], [`Stepper::advance_to`]; the contract is
+    /// ([`StepperContract::step`], [`StepperContract::advance_to`]; the contract is
     /// [`crate::integrate::Stepper`]).
     ///
     /// # Errors
@@ -186,7 +175,8 @@ impl<Sch: SdeScheme> SdeSolver<Sch> {
     }
 
     /// Integrate one path from `(t0, x0)` to `t1`, recording every step (times and
-    /// states, starting with `(t0, x0)`).
+    /// states, starting with `(t0, x0)`): [`StepperContract::solve`] of
+    /// [`SdeSolver::stepper`].
     ///
     /// # Errors
     /// As [`SdeSolver::stepper`]; more than [`MAX_SAMPLES`] samples to record (`TooLarge`);
@@ -204,39 +194,22 @@ impl<Sch: SdeScheme> SdeSolver<Sch> {
         S: StochasticSystem<N, M>,
         R: Rng + ?Sized,
     {
-        let mut stepper = self.stepper(system, t0, x0, t1, &mut *rng)?;
+        let stepper = self.stepper(system, t0, x0, t1, &mut *rng)?;
         let estimate = ((t1 - t0) / self.step).ceil() + 1.0;
-        let too_many = |n: f64| {
-            Error::Config(ConfigError::TooLarge {
-                name: "samples",
-                value: n as u128,
-                limit: MAX_SAMPLES as u128,
-            })
-        };
         if !(estimate <= MAX_SAMPLES as f64) {
-            return Err(too_many(estimate));
+            return Err(Error::Config(ConfigError::TooLarge {
+                name: "samples",
+                value: estimate as u128,
+                limit: MAX_SAMPLES as u128,
+            }));
         }
-        let capacity = estimate.min(1e7) as usize + 1;
-        let mut out = Trajectory {
-            t: Vec::with_capacity(capacity),
-            x: Vec::with_capacity(capacity),
-        };
-        out.t.push(t0);
-        out.x.push(x0);
-        while stepper.step()? != StepOutcome::Finished {
-            if out.t.len() >= MAX_SAMPLES {
-                // more steps than estimated (steps shortened to land on discontinuities)
-                return Err(too_many(out.t.len() as f64 + 1.0));
-            }
-            out.t.push(stepper.t());
-            out.x.push(*stepper.state());
-        }
-        Ok(out)
+        stepper.solve()
     }
 
     /// Integrate one path from `(grid[0], x0)` and return the states at the times of
     /// `grid` ([`TimeGrid`] contract; the first entry is `x0`; a grid of one time returns
-    /// `[x0]`). Every grid time is landed on exactly, as is every known discontinuity.
+    /// `[x0]`). Every grid time is landed on exactly, as is every known discontinuity
+    /// ([`StepperContract::solve_to_grid`] of [`SdeSolver::stepper`]).
     ///
     /// # Errors
     /// Those of [`TimeGrid::check`] (`TooFew`, `NotFinite`, `NotIncreasing`, name `grid`),
@@ -264,20 +237,14 @@ impl<Sch: SdeScheme> SdeSolver<Sch> {
             check_state("x0", &x0)?;
             return Ok(vec![x0]);
         }
-        let mut stepper = self.stepper(system, grid[0], x0, grid[grid.len() - 1], &mut *rng)?;
-        let mut out = Vec::with_capacity(grid.len());
-        out.push(x0);
-        for &t in &grid[1..] {
-            stepper.advance_to(t)?;
-            out.push(*stepper.state());
-        }
-        Ok(out)
+        self.stepper(system, grid[0], x0, grid[grid.len() - 1], &mut *rng)?
+            .solve_to_grid(grid)
     }
 }
 
 /// The step times of a fixed-step driver: nominal steps, shortened to land on every known
-/// discontinuity (tracked by a [`Clock`] with merge distance `1e-12 h + 4 ε |t|`) and on
-/// each target. The sequence depends on time alone, so the single-path [`Stepper`] and the
+/// discontinuity and on each target, as the [`Clock`]'s planner decides (merge distance
+/// `1e-12 h + 4 ε |t|`). The sequence depends on time alone, so the single-path [`Stepper`] and the
 /// ensemble's lockstep batches step through the same times.
 #[derive(Debug, Clone)]
 pub(crate) struct FixedSteps {
@@ -297,7 +264,7 @@ impl FixedSteps {
         Self {
             h,
             t: t0,
-            clock: Clock::forward(system, t0, snap_tol(h, t0, t_end)),
+            clock: Clock::forward(system, t0, merge_distance(h, t0, t_end)),
         }
     }
 
@@ -316,20 +283,9 @@ impl FixedSteps {
         if !(t < target) {
             return Ok(None);
         }
-        let tol = snap_tol(self.h, t, target);
-        let mut end = t + self.h;
-        let mut outcome = StepOutcome::Step;
-        let d = self.clock.next();
-        if d <= end + tol {
-            end = d;
-            outcome = StepOutcome::Discontinuity;
-        }
-        if target <= end + tol {
-            if outcome == StepOutcome::Discontinuity && end > target + tol {
-                outcome = StepOutcome::Step;
-            }
-            end = target;
-        }
+        let Landing { end, switch } =
+            self.clock
+                .plan(t + self.h, target, merge_distance(self.h, t, target));
         let h = end - t;
         if !(h > 0.0) {
             return Err(Error::Run(RunError::StepSizeTooSmall {
@@ -338,10 +294,12 @@ impl FixedSteps {
             }));
         }
         self.t = end;
-        if outcome == StepOutcome::Discontinuity {
-            self.clock.landed(system, end, snap_tol(self.h, end, end));
+        if !switch {
+            return Ok(Some((t, h, StepOutcome::Step)));
         }
-        Ok(Some((t, h, outcome)))
+        self.clock
+            .landed(system, end, merge_distance(self.h, end, end));
+        Ok(Some((t, h, StepOutcome::Discontinuity)))
     }
 }
 
@@ -366,21 +324,6 @@ where
     S: StochasticSystem<N, M>,
     R: Rng,
 {
-    /// Current time.
-    pub fn t(&self) -> f64 {
-        self.clock.t
-    }
-
-    /// Current state.
-    pub fn state(&self) -> &State<N> {
-        &self.x
-    }
-
-    /// End time.
-    pub fn t_end(&self) -> f64 {
-        self.t_end
-    }
-
     /// Steps taken so far.
     pub fn steps(&self) -> u64 {
         self.steps
@@ -389,40 +332,6 @@ where
     /// The RNG.
     pub fn rng(&mut self) -> &mut R {
         &mut self.rng
-    }
-
-    /// Whether the end time has been reached.
-    pub fn is_finished(&self) -> bool {
-        !(self.clock.t < self.t_end)
-    }
-
-    /// One step toward the end time: nominal, or shortened to land on the next known
-    /// discontinuity or on the end time. Draws the step's increment from the RNG.
-    ///
-    /// # Errors
-    /// `NonFiniteState` if the state becomes non-finite; `StepSizeTooSmall` if the step
-    /// is below the resolution of `t` (no progress possible); `TooManySteps` once the
-    /// solver's step budget is spent.
-    pub fn step(&mut self) -> Result<StepOutcome> {
-        self.step_toward(self.t_end)
-    }
-
-    /// Step until the time is exactly `target` (landing on it and on every discontinuity
-    /// before it).
-    ///
-    /// # Errors
-    /// `target` before the current time or after the end time, or not finite
-    /// (`TimeOutOfRange`); as [`Stepper::step`].
-    pub fn advance_to(&mut self, target: f64) -> Result<()> {
-        if !(target >= self.clock.t && target <= self.t_end) {
-            return Err(Error::Config(ConfigError::TimeOutOfRange {
-                time: target,
-                start: self.clock.t,
-                end: self.t_end,
-            }));
-        }
-        while self.step_toward(target)? != StepOutcome::Finished {}
-        Ok(())
     }
 
     #[inline]
@@ -484,15 +393,36 @@ where
     }
 
     fn is_finished(&self) -> bool {
-        Stepper::is_finished(self)
+        !(self.clock.t < self.t_end)
     }
 
+    /// One step toward the end time: nominal, or shortened to land on the next known
+    /// discontinuity or on the end time. Draws the step's increment from the RNG.
+    ///
+    /// # Errors
+    /// `NonFiniteState` if the state becomes non-finite; `StepSizeTooSmall` if the step
+    /// is below the resolution of `t` (no progress possible); `TooManySteps` once the
+    /// solver's step budget is spent.
     fn step(&mut self) -> Result<StepOutcome> {
-        Stepper::step(self)
+        self.step_toward(self.t_end)
     }
 
-    fn advance_to(&mut self, t: f64) -> Result<()> {
-        Stepper::advance_to(self, t)
+    /// Step until the time is exactly `target` (landing on it and on every discontinuity
+    /// before it).
+    ///
+    /// # Errors
+    /// `target` before the current time or after the end time, or not finite
+    /// (`TimeOutOfRange`); as [`StepperContract::step`].
+    fn advance_to(&mut self, target: f64) -> Result<()> {
+        if !(target >= self.clock.t && target <= self.t_end) {
+            return Err(Error::Config(ConfigError::TimeOutOfRange {
+                time: target,
+                start: self.clock.t,
+                end: self.t_end,
+            }));
+        }
+        while self.step_toward(target)? != StepOutcome::Finished {}
+        Ok(())
     }
 }
 
