@@ -419,7 +419,7 @@ fn validation(ctx: &mut Ctx) -> Result<(), Error> {
     );
     let options = DormandPrinceOptions::new(Tolerances::new(1e-10, 1e-16)?);
     let dp = DormandPrince::new(&det, 0.0, det.rest_state(), HORIZON, options)?;
-    let dc = deltas(&det, vgrid, &dp.solve_to_grid(vgrid)?);
+    let dc = deltas(&det, vgrid, &dp.dense_to_grid(vgrid)?);
     let max_abs = da.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     let diff = |p: &[f64], q: &[f64]| {
         p.iter()

@@ -22,7 +22,7 @@ use geardyn::excitation::{Constant, FourierSeries, Harmonic, Hold, SampledNoise,
 use geardyn::integrate::sde::{
     solve_on_path, BrownianPath, EulerMaruyama, Increment, SdeSolver, Sra1,
 };
-use geardyn::integrate::{DormandPrince, DormandPrinceOptions, Rk4, Tolerances};
+use geardyn::integrate::{DormandPrince, DormandPrinceOptions, Rk4, Stepper as _, Tolerances};
 use geardyn::limits;
 use geardyn::mesh::{
     Backlash, ConstantStiffness, FourierStiffness, MeshStiffness, SquareWave, ViscousDamping,

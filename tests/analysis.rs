@@ -18,7 +18,7 @@ use geardyn::analysis::{
 };
 use geardyn::ensemble::{Ensemble, EnsembleConfig, Histogram, Histogram2d, SavedPath};
 use geardyn::integrate::sde::Sra1;
-use geardyn::integrate::{Direction, DormandPrinceOptions, Rk4, Tolerances};
+use geardyn::integrate::{Direction, DormandPrinceOptions, Rk4, Stepper as _, Tolerances};
 use geardyn::mesh::SquareWave;
 use geardyn::studies::Bifurcation;
 use geardyn::system::{State, System};

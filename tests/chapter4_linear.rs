@@ -16,7 +16,7 @@
 use geardyn::ensemble::{Ensemble, EnsembleConfig, EnsembleStats};
 use geardyn::excitation::{FourierSeries, WhiteNoise};
 use geardyn::integrate::sde::{Increment, SdeScheme, SdeSolver, Sra1, Sra3};
-use geardyn::integrate::Rk4;
+use geardyn::integrate::{Rk4, Stepper as _};
 use geardyn::mesh::{Backlash, Friction, SquareWave};
 use geardyn::pi::{Gaussian, GaussianForm};
 use geardyn::presets;

@@ -6,7 +6,7 @@ mod common;
 use approx::assert_relative_eq;
 use geardyn::excitation::{Constant, FourierSeries, Harmonic};
 use geardyn::integrate::{
-    DormandPrince, DormandPrinceOptions, Rk4, StepOutcome, Threshold, Tolerances,
+    DormandPrince, DormandPrinceOptions, Rk4, StepOutcome, Stepper as _, Threshold, Tolerances,
 };
 use geardyn::mesh::{Backlash, MeshStiffness, SquareWave, ViscousDamping};
 use geardyn::presets;

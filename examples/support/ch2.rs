@@ -17,6 +17,7 @@ use std::sync::OnceLock;
 use geardyn::ensemble::{Ensemble, EnsembleConfig, EnsembleStats, NonFinitePolicy, SavePaths};
 use geardyn::excitation::Constant;
 use geardyn::integrate::sde::Sra1;
+use geardyn::integrate::Stepper as _;
 use geardyn::integrate::{
     Direction, DormandPrince, DormandPrinceOptions, EventFn, StepOutcome, Tolerances,
 };

@@ -2,6 +2,7 @@
 
 use crate::ensemble::SavedPath;
 use crate::error::{check, Result};
+use crate::integrate::Stepper as _;
 use crate::integrate::{
     Direction, DormandPrince, DormandPrinceOptions, EventFn, Observer, StepOutcome,
 };

@@ -2,6 +2,7 @@
 
 use crate::error::ConfigError;
 use crate::error::{check, Error, Result};
+use crate::integrate::Stepper as _;
 use crate::integrate::{
     illinois_root, Clock, Direction, DormandPrince, DormandPrinceOptions, EventFn, Observer,
     StepOutcome, Trajectory,
