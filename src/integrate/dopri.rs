@@ -5,7 +5,7 @@ use crate::system::{State, System};
 
 use super::event::{illinois, refine_root, sign, Direction};
 use super::rk4::check_state;
-use super::{all_finite, merge_distance, Clock, Event, Landing, StepOutcome, Stepper, TimeGrid};
+use super::{all_finite, Clock, Event, Landing, StepOutcome, Stepper, TimeGrid};
 
 /// Relative and absolute tolerances of an adaptive integrator.
 ///
@@ -136,7 +136,7 @@ const EXPO1: f64 = 0.2 - BETA * 0.75;
 ///
 /// Steps are clipped to end exactly on [`System::next_discontinuity`] and on `t_end`
 /// (a step within 1 % of such a target is stretched to it; the [`Clock`] plans the
-/// landing as for every stepper, with the merge distance `4 ε |t|`). After landing on a
+/// landing as for every stepper, with no merge distance). After landing on a
 /// discontinuity the first-same-as-last derivative is evaluated afresh (just after the
 /// jump) and [`StepOutcome::Discontinuity`] is returned.
 ///
@@ -319,7 +319,7 @@ impl<'a, S: System<N>, const N: usize> DormandPrince<'a, S, N> {
                 t_end,
             )?;
         }
-        let clock = Clock::forward(system, t0, merge_distance(0.0, t0, t_end));
+        let clock = Clock::forward(system, t0, skip_distance(t0.abs().max(t_end.abs())));
         let mut dp = Self {
             system,
             t: t0,
@@ -492,9 +492,7 @@ impl<'a, S: System<N>, const N: usize> DormandPrince<'a, S, N> {
             let Landing {
                 end: t_new,
                 switch: on_switch,
-            } = self
-                .clock
-                .plan(nominal, target, merge_distance(0.0, t, target));
+            } = self.clock.plan(nominal, target, 0.0);
             let dt = t_new - t;
             self.k[0] = self.f;
             let (x_new, err) = self.trial(t, &x, dt, on_switch);
@@ -541,7 +539,7 @@ impl<'a, S: System<N>, const N: usize> DormandPrince<'a, S, N> {
     /// After an accepted step ending at `self.t` (not cut): the next derivative.
     fn finish_step(&mut self, on_switch: bool) -> StepOutcome {
         if on_switch {
-            let merge = merge_distance(0.0, self.t, self.t);
+            let merge = skip_distance(self.t);
             self.clock.landed(self.system, self.t, merge);
             let x = self.x;
             self.f = self.derivative_at_start(self.t, &x);
@@ -937,4 +935,14 @@ impl<S: System<N>, const N: usize> Stepper<N> for DormandPrince<'_, S, N> {
         self.land = f64::INFINITY;
         run
     }
+}
+
+/// The distance within which discontinuities count as one at a time landed on:
+/// `16 ε |t|`. Dormand–Prince plans its landings with no merge distance (its 1.01 h
+/// look-ahead stretches a step onto a near target) and keeps this skip distance: the
+/// crate's merge distance (`1e-12 h + 4 ε |t|` at `h = 0`) changes the frequency-response
+/// and design-study numbers.
+#[inline]
+fn skip_distance(t: f64) -> f64 {
+    16.0 * f64::EPSILON * t.abs()
 }

@@ -5,8 +5,7 @@ use crate::limits::{DEFAULT_MAX_STEPS, MAX_SAMPLES};
 use crate::system::{State, System};
 
 use super::{
-    all_finite, first_non_finite, merge_distance, Clock, Landing, StepOutcome, Stepper, TimeGrid,
-    Trajectory,
+    all_finite, first_non_finite, Clock, Landing, StepOutcome, Stepper, TimeGrid, Trajectory,
 };
 
 /// Classical fixed-step fourth-order Runge–Kutta. Steps are shortened to land exactly on
@@ -15,7 +14,7 @@ use super::{
 /// Each step of [`Rk4::solve`] and [`Rk4::solve_to_grid`] goes from `t` to the earliest of
 /// `t + h`, the next discontinuity after `t` (see
 /// [`System::next_discontinuity`]) and the next output time (or the end). A step that
-/// would leave a remainder shorter than `1e-12 h + 4 ε |t|` before such a target is
+/// would leave a remainder shorter than `1e-12 h + 16 ε |t|` before such a target is
 /// stretched to land on it, so no sliver steps appear. The time-only coefficients are
 /// computed once per distinct stage time (three times per step).
 ///
@@ -233,7 +232,7 @@ impl Rk4 {
     ) -> Result<Rk4Stepper<'a, S, N>> {
         let forward = t_end > t0;
         let clock = if self.land_on_discontinuities {
-            let merge = merge_distance(self.step, t0, t_end);
+            let merge = rk4_merge(self.step, t0.abs().max(t_end.abs()));
             Clock::new(system, t0, t_end, merge, self.max_steps)?
         } else {
             Clock::disabled(forward)
@@ -596,7 +595,7 @@ impl<S: System<N>, const N: usize> Rk4Stepper<'_, S, N> {
             return Ok(StepOutcome::Finished);
         }
         let h = self.rk4.step;
-        let merge = merge_distance(h, self.t, target);
+        let merge = rk4_merge(h, target);
         let nominal = if self.rk4.equal_steps {
             self.equal_step_end(target, self.clock.next(), merge)
         } else {
@@ -648,7 +647,6 @@ impl<S: System<N>, const N: usize> Rk4Stepper<'_, S, N> {
             return Err(Error::Run(RunError::NonFiniteState { time: t_next }));
         }
         if on_switch {
-            let merge = merge_distance(self.rk4.step, t_next, t_next);
             self.clock.landed(self.system, t_next, merge);
             self.anchor = t_next;
             self.n = 0.0;
@@ -693,7 +691,7 @@ impl<S: System<N>, const N: usize> Stepper<N> for Rk4Stepper<'_, S, N> {
         }
         if self.dir < 0.0 && self.clock.is_enabled() && t < self.t_end {
             // backward past the discontinuities collected so far: collect afresh
-            let merge = merge_distance(self.rk4.step, self.t, t);
+            let merge = rk4_merge(self.rk4.step, self.t.abs().max(t.abs()));
             let at_start = self.clock.at_start();
             self.clock = Clock::new(self.system, self.t, t, merge, self.rk4.max_steps)?;
             if !at_start {
@@ -849,6 +847,13 @@ pub(crate) fn check_state<const N: usize>(x0: &State<N>) -> Result<()> {
         Some(value) => Err(Error::Config(ConfigError::NotFinite { name: "x0", value })),
         None => Ok(()),
     }
+}
+
+/// The merge distance of RK4, `1e-12 h + 16 ε |t|` (`t` the target): the [`Clock`]'s
+/// planner with the crate's `4 ε |t|` changes the design-study numbers, so RK4 keeps it.
+#[inline]
+fn rk4_merge(h: f64, t: f64) -> f64 {
+    1e-12 * h + 16.0 * f64::EPSILON * t.abs()
 }
 
 #[cfg(test)]

@@ -9,7 +9,7 @@ use rand::Rng;
 
 use super::{BrownianPath, Increment, SdeScheme};
 use crate::error::{check, Error, Result};
-use crate::integrate::{merge_distance, Landing};
+use crate::integrate::merge_distance;
 use crate::integrate::{Clock, StepOutcome, Stepper as StepperContract, TimeGrid, Trajectory};
 use crate::limits::{DEFAULT_MAX_STEPS, MAX_SAMPLES};
 use crate::system::{State, StochasticSystem};
@@ -283,9 +283,23 @@ impl FixedSteps {
         if !(t < target) {
             return Ok(None);
         }
-        let Landing { end, switch } =
-            self.clock
-                .plan(t + self.h, target, merge_distance(self.h, t, target));
+        // Not `Clock::plan`: where a discontinuity lies within the merge distance of the
+        // target without being on it, this lands on the target without a switch or on the
+        // discontinuity, as the fixed-step SDE runs always have (the ensemble's numbers
+        // depend on it).
+        let tol = merge_distance(self.h, t, target);
+        let mut end = t + self.h;
+        let d = self.clock.next();
+        let mut switch = d <= end + tol;
+        if switch {
+            end = d;
+        }
+        if target <= end + tol {
+            if switch && end > target + tol {
+                switch = false;
+            }
+            end = target;
+        }
         let h = end - t;
         if !(h > 0.0) {
             return Err(Error::Run(RunError::StepSizeTooSmall {
