@@ -849,8 +849,8 @@ pub(crate) fn check_state<const N: usize>(x0: &State<N>) -> Result<()> {
     }
 }
 
-/// The merge distance of RK4, `1e-12 h + 16 ε |t|` (`t` the target): the [`Clock`]'s
-/// planner with the crate's `4 ε |t|` changes the design-study numbers, so RK4 keeps it.
+/// The merge distance of RK4, `1e-12 h + 16 ε |t|` (`t` the target), with which its
+/// golden numbers were made; the crate's `4 ε |t|` is not known to leave them unchanged.
 #[inline]
 fn rk4_merge(h: f64, t: f64) -> f64 {
     1e-12 * h + 16.0 * f64::EPSILON * t.abs()
