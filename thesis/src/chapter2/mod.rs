@@ -10,7 +10,7 @@ use geardyn::ensemble::{Ensemble, EnsembleConfig, NonFinitePolicy, SavePaths};
 use geardyn::excitation::Constant;
 use geardyn::integrate::sde::Sra1;
 use geardyn::integrate::{
-    Direction, DormandPrince, DormandPrinceOptions, EventFn, StepOutcome, Tolerances,
+    Direction, DormandPrince, DormandPrinceOptions, EventFn, StepOutcome, Stepper as _, Tolerances,
 };
 use geardyn::mesh::{Backlash, ContactDamping};
 use geardyn::system::{LoadInput, State, System, TwoDofFrictionPair};
