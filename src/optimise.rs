@@ -2,8 +2,9 @@
 //! and the identification of omitted values): the Nelder–Mead simplex method. Written here
 //! to keep the core free of an optimiser dependency; not public API.
 
+use crate::check;
 use crate::error::ConfigError;
-use crate::error::{check, Error, Result};
+use crate::error::{Error, Result};
 
 /// Options of [`nelder_mead`].
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -105,7 +105,7 @@ pub fn ref1_at_mesh_frequency(
     f_mesh: f64,
     intensity: f64,
 ) -> Result<(LoadNoise<WenYang<SquareWave, FourierSeries>>, f64)> {
-    crate::error::check::positive("f_mesh", f_mesh)?;
+    crate::check::positive("f_mesh", f_mesh)?;
     let period = 1.0 / f_mesh;
     let k = SquareWave::new(REF1_K_DOUBLE, REF1_K_SINGLE, period, REF1_DOUBLE_FRACTION)?;
     let pair = WenYang::new(

@@ -10,7 +10,8 @@
 use nalgebra::{Matrix2, Vector2};
 use serde::{Serialize, Serializer};
 
-use crate::error::{check, Error, Result};
+use crate::check;
+use crate::error::{Error, Result};
 use nalgebra::SVector;
 
 /// A state (`crate::system::State`, an `SVector<f64, N>`).

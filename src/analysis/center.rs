@@ -1,7 +1,8 @@
 //! Center distance (Eq. 2.23), its distribution, boxplot statistics (Fig. 2.17).
 
+use crate::check;
 use crate::ensemble::SavedPath;
-use crate::error::{check, Result};
+use crate::error::Result;
 use crate::integrate::Stepper as _;
 use crate::integrate::{
     Direction, DormandPrince, DormandPrinceOptions, EventFn, Observer, StepOutcome,

@@ -14,7 +14,8 @@
 //! `ν⁺(b) = σ_v / (2π σ_x) · exp(−(b − μ_x)² / (2σ_x²))`.
 
 use crate::analysis::{Density2d, HistogramDensity2d, Kde2d, KDE_CUTOFF};
-use crate::error::{check, ConfigError, Error, Result};
+use crate::check;
+use crate::error::{ConfigError, Error, Result};
 use crate::pi::{BivariateNormal, Density};
 use crate::special::normal_cdf;
 

@@ -1,8 +1,9 @@
 //! The largest Lyapunov exponent (Benettin's method, two trajectories or the variational
 //! equation).
 
-use crate::error::{check, Error, Result};
+use crate::check;
 use crate::error::{ConfigError, RunError};
+use crate::error::{Error, Result};
 use crate::integrate::{Rk4, Stepper};
 use crate::limits::{DEFAULT_MAX_STEPS, MAX_SAMPLES};
 use crate::system::{State, System};

@@ -1,7 +1,8 @@
 //! Error metrics: Eq. 4.60, L1 distance of densities, Kolmogorov–Smirnov distances.
 
-use crate::error::{check, Error, Result};
+use crate::check;
 use crate::error::{ConfigError, RunError};
+use crate::error::{Error, Result};
 
 use super::{check_same_len, check_samples, check_samples_min, check_times, sorted};
 

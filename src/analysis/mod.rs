@@ -65,8 +65,9 @@ pub use sensitivity::{increase_rates, relative_noise_intensity, IncreaseRates};
 pub use spectrum::{Detrend, Line, Spectrum, Welch, Window, MAX_SEGMENT};
 pub use transient::{FinalLevel, Settling, TransientDuration};
 
+use crate::check;
 use crate::error::ConfigError;
-use crate::error::{check, Error, Result};
+use crate::error::{Error, Result};
 
 /// A closed time window `[start, end]`, `start < end`.
 ///

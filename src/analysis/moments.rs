@@ -246,8 +246,8 @@ crate::serde_io::validated_serde!(MomentEstimate, "moment estimate");
 #[cfg(feature = "serde")]
 impl MomentSeries {
     fn validate(&self) -> Result<()> {
-        crate::error::check::times("times", &self.times)?;
-        crate::error::check::same_len("estimates", self.estimates.len(), self.times.len())
+        crate::check::times("times", &self.times)?;
+        crate::check::same_len("estimates", self.estimates.len(), self.times.len())
     }
 }
 

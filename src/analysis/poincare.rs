@@ -1,7 +1,8 @@
 //! Phase portraits and Poincaré sections (stroboscopic and hyperplane crossings).
 
+use crate::check;
 use crate::error::ConfigError;
-use crate::error::{check, Error, Result};
+use crate::error::{Error, Result};
 use crate::integrate::Stepper as _;
 use crate::integrate::{
     illinois_root, Clock, Direction, DormandPrince, DormandPrinceOptions, EventFn, Observer,

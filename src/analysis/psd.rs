@@ -54,7 +54,7 @@ impl WelchPsd {
     /// [`ConfigError::OutOfRange`] (`grid spacing`) if a spacing differs from `welch.dt()`
     /// by more than `1e-9` of it.
     pub fn new(observable: usize, grid: &[f64], welch: Welch) -> Result<Self> {
-        crate::error::check::times("grid", grid)?;
+        crate::check::times("grid", grid)?;
         crate::check::at_least("grid", grid.len(), welch.segment())?;
         let dt = welch.dt();
         for w in grid.windows(2) {

@@ -1,6 +1,7 @@
 //! Probability of a safety interval (Table 2.5).
 
-use crate::error::{check, ConfigError, Result};
+use crate::check;
+use crate::error::{ConfigError, Result};
 
 use super::check_samples;
 

@@ -1,7 +1,8 @@
 //! Sensitivity indices η1, η2 and the average increase rates κ1, κ2 (Eqs. 3.28–3.31).
 
-use crate::error::{check, Error, Result};
+use crate::check;
 use crate::error::{ConfigError, RunError};
+use crate::error::{Error, Result};
 
 /// The relative noise level of Eqs. 3.28–3.29, `η = √r / |E|`: `η1 = √r1 / E(θ̇p)`
 /// for the driving speed, `η2 = √r2 / E(T)` for the load, `E` the mean of the excited

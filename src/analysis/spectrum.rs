@@ -21,7 +21,8 @@ use std::sync::Arc;
 use rustfft::num_complex::Complex;
 use rustfft::{Fft, FftPlanner};
 
-use crate::error::{check, Result};
+use crate::check;
+use crate::error::Result;
 
 /// The longest segment [`Welch`] accepts (`2²²` samples).
 pub const MAX_SEGMENT: usize = 1 << 22;

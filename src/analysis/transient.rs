@@ -1,7 +1,8 @@
 //! Transient duration: settling into a band around the final level (Section 1.1.3).
 
-use crate::error::{check, Error, Result};
+use crate::check;
 use crate::error::{ConfigError, RunError};
+use crate::error::{Error, Result};
 
 use super::{check_same_len, check_samples, check_times};
 

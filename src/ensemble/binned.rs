@@ -1,6 +1,7 @@
 //! A density on uniform bins over a range the library chooses from a quantile sketch.
 
-use crate::error::{check, ConfigError, DataError, Result};
+use crate::check;
+use crate::error::{ConfigError, DataError, Result};
 
 use super::bins::Bins;
 use super::sketch::QuantileSketch;

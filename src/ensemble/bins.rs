@@ -2,7 +2,8 @@
 //! ensemble's streaming histograms ([`super::Histogram`], [`super::Histogram2d`]) and the
 //! analysis densities (`analysis::HistogramDensity`, `analysis::HistogramDensity2d`).
 
-use crate::error::{check, ConfigError, Error, Result};
+use crate::check;
+use crate::error::{ConfigError, Error, Result};
 use crate::limits::MAX_BINS;
 
 /// Validate a histogram's range and bins before anything is allocated.

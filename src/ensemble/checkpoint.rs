@@ -162,8 +162,8 @@ impl Checkpoint {
     /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) or
     /// [`ConfigError::Negative`](crate::ConfigError::Negative) (`seconds`).
     pub fn every_seconds(self, seconds: f64) -> Result<Self> {
-        crate::error::check::finite("seconds", seconds)?;
-        crate::error::check::non_negative("seconds", seconds)?;
+        crate::check::finite("seconds", seconds)?;
+        crate::check::non_negative("seconds", seconds)?;
         Ok(Self {
             every: Some(Duration::from_secs_f64(seconds)),
             ..self

@@ -211,7 +211,7 @@ impl Exceedance {
     /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`level`), [`ConfigError::TooFew`](crate::ConfigError::TooFew) (`outputs`), [`ConfigError::TooLarge`](crate::ConfigError::TooLarge)
     /// beyond [`crate::limits::MAX_SAMPLES`] outputs.
     pub fn new(observable: usize, level: f64, outputs: usize) -> Result<Self> {
-        crate::error::check::finite("level", level)?;
+        crate::check::finite("level", level)?;
         if outputs == 0 {
             return Err(Error::Config(ConfigError::TooFew {
                 name: "outputs",
@@ -219,7 +219,7 @@ impl Exceedance {
                 min: 1,
             }));
         }
-        crate::error::check::size("outputs", outputs, crate::limits::MAX_SAMPLES)?;
+        crate::check::size("outputs", outputs, crate::limits::MAX_SAMPLES)?;
         Ok(Self {
             observable,
             level,

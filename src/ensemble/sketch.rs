@@ -1,6 +1,7 @@
 //! A mergeable quantile sketch of relative accuracy `α` (DDSketch).
 
-use crate::error::{check, MergeError, Result};
+use crate::check;
+use crate::error::{MergeError, Result};
 use crate::limits::MAX_SKETCH_BUCKETS;
 #[cfg(feature = "serde")]
 use crate::serde_io::validated_serde;

@@ -20,7 +20,8 @@
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 
-use crate::error::{check, ConfigError, Error, Result, RunError};
+use crate::check;
+use crate::error::{ConfigError, Error, Result, RunError};
 use crate::integrate::sde::{FixedSteps, Increment, SdeScheme};
 use crate::limits::MAX_SAMPLES;
 use crate::system::{State, StochasticSystem};

@@ -534,23 +534,7 @@ impl EnsembleStats {
     /// [`ConfigError::NotAnOutputTime`](crate::ConfigError::NotAnOutputTime) (with the
     /// nearest output time) for any other `t`, NaN included.
     pub fn time_index(&self, t: f64) -> Result<usize> {
-        let g = &self.grid;
-        let above = g.partition_point(|&x| x < t);
-        let nearest = match (above.checked_sub(1), g.get(above)) {
-            (Some(b), Some(&a)) if a - t < t - g[b] => above,
-            (Some(b), _) => b,
-            (None, _) => 0,
-        };
-        let x = g[nearest];
-        if (t - x).abs() <= 4.0 * f64::EPSILON * t.abs().max(x.abs()) {
-            Ok(nearest)
-        } else {
-            Err(ConfigError::NotAnOutputTime {
-                time: t,
-                nearest: x,
-            }
-            .into())
-        }
+        crate::integrate::grid::output_index(&self.grid, t)
     }
     /// Moments of the observable called `name` at the output time `t` (by name and time;
     /// [`EnsembleStats::moments`] takes indices).

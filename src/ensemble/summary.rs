@@ -1,8 +1,9 @@
 //! The summary of one observable at one output time, as a user takes it away: moments,
 //! their standard errors, quantiles and a density, written as JSON (`serde`) or CSV.
 
+use crate::check;
 use crate::csv_field::{quote, split_csv};
-use crate::error::{check, ConfigError, DataError, Error, Result};
+use crate::error::{ConfigError, DataError, Error, Result};
 #[cfg(feature = "serde")]
 use crate::serde_io::validated_serde;
 

@@ -38,9 +38,6 @@ pub use data::DataError;
 pub use merge::MergeError;
 pub use run::RunError;
 
-/// The validators, at their old path (the crate's validators live in `crate::check`).
-pub(crate) use crate::check;
-
 /// The crate's result type.
 pub type Result<T> = core::result::Result<T, Error>;
 

@@ -1,7 +1,8 @@
 use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
 
-use crate::error::{check, Result};
+use crate::check;
+use crate::error::Result;
 
 /// The Gaussian diffusion load `dΦ = λ dt + σ dW` with a normal initial value
 /// `Φ(0) ~ N(m0, s0²)` (Eqs. 1.15, 2.20, 3.20; Table 2.3).

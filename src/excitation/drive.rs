@@ -5,7 +5,8 @@ use crate::error::ConfigError;
 use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
 
-use crate::error::{check, Error, Result};
+use crate::check;
+use crate::error::{Error, Result};
 
 use super::{DrivingSpeed, PinionMotion, WhiteNoise};
 

@@ -5,7 +5,8 @@ use crate::error::ConfigError;
 use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
 
-use crate::error::{check, Error, Result};
+use crate::check;
+use crate::error::{Error, Result};
 use crate::special::normal_cdf;
 
 /// The distribution of a parameter drawn once per path: the "statistical model" of an

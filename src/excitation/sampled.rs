@@ -4,7 +4,8 @@
 use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
 
-use crate::error::{check, Result};
+use crate::check;
+use crate::error::Result;
 
 use super::{Signal, WhiteNoise};
 

@@ -1,4 +1,5 @@
-use crate::error::{check, Result};
+use crate::check;
+use crate::error::Result;
 
 /// Gaussian white noise `ξ(t)` of intensity `r`: `E[ξ(t) ξ(t+τ)] = r δ(τ)`
 /// (Eqs. 1.14, 3.16, 4.5). In an Itô SDE it is `√r dW`.

@@ -1,4 +1,4 @@
-use crate::error::check::{interval, non_negative, positive};
+use crate::check::{interval, non_negative, positive};
 use crate::error::{ConfigError, RunError};
 use crate::error::{Error, Result};
 use crate::system::{State, System};
@@ -312,12 +312,7 @@ impl<'a, S: System<N>, const N: usize> DormandPrince<'a, S, N> {
         }
         if options.max_step.is_finite() {
             // steps no longer than `max_step` cannot cover the span within the budget
-            crate::error::check::step_budget(
-                t_end - t0,
-                options.max_step,
-                options.max_steps,
-                t_end,
-            )?;
+            crate::check::step_budget(t_end - t0, options.max_step, options.max_steps, t_end)?;
         }
         let clock = Clock::forward(system, t0, skip_distance(t0.abs().max(t_end.abs())));
         let mut dp = Self {

@@ -1,6 +1,6 @@
 //! Validated output times.
 
-use crate::error::check::finite;
+use crate::check::finite;
 use crate::error::ConfigError;
 use crate::error::{Error, Result};
 
@@ -75,7 +75,7 @@ impl TimeGrid {
                 min: 1,
             }));
         }
-        crate::error::check::interval(t0, t1)?;
+        crate::check::interval(t0, t1)?;
         let h = (t1 - t0) / intervals as f64;
         let mut times: Vec<f64> = (0..intervals).map(|i| t0 + i as f64 * h).collect();
         times.push(t1);
@@ -90,13 +90,7 @@ impl TimeGrid {
     /// infinite time, [`ConfigError::NotIncreasing`](crate::ConfigError::NotIncreasing) (`grid`, the index of the first offending
     /// time) if the times are not strictly increasing.
     pub fn check(times: &[f64]) -> Result<()> {
-        if times.is_empty() {
-            return Err(Error::Config(ConfigError::TooFew {
-                name: "grid",
-                value: 0,
-                min: 1,
-            }));
-        }
+        crate::check::at_least("grid", times.len(), 1)?;
         for (i, &g) in times.iter().enumerate() {
             finite("grid", g)?;
             if i > 0 && !(g > times[i - 1]) {
@@ -200,13 +194,7 @@ crate::serde_io::constructed_deserialize!(TimeGrid, Vec<f64>, "time grid", TimeG
 /// [`ConfigError::NotAnOutputTime`] (with the nearest output time) for any other `t`, NaN
 /// included; [`ConfigError::TooFew`] (`grid`) for an empty grid.
 pub(crate) fn output_index(grid: &[f64], t: f64) -> Result<usize> {
-    if grid.is_empty() {
-        return Err(Error::Config(ConfigError::TooFew {
-            name: "grid",
-            value: 0,
-            min: 1,
-        }));
-    }
+    crate::check::at_least("grid", grid.len(), 1)?;
     let above = grid.partition_point(|&x| x < t);
     let nearest = match (above.checked_sub(1), grid.get(above)) {
         (Some(b), Some(&a)) if a - t < t - grid[b] => above,

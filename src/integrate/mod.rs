@@ -62,7 +62,7 @@ pub(crate) fn check_states<const N: usize>(
 ) -> crate::Result<()> {
     for x in xs {
         for &v in x.iter() {
-            crate::error::check::finite(name, v)?;
+            crate::check::finite(name, v)?;
         }
     }
     Ok(())

@@ -1,4 +1,4 @@
-use crate::error::check::{self, finite, positive};
+use crate::check::{self, finite, positive};
 use crate::error::{ConfigError, RunError};
 use crate::error::{Error, Result};
 use crate::limits::{DEFAULT_MAX_STEPS, MAX_SAMPLES};
@@ -275,7 +275,7 @@ impl Rk4 {
         x0: State<N>,
         t1: f64,
     ) -> Result<Trajectory<N>> {
-        crate::error::check::interval(t0, t1)?;
+        crate::check::interval(t0, t1)?;
         check_state(&x0)?;
         self.check_horizon(t1 - t0, "the interval t1 − t0")?;
         check::step_budget(t1 - t0, self.step, self.max_steps, t1)?;

@@ -1,4 +1,5 @@
-use crate::error::{check, Result};
+use crate::check;
+use crate::error::Result;
 use crate::system::State;
 
 /// Times and states of a solution.

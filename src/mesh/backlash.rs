@@ -1,4 +1,5 @@
-use crate::error::{check, Result};
+use crate::check;
+use crate::error::Result;
 use crate::special::normal_cdf;
 
 /// Backlash dead zone `g(δ)` with half-gap `b` (Eqs. 2.17, 3.9, 4.50) and its potential

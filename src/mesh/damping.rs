@@ -1,4 +1,5 @@
-use crate::error::{check, Result};
+use crate::check;
+use crate::error::Result;
 
 /// Constant viscous mesh damping `c δ̇` (Eqs. 2.21, 3.6, 4.1).
 ///

@@ -1,5 +1,6 @@
+use crate::check;
 use crate::error::ConfigError;
-use crate::error::{check, Error, Result};
+use crate::error::{Error, Result};
 
 use super::next_on_lattice;
 

@@ -1,7 +1,8 @@
 use crate::error::ConfigError;
 use core::f64::consts::{FRAC_PI_2, PI, TAU};
 
-use crate::error::{check, Error, Result};
+use crate::check;
+use crate::error::{Error, Result};
 
 use super::FrictionFactors;
 

@@ -1,7 +1,8 @@
 use crate::error::ConfigError;
 use core::f64::consts::{PI, TAU};
 
-use crate::error::{check, Error, Result};
+use crate::check;
+use crate::error::{Error, Result};
 use crate::excitation::Harmonic;
 
 use super::{next_on_lattice, MeshStiffness};

@@ -1,7 +1,8 @@
 use super::gaussian::GaussianPoint;
 use super::normal::BivariateNormal;
-use crate::error::{check, Error, Result};
+use crate::check;
 use crate::error::{ConfigError, RunError};
+use crate::error::{Error, Result};
 use crate::optimise::{nelder_mead, NelderMeadOptions};
 use nalgebra::{Matrix2, Vector2};
 

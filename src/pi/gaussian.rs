@@ -4,8 +4,9 @@ use nalgebra::{Matrix2, Vector2};
 
 use super::normal::BivariateNormal;
 use super::transition;
-use crate::error::{check, Error, Result};
+use crate::check;
 use crate::error::{ConfigError, RunError};
+use crate::error::{Error, Result};
 use crate::integrate::{Rk4, Rk4Stepper, StepOutcome, Stepper, TimeGrid};
 use crate::system::{Linearisation, Linearise, State, System};
 

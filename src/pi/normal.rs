@@ -3,7 +3,8 @@ use nalgebra::{Matrix2, Vector2};
 
 use crate::system::State;
 
-use crate::error::{check, Error, Result};
+use crate::check;
+use crate::error::{Error, Result};
 
 /// The relative tolerance on the symmetry of a covariance given to
 /// [`BivariateNormal::new`]: the off-diagonal entries may differ by this fraction of

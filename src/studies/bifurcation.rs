@@ -2,7 +2,8 @@
 //! stroboscopic section ([`crate::analysis::Stroboscopic`]).
 
 use crate::analysis::{Section, Stroboscopic};
-use crate::error::{check, Result};
+use crate::check;
+use crate::error::Result;
 use crate::integrate::DormandPrinceOptions;
 use crate::system::{State, System};
 

@@ -1,8 +1,9 @@
 use crate::error::{ConfigError, DataError};
 use core::fmt;
 
+use crate::check;
 use crate::csv_field::{quote, split_csv};
-use crate::error::{check, Error, Result};
+use crate::error::{Error, Result};
 
 /// The acceptance band of one published number. Every band is two-sided; a row without
 /// one says why ([`Tolerance::Report`]).

@@ -4,8 +4,9 @@
 //! window against an independent Monte Carlo reference.
 
 use crate::analysis::relative_average_error;
+use crate::check;
 use crate::ensemble::{Ensemble, EnsembleConfig, EnsembleStats, Moments};
-use crate::error::{check, ConfigError, Error, Result};
+use crate::error::{ConfigError, Error, Result};
 use crate::integrate::sde::Sra1;
 use crate::pi::{
     Correction, CorrectionFit, EtaFit, EtaOptions, Gaussian, GaussianForm, GaussianPoint,

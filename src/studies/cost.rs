@@ -3,8 +3,9 @@
 //! fit of `η`, and from them the cost of each method at `N_m` samples and of Monte Carlo
 //! alone at a given accuracy.
 
+use crate::check;
 use crate::ensemble::{Ensemble, EnsembleConfig};
-use crate::error::{check, ConfigError, Error, Result};
+use crate::error::{ConfigError, Error, Result};
 use crate::integrate::sde::Sra1;
 use crate::pi::{Gaussian, GaussianForm};
 use crate::system::{Linearise, State, StochasticSystem};

@@ -67,7 +67,7 @@ where
     F: FnMut(Option<usize>) -> Result<[f64; K]>,
 {
     crate::check::at_least("groups", groups, 2)?;
-    crate::error::check::size("jackknife groups", groups, MAX_JACKKNIFE_GROUPS)?;
+    crate::check::size("jackknife groups", groups, MAX_JACKKNIFE_GROUPS)?;
     let full = statistic(None)?;
     let mut replicates = Vec::with_capacity(groups);
     for j in 0..groups {
@@ -159,7 +159,7 @@ impl JackknifeEstimate {
                 return Err(DataError::Inadmissible { what, value }.into());
             }
         }
-        crate::error::check::data::non_negative("jackknife standard error", &[self.standard_error])
+        crate::check::data::non_negative("jackknife standard error", &[self.standard_error])
     }
 }
 
@@ -182,7 +182,7 @@ impl GroupedMoments {
     /// groups`) above [`MAX_JACKKNIFE_GROUPS`].
     pub fn new(groups: usize, output: usize, observable: usize) -> Result<Self> {
         crate::check::at_least("groups", groups, 2)?;
-        crate::error::check::size("jackknife groups", groups, MAX_JACKKNIFE_GROUPS)?;
+        crate::check::size("jackknife groups", groups, MAX_JACKKNIFE_GROUPS)?;
         Ok(Self {
             output,
             observable,

@@ -4,8 +4,9 @@
 use std::time::Instant;
 
 use crate::analysis::HistogramDensity;
+use crate::check;
 use crate::ensemble::{Ensemble, EnsembleConfig, EnsembleStats};
-use crate::error::{check, ConfigError, DataError, Error, Result};
+use crate::error::{ConfigError, DataError, Error, Result};
 use crate::integrate::sde::SdeScheme;
 use crate::limits::MAX_BINS;
 use crate::system::{State, StochasticSystem};
@@ -95,12 +96,8 @@ impl PdfRun {
     /// `low < high` (finite), and a wall clock `≥ 0`.
     #[cfg_attr(not(feature = "serde"), allow(dead_code))]
     fn validate(&self) -> Result<()> {
-        crate::error::check::data::lengths(
-            "pdf run densities",
-            self.ranges.len(),
-            &[self.pdfs.len()],
-        )?;
-        crate::error::check::data::seconds(self.seconds)?;
+        crate::check::data::lengths("pdf run densities", self.ranges.len(), &[self.pdfs.len()])?;
+        crate::check::data::seconds(self.seconds)?;
         if self.value.is_infinite() {
             return Err(DataError::Inadmissible {
                 what: "pdf run value",

@@ -2,7 +2,8 @@
 //! admissible interval, for each parameter value.
 
 use crate::analysis::{interval_probability, Proportion};
-use crate::error::{check, Result};
+use crate::check;
+use crate::error::Result;
 
 /// The admissible intervals `[low, high]` of Table 2.5, one per column, each applied to
 /// the samples of its own observable (δ, δ̇, …) at each parameter value: a row of

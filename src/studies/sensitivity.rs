@@ -147,7 +147,7 @@ impl SensitivityResult {
     /// number of groups as κ1 and κ2, standard deviations and errors not negative.
     #[cfg_attr(not(feature = "serde"), allow(dead_code))]
     fn validate(&self) -> Result<()> {
-        use crate::error::check::data::{lengths, non_negative};
+        use crate::check::data::{lengths, non_negative};
         use crate::error::DataError;
         for v in self.rows.iter().chain(&self.columns).chain([&self.time]) {
             if !v.is_finite() {
@@ -208,7 +208,7 @@ impl<'a> SensitivityTable<'a> {
         for (name, v) in [("rows", rows), ("columns", columns)] {
             crate::check::at_least(name, v.len(), 2)?;
             for &p in v {
-                crate::error::check::finite("parameter", p)?;
+                crate::check::finite("parameter", p)?;
             }
         }
         EnsembleConfig::new(paths, 0.0, grid, step)?;

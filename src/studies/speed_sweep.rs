@@ -6,8 +6,9 @@
 use nalgebra::Matrix2;
 
 use crate::analysis::Stroboscopic;
+use crate::check;
 use crate::ensemble::{path_rng, Ensemble, EnsembleConfig, Moments, PathOutputs, Reduction};
-use crate::error::{check, ConfigError, Error, MergeError, Result};
+use crate::error::{ConfigError, Error, MergeError, Result};
 use crate::integrate::sde::SdeScheme;
 use crate::integrate::DormandPrinceOptions;
 use crate::pi::Gaussian;

@@ -2,7 +2,8 @@
 //! amplify an oscillation whose `ω h` is too large, and a Monte Carlo run above the bound
 //! goes non-finite (the step check of Section 4.4 at `2 dt`).
 
-use crate::error::{check, ConfigError, Result};
+use crate::check;
+use crate::error::{ConfigError, Result};
 use crate::integrate::illinois_root;
 use crate::system::{Linearisation, Linearise};
 

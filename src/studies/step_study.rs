@@ -6,12 +6,13 @@
 
 use std::time::Instant;
 
+use crate::check;
 use crate::ensemble::{Ensemble, EnsembleConfig, EnsembleStats, Moments};
-use crate::error::{check, ConfigError, DataError, Error, Result};
+use crate::error::{ConfigError, DataError, Error, Result};
 use crate::integrate::sde::SdeScheme;
 use crate::system::{State, StochasticSystem};
 
-use crate::error::check::data::{lengths, non_negative};
+use crate::check::data::{lengths, non_negative};
 use crate::integrate::grid::output_index;
 
 /// The largest number of steps of a [`StepStudy`] (each runs a whole ensemble).

@@ -7,10 +7,11 @@ use std::time::Instant;
 
 use rand_chacha::ChaCha8Rng;
 
+use crate::check;
 use crate::ensemble::{Ensemble, EnsembleConfig, EnsembleResult, EnsembleStats};
 #[cfg(feature = "serde")]
 use crate::error::DataError;
-use crate::error::{check, ConfigError, Error, Result};
+use crate::error::{ConfigError, Error, Result};
 use crate::integrate::sde::SdeScheme;
 use crate::system::{State, StochasticSystem};
 

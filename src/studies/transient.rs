@@ -3,7 +3,8 @@
 //! steady ripple of the mesh does not count as transient.
 
 use crate::analysis::{Settling, TransientDuration};
-use crate::error::{check, Result};
+use crate::check;
+use crate::error::Result;
 
 /// [`Settling`] applied to every `every`-th sample of a series (from the first): on a
 /// uniform grid of spacing `h` with `every = round(T / h)` the samples one period `T`

@@ -203,7 +203,7 @@ impl<K: MeshStiffness> FrictionCoefficients<K> {
     /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) / [`ConfigError::NotPositive`](crate::ConfigError::NotPositive) (`base_radius`).
     pub fn with_pinion_angle(self, angle: PinionAngle) -> crate::Result<Self> {
         if let PinionAngle::WithDisplacement { base_radius } = angle {
-            crate::error::check::positive("base_radius", base_radius)?;
+            crate::check::positive("base_radius", base_radius)?;
         }
         Ok(Self { angle, ..self })
     }

@@ -1,6 +1,7 @@
 use nalgebra::SMatrix;
 
-use crate::error::{check, Result};
+use crate::check;
+use crate::error::Result;
 
 use super::{Calculus, NoiseKind, State, StochasticSystem, System};
 

@@ -1,4 +1,5 @@
-use crate::error::{check, Result};
+use crate::check;
+use crate::error::Result;
 use crate::mesh::MeshStiffness;
 
 /// A pinion turning at a constant nominal speed: `θ1(t) = θ1(0) + ω1 t`.

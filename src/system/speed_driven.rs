@@ -1,4 +1,5 @@
-use crate::error::{check, Result};
+use crate::check;
+use crate::error::Result;
 use crate::excitation::{DrivingSpeed, PinionDrive, PinionMotion, Signal};
 use crate::mesh::{Backlash, LumpedPair, MeshStiffness, ViscousDamping};
 

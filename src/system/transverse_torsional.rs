@@ -1,8 +1,9 @@
 use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 
+use crate::check;
 #[cfg(doc)]
 use crate::error::ConfigError;
-use crate::error::{check, Result};
+use crate::error::Result;
 use crate::excitation::Signal;
 use crate::mesh::{Backlash, MeshStiffness, ViscousDamping};
 

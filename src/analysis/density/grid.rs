@@ -1,6 +1,7 @@
 //! A uniform grid and the densities tabulated on it.
 
-use crate::error::{check, ConfigError, Error, Result};
+use crate::check;
+use crate::error::{ConfigError, Error, Result};
 use crate::limits::MAX_GRID_NODES;
 
 use super::super::{check_same_len, check_samples};

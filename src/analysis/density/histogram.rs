@@ -1,7 +1,8 @@
 //! Normalised histograms, 1-D and 2-D.
 
+use crate::check;
 use crate::ensemble::{Bins, Bins2d, Histogram, Histogram2d};
-use crate::error::{check, ConfigError, Error, Result};
+use crate::error::{ConfigError, Error, Result};
 
 use super::super::{check_same_len, check_samples};
 

@@ -2,7 +2,8 @@
 
 use core::f64::consts::PI;
 
-use crate::error::{check, Result};
+use crate::check;
+use crate::error::Result;
 use crate::limits::MAX_GRID_NODES;
 
 use super::super::{check_samples, check_samples_min, quantile_sorted, sorted};

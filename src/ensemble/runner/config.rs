@@ -1,6 +1,7 @@
 //! The configuration of a run: paths, grid, step, seed, what to keep; its stored form.
 
-use crate::error::{check, ConfigError, Error, Result};
+use crate::check;
+use crate::error::{ConfigError, Error, Result};
 use crate::integrate::sde::snap_tol;
 use crate::integrate::TimeGrid;
 use crate::limits::DEFAULT_MAX_STEPS;

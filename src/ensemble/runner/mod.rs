@@ -4,7 +4,8 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 use rand_chacha::ChaCha8Rng;
 
-use crate::error::{check, ConfigError, Error, Result, RunError};
+use crate::check;
+use crate::error::{ConfigError, Error, Result, RunError};
 use crate::limits::MAX_SAMPLES;
 use crate::system::{State, StochasticSystem, SystemFamily};
 

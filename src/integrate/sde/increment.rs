@@ -6,7 +6,8 @@ use nalgebra::SVector;
 use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
 
-use crate::error::{check, Error, Result};
+use crate::check;
+use crate::error::{Error, Result};
 
 /// `1/√3`.
 const INV_SQRT_3: f64 = 0.577_350_269_189_625_8;

@@ -8,7 +8,8 @@ use crate::error::{ConfigError, RunError};
 use rand::Rng;
 
 use super::{BrownianPath, Increment, SdeScheme};
-use crate::error::{check, Error, Result};
+use crate::check;
+use crate::error::{Error, Result};
 use crate::integrate::merge_distance;
 use crate::integrate::{Clock, StepOutcome, Stepper as StepperContract, TimeGrid, Trajectory};
 use crate::limits::{DEFAULT_MAX_STEPS, MAX_SAMPLES};

@@ -1,8 +1,9 @@
 //! The phase-plane grid and a density sampled on it.
 
 use super::super::normal::BivariateNormal;
+use crate::check;
 use crate::error::ConfigError;
-use crate::error::{check, Error, Result};
+use crate::error::{Error, Result};
 use crate::limits::MAX_GRID_NODES;
 use crate::system::State;
 use nalgebra::Matrix2;

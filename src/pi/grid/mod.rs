@@ -2,8 +2,9 @@
 //! density ([`density`]), the sparse transition operators ([`operator`]) and the solver
 //! that steps a density with them ([`solver`]); the options are here.
 
+use crate::check;
 use crate::error::ConfigError;
-use crate::error::{check, Error, Result};
+use crate::error::{Error, Result};
 use crate::excitation::Harmonic;
 use crate::limits::{DEFAULT_MAX_STEPS, MAX_SUBSTEPS};
 #[cfg(doc)]

@@ -3,8 +3,9 @@
 use super::super::flow::{copy, stack, Five, Flow};
 use super::super::transition;
 use super::{DensityInterpolation, Jacobian, PhaseGrid, PiOptions};
-use crate::error::{check, Error, Result};
+use crate::check;
 use crate::error::{ConfigError, RunError};
+use crate::error::{Error, Result};
 use crate::limits::{MAX_KERNEL_FEET, MAX_SAMPLES};
 use crate::system::{Linearisation, Linearise, State, System};
 

@@ -4,8 +4,9 @@ use super::operator::{build, stencil, Operator, ROWS_PER_BLOCK};
 #[cfg(doc)]
 use super::DensityInterpolation;
 use super::{Density, PhaseGrid, PiOptions, Timing};
-use crate::error::{check, Error, Result};
+use crate::check;
 use crate::error::{ConfigError, RunError};
+use crate::error::{Error, Result};
 use crate::excitation::Harmonic;
 use crate::limits::MAX_OPERATOR_WEIGHTS;
 #[cfg(doc)]

@@ -4,7 +4,8 @@
 use crate::error::{ConfigError, DataError, RunError};
 use nalgebra::DMatrix;
 
-use crate::error::{check, Error, Result};
+use crate::check;
+use crate::error::{Error, Result};
 use crate::optimise::{nelder_mead, NelderMeadOptions};
 
 use crate::studies::{Comparison, Tolerance};

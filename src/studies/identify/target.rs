@@ -1,7 +1,8 @@
 //! What is identified and from what: the published numbers ([`Target`]), our predictions
 //! of them ([`Estimate`]) and the unknowns ([`Unknown`]).
 
-use crate::error::{check, ConfigError, DataError, Error, Result};
+use crate::check;
+use crate::error::{ConfigError, DataError, Error, Result};
 
 /// How a target's residual is measured.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
