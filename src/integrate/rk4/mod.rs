@@ -8,6 +8,12 @@ use super::{
     all_finite, first_non_finite, Clock, Landing, StepOutcome, Stepper, TimeGrid, Trajectory,
 };
 
+mod kernel;
+#[cfg(test)]
+mod tests;
+
+use kernel::*;
+
 /// Classical fixed-step fourth-order Runge–Kutta. Steps are shortened to land exactly on
 /// every known discontinuity of the system and on every requested output time.
 ///
@@ -722,125 +728,6 @@ impl<S: System<N>, const N: usize> Stepper<N> for Rk4Stepper<'_, S, N> {
     }
 }
 
-/// A state RK4 advances: a vector of the state space, or a state with its tangent.
-trait Rk4Vector: Copy {
-    /// The zero vector.
-    fn zero() -> Self;
-    /// `self + k a`.
-    fn axpy(&self, k: &Self, a: f64) -> Self;
-    /// `self += (k1 + 2 (k2 + k3) + k4) h6`.
-    fn combine(&mut self, k: [&Self; 4], h6: f64);
-}
-
-impl<const N: usize> Rk4Vector for State<N> {
-    #[inline(always)]
-    fn zero() -> Self {
-        State::zeros()
-    }
-    #[inline(always)]
-    fn axpy(&self, k: &Self, a: f64) -> Self {
-        *self + *k * a
-    }
-    #[inline(always)]
-    fn combine(&mut self, [k1, k2, k3, k4]: [&Self; 4], h6: f64) {
-        *self += (k1 + (k2 + k3) * 2.0 + k4) * h6;
-    }
-}
-
-/// A state and a tangent vector, `(x, v)` of the variational equation `v̇ = J(t, x) v`.
-impl<const N: usize> Rk4Vector for (State<N>, State<N>) {
-    #[inline(always)]
-    fn zero() -> Self {
-        (State::zeros(), State::zeros())
-    }
-    #[inline(always)]
-    fn axpy(&self, k: &Self, a: f64) -> Self {
-        (self.0.axpy(&k.0, a), self.1.axpy(&k.1, a))
-    }
-    #[inline(always)]
-    fn combine(&mut self, [k1, k2, k3, k4]: [&Self; 4], h6: f64) {
-        self.0.combine([&k1.0, &k2.0, &k3.0, &k4.0], h6);
-        self.1.combine([&k1.1, &k2.1, &k3.1, &k4.1], h6);
-    }
-}
-
-/// An RK4 step of length `h` from `t` of `y' = f(t, y)`, with the first stage evaluated at
-/// `t_first` and the last at `t_last` (both equal to the step ends except at a
-/// discontinuity). `f(t, c, y, out)` gets the coefficients `c = coeffs(t)`, computed once
-/// per distinct stage time. Returns the state of the third stage, `y + (h/2) k₂`.
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn rk4_step<C, Y: Rk4Vector>(
-    coeffs: impl Fn(f64) -> C,
-    f: impl Fn(f64, &C, &Y, &mut Y),
-    t: f64,
-    t_first: f64,
-    h: f64,
-    t_last: f64,
-    x: &mut Y,
-) -> Y {
-    let (mut k1, mut k2, mut k3, mut k4) = (Y::zero(), Y::zero(), Y::zero(), Y::zero());
-    let c = coeffs(t_first);
-    f(t_first, &c, x, &mut k1);
-    let t_mid = t + 0.5 * h;
-    let c = coeffs(t_mid);
-    let y = x.axpy(&k1, 0.5 * h);
-    f(t_mid, &c, &y, &mut k2);
-    let mid = x.axpy(&k2, 0.5 * h);
-    f(t_mid, &c, &mid, &mut k3);
-    let c = coeffs(t_last);
-    let y = x.axpy(&k3, h);
-    f(t_last, &c, &y, &mut k4);
-    x.combine([&k1, &k2, &k3, &k4], h / 6.0);
-    mid
-}
-
-/// An RK4 step of a system (see [`rk4_step`]).
-#[inline(always)]
-fn raw_step<S: System<N>, const N: usize>(
-    system: &S,
-    t: f64,
-    t_first: f64,
-    h: f64,
-    t_last: f64,
-    x: &mut State<N>,
-) -> State<N> {
-    rk4_step(
-        |t| system.coeffs(t),
-        |t, c, y, out| system.drift(t, c, y, out),
-        t,
-        t_first,
-        h,
-        t_last,
-        x,
-    )
-}
-
-/// An RK4 step of a system and its variational equation `v̇ = J(t, x) v`
-/// ([`System::jvp_into`]).
-#[inline(always)]
-fn raw_step_tangent<S: System<N>, const N: usize>(
-    system: &S,
-    t: f64,
-    t_first: f64,
-    h: f64,
-    t_last: f64,
-    xv: &mut (State<N>, State<N>),
-) -> (State<N>, State<N>) {
-    rk4_step(
-        |t| system.coeffs(t),
-        |t, c, y: &(State<N>, State<N>), out: &mut (State<N>, State<N>)| {
-            system.drift(t, c, &y.0, &mut out.0);
-            system.jvp_into(t, &y.0, &y.1, &mut out.1);
-        },
-        t,
-        t_first,
-        h,
-        t_last,
-        xv,
-    )
-}
-
 /// `x0` must be finite.
 pub(crate) fn check_state<const N: usize>(x0: &State<N>) -> Result<()> {
     match first_non_finite(x0) {
@@ -854,101 +741,4 @@ pub(crate) fn check_state<const N: usize>(x0: &State<N>) -> Result<()> {
 #[inline]
 fn rk4_merge(h: f64, t: f64) -> f64 {
     1e-12 * h + 16.0 * f64::EPSILON * t.abs()
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// `ẋ = (−1)^⌊t⌋`: a drift that switches at every integer time.
-    #[derive(Debug)]
-    struct Alternating;
-
-    impl System<1> for Alternating {
-        type Coeffs = ();
-        const OBSERVABLES: &'static [&'static str] = &["x"];
-        fn coeffs(&self, _t: f64) {}
-        fn drift(&self, t: f64, _c: &(), _x: &State<1>, out: &mut State<1>) {
-            out[0] = if t.floor().rem_euclid(2.0) == 0.0 {
-                1.0
-            } else {
-                -1.0
-            };
-        }
-        fn next_discontinuity(&self, t: f64) -> Option<f64> {
-            Some(t.floor() + 1.0)
-        }
-        fn observe(&self, _t: f64, x: &State<1>, out: &mut [f64]) {
-            out[0] = x[0];
-        }
-    }
-
-    /// `∫ (−1)^⌊s⌋ ds` from 0 to `t`.
-    fn primitive(t: f64) -> f64 {
-        let n = t.floor();
-        let whole = if n.rem_euclid(2.0) == 0.0 { 0.0 } else { 1.0 };
-        let sign = if n.rem_euclid(2.0) == 0.0 { 1.0 } else { -1.0 };
-        whole + sign * (t - n)
-    }
-
-    #[test]
-    fn equal_steps_cross_each_piece_in_equal_steps_backward() {
-        // Pieces [2.7, 2], [2, 1], [1, 0.2] at h = 0.3: 3, 4 and 3 equal steps.
-        let rk4 = Rk4::new(0.3).unwrap().equal_steps();
-        let x0 = State::<1>::new(primitive(2.7));
-        let mut run = rk4.stepper(&Alternating, 2.7, x0, 0.2).unwrap();
-        let mut ends = vec![run.t()];
-        let mut landings = 0;
-        while let outcome @ (StepOutcome::Step | StepOutcome::Discontinuity) = run.step().unwrap() {
-            ends.push(run.t());
-            let stages = run.stages().unwrap();
-            assert!(stages.h < 0.0 && stages.t[0] <= ends[ends.len() - 2]);
-            if outcome == StepOutcome::Discontinuity {
-                landings += 1;
-            }
-        }
-        assert_eq!((ends.len() - 1, landings), (10, 2));
-        assert_eq!(run.steps(), 10);
-        for (piece, (a, b, n)) in [(0, 3), (3, 7), (7, 10)].iter().zip([
-            (2.7, 2.0, 3.0),
-            (2.0, 1.0, 4.0),
-            (1.0, 0.2, 3.0),
-        ]) {
-            assert_eq!(ends[piece.0], a);
-            assert_eq!(ends[piece.1], b);
-            for i in piece.0..piece.1 {
-                let len = ends[i + 1] - ends[i];
-                assert!((len - (b - a) / n).abs() < 1e-15, "{i}: {len}");
-            }
-        }
-        // The drift is constant on every piece: RK4 is exact there.
-        assert!((run.state()[0] - primitive(0.2)).abs() < 1e-14);
-    }
-
-    #[test]
-    fn equal_steps_follow_advance_to_and_a_moved_stop_time() {
-        let rk4 = Rk4::new(0.25).unwrap().equal_steps();
-        let mut run = rk4
-            .stepper(&Alternating, 0.1, State::<1>::zeros(), 0.9)
-            .unwrap();
-        run.advance_to(0.5).unwrap(); // [0.1, 0.5]: 2 steps of 0.2
-        assert_eq!((run.t(), run.steps()), (0.5, 2));
-        run.step().unwrap(); // [0.5, 0.9]: 2 steps of 0.2
-        assert!((run.t() - 0.7).abs() < 1e-15);
-        run.set_stop_time(1.6).unwrap(); // [0.7, 1]: 2 steps, [1, 1.6]: 3 steps
-        while run.step().unwrap() != StepOutcome::Finished {}
-        assert_eq!((run.t(), run.steps()), (1.6, 8));
-        assert!((run.state()[0] - (primitive(1.6) - primitive(0.1))).abs() < 1e-14);
-    }
-
-    #[test]
-    fn nominal_steps_end_on_the_anchor_grid() {
-        let rk4 = Rk4::new(0.3).unwrap();
-        let path = rk4
-            .stepper(&Alternating, 0.0, State::<1>::zeros(), 1.0)
-            .unwrap()
-            .solve()
-            .unwrap();
-        assert_eq!(path.t, vec![0.0, 0.3, 0.6, 0.8999999999999999, 1.0]);
-    }
 }
