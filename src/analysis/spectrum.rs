@@ -128,8 +128,8 @@ impl Welch {
     ///
     /// # Errors
     ///
-    /// [`ConfigError::TooFew`] / [`ConfigError::TooLarge`] (`segment`),
-    /// [`ConfigError::NotFinite`] / [`ConfigError::NotPositive`] (`dt`).
+    /// [`ConfigError::TooFew`](crate::ConfigError::TooFew) / [`ConfigError::TooLarge`](crate::ConfigError::TooLarge) (`segment`),
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) / [`ConfigError::NotPositive`](crate::ConfigError::NotPositive) (`dt`).
     pub fn new(segment: usize, dt: f64) -> Result<Self> {
         check::at_least("segment", segment, 8)?;
         check::size("segment", segment, MAX_SEGMENT)?;
@@ -157,7 +157,7 @@ impl Welch {
     ///
     /// # Errors
     ///
-    /// [`ConfigError::TooLarge`] (`overlap`) for `overlap >= segment`.
+    /// [`ConfigError::TooLarge`](crate::ConfigError::TooLarge) (`overlap`) for `overlap >= segment`.
     pub fn overlap(mut self, overlap: usize) -> Result<Self> {
         check::size("overlap", overlap, self.segment - 1)?;
         self.overlap = overlap;
@@ -236,8 +236,8 @@ impl Welch {
     ///
     /// # Errors
     ///
-    /// [`ConfigError::TooFew`] (`samples`) for fewer samples than one segment,
-    /// [`ConfigError::NotFinite`] (`samples`) for a non-finite sample.
+    /// [`ConfigError::TooFew`](crate::ConfigError::TooFew) (`samples`) for fewer samples than one segment,
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`samples`) for a non-finite sample.
     pub fn psd(&self, x: &[f64]) -> Result<Spectrum> {
         self.check_series(x.len())?;
         check::samples("samples", x)?;
@@ -376,7 +376,7 @@ impl Spectrum {
     ///
     /// # Errors
     ///
-    /// [`ConfigError::NotFinite`] / [`ConfigError::NotPositive`] (`f_mesh`, `f_side`,
+    /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) / [`ConfigError::NotPositive`](crate::ConfigError::NotPositive) (`f_mesh`, `f_side`,
     /// `half_width`).
     pub fn harmonics(
         &self,

@@ -7,7 +7,7 @@ use crate::error::{Error, Result};
 /// Output times: at least one, all finite, strictly increasing.
 ///
 /// The one contract of every list of output times in [`crate::integrate`]:
-/// [`crate::integrate::Rk4::solve_to_grid`], [`crate::integrate::DormandPrince::solve_to_grid`],
+/// [`crate::integrate::Rk4::solve_to_grid`], [`crate::integrate::DormandPrince::dense_to_grid`],
 /// [`crate::integrate::sde::SdeSolver::solve_to_grid`] and
 /// [`crate::integrate::Stepper::solve_to_grid`] take any `AsRef<[f64]>` (a slice, an array,
 /// a `Vec` or a `TimeGrid`) and check it with [`TimeGrid::check`]. The first time is the

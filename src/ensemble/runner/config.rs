@@ -34,7 +34,7 @@ pub enum NonFinitePolicy {
     /// its state first went non-finite, or the output time where an observable did.
     #[default]
     Stop,
-    /// Exclude the path from every statistic and count it ([`EnsembleStats::excluded`]).
+    /// Exclude the path from every statistic and count it ([`EnsembleStats::excluded`](crate::ensemble::EnsembleStats::excluded)).
     Exclude,
 }
 
@@ -227,7 +227,7 @@ impl EnsembleConfig {
     }
     /// A text that describes what the statistics depend on and the library cannot see —
     /// a family's parameter laws, an initial sampler, the code of added observables, the
-    /// version of the caller's model. It goes into the shards' [`Fingerprint`], so shards
+    /// version of the caller's model. It goes into the shards' [`Fingerprint`](crate::ensemble::Fingerprint), so shards
     /// with different tags do not merge.
     pub fn tag(self, tag: impl Into<String>) -> Self {
         Self {
@@ -292,7 +292,7 @@ impl EnsembleConfig {
     }
     /// Which whole paths to keep (at most
     /// [`MAX_SAMPLES`](crate::limits::MAX_SAMPLES) states in all, checked by
-    /// [`Ensemble::run`]). Indices are kept sorted, each once.
+    /// [`Ensemble::run`](crate::ensemble::Ensemble::run)). Indices are kept sorted, each once.
     pub fn save(self, save: SavePaths) -> Self {
         let save = match save {
             SavePaths::Indices(mut v) => {
@@ -310,7 +310,7 @@ impl EnsembleConfig {
     /// # Errors
     ///
     /// Those of [`Histogram::new`](crate::ensemble::Histogram::new) (checked before anything is
-    /// allocated). The observable index is checked by [`Ensemble::run`], and the total
+    /// allocated). The observable index is checked by [`Ensemble::run`](crate::ensemble::Ensemble::run), and the total
     /// counts over the output times against
     /// [`MAX_HISTOGRAM_COUNTS`](crate::limits::MAX_HISTOGRAM_COUNTS).
     pub fn histogram(
@@ -357,12 +357,12 @@ impl EnsembleConfig {
     }
     /// Request a quantile sketch of observable `observable` with relative accuracy `alpha`
     /// at every output time ([`QuantileSketch`](crate::ensemble::QuantileSketch): quantiles and a
-    /// density without choosing a range; [`EnsembleStats::summary_at`]).
+    /// density without choosing a range; [`EnsembleStats::summary_at`](crate::ensemble::EnsembleStats::summary_at)).
     ///
     /// # Errors
     ///
     /// Those of [`QuantileSketch::new`](crate::ensemble::QuantileSketch::new). The observable index
-    /// is checked by [`Ensemble::run`], and the sketches' buckets at their cap
+    /// is checked by [`Ensemble::run`](crate::ensemble::Ensemble::run), and the sketches' buckets at their cap
     /// ([`MAX_SKETCH_BUCKETS`](crate::limits::MAX_SKETCH_BUCKETS) per sign) with the
     /// histograms' counts against
     /// [`MAX_HISTOGRAM_COUNTS`](crate::limits::MAX_HISTOGRAM_COUNTS).

@@ -35,7 +35,7 @@ impl Tolerances {
     }
 }
 
-/// Options of [`DormandPrince`].
+/// Options of [`DormandPrince`](crate::integrate::DormandPrince).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DormandPrinceOptions {
     /// Tolerances.

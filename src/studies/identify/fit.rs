@@ -242,7 +242,7 @@ impl Default for FitOptions {
 }
 
 /// A weighted least-squares identification of unknowns from published targets (see the
-/// [module docs](self)).
+/// [module docs](super)).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Identification {
     unknowns: Vec<Unknown>,
