@@ -212,7 +212,7 @@ fn run(s: &Settings) -> Result<(), Error> {
     comparison.extend(rows_2_5);
     emit(
         &mut tables,
-        "The bands of comparison.csv and why (examples/support/ch2_rows.rs)",
+        "The bands of comparison.csv and why (geardyn_thesis::chapter2::rows, thesis/src/chapter2/rows.rs)",
         &ch2_rows::bands_markdown(),
         &[],
     );

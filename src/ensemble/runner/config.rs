@@ -2,7 +2,7 @@
 
 use crate::check;
 use crate::error::{ConfigError, Error, Result};
-use crate::integrate::sde::snap_tol;
+use crate::integrate::merge_distance;
 use crate::integrate::TimeGrid;
 use crate::limits::DEFAULT_MAX_STEPS;
 use crate::system::State;
@@ -188,7 +188,7 @@ impl EnsembleConfig {
         // a spacing equal to the step up to the rounding of the grid's times (a grid built
         // as `i · step`) is one step, snapped onto the output time as the stepper does
         let last = grid[grid.len() - 1];
-        if step > spacing + snap_tol(step, last, last) {
+        if step > spacing + merge_distance(step, last, last) {
             return Err(Error::Config(ConfigError::StepLargerThanHorizon {
                 step,
                 horizon: spacing,

@@ -42,8 +42,6 @@ mod increment;
 mod schemes;
 mod solve;
 
-/// The merge distance of the step clock ([`crate::integrate::Clock`]).
-pub(crate) use crate::integrate::merge_distance as snap_tol;
 pub use increment::{BrownianPath, Increment};
 pub(crate) use schemes::{step_lanes_per_path, Lanes};
 pub use schemes::{
