@@ -60,29 +60,32 @@ impl<const N: usize, const M: usize> Default for Scratch<N, M> {
 }
 
 /// The systems of a lockstep batch's paths.
-pub(super) trait BatchSystems<S> {
+pub(super) enum Systems<'s, S> {
+    /// One system for every path: the scheme's lane kernels, which compute the time-only
+    /// coefficients once per batch step.
+    Shared(&'s S),
+    /// One system per path (`[p]` for path `p`): each path stepped alone with its own
+    /// system, exactly as in a batch of its own.
+    PerPath(&'s [S]),
+}
+
+impl<'s, S> From<&'s [S]> for Systems<'s, S> {
+    fn from(systems: &'s [S]) -> Self {
+        Self::PerPath(systems)
+    }
+}
+
+impl<'s, S> Systems<'s, S> {
     /// The system of path `p` of the batch.
-    fn get(&self, p: usize) -> &S;
+    #[inline]
+    fn get(&self, p: usize) -> &'s S {
+        match *self {
+            Self::Shared(system) => system,
+            Self::PerPath(systems) => &systems[p],
+        }
+    }
+
     /// Advance every path of `lanes` from `t` to `t + h`.
-    fn step<Sch: SdeScheme, const N: usize, const M: usize>(
-        &self,
-        scheme: &Sch,
-        t: f64,
-        h: f64,
-        lanes: &mut Lanes<N, M>,
-    ) where
-        S: StochasticSystem<N, M>;
-}
-
-/// One system for every path: the scheme's lane kernels, which compute the time-only
-/// coefficients once per batch step.
-struct SharedSystem<'s, S>(&'s S);
-
-impl<S> BatchSystems<S> for SharedSystem<'_, S> {
-    #[inline]
-    fn get(&self, _p: usize) -> &S {
-        self.0
-    }
     #[inline]
     fn step<Sch: SdeScheme, const N: usize, const M: usize>(
         &self,
@@ -93,28 +96,10 @@ impl<S> BatchSystems<S> for SharedSystem<'_, S> {
     ) where
         S: StochasticSystem<N, M>,
     {
-        scheme.step_lanes(self.0, t, h, lanes);
-    }
-}
-
-/// One system per path (`self[p]` for path `p`): each path stepped alone with its own
-/// system, exactly as in a batch of its own.
-impl<S> BatchSystems<S> for [S] {
-    #[inline]
-    fn get(&self, p: usize) -> &S {
-        &self[p]
-    }
-    #[inline]
-    fn step<Sch: SdeScheme, const N: usize, const M: usize>(
-        &self,
-        scheme: &Sch,
-        t: f64,
-        h: f64,
-        lanes: &mut Lanes<N, M>,
-    ) where
-        S: StochasticSystem<N, M>,
-    {
-        step_lanes_per_path(scheme, self, t, h, lanes);
+        match *self {
+            Self::Shared(system) => scheme.step_lanes(system, t, h, lanes),
+            Self::PerPath(systems) => step_lanes_per_path(scheme, systems, t, h, lanes),
+        }
     }
 }
 
@@ -139,7 +124,7 @@ where
         scratch.indices.extend(a..b);
         match &self.source {
             Source::Shared(sys) => self.run_paths(
-                &SharedSystem(*sys),
+                Systems::Shared(*sys),
                 0..(b - a) as usize,
                 n_obs,
                 scratch,
@@ -201,14 +186,18 @@ where
     /// Integrate the paths `range` of `scratch` in lockstep, path `p` of the range with
     /// the system `systems.get(p)` (whose step times are all those of the first), and add
     /// them to `acc`.
-    pub(super) fn run_paths<R: Reduction, B: BatchSystems<S> + ?Sized>(
+    pub(super) fn run_paths<'s, R: Reduction>(
         &self,
-        systems: &B,
+        systems: impl Into<Systems<'s, S>>,
         range: Range<usize>,
         n_obs: usize,
         scratch: &mut Scratch<N, M>,
         acc: &mut Partial<N, R>,
-    ) -> Result<()> {
+    ) -> Result<()>
+    where
+        S: 's,
+    {
+        let systems = systems.into();
         let c = &self.config;
         let n = range.len();
         let nt = c.grid.len();

@@ -3,9 +3,11 @@
 use crate::error::ConfigError;
 use nalgebra::{SMatrix, SVector};
 
+mod additive;
 mod lanes;
 
-pub(crate) use lanes::{per_path as step_lanes_per_path, Lanes};
+pub use lanes::Lanes;
+pub(crate) use lanes::{per_path as step_lanes_per_path, Batch, Layout, Paths, Regs};
 
 use super::Increment;
 use crate::error::{Error, Result};
@@ -90,13 +92,10 @@ pub trait SdeScheme: Copy + core::fmt::Debug {
     ) where
         S: StochasticSystem<N, M>;
 
-    /// The ensemble's batch step, on its own memory layout (crate-internal: the argument
-    /// cannot be named outside the crate). The default gathers each path and calls
-    /// [`SdeScheme::step_batch`]; the crate's schemes override it with kernels that loop
-    /// over the paths' lanes and give the same bits.
-    #[doc(hidden)]
+    /// The ensemble's batch step, on its lanes ([`Lanes`]). The default gathers each path
+    /// and calls [`SdeScheme::step_batch`]; the crate's schemes run their one update on the
+    /// lanes directly (for additive noise), which gives the same bits.
     #[inline]
-    #[allow(private_interfaces)]
     fn step_lanes<S, const N: usize, const M: usize>(
         &self,
         system: &S,
@@ -168,35 +167,29 @@ impl SdeScheme for EulerMaruyama {
     ) where
         S: StochasticSystem<N, M>,
     {
+        let kind = system.noise_kind();
+        if state_independent(kind) {
+            return additive::euler_maruyama(system, t, h, &mut Batch { xs, increments });
+        }
         debug_assert_eq!(xs.len(), increments.len());
         let t = stage_ends(t, h).0;
-        let kind = system.noise_kind();
         let c = system.coeffs(t);
+        let stratonovich = kind == NoiseKind::Multiplicative(Calculus::Stratonovich);
         let mut a = State::<N>::zeros();
-        if state_independent(kind) {
-            let b = additive_diffusion(system, t, &c);
-            for (x, inc) in xs.iter_mut().zip(increments) {
-                system.drift(t, &c, x, &mut a);
-                *x += a * h + b * inc.dw;
+        let mut b = SMatrix::<f64, N, M>::zeros();
+        let mut lb = SMatrix::<f64, N, M>::zeros();
+        for (x, inc) in xs.iter_mut().zip(increments) {
+            system.drift(t, &c, x, &mut a);
+            system.diffusion(t, &c, x, &mut b);
+            if stratonovich {
+                system.milstein_term(t, &c, x, &b, &mut lb);
+                a += lb.column_sum() * 0.5;
             }
-        } else {
-            let stratonovich = kind == NoiseKind::Multiplicative(Calculus::Stratonovich);
-            let mut b = SMatrix::<f64, N, M>::zeros();
-            let mut lb = SMatrix::<f64, N, M>::zeros();
-            for (x, inc) in xs.iter_mut().zip(increments) {
-                system.drift(t, &c, x, &mut a);
-                system.diffusion(t, &c, x, &mut b);
-                if stratonovich {
-                    system.milstein_term(t, &c, x, &b, &mut lb);
-                    a += lb.column_sum() * 0.5;
-                }
-                *x += a * h + b * inc.dw;
-            }
+            *x += a * h + b * inc.dw;
         }
     }
 
     #[inline]
-    #[allow(private_interfaces)]
     fn step_lanes<S, const N: usize, const M: usize>(
         &self,
         system: &S,
@@ -207,7 +200,7 @@ impl SdeScheme for EulerMaruyama {
         S: StochasticSystem<N, M>,
     {
         if state_independent(system.noise_kind()) {
-            lanes::euler_maruyama(system, t, h, lanes);
+            additive::euler_maruyama(system, t, h, lanes);
         } else {
             lanes::generic(self, system, t, h, lanes);
         }
@@ -294,23 +287,19 @@ impl SdeScheme for SymplecticEuler {
     ) where
         S: StochasticSystem<N, M>,
     {
+        if state_independent(system.noise_kind()) {
+            let batch = &mut Batch { xs, increments };
+            return additive::symplectic_euler(self.split, system, t, h, batch);
+        }
         debug_assert_eq!(xs.len(), increments.len());
         let t = stage_ends(t, h).0;
         let split = self.split.min(N);
-        let kind = system.noise_kind();
         let c = system.coeffs(t);
         let mut a = State::<N>::zeros();
-        let additive = state_independent(kind);
-        let mut b = if additive {
-            additive_diffusion(system, t, &c)
-        } else {
-            SMatrix::<f64, N, M>::zeros()
-        };
+        let mut b = SMatrix::<f64, N, M>::zeros();
         for (x, inc) in xs.iter_mut().zip(increments) {
             system.drift(t, &c, x, &mut a);
-            if !additive {
-                system.diffusion(t, &c, x, &mut b);
-            }
+            system.diffusion(t, &c, x, &mut b);
             let noise: SVector<f64, N> = b * inc.dw;
             for i in split..N {
                 x[i] += a[i] * h + noise[i];
@@ -323,7 +312,6 @@ impl SdeScheme for SymplecticEuler {
     }
 
     #[inline]
-    #[allow(private_interfaces)]
     fn step_lanes<S, const N: usize, const M: usize>(
         &self,
         system: &S,
@@ -334,7 +322,7 @@ impl SdeScheme for SymplecticEuler {
         S: StochasticSystem<N, M>,
     {
         if state_independent(system.noise_kind()) {
-            lanes::symplectic_euler(self.split, system, t, h, lanes);
+            additive::symplectic_euler(self.split, system, t, h, lanes);
         } else {
             lanes::generic(self, system, t, h, lanes);
         }
@@ -386,40 +374,28 @@ impl SdeScheme for StochasticHeun {
     ) where
         S: StochasticSystem<N, M>,
     {
+        if state_independent(system.noise_kind()) {
+            return additive::heun(system, t, h, &mut Batch { xs, increments });
+        }
         debug_assert_eq!(xs.len(), increments.len());
-        let (t, t_right) = stage_ends(t, h);
-        let kind = system.noise_kind();
-        let t1 = t_right;
+        let (t, t1) = stage_ends(t, h);
         let c0 = system.coeffs(t);
         let c1 = system.coeffs(t1);
         let mut a0 = State::<N>::zeros();
         let mut a1 = State::<N>::zeros();
-        if state_independent(kind) {
-            let b0 = additive_diffusion(system, t, &c0);
-            let b1 = additive_diffusion(system, t1, &c1);
-            let bm = (b0 + b1) * 0.5;
-            for (x, inc) in xs.iter_mut().zip(increments) {
-                system.drift(t, &c0, x, &mut a0);
-                let pred = *x + a0 * h + b0 * inc.dw;
-                system.drift(t1, &c1, &pred, &mut a1);
-                *x += (a0 + a1) * (0.5 * h) + bm * inc.dw;
-            }
-        } else {
-            let mut b0 = SMatrix::<f64, N, M>::zeros();
-            let mut b1 = SMatrix::<f64, N, M>::zeros();
-            for (x, inc) in xs.iter_mut().zip(increments) {
-                system.drift(t, &c0, x, &mut a0);
-                system.diffusion(t, &c0, x, &mut b0);
-                let pred = *x + a0 * h + b0 * inc.dw;
-                system.drift(t1, &c1, &pred, &mut a1);
-                system.diffusion(t1, &c1, &pred, &mut b1);
-                *x += (a0 + a1) * (0.5 * h) + (b0 + b1) * (0.5 * inc.dw);
-            }
+        let mut b0 = SMatrix::<f64, N, M>::zeros();
+        let mut b1 = SMatrix::<f64, N, M>::zeros();
+        for (x, inc) in xs.iter_mut().zip(increments) {
+            system.drift(t, &c0, x, &mut a0);
+            system.diffusion(t, &c0, x, &mut b0);
+            let pred = *x + a0 * h + b0 * inc.dw;
+            system.drift(t1, &c1, &pred, &mut a1);
+            system.diffusion(t1, &c1, &pred, &mut b1);
+            *x += (a0 + a1) * (0.5 * h) + (b0 + b1) * (0.5 * inc.dw);
         }
     }
 
     #[inline]
-    #[allow(private_interfaces)]
     fn step_lanes<S, const N: usize, const M: usize>(
         &self,
         system: &S,
@@ -430,7 +406,7 @@ impl SdeScheme for StochasticHeun {
         S: StochasticSystem<N, M>,
     {
         if state_independent(system.noise_kind()) {
-            lanes::heun(system, t, h, lanes);
+            additive::heun(system, t, h, lanes);
         } else {
             lanes::generic(self, system, t, h, lanes);
         }
@@ -501,7 +477,6 @@ impl SdeScheme for Milstein {
     }
 
     #[inline]
-    #[allow(private_interfaces)]
     fn step_lanes<S, const N: usize, const M: usize>(
         &self,
         system: &S,
@@ -512,7 +487,7 @@ impl SdeScheme for Milstein {
         S: StochasticSystem<N, M>,
     {
         if state_independent(system.noise_kind()) {
-            lanes::euler_maruyama(system, t, h, lanes);
+            additive::euler_maruyama(system, t, h, lanes);
         } else {
             lanes::generic(self, system, t, h, lanes);
         }
@@ -570,32 +545,10 @@ impl SdeScheme for Sra1 {
     ) where
         S: StochasticSystem<N, M>,
     {
-        debug_assert_eq!(xs.len(), increments.len());
-        let (t, t_right) = stage_ends(t, h);
-        let t2 = t + 0.75 * h;
-        let t1 = t_right;
-        let c0 = system.coeffs(t);
-        let c2 = system.coeffs(t2);
-        let c1 = system.coeffs(t1);
-        let b0 = additive_diffusion(system, t, &c0);
-        let b1 = additive_diffusion(system, t1, &c1);
-        let db = b0 - b1;
-        let b_stage = b1 * 1.5;
-        let inv_h = 1.0 / h;
-        let mut a = State::<N>::zeros();
-        for (x, inc) in xs.iter_mut().zip(increments) {
-            let chi = inc.i10 * inv_h;
-            system.drift(t, &c0, x, &mut a);
-            let k1 = a * h;
-            let stage = *x + k1 * 0.75 + b_stage * chi;
-            system.drift(t2, &c2, &stage, &mut a);
-            let k2 = a * h;
-            *x += k1 * (1.0 / 3.0) + k2 * (2.0 / 3.0) + db * chi + b1 * inc.dw;
-        }
+        additive::sra1(system, t, h, &mut Batch { xs, increments });
     }
 
     #[inline]
-    #[allow(private_interfaces)]
     fn step_lanes<S, const N: usize, const M: usize>(
         &self,
         system: &S,
@@ -605,11 +558,7 @@ impl SdeScheme for Sra1 {
     ) where
         S: StochasticSystem<N, M>,
     {
-        if state_independent(system.noise_kind()) {
-            lanes::sra1(system, t, h, lanes);
-        } else {
-            lanes::generic(self, system, t, h, lanes);
-        }
+        additive::sra1(system, t, h, lanes);
     }
 }
 
@@ -651,36 +600,10 @@ impl SdeScheme for Sra3 {
     ) where
         S: StochasticSystem<N, M>,
     {
-        debug_assert_eq!(xs.len(), increments.len());
-        let (t, t_right) = stage_ends(t, h);
-        let t1 = t_right;
-        let th = t + 0.5 * h;
-        let c0 = system.coeffs(t);
-        let c1 = system.coeffs(t1);
-        let ch = system.coeffs(th);
-        let b0 = additive_diffusion(system, t, &c0);
-        let b1 = additive_diffusion(system, t1, &c1);
-        let db = b0 - b1;
-        let b_stage = b1 + b0 * 0.5;
-        let inv_h = 1.0 / h;
-        let mut k1 = State::<N>::zeros();
-        let mut k2 = State::<N>::zeros();
-        let mut k3 = State::<N>::zeros();
-        for (x, inc) in xs.iter_mut().zip(increments) {
-            let chi = inc.i10 * inv_h;
-            system.drift(t, &c0, x, &mut k1);
-            let h1 = *x + k1 * h;
-            system.drift(t1, &c1, &h1, &mut k2);
-            let h2 = *x + (k1 + k2) * (0.25 * h) + b_stage * chi;
-            system.drift(th, &ch, &h2, &mut k3);
-            *x += (k1 * (1.0 / 6.0) + k2 * (1.0 / 6.0) + k3 * (2.0 / 3.0)) * h
-                + db * chi
-                + b1 * inc.dw;
-        }
+        additive::sra3(system, t, h, &mut Batch { xs, increments });
     }
 
     #[inline]
-    #[allow(private_interfaces)]
     fn step_lanes<S, const N: usize, const M: usize>(
         &self,
         system: &S,
@@ -690,10 +613,6 @@ impl SdeScheme for Sra3 {
     ) where
         S: StochasticSystem<N, M>,
     {
-        if state_independent(system.noise_kind()) {
-            lanes::sra3(system, t, h, lanes);
-        } else {
-            lanes::generic(self, system, t, h, lanes);
-        }
+        additive::sra3(system, t, h, lanes);
     }
 }

@@ -1,17 +1,18 @@
-//! The ensemble's batch kernels: a batch of paths stored as lanes (structure of arrays,
-//! one contiguous lane per state component, the paths along it), stepped by loops over
-//! the paths that are branch-free so that the compiler vectorises them.
-//!
-//! Every kernel computes exactly what [`SdeScheme::step_batch`] computes for each path —
-//! the same operations in the same order — so the two agree bit for bit (the unit tests
-//! below check it for every scheme). The time-only coefficients and the additive
-//! diffusion matrices are computed once per stage for the whole batch.
+//! The state views the schemes' updates run on: a batch of paths as lanes (one lane per
+//! state component, the paths along it), either the ensemble's structure of arrays
+//! ([`Lanes`], every path of the batch at once, loops over the paths that the compiler
+//! vectorises) or the states of a slice one path at a time ([`Batch`], lanes of length
+//! one). Each scheme's update is written once against [`Regs`], so a single path, a slice
+//! of states and the ensemble's lanes run the same operations in the same order and agree
+//! bit for bit (the unit tests below check it for every scheme).
 
-use nalgebra::SMatrix;
+use core::marker::PhantomData;
 
-use super::{additive_diffusion, stage_ends, SdeScheme};
+use nalgebra::{SMatrix, SVector};
+
+use super::SdeScheme;
 use crate::integrate::sde::Increment;
-use crate::system::{State, StochasticSystem};
+use crate::system::{State, StochasticSystem, System};
 
 /// `1/√3` (as in [`Increment`]).
 const INV_SQRT_3: f64 = 0.577_350_269_189_625_8;
@@ -25,10 +26,12 @@ const fn scratch_lanes(n: usize, m: usize) -> usize {
     4 * n + m
 }
 
-/// A batch of paths in lanes, with the block of standard normals they draw.
+/// The ensemble's batch of paths in lanes (structure of arrays: one contiguous lane per
+/// state component, the paths along it), with the block of standard normals they draw.
 ///
-/// Crate-internal: it appears in the public scheme trait only as the argument of a hidden
-/// method, and cannot be named or built outside the crate.
+/// Only the ensemble builds and fills it; a scheme advances it with
+/// [`SdeScheme::step_lanes`], whose default steps each path through
+/// [`SdeScheme::step_batch`].
 #[derive(Debug, Clone, Default)]
 pub struct Lanes<const N: usize, const M: usize> {
     /// Paths in the batch.
@@ -45,12 +48,11 @@ pub struct Lanes<const N: usize, const M: usize> {
     normals: Vec<f64>,
     /// The first row of the current step.
     row: usize,
-    /// The generic kernel's states and increments.
+    /// The gathered paths' states and increments.
     states: Vec<State<N>>,
     increments: Vec<Increment<M>>,
     z: Vec<f64>,
 }
-
 impl<const N: usize, const M: usize> Lanes<N, M> {
     /// Make room for `n` paths and `rows` normals per path (the contents are unspecified).
     pub(crate) fn reset(&mut self, n: usize, rows: usize) {
@@ -119,14 +121,14 @@ fn view_mut<const K: usize>(buf: &mut [f64], stride: usize, n: usize) -> [&mut [
 
 /// Row `i` of `b`.
 #[inline]
-fn row<const N: usize, const M: usize>(b: &SMatrix<f64, N, M>, i: usize) -> [f64; M] {
+pub(super) fn row<const N: usize, const M: usize>(b: &SMatrix<f64, N, M>, i: usize) -> [f64; M] {
     core::array::from_fn(|k| b[(i, k)])
 }
 
 /// `(B v)_i` for path `p`, summed as nalgebra's matrix–vector product sums it (column by
 /// column), so that it equals `(b * v)[i]` bit for bit.
 #[inline(always)]
-fn dot<const M: usize>(row: &[f64; M], v: &[&[f64]; M], p: usize) -> f64 {
+pub(super) fn dot<const M: usize>(row: &[f64; M], v: &[&[f64]; M], p: usize) -> f64 {
     if M == 0 {
         return 0.0;
     }
@@ -140,7 +142,12 @@ fn dot<const M: usize>(row: &[f64; M], v: &[&[f64]; M], p: usize) -> f64 {
 /// `(B ΔW)_i` for path `p` with `ΔW_k = √h z_k`, summed as nalgebra's matrix–vector
 /// product sums it (column by column), so that it equals `(b * dw)[i]` bit for bit.
 #[inline(always)]
-fn dot_scaled<const M: usize>(row: &[f64; M], sh: f64, z: &[&[f64]; M], p: usize) -> f64 {
+pub(super) fn dot_scaled<const M: usize>(
+    row: &[f64; M],
+    sh: f64,
+    z: &[&[f64]; M],
+    p: usize,
+) -> f64 {
     if M == 0 {
         return 0.0;
     }
@@ -248,19 +255,144 @@ fn gathered<Sch, const N: usize, const M: usize>(
     l.z = z;
 }
 
-/// The scratch lanes `k1, k2, k3, stage` (each `N` lanes) and `χ` (`M` lanes).
-type Split<'a> = (
-    &'a mut [f64],
-    &'a mut [f64],
-    &'a mut [f64],
-    &'a mut [f64],
-    &'a mut [f64],
-);
+/// How a view evaluates the drift of a batch: `x` and `out` hold `N` lanes of `n` paths,
+/// `stride` apart.
+pub(crate) trait Layout {
+    /// `out ← a(t, x)` for every path, given `c = system.coeffs(t)`.
+    fn drift<S: System<N>, const N: usize>(
+        system: &S,
+        t: f64,
+        c: &S::Coeffs,
+        x: &[f64],
+        out: &mut [f64],
+        n: usize,
+        stride: usize,
+    );
+}
 
-impl<const N: usize, const M: usize> Lanes<N, M> {
-    /// The states, the standard normals `ξ1[k]` of the current step as `M` lanes, and the
-    /// scratch lanes, with `χ` formed when `with_i10`.
-    fn split(&mut self, h: f64, with_i10: bool) -> (&mut [f64], [&[f64]; M], Split<'_>) {
+/// One path whose lanes are the components of a [`State`] (`n = 1`, stride 1): the drift
+/// by [`System::drift`].
+pub(crate) enum OnePath {}
+
+impl Layout for OnePath {
+    #[inline(always)]
+    fn drift<S: System<N>, const N: usize>(
+        system: &S,
+        t: f64,
+        c: &S::Coeffs,
+        x: &[f64],
+        out: &mut [f64],
+        _n: usize,
+        _stride: usize,
+    ) {
+        let x = State::<N>::from_column_slice(&x[..N]);
+        let mut a = State::<N>::zeros();
+        system.drift(t, c, &x, &mut a);
+        out[..N].copy_from_slice(a.as_slice());
+    }
+}
+
+/// The ensemble's lanes: the drift by [`System::drift_lanes`], once for the whole batch.
+pub(crate) enum Soa {}
+
+impl Layout for Soa {
+    #[inline(always)]
+    fn drift<S: System<N>, const N: usize>(
+        system: &S,
+        t: f64,
+        c: &S::Coeffs,
+        x: &[f64],
+        out: &mut [f64],
+        n: usize,
+        stride: usize,
+    ) {
+        system.drift_lanes(t, c, view(x, stride, n), view_mut(out, stride, n));
+    }
+}
+
+/// The lanes a scheme's update reads and writes: lane `i` of a register `r` is
+/// `r[i * stride..][..n]`.
+pub(crate) struct Regs<'a, L, const N: usize, const M: usize> {
+    /// Paths in the lanes.
+    pub(crate) n: usize,
+    /// Distance between consecutive lanes of a register.
+    pub(crate) stride: usize,
+    /// The states (`N` lanes), advanced in place.
+    pub(crate) x: &'a mut [f64],
+    /// Scratch registers, `N` lanes each.
+    pub(crate) k1: &'a mut [f64],
+    pub(crate) k2: &'a mut [f64],
+    pub(crate) k3: &'a mut [f64],
+    pub(crate) stage: &'a mut [f64],
+    /// `χ = I_(1,0)/h` per channel (formed only for schemes with [`SdeScheme::NEEDS_I10`]).
+    pub(crate) chi: [&'a [f64]; M],
+    /// `ΔW = sh · z` per channel.
+    pub(crate) z: [&'a [f64]; M],
+    pub(crate) sh: f64,
+    layout: PhantomData<L>,
+}
+
+/// A batch of paths seen as lanes: what a scheme's update runs on.
+pub(crate) trait Paths<const N: usize, const M: usize> {
+    /// How the drift of the lanes is evaluated.
+    type Layout: Layout;
+    /// Run `update` over every path for a step `h`: on all the lanes at once, or path by
+    /// path. `with_i10` as [`SdeScheme::NEEDS_I10`] (then `χ` is formed).
+    fn each(&mut self, h: f64, with_i10: bool, update: impl FnMut(Regs<'_, Self::Layout, N, M>));
+}
+
+/// A slice of states with their increments, path `i` driven by `increments[i]`.
+pub(crate) struct Batch<'a, const N: usize, const M: usize> {
+    pub(crate) xs: &'a mut [State<N>],
+    pub(crate) increments: &'a [Increment<M>],
+}
+
+/// The entries of `v` as `M` lanes of one path.
+#[inline(always)]
+fn lanes_of<const M: usize>(v: &SVector<f64, M>) -> [&[f64]; M] {
+    core::array::from_fn(|k| &v.as_slice()[k..k + 1])
+}
+
+impl<const N: usize, const M: usize> Paths<N, M> for Batch<'_, N, M> {
+    type Layout = OnePath;
+
+    #[inline(always)]
+    fn each(&mut self, h: f64, with_i10: bool, mut update: impl FnMut(Regs<'_, OnePath, N, M>)) {
+        debug_assert_eq!(self.xs.len(), self.increments.len());
+        let inv_h = 1.0 / h;
+        let (mut k1, mut k2) = (State::<N>::zeros(), State::<N>::zeros());
+        let (mut k3, mut stage) = (State::<N>::zeros(), State::<N>::zeros());
+        for (x, inc) in self.xs.iter_mut().zip(self.increments) {
+            let chi: SVector<f64, M> = if with_i10 {
+                inc.i10 * inv_h
+            } else {
+                SVector::zeros()
+            };
+            update(Regs {
+                n: 1,
+                stride: 1,
+                x: x.as_mut_slice(),
+                k1: k1.as_mut_slice(),
+                k2: k2.as_mut_slice(),
+                k3: k3.as_mut_slice(),
+                stage: stage.as_mut_slice(),
+                chi: lanes_of(&chi),
+                z: lanes_of(&inc.dw),
+                sh: 1.0,
+                layout: PhantomData,
+            });
+        }
+    }
+}
+
+impl<const N: usize, const M: usize> Paths<N, M> for Lanes<N, M> {
+    type Layout = Soa;
+
+    /// The states, the standard normals `ξ1[k]` of the current step as `M` lanes (`ΔW =
+    /// √h ξ1` formed in the loops, exactly as [`Increment::from_standard`] forms it), and
+    /// the scratch lanes, with `χ` formed when `with_i10`.
+    #[inline(always)]
+    fn each(&mut self, h: f64, with_i10: bool, mut update: impl FnMut(Regs<'_, Soa, N, M>)) {
         let (s, n, row) = (self.stride, self.n, self.row);
         let (k1, rest) = self.tmp.split_at_mut(N * s);
         let (k2, rest) = rest.split_at_mut(N * s);
@@ -271,210 +403,19 @@ impl<const N: usize, const M: usize> Lanes<N, M> {
         if with_i10 {
             chi_lanes::<M>(h, &self.normals, row, s, n, chi);
         }
-        let z1 = view::<M>(&self.normals[row * s..], per * s, n);
-        (&mut self.x, z1, (k1, k2, k3, stage, chi))
-    }
-}
-
-/// Euler–Maruyama (and Milstein) for additive noise: `X' = X + (a h + B ΔW)`.
-pub(crate) fn euler_maruyama<S, const N: usize, const M: usize>(
-    system: &S,
-    t: f64,
-    h: f64,
-    l: &mut Lanes<N, M>,
-) where
-    S: StochasticSystem<N, M>,
-{
-    let (n, stride) = (l.n, l.stride);
-    let t = stage_ends(t, h).0;
-    let c = system.coeffs(t);
-    let b = additive_diffusion(system, t, &c);
-    let sh = h.sqrt();
-    let (xs, z, (a, ..)) = l.split(h, false);
-    system.drift_lanes(t, &c, view(xs, stride, n), view_mut(a, stride, n));
-    // ΔW = √h ξ formed in the loop, exactly as `Increment::from_standard` forms it
-    for i in 0..N {
-        let (x, a, bi) = (
-            &mut xs[i * stride..][..n],
-            &a[i * stride..][..n],
-            row(&b, i),
-        );
-        for p in 0..n {
-            x[p] += a[p] * h + dot_scaled(&bi, sh, &z, p);
-        }
-    }
-}
-
-/// Symplectic Euler–Maruyama for additive noise: the momenta first, then the positions
-/// with the drift at the partly updated state.
-pub(crate) fn symplectic_euler<S, const N: usize, const M: usize>(
-    split: usize,
-    system: &S,
-    t: f64,
-    h: f64,
-    l: &mut Lanes<N, M>,
-) where
-    S: StochasticSystem<N, M>,
-{
-    let (n, stride) = (l.n, l.stride);
-    let t = stage_ends(t, h).0;
-    let split = split.min(N);
-    let c = system.coeffs(t);
-    let b = additive_diffusion(system, t, &c);
-    let sh = h.sqrt();
-    let (xs, z, (a, ..)) = l.split(h, false);
-    for range in [split..N, 0..split] {
-        system.drift_lanes(t, &c, view(xs, stride, n), view_mut(a, stride, n));
-        for i in range {
-            let (x, a, bi) = (
-                &mut xs[i * stride..][..n],
-                &a[i * stride..][..n],
-                row(&b, i),
-            );
-            for p in 0..n {
-                x[p] += a[p] * h + dot_scaled(&bi, sh, &z, p);
-            }
-        }
-    }
-}
-
-/// Stochastic Heun for additive noise: `X' = X + ½ (a0 + a1) h + ½ (B0 + B1) ΔW`.
-pub(crate) fn heun<S, const N: usize, const M: usize>(
-    system: &S,
-    t: f64,
-    h: f64,
-    l: &mut Lanes<N, M>,
-) where
-    S: StochasticSystem<N, M>,
-{
-    let (n, stride) = (l.n, l.stride);
-    let (t, t1) = stage_ends(t, h);
-    let c0 = system.coeffs(t);
-    let c1 = system.coeffs(t1);
-    let b0 = additive_diffusion(system, t, &c0);
-    let b1 = additive_diffusion(system, t1, &c1);
-    let bm = (b0 + b1) * 0.5;
-    let sh = h.sqrt();
-    let (xs, z, (a0, a1, pred, ..)) = l.split(h, false);
-    system.drift_lanes(t, &c0, view(xs, stride, n), view_mut(a0, stride, n));
-    for i in 0..N {
-        let (x, a) = (&xs[i * stride..][..n], &a0[i * stride..][..n]);
-        let (y, bi) = (&mut pred[i * stride..][..n], row(&b0, i));
-        for p in 0..n {
-            y[p] = x[p] + a[p] * h + dot_scaled(&bi, sh, &z, p);
-        }
-    }
-    system.drift_lanes(t1, &c1, view(pred, stride, n), view_mut(a1, stride, n));
-    for i in 0..N {
-        let x = &mut xs[i * stride..][..n];
-        let (a, e, bi) = (&a0[i * stride..][..n], &a1[i * stride..][..n], row(&bm, i));
-        for p in 0..n {
-            x[p] += (a[p] + e[p]) * (0.5 * h) + dot_scaled(&bi, sh, &z, p);
-        }
-    }
-}
-
-/// Rößler's SRA1.
-pub(crate) fn sra1<S, const N: usize, const M: usize>(
-    system: &S,
-    t: f64,
-    h: f64,
-    l: &mut Lanes<N, M>,
-) where
-    S: StochasticSystem<N, M>,
-{
-    let (n, stride) = (l.n, l.stride);
-    let (t, t1) = stage_ends(t, h);
-    let t2 = t + 0.75 * h;
-    let c0 = system.coeffs(t);
-    let c2 = system.coeffs(t2);
-    let c1 = system.coeffs(t1);
-    let b0 = additive_diffusion(system, t, &c0);
-    let b1 = additive_diffusion(system, t1, &c1);
-    let db = b0 - b1;
-    let b_stage = b1 * 1.5;
-    let sh = h.sqrt();
-    let (xs, z, (k1, k2, _, stage, chi)) = l.split(h, true);
-    let chi = view::<M>(chi, stride, n);
-    system.drift_lanes(t, &c0, view(xs, stride, n), view_mut(k1, stride, n));
-    for i in 0..N {
-        let (x, k) = (&xs[i * stride..][..n], &mut k1[i * stride..][..n]);
-        let (y, bi) = (&mut stage[i * stride..][..n], row(&b_stage, i));
-        for p in 0..n {
-            k[p] *= h;
-            y[p] = x[p] + k[p] * 0.75 + dot(&bi, &chi, p);
-        }
-    }
-    system.drift_lanes(t2, &c2, view(stage, stride, n), view_mut(k2, stride, n));
-    for i in 0..N {
-        let x = &mut xs[i * stride..][..n];
-        let (k, e) = (&k1[i * stride..][..n], &k2[i * stride..][..n]);
-        let (di, bi) = (row(&db, i), row(&b1, i));
-        for p in 0..n {
-            x[p] += k[p] * (1.0 / 3.0)
-                + e[p] * h * (2.0 / 3.0)
-                + dot(&di, &chi, p)
-                + dot_scaled(&bi, sh, &z, p);
-        }
-    }
-}
-
-/// Rößler's SRA3.
-pub(crate) fn sra3<S, const N: usize, const M: usize>(
-    system: &S,
-    t: f64,
-    h: f64,
-    l: &mut Lanes<N, M>,
-) where
-    S: StochasticSystem<N, M>,
-{
-    let (n, stride) = (l.n, l.stride);
-    let (t, t1) = stage_ends(t, h);
-    let th = t + 0.5 * h;
-    let c0 = system.coeffs(t);
-    let c1 = system.coeffs(t1);
-    let ch = system.coeffs(th);
-    let b0 = additive_diffusion(system, t, &c0);
-    let b1 = additive_diffusion(system, t1, &c1);
-    let db = b0 - b1;
-    let b_stage = b1 + b0 * 0.5;
-    let sh = h.sqrt();
-    let (xs, z, (k1, k2, k3, stage, chi)) = l.split(h, true);
-    let chi = view::<M>(chi, stride, n);
-    system.drift_lanes(t, &c0, view(xs, stride, n), view_mut(k1, stride, n));
-    for i in 0..N {
-        let (x, k, y) = (
-            &xs[i * stride..][..n],
-            &k1[i * stride..][..n],
-            &mut stage[i * stride..][..n],
-        );
-        for p in 0..n {
-            y[p] = x[p] + k[p] * h;
-        }
-    }
-    system.drift_lanes(t1, &c1, view(stage, stride, n), view_mut(k2, stride, n));
-    for i in 0..N {
-        let x = &xs[i * stride..][..n];
-        let (a, e) = (&k1[i * stride..][..n], &k2[i * stride..][..n]);
-        let (y, bi) = (&mut stage[i * stride..][..n], row(&b_stage, i));
-        for p in 0..n {
-            y[p] = x[p] + (a[p] + e[p]) * (0.25 * h) + dot(&bi, &chi, p);
-        }
-    }
-    system.drift_lanes(th, &ch, view(stage, stride, n), view_mut(k3, stride, n));
-    for i in 0..N {
-        let x = &mut xs[i * stride..][..n];
-        let (a, e, f) = (
-            &k1[i * stride..][..n],
-            &k2[i * stride..][..n],
-            &k3[i * stride..][..n],
-        );
-        let (di, bi) = (row(&db, i), row(&b1, i));
-        for p in 0..n {
-            x[p] += (a[p] * (1.0 / 6.0) + e[p] * (1.0 / 6.0) + f[p] * (2.0 / 3.0)) * h
-                + dot(&di, &chi, p)
-                + dot_scaled(&bi, sh, &z, p);
-        }
+        update(Regs {
+            n,
+            stride: s,
+            x: &mut self.x,
+            k1,
+            k2,
+            k3,
+            stage,
+            chi: view::<M>(chi, s, n),
+            z: view::<M>(&self.normals[row * s..], per * s, n),
+            sh: h.sqrt(),
+            layout: PhantomData,
+        });
     }
 }
 
