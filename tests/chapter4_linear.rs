@@ -70,7 +70,7 @@ fn step_map(
     t: f64,
     h: f64,
 ) -> (Matrix2<f64>, Matrix2<f64>) {
-    let zero = Increment::<1>::zero();
+    let zero = Increment::<1>::default();
     let mut x0 = State::<2>::zeros();
     step(t, h, &mut x0, &zero);
     let mut m = Matrix2::zeros();
@@ -80,7 +80,7 @@ fn step_map(
         e[j] = 1.0;
         step(t, h, &mut e, &zero);
         m.set_column(j, &(e - x0));
-        let mut inc = Increment::<1>::zero();
+        let mut inc = Increment::<1>::default();
         if j == 0 {
             inc.dw = SVector::<f64, 1>::new(1.0);
         } else {

@@ -16,7 +16,7 @@ use geardyn::integrate::{StepOutcome, Stepper as _};
 use geardyn::system::{Calculus, State, StochasticSystem, System};
 use geardyn::Error;
 use geardyn::{ConfigError, RunError};
-use nalgebra::{SMatrix, SVector};
+use nalgebra::SMatrix;
 use proptest::prelude::*;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -1089,13 +1089,13 @@ fn increments_consume_normals_in_documented_order() {
     let mut r = rng(9, 0);
     let mut probe = r.clone();
     let inc = Increment::<3>::sample(h, true, &mut r);
-    let mut xi1 = SVector::<f64, 3>::zeros();
-    let mut xi2 = SVector::<f64, 3>::zeros();
+    let z: Vec<f64> = (0..6).map(|_| StandardNormal.sample(&mut probe)).collect();
+    let (sh, inv_sqrt_3) = (h.sqrt(), 0.577_350_269_189_625_8);
     for k in 0..3 {
-        xi1[k] = StandardNormal.sample(&mut probe);
-        xi2[k] = StandardNormal.sample(&mut probe);
+        let (xi1, xi2) = (z[2 * k], z[2 * k + 1]);
+        assert_eq!(inc.dw[k], sh * xi1);
+        assert_eq!(inc.i10[k], 0.5 * h * sh * (xi1 + xi2 * inv_sqrt_3));
     }
-    assert_eq!(inc, Increment::from_normals(h, &xi1, &xi2));
     assert!(r == probe);
 
     let inc = Increment::<3>::sample(h, false, &mut r);

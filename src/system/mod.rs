@@ -224,10 +224,10 @@ pub trait System<const N: usize>: core::fmt::Debug {
     }
 }
 
-/// Names of the state components, `x0, x1, …`: the first `n` of [`STATE_NAMES`].
+/// Names of the state components, `x0, x1, …`, up to `x31`.
 ///
 /// The default [`System::OBSERVABLES`] of an `N`-state system; a system with more than
-/// `STATE_NAMES.len()` components names its observables itself (using the default there
+/// 32 components names its observables itself (using the default there
 /// fails to compile).
 ///
 /// ```
@@ -239,7 +239,7 @@ pub const fn state_names(n: usize) -> &'static [&'static str] {
 }
 
 /// The names [`state_names`] draws from.
-pub const STATE_NAMES: &[&str] = &[
+const STATE_NAMES: &[&str] = &[
     "x0", "x1", "x2", "x3", "x4", "x5", "x6", "x7", "x8", "x9", "x10", "x11", "x12", "x13", "x14",
     "x15", "x16", "x17", "x18", "x19", "x20", "x21", "x22", "x23", "x24", "x25", "x26", "x27",
     "x28", "x29", "x30", "x31",

@@ -39,33 +39,17 @@ pub struct Increment<const M: usize> {
 }
 
 impl<const M: usize> Default for Increment<M> {
-    fn default() -> Self {
-        Self::zero()
-    }
-}
-
-impl<const M: usize> Increment<M> {
     /// The zero increment (a step without noise).
     #[inline]
-    pub fn zero() -> Self {
+    fn default() -> Self {
         Self {
             dw: SVector::zeros(),
             i10: SVector::zeros(),
         }
     }
+}
 
-    /// The increment over a step `h` built from the standard normals `ξ1` and `ξ2`
-    /// (see the type's documentation for the formulas).
-    #[inline]
-    pub fn from_normals(h: f64, xi1: &SVector<f64, M>, xi2: &SVector<f64, M>) -> Self {
-        let sh = h.sqrt();
-        let half = 0.5 * h * sh;
-        Self {
-            dw: xi1 * sh,
-            i10: (xi1 + xi2 * INV_SQRT_3) * half,
-        }
-    }
-
+impl<const M: usize> Increment<M> {
     /// Draw the increment over a step `h > 0` from `rng`, with the exact joint law of
     /// `(ΔW, I_(1,0))` when `with_i10` is `true`, and `ΔW` only (with `i10 = ½ h ΔW`)
     /// otherwise. The normals are drawn in the order stated in the type's documentation.
@@ -115,7 +99,7 @@ impl<const M: usize> Increment<M> {
     pub(crate) fn from_standard_unchecked(h: f64, with_i10: bool, z: &[f64]) -> Self {
         let sh = h.sqrt();
         let half = 0.5 * h * sh;
-        let mut inc = Self::zero();
+        let mut inc = Self::default();
         if with_i10 {
             for (k, pair) in z.chunks_exact(2).take(M).enumerate() {
                 inc.dw[k] = sh * pair[0];
@@ -153,7 +137,7 @@ impl<const M: usize> Increment<M> {
     {
         parts
             .into_iter()
-            .fold(Self::zero(), |acc, (h, inc)| acc.then(inc, h))
+            .fold(Self::default(), |acc, (h, inc)| acc.then(inc, h))
     }
 }
 
