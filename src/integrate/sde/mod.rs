@@ -25,7 +25,8 @@
 //! * [`BrownianPath`]: fine increments on a uniform grid, coarsened exactly to any
 //!   integer factor — the same realisation for every step size of a convergence study.
 //! * [`SdeScheme`]: the batch-first step (`coeffs` once per stage time for a whole slice
-//!   of paths).
+//!   of paths, or for the ensemble's [`Lanes`]; each scheme's update written once for
+//!   both).
 //! * [`SdeSolver`] / [`Stepper`]: one path to an output grid from an RNG (which the
 //!   stepper owns or borrows; the contract is [`crate::integrate::Stepper`]), with steps
 //!   that land on every known discontinuity and output time; [`solve_on_path`]: one path on a
@@ -43,9 +44,9 @@ mod schemes;
 mod solve;
 
 pub use increment::{BrownianPath, Increment};
-pub(crate) use schemes::{step_lanes_per_path, Lanes};
+pub(crate) use schemes::step_lanes_per_path;
 pub use schemes::{
-    EulerMaruyama, Milstein, SdeScheme, Sra1, Sra3, StochasticHeun, SymplecticEuler,
+    EulerMaruyama, Lanes, Milstein, SdeScheme, Sra1, Sra3, StochasticHeun, SymplecticEuler,
 };
 pub(crate) use solve::FixedSteps;
 
