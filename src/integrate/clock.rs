@@ -16,7 +16,9 @@ const MERGE_ULPS: f64 = 4.0;
 /// The merge distance of the crate: two times closer than
 /// `1e-12 h + 4 ε max(|a|, |b|)` count as one (`h` the nominal step, 0 for an adaptive
 /// stepper; `a`, `b` the times compared). It absorbs the rounding of step ends, so no
-/// sliver step is left before a target or a discontinuity.
+/// sliver step is left before a target or a discontinuity. With `h = 0` it is the crate's
+/// one rounding tolerance of times: the bracket of the root finder, the step-size floor of
+/// Dormand–Prince, the lookup of an output time.
 #[inline]
 pub(crate) fn merge_distance(h: f64, a: f64, b: f64) -> f64 {
     MERGE_PER_STEP * h + MERGE_ULPS * f64::EPSILON * a.abs().max(b.abs())

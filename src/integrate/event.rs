@@ -172,7 +172,7 @@ pub(crate) fn refine_root(
     // the bracket widths one and two probes ago
     let mut widths = [f64::INFINITY; 2];
     for iter in 0..400 {
-        let tol = 4.0 * f64::EPSILON * a.abs().max(b.abs());
+        let tol = super::merge_distance(0.0, a, b);
         if b - a <= tol.max(f64::MIN_POSITIVE) {
             break;
         }

@@ -202,7 +202,7 @@ pub(crate) fn output_index(grid: &[f64], t: f64) -> Result<usize> {
         (None, _) => 0,
     };
     let x = grid[nearest];
-    if (t - x).abs() <= 4.0 * f64::EPSILON * t.abs().max(x.abs()) {
+    if (t - x).abs() <= super::merge_distance(0.0, t, x) {
         Ok(nearest)
     } else {
         Err(Error::Config(ConfigError::NotAnOutputTime {

@@ -68,6 +68,45 @@ pub(crate) fn check_states<const N: usize>(
     Ok(())
 }
 
+/// The checks of a fixed-step run (RK4, the SDE schemes) over `span` ending at `end`: a
+/// step no longer than the span ([`ConfigError::StepLargerThanHorizon`](crate::ConfigError::StepLargerThanHorizon), `what` naming
+/// the span) and a span the step budget covers
+/// ([`RunError::TooManySteps`](crate::RunError::TooManySteps)).
+pub(crate) fn check_fixed_steps(
+    step: f64,
+    span: f64,
+    max_steps: usize,
+    end: f64,
+    what: &'static str,
+) -> crate::Result<()> {
+    if !(step <= span) {
+        return Err(crate::Error::Config(
+            crate::ConfigError::StepLargerThanHorizon {
+                step,
+                horizon: span,
+                what,
+            },
+        ));
+    }
+    crate::check::step_budget(span, step, max_steps, end)
+}
+
+/// A fixed-step run over `span` that records every step end keeps at most
+/// [`MAX_SAMPLES`](crate::limits::MAX_SAMPLES) samples (`⌈span / step⌉ + 1`;
+/// [`ConfigError::TooLarge`](crate::ConfigError::TooLarge), `samples`).
+pub(crate) fn check_recorded_samples(step: f64, span: f64) -> crate::Result<()> {
+    let estimate = (span / step).ceil() + 1.0;
+    let limit = crate::limits::MAX_SAMPLES;
+    if !(estimate <= limit as f64) {
+        return Err(crate::Error::Config(crate::ConfigError::TooLarge {
+            name: "samples",
+            value: estimate as u128,
+            limit: limit as u128,
+        }));
+    }
+    Ok(())
+}
+
 /// The first non-finite component of `x`, if any.
 #[inline]
 pub(crate) fn first_non_finite<const N: usize>(x: &State<N>) -> Option<f64> {

@@ -5,7 +5,7 @@ use crate::system::{State, System};
 
 use super::event::sign;
 use super::rk4::check_state;
-use super::{all_finite, Clock, Event, Landing, StepOutcome, Stepper, TimeGrid};
+use super::{all_finite, merge_distance, Clock, Event, Landing, StepOutcome, Stepper, TimeGrid};
 
 mod events;
 mod options;
@@ -29,7 +29,8 @@ use tableau::*;
 ///
 /// Steps are clipped to end exactly on [`System::next_discontinuity`] and on `t_end`
 /// (a step within 1 % of such a target is stretched to it; the [`Clock`] plans the
-/// landing as for every stepper, with no merge distance). After landing on a
+/// landing as for every stepper, with no merge distance, and merges the discontinuities
+/// within the crate's merge distance `4 ε |t|` of a time landed on: `h = 0`). After landing on a
 /// discontinuity the first-same-as-last derivative is evaluated afresh (just after the
 /// jump) and [`StepOutcome::Discontinuity`] is returned.
 ///
@@ -59,7 +60,7 @@ use tableau::*;
 /// # Non-finite states
 ///
 /// A trial step that produces NaN or ∞ is rejected and retried with a smaller step (it may
-/// be an overflow of a too-long step); if the step size then falls below `16 ε |t|`, the
+/// be an overflow of a too-long step); if the step size then falls below `4 ε |t|`, the
 /// error is [`RunError::NonFiniteState`](crate::RunError::NonFiniteState) with the end time of the last non-finite trial.
 ///
 /// # Example
@@ -207,7 +208,7 @@ impl<'a, S: System<N>, const N: usize> DormandPrince<'a, S, N> {
             // steps no longer than `max_step` cannot cover the span within the budget
             crate::check::step_budget(t_end - t0, options.max_step, options.max_steps, t_end)?;
         }
-        let clock = Clock::forward(system, t0, skip_distance(t0.abs().max(t_end.abs())));
+        let clock = Clock::forward(system, t0, merge_distance(0.0, t0, t_end));
         let mut dp = Self {
             system,
             t: t0,
@@ -366,7 +367,7 @@ impl<'a, S: System<N>, const N: usize> DormandPrince<'a, S, N> {
                     max_steps: self.options.max_steps,
                 }));
             }
-            if !(h > 16.0 * f64::EPSILON * t.abs()) {
+            if !(h > merge_distance(0.0, t, t)) {
                 return Err(match non_finite_at {
                     Some(time) => Error::Run(RunError::NonFiniteState { time }),
                     None => Error::Run(RunError::StepSizeTooSmall { time: t, step: h }),
@@ -427,7 +428,7 @@ impl<'a, S: System<N>, const N: usize> DormandPrince<'a, S, N> {
     /// After an accepted step ending at `self.t` (not cut): the next derivative.
     fn finish_step(&mut self, on_switch: bool) -> StepOutcome {
         if on_switch {
-            let merge = skip_distance(self.t);
+            let merge = merge_distance(0.0, self.t, self.t);
             self.clock.landed(self.system, self.t, merge);
             let x = self.x;
             self.f = self.derivative_at_start(self.t, &x);
@@ -639,7 +640,7 @@ impl<S: System<N>, const N: usize> Stepper<N> for DormandPrince<'_, S, N> {
     /// # Errors
     ///
     /// [`RunError::TooManySteps`](crate::RunError::TooManySteps) when the budget `max_steps` (accepted + rejected) is spent,
-    /// [`RunError::StepSizeTooSmall`](crate::RunError::StepSizeTooSmall) when the controller's step falls below `16 ε |t|`,
+    /// [`RunError::StepSizeTooSmall`](crate::RunError::StepSizeTooSmall) when the controller's step falls below `4 ε |t|`,
     /// [`RunError::NonFiniteState`](crate::RunError::NonFiniteState) as described in the type's documentation.
     fn step(&mut self) -> Result<StepOutcome> {
         self.step_once()
@@ -666,14 +667,4 @@ impl<S: System<N>, const N: usize> Stepper<N> for DormandPrince<'_, S, N> {
         self.land = f64::INFINITY;
         run
     }
-}
-
-/// The distance within which discontinuities count as one at a time landed on:
-/// `16 ε |t|`. Dormand–Prince plans its landings with no merge distance (its 1.01 h
-/// look-ahead stretches a step onto a near target) and keeps this skip distance: the
-/// crate's merge distance (`1e-12 h + 4 ε |t|` at `h = 0`) changes the frequency-response
-/// and design-study numbers.
-#[inline]
-fn skip_distance(t: f64) -> f64 {
-    16.0 * f64::EPSILON * t.abs()
 }

@@ -1,11 +1,11 @@
 use crate::check::{self, finite, positive};
 use crate::error::{ConfigError, RunError};
 use crate::error::{Error, Result};
-use crate::limits::{DEFAULT_MAX_STEPS, MAX_SAMPLES};
+use crate::limits::DEFAULT_MAX_STEPS;
 use crate::system::{State, System};
 
 use super::{
-    all_finite, first_non_finite, Clock, Landing, StepOutcome, Stepper, TimeGrid, Trajectory,
+    all_finite, check_fixed_steps, check_recorded_samples, first_non_finite, merge_distance, Clock, Landing, StepOutcome, Stepper, TimeGrid, Trajectory,
 };
 
 mod kernel;
@@ -20,8 +20,9 @@ use kernel::*;
 /// Each step of [`Rk4::solve`] and [`Rk4::solve_to_grid`] goes from `t` to the earliest of
 /// `t + h`, the next discontinuity after `t` (see
 /// [`System::next_discontinuity`]) and the next output time (or the end). A step that
-/// would leave a remainder shorter than `1e-12 h + 16 ε |t|` before such a target is
-/// stretched to land on it, so no sliver steps appear. The time-only coefficients are
+/// would leave a remainder shorter than the crate's merge distance `1e-12 h + 4 ε |t|`
+/// ([`Clock`]) before such a target is stretched to land on it, so no sliver steps
+/// appear. The time-only coefficients are
 /// computed once per distinct stage time (three times per step).
 ///
 /// # Step budget
@@ -29,7 +30,7 @@ use kernel::*;
 /// A run stops with [`RunError::TooManySteps`](crate::RunError::TooManySteps) after [`Rk4::max_steps`] steps (default
 /// [`DEFAULT_MAX_STEPS`]); one whose span alone needs more nominal steps is refused
 /// before the first step. [`Rk4::solve`] records every step and so also refuses more than
-/// [`MAX_SAMPLES`] samples; [`Rk4::solve_to_grid`] keeps only the grid's.
+/// [`MAX_SAMPLES`](crate::limits::MAX_SAMPLES) samples; [`Rk4::solve_to_grid`] keeps only the grid's.
 ///
 /// # Contact kinks
 ///
@@ -223,8 +224,7 @@ impl Rk4 {
         }
         check_state(&x0)?;
         let span = (t_end - t0).abs();
-        self.check_horizon(span, "the interval t_end − t0")?;
-        check::step_budget(span, self.step, self.max_steps, t_end)?;
+        self.check_steps(span, t_end, "the interval t_end − t0")?;
         self.make(system, t0, x0, t_end)
     }
 
@@ -238,7 +238,7 @@ impl Rk4 {
     ) -> Result<Rk4Stepper<'a, S, N>> {
         let forward = t_end > t0;
         let clock = if self.land_on_discontinuities {
-            let merge = rk4_merge(self.step, t0.abs().max(t_end.abs()));
+            let merge = merge_distance(self.step, t0, t_end);
             Clock::new(system, t0, t_end, merge, self.max_steps)?
         } else {
             Clock::disabled(forward)
@@ -270,7 +270,7 @@ impl Rk4 {
     /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`x0`) for a non-finite initial state,
     /// [`ConfigError::StepLargerThanHorizon`](crate::ConfigError::StepLargerThanHorizon) if `h > t1 − t0`, [`RunError::TooManySteps`](crate::RunError::TooManySteps) if the
     /// span needs more nominal steps than the budget (before any step) or the budget is
-    /// spent, [`ConfigError::TooLarge`](crate::ConfigError::TooLarge) (`samples`) for more than [`MAX_SAMPLES`] recorded
+    /// spent, [`ConfigError::TooLarge`](crate::ConfigError::TooLarge) (`samples`) for more than [`MAX_SAMPLES`](crate::limits::MAX_SAMPLES) recorded
     /// samples, [`RunError::NonFiniteState`](crate::RunError::NonFiniteState) (with the step end time) if the state becomes
     /// NaN or infinite, [`RunError::StepSizeTooSmall`](crate::RunError::StepSizeTooSmall) if `t + h` no longer advances `t`.
     /// (A backward run is made with [`Rk4::stepper`].)
@@ -283,16 +283,8 @@ impl Rk4 {
     ) -> Result<Trajectory<N>> {
         crate::check::interval(t0, t1)?;
         check_state(&x0)?;
-        self.check_horizon(t1 - t0, "the interval t1 − t0")?;
-        check::step_budget(t1 - t0, self.step, self.max_steps, t1)?;
-        let estimate = ((t1 - t0) / self.step).ceil() + 1.0;
-        if !(estimate <= MAX_SAMPLES as f64) {
-            return Err(Error::Config(ConfigError::TooLarge {
-                name: "samples",
-                value: estimate as u128,
-                limit: MAX_SAMPLES as u128,
-            }));
-        }
+        self.check_steps(t1 - t0, t1, "the interval t1 − t0")?;
+        check_recorded_samples(self.step, t1 - t0)?;
         self.make(system, t0, x0, t1)?.solve()
     }
 
@@ -322,21 +314,12 @@ impl Rk4 {
         if grid.len() == 1 {
             return Ok(vec![x0]);
         }
-        self.check_horizon(t_last - t0, "the span of the grid")?;
-        check::step_budget(t_last - t0, self.step, self.max_steps, t_last)?;
+        self.check_steps(t_last - t0, t_last, "the span of the grid")?;
         self.make(system, t0, x0, t_last)?.solve_to_grid(grid)
     }
 
-    fn check_horizon(&self, horizon: f64, what: &'static str) -> Result<()> {
-        if self.step > horizon {
-            Err(Error::Config(ConfigError::StepLargerThanHorizon {
-                step: self.step,
-                horizon,
-                what,
-            }))
-        } else {
-            Ok(())
-        }
+    fn check_steps(&self, span: f64, end: f64, what: &'static str) -> Result<()> {
+        check_fixed_steps(self.step, span, self.max_steps, end, what)
     }
 }
 
@@ -601,7 +584,7 @@ impl<S: System<N>, const N: usize> Rk4Stepper<'_, S, N> {
             return Ok(StepOutcome::Finished);
         }
         let h = self.rk4.step;
-        let merge = rk4_merge(h, target);
+        let merge = merge_distance(h, self.t, target);
         let nominal = if self.rk4.equal_steps {
             self.equal_step_end(target, self.clock.next(), merge)
         } else {
@@ -697,7 +680,7 @@ impl<S: System<N>, const N: usize> Stepper<N> for Rk4Stepper<'_, S, N> {
         }
         if self.dir < 0.0 && self.clock.is_enabled() && t < self.t_end {
             // backward past the discontinuities collected so far: collect afresh
-            let merge = rk4_merge(self.rk4.step, self.t.abs().max(t.abs()));
+            let merge = merge_distance(self.rk4.step, self.t, t);
             let at_start = self.clock.at_start();
             self.clock = Clock::new(self.system, self.t, t, merge, self.rk4.max_steps)?;
             if !at_start {
@@ -734,11 +717,4 @@ pub(crate) fn check_state<const N: usize>(x0: &State<N>) -> Result<()> {
         Some(value) => Err(Error::Config(ConfigError::NotFinite { name: "x0", value })),
         None => Ok(()),
     }
-}
-
-/// The merge distance of RK4, `1e-12 h + 16 ε |t|` (`t` the target), with which its
-/// golden numbers were made; the crate's `4 ε |t|` is not known to leave them unchanged.
-#[inline]
-fn rk4_merge(h: f64, t: f64) -> f64 {
-    1e-12 * h + 16.0 * f64::EPSILON * t.abs()
 }

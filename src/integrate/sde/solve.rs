@@ -10,9 +10,9 @@ use rand::Rng;
 use super::{BrownianPath, Increment, SdeScheme};
 use crate::check;
 use crate::error::{Error, Result};
-use crate::integrate::merge_distance;
+use crate::integrate::{check_fixed_steps, check_recorded_samples, merge_distance};
 use crate::integrate::{Clock, StepOutcome, Stepper as StepperContract, TimeGrid, Trajectory};
-use crate::limits::{DEFAULT_MAX_STEPS, MAX_SAMPLES};
+use crate::limits::DEFAULT_MAX_STEPS;
 use crate::system::{State, StochasticSystem};
 
 #[inline]
@@ -38,7 +38,7 @@ fn check_state<const N: usize>(name: &'static str, x: &State<N>) -> Result<()> {
 /// [`DEFAULT_MAX_STEPS`]); one whose span alone needs more nominal steps is refused
 /// before the first step (so `solve(.., 0.0, x0, 1e300, ..)` with `h = 1e-6` returns at
 /// once). [`SdeSolver::solve`] records every step and also refuses more than
-/// [`MAX_SAMPLES`] samples.
+/// [`MAX_SAMPLES`](crate::limits::MAX_SAMPLES) samples.
 ///
 /// # Example
 ///
@@ -153,15 +153,8 @@ impl<Sch: SdeScheme> SdeSolver<Sch> {
     {
         self.scheme.check(system)?;
         check::interval(t0, t_end)?;
-        let horizon = t_end - t0;
-        if !(self.step <= horizon) {
-            return Err(Error::Config(ConfigError::StepLargerThanHorizon {
-                step: self.step,
-                horizon,
-                what: "the interval t_end − t0",
-            }));
-        }
-        check::step_budget(horizon, self.step, self.max_steps, t_end)?;
+        let span = t_end - t0;
+        check_fixed_steps(self.step, span, self.max_steps, t_end, "the interval t_end − t0")?;
         check_state("x0", &x0)?;
         Ok(Stepper {
             scheme: self.scheme,
@@ -180,7 +173,7 @@ impl<Sch: SdeScheme> SdeSolver<Sch> {
     /// [`SdeSolver::stepper`].
     ///
     /// # Errors
-    /// As [`SdeSolver::stepper`]; more than [`MAX_SAMPLES`] samples to record (`TooLarge`);
+    /// As [`SdeSolver::stepper`]; more than [`MAX_SAMPLES`](crate::limits::MAX_SAMPLES) samples to record (`TooLarge`);
     /// `NonFiniteState` if the state becomes NaN or infinite; `TooManySteps` if the budget
     /// is spent.
     pub fn solve<S, R, const N: usize, const M: usize>(
@@ -196,14 +189,7 @@ impl<Sch: SdeScheme> SdeSolver<Sch> {
         R: Rng + ?Sized,
     {
         let stepper = self.stepper(system, t0, x0, t1, &mut *rng)?;
-        let estimate = ((t1 - t0) / self.step).ceil() + 1.0;
-        if !(estimate <= MAX_SAMPLES as f64) {
-            return Err(Error::Config(ConfigError::TooLarge {
-                name: "samples",
-                value: estimate as u128,
-                limit: MAX_SAMPLES as u128,
-            }));
-        }
+        check_recorded_samples(self.step, t1 - t0)?;
         stepper.solve()
     }
 
