@@ -3,9 +3,8 @@
 use crate::check;
 use crate::ensemble::SavedPath;
 use crate::error::Result;
-use crate::integrate::Stepper as _;
 use crate::integrate::{
-    Direction, DormandPrince, DormandPrinceOptions, EventFn, Observer, StepOutcome,
+    observe, Direction, DormandPrince, DormandPrinceOptions, EventFn, Observer, StepOutcome,
 };
 use crate::system::{State, System};
 
@@ -94,7 +93,9 @@ impl CenterDistance {
     /// An [`Observer`] of any stepper ([`crate::integrate::observe`]; an SDE path as well
     /// as an ODE run) that takes the extents over the run's start and step ends inside the
     /// window: the center distance of those samples, as [`CenterDistance::of_samples`]
-    /// gives on the recorded run.
+    /// gives on the recorded run. On a stepper with an interpolant of its steps
+    /// ([`Observer::dense_step`]: Dormand–Prince) it also takes the state at the window's
+    /// start.
     ///
     /// # Errors
     ///
@@ -173,10 +174,11 @@ impl CenterDistance {
     }
 
     /// From an integration of `system` from `(t0, x0)` with [`DormandPrince`] to the end
-    /// of the window: the extrema over the window are taken over the window ends (dense
-    /// output), every step end inside (steps land on known discontinuities, where a kink
-    /// extremum sits) and the roots of `ẋ_x` and `ẋ_v` (the drift components: interior
-    /// extrema), located as events on the dense output.
+    /// of the window, seen by [`CenterDistance::observer`]: the extrema over the window
+    /// are taken over the window ends (dense output), every step end inside (steps land
+    /// on known discontinuities, where a kink extremum sits) and the roots of `ẋ_x` and
+    /// `ẋ_v` (the drift components: interior extrema), located as events on the dense
+    /// output.
     ///
     /// # Errors
     ///
@@ -219,31 +221,9 @@ impl CenterDistance {
                 direction: Direction::Either,
                 terminal: false,
             });
-        let (mut xl, mut xh) = (f64::INFINITY, f64::NEG_INFINITY);
-        let (mut vl, mut vh) = (f64::INFINITY, f64::NEG_INFINITY);
-        let mut take = |x: &State<N>| {
-            xl = xl.min(x[self.x]);
-            xh = xh.max(x[self.x]);
-            vl = vl.min(x[self.v]);
-            vh = vh.max(x[self.v]);
-        };
-        if ws == t0 {
-            take(&x0);
-        }
-        let mut started = ws == t0;
-        loop {
-            if dp.step()? == StepOutcome::Finished {
-                break;
-            }
-            if !started && dp.t() >= ws {
-                take(&dp.dense(ws)?);
-                started = true;
-            }
-            if dp.t() >= ws {
-                take(dp.state());
-            }
-        }
-        Ok(((xh - xl) * (vh - vl)).sqrt())
+        let mut extents = self.observer::<N>()?;
+        observe(&mut dp, &mut extents)?;
+        extents.distance()
     }
 }
 
@@ -297,6 +277,23 @@ impl<const N: usize> Observer<N> for CenterDistanceObserver<N> {
     }
     fn step(&mut self, _t0: f64, _x0: &State<N>, t1: f64, x1: &State<N>, _o: StepOutcome) {
         self.take(t1, x1);
+    }
+    fn dense_step(
+        &mut self,
+        t0: f64,
+        x0: &State<N>,
+        t1: f64,
+        x1: &State<N>,
+        outcome: StepOutcome,
+        dense: &dyn Fn(f64) -> Option<State<N>>,
+    ) {
+        let start = self.of.window.start();
+        if t0 < start && start <= t1 {
+            if let Some(x) = dense(start) {
+                self.take(start, &x);
+            }
+        }
+        self.step(t0, x0, t1, x1, outcome);
     }
 }
 

@@ -3,10 +3,9 @@
 use crate::check;
 use crate::error::ConfigError;
 use crate::error::{Error, Result};
-use crate::integrate::Stepper as _;
 use crate::integrate::{
-    illinois_root, Clock, Direction, DormandPrince, DormandPrinceOptions, EventFn, Observer,
-    StepOutcome, Trajectory,
+    illinois_root, observe, Clock, Direction, DormandPrince, DormandPrinceOptions, EventFn,
+    Observer, StepOutcome, Trajectory,
 };
 use crate::system::{State, System};
 
@@ -120,9 +119,9 @@ impl<const N: usize> Section<N> {
 /// A stroboscopic Poincaré section: the state at the times `t0 + φ + k T`,
 /// `k = skip, skip + 1, …, skip + points − 1`, for a forcing or mesh period `T`.
 ///
-/// [`Stroboscopic::section`] integrates the system with [`DormandPrince`] and evaluates its
-/// dense output (order 4, valid on each accepted step) at exactly those times — not at
-/// the nearest step end. The first `skip` periods discard the transient.
+/// [`Stroboscopic::section`] runs its [`Stroboscopic::observer`] on a [`DormandPrince`]
+/// run, which evaluates the dense output (order 4, valid on each accepted step) at
+/// exactly those times — not at the nearest step end. The first `skip` periods discard the transient.
 /// [`Stroboscopic::from_samples`] does the same on an already computed trajectory by cubic
 /// Hermite interpolation.
 ///
@@ -241,36 +240,14 @@ impl Stroboscopic {
         check::finite("t0", t0)?;
         let last = self.skip.saturating_add(self.points - 1);
         let t_end = check::finite("last section time", self.time(t0, last))?;
-        let mut out = Section {
-            times: Vec::with_capacity(self.points),
-            states: Vec::with_capacity(self.points),
-        };
-        let mut k = self.skip;
-        // Section times at the start itself.
-        while k <= last && self.time(t0, k) <= t0 {
-            out.times.push(self.time(t0, k));
-            out.states.push(x0);
-            k += 1;
+        let mut strobe = self.observer(system);
+        if !(t_end > t0) {
+            // every section time at the start itself
+            strobe.start(t0, &x0);
+        } else {
+            observe(&mut DormandPrince::new(system, t0, x0, t_end, options)?, &mut strobe)?;
         }
-        if k > last {
-            return Ok(out);
-        }
-        let mut dp = DormandPrince::new(system, t0, x0, t_end, options)?;
-        while k <= last {
-            if dp.step()? == StepOutcome::Finished {
-                break;
-            }
-            while k <= last {
-                let tk = self.time(t0, k);
-                if tk > dp.t() {
-                    break;
-                }
-                out.times.push(tk);
-                out.states.push(dp.dense(tk)?);
-                k += 1;
-            }
-        }
-        Ok(out)
+        Ok(strobe.into_section())
     }
 
     /// The section of a sampled trajectory: section times `traj.t[0] + φ + k T` within the
@@ -288,23 +265,19 @@ impl Stroboscopic {
         system: &S,
         traj: &Trajectory<N>,
     ) -> Result<Section<N>> {
-        hermite_checks(traj)?;
         let mut strobe = self.observer(system);
-        strobe.start(traj.t[0], &traj.x[0]);
-        for j in 1..traj.len() {
-            let (t0, t1) = (traj.t[j - 1], traj.t[j]);
-            strobe.step(t0, &traj.x[j - 1], t1, &traj.x[j], StepOutcome::Step);
-        }
+        replay(traj, &mut strobe)?;
         Ok(strobe.into_section())
     }
 
     /// An [`Observer`] that collects the section on the steps of any stepper
     /// ([`crate::integrate::observe`]): an RK4 or Dormand–Prince run, or an SDE path. The
-    /// section times are counted from the run's start; each is interpolated on the step
-    /// that contains it by the cubic Hermite polynomial of the step's ends and the drift
-    /// there, as [`Stroboscopic::from_samples`] does on recorded steps (for an SDE path the
-    /// drift-only interpolant is exact at the step ends and places the point within the
-    /// step to the order of the path's roughness).
+    /// section times are counted from the run's start; each is evaluated on the step that
+    /// contains it by the stepper's interpolant ([`Observer::dense_step`]: the dense
+    /// output of Dormand–Prince) or else by the cubic Hermite polynomial of the step's
+    /// ends and the drift there, as [`Stroboscopic::from_samples`] does on recorded steps
+    /// (for an SDE path the drift-only interpolant is exact at the step ends and places
+    /// the point within the step to the order of the path's roughness).
     ///
     /// # Example
     ///
@@ -386,12 +359,24 @@ impl<S: System<N>, const N: usize> Observer<N> for StroboscopicObserver<'_, S, N
         }
     }
 
-    fn step(&mut self, t0: f64, x0: &State<N>, t1: f64, x1: &State<N>, _outcome: StepOutcome) {
+    fn step(&mut self, t0: f64, x0: &State<N>, t1: f64, x1: &State<N>, outcome: StepOutcome) {
+        self.dense_step(t0, x0, t1, x1, outcome, &|_| None);
+    }
+
+    fn dense_step(
+        &mut self,
+        t0: f64,
+        x0: &State<N>,
+        t1: f64,
+        x1: &State<N>,
+        _outcome: StepOutcome,
+        dense: &dyn Fn(f64) -> Option<State<N>>,
+    ) {
         let mut seg = None;
         while let Some(tk) = self.next_time().filter(|&tk| tk <= t1) {
-            let h = seg.get_or_insert_with(|| Hermite::between(self.system, (t0, x0), (t1, x1)));
+            let seg = seg.get_or_insert_with(|| Segment::new(self.system, (t0, x0), (t1, x1), dense));
             self.section.times.push(tk);
-            self.section.states.push(h.eval(tk));
+            self.section.states.push(seg.eval(tk));
             self.k += 1;
         }
     }
@@ -402,7 +387,8 @@ impl<S: System<N>, const N: usize> Observer<N> for StroboscopicObserver<'_, S, N
 ///
 /// [`Hyperplane::section`] locates the crossings with the event machinery of
 /// [`DormandPrince`] (an [`EventFn`] on the dense output, located to a bracket of
-/// `4 ε |t|`; the state is the dense output there). [`Hyperplane::from_samples`] finds
+/// `4 ε |t|`, the step taken again to it) and collects them with
+/// [`Hyperplane::crossings`]. [`Hyperplane::from_samples`] finds
 /// them in a sampled trajectory by cubic Hermite interpolation.
 ///
 /// # Example
@@ -502,18 +488,12 @@ impl<const N: usize> Hyperplane<N> {
             terminal: false,
         };
         let mut dp = DormandPrince::new(system, t0, x0, t_end, options)?.with_event(event);
-        let mut out = Section::default();
-        loop {
-            match dp.step()? {
-                StepOutcome::Finished => break,
-                StepOutcome::Event { .. } => {
-                    out.times.push(dp.t());
-                    out.states.push(*dp.state());
-                }
-                _ => {}
-            }
-        }
-        Ok(out)
+        let mut crossings = Crossings {
+            located: Some(0),
+            ..self.crossings(system)
+        };
+        observe(&mut dp, &mut crossings)?;
+        Ok(crossings.into_section())
     }
 
     /// The crossings of a sampled trajectory, located on the cubic Hermite interpolant of
@@ -530,22 +510,19 @@ impl<const N: usize> Hyperplane<N> {
         system: &S,
         traj: &Trajectory<N>,
     ) -> Result<Section<N>> {
-        hermite_checks(traj)?;
         let mut crossings = self.crossings(system);
-        crossings.start(traj.t[0], &traj.x[0]);
-        for j in 1..traj.len() {
-            let (t0, t1) = (traj.t[j - 1], traj.t[j]);
-            crossings.step(t0, &traj.x[j - 1], t1, &traj.x[j], StepOutcome::Step);
-        }
+        replay(traj, &mut crossings)?;
         Ok(crossings.into_section())
     }
 
     /// An [`Observer`] that collects the crossings of the steps of any stepper
     /// ([`crate::integrate::observe`]): an RK4 or Dormand–Prince run, or an SDE path. Each
-    /// crossing is located on the cubic Hermite interpolant of the step's ends and the
-    /// drift there, as [`Hyperplane::from_samples`] does on the recorded steps (for an SDE
-    /// path the drift-only interpolant places the crossing within the step, to the order of
-    /// the path's roughness). A step that starts from a state changed through
+    /// crossing is located on the stepper's interpolant of the step
+    /// ([`Observer::dense_step`]: the dense output of Dormand–Prince) or else on the cubic
+    /// Hermite interpolant of the step's ends and the drift there, as
+    /// [`Hyperplane::from_samples`] does on the recorded steps (for an SDE path the
+    /// drift-only interpolant places the crossing within the step, to the order of the
+    /// path's roughness). A step that starts from a state changed through
     /// [`crate::integrate::Stepper::state_mut`] takes its side from the new state.
     /// A coordinate plane ([`Hyperplane::coordinate`]) gives the threshold crossings
     /// `x[i] = level`.
@@ -584,6 +561,7 @@ impl<const N: usize> Hyperplane<N> {
             plane: *self,
             system,
             prev: 0,
+            located: None,
             section: Section::default(),
         }
     }
@@ -597,6 +575,9 @@ pub struct Crossings<'a, S, const N: usize> {
     system: &'a S,
     /// The last non-zero side.
     prev: i8,
+    /// The index of the event of the run that locates the plane itself
+    /// ([`Hyperplane::section`]): its crossings are the ends of the steps cut there.
+    located: Option<usize>,
     section: Section<N>,
 }
 
@@ -616,7 +597,26 @@ impl<S: System<N>, const N: usize> Observer<N> for Crossings<'_, S, N> {
         self.prev = sign(self.plane.value(x));
     }
 
-    fn step(&mut self, t0: f64, x0: &State<N>, t1: f64, x1: &State<N>, _outcome: StepOutcome) {
+    fn step(&mut self, t0: f64, x0: &State<N>, t1: f64, x1: &State<N>, outcome: StepOutcome) {
+        self.dense_step(t0, x0, t1, x1, outcome, &|_| None);
+    }
+
+    fn dense_step(
+        &mut self,
+        t0: f64,
+        x0: &State<N>,
+        t1: f64,
+        x1: &State<N>,
+        outcome: StepOutcome,
+        dense: &dyn Fn(f64) -> Option<State<N>>,
+    ) {
+        if let Some(index) = self.located {
+            if outcome == (StepOutcome::Event { index }) {
+                self.section.times.push(t1);
+                self.section.states.push(*x1);
+            }
+            return;
+        }
         let s0 = sign(self.plane.value(x0));
         if s0 != 0 {
             self.prev = s0;
@@ -626,7 +626,7 @@ impl<S: System<N>, const N: usize> Observer<N> for Crossings<'_, S, N> {
             return;
         }
         if self.prev != 0 && s != self.prev && counts(self.plane.direction, s) {
-            let seg = Hermite::between(self.system, (t0, x0), (t1, x1));
+            let seg = Segment::new(self.system, (t0, x0), (t1, x1), dense);
             let t = seg.root(|x| self.plane.value(x));
             self.section.times.push(t);
             self.section.states.push(seg.eval(t));
@@ -658,10 +658,74 @@ fn counts(direction: Direction, new_sign: i8) -> bool {
 /// increasing ([`ConfigError::TooFew`](crate::ConfigError::TooFew), [`ConfigError::NotFinite`](crate::ConfigError::NotFinite), [`ConfigError::NotIncreasing`](crate::ConfigError::NotIncreasing),
 /// name `times`), as many states as times ([`ConfigError::LengthMismatch`](crate::ConfigError::LengthMismatch)), finite states
 /// ([`ConfigError::NotFinite`](crate::ConfigError::NotFinite), name `states`).
-pub(crate) fn hermite_checks<const N: usize>(traj: &Trajectory<N>) -> Result<()> {
+fn hermite_checks<const N: usize>(traj: &Trajectory<N>) -> Result<()> {
     check_same_len("states", traj.x.len(), traj.t.len())?;
     check_times("times", &traj.t)?;
     check_states("states", &traj.x)
+}
+
+/// One step between its ends `t0`, `t1`: the stepper's interpolant if it has one there
+/// ([`Observer::dense_step`]), else the cubic Hermite interpolant of its ends.
+enum Segment<'d, const N: usize> {
+    Dense {
+        t0: f64,
+        t1: f64,
+        x0: State<N>,
+        x1: State<N>,
+        dense: &'d dyn Fn(f64) -> Option<State<N>>,
+    },
+    Hermite(Hermite<N>),
+}
+
+impl<'d, const N: usize> Segment<'d, N> {
+    fn new<S: System<N>>(
+        system: &S,
+        (t0, x0): (f64, &State<N>),
+        (t1, x1): (f64, &State<N>),
+        dense: &'d dyn Fn(f64) -> Option<State<N>>,
+    ) -> Self {
+        if dense(t0).is_some() && dense(t1).is_some() {
+            Self::Dense {
+                t0,
+                t1,
+                x0: *x0,
+                x1: *x1,
+                dense,
+            }
+        } else {
+            Self::Hermite(Hermite::between(system, (t0, x0), (t1, x1)))
+        }
+    }
+    /// The state at `t` in the step.
+    fn eval(&self, t: f64) -> State<N> {
+        match self {
+            // covers the whole step (checked at its ends)
+            Self::Dense { x1, dense, .. } => dense(t).unwrap_or(*x1),
+            Self::Hermite(h) => h.eval(t),
+        }
+    }
+    /// Root of `g` along the step, `g` at its end having the new sign; the bracket end on
+    /// the new side.
+    fn root(&self, g: impl Fn(&State<N>) -> f64) -> f64 {
+        match self {
+            Self::Dense { t0, t1, x0, x1, .. } => {
+                illinois_root((*t0, g(x0)), (*t1, g(x1)), |m| g(&self.eval(m))).unwrap_or(*t1)
+            }
+            Self::Hermite(h) => h.root(g),
+        }
+    }
+}
+
+/// Pass the samples of `traj` to `observer` as the steps of a run (after
+/// [`hermite_checks`]), as [`observe`] passes a stepper's.
+fn replay<O: Observer<N>, const N: usize>(traj: &Trajectory<N>, observer: &mut O) -> Result<()> {
+    hermite_checks(traj)?;
+    observer.start(traj.t[0], &traj.x[0]);
+    for j in 1..traj.len() {
+        let (t0, t1) = (traj.t[j - 1], traj.t[j]);
+        observer.step(t0, &traj.x[j - 1], t1, &traj.x[j], StepOutcome::Step);
+    }
+    Ok(())
 }
 
 /// Cubic Hermite interpolant on one sample interval.
@@ -711,5 +775,61 @@ impl<const N: usize> Hermite<N> {
     fn root(&self, g: impl Fn(&State<N>) -> f64) -> f64 {
         let (a, b) = (self.t0, self.t0 + self.h);
         illinois_root((a, g(&self.y0)), (b, g(&self.y1)), |m| g(&self.eval(m))).unwrap_or(b)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::integrate::{Rk4, Tolerances};
+    use crate::system::from_fn;
+
+    /// The observers on a Dormand–Prince run place their points on its dense output:
+    /// the crossings of `x = 0` by `x = cos t` and the quarter-turn section of `x'' = −x`.
+    #[test]
+    fn observers_use_the_dense_output_of_a_run() {
+        let sys = from_fn(|_t, x: &State<2>, out: &mut State<2>| {
+            out[0] = x[1];
+            out[1] = -x[0];
+        });
+        let x0 = State::<2>::new(1.0, 0.0);
+        let options = DormandPrinceOptions::new(Tolerances::new(1e-12, 1e-14).unwrap());
+        let plane = Hyperplane::coordinate(0, 0.0, Direction::Either).unwrap();
+        let mut crossings = plane.crossings(&sys);
+        let mut dp = DormandPrince::new(&sys, 0.0, x0, 10.0, options).unwrap();
+        observe(&mut dp, &mut crossings).unwrap();
+        let s = crossings.into_section();
+        assert_eq!(s.len(), 3);
+        for (k, t) in s.times.iter().enumerate() {
+            let exact = (0.5 + k as f64) * std::f64::consts::PI;
+            assert!((t - exact).abs() < 1e-9, "{t} {exact}");
+        }
+        // the section of the events: the same crossings, located and stepped to
+        let located = plane.section(&sys, 0.0, x0, 10.0, options).unwrap();
+        assert_eq!(located.len(), 3);
+        for (a, b) in located.times.iter().zip(&s.times) {
+            assert!((a - b).abs() < 1e-9);
+        }
+        let quarter = 0.5 * std::f64::consts::PI;
+        let strobe = Stroboscopic::new(quarter, 4).unwrap();
+        let mut observer = strobe.observer(&sys);
+        let t_end = 3.0 * quarter;
+        observe(
+            &mut DormandPrince::new(&sys, 0.0, x0, t_end, options).unwrap(),
+            &mut observer,
+        )
+        .unwrap();
+        let dense = observer.into_section();
+        assert_eq!(dense, strobe.section(&sys, 0.0, x0, options).unwrap());
+        assert!((dense.states[1] - State::<2>::new(0.0, -1.0)).norm() < 1e-10);
+        // on an RK4 run (no interpolant of its own) the Hermite of the step ends
+        let mut hermite = strobe.observer(&sys);
+        let rk4 = Rk4::new(1e-3).unwrap();
+        observe(&mut rk4.stepper(&sys, 0.0, x0, t_end).unwrap(), &mut hermite).unwrap();
+        let path = rk4.solve(&sys, 0.0, x0, t_end).unwrap();
+        assert_eq!(
+            hermite.into_section(),
+            strobe.from_samples(&sys, &path).unwrap()
+        );
     }
 }

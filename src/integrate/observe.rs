@@ -20,6 +20,24 @@ pub trait Observer<const N: usize> {
     /// One step, from `(t0, x0)` (after any change through [`Stepper::state_mut`]) to
     /// `(t1, x1)`.
     fn step(&mut self, t0: f64, x0: &State<N>, t1: f64, x1: &State<N>, outcome: StepOutcome);
+
+    /// One step with the stepper's own interpolant of it, `dense(t)` for `t` in
+    /// `[t0, t1]` ([`Stepper::interpolate`]: the dense output of Dormand–Prince; `None`
+    /// for a stepper without one). [`observe`] calls this. Provided: [`Observer::step`],
+    /// the interpolant unused; the section observers place their points on it and
+    /// otherwise on the cubic Hermite of the step's ends.
+    fn dense_step(
+        &mut self,
+        t0: f64,
+        x0: &State<N>,
+        t1: f64,
+        x1: &State<N>,
+        outcome: StepOutcome,
+        dense: &dyn Fn(f64) -> Option<State<N>>,
+    ) {
+        let _ = dense;
+        self.step(t0, x0, t1, x1, outcome);
+    }
 }
 
 impl<A: Observer<N>, B: Observer<N>, const N: usize> Observer<N> for (A, B) {
@@ -31,6 +49,18 @@ impl<A: Observer<N>, B: Observer<N>, const N: usize> Observer<N> for (A, B) {
         self.0.step(t0, x0, t1, x1, outcome);
         self.1.step(t0, x0, t1, x1, outcome);
     }
+    fn dense_step(
+        &mut self,
+        t0: f64,
+        x0: &State<N>,
+        t1: f64,
+        x1: &State<N>,
+        outcome: StepOutcome,
+        dense: &dyn Fn(f64) -> Option<State<N>>,
+    ) {
+        self.0.dense_step(t0, x0, t1, x1, outcome, dense);
+        self.1.dense_step(t0, x0, t1, x1, outcome, dense);
+    }
 }
 
 impl<O: Observer<N> + ?Sized, const N: usize> Observer<N> for &mut O {
@@ -40,9 +70,21 @@ impl<O: Observer<N> + ?Sized, const N: usize> Observer<N> for &mut O {
     fn step(&mut self, t0: f64, x0: &State<N>, t1: f64, x1: &State<N>, outcome: StepOutcome) {
         (**self).step(t0, x0, t1, x1, outcome);
     }
+    fn dense_step(
+        &mut self,
+        t0: f64,
+        x0: &State<N>,
+        t1: f64,
+        x1: &State<N>,
+        outcome: StepOutcome,
+        dense: &dyn Fn(f64) -> Option<State<N>>,
+    ) {
+        (**self).dense_step(t0, x0, t1, x1, outcome, dense);
+    }
 }
 
-/// Run `stepper` to its stop time, passing the start and every step to `observer`.
+/// Run `stepper` to its stop time, passing the start and every step, with the stepper's
+/// interpolant of it ([`Observer::dense_step`]), to `observer`.
 ///
 /// # Errors
 ///
@@ -102,6 +144,7 @@ where
         if outcome == StepOutcome::Finished {
             return Ok(());
         }
-        observer.step(t0, &x0, stepper.t(), stepper.state(), outcome);
+        let dense = |t: f64| stepper.interpolate(t);
+        observer.dense_step(t0, &x0, stepper.t(), stepper.state(), outcome, &dense);
     }
 }

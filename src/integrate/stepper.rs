@@ -128,6 +128,15 @@ pub trait Stepper<const N: usize> {
     /// [`ConfigError::TimeOutOfRange`](crate::ConfigError::TimeOutOfRange) for a `t` outside that range; those of [`Stepper::step`].
     fn advance_to(&mut self, t: f64) -> Result<()>;
 
+    /// The state at `t` within the last step by the stepper's own interpolant (the dense
+    /// output of [`crate::integrate::DormandPrince`]); `None` outside the last step and
+    /// for a stepper without one (RK4, the SDE schemes: observers interpolate the step's
+    /// ends by cubic Hermite). [`crate::integrate::observe`] passes it to the observers.
+    fn interpolate(&self, t: f64) -> Option<State<N>> {
+        let _ = t;
+        None
+    }
+
     /// Run to the stop time, recording the current time and state and every step's end.
     ///
     /// # Errors

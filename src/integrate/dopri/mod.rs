@@ -648,6 +648,11 @@ impl<S: System<N>, const N: usize> Stepper<N> for DormandPrince<'_, S, N> {
 
     /// Steps land on `t` as on the end time; a terminal event before `t` stops the run
     /// there.
+    /// The dense output of the last step ([`DormandPrince::dense`]).
+    fn interpolate(&self, t: f64) -> Option<State<N>> {
+        self.dense(t).ok()
+    }
+
     fn advance_to(&mut self, t: f64) -> Result<()> {
         if !(t >= self.t && t <= self.t_end) {
             return Err(Error::Config(ConfigError::TimeOutOfRange {
