@@ -245,7 +245,10 @@ impl Stroboscopic {
             // every section time at the start itself
             strobe.start(t0, &x0);
         } else {
-            observe(&mut DormandPrince::new(system, t0, x0, t_end, options)?, &mut strobe)?;
+            observe(
+                &mut DormandPrince::new(system, t0, x0, t_end, options)?,
+                &mut strobe,
+            )?;
         }
         Ok(strobe.into_section())
     }
@@ -374,7 +377,8 @@ impl<S: System<N>, const N: usize> Observer<N> for StroboscopicObserver<'_, S, N
     ) {
         let mut seg = None;
         while let Some(tk) = self.next_time().filter(|&tk| tk <= t1) {
-            let seg = seg.get_or_insert_with(|| Segment::new(self.system, (t0, x0), (t1, x1), dense));
+            let seg =
+                seg.get_or_insert_with(|| Segment::new(self.system, (t0, x0), (t1, x1), dense));
             self.section.times.push(tk);
             self.section.states.push(seg.eval(tk));
             self.k += 1;
@@ -825,7 +829,11 @@ mod tests {
         // on an RK4 run (no interpolant of its own) the Hermite of the step ends
         let mut hermite = strobe.observer(&sys);
         let rk4 = Rk4::new(1e-3).unwrap();
-        observe(&mut rk4.stepper(&sys, 0.0, x0, t_end).unwrap(), &mut hermite).unwrap();
+        observe(
+            &mut rk4.stepper(&sys, 0.0, x0, t_end).unwrap(),
+            &mut hermite,
+        )
+        .unwrap();
         let path = rk4.solve(&sys, 0.0, x0, t_end).unwrap();
         assert_eq!(
             hermite.into_section(),

@@ -5,7 +5,8 @@ use crate::limits::DEFAULT_MAX_STEPS;
 use crate::system::{State, System};
 
 use super::{
-    all_finite, check_fixed_steps, check_recorded_samples, first_non_finite, merge_distance, Clock, Landing, StepOutcome, Stepper, TimeGrid, Trajectory,
+    all_finite, check_fixed_steps, check_recorded_samples, first_non_finite, merge_distance, Clock,
+    Landing, StepOutcome, Stepper, TimeGrid, Trajectory,
 };
 
 mod kernel;

@@ -154,7 +154,13 @@ impl<Sch: SdeScheme> SdeSolver<Sch> {
         self.scheme.check(system)?;
         check::interval(t0, t_end)?;
         let span = t_end - t0;
-        check_fixed_steps(self.step, span, self.max_steps, t_end, "the interval t_end − t0")?;
+        check_fixed_steps(
+            self.step,
+            span,
+            self.max_steps,
+            t_end,
+            "the interval t_end − t0",
+        )?;
         check_state("x0", &x0)?;
         Ok(Stepper {
             scheme: self.scheme,
