@@ -1,7 +1,7 @@
 //! Validation helpers shared by every constructor (NaN-safe: each check is
 //! written so that NaN fails it).
 
-use crate::error::{ConfigError, DataError, Error, Result, RunError};
+use crate::error::{ConfigError, Error, Result, RunError};
 
 /// `value` is finite.
 #[inline]
@@ -239,7 +239,7 @@ pub(crate) fn monotone_times(name: &'static str, ts: &[f64]) -> Result<()> {
             ts[i] > ts[i - 1]
         };
         if !ordered {
-            return Err(Error::Data(DataError::NotMonotone {
+            return Err(Error::Config(ConfigError::NotMonotone {
                 name,
                 index: i,
                 value: ts[i],
@@ -279,17 +279,10 @@ pub(crate) fn interval(start: f64, end: f64) -> Result<()> {
 pub(crate) mod data {
     use crate::error::{DataError, Result};
 
-    /// Every length of `got` is `expected`.
+    /// Every length of `got` is `expected` ([`super::same_len`]).
     pub(crate) fn lengths(what: &'static str, expected: usize, got: &[usize]) -> Result<()> {
-        match got.iter().find(|&&g| g != expected) {
-            Some(&got) => Err(DataError::LengthMismatch {
-                what,
-                expected,
-                got,
-            }
-            .into()),
-            None => Ok(()),
-        }
+        got.iter()
+            .try_for_each(|&got| super::same_len(what, got, expected))
     }
 
     /// No value is negative (NaN, the statistic of too few samples, passes).

@@ -202,12 +202,24 @@ fn truncated_corrupted_and_foreign_checkpoints_are_refused_by_name() {
     assert!(read(&checkpoint, small(3)).unwrap().is_some());
 
     let write = |bytes: &[u8]| std::fs::write(&file, bytes).unwrap();
-    let parse_error = |e: &Error| matches!(e, Error::Data(DataError::Parse { .. }));
+    let parse_error = |e: &Error| {
+        matches!(
+            e,
+            Error::Data(DataError::Parse { .. } | DataError::Unreadable { .. })
+        )
+    };
     // truncated anywhere: a parse error, and nothing runs
     for cut in [0, 1, text.len() / 3, text.len() / 2, text.len() - 1] {
         write(&text[..cut]);
         let e = read(&checkpoint, small(3)).unwrap_err();
         assert!(parse_error(&e), "cut at {cut}: {e}");
+        // the parser's error is the source, whole
+        let json =
+            std::error::Error::source(&e).and_then(|s| s.downcast_ref::<serde_json::Error>());
+        assert!(
+            json.is_some_and(|j| j.is_eof() || j.is_syntax()),
+            "cut at {cut}: {e}"
+        );
         let e = checkpointed(&checkpoint, small(3), None).unwrap_err();
         assert!(parse_error(&e), "cut at {cut}: {e}");
     }
@@ -292,5 +304,11 @@ fn truncated_corrupted_and_foreign_checkpoints_are_refused_by_name() {
         matches!(e, Error::Run(geardyn::RunError::Checkpoint { .. })),
         "{e}"
     );
+    // the operating system's error is the source, whole
+    let io = std::error::Error::source(&e)
+        .and_then(|s| s.downcast_ref::<std::io::Error>())
+        .expect("an io::Error source");
+    assert_eq!(io.kind(), std::io::ErrorKind::NotFound);
+    assert_eq!(e.clone(), e);
     std::fs::remove_dir_all(&dir).ok();
 }

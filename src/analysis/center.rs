@@ -397,8 +397,8 @@ impl Boxplot {
         if let Some(i) = (0..order.len())
             .find(|&i| !order[i].is_finite() || (i > 0 && !(order[i] >= order[i - 1])))
         {
-            return Err(DataError::NotIncreasing {
-                what: "boxplot statistics",
+            return Err(crate::ConfigError::Decreasing {
+                name: "boxplot statistics",
                 index: i,
                 value: order[i],
             }

@@ -107,12 +107,7 @@ impl BinnedPdf {
             ("binned pdf bounds", self.straddling.len()),
         ] {
             if len != n {
-                return Err(DataError::LengthMismatch {
-                    what,
-                    expected: n,
-                    got: len,
-                }
-                .into());
+                return crate::check::same_len(what, len, n);
             }
         }
         Bins::new(self.bins.range().0, self.bins.range().1, n)?;

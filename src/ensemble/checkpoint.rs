@@ -45,7 +45,7 @@ where
     let empty = ensemble.statistics()?;
     let c = ensemble.config();
     let json = |v: &serde_json::Value| v.to_string();
-    let value = serde_json::to_value(&empty).map_err(|e| parse_error("statistics", &e))?;
+    let value = serde_json::to_value(&empty).map_err(|e| parse_error("statistics", e))?;
     let field = |k: &str| json(&value[k]);
     let f = empty.fingerprint();
     let fields = vec![
@@ -71,10 +71,10 @@ where
     Ok((fields, empty))
 }
 
-fn parse_error(what: &'static str, e: &serde_json::Error) -> Error {
-    Error::Data(DataError::Parse {
+fn parse_error(what: &'static str, e: serde_json::Error) -> Error {
+    Error::Data(DataError::Unreadable {
         what,
-        text: e.to_string(),
+        source: crate::error::Cause::new(e),
     })
 }
 
@@ -174,10 +174,10 @@ impl Checkpoint {
         &self.path
     }
 
-    fn io_error(&self, e: &std::io::Error) -> Error {
+    fn io_error(&self, e: std::io::Error) -> Error {
         Error::Run(RunError::Checkpoint {
             path: self.path.display().to_string(),
-            message: e.to_string(),
+            source: crate::error::Cause::new(e),
         })
     }
 
@@ -186,11 +186,13 @@ impl Checkpoint {
     ///
     /// # Errors
     ///
-    /// [`DataError::Parse`] (`checkpoint`) for a document that is not a checkpoint the
-    /// library wrote (truncated, corrupted: the reason says where), with the invalid
-    /// statistics' reason where it is theirs; [`MergeError::ShardMismatch`] naming the
+    /// [`DataError::Unreadable`] (`checkpoint`, the parser's error as its source) for a
+    /// document that is not a checkpoint the library wrote (truncated, corrupted: the
+    /// reason says where), with the invalid statistics' reason where it is theirs;
+    /// [`DataError::Parse`] for another format or identity; [`MergeError::ShardMismatch`] naming the
     /// first field in which the checkpoint's run differs from `ensemble`'s;
-    /// [`RunError::Checkpoint`] if the file cannot be read; the ensemble's own errors of
+    /// [`RunError::Checkpoint`] (the `std::io::Error` as its source) if the file cannot be
+    /// read; the ensemble's own errors of
     /// [`Ensemble::run`] found before anything runs.
     pub fn read<S, Sch, const N: usize, const M: usize>(
         &self,
@@ -213,10 +215,10 @@ impl Checkpoint {
         let text = match std::fs::read(&self.path) {
             Ok(t) => t,
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
-            Err(e) => return Err(self.io_error(&e)),
+            Err(e) => return Err(self.io_error(e)),
         };
         let doc: Document =
-            serde_json::from_slice(&text).map_err(|e| parse_error("checkpoint", &e))?;
+            serde_json::from_slice(&text).map_err(|e| parse_error("checkpoint", e))?;
         if doc.format != FORMAT {
             return Err(Error::Data(DataError::Parse {
                 what: "checkpoint format",
@@ -264,7 +266,7 @@ impl Checkpoint {
             identity,
             stats: stats.clone(),
         };
-        let text = serde_json::to_vec(&doc).map_err(|e| parse_error("checkpoint", &e))?;
+        let text = serde_json::to_vec(&doc).map_err(|e| parse_error("checkpoint", e))?;
         let name = self
             .path
             .file_name()
@@ -287,7 +289,7 @@ impl Checkpoint {
         })();
         result.map_err(|e| {
             let _ = std::fs::remove_file(&tmp);
-            self.io_error(&e)
+            self.io_error(e)
         })
     }
 

@@ -311,15 +311,16 @@ impl Moments {
                 }
             }
         }
-        let extremes = MergeError::InvalidExtremes {
-            min: self.min,
-            max: self.max,
-        };
-        if self.count > self.non_finite && self.min > self.max {
-            return bad(extremes);
-        }
-        if self.min.is_nan() || self.max.is_nan() {
-            return bad(extremes);
+        if (self.count > self.non_finite && self.min > self.max)
+            || self.min.is_nan()
+            || self.max.is_nan()
+        {
+            return Err(crate::DataError::InvalidExtremes {
+                name: "moments",
+                min: self.min,
+                max: self.max,
+            }
+            .into());
         }
         Ok(())
     }

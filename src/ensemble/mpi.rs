@@ -206,9 +206,9 @@ fn decode(message: &[u8], from: usize) -> Result<Option<EnsembleStats>> {
     match message.split_first() {
         Some((0, _)) => Ok(None),
         Some((1, json)) => serde_json::from_slice(json).map(Some).map_err(|e| {
-            Error::Data(DataError::Parse {
+            Error::Data(DataError::Unreadable {
                 what: "reduced statistics",
-                text: e.to_string(),
+                source: crate::error::Cause::new(e),
             })
         }),
         _ => Err(Error::Run(RunError::OnRank {

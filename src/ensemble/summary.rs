@@ -235,12 +235,7 @@ impl Summary {
             }
         }
         if self.quantiles.len() != self.levels.len() {
-            return Err(DataError::LengthMismatch {
-                what: "quantiles",
-                expected: self.levels.len(),
-                got: self.quantiles.len(),
-            }
-            .into());
+            return check::same_len("quantiles", self.quantiles.len(), self.levels.len());
         }
         if let Some(&q) = self.levels.iter().find(|&&q| !(0.0..=1.0).contains(&q)) {
             return bad("quantile level", q);
@@ -257,12 +252,7 @@ impl Summary {
             pdf.density.len() + 1
         };
         if pdf.edges.len() != edges {
-            return Err(DataError::LengthMismatch {
-                what: "pdf edges",
-                expected: edges,
-                got: pdf.edges.len(),
-            }
-            .into());
+            return check::same_len("pdf edges", pdf.edges.len(), edges);
         }
         increasing("pdf edges", &pdf.edges, false)?;
         if let Some(&d) = pdf.density.iter().find(|&&d| !(d >= 0.0)) {
@@ -341,8 +331,9 @@ impl Summary {
     /// [`DataError::Duplicate`](crate::DataError::Duplicate) for a statistic given twice,
     /// [`DataError::Missing`](crate::DataError::Missing) for one not given;
     /// [`DataError::Inadmissible`](crate::DataError::Inadmissible),
-    /// [`DataError::NotIncreasing`](crate::DataError::NotIncreasing) and
-    /// [`DataError::LengthMismatch`](crate::DataError::LengthMismatch) for values the
+    /// [`ConfigError::NotIncreasing`](crate::ConfigError::NotIncreasing),
+    /// [`ConfigError::Decreasing`](crate::ConfigError::Decreasing) and
+    /// [`ConfigError::LengthMismatch`](crate::ConfigError::LengthMismatch) for values the
     /// library cannot have written (a negative standard deviation, decreasing quantiles,
     /// densities without their edges, …).
     pub fn from_csv(text: &str) -> Result<Vec<Summary>> {
@@ -380,10 +371,10 @@ impl Summary {
 fn increasing(what: &'static str, xs: &[f64], strict: bool) -> Result<()> {
     let ok = |a: f64, b: f64| if strict { b > a } else { b >= a };
     if let Some(i) = (0..xs.len()).find(|&i| xs[i].is_nan() || (i > 0 && !ok(xs[i - 1], xs[i]))) {
-        return Err(DataError::NotIncreasing {
-            what,
-            index: i,
-            value: xs[i],
+        let (name, index, value) = (what, i, xs[i]);
+        return Err(match strict {
+            true => ConfigError::NotIncreasing { name, index, value },
+            false => ConfigError::Decreasing { name, index, value },
         }
         .into());
     }
@@ -723,15 +714,17 @@ mod tests {
             )
         });
         let b0 = format!("delta,0.15,binned_bound,{:e}\n", b.straddling()[0]);
-        is(edit(&b0, ""), |d| {
+        let e = edit(&b0, "");
+        assert!(
             matches!(
-                d,
-                DataError::LengthMismatch {
-                    what: "binned pdf bounds",
+                e,
+                Error::Config(ConfigError::LengthMismatch {
+                    name: "binned pdf bounds",
                     ..
-                }
-            )
-        });
+                })
+            ),
+            "{e}"
+        );
         let zeros = format!("delta,0.15,pdf_zeros,{:e}\n", some()[0].pdf().zeros());
         is(edit(&zeros, ""), |d| {
             matches!(
@@ -777,18 +770,22 @@ mod tests {
             matches!(d, DataError::Inadmissible { what: "std", .. })
         });
         let q99 = format!("q0.99,{:e}", some()[0].quantile(0.99).unwrap());
-        is(edit(&q99, "q0.99,-1e9"), |d| {
+        let e = edit(&q99, "q0.99,-1e9");
+        assert!(
             matches!(
-                d,
-                DataError::NotIncreasing {
-                    what: "quantiles",
+                e,
+                Error::Config(ConfigError::Decreasing {
+                    name: "quantiles",
                     ..
-                }
-            )
-        });
-        is(edit("pdf_density,", "pdf_edge,"), |d| {
-            matches!(d, DataError::LengthMismatch { .. })
-        });
+                })
+            ),
+            "{e}"
+        );
+        let e = edit("pdf_density,", "pdf_edge,");
+        assert!(
+            matches!(e, Error::Config(ConfigError::LengthMismatch { .. })),
+            "{e}"
+        );
         let unterminated = Summary::from_csv(&format!("{text}\"delta,0.15,count,1\n"));
         is(unterminated.unwrap_err(), |d| {
             matches!(d, DataError::Parse { .. })

@@ -1,4 +1,7 @@
 //! Invalid input, found before anything runs.
+//!
+//! The shape of a sequence (its length, its order) is checked here whether the caller
+//! gives it or the crate reads it back: one variant for each rule.
 
 use thiserror::Error;
 
@@ -65,7 +68,7 @@ pub enum ConfigError {
         /// The largest admissible size.
         limit: u128,
     },
-    /// Two lengths that must agree do not.
+    /// Two lengths that must agree do not (given, or read back).
     #[error("`{name}` has length {got}, expected {expected}")]
     LengthMismatch {
         /// Parameter name.
@@ -75,7 +78,8 @@ pub enum ConfigError {
         /// Length expected.
         expected: usize,
     },
-    /// A sequence that must be strictly increasing is not (at `index`).
+    /// A sequence that must be strictly increasing (times, a grid, quantile levels, path
+    /// indices — given, or read back) is not, or holds a NaN, at `index`.
     #[error("`{name}` must be strictly increasing; element {index} = {} is not", num(.value))]
     NotIncreasing {
         /// Parameter name.
@@ -83,6 +87,28 @@ pub enum ConfigError {
         /// Index of the first offending element.
         index: usize,
         /// The offending element.
+        value: f64,
+    },
+    /// A sequence that must not decrease (sorted samples, quantiles, times of which one
+    /// may repeat) does, or holds a NaN, at `index`.
+    #[error("`{name}` must be non-decreasing; element {index} = {} is out of order", num(.value))]
+    Decreasing {
+        /// What the sequence is.
+        name: &'static str,
+        /// Index of the first offending element.
+        index: usize,
+        /// The offending element.
+        value: f64,
+    },
+    /// Times that are not strictly monotone: increasing, or decreasing for a run backward
+    /// in time (the order of the first two); `index` is the first time out of order.
+    #[error("`{name}` must be strictly monotone; element {index} = {} is out of order", num(.value))]
+    NotMonotone {
+        /// What the times are.
+        name: &'static str,
+        /// Index of the first offending time.
+        index: usize,
+        /// The offending time.
         value: f64,
     },
     /// A time interval is empty or reversed.

@@ -2,7 +2,7 @@
 
 use thiserror::Error;
 
-use super::num;
+use super::{num, Cause};
 
 /// Text the crate reads (a CSV table, a label, a document read back with `serde`) that
 /// does not have the expected form, or a stored result that breaks an invariant of the
@@ -17,47 +17,6 @@ pub enum DataError {
         what: &'static str,
         /// The offending text.
         text: String,
-    },
-    /// Stored times that are not strictly monotone: increasing, or decreasing for a run
-    /// backward in time (the order of the first two); `index` is the first time out of
-    /// order.
-    #[error("`{name}` must be strictly monotone; element {index} = {} is out of order", num(.value))]
-    NotMonotone {
-        /// What the times are.
-        name: &'static str,
-        /// Index of the first offending time.
-        index: usize,
-        /// The offending time.
-        value: f64,
-    },
-    /// Stored times that decrease (equal times are admissible).
-    #[error("`{name}` must be non-decreasing; element {index} = {} is below the one before", num(.value))]
-    Decreasing {
-        /// What the times are.
-        name: &'static str,
-        /// Index of the first offending time.
-        index: usize,
-        /// The offending time.
-        value: f64,
-    },
-    /// Stored samples that are not sorted (they are kept in increasing order).
-    #[error("`{name}` must be sorted; element {index} = {} is below the one before", num(.value))]
-    NotSorted {
-        /// What the samples are.
-        name: &'static str,
-        /// Index of the first offending sample.
-        index: usize,
-        /// The offending sample.
-        value: f64,
-    },
-    /// Stored path indices that are not strictly increasing (they are kept sorted, each
-    /// once).
-    #[error("path indices must be strictly increasing; element {index} = {value} is not")]
-    IndicesNotIncreasing {
-        /// Index of the first offending element.
-        index: usize,
-        /// The offending path index.
-        value: u64,
     },
     /// Stored bin counts whose sum exceeds the total they are normalised by.
     #[error("the bin counts sum to {counts}, more than the total {total}")]
@@ -116,24 +75,13 @@ pub enum DataError {
         /// The value.
         value: f64,
     },
-    /// A sequence read that must be increasing is not (at `index`).
-    #[error("`{what}` must be increasing; element {index} = {} is not", num(.value))]
-    NotIncreasing {
-        /// What the sequence is.
+    /// A document (JSON, a checkpoint) that its parser refuses; the parser's error is
+    /// the [`source`](std::error::Error::source).
+    #[error("cannot read {what}: {source}")]
+    Unreadable {
+        /// What was being read.
         what: &'static str,
-        /// Index of the first offending element.
-        index: usize,
-        /// The offending element.
-        value: f64,
-    },
-    /// Two lengths read that must agree do not.
-    #[error("`{what}` has length {got}, expected {expected}")]
-    LengthMismatch {
-        /// What is counted.
-        what: &'static str,
-        /// The length expected.
-        expected: usize,
-        /// The length found.
-        got: usize,
+        /// The parser's error.
+        source: Cause,
     },
 }

@@ -113,14 +113,6 @@ pub enum MergeError {
         /// Observables.
         observables: usize,
     },
-    /// A stored output grid is not finite and strictly increasing at `index`.
-    #[error("the output grid is not finite and strictly increasing: element {index} = {}", num(.value))]
-    GridNotIncreasing {
-        /// Index of the first offending time.
-        index: usize,
-        /// The offending time.
-        value: f64,
-    },
     /// A stored start time or step is invalid (`t0` finite and at most the first output
     /// time, `step > 0` finite).
     #[error("start time {} and step {} are invalid for a first output time {}", num(.t0), num(.step), num(.first_time))]
@@ -191,14 +183,6 @@ pub enum MergeError {
     SumNotFinite {
         /// Samples.
         count: u64,
-    },
-    /// Stored moments with `min > max`, or a NaN `min` or `max`.
-    #[error("moments with min {} and max {}", num(.min), num(.max))]
-    InvalidExtremes {
-        /// The minimum.
-        min: f64,
-        /// The maximum.
-        max: f64,
     },
     /// A stored 2-D histogram whose axes hold counts (only its cells may).
     #[error("a 2-D histogram's axes hold counts ({x} along x, {y} along y)")]

@@ -24,6 +24,7 @@
 //! ```
 
 use core::fmt;
+use std::sync::Arc;
 use thiserror::Error;
 
 mod config;
@@ -63,6 +64,66 @@ impl fmt::Display for Num {
         } else {
             write!(f, "{x}")
         }
+    }
+}
+
+/// The error of the operating system or of a parser behind one of the crate's errors
+/// ([`RunError::Checkpoint`], [`DataError::Unreadable`]), kept whole: that error's
+/// [`source`](std::error::Error::source) is the original (`std::io::Error`,
+/// `serde_json::Error`, …), to which a `Cause` also dereferences. Shared, so that the crate's
+/// errors stay `Clone`; two causes are equal when their messages are, and, for I/O errors,
+/// their [`kind`](std::io::Error::kind)s.
+///
+/// ```
+/// use geardyn::error::Cause;
+/// use std::error::Error as _;
+/// let io = std::io::Error::new(std::io::ErrorKind::NotFound, "no such file");
+/// let e: geardyn::Error = geardyn::RunError::Checkpoint {
+///     path: "run.json".into(),
+///     source: Cause::new(io),
+/// }
+/// .into();
+/// assert_eq!(e.to_string(), "checkpoint `run.json`: no such file");
+/// let io = e.source().and_then(|s| s.downcast_ref::<std::io::Error>()).unwrap();
+/// assert_eq!(io.kind(), std::io::ErrorKind::NotFound);
+/// ```
+#[derive(Clone)]
+pub struct Cause(Arc<dyn std::error::Error + Send + Sync + 'static>);
+
+impl Cause {
+    /// `error`, kept as the source of a crate error.
+    pub fn new(error: impl std::error::Error + Send + Sync + 'static) -> Self {
+        Self(Arc::new(error))
+    }
+    fn io_kind(&self) -> Option<std::io::ErrorKind> {
+        self.0.downcast_ref::<std::io::Error>().map(|e| e.kind())
+    }
+}
+
+/// The original error (so that the crate's error returns it, not this wrapper, as its
+/// [`source`](std::error::Error::source)).
+impl core::ops::Deref for Cause {
+    type Target = dyn std::error::Error + Send + Sync + 'static;
+    fn deref(&self) -> &Self::Target {
+        &*self.0
+    }
+}
+
+impl fmt::Debug for Cause {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        fmt::Debug::fmt(&*self.0, f)
+    }
+}
+
+impl fmt::Display for Cause {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        fmt::Display::fmt(&*self.0, f)
+    }
+}
+
+impl PartialEq for Cause {
+    fn eq(&self, other: &Self) -> bool {
+        self.io_kind() == other.io_kind() && self.0.to_string() == other.0.to_string()
     }
 }
 

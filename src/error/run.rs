@@ -2,7 +2,7 @@
 
 use thiserror::Error;
 
-use super::num;
+use super::{num, Cause};
 
 /// A run that started and failed: the state or a path became non-finite, a step budget
 /// or the smallest step was reached, a quantity needed on the way was degenerate, or the
@@ -123,12 +123,12 @@ pub enum RunError {
         message: String,
     },
     /// A checkpoint file could not be read, written or renamed (`ensemble::checkpoint`).
-    #[error("checkpoint `{path}`: {message}")]
+    #[error("checkpoint `{path}`: {source}")]
     Checkpoint {
         /// The checkpoint file.
         path: String,
-        /// The operating system's message.
-        message: String,
+        /// The operating system's error (the [`source`](std::error::Error::source)).
+        source: Cause,
     },
     /// A model evaluated by a study failed at the point where the study must start.
     #[error("the model cannot be evaluated at the starting point of `{study}`: {source}")]

@@ -83,3 +83,34 @@ fn messages_show_floats_readably_and_categories_convert() {
         "the model cannot be evaluated at the starting point of `identification`: parameter `k` must be finite, got NaN"
     );
 }
+
+#[test]
+fn io_and_parser_errors_are_kept_whole_as_the_source() {
+    use std::error::Error as _;
+    use std::io::{Error as Io, ErrorKind};
+    let checkpoint = |kind, message: &str| -> Error {
+        RunError::Checkpoint {
+            path: "c.json".into(),
+            source: Cause::new(Io::new(kind, message.to_string())),
+        }
+        .into()
+    };
+    let e = checkpoint(ErrorKind::PermissionDenied, "denied");
+    assert_eq!(e.to_string(), "checkpoint `c.json`: denied");
+    let io = e.source().and_then(|s| s.downcast_ref::<Io>()).unwrap();
+    assert_eq!(io.kind(), ErrorKind::PermissionDenied);
+    // clones share the error; equality is by kind and message
+    assert_eq!(e.clone(), e);
+    assert_eq!(e, checkpoint(ErrorKind::PermissionDenied, "denied"));
+    assert_ne!(e, checkpoint(ErrorKind::NotFound, "denied"));
+    assert_ne!(e, checkpoint(ErrorKind::PermissionDenied, "refused"));
+    let json = serde_json::from_str::<f64>("[").unwrap_err();
+    let e: Error = DataError::Unreadable {
+        what: "checkpoint",
+        source: Cause::new(json),
+    }
+    .into();
+    assert!(e.is_data());
+    assert!(e.source().unwrap().is::<serde_json::Error>());
+    assert!(e.to_string().starts_with("cannot read checkpoint: "));
+}

@@ -41,7 +41,7 @@ impl<const N: usize> Trajectory<N> {
     ///
     /// [`ConfigError::LengthMismatch`](crate::ConfigError::LengthMismatch) (`x`),
     /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`t` or `x`),
-    /// [`DataError::NotMonotone`](crate::DataError::NotMonotone) (`t`).
+    /// [`ConfigError::NotMonotone`](crate::ConfigError::NotMonotone) (`t`).
     pub fn check(&self) -> Result<()> {
         check_path(("t", &self.t), ("x", &self.x))
     }

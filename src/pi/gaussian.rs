@@ -242,7 +242,7 @@ impl GaussianSolution {
     fn validate(&self) -> Result<()> {
         for (index, w) in self.points.windows(2).enumerate() {
             if w[1].t < w[0].t {
-                return Err(Error::Data(crate::error::DataError::Decreasing {
+                return Err(Error::Config(crate::ConfigError::Decreasing {
                     name: "times",
                     index: index + 1,
                     value: w[1].t,

@@ -6,7 +6,7 @@
 
 use super::*;
 use crate::ensemble::{Bins, Bins2d};
-use crate::error::{DataError, Error, Result};
+use crate::error::{ConfigError, Error, Result};
 use crate::serde_io::constructed_deserialize;
 
 #[derive(serde::Deserialize)]
@@ -57,12 +57,12 @@ constructed_deserialize!(
     |r| HistogramDensity2d::from_counts(r.bins, r.counts, r.total)
 );
 
-/// `xs` sorted (as [`sorted`] keeps samples), else [`DataError::NotSorted`].
+/// `xs` sorted (as [`sorted`] keeps samples), else [`ConfigError::Decreasing`].
 fn check_sorted(name: &'static str, xs: impl Iterator<Item = f64>) -> Result<()> {
     let mut prev = f64::NEG_INFINITY;
     for (index, x) in xs.enumerate() {
         if prev.total_cmp(&x).is_gt() {
-            return Err(Error::Data(DataError::NotSorted {
+            return Err(Error::Config(ConfigError::Decreasing {
                 name,
                 index,
                 value: x,

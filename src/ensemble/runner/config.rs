@@ -427,9 +427,10 @@ impl RawEnsembleConfig {
     fn build(self) -> Result<EnsembleConfig> {
         if let SavePaths::Indices(v) = &self.save {
             if let Some(i) = (1..v.len()).find(|&i| v[i] <= v[i - 1]) {
-                return Err(Error::Data(crate::error::DataError::IndicesNotIncreasing {
+                return Err(Error::Config(crate::ConfigError::NotIncreasing {
+                    name: "saved path indices",
                     index: i,
-                    value: v[i],
+                    value: v[i] as f64,
                 }));
             }
         }

@@ -127,9 +127,10 @@ impl<'de, const N: usize> serde::Deserialize<'de> for EnsembleResult<N> {
             let nt = raw.stats.grid().len();
             for (k, p) in raw.saved.iter().enumerate() {
                 if k > 0 && p.index <= raw.saved[k - 1].index {
-                    return Err(crate::error::DataError::IndicesNotIncreasing {
+                    return Err(crate::ConfigError::NotIncreasing {
+                        name: "saved path indices",
                         index: k,
-                        value: p.index,
+                        value: p.index as f64,
                     }
                     .into());
                 }

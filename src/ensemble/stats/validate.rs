@@ -92,10 +92,12 @@ impl EnsembleStats {
         let bad_time = (0..nt)
             .find(|&i| !self.grid[i].is_finite() || (i > 0 && !(self.grid[i] > self.grid[i - 1])));
         if let Some(index) = bad_time {
-            return bad(MergeError::GridNotIncreasing {
+            return Err(crate::ConfigError::NotIncreasing {
+                name: "output grid",
                 index,
                 value: self.grid[index],
-            });
+            }
+            .into());
         }
         let f = &self.fingerprint;
         if !(f.t0.is_finite() && f.step > 0.0 && f.step.is_finite() && f.t0 <= self.grid[0]) {
