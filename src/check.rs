@@ -2,6 +2,7 @@
 //! written so that NaN fails it).
 
 use crate::error::{ConfigError, Error, Result, RunError};
+use crate::system::State;
 
 /// `value` is finite.
 #[inline]
@@ -260,6 +261,25 @@ pub(crate) fn same_len(name: &'static str, got: usize, expected: usize) -> Resul
             expected,
         }))
     }
+}
+
+/// `index < len` ([`ConfigError::IndexOutOfRange`]).
+pub(crate) fn index(name: &'static str, index: usize, len: usize) -> Result<()> {
+    if index < len {
+        Ok(())
+    } else {
+        Err(ConfigError::IndexOutOfRange { name, index, len }.into())
+    }
+}
+
+/// Every component of every state is finite ([`ConfigError::NotFinite`], `name`).
+pub(crate) fn states<const N: usize>(name: &'static str, xs: &[State<N>]) -> Result<()> {
+    for x in xs {
+        for &v in x.iter() {
+            finite(name, v)?;
+        }
+    }
+    Ok(())
 }
 
 /// `start < end`, both finite.

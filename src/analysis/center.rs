@@ -10,9 +10,7 @@ use crate::integrate::{
 use crate::system::{State, System};
 
 use super::safety::Proportion;
-use super::{
-    check_index, check_same_len, check_samples, check_states, quantile_sorted, sorted, TimeWindow,
-};
+use super::{quantile_sorted, sorted, TimeWindow};
 
 /// The center distance of Eq. 2.23,
 /// `d = √((max δ − min δ) (max δ̇ − min δ̇))`, of two series of equal length.
@@ -31,9 +29,9 @@ use super::{
 /// # Ok::<(), geardyn::Error>(())
 /// ```
 pub fn center_distance(x: &[f64], v: &[f64]) -> Result<f64> {
-    check_samples("x", x)?;
-    check_samples("v", v)?;
-    check_same_len("v", v.len(), x.len())?;
+    check::samples("x", x)?;
+    check::samples("v", v)?;
+    check::same_len("v", v.len(), x.len())?;
     let (xl, xh) = extent(x.iter().copied());
     let (vl, vh) = extent(v.iter().copied());
     Ok(((xh - xl) * (vh - vl)).sqrt())
@@ -87,8 +85,8 @@ impl CenterDistance {
         self.window
     }
     fn check<const N: usize>(&self) -> Result<()> {
-        check_index("x", self.x, N)?;
-        check_index("v", self.v, N)
+        check::index("x", self.x, N)?;
+        check::index("v", self.v, N)
     }
 
     /// An [`Observer`] of any stepper ([`crate::integrate::observe`]; an SDE path as well
@@ -146,10 +144,10 @@ impl CenterDistance {
     /// window outside them (see [`TimeWindow`]), non-finite states.
     pub fn of_samples<const N: usize>(&self, times: &[f64], states: &[State<N>]) -> Result<f64> {
         self.check::<N>()?;
-        check_same_len("states", states.len(), times.len())?;
+        check::same_len("states", states.len(), times.len())?;
         let r = self.window.select(times)?;
         let s = &states[r];
-        check_states("states", s)?;
+        check::states("states", s)?;
         let (xl, xh) = extent(s.iter().map(|x| x[self.x]));
         let (vl, vh) = extent(s.iter().map(|x| x[self.v]));
         Ok(((xh - xl) * (vh - vl)).sqrt())
@@ -315,7 +313,7 @@ impl<const N: usize> Observer<N> for CenterDistanceObserver<N> {
 /// # Ok::<(), geardyn::Error>(())
 /// ```
 pub fn fraction_above(values: &[f64], reference: f64) -> Result<Proportion> {
-    check_samples("values", values)?;
+    check::samples("values", values)?;
     check::finite("reference", reference)?;
     let k = values.iter().filter(|&&v| v > reference).count();
     Ok(Proportion::new(k as u64, values.len() as u64))
@@ -336,7 +334,7 @@ pub fn fraction_above(values: &[f64], reference: f64) -> Result<Proportion> {
 /// # Ok::<(), geardyn::Error>(())
 /// ```
 pub fn quantile(samples: &[f64], p: f64) -> Result<f64> {
-    check_samples("samples", samples)?;
+    check::samples("samples", samples)?;
     check::in_range("p", p, 0.0, 1.0, true, "[0, 1]")?;
     Ok(quantile_sorted(&sorted(samples), p))
 }
@@ -433,7 +431,7 @@ impl Boxplot {
     /// [`ConfigError::TooFew`](crate::ConfigError::TooFew) / [`ConfigError::NotFinite`](crate::ConfigError::NotFinite)
     /// (`samples`).
     pub fn from_samples(samples: &[f64]) -> Result<Self> {
-        check_samples("samples", samples)?;
+        check::samples("samples", samples)?;
         let s = sorted(samples);
         let q1 = quantile_sorted(&s, 0.25);
         let median = quantile_sorted(&s, 0.5);

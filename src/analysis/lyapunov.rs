@@ -8,8 +8,6 @@ use crate::integrate::{Rk4, Stepper};
 use crate::limits::{DEFAULT_MAX_STEPS, MAX_SAMPLES};
 use crate::system::{State, System};
 
-use super::check_states;
-
 /// How [`Benettin`] follows the growth of a perturbation.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum LyapunovMethod {
@@ -249,7 +247,7 @@ impl Benettin {
         x0: State<N>,
     ) -> Result<LyapunovEstimate> {
         check::finite("t0", t0)?;
-        check_states("x0", &[x0])?;
+        check::states("x0", &[x0])?;
         let k_total = check::size("intervals", self.intervals(), MAX_SAMPLES)?;
         let span = self.transient + k_total as f64 * self.interval;
         check::step_budget(span, self.step, self.max_steps, t0 + span)?;

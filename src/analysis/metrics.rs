@@ -4,7 +4,7 @@ use crate::check;
 use crate::error::{ConfigError, RunError};
 use crate::error::{Error, Result};
 
-use super::{check_same_len, check_samples, check_samples_min, check_times, sorted};
+use super::sorted;
 
 /// The relative average error of Eq. 4.60 between a series `a` and a reference `b`, in
 /// percent: `ε̄ = (1/M) Σ_j |a_j − b_j| / |b_j| × 100 %` (the thesis: `σ̃2` against the
@@ -28,9 +28,9 @@ use super::{check_same_len, check_samples, check_samples_min, check_times, sorte
 /// # Ok::<(), geardyn::Error>(())
 /// ```
 pub fn relative_average_error(a: &[f64], b: &[f64]) -> Result<f64> {
-    check_samples("a", a)?;
-    check_samples("b", b)?;
-    check_same_len("b", b.len(), a.len())?;
+    check::samples("a", a)?;
+    check::samples("b", b)?;
+    check::same_len("b", b.len(), a.len())?;
     let mut s = 0.0;
     for (j, (&x, &r)) in a.iter().zip(b).enumerate() {
         if r == 0.0 {
@@ -65,12 +65,12 @@ pub fn relative_average_error(a: &[f64], b: &[f64]) -> Result<f64> {
 /// # Ok::<(), geardyn::Error>(())
 /// ```
 pub fn l1_distance(x: &[f64], p: &[f64], q: &[f64]) -> Result<f64> {
-    check_samples_min("x", x, 2)?;
-    check_times("x", x)?;
-    check_same_len("p", p.len(), x.len())?;
-    check_same_len("q", q.len(), x.len())?;
-    check_samples("p", p)?;
-    check_samples("q", q)?;
+    check::samples_min("x", x, 2)?;
+    check::times("x", x)?;
+    check::same_len("p", p.len(), x.len())?;
+    check::same_len("q", q.len(), x.len())?;
+    check::samples("p", p)?;
+    check::samples("q", q)?;
     let d: Vec<f64> = p.iter().zip(q).map(|(a, b)| (a - b).abs()).collect();
     Ok(x.windows(2)
         .zip(d.windows(2))
@@ -93,8 +93,8 @@ pub fn l1_distance(x: &[f64], p: &[f64], q: &[f64]) -> Result<f64> {
 /// # Ok::<(), geardyn::Error>(())
 /// ```
 pub fn ks_two_sample(a: &[f64], b: &[f64]) -> Result<f64> {
-    check_samples("a", a)?;
-    check_samples("b", b)?;
+    check::samples("a", a)?;
+    check::samples("b", b)?;
     let (sa, sb) = (sorted(a), sorted(b));
     let (na, nb) = (sa.len() as f64, sb.len() as f64);
     let (mut i, mut j) = (0, 0);
@@ -132,7 +132,7 @@ pub fn ks_two_sample(a: &[f64], b: &[f64]) -> Result<f64> {
 /// # Ok::<(), geardyn::Error>(())
 /// ```
 pub fn ks_statistic(samples: &[f64], cdf: impl Fn(f64) -> f64) -> Result<f64> {
-    check_samples("samples", samples)?;
+    check::samples("samples", samples)?;
     let s = sorted(samples);
     let n = s.len() as f64;
     let mut d: f64 = 0.0;

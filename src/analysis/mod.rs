@@ -114,7 +114,7 @@ impl TimeWindow {
 
     /// The index range of the samples of `times` (validated increasing) inside the window.
     pub(crate) fn select(&self, times: &[f64]) -> Result<core::ops::Range<usize>> {
-        check_times("times", times)?;
+        check::times("times", times)?;
         let first = times[0];
         let last = times[times.len() - 1];
         let slack = 1e-9 * (last - first).abs();
@@ -142,25 +142,6 @@ impl TimeWindow {
             }));
         }
         Ok(lo..hi)
-    }
-}
-
-pub(crate) use crate::integrate::check_states;
-pub(crate) use check::same_len as check_same_len;
-pub(crate) use check::{
-    samples as check_samples, samples_min as check_samples_min, times as check_times,
-};
-
-/// `index < len`.
-pub(crate) fn check_index(name: &'static str, index: usize, len: usize) -> Result<()> {
-    if index < len {
-        Ok(())
-    } else {
-        Err(Error::Config(ConfigError::IndexOutOfRange {
-            name,
-            index,
-            len,
-        }))
     }
 }
 

@@ -1,10 +1,9 @@
 //! Moments over time, with the standard error of each.
 
+use crate::check;
 use crate::ensemble::{EnsembleStats, Moments};
 use crate::error::ConfigError;
 use crate::error::{Error, Result};
-
-use super::{check_index, check_samples_min};
 
 /// Mean, variance and standard deviation of one observable at one time, each with its
 /// standard error.
@@ -111,7 +110,7 @@ impl MomentEstimate {
     /// [`ConfigError::TooFew`](crate::ConfigError::TooFew) (`samples`) with fewer than two samples, [`ConfigError::NotFinite`](crate::ConfigError::NotFinite)
     /// (`samples`) for a NaN or infinite sample.
     pub fn from_samples(samples: &[f64]) -> Result<Self> {
-        check_samples_min("samples", samples, 2)?;
+        check::samples_min("samples", samples, 2)?;
         let n = samples.len() as f64;
         let mean = samples.iter().sum::<f64>() / n;
         let ss: f64 = samples.iter().map(|&x| (x - mean) * (x - mean)).sum();
@@ -262,7 +261,7 @@ impl MomentSeries {
     /// [`ConfigError::IndexOutOfRange`](crate::ConfigError::IndexOutOfRange) (`observable`) if `k` is not an observable of `stats`,
     /// [`ConfigError::TooFew`](crate::ConfigError::TooFew) (`count`) if fewer than two paths were summarised.
     pub fn from_stats(stats: &EnsembleStats, k: usize) -> Result<Self> {
-        check_index("observable", k, stats.names().len())?;
+        check::index("observable", k, stats.names().len())?;
         let estimates = (0..stats.grid().len())
             .map(|t| MomentEstimate::from_moments(stats.moments(k, t)))
             .collect::<Result<Vec<_>>>()?;

@@ -10,7 +10,7 @@ use crate::integrate::{
 };
 use crate::system::{State, System};
 
-use super::{check_index, check_same_len, check_states, check_times, TimeWindow};
+use super::TimeWindow;
 
 /// The `(x, v)` pairs of components `(ix, iv)` of a sampled path over `window` (the whole
 /// path for `None`) — a phase portrait (δ vs δ̇ for the gear models).
@@ -42,10 +42,10 @@ pub fn phase_portrait<const N: usize>(
     (ix, iv): (usize, usize),
     window: Option<TimeWindow>,
 ) -> Result<Vec<(f64, f64)>> {
-    check_same_len("states", states.len(), times.len())?;
-    check_times("times", times)?;
-    check_index("ix", ix, N)?;
-    check_index("iv", iv, N)?;
+    check::same_len("states", states.len(), times.len())?;
+    check::times("times", times)?;
+    check::index("ix", ix, N)?;
+    check::index("iv", iv, N)?;
     let range = match window {
         Some(w) => w.select(times)?,
         None => 0..times.len(),
@@ -449,7 +449,7 @@ impl<const N: usize> Hyperplane<N> {
     /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`normal`, `offset`), [`ConfigError::NotPositive`](crate::ConfigError::NotPositive) (`normal`) for
     /// a zero normal.
     pub fn new(normal: State<N>, offset: f64, direction: Direction) -> Result<Self> {
-        check_states("normal", &[normal])?;
+        check::states("normal", &[normal])?;
         check::positive("normal", normal.amax())?;
         check::finite("offset", offset)?;
         Ok(Self {
@@ -464,7 +464,7 @@ impl<const N: usize> Hyperplane<N> {
     ///
     /// [`ConfigError::IndexOutOfRange`](crate::ConfigError::IndexOutOfRange) (`index`), [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`offset`).
     pub fn coordinate(index: usize, level: f64, direction: Direction) -> Result<Self> {
-        check_index("index", index, N)?;
+        check::index("index", index, N)?;
         let mut n = State::<N>::zeros();
         n[index] = 1.0;
         Self::new(n, level, direction)
@@ -659,9 +659,9 @@ fn counts(direction: Direction, new_sign: i8) -> bool {
 /// name `times`), as many states as times ([`ConfigError::LengthMismatch`](crate::ConfigError::LengthMismatch)), finite states
 /// ([`ConfigError::NotFinite`](crate::ConfigError::NotFinite), name `states`).
 pub(crate) fn hermite_checks<const N: usize>(traj: &Trajectory<N>) -> Result<()> {
-    check_same_len("states", traj.x.len(), traj.t.len())?;
-    check_times("times", &traj.t)?;
-    check_states("states", &traj.x)
+    check::same_len("states", traj.x.len(), traj.t.len())?;
+    check::times("times", &traj.t)?;
+    check::states("states", &traj.x)
 }
 
 /// Cubic Hermite interpolant on one sample interval.

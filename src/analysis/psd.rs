@@ -2,6 +2,7 @@
 //! finished path's average periodogram is added to exact sums and the path is dropped.
 
 use super::{Spectrum, Welch};
+use crate::check;
 use crate::ensemble::{ExactSum, PathOutputs, Reduction};
 use crate::error::{ConfigError, Error, MergeError, Result};
 
@@ -116,21 +117,8 @@ impl WelchPsd {
 
 impl Reduction for WelchPsd {
     fn check(&self, outputs: usize, observables: usize) -> Result<()> {
-        if self.observable >= observables {
-            return Err(Error::Config(ConfigError::IndexOutOfRange {
-                name: "spectrum observable",
-                index: self.observable,
-                len: observables,
-            }));
-        }
-        if outputs != self.outputs {
-            return Err(Error::Config(ConfigError::LengthMismatch {
-                name: "spectrum outputs",
-                got: self.outputs,
-                expected: outputs,
-            }));
-        }
-        Ok(())
+        check::index("spectrum observable", self.observable, observables)?;
+        check::same_len("spectrum outputs", self.outputs, outputs)
     }
     fn push_path(&mut self, path: &PathOutputs<'_>) {
         let x: Vec<f64> = path.series(self.observable).collect();

@@ -3,8 +3,6 @@
 use crate::check;
 use crate::error::{ConfigError, Result};
 
-use super::check_samples;
-
 /// A proportion `k / n` of `n` Bernoulli trials, with its binomial standard error
 /// `√(p (1 − p) / n)`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -115,7 +113,7 @@ impl Proportion {
 /// # Ok::<(), geardyn::Error>(())
 /// ```
 pub fn interval_probability(samples: &[f64], a: f64, b: f64) -> Result<Proportion> {
-    check_samples("samples", samples)?;
+    check::samples("samples", samples)?;
     check::interval(a, b)?;
     let k = samples.iter().filter(|&&x| x >= a && x <= b).count();
     Ok(Proportion::new(k as u64, samples.len() as u64))

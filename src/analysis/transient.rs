@@ -4,8 +4,6 @@ use crate::check;
 use crate::error::{ConfigError, RunError};
 use crate::error::{Error, Result};
 
-use super::{check_same_len, check_samples, check_times};
-
 /// How the final (steady) level `L` of a signal is taken.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum FinalLevel {
@@ -113,9 +111,9 @@ impl Settling {
     /// [`ConfigError::TimeOutOfRange`](crate::ConfigError::TimeOutOfRange) if a [`FinalLevel::MeanAfter`] window holds no sample,
     /// [`RunError::ZeroReference`](crate::RunError::ZeroReference) (`final level`) for a relative band around `L = 0`.
     pub fn duration(&self, times: &[f64], values: &[f64]) -> Result<TransientDuration> {
-        check_times("times", times)?;
-        check_samples("values", values)?;
-        check_same_len("values", values.len(), times.len())?;
+        check::times("times", times)?;
+        check::samples("values", values)?;
+        check::same_len("values", values.len(), times.len())?;
         let n = values.len();
         let level = match self.level {
             FinalLevel::Last => values[n - 1],

@@ -55,19 +55,6 @@ pub(crate) fn all_finite<const N: usize>(x: &State<N>) -> bool {
     x.iter().all(|v| v.is_finite())
 }
 
-/// Every component of every state is finite ([`ConfigError::NotFinite`](crate::ConfigError::NotFinite), `name`).
-pub(crate) fn check_states<const N: usize>(
-    name: &'static str,
-    xs: &[State<N>],
-) -> crate::Result<()> {
-    for x in xs {
-        for &v in x.iter() {
-            crate::check::finite(name, v)?;
-        }
-    }
-    Ok(())
-}
-
 /// The first non-finite component of `x`, if any.
 #[inline]
 pub(crate) fn first_non_finite<const N: usize>(x: &State<N>) -> Option<f64> {

@@ -54,7 +54,7 @@ pub(crate) fn check_path<const N: usize>(
 ) -> Result<()> {
     check::same_len(states_name, states.len(), times.len())?;
     check::monotone_times(times_name, times)?;
-    super::check_states(states_name, states)
+    check::states(states_name, states)
 }
 
 #[cfg(feature = "serde")]

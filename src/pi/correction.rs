@@ -1,7 +1,7 @@
 use super::gaussian::GaussianPoint;
 use super::normal::BivariateNormal;
 use crate::check;
-use crate::error::{ConfigError, RunError};
+use crate::error::RunError;
 use crate::error::{Error, Result};
 use crate::optimise::{nelder_mead, NelderMeadOptions};
 use nalgebra::{Matrix2, Vector2};
@@ -238,13 +238,7 @@ impl Eta {
     /// ```
     pub fn fit(t: &[f64], chi: &[f64], zeta: &[f64], opts: &EtaOptions) -> Result<EtaFit> {
         for (name, s) in [("chi", chi), ("zeta", zeta)] {
-            if s.len() != t.len() {
-                return Err(Error::Config(ConfigError::LengthMismatch {
-                    name,
-                    got: s.len(),
-                    expected: t.len(),
-                }));
-            }
+            check::same_len(name, s.len(), t.len())?;
         }
         let min = opts.folds.saturating_mul(2);
         check::at_least("training points", t.len(), min)?;

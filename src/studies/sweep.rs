@@ -323,7 +323,7 @@ pub fn pilot_ranges(
 ) -> Result<Vec<(f64, f64)>> {
     check::positive("sigmas", sigmas)?;
     check::at_least("pilots", pilots.len(), 1)?;
-    let in_range = crate::analysis::check_index;
+    let in_range = check::index;
     targets
         .iter()
         .map(|&(k, ti)| {

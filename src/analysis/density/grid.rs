@@ -4,8 +4,6 @@ use crate::check;
 use crate::error::{ConfigError, Error, Result};
 use crate::limits::MAX_GRID_NODES;
 
-use super::super::{check_same_len, check_samples};
-
 /// A uniform grid of `n >= 2` points from `low` to `high` inclusive.
 ///
 /// ```
@@ -111,7 +109,7 @@ impl Density1d {
     /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) / [`ConfigError::Negative`](crate::ConfigError::Negative) (`values`) for a non-finite or negative
     /// value.
     pub fn new(grid: UniformGrid, values: Vec<f64>) -> Result<Self> {
-        check_same_len("values", values.len(), grid.len())?;
+        check::same_len("values", values.len(), grid.len())?;
         check_density_values(&values)?;
         Ok(Self { grid, values })
     }
@@ -219,7 +217,7 @@ impl Density2d {
     /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) / [`ConfigError::Negative`](crate::ConfigError::Negative) (`values`) for a non-finite or negative
     /// value.
     pub fn new(x: UniformGrid, y: UniformGrid, values: Vec<f64>) -> Result<Self> {
-        check_same_len("values", values.len(), x.len().saturating_mul(y.len()))?;
+        check::same_len("values", values.len(), x.len().saturating_mul(y.len()))?;
         check_density_values(&values)?;
         Ok(Self { x, y, values })
     }
@@ -241,8 +239,8 @@ impl Density2d {
     ///
     /// [`ConfigError::IndexOutOfRange`](crate::ConfigError::IndexOutOfRange) for an index outside the grid.
     pub fn value(&self, i: usize, j: usize) -> Result<f64> {
-        super::super::check_index("i", i, self.x.len())?;
-        super::super::check_index("j", j, self.y.len())?;
+        check::index("i", i, self.x.len())?;
+        check::index("j", j, self.y.len())?;
         Ok(self.values[i * self.y.len() + j])
     }
     /// `∬ p` (2-D trapezoid rule).
@@ -291,7 +289,7 @@ impl Density2d {
 
 /// Density values: at least one, each finite and `>= 0`.
 fn check_density_values(values: &[f64]) -> Result<()> {
-    check_samples("values", values)?;
+    check::samples("values", values)?;
     for &v in values {
         check::non_negative("values", v)?;
     }

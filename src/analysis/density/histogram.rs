@@ -4,8 +4,6 @@ use crate::check;
 use crate::ensemble::{Bins, Bins2d, Histogram, Histogram2d};
 use crate::error::{ConfigError, Error, Result};
 
-use super::super::{check_same_len, check_samples};
-
 /// A normalised histogram: bin densities `count / (total · width)`, so that
 /// `Σ density · width` is the fraction of the samples inside the range (1 when the range
 /// covers every sample; [`HistogramDensity::renormalised`] makes it 1 over the range).
@@ -33,7 +31,7 @@ pub struct HistogramDensity {
 /// [`ConfigError::TooFew`](crate::ConfigError::TooFew) (`samples`),
 /// [`DataError::CountsExceedTotal`](crate::DataError::CountsExceedTotal)).
 fn check_counts(bins: usize, counts: &[u64], total: u64) -> Result<()> {
-    check_same_len("counts", counts.len(), bins)?;
+    check::same_len("counts", counts.len(), bins)?;
     if total == 0 {
         return Err(Error::Config(ConfigError::TooFew {
             name: "samples",
@@ -71,7 +69,7 @@ impl HistogramDensity {
     /// [`ConfigError::TooFew`](crate::ConfigError::TooFew) (`samples` empty, `bins` zero), [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`samples`),
     /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) / [`ConfigError::EmptyInterval`](crate::ConfigError::EmptyInterval) for a bad range.
     pub fn from_samples(samples: &[f64], low: f64, high: f64, bins: usize) -> Result<Self> {
-        check_samples("samples", samples)?;
+        check::samples("samples", samples)?;
         let b = Bins::new(low, high, bins)?;
         let mut counts = vec![0u64; bins];
         for &x in samples {

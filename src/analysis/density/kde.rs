@@ -6,7 +6,7 @@ use crate::check;
 use crate::error::Result;
 use crate::limits::MAX_GRID_NODES;
 
-use super::super::{check_samples, check_samples_min, quantile_sorted, sorted};
+use super::super::{quantile_sorted, sorted};
 use super::histogram::check_pairs;
 use super::*;
 
@@ -132,13 +132,13 @@ impl Kde1d {
     /// (all samples equal, compared exactly), [`ConfigError::OutOfRange`](crate::ConfigError::OutOfRange) (`bandwidth`) for a
     /// subnormal one (below `f64::MIN_POSITIVE`, where `1/h` overflows).
     pub fn new(samples: &[f64], rule: Bandwidth) -> Result<Self> {
-        check_samples("samples", samples)?;
+        check::samples("samples", samples)?;
         let s = sorted(samples);
         let n = s.len() as f64;
         let h = match rule {
             Bandwidth::Fixed(h) => h,
             Bandwidth::Silverman | Bandwidth::Scott => {
-                check_samples_min("samples", samples, 2)?;
+                check::samples_min("samples", samples, 2)?;
                 let (sigma, iqr) = scales(&s);
                 let scale = if rule == Bandwidth::Silverman {
                     0.9 * robust(sigma, iqr)

@@ -96,7 +96,7 @@ impl<'de, const N: usize> serde::Deserialize<'de> for SavedPath<N> {
         let raw = Raw::deserialize(d)?;
         let read = || -> Result<Self> {
             let states = crate::serde_io::states("states", raw.states)?;
-            crate::integrate::check_states("states", &states)?;
+            crate::check::states("states", &states)?;
             Ok(Self {
                 index: raw.index,
                 states,
