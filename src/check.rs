@@ -1,7 +1,8 @@
 //! Validation helpers shared by every constructor (NaN-safe: each check is
 //! written so that NaN fails it).
 
-use crate::error::{ConfigError, DataError, Error, Result, RunError};
+use crate::error::{ConfigError, Error, Result, RunError};
+use crate::system::State;
 
 /// `value` is finite.
 #[inline]
@@ -239,7 +240,7 @@ pub(crate) fn monotone_times(name: &'static str, ts: &[f64]) -> Result<()> {
             ts[i] > ts[i - 1]
         };
         if !ordered {
-            return Err(Error::Data(DataError::NotMonotone {
+            return Err(Error::Config(ConfigError::NotMonotone {
                 name,
                 index: i,
                 value: ts[i],
@@ -262,6 +263,25 @@ pub(crate) fn same_len(name: &'static str, got: usize, expected: usize) -> Resul
     }
 }
 
+/// `index < len` ([`ConfigError::IndexOutOfRange`]).
+pub(crate) fn index(name: &'static str, index: usize, len: usize) -> Result<()> {
+    if index < len {
+        Ok(())
+    } else {
+        Err(ConfigError::IndexOutOfRange { name, index, len }.into())
+    }
+}
+
+/// Every component of every state is finite ([`ConfigError::NotFinite`], `name`).
+pub(crate) fn states<const N: usize>(name: &'static str, xs: &[State<N>]) -> Result<()> {
+    for x in xs {
+        for &v in x.iter() {
+            finite(name, v)?;
+        }
+    }
+    Ok(())
+}
+
 /// `start < end`, both finite.
 #[inline]
 pub(crate) fn interval(start: f64, end: f64) -> Result<()> {
@@ -279,17 +299,10 @@ pub(crate) fn interval(start: f64, end: f64) -> Result<()> {
 pub(crate) mod data {
     use crate::error::{DataError, Result};
 
-    /// Every length of `got` is `expected`.
+    /// Every length of `got` is `expected` ([`super::same_len`]).
     pub(crate) fn lengths(what: &'static str, expected: usize, got: &[usize]) -> Result<()> {
-        match got.iter().find(|&&g| g != expected) {
-            Some(&got) => Err(DataError::LengthMismatch {
-                what,
-                expected,
-                got,
-            }
-            .into()),
-            None => Ok(()),
-        }
+        got.iter()
+            .try_for_each(|&got| super::same_len(what, got, expected))
     }
 
     /// No value is negative (NaN, the statistic of too few samples, passes).

@@ -9,7 +9,7 @@ use crate::integrate::{
 };
 use crate::system::{State, System};
 
-use super::{check_index, check_same_len, check_states, check_times, TimeWindow};
+use super::TimeWindow;
 
 /// The `(x, v)` pairs of components `(ix, iv)` of a sampled path over `window` (the whole
 /// path for `None`) — a phase portrait (δ vs δ̇ for the gear models).
@@ -41,10 +41,10 @@ pub fn phase_portrait<const N: usize>(
     (ix, iv): (usize, usize),
     window: Option<TimeWindow>,
 ) -> Result<Vec<(f64, f64)>> {
-    check_same_len("states", states.len(), times.len())?;
-    check_times("times", times)?;
-    check_index("ix", ix, N)?;
-    check_index("iv", iv, N)?;
+    check::same_len("states", states.len(), times.len())?;
+    check::times("times", times)?;
+    check::index("ix", ix, N)?;
+    check::index("iv", iv, N)?;
     let range = match window {
         Some(w) => w.select(times)?,
         None => 0..times.len(),
@@ -439,7 +439,7 @@ impl<const N: usize> Hyperplane<N> {
     /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`normal`, `offset`), [`ConfigError::NotPositive`](crate::ConfigError::NotPositive) (`normal`) for
     /// a zero normal.
     pub fn new(normal: State<N>, offset: f64, direction: Direction) -> Result<Self> {
-        check_states("normal", &[normal])?;
+        check::states("normal", &[normal])?;
         check::positive("normal", normal.amax())?;
         check::finite("offset", offset)?;
         Ok(Self {
@@ -454,7 +454,7 @@ impl<const N: usize> Hyperplane<N> {
     ///
     /// [`ConfigError::IndexOutOfRange`](crate::ConfigError::IndexOutOfRange) (`index`), [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`offset`).
     pub fn coordinate(index: usize, level: f64, direction: Direction) -> Result<Self> {
-        check_index("index", index, N)?;
+        check::index("index", index, N)?;
         let mut n = State::<N>::zeros();
         n[index] = 1.0;
         Self::new(n, level, direction)
@@ -662,10 +662,10 @@ fn counts(direction: Direction, new_sign: i8) -> bool {
 /// increasing ([`ConfigError::TooFew`](crate::ConfigError::TooFew), [`ConfigError::NotFinite`](crate::ConfigError::NotFinite), [`ConfigError::NotIncreasing`](crate::ConfigError::NotIncreasing),
 /// name `times`), as many states as times ([`ConfigError::LengthMismatch`](crate::ConfigError::LengthMismatch)), finite states
 /// ([`ConfigError::NotFinite`](crate::ConfigError::NotFinite), name `states`).
-fn hermite_checks<const N: usize>(traj: &Trajectory<N>) -> Result<()> {
-    check_same_len("states", traj.x.len(), traj.t.len())?;
-    check_times("times", &traj.t)?;
-    check_states("states", &traj.x)
+pub(crate) fn hermite_checks<const N: usize>(traj: &Trajectory<N>) -> Result<()> {
+    check::same_len("states", traj.x.len(), traj.t.len())?;
+    check::times("times", &traj.t)?;
+    check::states("states", &traj.x)
 }
 
 /// One step between its ends `t0`, `t1`: the stepper's interpolant if it has one there

@@ -55,19 +55,6 @@ pub(crate) fn all_finite<const N: usize>(x: &State<N>) -> bool {
     x.iter().all(|v| v.is_finite())
 }
 
-/// Every component of every state is finite ([`ConfigError::NotFinite`](crate::ConfigError::NotFinite), `name`).
-pub(crate) fn check_states<const N: usize>(
-    name: &'static str,
-    xs: &[State<N>],
-) -> crate::Result<()> {
-    for x in xs {
-        for &v in x.iter() {
-            crate::check::finite(name, v)?;
-        }
-    }
-    Ok(())
-}
-
 /// The checks of a fixed-step run (RK4, the SDE schemes) over `span` ending at `end`: a
 /// step no longer than the span ([`ConfigError::StepLargerThanHorizon`](crate::ConfigError::StepLargerThanHorizon), `what` naming
 /// the span) and a span the step budget covers

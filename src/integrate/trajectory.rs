@@ -41,7 +41,7 @@ impl<const N: usize> Trajectory<N> {
     ///
     /// [`ConfigError::LengthMismatch`](crate::ConfigError::LengthMismatch) (`x`),
     /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) (`t` or `x`),
-    /// [`DataError::NotMonotone`](crate::DataError::NotMonotone) (`t`).
+    /// [`ConfigError::NotMonotone`](crate::ConfigError::NotMonotone) (`t`).
     pub fn check(&self) -> Result<()> {
         check_path(("t", &self.t), ("x", &self.x))
     }
@@ -54,7 +54,7 @@ pub(crate) fn check_path<const N: usize>(
 ) -> Result<()> {
     check::same_len(states_name, states.len(), times.len())?;
     check::monotone_times(times_name, times)?;
-    super::check_states(states_name, states)
+    check::states(states_name, states)
 }
 
 #[cfg(feature = "serde")]

@@ -96,7 +96,7 @@ impl<'de, const N: usize> serde::Deserialize<'de> for SavedPath<N> {
         let raw = Raw::deserialize(d)?;
         let read = || -> Result<Self> {
             let states = crate::serde_io::states("states", raw.states)?;
-            crate::integrate::check_states("states", &states)?;
+            crate::check::states("states", &states)?;
             Ok(Self {
                 index: raw.index,
                 states,
@@ -427,9 +427,10 @@ impl RawEnsembleConfig {
     fn build(self) -> Result<EnsembleConfig> {
         if let SavePaths::Indices(v) = &self.save {
             if let Some(i) = (1..v.len()).find(|&i| v[i] <= v[i - 1]) {
-                return Err(Error::Data(crate::error::DataError::IndicesNotIncreasing {
+                return Err(Error::Config(crate::ConfigError::NotIncreasing {
+                    name: "saved path indices",
                     index: i,
-                    value: v[i],
+                    value: v[i] as f64,
                 }));
             }
         }
