@@ -120,8 +120,8 @@ fn grid_pi_chapter4(c: &mut Criterion) {
         Constant::new(values::CH4_F0).expect("load"),
     )
     .with_noise(noise);
-    let tm = sys.coefficients().stiffness().period() / values::PINION_SPEED;
-    let b = sys.coefficients().backlash().half_gap();
+    let tm = sys.coefficients().mesh().stiffness().period() / values::PINION_SPEED;
+    let b = sys.coefficients().mesh().backlash().half_gap();
     let grid = PhaseGrid::new((-1.5e-3, 1.5e-3), 61, (-60.0, 60.0), 201).expect("grid");
     let opts = PiOptions::new()
         .substeps(20)

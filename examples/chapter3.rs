@@ -524,7 +524,7 @@ fn deterministic_response(
         let amp = late.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let gap = late
             .iter()
-            .filter(|v| v.abs() <= sys.backlash().half_gap())
+            .filter(|v| v.abs() <= sys.mesh().backlash().half_gap())
             .count();
         let mesh = teeth * values::CH3_MEAN_SPEED * l;
         rows.push(vec![

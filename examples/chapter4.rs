@@ -258,7 +258,7 @@ fn grid_pi(
         Constant::new(values::CH4_F0)?,
     )
     .with_noise(sys.noise());
-    let tm = sys.inner().coefficients().stiffness().period()
+    let tm = sys.inner().coefficients().mesh().stiffness().period()
         / sys.inner().coefficients().pinion().speed();
     let dt = tm / cfg.per as f64;
     let g = PhaseGrid::new(x_range, cfg.nx, v_range, cfg.nv)?;
@@ -269,7 +269,7 @@ fn grid_pi(
     // ω_n Δt ≈ 5.6 in contact: Strang splitting would scale the response to f1 cos φt by
     // (θ/2) cot(θ/2) ≈ −7.7. By variation of constants about a state in contact (three
     // half-gaps: the mesh stiffness acts), the response is the contact dynamics' own.
-    let b = sys.inner().coefficients().backlash().half_gap();
+    let b = sys.inner().coefficients().mesh().backlash().half_gap();
     let opts = PiOptions::new()
         .substeps(cfg.substeps)?
         .jacobian(Jacobian::Liouville)
@@ -411,9 +411,9 @@ fn main() -> Result<(), BoxErr> {
         "Chapter 4 case study: {} values, L reads the {} pinion angle; c = {:.4e} kg/s, k = {:.3e} / {:.3e} N/m, w1 = {} rad/s",
         s.values_name(),
         s.angle.name(),
-        co.damping().coefficient(),
-        co.stiffness().double_tooth(),
-        co.stiffness().single_tooth(),
+        co.mesh().damping().coefficient(),
+        co.mesh().stiffness().double_tooth(),
+        co.mesh().stiffness().single_tooth(),
         co.pinion().speed()
     );
     if cli.check_dt {
@@ -594,7 +594,7 @@ fn check_dt(sys: &Ch4, s: &Setup) -> Result<(), BoxErr> {
 fn sra1_stable(sys: &Ch4, steps: &[f64]) -> Result<(), BoxErr> {
     let pair = sys.inner();
     let (b, t_m) = (
-        pair.coefficients().backlash().half_gap(),
+        pair.coefficients().mesh().backlash().half_gap(),
         ch4::eta_period(pair).0,
     );
     let states = (0..1000).flat_map(|i| {
@@ -1745,7 +1745,8 @@ fn comparison(r: &Rows<'_>) -> Result<Comparison, BoxErr> {
         )?;
     }
     let co = r.sys.inner().coefficients();
-    let t_m = co.stiffness().double_fraction() * co.stiffness().period() / co.pinion().speed();
+    let t_m = co.mesh().stiffness().double_fraction() * co.mesh().stiffness().period()
+        / co.pinion().speed();
     comparison.push(
         "T_m of Eq. 4.58, the double-tooth part of the mesh period (s)",
         T_M,

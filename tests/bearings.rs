@@ -192,7 +192,7 @@ fn energy_jumps_by_half_delta_k_g_squared_at_the_switches() {
         let (mut worst, mut largest): (f64, f64) = (0.0, 0.0);
         for i in 1..grid.len() - 1 {
             let (delta, _) = sys.relative(&xs[i]);
-            let g = sys.backlash().g(delta);
+            let g = sys.mesh().backlash().g(delta);
             let dk = k.stiffness(0.5 * (grid[i] + grid[i + 1]))
                 - k.stiffness(0.5 * (grid[i - 1] + grid[i]));
             let formula = 0.5 * dk * g * g;

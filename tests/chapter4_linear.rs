@@ -36,8 +36,8 @@ fn linear_chapter4(mu: f64) -> Linear {
     let co = base.coefficients();
     let fr = co.friction();
     let coefficients = FrictionCoefficients::new(
-        co.damping(),
-        *co.stiffness(),
+        co.mesh().damping(),
+        *co.mesh().stiffness(),
         Backlash::new(0.0).unwrap(),
         Friction::new(mu, fr.factors(), fr.mesh_angle()).unwrap(),
         co.pinion(),
@@ -279,7 +279,7 @@ fn grid_pi_on_the_linear_case_study_against_its_exact_solution() {
         Constant::new(values::CH4_F0).unwrap(),
     )
     .with_noise(full.noise());
-    let tm = full.inner().coefficients().stiffness().period()
+    let tm = full.inner().coefficients().mesh().stiffness().period()
         / full.inner().coefficients().pinion().speed();
     let times: Vec<f64> = (0..500).map(|k| 0.35 + k as f64 * 1e-4).collect();
     let mut at = vec![0.1];

@@ -135,7 +135,7 @@ fn gaussian_equals_exact_covariance_for_linear_oscillators() {
         let ex = exact_cov(
             &sys,
             0.3,
-            |t| sys.inner().stiffness().stiffness(t),
+            |t| sys.inner().mesh().stiffness().stiffness(t),
             1.0,
             p0,
             p.t(),
@@ -870,7 +870,7 @@ fn split_forcing_matches_exact_moments_of_a_linear_oscillator() {
         .unwrap()
         .solve(&full, 0.0, State::<2>::new(1.5, 0.0), p0a, &times)
         .unwrap();
-    let k_of = |t: f64| free.inner().stiffness().stiffness(t);
+    let k_of = |t: f64| free.inner().mesh().stiffness().stiffness(t);
     let mut worst: f64 = 0.0;
     for p in g.points() {
         let steps = ((p.t() - st.t()) / dt).round() as u64;

@@ -595,7 +595,7 @@ fn parts() {
         },
         "invalid Fourier series: parameter `harmonics` must be finite",
     );
-    round_trip(presets::ref1().unwrap().inner().stiffness());
+    round_trip(presets::ref1().unwrap().inner().mesh().stiffness());
 }
 
 #[test]

@@ -12,7 +12,7 @@ use geardyn::system::{LoadInput, State};
 #[test]
 fn case_study_paths_stay_finite_below_the_bound_and_blow_up_above_it() {
     let pair = geardyn_thesis::values::chapter4().unwrap();
-    let b = pair.coefficients().backlash().half_gap();
+    let b = pair.coefficients().mesh().backlash().half_gap();
     let sys =
         pair.with_noise(WhiteNoise::from_intensity(geardyn_thesis::values::CH4_INTENSITY).unwrap());
     // one mesh period (2.5 ms) in contact on either flank

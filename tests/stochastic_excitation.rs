@@ -978,7 +978,7 @@ fn random_parameters_have_their_laws() {
     let x: Vec<f64> = par_map(4000, |i| {
         let mut rng = path_rng(31, i as u64);
         let sys = family.sample(&mut rng).unwrap();
-        let k = sys.stiffness().double_tooth();
+        let k = sys.mesh().stiffness().double_tooth();
         assert!((k1..k2).contains(&k));
         let x = rk4
             .solve_to_grid(&sys, State::<2>::zeros(), &[0.0, 30.0])

@@ -55,7 +55,7 @@ proptest! {
         v0 in -5.0f64..5.0,
     ) {
         let sys = free_backlash(c, k, b);
-        let energy = |x: &State<2>| 0.5 * x[1] * x[1] + k * sys.backlash().potential(x[0]);
+        let energy = |x: &State<2>| 0.5 * x[1] * x[1] + k * sys.mesh().backlash().potential(x[0]);
         let [upper, lower] = Threshold::backlash(0, b);
         let mut stepper = DormandPrince::new(&sys, 0.0, State::<2>::new(x0, v0), 5.0, options(1e-10))
             .unwrap()

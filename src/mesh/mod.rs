@@ -5,12 +5,14 @@ mod backlash;
 mod damping;
 mod friction;
 mod geometry;
+mod parts;
 mod stiffness;
 
 pub use backlash::Backlash;
 pub use damping::{ContactDamping, ContactForm, ViscousDamping};
 pub use friction::{Friction, FrictionFactors, RollAngle};
 pub use geometry::{DiscPair, DiscPairInputs, LumpedPair, LumpedPairInputs};
+pub use parts::Mesh;
 pub use stiffness::{
     ConstantStiffness, FourierStiffness, Interpolation, SquareWave, TabulatedStiffness,
 };

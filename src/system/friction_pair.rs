@@ -1,7 +1,6 @@
 use crate::excitation::Signal;
-use crate::mesh::{Backlash, ContactDamping, Friction, MeshStiffness};
+use crate::mesh::{Backlash, ContactDamping, Friction, Mesh, MeshStiffness};
 
-use super::discontinuity::next_after;
 use super::{earliest, Deterministic, KinematicPinion, State, System, GEAR_OBSERVABLES};
 
 /// Chapter 2's gear pair with sliding friction (Eq. 2.15):
@@ -40,10 +39,8 @@ use super::{earliest, Deterministic, KinematicPinion, State, System, GEAR_OBSERV
 /// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct FrictionPair<K, F> {
-    stiffness: K,
-    damping: ContactDamping,
+    mesh: Mesh<K, ContactDamping>,
     friction: Friction,
-    backlash: Backlash,
     pinion: KinematicPinion,
     load: F,
 }
@@ -71,10 +68,8 @@ impl<K: MeshStiffness, F: Signal> FrictionPair<K, F> {
         load: F,
     ) -> Self {
         Self {
-            stiffness,
-            damping,
+            mesh: Mesh::new(stiffness, damping, backlash),
             friction,
-            backlash,
             pinion,
             load,
         }
@@ -83,21 +78,13 @@ impl<K: MeshStiffness, F: Signal> FrictionPair<K, F> {
     pub fn with_friction(self, friction: Friction) -> Self {
         Self { friction, ..self }
     }
-    /// The mesh stiffness.
-    pub fn stiffness(&self) -> &K {
-        &self.stiffness
-    }
-    /// The contact damping.
-    pub fn damping(&self) -> ContactDamping {
-        self.damping
+    /// The mesh: stiffness `K(θ1)`, contact damping `α` and backlash `g`.
+    pub fn mesh(&self) -> &Mesh<K, ContactDamping> {
+        &self.mesh
     }
     /// The friction.
     pub fn friction(&self) -> Friction {
         self.friction
-    }
-    /// The backlash.
-    pub fn backlash(&self) -> Backlash {
-        self.backlash
     }
     /// The pinion law.
     pub fn pinion(&self) -> KinematicPinion {
@@ -118,36 +105,31 @@ impl<K: MeshStiffness, F: Signal> System<2> for FrictionPair<K, F> {
         let theta = self.pinion.angle(t);
         FrictionPairCoeffs {
             q: self.friction.q_factor(theta),
-            stiffness: self.stiffness.stiffness(theta),
+            stiffness: self.mesh.stiffness.stiffness(theta),
             load: self.load.value(t),
         }
     }
 
     #[inline]
     fn drift(&self, _t: f64, c: &FrictionPairCoeffs, x: &State<2>, out: &mut State<2>) {
-        let g = self.backlash.g(x[0]);
+        let g = self.mesh.backlash.g(x[0]);
         out[0] = x[1];
-        out[1] = c.load - c.q * (self.damping.force(g, x[1]) + c.stiffness * g);
+        out[1] = c.load - c.q * (self.mesh.damping.force(g, x[1]) + c.stiffness * g);
     }
 
     fn next_discontinuity(&self, t: f64) -> Option<f64> {
-        let theta = self.pinion.angle(t);
-        let friction = self
-            .friction
-            .next_jump(theta)
-            .map(|a| next_after(t, self.pinion.time_at(a)));
         earliest(
-            earliest(self.pinion.next_switch_time(&self.stiffness, t), friction),
+            self.pinion
+                .next_mesh_event(&self.mesh.stiffness, &self.friction, t),
             self.load.next_discontinuity(t),
         )
     }
 
     fn observe(&self, t: f64, x: &State<2>, out: &mut [f64]) {
-        let g = self.backlash.g(x[0]);
-        let k = self.stiffness.stiffness(self.pinion.angle(t));
+        let k = self.mesh.stiffness.stiffness(self.pinion.angle(t));
         out[0] = x[0];
         out[1] = x[1];
-        out[2] = k * g + self.damping.force(g, x[1]);
+        out[2] = self.mesh.force(k, x[0], x[1]);
     }
 }
 
@@ -162,7 +144,10 @@ impl<K: MeshStiffness, F: Signal> super::LoadInput for FrictionPair<K, F> {
 impl<K: MeshStiffness, F: Signal> super::MeshForces for FrictionPair<K, F> {
     #[inline]
     fn mesh_forces(&self, _t: f64, c: &FrictionPairCoeffs, x: &State<2>) -> (f64, f64) {
-        let g = self.backlash.g(x[0]);
-        (c.q * self.damping.force(g, x[1]), c.q * c.stiffness * g)
+        let g = self.mesh.backlash.g(x[0]);
+        (
+            c.q * self.mesh.damping.force(g, x[1]),
+            c.q * c.stiffness * g,
+        )
     }
 }

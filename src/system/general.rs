@@ -1,7 +1,6 @@
 use crate::excitation::Signal;
-use crate::mesh::{Backlash, Friction, MeshStiffness, ViscousDamping};
+use crate::mesh::{Backlash, Friction, Mesh, MeshStiffness, ViscousDamping};
 
-use super::discontinuity::next_after;
 use super::{earliest, Deterministic, KinematicPinion, State, System};
 
 /// The state-dependent coefficients of Chapter 4's general model (Eq. 4.6).
@@ -145,9 +144,7 @@ impl<C: Coefficients, F: Signal> Deterministic for GeneralPair<C, F> {}
 /// `x / (R_b1 ω1)` (steps land on their kinematic times only).
 #[derive(Debug, Clone, PartialEq)]
 pub struct FrictionCoefficients<K> {
-    damping: ViscousDamping,
-    stiffness: K,
-    backlash: Backlash,
+    mesh: Mesh<K>,
     friction: Friction,
     pinion: KinematicPinion,
     angle: PinionAngle,
@@ -188,9 +185,7 @@ impl<K: MeshStiffness> FrictionCoefficients<K> {
         pinion: KinematicPinion,
     ) -> Self {
         Self {
-            damping,
-            stiffness,
-            backlash,
+            mesh: Mesh::new(stiffness, damping, backlash),
             friction,
             pinion,
             angle: PinionAngle::Kinematic,
@@ -225,17 +220,9 @@ impl<K: MeshStiffness> FrictionCoefficients<K> {
     pub fn lever(&self, t: f64) -> f64 {
         self.friction.q_factor(self.pinion.angle(t))
     }
-    /// The damping `c`.
-    pub fn damping(&self) -> ViscousDamping {
-        self.damping
-    }
-    /// The stiffness `k`.
-    pub fn stiffness(&self) -> &K {
-        &self.stiffness
-    }
-    /// The backlash.
-    pub fn backlash(&self) -> Backlash {
-        self.backlash
+    /// The mesh: stiffness `k(θ1)`, damping `c` and backlash `g`.
+    pub fn mesh(&self) -> &Mesh<K> {
+        &self.mesh
     }
     /// The friction factor `L`.
     pub fn friction(&self) -> Friction {
@@ -255,28 +242,24 @@ impl<K: MeshStiffness> Coefficients for FrictionCoefficients<K> {
         let theta = self.pinion.angle(t);
         FrictionTimeCoeffs {
             lever: self.friction.q_factor(theta),
-            stiffness: self.stiffness.stiffness(theta),
+            stiffness: self.mesh.stiffness.stiffness(theta),
             angle: theta,
         }
     }
 
     #[inline]
     fn damping(&self, c: &FrictionTimeCoeffs, x: f64, _v: f64) -> f64 {
-        self.damping.coefficient() * self.lever_at(c, x)
+        self.mesh.damping.coefficient() * self.lever_at(c, x)
     }
 
     #[inline]
     fn restoring(&self, c: &FrictionTimeCoeffs, x: f64, _v: f64) -> f64 {
-        c.stiffness * self.lever_at(c, x) * self.backlash.g(x)
+        c.stiffness * self.lever_at(c, x) * self.mesh.backlash.g(x)
     }
 
     fn next_discontinuity(&self, t: f64) -> Option<f64> {
-        let theta = self.pinion.angle(t);
-        let friction = self
-            .friction
-            .next_jump(theta)
-            .map(|a| next_after(t, self.pinion.time_at(a)));
-        earliest(self.pinion.next_switch_time(&self.stiffness, t), friction)
+        self.pinion
+            .next_mesh_event(&self.mesh.stiffness, &self.friction, t)
     }
 }
 

@@ -117,7 +117,7 @@ impl<K: MeshStiffness> GaussianRestoring for FrictionCoefficients<K> {
         _v: f64,
     ) -> Option<(f64, f64)> {
         let kl = c.stiffness * self.lever_at(c, mean_x);
-        let (g, d) = self.backlash().gaussian_moments(mean_x, std_x);
+        let (g, d) = self.mesh().backlash.gaussian_moments(mean_x, std_x);
         Some((kl * g, kl * d))
     }
 }
@@ -171,20 +171,21 @@ impl<K: MeshStiffness, F: Signal> Linearise for WenYang<K, F> {
     /// `λ_G1 = c`, `λ_G2 = k(t) g'(x)` (Eqs. 4.51, 4.56: `k` in contact, `0` in the gap;
     /// without backlash `g' = 1` everywhere).
     fn linearise(&self, t: f64, x: f64, _v: f64) -> Linearisation {
-        let b = self.backlash();
+        let b = self.mesh().backlash;
         let slope = if b.half_gap() == 0.0 { 1.0 } else { b.slope(x) };
         Linearisation {
-            damping: self.damping().coefficient(),
-            stiffness: self.stiffness().stiffness(t) * slope,
+            damping: self.mesh().damping.coefficient(),
+            stiffness: self.mesh().stiffness.stiffness(t) * slope,
         }
     }
     /// `E[a] = f(t) − c m2 − k(t) E[g(x)]`, `λ_G2 = k(t) E[g'(x)]` by
     /// [`crate::mesh::Backlash::gaussian_moments`].
     fn equivalent(&self, t: f64, mean: &State<2>, var_x: f64) -> Option<Equivalent> {
-        let k = self.stiffness().stiffness(t);
-        let c = self.damping().coefficient();
-        let (g, d) = self
-            .backlash()
+        let mesh = self.mesh();
+        let k = mesh.stiffness.stiffness(t);
+        let c = mesh.damping.coefficient();
+        let (g, d) = mesh
+            .backlash
             .gaussian_moments(mean[0], var_x.max(0.0).sqrt());
         Some(Equivalent {
             accel: self.load().value(t) - c * mean[1] - k * g,

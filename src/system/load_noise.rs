@@ -82,7 +82,7 @@ pub trait LoadInput<const N: usize = 2>: System<N> {
 /// [`LoadNoise::with_noise`] replaces the noise of a `LoadNoise`. Everything
 /// else — coefficients, drift, discontinuities, observables — is the inner model's: every
 /// [`System`] method is forwarded, and the inner model's own accessors are reachable
-/// through [`LoadNoise::inner`] (`noisy.inner().backlash()`). There is deliberately no
+/// through [`LoadNoise::inner`] (`noisy.inner().mesh().backlash()`). There is deliberately no
 /// `Deref`: a `&LoadNoise<M>` never passes for a noise-free `&M`.
 ///
 /// ```
@@ -103,7 +103,7 @@ pub trait LoadInput<const N: usize = 2>: System<N> {
 /// let mut b = SMatrix::<f64, 2, 1>::zeros();
 /// noisy.diffusion(t, &noisy.coeffs(t), &x, &mut b);
 /// assert_eq!((b[0], b[1]), (0.0, 50.0)); // √r on the velocity equation
-/// assert_eq!(noisy.inner().backlash().half_gap(), 5.0e-5); // the inner model's parts
+/// assert_eq!(noisy.inner().mesh().backlash().half_gap(), 5.0e-5); // the inner model's parts
 /// # Ok::<(), geardyn::Error>(())
 /// ```
 #[derive(Debug, Clone, PartialEq)]

@@ -55,4 +55,17 @@ impl KinematicPinion {
         let s = stiffness.next_switch(self.angle(t))?;
         Some(super::discontinuity::next_after(t, self.time_at(s)))
     }
+    /// The first time strictly after `t` at which an angle-indexed stiffness switches or
+    /// the friction factor jumps (the pitch point), or `None`.
+    pub(crate) fn next_mesh_event<K: MeshStiffness>(
+        &self,
+        stiffness: &K,
+        friction: &crate::mesh::Friction,
+        t: f64,
+    ) -> Option<f64> {
+        let jump = friction
+            .next_jump(self.angle(t))
+            .map(|a| super::discontinuity::next_after(t, self.time_at(a)));
+        super::earliest(self.next_switch_time(stiffness, t), jump)
+    }
 }

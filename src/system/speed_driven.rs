@@ -1,7 +1,7 @@
 use crate::check;
 use crate::error::Result;
 use crate::excitation::{DrivingSpeed, PinionDrive, PinionMotion, Signal};
-use crate::mesh::{Backlash, LumpedPair, MeshStiffness, ViscousDamping};
+use crate::mesh::{Backlash, LumpedPair, Mesh, MeshStiffness, ViscousDamping};
 
 use super::discontinuity::next_after;
 use super::{earliest, Deterministic, State, System};
@@ -83,9 +83,7 @@ impl LeverArm {
 #[derive(Debug, Clone, PartialEq)]
 pub struct SpeedDrivenPair<K, F, D = DrivingSpeed> {
     geometry: LumpedPair,
-    stiffness: K,
-    damping: ViscousDamping,
-    backlash: Backlash,
+    mesh: Mesh<K>,
     lever: LeverArm,
     load: F,
     speed: D,
@@ -115,9 +113,7 @@ impl<K: MeshStiffness, F: Signal, D: PinionDrive> SpeedDrivenPair<K, F, D> {
     ) -> Self {
         Self {
             geometry,
-            stiffness,
-            damping,
-            backlash,
+            mesh: Mesh::new(stiffness, damping, backlash),
             lever,
             load,
             speed,
@@ -127,25 +123,15 @@ impl<K: MeshStiffness, F: Signal, D: PinionDrive> SpeedDrivenPair<K, F, D> {
     pub fn with_drive<E: PinionDrive>(self, speed: E) -> SpeedDrivenPair<K, F, E> {
         SpeedDrivenPair {
             geometry: self.geometry,
-            stiffness: self.stiffness,
-            damping: self.damping,
-            backlash: self.backlash,
+            mesh: self.mesh,
             lever: self.lever,
             load: self.load,
             speed,
         }
     }
-    /// The mesh stiffness.
-    pub fn stiffness(&self) -> &K {
-        &self.stiffness
-    }
-    /// The damping.
-    pub fn damping(&self) -> ViscousDamping {
-        self.damping
-    }
-    /// The backlash.
-    pub fn backlash(&self) -> Backlash {
-        self.backlash
+    /// The mesh: stiffness `K(θp)`, damping `c` and backlash `g`.
+    pub fn mesh(&self) -> &Mesh<K> {
+        &self.mesh
     }
     /// The deterministic load.
     pub fn load(&self) -> &F {
@@ -191,7 +177,7 @@ impl<K: MeshStiffness, F: Signal, D: PinionDrive> System<2> for SpeedDrivenPair<
         let pinion = self.speed.motion(t);
         SpeedDrivenCoeffs {
             pinion,
-            stiffness: self.stiffness.stiffness(pinion.angle),
+            stiffness: self.mesh.stiffness.stiffness(pinion.angle),
             load: self.load.value(t),
         }
     }
@@ -200,7 +186,7 @@ impl<K: MeshStiffness, F: Signal, D: PinionDrive> System<2> for SpeedDrivenPair<
     fn drift(&self, _t: f64, c: &SpeedDrivenCoeffs, x: &State<2>, out: &mut State<2>) {
         let i = self.geometry.inputs();
         let (delta, delta_dot) = self.relative(&c.pinion, x);
-        let mesh = c.stiffness * self.backlash.g(delta) + self.damping.force(delta_dot);
+        let mesh = self.mesh.force(c.stiffness, delta, delta_dot);
         out[0] = x[1];
         out[1] = (i.inertia_pinion * c.pinion.acceleration + c.load + mesh * self.lever.value())
             / i.inertia_gear;
@@ -208,6 +194,7 @@ impl<K: MeshStiffness, F: Signal, D: PinionDrive> System<2> for SpeedDrivenPair<
 
     fn next_discontinuity(&self, t: f64) -> Option<f64> {
         let switch = self
+            .mesh
             .stiffness
             .next_switch(self.speed.angle(t))
             .and_then(|s| self.speed.time_at_angle(t, s))
@@ -223,7 +210,7 @@ impl<K: MeshStiffness, F: Signal, D: PinionDrive> System<2> for SpeedDrivenPair<
         let (delta, delta_dot) = self.relative(&c.pinion, x);
         out[0] = delta;
         out[1] = delta_dot;
-        out[2] = c.stiffness * self.backlash.g(delta) + self.damping.force(delta_dot);
+        out[2] = self.mesh.force(c.stiffness, delta, delta_dot);
         out[3] = x[1];
     }
 }
@@ -248,8 +235,8 @@ impl<K: MeshStiffness, F: Signal, D: PinionDrive> super::MeshForces for SpeedDri
         let (delta, delta_dot) = self.relative(&c.pinion, x);
         let scale = self.lever.value() / self.geometry.inputs().inertia_gear;
         (
-            -scale * self.damping.force(delta_dot),
-            -scale * c.stiffness * self.backlash.g(delta),
+            -scale * self.mesh.damping.force(delta_dot),
+            -scale * c.stiffness * self.mesh.backlash.g(delta),
         )
     }
 }

@@ -1,7 +1,7 @@
 use nalgebra::SMatrix;
 
 use crate::excitation::{DrivingSpeed, Signal, WhiteNoise};
-use crate::mesh::{Backlash, LumpedPair, MeshStiffness, ViscousDamping};
+use crate::mesh::{LumpedPair, Mesh, MeshStiffness};
 
 use super::{LeverArm, LoadInput, NoiseKind, SpeedDrivenPair, State, StochasticSystem, System};
 
@@ -61,14 +61,8 @@ impl<K: MeshStiffness, F: Signal> StochasticSpeedPair<K, F> {
         State::<3>::new(m.angle, ratio * m.angle, y)
     }
     #[inline]
-    fn parts(&self) -> (&LumpedPair, &K, ViscousDamping, Backlash, LeverArm) {
-        (
-            self.base.geometry(),
-            self.base.stiffness(),
-            self.base.damping(),
-            self.base.backlash(),
-            self.base.lever(),
-        )
+    fn parts(&self) -> (&LumpedPair, &Mesh<K>, LeverArm) {
+        (self.base.geometry(), self.base.mesh(), self.base.lever())
     }
     /// `(δ, δ̇_s, θ̇g,s)` at state `x` and deterministic pinion speed `speed`.
     #[inline]
@@ -98,12 +92,12 @@ impl<K: MeshStiffness, F: Signal> System<3> for StochasticSpeedPair<K, F> {
 
     #[inline]
     fn drift(&self, _t: f64, c: &StochasticSpeedCoeffs, x: &State<3>, out: &mut State<3>) {
-        let (_, stiffness, damping, backlash, lever) = self.parts();
+        let (_, mesh, lever) = self.parts();
         let (delta, delta_dot, gear_speed) = self.relative(c.speed, x);
-        let mesh = stiffness.stiffness(x[0]) * backlash.g(delta) + damping.force(delta_dot);
+        let force = mesh.force(mesh.stiffness.stiffness(x[0]), delta, delta_dot);
         out[0] = c.speed;
         out[1] = gear_speed;
-        out[2] = c.load + mesh * lever.value();
+        out[2] = c.load + force * lever.value();
     }
 
     fn next_discontinuity(&self, t: f64) -> Option<f64> {
@@ -111,11 +105,11 @@ impl<K: MeshStiffness, F: Signal> System<3> for StochasticSpeedPair<K, F> {
     }
 
     fn observe(&self, t: f64, x: &State<3>, out: &mut [f64]) {
-        let (_, stiffness, damping, backlash, _) = self.parts();
+        let (_, mesh, _) = self.parts();
         let (delta, delta_dot, gear_speed) = self.relative(self.base.speed().speed(t), x);
         out[0] = delta;
         out[1] = delta_dot;
-        out[2] = stiffness.stiffness(x[0]) * backlash.g(delta) + damping.force(delta_dot);
+        out[2] = mesh.force(mesh.stiffness.stiffness(x[0]), delta, delta_dot);
         out[3] = gear_speed;
     }
 }
@@ -133,12 +127,12 @@ impl<K: MeshStiffness, F: Signal> StochasticSystem<3, 2> for StochasticSpeedPair
         _x: &State<3>,
         out: &mut SMatrix<f64, 3, 2>,
     ) {
-        let (pair, _, damping, _, lever) = self.parts();
+        let (pair, mesh, lever) = self.parts();
         let i = pair.inputs();
         let s1 = self.speed_noise.diffusion();
         out[(0, 0)] = s1;
         out[(1, 0)] = i.inertia_pinion / i.inertia_gear * s1;
-        out[(2, 0)] = damping.coefficient()
+        out[(2, 0)] = mesh.damping.coefficient()
             * lever.value()
             * (i.base_radius_pinion - i.base_radius_gear * i.inertia_pinion / i.inertia_gear)
             * s1;

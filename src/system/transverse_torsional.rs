@@ -5,9 +5,9 @@ use crate::check;
 use crate::error::ConfigError;
 use crate::error::Result;
 use crate::excitation::Signal;
-use crate::mesh::{Backlash, MeshStiffness, ViscousDamping};
+use crate::mesh::{Backlash, Mesh, MeshStiffness, ViscousDamping};
 
-use super::{earliest, Deterministic, LoadInput, State, System, WenYangCoeffs};
+use super::{Deterministic, LoadInput, State, System, WenYangCoeffs};
 
 /// One gear of a [`TransverseTorsional`] pair on its elastic bearing: mass `m` (kg), polar
 /// inertia `I` (kg m²), base radius `r` (m), and the bearing's stiffness `k_b` (N/m) and
@@ -178,9 +178,7 @@ impl Rotor {
 pub struct TransverseTorsional<K, F> {
     pinion: Rotor,
     gear: Rotor,
-    stiffness: K,
-    damping: ViscousDamping,
-    backlash: Backlash,
+    mesh: Mesh<K>,
     load: F,
     equivalent_mass: f64,
 }
@@ -219,9 +217,7 @@ impl<K: MeshStiffness, F: Signal> TransverseTorsional<K, F> {
         Ok(Self {
             pinion,
             gear,
-            stiffness,
-            damping,
-            backlash,
+            mesh: Mesh::new(stiffness, damping, backlash),
             load,
             equivalent_mass,
         })
@@ -241,26 +237,16 @@ impl<K: MeshStiffness, F: Signal> TransverseTorsional<K, F> {
     ///
     /// As [`TransverseTorsional::new`].
     pub fn with_rotors(self, pinion: Rotor, gear: Rotor) -> Result<Self> {
-        Self::new(
-            pinion,
-            gear,
-            self.stiffness,
-            self.damping,
-            self.backlash,
-            self.load,
-        )
+        let Mesh {
+            stiffness,
+            damping,
+            backlash,
+        } = self.mesh;
+        Self::new(pinion, gear, stiffness, damping, backlash, self.load)
     }
-    /// The mesh stiffness.
-    pub fn stiffness(&self) -> &K {
-        &self.stiffness
-    }
-    /// The mesh damping.
-    pub fn damping(&self) -> ViscousDamping {
-        self.damping
-    }
-    /// The backlash.
-    pub fn backlash(&self) -> Backlash {
-        self.backlash
+    /// The mesh: stiffness `k(t)` (N/m), damping `c` (N s/m) and backlash `g`.
+    pub fn mesh(&self) -> &Mesh<K> {
+        &self.mesh
     }
     /// The load along the line of action.
     pub fn load(&self) -> &F {
@@ -298,7 +284,7 @@ impl<K: MeshStiffness, F: Signal> TransverseTorsional<K, F> {
     pub fn damping_matrix(&self) -> Matrix3<f64> {
         let diag = Vector3::new(self.pinion.bearing_damping, self.gear.bearing_damping, 0.0);
         Matrix3::from_diagonal(&diag)
-            + mesh_direction() * mesh_direction().transpose() * self.damping.coefficient()
+            + mesh_direction() * mesh_direction().transpose() * self.mesh.damping.coefficient()
     }
     /// The undamped natural frequencies `ω₁ <= ω₂ <= ω₃` (rad/s) of the pair in contact at
     /// mesh stiffness `k_mesh >= 0` (N/m): the square roots of the eigenvalues of
@@ -330,14 +316,14 @@ impl<K: MeshStiffness, F: Signal> TransverseTorsional<K, F> {
         let (p, g) = (&self.pinion, &self.gear);
         0.5 * (p.mass * x[1] * x[1] + g.mass * x[3] * x[3] + self.equivalent_mass * x[5] * x[5])
             + 0.5 * (p.bearing_stiffness * x[0] * x[0] + g.bearing_stiffness * x[2] * x[2])
-            + self.stiffness.stiffness(t) * self.backlash.potential(delta)
+            + self.mesh.stiffness.stiffness(t) * self.mesh.backlash.potential(delta)
     }
     /// The mesh force `F_m = k g(δ) + c δ̇` (N) at stiffness `k`.
     #[inline]
     fn mesh_force(&self, k: f64, x: &[f64; 6]) -> f64 {
         let delta = x[4] + x[0] - x[2];
         let delta_dot = x[5] + x[1] - x[3];
-        k * self.backlash.g(delta) + self.damping.force(delta_dot)
+        self.mesh.force(k, delta, delta_dot)
     }
     /// The drift of one state, shared by [`System::drift`] and [`System::drift_lanes`]
     /// (the same bits).
@@ -368,10 +354,7 @@ impl<K: MeshStiffness, F: Signal> System<6> for TransverseTorsional<K, F> {
 
     #[inline]
     fn coeffs(&self, t: f64) -> WenYangCoeffs {
-        WenYangCoeffs {
-            stiffness: self.stiffness.stiffness(t),
-            load: self.load.value(t),
-        }
+        WenYangCoeffs::at(&self.mesh, &self.load, t)
     }
 
     #[inline]
@@ -401,10 +384,7 @@ impl<K: MeshStiffness, F: Signal> System<6> for TransverseTorsional<K, F> {
     }
 
     fn next_discontinuity(&self, t: f64) -> Option<f64> {
-        earliest(
-            self.stiffness.next_switch(t),
-            self.load.next_discontinuity(t),
-        )
+        WenYangCoeffs::next_discontinuity(&self.mesh, &self.load, t)
     }
 
     fn observe(&self, t: f64, x: &State<6>, out: &mut [f64]) {
@@ -413,7 +393,7 @@ impl<K: MeshStiffness, F: Signal> System<6> for TransverseTorsional<K, F> {
         let values = [
             delta,
             delta_dot,
-            self.mesh_force(self.stiffness.stiffness(t), &s),
+            self.mesh_force(self.mesh.stiffness.stiffness(t), &s),
             x[0],
             x[2],
             self.pinion.bearing_force(x[0], x[1]),
@@ -429,9 +409,9 @@ impl<K: MeshStiffness, F: Signal> System<6> for TransverseTorsional<K, F> {
     #[inline]
     fn jvp_into(&self, t: f64, x: &State<6>, v: &State<6>, out: &mut State<6>) {
         let (delta, _) = self.relative(x);
-        let k = self.stiffness.stiffness(t) * self.backlash.slope(delta);
+        let k = self.mesh.stiffness.stiffness(t) * self.mesh.backlash.slope(delta);
         let (dd, dd_dot) = self.relative(v);
-        let dfm = k * dd + self.damping.force(dd_dot);
+        let dfm = k * dd + self.mesh.damping.force(dd_dot);
         let (p, g) = (&self.pinion, &self.gear);
         out[0] = v[1];
         out[1] = (-dfm - p.bearing_force(v[0], v[1])) / p.mass;

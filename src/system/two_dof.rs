@@ -1,5 +1,5 @@
 use crate::excitation::Signal;
-use crate::mesh::{Backlash, ContactDamping, DiscPair, Friction, MeshStiffness};
+use crate::mesh::{Backlash, ContactDamping, DiscPair, Friction, Mesh, MeshStiffness};
 
 use super::{earliest, Deterministic, LoadInput, State, System, GEAR_OBSERVABLES};
 
@@ -20,10 +20,8 @@ use super::{earliest, Deterministic, LoadInput, State, System, GEAR_OBSERVABLES}
 #[derive(Debug, Clone, PartialEq)]
 pub struct TwoDofFrictionPair<K, T1, T2> {
     geometry: DiscPair,
-    stiffness: K,
-    damping: ContactDamping,
+    mesh: Mesh<K, ContactDamping>,
     friction: Friction,
-    backlash: Backlash,
     torque_pinion: T1,
     torque_gear: T2,
 }
@@ -50,10 +48,8 @@ impl<K: MeshStiffness, T1: Signal, T2: Signal> TwoDofFrictionPair<K, T1, T2> {
     ) -> Self {
         Self {
             geometry,
-            stiffness,
-            damping,
+            mesh: Mesh::new(stiffness, damping, backlash),
             friction,
-            backlash,
             torque_pinion,
             torque_gear,
         }
@@ -61,6 +57,10 @@ impl<K: MeshStiffness, T1: Signal, T2: Signal> TwoDofFrictionPair<K, T1, T2> {
     /// The geometry.
     pub fn geometry(&self) -> &DiscPair {
         &self.geometry
+    }
+    /// The mesh: stiffness `K(θ1)`, contact damping `α` and backlash `g`.
+    pub fn mesh(&self) -> &Mesh<K, ContactDamping> {
+        &self.mesh
     }
     /// `(δ, δ̇)` from the state.
     #[inline]
@@ -73,8 +73,9 @@ impl<K: MeshStiffness, T1: Signal, T2: Signal> TwoDofFrictionPair<K, T1, T2> {
     #[inline]
     fn forces(&self, x: &State<4>) -> (f64, f64, f64) {
         let (delta, delta_dot) = self.relative(x);
-        let g = self.backlash.g(delta);
-        let normal = self.stiffness.stiffness(x[0]) * g + self.damping.force(g, delta_dot);
+        let normal = self
+            .mesh
+            .force(self.mesh.stiffness.stiffness(x[0]), delta, delta_dot);
         let (roll, sign) = self.friction.sliding(x[0]);
         let inputs = self.geometry.inputs();
         let arm = (inputs.pressure_angle + roll + self.geometry.half_tooth_angle())

@@ -1,5 +1,5 @@
 use crate::excitation::Signal;
-use crate::mesh::{Backlash, MeshStiffness, ViscousDamping};
+use crate::mesh::{Backlash, Mesh, MeshStiffness, ViscousDamping};
 
 use super::{earliest, Deterministic, State, System, GEAR_OBSERVABLES};
 
@@ -29,9 +29,7 @@ use super::{earliest, Deterministic, State, System, GEAR_OBSERVABLES};
 /// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct WenYang<K, F> {
-    stiffness: K,
-    damping: ViscousDamping,
-    backlash: Backlash,
+    mesh: Mesh<K>,
     load: F,
 }
 
@@ -44,27 +42,37 @@ pub struct WenYangCoeffs {
     pub load: f64,
 }
 
+impl WenYangCoeffs {
+    /// `k(t)` and `f(t)` of a time-indexed mesh and a load (shared by
+    /// [`super::TransverseTorsional`]).
+    #[inline]
+    pub(super) fn at<K: MeshStiffness, F: Signal>(mesh: &Mesh<K>, load: &F, t: f64) -> Self {
+        Self {
+            stiffness: mesh.stiffness.stiffness(t),
+            load: load.value(t),
+        }
+    }
+    /// The first stiffness switch or load discontinuity after `t`.
+    pub(super) fn next_discontinuity<K: MeshStiffness, F: Signal>(
+        mesh: &Mesh<K>,
+        load: &F,
+        t: f64,
+    ) -> Option<f64> {
+        earliest(mesh.stiffness.next_switch(t), load.next_discontinuity(t))
+    }
+}
+
 impl<K: MeshStiffness, F: Signal> WenYang<K, F> {
     /// A deterministic pair from validated parts.
     pub fn new(stiffness: K, damping: ViscousDamping, backlash: Backlash, load: F) -> Self {
         Self {
-            stiffness,
-            damping,
-            backlash,
+            mesh: Mesh::new(stiffness, damping, backlash),
             load,
         }
     }
-    /// The mesh stiffness.
-    pub fn stiffness(&self) -> &K {
-        &self.stiffness
-    }
-    /// The damping.
-    pub fn damping(&self) -> ViscousDamping {
-        self.damping
-    }
-    /// The backlash.
-    pub fn backlash(&self) -> Backlash {
-        self.backlash
+    /// The mesh: stiffness `k`, damping `c` and backlash `g`.
+    pub fn mesh(&self) -> &Mesh<K> {
+        &self.mesh
     }
     /// The deterministic load.
     pub fn load(&self) -> &F {
@@ -78,16 +86,13 @@ impl<K: MeshStiffness, F: Signal> System<2> for WenYang<K, F> {
 
     #[inline]
     fn coeffs(&self, t: f64) -> WenYangCoeffs {
-        WenYangCoeffs {
-            stiffness: self.stiffness.stiffness(t),
-            load: self.load.value(t),
-        }
+        WenYangCoeffs::at(&self.mesh, &self.load, t)
     }
 
     #[inline]
     fn drift(&self, _t: f64, c: &WenYangCoeffs, x: &State<2>, out: &mut State<2>) {
         out[0] = x[1];
-        out[1] = c.load - self.damping.force(x[1]) - c.stiffness * self.backlash.g(x[0]);
+        out[1] = c.load - self.mesh.damping.force(x[1]) - c.stiffness * self.mesh.backlash.g(x[0]);
     }
 
     #[inline]
@@ -98,21 +103,20 @@ impl<K: MeshStiffness, F: Signal> System<2> for WenYang<K, F> {
             *o = *v;
         }
         for ((o, d), v) in o1.iter_mut().zip(x0).zip(x1) {
-            *o = c.load - self.damping.force(*v) - c.stiffness * self.backlash.g(*d);
+            *o = c.load - self.mesh.damping.force(*v) - c.stiffness * self.mesh.backlash.g(*d);
         }
     }
 
     fn next_discontinuity(&self, t: f64) -> Option<f64> {
-        earliest(
-            self.stiffness.next_switch(t),
-            self.load.next_discontinuity(t),
-        )
+        WenYangCoeffs::next_discontinuity(&self.mesh, &self.load, t)
     }
 
     fn observe(&self, t: f64, x: &State<2>, out: &mut [f64]) {
         out[0] = x[0];
         out[1] = x[1];
-        out[2] = self.stiffness.stiffness(t) * self.backlash.g(x[0]) + self.damping.force(x[1]);
+        out[2] = self
+            .mesh
+            .force(self.mesh.stiffness.stiffness(t), x[0], x[1]);
     }
 }
 
@@ -128,8 +132,8 @@ impl<K: MeshStiffness, F: Signal> super::MeshForces for WenYang<K, F> {
     #[inline]
     fn mesh_forces(&self, _t: f64, c: &WenYangCoeffs, x: &State<2>) -> (f64, f64) {
         (
-            self.damping.force(x[1]),
-            c.stiffness * self.backlash.g(x[0]),
+            self.mesh.damping.force(x[1]),
+            c.stiffness * self.mesh.backlash.g(x[0]),
         )
     }
 }

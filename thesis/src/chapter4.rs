@@ -59,7 +59,7 @@ pub fn eta_period<K: MeshStiffness>(
     sys: &GeneralPair<FrictionCoefficients<K>, geardyn::excitation::FourierSeries>,
 ) -> (f64, f64) {
     let c = sys.coefficients();
-    let period = c.stiffness().period() / c.pinion().speed();
+    let period = c.mesh().stiffness().period() / c.pinion().speed();
     (period, if T_M < period { T_M } else { 0.6 * period })
 }
 

@@ -121,7 +121,7 @@ pub const NOISE_HOLD_TIME: f64 = Chapter2Values::IDENTIFIED.noise_hold_time;
 /// let g_static = values::CH2_PHI0 / (q3 * kbar);
 /// assert!((q3 * v.contact_damping()? * g_static / (2.0 * omega) - v.damping_ratio()?).abs() < 1e-12);
 /// let by_eye = values::chapter2_with(&Chapter2Values::BY_EYE, 0.04)?;
-/// assert_eq!(by_eye.damping().coefficient(), 1.32e5);
+/// assert_eq!(by_eye.mesh().damping().coefficient(), 1.32e5);
 /// # Ok::<(), geardyn::Error>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -832,8 +832,8 @@ pub fn chapter3_sensitivity(
 /// let pair = values::chapter4_with(&v)?;
 /// // c L = 2 ζ √(k̄ L) at L = χ1, the mean stiffness of Chapter 2
 /// let c = v.damping_coefficient()?;
-/// assert_eq!(pair.coefficients().damping().coefficient(), c);
-/// assert_eq!(values::chapter4_by_eye()?.coefficients().damping().coefficient(), 1.25);
+/// assert_eq!(pair.coefficients().mesh().damping().coefficient(), c);
+/// assert_eq!(values::chapter4_by_eye()?.coefficients().mesh().damping().coefficient(), 1.25);
 /// # Ok::<(), geardyn::Error>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]

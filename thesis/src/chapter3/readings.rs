@@ -231,9 +231,9 @@ pub fn adaptive_delta(
     };
     let sys = SpeedDrivenPair::new(
         *det.geometry(),
-        *det.stiffness(),
-        det.damping(),
-        det.backlash(),
+        *det.mesh().stiffness(),
+        det.mesh().damping(),
+        det.mesh().backlash(),
         det.lever(),
         load,
         drive,

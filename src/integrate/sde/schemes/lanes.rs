@@ -655,7 +655,7 @@ mod tests {
     #[test]
     fn wen_yang_lane_drift_equals_its_drift() {
         let sys = crate::presets::ref1().unwrap();
-        let b = sys.inner().backlash().half_gap();
+        let b = sys.inner().mesh().backlash().half_gap();
         let x0 = [
             0.0,
             -0.0,
