@@ -1,5 +1,9 @@
 //! Studies: procedures run on a whole model, above the analysers.
 //!
+//! A *sweep* is one meaning throughout: a list of parameter values, the same procedure run
+//! at each — an ensemble per value ([`EnsembleSweep`], [`PdfEnsemble::sweep`]) or the
+//! frequency response continued from speed to speed ([`SpeedSweep`]).
+//!
 //! - [`identify`]: values a publication leaves out, identified from the numbers it
 //!   prints — weighted least squares on log or linear residuals, with the local curvature
 //!   and profiles that say how well each unknown is determined.
@@ -49,17 +53,17 @@ mod center_distance;
 pub(crate) mod comparison;
 mod correction;
 mod cost;
+mod ensemble_sweep;
+mod frequency_response;
 pub mod identify;
 mod jackknife;
 mod pdf_sweep;
 mod safety;
 mod sensitivity;
-mod speed_sweep;
 mod step_bound;
 mod step_study;
 #[cfg(test)]
 mod study_tests;
-mod sweep;
 mod transient;
 
 pub use bifurcation::{Bifurcation, BifurcationSlice};
@@ -70,17 +74,17 @@ pub use correction::{
     GaussianSolutions, ResponseMoments, Windows,
 };
 pub use cost::{CostStudy, Costs};
+pub use ensemble_sweep::{enough_paths, pilot_ranges, EnsembleSweep, Start, SweepPoint};
+pub use frequency_response::{
+    Branch, Contact, FrequencyResponse, GaussianRms, Jump, NoisyOptions, NoisyPoint, ResponsePoint,
+    SpeedSweep, Spread, SweepDirection, WindowStats, MAX_SPEEDS,
+};
 pub use jackknife::{jackknife, GroupedMoments, JackknifeEstimate, MAX_JACKKNIFE_GROUPS};
 pub use pdf_sweep::{PdfEnsemble, PdfRun, PILOT_SEED_MASK};
 pub use safety::SafetyTable;
 pub use sensitivity::{SensitivityResult, SensitivityTable};
-pub use speed_sweep::{
-    Branch, Contact, FrequencyResponse, GaussianRms, Jump, NoisyOptions, NoisyPoint, ResponsePoint,
-    SpeedSweep, Spread, SweepDirection, WindowStats, MAX_SPEEDS,
-};
 pub use step_bound::{sra1_stable_step, sra1_step_bound};
 pub use step_study::{
     observed_order, StepLevel, StepOrder, StepStudy, StepStudyResult, MAX_STEP_LEVELS,
 };
-pub use sweep::{enough_paths, pilot_ranges, EnsembleSweep, Start, SweepPoint};
 pub use transient::StroboscopicSettling;

@@ -11,7 +11,7 @@ use crate::integrate::sde::SdeScheme;
 use crate::limits::MAX_BINS;
 use crate::system::{State, StochasticSystem};
 
-use super::sweep::{pilot_ranges, EnsembleSweep};
+use super::ensemble_sweep::{pilot_ranges, EnsembleSweep};
 use crate::integrate::grid::output_index;
 
 /// The seed of the pilot run is the main seed with these bits flipped, so that the pilot's

@@ -70,25 +70,10 @@ fn sensitivity_table_of_a_linear_response() {
 
 #[test]
 fn sensitivity_table_refuses_bad_input() {
-    let bad = |r: crate::Result<SensitivityTable>| r.err().map(|e| e.to_string());
-    assert!(bad(SensitivityTable::new(
-        &[1.0],
-        &[1.0, 2.0],
-        10,
-        &[0.5],
-        0.5,
-        0.01
-    ))
-    .is_some());
-    assert!(bad(SensitivityTable::new(
-        &[1.0, f64::NAN],
-        &[1.0, 2.0],
-        10,
-        &[0.5],
-        0.5,
-        0.01
-    ))
-    .is_some());
+    // one first parameter value, and a non-finite one
+    for first in [&[1.0][..], &[1.0, f64::NAN][..]] {
+        assert!(SensitivityTable::new(first, &[1.0, 2.0], 10, &[0.5], 0.5, 0.01).is_err());
+    }
     assert!(matches!(
         SensitivityTable::new(&[1.0, 2.0], &[1.0, 2.0], 10, &[0.5], 0.4, 0.01),
         Err(Error::Config(ConfigError::NotAnOutputTime { .. }))
