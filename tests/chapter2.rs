@@ -151,7 +151,7 @@ fn chapter2_tiny_run_prints_its_tables_and_writes_its_files() {
     assert!(table.rows().iter().any(|r| r
         .item()
         .starts_with("Table 2.4 delta - b at 0.4 s under S1 (um), mu = 0.05")
-        && (r.thesis() + 4.7).abs() < 1e-9));
+        && (r.published() + 4.7).abs() < 1e-9));
     // Only Table 2.4's δ̇ snapshots are report-only, each with its reason.
     for r in table.rows().iter().filter(|r| r.within().is_none()) {
         assert!(r.item().starts_with("Table 2.4 delta_dot"), "{}", r.item());

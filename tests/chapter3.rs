@@ -150,7 +150,7 @@ fn check_comparison(table: &geardyn::studies::Comparison) {
             let Tolerance::Absolute(a) = r.tolerance() else {
                 panic!("{}: {:?}", r.item(), r.tolerance())
             };
-            assert!(*a < (r.thesis() - 1.0).abs(), "{}", r.item());
+            assert!(*a < (r.published() - 1.0).abs(), "{}", r.item());
         }
     }
     // a response flat in λ1 fails every Fig. 3.5 ratio
@@ -158,7 +158,7 @@ fn check_comparison(table: &geardyn::studies::Comparison) {
         .iter()
         .filter(|r| r.item().contains("over lambda1 = 1"))
     {
-        assert_eq!(r.tolerance().within(r.thesis(), 1.0, 0.0), Some(false));
+        assert_eq!(r.tolerance().within(r.published(), 1.0, 0.0), Some(false));
     }
 }
 

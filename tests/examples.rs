@@ -135,7 +135,7 @@ fn chapter4_tiny_run_writes_its_tables_and_figures() {
             let r = row(&format!(
                 "Eq. 4.60 error of {moment} (%), {method}, N_m = 4 training and reference, mean of 2 replicates"
             ));
-            assert_eq!(r.thesis(), thesis);
+            assert_eq!(r.published(), thesis);
             assert_eq!(r.tolerance(), &Tolerance::Factor(2.0), "{}", r.item());
         }
         let whole = row(&format!(
@@ -152,7 +152,7 @@ fn chapter4_tiny_run_writes_its_tables_and_figures() {
         .contains("zero crossings"));
     // The numbers that had no row: T_m (the model's), Table 4.2's saving and H2 / H, N_m.
     let t_m = row("T_m of Eq. 4.58");
-    assert_eq!(t_m.thesis(), 0.0015);
+    assert_eq!(t_m.published(), 0.0015);
     assert_eq!(t_m.within(), Some(true), "{}", t_m.ours());
     assert!(row("Table 4.2 saving at N_m = 100, 1 - (H1 + H2 x N_m)")
         .within()
@@ -187,9 +187,9 @@ fn chapter4_tiny_run_writes_its_tables_and_figures() {
     // the thesis's.
     for r in table.rows() {
         if r.tolerance().reason().is_none() {
-            for ours in [0.0, 10.0 * r.thesis()] {
+            for ours in [0.0, 10.0 * r.published()] {
                 assert_eq!(
-                    r.tolerance().within(r.thesis(), ours, r.se()),
+                    r.tolerance().within(r.published(), ours, r.se()),
                     Some(false),
                     "{} passes {ours}",
                     r.item()

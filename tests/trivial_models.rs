@@ -202,7 +202,7 @@ fn assert_fails(model: &str, m: &Measured, prefixes: &[&str]) {
                 failed.iter().any(|f| f == r.item()),
                 "{model} passes {:?}: thesis {}, ours {}, {}",
                 r.item(),
-                r.thesis(),
+                r.published(),
                 r.ours(),
                 r.tolerance().label()
             );

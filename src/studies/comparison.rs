@@ -79,19 +79,19 @@ impl Tolerance {
         Ok(self)
     }
 
-    /// Whether `ours` (standard error `se`) is within the band around `thesis`; `None` for
+    /// Whether `ours` (standard error `se`) is within the band around `published`; `None` for
     /// [`Tolerance::Report`].
-    pub fn within(&self, thesis: f64, ours: f64, se: f64) -> Option<bool> {
-        let off = (ours - thesis).abs();
+    pub fn within(&self, published: f64, ours: f64, se: f64) -> Option<bool> {
+        let off = (ours - published).abs();
         match *self {
-            Self::Relative(f) => Some(off <= f * thesis.abs()),
+            Self::Relative(f) => Some(off <= f * published.abs()),
             Self::Absolute(a) => Some(off <= a),
             Self::StandardErrors(k) => Some(off <= k * se),
             Self::Factor(f) => {
-                let r = ours / thesis;
+                let r = ours / published;
                 Some(r.is_finite() && r > 0.0 && r <= f && r >= 1.0 / f)
             }
-            Self::Contains { low, high } => Some(low <= thesis && thesis <= high),
+            Self::Contains { low, high } => Some(low <= published && published <= high),
             Self::Report(_) => None,
         }
     }
@@ -201,7 +201,7 @@ impl ComparisonRow {
         &self.item
     }
     /// The published value.
-    pub fn thesis(&self) -> f64 {
+    pub fn published(&self) -> f64 {
         self.thesis
     }
     /// Our value.

@@ -169,7 +169,7 @@ impl ResponseMoments {
     /// let r = ResponseMoments { t: vec![0.0, 1.0], mean_x: vec![1.0, 2.0], mean_v: vec![1.0; 2],
     ///     std_x: vec![1.0; 2], std_v: vec![4.0; 2] };
     /// let m = ResponseMoments { mean_x: vec![1.1, 2.0], std_v: vec![5.0, 3.0], ..r.clone() };
-    /// let e = m.eq460(&r)?;
+    /// let e = m.relative_errors(&r)?;
     /// assert!((e[0] - 5.0).abs() < 1e-12 && e[1] == 0.0 && (e[3] - 25.0).abs() < 1e-12);
     /// # Ok::<(), geardyn::Error>(())
     /// ```
@@ -178,7 +178,7 @@ impl ResponseMoments {
     ///
     /// As [`relative_average_error`]: series of different lengths, non-finite values, a
     /// zero reference value.
-    pub fn eq460(&self, reference: &Self) -> Result<[f64; 4]> {
+    pub fn relative_errors(&self, reference: &Self) -> Result<[f64; 4]> {
         let (m, r) = (self.columns(), reference.columns());
         let mut e = [0.0; 4];
         for k in 0..4 {
@@ -288,9 +288,9 @@ impl CorrectionReport {
     ///
     /// # Errors
     ///
-    /// As [`ResponseMoments::eq460`].
+    /// As [`ResponseMoments::relative_errors`].
     pub fn errors_of(&self, m: &ResponseMoments) -> Result<[f64; 4]> {
-        m.eq460(&self.reference)
+        m.relative_errors(&self.reference)
     }
     /// The mean errors of `m` in units of the reference's σ (%): `(100/M) Σ |μ − μ_ref| /
     /// σ_ref` for `μ1` and `μ2` (where a mean is below its Monte Carlo noise, Eq. 4.60 is
@@ -551,7 +551,7 @@ impl CorrectionProtocol {
     /// # Errors
     ///
     /// [`ConfigError::LengthMismatch`] if the reference is not on the protocol's grid; as
-    /// [`ResponseMoments::eq460`].
+    /// [`ResponseMoments::relative_errors`].
     pub fn evaluate(
         &self,
         sol: &GaussianSolutions,
@@ -569,20 +569,20 @@ impl CorrectionProtocol {
             .frozen
             .as_ref()
             .ok()
-            .map(|s| of(s).eq460(&r))
+            .map(|s| of(s).relative_errors(&r))
             .transpose()?;
         let (one_step, one_step_corrected) = match (sol.one_step.as_ref().ok(), &fits.one_step) {
             (Some(base), Some(c)) => (
-                Some(of(base).eq460(&r)?),
-                Some(corrected(c, base).eq460(&r)?),
+                Some(of(base).relative_errors(&r)?),
+                Some(corrected(c, base).relative_errors(&r)?),
             ),
             _ => (None, None),
         };
         Ok(CorrectionReport {
             reference_paths: reference.paths(),
             frozen,
-            statistical: of(&sol.statistical).eq460(&r)?,
-            corrected: corrected(&fits.statistical, &sol.statistical).eq460(&r)?,
+            statistical: of(&sol.statistical).relative_errors(&r)?,
+            corrected: corrected(&fits.statistical, &sol.statistical).relative_errors(&r)?,
             one_step,
             one_step_corrected,
             standard_error: relative_standard_errors(|k, i| reference.moments(k, i), test),

@@ -50,7 +50,7 @@ pub fn eq460(m: &[Vec<f64>; 4], reference: &[Vec<f64>; 4]) -> Result<[f64; 4], E
         std_x: c[2].clone(),
         std_v: c[3].clone(),
     };
-    Ok(series(m).eq460(&series(reference))?)
+    Ok(series(m).relative_errors(&series(reference))?)
 }
 
 /// The mesh period and the split `T_m` of Eq. 4.58 for a pair (`T_m` = 0.0015 s when it
@@ -147,7 +147,7 @@ pub const THESIS_READINGS: [f64; 5] = [
 /// reading (μ2 oscillates about zero, so this one is set by its zero crossings); σ1, σ2 over
 /// `σ1_MC`, `σ2_MC`.
 pub fn eq460_readings(m: &ResponseMoments, r: &ResponseMoments) -> Result<[f64; 5], Error> {
-    let e = m.eq460(r)?;
+    let e = m.relative_errors(r)?;
     if r.std_v.len() != m.mean_v.len() || r.std_v.iter().any(|s| s.is_nan() || *s <= 0.0) {
         return Err("a reference sigma2 that is not positive, or series of other lengths".into());
     }

@@ -175,7 +175,7 @@ impl NoisyOptions {
         })
     }
     /// The seed of speed `index`: `path_rng(seed, index).next_u64()`.
-    pub fn point_seed(&self, index: usize) -> u64 {
+    pub(super) fn point_seed(&self, index: usize) -> u64 {
         use rand::Rng;
         path_rng(self.seed, index as u64).next_u64()
     }
