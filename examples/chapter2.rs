@@ -50,10 +50,10 @@ use std::time::Instant;
 
 use clap::Parser;
 use geardyn::analysis::{
-    quantile, Bandwidth2d, CenterDistance, FinalLevel, HistogramDensity, Kde2d, MomentEstimate,
-    Settling, TimeWindow, UniformGrid,
+    quantile, Bandwidth2d, CenterDistance, FinalLevel, Kde2d, MomentEstimate, Settling, TimeWindow,
+    UniformGrid,
 };
-use geardyn::ensemble::{Ensemble, EnsembleConfig, NonFinitePolicy, SavePaths};
+use geardyn::ensemble::{Ensemble, EnsembleConfig, Histogram, NonFinitePolicy, SavePaths};
 use geardyn::integrate::sde::Sra1;
 use geardyn::integrate::Rk4;
 use geardyn::studies::{
@@ -1389,10 +1389,10 @@ fn histograms(
     samples: &[Vec<f64>],
     (lo, hi): (f64, f64),
     bins: usize,
-) -> Result<Vec<HistogramDensity>, Error> {
+) -> Result<Vec<Histogram>, Error> {
     Ok(samples
         .iter()
-        .map(|x| HistogramDensity::from_samples(x, lo, hi, bins))
+        .map(|x| Histogram::from_samples(x, lo, hi, bins))
         .collect::<Result<_, _>>()?)
 }
 
@@ -1401,7 +1401,7 @@ fn histogram_csv(
     out: &mut Output,
     name: &str,
     runs: &[Diffusion],
-    hists: &[HistogramDensity],
+    hists: &[Histogram],
 ) -> Result<(), Error> {
     let edges = hists.first().ok_or("no histogram")?.edges();
     let bins = edges.len() - 1;
@@ -1423,14 +1423,11 @@ fn histogram_csv(
 /// ours to a spike.
 fn pdf_panels(
     runs: &[Diffusion],
-    (hists, samples, range): (&[HistogramDensity], &[Vec<f64>], (f64, f64)),
+    (hists, samples, range): (&[Histogram], &[Vec<f64>], (f64, f64)),
     which: usize,
     end: usize,
 ) -> Result<Vec<Panel>, Error> {
-    let top = hists
-        .iter()
-        .flat_map(|h| h.density().iter().copied())
-        .fold(0.0, f64::max);
+    let top = hists.iter().flat_map(|h| h.density()).fold(0.0, f64::max);
     let thesis = [THESIS_TABLE_2_4_DELTA, THESIS_TABLE_2_4_DELTA_DOT][which];
     let vertical = |label: &str, x: f64, colour: usize, style: Style| {
         Series::line(label, &[x, x], &[0.0, top], colour).styled(style)
@@ -1441,7 +1438,7 @@ fn pdf_panels(
         .collect::<Result<_, Error>>()?;
     let ours: Vec<Series> = hists
         .iter()
-        .map(|h| Series::steps("ours, stochastic", &h.edges(), h.density(), 0))
+        .map(|h| Series::steps("ours, stochastic", &h.edges(), &h.density(), 0))
         .collect();
     let (lo, hi) = extent(
         ours.iter()

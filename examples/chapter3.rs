@@ -34,8 +34,8 @@ mod support;
 use std::time::Instant;
 
 use clap::Parser;
-use geardyn::analysis::{increase_rates, HistogramDensity, MomentEstimate};
-use geardyn::ensemble::{Ensemble, EnsembleConfig, EnsembleStats, Moments};
+use geardyn::analysis::{increase_rates, MomentEstimate};
+use geardyn::ensemble::{Ensemble, EnsembleConfig, EnsembleStats, Histogram, Moments};
 use geardyn::excitation::FourierSeries;
 use geardyn::excitation::{LiteralStochasticSpeed, WhiteNoise};
 use geardyn::integrate::sde::Sra1;
@@ -163,7 +163,7 @@ struct Ctx {
 struct Form {
     label: String,
     stats: EnsembleStats,
-    pdf: HistogramDensity,
+    pdf: Histogram,
     wall: f64,
 }
 
@@ -203,7 +203,7 @@ fn std_series(stats: &EnsembleStats) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
 
 /// A PDF's step outline over its occupied bins only (the first to the last non-empty
 /// one), so that empty tails neither widen the x range nor draw a line along y = 0.
-fn occupied(label: &str, pdf: &HistogramDensity, colour: usize) -> Series {
+fn occupied(label: &str, pdf: &Histogram, colour: usize) -> Series {
     let d = pdf.density();
     let first = d.iter().position(|&v| v > 0.0).unwrap_or(0);
     let last = d.iter().rposition(|&v| v > 0.0).unwrap_or(d.len() - 1);
@@ -700,7 +700,7 @@ fn lambda_sweep(ctx: &mut Ctx) -> Result<Vec<PdfRun>, Error> {
         ctx.out.csv(
             &format!("fig3_5_pdf_delta_dot_lambda{l}.csv"),
             &["delta_dot_m_s", "density_s_m"],
-            &[&pdf.centers(), pdf.density()],
+            &[&pdf.centers(), &pdf.density()],
         )?;
         pdf_series.push(occupied(&format!("λ1 = {l}"), pdf, j));
     }
@@ -806,7 +806,7 @@ fn run_literal(ctx: &Ctx, step: f64, range: (f64, f64)) -> Result<Form, Error> {
         .progress(&update)
         .run()?
         .into_stats();
-    let pdf = HistogramDensity::from_histogram(stats.histogram(0, stats.time_index(T_PDF)?))?;
+    let pdf = stats.histogram(0, stats.time_index(T_PDF)?).clone();
     Ok(Form {
         label,
         stats,
@@ -1038,7 +1038,7 @@ fn forms_tables(ctx: &mut Ctx, forms: &[Form], sd_det: (f64, f64)) -> Result<(),
         ctx.out.csv(
             &format!("fig3_6_pdf_delta_{stem}.csv"),
             &["delta_m", "density_1_m"],
-            &[&f.pdf.centers(), f.pdf.density()],
+            &[&f.pdf.centers(), &&f.pdf.density()],
         )?;
         fig6.push(occupied(&f.label, &f.pdf, j));
         let (t, sdv, _) = std_series(&f.stats);

@@ -60,7 +60,7 @@ use std::time::Instant;
 
 use clap::Parser;
 use geardyn::analysis::{
-    poisson_survival, CrossingRate, HistogramDensity2d, Line, Proportion, Spectrum, Welch, WelchPsd,
+    poisson_survival, CrossingRate, Line, Proportion, Spectrum, Welch, WelchPsd,
 };
 use geardyn::ensemble::{Ensemble, EnsembleConfig, Exceedance, Histogram2d, Splitting};
 use geardyn::excitation::{Constant, FourierSeries, Harmonic, WhiteNoise};
@@ -482,7 +482,7 @@ fn ensemble(ctx: &mut Ctx) -> Result<Vec<Row>, Error> {
 /// Rice's rate against the level: from the histogram, the Gaussian solution, and counted.
 fn crossings(ctx: &mut Ctx) -> Result<Vec<Row>, Error> {
     let w = ctx.take_window()?;
-    let hist = HistogramDensity2d::from_histogram(&w.joint)?;
+    let hist = w.joint.clone();
     let duration = ctx.duration() - ctx.setup.out_dt;
     let n = ctx.levels.len();
     let (mut rice_h, mut rice_g, mut counted, mut se) = (vec![], vec![], vec![], vec![]);
@@ -641,7 +641,7 @@ fn first_passage(ctx: &mut Ctx) -> Result<Vec<Row>, Error> {
     let w = ctx.take_window()?;
     let n = ex.paths();
     let b = ctx.bounds.safety;
-    let hist = HistogramDensity2d::from_histogram(&w.joint)?;
+    let hist = w.joint.clone();
     ctx.window = Some(w);
     let (nu_h, nu_g) = (hist.upcrossing_rate(b)?, ctx.gaussian_rate(b)?);
     let t: Vec<f64> = ctx.grid.iter().map(|g| g - ctx.setup.t_start).collect();

@@ -16,7 +16,7 @@
 //!
 //! | limit | counts | where |
 //! |---|---|---|
-//! | [`MAX_BINS`] | cells of one histogram (`nx · ny` for a 2-D one) | `Histogram`, `Histogram2d`, `EnsembleConfig::histogram*`, `HistogramDensity*` |
+//! | [`MAX_BINS`] | cells of one histogram (`nx · ny` for a 2-D one) | `Histogram`, `Histogram2d`, `EnsembleConfig::histogram*` |
 //! | [`MAX_GRID_NODES`] | points of a grid (`nx · nv` for a phase-plane grid) | `UniformGrid`, `pi::PhaseGrid` |
 //! | [`MAX_SAMPLES`] | samples one call records or returns | trajectories of `Rk4::solve`, `SdeSolver::solve`, `DormandPrince::solve`, `solve_on_path`; steps of a `BrownianPath`; Poincaré and Lyapunov points; the states an ensemble saves |
 //! | [`MAX_STATISTICS`] | exact sums of one ensemble accumulator: output times × (4 × observables + pairs of observables) | `Ensemble::run` |

@@ -11,8 +11,8 @@
 mod common;
 
 use geardyn::analysis::{
-    Bandwidth, Bandwidth2d, Benettin, Density1d, Density2d, HistogramDensity, HistogramDensity2d,
-    Kde1d, Kde2d, LyapunovMethod, Stroboscopic, UniformGrid,
+    Bandwidth, Bandwidth2d, Benettin, Density1d, Density2d, Kde1d, Kde2d, LyapunovMethod,
+    Stroboscopic, UniformGrid,
 };
 use geardyn::ensemble::{
     Ensemble, EnsembleConfig, ExactSum, Histogram, Histogram2d, Moments, NonFinitePolicy, PdfRange,
@@ -171,16 +171,16 @@ proptest! {
             prop_assert_eq!(h2.total(), xs.len().saturating_sub(1) as u64);
         }
         let pairs: Vec<(f64, f64)> = xs.windows(2).map(|w| (w[0], w[1])).collect();
-        let d = HistogramDensity2d::from_pairs(&pairs, (lo, hi, bins), (lo2, hi2, bins2));
+        let d = Histogram2d::from_pairs(&pairs, (lo, hi, bins), (lo2, hi2, bins2));
         prop_assert!(named(&d));
         if let Ok(d) = d {
             prop_assert!(all_finite(&d.density()));
             prop_assert!(d.integral() >= 0.0 && d.integral() <= 1.0);
         }
-        let d = HistogramDensity::from_samples(&xs, lo, hi, bins);
+        let d = Histogram::from_samples(&xs, lo, hi, bins);
         prop_assert!(named(&d));
         if let Ok(d) = d {
-            prop_assert!(all_finite(d.density()));
+            prop_assert!(all_finite(&d.density()));
             prop_assert!((d.integral() - 1.0).abs() < 1e-9 || d.integral() < 1.0);
         }
     }
@@ -459,7 +459,7 @@ fn ensembles_beyond_the_limits_are_refused_before_running() {
         Err(Error::Config(ConfigError::TooLarge { .. }))
     ));
     assert!(matches!(
-        HistogramDensity2d::from_pairs(&[(0.5, 0.5)], (0.0, 1.0, 1 << 33), (0.0, 1.0, 1 << 33)),
+        Histogram2d::from_pairs(&[(0.5, 0.5)], (0.0, 1.0, 1 << 33), (0.0, 1.0, 1 << 33)),
         Err(Error::Config(ConfigError::TooLarge { .. }))
     ));
     // a horizon that needs more steps than the budget

@@ -13,8 +13,8 @@ use geardyn::analysis::{
     center_distance, fraction_above, increase_rates, interval_probability, ks_critical_value,
     ks_statistic, ks_two_sample, l1_distance, phase_portrait, quantile, relative_average_error,
     relative_noise_intensity, Bandwidth, Bandwidth2d, Benettin, Boxplot, CenterDistance, Density1d,
-    FinalLevel, HistogramDensity, HistogramDensity2d, Hyperplane, Kde1d, Kde2d, LyapunovMethod,
-    MomentEstimate, MomentSeries, Settling, Stroboscopic, TimeWindow, UniformGrid,
+    FinalLevel, Hyperplane, Kde1d, Kde2d, LyapunovMethod, MomentEstimate, MomentSeries, Settling,
+    Stroboscopic, TimeWindow, UniformGrid,
 };
 use geardyn::ensemble::{Ensemble, EnsembleConfig, Histogram, Histogram2d, SavedPath};
 use geardyn::integrate::sde::Sra1;
@@ -172,18 +172,18 @@ fn kde_and_histograms_integrate_to_one() {
     assert!(err2 < 1e-10);
 
     // histograms: exactly 1 (sum of density · width) when the range covers the data
-    let h = HistogramDensity::from_samples(&xs, -6.0, 6.0, 48).unwrap();
+    let h = Histogram::from_samples(&xs, -6.0, 6.0, 48).unwrap();
     assert!((h.integral() - 1.0).abs() < 1e-12);
     let mut eh = Histogram::new(-2.0, 2.0, 40).unwrap();
     for &x in &xs {
         eh.push(x);
     }
-    let hd = HistogramDensity::from_histogram(&eh).unwrap();
+    let hd = eh.clone();
     let inside = eh.counts().iter().sum::<u64>() as f64 / xs.len() as f64;
     assert!((hd.integral() - inside).abs() < 1e-12);
     assert!((hd.renormalised().unwrap().integral() - 1.0).abs() < 1e-12);
-    assert_eq!(hd.density(), &eh.density()[..]);
-    let h2 = HistogramDensity2d::from_pairs(&pairs, (-6.0, 6.0, 30), (-8.0, 8.0, 40)).unwrap();
+    assert_eq!(hd.density(), eh.density());
+    let h2 = Histogram2d::from_pairs(&pairs, (-6.0, 6.0, 30), (-8.0, 8.0, 40)).unwrap();
     assert!((h2.integral() - 1.0).abs() < 1e-12);
     let (wx, wy) = h2.widths();
     let s: f64 = h2.density().iter().sum::<f64>() * wx * wy;
@@ -250,15 +250,15 @@ fn two_dimensional_marginals_agree_with_one_dimensional_estimates() {
     assert!((direct - p2.value(i, j).unwrap()).abs() < 1e-13);
 
     // histogram marginals are exactly the 1-D histograms
-    let h2 = HistogramDensity2d::from_pairs(&pairs, (-5.0, 5.0, 20), (-5.0, 5.0, 25)).unwrap();
-    let hx1 = HistogramDensity::from_samples(&xs, -5.0, 5.0, 20).unwrap();
+    let h2 = Histogram2d::from_pairs(&pairs, (-5.0, 5.0, 20), (-5.0, 5.0, 25)).unwrap();
+    let hx1 = Histogram::from_samples(&xs, -5.0, 5.0, 20).unwrap();
     let inside_y: Vec<f64> = pairs
         .iter()
         .filter(|p| (-5.0..=5.0).contains(&p.1))
         .map(|p| p.0)
         .collect();
     let mx = h2.marginal_x();
-    let expected = HistogramDensity::from_samples(&inside_y, -5.0, 5.0, 20).unwrap();
+    let expected = Histogram::from_samples(&inside_y, -5.0, 5.0, 20).unwrap();
     assert_eq!(mx.counts(), expected.counts());
     assert_eq!(mx.centers(), hx1.centers());
 
@@ -267,7 +267,7 @@ fn two_dimensional_marginals_agree_with_one_dimensional_estimates() {
     for p in &pairs {
         eh.push(p.0, p.1);
     }
-    let from_ens = HistogramDensity2d::from_histogram(&eh).unwrap();
+    let from_ens = eh.clone();
     let d_ens = from_ens.density();
     for (a, b) in d_ens.iter().zip(eh.density()) {
         assert!((a - b).abs() <= 1e-12 * b.abs().max(1.0));
@@ -571,7 +571,7 @@ fn safety_interval_probabilities() {
     // trapezoid error of the grid (spacing 0.02): about 1.6e-5
     assert!((exact_grid.probability(-1.0, 1.0).unwrap() - exact).abs() < 1e-4);
     assert!((exact_grid.probability(-100.0, 100.0).unwrap() - 1.0).abs() < 1e-12);
-    let h = HistogramDensity::from_samples(&xs, -5.0, 5.0, 50).unwrap();
+    let h = Histogram::from_samples(&xs, -5.0, 5.0, 50).unwrap();
     let ph = h.probability(-1.0, 1.0).unwrap();
     assert!((ph - p.fraction()).abs() < 1e-12); // ±1 are bin edges: the count itself
 }
@@ -903,7 +903,7 @@ fn bad_input_is_a_named_error() {
         Err(Error::Config(ConfigError::EmptyInterval { .. }))
     ));
     assert!(matches!(
-        HistogramDensity::from_samples(&[1.0], 0.0, 2.0, 0),
+        Histogram::from_samples(&[1.0], 0.0, 2.0, 0),
         Err(Error::Config(ConfigError::TooFew { name: "bins", .. }))
     ));
     assert!(matches!(
@@ -1093,11 +1093,11 @@ proptest! {
                 }
             }
         }
-        if let Ok(hd) = HistogramDensity::from_samples(&xs, a, b, bins) {
+        if let Ok(hd) = Histogram::from_samples(&xs, a, b, bins) {
             let _ = hd.probability(h, b);
             let _ = hd.renormalised();
         }
-        let _ = HistogramDensity2d::from_pairs(&pairs, (a, b, bins), (-1.0, 1.0, 3)).map(|d| d.marginal_y());
+        let _ = Histogram2d::from_pairs(&pairs, (a, b, bins), (-1.0, 1.0, 3)).map(|d| d.marginal_y());
         let _ = quantile(&xs, h);
         let _ = Boxplot::from_samples(&xs);
         let _ = center_distance(&xs, &ys);

@@ -6,10 +6,12 @@
 use core::fmt::Debug;
 
 use geardyn::analysis::{
-    Bandwidth, Bandwidth2d, Benettin, Density1d, Density2d, HistogramDensity, HistogramDensity2d,
-    Kde1d, Kde2d, MomentEstimate, MomentSeries, Section, UniformGrid,
+    Bandwidth, Bandwidth2d, Benettin, Density1d, Density2d, Kde1d, Kde2d, MomentEstimate,
+    MomentSeries, Section, UniformGrid,
 };
-use geardyn::ensemble::{Bins, Bins2d, Ensemble, EnsembleConfig, NonFinitePolicy, SavePaths};
+use geardyn::ensemble::{
+    Bins, Bins2d, Ensemble, EnsembleConfig, Histogram, Histogram2d, NonFinitePolicy, SavePaths,
+};
 use geardyn::excitation::{Constant, FourierSeries, Harmonic, WhiteNoise};
 use geardyn::integrate::sde::Sra1;
 use geardyn::integrate::{Rk4, Stepper, TimeGrid, Trajectory};
@@ -278,42 +280,27 @@ fn grids_and_densities() {
 
 #[test]
 fn histogram_densities_and_bins() {
-    let h = HistogramDensity::from_samples(&[0.1, 0.2, 0.6, 0.7, 0.8, 3.0], 0.0, 1.0, 4).unwrap();
+    let h = Histogram::from_samples(&[0.1, 0.2, 0.6, 0.7, 0.8, 3.0], 0.0, 1.0, 4).unwrap();
     let back = round_trip(&h);
     assert_eq!(back.density(), h.density());
     refused(
         &h,
-        set("/total", json!(4)),
-        "invalid histogram density: the bin counts sum to 5, more than the total 4",
+        set("/high", json!(-1.0)),
+        "invalid shard: empty or reversed time interval [0, -1]",
     );
     refused(
         &h,
-        set("/total", json!(0)),
-        "count `samples` must be at least 1",
-    );
-    refused(
-        &h,
-        set("/counts", json!([1, 1])),
-        "`counts` has length 2, expected 4",
-    );
-    refused(
-        &h,
-        set("/bins/n", json!(0)),
-        "invalid bins: count `bins` must be at least 1",
+        set("/counts", json!([])),
+        "invalid shard: count `bins` must be at least 1",
     );
 
     let pairs = [(0.1, 0.1), (0.6, 0.9), (0.7, 0.2), (2.0, 0.0)];
-    let h2 = HistogramDensity2d::from_pairs(&pairs, (0.0, 1.0, 2), (0.0, 1.0, 3)).unwrap();
+    let h2 = Histogram2d::from_pairs(&pairs, (0.0, 1.0, 2), (0.0, 1.0, 3)).unwrap();
     round_trip(&h2);
     refused(
         &h2,
-        set("/total", json!(2)),
-        "the bin counts sum to 3, more than the total 2",
-    );
-    refused(
-        &h2,
-        set("/bins/y/n", json!(2)),
-        "`counts` has length 6, expected 4",
+        set("/counts", json!([1, 1])),
+        "the number of 2-D histogram cells is 2, expected 6",
     );
 
     let b = Bins::new(-1.0, 1.0, 8).unwrap();

@@ -13,8 +13,9 @@
 //! a stationary Gaussian process with `E ẋ = 0` and `x`, `ẋ` independent it is
 //! `ν⁺(b) = σ_v / (2π σ_x) · exp(−(b − μ_x)² / (2σ_x²))`.
 
-use crate::analysis::{Density2d, HistogramDensity2d, Kde2d, KDE_CUTOFF};
+use crate::analysis::{Density2d, Kde2d, KDE_CUTOFF};
 use crate::check;
+use crate::ensemble::Histogram2d;
 use crate::error::{ConfigError, Error, Result};
 use crate::pi::{BivariateNormal, Density};
 use crate::special::normal_cdf;
@@ -209,7 +210,7 @@ impl CrossingRate for Kde2d {
     }
 }
 
-impl HistogramDensity2d {
+impl Histogram2d {
     fn rice(&self, level: f64, up: bool) -> Result<f64> {
         check::finite("level", level)?;
         let (bx, by) = (self.bins().x(), self.bins().y());
@@ -238,11 +239,10 @@ impl HistogramDensity2d {
     }
 }
 
-impl CrossingRate for HistogramDensity2d {
+impl CrossingRate for Histogram2d {
     /// Exact for the histogram (piecewise constant): the cell row that holds `b`, each
     /// cell's density times `∫ v⁺ dv` over its `y` interval; `y` is the velocity of `x`.
-    /// An ensemble's [`crate::ensemble::Histogram2d`] of `(δ, δ̇)` gives the rate through
-    /// [`HistogramDensity2d::from_histogram`].
+    /// An ensemble's [`Histogram2d`] of `(δ, δ̇)` gives the rate directly.
     fn upcrossing_rate(&self, level: f64) -> Result<f64> {
         self.rice(level, true)
     }
@@ -445,7 +445,7 @@ mod tests {
             (0.2, -0.5),
             (0.2, 1.5),
         ];
-        let h = HistogramDensity2d::from_pairs(&pairs, (0.0, 1.0, 2), (-1.0, 2.0, 3)).unwrap();
+        let h = Histogram2d::from_pairs(&pairs, (0.0, 1.0, 2), (-1.0, 2.0, 3)).unwrap();
         // density per cell = count / (8 · 0.5 · 1); ∫ v⁺ over [0, 1) is 1/2, over [1, 2) 3/2
         let d = |k: f64| k / 4.0;
         let up = d(2.0) * 0.5 + d(1.0) * 1.5;

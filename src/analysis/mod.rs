@@ -11,7 +11,7 @@
 //! | concept | items | thesis |
 //! |---|---|---|
 //! | moments with standard errors | [`MomentEstimate`], [`MomentSeries`] | Figs. 2.8, 3.3–3.7 |
-//! | PDFs: histograms, Gaussian KDE (1-D, 2-D), marginals | [`HistogramDensity`], [`HistogramDensity2d`], [`Kde1d`], [`Kde2d`], [`Density1d`], [`Density2d`] | Figs. 2.9–2.12, 2.18–2.20 |
+//! | PDFs: histograms, Gaussian KDE (1-D, 2-D), marginals | [`Histogram`](crate::ensemble::Histogram), [`Histogram2d`](crate::ensemble::Histogram2d), [`Kde1d`], [`Kde2d`], [`Density1d`], [`Density2d`] | Figs. 2.9–2.12, 2.18–2.20 |
 //! | phase portraits, Poincaré sections | [`phase_portrait`], [`Stroboscopic`], [`Hyperplane`], [`Section`] | Figs. 2.13–2.15 |
 //! | center distance, boxplots | [`center_distance`], [`CenterDistance`], [`Boxplot`], [`quantile`], [`fraction_above`] | Eq. 2.23, Figs. 2.16–2.17 |
 //! | transient duration | [`Settling`], [`TransientDuration`] | Section 1.1.3 |
@@ -48,8 +48,7 @@ pub use center::{
 };
 pub use crossing::{poisson_survival, poisson_survival_series, CrossingRate};
 pub use density::{
-    Bandwidth, Bandwidth2d, Density1d, Density2d, HistogramDensity, HistogramDensity2d, Kde1d,
-    Kde2d, UniformGrid, KDE_CUTOFF,
+    Bandwidth, Bandwidth2d, Density1d, Density2d, Kde1d, Kde2d, UniformGrid, KDE_CUTOFF,
 };
 pub use lyapunov::{Benettin, LyapunovEstimate, LyapunovMethod};
 pub use metrics::{

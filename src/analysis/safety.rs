@@ -96,7 +96,7 @@ impl Proportion {
 /// its binomial standard error — Table 2.5 (e.g. `δ ∈ [0.04, 0.055]` mm).
 ///
 /// From a density on a grid, [`Density1d::probability`](super::Density1d::probability)
-/// and [`HistogramDensity::probability`](super::HistogramDensity::probability) integrate
+/// and [`Histogram::probability`](crate::ensemble::Histogram::probability) integrate
 /// it instead.
 ///
 /// # Errors

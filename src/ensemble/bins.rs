@@ -1,6 +1,6 @@
-//! Equal-width bins, 1-D and 2-D: the binning, centres, edges and densities shared by the
-//! ensemble's streaming histograms ([`super::Histogram`], [`super::Histogram2d`]) and the
-//! analysis densities (`analysis::HistogramDensity`, `analysis::HistogramDensity2d`).
+//! Equal-width bins, 1-D and 2-D: the binning, centres, edges and densities of the
+//! histograms ([`super::Histogram`], [`super::Histogram2d`]) and of the densities of a
+//! quantile sketch ([`super::BinnedPdf`]).
 
 use crate::check;
 use crate::error::{ConfigError, Error, Result};

@@ -56,6 +56,7 @@ pub use reduce::{Control, Every, Exceedance, PathOutputs, Progress, Reduction};
 pub use runner::{Ensemble, EnsembleConfig, EnsembleResult, NonFinitePolicy, SavePaths, SavedPath};
 pub use sketch::{QuantileSketch, SketchPdf};
 pub use splitting::{RareEvent, Splitting};
+pub(crate) use stats::check_pairs;
 pub use stats::{EnsembleStats, Fingerprint, Histogram, Histogram2d};
 pub use summary::Summary;
 

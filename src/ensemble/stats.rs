@@ -16,6 +16,7 @@ mod tests;
 #[cfg(feature = "serde")]
 mod validate;
 
+pub(crate) use histogram::check_pairs;
 pub use histogram::{Histogram, Histogram2d};
 
 /// A 1-D histogram request: observable index, range and number of bins.

@@ -3,9 +3,8 @@
 
 use std::time::Instant;
 
-use crate::analysis::HistogramDensity;
 use crate::check;
-use crate::ensemble::{Ensemble, EnsembleConfig, EnsembleStats};
+use crate::ensemble::{Ensemble, EnsembleConfig, EnsembleStats, Histogram};
 use crate::error::{ConfigError, DataError, Error, Result};
 use crate::integrate::sde::SdeScheme;
 use crate::limits::MAX_BINS;
@@ -82,7 +81,7 @@ pub struct PdfRun {
     /// The statistics of the main run (histogram `h` is the `h`-th observable asked for).
     pub stats: EnsembleStats,
     /// The PDF of each observable at the PDF time, in the order asked for.
-    pub pdfs: Vec<HistogramDensity>,
+    pub pdfs: Vec<Histogram>,
     /// Wall-clock seconds of the pilot and the main run.
     pub seconds: f64,
 }
@@ -224,7 +223,7 @@ impl PdfEnsemble {
     /// # Errors
     ///
     /// Those of [`Ensemble::run`] ([`ConfigError::IndexOutOfRange`] for an observable the
-    /// system does not have), and of [`HistogramDensity::from_histogram`].
+    /// system does not have).
     pub fn run<S, Sch, const N: usize, const M: usize>(
         &self,
         system: &S,
@@ -292,8 +291,8 @@ impl PdfEnsemble {
     fn reduce(&self, value: f64, ranges: Vec<(f64, f64)>, stats: EnsembleStats) -> Result<PdfRun> {
         let i = output_index(stats.grid(), self.time)?;
         let pdfs = (0..self.observables.len())
-            .map(|h| HistogramDensity::from_histogram(stats.histogram(h, i)))
-            .collect::<Result<_>>()?;
+            .map(|h| stats.histogram(h, i).clone())
+            .collect();
         Ok(PdfRun {
             value,
             ranges,

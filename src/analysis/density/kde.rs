@@ -7,8 +7,8 @@ use crate::error::Result;
 use crate::limits::MAX_GRID_NODES;
 
 use super::super::{check_samples, check_samples_min, quantile_sorted, sorted};
-use super::histogram::check_pairs;
 use super::*;
+use crate::ensemble::check_pairs;
 
 /// The kernel of [`Kde1d`] and [`Kde2d`] is cut off at this many bandwidths.
 ///

@@ -1,11 +1,9 @@
 //! The stored forms of the densities and estimators, each read back through its
 //! constructor: a grid through [`UniformGrid::new`], a density through
-//! [`Density1d::new`] / [`Density2d::new`], a histogram density through the checks of its
-//! counts (the densities are recomputed from them), a KDE through the checks of its
+//! [`Density1d::new`] / [`Density2d::new`], a KDE through the checks of its
 //! samples and bandwidth (with the samples as they were kept: sorted).
 
 use super::*;
-use crate::ensemble::{Bins, Bins2d};
 use crate::error::{DataError, Error, Result};
 use crate::serde_io::constructed_deserialize;
 
@@ -37,25 +35,6 @@ pub(super) struct RawDensity2d {
 constructed_deserialize!(Density2d, RawDensity2d, "density", |r| Density2d::new(
     r.x, r.y, r.values
 ));
-
-#[derive(serde::Deserialize)]
-pub(super) struct RawCounts<B> {
-    bins: B,
-    counts: Vec<u64>,
-    total: u64,
-}
-constructed_deserialize!(
-    HistogramDensity,
-    RawCounts<Bins>,
-    "histogram density",
-    |r| HistogramDensity::from_counts(r.bins, r.counts, r.total)
-);
-constructed_deserialize!(
-    HistogramDensity2d,
-    RawCounts<Bins2d>,
-    "histogram density",
-    |r| HistogramDensity2d::from_counts(r.bins, r.counts, r.total)
-);
 
 /// `xs` sorted (as [`sorted`] keeps samples), else [`DataError::NotSorted`].
 fn check_sorted(name: &'static str, xs: impl Iterator<Item = f64>) -> Result<()> {

@@ -1,11 +1,26 @@
-//! Fixed-bin histograms in one and two dimensions.
+//! Fixed-bin histograms in one and two dimensions: the ensemble's accumulators and the
+//! normalised histogram densities of samples.
 
-use crate::error::{MergeError, Result};
+use crate::check;
+use crate::error::{ConfigError, Error, MergeError, Result};
 
 use super::super::bins::{Bins, Bins2d};
 use super::super::moments::add_counts;
+/// Pairs: at least one, each coordinate finite (`samples`).
+pub(crate) fn check_pairs(pairs: &[(f64, f64)]) -> Result<()> {
+    check::at_least("samples", pairs.len(), 1)?;
+    for &(a, b) in pairs {
+        check::finite("samples", a)?;
+        check::finite("samples", b)?;
+    }
+    Ok(())
+}
+
 /// A fixed-bin histogram on `[low, high)` with `bins` bins, plus under- and overflow
-/// counts (and a count of NaN samples, which fall in no bin).
+/// counts (and a count of NaN samples, which fall in no bin), and the density it estimates:
+/// `count / (total · width)` per bin, so that `Σ density · width` is the fraction of the
+/// samples inside the range (1 when the range covers every sample;
+/// [`Histogram::renormalised`] makes it 1 over the range).
 ///
 /// ```
 /// use geardyn::ensemble::Histogram;
@@ -22,6 +37,12 @@ use super::super::moments::add_counts;
 /// h.merge(&other)?;
 /// assert_eq!(h.counts(), [1, 2, 1, 1]);
 /// assert!(h.merge(&Histogram::new(0.0, 2.0, 4)?).is_err()); // other bins
+///
+/// // the normalised histogram of samples (the last bin takes `x = high`)
+/// let p = Histogram::from_samples(&[0.1, 0.2, 0.6, 0.7, 0.8], 0.0, 1.0, 2)?;
+/// assert_eq!(p.density(), [0.8, 1.2]);
+/// assert!((p.integral() - 1.0).abs() < 1e-15);
+/// assert!((p.probability(0.25, 0.75)? - 0.5).abs() < 1e-15); // 0.8·0.25 + 1.2·0.25
 /// # Ok::<(), geardyn::Error>(())
 /// ```
 #[derive(Debug, Clone, PartialEq)]
@@ -52,6 +73,27 @@ impl Histogram {
     pub fn new(low: f64, high: f64, bins: usize) -> Result<Self> {
         let b = Bins::new(low, high, bins)?;
         Ok(Self::empty(b))
+    }
+    /// Histogram of `samples` with `bins` equal bins on `[low, high)`, the last bin also
+    /// taking `x = high` ([`Bins::index_closed`]); samples below `low` count as underflow,
+    /// those above `high` as overflow.
+    ///
+    /// # Errors
+    ///
+    /// [`ConfigError::TooFew`] (`samples` empty, `bins` zero), [`ConfigError::NotFinite`]
+    /// (`samples`), those of [`Histogram::new`] for a bad range.
+    pub fn from_samples(samples: &[f64], low: f64, high: f64, bins: usize) -> Result<Self> {
+        check::samples("samples", samples)?;
+        let b = Bins::new(low, high, bins)?;
+        let mut h = Self::empty(b);
+        for &x in samples {
+            match b.index_closed(x) {
+                Some(i) => h.counts[i] += 1,
+                None if x < low => h.underflow += 1,
+                None => h.overflow += 1,
+            }
+        }
+        Ok(h)
     }
     fn empty(b: Bins) -> Self {
         let (low, high) = b.range();
@@ -123,7 +165,8 @@ impl Histogram {
     pub fn overflow(&self) -> u64 {
         self.overflow
     }
-    /// NaN samples.
+    /// Samples in no bin that are neither below nor above the range: NaN samples (and, in
+    /// a marginal of a [`Histogram2d`], the pairs outside its rectangle).
     pub fn nan(&self) -> u64 {
         self.nan
     }
@@ -143,10 +186,63 @@ impl Histogram {
     pub fn centers(&self) -> Vec<f64> {
         self.bins().centers()
     }
+    /// Bin edges (`bins + 1` values, [`Bins::edges`]).
+    pub fn edges(&self) -> Vec<f64> {
+        self.bins().edges()
+    }
     /// The density estimate per bin: `count / (total · width)` (integrates to the fraction
-    /// of samples inside the range; [`Bins::density`]).
+    /// of samples inside the range; [`Bins::density`]; NaN without samples).
     pub fn density(&self) -> Vec<f64> {
         self.bins().density(&self.counts, self.total())
+    }
+    /// `Σ density · width`: the fraction of the samples inside the range.
+    pub fn integral(&self) -> f64 {
+        self.density().iter().sum::<f64>() * self.width()
+    }
+    /// `∫_a^b` of the piecewise-constant density (bins partly inside count by overlap).
+    ///
+    /// # Errors
+    ///
+    /// [`ConfigError::NotFinite`] for a non-finite bound, [`ConfigError::EmptyInterval`] if
+    /// `b <= a`.
+    pub fn probability(&self, a: f64, b: f64) -> Result<f64> {
+        check::interval(a, b)?;
+        let edges = self.edges();
+        Ok(self
+            .density()
+            .iter()
+            .enumerate()
+            .map(|(i, &d)| {
+                let s = a.max(edges[i]);
+                let e = b.min(edges[i + 1]);
+                if e > s {
+                    d * (e - s)
+                } else {
+                    0.0
+                }
+            })
+            .sum())
+    }
+    /// The same bins with the samples inside the range only (under- and overflow and NaN
+    /// counts dropped): a density of integral 1.
+    ///
+    /// # Errors
+    ///
+    /// [`ConfigError::TooFew`] (`samples`) if no sample lies inside the range.
+    pub fn renormalised(&self) -> Result<Self> {
+        if self.counts.iter().all(|&c| c == 0) {
+            return Err(Error::Config(ConfigError::TooFew {
+                name: "samples",
+                value: 0,
+                min: 1,
+            }));
+        }
+        Ok(Self {
+            underflow: 0,
+            overflow: 0,
+            nan: 0,
+            ..self.clone()
+        })
     }
 }
 
@@ -163,6 +259,13 @@ impl Histogram {
 /// assert_eq!(h.counts(), [1, 0, 1, 2]);
 /// assert_eq!((h.outside(), h.total()), (1, 5));
 /// assert_eq!(h.density()[3], 2.0 / (5.0 * 0.25));
+/// assert_eq!(h.marginal_x().counts(), [1, 3]); // the pair outside counts in the total
+/// assert_eq!(Histogram2d::from_pairs(&[(0.2, 0.2), (2.0, 0.5)], (0.0, 1.0, 2), (0.0, 1.0, 2))?, {
+///     let mut g = Histogram2d::new((0.0, 1.0, 2), (0.0, 1.0, 2))?;
+///     g.push(0.2, 0.2);
+///     g.push(2.0, 0.5);
+///     g
+/// });
 /// # Ok::<(), geardyn::Error>(())
 /// ```
 #[derive(Debug, Clone, PartialEq)]
@@ -194,6 +297,30 @@ impl Histogram2d {
             counts: vec![0; b.len()],
             outside: 0,
         })
+    }
+    /// Histogram of the pairs `(x, y)` on `[x.0, x.1) × [y.0, y.1)` with `x.2 × y.2` cells
+    /// (upper edges inclusive, [`Bins2d::index_closed`]); pairs outside count as
+    /// [`Histogram2d::outside`].
+    ///
+    /// # Errors
+    ///
+    /// [`ConfigError::TooFew`] for no pairs, [`ConfigError::NotFinite`] (`samples`) for a
+    /// non-finite coordinate, those of [`Histogram2d::new`] for bad axes.
+    pub fn from_pairs(
+        pairs: &[(f64, f64)],
+        x: (f64, f64, usize),
+        y: (f64, f64, usize),
+    ) -> Result<Self> {
+        check_pairs(pairs)?;
+        let mut h = Self::new(x, y)?;
+        let bins = h.bins();
+        for &(a, b) in pairs {
+            match bins.index_closed(a, b) {
+                Some(k) => h.counts[k] += 1,
+                None => h.outside += 1,
+            }
+        }
+        Ok(h)
     }
     /// Its cells.
     #[inline]
@@ -259,8 +386,35 @@ impl Histogram2d {
     pub fn centers(&self) -> (Vec<f64>, Vec<f64>) {
         self.bins().centers()
     }
+    /// Cell widths `(wx, wy)`.
+    pub fn widths(&self) -> (f64, f64) {
+        self.bins().widths()
+    }
     /// Density per cell: `count / (total · cell area)` ([`Bins2d::density`]).
     pub fn density(&self) -> Vec<f64> {
         self.bins().density(&self.counts, self.total())
+    }
+    /// `Σ density · cell area`: the fraction of the pairs inside.
+    pub fn integral(&self) -> f64 {
+        self.counts.iter().sum::<u64>() as f64 / self.total() as f64
+    }
+    /// The marginal histogram of x: the counts summed over y; the pairs outside the
+    /// rectangle count in its total as samples in no bin ([`Histogram::nan`]), so that
+    /// its density is the 2-D density integrated over y.
+    pub fn marginal_x(&self) -> Histogram {
+        let (counts, _) = self.bins().marginals(&self.counts);
+        self.marginal(&self.x, counts)
+    }
+    /// The marginal histogram of y (as [`Histogram2d::marginal_x`]).
+    pub fn marginal_y(&self) -> Histogram {
+        let (_, counts) = self.bins().marginals(&self.counts);
+        self.marginal(&self.y, counts)
+    }
+    fn marginal(&self, axis: &Histogram, counts: Vec<u64>) -> Histogram {
+        Histogram {
+            counts,
+            nan: self.outside,
+            ..axis.clone()
+        }
     }
 }
