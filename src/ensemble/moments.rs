@@ -328,10 +328,23 @@ impl Moments {
 #[cfg(feature = "serde")]
 validated_serde!(Moments, "shard");
 
-/// The sum of `counts`, if it stays within [`MAX_COUNT`].
+/// The counts of an accumulator read back, `what` (e.g. `histogram total`): their sum
+/// stays within [`MAX_COUNT`], else [`MergeError::CountTooLarge`] with the exact sum.
 #[cfg(feature = "serde")]
-pub(crate) fn checked_total(counts: impl IntoIterator<Item = u64>) -> Option<u64> {
-    counts
-        .into_iter()
-        .try_fold(0u64, |a, c| a.checked_add(c).filter(|&s| s <= MAX_COUNT))
+pub(crate) fn check_total<'a>(
+    what: &'static str,
+    counts: impl Iterator<Item = &'a u64> + Clone,
+) -> Result<()> {
+    let total = counts
+        .clone()
+        .try_fold(0u64, |a, &c| a.checked_add(c).filter(|&s| s <= MAX_COUNT));
+    if total.is_none() {
+        return Err(MergeError::CountTooLarge {
+            what,
+            count: counts.map(|&c| u128::from(c)).sum(),
+            limit: MAX_COUNT,
+        }
+        .into());
+    }
+    Ok(())
 }

@@ -131,8 +131,15 @@ impl Store {
 /// density 0. Samples equal to zero are a point mass, not in the densities: their
 /// fraction is [`SketchPdf::zeros`]. The densities integrate to the fraction of finite
 /// samples that are not zero.
+///
+/// With the `serde` feature it is read back only if it has one edge more than densities
+/// (none without densities), edges increasing, densities `>= 0` and `zeros` in `[0, 1]`.
 #[derive(Debug, Clone, PartialEq, Default)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(remote = "Self")
+)]
 pub struct SketchPdf {
     pub(crate) edges: Vec<f64>,
     /// Infinite for a bucket so deep in the subnormal range that its edges round equal.
@@ -141,7 +148,38 @@ pub struct SketchPdf {
     pub(crate) zeros: f64,
 }
 
+#[cfg(feature = "serde")]
+validated_serde!(SketchPdf, "sketch pdf");
+
 impl SketchPdf {
+    /// The invariants of a density the library makes (checked on reading, alone or in a
+    /// [`Summary`](super::Summary)).
+    pub(crate) fn validate(&self) -> Result<()> {
+        use crate::error::DataError;
+        let edges = if self.density.is_empty() {
+            0
+        } else {
+            self.density.len() + 1
+        };
+        if self.edges.len() != edges {
+            return Err(DataError::LengthMismatch {
+                what: "pdf edges",
+                expected: edges,
+                got: self.edges.len(),
+            }
+            .into());
+        }
+        super::summary::increasing("pdf edges", &self.edges, false)?;
+        let bad =
+            |what: &'static str, value: f64| Err(DataError::Inadmissible { what, value }.into());
+        if let Some(&d) = self.density.iter().find(|&&d| !(d >= 0.0)) {
+            return bad("pdf density", d);
+        }
+        if !(0.0..=1.0).contains(&self.zeros) {
+            return bad("pdf zeros", self.zeros);
+        }
+        Ok(())
+    }
     /// The bin edges (one more than the densities; empty without non-zero samples).
     pub fn edges(&self) -> &[f64] {
         &self.edges
@@ -480,20 +518,7 @@ impl QuantileSketch {
             }
         }
         let counts = self.positive.counts.iter().chain(&self.negative.counts);
-        let all = counts.copied().chain([self.zero, self.non_finite]);
-        if super::moments::checked_total(all).is_none() {
-            let counts = self.positive.counts.iter().chain(&self.negative.counts);
-            return Err(MergeError::CountTooLarge {
-                what: "sketch total",
-                count: counts
-                    .chain([&self.zero, &self.non_finite])
-                    .map(|&c| u128::from(c))
-                    .sum(),
-                limit: super::moments::MAX_COUNT,
-            }
-            .into());
-        }
-        Ok(())
+        super::moments::check_total("sketch total", counts.chain([&self.zero, &self.non_finite]))
     }
 }
 

@@ -213,41 +213,45 @@ pub(crate) fn check_sizes(
     specs_2d: &[Histogram2dSpec],
     quantile_specs: &[QuantileSpec],
 ) -> Result<()> {
+    let at_most = |name: &'static str, value: u128, limit: usize| {
+        if value > limit as u128 {
+            return Err(Error::Config(ConfigError::TooLarge {
+                name,
+                value,
+                limit: limit as u128,
+            }));
+        }
+        Ok(())
+    };
     // output times × (4 sums per moment + one per pair)
     let per_time = (4 * no as u128).saturating_add(pairs(no) as u128);
     let sums = (nt as u128).saturating_mul(per_time);
-    if sums > MAX_STATISTICS as u128 {
-        return Err(Error::Config(ConfigError::TooLarge {
-            name: "output times × (4 × observables + observable pairs)",
-            value: sums,
-            limit: MAX_STATISTICS as u128,
-        }));
-    }
+    at_most(
+        "output times × (4 × observables + observable pairs)",
+        sums,
+        MAX_STATISTICS,
+    )?;
     let bins = specs
         .iter()
         .map(|s| s.bins as u128)
         .chain(specs_2d.iter().map(|s| s.x.bins as u128 * s.y.bins as u128))
         .fold(0u128, u128::saturating_add);
     let counts = (nt as u128).saturating_mul(bins);
-    if counts > MAX_HISTOGRAM_COUNTS as u128 {
-        return Err(Error::Config(ConfigError::TooLarge {
-            name: "output times × histogram bins",
-            value: counts,
-            limit: MAX_HISTOGRAM_COUNTS as u128,
-        }));
-    }
+    at_most(
+        "output times × histogram bins",
+        counts,
+        MAX_HISTOGRAM_COUNTS,
+    )?;
     // every sketch at its cap: 2 stores of MAX_SKETCH_BUCKETS
     let cap = 2 * crate::limits::MAX_SKETCH_BUCKETS as u128;
     let buckets = (nt as u128)
         .saturating_mul(quantile_specs.len() as u128)
         .saturating_mul(cap);
-    if counts.saturating_add(buckets) > MAX_HISTOGRAM_COUNTS as u128 {
-        return Err(Error::Config(ConfigError::TooLarge {
-            name: "output times × (histogram bins + 2 × sketch buckets per quantile sketch)",
-            value: counts.saturating_add(buckets),
-            limit: MAX_HISTOGRAM_COUNTS as u128,
-        }));
-    }
+    at_most(
+        "output times × (histogram bins + 2 × sketch buckets per quantile sketch)",
+        counts.saturating_add(buckets),
+        MAX_HISTOGRAM_COUNTS,
+    )?;
     Ok(())
 }
 

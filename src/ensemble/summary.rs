@@ -250,27 +250,7 @@ impl Summary {
         if !none {
             increasing("quantiles", &self.quantiles, false)?;
         }
-        let pdf = &self.pdf;
-        let edges = if pdf.density.is_empty() {
-            0
-        } else {
-            pdf.density.len() + 1
-        };
-        if pdf.edges.len() != edges {
-            return Err(DataError::LengthMismatch {
-                what: "pdf edges",
-                expected: edges,
-                got: pdf.edges.len(),
-            }
-            .into());
-        }
-        increasing("pdf edges", &pdf.edges, false)?;
-        if let Some(&d) = pdf.density.iter().find(|&&d| !(d >= 0.0)) {
-            return bad("pdf density", d);
-        }
-        if !(0.0..=1.0).contains(&pdf.zeros) {
-            return bad("pdf zeros", pdf.zeros);
-        }
+        self.pdf.validate()?;
         self.binned.as_ref().map_or(Ok(()), BinnedPdf::validate)
     }
 
@@ -377,7 +357,7 @@ impl Summary {
 }
 
 /// `xs` increasing (strictly if `strict`), no NaN.
-fn increasing(what: &'static str, xs: &[f64], strict: bool) -> Result<()> {
+pub(super) fn increasing(what: &'static str, xs: &[f64], strict: bool) -> Result<()> {
     let ok = |a: f64, b: f64| if strict { b > a } else { b >= a };
     if let Some(i) = (0..xs.len()).find(|&i| xs[i].is_nan() || (i > 0 && !ok(xs[i - 1], xs[i]))) {
         return Err(DataError::NotIncreasing {

@@ -4,7 +4,7 @@ use crate::error::{MergeError, Result};
 use crate::serde_io::validated_serde;
 
 use super::super::bins::{Bins, Bins2d};
-use super::super::moments::{checked_total, MAX_COUNT};
+use super::super::moments::check_total;
 use super::super::sketch::QuantileSketch;
 use super::{
     check_sizes, pairs, EnsembleStats, Histogram, Histogram2d, HistogramSpec, QuantileSpec,
@@ -14,21 +14,8 @@ impl Histogram {
     /// The invariants of a histogram the library writes (checked on reading).
     fn validate(&self) -> Result<()> {
         Bins::new(self.low, self.high, self.counts.len())?;
-        let all = self.counts.iter().copied();
-        if checked_total(all.chain([self.underflow, self.overflow, self.nan])).is_none() {
-            return Err(MergeError::CountTooLarge {
-                what: "histogram total",
-                count: (self
-                    .counts
-                    .iter()
-                    .chain([&self.underflow, &self.overflow, &self.nan]))
-                .map(|&c| u128::from(c))
-                .sum(),
-                limit: MAX_COUNT,
-            }
-            .into());
-        }
-        Ok(())
+        let outside = [&self.underflow, &self.overflow, &self.nan];
+        check_total("histogram total", self.counts.iter().chain(outside))
     }
 }
 
@@ -56,20 +43,10 @@ impl Histogram2d {
             }
             .into());
         }
-        if checked_total(self.counts.iter().copied().chain([self.outside])).is_none() {
-            return Err(MergeError::CountTooLarge {
-                what: "2-D histogram total",
-                count: self
-                    .counts
-                    .iter()
-                    .chain([&self.outside])
-                    .map(|&c| u128::from(c))
-                    .sum(),
-                limit: MAX_COUNT,
-            }
-            .into());
-        }
-        Ok(())
+        check_total(
+            "2-D histogram total",
+            self.counts.iter().chain([&self.outside]),
+        )
     }
 }
 

@@ -287,18 +287,12 @@ impl Density {
     /// # Ok::<(), geardyn::Error>(())
     /// ```
     pub fn marginal_x_at(&self, xs: &[f64]) -> Vec<f64> {
-        let m = self.marginal_x();
-        xs.iter()
-            .map(|&x| interpolate(self.grid.x(0), self.grid.dx(), &m, x))
-            .collect()
+        interpolate_at(self.grid.x(0), self.grid.dx(), &self.marginal_x(), xs)
     }
     /// The marginal density of `ẋ` ([`Density::marginal_v`]) at the points `vs`, by
     /// linear interpolation between the nodes; zero outside the grid.
     pub fn marginal_v_at(&self, vs: &[f64]) -> Vec<f64> {
-        let m = self.marginal_v();
-        vs.iter()
-            .map(|&v| interpolate(self.grid.v(0), self.grid.dv(), &m, v))
-            .collect()
+        interpolate_at(self.grid.v(0), self.grid.dv(), &self.marginal_v(), vs)
     }
     /// `(E x, E ẋ)`.
     pub fn mean(&self) -> State<2> {
@@ -355,6 +349,11 @@ fn interpolate(lo: f64, h: f64, f: &[f64], x: f64) -> f64 {
     let i = (u.floor() as usize).min(f.len() - 2);
     let t = u - i as f64;
     (1.0 - t) * f[i] + t * f[i + 1]
+}
+
+/// [`interpolate`] at each of `xs`.
+fn interpolate_at(lo: f64, h: f64, f: &[f64], xs: &[f64]) -> Vec<f64> {
+    xs.iter().map(|&x| interpolate(lo, h, f, x)).collect()
 }
 
 /// How far from 1 the mass `Σ p Δx Δẋ` of a density read back may be: normalised
