@@ -66,8 +66,7 @@ pub fn jackknife<const K: usize, F>(
 where
     F: FnMut(Option<usize>) -> Result<[f64; K]>,
 {
-    crate::check::at_least("groups", groups, 2)?;
-    crate::check::size("jackknife groups", groups, MAX_JACKKNIFE_GROUPS)?;
+    check_group_count(groups)?;
     let full = statistic(None)?;
     let mut replicates = Vec::with_capacity(groups);
     for j in 0..groups {
@@ -110,8 +109,8 @@ where
 /// let config = EnsembleConfig::new(40, 0.0, &[0.002], 1e-5)?.seed(1);
 /// let ensemble = Ensemble::new(&ref1, Sra1, config);
 /// let (_, groups) = ensemble.run_with(GroupedMoments::new(10, 0, 0)?)?;
-/// assert_eq!(groups.all()?, *ensemble.run()?.stats().moments(0, 0));
-/// assert_eq!(groups.without(3)?.count(), 36);
+/// assert_eq!(groups.merged(None)?, *ensemble.run()?.stats().moments(0, 0));
+/// assert_eq!(groups.merged(Some(3))?.count(), 36);
 /// # Ok::<(), geardyn::Error>(())
 /// ```
 #[derive(Debug, Clone, PartialEq)]
@@ -130,6 +129,14 @@ pub struct GroupedMoments {
 crate::serde_io::validated_serde!(JackknifeEstimate, "jackknife estimate");
 #[cfg(feature = "serde")]
 crate::serde_io::validated_serde!(GroupedMoments, "grouped moments");
+
+/// A number of jackknife groups asked for: [`ConfigError::TooFew`] (`groups`) below 2,
+/// [`ConfigError::TooLarge`] (`jackknife groups`) above [`MAX_JACKKNIFE_GROUPS`].
+fn check_group_count(groups: usize) -> Result<()> {
+    crate::check::at_least("groups", groups, 2)?;
+    crate::check::size("jackknife groups", groups, MAX_JACKKNIFE_GROUPS)?;
+    Ok(())
+}
 
 #[cfg_attr(not(feature = "serde"), allow(dead_code))]
 /// `Error::Data` unless `groups` is a number of jackknife groups, `[2, MAX_JACKKNIFE_GROUPS]`.
@@ -181,8 +188,7 @@ impl GroupedMoments {
     /// [`ConfigError::TooFew`] (`groups`) below 2, [`ConfigError::TooLarge`] (`jackknife
     /// groups`) above [`MAX_JACKKNIFE_GROUPS`].
     pub fn new(groups: usize, output: usize, observable: usize) -> Result<Self> {
-        crate::check::at_least("groups", groups, 2)?;
-        crate::check::size("jackknife groups", groups, MAX_JACKKNIFE_GROUPS)?;
+        check_group_count(groups)?;
         Ok(Self {
             output,
             observable,
@@ -197,40 +203,16 @@ impl GroupedMoments {
     pub fn group(&self, j: usize) -> Option<&Moments> {
         self.groups.get(j)
     }
-    /// The moments of every path.
+    /// The moments of every group but `skip`: of every path with `None`, without group
+    /// `j` with `Some(j)` (the argument of a [`jackknife`] statistic).
     ///
     /// # Errors
     ///
+    /// [`ConfigError::IndexOutOfRange`] (`jackknife group`) for `Some(j)`, `j >= groups`,
     /// [`MergeError::CountOverflow`] if the counts overflow.
-    pub fn all(&self) -> Result<Moments> {
-        self.merged(None)
-    }
-    /// The moments without group `j`.
-    ///
-    /// # Errors
-    ///
-    /// [`ConfigError::IndexOutOfRange`] (`jackknife group`) for `j >= groups`,
-    /// [`MergeError::CountOverflow`] if the counts overflow.
-    pub fn without(&self, j: usize) -> Result<Moments> {
-        if j >= self.groups.len() {
-            return Err(Error::Config(ConfigError::IndexOutOfRange {
-                name: "jackknife group",
-                index: j,
-                len: self.groups.len(),
-            }));
-        }
-        self.merged(Some(j))
-    }
-    /// The moments of all groups but `skip` (all with `None`).
-    ///
-    /// # Errors
-    ///
-    /// As [`GroupedMoments::without`]; `Some(j)` out of range is refused.
     pub fn merged(&self, skip: Option<usize>) -> Result<Moments> {
         if let Some(j) = skip {
-            if j >= self.groups.len() {
-                return self.without(j);
-            }
+            crate::analysis::check_index("jackknife group", j, self.groups.len())?;
         }
         let mut m = Moments::default();
         for (_, g) in self
@@ -249,21 +231,8 @@ impl Reduction for GroupedMoments {
     fn check(&self, outputs: usize, observables: usize) -> Result<()> {
         // a deserialised value may hold any number of groups
         crate::check::at_least("groups", self.groups.len(), 2)?;
-        if self.output >= outputs {
-            return Err(Error::Config(ConfigError::IndexOutOfRange {
-                name: "output time",
-                index: self.output,
-                len: outputs,
-            }));
-        }
-        if self.observable >= observables {
-            return Err(Error::Config(ConfigError::IndexOutOfRange {
-                name: "observable",
-                index: self.observable,
-                len: observables,
-            }));
-        }
-        Ok(())
+        crate::analysis::check_index("output time", self.output, outputs)?;
+        crate::analysis::check_index("observable", self.observable, observables)
     }
     fn push_path(&mut self, path: &PathOutputs<'_>) {
         if self.groups.is_empty() {
@@ -386,7 +355,7 @@ mod tests {
             Err(Error::Config(ConfigError::NotFinite { .. }))
         ));
         let g = GroupedMoments::new(4, 0, 0).unwrap();
-        assert!(g.without(4).is_err());
+        assert!(g.merged(Some(4)).is_err());
         assert!(g.check(1, 1).is_ok());
         assert!(g.check(0, 1).is_err());
         assert!(g.check(1, 0).is_err());

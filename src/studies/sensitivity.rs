@@ -311,7 +311,7 @@ impl<'a> SensitivityTable<'a> {
         }
         let all: Vec<Vec<Moments>> = cells
             .iter()
-            .map(|row| row.iter().map(GroupedMoments::all).collect())
+            .map(|row| row.iter().map(|g| g.merged(None)).collect())
             .collect::<Result<_>>()?;
         let [kappa1, kappa2] = jackknife(self.groups, |skip| {
             let k = increase_rates(&std_table(&cells, skip)?)?;

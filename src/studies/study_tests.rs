@@ -65,7 +65,7 @@ fn sensitivity_table_of_a_linear_response() {
     assert!((table.kappa2.estimate - k2).abs() < 1e-12);
     assert!(table.kappa1.standard_error < 1e-12 && table.kappa2.standard_error < 1e-12);
     assert_eq!(table.kappa1.groups, 10);
-    assert_eq!(table.cells[0][0].all().unwrap().count(), paths);
+    assert_eq!(table.cells[0][0].merged(None).unwrap().count(), paths);
 }
 
 #[test]
