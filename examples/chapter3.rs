@@ -1038,7 +1038,7 @@ fn forms_tables(ctx: &mut Ctx, forms: &[Form], sd_det: (f64, f64)) -> Result<(),
         ctx.out.csv(
             &format!("fig3_6_pdf_delta_{stem}.csv"),
             &["delta_m", "density_1_m"],
-            &[&f.pdf.centers(), &&f.pdf.density()],
+            &[&f.pdf.centers(), &f.pdf.density()],
         )?;
         fig6.push(occupied(&f.label, &f.pdf, j));
         let (t, sdv, _) = std_series(&f.stats);
