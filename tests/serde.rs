@@ -218,7 +218,7 @@ fn grids_and_densities() {
     refused(
         &kde,
         set("/samples/0", json!(0.5)),
-        "invalid kernel density estimate: `samples` must be sorted; element 1 = -0.2",
+        "invalid kernel density estimate: `samples` must be non-decreasing; element 1 = -0.2",
     );
     refused(
         &kde,
@@ -252,7 +252,7 @@ fn grids_and_densities() {
     refused(
         &kde2,
         set("/pairs/0/0", json!(5.0)),
-        "`samples` must be sorted; element 1",
+        "`samples` must be non-decreasing; element 1",
     );
 
     let gy = UniformGrid::new(-3.0, 3.0, 31).unwrap();
@@ -500,7 +500,7 @@ fn ensemble_configurations() {
     refused(
         &config,
         set("/save", json!({"Indices": [3, 12, 12]})),
-        "path indices must be strictly increasing; element 2 = 12 is not",
+        "`saved path indices` must be strictly increasing; element 2 = 12 is not",
     );
     refused(
         &config,
