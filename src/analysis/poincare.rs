@@ -229,7 +229,7 @@ impl Stroboscopic {
     /// # Errors
     ///
     /// [`ConfigError::NotFinite`](crate::ConfigError::NotFinite) for a non-finite `t0` or last section time, those of
-    /// [`DormandPrince::new`] and [`DormandPrince::step`].
+    /// [`DormandPrince::new`] and [`Stepper::step`](crate::integrate::Stepper::step).
     pub fn section<S: System<N>, const N: usize>(
         &self,
         system: &S,
@@ -476,7 +476,7 @@ impl<const N: usize> Hyperplane<N> {
     ///
     /// # Errors
     ///
-    /// Those of [`DormandPrince::new`] and [`DormandPrince::step`].
+    /// Those of [`DormandPrince::new`] and [`Stepper::step`](crate::integrate::Stepper::step).
     pub fn section<S: System<N>>(
         &self,
         system: &S,
