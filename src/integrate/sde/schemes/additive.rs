@@ -22,23 +22,7 @@ pub(crate) fn euler_maruyama<S, P, const N: usize, const M: usize>(
     S: StochasticSystem<N, M>,
     P: Paths<N, M>,
 {
-    let t = stage_ends(t, h).0;
-    let c = system.coeffs(t);
-    let b = additive_diffusion(system, t, &c);
-    paths.each(h, false, |r: Regs<'_, P::Layout, N, M>| {
-        let (n, stride, xs, a, z, sh) = (r.n, r.stride, r.x, r.k1, r.z, r.sh);
-        P::Layout::drift(system, t, &c, xs, a, n, stride);
-        for i in 0..N {
-            let (x, a, bi) = (
-                &mut xs[i * stride..][..n],
-                &a[i * stride..][..n],
-                row(&b, i),
-            );
-            for p in 0..n {
-                x[p] += a[p] * h + dot_scaled(&bi, sh, &z, p);
-            }
-        }
-    });
+    euler_in_pieces([(0, N)], system, t, h, paths);
 }
 
 /// Symplectic Euler–Maruyama for additive noise: the momenta `[split, N)` first, then the
@@ -54,15 +38,32 @@ pub(crate) fn symplectic_euler<S, P, const N: usize, const M: usize>(
     S: StochasticSystem<N, M>,
     P: Paths<N, M>,
 {
-    let t = stage_ends(t, h).0;
     let split = split.min(N);
+    euler_in_pieces([(split, N), (0, split)], system, t, h, paths);
+}
+
+/// The Euler update `x_i += a_i h + (B ΔW)_i` of the components `first..end` of each
+/// piece in turn, the drift evaluated afresh before each piece (one piece: Euler–Maruyama;
+/// the momenta, then the positions: symplectic Euler).
+#[inline(always)]
+fn euler_in_pieces<S, P, const K: usize, const N: usize, const M: usize>(
+    pieces: [(usize, usize); K],
+    system: &S,
+    t: f64,
+    h: f64,
+    paths: &mut P,
+) where
+    S: StochasticSystem<N, M>,
+    P: Paths<N, M>,
+{
+    let t = stage_ends(t, h).0;
     let c = system.coeffs(t);
     let b = additive_diffusion(system, t, &c);
     paths.each(h, false, |r: Regs<'_, P::Layout, N, M>| {
         let (n, stride, xs, a, z, sh) = (r.n, r.stride, r.x, r.k1, r.z, r.sh);
-        for range in [split..N, 0..split] {
+        for &(first, end) in &pieces {
             P::Layout::drift(system, t, &c, xs, a, n, stride);
-            for i in range {
+            for i in first..end {
                 let (x, a, bi) = (
                     &mut xs[i * stride..][..n],
                     &a[i * stride..][..n],
